@@ -1,0 +1,71 @@
+"""Handling metrics of the N-axle single-track model (Winkler 1998; Gillespie 1992 ch. 6).
+
+With the stiffness moments C0, C1, C2, D0, D1 (see ``single_track``)::
+
+    yaw-rate gain        omega/delta = V / (L_eq + K V^2)          [1/s]
+    equivalent wheelbase L_eq = (C0 C2 - C1^2) / (C0 D1 - C1 D0)    [m]
+    understeer gradient  K = -M C1 / (C0 D1 - C1 D0)                [rad s^2/m]
+    characteristic speed sqrt(L_eq/K)   (K > 0)                      [m/s]
+    critical speed       sqrt((C0 C2 - C1^2)/(M C1))  (C1 > 0)       [m/s]
+
+K is the steering input per lateral acceleration beyond the kinematic
+L_eq/R: delta = L_eq/R + K a_y. For two axles K = (M/L)(b/C_f - a/C_r).
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from models.single_track import state_matrix, stiffness_moments
+from models.vehicle import VehicleParams
+
+
+def equivalent_wheelbase(p: VehicleParams):
+    C0, C1, C2, D0, D1 = stiffness_moments(p)
+    return (C0 * C2 - C1**2) / (C0 * D1 - C1 * D0)
+
+
+def understeer_gradient(p: VehicleParams):
+    C0, C1, _, D0, D1 = stiffness_moments(p)
+    return -p.mass * C1 / (C0 * D1 - C1 * D0)
+
+
+def yaw_rate_gain(p: VehicleParams, speed):
+    """Steady-state yaw rate per steering input [1/s]."""
+    return speed / (equivalent_wheelbase(p) + understeer_gradient(p) * speed**2)
+
+
+def critical_speed_value(p: VehicleParams) -> float:
+    """Numeric critical speed [m/s]; inf when the vehicle does not oversteer (C1 <= 0)."""
+    C0, C1, C2, _, _ = (float(v) for v in stiffness_moments(p))
+    mass = float(p.mass)
+    if C1 <= 0:
+        return float("inf")
+    return float(np.sqrt((C0 * C2 - C1**2) / (mass * C1)))
+
+
+def characteristic_speed_value(p: VehicleParams) -> float:
+    """Numeric characteristic speed [m/s] (yaw gain is largest there); inf unless K > 0."""
+    K = float(understeer_gradient(p))
+    if K <= 0:
+        return float("inf")
+    return float(np.sqrt(float(equivalent_wheelbase(p)) / K))
+
+
+def eigenvalues(p: VehicleParams, speed) -> np.ndarray:
+    """Eigenvalues [1/s] of A at speed V (numeric, complex)."""
+    return np.linalg.eigvals(np.array(ca.DM(state_matrix(p, speed))))
+
+
+def handling_summary(p: VehicleParams, speeds) -> dict:
+    """Numeric handling metrics of a vehicle, SI units, for reports and results.json."""
+    eig = [eigenvalues(p, v) for v in speeds]
+    return {
+        "understeer_gradient": float(understeer_gradient(p)),
+        "equivalent_wheelbase": float(equivalent_wheelbase(p)),
+        "characteristic_speed": characteristic_speed_value(p),
+        "critical_speed": critical_speed_value(p),
+        "yaw_rate_gain": [float(yaw_rate_gain(p, v)) for v in speeds],
+        "eigenvalues_real": [[float(e.real) for e in ev] for ev in eig],
+        "eigenvalues_imag": [[float(e.imag) for e in ev] for ev in eig],
+    }

@@ -1,0 +1,156 @@
+"""Vehicle description for the linear single-track model with any number of axles.
+
+Conventions (SI throughout): axle position ``x`` [m] is signed, positive ahead of
+the centre of gravity; ``cornering_stiffness`` [N/rad] is the whole axle's;
+``load`` [N] is the axle's static normal load; ``steer`` is the steer gain
+``s_i`` so that the axle's steer angle is ``delta_i = s_i * delta`` (0 = not
+steered, negative = counter-steered).
+
+``Vehicle`` is numeric and immutable; ``VehicleParams`` holds the same numbers
+as casadi column vectors (SX, MX or DM), so that everything computed from it
+can be differentiated with respect to design parameters.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import casadi as ca
+import numpy as np
+
+GRAVITY = 9.81  # m/s^2
+
+
+@dataclass(frozen=True)
+class Axle:
+    name: str
+    x: float
+    cornering_stiffness: float
+    load: float
+    steer: float = 0.0
+
+
+@dataclass(frozen=True)
+class Vehicle:
+    """Numeric vehicle: mass [kg], yaw_inertia [kg m^2], axles front to rear.
+
+    ``reference_load`` F_N0 [N] of the wear index (Eq. 11); None means the mean
+    static axle load.
+    """
+
+    mass: float
+    yaw_inertia: float
+    axles: tuple[Axle, ...]
+    reference_load: float | None = None
+    name: str = field(default="vehicle", compare=False)
+
+    @property
+    def n_axles(self) -> int:
+        return len(self.axles)
+
+    @property
+    def axle_names(self) -> list[str]:
+        return [a.name for a in self.axles]
+
+    @property
+    def resolved_reference_load(self) -> float:
+        if self.reference_load is not None:
+            return float(self.reference_load)
+        return float(np.mean([a.load for a in self.axles]))
+
+    def index(self, axle_name: str) -> int:
+        return self.axle_names.index(axle_name)
+
+    def with_axles(self, **columns) -> "Vehicle":
+        """Copy with per-axle columns replaced, e.g. ``with_axles(steer=[1, 0.8, 0, 0])``."""
+        axles = []
+        for i, axle in enumerate(self.axles):
+            axles.append(replace(axle, **{k: float(v[i]) for k, v in columns.items()}))
+        return replace(self, axles=tuple(axles))
+
+    def params(self) -> "VehicleParams":
+        col = lambda key: ca.DM([getattr(a, key) for a in self.axles])
+        return VehicleParams(
+            x=col("x"),
+            cornering_stiffness=col("cornering_stiffness"),
+            steer=col("steer"),
+            load=col("load"),
+            mass=ca.DM(self.mass),
+            yaw_inertia=ca.DM(self.yaw_inertia),
+            reference_load=ca.DM(self.resolved_reference_load),
+        )
+
+    def to_dict(self) -> dict:
+        return {
+            "name": self.name,
+            "mass": self.mass,
+            "yaw_inertia": self.yaw_inertia,
+            "reference_load": self.resolved_reference_load,
+            "axles": [
+                {
+                    "name": a.name,
+                    "x": a.x,
+                    "cornering_stiffness": a.cornering_stiffness,
+                    "load": a.load,
+                    "steer": a.steer,
+                }
+                for a in self.axles
+            ],
+        }
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """The vehicle as casadi column vectors (length n_axles) and scalars."""
+
+    x: ca.GenericMatrixCommon
+    cornering_stiffness: ca.GenericMatrixCommon
+    steer: ca.GenericMatrixCommon
+    load: ca.GenericMatrixCommon
+    mass: ca.GenericMatrixCommon
+    yaw_inertia: ca.GenericMatrixCommon
+    reference_load: ca.GenericMatrixCommon
+
+
+def two_axle_loads(mass: float, x_front: float, x_rear: float) -> tuple[float, float]:
+    """Static axle loads [N] of a two-axle vehicle from vertical and pitch equilibrium."""
+    wheelbase = x_front - x_rear
+    weight = mass * GRAVITY
+    return weight * (-x_rear) / wheelbase, weight * x_front / wheelbase
+
+
+def equilibrium_residual(mass: float, x, load) -> tuple[float, float]:
+    """Relative residuals of vertical (sum F = M g) and pitch (sum x F = 0) equilibrium.
+
+    Pitch residual is relative to M g times the axle spread.
+    """
+    x = np.asarray(x, float)
+    load = np.asarray(load, float)
+    weight = mass * GRAVITY
+    spread = float(np.ptp(x)) or 1.0
+    return (load.sum() - weight) / weight, float(x @ load) / (weight * spread)
+
+
+def load_centre(x, load) -> float:
+    """Longitudinal position [m] of the resultant of the axle loads."""
+    x = np.asarray(x, float)
+    load = np.asarray(load, float)
+    return float(x @ load / load.sum())
+
+
+def redistribute_loads(mass, x, load_ref):
+    """Axle loads at new axle positions ``x`` (the load-sharing rule of design changes).
+
+    The loads are the ones nearest to the reference loads ``load_ref`` in
+    relative terms (minimise sum((F_i - F_ref,i)/F_ref,i)^2) that satisfy
+    vertical (sum F_i = M g) and pitch (sum x_i F_i = 0) equilibrium about the
+    CG. For two axles this is exactly statics; for more it keeps each axle's
+    share as close to the study's as equilibrium allows, and reproduces
+    ``load_ref`` unchanged when the axles have not moved. Works on casadi
+    symbols, so loads follow geometry design variables with exact derivatives.
+    """
+    n = x.shape[0]
+    E = ca.vertcat(ca.DM.ones(1, n), x.T)  # 2 x n
+    rhs = ca.vertcat(mass * GRAVITY, 0)
+    W = ca.diag(load_ref**2)
+    correction = ca.mtimes([W, E.T, ca.solve(ca.mtimes([E, W, E.T]), rhs - ca.mtimes(E, load_ref))])
+    return load_ref + correction

@@ -1,0 +1,26 @@
+"""Friction-work wear indices (seed Eqs. 5, 9-11)."""
+from __future__ import annotations
+
+
+def wear_index(cornering_stiffness, alpha, load, reference_load, abrasion=1.0, distance=1.0):
+    """Lateral wear index per axle, seed Eq. 11 [N m, times Ab]::
+
+        W_i = Ab * C_i * alpha_i^2 * S * F_N,i / F_N0
+
+    ``C_i`` [N/rad], ``alpha_i`` [rad], ``S`` distance [m], ``F_N,i`` and
+    ``F_N0`` [N], ``Ab`` abrasion coefficient (1 gives the friction work).
+    Works elementwise on casadi or numpy arrays.
+    """
+    return abrasion * cornering_stiffness * alpha**2 * distance * load / reference_load
+
+
+def longitudinal_friction_work(longitudinal_force, slip_ratio, distance=1.0):
+    """Friction work of steady longitudinal driving or braking, seed Eq. 5 [N m]::
+
+        L_a = F_x * beta_x * S
+
+    ``F_x`` longitudinal tyre force [N], ``beta_x`` slip ratio
+    (omega_w R - V)/V [-] (seed Eq. 3), ``S`` distance [m]. Force and slip have
+    the same sign in driving and braking, so the work is non-negative.
+    """
+    return longitudinal_force * slip_ratio * distance

@@ -1,0 +1,1 @@
+"""Optimisation, studies and reports of the tyre-wear engine (uses models/ for all physics)."""

@@ -1,0 +1,53 @@
+"""Design vector -> vehicle: how the study's design variables move axles, steer and tyres.
+
+Variables are applied in the study's order; when any of them moves an axle,
+the static loads are re-derived at the new positions by the load-sharing rule
+of ``models.vehicle.redistribute_loads`` (nearest loads to the study's, in
+relative terms, that keep vertical and pitch equilibrium). Cornering
+stiffnesses are not changed by load changes (only by stiffness variables).
+"""
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+
+from models.vehicle import VehicleParams, redistribute_loads
+from optim.variables import KINDS
+
+
+def baseline_values(vehicle, variables) -> np.ndarray:
+    return np.array([KINDS[v.kind].baseline(vehicle, v.axle) for v in variables], float)
+
+
+def initial_values(vehicle, variables) -> np.ndarray:
+    """Start of the local search: the study's ``initial`` or the baseline, clipped to the bounds."""
+    base = baseline_values(vehicle, variables)
+    out = [v.initial if v.initial is not None else float(np.clip(b, *v.bounds)) for v, b in zip(variables, base)]
+    return np.array(out, float)
+
+
+def design_params(vehicle, variables, d) -> VehicleParams:
+    """The vehicle at design ``d`` (casadi SX vector of len(variables), or numbers)."""
+    base = vehicle.params()
+    cols = {k: ca.SX(getattr(base, k)) for k in ("x", "cornering_stiffness", "steer")}
+    for i, var in enumerate(variables):
+        KINDS[var.kind].apply(cols, d[i], vehicle, var.axle)
+    load = ca.SX(base.load)
+    if any(KINDS[v.kind].GEOMETRIC for v in variables):
+        load = redistribute_loads(base.mass, cols["x"], base.load)
+    return VehicleParams(load=load, mass=base.mass, yaw_inertia=base.yaw_inertia,
+                         reference_load=base.reference_load, **cols)
+
+
+def design_function(vehicle, variables) -> ca.Function:
+    """casadi Function d -> (x, cornering_stiffness, steer, load) of the designed vehicle."""
+    d = ca.SX.sym("d", len(variables))
+    p = design_params(vehicle, variables, d)
+    return ca.Function("design", [d], [p.x, p.cornering_stiffness, p.steer, p.load],
+                       ["d"], ["x", "cornering_stiffness", "steer", "load"])
+
+
+def vehicle_at(vehicle, variables, values):
+    """Numeric ``Vehicle`` at design ``values``."""
+    x, C, s, load = (np.array(v).ravel() for v in design_function(vehicle, variables)(np.asarray(values, float)))
+    return vehicle.with_axles(x=x, cornering_stiffness=C, steer=s, load=load)

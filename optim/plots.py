@@ -1,0 +1,50 @@
+"""Figures of a study as PNG bytes (matplotlib, Agg). Units on every axis."""
+from __future__ import annotations
+
+import io
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+COLOURS = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+
+
+def to_png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    return buf.getvalue()
+
+
+def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str) -> bytes:
+    """Per-axle wear index [N m] against speed; ``curves``: label -> n_speeds x n_axles."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    styles = ["--", "-", ":", "-."]
+    for k, (label, wear) in enumerate(curves.items()):
+        wear = np.asarray(wear)
+        for i, name in enumerate(axle_names):
+            ax.plot(speeds_kmh, wear[:, i], styles[k % len(styles)], color=COLOURS[i % len(COLOURS)],
+                    marker="o", ms=3, label=f"{name} ({label})")
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel("wear index W = Ab C alpha^2 S F_N/F_N0 [N m]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    return to_png(fig)
+
+
+def objective_scan(label, unit, grid, values, marks: dict, title: str) -> bytes:
+    """Objective [N m] along one design variable, with marked designs (label -> (x, f))."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    ax.plot(grid, values, "-", color=COLOURS[0], label="objective (others at optimum)")
+    for k, (name, (x, f)) in enumerate(marks.items()):
+        ax.plot([x], [f], "o*sD"[k % 4], ms=9, color=COLOURS[(k + 1) % len(COLOURS)], label=f"{name}: {x:.4g}")
+    ax.set_xlabel(f"{label} [{unit}]")
+    ax.set_ylabel("objective [N m]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return to_png(fig)

@@ -1,0 +1,205 @@
+"""report.md and its figures, built from the results dict alone (what results.json holds)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from optim import plots
+
+
+def _fmt(v, digits=4):
+    if v is None:
+        return "-"
+    if isinstance(v, str):
+        return v
+    if not math.isfinite(v):
+        return "inf" if v > 0 else "-inf"
+    return f"{v:.{digits}g}"
+
+
+def _pct(new, old):
+    return f"{100.0 * (new - old) / old:+.2f} %" if old else "-"
+
+
+def _table(header, rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def figures(res: dict) -> dict[str, bytes]:
+    """PNG figures by file name."""
+    names = [a["name"] for a in res["vehicle"]["axles"]]
+    kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
+    curves = {"baseline": res["baseline"]["wear"]}
+    if "optimum" in res:
+        curves["optimum"] = res["optimum"]["wear"]
+    kind = res["maneuver"]["kind"]
+    figs = {"wear_vs_speed.png": plots.wear_vs_speed(kmh, names, curves, f"{res['study']}: wear per axle, {kind}")}
+    if "scan" in res:
+        s = res["scan"]
+        opt = res["optimum"]
+        marks = {
+            "baseline": (opt["design_baseline"][s["variable"]], res["baseline"]["objective"]),
+            "IPOPT optimum": (opt["design"][s["variable"]], opt["objective"]),
+        }
+        for name, (x, f) in (res.get("scan_marks") or {}).items():
+            marks[name] = (x, f)
+        figs["objective_scan.png"] = plots.objective_scan(
+            s["variable"], s["unit"], s["grid"], s["objective"], marks,
+            f"{res['study']}: {res['objective_spec']['measure']} wear against {s['variable']}")
+    return figs
+
+
+def vehicle_table(res) -> str:
+    opt = res.get("optimum")
+    header = ["axle", "x [m]", "C [kN/rad]", "load [kN]", "steer gain"]
+    rows = []
+    for i, a in enumerate(res["vehicle"]["axles"]):
+        row = [a["name"], _fmt(a["x"]), _fmt(a["cornering_stiffness"] / 1e3), _fmt(a["load"] / 1e3), _fmt(a["steer"])]
+        if opt:
+            b = opt["vehicle"]["axles"][i]
+            row = [a["name"]] + [
+                f"{_fmt(va)} -> {_fmt(vb)}" if abs(va - vb) > 1e-9 * max(1, abs(va)) else _fmt(va)
+                for va, vb in ((a["x"], b["x"]), (a["cornering_stiffness"] / 1e3, b["cornering_stiffness"] / 1e3),
+                               (a["load"] / 1e3, b["load"] / 1e3), (a["steer"], b["steer"]))
+            ]
+        rows.append(row)
+    return _table(header, rows)
+
+
+def handling_table(res) -> str:
+    hb = res["baseline"]["handling"]
+    ho = res["optimum"]["handling"] if "optimum" in res else None
+    rows = []
+    for key, unit in (("understeer_gradient", "rad s^2/m"), ("equivalent_wheelbase", "m"),
+                      ("characteristic_speed", "m/s"), ("critical_speed", "m/s")):
+        row = [key, unit, _fmt(hb[key])]
+        if ho:
+            row += [_fmt(ho[key]), _pct(ho[key], hb[key]) if math.isfinite(hb[key]) and math.isfinite(ho[key]) else "-"]
+        rows.append(row)
+    for k, v in enumerate(res["maneuver"]["speeds"]):
+        row = [f"yaw_rate_gain at {v * 3.6:g} km/h", "1/s", _fmt(hb["yaw_rate_gain"][k])]
+        if ho:
+            row += [_fmt(ho["yaw_rate_gain"][k]), _pct(ho["yaw_rate_gain"][k], hb["yaw_rate_gain"][k])]
+        rows.append(row)
+    header = ["metric", "unit", "baseline"] + (["optimum", "change"] if ho else [])
+    return _table(header, rows)
+
+
+def wear_table(res) -> str:
+    names = [a["name"] for a in res["vehicle"]["axles"]]
+    kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
+    b = np.array(res["baseline"]["wear"])
+    o = np.array(res["optimum"]["wear"]) if "optimum" in res else None
+    header = ["speed [km/h]"] + [f"{n} base" for n in names] + ([f"{n} opt" for n in names] if o is not None else [])
+    rows = []
+    for k, v in enumerate(kmh):
+        row = [f"{v:g}"] + [_fmt(w) for w in b[k]]
+        if o is not None:
+            row += [_fmt(w) for w in o[k]]
+        rows.append(row)
+    sums = ["weighted sum"] + [_fmt(w) for w in res["baseline"]["axle_wear"]]
+    if o is not None:
+        sums += [_fmt(w) for w in res["optimum"]["axle_wear"]]
+    rows.append(sums)
+    if o is not None:
+        rows.append(["change"] + [""] * len(names) + [_pct(n, p) for n, p in zip(res["optimum"]["axle_wear"], res["baseline"]["axle_wear"])])
+    return _table(header, rows)
+
+
+def design_table(res) -> str:
+    opt = res["optimum"]
+    sol = opt["solver"]
+    active = {a["variable"]: a["side"] for a in sol["active_bounds"]}
+    rows = []
+    for label, x in opt["design"].items():
+        x0 = opt["design_baseline"][label]
+        rows.append([label, _fmt(x0, 6), _fmt(x, 6), _pct(x, x0) if x0 else "-", active.get(label, "-")])
+    return _table(["variable", "baseline", "optimum", "change", "active bound"], rows)
+
+
+def compare_table(res) -> str:
+    names = [a["name"] for a in res["vehicle"]["axles"]]
+    rows = []
+    for r in res["compare"]:
+        rows.append([r["kind"], r["measure"], ", ".join(f"{k} = {v:.4f}" for k, v in r["design"].items()),
+                     f"{r['objective_change_percent']:+.2f} %"]
+                    + [f"{c:+.1f} %" for c in r["axle_wear_change_percent"]] + [r["status"]])
+    return _table(["maneuver", "measure", "optimal design", "objective change"] + [f"{n} wear" for n in names] + ["status"], rows)
+
+
+def compare_summary(res) -> str:
+    """Sentences on how the optimum depends on the comparison and the measure."""
+    rows = {(r["kind"], r["measure"]): r for r in res["compare"]}
+    lines = []
+    for (kind, measure), r in rows.items():
+        d = ", ".join(f"{k} = {v:.4f}" for k, v in r["design"].items())
+        lines.append(f"- `{kind}` / `{measure}`: optimum {d}, objective {r['objective_change_percent']:+.1f} % against the original.")
+    kinds = {k for k, _ in rows}
+    if {"step_steer", "fixed_path"} <= kinds:
+        lines.append(
+            "- Under `step_steer` every design gets the same steering input, so a design that turns the vehicle "
+            "less (smaller yaw rate, smaller lateral acceleration) also wears less; under `fixed_path` every design "
+            "drives the same circle, so only wear that is not bought with less cornering counts. Where the two "
+            "optima differ, the `fixed_path` one is the answer for a designer.")
+    return "\n".join(lines)
+
+
+def solver_text(res) -> str:
+    sol = res["optimum"]["solver"]
+    lines = [f"- solver `{sol['name']}`: status **{sol['status']}**, {sol['iterations']} iterations, "
+             f"wall time {sol['wall_time']:.3f} s"]
+    if sol["active_bounds"]:
+        lines.append("- active bounds: " + ", ".join(f"{a['variable']} at {a['side']} bound {a['bound']:g}" for a in sol["active_bounds"]))
+    else:
+        lines.append("- active bounds: none")
+    act = [a for a in sol["active_constraints"]]
+    if act:
+        lines.append("- active constraints: " + ", ".join(
+            f"{a['constraint']}" + (f" ({a['axle']})" if "axle" in a else f" {a.get('side', '')} {a.get('bound', '')}") for a in act))
+    else:
+        lines.append("- active constraints: none")
+    if not sol["success"]:
+        lines.append(f"- **the solver did not succeed** ({sol['message']}); the design shown is where it stopped.")
+    return "\n".join(lines)
+
+
+def build_report(res: dict, extra_sections=()) -> str:
+    m = res["maneuver"]
+    kind = m["kind"]
+    param = f"steering input {math.degrees(m['steer']):g} deg" if kind == "step_steer" else f"path radius {m['radius']:g} m"
+    obj = res["objective_spec"]
+    parts = [
+        f"# Study `{res['study']}`",
+        res.get("description") or "",
+        "## Vehicle",
+        f"Mass {res['vehicle']['mass']:g} kg, yaw inertia {res['vehicle']['yaw_inertia']:g} kg m^2, "
+        f"reference load F_N0 {res['vehicle']['reference_load']:.6g} N. x is positive ahead of the CG."
+        + (" Arrows show the optimum's values." if "optimum" in res else ""),
+        vehicle_table(res),
+        "## Maneuver and objective",
+        f"`{kind}`, {param}, speeds {', '.join(f'{v * 3.6:g}' for v in m['speeds'])} km/h, distance S = {m['distance']:g} m, "
+        f"abrasion Ab = {m['abrasion']:g}. Objective `{obj['measure']}` over axles {', '.join(obj['axles'])}, "
+        f"speed weights {', '.join(f'{w:g}' for w in obj['speed_weights'])}.",
+        "## Wear per axle",
+        "Wear index W_i = Ab C_i alpha_i^2 S F_N,i/F_N0 [N m] (seed Eq. 11) at each speed.",
+        wear_table(res),
+        "![wear per axle against speed](wear_vs_speed.png)",
+    ]
+    if "optimum" in res:
+        opt = res["optimum"]
+        parts += [
+            "## Optimum",
+            f"Objective {_fmt(res['baseline']['objective'], 6)} -> {_fmt(opt['objective'], 6)} N m "
+            f"({_pct(opt['objective'], res['baseline']['objective'])}).",
+            design_table(res),
+            solver_text(res),
+            "![objective against the scanned variable](objective_scan.png)",
+        ]
+    parts += ["## Handling", handling_table(res)]
+    if "compare" in res:
+        parts += ["## How the answer depends on the comparison and the measure", compare_table(res), compare_summary(res)]
+    parts += list(extra_sections)
+    return "\n\n".join(p for p in parts if p) + "\n"

@@ -1,0 +1,76 @@
+"""``python -m optim.run STUDY.yaml [--out DIR]``: run a study and write its results.
+
+Flow: study file -> ``optim.study`` (validated Study) -> ``optim.optimize``
+(model functions, IPOPT) -> results dict -> ``optim.report`` -> files in DIR
+(default ``results/<study>/``), each written atomically, and only after all
+computing is done: bad input or a crash writes nothing.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from optim.errors import StudyError
+
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+
+
+def parse_args(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m optim.run", description=__doc__.splitlines()[0])
+    ap.add_argument("study", help="study file (YAML)")
+    ap.add_argument("--out", help="output folder (default results/<study>/)")
+    ap.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    return ap.parse_args(argv)
+
+
+def default_out(study) -> Path:
+    return Path("results") / study.name
+
+
+def run(study_path, out=None) -> Path:
+    """Run one study file; return the output folder. Raises StudyError on bad input."""
+    from optim import report
+    from optim.optimize import run_core
+    from optim.output import atomic_write, provenance, write_json
+    from optim.study import load_study
+
+    study = load_study(study_path)
+    out = Path(out) if out else default_out(study)
+    results = run_core(study)
+    figures = report.figures(results)
+    text = report.build_report(results)
+    resolved = {"spec": study.spec, "resolved": {"vehicle": results["vehicle"], "maneuver": results["maneuver"]},
+                "provenance": provenance(study)}
+    results["provenance"] = resolved["provenance"]
+    for name, png in figures.items():
+        atomic_write(out / name, png)
+    write_json(out / "study_resolved.json", resolved)
+    atomic_write(out / "report.md", text)
+    write_json(out / "results.json", results)  # last: its presence means a complete run
+    return out
+
+
+def main(argv=None) -> int:
+    args = parse_args(argv)
+    try:
+        out = run(args.study, args.out)
+    except StudyError as exc:
+        for line in exc.messages:
+            print(f"error: {line}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        print("interrupted: no results written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except Exception as exc:  # noqa: BLE001 - one line, never a traceback, unless asked
+        if args.debug:
+            raise
+        print(f"error: internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", file=sys.stderr)
+        return 1
+    print(f"wrote {out}/ (results.json, report.md, plots)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,108 @@
+"""IPOPT through casadi ``nlpsol`` with exact gradients and Hessian.
+
+Never raises on solver trouble: a failed or aborted run comes back as an
+``OptimizeResult`` with ``success=False`` and IPOPT's status.
+"""
+from __future__ import annotations
+
+import time
+
+import casadi as ca
+import numpy as np
+
+from optim.solvers import OptimizeResult
+
+ACTIVE_TOL = 1e-6  # relative to the bound's magnitude (at least 1)
+
+
+def _nlp(problem, options):
+    x = ca.vertcat(problem.d, problem.nlp_t)
+    g = [c.expr for c in problem.constraints]
+    lbg = np.concatenate([np.full(c.expr.numel(), c.lower) for c in problem.constraints]) if g else np.zeros(0)
+    ubg = np.concatenate([np.full(c.expr.numel(), c.upper) for c in problem.constraints]) if g else np.zeros(0)
+    # objective normalised by its value at the start, so IPOPT's tolerances mean the same for every study
+    f0 = float(ca.Function("f0", [problem.d], [problem.objective_expr])(problem.x0))
+    scale = 1.0 / f0 if np.isfinite(f0) and f0 > 0 else 1.0
+    opts = {
+        "ipopt.print_level": 0,
+        "print_time": False,
+        "ipopt.sb": "yes",
+        "ipopt.max_iter": int(options.get("max_iter", 500)),
+        "ipopt.tol": float(options.get("tol", 1e-10)),
+        "ipopt.hessian_approximation": "exact",
+    }
+    solver = ca.nlpsol("wear_nlp", "ipopt", {"x": x, "f": problem.nlp_f * scale, "g": ca.vertcat(*g) if g else ca.SX(0, 1)}, opts)
+    return solver, lbg, ubg, scale
+
+
+def _t_start(problem, d0):
+    if not problem.nlp_t.numel():
+        return np.zeros(0)
+    return np.array([float(ca.Function("f", [problem.d], [problem.objective_expr])(d0))])
+
+
+def solve(problem, x0=None, options=None) -> OptimizeResult:
+    options = options or {}
+    d0 = np.asarray(problem.x0 if x0 is None else x0, float)
+    start = time.perf_counter()
+    try:
+        solver, lbg, ubg, scale = _nlp(problem, options)
+        nt = problem.nlp_t.numel()
+        lbx = np.concatenate([problem.lower, np.full(nt, -np.inf)])
+        ubx = np.concatenate([problem.upper, np.full(nt, np.inf)])
+        sol = solver(x0=np.concatenate([d0, _t_start(problem, d0)]), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+        stats = solver.stats()
+    except RuntimeError as exc:  # e.g. NaN at the start point: a reported failure
+        return OptimizeResult("ipopt", d0.tolist(), float("nan"), "error", False, 0,
+                              time.perf_counter() - start, str(exc).splitlines()[-1], d0.tolist())
+    wall = time.perf_counter() - start
+    nd = len(problem.lower)
+    x = np.array(sol["x"]).ravel()[:nd]
+    fun = float(ca.Function("f", [problem.d], [problem.objective_expr])(x))
+    g = np.array(sol["g"]).ravel()
+    status = stats.get("return_status", "unknown")
+    return OptimizeResult(
+        name="ipopt",
+        x=x.tolist(),
+        fun=fun,
+        status=status,
+        success=bool(stats.get("success", False)),
+        iterations=int(stats.get("iter_count", 0)),
+        wall_time=wall,
+        message=status.replace("_", " ").lower(),
+        x0=d0.tolist(),
+        active_bounds=_active_bounds(problem, x),
+        active_constraints=_active_constraints(problem, g),
+        evaluations={k.removeprefix("n_call_"): int(v) for k, v in stats.items() if k.startswith("n_call_nlp")},
+    )
+
+
+def _near(value, bound):
+    return np.isfinite(bound) and abs(value - bound) <= ACTIVE_TOL * max(1.0, abs(bound))
+
+
+def _active_bounds(problem, x):
+    out = []
+    for var, xi, lo, hi in zip(problem.variables, x, problem.lower, problem.upper):
+        if _near(xi, lo):
+            out.append({"variable": var.label, "side": "lower", "bound": float(lo)})
+        elif _near(xi, hi):
+            out.append({"variable": var.label, "side": "upper", "bound": float(hi)})
+    return out
+
+
+def _active_constraints(problem, g):
+    out, i = [], 0
+    for c in problem.constraints:
+        n = c.expr.numel()
+        for j, gj in enumerate(g[i:i + n]):
+            if c.kind == "epigraph":
+                if _near(gj, 0.0):  # this axle is (one of) the worst
+                    axle = problem.study.vehicle.axle_names[problem.study.objective.axles[j]]
+                    out.append({"constraint": "max_axle_epigraph", "axle": axle, "value": float(gj)})
+                continue
+            for side, bound in (("lower", c.lower), ("upper", c.upper)):
+                if _near(gj, bound):
+                    out.append({"constraint": c.label, "element": j, "side": side, "bound": float(bound), "value": float(gj)})
+        i += n
+    return out

@@ -1,0 +1,354 @@
+"""Study file -> validated ``Study`` (the only place that reads YAML or checks input).
+
+Every problem found is reported at once, each as ``file:line: dotted.path: what``.
+"""
+from __future__ import annotations
+
+import difflib
+import hashlib
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import yaml
+from pydantic import ValidationError
+
+from models.handling import critical_speed_value
+from models.presets import PRESETS
+from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
+from optim.errors import StudyError
+from optim.schema import StudySpec
+
+LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
+
+
+@dataclass(frozen=True)
+class Maneuver:
+    """Resolved maneuver, SI: ``speeds`` [m/s], ``steer`` [rad], ``radius`` [m]."""
+
+    kind: str
+    speeds: tuple[float, ...]
+    steer: float | None
+    radius: float | None
+    distance: float = 1.0
+    abrasion: float = 1.0
+
+    @property
+    def value(self) -> float:
+        return self.steer if self.kind == "step_steer" else self.radius
+
+    def with_kind(self, kind: str) -> "Maneuver":
+        return replace(self, kind=kind)
+
+    def to_dict(self) -> dict:
+        return {
+            "kind": self.kind,
+            "speeds": list(self.speeds),
+            "steer": self.steer,
+            "radius": self.radius,
+            "distance": self.distance,
+            "abrasion": self.abrasion,
+        }
+
+
+@dataclass(frozen=True)
+class Variable:
+    kind: str
+    axle: str | None
+    bounds: tuple[float, float]
+    initial: float | None = None
+
+    @property
+    def label(self) -> str:
+        return f"{self.kind}[{self.axle}]" if self.axle else self.kind
+
+
+@dataclass(frozen=True)
+class Constraint:
+    metric: str
+    speed: float | None = None  # m/s, for yaw_rate_gain
+    min: float | None = None
+    max: float | None = None
+    max_rel_change: float | None = None
+
+    @property
+    def label(self) -> str:
+        return f"{self.metric}@{self.speed * 3.6:g}km/h" if self.speed else self.metric
+
+
+@dataclass(frozen=True)
+class Objective:
+    measure: str
+    axles: tuple[int, ...]
+    speed_weights: tuple[float, ...]
+
+
+@dataclass(frozen=True)
+class Study:
+    name: str
+    description: str
+    vehicle: Vehicle
+    maneuver: Maneuver
+    objective: Objective
+    variables: tuple[Variable, ...] = ()
+    constraints: tuple[Constraint, ...] = ()
+    solver: dict = field(default_factory=dict)
+    compare: dict | None = None
+    source: dict = field(default_factory=dict)
+    spec: dict = field(default_factory=dict)
+
+
+# ---------------------------------------------------------------- YAML with lines
+def _line_index(node, path=(), index=None):
+    """Map each dotted path of a composed YAML tree to its 1-based line; flag duplicate keys."""
+    if index is None:
+        index = {"__duplicates__": []}
+    index.setdefault(path, node.start_mark.line + 1)
+    if isinstance(node, yaml.MappingNode):
+        seen = set()
+        for key_node, value_node in node.value:
+            key = key_node.value
+            if key in seen:
+                index["__duplicates__"].append((path + (key,), key_node.start_mark.line + 1))
+            seen.add(key)
+            index[path + (key,)] = key_node.start_mark.line + 1
+            _line_index(value_node, path + (key,), index)
+    elif isinstance(node, yaml.SequenceNode):
+        for i, item in enumerate(node.value):
+            _line_index(item, path + (i,), index)
+    return index
+
+
+def _line_of(lines: dict, loc) -> int | None:
+    loc = tuple(loc)
+    while loc:
+        if loc in lines:
+            return lines[loc]
+        loc = loc[:-1]
+    return lines.get(())
+
+
+def load_yaml(path: Path) -> tuple[dict, dict]:
+    """Safe-load the study file: (data, line index). Raises StudyError."""
+    if not path.is_file():
+        raise StudyError(f"{path}: no such study file")
+    text = path.read_text(encoding="utf-8")
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)
+        data = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f"{path}:{mark.line + 1}" if mark else str(path)
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise StudyError(f"{where}: malformed YAML: {problem}") from None
+    if not isinstance(data, dict) or node is None:
+        raise StudyError(f"{path}: the study file must be a mapping of keys (study, vehicle, maneuver, ...)")
+    lines = _line_index(node)
+    dups = lines.pop("__duplicates__")
+    if dups:
+        raise StudyError([f"{path}:{ln}: {_dotted(p)}: duplicate key" for p, ln in dups])
+    return data, lines
+
+
+def _dotted(loc) -> str:
+    return ".".join(str(p) for p in loc) or "(top level)"
+
+
+# ---------------------------------------------------------------- validation
+def _known_keys(model_cls, loc):
+    """Field names allowed at ``loc`` for a "did you mean" hint."""
+    cls = model_cls
+    for part in loc[:-1]:
+        if isinstance(part, int) or cls is None:
+            continue
+        fld = cls.model_fields.get(part)
+        if fld is None:
+            return []
+        cls = _model_in(fld.annotation)
+    return list(cls.model_fields) if cls is not None else []
+
+
+def _model_in(annotation):
+    from pydantic import BaseModel
+
+    stack = [annotation]
+    while stack:
+        a = stack.pop()
+        if isinstance(a, type) and issubclass(a, BaseModel):
+            return a
+        stack.extend(getattr(a, "__args__", ()))
+    return None
+
+
+def _pydantic_messages(exc: ValidationError, path: Path, lines: dict) -> list[str]:
+    out = []
+    for err in exc.errors():
+        loc = [p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p in ("function-after",)))]
+        msg = err["msg"].removeprefix("Value error, ")
+        if err["type"] == "extra_forbidden":
+            hint = difflib.get_close_matches(str(loc[-1]), _known_keys(StudySpec, loc), n=1)
+            msg = f"unknown key '{loc[-1]}'" + (f" (did you mean '{hint[0]}'?)" if hint else "")
+        elif err["type"] == "missing":
+            msg = f"missing required key '{loc[-1]}'"
+        elif "input" in err and err["type"].endswith(("_type", "_parsing")):
+            msg = f"{msg} (got {err['input']!r})"
+        line = _line_of(lines, loc)
+        out.append(f"{path}:{line}: {_dotted(loc)}: {msg}" if line else f"{path}: {_dotted(loc)}: {msg}")
+    return sorted(set(out), key=out.index)
+
+
+def _resolve_vehicle(spec, errors) -> Vehicle | None:
+    v = spec.vehicle
+    if v.preset is not None:
+        if v.preset not in PRESETS:
+            errors.append((("vehicle", "preset"), f"unknown preset '{v.preset}' (choose from {', '.join(PRESETS)})"))
+            return None
+        base = PRESETS[v.preset]()
+        axles = list(base.axles)
+        for name, ov in (v.axle_overrides or {}).items():
+            if name not in base.axle_names:
+                errors.append((("vehicle", "axle_overrides", name), f"no axle '{name}' in preset (axles: {', '.join(base.axle_names)})"))
+                continue
+            i = base.index(name)
+            axles[i] = replace(axles[i], **{k: val for k, val in ov.model_dump().items() if val is not None})
+        mass = v.mass or base.mass
+        vehicle = replace(
+            base,
+            mass=mass,
+            yaw_inertia=v.yaw_inertia or base.yaw_inertia,
+            reference_load=v.reference_load or base.reference_load,
+            axles=tuple(axles),
+        )
+        if len(axles) == 2 and not any(ov.load for ov in (v.axle_overrides or {}).values()):
+            # two axles: loads follow from statics after any mass or position override
+            vehicle = vehicle.with_axles(load=two_axle_loads(mass, axles[0].x, axles[1].x))
+    else:
+        specs = v.axles
+        if len(specs) < 2:
+            errors.append((("vehicle", "axles"), f"a vehicle needs at least two axles (got {len(specs)})"))
+            return None
+        names = [a.name for a in specs]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            errors.append((("vehicle", "axles"), f"axle names must be unique (repeated: {', '.join(dup)})"))
+        loads = [a.load for a in specs]
+        if len(specs) == 2 and all(ld is None for ld in loads):
+            loads = list(two_axle_loads(v.mass, specs[0].x, specs[1].x))
+        elif any(ld is None for ld in loads):
+            for i, a in enumerate(specs):
+                if a.load is None:
+                    errors.append((("vehicle", "axles", i, "load"), f"axle '{a.name}': load is required for vehicles with more than two axles"))
+            return None
+        axles = tuple(Axle(a.name, a.x, a.cornering_stiffness, ld, a.steer) for a, ld in zip(specs, loads))
+        vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom")
+    _check_vehicle(vehicle, errors)
+    return vehicle
+
+
+def _check_vehicle(vehicle: Vehicle, errors) -> None:
+    x = [a.x for a in vehicle.axles]
+    if any(x[i] <= x[i + 1] for i in range(len(x) - 1)):
+        errors.append((("vehicle", "axles"), f"axles must be listed front to rear with strictly decreasing x (got {x})"))
+        return
+    if not x[0] > 0 > x[-1]:
+        errors.append((("vehicle", "axles"), f"the CG (x = 0) must lie between the first and last axle (x from {x[0]} to {x[-1]})"))
+    if all(a.steer == 0 for a in vehicle.axles):
+        errors.append((("vehicle", "axles"), "no axle is steered (every steer gain is 0)"))
+    loads = [a.load for a in vehicle.axles]
+    r_vert, r_pitch = equilibrium_residual(vehicle.mass, x, loads)
+    if abs(r_vert) > LOAD_TOLERANCE:
+        errors.append((("vehicle", "axles"), f"axle loads sum to {sum(loads):.6g} N but M g = {vehicle.mass * 9.81:.6g} N (vertical equilibrium)"))
+    if abs(r_pitch) > LOAD_TOLERANCE:
+        errors.append((("vehicle", "axles"), f"axle loads put the CG at x = {load_centre(x, loads):+.4f} m, not at 0 (pitch equilibrium)"))
+
+
+def _resolve(spec: StudySpec, errors) -> dict:
+    vehicle = _resolve_vehicle(spec, errors)
+    m = spec.maneuver
+    maneuver = Maneuver(
+        kind=m.kind,
+        speeds=tuple(v / 3.6 for v in m.speeds_kmh),
+        steer=math.radians(m.steer_deg) if m.steer_deg is not None else None,
+        radius=m.radius,
+        distance=m.distance,
+        abrasion=m.abrasion,
+    )
+    if vehicle is not None:
+        v_crit = critical_speed_value(vehicle.params())
+        for i, v in enumerate(maneuver.speeds):
+            if v >= v_crit:
+                errors.append((("maneuver", "speeds_kmh", i), f"{v * 3.6:g} km/h is at or above the critical speed {v_crit * 3.6:.1f} km/h: no steady state"))
+    names = vehicle.axle_names if vehicle else []
+    obj = spec.objective
+    axles = tuple(range(len(names)))
+    if obj.axles is not None:
+        bad = [a for a in obj.axles if a not in names]
+        for a in bad:
+            errors.append((("objective", "axles"), f"no axle '{a}' (axles: {', '.join(names)})"))
+        if not obj.axles:
+            errors.append((("objective", "axles"), "the list of axles is empty"))
+        axles = tuple(names.index(a) for a in obj.axles if a in names)
+    weights = tuple(obj.speed_weights) if obj.speed_weights is not None else (1.0,) * len(maneuver.speeds)
+    if len(weights) != len(maneuver.speeds):
+        errors.append((("objective", "speed_weights"), f"{len(weights)} weights for {len(maneuver.speeds)} speeds"))
+    elif not any(w > 0 for w in weights):
+        errors.append((("objective", "speed_weights"), "at least one weight must be positive"))
+    variables, constraints = [], []
+    if spec.design is not None:
+        for i, var in enumerate(spec.design.variables):
+            needs_axle = var.name in ("steer", "cornering_stiffness")
+            if needs_axle and var.axle is None:
+                errors.append((("design", "variables", i, "axle"), f"variable '{var.name}' needs an axle"))
+            elif not needs_axle and var.axle is not None:
+                errors.append((("design", "variables", i, "axle"), f"variable '{var.name}' takes no axle"))
+            elif var.axle is not None and var.axle not in names and vehicle is not None:
+                errors.append((("design", "variables", i, "axle"), f"no axle '{var.axle}' (axles: {', '.join(names)})"))
+            if var.name == "Lt" and vehicle is not None and vehicle.n_axles < 3:
+                errors.append((("design", "variables", i, "name"), "Lt (tandem spread of the last two axles) needs three or more axles"))
+            if var.name in ("Ld", "Lt", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale") and var.bounds[0] <= 0:
+                errors.append((("design", "variables", i, "bounds"), f"'{var.name}' must stay positive: lower bound {var.bounds[0]} <= 0"))
+            variables.append(Variable(var.name, var.axle, tuple(var.bounds), var.initial))
+        labels = [v.label for v in variables]
+        for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):
+            errors.append((("design", "variables"), f"variable {lab} appears more than once"))
+        for c in spec.design.constraints:
+            constraints.append(Constraint(c.metric, c.speed_kmh / 3.6 if c.speed_kmh else None, c.min, c.max, c.max_rel_change))
+    if spec.compare is not None:
+        for kind in spec.compare.kinds:
+            if kind == "step_steer" and m.steer_deg is None:
+                errors.append((("compare", "kinds"), "comparing step_steer needs maneuver.steer_deg"))
+            if kind == "fixed_path" and m.radius is None:
+                errors.append((("compare", "kinds"), "comparing fixed_path needs maneuver.radius"))
+        if spec.design is None:
+            errors.append((("compare",), "compare needs a design block to optimise"))
+    return dict(
+        vehicle=vehicle,
+        maneuver=maneuver,
+        objective=Objective(obj.measure, axles, weights),
+        variables=tuple(variables),
+        constraints=tuple(constraints),
+    )
+
+
+def load_study(path) -> Study:
+    """Read, validate and resolve a study file; raise StudyError with every problem found."""
+    path = Path(path)
+    data, lines = load_yaml(path)
+    try:
+        spec = StudySpec.model_validate(data)
+    except ValidationError as exc:
+        raise StudyError(_pydantic_messages(exc, path, lines)) from None
+    errors: list = []
+    resolved = _resolve(spec, errors)
+    if errors:
+        raise StudyError([f"{path}:{_line_of(lines, loc)}: {_dotted(loc)}: {msg}" for loc, msg in errors])
+    text = path.read_bytes()
+    return Study(
+        name=spec.study,
+        description=spec.description,
+        solver=spec.solver.model_dump(),
+        compare=spec.compare.model_dump() if spec.compare else None,
+        source={"path": path.as_posix(), "sha256": hashlib.sha256(text).hexdigest()},
+        spec=spec.model_dump(mode="json", exclude_none=True),
+        **resolved,
+    )

@@ -1,0 +1,11 @@
+"""Scale [-] on every axle's cornering stiffness (1 = as given)."""
+UNIT = "-"
+GEOMETRIC = False
+
+
+def baseline(vehicle, axle=None):
+    return 1.0
+
+
+def apply(cols, value, vehicle, axle=None):
+    cols["cornering_stiffness"] = cols["cornering_stiffness"] * value

@@ -1,0 +1,18 @@
+"""Lt [m]: spread of the last two axles (the rear tandem), Lt = 2 Delta.
+
+Both axles move symmetrically about the tandem's centre, which stays put:
+x = c_t +/- Lt/2.
+"""
+UNIT = "m"
+GEOMETRIC = True
+
+
+def baseline(vehicle, axle=None):
+    return vehicle.axles[-2].x - vehicle.axles[-1].x
+
+
+def apply(cols, value, vehicle, axle=None):
+    centre = (cols["x"][-2] + cols["x"][-1]) / 2
+    n = len(vehicle.axles)
+    cols["x"][n - 2] = centre + value / 2
+    cols["x"][n - 1] = centre - value / 2

@@ -1,0 +1,11 @@
+"""Steer gain s_i of one axle [-] (the steering relation delta_i / delta)."""
+UNIT = "-"
+GEOMETRIC = False
+
+
+def baseline(vehicle, axle):
+    return vehicle.axles[vehicle.index(axle)].steer
+
+
+def apply(cols, value, vehicle, axle):
+    cols["steer"][vehicle.index(axle)] = value

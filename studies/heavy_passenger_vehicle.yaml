@@ -1,0 +1,23 @@
+study: heavy_passenger_vehicle
+description: >
+  Four-axle heavy passenger vehicle (two steered front axles, rear tandem):
+  the steering relation of the second axle (its steer gain against the first)
+  that wears the tyres least on a 100 m circle driven at 20-100 km/h, with the
+  understeer gradient kept within 25 % of the original.
+vehicle:
+  preset: heavy_passenger_vehicle
+maneuver:
+  kind: fixed_path
+  radius: 100.0          # m
+  steer_deg: 1.0         # for the step_steer comparison below
+  speeds_kmh: [20, 40, 60, 80, 100]
+design:
+  variables:
+    - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+  constraints:
+    - {metric: understeer_gradient, max_rel_change: 0.25}
+objective:
+  measure: max_axle
+compare:
+  kinds: [step_steer, fixed_path]
+  measures: [total, max_axle]
