@@ -29,18 +29,28 @@ def default_out(study) -> Path:
     return Path("results") / study.name
 
 
-def run(study_path, out=None) -> Path:
+def run(study_path, out=None, options=None) -> Path:
     """Run one study file; return the output folder. Raises StudyError on bad input."""
     from optim import report
     from optim.optimize import run_core
     from optim.output import atomic_write, provenance, write_json
     from optim.study import load_study
 
+    from optim.stages import STAGES, RunContext
+
     study = load_study(study_path)
     out = Path(out) if out else default_out(study)
     results = run_core(study)
-    figures = report.figures(results)
-    text = report.build_report(results)
+    ctx = RunContext(out=out, options=dict(options or {}))
+    sections, stage_figures = [], {}
+    for stage in STAGES:
+        if stage.applies(study):
+            done = stage.run(study, results, ctx)
+            results[stage.KEY] = done.data
+            sections.append(done.markdown)
+            stage_figures.update(done.figures)
+    figures = {**report.figures(results), **stage_figures}
+    text = report.build_report(results, sections)
     resolved = {"spec": study.spec, "resolved": {"vehicle": results["vehicle"], "maneuver": results["maneuver"]},
                 "provenance": provenance(study)}
     results["provenance"] = resolved["provenance"]
@@ -55,7 +65,7 @@ def run(study_path, out=None) -> Path:
 def main(argv=None) -> int:
     args = parse_args(argv)
     try:
-        out = run(args.study, args.out)
+        out = run(args.study, args.out, {k: v for k, v in vars(args).items() if k not in ("study", "out", "debug")})
     except StudyError as exc:
         for line in exc.messages:
             print(f"error: {line}", file=sys.stderr)

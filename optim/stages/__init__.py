@@ -1,0 +1,30 @@
+"""Optional stages of a study run, after the core (baseline, IPOPT optimum).
+
+A stage module defines::
+
+    KEY: str                                   # its section name in results.json
+    def applies(study) -> bool                 # does the study ask for it?
+    def run(study, results, ctx) -> Stage      # ctx: RunContext (out folder, CLI options)
+
+Adding a stage means adding a module and an entry in ``STAGES``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+
+@dataclass
+class RunContext:
+    out: Path
+    options: dict = field(default_factory=dict)  # CLI options: seed, resume, workers, storage, scheduler, ...
+
+
+@dataclass
+class Stage:
+    data: dict  # goes into results.json under the stage's KEY
+    markdown: str = ""  # a report section (starts with "## ")
+    figures: dict = field(default_factory=dict)  # file name -> PNG bytes
+
+
+STAGES: list = []  # modules, run in this order
