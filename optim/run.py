@@ -17,11 +17,25 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
+def _positive_int(text):
+    try:
+        n = int(text)
+    except ValueError:
+        n = 0
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"must be a whole number >= 1 (got {text!r})")
+    return n
+
+
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(prog="python -m optim.run", description=__doc__.splitlines()[0])
     ap.add_argument("study", help="study file (YAML)")
     ap.add_argument("--out", help="output folder (default results/<study>/)")
     ap.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    ap.add_argument("--seed", type=int, help="seed of the search's samplers and multistart (repeatable with one worker)")
+    ap.add_argument("--resume", action="store_true", help="continue the stored search (re-runs interrupted trials)")
+    ap.add_argument("--storage", metavar="URL", help="optuna storage URL (default: journal file <out>/search/optuna.journal)")
+    ap.add_argument("--workers", type=_positive_int, default=1, metavar="N", help="worker processes for the search (default 1)")
     return ap.parse_args(argv)
 
 

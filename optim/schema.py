@@ -129,6 +129,18 @@ class CompareSpec(Strict):
     measures: list[Literal["total", "max_axle"]] = ["total", "max_axle"]
 
 
+class SearchSpec(Strict):
+    """Global search around the IPOPT optimum (``optim.stages.search``)."""
+
+    trials: Annotated[int, Field(gt=0)] = 200  # COMPLETE optuna trials to reach
+    timeout: Positive | None = None  # s, per run (a resumed run gets its own)
+    sampler: Literal["tpe", "cmaes", "random", "grid"] = "tpe"
+    multistart: Annotated[int, Field(ge=0)] = 8  # IPOPT starts spread over the bounds
+    spread: Literal["sobol", "lhs"] = "sobol"  # how the multistart starts are spread (scipy.stats.qmc)
+    polish: Annotated[int, Field(ge=0)] = 3  # best optuna trials polished by IPOPT
+    grid_points: Annotated[int, Field(ge=3)] | None = None  # per variable, 1-2 variable studies
+
+
 class StudySpec(Strict):
     study: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
     description: str = ""
@@ -138,3 +150,4 @@ class StudySpec(Strict):
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     compare: CompareSpec | None = None
+    search: SearchSpec | None = None

@@ -18,6 +18,7 @@ from models.presets import PRESETS
 from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
 from optim.errors import StudyError
 from optim.schema import StudySpec
+from optim.search import validate as search_checks
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
 
@@ -321,6 +322,7 @@ def _resolve(spec: StudySpec, errors) -> dict:
                 errors.append((("compare", "kinds"), "comparing fixed_path needs maneuver.radius"))
         if spec.design is None:
             errors.append((("compare",), "compare needs a design block to optimise"))
+    errors.extend(search_checks(spec))  # optim.search: needs a design, sampler dependencies
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,

@@ -1,0 +1,31 @@
+"""Global search around the IPOPT optimum: optuna trials, IPOPT multistart and polish.
+
+Modules, one job each:
+
+- ``samplers``: sampler name -> optuna sampler (``tpe``, ``cmaes``, ``random``, ``grid``)
+- ``storage``: where trials live (journal file by default, any optuna URL), fresh start
+  and the reclaim of trials an interrupted run left unfinished
+- ``evaluate``: one design -> objective, constraint violations or the reason it has no answer
+- ``worker``: one optuna worker (a process) running trials until the study has its count
+- ``multistart``: IPOPT from starts spread over the bounds, in worker processes
+- ``grid``: the dense grid of the objective for one- and two-variable studies
+- ``plots``: trial history and grid figures
+
+The stage that ties them together is ``optim.stages.search``.
+"""
+from __future__ import annotations
+
+
+def validate(spec) -> list[tuple[tuple, str]]:
+    """Semantic checks of the ``search`` block: (dotted location, message) pairs."""
+    if spec.search is None:
+        return []
+    errors = []
+    if spec.design is None:
+        errors.append((("search",), "search needs a design block (variables to search over)"))
+    from optim.search.samplers import availability
+
+    problem = availability(spec.search.sampler)
+    if problem:
+        errors.append((("search", "sampler"), problem))
+    return errors

@@ -1,0 +1,93 @@
+"""Figures of the search: trial history and, for one or two variables, the dense grid."""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from optim.plots import COLOURS, to_png  # noqa: E402
+
+MARKS = "*sDP^v"
+
+
+def search_figure(history: dict, grid: dict | None, optima: dict, f_best: float, title: str) -> bytes:
+    """Left: objective against trial number with best so far; right (1-2 variables): the grid.
+
+    ``history``: numbers, values (nan for failed), feasible (bool), params (list of dicts);
+    ``optima``: label -> (design dict, objective) marked on the grid panel.
+    """
+    panels = 2 if grid else 1
+    fig, axes = plt.subplots(1, panels, figsize=(7.0 * panels, 4.8), squeeze=False)
+    ax = axes[0, 0]
+    n = np.asarray(history["numbers"])
+    f = np.asarray(history["values"], float)
+    ok = np.asarray(history["feasible"], bool)
+    done = np.isfinite(f)
+    ax.plot(n[done & ok], f[done & ok], ".", ms=4, color=COLOURS[0], label="trial (feasible)")
+    if np.any(done & ~ok):
+        ax.plot(n[done & ~ok], f[done & ~ok], "x", ms=4, color="0.55", label="trial (breaks a constraint)")
+    if np.any(~done):
+        ax.plot(n[~done], np.full((~done).sum(), np.nanmax(f) if done.any() else f_best), "v", ms=4,
+                color=COLOURS[3], label="trial without an answer (no steady state)")
+    best = np.minimum.accumulate(np.where(done & ok, f, np.inf))
+    shown = np.isfinite(best)
+    ax.step(n[shown], best[shown], where="post", color=COLOURS[1], lw=1.8, label="best so far")
+    ax.axhline(f_best, color="k", ls="--", lw=1, label=f"reported optimum {f_best:.6g}")
+    if done.any():
+        lo, hi = f_best, np.nanpercentile(f[done], 90)
+        ax.set_ylim(lo - 0.05 * (hi - lo + 1e-12 * abs(lo)), hi + 0.05 * (hi - lo))
+    ax.set_xlabel("trial number")
+    ax.set_ylabel("objective [N m]")
+    ax.set_title(f"{title}: optuna trials")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    if grid:
+        ax = axes[0, 1]
+        names = grid["variables"]
+        params = history["params"]
+        if len(names) == 1:
+            x = np.asarray(grid["axes"][0])
+            g = np.asarray(grid["objective"], float)
+            feas = np.asarray(grid["feasible"], bool)
+            ax.plot(x, np.where(feas, g, np.nan), "-", color=COLOURS[0], lw=1.2, label=f"grid, {x.size} points")
+            if not feas.all():
+                ax.plot(x, np.where(~feas, g, np.nan), ":", color="0.55", lw=1.2, label="grid (breaks a constraint)")
+            px = np.array([p.get(names[0], np.nan) for p in params], float)
+            ax.plot(px[done], f[done], ".", ms=3, color=COLOURS[2], alpha=0.6, label="optuna trials")
+            for k, (label, (design, value)) in enumerate(optima.items()):
+                ax.plot([design[names[0]]], [value], MARKS[k % len(MARKS)], ms=10 - k, mfc="none", mew=1.6,
+                        color=COLOURS[(k + 3) % len(COLOURS)], label=f"{label}: {design[names[0]]:.6g}")
+            ax.set_xlabel(f"{names[0]} [{grid['units'][0]}]")
+            ax.set_ylabel("objective [N m]")
+            ax.set_ylim(*_zoom(g[feas] if feas.any() else g, f_best))
+        else:
+            x, y = (np.asarray(a) for a in grid["axes"])
+            g = np.asarray(grid["objective"], float)
+            feas = np.asarray(grid["feasible"], bool)
+            levels = np.quantile(g[np.isfinite(g)], np.linspace(0, 1, 16))
+            cs = ax.contourf(x, y, g.T, levels=np.unique(levels), cmap="viridis")
+            fig.colorbar(cs, ax=ax, label="objective [N m]")
+            if not feas.all():
+                ax.contourf(x, y, (~feas).T.astype(float), levels=[0.5, 1.5], colors="none", hatches=["//"])
+            px = np.array([[p.get(names[0], np.nan), p.get(names[1], np.nan)] for p in params], float)
+            ax.plot(px[:, 0], px[:, 1], ".", ms=3, color="w", alpha=0.7, label="optuna trials")
+            for k, (label, (design, value)) in enumerate(optima.items()):
+                ax.plot([design[names[0]]], [design[names[1]]], MARKS[k % len(MARKS)], ms=11 - k, mfc="none", mew=1.6,
+                        color=COLOURS[(k + 3) % len(COLOURS)], label=label)
+            ax.set_xlabel(f"{names[0]} [{grid['units'][0]}]")
+            ax.set_ylabel(f"{names[1]} [{grid['units'][1]}]")
+        ax.set_title(f"{title}: dense grid")
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.tight_layout()
+    return to_png(fig)
+
+
+def _zoom(values, f_best):
+    """y range showing the valley: from the optimum to a bit above, not the whole grid's spread."""
+    values = values[np.isfinite(values)]
+    hi = float(np.max(values))
+    lo = float(min(np.min(values), f_best))
+    return lo - 0.03 * (hi - lo), hi + 0.03 * (hi - lo)

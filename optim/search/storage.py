@@ -1,0 +1,192 @@
+"""Where the trials live, and what happens to them across runs.
+
+- Default: optuna's journal file storage at ``<out>/search/optuna.journal``
+  (``JournalStorage`` + ``JournalFileBackend``; each finished trial is
+  appended and fsynced, so a killed run loses nothing that finished).
+- ``--storage URL``: any optuna RDB URL (``sqlite:///file.db``,
+  ``postgresql+psycopg2://user@host:port/db``) or a ``*.journal`` path.
+
+Fresh start or resume (``prepare``):
+
+- without ``--resume`` the default journal is this run's own file: it is
+  deleted and the study starts fresh. A study of the same name in a
+  ``--storage`` is never deleted: the run refuses with a message (pass
+  ``--resume`` to continue or join it, or delete it with ``optuna delete-study``).
+- with ``--resume`` the stored trials are kept; ``reclaim`` then re-runs
+  what an interrupted run left unfinished (see there).
+
+Each worker tags its trials with ``worker = host:pid:start`` (user attribute)
+so a later run can tell a trial of a dead process from one still running.
+"""
+from __future__ import annotations
+
+import os
+import socket
+from pathlib import Path
+
+import optuna
+from optuna.trial import TrialState
+
+from optim.errors import StudyError
+
+JOURNAL = Path("search") / "optuna.journal"
+LOCK_GRACE = 5  # s: a journal lock older than this is stale (its holder was killed)
+
+
+def default_journal(out) -> Path:
+    return Path(out) / JOURNAL
+
+
+def is_journal(spec: str) -> bool:
+    return spec.endswith(".journal") and "://" not in spec
+
+
+def open_storage(spec: str):
+    """optuna storage from a journal path or an RDB URL (each process opens its own)."""
+    if is_journal(spec):
+        from optuna.storages.journal import JournalFileBackend, JournalFileSymlinkLock, JournalStorage
+
+        Path(spec).parent.mkdir(parents=True, exist_ok=True)
+        return JournalStorage(JournalFileBackend(spec, lock_obj=JournalFileSymlinkLock(spec, grace_period=LOCK_GRACE)))
+    return optuna.storages.RDBStorage(spec, engine_kwargs={"pool_pre_ping": True})
+
+
+def display(spec: str, out) -> str:
+    """The storage as the report shows it: a path relative to the results folder, or the URL without password."""
+    if is_journal(spec):
+        try:
+            return Path(spec).resolve().relative_to(Path(out).resolve()).as_posix()
+        except ValueError:
+            return Path(spec).name
+    from sqlalchemy.engine import make_url
+
+    return make_url(spec).render_as_string(hide_password=True)
+
+
+def repair_journal(path: Path) -> int:
+    """Cut a torn last line (a kill -9 during a write) and a stale lock; return bytes cut."""
+    lock = Path(str(path) + ".lock")
+    if lock.is_symlink() or lock.exists():
+        lock.unlink(missing_ok=True)
+    if not path.exists():
+        return 0
+    data = path.read_bytes()
+    if not data or data.endswith(b"\n"):
+        return 0
+    keep = data.rfind(b"\n") + 1
+    with open(path, "r+b") as fh:
+        fh.truncate(keep)
+    return len(data) - keep
+
+
+def prepare(spec: str, name: str, resume: bool, default: bool, fingerprint: str) -> dict:
+    """Make the storage ready for this run; return what was found (for the report).
+
+    Raises StudyError when a ``--storage`` already holds the study and
+    ``--resume`` was not given, or when the stored study came from a
+    different study file.
+    """
+    found = {"resumed": False, "stored_trials": 0, "journal_bytes_cut": 0}
+    if default and not resume:
+        for p in (Path(spec), Path(spec + ".lock")):
+            if p.is_symlink() or p.exists():
+                p.unlink()
+    if default and resume:
+        found["journal_bytes_cut"] = repair_journal(Path(spec))
+    storage = open_storage(spec)
+    try:
+        existing = {s.study_name: s for s in optuna.get_all_study_summaries(storage, include_best_trial=False)}
+    finally:
+        _close(storage)
+    if name in existing:
+        n = existing[name].n_trials
+        if not resume:
+            raise StudyError(
+                f"--storage {display(spec, '.')}: already holds study '{name}' ({n} trials): pass --resume to continue "
+                f"or join it, or delete it first (optuna delete-study --storage URL --study-name {name})")
+        stored = existing[name].user_attrs.get("fingerprint")
+        if stored is not None and stored != fingerprint:
+            raise StudyError(
+                f"--resume: the stored study '{name}' was made from a different study file or search block; "
+                "run without --resume to start fresh" + ("" if default else " (after deleting it from the storage)"))
+        found.update(resumed=True, stored_trials=n)
+    return found
+
+
+def _close(storage):
+    if isinstance(storage, optuna.storages.RDBStorage):
+        storage.engine.dispose()
+
+
+# ---------------------------------------------------------------- workers and orphans
+def _start_time(pid: int) -> str | None:
+    """Process start time (clock ticks since boot) from /proc, None where unknown."""
+    try:
+        with open(f"/proc/{pid}/stat", "rb") as fh:
+            stat = fh.read()
+    except OSError:
+        return None
+    return stat.rsplit(b")", 1)[1].split()[19].decode()
+
+
+def worker_id() -> str:
+    pid = os.getpid()
+    return f"{socket.gethostname()}:{pid}:{_start_time(pid) or '-'}"
+
+
+def worker_alive(worker: str | None) -> bool | None:
+    """True/False for a worker on this host, None for another host (cannot tell)."""
+    if not worker:
+        return None
+    host, pid, start = worker.rsplit(":", 2)
+    if host != socket.gethostname():
+        return None
+    pid = int(pid)
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    now = _start_time(pid)
+    return start == "-" or now is None or now == start  # a new process under an old pid is not it
+
+
+def holds_budget(trial) -> bool:
+    """Does a RUNNING trial still hold one of the study's trial slots? (Not if its worker is dead.)"""
+    return worker_alive(trial.user_attrs.get("worker")) is not False
+
+
+def reclaim(study, labels) -> dict:
+    """Re-run what an interrupted run left unfinished; never count it, never drop it.
+
+    1. RUNNING trials whose worker process on this host is gone (kill -9),
+       or that have no worker tag at all, are marked FAIL (user attribute
+       ``interrupted``). RUNNING trials of live workers or of other hosts
+       are left alone (another machine may still be working on them).
+    2. Every FAIL trial without a ``failure_reason`` (interrupted by kill -9
+       or Ctrl-C - a design without a steady state carries its reason) and
+       with its parameters complete is enqueued again with the same
+       parameters (``study.enqueue_trial``, user attribute ``rerun_of``),
+       unless an earlier resume already did.
+
+    COMPLETE trials are untouched, so no finished trial is repeated.
+    """
+    marked = []
+    for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
+        worker = t.user_attrs.get("worker")
+        if worker is None or worker_alive(worker) is False:
+            study._storage.set_trial_user_attr(t._trial_id, "interrupted", True)
+            study.tell(t.number, state=TrialState.FAIL, skip_if_finished=True)
+            marked.append(t.number)
+    trials = study.get_trials(deepcopy=False)
+    rerun = {t.user_attrs.get("rerun_of") for t in trials}
+    enqueued = []
+    for t in trials:
+        if t.state != TrialState.FAIL or "failure_reason" in t.user_attrs or t.number in rerun:
+            continue
+        if not all(label in t.params for label in labels):
+            continue  # stopped before its design was drawn: nothing was lost
+        study.enqueue_trial({k: t.params[k] for k in labels}, user_attrs={"rerun_of": t.number})
+        enqueued.append(t.number)
+    return {"marked_failed": marked, "enqueued": enqueued}

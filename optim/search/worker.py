@@ -1,0 +1,176 @@
+"""One optuna worker: runs trials on a shared storage until the study has its count.
+
+A worker is a process (``run`` in the main process for one worker, or in
+``spawn``-ed child processes for ``--workers N``); it rebuilds the problem
+from the study file, so nothing casadi crosses a process boundary.
+
+Counting: the study is done when it holds ``trials`` COMPLETE trials. Before
+a trial evaluates its design it claims a slot: if the COMPLETE trials plus
+the earlier trials still RUNNING on live workers already fill the count it
+waits (one of them may yet fail) or, once the count is reached, ends as
+PRUNED (user attribute ``surplus``, never evaluated) and stops its worker. So
+several workers on one storage end with exactly ``trials`` COMPLETE.
+
+A design without a steady state, or with non-finite values, ends FAIL with
+its ``failure_reason`` (user attribute) and the search goes on; such trials
+do not count towards ``trials``. A worker stops early when the failures
+alone exceed ``trials`` (the bounds hold almost no valid design).
+
+Test hook: the environment variable ``OPTIM_SEARCH_TRIAL_DELAY`` [s] makes
+every trial sleep that long, so a test can kill a run in the middle of one.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import sys
+import time
+from dataclasses import dataclass
+
+import optuna
+from optuna.trial import TrialState
+
+from optim.search import samplers, storage
+
+WAIT = 0.01  # s between looks at the storage while earlier trials hold the last slots
+
+
+@dataclass
+class WorkerArgs:
+    study_path: str
+    study_sha256: str
+    storage: str  # journal path or URL
+    study_name: str
+    sampler: str
+    seed: int | None
+    trials: int
+    timeout: float | None = None
+    progress: bool = False  # tqdm bar (the single in-process worker)
+
+
+def die_with_parent() -> None:
+    """Linux: this process gets SIGKILL when its parent dies (a killed run leaves no worker behind)."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        try:
+            ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+        except OSError:
+            pass
+
+
+def load_problem(study_path: str, sha256: str):
+    from optim.errors import StudyError
+    from optim.problem import build_problem
+    from optim.study import load_study
+
+    study = load_study(study_path)
+    if study.source["sha256"] != sha256:
+        raise StudyError(f"{study_path}: the study file changed while the run was going on")
+    return build_problem(study)
+
+
+def space_of(problem) -> dict:
+    return {v.label: tuple(v.bounds) for v in problem.variables}
+
+
+class _Objective:
+    def __init__(self, problem, trials):
+        from optim.search.evaluate import Evaluator
+
+        self.evaluator = Evaluator(problem)
+        self.space = space_of(problem)
+        self.trials = trials
+        self.worker = storage.worker_id()
+        self.delay = float(os.environ.get("OPTIM_SEARCH_TRIAL_DELAY", "0") or 0)
+
+    def claim(self, study, trial) -> bool:
+        """Wait for a free slot; False once the count is reached (the trial is surplus)."""
+        while True:
+            complete, earlier = 0, 0
+            for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.RUNNING)):
+                if t.state == TrialState.COMPLETE:
+                    complete += 1
+                elif t.number < trial.number and storage.holds_budget(t):
+                    earlier += 1
+            if complete >= self.trials:
+                return False
+            if complete + earlier < self.trials:
+                return True
+            time.sleep(WAIT)
+
+    def __call__(self, trial):
+        trial.set_user_attr("worker", self.worker)
+        if not self.claim(trial.study, trial):
+            trial.set_user_attr("surplus", True)
+            trial.study.stop()
+            raise optuna.TrialPruned("the study already has its trials")
+        x = [trial.suggest_float(name, lo, hi) for name, (lo, hi) in self.space.items()]
+        if self.delay:
+            time.sleep(self.delay)
+        res = self.evaluator(x)
+        if res.reason is not None:
+            trial.set_user_attr("failure_reason", res.reason)
+            return float("nan")  # optuna: FAIL
+        worst = max(range(len(res.violations)), key=res.violations.__getitem__, default=None)
+        violation = res.violations[worst] if worst is not None else 0.0
+        trial.set_constraint("max_violation", violation)  # optuna: feasible when <= 0
+        if violation > 0:
+            trial.set_user_attr("violated", self.evaluator.labels[worst])
+        return res.value
+
+
+def _stop_when_done(trials):
+    def callback(study, frozen):
+        done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.FAIL))
+        complete = sum(t.state == TrialState.COMPLETE for t in done)
+        failed = sum("failure_reason" in t.user_attrs for t in done)
+        if complete >= trials or failed > trials:
+            study.stop()
+    return callback
+
+
+def open_study(args: WorkerArgs, worker_index: int = 0, problem=None):
+    problem = problem or load_problem(args.study_path, args.study_sha256)
+    seed = None if args.seed is None else args.seed + worker_index
+    sampler = samplers.make(args.sampler, space_of(problem), seed, args.trials)
+    study = optuna.load_study(study_name=args.study_name, storage=storage.open_storage(args.storage), sampler=sampler)
+    return study, problem
+
+
+def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
+    """Run trials until the study holds ``args.trials`` COMPLETE trials (or the timeout)."""
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    study, problem = open_study(args, worker_index, problem)
+    objective = _Objective(problem, args.trials)
+    callbacks = [_stop_when_done(args.trials)]
+    bar = None
+    if args.progress:
+        from tqdm import tqdm
+
+        done = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+        bar = tqdm(total=args.trials, initial=min(done, args.trials), desc="optuna trials", unit="trial",
+                   disable=None, leave=False)
+
+        def tick(study, frozen):
+            if frozen.state == TrialState.COMPLETE:
+                bar.update(1)
+        callbacks.append(tick)
+    if _complete(study) < args.trials:
+        try:
+            study.optimize(objective, n_trials=None, timeout=args.timeout, callbacks=callbacks, gc_after_trial=False)
+        finally:
+            if bar is not None:
+                bar.close()
+
+
+def _complete(study) -> int:
+    return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+
+
+def child_main(args: WorkerArgs, worker_index: int) -> None:
+    """Entry point of a spawned worker process."""
+    die_with_parent()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and ends its workers
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
+    run(args, worker_index)

@@ -1,0 +1,346 @@
+"""Stage ``search``: is the IPOPT optimum the best design within the bounds?
+
+Evidence, all from the same casadi problem (``optim.problem.build_problem``):
+
+1. optuna trials over the design variables (``optim.search.worker``), stored
+   as they finish (journal file or ``--storage URL``), resumable, in
+   ``--workers`` processes;
+2. IPOPT from ``multistart`` starts spread over the bounds and from the
+   ``polish`` best optuna trials, in worker processes;
+3. for one or two variables, a dense grid of the objective.
+
+The reported optimum is the best feasible IPOPT result of the core's run from
+the baseline, the multistart and the polish. Local results agree when within
+``AGREE`` relative of it; sampled points (optuna trials, grid points) cannot
+reach it exactly and disagree only when one is better than it by more than
+``AGREE`` (then IPOPT missed a better design).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing as mp
+import time
+from pathlib import Path
+
+import numpy as np
+
+from optim.problem import build_problem
+from optim.search import grid as grid_mod
+from optim.search import multistart, storage, worker
+from optim.search.plots import search_figure
+from optim.stages import Stage
+
+KEY = "search"
+AGREE = 1e-6  # relative
+POLL = 0.5  # s, progress of several workers
+
+
+def applies(study) -> bool:
+    return "search" in study.spec and bool(study.variables)
+
+
+def fingerprint(study) -> str:
+    """What the stored trials depend on: vehicle, maneuver, design, objective, sampler."""
+    spec = study.spec
+    key = {k: spec.get(k) for k in ("vehicle", "maneuver", "design", "objective")}
+    key["sampler"] = spec["search"].get("sampler", "tpe")
+    return hashlib.sha256(json.dumps(key, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def _settings(study, options) -> dict:
+    s = {"trials": 200, "timeout": None, "sampler": "tpe", "multistart": 8, "spread": "sobol", "polish": 3, "grid_points": None}
+    s.update(study.spec["search"])
+    s["seed"] = options.get("seed")
+    s["workers"] = max(1, int(options.get("workers") or 1))
+    s["resume"] = bool(options.get("resume"))
+    return s
+
+
+# ---------------------------------------------------------------- running the trials
+def run_trials(args: worker.WorkerArgs, workers: int, problem=None) -> None:
+    """One worker in this process, or ``workers`` spawned processes (each with its own storage connection)."""
+    if workers == 1:
+        worker.run(args, 0, problem)
+        return
+    import optuna
+    from optuna.trial import TrialState
+    from tqdm import tqdm
+
+    ctx = mp.get_context("spawn")
+    procs = [ctx.Process(target=worker.child_main, args=(args, k), name=f"optuna-worker-{k}") for k in range(workers)]
+    for p in procs:
+        p.start()
+    study = optuna.load_study(study_name=args.study_name, storage=storage.open_storage(args.storage))
+    bar = tqdm(total=args.trials, desc=f"optuna trials ({workers} workers)", unit="trial", disable=None, leave=False)
+    try:
+        while any(p.is_alive() for p in procs):
+            n = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
+            bar.update(min(n, args.trials) - bar.n)
+            for p in procs:
+                p.join(timeout=POLL / workers)
+    except BaseException:
+        for p in procs:
+            p.terminate()
+        for p in procs:
+            p.join()
+        raise
+    finally:
+        bar.close()
+    bad = [(p.name, p.exitcode) for p in procs if p.exitcode != 0]
+    if bad:
+        raise RuntimeError("search worker(s) failed: " + ", ".join(f"{n} exit code {c}" for n, c in bad))
+
+
+def trial_table(study, labels) -> tuple[dict, dict]:
+    """History for results.json and the counts of each kind of trial."""
+    from optuna.trial import TrialState
+
+    from optim.search.evaluate import FEASIBLE_TOL
+
+    trials = study.get_trials(deepcopy=False)
+    rows, counts = [], {"complete": 0, "feasible": 0, "infeasible": 0, "failed": 0, "interrupted": 0, "reruns": 0,
+                        "surplus": 0, "running": 0, "waiting": 0}
+    for t in trials:
+        ua = t.user_attrs
+        feasible = t.state == TrialState.COMPLETE and all(v <= FEASIBLE_TOL for v in t.constraints.values())
+        counts["reruns"] += "rerun_of" in ua and t.state == TrialState.COMPLETE
+        if t.state == TrialState.COMPLETE:
+            counts["complete"] += 1
+            counts["feasible" if feasible else "infeasible"] += 1
+        elif t.state == TrialState.FAIL:
+            counts["failed" if "failure_reason" in ua else "interrupted"] += 1
+        elif t.state == TrialState.PRUNED:
+            counts["surplus"] += 1
+        elif t.state == TrialState.RUNNING:
+            counts["running"] += 1
+        elif t.state == TrialState.WAITING:
+            counts["waiting"] += 1
+        if t.state in (TrialState.COMPLETE, TrialState.FAIL) and all(k in t.params for k in labels):
+            rows.append({
+                "number": t.number,
+                "state": t.state.name,
+                "params": {k: t.params[k] for k in labels},
+                "value": t.value if t.state == TrialState.COMPLETE else float("nan"),
+                "feasible": feasible,
+                "max_violation": max(t.constraints.values(), default=0.0) if t.state == TrialState.COMPLETE else None,
+                "violated": ua.get("violated"),
+                "reason": ua.get("failure_reason") or ("interrupted" if "failure_reason" not in ua and t.state == TrialState.FAIL else None),
+                "rerun_of": ua.get("rerun_of"),
+                "worker": ua.get("worker"),
+            })
+    return rows, counts
+
+
+# ---------------------------------------------------------------- the stage
+def run(study, results, ctx) -> Stage:
+    import optuna
+
+    s = _settings(study, ctx.options)
+    problem = build_problem(study)
+    labels = [v.label for v in problem.variables]
+    path = str(Path(study.source["path"]).resolve())
+    sha = study.source["sha256"]
+    default = not ctx.options.get("storage")
+    spec = str(storage.default_journal(ctx.out)) if default else ctx.options["storage"]
+    fp = fingerprint(study)
+    found = storage.prepare(spec, study.name, s["resume"], default, fp)
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    store = storage.open_storage(spec)
+    ostudy = optuna.create_study(study_name=study.name, storage=store, direction="minimize", load_if_exists=True)
+    if not found["resumed"]:
+        ostudy.set_user_attr("fingerprint", fp)
+        ostudy.set_user_attr("sampler", s["sampler"])
+    reclaimed = storage.reclaim(ostudy, labels) if found["resumed"] else {"marked_failed": [], "enqueued": []}
+    args = worker.WorkerArgs(path, sha, spec, study.name, s["sampler"], s["seed"], s["trials"], s["timeout"], progress=True)
+    t0 = time.perf_counter()
+    run_trials(args, s["workers"], problem if s["workers"] == 1 else None)
+    search_time = time.perf_counter() - t0
+    history, counts = trial_table(ostudy, labels)
+
+    feasible = sorted((r for r in history if r["feasible"]), key=lambda r: r["value"])
+    best_trial = feasible[0] if feasible else None
+    polish_from, seen = [], set()
+    for r in feasible:
+        key = tuple(round(r["params"][k], 12) for k in labels)
+        if key not in seen:
+            seen.add(key)
+            polish_from.append(r)
+        if len(polish_from) >= s["polish"]:
+            break
+    starts = multistart.spread(problem.lower, problem.upper, s["multistart"], s["spread"], s["seed"])
+    x_polish = np.array([[r["params"][k] for k in labels] for r in polish_from]).reshape(-1, len(labels))
+    t1 = time.perf_counter()
+    runs = multistart.solve_starts(path, sha, np.vstack([starts, x_polish]) if len(x_polish) else starts, s["workers"])
+    ipopt_time = time.perf_counter() - t1
+    ms_runs, polish_runs = runs[:len(starts)], runs[len(starts):]
+    for r, trial in zip(polish_runs, polish_from):
+        r["trial"] = trial["number"]
+    grid = grid_mod.dense_grid(problem, s["grid_points"])
+
+    core = results["optimum"]
+    core_run = {"x": [core["design"][k] for k in labels], "fun": core["objective"], "status": core["solver"]["status"],
+                "success": core["solver"]["success"], "feasible": _core_feasible(problem, core), "x0": core["solver"]["x0"]}
+    data = {
+        "settings": {k: s[k] for k in ("trials", "timeout", "sampler", "multistart", "spread", "polish", "seed", "workers")},
+        "storage": storage.display(spec, ctx.out),
+        "resume": {**found, **reclaimed},
+        "trial_counts": counts,
+        "search_time": search_time,
+        "ipopt_time": ipopt_time,
+        "trials": history,
+        "multistart": ms_runs,
+        "polish": polish_runs,
+        "grid": grid,
+    }
+    data.update(compare(labels, core_run, ms_runs, polish_runs, best_trial, grid))
+    markdown = report_section(study, data, labels)
+    optima = {}
+    for row in data["candidates"]:
+        if row["objective"] is not None and np.isfinite(row["objective"]):
+            optima[row["source"]] = (row["design"], row["objective"])
+    fig = search_figure(
+        {"numbers": [r["number"] for r in history], "values": [r["value"] for r in history],
+         "feasible": [r["feasible"] for r in history], "params": [r["params"] for r in history]},
+        grid, optima, data["best"]["objective"], study.name)
+    return Stage(data=data, markdown=markdown, figures={"search.png": fig})
+
+
+def _core_feasible(problem, core) -> bool:
+    from optim.search.evaluate import Evaluator
+
+    return Evaluator(problem)([core["design"][v.label] for v in problem.variables]).feasible
+
+
+def _design(labels, x):
+    return {k: float(v) for k, v in zip(labels, x)}
+
+
+def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid) -> dict:
+    """Candidates side by side, the reported optimum and where they disagree."""
+    ipopt = [("IPOPT from the baseline", core_run)] + [(f"IPOPT multistart {i + 1}", r) for i, r in enumerate(ms_runs)] \
+        + [(f"IPOPT polish of trial {r['trial']}", r) for r in polish_runs]
+    good = [(name, r) for name, r in ipopt if r["success"] and r["feasible"] and np.isfinite(r["fun"])]
+    if not good:  # nothing converged to a feasible point: report the best any of them reached
+        good = [(name, r) for name, r in ipopt if np.isfinite(r["fun"])] or ipopt[:1]
+    best_name, best = min(good, key=lambda nr: nr[1]["fun"])
+    f_best = float(best["fun"])
+
+    def rel(f):
+        return (f - f_best) / abs(f_best) if f_best else f - f_best
+
+    rows, issues = [], []
+
+    def local_row(source, r, extra=""):
+        d = rel(r["fun"]) if np.isfinite(r["fun"]) else float("nan")
+        ok = r["success"] and r["feasible"] and abs(d) <= AGREE
+        rows.append({"source": source, "kind": "local", "design": _design(labels, r["x"]), "objective": float(r["fun"]),
+                     "relative_difference": d, "status": r["status"] + ("" if r["feasible"] else ", infeasible"),
+                     "agrees": bool(ok), "note": extra})
+        if not ok:
+            issues.append(f"{source} differs from the reported optimum by {d:+.3g} relative ({r['status']}{'' if r['feasible'] else ', infeasible'})")
+
+    local_row("IPOPT from the baseline", core_run)
+    for group, runs in (("IPOPT multistart", ms_runs), ("IPOPT polish", polish_runs)):
+        if not runs:
+            continue
+        fine = [r for r in runs if r["success"] and r["feasible"] and np.isfinite(r["fun"])]
+        pick = min(fine or runs, key=lambda r: r["fun"] if np.isfinite(r["fun"]) else np.inf)
+        reached = sum(abs(rel(r["fun"])) <= AGREE for r in fine)
+        label = f"{group} (best of {len(runs)})" + (f", from trial {pick['trial']}" if "trial" in pick else "")
+        local_row(label, pick, f"{reached} of {len(runs)} runs reach the optimum")
+
+    def sampled_row(source, design, f, status, note):
+        d = rel(f)
+        ok = d >= -AGREE
+        rows.append({"source": source, "kind": "sampled", "design": design, "objective": float(f), "relative_difference": d,
+                     "status": status, "agrees": bool(ok), "note": note})
+        if not ok:
+            issues.append(f"{source} is better than the reported optimum by {-d:.3g} relative: IPOPT missed a better design")
+
+    if best_trial is not None:
+        sampled_row(f"optuna best trial {best_trial['number']}", best_trial["params"], best_trial["value"], "COMPLETE", "sampled")
+    if grid is not None and "best" in grid:
+        design = grid["best"]["design"]
+        steps = [abs(design[k] - best["x"][i]) / st for i, (k, st) in enumerate(zip(labels, grid["step"]))]
+        near = max(steps) <= 1.0 + 1e-9
+        sampled_row(f"grid best ({grid['points_per_variable']} points per variable)", design, grid["best"]["objective"],
+                    "feasible grid point",
+                    f"{max(steps):.2g} grid steps from the optimum" + ("" if near else " (NOT within one step)"))
+        if not near:
+            rows[-1]["agrees"] = False
+            issues.append(f"the grid's best point lies {max(steps):.3g} grid steps from the reported optimum's design")
+    return {
+        "best": {"source": best_name, "design": _design(labels, best["x"]), "objective": f_best, "status": best["status"]},
+        "candidates": rows,
+        "agreement": {"tolerance": AGREE, "agree": not issues, "issues": issues,
+                      "core_is_best": abs(rel(core_run["fun"])) <= AGREE},
+    }
+
+
+# ---------------------------------------------------------------- report
+def _fmt(v, digits=6):
+    if v is None or (isinstance(v, float) and not np.isfinite(v)):
+        return "-"
+    return f"{v:.{digits}g}"
+
+
+def report_section(study, data, labels) -> str:
+    s, c, best = data["settings"], data["trial_counts"], data["best"]
+    lines = ["## Global search", ""]
+    lines.append(
+        f"optuna `{s['sampler']}` sampler, {c['complete']} COMPLETE trials of {s['trials']} asked"
+        f" (seed {s['seed'] if s['seed'] is not None else 'none'}, {s['workers']} worker process{'es' if s['workers'] > 1 else ''}, "
+        f"storage `{data['storage']}`, {data['search_time']:.1f} s); IPOPT from {s['multistart']} {s['spread']} starts "
+        f"and polishing the {len(data['polish'])} best trials ({data['ipopt_time']:.1f} s).")
+    lines.append("")
+    lines.append(f"Trials: {c['feasible']} feasible, {c['infeasible']} breaking a handling constraint, "
+                 f"{c['failed']} without an answer (no steady state or non-finite values, recorded with the reason), "
+                 f"{c['interrupted']} interrupted (re-run: {c['reruns']} of them completed), {c['surplus']} surplus (never evaluated).")
+    r = data["resume"]
+    if r["resumed"]:
+        lines.append("")
+        lines.append(f"Resumed a stored study of {r['stored_trials']} trials: {len(r['marked_failed'])} left RUNNING by the "
+                     f"interrupted run marked FAIL, {len(r['enqueued'])} interrupted trials enqueued again with their parameters.")
+    lines.append("")
+    lines.append(f"**Reported optimum** ({best['source']}): "
+                 + ", ".join(f"{k} = {_fmt(v, 8)}" for k, v in best["design"].items())
+                 + f", objective {_fmt(best['objective'], 10)} N m.")
+    lines.append("")
+    header = ["source"] + labels + ["objective [N m]", "relative difference", "status", "agrees", "note"]
+    lines.append("| " + " | ".join(header) + " |")
+    lines.append("|" + "---|" * len(header))
+    for row in data["candidates"]:
+        lines.append("| " + " | ".join([row["source"]] + [_fmt(row["design"].get(k), 8) for k in labels]
+                                       + [_fmt(row["objective"], 10), f"{row['relative_difference']:+.2e}", row["status"],
+                                          "yes" if row["agrees"] else "**no**", row["note"]]) + " |")
+    lines.append("")
+    a = data["agreement"]
+    lines.append(f"Local results (IPOPT) agree when within {a['tolerance']:g} relative of the reported optimum; sampled "
+                 "points (optuna trials, grid points) cannot reach it exactly and agree when none is better than it by more "
+                 f"than {a['tolerance']:g} relative (and the grid's best point lies within one grid step of it).")
+    lines.append("")
+    if a["agree"]:
+        lines.append(f"**All agree**: no start, trial or grid point found a better design than the reported optimum (within {a['tolerance']:g} relative).")
+    else:
+        lines.append("**They disagree beyond the tolerance:**")
+        lines += [f"- {i}" for i in a["issues"]]
+    if not a["core_is_best"]:
+        lines.append("")
+        lines.append("The core's optimum (IPOPT from the baseline) is **not** the best design found; use the reported optimum above.")
+    runs = [("multistart", i + 1, r) for i, r in enumerate(data["multistart"])] + [("polish", r["trial"], r) for r in data["polish"]]
+    if runs:
+        lines += ["", "Every IPOPT run of the search:", ""]
+        head = ["run", "start"] + labels + ["objective [N m]", "status", "iterations", "feasible"]
+        lines.append("| " + " | ".join(head) + " |")
+        lines.append("|" + "---|" * len(head))
+        for kind, k, r in runs:
+            start = ", ".join(_fmt(v, 4) for v in r["x0"])
+            lines.append("| " + " | ".join([f"{kind} {k}" if kind == "multistart" else f"polish of trial {k}", start]
+                                           + [_fmt(v, 8) for v in r["x"]]
+                                           + [_fmt(r["fun"], 10), r["status"], str(r["iterations"]), "yes" if r["feasible"] else "no"]) + " |")
+    g = data["grid"]
+    if g is not None:
+        lines += ["", f"Dense grid: {g['points_per_variable']} points per variable over the bounds, {g['n_feasible']} feasible."]
+    lines += ["", "![optuna trial history and dense grid](search.png)"]
+    return "\n".join(lines)

@@ -1,0 +1,26 @@
+study: heavy_passenger_vehicle_search
+description: >
+  Is the steering relation of the heavy passenger vehicle's second axle the
+  best within its bounds? The 4-axle vehicle drives a 100 m circle at
+  20-100 km/h (fixed_path); the worst axle's wear (max_axle) is minimised over
+  the steer gain of axle front2 with the understeer gradient kept within 25 %
+  of the original. optuna (TPE), IPOPT from 8 Sobol starts, IPOPT polishing
+  the 3 best trials and a dense grid give the evidence.
+vehicle:
+  preset: heavy_passenger_vehicle
+maneuver:
+  kind: fixed_path
+  radius: 100.0          # m
+  speeds_kmh: [20, 40, 60, 80, 100]
+design:
+  variables:
+    - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+  constraints:
+    - {metric: understeer_gradient, max_rel_change: 0.25}
+objective:
+  measure: max_axle
+search:
+  trials: 200
+  sampler: tpe
+  multistart: 8
+  polish: 3
