@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-FEASIBLE_TOL = 1e-7  # violation still counted feasible (IPOPT meets constraints to ~1e-9)
+FEASIBLE_TOL = 1e-5  # relative violation still counted feasible (IPOPT meets small unscaled constraints only to ~1e-5 relative)
 
 
 @dataclass

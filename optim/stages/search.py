@@ -224,6 +224,8 @@ def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid) -> dict:
     if not good:  # nothing converged to a feasible point: report the best any of them reached
         good = [(name, r) for name, r in ipopt if np.isfinite(r["fun"])] or ipopt[:1]
     best_name, best = min(good, key=lambda nr: nr[1]["fun"])
+    if good[0][0] == ipopt[0][0] and good[0][1]["fun"] <= best["fun"] + AGREE * abs(best["fun"]):
+        best_name, best = good[0]  # the core's optimum, unless another run beats it beyond the tolerance
     f_best = float(best["fun"])
 
     def rel(f):
@@ -321,7 +323,8 @@ def report_section(study, data, labels) -> str:
                  f"than {a['tolerance']:g} relative (and the grid's best point lies within one grid step of it).")
     lines.append("")
     if a["agree"]:
-        lines.append(f"**All agree**: no start, trial or grid point found a better design than the reported optimum (within {a['tolerance']:g} relative).")
+        what = "no IPOPT start, optuna trial or grid point" if data["grid"] is not None else "no IPOPT start or optuna trial"
+        lines.append(f"**All agree**: {what} found a better design than the reported optimum (beyond {a['tolerance']:g} relative).")
     else:
         lines.append("**They disagree beyond the tolerance:**")
         lines += [f"- {i}" for i in a["issues"]]
