@@ -68,7 +68,7 @@ def heavy_passenger_vehicle() -> Vehicle:
     - tyres 315/80R22.5, PAC2002 truck tyre of Chrono
       (``CityBus_Pac02Tire.tir``: FNOMIN 35 kN, PKY1 -10.289, PKY2 3.3343):
       two single tyres on each front axle, four (twin) tyres on each tandem
-      axle, each at its static load: 366.4 and 386.5 kN/rad.
+      axle, each at its static load: 366.2 and 386.3 kN/rad.
     - steering relation kinematic, turn centre on the tandem's centre line
       (``kinematic_steer_gain``): s_2 = 0.6937 (the MAN steer limits' ratio,
       28.37/39.0 = 0.727, is close).

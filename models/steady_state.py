@@ -65,10 +65,10 @@ def model_function(n_axles: int, kind: str) -> ca.Function:
 
 
 def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=1.0) -> dict:
-    """Outputs at each of ``speeds``: scalars as length-n_speeds lists, per-axle as n_speeds x n_axles.
+    """Outputs at each of ``speeds``, horizontally stacked over the speeds.
 
-    ``p`` may be symbolic; then values are casadi expressions (horizontally
-    stacked over speeds: per-axle outputs are n_axles x n_speeds matrices).
+    Scalar outputs come back as 1 x n_speeds and per-axle outputs as
+    n_axles x n_speeds casadi matrices (DM for numeric ``p``, SX for symbolic).
     """
     n = p.x.shape[0]
     f = model_function(n, kind).map(len(speeds))

@@ -31,6 +31,7 @@ class NlpConstraint:
     lower: float
     upper: float
     kind: str = "handling"  # handling | stability | epigraph | load
+    scale: float = 1.0  # expr, lower and upper are divided by it (IPOPT sees numbers near 1)
 
 
 @dataclass
@@ -70,8 +71,8 @@ class Problem:
         return ca.Function("outputs", [self.d], [self.outputs[k] for k in OUTPUTS], ["d"], list(OUTPUTS))
 
     def handling_function(self) -> ca.Function:
-        """d -> every constraint expression (handling, stability, loads), for feasibility checks."""
-        g = [c.expr for c in self.constraints if c.kind != "epigraph"]
+        """d -> every constraint expression (handling, stability, loads) in its own units."""
+        g = [c.expr * c.scale for c in self.constraints if c.kind != "epigraph"]
         return ca.Function("constraints", [self.d], [ca.vertcat(*g) if g else ca.SX(0, 1)])
 
 
@@ -118,7 +119,8 @@ def build_problem(study, kind: str | None = None, measure: str | None = None) ->
         if c.max_rel_change is not None:
             lo = max(lo, ref - c.max_rel_change * abs(ref))
             hi = min(hi, ref + c.max_rel_change * abs(ref))
-        constraints.append(NlpConstraint(c.label, expr, lo, hi))
+        scale = abs(ref) if ref else 1.0
+        constraints.append(NlpConstraint(c.label, expr / scale, lo / scale, hi / scale, scale=scale))
     if variables:
         v_top = max(maneuver.speeds)
         margin0 = float(stability_margin(p0, v_top))

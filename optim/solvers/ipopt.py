@@ -103,6 +103,7 @@ def _active_constraints(problem, g):
                 continue
             for side, bound in (("lower", c.lower), ("upper", c.upper)):
                 if _near(gj, bound):
-                    out.append({"constraint": c.label, "element": j, "side": side, "bound": float(bound), "value": float(gj)})
+                    out.append({"constraint": c.label, "element": j, "side": side,
+                                "bound": float(bound * c.scale), "value": float(gj * c.scale)})
         i += n
     return out

@@ -1,0 +1,100 @@
+"""``python -m optim.run``: what it writes for a good study, and that bad input writes nothing."""
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from optim import output
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run_cli(*args, cwd=None):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", "optim.run", *map(str, args)], capture_output=True, text=True,
+                          cwd=cwd or ROOT, env=env, timeout=300)
+
+
+@pytest.fixture(scope="module")
+def heavy(tmp_path_factory):
+    out = tmp_path_factory.mktemp("heavy")
+    proc = run_cli(ROOT / "studies" / "heavy_passenger_vehicle.yaml", "--out", out)
+    assert proc.returncode == 0, proc.stderr
+    return out, json.loads((out / "results.json").read_text())
+
+
+def test_writes_results_report_plots_and_provenance(heavy):
+    out, _ = heavy
+    for name in ("results.json", "report.md", "wear_vs_speed.png", "objective_scan.png", "study_resolved.json"):
+        assert (out / name).is_file(), name
+    prov = json.loads((out / "study_resolved.json").read_text())["provenance"]
+    assert len(prov["study_sha256"]) == 64 and "casadi" in prov["packages"]
+    assert not list(out.glob(".*.tmp"))
+
+
+def test_results_json_layout_and_units(heavy):
+    _, res = heavy
+    assert res["study"] == "heavy_passenger_vehicle"
+    assert set(res["vehicle"]) >= {"mass", "yaw_inertia", "reference_load", "axles"}
+    assert set(res["vehicle"]["axles"][0]) >= {"name", "x", "cornering_stiffness", "load", "steer"}
+    speeds = res["maneuver"]["speeds"]
+    assert speeds[0] == pytest.approx(20 / 3.6)  # m/s, not km/h
+    n_axles = len(res["vehicle"]["axles"])
+    for block in ("baseline", "optimum"):
+        b = res[block]
+        for key in ("steer", "beta", "yaw_rate"):
+            assert len(b[key]) == len(speeds)
+        for key in ("slip_angles", "lateral_forces", "wear"):
+            assert len(b[key]) == len(speeds) and len(b[key][0]) == n_axles
+        assert isinstance(b["objective"], float)
+    opt = res["optimum"]
+    assert set(opt["solver"]) >= {"name", "status", "iterations", "wall_time"}
+    assert opt["solver"]["status"] == "Solve_Succeeded"
+    assert "steer[front2]" in opt["design"]
+    assert opt["vehicle"]["axles"][1]["steer"] == pytest.approx(opt["design"]["steer[front2]"])
+    # fixed_path: every speed drives the 100 m circle, omega = V / R
+    assert res["baseline"]["yaw_rate"] == pytest.approx([v / 100.0 for v in speeds])
+
+
+def test_report_reads_without_json(heavy):
+    out, res = heavy
+    text = (out / "report.md").read_text()
+    for needle in ("## Vehicle", "## Optimum", "## Handling", "understeer_gradient", "step_steer", "fixed_path", "max_axle"):
+        assert needle in text
+    assert f"{res['optimum']['design']['steer[front2]']:.4f}" in text
+
+
+def test_bad_study_exits_nonzero_with_lines_and_writes_nothing(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((ROOT / "studies" / "heavy_passenger_vehicle.yaml").read_text()
+                   .replace("radius: 100.0", "radius: -5").replace("bounds: [0.3, 1.0]", "bounds: [1.0, 0.3]"))
+    out = tmp_path / "out"
+    proc = run_cli(bad, "--out", out)
+    assert proc.returncode == 2
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) >= 2 and all(line.startswith("error: ") for line in lines)
+    assert "Traceback" not in proc.stderr
+    assert "maneuver.radius" in proc.stderr and "inverted" in proc.stderr
+    assert not out.exists()
+
+
+def test_missing_file_is_a_clear_error(tmp_path):
+    proc = run_cli(tmp_path / "missing.yaml")
+    assert proc.returncode == 2 and "no such study file" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_atomic_write_keeps_old_file_when_interrupted(tmp_path, monkeypatch):
+    target = tmp_path / "results.json"
+    target.write_text('{"old": true}')
+
+    def boom(*_):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(output.os, "replace", boom)
+    with pytest.raises(KeyboardInterrupt):
+        output.write_json(target, {"new": True})
+    assert json.loads(target.read_text()) == {"old": True}
+    assert not list(tmp_path.glob(".*.tmp"))
