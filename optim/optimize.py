@@ -19,14 +19,35 @@ def design_dict(problem, x) -> dict:
     return {v.label: float(xi) for v, xi in zip(problem.variables, x)}
 
 
-def optimum_section(problem, result, options=None) -> dict:
+def optimum_section(problem, result) -> dict:
     """``optimum``: the baseline's fields at the optimal design, plus design, vehicle, solver."""
     out = evaluate_design(problem, result.x)
     out["design"] = design_dict(problem, result.x)
     out["design_baseline"] = design_dict(problem, problem.baseline)
     out["vehicle"] = vehicle_at(problem.study.vehicle, problem.variables, result.x).to_dict()
     out["solver"] = result.to_dict()
+    out["objective_spread"] = objective_spread(problem)
     return out
+
+
+FLAT_TOL = 1e-9  # relative spread below which the objective counts as independent of the design
+
+
+def objective_spread(problem, points=64) -> float:
+    """Relative range (max - min)/max of the objective over a Sobol sample of the bounds.
+
+    Near zero means the objective does not depend on the design variables
+    (e.g. a two-axle vehicle's wear on a fixed path does not depend on its
+    wheelbase): then every design is optimal and the report says so.
+    """
+    from scipy.stats import qmc
+
+    sample = qmc.scale(qmc.Sobol(len(problem.variables), seed=0).random(points), problem.lower, problem.upper)
+    values = np.array(problem.objective_function().map(points)(sample.T)).ravel()
+    values = values[np.isfinite(values)]
+    if values.size == 0 or values.max() <= 0:
+        return float("nan")
+    return float((values.max() - values.min()) / values.max())
 
 
 def solve_local(problem, x0=None, options=None):
@@ -67,6 +88,7 @@ def compare_section(study) -> list[dict]:
                 "measure": measure,
                 "design": design_dict(problem, result.x),
                 "status": result.status,
+                "objective_spread": objective_spread(problem),
                 "objective_baseline": base["objective"],
                 "objective": opt["objective"],
                 "objective_change_percent": 100.0 * (opt["objective"] - base["objective"]) / base["objective"],

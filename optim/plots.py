@@ -20,8 +20,14 @@ def to_png(fig) -> bytes:
 
 
 def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str) -> bytes:
-    """Per-axle wear index [N m] against speed; ``curves``: label -> n_speeds x n_axles."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    """Per-axle wear index [N m] against speed; ``curves``: label -> n_speeds x n_axles.
+
+    With two curves (baseline, optimum) a second panel shows each axle's change in per cent.
+    """
+    labels = list(curves)
+    compare = len(labels) == 2
+    fig, axes = plt.subplots(1, 2 if compare else 1, figsize=(12, 4.6) if compare else (7.5, 4.6), squeeze=False)
+    ax = axes[0, 0]
     styles = ["--", "-", ":", "-."]
     for k, (label, wear) in enumerate(curves.items()):
         wear = np.asarray(wear)
@@ -30,9 +36,22 @@ def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str) -> bytes:
                     marker="o", ms=3, label=f"{name} ({label})")
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("wear index W = Ab C alpha^2 S F_N/F_N0 [N m]")
+    ax.set_yscale("log")
     ax.set_title(title)
-    ax.grid(True, alpha=0.3)
+    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
+    if compare:
+        base, new = (np.asarray(curves[k]) for k in labels)
+        ax2 = axes[0, 1]
+        change = 100.0 * (new - base) / np.where(base == 0, np.nan, base)
+        for i, name in enumerate(axle_names):
+            ax2.plot(speeds_kmh, change[:, i], "-", color=COLOURS[i % len(COLOURS)], marker="o", ms=3, label=name)
+        ax2.axhline(0.0, color="k", lw=0.8)
+        ax2.set_xlabel("speed [km/h]")
+        ax2.set_ylabel(f"wear change, {labels[1]} against {labels[0]} [%]")
+        ax2.set_title("change per axle")
+        ax2.grid(True, alpha=0.3)
+        ax2.legend(fontsize=8)
     return to_png(fig)
 
 

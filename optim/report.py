@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from optim import plots
+from optim.optimize import FLAT_TOL
 
 
 def _fmt(v, digits=4):
@@ -126,8 +127,10 @@ def compare_table(res) -> str:
     for r in res["compare"]:
         rows.append([r["kind"], r["measure"], ", ".join(f"{k} = {v:.4f}" for k, v in r["design"].items()),
                      f"{r['objective_change_percent']:+.2f} %"]
-                    + [f"{c:+.1f} %" for c in r["axle_wear_change_percent"]] + [r["status"]])
-    return _table(["maneuver", "measure", "optimal design", "objective change"] + [f"{n} wear" for n in names] + ["status"], rows)
+                    + [f"{c:+.1f} %" for c in r["axle_wear_change_percent"]]
+                    + [_pct(r["understeer_gradient"], r["understeer_gradient_baseline"]), r["status"]])
+    return _table(["maneuver", "measure", "optimal design", "objective change"] + [f"{n} wear" for n in names]
+                  + ["understeer gradient change", "status"], rows)
 
 
 def compare_summary(res) -> str:
@@ -136,7 +139,14 @@ def compare_summary(res) -> str:
     lines = []
     for (kind, measure), r in rows.items():
         d = ", ".join(f"{k} = {v:.4f}" for k, v in r["design"].items())
-        lines.append(f"- `{kind}` / `{measure}`: optimum {d}, objective {r['objective_change_percent']:+.1f} % against the original.")
+        if r["objective_spread"] < FLAT_TOL:
+            lines.append(f"- `{kind}` / `{measure}`: the objective does not depend on the design (it varies by less than "
+                         f"{FLAT_TOL:g} relative over the bounds): every design in the bounds is optimal.")
+            continue
+        same = abs(r["objective_change_percent"]) < 1e-6
+        tail = "the original design is already optimal for this measure." if same else \
+            f"objective {r['objective_change_percent']:+.2f} % against the original."
+        lines.append(f"- `{kind}` / `{measure}`: optimum {d}; {tail}")
     kinds = {k for k, _ in rows}
     if {"step_steer", "fixed_path"} <= kinds:
         lines.append(
@@ -166,6 +176,37 @@ def solver_text(res) -> str:
     return "\n".join(lines)
 
 
+LINEAR_LIMIT = 4.0  # m/s^2: the linear tyre and no-load-transfer model holds for low lateral acceleration
+
+
+def validity_note(res) -> str:
+    ay = max(abs(a) for blk in ("baseline", "optimum") if blk in res for a in res[blk]["lateral_acceleration"])
+    if ay <= LINEAR_LIMIT:
+        return f"Largest lateral acceleration {ay:.2f} m/s^2: within the linear model's range (<= {LINEAR_LIMIT:g} m/s^2)."
+    return (f"**Caution**: lateral acceleration reaches {ay:.2f} m/s^2, above {LINEAR_LIMIT:g} m/s^2 where linear tyres "
+            "and negligible load transfer (the seed's assumptions) stop being a fair description.")
+
+
+def summary(res) -> str:
+    """The answer in sentences: optimal design, and what it does to each axle's wear."""
+    if "optimum" not in res:
+        return ""
+    opt = res["optimum"]
+    names = [a["name"] for a in res["vehicle"]["axles"]]
+    design = "; ".join(f"**{k} = {v:.4f}** (original {opt['design_baseline'][k]:.4f}, {_pct(v, opt['design_baseline'][k])})"
+                       for k, v in opt["design"].items())
+    changes = ", ".join(f"{n} {_pct(o, b)}" for n, o, b in zip(names, opt["axle_wear"], res["baseline"]["axle_wear"]))
+    measure = res["objective_spec"]["measure"]
+    what = "the worst axle's wear" if measure == "max_axle" else "the total wear"
+    status = "" if opt["solver"]["success"] else f" The solver did not succeed ({opt['solver']['status']})."
+    if opt["objective_spread"] < FLAT_TOL:
+        status += (f" **The objective does not depend on the design** (relative spread {opt['objective_spread']:.1e} over "
+                   "the bounds): every design in the bounds is optimal, and the one shown is merely where IPOPT stopped.")
+    return (f"Optimum under `{res['maneuver']['kind']}` / `{measure}`: {design}. Against the original it changes each "
+            f"axle's speed-weighted wear by: {changes}; {what} (the objective) by "
+            f"{_pct(opt['objective'], res['baseline']['objective'])}.{status}")
+
+
 def build_report(res: dict, extra_sections=()) -> str:
     m = res["maneuver"]
     kind = m["kind"]
@@ -174,6 +215,7 @@ def build_report(res: dict, extra_sections=()) -> str:
     parts = [
         f"# Study `{res['study']}`",
         res.get("description") or "",
+        summary(res),
         "## Vehicle",
         f"Mass {res['vehicle']['mass']:g} kg, yaw inertia {res['vehicle']['yaw_inertia']:g} kg m^2, "
         f"reference load F_N0 {res['vehicle']['reference_load']:.6g} N. x is positive ahead of the CG."
@@ -184,7 +226,7 @@ def build_report(res: dict, extra_sections=()) -> str:
         f"abrasion Ab = {m['abrasion']:g}. Objective `{obj['measure']}` over axles {', '.join(obj['axles'])}, "
         f"speed weights {', '.join(f'{w:g}' for w in obj['speed_weights'])}.",
         "## Wear per axle",
-        "Wear index W_i = Ab C_i alpha_i^2 S F_N,i/F_N0 [N m] (seed Eq. 11) at each speed.",
+        "Wear index W_i = Ab C_i alpha_i^2 S F_N,i/F_N0 [N m] (seed Eq. 11) at each speed. " + validity_note(res),
         wear_table(res),
         "![wear per axle against speed](wear_vs_speed.png)",
     ]

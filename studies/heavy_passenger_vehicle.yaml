@@ -2,13 +2,13 @@ study: heavy_passenger_vehicle
 description: >
   Four-axle heavy passenger vehicle (two steered front axles, rear tandem):
   the steering relation of the second axle (its steer gain against the first)
-  that wears the tyres least on a 100 m circle driven at 20-100 km/h, with the
+  that wears the tyres least on a 200 m circle driven at 20-100 km/h, with the
   understeer gradient kept within 25 % of the original.
 vehicle:
   preset: heavy_passenger_vehicle
 maneuver:
   kind: fixed_path
-  radius: 100.0          # m
+  radius: 200.0          # m: at most 3.9 m/s^2 lateral acceleration
   steer_deg: 1.0         # for the step_steer comparison below
   speeds_kmh: [20, 40, 60, 80, 100]
 design:

@@ -129,3 +129,24 @@ def test_symbolic_vehicle_equals_numeric_at_baseline():
     p = design_params(v, variables, [v.axles[1].steer, v.axles[0].x - v.axles[1].x])
     assert np.array(ca.evalf(p.load)).ravel() == pytest.approx([a.load for a in v.axles])
     assert np.array(ca.evalf(p.x)).ravel() == pytest.approx([a.x for a in v.axles])
+
+
+def test_two_axle_fixed_path_wear_follows_statics_and_ignores_wheelbase():
+    """On a fixed path a two-axle vehicle's axle forces follow from statics (F_f = M a_y b / L),
+    so W_i = F_i^2 / C_i * F_N,i / F_N0 whatever the wheelbase scale."""
+    from optim.optimize import objective_spread
+
+    v = light_commercial_vehicle()
+    st = study(v, [Variable("wheelbase_scale", None, (0.9, 1.1))])
+    pr = build_problem(st)
+    a, b = v.axles[0].x, -v.axles[1].x
+    L = a + b
+    wear = np.array(pr.outputs_function().call({"d": [1.07]})["wear"])
+    for k, V in enumerate(SPEEDS):
+        ay = V**2 / 100.0
+        forces = (v.mass * ay * b / L, v.mass * ay * a / L)
+        for i, F in enumerate(forces):
+            expect = F**2 / v.axles[i].cornering_stiffness * v.axles[i].load / v.resolved_reference_load
+            assert wear[i, k] == pytest.approx(expect, rel=1e-10)
+    assert objective_spread(pr) < 1e-12
+    assert objective_spread(build_problem(study(v, st.variables, kind="step_steer"))) > 0.1
