@@ -1,6 +1,7 @@
 """``python -m optim.run``: what it writes for a good study, and that bad input writes nothing."""
 import json
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -55,8 +56,8 @@ def test_results_json_layout_and_units(heavy):
     assert opt["solver"]["status"] == "Solve_Succeeded"
     assert "steer[front2]" in opt["design"]
     assert opt["vehicle"]["axles"][1]["steer"] == pytest.approx(opt["design"]["steer[front2]"])
-    # fixed_path: every speed drives the 100 m circle, omega = V / R
-    assert res["baseline"]["yaw_rate"] == pytest.approx([v / 100.0 for v in speeds])
+    # fixed_path: every speed drives the study's circle, omega = V / R
+    assert res["baseline"]["yaw_rate"] == pytest.approx([v / res["maneuver"]["radius"] for v in speeds])
 
 
 def test_report_reads_without_json(heavy):
@@ -69,8 +70,9 @@ def test_report_reads_without_json(heavy):
 
 def test_bad_study_exits_nonzero_with_lines_and_writes_nothing(tmp_path):
     bad = tmp_path / "bad.yaml"
-    bad.write_text((ROOT / "studies" / "heavy_passenger_vehicle.yaml").read_text()
-                   .replace("radius: 100.0", "radius: -5").replace("bounds: [0.3, 1.0]", "bounds: [1.0, 0.3]"))
+    text = (ROOT / "studies" / "heavy_passenger_vehicle.yaml").read_text()
+    text = re.sub(r"radius: [0-9.]+", "radius: -5", text)
+    bad.write_text(re.sub(r"bounds: \[([0-9.]+), ([0-9.]+)\]", r"bounds: [\2, \1]", text))
     out = tmp_path / "out"
     proc = run_cli(bad, "--out", out)
     assert proc.returncode == 2
