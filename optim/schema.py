@@ -129,6 +129,29 @@ class CompareSpec(Strict):
     measures: list[Literal["total", "max_axle"]] = ["total", "max_axle"]
 
 
+class SobolSpec(Strict):
+    """Global sensitivity (SALib): ``samples`` N (power of 2; N (D + 2) model runs), uniform
+    bounds of +/- ``bounds_percent`` of each parameter, or explicit ``bounds`` by label (SI)."""
+
+    samples: Annotated[int, Field(gt=0)] = 1024
+    seed: int = 1
+    bounds_percent: Positive = 20.0
+    bounds: dict[str, Annotated[list[float], Field(min_length=2, max_length=2)]] = {}
+    num_resamples: Annotated[int, Field(gt=0)] = 100
+    conf_level: Annotated[float, Field(gt=0, lt=1)] = 0.95
+
+
+class SensitivitySpec(Strict):
+    """Sensitivity of the objective and each axle's wear to the vehicle parameters (``optim.sensitivity``)."""
+
+    local: bool = True
+    one_at_a_time: list[float] | None = [-20.0, -10.0, 10.0, 20.0]  # per cent moves
+    sobol: SobolSpec | None = None
+    steer: Literal["nonzero", "all"] = "nonzero"  # which axles' steer gains are parameters
+    maneuver: bool = False  # also radius (or steer input), abrasion and distance
+    parameters: list[str] | None = None  # subset of parameter labels (default: all)
+
+
 class StudySpec(Strict):
     study: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
     description: str = ""
@@ -138,3 +161,4 @@ class StudySpec(Strict):
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     compare: CompareSpec | None = None
+    sensitivity: SensitivitySpec | None = None

@@ -18,6 +18,7 @@ from models.presets import PRESETS
 from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
 from optim.errors import StudyError
 from optim.schema import StudySpec
+from optim.sensitivity import validate as validate_sensitivity
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
 
@@ -340,6 +341,7 @@ def load_study(path) -> Study:
         raise StudyError(_pydantic_messages(exc, path, lines)) from None
     errors: list = []
     resolved = _resolve(spec, errors)
+    errors += validate_sensitivity(spec, resolved)
     if errors:
         raise StudyError([f"{path}:{_line_of(lines, loc)}: {_dotted(loc)}: {msg}" for loc, msg in errors])
     text = path.read_bytes()

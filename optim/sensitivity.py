@@ -1,0 +1,383 @@
+"""Sensitivity of the objective and of each axle's wear to every vehicle parameter.
+
+The parameter vector ``q`` (``parameters``) holds, for the study's vehicle:
+
+- per axle: ``x[axle]`` [m], ``cornering_stiffness[axle]`` [N/rad],
+  ``steer[axle]`` [-] (only the steered axles unless ``steer: all``) and
+  ``load[axle]`` [N];
+- ``mass`` [kg] and ``yaw_inertia`` [kg m^2];
+- the study's design variables that are not already one of these
+  (``Ld``, ``Lt``, ``wheelbase_scale``, ``cornering_stiffness_scale``;
+  ``steer``/``cornering_stiffness`` of an axle are the axle's own parameter);
+- with ``maneuver: true`` also the maneuver's ``radius`` [m] (or ``steer_input``
+  [rad]), ``abrasion`` Ab [-] and ``distance`` S [m].
+
+``build_model`` maps ``q`` to a ``VehicleParams`` of casadi symbols and calls
+``models.steady_state.evaluate`` on it (one implementation of the physics), so
+derivatives are exact. Rules of the mapping:
+
+- **Loads** follow equilibrium. ``load[axle]`` is the axle's *requested*
+  static load; the loads the model uses are ``models.vehicle.redistribute_loads``
+  of the requested loads at the current axle positions and mass (nearest, in
+  relative terms, to the requested ones with sum F_N,i = M g and
+  sum x_i F_N,i = 0). For two axles statics fixes the loads, so a ``load``
+  parameter has no effect; moving an axle or changing the mass re-derives them.
+- The wear index's reference load F_N0 stays the study's (it is a unit of
+  the index, not physics), so wear scales with the axle load.
+- Design variables enter as the *change* they make to the nominal vehicle
+  (``optim.design.design_params`` at the variable minus the nominal), added to
+  the axle parameters: no parameter shadows another.
+
+Outputs (``output_names``): ``objective`` (the study's measure over the
+chosen axles' speed-weighted wear sums, ``optim.problem.axle_wear_sums``) and
+``wear[axle]``, every axle's speed-weighted wear sum [N m].
+
+Three analyses, each a plain function of a ``Model`` (or, for Sobol, of any
+vectorised function):
+
+- ``local``: elasticities e = d ln f / d ln q = (q/f) df/dq from the casadi
+  Jacobian (per cent change of f per per cent change of q);
+- ``one_at_a_time``: f's change [%] when one q moves by each given per cent;
+- ``sobol_indices``: first-order S1 and total ST Sobol indices with confidence
+  intervals (SALib: Sobol/Saltelli sample, ``sobol.analyze`` without second
+  order) over parameter bounds.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+from models.single_track import stiffness_moments
+from models.steady_state import evaluate
+from models.vehicle import VehicleParams, redistribute_loads
+from optim.design import baseline_values, design_params
+from optim.objectives import MEASURES
+from optim.problem import axle_wear_sums
+from optim.variables import KINDS
+
+AXLE_GROUPS = ("x", "cornering_stiffness", "steer", "load")
+UNITS = {"x": "m", "cornering_stiffness": "N/rad", "steer": "-", "load": "N", "mass": "kg",
+         "yaw_inertia": "kg m^2", "radius": "m", "steer_input": "rad", "abrasion": "-", "distance": "m"}
+CHUNK = 8192  # model evaluations per mapped call
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One entry of q: ``label`` as in results.json, ``group`` (x, cornering_stiffness,
+    steer, load, mass, yaw_inertia, design, maneuver), ``nominal`` value in ``unit`` (SI)."""
+
+    label: str
+    group: str
+    nominal: float
+    unit: str
+    axle: str | None = None
+    index: int | None = None  # axle index, or design-variable index for group "design"
+
+
+def parameters(study, steer: str = "nonzero", maneuver: bool = False, only=None) -> list[Parameter]:
+    """The parameter vector of ``study`` (see module docstring); ``only``: keep these labels, in q's order."""
+    v = study.vehicle
+    out = []
+    for group in AXLE_GROUPS:
+        for i, a in enumerate(v.axles):
+            value = getattr(a, group)
+            if group == "steer" and steer == "nonzero" and value == 0:
+                continue
+            out.append(Parameter(f"{group}[{a.name}]", group, float(value), UNITS[group], a.name, i))
+    out.append(Parameter("mass", "mass", float(v.mass), UNITS["mass"]))
+    out.append(Parameter("yaw_inertia", "yaw_inertia", float(v.yaw_inertia), UNITS["yaw_inertia"]))
+    labels = {p.label for p in out}
+    base = baseline_values(v, study.variables)
+    for j, var in enumerate(study.variables):
+        if var.kind in ("steer", "cornering_stiffness"):
+            if var.label not in labels:  # an unsteered axle's steer gain under steer: nonzero
+                i = v.index(var.axle)
+                out.append(Parameter(var.label, var.kind, float(base[j]), UNITS[var.kind], var.axle, i))
+                labels.add(var.label)
+            continue
+        out.append(Parameter(var.label, "design", float(base[j]), KINDS[var.kind].UNIT, None, j))
+    if maneuver:
+        m = study.maneuver
+        name = "steer_input" if m.kind == "step_steer" else "radius"
+        out += [Parameter(name, "maneuver", float(m.value), UNITS[name]),
+                Parameter("abrasion", "maneuver", float(m.abrasion), UNITS["abrasion"]),
+                Parameter("distance", "maneuver", float(m.distance), UNITS["distance"])]
+    if only is not None:
+        by_label = {p.label: p for p in out}
+        out = [by_label[lab] for lab in only]
+    return out
+
+
+@dataclass
+class Model:
+    """q -> (objective, wear per axle) as one casadi SX graph."""
+
+    parameters: list
+    output_names: list
+    q: ca.SX
+    y: ca.SX  # outputs, column
+    existence: ca.SX  # > 0 where the steady state exists at every speed (normalised margins)
+    _cache: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def nominal(self) -> np.ndarray:
+        return np.array([p.nominal for p in self.parameters], float)
+
+    @property
+    def labels(self) -> list[str]:
+        return [p.label for p in self.parameters]
+
+    def function(self) -> ca.Function:
+        if "f" not in self._cache:
+            self._cache["f"] = ca.Function("sensitivity_model", [self.q], [self.y, self.existence], ["q"], ["y", "existence"])
+        return self._cache["f"]
+
+    def jacobian(self, q=None) -> np.ndarray:
+        """dy/dq [n_outputs x n_parameters] (SI units), exact, at q (default nominal)."""
+        if "J" not in self._cache:
+            self._cache["J"] = ca.Function("sensitivity_jacobian", [self.q], [ca.jacobian(self.y, self.q)])
+        return np.array(self._cache["J"](self.nominal if q is None else q))
+
+    def evaluate(self, Q, progress=False) -> tuple[np.ndarray, np.ndarray]:
+        """Outputs at each row of Q [N x n_parameters]: (Y [N x n_outputs], existence [N]).
+
+        Vectorised: the model Function mapped over chunks of ``CHUNK`` columns.
+        """
+        Q = np.atleast_2d(np.asarray(Q, float))
+        n = Q.shape[0]
+        Y = np.empty((n, len(self.output_names)))
+        E = np.empty(n)
+        starts = range(0, n, CHUNK)
+        if progress:
+            from tqdm import tqdm
+
+            starts = tqdm(starts, desc="sensitivity", unit="chunk", leave=False)
+        for s in starts:
+            m = min(CHUNK, n - s)
+            key = ("map", m)
+            if key not in self._cache:
+                self._cache[key] = self.function().map(m)
+            y, e = self._cache[key](Q[s:s + m].T)
+            Y[s:s + m] = np.array(y).T
+            E[s:s + m] = np.array(e).ravel()
+        return Y, E
+
+    def __call__(self, Q) -> np.ndarray:
+        """Y of ``evaluate``: the pluggable vectorised function of ``sobol_indices``."""
+        return self.evaluate(Q)[0]
+
+
+def vehicle_params(study, params, q):
+    """(VehicleParams, maneuver dict) of parameter vector q (casadi SX) by the module's rules."""
+    v = study.vehicle
+    base = v.params()
+    cols = {k: ca.SX(getattr(base, k)) for k in AXLE_GROUPS}
+    scalars = {"mass": ca.SX(base.mass), "yaw_inertia": ca.SX(base.yaw_inertia)}
+    man = {"value": ca.SX(study.maneuver.value), "abrasion": ca.SX(study.maneuver.abrasion),
+           "distance": ca.SX(study.maneuver.distance)}
+    d = ca.SX(baseline_values(v, study.variables)) if study.variables else ca.SX(0, 1)
+    labels = [var.label for var in study.variables]
+    for k, p in enumerate(params):
+        if p.group in AXLE_GROUPS:
+            cols[p.group][p.index] = q[k]
+        elif p.group in scalars:
+            scalars[p.group] = q[k]
+        elif p.group == "design":
+            d[p.index] = q[k]
+        else:
+            man["value" if p.label in ("radius", "steer_input") else p.label] = q[k]
+    # steer/cornering_stiffness design variables are the axle parameters themselves (not applied twice)
+    rest = [j for j, var in enumerate(study.variables) if var.kind not in ("steer", "cornering_stiffness")]
+    if rest:
+        variables = [study.variables[j] for j in rest]
+        designed = design_params(v, variables, d[rest])
+        for key in ("x", "cornering_stiffness", "steer"):
+            cols[key] = cols[key] + (getattr(designed, key) - ca.SX(getattr(base, key)))
+    load = redistribute_loads(scalars["mass"], cols["x"], cols["load"])
+    p = VehicleParams(x=cols["x"], cornering_stiffness=cols["cornering_stiffness"], steer=cols["steer"], load=load,
+                      mass=scalars["mass"], yaw_inertia=scalars["yaw_inertia"], reference_load=base.reference_load)
+    return p, man
+
+
+def build_model(study, params) -> Model:
+    """The study's objective and per-axle speed-weighted wear as functions of q."""
+    q = ca.SX.sym("q", len(params))
+    p, man = vehicle_params(study, params, q)
+    m = study.maneuver
+    out = evaluate(p, m.kind, man["value"], m.speeds, man["abrasion"], man["distance"])
+    weights = ca.DM(list(study.objective.speed_weights))
+    axle_wear = ca.mtimes(out["wear"], weights)
+    objective = MEASURES[study.objective.measure].value(axle_wear_sums(out["wear"], study.objective))
+    # existence: stability margin at every speed (> 0: the steady state exists and is stable)
+    nominal_p, _ = vehicle_params(study, params, ca.SX([pp.nominal for pp in params]))
+    margin0 = ca.evalf(evaluate(nominal_p, m.kind, m.value, m.speeds)["stability_margin"])
+    C0, C1, _, D0, D1 = stiffness_moments(p)
+    C0n, C1n, _, D0n, D1n = (float(ca.evalf(c)) for c in stiffness_moments(nominal_p))
+    authority = (C0 * D1 - C1 * D0) / (C0n * D1n - C1n * D0n)  # > 0: steering still turns the vehicle the same way
+    existence = ca.fmin(ca.mmin(out["stability_margin"] / ca.fabs(margin0)), authority)
+    names = ["objective"] + [f"wear[{n}]" for n in study.vehicle.axle_names]
+    return Model(list(params), names, q, ca.vertcat(objective, axle_wear), existence)
+
+
+# ---------------------------------------------------------------- local
+def local(model: Model) -> dict:
+    """Exact derivatives and elasticities at the nominal parameters.
+
+    ``derivative[output][k]`` = df/dq_k (SI); ``elasticity[output][k]`` =
+    (q_k/f) df/dq_k [% per %], None where q_k = 0 or f = 0.
+    """
+    q0 = model.nominal
+    y0 = model(q0[None, :])[0]
+    J = model.jacobian(q0)
+    deriv, elast = {}, {}
+    for i, name in enumerate(model.output_names):
+        deriv[name] = J[i].tolist()
+        elast[name] = [float(q0[k] * J[i, k] / y0[i]) if q0[k] != 0 and y0[i] != 0 else None for k in range(len(q0))]
+    return {"parameters": model.labels, "nominal": q0.tolist(), "outputs": model.output_names,
+            "value": y0.tolist(), "derivative": deriv, "elasticity": elast}
+
+
+# ---------------------------------------------------------------- one at a time
+def one_at_a_time(model: Model, percents) -> dict:
+    """Each parameter with a non-zero nominal moved by each of ``percents`` [%], the others nominal.
+
+    ``change_percent[output][k][j]``: 100 (f/f_0 - 1) for parameter k moved by
+    percents[j]; ``exists[k][j]``: whether the steady state exists there.
+    """
+    q0 = model.nominal
+    percents = [float(p) for p in percents]
+    moved = [k for k in range(len(q0)) if q0[k] != 0]
+    Q = np.tile(q0, (len(moved) * len(percents) + 1, 1))
+    for r, (k, pct) in enumerate((k, pct) for k in moved for pct in percents):
+        Q[r + 1, k] = q0[k] * (1 + pct / 100)
+    Y, E = model.evaluate(Q)
+    y0 = Y[0]
+    shape = (len(moved), len(percents))
+    change = {name: (100 * (Y[1:, i] / y0[i] - 1)).reshape(shape).tolist() for i, name in enumerate(model.output_names)}
+    return {"parameters": [model.labels[k] for k in moved], "percents": percents,
+            "skipped": [model.labels[k] for k in range(len(q0)) if q0[k] == 0],
+            "value": y0.tolist(), "outputs": model.output_names, "change_percent": change,
+            "exists": (E[1:] > 0).reshape(shape).tolist()}
+
+
+# ---------------------------------------------------------------- global
+def percent_bounds(params, percent: float, explicit=None) -> list[list[float]]:
+    """[lo, hi] per parameter: nominal -/+ percent of |nominal|, unless given in ``explicit`` (label -> [lo, hi])."""
+    explicit = explicit or {}
+    out = []
+    for p in params:
+        if p.label in explicit:
+            out.append([float(b) for b in explicit[p.label]])
+        else:
+            h = abs(p.nominal) * percent / 100
+            out.append([p.nominal - h, p.nominal + h])
+    return out
+
+
+def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names=None,
+                  num_resamples: int = 100, conf_level: float = 0.95, check=None) -> dict:
+    """First-order and total Sobol indices of each output of ``func`` over uniform ``bounds``.
+
+    ``func(X) -> Y``: vectorised, X [N x D] -> Y [N x K] (or [N]). Sample:
+    SALib's scrambled Sobol/Saltelli design of N = samples (D + 2) points
+    (``calc_second_order=False``); analysis ``SALib.analyze.sobol.analyze``
+    with bootstrap confidence intervals at ``conf_level``. ``check(X, Y)`` may
+    raise on points where the function is not defined. Returns, per output,
+    ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` (lists over ``names``).
+    """
+    from SALib.analyze import sobol as sobol_analyze
+    from SALib.sample import sobol as sobol_sample
+
+    problem = {"num_vars": len(names), "names": list(names), "bounds": [list(map(float, b)) for b in bounds]}
+    X = sobol_sample.sample(problem, samples, calc_second_order=False, seed=seed)
+    Y = np.asarray(func(X), float)
+    if Y.ndim == 1:
+        Y = Y[:, None]
+    if check is not None:
+        check(X, Y)
+    output_names = list(output_names) if output_names is not None else [f"y{i}" for i in range(Y.shape[1])]
+    out = {"parameters": list(names), "bounds": problem["bounds"], "samples": samples, "seed": seed,
+           "evaluations": int(X.shape[0]), "conf_level": conf_level, "indices": {}}
+    for i, name in enumerate(output_names):
+        res = sobol_analyze.analyze(problem, Y[:, i], calc_second_order=False, num_resamples=num_resamples,
+                                    conf_level=conf_level, seed=seed)
+        out["indices"][name] = {k: np.asarray(res[k], float).tolist() for k in ("S1", "S1_conf", "ST", "ST_conf")}
+    return out
+
+
+def sobol(model: Model, samples: int, seed: int = 1, bounds_percent: float = 20.0, bounds=None, **kw) -> dict:
+    """``sobol_indices`` of the model's outputs over its parameters' bounds (``percent_bounds``)."""
+    b = percent_bounds(model.parameters, bounds_percent, bounds)
+    exists = {}
+
+    def func(X):
+        Y, E = model.evaluate(X, progress=True)
+        exists["E"] = E
+        return Y
+
+    def check(X, Y):
+        bad = int(np.sum(~(exists["E"] > 0)) + np.sum(~np.isfinite(Y).all(axis=1) & (exists["E"] > 0)))
+        if bad:
+            raise NoSteadyState(bad, X.shape[0])
+
+    return sobol_indices(func, model.labels, b, samples, seed, model.output_names, check=check, **kw)
+
+
+class NoSteadyState(ValueError):
+    """Some points of the Sobol design have no steady state (the bounds are too wide)."""
+
+    def __init__(self, bad, total):
+        self.bad, self.total = bad, total
+        super().__init__(f"{bad} of {total} Sobol points have no steady state (vehicle unstable at a study speed)")
+
+
+# ---------------------------------------------------------------- study-file checks
+def validate(spec, resolved) -> list:
+    """Semantic checks of the ``sensitivity`` block: list of (dotted location, message)."""
+    s = getattr(spec, "sensitivity", None)
+    if s is None or resolved.get("vehicle") is None:
+        return []
+    from types import SimpleNamespace
+
+    study = SimpleNamespace(**resolved)
+    errors = []
+    everything = {p.label: p for p in parameters(study, "all", True)}
+    available = {p.label: p for p in parameters(study, s.steer, s.maneuver)}
+
+    def check_label(label, loc):
+        if label in available:
+            return True
+        hint = " (enable it with steer: all or maneuver: true)" if label in everything else ""
+        errors.append((loc, f"unknown parameter '{label}'{hint} (parameters: {', '.join(available)})"))
+        return False
+
+    chosen = list(available)
+    if s.parameters is not None:
+        if not s.parameters:
+            errors.append((("sensitivity", "parameters"), "the list of parameters is empty"))
+        chosen = [lab for lab in s.parameters if check_label(lab, ("sensitivity", "parameters"))]
+        dup = sorted({lab for lab in s.parameters if s.parameters.count(lab) > 1})
+        if dup:
+            errors.append((("sensitivity", "parameters"), f"repeated: {', '.join(dup)}"))
+    for i, pct in enumerate(s.one_at_a_time or []):
+        if not -100 < pct < 100 or pct == 0:
+            errors.append((("sensitivity", "one_at_a_time", i), f"{pct} % must be non-zero and within (-100, 100)"))
+    if s.sobol is not None:
+        n = s.sobol.samples
+        if n & (n - 1):
+            errors.append((("sensitivity", "sobol", "samples"), f"{n} is not a power of 2 (the Sobol sequence needs one, e.g. {1 << n.bit_length()})"))
+        if not s.sobol.bounds_percent < 100:
+            errors.append((("sensitivity", "sobol", "bounds_percent"), f"{s.sobol.bounds_percent} % would flip signs: use less than 100"))
+        for label, b in (s.sobol.bounds or {}).items():
+            loc = ("sensitivity", "sobol", "bounds", label)
+            if check_label(label, loc):
+                if label not in chosen:
+                    errors.append((loc, f"'{label}' is not among sensitivity.parameters"))
+                if not b[0] < b[1]:
+                    errors.append((loc, f"bounds [{b[0]}, {b[1]}] are inverted or empty (need lower < upper)"))
+        for label in chosen:
+            if available[label].nominal == 0 and label not in (s.sobol.bounds or {}):
+                errors.append((("sensitivity", "sobol", "bounds"), f"'{label}' is 0 in the study: percent bounds are empty, give explicit bounds"))
+    return errors

@@ -1,0 +1,106 @@
+"""Stage ``sensitivity``: local elasticities, one-at-a-time moves and Sobol indices.
+
+Study-file block (``optim.schema.SensitivitySpec``)::
+
+    sensitivity:
+      local: true                          # exact-derivative elasticities
+      one_at_a_time: [-20, -10, 10, 20]    # per cent moves of each parameter
+      sobol: {samples: 1024, seed: 1, bounds_percent: 20}
+      steer: nonzero                       # or all: every axle's steer gain
+      maneuver: false                      # also radius/steer input, abrasion, distance
+      parameters: [...]                    # optional subset of labels
+
+The engine and the parameter rules are in ``optim.sensitivity``; everything
+is evaluated at the study's vehicle (the baseline design).
+"""
+from __future__ import annotations
+
+import math
+
+from optim import sensitivity as sens
+from optim import sensitivity_plots as plots
+from optim.errors import StudyError
+from optim.stages import Stage
+
+KEY = "sensitivity"
+
+
+def applies(study) -> bool:
+    return study.spec.get(KEY) is not None
+
+
+def _fmt(v, spec="+.3f"):
+    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
+
+
+def _table(header, rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    return "\n".join(lines + ["| " + " | ".join(str(c) for c in r) + " |" for r in rows])
+
+
+def run(study, results, ctx) -> Stage:
+    spec = study.spec[KEY]
+    params = sens.parameters(study, spec.get("steer", "nonzero"), spec.get("maneuver", False), spec.get("parameters"))
+    model = sens.build_model(study, params)
+    data = {"parameters": [{"label": p.label, "group": p.group, "nominal": p.nominal, "unit": p.unit} for p in params],
+            "outputs": model.output_names,
+            "rules": "loads re-derived by equilibrium (redistribute_loads of the requested loads); F_N0 fixed; "
+                     "design variables add their change to the nominal vehicle; at the study's baseline design"}
+    figures, parts = {}, [
+        "## Sensitivity",
+        f"At the study's vehicle (baseline design), for the objective `{study.objective.measure}` and each axle's "
+        "speed-weighted wear sum. Loads follow equilibrium (a `load` parameter is the axle's requested load, "
+        "redistributed so that sum F_N = M g and sum x F_N = 0); F_N0 stays the study's. "
+        f"{len(params)} parameters: " + ", ".join(f"`{p.label}` = {p.nominal:.6g} {p.unit}" for p in params) + ".",
+    ]
+    title = f"{study.name}: {study.maneuver.kind}, {study.objective.measure}"
+    if spec.get("local", True):
+        loc = sens.local(model)
+        data["local"] = loc
+        figures["sensitivity_tornado.png"] = plots.tornado(loc, f"{title}: local elasticities")
+        order = sorted(range(len(params)), key=lambda k: -abs(loc["elasticity"]["objective"][k] or 0))
+        rows = [[params[k].label] + [_fmt(loc["elasticity"][o][k]) for o in model.output_names] for k in order]
+        parts += ["### Local elasticities",
+                  "Exact derivatives (casadi) as elasticities d ln f / d ln p: the per cent change of f per per cent "
+                  "change of the parameter (for x: per cent further from the CG). Sorted by the objective's.",
+                  _table(["parameter"] + model.output_names, rows),
+                  "![tornado of local elasticities](sensitivity_tornado.png)"]
+    pcts = spec.get("one_at_a_time")
+    if pcts:
+        oat = sens.one_at_a_time(model, pcts)
+        data["one_at_a_time"] = oat
+        figures["sensitivity_one_at_a_time.png"] = plots.one_at_a_time(oat, f"{title}: one parameter at a time")
+        rows = []
+        for k, lab in enumerate(oat["parameters"]):
+            row = [lab] + [_fmt(c, "+.2f") + ("" if ok else " (no steady state)")
+                           for c, ok in zip(oat["change_percent"]["objective"][k], oat["exists"][k])]
+            rows.append(row)
+        skipped = f" Not moved (0 in the study): {', '.join(oat['skipped'])}." if oat["skipped"] else ""
+        parts += ["### One parameter at a time",
+                  "Objective change [%] with one parameter moved by each percentage, the others at the study's "
+                  "values (per-axle changes in results.json)." + skipped,
+                  _table(["parameter"] + [f"{p:+g} %" for p in oat["percents"]], rows),
+                  "![one-at-a-time changes](sensitivity_one_at_a_time.png)"]
+    sob_spec = spec.get("sobol")
+    if sob_spec:
+        try:
+            sob = sens.sobol(model, sob_spec["samples"], sob_spec["seed"], sob_spec["bounds_percent"],
+                             sob_spec.get("bounds"), num_resamples=sob_spec["num_resamples"],
+                             conf_level=sob_spec["conf_level"])
+        except sens.NoSteadyState as exc:
+            raise StudyError(f"{study.source.get('path', 'study')}: sensitivity.sobol: {exc}: narrow "
+                             "bounds_percent or give explicit bounds") from None
+        data["sobol"] = sob
+        figures["sensitivity_sobol.png"] = plots.sobol(sob, f"{title}: Sobol indices")
+        o = sob["indices"]["objective"]
+        order = sorted(range(len(params)), key=lambda k: -o["ST"][k])
+        rows = [[params[k].label, f"[{sob['bounds'][k][0]:.5g}, {sob['bounds'][k][1]:.5g}]",
+                 f"{o['S1'][k]:.3f} ± {o['S1_conf'][k]:.3f}", f"{o['ST'][k]:.3f} ± {o['ST_conf'][k]:.3f}"] for k in order]
+        parts += ["### Sobol indices",
+                  f"SALib, uniform over the bounds, N = {sob['samples']} ({sob['evaluations']} model runs, one "
+                  f"vectorised casadi map), seed {sob['seed']}, {100 * sob['conf_level']:g} % bootstrap intervals. "
+                  "S1: share of the objective's variance due to the parameter alone; ST: including its "
+                  f"interactions. Sum of S1 = {sum(o['S1']):.3f} (1 means no interactions).",
+                  _table(["parameter", "bounds (SI)", "S1", "ST"], rows),
+                  "![Sobol indices](sensitivity_sobol.png)"]
+    return Stage(data=data, markdown="\n\n".join(parts), figures=figures)
