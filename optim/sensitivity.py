@@ -341,7 +341,9 @@ def validate(spec, resolved) -> list:
         return []
     from types import SimpleNamespace
 
-    study = SimpleNamespace(**resolved)
+    names = resolved["vehicle"].axle_names
+    ok = tuple(var for var in resolved["variables"] if var.axle is None or var.axle in names)  # others reported already
+    study = SimpleNamespace(**{**resolved, "variables": ok})
     errors = []
     everything = {p.label: p for p in parameters(study, "all", True)}
     available = {p.label: p for p in parameters(study, s.steer, s.maneuver)}
@@ -349,7 +351,12 @@ def validate(spec, resolved) -> list:
     def check_label(label, loc):
         if label in available:
             return True
-        hint = " (enable it with steer: all or maneuver: true)" if label in everything else ""
+        hint = ""
+        if label in everything:
+            hint = " (enable it with sensitivity.maneuver: true)" if everything[label].group == "maneuver" else \
+                " (enable it with sensitivity.steer: all)"
+        elif label in ("Ld", "Lt", "wheelbase_scale", "cornering_stiffness_scale"):
+            hint = " (only the study's design variables are parameters)"
         errors.append((loc, f"unknown parameter '{label}'{hint} (parameters: {', '.join(available)})"))
         return False
 

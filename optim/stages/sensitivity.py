@@ -38,6 +38,22 @@ def _table(header, rows) -> str:
     return "\n".join(lines + ["| " + " | ".join(str(c) for c in r) + " |" for r in rows])
 
 
+def max_axle_note(study, model) -> dict | None:
+    """For ``max_axle``: the axle that sets the objective and how far below it the next one is."""
+    if study.objective.measure != "max_axle" or len(study.objective.axles) < 2:
+        return None
+    wear = model(model.nominal[None, :])[0][1:]
+    chosen = sorted(study.objective.axles, key=lambda i: -wear[i])
+    names = study.vehicle.axle_names
+    top, second = chosen[0], chosen[1]
+    gap = 100 * (wear[top] - wear[second]) / wear[top]
+    note = (f"The objective is the largest chosen axle's wear: here `{names[top]}`'s, with `{names[second]}` "
+            f"{gap:.1f} % below it. Local elasticities of the objective are `{names[top]}`'s; a move that makes "
+            f"another axle the worst one changes the objective at that axle's rate instead (one-at-a-time moves "
+            "in both directions can then both raise it).")
+    return {"axle": names[top], "next_axle": names[second], "gap_percent": float(gap), "note": note}
+
+
 def run(study, results, ctx) -> Stage:
     spec = study.spec[KEY]
     params = sens.parameters(study, spec.get("steer", "nonzero"), spec.get("maneuver", False), spec.get("parameters"))
@@ -53,6 +69,10 @@ def run(study, results, ctx) -> Stage:
         "redistributed so that sum F_N = M g and sum x F_N = 0); F_N0 stays the study's. "
         f"{len(params)} parameters: " + ", ".join(f"`{p.label}` = {p.nominal:.6g} {p.unit}" for p in params) + ".",
     ]
+    kink = max_axle_note(study, model)
+    if kink:
+        data["max_axle"] = kink
+        parts.append(kink["note"])
     title = f"{study.name}: {study.maneuver.kind}, {study.objective.measure}"
     if spec.get("local", True):
         loc = sens.local(model)

@@ -269,3 +269,41 @@ sensitivity: {one_at_a_time: [-10, 10], sobol: {samples: 64, bounds_percent: 10}
         assert (out / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     report = (out / "report.md").read_text()
     assert "### Local elasticities" in report and "### Sobol indices" in report
+
+
+def test_sobol_on_the_model_matches_the_two_axle_power_law(tmp_path):
+    """Fixed path, two axles: W_r = c M^3 / C_r, so with M and C_r independent uniforms the
+    indices follow from the moments E[M^3], E[M^6], E[1/C_r], E[1/C_r^2] in closed form."""
+    study = two_axle(tmp_path, "fixed_path", 50)
+    params = sens.parameters(study, only=["mass", "cornering_stiffness[rear]"])
+    model = sens.build_model(study, params)
+    (m0, m1), (c0, c1) = (2000.0, 2700.0), (1.2e5, 1.9e5)
+    res = sens.sobol(model, samples=4096, seed=5, bounds={"mass": [m0, m1], "cornering_stiffness[rear]": [c0, c1]})
+    ind = res["indices"]["wear[rear]"]
+
+    def power_mean(lo, hi, k):
+        return (hi ** (k + 1) - lo ** (k + 1)) / ((k + 1) * (hi - lo))
+
+    g1, g1s = power_mean(m0, m1, 3), power_mean(m0, m1, 6)
+    g2, g2s = np.log(c1 / c0) / (c1 - c0), (1 / c0 - 1 / c1) / (c1 - c0)
+    V = g1s * g2s - (g1 * g2) ** 2
+    V1, V2 = (g1s - g1**2) * g2**2, (g2s - g2**2) * g1**2
+    exact = {"S1": [V1 / V, V2 / V], "ST": [(V - V2) / V, (V - V1) / V]}
+    for key, values in exact.items():
+        got, conf = np.array(ind[key]), np.array(ind[f"{key}_conf"])
+        assert np.all(np.abs(got - values) <= np.maximum(3 * conf, 0.01)), (key, got, values, conf)
+
+
+def test_stage_refuses_sobol_bounds_without_steady_state(tmp_path):
+    from optim.run import main
+
+    study_path = tmp_path / "s.yaml"
+    study_path.write_text(HEAVY + "sensitivity: {sobol: {samples: 64, bounds_percent: 60}}\n")
+    assert main([str(study_path), "--out", str(tmp_path / "out")]) == 2
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_bad_design_axle_is_reported_once_not_as_a_crash(tmp_path):
+    with pytest.raises(StudyError) as err:
+        study_from(tmp_path, HEAVY.replace("axle: front2", "axle: nope") + "sensitivity: {}\n")
+    assert len(err.value.messages) == 1 and "design.variables.0.axle: no axle 'nope'" in err.value.messages[0]
