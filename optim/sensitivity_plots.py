@@ -11,6 +11,7 @@ def _heat(ax, M, rows, cols, label, cmap="RdBu_r", symmetric=True, fmt="{:+.2f}"
     finite = M[np.isfinite(M)]
     vmax = float(np.max(np.abs(finite))) if finite.size else 1.0
     vmax = vmax or 1.0
+    M = np.where(np.abs(M) < 1e-9 * vmax, 0.0, M)  # no "-0.00" from round-off
     im = ax.imshow(M, cmap=cmap, vmin=-vmax if symmetric else 0, vmax=vmax, aspect="auto")
     ax.set_xticks(range(len(cols)), cols, rotation=30, ha="right", fontsize=8)
     ax.set_yticks(range(len(rows)), rows, fontsize=8)
@@ -52,7 +53,10 @@ def tornado(local: dict, title: str) -> bytes:
     a2.set_xlabel("axle (speed-weighted wear)")
     a2.set_title("wear of each axle", fontsize=10)
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
+    omitted = [labels[k] for k in range(len(labels)) if k not in keep]
+    if omitted:
+        fig.text(0.01, 0.0, "no elasticity (0 in the study): " + ", ".join(omitted), fontsize=8, va="bottom")
+    fig.tight_layout(rect=(0, 0.03 if omitted else 0, 1, 1))
     return to_png(fig)
 
 

@@ -30,7 +30,10 @@ def applies(study) -> bool:
 
 
 def _fmt(v, spec="+.3f"):
-    return "-" if v is None or (isinstance(v, float) and not math.isfinite(v)) else format(v, spec)
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return "-"
+    text = format(v, spec)
+    return text.replace("-", "+") if float(text) == 0 else text  # no "-0.000" from round-off
 
 
 def _table(header, rows) -> str:
