@@ -48,3 +48,39 @@ def objective_scan(label, unit, grid, values, marks: dict, title: str) -> bytes:
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return to_png(fig)
+
+
+def steer_relation(speeds_kmh, curves: dict, levels: dict, title: str, ref: str = "1") -> bytes:
+    """Steering relation [-] against speed: speed-dependent ``curves`` (label -> values) and constant ``levels``."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for k, (label, values) in enumerate(curves.items()):
+        ax.plot(speeds_kmh, values, "-o", ms=4, color=COLOURS[k % len(COLOURS)], label=label)
+    styles = ["--", ":", "-."]
+    for k, (label, value) in enumerate(levels.items()):
+        ax.axhline(value, ls=styles[k % len(styles)], color=COLOURS[(len(curves) + k) % len(COLOURS)], label=label)
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel(f"steering relation delta_j / delta_{ref} [-]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return to_png(fig)
+
+
+def pareto_front(points, front, marks: dict, xlabel: str, title: str) -> bytes:
+    """Wear [N m] against handling change [%]: all trials, the Pareto front, marked designs (label -> (h, f))."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    points = np.asarray(points, float).reshape(-1, 2)
+    front = np.asarray(front, float).reshape(-1, 2)
+    if len(points):
+        ax.plot(points[:, 1], points[:, 0], ".", ms=4, color="0.7", label="trials")
+    if len(front):
+        order = np.argsort(front[:, 1])
+        ax.plot(front[order, 1], front[order, 0], "-o", ms=4, color=COLOURS[0], label="Pareto front")
+    for k, (name, (h, f)) in enumerate(marks.items()):
+        ax.plot([h], [f], "*sD^"[k % 4], ms=11, color=COLOURS[(k + 1) % len(COLOURS)], label=f"{name}")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("wear objective [N m]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return to_png(fig)

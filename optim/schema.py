@@ -129,6 +129,29 @@ class CompareSpec(Strict):
     measures: list[Literal["total", "max_axle"]] = ["total", "max_axle"]
 
 
+class BoundSpec(Strict):
+    """Convex lower bound (fixed_path only): axles that may steer independently (default: the steered ones)."""
+
+    steerable: Annotated[list[str], Field(min_length=1)] | None = None
+
+
+class ParetoSpec(Strict):
+    """Multi-objective search: wear against the relative change of a handling metric from the baseline."""
+
+    handling: Literal["understeer_gradient_change", "yaw_rate_gain_change"]
+    speed_kmh: Positive | None = None
+    trials: Annotated[int, Field(gt=0)] = 300
+    sampler: Literal["nsga2", "motpe"] = "nsga2"
+
+    @model_validator(mode="after")
+    def _speed(self):
+        if self.handling == "yaw_rate_gain_change" and self.speed_kmh is None:
+            raise ValueError("yaw_rate_gain_change needs speed_kmh")
+        if self.handling != "yaw_rate_gain_change" and self.speed_kmh is not None:
+            raise ValueError(f"speed_kmh is only for yaw_rate_gain_change (handling is {self.handling})")
+        return self
+
+
 class StudySpec(Strict):
     study: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
     description: str = ""
@@ -138,3 +161,5 @@ class StudySpec(Strict):
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     compare: CompareSpec | None = None
+    bound: BoundSpec | None = None
+    pareto: ParetoSpec | None = None

@@ -16,7 +16,9 @@ from pydantic import ValidationError
 from models.handling import critical_speed_value
 from models.presets import PRESETS
 from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
+from optim.bound import validate as bound_checks
 from optim.errors import StudyError
+from optim.pareto import validate as pareto_checks
 from optim.schema import StudySpec
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
@@ -321,6 +323,7 @@ def _resolve(spec: StudySpec, errors) -> dict:
                 errors.append((("compare", "kinds"), "comparing fixed_path needs maneuver.radius"))
         if spec.design is None:
             errors.append((("compare",), "compare needs a design block to optimise"))
+    errors.extend(bound_checks(spec, vehicle) + pareto_checks(spec, vehicle))
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,

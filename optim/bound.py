@@ -1,0 +1,222 @@
+"""Convex lower bound on the wear of any steering relation (cvxpy).
+
+On a fixed path (yaw rate omega = V/R at every speed V) let every steerable
+axle j steer on its own, ``delta_j``, free at each speed. The slip angles are
+affine in ``z = (beta, delta_1..delta_m)``::
+
+    alpha_i = beta + x_i omega / V - delta_i           (seed Eq. 15)
+
+and the steady state is two linear equations in z (``A (beta, omega) + B delta = 0``
+of the model's state and input matrices: lateral force and yaw moment
+balance). The wear of axle i at speed k is ``c_i alpha_ik^2`` with
+``c_i = Ab C_i S F_N,i / F_N0`` (Eq. 11), so
+
+- ``total``: minimise sum_k w_k sum_i c_i alpha_ik^2 -> a convex QP, separable by speed;
+- ``max_axle``: minimise t subject to sum_k w_k c_i alpha_ik^2 <= t for each
+  chosen axle i -> a second-order cone program coupling all speeds.
+
+A fixed linkage (delta_j = s_j delta for constant gains s_j) is one feasible
+point of the same program, so the optimum is a lower bound on the objective of
+every fixed steering relation of this vehicle (geometry, tyres and loads as
+given), with or without handling constraints.
+
+The coefficients (the affine map to alpha, the equilibrium rows, the wear
+coefficients) are taken from the model's own casadi expressions
+(``models.single_track.slip_angles``, ``state_matrix``, ``input_matrix``,
+``models.wear.wear_index``) by evaluating them and their Jacobians; no physics
+is retyped here. All values SI (rad, N m).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+
+import casadi as ca
+import numpy as np
+
+from models.single_track import input_matrix, slip_angles, state_matrix
+from models.steady_state import evaluate
+from models.wear import wear_index
+
+SOLVER = "CLARABEL"
+SECOND_STAGE_SLACK = 1e-7  # max_axle: relative slack on the bound for the tie-break stage
+
+
+@dataclass
+class SpeedCoefficients:
+    """At one speed: alpha = G z + a0 [rad]; equilibrium E z + e0 = 0 (rows of unit norm)."""
+
+    G: np.ndarray  # n_axles x (1 + m)
+    a0: np.ndarray  # n_axles
+    E: np.ndarray  # 2 x (1 + m)
+    e0: np.ndarray  # 2
+
+
+@dataclass
+class BoundResult:
+    """Solution of the bound program; per-speed lists, per-axle as n_speeds x n_axles (SI)."""
+
+    measure: str
+    status: str
+    fun: float  # the bound [N m]
+    steerable: list  # axle names, the first is the reference of the steer ratios
+    beta: list = field(default_factory=list)  # rad
+    delta: list = field(default_factory=list)  # n_speeds x n_axles, rad (0 for unsteered axles)
+    slip_angles: list = field(default_factory=list)  # n_speeds x n_axles, rad
+    wear: list = field(default_factory=list)  # n_speeds x n_axles, N m
+    axle_wear: list = field(default_factory=list)  # speed-weighted sums per axle, N m
+    steer_ratio: dict = field(default_factory=dict)  # axle name -> per-speed delta_j / delta_ref
+    equilibrium_residual: float = float("nan")  # max |E z + e0| (unit-norm rows, rad)
+    solver: str = SOLVER
+
+    def to_dict(self) -> dict:
+        from dataclasses import asdict
+
+        return asdict(self)
+
+
+def wear_coefficients(p, abrasion=1.0, distance=1.0) -> np.ndarray:
+    """c_i [N m/rad^2]: the wear index of Eq. 11 at alpha = 1 rad."""
+    return np.array(ca.evalf(wear_index(p.cornering_stiffness, 1.0, p.load, p.reference_load, abrasion, distance))).ravel()
+
+
+def speed_coefficients(p, steerable, speed, radius) -> SpeedCoefficients:
+    """The affine slip angles and equilibrium rows in z = (beta, delta_steerable) at one speed.
+
+    ``p``: numeric VehicleParams; ``steerable``: axle indices; ``speed`` [m/s],
+    ``radius`` [m] of the path (omega = V/R).
+    """
+    n = p.x.shape[0]
+    z = ca.SX.sym("z", 1 + len(steerable))
+    delta = ca.SX.zeros(n)
+    for j, i in enumerate(steerable):
+        delta[i] = z[1 + j]
+    yaw_rate = speed / radius
+    # slip_angles subtracts steer * input: with gains = delta and input 1 it is alpha_i = beta + x_i w/V - delta_i
+    alpha = slip_angles(replace(p, steer=delta), speed, 1.0, z[0], yaw_rate)
+    eq = ca.mtimes(state_matrix(p, speed), ca.vertcat(z[0], yaw_rate)) + ca.mtimes(input_matrix(p, speed), delta)
+    f = ca.Function("coeff", [z], [alpha, ca.jacobian(alpha, z), eq, ca.jacobian(eq, z)])
+    a0, G, e0, E = (np.array(v) for v in f(np.zeros(z.shape[0])))
+    norm = np.linalg.norm(E, axis=1)
+    return SpeedCoefficients(G=G, a0=a0.ravel(), E=E / norm[:, None], e0=e0.ravel() / norm)
+
+
+def steerable_axles(vehicle, variables=(), names=None) -> list[int]:
+    """Axles that may steer in the bound: ``names`` if given, else steer gain != 0 or a steer variable."""
+    if names:
+        return [vehicle.index(a) for a in names]
+    design = {v.axle for v in variables if v.kind == "steer"}
+    return [i for i, a in enumerate(vehicle.axles) if a.steer != 0 or a.name in design]
+
+
+def reference_value(p, maneuver, objective, measure) -> float:
+    """The objective of the vehicle's own steering relation (a feasible point, used to scale)."""
+    out = evaluate(p, "fixed_path", maneuver.radius, maneuver.speeds, maneuver.abrasion, maneuver.distance)
+    sums = (np.array(out["wear"]) @ np.array(objective.speed_weights))[list(objective.axles)]
+    return float(sums.sum() if measure == "total" else sums.max())
+
+
+def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None) -> BoundResult:
+    """The convex lower bound of ``measure`` (default: the objective's) for ``vehicle`` on the fixed path.
+
+    ``maneuver``: resolved Maneuver (speeds [m/s], radius [m], abrasion, distance);
+    ``objective``: resolved Objective (axle indices, speed weights);
+    ``steerable``: axle indices (default ``steerable_axles(vehicle)``).
+    """
+    import cvxpy as cp
+
+    measure = measure or objective.measure
+    steerable = list(steerable if steerable is not None else steerable_axles(vehicle))
+    p = vehicle.params()
+    c = wear_coefficients(p, maneuver.abrasion, maneuver.distance)
+    w = np.asarray(objective.speed_weights, float)
+    chosen = list(objective.axles)
+    coeffs = [speed_coefficients(p, steerable, v, maneuver.radius) for v in maneuver.speeds]
+    scale = reference_value(p, maneuver, objective, measure)
+    scale = scale if np.isfinite(scale) and scale > 0 else 1.0
+
+    K, m = len(coeffs), 1 + len(steerable)
+    Z = cp.Variable((K, m))
+    # sqrt of each speed-weighted wear term, scaled: r_ik = sqrt(w_k c_i / scale) alpha_ik
+    r = [cp.multiply(np.sqrt(w[k] * c[chosen] / scale), co.G[chosen] @ Z[k] + co.a0[chosen]) for k, co in enumerate(coeffs)]
+    cons = [co.E @ Z[k] + co.e0 == 0 for k, co in enumerate(coeffs)]
+    axle_sums = cp.sum(cp.vstack([cp.square(rk) for rk in r]), axis=0)  # per chosen axle
+    if measure == "total":
+        prob = cp.Problem(cp.Minimize(cp.sum(axle_sums)), cons)
+        prob.solve(solver=SOLVER)
+    elif measure == "max_axle":
+        t = cp.Variable()
+        prob = cp.Problem(cp.Minimize(t), cons + [axle_sums <= t])
+        prob.solve(solver=SOLVER)
+        if prob.status in ("optimal", "optimal_inaccurate"):
+            # the worst axle's sum rarely fixes every speed's steering: among the
+            # max_axle-optimal steerings take the one of least total wear
+            t_star = float(t.value)
+            stage2 = cp.Problem(cp.Minimize(cp.sum(axle_sums)), cons + [axle_sums <= t_star * (1 + SECOND_STAGE_SLACK)])
+            stage2.solve(solver=SOLVER)
+            if stage2.status not in ("optimal", "optimal_inaccurate"):
+                stage2 = None
+            if stage2 is None:  # keep the stage-1 solution
+                prob.solve(solver=SOLVER)
+    else:
+        raise KeyError(measure)
+    names = [vehicle.axle_names[i] for i in steerable]
+    if Z.value is None:
+        return BoundResult(measure, str(prob.status), float("nan"), names)
+    return _result(vehicle, measure, str(prob.status), Z.value, coeffs, steerable, c, w, chosen)
+
+
+def _result(vehicle, measure, status, Zv, coeffs, steerable, c, w, chosen) -> BoundResult:
+    """Evaluate the solution exactly (not the solver's objective)."""
+    n = vehicle.n_axles
+    alpha = np.array([co.G @ Zv[k] + co.a0 for k, co in enumerate(coeffs)])  # K x n
+    wear = alpha**2 * c[None, :]
+    axle_wear = wear.T @ w
+    fun = float(axle_wear[chosen].sum() if measure == "total" else axle_wear[chosen].max())
+    delta = np.zeros((len(coeffs), n))
+    delta[:, steerable] = Zv[:, 1:]
+    ratios = {}
+    ref = steerable[0]
+    for i in steerable[1:]:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(w > 0, delta[:, i] / delta[:, ref], np.nan)
+        ratios[vehicle.axle_names[i]] = ratio.tolist()
+    resid = max(float(np.abs(co.E @ Zv[k] + co.e0).max()) for k, co in enumerate(coeffs))
+    return BoundResult(
+        measure=measure,
+        status=status,
+        fun=fun,
+        steerable=[vehicle.axle_names[i] for i in steerable],
+        beta=Zv[:, 0].tolist(),
+        delta=delta.tolist(),
+        slip_angles=alpha.tolist(),
+        wear=wear.tolist(),
+        axle_wear=axle_wear.tolist(),
+        steer_ratio=ratios,
+        equilibrium_residual=resid,
+    )
+
+
+def validate(spec, vehicle) -> list:
+    """Semantic checks of the ``bound`` block: [(dotted location, message)]."""
+    block = getattr(spec, "bound", None)
+    if block is None:
+        return []
+    errors = []
+    if spec.maneuver.kind != "fixed_path":
+        errors.append((("bound",), f"the convex bound needs maneuver.kind fixed_path (got {spec.maneuver.kind}): "
+                                   "under step_steer the designs do not drive the same path"))
+    if vehicle is None or block.steerable is None:
+        return errors
+    names = vehicle.axle_names
+    for a in block.steerable:
+        if a not in names:
+            errors.append((("bound", "steerable"), f"no axle '{a}' (axles: {', '.join(names)})"))
+    if len(set(block.steerable)) != len(block.steerable):
+        errors.append((("bound", "steerable"), "an axle is named more than once"))
+    needed = [a.name for a in vehicle.axles if a.steer != 0]
+    if spec.design is not None:
+        needed += [v.axle for v in spec.design.variables if v.name == "steer" and v.axle]
+    missing = [a for a in dict.fromkeys(needed) if a not in block.steerable]
+    if missing:
+        errors.append((("bound", "steerable"), f"must include every steered axle, or it is no lower bound (missing: {', '.join(missing)})"))
+    return errors

@@ -1,0 +1,116 @@
+"""Wear against handling: an optuna multi-objective search over the study's design variables.
+
+The two objectives, both minimised:
+
+1. the study's wear objective [N m] (``Problem.objective_function``);
+2. ``|m(d) - m0| / |m0| * 100`` [%], the relative change of a handling metric
+   from the baseline: the understeer gradient K or the yaw-rate gain at one
+   speed (``models.handling`` through ``optim.problem.metric_expr``).
+
+The study's constraints (handling limits, stability margin, steer authority,
+axle loads) enter through optuna's constraints support
+(``Trial.set_constraint``, feasible when <= 0): the front holds feasible
+designs only. A design whose values are not finite is a failed trial with the
+reason in its user attributes. The baseline and the single-objective optimum
+are enqueued as the first trials, so the front is never worse than either.
+Storage: optuna's in-memory storage.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from optim.problem import metric_expr
+from optim.design import design_params
+
+HANDLING = {"understeer_gradient_change": "understeer_gradient", "yaw_rate_gain_change": "yaw_rate_gain"}
+
+
+@dataclass
+class ParetoFunctions:
+    """d -> (wear [N m], handling change [%], constraint violations (<= 0 feasible))."""
+
+    f: ca.Function
+    labels: list  # constraint labels, one per violation entry
+    metric_baseline: float
+
+
+def pareto_functions(problem, handling: str, speed=None) -> ParetoFunctions:
+    """Casadi function of the design for both objectives and the constraint violations."""
+    metric = HANDLING[handling]
+    study = problem.study
+    p = design_params(study.vehicle, problem.variables, problem.d)
+    m0 = float(metric_expr(study.vehicle.params(), metric, speed))
+    change = 100.0 * ca.fabs(metric_expr(p, metric, speed) - m0) / abs(m0)
+    viol, labels = [], []
+    for c in problem.constraints:
+        if c.kind == "epigraph":
+            continue
+        for side, bound, sign in (("min", c.lower, -1.0), ("max", c.upper, 1.0)):
+            if np.isfinite(bound):
+                viol.append(sign * (c.expr - bound))  # <= 0 when within the bound
+                labels += [f"{c.label}.{side}" + (f"[{j}]" if c.expr.numel() > 1 else "") for j in range(c.expr.numel())]
+    g = ca.vertcat(*viol) if viol else ca.SX(0, 1)
+    f = ca.Function("pareto", [problem.d], [problem.objective_expr, change, g], ["d"], ["wear", "handling_change", "violation"])
+    return ParetoFunctions(f, labels, m0)
+
+
+def make_sampler(name: str, seed=None, n_variables: int = 1):
+    import optuna
+
+    if name == "nsga2":
+        return optuna.samplers.NSGAIISampler(seed=seed, population_size=max(20, 10 * n_variables))
+    if name == "motpe":
+        return optuna.samplers.TPESampler(seed=seed, multivariate=True, n_startup_trials=max(10, 5 * n_variables))
+    raise KeyError(name)
+
+
+def search(problem, handling: str, speed=None, trials: int = 300, sampler: str = "nsga2", seed=None,
+           enqueue=(), progress: bool = True):
+    """Run the multi-objective search; return (optuna Study, ParetoFunctions)."""
+    import optuna
+    from optuna.distributions import FloatDistribution
+    from optuna.trial import TrialState
+    from tqdm import tqdm
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    funcs = pareto_functions(problem, handling, speed)
+    labels = [v.label for v in problem.variables]
+    dists = {lab: FloatDistribution(*v.bounds) for lab, v in zip(labels, problem.variables)}
+    st = optuna.create_study(directions=["minimize", "minimize"],
+                             sampler=make_sampler(sampler, seed, len(labels)),
+                             storage=optuna.storages.InMemoryStorage())
+    for d in enqueue:
+        st.enqueue_trial({lab: float(np.clip(x, *v.bounds)) for lab, x, v in zip(labels, d, problem.variables)})
+    for _ in tqdm(range(trials), desc="pareto trials", disable=not progress, leave=False):
+        trial = st.ask(dists)
+        d = np.array([trial.params[lab] for lab in labels])
+        wear, change, g = (np.array(v, float).ravel() for v in funcs.f(d))
+        values = [float(wear[0]), float(change[0])]
+        if not (np.all(np.isfinite(values)) and np.all(np.isfinite(g))):
+            trial.set_user_attr("reason", "non-finite wear, handling or constraint value (no steady state?)")
+            st.tell(trial, state=TrialState.FAIL)
+            continue
+        for lab, gi in zip(funcs.labels, g):
+            trial.set_constraint(lab, float(gi))
+        trial.set_user_attr("max_violation", float(g.max()) if g.size else 0.0)
+        st.tell(trial, values)
+    return st, funcs
+
+
+def is_feasible(trial) -> bool:
+    """A completed trial within every constraint (all violations <= 0, as optuna counts it)."""
+    return trial.values is not None and trial.user_attrs.get("max_violation", 0.0) <= 0.0
+
+
+def validate(spec, vehicle) -> list:
+    """Semantic checks of the ``pareto`` block: [(dotted location, message)]."""
+    block = getattr(spec, "pareto", None)
+    if block is None:
+        return []
+    errors = []
+    if spec.design is None:
+        errors.append((("pareto",), "the multi-objective search needs a design block"))
+    return errors

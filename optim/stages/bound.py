@@ -1,0 +1,129 @@
+"""Stage ``bound``: the convex lower bound of a fixed-path study and the optimum's gap to it.
+
+Study block: ``bound: {}`` or ``bound: {steerable: [front1, front2]}``. The
+bound is computed for the optimum's vehicle (its geometry, tyres and loads;
+the baseline's without a design block), so it bounds every fixed steering
+relation of that vehicle. See ``optim.bound``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from optim import plots
+from optim.bound import solve_bound, steerable_axles
+from optim.stages import Stage
+
+KEY = "bound"
+
+
+def applies(study) -> bool:
+    return "bound" in study.spec
+
+
+def _vehicle_of(study, section):
+    """The study's Vehicle with the axle columns of a results section's vehicle dict."""
+    axles = section["vehicle"]["axles"]
+    return study.vehicle.with_axles(**{k: [a[k] for a in axles] for k in ("x", "cornering_stiffness", "load", "steer")})
+
+
+def _relation(vehicle, steerable) -> dict:
+    """Constant steering relation s_j / s_ref of a fixed linkage (None where s_ref = 0)."""
+    ref = vehicle.axles[steerable[0]].steer
+    return {vehicle.axle_names[i]: (vehicle.axles[i].steer / ref if ref else None) for i in steerable[1:]}
+
+
+def run(study, results, ctx) -> Stage:
+    has_opt = "optimum" in results
+    vehicle = _vehicle_of(study, results["optimum"]) if has_opt else study.vehicle
+    names = (study.spec.get("bound") or {}).get("steerable")
+    steerable = steerable_axles(vehicle, study.variables, names)
+    sol = solve_bound(vehicle, study.maneuver, study.objective, steerable=steerable)
+    base = results["baseline"]["objective"]
+    data = {
+        "measure": sol.measure,
+        "vehicle": "optimum" if has_opt else "baseline",
+        "steerable": sol.steerable,
+        "status": sol.status,
+        "bound": sol.fun,
+        "baseline_objective": base,
+        "baseline_gap": base - sol.fun,
+        "baseline_gap_percent": 100.0 * (base - sol.fun) / sol.fun,
+        "relation_baseline": _relation(study.vehicle, steerable),
+        "solution": sol.to_dict(),
+    }
+    if has_opt:
+        opt = results["optimum"]["objective"]
+        data.update({
+            "optimum_objective": opt,
+            "gap": opt - sol.fun,
+            "gap_percent": 100.0 * (opt - sol.fun) / sol.fun,
+            "relation_optimum": _relation(vehicle, steerable),
+        })
+    figures = {}
+    if sol.steer_ratio:
+        figures["bound_steer_relation.png"] = _figure(study, data)
+    return Stage(data=data, markdown=_markdown(study, results, data), figures=figures)
+
+
+def _figure(study, data) -> bytes:
+    kmh = [v * 3.6 for v in study.maneuver.speeds]
+    sol = data["solution"]
+    ref = sol["steerable"][0]
+    curves = {f"ideal {name}/{ref} (convex bound, {data['measure']})": ratio for name, ratio in sol["steer_ratio"].items()}
+    levels = {}
+    for key, label in (("relation_optimum", "fixed optimum"), ("relation_baseline", "baseline")):
+        for name, s in (data.get(key) or {}).items():
+            if s is not None:
+                levels[f"{label} {name}/{ref} = {s:.4f}"] = s
+    return plots.steer_relation(kmh, curves, levels, f"{study.name}: steering relation against speed", ref)
+
+
+def _f(v, d=6):
+    return "-" if v is None or not np.isfinite(v) else f"{v:.{d}g}"
+
+
+def _markdown(study, results, d) -> str:
+    sol = d["solution"]
+    ref = sol["steerable"][0]
+    lines = [
+        "## Convex lower bound",
+        f"Every axle of {', '.join(sol['steerable'])} steers on its own at each speed (delta_j free, beta free, "
+        f"yaw rate V/R): the least `{d['measure']}` wear that satisfies the lateral force and yaw moment balance is a "
+        + ("convex QP" if d["measure"] == "total" else "second-order cone program over all speeds at once")
+        + f", solved with cvxpy ({sol['solver']}, status {d['status']}; equilibrium residual "
+        f"{sol['equilibrium_residual']:.1e}). A fixed linkage is one feasible point of it, so no fixed steering relation of "
+        f"this vehicle ({d['vehicle']}'s geometry and tyres) can wear less; handling constraints are not imposed on the bound.",
+        "",
+        "| design | objective [N m] | gap to bound [N m] | gap [% of bound] |",
+        "|---|---|---|---|",
+        f"| convex bound (active steering) | {_f(d['bound'])} | 0 | 0 |",
+    ]
+    if "optimum_objective" in d:
+        lines.append(f"| fixed optimum (IPOPT) | {_f(d['optimum_objective'])} | {_f(d['gap'], 4)} | {d['gap_percent']:.4f} |")
+    lines.append(f"| baseline | {_f(d['baseline_objective'])} | {_f(d['baseline_gap'], 4)} | {d['baseline_gap_percent']:.4f} |")
+    if sol["steer_ratio"]:
+        others = list(sol["steer_ratio"])
+        lines += ["", f"Ideal speed-dependent steering relation s_j(V) = delta_j/delta_{ref} (what an actively steered axle would do) "
+                  "beside the fixed relations:", ""]
+        header = ["speed [km/h]", "beta [mrad]", f"delta_{ref} [mrad]"] + [f"delta_{n} [mrad]" for n in others] \
+            + [f"ideal s_{n}" for n in others] + [f"fixed optimum s_{n}" for n in others if "relation_optimum" in d] \
+            + ["chosen axles' wear, bound [N m]"] + (["chosen axles' wear, optimum [N m]"] if "optimum" in results else [])
+        lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        names = study.vehicle.axle_names
+        chosen = list(study.objective.axles)
+        opt_wear = np.array(results["optimum"]["wear"]) if "optimum" in results else None
+        for k, v in enumerate(study.maneuver.speeds):
+            row = [f"{v * 3.6:g}", _f(1e3 * sol["beta"][k], 4), _f(1e3 * sol["delta"][k][names.index(ref)], 4)]
+            row += [_f(1e3 * sol["delta"][k][names.index(n)], 4) for n in others]
+            row += [_f(sol["steer_ratio"][n][k], 5) for n in others]
+            if "relation_optimum" in d:
+                row += [_f(d["relation_optimum"][n], 5) for n in others]
+            row.append(_f(float(np.sum(np.array(sol["wear"][k])[chosen])), 5))
+            if opt_wear is not None:
+                row.append(_f(float(np.sum(opt_wear[k][chosen])), 5))
+            lines.append("| " + " | ".join(row) + " |")
+        if d["measure"] == "max_axle":
+            lines += ["", "For `max_axle` the worst axle's sum leaves the steering at some speeds free; the relation shown is, "
+                      "among the steerings that reach the bound, the one of least total wear."]
+        lines += ["", "![ideal and fixed steering relation against speed](bound_steer_relation.png)"]
+    return "\n".join(lines)

@@ -1,0 +1,112 @@
+"""Stage ``pareto``: wear against handling (optuna NSGA-II or multi-objective TPE).
+
+Study block::
+
+    pareto: {handling: understeer_gradient_change | yaw_rate_gain_change,
+             speed_kmh: 60,          # yaw_rate_gain_change only
+             trials: 300, sampler: nsga2 | motpe}
+
+``--seed`` (``ctx.options["seed"]``, when the CLI has it) makes the run repeatable.
+See ``optim.pareto``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from optim import plots
+from optim.pareto import is_feasible, search
+from optim.problem import build_problem
+from optim.stages import Stage
+
+KEY = "pareto"
+LABELS = {"understeer_gradient_change": "understeer gradient", "yaw_rate_gain_change": "yaw-rate gain"}
+
+
+def applies(study) -> bool:
+    return "pareto" in study.spec and bool(study.variables)
+
+
+def run(study, results, ctx) -> Stage:
+    spec = study.spec["pareto"]
+    speed = spec["speed_kmh"] / 3.6 if spec.get("speed_kmh") else None
+    seed = (ctx.options or {}).get("seed")
+    problem = build_problem(study)
+    enqueue = [problem.baseline]
+    if "optimum" in results:
+        enqueue.append(np.array(results["optimum"]["solver"]["x"]))
+    st, funcs = search(problem, spec["handling"], speed, spec.get("trials", 300), spec.get("sampler", "nsga2"), seed, enqueue)
+    labels = [v.label for v in problem.variables]
+    trials = []
+    for t in st.trials:
+        row = {"number": t.number, "state": t.state.name, "design": {k: t.params.get(k) for k in labels}}
+        if t.values is not None:
+            row.update(wear=t.values[0], handling_change_percent=t.values[1], feasible=is_feasible(t))
+        else:
+            row["reason"] = t.user_attrs.get("reason", "")
+        trials.append(row)
+    front = sorted(({"number": t.number, "design": dict(t.params), "wear": t.values[0], "handling_change_percent": t.values[1]}
+                    for t in st.best_trials), key=lambda r: (r["handling_change_percent"], r["wear"]))
+    def point(d):
+        wear, change, _ = (float(np.array(v).ravel()[0]) if np.array(v).size else 0.0 for v in funcs.f(np.asarray(d, float)))
+        return {"wear": wear, "handling_change_percent": change}
+
+    data = {
+        "handling": spec["handling"],
+        "speed": speed,
+        "sampler": spec.get("sampler", "nsga2"),
+        "seed": seed,
+        "storage": "in-memory",
+        "metric_baseline": funcs.metric_baseline,
+        "n_trials": len(trials),
+        "n_complete": sum(r["state"] == "COMPLETE" for r in trials),
+        "n_failed": sum(r["state"] == "FAIL" for r in trials),
+        "n_infeasible": sum(r.get("feasible") is False for r in trials),
+        "baseline": point(problem.baseline),
+        "front": front,
+        "trials": trials,
+    }
+    if "optimum" in results:
+        data["optimum"] = point(results["optimum"]["solver"]["x"])
+    return Stage(data=data, markdown=_markdown(study, data), figures={"pareto_front.png": _figure(study, data)})
+
+
+def _label(data) -> str:
+    at = f" at {data['speed'] * 3.6:g} km/h" if data["speed"] else ""
+    return f"|change of {LABELS[data['handling']]}{at}| from baseline [%]"
+
+
+def _figure(study, data) -> bytes:
+    pts = [(r["wear"], r["handling_change_percent"]) for r in data["trials"] if r.get("feasible")]
+    front = [(r["wear"], r["handling_change_percent"]) for r in data["front"]]
+    marks = {"baseline": (data["baseline"]["handling_change_percent"], data["baseline"]["wear"])}
+    if "optimum" in data:
+        marks["single-objective optimum (IPOPT)"] = (data["optimum"]["handling_change_percent"], data["optimum"]["wear"])
+    return plots.pareto_front(pts, front, marks, _label(data), f"{study.name}: wear against handling")
+
+
+def _markdown(study, data) -> str:
+    labels = [v.label for v in study.variables]
+    lines = [
+        "## Wear against handling",
+        f"optuna multi-objective search (`{data['sampler']}`, seed {data['seed']}, {data['storage']} storage): "
+        f"minimise the `{study.objective.measure}` wear and {_label(data)}; baseline "
+        f"{LABELS[data['handling']]} {data['metric_baseline']:.6g} (SI). {data['n_trials']} trials: {data['n_complete']} complete "
+        f"({data['n_infeasible']} outside the study's constraints), {data['n_failed']} failed. The baseline and the "
+        "single-objective optimum are enqueued as the first trials; the front holds feasible designs only.",
+        "",
+        "![Pareto front: wear against handling change](pareto_front.png)",
+        "",
+        f"Pareto front ({len(data['front'])} designs):",
+        "",
+        "| trial | " + " | ".join(labels) + " | wear [N m] | handling change [%] |",
+        "|" + "---|" * (len(labels) + 3),
+    ]
+    for r in data["front"]:
+        lines.append(f"| {r['number']} | " + " | ".join(f"{r['design'][k]:.6g}" for k in labels)
+                     + f" | {r['wear']:.6g} | {r['handling_change_percent']:.4g} |")
+    b = data["baseline"]
+    lines += ["", f"Baseline: wear {b['wear']:.6g} N m, change 0 %."]
+    if "optimum" in data:
+        o = data["optimum"]
+        lines.append(f"Single-objective optimum: wear {o['wear']:.6g} N m, handling change {o['handling_change_percent']:.4g} %.")
+    return "\n".join(lines)
