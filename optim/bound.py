@@ -28,6 +28,7 @@ is retyped here. All values SI (rad, N m).
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field, replace
 
 import casadi as ca
@@ -38,7 +39,8 @@ from models.steady_state import evaluate
 from models.wear import wear_index
 
 SOLVER = "CLARABEL"
-SECOND_STAGE_SLACK = 1e-7  # max_axle: relative slack on the bound for the tie-break stage
+SOLVER_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}  # on the scaled program
+SECOND_STAGE_SLACK = 1e-6  # max_axle: relative slack on the bound for the tie-break stage
 
 
 @dataclass
@@ -142,21 +144,25 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None) -> B
     axle_sums = cp.sum(cp.vstack([cp.square(rk) for rk in r]), axis=0)  # per chosen axle
     if measure == "total":
         prob = cp.Problem(cp.Minimize(cp.sum(axle_sums)), cons)
-        prob.solve(solver=SOLVER)
+        prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
     elif measure == "max_axle":
         t = cp.Variable()
         prob = cp.Problem(cp.Minimize(t), cons + [axle_sums <= t])
-        prob.solve(solver=SOLVER)
-        if prob.status in ("optimal", "optimal_inaccurate"):
+        prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
+        if Z.value is not None:
+            stage1 = _result(vehicle, measure, str(prob.status), Z.value, coeffs, steerable, c, w, chosen)
             # the worst axle's sum rarely fixes every speed's steering: among the
-            # max_axle-optimal steerings take the one of least total wear
+            # max_axle-optimal steerings take the one of least total wear (for the relation shown)
             t_star = float(t.value)
             stage2 = cp.Problem(cp.Minimize(cp.sum(axle_sums)), cons + [axle_sums <= t_star * (1 + SECOND_STAGE_SLACK)])
-            stage2.solve(solver=SOLVER)
-            if stage2.status not in ("optimal", "optimal_inaccurate"):
-                stage2 = None
-            if stage2 is None:  # keep the stage-1 solution
-                prob.solve(solver=SOLVER)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                stage2.solve(solver=SOLVER, **SOLVER_OPTIONS)
+            if stage2.status != "optimal" or Z.value is None:
+                return stage1
+            tie = _result(vehicle, measure, stage1.status, Z.value, coeffs, steerable, c, w, chosen)
+            tie.fun = stage1.fun  # the bound is stage 1's; the tie-break is within the slack of it
+            return tie
     else:
         raise KeyError(measure)
     names = [vehicle.axle_names[i] for i in steerable]

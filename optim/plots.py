@@ -67,20 +67,32 @@ def steer_relation(speeds_kmh, curves: dict, levels: dict, title: str, ref: str 
 
 
 def pareto_front(points, front, marks: dict, xlabel: str, title: str) -> bytes:
-    """Wear [N m] against handling change [%]: all trials, the Pareto front, marked designs (label -> (h, f))."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    """Wear [N m] against handling change [%]: all trials, the Pareto front, marked designs (label -> (h, f)).
+
+    Left: every feasible trial; right: zoomed on the front.
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
     points = np.asarray(points, float).reshape(-1, 2)
     front = np.asarray(front, float).reshape(-1, 2)
-    if len(points):
-        ax.plot(points[:, 1], points[:, 0], ".", ms=4, color="0.7", label="trials")
+    for ax in axes:
+        if len(points):
+            ax.plot(points[:, 1], points[:, 0], ".", ms=4, color="0.7", label="feasible trials")
+        if len(front):
+            order = np.argsort(front[:, 1])
+            ax.plot(front[order, 1], front[order, 0], "-o", ms=4, color=COLOURS[0], label="Pareto front")
+        for k, (name, (h, f)) in enumerate(marks.items()):
+            ax.plot([h], [f], "*sD^"[k % 4], ms=11, color=COLOURS[(k + 1) % len(COLOURS)], label=name)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("wear objective [N m]")
+        ax.grid(True, alpha=0.3)
     if len(front):
-        order = np.argsort(front[:, 1])
-        ax.plot(front[order, 1], front[order, 0], "-o", ms=4, color=COLOURS[0], label="Pareto front")
-    for k, (name, (h, f)) in enumerate(marks.items()):
-        ax.plot([h], [f], "*sD^"[k % 4], ms=11, color=COLOURS[(k + 1) % len(COLOURS)], label=f"{name}")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("wear objective [N m]")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+        ref = np.vstack([front] + [np.array([[f, h]]) for h, f in marks.values()])
+        lo, hi = ref.min(axis=0), ref.max(axis=0)
+        pad = 0.08 * np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.abs(hi)))
+        axes[1].set_xlim(lo[1] - pad[1], hi[1] + pad[1])
+        axes[1].set_ylim(lo[0] - pad[0], hi[0] + pad[0])
+    axes[0].set_title("all trials")
+    axes[1].set_title("the front (zoomed)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title)
     return to_png(fig)
