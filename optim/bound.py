@@ -28,7 +28,6 @@ is retyped here. All values SI (rad, N m).
 """
 from __future__ import annotations
 
-import warnings
 from dataclasses import dataclass, field, replace
 
 import casadi as ca
@@ -40,7 +39,8 @@ from models.wear import wear_index
 
 SOLVER = "CLARABEL"
 SOLVER_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}  # on the scaled program
-SECOND_STAGE_SLACK = 1e-6  # max_axle: relative slack on the bound for the tie-break stage
+TIE_WEIGHT = 1e-9  # max_axle tie-break: weight of the total wear beside the multiplier-weighted sum
+TIE_TOLERANCE = 1e-8  # max_axle tie-break: accepted when its worst axle is within this of the bound
 
 
 @dataclass
@@ -147,28 +147,49 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None) -> B
         prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
     elif measure == "max_axle":
         t = cp.Variable()
-        prob = cp.Problem(cp.Minimize(t), cons + [axle_sums <= t])
+        epigraph = axle_sums <= t
+        prob = cp.Problem(cp.Minimize(t), cons + [epigraph])
         prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
         if Z.value is not None:
             stage1 = _result(vehicle, measure, str(prob.status), Z.value, coeffs, steerable, c, w, chosen)
-            # the worst axle's sum rarely fixes every speed's steering: among the
-            # max_axle-optimal steerings take the one of least total wear (for the relation shown)
-            t_star = float(t.value)
-            stage2 = cp.Problem(cp.Minimize(cp.sum(axle_sums)), cons + [axle_sums <= t_star * (1 + SECOND_STAGE_SLACK)])
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                stage2.solve(solver=SOLVER, **SOLVER_OPTIONS)
-            if stage2.status != "optimal" or Z.value is None:
+            tie = _tie_break(cp, Z, cons, axle_sums, epigraph.dual_value)
+            if tie is None:
                 return stage1
-            tie = _result(vehicle, measure, stage1.status, Z.value, coeffs, steerable, c, w, chosen)
-            tie.fun = stage1.fun  # the bound is stage 1's; the tie-break is within the slack of it
-            return tie
+            out = _result(vehicle, measure, stage1.status, tie, coeffs, steerable, c, w, chosen)
+            if not out.fun <= stage1.fun * (1 + TIE_TOLERANCE):
+                return stage1
+            out.fun = min(out.fun, stage1.fun)
+            return out
     else:
         raise KeyError(measure)
     names = [vehicle.axle_names[i] for i in steerable]
     if Z.value is None:
         return BoundResult(measure, str(prob.status), float("nan"), names)
     return _result(vehicle, measure, str(prob.status), Z.value, coeffs, steerable, c, w, chosen)
+
+
+def _tie_break(cp, Z, cons, axle_sums, multipliers):
+    """The max_axle optimum as the minimiser of its Lagrangian: sum_i lambda_i S_i (+ a trace of sum_i S_i).
+
+    The epigraph program's minimisers all minimise the multiplier-weighted sum of
+    the axles' wear sums under the equilibrium rows; that equality-constrained QP
+    is solved far more accurately than the cone program resolves the steering at
+    speeds whose wear hardly counts in the worst axle's sum. The trace of the
+    total wear picks one minimiser where the weighted sum leaves several.
+    Returns Z or None.
+    """
+    if multipliers is None:
+        return None
+    lam = np.clip(np.asarray(multipliers, float).ravel(), 0.0, None)
+    if not lam.sum() > 0:
+        return None
+    lam = lam / lam.sum()
+    prob = cp.Problem(cp.Minimize(lam @ axle_sums + TIE_WEIGHT * cp.sum(axle_sums)), cons)
+    try:
+        prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
+    except cp.error.SolverError:
+        return None
+    return Z.value if prob.status == "optimal" and Z.value is not None else None
 
 
 def _result(vehicle, measure, status, Zv, coeffs, steerable, c, w, chosen) -> BoundResult:

@@ -21,3 +21,8 @@ objective:
 compare:
   kinds: [step_steer, fixed_path]
   measures: [total, max_axle]
+bound: {}              # convex lower bound: front1 and front2 steered independently at each speed
+pareto:                # wear against the change of the understeer gradient
+  handling: understeer_gradient_change
+  trials: 300
+  sampler: nsga2

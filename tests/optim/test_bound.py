@@ -217,6 +217,11 @@ def test_bound_matches_scipy_slsqp_on_hand_typed_program(measure, seed):
     z = np.column_stack([b.beta] + [np.array(b.delta)[:, i] for i in steerable]).ravel()
     np.testing.assert_allclose(sums(z), b.axle_wear, rtol=1e-9)
     assert np.abs(residual(z)).max() < 1e-9
+    # the steering itself: unique for total (strictly convex) and here for max_axle (the active axles' slip
+    # angles fix it); SLSQP resolves the low-weight speeds of max_axle less sharply (measured: <= 5e-5)
+    u = (r.x if measure == "total" else r.x[:-1]) * 1e-2
+    Zs = u.reshape(len(study.maneuver.speeds), -1)
+    np.testing.assert_allclose(np.array(b.delta)[:, steerable], Zs[:, 1:], rtol=1e-4 if measure == "total" else 1e-3)
 
 
 def test_total_bound_speeds_are_independent():

@@ -1,0 +1,105 @@
+"""Wear against handling (optim.pareto): the optuna front against brute force.
+
+References: pairwise dominance over all trials; a dense scan of the one
+design variable with the understeer gradient typed in by hand
+(K = -M C1 / (C0 D1 - C1 D0), Winkler 1998) and the yaw-rate gain
+V / (L_eq + K V^2); its non-dominated set. The measure is max_axle: for total
+the kinematic baseline relation is already wear-optimal and the front is one point.
+"""
+import numpy as np
+import pytest
+
+from models.presets import heavy_passenger_vehicle
+from optim.pareto import is_feasible, search
+from optim.problem import build_problem
+from optim.study import Constraint, Maneuver, Objective, Study, Variable
+
+
+def hpv_study(measure="max_axle", constraints=(), bounds=(0.3, 1.2)):
+    v = heavy_passenger_vehicle()
+    return Study(
+        name="p", description="", vehicle=v,
+        maneuver=Maneuver("fixed_path", (20 / 3.6, 50 / 3.6, 80 / 3.6), None, 100.0),
+        objective=Objective(measure, (0, 1, 2, 3), (1.0, 1.0, 1.0)),
+        variables=(Variable("steer", "front2", bounds),), constraints=tuple(constraints),
+    )
+
+
+def dominates(a, b):
+    return all(x <= y for x, y in zip(a, b)) and any(x < y for x, y in zip(a, b))
+
+
+def hand_metric(vehicle, s2, handling, speed=None):
+    C = np.array([a.cornering_stiffness for a in vehicle.axles])
+    x = np.array([a.x for a in vehicle.axles])
+    s = np.array([a.steer for a in vehicle.axles])
+    s[1] = s2
+    C0, C1, C2, D0, D1 = C.sum(), C @ x, C @ x**2, C @ s, C @ (x * s)
+    K = -vehicle.mass * C1 / (C0 * D1 - C1 * D0)
+    if handling == "understeer_gradient_change":
+        return K
+    L = (C0 * C2 - C1**2) / (C0 * D1 - C1 * D0)
+    return speed / (L + K * speed**2)
+
+
+def scan_front(problem, handling, speed=None, points=4001):
+    """Brute force: both objectives on a dense grid; indices of its non-dominated set."""
+    veh = problem.study.vehicle
+    grid = np.linspace(*problem.variables[0].bounds, points)
+    wear = np.array(problem.objective_function().map(points)(grid[None, :])).ravel()
+    m0 = hand_metric(veh, veh.axles[1].steer, handling, speed)
+    change = np.array([100 * abs(hand_metric(veh, s, handling, speed) - m0) / abs(m0) for s in grid])
+    order = np.lexsort((change, wear))  # by wear, then change
+    keep, best_change = [], np.inf
+    for i in order:
+        if change[i] < best_change:
+            keep.append(i)
+            best_change = change[i]
+    return grid, wear, change, np.array(sorted(keep))
+
+
+@pytest.mark.parametrize("sampler", ["nsga2", "motpe"])
+def test_front_is_non_dominated_and_not_worse_than_baseline(sampler):
+    study = hpv_study(constraints=[Constraint("understeer_gradient", max_rel_change=0.1)])
+    problem = build_problem(study)
+    st, _ = search(problem, "understeer_gradient_change", trials=60, sampler=sampler, seed=3,
+                   enqueue=[problem.baseline], progress=False)
+    done = [t for t in st.trials if t.values is not None and is_feasible(t)]
+    front = st.best_trials
+    assert front
+    for t in front:
+        assert is_feasible(t)
+        assert not any(dominates(o.values, t.values) for o in done)
+    base = float(problem.objective_function()(problem.baseline))
+    assert min(t.values[0] for t in front) <= base
+    # infeasible trials (understeer gradient beyond 10 %) exist in this range and stay off the front
+    assert any(t.values is not None and not is_feasible(t) for t in st.trials)
+    assert all(t.values[1] <= 10.0 + 1e-9 for t in front)
+
+
+@pytest.mark.parametrize("handling,speed", [("understeer_gradient_change", None), ("yaw_rate_gain_change", 60 / 3.6)])
+def test_front_agrees_with_brute_force_scan(handling, speed):
+    problem = build_problem(hpv_study())
+    # as the stage does, the baseline is the first trial (it is the handling objective's minimiser)
+    st, funcs = search(problem, handling, speed, trials=150, sampler="nsga2", seed=1, enqueue=[problem.baseline], progress=False)
+    grid, wear, change, keep = scan_front(problem, handling, speed)
+    h = grid[1] - grid[0]
+    lo, hi = grid[keep].min(), grid[keep].max()
+    # the handling objective matches the hand formula at the trials
+    for t in st.trials[:10]:
+        s = t.params["steer[front2]"]
+        m0 = hand_metric(problem.study.vehicle, problem.study.vehicle.axles[1].steer, handling, speed)
+        assert t.values[1] == pytest.approx(100 * abs(hand_metric(problem.study.vehicle, s, handling, speed) - m0) / abs(m0),
+                                            rel=1e-9, abs=1e-12)
+    front = st.best_trials
+    assert len(front) >= 5
+    for t in front:
+        s = t.params["steer[front2]"]
+        assert lo - h <= s <= hi + h  # inside the scan's Pareto set (an interval of the steer gain)
+        # not dominated by any scan point beyond the grid's resolution
+        slack = np.array([np.abs(np.gradient(wear, grid)).max() * h, np.abs(np.gradient(change, grid)).max() * h])
+        pts = np.column_stack([wear, change])
+        assert not np.any(np.all(pts + slack < np.array(t.values), axis=1))
+    # and the search spans most of the scan's front
+    s_front = [t.params["steer[front2]"] for t in front]
+    assert max(s_front) - min(s_front) >= 0.8 * (hi - lo)
