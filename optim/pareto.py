@@ -9,8 +9,8 @@ The two objectives, both minimised:
 
 The study's constraints (handling limits, stability margin, steer authority,
 axle loads) enter through optuna's constraints support
-(``Trial.set_constraint``, feasible when <= 0): the front holds feasible
-designs only. A design whose values are not finite is a failed trial with the
+(``Trial.set_constraint``, feasible when <= 0; each violation is relative to
+its bound, less ``FEASIBILITY_TOL``): the front holds feasible designs only. A design whose values are not finite is a failed trial with the
 reason in its user attributes. The baseline and the single-objective optimum
 are enqueued as the first trials, so the front is never worse than either.
 Storage: optuna's in-memory storage.
@@ -25,6 +25,7 @@ import numpy as np
 from optim.problem import metric_expr
 from optim.design import design_params
 
+FEASIBILITY_TOL = 1e-4  # relative: a design on a bound as IPOPT leaves it (constr_viol_tol 1e-4) is feasible
 HANDLING = {"understeer_gradient_change": "understeer_gradient", "yaw_rate_gain_change": "yaw_rate_gain"}
 
 
@@ -50,7 +51,8 @@ def pareto_functions(problem, handling: str, speed=None) -> ParetoFunctions:
             continue
         for side, bound, sign in (("min", c.lower, -1.0), ("max", c.upper, 1.0)):
             if np.isfinite(bound):
-                viol.append(sign * (c.expr - bound))  # <= 0 when within the bound
+                # <= 0 within the bound, relative to it, with the tolerance of a converged local solver
+                viol.append(sign * (c.expr - bound) / (abs(bound) or 1.0) - FEASIBILITY_TOL)
                 labels += [f"{c.label}.{side}" + (f"[{j}]" if c.expr.numel() > 1 else "") for j in range(c.expr.numel())]
     g = ca.vertcat(*viol) if viol else ca.SX(0, 1)
     f = ca.Function("pareto", [problem.d], [problem.objective_expr, change, g], ["d"], ["wear", "handling_change", "violation"])

@@ -123,7 +123,8 @@ def _markdown(study, results, d) -> str:
                 row.append(_f(float(np.sum(opt_wear[k][chosen])), 5))
             lines.append("| " + " | ".join(row) + " |")
         if d["measure"] == "max_axle":
-            lines += ["", "For `max_axle` the worst axle's sum leaves the steering at some speeds free; the relation shown is, "
-                      "among the steerings that reach the bound, the one of least total wear."]
+            lines += ["", "For `max_axle` only the worst axles' sums count, so the steering at speeds of little wear hardly "
+                      "moves the bound; the relation shown minimises the bound's Lagrangian (the multiplier-weighted axle "
+                      "sums under the equilibrium rows) and, where that leaves a choice, the total wear."]
         lines += ["", "![ideal and fixed steering relation against speed](bound_steer_relation.png)"]
     return "\n".join(lines)

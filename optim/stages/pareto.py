@@ -44,8 +44,13 @@ def run(study, results, ctx) -> Stage:
         else:
             row["reason"] = t.user_attrs.get("reason", "")
         trials.append(row)
-    front = sorted(({"number": t.number, "design": dict(t.params), "wear": t.values[0], "handling_change_percent": t.values[1]}
-                    for t in st.best_trials), key=lambda r: (r["handling_change_percent"], r["wear"]))
+    front, seen = [], set()
+    for t in sorted(st.best_trials, key=lambda t: t.number):  # samplers repeat designs: keep each once
+        key = tuple(t.params[k] for k in labels)
+        if key not in seen:
+            seen.add(key)
+            front.append({"number": t.number, "design": dict(t.params), "wear": t.values[0], "handling_change_percent": t.values[1]})
+    front.sort(key=lambda r: (r["handling_change_percent"], r["wear"]))
     def point(d):
         wear, change, _ = (float(np.array(v).ravel()[0]) if np.array(v).size else 0.0 for v in funcs.f(np.asarray(d, float)))
         return {"wear": wear, "handling_change_percent": change}

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from models.presets import heavy_passenger_vehicle
-from optim.pareto import is_feasible, search
+from optim.pareto import FEASIBILITY_TOL, is_feasible, search
 from optim.problem import build_problem
 from optim.study import Constraint, Maneuver, Objective, Study, Variable
 
@@ -74,7 +74,7 @@ def test_front_is_non_dominated_and_not_worse_than_baseline(sampler):
     assert min(t.values[0] for t in front) <= base
     # infeasible trials (understeer gradient beyond 10 %) exist in this range and stay off the front
     assert any(t.values is not None and not is_feasible(t) for t in st.trials)
-    assert all(t.values[1] <= 10.0 + 1e-9 for t in front)
+    assert all(t.values[1] <= 10.0 * (1 + FEASIBILITY_TOL) for t in front)  # within the limit, to the tolerance
 
 
 @pytest.mark.parametrize("handling,speed", [("understeer_gradient_change", None), ("yaw_rate_gain_change", 60 / 3.6)])
