@@ -66,7 +66,8 @@ class BoundResult:
     slip_angles: list = field(default_factory=list)  # n_speeds x n_axles, rad
     wear: list = field(default_factory=list)  # n_speeds x n_axles, N m
     axle_wear: list = field(default_factory=list)  # speed-weighted sums per axle, N m
-    steer_ratio: dict = field(default_factory=dict)  # axle name -> per-speed delta_j / delta_ref
+    steer_ratio: dict = field(default_factory=dict)  # axle name -> per-speed delta_j / delta_ref (nan: not fixed by wear)
+    steer_determined: list = field(default_factory=list)  # per speed: does the wear fix the steering?
     equilibrium_residual: float = float("nan")  # max |E z + e0| (unit-norm rows, rad)
     solver: str = SOLVER
 
@@ -168,6 +169,22 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None) -> B
     return _result(vehicle, measure, str(prob.status), Z.value, coeffs, steerable, c, w, chosen)
 
 
+def steering_determined(co: SpeedCoefficients, chosen, rtol=1e-9) -> bool:
+    """Does the chosen axles' wear fix the steering at this speed?
+
+    No when a steering change that keeps the equilibrium (null space of E)
+    leaves every chosen slip angle unchanged: e.g. on two axles the two balance
+    equations alone fix both slip angles, whatever the axles steer.
+    """
+    from scipy.linalg import null_space
+
+    N = null_space(co.E)
+    if N.shape[1] == 0:
+        return True
+    sv = np.linalg.svd(co.G[list(chosen)] @ N, compute_uv=False)
+    return sv.size == N.shape[1] and sv.min() > rtol * max(1.0, np.linalg.norm(co.G))
+
+
 def _tie_break(cp, Z, cons, axle_sums, multipliers):
     """The max_axle optimum as the minimiser of its Lagrangian: sum_i lambda_i S_i (+ a trace of sum_i S_i).
 
@@ -203,9 +220,10 @@ def _result(vehicle, measure, status, Zv, coeffs, steerable, c, w, chosen) -> Bo
     delta[:, steerable] = Zv[:, 1:]
     ratios = {}
     ref = steerable[0]
+    determined = [bool(w[k] > 0 and steering_determined(co, chosen)) for k, co in enumerate(coeffs)]
     for i in steerable[1:]:
         with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = np.where(w > 0, delta[:, i] / delta[:, ref], np.nan)
+            ratio = np.where(determined, delta[:, i] / delta[:, ref], np.nan)
         ratios[vehicle.axle_names[i]] = ratio.tolist()
     resid = max(float(np.abs(co.E @ Zv[k] + co.e0).max()) for k, co in enumerate(coeffs))
     return BoundResult(
@@ -219,6 +237,7 @@ def _result(vehicle, measure, status, Zv, coeffs, steerable, c, w, chosen) -> Bo
         wear=wear.tolist(),
         axle_wear=axle_wear.tolist(),
         steer_ratio=ratios,
+        steer_determined=determined,
         equilibrium_residual=resid,
     )
 

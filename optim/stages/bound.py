@@ -60,7 +60,7 @@ def run(study, results, ctx) -> Stage:
             "relation_optimum": _relation(vehicle, steerable),
         })
     figures = {}
-    if sol.steer_ratio:
+    if sol.steer_ratio and any(sol.steer_determined):
         figures["bound_steer_relation.png"] = _figure(study, data)
     return Stage(data=data, markdown=_markdown(study, results, data), figures=figures)
 
@@ -126,5 +126,10 @@ def _markdown(study, results, d) -> str:
             lines += ["", "For `max_axle` only the worst axles' sums count, so the steering at speeds of little wear hardly "
                       "moves the bound; the relation shown minimises the bound's Lagrangian (the multiplier-weighted axle "
                       "sums under the equilibrium rows) and, where that leaves a choice, the total wear."]
-        lines += ["", "![ideal and fixed steering relation against speed](bound_steer_relation.png)"]
+        if not all(sol["steer_determined"]):
+            lines += ["", "Where the ideal relation shows '-', the wear does not fix the steering at that speed (a steering change "
+                      "that keeps the equilibrium leaves every chosen slip angle unchanged - on two axles the force and moment "
+                      "balance alone fix both slip angles - or the speed has weight 0): any relation wears the same there."]
+        if any(sol["steer_determined"]):
+            lines += ["", "![ideal and fixed steering relation against speed](bound_steer_relation.png)"]
     return "\n".join(lines)

@@ -234,3 +234,35 @@ def test_total_bound_speeds_are_independent():
     parts = sum(w * solve_bound(vehicle, make_study(vehicle, (v,), "total", []).maneuver,
                                 make_study(vehicle, (v,), "total", []).objective).fun for v, w in zip(speeds, weights))
     assert joint.fun == pytest.approx(parts, rel=1e-7)
+
+
+@pytest.mark.parametrize("measure", ["total", "max_axle"])
+def test_two_axles_closed_form_and_undetermined_steering(measure):
+    """Two axles: force and moment balance fix F_f = M V^2/R * b/L, F_r = M V^2/R * a/L, so the slip angles and
+    wear are the same for any steering; the ideal relation is reported as not determined."""
+    from models.presets import light_commercial_vehicle
+
+    vehicle = light_commercial_vehicle()
+    speeds = (10.0, 20.0)
+    study = make_study(vehicle, speeds, measure, [], weights=(1.0, 0.7))
+    b = solve_bound(vehicle, study.maneuver, study.objective, steerable=[0, 1])
+    (f, r) = vehicle.axles
+    L = f.x - r.x
+    sums = np.zeros(2)
+    for v, wk in zip(speeds, (1.0, 0.7)):
+        Fy = vehicle.mass * v**2 / study.maneuver.radius * np.array([-r.x / L, f.x / L])
+        alpha = Fy / np.array([f.cornering_stiffness, r.cornering_stiffness])
+        Fn = np.array([f.load, r.load])
+        sums += wk * study.maneuver.abrasion * np.array([f.cornering_stiffness, r.cornering_stiffness]) * alpha**2 \
+            * study.maneuver.distance * Fn / vehicle.resolved_reference_load
+    assert b.fun == pytest.approx(sums.sum() if measure == "total" else sums.max(), rel=1e-8)
+    assert b.steer_determined == [False, False]
+    assert all(math.isnan(s) for s in b.steer_ratio["rear"])
+
+
+def test_zero_weight_speed_has_no_ideal_relation():
+    vehicle = heavy_passenger_vehicle()
+    study = make_study(vehicle, (10.0, 20.0), "total", [], weights=(0.0, 1.0))
+    b = solve_bound(vehicle, study.maneuver, study.objective)
+    assert b.steer_determined == [False, True]
+    assert math.isnan(b.steer_ratio["front2"][0]) and np.isfinite(b.steer_ratio["front2"][1])
