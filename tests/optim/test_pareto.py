@@ -103,3 +103,17 @@ def test_front_agrees_with_brute_force_scan(handling, speed):
     # and the search spans most of the scan's front
     s_front = [t.params["steer[front2]"] for t in front]
     assert max(s_front) - min(s_front) >= 0.8 * (hi - lo)
+
+
+def test_non_finite_designs_are_failed_trials_and_the_search_goes_on():
+    import casadi as ca
+
+    problem = build_problem(hpv_study())
+    d = problem.d
+    problem.objective_expr = ca.if_else(d[0] > 0.9, ca.DM.nan(), problem.objective_expr)  # a region with no value
+    st, _ = search(problem, "understeer_gradient_change", trials=40, sampler="nsga2", seed=2, progress=False)
+    failed = [t for t in st.trials if t.state.name == "FAIL"]
+    assert failed and all(t.params["steer[front2]"] > 0.9 for t in failed)
+    assert all("non-finite" in t.user_attrs["reason"] for t in failed)
+    assert len(st.trials) == 40
+    assert all(t.params["steer[front2]"] <= 0.9 for t in st.best_trials)
