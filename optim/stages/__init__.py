@@ -27,6 +27,6 @@ class Stage:
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
 
 
-from optim.stages import bound, pareto  # noqa: E402
+from optim.stages import bound, pareto, sensitivity  # noqa: E402
 
-STAGES: list = [bound, pareto]  # modules, run in this order
+STAGES: list = [sensitivity, bound, pareto]  # modules, run in this order
