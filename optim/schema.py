@@ -163,6 +163,7 @@ class ParetoSpec(Strict):
     speed_kmh: Positive | None = None
     trials: Annotated[int, Field(gt=0)] = 300
     sampler: Literal["nsga2", "motpe"] = "nsga2"
+    seed: int = 1  # the CLI's --seed, where given, takes precedence
 
     @model_validator(mode="after")
     def _speed(self):

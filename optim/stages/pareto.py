@@ -4,9 +4,10 @@ Study block::
 
     pareto: {handling: understeer_gradient_change | yaw_rate_gain_change,
              speed_kmh: 60,          # yaw_rate_gain_change only
-             trials: 300, sampler: nsga2 | motpe}
+             trials: 300, sampler: nsga2 | motpe, seed: 1}
 
-``--seed`` (``ctx.options["seed"]``, when the CLI has it) makes the run repeatable.
+The block's seed (default 1) makes the run repeatable; the CLI's ``--seed``
+(``ctx.options["seed"]``, where the CLI has it) takes precedence.
 See ``optim.pareto``.
 """
 from __future__ import annotations
@@ -19,6 +20,7 @@ from optim.problem import build_problem
 from optim.stages import Stage
 
 KEY = "pareto"
+TABLE_ROWS = 15
 LABELS = {"understeer_gradient_change": "understeer gradient", "yaw_rate_gain_change": "yaw-rate gain"}
 
 
@@ -30,6 +32,8 @@ def run(study, results, ctx) -> Stage:
     spec = study.spec["pareto"]
     speed = spec["speed_kmh"] / 3.6 if spec.get("speed_kmh") else None
     seed = (ctx.options or {}).get("seed")
+    if seed is None:
+        seed = spec.get("seed", 1)
     problem = build_problem(study)
     enqueue = [problem.baseline]
     if "optimum" in results:
@@ -106,7 +110,13 @@ def _markdown(study, data) -> str:
         "| trial | " + " | ".join(labels) + " | wear [N m] | handling change [%] |",
         "|" + "---|" * (len(labels) + 3),
     ]
-    for r in data["front"]:
+    rows = data["front"]
+    if len(rows) > TABLE_ROWS:  # thin evenly, keep both ends
+        keep = sorted({round(i * (len(rows) - 1) / (TABLE_ROWS - 1)) for i in range(TABLE_ROWS)})
+        rows = [rows[i] for i in keep]
+        lines.insert(-2, f"({len(rows)} of the {len(data['front'])} front designs, evenly spread; all in results.json)")
+        lines.insert(-2, "")
+    for r in rows:
         lines.append(f"| {r['number']} | " + " | ".join(f"{r['design'][k]:.6g}" for k in labels)
                      + f" | {r['wear']:.6g} | {r['handling_change_percent']:.4g} |")
     b = data["baseline"]

@@ -66,6 +66,10 @@ def test_pareto_seed_repeats(tmp_path):
         out = run(path, tmp_path / f"o{k}", options={"seed": 11})
         fronts.append(json.loads((out / "results.json").read_text())["pareto"]["front"])
     assert fronts[0] == fronts[1]
+    # without a CLI seed the block's seed (default 1) holds, and another seed gives another search
+    a = json.loads((run(path, tmp_path / "a") / "results.json").read_text())["pareto"]
+    b = json.loads((run(path, tmp_path / "b") / "results.json").read_text())["pareto"]
+    assert a["seed"] == 1 and a["front"] == b["front"] and a["front"] != fronts[0]
 
 
 @pytest.mark.parametrize("kind,design,blocks,needle", [
