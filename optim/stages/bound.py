@@ -113,12 +113,15 @@ def _markdown(study, results, d) -> str:
         chosen = list(study.objective.axles)
         opt_wear = np.array(results["optimum"]["wear"]) if "optimum" in results else None
         for k, v in enumerate(study.maneuver.speeds):
-            row = [f"{v * 3.6:g}", _f(1e3 * sol["beta"][k], 4), _f(1e3 * sol["delta"][k][names.index(ref)], 4)]
-            row += [_f(1e3 * sol["delta"][k][names.index(n)], 4) for n in others]
+            fixed = sol["steer_determined"][k]  # else the steering (and beta) at this speed is arbitrary
+            row = [f"{v * 3.6:g}", _f(1e3 * sol["beta"][k], 4) if fixed else "-",
+                   _f(1e3 * sol["delta"][k][names.index(ref)], 4) if fixed else "-"]
+            row += [_f(1e3 * sol["delta"][k][names.index(n)], 4) if fixed else "-" for n in others]
             row += [_f(sol["steer_ratio"][n][k], 5) for n in others]
             if "relation_optimum" in d:
                 row += [_f(d["relation_optimum"][n], 5) for n in others]
-            row.append(_f(float(np.sum(np.array(sol["wear"][k])[chosen])), 5))
+            weighted = study.objective.speed_weights[k] > 0
+            row.append(_f(float(np.sum(np.array(sol["wear"][k])[chosen])), 5) if weighted else "-")
             if opt_wear is not None:
                 row.append(_f(float(np.sum(opt_wear[k][chosen])), 5))
             lines.append("| " + " | ".join(row) + " |")
