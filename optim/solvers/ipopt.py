@@ -29,6 +29,7 @@ def _nlp(problem, options):
         "ipopt.sb": "yes",
         "ipopt.max_iter": int(options.get("max_iter", 500)),
         "ipopt.tol": float(options.get("tol", 1e-10)),
+        "ipopt.constr_viol_tol": 1e-9,  # handling limits are scaled to order 1: hold them to 1e-9 relative
         "ipopt.hessian_approximation": "exact",
     }
     solver = ca.nlpsol("wear_nlp", "ipopt", {"x": x, "f": problem.nlp_f * scale, "g": ca.vertcat(*g) if g else ca.SX(0, 1)}, opts)
