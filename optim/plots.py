@@ -20,8 +20,14 @@ def to_png(fig) -> bytes:
 
 
 def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str) -> bytes:
-    """Per-axle wear index [N m] against speed; ``curves``: label -> n_speeds x n_axles."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    """Per-axle wear index [N m] against speed; ``curves``: label -> n_speeds x n_axles.
+
+    With two curves (baseline, optimum) a second panel shows each axle's change in per cent.
+    """
+    labels = list(curves)
+    compare = len(labels) == 2
+    fig, axes = plt.subplots(1, 2 if compare else 1, figsize=(12, 4.6) if compare else (7.5, 4.6), squeeze=False)
+    ax = axes[0, 0]
     styles = ["--", "-", ":", "-."]
     for k, (label, wear) in enumerate(curves.items()):
         wear = np.asarray(wear)
@@ -30,9 +36,22 @@ def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str) -> bytes:
                     marker="o", ms=3, label=f"{name} ({label})")
     ax.set_xlabel("speed [km/h]")
     ax.set_ylabel("wear index W = Ab C alpha^2 S F_N/F_N0 [N m]")
+    ax.set_yscale("log")
     ax.set_title(title)
-    ax.grid(True, alpha=0.3)
+    ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8, ncol=2)
+    if compare:
+        base, new = (np.asarray(curves[k]) for k in labels)
+        ax2 = axes[0, 1]
+        change = 100.0 * (new - base) / np.where(base == 0, np.nan, base)
+        for i, name in enumerate(axle_names):
+            ax2.plot(speeds_kmh, change[:, i], "-", color=COLOURS[i % len(COLOURS)], marker="o", ms=3, label=name)
+        ax2.axhline(0.0, color="k", lw=0.8)
+        ax2.set_xlabel("speed [km/h]")
+        ax2.set_ylabel(f"wear change, {labels[1]} against {labels[0]} [%]")
+        ax2.set_title("change per axle")
+        ax2.grid(True, alpha=0.3)
+        ax2.legend(fontsize=8)
     return to_png(fig)
 
 
@@ -47,4 +66,52 @@ def objective_scan(label, unit, grid, values, marks: dict, title: str) -> bytes:
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
+    return to_png(fig)
+
+
+def steer_relation(speeds_kmh, curves: dict, levels: dict, title: str, ref: str = "1") -> bytes:
+    """Steering relation [-] against speed: speed-dependent ``curves`` (label -> values) and constant ``levels``."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for k, (label, values) in enumerate(curves.items()):
+        ax.plot(speeds_kmh, values, "-o", ms=4, color=COLOURS[k % len(COLOURS)], label=label)
+    styles = ["--", ":", "-."]
+    for k, (label, value) in enumerate(levels.items()):
+        ax.axhline(value, ls=styles[k % len(styles)], color=COLOURS[(len(curves) + k) % len(COLOURS)], label=label)
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel(f"steering relation delta_j / delta_{ref} [-]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return to_png(fig)
+
+
+def pareto_front(points, front, marks: dict, xlabel: str, title: str) -> bytes:
+    """Wear [N m] against handling change [%]: all trials, the Pareto front, marked designs (label -> (h, f)).
+
+    Left: every feasible trial; right: zoomed on the front.
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    points = np.asarray(points, float).reshape(-1, 2)
+    front = np.asarray(front, float).reshape(-1, 2)
+    for ax in axes:
+        if len(points):
+            ax.plot(points[:, 1], points[:, 0], ".", ms=4, color="0.7", label="feasible trials")
+        if len(front):
+            order = np.argsort(front[:, 1])
+            ax.plot(front[order, 1], front[order, 0], "-o", ms=4, color=COLOURS[0], label="Pareto front")
+        for k, (name, (h, f)) in enumerate(marks.items()):
+            ax.plot([h], [f], "*sD^"[k % 4], ms=11, color=COLOURS[(k + 1) % len(COLOURS)], label=name)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("wear objective [N m]")
+        ax.grid(True, alpha=0.3)
+    if len(front):
+        ref = np.vstack([front] + [np.array([[f, h]]) for h, f in marks.values()])
+        lo, hi = ref.min(axis=0), ref.max(axis=0)
+        pad = 0.08 * np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.abs(hi)))
+        axes[1].set_xlim(lo[1] - pad[1], hi[1] + pad[1])
+        axes[1].set_ylim(lo[0] - pad[0], hi[0] + pad[0])
+    axes[0].set_title("all trials")
+    axes[1].set_title("the front (zoomed)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title)
     return to_png(fig)

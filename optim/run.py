@@ -32,7 +32,7 @@ def parse_args(argv=None):
     ap.add_argument("study", help="study file (YAML)")
     ap.add_argument("--out", help="output folder (default results/<study>/)")
     ap.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
-    ap.add_argument("--seed", type=int, help="seed of the search's samplers and multistart (repeatable with one worker)")
+    ap.add_argument("--seed", type=int, help="seed of the optuna samplers and the multistart (a search with one worker is repeatable)")
     ap.add_argument("--resume", action="store_true", help="continue the stored search (re-runs interrupted trials)")
     ap.add_argument("--storage", metavar="URL", help="optuna storage URL (default: journal file <out>/search/optuna.journal)")
     ap.add_argument("--workers", type=_positive_int, default=1, metavar="N", help="worker processes for the search (default 1)")

@@ -7,6 +7,7 @@ from __future__ import annotations
 import difflib
 import hashlib
 import math
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -16,8 +17,11 @@ from pydantic import ValidationError
 from models.handling import critical_speed_value
 from models.presets import PRESETS
 from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
+from optim.bound import validate as bound_checks
 from optim.errors import StudyError
+from optim.pareto import validate as pareto_checks
 from optim.schema import StudySpec
+from optim.sensitivity import validate as validate_sensitivity
 from optim.search import validate as search_checks
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
@@ -100,6 +104,22 @@ class Study:
 
 
 # ---------------------------------------------------------------- YAML with lines
+class _Loader(yaml.SafeLoader):
+    """Safe loading, with YAML 1.2 floats: ``3.0e5`` is a number, not the string "3.0e5"."""
+
+
+_Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
+    |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
+    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.(?:inf|Inf|INF)
+    |\.(?:nan|NaN|NAN))$""", re.X),
+    list("-+0123456789."),
+)
+
+
 def _line_index(node, path=(), index=None):
     """Map each dotted path of a composed YAML tree to its 1-based line; flag duplicate keys."""
     if index is None:
@@ -135,8 +155,8 @@ def load_yaml(path: Path) -> tuple[dict, dict]:
         raise StudyError(f"{path}: no such study file")
     text = path.read_text(encoding="utf-8")
     try:
-        node = yaml.compose(text, Loader=yaml.SafeLoader)
-        data = yaml.safe_load(text)
+        node = yaml.compose(text, Loader=_Loader)
+        data = yaml.load(text, Loader=_Loader)  # noqa: S506 - _Loader is a SafeLoader
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f"{path}:{mark.line + 1}" if mark else str(path)
@@ -322,6 +342,7 @@ def _resolve(spec: StudySpec, errors) -> dict:
                 errors.append((("compare", "kinds"), "comparing fixed_path needs maneuver.radius"))
         if spec.design is None:
             errors.append((("compare",), "compare needs a design block to optimise"))
+    errors.extend(bound_checks(spec, vehicle) + pareto_checks(spec, vehicle))
     errors.extend(search_checks(spec))  # optim.search: needs a design, sampler dependencies
     return dict(
         vehicle=vehicle,
@@ -342,6 +363,7 @@ def load_study(path) -> Study:
         raise StudyError(_pydantic_messages(exc, path, lines)) from None
     errors: list = []
     resolved = _resolve(spec, errors)
+    errors += validate_sensitivity(spec, resolved)
     if errors:
         raise StudyError([f"{path}:{_line_of(lines, loc)}: {_dotted(loc)}: {msg}" for loc, msg in errors])
     text = path.read_bytes()

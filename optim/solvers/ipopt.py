@@ -29,6 +29,7 @@ def _nlp(problem, options):
         "ipopt.sb": "yes",
         "ipopt.max_iter": int(options.get("max_iter", 500)),
         "ipopt.tol": float(options.get("tol", 1e-10)),
+        "ipopt.constr_viol_tol": 1e-9,  # handling limits are scaled to order 1: hold them to 1e-9 relative
         "ipopt.hessian_approximation": "exact",
     }
     solver = ca.nlpsol("wear_nlp", "ipopt", {"x": x, "f": problem.nlp_f * scale, "g": ca.vertcat(*g) if g else ca.SX(0, 1)}, opts)
@@ -103,6 +104,7 @@ def _active_constraints(problem, g):
                 continue
             for side, bound in (("lower", c.lower), ("upper", c.upper)):
                 if _near(gj, bound):
-                    out.append({"constraint": c.label, "element": j, "side": side, "bound": float(bound), "value": float(gj)})
+                    out.append({"constraint": c.label, "element": j, "side": side,
+                                "bound": float(bound * c.scale), "value": float(gj * c.scale)})
         i += n
     return out

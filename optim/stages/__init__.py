@@ -27,6 +27,6 @@ class Stage:
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
 
 
-from optim.stages import search  # noqa: E402
+from optim.stages import bound, pareto, search, sensitivity  # noqa: E402
 
-STAGES: list = [search]  # modules, run in this order
+STAGES: list = [sensitivity, bound, pareto, search]  # modules, run in this order
