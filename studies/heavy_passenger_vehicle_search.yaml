@@ -5,7 +5,8 @@ description: >
   20-100 km/h (fixed_path); the worst axle's wear (max_axle) is minimised over
   the steer gain of axle front2 with the understeer gradient kept within 25 %
   of the original. optuna (TPE), IPOPT from 8 Sobol starts, IPOPT polishing
-  the 3 best trials and a dense grid give the evidence.
+  the 3 best trials and a dense grid give the evidence; the convex lower bound
+  says how far any fixed linkage is from an ideal speed-dependent steering.
 vehicle:
   preset: heavy_passenger_vehicle
 maneuver:
@@ -24,3 +25,4 @@ search:
   sampler: tpe
   multistart: 8
   polish: 3
+bound: {}              # convex lower bound: front1 and front2 steered independently at each speed

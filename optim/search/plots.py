@@ -58,7 +58,7 @@ def search_figure(history: dict, grid: dict | None, optima: dict, f_best: float,
             ax.plot(px[done], f[done], ".", ms=3, color=COLOURS[2], alpha=0.6, label="optuna trials")
             for k, (label, (design, value)) in enumerate(optima.items()):
                 ax.plot([design[names[0]]], [value], MARKS[k % len(MARKS)], ms=10 - k, mfc="none", mew=1.6,
-                        color=COLOURS[(k + 3) % len(COLOURS)], label=f"{label}: {design[names[0]]:.6g}")
+                        color=COLOURS[(k + 3) % len(COLOURS)], label=f"{label}: {design[names[0]]:.6g}", clip_on=False, zorder=5)
             ax.set_xlabel(f"{names[0]} [{grid['units'][0]}]")
             ax.set_ylabel("objective [N m]")
             ax.set_ylim(*_zoom(g[feas] if feas.any() else g, f_best))
@@ -75,7 +75,7 @@ def search_figure(history: dict, grid: dict | None, optima: dict, f_best: float,
             ax.plot(px[:, 0], px[:, 1], ".", ms=3, color="w", alpha=0.7, label="optuna trials")
             for k, (label, (design, value)) in enumerate(optima.items()):
                 ax.plot([design[names[0]]], [design[names[1]]], MARKS[k % len(MARKS)], ms=11 - k, mfc="none", mew=1.6,
-                        color=COLOURS[(k + 3) % len(COLOURS)], label=label)
+                        color=COLOURS[(k + 3) % len(COLOURS)], label=label, clip_on=False, zorder=5)
             ax.set_xlabel(f"{names[0]} [{grid['units'][0]}]")
             ax.set_ylabel(f"{names[1]} [{grid['units'][1]}]")
         ax.set_title(f"{title}: dense grid")

@@ -60,7 +60,10 @@ def display(spec: str, out) -> str:
             return Path(spec).name
     from sqlalchemy.engine import make_url
 
-    return make_url(spec).render_as_string(hide_password=True)
+    try:
+        return make_url(spec).render_as_string(hide_password=True)
+    except Exception:  # noqa: BLE001 - not a URL at all: show it as given
+        return spec
 
 
 def repair_journal(path: Path) -> int:
@@ -93,11 +96,18 @@ def prepare(spec: str, name: str, resume: bool, default: bool, fingerprint: str)
                 p.unlink()
     if default and resume:
         found["journal_bytes_cut"] = repair_journal(Path(spec))
-    storage = open_storage(spec)
     try:
-        existing = {s.study_name: s for s in optuna.get_all_study_summaries(storage, include_best_trial=False)}
-    finally:
-        _close(storage)
+        storage = open_storage(spec)
+        try:
+            existing = {s.study_name: s for s in optuna.get_all_study_summaries(storage, include_best_trial=False)}
+        finally:
+            _close(storage)
+    except (ImportError, OSError, ValueError) as exc:
+        raise StudyError(f"--storage {display(spec, '.')}: cannot open it: {_first_line(exc)}") from None
+    except Exception as exc:  # noqa: BLE001 - sqlalchemy's errors (no server, bad URL, auth)
+        if type(exc).__module__.startswith("sqlalchemy"):
+            raise StudyError(f"--storage {display(spec, '.')}: cannot open it: {_first_line(exc)}") from None
+        raise
     if name in existing:
         n = existing[name].n_trials
         if not resume:
@@ -111,6 +121,11 @@ def prepare(spec: str, name: str, resume: bool, default: bool, fingerprint: str)
                 "run without --resume to start fresh" + ("" if default else " (after deleting it from the storage)"))
         found.update(resumed=True, stored_trials=n)
     return found
+
+
+def _first_line(exc) -> str:
+    text = str(getattr(exc, "orig", None) or exc).strip()
+    return text.splitlines()[0] if text else type(exc).__name__
 
 
 def _close(storage):

@@ -25,6 +25,7 @@ import os
 import signal
 import sys
 import time
+import warnings
 from dataclasses import dataclass
 
 import optuna
@@ -141,6 +142,7 @@ def open_study(args: WorkerArgs, worker_index: int = 0, problem=None):
 def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
     """Run trials until the study holds ``args.trials`` COMPLETE trials (or the timeout)."""
     optuna.logging.set_verbosity(optuna.logging.ERROR)
+    warnings.filterwarnings("ignore", message="Constraints have been set, but CmaEsSampler")  # documented in samplers
     study, problem = open_study(args, worker_index, problem)
     objective = _Objective(problem, args.trials)
     callbacks = [_stop_when_done(args.trials)]
