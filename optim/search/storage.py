@@ -20,6 +20,7 @@ so a later run can tell a trial of a dead process from one still running.
 """
 from __future__ import annotations
 
+import datetime
 import os
 import socket
 from pathlib import Path
@@ -31,6 +32,7 @@ from optim.errors import StudyError
 
 JOURNAL = Path("search") / "optuna.journal"
 LOCK_GRACE = 5  # s: a journal lock older than this is stale (its holder was killed)
+UNTAGGED_GRACE = 30  # s: a live worker tags its trial within milliseconds of asking for it
 
 
 def default_journal(out) -> Path:
@@ -167,18 +169,29 @@ def worker_alive(worker: str | None) -> bool | None:
     return start == "-" or now is None or now == start  # a new process under an old pid is not it
 
 
+def orphaned(trial) -> bool:
+    """Is a RUNNING trial's worker gone? Its process on this host has ended, or it never got
+    a worker tag in ``UNTAGGED_GRACE`` s (killed between asking and tagging)."""
+    worker = trial.user_attrs.get("worker")
+    if worker is None:
+        start = trial.datetime_start
+        return start is not None and (datetime.datetime.now() - start).total_seconds() > UNTAGGED_GRACE
+    return worker_alive(worker) is False
+
+
 def holds_budget(trial) -> bool:
-    """Does a RUNNING trial still hold one of the study's trial slots? (Not if its worker is dead.)"""
-    return worker_alive(trial.user_attrs.get("worker")) is not False
+    """Does a RUNNING trial still hold one of the study's trial slots? (Not if its worker is gone.)"""
+    return not orphaned(trial)
 
 
 def reclaim(study, labels) -> dict:
     """Re-run what an interrupted run left unfinished; never count it, never drop it.
 
-    1. RUNNING trials whose worker process on this host is gone (kill -9),
-       or that have no worker tag at all, are marked FAIL (user attribute
-       ``interrupted``). RUNNING trials of live workers or of other hosts
-       are left alone (another machine may still be working on them).
+    1. RUNNING trials whose worker process on this host is gone (kill -9)
+       are marked FAIL (user attribute ``interrupted``), and so are those
+       that never got a worker tag (see ``orphaned``). RUNNING trials of
+       live workers or of other hosts are left alone (another machine may
+       still be working on them).
     2. Every FAIL trial without a ``failure_reason`` (interrupted by kill -9
        or Ctrl-C - a design without a steady state carries its reason) and
        with its parameters complete is enqueued again with the same
@@ -189,8 +202,7 @@ def reclaim(study, labels) -> dict:
     """
     marked = []
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        worker = t.user_attrs.get("worker")
-        if worker is None or worker_alive(worker) is False:
+        if orphaned(t):
             study._storage.set_trial_user_attr(t._trial_id, "interrupted", True)
             study.tell(t.number, state=TrialState.FAIL, skip_if_finished=True)
             marked.append(t.number)

@@ -299,6 +299,9 @@ def report_section(study, data, labels) -> str:
     lines.append(f"Trials: {c['feasible']} feasible, {c['infeasible']} breaking a handling constraint, "
                  f"{c['failed']} without an answer (no steady state or non-finite values, recorded with the reason), "
                  f"{c['interrupted']} interrupted (re-run: {c['reruns']} of them completed), {c['surplus']} surplus (never evaluated).")
+    if c["complete"] < s["trials"]:
+        why = f"the timeout of {s['timeout']:g} s" if s["timeout"] else "too many designs without an answer or the grid sampler's grid"
+        lines += ["", f"The search stopped at {c['complete']} of {s['trials']} trials: {why} ended it (`--resume` continues it)."]
     r = data["resume"]
     if r["resumed"]:
         lines.append("")
