@@ -34,6 +34,7 @@ from optuna.trial import TrialState
 from optim.search import samplers, storage
 
 WAIT = 0.01  # s between looks at the storage while earlier trials hold the last slots
+PATIENCE = 120.0  # s without a newly COMPLETE trial after which a waiting worker gives up its trial
 
 
 @dataclass
@@ -76,7 +77,7 @@ def space_of(problem) -> dict:
 
 
 class _Objective:
-    def __init__(self, problem, trials):
+    def __init__(self, problem, trials, timeout=None):
         from optim.search.evaluate import Evaluator
 
         self.evaluator = Evaluator(problem)
@@ -84,9 +85,16 @@ class _Objective:
         self.trials = trials
         self.worker = storage.worker_id()
         self.delay = float(os.environ.get("OPTIM_SEARCH_TRIAL_DELAY", "0") or 0)
+        self.deadline = time.monotonic() + timeout if timeout else None
 
     def claim(self, study, trial) -> bool:
-        """Wait for a free slot; False once the count is reached (the trial is surplus)."""
+        """Wait for a free slot; False once the count is reached (the trial is surplus).
+
+        Gives up (False) after the run's timeout, or when the count has not
+        moved for ``PATIENCE`` s (the slots are held by trials of a dead
+        worker on another host; its own ``--resume`` re-runs them).
+        """
+        last, since = None, time.monotonic()
         while True:
             complete, earlier = 0, 0
             for t in study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.RUNNING)):
@@ -98,6 +106,11 @@ class _Objective:
                 return False
             if complete + earlier < self.trials:
                 return True
+            now = time.monotonic()
+            if complete != last:
+                last, since = complete, now
+            if now - since > PATIENCE or (self.deadline is not None and now > self.deadline):
+                return False
             time.sleep(WAIT)
 
     def __call__(self, trial):
@@ -144,7 +157,7 @@ def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
     optuna.logging.set_verbosity(optuna.logging.ERROR)
     warnings.filterwarnings("ignore", message="Constraints have been set, but CmaEsSampler")  # documented in samplers
     study, problem = open_study(args, worker_index, problem)
-    objective = _Objective(problem, args.trials)
+    objective = _Objective(problem, args.trials, args.timeout)
     callbacks = [_stop_when_done(args.trials)]
     bar = None
     if args.progress:

@@ -296,9 +296,16 @@ def report_section(study, data, labels) -> str:
         f"storage `{data['storage']}`, {data['search_time']:.1f} s); IPOPT from {s['multistart']} {s['spread']} starts "
         f"and polishing the {len(data['polish'])} best trials ({data['ipopt_time']:.1f} s).")
     lines.append("")
-    lines.append(f"Trials: {c['feasible']} feasible, {c['infeasible']} breaking a handling constraint, "
-                 f"{c['failed']} without an answer (no steady state or non-finite values, recorded with the reason), "
-                 f"{c['interrupted']} interrupted (re-run: {c['reruns']} of them completed), {c['surplus']} surplus (never evaluated).")
+    parts = [f"{c['feasible']} feasible"]
+    for key, text in (("infeasible", "breaking a handling constraint"),
+                      ("failed", "without an answer (no steady state or non-finite values; FAIL with the reason)"),
+                      ("interrupted", "interrupted (FAIL, not counted; re-run with their parameters: "
+                                      f"{c['reruns']} completed)"),
+                      ("surplus", "surplus (PRUNED, never evaluated: the count was reached)"),
+                      ("running", "still RUNNING (other workers)")):
+        if c[key]:
+            parts.append(f"{c[key]} {text}")
+    lines.append("Trials: " + ", ".join(parts) + ".")
     if c["complete"] < s["trials"]:
         why = f"the timeout of {s['timeout']:g} s" if s["timeout"] else "too many designs without an answer or the grid sampler's grid"
         lines += ["", f"The search stopped at {c['complete']} of {s['trials']} trials: {why} ended it (`--resume` continues it)."]

@@ -1,0 +1,86 @@
+"""Pieces of the search: orphan reclaim on a hand-made study, worker liveness, starts, grid axes.
+
+References: trial states written by hand into an in-memory optuna study; a
+child process that has exited; the box bounds; n^k counting.
+"""
+from __future__ import annotations
+
+import socket
+import subprocess
+import sys
+
+import numpy as np
+import optuna
+import pytest
+from optuna.distributions import FloatDistribution
+from optuna.trial import TrialState, create_trial
+
+from optim.search import storage
+from optim.search.multistart import spread
+from optim.search.samplers import availability, grid_axes
+
+
+def dead_worker() -> str:
+    proc = subprocess.Popen([sys.executable, "-c", "pass"])
+    proc.wait()
+    return f"{socket.gethostname()}:{proc.pid}:1"
+
+
+def test_worker_alive():
+    assert storage.worker_alive(storage.worker_id()) is True
+    assert storage.worker_alive(dead_worker()) is False
+    assert storage.worker_alive("some-other-host:1:1") is None  # cannot tell: left alone
+    assert storage.worker_alive(None) is None
+
+
+def test_reclaim_reruns_interrupted_trials_once_and_keeps_the_rest():
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    study = optuna.create_study()
+    dist = {"s": FloatDistribution(0.0, 1.0)}
+
+    def add(state, s, value=None, **attrs):
+        study.add_trial(create_trial(state=state, params={"s": s}, distributions=dist, value=value, user_attrs=attrs))
+
+    add(TrialState.COMPLETE, 0.1, 1.0, worker=storage.worker_id())           # 0 finished: untouched
+    add(TrialState.FAIL, 0.2, failure_reason="no steady state at 100 km/h")  # 1 a design failure: not re-run
+    add(TrialState.FAIL, 0.3)                                                 # 2 Ctrl-C: re-run
+    add(TrialState.FAIL, 0.4)                                                 # 3 Ctrl-C, re-run before:
+    add(TrialState.COMPLETE, 0.4, 2.0, rerun_of=3)                            # 4   its re-run
+    # RUNNING trials: one of a dead worker (kill -9), one of a live one, one of another host
+    for s, worker in ((0.5, dead_worker()), (0.6, storage.worker_id()), (0.7, "elsewhere:1:1")):
+        t = study.ask({"s": dist["s"]})
+        study._storage.set_trial_param(t._trial_id, "s", s, dist["s"])
+        t.set_user_attr("worker", worker)
+    out = storage.reclaim(study, ["s"])
+    assert out["marked_failed"] == [5]
+    assert out["enqueued"] == [2, 5]
+    trials = study.get_trials(deepcopy=False)
+    assert trials[5].state == TrialState.FAIL and trials[5].user_attrs["interrupted"] is True
+    assert [t.state for t in trials[6:8]] == [TrialState.RUNNING, TrialState.RUNNING]
+    waiting = [t for t in trials if t.state == TrialState.WAITING]
+    assert sorted((t.user_attrs["rerun_of"], t.system_attrs["fixed_params"]["s"]) for t in waiting) == [(2, 0.3), (5, 0.5)]
+    assert storage.reclaim(study, ["s"])["enqueued"] == []  # a second resume does not enqueue them again
+    assert trials[0].state == TrialState.COMPLETE and trials[0].value == 1.0
+
+
+@pytest.mark.parametrize("method", ["sobol", "lhs"])
+def test_spread_fills_the_box(method):
+    lo, hi = np.array([0.3, 1.5, 1.3]), np.array([1.0, 2.5, 2.0])
+    x = spread(lo, hi, 16, method, seed=1)
+    assert x.shape == (16, 3) and np.all(x >= lo) and np.all(x <= hi)
+    for j in range(3):  # every sixteenth of each axis holds exactly one start (both designs stratify)
+        bins = np.floor((x[:, j] - lo[j]) / (hi[j] - lo[j]) * 16).astype(int)
+        assert sorted(bins) == list(range(16))
+
+
+@pytest.mark.parametrize("k,trials", [(1, 10), (2, 15), (2, 16), (3, 200)])
+def test_grid_axes_outlast_the_trials(k, trials):
+    axes = grid_axes({f"v{i}": (0.0, 1.0) for i in range(k)}, trials)
+    n = len(axes["v0"])
+    assert n**k >= trials + 1 and (n - 1) ** k < trials + 1
+    assert axes["v0"][0] == 0.0 and axes["v0"][-1] == 1.0
+
+
+def test_sampler_availability():
+    assert availability("tpe") is None
+    assert availability("cmaes") is None  # installed here (declared in pyproject)
