@@ -169,11 +169,14 @@ def worker_alive(worker: str | None) -> bool | None:
     return start == "-" or now is None or now == start  # a new process under an old pid is not it
 
 
-def orphaned(trial) -> bool:
+def orphaned(trial, untagged: bool = False) -> bool:
     """Is a RUNNING trial's worker gone? Its process on this host has ended, or it never got
-    a worker tag in ``UNTAGGED_GRACE`` s (killed between asking and tagging)."""
+    a worker tag (killed between asking and tagging) in ``UNTAGGED_GRACE`` s - or at once
+    with ``untagged`` (resuming the run's own journal, which no other run is using)."""
     worker = trial.user_attrs.get("worker")
     if worker is None:
+        if untagged:
+            return True
         start = trial.datetime_start
         return start is not None and (datetime.datetime.now() - start).total_seconds() > UNTAGGED_GRACE
     return worker_alive(worker) is False
@@ -184,14 +187,15 @@ def holds_budget(trial) -> bool:
     return not orphaned(trial)
 
 
-def reclaim(study, labels) -> dict:
+def reclaim(study, labels, own: bool = False) -> dict:
     """Re-run what an interrupted run left unfinished; never count it, never drop it.
 
     1. RUNNING trials whose worker process on this host is gone (kill -9)
        are marked FAIL (user attribute ``interrupted``), and so are those
-       that never got a worker tag (see ``orphaned``). RUNNING trials of
-       live workers or of other hosts are left alone (another machine may
-       still be working on them).
+       that never got a worker tag (see ``orphaned``; with ``own``, the
+       run's default journal, at once). RUNNING trials of live workers or
+       of other hosts are left alone (another machine may still be working
+       on them).
     2. Every FAIL trial without a ``failure_reason`` (interrupted by kill -9
        or Ctrl-C - a design without a steady state carries its reason) and
        with its parameters complete is enqueued again with the same
@@ -202,7 +206,7 @@ def reclaim(study, labels) -> dict:
     """
     marked = []
     for t in study.get_trials(deepcopy=False, states=(TrialState.RUNNING,)):
-        if orphaned(t):
+        if orphaned(t, untagged=own):
             study._storage.set_trial_user_attr(t._trial_id, "interrupted", True)
             study.tell(t.number, state=TrialState.FAIL, skip_if_finished=True)
             marked.append(t.number)

@@ -151,7 +151,7 @@ def run(study, results, ctx) -> Stage:
     if not found["resumed"]:
         ostudy.set_user_attr("fingerprint", fp)
         ostudy.set_user_attr("sampler", s["sampler"])
-    reclaimed = storage.reclaim(ostudy, labels) if found["resumed"] else {"marked_failed": [], "enqueued": []}
+    reclaimed = storage.reclaim(ostudy, labels, own=default) if found["resumed"] else {"marked_failed": [], "enqueued": []}
     args = worker.WorkerArgs(path, sha, spec, study.name, s["sampler"], s["seed"], s["trials"], s["timeout"], progress=True)
     t0 = time.perf_counter()
     run_trials(args, s["workers"], problem if s["workers"] == 1 else None)

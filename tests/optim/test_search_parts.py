@@ -63,6 +63,14 @@ def test_reclaim_reruns_interrupted_trials_once_and_keeps_the_rest():
     assert trials[0].state == TrialState.COMPLETE and trials[0].value == 1.0
 
 
+def test_untagged_running_trial_is_an_orphan_only_in_the_runs_own_journal():
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    study = optuna.create_study()
+    study.ask()  # killed between asking for the trial and tagging it: no worker, no params
+    assert storage.reclaim(study, ["s"])["marked_failed"] == []  # a shared storage: might be a live worker
+    assert storage.reclaim(study, ["s"], own=True) == {"marked_failed": [0], "enqueued": []}  # nothing to re-run
+
+
 @pytest.mark.parametrize("method", ["sobol", "lhs"])
 def test_spread_fills_the_box(method):
     lo, hi = np.array([0.3, 1.5, 1.3]), np.array([1.0, 2.5, 2.0])
