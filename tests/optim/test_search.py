@@ -15,14 +15,13 @@ import sys
 import time
 from pathlib import Path
 
-import casadi as ca
 import numpy as np
 import optuna
 import pytest
 from optuna.trial import TrialState
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
-from models.steady_state import OUTPUTS, PARAM_INPUTS, model_function
+from models.steady_state import PARAM_INPUTS, model_function
 from optim.errors import StudyError
 from optim.run import run
 from optim.search.storage import open_storage
@@ -257,7 +256,7 @@ def test_two_workers_on_postgresql(tmp_path, postgres_url):
     complete = [t for t in ts if t.state == TrialState.COMPLETE]
     assert len(complete) == 40 and len({t.user_attrs["worker"] for t in complete}) == 2
     res = json.loads((out / "results.json").read_text())["search"]
-    assert "***" in res["storage"] or "@" not in res["storage"] or ":" not in res["storage"].split("@")[0].split("//")[1]
+    assert res["storage"] == postgres_url  # no password in this URL to hide
     with pytest.raises(StudyError, match="--resume"):  # never deletes a study on a server
         run(path, tmp_path / "out2", {"storage": postgres_url})
     run(path, tmp_path / "out3", {"storage": postgres_url, "resume": True})  # nothing left to do

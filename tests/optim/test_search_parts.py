@@ -92,3 +92,8 @@ def test_grid_axes_outlast_the_trials(k, trials):
 def test_sampler_availability():
     assert availability("tpe") is None
     assert availability("cmaes") is None  # installed here (declared in pyproject)
+
+
+def test_storage_display_hides_passwords_and_machine_paths(tmp_path):
+    assert storage.display("postgresql+psycopg2://optim:secret@db:5432/optim", tmp_path) == "postgresql+psycopg2://optim:***@db:5432/optim"
+    assert storage.display(str(tmp_path / "search" / "optuna.journal"), tmp_path) == "search/optuna.journal"
