@@ -62,6 +62,7 @@ def search_figure(history: dict, grid: dict | None, optima: dict, f_best: float,
             ax.set_xlabel(f"{names[0]} [{grid['units'][0]}]")
             ax.set_ylabel("objective [N m]")
             ax.set_ylim(*_zoom(g[feas] if feas.any() else g, f_best))
+            _inset(ax, x, np.where(feas, g, np.nan), px[done], f[done], optima, names[0])
         else:
             x, y = (np.asarray(a) for a in grid["axes"])
             g = np.asarray(grid["objective"], float)
@@ -83,6 +84,30 @@ def search_figure(history: dict, grid: dict | None, optima: dict, f_best: float,
         ax.legend(fontsize=8)
     fig.tight_layout()
     return to_png(fig)
+
+
+def _inset(ax, x, g, px, pf, optima, name):
+    """Close-up of the valley: 0.4 % of the range either side of the first optimum."""
+    if not optima:
+        return
+    x0 = next(iter(optima.values()))[0][name]
+    half = 0.004 * (x[-1] - x[0])
+    sel = (x >= x0 - half) & (x <= x0 + half) & np.isfinite(g)
+    if sel.sum() < 3:
+        return
+    ins = ax.inset_axes([0.37, 0.28, 0.27, 0.3])
+    ins.plot(x[sel], g[sel], ".-", color=COLOURS[0], ms=2, lw=0.8)
+    near = (px >= x0 - half) & (px <= x0 + half)
+    ins.plot(px[near], pf[near], ".", ms=3, color=COLOURS[2], alpha=0.7)
+    for k, (design, value) in enumerate(optima.values()):
+        ins.plot([design[name]], [value], MARKS[k % len(MARKS)], ms=8 - k, mfc="none", mew=1.2,
+                 color=COLOURS[(k + 3) % len(COLOURS)])
+    lo, hi = np.nanmin(g[sel]), np.nanmax(g[sel])
+    ins.set_ylim(lo - 0.05 * (hi - lo), lo + 0.6 * (hi - lo))
+    ins.set_xlim(x0 - half, x0 + half)
+    ins.tick_params(labelsize=6)
+    ins.text(0.03, 0.95, f"close-up, +/- {half:.2g}", transform=ins.transAxes, fontsize=7, va="top")
+    ins.grid(True, alpha=0.3)
 
 
 def _zoom(values, f_best):
