@@ -355,5 +355,7 @@ def report_section(study, data, labels) -> str:
     g = data["grid"]
     if g is not None:
         lines += ["", f"Dense grid: {g['points_per_variable']} points per variable over the bounds, {g['n_feasible']} feasible."]
+    else:
+        lines += ["", f"No dense grid: {len(labels)} variables (the grid is drawn for one or two); the multistart and the polish stand in for it."]
     lines += ["", "![optuna trial history and dense grid](search.png)"]
     return "\n".join(lines)
