@@ -72,8 +72,11 @@ class ManeuverSpec(Strict):
         return self
 
 
+VariableName = Literal["steer", "Ld", "Lt", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale", "cg_shift"]
+
+
 class VariableSpec(Strict):
-    name: Literal["steer", "Ld", "Lt", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale"]
+    name: VariableName
     axle: str | None = None
     bounds: Annotated[list[float], Field(min_length=2, max_length=2)]
     initial: float | None = None
@@ -129,6 +132,82 @@ class CompareSpec(Strict):
     measures: list[Literal["total", "max_axle"]] = ["total", "max_axle"]
 
 
+class ModificationSpec(Strict):
+    """One change of the base vehicle: a design-variable kind set to ``value`` (SI) or to ``scale`` times its original."""
+
+    name: VariableName
+    axle: str | None = None
+    value: float | None = None
+    scale: Positive | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.value is None) == (self.scale is None):
+            raise ValueError("give exactly one of value or scale")
+        return self
+
+
+class ExpectSpec(Strict):
+    """What the paper's claim says about one case, checked against the numbers."""
+
+    worst_axle: str | None = None  # this axle wears most at every speed
+    change: Literal["lower", "higher", "none"] | None = None  # each of ``axles`` against the reference
+    about_percent: float | None = None  # total change of ``axles`` is about this [%]
+    axles: list[str] | None = None  # default: all
+    change_of: Literal["each", "total"] = "each"
+    optimum: Literal["below", "above"] | None = None  # optimised case: every design variable strictly inside its bounds and below/above the original  # ``change`` of each listed axle, or of their total
+    tolerance_percent: Positive = 2.0  # |change| within this is "none"; about_percent within this
+
+    @model_validator(mode="after")
+    def _something(self):
+        if self.worst_axle is None and self.change is None and self.about_percent is None and self.optimum is None:
+            raise ValueError("an expectation needs worst_axle, change, about_percent or optimum")
+        return self
+
+
+class VariantSpec(Strict):
+    name: Annotated[str, Field(min_length=1)]
+    modify: list[ModificationSpec] = []
+    optimise: bool = False  # optimise the design block on this variant, under each kind
+    expect: ExpectSpec | None = None
+
+
+class SensitivitySpec(Strict):
+    """Sweep one preset number the paper does not give; the whole comparison is redone at each value."""
+
+    modify: ModificationSpec  # its value or scale is the sweep's centre (for the label only)
+    values: Annotated[list[float], Field(min_length=2)]  # each used as value (or as scale if modify has scale)
+    label: str = ""
+    focus: str | None = None  # case whose per-axle numbers are plotted (default: base, or the first with expect)
+
+
+class VariantsSpec(Strict):
+    """Base vehicle plus named variants on the same maneuver, under both comparisons."""
+
+    claim: Annotated[str, Field(min_length=1)]
+    finding: str = ""  # short label for summaries, e.g. "Fig. 3"
+    note: str = ""  # the physical reason in words, added to the computed verdict
+    kinds: Annotated[list[Literal["step_steer", "fixed_path"]], Field(min_length=1)] = ["step_steer", "fixed_path"]
+    radius: Positive | Literal["matched"] = "matched"  # fixed_path radius [m]; matched: the base's step-steer circle at each speed
+    reference: str | None = None  # case the changes are against (default: base)
+    base_optimise: bool = False  # the base itself at the optimum of the design block
+    base_expect: ExpectSpec | None = None
+    items: list[VariantSpec] = []
+    sensitivity: SensitivitySpec | None = None
+
+
+class TransientSpec(Strict):
+    """Step response (seed Fig. 2a/5a) at some speeds, with cumulative wear."""
+
+    speeds_kmh: Annotated[list[Positive], Field(min_length=1, max_length=6)]
+    duration: Positive = 3.0  # s
+    points: Annotated[int, Field(ge=11, le=5001)] = 301
+    claim: str = ""
+    finding: str = ""
+    note: str = ""
+    expect: ExpectSpec | None = None  # worst_axle only: in settled wear rate and in cumulative wear
+
+
 class StudySpec(Strict):
     study: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
     description: str = ""
@@ -138,3 +217,5 @@ class StudySpec(Strict):
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     compare: CompareSpec | None = None
+    variants: VariantsSpec | None = None
+    transient: TransientSpec | None = None

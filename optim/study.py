@@ -321,6 +321,7 @@ def _resolve(spec: StudySpec, errors) -> dict:
                 errors.append((("compare", "kinds"), "comparing fixed_path needs maneuver.radius"))
         if spec.design is None:
             errors.append((("compare",), "compare needs a design block to optimise"))
+    errors.extend(_paper_block_checks(spec, vehicle, maneuver))
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,
@@ -328,6 +329,12 @@ def _resolve(spec: StudySpec, errors) -> dict:
         variables=tuple(variables),
         constraints=tuple(constraints),
     )
+
+
+def _paper_block_checks(spec, vehicle, maneuver) -> list:
+    from optim.stages import transient, variants
+
+    return variants.check(spec, vehicle, maneuver) + transient.check(spec, vehicle, maneuver)
 
 
 def load_study(path) -> Study:

@@ -28,3 +28,12 @@ class Stage:
 
 
 STAGES: list = []  # modules, run in this order
+
+
+def _register_paper_stages():
+    from optim.stages import transient, variants
+
+    STAGES.extend([variants, transient])
+
+
+_register_paper_stages()

@@ -9,6 +9,7 @@
 kind means adding a module and an entry in ``KINDS`` (and in the schema's list).
 """
 from optim.variables import (
+    cg_shift,
     cornering_stiffness,
     cornering_stiffness_scale,
     ld,
@@ -24,4 +25,5 @@ KINDS = {
     "cornering_stiffness": cornering_stiffness,
     "cornering_stiffness_scale": cornering_stiffness_scale,
     "wheelbase_scale": wheelbase_scale,
+    "cg_shift": cg_shift,
 }

@@ -1,0 +1,153 @@
+"""``transient:`` block - the step response of the seed's Fig. 2a and 5a.
+
+At each of the block's speeds the steering input steps to
+``maneuver.steer_deg`` at t = 0 (``models.transient.step_response``, exact);
+the stage reports the side slip, yaw rate, each axle's friction power (wear
+rate) and its cumulative wear over ``duration`` seconds, and checks the
+claim's ``expect.worst_axle`` on the settled wear rate and on the cumulative
+wear.
+
+For one vehicle the fair comparison (a step that settles on a given circle)
+differs from the fixed input only by the size of the step: the model is
+linear, so every response scales with delta and the wear with delta^2. The
+shape and the ranking of the axles - all the claims of Fig. 2a/5a - are the
+same under both, and the stage says so instead of plotting it twice.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from models.transient import settling_time, step_response
+from optim.plots import COLOURS, plt, to_png
+from optim.stages import Stage
+
+KEY = "transient"
+STYLES = ["-", "--", ":", "-."]
+
+
+def applies(study) -> bool:
+    return "transient" in study.spec
+
+
+def run(study, results, ctx) -> Stage:
+    block = study.spec["transient"]
+    veh, man = study.vehicle, study.maneuver
+    names = veh.axle_names
+    t = np.linspace(0.0, block.get("duration", 3.0), block.get("points", 301))
+    runs = []
+    for kmh in block["speeds_kmh"]:
+        V = kmh / 3.6
+        r = step_response(veh, V, man.steer, t, man.abrasion)
+        settled = r.wear_power[-1]
+        runs.append({
+            "speed": V,
+            "settling_time": settling_time(veh, V, 0.02),
+            "response": r.to_dict(),
+            "settled_wear_power": settled.tolist(),
+            "peak_wear_power": r.wear_power.max(axis=0).tolist(),
+            "overshoot_percent": (100.0 * (r.wear_power.max(axis=0) / settled - 1.0)).tolist(),
+            "cumulative_wear": r.cumulative_wear[-1].tolist(),
+            # what the steady-state formula (settled rate over the whole time) would have said
+            "cumulative_wear_ratio_to_settled": (r.cumulative_wear[-1] / (settled * t[-1])).tolist(),
+        })
+    checks, holds = [], None
+    expect = block.get("expect") or {}
+    if expect.get("worst_axle"):
+        want = expect["worst_axle"]
+        for what, key in (("settled wear rate", "settled_wear_power"), ("cumulative wear", "cumulative_wear")):
+            worst = [names[int(np.argmax(run[key]))] for run in runs]
+            bad = [f"{run['speed'] * 3.6:g} km/h: {w}" for run, w in zip(runs, worst) if w != want]
+            checks.append({"check": f"{want} has the largest {what} at every speed", "holds": not bad,
+                           "value": "yes" if not bad else "no (" + ", ".join(bad) + ")"})
+        holds = all(c["holds"] for c in checks)
+    data = {"claim": block.get("claim", ""), "finding": block.get("finding", ""), "note": block.get("note", ""),
+            "axles": names, "steer": man.steer, "duration": float(t[-1]), "runs": runs, "checks": checks,
+            "holds": {"step_steer": holds, "fixed_path": holds} if holds is not None else {},
+            "verdict": ("holds" if holds else "does not hold") if holds is not None else ""}
+    return Stage(data=data, markdown=markdown(data), figures={"transient.png": figure(data, study.name)})
+
+
+def markdown(data) -> str:
+    names = data["axles"]
+    title = f"## {data['finding']}: step response" if data["finding"] else "## Step response"
+    parts = [title]
+    if data["claim"]:
+        parts.append(f"**Claim.** {data['claim']}")
+    if data["verdict"]:
+        parts.append(f"**Verdict: {data['verdict']}** (under both comparisons: for one vehicle a step that settles on "
+                     "a given circle is the fixed step scaled, and the linear model's responses scale with it, the "
+                     "wear with its square; shapes and the ranking of the axles do not change).")
+    if data["note"]:
+        parts.append(f"**Physics.** {data['note']}")
+    if data["checks"]:
+        parts.append("\n".join(f"- {c['check']}: **{'holds' if c['holds'] else 'fails'}** ({c['value']})" for c in data["checks"]))
+    parts.append(f"Steering input steps to {math.degrees(data['steer']):g} deg at t = 0, from straight running; exact "
+                 f"solution of the linear model (matrix exponential), cumulative wear over {data['duration']:g} s "
+                 "(friction power C alpha^2 V F_N/F_N0 integrated in time, exact).")
+    rows = []
+    for run in data["runs"]:
+        for i, n in enumerate(names):
+            rows.append([f"{run['speed'] * 3.6:g}", n, f"{run['settling_time']:.2f}", f"{run['settled_wear_power'][i]:.4g}",
+                         f"{run['overshoot_percent'][i]:+.1f} %", f"{run['cumulative_wear'][i]:.4g}",
+                         f"{run['cumulative_wear_ratio_to_settled'][i]:.3f}"])
+    parts.append("| speed [km/h] | axle | 2 % settling time [s] | settled wear rate [N m/s] | peak over settled | "
+                 f"cumulative wear over {data['duration']:g} s [N m] | cumulative / (settled rate x time) |\n"
+                 "|---|---|---|---|---|---|---|\n" + "\n".join("| " + " | ".join(r) + " |" for r in rows))
+    parts.append("![step response: yaw rate, side slip, wear rate and cumulative wear](transient.png)")
+    return "\n\n".join(parts)
+
+
+def figure(data, study_name) -> bytes:
+    names = data["axles"]
+    fig, ax = plt.subplots(2, 2, figsize=(11, 7.5))
+    top = max(max(run["settled_wear_power"]) for run in data["runs"])
+    for k, run in enumerate(data["runs"]):
+        r = run["response"]
+        t = np.array(r["time"])
+        lab = f"{run['speed'] * 3.6:g} km/h"
+        style = STYLES[k % len(STYLES)]
+        ax[0, 0].plot(t, np.degrees(r["yaw_rate"]), style, color=COLOURS[k % len(COLOURS)], label=lab)
+        ax[0, 1].plot(t, np.degrees(r["beta"]), style, color=COLOURS[k % len(COLOURS)], label=lab)
+        power = np.array(r["wear_power"])
+        cum = np.array(r["cumulative_wear"])
+        for i, n in enumerate(names):
+            ax[1, 0].plot(t, power[:, i] / top, style, color=COLOURS[(i + 3) % len(COLOURS)], label=f"{n}, {lab}")
+            ax[1, 1].plot(t, cum[:, i], style, color=COLOURS[(i + 3) % len(COLOURS)], label=f"{n}, {lab}")
+    ax[0, 0].set_ylabel("yaw rate [deg/s]")
+    ax[0, 1].set_ylabel("vehicle side slip beta [deg]")
+    ax[1, 0].set_ylabel("wear rate, largest settled = 1 [-]")
+    ax[1, 1].set_ylabel("cumulative wear [N m]")
+    for a in ax.ravel():
+        a.set_xlabel("time after the step [s]")
+        a.grid(True, alpha=0.3)
+    ax[0, 0].legend(fontsize=8)
+    ax[0, 1].legend(fontsize=8)
+    ax[1, 0].legend(fontsize=7, ncol=2)
+    ax[1, 1].legend(fontsize=7, ncol=2)
+    fig.suptitle(f"{study_name}: response to a {math.degrees(data['steer']):g} deg step steer", fontsize=10)
+    fig.tight_layout()
+    return to_png(fig)
+
+
+def check(spec, vehicle, maneuver) -> list:
+    """(dotted location, message) for every problem of the ``transient`` block."""
+    block = spec.transient
+    if block is None or vehicle is None:
+        return []
+    errors = []
+    if maneuver.steer is None:
+        errors.append((("transient",), "the step response needs maneuver.steer_deg (the step's size)"))
+    if block.expect is not None:
+        if block.expect.change is not None or block.expect.about_percent is not None:
+            errors.append((("transient", "expect"), "a step response checks worst_axle only"))
+        if block.expect.worst_axle and block.expect.worst_axle not in vehicle.axle_names:
+            errors.append((("transient", "expect", "worst_axle"), f"no axle '{block.expect.worst_axle}' (axles: {', '.join(vehicle.axle_names)})"))
+    from models.handling import critical_speed_value
+
+    v_crit = critical_speed_value(vehicle.params())
+    for i, kmh in enumerate(block.speeds_kmh):
+        if kmh / 3.6 >= v_crit:
+            errors.append((("transient", "speeds_kmh", i), f"{kmh:g} km/h is at or above the critical speed {v_crit * 3.6:.1f} km/h"))
+    return errors

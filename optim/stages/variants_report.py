@@ -1,0 +1,191 @@
+"""Report section and figures of the ``variants`` stage, from its results data alone."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from optim.plots import COLOURS, plt, to_png
+
+KIND_TEXT = {
+    "step_steer": "the paper's comparison: the same steering input",
+    "fixed_path": "the fair comparison: the same circle at each speed",
+}
+STYLES = ["-", "--", ":", "-."]
+
+
+def _table(header, rows) -> str:
+    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
+    return "\n".join(lines)
+
+
+def _kind_param(data, kind) -> str:
+    if kind == "step_steer":
+        return f"steering input {math.degrees(data['steer']):g} deg"
+    r = data["radii"]
+    if max(r) - min(r) < 1e-9 * max(r):
+        return f"radius {r[0]:g} m"
+    return ("radius at each speed the original's step-steer circle: "
+            + ", ".join(f"{v * 3.6:g} km/h {x:.0f} m" for v, x in zip(data["speeds"], r)))
+
+
+def markdown(data, study_name) -> str:
+    names = data["axles"]
+    kinds = data["kinds"]
+    title = f"## {data['finding']}: the paper's claim and the verdict" if data["finding"] else "## The paper's claim and the verdict"
+    parts = [title, f"**Claim.** {data['claim']}",
+             f"**Verdict: {data['verdict']}.** "
+             + "; ".join(f"under `{k}` the claim {'holds' if h else 'does not hold'}" for k, h in data["holds"].items()) + "."]
+    parts.append("**Why (computed from the numbers):**\n" + "\n".join(f"- {line}" for line in data["reason"]))
+    if data["note"]:
+        parts.append(f"**Physics.** {data['note']}")
+    checks = data["checks"]
+    if any(checks.values()):
+        rows = []
+        first = checks[kinds[0]]
+        for i, c in enumerate(first):
+            row = [c["case"], c["check"]]
+            for k in kinds:
+                ck = checks[k][i]
+                row.append(f"{'holds' if ck['holds'] else 'fails'}: {ck['value']}")
+            rows.append(row)
+        parts += ["### Checks of the claim", _table(["case", "expectation"] + [f"`{k}`" for k in kinds], rows)]
+    ref = data["reference"]
+    for kind in kinds:
+        parts.append(f"### `{kind}` - {KIND_TEXT[kind]}")
+        parts.append(f"{_kind_param(data, kind)}. Wear sums over the speeds {', '.join(f'{v * 3.6:g}' for v in data['speeds'])} km/h "
+                     f"[N m per metre, Eq. 11 with S = 1 m]; changes against `{ref}`.")
+        rows = []
+        for name, entry in data["cases"].items():
+            r = entry["kinds"][kind]
+            design = ", ".join(f"{k} = {v:.4f}" for k, v in r.get("design", {}).items()) or "-"
+            rows.append([f"`{name}`", entry["description"], design, f"{r['lateral_acceleration_change_percent']:+.1f} %"]
+                        + [f"{w:.4g} ({c:+.1f} %)" for w, c in zip(r["axle_wear"], r["axle_wear_change_percent"])]
+                        + [f"{r['total_change_percent']:+.1f} %"])
+        parts.append(_table(["case", "modifications", "optimised design", "a_y change"] + [f"{n} wear (change)" for n in names] + ["total change"], rows))
+        parts.append(f"![{kind}: wear per axle, normalised and absolute](variants_{kind}.png)")
+    if len(data["cases"]) > 1:
+        parts.append("![per-axle wear change of each variant under both comparisons](variants_change.png)")
+    sens = data.get("sensitivity")
+    if sens:
+        key = sens["key"]
+        parts.append(f"### Sensitivity: {sens['label']}")
+        parts.append(f"The preset's number that the verdict depends on, swept; the whole comparison (variants, optima) "
+                     f"is redone at each value. Numbers shown: case `{sens['focus']}`.")
+        rows = []
+        for row in sens["rows"]:
+            cells = [f"{row[key]:g}"]
+            for k in kinds:
+                cells.append(("holds" if row["holds"][k] else "fails (" + "; ".join(row["failed"][k]) + ")"))
+            if sens["focus"] == "original":
+                cells += [", ".join(f"{n} {100 * w / sum(row['focus_axle_wear'][k]):.1f} %" for n, w in zip(names, row["focus_axle_wear"][k])) for k in kinds]
+            else:
+                cells += [", ".join(f"{n} {c:+.1f} %" for n, c in zip(names, row["focus_change_percent"][k])) for k in kinds]
+            cells.append(row["verdict"])
+            rows.append(cells)
+        what = "wear share" if sens["focus"] == "original" else "wear change"
+        parts.append(_table([sens["label"]] + [f"`{k}`" for k in kinds] + [f"{what} `{k}`" for k in kinds] + ["verdict"], rows))
+        parts.append("![sensitivity of the verdict](variants_sensitivity.png)")
+    return "\n\n".join(parts)
+
+
+def _case_grid(data, kind, study_name) -> bytes:
+    names = data["axles"]
+    cases = list(data["cases"].items())
+    ref = data["reference"]
+    kmh = np.array(data["speeds"]) * 3.6
+    n = len(cases)
+    fig, axes = plt.subplots(2, n, figsize=(max(4.2 * n, 6.0), 6.8), squeeze=False, sharex=True, sharey="row")
+    top = max(np.max(e["kinds"][kind]["wear"]) for _, e in cases)
+    ref_wear = np.asarray(data["cases"][ref]["kinds"][kind]["wear"])
+    for j, (name, entry) in enumerate(cases):
+        wear = np.asarray(entry["kinds"][kind]["wear"])
+        for row, scale, ylabel in ((0, top, "proportional to wear (largest = 1) [-]"),
+                                   (1, 1.0, "wear index [N m per m]")):
+            ax = axes[row, j]
+            for i, axle in enumerate(names):
+                if name != ref:
+                    ax.plot(kmh, ref_wear[:, i] / scale, ":", color=COLOURS[i % len(COLOURS)], lw=1.2,
+                            label=f"{axle} ({ref})" if j == 1 or n == 1 else None)
+                ax.plot(kmh, wear[:, i] / scale, STYLES[i % len(STYLES)], color=COLOURS[i % len(COLOURS)], marker="o", ms=3,
+                        label=f"{axle}" if j == 0 else None)
+            ax.grid(True, alpha=0.3)
+            if j == 0:
+                ax.set_ylabel(ylabel, fontsize=9)
+            if row == 0:
+                ax.set_title(f"{name}\n{entry['description']}", fontsize=9)
+            else:
+                ax.set_xlabel("speed [km/h]")
+    handles, labels = [], []
+    for ax in axes[0]:
+        h, lab = ax.get_legend_handles_labels()
+        handles += h
+        labels += lab
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=8, bbox_to_anchor=(0.5, 0.0))
+    fig.suptitle(f"{study_name}: wear per axle, {kind} ({KIND_TEXT[kind]})", fontsize=10)
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    return to_png(fig)
+
+
+def _change_bars(data, study_name) -> bytes:
+    names = data["axles"]
+    kinds = data["kinds"]
+    ref = data["reference"]
+    variants = [(n, e) for n, e in data["cases"].items() if n != ref]
+    fig, axes = plt.subplots(1, len(kinds), figsize=(6.0 * len(kinds), 4.2), squeeze=False, sharey=True)
+    width = 0.8 / len(names)
+    x = np.arange(len(variants))
+    for k, kind in enumerate(kinds):
+        ax = axes[0, k]
+        for i, axle in enumerate(names):
+            vals = [e["kinds"][kind]["axle_wear_change_percent"][i] for _, e in variants]
+            ax.bar(x + (i - (len(names) - 1) / 2) * width, vals, width, color=COLOURS[i % len(COLOURS)], label=axle)
+        ax.axhline(0, color="k", lw=0.8)
+        ax.set_xticks(x, [n for n, _ in variants], fontsize=8, rotation=15)
+        ax.set_title(f"{kind}: {KIND_TEXT[kind]}", fontsize=9)
+        ax.grid(True, axis="y", alpha=0.3)
+        if k == 0:
+            ax.set_ylabel(f"wear change against {ref} [%]")
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{study_name}: per-axle wear change (sum over speeds)", fontsize=10)
+    fig.tight_layout()
+    return to_png(fig)
+
+
+def _sensitivity(data, study_name) -> bytes:
+    sens = data["sensitivity"]
+    names = data["axles"]
+    kinds = data["kinds"]
+    key = sens["key"]
+    xs = [row[key] for row in sens["rows"]]
+    fig, axes = plt.subplots(1, len(kinds), figsize=(6.0 * len(kinds), 4.2), squeeze=False, sharey=True)
+    for k, kind in enumerate(kinds):
+        ax = axes[0, k]
+        for i, axle in enumerate(names):
+            if sens["focus"] == "original":
+                ys = [100 * row["focus_axle_wear"][kind][i] / sum(row["focus_axle_wear"][kind]) for row in sens["rows"]]
+            else:
+                ys = [row["focus_change_percent"][kind][i] for row in sens["rows"]]
+            ax.plot(xs, ys, STYLES[i % len(STYLES)], marker="o", ms=4, color=COLOURS[i % len(COLOURS)], label=axle)
+        held = [row[key] for row in sens["rows"] if row["holds"][kind]]
+        if held:
+            ax.plot(held, [ax.get_ylim()[0]] * len(held), "k^", ms=8, label="claim holds here")
+        ax.set_xlabel(sens["label"])
+        ax.set_title(kind, fontsize=9)
+        ax.grid(True, alpha=0.3)
+        if k == 0:
+            ax.set_ylabel("share of the total wear [%]" if sens["focus"] == "original" else f"wear change of '{sens['focus']}' [%]")
+        ax.legend(fontsize=8)
+    fig.suptitle(f"{study_name}: sensitivity of the verdict to {sens['label']}", fontsize=10)
+    fig.tight_layout()
+    return to_png(fig)
+
+
+def figures(data, study_name) -> dict[str, bytes]:
+    figs = {f"variants_{kind}.png": _case_grid(data, kind, study_name) for kind in data["kinds"]}
+    if len(data["cases"]) > 1:
+        figs["variants_change.png"] = _change_bars(data, study_name)
+    if data.get("sensitivity"):
+        figs["variants_sensitivity.png"] = _sensitivity(data, study_name)
+    return figs

@@ -1,0 +1,46 @@
+study: fig8
+description: >
+  Seed Fig. 8 and Table 1: the heavy passenger vehicle (4 axles, preset) with the distance between
+  the first two axles Ld and the tandem spread Lt 20 % shorter or longer, each at its own optimal
+  steering relation (IPOPT, total wear), compared with the original at its optimal relation;
+  steady state at 20-100 km/h.
+vehicle:
+  preset: heavy_passenger_vehicle
+maneuver:
+  kind: step_steer
+  steer_deg: 1.0
+  speeds_kmh: [20, 30, 40, 50, 60, 70, 80, 90, 100]
+design:
+  variables:
+    - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+objective:
+  measure: total
+variants:
+  finding: Fig. 8 / Table 1
+  claim: >
+    At the optimal steering relation, Ld 20 % shorter is slightly better, Ld 20 % longer is
+    worst, Lt 20 % shorter makes no significant change and Lt 20 % longer is worst: no
+    significant improvement by moving the axles.
+  base_optimise: true
+  reference: original
+  items:
+    - name: Ld x 0.8
+      modify: [{name: Ld, scale: 0.8}]
+      optimise: true
+      expect: {change: lower, change_of: total, tolerance_percent: 0.1}
+    - name: Ld x 1.2
+      modify: [{name: Ld, scale: 1.2}]
+      optimise: true
+      expect: {change: higher, change_of: total, tolerance_percent: 0.1}
+    - name: Lt x 0.8
+      modify: [{name: Lt, scale: 0.8}]
+      optimise: true
+      expect: {change: none, change_of: total, tolerance_percent: 2}
+    - name: Lt x 1.2
+      modify: [{name: Lt, scale: 1.2}]
+      optimise: true
+      expect: {change: higher, change_of: total, tolerance_percent: 0.1}
+  note: >
+    Moving axles re-derives the static loads (nearest to the original shares that keep vertical
+    and pitch equilibrium). A longer tandem spread makes the tandem axles scrub more on any circle
+    (their slip angles differ by Lt/R), and a longer Ld moves the second axle towards the CG.
