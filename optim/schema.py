@@ -151,7 +151,7 @@ class ExpectSpec(Strict):
     """What the paper's claim says about one case, checked against the numbers."""
 
     worst_axle: str | None = None  # this axle wears most at every speed
-    change: Literal["lower", "higher", "none"] | None = None  # each of ``axles`` against the reference
+    change: Literal["lower", "higher", "none", "not_lower"] | None = None  # against the reference; not_lower: no improvement beyond the tolerance
     about_percent: float | None = None  # total change of ``axles`` is about this [%]
     axles: list[str] | None = None  # default: all
     change_of: Literal["each", "total"] = "each"
@@ -169,7 +169,7 @@ class VariantSpec(Strict):
     name: Annotated[str, Field(min_length=1)]
     modify: list[ModificationSpec] = []
     optimise: bool = False  # optimise the design block on this variant, under each kind
-    expect: ExpectSpec | None = None
+    expect: ExpectSpec | list[ExpectSpec] | None = None
 
 
 class SensitivitySpec(Strict):
@@ -191,7 +191,7 @@ class VariantsSpec(Strict):
     radius: Positive | Literal["matched"] = "matched"  # fixed_path radius [m]; matched: the base's step-steer circle at each speed
     reference: str | None = None  # case the changes are against (default: base)
     base_optimise: bool = False  # the base itself at the optimum of the design block
-    base_expect: ExpectSpec | None = None
+    base_expect: ExpectSpec | list[ExpectSpec] | None = None
     items: list[VariantSpec] = []
     sensitivity: SensitivitySpec | None = None
 

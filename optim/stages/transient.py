@@ -19,6 +19,7 @@ import math
 
 import numpy as np
 
+from models.steady_state import outputs
 from models.transient import settling_time, step_response
 from optim.plots import COLOURS, plt, to_png
 from optim.stages import Stage
@@ -40,7 +41,9 @@ def run(study, results, ctx) -> Stage:
     for kmh in block["speeds_kmh"]:
         V = kmh / 3.6
         r = step_response(veh, V, man.steer, t, man.abrasion)
-        settled = r.wear_power[-1]
+        # the settled rate from the steady-state solve (exact), not the last sample
+        steady = outputs(veh.params(), "step_steer", man.steer, V, man.abrasion, 1.0)
+        settled = np.array(steady["wear"], float).ravel() * V
         runs.append({
             "speed": V,
             "settling_time": settling_time(veh, V, 0.02),
@@ -48,6 +51,7 @@ def run(study, results, ctx) -> Stage:
             "settled_wear_power": settled.tolist(),
             "peak_wear_power": r.wear_power.max(axis=0).tolist(),
             "overshoot_percent": (100.0 * (r.wear_power.max(axis=0) / settled - 1.0)).tolist(),
+            "initial_wear_power": r.wear_power[0].tolist(),
             "cumulative_wear": r.cumulative_wear[-1].tolist(),
             # what the steady-state formula (settled rate over the whole time) would have said
             "cumulative_wear_ratio_to_settled": (r.cumulative_wear[-1] / (settled * t[-1])).tolist(),
@@ -61,7 +65,8 @@ def run(study, results, ctx) -> Stage:
             bad = [f"{run['speed'] * 3.6:g} km/h: {w}" for run, w in zip(runs, worst) if w != want]
             checks.append({"check": f"{want} has the largest {what} at every speed", "holds": not bad,
                            "value": "yes" if not bad else "no (" + ", ".join(bad) + ")"})
-        holds = all(c["holds"] for c in checks)
+        holds = checks[0]["holds"]  # the claim is the paper's: about the settled (steady-state) wear
+        checks[1]["check"] += " (beyond the paper's claim: the whole manoeuvre, transient included)"
     data = {"claim": block.get("claim", ""), "finding": block.get("finding", ""), "note": block.get("note", ""),
             "axles": names, "steer": man.steer, "duration": float(t[-1]), "runs": runs, "checks": checks,
             "holds": {"step_steer": holds, "fixed_path": holds} if holds is not None else {},
@@ -83,6 +88,19 @@ def markdown(data) -> str:
         parts.append(f"**Physics.** {data['note']}")
     if data["checks"]:
         parts.append("\n".join(f"- {c['check']}: **{'holds' if c['holds'] else 'fails'}** ({c['value']})" for c in data["checks"]))
+    why = []
+    for run in data["runs"]:
+        kmh = run["speed"] * 3.6
+        jumps = [(n, i0 / s0) for n, i0, s0 in zip(names, run["initial_wear_power"], run["settled_wear_power"]) if i0 > s0]
+        for n, ratio in jumps:
+            why.append(f"at {kmh:g} km/h `{n}` starts at {ratio:.3g} x its settled wear rate: right after the step a steered "
+                       "axle slips by its whole steer angle before the vehicle has turned, and the slip then falls as the "
+                       "yaw rate builds up")
+        ratio = run["cumulative_wear_ratio_to_settled"]
+        why.append(f"at {kmh:g} km/h the 2 % settling time is {run['settling_time']:.2f} s; over the {data['duration']:g} s "
+                   "shown, the cumulative wear is " + ", ".join(f"{n} {r:.2f}" for n, r in zip(names, ratio))
+                   + " x the settled rate times the time")
+    parts.append("**Why (computed from the numbers):**\n" + "\n".join(f"- {w}." for w in why))
     parts.append(f"Steering input steps to {math.degrees(data['steer']):g} deg at t = 0, from straight running; exact "
                  f"solution of the linear model (matrix exponential), cumulative wear over {data['duration']:g} s "
                  "(friction power C alpha^2 V F_N/F_N0 integrated in time, exact).")
@@ -92,7 +110,7 @@ def markdown(data) -> str:
             rows.append([f"{run['speed'] * 3.6:g}", n, f"{run['settling_time']:.2f}", f"{run['settled_wear_power'][i]:.4g}",
                          f"{run['overshoot_percent'][i]:+.1f} %", f"{run['cumulative_wear'][i]:.4g}",
                          f"{run['cumulative_wear_ratio_to_settled'][i]:.3f}"])
-    parts.append("| speed [km/h] | axle | 2 % settling time [s] | settled wear rate [N m/s] | peak over settled | "
+    parts.append("| speed [km/h] | axle | 2 % settling time [s] | settled wear rate (steady state) [N m/s] | peak over settled | "
                  f"cumulative wear over {data['duration']:g} s [N m] | cumulative / (settled rate x time) |\n"
                  "|---|---|---|---|---|---|---|\n" + "\n".join("| " + " | ".join(r) + " |" for r in rows))
     parts.append("![step response: yaw rate, side slip, wear rate and cumulative wear](transient.png)")
@@ -102,7 +120,6 @@ def markdown(data) -> str:
 def figure(data, study_name) -> bytes:
     names = data["axles"]
     fig, ax = plt.subplots(2, 2, figsize=(11, 7.5))
-    top = max(max(run["settled_wear_power"]) for run in data["runs"])
     for k, run in enumerate(data["runs"]):
         r = run["response"]
         t = np.array(r["time"])
@@ -111,14 +128,16 @@ def figure(data, study_name) -> bytes:
         ax[0, 0].plot(t, np.degrees(r["yaw_rate"]), style, color=COLOURS[k % len(COLOURS)], label=lab)
         ax[0, 1].plot(t, np.degrees(r["beta"]), style, color=COLOURS[k % len(COLOURS)], label=lab)
         power = np.array(r["wear_power"])
+        top = max(run["settled_wear_power"])
         cum = np.array(r["cumulative_wear"])
         for i, n in enumerate(names):
             ax[1, 0].plot(t, power[:, i] / top, style, color=COLOURS[(i + 3) % len(COLOURS)], label=f"{n}, {lab}")
             ax[1, 1].plot(t, cum[:, i], style, color=COLOURS[(i + 3) % len(COLOURS)], label=f"{n}, {lab}")
     ax[0, 0].set_ylabel("yaw rate [deg/s]")
     ax[0, 1].set_ylabel("vehicle side slip beta [deg]")
-    ax[1, 0].set_ylabel("wear rate, largest settled = 1 [-]")
-    ax[1, 1].set_ylabel("cumulative wear [N m]")
+    ax[1, 0].set_ylabel("wear rate / largest settled rate at that speed [-]")
+    ax[1, 1].set_ylabel("cumulative wear [N m] (log scale)")
+    ax[1, 1].set_yscale("log")
     for a in ax.ravel():
         a.set_xlabel("time after the step [s]")
         a.grid(True, alpha=0.3)

@@ -110,6 +110,7 @@ def evaluate_case(vehicle, kind, values, maneuver, weights) -> dict:
         "axle_wear": (np.asarray(weights) @ wear).tolist(),
         "understeer_gradient": float(understeer_gradient(vehicle.params())),
         "loads": [a.load for a in vehicle.axles],
+        "x": [a.x for a in vehicle.axles],
         "steer_gains": [a.steer for a in vehicle.axles],
     }
 
@@ -183,6 +184,7 @@ def sensitivity(study, block) -> dict | None:
             "verdict": res["verdict"],
             "focus_axle_wear": {k: res["cases"][focus]["kinds"][k]["axle_wear"] for k in block["kinds"]},
             "focus_change_percent": {k: res["cases"][focus]["kinds"][k]["axle_wear_change_percent"] for k in block["kinds"]},
+            "focus_design": {k: res["cases"][focus]["kinds"][k].get("design", {}) for k in block["kinds"]},
             "failed": {k: [f"{c['case']}: {c['check']}" for c in cs if not c["holds"]] for k, cs in res["checks"].items()},
         })
     return {"modify": mod, "key": key, "label": sens.get("label") or describe([mod]), "focus": focus, "rows": rows}
@@ -229,6 +231,10 @@ def check(spec, vehicle, maneuver) -> list:
     def check_expect(e, loc):
         if e is None:
             return
+        if isinstance(e, list):
+            for k, ek in enumerate(e):
+                check_expect(ek, loc + (k,))
+            return
         for a in ([e.worst_axle] if e.worst_axle else []) + list(e.axles or []):
             if a not in names:
                 errors.append((loc, f"no axle '{a}' (axles: {', '.join(names)})"))
@@ -245,7 +251,7 @@ def check(spec, vehicle, maneuver) -> list:
         check_expect(item.expect, loc + ("expect",))
         if item.optimise and spec.design is None:
             errors.append((loc + ("optimise",), "optimise needs a design block"))
-        if item.expect is not None and item.expect.optimum and not item.optimise:
+        if any(e.optimum for e in (item.expect if isinstance(item.expect, list) else [item.expect] if item.expect else [])) and not item.optimise:
             errors.append((loc + ("expect", "optimum"), "expect.optimum needs optimise: true"))
     if block.base_optimise and spec.design is None:
         errors.append((loc0 + ("base_optimise",), "base_optimise needs a design block"))
@@ -272,8 +278,9 @@ def check(spec, vehicle, maneuver) -> list:
             veh = modified_vehicle(base, mods)
             v_crit = critical_speed_value(veh.params())
             if max(maneuver.speeds) >= v_crit:
-                where = loc_b if item is None else loc0 + ("items", i - 1)
-                errors.append((where, f"case '{item.name if item else BASE}': top speed {max(maneuver.speeds) * 3.6:g} km/h "
+                where = loc_b if item is None or loc_b != loc0 else loc0 + ("items", i - 1)
+                at = f" (at sensitivity value {block.sensitivity.values[loc_b[-1]]:g})" if loc_b != loc0 else ""
+                errors.append((where, f"case '{item.name if item else BASE}'{at}: top speed {max(maneuver.speeds) * 3.6:g} km/h "
                                       f"is at or above its critical speed {v_crit * 3.6:.1f} km/h"))
             if min(a.load for a in veh.axles) <= 0:
                 errors.append((loc0, f"case '{item.name if item else BASE}': an axle load is not positive"))

@@ -82,10 +82,14 @@ def markdown(data, study_name) -> str:
                 cells += [", ".join(f"{n} {100 * w / sum(row['focus_axle_wear'][k]):.1f} %" for n, w in zip(names, row["focus_axle_wear"][k])) for k in kinds]
             else:
                 cells += [", ".join(f"{n} {c:+.1f} %" for n, c in zip(names, row["focus_change_percent"][k])) for k in kinds]
+            has_design = any(row["focus_design"][k] for k in kinds)
+            if has_design:
+                cells += [", ".join(f"{lab} = {v:.4f}" for lab, v in row["focus_design"][k].items()) for k in kinds]
             cells.append(row["verdict"])
             rows.append(cells)
         what = "wear share" if sens["focus"] == "original" else "wear change"
-        parts.append(_table([sens["label"]] + [f"`{k}`" for k in kinds] + [f"{what} `{k}`" for k in kinds] + ["verdict"], rows))
+        design_cols = [f"optimum `{k}`" for k in kinds] if any(r["focus_design"][k] for r in sens["rows"] for k in kinds) else []
+        parts.append(_table([sens["label"]] + [f"`{k}`" for k in kinds] + [f"{what} `{k}`" for k in kinds] + design_cols + ["verdict"], rows))
         parts.append("![sensitivity of the verdict](variants_sensitivity.png)")
     return "\n\n".join(parts)
 

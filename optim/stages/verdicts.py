@@ -30,6 +30,8 @@ def _axes(expect, names):
 
 def check(expect, case, r, names, speeds) -> list[dict]:
     """Each expectation of ``case`` against its result ``r`` under one comparison."""
+    if isinstance(expect, list):
+        return [c for e in expect for c in check(e, case, r, names, speeds)]
     out = []
     tol = expect.get("tolerance_percent", 2.0)
     if expect.get("worst_axle"):
@@ -50,8 +52,11 @@ def check(expect, case, r, names, speeds) -> list[dict]:
             old = sum(r["reference_axle_wear"][i] for i in idx)
             pct = {"total": 100.0 * (new - old) / old}
             what = f"total wear of {', '.join(axles)}" if expect.get("axles") else "total wear"
-        ok = {"lower": lambda c: c < -tol, "higher": lambda c: c > tol, "none": lambda c: abs(c) <= tol}[want]
-        word = {"lower": f"below -{tol:g} %", "higher": f"above +{tol:g} %", "none": f"within +/-{tol:g} %"}[want]
+        ok = {"lower": lambda c: c < -tol, "higher": lambda c: c > tol, "none": lambda c: abs(c) <= tol,
+              "not_lower": lambda c: c >= -tol}[want]
+        word = {"lower": f"below -{tol:g} %", "higher": f"above +{tol:g} %", "none": f"within +/-{tol:g} %",
+                "not_lower": f"no improvement beyond -{tol:g} %"}[want]
+        want = want.replace("_", " ")
         out.append({"case": case, "check": f"{what} {want} ({word})",
                     "holds": all(ok(c) for c in pct.values()),
                     "value": ", ".join(f"{a} {c:+.1f} %" for a, c in pct.items())})
@@ -147,4 +152,29 @@ def reason(data) -> list[str]:
             else:
                 expl += " Neither comparison shows a significant change."
             lines.append(expl)
+    lines += _optimum_lines(data)
     return lines
+
+
+def _optimum_lines(data) -> list[str]:
+    """Where the optimised cases' steering relations sit: at a bound, or near the kinematic relation."""
+    from models.presets import kinematic_steer_gain
+
+    names = data["axles"]
+    out = []
+    for name, entry in data["cases"].items():
+        if not entry["optimise"]:
+            continue
+        for kind, r in entry["kinds"].items():
+            for a in r.get("active_bounds", []):
+                out.append(f"`{name}` under `{kind}`: the optimum {a['variable']} sits at its {a['side']} bound "
+                           f"{a['bound']:g}" + (" - at a fixed steering input, steering the second axle less always wears "
+                                                "less because the vehicle turns less; there is no interior optimum."
+                                                if kind == "step_steer" else "."))
+            if kind == "fixed_path" and len(names) >= 3 and f"steer[{names[1]}]" in r.get("design", {}):
+                x = r["x"]
+                kin = kinematic_steer_gain(x[0], x[1], (x[-2] + x[-1]) / 2)
+                got = r["design"][f"steer[{names[1]}]"]
+                out.append(f"`{name}` on the same circle: optimal steer[{names[1]}] = {got:.4f}; the kinematic relation of "
+                           f"its geometry (turn centre on the tandem's centre line) is {kin:.4f} ({100 * (got - kin) / kin:+.1f} %).")
+    return out

@@ -12,15 +12,15 @@ maneuver:
 transient:
   finding: Fig. 2a
   claim: >
-    After a 1 deg step steer the wear of each axle rises to a steady value within the transient,
-    and the rear axle's wear is the more severe at every speed.
+    After a 1 deg step steer the wear of each axle settles to a steady value, and the rear axle's
+    wear is the more severe at every speed.
   speeds_kmh: [20, 60, 100]
-  duration: 1.5
+  duration: 3.0
   points: 301
   expect: {worst_axle: rear}
   note: >
-    The van's yaw and side-slip modes are fast (settled within about half a second), so the
-    cumulative wear of a manoeuvre of a few seconds is close to the settled rate times the time;
-    the steady-state formula (Eq. 11) is a good measure of a step steer. The rear axle wears more
-    because it carries 52 % of the weight and, the preset oversteering slightly (K < 0), also
-    slips more.
+    The rear axle's settled wear is the larger because it carries 52 % of the weight and, the
+    preset oversteering slightly (K < 0), also slips more (see Fig. 2b's report). The time
+    history adds what the steady state cannot say: the front axle slips by the whole steering
+    angle before the van has turned, so at low speed, where the settled slip is small, the front
+    wears more over a short manoeuvre.

@@ -28,3 +28,8 @@ variants:
     steering input is the yaw gain's: the same steering angle turns a longer vehicle on a wider
     circle (omega/delta = V/(L + K V^2)), less lateral acceleration, less wear - the designer
     would steer more and get the original's wear back.
+  sensitivity:
+    modify: {name: cg_shift, value: 0.0}
+    values: [-0.1, -0.05, 0.0, 0.05, 0.1]
+    label: CG moved forward [m]
+    focus: 10 % longer

@@ -12,8 +12,8 @@ transient:
   finding: Fig. 5a
   claim: At 75 km/h after a 1 deg step steer the second axle's tyre wear is the most severe.
   speeds_kmh: [75]
-  duration: 4.0
-  points: 401
+  duration: 6.0
+  points: 601
   expect: {worst_axle: front2}
   note: >
     The ranking of the axles is set by the steady state (see Fig. 5b's report); the transient

@@ -27,19 +27,27 @@ variants:
     - name: Ld x 0.8
       modify: [{name: Ld, scale: 0.8}]
       optimise: true
-      expect: {change: lower, change_of: total, tolerance_percent: 0.1}
+      expect:
+        - {change: lower, change_of: total, tolerance_percent: 0.1}   # Table 1: slightly better
+        - {change: not_lower, change_of: total, tolerance_percent: 2}   # no significant improvement
     - name: Ld x 1.2
       modify: [{name: Ld, scale: 1.2}]
       optimise: true
-      expect: {change: higher, change_of: total, tolerance_percent: 0.1}
+      expect:
+        - {change: higher, change_of: total, tolerance_percent: 0.1}   # Table 1: worst
+        - {change: not_lower, change_of: total, tolerance_percent: 2}
     - name: Lt x 0.8
       modify: [{name: Lt, scale: 0.8}]
       optimise: true
-      expect: {change: none, change_of: total, tolerance_percent: 2}
+      expect:
+        - {change: none, change_of: total, tolerance_percent: 2}   # Table 1: no significant change
+        - {change: not_lower, change_of: total, tolerance_percent: 2}
     - name: Lt x 1.2
       modify: [{name: Lt, scale: 1.2}]
       optimise: true
-      expect: {change: higher, change_of: total, tolerance_percent: 0.1}
+      expect:
+        - {change: higher, change_of: total, tolerance_percent: 0.1}   # Table 1: worst
+        - {change: not_lower, change_of: total, tolerance_percent: 2}
   note: >
     Moving axles re-derives the static loads (nearest to the original shares that keep vertical
     and pitch equilibrium). A longer tandem spread makes the tandem axles scrub more on any circle

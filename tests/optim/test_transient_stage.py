@@ -1,0 +1,26 @@
+"""The transient stage: its settled wear rate per metre equals the core's steady-state wear, and its
+claim check reads the numbers (the settled ranking), not the transient."""
+import json
+
+import numpy as np
+import yaml
+
+from optim.run import run
+
+
+def test_transient_stage_settles_on_the_core_baseline(tmp_path):
+    f = tmp_path / "t.yaml"
+    f.write_text(yaml.safe_dump({
+        "study": "t", "vehicle": {"preset": "heavy_passenger_vehicle"},
+        "maneuver": {"kind": "step_steer", "steer_deg": 1.0, "speeds_kmh": [40, 75]},
+        "transient": {"speeds_kmh": [40, 75], "duration": 30.0, "points": 61, "claim": "c",
+                      "expect": {"worst_axle": "rear2"}},
+    }))
+    res = json.loads((run(f, tmp_path / "out") / "results.json").read_text())
+    tr = res["transient"]
+    for k, r in enumerate(tr["runs"]):
+        np.testing.assert_allclose(np.array(r["settled_wear_power"]) / r["speed"], res["baseline"]["wear"][k], rtol=1e-9)
+    # the preset's rear2 has the largest steady wear at both speeds (see the core's table)
+    assert all(np.argmax(w) == 3 for w in res["baseline"]["wear"])
+    assert tr["verdict"] == "holds"
+    assert (tmp_path / "out" / "transient.png").stat().st_size > 10_000

@@ -1,0 +1,148 @@
+"""The variants stage against separately run studies of each variant.
+
+Each variant is written by hand as its own study file (axle_overrides with
+the modified numbers, computed here from the preset - not by the stage's
+``vehicle_at``), run through the CLI's ``optim.run.run`` and its baseline (or
+optimum) compared with the comparison study's numbers. For the two-axle
+wheelbase variant the separate study derives its loads by statics
+(``two_axle_loads``), independently of the stage's load-sharing rule.
+"""
+import json
+import math
+
+import numpy as np
+import pytest
+import yaml
+
+from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
+from optim.run import main, run
+
+SPEEDS = [30, 60, 90]
+RADIUS = 150.0
+
+
+def write(path, data):
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def run_study(tmp_path, data):
+    f = write(tmp_path / f"{data['study']}.yaml", data)
+    out = run(f, tmp_path / data["study"])
+    return json.loads((out / "results.json").read_text())
+
+
+def maneuver(kind):
+    return {"kind": kind, "steer_deg": 1.0, "radius": RADIUS, "speeds_kmh": SPEEDS}
+
+
+def test_two_axle_variants_equal_separate_studies(tmp_path):
+    veh = light_commercial_vehicle()
+    comparison = {
+        "study": "cmp2", "vehicle": {"preset": "light_commercial_vehicle"}, "maneuver": maneuver("step_steer"),
+        "variants": {"claim": "test", "radius": RADIUS, "items": [
+            {"name": "soft", "modify": [{"name": "cornering_stiffness_scale", "value": 0.5}]},
+            {"name": "long", "modify": [{"name": "wheelbase_scale", "value": 1.1}]},
+            {"name": "rear soft", "modify": [{"name": "cornering_stiffness", "axle": "rear", "scale": 0.8}]},
+        ]},
+    }
+    res = run_study(tmp_path, comparison)["variants"]["cases"]
+    overrides = {
+        "soft": {a.name: {"cornering_stiffness": 0.5 * a.cornering_stiffness} for a in veh.axles},
+        "long": {a.name: {"x": 1.1 * a.x} for a in veh.axles},  # loads: statics in optim.study
+        "rear soft": {"rear": {"cornering_stiffness": 0.8 * veh.axles[1].cornering_stiffness}},
+    }
+    for name, ov in overrides.items():
+        for kind in ("step_steer", "fixed_path"):
+            alone = run_study(tmp_path, {"study": f"alone_{kind}_{name.replace(' ', '_')}",
+                                         "vehicle": {"preset": "light_commercial_vehicle", "axle_overrides": ov},
+                                         "maneuver": maneuver(kind)})
+            got = res[name]["kinds"][kind]
+            np.testing.assert_allclose(got["wear"], alone["baseline"]["wear"], rtol=1e-10)
+            np.testing.assert_allclose(got["axle_wear"], alone["baseline"]["axle_wear"], rtol=1e-10)
+            np.testing.assert_allclose(got["steer"], alone["baseline"]["steer"], rtol=1e-10)
+            base = run_study(tmp_path, {"study": f"base_{kind}", "vehicle": {"preset": "light_commercial_vehicle"},
+                                        "maneuver": maneuver(kind)})["baseline"]["axle_wear"]
+            want = [100 * (w - w0) / w0 for w, w0 in zip(alone["baseline"]["axle_wear"], base)]
+            np.testing.assert_allclose(got["axle_wear_change_percent"], want, rtol=1e-8, atol=1e-9)
+
+
+def test_optimised_four_axle_variant_equals_separate_optimisation(tmp_path):
+    """A variant with ``optimise: true`` equals a separate study of the variant vehicle with the same design block."""
+    veh = heavy_passenger_vehicle()
+    design = {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]}
+    comparison = {
+        "study": "cmp4", "vehicle": {"preset": "heavy_passenger_vehicle"}, "maneuver": maneuver("step_steer"),
+        "design": design, "objective": {"measure": "max_axle"},
+        "variants": {"claim": "test", "radius": RADIUS, "items": [
+            {"name": "soft rear1", "modify": [{"name": "cornering_stiffness", "axle": "rear1", "scale": 0.7}], "optimise": True},
+            {"name": "less steer", "modify": [{"name": "steer", "axle": "front2", "scale": 0.86}]},
+        ]},
+    }
+    res = run_study(tmp_path, comparison)["variants"]["cases"]
+    for kind in ("step_steer", "fixed_path"):
+        alone = run_study(tmp_path, {
+            "study": f"alone4_{kind}", "maneuver": maneuver(kind), "design": design, "objective": {"measure": "max_axle"},
+            "vehicle": {"preset": "heavy_passenger_vehicle",
+                        "axle_overrides": {"rear1": {"cornering_stiffness": 0.7 * veh.axles[2].cornering_stiffness}}}})
+        got = res["soft rear1"]["kinds"][kind]
+        assert got["design"]["steer[front2]"] == pytest.approx(alone["optimum"]["design"]["steer[front2]"], rel=1e-7)
+        np.testing.assert_allclose(got["wear"], alone["optimum"]["wear"], rtol=1e-6)
+        alone_s = run_study(tmp_path, {
+            "study": f"alone4s_{kind}", "maneuver": maneuver(kind),
+            "vehicle": {"preset": "heavy_passenger_vehicle", "axle_overrides": {"front2": {"steer": 0.86 * veh.axles[1].steer}}}})
+        np.testing.assert_allclose(res["less steer"]["kinds"][kind]["wear"], alone_s["baseline"]["wear"], rtol=1e-10)
+
+
+def test_matched_radius_is_the_base_step_steer_circle(tmp_path):
+    """radius: matched drives, at each speed, the circle V/omega of the base under the step steer:
+    the base's fixed_path numbers then equal its step_steer numbers."""
+    data = run_study(tmp_path, {"study": "matched", "vehicle": {"preset": "light_commercial_vehicle"},
+                                "maneuver": maneuver("step_steer"),
+                                "variants": {"claim": "test", "items": [{"name": "long", "modify": [{"name": "wheelbase_scale", "value": 1.1}]}]}})
+    yaw = data["baseline"]["yaw_rate"]
+    radii = [v / w for v, w in zip(data["maneuver"]["speeds"], yaw)]
+    np.testing.assert_allclose(data["variants"]["radii"], radii, rtol=1e-12)
+    base = data["variants"]["cases"]["original"]["kinds"]
+    np.testing.assert_allclose(base["fixed_path"]["wear"], base["step_steer"]["wear"], rtol=1e-9)
+    # a two-axle vehicle scaled about its CG keeps its loads shares: same forces on the same circle, same wear
+    np.testing.assert_allclose(data["variants"]["cases"]["long"]["kinds"]["fixed_path"]["wear"], base["fixed_path"]["wear"], rtol=1e-9)
+
+
+def test_verdicts_from_expectations(tmp_path):
+    """Wheelbase x 1.1 of the van: step_steer wear falls (the same input turns it less), fixed_path does not
+    change - 'lower' holds only under the fixed input; the rear axle wears most under both."""
+    data = run_study(tmp_path, {"study": "verdict", "vehicle": {"preset": "light_commercial_vehicle"},
+                                "maneuver": maneuver("step_steer"),
+                                "variants": {"claim": "longer wears less", "items": [
+                                    {"name": "long", "modify": [{"name": "wheelbase_scale", "value": 1.1}],
+                                     "expect": {"change": "lower", "worst_axle": "rear"}}]}})
+    v = data["variants"]
+    assert v["holds"] == {"step_steer": True, "fixed_path": False}
+    assert v["verdict"] == "holds only under the fixed-input comparison"
+    report = (tmp_path / "verdict" / "report.md").read_text()
+    assert "**Verdict: holds only under the fixed-input comparison.**" in report
+    assert "longer wears less" in report
+
+
+@pytest.mark.parametrize("block,needle", [
+    ({"claim": "x", "items": [{"name": "a", "modify": [{"name": "steer", "axle": "middle", "scale": 0.9}]}]},
+     "variants.items.0.modify.0.axle: no axle 'middle'"),
+    ({"claim": "x", "items": [{"name": "a", "modify": [{"name": "cg_shift", "scale": 0.9}]}]},
+     "variants.items.0.modify.0.scale: cg_shift is 0 originally"),
+    ({"claim": "x", "items": [{"name": "a", "optimise": True}]}, "variants.items.0.optimise: optimise needs a design block"),
+    ({"claim": "x", "items": [{"name": "a", "modify": [{"name": "steer", "axle": "front", "value": 1.0, "scale": 2.0}]}]},
+     "variants.items.0.modify.0: give exactly one of value or scale"),
+    ({"claim": "x", "items": [{"name": "a", "modify": [{"name": "cornering_stiffness_scale", "value": 0.3}]}]},
+     "above its critical speed"),
+    ({"claim": "x", "reference": "nope"}, "variants.reference: no case 'nope'"),
+])
+def test_bad_variants_block_is_one_line_error(tmp_path, capsys, block, needle):
+    f = write(tmp_path / "bad.yaml", {"study": "bad", "vehicle": {"preset": "light_commercial_vehicle"},
+                                      "maneuver": {"kind": "step_steer", "steer_deg": 1.0, "speeds_kmh": [60, 140]},
+                                      "variants": block})
+    assert main([str(f), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert needle in err, err
+    assert "Traceback" not in err
+    assert not (tmp_path / "out").exists()
