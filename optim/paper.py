@@ -36,6 +36,34 @@ paper does not give, a sensitivity sweep of that number.
 """
 
 
+def key_numbers(res) -> str:
+    """The numbers behind a verdict in one cell: worst axles, or each variant's total wear change."""
+    names = [a["name"] for a in res["vehicle"]["axles"]]
+    if "variants" in res:
+        v = res["variants"]
+        cases = [(n, e) for n, e in v["cases"].items() if n != v["reference"]]
+        if not cases:
+            base = v["cases"]["original"]["kinds"]["step_steer"]
+            worst = sorted({names[max(range(len(w)), key=w.__getitem__)] for w in base["wear"]})
+            share = [100 * w / sum(base["axle_wear"]) for w in base["axle_wear"]]
+            return (f"worst axle {', '.join(worst)}; wear shares " + ", ".join(f"{n} {s:.0f} %" for n, s in zip(names, share)))
+        cells = []
+        for n, e in cases:
+            k = e["kinds"]
+            design = ""
+            if "design" in k.get("step_steer", {}):
+                design = " at " + "/".join(f"{list(k[kk]['design'].values())[0]:.3f}" for kk in ("step_steer", "fixed_path") if kk in k)
+            cells.append(f"{n}{design}: " + " / ".join(f"{k[kk]['total_change_percent']:+.1f} %" for kk in ("step_steer", "fixed_path") if kk in k))
+        return "total wear change step / path: " + "; ".join(cells)
+    t = res["transient"]
+    out = []
+    for run in t["runs"]:
+        w = run["settled_wear_power"]
+        c = run["cumulative_wear"]
+        out.append(f"{run['speed'] * 3.6:g} km/h: settled worst {names[w.index(max(w))]}, cumulative worst {names[c.index(max(c))]}")
+    return "; ".join(out)
+
+
 def summary(out: Path, names) -> str:
     rows = []
     for name in names:
@@ -64,10 +92,11 @@ def summary(out: Path, names) -> str:
             sens = f"{s['label']}: " + "; ".join(
                 f"{v} at {a:g}" + (f" to {b:g}" if b != a else "") for v, a, b in runs)
         claim = " ".join(block["claim"].split())
+        numbers = key_numbers(res)
         rows.append(f"| [{block['finding']}]({name}/report.md) | {claim} | {cell('step_steer')} | {cell('fixed_path')} | "
-                    f"**{block['verdict']}** | {sens or '-'} |")
-    table = ("| finding | the paper's claim | `step_steer` | `fixed_path` | verdict | sensitivity (verdicts over the sweep) |\n"
-             "|---|---|---|---|---|---|\n" + "\n".join(rows))
+                    f"{numbers} | **{block['verdict']}** | {sens or '-'} |")
+    table = ("| finding | the paper's claim | `step_steer` | `fixed_path` | what the engine finds | verdict | "
+             "sensitivity (verdicts over the sweep) |\n|---|---|---|---|---|---|---|\n" + "\n".join(rows))
     return INTRO + "\n## Findings and verdicts\n\n" + table + "\n"
 
 

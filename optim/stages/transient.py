@@ -135,7 +135,9 @@ def figure(data, study_name) -> bytes:
             ax[1, 1].plot(t, cum[:, i], style, color=COLOURS[(i + 3) % len(COLOURS)], label=f"{n}, {lab}")
     ax[0, 0].set_ylabel("yaw rate [deg/s]")
     ax[0, 1].set_ylabel("vehicle side slip beta [deg]")
-    ax[1, 0].set_ylabel("wear rate / largest settled rate at that speed [-]")
+    ax[1, 0].set_ylabel("wear rate / largest settled rate\nat that speed [-] (log scale)")
+    ax[1, 0].set_yscale("log")
+    ax[1, 0].set_ylim(bottom=1e-3)
     ax[1, 1].set_ylabel("cumulative wear [N m] (log scale)")
     ax[1, 1].set_yscale("log")
     for a in ax.ravel():

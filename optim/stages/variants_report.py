@@ -11,7 +11,7 @@ KIND_TEXT = {
     "step_steer": "the paper's comparison: the same steering input",
     "fixed_path": "the fair comparison: the same circle at each speed",
 }
-STYLES = ["-", "--", ":", "-."]
+STYLES = ["-", "--", "-.", (0, (5, 1.5, 1, 1.5, 1, 1.5))]
 
 
 def _table(header, rows) -> str:
@@ -36,7 +36,7 @@ def markdown(data, study_name) -> str:
     title = f"## {data['finding']}: the paper's claim and the verdict" if data["finding"] else "## The paper's claim and the verdict"
     parts = [title, f"**Claim.** {data['claim']}",
              f"**Verdict: {data['verdict']}.** "
-             + "; ".join(f"under `{k}` the claim {'holds' if h else 'does not hold'}" for k, h in data["holds"].items()) + "."]
+             + "; ".join(f"{'Under' if i == 0 else 'under'} `{k}` the claim {'holds' if h else 'does not hold'}" for i, (k, h) in enumerate(data["holds"].items())) + "."]
     parts.append("**Why (computed from the numbers):**\n" + "\n".join(f"- {line}" for line in data["reason"]))
     if data["note"]:
         parts.append(f"**Physics.** {data['note']}")
@@ -64,7 +64,8 @@ def markdown(data, study_name) -> str:
                         + [f"{w:.4g} ({c:+.1f} %)" for w, c in zip(r["axle_wear"], r["axle_wear_change_percent"])]
                         + [f"{r['total_change_percent']:+.1f} %"])
         parts.append(_table(["case", "modifications", "optimised design", "a_y change"] + [f"{n} wear (change)" for n in names] + ["total change"], rows))
-        parts.append(f"![{kind}: wear per axle, normalised and absolute](variants_{kind}.png)")
+        parts.append(f"![{kind}: wear per axle, normalised as the paper does](variants_{kind}.png)")
+        parts.append(f"![{kind}: wear per axle, absolute](variants_{kind}_absolute.png)")
     if len(data["cases"]) > 1:
         parts.append("![per-axle wear change of each variant under both comparisons](variants_change.png)")
     sens = data.get("sensitivity")
@@ -77,7 +78,9 @@ def markdown(data, study_name) -> str:
         for row in sens["rows"]:
             cells = [f"{row[key]:g}"]
             for k in kinds:
-                cells.append(("holds" if row["holds"][k] else "fails (" + "; ".join(row["failed"][k]) + ")"))
+                n_fail = len(row["failed"][k])
+                cells.append("holds" if row["holds"][k] else f"fails ({n_fail} check{'s' if n_fail > 1 else ''}: "
+                             + "; ".join(sorted({c.split(': ', 1)[1] for c in row["failed"][k]})) + ")")
             if sens["focus"] == "original":
                 cells += [", ".join(f"{n} {100 * w / sum(row['focus_axle_wear'][k]):.1f} %" for n, w in zip(names, row["focus_axle_wear"][k])) for k in kinds]
             else:
@@ -94,41 +97,51 @@ def markdown(data, study_name) -> str:
     return "\n\n".join(parts)
 
 
-def _case_grid(data, kind, study_name) -> bytes:
+def _case_grid(data, kind, study_name, absolute: bool) -> bytes:
+    """One panel per case (at most 3 a row); the reference case dotted in every other panel.
+
+    Normalised as the paper does (the largest value over all cases of this comparison = 1), or absolute.
+    """
     names = data["axles"]
     cases = list(data["cases"].items())
     ref = data["reference"]
     kmh = np.array(data["speeds"]) * 3.6
     n = len(cases)
-    fig, axes = plt.subplots(2, n, figsize=(max(4.2 * n, 6.0), 6.8), squeeze=False, sharex=True, sharey="row")
-    top = max(np.max(e["kinds"][kind]["wear"]) for _, e in cases)
+    ncols = min(3, n)
+    nrows = math.ceil(n / ncols)
+    fig, axes = plt.subplots(nrows, ncols, figsize=(4.6 * ncols + 0.6, 3.5 * nrows + 0.9), squeeze=False,
+                             sharex=True, sharey=True)
+    scale = 1.0 if absolute else max(np.max(e["kinds"][kind]["wear"]) for _, e in cases)
     ref_wear = np.asarray(data["cases"][ref]["kinds"][kind]["wear"])
     for j, (name, entry) in enumerate(cases):
+        ax = axes[j // ncols, j % ncols]
         wear = np.asarray(entry["kinds"][kind]["wear"])
-        for row, scale, ylabel in ((0, top, "proportional to wear (largest = 1) [-]"),
-                                   (1, 1.0, "wear index [N m per m]")):
-            ax = axes[row, j]
-            for i, axle in enumerate(names):
-                if name != ref:
-                    ax.plot(kmh, ref_wear[:, i] / scale, ":", color=COLOURS[i % len(COLOURS)], lw=1.2,
-                            label=f"{axle} ({ref})" if j == 1 or n == 1 else None)
-                ax.plot(kmh, wear[:, i] / scale, STYLES[i % len(STYLES)], color=COLOURS[i % len(COLOURS)], marker="o", ms=3,
-                        label=f"{axle}" if j == 0 else None)
-            ax.grid(True, alpha=0.3)
-            if j == 0:
-                ax.set_ylabel(ylabel, fontsize=9)
-            if row == 0:
-                ax.set_title(f"{name}\n{entry['description']}", fontsize=9)
-            else:
-                ax.set_xlabel("speed [km/h]")
+        for i, axle in enumerate(names):
+            if name != ref:
+                ax.plot(kmh, ref_wear[:, i] / scale, ":", color=COLOURS[i % len(COLOURS)], lw=1.3, alpha=0.8,
+                        label=f"{axle} ({ref})" if j == 1 or (j == 0 and ref != "original") else None)
+            ax.plot(kmh, wear[:, i] / scale, ls=STYLES[i % len(STYLES)], color=COLOURS[i % len(COLOURS)], marker="o", ms=3,
+                    label=f"{axle}" if j == 0 else None)
+        ax.grid(True, alpha=0.3)
+        title = name if entry["description"] in ("-", name) else f"{name}: {entry['description']}"
+        if "design" in entry["kinds"][kind]:
+            title += "\n(" + ", ".join(f"{k} = {v:.3f}" for k, v in entry["kinds"][kind]["design"].items()) + ")"
+        ax.set_title(title, fontsize=9)
+        if j % ncols == 0:
+            ax.set_ylabel("wear index [N m per m]" if absolute else "proportional to wear (largest = 1) [-]", fontsize=9)
+        ax.set_xlabel("speed [km/h]")
+        ax.tick_params(labelbottom=True)
+    for j in range(n, nrows * ncols):
+        axes[j // ncols, j % ncols].set_visible(False)
     handles, labels = [], []
-    for ax in axes[0]:
+    for ax in axes.ravel()[:min(n, 2)]:
         h, lab = ax.get_legend_handles_labels()
         handles += h
         labels += lab
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=8, bbox_to_anchor=(0.5, 0.0))
-    fig.suptitle(f"{study_name}: wear per axle, {kind} ({KIND_TEXT[kind]})", fontsize=10)
-    fig.tight_layout(rect=(0, 0.04, 1, 1))
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=8)
+    what = "absolute" if absolute else "normalised"
+    fig.suptitle(f"{study_name}: wear per axle ({what}), {kind} - {KIND_TEXT[kind]}", fontsize=10)
+    fig.tight_layout(rect=(0, 0.06 if nrows == 1 else 0.04, 1, 1))
     return to_png(fig)
 
 
@@ -171,7 +184,7 @@ def _sensitivity(data, study_name) -> bytes:
                 ys = [100 * row["focus_axle_wear"][kind][i] / sum(row["focus_axle_wear"][kind]) for row in sens["rows"]]
             else:
                 ys = [row["focus_change_percent"][kind][i] for row in sens["rows"]]
-            ax.plot(xs, ys, STYLES[i % len(STYLES)], marker="o", ms=4, color=COLOURS[i % len(COLOURS)], label=axle)
+            ax.plot(xs, ys, ls=STYLES[i % len(STYLES)], marker="o", ms=4, color=COLOURS[i % len(COLOURS)], label=axle)
         held = [row[key] for row in sens["rows"] if row["holds"][kind]]
         if held:
             ax.plot(held, [ax.get_ylim()[0]] * len(held), "k^", ms=8, label="claim holds here")
@@ -187,7 +200,10 @@ def _sensitivity(data, study_name) -> bytes:
 
 
 def figures(data, study_name) -> dict[str, bytes]:
-    figs = {f"variants_{kind}.png": _case_grid(data, kind, study_name) for kind in data["kinds"]}
+    figs = {}
+    for kind in data["kinds"]:
+        figs[f"variants_{kind}.png"] = _case_grid(data, kind, study_name, absolute=False)
+        figs[f"variants_{kind}_absolute.png"] = _case_grid(data, kind, study_name, absolute=True)
     if len(data["cases"]) > 1:
         figs["variants_change.png"] = _change_bars(data, study_name)
     if data.get("sensitivity"):

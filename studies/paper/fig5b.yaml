@@ -17,8 +17,9 @@ variants:
     kinematic relation (s_2 = 0.694, turn centre on the tandem's centre line), which gives the
     second axle the least slip of the front pair; the rear tandem's outer axle (rear2, farthest
     from the turn centre line) then wears most. The sensitivity sweeps the original relation:
-    the second axle becomes the worst only if it is steered well beyond the kinematic relation -
-    which is what the paper's Fig. 6 (a smaller relation helps axles 2-4) suggests its vehicle did.
+    the second axle becomes the worst at every speed only when it is steered well beyond the
+    kinematic relation (0.9 and above in the sweep) - consistent with the paper's Fig. 6, where a
+    smaller relation helps, if its vehicle's original relation was of that kind.
   sensitivity:
     modify: {name: steer, axle: front2, value: 0.6937}
     values: [0.6, 0.6937, 0.8, 0.9, 1.0, 1.1]

@@ -52,3 +52,8 @@ variants:
     Moving axles re-derives the static loads (nearest to the original shares that keep vertical
     and pitch equilibrium). A longer tandem spread makes the tandem axles scrub more on any circle
     (their slip angles differ by Lt/R), and a longer Ld moves the second axle towards the CG.
+    Under the fixed input every optimised relation sits at the search's lower bound (see Fig. 6),
+    so the step_steer comparison is between vehicles that barely steer their second axle. On the
+    same circle each variant's optimal relation is (close to) its own kinematic one, and the
+    totals then move by less than 1 %: the paper's "no significant improvement" holds there, its
+    ranking of the four cases in Table 1 does not.
