@@ -135,9 +135,11 @@ def figure(data, study_name) -> bytes:
             ax[1, 1].plot(t, cum[:, i], style, color=COLOURS[(i + 3) % len(COLOURS)], label=f"{n}, {lab}")
     ax[0, 0].set_ylabel("yaw rate [deg/s]")
     ax[0, 1].set_ylabel("vehicle side slip beta [deg]")
-    ax[1, 0].set_ylabel("wear rate / largest settled rate\nat that speed [-] (log scale)")
-    ax[1, 0].set_yscale("log")
-    ax[1, 0].set_ylim(bottom=1e-3)
+    peak = max(max(run["peak_wear_power"]) / max(run["settled_wear_power"]) for run in data["runs"])
+    if peak > 5:  # a large initial jump (low speed) would flatten everything else
+        ax[1, 0].set_yscale("log")
+        ax[1, 0].set_ylim(bottom=1e-3)
+    ax[1, 0].set_ylabel("wear rate / largest settled rate\nat that speed [-]" + (" (log scale)" if peak > 5 else ""))
     ax[1, 1].set_ylabel("cumulative wear [N m] (log scale)")
     ax[1, 1].set_yscale("log")
     for a in ax.ravel():

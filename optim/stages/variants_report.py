@@ -159,7 +159,9 @@ def _change_bars(data, study_name) -> bytes:
             vals = [e["kinds"][kind]["axle_wear_change_percent"][i] for _, e in variants]
             ax.bar(x + (i - (len(names) - 1) / 2) * width, vals, width, color=COLOURS[i % len(COLOURS)], label=axle)
         ax.axhline(0, color="k", lw=0.8)
-        ax.set_xticks(x, [n for n, _ in variants], fontsize=8, rotation=15)
+        ticks = [n + ("\n(" + ", ".join(f"{v:.3f}" for v in e["kinds"][kind]["design"].values()) + ")"
+                      if "design" in e["kinds"][kind] else "") for n, e in variants]
+        ax.set_xticks(x, ticks, fontsize=8, rotation=15)
         ax.set_title(f"{kind}: {KIND_TEXT[kind]}", fontsize=9)
         ax.grid(True, axis="y", alpha=0.3)
         if k == 0:
@@ -176,7 +178,7 @@ def _sensitivity(data, study_name) -> bytes:
     kinds = data["kinds"]
     key = sens["key"]
     xs = [row[key] for row in sens["rows"]]
-    fig, axes = plt.subplots(1, len(kinds), figsize=(6.0 * len(kinds), 4.2), squeeze=False, sharey=True)
+    fig, axes = plt.subplots(1, len(kinds), figsize=(6.0 * len(kinds), 4.2), squeeze=False, sharey=False)
     for k, kind in enumerate(kinds):
         ax = axes[0, k]
         for i, axle in enumerate(names):
@@ -191,8 +193,7 @@ def _sensitivity(data, study_name) -> bytes:
         ax.set_xlabel(sens["label"])
         ax.set_title(kind, fontsize=9)
         ax.grid(True, alpha=0.3)
-        if k == 0:
-            ax.set_ylabel("share of the total wear [%]" if sens["focus"] == "original" else f"wear change of '{sens['focus']}' [%]")
+        ax.set_ylabel("share of the total wear [%]" if sens["focus"] == "original" else f"wear change of '{sens['focus']}' [%]")
         ax.legend(fontsize=8)
     fig.suptitle(f"{study_name}: sensitivity of the verdict to {sens['label']}", fontsize=10)
     fig.tight_layout()

@@ -146,3 +146,14 @@ def test_bad_variants_block_is_one_line_error(tmp_path, capsys, block, needle):
     assert needle in err, err
     assert "Traceback" not in err
     assert not (tmp_path / "out").exists()
+
+
+def test_bad_transient_block_is_one_line_error(tmp_path, capsys):
+    f = write(tmp_path / "badt.yaml", {"study": "badt", "vehicle": {"preset": "light_commercial_vehicle"},
+                                       "maneuver": {"kind": "fixed_path", "radius": 100.0, "speeds_kmh": [60]},
+                                       "transient": {"speeds_kmh": [60], "expect": {"worst_axle": "middle"}}})
+    assert main([str(f), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "transient: the step response needs maneuver.steer_deg" in err
+    assert "transient.expect.worst_axle: no axle 'middle'" in err
+    assert not (tmp_path / "out").exists()
