@@ -134,8 +134,9 @@ def reason(data) -> list[str]:
             s, p = entry["kinds"]["step_steer"], entry["kinds"]["fixed_path"]
             ay = s["lateral_acceleration_change_percent"]
             ts, tp = s["total_change_percent"], p["total_change_percent"]
-            expl = (f"`{name}` ({entry['description']}"
-                    + (", optimised: " + ", ".join(f"{k} = {v:.4f} under step_steer / {p['design'][k]:.4f} under fixed_path"
+            desc = [] if entry["description"] == "-" else [entry["description"]]
+            expl = (f"`{name}` (" + ", ".join(desc)
+                    + ((", " if desc else "") + "optimised: " + ", ".join(f"{k} = {v:.4f} under step_steer / {p['design'][k]:.4f} under fixed_path"
                                                    for k, v in s["design"].items()) if entry["optimise"] and "design" in s else "")
                     + f"): at the same steering input it corners with {ay:+.1f} % lateral acceleration "
                     f"(mean over speeds) and its total wear changes by {ts:+.1f} % "
