@@ -36,6 +36,12 @@ paper does not give, a sensitivity sweep of that number.
 """
 
 
+def anchor(heading: str) -> str:
+    """GitHub's anchor of a markdown heading: lower case, punctuation dropped, spaces to hyphens."""
+    keep = "".join(c for c in heading.lower() if c.isalnum() or c in " -_")
+    return keep.replace(" ", "-")
+
+
 def key_numbers(res) -> str:
     """The numbers behind a verdict in one cell: worst axles, or each variant's total wear change."""
     names = [a["name"] for a in res["vehicle"]["axles"]]
@@ -93,7 +99,9 @@ def summary(out: Path, names) -> str:
                 f"{v} at {a:g}" + (f" to {b:g}" if b != a else "") for v, a, b in runs)
         claim = " ".join(block["claim"].split())
         numbers = key_numbers(res)
-        rows.append(f"| [{block['finding']}]({name}/report.md) | {claim} | {cell('step_steer')} | {cell('fixed_path')} | "
+        heading = (f"{block['finding']}: the paper's claim and the verdict" if "variants" in res
+                   else f"{block['finding']}: step response")
+        rows.append(f"| [{block['finding']}]({name}/report.md#{anchor(heading)}) | {claim} | {cell('step_steer')} | {cell('fixed_path')} | "
                     f"{numbers} | **{block['verdict']}** | {sens or '-'} |")
     table = ("| finding | the paper's claim | `step_steer` | `fixed_path` | what the engine finds | verdict | "
              "sensitivity (verdicts over the sweep) |\n|---|---|---|---|---|---|---|\n" + "\n".join(rows))
