@@ -129,6 +129,31 @@ class CompareSpec(Strict):
     measures: list[Literal["total", "max_axle"]] = ["total", "max_axle"]
 
 
+class SweepSpec(Strict):
+    """Batch sweep over the design variables' bounds, crossed with the speeds (and ``radii``)."""
+
+    method: Literal["grid", "lhs", "sobol"] = "lhs"
+    points: Annotated[int, Field(gt=0)] | None = None  # designs (grid: levels = round(points^(1/n)))
+    levels: Annotated[int, Field(ge=2)] | list[Annotated[int, Field(ge=2)]] | None = None  # grid only
+    seed: int = 0
+    chunk_size: Annotated[int, Field(gt=0)] = 20000  # designs per Parquet chunk
+    radii: Annotated[list[Positive], Field(min_length=1)] | None = None  # m, fixed_path only
+    backend: Literal["auto", "c", "casadi"] = "auto"  # compiled C (casadi codegen) or casadi's map
+    best: Annotated[int, Field(gt=0)] = 10  # rows of the report's table of best designs
+
+    @model_validator(mode="after")
+    def _size(self):
+        if self.method == "grid":
+            if self.points is None and self.levels is None:
+                raise ValueError("method grid needs points or levels")
+        else:
+            if self.points is None:
+                raise ValueError(f"method {self.method} needs points")
+            if self.levels is not None:
+                raise ValueError(f"levels is for method grid, not {self.method}")
+        return self
+
+
 class StudySpec(Strict):
     study: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
     description: str = ""
@@ -138,3 +163,4 @@ class StudySpec(Strict):
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     compare: CompareSpec | None = None
+    sweep: SweepSpec | None = None

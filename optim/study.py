@@ -19,6 +19,7 @@ from models.presets import PRESETS
 from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
 from optim.errors import StudyError
 from optim.schema import StudySpec
+from optim.sweep.validate import sweep_errors
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
 
@@ -338,6 +339,7 @@ def _resolve(spec: StudySpec, errors) -> dict:
                 errors.append((("compare", "kinds"), "comparing fixed_path needs maneuver.radius"))
         if spec.design is None:
             errors.append((("compare",), "compare needs a design block to optimise"))
+    errors.extend(sweep_errors(spec))
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,

@@ -27,4 +27,6 @@ class Stage:
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
 
 
-STAGES: list = []  # modules, run in this order
+from optim.stages import sweep  # noqa: E402
+
+STAGES: list = [sweep]  # modules, run in this order

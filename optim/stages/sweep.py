@@ -1,0 +1,109 @@
+"""Stage ``sweep``: a batch sweep of the design variables (``optim.sweep``), its heat maps and best designs.
+
+Rows go to ``<out>/sweep/chunks/part-NNNNN.parquet`` as they are computed; results.json gets a
+summary and the best designs. CLI options: ``--resume`` (keep finished chunks), ``--workers N``
+(local process pool; 0 or 1 computes in-process), ``--scheduler ADDRESS`` (a Dask cluster).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from optim.errors import StudyError
+from optim.stages import Stage
+from optim.sweep.plots import heat_maps
+from optim.sweep.runner import run_sweep
+from optim.variables import KINDS
+
+KEY = "sweep"
+FIGURE = "sweep_heat_maps.png"
+
+
+def applies(study) -> bool:
+    return study.spec.get("sweep") is not None
+
+
+def per_design(store, model, speed0):
+    """(design_index, objective, feasible, understeer_gradient) per design: the mean objective over the
+    radii (one value with a single radius), feasible at every radius."""
+    cols = ["design_index", "objective", "feasible", "understeer_gradient"]
+    t = store.read(columns=cols, filters=[("speed", "==", speed0)])
+    idx = t["design_index"].to_numpy()
+    order = np.argsort(idx, kind="stable")
+    nv = len(model.values)
+    idx = idx[order].reshape(-1, nv)[:, 0]
+    obj = t["objective"].to_numpy()[order].reshape(-1, nv).mean(axis=1)
+    feas = t["feasible"].to_numpy()[order].reshape(-1, nv).all(axis=1)
+    ug = t["understeer_gradient"].to_numpy()[order].reshape(-1, nv)[:, 0]
+    return idx, obj, feas, ug
+
+
+def run(study, results, ctx) -> Stage:
+    spec = study.spec["sweep"]
+    opts = ctx.options
+    try:
+        summary, store, D, model = run_sweep(study, spec, ctx.out / "sweep", resume=bool(opts.get("resume")),
+                                             workers=opts.get("workers"), scheduler=opts.get("scheduler"),
+                                             progress=not opts.get("quiet"))
+    except ValueError as exc:
+        raise StudyError(f"sweep: {exc}") from None
+    idx, obj, feas, ug = per_design(store, model, model.speeds[0])
+    if len(idx) != len(D) or np.any(idx != np.arange(len(D))):
+        raise RuntimeError("sweep chunks do not hold every design exactly once")
+    labels = model.variables
+    units = [KINDS[v.kind].UNIT for v in study.variables]
+    bounds = [v.bounds for v in study.variables]
+    good = np.flatnonzero(feas & np.isfinite(obj))
+    order = good[np.argsort(obj[good], kind="stable")][: int(spec.get("best", 10))]
+    f_base = results["baseline"]["objective"]
+    best = [{"design_index": int(i), "design": dict(zip(labels, D[i].tolist())), "objective": float(obj[i]),
+             "objective_change_percent": 100.0 * (obj[i] - f_base) / f_base, "understeer_gradient": float(ug[i])}
+            for i in order]
+    summary.update({"n_feasible": int(len(good)), "best": best})
+    figures = {}
+    marks = {}
+    if "optimum" in results:
+        marks["IPOPT optimum"] = [results["optimum"]["design"][lab] for lab in labels]
+        marks["baseline"] = [results["optimum"]["design_baseline"][lab] for lab in labels]
+    if len(labels) >= 2 and len(good):
+        figures[FIGURE] = heat_maps(D[good], obj[good], labels, units, bounds, best=D[order[0]], marks=marks,
+                                    title=f"{study.name}: {study.objective.measure} objective, minimum over the other variables"
+                                          f" ({len(good)} feasible of {len(D)} designs)")
+    return Stage(data=summary, markdown=markdown(summary, results, labels, units), figures=figures)
+
+
+def _fmt(v):
+    return f"{v:.5g}"
+
+
+def markdown(s, results, labels, units) -> str:
+    values = ", ".join(f"{v:g}" for v in s["values"])
+    what = f"radii {values} m" if s["value_column"] == "radius" else f"steering input {values} rad"
+    lines = [
+        "## Design sweep",
+        f"{s['method']} sample of {s['n_designs']} designs over the variables' bounds x {len(s['speeds'])} speeds x "
+        f"{what}: {s['n_rows']} rows in {s['n_chunks']} Parquet chunks (`{s['files']}`, one row per design x "
+        f"{'radius x ' if s['value_column'] else ''}speed). Computed {s['chunks_computed']} chunks in "
+        f"{s['wall_time']:.2f} s ({s['executor']}, backend `{s['backend']}`"
+        + (f", {s['rows_per_second']:.3g} rows/s including Parquet writing" if s["rows_per_second"] else "")
+        + f"); {s['chunks_resumed']} chunks kept from an earlier run.",
+        f"{s['n_feasible']} designs are feasible (a steady state at every speed, the study's constraints met)."
+        + (" The objective of a design is its mean over the radii." if len(s["values"]) > 1 else ""),
+    ]
+    if s["best"]:
+        b = s["best"][0]
+        line = f"Best sampled design: objective {_fmt(b['objective'])} N m ({b['objective_change_percent']:+.2f} % against the baseline)"
+        if "optimum" in results and len(s["values"]) == 1:
+            f_opt = results["optimum"]["objective"]
+            line += f"; the IPOPT optimum has {_fmt(f_opt)} N m ({100 * (b['objective'] - f_opt) / f_opt:+.3f} % from it)"
+        lines.append(line + ".")
+        header = ["rank", "design"] + [f"{lab} [{u}]" for lab, u in zip(labels, units)] + ["objective [N m]", "change", "understeer gradient [rad s^2/m]"]
+        rows = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+        for r, b in enumerate(s["best"], 1):
+            rows.append("| " + " | ".join([str(r), str(b["design_index"])] + [f"{b['design'][lab]:.4f}" for lab in labels]
+                                          + [_fmt(b["objective"]), f"{b['objective_change_percent']:+.2f} %",
+                                             f"{b['understeer_gradient']:.4g}"]) + " |")
+        lines.append("\n".join(rows))
+    if len(labels) >= 2:
+        lines.append(f"Heat maps: the lowest objective of the feasible designs in each bin of a pair of variables "
+                     f"(minimum over the other variables).\n\n![objective heat maps]({FIGURE})")
+    return "\n\n".join(lines)

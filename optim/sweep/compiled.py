@@ -1,0 +1,112 @@
+"""A casadi Function compiled to C (casadi's code generator + the system C compiler), called over arrays.
+
+The generated C is casadi's own translation of the SX graph - the physics stays the casadi
+model; this module only adds a loop over designs around it and loads it with ctypes (which
+releases the GIL, so several threads can run slices of one block). Libraries are cached by
+the hash of their source in the temporary folder, so each machine compiles a model once.
+"""
+from __future__ import annotations
+
+import ctypes
+import hashlib
+import os
+import shutil
+import subprocess
+import tempfile
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+FLAGS = ("-O3", "-fPIC", "-shared")  # no -ffast-math: the same IEEE arithmetic as casadi's VM
+
+_DRIVER = """
+/* loop over n designs: row i of D (nd values) and V[i] -> row i of Y (ny values) */
+int {name}_many(const casadi_real* D, const casadi_real* V, casadi_real* Y, long long n) {{
+  casadi_real w[{sz_w}];
+  casadi_int iw[{sz_iw}];
+  const casadi_real* arg[{sz_arg}];
+  casadi_real* res[{sz_res}];
+  long long i;
+  for (i = 0; i < n; ++i) {{
+    arg[0] = D + i * {nd};
+    arg[1] = V + i;
+    res[0] = Y + i * {ny};
+    if ({name}(arg, res, iw, w, 0)) return 1;
+  }}
+  return 0;
+}}
+"""
+
+
+def compiler() -> str | None:
+    """The C compiler to use (``$CC``, gcc or cc), or None."""
+    for cand in (os.environ.get("CC"), "gcc", "cc"):
+        if cand and shutil.which(cand):
+            return cand
+    return None
+
+
+def c_source(f: ca.Function) -> str:
+    """casadi's C code of ``f`` (inputs: d (nd x 1), value (1 x 1); one dense output) plus the loop."""
+    if f.n_in() != 2 or f.n_out() != 1 or f.nnz_in(1) != 1:
+        raise ValueError("expected f(d, value) -> y")
+    gen = ca.CodeGenerator(f"{f.name()}.c", {"with_header": False, "casadi_real": "double"})
+    gen.add(f)
+    return gen.dump() + _DRIVER.format(
+        name=f.name(), sz_w=max(1, f.sz_w()), sz_iw=max(1, f.sz_iw()), sz_arg=max(1, f.sz_arg()),
+        sz_res=max(1, f.sz_res()), nd=f.nnz_in(0), ny=f.nnz_out(0))
+
+
+class CompiledFunction:
+    """``f(d, value) -> y`` as a shared library; ``__call__(D, V)`` evaluates n designs at once."""
+
+    def __init__(self, f: ca.Function, cache_dir: Path | None = None):
+        cc = compiler()
+        if cc is None:
+            raise RuntimeError("no C compiler found (set CC, or use backend casadi)")
+        src = c_source(f)
+        digest = hashlib.sha256((src + " ".join(FLAGS)).encode()).hexdigest()[:16]
+        folder = Path(cache_dir or Path(tempfile.gettempdir()) / "tyrewear-sweep")
+        folder.mkdir(parents=True, exist_ok=True)
+        lib = folder / f"{f.name()}-{digest}.so"
+        if not lib.exists():
+            c_file = folder / f"{f.name()}-{digest}.{os.getpid()}.c"
+            c_file.write_text(src)
+            tmp = folder / f".{lib.name}.{os.getpid()}.tmp"
+            try:
+                subprocess.run([cc, *FLAGS, "-o", str(tmp), str(c_file), "-lm"], check=True, capture_output=True, text=True)
+                os.replace(tmp, lib)  # atomic: concurrent workers may race, either result is the same
+            except subprocess.CalledProcessError as exc:
+                raise RuntimeError(f"C compilation failed: {exc.stderr.strip().splitlines()[-1:]}") from None
+            finally:
+                c_file.unlink(missing_ok=True)
+                tmp.unlink(missing_ok=True)
+        self.path = lib
+        self.nd, self.ny = f.nnz_in(0), f.nnz_out(0)
+        self._fn = getattr(ctypes.CDLL(str(lib)), f"{f.name()}_many")
+        ptr = ctypes.POINTER(ctypes.c_double)
+        self._fn.argtypes = [ptr, ptr, ptr, ctypes.c_longlong]
+        self._fn.restype = ctypes.c_int
+
+    def _run(self, D, V, Y):
+        ptr = ctypes.POINTER(ctypes.c_double)
+        if self._fn(D.ctypes.data_as(ptr), V.ctypes.data_as(ptr), Y.ctypes.data_as(ptr), len(D)):
+            raise RuntimeError("compiled model returned an error")
+
+    def __call__(self, D, V, threads: int = 1) -> np.ndarray:
+        """Y (n x ny) for designs D (n x nd) and values V (n,); ``threads`` slices run in parallel."""
+        D = np.ascontiguousarray(D, dtype=float)
+        V = np.ascontiguousarray(np.broadcast_to(np.asarray(V, float), (len(D),)))
+        if D.ndim != 2 or D.shape[1] != self.nd:
+            raise ValueError(f"D must be n x {self.nd}")
+        Y = np.empty((len(D), self.ny))
+        if threads <= 1 or len(D) < 2 * threads:
+            self._run(D, V, Y)
+            return Y
+        cuts = np.linspace(0, len(D), threads + 1).astype(int)
+        with ThreadPoolExecutor(threads) as pool:
+            list(pool.map(lambda k: self._run(D[cuts[k]:cuts[k + 1]], V[cuts[k]:cuts[k + 1]], Y[cuts[k]:cuts[k + 1]]),
+                          range(threads)))
+        return Y

@@ -1,0 +1,31 @@
+"""Semantic checks of the ``sweep`` block against the rest of the study: ``(dotted path, message)`` pairs."""
+from __future__ import annotations
+
+MAX_DESIGNS = 50_000_000  # a guard against typos (samples are held in memory)
+
+
+def sweep_errors(spec) -> list[tuple[tuple, str]]:
+    sw = spec.sweep
+    if sw is None:
+        return []
+    errors = []
+    if spec.design is None:
+        errors.append((("sweep",), "a sweep needs a design block (its variables and bounds)"))
+        return errors
+    n = len(spec.design.variables)
+    if sw.radii is not None and spec.maneuver.kind != "fixed_path":
+        errors.append((("sweep", "radii"), f"radii need maneuver kind fixed_path (got {spec.maneuver.kind})"))
+    if isinstance(sw.levels, list) and len(sw.levels) != n:
+        errors.append((("sweep", "levels"), f"{len(sw.levels)} levels for {n} design variables"))
+    if sw.method == "grid":
+        from optim.sweep.sampling import grid_levels
+
+        levels = grid_levels(n, sw.points, sw.levels) if not (isinstance(sw.levels, list) and len(sw.levels) != n) else []
+        size = 1
+        for k in levels:
+            size *= k
+    else:
+        size = sw.points or 0
+    if size > MAX_DESIGNS:
+        errors.append((("sweep",), f"{size} designs exceed the limit of {MAX_DESIGNS}"))
+    return errors

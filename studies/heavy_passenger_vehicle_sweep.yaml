@@ -1,0 +1,30 @@
+study: heavy_passenger_vehicle_sweep
+description: >
+  Four-axle heavy passenger vehicle (two steered front axles, rear tandem):
+  a Latin-hypercube sweep of the second axle's steer gain, the front axle
+  spacing Ld, the tandem spread Lt and the front axle's cornering stiffness,
+  each design driven on a 100 m circle at 20-100 km/h. The sweep maps the
+  worst axle's wear over the whole design space (heat maps) and checks the
+  IPOPT optimum against the best sampled design.
+vehicle:
+  preset: heavy_passenger_vehicle
+maneuver:
+  kind: fixed_path
+  radius: 100.0          # m
+  speeds_kmh: [20, 40, 60, 80, 100]
+design:
+  variables:
+    - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+    - {name: Ld, bounds: [1.5, 2.5]}                     # m
+    - {name: Lt, bounds: [1.1, 2.0]}                     # m
+    - {name: cornering_stiffness, axle: front1, bounds: [280000.0, 460000.0]}  # N/rad
+  constraints:
+    - {metric: understeer_gradient, max_rel_change: 0.25}
+objective:
+  measure: max_axle
+sweep:
+  method: lhs
+  points: 100000         # designs, x 5 speeds = 500 000 rows
+  seed: 1
+  chunk_size: 10000      # designs per Parquet chunk
+  best: 10
