@@ -1,0 +1,83 @@
+"""kill -9 in the middle of a sweep, then ``--resume``: every (design, speed) row exactly once,
+finished chunks kept as they were; a changed study refuses to resume."""
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pyarrow.parquet as pq
+
+ROOT = Path(__file__).resolve().parents[3]
+
+STUDY = """
+study: sweep_resume
+vehicle: {{preset: heavy_passenger_vehicle}}
+maneuver: {{kind: fixed_path, radius: 100.0, speeds_kmh: [20, 60, 100]}}
+design:
+  variables:
+    - {{name: steer, axle: front2, bounds: [0.3, 1.0]}}
+    - {{name: Lt, bounds: [1.1, 2.0]}}
+sweep: {{method: sobol, points: {points}, seed: 2, chunk_size: 8, backend: casadi}}
+"""
+POINTS = 4000  # 500 chunks of 8 designs: long enough to be killed in the middle
+
+
+def cli(*args):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return [sys.executable, "-m", "optim.run", *map(str, args)], env
+
+
+def test_kill_9_then_resume_loses_and_repeats_no_row(tmp_path):
+    study = tmp_path / "s.yaml"
+    study.write_text(STUDY.format(points=POINTS))
+    out = tmp_path / "out"
+    chunks = out / "sweep" / "chunks"
+    cmd, env = cli(study, "--out", out, "--workers", "0")
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    try:
+        deadline = time.time() + 60
+        while time.time() < deadline and len(list(chunks.glob("part-*.parquet"))) < 20:
+            time.sleep(0.01)
+        proc.send_signal(signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    before = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in chunks.glob("part-*.parquet")}
+    assert 20 <= len(before) < POINTS // 8, "the kill must land in the middle of the sweep"
+    assert not (out / "results.json").exists()
+
+    cmd, env = cli(study, "--out", out, "--workers", "0", "--resume")
+    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    summary = json.loads((out / "results.json").read_text())["sweep"]
+    assert summary["chunks_resumed"] >= len(before)
+    assert summary["chunks_resumed"] + summary["chunks_computed"] == POINTS // 8
+    for name, stamp in before.items():  # kept, not rewritten
+        p = chunks / name
+        assert (p.stat().st_ino, p.stat().st_mtime_ns) == stamp
+    table = pq.ParquetDataset(sorted(str(p) for p in chunks.glob("part-*.parquet"))).read(
+        columns=["design_index", "speed"])
+    keys = np.column_stack([table["design_index"].to_numpy(), table["speed"].to_numpy()])
+    assert len(keys) == POINTS * 3
+    assert len(np.unique(keys, axis=0)) == POINTS * 3  # no duplicates ...
+    assert set(np.unique(keys[:, 0])) == set(range(POINTS))  # ... and no design missing
+    assert not list(chunks.glob(".*.tmp"))
+
+
+def test_resume_refuses_chunks_of_another_sweep(tmp_path):
+    study = tmp_path / "s.yaml"
+    study.write_text(STUDY.format(points=64))
+    out = tmp_path / "out"
+    cmd, env = cli(study, "--out", out, "--workers", "0")
+    assert subprocess.run(cmd, env=env, capture_output=True, timeout=120).returncode == 0
+    study.write_text(STUDY.format(points=72))
+    cmd, env = cli(study, "--out", out, "--workers", "0", "--resume")
+    proc = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2
+    assert "different sweep" in proc.stderr and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1
