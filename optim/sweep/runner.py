@@ -1,6 +1,6 @@
 """Run a sweep: chunks of designs as tasks on a local process pool (default) or a Dask cluster.
 
-Workers only compute (``chunk_table``); the calling process writes every chunk file, so a
+Workers compute and encode (``chunk_parquet``); the calling process writes every chunk file, so a
 cluster needs no shared file system and each file has one writer.
 """
 from __future__ import annotations
@@ -15,17 +15,22 @@ from tqdm import tqdm
 
 from optim.sweep.model import SweepModel
 from optim.sweep.sampling import samples
-from optim.sweep.store import ChunkStore, fingerprint
+from optim.sweep.store import ChunkStore, encode, fingerprint
 
 DEFAULT_CHUNK = 20000  # designs per chunk
 _MODELS: dict = {}  # per process: the model of each sweep, with its evaluator built once
 
 
 def chunk_table(model: SweepModel, start: int, D) -> pa.Table:
-    """The rows of designs D (global indices from ``start``) as an Arrow table (runs in a worker)."""
+    """The rows of designs D (global indices from ``start``) as an Arrow table."""
     key = (model.function, model.backend, tuple(model.values))
     cached = _MODELS.setdefault(key, model)
     return pa.table(cached.rows(start, D))
+
+
+def chunk_parquet(model: SweepModel, start: int, D) -> bytes:
+    """The task a worker runs: the chunk's rows, encoded as Parquet (the caller only writes the bytes)."""
+    return encode(chunk_table(model, start, D))
 
 
 def sweep_designs(study, spec: dict) -> np.ndarray:
@@ -66,7 +71,7 @@ def run_sweep(study, spec: dict, folder, resume: bool = False, workers: int | No
         executor = "in-process"
         for k in todo:
             a, b = store.bounds(k)
-            store.write(k, chunk_table(model, a, D[a:b]))
+            store.write(k, chunk_parquet(model, a, D[a:b]))
             bar.update(store.expected_rows(k))
     else:
         executor = f"process pool ({workers} workers)"
@@ -102,7 +107,7 @@ def _run_pool(workers, model, store, D, todo, bar):
             while queue and len(pending) < 2 * workers:  # bounded: memory stays a few chunks
                 k = queue.pop(0)
                 a, b = store.bounds(k)
-                pending[pool.submit(chunk_table, model, a, D[a:b])] = k
+                pending[pool.submit(chunk_parquet, model, a, D[a:b])] = k
             finished, _ = wait(pending, return_when=FIRST_COMPLETED)
             for fut in finished:
                 k = pending.pop(fut)
@@ -118,7 +123,7 @@ def _run_dask(address, model, store, D, todo, bar):
         futures = {}
         for k in todo:
             a, b = store.bounds(k)
-            futures[client.submit(chunk_table, remote_model, a, D[a:b], pure=False)] = k
+            futures[client.submit(chunk_parquet, remote_model, a, D[a:b], pure=False)] = k
         for fut in as_completed(futures):
             k = futures[fut]
             store.write(k, fut.result())

@@ -23,6 +23,13 @@ from optim.output import atomic_write, write_json
 MANIFEST = "manifest.json"
 
 
+def encode(table: pa.Table) -> bytes:
+    """Parquet bytes of a chunk (snappy; no dictionary encoding: sweep columns are mostly unique floats)."""
+    buf = io.BytesIO()
+    pq.write_table(table, buf, compression="snappy", use_dictionary=False)
+    return buf.getvalue()
+
+
 def fingerprint(obj) -> str:
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()
 
@@ -84,12 +91,12 @@ class ChunkStore:
         except (OSError, pa.ArrowException):
             return False
 
-    def write(self, k: int, table: pa.Table) -> None:
-        if table.num_rows != self.expected_rows(k):
-            raise ValueError(f"chunk {k}: {table.num_rows} rows, expected {self.expected_rows(k)}")
-        buf = io.BytesIO()
-        pq.write_table(table, buf, compression="snappy")
-        atomic_write(self.path(k), buf.getvalue())
+    def write(self, k: int, data: bytes) -> None:
+        """Store chunk k from its Parquet bytes (``encode``), after checking its row count."""
+        rows = pq.read_metadata(pa.BufferReader(data)).num_rows
+        if rows != self.expected_rows(k):
+            raise ValueError(f"chunk {k}: {rows} rows, expected {self.expected_rows(k)}")
+        atomic_write(self.path(k), data)
 
     def done(self) -> list[int]:
         return [k for k in range(self.n_chunks) if self.path(k).exists()]
