@@ -31,12 +31,24 @@ def cli(*args):
     return [sys.executable, "-m", "optim.run", *map(str, args)], env
 
 
+def running(marker: str) -> list[int]:
+    """Processes whose command line mentions ``marker`` (Linux /proc)."""
+    pids = []
+    for d in Path("/proc").iterdir():
+        try:
+            if d.name.isdigit() and marker in (d / "cmdline").read_bytes().decode(errors="ignore"):
+                pids.append(int(d.name))
+        except OSError:
+            pass
+    return pids
+
+
 def test_kill_9_then_resume_loses_and_repeats_no_row(tmp_path):
     study = tmp_path / "s.yaml"
     study.write_text(STUDY.format(points=POINTS))
     out = tmp_path / "out"
     chunks = out / "sweep" / "chunks"
-    cmd, env = cli(study, "--out", out, "--workers", "0")
+    cmd, env = cli(study, "--out", out, "--workers", "2")  # a process pool: its workers must not outlive it
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.time() + 60
@@ -47,6 +59,10 @@ def test_kill_9_then_resume_loses_and_repeats_no_row(tmp_path):
     finally:
         if proc.poll() is None:
             proc.kill()
+    deadline = time.time() + 5
+    while time.time() < deadline and running(str(out)):  # /proc: Linux; elsewhere running() finds none
+        time.sleep(0.1)
+    assert not running(str(out)), "pool workers outlived the killed sweep"
     before = {p.name: (p.stat().st_ino, p.stat().st_mtime_ns) for p in chunks.glob("part-*.parquet")}
     assert 20 <= len(before) < POINTS // 8, "the kill must land in the middle of the sweep"
     assert not (out / "results.json").exists()
