@@ -34,6 +34,8 @@ def cli(*args):
 def running(marker: str) -> list[int]:
     """Processes whose command line mentions ``marker`` (Linux /proc)."""
     pids = []
+    if not Path("/proc").is_dir():
+        return pids
     for d in Path("/proc").iterdir():
         try:
             if d.name.isdigit() and marker in (d / "cmdline").read_bytes().decode(errors="ignore"):
