@@ -65,20 +65,22 @@ def run_sweep(study, spec: dict, folder, resume: bool = False, workers: int | No
     bar = tqdm(total=total, initial=done_rows, unit="row", unit_scale=True, desc="sweep", disable=not progress,
                mininterval=0.5)
     start = time.perf_counter()
-    if scheduler:
-        executor = "dask"
-        _run_dask(scheduler, model, store, D, todo, bar)
-    elif workers <= 1 or len(todo) <= 1:
-        executor = "in-process"
-        for k in todo:
-            a, b = store.bounds(k)
-            store.write(k, chunk_parquet(model, a, D[a:b]))
-            bar.update(store.expected_rows(k))
-    else:
-        executor = f"process pool ({workers} workers)"
-        _run_pool(workers, model, store, D, todo, bar)
+    try:
+        if scheduler:
+            executor = "dask"
+            _run_dask(scheduler, model, store, D, todo, bar)
+        elif workers <= 1 or len(todo) <= 1:
+            executor = "in-process"
+            for k in todo:
+                a, b = store.bounds(k)
+                store.write(k, chunk_parquet(model, a, D[a:b]))
+                bar.update(store.expected_rows(k))
+        else:
+            executor = f"process pool ({workers} workers)"
+            _run_pool(workers, model, store, D, todo, bar)
+    finally:
+        bar.close()
     wall = time.perf_counter() - start
-    bar.close()
     computed = sum(store.expected_rows(k) for k in todo)
     return {
         "method": spec.get("method", "lhs"),
@@ -127,9 +129,15 @@ def _run_pool(workers, model, store, D, todo, bar):
 
 
 def _run_dask(address, model, store, D, todo, bar):
-    from distributed import Client, as_completed
-
-    with Client(address) as client:
+    try:
+        from distributed import Client, as_completed
+    except ImportError:
+        raise ValueError("--scheduler needs dask.distributed (pip install 'dask[distributed]')") from None
+    try:
+        client = Client(address, timeout="20s")
+    except (OSError, TimeoutError) as exc:
+        raise ValueError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
+    with client:
         remote_model = client.scatter(model, broadcast=True)
         futures = {}
         for k in todo:
