@@ -12,7 +12,9 @@ Every route evaluates the same casadi graph (``optim.sweep.model.design_function
 - casadi map: ``Function.map(N)`` (casadi's virtual machine), serial and with 2 threads;
 - compiled C: casadi's C code generation compiled with the system compiler, 1 and 2 threads;
 - sweep rows: the compiled route plus assembling the table columns (``SweepModel.rows``),
-  what a sweep chunk does before Parquet writing.
+  what a sweep chunk does before Parquet writing;
+- whole sweep: ``optim.sweep.runner.run_sweep`` with its Parquet chunks written (and fsynced)
+  to a temporary folder, in-process and on the local process pool.
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ import argparse
 import os
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -34,6 +37,7 @@ from optim.design import design_params  # noqa: E402
 from optim.study import load_study  # noqa: E402
 from optim.sweep.compiled import CompiledFunction  # noqa: E402
 from optim.sweep.model import SweepModel, _MapEvaluator  # noqa: E402
+from optim.sweep.runner import run_sweep  # noqa: E402
 from optim.sweep.sampling import samples  # noqa: E402
 
 STUDY = ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml"
@@ -98,6 +102,12 @@ def main(argv=None):
         results.append((f"compiled casadi C, {threads} thread{'s' if threads > 1 else ''}", n_eval / t))
     t = median_time(lambda: model.rows(0, D), args.repeats)
     results.append(("sweep rows (compiled, 1 thread, + table columns)", n_eval / t))
+    spec = {**study.spec["sweep"], "points": args.designs, "method": "lhs", "seed": 0}
+    for workers, label in ((0, "in-process"), (os.cpu_count() or 1, f"pool of {os.cpu_count()}")):
+        with tempfile.TemporaryDirectory() as tmp:
+            walls = [run_sweep(study, spec, Path(tmp) / "sweep", workers=workers, progress=False)[0]["wall_time"]
+                     for _ in range(max(1, args.repeats // 2))]
+        results.append((f"whole sweep + Parquet chunks on disk ({label})", n_eval / statistics.median(walls)))
 
     loop = results[0][1]
     print(f"sweep throughput: {STUDY.relative_to(ROOT)}, {len(study.variables)} variables, {ns} speeds, "
