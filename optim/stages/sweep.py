@@ -54,11 +54,11 @@ def run(study, results, ctx) -> Stage:
     bounds = [v.bounds for v in study.variables]
     good = np.flatnonzero(feas & np.isfinite(obj))
     order = good[np.argsort(obj[good], kind="stable")][: int(spec.get("best", 10))]
-    f_base = results["baseline"]["objective"]
+    f_base = model.objective([results["optimum"]["design_baseline"][lab] for lab in labels])
     best = [{"design_index": int(i), "design": dict(zip(labels, D[i].tolist())), "objective": float(obj[i]),
              "objective_change_percent": 100.0 * (obj[i] - f_base) / f_base, "understeer_gradient": float(ug[i])}
             for i in order]
-    summary.update({"n_feasible": int(len(good)), "best": best})
+    summary.update({"n_feasible": int(len(good)), "objective_baseline": f_base, "best": best})
     figures = {}
     marks = {}
     if "optimum" in results:
@@ -77,7 +77,10 @@ def _fmt(v):
 
 def markdown(s, results, labels, units) -> str:
     values = ", ".join(f"{v:g}" for v in s["values"])
-    what = f"radii {values} m" if s["value_column"] == "radius" else f"steering input {values} rad"
+    if s["value_column"] == "radius":
+        what = f"radius {values} m" if len(s["values"]) == 1 else f"radii {values} m"
+    else:
+        what = f"steering input {values} rad"
     lines = [
         "## Design sweep",
         f"{s['method']} sample of {s['n_designs']} designs over the variables' bounds x {len(s['speeds'])} speeds x "

@@ -120,6 +120,11 @@ class SweepModel:
         """Y (n x ny) of designs D (n x n_variables) at one value (radius or steering input)."""
         return self.evaluator()(np.asarray(D, float), np.full(len(D), float(value)))
 
+    def objective(self, d) -> float:
+        """The design's objective [N m] as the sweep ranks it: the mean over the values (radii)."""
+        s = self.layout["objective"][0]
+        return float(np.mean([self.evaluate(np.atleast_2d(d), v)[0, s] for v in self.values]))
+
     def columns(self) -> list[str]:
         cols = ["design_index", *self.variables] + ([self.value_column] if self.value_column else []) + ["speed"]
         cols += [k for k in PER_SPEED if k in self.layout] + [f"wear_{a}" for a in self.axles]

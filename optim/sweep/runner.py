@@ -59,6 +59,8 @@ def run_sweep(study, spec: dict, folder, resume: bool = False, workers: int | No
                       "columns": model.columns()})
     store = ChunkStore(folder, len(D), int(spec.get("chunk_size", DEFAULT_CHUNK)), per_design, fp)
     todo = store.open(resume)
+    if todo and not scheduler:
+        model.evaluator()  # compile (or load) once here, so local workers find the library cached
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     total = store.n_designs * per_design
     done_rows = total - sum(store.expected_rows(k) for k in todo)
