@@ -22,7 +22,7 @@ def parse_args(argv=None):
     ap.add_argument("study", help="study file (YAML)")
     ap.add_argument("--out", help="output folder (default results/<study>/)")
     ap.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
-    ap.add_argument("--resume", action="store_true", help="continue an interrupted run (finished sweep chunks are kept)")
+    ap.add_argument("--resume", action="store_true", help="continue an interrupted run, keeping its finished work (e.g. sweep chunks)")
     ap.add_argument("--workers", type=int, help="parallel worker processes (default: one per core; 0 = in-process)")
     ap.add_argument("--scheduler", help="Dask scheduler address: run sweep chunks on that cluster")
     return ap.parse_args(argv)

@@ -130,6 +130,18 @@ class SweepModel:
         cols += [k for k in PER_SPEED if k in self.layout] + [f"wear_{a}" for a in self.axles]
         return cols + ["steady_state", *PER_DESIGN, "feasible"]
 
+    def units(self) -> dict:
+        """Unit of each column (stored in the Parquet files' metadata under ``units``)."""
+        from optim.variables import KINDS
+
+        units = {"design_index": "-", "radius": "m", "speed": "m/s", "steer": "rad", "beta": "rad",
+                 "yaw_rate": "rad/s", "lateral_acceleration": "m/s^2", "stability_margin": "N^2 m^2/rad^2",
+                 "yaw_rate_gain": "1/s", "steady_state": "bool", "objective": "N m",
+                 "understeer_gradient": "rad s^2/m", "equivalent_wheelbase": "m", "feasible": "bool"}
+        units.update({f"wear_{a}": "N m" for a in self.axles})
+        units.update({label: KINDS[label.split("[")[0]].UNIT for label in self.variables})
+        return {c: units[c] for c in self.columns()}
+
     def rows(self, start: int, D) -> dict:
         """Table columns of designs D (global indices start, start+1, ...): one row per design x value x speed."""
         D = np.asarray(D, float)

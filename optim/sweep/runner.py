@@ -5,6 +5,7 @@ cluster needs no shared file system and each file has one writer.
 """
 from __future__ import annotations
 
+import json
 import os
 import threading
 import time
@@ -26,7 +27,8 @@ def chunk_table(model: SweepModel, start: int, D) -> pa.Table:
     """The rows of designs D (global indices from ``start``) as an Arrow table."""
     key = (model.function, model.backend, tuple(model.values))
     cached = _MODELS.setdefault(key, model)
-    return pa.table(cached.rows(start, D))
+    table = pa.table(cached.rows(start, D))
+    return table.replace_schema_metadata({"units": json.dumps(cached.units())})
 
 
 def chunk_parquet(model: SweepModel, start: int, D) -> bytes:
@@ -54,7 +56,7 @@ def run_sweep(study, spec: dict, folder, resume: bool = False, workers: int | No
     D = sweep_designs(study, spec)
     model = sweep_model(study, spec)
     per_design = len(model.values) * len(model.speeds)
-    fp = fingerprint({"sweep": spec, "vehicle": study.vehicle.to_dict(), "maneuver": study.maneuver.to_dict(),
+    fp = fingerprint({"sweep": {k: v for k, v in spec.items() if k not in ("best", "backend")},  # rows do not depend on these "vehicle": study.vehicle.to_dict(), "maneuver": study.maneuver.to_dict(),
                       "objective": study.objective, "variables": study.variables, "constraints": study.constraints,
                       "columns": model.columns()})
     store = ChunkStore(folder, len(D), int(spec.get("chunk_size", DEFAULT_CHUNK)), per_design, fp)
