@@ -22,6 +22,9 @@ def parse_args(argv=None):
     ap.add_argument("study", help="study file (YAML)")
     ap.add_argument("--out", help="output folder (default results/<study>/)")
     ap.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    ap.add_argument("--resume", action="store_true", help="continue an interrupted run, keeping its finished work (e.g. sweep chunks)")
+    ap.add_argument("--workers", type=int, help="parallel worker processes (default: one per core; 0 = in-process)")
+    ap.add_argument("--scheduler", help="Dask scheduler address: run sweep chunks on that cluster")
     return ap.parse_args(argv)
 
 
@@ -71,7 +74,7 @@ def main(argv=None) -> int:
             print(f"error: {line}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted: no results written", file=sys.stderr)
+        print("interrupted: no results written (finished sweep chunks are kept: rerun with --resume)", file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - one line, never a traceback, unless asked
         if args.debug:

@@ -22,6 +22,7 @@ from optim.errors import StudyError
 from optim.pareto import validate as pareto_checks
 from optim.schema import StudySpec
 from optim.sensitivity import validate as validate_sensitivity
+from optim.sweep.validate import sweep_errors
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
 
@@ -343,6 +344,7 @@ def _resolve(spec: StudySpec, errors) -> dict:
             errors.append((("compare",), "compare needs a design block to optimise"))
     errors.extend(bound_checks(spec, vehicle) + pareto_checks(spec, vehicle))
     errors.extend(_paper_block_checks(spec, vehicle, maneuver))
+    errors.extend(sweep_errors(spec))
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,

@@ -27,6 +27,6 @@ class Stage:
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
 
 
-from optim.stages import bound, pareto, sensitivity, transient, variants  # noqa: E402
+from optim.stages import bound, pareto, sensitivity, sweep, transient, variants  # noqa: E402
 
-STAGES: list = [sensitivity, bound, pareto, variants, transient]  # modules, run in this order
+STAGES: list = [sweep, sensitivity, bound, pareto, variants, transient]  # modules, run in this order
