@@ -17,25 +17,18 @@ EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 
 
-def _positive_int(text):
-    try:
-        n = int(text)
-    except ValueError:
-        n = 0
-    if n < 1:
-        raise argparse.ArgumentTypeError(f"must be a whole number >= 1 (got {text!r})")
-    return n
-
-
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(prog="python -m optim.run", description=__doc__.splitlines()[0])
     ap.add_argument("study", help="study file (YAML)")
     ap.add_argument("--out", help="output folder (default results/<study>/)")
     ap.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
-    ap.add_argument("--seed", type=int, help="seed of the optuna samplers and the multistart (a search with one worker is repeatable)")
-    ap.add_argument("--resume", action="store_true", help="continue the stored search (re-runs interrupted trials)")
-    ap.add_argument("--storage", metavar="URL", help="optuna storage URL (default: journal file <out>/search/optuna.journal)")
-    ap.add_argument("--workers", type=_positive_int, default=1, metavar="N", help="worker processes for the search (default 1)")
+    ap.add_argument("--seed", type=int, help="seed of the search's optuna samplers and multistart (a search with one worker is repeatable)")
+    ap.add_argument("--resume", action="store_true",
+                    help="continue an interrupted run, keeping its finished work (sweep chunks, search trials; interrupted trials are re-run)")
+    ap.add_argument("--storage", metavar="URL", help="optuna storage URL for the search (default: journal file <out>/search/optuna.journal)")
+    ap.add_argument("--workers", type=int,
+                    help="parallel worker processes (sweeps: default one per core, 0 = in-process; the search: default 1)")
+    ap.add_argument("--scheduler", help="Dask scheduler address: run sweep chunks on that cluster")
     return ap.parse_args(argv)
 
 
@@ -85,7 +78,7 @@ def main(argv=None) -> int:
             print(f"error: {line}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted: no results written", file=sys.stderr)
+        print("interrupted: no results written (finished sweep chunks are kept: rerun with --resume)", file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - one line, never a traceback, unless asked
         if args.debug:

@@ -22,6 +22,7 @@ from optim.errors import StudyError
 from optim.pareto import validate as pareto_checks
 from optim.schema import StudySpec
 from optim.sensitivity import validate as validate_sensitivity
+from optim.sweep.validate import sweep_errors
 from optim.search import validate as search_checks
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
@@ -343,6 +344,8 @@ def _resolve(spec: StudySpec, errors) -> dict:
         if spec.design is None:
             errors.append((("compare",), "compare needs a design block to optimise"))
     errors.extend(bound_checks(spec, vehicle) + pareto_checks(spec, vehicle))
+    errors.extend(_paper_block_checks(spec, vehicle, maneuver))
+    errors.extend(sweep_errors(spec))
     errors.extend(search_checks(spec))  # optim.search: needs a design, sampler dependencies
     return dict(
         vehicle=vehicle,
@@ -351,6 +354,12 @@ def _resolve(spec: StudySpec, errors) -> dict:
         variables=tuple(variables),
         constraints=tuple(constraints),
     )
+
+
+def _paper_block_checks(spec, vehicle, maneuver) -> list:
+    from optim.stages import transient, variants
+
+    return variants.check(spec, vehicle, maneuver) + transient.check(spec, vehicle, maneuver)
 
 
 def load_study(path) -> Study:

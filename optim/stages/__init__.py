@@ -27,6 +27,6 @@ class Stage:
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
 
 
-from optim.stages import bound, pareto, search, sensitivity  # noqa: E402
+from optim.stages import bound, pareto, search, sensitivity, sweep, transient, variants  # noqa: E402
 
-STAGES: list = [sensitivity, bound, pareto, search]  # modules, run in this order
+STAGES: list = [sweep, sensitivity, bound, pareto, variants, transient, search]  # modules, run in this order

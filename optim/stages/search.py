@@ -52,7 +52,8 @@ def _settings(study, options) -> dict:
     s = {"trials": 200, "timeout": None, "sampler": "tpe", "multistart": 8, "spread": "sobol", "polish": 3, "grid_points": None}
     s.update(study.spec["search"])
     s["seed"] = options.get("seed")
-    s["workers"] = max(1, int(options.get("workers") or 1))
+    workers = options.get("workers")  # None (not given) or 0 (in-process): one worker, in this process
+    s["workers"] = max(1, int(workers or 1))
     s["resume"] = bool(options.get("resume"))
     return s
 
