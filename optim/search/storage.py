@@ -136,14 +136,19 @@ def _close(storage):
 
 
 # ---------------------------------------------------------------- workers and orphans
-def _start_time(pid: int) -> str | None:
-    """Process start time (clock ticks since boot) from /proc, None where unknown."""
+def _proc_stat(pid: int) -> tuple[str, str] | None:
+    """(state letter, start time in clock ticks since boot) from /proc, None where unknown."""
     try:
         with open(f"/proc/{pid}/stat", "rb") as fh:
-            stat = fh.read()
+            fields = fh.read().rsplit(b")", 1)[1].split()
     except OSError:
         return None
-    return stat.rsplit(b")", 1)[1].split()[19].decode()
+    return fields[0].decode(), fields[19].decode()
+
+
+def _start_time(pid: int) -> str | None:
+    stat = _proc_stat(pid)
+    return stat[1] if stat else None
 
 
 def worker_id() -> str:
@@ -165,8 +170,12 @@ def worker_alive(worker: str | None) -> bool | None:
         return False
     except PermissionError:
         pass
-    now = _start_time(pid)
-    return start == "-" or now is None or now == start  # a new process under an old pid is not it
+    stat = _proc_stat(pid)
+    if stat is None:
+        return True  # no /proc: the pid exists, take it as the worker
+    if stat[0] in ("Z", "X"):
+        return False  # exited, not yet reaped (its parent was killed too)
+    return start == "-" or stat[1] == start  # a new process under an old pid is not it
 
 
 def orphaned(trial, untagged: bool = False) -> bool:

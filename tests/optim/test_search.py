@@ -114,13 +114,14 @@ def _python(*args, env=None):
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
 
 
-def test_kill_9_and_resume(tmp_path):
+@pytest.mark.parametrize("workers", [1, 2])
+def test_kill_9_and_resume(tmp_path, workers):
     trials = 80
     path = write_study(tmp_path, name="killed", trials=trials, multistart=2, polish=1)
     out = tmp_path / "out"
     journal = out / "search" / "optuna.journal"
     env = {**os.environ, "OPTIM_SEARCH_TRIAL_DELAY": "0.05"}
-    proc = _python(path, "--out", out, "--seed", 1, env=env)
+    proc = _python(path, "--out", out, "--seed", 1, "--workers", workers, env=env)
     deadline = time.monotonic() + 30
     try:
         while time.monotonic() < deadline:  # kill -9 while a trial runs, once 15 have finished
@@ -131,7 +132,7 @@ def test_kill_9_and_resume(tmp_path):
                     ts = []
                 done = sum(t.state == TrialState.COMPLETE for t in ts)
                 if done >= 15 and any(t.state == TrialState.RUNNING for t in ts):
-                    os.killpg(proc.pid, signal.SIGKILL)
+                    os.kill(proc.pid, signal.SIGKILL)  # the main process only: its workers must follow it
                     break
             time.sleep(0.01)
         else:
@@ -141,12 +142,21 @@ def test_kill_9_and_resume(tmp_path):
             os.killpg(proc.pid, signal.SIGKILL)
         proc.wait()
     before = trials_of(journal, "killed")
+    pids = {int(t.user_attrs["worker"].split(":")[1]) for t in before if "worker" in t.user_attrs}
+    assert len(pids) == workers
+    for _ in range(200):  # worker processes die with the run (PR_SET_PDEATHSIG)
+        if not any(_alive(pid) for pid in pids):
+            break
+        time.sleep(0.01)
+    else:
+        pytest.fail(f"worker processes {pids} outlived the killed run")
+    before = trials_of(journal, "killed")
     finished = {t.number: (t.params, t.value) for t in before if t.state == TrialState.COMPLETE}
     running = [t.number for t in before if t.state == TrialState.RUNNING]
     assert running and 15 <= len(finished) < trials
     assert not (out / "results.json").exists()  # a killed run writes no results
 
-    resumed = _python(path, "--out", out, "--seed", 1, "--resume")
+    resumed = _python(path, "--out", out, "--seed", 1, "--resume", "--workers", workers)
     _, err = resumed.communicate(timeout=60)
     assert resumed.returncode == 0, err.decode()
     after = trials_of(journal, "killed")
@@ -166,6 +176,18 @@ def test_kill_9_and_resume(tmp_path):
     assert not [t for t in after if t.state == TrialState.RUNNING]
     res = json.loads((out / "results.json").read_text())["search"]
     assert res["trial_counts"]["complete"] == trials and res["resume"]["marked_failed"] == running
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    try:  # a zombie (exited, not yet reaped by its parent) is not alive
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
 
 
 def test_two_workers_one_journal(tmp_path, monkeypatch):
