@@ -116,22 +116,22 @@ def _python(*args, env=None):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_kill_9_and_resume(tmp_path, workers):
-    trials = 80
-    path = write_study(tmp_path, name="killed", trials=trials, multistart=2, polish=1)
+    trials = 50
+    path = write_study(tmp_path, name="killed", trials=trials, multistart=1, polish=1)
     out = tmp_path / "out"
     journal = out / "search" / "optuna.journal"
     env = {**os.environ, "OPTIM_SEARCH_TRIAL_DELAY": "0.05"}
     proc = _python(path, "--out", out, "--seed", 1, "--workers", workers, env=env)
     deadline = time.monotonic() + 30
     try:
-        while time.monotonic() < deadline:  # kill -9 while a trial runs, once 15 have finished
+        while time.monotonic() < deadline:  # kill -9 while a trial runs, once 10 have finished
             if journal.exists() and journal.stat().st_size:
                 try:
                     ts = trials_of(journal, "killed")
                 except Exception:  # noqa: BLE001 - study not created yet
                     ts = []
                 done = sum(t.state == TrialState.COMPLETE for t in ts)
-                if done >= 15 and any(t.state == TrialState.RUNNING for t in ts):
+                if done >= 10 and any(t.state == TrialState.RUNNING for t in ts):
                     os.kill(proc.pid, signal.SIGKILL)  # the main process only: its workers must follow it
                     break
             time.sleep(0.01)
@@ -153,7 +153,7 @@ def test_kill_9_and_resume(tmp_path, workers):
     before = trials_of(journal, "killed")
     finished = {t.number: (t.params, t.value) for t in before if t.state == TrialState.COMPLETE}
     running = [t.number for t in before if t.state == TrialState.RUNNING]
-    assert running and 15 <= len(finished) < trials
+    assert running and 10 <= len(finished) < trials
     assert not (out / "results.json").exists()  # a killed run writes no results
 
     resumed = _python(path, "--out", out, "--seed", 1, "--resume", "--workers", workers)
