@@ -39,3 +39,21 @@ def dense_grid(problem, points: int | None = None, evaluator=None) -> dict | Non
         i = int(np.argmin(np.where(feasible, f, np.inf)))
         out["best"] = {"design": dict(zip(out["variables"], map(float, X[i]))), "objective": float(f[i])}
     return out
+
+
+SAMPLE_POINTS = 2**14
+
+
+def dense_sample(problem, points: int = SAMPLE_POINTS, seed=None, evaluator=None) -> dict:
+    """Scrambled Sobol sample of the box (for three or more variables, where a grid is too big):
+    how many points, how many feasible, and the best feasible one."""
+    from optim.search.multistart import spread
+
+    X = spread(problem.lower, problem.upper, points, "sobol", seed)
+    f, viol, steady = (evaluator or Evaluator(problem)).map(X)
+    feasible = steady & (viol <= FEASIBLE_TOL)
+    out = {"variables": [v.label for v in problem.variables], "points": int(points), "n_feasible": int(feasible.sum())}
+    if feasible.any():
+        i = int(np.argmin(np.where(feasible, f, np.inf)))
+        out["best"] = {"design": dict(zip(out["variables"], map(float, X[i]))), "objective": float(f[i])}
+    return out

@@ -178,6 +178,7 @@ def run(study, results, ctx) -> Stage:
     for r, trial in zip(polish_runs, polish_from):
         r["trial"] = trial["number"]
     grid = grid_mod.dense_grid(problem, s["grid_points"])
+    sample = grid_mod.dense_sample(problem, seed=s["seed"]) if grid is None else None
 
     core = results["optimum"]
     core_run = {"x": [core["design"][k] for k in labels], "fun": core["objective"], "status": core["solver"]["status"],
@@ -193,8 +194,9 @@ def run(study, results, ctx) -> Stage:
         "multistart": ms_runs,
         "polish": polish_runs,
         "grid": grid,
+        "sample": sample,
     }
-    data.update(compare(labels, core_run, ms_runs, polish_runs, best_trial, grid))
+    data.update(compare(labels, core_run, ms_runs, polish_runs, best_trial, grid, sample))
     markdown = report_section(study, data, labels)
     optima = {}
     for row in data["candidates"]:
@@ -217,7 +219,7 @@ def _design(labels, x):
     return {k: float(v) for k, v in zip(labels, x)}
 
 
-def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid) -> dict:
+def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid, sample=None) -> dict:
     """Candidates side by side, the reported optimum and where they disagree."""
     ipopt = [("IPOPT from the baseline", core_run)] + [(f"IPOPT multistart {i + 1}", r) for i, r in enumerate(ms_runs)] \
         + [(f"IPOPT polish of trial {r['trial']}", r) for r in polish_runs]
@@ -273,6 +275,9 @@ def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid) -> dict:
         if not near:
             rows[-1]["agrees"] = False
             issues.append(f"the grid's best point lies {max(steps):.3g} grid steps from the reported optimum's design")
+    if sample is not None and "best" in sample:
+        sampled_row(f"dense Sobol sample best ({sample['points']} points)", sample["best"]["design"],
+                    sample["best"]["objective"], "feasible sample point", "sampled")
     return {
         "best": {"source": best_name, "design": _design(labels, best["x"]), "objective": f_best, "status": best["status"]},
         "candidates": rows,
@@ -330,11 +335,11 @@ def report_section(study, data, labels) -> str:
     lines.append("")
     a = data["agreement"]
     lines.append(f"Local results (IPOPT) agree when within {a['tolerance']:g} relative of the reported optimum; sampled "
-                 "points (optuna trials, grid points) cannot reach it exactly and agree when none is better than it by more "
+                 "points (optuna trials, grid or sample points) cannot reach it exactly and agree when none is better than it by more "
                  f"than {a['tolerance']:g} relative (and the grid's best point lies within one grid step of it).")
     lines.append("")
     if a["agree"]:
-        what = "no IPOPT start, optuna trial or grid point" if data["grid"] is not None else "no IPOPT start or optuna trial"
+        what = "no IPOPT start, optuna trial or " + ("grid point" if data["grid"] is not None else "point of the dense Sobol sample")
         lines.append(f"**All agree**: {what} found a better design than the reported optimum (beyond {a['tolerance']:g} relative).")
     else:
         lines.append("**They disagree beyond the tolerance:**")
@@ -356,7 +361,9 @@ def report_section(study, data, labels) -> str:
     g = data["grid"]
     if g is not None:
         lines += ["", f"Dense grid: {g['points_per_variable']} points per variable over the bounds, {g['n_feasible']} feasible."]
-    else:
-        lines += ["", f"No dense grid: {len(labels)} variables (the grid is drawn for one or two); the multistart and the polish stand in for it."]
+    elif data.get("sample") is not None:
+        smp = data["sample"]
+        lines += ["", f"No dense grid for {len(labels)} variables (it is drawn for one or two): instead a scrambled Sobol "
+                      f"sample of {smp['points']} designs over the bounds, {smp['n_feasible']} feasible, evaluated in one vectorised call."]
     lines += ["", "![optuna trial history and dense grid](search.png)"]
     return "\n".join(lines)

@@ -97,3 +97,22 @@ def test_sampler_availability():
 def test_storage_display_hides_passwords_and_machine_paths(tmp_path):
     assert storage.display("postgresql+psycopg2://optim:secret@db:5432/optim", tmp_path) == "postgresql+psycopg2://optim:***@db:5432/optim"
     assert storage.display(str(tmp_path / "search" / "optuna.journal"), tmp_path) == "search/optuna.journal"
+
+
+def test_dense_sample_of_a_three_variable_study():
+    from pathlib import Path
+
+    from optim.optimize import solve_local
+    from optim.problem import build_problem
+    from optim.search.grid import dense_sample
+    from optim.study import load_study
+
+    root = Path(__file__).resolve().parents[2]
+    problem = build_problem(load_study(root / "studies" / "heavy_passenger_vehicle_layout.yaml"))
+    smp = dense_sample(problem, points=1024, seed=1)
+    best = smp["best"]
+    x = [best["design"][v.label] for v in problem.variables]
+    assert np.all(np.array(x) >= problem.lower) and np.all(np.array(x) <= problem.upper)
+    assert float(problem.objective_function()(x)) == pytest.approx(best["objective"], rel=1e-12)
+    assert 0 < smp["n_feasible"] <= 1024
+    assert best["objective"] >= solve_local(problem).fun * (1 - 1e-9)  # no sampled design beats IPOPT's
