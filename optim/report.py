@@ -207,7 +207,7 @@ def summary(res) -> str:
             f"{_pct(opt['objective'], res['baseline']['objective'])}.{status}")
 
 
-def build_report(res: dict, extra_sections=()) -> str:
+def build_report(res: dict, extra_sections=(), headline_sections=()) -> str:
     m = res["maneuver"]
     kind = m["kind"]
     param = f"steering input {math.degrees(m['steer']):g} deg" if kind == "step_steer" else f"path radius {m['radius']:g} m"
@@ -216,6 +216,7 @@ def build_report(res: dict, extra_sections=()) -> str:
         f"# Study `{res['study']}`",
         res.get("description") or "",
         summary(res),
+        *headline_sections,
         "## Vehicle",
         f"Mass {res['vehicle']['mass']:g} kg, yaw inertia {res['vehicle']['yaw_inertia']:g} kg m^2, "
         f"reference load F_N0 {res['vehicle']['reference_load']:.6g} N. x is positive ahead of the CG."

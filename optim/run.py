@@ -45,15 +45,15 @@ def run(study_path, out=None, options=None) -> Path:
     out = Path(out) if out else default_out(study)
     results = run_core(study)
     ctx = RunContext(out=out, options=dict(options or {}))
-    sections, stage_figures = [], {}
+    sections, headlines, stage_figures = [], [], {}
     for stage in STAGES:
         if stage.applies(study):
             done = stage.run(study, results, ctx)
             results[stage.KEY] = done.data
-            sections.append(done.markdown)
+            (headlines if done.headline else sections).append(done.markdown)
             stage_figures.update(done.figures)
     figures = {**report.figures(results), **stage_figures}
-    text = report.build_report(results, sections)
+    text = report.build_report(results, sections, headlines)
     resolved = {"spec": study.spec, "resolved": {"vehicle": results["vehicle"], "maneuver": results["maneuver"]},
                 "provenance": provenance(study)}
     results["provenance"] = resolved["provenance"]

@@ -25,6 +25,7 @@ class Stage:
     data: dict  # goes into results.json under the stage's KEY
     markdown: str = ""  # a report section (starts with "## ")
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
+    headline: bool = False  # the study's point (e.g. a verdict): shown right after the summary
 
 
 from optim.stages import bound, pareto, sensitivity, sweep, transient, variants  # noqa: E402

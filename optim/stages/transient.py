@@ -71,7 +71,7 @@ def run(study, results, ctx) -> Stage:
             "axles": names, "steer": man.steer, "duration": float(t[-1]), "runs": runs, "checks": checks,
             "holds": {"step_steer": holds, "fixed_path": holds} if holds is not None else {},
             "verdict": ("holds" if holds else "does not hold") if holds is not None else ""}
-    return Stage(data=data, markdown=markdown(data), figures={"transient.png": figure(data, study.name)})
+    return Stage(headline=True, data=data, markdown=markdown(data), figures={"transient.png": figure(data, study.name)})
 
 
 def markdown(data) -> str:

@@ -201,7 +201,7 @@ def run(study, results, ctx) -> Stage:
                  "speeds": list(study.maneuver.speeds), "steer": study.maneuver.steer})
     data["sensitivity"] = sensitivity(study, block)
     data["reason"] = verdicts.reason(data)
-    return Stage(data=data, markdown=variants_report.markdown(data, study.name),
+    return Stage(headline=True, data=data, markdown=variants_report.markdown(data, study.name),
                  figures=variants_report.figures(data, study.name))
 
 
