@@ -48,6 +48,11 @@ variants:
       expect:
         - {change: higher, change_of: total, tolerance_percent: 0.1}   # Table 1: worst
         - {change: not_lower, change_of: total, tolerance_percent: 2}
+  sensitivity:
+    modify: {name: cg_shift, value: 0.0}
+    values: [-0.4, -0.2, 0.0, 0.2, 0.4]
+    label: CG moved forward [m] (load share of the front pair against the tandem)
+    focus: Lt x 1.2
   note: >
     Moving axles re-derives the static loads (nearest to the original shares that keep vertical
     and pitch equilibrium). A longer tandem spread makes the tandem axles scrub more on any circle
