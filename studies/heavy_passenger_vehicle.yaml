@@ -3,7 +3,9 @@ description: >
   Four-axle heavy passenger vehicle (two steered front axles, rear tandem):
   the steering relation of the second axle (its steer gain against the first)
   that wears the tyres least on a 200 m circle driven at 20-100 km/h, with the
-  understeer gradient kept within 25 % of the original.
+  understeer gradient kept within 25 % of the original. The report gives the
+  evidence that it is the best in the bounds (optuna, IPOPT multistart, a dense
+  grid), the convex bound of any steering, and wear against handling.
 vehicle:
   preset: heavy_passenger_vehicle
 maneuver:
@@ -26,3 +28,8 @@ pareto:                # wear against the change of the understeer gradient
   handling: understeer_gradient_change
   trials: 300
   sampler: nsga2
+search:                # is it the best in the bounds? optuna TPE, IPOPT multistart and polish, dense grid
+  trials: 200
+  sampler: tpe
+  multistart: 8
+  polish: 3
