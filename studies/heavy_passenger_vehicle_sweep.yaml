@@ -5,7 +5,8 @@ description: >
   spacing Ld, the tandem spread Lt and the front axle's cornering stiffness,
   each design driven on a 100 m circle at 20-100 km/h. The sweep maps the
   worst axle's wear over the whole design space (heat maps) and checks the
-  IPOPT optimum against the best sampled design.
+  IPOPT optimum against the best sampled design; the sensitivity block ranks
+  every vehicle parameter (elasticities, one-at-a-time, Sobol indices).
 vehicle:
   preset: heavy_passenger_vehicle
 maneuver:
@@ -28,3 +29,7 @@ sweep:
   seed: 1
   chunk_size: 10000      # designs per Parquet chunk
   best: 10
+sensitivity:             # which parameters matter: exact elasticities (tornado), OAT, Sobol
+  local: true
+  one_at_a_time: [-20, -10, 10, 20]   # per cent
+  sobol: {samples: 1024, seed: 1, bounds_percent: 15}
