@@ -202,6 +202,8 @@ def summary(res) -> str:
     if opt["objective_spread"] < FLAT_TOL:
         status += (f" **The objective does not depend on the design** (relative spread {opt['objective_spread']:.1e} over "
                    "the bounds): every design in the bounds is optimal, and the one shown is merely where IPOPT stopped.")
+    if opt.get("found_by"):
+        status += f" This optimum was found by {opt['found_by']} of the global search; IPOPT from the baseline stopped higher."
     return (f"Optimum under `{res['maneuver']['kind']}` / `{measure}`: {design}. Against the original it changes each "
             f"axle's speed-weighted wear by: {changes}; {what} (the objective) by "
             f"{_pct(opt['objective'], res['baseline']['objective'])}.{status}")

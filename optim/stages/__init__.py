@@ -30,4 +30,5 @@ class Stage:
 
 from optim.stages import bound, pareto, search, sensitivity, sweep, transient, variants  # noqa: E402
 
-STAGES: list = [sweep, sensitivity, bound, pareto, variants, transient, search]  # modules, run in this order
+# search first: it may replace the core's optimum, which the later stages build on
+STAGES: list = [search, sweep, sensitivity, bound, pareto, variants, transient]  # modules, run in this order

@@ -197,6 +197,7 @@ def run(study, results, ctx) -> Stage:
         "sample": sample,
     }
     data.update(compare(labels, core_run, ms_runs, polish_runs, best_trial, grid, sample))
+    adopt_best(problem, results, data)
     markdown = report_section(study, data, labels)
     optima = {}
     for row in data["candidates"]:
@@ -207,6 +208,27 @@ def run(study, results, ctx) -> Stage:
          "feasible": [r["feasible"] for r in history], "params": [r["params"] for r in history]},
         grid, optima, data["best"]["objective"], study.name)
     return Stage(data=data, markdown=markdown, figures={"search.png": fig})
+
+
+def adopt_best(problem, results, data) -> bool:
+    """Make results["optimum"] the search's reported optimum when another IPOPT run beat the core's.
+
+    The winner is re-solved in this process from its own design (the same
+    optimum, now with a full solver record), so ``optimum`` keeps one layout
+    whichever run found it; ``found_by`` names that run.
+    """
+    best = data["best"]
+    if best["source"] == "IPOPT from the baseline":
+        return False
+    from optim.optimize import optimum_section, solve_local
+
+    labels = [v.label for v in problem.variables]
+    res = solve_local(problem, x0=[best["design"][k] for k in labels])
+    if not (res.success and res.fun < results["optimum"]["objective"]):
+        return False
+    results["optimum"] = optimum_section(problem, res)
+    results["optimum"]["found_by"] = best["source"]
+    return True
 
 
 def _core_feasible(problem, core) -> bool:

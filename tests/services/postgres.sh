@@ -14,8 +14,12 @@ find_bin() {
   echo "$b"
 }
 
+PATH="$PATH:/usr/sbin:/sbin"  # runuser lives there; a minimal PATH may lack it
+
 as_pg() {  # run as the unprivileged server user when we are root
-  if [ "$(id -u)" = 0 ]; then runuser -u postgres -- "$@"; else "$@"; fi
+  if [ "$(id -u)" != 0 ]; then "$@"
+  elif command -v runuser >/dev/null; then runuser -u postgres -- "$@"
+  else su -s /bin/sh postgres -c "$(printf '%q ' "$@")"; fi
 }
 
 case "${1:-}" in
