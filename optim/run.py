@@ -78,7 +78,7 @@ def main(argv=None) -> int:
             print(f"error: {line}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
-        print("interrupted: no results written (finished sweep chunks are kept: rerun with --resume)", file=sys.stderr)
+        print("interrupted: no results written (finished sweep chunks and search trials are kept: rerun with --resume)", file=sys.stderr)
         return EXIT_INTERRUPTED
     except Exception as exc:  # noqa: BLE001 - one line, never a traceback, unless asked
         if args.debug:

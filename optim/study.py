@@ -184,8 +184,8 @@ def _known_keys(model_cls, loc):
         if isinstance(part, int) or cls is None:
             continue
         fld = cls.model_fields.get(part)
-        if fld is None:
-            return []
+        if fld is None:  # a mapping's key (e.g. an axle name in axle_overrides): same model below it
+            continue
         cls = _model_in(fld.annotation)
     return list(cls.model_fields) if cls is not None else []
 

@@ -135,3 +135,5 @@ def test_preset_with_overrides(tmp_path):
     assert st.vehicle.axles[1].steer == 0.5
     msgs = errors_of(tmp_path, text.replace("front2", "front9"))
     assert any("no axle 'front9'" in m for m in msgs)
+    msgs = errors_of(tmp_path, text.replace("steer: 0.5", "stear: 0.5"))
+    assert any("axle_overrides.front2.stear" in m and "did you mean 'steer'" in m for m in msgs), msgs
