@@ -150,3 +150,17 @@ def test_two_axle_fixed_path_wear_follows_statics_and_ignores_wheelbase():
             assert wear[i, k] == pytest.approx(expect, rel=1e-10)
     assert objective_spread(pr) < 1e-12
     assert objective_spread(build_problem(study(v, st.variables, kind="step_steer"))) > 0.1
+
+
+def test_radius_per_speed_equals_speed_weights():
+    """Wear on a fixed path scales with 1/R^2, so radius R_k at speed k equals radius R with weight (R/R_k)^2."""
+    v = heavy_passenger_vehicle()
+    var = [Variable("steer", "front2", (0.3, 1.0))]
+    radii = (40.0, 80.0, 150.0, 250.0, 400.0)
+    by_speed = []
+    for V, R in zip(SPEEDS, radii):
+        st = Study("t", "", v, Maneuver("fixed_path", (V,), None, R), Objective("total", (0, 1, 2, 3), (1.0,)), tuple(var))
+        by_speed.append(build_problem(st).objective_function())
+    weighted = build_problem(study(v, var, weights=tuple((100.0 / R) ** 2 for R in radii))).objective_function()
+    for s2 in (0.4, 0.7, 0.9):
+        assert float(weighted(s2)) == pytest.approx(sum(float(f(s2)) for f in by_speed), rel=1e-12)
