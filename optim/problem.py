@@ -63,12 +63,16 @@ class Problem:
         return np.array([v.bounds[1] for v in self.variables], float)
 
     def objective_function(self) -> ca.Function:
-        """d -> objective value (the true measure, max included)."""
-        return ca.Function("objective", [self.d], [self.objective_expr])
+        """d -> objective value (the true measure, max included); built once per problem."""
+        if "_objective_function" not in self.__dict__:
+            self._objective_function = ca.Function("objective", [self.d], [self.objective_expr])
+        return self._objective_function
 
     def outputs_function(self) -> ca.Function:
-        """d -> steady-state outputs over the speeds (per-axle outputs n_axles x n_speeds)."""
-        return ca.Function("outputs", [self.d], [self.outputs[k] for k in OUTPUTS], ["d"], list(OUTPUTS))
+        """d -> steady-state outputs over the speeds (per-axle outputs n_axles x n_speeds); built once."""
+        if "_outputs_function" not in self.__dict__:
+            self._outputs_function = ca.Function("outputs", [self.d], [self.outputs[k] for k in OUTPUTS], ["d"], list(OUTPUTS))
+        return self._outputs_function
 
     def handling_function(self) -> ca.Function:
         """d -> every constraint expression (handling, stability, loads) in its own units."""

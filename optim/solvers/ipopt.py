@@ -21,7 +21,7 @@ def _nlp(problem, options):
     lbg = np.concatenate([np.full(c.expr.numel(), c.lower) for c in problem.constraints]) if g else np.zeros(0)
     ubg = np.concatenate([np.full(c.expr.numel(), c.upper) for c in problem.constraints]) if g else np.zeros(0)
     # objective normalised by its value at the start, so IPOPT's tolerances mean the same for every study
-    f0 = float(ca.Function("f0", [problem.d], [problem.objective_expr])(problem.x0))
+    f0 = float(problem.objective_function()(problem.x0))
     scale = 1.0 / f0 if np.isfinite(f0) and f0 > 0 else 1.0
     opts = {
         "ipopt.print_level": 0,
@@ -39,7 +39,7 @@ def _nlp(problem, options):
 def _t_start(problem, d0):
     if not problem.nlp_t.numel():
         return np.zeros(0)
-    return np.array([float(ca.Function("f", [problem.d], [problem.objective_expr])(d0))])
+    return np.array([float(problem.objective_function()(d0))])
 
 
 def solve(problem, x0=None, options=None) -> OptimizeResult:
@@ -59,7 +59,7 @@ def solve(problem, x0=None, options=None) -> OptimizeResult:
     wall = time.perf_counter() - start
     nd = len(problem.lower)
     x = np.array(sol["x"]).ravel()[:nd]
-    fun = float(ca.Function("f", [problem.d], [problem.objective_expr])(x))
+    fun = float(problem.objective_function()(x))
     g = np.array(sol["g"]).ravel()
     status = stats.get("return_status", "unknown")
     return OptimizeResult(
