@@ -17,13 +17,8 @@ from pydantic import ValidationError
 from models.handling import critical_speed_value
 from models.presets import PRESETS
 from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
-from optim.bound import validate as bound_checks
 from optim.errors import StudyError
-from optim.pareto import validate as pareto_checks
 from optim.schema import StudySpec
-from optim.sensitivity import validate as validate_sensitivity
-from optim.sweep.validate import sweep_errors
-from optim.search import validate as search_checks
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
 
@@ -343,10 +338,6 @@ def _resolve(spec: StudySpec, errors) -> dict:
                 errors.append((("compare", "kinds"), "comparing fixed_path needs maneuver.radius"))
         if spec.design is None:
             errors.append((("compare",), "compare needs a design block to optimise"))
-    errors.extend(bound_checks(spec, vehicle) + pareto_checks(spec, vehicle))
-    errors.extend(_paper_block_checks(spec, vehicle, maneuver))
-    errors.extend(sweep_errors(spec))
-    errors.extend(search_checks(spec))  # optim.search: needs a design, sampler dependencies
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,
@@ -354,12 +345,6 @@ def _resolve(spec: StudySpec, errors) -> dict:
         variables=tuple(variables),
         constraints=tuple(constraints),
     )
-
-
-def _paper_block_checks(spec, vehicle, maneuver) -> list:
-    from optim.stages import transient, variants
-
-    return variants.check(spec, vehicle, maneuver) + transient.check(spec, vehicle, maneuver)
 
 
 def load_study(path) -> Study:
@@ -372,7 +357,10 @@ def load_study(path) -> Study:
         raise StudyError(_pydantic_messages(exc, path, lines)) from None
     errors: list = []
     resolved = _resolve(spec, errors)
-    errors += validate_sensitivity(spec, resolved)
+    from optim.stages import STAGES  # here: stage modules import optim.study
+
+    for stage in STAGES:  # each optional block checks itself against the resolved study
+        errors += stage.check(spec, resolved)
     if errors:
         raise StudyError([f"{path}:{_line_of(lines, loc)}: {_dotted(loc)}: {msg}" for loc, msg in errors])
     text = path.read_bytes()

@@ -5,6 +5,7 @@ A stage module defines::
     KEY: str                                   # its section name in results.json
     def applies(study) -> bool                 # does the study ask for it?
     def run(study, results, ctx) -> Stage      # ctx: RunContext (out folder, CLI options)
+    def check(spec, resolved) -> list          # semantic checks of its block: [(dotted location, message)]
 
 Adding a stage means adding a module and an entry in ``STAGES``.
 """

@@ -11,6 +11,7 @@ import numpy as np
 
 from optim import plots
 from optim.bound import solve_bound, steerable_axles
+from optim.bound import validate
 from optim.stages import Stage
 
 KEY = "bound"
@@ -136,3 +137,8 @@ def _markdown(study, results, d) -> str:
         if any(sol["steer_determined"]):
             lines += ["", "![ideal and fixed steering relation against speed](bound_steer_relation.png)"]
     return "\n".join(lines)
+
+
+def check(spec, resolved) -> list:
+    """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.study)."""
+    return validate(spec, resolved["vehicle"])

@@ -16,6 +16,7 @@ import numpy as np
 
 from optim import plots
 from optim.pareto import is_feasible, search
+from optim.pareto import validate
 from optim.problem import build_problem
 from optim.stages import Stage
 
@@ -125,3 +126,8 @@ def _markdown(study, data) -> str:
         o = data["optimum"]
         lines.append(f"Single-objective optimum: wear {o['wear']:.6g} N m, handling change {o['handling_change_percent']:.4g} %.")
     return "\n".join(lines)
+
+
+def check(spec, resolved) -> list:
+    """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.study)."""
+    return validate(spec, resolved["vehicle"])

@@ -28,6 +28,7 @@ import numpy as np
 from optim.problem import build_problem
 from optim.search import grid as grid_mod
 from optim.search import multistart, storage, worker
+from optim.search import validate
 from optim.search.plots import search_figure
 from optim.stages import Stage
 
@@ -389,3 +390,8 @@ def report_section(study, data, labels) -> str:
                       f"sample of {smp['points']} designs over the bounds, {smp['n_feasible']} feasible, evaluated in one vectorised call."]
     lines += ["", "![optuna trial history and dense grid](search.png)"]
     return "\n".join(lines)
+
+
+def check(spec, resolved) -> list:
+    """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.study)."""
+    return validate(spec)

@@ -127,3 +127,8 @@ def run(study, results, ctx) -> Stage:
                   _table(["parameter", "bounds (SI)", "S1", "ST"], rows),
                   "![Sobol indices](sensitivity_sobol.png)"]
     return Stage(data=data, markdown="\n\n".join(parts), figures=figures)
+
+
+def check(spec, resolved) -> list:
+    """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.study)."""
+    return sens.validate(spec, resolved)

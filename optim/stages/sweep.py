@@ -12,6 +12,7 @@ from optim.errors import StudyError
 from optim.stages import Stage
 from optim.sweep.plots import heat_maps
 from optim.sweep.runner import run_sweep
+from optim.sweep.validate import sweep_errors
 from optim.variables import KINDS
 
 KEY = "sweep"
@@ -110,3 +111,8 @@ def markdown(s, results, labels, units) -> str:
         lines.append(f"Heat maps: the lowest objective of the feasible designs in each bin of a pair of variables "
                      f"(minimum over the other variables).\n\n![objective heat maps]({FIGURE})")
     return "\n\n".join(lines)
+
+
+def check(spec, resolved) -> list:
+    """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.study)."""
+    return sweep_errors(spec)

@@ -154,8 +154,9 @@ def figure(data, study_name) -> bytes:
     return to_png(fig)
 
 
-def check(spec, vehicle, maneuver) -> list:
+def check(spec, resolved) -> list:
     """(dotted location, message) for every problem of the ``transient`` block."""
+    vehicle, maneuver = resolved["vehicle"], resolved["maneuver"]
     block = spec.transient
     if block is None or vehicle is None:
         return []

@@ -206,8 +206,9 @@ def run(study, results, ctx) -> Stage:
 
 
 # ---------------------------------------------------------------- semantic checks (called by optim.study)
-def check(spec, vehicle, maneuver) -> list:
+def check(spec, resolved) -> list:
     """(dotted location, message) for every problem of the ``variants`` block."""
+    vehicle, maneuver = resolved["vehicle"], resolved["maneuver"]
     block = spec.variants
     if block is None or vehicle is None:
         return []
