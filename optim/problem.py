@@ -74,11 +74,6 @@ class Problem:
             self._outputs_function = ca.Function("outputs", [self.d], [self.outputs[k] for k in OUTPUTS], ["d"], list(OUTPUTS))
         return self._outputs_function
 
-    def handling_function(self) -> ca.Function:
-        """d -> every constraint expression (handling, stability, loads) in its own units."""
-        g = [c.expr * c.scale for c in self.constraints if c.kind != "epigraph"]
-        return ca.Function("constraints", [self.d], [ca.vertcat(*g) if g else ca.SX(0, 1)])
-
 
 def axle_wear_sums(wear, objective):
     """Chosen axles' speed-weighted wear sums; ``wear`` is n_axles x n_speeds."""

@@ -5,7 +5,7 @@ Function ``d -> (objective, handling constraints g, stability margin at each spe
 
 Constraint violations follow optuna's convention (<= 0 feasible):
 ``v_j = max(lower_j - g_j, g_j - upper_j) / max(|bound|)`` for each element
-of each constraint of ``problem.handling_function()`` (handling limits,
+of each non-epigraph constraint of ``problem.constraints`` (handling limits,
 stability floor, steer authority, axle loads).
 """
 from __future__ import annotations
