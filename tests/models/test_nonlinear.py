@@ -135,11 +135,15 @@ def test_wear_of_the_friction_work_form_is_eq11_for_linear_tyres():
 
 
 def _bisection_limit(veh, R):
-    """Largest a_y with an fsolve solution on the branch (continuation, warm start), by bisection."""
+    """Largest a_y with a solution on the branch (continuation, warm start), by bisection: a point is on
+    the branch when fsolve from the last point's solution reaches a residual below 1e-10 and the Jacobian
+    determinant keeps the linear branch's sign."""
     def exists(ay, z0):
         r = equations(veh, "fixed_path", R, math.sqrt(ay * R))
-        z, info, ier, _ = fsolve(r, z0, xtol=1e-13, full_output=True)
-        ok = ier == 1 and np.max(np.abs(r(z))) < 1e-10
+        # judged by the residual, not fsolve's exit flag: near a root fsolve may report "not making good
+        # progress" (ier 5) at a residual of 1e-16, and which flag it reports depends on scipy's release
+        z = fsolve(r, z0, xtol=1e-13)
+        ok = bool(np.all(np.isfinite(z))) and np.max(np.abs(r(z))) < 1e-10
         if ok:  # on the branch: the Jacobian determinant has the sign of the linear one
             J = np.array([[(np.array(r(z + e)) - np.array(r(z - e)))[k] / 2e-7 for e in (np.array([1e-7, 0]), np.array([0, 1e-7]))] for k in (0, 1)])
             ok = np.linalg.det(J) * det0 > 0
@@ -167,6 +171,7 @@ def _bisection_limit(veh, R):
     return lo
 
 
+@pytest.mark.filterwarnings("ignore:The iteration is not making good progress")
 @pytest.mark.parametrize("h, R", [(0.0, 100.0), (1.0, 100.0), (0.8, 40.0)])
 def test_friction_limit_matches_a_bisection(h, R):
     veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=h)
