@@ -38,10 +38,21 @@ class TyreSetup:
     reference_stiffness: tuple[float, ...]  # the axle's C at the study's loads: stiffness_scale = C / this
     roll_share: tuple[float, ...] | None  # None = static-load share
     cg_height: float
+    kinematics: str = "small_angle"  # "small_angle" | "exact" (models.kinematics)
+    drive_split: tuple[float, ...] | None = None  # share of the traction per axle; None = the unsteered axles
 
     @property
     def all_linear(self) -> bool:
         return all(isinstance(t, Linear) for t in self.tyres)
+
+    @property
+    def exact(self) -> bool:
+        return self.kinematics == "exact"
+
+    @property
+    def closed_form(self) -> bool:
+        """Linear tyres on the small-angle model: the steady state in closed form (else Newton)."""
+        return self.all_linear and not self.exact
 
     @property
     def has_friction(self) -> bool:
@@ -119,7 +130,17 @@ def setup_of(vehicle) -> TyreSetup:
         reference_stiffness=tuple(float(a.cornering_stiffness) for a in vehicle.axles),
         roll_share=None if all(s is None for s in shares) else tuple(float(s) for s in shares),
         cg_height=float(vehicle.cg_height),
+        kinematics=vehicle.kinematics,
+        drive_split=default_drive_split(vehicle) if vehicle.kinematics == "exact" else None,
     )
+
+
+def default_drive_split(vehicle) -> tuple[float, ...]:
+    """The traction's share per axle: the unsteered axles equally (every axle if all are steered)."""
+    driven = [float(a.steer == 0) for a in vehicle.axles]
+    if not any(driven):
+        driven = [1.0] * len(driven)
+    return tuple(d / sum(driven) for d in driven)
 
 
 def side_loads(p, setup: TyreSetup, a_y):

@@ -34,6 +34,7 @@ import casadi as ca
 import numpy as np
 
 from models import axles as ax
+from models import kinematics
 from models.maneuvers import KINDS
 from models.vehicle import GRAVITY, VehicleParams
 
@@ -60,9 +61,23 @@ def unknowns(kind: str, delta, beta, yaw_rate):
     return ca.vertcat(beta, delta) if kind in ("fixed_path", "route") else ca.vertcat(beta, yaw_rate)
 
 
+def curvature(kind: str, z, t, speed, value):
+    """The CG path's curvature kappa = omega / V [1/m] at the unknowns z (finite at V = 0 on a path)."""
+    if kind == "fixed_path":
+        return t / value
+    if kind == "route":
+        return t * value
+    return z[1] / speed  # step_steer: the yaw rate is the unknown, V > 0
+
+
 def _residual(p, setup, kind, z, t, speed, value, forces=None):
     delta, beta, yaw = states(kind, z, t, speed, value)
     a_y = speed * yaw
+    if setup.exact:
+        def axle(alpha):
+            return ax.axle_forces(p, setup, alpha, a_y) if forces is None else forces(alpha)
+        kappa = curvature(kind, z, t, speed, value)
+        return kinematics.exact_balance(p, beta, delta, kappa, a_y, kinematics.drive_vector(setup, p.x.shape[0]), axle)[0]
     alpha = beta + p.x * yaw / speed - p.steer * delta
     F = ax.axle_forces(p, setup, alpha, a_y) if forces is None else forces(alpha)
     weight = p.mass * GRAVITY
@@ -112,6 +127,11 @@ def _local_stiffness_function(setup: ax.TyreSetup) -> ca.Function:
 def linear_start(p, setup, kind, value, speed):
     """The linear steady state with each axle's small-slip stiffness at its static load."""
     pl = replace(p, cornering_stiffness=ax.small_slip_stiffness(p, setup))
+    if setup.exact and kind == "fixed_path":  # in curvature form: a circle at standstill starts from its geometry
+        from models.route import curvature_steady_state  # models.route imports this module
+
+        delta, beta, _ = curvature_steady_state(pl, 1 / value, speed)
+        return delta, beta, speed / value
     return KINDS[kind].steady_state(pl, speed, value)
 
 
@@ -258,15 +278,21 @@ def _friction_limit(vehicle, radius: float) -> dict:
 def _limit_functions(setup: ax.TyreSetup, n: int) -> dict:
     p, pargs = _symbols(n)
     z, a_y, R = ca.SX.sym("z", 2), ca.SX.sym("a_y"), ca.SX.sym("R")
-    alpha = z[0] + p.x / R - p.steer * z[1]
-    F = ax.axle_forces(p, setup, alpha, a_y)
     weight = p.mass * GRAVITY
-    r = ca.vertcat((ca.sum1(F) - p.mass * a_y) / weight, ca.sum1(p.x * F) / weight)
+    c_lin = ax.small_slip_stiffness(p, setup)
+    if setup.exact:
+        drive = kinematics.drive_vector(setup, n)
+        r, alpha, _, _ = kinematics.exact_balance(p, z[0], z[1], 1 / R, a_y, drive,
+                                                  lambda a: ax.axle_forces(p, setup, a, a_y))
+        r_lin = kinematics.exact_balance(p, z[0], z[1], 1 / R, a_y, drive, lambda a: -c_lin * a)[0]
+    else:
+        alpha = z[0] + p.x / R - p.steer * z[1]
+        F = ax.axle_forces(p, setup, alpha, a_y)
+        r = ca.vertcat((ca.sum1(F) - p.mass * a_y) / weight, ca.sum1(p.x * F) / weight)
+        F_lin = -c_lin * alpha
+        r_lin = ca.vertcat((ca.sum1(F_lin) - p.mass * a_y) / weight, ca.sum1(p.x * F_lin) / weight)
     J = ca.jacobian(r, z)
     det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
-    c_lin = ax.small_slip_stiffness(p, setup)
-    F_lin = -c_lin * alpha
-    r_lin = ca.vertcat((ca.sum1(F_lin) - p.mass * a_y) / weight, ca.sum1(p.x * F_lin) / weight)
     J_lin = ca.jacobian(r_lin, z)
     det_lin = J_lin[0, 0] * J_lin[1, 1] - J_lin[0, 1] * J_lin[1, 0]
     u_out, u_in = ax.tyre_utilisation(p, setup, alpha, a_y)

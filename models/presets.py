@@ -227,3 +227,6 @@ PRESETS = {
     "truck_8x4_unladen": truck_8x4_unladen,
     "nordic_6x2_tag": nordic_6x2_tag,
 }
+# presets that describe real vehicles (the others are the seed paper's idealisations): the study
+# layer solves them on the exact kinematics by default (docs/kinematics.md)
+REAL_VEHICLES = frozenset({"heavy_passenger_vehicle_unequal", "truck_8x4_laden", "truck_8x4_unladen", "nordic_6x2_tag"})

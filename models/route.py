@@ -36,7 +36,7 @@ from functools import cache
 import casadi as ca
 
 from models import axles as ax
-from models import nonlinear
+from models import kinematics, nonlinear
 from models.single_track import stiffness_moments
 from models.vehicle import GRAVITY, VehicleParams
 from models.wear import friction_work_wear, longitudinal_friction_work, wear_index
@@ -102,17 +102,25 @@ def station_outputs(p: VehicleParams, curvature, speed, acceleration, longitudin
 PARAM_INPUTS = VEHICLE_INPUTS + AXLE_INPUTS + SCALAR_INPUTS
 
 
-def _curvature_residual(p, setup, z, kappa, speed):
-    """Equilibrium residual of a station with saturating tyres, unknowns z = (beta, delta), relative to M g.
+def _curvature_residual(p, setup, z, kappa, speed, drive=None):
+    """Equilibrium residual of a station solved by Newton (saturating tyres or the exact kinematics),
+    unknowns z = (beta, delta), relative to M g; (residual, alpha, a_y, lateral force, cornering traction).
 
     As ``models.nonlinear`` writes it for a fixed path, in curvature form (yaw
-    rate V kappa): finite at V = 0 and zero slip at kappa = 0.
+    rate V kappa): finite at V = 0 and zero slip at kappa = 0. The exact kinematics
+    (``models.kinematics``) shares the traction that holds the turn by ``drive`` (per axle).
     """
-    alpha = z[0] + p.x * kappa - p.steer * z[1]
     a_y = speed**2 * kappa
+    if setup.exact:
+        drive = kinematics.drive_vector(setup, p.x.shape[0]) if drive is None else drive
+        r, alpha, force, X = kinematics.exact_balance(p, z[0], z[1], kappa, a_y, drive,
+                                                      lambda a: ax.axle_forces(p, setup, a, a_y))
+        return r, alpha, a_y, force, X
+    alpha = z[0] + p.x * kappa - p.steer * z[1]
     force = ax.axle_forces(p, setup, alpha, a_y)
     weight = p.mass * GRAVITY
-    return ca.vertcat((ca.sum1(force) - p.mass * a_y) / weight, ca.sum1(p.x * force) / weight), alpha, a_y, force
+    r = ca.vertcat((ca.sum1(force) - p.mass * a_y) / weight, ca.sum1(p.x * force) / weight)
+    return r, alpha, a_y, force, 0 * p.x
 
 
 @cache
@@ -133,18 +141,21 @@ def saturating_station_function(setup) -> ca.Function:
     lin = VehicleParams(**{**{k: sym[k] for k in VEHICLE_INPUTS}, "cornering_stiffness": ax.small_slip_stiffness(p, setup)})
     delta0, beta0, _ = curvature_steady_state(lin, kappa, speed)
     zs, ks = ca.SX.sym("z", 2), ca.SX.sym("k")
-    r = _curvature_residual(p, setup, zs, ks, speed)[0]
+    drive = sym["drive_split"]
+    r = _curvature_residual(p, setup, zs, ks, speed, drive)[0]
     J = ca.jacobian(r, zs)
-    newton = ca.Function("newton", [zs, ks] + [sym[k] for k in VEHICLE_INPUTS] + [speed], [zs - ca.solve(J, r)])
+    newton = ca.Function("newton", [zs, ks] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [zs - ca.solve(J, r)])
     z = ca.vertcat(beta0, delta0) * nonlinear.STAGES[0]
     t_prev = nonlinear.STAGES[0]
     for t, steps in zip(nonlinear.STAGES, nonlinear.ITERATIONS):
         z = z * (t / t_prev)
         t_prev = t
         for _ in range(steps):
-            z = newton(z, t * kappa, *[sym[k] for k in VEHICLE_INPUTS], speed)
-    res, alpha, _, force = _curvature_residual(p, setup, z, kappa, speed)
-    fx = axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"], sym["rolling_resistance"])
+            z = newton(z, t * kappa, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
+    res, alpha, _, force, traction = _curvature_residual(p, setup, z, kappa, speed, drive)
+    # the traction that holds the turn (exact kinematics) adds to the route's own tractive force
+    fx = traction + axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
+                                             sym["rolling_resistance"])
     out = {
         "steer": z[1], "beta": z[0], "slip_angles": alpha, "lateral_forces": force, "longitudinal_forces": fx,
         "lateral_work": -force * alpha,
@@ -159,7 +170,8 @@ def saturating_station_function(setup) -> ca.Function:
 
 
 def _saturating(setup) -> bool:
-    return setup is not None and not setup.all_linear
+    """Stations solved by Newton: saturating tyres or the exact kinematics (else the closed form)."""
+    return setup is not None and not setup.closed_form
 
 
 def _io_name(k):

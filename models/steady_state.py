@@ -9,7 +9,7 @@ model without load transfer. ``model_function`` wraps ``outputs`` in a
 ``casadi.Function`` of the vehicle's numbers, so callers evaluate it, call it
 on symbols (exact derivatives) or ``map`` it over designs and speeds.
 
-Linear tyres: the closed-form steady state of ``models.single_track`` (exact;
+Linear tyres on the small-angle kinematics: the closed-form steady state of ``models.single_track`` (exact;
 load transfer does not change a linear axle's force). Any saturating tyre: the
 steady state solves ``r(z) = 0`` (``models.nonlinear``) by Newton's method
 unrolled in the graph, so its derivatives are those of the implicit function
@@ -28,7 +28,7 @@ from functools import cache
 import casadi as ca
 
 from models import axles as ax
-from models import nonlinear
+from models import kinematics, nonlinear
 from models.maneuvers import KINDS
 from models.single_track import slip_angles, stability_margin
 from models.tyres import Linear
@@ -54,9 +54,11 @@ OUTPUTS = (
     "residual",
     "existence_margin",
     "lift_margin",
+    "longitudinal_forces",
+    "longitudinal_work",
 )
 PER_AXLE = ("slip_angles", "lateral_forces", "wear", "tyre_loads_outer", "tyre_loads_inner", "friction_work_outer",
-            "friction_work_inner", "axle_utilisation", "local_stiffness")
+            "friction_work_inner", "axle_utilisation", "local_stiffness", "longitudinal_forces", "longitudinal_work")
 PARAM_INPUTS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 INPUTS = PARAM_INPUTS + ("speed", "value", "abrasion", "distance")
 
@@ -73,7 +75,7 @@ def outputs(p: VehicleParams, kind: str, value, speed, abrasion=1.0, distance=1.
     """Steady-state outputs at speed V [m/s] (SI units; see module docstring); ``schedule`` of the
     Newton iteration (``models.nonlinear.SCHEDULES``)."""
     setup = setup or linear_setup(p.x.shape[0])
-    if setup.all_linear:
+    if setup.closed_form:
         delta, beta, yaw_rate = KINDS[kind].steady_state(p, speed, value)
         return outputs_at(p, kind, value, speed, delta, beta, yaw_rate, abrasion, distance, setup)
     delta, beta, yaw_rate = nonlinear.solve(p, setup, kind, value, speed, schedule)
@@ -96,14 +98,14 @@ def outputs_at(p: VehicleParams, kind: str, value, speed, delta, beta, yaw_rate,
     and only what the NLP needs).
     """
     setup = setup or linear_setup(p.x.shape[0])
-    if setup.all_linear:
+    if setup.closed_form:
         residual = 0 * speed
         existence = residual + 1
     else:
         residual = nonlinear.residual_norm(p, setup, kind, value, speed, delta, beta, yaw_rate)
         existence = nonlinear.existence_margin(p, setup, kind, value, speed, delta, beta, yaw_rate)
     a_y = speed * yaw_rate
-    alpha = slip_angles(p, speed, delta, beta, yaw_rate)
+    alpha, traction = _slip_and_traction(p, setup, kind, value, speed, delta, beta, yaw_rate)
     if setup.all_linear:
         force = -p.cornering_stiffness * alpha
         wear = wear_index(p.cornering_stiffness, alpha, p.load, p.reference_load, abrasion, distance)
@@ -134,7 +136,21 @@ def outputs_at(p: VehicleParams, kind: str, value, speed, delta, beta, yaw_rate,
         "residual": residual,
         "existence_margin": existence,
         "lift_margin": ax.lift_margin(p, setup, a_y),
+        "longitudinal_forces": traction,
+        "longitudinal_work": kinematics.traction_work(traction, p.load, distance),
     }
+
+
+def _slip_and_traction(p, setup, kind, value, speed, delta, beta, yaw_rate):
+    """Per-axle slip angles and the traction the exact balance asks for (0 on the small-angle model)."""
+    if not setup.exact:
+        return slip_angles(p, speed, delta, beta, yaw_rate), 0 * p.x
+    z = nonlinear.unknowns(kind, delta, beta, yaw_rate)
+    kappa = nonlinear.curvature(kind, z, 1.0, speed, value)
+    a_y = speed * yaw_rate
+    _, alpha, _, X = kinematics.exact_balance(p, beta, delta, kappa, a_y, kinematics.drive_vector(setup, p.x.shape[0]),
+                                              lambda a: ax.axle_forces(p, setup, a, a_y))
+    return alpha, X
 
 
 @cache
@@ -171,7 +187,7 @@ def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=
     return dict(zip(OUTPUTS, res))
 
 
-STATE_OUTPUTS = ("wear", "equations", "existence_margin", "lift_margin")
+STATE_OUTPUTS = ("wear", "equations", "existence_margin", "lift_margin", "axle_utilisation")
 
 
 @cache
@@ -186,13 +202,16 @@ def state_function(setup: ax.TyreSetup, kind: str) -> ca.Function:
     p = VehicleParams(**{k: sym[k] for k in PARAM_INPUTS})
     V, value = sym["speed"], sym["value"]
     delta, beta, yaw = nonlinear.states(kind, z, 1.0, V, value)
-    alpha = slip_angles(p, V, delta, beta, yaw)
+    alpha, _ = _slip_and_traction(p, setup, kind, value, V, delta, beta, yaw)
     force = ax.axle_forces(p, setup, alpha, V * yaw)
     out = {
         "wear": friction_work_wear(force, alpha, p.load, p.reference_load, sym["abrasion"], sym["distance"]),
         "equations": nonlinear.equations(p, setup, kind, value, V, delta, beta, yaw),
         "existence_margin": nonlinear.existence_margin(p, setup, kind, value, V, delta, beta, yaw),
         "lift_margin": ax.lift_margin(p, setup, V * yaw),
+        # linear tyres with mu on the exact kinematics: their friction check (a saturating tyre has its fold)
+        "axle_utilisation": (ca.fmax(*ax.tyre_utilisation(p, setup, alpha, V * yaw)) if setup.all_linear
+                             else ca.DM.zeros(n_axles)),
     }
     # the equations, the existence margin and the wear each compute the axle forces: merged once here,
     # every NLP that maps this function over its speeds is that much smaller (and so its derivatives)

@@ -39,6 +39,18 @@ class Axle:
     tyre: object | None = None
     mu: float | None = None
     roll_stiffness_share: float | None = None
+    max_steer_deg: float | None = None  # steering lock of the inner road wheel [deg]; None = no lock
+    ackermann: float = 0.0  # 0 parallel wheels, 1 full Ackermann (blended linearly in angle)
+    twin_spacing: float | None = None  # m between the centres of the two tyres of a twin (tyres == 4)
+
+
+@dataclass(frozen=True)
+class Body:
+    """Body outline for the swept path: length, width [m], front overhang ahead of the first axle [m]."""
+
+    length: float
+    width: float
+    front_overhang: float
 
 
 @dataclass(frozen=True)
@@ -55,6 +67,10 @@ class Vehicle:
     reference_load: float | None = None
     name: str = field(default="vehicle", compare=False)
     cg_height: float = 0.0  # m; 0 = no lateral load transfer
+    kinematics: str = "small_angle"  # "exact" | "small_angle" (models.kinematics)
+    model: str = "single_track"  # "single_track" | "two_track"
+    ackermann_reference_x: float | None = None  # m; None = the mean x of the unsteered axles
+    body: Body | None = None
 
     @property
     def n_axles(self) -> int:
@@ -108,6 +124,8 @@ class Vehicle:
             "yaw_inertia": self.yaw_inertia,
             "reference_load": self.resolved_reference_load,
             "cg_height": self.cg_height,
+            "kinematics": self.kinematics,
+            "model": self.model,
             "axles": [
                 {
                     "name": a.name,

@@ -30,6 +30,10 @@ def evaluate_design(problem, d, friction: bool = True) -> dict:
     out["objective"] = float(problem.objective_function()(d))
     p = design_params(problem.study.vehicle, problem.variables, d)
     out["handling"] = handling_summary(_numeric(p), problem.maneuver.speeds)
+    if problem.study.vehicle.kinematics == "exact":  # the traction that holds the turn, and its friction work
+        out["kinematics"] = "exact"
+        for key in ("longitudinal_forces", "longitudinal_work"):
+            out[key] = np.array(res[key]).T.tolist()
     if friction:
         out.update(friction_fields(problem, d, res))
     return out

@@ -185,9 +185,10 @@ class Problem:
       ``objective_expr``, ``constraints`` (what feasibility checks, and the epigraph);
     - the NLP that IPOPT solves: ``nlp_f``, ``nlp_t`` (the epigraph variable), ``nlp_constraints``
       (``constraints`` without the rows that others imply: ``implied_rows``) and, for saturating
-      tyres, the steady states z (2 x n_speeds) as variables ``nlp_z`` with the equilibrium
-      equations as equality constraints, and ``z_start``, a design's Newton steady states (the
-      NLP's start). For linear tyres the NLP is the graph's (closed form), ``nlp_z`` None.
+      tyres (and for the exact kinematics, linear tyres too), the steady states z (2 x n_speeds) as
+      variables ``nlp_z`` with the equilibrium equations as equality constraints, and ``z_start``, a
+      design's Newton steady states (the NLP's start). For linear tyres on the small-angle model the
+      NLP is the graph's (closed form), ``nlp_z`` None.
 
     A saturating-tyre NLP never needs the graph's unrolled Newton: its handling constraints depend
     on the vehicle alone, so they come from the linear-tyre graph of the same study (``nlp_graph``,
@@ -206,7 +207,7 @@ class Problem:
     @property
     def saturating(self) -> bool:
         """Saturating tyres and design variables: the NLP takes the steady states as variables."""
-        return self._once("saturating", lambda: bool(self.study.variables) and not self.study.vehicle.tyre_setup().all_linear)
+        return self._once("saturating", lambda: bool(self.study.variables) and not self.study.vehicle.tyre_setup().closed_form)
 
     @property
     def maneuver_params(self) -> tuple:
@@ -401,7 +402,7 @@ def end_speeds(maneuver) -> tuple | None:
     return tuple(sorted({int(np.argmin(v2)), int(np.argmax(v2))}))
 
 
-def implied_rows(constraints, maneuver) -> list:
+def implied_rows(constraints, maneuver, exact: bool = False) -> list:
     """``constraints`` for the NLP, without the rows that the others imply exactly.
 
     On a fixed path of radius R every speed's lateral acceleration a_y = V^2/R is a number, the
@@ -413,7 +414,8 @@ def implied_rows(constraints, maneuver) -> list:
     - ``wheel_lift``: each side's load F_N/2 +- share M a_y h / T is affine in a_y, so the margin
       (their minimum over sides and axles, over F_N/2) is concave in a_y: its smallest is at an end.
 
-    The others' rows are dropped (``elements`` keeps the rows left, for reports). IPOPT then
+    On the exact kinematics (``exact``) the slip angles are not affine in a_y: every ``friction`` row
+    is kept. The others' rows are dropped (``elements`` keeps the rows left, for reports). IPOPT then
     carries about 16 constraints instead of 257 at 50 speeds: the same feasible set, a solve about
     half the time (``tests/optim/test_problem_nlp.py`` checks the claim on random designs).
     """
@@ -422,7 +424,7 @@ def implied_rows(constraints, maneuver) -> list:
         return list(constraints)
     out = []
     for c in constraints:
-        if c.label in ("friction", "wheel_lift"):
+        if c.label == "wheel_lift" or (c.label == "friction" and not exact):
             per = c.expr.numel() // len(maneuver.speeds)  # rows per speed (vec of n_axles x n_speeds)
             rows = [k * per + i for k in ends for i in range(per)]
             c = replace(c, expr=c.expr[rows], elements=tuple(rows))
@@ -517,7 +519,7 @@ def state_formulation(study, maneuver, measure, p, constraints, setup, maneuver_
     f_nlp, t, g_epi = MEASURES[measure].nlp(sums)
     nlp_cons = [c for c in constraints if c.kind not in ("friction", "epigraph")]
     nlp_cons.append(NlpConstraint("steady_state_equations", ca.vec(so["equations"]), 0.0, 0.0, "state"))
-    nlp_cons += implied_rows(friction_constraints(so, setup, study.vehicle.cg_height), maneuver)
+    nlp_cons += implied_rows(friction_constraints(so, setup, study.vehicle.cg_height), maneuver, setup.exact)
     if t.numel():
         nlp_cons.append(NlpConstraint("epigraph", g_epi, 0.0, np.inf, "epigraph"))
     return {"nlp_f": f_nlp, "nlp_t": t, "nlp_z": ca.vec(z), "nlp_constraints": nlp_cons,

@@ -56,6 +56,15 @@ def figures(res: SolveResult) -> dict[str, bytes]:
     return figs
 
 
+def kinematics_note(vehicle) -> str:
+    """The kinematics the results rest on, where it is not the seed's small-angle model (whose reports stay as they were)."""
+    if vehicle.kinematics != "exact":
+        return ""
+    return (" Kinematics `exact`: each slip angle atan2(sin(beta) + x kappa, cos(beta)) - delta_i and the forces resolved "
+            "through the wheel angles; the traction that holds the turn is in results.json (`longitudinal_forces`, and "
+            "its friction work `longitudinal_work`; docs/kinematics.md).")
+
+
 def vehicle_table(res: SolveResult) -> str:
     opt = res.optimum
     header = ["axle", "x [m]", "C [kN/rad]", "load [kN]", "steer gain"]
@@ -250,7 +259,8 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
         "## Vehicle",
         f"Mass {veh.mass:g} kg, yaw inertia {veh.yaw_inertia:g} kg m^2, "
         f"reference load F_N0 {veh.resolved_reference_load:.6g} N. x is positive ahead of the CG."
-        + (" Arrows show the optimum's values." if res.optimum is not None else ""),
+        + (" Arrows show the optimum's values." if res.optimum is not None else "")
+        + kinematics_note(veh),
         vehicle_table(res),
         "## Maneuver and objective",
         f"`{kind}`, {param}, speeds {', '.join(f'{v * 3.6:g}' for v in m.speeds)} km/h, distance S = {m.distance:g} m, "

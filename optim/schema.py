@@ -212,6 +212,10 @@ class VehicleSpec(Strict):
     # every axle on this tyre model: linear (each file linearised at its static load, mu = PDY1) or
     # magic_formula (every axle needs a tyre file); None = as each axle says
     tyre_model: Literal["linear", "magic_formula"] | None = None
+    # exact (atan2 slip angles, forces resolved through the wheel angles) or small_angle (the seed's
+    # linearised trigonometry); None = exact for a real-vehicle preset, small_angle otherwise
+    # (optim.study.default_kinematics, docs/kinematics.md)
+    kinematics: Literal["exact", "small_angle"] | None = None
 
     @model_validator(mode="after")
     def _complete(self):

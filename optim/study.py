@@ -18,7 +18,7 @@ from pydantic import BaseModel, ValidationError
 from models.axles import on_tyre_model, with_static_stiffness
 from models.handling import critical_speed_value
 from models.maneuvers import KINDS as MANEUVER_KINDS
-from models.presets import PRESETS
+from models.presets import PRESETS, REAL_VEHICLES
 from models.tyres import Linear
 from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
 from optim.errors import StudyError, key_path
@@ -201,7 +201,14 @@ def _tyre_fields(a, loc, study_dir, errors) -> dict:
     return out
 
 
-def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Vehicle | None:
+def default_kinematics(preset: str | None, kind: str | None) -> str:
+    """``exact`` for a preset that is a real vehicle (``models.presets.REAL_VEHICLES``), ``small_angle``
+    for the seed paper's idealised presets and vehicles given axle by axle, and under maneuver kind
+    route (whose equivalent stations are exact only on the small-angle model)."""
+    return "exact" if preset in REAL_VEHICLES and kind != "route" else "small_angle"
+
+
+def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: str | None = None) -> Vehicle | None:
     if v.preset is not None:
         if v.preset not in PRESETS:
             errors.append((("vehicle", "preset"), f"unknown preset '{v.preset}' (choose from {', '.join(PRESETS)})"))
@@ -249,7 +256,7 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
                       for i, (a, ld) in enumerate(zip(specs, loads)))
         vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom",
                           cg_height=v.cg_height or 0.0)
-    vehicle = with_static_stiffness(vehicle)
+    vehicle = replace(with_static_stiffness(vehicle), kinematics=v.kinematics or default_kinematics(v.preset, kind))
     if v.tyre_model is not None:
         try:
             vehicle = on_tyre_model(vehicle, v.tyre_model)
@@ -279,7 +286,7 @@ def _check_steady_states(vehicle: Vehicle, maneuver, errors) -> None:
     from models.steady_state import vehicle_outputs
 
     setup = vehicle.tyre_setup()
-    if setup.all_linear and not setup.has_friction and vehicle.cg_height <= 0:
+    if setup.closed_form and not setup.has_friction and vehicle.cg_height <= 0:
         return  # the paper's linear model: only the critical speed limits it
     if maneuver.kind == "fixed_path":
         lim = nonlinear.friction_limit(vehicle, maneuver.radius)
@@ -418,7 +425,8 @@ def _vehicle_context(data: dict, folder: Path) -> tuple[Vehicle | None, list]:
     except ValidationError:
         return None, []  # reported with the full validation below
     errors: list = []
-    return _resolve_vehicle(v, errors, folder), errors
+    kind = (data.get("maneuver") or {}).get("kind") if isinstance(data.get("maneuver"), dict) else None
+    return _resolve_vehicle(v, errors, folder, kind), errors
 
 
 def _source(source) -> tuple[dict, dict, str, dict]:

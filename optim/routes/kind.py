@@ -37,6 +37,10 @@ def refusals(spec, vehicle) -> list:
         errors.append((("maneuver", "kind"), "kind route needs linear tyres: its exact equivalent stations hold only when each "
                        "axle's force is linear in its slip (the route block alone, under another kind, solves every "
                        "station with saturating tyres)"))
+    if vehicle is not None and vehicle.kinematics == "exact":
+        errors.append((("vehicle", "kinematics"), "kind route needs kinematics small_angle: its exact equivalent stations "
+                       "hold only when each slip angle is linear in the state (the route block alone, under another "
+                       "kind, solves every station on the exact kinematics)"))
     return errors
 
 

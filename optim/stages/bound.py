@@ -56,10 +56,22 @@ class BoundSection(Section):
     gap: float | None = None
     gap_percent: float | None = None
     relation_optimum: dict | None = None
-    OPTIONAL = ("optimum_objective", "gap", "gap_percent", "relation_optimum")
+    basis: dict | None = None  # on the exact kinematics: the bound's model and whether it certifies the study's optimum
+    OPTIONAL = ("optimum_objective", "gap", "gap_percent", "relation_optimum", "basis")
 
 
 SECTION = BoundSection
+
+
+def basis_of(study) -> dict | None:
+    """The bound is built on the small-angle model: on the exact kinematics it does not bound the study's objective."""
+    if study.vehicle.kinematics != "exact":
+        return None
+    return {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False}
+
+
+NOT_APPLIES = ("The bound is built on the small-angle model, the study on the exact kinematics: it does not certify the "
+               "exact-kinematics optimum, and the gaps compare objectives of two models (docs/kinematics.md).")
 
 
 def _route_run(study, core) -> StageResult:
@@ -98,7 +110,7 @@ def run(study, core, ctx) -> StageResult:
         measure=sol.measure, vehicle="optimum" if has_opt else "baseline", steerable=sol.steerable, status=sol.status,
         bound=sol.fun, baseline_objective=base, baseline_gap=base - sol.fun,
         baseline_gap_percent=100.0 * (base - sol.fun) / sol.fun, relation_baseline=_relation(study.vehicle, steerable),
-        solution=sol, **optimum)
+        solution=sol, basis=basis_of(study), **optimum)
     figures = {}
     if sol.steer_ratio and any(sol.steer_determined):
         figures["bound_steer_relation.png"] = _figure(study, data)
@@ -175,6 +187,8 @@ def _markdown(study, core, d: BoundSection) -> str:
                       "balance alone fix both slip angles - or the speed has weight 0): any relation wears the same there."]
         if any(sol.steer_determined):
             lines += ["", "![ideal and fixed steering relation against speed](bound_steer_relation.png)"]
+    if d.basis is not None:
+        lines += ["", NOT_APPLIES]
     return "\n".join(lines)
 
 

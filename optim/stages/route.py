@@ -114,7 +114,7 @@ def _hold_check(route, i, lc, friction_limit):
             return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m "
                      f"at {route.speed[k] * 3.6:.1f} km/h: {lat[k]:.2f} m/s^2 lifts an inner wheel (cg_height "
                      f"{lc.vehicle.cg_height:g} m); no steady state, the vehicle cannot hold this curve")]
-    if not setup.all_linear:
+    if not setup.closed_form:
         import casadi as ca
 
         from models.route import param_args, stations_function

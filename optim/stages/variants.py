@@ -122,7 +122,7 @@ def describe(mods) -> str:
 def matched_radii(vehicle, maneuver) -> list[float]:
     """Radius [m] at each speed of the circle ``vehicle`` drives under the step steer: V / omega
     (on its own tyres: the saturating steady state for a Magic Formula vehicle)."""
-    if vehicle.tyre_setup().all_linear:
+    if vehicle.tyre_setup().closed_form:
         p = vehicle.params()
         return [v / float(steady_state_step(p, v, maneuver.steer)[1]) for v in maneuver.speeds]
     import casadi as ca
@@ -251,7 +251,7 @@ def compare(study, base_vehicle, block) -> dict:
             ay, ay0 = np.array(r["lateral_acceleration"]), np.array(b["lateral_acceleration"])
             r["lateral_acceleration_change_percent"] = float(100.0 * np.mean(ay / ay0 - 1.0))
     checks = {kind: [] for kind in block.kinds}
-    saturating = not base_vehicle.tyre_setup().all_linear
+    saturating = not base_vehicle.tyre_setup().closed_form
     for name, entry in cases.items():
         for kind in block.kinds:
             found = verdicts.check(checked[name], name, entry["kinds"][kind], names, man.speeds)
