@@ -1,0 +1,196 @@
+"""Exact kinematics of the single-track model, against the balance of forces and moments written
+out here as vectors (wheel velocities, rotated tyre forces, centripetal acceleration) and solved
+with scipy's fsolve, against closed-form geometry at walking pace, and against finite differences."""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+import pytest
+from scipy.optimize import fsolve
+
+from models import kinematics
+from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
+from models.route import PARAM_INPUTS, param_args, stations_function
+from models.steady_state import OUTPUTS, model_function, vehicle_outputs
+from models.tyres import MagicFormula, parse
+
+DATA = Path(__file__).resolve().parents[2] / "models" / "tyres" / "data"
+G = 9.81
+
+
+def exact(vehicle):
+    return replace(vehicle, kinematics="exact")
+
+
+def truck_tyres(vehicle):
+    tyre = MagicFormula(parse((DATA / "truck_315_80R22_5.tir").read_text()))
+    axles = [replace(a, tyre=tyre, cornering_stiffness=a.tyres * float(tyre.cornering_stiffness(a.load / a.tyres)))
+             for a in vehicle.axles]
+    return replace(vehicle, axles=tuple(axles))
+
+
+def axle_force(axle, alpha):
+    """The axle's lateral force [N] at slip angle alpha: its linear stiffness or its tyre file (no load transfer)."""
+    if isinstance(axle.tyre, MagicFormula):
+        return axle.tyres * float(axle.tyre.lateral_force(alpha, axle.load / axle.tyres))
+    return -axle.cornering_stiffness * alpha
+
+
+def reference_state(vehicle, radius, speed, guess):
+    """(beta, delta, traction) of the steady turn, from the vector balance solved by fsolve.
+
+    Each axle at (x, 0): its velocity V (cos beta, sin beta) + omega (0, 0, 1) x (x, 0), omega = V / R;
+    its slip angle the angle of that velocity less the road-wheel angle; its lateral force turned by
+    the wheel angle into vehicle axes, and the traction T on the unsteered axles (shared equally)
+    along their wheels; the vehicle's acceleration V^2 / R towards the centre, normal to its velocity.
+    At V = 0 a tiny speed stands for the limit (the slip angles depend on the direction alone).
+    """
+    V = max(speed, 1e-9)
+    omega = V / radius
+    driven = [a.steer == 0 for a in vehicle.axles]
+
+    def balance(z):
+        beta, delta, T = z
+        velocity = V * np.array([math.cos(beta), math.sin(beta)])
+        force, moment = np.zeros(2), 0.0
+        for a, drive in zip(vehicle.axles, driven):
+            w = velocity + omega * np.array([0.0, a.x])
+            angle = a.steer * delta
+            alpha = math.atan2(w[1], w[0]) - angle
+            lat, lon = axle_force(a, alpha), (T / sum(driven) if drive else 0.0)
+            rot = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+            f = rot @ np.array([lon, lat])
+            force += f
+            moment += a.x * f[1]
+        accel = V**2 / radius * np.array([-math.sin(beta), math.cos(beta)])
+        weight = vehicle.mass * G
+        return [*(force - vehicle.mass * accel) / weight, moment / weight]
+
+    z, info, ok, msg = fsolve(balance, guess, xtol=1e-14, full_output=True)
+    assert max(abs(np.array(balance(z)))) < 1e-11, msg
+    alpha = []
+    for a in vehicle.axles:
+        w = V * np.array([math.cos(z[0]), math.sin(z[0])]) + omega * np.array([0.0, a.x])
+        alpha.append(math.atan2(w[1], w[0]) - a.steer * z[1])
+    return z, np.array(alpha)
+
+
+@pytest.mark.parametrize("radius, speed", [(8.0, 0.0), (8.0, 1.5), (12.0, 7 / 3.6), (50.0, 5.0), (500.0, 10.0)])
+@pytest.mark.parametrize("tyres", ["linear", "magic_formula"])
+def test_exact_single_track_is_the_vector_balance(radius, speed, tyres):
+    vehicle = exact(heavy_passenger_vehicle())
+    vehicle = truck_tyres(vehicle) if tyres == "magic_formula" else vehicle
+    out = vehicle_outputs(vehicle, "fixed_path", radius, [speed])
+    assert out["residual"][0, 0] < 1e-12
+    guess = [float(out["beta"][0, 0]), float(out["steer"][0, 0]), 0.0]
+    (beta, delta, T), alpha = reference_state(vehicle, radius, speed, guess)
+    assert abs(out["beta"][0, 0] - beta) < 1e-9
+    assert abs(out["steer"][0, 0] - delta) < 1e-9
+    np.testing.assert_allclose(out["slip_angles"][:, 0], alpha, atol=1e-9)
+    # the traction rides on the unsteered tandem, half each
+    np.testing.assert_allclose(out["longitudinal_forces"][:, 0], [0, 0, T / 2, T / 2], atol=1e-6 * vehicle.mass * G)
+
+
+def test_large_angles_differ_from_the_small_angle_model():
+    """At 8 m the front steer is some 40 deg: exact and small-angle steady states part (the audit's point)."""
+    vehicle = heavy_passenger_vehicle()
+    small = vehicle_outputs(vehicle, "fixed_path", 8.0, [0.5])
+    ex = vehicle_outputs(exact(vehicle), "fixed_path", 8.0, [0.5])
+    assert math.degrees(ex["steer"][0, 0]) == pytest.approx(42.7, abs=0.1)
+    assert math.degrees(small["steer"][0, 0]) == pytest.approx(46.6, abs=0.1)
+    assert abs(ex["slip_angles"][0, 0]) > 2.5 * abs(small["slip_angles"][0, 0])
+
+
+@pytest.mark.parametrize("tyres", ["linear", "magic_formula"])
+def test_small_angle_model_is_the_large_radius_limit(tyres):
+    vehicle = heavy_passenger_vehicle()
+    vehicle = truck_tyres(vehicle) if tyres == "magic_formula" else vehicle
+    for V in (0.0, 10.0, 25.0):
+        small = vehicle_outputs(vehicle, "fixed_path", 1e5, [max(V, 1e-3)])
+        ex = vehicle_outputs(exact(vehicle), "fixed_path", 1e5, [max(V, 1e-3)])
+        for key in ("steer", "beta", "slip_angles", "lateral_forces", "wear"):
+            size = np.max(np.abs(small[key]))
+            assert np.max(np.abs(ex[key] - small[key])) <= 1e-6 * size, key
+
+
+@pytest.mark.parametrize("radius", [8.0, 15.0])
+def test_kinematic_steering_about_the_rear_axle_slips_no_wheel(radius):
+    """A 2-axle vehicle steered for a turn centre on its rear axle line, at walking pace: no slip,
+    beta = atan(b / sqrt(R^2 - b^2)) (b: CG to rear axle) and front steer atan(L / sqrt(R^2 - b^2))."""
+    vehicle = exact(light_commercial_vehicle())
+    a, b = vehicle.axles[0].x, -vehicle.axles[1].x
+    out = vehicle_outputs(vehicle, "fixed_path", radius, [0.0])
+    np.testing.assert_allclose(out["slip_angles"][:, 0], 0.0, atol=1e-8)
+    assert out["beta"][0, 0] == pytest.approx(math.atan(b / math.sqrt(radius**2 - b**2)), abs=1e-10)
+    assert out["steer"][0, 0] == pytest.approx(math.atan((a + b) / math.sqrt(radius**2 - b**2)), abs=1e-10)
+
+
+def test_step_steer_exact_matches_its_circle():
+    """Under a fixed steering input the exact steady state drives a circle of radius V / omega; solved as
+    a fixed path on that circle it asks for the same steering input."""
+    vehicle = exact(heavy_passenger_vehicle())
+    V, delta = 3.0, math.radians(30.0)
+    step = vehicle_outputs(vehicle, "step_steer", delta, [V])
+    assert step["residual"][0, 0] < 1e-12
+    path = vehicle_outputs(vehicle, "fixed_path", V / step["yaw_rate"][0, 0], [V])
+    assert path["steer"][0, 0] == pytest.approx(delta, abs=1e-9)
+    assert path["beta"][0, 0] == pytest.approx(step["beta"][0, 0], abs=1e-9)
+
+
+def test_route_station_at_standstill_and_its_traction_work():
+    """A route station on the exact kinematics is the fixed path's steady state (also at V = 0) and
+    its longitudinal friction work is the traction's X^2 / C_x on each drive axle."""
+    vehicle = exact(heavy_passenger_vehicle())
+    setup = vehicle.tyre_setup()
+    n = vehicle.n_axles
+    cx = 17.7 * np.array([a.load for a in vehicle.axles])
+    drive = np.array([0, 0, 0.5, 0.5])
+    f = stations_function(n, 2, setup)
+    args = param_args(vehicle.params(), ca.DM(cx), ca.DM(drive), ca.DM([0.5, 0.5, 0, 0]), 0.0)
+    assert len(args) == len(PARAM_INPUTS)
+    out = dict(zip(f.name_out(), f(*args, ca.DM([[1 / 8, 1 / 12]]), ca.DM([[0.0, 7 / 3.6]]), ca.DM([[0.0, 0.0]]))))
+    for k, (R, V) in enumerate([(8.0, 0.0), (12.0, 7 / 3.6)]):
+        ref = vehicle_outputs(vehicle, "fixed_path", R, [V])
+        np.testing.assert_allclose(np.array(out["slip_angles"])[:, k], ref["slip_angles"][:, 0], atol=1e-12)
+        fx = ref["longitudinal_forces"][:, 0]
+        np.testing.assert_allclose(np.array(out["longitudinal_work"])[:, k], fx**2 / cx, rtol=1e-9, atol=1e-12)
+        assert fx[2] > 0  # the steered axles' forces hold the vehicle back: the tandem drives
+
+
+def test_ackermann_angle_full_and_parallel():
+    """Full Ackermann puts the wheel's axis through the turn centre on the reference line; 0 keeps it parallel."""
+    delta_c, y, arm = 0.4, 0.9, 4.0
+    full = float(kinematics.ackermann_angle(delta_c, y, arm, 1.0))
+    turn_centre_y = arm / math.tan(delta_c)  # the centre wheel's axis meets the reference line here
+    assert math.tan(full) == pytest.approx(arm / (turn_centre_y - y), rel=1e-12)
+    assert float(kinematics.ackermann_angle(delta_c, y, arm, 0.0)) == pytest.approx(delta_c)
+    half = float(kinematics.ackermann_angle(delta_c, y, arm, 0.5))
+    assert half == pytest.approx((delta_c + full) / 2)
+
+
+@pytest.mark.parametrize("tyres", ["linear", "magic_formula"])
+def test_derivatives_through_the_exact_model(tyres):
+    """d(wear)/d(steer gain, x, stiffness) of the exact steady state against central differences."""
+    vehicle = exact(heavy_passenger_vehicle())
+    vehicle = truck_tyres(vehicle) if tyres == "magic_formula" else vehicle
+    f = model_function(vehicle.tyre_setup(), "fixed_path")
+    p = vehicle.params()
+    base = [p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load]
+    R, V = 12.0, 2.0
+    s = ca.SX.sym("s", 4)
+    x = ca.SX.sym("x", 4)
+    wear = f(x, base[1], s, *base[3:], V, R, 1.0, 1.0)[OUTPUTS.index("wear")]
+    total = ca.Function("total", [x, s], [ca.sum1(wear)])
+    grad = ca.Function("grad", [x, s], [ca.jacobian(ca.sum1(wear), ca.vertcat(x, s))])
+    x0, s0 = np.array(p.x).ravel(), np.array(p.steer).ravel()
+    g = np.array(grad(x0, s0)).ravel()
+    h = 1e-6
+    for j in range(8):
+        e = np.zeros(8)
+        e[j] = h
+        fd = (float(total(x0 + e[:4], s0 + e[4:])) - float(total(x0 - e[:4], s0 - e[4:]))) / (2 * h)
+        assert g[j] == pytest.approx(fd, rel=1e-5, abs=1e-6 * abs(float(total(x0, s0))))

@@ -1,0 +1,106 @@
+"""vehicle.kinematics in studies: its default, the IPOPT optimum on the exact kinematics against a scan of
+the steady-state objective, what results and reports say, and bad input."""
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from models.presets import truck_8x4_laden
+from optim.pipeline import load_study
+from optim.problem import build_problem
+from optim.solvers.ipopt import solve
+from optim.study import Maneuver, Objective, Study, Variable
+
+
+def write(tmp_path, text, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+CIRCLE = "maneuver: {kind: fixed_path, radius: 12.0, speeds_kmh: [3, 7, 12]}\n"
+
+
+@pytest.mark.parametrize("vehicle, expected", [
+    ("{preset: truck_8x4_laden}", "exact"),
+    ("{preset: nordic_6x2_tag}", "exact"),
+    ("{preset: heavy_passenger_vehicle}", "small_angle"),  # the seed paper's idealisation
+    ("{preset: light_commercial_vehicle}", "small_angle"),
+    ("{preset: truck_8x4_laden, kinematics: small_angle}", "small_angle"),
+    ("{preset: heavy_passenger_vehicle, kinematics: exact}", "exact"),
+])
+def test_default_kinematics_by_preset(tmp_path, vehicle, expected):
+    study = load_study(write(tmp_path, f"study: k\nvehicle: {vehicle}\n" + CIRCLE))
+    assert study.vehicle.kinematics == expected
+    assert study.vehicle.tyre_setup().kinematics == expected
+
+
+def test_paper_studies_stay_small_angle():
+    from pathlib import Path
+
+    for path in sorted((Path(__file__).resolve().parents[2] / "studies" / "paper").glob("*.yaml")):
+        assert load_study(path).vehicle.kinematics == "small_angle", path.name
+
+
+def exact_study(measure):
+    veh = replace(truck_8x4_laden(), kinematics="exact")
+    speeds = tuple(v / 3.6 for v in (3, 7, 12))
+    return Study(name="t", description="", vehicle=veh, maneuver=Maneuver("fixed_path", speeds, None, 12.0),
+                 objective=Objective(measure, (0, 1, 2, 3), (1.0,) * len(speeds)),
+                 variables=(Variable("steer", "front2", (0.3, 1.0)),), constraints=())
+
+
+@pytest.mark.parametrize("measure", ["total", "max_axle"])
+def test_ipopt_on_the_exact_kinematics_matches_a_scan(measure):
+    """Linear tyres on the exact kinematics: the NLP carries the steady states as variables (no closed
+    form); its optimum against a scan of the unrolled-Newton objective, a separate route to the numbers."""
+    pr = build_problem(exact_study(measure))
+    assert pr.saturating and pr.nlp_z is not None
+    res = solve(pr)
+    assert res.success, res.status
+    f = pr.objective_function()
+    grid = np.linspace(0.3, 1.0, 1401)
+    values = np.array([float(f(g)) for g in grid])
+    assert res.x[0] == pytest.approx(grid[int(np.argmin(values))], abs=1e-3)
+    assert res.fun <= values.min() * (1 + 1e-9)
+    # and the exact optimum is not the small-angle one on this tight circle
+    small = build_problem(replace(exact_study(measure), vehicle=truck_8x4_laden()))
+    assert abs(solve(small).x[0] - res.x[0]) > 1e-3
+
+
+def test_results_and_report_name_the_kinematics_and_the_bound_says_it_does_not_apply(tmp_path):
+    from optim.run import main
+
+    path = write(tmp_path, "study: k\nvehicle: {preset: truck_8x4_laden}\n" + CIRCLE
+                 + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n"
+                 + "objective: {measure: total}\nbound: {}\n")
+    out = tmp_path / "out"
+    assert main([str(path), "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res["vehicle"]["kinematics"] == "exact"
+    assert res["baseline"]["kinematics"] == "exact"
+    lw = np.array(res["baseline"]["longitudinal_work"])
+    assert lw.shape == (3, 4) and np.all(lw[:, 2:] > 0) and np.all(lw[:, :2] == 0)  # the tandem drives
+    assert res["bound"]["basis"] == {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False}
+    report = (out / "report.md").read_text()
+    assert "Kinematics `exact`" in report
+    assert "does not certify the exact-kinematics optimum" in report
+
+
+@pytest.mark.parametrize("text, needle", [
+    ("vehicle: {preset: truck_8x4_laden, kinematics: exactly}\n" + CIRCLE, "vehicle.kinematics"),
+])
+def test_bad_kinematics_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, needle):
+    from optim.run import main
+
+    path = write(tmp_path, "study: k\n" + text)
+    out = tmp_path / "out"
+    assert main([str(path), "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in err, err
+    assert needle in lines[0]
+    assert not out.exists()
