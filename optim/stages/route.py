@@ -128,9 +128,11 @@ def _hold_check(route, i, lc, friction_limit):
         bad = np.flatnonzero(~(residual < RESIDUAL_TOL))
         if bad.size:
             k = int(bad[0])
+            model = "the saturating tyres find" if not setup.all_linear else "the exact kinematics finds"
+            steer = np.degrees(np.abs(np.array(out["steer"]).ravel()[k]))
             return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m "
-                     f"at {route.speed[k] * 3.6:.1f} km/h: the saturating tyres find no steady state (residual "
-                     f"{residual[k]:.2g}); the vehicle cannot hold this curve")]
+                     f"(radius {1 / abs(route.curvature[k]):.1f} m) at {route.speed[k] * 3.6:.1f} km/h: {model} no steady "
+                     f"state (residual {residual[k]:.2g}, steering input near {steer:.0f} deg); the vehicle cannot hold this curve")]
     v_crit = critical_speed_value(lc.vehicle.params())
     fast = np.flatnonzero((route.speed >= v_crit) & (route.curvature != 0))
     if fast.size:
@@ -231,7 +233,11 @@ def run(study, core, ctx) -> StageResult:
     tyres = _tyres(block, vehicle)
     evaluated = {name: _entries(prob, x, routes, cases, vehicle, block, tyres) for name, x in designs.items()}
     main = "duty_optimum" if "duty_optimum" in designs else "baseline"
-    entries = [dict(e, design=main, baseline=_short(b)) for e, b in zip(evaluated[main], evaluated["baseline"])]
+    _STATIONS.clear()
+    shares = low_speed_shares(prob, designs[main], routes, cases, block, study)
+    entries = [dict(e, design=main, baseline=_short(b), low_speed_share=shares[(e["route"], e["load_case"])],
+                    kinematics=vehicle.kinematics)
+               for e, b in zip(evaluated[main], evaluated["baseline"])]
     labels = [v.label for v in study.variables]
     summary = {
         "measure": measure,
@@ -254,6 +260,8 @@ def run(study, core, ctx) -> StageResult:
 
         summary["global_check"] = tpe_check(prob, solution, block.global_check, ctx.options.seed or 0, study.solver, labels)
     summary["bound"] = _bound(study, routes, cases, block, measure, designs[main], prob.objective_value(designs[main]), main)
+    if vehicle.kinematics == "exact":  # the bound is built on the small-angle model (optim.bound)
+        summary["bound"].update(kinematics="small_angle", study_kinematics="exact", applies=False)
     if len(study.variables) == 1:
         summary["scan"] = _scan(prob, study, designs)
     summary["verdict"] = _verdict(prob, study, core, designs, cases, vehicle, block)
@@ -464,8 +472,42 @@ def _jsonable(info):
     return json.loads(json.dumps(info, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
 
 
+LOW_RADIUS = 15.0  # m: stations tighter than this ...
+LOW_SPEED = 20.0 / 3.6  # m/s: ... or slower than this are where the small-angle model is least true (docs/kinematics.md)
+
+
+def low_speed_shares(prob, x, routes, cases, block, study) -> dict:
+    """(route, load case) -> the share of the friction work (lateral and longitudinal, all axles) done at
+    stations of radius below LOW_RADIUS and at stations below LOW_SPEED, at design x."""
+    out = {}
+    for r in routes:
+        for lc in cases:
+            st = station_values(prob, x, r, lc, block, study)
+            work = (st["lateral_work"] + st["longitudinal_work"]).sum(axis=0) * r.ds
+            total = float(work.sum())
+            tight = np.abs(r.curvature) > 1.0 / LOW_RADIUS
+            slow = r.speed < LOW_SPEED
+            out[(r.name, lc.name)] = {
+                "radius_below_15_m": float(work[tight].sum() / total) if total > 0 else 0.0,
+                "speed_below_20_kmh": float(work[slow].sum() / total) if total > 0 else 0.0,
+                "distance_share_radius_below_15_m": float(r.ds[tight].sum() / r.ds.sum()),
+                "distance_share_speed_below_20_kmh": float(r.ds[slow].sum() / r.ds.sum()),
+            }
+    return out
+
+
+_STATIONS: dict = {}  # one run's station values, by design, route and load case (the shares, files and figures share them)
+
+
 def station_values(prob, x, route, lc, block, study):
     """Per-station outputs of one route and load case at design x (numpy, n_axles x n)."""
+    key = (id(prob), tuple(np.asarray(x, float).ravel().tolist()), route.name, lc.name)
+    if key not in _STATIONS:
+        _STATIONS[key] = _station_values(prob, x, route, lc, block, study)
+    return _STATIONS[key]
+
+
+def _station_values(prob, x, route, lc, block, study):
     import casadi as ca
 
     from models.route import param_args, stations_function
@@ -600,7 +642,9 @@ def markdown(entries, summary, study) -> str:
                          f"load case, the duty cycle's {b['aggregate']} {b['measure']} Eq. 11 wear would be at least "
                          f"{b['fun']:.5g} J/m; the fixed linkage of the {b['design']} ({b['objective']:.5g} J/m) is "
                          f"{b['gap_percent']:.3g} % above it (equilibrium residual {b['equilibrium_residual']:.1e} of M g). "
-                         "What active steering could still save on these routes, for these vehicles.")
+                         "What active steering could still save on these routes, for these vehicles."
+                         + (" The bound is the small-angle model's and the routes are solved on the exact kinematics: "
+                            "it does not bound this objective (docs/kinematics.md)." if b.get("applies") is False else ""))
         if "scan" in summary:
             sc = summary["scan"]
             verdict = "at or below" if sc.get("ipopt_at_or_below_grid") else "ABOVE"
@@ -628,4 +672,19 @@ def markdown(entries, summary, study) -> str:
             parts.append(f"![{r['name']}: the route coloured by friction work rate](route_{r['name']}_map.png)")
         parts.append(f"![{r['name']}: friction work rate per axle and speed against distance](route_{r['name']}_wear_rate.png)")
     parts.append(f"Which axle's tyres need replacing first ({entries[0]['design']}, central abrasion coefficient):\n" + "\n".join(worst))
+    parts.append(_low_speed_text(entries, study))
     return "\n\n".join(parts)
+
+
+def _low_speed_text(entries, study) -> str:
+    kin = study.vehicle.kinematics
+    rows = ["| route | load case | friction work below 15 m radius | distance below 15 m | friction work below 20 km/h "
+            "| distance below 20 km/h |", "|---|---|---|---|---|---|"]
+    for e in entries:
+        sh = e["low_speed_share"]
+        rows.append(f"| {e['route']} | {e['load_case']} | {100 * sh['radius_below_15_m']:.1f} % | "
+                    f"{100 * sh['distance_share_radius_below_15_m']:.1f} % | {100 * sh['speed_below_20_kmh']:.1f} % | "
+                    f"{100 * sh['distance_share_speed_below_20_kmh']:.1f} % |")
+    return (f"Where the friction work is done ({entries[0]['design']}, kinematics `{kin}`; docs/kinematics.md): the share "
+            "of each route's friction work from its tight and its slow stations, beside their share of the distance.\n\n"
+            + "\n".join(rows))
