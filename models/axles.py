@@ -40,6 +40,10 @@ class TyreSetup:
     cg_height: float
     kinematics: str = "small_angle"  # "small_angle" | "exact" (models.kinematics)
     drive_split: tuple[float, ...] | None = None  # share of the traction per axle; None = the unsteered axles
+    model: str = "single_track"  # "single_track" | "two_track" (models.kinematics)
+    ackermann: tuple[float, ...] | None = None  # per axle, 0 parallel .. 1 full Ackermann (two_track)
+    twin_spacing: tuple[float, ...] | None = None  # per axle [m], 0 = no twin split (two_track)
+    ackermann_reference_x: float = 0.0  # x [m] of the Ackermann reference line (two_track)
 
     @property
     def all_linear(self) -> bool:
@@ -47,11 +51,16 @@ class TyreSetup:
 
     @property
     def exact(self) -> bool:
-        return self.kinematics == "exact"
+        """The exact kinematics (the two-track model has no small-angle form)."""
+        return self.kinematics == "exact" or self.model == "two_track"
+
+    @property
+    def two_track(self) -> bool:
+        return self.model == "two_track"
 
     @property
     def closed_form(self) -> bool:
-        """Linear tyres on the small-angle model: the steady state in closed form (else Newton)."""
+        """Linear tyres on the small-angle single-track model: the steady state in closed form (else Newton)."""
         return self.all_linear and not self.exact
 
     @property
@@ -132,7 +141,16 @@ def setup_of(vehicle) -> TyreSetup:
         cg_height=float(vehicle.cg_height),
         kinematics=vehicle.kinematics,
         drive_split=default_drive_split(vehicle) if vehicle.kinematics == "exact" else None,
+        **(_two_track_fields(vehicle) if vehicle.model == "two_track" else {}),
     )
+
+
+def _two_track_fields(vehicle) -> dict:
+    from models.kinematics import reference_x
+
+    return {"model": "two_track", "ackermann": tuple(float(a.ackermann) for a in vehicle.axles),
+            "twin_spacing": tuple(float(a.twin_spacing or 0.0) for a in vehicle.axles),
+            "ackermann_reference_x": reference_x(vehicle)}
 
 
 def default_drive_split(vehicle) -> tuple[float, ...]:

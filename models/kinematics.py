@@ -94,3 +94,153 @@ def ackermann_angle(delta_c, y, arm, fraction):
     t = ca.tan(delta_c)
     full = ca.atan2(t, 1 - y * t / arm)
     return delta_c + fraction * (full - delta_c)
+
+
+# ---------------------------------------------------------------- the two-track model
+def reference_x(vehicle) -> float:
+    """x [m] of the Ackermann reference line: the vehicle's own, else the mean x of its unsteered axles."""
+    if vehicle.ackermann_reference_x is not None:
+        return float(vehicle.ackermann_reference_x)
+    xs = [a.x for a in vehicle.axles if a.steer == 0]
+    return float(sum(xs) / len(xs)) if xs else float(min(a.x for a in vehicle.axles))
+
+
+def wheel_stations(setup) -> tuple:
+    """The wheel stations of a two-track setup, front to rear, left before right: tuples
+    ``(axle index, side, tyre, side sign, twin offset sign, tyres at the station)``. ``side`` is
+    "left" (y > 0) or "right"; ``tyre`` "single" (one tyre, or a twin merged at its centre when no
+    twin_spacing is given) or "inner"/"outer" (the twin's tyre nearer to / farther from the centre line)."""
+    out = []
+    for i, n in enumerate(setup.n_tyres):
+        twin = n == 4 and setup.twin_spacing is not None and setup.twin_spacing[i] > 0
+        for side, sign in (("left", 1.0), ("right", -1.0)):
+            if twin:
+                out += [(i, side, "inner", sign, -1.0, 1), (i, side, "outer", sign, 1.0, 1)]
+            else:
+                out.append((i, side, "single", sign, 0.0, n // 2))
+    return tuple(out)
+
+
+def wheel_labels(setup, axle_names) -> list[dict]:
+    """``[{axle, side, tyre}]`` of ``wheel_stations`` (results.json ``wheels``)."""
+    return [{"axle": axle_names[i], "side": side, "tyre": tyre} for i, side, tyre, *_ in wheel_stations(setup)]
+
+
+def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None):
+    """The exact two-track equilibrium at (beta, delta) on curvature kappa at lateral acceleration a_y.
+
+    Each wheel station w of axle i sits at (x_i, y_w), y_w = +-T_i/2 (+- s_i/2 for a twin's tyres),
+    carries its side's load (``models.axles.side_loads``: left is the inner side of a left turn)
+    spread over the side's tyres, and steers by the Ackermann angle of its hub
+    (``ackermann_angle`` of s_i delta at y = +-T_i/2; the twins of a hub share it). Its slip angle
+    is ``wheel_slip_angle``, its lateral force the tyre's at that slip and load. Forces: the drive
+    axles' traction d_i T spread evenly over their tyres (an open differential), plus each twin
+    tyre's scrub (``twin_scrub``). ``forces(alpha, fz, i)`` may replace the tyre model (the linear
+    start). Returns a dict: ``r`` (lateral and yaw residual relative to M g), per wheel
+    ``alpha``, ``F``, ``X``, ``scrub_work`` [J/m of the CG's path], and per axle ``F_axle`` (the
+    axle's lateral forces summed), ``X_axle`` (its traction), ``scrub_axle``.
+    """
+    stations = wheel_stations(setup)
+    n_axles = len(setup.n_tyres)
+    outer, inner = _side_loads(p, setup, a_y)
+    cb, sb = ca.cos(beta), ca.sin(beta)
+    rows = []
+    for i, _side, tyre, sign, offset, count in stations:
+        half_track = setup.track_width[i] / 2
+        y_hub = sign * half_track
+        y = sign * (half_track + offset * setup.twin_spacing[i] / 2) if offset else y_hub
+        centre = p.steer[i] * delta
+        frac = setup.ackermann[i] if setup.ackermann is not None else 0.0
+        angle = ackermann_angle(centre, y_hub, p.x[i] - setup.ackermann_reference_x, frac) if frac else centre
+        alpha = wheel_slip_angle(p.x[i], y, angle, beta, kappa)
+        side_load = inner[i] if sign > 0 else outer[i]
+        fz = side_load / (setup.n_tyres[i] / 2)  # each tyre of the side
+        scale = p.cornering_stiffness[i] / setup.reference_stiffness[i]
+        F = count * (setup.tyres[i].lateral_force(alpha, fz, scale) if forces is None else forces(alpha, fz, i))
+        rows.append({"i": i, "tyre": tyre, "x": p.x[i], "y": y, "angle": angle, "alpha": alpha, "F": F, "fz": fz,
+                     "count": count, "speed": (cb - y * kappa) * ca.cos(angle) + (sb + p.x[i] * kappa) * ca.sin(angle)})
+    for a, b in zip(rows, rows[1:]):  # a twin's tyres are neighbours: its inner, then its outer
+        if a["tyre"] == "inner":
+            a["X_scrub"], b["X_scrub"], a["scrub"], b["scrub"] = twin_scrub(a["speed"], b["speed"], a["fz"], b["fz"])
+    n_tyres_axle = [sum(r["count"] for r in rows if r["i"] == i) for i in range(n_axles)]
+    share = [r["count"] / n_tyres_axle[r["i"]] for r in rows]  # of its axle's traction
+    c = [ca.cos(r["angle"]) for r in rows]
+    s = [ca.sin(r["angle"]) for r in rows]
+    xs = [r.get("X_scrub", 0.0) for r in rows]
+    # longitudinal balance: sum (X cos - F sin) = -M a_y sin(beta), X_w = share_w d_i T + scrub_w
+    known = sum(xs[k] * c[k] - r["F"] * s[k] for k, r in enumerate(rows))
+    per_T = sum(share[k] * drive[r["i"]] * c[k] for k, r in enumerate(rows))
+    traction = (-p.mass * a_y * sb - known) / per_T
+    X = [share[k] * drive[r["i"]] * traction + xs[k] for k, r in enumerate(rows)]
+    fy = [X[k] * s[k] + r["F"] * c[k] for k, r in enumerate(rows)]
+    fx = [X[k] * c[k] - r["F"] * s[k] for k, r in enumerate(rows)]
+    weight = p.mass * GRAVITY
+    lateral = sum(fy) - p.mass * a_y * cb
+    yaw = sum(r["x"] * fy[k] - r["y"] * fx[k] for k, r in enumerate(rows))
+    def per_axle(values):
+        return ca.vertcat(*[sum(v for v, r in zip(values, rows) if r["i"] == i) for i in range(n_axles)])
+    scrub = [r.get("scrub", 0.0 * r["F"]) for r in rows]
+    return {
+        "r": ca.vertcat(lateral / weight, yaw / weight),
+        "alpha": ca.vertcat(*[r["alpha"] for r in rows]),
+        "F": ca.vertcat(*[r["F"] for r in rows]),
+        "X": ca.vertcat(*X),
+        "scrub_work": ca.vertcat(*scrub),
+        "F_axle": per_axle([r["F"] for r in rows]),
+        "X_axle": per_axle([share[k] * drive[r["i"]] * traction for k, r in enumerate(rows)]),
+        "scrub_axle": per_axle(scrub),
+        "lateral_work_axle": per_axle([-r["F"] * r["alpha"] for r in rows]),
+        "alpha_axle": per_axle([r["alpha"] * r["count"] / n_tyres_axle[r["i"]] for r in rows]),
+        "count": [r["count"] for r in rows],
+        "fz": [r["fz"] for r in rows],
+        "axle": [r["i"] for r in rows],
+    }
+
+
+def twin_scrub(u_inner, u_outer, fz_inner, fz_outer):
+    """Longitudinal scrub of a twin's two tyres on one hub: (X_inner, X_outer, work_inner, work_outer).
+
+    The tyres turn at one speed, the hub's, but their contact points travel at ``u`` (their ground
+    speeds along the wheel, per unit speed of the CG: the path radius of each tyre over the CG's).
+    Each tyre slips by ``sigma = (u_h - u) / u`` and carries ``X = C_x sigma`` (C_x =
+    ``LONGITUDINAL_SLIP_STIFFNESS_PER_LOAD`` F_z); the hub turns at the speed ``u_h`` at which the
+    two forces cancel (nothing drives one tyre against the other), and each tyre's friction work per
+    metre of the CG's path is ``X sigma u`` = C_x sigma^2 u (seed Eq. 5 over the tyre's own distance
+    u per metre). For equal loads, tyres on path radii R_1 < R_2 (R_2 - R_1 = s for an unsteered twin
+    whose hub has no side slip): u_h is the harmonic mean, sigma = +-(R_2 - R_1) / (R_1 + R_2) =
+    +-s / (2 R_hub), so the twin's work per metre of the hub's path is C_x s^2 / (2 R_hub^2) per
+    tyre pair (C_x of one tyre).
+    """
+    c_in = LONGITUDINAL_SLIP_STIFFNESS_PER_LOAD * fz_inner
+    c_out = LONGITUDINAL_SLIP_STIFFNESS_PER_LOAD * fz_outer
+    # hub speed from X_in + X_out = 0 with X = C (u_h - u) / u
+    u_h = (c_in + c_out) / (c_in / u_inner + c_out / u_outer)
+    s_in, s_out = (u_h - u_inner) / u_inner, (u_h - u_outer) / u_outer
+    return c_in * s_in, c_out * s_out, c_in * s_in**2 * u_inner, c_out * s_out**2 * u_outer
+
+
+def _side_loads(p, setup, a_y):
+    from models.axles import side_loads
+
+    return side_loads(p, setup, a_y)
+
+
+def balance(p, setup, beta, delta, kappa, a_y, drive=None, stiffness=None) -> dict:
+    """The exact equilibrium of the setup's model (single or two track) at (beta, delta) on curvature
+    kappa: ``r`` (2 residuals relative to M g), per axle ``alpha`` (a two-track axle's: the mean over
+    its tyres), ``F`` (lateral force), ``X`` (traction), ``scrub`` (twin scrub work per metre),
+    ``lateral_work`` (sum of -F alpha over its tyres, per metre), and for
+    the two-track model ``wheels`` (``two_track_state``). ``stiffness``: linear tyres of these per-axle
+    stiffnesses instead of the setup's tyres (the linear reference of the existence margin)."""
+    from models import axles as ax
+
+    n = p.x.shape[0]
+    drive = drive_vector(setup, n) if drive is None else drive
+    if setup.two_track:
+        forces = None if stiffness is None else (lambda a, fz, i: -stiffness[i] / setup.n_tyres[i] * a)
+        w = two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces)
+        return {"r": w["r"], "alpha": w["alpha_axle"], "F": w["F_axle"], "X": w["X_axle"], "scrub": w["scrub_axle"],
+                "lateral_work": w["lateral_work_axle"], "wheels": w}
+    forces = (lambda a: ax.axle_forces(p, setup, a, a_y)) if stiffness is None else (lambda a: -stiffness * a)
+    r, alpha, F, X = exact_balance(p, beta, delta, kappa, a_y, drive, forces)
+    return {"r": r, "alpha": alpha, "F": F, "X": X, "scrub": 0 * X, "lateral_work": -F * alpha}

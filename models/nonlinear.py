@@ -73,11 +73,9 @@ def curvature(kind: str, z, t, speed, value):
 def _residual(p, setup, kind, z, t, speed, value, forces=None):
     delta, beta, yaw = states(kind, z, t, speed, value)
     a_y = speed * yaw
-    if setup.exact:
-        def axle(alpha):
-            return ax.axle_forces(p, setup, alpha, a_y) if forces is None else forces(alpha)
+    if setup.exact:  # forces: the linear reference, given as its stiffness
         kappa = curvature(kind, z, t, speed, value)
-        return kinematics.exact_balance(p, beta, delta, kappa, a_y, kinematics.drive_vector(setup, p.x.shape[0]), axle)[0]
+        return kinematics.balance(p, setup, beta, delta, kappa, a_y, stiffness=forces)["r"]
     alpha = beta + p.x * yaw / speed - p.steer * delta
     F = ax.axle_forces(p, setup, alpha, a_y) if forces is None else forces(alpha)
     weight = p.mass * GRAVITY
@@ -105,7 +103,7 @@ def _functions(setup: ax.TyreSetup, kind: str):
     det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
     dz = ca.vertcat(J[1, 1] * r[0] - J[0, 1] * r[1], -J[1, 0] * r[0] + J[0, 0] * r[1]) / det
     c_lin = ax.small_slip_stiffness(p, setup)
-    r_lin = _residual(p, setup, kind, z, t, V, value, forces=lambda a: -c_lin * a)
+    r_lin = _residual(p, setup, kind, z, t, V, value, forces=c_lin if setup.exact else lambda a: -c_lin * a)
     J_lin = ca.jacobian(r_lin, z)
     det_lin = J_lin[0, 0] * J_lin[1, 1] - J_lin[0, 1] * J_lin[1, 0]
     ins = [z, t] + pargs + [V, value]
@@ -281,10 +279,9 @@ def _limit_functions(setup: ax.TyreSetup, n: int) -> dict:
     weight = p.mass * GRAVITY
     c_lin = ax.small_slip_stiffness(p, setup)
     if setup.exact:
-        drive = kinematics.drive_vector(setup, n)
-        r, alpha, _, _ = kinematics.exact_balance(p, z[0], z[1], 1 / R, a_y, drive,
-                                                  lambda a: ax.axle_forces(p, setup, a, a_y))
-        r_lin = kinematics.exact_balance(p, z[0], z[1], 1 / R, a_y, drive, lambda a: -c_lin * a)[0]
+        state = kinematics.balance(p, setup, z[0], z[1], 1 / R, a_y)
+        r, alpha = state["r"], state["alpha"]
+        r_lin = kinematics.balance(p, setup, z[0], z[1], 1 / R, a_y, stiffness=c_lin)["r"]
     else:
         alpha = z[0] + p.x / R - p.steer * z[1]
         F = ax.axle_forces(p, setup, alpha, a_y)

@@ -39,7 +39,7 @@ from models import axles as ax
 from models import kinematics, nonlinear
 from models.single_track import stiffness_moments
 from models.vehicle import GRAVITY, VehicleParams
-from models.wear import friction_work_wear, longitudinal_friction_work, wear_index
+from models.wear import longitudinal_friction_work, wear_index
 
 VEHICLE_INPUTS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 AXLE_INPUTS = ("longitudinal_stiffness", "drive_split", "brake_split")  # per axle
@@ -104,7 +104,8 @@ PARAM_INPUTS = VEHICLE_INPUTS + AXLE_INPUTS + SCALAR_INPUTS
 
 def _curvature_residual(p, setup, z, kappa, speed, drive=None):
     """Equilibrium residual of a station solved by Newton (saturating tyres or the exact kinematics),
-    unknowns z = (beta, delta), relative to M g; (residual, alpha, a_y, lateral force, cornering traction).
+    unknowns z = (beta, delta), relative to M g; (residual, alpha, a_y, lateral force, cornering traction,
+    twin scrub work per metre, lateral friction work per metre).
 
     As ``models.nonlinear`` writes it for a fixed path, in curvature form (yaw
     rate V kappa): finite at V = 0 and zero slip at kappa = 0. The exact kinematics
@@ -112,15 +113,13 @@ def _curvature_residual(p, setup, z, kappa, speed, drive=None):
     """
     a_y = speed**2 * kappa
     if setup.exact:
-        drive = kinematics.drive_vector(setup, p.x.shape[0]) if drive is None else drive
-        r, alpha, force, X = kinematics.exact_balance(p, z[0], z[1], kappa, a_y, drive,
-                                                      lambda a: ax.axle_forces(p, setup, a, a_y))
-        return r, alpha, a_y, force, X
+        b = kinematics.balance(p, setup, z[0], z[1], kappa, a_y, drive)
+        return b["r"], b["alpha"], a_y, b["F"], b["X"], b["scrub"], b["lateral_work"]
     alpha = z[0] + p.x * kappa - p.steer * z[1]
     force = ax.axle_forces(p, setup, alpha, a_y)
     weight = p.mass * GRAVITY
     r = ca.vertcat((ca.sum1(force) - p.mass * a_y) / weight, ca.sum1(p.x * force) / weight)
-    return r, alpha, a_y, force, 0 * p.x
+    return r, alpha, a_y, force, 0 * p.x, 0 * p.x, -force * alpha
 
 
 @cache
@@ -152,15 +151,16 @@ def saturating_station_function(setup) -> ca.Function:
         t_prev = t
         for _ in range(steps):
             z = newton(z, t * kappa, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
-    res, alpha, _, force, traction = _curvature_residual(p, setup, z, kappa, speed, drive)
+    res, alpha, _, force, traction, scrub, lateral_work = _curvature_residual(p, setup, z, kappa, speed, drive)
     # the traction that holds the turn (exact kinematics) adds to the route's own tractive force
     fx = traction + axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
                                              sym["rolling_resistance"])
     out = {
         "steer": z[1], "beta": z[0], "slip_angles": alpha, "lateral_forces": force, "longitudinal_forces": fx,
-        "lateral_work": -force * alpha,
-        "longitudinal_work": longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0),
-        "wear": friction_work_wear(force, alpha, p.load, p.reference_load, 1.0, 1.0),
+        "lateral_work": lateral_work,
+        # the twins' scrub (two-track model) is longitudinal friction work too
+        "longitudinal_work": longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0) + scrub,
+        "wear": lateral_work * p.load / p.reference_load,  # Eq. 11, friction-work form, S = 1 m
         "residual": ca.norm_inf(res),
     }
     names = PARAM_INPUTS + STATION_INPUTS

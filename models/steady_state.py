@@ -56,9 +56,13 @@ OUTPUTS = (
     "lift_margin",
     "longitudinal_forces",
     "longitudinal_work",
+    "wheel_slip_angles",  # per wheel station (models.kinematics.wheel_stations); per axle on the single track
+    "wheel_lateral_forces",
+    "wheel_wear",
 )
 PER_AXLE = ("slip_angles", "lateral_forces", "wear", "tyre_loads_outer", "tyre_loads_inner", "friction_work_outer",
-            "friction_work_inner", "axle_utilisation", "local_stiffness", "longitudinal_forces", "longitudinal_work")
+            "friction_work_inner", "axle_utilisation", "local_stiffness", "longitudinal_forces", "longitudinal_work",
+            "wheel_slip_angles", "wheel_lateral_forces", "wheel_wear")  # the wheel_* rows: per wheel on the two-track model
 PARAM_INPUTS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 INPUTS = PARAM_INPUTS + ("speed", "value", "abrasion", "distance")
 
@@ -105,8 +109,15 @@ def outputs_at(p: VehicleParams, kind: str, value, speed, delta, beta, yaw_rate,
         residual = nonlinear.residual_norm(p, setup, kind, value, speed, delta, beta, yaw_rate)
         existence = nonlinear.existence_margin(p, setup, kind, value, speed, delta, beta, yaw_rate)
     a_y = speed * yaw_rate
-    alpha, traction = _slip_and_traction(p, setup, kind, value, speed, delta, beta, yaw_rate)
-    if setup.all_linear:
+    state = _state(p, setup, kind, value, speed, delta, beta, yaw_rate)
+    alpha, traction = state["alpha"], state["X"]
+    if setup.two_track:
+        force = state["F"]
+        wheels = state["wheels"]
+        wheel_wear = friction_work_wear(wheels["F"], wheels["alpha"], _per_wheel(p.load, wheels),
+                                        p.reference_load, abrasion, distance)
+        wear = _per_axle(wheel_wear, wheels, p.x.shape[0])
+    elif setup.all_linear:
         force = -p.cornering_stiffness * alpha
         wear = wear_index(p.cornering_stiffness, alpha, p.load, p.reference_load, abrasion, distance)
     else:
@@ -116,8 +127,8 @@ def outputs_at(p: VehicleParams, kind: str, value, speed, delta, beta, yaw_rate,
     half = ca.DM(setup.n_tyres) / 2
     f_out, f_in = ax.side_forces(p, setup, alpha, a_y)
     u_out, u_in = ax.tyre_utilisation(p, setup, alpha, a_y)
-    u_axle = ca.fmax(u_out, u_in)
-    return {
+    u_axle = ca.fmax(u_out, u_in) if not setup.two_track else wheel_utilisation(p, setup, state["wheels"])
+    out = {
         "steer": delta,
         "beta": beta,
         "yaw_rate": yaw_rate,
@@ -137,20 +148,54 @@ def outputs_at(p: VehicleParams, kind: str, value, speed, delta, beta, yaw_rate,
         "existence_margin": existence,
         "lift_margin": ax.lift_margin(p, setup, a_y),
         "longitudinal_forces": traction,
-        "longitudinal_work": kinematics.traction_work(traction, p.load, distance),
+        "longitudinal_work": kinematics.traction_work(traction, p.load, distance) + state["scrub"] * distance,
+        "wheel_slip_angles": alpha,
+        "wheel_lateral_forces": force,
+        "wheel_wear": wear,
     }
+    if setup.two_track:
+        out.update(wheel_slip_angles=wheels["alpha"], wheel_lateral_forces=wheels["F"], wheel_wear=wheel_wear)
+    return out
 
 
-def _slip_and_traction(p, setup, kind, value, speed, delta, beta, yaw_rate):
-    """Per-axle slip angles and the traction the exact balance asks for (0 on the small-angle model)."""
+def _per_wheel(column, wheels):
+    """An axle column repeated for each of the axle's wheel stations."""
+    return ca.vertcat(*[column[i] for i in wheels["axle"]])
+
+
+def _per_axle(values, wheels, n):
+    return ca.vertcat(*[sum(values[k] for k, i in enumerate(wheels["axle"]) if i == a) for a in range(n)])
+
+
+def wheel_utilisation(p, setup, wheels):
+    """Per axle, the two-track model's friction use: a saturating tyre's largest |Fy| / peak over the
+    axle's tyres; a linear tyre's (no force moves to its loaded side) the axle's force over mu F_N."""
+    rows = []
+    for a, tyre in enumerate(setup.tyres):
+        ks = [k for k, i in enumerate(wheels["axle"]) if i == a]
+        if tyre.friction_coefficient() is None:
+            rows.append(0 * p.load[a])
+        elif isinstance(tyre, Linear):
+            rows.append(ca.fabs(sum(wheels["F"][k] for k in ks)) / tyre.peak_force(p.load[a]))
+        else:
+            fz = [wheels["fz"][k] for k in ks]
+            rows.append(ca.mmax(ca.vertcat(*[ca.fabs(wheels["F"][k] / wheels["count"][k]) / tyre.peak_force(f)
+                                             for k, f in zip(ks, fz)])))
+    return ca.vertcat(*rows)
+
+
+def _state(p, setup, kind, value, speed, delta, beta, yaw_rate) -> dict:
+    """Per-axle slip angles ``alpha``, traction ``X`` and twin scrub ``scrub`` (both 0 on the small-angle model),
+    and on the two-track model its ``wheels``."""
     if not setup.exact:
-        return slip_angles(p, speed, delta, beta, yaw_rate), 0 * p.x
+        return {"alpha": slip_angles(p, speed, delta, beta, yaw_rate), "X": 0 * p.x, "scrub": 0 * p.x}
+    return _exact_state(p, setup, kind, value, speed, delta, beta, yaw_rate)
+
+
+def _exact_state(p, setup, kind, value, speed, delta, beta, yaw_rate) -> dict:
     z = nonlinear.unknowns(kind, delta, beta, yaw_rate)
     kappa = nonlinear.curvature(kind, z, 1.0, speed, value)
-    a_y = speed * yaw_rate
-    _, alpha, _, X = kinematics.exact_balance(p, beta, delta, kappa, a_y, kinematics.drive_vector(setup, p.x.shape[0]),
-                                              lambda a: ax.axle_forces(p, setup, a, a_y))
-    return alpha, X
+    return kinematics.balance(p, setup, beta, delta, kappa, speed * yaw_rate)
 
 
 @cache
@@ -202,16 +247,25 @@ def state_function(setup: ax.TyreSetup, kind: str) -> ca.Function:
     p = VehicleParams(**{k: sym[k] for k in PARAM_INPUTS})
     V, value = sym["speed"], sym["value"]
     delta, beta, yaw = nonlinear.states(kind, z, 1.0, V, value)
-    alpha, _ = _slip_and_traction(p, setup, kind, value, V, delta, beta, yaw)
-    force = ax.axle_forces(p, setup, alpha, V * yaw)
+    state = _state(p, setup, kind, value, V, delta, beta, yaw)
+    alpha = state["alpha"]
+    if setup.two_track:
+        w = state["wheels"]
+        wear = _per_axle(friction_work_wear(w["F"], w["alpha"], _per_wheel(p.load, w), p.reference_load, sym["abrasion"],
+                                            sym["distance"]), w, n_axles)
+        utilisation = wheel_utilisation(p, setup, w)
+    else:
+        force = ax.axle_forces(p, setup, alpha, V * yaw)
+        wear = friction_work_wear(force, alpha, p.load, p.reference_load, sym["abrasion"], sym["distance"])
+        utilisation = (ca.fmax(*ax.tyre_utilisation(p, setup, alpha, V * yaw)) if setup.all_linear
+                       else ca.DM.zeros(n_axles))
     out = {
-        "wear": friction_work_wear(force, alpha, p.load, p.reference_load, sym["abrasion"], sym["distance"]),
+        "wear": wear,
         "equations": nonlinear.equations(p, setup, kind, value, V, delta, beta, yaw),
         "existence_margin": nonlinear.existence_margin(p, setup, kind, value, V, delta, beta, yaw),
         "lift_margin": ax.lift_margin(p, setup, V * yaw),
         # linear tyres with mu on the exact kinematics: their friction check (a saturating tyre has its fold)
-        "axle_utilisation": (ca.fmax(*ax.tyre_utilisation(p, setup, alpha, V * yaw)) if setup.all_linear
-                             else ca.DM.zeros(n_axles)),
+        "axle_utilisation": utilisation,
     }
     # the equations, the existence margin and the wear each compute the axle forces: merged once here,
     # every NLP that maps this function over its speeds is that much smaller (and so its derivatives)
