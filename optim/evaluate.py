@@ -30,9 +30,17 @@ def evaluate_design(problem, d, friction: bool = True) -> dict:
     out["objective"] = float(problem.objective_function()(d))
     p = design_params(problem.study.vehicle, problem.variables, d)
     out["handling"] = handling_summary(_numeric(p), problem.maneuver.speeds)
-    if problem.study.vehicle.kinematics == "exact":  # the traction that holds the turn, and its friction work
+    vehicle = problem.study.vehicle
+    if vehicle.tyre_setup().exact:  # the traction that holds the turn, and its friction work (and the twins' scrub)
         out["kinematics"] = "exact"
+        out["model"] = vehicle.model
         for key in ("longitudinal_forces", "longitudinal_work"):
+            out[key] = np.array(res[key]).T.tolist()
+    if vehicle.model == "two_track":  # per wheel station, per speed (n_speeds x n_wheels)
+        from models.kinematics import wheel_labels
+
+        out["wheels"] = wheel_labels(vehicle.tyre_setup(), vehicle.axle_names)
+        for key in ("wheel_slip_angles", "wheel_lateral_forces", "wheel_wear"):
             out[key] = np.array(res[key]).T.tolist()
     if friction:
         out.update(friction_fields(problem, d, res))

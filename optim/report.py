@@ -58,6 +58,11 @@ def figures(res: SolveResult) -> dict[str, bytes]:
 
 def kinematics_note(vehicle) -> str:
     """The kinematics the results rest on, where it is not the seed's small-angle model (whose reports stay as they were)."""
+    if vehicle.model == "two_track":
+        return (" Model `two_track`, kinematics `exact`: each side of an axle (each tyre of a twin) is a wheel station "
+                "of its own, with its load, Ackermann angle, slip angle atan2(sin(beta) + x kappa, cos(beta) - y kappa) - "
+                "delta_w and force; per-wheel results, the traction that holds the turn and the twins' scrub are in "
+                "results.json (`wheels`, `wheel_*`, `longitudinal_work`; docs/kinematics.md).")
     if vehicle.kinematics != "exact":
         return ""
     return (" Kinematics `exact`: each slip angle atan2(sin(beta) + x kappa, cos(beta)) - delta_i and the forces resolved "

@@ -171,6 +171,8 @@ class AxleSpec(Strict):
     tyre: TyreSpec | None = None
     mu: Real("mu", lo_open=True) | None = None
     roll_stiffness_share: Real("share") | None = None
+    ackermann: Real("share") | None = None  # 0 parallel wheels .. 1 full Ackermann (two_track)
+    twin_spacing: Real("track_width", lo_open=True) | None = None  # m between a twin's tyre centres (two_track)
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -193,6 +195,8 @@ class AxleOverride(Strict):
     tyre: TyreSpec | None = None
     mu: Real("mu", lo_open=True) | None = None
     roll_stiffness_share: Real("share") | None = None
+    ackermann: Real("share") | None = None
+    twin_spacing: Real("track_width", lo_open=True) | None = None
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -216,6 +220,9 @@ class VehicleSpec(Strict):
     # linearised trigonometry); None = exact for a real-vehicle preset, small_angle otherwise
     # (optim.study.default_kinematics, docs/kinematics.md)
     kinematics: Literal["exact", "small_angle"] | None = None
+    # two_track: each axle's two sides (and a twin's two tyres) as wheel stations of their own (exact kinematics)
+    model: Literal["single_track", "two_track"] | None = None
+    ackermann_reference_x: Real("x") | None = None  # m; None = the mean x of the unsteered axles
 
     @model_validator(mode="after")
     def _complete(self):

@@ -191,7 +191,8 @@ def _axle_tyre(tyre_spec, loc, study_dir, errors):
 
 def _tyre_fields(a, loc, study_dir, errors) -> dict:
     """The Axle fields of a spec or override's tyre keys (only those given)."""
-    out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share") if getattr(a, k) is not None}
+    out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share", "ackermann", "twin_spacing")
+           if getattr(a, k) is not None}
     if a.tyre is not None:
         tyre = _axle_tyre(a.tyre, loc, study_dir, errors)
         if tyre is not None:
@@ -256,7 +257,10 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
                       for i, (a, ld) in enumerate(zip(specs, loads)))
         vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom",
                           cg_height=v.cg_height or 0.0)
-    vehicle = replace(with_static_stiffness(vehicle), kinematics=v.kinematics or default_kinematics(v.preset, kind))
+    model = v.model or "single_track"
+    kinematics = v.kinematics or ("exact" if model == "two_track" else default_kinematics(v.preset, kind))
+    vehicle = replace(with_static_stiffness(vehicle), kinematics=kinematics, model=model,
+                      ackermann_reference_x=v.ackermann_reference_x)
     if v.tyre_model is not None:
         try:
             vehicle = on_tyre_model(vehicle, v.tyre_model)
@@ -264,7 +268,38 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
             errors.append((("vehicle", "tyre_model"), str(exc)))
     _check_vehicle(vehicle, errors)
     _check_tyres(vehicle, errors)
+    _check_two_track(vehicle, v, errors)
     return vehicle
+
+
+def _check_two_track(vehicle: Vehicle, v: VehicleSpec, errors) -> None:
+    """The two-track model's geometry: a track on every axle, twins narrower than their track, an
+    Ackermann axle off its reference line; and no two-track keys on the single-track model."""
+    from models.kinematics import reference_x
+
+    def where(i, key):
+        return ("vehicle", "axle_overrides", vehicle.axles[i].name, key) if v.preset is not None else ("vehicle", "axles", i, key)
+
+    two = vehicle.model == "two_track"
+    if two and v.kinematics == "small_angle":
+        errors.append((("vehicle", "kinematics"), "model two_track has no small-angle form: use kinematics exact"))
+    x_ref = reference_x(vehicle) if two else None
+    for i, a in enumerate(vehicle.axles):
+        if two and a.track_width is None:
+            errors.append((where(i, "track_width"), f"axle '{a.name}' needs a track_width for model two_track"))
+        if a.twin_spacing is not None:
+            if a.tyres != 4:
+                errors.append((where(i, "twin_spacing"), f"axle '{a.name}' has {a.tyres} tyres: twin_spacing needs tyres: 4"))
+            elif a.track_width is not None and a.twin_spacing >= a.track_width:
+                errors.append((where(i, "twin_spacing"), f"axle '{a.name}': twin spacing {a.twin_spacing:g} m is not "
+                               f"narrower than its track {a.track_width:g} m"))
+        if two and a.ackermann > 0 and a.steer != 0 and abs(a.x - x_ref) < 1e-6:
+            errors.append((where(i, "ackermann"), f"axle '{a.name}' lies on the Ackermann reference line "
+                           f"(x = {x_ref:g} m): no Ackermann angle there"))
+    given = list(v.axles or []) + list((v.axle_overrides or {}).values())  # the study's own keys (a preset's act on two_track only)
+    if not two and (any(a.twin_spacing is not None or a.ackermann is not None for a in given)
+                    or v.ackermann_reference_x is not None):
+        errors.append((("vehicle", "model"), "ackermann, twin_spacing and ackermann_reference_x act on model two_track only"))
 
 
 def _check_tyres(vehicle: Vehicle, errors) -> None:
