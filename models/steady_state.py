@@ -56,13 +56,14 @@ OUTPUTS = (
     "lift_margin",
     "longitudinal_forces",
     "longitudinal_work",
+    "scrub_work",
     "wheel_slip_angles",  # per wheel station (models.kinematics.wheel_stations); per axle on the single track
     "wheel_lateral_forces",
     "wheel_wear",
 )
 PER_AXLE = ("slip_angles", "lateral_forces", "wear", "tyre_loads_outer", "tyre_loads_inner", "friction_work_outer",
             "friction_work_inner", "axle_utilisation", "local_stiffness", "longitudinal_forces", "longitudinal_work",
-            "wheel_slip_angles", "wheel_lateral_forces", "wheel_wear")  # the wheel_* rows: per wheel on the two-track model
+            "scrub_work", "wheel_slip_angles", "wheel_lateral_forces", "wheel_wear")  # the wheel_* rows: per wheel on the two-track model
 PARAM_INPUTS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 INPUTS = PARAM_INPUTS + ("speed", "value", "abrasion", "distance")
 
@@ -149,6 +150,7 @@ def outputs_at(p: VehicleParams, kind: str, value, speed, delta, beta, yaw_rate,
         "lift_margin": ax.lift_margin(p, setup, a_y),
         "longitudinal_forces": traction,
         "longitudinal_work": kinematics.traction_work(traction, p.load, distance) + state["scrub"] * distance,
+        "scrub_work": state["scrub"] * distance,  # the twins' part of it (two-track model)
         "wheel_slip_angles": alpha,
         "wheel_lateral_forces": force,
         "wheel_wear": wear,

@@ -194,3 +194,104 @@ def test_derivatives_through_the_exact_model(tyres):
         e[j] = h
         fd = (float(total(x0 + e[:4], s0 + e[4:])) - float(total(x0 - e[:4], s0 - e[4:]))) / (2 * h)
         assert g[j] == pytest.approx(fd, rel=1e-5, abs=1e-6 * abs(float(total(x0, s0))))
+
+
+# ---------------------------------------------------------------- the two-track model
+def two_track(vehicle, track=None, **axle_keys):
+    axles = []
+    for i, a in enumerate(vehicle.axles):
+        keys = {k: v[i] for k, v in axle_keys.items()}
+        axles.append(replace(a, track_width=track if track is not None else a.track_width, **keys))
+    return replace(vehicle, kinematics="exact", model="two_track", axles=tuple(axles))
+
+
+@pytest.mark.parametrize("radius", [8.0, 15.0])
+def test_full_ackermann_about_the_rear_axle_slips_no_wheel(radius):
+    """Every wheel of a 2-axle vehicle with full Ackermann steering about its rear axle rolls without slip at
+    walking pace: its heading is normal to the line to the turn centre (-b, sqrt(R^2 - b^2))."""
+    vehicle = two_track(light_commercial_vehicle(), track=1.45, ackermann=[1.0, 0.0])
+    b = -vehicle.axles[1].x
+    out = vehicle_outputs(vehicle, "fixed_path", radius, [0.0])
+    assert out["residual"][0, 0] < 1e-13
+    assert out["wheel_slip_angles"].shape == (4, 1)
+    np.testing.assert_allclose(out["wheel_slip_angles"][:, 0], 0.0, atol=1e-8)
+    assert out["beta"][0, 0] == pytest.approx(math.atan(b / math.sqrt(radius**2 - b**2)), abs=1e-10)
+    # parallel steering of the same vehicle does slip its front wheels
+    parallel = vehicle_outputs(two_track(light_commercial_vehicle(), track=1.45), "fixed_path", radius, [0.0])
+    assert np.max(np.abs(parallel["wheel_slip_angles"][:2, 0])) > 1e-3
+
+
+@pytest.mark.parametrize("tyres", ["linear", "magic_formula"])
+@pytest.mark.parametrize("radius, speed", [(8.0, 0.0), (12.0, 7 / 3.6), (60.0, 12.0)])
+def test_two_track_with_a_tiny_track_is_the_single_track(tyres, radius, speed):
+    single = exact(heavy_passenger_vehicle())
+    single = truck_tyres(single) if tyres == "magic_formula" else single
+    tiny = two_track(single, track=0.002)
+    a = vehicle_outputs(single, "fixed_path", radius, [speed])
+    b = vehicle_outputs(tiny, "fixed_path", radius, [speed])
+    for key in ("steer", "beta", "slip_angles", "lateral_forces", "wear", "longitudinal_forces"):
+        size = np.max(np.abs(a[key]))
+        assert np.max(np.abs(b[key] - a[key])) <= 1e-6 * size, key
+
+
+def test_twin_scrub_formula_by_hand():
+    """Two tyres of equal load on path radii R1 < R2 on one hub: slips -+(R2 - R1)/(R1 + R2), forces that
+    cancel, and work C_x sigma^2 u each."""
+    fz, r1, r2, rc = 20000.0, 6.0, 6.35, 7.0
+    x_in, x_out, w_in, w_out = (float(v) for v in kinematics.twin_scrub(r1 / rc, r2 / rc, fz, fz))
+    cx = 17.7 * fz
+    sigma = (r2 - r1) / (r1 + r2)
+    assert x_in == pytest.approx(cx * sigma) and x_out == pytest.approx(-cx * sigma)
+    assert w_in + w_out == pytest.approx(cx * sigma**2 * (r1 + r2) / rc)
+
+
+def test_twin_scrub_of_one_axle_on_a_circle_by_hand():
+    """A rear twin axle of a 2-axle vehicle (full Ackermann about it, walking pace, tyres stiff enough that
+    the lateral forces that balance the scrub's couple need no slip to speak of) on a circle of radius R: each
+    twin's tyres run on the turn
+    centre's radii R_r - y, so the axle's scrub per metre of the CG's path is the sum over its two sides of
+    C_x s^2 / ((R_in + R_out) R), C_x = 17.7 F_N / 4."""
+    base = light_commercial_vehicle()
+    stiff = base.with_axles(cornering_stiffness=[1e10, 1e10])
+    stiff = replace(stiff, axles=(replace(stiff.axles[0], tyre=None), replace(stiff.axles[1], tyre=None, tyres=4)))
+    track, s, R = 1.6, 0.3, 8.0
+    vehicle = two_track(stiff, track=track, ackermann=[1.0, 0.0], twin_spacing=[None, s])
+    out = vehicle_outputs(vehicle, "fixed_path", R, [0.0])
+    assert out["residual"][0, 0] < 1e-9  # of M g, on tyres of 1e10 N/rad
+    assert np.max(np.abs(out["wheel_slip_angles"])) < 1e-6
+    b = -vehicle.axles[1].x
+    r_rear = math.sqrt(R**2 - b**2)
+    cx = 17.7 * vehicle.axles[1].load / 4
+    hand = 0.0
+    for y_hub in (track / 2, -track / 2):
+        r_in, r_out = sorted((r_rear - (y_hub - s / 2), r_rear - (y_hub + s / 2)))
+        hand += cx * s**2 / ((r_in + r_out) * R)
+    assert out["scrub_work"][1, 0] == pytest.approx(hand, rel=1e-6)
+    assert out["scrub_work"][0, 0] == 0.0
+    # the scrub's couple resists the turn: lateral forces balance it, and the traction their drag
+    assert out["longitudinal_work"][1, 0] > out["scrub_work"][1, 0]
+
+
+@pytest.mark.parametrize("tyres", ["linear", "magic_formula"])
+def test_derivatives_through_the_two_track_model(tyres):
+    """d(wear + scrub)/d(x, steer gain) of the two-track steady state (Ackermann, twins) against central differences."""
+    vehicle = heavy_passenger_vehicle()
+    vehicle = truck_tyres(vehicle) if tyres == "magic_formula" else vehicle
+    vehicle = two_track(replace(vehicle, cg_height=1.0), track=2.0, ackermann=[1.0, 0.5, 0.0, 0.0],
+                        twin_spacing=[None, None, 0.35, 0.35])
+    f = model_function(vehicle.tyre_setup(), "fixed_path")
+    p = vehicle.params()
+    base = [p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load]
+    x, s = ca.SX.sym("x", 4), ca.SX.sym("s", 4)
+    res = f(x, base[1], s, *base[3:], 3.0, 15.0, 1.0, 1.0)
+    value = ca.sum1(res[OUTPUTS.index("wear")]) + ca.sum1(res[OUTPUTS.index("longitudinal_work")])
+    total = ca.Function("total", [x, s], [value])
+    grad = ca.Function("grad", [x, s], [ca.jacobian(value, ca.vertcat(x, s))])
+    x0, s0 = np.array(p.x).ravel(), np.array(p.steer).ravel()
+    g = np.array(grad(x0, s0)).ravel()
+    h = 1e-6
+    for j in range(8):
+        e = np.zeros(8)
+        e[j] = h
+        fd = (float(total(x0 + e[:4], s0 + e[4:])) - float(total(x0 - e[:4], s0 - e[4:]))) / (2 * h)
+        assert g[j] == pytest.approx(fd, rel=1e-5, abs=1e-6 * abs(float(total(x0, s0))))

@@ -90,8 +90,63 @@ def test_results_and_report_name_the_kinematics_and_the_bound_says_it_does_not_a
     assert "does not certify the exact-kinematics optimum" in report
 
 
+TWO_TRACK = """vehicle:
+  preset: truck_8x4_laden
+  model: two_track
+  axle_overrides:
+    front1: {ackermann: 1.0}
+    rear1: {twin_spacing: 0.35}
+    rear2: {twin_spacing: 0.35}
+"""
+CUSTOM = """vehicle:
+  model: two_track
+  mass: 1500.0
+  yaw_inertia: 2500.0
+  axles:
+    - {name: front, x: 1.2, cornering_stiffness: 120000.0, steer: 1.0, track_width: 1.5}
+    - {name: rear, x: -1.4, cornering_stiffness: 110000.0}
+"""
+ROUTE = """vehicle: {preset: truck_8x4_laden, kinematics: exact}
+maneuver: {kind: route}
+route:
+  routes:
+    - {name: r, segments: [{length: 50, radius: 40, speed_kmh: 30}]}
+"""
+
+
+def test_two_track_results_per_wheel(tmp_path):
+    from optim.run import main
+
+    path = write(tmp_path, "study: k\n" + TWO_TRACK + CIRCLE
+                 + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n")
+    out = tmp_path / "out"
+    assert main([str(path), "--out", str(out)]) == 0
+    res = json.loads((out / "results.json").read_text())
+    assert res["vehicle"]["model"] == "two_track"
+    for design in (res["baseline"], res["optimum"]):
+        wheels = design["wheels"]
+        assert len(wheels) == 12 and wheels[0] == {"axle": "front1", "side": "left", "tyre": "single"}
+        assert wheels[4] == {"axle": "rear1", "side": "left", "tyre": "inner"}
+        for key in ("wheel_slip_angles", "wheel_lateral_forces", "wheel_wear"):
+            assert np.array(design[key]).shape == (3, 12), key
+        # the wheels' wear sums to the axles'
+        w = np.array(design["wheel_wear"])
+        axle_of = [design["wheels"][k]["axle"] for k in range(12)]
+        names = [a["name"] for a in res["vehicle"]["axles"]]
+        summed = np.array([[w[j, [k for k in range(12) if axle_of[k] == n]].sum() for n in names] for j in range(3)])
+        np.testing.assert_allclose(summed, np.array(design["wear"]), rtol=1e-12)
+
+
 @pytest.mark.parametrize("text, needle", [
     ("vehicle: {preset: truck_8x4_laden, kinematics: exactly}\n" + CIRCLE, "vehicle.kinematics"),
+    (TWO_TRACK.replace("ackermann: 1.0", "ackermann: 1.5") + CIRCLE, "vehicle.axle_overrides.front1.ackermann"),
+    (TWO_TRACK.replace("ackermann: 1.0", "ackermann: -0.1") + CIRCLE, "vehicle.axle_overrides.front1.ackermann"),
+    (TWO_TRACK.replace("rear1: {twin_spacing: 0.35}", "rear1: {twin_spacing: 1.9}") + CIRCLE,
+     "vehicle.axle_overrides.rear1.twin_spacing: axle 'rear1': twin spacing 1.9 m is not narrower than its track"),
+    (CUSTOM + CIRCLE, "vehicle.axles[1].track_width: axle 'rear' needs a track_width for model two_track"),
+    (TWO_TRACK.replace("model: two_track", "model: two_track\n  kinematics: small_angle") + CIRCLE, "vehicle.kinematics"),
+    (TWO_TRACK.replace("  model: two_track\n", "") + CIRCLE, "act on model two_track only"),
+    (ROUTE, "vehicle.kinematics: kind route needs kinematics small_angle"),
 ])
 def test_bad_kinematics_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, needle):
     from optim.run import main
