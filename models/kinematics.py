@@ -244,3 +244,51 @@ def balance(p, setup, beta, delta, kappa, a_y, drive=None, stiffness=None) -> di
     forces = (lambda a: ax.axle_forces(p, setup, a, a_y)) if stiffness is None else (lambda a: -stiffness * a)
     r, alpha, F, X = exact_balance(p, beta, delta, kappa, a_y, drive, forces)
     return {"r": r, "alpha": alpha, "F": F, "X": X, "scrub": 0 * X, "lateral_work": -F * alpha}
+
+
+def low_speed_state(vehicle, delta_ref: float) -> dict:
+    """The steady state at walking pace (V -> 0, a_y = 0) under the steering input ``delta_ref`` [rad],
+    on the vehicle's own model (single or two track, exact kinematics): ``beta`` [rad], ``curvature``
+    kappa and ``radius`` 1/kappa [m] of the CG's path, per wheel station (per axle on the single
+    track) ``wheels`` (``wheel_labels``; axles on the single track), ``wheel_angles`` (road-wheel
+    angles [rad]) and ``slip_angles`` [rad], and ``residual`` (relative to M g).
+
+    Newton on the balance with unknowns (beta, kappa) from the small-angle kinematic state
+    (C0 beta + C1 kappa = D0 delta, C1 beta + C2 kappa = D1 delta with the static stiffnesses)."""
+    from dataclasses import replace
+
+    import numpy as np
+
+    from models import axles as ax
+    from models.single_track import stiffness_moments
+
+    setup = replace(vehicle.tyre_setup(), kinematics="exact")
+    p = vehicle.params()
+    pl = replace(p, cornering_stiffness=ax.small_slip_stiffness(p, setup))
+    C0, C1, C2, D0, D1 = (float(v) for v in stiffness_moments(pl))
+    beta0, kappa0 = np.linalg.solve([[C0, C1], [C1, C2]], [D0 * delta_ref, D1 * delta_ref])
+    z = ca.SX.sym("z", 2)
+    state = balance(p, setup, z[0], delta_ref, z[1], 0.0)
+    f = ca.Function("low_speed", [z], [state["r"], ca.jacobian(state["r"], z)])
+    zk = np.array([beta0, kappa0], float)
+    for _ in range(50):
+        r, J = (np.array(v, float) for v in f(zk))
+        if np.max(np.abs(r)) < 1e-14:
+            break
+        zk = zk - np.linalg.solve(J, r.ravel())
+    n = vehicle.n_axles
+    if setup.two_track:
+        w = state["wheels"]
+        labels = wheel_labels(setup, vehicle.axle_names)
+        angles = ca.vertcat(*[ackermann_angle(p.steer[i] * delta_ref, sign * setup.track_width[i] / 2,
+                                              p.x[i] - setup.ackermann_reference_x, setup.ackermann[i])
+                              if setup.ackermann[i] else p.steer[i] * delta_ref
+                              for i, _, _, sign, _, _ in wheel_stations(setup)])
+        slips = w["alpha"]
+    else:
+        labels = [{"axle": name, "side": "centre", "tyre": "axle"} for name in vehicle.axle_names]
+        angles, slips = p.steer * delta_ref, state["alpha"]
+    out = ca.Function("out", [z], [angles, slips, ca.norm_inf(state["r"])])(zk)
+    return {"beta": float(zk[0]), "curvature": float(zk[1]), "radius": float(1 / zk[1]) if zk[1] else float("inf"),
+            "wheels": labels, "wheel_angles": np.array(out[0], float).ravel().tolist(),
+            "slip_angles": np.array(out[1], float).ravel().tolist(), "residual": float(out[2]), "n_axles": n}

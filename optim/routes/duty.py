@@ -81,6 +81,15 @@ class DutyProblem:
                                ca.Function("duty_totals", [self.d], outs), keys)
         return self._functions
 
+    def residual_function(self) -> ca.Function:
+        """d -> the largest equilibrium residual (relative to M g) over every Newton-solved station of every
+        route and load case (0 for the closed-form stations): a design whose stations lose their steady state
+        (a saturating tyre's fold, a curve the exact kinematics cannot drive) has a large one."""
+        if not hasattr(self, "_residual"):
+            res = [t["residual"] for t in self.totals.values() if "residual" in t]
+            self._residual = ca.Function("duty_residual", [self.d], [ca.mmax(ca.vertcat(*res)) if res else ca.MX(0)])
+        return self._residual
+
     def objective_value(self, x) -> float:
         return float(self.functions()[0](np.asarray(x, float)))
 

@@ -255,6 +255,8 @@ def run(study, core, ctx) -> StageResult:
         "first_worn": {k: _first_worn(v) for k, v in evaluated.items()},
         "duty_cycle_life": {k: _duty_life(v, vehicle.axle_names) for k, v in evaluated.items()},
     }
+    if not vehicle.tyre_setup().closed_form:  # Newton-solved stations: each design's largest residual (of M g)
+        summary["station_residual"] = {k: float(prob.residual_function()(np.asarray(x, float))) for k, x in designs.items()}
     if solution is not None and block.global_check:
         from optim.routes.global_check import tpe_check
 
@@ -317,12 +319,22 @@ def _scan(prob, study, designs):
     for expr, lo, hi, _ in prob.constraints:  # the study's handling constraints, as IPOPT sees them
         g = np.array(ca.Function("g", [prob.d], [expr]).map(SCAN_POINTS)(grid[None, :])).reshape(-1, SCAN_POINTS)
         feasible &= np.all((g >= lo - 1e-9) & (g <= hi + 1e-9), axis=0)
+    steady = steady_points(prob, grid)  # and every station keeps its steady state
+    feasible &= steady
     best = int(np.argmin(np.where(feasible, values, np.inf)))
     out = {"variable": var.label, "grid": grid.tolist(), "objective": values.tolist(), "feasible": feasible.tolist(),
            "grid_best": float(grid[best]), "grid_best_objective": float(values[best])}
+    if not steady.all():
+        out["without_steady_state"] = [float(g) for g in grid[~steady]]
     if "duty_optimum" in designs:
         out["ipopt_at_or_below_grid"] = bool(prob.objective_value(designs["duty_optimum"]) <= values[best] * (1 + 1e-9))
     return out
+
+
+def steady_points(prob, grid) -> np.ndarray:
+    """Which designs of the one-variable ``grid`` keep a steady state at every station (residual below RESIDUAL_TOL)."""
+    residual = np.array(prob.residual_function().map(grid.size)(np.asarray(grid, float)[None, :])).ravel()
+    return residual < RESIDUAL_TOL
 
 
 def _verdict(prob, study, core, designs, cases, vehicle, block):
@@ -350,9 +362,10 @@ def _verdict(prob, study, core, designs, cases, vehicle, block):
     if core_scan and len(study.variables) == 1 and core_scan.variable == study.variables[0].label:
         grid = np.linspace(*study.variables[0].bounds, 201)
         duty_values = np.array(prob.functions()[0].map(grid.size)(grid[None, :])).ravel()
+        duty_values = duty_values[steady_points(prob, grid)]  # designs that lose a station's steady state have no wear to compare
         circle_values = np.asarray(core_scan.objective, float)
         out["circle_spread_percent"] = float(100 * (circle_values.max() / circle_values.min() - 1))
-        out["duty_spread_percent"] = float(100 * (duty_values.max() / duty_values.min() - 1))
+        out["duty_spread_percent"] = float(100 * (duty_values.max() / duty_values.min() - 1)) if duty_values.size else None
     return out
 
 
@@ -620,7 +633,7 @@ def markdown(entries, summary, study) -> str:
                 f"{v['circle_optimum_extra_percent']:.1f} % more over the duty cycle. At the baseline the axle with the most Eq. 11 "
                 f"wear per metre is {v['duty_worst_axle']} on the duty cycle and {v.get('circle_worst_axle', '?')} on the circle."
                 + (f" Across the bounds the circle's objective changes by {v['circle_spread_percent']:.0f} %, the duty cycle's by "
-                   f"{v['duty_spread_percent']:.0f} %." if "circle_spread_percent" in v else ""))
+                   f"{v['duty_spread_percent']:.0f} %." if v.get("duty_spread_percent") is not None else ""))
         if "tread_life_optimum" in d:
             lives = {k: summary["duty_cycle_life"][k] for k in ("baseline", "duty_optimum", "tread_life_optimum") if k in d}
             km = {k: v["first_worn_km"] for k, v in lives.items()}
@@ -672,6 +685,11 @@ def markdown(entries, summary, study) -> str:
             parts.append(f"![{r['name']}: the route coloured by friction work rate](route_{r['name']}_map.png)")
         parts.append(f"![{r['name']}: friction work rate per axle and speed against distance](route_{r['name']}_wear_rate.png)")
     parts.append(f"Which axle's tyres need replacing first ({entries[0]['design']}, central abrasion coefficient):\n" + "\n".join(worst))
+    lost = [k for k, r in summary.get("station_residual", {}).items() if not r < RESIDUAL_TOL]
+    if lost:
+        parts.append(f"**No steady state at every station** for {', '.join(lost)}: some stations' equilibrium residual "
+                     f"exceeds {RESIDUAL_TOL:g} of M g, so their wear is not a steady state's (results.json "
+                     "`route_duty_cycle.station_residual`).")
     parts.append(_low_speed_text(entries, study))
     return "\n\n".join(parts)
 

@@ -295,3 +295,20 @@ def test_derivatives_through_the_two_track_model(tyres):
         e[j] = h
         fd = (float(total(x0 + e[:4], s0 + e[4:])) - float(total(x0 - e[:4], s0 - e[4:]))) / (2 * h)
         assert g[j] == pytest.approx(fd, rel=1e-5, abs=1e-6 * abs(float(total(x0, s0))))
+
+
+@pytest.mark.parametrize("model", ["single_track", "two_track"])
+def test_low_speed_state_is_the_standstill_circle(model):
+    """Under a steering input at walking pace the vehicle drives the circle whose fixed-path steady state at
+    V = 0 asks for that input; with full Ackermann about the rear axle its radius is the closed form's."""
+    vehicle = light_commercial_vehicle()
+    vehicle = two_track(vehicle, track=1.45, ackermann=[1.0, 0.0]) if model == "two_track" else exact(vehicle)
+    delta = math.radians(35.0)
+    st = kinematics.low_speed_state(vehicle, delta)
+    assert st["residual"] < 1e-13
+    path = vehicle_outputs(vehicle, "fixed_path", st["radius"], [0.0])
+    assert path["steer"][0, 0] == pytest.approx(delta, abs=1e-10)
+    assert path["beta"][0, 0] == pytest.approx(st["beta"], abs=1e-10)
+    L, b = vehicle.axles[0].x - vehicle.axles[1].x, -vehicle.axles[1].x
+    assert st["radius"] == pytest.approx(math.hypot(L / math.tan(delta), b), rel=1e-10)  # the CG's radius
+    np.testing.assert_allclose(st["slip_angles"], 0.0, atol=1e-9)
