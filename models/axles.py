@@ -44,6 +44,7 @@ class TyreSetup:
     ackermann: tuple[float, ...] | None = None  # per axle, 0 parallel .. 1 full Ackermann (two_track)
     twin_spacing: tuple[float, ...] | None = None  # per axle [m], 0 = no twin split (two_track)
     ackermann_reference_x: float = 0.0  # x [m] of the Ackermann reference line (two_track)
+    steered: tuple[bool, ...] | None = None  # per axle: steered in the study, so its wheels take Ackermann angles
 
     @property
     def all_linear(self) -> bool:
@@ -148,9 +149,12 @@ def setup_of(vehicle) -> TyreSetup:
 def _two_track_fields(vehicle) -> dict:
     from models.kinematics import reference_x
 
+    x_ref = reference_x(vehicle)
     return {"model": "two_track", "ackermann": tuple(float(a.ackermann) for a in vehicle.axles),
             "twin_spacing": tuple(float(a.twin_spacing or 0.0) for a in vehicle.axles),
-            "ackermann_reference_x": reference_x(vehicle)}
+            "ackermann_reference_x": x_ref,
+            # an axle on the reference line has no Ackermann angle (its arm is 0): it steers parallel
+            "steered": tuple(a.steer != 0 and abs(a.x - x_ref) > 1e-6 for a in vehicle.axles)}
 
 
 def default_drive_split(vehicle) -> tuple[float, ...]:

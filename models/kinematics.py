@@ -148,10 +148,8 @@ def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None):
     for i, _side, tyre, sign, offset, count in stations:
         half_track = setup.track_width[i] / 2
         y_hub = sign * half_track
-        y = sign * (half_track + offset * setup.twin_spacing[i] / 2) if offset else y_hub
-        centre = p.steer[i] * delta
-        frac = setup.ackermann[i] if setup.ackermann is not None else 0.0
-        angle = ackermann_angle(centre, y_hub, p.x[i] - setup.ackermann_reference_x, frac) if frac else centre
+        y = sign * (half_track + offset * twin_spacing_of(p, setup, i) / 2) if offset else y_hub
+        angle = hub_angle(p, setup, i, delta, y_hub)
         alpha = wheel_slip_angle(p.x[i], y, angle, beta, kappa)
         side_load = inner[i] if sign > 0 else outer[i]
         fz = side_load / (setup.n_tyres[i] / 2)  # each tyre of the side
@@ -195,6 +193,23 @@ def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None):
         "fz": [r["fz"] for r in rows],
         "axle": [r["i"] for r in rows],
     }
+
+
+def ackermann_of(p, setup, i):
+    """Axle i's Ackermann fraction: the designed one (``p.ackermann``) or the setup's."""
+    return p.ackermann[i] if getattr(p, "ackermann", None) is not None else setup.ackermann[i]
+
+
+def twin_spacing_of(p, setup, i):
+    return p.twin_spacing[i] if getattr(p, "twin_spacing", None) is not None else setup.twin_spacing[i]
+
+
+def hub_angle(p, setup, i, delta, y_hub):
+    """Road-wheel angle of axle i's hub at y_hub: Ackermann on an axle steered in the study, else s_i delta."""
+    centre = p.steer[i] * delta
+    if not (setup.steered and setup.steered[i]):
+        return centre
+    return ackermann_angle(centre, y_hub, p.x[i] - setup.ackermann_reference_x, ackermann_of(p, setup, i))
 
 
 def twin_scrub(u_inner, u_outer, fz_inner, fz_outer):
@@ -280,9 +295,7 @@ def low_speed_state(vehicle, delta_ref: float) -> dict:
     if setup.two_track:
         w = state["wheels"]
         labels = wheel_labels(setup, vehicle.axle_names)
-        angles = ca.vertcat(*[ackermann_angle(p.steer[i] * delta_ref, sign * setup.track_width[i] / 2,
-                                              p.x[i] - setup.ackermann_reference_x, setup.ackermann[i])
-                              if setup.ackermann[i] else p.steer[i] * delta_ref
+        angles = ca.vertcat(*[hub_angle(p, setup, i, delta_ref, sign * setup.track_width[i] / 2)
                               for i, _, _, sign, _, _ in wheel_stations(setup)])
         slips = w["alpha"]
     else:

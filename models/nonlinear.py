@@ -82,21 +82,34 @@ def _residual(p, setup, kind, z, t, speed, value, forces=None):
     return ca.vertcat((ca.sum1(F) - p.mass * a_y) / weight, ca.sum1(p.x * F) / weight)
 
 
-def _symbols(n):
-    sym = {k: ca.SX.sym(k, n) for k in P_FIELDS[:4]}
+def fields(setup=None) -> tuple:
+    """The vehicle's inputs of the graphs built here: P_FIELDS, and the two-track model's design columns."""
+    return P_FIELDS + (TWO_TRACK_FIELDS if setup is not None and setup.two_track else ())
+
+
+TWO_TRACK_FIELDS = ("ackermann", "twin_spacing")
+
+
+def _symbols(n, setup=None):
+    names = fields(setup)
+    sym = {k: ca.SX.sym(k, n) for k in P_FIELDS[:4] + names[len(P_FIELDS):]}
     sym.update({k: ca.SX.sym(k) for k in P_FIELDS[4:]})
-    return VehicleParams(**sym), [sym[k] for k in P_FIELDS]
+    return VehicleParams(**sym), [sym[k] for k in names]
 
 
-def _args(p):
-    return [getattr(p, k) for k in P_FIELDS]
+def _args(p, setup=None):
+    """``p``'s values of ``fields(setup)`` (the two-track columns: the setup's where ``p`` has none)."""
+    out = [getattr(p, k) for k in P_FIELDS]
+    if setup is not None and setup.two_track:
+        out += [getattr(p, k) if getattr(p, k) is not None else ca.DM(getattr(setup, k)) for k in TWO_TRACK_FIELDS]
+    return out
 
 
 @cache
 def _functions(setup: ax.TyreSetup, kind: str):
     """Newton step, residual norm and existence margin as casadi Functions (built once per setup and kind)."""
     n = len(setup.tyres)
-    p, pargs = _symbols(n)
+    p, pargs = _symbols(n, setup)
     z, t, V, value = ca.SX.sym("z", 2), ca.SX.sym("t"), ca.SX.sym("V"), ca.SX.sym("value")
     r = _residual(p, setup, kind, z, t, V, value)
     J = ca.jacobian(r, z)
@@ -107,7 +120,7 @@ def _functions(setup: ax.TyreSetup, kind: str):
     J_lin = ca.jacobian(r_lin, z)
     det_lin = J_lin[0, 0] * J_lin[1, 1] - J_lin[0, 1] * J_lin[1, 0]
     ins = [z, t] + pargs + [V, value]
-    names = ["z", "t"] + list(P_FIELDS) + ["speed", "value"]
+    names = ["z", "t"] + list(fields(setup)) + ["speed", "value"]
     step = ca.Function("newton_step", ins, [z - dz], names, ["z_next"])
     res = ca.Function("residual", ins, [ca.norm_inf(r)], names, ["residual"])
     margin = ca.Function("existence_margin", ins, [det / det_lin], names, ["margin"])
@@ -143,7 +156,7 @@ def solve(p: VehicleParams, setup: ax.TyreSetup, kind: str, value, speed, schedu
         z = z * (t / t_prev)
         t_prev = t
         for _ in range(n_iter):
-            z = step(z, t, *_args(p), speed, value)
+            z = step(z, t, *_args(p, setup), speed, value)
     return states(kind, z, 1.0, speed, value)
 
 
@@ -154,10 +167,10 @@ def branch_function(setup: ax.TyreSetup, kind: str, schedule: str = "robust") ->
     The same Newton iteration without the rest of the outputs' graph: a numeric start for an NLP
     that takes the steady states as its variables, at a fraction of the unrolled outputs' build.
     """
-    p, pargs = _symbols(len(setup.tyres))
+    p, pargs = _symbols(len(setup.tyres), setup)
     V, value = ca.SX.sym("V"), ca.SX.sym("value")
     z = unknowns(kind, *solve(p, setup, kind, value, V, schedule))
-    return ca.Function(f"branch_{kind}", pargs + [V, value], [z], list(P_FIELDS) + ["speed", "value"], ["z"])
+    return ca.Function(f"branch_{kind}", pargs + [V, value], [z], list(fields(setup)) + ["speed", "value"], ["z"])
 
 
 def equations(p, setup, kind, value, speed, delta, beta, yaw_rate):
@@ -167,11 +180,11 @@ def equations(p, setup, kind, value, speed, delta, beta, yaw_rate):
 
 def residual_norm(p, setup, kind, value, speed, delta, beta, yaw_rate):
     """max |r| (relative to M g) at the solution: the convergence check."""
-    return _functions(setup, kind)[1](unknowns(kind, delta, beta, yaw_rate), 1.0, *_args(p), speed, value)
+    return _functions(setup, kind)[1](unknowns(kind, delta, beta, yaw_rate), 1.0, *_args(p, setup), speed, value)
 
 
 def existence_margin(p, setup, kind, value, speed, delta, beta, yaw_rate):
-    return _functions(setup, kind)[2](unknowns(kind, delta, beta, yaw_rate), 1.0, *_args(p), speed, value)
+    return _functions(setup, kind)[2](unknowns(kind, delta, beta, yaw_rate), 1.0, *_args(p, setup), speed, value)
 
 
 def local_stiffness(p, setup, alpha, a_y):

@@ -208,17 +208,35 @@ def model_function(n_axles_or_setup, kind: str, schedule: str = "robust") -> ca.
     """
     setup = n_axles_or_setup if isinstance(n_axles_or_setup, ax.TyreSetup) else linear_setup(n_axles_or_setup)
     n_axles = len(setup.tyres)
-    sym = {name: ca.SX.sym(name, n_axles) for name in PARAM_INPUTS[:4]}
-    sym.update({name: ca.SX.sym(name) for name in PARAM_INPUTS[4:] + INPUTS[len(PARAM_INPUTS):]})
-    p = VehicleParams(**{k: sym[k] for k in PARAM_INPUTS})
+    sym, p = _symbols(setup)
     out = outputs(p, kind, sym["value"], sym["speed"], sym["abrasion"], sym["distance"], setup, schedule)
+    names = inputs_of(setup)
     return ca.Function(
         f"steady_state_{kind}_{n_axles}",
-        [sym[k] for k in INPUTS],
+        [sym[k] for k in names],
         [out[k] for k in OUTPUTS],
-        [("steer_gain" if k == "steer" else k) for k in INPUTS],  # "steer" names the output
+        [("steer_gain" if k == "steer" else k) for k in names],  # "steer" names the output
         list(OUTPUTS),
     )
+
+
+def inputs_of(setup) -> tuple:
+    """INPUTS, and after them the two-track model's design columns (ackermann, twin_spacing)."""
+    return INPUTS + (nonlinear.TWO_TRACK_FIELDS if setup.two_track else ())
+
+
+def _symbols(setup):
+    n_axles = len(setup.tyres)
+    extra = nonlinear.TWO_TRACK_FIELDS if setup.two_track else ()
+    sym = {name: ca.SX.sym(name, n_axles) for name in PARAM_INPUTS[:4] + extra}
+    sym.update({name: ca.SX.sym(name) for name in PARAM_INPUTS[4:] + INPUTS[len(PARAM_INPUTS):]})
+    p = VehicleParams(**{k: sym[k] for k in PARAM_INPUTS + extra})
+    return sym, p
+
+
+def two_track_args(p, setup) -> list:
+    """``p``'s two-track design columns (the setup's where it has none); nothing on other models."""
+    return nonlinear._args(p, setup)[len(PARAM_INPUTS):]
 
 
 def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=1.0, setup: ax.TyreSetup | None = None) -> dict:
@@ -230,7 +248,7 @@ def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=
     n = p.x.shape[0]
     f = model_function(setup or n, kind).map(len(speeds))
     args = [getattr(p, k) for k in PARAM_INPUTS] + [ca.DM(list(speeds)).T, value, abrasion, distance]
-    res = f(*args)
+    res = f(*args, *two_track_args(p, setup or linear_setup(n)))
     return dict(zip(OUTPUTS, res))
 
 
@@ -243,10 +261,8 @@ def state_function(setup: ax.TyreSetup, kind: str) -> ca.Function:
     of a saturating-tyre vehicle: what an NLP with the steady states as variables needs (its
     objective, equilibrium equations and friction constraints), as ``outputs_at`` gives them."""
     n_axles = len(setup.tyres)
-    sym = {name: ca.SX.sym(name, n_axles) for name in PARAM_INPUTS[:4]}
-    sym.update({name: ca.SX.sym(name) for name in PARAM_INPUTS[4:] + INPUTS[len(PARAM_INPUTS):]})
+    sym, p = _symbols(setup)
     z = ca.SX.sym("z", 2)
-    p = VehicleParams(**{k: sym[k] for k in PARAM_INPUTS})
     V, value = sym["speed"], sym["value"]
     delta, beta, yaw = nonlinear.states(kind, z, 1.0, V, value)
     state = _state(p, setup, kind, value, V, delta, beta, yaw)
@@ -271,7 +287,7 @@ def state_function(setup: ax.TyreSetup, kind: str) -> ca.Function:
     }
     # the equations, the existence margin and the wear each compute the axle forces: merged once here,
     # every NLP that maps this function over its speeds is that much smaller (and so its derivatives)
-    return ca.Function(f"state_outputs_{kind}_{n_axles}", [z] + [sym[k] for k in INPUTS],
+    return ca.Function(f"state_outputs_{kind}_{n_axles}", [z] + [sym[k] for k in inputs_of(setup)],
                        ca.cse([out[k] for k in STATE_OUTPUTS]))
 
 
@@ -281,7 +297,7 @@ def state_evaluate(p: VehicleParams, kind: str, value, speeds, z, abrasion=1.0, 
     setup = setup or linear_setup(p.x.shape[0])
     f = state_function(setup, kind).map(len(speeds))
     args = [z] + [getattr(p, k) for k in PARAM_INPUTS] + [ca.DM(list(speeds)).T, value, abrasion, distance]
-    return dict(zip(STATE_OUTPUTS, f(*args)))
+    return dict(zip(STATE_OUTPUTS, f(*args, *two_track_args(p, setup))))
 
 
 def vehicle_outputs(vehicle, kind: str, value, speeds, abrasion=1.0, distance=1.0) -> dict:

@@ -154,6 +154,9 @@ class VehicleParams:
     mass: ca.GenericMatrixCommon
     yaw_inertia: ca.GenericMatrixCommon
     reference_load: ca.GenericMatrixCommon
+    # two-track design columns (None: the setup's constants, models.kinematics)
+    ackermann: ca.GenericMatrixCommon | None = None
+    twin_spacing: ca.GenericMatrixCommon | None = None
 
 
 def two_axle_loads(mass: float, x_front: float, x_rear: float) -> tuple[float, float]:

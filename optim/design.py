@@ -8,6 +8,8 @@ stiffnesses are not changed by load changes (only by stiffness variables).
 """
 from __future__ import annotations
 
+from dataclasses import replace
+
 import casadi as ca
 import numpy as np
 
@@ -36,6 +38,10 @@ def design_params(vehicle, variables, d, base: VehicleParams | None = None) -> V
     """
     base = vehicle.params() if base is None else base
     cols = {k: ca.SX(getattr(base, k)) for k in ("x", "cornering_stiffness", "steer")}
+    if vehicle.model == "two_track":  # its design columns (the vehicle's numbers, unless base gives symbols)
+        setup = vehicle.tyre_setup()
+        for k in ("ackermann", "twin_spacing"):
+            cols[k] = ca.SX(getattr(base, k) if getattr(base, k) is not None else ca.DM(getattr(setup, k)))
     for i, var in enumerate(variables):
         KINDS[var.kind].apply(cols, d[i], vehicle, var.axle)
     load = ca.SX(base.load)
@@ -56,4 +62,11 @@ def design_function(vehicle, variables) -> ca.Function:
 def vehicle_at(vehicle, variables, values):
     """Numeric ``Vehicle`` at design ``values``; a designed stiffness goes into the axles' tyres."""
     x, C, s, load = (np.array(v).ravel() for v in design_function(vehicle, variables)(np.asarray(values, float)))
-    return with_designed_stiffness(vehicle, vehicle.with_axles(x=x, cornering_stiffness=C, steer=s, load=load))
+    designed = vehicle.with_axles(x=x, cornering_stiffness=C, steer=s, load=load)
+    for var, value in zip(variables, np.asarray(values, float)):  # the two-track columns
+        if getattr(KINDS[var.kind], "COLUMN", None):
+            i = vehicle.index(var.axle)
+            axles = list(designed.axles)
+            axles[i] = replace(axles[i], **{KINDS[var.kind].COLUMN: float(value)})
+            designed = replace(designed, axles=tuple(axles))
+    return with_designed_stiffness(vehicle, designed)

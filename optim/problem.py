@@ -31,8 +31,9 @@ import casadi as ca
 import numpy as np
 
 from models import nonlinear
+from models.nonlinear import TWO_TRACK_FIELDS as TWO_TRACK_COLUMNS
 from models.single_track import stiffness_moments
-from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate
+from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate, two_track_args
 from models.vehicle import VehicleParams
 from optim.design import baseline_values, design_params, initial_values
 from optim.metrics import METRICS
@@ -107,6 +108,11 @@ def graph_key(study, kind: str, measure: str, setup=None) -> tuple:
             setup or study.vehicle.tyre_setup(), kind, measure)
 
 
+def vehicle_inputs(setup) -> tuple:
+    """The graph's vehicle inputs: VEHICLE_INPUTS, and the two-track model's design columns."""
+    return VEHICLE_INPUTS + (TWO_TRACK_COLUMNS if setup.two_track else ())
+
+
 def _input_name(key: str) -> str:
     return "steer_gain" if key == "steer" else key  # "steer" names the output (the steering input)
 
@@ -122,6 +128,7 @@ class Graph:
     speeds: tuple
     objective: object  # the resolved Objective (axles, speed weights)
     constraints: tuple  # the study's Constraint list, in the order of the ``metrics`` output
+    setup: object = None  # its TyreSetup (the two-track model's design columns are inputs too)
 
     @classmethod
     def build(cls, study, kind: str, measure: str, setup=None) -> Graph:
@@ -146,12 +153,14 @@ class Graph:
     @classmethod
     def _build(cls, study, kind: str, measure: str, setup=None) -> Graph:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
-        sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4]}
+        setup = setup or study.vehicle.tyre_setup()
+        columns = vehicle_inputs(setup)
+        sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4] + columns[len(VEHICLE_INPUTS):]}
         sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:]})
         sym["value"] = ca.SX.sym("value", 1, len(speeds))
         sym["abrasion"], sym["distance"] = ca.SX.sym("abrasion"), ca.SX.sym("distance")
-        p = VehicleParams(**{k: sym[k] for k in VEHICLE_INPUTS})
-        out = dict(evaluate(p, kind, sym["value"], speeds, sym["abrasion"], sym["distance"], setup or study.vehicle.tyre_setup()))
+        p = VehicleParams(**{k: sym[k] for k in columns})
+        out = dict(evaluate(p, kind, sym["value"], speeds, sym["abrasion"], sym["distance"], setup))
         out["axle_wear"] = ca.mtimes(out["wear"], ca.DM(list(study.objective.speed_weights)))
         out["objective"] = MEASURES[measure].value(axle_wear_sums(out["wear"], study.objective))
         out["yaw_rate_gain"] = ca.horzcat(*[METRICS["yaw_rate_gain"].value(p, v) for v in speeds])
@@ -160,16 +169,18 @@ class Graph:
         C0, C1, _, D0, D1 = stiffness_moments(p)
         out["authority"] = C0 * D1 - C1 * D0  # > 0: steering turns the vehicle the way it is steered
         out["metrics"] = ca.vertcat(*[metric_expr(p, c.metric, c.speed) for c in study.constraints]) if study.constraints else ca.SX(0, 1)
-        names_in = list(VEHICLE_INPUTS + MANEUVER_INPUTS)
+        names_in = list(columns + MANEUVER_INPUTS)
         names_out = list(OUTPUTS + ("axle_wear",) + PER_SPEED + SCALARS + ("metrics",))
         f = ca.Function(f"study_{kind}_{measure}", [sym[k] for k in names_in], [out[k] for k in names_out],
                         [_input_name(k) for k in names_in], names_out)
-        return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints))
+        return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints), setup)
 
     def __call__(self, p: VehicleParams, value, abrasion=1.0, distance=1.0) -> dict:
         """Outputs at vehicle ``p`` (numbers or casadi symbols); ``value`` one number or one per speed."""
         value = ca.repmat(value, 1, len(self.speeds)) if ca.SX(value).numel() == 1 else value
         args = {_input_name(k): getattr(p, k) for k in VEHICLE_INPUTS}
+        if self.setup is not None and self.setup.two_track:
+            args.update(zip(TWO_TRACK_COLUMNS, two_track_args(p, self.setup)))
         args.update(value=value, abrasion=abrasion, distance=distance)
         return self.function.call(args)
 
@@ -533,7 +544,7 @@ def branch_start(study, maneuver) -> ca.Function:
     setup, n = study.vehicle.tyre_setup(), len(maneuver.speeds)
     d = ca.SX.sym("d", len(study.variables))
     p = design_params(study.vehicle, study.variables, d)
-    design = ca.Function("designed_vehicle", [d], [getattr(p, k) for k in VEHICLE_INPUTS])
+    design = ca.Function("designed_vehicle", [d], [getattr(p, k) for k in vehicle_inputs(setup)])
     dm = ca.MX.sym("d", d.numel())
     value = ca.DM(maneuver.value)
     value = ca.repmat(value, 1, n) if value.numel() == 1 else ca.reshape(value, 1, n)

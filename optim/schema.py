@@ -57,6 +57,8 @@ RANGES = {
     "cg_height": (0.0, 20.0, "m"),
     "mu": (0.0, 5.0, "-"),  # open below
     "share": (0.0, 1.0, "-"),  # roll_stiffness_share
+    "ackermann": (0.0, 1.0, "-"),  # the design variable: an Ackermann fraction
+    "twin_spacing": (0.0, 10.0, "m"),
 }
 # count-type settings: the most a study may ask for (memory and time are then checked by optim.limits)
 MAX = {
@@ -264,7 +266,8 @@ class ManeuverSpec(Strict):
         return self
 
 
-VariableName = Literal["steer", "Ld", "Lt", "tandem_shift", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale", "cg_shift"]
+VariableName = Literal["steer", "Ld", "Lt", "tandem_shift", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale", "cg_shift",
+                       "ackermann", "twin_spacing"]
 
 
 class VariableSpec(Strict):

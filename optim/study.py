@@ -272,6 +272,19 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
     return vehicle
 
 
+def _two_track_bounds(var, vehicle) -> list[str]:
+    """An Ackermann fraction stays in [0, 1], a twin spacing below the axle's track."""
+    if vehicle is None or var.axle not in vehicle.axle_names:
+        return []
+    lo, hi = var.bounds
+    if var.name == "ackermann" and (lo < 0 or hi > 1):
+        return [f"an Ackermann fraction lies in [0, 1] (got [{lo:g}, {hi:g}])"]
+    track = vehicle.axles[vehicle.index(var.axle)].track_width
+    if var.name == "twin_spacing" and track is not None and hi >= track:
+        return [f"twin spacing up to {hi:g} m is not narrower than the track {track:g} m"]
+    return []
+
+
 def _check_two_track(vehicle: Vehicle, v: VehicleSpec, errors) -> None:
     """The two-track model's geometry: a track on every axle, twins narrower than their track, an
     Ackermann axle off its reference line; and no two-track keys on the single-track model."""
@@ -427,6 +440,7 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
         for i, var in enumerate(spec.design.variables):
             for where, msg in variable_rules(var.name, var.axle, vehicle, lower=var.bounds[0]):  # the kind's own rules
                 errors.append((("design", "variables", i, where), msg))
+            errors += [(("design", "variables", i, "bounds"), msg) for msg in _two_track_bounds(var, vehicle)]
             variables.append(Variable(var.name, var.axle, tuple(var.bounds), var.initial))
         labels = [v.label for v in variables]
         for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):

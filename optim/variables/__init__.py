@@ -13,6 +13,7 @@ from __future__ import annotations
 from typing import Protocol
 
 from optim.variables import (
+    ackermann,
     cg_shift,
     cornering_stiffness,
     cornering_stiffness_scale,
@@ -20,6 +21,7 @@ from optim.variables import (
     lt,
     steer,
     tandem_shift,
+    twin_spacing,
     wheelbase_scale,
 )
 
@@ -48,7 +50,10 @@ KINDS: dict[str, DesignVariable] = {
     "cornering_stiffness_scale": cornering_stiffness_scale,
     "wheelbase_scale": wheelbase_scale,
     "cg_shift": cg_shift,
+    "ackermann": ackermann,
+    "twin_spacing": twin_spacing,
 }
+TWO_TRACK_KINDS = tuple(k for k, m in KINDS.items() if getattr(m, "COLUMN", None))  # set a two-track column
 
 
 def check(name: str, axle: str | None, vehicle, lower: float | None = None, scale: float | None = None) -> list:
@@ -68,6 +73,14 @@ def check(name: str, axle: str | None, vehicle, lower: float | None = None, scal
     if vehicle is not None and vehicle.n_axles < kind.MIN_AXLES:
         errors.append(("name", f"'{name}' needs {kind.MIN_AXLES} or more axles (the vehicle has {vehicle.n_axles})"))
         return errors
+    if name in TWO_TRACK_KINDS and vehicle is not None:
+        a = vehicle.axles[vehicle.index(axle)]
+        if vehicle.model != "two_track":
+            return [("name", f"'{name}' acts on the two-track model only (vehicle.model: two_track)")]
+        if name == "ackermann" and a.steer == 0:
+            return [("axle", f"axle '{axle}' is not steered: it has no Ackermann angle")]
+        if name == "twin_spacing" and not a.twin_spacing:
+            return [("axle", f"axle '{axle}' has no twin_spacing to vary (a twin axle, tyres: 4, with twin_spacing)")]
     if kind.POSITIVE and lower is not None and lower <= 0:
         errors.append(("bounds", f"'{name}' must stay positive: {lower:g} <= 0"))
     if scale is not None and vehicle is not None and kind.baseline(vehicle, axle) == 0:

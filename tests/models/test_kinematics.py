@@ -274,7 +274,8 @@ def test_twin_scrub_of_one_axle_on_a_circle_by_hand():
 
 @pytest.mark.parametrize("tyres", ["linear", "magic_formula"])
 def test_derivatives_through_the_two_track_model(tyres):
-    """d(wear + scrub)/d(x, steer gain) of the two-track steady state (Ackermann, twins) against central differences."""
+    """d(wear + scrub)/d(x, steer gain, Ackermann fraction, twin spacing) of the two-track steady state
+    against central differences."""
     vehicle = heavy_passenger_vehicle()
     vehicle = truck_tyres(vehicle) if tyres == "magic_formula" else vehicle
     vehicle = two_track(replace(vehicle, cg_height=1.0), track=2.0, ackermann=[1.0, 0.5, 0.0, 0.0],
@@ -282,19 +283,21 @@ def test_derivatives_through_the_two_track_model(tyres):
     f = model_function(vehicle.tyre_setup(), "fixed_path")
     p = vehicle.params()
     base = [p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load]
-    x, s = ca.SX.sym("x", 4), ca.SX.sym("s", 4)
-    res = f(x, base[1], s, *base[3:], 3.0, 15.0, 1.0, 1.0)
+    v = ca.SX.sym("v", 16)  # x, steer gains, Ackermann fractions, twin spacings
+    res = f(v[:4], base[1], v[4:8], *base[3:], 3.0, 15.0, 1.0, 1.0, v[8:12], v[12:])
     value = ca.sum1(res[OUTPUTS.index("wear")]) + ca.sum1(res[OUTPUTS.index("longitudinal_work")])
-    total = ca.Function("total", [x, s], [value])
-    grad = ca.Function("grad", [x, s], [ca.jacobian(value, ca.vertcat(x, s))])
-    x0, s0 = np.array(p.x).ravel(), np.array(p.steer).ravel()
-    g = np.array(grad(x0, s0)).ravel()
+    total = ca.Function("total", [v], [value])
+    grad = ca.Function("grad", [v], [ca.jacobian(value, v)])
+    setup = vehicle.tyre_setup()
+    v0 = np.concatenate([np.array(p.x).ravel(), np.array(p.steer).ravel(), setup.ackermann, setup.twin_spacing])
+    g = np.array(grad(v0)).ravel()
     h = 1e-6
-    for j in range(8):
-        e = np.zeros(8)
+    for j in [0, 1, 2, 3, 4, 5, 8, 9, 14, 15]:  # the columns that act (gains of the unsteered axles do not)
+        e = np.zeros(16)
         e[j] = h
-        fd = (float(total(x0 + e[:4], s0 + e[4:])) - float(total(x0 - e[:4], s0 - e[4:]))) / (2 * h)
-        assert g[j] == pytest.approx(fd, rel=1e-5, abs=1e-6 * abs(float(total(x0, s0))))
+        fd = (float(total(v0 + e)) - float(total(v0 - e))) / (2 * h)
+        assert g[j] == pytest.approx(fd, rel=1e-5, abs=1e-6 * abs(float(total(v0)))), j
+        assert g[j] != 0.0, j
 
 
 @pytest.mark.parametrize("model", ["single_track", "two_track"])

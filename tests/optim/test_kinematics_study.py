@@ -147,6 +147,14 @@ def test_two_track_results_per_wheel(tmp_path):
     (TWO_TRACK.replace("model: two_track", "model: two_track\n  kinematics: small_angle") + CIRCLE, "vehicle.kinematics"),
     (TWO_TRACK.replace("  model: two_track\n", "") + CIRCLE, "act on model two_track only"),
     (ROUTE, "vehicle.kinematics: kind route needs kinematics small_angle"),
+    (TWO_TRACK + CIRCLE + "design:\n  variables:\n    - {name: ackermann, axle: front1, bounds: [0.0, 1.2]}\n",
+     "design.variables[0]: 1.2 - lies outside the physical range [0, 1]"),
+    (TWO_TRACK + CIRCLE + "design:\n  variables:\n    - {name: ackermann, axle: rear1, bounds: [0.0, 1.0]}\n",
+     "axle 'rear1' is not steered"),
+    (TWO_TRACK + CIRCLE + "design:\n  variables:\n    - {name: twin_spacing, axle: rear1, bounds: [0.2, 1.9]}\n",
+     "twin spacing up to 1.9 m is not narrower than the track 1.82 m"),
+    ("vehicle: {preset: truck_8x4_laden}\n" + CIRCLE + "design:\n  variables:\n    - {name: ackermann, axle: front1, bounds: [0, 1]}\n",
+     "acts on the two-track model only"),
 ])
 def test_bad_kinematics_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, needle):
     from optim.run import main
@@ -159,3 +167,30 @@ def test_bad_kinematics_is_one_line_exit_2_nothing_written(tmp_path, capsys, tex
     assert len(lines) == 1 and "Traceback" not in err, err
     assert needle in lines[0]
     assert not out.exists()
+
+
+@pytest.mark.parametrize("variable, bounds", [("ackermann", (0.0, 1.0)), ("twin_spacing", (0.2, 0.5))])
+def test_ipopt_on_two_track_design_variables_matches_a_scan(variable, bounds):
+    """The Ackermann fraction of the first axle and the twin spacing of the first rear axle as design
+    variables of the two-track model: IPOPT's optimum against a scan of the unrolled-Newton objective."""
+    from models.presets import truck_8x4_laden
+
+    base = truck_8x4_laden()
+    axles = [replace(a, ackermann=0.5 if a.name == "front1" else 0.0, twin_spacing=0.35 if a.tyres == 4 else None)
+             for a in base.axles]
+    veh = replace(base, kinematics="exact", model="two_track", axles=tuple(axles))
+    speeds = tuple(v / 3.6 for v in (3, 7, 12))
+    axle = "front1" if variable == "ackermann" else "rear1"
+    st = Study(name="t", description="", vehicle=veh, maneuver=Maneuver("fixed_path", speeds, None, 15.0),
+               objective=Objective("total", (0, 1, 2, 3), (1.0,) * len(speeds)),
+               variables=(Variable(variable, axle, bounds),), constraints=())
+    pr = build_problem(st)
+    assert pr.saturating
+    res = solve(pr)
+    assert res.success, res.status
+    f = pr.objective_function()
+    grid = np.linspace(*bounds, 301)
+    values = np.array([float(f(g)) for g in grid])
+    assert res.fun <= values.min() * (1 + 1e-9)
+    assert res.x[0] == pytest.approx(grid[int(np.argmin(values))], abs=2 * (bounds[1] - bounds[0]) / 300)
+    assert values.max() > values.min() * (1 + 1e-6)  # the variable acts on the objective

@@ -6,6 +6,7 @@ objective measures (``optim.objectives.MEASURES``): each test is parametrised
 over all entries, so a new entry is checked the moment it is registered.
 """
 import math
+from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -21,19 +22,31 @@ from optim.errors import StudyError
 from optim.metrics import METRICS
 from optim.objectives import MEASURES
 from optim.pipeline import load_study
-from optim.schema import ConstraintSpec, ManeuverSpec
+from optim.schema import RANGES, ConstraintSpec, ManeuverSpec
 from optim.study import Variable
-from optim.variables import KINDS
+from optim.variables import KINDS, TWO_TRACK_KINDS
 from optim.variables import check as variable_rules
 
 FOUR = heavy_passenger_vehicle()
 TWO = light_commercial_vehicle()
+# the two-track kinds (Ackermann fraction, twin spacing) act on the two-track model, twin spacing on a twin axle
+TWIN = {"rear1": {"twin_spacing": 0.35}, "rear2": {"twin_spacing": 0.35}}
+FOUR_TWO_TRACK = replace(FOUR, kinematics="exact", model="two_track",
+                         axles=tuple(replace(a, twin_spacing=TWIN.get(a.name, {}).get("twin_spacing")) for a in FOUR.axles))
+
+
+def vehicle_for(name):
+    """(Vehicle, study vehicle block, axle) on which kind ``name`` applies."""
+    if name in TWO_TRACK_KINDS:
+        block = {"preset": "heavy_passenger_vehicle", "model": "two_track", "axle_overrides": TWIN}
+        return FOUR_TWO_TRACK, block, "rear1" if name == "twin_spacing" else "front2"
+    return FOUR, "heavy_passenger_vehicle", "front2"
 
 
 def study_file(tmp_path, variable: dict, vehicle="heavy_passenger_vehicle") -> str:
     data = {
         "study": "registry",
-        "vehicle": {"preset": vehicle},
+        "vehicle": vehicle if isinstance(vehicle, dict) else {"preset": vehicle},
         "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [20, 60]},
         "design": {"variables": [variable]},
     }
@@ -50,18 +63,20 @@ def errors_of(path) -> list[str]:
     return []
 
 
-def sensible_bounds(name, vehicle):
-    base = KINDS[name].baseline(vehicle, vehicle.axle_names[1] if KINDS[name].NEEDS_AXLE else None)
-    return [0.5 * base, 1.5 * base] if base > 0 else [-0.2, 0.2]
+def sensible_bounds(name, vehicle, axle=None):
+    base = KINDS[name].baseline(vehicle, (axle or vehicle.axle_names[1]) if KINDS[name].NEEDS_AXLE else None)
+    lo = RANGES[name][0] if name in RANGES else -math.inf
+    return [0.5 * base, 1.5 * base] if base > 0 else [max(-0.2, lo), 0.2]
 
 
 # ---------------------------------------------------------------- design variables
 @pytest.mark.parametrize("name", sorted(KINDS))
 def test_variable_kind_axle_rule_is_enforced(tmp_path, name):
     kind = KINDS[name]
-    bounds = sensible_bounds(name, FOUR)
-    with_axle = errors_of(study_file(tmp_path, {"name": name, "axle": "front2", "bounds": bounds}))
-    without = errors_of(study_file(tmp_path, {"name": name, "bounds": bounds}))
+    vehicle, block, axle = vehicle_for(name)
+    bounds = sensible_bounds(name, vehicle, axle)
+    with_axle = errors_of(study_file(tmp_path, {"name": name, "axle": axle, "bounds": bounds}, block))
+    without = errors_of(study_file(tmp_path, {"name": name, "bounds": bounds}, block))
     if kind.NEEDS_AXLE:
         assert with_axle == [] and any("design.variables[0].axle" in m and "needs an axle" in m for m in without), without
     else:
@@ -71,13 +86,15 @@ def test_variable_kind_axle_rule_is_enforced(tmp_path, name):
 @pytest.mark.parametrize("name", sorted(KINDS))
 def test_variable_kind_positivity_rule_is_enforced(tmp_path, name):
     kind = KINDS[name]
-    axle = "front2" if kind.NEEDS_AXLE else None
-    rule = [m for where, m in variable_rules(name, axle, FOUR, lower=-0.5) if where == "bounds"]
+    vehicle, block, axle = vehicle_for(name)
+    axle = axle if kind.NEEDS_AXLE else None
+    rule = [m for where, m in variable_rules(name, axle, vehicle, lower=-0.5) if where == "bounds"]
     assert bool(rule) == kind.POSITIVE and all("must stay positive" in m for m in rule)
     # through a study file: refused at the variable (by this rule, or already by the schema's physical range)
     var = {"name": name, "bounds": [-0.5, 2.0]} | ({"axle": axle} if axle else {})
-    msgs = errors_of(study_file(tmp_path, var))
-    assert bool(msgs) == kind.POSITIVE and all("design.variables[0]" in m for m in msgs), msgs
+    msgs = errors_of(study_file(tmp_path, var, block))
+    refused = kind.POSITIVE or RANGES[name][0] >= 0  # a quantity that is never negative (an Ackermann fraction)
+    assert bool(msgs) == refused and all("design.variables[0]" in m for m in msgs), msgs
 
 
 @pytest.mark.parametrize("name", sorted(KINDS))
@@ -93,10 +110,11 @@ def test_variable_kind_minimum_axles_is_enforced(tmp_path, name):
 @pytest.mark.parametrize("name", sorted(KINDS))
 def test_variable_kind_baseline_reproduces_the_vehicle(name):
     """At its baseline value a variable leaves every axle as given (positions, tyres, steer, loads)."""
-    axle = "front2" if KINDS[name].NEEDS_AXLE else None
+    vehicle, _, axle = vehicle_for(name)
+    axle = axle if KINDS[name].NEEDS_AXLE else None
     var = Variable(name, axle, (-math.inf, math.inf))
-    moved = vehicle_at(FOUR, [var], [KINDS[name].baseline(FOUR, axle)])
-    for a, b in zip(FOUR.axles, moved.axles):
+    moved = vehicle_at(vehicle, [var], [KINDS[name].baseline(vehicle, axle)])
+    for a, b in zip(vehicle.axles, moved.axles):
         for key in ("x", "cornering_stiffness", "steer", "load"):
             assert getattr(b, key) == pytest.approx(getattr(a, key), rel=1e-12, abs=1e-12), (name, key)
 
@@ -105,17 +123,21 @@ def test_variable_kind_baseline_reproduces_the_vehicle(name):
 def test_variable_kind_geometric_and_axle_parameter_are_what_it_moves(name):
     """GEOMETRIC kinds move axles and nothing else of the axle; AXLE_PARAMETER kinds set exactly that column."""
     kind = KINDS[name]
-    axle = "front2" if kind.NEEDS_AXLE else None
-    base = kind.baseline(FOUR, axle)
+    vehicle, _, axle = vehicle_for(name)
+    axle = axle if kind.NEEDS_AXLE else None
+    base = kind.baseline(vehicle, axle)
     value = base * 1.1 if base else 0.1
-    p0 = FOUR.params()
-    p = design_params(FOUR, [Variable(name, axle, (-math.inf, math.inf))], ca.DM([value]))
+    p0 = vehicle.params()
+    p = design_params(vehicle, [Variable(name, axle, (-math.inf, math.inf))], ca.DM([value]))
     changed = {key for key in ("x", "cornering_stiffness", "steer")
                if not np.allclose(np.array(ca.evalf(getattr(p, key))).ravel(), np.array(getattr(p0, key)).ravel(), rtol=1e-12)}
     assert ("x" in changed) == kind.GEOMETRIC
     if kind.AXLE_PARAMETER:
         assert changed == {kind.AXLE_PARAMETER}
         assert float(ca.evalf(getattr(p, kind.AXLE_PARAMETER)[FOUR.index(axle)])) == pytest.approx(value)
+    if getattr(kind, "COLUMN", None):  # a two-track kind sets its own column and nothing else
+        assert not changed
+        assert float(ca.evalf(getattr(p, kind.COLUMN)[vehicle.index(axle)])) == pytest.approx(value)
     assert kind.UNIT
 
 
