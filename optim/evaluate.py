@@ -128,4 +128,4 @@ def _numeric(p):
 
     import casadi as ca
 
-    return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p)})
+    return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p) if getattr(p, f.name) is not None})

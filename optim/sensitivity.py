@@ -219,7 +219,7 @@ def build_model(study, params) -> Model:
 def _evalf(p):
     from dataclasses import fields, replace
 
-    return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p)})
+    return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p) if getattr(p, f.name) is not None})
 
 
 # ---------------------------------------------------------------- local
