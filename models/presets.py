@@ -12,10 +12,25 @@ import math
 
 from models.axles import linearised
 from models.tyres.data import TRUCK_315_80R22_5, VAN_225_75R16, shipped
-from models.vehicle import GRAVITY, Axle, Vehicle, load_centre, two_axle_loads
+from models.vehicle import GRAVITY, Axle, Body, Vehicle, load_centre, two_axle_loads
 
 TRACK_SINGLE = 2.04  # m, front track of a heavy truck/bus on 315/80R22.5 singles (estimate; EU width limit 2.55 m)
 TRACK_TWIN = 1.82  # m, centre-to-centre of a twin-tyre pair's two sides (estimate)
+TWIN_SPACING = 0.35  # m between the two tyres of a 315/80R22.5 twin (estimate: 0.315 m section width plus the gap)
+LOCK_MAN_1 = 39.0  # deg, inner wheel of axle 1: MAN 10t of Project Chrono (MAN_5t_RotaryArm.cpp)
+LOCK_MAN_2 = 28.37  # deg, inner wheel of axle 2: MAN 10t of Project Chrono (MAN_10t_RotaryArm2.cpp)
+LOCK_COACH_1 = 50.0  # deg (estimate: buses lock their inner front wheel at 45-55 deg)
+LOCK_COACH_2 = 36.35  # deg (estimate: 50 deg times the MAN 10t's ratio of axle-2 to axle-1 limits, 28.37/39.0)
+LOCK_TRUCK_FRONT = 45.0  # deg (estimate: trucks and buses lock their inner front wheel at 45-55 deg)
+LOCK_TAG = 20.0  # deg (estimate: a steered tag axle turns far less than the front axle; 15-25 deg)
+LOCK_VAN = 38.0  # deg (estimate for a light commercial vehicle's inner front wheel, 35-40 deg)
+BODY_WIDTH = 2.55  # m: the EU maximum width of a motor vehicle (Council Directive 96/53/EC, Annex I, 1.2)
+# Bodies [m]: length, width, front overhang ahead of axle 1 (each an estimate; the width the EU limit)
+BODY_8X4 = Body(10.0, BODY_WIDTH, 1.45)  # estimate: 8x4 cab-over rigid (tipper, mixer), 1.55 m rear overhang
+BODY_COACH = Body(12.0, BODY_WIDTH, 2.5)  # estimate: twin-steer coach body on the 7.0 m axle spread, 2.5 m rear overhang
+BODY_6X2 = Body(10.0, BODY_WIDTH, 1.45)  # estimate: 6x2 rigid with a 3.3 m rear overhang behind the tag axle
+# The paper's presets have no body (their reports stay as the paper's were built); a study gives one:
+BODY_VAN = Body(4.36, 1.94, 0.93)  # estimate: UAZ-452 class van, 2.30 m wheelbase (not attached to the preset)
 
 
 def pac2002_cornering_stiffness(fz: float, pky1: float, pky2: float, fnomin: float) -> float:
@@ -52,6 +67,8 @@ def light_commercial_vehicle() -> Vehicle:
       more than about mu*g = 9.8 m/s^2 is refused when it loads.
     - track width 1.45 m (estimate for the UAZ-452 class); CG height 0: the
       paper neglects load transfer.
+    - front lock 38 deg at the inner wheel (estimate, ``LOCK_VAN``); no body (the
+      paper's preset; ``BODY_VAN`` is an estimate a study may give as ``vehicle.body``).
     """
     mass, a, b = 2321.0, 1.204, 1.096
     f_front, f_rear = two_axle_loads(mass, a, -b)
@@ -63,7 +80,7 @@ def light_commercial_vehicle() -> Vehicle:
         yaw_inertia=2761.0,
         axles=(
             Axle("front", a, 2 * pac2002_cornering_stiffness(f_front / 2, **tyre), f_front, 1.0,
-                 tyres=2, track_width=1.45, tyre=linearised(mf, f_front, 2)),
+                 tyres=2, track_width=1.45, tyre=linearised(mf, f_front, 2), max_steer_deg=LOCK_VAN),
             Axle("rear", -b, 2 * pac2002_cornering_stiffness(f_rear / 2, **tyre), f_rear, 0.0,
                  tyres=2, track_width=1.45, tyre=linearised(mf, f_rear, 2)),
         ),
@@ -102,6 +119,8 @@ def heavy_passenger_vehicle() -> Vehicle:
     - steering relation kinematic, turn centre on the tandem's centre line
       (``kinematic_steer_gain``): s_2 = 0.6937 (the MAN steer limits' ratio,
       28.37/39.0 = 0.727, is close).
+    - locks 39.0 / 28.37 deg (the MAN 10t's steer limits, Chrono); twin spacing 0.35 m
+      (estimate); no body (the paper's preset).
     """
     mass = 26000.0
     positions = [0.0, -1.93, -5.60, -7.00]
@@ -114,27 +133,29 @@ def heavy_passenger_vehicle() -> Vehicle:
     s2 = kinematic_steer_gain(x[0], x[1], (x[2] + x[3]) / 2)
     mf = shipped(TRUCK_315_80R22_5)
     front = dict(tyres=2, track_width=TRACK_SINGLE, tyre=linearised(mf, axle_load, 2))
-    rear = dict(tyres=4, track_width=TRACK_TWIN, tyre=linearised(mf, axle_load, 4))
+    rear = dict(tyres=4, track_width=TRACK_TWIN, tyre=linearised(mf, axle_load, 4), twin_spacing=TWIN_SPACING)
     return Vehicle(
         name="heavy_passenger_vehicle",
         mass=mass,
         yaw_inertia=3.0e5,
         axles=(
-            Axle("front1", x[0], c_front, axle_load, 1.0, **front),
-            Axle("front2", x[1], c_front, axle_load, s2, **front),
+            Axle("front1", x[0], c_front, axle_load, 1.0, **front, max_steer_deg=LOCK_MAN_1),
+            Axle("front2", x[1], c_front, axle_load, s2, **front, max_steer_deg=LOCK_MAN_2),
             Axle("rear1", x[2], c_rear, axle_load, 0.0, **rear),
             Axle("rear2", x[3], c_rear, axle_load, 0.0, **rear),
         ),
     )
 
 
-def _four_axle(name, mass, yaw_inertia, positions, loads_t, cg_height, tyre_model="linear") -> Vehicle:
+def _four_axle(name, mass, yaw_inertia, positions, loads_t, cg_height, tyre_model="linear", body=BODY_8X4,
+               locks=(LOCK_MAN_1, LOCK_MAN_2)) -> Vehicle:
     """Two steered front axles on 315/80R22.5 singles, a twin-tyre tandem; CG at the loads' centre.
 
     Axle positions from axle 1; loads [t]; steer of axle 2 kinematic (turn
     centre on the tandem's centre line). Tyres from the shipped truck file:
     linearised at each static load (tyre_model linear, mu = PDY1) or on the
-    Magic Formula itself.
+    Magic Formula itself. Locks of the steered axles (default 39.0 / 28.37 deg, the MAN 10t's of
+    Chrono), twin spacing 0.35 m and the body (estimates).
     """
     loads = [t * 1000 * GRAVITY for t in loads_t]
     x_cg = load_centre(positions, loads)
@@ -142,11 +163,14 @@ def _four_axle(name, mass, yaw_inertia, positions, loads_t, cg_height, tyre_mode
     s2 = kinematic_steer_gain(x[0], x[1], (x[2] + x[3]) / 2)
     mf = shipped(TRUCK_315_80R22_5)
     axles = []
-    for axle_name, xi, load, n, steer in zip(("front1", "front2", "rear1", "rear2"), x, loads, (2, 2, 4, 4), (1.0, s2, 0.0, 0.0)):
+    locks = tuple(locks) + (None, None)
+    for axle_name, xi, load, n, steer, lock in zip(("front1", "front2", "rear1", "rear2"), x, loads, (2, 2, 4, 4),
+                                                   (1.0, s2, 0.0, 0.0), locks):
         tyre = linearised(mf, load, n) if tyre_model == "linear" else mf
         axles.append(Axle(axle_name, xi, n * float(mf.cornering_stiffness(load / n)), load, steer, tyres=n,
-                          track_width=TRACK_SINGLE if n == 2 else TRACK_TWIN, tyre=tyre))
-    return Vehicle(name=name, mass=mass, yaw_inertia=yaw_inertia, axles=tuple(axles), cg_height=cg_height)
+                          track_width=TRACK_SINGLE if n == 2 else TRACK_TWIN, tyre=tyre, max_steer_deg=lock,
+                          twin_spacing=TWIN_SPACING if n == 4 else None))
+    return Vehicle(name=name, mass=mass, yaw_inertia=yaw_inertia, axles=tuple(axles), cg_height=cg_height, body=body)
 
 
 def heavy_passenger_vehicle_unequal() -> Vehicle:
@@ -160,8 +184,12 @@ def heavy_passenger_vehicle_unequal() -> Vehicle:
     - yaw inertia 3.0e5 kg m^2 (estimate, as the equal-load preset).
     - CG height 1.3 m (estimate for a laden coach).
     - tyres 315/80R22.5 (shipped file), singles in front, twins on the tandem.
+    - locks 50 / 36.35 deg (estimates: a bus's 45-55 deg, the second axle by the MAN 10t's
+      ratio of limits); body 12.0 x 2.55 m, 2.5 m front overhang (estimate for a twin-steer
+      coach; the width the EU limit).
     """
-    return _four_axle("heavy_passenger_vehicle_unequal", 26000.0, 3.0e5, [0.0, -1.93, -5.60, -7.00], [5.8, 5.8, 7.2, 7.2], 1.3)
+    return _four_axle("heavy_passenger_vehicle_unequal", 26000.0, 3.0e5, [0.0, -1.93, -5.60, -7.00], [5.8, 5.8, 7.2, 7.2], 1.3,
+                      body=BODY_COACH, locks=(LOCK_COACH_1, LOCK_COACH_2))
 
 
 def truck_8x4_laden() -> Vehicle:
@@ -178,6 +206,8 @@ def truck_8x4_laden() -> Vehicle:
       OpenPBS, scaled up for 32 t over a similar length).
     - CG height 1.6 m (estimate for a laden tipper or mixer body).
     - tyres 315/80R22.5 (shipped file); track 2.04 m singles, 1.82 m twins (estimates).
+    - locks 39.0 / 28.37 deg (MAN 10t, Chrono); twin spacing 0.35 m (estimate); body
+      10.0 x 2.55 m, 1.45 m front overhang (estimate for a cab-over 8x4; the width the EU limit).
     """
     return _four_axle("truck_8x4_laden", 32000.0, 3.5e5, [0.0, -1.93, -5.60, -7.00], [7.5, 7.5, 8.5, 8.5], 1.6)
 
@@ -205,6 +235,8 @@ def nordic_6x2_tag() -> Vehicle:
       axle's line: s_tag = (x_tag - x_drive)/(x_front - x_drive) < 0.
     - tyres 315/80R22.5 (shipped file): singles on the front and tag axles, twins
       on the driven axle; CG height 1.5 m (estimate).
+    - locks 45 deg front, 20 deg tag (estimates); twin spacing 0.35 m (estimate); body
+      10.0 x 2.55 m, 1.45 m front overhang (estimate; the width the EU limit).
     """
     positions, loads_t = [0.0, -3.90, -5.25], [7.5, 11.5, 7.0]
     loads = [t * 1000 * GRAVITY for t in loads_t]
@@ -213,10 +245,12 @@ def nordic_6x2_tag() -> Vehicle:
     s_tag = kinematic_steer_gain(x[0], x[2], x[1])
     mf = shipped(TRUCK_315_80R22_5)
     axles = []
-    for name, xi, load, n, steer in zip(("front", "drive", "tag"), x, loads, (2, 4, 2), (1.0, 0.0, s_tag)):
+    for name, xi, load, n, steer, lock in zip(("front", "drive", "tag"), x, loads, (2, 4, 2), (1.0, 0.0, s_tag),
+                                              (LOCK_TRUCK_FRONT, None, LOCK_TAG)):
         axles.append(Axle(name, xi, n * float(mf.cornering_stiffness(load / n)), load, steer, tyres=n,
-                          track_width=TRACK_SINGLE if n == 2 else TRACK_TWIN, tyre=linearised(mf, load, n)))
-    return Vehicle(name="nordic_6x2_tag", mass=26000.0, yaw_inertia=3.3e5, axles=tuple(axles), cg_height=1.5)
+                          track_width=TRACK_SINGLE if n == 2 else TRACK_TWIN, tyre=linearised(mf, load, n),
+                          max_steer_deg=lock, twin_spacing=TWIN_SPACING if n == 4 else None))
+    return Vehicle(name="nordic_6x2_tag", mass=26000.0, yaw_inertia=3.3e5, axles=tuple(axles), cg_height=1.5, body=BODY_6X2)
 
 
 PRESETS = {

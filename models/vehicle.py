@@ -39,6 +39,18 @@ class Axle:
     tyre: object | None = None
     mu: float | None = None
     roll_stiffness_share: float | None = None
+    max_steer_deg: float | None = None  # steering lock of the axle's inner road wheel [deg]; None = no lock
+    ackermann: float = 0.0  # 0 parallel wheels, 1 full Ackermann (blended linearly in angle)
+    twin_spacing: float | None = None  # m between the centres of the two tyres of a twin (tyres == 4)
+
+
+@dataclass(frozen=True)
+class Body:
+    """The body's plan rectangle [m]: ``front_overhang`` is the length ahead of the first axle."""
+
+    length: float
+    width: float
+    front_overhang: float
 
 
 @dataclass(frozen=True)
@@ -55,6 +67,10 @@ class Vehicle:
     reference_load: float | None = None
     name: str = field(default="vehicle", compare=False)
     cg_height: float = 0.0  # m; 0 = no lateral load transfer
+    kinematics: str = "small_angle"  # "exact" | "small_angle"
+    model: str = "single_track"  # "single_track" | "two_track"
+    ackermann_reference_x: float | None = None  # x of the Ackermann reference line; None = mean x of the unsteered axles
+    body: Body | None = None
 
     @property
     def n_axles(self) -> int:

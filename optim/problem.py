@@ -35,7 +35,7 @@ from models.single_track import stiffness_moments
 from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate
 from models.vehicle import VehicleParams
 from optim.design import baseline_values, design_params, initial_values
-from optim.metrics import METRICS
+from optim.metrics import METRICS, needs_geometry
 from optim.objectives import MEASURES
 from optim.variables import KINDS
 
@@ -67,8 +67,13 @@ def axle_wear_sums(wear, objective):
     return ca.mtimes(wear, w)[list(objective.axles)]
 
 
-def metric_expr(p, metric: str, speed=None):
-    """A constraint metric of vehicle ``p`` (the ``optim.metrics`` registry)."""
+def metric_expr(p, metric: str, speed=None, vehicle=None):
+    """A constraint metric of vehicle ``p`` (the ``optim.metrics`` registry); a geometry metric takes the
+    low-speed geometry of ``vehicle`` (the study's: what the design does not move)."""
+    if needs_geometry(metric):
+        from models.turning import geometry_of
+
+        return METRICS[metric].value(p, speed, geometry_of(vehicle))
     return METRICS[metric].value(p, speed)
 
 
@@ -103,8 +108,11 @@ _GRAPHS: dict = {}
 
 def graph_key(study, kind: str, measure: str, setup=None) -> tuple:
     """What a ``Graph`` depends on: everything of the study but its vehicle's and maneuver's numbers."""
+    from models.turning import geometry_of
+
+    geometry = geometry_of(study.vehicle) if any(needs_geometry(c.metric) for c in study.constraints) else None
     return (study.vehicle.n_axles, tuple(study.maneuver.speeds), study.objective, tuple(study.constraints),
-            setup or study.vehicle.tyre_setup(), kind, measure)
+            setup or study.vehicle.tyre_setup(), kind, measure) + ((geometry,) if geometry is not None else ())
 
 
 def _input_name(key: str) -> str:
@@ -159,7 +167,7 @@ class Graph:
         out["equivalent_wheelbase"] = METRICS["equivalent_wheelbase"].value(p)
         C0, C1, _, D0, D1 = stiffness_moments(p)
         out["authority"] = C0 * D1 - C1 * D0  # > 0: steering turns the vehicle the way it is steered
-        out["metrics"] = ca.vertcat(*[metric_expr(p, c.metric, c.speed) for c in study.constraints]) if study.constraints else ca.SX(0, 1)
+        out["metrics"] = ca.vertcat(*[metric_expr(p, c.metric, c.speed, study.vehicle) for c in study.constraints]) if study.constraints else ca.SX(0, 1)
         names_in = list(VEHICLE_INPUTS + MANEUVER_INPUTS)
         names_out = list(OUTPUTS + ("axle_wear",) + PER_SPEED + SCALARS + ("metrics",))
         f = ca.Function(f"study_{kind}_{measure}", [sym[k] for k in names_in], [out[k] for k in names_out],

@@ -57,6 +57,10 @@ RANGES = {
     "cg_height": (0.0, 20.0, "m"),
     "mu": (0.0, 5.0, "-"),  # open below
     "share": (0.0, 1.0, "-"),  # roll_stiffness_share
+    "max_steer_deg": (0.0, 89.0, "deg"),  # open below: a lock of 0 steers nothing
+    "body_length": (0.0, 100.0, "m"),  # open below
+    "body_width": (0.0, 10.0, "m"),  # open below
+    "front_overhang": (0.0, 50.0, "m"),
 }
 # count-type settings: the most a study may ask for (memory and time are then checked by optim.limits)
 MAX = {
@@ -171,6 +175,7 @@ class AxleSpec(Strict):
     tyre: TyreSpec | None = None
     mu: Real("mu", lo_open=True) | None = None
     roll_stiffness_share: Real("share") | None = None
+    max_steer_deg: Real("max_steer_deg", lo_open=True) | None = None  # lock of the inner road wheel
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -193,12 +198,21 @@ class AxleOverride(Strict):
     tyre: TyreSpec | None = None
     mu: Real("mu", lo_open=True) | None = None
     roll_stiffness_share: Real("share") | None = None
+    max_steer_deg: Real("max_steer_deg", lo_open=True) | None = None
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
         if self.tyre is not None and self.cornering_stiffness is not None:
             raise ValueError("give either cornering_stiffness or tyre.file, not both (the file gives the stiffness)")
         return self
+
+
+class BodySpec(Strict):
+    """The body's plan rectangle [m]; ``front_overhang`` ahead of the first axle."""
+
+    length: Real("body_length", lo_open=True)
+    width: Real("body_width", lo_open=True)
+    front_overhang: Real("front_overhang")
 
 
 class VehicleSpec(Strict):
@@ -212,6 +226,7 @@ class VehicleSpec(Strict):
     # every axle on this tyre model: linear (each file linearised at its static load, mu = PDY1) or
     # magic_formula (every axle needs a tyre file); None = as each axle says
     tyre_model: Literal["linear", "magic_formula"] | None = None
+    body: BodySpec | None = None  # the turning circle and swept path (models.turning)
 
     @model_validator(mode="after")
     def _complete(self):

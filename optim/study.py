@@ -19,9 +19,11 @@ from models.axles import on_tyre_model, with_static_stiffness
 from models.handling import critical_speed_value
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.presets import PRESETS
+from models.turning import geometry_of
 from models.tyres import Linear
-from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
+from models.vehicle import Axle, Body, Vehicle, equilibrium_residual, load_centre, two_axle_loads
 from optim.errors import StudyError, key_path
+from optim.metrics import needs_geometry
 from optim.schema import CompareSpec, SolverSpec, StudySpec, VehicleSpec
 from optim.tyre_files import load_tyre
 from optim.variables import check as variable_rules
@@ -191,7 +193,8 @@ def _axle_tyre(tyre_spec, loc, study_dir, errors):
 
 def _tyre_fields(a, loc, study_dir, errors) -> dict:
     """The Axle fields of a spec or override's tyre keys (only those given)."""
-    out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share") if getattr(a, k) is not None}
+    out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share", "max_steer_deg")
+           if getattr(a, k) is not None}
     if a.tyre is not None:
         tyre = _axle_tyre(a.tyre, loc, study_dir, errors)
         if tyre is not None:
@@ -249,6 +252,8 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
                       for i, (a, ld) in enumerate(zip(specs, loads)))
         vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom",
                           cg_height=v.cg_height or 0.0)
+    if v.body is not None:
+        vehicle = replace(vehicle, body=Body(v.body.length, v.body.width, v.body.front_overhang))
     vehicle = with_static_stiffness(vehicle)
     if v.tyre_model is not None:
         try:
@@ -257,7 +262,18 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
             errors.append((("vehicle", "tyre_model"), str(exc)))
     _check_vehicle(vehicle, errors)
     _check_tyres(vehicle, errors)
+    _check_body(vehicle, errors)
     return vehicle
+
+
+def _check_body(vehicle: Vehicle, errors) -> None:
+    body = vehicle.body
+    if body is None:
+        return
+    spread = vehicle.axles[0].x - vehicle.axles[-1].x
+    if body.length < body.front_overhang + spread:
+        errors.append((("vehicle", "body", "length"), f"a body of {body.length:g} m is shorter than its front overhang "
+                       f"{body.front_overhang:g} m plus the axle spread {spread:.4g} m: the last axle would lie behind it"))
 
 
 def _check_tyres(vehicle: Vehicle, errors) -> None:
@@ -298,6 +314,24 @@ def _check_steady_states(vehicle: Vehicle, maneuver, errors) -> None:
                     f"on the route's equivalent station of curvature {maneuver.curvature[i]:.4g} 1/m" if maneuver.curvature
                     else f"with a {math.degrees(maneuver.steer):g} deg step steer")
             errors.append((("maneuver", "speeds_kmh", i), f"{v * 3.6:g} km/h {what} has no steady state: {why}"))
+
+
+def _check_lock(vehicle: Vehicle, maneuver, errors) -> None:
+    """Refuse a circle below the vehicle's turning circle, and a speed whose steady state needs more than a lock."""
+    from models.steady_state import vehicle_outputs
+    from models.turning import tightest_radius
+    from optim.steering_lock import circle_refusals, has_lock
+
+    if not has_lock(vehicle):
+        return
+    if maneuver.kind == "fixed_path":
+        tight = tightest_radius(vehicle)
+        if maneuver.radius < tight["radius"]:
+            errors.append((("maneuver", "radius"), f"{maneuver.radius:g} m is below the vehicle's turning circle: at full lock "
+                           f"(walking pace) its CG path has a radius of {tight['radius']:.2f} m"))
+            return
+    steer = vehicle_outputs(vehicle, maneuver.kind, maneuver.value, maneuver.speeds)["steer"].ravel()
+    errors += circle_refusals(vehicle, maneuver, steer)
 
 
 def steady_state_problem(out: dict, j: int) -> str | None:
@@ -366,6 +400,8 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
                 errors.append((("maneuver", "speeds_kmh", i), f"{v * 3.6:g} km/h is at or above the critical speed {v_crit * 3.6:.1f} km/h: no steady state"))
         if not errors:
             _check_steady_states(vehicle, maneuver, errors)
+        if not errors and maneuver.curvature is None:
+            _check_lock(vehicle, maneuver, errors)
     names = vehicle.axle_names if vehicle else []
     obj = spec.objective
     axles = tuple(range(len(names)))
@@ -389,7 +425,10 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
         labels = [v.label for v in variables]
         for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):
             errors.append((("design", "variables"), f"variable {lab} appears more than once"))
-        for c in spec.design.constraints:
+        for i, c in enumerate(spec.design.constraints):
+            if needs_geometry(c.metric) and vehicle is not None and geometry_of(vehicle) is None:
+                errors.append((("design", "constraints", i, "metric"), f"{c.metric} needs the vehicle's body (vehicle.body) "
+                               "and a steering lock (max_steer_deg) on a steered axle"))
             constraints.append(Constraint(c.metric, c.speed_kmh / 3.6 if c.speed_kmh else None, c.min, c.max, c.max_rel_change))
     if spec.compare is not None and route_weights is None:
         for kind in spec.compare.kinds:

@@ -2,15 +2,17 @@
 
 A metric (``Metric``) declares its unit and whether it is taken at one speed
 (``NEEDS_SPEED``: the constraint then needs ``speed_kmh``, and only then takes
-one), and gives its value as a casadi expression of the vehicle. Adding a metric
-means adding a module and an entry in ``METRICS``; the schema takes its names
-from here.
+one), and gives its value as a casadi expression of the vehicle. A metric of the
+vehicle's low-speed geometry (``GEOMETRY``: turning circle, swept path) is also given
+the geometry the design does not move (``models.turning.Geometry``: tracks, locks,
+body). Adding a metric means adding a module and an entry in ``METRICS``; the schema
+takes its names from here.
 """
 from __future__ import annotations
 
 from typing import Protocol
 
-from optim.metrics import equivalent_wheelbase, understeer_gradient, yaw_rate_gain
+from optim.metrics import equivalent_wheelbase, swept_width, turning_circle, understeer_gradient, yaw_rate_gain
 
 
 class Metric(Protocol):
@@ -25,7 +27,13 @@ METRICS: dict[str, Metric] = {
     "understeer_gradient": understeer_gradient,
     "equivalent_wheelbase": equivalent_wheelbase,
     "yaw_rate_gain": yaw_rate_gain,
+    "turning_circle": turning_circle,
+    "swept_width": swept_width,
 }
+
+
+def needs_geometry(name: str) -> bool:
+    return getattr(METRICS[name], "GEOMETRY", False)
 
 
 def check(name: str, speed) -> str | None:

@@ -55,6 +55,9 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
             errors.append((("route", "routes", i) + tuple(p for p in exc.where.split(".") if p), exc.message))
     if errors:
         return None, errors
+    from optim.steering_lock import drivable
+
+    routes = drivable(routes, block, [vehicle])
     total = sum(r.share for r in routes)
     study_vehicle = LoadCase("study vehicle", 1.0, vehicle)
     for i, r in enumerate(routes):

@@ -165,3 +165,6 @@ class RouteBlockSpec(Strict):
     multistart: Annotated[int, Field(ge=0, le=64)] | None = None  # extra IPOPT starts (default: 0 for one variable, 8 for more)
     global_check: Annotated[int, Field(ge=0, le=1000)] = 48  # optuna TPE trials checking IPOPT's optimum (0: off)
     compare_circle: bool = True  # report the core study's (circle) optimum on the duty cycle
+    # vehicle: stations of CSV and OpenStreetMap routes sharper than the vehicle can drive (beyond a steering
+    # lock) follow its tightest path instead (optim.steering_lock.widen); None: such a station is refused
+    min_radius: Literal["vehicle"] | None = None

@@ -25,6 +25,7 @@ from models.vehicle import GRAVITY
 from optim.results import Section, StageResult
 from optim.routes import RouteError, build, duty, loadcases
 from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
+from optim.steering_lock import drivable, route_refusal
 
 KEY = "route"
 BLOCK = RouteBlockSpec
@@ -86,6 +87,7 @@ def check(study) -> list:
     if errors:
         return errors
     _routes_cached.cache_clear()
+    routes = drivable(routes, block, [lc.vehicle for lc in cases])
     for i, r in enumerate(routes):
         if r.n > 200_000:
             errors.append((("route", "routes", i, "step"), f"{r.n} stations, more than 200000"))
@@ -137,7 +139,7 @@ def _hold_check(route, i, lc, friction_limit):
         k = int(fast[0])
         return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m: "
                  f"{route.speed[k] * 3.6:.1f} km/h is at or above the critical speed {v_crit * 3.6:.1f} km/h: no steady state")]
-    return []
+    return route_refusal(route, i, lc)
 
 
 def lift_margins(vehicle, lateral_acceleration):
@@ -203,9 +205,9 @@ SECTION = RouteEntry  # results.json's ``route`` is a list of them (optim.stages
 # ---------------------------------------------------------------- run
 def run(study, core, ctx) -> StageResult:
     block: RouteBlockSpec = study.block(KEY)
-    routes = routes_of(block, study.folder)
     vehicle = study.vehicle
     cases, _ = loadcases.resolve(block, vehicle)
+    routes = drivable(routes_of(block, study.folder), block, [c.vehicle for c in cases])
     measure = block.objective.measure or study.objective.measure
     prob = duty.build(study, routes, cases, block, measure, study.objective.axles)
     designs = {"baseline": prob.x0 if not study.variables else _baseline(study)}
@@ -532,11 +534,22 @@ def _global_check_note(g) -> str:
             f"{100 * g['relative_gap']:.2g} %, designs {g['design_distance']:.3g} apart: the global search {verdict}.")
 
 
+def _widened_text(r) -> str:
+    w = r["info"]["min_radius"]
+    return (f"**{r['name']}** follows the tightest path the vehicle can drive (`route.min_radius: vehicle`) where its "
+            f"centre line is sharper than the steering lock allows: {w['stations']} stations, "
+            f"{w['distance_before']:.1f} m of centre line driven as {w['distance_after']:.1f} m "
+            f"({100 * w['share_of_distance']:.2f} % of the route's distance), radii widened by up to "
+            f"{w['largest_radius_change']:.2f} m (the sharpest from {w['smallest_radius_before']:.2f} m to "
+            f"{w['smallest_radius_after']:.2f} m).")
+
+
 def markdown(entries, summary, study) -> str:
     parts = ["## Wear on real routes: duty cycle, load cases, tread life"]
     routes = summary["routes"]
     parts.append("Routes: " + "; ".join(f"**{r['name']}** ({r['source']}, {r['distance'] / 1000:.2f} km, {r['stations']} stations, "
                                          f"share {r['share']:g})" for r in routes) + ".")
+    parts += [_widened_text(r) for r in routes if r["info"].get("min_radius", {}).get("stations")]
     parts.append("Load cases: " + "; ".join(f"**{c['name']}** ({c['mass']:.0f} kg, share {c['share']:g})" for c in summary["load_cases"]) + ".")
     ab = summary["abrasion_mg_per_kJ"]
     parts.append(f"Rubber loss from friction work with an abrasion coefficient of {ab['coefficient_mg_per_kJ']:g} mg/kJ "

@@ -1,0 +1,415 @@
+"""Low-speed geometry: road-wheel angles, the turning circle and the swept path of a 90 deg turn.
+
+Everything is a casadi expression of the vehicle's design numbers (``VehicleParams``: axle x,
+cornering stiffness, steer gains), with the geometry the design does not move (track widths,
+twin spacing, locks, Ackermann fractions, body) taken from the ``Vehicle`` as constants, so the
+turning circle and the swept width can bound an optimisation with exact derivatives.
+
+Conventions: body frame with x ahead of the CG and y to the left; a left turn (turn centre at
+y > 0), so the inner wheels are at y = +track_width/2 and the outer ones at y = -track_width/2.
+
+**Road-wheel angles.** Axle i's virtual centre-wheel angle is ``delta_c = s_i delta_ref``; a wheel
+at lateral offset y turns to the full-Ackermann angle ``tan(delta_w) = tan(delta_c) / (1 - y
+tan(delta_c) / L_a)`` (``L_a`` the axle's distance ahead of the Ackermann reference line, by
+default the mean x of the unsteered axles), blended linearly in angle with the parallel angle
+``delta_c`` by the axle's ``ackermann`` fraction.
+
+**The walking-pace turn centre** (``low_speed_state``). As V -> 0 the steady state is a rigid
+rotation about a centre; the inertial force M V^2/R vanishes and the tyres alone must balance.
+With the CG's side slip beta and the CG path's curvature kappa = 1/R as unknowns, axle i's exact
+slip angle is ``alpha_i = atan2(sin(beta) + x_i kappa, cos(beta)) - delta_i`` (the V -> 0 limit of
+``atan2(v + x omega, u - y omega) - delta`` on the centre line), its force ``F_i = -C_i alpha_i``
+(linear tyres), and the two equations are the lateral force and the yaw moment about the CG of
+the forces resolved through the wheel angles::
+
+    sum_i F_i cos(delta_i) = 0,        sum_i x_i F_i cos(delta_i) = 0
+
+(the longitudinal components -F_i sin(delta_i) are carried by the drive axle's traction, which
+acts along the centre line and has no yaw moment). This is the single-track model's exact steady
+state at V -> 0: the exact single-track model of ``models.kinematics``, solved at walking pace,
+must give the same (beta, kappa) - a check for whoever joins the two. The turn centre is then at
+``(x_c, y_c) = R (-sin(beta), cos(beta))``. For a 2-axle vehicle whose rear axle is unsteered the
+rear slip is zero and the centre is on the rear axle line; for a tandem it lies between its axles,
+where the two axles' scrub forces balance the front axles'. Newton's method, unrolled in the graph
+from the small-angle solution, solves it (``NEWTON_STEPS``; the residual is an output).
+
+**The turning circle** (``turning_circle``): at the largest ``delta_ref`` at which no steered
+axle's inner road wheel passes its lock (the first axle's inner wheel at full lock, unless
+another axle reaches its own lock first), the distances from the turn centre to
+
+- the outer tyres (the largest: kerb-to-kerb radius),
+- the body's outer corners (the largest: wall-to-wall radius),
+- the body's inner side (the smallest: inner radius; 0 if the centre lies under the body).
+
+**The swept path of a 90 deg turn** (``swept_path``): the low-speed swept path of the Australian
+performance-based standards (NTC, *Performance Based Standards Scheme - The Standards and Vehicle
+Assessment Rules*, low-speed swept path: the maximum width of the swept path in a 90 deg turn on a
+12.5 m radius). A guide point (the body's front outer corner, or the outer steer tyre as the PBS
+rules do) follows a straight entry, a 90 deg arc of 12.5 m radius and a straight exit. The rear of
+the vehicle is a no-slip point Q on the centre line abreast the walking-pace turn centre (for two
+axles the rear axle, for a tandem near its centre: the equivalent wheelbase of the V -> 0 state),
+whose velocity stays along the body axis. With the guide P at (l, y_P) from Q in the body frame
+and P moving along the path's heading theta(sigma) at unit speed, the body heading psi obeys the
+tractrix equation ``d psi / d sigma = sin(theta - psi) / l`` (independent of y_P), integrated with
+fixed-step RK4 from psi = 0 (vehicle straight on the entry). The swept width is the largest
+distance, over the whole manoeuvre, from the guide's path inward to the body: to the path's arc
+``R - |q - O|`` inside the turn's quarter, the exit line beyond it, the entry line before it; the
+body's inner side is sampled at ``SIDE_SAMPLES`` points plus its point nearest the arc centre
+(exact within the quarter). Out-swing of the body's outer rear corner beyond the guide's path
+(tail swing, a separate PBS standard) is not part of it.
+
+Validity: kinematics exact at any angle, linear tyres at walking pace (at V -> 0 the slip angles
+are geometric, so the turn centre depends on the stiffnesses only through their ratios); a
+single-track balance (the track enters the radii, not the balance); no tyre compliance of the
+body's path beyond the slip angles; flat road.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from models.vehicle import Body, VehicleParams
+
+NEWTON_STEPS = 16  # walking-pace balance: quadratic convergence from the small-angle start
+INVERSE_STEPS = 8  # road-wheel angle -> centre angle of a blended Ackermann linkage
+EU_OUTER_RADIUS = 12.5  # m, Council Directive 96/53/EC, Annex I, 1.5
+EU_INNER_RADIUS = 5.3  # m, same
+PBS_RADIUS = 12.5  # m, guide-point radius of the low-speed swept path
+ARC_STEPS = 90  # RK4 steps of the 90 deg arc
+EXIT_STEPS = 90  # RK4 steps of the exit straight, 4 tractrix lengths long
+EXIT_LENGTHS = 4.0
+SIDE_SAMPLES = 9
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """What the design does not move, per axle (tuples front to rear) and of the body [m, rad]."""
+
+    half_track: tuple  # 0 where no track width is given (the single track's road wheel)
+    half_twin: tuple  # 0 for single tyres
+    lock: tuple  # rad; None = no lock
+    ackermann: tuple
+    reference_x: float | None
+    body_length: float | None  # None: no body given (the lock's tightest radius only)
+    body_width: float | None
+    front_overhang: float | None
+
+
+def geometry_of(vehicle, body: bool = True) -> Geometry | None:
+    """The vehicle's low-speed geometry; None without a lock on a steered axle, or (``body``) without a body."""
+    if (body and vehicle.body is None) or not any(a.max_steer_deg is not None and a.steer != 0 for a in vehicle.axles):
+        return None
+    b = vehicle.body or Body(None, None, None)
+    return Geometry(
+        half_track=tuple(0.5 * (a.track_width or 0.0) for a in vehicle.axles),
+        half_twin=tuple(0.5 * (a.twin_spacing or 0.0) if a.tyres == 4 else 0.0 for a in vehicle.axles),
+        lock=tuple(math.radians(a.max_steer_deg) if a.max_steer_deg is not None else None for a in vehicle.axles),
+        ackermann=tuple(float(a.ackermann) for a in vehicle.axles),
+        reference_x=vehicle.ackermann_reference_x,
+        body_length=b.length, body_width=b.width, front_overhang=b.front_overhang,
+    )
+
+
+def reference_x(p: VehicleParams, geometry_or_x):
+    """x of the Ackermann reference line: given, else the mean x of the unsteered axles (of the design)."""
+    given = geometry_or_x.reference_x if isinstance(geometry_or_x, Geometry) else geometry_or_x
+    if given is not None:
+        return given
+    unsteered = ca.if_else(p.steer == 0, 1, 0) if isinstance(p.steer, ca.SX) else ca.DM(np.array(p.steer) == 0)
+    return ca.sum1(unsteered * p.x) / ca.fmax(ca.sum1(unsteered), 1)
+
+
+def full_ackermann(delta_c, y, arm):
+    """tan(delta_w) = tan(delta_c) / (1 - y tan(delta_c) / arm), written so it stays finite
+    (``arm`` = L_a, signed; the quadrant of delta_c is kept)."""
+    s = ca.sign(arm)
+    return ca.atan2(s * arm * ca.sin(delta_c), s * (arm * ca.cos(delta_c) - y * ca.sin(delta_c)))
+
+
+def wheel_angle(delta_c, y, arm, fraction):
+    """Road-wheel angle [rad] at lateral offset y of an axle with centre angle delta_c."""
+    if isinstance(fraction, (int, float)) and fraction == 0:
+        return delta_c
+    return (1 - fraction) * delta_c + fraction * full_ackermann(delta_c, y, arm)
+
+
+def centre_angle(delta_w, y, arm, fraction):
+    """The centre angle whose wheel at offset y turns to delta_w (Newton on ``wheel_angle``)."""
+    if isinstance(fraction, (int, float)) and fraction == 0:
+        return delta_w
+    s = ca.sign(arm)
+    exact_full = ca.atan2(s * arm * ca.sin(delta_w), s * (arm * ca.cos(delta_w) + y * ca.sin(delta_w)))
+    dc = (1 - fraction) * delta_w + fraction * exact_full
+    d = ca.SX.sym("d") if not isinstance(delta_w, ca.MX) else ca.MX.sym("d")
+    for _ in range(INVERSE_STEPS):
+        g = wheel_angle(dc, y, arm, fraction) - delta_w
+        dg = ca.substitute(ca.jacobian(wheel_angle(d, y, arm, fraction), d), d, dc)
+        dc = dc - g / dg
+    return dc
+
+
+def _balance(p: VehicleParams, delta, z):
+    """Residual of the walking-pace balance (lateral force, yaw moment) at z = (beta, kappa), relative."""
+    beta, kappa = z[0], z[1]
+    alpha = ca.atan2(ca.sin(beta) + p.x * kappa, ca.cos(beta)) - delta
+    fy = -p.cornering_stiffness * alpha * ca.cos(delta)
+    c0 = ca.sum1(p.cornering_stiffness)
+    spread = ca.mmax(p.x) - ca.mmin(p.x)
+    return ca.vertcat(ca.sum1(fy) / c0, ca.sum1(p.x * fy) / (c0 * spread)), alpha
+
+
+def low_speed_state(p: VehicleParams, delta_ref):
+    """Walking-pace (V -> 0) steady state at steering input ``delta_ref`` [rad] (see module docstring).
+
+    Returns dict: beta [rad], curvature kappa [1/m] of the CG path, radius [m], turn centre
+    x_c, y_c [m] (body frame), axle centre angles delta (n x 1), exact slip angles alpha (n x 1)
+    and the balance's residual (max |r|, relative).
+    """
+    from models.route import curvature_steady_state
+
+    delta = p.steer * delta_ref
+    d1, b1, _ = curvature_steady_state(p, 1.0, 0.0)  # small-angle steer and side slip per unit curvature at V = 0
+    kappa0 = ca.tan(delta_ref) / d1
+    z = ca.vertcat(b1 * kappa0, kappa0)
+    zs = ca.SX.sym("z", 2) if not isinstance(z, ca.MX) else ca.MX.sym("z", 2)
+    r_sym = _balance(p, delta, zs)[0]
+    J_sym = ca.jacobian(r_sym, zs)
+    for _ in range(NEWTON_STEPS):
+        r = ca.substitute(r_sym, zs, z)
+        J = ca.substitute(J_sym, zs, z)
+        z = z - ca.solve(J, r)
+    r, alpha = _balance(p, delta, z)
+    beta, kappa = z[0], z[1]
+    radius = 1 / kappa
+    return {"beta": beta, "curvature": kappa, "radius": radius, "x_c": -radius * ca.sin(beta),
+            "y_c": radius * ca.cos(beta), "delta": delta, "slip_angles": alpha, "residual": ca.norm_inf(r)}
+
+
+def lock_input(p: VehicleParams, g: Geometry):
+    """The largest steering input delta_ref [rad] at which no steered axle's inner road wheel passes its lock."""
+    x_ref = reference_x(p, g)
+    best = None
+    for i, lock in enumerate(g.lock):
+        if lock is None:
+            continue
+        s = p.steer[i]
+        target = ca.sign(s) * lock  # a counter-steered axle turns the other way; its inner wheel is still at y > 0
+        dc = centre_angle(target, g.half_track[i], p.x[i] - x_ref, g.ackermann[i])
+        d_ref = ca.if_else(s != 0, dc / ca.if_else(s != 0, s, 1), ca.inf)
+        best = d_ref if best is None else ca.fmin(best, d_ref)
+    return best
+
+
+def _radii_at(p: VehicleParams, g: Geometry, state):
+    xc, yc = state["x_c"], state["y_c"]
+    n = p.x.shape[0]
+    kerb = None
+    for i in range(n):
+        y_out = -(g.half_track[i] + g.half_twin[i])
+        r = ca.hypot(p.x[i] - xc, yc - y_out)
+        kerb = r if kerb is None else ca.fmax(kerb, r)
+    x_front = p.x[0] + g.front_overhang
+    x_rear = x_front - g.body_length
+    w2 = g.body_width / 2
+    wall = ca.fmax(ca.hypot(x_front - xc, yc + w2), ca.hypot(x_rear - xc, yc + w2))
+    dx = ca.fmax(ca.fmax(x_rear - xc, xc - x_front), 0)
+    inner = ca.sqrt(dx**2 + ca.fmax(yc - w2, 0) ** 2 + 1e-30)
+    return kerb, wall, inner
+
+
+def turning_circle(p: VehicleParams, g: Geometry) -> dict:
+    """Turning circle at full lock, walking pace: kerb_to_kerb_radius, wall_to_wall_radius, inner_radius [m],
+    and the state it rests on (steer_input, beta, turn centre x_c, y_c, residual); casadi expressions."""
+    d_ref = lock_input(p, g)
+    state = low_speed_state(p, d_ref)
+    kerb, wall, inner = _radii_at(p, g, state)
+    return {"kerb_to_kerb_radius": kerb, "wall_to_wall_radius": wall, "inner_radius": inner,
+            "steer_input": d_ref, "beta": state["beta"], "x_c": state["x_c"], "y_c": state["y_c"],
+            "residual": state["residual"]}
+
+
+def _path_heading(sigma, arc_length):
+    return ca.fmin(sigma, arc_length) / PBS_RADIUS
+
+
+def _inward_distance(qx, qy, turn):
+    """Distance of q inward from the guide's path: the entry along y = 0 up to (0, 0), the arc of radius R
+    about O = (0, R) through the angle ``turn``, the exit straight from its end E; a point is measured
+    against the piece whose region (before the start radius, within the arc's sector, past the end
+    radius) holds it."""
+    radius = PBS_RADIUS
+    ex, ey = radius * math.sin(turn), radius * (1 - math.cos(turn))
+    arc = radius - ca.hypot(qx, qy - radius)
+    past_end = (qx - ex) * math.cos(turn) + (qy - ey) * math.sin(turn) > 0
+    exit_distance = -(qx - ex) * math.sin(turn) + (qy - ey) * math.cos(turn)
+    before_start = ca.logic_and(qx < 0, qy < radius)  # the entry's side of O (turns up to 180 deg)
+    return ca.if_else(before_start, qy, ca.if_else(past_end, exit_distance, arc))
+
+
+def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner", turn_deg: float = 90.0) -> dict:
+    """Swept width [m] of the turn (90 deg) whose guide point follows a 12.5 m radius (module docstring).
+
+    ``guide``: ``front_outer_corner`` (the body's) or ``outer_steer_tyre`` (the first axle's outer tyre
+    centre); ``turn_deg`` up to 180. Returns dict: swept_width, no-slip point ``x_q`` [m] and tractrix
+    length ``length`` [m] (guide ahead of the no-slip point).
+    """
+    turn = math.radians(turn_deg)
+    state = low_speed_state(p, lock_input(p, g))
+    x_q = state["x_c"]
+    w2 = g.body_width / 2
+    x_front = p.x[0] + g.front_overhang
+    x_rear = x_front - g.body_length
+    if guide == "front_outer_corner":
+        gx, gy = x_front, -w2
+    else:
+        gx, gy = p.x[0], -(g.half_track[0] + g.half_twin[0])
+    length = gx - x_q
+    arc_length = PBS_RADIUS * turn
+    exit_length = EXIT_LENGTHS * length
+    psi = 0 * length
+    widths = []
+    side = [(x_rear + (x_front - x_rear) * k / (SIDE_SAMPLES - 1)) for k in range(SIDE_SAMPLES)]
+
+    def rate(sigma, heading):
+        return ca.sin(_path_heading(sigma, arc_length) - heading) / length
+
+    def body_width_at(sigma, heading):
+        theta = _path_heading(sigma, arc_length)
+        past = ca.fmax(sigma - arc_length, 0)
+        px = PBS_RADIUS * ca.sin(theta) + past * math.cos(turn)
+        py = PBS_RADIUS * (1 - ca.cos(theta)) + past * math.sin(turn)
+        c, s = ca.cos(heading), ca.sin(heading)
+        # Q from the guide: P = Q + R(psi) (gx - x_q, gy)
+        qx = px - (c * length - s * gy)
+        qy = py - (s * length + c * gy)
+        out = []
+        for xs in side:
+            lx, ly = xs - x_q, w2
+            out.append(_inward_distance(qx + c * lx - s * ly, qy + s * lx + c * ly, turn))
+        # the inner side's point nearest the arc centre (0, R): exact where it lies in the turn's quarter
+        lam = ca.fmin(ca.fmax(c * (0 - qx) + s * (PBS_RADIUS - qy), x_rear - x_q), x_front - x_q)
+        out.append(_inward_distance(qx + c * lam - s * w2, qy + s * lam + c * w2, turn))
+        return out
+
+    sigma = 0 * length
+    widths += body_width_at(sigma, psi)
+    for n_steps, total in ((ARC_STEPS, arc_length), (EXIT_STEPS, exit_length)):
+        h = total / n_steps
+        for _ in range(n_steps):
+            k1 = rate(sigma, psi)
+            k2 = rate(sigma + h / 2, psi + h / 2 * k1)
+            k3 = rate(sigma + h / 2, psi + h / 2 * k2)
+            k4 = rate(sigma + h, psi + h * k3)
+            psi = psi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            sigma = sigma + h
+            widths += body_width_at(sigma, psi)
+    width = widths[0]
+    for w in widths[1:]:
+        width = ca.fmax(width, w)
+    return {"swept_width": width, "x_q": x_q, "length": length}
+
+
+# ---------------------------------------------------------------- numbers for reports and checks
+@dataclass(frozen=True)
+class TurningCircle:
+    """results.json ``turning_circle`` [m, rad]: at full lock, walking pace (module docstring)."""
+
+    kerb_to_kerb_radius: float
+    wall_to_wall_radius: float
+    inner_radius: float
+    steer_input: float  # delta_ref at full lock
+    beta: float
+    turn_centre_x: float  # body frame, from the CG
+    turn_centre_y: float
+    cg_path_radius: float  # the tightest CG path the vehicle can drive [m]
+
+
+def _numeric_function(vehicle, what, body: bool = True):
+    g = geometry_of(vehicle, body)
+    n = vehicle.n_axles
+    x, C, s = ca.SX.sym("x", n), ca.SX.sym("C", n), ca.SX.sym("s", n)
+    p = VehicleParams(x=x, cornering_stiffness=C, steer=s, load=ca.SX.ones(n), mass=ca.SX(1), yaw_inertia=ca.SX(1),
+                      reference_load=ca.SX(1))
+    out = what(p, g)
+    f = ca.Function("geometry", [x, C, s], list(out.values()))
+    q = vehicle.params()
+    values = [float(v) for v in f(q.x, q.cornering_stiffness, q.steer)]
+    return dict(zip(out, values))
+
+
+def tightest_radius(vehicle) -> dict | None:
+    """The CG path radius [m] at full lock, walking pace (needs only the locks): ``radius``, ``steer_input``."""
+    if geometry_of(vehicle, body=False) is None:
+        return None
+
+    def what(p, g):
+        d_ref = lock_input(p, g)
+        state = low_speed_state(p, d_ref)
+        return {"radius": state["radius"], "steer_input": d_ref}
+
+    return _numeric_function(vehicle, what, body=False)
+
+
+def turning_circle_of(vehicle) -> TurningCircle | None:
+    """Numeric turning circle of a Vehicle (None without body or lock)."""
+    if geometry_of(vehicle) is None:
+        return None
+
+    def what(p, g):
+        out = turning_circle(p, g)
+        return {**out, "radius": ca.hypot(out["x_c"], out["y_c"])}
+
+    v = _numeric_function(vehicle, what)
+    return TurningCircle(v["kerb_to_kerb_radius"], v["wall_to_wall_radius"], v["inner_radius"], v["steer_input"],
+                         v["beta"], v["x_c"], v["y_c"], v["radius"])
+
+
+def swept_width_of(vehicle, guide: str = "front_outer_corner", turn_deg: float = 90.0) -> float | None:
+    """Numeric swept width [m] of a Vehicle (None without body or lock)."""
+    if geometry_of(vehicle) is None:
+        return None
+    return _numeric_function(vehicle, lambda p, g: swept_path(p, g, guide, turn_deg))["swept_width"]
+
+
+def eu_circle_check(vehicle) -> dict | None:
+    """Directive 96/53/EC, Annex I, 1.5: the vehicle turns within a swept circle of 12.5 m outer and
+    5.3 m inner radius. The outer radius at full lock (wall to wall) must be at most 12.5 m; then, on
+    the circle whose wall-to-wall radius is 12.5 m (a steering input below lock, found by bisection),
+    the inner radius must be at least 5.3 m. Numeric (a report, not a design constraint)."""
+    g = geometry_of(vehicle)
+    if g is None:
+        return None
+    n = vehicle.n_axles
+    x, C, s, d = ca.SX.sym("x", n), ca.SX.sym("C", n), ca.SX.sym("s", n), ca.SX.sym("d")
+    p = VehicleParams(x=x, cornering_stiffness=C, steer=s, load=ca.SX.ones(n), mass=ca.SX(1), yaw_inertia=ca.SX(1),
+                      reference_load=ca.SX(1))
+    _, wall, inner = _radii_at(p, g, low_speed_state(p, d))
+    q = vehicle.params()
+    f = ca.Function("eu", [d, x, C, s], [wall, inner, lock_input(p, g)])
+
+    def at(delta):
+        w, i, lock = (float(v) for v in f(delta, q.x, q.cornering_stiffness, q.steer))
+        return w, i, lock
+
+    wall_lock, inner_lock, d_lock = at(1.0)
+    wall_lock, inner_lock, _ = at(d_lock)
+    out = {"outer_radius_limit": EU_OUTER_RADIUS, "inner_radius_limit": EU_INNER_RADIUS,
+           "wall_to_wall_radius_at_lock": wall_lock, "inner_radius_at_12_5m": None, "passes": False}
+    if wall_lock > EU_OUTER_RADIUS:
+        out["reason"] = f"at full lock the body sweeps a {wall_lock:.3f} m outer radius, more than {EU_OUTER_RADIUS} m"
+        return out
+    lo, hi = 1e-4, d_lock  # wall-to-wall radius falls as the steering input grows
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        if at(mid)[0] > EU_OUTER_RADIUS:
+            lo = mid
+        else:
+            hi = mid
+    inner = at(hi)[1]
+    out.update(inner_radius_at_12_5m=inner, passes=bool(inner >= EU_INNER_RADIUS))
+    out["reason"] = (f"on the 12.5 m outer circle the inner radius is {inner:.2f} m "
+                     f"({'at least' if inner >= EU_INNER_RADIUS else 'less than'} {EU_INNER_RADIUS} m)")
+    return out
