@@ -43,6 +43,7 @@ route:
       loads: [39390.92, 39390.92, 48899.08, 48899.08]
       yaw_inertia: 2.08e5      # the preset's 3.0e5 scaled with the mass (estimate)
       note: 18 t, passengers off in proportion to the axle loads
+  min_radius: vehicle   # OSM corners sharper than the steering lock allows: the tightest path the vehicle drives
   profile: {lateral_acceleration: 2.0, acceleration: 1.0, braking: 1.5}
   tyres:
     count: [2, 2, 4, 4]   # single front tyres, twin tyres on the tandem (the preset)

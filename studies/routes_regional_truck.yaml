@@ -70,6 +70,7 @@ route:
       loads: [42183.0, 42183.0, 21582.0, 21582.0]   # its 4.3 / 4.3 / 2.2 / 2.2 t
       yaw_inertia: 1.3e5
       note: 13 t, return (the loads of truck_8x4_unladen)
+  min_radius: vehicle   # OSM corners sharper than the steering lock allows: the tightest path the vehicle drives
   profile: {lateral_acceleration: 1.5, acceleration: 0.6, braking: 1.2}
   tyres:                                          # counts: the preset's (singles in front, twins on the tandem)
     tread_depth: [0.014, 0.014, 0.018, 0.018]   # usable: new 16 / 20 mm (steer / drive pattern) less 2 mm (estimate)

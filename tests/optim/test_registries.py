@@ -6,6 +6,7 @@ objective measures (``optim.objectives.MEASURES``): each test is parametrised
 over all entries, so a new entry is checked the moment it is registered.
 """
 import math
+from dataclasses import replace
 
 import casadi as ca
 import numpy as np
@@ -16,6 +17,8 @@ from pydantic import ValidationError
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from models.single_track import steady_state_path, steady_state_step
+from models.turning import geometry_of
+from models.vehicle import Body
 from optim.design import design_params, vehicle_at
 from optim.errors import StudyError
 from optim.metrics import METRICS
@@ -185,7 +188,9 @@ def test_metric_value_is_finite_and_differentiable(name):
     metric = METRICS[name]
     d = ca.SX.sym("d")
     p = design_params(FOUR, [Variable("steer", "front2", (0, 1))], ca.vertcat(d))
-    expr = metric.value(p, 60 / 3.6)
+    # a metric of the low-speed geometry is given the geometry the design does not move (a body here)
+    geometry = (geometry_of(replace(FOUR, body=Body(12.0, 2.55, 2.5))),) if getattr(metric, "GEOMETRY", False) else ()
+    expr = metric.value(p, 60 / 3.6, *geometry)
     f = ca.Function("m", [d], [expr, ca.jacobian(expr, d)])
     value, slope = (float(v) for v in f(0.8))
     h = 1e-6
