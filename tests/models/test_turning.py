@@ -64,7 +64,7 @@ def _fsolve_centre(vehicle, delta_ref):
 
     unsteered = x[[a.steer == 0 for a in vehicle.axles]]
     start = [unsteered.mean(), (x[0] - unsteered.mean()) / math.tan(delta_ref)]
-    z = fsolve(balance, start, xtol=1e-14)
+    z = fsolve(balance, start, xtol=1e-12)
     assert max(abs(r) for r in balance(z)) < 1e-12  # judged by its residual, not its exit flag
     return z
 

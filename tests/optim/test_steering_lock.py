@@ -1,0 +1,148 @@
+"""Steering lock: refusals (circle and route, end to end), the tightest-path widening of data routes, bad input."""
+import math
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from models.handling import equivalent_wheelbase, understeer_gradient
+from optim.errors import StudyError
+from optim.pipeline import load_study
+from optim.routes import build, loadcases
+from optim.routes.spec import RouteBlockSpec
+from optim.steering_lock import drivable
+
+ROOT = Path(__file__).resolve().parents[2]
+LOCK = 35.0
+VAN = {"mass": 3000.0, "yaw_inertia": 5000.0, "axles": [
+    {"name": "front", "x": 1.5, "cornering_stiffness": 1.2e5, "steer": 1.0, "max_steer_deg": LOCK},
+    {"name": "rear", "x": -2.0, "cornering_stiffness": 1.4e5}]}
+
+
+def run_cli(study: Path, out: Path):
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, "-m", "optim.run", str(study), "--out", str(out), "--no-figures"],
+                          capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+
+
+def write(tmp_path, data) -> Path:
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def circle(radius, speeds, vehicle=None):
+    return {"study": "lock", "vehicle": vehicle or {"preset": "truck_8x4_laden"},
+            "maneuver": {"kind": "fixed_path", "radius": radius, "speeds_kmh": speeds}}
+
+
+def test_a_circle_needing_more_than_the_lock_is_refused_end_to_end(tmp_path):
+    """9.2 m at 5 km/h: above the exact turning circle, but the (small-angle) steady state needs more than 39 deg."""
+    res = run_cli(write(tmp_path, circle(9.2, [5.0])), tmp_path / "out")
+    assert res.returncode == 2 and not (tmp_path / "out").exists()
+    lines = res.stderr.strip().splitlines()
+    assert len(lines) == 1 and "maneuver.speeds_kmh[0]" in lines[0] and "5 km/h on the 9.2 m circle" in lines[0]
+    # the angle it needs, by hand: delta = (L_eq + K V^2) / R of the linear model (Winkler's closed form)
+    from models.presets import truck_8x4_laden
+
+    p = truck_8x4_laden().params()
+    v = 5 / 3.6
+    need = math.degrees((float(equivalent_wheelbase(p)) + float(understeer_gradient(p)) * v**2) / 9.2)
+    assert f"axle 'front1' needs {need:.1f} deg, beyond its 39 deg lock" in lines[0]
+
+
+def test_a_circle_below_the_turning_circle_is_refused(tmp_path):
+    with pytest.raises(StudyError, match=r"maneuver.radius: 8 m is below the vehicle's turning circle: .* 8\.86 m"):
+        load_study(write(tmp_path, circle(8.0, [5.0])))
+
+
+def test_a_circle_within_the_lock_loads(tmp_path):
+    assert load_study(write(tmp_path, circle(12.0, [5.0, 10.0]))).maneuver.radius == 12.0
+
+
+@pytest.mark.parametrize("lock", [0.0, 89.5, 120.0])
+def test_a_lock_of_zero_or_past_89_deg_is_bad_input(tmp_path, lock):
+    data = circle(200.0, [20.0], {"preset": "truck_8x4_laden", "axle_overrides": {"front1": {"max_steer_deg": lock}}})
+    res = run_cli(write(tmp_path, data), tmp_path / "out")
+    assert res.returncode == 2 and not (tmp_path / "out").exists()
+    line, = res.stderr.strip().splitlines()
+    assert "vehicle.axle_overrides.front1.max_steer_deg" in line and "outside the physical range (0, 89] deg" in line
+
+
+def test_a_body_shorter_than_its_axle_spread_is_bad_input(tmp_path):
+    data = circle(200.0, [20.0], {"preset": "truck_8x4_laden", "body": {"length": 6.5, "width": 2.55, "front_overhang": 1.0}})
+    res = run_cli(write(tmp_path, data), tmp_path / "out")
+    assert res.returncode == 2 and not (tmp_path / "out").exists()
+    line, = res.stderr.strip().splitlines()
+    assert "vehicle.body.length" in line and "shorter than its front overhang 1 m plus the axle spread 7 m" in line
+
+
+# ---------------------------------------------------------------- routes
+def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0) -> str:
+    """40 m straight, a 90 deg arc of ``radius``, 40 m straight; points 0.25 m apart, a constant speed."""
+    h = 0.25
+    straight = np.arange(-40.0, 0.0, h)
+    phi = np.arange(0.0, math.pi / 2, h / radius)
+    x = np.concatenate([straight, radius * np.sin(phi), np.full(len(straight), radius)])
+    y = np.concatenate([np.zeros(len(straight)), radius * (1 - np.cos(phi)), radius - straight])
+    rows = "\n".join(f"{a:.6f},{b:.6f},{speed_kmh}" for a, b in zip(x, y))
+    (tmp_path / "corner.csv").write_text("x,y,speed_kmh\n" + rows + "\n")
+    return "corner.csv"
+
+
+def route_study(tmp_path, **block):
+    return {**circle(200.0, [20.0], dict(VAN)), "route": {
+        "routes": [{"name": "corner", "step": 0.5, "csv": {"file": corner_csv(tmp_path), "smoothing_window": 2.0}}],
+        "optimise": False, "global_check": 0, **block}}
+
+
+def test_a_route_station_beyond_the_lock_is_refused_end_to_end(tmp_path):
+    res = run_cli(write(tmp_path, route_study(tmp_path)), tmp_path / "out")
+    assert res.returncode == 2 and not (tmp_path / "out").exists()
+    line, = res.stderr.strip().splitlines()
+    assert "route.routes[0]: load case as_specified: station " in line
+    assert " radius " in line and "5.0 km/h: the inner road wheel of axle 'front' needs" in line
+    assert f"beyond its {LOCK:g} deg lock; give route.min_radius: vehicle" in line
+    station = int(line.split("station ")[1].split()[0])
+    at = float(line.split(" at ")[1].split(" m,")[0])
+    assert 40.0 < at < 40.0 + 2 * math.pi  # in the corner
+    assert station == pytest.approx(at / 0.5, abs=1)
+
+
+def test_min_radius_vehicle_widens_to_the_hand_calculated_tightest_radius(tmp_path):
+    """The van's small-angle steady state needs delta = kappa (L + K V^2): at the lock kappa_max =
+    lock / (L + K V^2). Every station sharper than that gets kappa_max and keeps its heading change."""
+    study = load_study(write(tmp_path, route_study(tmp_path, min_radius="vehicle")))
+    block = RouteBlockSpec.model_validate(study.spec["route"])
+    before = build(block.routes[0], block.profile, tmp_path)
+    cases, _ = loadcases.resolve(block, study.vehicle)
+    after, = drivable((before,), block, [c.vehicle for c in cases])
+    L, a, b, m, cf, cr = 3.5, 1.5, 2.0, 3000.0, 1.2e5, 1.4e5
+    K = m / L * (b / cf - a / cr)
+    v = 5.0 / 3.6
+    k_max = math.radians(LOCK) / (L + K * v**2)
+    sharp = np.abs(before.curvature) > k_max
+    assert sharp.sum() > 5
+    tol = 1e-8  # the lock check's own tolerance, 1e-9 rad on a 0.61 rad lock, and the bisection's
+    np.testing.assert_allclose(np.abs(after.curvature[sharp]), k_max, rtol=tol)
+    np.testing.assert_array_equal(after.curvature[~sharp], before.curvature[~sharp])
+    np.testing.assert_allclose(after.curvature * after.ds, before.curvature * before.ds, rtol=1e-12)  # heading kept
+    np.testing.assert_allclose(after.ds[sharp], before.ds[sharp] * np.abs(before.curvature[sharp]) / k_max, rtol=tol)
+    w = after.info["min_radius"]
+    assert w["stations"] == sharp.sum()
+    assert w["distance_after"] - w["distance_before"] == pytest.approx(after.distance - before.distance, rel=1e-12)
+    assert w["share_of_distance"] == pytest.approx(after.ds[sharp].sum() / after.distance, rel=1e-12)
+    assert w["largest_radius_change"] == pytest.approx(1 / k_max - 1 / np.abs(before.curvature).max(), rel=tol)
+    assert w["smallest_radius_after"] == pytest.approx(1 / k_max, rel=tol)
+
+
+def test_min_radius_vehicle_route_runs_and_reports_the_widening(tmp_path):
+    res = run_cli(write(tmp_path, route_study(tmp_path, min_radius="vehicle")), tmp_path / "out")
+    assert res.returncode == 0, res.stderr
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "**corner** follows the tightest path the vehicle can drive (`route.min_radius: vehicle`)" in report
+    assert "% of the route's distance), radii widened by up to" in report
