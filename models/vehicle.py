@@ -135,9 +135,12 @@ class Vehicle:
                     "track_width": a.track_width,
                     "roll_stiffness_share": a.roll_stiffness_share,
                     "tyre": tyre_of(a).describe(),
+                    "max_steer_deg": a.max_steer_deg,
                 }
                 for a in self.axles
             ],
+            "body": None if self.body is None else {"length": self.body.length, "width": self.body.width,
+                                                    "front_overhang": self.body.front_overhang},
         }
 
 

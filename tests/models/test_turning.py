@@ -165,3 +165,27 @@ def test_eu_inner_radius_on_the_12_5_m_circle_is_the_closed_form():
     assert eu["passes"] and eu["inner_radius_at_12_5m"] == pytest.approx(r_rear - W / 2, abs=1e-9)
     long = two_axle(lock=30.0, L=9.0, a=4.0, length=12.0)
     assert not eu_circle_check(long)["passes"]  # 9 m wheelbase at 30 deg: beyond 12.5 m
+
+
+def test_the_presets_table_of_the_geometry_page_is_what_the_model_gives():
+    """docs/vehicle-geometry.md, "What the presets give": each row against models.turning."""
+    from pathlib import Path
+
+    from models.presets import PRESETS
+
+    text = (Path(__file__).resolve().parents[2] / "docs" / "vehicle-geometry.md").read_text()
+    table = text.split("What the presets give")[1].split("\n\n")[1]
+    rows = [r.strip("|").split("|") for r in table.splitlines()[2:]]
+    assert len(rows) == 4
+    for name, kerb, wall, inner, swept, tyre_guided, eu in rows:
+        v = PRESETS[name.strip().strip("`")]()
+        tc = turning_circle_of(v)
+        got = (tc.kerb_to_kerb_radius, tc.wall_to_wall_radius, tc.inner_radius, swept_width_of(v),
+               swept_width_of(v, "outer_steer_tyre"))
+        assert [f"{g:.2f}" for g in got] == [c.strip() for c in (kerb, wall, inner, swept, tyre_guided)], name
+        assert eu.strip() == ("passes" if eu_circle_check(v)["passes"] else "fails")
+    # the page's remarks on the laden truck and the coach
+    assert f"{eu_circle_check(PRESETS['truck_8x4_laden']())['wall_to_wall_radius_at_lock']:.4f}" == "12.5004"
+    coach = PRESETS["heavy_passenger_vehicle_unequal"]()
+    assert f"{eu_circle_check(coach)['inner_radius_at_12_5m']:.2f}" == "6.26"
+    assert "sweeps 12.5004 m" in text and "it is 6.26 m" in text

@@ -53,6 +53,7 @@ def test_a_circle_needing_more_than_the_lock_is_refused_end_to_end(tmp_path):
     v = 5 / 3.6
     need = math.degrees((float(equivalent_wheelbase(p)) + float(understeer_gradient(p)) * v**2) / 9.2)
     assert f"axle 'front1' needs {need:.1f} deg, beyond its 39 deg lock" in lines[0]
+    assert f"{need:.1f}" == "40.7"  # the example of docs/vehicle-geometry.md
 
 
 def test_a_circle_below_the_turning_circle_is_refused(tmp_path):
