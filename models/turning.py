@@ -67,6 +67,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cache
 
 import casadi as ca
 import numpy as np
@@ -249,6 +250,53 @@ def _inward_distance(qx, qy, turn):
     return ca.if_else(before_start, qy, ca.if_else(past_end, exit_distance, arc))
 
 
+@cache
+def _body_widths(turn_deg: float) -> ca.Function:
+    """(sigma, psi, arc_length, l, y_P, x_q, x_rear, x_front, w/2) -> the largest inward distance of the
+    body's inner side from the guide's path, with the guide at arc length sigma and the body at heading psi."""
+    turn = math.radians(turn_deg)
+    sigma, heading, arc_length, length, gy, x_q, x_rear, x_front, w2 = (ca.SX.sym(n) for n in
+                                                                          "s psi arc l gy xq xr xf w2".split())
+    theta = _path_heading(sigma, arc_length)
+    past = ca.fmax(sigma - arc_length, 0)
+    px = PBS_RADIUS * ca.sin(theta) + past * math.cos(turn)
+    py = PBS_RADIUS * (1 - ca.cos(theta)) + past * math.sin(turn)
+    c, s = ca.cos(heading), ca.sin(heading)
+    qx = px - (c * length - s * gy)  # Q from the guide: P = Q + R(psi) (l, y_P)
+    qy = py - (s * length + c * gy)
+    out = []
+    for k in range(SIDE_SAMPLES):
+        lx = x_rear + (x_front - x_rear) * k / (SIDE_SAMPLES - 1) - x_q
+        out.append(_inward_distance(qx + c * lx - s * w2, qy + s * lx + c * w2, turn))
+    # the inner side's point nearest the arc centre (0, R): exact where it lies in the turn's quarter
+    lam = ca.fmin(ca.fmax(c * (0 - qx) + s * (PBS_RADIUS - qy), x_rear - x_q), x_front - x_q)
+    out.append(_inward_distance(qx + c * lam - s * w2, qy + s * lam + c * w2, turn))
+    width = out[0]
+    for w in out[1:]:
+        width = ca.fmax(width, w)
+    return ca.Function("body_widths", [sigma, heading, arc_length, length, gy, x_q, x_rear, x_front, w2], [width])
+
+
+@cache
+def _tractrix_step(turn_deg: float) -> ca.Function:
+    """One RK4 step of d psi/d sigma = sin(theta - psi)/l on the state (psi, sigma, widest so far)."""
+    state, h = ca.SX.sym("state", 3), ca.SX.sym("h")
+    params = [ca.SX.sym(n) for n in "arc l gy xq xr xf w2".split()]
+    arc_length, length = params[0], params[1]
+    psi, sigma = state[0], state[1]
+
+    def rate(sg, heading):
+        return ca.sin(_path_heading(sg, arc_length) - heading) / length
+
+    k1 = rate(sigma, psi)
+    k2 = rate(sigma + h / 2, psi + h / 2 * k1)
+    k3 = rate(sigma + h / 2, psi + h / 2 * k2)
+    k4 = rate(sigma + h, psi + h * k3)
+    psi_next = psi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    width = ca.fmax(state[2], _body_widths(turn_deg)(sigma + h, psi_next, *params))
+    return ca.Function("tractrix_step", [state, h] + params, [ca.vertcat(psi_next, sigma + h, width)])
+
+
 def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner", turn_deg: float = 90.0) -> dict:
     """Swept width [m] of the turn (90 deg) whose guide point follows a 12.5 m radius (module docstring).
 
@@ -256,9 +304,7 @@ def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner",
     centre); ``turn_deg`` up to 180. Returns dict: swept_width, no-slip point ``x_q`` [m] and tractrix
     length ``length`` [m] (guide ahead of the no-slip point).
     """
-    turn = math.radians(turn_deg)
-    state = low_speed_state(p, lock_input(p, g))
-    x_q = state["x_c"]
+    x_q = low_speed_state(p, lock_input(p, g))["x_c"]
     w2 = g.body_width / 2
     x_front = p.x[0] + g.front_overhang
     x_rear = x_front - g.body_length
@@ -267,48 +313,14 @@ def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner",
     else:
         gx, gy = p.x[0], -(g.half_track[0] + g.half_twin[0])
     length = gx - x_q
-    arc_length = PBS_RADIUS * turn
-    exit_length = EXIT_LENGTHS * length
-    psi = 0 * length
-    widths = []
-    side = [(x_rear + (x_front - x_rear) * k / (SIDE_SAMPLES - 1)) for k in range(SIDE_SAMPLES)]
-
-    def rate(sigma, heading):
-        return ca.sin(_path_heading(sigma, arc_length) - heading) / length
-
-    def body_width_at(sigma, heading):
-        theta = _path_heading(sigma, arc_length)
-        past = ca.fmax(sigma - arc_length, 0)
-        px = PBS_RADIUS * ca.sin(theta) + past * math.cos(turn)
-        py = PBS_RADIUS * (1 - ca.cos(theta)) + past * math.sin(turn)
-        c, s = ca.cos(heading), ca.sin(heading)
-        # Q from the guide: P = Q + R(psi) (gx - x_q, gy)
-        qx = px - (c * length - s * gy)
-        qy = py - (s * length + c * gy)
-        out = []
-        for xs in side:
-            lx, ly = xs - x_q, w2
-            out.append(_inward_distance(qx + c * lx - s * ly, qy + s * lx + c * ly, turn))
-        # the inner side's point nearest the arc centre (0, R): exact where it lies in the turn's quarter
-        lam = ca.fmin(ca.fmax(c * (0 - qx) + s * (PBS_RADIUS - qy), x_rear - x_q), x_front - x_q)
-        out.append(_inward_distance(qx + c * lam - s * w2, qy + s * lam + c * w2, turn))
-        return out
-
-    sigma = 0 * length
-    widths += body_width_at(sigma, psi)
-    for n_steps, total in ((ARC_STEPS, arc_length), (EXIT_STEPS, exit_length)):
-        h = total / n_steps
+    arc_length = PBS_RADIUS * math.radians(turn_deg)
+    step = _tractrix_step(turn_deg)
+    params = (arc_length, length, gy, x_q, x_rear, x_front, w2)
+    state = ca.vertcat(0 * length, 0 * length, _body_widths(turn_deg)(0 * length, 0 * length, *params))
+    for n_steps, total in ((ARC_STEPS, arc_length), (EXIT_STEPS, EXIT_LENGTHS * length)):
         for _ in range(n_steps):
-            k1 = rate(sigma, psi)
-            k2 = rate(sigma + h / 2, psi + h / 2 * k1)
-            k3 = rate(sigma + h / 2, psi + h / 2 * k2)
-            k4 = rate(sigma + h, psi + h * k3)
-            psi = psi + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            sigma = sigma + h
-            widths += body_width_at(sigma, psi)
-    width = widths[0]
-    for w in widths[1:]:
-        width = ca.fmax(width, w)
+            state = step(state, total / n_steps, *params)
+    width = state[2]
     return {"swept_width": width, "x_q": x_q, "length": length}
 
 
