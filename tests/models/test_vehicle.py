@@ -70,8 +70,9 @@ def test_to_dict_carries_every_number():
     d = three_axle().to_dict()
     assert d["mass"] == 12000.0 and d["yaw_inertia"] == 6.0e4
     assert d["axles"][1] == {"name": "mid", "x": -1.0, "cornering_stiffness": 2.5e5, "load": 4.5e4, "steer": 0.0,
-                             "tyres": 2, "track_width": None, "roll_stiffness_share": None, "tyre": {"model": "linear"}}
-    assert d["cg_height"] == 0.0
+                             "tyres": 2, "track_width": None, "roll_stiffness_share": None, "tyre": {"model": "linear"},
+                             "max_steer_deg": None}
+    assert d["cg_height"] == 0.0 and d["body"] is None
     assert d["reference_load"] == pytest.approx(three_axle().resolved_reference_load)
 
 
