@@ -59,6 +59,10 @@ RANGES = {
     "share": (0.0, 1.0, "-"),  # roll_stiffness_share
     "ackermann": (0.0, 1.0, "-"),  # the design variable: an Ackermann fraction
     "twin_spacing": (0.0, 10.0, "m"),
+    "max_steer_deg": (0.0, 89.0, "deg"),  # open below: a lock of 0 steers nothing
+    "body_length": (0.0, 100.0, "m"),  # open below
+    "body_width": (0.0, 10.0, "m"),  # open below
+    "front_overhang": (0.0, 50.0, "m"),
 }
 # count-type settings: the most a study may ask for (memory and time are then checked by optim.limits)
 MAX = {
@@ -175,6 +179,7 @@ class AxleSpec(Strict):
     roll_stiffness_share: Real("share") | None = None
     ackermann: Real("share") | None = None  # 0 parallel wheels .. 1 full Ackermann (two_track)
     twin_spacing: Real("track_width", lo_open=True) | None = None  # m between a twin's tyre centres (two_track)
+    max_steer_deg: Real("max_steer_deg", lo_open=True) | None = None  # lock of the inner road wheel
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -199,12 +204,21 @@ class AxleOverride(Strict):
     roll_stiffness_share: Real("share") | None = None
     ackermann: Real("share") | None = None
     twin_spacing: Real("track_width", lo_open=True) | None = None
+    max_steer_deg: Real("max_steer_deg", lo_open=True) | None = None
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
         if self.tyre is not None and self.cornering_stiffness is not None:
             raise ValueError("give either cornering_stiffness or tyre.file, not both (the file gives the stiffness)")
         return self
+
+
+class BodySpec(Strict):
+    """The body's plan rectangle [m]; ``front_overhang`` ahead of the first axle."""
+
+    length: Real("body_length", lo_open=True)
+    width: Real("body_width", lo_open=True)
+    front_overhang: Real("front_overhang")
 
 
 class VehicleSpec(Strict):
@@ -225,6 +239,7 @@ class VehicleSpec(Strict):
     # two_track: each axle's two sides (and a twin's two tyres) as wheel stations of their own (exact kinematics)
     model: Literal["single_track", "two_track"] | None = None
     ackermann_reference_x: Real("x") | None = None  # m; None = the mean x of the unsteered axles
+    body: BodySpec | None = None  # the turning circle and swept path (models.turning)
 
     @model_validator(mode="after")
     def _complete(self):
