@@ -16,6 +16,13 @@ Here a_y > 0 turns left and "outer" is the right-hand side; everything is
 written with the signed a_y, so it is smooth and symmetric in the turn's
 direction. An inner side at load 0 or less is a wheel lift: no steady state
 (``lift_margin`` <= 0).
+
+With the static roll model (``setup.roll``, ``models.roll``) dFz_i follows from the axles' roll
+stiffnesses, roll centres and unsprung masses instead, and the axles' inner wheels lift one after
+another: a lifted side carries 0 (its tyres no force) and the steady state holds until the last
+inner wheel lifts (``lift_margin`` is then the roll model's rollover margin: 1 at rest, 0 at the
+static rollover threshold). The rigid body above is the roll model's limit of infinite roll
+stiffness with the roll centres on the ground, no unsprung mass and K_i in the ratio of share_i.
 """
 from __future__ import annotations
 
@@ -25,7 +32,10 @@ from types import SimpleNamespace
 
 import casadi as ca
 
+from models import roll as roll_model
 from models.tyres import Linear, MagicFormula
+
+LIFTED_LOAD = 1.0  # N: the load a lifted tyre is evaluated at (the Magic Formula's B = K/(C D) is 0/0 at 0)
 
 
 @dataclass(frozen=True)
@@ -38,6 +48,7 @@ class TyreSetup:
     reference_stiffness: tuple[float, ...]  # the axle's C at the study's loads: stiffness_scale = C / this
     roll_share: tuple[float, ...] | None  # None = static-load share
     cg_height: float
+    roll: object | None = None  # models.roll.RollSetup: the static roll model; None = the rigid body
 
     @property
     def all_linear(self) -> bool:
@@ -119,19 +130,26 @@ def setup_of(vehicle) -> TyreSetup:
         reference_stiffness=tuple(float(a.cornering_stiffness) for a in vehicle.axles),
         roll_share=None if all(s is None for s in shares) else tuple(float(s) for s in shares),
         cg_height=float(vehicle.cg_height),
+        roll=vehicle.roll_setup(),
     )
 
 
 def side_loads(p, setup: TyreSetup, a_y):
     """(outer, inner) side loads [N] per axle (n_axles column vectors) at lateral acceleration a_y."""
     load = p.load
+    if setup.roll is not None:
+        transfer = roll_model.load_transfer(load, p.mass, a_y, setup.roll)
+        return load / 2 + transfer, load / 2 - transfer
     share = ca.DM(setup.roll_share) if setup.roll_share is not None else load / ca.sum1(load)
     transfer = share * p.mass * a_y * setup.cg_height / ca.DM(setup.track_width)
     return load / 2 + transfer, load / 2 - transfer
 
 
 def lift_margin(p, setup: TyreSetup, a_y):
-    """min_i inner_i / (F_N,i / 2): 1 without load transfer, 0 at the first wheel lift."""
+    """min_i inner_i / (F_N,i / 2): 1 without load transfer, 0 at the first wheel lift (the roll model:
+    its rollover margin, 0 when the last inner wheel lifts)."""
+    if setup.roll is not None:
+        return roll_model.state(p.load, p.mass, a_y, setup.roll)[2]
     outer, inner = side_loads(p, setup, a_y)
     r = ca.fmin(outer, inner) / (p.load / 2)
     return ca.mmin(r) if r.shape[0] > 1 else r
@@ -170,7 +188,10 @@ def _per_axle(p, setup: TyreSetup, alpha, a_y, fn):
     for i, tyre in enumerate(setup.tyres):
         half = setup.n_tyres[i] / 2
         scale = p.cornering_stiffness[i] / setup.reference_stiffness[i]
-        rows.append(fn(tyre, alpha[i], outer[i] / half, inner[i] / half, scale, half))
+        fo, fi = outer[i] / half, inner[i] / half
+        if setup.roll is not None:  # a lifted side carries 0: its tyres are evaluated at 1 N (no force), not at 0/0
+            fo, fi = ca.fmax(fo, LIFTED_LOAD), ca.fmax(fi, LIFTED_LOAD)
+        rows.append(fn(tyre, alpha[i], fo, fi, scale, half))
     return rows
 
 

@@ -34,6 +34,7 @@ import casadi as ca
 import numpy as np
 
 from models import axles as ax
+from models import roll as roll_model
 from models.maneuvers import KINDS
 from models.vehicle import GRAVITY, VehicleParams
 
@@ -184,7 +185,8 @@ def _friction_limit(vehicle, radius: float) -> dict:
     On a fixed path the slip angles depend on the speed only through a_y, so
     the limit is one number per radius. Returns ``{"lateral_acceleration",
     "reason"}``, reason ``saturation`` (the fold of the solution branch, where
-    det J = 0), ``wheel_lift`` (an inner side unloads first) or ``friction``
+    det J = 0), ``wheel_lift`` (an inner side unloads first; the rigid body),
+    ``rollover`` (the roll model's static rollover threshold comes first) or ``friction``
     (a linear tyre reaching mu Fz). Method: continuation in a_y along the
     branch from the linear start (tangent predictor, Newton corrector, step
     halving), then Newton on the fold system (r = 0, det J = 0) for the exact
@@ -197,7 +199,7 @@ def _friction_limit(vehicle, radius: float) -> dict:
     a_top = min(a_lift, _peak_acceleration(vehicle))
     linear = vehicle.tyre_setup().all_linear
     if linear and not vehicle.tyre_setup().has_friction:
-        return {"lateral_acceleration": a_lift, "reason": "wheel_lift" if np.isfinite(a_lift) else "none"}
+        return {"lateral_acceleration": a_lift, "reason": _lift_reason(vehicle) if np.isfinite(a_lift) else "none"}
 
     def corrected(z, a):
         for _ in range(40):
@@ -230,7 +232,7 @@ def _friction_limit(vehicle, radius: float) -> dict:
         if ok(z_try, a_try):
             a, z = a_try, z_try
             if a >= a_top * (1 - 1e-9) and a_top == a_lift:
-                return {"lateral_acceleration": float(a_lift), "reason": "wheel_lift"}
+                return {"lateral_acceleration": float(a_lift), "reason": _lift_reason(vehicle)}
             h *= 1.5
         else:
             h /= 2
@@ -284,14 +286,22 @@ def _limit_functions(setup: ax.TyreSetup, n: int) -> dict:
 
 
 def _lift_acceleration(vehicle) -> float:
-    """a_y [m/s^2] at which the first inner side unloads (inf without load transfer)."""
+    """a_y [m/s^2] at which the first inner side unloads (inf without load transfer); with the roll
+    model, the static rollover threshold (the last inner wheel's lift, ``models.roll.rollover``)."""
     if vehicle.cg_height <= 0:
         return float("inf")
     setup = vehicle.tyre_setup()
+    if setup.roll is not None:
+        return float(roll_model.rollover([a.load for a in vehicle.axles], vehicle.mass, setup.roll).lateral_acceleration)
     loads = np.array([a.load for a in vehicle.axles])
     share = np.array(setup.roll_share) if setup.roll_share is not None else loads / loads.sum()
     per_ay = share * vehicle.mass * vehicle.cg_height / np.array(setup.track_width)
     return float(np.min(loads / 2 / per_ay))
+
+
+def _lift_reason(vehicle) -> str:
+    """The reason of a limit at ``_lift_acceleration``: ``rollover`` with the roll model, else ``wheel_lift``."""
+    return "rollover" if vehicle.tyre_setup().roll is not None else "wheel_lift"
 
 
 def _peak_acceleration(vehicle) -> float:

@@ -18,6 +18,7 @@ import casadi as ca
 import numpy as np
 
 GRAVITY = 9.81  # m/s^2
+ROLL_KEYS = ("roll_stiffness", "roll_centre_height", "unsprung_mass", "unsprung_cg_height", "effective_track")
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,12 @@ class Axle:
     tyre: tyres * C_tyre(load / tyres)). ``tyre`` None is the linear tyre.
     ``tyres`` 2 (single) or 4 (twin); ``track_width`` [m] (needed only with
     load transfer); ``mu`` the friction coefficient of a linear tyre's check;
-    ``roll_stiffness_share`` None = the axle's share of the static load."""
+    ``roll_stiffness_share`` None = the axle's share of the static load (the rigid body's split).
+
+    The static roll model (``models.roll``): ``roll_stiffness`` K [N m/rad], ``roll_centre_height``
+    [m], ``unsprung_mass`` [kg] (default 0), ``unsprung_cg_height`` [m] (default the tyre file's
+    UNLOADED_RADIUS, the wheel centre), ``effective_track`` [m] the lever of the axle's load
+    transfer (twin tyres: between the two twin pairs' centres; default ``track_width``)."""
 
     name: str
     x: float
@@ -39,6 +45,11 @@ class Axle:
     tyre: object | None = None
     mu: float | None = None
     roll_stiffness_share: float | None = None
+    roll_stiffness: float | None = None
+    roll_centre_height: float | None = None
+    unsprung_mass: float | None = None
+    unsprung_cg_height: float | None = None
+    effective_track: float | None = None
 
 
 @dataclass(frozen=True)
@@ -54,7 +65,10 @@ class Vehicle:
     axles: tuple[Axle, ...]
     reference_load: float | None = None
     name: str = field(default="vehicle", compare=False)
-    cg_height: float = 0.0  # m; 0 = no lateral load transfer
+    cg_height: float = 0.0  # m; 0 = no lateral load transfer; the whole vehicle's CG (sprung and unsprung)
+    # "rigid": the rigid body's load transfer; "roll": the static roll model (models.roll); None: roll
+    # when every axle gives a roll_stiffness, else rigid
+    load_transfer: str | None = None
 
     @property
     def n_axles(self) -> int:
@@ -86,6 +100,12 @@ class Vehicle:
 
         return setup_of(self)
 
+    def roll_setup(self):
+        """The static roll model's ``models.roll.RollSetup``, or None for the rigid body (see ``load_transfer``)."""
+        from models.roll import roll_setup_of
+
+        return roll_setup_of(self)
+
     def params(self) -> VehicleParams:
         def col(key):
             return ca.DM([getattr(a, key) for a in self.axles])
@@ -108,6 +128,7 @@ class Vehicle:
             "yaw_inertia": self.yaw_inertia,
             "reference_load": self.resolved_reference_load,
             "cg_height": self.cg_height,
+            **({"load_transfer": "roll"} if self.roll_setup() is not None else {}),
             "axles": [
                 {
                     "name": a.name,
@@ -118,6 +139,7 @@ class Vehicle:
                     "tyres": a.tyres,
                     "track_width": a.track_width,
                     "roll_stiffness_share": a.roll_stiffness_share,
+                    **({k: getattr(a, k) for k in ROLL_KEYS} if self.roll_setup() is not None else {}),
                     "tyre": tyre_of(a).describe(),
                 }
                 for a in self.axles
