@@ -17,6 +17,35 @@ from models.vehicle import GRAVITY, Axle, Vehicle, load_centre, two_axle_loads
 TRACK_SINGLE = 2.04  # m, front track of a heavy truck/bus on 315/80R22.5 singles (estimate; EU width limit 2.55 m)
 TRACK_TWIN = 1.82  # m, centre-to-centre of a twin-tyre pair's two sides (estimate)
 
+# Static roll model (models.roll) of the real-vehicle presets: stated estimates, no public axle data.
+# Roll stiffness of a beam axle K = k s^2 / 2 (k the spring rate per side, s the spring spacing)
+# plus its anti-roll bar or the auxiliary roll stiffness of its springs and bushes.
+ROLL_STEER = dict(
+    roll_stiffness=3.0e5,  # N m/rad: parabolic leaf springs k = 300 kN/m per side at s = 0.9 m (1.2e5) + anti-roll bar 1.8e5 (estimate)
+    roll_centre_height=0.60,  # m: a leaf-sprung beam axle's roll centre near its spring seats (estimate)
+    unsprung_mass=700.0,  # kg: beam, hubs, brakes, steering arms and two 315/80R22.5 wheels (estimate)
+)
+ROLL_DRIVE = dict(
+    roll_stiffness=8.0e5,  # N m/rad: tandem drive axle, k = 600 kN/m per side at s = 1.0 m (3.0e5) + auxiliary roll stiffness 5.0e5 (estimate)
+    roll_centre_height=0.90,  # m: trailing-arm/leaf tandem, roll centre near the axle's upper links (estimate)
+    unsprung_mass=1200.0,  # kg: drive axle with differential, hubs, brakes and four twin wheels (estimate)
+)
+ROLL_TAG = dict(
+    roll_stiffness=4.0e5,  # N m/rad: air-sprung steered tag axle with a stabiliser (estimate)
+    roll_centre_height=0.80,  # m (estimate)
+    unsprung_mass=600.0,  # kg: axle, hubs, brakes and two single wheels (estimate)
+)
+ROLL_COACH_FRONT = dict(
+    roll_stiffness=2.5e5,  # N m/rad: air-sprung coach steer axle with an anti-roll bar (estimate; softer than a truck's)
+    roll_centre_height=0.70,  # m (estimate)
+    unsprung_mass=650.0,  # kg (estimate)
+)
+ROLL_COACH_REAR = dict(
+    roll_stiffness=5.5e5,  # N m/rad: air-sprung tandem axle with a stabiliser (estimate)
+    roll_centre_height=0.90,  # m (estimate)
+    unsprung_mass=1100.0,  # kg: axle, hubs, brakes and four twin wheels (estimate)
+)
+
 
 def pac2002_cornering_stiffness(fz: float, pky1: float, pky2: float, fnomin: float) -> float:
     """Per-tyre cornering stiffness [N/rad] of a PAC2002 tyre at load fz [N], zero camber::
@@ -128,13 +157,13 @@ def heavy_passenger_vehicle() -> Vehicle:
     )
 
 
-def _four_axle(name, mass, yaw_inertia, positions, loads_t, cg_height, tyre_model="linear") -> Vehicle:
+def _four_axle(name, mass, yaw_inertia, positions, loads_t, cg_height, tyre_model="linear", roll=(ROLL_STEER, ROLL_DRIVE)) -> Vehicle:
     """Two steered front axles on 315/80R22.5 singles, a twin-tyre tandem; CG at the loads' centre.
 
     Axle positions from axle 1; loads [t]; steer of axle 2 kinematic (turn
     centre on the tandem's centre line). Tyres from the shipped truck file:
     linearised at each static load (tyre_model linear, mu = PDY1) or on the
-    Magic Formula itself.
+    Magic Formula itself. ``roll``: the static roll model's keys of the steered axles and of the tandem's.
     """
     loads = [t * 1000 * GRAVITY for t in loads_t]
     x_cg = load_centre(positions, loads)
@@ -145,7 +174,7 @@ def _four_axle(name, mass, yaw_inertia, positions, loads_t, cg_height, tyre_mode
     for axle_name, xi, load, n, steer in zip(("front1", "front2", "rear1", "rear2"), x, loads, (2, 2, 4, 4), (1.0, s2, 0.0, 0.0)):
         tyre = linearised(mf, load, n) if tyre_model == "linear" else mf
         axles.append(Axle(axle_name, xi, n * float(mf.cornering_stiffness(load / n)), load, steer, tyres=n,
-                          track_width=TRACK_SINGLE if n == 2 else TRACK_TWIN, tyre=tyre))
+                          track_width=TRACK_SINGLE if n == 2 else TRACK_TWIN, tyre=tyre, **roll[0 if n == 2 else 1]))
     return Vehicle(name=name, mass=mass, yaw_inertia=yaw_inertia, axles=tuple(axles), cg_height=cg_height)
 
 
@@ -161,7 +190,8 @@ def heavy_passenger_vehicle_unequal() -> Vehicle:
     - CG height 1.3 m (estimate for a laden coach).
     - tyres 315/80R22.5 (shipped file), singles in front, twins on the tandem.
     """
-    return _four_axle("heavy_passenger_vehicle_unequal", 26000.0, 3.0e5, [0.0, -1.93, -5.60, -7.00], [5.8, 5.8, 7.2, 7.2], 1.3)
+    return _four_axle("heavy_passenger_vehicle_unequal", 26000.0, 3.0e5, [0.0, -1.93, -5.60, -7.00], [5.8, 5.8, 7.2, 7.2], 1.3,
+                      roll=(ROLL_COACH_FRONT, ROLL_COACH_REAR))
 
 
 def truck_8x4_laden() -> Vehicle:
@@ -213,9 +243,10 @@ def nordic_6x2_tag() -> Vehicle:
     s_tag = kinematic_steer_gain(x[0], x[2], x[1])
     mf = shipped(TRUCK_315_80R22_5)
     axles = []
-    for name, xi, load, n, steer in zip(("front", "drive", "tag"), x, loads, (2, 4, 2), (1.0, 0.0, s_tag)):
+    for name, xi, load, n, steer, roll in zip(("front", "drive", "tag"), x, loads, (2, 4, 2), (1.0, 0.0, s_tag),
+                                              (ROLL_STEER, ROLL_DRIVE, ROLL_TAG)):
         axles.append(Axle(name, xi, n * float(mf.cornering_stiffness(load / n)), load, steer, tyres=n,
-                          track_width=TRACK_SINGLE if n == 2 else TRACK_TWIN, tyre=linearised(mf, load, n)))
+                          track_width=TRACK_SINGLE if n == 2 else TRACK_TWIN, tyre=linearised(mf, load, n), **roll))
     return Vehicle(name="nordic_6x2_tag", mass=26000.0, yaw_inertia=3.3e5, axles=tuple(axles), cg_height=1.5)
 
 
