@@ -244,3 +244,20 @@ def problems(vehicle) -> list[tuple[int | None, str, str]]:
         out.append((None, "roll_stiffness", f"the axles' roll stiffness {K.sum():.4g} N m/rad cannot hold the sprung mass "
                                             f"upright (needs more than m_s g h' = {w[0]:.4g} N m/rad)"))
     return out
+
+
+def srt_expression(load, mass, roll: RollSetup, order) -> ca.SX:
+    """The SRT [m/s^2] as a casadi expression of the axle loads and the mass, the axles lifting in
+    ``order`` (``rollover(...).lift_order`` of a nearby vehicle): the staged formula of ``rollover``,
+    exact with its derivatives while the loads keep that order."""
+    cap, c, K, _, Mh, w = _terms(load, mass, roll)
+    n = len(roll.roll_stiffness)
+    lifted, a = [], ca.DM(0)
+    for i in order:
+        free = [j for j in range(n) if j not in lifted]
+        D = sum((K[j] for j in free), ca.DM(0)) - w
+        A = Mh - sum((c[j] for j in free), ca.DM(0))
+        B = sum((cap[j] for j in lifted), ca.DM(0))
+        a = ca.fmax(a, (cap[i] + K[i] * B / D) / (K[i] * A / D + c[i]))
+        lifted.append(i)
+    return a

@@ -79,7 +79,7 @@ def friction_fields(problem, d, res) -> dict:
     reasons = [steady_state_problem(num, j) for j in range(n_speeds)]
     out["steady_state"] = [r is None for r in reasons]
     out["steady_state_reason"] = reasons
-    limits = []
+    limits, reasons = [], []
     paper_mode = setup.all_linear and not setup.has_friction and vehicle.cg_height <= 0
     cache = {}
     for j, V in enumerate(m.speeds):
@@ -87,12 +87,18 @@ def friction_fields(problem, d, res) -> dict:
         R = m.radius if m.kind == "fixed_path" else (V / omega if omega else None)
         if paper_mode or R is None:
             limits.append(None)
+            reasons.append(None)
             continue
         key = round(abs(R), 9)
         if key not in cache:
-            cache[key] = friction_limit(vehicle, abs(R))["lateral_acceleration"]
-        limits.append(cache[key] if np.isfinite(cache[key]) else None)
+            cache[key] = friction_limit(vehicle, abs(R))
+        lim = cache[key]["lateral_acceleration"]
+        limits.append(lim if np.isfinite(lim) else None)
+        reasons.append(cache[key]["reason"] if np.isfinite(lim) else None)
     out["friction_limit_lateral_acceleration"] = limits
+    if setup.roll is not None:
+        out["friction_limit_reason"] = reasons
+        out.update(roll_fields(vehicle, res["lateral_acceleration"], limits, reasons))
     # the linear model's validity: its wear against the saturating twin's (the same tyre file's formula)
     try:
         lin, sat = on_tyre_model(vehicle, "linear"), on_tyre_model(vehicle, "magic_formula")
@@ -109,6 +115,33 @@ def friction_fields(problem, d, res) -> dict:
     out["saturating_wear"] = w_sat["wear"].T.tolist()
     out["saturating_friction_utilisation"] = w_sat["friction_utilisation"].ravel().tolist()
     return out
+
+
+def roll_fields(vehicle, lateral_acceleration, limits, reasons) -> dict:
+    """The static roll model's results of a vehicle at its lateral accelerations (``models.roll``):
+    ``roll_angle`` [rad] per speed, ``axle_load_transfer`` [N, n_speeds x n_axles: the load each axle
+    moves from its inner to its outer side] and ``rollover``: the static rollover threshold ``srt``
+    [g], the roll angle there [rad], the order the axles lift in, and which limit binds the friction
+    limit (``rollover`` or ``saturation``: the lower one, at the tightest of the speeds' paths)."""
+    from models import roll as roll_model
+
+    roll = vehicle.roll_setup()
+    loads = [a.load for a in vehicle.axles]
+    f = roll_model.state_function(roll)
+    transfer, angle = [], []
+    for a_y in np.array(lateral_acceleration, float).ravel():
+        t, phi, _ = f(loads, vehicle.mass, a_y)
+        transfer.append(np.array(t, float).ravel().tolist())
+        angle.append(float(phi))
+    r = roll_model.rollover(loads, vehicle.mass, roll)
+    known = [(lim, why) for lim, why in zip(limits, reasons) if lim is not None]
+    binding = None
+    if known:
+        binding = "rollover" if min(known)[1] in ("rollover", "wheel_lift") else "saturation"
+    return {"roll_angle": angle, "axle_load_transfer": transfer,
+            "rollover": {"srt": float(r.srt_g), "roll_angle_at_srt": float(r.roll_angle), "binding": binding,
+                         "lift_order": [vehicle.axles[i].name for i in r.lift_order],
+                         "lift_lateral_acceleration": [float(a) for a in r.lift_acceleration], "reason": r.reason}}
 
 
 def _numeric(p):

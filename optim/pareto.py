@@ -51,8 +51,8 @@ def pareto_functions(problem, handling: str, speed=None) -> ParetoFunctions:
     metric = HANDLING[handling]
     study = problem.study
     p = design_params(study.vehicle, problem.variables, problem.d)
-    m0 = float(metric_expr(study.vehicle.params(), metric, speed))
-    change = 100.0 * (metric_expr(p, metric, speed) - m0) / abs(m0)  # signed: the front minimises its size
+    m0 = float(metric_expr(study.vehicle.params(), metric, speed, study.vehicle))
+    change = 100.0 * (metric_expr(p, metric, speed, study.vehicle) - m0) / abs(m0)  # signed: the front minimises its size
     f = ca.Function("pareto", [problem.d], [problem.objective_expr, change, problem.g, ca.vec(problem.outputs["stability_margin"])],
                     ["d"], ["wear", "handling_change", "g", "margin"])
     return ParetoFunctions(f, problem.g_labels, m0, problem)

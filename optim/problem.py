@@ -67,8 +67,11 @@ def axle_wear_sums(wear, objective):
     return ca.mtimes(wear, w)[list(objective.axles)]
 
 
-def metric_expr(p, metric: str, speed=None):
-    """A constraint metric of vehicle ``p`` (the ``optim.metrics`` registry)."""
+def metric_expr(p, metric: str, speed=None, vehicle=None):
+    """A constraint metric of vehicle ``p`` (the ``optim.metrics`` registry); ``vehicle`` the study's, for
+    a metric that needs its roll model."""
+    if getattr(METRICS[metric], "NEEDS_ROLL", False):
+        return METRICS[metric].value(p, speed, vehicle)
     return METRICS[metric].value(p, speed)
 
 
@@ -159,7 +162,7 @@ class Graph:
         out["equivalent_wheelbase"] = METRICS["equivalent_wheelbase"].value(p)
         C0, C1, _, D0, D1 = stiffness_moments(p)
         out["authority"] = C0 * D1 - C1 * D0  # > 0: steering turns the vehicle the way it is steered
-        out["metrics"] = ca.vertcat(*[metric_expr(p, c.metric, c.speed) for c in study.constraints]) if study.constraints else ca.SX(0, 1)
+        out["metrics"] = ca.vertcat(*[metric_expr(p, c.metric, c.speed, study.vehicle) for c in study.constraints]) if study.constraints else ca.SX(0, 1)
         names_in = list(VEHICLE_INPUTS + MANEUVER_INPUTS)
         names_out = list(OUTPUTS + ("axle_wear",) + PER_SPEED + SCALARS + ("metrics",))
         f = ca.Function(f"study_{kind}_{measure}", [sym[k] for k in names_in], [out[k] for k in names_out],

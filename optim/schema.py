@@ -57,6 +57,9 @@ RANGES = {
     "cg_height": (0.0, 20.0, "m"),
     "mu": (0.0, 5.0, "-"),  # open below
     "share": (0.0, 1.0, "-"),  # roll_stiffness_share
+    "roll_stiffness": (0.0, 1e9, "N m/rad"),  # open below: > 0 (a rigid body is load_transfer: rigid)
+    "height": (0.0, 20.0, "m"),  # roll_centre_height, unsprung_cg_height
+    "unsprung_mass": (0.0, 1e5, "kg"),
 }
 # count-type settings: the most a study may ask for (memory and time are then checked by optim.limits)
 MAX = {
@@ -171,6 +174,11 @@ class AxleSpec(Strict):
     tyre: TyreSpec | None = None
     mu: Real("mu", lo_open=True) | None = None
     roll_stiffness_share: Real("share") | None = None
+    roll_stiffness: Real("roll_stiffness", lo_open=True) | None = None
+    roll_centre_height: Real("height") | None = None
+    unsprung_mass: Real("unsprung_mass") | None = None
+    unsprung_cg_height: Real("height", lo_open=True) | None = None
+    effective_track: Real("track_width", lo_open=True) | None = None
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -193,6 +201,11 @@ class AxleOverride(Strict):
     tyre: TyreSpec | None = None
     mu: Real("mu", lo_open=True) | None = None
     roll_stiffness_share: Real("share") | None = None
+    roll_stiffness: Real("roll_stiffness", lo_open=True) | None = None
+    roll_centre_height: Real("height") | None = None
+    unsprung_mass: Real("unsprung_mass") | None = None
+    unsprung_cg_height: Real("height", lo_open=True) | None = None
+    effective_track: Real("track_width", lo_open=True) | None = None
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -209,6 +222,9 @@ class VehicleSpec(Strict):
     axles: short_list(AxleSpec, key="axles") | None = None
     axle_overrides: Annotated[dict[Slug, AxleOverride], Field(max_length=MAX["axles"])] | None = None
     cg_height: Real("cg_height") | None = None  # m; 0 (the default without a preset) = no load transfer
+    # rigid: the rigid body's load transfer; roll: the static roll model (models.roll); None: roll when
+    # every axle gives roll_stiffness (the real-vehicle presets do), else rigid
+    load_transfer: Literal["rigid", "roll"] | None = None
     # every axle on this tyre model: linear (each file linearised at its static load, mu = PDY1) or
     # magic_formula (every axle needs a tyre file); None = as each axle says
     tyre_model: Literal["linear", "magic_formula"] | None = None

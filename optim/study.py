@@ -19,9 +19,11 @@ from models.axles import on_tyre_model, with_static_stiffness
 from models.handling import critical_speed_value
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.presets import PRESETS
+from models.roll import problems as roll_problems
 from models.tyres import Linear
-from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
+from models.vehicle import ROLL_KEYS, Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
 from optim.errors import StudyError, key_path
+from optim.metrics import vehicle_problem as metric_vehicle_problem
 from optim.schema import CompareSpec, SolverSpec, StudySpec, VehicleSpec
 from optim.tyre_files import load_tyre
 from optim.variables import check as variable_rules
@@ -191,7 +193,7 @@ def _axle_tyre(tyre_spec, loc, study_dir, errors):
 
 def _tyre_fields(a, loc, study_dir, errors) -> dict:
     """The Axle fields of a spec or override's tyre keys (only those given)."""
-    out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share") if getattr(a, k) is not None}
+    out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share", *ROLL_KEYS) if getattr(a, k) is not None}
     if a.tyre is not None:
         tyre = _axle_tyre(a.tyre, loc, study_dir, errors)
         if tyre is not None:
@@ -223,6 +225,7 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
             reference_load=v.reference_load or base.reference_load,
             axles=tuple(axles),
             cg_height=base.cg_height if v.cg_height is None else v.cg_height,
+            load_transfer=v.load_transfer or base.load_transfer,
         )
         if len(axles) == 2 and not any(ov.load for ov in (v.axle_overrides or {}).values()):
             # two axles: loads follow from statics after any mass or position override
@@ -248,7 +251,7 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
                            **_tyre_fields(a, ("vehicle", "axles", i), study_dir, errors))
                       for i, (a, ld) in enumerate(zip(specs, loads)))
         vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom",
-                          cg_height=v.cg_height or 0.0)
+                          cg_height=v.cg_height or 0.0, load_transfer=v.load_transfer)
     vehicle = with_static_stiffness(vehicle)
     if v.tyre_model is not None:
         try:
@@ -256,17 +259,22 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
         except ValueError as exc:
             errors.append((("vehicle", "tyre_model"), str(exc)))
     _check_vehicle(vehicle, errors)
-    _check_tyres(vehicle, errors)
+    _check_tyres(vehicle, errors, preset=v.preset is not None)
     return vehicle
 
 
-def _check_tyres(vehicle: Vehicle, errors) -> None:
+def _check_tyres(vehicle: Vehicle, errors, preset: bool = False) -> None:
     if vehicle.cg_height > 0:
         for i, a in enumerate(vehicle.axles):
             if a.track_width is None:
                 errors.append((("vehicle", "axles", i, "track_width"), f"axle '{a.name}' needs a track_width when cg_height > 0 (load transfer)"))
+    if vehicle.load_transfer == "roll" and vehicle.cg_height <= 0:
+        errors.append((("vehicle", "load_transfer"), "the roll model needs cg_height > 0"))
+    for i, key, msg in roll_problems(vehicle):  # a preset's axle: where its override would be
+        where = () if i is None else ("axle_overrides", vehicle.axles[i].name, key) if preset else ("axles", i, key)
+        errors.append((("vehicle",) + where, msg))
     shares = [a.roll_stiffness_share for a in vehicle.axles]
-    if any(s is not None for s in shares):
+    if any(s is not None for s in shares) and vehicle.roll_setup() is None:
         if any(s is None for s in shares):
             errors.append((("vehicle", "axles"), "roll_stiffness_share must be given for every axle or for none"))
         elif abs(sum(shares) - 1.0) > 1e-9:
@@ -389,7 +397,10 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
         labels = [v.label for v in variables]
         for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):
             errors.append((("design", "variables"), f"variable {lab} appears more than once"))
-        for c in spec.design.constraints:
+        for i, c in enumerate(spec.design.constraints):
+            why = metric_vehicle_problem(c.metric, vehicle)
+            if why:
+                errors.append((("design", "constraints", i, "metric"), why))
             constraints.append(Constraint(c.metric, c.speed_kmh / 3.6 if c.speed_kmh else None, c.min, c.max, c.max_rel_change))
     if spec.compare is not None and route_weights is None:
         for kind in spec.compare.kinds:

@@ -2,7 +2,8 @@
 
 A metric (``Metric``) declares its unit and whether it is taken at one speed
 (``NEEDS_SPEED``: the constraint then needs ``speed_kmh``, and only then takes
-one), and gives its value as a casadi expression of the vehicle. Adding a metric
+one), and gives its value as a casadi expression of the vehicle (``NEEDS_ROLL``: of the study's
+vehicle too, which must have the static roll model). Adding a metric
 means adding a module and an entry in ``METRICS``; the schema takes its names
 from here.
 """
@@ -10,7 +11,7 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from optim.metrics import equivalent_wheelbase, understeer_gradient, yaw_rate_gain
+from optim.metrics import equivalent_wheelbase, srt, understeer_gradient, yaw_rate_gain
 
 
 class Metric(Protocol):
@@ -25,6 +26,7 @@ METRICS: dict[str, Metric] = {
     "understeer_gradient": understeer_gradient,
     "equivalent_wheelbase": equivalent_wheelbase,
     "yaw_rate_gain": yaw_rate_gain,
+    "srt": srt,
 }
 
 
@@ -35,4 +37,12 @@ def check(name: str, speed) -> str | None:
         return f"{name} needs speed_kmh"
     if not metric.NEEDS_SPEED and speed is not None:
         return f"{name} is not taken at a speed: remove speed_kmh"
+    return None
+
+
+def vehicle_problem(name: str, vehicle) -> str | None:
+    """Why metric ``name`` cannot be taken on ``vehicle`` (None: it can)."""
+    if getattr(METRICS[name], "NEEDS_ROLL", False) and vehicle.roll_setup() is None:
+        return (f"{name} needs the static roll model: give every axle roll_stiffness and roll_centre_height "
+                "(vehicle.load_transfer: roll) and a cg_height > 0")
     return None
