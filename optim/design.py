@@ -56,4 +56,8 @@ def design_function(vehicle, variables) -> ca.Function:
 def vehicle_at(vehicle, variables, values):
     """Numeric ``Vehicle`` at design ``values``; a designed stiffness goes into the axles' tyres."""
     x, C, s, load = (np.array(v).ravel() for v in design_function(vehicle, variables)(np.asarray(values, float)))
-    return with_designed_stiffness(vehicle, vehicle.with_axles(x=x, cornering_stiffness=C, steer=s, load=load))
+    out = with_designed_stiffness(vehicle, vehicle.with_axles(x=x, cornering_stiffness=C, steer=s, load=load))
+    for var, value in zip(variables, np.asarray(values, float)):  # kinds of the numeric vehicle (roll stiffness)
+        if getattr(KINDS[var.kind], "VEHICLE_ONLY", False):
+            out = KINDS[var.kind].apply_vehicle(out, value, var.axle)
+    return out

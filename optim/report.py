@@ -214,6 +214,40 @@ def validity_note(res: SolveResult) -> str:
             "and negligible load transfer (the seed's assumptions) stop being a fair description.")
 
 
+def roll_section(res: SolveResult) -> str:
+    """The static roll model's results (``optim.evaluate.roll_fields``): roll angle and each axle's load
+    transfer per speed, and the static rollover threshold; empty without a roll model."""
+    base = res.baseline.extra
+    if "rollover" not in base:
+        return ""
+    names = res.vehicle.axle_names
+    cases = [("baseline", base)] + ([("optimum", res.optimum.evaluation.extra)] if res.optimum is not None else [])
+    header = ["speed [km/h]", "a_y [m/s^2]"]
+    for label, _ in cases:
+        header += [f"roll angle {label} [deg]"] + [f"{n} {label} [kN]" for n in names]
+    rows = []
+    for j, V in enumerate(res.maneuver.speeds):
+        row = [f"{V * 3.6:g}", f"{res.baseline.lateral_acceleration[j]:.2f}"]
+        for _, ex in cases:
+            row += [f"{math.degrees(ex['roll_angle'][j]):.2f}"] + [f"{t / 1e3:.2f}" for t in ex["axle_load_transfer"][j]]
+        rows.append(row)
+    lines = ["## Roll and rollover",
+             "Static roll model (docs/roll.md): each axle's lateral load transfer [kN, moved from its inner to its outer "
+             "wheels] from its roll stiffness, roll centre and unsprung mass; the sprung mass's roll angle. An axle whose "
+             "transfer equals half its load has lifted its inner wheels.",
+             _table(header, rows)]
+    for label, ex in cases:
+        r = ex["rollover"]
+        lifts = ", ".join(f"{n} at {a / 9.81:.3f} g" for n, a in zip(r["lift_order"], r["lift_lateral_acceleration"]))
+        why = "the last inner wheel lifts" if r["reason"] == "last_wheel_lift" else \
+            "the axles still on the ground cannot hold the body (the roll diverges)"
+        binding = {"rollover": "rollover binds the friction limit (it comes before the tyres saturate)",
+                   "saturation": "the tyres' saturation binds the friction limit (before rollover)"}.get(r["binding"], "no friction limit computed")
+        lines.append(f"- {label}: static rollover threshold **{r['srt']:.3f} g** at roll angle "
+                     f"{math.degrees(r['roll_angle_at_srt']):.2f} deg, where {why}; inner wheels lift: {lifts}. {binding[0].upper() + binding[1:]}.")
+    return "\n\n".join(lines[:3]) + "\n\n" + "\n".join(lines[3:])
+
+
 def summary(res: SolveResult) -> str:
     """The answer in sentences: optimal design, and what it does to each axle's wear."""
     if res.optimum is None:
@@ -276,7 +310,7 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
             beyond_bounds_text(res),
             "![objective against the scanned variable](objective_scan.png)",
         ]
-    parts += ["## Handling", handling_table(res)]
+    parts += ["## Handling", handling_table(res), roll_section(res)]
     if res.compare is not None:
         parts += ["## How the answer depends on the comparison and the measure", compare_table(res), compare_summary(res)]
     parts += list(extra_sections)

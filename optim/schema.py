@@ -269,7 +269,8 @@ class ManeuverSpec(Strict):
         return self
 
 
-VariableName = Literal["steer", "Ld", "Lt", "tandem_shift", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale", "cg_shift"]
+VariableName = Literal["steer", "Ld", "Lt", "tandem_shift", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale", "cg_shift",
+                       "roll_stiffness"]
 
 
 class VariableSpec(Strict):

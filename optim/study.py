@@ -26,6 +26,7 @@ from optim.errors import StudyError, key_path
 from optim.metrics import vehicle_problem as metric_vehicle_problem
 from optim.schema import CompareSpec, SolverSpec, StudySpec, VehicleSpec
 from optim.tyre_files import load_tyre
+from optim.variables import KINDS as VARIABLE_KINDS
 from optim.variables import check as variable_rules
 
 DICT_SOURCE = "<dict>"  # how messages name a study given as a dict
@@ -393,6 +394,9 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
         for i, var in enumerate(spec.design.variables):
             for where, msg in variable_rules(var.name, var.axle, vehicle, lower=var.bounds[0]):  # the kind's own rules
                 errors.append((("design", "variables", i, where), msg))
+            if getattr(VARIABLE_KINDS[var.name], "VEHICLE_ONLY", False):
+                errors.append((("design", "variables", i, "name"), f"'{var.name}' changes the roll model the NLP is built on: "
+                               "compare values as variants (variants: modify), each optimised on its own with optimise: true"))
             variables.append(Variable(var.name, var.axle, tuple(var.bounds), var.initial))
         labels = [v.label for v in variables]
         for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):

@@ -4,7 +4,8 @@ A kind (``DesignVariable``) declares its unit, whether it moves axles (loads
 are then re-derived), whether it belongs to one axle, whether its value must
 stay positive, the fewest axles it makes sense on and, when the variable *is*
 one axle's parameter, which column of ``models.vehicle.VehicleParams`` that is.
-``check`` enforces these rules for a study's variables and the variants'
+A kind with ``VEHICLE_ONLY`` changes the numeric vehicle (``apply_vehicle``), not the NLP's
+columns: it is a ``variants`` modification only. ``check`` enforces these rules for a study's variables and the variants'
 modifications alike. Adding a kind means adding a module and an entry in
 ``KINDS`` (and the name in the schema's ``VariableName``).
 """
@@ -18,6 +19,7 @@ from optim.variables import (
     cornering_stiffness_scale,
     ld,
     lt,
+    roll_stiffness,
     steer,
     tandem_shift,
     wheelbase_scale,
@@ -48,6 +50,7 @@ KINDS: dict[str, DesignVariable] = {
     "cornering_stiffness_scale": cornering_stiffness_scale,
     "wheelbase_scale": wheelbase_scale,
     "cg_shift": cg_shift,
+    "roll_stiffness": roll_stiffness,
 }
 
 
@@ -67,6 +70,9 @@ def check(name: str, axle: str | None, vehicle, lower: float | None = None, scal
         return [("axle", f"no axle '{axle}' (axles: {', '.join(vehicle.axle_names)})")]
     if vehicle is not None and vehicle.n_axles < kind.MIN_AXLES:
         errors.append(("name", f"'{name}' needs {kind.MIN_AXLES} or more axles (the vehicle has {vehicle.n_axles})"))
+        return errors
+    if getattr(kind, "NEEDS_ROLL", False) and vehicle is not None and vehicle.roll_setup() is None:
+        errors.append(("name", f"'{name}' needs the static roll model (every axle's roll_stiffness, vehicle.load_transfer: roll)"))
         return errors
     if kind.POSITIVE and lower is not None and lower <= 0:
         errors.append(("bounds", f"'{name}' must stay positive: {lower:g} <= 0"))
