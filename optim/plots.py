@@ -154,3 +154,21 @@ def pareto_front(points, front, marks: dict, xlabel: str, title: str, infeasible
     axes[0].legend(fontsize=8)
     fig.suptitle(title)
     return to_png(fig)
+
+
+@figure
+def roll_load_transfer(speeds_kmh, axle_names, curves: dict, srt_g: float, title: str) -> bytes:
+    """Each axle's lateral load transfer [kN] against speed; ``curves``: label -> n_speeds x n_axles [N]."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    styles = ["--", "-"]
+    for k, (label, transfer) in enumerate(curves.items()):
+        transfer = np.asarray(transfer) / 1e3
+        for i, name in enumerate(axle_names):
+            ax.plot(speeds_kmh, transfer[:, i], styles[k % len(styles)], color=COLOURS[i % len(COLOURS)],
+                    marker="o", ms=3, label=f"{name} ({label})")
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel("load transfer, inner to outer [kN]")
+    ax.set_title(f"{title} (SRT {srt_g:.3f} g)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    return to_png(fig)

@@ -44,6 +44,12 @@ def figures(res: SolveResult) -> dict[str, bytes]:
     if res.maneuver.curvature is None:  # a route's equivalent stations are no speed sweep: the route stage plots it
         figs["wear_vs_speed.png"] = plots.wear_vs_speed(kmh, names, curves, f"{res.study}: wear per axle, {kind}",
                                                         res.objective_spec["speed_weights"], res.baseline.objective)
+    if "rollover" in res.baseline.extra:
+        transfer = {"baseline": res.baseline.extra["axle_load_transfer"]}
+        if res.optimum is not None:
+            transfer["optimum"] = res.optimum.evaluation.extra["axle_load_transfer"]
+        figs["roll_load_transfer.png"] = plots.roll_load_transfer(kmh, names, transfer, res.baseline.extra["rollover"]["srt"],
+                                                                  f"{res.study}: load transfer per axle")
     if res.scan is not None:
         s, opt = res.scan, res.optimum
         marks = {
@@ -235,7 +241,7 @@ def roll_section(res: SolveResult) -> str:
              "Static roll model (docs/roll.md): each axle's lateral load transfer [kN, moved from its inner to its outer "
              "wheels] from its roll stiffness, roll centre and unsprung mass; the sprung mass's roll angle. An axle whose "
              "transfer equals half its load has lifted its inner wheels.",
-             _table(header, rows)]
+             _table(header, rows), "![each axle's load transfer against speed](roll_load_transfer.png)"]
     for label, ex in cases:
         r = ex["rollover"]
         lifts = ", ".join(f"{n} at {a / 9.81:.3f} g" for n, a in zip(r["lift_order"], r["lift_lateral_acceleration"]))
@@ -245,7 +251,7 @@ def roll_section(res: SolveResult) -> str:
                    "saturation": "the tyres' saturation binds the friction limit (before rollover)"}.get(r["binding"], "no friction limit computed")
         lines.append(f"- {label}: static rollover threshold **{r['srt']:.3f} g** at roll angle "
                      f"{math.degrees(r['roll_angle_at_srt']):.2f} deg, where {why}; inner wheels lift: {lifts}. {binding[0].upper() + binding[1:]}.")
-    return "\n\n".join(lines[:3]) + "\n\n" + "\n".join(lines[3:])
+    return "\n\n".join(lines[:4]) + "\n\n" + "\n".join(lines[4:])
 
 
 def summary(res: SolveResult) -> str:

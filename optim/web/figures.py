@@ -57,6 +57,29 @@ def wear_vs_speed(res, folder=None):
                     "speed [km/h]", "wear index W_i [N m]")]
 
 
+def roll_load_transfer(res, folder=None):
+    """Each axle's lateral load transfer [kN] against speed (the static roll model), and the roll angle."""
+    names = [a["name"] for a in res["vehicle"]["axles"]]
+    kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
+    fig, angle = go.Figure(), go.Figure()
+    for case, dash in (("baseline", "dash"), ("optimum", "solid")):
+        ex = res.get(case, {}).get("evaluation", res.get(case)) if case == "optimum" else res.get(case)
+        if not ex or "axle_load_transfer" not in ex:
+            continue
+        transfer = np.asarray(ex["axle_load_transfer"], float) / 1e3  # n_speeds x n_axles
+        for i, n in enumerate(names):
+            fig.add_trace(go.Scatter(x=kmh, y=transfer[:, i], mode="lines+markers", name=f"{n}, {case}",
+                                     line=dict(color=COLOURS[i % len(COLOURS)], dash=dash), legendgroup=case,
+                                     hovertemplate=f"{n}, {case}<br>%{{x:g}} km/h<br>dFz = %{{y:.4g}} kN<extra></extra>"))
+        angle.add_trace(go.Scatter(x=kmh, y=np.degrees(ex["roll_angle"]), mode="lines+markers", name=case,
+                                   line=dict(color="#444444", dash=dash),
+                                   hovertemplate=f"{case}<br>%{{x:g}} km/h<br>phi = %{{y:.3f}} deg<extra></extra>"))
+    srt = res["baseline"]["rollover"]["srt"]
+    return [layout(fig, f"{res['study']}: load transfer per axle, inner to outer (dashed: baseline; SRT {srt:.3f} g)",
+                   "speed [km/h]", "load transfer [kN]"),
+            layout(angle, f"{res['study']}: roll angle of the sprung mass", "speed [km/h]", "roll angle [deg]", height=360)]
+
+
 def objective_scan(res, folder=None):
     s, opt = res["scan"], res["optimum"]
     var, unit = s["variable"], s["unit"]
@@ -568,6 +591,7 @@ def variants_sensitivity(res, folder=None):
 
 FIGURES = {
     "wear_vs_speed.png": wear_vs_speed,
+    "roll_load_transfer.png": roll_load_transfer,
     "objective_scan.png": objective_scan,
     "search.png": search_history,
     "pareto_front.png": pareto_front,
