@@ -246,18 +246,31 @@ def problems(vehicle) -> list[tuple[int | None, str, str]]:
     return out
 
 
-def srt_expression(load, mass, roll: RollSetup, order) -> ca.SX:
-    """The SRT [m/s^2] as a casadi expression of the axle loads and the mass, the axles lifting in
-    ``order`` (``rollover(...).lift_order`` of a nearby vehicle): the staged formula of ``rollover``,
-    exact with its derivatives while the loads keep that order."""
+def srt_expression(load, mass, roll: RollSetup):
+    """The SRT [m/s^2] as a casadi expression of the axle loads and the mass: the staged lift-off of
+    ``rollover`` with every lift order written out (each stage's next axle is the one that lifts first,
+    chosen by ``if_else``), so it follows the loads wherever their order changes; exact derivatives
+    away from ties (where the branches meet with equal values)."""
     cap, c, K, _, Mh, w = _terms(load, mass, roll)
     n = len(roll.roll_stiffness)
-    lifted, a = [], ca.DM(0)
-    for i in order:
+
+    def after(lifted, a):
         free = [j for j in range(n) if j not in lifted]
+        if not free:
+            return a
         D = sum((K[j] for j in free), ca.DM(0)) - w
+        stable = D > 0
+        D_safe = ca.if_else(stable, D, 1)
         A = Mh - sum((c[j] for j in free), ca.DM(0))
         B = sum((cap[j] for j in lifted), ca.DM(0))
-        a = ca.fmax(a, (cap[i] + K[i] * B / D) / (K[i] * A / D + c[i]))
-        lifted.append(i)
-    return a
+        lift = {i: (cap[i] + K[i] * B / D_safe) / (K[i] * A / D_safe + c[i]) for i in free}
+        value = after(lifted + [free[-1]], lift[free[-1]])
+        for i in reversed(free[:-1]):
+            first = ca.DM(1)
+            for j in free:
+                if j != i:
+                    first = ca.logic_and(first, lift[i] <= lift[j])
+            value = ca.if_else(first, after(lifted + [i], lift[i]), value)
+        return ca.if_else(stable, value, a)
+
+    return after([], ca.DM(0))

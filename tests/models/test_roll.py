@@ -189,3 +189,20 @@ def test_preset_truck_srt_in_the_laden_truck_range():
     v = truck_8x4_laden()
     r = rollover([a.load for a in v.axles], v.mass, v.roll_setup())
     assert 0.35 <= r.srt_g <= 0.6
+
+
+def test_srt_expression_is_the_staged_solution_for_any_lift_order():
+    from models.roll import srt_expression
+
+    rng = np.random.default_rng(3)
+    load = ca.SX.sym("load", 4)
+    orders = set()
+    for _ in range(30):
+        roll = truck_roll(roll_stiffness=tuple(rng.uniform(1.0e5, 1.2e6, 4)), track=tuple(rng.uniform(1.8, 2.5, 4)))
+        loads = TRUCK_LOADS * rng.uniform(0.8, 1.2, 4)
+        loads *= TRUCK_MASS * g / loads.sum()
+        f = ca.Function("srt", [load], [srt_expression(load, TRUCK_MASS, roll)])
+        r = rollover(loads, TRUCK_MASS, roll)
+        orders.add(r.lift_order)
+        assert float(f(loads)) == pytest.approx(r.lateral_acceleration, rel=1e-12)
+    assert len(orders) > 5  # many different lift orders were met
