@@ -8,7 +8,6 @@ import pytest
 from scipy.optimize import brentq, minimize_scalar
 
 from models import axles as ax
-from models.presets import truck_8x4_laden
 from models.roll import RollSetup, rollover, state, state_function
 from models.vehicle import GRAVITY as g
 
@@ -185,10 +184,31 @@ def test_transfer_derivatives_against_finite_differences(a_y):
     np.testing.assert_allclose(exact, fd, rtol=1e-6, atol=1e-9 * np.abs(exact).max())
 
 
-def test_preset_truck_srt_in_the_laden_truck_range():
-    v = truck_8x4_laden()
-    r = rollover([a.load for a in v.axles], v.mass, v.roll_setup())
-    assert 0.35 <= r.srt_g <= 0.6
+@pytest.mark.parametrize("name, srt, angle_deg, order, rigid", [
+    ("truck_8x4_laden", 0.505, 10.1, ["rear1", "rear2", "front1", "front2"], 0.601),
+    ("truck_8x4_unladen", 0.863, 4.1, ["rear1", "rear2", "front1", "front2"], 0.893),
+    ("nordic_6x2_tag", 0.565, 9.6, ["drive", "tag", "front"], 0.648),
+    ("heavy_passenger_vehicle_unequal", 0.687, 7.2, ["rear1", "rear2", "front1", "front2"], 0.738),
+])
+def test_presets_rollover_thresholds_as_documented(name, srt, angle_deg, order, rigid):
+    """docs/roll.md's table; every preset above its PBS minimum (0.35 g, 0.40 g for the coach)."""
+    from models.presets import PRESETS
+
+    v = PRESETS[name]()
+    loads = np.array([a.load for a in v.axles])
+    r = rollover(loads, v.mass, v.roll_setup())
+    assert round(r.srt_g, 3) == srt and round(np.degrees(r.roll_angle), 1) == angle_deg
+    assert [v.axles[i].name for i in r.lift_order] == order
+    T = np.array([a.track_width for a in v.axles])
+    assert round(loads @ T / (2 * v.mass * g * v.cg_height), 3) == rigid
+    assert r.srt_g >= 0.35
+
+
+def test_paper_presets_stay_rigid():
+    from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
+
+    for v in (heavy_passenger_vehicle(), light_commercial_vehicle()):
+        assert v.roll_setup() is None and v.tyre_setup().roll is None
 
 
 def test_srt_expression_is_the_staged_solution_for_any_lift_order():
