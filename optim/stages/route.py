@@ -112,7 +112,8 @@ def _hold_check(route, i, lc, friction_limit):
         if bad.size:
             k = int(bad[0])
             return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m "
-                     f"at {route.speed[k] * 3.6:.1f} km/h: {lat[k]:.2f} m/s^2 lifts an inner wheel (cg_height "
+                     f"at {route.speed[k] * 3.6:.1f} km/h: {lat[k]:.2f} m/s^2 "
+                     f"{'rolls the vehicle over (static roll model, ' if setup.roll is not None else 'lifts an inner wheel ('}cg_height "
                      f"{lc.vehicle.cg_height:g} m); no steady state, the vehicle cannot hold this curve")]
     if not setup.all_linear:
         import casadi as ca
