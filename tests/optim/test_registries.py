@@ -14,7 +14,7 @@ import yaml
 from pydantic import ValidationError
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
-from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
+from models.presets import heavy_passenger_vehicle, light_commercial_vehicle, truck_8x4_laden
 from models.single_track import steady_state_path, steady_state_step
 from optim.design import design_params, vehicle_at
 from optim.errors import StudyError
@@ -28,6 +28,11 @@ from optim.variables import check as variable_rules
 
 FOUR = heavy_passenger_vehicle()
 TWO = light_commercial_vehicle()
+ROLL = truck_8x4_laden()  # four axles with the static roll model: for the kinds and metrics that need it
+
+
+def needs_roll(entry) -> bool:
+    return getattr(entry, "NEEDS_ROLL", False)
 
 
 def study_file(tmp_path, variable: dict, vehicle="heavy_passenger_vehicle") -> str:
@@ -59,6 +64,13 @@ def sensible_bounds(name, vehicle):
 @pytest.mark.parametrize("name", sorted(KINDS))
 def test_variable_kind_axle_rule_is_enforced(tmp_path, name):
     kind = KINDS[name]
+    if getattr(kind, "VEHICLE_ONLY", False):  # a variants modification: its rules, and refused as an NLP variable
+        vehicle = ROLL if needs_roll(kind) else FOUR
+        assert (variable_rules(name, "front2", vehicle) == []) == kind.NEEDS_AXLE
+        assert (variable_rules(name, None, vehicle) == []) == (not kind.NEEDS_AXLE)
+        msgs = errors_of(study_file(tmp_path, {"name": name, "axle": "front2", "bounds": [1.0, 2.0]}, "truck_8x4_laden"))
+        assert any("design.variables[0].name" in m and "variants" in m for m in msgs), msgs
+        return
     bounds = sensible_bounds(name, FOUR)
     with_axle = errors_of(study_file(tmp_path, {"name": name, "axle": "front2", "bounds": bounds}))
     without = errors_of(study_file(tmp_path, {"name": name, "bounds": bounds}))
@@ -72,7 +84,7 @@ def test_variable_kind_axle_rule_is_enforced(tmp_path, name):
 def test_variable_kind_positivity_rule_is_enforced(tmp_path, name):
     kind = KINDS[name]
     axle = "front2" if kind.NEEDS_AXLE else None
-    rule = [m for where, m in variable_rules(name, axle, FOUR, lower=-0.5) if where == "bounds"]
+    rule = [m for where, m in variable_rules(name, axle, ROLL if needs_roll(kind) else FOUR, lower=-0.5) if where == "bounds"]
     assert bool(rule) == kind.POSITIVE and all("must stay positive" in m for m in rule)
     # through a study file: refused at the variable (by this rule, or already by the schema's physical range)
     var = {"name": name, "bounds": [-0.5, 2.0]} | ({"axle": axle} if axle else {})
@@ -184,12 +196,16 @@ def test_metric_speed_rule_is_enforced(name):
 def test_metric_value_is_finite_and_differentiable(name):
     metric = METRICS[name]
     d = ca.SX.sym("d")
-    p = design_params(FOUR, [Variable("steer", "front2", (0, 1))], ca.vertcat(d))
-    expr = metric.value(p, 60 / 3.6)
+    if needs_roll(metric):  # on the roll model's vehicle, through a design that moves the axle loads
+        p = design_params(ROLL, [Variable("cg_shift", None, (-1, 1))], ca.vertcat(d))
+        expr, at = metric.value(p, 60 / 3.6, ROLL), 0.05
+    else:
+        p = design_params(FOUR, [Variable("steer", "front2", (0, 1))], ca.vertcat(d))
+        expr, at = metric.value(p, 60 / 3.6), 0.8
     f = ca.Function("m", [d], [expr, ca.jacobian(expr, d)])
-    value, slope = (float(v) for v in f(0.8))
+    value, slope = (float(v) for v in f(at))
     h = 1e-6
-    fd = (float(f(0.8 + h)[0]) - float(f(0.8 - h)[0])) / (2 * h)
+    fd = (float(f(at + h)[0]) - float(f(at - h)[0])) / (2 * h)
     assert math.isfinite(value) and slope == pytest.approx(fd, rel=1e-5, abs=1e-12)
     assert metric.UNIT
 
