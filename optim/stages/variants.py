@@ -39,6 +39,7 @@ import numpy as np
 from models.axles import on_tyre_model
 from models.handling import critical_speed_value, understeer_gradient
 from models.maneuvers import KINDS as MANEUVER_KINDS
+from models.roll import problems as roll_problems
 from models.single_track import steady_state_step
 from models.steady_state import evaluate
 from models.tyres import Linear, MagicFormula
@@ -418,4 +419,8 @@ def check(study) -> list:
                                       f"is at or above its critical speed {v_crit * 3.6:.1f} km/h"))
             if min(a.load for a in veh.axles) <= 0:
                 errors.append((loc0, f"case '{item.name if item else BASE}': an axle load is not positive"))
+            elif mods:  # the roll model of the modified vehicle (roll stiffness, loads) must still hold
+                for _, _, msg in roll_problems(veh):
+                    where = loc_b if item is None or loc_b != loc0 else loc0 + ("items", i - 1)
+                    errors.append((where, f"case '{item.name if item else BASE}': {msg}"))
     return errors
