@@ -15,5 +15,7 @@ maneuver:
 design:
   variables:
     - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+  constraints:
+    - {metric: srt, min: 0.40}   # g: the performance-based standards' static rollover threshold for a bus
 objective:
   measure: total

@@ -14,5 +14,7 @@ maneuver:
 design:
   variables:
     - {name: steer, axle: tag, bounds: [-1.0, 0.5]}
+  constraints:
+    - {metric: srt, min: 0.35}   # g: the performance-based standards' static rollover threshold for a heavy vehicle
 objective:
   measure: total
