@@ -1,7 +1,7 @@
 study: truck_8x4_roll
 description: >
   Roll stiffness moved between the steered axles and the driven tandem of the laden 8x4 rigid truck
-  (32 t, static roll model, Magic Formula tyres) on a 100 m circle at 30-70 km/h, up to 3.8 m/s^2,
+  (32 t, static roll model, Magic Formula tyres) on a 100 m circle at 30-65 km/h, up to 3.3 m/s^2,
   near the tandem's inner-wheel lift: the same total roll stiffness (2.2 MN m/rad) split front-heavy
   or tandem-heavy, and each axle's wear against the preset's split (docs/roll.md).
 vehicle:
@@ -10,7 +10,7 @@ vehicle:
 maneuver:
   kind: fixed_path
   radius: 100.0          # m
-  speeds_kmh: [30, 40, 50, 60, 70]
+  speeds_kmh: [30, 40, 50, 60, 65]
 variants:
   finding: roll stiffness split
   claim: >
@@ -22,7 +22,11 @@ variants:
     The roll moment is shared by roll stiffness, so the stiffer group takes more of the load transfer;
     the Magic Formula's load sensitivity (peak force and cornering stiffness grow less than the load)
     makes an axle with more transfer slip more for its share of the lateral force, and wear (friction
-    work F alpha) follows the slip. The total roll stiffness, and so the roll angle, stays the same.
+    work F alpha) follows the slip. The total roll stiffness, and so the roll angle, stays the same
+    while no wheel has lifted. Closer to the limit the tandem-heavy split is the worse one: its
+    tandem lifts its inner wheels first, and past that lift every further roll moment goes to the
+    steered axles, whose roll stiffness then has to hold the body alone (docs/roll.md); the top
+    speed stays below that lift, where the static roll model's small roll angles hold.
   kinds: [fixed_path]
   radius: 100.0
   items:

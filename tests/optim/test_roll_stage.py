@@ -160,3 +160,36 @@ def test_bad_roll_input_is_one_line_exit_2_nothing_written(tmp_path, vehicle, va
         assert proc.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: ") and str(path) in lines[0]
         assert "vehicle.axle_overrides.rear2.unsprung_mass" in lines[0] and "Traceback" not in proc.stderr
         assert not out.exists()
+
+
+def test_roll_stiffness_variant_moves_the_transfer_as_the_textbook_says():
+    from optim.stages.variants import modified_vehicle
+
+    base = truck_8x4_laden()
+    mods = [{"name": "roll_stiffness", "axle": n, "value": k}
+            for n, k in (("front1", 6.0e5), ("front2", 6.0e5), ("rear1", 5.0e5), ("rear2", 5.0e5))]
+    v = modified_vehicle(base, mods)
+    assert [a.roll_stiffness for a in v.axles] == [6.0e5, 6.0e5, 5.0e5, 5.0e5]
+    assert v.roll_setup().roll_stiffness == (6.0e5, 6.0e5, 5.0e5, 5.0e5)
+    from models.roll import state_function
+
+    a_y = 2.5
+    t = np.array(state_function(v.roll_setup())([a.load for a in v.axles], v.mass, a_y)[0]).ravel()
+    np.testing.assert_allclose(t, textbook_roll(v, a_y)[1], rtol=1e-10)
+    t0 = textbook_roll(base, a_y)[1]
+    assert np.all(t[:2] > t0[:2]) and np.all(t[2:] < t0[2:])  # the stiffer front takes more
+
+
+@pytest.fixture(scope="module")
+def split_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("split") / "out"
+    run(load_study(ROOT / "studies" / "truck_8x4_roll.yaml"), out)
+    return json.loads((out / "results.json").read_text())["variants"]
+
+
+def test_the_roll_split_study_moves_wear_only_with_load_sensitive_tyres(split_study):
+    models = split_study["tyre_models"]
+    assert models["magic_formula"]["verdict"].startswith("holds")
+    # a linear tyre's force does not depend on its load: the split changes no wear at all
+    for case in models["linear"]["cases"].values():
+        assert all(abs(c) < 1e-9 for c in case["fixed_path"]["axle_wear_change_percent"])
