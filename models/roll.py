@@ -51,6 +51,8 @@ import numpy as np
 
 from models.vehicle import GRAVITY
 
+ROLL_ANGLE_RANGE = 0.15  # rad (8.6 deg): the linearised weight shift h' phi holds within 1.2 % (cos phi)
+
 
 @dataclass(frozen=True)
 class RollSetup:

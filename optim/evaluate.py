@@ -120,7 +120,8 @@ def friction_fields(problem, d, res) -> dict:
 def roll_fields(vehicle, lateral_acceleration, limits, reasons) -> dict:
     """The static roll model's results of a vehicle at its lateral accelerations (``models.roll``):
     ``roll_angle`` [rad] per speed, ``axle_load_transfer`` [N, n_speeds x n_axles: the load each axle
-    moves from its inner to its outer side] and ``rollover``: the static rollover threshold ``srt``
+    moves from its inner to its outer side], ``roll_angle_within_range`` (the small-angle model's
+    |phi| <= ``models.roll.ROLL_ANGLE_RANGE``) and ``rollover``: the static rollover threshold ``srt``
     [g], the roll angle there [rad], the order the axles lift in, and which limit binds the friction
     limit (``rollover`` or ``saturation``: the lower one, at the tightest of the speeds' paths)."""
     from models import roll as roll_model
@@ -139,6 +140,7 @@ def roll_fields(vehicle, lateral_acceleration, limits, reasons) -> dict:
     if known:
         binding = "rollover" if min(known)[1] in ("rollover", "wheel_lift") else "saturation"
     return {"roll_angle": angle, "axle_load_transfer": transfer,
+            "roll_angle_within_range": [abs(x) <= roll_model.ROLL_ANGLE_RANGE for x in angle],
             "rollover": {"srt": float(r.srt_g), "roll_angle_at_srt": float(r.roll_angle), "binding": binding,
                          "lift_order": [vehicle.axles[i].name for i in r.lift_order],
                          "lift_lateral_acceleration": [float(a) for a in r.lift_acceleration], "reason": r.reason}}

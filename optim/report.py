@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
+from models.roll import ROLL_ANGLE_RANGE
 from optim import plots
 from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
@@ -237,10 +238,18 @@ def roll_section(res: SolveResult) -> str:
         for _, ex in cases:
             row += [f"{math.degrees(ex['roll_angle'][j]):.2f}"] + [f"{t / 1e3:.2f}" for t in ex["axle_load_transfer"][j]]
         rows.append(row)
+    roll = res.vehicle.roll_setup()
+    axles = _table(["axle", "roll stiffness [kN m/rad]", "roll centre [m]", "unsprung mass [kg]", "unsprung CG [m]", "effective track [m]"],
+                   [[n, _fmt(k / 1e3), _fmt(h), _fmt(m), _fmt(hu), _fmt(t)] for n, k, h, m, hu, t in
+                    zip(names, roll.roll_stiffness, roll.roll_centre_height, roll.unsprung_mass, roll.unsprung_cg_height, roll.track)])
+    beyond = [f"{V * 3.6:g}" for (_, ex) in cases for V, ok in zip(res.maneuver.speeds, ex["roll_angle_within_range"]) if not ok]
+    caution = (f" **Caution**: the roll angle exceeds the small-angle model's {math.degrees(ROLL_ANGLE_RANGE):.1f} deg at "
+               f"{', '.join(sorted(set(beyond), key=float))} km/h." if beyond else "")
     lines = ["## Roll and rollover",
              "Static roll model (docs/roll.md): each axle's lateral load transfer [kN, moved from its inner to its outer "
              "wheels] from its roll stiffness, roll centre and unsprung mass; the sprung mass's roll angle. An axle whose "
-             "transfer equals half its load has lifted its inner wheels.",
+             f"transfer equals half its load has lifted its inner wheels. CG height {res.vehicle.cg_height:g} m (the whole "
+             "vehicle's); rigid tyres." + caution + "\n\n" + axles,
              _table(header, rows), "![each axle's load transfer against speed](roll_load_transfer.png)"]
     for label, ex in cases:
         r = ex["rollover"]
