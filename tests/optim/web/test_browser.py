@@ -113,6 +113,8 @@ def test_main_report_renders_every_plot(browser, main_run, shots):
         "fig-search-1": (1 + len(res["search"]["candidates"]), [0] + [1] * len(res["search"]["candidates"])),
         "fig-bound_steer_relation-0": (3, [n_speeds, 0, 0]),
         "fig-pareto_front-0": (4 + bool(infeasible), [others, len(p["front"]), 1, 1] + ([infeasible] if infeasible else [])),
+        "fig-roll_load_transfer-0": (2 * n_axles, [n_speeds] * 2 * n_axles),  # each axle's transfer, baseline and optimum
+        "fig-roll_load_transfer-1": (2, [n_speeds] * 2),  # the roll angle, baseline and optimum
     }
     assert set(plots) == set(expected)
     for div, (n, points) in expected.items():

@@ -10,7 +10,8 @@ import pytest
 from optim.compare import main as compare_main
 from optim.web.report import main
 
-INTERACTIVE = ("wear_vs_speed.png", "objective_scan.png", "search.png", "pareto_front.png", "bound_steer_relation.png")
+INTERACTIVE = ("wear_vs_speed.png", "objective_scan.png", "search.png", "pareto_front.png", "bound_steer_relation.png",
+               "roll_load_transfer.png")  # the main study's coach has the static roll model
 
 
 def _figures(text):
