@@ -69,4 +69,8 @@ def vehicle_at(vehicle, variables, values):
             axles = list(designed.axles)
             axles[i] = replace(axles[i], **{KINDS[var.kind].COLUMN: float(value)})
             designed = replace(designed, axles=tuple(axles))
-    return with_designed_stiffness(vehicle, designed)
+    out = with_designed_stiffness(vehicle, designed)
+    for var, value in zip(variables, np.asarray(values, float)):  # kinds of the numeric vehicle (roll stiffness)
+        if getattr(KINDS[var.kind], "VEHICLE_ONLY", False):
+            out = KINDS[var.kind].apply_vehicle(out, value, var.axle)
+    return out

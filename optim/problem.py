@@ -70,11 +70,14 @@ def axle_wear_sums(wear, objective):
 
 def metric_expr(p, metric: str, speed=None, vehicle=None):
     """A constraint metric of vehicle ``p`` (the ``optim.metrics`` registry); a geometry metric takes the
-    low-speed geometry of ``vehicle`` (the study's: what the design does not move)."""
+    low-speed geometry of ``vehicle`` (the study's: what the design does not move); a roll metric the
+    study's vehicle, which has the static roll model."""
     if needs_geometry(metric):
         from models.turning import geometry_of
 
         return METRICS[metric].value(p, speed, geometry_of(vehicle))
+    if getattr(METRICS[metric], "NEEDS_ROLL", False):
+        return METRICS[metric].value(p, speed, vehicle)
     return METRICS[metric].value(p, speed)
 
 

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
+from models.roll import ROLL_ANGLE_RANGE
 from optim import plots
 from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
@@ -44,6 +45,12 @@ def figures(res: SolveResult) -> dict[str, bytes]:
     if res.maneuver.curvature is None:  # a route's equivalent stations are no speed sweep: the route stage plots it
         figs["wear_vs_speed.png"] = plots.wear_vs_speed(kmh, names, curves, f"{res.study}: wear per axle, {kind}",
                                                         res.objective_spec["speed_weights"], res.baseline.objective)
+    if "rollover" in res.baseline.extra:
+        transfer = {"baseline": res.baseline.extra["axle_load_transfer"]}
+        if res.optimum is not None:
+            transfer["optimum"] = res.optimum.evaluation.extra["axle_load_transfer"]
+        figs["roll_load_transfer.png"] = plots.roll_load_transfer(kmh, names, transfer, res.baseline.extra["rollover"]["srt"],
+                                                                  f"{res.study}: load transfer per axle")
     if res.scan is not None:
         s, opt = res.scan, res.optimum
         marks = {
@@ -228,6 +235,48 @@ def validity_note(res: SolveResult) -> str:
             "and negligible load transfer (the seed's assumptions) stop being a fair description.")
 
 
+def roll_section(res: SolveResult) -> str:
+    """The static roll model's results (``optim.evaluate.roll_fields``): roll angle and each axle's load
+    transfer per speed, and the static rollover threshold; empty without a roll model."""
+    base = res.baseline.extra
+    if "rollover" not in base:
+        return ""
+    names = res.vehicle.axle_names
+    cases = [("baseline", base)] + ([("optimum", res.optimum.evaluation.extra)] if res.optimum is not None else [])
+    header = ["speed [km/h]", "a_y [m/s^2]"]
+    for label, _ in cases:
+        header += [f"roll angle {label} [deg]"] + [f"{n} {label} [kN]" for n in names]
+    rows = []
+    for j, V in enumerate(res.maneuver.speeds):
+        row = [f"{V * 3.6:g}", f"{res.baseline.lateral_acceleration[j]:.2f}"]
+        for _, ex in cases:
+            row += [f"{math.degrees(ex['roll_angle'][j]):.2f}"] + [f"{t / 1e3:.2f}" for t in ex["axle_load_transfer"][j]]
+        rows.append(row)
+    roll = res.vehicle.roll_setup()
+    axles = _table(["axle", "roll stiffness [kN m/rad]", "roll centre [m]", "unsprung mass [kg]", "unsprung CG [m]", "effective track [m]"],
+                   [[n, _fmt(k / 1e3), _fmt(h), _fmt(m), _fmt(hu), _fmt(t)] for n, k, h, m, hu, t in
+                    zip(names, roll.roll_stiffness, roll.roll_centre_height, roll.unsprung_mass, roll.unsprung_cg_height, roll.track)])
+    beyond = [f"{V * 3.6:g}" for (_, ex) in cases for V, ok in zip(res.maneuver.speeds, ex["roll_angle_within_range"]) if not ok]
+    caution = (f" **Caution**: the roll angle exceeds the small-angle model's {math.degrees(ROLL_ANGLE_RANGE):.1f} deg at "
+               f"{', '.join(sorted(set(beyond), key=float))} km/h." if beyond else "")
+    lines = ["## Roll and rollover",
+             "Static roll model (docs/roll.md): each axle's lateral load transfer [kN, moved from its inner to its outer "
+             "wheels] from its roll stiffness, roll centre and unsprung mass; the sprung mass's roll angle. An axle whose "
+             f"transfer equals half its load has lifted its inner wheels. CG height {res.vehicle.cg_height:g} m (the whole "
+             "vehicle's); rigid tyres." + caution + "\n\n" + axles,
+             _table(header, rows), "![each axle's load transfer against speed](roll_load_transfer.png)"]
+    for label, ex in cases:
+        r = ex["rollover"]
+        lifts = ", ".join(f"{n} at {a / 9.81:.3f} g" for n, a in zip(r["lift_order"], r["lift_lateral_acceleration"]))
+        why = "the last inner wheel lifts" if r["reason"] == "last_wheel_lift" else \
+            "the axles still on the ground cannot hold the body (the roll diverges)"
+        binding = {"rollover": "rollover binds the friction limit (it comes before the tyres saturate)",
+                   "saturation": "the tyres' saturation binds the friction limit (before rollover)"}.get(r["binding"], "no friction limit computed")
+        lines.append(f"- {label}: static rollover threshold **{r['srt']:.3f} g** at roll angle "
+                     f"{math.degrees(r['roll_angle_at_srt']):.2f} deg, where {why}; inner wheels lift: {lifts}. {binding[0].upper() + binding[1:]}.")
+    return "\n\n".join(lines[:4]) + "\n\n" + "\n".join(lines[4:])
+
+
 def summary(res: SolveResult) -> str:
     """The answer in sentences: optimal design, and what it does to each axle's wear."""
     if res.optimum is None:
@@ -291,7 +340,7 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
             beyond_bounds_text(res),
             "![objective against the scanned variable](objective_scan.png)",
         ]
-    parts += ["## Handling", handling_table(res)]
+    parts += ["## Handling", handling_table(res), roll_section(res)]
     if res.compare is not None:
         parts += ["## How the answer depends on the comparison and the measure", compare_table(res), compare_summary(res)]
     parts += list(extra_sections)

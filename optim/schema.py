@@ -63,6 +63,9 @@ RANGES = {
     "body_length": (0.0, 100.0, "m"),  # open below
     "body_width": (0.0, 10.0, "m"),  # open below
     "front_overhang": (0.0, 50.0, "m"),
+    "roll_stiffness": (0.0, 1e9, "N m/rad"),  # open below: > 0 (a rigid body is load_transfer: rigid)
+    "height": (0.0, 20.0, "m"),  # roll_centre_height, unsprung_cg_height
+    "unsprung_mass": (0.0, 1e5, "kg"),
 }
 # count-type settings: the most a study may ask for (memory and time are then checked by optim.limits)
 MAX = {
@@ -180,6 +183,11 @@ class AxleSpec(Strict):
     ackermann: Real("share") | None = None  # 0 parallel wheels .. 1 full Ackermann (two_track)
     twin_spacing: Real("track_width", lo_open=True) | None = None  # m between a twin's tyre centres (two_track)
     max_steer_deg: Real("max_steer_deg", lo_open=True) | None = None  # lock of the inner road wheel
+    roll_stiffness: Real("roll_stiffness", lo_open=True) | None = None
+    roll_centre_height: Real("height") | None = None
+    unsprung_mass: Real("unsprung_mass") | None = None
+    unsprung_cg_height: Real("height", lo_open=True) | None = None
+    effective_track: Real("track_width", lo_open=True) | None = None
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -205,6 +213,11 @@ class AxleOverride(Strict):
     ackermann: Real("share") | None = None
     twin_spacing: Real("track_width", lo_open=True) | None = None
     max_steer_deg: Real("max_steer_deg", lo_open=True) | None = None
+    roll_stiffness: Real("roll_stiffness", lo_open=True) | None = None
+    roll_centre_height: Real("height") | None = None
+    unsprung_mass: Real("unsprung_mass") | None = None
+    unsprung_cg_height: Real("height", lo_open=True) | None = None
+    effective_track: Real("track_width", lo_open=True) | None = None
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -229,6 +242,9 @@ class VehicleSpec(Strict):
     axles: short_list(AxleSpec, key="axles") | None = None
     axle_overrides: Annotated[dict[Slug, AxleOverride], Field(max_length=MAX["axles"])] | None = None
     cg_height: Real("cg_height") | None = None  # m; 0 (the default without a preset) = no load transfer
+    # rigid: the rigid body's load transfer; roll: the static roll model (models.roll); None: roll when
+    # every axle gives roll_stiffness (the real-vehicle presets do), else rigid
+    load_transfer: Literal["rigid", "roll"] | None = None
     # every axle on this tyre model: linear (each file linearised at its static load, mu = PDY1) or
     # magic_formula (every axle needs a tyre file); None = as each axle says
     tyre_model: Literal["linear", "magic_formula"] | None = None
@@ -282,7 +298,7 @@ class ManeuverSpec(Strict):
 
 
 VariableName = Literal["steer", "Ld", "Lt", "tandem_shift", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale", "cg_shift",
-                       "ackermann", "twin_spacing"]
+                       "ackermann", "twin_spacing", "roll_stiffness"]
 
 
 class VariableSpec(Strict):

@@ -19,13 +19,16 @@ from models.axles import on_tyre_model, with_static_stiffness
 from models.handling import critical_speed_value
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.presets import PRESETS, REAL_VEHICLES
+from models.roll import problems as roll_problems
 from models.turning import geometry_of
 from models.tyres import Linear
-from models.vehicle import Axle, Body, Vehicle, equilibrium_residual, load_centre, two_axle_loads
+from models.vehicle import ROLL_KEYS, Axle, Body, Vehicle, equilibrium_residual, load_centre, two_axle_loads
 from optim.errors import StudyError, key_path
 from optim.metrics import needs_geometry
+from optim.metrics import vehicle_problem as metric_vehicle_problem
 from optim.schema import CompareSpec, SolverSpec, StudySpec, VehicleSpec
 from optim.tyre_files import load_tyre
+from optim.variables import KINDS as VARIABLE_KINDS
 from optim.variables import check as variable_rules
 
 DICT_SOURCE = "<dict>"  # how messages name a study given as a dict
@@ -193,8 +196,8 @@ def _axle_tyre(tyre_spec, loc, study_dir, errors):
 
 def _tyre_fields(a, loc, study_dir, errors) -> dict:
     """The Axle fields of a spec or override's tyre keys (only those given)."""
-    out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share", "ackermann", "twin_spacing", "max_steer_deg")
-           if getattr(a, k) is not None}
+    out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share", "ackermann", "twin_spacing", "max_steer_deg",
+                                      *ROLL_KEYS) if getattr(a, k) is not None}
     if a.tyre is not None:
         tyre = _axle_tyre(a.tyre, loc, study_dir, errors)
         if tyre is not None:
@@ -233,6 +236,7 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
             reference_load=v.reference_load or base.reference_load,
             axles=tuple(axles),
             cg_height=base.cg_height if v.cg_height is None else v.cg_height,
+            load_transfer=v.load_transfer or base.load_transfer,
         )
         if len(axles) == 2 and not any(ov.load for ov in (v.axle_overrides or {}).values()):
             # two axles: loads follow from statics after any mass or position override
@@ -258,7 +262,7 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
                            **_tyre_fields(a, ("vehicle", "axles", i), study_dir, errors))
                       for i, (a, ld) in enumerate(zip(specs, loads)))
         vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom",
-                          cg_height=v.cg_height or 0.0)
+                          cg_height=v.cg_height or 0.0, load_transfer=v.load_transfer)
     model = v.model or "single_track"
     kinematics = v.kinematics or ("exact" if model == "two_track" else default_kinematics(v.preset, kind))
     if v.body is not None:
@@ -271,7 +275,7 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
         except ValueError as exc:
             errors.append((("vehicle", "tyre_model"), str(exc)))
     _check_vehicle(vehicle, errors)
-    _check_tyres(vehicle, errors)
+    _check_tyres(vehicle, errors, preset=v.preset is not None)
     _check_two_track(vehicle, v, errors)
     _check_body(vehicle, errors)
     return vehicle
@@ -330,13 +334,18 @@ def _check_body(vehicle: Vehicle, errors) -> None:
                        f"{body.front_overhang:g} m plus the axle spread {spread:.4g} m: the last axle would lie behind it"))
 
 
-def _check_tyres(vehicle: Vehicle, errors) -> None:
+def _check_tyres(vehicle: Vehicle, errors, preset: bool = False) -> None:
     if vehicle.cg_height > 0:
         for i, a in enumerate(vehicle.axles):
             if a.track_width is None:
                 errors.append((("vehicle", "axles", i, "track_width"), f"axle '{a.name}' needs a track_width when cg_height > 0 (load transfer)"))
+    if vehicle.load_transfer == "roll" and vehicle.cg_height <= 0:
+        errors.append((("vehicle", "load_transfer"), "the roll model needs cg_height > 0"))
+    for i, key, msg in roll_problems(vehicle):  # a preset's axle: where its override would be
+        where = () if i is None else ("axle_overrides", vehicle.axles[i].name, key) if preset else ("axles", i, key)
+        errors.append((("vehicle",) + where, msg))
     shares = [a.roll_stiffness_share for a in vehicle.axles]
-    if any(s is not None for s in shares):
+    if any(s is not None for s in shares) and vehicle.roll_setup() is None:
         if any(s is None for s in shares):
             errors.append((("vehicle", "axles"), "roll_stiffness_share must be given for every axle or for none"))
         elif abs(sum(shares) - 1.0) > 1e-9:
@@ -476,12 +485,18 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
             for where, msg in variable_rules(var.name, var.axle, vehicle, lower=var.bounds[0]):  # the kind's own rules
                 errors.append((("design", "variables", i, where), msg))
             errors += [(("design", "variables", i, "bounds"), msg) for msg in _two_track_bounds(var, vehicle)]
+            if getattr(VARIABLE_KINDS[var.name], "VEHICLE_ONLY", False):
+                errors.append((("design", "variables", i, "name"), f"'{var.name}' changes the roll model the NLP is built on: "
+                               "compare values as variants (variants: modify), each optimised on its own with optimise: true"))
             variables.append(Variable(var.name, var.axle, tuple(var.bounds), var.initial))
         labels = [v.label for v in variables]
         for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):
             errors.append((("design", "variables"), f"variable {lab} appears more than once"))
         for i, c in enumerate(spec.design.constraints):
-            if needs_geometry(c.metric) and vehicle is not None and geometry_of(vehicle) is None:
+            why = metric_vehicle_problem(c.metric, vehicle)
+            if why:
+                errors.append((("design", "constraints", i, "metric"), why))
+            elif needs_geometry(c.metric) and vehicle is not None and geometry_of(vehicle) is None:
                 errors.append((("design", "constraints", i, "metric"), f"{c.metric} needs the vehicle's body (vehicle.body) "
                                "and a steering lock (max_steer_deg) on a steered axle"))
             constraints.append(Constraint(c.metric, c.speed_kmh / 3.6 if c.speed_kmh else None, c.min, c.max, c.max_rel_change))

@@ -5,14 +5,15 @@ A metric (``Metric``) declares its unit and whether it is taken at one speed
 one), and gives its value as a casadi expression of the vehicle. A metric of the
 vehicle's low-speed geometry (``GEOMETRY``: turning circle, swept path) is also given
 the geometry the design does not move (``models.turning.Geometry``: tracks, locks,
-body). Adding a metric means adding a module and an entry in ``METRICS``; the schema
-takes its names from here.
+body). A metric of the roll model (``NEEDS_ROLL``) is given the study's vehicle, which must have
+the static roll model. Adding a metric means adding a module and an entry in ``METRICS``; the
+schema takes its names from here.
 """
 from __future__ import annotations
 
 from typing import Protocol
 
-from optim.metrics import equivalent_wheelbase, swept_width, turning_circle, understeer_gradient, yaw_rate_gain
+from optim.metrics import equivalent_wheelbase, srt, swept_width, turning_circle, understeer_gradient, yaw_rate_gain
 
 
 class Metric(Protocol):
@@ -29,6 +30,7 @@ METRICS: dict[str, Metric] = {
     "yaw_rate_gain": yaw_rate_gain,
     "turning_circle": turning_circle,
     "swept_width": swept_width,
+    "srt": srt,
 }
 
 
@@ -43,4 +45,12 @@ def check(name: str, speed) -> str | None:
         return f"{name} needs speed_kmh"
     if not metric.NEEDS_SPEED and speed is not None:
         return f"{name} is not taken at a speed: remove speed_kmh"
+    return None
+
+
+def vehicle_problem(name: str, vehicle) -> str | None:
+    """Why metric ``name`` cannot be taken on ``vehicle`` (None: it can)."""
+    if getattr(METRICS[name], "NEEDS_ROLL", False) and vehicle.roll_setup() is None:
+        return (f"{name} needs the static roll model: give every axle roll_stiffness and roll_centre_height "
+                "(vehicle.load_transfer: roll) and a cg_height > 0")
     return None

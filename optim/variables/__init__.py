@@ -4,7 +4,8 @@ A kind (``DesignVariable``) declares its unit, whether it moves axles (loads
 are then re-derived), whether it belongs to one axle, whether its value must
 stay positive, the fewest axles it makes sense on and, when the variable *is*
 one axle's parameter, which column of ``models.vehicle.VehicleParams`` that is.
-``check`` enforces these rules for a study's variables and the variants'
+A kind with ``VEHICLE_ONLY`` changes the numeric vehicle (``apply_vehicle``), not the NLP's
+columns: it is a ``variants`` modification only. ``check`` enforces these rules for a study's variables and the variants'
 modifications alike. Adding a kind means adding a module and an entry in
 ``KINDS`` (and the name in the schema's ``VariableName``).
 """
@@ -19,6 +20,7 @@ from optim.variables import (
     cornering_stiffness_scale,
     ld,
     lt,
+    roll_stiffness,
     steer,
     tandem_shift,
     twin_spacing,
@@ -52,6 +54,7 @@ KINDS: dict[str, DesignVariable] = {
     "cg_shift": cg_shift,
     "ackermann": ackermann,
     "twin_spacing": twin_spacing,
+    "roll_stiffness": roll_stiffness,
 }
 TWO_TRACK_KINDS = tuple(k for k, m in KINDS.items() if getattr(m, "COLUMN", None))  # set a two-track column
 
@@ -81,6 +84,9 @@ def check(name: str, axle: str | None, vehicle, lower: float | None = None, scal
             return [("axle", f"axle '{axle}' is not steered: it has no Ackermann angle")]
         if name == "twin_spacing" and not a.twin_spacing:
             return [("axle", f"axle '{axle}' has no twin_spacing to vary (a twin axle, tyres: 4, with twin_spacing)")]
+    if getattr(kind, "NEEDS_ROLL", False) and vehicle is not None and vehicle.roll_setup() is None:
+        errors.append(("name", f"'{name}' needs the static roll model (every axle's roll_stiffness, vehicle.load_transfer: roll)"))
+        return errors
     if kind.POSITIVE and lower is not None and lower <= 0:
         errors.append(("bounds", f"'{name}' must stay positive: {lower:g} <= 0"))
     if scale is not None and vehicle is not None and kind.baseline(vehicle, axle) == 0:

@@ -1,0 +1,15 @@
+"""Static rollover threshold [g] (``models.roll``): the lateral acceleration at which the last inner
+wheel lifts, or the roll diverges. Needs the static roll model (``vehicle.load_transfer: roll``).
+
+In an optimisation it is the staged formula with every lift order written out
+(``models.roll.srt_expression``), a casadi expression of the designed axle loads and the mass."""
+from models.roll import srt_expression
+from models.vehicle import GRAVITY
+
+UNIT = "g"
+NEEDS_SPEED = False
+NEEDS_ROLL = True  # only on a vehicle with the static roll model
+
+
+def value(p, speed=None, vehicle=None):
+    return srt_expression(p.load, p.mass, vehicle.roll_setup()) / GRAVITY
