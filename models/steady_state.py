@@ -171,7 +171,7 @@ def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=
     return dict(zip(OUTPUTS, res))
 
 
-STATE_OUTPUTS = ("wear", "equations", "existence_margin", "lift_margin")
+STATE_OUTPUTS = ("wear", "friction_work", "equations", "existence_margin", "lift_margin")
 
 
 @cache
@@ -190,6 +190,7 @@ def state_function(setup: ax.TyreSetup, kind: str) -> ca.Function:
     force = ax.axle_forces(p, setup, alpha, V * yaw)
     out = {
         "wear": friction_work_wear(force, alpha, p.load, p.reference_load, sym["abrasion"], sym["distance"]),
+        "friction_work": -force * alpha,  # per axle per metre [J/m], not load-weighted
         "equations": nonlinear.equations(p, setup, kind, value, V, delta, beta, yaw),
         "existence_margin": nonlinear.existence_margin(p, setup, kind, value, V, delta, beta, yaw),
         "lift_margin": ax.lift_margin(p, setup, V * yaw),

@@ -78,6 +78,22 @@ def wear_coefficients(p, abrasion=1.0, distance=1.0) -> np.ndarray:
     return np.array(ca.evalf(wear_index(p.cornering_stiffness, 1.0, p.load, p.reference_load, abrasion, distance))).ravel()
 
 
+def measure_coefficients(p, maneuver, objective, measure) -> np.ndarray:
+    """c_i [per rad^2] of ``measure``'s per-axle sums at alpha = 1 rad (linear tyres): the Eq. 11 index's
+    ``wear_coefficients``, or C_i times the measure's per-axle factor (1, 1/tyres, 1/(tyres x tread mass))."""
+    from optim.objectives import MEASURES, axle_scale
+
+    if MEASURES[measure].BASIS == "index":
+        return wear_coefficients(p, maneuver.abrasion, maneuver.distance)
+    return np.array(ca.evalf(p.cornering_stiffness)).ravel() * axle_scale(measure, objective)
+
+
+def _summed(measure) -> bool:
+    from optim.objectives import MEASURES
+
+    return MEASURES[measure].REDUCE == "sum"
+
+
 def speed_coefficients(p, steerable, speed, radius) -> SpeedCoefficients:
     """The affine slip angles and equilibrium rows in z = (beta, delta_steerable) at one speed.
 
@@ -135,7 +151,7 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     measure = measure or objective.measure
     steerable = list(steerable if steerable is not None else steerable_axles(vehicle))
     p = vehicle.params()
-    c = wear_coefficients(p, maneuver.abrasion, maneuver.distance)
+    c = measure_coefficients(p, maneuver, objective, measure)
     w = np.asarray(objective.speed_weights, float)
     chosen = list(objective.axles)
     coeffs = [speed_coefficients(p, steerable, v, maneuver.radius) for v in maneuver.speeds]
@@ -150,10 +166,10 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     r = [cp.multiply(np.sqrt(w[k] * c[chosen] / scale), co.G[chosen] @ Z[k] + co.a0[chosen]) for k, co in enumerate(coeffs)]
     cons = [co.E @ Z[k] + co.e0 == 0 for k, co in enumerate(coeffs)]
     axle_sums = cp.sum(cp.vstack([cp.square(rk) for rk in r]), axis=0)  # per chosen axle
-    if measure == "total":
+    if _summed(measure):
         prob = cp.Problem(cp.Minimize(cp.sum(axle_sums)), cons)
         prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
-    elif measure == "max_axle":
+    else:
         t = cp.Variable()
         epigraph = axle_sums <= t
         prob = cp.Problem(cp.Minimize(t), cons + [epigraph])
@@ -167,8 +183,6 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
             if not out.fun <= stage1.fun * (1 + TIE_TOLERANCE):
                 return stage1
             return replace(out, fun=min(out.fun, stage1.fun))
-    else:
-        raise KeyError(measure)
     names = [vehicle.axle_names[i] for i in steerable]
     if Z.value is None:
         return BoundResult(measure, str(prob.status), float("nan"), names)
@@ -221,7 +235,7 @@ def _result(vehicle, measure, status, Zv, coeffs, steerable, c, w, chosen) -> Bo
     alpha = np.array([co.G @ Zv[k] + co.a0 for k, co in enumerate(coeffs)])  # K x n
     wear = alpha**2 * c[None, :]
     axle_wear = wear.T @ w
-    fun = float(axle_wear[chosen].sum() if measure == "total" else axle_wear[chosen].max())
+    fun = float(axle_wear[chosen].sum() if _summed(measure) else axle_wear[chosen].max())
     delta = np.zeros((len(coeffs), n))
     delta[:, steerable] = Zv[:, 1:]
     ratios = {}

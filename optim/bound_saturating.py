@@ -101,7 +101,13 @@ def solve(vehicle, maneuver, objective, measure=None) -> SaturatingBound:
         c_eff.append([h * (float(t.cornering_stiffness(fo / h)) + float(t.cornering_stiffness(fi / h)))
                       for t, h, fo, fi in zip(setup.tyres, half, outer, inner)])
     c_eff = np.array(c_eff)  # n_speeds x n_axles
-    q = maneuver.abrasion * maneuver.distance * load / f_n0 / c_eff  # W_ik >= q_ik F_ik^2 [N m / N^2]
+    from optim.objectives import MEASURES, axle_scale
+
+    if MEASURES[measure].BASIS == "index":
+        q = maneuver.abrasion * maneuver.distance * load / f_n0 / c_eff  # W_ik >= q_ik F_ik^2 [N m / N^2]
+    else:  # friction work -F alpha >= F^2 / C_eff, times the measure's per-axle factor
+        q = axle_scale(measure, objective)[None, :] / c_eff
+    summed = MEASURES[measure].REDUCE == "sum"
     w = np.asarray(objective.speed_weights, float)
     chosen = list(objective.axles)
     F = cp.Variable((len(speeds), len(x)))  # in units of M g, for the solver's scaling
@@ -109,17 +115,15 @@ def solve(vehicle, maneuver, objective, measure=None) -> SaturatingBound:
     coef = w[:, None] * q * weight ** 2  # N m per (M g)^2
     sums = cp.sum(cp.multiply(coef[:, chosen], cp.square(F[:, chosen])), axis=0)
     scale = float(np.sum(coef[:, chosen]) * np.max(a_ys / GRAVITY) ** 2) or 1.0
-    if measure == "total":
+    if summed:
         prob = cp.Problem(cp.Minimize(cp.sum(sums) / scale), cons)
-    elif measure == "max_axle":
+    else:
         t = cp.Variable()
         prob = cp.Problem(cp.Minimize(t / scale), cons + [sums <= t])
-    else:
-        raise KeyError(measure)
     prob.solve(solver=SOLVER)
     if F.value is None:
         return SaturatingBound(measure, str(prob.status), float("nan"), "the relaxation was not solved")
     forces = F.value * weight
     per_axle = (w[:, None] * q * forces ** 2).sum(axis=0)[chosen]
-    fun = float(per_axle.sum() if measure == "total" else per_axle.max())
+    fun = float(per_axle.sum() if summed else per_axle.max())
     return SaturatingBound(measure, str(prob.status), fun, None, forces.tolist(), c_eff.tolist())

@@ -13,7 +13,8 @@ def evaluate_design(problem, d, friction: bool = True) -> dict:
     Per-speed lists: ``steer``, ``beta``, ``yaw_rate``, ``lateral_acceleration``;
     per-speed-per-axle lists (n_speeds x n_axles): ``slip_angles``,
     ``lateral_forces``, ``wear``; ``axle_wear``: each axle's speed-weighted
-    wear sum; ``objective``; ``handling``; with ``friction`` also the
+    wear sum; ``friction_work`` (-F alpha [J/m], n_speeds x n_axles) and ``axle_friction_work`` (its
+    speed-weighted sum per axle); ``objective``; ``handling``; with ``friction`` also the
     ``friction_fields`` (friction limits, tyre loads, the linear model's
     validity: most of the time of an evaluation, so callers that only need wear
     and handling, the comparison rows, skip them).
@@ -27,6 +28,9 @@ def evaluate_design(problem, d, friction: bool = True) -> dict:
         out[key] = np.array(res[key]).T.tolist()  # n_speeds x n_axles
     weights = np.array(problem.study.objective.speed_weights)
     out["axle_wear"] = (np.array(res["wear"]) @ weights).tolist()
+    work = -np.array(res["lateral_forces"]) * np.array(res["slip_angles"])  # J/m per axle, not load-weighted
+    out["friction_work"] = work.T.tolist()  # n_speeds x n_axles
+    out["axle_friction_work"] = (work @ weights).tolist()
     out["objective"] = float(problem.objective_function()(d))
     p = design_params(problem.study.vehicle, problem.variables, d)
     out["handling"] = handling_summary(_numeric(p), problem.maneuver.speeds)

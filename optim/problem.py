@@ -36,7 +36,7 @@ from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate
 from models.vehicle import VehicleParams
 from optim.design import baseline_values, design_params, initial_values
 from optim.metrics import METRICS
-from optim.objectives import MEASURES
+from optim.objectives import MEASURES, axle_values
 from optim.variables import KINDS
 
 STABILITY_FLOOR = 1e-3  # keep stability margin and steer authority above this share of the baseline's
@@ -65,6 +65,12 @@ def axle_wear_sums(wear, objective):
     """Chosen axles' speed-weighted wear sums; ``wear`` is n_axles x n_speeds."""
     w = ca.DM(list(objective.speed_weights))
     return ca.mtimes(wear, w)[list(objective.axles)]
+
+
+def measured_sums(measure, out, objective):
+    """The chosen axles' speed-weighted sums that ``measure`` reduces, from outputs with ``wear`` (the
+    Eq. 11 index) and ``friction_work`` (-F alpha per axle [J/m]), each n_axles x n_speeds."""
+    return axle_values(measure, out["wear"], out["friction_work"], objective)
 
 
 def metric_expr(p, metric: str, speed=None):
@@ -153,7 +159,9 @@ class Graph:
         p = VehicleParams(**{k: sym[k] for k in VEHICLE_INPUTS})
         out = dict(evaluate(p, kind, sym["value"], speeds, sym["abrasion"], sym["distance"], setup or study.vehicle.tyre_setup()))
         out["axle_wear"] = ca.mtimes(out["wear"], ca.DM(list(study.objective.speed_weights)))
-        out["objective"] = MEASURES[measure].value(axle_wear_sums(out["wear"], study.objective))
+        out["friction_work"] = -out["lateral_forces"] * out["slip_angles"]  # J/m per axle (C alpha^2 if linear)
+        out["axle_friction_work"] = ca.mtimes(out["friction_work"], ca.DM(list(study.objective.speed_weights)))
+        out["objective"] = MEASURES[measure].value(measured_sums(measure, out, study.objective))
         out["yaw_rate_gain"] = ca.horzcat(*[METRICS["yaw_rate_gain"].value(p, v) for v in speeds])
         out["understeer_gradient"] = METRICS["understeer_gradient"].value(p)
         out["equivalent_wheelbase"] = METRICS["equivalent_wheelbase"].value(p)
@@ -161,7 +169,7 @@ class Graph:
         out["authority"] = C0 * D1 - C1 * D0  # > 0: steering turns the vehicle the way it is steered
         out["metrics"] = ca.vertcat(*[metric_expr(p, c.metric, c.speed) for c in study.constraints]) if study.constraints else ca.SX(0, 1)
         names_in = list(VEHICLE_INPUTS + MANEUVER_INPUTS)
-        names_out = list(OUTPUTS + ("axle_wear",) + PER_SPEED + SCALARS + ("metrics",))
+        names_out = list(OUTPUTS + ("axle_wear", "friction_work", "axle_friction_work") + PER_SPEED + SCALARS + ("metrics",))
         f = ca.Function(f"study_{kind}_{measure}", [sym[k] for k in names_in], [out[k] for k in names_out],
                         [_input_name(k) for k in names_in], names_out)
         return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints))
@@ -493,7 +501,7 @@ def _graph_parts(study, measure, graph, d, vehicle_params, maneuver_params, base
     constraints (``checked_constraints`` and the epigraph)."""
     p = design_params(study.vehicle, study.variables, d, base=vehicle_params)
     out = graph(p, *maneuver_params)
-    f_nlp, t, g_epi = MEASURES[measure].nlp(axle_wear_sums(out["wear"], study.objective))
+    f_nlp, t, g_epi = MEASURES[measure].nlp(measured_sums(measure, out, study.objective))
     constraints = checked_constraints(study, out, p, base, divisors, None if divisors is None else vehicle_params.load)
     if t.numel():
         constraints.append(NlpConstraint("epigraph", g_epi, 0.0, np.inf, "epigraph"))
@@ -513,7 +521,7 @@ def state_formulation(study, maneuver, measure, p, constraints, setup, maneuver_
     value, abrasion, distance = maneuver_params or (maneuver.value, maneuver.abrasion, maneuver.distance)
     z = ca.SX.sym("z", 2, n)
     so = state_evaluate(p, maneuver.kind, value, maneuver.speeds, z, abrasion, distance, setup)
-    sums = axle_wear_sums(so["wear"], study.objective)
+    sums = measured_sums(measure, so, study.objective)
     f_nlp, t, g_epi = MEASURES[measure].nlp(sums)
     nlp_cons = [c for c in constraints if c.kind not in ("friction", "epigraph")]
     nlp_cons.append(NlpConstraint("steady_state_equations", ca.vec(so["equations"]), 0.0, 0.0, "state"))

@@ -8,6 +8,7 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim import plots
+from optim.objectives import label as measure_label
 from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
 
@@ -224,7 +225,7 @@ def summary(res: SolveResult) -> str:
                        for k, v in opt.design.items())
     changes = ", ".join(f"{n} {_pct(o, b)}" for n, o, b in zip(names, opt.evaluation.axle_wear, res.baseline.axle_wear))
     measure = res.objective_spec["measure"]
-    what = "the worst axle's wear" if measure == "max_axle" else "the total wear"
+    what = measure_label(measure)
     status = "" if opt.solver.success else f" The solver did not succeed ({opt.solver.status})."
     if opt.objective_spread < FLAT_TOL:
         status += (f" **The objective does not depend on the design** (relative spread {opt.objective_spread:.1e} over "
@@ -254,7 +255,7 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
         vehicle_table(res),
         "## Maneuver and objective",
         f"`{kind}`, {param}, speeds {', '.join(f'{v * 3.6:g}' for v in m.speeds)} km/h, distance S = {m.distance:g} m, "
-        f"abrasion Ab = {m.abrasion:g}. Objective `{obj['measure']}` over axles {', '.join(obj['axles'])}, "
+        f"abrasion Ab = {m.abrasion:g}. Objective `{obj['measure']}` ({measure_label(obj['measure'])}) over axles {', '.join(obj['axles'])}, "
         f"speed weights {', '.join(f'{w:g}' for w in obj['speed_weights'])}.",
         "## Wear per axle",
         "Wear index W_i = Ab C_i alpha_i^2 S F_N,i/F_N0 [N m] (seed Eq. 11) at each speed. " + validity_note(res),

@@ -19,7 +19,7 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
-from optim.routes.spec import RouteBlockSpec
+from optim.routes.spec import AbrasionSpec, RouteBlockSpec, TyresSpec
 
 ManeuverKind = Literal[tuple(MANEUVER_KINDS)]  # the registries name what a study may ask for
 SpeedKind = Literal[SPEED_KINDS]  # kinds that drive the study's speeds_kmh (a route brings its own stations)
@@ -300,8 +300,11 @@ class DesignSpec(Strict):
     constraints: short_list(ConstraintSpec) = []
 
 
+MeasureName = Literal["total", "max_axle", "friction_work", "max_axle_friction_work", "max_tyre_friction_work", "tread_life"]
+
+
 class ObjectiveSpec(Strict):
-    measure: Literal["total", "max_axle"] = "total"
+    measure: MeasureName = "total"  # optim.objectives
     axles: short_list(AxleName, key="axles") | None = None
     speed_weights: short_list(Real("weight"), key="speeds") | None = None
 
@@ -315,7 +318,7 @@ class CompareSpec(Strict):
     """Optimise the same design under each maneuver kind x objective measure."""
 
     kinds: short_list(SpeedKind) = list(SPEED_KINDS)
-    measures: short_list(Literal["total", "max_axle"]) = ["total", "max_axle"]
+    measures: short_list(MeasureName) = ["total", "max_axle"]
 
 
 class SobolSpec(Strict):
@@ -506,6 +509,13 @@ class SearchSpec(Strict):
     seed: Seed = 1  # samplers and multistart starts: a one-worker search is repeatable; --seed takes precedence
 
 
+class WearSpec(Strict):
+    """Tread and abrasion data of a study: tread life in km per axle and the tread_life objective's tread masses."""
+
+    tyres: TyresSpec = TyresSpec()
+    abrasion: AbrasionSpec = AbrasionSpec()
+
+
 class StudySpec(Strict):
     study: Slug
     description: Text = ""
@@ -523,3 +533,4 @@ class StudySpec(Strict):
     sweep: SweepSpec | None = None
     search: SearchSpec | None = None
     route: RouteBlockSpec | None = None  # optim.routes.spec
+    wear: WearSpec | None = None

@@ -93,6 +93,8 @@ class Objective:
     measure: str
     axles: tuple[int, ...]
     speed_weights: tuple[float, ...]
+    tyres: tuple[float, ...] = ()  # per axle: tyres (the per-tyre and tread measures, optim.objectives)
+    tread_mass: tuple[float, ...] = ()  # per axle: usable tread of one tyre [kg] (optim.tread)
 
 
 @dataclass(frozen=True)
@@ -401,10 +403,36 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,
-        objective=Objective(obj.measure, axles, weights),
+        objective=Objective(obj.measure, axles, weights, *_tyre_data(spec, vehicle, errors)),
         variables=tuple(variables),
         constraints=tuple(constraints),
     )
+
+
+def tyre_block(spec: StudySpec):
+    """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim.tread``)."""
+    from optim.schema import TyresSpec
+
+    if spec.wear is not None:
+        return spec.wear.tyres
+    if spec.route is not None:
+        return spec.route.tyres
+    return TyresSpec()
+
+
+def _tyre_data(spec: StudySpec, vehicle: Vehicle | None, errors) -> tuple:
+    """(tyres per axle, tread mass of one tyre per axle [kg]) for the objective; empty without a vehicle."""
+    from optim.tread import geometry, mass_per_tyre
+
+    if vehicle is None:
+        return (), ()
+    t = tyre_block(spec)
+    if spec.wear is not None:
+        for key in ("count", "tread_depth", "tread_width", "diameter"):
+            value = getattr(t, key)
+            if isinstance(value, list) and len(value) != vehicle.n_axles:
+                errors.append((("wear", "tyres", key), f"{len(value)} values for {vehicle.n_axles} axles"))
+    return tuple(float(c) for c in geometry(t, vehicle)["count"]), tuple(float(m) for m in mass_per_tyre(t, vehicle))
 
 
 def _vehicle_context(data: dict, folder: Path) -> tuple[Vehicle | None, list]:

@@ -1,5 +1,17 @@
-"""Objective measures over the chosen axles' speed-weighted wear sums, one module each (``Measure``).
+"""Objective measures over the chosen axles' speed-weighted sums, one module each (``Measure``).
 
+Two families:
+
+- the paper's Eq. 11 index (``total``, ``max_axle``): each axle's friction work weighted by its
+  load, ``W_i = Ab S (-F_i alpha_i) F_N,i / F_N0`` (``BASIS = "index"``);
+- physical friction work [J/m] (``BASIS = "friction_work"``): ``-F_i alpha_i`` per axle, not
+  weighted by load (``C_i alpha_i^2`` for a linear tyre), per axle, per tyre (``PER = "tyre"``:
+  divided by the axle's tyres) or per kg of usable tread of one tyre (``PER = "tread"``: divided
+  by the axle's tyres and one tyre's tread mass, ``optim.tread``). ``tread_life`` is the largest
+  of the last: the first tyres to wear out set it, so minimising it maximises their life.
+
+Each module declares ``BASIS``, ``PER``, ``REDUCE`` (``sum`` or ``max``), ``UNIT`` and ``LABEL``
+(how reports name it) and gives ``value`` and ``nlp`` of the chosen axles' sums (``axle_values``).
 Adding a measure means adding a module and an entry in ``MEASURES``;
 ``tests/optim/test_registries.py`` checks that each NLP form has the measure as its optimum.
 """
@@ -7,10 +19,26 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from optim.objectives import max_axle, total
+import casadi as ca
+import numpy as np
+
+from optim.objectives import (
+    friction_work,
+    max_axle,
+    max_axle_friction_work,
+    max_tyre_friction_work,
+    total,
+    tread_life,
+)
 
 
 class Measure(Protocol):
+    BASIS: str  # index | friction_work
+    PER: str  # axle | tyre | tread
+    REDUCE: str  # sum | max
+    UNIT: str
+    LABEL: str
+
     def value(self, axle_wear):
         """The measure itself (casadi; ``axle_wear``: vector of the chosen axles' sums)."""
 
@@ -18,4 +46,42 @@ class Measure(Protocol):
         """Smooth NLP form (f, t, g): minimise f over the extra variables t subject to g >= 0."""
 
 
-MEASURES: dict[str, Measure] = {"total": total, "max_axle": max_axle}
+MEASURES: dict[str, Measure] = {"total": total, "max_axle": max_axle, "friction_work": friction_work,
+                                "max_axle_friction_work": max_axle_friction_work,
+                                "max_tyre_friction_work": max_tyre_friction_work, "tread_life": tread_life}
+PHYSICAL = tuple(k for k, m in MEASURES.items() if m.BASIS == "friction_work")
+
+
+def axle_scale(measure: str, objective) -> np.ndarray:
+    """Per-axle factor on an axle's friction work under ``measure`` (all axles): 1, 1/tyres or
+    1/(tyres x tread mass of one tyre [kg])."""
+    per = MEASURES[measure].PER
+    n = len(objective.tyres)
+    if per == "axle":
+        return np.ones(n)
+    if per == "tyre":
+        return 1.0 / np.asarray(objective.tyres, float)
+    return 1.0 / (np.asarray(objective.tyres, float) * np.asarray(objective.tread_mass, float))
+
+
+def axle_values(measure: str, wear, friction_work, objective):
+    """The chosen axles' speed-weighted sums that ``measure`` reduces (casadi).
+
+    ``wear``: the Eq. 11 index, ``friction_work``: -F alpha [J/m], both n_axles x n_speeds.
+    """
+    w = ca.DM(list(objective.speed_weights))
+    if MEASURES[measure].BASIS == "index":
+        sums = ca.mtimes(wear, w)
+    else:
+        sums = ca.mtimes(friction_work, w) * ca.DM(axle_scale(measure, objective))
+    return sums[list(objective.axles)]
+
+
+def reduce(measure: str, values) -> float:
+    """The measure of numeric per-axle values (the chosen axles' sums)."""
+    values = np.asarray(values, float)
+    return float(values.sum() if MEASURES[measure].REDUCE == "sum" else values.max())
+
+
+def label(measure: str) -> str:
+    return MEASURES[measure].LABEL

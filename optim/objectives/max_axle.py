@@ -1,9 +1,12 @@
-"""``max_axle``: the worst axle's speed-weighted wear (it sets the tyre replacement interval).
+"""``max_axle``: the worst axle's speed-weighted Eq. 11 index (the paper's index, load-weighted).
 
 Solved in epigraph form, so the NLP stays smooth: minimise t subject to
 t - W_i >= 0 for every chosen axle i.
 """
 import casadi as ca
+
+BASIS, PER, REDUCE, UNIT = "index", "axle", "max", "N m"
+LABEL = "the paper's Eq. 11 index (friction work weighted by axle load) of the worst axle"
 
 
 def value(axle_wear):

@@ -1,5 +1,8 @@
-"""``total``: wear summed over the chosen axles and the speeds (speed-weighted)."""
+"""``total``: the paper's Eq. 11 index summed over the chosen axles and the speeds (speed-weighted)."""
 import casadi as ca
+
+BASIS, PER, REDUCE, UNIT = "index", "axle", "sum", "N m"
+LABEL = "the paper's Eq. 11 index (friction work weighted by axle load), summed over the axles"
 
 
 def value(axle_wear):

@@ -131,13 +131,32 @@ class TyresSpec(Strict):
 
 
 class AbrasionSpec(Strict):
-    # An estimate, not a cited value (1 mg/kJ = 1 g/MJ): RIVM's tyre-friction-abrasion-emission model
-    # (rivm-syso/tyre-friction-abrasion-emission, vignettes/Estimating_abr_coef_SIML) fits this coefficient
-    # to measured abrasion and also plots Cenek et al. (1997)'s values in g/MJ, but its numbers are only in
-    # the plots and its data sheet, which we could not read; see docs/routes.md.
-    coefficient_mg_per_kJ: Positive = 10.0
-    low_mg_per_kJ: Positive = 3.0
-    high_mg_per_kJ: Positive = 30.0
+    """Abrasion coefficient [mg/kJ] and its low-high band: cited values (``optim.abrasion``) unless given.
+
+    ``driving`` picks RIVM's fit for that driving type; without it, Cenek et al. (1997)'s median 2.4
+    and range 1.8-11.2 mg/kJ. A coefficient outside its band is refused.
+    """
+
+    driving: Literal["urban", "rural", "motorway"] | None = None
+    coefficient_mg_per_kJ: Positive | None = None
+    low_mg_per_kJ: Positive | None = None
+    high_mg_per_kJ: Positive | None = None
+
+    @model_validator(mode="after")
+    def _cited(self):
+        from optim.abrasion import range_problem, resolve
+
+        a = resolve(self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ, self.driving)
+        problem = range_problem(a)
+        if problem:
+            raise ValueError(problem)
+        return self
+
+    def resolved(self):
+        """The coefficient, band and source (``optim.abrasion.Abrasion``)."""
+        from optim.abrasion import resolve
+
+        return resolve(self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ, self.driving)
 
 
 class LongitudinalSpec(Strict):

@@ -13,6 +13,8 @@ import numpy as np
 
 from optim import plots
 from optim.bound import BoundResult, solve_bound, steerable_axles, validate
+from optim.objectives import MEASURES
+from optim.objectives import label as measure_label
 from optim.problem import problem_of
 from optim.results import Section, StageResult
 from optim.schema import BoundSpec
@@ -129,12 +131,14 @@ def _markdown(study, core, d: BoundSection) -> str:
         "## Convex lower bound",
         f"Every axle of {', '.join(sol.steerable)} steers on its own at each speed (delta_j free, beta free, "
         f"yaw rate V/R): the least `{d.measure}` wear that satisfies the lateral force and yaw moment balance is a "
-        + ("convex QP" if d.measure == "total" else "second-order cone program over all speeds at once")
+        + ("convex QP" if MEASURES[d.measure].REDUCE == "sum" else "second-order cone program over all speeds at once")
         + f", solved with cvxpy ({sol.solver}, status {d.status}; equilibrium residual "
         f"{sol.equilibrium_residual:.1e}). A fixed linkage is one feasible point of it, so no fixed steering relation of "
         f"this vehicle ({d.vehicle}'s geometry and tyres) can wear less; handling constraints are not imposed on the bound.",
         "",
-        "| design | objective [N m] | gap to bound [N m] | gap [% of bound] |",
+        f"The objective: {measure_label(d.measure)}.",
+        "",
+        f"| design | objective [{MEASURES[d.measure].UNIT}] | gap to bound [{MEASURES[d.measure].UNIT}] | gap [% of bound] |",
         "|---|---|---|---|",
         f"| convex bound (active steering) | {_f(d.bound)} | 0 | 0 |",
     ]
@@ -147,7 +151,8 @@ def _markdown(study, core, d: BoundSection) -> str:
                   "beside the fixed relations:", ""]
         header = ["speed [km/h]", "beta [mrad]", f"delta_{ref} [mrad]"] + [f"delta_{n} [mrad]" for n in others] \
             + [f"ideal s_{n}" for n in others] + [f"fixed optimum s_{n}" for n in others if d.relation_optimum is not None] \
-            + ["chosen axles' wear, bound [N m]"] + (["chosen axles' wear, optimum [N m]"] if core.optimum is not None else [])
+            + [f"chosen axles' measure, bound [{MEASURES[d.measure].UNIT}]"] \
+            + ([f"chosen axles' measure, optimum [{MEASURES[d.measure].UNIT}]"] if core.optimum is not None else [])
         lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
         names = study.vehicle.axle_names
         chosen = list(study.objective.axles)
@@ -165,8 +170,8 @@ def _markdown(study, core, d: BoundSection) -> str:
             if opt_wear is not None:
                 row.append(_f(float(np.sum(opt_wear[k][chosen])), 5))
             lines.append("| " + " | ".join(row) + " |")
-        if d.measure == "max_axle":
-            lines += ["", "For `max_axle` only the worst axles' sums count, so the steering at speeds of little wear hardly "
+        if MEASURES[d.measure].REDUCE == "max":
+            lines += ["", f"For `{d.measure}` only the worst axles' sums count, so the steering at speeds of little wear hardly "
                       "moves the bound; the relation shown minimises the bound's Lagrangian (the multiplier-weighted axle "
                       "sums under the equilibrium rows) and, where that leaves a choice, the total wear."]
         if not all(sol.steer_determined):

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import io
 import json
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -22,6 +22,8 @@ import numpy as np
 from models.handling import critical_speed_value
 from models.route_wear import rubber_loss_per_km, tread_life_km, tread_mass
 from models.vehicle import GRAVITY
+from optim import tread
+from optim.abrasion import C1_NOTE, is_heavy
 from optim.results import Section, StageResult
 from optim.routes import RouteError, build, duty, loadcases
 from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
@@ -244,7 +246,7 @@ def run(study, core, ctx) -> StageResult:
         "objective": {k: prob.objective_value(x) for k, x in designs.items()},
         "solver": solution,
         "tread_life_solver": life_solution if solution is not None else None,
-        "abrasion_mg_per_kJ": block.abrasion.model_dump(),
+        "abrasion_mg_per_kJ": {**block.abrasion.model_dump(), **asdict(block.abrasion.resolved())},
         "tyres": {**{k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in tyres.items()}, "axles": vehicle.axle_names},
         "first_worn": {k: _first_worn(v) for k, v in evaluated.items()},
         "duty_cycle_life": {k: _duty_life(v, vehicle.axle_names) for k, v in evaluated.items()},
@@ -359,26 +361,12 @@ def _tread_masses(block, vehicle):
     return tread_mass(t["count"], t["tread_depth"], t["tread_width"], t["diameter"], t["density"])
 
 
-FALLBACK_SIZE = {"tread_width": 0.26, "diameter": 1.076}  # m, 315/80R22.5 estimates for an axle without a tyre file
+FALLBACK_SIZE = tread.FALLBACK_SIZE
 
 
 def _tyres(block, vehicle):
-    """Per-axle tread geometry: the study's values, else the axle's tyre file, else FALLBACK_SIZE."""
-    t, errors, n = block.tyres, [], vehicle.n_axles
-    count = t.count if t.count is not None else [a.tyres for a in vehicle.axles]
-    out = {"tread_depth": np.asarray(_per_axle(t.tread_depth, n, (), errors), float)}
-    files = [_tyre_file_size(a.tyre) for a in vehicle.axles]
-    for key in ("tread_width", "diameter"):
-        given = getattr(t, key)
-        if given is not None:
-            out[key] = np.asarray(_per_axle(given, n, (), errors), float)
-            out[key + "_from"] = ["study"] * n
-        else:
-            out[key] = np.array([f[key] if f and f[key] is not None else FALLBACK_SIZE[key] for f in files])
-            out[key + "_from"] = [f["file"] if f and f[key] is not None else "estimate" for f in files]
-    out["count"] = np.asarray(_per_axle(count, n, (), errors), float)
-    out["density"] = t.density
-    return out
+    """Per-axle tread geometry: the study's values, else the axle's tyre file, else the estimates (``optim.tread``)."""
+    return tread.geometry(block.tyres, vehicle)
 
 
 def _tread_sizes(t) -> str:
@@ -389,19 +377,9 @@ def _tread_sizes(t) -> str:
     return "Tread width x diameter: " + "; ".join(f"{', '.join(axles)} {size}" for size, axles in groups.items()) + "."
 
 
-def _tyre_file_size(tyre):
-    """{file, tread_width, diameter} of an axle's .tir file (a linearised tyre keeps its file), None without one."""
-    mf = getattr(tyre, "saturating", None) or tyre
-    dims, file = getattr(mf, "dimensions", None), getattr(mf, "file", None)
-    if dims is None or file is None:
-        return None
-    return {"file": file, "tread_width": dims.width,
-            "diameter": None if dims.unloaded_radius is None else 2.0 * dims.unloaded_radius}
-
-
 def _entries(prob, x, routes, cases, vehicle, block, tyres):
     totals = prob.totals_at(x, vehicle.n_axles)
-    ab = block.abrasion
+    ab = block.abrasion.resolved()
     out = []
     for r in routes:
         for lc in cases:
@@ -540,7 +518,8 @@ def markdown(entries, summary, study) -> str:
     parts.append("Load cases: " + "; ".join(f"**{c['name']}** ({c['mass']:.0f} kg, share {c['share']:g})" for c in summary["load_cases"]) + ".")
     ab = summary["abrasion_mg_per_kJ"]
     parts.append(f"Rubber loss from friction work with an abrasion coefficient of {ab['coefficient_mg_per_kJ']:g} mg/kJ "
-                 f"(range {ab['low_mg_per_kJ']:g}-{ab['high_mg_per_kJ']:g} mg/kJ; an estimate, see docs/routes.md). "
+                 f"(range {ab['low_mg_per_kJ']:g}-{ab['high_mg_per_kJ']:g} mg/kJ; {ab['source']}; see docs/wear-measures.md). "
+                 + (C1_NOTE + " " if is_heavy(study.vehicle) else "")
                  + _tread_sizes(summary["tyres"]))
     d = summary["designs"]
     if "duty_optimum" in d:

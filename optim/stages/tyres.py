@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
+import casadi as ca
 import numpy as np
 
 from models.axles import on_tyre_model, tyre_of
@@ -28,6 +29,7 @@ from models.steady_state import vehicle_outputs
 from models.tyres import Linear, MagicFormula
 from optim.design import vehicle_at
 from optim.figures import figure
+from optim.objectives import axle_values, reduce
 from optim.plots import COLOURS, plt, to_png
 from optim.results import Section, StageResult
 from optim.study import steady_state_problem
@@ -143,11 +145,11 @@ def settled_claim(study) -> dict | None:
 
 
 def _measure(vehicle, study, measure) -> float:
-    """The objective's measure of ``vehicle`` on its own tyres (speed-weighted axle sums, chosen axles) [N m]."""
+    """The objective's measure of ``vehicle`` on its own tyres (speed-weighted axle sums, chosen axles)."""
     m, obj = study.maneuver, study.objective
     o = vehicle_outputs(vehicle, m.kind, m.value, m.speeds, m.abrasion, m.distance)
-    sums = (o["wear"] @ np.asarray(obj.speed_weights, float))[list(obj.axles)]
-    return float(sums.sum() if measure == "total" else sums.max())
+    work = -o["lateral_forces"] * o["slip_angles"]  # J/m per axle
+    return reduce(measure, np.array(axle_values(measure, ca.DM(o["wear"]), ca.DM(work), obj)).ravel())
 
 
 def bounds(study, optimum_vehicle) -> dict | None:

@@ -1,0 +1,185 @@
+"""Physical wear measures (friction work, per tyre, per kg of tread) against the same quantities
+computed here from slip angles and forces, their optima against brute-force scans, and the tread
+arithmetic by hand."""
+import math
+
+import numpy as np
+import pytest
+
+from models.presets import heavy_passenger_vehicle_unequal
+from models.route_wear import MG_PER_KJ
+from optim.bound import solve_bound
+from optim.design import vehicle_at
+from optim.errors import StudyError
+from optim.pipeline import load_study
+from optim.problem import build_problem
+from optim.solvers.ipopt import solve
+
+SPEEDS_KMH = [20, 40, 60, 80, 100]
+RADIUS = 200.0
+PHYSICAL = ["friction_work", "max_axle_friction_work", "max_tyre_friction_work", "tread_life"]
+
+
+def study(measure, weights=None, wear=None, bounds=(0.3, 1.0)):
+    data = {"study": "measures", "vehicle": {"preset": "heavy_passenger_vehicle_unequal"},
+            "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": SPEEDS_KMH},
+            "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": list(bounds)}]},
+            "objective": {"measure": measure, **({"speed_weights": weights} if weights else {})}}
+    if wear is not None:
+        data["wear"] = wear
+    return load_study(data)
+
+
+def slip_angles_by_hand(vehicle, speed, radius):
+    """The steady state on the circle solved here: alpha_i = beta + x_i / R - s_i delta with
+    sum C_i alpha_i = -M V^2 / R (F_i = -C_i alpha_i carries M a_y) and sum x_i C_i alpha_i = 0."""
+    x = np.array([a.x for a in vehicle.axles])
+    C = np.array([a.cornering_stiffness for a in vehicle.axles])
+    s = np.array([a.steer for a in vehicle.axles])
+    A = np.array([[C.sum(), -(C * s).sum()], [(x * C).sum(), -(x * C * s).sum()]])
+    rhs = np.array([-vehicle.mass * speed**2 / radius - (C * x).sum() / radius, -(x * x * C).sum() / radius])
+    beta, delta = np.linalg.solve(A, rhs)
+    return beta + x / radius - s * delta
+
+
+def measure_by_hand(vehicle, measure, weights, tread_kg):
+    """Speed-weighted friction work -F alpha = C alpha^2 per axle, then the measure."""
+    C = np.array([a.cornering_stiffness for a in vehicle.axles])
+    n = np.array([a.tyres for a in vehicle.axles], float)
+    work = sum(w * C * slip_angles_by_hand(vehicle, v / 3.6, RADIUS) ** 2 for v, w in zip(SPEEDS_KMH, weights))
+    return {"friction_work": work.sum(), "max_axle_friction_work": work.max(),
+            "max_tyre_friction_work": (work / n).max(), "tread_life": (work / n / tread_kg).max()}[measure]
+
+
+def tread_kg_by_hand():
+    # 315/80R22.5 file: width 0.315 m, unloaded radius 0.53775 m; 12 mm usable depth, 1150 kg/m^3:
+    # 1150 x pi x 1.0755 x 0.315 x 0.012 = 14.686 kg per tyre
+    return 1150 * math.pi * 1.0755 * 0.315 * 0.012
+
+
+def test_tread_mass_of_one_tyre_by_hand():
+    st = study("tread_life")
+    assert tread_kg_by_hand() == pytest.approx(14.6862, rel=1e-4)
+    assert st.objective.tread_mass == pytest.approx((tread_kg_by_hand(),) * 4, rel=1e-12)
+    assert st.objective.tyres == (2.0, 2.0, 4.0, 4.0)
+
+
+def test_tread_life_arithmetic_by_hand():
+    """life [km] = tread of one tyre / (its friction work per metre x coefficient) / 1000."""
+    from models.route_wear import tread_life_km
+
+    work_per_tyre = 1232.0  # J/m, speed-weighted sum as a per-metre rate
+    k = 2.4  # mg/kJ
+    km = tread_life_km(work_per_tyre * 1000.0, k, 1, 0.012, 0.315, 1.0755, 1150.0)
+    # 14.686 kg / (1232 J/m x 2.4e-9 kg/J x 1000 m/km) = 4967 km
+    assert float(km) == pytest.approx(tread_kg_by_hand() / (work_per_tyre * k * MG_PER_KJ * 1000.0), rel=1e-12)
+    assert float(km) == pytest.approx(4967.0, rel=1e-3)
+
+
+@pytest.mark.parametrize("measure", PHYSICAL)
+def test_each_measure_against_slip_angles_and_forces(measure):
+    weights = [1.0, 0.5, 2.0, 1.0, 0.25]
+    st = study(measure, weights)
+    pr = build_problem(st)
+    for s2 in (0.3, 0.55, 0.69365, 0.85, 1.0):
+        vehicle = vehicle_at(st.vehicle, st.variables, np.array([s2]))
+        want = measure_by_hand(vehicle, measure, weights, tread_kg_by_hand())
+        assert pr.objective_at([s2]) == pytest.approx(want, rel=1e-9)
+
+
+def test_friction_work_optimum_is_kinematic_steering_for_equal_tandem_stiffness():
+    """Physical friction work (not load-weighted): the optimum steers front2 in proportion to its distance
+    from the rear tandem's centre, whatever the loads: (x2 - x_r) / (x1 - x_r)."""
+    v = heavy_passenger_vehicle_unequal()
+    x = [a.x for a in v.axles]
+    kinematic = (x[1] - 0.5 * (x[2] + x[3])) / (x[0] - 0.5 * (x[2] + x[3]))
+    res = solve(build_problem(study("friction_work")))
+    assert res.success
+    assert kinematic == pytest.approx(0.69365, abs=1e-5)
+    assert res.x[0] == pytest.approx(kinematic, abs=1e-6)
+
+
+@pytest.mark.parametrize("measure", ["tread_life", "max_tyre_friction_work"])
+def test_tread_life_optimum_against_a_brute_force_scan(measure):
+    st = study(measure)
+    res = solve(build_problem(st))
+    grid = np.linspace(0.3, 1.0, 7001)
+
+    def f(s2):
+        return measure_by_hand(vehicle_at(st.vehicle, st.variables, np.array([s2])), measure, [1.0] * 5, tread_kg_by_hand())
+
+    values = np.array([f(s) for s in grid])
+    k = int(np.argmin(values))
+    assert res.success
+    assert res.fun <= values[k] * (1 + 1e-9)
+    assert res.x[0] == pytest.approx(grid[k], abs=2e-4)
+    assert res.x[0] == pytest.approx(0.718, abs=1e-3)  # the per-tyre optimum of the unequal preset
+
+
+@pytest.mark.parametrize("measure", ["friction_work", "tread_life"])
+def test_bound_of_a_physical_measure_against_the_kkt_solution(measure):
+    """Both front axles steered freely at each speed: the equality-constrained least squares solved here."""
+    st = study(measure)
+    sol = solve_bound(st.vehicle, st.maneuver, st.objective, steerable=[0, 1])
+    v = st.vehicle
+    x = np.array([a.x for a in v.axles])
+    C = np.array([a.cornering_stiffness for a in v.axles])
+    n = np.array([a.tyres for a in v.axles], float)
+    c = C if measure == "friction_work" else C / n / tread_kg_by_hand()
+    sums = np.zeros(4)
+    for kmh in SPEEDS_KMH:
+        V = kmh / 3.6
+        G = np.array([[1, -1, 0], [1, 0, -1], [1, 0, 0], [1, 0, 0]], float)  # alpha = G (beta, d1, d2) + x / R
+        a0 = x / RADIUS
+        E = np.array([C @ G, (x * C) @ G])
+        e = -np.array([C @ a0 + v.mass * V**2 / RADIUS, (x * C) @ a0])
+        H = 2 * G.T @ np.diag(c) @ G
+        K = np.block([[H, E.T], [E, np.zeros((2, 2))]])
+        z = np.linalg.solve(K, np.concatenate([-2 * G.T @ (c * a0), e]))[:3]
+        sums += c * (G @ z + a0) ** 2
+    if measure == "friction_work":
+        assert sol.fun == pytest.approx(sums.sum(), rel=1e-6)
+    else:  # the worst axle: at most that of the least total, at least a quarter of the least total
+        assert sums.sum() / 4 * (1 - 1e-6) <= sol.fun <= sums.max() * (1 + 1e-6)
+        assert sol.fun <= build_problem(st).objective_at([0.718]) * (1 + 1e-9)
+
+
+@pytest.mark.parametrize("measure", ["max_tyre_friction_work", "tread_life"])
+def test_saturating_tyres_measure_is_minus_force_times_slip(measure):
+    """Magic Formula tyres: the NLP (steady states as variables) and the graph give -F alpha from the outputs."""
+    from models.steady_state import vehicle_outputs
+
+    data = {"study": "mf", "vehicle": {"preset": "heavy_passenger_vehicle_unequal", "tyre_model": "magic_formula"},
+            "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": SPEEDS_KMH},
+            "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
+            "objective": {"measure": measure}}
+    st = load_study(data)
+    pr = build_problem(st)
+    n = np.array([a.tyres for a in st.vehicle.axles], float)
+    div = n if measure == "max_tyre_friction_work" else n * tread_kg_by_hand()
+    for s2 in (0.5, 0.8):
+        veh = vehicle_at(st.vehicle, st.variables, np.array([s2]))
+        o = vehicle_outputs(veh, "fixed_path", RADIUS, st.maneuver.speeds)
+        work = (-o["lateral_forces"] * o["slip_angles"]).sum(axis=1)
+        assert pr.objective_at([s2]) == pytest.approx((work / div).max(), rel=1e-9)
+        assert float(pr.objective_function()(s2)) == pytest.approx((work / div).max(), rel=1e-7)
+    res = solve(pr)
+    grid = np.linspace(0.3, 1.0, 141)
+    best = min(pr.objective_at([g]) for g in grid)
+    assert res.success and res.fun <= best * (1 + 1e-9)
+
+
+def test_wear_block_sets_tread_mass():
+    st = study("tread_life", wear={"tyres": {"tread_depth": 0.015, "density": 1130.0}})
+    assert st.objective.tread_mass[0] == pytest.approx(1130 * math.pi * 1.0755 * 0.315 * 0.015, rel=1e-12)
+
+
+@pytest.mark.parametrize("abrasion, message", [
+    ({"coefficient_mg_per_kJ": 20.0}, "outside its range 1.8-11.2"),
+    ({"driving": "motorway", "coefficient_mg_per_kJ": 8.0}, "outside its range 1.8-6.1"),
+    ({"coefficient_mg_per_kJ": 3.0, "low_mg_per_kJ": 4.0}, "outside its range 4-11.2"),
+])
+def test_coefficient_outside_its_range_is_refused(abrasion, message):
+    with pytest.raises(StudyError) as exc:
+        study("tread_life", wear={"abrasion": abrasion})
+    assert any("wear.abrasion" in m and message in m for m in exc.value.messages), exc.value.messages
