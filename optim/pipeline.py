@@ -33,13 +33,13 @@ from optim.options import RunOptions
 from optim.output import atomic_write, provenance, write_json
 from optim.procs import die_with_parent
 from optim.results import RunResult, SolveResult, plain
-from optim.stages import RunContext, bound, pareto, route, search, sensitivity, sweep, transient, tyres, variants
+from optim.stages import RunContext, bound, pareto, route, search, sensitivity, sweep, transient, tyres, variants, wear
 from optim.study import Study, load_core, messages
 from optim.web import figures as web_figures
 from optim.web import report as web_report
 
 OPTIMUM_STAGES = [search]  # may return a better optimum: they run before what depends on it
-STAGES = [sweep, sensitivity, bound, pareto, variants, transient, route, tyres]  # given the final core results, in this order
+STAGES = [sweep, sensitivity, bound, pareto, variants, transient, route, tyres, wear]  # given the final core results, in this order
 ALL_STAGES = OPTIMUM_STAGES + STAGES
 # computed before the other STAGES (their results keep STAGES' order): their figures are static
 # images of report.html (no interactive twin), so the page waits for them; drawn first, the page is
@@ -152,13 +152,16 @@ def _write(study: Study, out: Path, options: RunOptions) -> RunResult:
         # the core's figures are asked for early, so they are drawn while the later stages compute
         core, stages = compute(study, out, options, on_core=report.figures, started=started)
         results = core.to_dict()
-        sections, headlines = [], []
+        sections, headlines, leads = [], [], []
         for key, result in stages.items():
             results.update({k: plain(v) for k, v in result.sections.items()})
             results[key] = result.section()
-            (headlines if result.headline else sections).append(result.markdown)
+            if result.lead:
+                leads.append(result.lead)
+            if result.markdown:
+                (headlines if result.headline else sections).append(result.markdown)
         figures = {**report.figures(core), **{k: v for r in stages.values() for k, v in r.figures.items()}}
-        text = report.build_report(core, sections, headlines)
+        text = report.build_report(core, sections, headlines, leads)
         results["provenance"] = provenance(study)
         if not renderer.enabled:
             text = without_images(text, {name: SKIPPED for name in figures})

@@ -8,6 +8,7 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim import plots
+from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
 from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
@@ -223,8 +224,10 @@ def summary(res: SolveResult) -> str:
     names = res.vehicle.axle_names
     design = "; ".join(f"**{k} = {v:.4f}** (original {opt.design_baseline[k]:.4f}, {_pct(v, opt.design_baseline[k])})"
                        for k, v in opt.design.items())
-    changes = ", ".join(f"{n} {_pct(o, b)}" for n, o, b in zip(names, opt.evaluation.axle_wear, res.baseline.axle_wear))
     measure = res.objective_spec["measure"]
+    key, what_per_axle = ("axle_wear", "Eq. 11 index") if MEASURES[measure].BASIS == "index" else ("axle_friction_work", "friction work")
+    ours, base = (opt.evaluation.to_dict()[key], res.baseline.to_dict()[key])
+    changes = ", ".join(f"{n} {_pct(o, b)}" for n, o, b in zip(names, ours, base))
     what = measure_label(measure)
     status = "" if opt.solver.success else f" The solver did not succeed ({opt.solver.status})."
     if opt.objective_spread < FLAT_TOL:
@@ -233,11 +236,11 @@ def summary(res: SolveResult) -> str:
     if opt.found_by:
         status += f" This optimum was found by {opt.found_by} of the global search; IPOPT from the baseline stopped higher."
     return (f"Optimum under `{res.maneuver.kind}` / `{measure}`: {design}. Against the original it changes each "
-            f"axle's speed-weighted wear by: {changes}; {what} (the objective) by "
+            f"axle's speed-weighted {what_per_axle} by: {changes}; {what} (the objective) by "
             f"{_pct(opt.objective, res.baseline.objective)}.{status}")
 
 
-def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> str:
+def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead_sections=()) -> str:
     m = res.maneuver
     kind = m.kind
     param = MANEUVER_KINDS[kind].describe(m.value)
@@ -245,6 +248,7 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
     veh = res.vehicle
     parts = [
         f"# Study `{res.study}`",
+        *lead_sections,
         res.description or "",
         summary(res),
         *headline_sections,

@@ -214,6 +214,7 @@ class StageResult:
     markdown: str = ""  # a report section (starts with "## ")
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
     headline: bool = False  # the study's point (e.g. a verdict): shown right after the summary
+    lead: str = ""  # what a user acts on (tread life): the report's first lines, before the description
     optimum: Optimum | None = None  # a better optimum than the core's (the search): the pipeline adopts it
     sections: dict = field(default_factory=dict)  # further results.json sections of this stage, by key
 

@@ -17,6 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from optim import plots
+from optim.objectives import MEASURES
+from optim.objectives import label as measure_label
 from optim.pareto import is_feasible, search, validate
 from optim.problem import problem_of
 from optim.results import Section, StageResult
@@ -162,7 +164,7 @@ def _markdown(study, data: ParetoSection) -> str:
     lines = [
         "## Wear against handling",
         f"optuna multi-objective search (`{data.sampler}`, seed {data.seed}, {data.storage} storage): "
-        f"minimise the `{study.objective.measure}` wear and {_label(data)}; baseline "
+        f"minimise the `{study.objective.measure}` wear ({measure_label(study.objective.measure)}) and {_label(data)}; baseline "
         f"{LABELS[data.handling]} {data.metric_baseline:.6g} (SI). {data.n_trials} trials: {data.n_complete} complete "
         f"({data.n_infeasible} outside the study's constraints), {data.n_failed} failed. The baseline and the "
         "single-objective optimum are enqueued as the first trials; the front holds feasible designs only.",
@@ -171,7 +173,7 @@ def _markdown(study, data: ParetoSection) -> str:
         "",
         f"Pareto front ({len(data.front)} designs):",
         "",
-        "| trial | " + " | ".join(labels) + " | wear [N m] | handling change [%] (signed) |",
+        "| trial | " + " | ".join(labels) + f" | wear [{MEASURES[study.objective.measure].UNIT}] | handling change [%] (signed) |",
         "|" + "---|" * (len(labels) + 3),
     ]
     rows = data.front

@@ -268,6 +268,7 @@ def run(study, core, ctx) -> StageResult:
         figures["route_duty_cycle_scan.png"] = plots.duty_scan(summary["scan"], circle_scan, f"{study.name}: duty cycle"
                                                                + ("" if circle_scan is None else " against the circle"))
     return StageResult(KEY, data=[RouteEntry.from_dict(e) for e in entries], markdown=markdown(entries, summary, study),
+                       lead=_lead(summary, study),
                        figures=figures, sections={"route_duty_cycle": RouteDutyCycle.from_dict(summary)})
 
 
@@ -433,9 +434,32 @@ def _duty_life(entries, names):
     work = sum(e["route_share"] * e["load_case_share"] * np.array([a["friction_work_per_km"] for a in e["axles"]]) for e in entries)
     life = sum(e["route_share"] * e["load_case_share"] / np.array([a["tread_life_km"] or np.inf for a in e["axles"]]) for e in entries)
     life_km = [float(1.0 / v) if v > 0 else None for v in life]  # wear rates add: 1/life is per km
+    band = [[float(1.0 / v) if v > 0 else None for v in
+             sum(e["route_share"] * e["load_case_share"] / np.array([a["tread_life_km_range"][j] or np.inf for a in e["axles"]])
+                 for e in entries)] for j in (0, 1)]
     first = int(np.argmax(life))
     return {"friction_work_per_km": work.tolist(), "tread_life_km": life_km, "first_worn_axle": names[first],
-            "first_worn_km": life_km[first], "axles": list(names)}
+            "first_worn_km": life_km[first], "axles": list(names),
+            "tread_life_km_range": [list(pair) for pair in zip(*band)]}
+
+
+def _lead(summary, study) -> str:
+    """The report's first lines: tread life per axle over the duty cycle, the first tyres to replace (``optim.life``)."""
+    from optim import life
+
+    t = summary["tyres"]
+    kg = tread_mass(1.0, np.array(t["tread_depth"]), np.array(t["tread_width"]), np.array(t["diameter"]), t["density"])
+    order = [k for k in ("duty_optimum", "tread_life_optimum", "circle_optimum", "baseline") if k in summary["duty_cycle_life"]]
+    designs = {}
+    for k in order:
+        d = summary["duty_cycle_life"][k]
+        designs[k.replace("_", " ")] = [
+            life.AxleLife(a, float(n), float(w) / 1000.0 / n, float(m), km, list(band))
+            for a, n, w, m, km, band in zip(d["axles"], t["count"], d["friction_work_per_km"], kg, d["tread_life_km"],
+                                            d["tread_life_km_range"])]
+    basis = ("Basis: lateral and longitudinal friction work over the duty cycle (routes and load cases by their shares "
+             "of distance).")
+    return life.lead(designs, study.block(KEY).abrasion.resolved(), is_heavy(study.vehicle), basis)
 
 
 def _jsonable(info):

@@ -27,6 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from optim.fingerprint import fingerprint
+from optim.objectives import MEASURES
 from optim.optimize import optimum_section, solve_local
 from optim.problem import problem_of
 from optim.results import Optimum, Section, StageResult
@@ -527,6 +528,7 @@ def _fmt(v, digits=6):
 
 
 def report_section(study, data: SearchSection, labels) -> str:
+    unit = MEASURES[study.objective.measure].UNIT
     s, c, best = data.settings, data.trial_counts, data.best
     lines = ["## Global search", ""]
     lines.append(
@@ -556,9 +558,9 @@ def report_section(study, data: SearchSection, labels) -> str:
     lines.append("")
     lines.append(f"**Reported optimum** ({best.source}): "
                  + ", ".join(f"{k} = {_fmt(v, 8)}" for k, v in best.design.items())
-                 + f", objective {_fmt(best.objective, 10)} N m.")
+                 + f", objective {_fmt(best.objective, 10)} {unit}.")
     lines.append("")
-    header = ["source"] + labels + ["objective [N m]", "relative difference", "status", "agrees", "note"]
+    header = ["source"] + labels + [f"objective [{unit}]", "relative difference", "status", "agrees", "note"]
     lines.append("| " + " | ".join(header) + " |")
     lines.append("|" + "---|" * len(header))
     for row in data.candidates:
@@ -583,7 +585,7 @@ def report_section(study, data: SearchSection, labels) -> str:
     runs = [("multistart", i + 1, r) for i, r in enumerate(data.multistart)] + [("polish", r.trial, r) for r in data.polish]
     if runs:
         lines += ["", "Every IPOPT run of the search:", ""]
-        head = ["run", "start"] + labels + ["objective [N m]", "status", "iterations", "feasible"]
+        head = ["run", "start"] + labels + [f"objective [{unit}]", "status", "iterations", "feasible"]
         lines.append("| " + " | ".join(head) + " |")
         lines.append("|" + "---|" * len(head))
         for kind, k, r in runs:

@@ -183,3 +183,29 @@ def test_coefficient_outside_its_range_is_refused(abrasion, message):
     with pytest.raises(StudyError) as exc:
         study("tread_life", wear={"abrasion": abrasion})
     assert any("wear.abrasion" in m and message in m for m in exc.value.messages), exc.value.messages
+
+
+def test_report_leads_with_tread_life_per_axle(tmp_path):
+    """The wear block's tread life at the baseline, by hand: tread of one tyre over its mean friction work per metre
+    (the speed weights as shares of distance) times the coefficient; the first lines of the report name it."""
+    import json
+
+    from optim.pipeline import run
+
+    data = {"study": "life", "vehicle": {"preset": "heavy_passenger_vehicle_unequal"},
+            "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": SPEEDS_KMH},
+            "objective": {"measure": "tread_life"}, "wear": {"abrasion": {"driving": "motorway"}}}
+    out = run(data, out=tmp_path / "run", figures=False)
+    section = json.loads(out.results_json.read_text())["wear"]
+    st = load_study(data)
+    C = np.array([a.cornering_stiffness for a in st.vehicle.axles])
+    n = np.array([a.tyres for a in st.vehicle.axles], float)
+    work = sum(C * slip_angles_by_hand(st.vehicle, v / 3.6, RADIUS) ** 2 for v in SPEEDS_KMH) / len(SPEEDS_KMH)
+    for coefficient, i in ((3.5, None), (6.1, 0), (1.8, 1)):  # central, short end, long end
+        want = tread_kg_by_hand() / (work / n * coefficient * 1e-9 * 1000.0)
+        got = [a["tread_life_km"] if i is None else a["tread_life_km_range"][i] for a in section["designs"]["baseline"]]
+        np.testing.assert_allclose(got, want, rtol=1e-9)
+    assert section["first_worn"]["baseline"]["axle"] == st.vehicle.axle_names[int(np.argmin(n / work))]
+    lines = out.report.read_text().splitlines()
+    assert lines[0] == "# Study `life`" and lines[2] == "## Tread life"
+    assert "First tyres to replace" in lines[4] and "RIVM" in lines[4] and "passenger-car (C1)" in lines[4]
