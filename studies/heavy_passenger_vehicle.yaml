@@ -7,7 +7,10 @@ description: >
   the understeer gradient kept within 25 % of the original. The upper bound 1.0 steers both front
   axles alike (parallel steering). The report gives the evidence that it is the best in the bounds
   (optuna, IPOPT multistart, a dense grid), the convex bound of any steering, wear against handling,
-  and the Magic Formula twin of the answer (Tyres section).
+  and the Magic Formula twin of the answer (Tyres section). The objective is the paper's Eq. 11 index
+  (load-weighted); the report leads with the tread life per axle, and the comparison gives the answer
+  under physical friction work and tread life (max_tyre_friction_work, tread_life), which keep the
+  first tyres longest at a steer gain near 0.72, not 1.0.
 vehicle:
   preset: heavy_passenger_vehicle_unequal
 maneuver:
@@ -22,9 +25,10 @@ design:
     - {metric: understeer_gradient, max_rel_change: 0.25}
 objective:
   measure: max_axle
-compare:
+compare:                # the answer under the paper's Eq. 11 index (total, max_axle) and under physical friction work
   kinds: [step_steer, fixed_path]
-  measures: [total, max_axle]
+  measures: [total, max_axle, friction_work, max_tyre_friction_work, tread_life]
+wear: {}               # tread life per axle: 12 mm usable tread, 1150 kg/m^3, the cited abrasion coefficient
 bound: {}              # convex lower bound: front1 and front2 steered independently at each speed
 pareto:                # wear against the change of the understeer gradient
   handling: understeer_gradient_change
