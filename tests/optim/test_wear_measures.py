@@ -209,3 +209,22 @@ def test_report_leads_with_tread_life_per_axle(tmp_path):
     lines = out.report.read_text().splitlines()
     assert lines[0] == "# Study `life`" and lines[2] == "## Tread life"
     assert "First tyres to replace" in lines[4] and "RIVM" in lines[4] and "passenger-car (C1)" in lines[4]
+
+
+def test_paper_index_optimum_shortens_the_first_tyres_life():
+    """The main study's max_axle optimum (steer both front axles alike, s_2 = 1.0) against the baseline: front2's
+    friction work per tyre rises above front1's at the baseline, so the first tyres wear out about 19 % sooner."""
+    st = study("max_axle")
+    res = solve(build_problem(st))
+    assert res.x[0] == pytest.approx(1.0, abs=1e-6)
+    C = np.array([a.cornering_stiffness for a in st.vehicle.axles])
+    n = np.array([a.tyres for a in st.vehicle.axles], float)
+
+    def per_tyre(s2):
+        v = vehicle_at(st.vehicle, st.variables, np.array([s2]))
+        return sum(C * slip_angles_by_hand(v, kmh / 3.6, RADIUS) ** 2 for kmh in SPEEDS_KMH) / n
+
+    base, opt = per_tyre(0.69365), per_tyre(1.0)
+    assert base.argmax() == 0 and base[0] == pytest.approx(1232, rel=1e-3)  # front1, J/m summed over the five speeds
+    assert opt.argmax() == 1 and opt[1] == pytest.approx(1526, rel=1e-3)  # front2
+    assert 1 - base.max() / opt.max() == pytest.approx(0.193, abs=1e-3)  # life of the first tyres: 19.3 % shorter
