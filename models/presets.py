@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from models.axles import linearised
-from models.tyres.data import TRUCK_315_80R22_5, VAN_225_75R16, shipped
+from models.tyres.data import CAR_245_40R18, TRUCK_315_80R22_5, VAN_225_75R16, shipped
 from models.vehicle import GRAVITY, Axle, Vehicle, load_centre, two_axle_loads
 
 TRACK_SINGLE = 2.04  # m, front track of a heavy truck/bus on 315/80R22.5 singles (estimate; EU width limit 2.55 m)
@@ -219,6 +219,37 @@ def nordic_6x2_tag() -> Vehicle:
     return Vehicle(name="nordic_6x2_tag", mass=26000.0, yaw_inertia=3.3e5, axles=tuple(axles), cg_height=1.5)
 
 
+def ford_kuga() -> Vehicle:
+    """Ford Escape/Kuga (second generation), front-wheel drive: the test vehicle of the LEON-T abrasion tests.
+
+    - mass 1644 kg: the LEON-T data (RIVM, ``vehicles.csv``; ``studies/validation/leon-t-idiada/``).
+    - wheelbase 2.690 m and track 1.56 m: the manufacturer's published dimensions of the Kuga II
+      (stated values, not measured on the test car).
+    - weight split 60 % front (estimate for a front-engined, front-wheel-drive compact SUV);
+      CG height 0.62 m (estimate for a compact SUV); yaw inertia m a b = 2855 kg m^2 (the usual
+      estimate: radius of gyration sqrt(a b)).
+    - tyres: the shipped passenger-car file ``car_245_40R18.tir`` (Project Chrono's sedan tyre,
+      PAC2002), linearised at each static load; ``tyre_model: magic_formula`` puts it on the
+      formula. Friction mu = PDY1 = 1.05 (dry road).
+    """
+    mass, wheelbase, front_share = 1644.0, 2.690, 0.60
+    a, b = (1 - front_share) * wheelbase, front_share * wheelbase  # CG to front and to rear axle
+    f_front, f_rear = two_axle_loads(mass, a, -b)
+    mf = shipped(CAR_245_40R18)
+    return Vehicle(
+        name="ford_kuga",
+        mass=mass,
+        yaw_inertia=round(mass * a * b),
+        axles=(
+            Axle("front", a, 2 * float(mf.cornering_stiffness(f_front / 2)), f_front, 1.0, tyres=2, track_width=1.56,
+                 tyre=linearised(mf, f_front, 2)),
+            Axle("rear", -b, 2 * float(mf.cornering_stiffness(f_rear / 2)), f_rear, 0.0, tyres=2, track_width=1.56,
+                 tyre=linearised(mf, f_rear, 2)),
+        ),
+        cg_height=0.62,
+    )
+
+
 PRESETS = {
     "light_commercial_vehicle": light_commercial_vehicle,
     "heavy_passenger_vehicle": heavy_passenger_vehicle,
@@ -226,4 +257,5 @@ PRESETS = {
     "truck_8x4_laden": truck_8x4_laden,
     "truck_8x4_unladen": truck_8x4_unladen,
     "nordic_6x2_tag": nordic_6x2_tag,
+    "ford_kuga": ford_kuga,
 }

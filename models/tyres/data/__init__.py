@@ -9,6 +9,7 @@ from models.tyres.tir import dimensions, parse
 
 TRUCK_315_80R22_5 = "truck_315_80R22_5.tir"
 VAN_225_75R16 = "van_225_75R16.tir"
+CAR_245_40R18 = "car_245_40R18.tir"
 
 
 def shipped(name: str) -> MagicFormula:
