@@ -33,13 +33,26 @@ from optim.options import RunOptions
 from optim.output import atomic_write, provenance, write_json
 from optim.procs import die_with_parent
 from optim.results import RunResult, SolveResult, plain
-from optim.stages import RunContext, bound, pareto, route, search, sensitivity, sweep, transient, tyres, variants, wear
+from optim.stages import (
+    RunContext,
+    abrasion_validation,
+    bound,
+    pareto,
+    route,
+    search,
+    sensitivity,
+    sweep,
+    transient,
+    tyres,
+    variants,
+    wear,
+)
 from optim.study import Study, load_core, messages
 from optim.web import figures as web_figures
 from optim.web import report as web_report
 
 OPTIMUM_STAGES = [search]  # may return a better optimum: they run before what depends on it
-STAGES = [sweep, sensitivity, bound, pareto, variants, transient, route, tyres, wear]  # given the final core results, in this order
+STAGES = [sweep, sensitivity, bound, pareto, variants, transient, route, tyres, wear, abrasion_validation]  # given the final core results, in this order
 ALL_STAGES = OPTIMUM_STAGES + STAGES
 # computed before the other STAGES (their results keep STAGES' order): their figures are static
 # images of report.html (no interactive twin), so the page waits for them; drawn first, the page is

@@ -19,6 +19,7 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
+from optim.proving_ground import AbrasionValidationSpec
 from optim.routes.spec import AbrasionSpec, RouteBlockSpec, TyresSpec
 
 ManeuverKind = Literal[tuple(MANEUVER_KINDS)]  # the registries name what a study may ask for
@@ -534,3 +535,4 @@ class StudySpec(Strict):
     search: SearchSpec | None = None
     route: RouteBlockSpec | None = None  # optim.routes.spec
     wear: WearSpec | None = None
+    abrasion_validation: AbrasionValidationSpec | None = None  # optim.proving_ground

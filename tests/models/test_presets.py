@@ -134,3 +134,15 @@ def test_light_commercial_vehicle_slightly_oversteers():
     p = veh.params()
     assert float(understeer_gradient(p)) == pytest.approx(K, rel=1e-12)
     assert critical_speed_value(p) == pytest.approx(math.sqrt(-L / K), rel=1e-12)
+
+
+def test_ford_kuga_matches_its_docstring():
+    from models.presets import ford_kuga
+
+    v = ford_kuga()
+    front, rear = v.axles
+    assert v.mass == 1644.0 and v.cg_height == 0.62
+    assert front.x - rear.x == pytest.approx(2.690, abs=1e-12)
+    assert front.load / (front.load + rear.load) == pytest.approx(0.60, abs=1e-12)
+    assert v.yaw_inertia == pytest.approx(1644.0 * front.x * -rear.x, abs=0.5)
+    assert front.tyre.saturating.file == "models/tyres/data/car_245_40R18.tir"
