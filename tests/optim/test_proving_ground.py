@@ -142,6 +142,17 @@ def test_validation_study_runs_and_fits_one_coefficient(tmp_path):
     assert ratios == pytest.approx({"rural": 2.16, "motorway": 2.98, "urban": 5.90}, abs=0.01)
     lines = out.report.read_text().splitlines()
     assert lines[2].startswith("## Validation against measured abrasion")
+    # what docs/validation.md says of it
+    rows = {r["test"]: r for r in res["tests"]}
+    assert res["coefficient_mg_per_kJ"] == pytest.approx(39.2, abs=0.1)
+    assert not res["goal_met"]
+    assert abs(rows["motorway"]["ratio_error_percent"]) < 25
+    assert rows["rural"]["ratio_error_percent"] > 100 and rows["urban"]["ratio_error_percent"] < -55
+    assert rows["urban"]["error_percent"][0] < -55 and abs(rows["urban"]["error_percent"][1]) < 25
+    assert all(lr["coefficient_mg_per_kJ"] == pytest.approx(38.5, rel=0.1) for lr in res["sensitivity"])
+    assert rows["rural"]["error_percent"][1] < -25
+    cross = {c["fitted_on"]: c for c in res["cross_validation"]}
+    assert cross["rural"]["total_error_percent"]["motorway"] > 150 and cross["urban"]["total_error_percent"]["motorway"] > 150
 
 
 def test_bad_data_names_file_line_and_column(tmp_path):
