@@ -58,7 +58,7 @@ def looped(study, r, cases, block):
         args = param_args(p, ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split), ca.DM(data.brake_split), 0.0)
         w = 0
         for i in range(r.n):
-            w = w + one(*args, r.curvature[i], r.speed[i], r.acceleration[i])[7] * r.ds[i]
+            w = w + one(*args, r.curvature[i], r.speed[i], r.acceleration[i], r.crossfall[i], r.grade[i])[7] * r.ds[i]
         per_case.append(w / r.distance)
     expected = sum(lc.share * w for lc, w in zip(cases, per_case))
     prob.terms = [expected[i] for i in range(4)]

@@ -51,7 +51,8 @@ def main(argv=None):
     ds = np.full(n, 2.0)
     p = param_args(veh.params(), ca.DM([7e5, 7e5, 1.1e6, 1.1e6]), ca.DM([0, 0, 0.5, 0.5]), ca.DM([0.25] * 4), 0.006)
     f = route_function(veh.n_axles, n)
-    rows = [r[None, :] for r in (k, v, a, ds)]
+    flat = np.zeros_like(k)  # crossfall and grade
+    rows = [r[None, :] for r in (k, v, a, flat, flat, ds)]
     f(*p, *rows)  # first call: casadi's setup
     t_vec, out = median(lambda: f(*p, *rows), args.repeats)
     wear_vec = np.array(out[2]).ravel()
@@ -62,7 +63,7 @@ def main(argv=None):
     def loop():
         wear = np.zeros(veh.n_axles)
         for i in range(m):
-            res = one(*p, k[i], v[i], a[i])
+            res = one(*p, k[i], v[i], a[i], 0.0, 0.0)
             wear += np.array(res[7]).ravel() * ds[i]
         return wear
 

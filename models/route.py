@@ -12,7 +12,16 @@ two equilibrium equations are::
 
 so beta, delta and the slip angles ``alpha_i = beta + x_i kappa - s_i delta``
 are finite at V = 0 (pure kinematics: a tandem scrubs at walking pace) and
-zero on a straight (kappa = 0): no station is dropped or special-cased.
+zero on a flat straight (kappa = 0): no station is dropped or special-cased.
+
+Crossfall c (signed fraction, positive where the road falls to the right, so
+that gravity pulls the vehicle to the right, phi = atan c) adds the lateral
+component of gravity in the road plane: the tyres carry
+``M (V^2 kappa cos phi + g sin phi)``, which vanishes in a bend banked into the
+turn at its balance speed V^2 kappa = -g c, and is M g sin phi on a straight
+(shared by the axles as the yaw moment balance says; gravity acts at the CG).
+Grade (signed fraction, positive uphill, theta = atan grade) adds M g sin theta
+to the longitudinal force. The axle loads stay the static ones.
 
 Per station and axle, per metre driven (S = 1 m):
 
@@ -44,7 +53,7 @@ from models.wear import friction_work_wear, longitudinal_friction_work, wear_ind
 VEHICLE_INPUTS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 AXLE_INPUTS = ("longitudinal_stiffness", "drive_split", "brake_split")  # per axle
 SCALAR_INPUTS = ("rolling_resistance",)  # coefficient [-]
-STATION_INPUTS = ("curvature", "speed", "acceleration")
+STATION_INPUTS = ("curvature", "speed", "acceleration", "crossfall", "grade")
 STATION_OUTPUTS = ("steer", "beta", "slip_angles", "lateral_forces", "longitudinal_forces",
                    "lateral_work", "longitudinal_work", "wear")
 TOTALS = ("lateral_work", "longitudinal_work", "wear")  # per axle, integrated over distance [J]
@@ -55,16 +64,22 @@ def _outer(column, row):
     return ca.mtimes(column, row)
 
 
-def curvature_steady_state(p: VehicleParams, curvature, speed):
-    """(delta, beta, alpha) of the steady state on curvature kappa [1/m] at speed V [m/s].
+def crossfall_terms(crossfall):
+    """(cos phi, sin phi) of a crossfall or grade given as a signed fraction (tan phi)."""
+    return 1.0 / ca.sqrt(1.0 + crossfall**2), crossfall / ca.sqrt(1.0 + crossfall**2)
 
-    ``curvature`` and ``speed`` are scalars or 1 x N rows of stations; delta and
+
+def curvature_steady_state(p: VehicleParams, curvature, speed, crossfall=0.0):
+    """(delta, beta, alpha) of the steady state on curvature kappa [1/m] at speed V [m/s] and crossfall c.
+
+    ``curvature``, ``speed`` and ``crossfall`` are scalars or 1 x N rows of stations; delta and
     beta come back 1 x N, alpha n_axles x N. Equal to
-    ``steady_state_path(p, V, 1/kappa)`` where that is defined, and defined
+    ``steady_state_path(p, V, 1/kappa)`` where that is defined (c = 0), and defined
     also at V = 0 and kappa = 0.
     """
     C0, C1, C2, D0, D1 = stiffness_moments(p)
-    r1 = -(C1 + p.mass * speed**2) * curvature
+    cos, sin = crossfall_terms(crossfall)
+    r1 = -C1 * curvature - p.mass * (speed**2 * curvature * cos + GRAVITY * sin)
     r2 = -C2 * curvature
     det = C1 * D0 - C0 * D1
     beta = (-r1 * D1 + D0 * r2) / det
@@ -74,17 +89,17 @@ def curvature_steady_state(p: VehicleParams, curvature, speed):
     return delta, beta, alpha
 
 
-def axle_longitudinal_forces(p: VehicleParams, acceleration, drive_split, brake_split, rolling_resistance):
-    """Per-axle longitudinal tyre force [N]: (M a + c_r M g) split by drive or brake shares."""
-    total = p.mass * acceleration + rolling_resistance * p.mass * GRAVITY
+def axle_longitudinal_forces(p: VehicleParams, acceleration, drive_split, brake_split, rolling_resistance, grade=0.0):
+    """Per-axle longitudinal tyre force [N]: (M a + c_r M g + M g sin theta) split by drive or brake shares."""
+    total = p.mass * acceleration + rolling_resistance * p.mass * GRAVITY + p.mass * GRAVITY * crossfall_terms(grade)[1]
     return _outer(drive_split, ca.fmax(total, 0)) + _outer(brake_split, ca.fmin(total, 0))
 
 
 def station_outputs(p: VehicleParams, curvature, speed, acceleration, longitudinal_stiffness,
-                    drive_split, brake_split, rolling_resistance=0.0) -> dict:
+                    drive_split, brake_split, rolling_resistance=0.0, crossfall=0.0, grade=0.0) -> dict:
     """STATION_OUTPUTS at stations given as 1 x N rows (per-axle outputs n_axles x N)."""
-    delta, beta, alpha = curvature_steady_state(p, curvature, speed)
-    fx = axle_longitudinal_forces(p, acceleration, drive_split, brake_split, rolling_resistance)
+    delta, beta, alpha = curvature_steady_state(p, curvature, speed, crossfall)
+    fx = axle_longitudinal_forces(p, acceleration, drive_split, brake_split, rolling_resistance, grade)
     C = ca.diag(p.cornering_stiffness)
     slip_x = ca.mtimes(ca.diag(1.0 / longitudinal_stiffness), fx)  # linear slip stiffness
     return {
@@ -102,17 +117,19 @@ def station_outputs(p: VehicleParams, curvature, speed, acceleration, longitudin
 PARAM_INPUTS = VEHICLE_INPUTS + AXLE_INPUTS + SCALAR_INPUTS
 
 
-def _curvature_residual(p, setup, z, kappa, speed):
+def _curvature_residual(p, setup, z, kappa, speed, crossfall=0.0):
     """Equilibrium residual of a station with saturating tyres, unknowns z = (beta, delta), relative to M g.
 
     As ``models.nonlinear`` writes it for a fixed path, in curvature form (yaw
-    rate V kappa): finite at V = 0 and zero slip at kappa = 0.
+    rate V kappa): finite at V = 0 and zero slip at kappa = 0 on a flat road.
     """
     alpha = z[0] + p.x * kappa - p.steer * z[1]
     a_y = speed**2 * kappa
+    cos, sin = crossfall_terms(crossfall)
     force = ax.axle_forces(p, setup, alpha, a_y)
     weight = p.mass * GRAVITY
-    return ca.vertcat((ca.sum1(force) - p.mass * a_y) / weight, ca.sum1(p.x * force) / weight), alpha, a_y, force
+    lateral = p.mass * (a_y * cos + GRAVITY * sin)
+    return ca.vertcat((ca.sum1(force) - lateral) / weight, ca.sum1(p.x * force) / weight), alpha, a_y, force
 
 
 @cache
@@ -129,22 +146,23 @@ def saturating_station_function(setup) -> ca.Function:
     sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
     sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS + STATION_INPUTS})
     p = VehicleParams(**{k: sym[k] for k in VEHICLE_INPUTS})
-    kappa, speed = sym["curvature"], sym["speed"]
+    kappa, speed, cross = sym["curvature"], sym["speed"], sym["crossfall"]
     lin = VehicleParams(**{**{k: sym[k] for k in VEHICLE_INPUTS}, "cornering_stiffness": ax.small_slip_stiffness(p, setup)})
-    delta0, beta0, _ = curvature_steady_state(lin, kappa, speed)
-    zs, ks = ca.SX.sym("z", 2), ca.SX.sym("k")
-    r = _curvature_residual(p, setup, zs, ks, speed)[0]
+    delta0, beta0, _ = curvature_steady_state(lin, kappa, speed, cross)
+    zs, ks, cs = ca.SX.sym("z", 2), ca.SX.sym("k"), ca.SX.sym("c")
+    r = _curvature_residual(p, setup, zs, ks, speed, cs)[0]
     J = ca.jacobian(r, zs)
-    newton = ca.Function("newton", [zs, ks] + [sym[k] for k in VEHICLE_INPUTS] + [speed], [zs - ca.solve(J, r)])
+    newton = ca.Function("newton", [zs, ks, cs] + [sym[k] for k in VEHICLE_INPUTS] + [speed], [zs - ca.solve(J, r)])
     z = ca.vertcat(beta0, delta0) * nonlinear.STAGES[0]
     t_prev = nonlinear.STAGES[0]
     for t, steps in zip(nonlinear.STAGES, nonlinear.ITERATIONS):
         z = z * (t / t_prev)
         t_prev = t
         for _ in range(steps):
-            z = newton(z, t * kappa, *[sym[k] for k in VEHICLE_INPUTS], speed)
-    res, alpha, _, force = _curvature_residual(p, setup, z, kappa, speed)
-    fx = axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"], sym["rolling_resistance"])
+            z = newton(z, t * kappa, t * cross, *[sym[k] for k in VEHICLE_INPUTS], speed)
+    res, alpha, _, force = _curvature_residual(p, setup, z, kappa, speed, cross)
+    fx = axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"], sym["rolling_resistance"],
+                                  sym["grade"])
     out = {
         "steer": z[1], "beta": z[0], "slip_angles": alpha, "lateral_forces": force, "longitudinal_forces": fx,
         "lateral_work": -force * alpha,
@@ -168,7 +186,7 @@ def _io_name(k):
 
 @cache
 def stations_function(n_axles: int, n_stations: int = 1, setup=None) -> ca.Function:
-    """casadi Function (PARAM_INPUTS..., curvature, speed, acceleration) -> STATION_OUTPUTS.
+    """casadi Function (PARAM_INPUTS..., curvature, speed, acceleration, crossfall, grade) -> STATION_OUTPUTS.
 
     Station inputs are 1 x n_stations rows, per-axle outputs n_axles x n_stations.
     Linear tyres: vector operations on whole rows (MX), no per-station loop in
@@ -183,7 +201,7 @@ def stations_function(n_axles: int, n_stations: int = 1, setup=None) -> ca.Funct
     p = VehicleParams(**{k: sym[k] for k in VEHICLE_INPUTS})
     out = station_outputs(p, sym["curvature"], sym["speed"], sym["acceleration"],
                           sym["longitudinal_stiffness"], sym["drive_split"], sym["brake_split"],
-                          sym["rolling_resistance"])
+                          sym["rolling_resistance"], sym["crossfall"], sym["grade"])
     names = PARAM_INPUTS + STATION_INPUTS
     return ca.Function(f"route_stations_{n_axles}_{n_stations}", [sym[k] for k in names],
                        [out[k] for k in STATION_OUTPUTS], [_io_name(k) for k in names], list(STATION_OUTPUTS))
@@ -191,7 +209,7 @@ def stations_function(n_axles: int, n_stations: int = 1, setup=None) -> ca.Funct
 
 @cache
 def route_function(n_axles: int, n_stations: int, setup=None) -> ca.Function:
-    """(PARAM_INPUTS..., curvature, speed, acceleration, ds) -> per-axle TOTALS over the route [J].
+    """(PARAM_INPUTS..., curvature, speed, acceleration, crossfall, grade, ds) -> per-axle TOTALS over the route [J].
 
     Station inputs and ``ds`` are 1 x n rows; each total is ``sum_k value_k ds_k``
     (a station's value holds over its step ``ds_k``). The same physics as
@@ -207,11 +225,12 @@ def route_function(n_axles: int, n_stations: int, setup=None) -> ca.Function:
     sym = {k: ca.MX.sym(k, f.sparsity_in(i)) for i, k in enumerate(PARAM_INPUTS)}
     sym.update({k: ca.MX.sym(k, 1, n_stations) for k in STATION_INPUTS + ("ds",)})
     p = VehicleParams(**{k: sym[k] for k in VEHICLE_INPUTS})
-    _, _, alpha = curvature_steady_state(p, sym["curvature"], sym["speed"])
+    _, _, alpha = curvature_steady_state(p, sym["curvature"], sym["speed"], sym["crossfall"])
     alpha2_ds = ca.mtimes(alpha**2, sym["ds"].T)  # sum_k alpha_ik^2 ds_k
     lateral = p.cornering_stiffness * alpha2_ds
     wear = wear_index(p.cornering_stiffness, 1.0, p.load, p.reference_load) * alpha2_ds
-    total = p.mass * sym["acceleration"] + sym["rolling_resistance"] * p.mass * GRAVITY
+    total = (p.mass * sym["acceleration"] + sym["rolling_resistance"] * p.mass * GRAVITY
+             + p.mass * GRAVITY * crossfall_terms(sym["grade"])[1])
     drive2 = ca.mtimes(ca.fmax(total, 0) ** 2, sym["ds"].T)
     brake2 = ca.mtimes(ca.fmin(total, 0) ** 2, sym["ds"].T)
     # F_x,i^2 / C_x,i summed: the drive and brake parts never act at the same station

@@ -340,14 +340,16 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
         M, c = float(ca.evalf(p.mass)), wear_coefficients(p)
         S = 0
         for r in routes:
-            kappa, V2, w = r.curvature, r.speed**2, r.share / total_share * r.ds / r.distance
+            kappa, w = r.curvature, r.share / total_share * r.ds / r.distance
+            # the lateral acceleration the tyres carry: V^2 kappa cos phi + g sin phi (crossfall c = tan phi)
+            demand = (r.speed**2 * kappa + 9.81 * r.crossfall) / np.sqrt(1.0 + r.crossfall**2)
             Z = cp.Variable((len(kappa), m))  # mrad: slip angles of a few mrad, so the solver sees numbers near 1
             alpha = 1e-3 * (Z @ G.T) + np.outer(kappa, x)
             root = np.sqrt(w)[:, None]  # one second-order cone per axle and route, not one per station
             S = S + cp.hstack([c[i] * cp.sum_squares(cp.multiply(root[:, 0], alpha[:, i])) for i in range(n)])
-            parts.append((alpha, kappa, V2, C, M))
+            parts.append((alpha, demand, C, M))
             weight_n = M * 9.81  # the balances relative to the weight: rows near 1
-            checks += [(alpha @ C + M * V2 * kappa) / weight_n == 0, (alpha @ (x * C)) / (weight_n * max(abs(x))) == 0]
+            checks += [(alpha @ C + M * demand) / weight_n == 0, (alpha @ (x * C)) / (weight_n * max(abs(x))) == 0]
         per_case.append((name, share, S))
     chosen = list(chosen)
 
@@ -372,7 +374,7 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
         fun = float(np.sum(mixed[chosen]) if measure == "total" else np.max(mixed[chosen]))
     else:
         fun = max(values)
-    resid = max(float(np.max(np.abs(np.asarray(a.value) @ C + M * V2 * k))) / (M * 9.81) for a, k, V2, C, M in parts)
+    resid = max(float(np.max(np.abs(np.asarray(a.value) @ C + M * q))) / (M * 9.81) for a, q, C, M in parts)
     return RouteBoundResult(measure, aggregate, str(prob.status), fun, names,
                             axle_wear={k: v.tolist() for k, v in wear.items()}, equilibrium_residual=resid,
                             stations=stations)

@@ -35,6 +35,8 @@ class Path:
     y: np.ndarray | None = None
     stops: tuple = ()
     info: dict = field(default_factory=dict)
+    crossfall: np.ndarray | None = None  # signed fraction, positive falling to the right (None: flat)
+    grade: np.ndarray | None = None  # signed fraction, positive uphill (None: level)
 
 
 @dataclass(frozen=True)
@@ -51,6 +53,13 @@ class Route:
     x: np.ndarray | None = None
     y: np.ndarray | None = None
     info: dict = field(default_factory=dict)
+    crossfall: np.ndarray | None = None  # per station, signed fraction (None: zeros)
+    grade: np.ndarray | None = None
+
+    def __post_init__(self):
+        for key in ("crossfall", "grade"):
+            if getattr(self, key) is None:
+                object.__setattr__(self, key, np.zeros_like(self.s))
 
     @property
     def distance(self) -> float:
@@ -82,4 +91,4 @@ def build(spec, profile, base_dir) -> Route:
                                      profile.acceleration, profile.braking, sorted(stops))
     info = {k: v for k, v in path.info.items() if k != "acceleration"}
     return Route(spec.name, spec.share, kind, path.s, path.ds, path.curvature, speed, accel,
-                 path.limit if path.limit is not None else path.speed, path.x, path.y, info)
+                 path.limit if path.limit is not None else path.speed, path.x, path.y, info, path.crossfall, path.grade)

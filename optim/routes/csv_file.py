@@ -16,7 +16,7 @@ from scipy.interpolate import make_smoothing_spline
 
 from optim.routes import Path, RouteError
 from optim.routes.geometry import chord_length, curvature_stations
-from optim.routes.spec import MAX_STATIONS
+from optim.routes.spec import MAX_CROSSFALL, MAX_GRADE, MAX_STATIONS
 
 MIN_POINTS = 5  # the smoothing spline's minimum
 MAX_POINTS = 1_000_000
@@ -92,4 +92,12 @@ def load(spec, step, profile, base_dir) -> Path:
         dist = make_smoothing_spline(t, u_pts)
         speed = np.maximum(np.interp(u, u_pts, dist.derivative()(t)), 0.0)
     limit = None if speed is not None else np.full(len(s), profile.default_speed_kmh.get("csv", 50.0) / 3.6)
-    return Path(s=s, ds=ds, curvature=k, speed=speed, limit=limit, x=xs, y=ys, info={"points": len(x)})
+    slopes = {}
+    for key, top in (("crossfall", MAX_CROSSFALL), ("grade", MAX_GRADE)):
+        if key in cols:
+            bad = np.flatnonzero(np.abs(cols[key]) > top)
+            if bad.size:
+                raise RouteError("csv.file", f"{file.name}: row {bad[0] + 2}: {key} {cols[key][bad[0]]:g} is beyond +-{top:g} "
+                                 "(a signed fraction)")
+            slopes[key] = np.interp(u, u_pts, cols[key])
+    return Path(s=s, ds=ds, curvature=k, speed=speed, limit=limit, x=xs, y=ys, info={"points": len(x)}, **slopes)

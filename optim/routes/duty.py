@@ -57,7 +57,7 @@ def route_totals(vehicle, variables, route, data: AxleData, d):
     args = param_args(p, ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split), ca.DM(data.brake_split),
                       data.rolling_resistance)
     f = route_function(vehicle.n_axles, route.n, vehicle.tyre_setup())  # linear or saturating tyres
-    rows = [ca.DM(v[None, :]) for v in (route.curvature, route.speed, route.acceleration, route.ds)]
+    rows = [ca.DM(v[None, :]) for v in (route.curvature, route.speed, route.acceleration, route.crossfall, route.grade, route.ds)]
     return dict(zip(TOTALS + ("residual",), f(*args, *rows)))
 
 

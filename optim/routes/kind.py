@@ -55,6 +55,12 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
             errors.append((("route", "routes", i) + tuple(p for p in exc.where.split(".") if p), exc.message))
     if errors:
         return None, errors
+    for i, r in enumerate(routes):
+        if np.any(r.crossfall != 0):  # a crossfall adds a slip term the two equivalent stations cannot carry
+            errors.append((("route", "routes", i), "kind route takes flat roads only (crossfall 0): its equivalent stations "
+                           "hold for curvature alone; the route block under another kind drives the crossfall"))
+    if errors:
+        return None, errors
     total = sum(r.share for r in routes)
     study_vehicle = LoadCase("study vehicle", 1.0, vehicle)
     for i, r in enumerate(routes):

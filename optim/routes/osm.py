@@ -185,4 +185,7 @@ def load(spec, step, profile, base_dir) -> Path:
     s, ds, k, xs, ys, u = curvature_stations(x, y, step, spec.smoothing_window)
     stops = tuple(int(np.argmin(np.abs(u - j))) for j in junctions)
     info.update(map=spec.map, polyline_length=float(chord_length(x, y)[-1]))
-    return Path(s=s, ds=ds, curvature=k, limit=limit_at(u) / 3.6, x=xs, y=ys, stops=stops, info=info)
+    # a road's cross slope on straights (OSM has none): falling to the right, the kerb side of right-hand traffic
+    cross = np.where(np.abs(k) * spec.straight_radius < 1.0, spec.crossfall, 0.0)
+    info.update(crossfall_on_straights=spec.crossfall)
+    return Path(s=s, ds=ds, curvature=k, limit=limit_at(u) / 3.6, x=xs, y=ys, stops=stops, info=info, crossfall=cross)

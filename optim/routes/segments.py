@@ -24,5 +24,8 @@ def load(segments, step, profile, base_dir) -> Path:
     # a plan view for the map: the heading integrates the curvature
     heading = np.cumsum(k * ds) - 0.5 * k * ds
     x, y = np.cumsum(np.cos(heading) * ds), np.cumsum(np.sin(heading) * ds)
+    which = np.minimum(np.searchsorted(np.cumsum(lengths), s), len(lengths) - 1)  # each station's segment
+    cross = np.array([seg.crossfall for seg in segments])[which]
+    grade = np.array([seg.grade for seg in segments])[which]
     return Path(s=s, ds=ds, curvature=k, speed=v, limit=v, stops=stops, x=x, y=y,
-                info={"acceleration": np.zeros_like(s), "segments": len(lengths)})
+                info={"acceleration": np.zeros_like(s), "segments": len(lengths)}, crossfall=cross, grade=grade)

@@ -33,6 +33,13 @@ class Strict(BaseModel):
 Share = Annotated[Real, Field(gt=0, le=1)]
 LatLon = Annotated[list[Real], Field(min_length=2, max_length=2)]
 MAX_STATIONS = 200_000  # per route: bounds memory and time from input
+MAX_CROSSFALL = 0.15  # |crossfall|: steeper is no road (superelevation is at most about 0.08-0.12)
+MAX_GRADE = 0.3
+# signed fractions: crossfall positive where the road falls to the right (gravity pulls the vehicle right),
+# so a left-hand bend (radius > 0) banked into the turn has negative crossfall; grade positive uphill
+Crossfall = Annotated[float, Field(ge=-MAX_CROSSFALL, le=MAX_CROSSFALL)]
+Grade = Annotated[float, Field(ge=-MAX_GRADE, le=MAX_GRADE)]
+OSM_CROSSFALL = 0.025  # on straights: the 2.5 % minimum cross slope of the German rural-road guidelines (RAL 2012)
 
 
 class SegmentSpec(Strict):
@@ -41,6 +48,8 @@ class SegmentSpec(Strict):
     straight: bool = False
     speed_kmh: NonNegative | None = None  # steady speed (or the limit, with the route's speeds: profile)
     stop: bool = False  # the vehicle stops at the segment's end (a junction, a give-way)
+    crossfall: Crossfall = 0.0  # signed fraction (see Crossfall)
+    grade: Grade = 0.0
 
     @model_validator(mode="after")
     def _shape(self):
@@ -52,7 +61,8 @@ class SegmentSpec(Strict):
 
 
 class CsvSpec(Strict):
-    file: str  # relative to the study file; columns x, y [m] or lat, lon [deg]; optional speed_kmh or time [s]
+    file: str  # relative to the study file; columns x, y [m] or lat, lon [deg]; optional speed_kmh or time [s],
+    # crossfall and grade (signed fractions, as a segment's)
     smoothing_window: Positive = 20.0  # m, of the curvature estimate (optim.routes.geometry)
 
 
@@ -62,6 +72,8 @@ class OsmSpec(Strict):
     relation: int | None = None  # OSM route relation id (e.g. a bus line)
     smoothing_window: Positive = 20.0  # m: a 90 deg corner vertex becomes an arc of about 13 m radius, a bus turning circle
     stop_at_junctions: bool = False
+    crossfall: Crossfall = OSM_CROSSFALL  # on straights (radius above straight_radius); bends flat
+    straight_radius: Positive = 1000.0  # m
 
     @model_validator(mode="after")
     def _one(self):

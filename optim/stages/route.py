@@ -125,7 +125,8 @@ def _hold_check(route, i, lc, friction_limit):
         f = stations_function(lc.vehicle.n_axles, route.n, setup)
         out = dict(zip(f.name_out(), f(*param_args(lc.vehicle.params(), ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split),
                                                     ca.DM(data.brake_split), 0.0),
-                                       route.curvature[None], route.speed[None], route.acceleration[None])))
+                                       route.curvature[None], route.speed[None], route.acceleration[None],
+                                       route.crossfall[None], route.grade[None])))
         residual = np.array(out["residual"]).ravel()
         bad = np.flatnonzero(~(residual < RESIDUAL_TOL))
         if bad.size:
@@ -482,7 +483,7 @@ def station_values(prob, x, route, lc, block, study):
     args = param_args(p, ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split), ca.DM(data.brake_split),
                       data.rolling_resistance)
     f = stations_function(lc.vehicle.n_axles, route.n, lc.vehicle.tyre_setup())
-    res = f(*args, route.curvature[None], route.speed[None], route.acceleration[None])
+    res = f(*args, route.curvature[None], route.speed[None], route.acceleration[None], route.crossfall[None], route.grade[None])
     return {k: np.array(v) for k, v in zip(f.name_out(), res)}
 
 
@@ -494,7 +495,8 @@ def _station_files(prob, x, routes, cases, block, study) -> dict:
     for r in routes:
         for lc in cases:
             st = station_values(prob, x, r, lc, block, study)
-            cols = {"s": r.s, "ds": r.ds, "curvature": r.curvature, "speed": r.speed, "acceleration": r.acceleration}
+            cols = {"s": r.s, "ds": r.ds, "curvature": r.curvature, "speed": r.speed, "acceleration": r.acceleration,
+                    "crossfall": r.crossfall, "grade": r.grade}
             if r.x is not None:
                 cols.update(x=r.x, y=r.y)
             cols.update(steer=st["steer"].ravel(), beta=st["beta"].ravel())

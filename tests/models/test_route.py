@@ -22,6 +22,11 @@ DRIVE = np.array([0.0, 0.0, 0.5, 0.5])
 BRAKE = np.array([0.3, 0.3, 0.2, 0.2])
 
 
+def FLAT(n):
+    """Crossfall and grade rows of a flat, level road."""
+    return np.zeros((1, n)), np.zeros((1, n))
+
+
 def args(veh=VEH, rolling=0.0):
     return param_args(veh.params(), ca.DM(CX), ca.DM(DRIVE), ca.DM(BRAKE), rolling)
 
@@ -57,7 +62,7 @@ def test_segment_route_is_the_steady_states_summed_by_hand():
     s, ds, k, v = stations_from_segments(lengths, curv, speeds, step=7.0)
     assert ds.sum() == pytest.approx(sum(lengths))
     F = route_function(N_AX, len(s))
-    lateral, longitudinal, wear = (np.array(o).ravel() for o in F(*args(), k[None], v[None], np.zeros((1, len(s))), ds[None]))
+    lateral, longitudinal, wear = (np.array(o).ravel() for o in F(*args(), k[None], v[None], np.zeros((1, len(s))), *FLAT(len(s)), ds[None]))
     hand = np.zeros(N_AX)
     hand_work = np.zeros(N_AX)
     C = np.array([a.cornering_stiffness for a in VEH.axles])
@@ -82,7 +87,7 @@ def test_constant_acceleration_longitudinal_work_by_hand():
     rolling = 0.007
     for a_x, split in ((0.8, DRIVE), (-1.5, BRAKE)):
         F = route_function(N_AX, n)
-        _, longitudinal, _ = (np.array(o).ravel() for o in F(*args(rolling=rolling), k[None], v[None], np.full((1, n), a_x), ds[None]))
+        _, longitudinal, _ = (np.array(o).ravel() for o in F(*args(rolling=rolling), k[None], v[None], np.full((1, n), a_x), *FLAT(n), ds[None]))
         force = VEH.mass * a_x + rolling * VEH.mass * GRAVITY
         fi = split * force
         np.testing.assert_allclose(longitudinal, fi * (fi / CX) * length, rtol=1e-12)
@@ -94,7 +99,7 @@ def test_station_outputs_per_station_match_the_steady_state_model():
     a = param_args(veh.params(), cx, split, split, 0.0)
     speeds = np.array([3.0, 10.0, 25.0])
     radius = 80.0
-    out = stations_function(2, 3)(*a, np.full((1, 3), 1 / radius), speeds[None], np.zeros((1, 3)))
+    out = stations_function(2, 3)(*a, np.full((1, 3), 1 / radius), speeds[None], np.zeros((1, 3)), *FLAT(3))
     ref = evaluate(veh.params(), "fixed_path", radius, list(speeds))
     names = stations_function(2, 3).name_out()
     got = dict(zip(names, out))
@@ -126,12 +131,12 @@ def test_saturating_stations_equal_the_nonlinear_steady_state():
     assert not setup.all_linear
     radius, speeds = 60.0, np.array([5.0, 12.0, 16.0])  # up to 4.3 m/s^2: well into the tyres' nonlinear range
     f = stations_function(N_AX, len(speeds), setup)
-    out = dict(zip(f.name_out(), f(*args(veh), np.full((1, 3), 1 / radius), speeds[None], np.zeros((1, 3)))))
+    out = dict(zip(f.name_out(), f(*args(veh), np.full((1, 3), 1 / radius), speeds[None], np.zeros((1, 3)), *FLAT(3))))
     ref = vehicle_outputs(veh, "fixed_path", radius, list(speeds))
     np.testing.assert_allclose(np.array(out["slip_angles"]), ref["slip_angles"], rtol=1e-9)
     np.testing.assert_allclose(np.array(out["wear"]), ref["wear"], rtol=1e-9)
     assert np.array(out["residual"]).max() < 1e-12
-    lin = stations_function(N_AX, len(speeds))(*args(veh), np.full((1, 3), 1 / radius), speeds[None], np.zeros((1, 3)))
+    lin = stations_function(N_AX, len(speeds))(*args(veh), np.full((1, 3), 1 / radius), speeds[None], np.zeros((1, 3)), *FLAT(3))
     # and the tyres do saturate: at 16 m/s the linear model's slip angles are smaller
     assert np.abs(np.array(out["slip_angles"])[:, -1]).sum() > 1.05 * np.abs(np.array(lin[2])[:, -1]).sum()
 
@@ -142,7 +147,7 @@ def test_saturating_route_at_walking_pace_and_on_straights():
     k = np.array([[1 / 15.0, 0.0, 1 / 15.0]])
     v = np.array([[0.0, 10.0, 0.5]])
     f = stations_function(N_AX, 3, setup)
-    out = dict(zip(f.name_out(), f(*args(veh), k, v, np.zeros((1, 3)))))
+    out = dict(zip(f.name_out(), f(*args(veh), k, v, np.zeros((1, 3)), *FLAT(3))))
     alpha = np.array(out["slip_angles"])
     assert np.all(np.isfinite(alpha)) and np.all(alpha[:, 1] == 0)
     # at V = 0 the tandem scrubs (3 deg, in the tyres' nonlinear range) and the saturated forces balance
@@ -152,5 +157,5 @@ def test_saturating_route_at_walking_pace_and_on_straights():
     assert abs(force.sum()) < 1e-9 * np.abs(force).sum()
     assert abs(x @ force) < 1e-9 * np.abs(x * force).sum()
     F = route_function(N_AX, 3, setup)
-    totals = F(*args(veh), k, v, np.zeros((1, 3)), np.ones((1, 3)))
+    totals = F(*args(veh), k, v, np.zeros((1, 3)), *FLAT(3), np.ones((1, 3)))
     np.testing.assert_allclose(np.array(totals[2]).ravel(), np.array(out["wear"]).sum(axis=1), rtol=1e-12)

@@ -1,0 +1,69 @@
+"""Crossfall and grade in route input (segments, CSV) and through the route stage."""
+import math
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from models.presets import light_commercial_vehicle
+from models.route import param_args, stations_function
+from models.vehicle import GRAVITY
+
+VEH = light_commercial_vehicle()
+
+
+def station(curvature, speed):
+    f = stations_function(2, 1)
+    args = param_args(VEH.params(), ca.DM([1e5, 1e5]), ca.DM([0.0, 1.0]), ca.DM([0.6, 0.4]), 0.0)
+    return {k: np.array(v).ravel() for k, v in zip(f.name_out(), f(*args, curvature, speed, 0.0, 0.0, 0.0))}
+
+
+def test_crossfall_beyond_its_range_is_refused(tmp_path):
+    import yaml
+
+    from optim.errors import StudyError
+    from optim.pipeline import load_study
+
+    data = {"study": "x", "vehicle": {"preset": "light_commercial_vehicle"},
+            "maneuver": {"kind": "fixed_path", "radius": 100.0, "speeds_kmh": [30]},
+            "route": {"routes": [{"name": "r", "segments": [{"length": 100, "straight": True, "speed_kmh": 50, "crossfall": 0.2}]}]}}
+    path = tmp_path / "s.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    with pytest.raises(StudyError) as exc:
+        load_study(path)
+    assert any("route.routes[0].segments[0].crossfall" in m and "0.15" in m for m in exc.value.messages), exc.value.messages
+
+
+def test_csv_crossfall_beyond_its_range_is_refused(tmp_path):
+    from optim.routes import RouteError, csv_file
+    from optim.routes.spec import CsvSpec, ProfileSpec
+
+    x = np.linspace(0, 200, 21)
+    rows = ["x,y,crossfall"] + [f"{xi},{0.001 * xi**2},{0.3 if i == 7 else 0.02}" for i, xi in enumerate(x)]
+    (tmp_path / "r.csv").write_text("\n".join(rows) + "\n")
+    with pytest.raises(RouteError) as exc:
+        csv_file.load(CsvSpec(file="r.csv"), 2.0, ProfileSpec(), tmp_path)
+    assert "row 9" in exc.value.message and "crossfall" in exc.value.message
+
+
+def test_route_stage_counts_the_crossfall_of_a_straight(tmp_path):
+    """A 1 km straight with 2.5 % crossfall: each axle's lateral work F_i^2 / C_i over 1000 m, F as on a station."""
+    import json
+
+    from optim.pipeline import run
+
+    data = {"study": "x", "vehicle": {"preset": "light_commercial_vehicle"},
+            "maneuver": {"kind": "fixed_path", "radius": 100.0, "speeds_kmh": [30]},
+            "route": {"routes": [{"name": "r", "step": 10.0, "segments": [
+                {"length": 1000, "straight": True, "speed_kmh": 60, "crossfall": 0.025},
+                {"length": 100, "radius": 200, "speed_kmh": 40}]}],
+                "optimise": False, "global_check": 0, "compare_circle": False}}
+    out = run(data, out=tmp_path / "run", figures=False)
+    entry = json.loads(out.results_json.read_text())["route"][0]
+    a, b = VEH.axles[0].x, -VEH.axles[1].x
+    total = VEH.mass * GRAVITY * math.sin(math.atan(0.025))
+    F = np.array([total * b / (a + b), total * a / (a + b)])
+    C = np.array([ax.cornering_stiffness for ax in VEH.axles])
+    curve = station(1 / 200, 40 / 3.6)["lateral_work"] * 100.0
+    got = np.array([ax["lateral_friction_work"] for ax in entry["axles"]])
+    np.testing.assert_allclose(got, F**2 / C * 1000.0 + curve, rtol=1e-9)
