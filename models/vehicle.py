@@ -55,6 +55,7 @@ class Vehicle:
     reference_load: float | None = None
     name: str = field(default="vehicle", compare=False)
     cg_height: float = 0.0  # m; 0 = no lateral load transfer
+    lifted: tuple[str, ...] = ()  # axles lifted off the road (not in ``axles``; ``lift_axles``)
 
     @property
     def n_axles(self) -> int:
@@ -108,6 +109,7 @@ class Vehicle:
             "yaw_inertia": self.yaw_inertia,
             "reference_load": self.resolved_reference_load,
             "cg_height": self.cg_height,
+            **({"lifted": list(self.lifted)} if self.lifted else {}),
             "axles": [
                 {
                     "name": a.name,
@@ -162,6 +164,20 @@ def load_centre(x, load) -> float:
     x = np.asarray(x, float)
     load = np.asarray(load, float)
     return float(x @ load / load.sum())
+
+
+def lift_axles(vehicle: Vehicle, names) -> Vehicle:
+    """The vehicle on the axles that touch the road, ``names`` lifted: a lifted axle carries no load and
+    no force and wears nothing, so it leaves the model; the others' loads follow from vertical and pitch
+    equilibrium by ``redistribute_loads`` of their own loads (exactly statics when two axles remain).
+    The caller checks that the statics hold (two axles or more, the CG between the first and the last,
+    every load positive)."""
+    names = set(names)
+    keep = [a for a in vehicle.axles if a.name not in names]
+    loads = redistribute_loads(vehicle.mass, ca.DM([a.x for a in keep]), ca.DM([a.load for a in keep]))
+    axles = tuple(replace(a, load=float(f)) for a, f in zip(keep, np.array(loads).ravel()))
+    lifted = tuple(a.name for a in vehicle.axles if a.name in names)
+    return replace(vehicle, axles=axles, lifted=vehicle.lifted + lifted)
 
 
 def redistribute_loads(mass, x, load_ref):

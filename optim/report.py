@@ -255,6 +255,8 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead
         "## Vehicle",
         f"Mass {veh.mass:g} kg, yaw inertia {veh.yaw_inertia:g} kg m^2, "
         f"reference load F_N0 {veh.resolved_reference_load:.6g} N. x is positive ahead of the CG."
+        + (f" Lifted off the road (no load, no force, no wear; the loads follow from the statics of the others): "
+           f"{', '.join(veh.lifted)}." if veh.lifted else "")
         + (" Arrows show the optimum's values." if res.optimum is not None else ""),
         vehicle_table(res),
         "## Maneuver and objective",

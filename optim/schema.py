@@ -172,6 +172,7 @@ class AxleSpec(Strict):
     tyre: TyreSpec | None = None
     mu: Real("mu", lo_open=True) | None = None
     roll_stiffness_share: Real("share") | None = None
+    lifted: bool = False  # off the road: no load, no force, no wear (models.vehicle.lift_axles)
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):
@@ -194,6 +195,7 @@ class AxleOverride(Strict):
     tyre: TyreSpec | None = None
     mu: Real("mu", lo_open=True) | None = None
     roll_stiffness_share: Real("share") | None = None
+    lifted: bool | None = None  # off the road (models.vehicle.lift_axles)
 
     @model_validator(mode="after")
     def _stiffness_or_file(self):

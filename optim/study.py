@@ -251,6 +251,9 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
                       for i, (a, ld) in enumerate(zip(specs, loads)))
         vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom",
                           cg_height=v.cg_height or 0.0)
+    vehicle = _lifted(vehicle, v, errors)
+    if vehicle is None:
+        return None
     vehicle = with_static_stiffness(vehicle)
     if v.tyre_model is not None:
         try:
@@ -260,6 +263,41 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
     _check_vehicle(vehicle, errors)
     _check_tyres(vehicle, errors)
     return vehicle
+
+
+def _lifted(vehicle: Vehicle, v: VehicleSpec, errors) -> Vehicle | None:
+    """The vehicle on the axles that touch the road (``lifted: true`` on an axle or its override); None when
+    the lifted axles leave no statics (fewer than two axles, the CG outside them, a load not positive)."""
+    if v.preset is not None:
+        names = [n for n, ov in (v.axle_overrides or {}).items() if ov.lifted]
+        loc = ("vehicle", "axle_overrides")
+    else:
+        names = [a.name for a in v.axles if a.lifted]
+        loc = ("vehicle", "axles")
+    if not names:
+        return vehicle
+    return lift_or_refuse(vehicle, names, loc, errors)
+
+
+def lift_or_refuse(vehicle: Vehicle, names, loc, errors) -> Vehicle | None:
+    """``models.vehicle.lift_axles`` where the statics hold; else one error at ``loc`` and None."""
+    from models.vehicle import lift_axles
+
+    keep = [a for a in vehicle.axles if a.name not in names]
+    what = f"lifting {', '.join(names)}"
+    if len(keep) < 2:
+        errors.append((loc, f"{what} leaves {len(keep)} axle{'s' if len(keep) != 1 else ''} on the road: the statics need two"))
+        return None
+    if not keep[0].x > 0 > keep[-1].x:
+        errors.append((loc, f"{what} leaves the CG outside the axles on the road (x from {keep[0].x:g} to {keep[-1].x:g} m): "
+                            "the vehicle would tip"))
+        return None
+    lifted = lift_axles(vehicle, names)
+    bad = [a.name for a in lifted.axles if not a.load > 0]
+    if bad:
+        errors.append((loc, f"{what} leaves no positive load on {', '.join(bad)}: the statics break"))
+        return None
+    return lifted
 
 
 def _check_tyres(vehicle: Vehicle, errors) -> None:

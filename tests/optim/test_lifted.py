@@ -1,0 +1,68 @@
+"""Lifted axles: no load, no force, no wear; the statics solved on the axles that touch the road."""
+import numpy as np
+import pytest
+
+from models.vehicle import GRAVITY
+from optim.errors import StudyError
+from optim.pipeline import load_study, solve
+
+CIRCLE = {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [20, 60, 100]}
+X = {"front": 2.0993, "drive": -1.8007, "tag": -3.1507}
+
+
+def six_by_two(lifted=None, mass=11000.0):
+    overrides = {"front": {"x": X["front"], "load": 54936.0}, "drive": {"x": X["drive"], "load": 38259.0},
+                 "tag": {"x": X["tag"], "load": 14715.0}}
+    for name in lifted or ():
+        overrides[name]["lifted"] = True
+    return {"study": "lift", "vehicle": {"preset": "nordic_6x2_tag", "mass": mass, "yaw_inertia": 1.4e5, "cg_height": 1.1,
+                                         "axle_overrides": overrides}, "maneuver": CIRCLE}
+
+
+def test_lifted_tag_gives_the_statics_of_the_two_axle_vehicle():
+    """Front and drive carry M g by the lever rule: F_front = M g b / L, F_drive = M g a / L."""
+    st = load_study(six_by_two(["tag"]))
+    assert st.vehicle.axle_names == ["front", "drive"] and st.vehicle.lifted == ("tag",)
+    a, b = X["front"], -X["drive"]
+    weight = 11000.0 * GRAVITY
+    np.testing.assert_allclose([ax.load for ax in st.vehicle.axles], [weight * b / (a + b), weight * a / (a + b)], rtol=1e-12)
+
+
+def test_lifted_tag_wears_like_the_vehicle_without_it():
+    """The same study on a two-axle vehicle given directly (front and drive at the lever-rule loads): same wear."""
+    lifted = solve(six_by_two(["tag"]))
+    st = load_study(six_by_two(["tag"]))
+    axles = [{"name": a.name, "x": a.x, "steer": a.steer, "tyres": a.tyres, "track_width": a.track_width,
+              "tyre": {"file": "models/tyres/data/truck_315_80R22_5.tir"}} for a in st.vehicle.axles]
+    plain = solve({"study": "plain", "vehicle": {"mass": 11000.0, "yaw_inertia": 1.4e5, "cg_height": 1.1, "axles": axles,
+                                                "tyre_model": "linear"},
+                   "maneuver": CIRCLE})
+    np.testing.assert_allclose([a.load for a in plain.vehicle.axles], [a.load for a in lifted.vehicle.axles], rtol=1e-12)
+    np.testing.assert_allclose(lifted.baseline.wear, plain.baseline.wear, rtol=1e-9)
+
+
+def test_three_axles_left_share_the_load_by_the_nearest_loads_rule():
+    """Four axles, rear2 lifted: the loads nearest the others' own (relative) under both balances, solved here."""
+    st = load_study({"study": "lift4", "vehicle": {"preset": "heavy_passenger_vehicle_unequal",
+                                                   "axle_overrides": {"rear2": {"lifted": True}}}, "maneuver": CIRCLE})
+    from models.presets import heavy_passenger_vehicle_unequal
+
+    base = heavy_passenger_vehicle_unequal()
+    x = np.array([a.x for a in base.axles[:3]])
+    f0 = np.array([a.load for a in base.axles[:3]])
+    # minimise sum((f - f0)/f0)^2 s.t. sum f = M g, sum x f = 0: KKT with W = diag(1/f0^2)
+    E = np.vstack([np.ones(3), x])
+    K = np.block([[2 * np.diag(1 / f0**2), E.T], [E, np.zeros((2, 2))]])
+    f = np.linalg.solve(K, np.concatenate([2 / f0, [base.mass * GRAVITY, 0.0]]))[:3]
+    np.testing.assert_allclose([a.load for a in st.vehicle.axles], f, rtol=1e-9)
+
+
+@pytest.mark.parametrize("lifted, message", [
+    (["front", "drive", "tag"], "leaves 0 axles on the road"),
+    (["drive", "tag"], "leaves 1 axle on the road"),
+    (["front"], "CG outside the axles on the road"),
+])
+def test_lifting_too_much_is_refused(lifted, message):
+    with pytest.raises(StudyError) as exc:
+        load_study(six_by_two(lifted))
+    assert any("vehicle.axle_overrides" in m and message in m for m in exc.value.messages), exc.value.messages
