@@ -70,6 +70,28 @@ class Route:
         return len(self.s)
 
 
+def speed_changes(given, capped) -> dict:
+    """How much the profile's limits lowered the data's speeds: share of the stations, largest and mean [km/h]."""
+    drop = (np.asarray(given) - np.asarray(capped)) * 3.6
+    changed = drop > 1e-6
+    return {"stations_changed_share": float(changed.mean()), "largest_reduction_kmh": float(drop.max(initial=0.0)),
+            "mean_reduction_kmh": float(drop.mean())}
+
+
+def beyond_limits(s, curvature, speed, accel, profile) -> dict | None:
+    """Where speeds used as given exceed the profile's limits (None: nowhere): the largest of each and the share."""
+    lat = speed**2 * np.abs(curvature)
+    over = {"lateral_acceleration": (lat, profile.lateral_acceleration), "acceleration": (accel, profile.acceleration),
+            "braking": (-accel, profile.braking)}
+    out = {}
+    for key, (value, limit) in over.items():
+        bad = value > limit * (1 + 1e-9)
+        if bad.any():
+            out[key] = {"largest": float(value.max()), "limit": float(limit), "stations_share": float(bad.mean()),
+                        "first_station_m": float(s[np.argmax(bad)])}
+    return out or None
+
+
 def build(spec, profile, base_dir) -> Route:
     """One route entry (``optim.routes.spec.RouteSpec``) -> Route. Raises RouteError."""
     from optim.routes import csv_file, osm, segments
@@ -77,11 +99,19 @@ def build(spec, profile, base_dir) -> Route:
     kind = next(k for k in ("segments", "csv", "osm") if getattr(spec, k) is not None)
     source = {"segments": segments, "csv": csv_file, "osm": osm}[kind]
     path = source.load(getattr(spec, kind), spec.step, profile, base_dir)
-    if path.speed is not None and spec.speeds == "data":
+    mode = spec.speeds or ("capped" if kind == "csv" else "data")
+    extra = {}
+    if path.speed is not None and mode == "capped":
+        speed, accel = speed_profile(path.s, path.curvature, path.speed, profile.lateral_acceleration,
+                                     profile.acceleration, profile.braking, ())
+        extra["speed_capping"] = speed_changes(path.speed, speed)
+    elif path.speed is not None and mode == "data":
         speed = path.speed
         accel = path.info.get("acceleration")
         if accel is None:
             accel = station_acceleration(path.s, speed**2)
+        if kind == "csv":
+            extra["speed_warning"] = beyond_limits(path.s, path.curvature, speed, accel, profile)
     else:
         stops = set(path.stops)
         if profile.stop_at_ends:
@@ -89,6 +119,6 @@ def build(spec, profile, base_dir) -> Route:
         limit = path.limit if path.speed is None else path.speed
         speed, accel = speed_profile(path.s, path.curvature, limit, profile.lateral_acceleration,
                                      profile.acceleration, profile.braking, sorted(stops))
-    info = {k: v for k, v in path.info.items() if k != "acceleration"}
+    info = {**{k: v for k, v in path.info.items() if k != "acceleration"}, **{k: v for k, v in extra.items() if v}}
     return Route(spec.name, spec.share, kind, path.s, path.ds, path.curvature, speed, accel,
                  path.limit if path.limit is not None else path.speed, path.x, path.y, info, path.crossfall, path.grade)

@@ -94,7 +94,11 @@ class RouteSpec(Strict):
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
     share: Share = 1.0  # of the duty cycle's distance
     step: Annotated[float, Field(ge=0.1, le=1000.0)] = 2.0  # m between stations
-    speeds: Literal["data", "profile"] = "data"  # profile: the data's speeds are limits of a speed profile
+    # data: the data's speeds as given (a CSV's: with a warning where they exceed the profile's limits);
+    # profile: the data's speeds are limits of a speed profile (stops at the ends);
+    # default (None): segments as given, a CSV's speeds capped by the profile's acceleration, braking and
+    # lateral limits (no stops added; the report states how much they changed)
+    speeds: Literal["data", "profile"] | None = None
     segments: Annotated[list[SegmentSpec], Field(min_length=1, max_length=10_000)] | None = None
     csv: CsvSpec | None = None
     osm: OsmSpec | None = None

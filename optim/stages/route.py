@@ -541,6 +541,17 @@ def markdown(entries, summary, study) -> str:
     routes = summary["routes"]
     parts.append("Routes: " + "; ".join(f"**{r['name']}** ({r['source']}, {r['distance'] / 1000:.2f} km, {r['stations']} stations, "
                                          f"share {r['share']:g})" for r in routes) + ".")
+    for r in routes:
+        cap, warn = r["info"].get("speed_capping"), r["info"].get("speed_warning")
+        if cap:
+            parts.append(f"**{r['name']}**: the data's speeds are capped by the profile's acceleration, braking and lateral "
+                         f"limits: {100 * cap['stations_changed_share']:.1f} % of the stations lowered, by at most "
+                         f"{cap['largest_reduction_kmh']:.1f} km/h ({cap['mean_reduction_kmh']:.2f} km/h on average).")
+        if warn:
+            parts.append(f"**Warning - {r['name']}**: its speeds are used as given (`speeds: data`) and exceed the profile's "
+                         "limits: " + "; ".join(f"{k.replace('_', ' ')} up to {w['largest']:.2f} m/s^2 (limit {w['limit']:g}, "
+                                                  f"{100 * w['stations_share']:.1f} % of the stations, first at {w['first_station_m']:.0f} m)"
+                                                  for k, w in warn.items()) + ".")
     parts.append("Load cases: " + "; ".join(f"**{c['name']}** ({c['mass']:.0f} kg, share {c['share']:g})" for c in summary["load_cases"]) + ".")
     ab = summary["abrasion_mg_per_kJ"]
     parts.append(f"Rubber loss from friction work with an abrasion coefficient of {ab['coefficient_mg_per_kJ']:g} mg/kJ "
