@@ -23,6 +23,7 @@ import numpy as np
 from models.route import TOTALS, param_args, route_function
 from models.vehicle import VehicleParams
 from optim.design import design_function
+from optim.objectives import MEASURES, axle_scale
 from optim.schema import SolverSpec
 
 
@@ -95,6 +96,18 @@ class DutyProblem:
         return out
 
 
+def _quantity(t, measure, objective, tread_mass):
+    """Per-axle totals the measure reduces: the Eq. 11 index, or friction work (lateral and longitudinal)
+    times the measure's per-axle factor (``optim.objectives.axle_scale``); with ``tread_mass`` [kg per axle]
+    friction work over it."""
+    work = t["lateral_work"] + t["longitudinal_work"]
+    if tread_mass is not None:
+        return work / ca.DM(tread_mass)
+    if MEASURES[measure].BASIS == "index":
+        return t["wear"]
+    return work * ca.DM(axle_scale(measure, objective))
+
+
 def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> DutyProblem:
     """The duty-cycle problem; with ``tread_mass`` [kg per axle] the quantity is each axle's friction work
     per metre over its usable tread mass [J/(m kg)] - proportional to the rate at which its tread wears out,
@@ -108,8 +121,7 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
         for r in routes:
             t = route_totals(lc.vehicle, variables, r, data, d)
             totals[(r.name, lc.name)] = t
-            quantity = t["wear"] if tread_mass is None else (t["lateral_work"] + t["longitudinal_work"]) / ca.DM(tread_mass)
-            w = w + r.share * quantity / r.distance
+            w = w + r.share * _quantity(t, measure, study.objective, tread_mass) / r.distance
         per_case.append(w[list(axles)])
     if block.objective.aggregate == "expected":
         expected = sum(lc.share * w for lc, w in zip(cases, per_case))
@@ -118,7 +130,7 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
         groups = per_case
     terms = []
     for w in groups:
-        terms += [ca.sum1(w)] if measure == "total" else [w[i] for i in range(w.numel())]
+        terms += [ca.sum1(w)] if MEASURES[measure].REDUCE == "sum" else [w[i] for i in range(w.numel())]
     objective = terms[0]
     for t in terms[1:]:
         objective = ca.fmax(objective, t)

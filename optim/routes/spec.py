@@ -184,7 +184,8 @@ class LongitudinalSpec(Strict):
 
 class DutyObjectiveSpec(Strict):
     aggregate: Literal["expected", "worst"] = "expected"
-    measure: Literal["total", "max_axle"] | None = None  # default: the study's objective.measure
+    measure: Literal["total", "max_axle", "friction_work", "max_axle_friction_work", "max_tyre_friction_work",
+                     "tread_life"] | None = None  # default: the study's objective.measure (optim.objectives)
 
 
 class RouteBlockSpec(Strict):

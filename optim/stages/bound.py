@@ -75,6 +75,10 @@ def _route_run(study, core) -> StageResult:
     block = study.block("route")
     data = _bound(study, routes_of(block, study.folder), [LoadCase("study vehicle", 1.0, study.vehicle)], block,
                   study.objective.measure, x, objective, "optimum" if has_opt else "baseline")
+    if data is None:
+        return StageResult(KEY, data={"measure": study.objective.measure, "status": "not available"},
+                           markdown="## Convex lower bound\n\nOn routes the convex bound is that of the paper's Eq. 11 "
+                           f"index only; under `{study.objective.measure}` it is not computed.")
     text = ("## Convex lower bound\n\n"
             f"If {', '.join(data['steerable'])} steered freely at each of the route's {data['stations']} stations, the "
             f"`{data['measure']}` Eq. 11 wear per metre would be at least {data['fun']:.6g} (cvxpy {data['solver']}, "

@@ -277,7 +277,12 @@ SCAN_POINTS = 201
 
 
 def _bound(study, routes, cases, block, measure, x, objective, design):
-    """The convex bound (``optim.bound.route_bound``) for the load cases' vehicles at design x, beside its objective."""
+    """The convex bound (``optim.bound.route_bound``) for the load cases' vehicles at design x, beside its objective;
+    None under a physical measure (its longitudinal work is no part of the bound's program)."""
+    from optim.objectives import MEASURES
+
+    if MEASURES[measure].BASIS != "index":
+        return None
     from models.vehicle import VehicleParams
     from optim.bound import route_bound, steerable_axles
     from optim.design import design_function
@@ -609,7 +614,7 @@ def markdown(entries, summary, study) -> str:
                     f"At the index's optimum the first tyres to replace are {first}'s{fewest}, after {km['duty_optimum']:,.0f} km "
                     f"({'shorter' if shorter else 'longer'} than the baseline's {km['baseline']:,.0f} km); the design that keeps the "
                     f"first tyres longest (tread_life_optimum) gets {km['tread_life_optimum']:,.0f} km.")
-        if "bound" in summary and np.isfinite(summary["bound"]["fun"]):
+        if summary.get("bound") and np.isfinite(summary["bound"]["fun"]):
             b = summary["bound"]
             parts.append(f"Convex bound (`optim.bound.route_bound`, cvxpy {b['solver']}, {b['status']}): if "
                          f"{', '.join(b['steerable'])} steered freely at each of the {b['stations']} stations of every route and "

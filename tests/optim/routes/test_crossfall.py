@@ -67,3 +67,26 @@ def test_route_stage_counts_the_crossfall_of_a_straight(tmp_path):
     curve = station(1 / 200, 40 / 3.6)["lateral_work"] * 100.0
     got = np.array([ax["lateral_friction_work"] for ax in entry["axles"]])
     np.testing.assert_allclose(got, F**2 / C * 1000.0 + curve, rtol=1e-9)
+
+
+def test_duty_cycle_under_friction_work_sums_lateral_and_longitudinal_work(tmp_path):
+    """The route stage's duty objective under a physical measure: friction work per metre, not load-weighted."""
+    import json
+
+    from optim.pipeline import run
+
+    data = {"study": "x", "vehicle": {"preset": "light_commercial_vehicle"},
+            "maneuver": {"kind": "fixed_path", "radius": 100.0, "speeds_kmh": [30]},
+            "design": {"variables": [{"name": "steer", "axle": "rear", "bounds": [-0.2, 0.2]}]},
+            "objective": {"measure": "friction_work"},
+            "route": {"routes": [{"name": "r", "step": 10.0, "segments": [
+                {"length": 500, "straight": True, "speed_kmh": 60, "crossfall": 0.02},
+                {"length": 200, "radius": 150, "speed_kmh": 40}]}], "global_check": 0, "compare_circle": False}}
+    out = run(data, out=tmp_path / "run", figures=False)
+    res = json.loads(out.results_json.read_text())
+    duty = res["route_duty_cycle"]
+    entry = res["route"][0]
+    assert duty["measure"] == "friction_work" and "bound" not in duty
+    work = sum(a["friction_work"] for a in entry["axles"]) / entry["distance"]
+    assert duty["objective"]["duty_optimum"] == pytest.approx(work, rel=1e-9)
+    assert duty["objective"]["duty_optimum"] <= duty["objective"]["baseline"] * (1 + 1e-9)
