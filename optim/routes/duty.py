@@ -46,7 +46,10 @@ def axle_data(lon, vehicle) -> AxleData:
         driven = np.array([a.steer == 0 for a in vehicle.axles], float)
         drive = driven / driven.sum()
     brake = np.asarray(lon.brake_split, float) if lon.brake_split is not None else loads / loads.sum()
-    return AxleData(lon.slip_stiffness_per_load * loads, drive, brake, lon.rolling_resistance)
+    down = loads > 0  # a load case's lifted axle (load 0) drives and brakes nothing: the others share its part
+    drive, brake = (np.where(down, v, 0.0) / np.where(down, v, 0.0).sum() for v in (drive, brake))
+    # a lifted axle's slip stiffness is a placeholder: its force is 0, so is its slip work
+    return AxleData(np.where(down, lon.slip_stiffness_per_load * loads, 1.0), drive, brake, lon.rolling_resistance)
 
 
 def route_totals(vehicle, variables, route, data: AxleData, d):

@@ -42,8 +42,29 @@ def resolve(block, vehicle: Vehicle) -> tuple[list[LoadCase], list]:
     return cases, errors
 
 
+def _lift(lc, base: Vehicle, mass, x, loads) -> np.ndarray:
+    """The loads with the load case's ``lifted`` axles at 0 and the others from the statics of the axles that touch
+    the road (``redistribute_loads`` of their own loads). A lifted axle stays in the load case's vehicle with no
+    load and no stiffness, so it carries no force and wears nothing (linear tyres: its slip work C alpha^2 is 0)."""
+    if not lc.lifted:
+        return loads
+    unknown = [n for n in lc.lifted if n not in base.axle_names]
+    if unknown:
+        raise ValueError(f"lifted: no axle {', '.join(unknown)} (axles: {', '.join(base.axle_names)})")
+    if not base.tyre_setup().all_linear:
+        raise ValueError("lifted axles in a load case need linear tyres (a Magic Formula tyre at no load has no stiffness)")
+    down = np.array([a.name not in lc.lifted for a in base.axles])
+    if down.sum() < 2:
+        raise ValueError(f"lifting {', '.join(lc.lifted)} leaves {int(down.sum())} axle(s) on the road: the statics need two")
+    if not x[down][0] > 0 > x[down][-1]:
+        raise ValueError(f"lifting {', '.join(lc.lifted)} leaves the CG outside the axles on the road: the vehicle would tip")
+    out = np.zeros_like(loads)
+    out[down] = np.array(redistribute_loads(mass, ca.DM(x[down]), ca.DM(loads[down]))).ravel()
+    return out
+
+
 def _vehicle(lc, base: Vehicle) -> Vehicle:
-    if lc.payload is None and lc.loads is None:
+    if lc.payload is None and lc.loads is None and not lc.lifted:
         return replace(base, reference_load=base.resolved_reference_load, name=f"{base.name}:{lc.name}")
     x0 = np.array([a.x for a in base.axles])
     f0 = np.array([a.load for a in base.axles])
@@ -55,6 +76,8 @@ def _vehicle(lc, base: Vehicle) -> Vehicle:
         x = x0 - x_cg
         # statics for two axles; for more, the loads nearest the study's shares (models.vehicle)
         loads = np.array(redistribute_loads(m, ca.DM(x), ca.DM(f0 * m / base.mass))).ravel()
+    elif lc.loads is None:  # lifted axles alone: the study vehicle's mass and positions
+        m, inertia, x, loads = base.mass, base.yaw_inertia, x0, f0.copy()
     else:
         loads = np.asarray(lc.loads, float)
         if len(loads) != base.n_axles:
@@ -63,7 +86,9 @@ def _vehicle(lc, base: Vehicle) -> Vehicle:
         if abs(loads.sum() - m * GRAVITY) > TOLERANCE * m * GRAVITY:
             raise ValueError(f"loads sum to {loads.sum():.6g} N but mass x g = {m * GRAVITY:.6g} N")
         x = x0 - float(x0 @ loads / loads.sum())  # the loads' resultant is the new CG
-    if np.any(loads <= 0) or not (x[0] > 0 > x[-1]):
+    loads = _lift(lc, base, m, x, loads)
+    down = loads > 0
+    if np.any(loads[down] <= 0) or not (x[down][0] > 0 > x[down][-1]):
         raise ValueError("the load case puts an axle off the ground or the CG outside the axles")
     stiff = np.array([a.cornering_stiffness for a in base.axles]) * (loads / f0) ** LOAD_SENSITIVITY
     axles = tuple(replace(a, x=float(xi), load=float(fi), cornering_stiffness=float(ci))

@@ -124,6 +124,7 @@ class LoadCaseSpec(Strict):
     mass: Positive | None = None  # kg
     yaw_inertia: Positive | None = None  # kg m^2
     payload: PayloadSpec | None = None
+    lifted: Annotated[list[str], Field(max_length=8)] = []  # axles off the road in this case (linear tyres)
     note: str = ""
 
     @model_validator(mode="after")

@@ -107,9 +107,13 @@ def _hold_check(route, i, lc, friction_limit):
         return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m "
                  f"(radius {1 / abs(route.curvature[k]):.1f} m): {lat[k]:.2f} m/s^2 at {route.speed[k] * 3.6:.1f} km/h "
                  f"is beyond the friction limit {friction_limit:g} g; the vehicle cannot hold this curve")]
-    setup = lc.vehicle.tyre_setup()
-    if lc.vehicle.cg_height > 0:  # the contract of the core (optim.study): a wheel lifting means no steady state
-        lift = lift_margins(lc.vehicle, lat)
+    from models.vehicle import lift_axles
+
+    lifted = [a.name for a in lc.vehicle.axles if a.load == 0]  # a load case's lifted axles: checked without them
+    vehicle = lift_axles(lc.vehicle, lifted) if lifted else lc.vehicle
+    setup = vehicle.tyre_setup()
+    if vehicle.cg_height > 0:  # the contract of the core (optim.study): a wheel lifting means no steady state
+        lift = lift_margins(vehicle, lat)
         bad = np.flatnonzero(~(lift > 0))
         if bad.size:
             k = int(bad[0])

@@ -66,3 +66,61 @@ def test_lifting_too_much_is_refused(lifted, message):
     with pytest.raises(StudyError) as exc:
         load_study(six_by_two(lifted))
     assert any("vehicle.axle_overrides" in m and message in m for m in exc.value.messages), exc.value.messages
+
+
+def test_load_case_with_the_tag_lifted(tmp_path):
+    """A route load case with lifted: [tag]: the tag carries nothing and wears nothing, front and drive carry M g
+    by the lever rule, and their friction work is that of the vehicle without the tag."""
+    import json
+
+    import casadi as ca
+
+    from models.presets import nordic_6x2_tag
+    from models.route import param_args, stations_function
+    from optim.pipeline import run
+    from optim.routes import loadcases
+    from optim.routes.spec import RouteBlockSpec
+
+    route = {"routes": [{"name": "r", "step": 10.0, "segments": [
+        {"length": 300, "straight": True, "speed_kmh": 50}, {"length": 150, "radius": 120, "speed_kmh": 40}]}],
+        "load_cases": [{"name": "laden", "share": 0.5}, {"name": "tag_up", "share": 0.5, "lifted": ["tag"]}],
+        "optimise": False, "global_check": 0, "compare_circle": False}
+    base = nordic_6x2_tag()
+    cases, errors = loadcases.resolve(RouteBlockSpec.model_validate(route), base)
+    assert not errors
+    up = cases[1].vehicle
+    a, b = up.axles[0].x, -up.axles[1].x
+    weight = base.mass * GRAVITY
+    np.testing.assert_allclose([ax.load for ax in up.axles], [weight * b / (a + b), weight * a / (a + b), 0.0], rtol=1e-12)
+    assert up.axles[2].cornering_stiffness == 0
+    out = run({"study": "tagcase", "vehicle": {"preset": "nordic_6x2_tag"}, "maneuver": CIRCLE, "route": route},
+              out=tmp_path / "run", figures=False)
+    entries = {e["load_case"]: e for e in json.loads(out.results_json.read_text())["route"]}
+    tag = entries["tag_up"]["axles"][2]
+    assert tag["friction_work"] == 0 and tag["wear"] == 0 and tag["tread_life_km"] is None
+    # front and drive against the same stations on the two-axle vehicle (the case's numbers without the tag)
+    two = up.params()
+    keep = [0, 1]
+    sub = type(two)(**{k: (getattr(two, k)[keep] if getattr(two, k).shape[0] == 3 else getattr(two, k))
+                       for k in ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")})
+    from optim.routes import build
+    from optim.routes.spec import ProfileSpec, RouteSpec
+
+    r = build(RouteSpec.model_validate(route["routes"][0]), ProfileSpec(), tmp_path)
+    f = stations_function(2, r.n)
+    cx = ca.DM([17.7 * up.axles[0].load, 17.7 * up.axles[1].load])
+    res = dict(zip(f.name_out(), f(*param_args(sub, cx, ca.DM([0.0, 1.0]), ca.DM([0.5, 0.5]), 0.0), r.curvature[None],
+                                   r.speed[None], r.acceleration[None], r.crossfall[None], r.grade[None])))
+    lateral = np.array(res["lateral_work"]) @ r.ds
+    np.testing.assert_allclose([ax["lateral_friction_work"] for ax in entries["tag_up"]["axles"][:2]], lateral, rtol=1e-9)
+
+
+@pytest.mark.parametrize("lifted, message", [(["front", "drive", "tag"], "leaves 0 axle(s)"), (["front"], "CG outside"),
+                                             (["trailer"], "no axle trailer")])
+def test_load_case_lifting_too_much_is_refused(lifted, message):
+    data = {"study": "x", "vehicle": {"preset": "nordic_6x2_tag"}, "maneuver": CIRCLE,
+            "route": {"routes": [{"name": "r", "segments": [{"length": 100, "radius": 100, "speed_kmh": 30}]}],
+                      "load_cases": [{"name": "up", "lifted": lifted}]}}
+    with pytest.raises(StudyError) as exc:
+        load_study(data)
+    assert any("route.load_cases[0]" in m and message in m for m in exc.value.messages), exc.value.messages
