@@ -55,7 +55,8 @@ class Car:
 
 
 def point_work(car: Car, speed, accel, curvature, bank, grade) -> dict:
-    """Per wheel (``WHEELS``), friction work per metre [J/m]: ``lateral`` and ``longitudinal`` (casadi)."""
+    """Per wheel (``WHEELS``), friction work per metre [J/m]: ``lateral`` and ``longitudinal`` (casadi), the latter
+    also as ``traction`` (F_x > 0: acceleration, rolling resistance, drag, grade) and ``braking`` (F_x < 0)."""
     m, g, h, L, f = car.mass, GRAVITY, car.cg_height, car.wheelbase, car.front_share
     a_y = speed**2 * curvature
     f_y = m * (a_y * ca.cos(bank) - g * ca.sin(bank))
@@ -78,12 +79,17 @@ def point_work(car: Car, speed, accel, curvature, bank, grade) -> dict:
             lateral.append(cw * alpha**2)
             fxw = fx * w / load
             longitudinal.append(fxw**2 / (car.slip_stiffness_per_load * w))
-    return {"lateral": ca.vertcat(*lateral), "longitudinal": ca.vertcat(*longitudinal)}
+    longitudinal = ca.vertcat(*longitudinal)
+    return {"lateral": ca.vertcat(*lateral), "longitudinal": longitudinal,
+            "traction": ca.if_else(f_x > 0, longitudinal, 0 * longitudinal),
+            "braking": ca.if_else(f_x > 0, 0 * longitudinal, longitudinal)}
 
 
 def work_function(car: Car) -> ca.Function:
-    """casadi Function (speed, accel, curvature, bank, grade) -> (lateral, longitudinal), 4 wheels each [J/m]."""
+    """casadi Function (speed, accel, curvature, bank, grade) -> (lateral, longitudinal, traction, braking), 4 wheels
+    each [J/m]."""
     v, a, k, b, gr = (ca.SX.sym(n) for n in ("speed", "accel", "curvature", "bank", "grade"))
     out = point_work(car, v, a, k, b, gr)
-    return ca.Function("wheel_work", [v, a, k, b, gr], [out["lateral"], out["longitudinal"]],
-                       ["speed", "accel", "curvature", "bank", "grade"], ["lateral", "longitudinal"])
+    names = ["lateral", "longitudinal", "traction", "braking"]
+    return ca.Function("wheel_work", [v, a, k, b, gr], [out[n] for n in names],
+                       ["speed", "accel", "curvature", "bank", "grade"], names)

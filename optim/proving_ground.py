@@ -247,23 +247,26 @@ def lap_work(car: Car, pieces, substeps: int) -> dict:
     """Per wheel (``WHEELS``): lateral and longitudinal friction work of one lap [J]; the lap's length [m]."""
     s = samples(pieces, substeps)
     f = work_function(car).map(len(s["ds"]))
-    lat, lon = (np.array(v) for v in f(*(ca.DM(s[k]).T for k in ("speed", "accel", "curvature", "bank", "grade"))))
-    return {"lateral": lat @ s["ds"], "longitudinal": lon @ s["ds"], "length": float(s["ds"].sum()),
+    lat, lon, trac, brake = (np.array(v) for v in f(*(ca.DM(s[k]).T for k in ("speed", "accel", "curvature", "bank", "grade"))))
+    return {"lateral": lat @ s["ds"], "longitudinal": lon @ s["ds"], "traction": trac @ s["ds"], "braking": brake @ s["ds"],
+            "length": float(s["ds"].sum()),
             "peak_lateral_acceleration": float(np.max(s["speed"] ** 2 * s["curvature"]))}
 
 
 def test_work(car: Car, data: Data, test: str, lateral_limit: float, substeps: int) -> dict:
     """A test's friction work per km of each wheel [J/km], lateral and longitudinal; what was changed."""
-    lat, lon, dist, notes, peak = np.zeros(4), np.zeros(4), 0.0, [], 0.0
+    lat, lon, trac, brake, dist, notes, peak = np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4), 0.0, [], 0.0
     for section in (s for s in data.sections if s.test == test):
         pieces, n = lap_pieces(data, section, lateral_limit)
         w = lap_work(car, pieces, substeps)
         lat, lon = lat + section.laps * w["lateral"], lon + section.laps * w["longitudinal"]
+        trac, brake = trac + section.laps * w["traction"], brake + section.laps * w["braking"]
         dist += section.laps * w["length"]
         notes += n
         peak = max(peak, w["peak_lateral_acceleration"])
     km = dist / 1000.0
-    return {"lateral": lat / km, "longitudinal": lon / km, "distance_km": km, "changed": notes,
+    return {"lateral": lat / km, "longitudinal": lon / km, "traction": trac / km, "braking": brake / km,
+            "distance_km": km, "changed": notes,
             "peak_lateral_acceleration": peak, "wheels": list(WHEELS)}
 
 

@@ -56,7 +56,9 @@ class TestRow(Section):
     test: str
     distance_km: float
     lateral_kJ_per_km: list  # front, rear
-    longitudinal_kJ_per_km: list
+    longitudinal_kJ_per_km: list  # traction and braking together
+    traction_kJ_per_km: list  # driving force: acceleration, rolling resistance, drag
+    braking_kJ_per_km: list
     measured_mg_per_km: list  # front, rear (per wheel)
     predicted_mg_per_km: list
     error_percent: list
@@ -124,7 +126,9 @@ def evaluate(car, data, tests, limit, substeps) -> dict:
     for t in tests:
         w = test_work(car, data, t, limit, substeps)
         lat, lon = w["lateral"] / 1000.0, w["longitudinal"] / 1000.0
+        tr, br = w["traction"] / 1000.0, w["braking"] / 1000.0
         out[t] = {"lateral": [lat[:2].mean(), lat[2:].mean()], "longitudinal": [lon[:2].mean(), lon[2:].mean()],
+                  "traction": [tr[:2].mean(), tr[2:].mean()], "braking": [br[:2].mean(), br[2:].mean()],
                   "distance_km": w["distance_km"], "changed": w["changed"], "peak": w["peak_lateral_acceleration"]}
         out[t]["work"] = [a + b for a, b in zip(out[t]["lateral"], out[t]["longitudinal"])]
     return out
@@ -154,7 +158,7 @@ def run(study, core, ctx) -> StageResult:
         w, m = works[t], data.measured[t]
         pred = [k * x for x in w["work"]]
         meas = [m["front"], m["rear"]]
-        rows.append(TestRow(t, w["distance_km"], w["lateral"], w["longitudinal"], meas, pred,
+        rows.append(TestRow(t, w["distance_km"], w["lateral"], w["longitudinal"], w["traction"], w["braking"], meas, pred,
                             [_pct(p, q) for p, q in zip(pred, meas)], m["total"], 2 * sum(pred), _pct(2 * sum(pred), m["total"]),
                             m["front"] / m["rear"], pred[0] / pred[1], _pct(pred[0] / pred[1], m["front"] / m["rear"]), w["peak"]))
     cross = []
@@ -226,14 +230,17 @@ def _markdown(s: ValidationSection, study, block) -> str:
                  f"RIVM's own friction-work model needs about {RIVM['motorway']} (motorway), {RIVM['rural']} (rural) and "
                  f"{RIVM['urban']} (urban) mg/kJ for the same tests; a coefficient fitted here holds only for this model's "
                  "friction work (its slip stiffnesses), not as a property of the rubber.")
-    rows = ["| test | distance [km] | axle | lateral [kJ/km] | longitudinal [kJ/km] | measured [mg/km] | predicted [mg/km] | error |",
-            "|---|---|---|---|---|---|---|---|"]
+    rows = ["| test | distance [km] | axle | lateral [kJ/km] | traction [kJ/km] | braking [kJ/km] | measured [mg/km] "
+            "| predicted [mg/km] | error |", "|---|---|---|---|---|---|---|---|---|"]
     for r in s.tests:
         for i, axle in enumerate(("front", "rear")):
-            rows.append(f"| {r.test} | {r.distance_km:.1f} | {axle} | {_f(r.lateral_kJ_per_km[i])} | {_f(r.longitudinal_kJ_per_km[i])} "
+            rows.append(f"| {r.test} | {r.distance_km:.1f} | {axle} | {_f(r.lateral_kJ_per_km[i])} | {_f(r.traction_kJ_per_km[i])} "
+                        f"| {_f(r.braking_kJ_per_km[i])} "
                         f"| {r.measured_mg_per_km[i]:.0f} | {r.predicted_mg_per_km[i]:.0f} | {r.error_percent[i]:+.0f} % |")
     parts.append("Per wheel (the mean of the axle's two wheels; measured: the mean over five tyre brands and five "
-                 "test repetitions), friction work per km and abrasion:\n\n" + "\n".join(rows))
+                 "test repetitions), friction work per km and abrasion. Traction is the slip work of the driving force "
+                 "(acceleration, rolling resistance and drag; front-wheel drive), braking that of the brakes:\n\n"
+                 + "\n".join(rows))
     rows = ["| test | four wheels measured [mg/km] | predicted | error | front/rear measured | predicted | error | peak a_y [m/s^2] |",
             "|---|---|---|---|---|---|---|---|"]
     for r in s.tests:

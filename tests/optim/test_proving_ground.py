@@ -54,6 +54,8 @@ def test_straight_at_constant_speed_by_hand():
     lap = one_sector_lap(CAR, Sector("t", "S1", 1000.0, 0.0, 0.0, 0.0, 0.0), [Manoeuvre("S1", "Constant", 1, v, v, 0.0)])
     np.testing.assert_allclose(lap["longitudinal"], [1000 * (force / 2) ** 2 / (20.0 * fz)] * 2 + [0, 0], rtol=1e-12)
     np.testing.assert_allclose(lap["lateral"], 0.0, atol=1e-12)
+    np.testing.assert_allclose(lap["traction"], lap["longitudinal"], rtol=1e-12)
+    np.testing.assert_allclose(lap["braking"], 0.0, atol=1e-12)
     assert lap["length"] == pytest.approx(1000.0)
 
 
@@ -97,6 +99,9 @@ def test_braking_shares_the_force_front_and_rear():
     front, rear = (m * g * 0.6 - m * a * 0.6 / 2.7) / 2, (m * g * 0.4 + m * a * 0.6 / 2.7) / 2
     np.testing.assert_allclose(lon, [(0.7 * force / 2) ** 2 / (20 * front)] * 2 + [(0.3 * force / 2) ** 2 / (20 * rear)] * 2,
                                rtol=1e-12)
+    out = point_work(car, 20.0, a, 0.0, 0.0, 0.0)
+    np.testing.assert_allclose(np.array(out["braking"]).ravel(), lon, rtol=1e-12)
+    np.testing.assert_allclose(np.array(out["traction"]).ravel(), 0.0, atol=1e-12)
 
 
 def test_a_turnover_is_widened_to_the_lateral_limit_keeping_its_heading():
