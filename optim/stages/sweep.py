@@ -173,7 +173,21 @@ def run(study, core, ctx) -> StageResult:
         figures[FIGURE] = heat_maps(D[good], obj[good], labels, units, bounds, best=D[order[0]], marks=marks,
                                     title=f"{study.name}: {study.objective.measure} objective, minimum over the other variables"
                                           f" ({len(good)} feasible of {len(D)} designs)")
-    return StageResult(KEY, data=data, markdown=markdown(data, optimum, labels, units, study.maneuver.kind), figures=figures)
+    text = with_objective_unit(markdown(data, optimum, labels, units, study.maneuver.kind), study.objective.measure)
+    return StageResult(KEY, data=data, markdown=text, figures=figures)
+
+
+def with_objective_unit(text: str, measure: str) -> str:
+    """The sweep's objective in the measure's unit (the tables are written in N m, the Eq. 11 index's)."""
+    import re
+
+    from optim.objectives import MEASURES
+
+    unit = MEASURES[measure].UNIT
+    if unit == "N m":
+        return text
+    text = text.replace("objective [N m]", f"objective [{unit}]")
+    return re.sub(r"(objective|optimum has) ([-+0-9.eE]+) N m", rf"\1 \2 {unit}", text)
 
 
 def _fmt(v):

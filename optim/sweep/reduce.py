@@ -497,7 +497,10 @@ def stage(study, core, ctx):
                                          best=red.best_design[0], marks=marks,
                                          title=f"{study.name}: {study.objective.measure} objective, minimum over the other "
                                                f"variables ({red.counts['feasible']} feasible of {source.n} designs)")
-    return StageResult("sweep", data=data, markdown=markdown(data, optimum, labels, units), figures=figures)
+    from optim.stages.sweep import with_objective_unit
+
+    return StageResult("sweep", data=data, markdown=with_objective_unit(markdown(data, optimum, labels, units),
+                                                                        study.objective.measure), figures=figures)
 
 
 FIGURE = "sweep_heat_maps.png"
