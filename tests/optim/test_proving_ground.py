@@ -154,6 +154,7 @@ def test_validation_study_runs_and_fits_one_coefficient(tmp_path):
     assert abs(rows["motorway"]["ratio_error_percent"]) < 25
     assert rows["rural"]["ratio_error_percent"] > 100 and rows["urban"]["ratio_error_percent"] < -55
     assert rows["urban"]["error_percent"][0] < -55 and abs(rows["urban"]["error_percent"][1]) < 25
+    assert rows["urban"]["predicted_ratio"] == pytest.approx(2.3, abs=0.1)
     assert all(lr["coefficient_mg_per_kJ"] == pytest.approx(38.5, rel=0.1) for lr in res["sensitivity"])
     assert rows["rural"]["error_percent"][1] < -25
     cross = {c["fitted_on"]: c for c in res["cross_validation"]}
@@ -169,3 +170,20 @@ def test_bad_data_names_file_line_and_column(tmp_path):
     with pytest.raises(StudyError) as exc:
         load_study(tmp_path / "validation" / "leon_t_idiada.yaml")
     assert any("sectors.csv:2" in m and "Distance (m)" in m and "positive" in m for m in exc.value.messages), exc.value.messages
+
+
+def test_the_vehicle_mass_is_an_ordinary_study_parameter(tmp_path):
+    """Another mass (or tyre) runs the same way: the two-axle preset's loads follow from statics."""
+    import yaml
+
+    from optim.proving_ground import read
+    from optim.stages.abrasion_validation import car_of
+
+    data = yaml.safe_load(STUDY.read_text())
+    data["vehicle"]["mass"] = 1900.0
+    shutil.copytree(STUDY.parent / "leon-t-idiada", tmp_path / "leon-t-idiada")
+    path = tmp_path / "heavier.yaml"
+    path.write_text(yaml.safe_dump(data))
+    st = load_study(path)
+    car = car_of(st, read(tmp_path / "leon-t-idiada"))
+    assert car.mass == 1900.0 and car.front_share == pytest.approx(0.60, abs=1e-12)
