@@ -126,7 +126,7 @@ def wheel_labels(setup, axle_names) -> list[dict]:
     return [{"axle": axle_names[i], "side": side, "tyre": tyre} for i, side, tyre, *_ in wheel_stations(setup)]
 
 
-def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None):
+def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None, demand=None):
     """The exact two-track equilibrium at (beta, delta) on curvature kappa at lateral acceleration a_y.
 
     Each wheel station w of axle i sits at (x_i, y_w), y_w = +-T_i/2 (+- s_i/2 for a twin's tyres),
@@ -143,6 +143,7 @@ def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None):
     stations = wheel_stations(setup)
     n_axles = len(setup.n_tyres)
     outer, inner = _side_loads(p, setup, a_y)
+    demand = a_y if demand is None else demand  # what the balance asks of the tyres (a_y, or a_y with a crossfall's share)
     cb, sb = ca.cos(beta), ca.sin(beta)
     rows = []
     for i, _side, tyre, sign, offset, count in stations:
@@ -168,12 +169,12 @@ def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None):
     # longitudinal balance: sum (X cos - F sin) = -M a_y sin(beta), X_w = share_w d_i T + scrub_w
     known = sum(xs[k] * c[k] - r["F"] * s[k] for k, r in enumerate(rows))
     per_T = sum(share[k] * drive[r["i"]] * c[k] for k, r in enumerate(rows))
-    traction = (-p.mass * a_y * sb - known) / per_T
+    traction = (-p.mass * demand * sb - known) / per_T
     X = [share[k] * drive[r["i"]] * traction + xs[k] for k, r in enumerate(rows)]
     fy = [X[k] * s[k] + r["F"] * c[k] for k, r in enumerate(rows)]
     fx = [X[k] * c[k] - r["F"] * s[k] for k, r in enumerate(rows)]
     weight = p.mass * GRAVITY
-    lateral = sum(fy) - p.mass * a_y * cb
+    lateral = sum(fy) - p.mass * demand * cb
     yaw = sum(r["x"] * fy[k] - r["y"] * fx[k] for k, r in enumerate(rows))
     def per_axle(values):
         return ca.vertcat(*[sum(v for v, r in zip(values, rows) if r["i"] == i) for i in range(n_axles)])
@@ -240,24 +241,26 @@ def _side_loads(p, setup, a_y):
     return side_loads(p, setup, a_y)
 
 
-def balance(p, setup, beta, delta, kappa, a_y, drive=None, stiffness=None) -> dict:
+def balance(p, setup, beta, delta, kappa, a_y, drive=None, stiffness=None, demand=None) -> dict:
     """The exact equilibrium of the setup's model (single or two track) at (beta, delta) on curvature
     kappa: ``r`` (2 residuals relative to M g), per axle ``alpha`` (a two-track axle's: the mean over
     its tyres), ``F`` (lateral force), ``X`` (traction), ``scrub`` (twin scrub work per metre),
     ``lateral_work`` (sum of -F alpha over its tyres, per metre), and for
     the two-track model ``wheels`` (``two_track_state``). ``stiffness``: linear tyres of these per-axle
-    stiffnesses instead of the setup's tyres (the linear reference of the existence margin)."""
+    stiffnesses instead of the setup's tyres (the linear reference of the existence margin). ``demand``:
+    the lateral acceleration the tyres must hold, normal to the path (default a_y; on a crossfall
+    a_y cos(phi) + g sin(phi)); the load transfer stays that of a_y."""
     from models import axles as ax
 
     n = p.x.shape[0]
     drive = drive_vector(setup, n) if drive is None else drive
     if setup.two_track:
         forces = None if stiffness is None else (lambda a, fz, i: -stiffness[i] / setup.n_tyres[i] * a)
-        w = two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces)
+        w = two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces, demand)
         return {"r": w["r"], "alpha": w["alpha_axle"], "F": w["F_axle"], "X": w["X_axle"], "scrub": w["scrub_axle"],
                 "lateral_work": w["lateral_work_axle"], "wheels": w}
     forces = (lambda a: ax.axle_forces(p, setup, a, a_y)) if stiffness is None else (lambda a: -stiffness * a)
-    r, alpha, F, X = exact_balance(p, beta, delta, kappa, a_y, drive, forces)
+    r, alpha, F, X = exact_balance(p, beta, delta, kappa, a_y if demand is None else demand, drive, forces)
     return {"r": r, "alpha": alpha, "F": F, "X": X, "scrub": 0 * X, "lateral_work": -F * alpha}
 
 

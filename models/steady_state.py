@@ -252,7 +252,7 @@ def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=
     return dict(zip(OUTPUTS, res))
 
 
-STATE_OUTPUTS = ("wear", "equations", "existence_margin", "lift_margin", "axle_utilisation")
+STATE_OUTPUTS = ("wear", "friction_work", "equations", "existence_margin", "lift_margin", "axle_utilisation")
 
 
 @cache
@@ -272,13 +272,16 @@ def state_function(setup: ax.TyreSetup, kind: str) -> ca.Function:
         wear = _per_axle(friction_work_wear(w["F"], w["alpha"], _per_wheel(p.load, w), p.reference_load, sym["abrasion"],
                                             sym["distance"]), w, n_axles)
         utilisation = wheel_utilisation(p, setup, w)
+        lateral_work = _per_axle(-w["F"] * w["alpha"], w, n_axles)
     else:
         force = ax.axle_forces(p, setup, alpha, V * yaw)
         wear = friction_work_wear(force, alpha, p.load, p.reference_load, sym["abrasion"], sym["distance"])
+        lateral_work = -force * alpha
         utilisation = (ca.fmax(*ax.tyre_utilisation(p, setup, alpha, V * yaw)) if setup.all_linear
                        else ca.DM.zeros(n_axles))
     out = {
         "wear": wear,
+        "friction_work": lateral_work,  # per axle per metre [J/m], not load-weighted
         "equations": nonlinear.equations(p, setup, kind, value, V, delta, beta, yaw),
         "existence_margin": nonlinear.existence_margin(p, setup, kind, value, V, delta, beta, yaw),
         "lift_margin": ax.lift_margin(p, setup, V * yaw),

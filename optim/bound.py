@@ -78,6 +78,22 @@ def wear_coefficients(p, abrasion=1.0, distance=1.0) -> np.ndarray:
     return np.array(ca.evalf(wear_index(p.cornering_stiffness, 1.0, p.load, p.reference_load, abrasion, distance))).ravel()
 
 
+def measure_coefficients(p, maneuver, objective, measure) -> np.ndarray:
+    """c_i [per rad^2] of ``measure``'s per-axle sums at alpha = 1 rad (linear tyres): the Eq. 11 index's
+    ``wear_coefficients``, or C_i times the measure's per-axle factor (1, 1/tyres, 1/(tyres x tread mass))."""
+    from optim.objectives import MEASURES, axle_scale
+
+    if MEASURES[measure].BASIS == "index":
+        return wear_coefficients(p, maneuver.abrasion, maneuver.distance)
+    return np.array(ca.evalf(p.cornering_stiffness)).ravel() * axle_scale(measure, objective)
+
+
+def _summed(measure) -> bool:
+    from optim.objectives import MEASURES
+
+    return MEASURES[measure].REDUCE == "sum"
+
+
 def speed_coefficients(p, steerable, speed, radius) -> SpeedCoefficients:
     """The affine slip angles and equilibrium rows in z = (beta, delta_steerable) at one speed.
 
@@ -135,7 +151,7 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     measure = measure or objective.measure
     steerable = list(steerable if steerable is not None else steerable_axles(vehicle))
     p = vehicle.params()
-    c = wear_coefficients(p, maneuver.abrasion, maneuver.distance)
+    c = measure_coefficients(p, maneuver, objective, measure)
     w = np.asarray(objective.speed_weights, float)
     chosen = list(objective.axles)
     coeffs = [speed_coefficients(p, steerable, v, maneuver.radius) for v in maneuver.speeds]
@@ -150,10 +166,10 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     r = [cp.multiply(np.sqrt(w[k] * c[chosen] / scale), co.G[chosen] @ Z[k] + co.a0[chosen]) for k, co in enumerate(coeffs)]
     cons = [co.E @ Z[k] + co.e0 == 0 for k, co in enumerate(coeffs)]
     axle_sums = cp.sum(cp.vstack([cp.square(rk) for rk in r]), axis=0)  # per chosen axle
-    if measure == "total":
+    if _summed(measure):
         prob = cp.Problem(cp.Minimize(cp.sum(axle_sums)), cons)
         prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
-    elif measure == "max_axle":
+    else:
         t = cp.Variable()
         epigraph = axle_sums <= t
         prob = cp.Problem(cp.Minimize(t), cons + [epigraph])
@@ -167,8 +183,6 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
             if not out.fun <= stage1.fun * (1 + TIE_TOLERANCE):
                 return stage1
             return replace(out, fun=min(out.fun, stage1.fun))
-    else:
-        raise KeyError(measure)
     names = [vehicle.axle_names[i] for i in steerable]
     if Z.value is None:
         return BoundResult(measure, str(prob.status), float("nan"), names)
@@ -221,7 +235,7 @@ def _result(vehicle, measure, status, Zv, coeffs, steerable, c, w, chosen) -> Bo
     alpha = np.array([co.G @ Zv[k] + co.a0 for k, co in enumerate(coeffs)])  # K x n
     wear = alpha**2 * c[None, :]
     axle_wear = wear.T @ w
-    fun = float(axle_wear[chosen].sum() if measure == "total" else axle_wear[chosen].max())
+    fun = float(axle_wear[chosen].sum() if _summed(measure) else axle_wear[chosen].max())
     delta = np.zeros((len(coeffs), n))
     delta[:, steerable] = Zv[:, 1:]
     ratios = {}
@@ -326,14 +340,16 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
         M, c = float(ca.evalf(p.mass)), wear_coefficients(p)
         S = 0
         for r in routes:
-            kappa, V2, w = r.curvature, r.speed**2, r.share / total_share * r.ds / r.distance
+            kappa, w = r.curvature, r.share / total_share * r.ds / r.distance
+            # the lateral acceleration the tyres carry: V^2 kappa cos phi + g sin phi (crossfall c = tan phi)
+            demand = (r.speed**2 * kappa + 9.81 * r.crossfall) / np.sqrt(1.0 + r.crossfall**2)
             Z = cp.Variable((len(kappa), m))  # mrad: slip angles of a few mrad, so the solver sees numbers near 1
             alpha = 1e-3 * (Z @ G.T) + np.outer(kappa, x)
             root = np.sqrt(w)[:, None]  # one second-order cone per axle and route, not one per station
             S = S + cp.hstack([c[i] * cp.sum_squares(cp.multiply(root[:, 0], alpha[:, i])) for i in range(n)])
-            parts.append((alpha, kappa, V2, C, M))
+            parts.append((alpha, demand, C, M))
             weight_n = M * 9.81  # the balances relative to the weight: rows near 1
-            checks += [(alpha @ C + M * V2 * kappa) / weight_n == 0, (alpha @ (x * C)) / (weight_n * max(abs(x))) == 0]
+            checks += [(alpha @ C + M * demand) / weight_n == 0, (alpha @ (x * C)) / (weight_n * max(abs(x))) == 0]
         per_case.append((name, share, S))
     chosen = list(chosen)
 
@@ -358,7 +374,7 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
         fun = float(np.sum(mixed[chosen]) if measure == "total" else np.max(mixed[chosen]))
     else:
         fun = max(values)
-    resid = max(float(np.max(np.abs(np.asarray(a.value) @ C + M * V2 * k))) / (M * 9.81) for a, k, V2, C, M in parts)
+    resid = max(float(np.max(np.abs(np.asarray(a.value) @ C + M * q))) / (M * 9.81) for a, q, C, M in parts)
     return RouteBoundResult(measure, aggregate, str(prob.status), fun, names,
                             axle_wear={k: v.tolist() for k, v in wear.items()}, equilibrium_residual=resid,
                             stations=stations)

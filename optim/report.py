@@ -9,6 +9,8 @@ import numpy as np
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.roll import ROLL_ANGLE_RANGE
 from optim import plots
+from optim.objectives import MEASURES
+from optim.objectives import label as measure_label
 from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
 
@@ -285,9 +287,11 @@ def summary(res: SolveResult) -> str:
     names = res.vehicle.axle_names
     design = "; ".join(f"**{k} = {v:.4f}** (original {opt.design_baseline[k]:.4f}, {_pct(v, opt.design_baseline[k])})"
                        for k, v in opt.design.items())
-    changes = ", ".join(f"{n} {_pct(o, b)}" for n, o, b in zip(names, opt.evaluation.axle_wear, res.baseline.axle_wear))
     measure = res.objective_spec["measure"]
-    what = "the worst axle's wear" if measure == "max_axle" else "the total wear"
+    key, what_per_axle = ("axle_wear", "Eq. 11 index") if MEASURES[measure].BASIS == "index" else ("axle_friction_work", "friction work")
+    ours, base = (opt.evaluation.to_dict()[key], res.baseline.to_dict()[key])
+    changes = ", ".join(f"{n} {_pct(o, b)}" for n, o, b in zip(names, ours, base))
+    what = measure_label(measure)
     status = "" if opt.solver.success else f" The solver did not succeed ({opt.solver.status})."
     if opt.objective_spread < FLAT_TOL:
         status += (f" **The objective does not depend on the design** (relative spread {opt.objective_spread:.1e} over "
@@ -295,11 +299,11 @@ def summary(res: SolveResult) -> str:
     if opt.found_by:
         status += f" This optimum was found by {opt.found_by} of the global search; IPOPT from the baseline stopped higher."
     return (f"Optimum under `{res.maneuver.kind}` / `{measure}`: {design}. Against the original it changes each "
-            f"axle's speed-weighted wear by: {changes}; {what} (the objective) by "
+            f"axle's speed-weighted {what_per_axle} by: {changes}; {what} (the objective) by "
             f"{_pct(opt.objective, res.baseline.objective)}.{status}")
 
 
-def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> str:
+def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead_sections=()) -> str:
     m = res.maneuver
     kind = m.kind
     param = MANEUVER_KINDS[kind].describe(m.value)
@@ -307,18 +311,21 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
     veh = res.vehicle
     parts = [
         f"# Study `{res.study}`",
+        *lead_sections,
         res.description or "",
         summary(res),
         *headline_sections,
         "## Vehicle",
         f"Mass {veh.mass:g} kg, yaw inertia {veh.yaw_inertia:g} kg m^2, "
         f"reference load F_N0 {veh.resolved_reference_load:.6g} N. x is positive ahead of the CG."
+        + (f" Lifted off the road (no load, no force, no wear; the loads follow from the statics of the others): "
+           f"{', '.join(veh.lifted)}." if veh.lifted else "")
         + (" Arrows show the optimum's values." if res.optimum is not None else "")
         + kinematics_note(veh),
         vehicle_table(res),
         "## Maneuver and objective",
         f"`{kind}`, {param}, speeds {', '.join(f'{v * 3.6:g}' for v in m.speeds)} km/h, distance S = {m.distance:g} m, "
-        f"abrasion Ab = {m.abrasion:g}. Objective `{obj['measure']}` over axles {', '.join(obj['axles'])}, "
+        f"abrasion Ab = {m.abrasion:g}. Objective `{obj['measure']}` ({measure_label(obj['measure'])}) over axles {', '.join(obj['axles'])}, "
         f"speed weights {', '.join(f'{w:g}' for w in obj['speed_weights'])}.",
         "## Wear per axle",
         "Wear index W_i = Ab C_i alpha_i^2 S F_N,i/F_N0 [N m] (seed Eq. 11) at each speed. " + validity_note(res),

@@ -98,6 +98,8 @@ class Objective:
     measure: str
     axles: tuple[int, ...]
     speed_weights: tuple[float, ...]
+    tyres: tuple[float, ...] = ()  # per axle: tyres (the per-tyre and tread measures, optim.objectives)
+    tread_mass: tuple[float, ...] = ()  # per axle: usable tread of one tyre [kg] (optim.tread)
 
 
 @dataclass(frozen=True)
@@ -263,6 +265,9 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
                       for i, (a, ld) in enumerate(zip(specs, loads)))
         vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom",
                           cg_height=v.cg_height or 0.0, load_transfer=v.load_transfer)
+    vehicle = _lifted(vehicle, v, errors)
+    if vehicle is None:
+        return None
     model = v.model or "single_track"
     kinematics = v.kinematics or ("exact" if model == "two_track" else default_kinematics(v.preset, kind))
     if v.body is not None:
@@ -279,6 +284,43 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
     _check_two_track(vehicle, v, errors)
     _check_body(vehicle, errors)
     return vehicle
+
+
+def _lifted(vehicle: Vehicle, v: VehicleSpec, errors) -> Vehicle | None:
+    """The vehicle on the axles that touch the road (``lifted: true`` on an axle or its override); None when
+    the lifted axles leave no statics (fewer than two axles, the CG outside them, a load not positive)."""
+    if v.preset is not None:
+        names = [n for n, ov in (v.axle_overrides or {}).items() if ov.lifted]
+        loc = ("vehicle", "axle_overrides")
+    else:
+        names = [a.name for a in v.axles if a.lifted]
+        loc = ("vehicle", "axles")
+    if not names:
+        return vehicle
+    return lift_or_refuse(vehicle, names, loc, errors)
+
+
+def lift_or_refuse(vehicle: Vehicle, names, loc, errors) -> Vehicle | None:
+    """``models.vehicle.lift_axles`` where the statics hold; else one error at ``loc`` and None."""
+    from models.vehicle import lift_axles
+
+    keep = [a for a in vehicle.axles if a.name not in names]
+    what = f"lifting {', '.join(names)}"
+    if len(keep) < 2:
+        errors.append((loc, f"{what} leaves {len(keep)} axle{'s' if len(keep) != 1 else ''} on the road: the statics need two"))
+        return None
+    if not keep[0].x > 0 > keep[-1].x:
+        errors.append((loc, f"{what} leaves the CG outside the axles on the road (x from {keep[0].x:g} to {keep[-1].x:g} m): "
+                            "the vehicle would tip"))
+        return None
+    lifted = lift_axles(vehicle, names)
+    bad = [a.name for a in lifted.axles if not a.load > 0]
+    if bad:
+        errors.append((loc, f"{what} leaves no positive load on {', '.join(bad)}: the statics break"))
+        return None
+    return lifted
+
+
 
 
 def _two_track_bounds(var, vehicle) -> list[str]:
@@ -510,10 +552,36 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,
-        objective=Objective(obj.measure, axles, weights),
+        objective=Objective(obj.measure, axles, weights, *_tyre_data(spec, vehicle, errors)),
         variables=tuple(variables),
         constraints=tuple(constraints),
     )
+
+
+def tyre_block(spec: StudySpec):
+    """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim.tread``)."""
+    from optim.schema import TyresSpec
+
+    if spec.wear is not None:
+        return spec.wear.tyres
+    if spec.route is not None:
+        return spec.route.tyres
+    return TyresSpec()
+
+
+def _tyre_data(spec: StudySpec, vehicle: Vehicle | None, errors) -> tuple:
+    """(tyres per axle, tread mass of one tyre per axle [kg]) for the objective; empty without a vehicle."""
+    from optim.tread import geometry, mass_per_tyre
+
+    if vehicle is None:
+        return (), ()
+    t = tyre_block(spec)
+    if spec.wear is not None:
+        for key in ("count", "tread_depth", "tread_width", "diameter"):
+            value = getattr(t, key)
+            if isinstance(value, list) and len(value) != vehicle.n_axles:
+                errors.append((("wear", "tyres", key), f"{len(value)} values for {vehicle.n_axles} axles"))
+    return tuple(float(c) for c in geometry(t, vehicle)["count"]), tuple(float(m) for m in mass_per_tyre(t, vehicle))
 
 
 def _vehicle_context(data: dict, folder: Path) -> tuple[Vehicle | None, list]:

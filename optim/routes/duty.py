@@ -23,6 +23,7 @@ import numpy as np
 from models.route import TOTALS, param_args, route_function
 from models.vehicle import VehicleParams
 from optim.design import design_function
+from optim.objectives import MEASURES, axle_scale
 from optim.schema import SolverSpec
 
 
@@ -45,7 +46,10 @@ def axle_data(lon, vehicle) -> AxleData:
         driven = np.array([a.steer == 0 for a in vehicle.axles], float)
         drive = driven / driven.sum()
     brake = np.asarray(lon.brake_split, float) if lon.brake_split is not None else loads / loads.sum()
-    return AxleData(lon.slip_stiffness_per_load * loads, drive, brake, lon.rolling_resistance)
+    down = loads > 0  # a load case's lifted axle (load 0) drives and brakes nothing: the others share its part
+    drive, brake = (np.where(down, v, 0.0) / np.where(down, v, 0.0).sum() for v in (drive, brake))
+    # a lifted axle's slip stiffness is a placeholder: its force is 0, so is its slip work
+    return AxleData(np.where(down, lon.slip_stiffness_per_load * loads, 1.0), drive, brake, lon.rolling_resistance)
 
 
 def route_totals(vehicle, variables, route, data: AxleData, d):
@@ -57,7 +61,7 @@ def route_totals(vehicle, variables, route, data: AxleData, d):
     args = param_args(p, ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split), ca.DM(data.brake_split),
                       data.rolling_resistance)
     f = route_function(vehicle.n_axles, route.n, vehicle.tyre_setup())  # linear or saturating tyres
-    rows = [ca.DM(v[None, :]) for v in (route.curvature, route.speed, route.acceleration, route.ds)]
+    rows = [ca.DM(v[None, :]) for v in (route.curvature, route.speed, route.acceleration, route.crossfall, route.grade, route.ds)]
     return dict(zip(TOTALS + ("residual",), f(*args, *rows)))
 
 
@@ -104,6 +108,18 @@ class DutyProblem:
         return out
 
 
+def _quantity(t, measure, objective, tread_mass):
+    """Per-axle totals the measure reduces: the Eq. 11 index, or friction work (lateral and longitudinal)
+    times the measure's per-axle factor (``optim.objectives.axle_scale``); with ``tread_mass`` [kg per axle]
+    friction work over it."""
+    work = t["lateral_work"] + t["longitudinal_work"]
+    if tread_mass is not None:
+        return work / ca.DM(tread_mass)
+    if MEASURES[measure].BASIS == "index":
+        return t["wear"]
+    return work * ca.DM(axle_scale(measure, objective))
+
+
 def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> DutyProblem:
     """The duty-cycle problem; with ``tread_mass`` [kg per axle] the quantity is each axle's friction work
     per metre over its usable tread mass [J/(m kg)] - proportional to the rate at which its tread wears out,
@@ -117,8 +133,7 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
         for r in routes:
             t = route_totals(lc.vehicle, variables, r, data, d)
             totals[(r.name, lc.name)] = t
-            quantity = t["wear"] if tread_mass is None else (t["lateral_work"] + t["longitudinal_work"]) / ca.DM(tread_mass)
-            w = w + r.share * quantity / r.distance
+            w = w + r.share * _quantity(t, measure, study.objective, tread_mass) / r.distance
         per_case.append(w[list(axles)])
     if block.objective.aggregate == "expected":
         expected = sum(lc.share * w for lc, w in zip(cases, per_case))
@@ -127,7 +142,7 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
         groups = per_case
     terms = []
     for w in groups:
-        terms += [ca.sum1(w)] if measure == "total" else [w[i] for i in range(w.numel())]
+        terms += [ca.sum1(w)] if MEASURES[measure].REDUCE == "sum" else [w[i] for i in range(w.numel())]
     objective = terms[0]
     for t in terms[1:]:
         objective = ca.fmax(objective, t)

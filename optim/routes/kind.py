@@ -59,6 +59,12 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
             errors.append((("route", "routes", i) + tuple(p for p in exc.where.split(".") if p), exc.message))
     if errors:
         return None, errors
+    for i, r in enumerate(routes):
+        if np.any(r.crossfall != 0):  # a crossfall adds a slip term the two equivalent stations cannot carry
+            errors.append((("route", "routes", i), "kind route takes flat roads only (crossfall 0): its equivalent stations "
+                           "hold for curvature alone; the route block under another kind drives the crossfall"))
+    if errors:
+        return None, errors
     from optim.steering_lock import drivable
 
     routes = drivable(routes, block, [vehicle])

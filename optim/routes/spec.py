@@ -33,6 +33,13 @@ class Strict(BaseModel):
 Share = Annotated[Real, Field(gt=0, le=1)]
 LatLon = Annotated[list[Real], Field(min_length=2, max_length=2)]
 MAX_STATIONS = 200_000  # per route: bounds memory and time from input
+MAX_CROSSFALL = 0.15  # |crossfall|: steeper is no road (superelevation is at most about 0.08-0.12)
+MAX_GRADE = 0.3
+# signed fractions: crossfall positive where the road falls to the right (gravity pulls the vehicle right),
+# so a left-hand bend (radius > 0) banked into the turn has negative crossfall; grade positive uphill
+Crossfall = Annotated[float, Field(ge=-MAX_CROSSFALL, le=MAX_CROSSFALL)]
+Grade = Annotated[float, Field(ge=-MAX_GRADE, le=MAX_GRADE)]
+OSM_CROSSFALL = 0.025  # on straights: the 2.5 % minimum cross slope of the German rural-road guidelines (RAL 2012)
 
 
 class SegmentSpec(Strict):
@@ -41,6 +48,8 @@ class SegmentSpec(Strict):
     straight: bool = False
     speed_kmh: NonNegative | None = None  # steady speed (or the limit, with the route's speeds: profile)
     stop: bool = False  # the vehicle stops at the segment's end (a junction, a give-way)
+    crossfall: Crossfall = 0.0  # signed fraction (see Crossfall)
+    grade: Grade = 0.0
 
     @model_validator(mode="after")
     def _shape(self):
@@ -52,7 +61,8 @@ class SegmentSpec(Strict):
 
 
 class CsvSpec(Strict):
-    file: str  # relative to the study file; columns x, y [m] or lat, lon [deg]; optional speed_kmh or time [s]
+    file: str  # relative to the study file; columns x, y [m] or lat, lon [deg]; optional speed_kmh or time [s],
+    # crossfall and grade (signed fractions, as a segment's)
     smoothing_window: Positive = 20.0  # m, of the curvature estimate (optim.routes.geometry)
 
 
@@ -62,6 +72,8 @@ class OsmSpec(Strict):
     relation: int | None = None  # OSM route relation id (e.g. a bus line)
     smoothing_window: Positive = 20.0  # m: a 90 deg corner vertex becomes an arc of about 13 m radius, a bus turning circle
     stop_at_junctions: bool = False
+    crossfall: Crossfall = OSM_CROSSFALL  # on straights (radius above straight_radius); bends flat
+    straight_radius: Positive = 1000.0  # m
 
     @model_validator(mode="after")
     def _one(self):
@@ -82,7 +94,11 @@ class RouteSpec(Strict):
     name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
     share: Share = 1.0  # of the duty cycle's distance
     step: Annotated[float, Field(ge=0.1, le=1000.0)] = 2.0  # m between stations
-    speeds: Literal["data", "profile"] = "data"  # profile: the data's speeds are limits of a speed profile
+    # data: the data's speeds as given (a CSV's: with a warning where they exceed the profile's limits);
+    # profile: the data's speeds are limits of a speed profile (stops at the ends);
+    # default (None): segments as given, a CSV's speeds capped by the profile's acceleration, braking and
+    # lateral limits (no stops added; the report states how much they changed)
+    speeds: Literal["data", "profile"] | None = None
     segments: Annotated[list[SegmentSpec], Field(min_length=1, max_length=10_000)] | None = None
     csv: CsvSpec | None = None
     osm: OsmSpec | None = None
@@ -108,6 +124,7 @@ class LoadCaseSpec(Strict):
     mass: Positive | None = None  # kg
     yaw_inertia: Positive | None = None  # kg m^2
     payload: PayloadSpec | None = None
+    lifted: Annotated[list[str], Field(max_length=8)] = []  # axles off the road in this case (linear tyres)
     note: str = ""
 
     @model_validator(mode="after")
@@ -131,13 +148,32 @@ class TyresSpec(Strict):
 
 
 class AbrasionSpec(Strict):
-    # An estimate, not a cited value (1 mg/kJ = 1 g/MJ): RIVM's tyre-friction-abrasion-emission model
-    # (rivm-syso/tyre-friction-abrasion-emission, vignettes/Estimating_abr_coef_SIML) fits this coefficient
-    # to measured abrasion and also plots Cenek et al. (1997)'s values in g/MJ, but its numbers are only in
-    # the plots and its data sheet, which we could not read; see docs/routes.md.
-    coefficient_mg_per_kJ: Positive = 10.0
-    low_mg_per_kJ: Positive = 3.0
-    high_mg_per_kJ: Positive = 30.0
+    """Abrasion coefficient [mg/kJ] and its low-high band: cited values (``optim.abrasion``) unless given.
+
+    ``driving`` picks RIVM's fit for that driving type; without it, Cenek et al. (1997)'s median 2.4
+    and range 1.8-11.2 mg/kJ. A coefficient outside its band is refused.
+    """
+
+    driving: Literal["urban", "rural", "motorway"] | None = None
+    coefficient_mg_per_kJ: Positive | None = None
+    low_mg_per_kJ: Positive | None = None
+    high_mg_per_kJ: Positive | None = None
+
+    @model_validator(mode="after")
+    def _cited(self):
+        from optim.abrasion import range_problem, resolve
+
+        a = resolve(self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ, self.driving)
+        problem = range_problem(a)
+        if problem:
+            raise ValueError(problem)
+        return self
+
+    def resolved(self):
+        """The coefficient, band and source (``optim.abrasion.Abrasion``)."""
+        from optim.abrasion import resolve
+
+        return resolve(self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ, self.driving)
 
 
 class LongitudinalSpec(Strict):
@@ -149,7 +185,8 @@ class LongitudinalSpec(Strict):
 
 class DutyObjectiveSpec(Strict):
     aggregate: Literal["expected", "worst"] = "expected"
-    measure: Literal["total", "max_axle"] | None = None  # default: the study's objective.measure
+    measure: Literal["total", "max_axle", "friction_work", "max_axle_friction_work", "max_tyre_friction_work",
+                     "tread_life"] | None = None  # default: the study's objective.measure (optim.objectives)
 
 
 class RouteBlockSpec(Strict):

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import io
 import json
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 
 import numpy as np
@@ -22,6 +22,8 @@ import numpy as np
 from models.handling import critical_speed_value
 from models.route_wear import rubber_loss_per_km, tread_life_km, tread_mass
 from models.vehicle import GRAVITY
+from optim import tread
+from optim.abrasion import C1_NOTE, is_heavy
 from optim.results import Section, StageResult
 from optim.routes import RouteError, build, duty, loadcases
 from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
@@ -112,9 +114,13 @@ def _hold_check(route, i, lc, friction_limit):
         return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m "
                  f"(radius {1 / abs(route.curvature[k]):.1f} m): {lat[k]:.2f} m/s^2 at {route.speed[k] * 3.6:.1f} km/h "
                  f"is beyond the friction limit {friction_limit:g} g; the vehicle cannot hold this curve")]
-    setup = lc.vehicle.tyre_setup()
-    if lc.vehicle.cg_height > 0:  # the contract of the core (optim.study): a wheel lifting means no steady state
-        lift = lift_margins(lc.vehicle, lat)
+    from models.vehicle import lift_axles
+
+    lifted = [a.name for a in lc.vehicle.axles if a.load == 0]  # a load case's lifted axles: checked without them
+    vehicle = lift_axles(lc.vehicle, lifted) if lifted else lc.vehicle
+    setup = vehicle.tyre_setup()
+    if vehicle.cg_height > 0:  # the contract of the core (optim.study): a wheel lifting means no steady state
+        lift = lift_margins(vehicle, lat)
         bad = np.flatnonzero(~(lift > 0))
         if bad.size:
             k = int(bad[0])
@@ -131,7 +137,8 @@ def _hold_check(route, i, lc, friction_limit):
         f = stations_function(lc.vehicle.n_axles, route.n, setup)
         out = dict(zip(f.name_out(), f(*param_args(lc.vehicle.params(), ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split),
                                                     ca.DM(data.brake_split), 0.0),
-                                       route.curvature[None], route.speed[None], route.acceleration[None])))
+                                       route.curvature[None], route.speed[None], route.acceleration[None],
+                                       route.crossfall[None], route.grade[None])))
         residual = np.array(out["residual"]).ravel()
         bad = np.flatnonzero(~(residual < RESIDUAL_TOL))
         if bad.size:
@@ -258,7 +265,7 @@ def run(study, core, ctx) -> StageResult:
         "objective": {k: prob.objective_value(x) for k, x in designs.items()},
         "solver": solution,
         "tread_life_solver": life_solution if solution is not None else None,
-        "abrasion_mg_per_kJ": block.abrasion.model_dump(),
+        "abrasion_mg_per_kJ": {**block.abrasion.model_dump(), **asdict(block.abrasion.resolved())},
         "tyres": {**{k: (v.tolist() if hasattr(v, "tolist") else v) for k, v in tyres.items()}, "axles": vehicle.axle_names},
         "first_worn": {k: _first_worn(v) for k, v in evaluated.items()},
         "duty_cycle_life": {k: _duty_life(v, vehicle.axle_names) for k, v in evaluated.items()},
@@ -284,6 +291,7 @@ def run(study, core, ctx) -> StageResult:
         figures["route_duty_cycle_scan.png"] = plots.duty_scan(summary["scan"], circle_scan, f"{study.name}: duty cycle"
                                                                + ("" if circle_scan is None else " against the circle"))
     return StageResult(KEY, data=[RouteEntry.from_dict(e) for e in entries], markdown=markdown(entries, summary, study),
+                       lead=_lead(summary, study),
                        figures=figures, sections={"route_duty_cycle": RouteDutyCycle.from_dict(summary)})
 
 
@@ -291,7 +299,12 @@ SCAN_POINTS = 201
 
 
 def _bound(study, routes, cases, block, measure, x, objective, design):
-    """The convex bound (``optim.bound.route_bound``) for the load cases' vehicles at design x, beside its objective."""
+    """The convex bound (``optim.bound.route_bound``) for the load cases' vehicles at design x, beside its objective;
+    None under a physical measure (its longitudinal work is no part of the bound's program)."""
+    from optim.objectives import MEASURES
+
+    if MEASURES[measure].BASIS != "index":
+        return None
     from models.vehicle import VehicleParams
     from optim.bound import route_bound, steerable_axles
     from optim.design import design_function
@@ -388,26 +401,12 @@ def _tread_masses(block, vehicle):
     return tread_mass(t["count"], t["tread_depth"], t["tread_width"], t["diameter"], t["density"])
 
 
-FALLBACK_SIZE = {"tread_width": 0.26, "diameter": 1.076}  # m, 315/80R22.5 estimates for an axle without a tyre file
+FALLBACK_SIZE = tread.FALLBACK_SIZE
 
 
 def _tyres(block, vehicle):
-    """Per-axle tread geometry: the study's values, else the axle's tyre file, else FALLBACK_SIZE."""
-    t, errors, n = block.tyres, [], vehicle.n_axles
-    count = t.count if t.count is not None else [a.tyres for a in vehicle.axles]
-    out = {"tread_depth": np.asarray(_per_axle(t.tread_depth, n, (), errors), float)}
-    files = [_tyre_file_size(a.tyre) for a in vehicle.axles]
-    for key in ("tread_width", "diameter"):
-        given = getattr(t, key)
-        if given is not None:
-            out[key] = np.asarray(_per_axle(given, n, (), errors), float)
-            out[key + "_from"] = ["study"] * n
-        else:
-            out[key] = np.array([f[key] if f and f[key] is not None else FALLBACK_SIZE[key] for f in files])
-            out[key + "_from"] = [f["file"] if f and f[key] is not None else "estimate" for f in files]
-    out["count"] = np.asarray(_per_axle(count, n, (), errors), float)
-    out["density"] = t.density
-    return out
+    """Per-axle tread geometry: the study's values, else the axle's tyre file, else the estimates (``optim.tread``)."""
+    return tread.geometry(block.tyres, vehicle)
 
 
 def _tread_sizes(t) -> str:
@@ -418,19 +417,9 @@ def _tread_sizes(t) -> str:
     return "Tread width x diameter: " + "; ".join(f"{', '.join(axles)} {size}" for size, axles in groups.items()) + "."
 
 
-def _tyre_file_size(tyre):
-    """{file, tread_width, diameter} of an axle's .tir file (a linearised tyre keeps its file), None without one."""
-    mf = getattr(tyre, "saturating", None) or tyre
-    dims, file = getattr(mf, "dimensions", None), getattr(mf, "file", None)
-    if dims is None or file is None:
-        return None
-    return {"file": file, "tread_width": dims.width,
-            "diameter": None if dims.unloaded_radius is None else 2.0 * dims.unloaded_radius}
-
-
 def _entries(prob, x, routes, cases, vehicle, block, tyres):
     totals = prob.totals_at(x, vehicle.n_axles)
-    ab = block.abrasion
+    ab = block.abrasion.resolved()
     out = []
     for r in routes:
         for lc in cases:
@@ -484,9 +473,32 @@ def _duty_life(entries, names):
     work = sum(e["route_share"] * e["load_case_share"] * np.array([a["friction_work_per_km"] for a in e["axles"]]) for e in entries)
     life = sum(e["route_share"] * e["load_case_share"] / np.array([a["tread_life_km"] or np.inf for a in e["axles"]]) for e in entries)
     life_km = [float(1.0 / v) if v > 0 else None for v in life]  # wear rates add: 1/life is per km
+    band = [[float(1.0 / v) if v > 0 else None for v in
+             sum(e["route_share"] * e["load_case_share"] / np.array([a["tread_life_km_range"][j] or np.inf for a in e["axles"]])
+                 for e in entries)] for j in (0, 1)]
     first = int(np.argmax(life))
     return {"friction_work_per_km": work.tolist(), "tread_life_km": life_km, "first_worn_axle": names[first],
-            "first_worn_km": life_km[first], "axles": list(names)}
+            "first_worn_km": life_km[first], "axles": list(names),
+            "tread_life_km_range": [list(pair) for pair in zip(*band)]}
+
+
+def _lead(summary, study) -> str:
+    """The report's first lines: tread life per axle over the duty cycle, the first tyres to replace (``optim.life``)."""
+    from optim import life
+
+    t = summary["tyres"]
+    kg = tread_mass(1.0, np.array(t["tread_depth"]), np.array(t["tread_width"]), np.array(t["diameter"]), t["density"])
+    order = [k for k in ("duty_optimum", "tread_life_optimum", "circle_optimum", "baseline") if k in summary["duty_cycle_life"]]
+    designs = {}
+    for k in order:
+        d = summary["duty_cycle_life"][k]
+        designs[k.replace("_", " ")] = [
+            life.AxleLife(a, float(n), float(w) / 1000.0 / n, float(m), km, list(band))
+            for a, n, w, m, km, band in zip(d["axles"], t["count"], d["friction_work_per_km"], kg, d["tread_life_km"],
+                                            d["tread_life_km_range"])]
+    basis = ("Basis: lateral and longitudinal friction work over the duty cycle (routes and load cases by their shares "
+             "of distance).")
+    return life.lead(designs, study.block(KEY).abrasion.resolved(), is_heavy(study.vehicle), basis)
 
 
 def _jsonable(info):
@@ -543,7 +555,7 @@ def _station_values(prob, x, route, lc, block, study):
     args = param_args(p, ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split), ca.DM(data.brake_split),
                       data.rolling_resistance)
     f = stations_function(lc.vehicle.n_axles, route.n, lc.vehicle.tyre_setup())
-    res = f(*args, route.curvature[None], route.speed[None], route.acceleration[None])
+    res = f(*args, route.curvature[None], route.speed[None], route.acceleration[None], route.crossfall[None], route.grade[None])
     return {k: np.array(v) for k, v in zip(f.name_out(), res)}
 
 
@@ -555,7 +567,8 @@ def _station_files(prob, x, routes, cases, block, study) -> dict:
     for r in routes:
         for lc in cases:
             st = station_values(prob, x, r, lc, block, study)
-            cols = {"s": r.s, "ds": r.ds, "curvature": r.curvature, "speed": r.speed, "acceleration": r.acceleration}
+            cols = {"s": r.s, "ds": r.ds, "curvature": r.curvature, "speed": r.speed, "acceleration": r.acceleration,
+                    "crossfall": r.crossfall, "grade": r.grade}
             if r.x is not None:
                 cols.update(x=r.x, y=r.y)
             cols.update(steer=st["steer"].ravel(), beta=st["beta"].ravel())
@@ -611,10 +624,22 @@ def markdown(entries, summary, study) -> str:
     parts.append("Routes: " + "; ".join(f"**{r['name']}** ({r['source']}, {r['distance'] / 1000:.2f} km, {r['stations']} stations, "
                                          f"share {r['share']:g})" for r in routes) + ".")
     parts += [_widened_text(r) for r in routes if r["info"].get("min_radius", {}).get("stations")]
+    for r in routes:
+        cap, warn = r["info"].get("speed_capping"), r["info"].get("speed_warning")
+        if cap:
+            parts.append(f"**{r['name']}**: the data's speeds are capped by the profile's acceleration, braking and lateral "
+                         f"limits: {100 * cap['stations_changed_share']:.1f} % of the stations lowered, by at most "
+                         f"{cap['largest_reduction_kmh']:.1f} km/h ({cap['mean_reduction_kmh']:.2f} km/h on average).")
+        if warn:
+            parts.append(f"**Warning - {r['name']}**: its speeds are used as given (`speeds: data`) and exceed the profile's "
+                         "limits: " + "; ".join(f"{k.replace('_', ' ')} up to {w['largest']:.2f} m/s^2 (limit {w['limit']:g}, "
+                                                  f"{100 * w['stations_share']:.1f} % of the stations, first at {w['first_station_m']:.0f} m)"
+                                                  for k, w in warn.items()) + ".")
     parts.append("Load cases: " + "; ".join(f"**{c['name']}** ({c['mass']:.0f} kg, share {c['share']:g})" for c in summary["load_cases"]) + ".")
     ab = summary["abrasion_mg_per_kJ"]
     parts.append(f"Rubber loss from friction work with an abrasion coefficient of {ab['coefficient_mg_per_kJ']:g} mg/kJ "
-                 f"(range {ab['low_mg_per_kJ']:g}-{ab['high_mg_per_kJ']:g} mg/kJ; an estimate, see docs/routes.md). "
+                 f"(range {ab['low_mg_per_kJ']:g}-{ab['high_mg_per_kJ']:g} mg/kJ; {ab['source']}; see docs/wear-measures.md). "
+                 + (C1_NOTE + " " if is_heavy(study.vehicle) else "")
                  + _tread_sizes(summary["tyres"]))
     d = summary["designs"]
     if "duty_optimum" in d:
@@ -667,7 +692,7 @@ def markdown(entries, summary, study) -> str:
                     f"At the index's optimum the first tyres to replace are {first}'s{fewest}, after {km['duty_optimum']:,.0f} km "
                     f"({'shorter' if shorter else 'longer'} than the baseline's {km['baseline']:,.0f} km); the design that keeps the "
                     f"first tyres longest (tread_life_optimum) gets {km['tread_life_optimum']:,.0f} km.")
-        if "bound" in summary and np.isfinite(summary["bound"]["fun"]):
+        if summary.get("bound") and np.isfinite(summary["bound"]["fun"]):
             b = summary["bound"]
             parts.append(f"Convex bound (`optim.bound.route_bound`, cvxpy {b['solver']}, {b['status']}): if "
                          f"{', '.join(b['steerable'])} steered freely at each of the {b['stations']} stations of every route and "
