@@ -56,7 +56,12 @@ OLD = ".old"  # inside a staging folder: the previous run's artefacts, moved out
 WORK = ("sweep", "search")  # working-state folders of the stages (resumable)
 LOCK_WAIT = 10.0  # s: after kill -9, pool workers of the dead run may hold the lock a moment longer
 _ARTEFACT = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")  # a top-level name a run may publish or remove
-_TMP = re.compile(r"\.[A-Za-z0-9_.-]+\.[A-Za-z0-9_]+\.tmp")  # optim.output.atomic_write's temporary files
+_TMP = re.compile(r"\.[A-Za-z0-9_.-]+\.[A-Za-z0-9_]+\.tmp")  # optim.output.atomic_write's temporary files (never deleted by it)
+_STAGING_ID = re.compile(r"\.staging-(\d{8}T\d{6}Z-[0-9a-f]{8})")  # the engine's own staging names (run ids)
+# names the engine writes at the top of OUT itself (``atomic_write``'s temporary names are ``.NAME.XXXXXXXX.tmp``)
+_OWN_TMP = re.compile(r"\.(?:run|results)\.json\.[A-Za-z0-9_]{8}\.tmp")
+# a folder of an earlier report without a manifest (a report committed to git): only top-level files of these kinds
+LEGACY_SUFFIXES = (".md", ".png", ".html", ".json")
 DISK_FULL = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
 MAX_WORKERS = 256
 MAX_SEED = 2**32 - 1
@@ -117,6 +122,15 @@ def out_problem(out: Path) -> str | None:
         return "a dangling symlink (its target does not exist)"
     if out.exists() and not out.is_dir():
         return "exists and is not a folder"
+    where = Path(os.path.realpath(out))
+    for name, place in (("the filesystem root", Path("/")), ("the home folder", Path.home()), ("the working folder", Path.cwd())):
+        with contextlib.suppress(OSError):
+            if where == Path(os.path.realpath(place)):
+                return f"is {name}: give a folder of its own for the run (a new or empty one)"
+    foreign = foreign_entry(out)
+    if foreign is not None:
+        return (f"exists, is not empty and holds no run manifest ({MANIFEST}) of this engine (it holds {foreign}); "
+                "choose a new or empty folder (--force does not change this: empty the folder to reuse it)")
     for parent in out.absolute().parents:  # the first existing ancestor must be a folder we can write in
         if parent.exists():
             if not parent.is_dir():
@@ -127,6 +141,64 @@ def out_problem(out: Path) -> str | None:
     if out.exists() and not os.access(out, os.W_OK | os.X_OK):
         return "not writable"
     return None
+
+
+def _engine_staging(p: Path) -> bool:
+    """A staging folder this engine made: its name is a run id and its own manifest names that run."""
+    m = _STAGING_ID.fullmatch(p.name)
+    if m is None or p.is_symlink() or not p.is_dir():
+        return False
+    manifest = read_manifest(p / MANIFEST)
+    return manifest is not None and manifest.get("run_id") == m.group(1)
+
+
+def _published_staging(p: Path, published: dict | None) -> bool:
+    """The staging folder of the published run, left by a publish killed after its manifest moved out."""
+    m = _STAGING_ID.fullmatch(p.name)
+    return bool(m and published and published.get("run_id") == m.group(1) and p.is_dir() and not p.is_symlink())
+
+
+def _unborn_staging(p: Path) -> bool:
+    """A staging folder of a run killed between its ``mkdir`` and its manifest: empty, or only that manifest's
+    temporary file."""
+    if _STAGING_ID.fullmatch(p.name) is None or p.is_symlink() or not p.is_dir():
+        return False
+    return all(_OWN_TMP.fullmatch(n) and (p / n).is_file() and not (p / n).is_symlink() for n in os.listdir(p))
+
+
+def _legacy_report(out: Path, names: list[str]) -> bool:
+    """An earlier report of the engine without its manifest (as committed to git): report.md that starts
+    with the engine's title, beside plain files of the kinds a run writes, no folders."""
+    report = out / "report.md"
+    if "report.md" not in names or report.is_symlink() or not report.is_file():
+        return False
+    try:
+        with open(report, "rb") as fh:
+            head = fh.read(64)
+    except OSError:
+        return False
+    if not head.startswith(b"# Study `"):
+        return False
+    return all((out / n).is_file() and not (out / n).is_symlink() and n.endswith(LEGACY_SUFFIXES) for n in names)
+
+
+def foreign_entry(out: Path) -> str | None:
+    """The first entry of OUT that shows it is not the engine's folder, or None: a folder that does not exist,
+    is empty, holds a manifest of this engine, or holds only the engine's lock and staging folders."""
+    out = Path(out)
+    if not out.is_dir():
+        return None
+    try:
+        names = sorted(os.listdir(out))
+    except OSError:
+        return None
+    if not names or read_manifest(out / MANIFEST) is not None:
+        return None
+    rest = [n for n in names if not (n == LOCK and (out / n).is_file() and not (out / n).is_symlink())
+            and not _engine_staging(out / n) and not _unborn_staging(out / n)]
+    if not rest or _legacy_report(out, rest):
+        return None
+    return f"{out / rest[0]}" + (f" and {len(rest) - 1} more" if len(rest) > 1 else "")
 
 
 def check_storage(spec: str | None, out: Path) -> None:
@@ -407,12 +479,20 @@ class RunDir:
             raise StudyError(f"--out {self.out}: holds a run of study '{other}', not '{self.study}'; "
                              "choose another --out, or pass --force to replace it")
 
-    def _clean_stale(self, keep: Path | None) -> None:
+    def _clean_stale(self, keep: Path | None, published: dict | None) -> None:
+        """Remove dead runs' staging folders and temporary files - by name, only those the engine made: a
+        staging folder whose own manifest names it (or one killed before its manifest: empty, or holding only
+        the manifest's temporary file),
+        and ``atomic_write``'s temporary files of ``run.json`` / ``results.json``."""
         for p in self._stagings():
-            if p != keep:
+            if p == keep:
+                continue
+            if _engine_staging(p) or _unborn_staging(p) or _published_staging(p, published):
                 remove(p, self.out)
+            else:
+                self.notes.append(f"note: {p} is not a staging folder of this engine: left as it is")
         for p in self.out.iterdir():
-            if _TMP.fullmatch(p.name) and (p.is_symlink() or p.is_file()):
+            if _OWN_TMP.fullmatch(p.name) and (p.is_symlink() or p.is_file()):
                 remove(p, self.out)
 
     def _pick_resume(self, published: dict | None) -> tuple[Path | None, dict | None]:
@@ -463,12 +543,18 @@ class RunDir:
 
     # -- context
     def __enter__(self) -> RunDir:
+        foreign = foreign_entry(self.out)  # checked before the lock file is created in it
+        if foreign is not None:
+            raise StudyError(f"--out {self.out}: {out_problem(self.out)}")
         self._lock()
         try:
+            foreign = foreign_entry(self.out)  # again under the lock: another process may have changed it
+            if foreign is not None:
+                raise StudyError(f"--out {self.out}: {out_problem(self.out)}")
             published = read_manifest(self.out / MANIFEST)
             self._check_owner(published)
             keep, source = self._pick_resume(published) if self.resume else (None, None)
-            self._clean_stale(keep)
+            self._clean_stale(keep, published)
             if keep is not None:
                 self.staging = keep
                 self.manifest = {**source, "status": "running", "pid": os.getpid(), "resumes": source.get("resumes", 0) + 1,
@@ -529,12 +615,17 @@ class RunDir:
         """Swap the staging folder's artefacts into OUT; results.json last (see the module docstring)."""
         if not (self.staging / RESULTS).is_file():
             raise RuntimeError(f"nothing to publish: {RESULTS} missing from the staging folder")
-        done = {**self.manifest, "status": "complete", "finished": _now(), "artefacts": artefacts(self.staging)}
-        _write_manifest(self.staging / MANIFEST, done)  # the last write of data: a full disk stops here, OUT untouched
         old_manifest = read_manifest(self.out / MANIFEST) or {}
         new = sorted(p.name for p in self.staging.iterdir() if p.name not in (MANIFEST, RESULTS, OLD) and not _TMP.fullmatch(p.name))
-        old = {rel.split("/", 1)[0] for rel in old_manifest.get("artefacts", {})} | set(WORK) | {RESULTS}
+        old = {rel.split("/", 1)[0] for rel in old_manifest.get("artefacts", {})} | ({RESULTS} if old_manifest else set())
         old = {n for n in old if _ARTEFACT.fullmatch(n) and n not in (MANIFEST, LOCK)}
+        for name in new:  # a folder the old manifest does not list is not the engine's: never replaced
+            target = self.out / name
+            if name not in old and not target.is_symlink() and target.is_dir():
+                raise StudyError(f"--out {self.out}: {target} is a folder this engine did not write "
+                                 "(its run manifest does not list it); move it away, or choose another --out")
+        done = {**self.manifest, "status": "complete", "finished": _now(), "artefacts": artefacts(self.staging)}
+        _write_manifest(self.staging / MANIFEST, done)  # the last write of data: a full disk stops here, OUT untouched
         trash = self.staging / OLD
         if trash.exists() or trash.is_symlink():  # left by a publish that was killed half-way
             remove(trash, self.out)

@@ -107,9 +107,11 @@ def test_failed_run_leaves_the_previous_complete_run_intact(complete, tmp_path, 
     assert len([p for p in out.iterdir() if p.name.startswith(".staging-")]) == 1  # the failed one was cleaned
 
     monkeypatch.undo()
-    (out / ".report.md.abc123.tmp").write_text("a temp file of a killed run")
-    run(VAN, out, FAST)  # a fresh run cleans what dead runs left
-    assert rundir.active_staging(out) is None and not (out / ".report.md.abc123.tmp").exists()
+    (out / ".results.json.abc12345.tmp").write_text("a temp file of a killed run")
+    (out / ".notes.v1.tmp").write_text("the user's: not a name the engine writes")
+    run(VAN, out, FAST)  # a fresh run cleans what dead runs left, by name
+    assert rundir.active_staging(out) is None and not (out / ".results.json.abc12345.tmp").exists()
+    assert (out / ".notes.v1.tmp").read_text().startswith("the user's")
     assert rundir.state(out)[0] == "complete"
 
 
@@ -141,7 +143,7 @@ def test_resume_needs_the_same_fingerprint(complete, tmp_path):
     assert rundir.state(out)[0] == "complete"
 
 
-def test_symlinked_sweep_folder_is_replaced_as_a_link_and_its_target_kept(complete, tmp_path):
+def test_a_symlinked_folder_the_run_does_not_write_is_left_alone(complete, tmp_path):
     out = copy_of(complete, tmp_path / "out")
     outside = tmp_path / "outside"
     (outside / "chunks").mkdir(parents=True)
@@ -152,7 +154,7 @@ def test_symlinked_sweep_folder_is_replaced_as_a_link_and_its_target_kept(comple
     before = snapshot(outside)
     run(VAN, out, FAST)
     assert snapshot(outside) == before
-    assert not (out / "sweep").exists() and not (out / "sweep").is_symlink()
+    assert (out / "sweep").is_symlink()  # not listed by any manifest: not the engine's to remove
     assert rundir.state(out)[0] == "complete"
 
 

@@ -17,6 +17,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from optim import rundir
+from optim.errors import StudyError
 from optim.run import main, run
 from optim.sweep.sampling import samples
 from tests.optim.sweep.test_resume import VEHICLE, recorded  # a vehicle without tyre files
@@ -153,7 +154,7 @@ def test_sigterm_is_exit_143_with_a_message_and_resumable(tmp_path):
     assert rundir.state(out)[0] == "complete"
 
 
-def test_symlinked_sweep_folder_deletes_nothing_outside(tmp_path):
+def test_symlinked_sweep_folder_in_a_foreign_folder_is_refused_and_nothing_outside_changes(tmp_path, capsys):
     out = tmp_path / "out"
     out.mkdir()
     outside = tmp_path / "elsewhere"
@@ -161,8 +162,8 @@ def test_symlinked_sweep_folder_deletes_nothing_outside(tmp_path):
     for name in ("part-00000.parquet", "user-notes.txt"):
         (outside / "chunks" / name).write_text("keep me")
     (out / "sweep").symlink_to(outside, target_is_directory=True)
-    run(study(tmp_path, 5, points=40), out, {"workers": 0, "figures": False, "progress": False})
+    with pytest.raises(StudyError, match="holds no run manifest"):
+        run(study(tmp_path, 5, points=40), out, {"workers": 0, "figures": False, "progress": False})
     assert sorted(p.name for p in (outside / "chunks").iterdir()) == ["part-00000.parquet", "user-notes.txt"]
     assert all(p.read_text() == "keep me" for p in (outside / "chunks").iterdir())
-    assert (out / "sweep").is_dir() and not (out / "sweep").is_symlink()  # the run's own chunks, published
-    assert rundir.state(out)[0] == "complete"
+    assert sorted(p.name for p in out.iterdir()) == ["sweep"] and (out / "sweep").is_symlink()
