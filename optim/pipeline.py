@@ -29,6 +29,7 @@ from pathlib import Path
 from optim import optimize, report
 from optim.errors import StudyError
 from optim.figures import SKIPPED, Renderer, png, without_images
+from optim.mdtext import printable
 from optim.options import RunOptions
 from optim.output import atomic_write, provenance, write_json
 from optim.procs import die_with_parent
@@ -169,8 +170,8 @@ def _write(study: Study, out: Path, options: RunOptions) -> RunResult:
         static = [name for name in figures if name not in web_figures.FIGURES]
         written = _write_pngs(out, {name: png(figures[name]) for name in static})
         write_json(out / "study_resolved.json", resolved)
-        atomic_write(out / "report.md", text)
-        page = _Page(out, results, forked=renderer.enabled and len(static) < len(figures))
+        atomic_write(out / "report.md", printable(text))  # no control character reaches report.md
+        page = _Page(out, results, set(figures), forked=renderer.enabled and len(static) < len(figures))
         try:
             later = _write_pngs(out, {name: png(fig) for name, fig in figures.items() if name not in static})
         except BaseException:
@@ -179,7 +180,7 @@ def _write(study: Study, out: Path, options: RunOptions) -> RunResult:
         page = page.text()
         written.update(later)
         if page is not None and any(f"(figure {name} is not in the run folder)" in page for name in later):
-            _write_html(out, results)  # an interactive figure fell back to its image: now there
+            _write_html(out, results, set(figures))  # an interactive figure fell back to its image: now there
     write_json(out / "results.json", results)  # checked finite; published last (optim.rundir)
     return RunResult(out=out, results_json=out / "results.json", report=out / "report.md",
                      figures={name: out / name for name in written}, core=core, stages=stages, results=results)
@@ -200,10 +201,10 @@ class _Page:
     warning or a full disk is reported as the run's own.
     """
 
-    def __init__(self, out: Path, results: dict, forked: bool):
-        self.out, self.results, self.proc = out, results, None
+    def __init__(self, out: Path, results: dict, figures: set, forked: bool):
+        self.out, self.results, self.figures, self.proc = out, results, figures, None
         if forked and "fork" in mp.get_all_start_methods() and sys.platform != "darwin":
-            self.proc = mp.get_context("fork").Process(target=_page_child, args=(out, results), daemon=True,
+            self.proc = mp.get_context("fork").Process(target=_page_child, args=(out, results, figures), daemon=True,
                                                        name="report-html")
             self.proc.start()
 
@@ -212,7 +213,7 @@ class _Page:
             self.proc.join()
             if self.proc.exitcode == 0:
                 return (self.out / web_report.NAME).read_text()
-        return _write_html(self.out, self.results)
+        return _write_html(self.out, self.results, self.figures)
 
     def stop(self) -> None:
         if self.proc is not None and self.proc.is_alive():
@@ -220,18 +221,18 @@ class _Page:
             self.proc.join()
 
 
-def _page_child(out: Path, results: dict) -> None:
+def _page_child(out: Path, results: dict, figures: set) -> None:
     die_with_parent()
     try:
-        web_report.write_html(out, results)
+        web_report.write_html(out, results, figures)
     except BaseException:  # noqa: BLE001 - quietly: the run writes the page itself and reports why
         os._exit(1)
 
 
-def _write_html(out: Path, results: dict) -> str | None:
-    """report.html from what results.json will hold; its text, or None if it could not be built."""
+def _write_html(out: Path, results: dict, figures: set) -> str | None:
+    """report.html from what results.json will hold (``figures``: the names this run draws); its text, or None."""
     try:
-        return web_report.write_html(out, results).read_text()
+        return web_report.write_html(out, results, figures).read_text()
     except Exception as exc:  # noqa: BLE001 - a derived page: the run's results stand without it
         from optim.rundir import disk_full
 

@@ -8,6 +8,7 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim import plots
+from optim.mdtext import md_text
 from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
 
@@ -244,7 +245,7 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
     veh = res.vehicle
     parts = [
         f"# Study `{res.study}`",
-        res.description or "",
+        md_text(res.description or ""),
         summary(res),
         *headline_sections,
         "## Vehicle",

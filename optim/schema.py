@@ -17,6 +17,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInf
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
+from optim.mdtext import CONTROL
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
 from optim.routes.spec import RouteBlockSpec
@@ -112,7 +113,7 @@ def _slug(x: str) -> str:
 
 
 def _line(x: str) -> str:
-    if not x.strip() or any(c in x for c in "\n\r\t\0") or len(x) > MAX["name"]:
+    if not x.strip() or any(c in x for c in "\n\r\t") or CONTROL.search(x) or len(x) > MAX["name"]:
         shown = x if len(x) <= 40 else x[:40] + "..."
         raise ValueError(f"{shown!r}: a name must be one non-empty line of at most {MAX['name']} characters")
     return x
@@ -120,7 +121,15 @@ def _line(x: str) -> str:
 
 Slug = Annotated[str, AfterValidator(_slug)]  # used as a file or folder name
 Name = Annotated[str, AfterValidator(_line)]  # shown in reports and tables
-Text = Annotated[str, Field(max_length=MAX["text"])]
+def _text(x: str) -> str:
+    bad = CONTROL.search(x.replace("\r", ""))
+    if bad:
+        raise ValueError(f"holds the control character U+{ord(bad.group()):04X} at position {bad.start()}: "
+                         "text may hold tabs and line breaks, no other control characters")
+    return x
+
+
+Text = Annotated[str, Field(max_length=MAX["text"]), AfterValidator(_text)]
 Seed = Annotated[int, Field(ge=0, le=MAX["seed"])]
 Speeds = Annotated[list[Real("speed_kmh")], Field(min_length=1, max_length=MAX["speeds"])]
 

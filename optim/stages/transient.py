@@ -24,6 +24,7 @@ from models.handling import critical_speed_value
 from models.steady_state import outputs
 from models.transient import settling_time, step_response
 from optim.figures import figure
+from optim.mdtext import md_text
 from optim.plots import COLOURS, plt, to_png
 from optim.results import Section, StageResult
 from optim.schema import TransientSpec
@@ -121,16 +122,16 @@ def run(study, core, ctx) -> StageResult:
 
 def markdown(data: TransientSection) -> str:
     names = data.axles
-    title = f"## {data.finding}: step response" if data.finding else "## Step response"
+    title = f"## {md_text(data.finding)}: step response" if data.finding else "## Step response"
     parts = [title]
     if data.claim:
-        parts.append(f"**Claim.** {data.claim}")
+        parts.append(f"**Claim.** {md_text(data.claim)}")
     if data.verdict:
         parts.append(f"**Verdict: {data.verdict}** (under both comparisons: for one vehicle a step that settles on "
                      "a given circle is the fixed step scaled, and the linear model's responses scale with it, the "
                      "wear with its square; shapes and the ranking of the axles do not change).")
     if data.note:
-        parts.append(f"**Physics.** {data.note}")
+        parts.append(f"**Physics.** {md_text(data.note)}")
     if data.checks:
         parts.append("\n".join(f"- {c.check}: **{'holds' if c.holds else 'fails'}** ({c.value})" for c in data.checks))
     why = []

@@ -7,6 +7,7 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim.figures import figure
+from optim.mdtext import md_cell, md_code, md_text
 from optim.plots import COLOURS, at_least, plt, to_png
 
 KIND_TEXT = {"step_steer": "the paper's comparison", "fixed_path": "the fair comparison"}
@@ -91,19 +92,19 @@ def markdown(section, study_name) -> str:
     data = section.to_dict()  # the section as results.json holds it
     names = data["axles"]
     kinds = data["kinds"]
-    title = f"## {data['finding']}: the paper's claim and the verdict" if data["finding"] else "## The paper's claim and the verdict"
+    title = f"## {md_text(data['finding'])}: the paper's claim and the verdict" if data["finding"] else "## The paper's claim and the verdict"
     models = data.get("tyre_models") or {}
     under = "; ".join(f"{'Under' if i == 0 else 'under'} `{k}` the claim {'holds' if h else 'does not hold'}" for i, (k, h) in enumerate(data["holds"].items()))
     if len(models) > 1:
         verdict = "; ".join(f"**{r['verdict']}** with {MODEL_TEXT[m]}" for m, r in models.items())
         own = MODEL_TEXT[next(iter(models))]
-        parts = [title, f"**Claim.** {data['claim']}", f"**Verdict:** {verdict}. With {own} (the rest of this section): {under}."]
+        parts = [title, f"**Claim.** {md_text(data['claim'])}", f"**Verdict:** {verdict}. With {own} (the rest of this section): {under}."]
         parts += _by_model(data, models)
     else:
-        parts = [title, f"**Claim.** {data['claim']}", f"**Verdict: {data['verdict']}.** {under}."]
+        parts = [title, f"**Claim.** {md_text(data['claim'])}", f"**Verdict: {data['verdict']}.** {under}."]
     parts.append("**Why (computed from the numbers):**\n" + "\n".join(f"- {line}" for line in data["reason"]))
     if data["note"]:
-        parts.append(f"**Physics.** {data['note']}")
+        parts.append(f"**Physics.** {md_text(data['note'])}")
     checks = data["checks"]
     if any(checks.values()) and len(models) <= 1:
         rows = []
@@ -124,7 +125,7 @@ def markdown(section, study_name) -> str:
         for name, entry in data["cases"].items():
             r = entry["kinds"][kind]
             design = ", ".join(f"{k} = {v:.4f}" for k, v in r.get("design", {}).items()) or "-"
-            rows.append([f"`{name}`", entry["description"], design, f"{r['lateral_acceleration_change_percent']:+.1f} %"]
+            rows.append([md_code(name), md_cell(entry["description"]), design, f"{r['lateral_acceleration_change_percent']:+.1f} %"]
                         + [f"{w:.4g} ({c:+.1f} %)" for w, c in zip(r["axle_wear"], r["axle_wear_change_percent"])]
                         + [f"{r['total_change_percent']:+.1f} %"])
         parts.append(_table(["case", "modifications", "optimised design", "a_y change"] + [f"{n} wear (change)" for n in names] + ["total change"], rows))
@@ -135,7 +136,7 @@ def markdown(section, study_name) -> str:
     sens = data.get("sensitivity")
     if sens:
         key = sens["key"]
-        parts.append(f"### Sensitivity: {sens['label']}")
+        parts.append(f"### Sensitivity: {md_text(sens['label'])}")
         parts.append(f"The preset's number that the verdict depends on, swept; the whole comparison (variants, optima) "
                      f"is redone at each value{' under each tyre model' if len(models) > 1 else ''}. "
                      f"Numbers shown: case `{sens['focus']}`" + (f", {MODEL_TEXT[next(iter(models))]}." if len(models) > 1 else "."))
@@ -160,7 +161,7 @@ def markdown(section, study_name) -> str:
         design_cols = [f"optimum `{k}`" for k in kinds] if any(r["focus_design"][k] for r in sens["rows"] for k in kinds) else []
         by_model = sens["rows"][0].get("verdict_by_tyre_model") or {}
         verdict_cols = [f"verdict, {MODEL_TEXT[m]}" for m in by_model] if len(by_model) > 1 else ["verdict"]
-        parts.append(_table([sens["label"]] + [f"`{k}`" for k in kinds] + [f"{what} `{k}`" for k in kinds] + design_cols + verdict_cols, rows))
+        parts.append(_table([md_cell(sens["label"])] + [f"`{k}`" for k in kinds] + [f"{what} `{k}`" for k in kinds] + design_cols + verdict_cols, rows))
         parts.append("![sensitivity of the verdict](variants_sensitivity.png)")
     return "\n\n".join(parts)
 

@@ -82,9 +82,20 @@ def render_markdown(text: str, figure, ids: set | None = None):
             out.append(block)
             i += 3
             continue
+        if tok.type == "inline" and tok.children:
+            tok.children = [_image_as_text(c) for c in tok.children]
         out.append(tok)
         i += 1
     return md.renderer.render(out, md.options, {}), sections, where
+
+
+def _image_as_text(tok: Token) -> Token:
+    """An image inside running text is shown as its alt text: the page loads no file a report names."""
+    if tok.type != "image":
+        return tok
+    text = Token("text", "", 0)
+    text.content = f"[image: {tok.content or tok.attrGet('src') or ''}]"
+    return text
 
 
 def table(header, rows) -> str:

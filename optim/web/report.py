@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import html
 import json
+import os
+import stat
 import sys
 from pathlib import Path
 
@@ -52,14 +54,40 @@ def _sweep_controls(data) -> str:
             + select("sweep-quantity", "quantity", data["quantities"]) + "</div>")
 
 
-class _Figures:
-    """Builds each figure once, remembering the heat maps' control data for the page's script."""
+def run_figures(folder: Path) -> set[str]:
+    """The figures a run wrote, as its manifest lists them: top-level PNGs of ``run.json``'s artefacts."""
+    from optim.rundir import MANIFEST, read_manifest
 
-    def __init__(self, run):
+    arts = (read_manifest(Path(folder) / MANIFEST) or {}).get("artefacts") or {}
+    return {name for name in arts if isinstance(name, str) and "/" not in name and name.endswith(".png")}
+
+
+def _read_png(path: Path) -> bytes | None:
+    """A figure's bytes, opened without following a link; None if it is not a regular file."""
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+    except OSError:
+        return None
+    with os.fdopen(fd, "rb") as fh:
+        if not stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+            return None
+        return fh.read()
+
+
+class _Figures:
+    """Builds each figure once, remembering the heat maps' control data for the page's script.
+
+    ``allowed``: the figure file names the run wrote (its manifest, or the run itself while it writes):
+    only those are ever read. An image report.md shows under any other name is not followed."""
+
+    def __init__(self, run, allowed):
         self.run = run
+        self.allowed = set(allowed)
         self.sweep = None
 
     def __call__(self, src: str, alt: str) -> str:
+        if src not in self.allowed:
+            return f"<p><em>(image {html.escape(src)}: not a figure of this run, not shown)</em></p>"
         builder = FIGURES.get(src)
         stem = src.rsplit(".", 1)[0]
         note = ""
@@ -76,10 +104,10 @@ class _Figures:
                 parts = [page.figure_html(fig, f"fig-{stem}-{k}") for k, fig in enumerate(built)]
                 controls = _sweep_controls(self.sweep) if src == "sweep_heat_maps.png" and self.sweep else ""
                 return f'<div class="figure" data-figure="{html.escape(src)}">{controls}' + "".join(parts) + "</div>"
-        png = self.run.folder / src
-        if png.is_file():
+        data = _read_png(self.run.folder / src) if "/" not in src else None
+        if data is not None:
             return (f'<div class="figure static" data-figure="{html.escape(src)}">{note}'
-                    f"{page.png_html(png.read_bytes(), alt)}</div>")
+                    f"{page.png_html(data, alt)}</div>")
         return f'{note}<p><em>(figure {html.escape(src)} is not in the run folder)</em></p>'
 
 
@@ -105,10 +133,11 @@ def verdict_rows(results: dict, link) -> list:
 VERDICT_HEADER = ["finding", "the paper's claim", "<code>step_steer</code>", "<code>fixed_path</code>", "verdict"]
 
 
-def build_html(folder, results: dict | None = None) -> str:
+def build_html(folder, results: dict | None = None, figures: set | None = None) -> str:
+    """The page; ``figures``: the figure names the run wrote (default: those its manifest lists)."""
     run = load_run(folder, results)
     res = run.results
-    figures = _Figures(run)
+    figures = _Figures(run, run_figures(folder) if figures is None else figures)
     body, sections, where = page.render_markdown(run.markdown, figures, {"paper-verdict"})
     verdicts = verdict_rows(res, lambda b: html.escape(b["finding"]))
     if verdicts:
@@ -132,8 +161,9 @@ def build_html(folder, results: dict | None = None) -> str:
     return page.page(f"Study {res['study']}", body, sections, footer, scripts)
 
 
-def write_html(folder, results: dict | None = None) -> Path:
-    """Write ``report.html`` into the run folder; ``results``: the run's results (JSON-clean) if not yet written."""
+def write_html(folder, results: dict | None = None, figures: set | None = None) -> Path:
+    """Write ``report.html`` into the run folder; ``results``: the run's results (JSON-clean) if not yet written;
+    ``figures``: the figure names the run writes (default: those its manifest lists)."""
     from optim.output import atomic_write
 
     folder = Path(folder)
@@ -141,7 +171,7 @@ def write_html(folder, results: dict | None = None) -> Path:
         from optim.output import _clean
 
         results = json.loads(json.dumps(_clean(results)))  # exactly what results.json will hold
-    text = build_html(folder, results)
+    text = build_html(folder, results, figures)
     atomic_write(folder / NAME, text)
     return folder / NAME
 
