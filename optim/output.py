@@ -51,8 +51,11 @@ os.umask(_UMASK)
 
 def atomic_write(path: Path, data: bytes | str) -> None:
     """Write to a temporary file in the same folder, fsync, then rename over ``path``."""
+    from optim import nofollow
+
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    nofollow.make_dir(path.parent)  # in a run folder: no link on the way, nor at ``path`` itself
+    nofollow.check(path)
     raw = data.encode("utf-8") if isinstance(data, str) else data
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:

@@ -57,7 +57,7 @@ def main(argv=None) -> int:
         out = run(args.study, args.out, options_of(args)).out
     except StudyError as exc:
         for line in exc.messages:
-            print(f"error: {line}", file=sys.stderr)
+            print(f"error: {rundir.masked(line, args.storage)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         return _interrupted(rundir.signalled())
@@ -75,7 +75,8 @@ def main(argv=None) -> int:
             return 1
         if args.debug:
             raise
-        print(f"error: internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", file=sys.stderr)
+        print(f"error: internal error: {type(exc).__name__}: {rundir.masked(exc, args.storage)} "
+              "(rerun with --debug for the traceback)", file=sys.stderr)
         return 1
     print(f"wrote {out}/ (results.json, report.md, plots)")
     return 0

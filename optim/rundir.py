@@ -62,6 +62,7 @@ _STAGING_ID = re.compile(r"\.staging-(\d{8}T\d{6}Z-[0-9a-f]{8})")  # the engine'
 _OWN_TMP = re.compile(r"\.(?:run|results)\.json\.[A-Za-z0-9_]{8}\.tmp")
 # a folder of an earlier report without a manifest (a report committed to git): only top-level files of these kinds
 LEGACY_SUFFIXES = (".md", ".png", ".html", ".json")
+OWN_NAMES = (MANIFEST, RESULTS, "report.md", "report.html", "study_resolved.json")  # top-level files every run writes
 DISK_FULL = (errno.ENOSPC, errno.EFBIG, errno.EDQUOT)
 MAX_WORKERS = 256
 MAX_SEED = 2**32 - 1
@@ -233,6 +234,33 @@ def fingerprint(study, options) -> str:
     return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()
 
 
+# ---------------------------------------------------------------- secrets
+_URL_PASSWORD = re.compile(r"(?P<head>[A-Za-z][A-Za-z0-9+.-]*://[^:/?#@\s]*:)(?P<password>[^@/?#\s]*)@")
+MASK = "***"
+
+
+def storage_password(spec: str | None) -> str | None:
+    """The password of a storage URL (``postgresql://user:PASSWORD@host/db``), or None."""
+    if not spec or "://" not in spec:
+        return None
+    m = _URL_PASSWORD.search(spec)
+    if m and m.group("password"):
+        from urllib.parse import unquote
+
+        return m.group("password") if unquote(m.group("password")) == m.group("password") else unquote(m.group("password"))
+    return None
+
+
+def masked(text, spec: str | None = None) -> str:
+    """``text`` with every URL's password masked (and ``spec``'s password, also as it is spelled unquoted)."""
+    text = _URL_PASSWORD.sub(lambda m: m.group("head") + (MASK if m.group("password") else "") + "@", str(text))
+    if spec:
+        m = _URL_PASSWORD.search(spec)
+        for secret in {storage_password(spec), m.group("password") if m else None} - {None, ""}:
+            text = text.replace(secret, MASK)
+    return text
+
+
 # ---------------------------------------------------------------- signals and disk
 def install_signal_handlers() -> None:
     """SIGTERM raises ``Terminated`` (a KeyboardInterrupt) in the main thread; a file-size limit gives
@@ -384,10 +412,14 @@ def artefacts(folder: Path) -> dict:
         d = Path(dirpath)
         if d == folder:
             dirnames[:] = [n for n in dirnames if n != OLD]
-        for name in filenames:
+        for name in filenames + [n for n in dirnames if (d / n).is_symlink()]:
             p = d / name
             rel = p.relative_to(folder).as_posix()
-            if rel == MANIFEST or p.is_symlink() or _TMP.fullmatch(name):
+            if p.is_symlink():
+                from optim.nofollow import LinkError
+
+                raise LinkError(p)
+            if rel == MANIFEST or _TMP.fullmatch(name):
                 continue
             out[rel] = {"sha256": sha256_file(p), "bytes": p.stat().st_size}
     return dict(sorted(out.items()))
@@ -416,7 +448,9 @@ class RunDir:
         self.out = Path(out)
         self.study = study.name
         self.options = {k: _get(options, k) for k in ("seed", "resume", "workers", "storage")}
+        self.options["storage"] = masked(self.options["storage"]) if self.options["storage"] else None  # never on disk
         self.fingerprint = fingerprint(study, options)
+        self.secret = _get(options, "storage")  # only to mask its password in what is written
         self.resume = bool(_get(options, "resume"))
         self.force = bool(_get(options, "force"))
         self.fd = None
@@ -457,6 +491,7 @@ class RunDir:
         _HELD.add(fd)
 
     def _unlock(self) -> None:
+        self._unguard()
         if self.fd is not None:
             with contextlib.suppress(OSError):
                 os.ftruncate(self.fd, 0)
@@ -478,6 +513,18 @@ class RunDir:
         if other is not None and other != self.study and not self.force:
             raise StudyError(f"--out {self.out}: holds a run of study '{other}', not '{self.study}'; "
                              "choose another --out, or pass --force to replace it")
+
+    def _refuse_links(self, published: dict | None) -> None:
+        """A link in the engine's part of OUT - a name the published run lists or a run writes, or anything
+        in a staging folder of this engine - refuses the run, naming it: the engine never works through one."""
+        from optim.nofollow import refuse_links
+
+        names = {rel.split("/", 1)[0] for rel in (published or {}).get("artefacts", {})} | set(WORK) | set(OWN_NAMES)
+        for name in sorted(n for n in names if _ARTEFACT.fullmatch(n)):
+            refuse_links(self.out / name)
+        for p in self._stagings():
+            if _engine_staging(p) or _unborn_staging(p) or _published_staging(p, published):
+                refuse_links(p)
 
     def _clean_stale(self, keep: Path | None, published: dict | None) -> None:
         """Remove dead runs' staging folders and temporary files - by name, only those the engine made: a
@@ -547,11 +594,16 @@ class RunDir:
         if foreign is not None:
             raise StudyError(f"--out {self.out}: {out_problem(self.out)}")
         self._lock()
+        from optim.nofollow import guard
+
+        self._guard = guard(self.out)  # every write under OUT checks for links from here on (optim.nofollow)
+        self._guard.__enter__()
         try:
             foreign = foreign_entry(self.out)  # again under the lock: another process may have changed it
             if foreign is not None:
                 raise StudyError(f"--out {self.out}: {out_problem(self.out)}")
             published = read_manifest(self.out / MANIFEST)
+            self._refuse_links(published)
             self._check_owner(published)
             keep, source = self._pick_resume(published) if self.resume else (None, None)
             self._clean_stale(keep, published)
@@ -577,6 +629,12 @@ class RunDir:
             raise
         return self
 
+    def _unguard(self) -> None:
+        guard = getattr(self, "_guard", None)
+        if guard is not None:
+            self._guard = None
+            guard.__exit__(None, None, None)
+
     def __exit__(self, exc_type, exc, tb):
         try:
             if exc_type is None:
@@ -597,7 +655,7 @@ class RunDir:
                 return False
             with contextlib.suppress(OSError, ValueError):  # best effort: the disk may be full
                 _write_manifest(self.staging / MANIFEST, {**self.manifest, "status": status, "finished": _now(),
-                                                          "message": f"{exc_type.__name__}: {exc}"[:2000]})
+                                                          "message": masked(f"{exc_type.__name__}: {exc}", self.secret)[:2000]})
             return False
         finally:
             self._unlock()
@@ -678,6 +736,11 @@ def state(out) -> tuple[str, list[str]]:
             reasons.append(f"{rel}: missing")
         elif sha256_file(p) != info.get("sha256"):
             reasons.append(f"{rel}: sha256 differs from {MANIFEST}")
+    from optim.nofollow import links_under
+
+    for name in sorted({rel.split("/", 1)[0] for rel in arts}):
+        reasons += [f"{link.relative_to(out).as_posix()}: a symbolic link (a complete run holds none)"
+                    for link in links_under(out / name) if _inside(link, out) or link.parent == out]
     notes = []
     for p in sorted(out.iterdir()) if out.is_dir() else ():
         if p.name.startswith(STAGING):

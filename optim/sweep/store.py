@@ -22,17 +22,19 @@ each chunk's sha256 as it is written, and a resumed sweep keeps only chunks whos
 """
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import io
 import json
 import os
-import shutil
+import re
 from pathlib import Path
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from optim import nofollow
 from optim.output import atomic_write, write_json
 
 MANIFEST = "manifest.json"
@@ -162,6 +164,9 @@ class _HashingFile:
         self.fh.flush()
 
 
+_STAGED_TMP = re.compile(r"\.part-\d{5,}\.parquet\.\d+\.tmp")  # write_staged's temporary names
+
+
 def write_staged(paths, tables, compression: str = "snappy") -> list[tuple[str, str]]:
     """Encode each table (as ``encode``) straight into a temporary file beside its final path, hashing it on
     the way; returns (temporary path, sha256) per file. Not fsynced: ``ChunkStore.adopt`` does that and
@@ -169,7 +174,10 @@ def write_staged(paths, tables, compression: str = "snappy") -> list[tuple[str, 
     out = []
     for path, table in zip(paths, tables):
         tmp = Path(path).parent / f".{Path(path).name}.{os.getpid()}.tmp"  # removed by ChunkStore.open if left behind
-        with open(tmp, "wb") as fh:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)  # a leftover of this pid; then created afresh, never through a link
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+        with os.fdopen(fd, "wb") as fh:
             sink = _HashingFile(fh)
             _write(table, sink, compression)
         out.append((str(tmp), sink.sha.hexdigest()))
@@ -222,6 +230,10 @@ class ChunkStore:
         Without ``resume`` earlier chunks are removed. With it the manifest must match
         (else ``ValueError``), and complete chunk files are kept.
         """
+        for p in (self.folder, self.chunks, self.designs, self.folder / MANIFEST, self.folder / LEDGER):
+            nofollow.check(p)  # a link on the way refuses the run, naming it: never written or cleaned through
+        for p in (self.chunks, self.designs):
+            nofollow.refuse_links(p)
         old = self.folder / MANIFEST
         if resume and old.exists():
             have = json.loads(old.read_text())
@@ -229,15 +241,15 @@ class ChunkStore:
                 raise ValueError(f"{self.folder}: the chunks there come from a different sweep "
                                  "(study, variables or sweep block changed); run without --resume to start over")
         elif self.folder.exists():
-            shutil.rmtree(self.chunks, ignore_errors=True)
-            shutil.rmtree(self.designs, ignore_errors=True)
-            old.unlink(missing_ok=True)
-            (self.folder / LEDGER).unlink(missing_ok=True)
-        self.chunks.mkdir(parents=True, exist_ok=True)
+            for p in (self.chunks, self.designs, old, self.folder / LEDGER):
+                nofollow.remove_tree(p)
+        nofollow.make_dir(self.chunks)
         if self.designs_per_design:
-            self.designs.mkdir(parents=True, exist_ok=True)
-        for tmp in [*self.chunks.glob(".*.tmp"), *self.designs.glob(".*.tmp")]:  # a write cut short by kill -9
-            tmp.unlink()
+            nofollow.make_dir(self.designs)
+        for folder in (self.chunks, self.designs):  # writes cut short by kill -9: only write_staged's own names
+            for name in (os.listdir(folder) if folder.is_dir() else ()):
+                if _STAGED_TMP.fullmatch(name) and (folder / name).is_file() and not (folder / name).is_symlink():
+                    (folder / name).unlink()
         self.hashes = self._read_ledger()
         write_json(old, self.manifest())
         return [k for k in range(self.n_chunks) if not self.complete(k)]
@@ -278,7 +290,8 @@ class ChunkStore:
 
         Not fsynced: the file it names is durable before the line is written, so a line lost with the
         page cache only makes a resumed sweep compute that chunk again (one fsync per chunk file)."""
-        with open(self.folder / LEDGER, "a", encoding="ascii") as fh:
+        fd = os.open(self.folder / LEDGER, os.O_WRONLY | os.O_APPEND | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o666)
+        with os.fdopen(fd, "a", encoding="ascii") as fh:
             fh.write(f"{digest}  {self._key(path)}\n")
         self.hashes[self._key(path)] = digest
 

@@ -143,7 +143,7 @@ def test_resume_needs_the_same_fingerprint(complete, tmp_path):
     assert rundir.state(out)[0] == "complete"
 
 
-def test_a_symlinked_folder_the_run_does_not_write_is_left_alone(complete, tmp_path):
+def test_symlinked_work_folders_refuse_the_run_and_their_targets_are_kept(complete, tmp_path):
     out = copy_of(complete, tmp_path / "out")
     outside = tmp_path / "outside"
     (outside / "chunks").mkdir(parents=True)
@@ -152,10 +152,11 @@ def test_a_symlinked_folder_the_run_does_not_write_is_left_alone(complete, tmp_p
     (out / "sweep").symlink_to(outside, target_is_directory=True)
     (out / "search").symlink_to(tmp_path / "missing")  # dangling
     before = snapshot(outside)
-    run(VAN, out, FAST)
+    with pytest.raises(StudyError, match="search: a symbolic link inside the run folder"):
+        run(VAN, out, FAST)
     assert snapshot(outside) == before
-    assert (out / "sweep").is_symlink()  # not listed by any manifest: not the engine's to remove
-    assert rundir.state(out)[0] == "complete"
+    assert (out / "sweep").is_symlink() and (out / "search").is_symlink()  # not the engine's to remove
+    assert rundir.state(out)[0] == "complete"  # the published run is as it was
 
 
 def test_remove_never_leaves_its_root(tmp_path):
