@@ -25,6 +25,8 @@ MAX_DEPTH = 32  # nesting of mappings and lists (the schema needs 6)
 MAX_ITEMS = 10_000  # entries of one list or mapping
 MAX_NODES = 200_000  # scalars, lists and mappings in the whole file
 MAX_STRING = 10_000  # characters of one scalar (a description); names are capped lower by the schema
+MAX_INT_DIGITS = 30  # an integer of a study (a seed, a count) has at most 10 digits: longer ones are refused unread
+_PLAIN_INT = re.compile(r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+")
 
 
 class _Loader(yaml.SafeLoader):
@@ -126,6 +128,9 @@ def check_events(text: str, path: Path) -> None:
         if isinstance(ev, ScalarEvent):
             if len(ev.value) > MAX_STRING:
                 fail(ev, here(ev), f"a value of {len(ev.value)} characters (the limit is {MAX_STRING})")
+            if ev.style is None and len(ev.value) > MAX_INT_DIGITS and _PLAIN_INT.fullmatch(ev.value):
+                fail(ev, here(ev), f"an integer of {len(ev.value.lstrip('+-'))} digits: too large for any value of a study "
+                     f"(at most {MAX_INT_DIGITS} digits)")
             top = stack[-1] if stack else None
             if top is not None and top.kind == "map" and top.expect_key:
                 top.key, top.expect_key = ev.value, False

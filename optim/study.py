@@ -224,6 +224,8 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
             axles=tuple(axles),
             cg_height=base.cg_height if v.cg_height is None else v.cg_height,
         )
+        if not _x_ordered([a.x for a in axles], ("vehicle", "axle_overrides"), errors):
+            return None
         if len(axles) == 2 and not any(ov.load for ov in (v.axle_overrides or {}).values()):
             # two axles: loads follow from statics after any mass or position override
             vehicle = vehicle.with_axles(load=two_axle_loads(mass, axles[0].x, axles[1].x))
@@ -236,6 +238,8 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
             errors.append((("vehicle", "axles"), f"axle names must be unique (repeated: {', '.join(dup)})"))
+        if not _x_ordered([a.x for a in specs], ("vehicle", "axles"), errors):
+            return None  # loads from statics and every later check divide by axle spacings
         loads = [a.load for a in specs]
         if len(specs) == 2 and all(ld is None for ld in loads):
             loads = list(two_axle_loads(v.mass, specs[0].x, specs[1].x))
@@ -258,6 +262,20 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path(".")) -> Veh
     _check_vehicle(vehicle, errors)
     _check_tyres(vehicle, errors)
     return vehicle
+
+
+def _x_ordered(x, loc, errors) -> bool:
+    """Axles front to rear at distinct positions (two at the same x have no wheelbase between them)."""
+    same = [(i, i + 1) for i in range(len(x) - 1) if x[i] == x[i + 1]]
+    if same:
+        i, j = same[0]
+        errors.append((loc, f"axles {i} and {j} are both at x = {x[i]:g} m: each axle needs its own position "
+                       "(front to rear, strictly decreasing x)"))
+        return False
+    if any(x[i] < x[i + 1] for i in range(len(x) - 1)):
+        errors.append((loc, f"axles must be listed front to rear with strictly decreasing x (got {list(x)})"))
+        return False
+    return True
 
 
 def _check_tyres(vehicle: Vehicle, errors) -> None:
@@ -359,7 +377,8 @@ def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Pa
             distance=m.distance,
             abrasion=m.abrasion,
         )
-    if vehicle is not None and maneuver.speeds:
+    vehicle_bad = any(loc[:1] == ("vehicle",) for loc, _ in errors)  # a bad tyre file, say: its stand-in is no vehicle
+    if vehicle is not None and maneuver.speeds and not vehicle_bad:
         v_crit = critical_speed_value(vehicle.params())
         for i, v in enumerate(maneuver.speeds):
             if v >= v_crit:

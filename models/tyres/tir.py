@@ -177,6 +177,12 @@ def _check(c: Pac2002Lateral) -> None:
     if c.PKY2 == 0 or c.PCY1 <= 0 or c.PDY1 == 0:
         bad = "PKY2" if c.PKY2 == 0 else ("PCY1" if c.PCY1 <= 0 else "PDY1")
         raise TirError(f"[LATERAL_COEFFICIENTS] {bad} must be non-zero{' and positive' if bad == 'PCY1' else ''}")
+    # the Magic Formula's curvature factor E must not exceed 1 (else sin(C atan(B x - E (B x - atan(B x)))) turns
+    # back on itself): checked at the nominal load for both signs of slip, where E = PEY1 (1 -+ PEY3) LEY
+    e_max = c.PEY1 * (1 + abs(c.PEY3)) * c.LEY
+    if not e_max <= 1:
+        raise TirError(f"[LATERAL_COEFFICIENTS] PEY1 = {c.PEY1:g}: the curvature factor E = PEY1 (1 + |PEY3|) LEY = "
+                       f"{e_max:.4g} exceeds 1 at the nominal load; the Magic Formula needs E <= 1")
     for key in ("LFZO", "LCY", "LMUY", "LKY"):
         if getattr(c, key) <= 0:
             raise TirError(f"[SCALING_COEFFICIENTS] {key} must be positive (got {getattr(c, key):g})")

@@ -68,6 +68,10 @@ def build(spec, profile, base_dir) -> Route:
     kind = next(k for k in ("segments", "csv", "osm") if getattr(spec, k) is not None)
     source = {"segments": segments, "csv": csv_file, "osm": osm}[kind]
     path = source.load(getattr(spec, kind), spec.step, profile, base_dir)
+    length = float(np.sum(path.ds))
+    if spec.step > length * (1 + 1e-9):
+        raise RouteError("step", f"{spec.step:g} m between stations is longer than the route ({length:.4g} m): give a step "
+                         "of at most the route's length")
     if path.speed is not None and spec.speeds == "data":
         speed = path.speed
         accel = path.info.get("acceleration")

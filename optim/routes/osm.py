@@ -27,6 +27,8 @@ import numpy as np
 from optim.routes import Path, RouteError
 from optim.routes.geometry import chord_length, curvature_stations
 
+MAX_MAP_BYTES = 1_000_000_000  # bytes of a map extract (a country's; the route needs a city's)
+MAX_HEADER = 64 * 1024  # bytes: the PBF format's limit on a BlobHeader
 MAX_SNAP = 150.0  # m: a point farther than this from every drivable node is off the map
 # km/h per highway class where a way has no numeric maxspeed (estimates, Finnish urban practice: 50 default, 30-40 in centres)
 DEFAULT_KMH = {"motorway": 100.0, "trunk": 80.0, "primary": 50.0, "secondary": 50.0, "tertiary": 40.0,
@@ -45,7 +47,27 @@ def map_file(name: str, base_dir) -> FilePath:
     file = FilePath(base_dir) / name
     if not file.is_file():
         raise RouteError("osm.map", f"no such map file {name}")
+    check_pbf(file, name)
     return file
+
+
+def check_pbf(file: FilePath, name: str) -> None:
+    """An OpenStreetMap PBF file, by its first block: a 4-byte length, then a BlobHeader of type OSMHeader."""
+    if not name.endswith(".pbf"):
+        raise RouteError("osm.map", f"{name}: not an OpenStreetMap PBF file (a .osm.pbf extract is expected)")
+    try:
+        size = file.stat().st_size
+        with open(file, "rb") as fh:
+            head = fh.read(4 + MAX_HEADER)
+    except OSError as exc:
+        raise RouteError("osm.map", f"{name}: cannot read it ({exc.strerror})") from None
+    if size == 0:
+        raise RouteError("osm.map", f"{name}: the file is empty")
+    if size > MAX_MAP_BYTES:
+        raise RouteError("osm.map", f"{name}: {size} bytes, more than the limit of {MAX_MAP_BYTES} for a map extract")
+    n = int.from_bytes(head[:4], "big") if len(head) >= 4 else 0
+    if not 0 < n <= MAX_HEADER or len(head) < 4 + n or b"OSMHeader" not in head[4:4 + n]:
+        raise RouteError("osm.map", f"{name}: not an OpenStreetMap PBF file (its first block is not an OSMHeader)")
 
 
 @lru_cache(maxsize=4)
@@ -53,11 +75,18 @@ def network(file: FilePath):
     """(osm, nodes, edges, graph, projection) of a map file's drivable network; read once per process."""
     import pyrosm
     from pyproj import Transformer
+    from pyrosm.exceptions import PBFException
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # pyrosm's pandas/shapely deprecation chatter
-        osm = pyrosm.OSM(str(file))
-        nodes, edges = osm.get_network(network_type="driving", nodes=True)
+        try:
+            osm = pyrosm.OSM(str(file))
+            nodes, edges = osm.get_network(network_type="driving", nodes=True)
+        except (PBFException, ValueError, OSError, KeyError, IndexError) as exc:  # a file that passed check_pbf
+            raise RouteError("osm.map", f"{file.name}: not a readable OpenStreetMap extract "
+                             f"({type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''})") from None
+        if nodes is None or edges is None or len(nodes) == 0:
+            raise RouteError("osm.map", f"{file.name}: the extract holds no drivable road")
         # every drivable piece, not only the largest strongly connected one (pyrosm's default): a point on a
         # road the extract leaves cut off snaps to that road, and "no road connects" is then said, not hidden
         graph = osm.to_graph(nodes, edges, graph_type="networkx", retain_all=True)

@@ -33,11 +33,19 @@ class Strict(BaseModel):
 Share = Annotated[Real, Field(gt=0, le=1)]
 LatLon = Annotated[list[Real], Field(min_length=2, max_length=2)]
 MAX_STATIONS = 200_000  # per route: bounds memory and time from input
+MIN_RADIUS = 1.0  # m: tighter than any vehicle turns (a bus turning circle is about 10 m)
+
+
+def _radius(r: float) -> float:
+    if abs(r) < MIN_RADIUS:
+        raise ValueError(f"radius {r:g} m is tighter than {MIN_RADIUS:g} m: no road vehicle follows such a curve "
+                         "(give a radius of at least 1 m in size, signed: positive turns left)")
+    return r
 
 
 class SegmentSpec(Strict):
     length: Annotated[float, Field(gt=0, le=1e6)]  # m
-    radius: Real | None = None  # m, signed: positive turns left
+    radius: Annotated[Real, AfterValidator(_radius)] | None = None  # m, signed: positive turns left
     straight: bool = False
     speed_kmh: NonNegative | None = None  # steady speed (or the limit, with the route's speeds: profile)
     stop: bool = False  # the vehicle stops at the segment's end (a junction, a give-way)
@@ -46,8 +54,6 @@ class SegmentSpec(Strict):
     def _shape(self):
         if self.straight == (self.radius is not None):
             raise ValueError("a segment has either radius or straight: true")
-        if self.radius == 0:
-            raise ValueError("radius must not be 0")
         return self
 
 

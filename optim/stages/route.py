@@ -103,7 +103,7 @@ def _hold_check(route, i, lc, friction_limit):
     if bad.size:
         k = int(bad[0])
         return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m "
-                 f"(radius {1 / abs(route.curvature[k]):.1f} m): {lat[k]:.2f} m/s^2 at {route.speed[k] * 3.6:.1f} km/h "
+                 f"(radius {1 / abs(route.curvature[k]):.4g} m): {lat[k]:.4g} m/s^2 at {route.speed[k] * 3.6:.4g} km/h "
                  f"is beyond the friction limit {friction_limit:g} g; the vehicle cannot hold this curve")]
     setup = lc.vehicle.tyre_setup()
     if lc.vehicle.cg_height > 0:  # the contract of the core (optim.study): a wheel lifting means no steady state
@@ -287,7 +287,7 @@ def _bound(study, routes, cases, block, measure, x, objective, design):
     steerable = steerable_axles(study.vehicle, study.variables)
     res = route_bound(vehicles, routes, steerable, measure, block.objective.aggregate, study.objective.axles,
                       [study.vehicle.axle_names[i] for i in steerable], scale=objective)
-    gap = 100 * (objective / res.fun - 1) if res.fun > 0 else float("nan")
+    gap = 100 * (objective / res.fun - 1) if res.fun > 0 else None  # no cornering wear on the routes: no gap to state
     return {**res.to_dict(), "design": design, "objective": objective, "gap_percent": gap}
 
 
@@ -343,8 +343,9 @@ def _verdict(prob, study, core, designs, cases, vehicle, block):
         grid = np.linspace(*study.variables[0].bounds, 201)
         duty_values = np.array(prob.functions()[0].map(grid.size)(grid[None, :])).ravel()
         circle_values = np.asarray(core_scan.objective, float)
-        out["circle_spread_percent"] = float(100 * (circle_values.max() / circle_values.min() - 1))
-        out["duty_spread_percent"] = float(100 * (duty_values.max() / duty_values.min() - 1))
+        if duty_values.min() > 0 and circle_values.min() > 0:  # a route without curves has no cornering wear to spread
+            out["circle_spread_percent"] = float(100 * (circle_values.max() / circle_values.min() - 1))
+            out["duty_spread_percent"] = float(100 * (duty_values.max() / duty_values.min() - 1))
     return out
 
 
@@ -599,7 +600,8 @@ def markdown(entries, summary, study) -> str:
                          f"{', '.join(b['steerable'])} steered freely at each of the {b['stations']} stations of every route and "
                          f"load case, the duty cycle's {b['aggregate']} {b['measure']} Eq. 11 wear would be at least "
                          f"{b['fun']:.5g} J/m; the fixed linkage of the {b['design']} ({b['objective']:.5g} J/m) is "
-                         f"{b['gap_percent']:.3g} % above it (equilibrium residual {b['equilibrium_residual']:.1e} of M g). "
+                         + (f"{b['gap_percent']:.3g} % above it" if b["gap_percent"] is not None else "not above it (no cornering wear)")
+                         + f" (equilibrium residual {b['equilibrium_residual']:.1e} of M g). "
                          "What active steering could still save on these routes, for these vehicles.")
         if "scan" in summary:
             sc = summary["scan"]

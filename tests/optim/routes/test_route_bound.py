@@ -96,7 +96,7 @@ def test_bound_is_below_the_ipopt_optimum_of_the_duty_cycle(tmp_path, measure, a
 
 def test_one_station_bound_equals_the_fixed_linkage_optimum(tmp_path):
     """At one station a free front2 steer gain spans the free steering of front1 and front2: no gap."""
-    one = [{"name": "one", "segments": [{"length": 4.0, "radius": 40.0, "speed_kmh": 30.0}]}]
+    one = [{"name": "one", "segments": [{"length": 5.0, "radius": 40.0, "speed_kmh": 30.0}]}]  # one step long
     study, block, routes, cases = setup(tmp_path, routes=one, cases=[{"name": "full"}])
     assert routes[0].n == 1
     prob = duty.build(study, routes, cases, block, "max_axle", study.objective.axles)

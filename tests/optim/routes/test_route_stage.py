@@ -342,3 +342,14 @@ def test_global_tpe_check_finds_the_brute_force_optimum_and_flags_a_local_one(tm
     poor = {"x": corner.tolist(), "objective": float(prob.functions()[0](corner))}
     flagged = tpe_check(prob, poor, trials=8, seed=3)
     assert not flagged["agrees"] and flagged["relative_gap"] > 1e-3
+
+
+def test_a_route_without_curves_has_no_cornering_gap_and_completes(tmp_path):
+    """A straight road: no cornering wear anywhere, so the bound's gap and the spreads are not numbers to state."""
+    path = write(tmp_path, {"routes": [{"name": "straight", "segments": [{"length": 300.0, "straight": True, "speed_kmh": 50.0}]}],
+                            "optimise": False, "global_check": 0, "compare_circle": False})
+    out = tmp_path / "out"
+    assert main([str(path), "--out", str(out), "--no-figures"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    bound = res["route_duty_cycle"]["bound"]
+    assert bound["fun"] == pytest.approx(0.0, abs=1e-9) and bound["gap_percent"] is None
