@@ -11,7 +11,20 @@ from __future__ import annotations
 import os
 
 SHARE = 0.5  # of the available memory a study may plan to use
-GRID_POINTS_TOTAL = 4_000_000  # search grid: points ^ variables (they go into results.json)
+GRID_POINTS_TOTAL = 1_000_000  # search grid: points ^ variables (they go into results.json, about 45 bytes each)
+# bytes per search grid point the run keeps at its peak: the points, casadi's mapped outputs, the objective and
+# feasibility as Python lists in the results, their JSON-clean copy, the JSON text of results.json and of the
+# page's data (measured: tests/optim/test_limits.py checks this against the peak of a child process)
+GRID_BYTES_PER_POINT = 600
+WORKER_BYTES = 250_000_000  # a worker process: Python, casadi, numpy, optuna and the study's functions
+
+
+def cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):
+        return os.cpu_count() or 1
 
 
 def available_bytes() -> int:
@@ -29,8 +42,9 @@ def available_bytes() -> int:
         return 1 << 50
 
 
-def estimates(spec) -> list[tuple[tuple, int]]:
-    """(dotted location of the count that drives it, bytes) for each block that holds large arrays."""
+def estimates(spec, workers: int | None = None) -> list[tuple[tuple, int]]:
+    """(dotted location of the count that drives it, bytes) for each block that holds large arrays;
+    ``workers``: the run's ``--workers`` (None: the default, one per core for sweeps, one for the search)."""
     out = []
     n_axles = len(spec.vehicle.axles) if spec.vehicle.axles else 4  # presets have 2 or 4 axles
     n_speeds = len(spec.maneuver.speeds_kmh or range(4))  # a route: two equivalent stations and two extremes
@@ -51,16 +65,16 @@ def estimates(spec) -> list[tuple[tuple, int]]:
             n = sw.points or 0
         per_design = n_speeds * len(sw.radii or [None])
         cols = 12 + 3 * n_axles
-        workers = os.cpu_count() or 1
+        workers = cores() if workers is None else max(1, workers)
         if sw.store == "reduced":  # designs drawn block by block on each worker, no rows (optim.sweep.reduce)
             block = min(16384, max(n, 1)) * (n_vars + per_design * cols) * 8 * 3
-            out.append((("sweep", "points"), workers * (block + (1 + n_axles) * 2047 * 256 * 8)))
+            out.append((("sweep", "points"), workers * (block + (1 + n_axles) * 2047 * 256 * 8 + WORKER_BYTES)))
         else:
             chunk = min(sw.chunk_size, max(n, 1)) * per_design * cols * 8 * (2 * workers + 2)
-            out.append((("sweep", "points"), 3 * n * n_vars * 8 + n * per_design * 4 * 8 + chunk))
+            out.append((("sweep", "points"), 3 * n * n_vars * 8 + n * per_design * 4 * 8 + chunk + workers * WORKER_BYTES))
     if spec.search is not None and n_vars in (1, 2) and spec.search.grid_points:
         n = spec.search.grid_points ** n_vars
-        out.append((("search", "grid_points"), n * (n_vars + 8) * 8 + n * 64))  # arrays, then JSON lists
+        out.append((("search", "grid_points"), n * (GRID_BYTES_PER_POINT + 24 * n_vars)))
     if spec.sensitivity is not None and spec.sensitivity.sobol is not None:
         d = 4 * n_axles + 2 + n_vars + 3
         rows = spec.sensitivity.sobol.samples * (d + 2)
@@ -68,11 +82,12 @@ def estimates(spec) -> list[tuple[tuple, int]]:
     for loc, trials in ((("search", "trials"), spec.search.trials if spec.search else 0),
                         (("pareto", "trials"), spec.pareto.trials if spec.pareto else 0)):
         if trials:
-            out.append((loc, trials * 4096))  # optuna keeps every trial in memory
+            search_workers = max(1, workers or 1) if loc[0] == "search" else 1  # spawned processes, each its own
+            out.append((loc, trials * 4096 + (search_workers - 1) * WORKER_BYTES))  # optuna keeps every trial in memory
     return out
 
 
-def check(spec) -> list[tuple[tuple, str]]:
+def check(spec, workers: int | None = None) -> list[tuple[tuple, str]]:
     """Semantic limits: [(dotted location, message)]."""
     errors = []
     if spec.search is not None and spec.design is not None and spec.search.grid_points:
@@ -81,8 +96,9 @@ def check(spec) -> list[tuple[tuple, str]]:
             errors.append((("search", "grid_points"), f"{spec.search.grid_points}^{k} grid points exceed the limit of "
                                                       f"{GRID_POINTS_TOTAL} (they go into results.json)"))
     avail = available_bytes()
-    for loc, need in estimates(spec):
+    for loc, need in estimates(spec, workers):
         if need > SHARE * avail:
-            errors.append((loc, f"would need about {need / 1e9:.3g} GB of memory, more than {SHARE:.0%} of the "
-                                f"{avail / 1e9:.3g} GB available now: ask for less"))
+            with_workers = f" with --workers {workers}" if workers is not None else ""
+            errors.append((loc, f"would need about {need / 1e9:.3g} GB of memory{with_workers}, more than {SHARE:.0%} of "
+                                f"the {avail / 1e9:.3g} GB available now: ask for less"))
     return errors

@@ -69,8 +69,11 @@ def make_sampler(name: str, seed=None, n_variables: int = 1):
 
 
 def search(problem, handling: str, speed=None, trials: int = 300, sampler: str = "nsga2", seed=None,
-           enqueue=(), progress: bool = True):
-    """Run the multi-objective search; return (optuna Study, ParetoFunctions)."""
+           enqueue=(), progress: bool = True, timeout_s: float | None = None):
+    """Run the multi-objective search; return (optuna Study, ParetoFunctions). ``timeout_s``: no trial starts
+    after that many seconds (the trials done stand; the section says how many ran)."""
+    import time
+
     import optuna
     from optuna.distributions import FloatDistribution
     from optuna.trial import TrialState
@@ -85,7 +88,10 @@ def search(problem, handling: str, speed=None, trials: int = 300, sampler: str =
                              storage=optuna.storages.InMemoryStorage())
     for d in enqueue:
         st.enqueue_trial({lab: float(np.clip(x, *v.bounds)) for lab, x, v in zip(labels, d, problem.variables)})
+    deadline = time.monotonic() + timeout_s if timeout_s is not None else None
     for _ in tqdm(range(trials), desc="pareto trials", disable=not progress, leave=False):
+        if deadline is not None and time.monotonic() > deadline:
+            break
         trial = st.ask(dists)
         d = np.array([trial.params[lab] for lab in labels])
         wear, change, g, margin = (np.array(v, float).ravel() for v in funcs.f(d))

@@ -27,7 +27,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from optim import optimize, report
-from optim.errors import StudyError
+from optim.errors import StudyError, key_path
 from optim.figures import SKIPPED, Renderer, png, without_images
 from optim.mdtext import printable
 from optim.options import RunOptions
@@ -139,10 +139,34 @@ def run(study, out=None, options=None, **flags) -> RunResult:
     out = Path(out) if out else Path("results") / study.name
     rundir.check_options(options, out)
     rundir.check_storage(options.storage, out)
+    options = _bounded_workers(study, options)
     with rundir.RunDir(out, study, options) as rd:
+        for note in rd.notes:
+            print(note, file=sys.stderr)
         staged = _write(study, rd.staging, options)
     return dataclasses.replace(staged, out=out, results_json=out / "results.json", report=out / "report.md",
                                figures={name: out / name for name in staged.figures})  # where publishing put them
+
+
+def _bounded_workers(study: Study, options: RunOptions) -> RunOptions:
+    """``--workers`` beyond this machine's cores is capped at them, with a one-line note (unless the study asks
+    for more with ``workers_beyond_cores: true``, or a Dask scheduler runs them); the memory estimate is then
+    checked for the workers the run will start."""
+    from optim import limits
+
+    workers = options.workers
+    n = limits.cores()
+    beyond = bool(study.config is not None and getattr(study.config, "workers_beyond_cores", False))
+    if workers is not None and workers > n and not options.scheduler and not beyond:
+        print(f"note: --workers {workers} capped at the {n} cores of this machine (a study may ask for more with "
+              "workers_beyond_cores: true)", file=sys.stderr)
+        options = dataclasses.replace(options, workers=n)
+    if options.workers is not None and study.config is not None:
+        errors = limits.check(study.config, options.workers)
+        if errors:
+            where = study.source.get("path") or "(study)"
+            raise StudyError([f"{where}: {key_path(loc)}: {msg}" for loc, msg in errors])
+    return options
 
 
 def _write(study: Study, out: Path, options: RunOptions) -> RunResult:

@@ -221,7 +221,7 @@ def check_storage(spec: str | None, out: Path) -> None:
 
 
 # settings a resumed run may change: they extend or bound the work, or only its report (as the stages' own fingerprints)
-RESUMABLE = {"": ("description",), "search": ("trials", "timeout", "multistart", "polish"), "sweep": ("best", "backend")}
+RESUMABLE = {"": ("description", "workers_beyond_cores"), "search": ("trials", "timeout", "multistart", "polish"), "sweep": ("best", "backend")}
 
 
 def fingerprint(study, options) -> str:

@@ -373,6 +373,7 @@ class ParetoSpec(Strict):
     handling: Literal["understeer_gradient_change", "yaw_rate_gain_change"]
     speed_kmh: Real("speed_kmh") | None = None
     trials: Count("trials") = 300
+    timeout_s: Real("timeout") = 3600.0  # no trial starts after this long (the trials done stand)
     sampler: Literal["nsga2", "motpe"] = "nsga2"
     seed: Seed = 1  # the CLI's --seed, where given, takes precedence
 
@@ -518,6 +519,7 @@ class SearchSpec(Strict):
 class StudySpec(Strict):
     study: Slug
     description: Text = ""
+    workers_beyond_cores: bool = False  # --workers may exceed the machine's cores (else capped at them, with a note)
     vehicle: VehicleSpec
     maneuver: ManeuverSpec
     design: DesignSpec | None = None

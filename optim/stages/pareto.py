@@ -100,7 +100,7 @@ def run(study, core, ctx) -> StageResult:
     enqueue = [problem.baseline]
     if core.optimum is not None:
         enqueue.append(np.array(core.optimum.solver.x))
-    st, funcs = search(problem, spec.handling, speed, spec.trials, spec.sampler, seed, enqueue)
+    st, funcs = search(problem, spec.handling, speed, spec.trials, spec.sampler, seed, enqueue, timeout_s=spec.timeout_s)
     labels = [v.label for v in problem.variables]
     trials = []
     for t in st.get_trials(deepcopy=False):  # read only: optuna's deep copy of 300 trials costs 0.15 s

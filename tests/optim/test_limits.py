@@ -1,0 +1,131 @@
+"""Bounds that hold: the memory estimate against the peak a run really reaches, workers capped at the
+cores, byte caps on input files, a time limit on the Pareto search.
+
+Truth for memory: ``resource.getrusage`` of child processes running the study (their peak resident
+set), never the estimate's own arithmetic.
+"""
+import resource
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+import yaml
+
+from optim import limits
+from optim.pipeline import load_study
+from optim.run import main
+from tests.optim.sweep.test_resume import VEHICLE
+
+ROOT = Path(__file__).resolve().parents[2]
+GRID_STUDY = "study: grid_mem\n" + VEHICLE.format() + textwrap.dedent("""\
+    maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 60, 100]}
+    design:
+      variables:
+        - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+        - {name: Lt, bounds: [1.1, 2.0]}
+    objective: {measure: total}
+    search: {trials: 2, sampler: random, multistart: 0, polish: 0, grid_points: N}
+    """)
+PEAK = textwrap.dedent("""\
+    import resource, sys
+    from optim.run import main
+    assert main([sys.argv[1], "--out", sys.argv[2], "--no-figures", *sys.argv[3:]]) == 0
+    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024)
+    """)
+
+
+def grid_study(folder: Path, n: int) -> Path:
+    path = folder / f"grid{n}.yaml"
+    path.write_text(GRID_STUDY.replace("grid_points: N", f"grid_points: {n}"))
+    return path
+
+
+def test_the_grid_estimate_is_within_2x_of_the_measured_peak(tmp_path):
+    """Two grid sizes run at once in child processes: the growth of the peak between them against the estimate's."""
+    sizes = (100, 450)  # 10 000 and 202 500 points
+    procs = {n: subprocess.Popen([sys.executable, "-c", PEAK, str(grid_study(tmp_path, n)), str(tmp_path / f"out{n}")],
+                                 cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for n in sizes}
+    peak = {}
+    for n, p in procs.items():
+        out, err = p.communicate(timeout=600)
+        assert p.returncode == 0, err[-2000:]
+        peak[n] = max(map(int, out.split()[-2:]))
+    est = {n: dict(limits.estimates(load_study(grid_study(tmp_path, n)).config))[("search", "grid_points")] for n in sizes}
+    grown, estimated = peak[450] - peak[100], est[450] - est[100]
+    assert 0.5 < estimated / grown < 2.0, (grown, estimated)
+
+
+def test_workers_are_counted_by_the_estimate_and_measured_per_process(tmp_path):
+    spec = load_study(grid_study(tmp_path, 50)).config
+    search_one = dict(limits.estimates(spec, 1))[("search", "trials")]
+    search_eight = dict(limits.estimates(spec, 8))[("search", "trials")]
+    assert search_eight - search_one == 7 * limits.WORKER_BYTES
+    # a worker process's own peak (spawned optuna workers: RUSAGE_CHILDREN is the largest of them)
+    p = subprocess.run([sys.executable, "-c", PEAK, str(grid_study(tmp_path, 10)), str(tmp_path / "w"), "--workers", "2"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    child = int(p.stdout.split()[-1])
+    assert 0.5 < limits.WORKER_BYTES / child < 2.0, child
+
+
+def test_workers_beyond_the_cores_are_capped_with_a_note(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(limits, "cores", lambda: 2)
+    path = grid_study(tmp_path, 5)
+    assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "256"]) == 0
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "note: --workers 256 capped at the 2 cores of this machine" in err
+    run_json = (tmp_path / "o" / "run.json").read_text()
+    assert '"workers": 2' in run_json
+
+
+def test_a_study_may_ask_for_more_workers_than_cores(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(limits, "cores", lambda: 1)
+    path = grid_study(tmp_path, 5)
+    path.write_text(path.read_text() + "workers_beyond_cores: true\n")
+    assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "2"]) == 0
+    assert "capped" not in capsys.readouterr().err
+
+
+def test_the_memory_estimate_refuses_too_many_workers_naming_the_flag(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(limits, "available_bytes", lambda: 3 * limits.WORKER_BYTES)
+    monkeypatch.setattr(limits, "cores", lambda: 64)
+    path = grid_study(tmp_path, 5)
+    assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "16"]) == 2
+    err = capsys.readouterr().err
+    assert "search.trials: would need about" in err and "with --workers 16" in err
+    assert not (tmp_path / "o").exists()
+
+
+def test_input_files_have_byte_caps(tmp_path, monkeypatch):
+    from optim.routes import RouteError, csv_file, osm
+
+    big = tmp_path / "big.csv"
+    big.write_text("x,y\n" + "1,2\n" * 1000)
+    monkeypatch.setattr(csv_file, "MAX_BYTES", 1000)
+    with pytest.raises(RouteError, match="more than the limit of 1000"):
+        csv_file.read_columns(big)
+    monkeypatch.setattr(osm, "MAX_MAP_BYTES", 10)
+    pbf = tmp_path / "m.osm.pbf"
+    pbf.write_bytes(b"\x00\x00\x00\x0d" + b"\x0a\x09OSMHeader" + b"\x00" * 100)
+    with pytest.raises(RouteError, match="more than the limit of 10"):
+        osm.check_pbf(pbf, pbf.name)
+    from optim import tyre_files
+    from optim.safe_yaml import MAX_BYTES as STUDY_BYTES
+
+    assert tyre_files.MAX_BYTES <= 10_000_000 and STUDY_BYTES <= 10_000_000
+
+
+def test_the_pareto_search_stops_at_its_time_limit(tmp_path):
+    data = yaml.safe_load((ROOT / "studies" / "light_commercial_vehicle.yaml").read_text())
+    data["pareto"] = {"handling": "understeer_gradient_change", "trials": 100_000, "timeout_s": 0.5}
+    path = tmp_path / "p.yaml"
+    path.write_text(yaml.safe_dump(data))
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_utime
+    assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures"]) == 0
+    assert resource.getrusage(resource.RUSAGE_SELF).ru_utime - before < 120  # not 100 000 trials
+    import json
+
+    res = json.loads((tmp_path / "o" / "results.json").read_text())["pareto"]
+    assert 0 < res["n_trials"] < 100_000
