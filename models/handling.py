@@ -5,7 +5,7 @@ With the stiffness moments C0, C1, C2, D0, D1 (see ``single_track``)::
     yaw-rate gain        omega/delta = V / (L_eq + K V^2)          [1/s]
     equivalent wheelbase L_eq = (C0 C2 - C1^2) / (C0 D1 - C1 D0)    [m]
     understeer gradient  K = -M C1 / (C0 D1 - C1 D0)                [rad s^2/m]
-    characteristic speed sqrt(L_eq/K)   (K > 0)                      [m/s]
+    characteristic speed sqrt(L_eq/K)   (K/L_eq > 0: understeer)     [m/s]
     critical speed       sqrt((C0 C2 - C1^2)/(M C1))  (C1 > 0)       [m/s]
 
 K is the steering input per lateral acceleration beyond the kinematic
@@ -45,11 +45,13 @@ def critical_speed_value(p: VehicleParams) -> float:
 
 
 def characteristic_speed_value(p: VehicleParams) -> float:
-    """Numeric characteristic speed [m/s] (yaw gain is largest there); inf unless K > 0."""
-    K = float(understeer_gradient(p))
-    if K <= 0:
+    """Numeric characteristic speed [m/s] (the yaw gain's size is largest there); inf unless the vehicle
+    understeers. K and L_eq are per unit of the steering input, so a reversed steer gain turns both
+    signs: the vehicle understeers when K / L_eq > 0, and |V / (L_eq + K V^2)| peaks at sqrt(L_eq / K)."""
+    K, L = float(understeer_gradient(p)), float(equivalent_wheelbase(p))
+    if L == 0 or not K / L > 0:
         return float("inf")
-    return float(np.sqrt(float(equivalent_wheelbase(p)) / K))
+    return float(np.sqrt(L / K))
 
 
 def eigenvalues(p: VehicleParams, speed) -> np.ndarray:
@@ -66,7 +68,7 @@ def handling_summary(p: VehicleParams, speeds) -> dict:
 
     ``critical_speed`` is None (JSON null) when the vehicle does not oversteer:
     no speed makes it unstable. ``characteristic_speed`` is None unless it
-    understeers (K > 0): the yaw-rate gain then has no maximum.
+    understeers (K / L_eq > 0): else the yaw-rate gain has no maximum.
     """
     eig = [eigenvalues(p, v) for v in speeds]
     return {

@@ -147,7 +147,8 @@ class AbrasionSpec(Strict):
 
 
 class LongitudinalSpec(Strict):
-    slip_stiffness_per_load: Positive = 17.7  # C_x = this x axle load [N per unit slip]
+    # C_x = this x axle load [N per unit slip]: measured tyres lie near 10-30; outside 1-200 it is no tyre
+    slip_stiffness_per_load: Annotated[Real, Field(ge=1.0, le=200.0)] = 17.7
     drive_split: list[NonNegative] | None = None  # per axle, sums to 1 (default: the unsteered axles equally)
     brake_split: list[NonNegative] | None = None  # per axle, sums to 1 (default: by static load)
     rolling_resistance: NonNegative = 0.0
