@@ -9,6 +9,7 @@ import numpy as np
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.roll import ROLL_ANGLE_RANGE
 from optim import plots
+from optim.mdtext import md_text
 from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
 from optim.optimize import FLAT_TOL
@@ -312,7 +313,7 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead
     parts = [
         f"# Study `{res.study}`",
         *lead_sections,
-        res.description or "",
+        md_text(res.description or ""),
         summary(res),
         *headline_sections,
         "## Vehicle",

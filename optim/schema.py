@@ -17,6 +17,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInf
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
+from optim.mdtext import CONTROL
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
 from optim.proving_ground import AbrasionValidationSpec
@@ -122,7 +123,7 @@ def _slug(x: str) -> str:
 
 
 def _line(x: str) -> str:
-    if not x.strip() or any(c in x for c in "\n\r\t\0") or len(x) > MAX["name"]:
+    if not x.strip() or any(c in x for c in "\n\r\t") or CONTROL.search(x) or len(x) > MAX["name"]:
         shown = x if len(x) <= 40 else x[:40] + "..."
         raise ValueError(f"{shown!r}: a name must be one non-empty line of at most {MAX['name']} characters")
     return x
@@ -130,7 +131,15 @@ def _line(x: str) -> str:
 
 Slug = Annotated[str, AfterValidator(_slug)]  # used as a file or folder name
 Name = Annotated[str, AfterValidator(_line)]  # shown in reports and tables
-Text = Annotated[str, Field(max_length=MAX["text"])]
+def _text(x: str) -> str:
+    bad = CONTROL.search(x.replace("\r", ""))
+    if bad:
+        raise ValueError(f"holds the control character U+{ord(bad.group()):04X} at position {bad.start()}: "
+                         "text may hold tabs and line breaks, no other control characters")
+    return x
+
+
+Text = Annotated[str, Field(max_length=MAX["text"]), AfterValidator(_text)]
 Seed = Annotated[int, Field(ge=0, le=MAX["seed"])]
 Speeds = Annotated[list[Real("speed_kmh")], Field(min_length=1, max_length=MAX["speeds"])]
 
@@ -415,6 +424,7 @@ class ParetoSpec(Strict):
     handling: Literal["understeer_gradient_change", "yaw_rate_gain_change"]
     speed_kmh: Real("speed_kmh") | None = None
     trials: Count("trials") = 300
+    timeout_s: Real("timeout") = 3600.0  # no trial starts after this long (the trials done stand)
     sampler: Literal["nsga2", "motpe"] = "nsga2"
     seed: Seed = 1  # the CLI's --seed, where given, takes precedence
 
@@ -567,6 +577,7 @@ class WearSpec(Strict):
 class StudySpec(Strict):
     study: Slug
     description: Text = ""
+    workers_beyond_cores: bool = False  # --workers may exceed the machine's cores (else capped at them, with a note)
     vehicle: VehicleSpec
     maneuver: ManeuverSpec
     design: DesignSpec | None = None

@@ -41,10 +41,19 @@ Crossfall = Annotated[float, Field(ge=-MAX_CROSSFALL, le=MAX_CROSSFALL)]
 Grade = Annotated[float, Field(ge=-MAX_GRADE, le=MAX_GRADE)]
 OSM_CROSSFALL = 0.025  # on straights: the 2.5 % minimum cross slope of the German rural-road guidelines (RAL 2012)
 
+MIN_RADIUS = 1.0  # m: tighter than any vehicle turns (a bus turning circle is about 10 m)
+
+
+def _radius(r: float) -> float:
+    if abs(r) < MIN_RADIUS:
+        raise ValueError(f"radius {r:g} m is tighter than {MIN_RADIUS:g} m: no road vehicle follows such a curve "
+                         "(give a radius of at least 1 m in size, signed: positive turns left)")
+    return r
+
 
 class SegmentSpec(Strict):
     length: Annotated[float, Field(gt=0, le=1e6)]  # m
-    radius: Real | None = None  # m, signed: positive turns left
+    radius: Annotated[Real, AfterValidator(_radius)] | None = None  # m, signed: positive turns left
     straight: bool = False
     speed_kmh: NonNegative | None = None  # steady speed (or the limit, with the route's speeds: profile)
     stop: bool = False  # the vehicle stops at the segment's end (a junction, a give-way)
@@ -55,8 +64,6 @@ class SegmentSpec(Strict):
     def _shape(self):
         if self.straight == (self.radius is not None):
             raise ValueError("a segment has either radius or straight: true")
-        if self.radius == 0:
-            raise ValueError("radius must not be 0")
         return self
 
 
@@ -177,7 +184,8 @@ class AbrasionSpec(Strict):
 
 
 class LongitudinalSpec(Strict):
-    slip_stiffness_per_load: Positive = 17.7  # C_x = this x axle load [N per unit slip]
+    # C_x = this x axle load [N per unit slip]: measured tyres lie near 10-30; outside 1-200 it is no tyre
+    slip_stiffness_per_load: Annotated[Real, Field(ge=1.0, le=200.0)] = 17.7
     drive_split: list[NonNegative] | None = None  # per axle, sums to 1 (default: the unsteered axles equally)
     brake_split: list[NonNegative] | None = None  # per axle, sums to 1 (default: by static load)
     rolling_resistance: NonNegative = 0.0
