@@ -27,6 +27,7 @@ def evaluate_design(problem, d, friction: bool = True) -> dict:
         out[key] = np.array(res[key]).T.tolist()  # n_speeds x n_axles
     weights = np.array(problem.study.objective.speed_weights)
     out["axle_wear"] = (np.array(res["wear"]) @ weights).tolist()
+    out["axles"] = list(problem.study.vehicle.axle_names)  # names the per-axle lists' columns
     out["objective"] = float(problem.objective_function()(d))
     p = design_params(problem.study.vehicle, problem.variables, d)
     out["handling"] = handling_summary(_numeric(p), problem.maneuver.speeds)

@@ -74,7 +74,8 @@ def search(problem, handling: str, speed=None, trials: int = 300, sampler: str =
     import optuna
     from optuna.distributions import FloatDistribution
     from optuna.trial import TrialState
-    from tqdm import tqdm
+
+    from optim.progress import bar as progress_bar
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     funcs = pareto_functions(problem, handling, speed)
@@ -85,7 +86,7 @@ def search(problem, handling: str, speed=None, trials: int = 300, sampler: str =
                              storage=optuna.storages.InMemoryStorage())
     for d in enqueue:
         st.enqueue_trial({lab: float(np.clip(x, *v.bounds)) for lab, x, v in zip(labels, d, problem.variables)})
-    for _ in tqdm(range(trials), desc="pareto trials", disable=not progress, leave=False):
+    for _ in progress_bar(range(trials), desc="pareto trials", unit="trial", disable=not progress, leave=False):
         trial = st.ask(dists)
         d = np.array([trial.params[lab] for lab in labels])
         wear, change, g, margin = (np.array(v, float).ravel() for v in funcs.f(d))

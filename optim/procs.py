@@ -1,6 +1,7 @@
 """Worker processes that never outlive the run that started them."""
 from __future__ import annotations
 
+import contextlib
 import multiprocessing
 import os
 import signal
@@ -37,3 +38,37 @@ def die_with_parent() -> None:
         os._exit(1)
 
     threading.Thread(target=watch, daemon=True).start()
+
+
+@contextlib.contextmanager
+def spawn_without_main():
+    """Spawned engine workers do not import the calling script again.
+
+    ``multiprocessing``'s spawn start method re-imports the parent's ``__main__`` file in every
+    child (as ``__mp_main__``) so that functions defined there can be unpickled. An engine worker
+    needs nothing of it (its target and arguments live in ``optim``), and a script that calls
+    ``optim.run(..., workers=2)`` at module level, without an ``if __name__ == "__main__":`` guard,
+    would run the whole study again in every worker (which then finds the results folder locked).
+    So while engine workers are started, the main module's file is hidden from the spawn
+    preparation; it is restored before anything else runs.
+    """
+    main = sys.modules.get("__main__")
+    path = getattr(main, "__file__", None)
+    spec = getattr(main, "__spec__", None)
+    if main is None or (path is None and spec is None):
+        yield
+        return
+    with _MAIN_LOCK:
+        had_file = hasattr(main, "__file__")
+        try:
+            if had_file:
+                del main.__file__
+            main.__spec__ = None
+            yield
+        finally:
+            if had_file:
+                main.__file__ = path
+            main.__spec__ = spec
+
+
+_MAIN_LOCK = threading.Lock()

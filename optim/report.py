@@ -26,6 +26,14 @@ def _pct(new, old):
     return f"{100.0 * (new - old) / old:+.2f} %" if old else "-"
 
 
+def _change(new, old):
+    """A design value's change: per cent of the original, or the signed difference where a per cent
+    means nothing (the original is 0, or the value crosses zero, as a steer gain may)."""
+    if not old or new * old < 0:
+        return f"{new - old:+.4g}"
+    return _pct(new, old)
+
+
 def _table(header, rows) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
@@ -121,7 +129,7 @@ def design_table(res: SolveResult) -> str:
     rows = []
     for label, x in opt.design.items():
         x0 = opt.design_baseline[label]
-        rows.append([label, _fmt(x0, 6), _fmt(x, 6), _pct(x, x0) if x0 else "-", active.get(label, "-")])
+        rows.append([label, _fmt(x0, 6), _fmt(x, 6), _change(x, x0), active.get(label, "-")])
     return _table(["variable", "baseline", "optimum", "change", "active bound"], rows)
 
 
@@ -171,7 +179,7 @@ def solver_text(res: SolveResult) -> str:
     act = list(sol.active_constraints)
     if act:
         lines.append("- active constraints: " + ", ".join(
-            f"{a['constraint']}" + (f" ({a['axle']})" if "axle" in a else f" {a.get('side', '')} {a.get('bound', '')}") for a in act))
+            f"{a['constraint']}" + (f" ({a['axle']})" if "axle" in a else f" {a.get('side', '')} {_fmt(a.get('bound', ''))}") for a in act))
     else:
         lines.append("- active constraints: none")
     if not sol.success:
@@ -206,10 +214,25 @@ LINEAR_LIMIT = 4.0  # m/s^2: the linear tyre and no-load-transfer model holds fo
 
 
 def validity_note(res: SolveResult) -> str:
+    """How far the linear tyre is from the same files' Magic Formula here (the Tyres section's comparison),
+    or, without tyre files to compare with, whether the lateral acceleration is low."""
+    from optim.evaluate import VALIDITY_FLAG
+
     cases = [res.baseline] + ([res.optimum.evaluation] if res.optimum is not None else [])
     ay = max(abs(a) for case in cases for a in case.lateral_acceleration)
+    diffs = [d for case in cases for d in (case.extra.get("linear_model_wear_difference") or []) if d is not None]
+    head = f"Largest lateral acceleration {ay:.2f} m/s^2"
+    if diffs:
+        worst = max(diffs, key=abs)
+        if abs(worst) > VALIDITY_FLAG:
+            return (f"{head}: there the linear model's total wear is {100 * abs(worst):.1f} % "
+                    f"{'below' if worst < 0 else 'above'} the same tyre files' Magic Formula with load transfer "
+                    f"(points beyond {100 * VALIDITY_FLAG:g} % are flagged in the Tyres section).")
+        return (f"{head}: the linear model's total wear is within {100 * abs(worst):.1f} % of the same tyre files' "
+                "Magic Formula with load transfer at every speed.")
     if ay <= LINEAR_LIMIT:
-        return f"Largest lateral acceleration {ay:.2f} m/s^2: within the linear model's range (<= {LINEAR_LIMIT:g} m/s^2)."
+        return (f"{head}, at most {LINEAR_LIMIT:g} m/s^2, where linear tyres and negligible load transfer (the seed's "
+                "assumptions) are the usual description; no tyre file to compare them with.")
     return (f"**Caution**: lateral acceleration reaches {ay:.2f} m/s^2, above {LINEAR_LIMIT:g} m/s^2 where linear tyres "
             "and negligible load transfer (the seed's assumptions) stop being a fair description.")
 
@@ -220,7 +243,7 @@ def summary(res: SolveResult) -> str:
         return ""
     opt = res.optimum
     names = res.vehicle.axle_names
-    design = "; ".join(f"**{k} = {v:.4f}** (original {opt.design_baseline[k]:.4f}, {_pct(v, opt.design_baseline[k])})"
+    design = "; ".join(f"**{k} = {v:.4f}** (original {opt.design_baseline[k]:.4f}, {_change(v, opt.design_baseline[k])})"
                        for k, v in opt.design.items())
     changes = ", ".join(f"{n} {_pct(o, b)}" for n, o, b in zip(names, opt.evaluation.axle_wear, res.baseline.axle_wear))
     measure = res.objective_spec["measure"]

@@ -88,7 +88,8 @@ class Evaluation(Section):
     Per speed: ``steer`` [rad], ``beta`` [rad], ``yaw_rate`` [rad/s], ``lateral_acceleration``
     [m/s^2]; per speed and axle (n_speeds x n_axles): ``slip_angles`` [rad], ``lateral_forces`` [N],
     ``wear`` [N m per m]; ``axle_wear``: each axle's speed-weighted wear; ``objective`` [N m];
-    ``handling``: understeer gradient, critical speed, ... (``models.handling.handling_summary``).
+    ``handling``: understeer gradient, critical speed, ... (``models.handling.handling_summary``);
+    ``axles``: the axles' names, in the order of every per-axle list.
     """
 
     steer: list
@@ -102,6 +103,12 @@ class Evaluation(Section):
     objective: float
     handling: dict
     extra: dict = field(default_factory=dict)  # outputs a model adds beyond these (kept in results.json)
+    axles: list | None = None  # axle names, front to rear: the columns of the per-axle lists
+    OPTIONAL = ("axles",)
+
+    def axle_wear_by_name(self) -> dict:
+        """``{axle name: speed-weighted wear [N m]}``."""
+        return dict(zip(self.axles or [], self.axle_wear))
 
 
 @dataclass(frozen=True)

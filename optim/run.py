@@ -54,7 +54,7 @@ def main(argv=None) -> int:
     args = parse_args(argv)
     rundir.install_signal_handlers()
     try:
-        out = run(args.study, args.out, options_of(args)).out
+        done = run(args.study, args.out, options_of(args))
     except StudyError as exc:
         for line in exc.messages:
             print(f"error: {line}", file=sys.stderr)
@@ -77,7 +77,10 @@ def main(argv=None) -> int:
             raise
         print(f"error: internal error: {type(exc).__name__}: {exc} (rerun with --debug for the traceback)", file=sys.stderr)
         return 1
-    print(f"wrote {out}/ (results.json, report.md, plots)")
+    from optim.answer import lines
+
+    for line in lines(done):  # the answer, and what it rests on with the report's path
+        print(line)
     return 0
 
 

@@ -150,9 +150,9 @@ class Model:
         E = np.empty(n)
         starts = range(0, n, CHUNK)
         if progress:
-            from tqdm import tqdm
+            from optim.progress import bar as progress_bar
 
-            starts = tqdm(starts, desc="sensitivity", unit="chunk", leave=False)
+            starts = progress_bar(starts, desc="sensitivity", unit="chunk", leave=False)
         for s in starts:
             m = min(CHUNK, n - s)
             key = ("map", m)

@@ -20,7 +20,7 @@ import numpy as np
 
 from optim.optimize import solve_local
 from optim.problem import build_problem
-from optim.procs import die_with_parent
+from optim.procs import die_with_parent, spawn_without_main
 from optim.search.evaluate import Evaluator
 
 _PROBLEM = None  # the worker process's problem (set by _init)
@@ -71,6 +71,6 @@ def solve_starts(study, starts, workers: int = 1, problem=None) -> list[dict]:
         evaluator = Evaluator(problem)
         return [_solve(x0, problem, evaluator) for x0 in starts]
     ctx = mp.get_context("spawn")  # a fresh interpreter: no casadi or IPOPT state inherited
-    with ProcessPoolExecutor(max_workers=max(1, min(workers, len(starts))), mp_context=ctx,
-                             initializer=_init, initargs=(study,)) as pool:
-        return list(pool.map(_solve, starts))
+    with spawn_without_main(), ProcessPoolExecutor(max_workers=max(1, min(workers, len(starts))), mp_context=ctx,
+                                                   initializer=_init, initargs=(study,)) as pool:
+        return list(pool.map(_solve, starts))  # the pool's processes start here, the calling script not re-run

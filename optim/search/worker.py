@@ -140,11 +140,10 @@ def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
     callbacks = [_stop_when_done(args.trials)]
     bar = None
     if args.progress:
-        from tqdm import tqdm
+        from optim.progress import bar as progress_bar
 
         done = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
-        bar = tqdm(total=args.trials, initial=min(done, args.trials), desc="optuna trials", unit="trial",
-                   disable=None, leave=False)
+        bar = progress_bar(total=args.trials, initial=min(done, args.trials), desc="optuna trials", unit="trial", leave=False)
 
         def tick(study, frozen):
             if frozen.state == TrialState.COMPLETE:

@@ -29,6 +29,7 @@ import numpy as np
 from optim.fingerprint import fingerprint
 from optim.optimize import optimum_section, solve_local
 from optim.problem import problem_of
+from optim.procs import spawn_without_main
 from optim.results import Optimum, Section, StageResult
 from optim.schema import SearchSpec
 from optim.search import grid as grid_mod
@@ -225,14 +226,17 @@ def run_trials(args: worker.WorkerArgs, workers: int, problem=None) -> None:
         return
     import optuna
     from optuna.trial import TrialState
-    from tqdm import tqdm
+
+    from optim.progress import bar as progress_bar
 
     ctx = mp.get_context("spawn")
-    procs = [ctx.Process(target=worker.child_main, args=(args, k), name=f"optuna-worker-{k}") for k in range(workers)]
-    for p in procs:
-        p.start()
+    quiet = replace(args, progress=False)  # this process shows the workers' progress
+    procs = [ctx.Process(target=worker.child_main, args=(quiet, k), name=f"optuna-worker-{k}") for k in range(workers)]
+    with spawn_without_main():  # the workers need nothing of the calling script: it is not run again
+        for p in procs:
+            p.start()
     study = optuna.load_study(study_name=args.study_name, storage=storage.open_storage(args.storage))
-    bar = tqdm(total=args.trials, desc=f"optuna trials ({workers} workers)", unit="trial", disable=None, leave=False)
+    bar = progress_bar(total=args.trials, desc=f"optuna trials ({workers} workers)", unit="trial", disable=not args.progress, leave=False)
     try:
         while any(p.is_alive() for p in procs):
             n = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))

@@ -354,10 +354,9 @@ def _load(path: Path, base: Reduction, fingerprint: str):
 # ---------------------------------------------------------------- running it
 def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: int | None = None, progress: bool = True):
     """Compute (or finish) the reduced sweep of ``study``; returns (summary dict, Reduction, model, source)."""
-    from tqdm import tqdm
-
     from optim.fingerprint import fingerprint as run_fingerprint
     from optim.procs import die_with_parent
+    from optim.progress import bar as progress_bar
     from optim.sweep.runner import sweep_model
     from optim.sweep.store import fingerprint as fp_of
 
@@ -388,7 +387,7 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     per_design = len(model.values) * len(model.speeds)
     bounds = [(c * chunk, min(source.n, (c + 1) * chunk)) for c in range(n_chunks)]
-    bar = tqdm(total=source.n * per_design, initial=sum(b - a for c, (a, b) in enumerate(bounds) if c in done) * per_design,
+    bar = progress_bar(total=source.n * per_design, initial=sum(b - a for c, (a, b) in enumerate(bounds) if c in done) * per_design,
                unit="point", unit_scale=True, desc="sweep (reduced)", disable=not progress, mininterval=0.5)
     start = last = time.perf_counter()
 

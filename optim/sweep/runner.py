@@ -14,9 +14,9 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, ThreadPoolE
 
 import numpy as np
 import pyarrow as pa
-from tqdm import tqdm
 
 from optim.procs import die_with_parent
+from optim.progress import bar as progress_bar
 from optim.schema import SweepSpec
 from optim.sweep.model import SweepModel
 from optim.sweep.sampling import samples
@@ -122,7 +122,7 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
     total = store.n_designs * per_design
     done_rows = total - sum(store.expected_rows(k) for k in todo)
-    bar = tqdm(total=total, initial=done_rows, unit="row", unit_scale=True, desc="sweep", disable=not progress,
+    bar = progress_bar(total=total, initial=done_rows, unit="row", unit_scale=True, desc="sweep", disable=not progress,
                mininterval=0.5)
     start = time.perf_counter()
     try:

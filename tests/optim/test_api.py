@@ -34,7 +34,7 @@ def example(tmp_path_factory):
     here = os.getcwd()
     os.chdir(folder)
     try:
-        namespace = {}
+        namespace = {"__name__": "__main__"}  # as when saved and run as a script
         exec(compile(readme_example(), "README.md (Python API)", "exec"), namespace)  # noqa: S102 - our README
     finally:
         os.chdir(here)

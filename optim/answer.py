@@ -1,0 +1,79 @@
+"""The run's answer in two lines, printed when ``python -m optim.run`` ends.
+
+The first line is what the study asks (for a route study: the duty cycle's optimum and its first
+tyres to replace, since the duty cycle is the question and the circle only its core maneuver); the
+second says what the answer rests on and where the report is.
+"""
+from __future__ import annotations
+
+from optim.results import RunResult
+
+
+def _pct(new: float, old: float) -> str:
+    return f"{100.0 * (new - old) / old:+.2f} %" if old else "-"
+
+
+def _design(design: dict, original: dict | None = None) -> str:
+    text = ", ".join(f"{k} = {v:.5g}" for k, v in design.items())
+    if original:
+        text += " (original " + ", ".join(f"{original[k]:.5g}" for k in design) + ")"
+    return text
+
+
+def _what(measure: str) -> str:
+    return "worst-axle wear" if measure == "max_axle" else "total wear"
+
+
+def route_lines(duty, report: str) -> list[str] | None:
+    """The duty cycle's answer (``RouteDutyCycle``), or None when the route block did not optimise."""
+    d, f = duty.designs, duty.objective
+    if "duty_optimum" not in d:
+        return None
+    life = duty.duty_cycle_life["duty_optimum"]
+    first = (f"first tyres to replace: {life['first_worn_axle']}'s, after {life['first_worn_km']:,.0f} km"
+             if life.get("first_worn_km") else "no tyre wears out")
+    line1 = (f"answer: over the duty cycle, {_design(d['duty_optimum'], d['baseline'])}: {_what(duty.measure)} "
+             f"{f['baseline']:.5g} -> {f['duty_optimum']:.5g} J/m ({_pct(f['duty_optimum'], f['baseline'])}); {first}")
+    rest = []
+    if "tread_life_optimum" in d:
+        longest = duty.duty_cycle_life["tread_life_optimum"]
+        if longest.get("first_worn_km"):
+            rest.append(f"{_design(d['tread_life_optimum'])} keeps the first tyres longest ({longest['first_worn_km']:,.0f} km)")
+    if "circle_optimum" in d:
+        rest.append(f"the circle's optimum wears {100 * (f['circle_optimum'] / f['duty_optimum'] - 1):.2f} % more here")
+    return [line1, "; ".join([*rest, f"report: {report}"])]
+
+
+def core_lines(core, report: str) -> list[str]:
+    """The core's answer: the optimum against the original, or the baseline without a design block."""
+    measure = core.objective_spec["measure"]
+    base = core.baseline
+    opt = core.optimum
+    if opt is None:
+        names = core.vehicle.axle_names
+        worst = max(range(len(names)), key=lambda i: base.axle_wear[i])
+        return [f"answer: {_what(measure)} {base.objective:.6g} N m under {core.maneuver.kind}; the worst axle is "
+                f"{names[worst]} ({base.axle_wear[worst]:.6g} N m)", f"report: {report}"]
+    line1 = (f"answer: {_design(opt.design, opt.design_baseline)}: {_what(measure)} {base.objective:.6g} -> "
+             f"{opt.objective:.6g} N m ({_pct(opt.objective, base.objective)}) under {core.maneuver.kind}, "
+             f"IPOPT {opt.solver.status}")
+    b = opt.beyond_bounds
+    rests = ""
+    if b is not None and b.success and b.objective < opt.objective * (1 - 1e-9):
+        rests = (f"it sits on a bound of the study file: past it, {_design(b.design)} gives "
+                 f"{b.objective_change_percent:+.2f} %; ")
+    elif opt.solver.active_bounds:
+        rests = "it sits on a bound of the study file, and nothing better lies past it; "
+    return [line1, f"{rests}report: {report}"]
+
+
+def lines(done: RunResult) -> list[str]:
+    """Two lines: the answer, and what it rests on with the report's path."""
+    report = str(done.out / "report.md")
+    route = done.stages.get("route")
+    duty = route.sections.get("route_duty_cycle") if route is not None and route.sections else None
+    if duty is not None:
+        found = route_lines(duty, report)
+        if found is not None:
+            return found
+    return core_lines(done.core, report)

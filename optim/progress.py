@@ -1,0 +1,103 @@
+"""Progress of the long stages, always on stderr.
+
+On a terminal it is a tqdm bar. Elsewhere (a log file, a pipe, CI) a bar's carriage returns are
+noise, so it is plain lines instead: ``optuna trials: 50/200 (25 %), 3.1 s``, one at the start, then
+at most one every ``every`` seconds, and one at the end. ``bar(...)`` takes tqdm's arguments that
+the engine uses (``total``, ``initial``, ``desc``, ``unit``, ``disable``, ``unit_scale``, ...).
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+EVERY = 10.0  # s between plain lines
+
+
+def _tty(stream) -> bool:
+    try:
+        return stream.isatty()
+    except (AttributeError, ValueError):
+        return False
+
+
+class Lines:
+    """tqdm's ``update``/``close``/``n``/iteration, written as plain lines."""
+
+    def __init__(self, iterable=None, total=None, initial=0, desc="", unit="it", stream=None, every=EVERY):
+        self.iterable = iterable
+        self.total = total if total is not None else (len(iterable) if hasattr(iterable, "__len__") else None)
+        self.n = initial
+        self.desc = desc or "progress"
+        self.unit = unit
+        self.stream = stream if stream is not None else sys.stderr
+        self.every = every
+        self.start = self.last = time.perf_counter()
+        self.closed = False
+        self._write()
+
+    def _write(self):
+        if self.total:
+            done = f"{self.n}/{self.total} {self.unit}s ({100.0 * self.n / self.total:.0f} %)"
+        else:
+            done = f"{self.n} {self.unit}s"
+        print(f"{self.desc}: {done}, {time.perf_counter() - self.start:.1f} s", file=self.stream, flush=True)
+
+    def update(self, n=1):
+        self.n += n
+        now = time.perf_counter()
+        if now - self.last >= self.every:
+            self.last = now
+            self._write()
+
+    def close(self):
+        if not self.closed:
+            self.closed = True
+            self._write()
+
+    def __iter__(self):
+        try:
+            for item in self.iterable:
+                yield item
+                self.update(1)
+        finally:
+            self.close()
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class _Off:
+    n = 0
+
+    def __init__(self, iterable=None, initial=0):
+        self.iterable, self.n = iterable, initial
+
+    def update(self, n=1):
+        self.n += n
+
+    def close(self):
+        pass
+
+    def __iter__(self):
+        return iter(self.iterable)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        pass
+
+
+def bar(iterable=None, *, total=None, initial=0, desc="", unit="it", disable=False, stream=None, **tqdm_kw):
+    """A tqdm bar on a terminal, plain lines elsewhere, nothing with ``disable``; on stderr."""
+    stream = stream if stream is not None else sys.stderr
+    if disable:
+        return _Off(iterable, initial)
+    if _tty(stream):
+        from tqdm import tqdm
+
+        return tqdm(iterable, total=total, initial=initial, desc=desc, unit=unit, file=stream, **tqdm_kw)
+    return Lines(iterable, total=total, initial=initial, desc=desc, unit=unit, stream=stream)
