@@ -158,4 +158,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("end_to_end", main)  # prints, and writes the figures into docs/performance.md

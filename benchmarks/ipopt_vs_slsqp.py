@@ -116,4 +116,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("ipopt_vs_slsqp", main)  # prints, and writes the figures into docs/performance.md

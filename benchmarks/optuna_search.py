@@ -191,4 +191,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from _record import record
+
+    sys.exit(record("optuna_search", main))  # prints, and writes the figures into docs/performance.md

@@ -124,4 +124,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("route_duty_cycle", main)  # prints, and writes the figures into docs/performance.md

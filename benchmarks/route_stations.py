@@ -102,4 +102,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("route_stations", main)  # prints, and writes the figures into docs/performance.md

@@ -13,7 +13,7 @@
    tyres and with the Magic Formula side by side, on three routes: cold (the first build and solve,
    in a fresh process), the problem built once and solved again, and a new problem of the same
    structure (other numbers) built and solved on the shared nlpsol; wall and CPU time (medians) and
-   their ratios beside the goal (at most 3x, issue 8).
+   their ratios beside the goal (at most 3x).
 
 Measured under whatever load the machine has: the script prints ``os.getloadavg()``.
 """
@@ -149,7 +149,7 @@ def ipopt_routes(model, repeats, cold):
     return {"cold": cold, "again": again, "variant": variant}
 
 
-GOAL = 3.0  # the saturating optimum at most 3x the linear one's wall time (issue 8)
+GOAL = 3.0  # the saturating optimum at most 3x the linear one's wall time
 
 
 def main():
@@ -210,4 +210,6 @@ def throughput_table(args):
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("saturating_tyres", main)  # prints, and writes the figures into docs/performance.md

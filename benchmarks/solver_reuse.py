@@ -20,7 +20,7 @@ by 0.9-1.3: variants, compare rows, other studies of one structure), one shared 
 built per problem. Wall and CPU time (``time.process_time``: what the process itself used, the better
 measure on a loaded machine) side by side, medians.
 
-Goal (issue 13): the reused multistart at least 5x faster than the fresh builds at 50 speeds. The
+Goal: the reused multistart at least 5x faster than the fresh builds at 50 speeds. The
 reused route solves on the nlpsol that the first solve of the structure built (in a run: the core's
 optimum), so its 8 solves build nothing. The three routes run one after the other in each round,
 and each speed-up is the median of the rounds' own ratios (``interleaved``).
@@ -194,4 +194,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("solver_reuse", main)  # prints, and writes the figures into docs/performance.md

@@ -142,4 +142,6 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("steady_vs_ode", main)  # prints, and writes the figures into docs/performance.md

@@ -16,7 +16,7 @@ Every route evaluates the same casadi graph (``optim.sweep.model.design_function
   the project's disk, in four formats, with the bytes per row and the disk's ``dd`` figure
   (``--stored-designs``, default 1e6 designs = 5e6 rows: a sustained write of about the size of
   dd's, not the pool's start-up);
-  goal (issue 13): half the disk's write bandwidth or 1e7 rows/s, whichever is fewer rows/s;
+  goal: half the disk's write bandwidth or 1e7 rows/s, whichever is fewer rows/s;
 - reduced sweep: ``optim.sweep.reduce.run_reduced`` of ``--reduced-points`` design-speed points
   (default 1e9) on the process pool, no rows on disk, in a child process (its memory is its own); goal:
   2e7 points/s on 2 cores, bounded memory; printed beside its share of the compiled evaluator's own
@@ -231,4 +231,6 @@ def dd_write_bandwidth(mb: int = 512) -> float:
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("sweep_throughput", main)  # prints, and writes the figures into docs/performance.md

@@ -1,6 +1,6 @@
 """Axles on their tyres: lateral load transfer and the axle's lateral force.
 
-Load transfer (steady state, rigid body; the contract of issue 8). At lateral
+Load transfer (steady state, rigid body). At lateral
 acceleration a_y, axle i carries::
 
     dFz_i = share_i * M * a_y * h / T_i

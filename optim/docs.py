@@ -41,8 +41,8 @@ class Quote:
     report: Path
     title: str
 
-    def where(self) -> str:
-        return f"{self.doc.relative_to(ROOT)}:{self.line}"
+    def where(self, root: Path = ROOT) -> str:
+        return f"{self.doc.relative_to(root)}:{self.line}"
 
 
 class QuoteError(ValueError):
@@ -54,7 +54,7 @@ def documents(root: Path = ROOT) -> list[Path]:
     return [root / "README.md", *sorted((root / "docs").glob("*.md"))]
 
 
-def quotes(doc: Path) -> list[Quote]:
+def quotes(doc: Path, root: Path = ROOT) -> list[Quote]:
     text = doc.read_text(encoding="utf-8")
     found = []
     for m in QUOTE.finditer(text):
@@ -96,35 +96,42 @@ def value(report_text: str, title: str) -> str:
     return numbers[k - 1]
 
 
-def resolve(q: Quote, cache: dict[Path, str]) -> str:
-    """The quote's link text with its number as the report has it now."""
-    if q.report not in cache:
-        if not q.report.is_file():
-            raise QuoteError(f"no report {q.report.relative_to(ROOT)}")
-        cache[q.report] = q.report.read_text(encoding="utf-8")
+def resolve(q: Quote, cache: dict[Path, str], root: Path = ROOT, results: Path | None = None) -> str:
+    """The quote's link text with its number as the report has it now (in ``results``, when given,
+    instead of the repository's ``results/``)."""
+    path = q.report
+    if results is not None:
+        path = Path(results) / q.report.relative_to(root / "results")
+    if path not in cache:
+        if not path.is_file():
+            raise QuoteError(f"no report {path}")
+        cache[path] = path.read_text(encoding="utf-8")
     numbers = NUMBER.findall(q.text)
     if len(numbers) != 1:
         raise QuoteError(f"the link text {q.text!r} must hold exactly one number")
-    new = value(cache[q.report], q.title)
+    new = value(cache[path], q.title)
     return NUMBER.sub(lambda _m: new, q.text, count=1)
 
 
-def sync(root: Path = ROOT, write: bool = True) -> tuple[list[str], list[str]]:
-    """Rewrite every quote from its report; return (changed, errors), one line each."""
+def sync(root: Path = ROOT, write: bool = True, results: Path | None = None) -> tuple[list[str], list[str]]:
+    """Rewrite every quote from its report; return (changed, errors), one line each.
+
+    ``results``: read the reports from this folder (laid out as ``results/``) instead, e.g. to see
+    what freshly generated reports would change before they are committed."""
     changed, errors, cache = [], [], {}
     for doc in documents(root):
         if not doc.is_file():
             continue
         text = doc.read_text(encoding="utf-8")
         out, pos = [], 0
-        for q in quotes(doc):
+        for q in quotes(doc, root):
             try:
-                new = resolve(q, cache)
+                new = resolve(q, cache, root, results)
             except QuoteError as err:
-                errors.append(f"{q.where()}: [{q.text}] \"{q.title}\": {err}")
+                errors.append(f"{q.where(root)}: [{q.text}] \"{q.title}\": {err}")
                 continue
             if new != q.text:
-                changed.append(f"{q.where()}: {q.text} -> {new} ({q.report.relative_to(root)}, \"{q.title}\")")
+                changed.append(f"{q.where(root)}: {q.text} -> {new} ({q.report.relative_to(root)}, \"{q.title}\")")
                 out += [text[pos:q.start], f"[{new}]" + text[q.start + len(q.text) + 2: q.end]]
                 pos = q.end
         if write and pos:
@@ -137,8 +144,10 @@ def main(argv=None) -> int:
         "Rewrite every number the documents quote from the committed reports (results/*/report.md)."))
     ap.add_argument("--check", action="store_true",
                     help="change nothing; exit 1 if a quote disagrees with its report")
+    ap.add_argument("--results", type=Path, default=None,
+                    help="read the reports from this folder (laid out as results/) instead of results/")
     args = ap.parse_args(argv)
-    changed, errors = sync(write=not args.check)
+    changed, errors = sync(write=not args.check, results=args.results)
     for line in changed:
         print(("differs: " if args.check else "updated: ") + line)
     for line in errors:

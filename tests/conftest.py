@@ -65,7 +65,7 @@ def _shared_run(tmp_path_factory, name, options, **changes) -> Path:
 
     base = tmp_path_factory.getbasetemp()
     if os.environ.get("PYTEST_XDIST_WORKER"):
-        base = base.parent  # shared by this session's workers
+        base = base.parent  # shared by the test run's workers
     tmp = base / f"shared-{Path(name).name}"
     tmp.mkdir(exist_ok=True)
     with open(tmp / ".lock", "w") as lock:

@@ -133,8 +133,8 @@ class TyresSpec(Strict):
 class AbrasionSpec(Strict):
     # An estimate, not a cited value (1 mg/kJ = 1 g/MJ): RIVM's tyre-friction-abrasion-emission model
     # (rivm-syso/tyre-friction-abrasion-emission, vignettes/Estimating_abr_coef_SIML) fits this coefficient
-    # to measured abrasion and also plots Cenek et al. (1997)'s values in g/MJ, but its numbers are only in
-    # the plots and its data sheet, which we could not read; see docs/routes.md.
+    # to measured abrasion and also plots Cenek et al. (1997)'s values in g/MJ, but prints no value to cite;
+    # see docs/routes.md.
     coefficient_mg_per_kJ: Positive = 10.0
     low_mg_per_kJ: Positive = 3.0
     high_mg_per_kJ: Positive = 30.0

@@ -1,4 +1,4 @@
-"""``route:`` block - wear where the vehicle really drives (issue 9).
+"""``route:`` block - wear where the vehicle really drives.
 
 Routes (segments, a CSV of positions, an OpenStreetMap extract; ``optim.routes``)
 are driven by each load case (``optim.routes.loadcases``); every station is a

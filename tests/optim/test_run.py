@@ -1,4 +1,4 @@
-"""What a run writes for a good study (the session's shared run of the main study, tests/conftest.py),
+"""What a run writes for a good study (the shared run of the main study, tests/conftest.py),
 and that bad input to ``python -m optim.run`` exits non-zero and writes nothing."""
 import json
 import os

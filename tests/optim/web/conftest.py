@@ -1,5 +1,5 @@
 """The web tests' own fixture: optuna-dashboard over the main run's journal. The run folders they read
-(``main_run``, ``sweep_run``, ``paper_run``) are the session's shared runs of tests/conftest.py."""
+(``main_run``, ``sweep_run``, ``paper_run``) are the shared runs of tests/conftest.py."""
 import pytest
 
 
