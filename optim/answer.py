@@ -58,12 +58,13 @@ def core_lines(core, report: str) -> list[str]:
              f"{opt.objective:.6g} N m ({_pct(opt.objective, base.objective)}) under {core.maneuver.kind}, "
              f"IPOPT {opt.solver.status}")
     b = opt.beyond_bounds
-    rests = ""
+    crit = opt.evaluation.handling.get("critical_speed")
+    rests = f"it oversteers (critical speed {crit:.3g} m/s); " if crit is not None else ""
     if b is not None and b.success and b.objective < opt.objective * (1 - 1e-9):
-        rests = (f"it sits on a bound of the study file: past it, {_design(b.design)} gives "
+        rests += (f"it sits on a bound of the study file: past it, {_design(b.design)} gives "
                  f"{b.objective_change_percent:+.2f} %; ")
     elif opt.solver.active_bounds:
-        rests = "it sits on a bound of the study file, and nothing better lies past it; "
+        rests += "it sits on a bound of the study file, and nothing better lies past it; "
     return [line1, f"{rests}report: {report}"]
 
 

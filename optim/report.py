@@ -102,6 +102,18 @@ def handling_table(res: SolveResult) -> str:
     return _table(header, rows)
 
 
+def oversteer_note(res: SolveResult) -> str:
+    """A flag when the baseline or the optimum oversteers: above its critical speed no steady state is stable."""
+    cases = [("the baseline", res.baseline)] + ([("the optimum", res.optimum.evaluation)] if res.optimum is not None else [])
+    top = max(res.maneuver.speeds)
+    found = [(who, case.handling["critical_speed"]) for who, case in cases if case.handling.get("critical_speed") is not None]
+    if not found:
+        return ""
+    text = "; ".join(f"{who}'s critical speed is {v:.3g} m/s ({3.6 * v:.0f} km/h)" for who, v in found)
+    return (f"**The vehicle oversteers**: {text}. At or above it the vehicle has no stable steady state, and below it "
+            f"the yaw response grows as it approaches it; the study's top speed is {top:.3g} m/s ({3.6 * top:.0f} km/h).")
+
+
 def wear_table(res: SolveResult) -> str:
     names = res.vehicle.axle_names
     kmh = [v * 3.6 for v in res.maneuver.speeds]
@@ -299,7 +311,7 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
             beyond_bounds_text(res),
             "![objective against the scanned variable](objective_scan.png)",
         ]
-    parts += ["## Handling", handling_table(res)]
+    parts += ["## Handling", handling_table(res), oversteer_note(res)]
     if res.compare is not None:
         parts += ["## How the answer depends on the comparison and the measure", compare_table(res), compare_summary(res)]
     parts += list(extra_sections)

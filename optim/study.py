@@ -10,6 +10,7 @@ import difflib
 import hashlib
 import json
 import math
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -162,6 +163,17 @@ def _model_in(annotation):
     return None
 
 
+_YAML11_FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
+
+
+def _yaml11_hint(value) -> str:
+    """PyYAML (YAML 1.1) reads ``1.1e5`` as a string: it wants a sign in the exponent. Say so."""
+    if isinstance(value, str) and _YAML11_FLOAT.fullmatch(value.strip()):
+        return ("; a number in exponent form arrives as a string when the file is read with PyYAML (YAML 1.1): "
+                "pass the file's path to load_study instead, or write 1.1e+5 or 110000.0")
+    return ""
+
+
 def _pydantic_messages(exc: ValidationError, path: Path, lines: dict) -> list[str]:
     out = []
     for err in exc.errors():
@@ -173,7 +185,7 @@ def _pydantic_messages(exc: ValidationError, path: Path, lines: dict) -> list[st
         elif err["type"] == "missing":
             msg = f"missing required key '{loc[-1]}'"
         elif "input" in err and err["type"].endswith(("_type", "_parsing")):
-            msg = f"{msg} (got {err['input']!r})"
+            msg = f"{msg} (got {err['input']!r})" + _yaml11_hint(err["input"])
         line = _line_of(lines, loc)
         out.append(f"{path}:{line}: {key_path(loc)}: {msg}" if line else f"{path}: {key_path(loc)}: {msg}")
     return sorted(set(out), key=out.index)

@@ -22,7 +22,8 @@ def load_tyre(file: str, study_dir: Path) -> MagicFormula:
         candidates.append(REPO / file)
     path = next((c for c in candidates if c.is_file()), None)
     if path is None:
-        raise ValueError(f"cannot read tyre file '{file}' (no such file)")
+        raise ValueError(f"cannot read tyre file '{file}' (no such file in {study_dir}"
+                         + (" or the shipped tyre files" if len(candidates) > 1 else "") + ")")
     try:
         if path.stat().st_size > MAX_BYTES:
             raise ValueError(f"tyre file '{file}' is larger than {MAX_BYTES} bytes")

@@ -24,7 +24,7 @@ MAX_POINTS = 1_000_000
 
 def read_columns(file: FilePath) -> dict:
     if not file.is_file():
-        raise RouteError("csv.file", f"no such file {file.name}")
+        raise RouteError("csv.file", f"no such file {file.name} in {file.parent} (a relative path is taken from the study file's folder)")
     try:
         table = pacsv.read_csv(file)
     except (pa.ArrowInvalid, OSError) as exc:

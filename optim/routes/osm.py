@@ -75,6 +75,13 @@ def speed_limit_kmh(maxspeed, highway, defaults) -> float:
     return defaults.get(cls, DEFAULT_KMH.get(cls, FALLBACK_KMH))
 
 
+def map_extent(graph) -> str:
+    """The drivable network's extent, as a reader wants it when a point falls outside: lat and lon ranges."""
+    lats = [graph.nodes[n]["y"] for n in graph.nodes]
+    lons = [graph.nodes[n]["x"] for n in graph.nodes]
+    return (f"the map's roads span lat {min(lats):.5f} to {max(lats):.5f}, lon {min(lons):.5f} to {max(lons):.5f}")
+
+
 def _nearest_node(graph, proj, lat, lon, key):
     """The graph's node nearest to (lat, lon), on whichever piece of the drivable network it lies."""
     ids = np.array(list(graph.nodes))
@@ -83,7 +90,8 @@ def _nearest_node(graph, proj, lat, lon, key):
     d = np.hypot(np.asarray(x) - px, np.asarray(y) - py)
     i = int(np.argmin(d))
     if d[i] > MAX_SNAP:
-        raise RouteError(key, f"[{lat}, {lon}] is {d[i]:.0f} m from the nearest drivable road of the map (more than {MAX_SNAP:g} m)")
+        raise RouteError(key, f"[{lat}, {lon}] is {d[i]:.0f} m from the nearest drivable road of the map (more than "
+                              f"{MAX_SNAP:g} m); {map_extent(graph)}")
     return ids[i].item()
 
 
