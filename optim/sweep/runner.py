@@ -193,6 +193,27 @@ def _run_pool(workers, model, store, D, todo, bar, fmt):
             w.result()
 
 
+WORKER_WAIT = 60.0  # s: how long a run waits for the cluster's first worker
+
+# Runs on each worker with nothing but the standard library, so that a worker without the engine can
+# answer too (a function of optim would fail to unpickle there, with an error that names nothing).
+_HAS_ENGINE = "__import__('importlib.util').util.find_spec('optim') is not None"
+
+
+def _check_workers(client, address) -> None:
+    """One line naming what is wrong: no worker joined, or a worker cannot import the engine."""
+    try:
+        client.wait_for_workers(1, timeout=WORKER_WAIT)
+    except TimeoutError:
+        raise ValueError(f"no Dask worker joined the scheduler at {address} within {WORKER_WAIT:g} s "
+                         f"(start one: dask worker {address})") from None
+    has = client.run(eval, _HAS_ENGINE)
+    missing = sorted(w for w, ok in has.items() if not ok)
+    if missing:
+        raise ValueError(f"Dask worker(s) {', '.join(missing)} cannot import optim: install the package on every "
+                         "worker (pip install -c constraints.txt -e '.[dask]' in the repository), then restart them")
+
+
 def _run_dask(address, model, store, D, todo, bar, fmt):
     try:
         from distributed import Client, as_completed
@@ -203,6 +224,7 @@ def _run_dask(address, model, store, D, todo, bar, fmt):
     except (OSError, TimeoutError) as exc:
         raise ValueError(f"cannot reach the Dask scheduler at {address}: {exc}") from None
     with client:
+        _check_workers(client, address)
         remote_model = client.scatter(model, broadcast=True)
         futures = {}
         for k in todo:

@@ -1,7 +1,18 @@
-"""The same chunks on a Dask LocalCluster (2 worker processes) and on the local process pool
-give exactly the rows of an in-process run."""
+"""The same chunks on a Dask LocalCluster (2 worker processes), on a scheduler and workers started
+as docs/sweep.md says, and on the local process pool give exactly the rows of an in-process run."""
+import json
+import os
+import shlex
+import signal
+import socket
+import subprocess
+import sys
+from pathlib import Path
+
 import pyarrow as pa
+import pyarrow.parquet as pq
 import pytest
+import yaml
 
 from optim.pipeline import load_study
 from optim.schema import SweepSpec
@@ -17,6 +28,7 @@ design:
     - {name: Ld, bounds: [1.5, 2.5]}
     - {name: Lt, bounds: [1.1, 2.0]}
 """
+ROOT = Path(__file__).resolve().parents[3]
 SPEC = SweepSpec(method="lhs", points=3000, seed=7, chunk_size=500, radii=[80.0, 120.0])
 
 
@@ -39,3 +51,87 @@ def test_dask_and_process_pool_equal_in_process(tmp_path):
     assert ref.num_rows == 3000 * 2 * 3
     assert table(pool).equals(ref)
     assert table(dask).equals(ref)
+
+
+def _recipe() -> list[str]:
+    """The shell commands of docs/sweep.md's "On a Dask cluster", as a user would type them."""
+    text = (ROOT / "docs" / "sweep.md").read_text(encoding="utf-8")
+    block = text[text.index("## On a Dask cluster"):]
+    block = block[block.index("```sh\n") + 6: block.index("```", block.index("```sh\n") + 6)]
+    return [line for line in block.splitlines() if line and not line.startswith("#")]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_path):
+    pytest.importorskip("distributed")
+    install, scheduler, worker, run = _recipe()
+    assert install.startswith("pip install") and "'.[dask]'" in install  # the workers need the package
+    assert scheduler.startswith("dask scheduler") and worker.startswith("dask worker") and "--scheduler" in run
+    dask = Path(sys.executable).with_name("dask")
+    if not dask.is_file():
+        pytest.skip("the dask command is not installed beside this Python")
+    port = _free_port()
+    address = f"tcp://127.0.0.1:{port}"
+    study = tmp_path / "sweep.yaml"
+    spec = yaml.safe_load((ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml").read_text())
+    spec["sweep"].update(points=4000, chunk_size=1000)
+    spec.pop("sensitivity", None)
+    study.write_text(yaml.safe_dump(spec))
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    procs = []
+    try:
+        argv = shlex.split(scheduler.replace("--port 8786", f"--port {port}")) + ["--dashboard-address", ":0"]
+        procs.append(subprocess.Popen([str(dask), *argv[1:]], cwd=tmp_path, env=env,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+        argv = shlex.split(worker.replace("tcp://A:8786", address)) + ["--no-dashboard"]
+        procs.append(subprocess.Popen([str(dask), *argv[1:]], cwd=tmp_path, env=env,
+                                      stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
+        cmd = shlex.split(run.replace("tcp://A:8786", address).replace("studies/heavy_passenger_vehicle_sweep.yaml", str(study)))
+        assert cmd[:3] == ["python", "-m", "optim.run"]
+        done = subprocess.run([sys.executable, *cmd[1:], "--out", "dask", "--no-figures"], cwd=tmp_path, env=env,
+                              capture_output=True, text=True, timeout=600)
+        assert done.returncode == 0, done.stderr[-3000:]
+    finally:
+        for p in procs:
+            os.killpg(p.pid, signal.SIGTERM)
+        for p in procs:
+            p.wait(timeout=60)
+    local = subprocess.run([sys.executable, "-m", "optim.run", str(study), "--out", "local", "--no-figures", "--workers", "0"],
+                           cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert local.returncode == 0, local.stderr[-3000:]
+    res = json.loads((tmp_path / "dask" / "results.json").read_text())
+    assert res["sweep"]["executor"] == "dask"
+
+    def rows(folder):
+        t = pq.ParquetDataset(tmp_path / folder / "sweep" / "chunks").read()
+        return t.sort_by([("design_index", "ascending"), ("speed", "ascending")])
+
+    assert rows("dask").equals(rows("local")) and rows("local").num_rows == 4000 * 5
+
+
+class _Client:
+    def __init__(self, joined=True, has=None):
+        self.joined, self.has = joined, has or {}
+
+    def wait_for_workers(self, n, timeout):
+        if not self.joined:
+            raise TimeoutError
+
+    def run(self, fn, arg):
+        assert fn is eval and eval(arg) is True  # noqa: S307 - the probe is a constant of the engine
+        return self.has
+
+
+def test_a_worker_without_the_engine_or_no_worker_is_one_line():
+    from optim.sweep import runner
+
+    with pytest.raises(ValueError, match=r"^Dask worker\(s\) tcp://b:1 cannot import optim: install the package on every worker"):
+        runner._check_workers(_Client(has={"tcp://a:1": True, "tcp://b:1": False}), "tcp://s:8786")
+    with pytest.raises(ValueError, match=r"no Dask worker joined the scheduler at tcp://s:8786 .*dask worker tcp://s:8786"):
+        runner._check_workers(_Client(joined=False), "tcp://s:8786")
+    runner._check_workers(_Client(has={"tcp://a:1": True}), "tcp://s:8786")
