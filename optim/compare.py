@@ -3,7 +3,8 @@
 ``python -m optim.compare results`` compares every run below ``results/`` into ``results/index.html``.
 
 For each run (its results.json): the objective, the optimum design, each axle's wear change and the
-handling changes, the solver status, a link to its report; the paper verdicts of runs that judge a
+handling changes, the solver status, a link to its report; the duty cycle's answer of route studies;
+the paper verdicts of runs that judge a
 finding, linking to the verdict's section of each run's report.html; and the differences between the
 runs' resolved studies (study_resolved.json), key by key. Default output: ``index.html`` in the runs'
 common parent folder. Works offline (plotly.js embedded).
@@ -217,6 +218,31 @@ def study_diff(runs, labels) -> str:
             + '<div class="scroll">' + page.table(["key"] + [_e(lab) for lab in labels], rows) + "</div>")
 
 
+def route_table(runs, labels) -> str:
+    """The duty cycle's answer of each route study (results.json ``route_duty_cycle``): its optimum,
+    the objective's change, the first tyres to replace, and what the core maneuver's optimum costs there."""
+    rows = []
+    for run, lab in zip(runs, labels):
+        duty = run.results.get("route_duty_cycle")
+        if not duty or "duty_optimum" not in duty.get("designs", {}):
+            continue
+        d, f, life = duty["designs"], duty["objective"], duty["duty_cycle_life"]
+
+        def first(name):
+            x = life.get(name) or {}
+            return f"{_e(x['first_worn_axle'])} after {x['first_worn_km']:,.0f} km" if x.get("first_worn_km") else "-"
+
+        circle = (f"{100 * (f['circle_optimum'] / f['duty_optimum'] - 1):+.2f} %" if "circle_optimum" in f and f["duty_optimum"]
+                  else "-")
+        rows.append([_e(lab), ", ".join(_e(r["name"]) for r in duty["routes"]), f"<code>{_e(duty['measure'])}</code>",
+                     "<br>".join(f"{_e(k)} = <b>{_f(v)}</b>" for k, v in d["duty_optimum"].items()),
+                     _f(f["baseline"]), _f(f["duty_optimum"]), _pct(f["duty_optimum"], f["baseline"]),
+                     first("baseline"), first("duty_optimum"), first("tread_life_optimum"), circle])
+    return page.table(["run", "routes", "measure", "duty-cycle optimum", "baseline [J/m]", "optimum [J/m]", "change",
+                       "first tyres, baseline", "first tyres, optimum", "first tyres, longest-life design",
+                       "core optimum over the duty cycle"], rows) if rows else ""
+
+
 def verdict_table(runs, out_dir) -> str:
     rows = []
     for run in runs:
@@ -251,6 +277,11 @@ def build_index(folders, out: Path) -> str:
     section("wear", "Wear per axle", wear_table(runs, labels)
             + (f'<div class="figure" data-figure="wear_change">{page.figure_html(fig, "fig-wear_change-0")}</div>' if fig else ""))
     section("handling", "Handling", handling_table(runs, labels))
+    routes = route_table(runs, labels)
+    if routes:
+        section("routes", "Duty cycles on real routes",
+                "<p>Each route study's answer: the design that wears least over its duty cycle, and its first tyres "
+                "to replace (tread life at the central abrasion coefficient).</p>" + _wide(routes))
     verdicts = verdict_table(runs, out_dir)
     if verdicts:
         section("paper-verdicts", "Paper verdicts", "<p>Each finding links to its verdict's section.</p>" + verdicts)

@@ -110,7 +110,10 @@ def scan(problem, x_opt, index, points=SCAN_POINTS) -> Scan:
     X[:, index] = grid
     f = problem.objective_function().map(points)
     values = np.array(f(X.T)).ravel()
-    return Scan(variable=var.label, unit=KINDS[var.kind].UNIT, grid=grid.tolist(), objective=values.tolist())
+    _, g, margin = (np.array(v, float) for v in problem.check_function().map(points)(X.T))
+    feasible = np.asarray(problem.feasible(g, margin), bool).ravel()
+    return Scan(variable=var.label, unit=KINDS[var.kind].UNIT, grid=grid.tolist(), objective=values.tolist(),
+                feasible=feasible.tolist())
 
 
 def scan_index(problem) -> int:

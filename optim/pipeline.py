@@ -152,13 +152,15 @@ def _write(study: Study, out: Path, options: RunOptions) -> RunResult:
         # the core's figures are asked for early, so they are drawn while the later stages compute
         core, stages = compute(study, out, options, on_core=report.figures, started=started)
         results = core.to_dict()
-        sections, headlines = [], []
+        sections, headlines, leads = [], [], []
         for key, result in stages.items():
+            if result.lead:
+                leads.append(result.lead)
             results.update({k: plain(v) for k, v in result.sections.items()})
             results[key] = result.section()
             (headlines if result.headline else sections).append(result.markdown)
         figures = {**report.figures(core), **{k: v for r in stages.values() for k, v in r.figures.items()}}
-        text = report.build_report(core, sections, headlines)
+        text = report.build_report(core, sections, headlines, leads)
         results["provenance"] = provenance(study)
         if not renderer.enabled:
             text = without_images(text, {name: SKIPPED for name in figures})

@@ -84,16 +84,39 @@ def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str, weights=None
     return to_png(fig)
 
 
+def shade_infeasible(ax, x, feasible, label="outside the study's constraints") -> None:
+    """Grey bands over the runs of grid points that break a constraint (or have no steady state)."""
+    x, bad = np.asarray(x, float), ~np.asarray(feasible, bool)
+    if not bad.any():
+        return
+    step = (x[-1] - x[0]) / max(len(x) - 1, 1) / 2
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], bad.astype(int), [0]])))
+    for k, (a, b) in enumerate(zip(edges[::2], edges[1::2] - 1)):
+        ax.axvspan(x[a] - step, x[b] + step, color="0.85", zorder=0, label=label if k == 0 else None)
+
+
+def _with_unit(value: float, shown: str) -> str:
+    return f"{value:.4g}" if shown in ("-", "") else f"{value:.4g} {shown}"
+
+
 @figure
-def objective_scan(label, unit, grid, values, marks: dict, title: str) -> bytes:
-    """Objective [N m] along one design variable, with marked designs (label -> (x, f))."""
+def objective_scan(label, unit, grid, values, marks: dict, title: str, feasible=None, ylabel="objective [N m]") -> bytes:
+    """Objective [N m] along one design variable, with marked designs (label -> (x, f)); grid points outside
+    the study's constraints shaded and drawn dashed, so a constrained optimum above the curve's minimum is
+    explained by the band it avoids."""
     shown, factor = display_unit(unit)
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    ax.plot(np.asarray(grid, float) * factor, values, "-", color=COLOURS[0], label="objective (others at optimum)")
-    for k, (name, (x, f)) in enumerate(marks.items()):
-        ax.plot([x * factor], [f], "o*sD"[k % 4], ms=9, color=COLOURS[(k + 1) % len(COLOURS)], label=f"{name}: {x * factor:.4g} {shown}")
+    x, v = np.asarray(grid, float) * factor, np.asarray(values, float)
+    ok = np.ones(len(x), bool) if feasible is None else np.asarray(feasible, bool)
+    ax.plot(x, np.where(ok, v, np.nan), "-", color=COLOURS[0], label="objective, the others at the optimum")
+    if not ok.all():
+        ax.plot(x, np.where(ok, np.nan, v), "--", color=COLOURS[0], alpha=0.5, lw=1)
+        shade_infeasible(ax, x, ok)
+    for k, (name, (xm, f)) in enumerate(marks.items()):
+        ax.plot([xm * factor], [f], "o*sD"[k % 4], ms=9, color=COLOURS[(k + 1) % len(COLOURS)],
+                label=f"{name}: {_with_unit(xm * factor, shown)}")
     ax.set_xlabel(f"{label} [{shown}]")
-    ax.set_ylabel("objective [N m]")
+    ax.set_ylabel(ylabel)
     ax.set_title(title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)

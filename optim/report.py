@@ -56,11 +56,12 @@ def figures(res: SolveResult) -> dict[str, bytes]:
         s, opt = res.scan, res.optimum
         marks = {
             "baseline": (opt.design_baseline[s.variable], res.baseline.objective),
-            "IPOPT optimum": (opt.design[s.variable], opt.objective),
+            "IPOPT optimum (within the constraints)": (opt.design[s.variable], opt.objective),
         }
         figs["objective_scan.png"] = plots.objective_scan(
             s.variable, s.unit, s.grid, s.objective, marks,
-            f"{res.study}: {res.objective_spec['measure']} wear against {s.variable}")
+            f"{res.study}: {res.objective_spec['measure']} wear against {s.variable}", feasible=s.feasible,
+            ylabel=f"{'worst-axle' if res.objective_spec['measure'] == 'max_axle' else 'total'} wear [N m]")
     return figs
 
 
@@ -271,7 +272,7 @@ def summary(res: SolveResult) -> str:
             f"{_pct(opt.objective, res.baseline.objective)}.{status}")
 
 
-def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> str:
+def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead_sections=()) -> str:
     m = res.maneuver
     kind = m.kind
     param = MANEUVER_KINDS[kind].describe(m.value)
@@ -280,7 +281,8 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=()) -> s
     parts = [
         f"# Study `{res.study}`",
         res.description or "",
-        summary(res),
+        *lead_sections,
+        summary(res) if not lead_sections or res.optimum is None else "On the core maneuver: " + summary(res),
         *headline_sections,
         "## Vehicle",
         f"Mass {veh.mass:g} kg, yaw inertia {veh.yaw_inertia:g} kg m^2, "

@@ -171,6 +171,8 @@ class Scan(Section):
     unit: str
     grid: list
     objective: list
+    feasible: list | None = None  # per grid point: a steady state at every speed and every constraint met
+    OPTIONAL = ("feasible",)
 
 
 @dataclass(frozen=True)
@@ -219,6 +221,7 @@ class StageResult:
     key: str  # its section name in results.json
     data: object  # the section: a typed result (``to_dict()`` is what results.json holds) or, untyped, a dict
     markdown: str = ""  # a report section (starts with "## ")
+    lead: str = ""  # the study's answer when a stage holds it (a route study's duty cycle): shown first
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
     headline: bool = False  # the study's point (e.g. a verdict): shown right after the summary
     optimum: Optimum | None = None  # a better optimum than the core's (the search): the pipeline adopts it

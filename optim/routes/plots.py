@@ -83,22 +83,33 @@ def tread_life(entries, title) -> bytes:
 
 
 @figure
-def duty_scan(scan, circle_scan, title) -> bytes:
-    """The duty-cycle objective and the circle's along the one design variable, each relative to its own minimum."""
+def duty_scan(scan, circle_scan, title, unit="-", duty_opt=None, circle_opt=None) -> bytes:
+    """The duty-cycle objective and the circle's along the one design variable, each relative to its
+    reported optimum (``duty_opt``, ``circle_opt``: (x, objective) of IPOPT's constrained optima, starred);
+    grid points outside the study's constraints are shaded and drawn dashed, so a curve may dip below 1
+    only where no design is allowed."""
+    from optim.plots import shade_infeasible
+
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    grid, values = np.asarray(scan["grid"]), np.asarray(scan["objective"])
-    ax.plot(grid, values / values.min(), color=COLOURS[0], label="duty cycle (routes x load cases)")
-    infeasible = ~np.asarray(scan.get("feasible", [True] * len(grid)))
-    if infeasible.any():
-        ax.plot(grid[infeasible], values[infeasible] / values.min(), "x", color="0.5", ms=3, label="outside the study's constraints")
-    ax.axvline(scan["grid_best"], color=COLOURS[0], ls=":", lw=1)
+    curves = [(scan, duty_opt, COLOURS[0], "duty cycle (routes x load cases)")]
     if circle_scan and circle_scan.get("variable") == scan["variable"]:
-        cg, cv = np.asarray(circle_scan["grid"]), np.asarray(circle_scan["objective"])
-        ax.plot(cg, cv / cv.min(), color=COLOURS[1], label="200 m circle (the core study)")
-        ax.axvline(cg[int(np.argmin(cv))], color=COLOURS[1], ls=":", lw=1)
-    ax.set_xlabel(f"{scan['variable']} [-]")
-    ax.set_ylabel("objective / its minimum [-]")
-    ax.set_title(title + "\n(dotted: each one's optimum)", fontsize=10)
+        curves.append((circle_scan, circle_opt, COLOURS[1], "circle (the core maneuver)"))
+    shaded = False
+    for s, opt, colour, label in curves:
+        grid, values = np.asarray(s["grid"], float), np.asarray(s["objective"], float)
+        ok = np.asarray(s.get("feasible") or [True] * len(grid), bool)
+        ref = opt[1] if opt is not None else (values[ok].min() if ok.any() else values.min())
+        ax.plot(grid, np.where(ok, values / ref, np.nan), color=colour, label=label)
+        if not ok.all():
+            ax.plot(grid, np.where(ok, np.nan, values / ref), "--", color=colour, alpha=0.5, lw=1)
+            if not shaded:
+                shade_infeasible(ax, grid, ok)
+                shaded = True
+        if opt is not None:
+            ax.plot([opt[0]], [1.0], "*", ms=11, color=colour, label=f"its optimum (IPOPT, within the constraints): {opt[0]:.4g}")
+    ax.set_xlabel(f"{scan['variable']} [{unit}]")
+    ax.set_ylabel("objective / its optimum's [-]")
+    ax.set_title(title, fontsize=10)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
     return to_png(fig)

@@ -261,11 +261,18 @@ def run(study, core, ctx) -> StageResult:
     figures.update(_figures(prob, designs[main], routes, cases, block, study, evaluated[main], main))
     if "scan" in summary:
         from optim.routes import plots
+        from optim.variables import KINDS as VARIABLE_KINDS
 
         circle_scan = None if _core_is_route(study) or core.scan is None else core.scan.to_dict()  # under kind route the core's scan is this one
-        figures["route_duty_cycle_scan.png"] = plots.duty_scan(summary["scan"], circle_scan, f"{study.name}: duty cycle"
-                                                               + ("" if circle_scan is None else " against the circle"))
+        label = study.variables[0].label
+        duty_opt = (float(designs["duty_optimum"][0]), summary["objective"]["duty_optimum"]) if "duty_optimum" in designs else None
+        circle_opt = ((core.optimum.design[label], core.optimum.objective)
+                      if circle_scan is not None and core.optimum is not None and label in core.optimum.design else None)
+        figures["route_duty_cycle_scan.png"] = plots.duty_scan(
+            summary["scan"], circle_scan, f"{study.name}: duty cycle" + ("" if circle_scan is None else " against the circle"),
+            unit=VARIABLE_KINDS[study.variables[0].kind].UNIT, duty_opt=duty_opt, circle_opt=circle_opt)
     return StageResult(KEY, data=[RouteEntry.from_dict(e) for e in entries], markdown=markdown(entries, summary, study),
+                       lead=lead(summary, study),
                        figures=figures, sections={"route_duty_cycle": RouteDutyCycle.from_dict(summary)})
 
 
@@ -530,6 +537,35 @@ def _global_check_note(g) -> str:
             f"from its best trial): best trial {g['best_trial']['objective']:.5g}, polished {g['polish']['objective']:.5g} "
             f"({g['polish']['status']}) against IPOPT's {g['ipopt_objective']:.5g} J/m; relative gap "
             f"{100 * g['relative_gap']:.2g} %, designs {g['design_distance']:.3g} apart: the global search {verdict}.")
+
+
+def lead(summary, study) -> str:
+    """The duty cycle's answer, first in the report: the question of a route study is the duty cycle."""
+    d, f = summary["designs"], summary["objective"]
+    if "duty_optimum" not in d:
+        return ""
+    life = summary["duty_cycle_life"]
+    what = "worst-axle" if summary["measure"] == "max_axle" else "total"
+    design = "; ".join(f"**{k} = {v:.4f}** (original {d['baseline'][k]:.4f})" for k, v in d["duty_optimum"].items())
+    pct = 100.0 * (f["duty_optimum"] / f["baseline"] - 1.0) if f["baseline"] else float("nan")
+
+    def first(name):
+        x = life[name]
+        return f"{x['first_worn_axle']}'s, after {x['first_worn_km']:,.0f} km" if x.get("first_worn_km") else "none"
+
+    text = (f"**Over the duty cycle** ({', '.join(r['name'] for r in summary['routes'])}; load cases "
+            f"{', '.join(c['name'] for c in summary['load_cases'])}) the least {what} wear is at {design}: "
+            f"{f['baseline']:.5g} -> {f['duty_optimum']:.5g} J/m ({pct:+.2f} %). Its first tyres to replace are "
+            f"{first('duty_optimum')} (at the baseline: {first('baseline')})")
+    if "tread_life_optimum" in d and life["tread_life_optimum"].get("first_worn_km"):
+        text += ("; the design that keeps the first tyres longest, "
+                 + ", ".join(f"{k} = {v:.4f}" for k, v in d["tread_life_optimum"].items())
+                 + f", replaces them after {life['tread_life_optimum']['first_worn_km']:,.0f} km")
+    text += "."
+    if "circle_optimum" in d:
+        text += (f" The optimum below is the core maneuver's (the circle's), not the duty cycle's: over the duty cycle "
+                 f"it wears {100 * (f['circle_optimum'] / f['duty_optimum'] - 1):.2f} % more.")
+    return text
 
 
 def markdown(entries, summary, study) -> str:

@@ -60,11 +60,17 @@ def wear_vs_speed(res, folder=None):
 def objective_scan(res, folder=None):
     s, opt = res["scan"], res["optimum"]
     var, unit = s["variable"], s["unit"]
-    fig = go.Figure(go.Scatter(x=s["grid"], y=s["objective"], mode="lines", name="objective scan",
-                               line=dict(color=COLOURS[0]),
+    ok = s.get("feasible") or [True] * len(s["grid"])
+    fig = go.Figure(go.Scatter(x=s["grid"], y=[f if g else None for f, g in zip(s["objective"], ok)], mode="lines",
+                               name="objective scan", line=dict(color=COLOURS[0]),
                                hovertemplate=f"{var} = %{{x:.6g}} [{unit}]<br>objective %{{y:.6g}} N m<extra></extra>"))
+    if not all(ok):  # outside the study's constraints: dashed, so the constrained optimum's place is explained
+        fig.add_trace(go.Scatter(x=s["grid"], y=[None if g else f for f, g in zip(s["objective"], ok)], mode="lines",
+                                 name="outside the study's constraints", line=dict(color="grey", dash="dash"),
+                                 hovertemplate=f"{var} = %{{x:.6g}} [{unit}]<br>objective %{{y:.6g}} N m, "
+                                               "breaks a constraint<extra></extra>"))
     marks = {"baseline": (opt["design_baseline"][var], res["baseline"]["objective"]),
-             "IPOPT optimum": (opt["design"][var], opt["objective"])}
+             "IPOPT optimum (within the constraints)": (opt["design"][var], opt["objective"])}
     marks.update({k: tuple(v) for k, v in (res.get("scan_marks") or {}).items()})
     for k, (name, (x, f)) in enumerate(marks.items()):
         fig.add_trace(go.Scatter(x=[x], y=[f], mode="markers", name=name,
