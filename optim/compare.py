@@ -100,7 +100,8 @@ def design_table(runs, labels) -> str:
             opt = run.results.get("optimum") or {}
             if k in opt.get("design", {}):
                 x, x0 = opt["design"][k], opt["design_baseline"][k]
-                row.append(f"{_f(x0, 6)} &rarr; <b>{_f(x, 6)}</b> ({_pct(x, x0)})")
+                change = _pct(x, x0) if x0 and x * x0 > 0 else f"{x - x0:+.4g}"  # a per cent means nothing across zero
+                row.append(f"{_f(x0, 6)} &rarr; <b>{_f(x, 6)}</b> ({change})")
             else:
                 row.append("-")
         rows.append(row)

@@ -1,0 +1,74 @@
+"""Progress goes to stderr: a tqdm bar on a terminal, plain lines (no carriage returns) in a log,
+the search's trials included; nothing when disabled.
+
+Reference: the written text itself, and a search run's stderr captured by a pipe.
+"""
+from __future__ import annotations
+
+import io
+import subprocess
+import sys
+from pathlib import Path
+
+from optim.progress import Lines, bar
+
+
+class Tty(io.StringIO):
+    def isatty(self):
+        return True
+
+
+def test_plain_lines_off_a_terminal():
+    out = io.StringIO()
+    b = bar(total=200, desc="optuna trials", unit="trial", stream=out, leave=False)
+    assert isinstance(b, Lines)
+    for _ in range(200):
+        b.update(1)
+    b.close()
+    text = out.getvalue()
+    assert "\r" not in text
+    lines = text.splitlines()
+    assert lines[0].startswith("optuna trials: 0/200 trials (0 %), ") and lines[-1].startswith("optuna trials: 200/200 trials (100 %), ")
+
+
+def test_iterating_a_range_and_a_line_every_interval():
+    out = io.StringIO()
+    seen = list(Lines(range(5), desc="pareto trials", unit="trial", stream=out, every=0.0))
+    assert seen == [0, 1, 2, 3, 4]
+    assert out.getvalue().splitlines()[-1].startswith("pareto trials: 5/5 trials (100 %)")
+    assert len(out.getvalue().splitlines()) == 7  # the start, one per item (every=0), the end
+
+
+def test_a_bar_on_a_terminal_and_nothing_when_disabled():
+    from tqdm import tqdm
+
+    tty = Tty()
+    b = bar(total=3, desc="sweep", unit="row", stream=tty)
+    assert isinstance(b, tqdm)
+    b.update(3)
+    b.close()
+    assert "sweep" in tty.getvalue()
+    quiet = io.StringIO()
+    off = bar(range(3), desc="x", disable=True, stream=quiet)
+    assert list(off) == [0, 1, 2] and quiet.getvalue() == ""
+
+
+def test_a_search_in_a_log_reports_its_trials(tmp_path):
+    study = tmp_path / "s.yaml"
+    study.write_text("""
+study: logged
+vehicle: {preset: heavy_passenger_vehicle}
+maneuver: {kind: fixed_path, radius: 150.0, speeds_kmh: [30, 60, 90]}
+design:
+  variables: [{name: steer, axle: front2, bounds: [0.3, 1.0]}]
+objective: {measure: max_axle}
+search: {trials: 20, multistart: 0, polish: 0}
+pareto: {handling: understeer_gradient_change, trials: 30}
+""")
+    proc = subprocess.run([sys.executable, "-m", "optim.run", str(study), "--out", str(tmp_path / "out"), "--no-figures"],
+                          capture_output=True, text=True, timeout=300, cwd=Path(__file__).resolve().parents[2])
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert "\r" not in proc.stderr
+    err = proc.stderr.splitlines()
+    assert any(line.startswith("optuna trials: 20/20 trials (100 %)") for line in err), proc.stderr
+    assert any(line.startswith("pareto trials: 30/30 trials (100 %)") for line in err), proc.stderr
