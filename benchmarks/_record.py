@@ -56,6 +56,8 @@ class _Tee(io.TextIOBase):
 
 def block(name: str, command: str, started: str, load0: str, load1: str, text: str) -> str:
     body = re.sub(r"^(#{1,3}) ", r"#### ", text.strip(), flags=re.M)  # the script's headings sit below the page's
+    if "|---" not in body:  # a script that prints aligned text, not Markdown tables: kept as it prints
+        body = f"```text\n{text.strip()}\n```"
     return (f"<!-- benchmark: {name} -->\n"
             f"Measured {started} by `{command}` on {machine()}; load average {load0} at the start, {load1} at the end.\n\n"
             f"{body}\n<!-- /benchmark: {name} -->")

@@ -110,6 +110,9 @@ def test_the_recorder_replaces_its_block_with_date_machine_load_and_tables(tmp_p
     assert "#### Demo" in text and "| x | 1.5 s |" in text
     assert "| x | 1.5 s |" in capsys.readouterr().out  # printed as well
 
+    rec.record("plain", lambda: print("solver  wall [s]\nIPOPT   0.03"), page)  # aligned text stays as printed
+    assert "### `benchmarks/plain.py`" in page.read_text() and "```text\nsolver  wall [s]\nIPOPT   0.03\n```" in page.read_text()
+
     monkeypatch.setattr("sys.argv", ["demo.py", "--no-record"])
     before = page.read_text()
     rec.record("demo", main, page)
