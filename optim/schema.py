@@ -4,7 +4,7 @@ Units in keys say so: ``speeds_kmh``, ``steer_deg``; everything else is SI.
 Validation into typed objects happens once, in ``optim.study``.
 
 Every number is finite, not subnormal, and within the physical range of ``RANGES`` (documented in
-the README, "Limits of a study file"); every count has a maximum (``MAX``) so no input can ask
+docs/study-file.md, "Limits of a study file"); every count has a maximum (``MAX``) so no input can ask
 for unbounded time or memory; names are safe slugs.
 """
 from __future__ import annotations
