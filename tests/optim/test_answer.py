@@ -8,10 +8,13 @@ section written by hand.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
 from types import SimpleNamespace
+
+import pytest
 
 from optim.answer import route_lines
 
@@ -29,6 +32,33 @@ design:
   constraints: [{metric: understeer_gradient, min: 0.0}]
 objective: {measure: max_axle}
 """
+
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def readme_van() -> tuple[str, list[str]]:
+    """The README's "Your own vehicle" study and the answer it shows."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Your own vehicle"):]
+    study = re.search(r"```yaml\n(.*?)```", section, re.S).group(1)
+    shown = re.search(r"```text\n(.*?)```", section, re.S).group(1).strip().splitlines()
+    return study, shown
+
+
+def test_the_readme_shows_what_its_own_vehicle_study_prints(tmp_path):
+    study, shown = readme_van()
+    assert len(study.strip().splitlines()) <= 16  # a study of about 15 lines
+    (tmp_path / "my_van.yaml").write_text(study)
+    proc = subprocess.run([sys.executable, "-m", "optim.run", "my_van.yaml", "--no-figures"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    got = proc.stdout.strip().splitlines()
+    assert got[1] == shown[1] == "report: results/my_van/report.md"
+    nums = re.compile(r"[-+]?\d+\.?\d*")
+    assert nums.sub("#", got[0]) == nums.sub("#", shown[0]), f"the README's example answer changed: {got[0]}"
+    for a, b in zip(map(float, nums.findall(got[0])), map(float, nums.findall(shown[0]))):
+        assert a == pytest.approx(b, rel=5e-3, abs=1e-3), f"update the README's example answer to: {got[0]}"
 
 
 def test_the_run_prints_its_answer_in_two_lines(tmp_path):
