@@ -7,10 +7,17 @@ the engine uses (``total``, ``initial``, ``desc``, ``unit``, ``disable``, ``unit
 """
 from __future__ import annotations
 
+import re
 import sys
 import time
 
 EVERY = 10.0  # s between plain lines
+LINE = re.compile(r"[^:\n]+: \d+(/\d+)? \S+( \(\d+ %\))?, \d+\.\d s")  # what Lines writes
+
+
+def is_progress(line: str) -> bool:
+    """Whether a line of stderr is a progress line (so that a reader, or a test, can set them aside)."""
+    return LINE.fullmatch(line) is not None
 
 
 def _tty(stream) -> bool:

@@ -10,7 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from optim.progress import Lines, bar
+from optim.progress import Lines, bar, is_progress
 
 
 class Tty(io.StringIO):
@@ -28,6 +28,7 @@ def test_plain_lines_off_a_terminal():
     text = out.getvalue()
     assert "\r" not in text
     lines = text.splitlines()
+    assert all(is_progress(line) for line in lines) and not is_progress("error: sweep: no such file")
     assert lines[0].startswith("optuna trials: 0/200 trials (0 %), ") and lines[-1].startswith("optuna trials: 200/200 trials (100 %), ")
 
 

@@ -17,6 +17,7 @@ import pytest
 from optim import rundir
 from optim.errors import StudyError
 from optim.pipeline import load_study
+from optim.progress import is_progress
 from optim.run import main, run
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -297,7 +298,7 @@ def test_full_disk_while_the_search_writes_its_journal(tmp_path):
     proc = subprocess.run([sys.executable, "-m", "optim.run", str(path), "--out", str(tmp_path / "out"), "--no-figures", "--seed", "1"],
                           cwd=ROOT, env=env, capture_output=True, text=True, timeout=600, preexec_fn=_limit_file_size(60_000))
     assert proc.returncode == 1
-    assert proc.stderr.strip().splitlines() == [
+    assert [line for line in proc.stderr.strip().splitlines() if not is_progress(line)] == [
         "error: no space left on device while writing the search's optuna journal (search/optuna.journal) "
         "(nothing published; the previous complete run is as it was)"]
     assert not (tmp_path / "out" / "results.json").exists()
