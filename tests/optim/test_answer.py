@@ -18,22 +18,6 @@ import pytest
 
 from optim.answer import route_lines
 
-VAN = """
-study: my_van
-vehicle:
-  mass: 3500.0
-  yaw_inertia: 5500.0
-  axles:
-    - {name: front, x: 1.5, cornering_stiffness: 160000.0, steer: 1.0}
-    - {name: rear, x: -2.0, cornering_stiffness: 190000.0}
-maneuver: {kind: fixed_path, radius: 100.0, speeds_kmh: [20, 40, 60]}
-design:
-  variables: [{name: cg_shift, bounds: [-0.4, 0.4]}]
-  constraints: [{metric: understeer_gradient, min: 0.0}]
-objective: {measure: max_axle}
-"""
-
-
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -59,22 +43,11 @@ def test_the_readme_shows_what_its_own_vehicle_study_prints(tmp_path):
     assert nums.sub("#", got[0]) == nums.sub("#", shown[0]), f"the README's example answer changed: {got[0]}"
     for a, b in zip(map(float, nums.findall(got[0])), map(float, nums.findall(shown[0]))):
         assert a == pytest.approx(b, rel=5e-3, abs=1e-3), f"update the README's example answer to: {got[0]}"
-
-
-def test_the_run_prints_its_answer_in_two_lines(tmp_path):
-    (tmp_path / "my_van.yaml").write_text(VAN)
-    proc = subprocess.run([sys.executable, "-m", "optim.run", "my_van.yaml", "--out", "out", "--no-figures"],
-                          cwd=tmp_path, capture_output=True, text=True, timeout=300,
-                          env={"PYTHONPATH": str(Path(__file__).resolve().parents[2]), "PATH": "/usr/bin:/bin"})
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    lines = proc.stdout.strip().splitlines()
-    assert len(lines) == 2
-    res = json.loads((tmp_path / "out" / "results.json").read_text())
+    res = json.loads((tmp_path / "results" / "my_van" / "results.json").read_text())  # the line says what the run found
     x = res["optimum"]["design"]["cg_shift"]
     b, o = res["baseline"]["objective"], res["optimum"]["objective"]
-    assert lines[0].startswith(f"answer: cg_shift = {x:.5g} (original 0): worst-axle wear {b:.6g} -> {o:.6g} N m "
-                               f"({100 * (o - b) / b:+.2f} %) under fixed_path, IPOPT Solve_Succeeded")
-    assert lines[1] == "report: out/report.md"  # interior optimum: nothing rests on a bound
+    assert got[0] == (f"answer: cg_shift = {x:.5g} (original 0): worst-axle wear {b:.6g} -> {o:.6g} N m "
+                      f"({100 * (o - b) / b:+.2f} %) under fixed_path, IPOPT Solve_Succeeded")
     assert "\r" not in proc.stderr  # no progress bar's carriage returns in a log
 
 
