@@ -139,3 +139,18 @@ def test_benchmark_figures_stand_only_in_the_performance_page():
             if BENCHMARK_MARKS.search(line):
                 hits.append(f"{doc.relative_to(ROOT)}:{i}: {line.strip()[:100]}")
     assert not hits, "\n".join(hits)
+
+
+RUN = ("python3 -m venv .venv && . .venv/bin/activate && pip install -c constraints.txt -e . && "
+       "python -m optim.run studies/heavy_passenger_vehicle.yaml")
+TEST = ("python3 -m venv .venv && . .venv/bin/activate && pip install -c constraints.txt -e '.[test]' && "
+        "ruff check . && python -m pytest")
+
+
+def test_the_readme_gives_the_two_commands_and_ci_runs_the_second():
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    blocks = re.findall(r"```sh\n(.*?)\n```", readme, re.S)
+    assert blocks[:2] == [RUN, TEST]  # first, in this order, both installing from the lock
+    assert TEST in (ROOT / ".ci" / "run").read_text(encoding="utf-8")
+    assert "bash .ci/run --latest" in readme and "pip freeze" in readme  # newest releases; refreshing the lock
+    assert len(readme.splitlines()) <= 300
