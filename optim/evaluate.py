@@ -31,6 +31,7 @@ def evaluate_design(problem, d, friction: bool = True) -> dict:
     work = -np.array(res["lateral_forces"]) * np.array(res["slip_angles"])  # J/m per axle, not load-weighted
     out["friction_work"] = work.T.tolist()  # n_speeds x n_axles
     out["axle_friction_work"] = (work @ weights).tolist()
+    out["axles"] = list(problem.study.vehicle.axle_names)  # names the per-axle lists' columns
     out["objective"] = float(problem.objective_function()(d))
     p = design_params(problem.study.vehicle, problem.variables, d)
     out["handling"] = handling_summary(_numeric(p), problem.maneuver.speeds)

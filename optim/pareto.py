@@ -77,7 +77,8 @@ def search(problem, handling: str, speed=None, trials: int = 300, sampler: str =
     import optuna
     from optuna.distributions import FloatDistribution
     from optuna.trial import TrialState
-    from tqdm import tqdm
+
+    from optim.progress import bar as progress_bar
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     funcs = pareto_functions(problem, handling, speed)
@@ -89,7 +90,7 @@ def search(problem, handling: str, speed=None, trials: int = 300, sampler: str =
     for d in enqueue:
         st.enqueue_trial({lab: float(np.clip(x, *v.bounds)) for lab, x, v in zip(labels, d, problem.variables)})
     deadline = time.monotonic() + timeout_s if timeout_s is not None else None
-    for _ in tqdm(range(trials), desc="pareto trials", disable=not progress, leave=False):
+    for _ in progress_bar(range(trials), desc="pareto trials", unit="trial", disable=not progress, leave=False):
         if deadline is not None and time.monotonic() > deadline:
             break
         trial = st.ask(dists)

@@ -194,6 +194,8 @@ def _write(study: Study, out: Path, options: RunOptions) -> RunResult:
         results = core.to_dict()
         sections, headlines, leads = [], [], []
         for key, result in stages.items():
+            if result.lead:
+                leads.append(result.lead)
             results.update({k: plain(v) for k, v in result.sections.items()})
             results[key] = result.section()
             if result.lead:

@@ -30,6 +30,14 @@ def _pct(new, old):
     return f"{100.0 * (new - old) / old:+.2f} %" if old else "-"
 
 
+def _change(new, old):
+    """A design value's change: per cent of the original, or the signed difference where a per cent
+    means nothing (the original is 0, or the value crosses zero, as a steer gain may)."""
+    if not old or new * old < 0:
+        return f"{new - old:+.4g}"
+    return _pct(new, old)
+
+
 def _table(header, rows) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
@@ -58,11 +66,12 @@ def figures(res: SolveResult) -> dict[str, bytes]:
         s, opt = res.scan, res.optimum
         marks = {
             "baseline": (opt.design_baseline[s.variable], res.baseline.objective),
-            "IPOPT optimum": (opt.design[s.variable], opt.objective),
+            "IPOPT optimum (within the constraints)": (opt.design[s.variable], opt.objective),
         }
         figs["objective_scan.png"] = plots.objective_scan(
             s.variable, s.unit, s.grid, s.objective, marks,
-            f"{res.study}: {res.objective_spec['measure']} wear against {s.variable}")
+            f"{res.study}: {res.objective_spec['measure']} wear against {s.variable}", feasible=s.feasible,
+            ylabel=f"{'worst-axle' if res.objective_spec['measure'] == 'max_axle' else 'total'} wear [N m]")
     return figs
 
 
@@ -118,6 +127,18 @@ def handling_table(res: SolveResult) -> str:
     return _table(header, rows)
 
 
+def oversteer_note(res: SolveResult) -> str:
+    """A flag when the baseline or the optimum oversteers: above its critical speed no steady state is stable."""
+    cases = [("the baseline", res.baseline)] + ([("the optimum", res.optimum.evaluation)] if res.optimum is not None else [])
+    top = max(res.maneuver.speeds)
+    found = [(who, case.handling["critical_speed"]) for who, case in cases if case.handling.get("critical_speed") is not None]
+    if not found:
+        return ""
+    text = "; ".join(f"{who}'s critical speed is {v:.3g} m/s ({3.6 * v:.0f} km/h)" for who, v in found)
+    return (f"**The vehicle oversteers**: {text}. At or above it the vehicle has no stable steady state, and below it "
+            f"the yaw response grows as it approaches it; the study's top speed is {top:.3g} m/s ({3.6 * top:.0f} km/h).")
+
+
 def wear_table(res: SolveResult) -> str:
     names = res.vehicle.axle_names
     kmh = [v * 3.6 for v in res.maneuver.speeds]
@@ -145,7 +166,7 @@ def design_table(res: SolveResult) -> str:
     rows = []
     for label, x in opt.design.items():
         x0 = opt.design_baseline[label]
-        rows.append([label, _fmt(x0, 6), _fmt(x, 6), _pct(x, x0) if x0 else "-", active.get(label, "-")])
+        rows.append([label, _fmt(x0, 6), _fmt(x, 6), _change(x, x0), active.get(label, "-")])
     return _table(["variable", "baseline", "optimum", "change", "active bound"], rows)
 
 
@@ -195,7 +216,7 @@ def solver_text(res: SolveResult) -> str:
     act = list(sol.active_constraints)
     if act:
         lines.append("- active constraints: " + ", ".join(
-            f"{a['constraint']}" + (f" ({a['axle']})" if "axle" in a else f" {a.get('side', '')} {a.get('bound', '')}") for a in act))
+            f"{a['constraint']}" + (f" ({a['axle']})" if "axle" in a else f" {a.get('side', '')} {_fmt(a.get('bound', ''))}") for a in act))
     else:
         lines.append("- active constraints: none")
     if not sol.success:
@@ -230,10 +251,25 @@ LINEAR_LIMIT = 4.0  # m/s^2: the linear tyre and no-load-transfer model holds fo
 
 
 def validity_note(res: SolveResult) -> str:
+    """How far the linear tyre is from the same files' Magic Formula here (the Tyres section's comparison),
+    or, without tyre files to compare with, whether the lateral acceleration is low."""
+    from optim.evaluate import VALIDITY_FLAG
+
     cases = [res.baseline] + ([res.optimum.evaluation] if res.optimum is not None else [])
     ay = max(abs(a) for case in cases for a in case.lateral_acceleration)
+    diffs = [d for case in cases for d in (case.extra.get("linear_model_wear_difference") or []) if d is not None]
+    head = f"Largest lateral acceleration {ay:.2f} m/s^2"
+    if diffs:
+        worst = max(diffs, key=abs)
+        if abs(worst) > VALIDITY_FLAG:
+            return (f"{head}: there the linear model's total wear is {100 * abs(worst):.1f} % "
+                    f"{'below' if worst < 0 else 'above'} the same tyre files' Magic Formula with load transfer "
+                    f"(points beyond {100 * VALIDITY_FLAG:g} % are flagged in the Tyres section).")
+        return (f"{head}: the linear model's total wear is within {100 * abs(worst):.1f} % of the same tyre files' "
+                "Magic Formula with load transfer at every speed.")
     if ay <= LINEAR_LIMIT:
-        return f"Largest lateral acceleration {ay:.2f} m/s^2: within the linear model's range (<= {LINEAR_LIMIT:g} m/s^2)."
+        return (f"{head}, at most {LINEAR_LIMIT:g} m/s^2, where linear tyres and negligible load transfer (the seed's "
+                "assumptions) are the usual description; no tyre file to compare them with.")
     return (f"**Caution**: lateral acceleration reaches {ay:.2f} m/s^2, above {LINEAR_LIMIT:g} m/s^2 where linear tyres "
             "and negligible load transfer (the seed's assumptions) stop being a fair description.")
 
@@ -286,7 +322,7 @@ def summary(res: SolveResult) -> str:
         return ""
     opt = res.optimum
     names = res.vehicle.axle_names
-    design = "; ".join(f"**{k} = {v:.4f}** (original {opt.design_baseline[k]:.4f}, {_pct(v, opt.design_baseline[k])})"
+    design = "; ".join(f"**{k} = {v:.4f}** (original {opt.design_baseline[k]:.4f}, {_change(v, opt.design_baseline[k])})"
                        for k, v in opt.design.items())
     measure = res.objective_spec["measure"]
     key, what_per_axle = ("axle_wear", "Eq. 11 index") if MEASURES[measure].BASIS == "index" else ("axle_friction_work", "friction work")
@@ -312,9 +348,9 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead
     veh = res.vehicle
     parts = [
         f"# Study `{res.study}`",
-        *lead_sections,
         md_text(res.description or ""),
-        summary(res),
+        *lead_sections,
+        summary(res) if not lead_sections or res.optimum is None else "On the core maneuver: " + summary(res),
         *headline_sections,
         "## Vehicle",
         f"Mass {veh.mass:g} kg, yaw inertia {veh.yaw_inertia:g} kg m^2, "
@@ -348,7 +384,7 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead
             beyond_bounds_text(res),
             "![objective against the scanned variable](objective_scan.png)",
         ]
-    parts += ["## Handling", handling_table(res), roll_section(res)]
+    parts += ["## Handling", handling_table(res), oversteer_note(res), roll_section(res)]
     if res.compare is not None:
         parts += ["## How the answer depends on the comparison and the measure", compare_table(res), compare_summary(res)]
     parts += list(extra_sections)

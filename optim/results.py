@@ -88,7 +88,8 @@ class Evaluation(Section):
     Per speed: ``steer`` [rad], ``beta`` [rad], ``yaw_rate`` [rad/s], ``lateral_acceleration``
     [m/s^2]; per speed and axle (n_speeds x n_axles): ``slip_angles`` [rad], ``lateral_forces`` [N],
     ``wear`` [N m per m]; ``axle_wear``: each axle's speed-weighted wear; ``objective`` [N m];
-    ``handling``: understeer gradient, critical speed, ... (``models.handling.handling_summary``).
+    ``handling``: understeer gradient, critical speed, ... (``models.handling.handling_summary``);
+    ``axles``: the axles' names, in the order of every per-axle list.
     """
 
     steer: list
@@ -102,6 +103,12 @@ class Evaluation(Section):
     objective: float
     handling: dict
     extra: dict = field(default_factory=dict)  # outputs a model adds beyond these (kept in results.json)
+    axles: list | None = None  # axle names, front to rear: the columns of the per-axle lists
+    OPTIONAL = ("axles",)
+
+    def axle_wear_by_name(self) -> dict:
+        """``{axle name: speed-weighted wear [N m]}``."""
+        return dict(zip(self.axles or [], self.axle_wear))
 
 
 @dataclass(frozen=True)
@@ -164,6 +171,8 @@ class Scan(Section):
     unit: str
     grid: list
     objective: list
+    feasible: list | None = None  # per grid point: a steady state at every speed and every constraint met
+    OPTIONAL = ("feasible",)
 
 
 @dataclass(frozen=True)
@@ -212,6 +221,7 @@ class StageResult:
     key: str  # its section name in results.json
     data: object  # the section: a typed result (``to_dict()`` is what results.json holds) or, untyped, a dict
     markdown: str = ""  # a report section (starts with "## ")
+    lead: str = ""  # the study's answer when a stage holds it (a route study's duty cycle): shown first
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
     headline: bool = False  # the study's point (e.g. a verdict): shown right after the summary
     lead: str = ""  # what a user acts on (tread life): the report's first lines, before the description

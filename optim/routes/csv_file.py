@@ -31,7 +31,7 @@ MAX_MEAN_SPEED = 100.0  # m/s (360 km/h): faster than that, the times do not bel
 def read_columns(file: FilePath) -> dict:
     """The CSV's columns as floats; every problem a RouteError naming the file (never echoing its content)."""
     if not file.is_file():
-        raise RouteError("csv.file", f"no such file {file.name}")
+        raise RouteError("csv.file", f"no such file {file.name} in {file.parent} (a relative path is taken from the study file's folder)")
     raw = read_bytes(file, MAX_BYTES, "csv.file")
     try:
         raw.decode("utf-8")

@@ -1,0 +1,66 @@
+"""``python -m optim.run`` ends with the answer in two lines: the optimum against the original with
+the objective's change, then what it rests on and where the report is; a route study leads with
+the duty cycle's optimum and its first tyres to replace.
+
+References: the results.json the same run wrote (the numbers of the first line), and a duty-cycle
+section written by hand.
+"""
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+import pytest
+
+from optim.answer import route_lines
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def readme_van() -> tuple[str, list[str]]:
+    """The README's "Your own vehicle" study and the answer it shows."""
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    section = text[text.index("## Your own vehicle"):]
+    study = re.search(r"```yaml\n(.*?)```", section, re.S).group(1)
+    shown = re.search(r"```text\n(.*?)```", section, re.S).group(1).strip().splitlines()
+    return study, shown
+
+
+def test_the_readme_shows_what_its_own_vehicle_study_prints(tmp_path):
+    study, shown = readme_van()
+    assert len(study.strip().splitlines()) <= 16  # a study of about 15 lines
+    (tmp_path / "my_van.yaml").write_text(study)
+    proc = subprocess.run([sys.executable, "-m", "optim.run", "my_van.yaml", "--no-figures"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300, env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    got = proc.stdout.strip().splitlines()
+    assert got[1] == shown[1] == "report: results/my_van/report.md"
+    nums = re.compile(r"[-+]?\d+\.?\d*")
+    assert nums.sub("#", got[0]) == nums.sub("#", shown[0]), f"the README's example answer changed: {got[0]}"
+    for a, b in zip(map(float, nums.findall(got[0])), map(float, nums.findall(shown[0]))):
+        assert a == pytest.approx(b, rel=5e-3, abs=1e-3), f"update the README's example answer to: {got[0]}"
+    res = json.loads((tmp_path / "results" / "my_van" / "results.json").read_text())  # the line says what the run found
+    x = res["optimum"]["design"]["cg_shift"]
+    b, o = res["baseline"]["objective"], res["optimum"]["objective"]
+    assert got[0] == (f"answer: cg_shift = {x:.5g} (original 0): worst-axle wear {b:.6g} -> {o:.6g} N m "
+                      f"({100 * (o - b) / b:+.2f} %) under fixed_path, IPOPT Solve_Succeeded")
+    assert "\r" not in proc.stderr  # no progress bar's carriage returns in a log
+
+
+def test_a_route_study_leads_with_the_duty_cycle():
+    duty = SimpleNamespace(
+        measure="max_axle",
+        designs={"baseline": {"steer[front2]": 0.6937}, "duty_optimum": {"steer[front2]": 0.8703},
+                 "tread_life_optimum": {"steer[front2]": 0.7635}, "circle_optimum": {"steer[front2]": 1.0}},
+        objective={"baseline": 155.61, "duty_optimum": 133.33, "tread_life_optimum": 146.22, "circle_optimum": 247.32},
+        duty_cycle_life={"duty_optimum": {"first_worn_axle": "front2", "first_worn_km": 16091.2},
+                         "tread_life_optimum": {"first_worn_axle": "rear2", "first_worn_km": 33096.0}})
+    first, second = route_lines(duty, "out/report.md")
+    assert first == ("answer: over the duty cycle, steer[front2] = 0.8703 (original 0.6937): worst-axle wear "
+                     "155.61 -> 133.33 J/m (-14.32 %); first tyres to replace: front2's, after 16,091 km")
+    assert second == ("steer[front2] = 0.7635 keeps the first tyres longest (33,096 km); the circle's optimum wears "
+                      f"{100 * (247.32 / 133.33 - 1):.2f} % more here; report: out/report.md")
