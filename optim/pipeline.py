@@ -29,6 +29,7 @@ from pathlib import Path
 from optim import optimize, report
 from optim.errors import StudyError
 from optim.figures import SKIPPED, Renderer, png, without_images
+from optim.fingerprint import CORE, CORE_RESUMABLE
 from optim.options import RunOptions
 from optim.output import atomic_write, provenance, write_json
 from optim.procs import die_with_parent
@@ -47,10 +48,16 @@ ALL_STAGES = OPTIMUM_STAGES + STAGES
 STATIC_FIGURE_STAGES = [tyres]
 
 
+def resumable() -> dict[str, tuple[str, ...]]:
+    """Block -> the keys a resume may change: the study's own and each stage's (``optim.fingerprint``)."""
+    return {CORE: CORE_RESUMABLE, **{stage.KEY: tuple(getattr(stage, "RESUMABLE", ())) for stage in ALL_STAGES}}
+
+
 def load_study(source) -> Study:
     """A study file (path) or dict -> validated ``Study``; raises ``StudyError`` with every problem."""
     study, errors, (where, lines) = load_core(source)
     if study is not None:
+        study = dataclasses.replace(study, resumable=resumable())
         for stage in ALL_STAGES:
             if study.block(stage.KEY) is not None:
                 errors += messages(where, lines, stage.check(study))

@@ -47,6 +47,7 @@ import uuid
 from pathlib import Path
 
 from optim.errors import StudyError
+from optim.fingerprint import run_fingerprint
 
 LOCK = ".lock"
 MANIFEST = "run.json"
@@ -147,18 +148,10 @@ def check_storage(spec: str | None, out: Path) -> None:
         raise StudyError(f"--storage {spec}: not inside {rel.parts[0]}/ of the output folder (a run replaces it)")
 
 
-# settings a resumed run may change: they extend or bound the work, or only its report (as the stages' own fingerprints)
-RESUMABLE = {"": ("description",), "search": ("trials", "timeout", "multistart", "polish"), "sweep": ("best", "backend")}
-
-
 def fingerprint(study, options) -> str:
-    """What a run's results depend on: the validated study (but ``RESUMABLE``) and the seed (not workers, not paths)."""
-    spec = {k: v for k, v in study.spec.items() if k not in RESUMABLE[""]}
-    for block, keys in RESUMABLE.items():
-        if block and isinstance(spec.get(block), dict):
-            spec[block] = {k: v for k, v in spec[block].items() if k not in keys}
-    key = {"spec": spec, "seed": _get(options, "seed")}
-    return hashlib.sha256(json.dumps(key, sort_keys=True, default=str).encode()).hexdigest()
+    """What a run's results depend on (``optim.fingerprint.run_fingerprint``): the validated study, but
+    the keys its stages declare resumable, and the seed (not workers, not paths)."""
+    return run_fingerprint(study, _get(options, "seed"))
 
 
 # ---------------------------------------------------------------- signals and disk

@@ -109,6 +109,7 @@ class Study:
     source: dict = field(default_factory=dict)  # path (None for a dict) and sha256 of the input
     spec: dict = field(default_factory=dict)  # the validated input as plain JSON (study_resolved.json)
     config: StudySpec | None = None  # the validated input, typed: each stage reads its block here
+    resumable: dict = field(default_factory=dict)  # block -> keys a resume may change (its stage's, optim.fingerprint)
 
     def block(self, key: str):
         """The validated block ``key`` (a pydantic model of ``optim.schema``), or None when absent."""

@@ -38,6 +38,9 @@ from optim.search.plots import search_figure
 
 KEY = "search"
 BLOCK = SearchSpec
+# keys a resume may change: the count of trials to reach, a per-run time limit, and the IPOPT runs
+# (recomputed on every run from the stored trials)
+RESUMABLE = ("trials", "timeout", "multistart", "polish")
 AGREE = 1e-6  # relative
 POLL = 0.5  # s, progress of several workers
 BASELINE_RUN = "IPOPT from the baseline"

@@ -23,6 +23,9 @@ from optim.variables import KINDS
 
 KEY = "sweep"
 BLOCK = SweepSpec
+# keys a resume may change: rows of the report's table, and how the rows are computed (the backends agree
+# within the stored precision, tests/optim/sweep)
+RESUMABLE = ("best", "backend")
 FIGURE = "sweep_heat_maps.png"
 
 

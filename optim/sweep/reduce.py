@@ -356,10 +356,9 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
     """Compute (or finish) the reduced sweep of ``study``; returns (summary dict, Reduction, model, source)."""
     from tqdm import tqdm
 
-    from optim.fingerprint import fingerprint as run_fingerprint
+    from optim.fingerprint import digest, fingerprint
     from optim.procs import die_with_parent
     from optim.sweep.runner import sweep_model
-    from optim.sweep.store import fingerprint as fp_of
 
     folder = Path(folder)
     source = DesignSource.from_spec(study, spec)
@@ -367,8 +366,7 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
     k = spec.best
     chunk = spec.chunk_size
     n_chunks = -(-source.n // chunk)
-    fp = fp_of({"run": run_fingerprint(study), "sweep": spec.model_dump(mode="json", exclude={"best"}),  # k (best): checked apart
-                "bits": MANTISSA_BITS})
+    fp = digest({"run": fingerprint(study), "bits": MANTISSA_BITS})  # the sweep block is in it; k (best): checked apart
     heat_edges = source.heat_edges()
     state, done = empty(model, source, k), set()
     path = folder / STATE

@@ -16,11 +16,12 @@ import numpy as np
 import pyarrow as pa
 from tqdm import tqdm
 
+from optim.fingerprint import digest
 from optim.procs import die_with_parent
 from optim.schema import SweepSpec
 from optim.sweep.model import SweepModel
 from optim.sweep.sampling import samples
-from optim.sweep.store import FLOAT32_RTOL, ChunkStore, arrow_tables, encode, fingerprint, write_staged
+from optim.sweep.store import FLOAT32_RTOL, ChunkStore, arrow_tables, encode, write_staged
 
 _MODELS: dict = {}  # per process: the model of each sweep, with its evaluator built once
 _WRITERS: dict = {}  # per process: the compiled column writer of each model
@@ -113,7 +114,7 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
     D = sweep_designs(study, spec)
     model = sweep_model(study, spec)
     per_design = len(model.values) * len(model.speeds)
-    fp = fingerprint({"run": run_fingerprint, "columns": model.columns()})
+    fp = digest({"run": run_fingerprint, "columns": model.columns()})
     fmt = {"precision": spec.precision, "compression": spec.compression, "design_table": spec.design_table}
     store = ChunkStore(folder, len(D), spec.chunk_size, per_design, fp, len(model.values) if fmt["design_table"] else 0)
     todo = store.open(resume)

@@ -176,10 +176,6 @@ def write_staged(paths, tables, compression: str = "snappy") -> list[tuple[str, 
     return out
 
 
-def fingerprint(obj) -> str:
-    return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()
-
-
 class ChunkStore:
     def __init__(self, folder: Path, n_designs: int, chunk_size: int, rows_per_design: int, fingerprint: str,
                  designs_per_design: int = 0):
