@@ -93,8 +93,8 @@ def _phases(study: str, out: str, flags) -> None:
     pipeline.start = timed("search storage ready, its trials forked (they run beside the core)", pipeline.start)
     for name in ("baseline_of", "optimum_of", "derived"):
         setattr(optimize, name, timed("core (baseline, IPOPT optimum, compare, scan)", getattr(optimize, name)))
-    for stage in pipeline.ALL_STAGES:
-        stage.run = timed(f"stage {stage.KEY}", stage.run)
+    for stage in pipeline.STAGES:
+        stage.module.run = timed(f"stage {stage.key}", stage.module.run)
     report.figures = timed("core figures (queued)", report.figures)
     report.build_report = timed("report text", report.build_report)
     pipeline.png = timed("wait for figures", pipeline.png)

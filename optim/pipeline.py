@@ -29,37 +29,25 @@ from pathlib import Path
 from optim import optimize, report
 from optim.errors import StudyError
 from optim.figures import SKIPPED, Renderer, png, without_images
-from optim.fingerprint import CORE, CORE_RESUMABLE
 from optim.options import RunOptions
 from optim.output import atomic_write, provenance, write_json
 from optim.procs import die_with_parent
 from optim.results import RunResult, SolveResult, plain
-from optim.stages import RunContext, bound, pareto, route, search, sensitivity, sweep, transient, tyres, variants
+from optim.stages import RunContext
+from optim.stages.registry import STAGES, Registry
 from optim.study import Study, load_core, messages
-from optim.web import figures as web_figures
 from optim.web import report as web_report
 
-OPTIMUM_STAGES = [search]  # may return a better optimum: they run before what depends on it
-STAGES = [sweep, sensitivity, bound, pareto, variants, transient, route, tyres]  # given the final core results, in this order
-ALL_STAGES = OPTIMUM_STAGES + STAGES
-# computed before the other STAGES (their results keep STAGES' order): their figures are static
-# images of report.html (no interactive twin), so the page waits for them; drawn first, the page is
-# written while the other figures still draw
-STATIC_FIGURE_STAGES = [tyres]
 
+def load_study(source, stages: Registry = STAGES) -> Study:
+    """A study file (path) or dict -> validated ``Study``; raises ``StudyError`` with every problem.
 
-def resumable() -> dict[str, tuple[str, ...]]:
-    """Block -> the keys a resume may change: the study's own and each stage's (``optim.fingerprint``)."""
-    return {CORE: CORE_RESUMABLE, **{stage.KEY: tuple(getattr(stage, "RESUMABLE", ())) for stage in ALL_STAGES}}
-
-
-def load_study(source) -> Study:
-    """A study file (path) or dict -> validated ``Study``; raises ``StudyError`` with every problem."""
-    study, errors, (where, lines) = load_core(source)
+    ``stages``: the registry whose blocks the study may hold (``optim.stages.registry``)."""
+    study, errors, (where, lines) = load_core(source, stages.study_schema())
     if study is not None:
-        study = dataclasses.replace(study, resumable=resumable())
-        for stage in ALL_STAGES:
-            if study.block(stage.KEY) is not None:
+        study = dataclasses.replace(study, resumable=stages.resumable())
+        for stage in stages:
+            if study.block(stage.key) is not None:
                 errors += messages(where, lines, stage.check(study))
     if errors:
         raise StudyError(errors)
@@ -78,13 +66,14 @@ def run_options(options=None, **flags) -> RunOptions:
     return RunOptions(**{**base.__dict__, **given})
 
 
-def start(study: Study, out: Path, options: RunOptions) -> dict:
+def start(study: Study, out: Path, options: RunOptions, stages: Registry = STAGES) -> dict:
     """key -> what an optimum stage started ahead of the core (the search's trials, forked)."""
-    return {stage.KEY: stage.start(study, out, options) for stage in OPTIMUM_STAGES
-            if stage.applies(study) and hasattr(stage, "start")}
+    begun = {stage.key: stage.start(study, out, options) for stage in stages if stage.finds_optimum and stage.applies(study)}
+    return {key: b for key, b in begun.items() if b is not None}
 
 
-def compute(study: Study, out: Path, options: RunOptions, on_core=None, started=None) -> tuple[SolveResult, dict]:
+def compute(study: Study, out: Path, options: RunOptions, on_core=None, started=None,
+            stages: Registry = STAGES) -> tuple[SolveResult, dict]:
     """The core and every stage that applies: (core results, key -> StageResult).
 
     ``on_core(core)`` is called with the core's results as soon as they are known (the core's own
@@ -93,13 +82,13 @@ def compute(study: Study, out: Path, options: RunOptions, on_core=None, started=
     """
     started = started or {}
     try:
-        return _compute(study, out, options, on_core, started)
+        return _compute(study, out, options, on_core, started, stages)
     finally:
         for begun in started.values():
             begun.stop()  # collected by its stage (a no-op), unless the run failed first
 
 
-def _compute(study, out, options, on_core, started):
+def _compute(study, out, options, on_core, started, stages):
     ctx = RunContext(out=out, options=options, started=started)
     core = optimize.baseline_of(study)
     # the core's figures need only the optimum's wear and the scan: they are asked for before the
@@ -112,10 +101,10 @@ def _compute(study, out, options, on_core, started):
     # on it (the usual case)
     final = optimize.derived(study, core, optimum)
     done, improved = {}, False
-    for stage in OPTIMUM_STAGES:
-        if stage.applies(study):
+    for stage in stages:
+        if stage.finds_optimum and stage.applies(study):
             result = stage.run(study, core.replace(optimum=optimum), ctx)
-            done[stage.KEY] = result
+            done[stage.key] = result
             if result.optimum is not None:
                 optimum, improved = result.optimum, True
     if improved:
@@ -123,10 +112,11 @@ def _compute(study, out, options, on_core, started):
         if on_core is not None:
             on_core(final)
     core = final
-    later = [stage for stage in STAGES if stage.applies(study)]
-    results = {stage.KEY: stage.run(study, core, ctx)
-               for stage in sorted(later, key=lambda stage: stage not in STATIC_FIGURE_STAGES)}  # stable
-    done.update((stage.KEY, results[stage.KEY]) for stage in later)
+    later = [stage for stage in stages if not stage.finds_optimum and stage.applies(study)]
+    # stages with static figures (images in report.html too, no interactive twin) are computed first, so
+    # their figures draw while the others compute and the page need not wait; results keep the registry's order
+    results = {stage.key: stage.run(study, core, ctx) for stage in sorted(later, key=lambda stage: not stage.static_figures)}
+    done.update((stage.key, results[stage.key]) for stage in later)
     return core, done
 
 
@@ -173,7 +163,7 @@ def _write(study: Study, out: Path, options: RunOptions) -> RunResult:
                     "provenance": results["provenance"]}
         # the figures report.html embeds as images first (it redraws the others from the results), so
         # the page is built while the others still draw
-        static = [name for name in figures if name not in web_figures.FIGURES]
+        static = [name for name in figures if name not in STAGES.web_figures()]
         written = _write_pngs(out, {name: png(figures[name]) for name in static})
         write_json(out / "study_resolved.json", resolved)
         atomic_write(out / "report.md", text)

@@ -19,7 +19,6 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
-from optim.routes.spec import RouteBlockSpec
 
 ManeuverKind = Literal[tuple(MANEUVER_KINDS)]  # the registries name what a study may ask for
 SpeedKind = Literal[SPEED_KINDS]  # kinds that drive the study's speeds_kmh (a route brings its own stations)
@@ -506,7 +505,9 @@ class SearchSpec(Strict):
     seed: Seed = 1  # samplers and multistart starts: a one-worker search is repeatable; --seed takes precedence
 
 
-class StudySpec(Strict):
+class CoreSpec(Strict):
+    """The study file's core; each stage adds its optional block (``optim.stages.registry``: ``STAGES.study_schema()``)."""
+
     study: Slug
     description: Text = ""
     vehicle: VehicleSpec
@@ -515,11 +516,3 @@ class StudySpec(Strict):
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     compare: CompareSpec | None = None
-    sensitivity: SensitivitySpec | None = None
-    bound: BoundSpec | None = None
-    pareto: ParetoSpec | None = None
-    variants: VariantsSpec | None = None
-    transient: TransientSpec | None = None
-    sweep: SweepSpec | None = None
-    search: SearchSpec | None = None
-    route: RouteBlockSpec | None = None  # optim.routes.spec

@@ -22,7 +22,7 @@ from models.presets import PRESETS
 from models.tyres import Linear
 from models.vehicle import Axle, Vehicle, equilibrium_residual, load_centre, two_axle_loads
 from optim.errors import StudyError, key_path
-from optim.schema import CompareSpec, SolverSpec, StudySpec, VehicleSpec
+from optim.schema import CompareSpec, CoreSpec, SolverSpec, VehicleSpec
 from optim.tyre_files import load_tyre
 from optim.variables import check as variable_rules
 
@@ -108,7 +108,7 @@ class Study:
     compare: CompareSpec | None = None
     source: dict = field(default_factory=dict)  # path (None for a dict) and sha256 of the input
     spec: dict = field(default_factory=dict)  # the validated input as plain JSON (study_resolved.json)
-    config: StudySpec | None = None  # the validated input, typed: each stage reads its block here
+    config: CoreSpec | None = None  # the validated input, typed (the registry's StudySpec): each stage reads its block here
     resumable: dict = field(default_factory=dict)  # block -> keys a resume may change (its stage's, optim.fingerprint)
 
     def block(self, key: str):
@@ -163,13 +163,13 @@ def _model_in(annotation):
     return None
 
 
-def _pydantic_messages(exc: ValidationError, path: Path, lines: dict) -> list[str]:
+def _pydantic_messages(exc: ValidationError, path: Path, lines: dict, schema: type[BaseModel]) -> list[str]:
     out = []
     for err in exc.errors():
         loc = [p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p in ("function-after",)))]
         msg = err["msg"].removeprefix("Value error, ")
         if err["type"] == "extra_forbidden":
-            hint = difflib.get_close_matches(str(loc[-1]), _known_keys(StudySpec, loc), n=1)
+            hint = difflib.get_close_matches(str(loc[-1]), _known_keys(schema, loc), n=1)
             msg = f"unknown key '{loc[-1]}'" + (f" (did you mean '{hint[0]}'?)" if hint else "")
         elif err["type"] == "missing":
             msg = f"missing required key '{loc[-1]}'"
@@ -331,7 +331,7 @@ def _check_vehicle(vehicle: Vehicle, errors) -> None:
         errors.append((("vehicle", "axles"), f"axle loads put the CG at x = {load_centre(x, loads):+.4f} m, not at 0 (pitch equilibrium)"))
 
 
-def _route_maneuver(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path):
+def _route_maneuver(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path):
     """Kind route: the Maneuver of the route block's equivalent stations and their weights (None on errors)."""
     from optim.routes import kind
 
@@ -346,7 +346,7 @@ def _route_maneuver(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Pa
                     stations["route"]), stations["weights"]
 
 
-def _resolve(spec: StudySpec, vehicle: Vehicle | None, errors, folder: Path = Path(".")) -> dict:
+def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path = Path(".")) -> dict:
     m = spec.maneuver
     route_weights = None
     if MANEUVER_KINDS[m.kind].STATIONS:
@@ -443,8 +443,11 @@ def messages(where: str, lines: dict, errors) -> list[str]:
     return out
 
 
-def load_core(source) -> tuple[Study | None, list[str], tuple]:
+def load_core(source, schema: type[CoreSpec]) -> tuple[Study | None, list[str], tuple]:
     """Validate a study file or dict: (core Study or None, every problem as a message, (where, lines)).
+
+    ``schema``: the study file's schema, the core's and the stages' blocks (``optim.stages.registry``,
+    ``STAGES.study_schema()``).
 
     Schema problems of every block (stage blocks included) are all reported; the core's
     semantic checks (vehicle statics, speeds, objective, design) run when the schema holds.
@@ -454,9 +457,9 @@ def load_core(source) -> tuple[Study | None, list[str], tuple]:
     vehicle, errors = _vehicle_context(data, folder)
     context = {"axle_names": vehicle.axle_names} if vehicle is not None else {}
     try:
-        spec = StudySpec.model_validate(data, context=context)
+        spec = schema.model_validate(data, context=context)
     except ValidationError as exc:
-        return None, _pydantic_messages(exc, where, lines) + messages(where, lines, errors), (where, lines)
+        return None, _pydantic_messages(exc, where, lines, schema) + messages(where, lines, errors), (where, lines)
     resolved = _resolve(spec, vehicle, errors, folder)
     from optim import limits
 

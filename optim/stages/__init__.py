@@ -1,20 +1,25 @@
 """Optional stages of a study run, after the core (baseline, IPOPT optimum).
 
-A stage module defines::
+A stage follows ``optim.stages.registry.Stage``; one written as a module defines::
 
     KEY: str                                   # its block's key in the study and its section in results.json
-    BLOCK: type                                # its block's pydantic model (optim.schema)
+    BLOCK: type | None                         # its block's pydantic model (optim.schema); None: no block
     SECTION: type                              # its typed result (optim.results.Section): to_dict() is the
                                                #   results.json section, from_dict() reads it back
+    RESUMABLE: tuple[str, ...]                 # optional: keys of its block a resume may change
     def applies(study) -> bool                 # does the study ask for it?
     def check(study) -> list                   # semantic checks of its block against the validated Study:
                                                #   [(dotted location, message)]
+    def start(study, out, options)             # optional: work begun ahead of the core (the search's trials)
     def run(study, core, ctx) -> StageResult   # core: optim.results.SolveResult; ctx: RunContext
 
 A stage reads its typed block (``study.block(KEY)``) and the core's typed results, and returns an
-``optim.results.StageResult`` whose ``data`` is its ``SECTION``; it never changes what it is given. ``optim.pipeline`` decides the
-order: a stage that may return a better optimum (the search) runs before what depends on the
-optimum. Adding a stage means adding a module and an entry in ``optim.pipeline``.
+``optim.results.StageResult`` whose ``data`` is its ``SECTION``; it never changes what it is given.
+Adding a stage means adding its module (or package) and registering it in ``optim.stages.registry``
+(``ModuleStage(module, ...)`` in its list of the engine's stages, or ``STAGES.register`` from outside):
+the registry gives the study schema its block, the run its place in the order (a stage that may
+return a better optimum, the search, runs before what depends on the optimum), report.html its
+interactive figures and a resume its resumable keys.
 """
 from __future__ import annotations
 

@@ -1,7 +1,9 @@
 """Interactive plotly figures of a run, from results.json (and the sweep's Parquet chunks).
 
-``FIGURES`` maps a report PNG's file name to a builder ``(results, folder) -> [Figure]``: the web
-report shows those figures where report.md shows the PNG. A PNG without a builder is embedded as it is.
+A builder ``(results, folder) -> [Figure]`` draws a report PNG's interactive twin: ``CORE_FIGURES``
+for the core's, and each stage names its own (``optim.stages.registry``, ``STAGES.web_figures()``).
+The web report shows those figures where report.md shows the PNG. A PNG without a builder is
+embedded as it is.
 Every axis has its unit; hover texts give the design of a point.
 """
 from __future__ import annotations
@@ -566,20 +568,12 @@ def variants_sensitivity(res, folder=None):
     return [fig]
 
 
-FIGURES = {
+CORE_FIGURES = {  # the core's figures; each stage names its own (optim.stages.registry)
     "wear_vs_speed.png": wear_vs_speed,
     "objective_scan.png": objective_scan,
-    "search.png": search_history,
-    "pareto_front.png": pareto_front,
-    "sensitivity_tornado.png": tornado,
-    "sensitivity_sobol.png": sobol,
-    "sensitivity_one_at_a_time.png": one_at_a_time,
-    "bound_steer_relation.png": bound_relation,
-    "sweep_heat_maps.png": sweep_heat_maps,  # returns (figures, control data)
-    "variants_change.png": variants_change,
-    "transient.png": transient,
-    "variants_sensitivity.png": variants_sensitivity,
 }
-for _kind in ("step_steer", "fixed_path"):
-    FIGURES[f"variants_{_kind}.png"] = functools.partial(variants_cases, kind=_kind, absolute=False)
-    FIGURES[f"variants_{_kind}_absolute.png"] = functools.partial(variants_cases, kind=_kind, absolute=True)
+
+
+def variants_figure(kind: str, absolute: bool):
+    """The builder of the variants stage's case grid under maneuver ``kind`` (``absolute``: wear, not change)."""
+    return functools.partial(variants_cases, kind=kind, absolute=absolute)

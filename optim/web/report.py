@@ -13,8 +13,8 @@ import sys
 from pathlib import Path
 
 from optim.errors import StudyError
+from optim.stages.registry import STAGES
 from optim.web import page
-from optim.web.figures import FIGURES
 from optim.web.load import load_run
 
 NAME = "report.html"
@@ -60,7 +60,7 @@ class _Figures:
         self.sweep = None
 
     def __call__(self, src: str, alt: str) -> str:
-        builder = FIGURES.get(src)
+        builder = STAGES.web_figures().get(src)
         stem = src.rsplit(".", 1)[0]
         note = ""
         if builder is not None:

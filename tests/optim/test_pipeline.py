@@ -19,6 +19,7 @@ from optim.problem import build_problem
 from optim.results import StageResult
 from optim.search import storage
 from optim.solvers import OptimizeResult
+from optim.stages.registry import Registry
 from optim.sweep.store import ChunkStore
 
 BAD = """\
@@ -76,7 +77,7 @@ STUDY = {
 }
 
 
-def test_an_optimum_found_by_a_stage_is_what_scan_and_compare_follow(tmp_path, monkeypatch):
+def test_an_optimum_found_by_a_stage_is_what_scan_and_compare_follow(tmp_path):
     """A stage that returns an optimum (the search) replaces the core's; scan and compare are computed after it."""
     study = pipeline.load_study(STUDY)
     problem = build_problem(study)
@@ -85,20 +86,27 @@ def test_an_optimum_found_by_a_stage_is_what_scan_and_compare_follow(tmp_path, m
                               found_by="a stage")
 
     class Stage:
-        KEY = "fake"
+        key, block, section, resumable, web_figures = "fake", None, dict, (), {}
+        finds_optimum, static_figures = True, False
 
         @staticmethod
         def applies(study):
             return True
 
         @staticmethod
+        def check(study):
+            return []
+
+        @staticmethod
+        def start(study, out, options):
+            return None
+
+        @staticmethod
         def run(study, core, ctx):
             assert core.optimum.found_by is None and core.scan is None  # it sees the core's optimum, nothing derived yet
             return StageResult("fake", data={}, optimum=adopted)
 
-    monkeypatch.setattr(pipeline, "OPTIMUM_STAGES", [Stage])
-    monkeypatch.setattr(pipeline, "STAGES", [])
-    core, stages = pipeline.compute(study, tmp_path, pipeline.run_options())
+    core, stages = pipeline.compute(study, tmp_path, pipeline.run_options(), stages=Registry([Stage()]))
     assert core.optimum is adopted and list(stages) == ["fake"]
     f = problem.objective_function()
     assert core.scan.objective == pytest.approx([float(f([g])) for g in core.scan.grid], rel=1e-12)

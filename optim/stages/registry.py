@@ -1,0 +1,208 @@
+"""The stages of a run, in one registry: what a study may ask for beyond its core, and how it runs.
+
+A stage follows the ``Stage`` protocol. The registry ``STAGES`` holds every stage the engine runs,
+and from it come:
+
+- the study schema's optional blocks (``Registry.study_schema``: the core's ``optim.schema.CoreSpec``
+  with one optional block per stage that has one);
+- the run's order (``optim.pipeline``): the stages that may find a better optimum first, then the
+  others in the order they were registered, those with static figures computed first;
+- each stage's interactive figures in report.html (``Registry.web_figures``), beside the core's;
+- the report's sections (a stage's ``StageResult.markdown``, in the registry's order);
+- the keys a resume may change (``Registry.resumable``, ``optim.fingerprint``).
+
+Adding a stage means writing its module (or package) and registering it: a line in ``_BUILTIN``
+below for the engine's own, or ``STAGES.register(stage)`` for one of your own before the study is
+loaded. ``STAGES.describe()`` lists what is registered.
+"""
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field
+from types import ModuleType
+from typing import Protocol, runtime_checkable
+
+from pydantic import BaseModel, create_model
+
+from optim.fingerprint import CORE, CORE_RESUMABLE
+from optim.results import StageResult
+from optim.schema import CoreSpec
+from optim.stages import bound, pareto, route, search, sensitivity, sweep, transient, tyres, variants
+from optim.web import figures as web
+
+WebFigure = Callable  # (results.json as a dict, the run folder) -> [plotly Figure]
+
+
+@runtime_checkable
+class Stage(Protocol):
+    """One optional stage of a study run, after the core (baseline, IPOPT optimum)."""
+
+    key: str  # its block's key in the study and its section in results.json
+    block: type[BaseModel] | None  # its block's pydantic model; None: it runs without a block (tyres)
+    section: type  # its typed result (optim.results.Section): to_dict() is the results.json section
+    resumable: tuple[str, ...]  # keys of its block a resume may change (they do not change stored work)
+    finds_optimum: bool  # may return a better optimum: runs before what depends on the optimum
+    static_figures: bool  # its figures are static images of report.html: computed before the others
+    web_figures: Mapping[str, WebFigure]  # report PNG name -> its interactive figure in report.html
+
+    def applies(self, study) -> bool:
+        """Does the study ask for it?"""
+
+    def check(self, study) -> list:
+        """Semantic checks of its block against the validated Study: [(dotted location, message)]."""
+
+    def start(self, study, out, options):
+        """Work begun ahead of the core (forked), collected by ``run``; None where there is none.
+        The object returned has ``stop()`` (the run failed before the stage collected it)."""
+
+    def run(self, study, core, ctx) -> StageResult:
+        """Its result (``StageResult``, data its ``section``) from the study and the core's typed results."""
+
+
+@dataclass(frozen=True)
+class ModuleStage:
+    """A stage written as a module: ``KEY``, ``BLOCK``, ``SECTION``, ``applies``, ``check``, ``run``, and
+    optionally ``RESUMABLE`` and ``start``."""
+
+    module: ModuleType
+    finds_optimum: bool = False
+    static_figures: bool = False
+    web_figures: Mapping[str, WebFigure] = field(default_factory=dict)
+
+    @property
+    def key(self) -> str:
+        return self.module.KEY
+
+    @property
+    def block(self) -> type[BaseModel] | None:
+        return self.module.BLOCK
+
+    @property
+    def section(self) -> type:
+        return self.module.SECTION
+
+    @property
+    def resumable(self) -> tuple[str, ...]:
+        return tuple(getattr(self.module, "RESUMABLE", ()))
+
+    def applies(self, study) -> bool:
+        return self.module.applies(study)
+
+    def check(self, study) -> list:
+        return self.module.check(study)
+
+    def start(self, study, out, options):
+        begin = getattr(self.module, "start", None)
+        return begin(study, out, options) if begin is not None else None
+
+    def run(self, study, core, ctx) -> StageResult:
+        return self.module.run(study, core, ctx)
+
+
+class Registry:
+    """Stages by key, in registration order."""
+
+    def __init__(self, stages=()) -> None:
+        self._stages: dict[str, Stage] = {}
+        self._schemas: dict[tuple, type[BaseModel]] = {}  # by blocks: the same blocks, the same class
+        for stage in stages:
+            self.register(stage)
+
+    def register(self, stage: Stage) -> Stage:
+        missing = [name for name in ("key", "block", "section", "resumable", "finds_optimum", "static_figures",
+                                     "web_figures", "applies", "check", "start", "run") if not hasattr(stage, name)]
+        if missing:
+            raise TypeError(f"stage {getattr(stage, 'key', stage)!r} lacks {', '.join(missing)} (optim.stages.registry.Stage)")
+        if stage.key in self._stages or stage.key in CoreSpec.model_fields:
+            raise ValueError(f"a stage or core block '{stage.key}' is registered already")
+        if stage.block is not None and not set(stage.resumable) <= set(stage.block.model_fields):
+            raise ValueError(f"stage '{stage.key}': resumable keys {sorted(set(stage.resumable) - set(stage.block.model_fields))} "
+                             "are not keys of its block")
+        self._stages[stage.key] = stage
+        return stage
+
+    def unregister(self, key: str) -> Stage:
+        return self._stages.pop(key)
+
+    @contextlib.contextmanager
+    def registered(self, stage: Stage) -> Iterator[Stage]:
+        """``with STAGES.registered(stage):`` the stage is there inside the block only."""
+        self.register(stage)
+        try:
+            yield stage
+        finally:
+            self.unregister(stage.key)
+
+    def __getitem__(self, key: str) -> Stage:
+        return self._stages[key]
+
+    def __contains__(self, key: str) -> bool:
+        return key in self._stages
+
+    def __iter__(self) -> Iterator[Stage]:
+        """In run order: the stages that may find a better optimum, then the others as registered."""
+        stages = list(self._stages.values())
+        return iter([s for s in stages if s.finds_optimum] + [s for s in stages if not s.finds_optimum])
+
+    def __len__(self) -> int:
+        return len(self._stages)
+
+    def keys(self) -> list[str]:
+        return [s.key for s in self]
+
+    def blocks(self) -> dict[str, type[BaseModel]]:
+        """Block key -> its pydantic model, for the stages that have a block."""
+        return {s.key: s.block for s in self._stages.values() if s.block is not None}
+
+    def study_schema(self) -> type[BaseModel]:
+        """The study file's schema: the core (``CoreSpec``) and each stage's optional block.
+
+        The engine's (``StudySpec`` below) pickles by name, as a validated ``Study`` sent to a worker
+        process must."""
+        blocks = self.blocks()
+        key = tuple(blocks.items())
+        if key not in self._schemas:
+            fields = {name: (block | None, None) for name, block in blocks.items()}
+            self._schemas[key] = create_model("StudySpec", __base__=CoreSpec, __module__=__name__, **fields)
+        return self._schemas[key]
+
+    def resumable(self) -> dict[str, tuple[str, ...]]:
+        """Block -> the keys a resume may change: the study's own (key ``""``) and each stage's."""
+        return {CORE: CORE_RESUMABLE, **{s.key: s.resumable for s in self._stages.values() if s.resumable}}
+
+    def web_figures(self) -> dict[str, WebFigure]:
+        """Report PNG name -> builder of its interactive figure: the core's, then each stage's."""
+        out = dict(web.CORE_FIGURES)
+        for s in self._stages.values():
+            out.update(s.web_figures)
+        return out
+
+    def describe(self) -> str:
+        """One line per stage, in run order: key, block, what it does to the run."""
+        lines = []
+        for s in self:
+            block = s.block.__name__ if s.block is not None else "no block (runs when it applies)"
+            what = [w for w, on in (("may find a better optimum", s.finds_optimum), ("static figures", s.static_figures)) if on]
+            lines.append(f"{s.key}: {block}; resumable: {', '.join(s.resumable) or 'nothing'}"
+                         + (f"; {', '.join(what)}" if what else "") + (f"; web figures: {', '.join(s.web_figures)}" if s.web_figures else ""))
+        return "\n".join(lines)
+
+
+_VARIANT_FIGURES = {f"variants_{kind}{tail}.png": web.variants_figure(kind, absolute)
+                    for kind in ("step_steer", "fixed_path") for tail, absolute in (("", False), ("_absolute", True))}
+_BUILTIN = (
+    ModuleStage(search, finds_optimum=True, web_figures={"search.png": web.search_history}),
+    ModuleStage(sweep, web_figures={"sweep_heat_maps.png": web.sweep_heat_maps}),  # returns (figures, control data)
+    ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": web.tornado, "sensitivity_sobol.png": web.sobol,
+                                          "sensitivity_one_at_a_time.png": web.one_at_a_time}),
+    ModuleStage(bound, web_figures={"bound_steer_relation.png": web.bound_relation}),
+    ModuleStage(pareto, web_figures={"pareto_front.png": web.pareto_front}),
+    ModuleStage(variants, web_figures={"variants_change.png": web.variants_change,
+                                       "variants_sensitivity.png": web.variants_sensitivity, **_VARIANT_FIGURES}),
+    ModuleStage(transient, web_figures={"transient.png": web.transient}),
+    ModuleStage(route),
+    ModuleStage(tyres, static_figures=True),  # its figures are images in report.html too: the page waits for them
+)
+STAGES = Registry(_BUILTIN)
+StudySpec = STAGES.study_schema()  # the study file's schema with the engine's stages

@@ -1,0 +1,167 @@
+"""``optim.stages.registry``: one registry of stages, from which the study schema, the run's order,
+report.html's figures and the resumable keys come.
+
+A stage defined here, in the test, and registered, runs a study with its block end to end: its
+block is validated (its unknown keys and its own checks named by file, line and key), its typed
+section lands in results.json, its text in report.md, its PNG in the run folder and its interactive
+figure in report.html; unregistered, its block is an unknown key. References: the core's own
+optimum (the toy's section is a hand-computable multiple of it) and the registry's engine stages.
+"""
+from __future__ import annotations
+
+import json
+import struct
+import zlib
+from dataclasses import dataclass
+from typing import Literal
+
+import plotly.graph_objects as go
+import pytest
+
+from optim import pipeline, rundir
+from optim.errors import StudyError
+from optim.results import Section, StageResult
+from optim.schema import Real, Strict
+from optim.stages import bound, pareto, route, search, sensitivity, sweep, transient, tyres, variants
+from optim.stages.registry import STAGES, ModuleStage, Registry, Stage
+
+
+def _png() -> bytes:
+    """A 1 x 1 grey PNG, written by hand."""
+    def chunk(kind, data):
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 1, 1, 8, 0, 0, 0, 0))
+            + chunk(b"IDAT", zlib.compress(b"\x00\x80")) + chunk(b"IEND", b""))
+
+
+class ToySpec(Strict):
+    factor: Real("weight") = 2.0
+    label: Literal["a", "b"] = "a"  # only what the report says: a resume may change it
+
+
+@dataclass(frozen=True)
+class ToySection(Section):
+    factor: float
+    value: float  # factor x the core's optimum objective [N m]
+
+
+def _toy_figure(res, folder=None):
+    return [go.Figure(go.Bar(x=["value"], y=[res["toy"]["value"]]))]
+
+
+class Toy:
+    key, block, section, resumable = "toy", ToySpec, ToySection, ("label",)
+    finds_optimum, static_figures = False, False
+    web_figures = {"toy.png": _toy_figure}
+
+    def applies(self, study):
+        return study.block("toy") is not None
+
+    def check(self, study):
+        f = study.block("toy").factor
+        return [(("toy", "factor"), f"factor {f:g} is more than 10")] if f > 10 else []
+
+    def start(self, study, out, options):
+        return None
+
+    def run(self, study, core, ctx):
+        block = study.block("toy")
+        data = ToySection(factor=block.factor, value=block.factor * core.optimum.objective)
+        return StageResult("toy", data=data, markdown=f"## Toy ({block.label})\n\nvalue {data.value:.6f} N m\n\n![toy](toy.png)",
+                           figures={"toy.png": _png()})
+
+
+STUDY = """\
+study: toy_study
+vehicle: {preset: heavy_passenger_vehicle}
+maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 60, 100]}
+design:
+  variables:
+    - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+objective: {measure: max_axle}
+toy:
+  factor: FACTOR
+"""
+
+
+def _study(tmp_path, text):
+    path = tmp_path / "toy.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_the_toy_follows_the_protocol():
+    assert isinstance(Toy(), Stage) and all(isinstance(s, Stage) for s in STAGES)
+
+
+def test_a_registered_stage_runs_a_study_with_its_block_end_to_end(tmp_path):
+    with STAGES.registered(Toy()):
+        assert "toy" in STAGES.study_schema().model_fields and STAGES.resumable()["toy"] == ("label",)
+        result = pipeline.run(_study(tmp_path, STUDY.replace("FACTOR", "3.0")), tmp_path / "out", progress=False)
+        out = tmp_path / "out"
+        results = json.loads((out / "results.json").read_text())
+        assert results["toy"]["factor"] == 3.0
+        assert results["toy"]["value"] == pytest.approx(3.0 * results["optimum"]["objective"], rel=1e-12)
+        assert "## Toy (a)\n\nvalue " in (out / "report.md").read_text()
+        assert (out / "toy.png").read_bytes() == _png()
+        assert 'id="fig-toy-0"' in (out / "report.html").read_text()  # the interactive twin of toy.png
+        assert rundir.state(out)[0] == "complete" and result.stages["toy"].data.factor == 3.0
+        # its resumable key continues the run; another key of its block is refused
+        pipeline.run(_study(tmp_path, STUDY.replace("FACTOR", "3.0") + "  label: b\n"), out, progress=False, resume=True)
+        assert "## Toy (b)" in (out / "report.md").read_text()
+        with pytest.raises(StudyError, match="fingerprint differs"):
+            pipeline.run(_study(tmp_path, STUDY.replace("FACTOR", "4.0")), out, progress=False, resume=True)
+    assert "toy" not in STAGES and "toy" not in STAGES.study_schema().model_fields
+
+
+def test_its_block_is_validated_with_file_line_and_key(tmp_path):
+    with STAGES.registered(Toy()):
+        with pytest.raises(StudyError) as info:
+            pipeline.load_study(_study(tmp_path, STUDY.replace("FACTOR", "3.0\n  factr: 1.0")))
+        path = tmp_path / "toy.yaml"
+        assert info.value.messages == [f"{path}:10: toy.factr: unknown key 'factr' (did you mean 'factor'?)"]
+        with pytest.raises(StudyError) as info:
+            pipeline.load_study(_study(tmp_path, STUDY.replace("FACTOR", "30.0")))
+        assert info.value.messages == [f"{path}:9: toy.factor: factor 30 is more than 10"]
+
+
+def test_an_unregistered_stages_block_is_an_unknown_key(tmp_path):
+    with pytest.raises(StudyError, match=r"toy\.yaml:8: toy: unknown key 'toy'"):
+        pipeline.load_study(_study(tmp_path, STUDY.replace("FACTOR", "3.0")))
+
+
+def test_the_engines_stages_in_run_order():
+    assert STAGES.keys() == ["search", "sweep", "sensitivity", "bound", "pareto", "variants", "transient", "route", "tyres"]
+    modules = [search, sweep, sensitivity, bound, pareto, variants, transient, route, tyres]
+    assert [s.module for s in STAGES] == modules
+    assert STAGES.blocks() == {m.KEY: m.BLOCK for m in modules if m.BLOCK is not None}
+    assert [s.key for s in STAGES if s.finds_optimum] == ["search"] and [s.key for s in STAGES if s.static_figures] == ["tyres"]
+    described = STAGES.describe().splitlines()
+    assert len(described) == len(modules) and described[0].startswith("search: SearchSpec; resumable: trials, timeout")
+
+
+def test_every_web_figure_is_one_the_stage_draws():
+    """A stage's interactive figures are named like its PNGs (the report links them by that name)."""
+    for stage in STAGES:
+        assert all(name.endswith(".png") for name in stage.web_figures)
+    assert len(STAGES.web_figures()) == 2 + sum(len(s.web_figures) for s in STAGES)  # none shadows another
+
+
+def test_a_registry_refuses_a_clash_or_an_incomplete_stage():
+    reg = Registry([ModuleStage(search)])
+    with pytest.raises(ValueError, match="registered already"):
+        reg.register(ModuleStage(search))
+
+    class Design(Toy):
+        key = "design"  # a core block
+
+    with pytest.raises(ValueError, match="registered already"):
+        reg.register(Design())
+
+    class Wrong(Toy):
+        resumable = ("nothing",)
+
+    with pytest.raises(ValueError, match="not keys of its block"):
+        reg.register(Wrong())
+    with pytest.raises(TypeError, match="lacks"):
+        reg.register(object())
