@@ -37,7 +37,7 @@ import casadi as ca
 
 from models import axles as ax
 from models import nonlinear
-from models.single_track import stiffness_moments
+from models.single_track import curvature_steady_state
 from models.vehicle import GRAVITY, VehicleParams
 from models.wear import friction_work_wear, longitudinal_friction_work, wear_index
 
@@ -53,25 +53,6 @@ TOTALS = ("lateral_work", "longitudinal_work", "wear")  # per axle, integrated o
 def _outer(column, row):
     """column (n x 1) times row (1 x N): n x N (casadi has no broadcasting)."""
     return ca.mtimes(column, row)
-
-
-def curvature_steady_state(p: VehicleParams, curvature, speed):
-    """(delta, beta, alpha) of the steady state on curvature kappa [1/m] at speed V [m/s].
-
-    ``curvature`` and ``speed`` are scalars or 1 x N rows of stations; delta and
-    beta come back 1 x N, alpha n_axles x N. Equal to
-    ``steady_state_path(p, V, 1/kappa)`` where that is defined, and defined
-    also at V = 0 and kappa = 0.
-    """
-    C0, C1, C2, D0, D1 = stiffness_moments(p)
-    r1 = -(C1 + p.mass * speed**2) * curvature
-    r2 = -C2 * curvature
-    det = C1 * D0 - C0 * D1
-    beta = (-r1 * D1 + D0 * r2) / det
-    delta = (C0 * r2 - C1 * r1) / det
-    ones = ca.DM.ones(p.x.shape[0], 1)
-    alpha = _outer(ones, beta) + _outer(p.x, curvature) - _outer(p.steer, delta)
-    return delta, beta, alpha
 
 
 def axle_longitudinal_forces(p: VehicleParams, acceleration, drive_split, brake_split, rolling_resistance):

@@ -114,3 +114,23 @@ def slip_angles(p: VehicleParams, speed, delta, beta, yaw_rate):
 def lateral_forces(p: VehicleParams, alpha):
     """F_i = -C_i alpha_i [N]."""
     return -p.cornering_stiffness * alpha
+
+
+def curvature_steady_state(p: VehicleParams, curvature, speed):
+    """(delta, beta, alpha) of the steady state on curvature kappa [1/m] at speed V [m/s].
+
+    ``curvature`` and ``speed`` are scalars or 1 x N rows of stations; delta and
+    beta come back 1 x N, alpha n_axles x N. Equal to
+    ``steady_state_path(p, V, 1/kappa)`` where that is defined, and defined
+    also at V = 0 and kappa = 0.
+    """
+    C0, C1, C2, D0, D1 = stiffness_moments(p)
+    r1 = -(C1 + p.mass * speed**2) * curvature
+    r2 = -C2 * curvature
+    det = C1 * D0 - C0 * D1
+    beta = (-r1 * D1 + D0 * r2) / det
+    delta = (C0 * r2 - C1 * r1) / det
+    ones = ca.DM.ones(p.x.shape[0], 1)
+    # column times row (casadi has no broadcasting): n_axles x N
+    alpha = ca.mtimes(ones, beta) + ca.mtimes(p.x, curvature) - ca.mtimes(p.steer, delta)
+    return delta, beta, alpha

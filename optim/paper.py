@@ -14,6 +14,7 @@ import math
 import sys
 from pathlib import Path
 
+from optim.anchor import anchor
 from optim.errors import StudyError
 
 ORDER = ["fig2a", "fig2b", "fig3", "fig4", "fig5a", "fig5b", "fig6", "fig8"]
@@ -43,12 +44,6 @@ sweep of that number.
 """
 
 MODELS = ("linear", "magic_formula")
-
-
-def anchor(heading: str) -> str:
-    """GitHub's anchor of a markdown heading: lower case, punctuation dropped, spaces to hyphens."""
-    keep = "".join(c for c in heading.lower() if c.isalnum() or c in " -_")
-    return keep.replace(" ", "-")
 
 
 def _changes(cases, reference) -> str:

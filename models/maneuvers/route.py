@@ -6,6 +6,8 @@ come from the study's ``route`` block (``STATIONS``), not from ``maneuver.speeds
 tyres a whole route is replaced, exactly, by its equivalent stations
 (``models.route.equivalent_stations``), so every stage sees a handful of speeds.
 """
+from models.single_track import curvature_steady_state
+
 PARAMETER = "curvature"
 UNIT = "1/m"
 FIELD = "curvature"
@@ -16,8 +18,6 @@ STATIONS = True
 
 
 def steady_state(p, speed, curvature):
-    from models.route import curvature_steady_state  # models.route imports models.nonlinear, which imports the kinds
-
     delta, beta, _ = curvature_steady_state(p, curvature, speed)
     return delta, beta, speed * curvature
 

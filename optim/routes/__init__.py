@@ -11,30 +11,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from optim.routes.path import Path, RouteError
 from optim.routes.profile import speed_profile, station_acceleration
 
-
-class RouteError(ValueError):
-    """Bad route input: ``where`` is the key (dotted, below the route entry) or station."""
-
-    def __init__(self, where: str, message: str):
-        super().__init__(f"{where}: {message}" if where else message)
-        self.where, self.message = where, message
-
-
-@dataclass(frozen=True)
-class Path:
-    """A source's geometry: stations (s, ds, curvature) and what it knows of speed."""
-
-    s: np.ndarray
-    ds: np.ndarray
-    curvature: np.ndarray
-    limit: np.ndarray | None = None  # m/s: speed limit (profile input)
-    speed: np.ndarray | None = None  # m/s: driven speed, when the data give it
-    x: np.ndarray | None = None  # m, local plane (for the map)
-    y: np.ndarray | None = None
-    stops: tuple = ()
-    info: dict = field(default_factory=dict)
+__all__ = ["Path", "Route", "RouteError", "build"]
 
 
 @dataclass(frozen=True)
@@ -63,6 +43,8 @@ class Route:
 
 def build(spec, profile, base_dir) -> Route:
     """One route entry (``optim.routes.spec.RouteSpec``) -> Route. Raises RouteError."""
+    # imported here for start-up time: the sources import scipy.signal, scipy.interpolate and pyarrow.csv,
+    # several times what this package costs (python -X importtime); only a study with routes pays for them
     from optim.routes import csv_file, osm, segments
 
     kind = next(k for k in ("segments", "csv", "osm") if getattr(spec, k) is not None)

@@ -14,8 +14,8 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 from scipy.interpolate import make_smoothing_spline
 
-from optim.routes import Path, RouteError
 from optim.routes.geometry import chord_length, curvature_stations
+from optim.routes.path import Path, RouteError
 from optim.routes.spec import MAX_STATIONS
 
 MIN_POINTS = 5  # the smoothing spline's minimum

@@ -45,7 +45,10 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     from models.route import equivalent_stations
     from optim.routes import RouteError, build
     from optim.routes.loadcases import LoadCase
-    from optim.stages.route import _hold_check
+
+    # the route stage's check, imported here: the stage loads the problem graph and figures, which validating a
+    # study does not otherwise load (optim.study loads no stage: tests/optim/test_pipeline.py)
+    from optim.stages.route import hold_check
 
     block, errors, routes = spec.route, [], []
     for i, r in enumerate(block.routes):
@@ -58,7 +61,7 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     total = sum(r.share for r in routes)
     study_vehicle = LoadCase("study vehicle", 1.0, vehicle)
     for i, r in enumerate(routes):
-        errors += _hold_check(r, i, study_vehicle, block.friction_limit)
+        errors += hold_check(r, i, study_vehicle, block.friction_limit)
     if errors:
         return None, errors
     kappa = np.concatenate([r.curvature for r in routes])

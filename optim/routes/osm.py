@@ -24,8 +24,8 @@ from pathlib import Path as FilePath
 
 import numpy as np
 
-from optim.routes import Path, RouteError
 from optim.routes.geometry import chord_length, curvature_stations
+from optim.routes.path import Path, RouteError
 
 MAX_SNAP = 150.0  # m: a point farther than this from every drivable node is off the map
 # km/h per highway class where a way has no numeric maxspeed (estimates, Finnish urban practice: 50 default, 30-40 in centres)

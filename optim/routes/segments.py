@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from models.route import stations_from_segments
-from optim.routes import Path, RouteError
+from optim.routes.path import Path, RouteError
 from optim.routes.spec import MAX_STATIONS
 
 

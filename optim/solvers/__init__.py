@@ -1,9 +1,16 @@
 """Local solvers. Each module defines ``solve(problem, x0, options) -> OptimizeResult``.
 
-Adding a solver means adding a module and an entry in ``SOLVERS``."""
+Adding a solver means adding a module and an entry in ``SOLVERS`` (name -> module). A solver is
+imported when first asked for (``get_solver``): it builds on the problem graph (``optim.problem``),
+which imports the typed results, which import ``OptimizeResult`` from here.
+"""
 from __future__ import annotations
 
+import importlib
 from dataclasses import asdict, dataclass, field
+from types import ModuleType
+
+SOLVERS = {"ipopt": "optim.solvers.ipopt"}  # name -> module
 
 
 @dataclass
@@ -27,7 +34,8 @@ class OptimizeResult:
         return asdict(self)
 
 
-def get_solver(name: str):
-    from optim.solvers import ipopt
-
-    return {"ipopt": ipopt}[name]
+def get_solver(name: str) -> ModuleType:
+    """The solver module registered as ``name`` in ``SOLVERS``."""
+    if name not in SOLVERS:
+        raise KeyError(f"no solver '{name}' (solvers: {', '.join(SOLVERS)})")
+    return importlib.import_module(SOLVERS[name])

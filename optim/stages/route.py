@@ -91,11 +91,11 @@ def check(study) -> list:
             errors.append((("route", "routes", i, "step"), f"{r.n} stations, more than 200000"))
             continue
         for lc in cases:
-            errors += _hold_check(r, i, lc, block.friction_limit)
+            errors += hold_check(r, i, lc, block.friction_limit)
     return errors[:10]
 
 
-def _hold_check(route, i, lc, friction_limit):
+def hold_check(route, i, lc, friction_limit):
     """The curve the vehicle cannot hold at the route's speed: above the friction limit or the critical speed."""
     lat = route.speed**2 * np.abs(route.curvature)
     bad = np.flatnonzero(lat > friction_limit * GRAVITY)

@@ -16,7 +16,7 @@ from optim.fingerprint import fingerprint
 from optim.results import Section, StageResult
 from optim.schema import SweepSpec
 from optim.sweep import reduce
-from optim.sweep.plots import heat_maps
+from optim.sweep.plots import heat_map_grids, heat_maps
 from optim.sweep.runner import run_sweep
 from optim.sweep.validate import sweep_errors
 from optim.variables import KINDS
@@ -148,7 +148,7 @@ def per_design(store, model, speed0):
 def run(study, core, ctx) -> StageResult:
     spec: SweepSpec = study.block(KEY)
     if spec.store == "reduced":  # no rows: reduced on the workers (optim.sweep.reduce)
-        return reduce.stage(study, core, ctx)
+        return _run_reduced(study, core, ctx)
     opts = ctx.options
     try:
         summary, store, D, model = run_sweep(study, spec, ctx.out / "sweep", fingerprint(study), resume=opts.resume,
@@ -179,8 +179,48 @@ def run(study, core, ctx) -> StageResult:
     return StageResult(KEY, data=data, markdown=markdown(data, optimum, labels, units, study.maneuver.kind), figures=figures)
 
 
+def _run_reduced(study, core, ctx) -> StageResult:
+    """The stage for ``store: reduced``: the summary, report section and heat maps of ``optim.sweep.reduce``."""
+    optimum = core.optimum  # typed (a sweep has design variables, so an optimum)
+    spec = study.block(KEY)
+    opts = ctx.options
+    try:
+        summary, red, model, source = reduce.run_reduced(study, spec, ctx.out / "sweep", resume=opts.resume,
+                                                         workers=opts.workers, progress=opts.progress)
+    except ValueError as exc:
+        raise StudyError(f"sweep: {exc}") from None
+    labels = model.variables
+    units = [KINDS[v.kind].UNIT for v in study.variables]
+    f_base = model.objective([optimum.design_baseline[lab] for lab in labels])
+    best = best_designs(labels, red.best_index, red.best_objective, red.best_design, red.best_understeer, f_base)
+    data = ReducedSweep.from_dict({**summary, "n_feasible": red.counts["feasible"], "objective_baseline": f_base,
+                                   "best": best, "reduced": reduce.summarise(red, model, source)})
+    figures = {}
+    if len(labels) >= 2 and best:
+        marks = {"IPOPT optimum": [optimum.design[lab] for lab in labels],
+                 "baseline": [optimum.design_baseline[lab] for lab in labels]}
+        q95 = red.objective_hist.quantiles([0.95])[0]
+        grids = [np.where(np.isfinite(h), h, np.nan) for h in red.heat]
+        figures[FIGURE] = heat_map_grids(grids, source.heat_edges(), (best[0].objective, q95), labels, units,
+                                         best=red.best_design[0], marks=marks,
+                                         title=f"{study.name}: {study.objective.measure} objective, minimum over the other "
+                                               f"variables ({red.counts['feasible']} feasible of {source.n} designs)")
+    return StageResult(KEY, data=data, markdown=reduced_markdown(data, optimum, labels, units), figures=figures)
+
+
 def _fmt(v):
-    return f"{v:.5g}"
+    return "-" if v is None else f"{v:.5g}"
+
+
+def _best_table(best, labels, units) -> str:
+    """The report's table of the best sampled designs."""
+    header = ["rank", "design"] + [f"{lab} [{u}]" for lab, u in zip(labels, units)] + ["objective [N m]", "change", "understeer gradient [rad s^2/m]"]
+    rows = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    for r, b in enumerate(best, 1):
+        rows.append("| " + " | ".join([str(r), str(b.design_index)] + [f"{b.design[lab]:.4f}" for lab in labels]
+                                      + [_fmt(b.objective), f"{b.objective_change_percent:+.2f} %",
+                                         f"{b.understeer_gradient:.4g}"]) + " |")
+    return "\n".join(rows)
 
 
 def best_line(b, values, optimum) -> str:
@@ -207,16 +247,37 @@ def markdown(s: RowSweep, optimum, labels, units, kind) -> str:
     ]
     if s.best:
         lines.append(best_line(s.best[0], s.values, optimum))
-        header = ["rank", "design"] + [f"{lab} [{u}]" for lab, u in zip(labels, units)] + ["objective [N m]", "change", "understeer gradient [rad s^2/m]"]
-        rows = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        for r, b in enumerate(s.best, 1):
-            rows.append("| " + " | ".join([str(r), str(b.design_index)] + [f"{b.design[lab]:.4f}" for lab in labels]
-                                          + [_fmt(b.objective), f"{b.objective_change_percent:+.2f} %",
-                                             f"{b.understeer_gradient:.4g}"]) + " |")
-        lines.append("\n".join(rows))
+        lines.append(_best_table(s.best, labels, units))
     if len(labels) >= 2:
         lines.append(f"Heat maps: the lowest objective of the feasible designs in each bin of a pair of variables "
                      f"(minimum over the other variables).\n\n![objective heat maps]({FIGURE})")
+    return "\n\n".join(lines)
+
+
+def reduced_markdown(s: ReducedSweep, optimum, labels, units) -> str:
+    """The report section of a reduced sweep (``store: reduced``); ``optimum``: the core's."""
+    r, c = s.reduced, s.reduced["counts"]
+    lines = ["## Design sweep (reduced: no rows stored)",
+             f"{s.method} sample of {s.n_designs} designs x {len(s.speeds)} speeds x {len(s.values)} "
+             f"{'radii' if s.value_column == 'radius' else 'steering inputs' if s.value_column else 'routes (their equivalent stations)'}: {s.n_points:.4g} design-speed points, "
+             f"reduced on the workers as they were computed ({s.n_chunks} chunks, {s.executor}, backend "
+             f"`{s.backend}`; {s.chunks_resumed} chunks kept from an earlier run). Kept: counts, the {len(s.best)} best designs, "
+             f"the heat-map minima and log histograms (quantiles within {100 * r['quantile_rtol']:.2g} % relative).",
+             f"Designs: {c['feasible']} feasible, {c['no_steady_state']} without a steady state at some speed, "
+             f"{c['constraint_broken']} breaking a constraint."]
+    qs = r["quantile_levels"]
+    head = ["quantity"] + [f"q{100 * q:g} %" for q in qs]
+    rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
+            "| objective [N m] (feasible designs) | " + " | ".join(_fmt(v) for v in r["objective"]["quantiles"]) + " |"]
+    for axle, w in r["wear"].items():
+        rows.append(f"| wear {axle} [N m] (feasible designs x speeds) | " + " | ".join(_fmt(v) for v in w["quantiles"]) + " |")
+    lines.append("\n".join(rows))
+    if s.best:
+        lines.append(best_line(s.best[0], s.values, optimum))
+        lines.append(_best_table(s.best, labels, units))
+    if len(labels) >= 2 and s.best:
+        lines.append("Heat maps: the lowest objective of the feasible designs in each bin of a pair of variables "
+                     f"(minimum over the other variables), reduced chunk by chunk.\n\n![objective heat maps]({FIGURE})")
     return "\n\n".join(lines)
 
 

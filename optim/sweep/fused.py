@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from optim.sweep.compiled import c_source, shared_library
-from optim.sweep.reduce import COUNTS, MANTISSA_BITS, SHIFT, LogHistogram, Reduction
+from optim.sweep.reduction import COUNTS, MANTISSA_BITS, SHIFT, LogHistogram, Reduction
 
 NKEYS = 2047 << MANTISSA_BITS  # bin keys of every positive finite double: (exponent, leading mantissa bits)
 
@@ -233,7 +233,7 @@ class FusedReducer:
             raise RuntimeError("compiled model returned an error")
 
     def take(self):
-        """The reduction of every design added since the last ``take`` (an ``optim.sweep.reduce.Reduction``)."""
+        """The reduction of every design added since the last ``take`` (an ``optim.sweep.reduction.Reduction``)."""
         hn = int(self._counts[-1])
         order = np.lexsort((self._heap_idx[:hn], self._heap_obj[:hn]))
         hists = []

@@ -37,17 +37,24 @@ from pathlib import Path
 import numpy as np
 
 from optim.schema import SweepSpec
+from optim.sweep.fused import FusedReducer
 from optim.sweep.plots import BINS, edges
+from optim.sweep.reduction import (  # noqa: F401 - QUANTILES, log_keys, key_bounds: named here too
+    COUNTS,
+    MANTISSA_BITS,
+    QUANTILE_RTOL,
+    QUANTILES,
+    SHIFT,
+    LogHistogram,
+    Reduction,
+    key_bounds,
+    log_keys,
+)
 from optim.sweep.sampling import grid_levels
 
-MANTISSA_BITS = 8  # log-histogram bins of relative width 2^-8
-SHIFT = 52 - MANTISSA_BITS
-QUANTILE_RTOL = 2.0 ** -(MANTISSA_BITS + 1)  # a bin's geometric middle is within this of any value in it
-QUANTILES = (0.001, 0.01, 0.05, 0.25, 0.5, 0.75, 0.95, 0.99, 0.999)
 CHECKPOINT = 2.0  # s between checkpoints of the merged state
 BLOCK = 16384  # designs evaluated and reduced at once inside a task (their outputs fit in the cache)
 STATE = "reduced.npz"
-COUNTS = ("designs", "feasible", "no_steady_state", "constraint_broken", "objective_not_finite")
 
 
 # ---------------------------------------------------------------- designs, chunk by chunk
@@ -118,112 +125,6 @@ def _sobol(d: int, seed: int, a: int):
     return engine
 
 
-# ---------------------------------------------------------------- log histograms
-def log_keys(x: np.ndarray) -> np.ndarray:
-    """Bin keys of positive finite float64 values: their bits without the low mantissa bits (monotonic)."""
-    return np.ascontiguousarray(x, dtype=np.float64).view(np.int64) >> SHIFT
-
-
-def key_bounds(keys) -> tuple[np.ndarray, np.ndarray]:
-    """Lower and upper value of the bins ``keys``."""
-    keys = np.asarray(keys, np.int64)
-    return (keys << SHIFT).view(np.float64), ((keys + 1) << SHIFT).view(np.float64)
-
-
-@dataclass
-class LogHistogram:
-    """Counts of positive values in log bins (``start`` the first bin's key), plus the rest."""
-
-    start: int = 0
-    counts: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    nonpositive: int = 0
-    nonfinite: int = 0
-
-    @classmethod
-    def of(cls, x: np.ndarray) -> LogHistogram:
-        x = np.asarray(x, float).ravel()
-        finite = np.isfinite(x)
-        pos = x[finite & (x > 0)]
-        h = cls(nonpositive=int(np.count_nonzero(finite & (x <= 0))), nonfinite=int(x.size - np.count_nonzero(finite)))
-        if pos.size:
-            k = log_keys(pos)
-            h.start = int(k.min())
-            h.counts = np.bincount(k - h.start).astype(np.int64)
-        return h
-
-    def merge(self, other: LogHistogram) -> LogHistogram:
-        if not other.counts.size:
-            counts, start = self.counts, self.start
-        elif not self.counts.size:
-            counts, start = other.counts, other.start
-        else:
-            start = min(self.start, other.start)
-            stop = max(self.start + self.counts.size, other.start + other.counts.size)
-            counts = np.zeros(stop - start, np.int64)
-            counts[self.start - start:self.start - start + self.counts.size] += self.counts
-            counts[other.start - start:other.start - start + other.counts.size] += other.counts
-        return LogHistogram(start, counts, self.nonpositive + other.nonpositive, self.nonfinite + other.nonfinite)
-
-    @property
-    def n(self) -> int:
-        return int(self.counts.sum())
-
-    def quantiles(self, qs=QUANTILES) -> list[float | None]:
-        """Quantiles of the positive values (numpy's 'inverted_cdf': the smallest value with F(x) >= q),
-        each within ``QUANTILE_RTOL`` relative: the geometric middle of the bin holding it."""
-        n = self.n
-        if not n:
-            return [None] * len(qs)
-        cum = np.cumsum(self.counts)
-        out = []
-        for q in qs:
-            i = int(np.searchsorted(cum, max(1, int(np.ceil(q * n))), side="left"))
-            lo, hi = key_bounds([self.start + i])
-            out.append(float(np.sqrt(lo[0] * hi[0])))
-        return out
-
-    def coarse(self, bins: int = 40) -> dict:
-        """The histogram on ``bins`` equal log-width bins from the smallest to the largest value (for a figure)."""
-        if not self.n:
-            return {"edges": [], "counts": []}
-        nz = np.flatnonzero(self.counts)
-        lo = key_bounds([self.start + nz[0]])[0][0]
-        hi = key_bounds([self.start + nz[-1]])[1][0]
-        e = np.geomspace(lo, hi, bins + 1)
-        mid = np.sqrt(np.prod(key_bounds(self.start + nz), axis=0))
-        counts = np.bincount(np.clip(np.searchsorted(e, mid, side="right") - 1, 0, bins - 1), self.counts[nz], bins)
-        return {"edges": e.tolist(), "counts": counts.astype(np.int64).tolist()}
-
-
-# ---------------------------------------------------------------- a chunk's reduction
-@dataclass
-class Reduction:
-    """What a reduced sweep keeps; ``merge`` of the reductions of chunks is the reduction of their union."""
-
-    k: int
-    pairs: list  # (i, j) variable pairs of the heat maps
-    counts: dict = field(default_factory=lambda: dict.fromkeys(COUNTS, 0))
-    best_index: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
-    best_objective: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    best_design: np.ndarray = None
-    best_understeer: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    heat: list = field(default_factory=list)  # per pair: (len(ey)-1) x (len(ex)-1) minima (inf: no feasible design)
-    objective_hist: LogHistogram = field(default_factory=LogHistogram)
-    wear_hist: list = field(default_factory=list)  # per axle
-
-    def merge(self, o: Reduction) -> Reduction:
-        counts = {key: self.counts[key] + o.counts[key] for key in self.counts}
-        idx = np.concatenate([self.best_index, o.best_index])
-        obj = np.concatenate([self.best_objective, o.best_objective])
-        order = np.lexsort((idx, obj))[: self.k]
-        design = np.concatenate([self.best_design, o.best_design])
-        und = np.concatenate([self.best_understeer, o.best_understeer])
-        return Reduction(self.k, self.pairs, counts, idx[order], obj[order], design[order], und[order],
-                         [np.minimum(a, b) for a, b in zip(self.heat, o.heat)],
-                         self.objective_hist.merge(o.objective_hist),
-                         [a.merge(b) for a, b in zip(self.wear_hist, o.wear_hist)])
-
-
 def empty(model, source: DesignSource, k: int) -> Reduction:
     nvar = len(model.variables)
     pairs = list(itertools.combinations(range(nvar), 2))
@@ -287,8 +188,6 @@ def fused_reducer(model, k: int, heat_edges):
         return None
     key = (model.function, tuple(model.values), k, b"".join(np.asarray(e, float).tobytes() for e in heat_edges))
     if key not in _FUSED:
-        from optim.sweep.fused import FusedReducer
-
         _FUSED[key] = FusedReducer(model, heat_edges, k)
     return _FUSED[key]
 
@@ -460,81 +359,3 @@ def summarise(red: Reduction, model, source: DesignSource) -> dict:
         "heat_maps": [{"x": labels[i], "y": labels[j], "x_edges": e[i].tolist(), "y_edges": e[j].tolist(),
                        "minimum": [[float(v) if np.isfinite(v) else None for v in row] for row in h]} for (i, j), h in zip(red.pairs, red.heat)],
     }
-
-
-# ---------------------------------------------------------------- the stage's report of a reduced sweep
-def stage(study, core, ctx):
-    """``optim.stages.sweep`` for ``store: reduced``: the summary, report section and heat maps."""
-    from optim.errors import StudyError
-    from optim.results import StageResult
-    from optim.stages.sweep import ReducedSweep, best_designs
-    from optim.sweep.plots import heat_map_grids
-    from optim.variables import KINDS
-
-    optimum = core.optimum  # typed (a sweep has design variables, so an optimum)
-    spec = study.block("sweep")
-    opts = ctx.options
-    try:
-        summary, red, model, source = run_reduced(study, spec, ctx.out / "sweep", resume=opts.resume,
-                                                  workers=opts.workers, progress=opts.progress)
-    except ValueError as exc:
-        raise StudyError(f"sweep: {exc}") from None
-    labels = model.variables
-    units = [KINDS[v.kind].UNIT for v in study.variables]
-    f_base = model.objective([optimum.design_baseline[lab] for lab in labels])
-    best = best_designs(labels, red.best_index, red.best_objective, red.best_design, red.best_understeer, f_base)
-    data = ReducedSweep.from_dict({**summary, "n_feasible": red.counts["feasible"], "objective_baseline": f_base,
-                                   "best": best, "reduced": summarise(red, model, source)})
-    figures = {}
-    if len(labels) >= 2 and best:
-        marks = {"IPOPT optimum": [optimum.design[lab] for lab in labels],
-                 "baseline": [optimum.design_baseline[lab] for lab in labels]}
-        q95 = red.objective_hist.quantiles([0.95])[0]
-        grids = [np.where(np.isfinite(h), h, np.nan) for h in red.heat]
-        figures[FIGURE] = heat_map_grids(grids, source.heat_edges(), (best[0].objective, q95), labels, units,
-                                         best=red.best_design[0], marks=marks,
-                                         title=f"{study.name}: {study.objective.measure} objective, minimum over the other "
-                                               f"variables ({red.counts['feasible']} feasible of {source.n} designs)")
-    return StageResult("sweep", data=data, markdown=markdown(data, optimum, labels, units), figures=figures)
-
-
-FIGURE = "sweep_heat_maps.png"
-
-
-def _fmt(v):
-    return "-" if v is None else f"{v:.5g}"
-
-
-def markdown(s, optimum, labels, units) -> str:
-    """``s``: the typed section (``optim.stages.sweep.ReducedSweep``); ``optimum``: the core's."""
-    r, c = s.reduced, s.reduced["counts"]
-    lines = ["## Design sweep (reduced: no rows stored)",
-             f"{s.method} sample of {s.n_designs} designs x {len(s.speeds)} speeds x {len(s.values)} "
-             f"{'radii' if s.value_column == 'radius' else 'steering inputs' if s.value_column else 'routes (their equivalent stations)'}: {s.n_points:.4g} design-speed points, "
-             f"reduced on the workers as they were computed ({s.n_chunks} chunks, {s.executor}, backend "
-             f"`{s.backend}`; {s.chunks_resumed} chunks kept from an earlier run). Kept: counts, the {len(s.best)} best designs, "
-             f"the heat-map minima and log histograms (quantiles within {100 * r['quantile_rtol']:.2g} % relative).",
-             f"Designs: {c['feasible']} feasible, {c['no_steady_state']} without a steady state at some speed, "
-             f"{c['constraint_broken']} breaking a constraint."]
-    qs = r["quantile_levels"]
-    head = ["quantity"] + [f"q{100 * q:g} %" for q in qs]
-    rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
-            "| objective [N m] (feasible designs) | " + " | ".join(_fmt(v) for v in r["objective"]["quantiles"]) + " |"]
-    for axle, w in r["wear"].items():
-        rows.append(f"| wear {axle} [N m] (feasible designs x speeds) | " + " | ".join(_fmt(v) for v in w["quantiles"]) + " |")
-    lines.append("\n".join(rows))
-    if s.best:
-        from optim.stages.sweep import best_line
-
-        lines.append(best_line(s.best[0], s.values, optimum))
-        header = ["rank", "design"] + [f"{lab} [{u}]" for lab, u in zip(labels, units)] + ["objective [N m]", "change", "understeer gradient [rad s^2/m]"]
-        table = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-        for k, b in enumerate(s.best, 1):
-            table.append("| " + " | ".join([str(k), str(b.design_index)] + [f"{b.design[lab]:.4f}" for lab in labels]
-                                           + [_fmt(b.objective), f"{b.objective_change_percent:+.2f} %",
-                                              f"{b.understeer_gradient:.4g}"]) + " |")
-        lines.append("\n".join(table))
-    if len(labels) >= 2 and s.best:
-        lines.append("Heat maps: the lowest objective of the feasible designs in each bin of a pair of variables "
-                     f"(minimum over the other variables), reduced chunk by chunk.\n\n![objective heat maps]({FIGURE})")
-    return "\n\n".join(lines)

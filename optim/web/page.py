@@ -10,7 +10,7 @@ import json
 from markdown_it import MarkdownIt
 from markdown_it.token import Token
 
-from optim.paper import anchor
+from optim.anchor import anchor
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:0;color:#222;line-height:1.45}

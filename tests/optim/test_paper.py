@@ -1,7 +1,8 @@
 """``python -m optim.paper``: runs a folder of studies and writes the findings table from their results."""
 import yaml
 
-from optim.paper import anchor, main
+from optim.anchor import anchor
+from optim.paper import main
 
 
 def test_paper_runner_writes_summary(tmp_path):
