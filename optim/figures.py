@@ -22,10 +22,9 @@ import sys
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
+from optim.colours import COLOURS  # noqa: F401 - re-exported: the figures' colours (optim.plots)
 from optim.procs import die_with_parent
 
-# matplotlib's default colour cycle ("tab10"), here so that no module imports matplotlib for it
-COLOURS = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"]
 SKIPPED = None  # what a figure call returns under Renderer(enabled=False)
 
 _ACTIVE: list = []  # the active renderer (innermost last)

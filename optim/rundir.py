@@ -171,6 +171,8 @@ def install_signal_handlers() -> None:
     SIGNALLED.clear()
     signal.signal(signal.SIGTERM, on_term)
     signal.signal(signal.SIGINT, on_int)
+    if hasattr(signal, "SIGXFSZ"):
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     _TERM_INSTALLED = True
 
 
@@ -178,8 +180,6 @@ def signalled() -> int | None:
     """The signal (SIGINT, SIGTERM) that ended this run, if one did: a library that catches the
     KeyboardInterrupt and raises its own error instead (casadi does) still ends as interrupted."""
     return SIGNALLED[-1] if SIGNALLED else None
-    if hasattr(signal, "SIGXFSZ"):
-        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
 
 
 def disk_full(exc: BaseException) -> OSError | None:

@@ -24,7 +24,9 @@ so a later run can tell a trial of a dead process from one still running.
 from __future__ import annotations
 
 import datetime
+import fcntl
 import functools
+import json
 import os
 import socket
 from pathlib import Path
@@ -35,6 +37,12 @@ from optuna.trial import TrialState
 from optim.errors import StudyError
 
 JOURNAL = Path("search") / "optuna.journal"
+# optuna's journal operation codes (the ``op_code`` of each line; its enum is private): the trial's own
+# operations, and the one that sets its state. tests/optim/search/test_search_storage.py reads them back from
+# a journal optuna wrote, so a renumbering fails there first.
+CREATE_TRIAL, SET_TRIAL_PARAM, SET_TRIAL_STATE_VALUES, SET_TRIAL_INTERMEDIATE_VALUE = 4, 5, 6, 7
+SET_TRIAL_USER_ATTR, SET_TRIAL_SYSTEM_ATTR = 8, 9
+TRIAL_OPS = {CREATE_TRIAL, SET_TRIAL_PARAM, SET_TRIAL_USER_ATTR, SET_TRIAL_SYSTEM_ATTR, SET_TRIAL_INTERMEDIATE_VALUE}
 UNTAGGED_GRACE = 30  # s: a live worker tags its trial within milliseconds of asking for it
 
 
@@ -60,25 +68,22 @@ def _durable_backend():
     Writers on one machine are serialised; ``flock`` does not reach across
     network file systems (use ``--storage`` with a database there).
     """
-    import fcntl
-    import json
-
     from optuna.storages.journal import JournalFileBackend
-    from optuna.storages.journal._storage import JournalOperation
-
-    trial_ops = {JournalOperation.CREATE_TRIAL, JournalOperation.SET_TRIAL_PARAM, JournalOperation.SET_TRIAL_USER_ATTR,
-                 JournalOperation.SET_TRIAL_SYSTEM_ATTR, JournalOperation.SET_TRIAL_INTERMEDIATE_VALUE}
 
     def must_sync(log) -> bool:
         op = log.get("op_code")
-        if op == JournalOperation.SET_TRIAL_STATE_VALUES:
+        if op == SET_TRIAL_STATE_VALUES:
             return TrialState(log["state"]).is_finished()
-        return op not in trial_ops
+        return op not in TRIAL_OPS
 
     class TrialDurableBackend(JournalFileBackend):
+        def __init__(self, file_path: str) -> None:
+            super().__init__(file_path)
+            self.path = file_path  # our own: optuna's name for it is private
+
         def append_logs(self, logs):
             text = "\n".join(json.dumps(log, separators=(",", ":")) for log in logs) + "\n"
-            with open(self._file_path, "ab") as f:
+            with open(self.path, "ab") as f:
                 fcntl.flock(f.fileno(), fcntl.LOCK_EX)  # released when the file closes
                 f.write(text.encode("utf-8"))
                 f.flush()

@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 import plotly.graph_objects as go
 
-COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
+from optim.colours import COLOURS  # the same colour for an axle as in report.md's PNGs
+
 FONT = dict(family="sans-serif", size=13)
 
 

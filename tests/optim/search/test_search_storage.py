@@ -56,3 +56,32 @@ def test_an_unfinished_trial_is_in_the_file_for_other_processes(tmp_path):
     study.optimize(objective, n_trials=1)
     assert seen["state"] == TrialState.RUNNING
     assert abs(seen["params"]["x"] - 0.25) < 1e-8 and seen["attrs"] == {"worker": "w"}
+
+
+def test_the_journal_operation_codes_are_optunas(tmp_path):
+    """The codes the durable backend tells trial operations by are those optuna writes (read back by what each line holds)."""
+    from optim.search import storage
+
+    journal = tmp_path / "optuna.journal"
+    optuna.logging.set_verbosity(optuna.logging.ERROR)
+    study = optuna.create_study(study_name="s", storage=open_storage(str(journal)))
+
+    def objective(trial):
+        trial.set_user_attr("worker", "w")
+        trial.report(1.0, 0)
+        trial.storage.set_trial_system_attr(trial._trial_id, "k", 1)
+        return trial.suggest_float("x", 0, 1)
+
+    study.optimize(objective, n_trials=1)
+    by_content = {"datetime_start": storage.CREATE_TRIAL, "param_name": storage.SET_TRIAL_PARAM,
+                  "state": storage.SET_TRIAL_STATE_VALUES, "intermediate_value": storage.SET_TRIAL_INTERMEDIATE_VALUE,
+                  "user_attr": storage.SET_TRIAL_USER_ATTR, "system_attr": storage.SET_TRIAL_SYSTEM_ATTR}
+    logs = [json.loads(line) for line in journal.read_text().splitlines()]
+    seen = {}
+    for log in logs:
+        for key, code in by_content.items():
+            if key in log and "trial_id" in log or key == "datetime_start" and key in log:
+                seen[key] = log["op_code"]
+                assert log["op_code"] == code, (key, log)
+    assert set(seen) == set(by_content)
+    assert storage.TRIAL_OPS == set(by_content.values()) - {storage.SET_TRIAL_STATE_VALUES}
