@@ -19,6 +19,8 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
+from optim.search.samplers import SAMPLERS
+from optim.variables import KINDS as VARIABLE_KINDS
 
 ManeuverKind = Literal[tuple(MANEUVER_KINDS)]  # the registries name what a study may ask for
 SpeedKind = Literal[SPEED_KINDS]  # kinds that drive the study's speeds_kmh (a route brings its own stations)
@@ -252,7 +254,7 @@ class ManeuverSpec(Strict):
         return self
 
 
-VariableName = Literal["steer", "Ld", "Lt", "tandem_shift", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale", "cg_shift"]
+VariableName = Literal[tuple(VARIABLE_KINDS)]
 
 
 class VariableSpec(Strict):
@@ -497,7 +499,7 @@ class SearchSpec(Strict):
 
     trials: Count("trials") = 200  # COMPLETE optuna trials to reach
     timeout: Real("timeout") | None = None  # s, per run (a resumed run gets its own)
-    sampler: Literal["tpe", "cmaes", "random", "grid"] = "tpe"
+    sampler: Literal[tuple(SAMPLERS)] = "tpe"
     multistart: Count("multistart", 0) = 8  # IPOPT starts spread over the bounds
     spread: Literal["sobol", "lhs"] = "sobol"  # how the multistart starts are spread (scipy.stats.qmc)
     polish: Count("polish", 0) = 3  # best optuna trials polished by IPOPT

@@ -12,20 +12,28 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import optuna
+
+# optuna is imported in each sampler, not here, for start-up time: the study schema names the samplers from
+# SAMPLERS, and optuna would add about half a second (python -X importtime) to loading any study
 
 
 def tpe(space, seed, trials):
     """Tree-structured Parzen estimator, multivariate (the variables interact)."""
+    import optuna
+
     return optuna.samplers.TPESampler(seed=seed, multivariate=True)
 
 
 def cmaes(space, seed, trials):
     """CMA-ES (needs the ``cmaes`` package); optuna's CmaEsSampler takes no constraints."""
+    import optuna
+
     return optuna.samplers.CmaEsSampler(seed=seed, warn_independent_sampling=False)
 
 
 def random(space, seed, trials):
+    import optuna
+
     return optuna.samplers.RandomSampler(seed=seed)
 
 
@@ -43,6 +51,8 @@ def grid_axes(space, trials) -> dict:
 
 
 def grid(space, seed, trials):
+    import optuna
+
     return optuna.samplers.GridSampler(grid_axes(space, trials), seed=seed)
 
 
