@@ -14,8 +14,12 @@ import math
 import sys
 from pathlib import Path
 
+from tqdm import tqdm
+
 from optim.anchor import anchor
 from optim.errors import StudyError
+from optim.output import atomic_write
+from optim.pipeline import run as run_study
 
 ORDER = ["fig2a", "fig2b", "fig3", "fig4", "fig5a", "fig5b", "fig6", "fig8"]
 
@@ -169,9 +173,6 @@ def summary(out: Path, names) -> str:
 
 
 def main(argv=None) -> int:
-    from optim.output import atomic_write
-    from optim.run import run
-
     ap = argparse.ArgumentParser(prog="python -m optim.paper", description=__doc__.splitlines()[0])
     ap.add_argument("--studies", default="studies/paper", help="folder of the paper's study files")
     ap.add_argument("--out", default="results/paper", help="output folder")
@@ -181,14 +182,10 @@ def main(argv=None) -> int:
     if not files:
         print(f"error: no study files in {studies}", file=sys.stderr)
         return 2
-    try:
-        from tqdm import tqdm
-    except ImportError:  # progress is a nicety
-        tqdm = lambda it, **kw: it  # noqa: E731
     names = []
     for f in tqdm(files, desc="paper studies", unit="study"):
         try:
-            run(f, out / f.stem)
+            run_study(f, out / f.stem)
         except StudyError as exc:
             for line in exc.messages:
                 print(f"error: {line}", file=sys.stderr)

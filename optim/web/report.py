@@ -167,3 +167,7 @@ def main(argv=None) -> int:
         return 2
     print(f"wrote {path}")
     return 0
+
+
+if __name__ == "__main__":  # python -m optim.web.report RUN_DIR (also tyrewear report, python -m optim.report)
+    sys.exit(main())

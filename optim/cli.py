@@ -1,0 +1,74 @@
+"""``tyrewear``: the engine's command line, one command with a subcommand per task.
+
+::
+
+    tyrewear run STUDY.yaml [--out DIR] [--seed N] [--resume] ...   run a study (as python -m optim.run)
+    tyrewear report RUN_DIR                                        rebuild the run folder's report.html
+    tyrewear compare RUN_DIR... [--out FILE]                       one web page putting runs side by side
+    tyrewear paper [--studies DIR] [--out DIR]                     the seed paper's studies and their summary
+    tyrewear check PATH...                                         a study file: is it valid? a run folder: complete?
+
+Each subcommand takes the options of its module (``tyrewear run --help``). ``check`` validates a study
+file as a run would (one line per problem, exit 2) without computing anything, and checks that a run
+folder holds a complete run (``python -m optim.rundir``: exit 0 only then, else 1).
+"""
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from optim import compare, paper, rundir
+from optim.errors import StudyError
+from optim.pipeline import load_study
+from optim.run import main as run_main
+from optim.web import report as html_report
+
+USAGE = __doc__.split("::", 1)[1].split("Each subcommand", 1)[0].strip("\n")
+
+
+def check(argv: list[str]) -> int:
+    """``tyrewear check PATH...``: 0 when every study file is valid and every run folder complete; else 2
+    (a bad study) or 1 (an incomplete run)."""
+    if not argv or argv[0] in ("-h", "--help"):
+        print("usage: tyrewear check PATH...\n  a study file (YAML): validate it; a run folder: is it a complete run?")
+        return 0 if argv else 2
+    code = 0
+    for path in argv:
+        if Path(path).is_dir():
+            code = max(code, rundir.main([path]))
+            continue
+        try:
+            study = load_study(path)
+        except StudyError as exc:
+            for line in exc.messages:
+                print(f"error: {line}", file=sys.stderr)
+            code = 2
+            continue
+        blocks = [key for key in study.spec if study.block(key) is not None and key not in ("study", "description")]
+        print(f"{path}: valid study '{study.name}' ({', '.join(blocks)})")
+    return code
+
+
+COMMANDS = {
+    "run": run_main,
+    "report": html_report.main,
+    "compare": compare.main,
+    "paper": paper.main,
+    "check": check,
+}
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(f"usage: tyrewear COMMAND [ARGS]\n\n{USAGE}")
+        return 0 if argv else 2
+    command, rest = argv[0], argv[1:]
+    if command not in COMMANDS:
+        print(f"error: unknown command '{command}' (commands: {', '.join(COMMANDS)})", file=sys.stderr)
+        return 2
+    return COMMANDS[command](rest)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,77 @@
+"""``tyrewear``, the console script (``optim.cli``, declared in pyproject.toml's ``[project.scripts]``):
+each subcommand as a user types it. References: the run folder's own check (``optim.rundir.state``), the
+files each command writes, and the one-line messages of bad input."""
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from optim import rundir
+
+ROOT = Path(__file__).resolve().parents[2]
+SCRIPT = shutil.which("tyrewear", path=str(Path(sys.executable).parent)) or shutil.which("tyrewear")
+STUDY = """\
+study: cli_study
+vehicle: {preset: heavy_passenger_vehicle}
+maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 60]}
+design:
+  variables:
+    - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+"""
+
+
+def tyrewear(*args, cwd=ROOT):
+    assert SCRIPT, "the tyrewear console script is not installed (pip install -e .)"
+    return subprocess.run([SCRIPT, *map(str, args)], cwd=cwd, capture_output=True, text=True, timeout=600)
+
+
+def test_the_script_lists_its_commands():
+    proc = tyrewear("--help")
+    assert proc.returncode == 0
+    for command in ("run", "report", "compare", "paper", "check"):
+        assert f"tyrewear {command} " in proc.stdout
+    proc = tyrewear("optimise")
+    assert proc.returncode == 2 and proc.stderr.strip() == "error: unknown command 'optimise' (commands: run, report, compare, paper, check)"
+
+
+def test_check_names_a_bad_study_and_writes_nothing(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(STUDY.replace("bounds: [0.3, 1.0]", "bounds: [1.0, 0.3]"))
+    proc = tyrewear("check", bad, cwd=tmp_path)
+    assert proc.returncode == 2
+    assert proc.stderr.strip() == f"error: {bad}:6: design.variables[0]: bounds [1.0, 0.3] are inverted or empty (need lower < upper)"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml"]
+
+
+def test_run_report_check_and_compare_a_study(tmp_path):
+    study, out = tmp_path / "s.yaml", tmp_path / "out"
+    study.write_text(STUDY)
+    assert tyrewear("check", study).stdout.strip() == f"{study}: valid study 'cli_study' (vehicle, maneuver, design, objective, solver)"
+    proc = tyrewear("run", study, "--out", out, "--no-figures")
+    assert proc.returncode == 0, proc.stderr
+    assert rundir.state(out)[0] == "complete"
+    html = (out / "report.html").read_text()
+    (out / "report.html").unlink()
+    proc = tyrewear("report", out)
+    assert proc.returncode == 0 and (out / "report.html").read_text() == html  # rebuilt from the folder alone
+    assert tyrewear("check", out).returncode == 0  # rebuilt byte for byte: the run is as its manifest says
+    proc = tyrewear("compare", out, "--out", tmp_path / "index.html")
+    assert proc.returncode == 0 and "cli_study" in (tmp_path / "index.html").read_text()
+    (out / "study_resolved.json").unlink()
+    proc = tyrewear("check", out)
+    assert proc.returncode == 1 and "study_resolved.json: missing" in proc.stdout
+
+
+@pytest.mark.parametrize("command", ["run", "report", "compare", "paper"])
+def test_each_command_has_its_help(command):
+    proc = tyrewear(command, "--help")
+    assert proc.returncode == 0 and "usage:" in proc.stdout
+
+
+def test_python_m_optim_run_stays():
+    proc = subprocess.run([sys.executable, "-m", "optim.run", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0 and "usage: python -m optim.run" in proc.stdout
