@@ -30,7 +30,8 @@ def fingerprint_data(study, resumable: Mapping[str, tuple[str, ...]] | None = No
     """The inputs the fingerprint hashes (plain JSON); ``resumable``: block -> keys left out
     (default: the study's own, ``Study.resumable``)."""
     resumable = getattr(study, "resumable", {}) if resumable is None else resumable
-    blocks = {k: v for k, v in study.config.model_dump(mode="json").items() if k not in NOT_BLOCKS and v is not None}
+    config = study.config.model_dump(mode="json") if study.config is not None else {}
+    blocks = {k: v for k, v in config.items() if k not in NOT_BLOCKS and v is not None}
     for block, keys in resumable.items():
         if block != CORE and isinstance(blocks.get(block), dict):
             blocks[block] = {k: v for k, v in blocks[block].items() if k not in keys}

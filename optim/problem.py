@@ -35,6 +35,7 @@ from models.single_track import stiffness_moments
 from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate
 from models.vehicle import VehicleParams
 from optim.design import baseline_values, design_params, initial_values
+from optim.fingerprint import digest, fingerprint_data
 from optim.metrics import METRICS
 from optim.objectives import MEASURES
 from optim.variables import KINDS
@@ -235,10 +236,6 @@ class Problem:
     @property
     def objective_expr(self) -> ca.SX:
         return self._cache.get("objective_expr", self.outputs["objective"])
-
-    @objective_expr.setter
-    def objective_expr(self, expr) -> None:  # tests put holes into the objective
-        self._cache["objective_expr"] = expr
 
     @property
     def constraints(self) -> list:
@@ -611,18 +608,22 @@ def nlp_parameters(problem) -> np.ndarray:
     return problem._once("nlp_parameters", make)
 
 
-_PROBLEMS: dict = {}
+_PROBLEMS: dict = {}  # (the study's content, kind, measure) -> Problem
+
+
+def study_key(study) -> str:
+    """The study's content (``optim.fingerprint``, nothing left out but its name), as a cache key."""
+    return digest({"name": study.name, "study": fingerprint_data(study, resumable={})})
 
 
 def problem_of(study, kind: str | None = None, measure: str | None = None) -> Problem:
-    """``build_problem`` once per study object, kind and measure: the stages of a run share it
-    (the study's own kind and measure, named or not, are one problem)."""
-    key = (id(study), kind or study.maneuver.kind, measure or study.objective.measure)
+    """``build_problem`` once per study content, kind and measure: the stages of a run share it
+    (the study's own kind and measure, named or not, are one problem; two loads of one file, too)."""
+    key = (study_key(study), kind or study.maneuver.kind, measure or study.objective.measure)
     hit = _PROBLEMS.get(key)
-    if hit is not None and hit[0] is study:
-        return hit[1]
+    if hit is not None:
+        return hit
     if len(_PROBLEMS) > 64:  # a long-lived process (a notebook) builds many studies
         _PROBLEMS.clear()
-    problem = build_problem(study, kind, measure)
-    _PROBLEMS[key] = (study, problem)
+    problem = _PROBLEMS[key] = build_problem(study, kind, measure)
     return problem

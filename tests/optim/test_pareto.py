@@ -110,7 +110,7 @@ def test_non_finite_designs_are_failed_trials_and_the_search_goes_on():
 
     problem = build_problem(hpv_study())
     d = problem.d
-    problem.objective_expr = ca.if_else(d[0] > 0.9, ca.DM.nan(), problem.objective_expr)  # a region with no value
+    problem._cache["objective_expr"] = ca.if_else(d[0] > 0.9, ca.DM.nan(), problem.objective_expr)  # a region with no value
     st, _ = search(problem, "understeer_gradient_change", trials=40, sampler="nsga2", seed=2, progress=False)
     failed = [t for t in st.trials if t.state.name == "FAIL"]
     assert failed and all(t.params["steer[front2]"] > 0.9 for t in failed)
