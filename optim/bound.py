@@ -28,13 +28,15 @@ is retyped here. All values SI (rad, N m).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
+from types import SimpleNamespace
 
 import casadi as ca
 import numpy as np
 
 from models.single_track import input_matrix, slip_angles, state_matrix
 from models.wear import wear_index
+from optim.problem import Graph
 from optim.results import Section
 
 SOLVER = "CLARABEL"
@@ -109,9 +111,6 @@ def steerable_axles(vehicle, variables=(), names=None) -> list[int]:
 
 def study_graph(vehicle, maneuver, objective, measure):
     """The problem graph (``optim.problem.Graph``) of a study on this vehicle, path and objective."""
-    from types import SimpleNamespace
-
-    from optim.problem import Graph
 
     study = SimpleNamespace(vehicle=vehicle, maneuver=maneuver, objective=objective, constraints=())
     return Graph.build(study, "fixed_path", measure)
@@ -290,7 +289,6 @@ class RouteBoundResult:
     solver: str = SOLVER
 
     def to_dict(self) -> dict:
-        from dataclasses import asdict
 
         return asdict(self)
 

@@ -10,6 +10,7 @@ common parent folder. Works offline (plotly.js embedded).
 """
 from __future__ import annotations
 
+import argparse
 import html
 import json
 import os
@@ -19,6 +20,7 @@ from pathlib import Path
 import plotly.graph_objects as go
 
 from optim.errors import StudyError
+from optim.output import atomic_write
 from optim.web import page
 from optim.web.figures import COLOURS, layout
 from optim.web.load import load_run
@@ -276,9 +278,6 @@ def expand(folders) -> list[Path]:
 
 
 def main(argv=None) -> int:
-    import argparse
-
-    from optim.output import atomic_write
 
     ap = argparse.ArgumentParser(prog="python -m optim.compare", description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="run folders (each with results.json), or folders of runs (e.g. results/)")

@@ -1,10 +1,17 @@
 """Numeric evaluation of one design: the per-speed, per-axle results of results.json."""
 from __future__ import annotations
 
+from dataclasses import fields, replace
+
+import casadi as ca
 import numpy as np
 
-from models.handling import handling_summary
-from optim.design import design_params
+from models.axles import on_tyre_model
+from models.handling import equivalent_wheelbase, handling_summary, understeer_gradient
+from models.nonlinear import friction_limit
+from models.steady_state import vehicle_outputs
+from optim.design import design_params, vehicle_at
+from optim.study import steady_state_problem
 
 
 def evaluate_design(problem, d, friction: bool = True) -> dict:
@@ -37,12 +44,6 @@ def evaluate_design(problem, d, friction: bool = True) -> dict:
 
 def operating_point_handling(vehicle, m) -> dict:
     """Understeer gradient and equivalent wheelbase per speed with each axle's local stiffness -dF/dalpha."""
-    from dataclasses import replace
-
-    import casadi as ca
-
-    from models.handling import equivalent_wheelbase, understeer_gradient
-    from models.steady_state import vehicle_outputs
 
     o = vehicle_outputs(vehicle, m.kind, m.value, m.speeds, m.abrasion, m.distance)
     p = vehicle.params()
@@ -59,11 +60,6 @@ VALIDITY_FLAG = 0.05  # the linear model's wear differs from the saturating tyre
 
 def friction_fields(problem, d, res) -> dict:
     """Per speed: friction use, tyre loads, friction limit, steady-state flag and the linear model's validity."""
-    from models.axles import on_tyre_model
-    from models.nonlinear import friction_limit
-    from models.steady_state import vehicle_outputs
-    from optim.design import vehicle_at
-    from optim.study import steady_state_problem
 
     m = problem.maneuver
     vehicle = vehicle_at(problem.study.vehicle, problem.variables, d) if problem.variables else problem.study.vehicle
@@ -112,8 +108,5 @@ def friction_fields(problem, d, res) -> dict:
 
 
 def _numeric(p):
-    from dataclasses import fields, replace
-
-    import casadi as ca
 
     return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p)})

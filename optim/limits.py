@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import os
 
+from optim.sweep.sampling import grid_levels
+
 SHARE = 0.5  # of the available memory a study may plan to use
 GRID_POINTS_TOTAL = 4_000_000  # search grid: points ^ variables (they go into results.json)
 
@@ -38,7 +40,6 @@ def estimates(spec) -> list[tuple[tuple, int]]:
     if spec.sweep is not None and n_vars:
         sw = spec.sweep
         if sw.method == "grid":
-            from optim.sweep.sampling import grid_levels
 
             try:
                 levels = grid_levels(n_vars, sw.points, sw.levels)

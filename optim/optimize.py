@@ -12,7 +12,7 @@ import numpy as np
 
 from optim.design import vehicle_at
 from optim.evaluate import evaluate_design
-from optim.problem import problem_of
+from optim.problem import build_problem, problem_of
 from optim.results import BeyondBounds, CompareRow, Evaluation, Optimum, Scan, SolveResult
 from optim.solvers import get_solver
 from optim.variables import KINDS
@@ -49,7 +49,6 @@ def beyond_bounds(problem, result) -> BeyondBounds | None:
     IPOPT starts again from the optimum. The problem differs only in bounds, so it reuses the
     optimum's nlpsol. A better design out there means the study file's bound decides the answer.
     """
-    from optim.problem import build_problem
 
     if not result.success or not result.active_bounds:
         return None

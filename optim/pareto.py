@@ -24,6 +24,10 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+import optuna
+from optuna.distributions import FloatDistribution
+from optuna.trial import TrialState
+from tqdm import tqdm
 
 from optim.design import design_params
 from optim.problem import metric_expr
@@ -59,7 +63,6 @@ def pareto_functions(problem, handling: str, speed=None) -> ParetoFunctions:
 
 
 def make_sampler(name: str, seed=None, n_variables: int = 1):
-    import optuna
 
     if name == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=seed, population_size=max(20, 10 * n_variables))
@@ -71,10 +74,6 @@ def make_sampler(name: str, seed=None, n_variables: int = 1):
 def search(problem, handling: str, speed=None, trials: int = 300, sampler: str = "nsga2", seed=None,
            enqueue=(), progress: bool = True):
     """Run the multi-objective search; return (optuna Study, ParetoFunctions)."""
-    import optuna
-    from optuna.distributions import FloatDistribution
-    from optuna.trial import TrialState
-    from tqdm import tqdm
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     funcs = pareto_functions(problem, handling, speed)

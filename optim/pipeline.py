@@ -26,13 +26,14 @@ import sys
 from collections.abc import Mapping
 from pathlib import Path
 
-from optim import optimize, report
+from optim import optimize, report, rundir
 from optim.errors import StudyError
 from optim.figures import SKIPPED, Renderer, png, without_images
 from optim.options import RunOptions
 from optim.output import atomic_write, provenance, write_json
 from optim.procs import die_with_parent
 from optim.results import RunResult, SolveResult, plain
+from optim.rundir import disk_full
 from optim.stages import RunContext
 from optim.stages.registry import STAGES, Registry
 from optim.study import Study, load_core, messages
@@ -127,7 +128,6 @@ def run(study, out=None, options=None, **flags) -> RunResult:
     of its fields); ``flags``: its fields by name (``seed=1, workers=2, resume=True, ...``), over
     ``options``. Raises ``StudyError`` on bad input.
     """
-    from optim import rundir
 
     options = run_options(options, **flags)
     rundir.check_options(options, Path(out) if out else None)  # flags and --out before any work
@@ -230,7 +230,6 @@ def _write_html(out: Path, results: dict) -> str | None:
     try:
         return web_report.write_html(out, results).read_text()
     except Exception as exc:  # noqa: BLE001 - a derived page: the run's results stand without it
-        from optim.rundir import disk_full
 
         if disk_full(exc):
             raise

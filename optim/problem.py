@@ -39,6 +39,7 @@ from optim.fingerprint import digest, fingerprint_data
 from optim.metrics import METRICS
 from optim.objectives import MEASURES
 from optim.variables import KINDS
+from optim.variables.groups import rear_group
 
 STABILITY_FLOOR = 1e-3  # keep stability margin and steer authority above this share of the baseline's
 LOAD_FLOOR = 0.05  # keep every axle load above this share of its study value
@@ -557,7 +558,6 @@ class ParametricNlp:
 def nlp_key(problem) -> tuple:
     """The structure of a problem's NLP: its graph's, the design variables' kinds and axles, the rear
     group the geometric ones move (problems with equal keys differ only in numbers)."""
-    from optim.variables.groups import rear_group
 
     study = problem.study
     vehicle = study.vehicle

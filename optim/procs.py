@@ -1,6 +1,7 @@
 """Worker processes that never outlive the run that started them."""
 from __future__ import annotations
 
+import ctypes
 import multiprocessing
 import os
 import signal
@@ -22,7 +23,6 @@ def die_with_parent() -> None:
     started_by = multiprocessing.parent_process()
     parent = started_by.pid if started_by is not None else os.getppid()
     if sys.platform.startswith("linux"):
-        import ctypes
 
         try:
             ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG

@@ -11,11 +11,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import signal
 import sys
 import types
 
+from optim import rundir
 from optim.errors import StudyError
 from optim.options import RunOptions
+from optim.output import NonFiniteOutput
 from optim.pipeline import run
 
 EXIT_BAD_INPUT = 2
@@ -48,8 +51,6 @@ def options_of(args) -> RunOptions:
 
 
 def main(argv=None) -> int:
-    from optim import rundir
-    from optim.output import NonFiniteOutput
 
     args = parse_args(argv)
     rundir.install_signal_handlers()
@@ -82,7 +83,6 @@ def main(argv=None) -> int:
 
 
 def _interrupted(signum) -> int:
-    import signal
 
     what = "terminated (SIGTERM)" if signum == signal.SIGTERM else "interrupted"
     print(f"{what}: nothing published, the previous complete run is as it was (finished sweep chunks and search "

@@ -44,10 +44,11 @@ vectorised function):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 
 import casadi as ca
 import numpy as np
+from tqdm import tqdm
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.vehicle import VehicleParams, redistribute_loads
@@ -150,7 +151,6 @@ class Model:
         E = np.empty(n)
         starts = range(0, n, CHUNK)
         if progress:
-            from tqdm import tqdm
 
             starts = tqdm(starts, desc="sensitivity", unit="chunk", leave=False)
         for s in starts:
@@ -217,7 +217,6 @@ def build_model(study, params) -> Model:
 
 
 def _evalf(p):
-    from dataclasses import fields, replace
 
     return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p)})
 
@@ -340,7 +339,6 @@ def validate(study) -> list:
     s = study.block("sensitivity")
     if s is None:
         return []
-    from dataclasses import replace
 
     names = study.vehicle.axle_names
     ok = tuple(var for var in study.variables if var.axle is None or var.axle in names)  # others reported already

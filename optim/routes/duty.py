@@ -22,7 +22,7 @@ import numpy as np
 
 from models.route import TOTALS, param_args, route_function
 from models.vehicle import VehicleParams
-from optim.design import design_function
+from optim.design import design_function, initial_values
 from optim.schema import SolverSpec
 
 
@@ -122,7 +122,6 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
     objective = terms[0]
     for t in terms[1:]:
         objective = ca.fmax(objective, t)
-    from optim.design import initial_values
 
     prob = DutyProblem(d, terms, objective, totals, route_shares=[(r.name, r.share, r.distance) for r in routes],
                        lower=np.array([v.bounds[0] for v in variables], float),

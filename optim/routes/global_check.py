@@ -10,6 +10,10 @@ from __future__ import annotations
 
 import casadi as ca
 import numpy as np
+import optuna
+
+from optim.routes.duty import solve
+from optim.search import samplers
 
 REL_TOL = 1e-3  # relative objective gap above which the polished TPE point beats IPOPT's optimum
 
@@ -27,10 +31,6 @@ def violation_function(prob) -> ca.Function:
 
 def tpe_check(prob, ipopt: dict, trials: int, seed: int, options=None, labels=None) -> dict:
     """TPE for ``trials`` trials, IPOPT from its best; compared with IPOPT's result ``ipopt``."""
-    import optuna
-
-    from optim.routes.duty import solve
-    from optim.search import samplers
 
     f, viol = prob.functions()[0], violation_function(prob)
     names = list(labels) if labels else [f"x{i}" for i in range(len(prob.lower))]

@@ -15,6 +15,8 @@ The stage that ties them together is ``optim.stages.search``.
 """
 from __future__ import annotations
 
+from optim.search.samplers import availability
+
 
 def validate(spec) -> list[tuple[tuple, str]]:
     """Semantic checks of the ``search`` block: (dotted location, message) pairs."""
@@ -23,7 +25,6 @@ def validate(spec) -> list[tuple[tuple, str]]:
     errors = []
     if spec.design is None:
         errors.append((("search",), "search needs a design block (variables to search over)"))
-    from optim.search.samplers import availability
 
     problem = availability(spec.search.sampler)
     if problem:

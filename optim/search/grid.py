@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from optim.search.evaluate import Evaluator
+from optim.search.multistart import spread
 from optim.variables import KINDS
 
 DEFAULT_POINTS = {1: 2001, 2: 201}  # per variable
@@ -46,7 +47,6 @@ SAMPLE_POINTS = 2**14
 def dense_sample(problem, points: int = SAMPLE_POINTS, seed=None, evaluator=None) -> dict:
     """Scrambled Sobol sample of the box (for three or more variables, where a grid is too big):
     how many points, how many feasible, and the best feasible one."""
-    from optim.search.multistart import spread
 
     X = spread(problem.lower, problem.upper, points, "sobol", seed)
     f, _, steady, feasible = (evaluator or Evaluator(problem)).map(X)

@@ -32,6 +32,7 @@ import socket
 from pathlib import Path
 
 import optuna
+from optuna.storages.journal import JournalFileBackend, JournalStorage
 from optuna.trial import TrialState
 
 from optim.errors import StudyError
@@ -68,7 +69,6 @@ def _durable_backend():
     Writers on one machine are serialised; ``flock`` does not reach across
     network file systems (use ``--storage`` with a database there).
     """
-    from optuna.storages.journal import JournalFileBackend
 
     def must_sync(log) -> bool:
         op = log.get("op_code")
@@ -96,7 +96,6 @@ def _durable_backend():
 def open_storage(spec: str):
     """optuna storage from a journal path or an RDB URL (each process opens its own)."""
     if is_journal(spec):
-        from optuna.storages.journal import JournalStorage
 
         Path(spec).parent.mkdir(parents=True, exist_ok=True)
         return JournalStorage(_durable_backend()(spec))

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import optuna
 from optuna.trial import TrialState
+from tqdm import tqdm
 
 from optim.problem import build_problem
 from optim.procs import die_with_parent
@@ -140,7 +141,6 @@ def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
     callbacks = [_stop_when_done(args.trials)]
     bar = None
     if args.progress:
-        from tqdm import tqdm
 
         done = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
         bar = tqdm(total=args.trials, initial=min(done, args.trials), desc="optuna trials", unit="trial",

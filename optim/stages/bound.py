@@ -15,7 +15,9 @@ from optim import plots
 from optim.bound import BoundResult, solve_bound, steerable_axles, validate
 from optim.problem import problem_of
 from optim.results import Section, StageResult
+from optim.routes.loadcases import LoadCase
 from optim.schema import BoundSpec
+from optim.stages.route import _bound, routes_of
 
 KEY = "bound"
 BLOCK = BoundSpec
@@ -64,8 +66,6 @@ SECTION = BoundSection
 
 def _route_run(study, core) -> StageResult:
     """Kind route: steering free at every station of the route block's routes (``optim.bound.route_bound``)."""
-    from optim.routes.loadcases import LoadCase
-    from optim.stages.route import _bound, routes_of
 
     has_opt = core.optimum is not None
     x = [core.optimum.design[v.label] for v in study.variables] if has_opt else []

@@ -25,10 +25,13 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+import optuna
+from optuna.trial import TrialState
+from tqdm import tqdm
 
 from optim.fingerprint import fingerprint
 from optim.optimize import optimum_section, solve_local
-from optim.problem import problem_of
+from optim.problem import FEASIBILITY_TOL, problem_of
 from optim.results import Optimum, Section, StageResult
 from optim.schema import SearchSpec
 from optim.search import grid as grid_mod
@@ -226,9 +229,6 @@ def run_trials(args: worker.WorkerArgs, workers: int, problem=None) -> None:
     if workers == 1:
         worker.run(args, 0, problem)
         return
-    import optuna
-    from optuna.trial import TrialState
-    from tqdm import tqdm
 
     ctx = mp.get_context("spawn")
     procs = [ctx.Process(target=worker.child_main, args=(args, k), name=f"optuna-worker-{k}") for k in range(workers)]
@@ -257,9 +257,6 @@ def run_trials(args: worker.WorkerArgs, workers: int, problem=None) -> None:
 
 def trial_table(study, labels) -> tuple[dict, dict]:
     """History for results.json and the counts of each kind of trial."""
-    from optuna.trial import TrialState
-
-    from optim.problem import FEASIBILITY_TOL
 
     trials = study.get_trials(deepcopy=False)
     rows, counts = [], {"complete": 0, "feasible": 0, "infeasible": 0, "failed": 0, "interrupted": 0, "reruns": 0,
@@ -326,7 +323,6 @@ def start(study, out, options, fork: bool = True) -> Started:
     and designs give the same trials as in this process. The worker dies with the run
     (``optim.procs``); ``run`` waits for it.
     """
-    import optuna
 
     s = _settings(study.block(KEY), options)
     problem = problem_of(study)

@@ -23,13 +23,19 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from models.axles import on_tyre_model, tyre_of
+from models.maneuvers import KINDS
 from models.nonlinear import friction_limit
 from models.steady_state import vehicle_outputs
 from models.tyres import Linear, MagicFormula
+from optim import bound_saturating
+from optim.bound import solve_bound, steerable_axles
 from optim.design import vehicle_at
 from optim.figures import figure
+from optim.optimize import design_dict, solve_local
 from optim.plots import COLOURS, plt, to_png
+from optim.problem import build_problem
 from optim.results import Section, StageResult
+from optim.stages.variants import on_model
 from optim.study import steady_state_problem
 
 KEY = "tyres"
@@ -57,7 +63,6 @@ SECTION = TyresSection
 
 
 def applies(study) -> bool:
-    from models.maneuvers import KINDS
 
     if KINDS[study.maneuver.kind].STATIONS:  # a route's equivalent stations are exact for linear tyres only
         return False
@@ -105,8 +110,6 @@ def _point_table(vehicle, m) -> dict:
 
 
 def _reoptimise(study, model) -> dict:
-    from optim.optimize import design_dict, solve_local
-    from optim.problem import build_problem
 
     try:
         st = replace(study, vehicle=on_tyre_model(study.vehicle, model))
@@ -124,7 +127,6 @@ def settled_claim(study) -> dict | None:
     block = study.block("transient")
     if block is None or block.expect is None or not block.expect.worst_axle:
         return None
-    from optim.stages.variants import on_model
 
     want, names, speeds = block.expect.worst_axle, study.vehicle.axle_names, [v / 3.6 for v in block.speeds_kmh]
     out = {}
@@ -155,8 +157,6 @@ def bounds(study, optimum_vehicle) -> dict | None:
     block = study.block("bound")
     if block is None or study.maneuver.kind != "fixed_path":
         return None
-    from optim import bound_saturating
-    from optim.bound import solve_bound, steerable_axles
 
     measure = study.objective.measure
     which = "optimum" if optimum_vehicle is not None else "baseline"

@@ -34,6 +34,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 
+import casadi as ca
 import numpy as np
 
 from models.axles import on_tyre_model
@@ -43,6 +44,8 @@ from models.single_track import steady_state_step
 from models.steady_state import evaluate
 from models.tyres import Linear, MagicFormula
 from optim.design import vehicle_at
+from optim.optimize import design_dict, solve_local
+from optim.problem import build_problem
 from optim.results import Section, StageResult
 from optim.schema import VariantsSpec
 from optim.stages import variants_report, verdicts
@@ -125,7 +128,6 @@ def matched_radii(vehicle, maneuver) -> list[float]:
     if vehicle.tyre_setup().all_linear:
         p = vehicle.params()
         return [v / float(steady_state_step(p, v, maneuver.steer)[1]) for v in maneuver.speeds]
-    import casadi as ca
 
     out = evaluate(vehicle.params(), "step_steer", ca.DM.ones(1, len(maneuver.speeds)) * maneuver.steer,
                    maneuver.speeds, 1.0, 1.0, vehicle.tyre_setup())
@@ -159,10 +161,6 @@ def kind_values(kind, maneuver, radii):
 
 def optimise(study, vehicle, kind, values):
     """IPOPT optimum of the study's design block on ``vehicle`` under ``kind`` -> (vehicle, design, result)."""
-    import casadi as ca
-
-    from optim.optimize import design_dict, solve_local
-    from optim.problem import build_problem
 
     value = ca.DM(values).T  # one maneuver parameter per speed
     man = replace(study.maneuver, kind=kind, **{MANEUVER_KINDS[kind].FIELD: value})
@@ -173,7 +171,6 @@ def optimise(study, vehicle, kind, values):
 
 def evaluate_case(vehicle, kind, values, maneuver, weights) -> dict:
     """Steady-state outputs of one vehicle under one comparison (SI; per-axle lists n_speeds x n_axles)."""
-    import casadi as ca
 
     out = evaluate(vehicle.params(), kind, ca.DM(values).T, maneuver.speeds, maneuver.abrasion, maneuver.distance, vehicle.tyre_setup())
     wear = np.array(out["wear"]).T

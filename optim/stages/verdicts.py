@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
+from models.presets import kinematic_steer_gain
 
 AY_NOTED = 0.5  # % lateral-acceleration change below which a fixed-input optimum's turning is not remarked on
 HOLDS = "holds"
@@ -202,7 +203,6 @@ def _kinematic_line(name, kind, r, names) -> str | None:
     group (the axles behind the CG, ``optim.variables.groups``) without steer: the turn centre then lies
     on the rear group's centre line, x_c = the mean of its axles' positions.
     """
-    from models.presets import kinematic_steer_gain
 
     label = f"steer[{names[1]}]" if len(names) >= 3 else None
     if MANEUVER_KINDS[kind].FIELD != "radius" or label not in r.get("design", {}):

@@ -15,6 +15,7 @@ import ctypes
 import numpy as np
 
 from optim.sweep.compiled import c_source, shared_library
+from optim.sweep.model import PER_DESIGN, PER_SPEED
 
 _COLUMNS = r"""
 #define ND {nd}
@@ -71,7 +72,6 @@ class ColumnWriter:
     """``columns(D, precision, design_table)``: the output columns of designs D, written by the compiled loop."""
 
     def __init__(self, model):
-        from optim.sweep.model import PER_DESIGN, PER_SPEED
 
         f = model.casadi_function
         lib = ctypes.CDLL(str(shared_library(f"{f.name()}_columns", columns_source(model))))

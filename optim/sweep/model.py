@@ -23,6 +23,8 @@ import numpy as np
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim.design import design_params
 from optim.problem import checked_constraints, feasible, problem_of
+from optim.sweep.compiled import CompiledFunction, compiler
+from optim.variables import KINDS
 
 PER_SPEED = ("steer", "beta", "yaw_rate", "lateral_acceleration", "stability_margin", "yaw_rate_gain",
              "friction_utilisation", "residual", "existence_margin", "lift_margin")
@@ -100,7 +102,6 @@ class SweepModel:
     def resolved_backend(self) -> str:
         if self.backend != "auto":
             return self.backend
-        from optim.sweep.compiled import compiler
 
         return "c" if compiler() else "casadi"
 
@@ -109,7 +110,6 @@ class SweepModel:
         if self._eval is None:
             f = self.casadi_function
             if self.resolved_backend() == "c":
-                from optim.sweep.compiled import CompiledFunction
 
                 self._eval = CompiledFunction(f)
             else:
@@ -132,7 +132,6 @@ class SweepModel:
 
     def units(self) -> dict:
         """Unit of each column (stored in the Parquet files' metadata under ``units``)."""
-        from optim.variables import KINDS
 
         units = {"design_index": "-", self.value_column: MANEUVER_KINDS[self.kind].UNIT, "speed": "m/s", "steer": "rad", "beta": "rad",
                  "yaw_rate": "rad/s", "lateral_acceleration": "m/s^2", "stability_margin": "N^2 m^2/rad^2",

@@ -35,7 +35,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from tqdm import tqdm
 
+from optim.fingerprint import digest, fingerprint
+from optim.output import atomic_write
+from optim.procs import die_with_parent
 from optim.schema import SweepSpec
 from optim.sweep.fused import FusedReducer
 from optim.sweep.plots import BINS, edges
@@ -50,6 +54,7 @@ from optim.sweep.reduction import (  # noqa: F401 - QUANTILES, log_keys, key_bou
     key_bounds,
     log_keys,
 )
+from optim.sweep.runner import _MODELS, sweep_model
 from optim.sweep.sampling import grid_levels
 
 CHECKPOINT = 2.0  # s between checkpoints of the merged state
@@ -197,7 +202,6 @@ def reduce_chunk(model, source: DesignSource, a: int, b: int, k: int, heat_edges
 
     Compiled route: block by block, drawn and then evaluated and reduced in one C loop
     (``optim.sweep.fused``). Else (backend casadi) casadi's map and ``reduce_outputs``."""
-    from optim.sweep.runner import _MODELS
 
     key = (model.function, model.backend, tuple(model.values))
     model = _MODELS.setdefault(key, model)  # its evaluator built once per process
@@ -217,7 +221,6 @@ def reduce_chunk(model, source: DesignSource, a: int, b: int, k: int, heat_edges
 
 # ---------------------------------------------------------------- checkpoint
 def _save(path: Path, red: Reduction, done: set, fingerprint: str) -> None:
-    from optim.output import atomic_write
 
     arrays = {"best_index": red.best_index, "best_objective": red.best_objective, "best_design": red.best_design,
               "best_understeer": red.best_understeer, "done": np.array(sorted(done), np.int64)}
@@ -253,11 +256,6 @@ def _load(path: Path, base: Reduction, fingerprint: str):
 # ---------------------------------------------------------------- running it
 def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: int | None = None, progress: bool = True):
     """Compute (or finish) the reduced sweep of ``study``; returns (summary dict, Reduction, model, source)."""
-    from tqdm import tqdm
-
-    from optim.fingerprint import digest, fingerprint
-    from optim.procs import die_with_parent
-    from optim.sweep.runner import sweep_model
 
     folder = Path(folder)
     source = DesignSource.from_spec(study, spec)

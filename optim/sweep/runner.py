@@ -7,6 +7,7 @@ them, so a cluster needs no shared file system. Either way each file has one wri
 """
 from __future__ import annotations
 
+import ctypes
 import os
 import sys
 import time
@@ -19,6 +20,7 @@ from tqdm import tqdm
 from optim.fingerprint import digest
 from optim.procs import die_with_parent
 from optim.schema import SweepSpec
+from optim.sweep.columns import ColumnWriter
 from optim.sweep.model import SweepModel
 from optim.sweep.sampling import samples
 from optim.sweep.store import FLOAT32_RTOL, ChunkStore, arrow_tables, encode, write_staged
@@ -33,7 +35,6 @@ def worker_init() -> None:
     otherwise costs about as much as computing them."""
     die_with_parent()
     if sys.platform.startswith("linux"):
-        import ctypes
 
         try:
             libc = ctypes.CDLL("libc.so.6")
@@ -65,7 +66,6 @@ def column_writer(model: SweepModel):
         return None
     key = (model.function, tuple(model.values))
     if key not in _WRITERS:
-        from optim.sweep.columns import ColumnWriter
 
         _WRITERS[key] = ColumnWriter(model)
     return _WRITERS[key]

@@ -34,6 +34,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from optim.output import atomic_write, write_json
+from optim.sweep.model import PER_DESIGN, PER_SPEED
 
 MANIFEST = "manifest.json"
 FLOAT32_RTOL = 2.0 ** -24  # float32 rounding of a float64 value, relative (normal range)
@@ -70,7 +71,6 @@ def _column(values: np.ndarray) -> pa.Array:
 def output_columns(model, Y, precision: str = "float64", design_table: bool = False) -> tuple[dict, dict, np.ndarray]:
     """(per-row columns, per-design columns, feasible per design x value) from the evaluator's output
     ``Y`` (n x n_values x ny) with numpy: ``optim.sweep.columns.ColumnWriter.columns``'s result."""
-    from optim.sweep.model import PER_DESIGN, PER_SPEED
 
     ns = len(model.speeds)
     real = np.float32 if precision == "float32" else np.float64
@@ -106,7 +106,6 @@ def arrow_tables(model, start: int, D, Y=None, precision: str = "float64", desig
     or else from ``Y``, the evaluator's output (n x n_values x ny). Column names and units are
     ``model.columns()``'s.
     """
-    from optim.sweep.model import PER_DESIGN
 
     D = np.asarray(D, float)
     n, nv, ns = len(D), len(model.values), len(model.speeds)

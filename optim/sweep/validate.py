@@ -1,6 +1,8 @@
 """Semantic checks of the ``sweep`` block against the rest of the study: ``(dotted path, message)`` pairs."""
 from __future__ import annotations
 
+from optim.sweep.sampling import grid_levels
+
 MAX_DESIGNS = 50_000_000  # stored rows: a guard against typos (samples are held in memory)
 MAX_REDUCED_DESIGNS = 1_000_000_000  # store: reduced draws designs chunk by chunk: memory does not grow with them
 
@@ -19,7 +21,6 @@ def sweep_errors(spec) -> list[tuple[tuple, str]]:
     if isinstance(sw.levels, list) and len(sw.levels) != n:
         errors.append((("sweep", "levels"), f"{len(sw.levels)} levels for {n} design variables"))
     if sw.method == "grid":
-        from optim.sweep.sampling import grid_levels
 
         levels = grid_levels(n, sw.points, sw.levels) if not (isinstance(sw.levels, list) and len(sw.levels) != n) else []
         size = 1

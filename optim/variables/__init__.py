@@ -6,7 +6,7 @@ stay positive, the fewest axles it makes sense on and, when the variable *is*
 one axle's parameter, which column of ``models.vehicle.VehicleParams`` that is.
 ``check`` enforces these rules for a study's variables and the variants'
 modifications alike. Adding a kind means adding a module and an entry in
-``KINDS`` (and the name in the schema's ``VariableName``).
+``KINDS``; the schema takes its names from here.
 """
 from __future__ import annotations
 
