@@ -129,7 +129,7 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     ``steerable``: axle indices (default ``steerable_axles(vehicle)``);
     ``graph``: the study's problem graph under ``fixed_path`` and ``measure`` (built when not given).
     """
-    import cvxpy as cp
+    import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 
     measure = measure or objective.measure
     steerable = list(steerable if steerable is not None else steerable_axles(vehicle))
@@ -181,7 +181,7 @@ def steering_determined(co: SpeedCoefficients, chosen, rtol=1e-9) -> bool:
     leaves every chosen slip angle unchanged: e.g. on two axles the two balance
     equations alone fix both slip angles, whatever the axles steer.
     """
-    from scipy.linalg import null_space
+    from scipy.linalg import null_space  # start-up time: scipy.linalg loads only when used (python -X importtime)
 
     N = null_space(co.E)
     if N.shape[1] == 0:
@@ -309,7 +309,7 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
     steering relation of these vehicles on these routes. ``scale``: a wear of the size of the answer (the
     fixed linkage's), so the solver sees an objective near 1.
     """
-    import cvxpy as cp
+    import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 
     n = cases[0][2].x.shape[0]
     m = 1 + len(steerable)

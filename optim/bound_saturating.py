@@ -79,7 +79,7 @@ def premises(vehicle, a_ys) -> list[str]:
 
 def solve(vehicle, maneuver, objective, measure=None) -> SaturatingBound:
     """The relaxation bound of ``measure`` (default the objective's) for ``vehicle`` on the fixed path."""
-    import cvxpy as cp
+    import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 
     measure = measure or objective.measure
     speeds = np.asarray(maneuver.speeds, float)

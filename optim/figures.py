@@ -34,10 +34,10 @@ class _LazyPyplot:
     """``matplotlib.pyplot`` with the Agg backend, imported on the first attribute access."""
 
     def __getattr__(self, name):
-        import matplotlib
+        import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
         matplotlib.use("Agg")
-        import matplotlib.pyplot as pyplot
+        import matplotlib.pyplot as pyplot  # start-up time: matplotlib loads only when used (python -X importtime)
 
         return getattr(pyplot, name)
 
@@ -69,7 +69,7 @@ def figure(fn):
 def _warm() -> None:
     """Worker initializer: die with the run, and import matplotlib while the run's process computes."""
     die_with_parent()
-    import matplotlib
+    import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
     matplotlib.use("Agg")
     import matplotlib.pyplot  # noqa: F401

@@ -87,7 +87,7 @@ def objective_spread(problem, points=64) -> float:
     (e.g. a two-axle vehicle's wear on a fixed path does not depend on its
     wheelbase): then every design is optimal and the report says so.
     """
-    from scipy.stats import qmc
+    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
 
     sample = qmc.scale(qmc.Sobol(len(problem.variables), seed=0).random(points), problem.lower, problem.upper)
     values = np.array(problem.objective_function().map(points)(sample.T)).ravel()

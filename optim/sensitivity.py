@@ -287,8 +287,8 @@ def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names
     raise on points where the function is not defined. Returns, per output,
     ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` (lists over ``names``).
     """
-    from SALib.analyze import sobol as sobol_analyze
-    from SALib.sample import sobol as sobol_sample
+    from SALib.analyze import sobol as sobol_analyze  # start-up time: SALib loads only when used (python -X importtime)
+    from SALib.sample import sobol as sobol_sample  # start-up time: SALib loads only when used (python -X importtime)
 
     problem = {"num_vars": len(names), "names": list(names), "bounds": [list(map(float, b)) for b in bounds]}
     X = sobol_sample.sample(problem, samples, calc_second_order=False, seed=seed)

@@ -51,7 +51,7 @@ def positions(cols, file):
     if {"x", "y"} <= cols.keys():
         return cols["x"], cols["y"]
     if {"lat", "lon"} <= cols.keys():
-        from pyproj import Proj
+        from pyproj import Proj  # start-up time: pyproj loads only when used (python -X importtime)
 
         lat, lon = cols["lat"], cols["lon"]
         if np.abs(lat).max() > 90 or np.abs(lon).max() > 180:

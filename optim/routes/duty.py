@@ -141,7 +141,7 @@ def add_study_constraints(prob: DutyProblem, core_problem) -> None:
 
 def multistart(prob: DutyProblem, starts: int, seed: int = 0, options=None) -> dict:
     """IPOPT from the start and from ``starts`` scrambled-Sobol points in the bounds (scipy.stats.qmc); the best."""
-    from scipy.stats import qmc
+    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
 
     sobol = qmc.Sobol(len(prob.x0), scramble=True, seed=seed).random_base2(max(0, int(np.ceil(np.log2(starts)))))
     points = qmc.scale(sobol[:starts], prob.lower, prob.upper)

@@ -13,6 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from models.route import equivalent_stations
+from optim.routes import RouteError, build
+from optim.routes.loadcases import LoadCase
+
 WHY_NOT = {  # block or key -> why it cannot apply under kind route (docs/routes.md, "The route kind")
     ("compare",): "compare re-solves the study under each kind at maneuver.speeds_kmh; a route brings its own "
                   "stations (run a fixed_path study beside it instead)",
@@ -42,9 +46,6 @@ def refusals(spec, vehicle) -> list:
 
 def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     """({speeds, curvature, weights, route}, errors): the study vehicle's equivalent stations of the route block."""
-    from models.route import equivalent_stations
-    from optim.routes import RouteError, build
-    from optim.routes.loadcases import LoadCase
 
     # the route stage's check, imported here: the stage loads the problem graph and figures, which validating a
     # study does not otherwise load (optim.study loads no stage: tests/optim/test_pipeline.py)

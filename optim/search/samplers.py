@@ -19,20 +19,20 @@ import numpy as np
 
 def tpe(space, seed, trials):
     """Tree-structured Parzen estimator, multivariate (the variables interact)."""
-    import optuna
+    import optuna  # start-up time: see above
 
     return optuna.samplers.TPESampler(seed=seed, multivariate=True)
 
 
 def cmaes(space, seed, trials):
     """CMA-ES (needs the ``cmaes`` package); optuna's CmaEsSampler takes no constraints."""
-    import optuna
+    import optuna  # start-up time: see above
 
     return optuna.samplers.CmaEsSampler(seed=seed, warn_independent_sampling=False)
 
 
 def random(space, seed, trials):
-    import optuna
+    import optuna  # start-up time: see above
 
     return optuna.samplers.RandomSampler(seed=seed)
 
@@ -51,7 +51,7 @@ def grid_axes(space, trials) -> dict:
 
 
 def grid(space, seed, trials):
-    import optuna
+    import optuna  # start-up time: see above
 
     return optuna.samplers.GridSampler(grid_axes(space, trials), seed=seed)
 

@@ -109,7 +109,7 @@ def display(spec: str, out) -> str:
             return Path(spec).resolve().relative_to(Path(out).resolve()).as_posix()
         except ValueError:
             return Path(spec).name
-    from sqlalchemy.engine import make_url
+    from sqlalchemy.engine import make_url  # start-up time: sqlalchemy loads only when used (python -X importtime)
 
     try:
         return make_url(spec).render_as_string(hide_password=True)

@@ -120,7 +120,7 @@ def _sobol(d: int, seed: int, a: int):
     ``qmc.Sobol.fast_forward`` steps through every skipped point, so a worker keeps its engine and
     only skips the chunks the other workers took (chunks are handed out in ascending order): over a
     whole sweep each worker steps through the sequence once instead of once per chunk."""
-    from scipy.stats import qmc
+    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
 
     engine = _ENGINES.get((d, seed))
     if engine is None or engine.num_generated > a:

@@ -196,7 +196,7 @@ def _run_pool(workers, model, store, D, todo, bar, fmt):
 
 def _run_dask(address, model, store, D, todo, bar, fmt):
     try:
-        from distributed import Client, as_completed
+        from distributed import Client, as_completed  # dask is an optional dependency (pip install .[dask]): loaded only for --scheduler
     except ImportError:
         raise ValueError("--scheduler needs dask.distributed (pip install 'dask[distributed]')") from None
     try:

@@ -18,6 +18,9 @@ import numpy as np
 import plotly.graph_objects as go
 
 from optim.colours import COLOURS  # the same colour for an axle as in report.md's PNGs
+from optim.stages import section_type
+from optim.stages.variants_report import _share_of_reference
+from optim.sweep.plots import BINS, edges, pair_minimum
 
 FONT = dict(family="sans-serif", size=13)
 
@@ -35,7 +38,6 @@ def layout(fig, title, x, y, **kw):
 
 def _section(res, key):
     """A stage's results.json section as its typed result (None where the run has no such section)."""
-    from optim.stages import section_type
 
     return section_type(key).from_dict(res[key]) if res.get(key) is not None else None
 
@@ -303,9 +305,7 @@ def sweep_data(res, folder: Path) -> dict | None:
     """Heat-map grids of the sweep: for each pair of design variables and each quantity (the objective,
     the worst axle's wear at each speed), the minimum over the other variables in each bin of the
     feasible designs. Reads the Parquet chunks one at a time (memory bounded by the chunk size)."""
-    import pyarrow.dataset as ds
-
-    from optim.sweep.plots import BINS, edges, pair_minimum
+    import pyarrow.dataset as ds  # start-up time: pyarrow.dataset loads only when used (python -X importtime)
 
     sw = _section(res, "sweep")
     chunks = folder / "sweep" / "chunks"
@@ -399,7 +399,7 @@ DASHES = ("solid", "dash", "dot", "dashdot", "longdash")
 
 def transient(res, folder=None):
     """Step response at each speed: yaw rate, side slip, wear rate (per axle) and cumulative wear (per axle)."""
-    from plotly.subplots import make_subplots
+    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
     data = _section(res, "transient")
     names = data.axles
@@ -447,7 +447,7 @@ KIND_TEXT = {"step_steer": "the paper's comparison: the same steering input",
 
 def variants_change(res, folder=None):
     """Each variant's per-axle wear change against the reference, under each comparison (one panel each)."""
-    from plotly.subplots import make_subplots
+    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
     v = res["variants"]
     kinds, axles, ref = v["kinds"], v["axles"], v["reference"]
@@ -482,7 +482,7 @@ def variants_change(res, folder=None):
 def variants_cases(res, folder=None, kind="step_steer", absolute=False):
     """Wear per axle against speed, one panel per variant, the reference dotted in the others;
     normalised as the paper does (the largest over all variants of this comparison = 1) or absolute."""
-    from plotly.subplots import make_subplots
+    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
     v = res["variants"]
     names, ref = v["axles"], v["reference"]
@@ -532,9 +532,7 @@ def variants_cases(res, folder=None, kind="step_steer", absolute=False):
 def variants_sensitivity(res, folder=None):
     """Per-axle wear (share, or the focus case's change) over the swept preset number, one panel per
     comparison; hover: the verdict at that value."""
-    from plotly.subplots import make_subplots
-
-    from optim.stages.variants_report import _share_of_reference
+    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
     v = res["variants"]
     sens, names, kinds = v["sensitivity"], v["axles"], v["kinds"]

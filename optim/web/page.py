@@ -32,7 +32,7 @@ footer{margin-top:40px;font-size:12px;color:#666}
 
 @functools.cache
 def _plotly_js() -> str:
-    from plotly.offline import get_plotlyjs
+    from plotly.offline import get_plotlyjs  # start-up time: plotly.offline (plotly.js, 4.6 MB) loads only when used (python -X importtime)
 
     return get_plotlyjs()
 
