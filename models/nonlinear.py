@@ -140,7 +140,7 @@ def linear_start(p, setup, kind, value, speed):
     """The linear steady state with each axle's small-slip stiffness at its static load."""
     pl = replace(p, cornering_stiffness=ax.small_slip_stiffness(p, setup))
     if setup.exact and kind == "fixed_path":  # in curvature form: a circle at standstill starts from its geometry
-        from models.route import curvature_steady_state  # models.route imports this module
+        from models.single_track import curvature_steady_state
 
         delta, beta, _ = curvature_steady_state(pl, 1 / value, speed)
         return delta, beta, speed / value

@@ -169,7 +169,7 @@ def low_speed_state(p: VehicleParams, delta_ref):
     x_c, y_c [m] (body frame), axle centre angles delta (n x 1), exact slip angles alpha (n x 1)
     and the balance's residual (max |r|, relative).
     """
-    from models.route import curvature_steady_state
+    from models.single_track import curvature_steady_state
 
     delta = p.steer * delta_ref
     d1, b1, _ = curvature_steady_state(p, 1.0, 0.0)  # small-angle steer and side slip per unit curvature at V = 0

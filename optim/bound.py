@@ -28,13 +28,15 @@ is retyped here. All values SI (rad, N m).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field, replace
+from dataclasses import asdict, dataclass, field, replace
+from types import SimpleNamespace
 
 import casadi as ca
 import numpy as np
 
 from models.single_track import input_matrix, slip_angles, state_matrix
 from models.wear import wear_index
+from optim.problem import Graph
 from optim.results import Section
 
 SOLVER = "CLARABEL"
@@ -125,9 +127,6 @@ def steerable_axles(vehicle, variables=(), names=None) -> list[int]:
 
 def study_graph(vehicle, maneuver, objective, measure):
     """The problem graph (``optim.problem.Graph``) of a study on this vehicle, path and objective."""
-    from types import SimpleNamespace
-
-    from optim.problem import Graph
 
     study = SimpleNamespace(vehicle=vehicle, maneuver=maneuver, objective=objective, constraints=())
     return Graph.build(study, "fixed_path", measure)
@@ -146,7 +145,7 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     ``steerable``: axle indices (default ``steerable_axles(vehicle)``);
     ``graph``: the study's problem graph under ``fixed_path`` and ``measure`` (built when not given).
     """
-    import cvxpy as cp
+    import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 
     measure = measure or objective.measure
     steerable = list(steerable if steerable is not None else steerable_axles(vehicle))
@@ -196,7 +195,7 @@ def steering_determined(co: SpeedCoefficients, chosen, rtol=1e-9) -> bool:
     leaves every chosen slip angle unchanged: e.g. on two axles the two balance
     equations alone fix both slip angles, whatever the axles steer.
     """
-    from scipy.linalg import null_space
+    from scipy.linalg import null_space  # start-up time: scipy.linalg loads only when used (python -X importtime)
 
     N = null_space(co.E)
     if N.shape[1] == 0:
@@ -304,7 +303,6 @@ class RouteBoundResult:
     solver: str = SOLVER
 
     def to_dict(self) -> dict:
-        from dataclasses import asdict
 
         return asdict(self)
 
@@ -325,7 +323,7 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
     steering relation of these vehicles on these routes. ``scale``: a wear of the size of the answer (the
     fixed linkage's), so the solver sees an objective near 1.
     """
-    import cvxpy as cp
+    import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 
     n = cases[0][2].x.shape[0]
     m = 1 + len(steerable)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import os
 
+from optim.sweep.sampling import grid_levels
+
 SHARE = 0.5  # of the available memory a study may plan to use
 GRID_POINTS_TOTAL = 1_000_000  # search grid: points ^ variables (they go into results.json, about 45 bytes each)
 # bytes per search grid point the run keeps at its peak: the points, casadi's mapped outputs, the objective and
@@ -52,7 +54,6 @@ def estimates(spec, workers: int | None = None) -> list[tuple[tuple, int]]:
     if spec.sweep is not None and n_vars:
         sw = spec.sweep
         if sw.method == "grid":
-            from optim.sweep.sampling import grid_levels
 
             try:
                 levels = grid_levels(n_vars, sw.points, sw.levels)

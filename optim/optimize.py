@@ -12,7 +12,7 @@ import numpy as np
 
 from optim.design import vehicle_at
 from optim.evaluate import evaluate_design
-from optim.problem import problem_of
+from optim.problem import build_problem, problem_of
 from optim.results import BeyondBounds, CompareRow, Evaluation, Optimum, Scan, SolveResult
 from optim.solvers import get_solver
 from optim.variables import KINDS
@@ -49,7 +49,6 @@ def beyond_bounds(problem, result) -> BeyondBounds | None:
     IPOPT starts again from the optimum. The problem differs only in bounds, so it reuses the
     optimum's nlpsol. A better design out there means the study file's bound decides the answer.
     """
-    from optim.problem import build_problem
 
     if not result.success or not result.active_bounds:
         return None
@@ -88,7 +87,7 @@ def objective_spread(problem, points=64) -> float:
     (e.g. a two-axle vehicle's wear on a fixed path does not depend on its
     wheelbase): then every design is optimal and the report says so.
     """
-    from scipy.stats import qmc
+    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
 
     sample = qmc.scale(qmc.Sobol(len(problem.variables), seed=0).random(points), problem.lower, problem.upper)
     values = np.array(problem.objective_function().map(points)(sample.T)).ravel()

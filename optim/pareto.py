@@ -20,13 +20,18 @@ Storage: optuna's in-memory storage.
 """
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+import optuna
+from optuna.distributions import FloatDistribution
+from optuna.trial import TrialState
 
 from optim.design import design_params
 from optim.problem import metric_expr
+from optim.progress import bar as progress_bar
 
 FEASIBILITY_TOL = 1e-4  # relative: a design on a bound as IPOPT leaves it (constr_viol_tol 1e-4) is feasible
 HANDLING = {"understeer_gradient_change": "understeer_gradient", "yaw_rate_gain_change": "yaw_rate_gain"}
@@ -59,7 +64,6 @@ def pareto_functions(problem, handling: str, speed=None) -> ParetoFunctions:
 
 
 def make_sampler(name: str, seed=None, n_variables: int = 1):
-    import optuna
 
     if name == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=seed, population_size=max(20, 10 * n_variables))
@@ -72,13 +76,6 @@ def search(problem, handling: str, speed=None, trials: int = 300, sampler: str =
            enqueue=(), progress: bool = True, timeout_s: float | None = None):
     """Run the multi-objective search; return (optuna Study, ParetoFunctions). ``timeout_s``: no trial starts
     after that many seconds (the trials done stand; the section says how many ran)."""
-    import time
-
-    import optuna
-    from optuna.distributions import FloatDistribution
-    from optuna.trial import TrialState
-
-    from optim.progress import bar as progress_bar
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     funcs = pareto_functions(problem, handling, speed)

@@ -20,8 +20,9 @@ from models.maneuvers import SPEED_KINDS
 from optim.mdtext import CONTROL
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
-from optim.proving_ground import AbrasionValidationSpec
-from optim.routes.spec import AbrasionSpec, RouteBlockSpec, TyresSpec
+from optim.routes.spec import AbrasionSpec, TyresSpec
+from optim.search.samplers import SAMPLERS
+from optim.variables import KINDS as VARIABLE_KINDS
 
 ManeuverKind = Literal[tuple(MANEUVER_KINDS)]  # the registries name what a study may ask for
 SpeedKind = Literal[SPEED_KINDS]  # kinds that drive the study's speeds_kmh (a route brings its own stations)
@@ -309,8 +310,7 @@ class ManeuverSpec(Strict):
         return self
 
 
-VariableName = Literal["steer", "Ld", "Lt", "tandem_shift", "cornering_stiffness", "cornering_stiffness_scale", "wheelbase_scale", "cg_shift",
-                       "ackermann", "twin_spacing", "roll_stiffness"]
+VariableName = Literal[tuple(VARIABLE_KINDS)]
 
 
 class VariableSpec(Strict):
@@ -559,7 +559,7 @@ class SearchSpec(Strict):
 
     trials: Count("trials") = 200  # COMPLETE optuna trials to reach
     timeout: Real("timeout") | None = None  # s, per run (a resumed run gets its own)
-    sampler: Literal["tpe", "cmaes", "random", "grid"] = "tpe"
+    sampler: Literal[tuple(SAMPLERS)] = "tpe"
     multistart: Count("multistart", 0) = 8  # IPOPT starts spread over the bounds
     spread: Literal["sobol", "lhs"] = "sobol"  # how the multistart starts are spread (scipy.stats.qmc)
     polish: Count("polish", 0) = 3  # best optuna trials polished by IPOPT
@@ -574,7 +574,9 @@ class WearSpec(Strict):
     abrasion: AbrasionSpec = AbrasionSpec()
 
 
-class StudySpec(Strict):
+class CoreSpec(Strict):
+    """The study file's core; each stage adds its optional block (``optim.stages.registry``: ``STAGES.study_schema()``)."""
+
     study: Slug
     description: Text = ""
     workers_beyond_cores: bool = False  # --workers may exceed the machine's cores (else capped at them, with a note)
@@ -584,13 +586,3 @@ class StudySpec(Strict):
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     compare: CompareSpec | None = None
-    sensitivity: SensitivitySpec | None = None
-    bound: BoundSpec | None = None
-    pareto: ParetoSpec | None = None
-    variants: VariantsSpec | None = None
-    transient: TransientSpec | None = None
-    sweep: SweepSpec | None = None
-    search: SearchSpec | None = None
-    route: RouteBlockSpec | None = None  # optim.routes.spec
-    wear: WearSpec | None = None
-    abrasion_validation: AbrasionValidationSpec | None = None  # optim.proving_ground

@@ -44,7 +44,7 @@ vectorised function):
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
 
 import casadi as ca
 import numpy as np
@@ -53,6 +53,7 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.vehicle import VehicleParams, redistribute_loads
 from optim.design import baseline_values, design_params
 from optim.problem import problem_of
+from optim.progress import bar as progress_bar
 from optim.variables import KINDS
 
 AXLE_GROUPS = ("x", "cornering_stiffness", "steer", "load")
@@ -150,7 +151,6 @@ class Model:
         E = np.empty(n)
         starts = range(0, n, CHUNK)
         if progress:
-            from optim.progress import bar as progress_bar
 
             starts = progress_bar(starts, desc="sensitivity", unit="chunk", leave=False)
         for s in starts:
@@ -217,7 +217,6 @@ def build_model(study, params) -> Model:
 
 
 def _evalf(p):
-    from dataclasses import fields, replace
 
     return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p) if getattr(p, f.name) is not None})
 
@@ -288,8 +287,8 @@ def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names
     raise on points where the function is not defined. Returns, per output,
     ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` (lists over ``names``).
     """
-    from SALib.analyze import sobol as sobol_analyze
-    from SALib.sample import sobol as sobol_sample
+    from SALib.analyze import sobol as sobol_analyze  # start-up time: SALib loads only when used (python -X importtime)
+    from SALib.sample import sobol as sobol_sample  # start-up time: SALib loads only when used (python -X importtime)
 
     problem = {"num_vars": len(names), "names": list(names), "bounds": [list(map(float, b)) for b in bounds]}
     X = sobol_sample.sample(problem, samples, calc_second_order=False, seed=seed)
@@ -340,7 +339,6 @@ def validate(study) -> list:
     s = study.block("sensitivity")
     if s is None:
         return []
-    from dataclasses import replace
 
     names = study.vehicle.axle_names
     ok = tuple(var for var in study.variables if var.axle is None or var.axle in names)  # others reported already

@@ -15,8 +15,8 @@ import pyarrow as pa
 import pyarrow.csv as pacsv
 from scipy.interpolate import make_smoothing_spline
 
-from optim.routes import Path, RouteError
 from optim.routes.geometry import chord_length, curvature_stations
+from optim.routes.path import Path, RouteError
 from optim.routes.spec import MAX_CROSSFALL, MAX_GRADE, MAX_STATIONS
 
 MIN_POINTS = 5  # the smoothing spline's minimum
@@ -93,7 +93,7 @@ def positions(cols, file):
     if {"x", "y"} <= cols.keys():
         return cols["x"], cols["y"]
     if {"lat", "lon"} <= cols.keys():
-        from pyproj import Proj
+        from pyproj import Proj  # start-up time: pyproj loads only when used (python -X importtime)
 
         lat, lon = cols["lat"], cols["lon"]
         if np.abs(lat).max() > 90 or np.abs(lon).max() > 180:

@@ -22,7 +22,7 @@ import numpy as np
 
 from models.route import TOTALS, param_args, route_function
 from models.vehicle import VehicleParams
-from optim.design import design_function
+from optim.design import design_function, initial_values
 from optim.objectives import MEASURES, axle_scale
 from optim.schema import SolverSpec
 
@@ -146,7 +146,6 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
     objective = terms[0]
     for t in terms[1:]:
         objective = ca.fmax(objective, t)
-    from optim.design import initial_values
 
     prob = DutyProblem(d, terms, objective, totals, route_shares=[(r.name, r.share, r.distance) for r in routes],
                        lower=np.array([v.bounds[0] for v in variables], float),
@@ -166,7 +165,7 @@ def add_study_constraints(prob: DutyProblem, core_problem) -> None:
 
 def multistart(prob: DutyProblem, starts: int, seed: int = 0, options=None) -> dict:
     """IPOPT from the start and from ``starts`` scrambled-Sobol points in the bounds (scipy.stats.qmc); the best."""
-    from scipy.stats import qmc
+    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
 
     sobol = qmc.Sobol(len(prob.x0), scramble=True, seed=seed).random_base2(max(0, int(np.ceil(np.log2(starts)))))
     points = qmc.scale(sobol[:starts], prob.lower, prob.upper)

@@ -13,6 +13,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from models.route import equivalent_stations
+from optim.routes import RouteError, build
+from optim.routes.loadcases import LoadCase
+
 WHY_NOT = {  # block or key -> why it cannot apply under kind route (docs/routes.md, "The route kind")
     ("compare",): "compare re-solves the study under each kind at maneuver.speeds_kmh; a route brings its own "
                   "stations (run a fixed_path study beside it instead)",
@@ -46,10 +50,10 @@ def refusals(spec, vehicle) -> list:
 
 def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     """({speeds, curvature, weights, route}, errors): the study vehicle's equivalent stations of the route block."""
-    from models.route import equivalent_stations
-    from optim.routes import RouteError, build
-    from optim.routes.loadcases import LoadCase
-    from optim.stages.route import _hold_check
+
+    # the route stage's check, imported here: the stage loads the problem graph and figures, which validating a
+    # study does not otherwise load (optim.study loads no stage: tests/optim/test_pipeline.py)
+    from optim.stages.route import hold_check
 
     block, errors, routes = spec.route, [], []
     for i, r in enumerate(block.routes):
@@ -71,7 +75,7 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     total = sum(r.share for r in routes)
     study_vehicle = LoadCase("study vehicle", 1.0, vehicle)
     for i, r in enumerate(routes):
-        errors += _hold_check(r, i, study_vehicle, block.friction_limit)
+        errors += hold_check(r, i, study_vehicle, block.friction_limit)
     if errors:
         return None, errors
     kappa = np.concatenate([r.curvature for r in routes])

@@ -34,6 +34,7 @@ from optuna.trial import TrialState
 
 from optim.problem import build_problem
 from optim.procs import die_with_parent
+from optim.progress import bar as progress_bar
 from optim.search import samplers, storage
 from optim.search.evaluate import Evaluator
 
@@ -140,7 +141,6 @@ def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
     callbacks = [_stop_when_done(args.trials)]
     bar = None
     if args.progress:
-        from optim.progress import bar as progress_bar
 
         done = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
         bar = progress_bar(total=args.trials, initial=min(done, args.trials), desc="optuna trials", unit="trial", leave=False)

@@ -100,11 +100,11 @@ def check(study) -> list:
             errors.append((("route", "routes", i, "step"), f"{r.n} stations, more than 200000"))
             continue
         for lc in cases:
-            errors += _hold_check(r, i, lc, block.friction_limit)
+            errors += hold_check(r, i, lc, block.friction_limit)
     return errors[:10]
 
 
-def _hold_check(route, i, lc, friction_limit):
+def hold_check(route, i, lc, friction_limit):
     """The curve the vehicle cannot hold at the route's speed: above the friction limit or the critical speed."""
     lat = route.speed**2 * np.abs(route.curvature)
     bad = np.flatnonzero(lat > friction_limit * GRAVITY)
@@ -297,7 +297,7 @@ def run(study, core, ctx) -> StageResult:
             summary["scan"], circle_scan, f"{study.name}: duty cycle" + ("" if circle_scan is None else " against the circle"),
             unit=VARIABLE_KINDS[study.variables[0].kind].UNIT, duty_opt=duty_opt, circle_opt=circle_opt)
     return StageResult(KEY, data=[RouteEntry.from_dict(e) for e in entries], markdown=markdown(entries, summary, study),
-                       lead=_lead(summary, study) + (f"\n\n{duty}" if (duty := duty_lead(summary, study)) else ""),
+                       lead=_lead(summary, study) + (f"\n\n{answer}" if (answer := duty_lead(summary, study)) else ""),
                        figures=figures, sections={"route_duty_cycle": RouteDutyCycle.from_dict(summary)})
 
 

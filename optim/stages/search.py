@@ -25,12 +25,15 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+import optuna
+from optuna.trial import TrialState
 
 from optim.fingerprint import fingerprint
 from optim.objectives import MEASURES
 from optim.optimize import optimum_section, solve_local
-from optim.problem import problem_of
+from optim.problem import FEASIBILITY_TOL, problem_of
 from optim.procs import spawn_without_main
+from optim.progress import bar as progress_bar
 from optim.results import Optimum, Section, StageResult
 from optim.schema import SearchSpec
 from optim.search import grid as grid_mod
@@ -40,6 +43,9 @@ from optim.search.plots import search_figure
 
 KEY = "search"
 BLOCK = SearchSpec
+# keys a resume may change: the count of trials to reach, a per-run time limit, and the IPOPT runs
+# (recomputed on every run from the stored trials)
+RESUMABLE = ("trials", "timeout", "multistart", "polish")
 AGREE = 1e-6  # relative
 POLL = 0.5  # s, progress of several workers
 BASELINE_RUN = "IPOPT from the baseline"
@@ -225,10 +231,6 @@ def run_trials(args: worker.WorkerArgs, workers: int, problem=None) -> None:
     if workers == 1:
         worker.run(args, 0, problem)
         return
-    import optuna
-    from optuna.trial import TrialState
-
-    from optim.progress import bar as progress_bar
 
     ctx = mp.get_context("spawn")
     quiet = replace(args, progress=False)  # this process shows the workers' progress
@@ -259,9 +261,6 @@ def run_trials(args: worker.WorkerArgs, workers: int, problem=None) -> None:
 
 def trial_table(study, labels) -> tuple[dict, dict]:
     """History for results.json and the counts of each kind of trial."""
-    from optuna.trial import TrialState
-
-    from optim.problem import FEASIBILITY_TOL
 
     trials = study.get_trials(deepcopy=False)
     rows, counts = [], {"complete": 0, "feasible": 0, "infeasible": 0, "failed": 0, "interrupted": 0, "reruns": 0,
@@ -328,7 +327,6 @@ def start(study, out, options, fork: bool = True) -> Started:
     and designs give the same trials as in this process. The worker dies with the run
     (``optim.procs``); ``run`` waits for it.
     """
-    import optuna
 
     s = _settings(study.block(KEY), options)
     problem = problem_of(study)

@@ -7,6 +7,7 @@ them, so a cluster needs no shared file system. Either way each file has one wri
 """
 from __future__ import annotations
 
+import ctypes
 import os
 import sys
 import time
@@ -15,12 +16,14 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, ThreadPoolE
 import numpy as np
 import pyarrow as pa
 
+from optim.fingerprint import digest
 from optim.procs import die_with_parent
 from optim.progress import bar as progress_bar
 from optim.schema import SweepSpec
+from optim.sweep.columns import ColumnWriter
 from optim.sweep.model import SweepModel
 from optim.sweep.sampling import samples
-from optim.sweep.store import FLOAT32_RTOL, ChunkStore, arrow_tables, encode, fingerprint, write_staged
+from optim.sweep.store import FLOAT32_RTOL, ChunkStore, arrow_tables, encode, write_staged
 
 _MODELS: dict = {}  # per process: the model of each sweep, with its evaluator built once
 _WRITERS: dict = {}  # per process: the compiled column writer of each model
@@ -32,7 +35,6 @@ def worker_init() -> None:
     otherwise costs about as much as computing them."""
     die_with_parent()
     if sys.platform.startswith("linux"):
-        import ctypes
 
         try:
             libc = ctypes.CDLL("libc.so.6")
@@ -64,7 +66,6 @@ def column_writer(model: SweepModel):
         return None
     key = (model.function, tuple(model.values))
     if key not in _WRITERS:
-        from optim.sweep.columns import ColumnWriter
 
         _WRITERS[key] = ColumnWriter(model)
     return _WRITERS[key]
@@ -113,7 +114,7 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
     D = sweep_designs(study, spec)
     model = sweep_model(study, spec)
     per_design = len(model.values) * len(model.speeds)
-    fp = fingerprint({"run": run_fingerprint, "columns": model.columns()})
+    fp = digest({"run": run_fingerprint, "columns": model.columns()})
     fmt = {"precision": spec.precision, "compression": spec.compression, "design_table": spec.design_table}
     store = ChunkStore(folder, len(D), spec.chunk_size, per_design, fp, len(model.values) if fmt["design_table"] else 0)
     todo = store.open(resume)
@@ -216,7 +217,7 @@ def _check_workers(client, address) -> None:
 
 def _run_dask(address, model, store, D, todo, bar, fmt):
     try:
-        from distributed import Client, as_completed
+        from distributed import Client, as_completed  # dask is an optional dependency (pip install .[dask]): loaded only for --scheduler
     except ImportError:
         raise ValueError("--scheduler needs dask.distributed (pip install 'dask[distributed]')") from None
     try:

@@ -7,7 +7,7 @@ one axle's parameter, which column of ``models.vehicle.VehicleParams`` that is.
 A kind with ``VEHICLE_ONLY`` changes the numeric vehicle (``apply_vehicle``), not the NLP's
 columns: it is a ``variants`` modification only. ``check`` enforces these rules for a study's variables and the variants'
 modifications alike. Adding a kind means adding a module and an entry in
-``KINDS`` (and the name in the schema's ``VariableName``).
+``KINDS``; the schema takes its names from here.
 """
 from __future__ import annotations
 

@@ -1,7 +1,9 @@
 """Interactive plotly figures of a run, from results.json (and the sweep's Parquet chunks).
 
-``FIGURES`` maps a report PNG's file name to a builder ``(results, folder) -> [Figure]``: the web
-report shows those figures where report.md shows the PNG. A PNG without a builder is embedded as it is.
+A builder ``(results, folder) -> [Figure]`` draws a report PNG's interactive twin: ``CORE_FIGURES``
+for the core's, and each stage names its own (``optim.stages.registry``, ``STAGES.web_figures()``).
+The web report shows those figures where report.md shows the PNG. A PNG without a builder is
+embedded as it is.
 Every axis has its unit; hover texts give the design of a point.
 """
 from __future__ import annotations
@@ -15,7 +17,11 @@ from pathlib import Path
 import numpy as np
 import plotly.graph_objects as go
 
-COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2", "#17becf")
+from optim.colours import COLOURS  # the same colour for an axle as in report.md's PNGs
+from optim.stages import section_type
+from optim.stages.variants_report import _share_of_reference
+from optim.sweep.plots import BINS, edges, pair_minimum
+
 FONT = dict(family="sans-serif", size=13)
 
 
@@ -32,7 +38,6 @@ def layout(fig, title, x, y, **kw):
 
 def _section(res, key):
     """A stage's results.json section as its typed result (None where the run has no such section)."""
-    from optim.stages import section_type
 
     return section_type(key).from_dict(res[key]) if res.get(key) is not None else None
 
@@ -329,9 +334,7 @@ def sweep_data(res, folder: Path) -> dict | None:
     """Heat-map grids of the sweep: for each pair of design variables and each quantity (the objective,
     the worst axle's wear at each speed), the minimum over the other variables in each bin of the
     feasible designs. Reads the Parquet chunks one at a time (memory bounded by the chunk size)."""
-    import pyarrow.dataset as ds
-
-    from optim.sweep.plots import BINS, edges, pair_minimum
+    import pyarrow.dataset as ds  # start-up time: pyarrow.dataset loads only when used (python -X importtime)
 
     sw = _section(res, "sweep")
     chunks = folder / "sweep" / "chunks"
@@ -425,7 +428,7 @@ DASHES = ("solid", "dash", "dot", "dashdot", "longdash")
 
 def transient(res, folder=None):
     """Step response at each speed: yaw rate, side slip, wear rate (per axle) and cumulative wear (per axle)."""
-    from plotly.subplots import make_subplots
+    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
     data = _section(res, "transient")
     names = data.axles
@@ -473,7 +476,7 @@ KIND_TEXT = {"step_steer": "the paper's comparison: the same steering input",
 
 def variants_change(res, folder=None):
     """Each variant's per-axle wear change against the reference, under each comparison (one panel each)."""
-    from plotly.subplots import make_subplots
+    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
     v = res["variants"]
     kinds, axles, ref = v["kinds"], v["axles"], v["reference"]
@@ -508,7 +511,7 @@ def variants_change(res, folder=None):
 def variants_cases(res, folder=None, kind="step_steer", absolute=False):
     """Wear per axle against speed, one panel per variant, the reference dotted in the others;
     normalised as the paper does (the largest over all variants of this comparison = 1) or absolute."""
-    from plotly.subplots import make_subplots
+    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
     v = res["variants"]
     names, ref = v["axles"], v["reference"]
@@ -558,9 +561,7 @@ def variants_cases(res, folder=None, kind="step_steer", absolute=False):
 def variants_sensitivity(res, folder=None):
     """Per-axle wear (share, or the focus case's change) over the swept preset number, one panel per
     comparison; hover: the verdict at that value."""
-    from plotly.subplots import make_subplots
-
-    from optim.stages.variants_report import _share_of_reference
+    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
     v = res["variants"]
     sens, names, kinds = v["sensitivity"], v["axles"], v["kinds"]
@@ -595,21 +596,13 @@ def variants_sensitivity(res, folder=None):
     return [fig]
 
 
-FIGURES = {
+CORE_FIGURES = {  # the core's figures; each stage names its own (optim.stages.registry)
     "wear_vs_speed.png": wear_vs_speed,
     "roll_load_transfer.png": roll_load_transfer,
     "objective_scan.png": objective_scan,
-    "search.png": search_history,
-    "pareto_front.png": pareto_front,
-    "sensitivity_tornado.png": tornado,
-    "sensitivity_sobol.png": sobol,
-    "sensitivity_one_at_a_time.png": one_at_a_time,
-    "bound_steer_relation.png": bound_relation,
-    "sweep_heat_maps.png": sweep_heat_maps,  # returns (figures, control data)
-    "variants_change.png": variants_change,
-    "transient.png": transient,
-    "variants_sensitivity.png": variants_sensitivity,
 }
-for _kind in ("step_steer", "fixed_path"):
-    FIGURES[f"variants_{_kind}.png"] = functools.partial(variants_cases, kind=_kind, absolute=False)
-    FIGURES[f"variants_{_kind}_absolute.png"] = functools.partial(variants_cases, kind=_kind, absolute=True)
+
+
+def variants_figure(kind: str, absolute: bool):
+    """The builder of the variants stage's case grid under maneuver ``kind`` (``absolute``: wear, not change)."""
+    return functools.partial(variants_cases, kind=kind, absolute=absolute)

@@ -10,7 +10,7 @@ import json
 from markdown_it import MarkdownIt
 from markdown_it.token import Token
 
-from optim.paper import anchor
+from optim.anchor import anchor
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:0;color:#222;line-height:1.45}
@@ -32,7 +32,7 @@ footer{margin-top:40px;font-size:12px;color:#666}
 
 @functools.cache
 def _plotly_js() -> str:
-    from plotly.offline import get_plotlyjs
+    from plotly.offline import get_plotlyjs  # start-up time: plotly.offline (plotly.js, 4.6 MB) loads only when used (python -X importtime)
 
     return get_plotlyjs()
 

@@ -15,8 +15,8 @@ import sys
 from pathlib import Path
 
 from optim.errors import StudyError
+from optim.stages.registry import STAGES
 from optim.web import page
-from optim.web.figures import FIGURES
 from optim.web.load import load_run
 
 NAME = "report.html"
@@ -88,7 +88,7 @@ class _Figures:
     def __call__(self, src: str, alt: str) -> str:
         if src not in self.allowed:
             return f"<p><em>(image {html.escape(src)}: not a figure of this run, not shown)</em></p>"
-        builder = FIGURES.get(src)
+        builder = STAGES.web_figures().get(src)
         stem = src.rsplit(".", 1)[0]
         note = ""
         if builder is not None:
@@ -197,3 +197,7 @@ def main(argv=None) -> int:
         return 2
     print(f"wrote {path}")
     return 0
+
+
+if __name__ == "__main__":  # python -m optim.web.report RUN_DIR (also tyrewear report, python -m optim.report)
+    sys.exit(main())
