@@ -48,6 +48,11 @@ class Axle:
     max_steer_deg: float | None = None  # steering lock of the inner road wheel [deg]; None = no lock
     ackermann: float = 0.0  # 0 parallel wheels, 1 full Ackermann (blended linearly in angle)
     twin_spacing: float | None = None  # m between the centres of the two tyres of a twin (tyres == 4)
+    roll_stiffness: float | None = None
+    roll_centre_height: float | None = None
+    unsprung_mass: float | None = None
+    unsprung_cg_height: float | None = None
+    effective_track: float | None = None
 
 
 @dataclass(frozen=True)
@@ -57,11 +62,6 @@ class Body:
     length: float
     width: float
     front_overhang: float
-    roll_stiffness: float | None = None
-    roll_centre_height: float | None = None
-    unsprung_mass: float | None = None
-    unsprung_cg_height: float | None = None
-    effective_track: float | None = None
 
 
 @dataclass(frozen=True)

@@ -78,7 +78,8 @@ def station_steer(vehicle, curvature, speed) -> np.ndarray:
     f = stations_function(n, kappa.size, vehicle.tyre_setup())
     ones = ca.DM.ones(n)
     args = param_args(vehicle.params(), ones, ones / n, ones / n, 0.0)
-    out = f(*args, ca.DM(kappa[None, :]), ca.DM(np.asarray(speed, float)[None, :]), ca.DM.zeros(1, kappa.size))
+    flat = ca.DM.zeros(1, kappa.size)  # no acceleration, crossfall or grade: the lock needs the steer of the curve alone
+    out = f(*args, ca.DM(kappa[None, :]), ca.DM(np.asarray(speed, float)[None, :]), flat, flat, flat)
     return np.array(out[0]).ravel()
 
 

@@ -152,7 +152,8 @@ def test_route_station_at_standstill_and_its_traction_work():
     f = stations_function(n, 2, setup)
     args = param_args(vehicle.params(), ca.DM(cx), ca.DM(drive), ca.DM([0.5, 0.5, 0, 0]), 0.0)
     assert len(args) == len(PARAM_INPUTS)
-    out = dict(zip(f.name_out(), f(*args, ca.DM([[1 / 8, 1 / 12]]), ca.DM([[0.0, 7 / 3.6]]), ca.DM([[0.0, 0.0]]))))
+    out = dict(zip(f.name_out(), f(*args, ca.DM([[1 / 8, 1 / 12]]), ca.DM([[0.0, 7 / 3.6]]), ca.DM([[0.0, 0.0]]),
+                                   ca.DM.zeros(1, 2), ca.DM.zeros(1, 2))))  # flat, level: no crossfall, no grade
     for k, (R, V) in enumerate([(8.0, 0.0), (12.0, 7 / 3.6)]):
         ref = vehicle_outputs(vehicle, "fixed_path", R, [V])
         np.testing.assert_allclose(np.array(out["slip_angles"])[:, k], ref["slip_angles"][:, 0], atol=1e-12)
@@ -226,7 +227,7 @@ def test_full_ackermann_about_the_rear_axle_slips_no_wheel(radius):
 def test_two_track_with_a_tiny_track_is_the_single_track(tyres, radius, speed):
     single = exact(heavy_passenger_vehicle())
     single = truck_tyres(single) if tyres == "magic_formula" else single
-    tiny = two_track(single, track=0.002)
+    tiny = two_track(single, track=0.002, twin_spacing=[None] * single.n_axles)  # twins merged at their hub too
     a = vehicle_outputs(single, "fixed_path", radius, [speed])
     b = vehicle_outputs(tiny, "fixed_path", radius, [speed])
     for key in ("steer", "beta", "slip_angles", "lateral_forces", "wear", "longitudinal_forces"):
