@@ -55,9 +55,11 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
             errors.append((("route", "routes", i) + tuple(p for p in exc.where.split(".") if p), exc.message))
     if errors:
         return None, errors
+    from optim.routes import loadcases
     from optim.steering_lock import drivable
 
-    routes = drivable(routes, block, [vehicle])
+    cases, _ = loadcases.resolve(block, vehicle)  # widened as the route stage widens them: for every load case
+    routes = drivable(routes, block, [vehicle] + [c.vehicle for c in cases])
     total = sum(r.share for r in routes)
     study_vehicle = LoadCase("study vehicle", 1.0, vehicle)
     for i, r in enumerate(routes):
