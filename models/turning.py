@@ -35,7 +35,9 @@ from the small-angle solution, solves it (``NEWTON_STEPS``; the residual is an o
 
 **The turning circle** (``turning_circle``): at the largest ``delta_ref`` at which no steered
 axle's inner road wheel passes its lock (the first axle's inner wheel at full lock, unless
-another axle reaches its own lock first), the distances from the turn centre to
+another axle reaches its own lock first; the minimum over the axles is a smooth minimum,
+``smooth_min``, so a design crossing from one limiting axle to another has no kink), the
+distances from the turn centre to
 
 - the outer tyres (the largest: kerb-to-kerb radius),
 - the body's outer corners (the largest: wall-to-wall radius),
@@ -76,6 +78,8 @@ from models.vehicle import Body, VehicleParams
 
 NEWTON_STEPS = 16  # walking-pace balance: quadratic convergence from the small-angle start
 INVERSE_STEPS = 8  # road-wheel angle -> centre angle of a blended Ackermann linkage
+SMOOTH_MIN_WIDTH = 1e-3  # rad: the limiting lock as a smooth minimum over the axles (smooth_min)
+LARGE_INPUT = 10.0  # rad: the "limit" of an unsteered axle with a lock (never the minimum)
 EU_OUTER_RADIUS = 12.5  # m, Council Directive 96/53/EC, Annex I, 1.5
 EU_INNER_RADIUS = 5.3  # m, same
 PBS_RADIUS = 12.5  # m, guide-point radius of the low-speed swept path
@@ -192,16 +196,27 @@ def low_speed_state(p: VehicleParams, delta_ref):
 def lock_input(p: VehicleParams, g: Geometry):
     """The largest steering input delta_ref [rad] at which no steered axle's inner road wheel passes its lock."""
     x_ref = reference_x(p, g)
-    best = None
+    limits = []
     for i, lock in enumerate(g.lock):
         if lock is None:
             continue
         s = p.steer[i]
         target = ca.sign(s) * lock  # a counter-steered axle turns the other way; its inner wheel is still at y > 0
         dc = centre_angle(target, g.half_track[i], p.x[i] - x_ref, g.ackermann[i])
-        d_ref = ca.if_else(s != 0, dc / ca.if_else(s != 0, s, 1), ca.inf)
-        best = d_ref if best is None else ca.fmin(best, d_ref)
-    return best
+        limits.append(ca.if_else(s != 0, dc / ca.if_else(s != 0, s, 1), LARGE_INPUT))
+    return smooth_min(limits)
+
+
+def smooth_min(values, width: float = SMOOTH_MIN_WIDTH):
+    """min of ``values`` as a log-sum-exp: smooth where the minimum passes from one to another (a design
+    moving a second axle's gain across the ratio of the locks), so IPOPT sees no kink. Exact to rounding
+    where the values differ by more than 40 ``width``; at most ``width`` ln(n) below the minimum."""
+    if len(values) == 1:
+        return values[0]
+    low = values[0]
+    for v in values[1:]:
+        low = ca.fmin(low, v)
+    return low - width * ca.log(sum(ca.exp(-(v - low) / width) for v in values))
 
 
 def _radii_at(p: VehicleParams, g: Geometry, state):
@@ -411,7 +426,7 @@ def eu_circle_check(vehicle) -> dict | None:
     out = {"outer_radius_limit": EU_OUTER_RADIUS, "inner_radius_limit": EU_INNER_RADIUS,
            "wall_to_wall_radius_at_lock": wall_lock, "inner_radius_at_12_5m": None, "passes": False}
     if wall_lock > EU_OUTER_RADIUS:
-        out["reason"] = f"at full lock the body sweeps a {wall_lock:.3f} m outer radius, more than {EU_OUTER_RADIUS} m"
+        out["reason"] = f"at full lock the body sweeps a {wall_lock:.4f} m outer radius, more than {EU_OUTER_RADIUS} m"
         return out
     lo, hi = 1e-4, d_lock  # wall-to-wall radius falls as the steering input grows
     for _ in range(60):

@@ -1,5 +1,6 @@
 """The turning circle as a result (stage ``turning_circle``) and as a constraint IPOPT keeps (against a scan)."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -9,6 +10,7 @@ from optim.design import vehicle_at
 from optim.errors import StudyError
 from optim.pipeline import load_study, run, solve
 
+ROOT = Path(__file__).resolve().parents[2]
 LIMIT = 13.0
 STUDY = {"study": "turn", "vehicle": {"preset": "truck_8x4_laden"},
          "maneuver": {"kind": "step_steer", "steer_deg": 1.0, "speeds_kmh": [20.0, 40.0, 60.0]},
@@ -37,6 +39,31 @@ def test_ipopt_keeps_the_turning_circle_within_its_limit_and_matches_the_scan():
     assert tc_opt == pytest.approx(LIMIT, abs=1e-6)  # on the constraint
     assert res.optimum.objective <= wear[best] + 1e-9 * wear[best]
     assert abs(w_opt - scale[best]) <= scale[1] - scale[0]
+
+
+def test_the_turning_circle_constraint_holds_where_the_second_axles_lock_limits():
+    """studies/truck_8x4_turning_circle.yaml: the max-axle optimum of front2's gain lies past the ratio of the
+    locks (28.37/39.0), where front2's lock sets full lock; IPOPT ends on the 12.5 m circle, as the scan does."""
+    import casadi as ca
+
+    from optim.problem import build_problem
+
+    study = load_study(ROOT / "studies" / "truck_8x4_turning_circle.yaml")
+    res = solve(study)
+    assert res.optimum.solver.status == "Solve_Succeeded"
+    s2 = res.optimum.design["steer[front2]"]
+    assert s2 > 28.37 / 39.0
+    prob = build_problem(study)
+    objective = ca.Function("f", [prob.d], [prob.outputs["objective"]])
+    gains = np.linspace(0.3, 1.0, 351)
+    wear = np.array([float(objective(g)) for g in gains])
+    circles = np.array([turning_circle_of(vehicle_at(study.vehicle, study.variables, [g])).wall_to_wall_radius
+                        for g in gains])
+    best = np.argmin(np.where(circles <= 12.5, wear, np.inf))
+    assert np.argmin(wear) > best and circles[np.argmin(wear)] > 12.5  # the constraint decides
+    assert abs(s2 - gains[best]) <= gains[1] - gains[0]
+    assert res.optimum.objective <= wear[best] * (1 + 1e-9)
+    assert turning_circle_of(vehicle_at(study.vehicle, study.variables, [s2])).wall_to_wall_radius == pytest.approx(12.5, abs=1e-6)
 
 
 def test_a_geometry_metric_needs_a_body_and_a_lock():
