@@ -21,7 +21,7 @@ import contextlib
 from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import ModuleType
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 from pydantic import BaseModel, create_model
 
@@ -163,7 +163,7 @@ class Registry:
         blocks = self.blocks()
         key = tuple(blocks.items())
         if key not in self._schemas:
-            fields = {name: (block | None, None) for name, block in blocks.items()}
+            fields: dict[str, Any] = {name: (block | None, None) for name, block in blocks.items()}
             self._schemas[key] = create_model("StudySpec", __base__=CoreSpec, __module__=__name__, **fields)
         return self._schemas[key]
 
