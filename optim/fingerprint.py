@@ -15,18 +15,22 @@ import hashlib
 import json
 from collections.abc import Mapping
 from dataclasses import asdict
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from optim.study import Study
 
 CORE = ""  # the key of the study's own top-level settings in ``Study.resumable``
 CORE_RESUMABLE = ("description",)  # top-level keys a resume may change
 NOT_BLOCKS = {"study", "description", "vehicle", "maneuver", "design", "objective"}  # resolved below instead
 
 
-def digest(obj) -> str:
+def digest(obj: object) -> str:
     """sha256 of ``obj`` as canonical JSON (sorted keys)."""
     return hashlib.sha256(json.dumps(obj, sort_keys=True, default=str).encode()).hexdigest()
 
 
-def fingerprint_data(study, resumable: Mapping[str, tuple[str, ...]] | None = None) -> dict:
+def fingerprint_data(study: Study, resumable: Mapping[str, tuple[str, ...]] | None = None) -> dict:
     """The inputs the fingerprint hashes (plain JSON); ``resumable``: block -> keys left out
     (default: the study's own, ``Study.resumable``)."""
     resumable = getattr(study, "resumable", {}) if resumable is None else resumable
@@ -45,11 +49,11 @@ def fingerprint_data(study, resumable: Mapping[str, tuple[str, ...]] | None = No
     }
 
 
-def fingerprint(study) -> str:
+def fingerprint(study: Study) -> str:
     """What the stored work of a run was computed from (the search's trials, the sweep's chunks)."""
     return digest(fingerprint_data(study))
 
 
-def run_fingerprint(study, seed: int | None) -> str:
+def run_fingerprint(study: Study, seed: int | None) -> str:
     """What a run's results depend on: the study's fingerprint and the seed (not workers, not paths)."""
     return digest({"study": fingerprint(study), "seed": seed})

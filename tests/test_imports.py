@@ -1,7 +1,7 @@
 """The import graph of ``optim`` and ``models``: no circles, and physics that imports nothing of ``optim``.
 
-Read from the source with ``ast``: imports at module level and inside functions alike, relative
-imports resolved, and the packages a dotted import runs (``import a.b.c`` runs ``a/__init__`` and
+Read from the source with ``ast``: imports at module level and inside functions alike (not those
+under ``if TYPE_CHECKING:``, which never run), relative imports resolved, and the packages a dotted import runs (``import a.b.c`` runs ``a/__init__`` and
 ``a/b/__init__`` first). A circle is reported as the chain of modules with the line of each import.
 """
 from __future__ import annotations
@@ -30,13 +30,28 @@ def _resolve(name: str, modules) -> str | None:
     return name or None
 
 
+def _typing_only(node) -> bool:
+    """``if TYPE_CHECKING:``: imports for the type checker, never run."""
+    test = node.test
+    return isinstance(node, ast.If) and (getattr(test, "id", None) == "TYPE_CHECKING" or getattr(test, "attr", None) == "TYPE_CHECKING")
+
+
+def _executed(tree):
+    """Every node of ``tree`` but those under ``if TYPE_CHECKING:``."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        yield node
+        stack.extend(child for child in ast.iter_child_nodes(node) if not (isinstance(child, ast.If) and _typing_only(child)))
+
+
 def import_graph() -> dict[str, dict[str, int]]:
     """Module -> {module it imports: line of the first such import}, within ``PACKAGES``."""
     modules = _modules()
     graph: dict[str, dict[str, int]] = {m: {} for m in modules}
     for name, (path, is_pkg) in modules.items():
         here = name if is_pkg else name.rpartition(".")[0]
-        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        for node in _executed(ast.parse(path.read_text(), str(path))):
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):

@@ -9,7 +9,7 @@ import numpy as np
 class RouteError(ValueError):
     """Bad route input: ``where`` is the key (dotted, below the route entry) or station."""
 
-    def __init__(self, where: str, message: str):
+    def __init__(self, where: str, message: str) -> None:
         super().__init__(f"{where}: {message}" if where else message)
         self.where, self.message = where, message
 

@@ -18,10 +18,10 @@ loaded. ``STAGES.describe()`` lists what is registered.
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Callable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import ModuleType
-from typing import Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from pydantic import BaseModel, create_model
 
@@ -31,6 +31,14 @@ from optim.schema import CoreSpec
 from optim.stages import bound, pareto, route, search, sensitivity, sweep, transient, tyres, variants
 from optim.web import figures as web
 
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from optim.options import RunOptions
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 WebFigure = Callable  # (results.json as a dict, the run folder) -> [plotly Figure]
 
 
@@ -38,25 +46,45 @@ WebFigure = Callable  # (results.json as a dict, the run folder) -> [plotly Figu
 class Stage(Protocol):
     """One optional stage of a study run, after the core (baseline, IPOPT optimum)."""
 
-    key: str  # its block's key in the study and its section in results.json
-    block: type[BaseModel] | None  # its block's pydantic model; None: it runs without a block (tyres)
-    section: type  # its typed result (optim.results.Section): to_dict() is the results.json section
-    resumable: tuple[str, ...]  # keys of its block a resume may change (they do not change stored work)
-    finds_optimum: bool  # may return a better optimum: runs before what depends on the optimum
-    static_figures: bool  # its figures are static images of report.html: computed before the others
-    web_figures: Mapping[str, WebFigure]  # report PNG name -> its interactive figure in report.html
+    @property
+    def key(self) -> str:
+        """Its block's key in the study and its section in results.json."""
 
-    def applies(self, study) -> bool:
+    @property
+    def block(self) -> type[BaseModel] | None:
+        """Its block's pydantic model; None: it runs without a block (tyres)."""
+
+    @property
+    def section(self) -> type:
+        """Its typed result (``optim.results.Section``): ``to_dict()`` is the results.json section."""
+
+    @property
+    def resumable(self) -> tuple[str, ...]:
+        """Keys of its block a resume may change (they do not change stored work)."""
+
+    @property
+    def finds_optimum(self) -> bool:
+        """May it return a better optimum? It then runs before what depends on the optimum."""
+
+    @property
+    def static_figures(self) -> bool:
+        """Are its figures static images of report.html? They are then computed before the others."""
+
+    @property
+    def web_figures(self) -> Mapping[str, WebFigure]:
+        """Report PNG name -> its interactive figure in report.html."""
+
+    def applies(self, study: Study) -> bool:
         """Does the study ask for it?"""
 
-    def check(self, study) -> list:
+    def check(self, study: Study) -> list:
         """Semantic checks of its block against the validated Study: [(dotted location, message)]."""
 
-    def start(self, study, out, options):
+    def start(self, study: Study, out: Path, options: RunOptions) -> object | None:
         """Work begun ahead of the core (forked), collected by ``run``; None where there is none.
         The object returned has ``stop()`` (the run failed before the stage collected it)."""
 
-    def run(self, study, core, ctx) -> StageResult:
+    def run(self, study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         """Its result (``StageResult``, data its ``section``) from the study and the core's typed results."""
 
 
@@ -86,24 +114,24 @@ class ModuleStage:
     def resumable(self) -> tuple[str, ...]:
         return tuple(getattr(self.module, "RESUMABLE", ()))
 
-    def applies(self, study) -> bool:
+    def applies(self, study: Study) -> bool:
         return self.module.applies(study)
 
-    def check(self, study) -> list:
+    def check(self, study: Study) -> list:
         return self.module.check(study)
 
-    def start(self, study, out, options):
+    def start(self, study: Study, out: Path, options: RunOptions) -> object | None:
         begin = getattr(self.module, "start", None)
         return begin(study, out, options) if begin is not None else None
 
-    def run(self, study, core, ctx) -> StageResult:
+    def run(self, study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         return self.module.run(study, core, ctx)
 
 
 class Registry:
     """Stages by key, in registration order."""
 
-    def __init__(self, stages=()) -> None:
+    def __init__(self, stages: Iterable[Stage] = ()) -> None:
         self._stages: dict[str, Stage] = {}
         self._schemas: dict[tuple, type[BaseModel]] = {}  # by blocks: the same blocks, the same class
         for stage in stages:

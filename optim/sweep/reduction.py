@@ -4,9 +4,11 @@ Shared by the numpy reference (``optim.sweep.reduce``) and the fused C reducer (
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 MANTISSA_BITS = 8  # log-histogram bins of relative width 2^-8
 SHIFT = 52 - MANTISSA_BITS
@@ -21,7 +23,7 @@ def log_keys(x: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=np.float64).view(np.int64) >> SHIFT
 
 
-def key_bounds(keys) -> tuple[np.ndarray, np.ndarray]:
+def key_bounds(keys: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper value of the bins ``keys``."""
     keys = np.asarray(keys, np.int64)
     return (keys << SHIFT).view(np.float64), ((keys + 1) << SHIFT).view(np.float64)
@@ -65,7 +67,7 @@ class LogHistogram:
     def n(self) -> int:
         return int(self.counts.sum())
 
-    def quantiles(self, qs=QUANTILES) -> list[float | None]:
+    def quantiles(self, qs: Sequence[float] = QUANTILES) -> list[float | None]:
         """Quantiles of the positive values (numpy's 'inverted_cdf': the smallest value with F(x) >= q),
         each within ``QUANTILE_RTOL`` relative: the geometric middle of the bin holding it."""
         n = self.n
