@@ -4,9 +4,11 @@ Shared by the numpy reference (``optim.sweep.reduce``) and the fused C reducer (
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 MANTISSA_BITS = 8  # log-histogram bins of relative width 2^-8
 SHIFT = 52 - MANTISSA_BITS
@@ -21,7 +23,7 @@ def log_keys(x: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(x, dtype=np.float64).view(np.int64) >> SHIFT
 
 
-def key_bounds(keys) -> tuple[np.ndarray, np.ndarray]:
+def key_bounds(keys: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Lower and upper value of the bins ``keys``."""
     keys = np.asarray(keys, np.int64)
     return (keys << SHIFT).view(np.float64), ((keys + 1) << SHIFT).view(np.float64)
@@ -65,14 +67,14 @@ class LogHistogram:
     def n(self) -> int:
         return int(self.counts.sum())
 
-    def quantiles(self, qs=QUANTILES) -> list[float | None]:
+    def quantiles(self, qs: Sequence[float] = QUANTILES) -> list[float | None]:
         """Quantiles of the positive values (numpy's 'inverted_cdf': the smallest value with F(x) >= q),
         each within ``QUANTILE_RTOL`` relative: the geometric middle of the bin holding it."""
         n = self.n
         if not n:
             return [None] * len(qs)
         cum = np.cumsum(self.counts)
-        out = []
+        out: list[float | None] = []
         for q in qs:
             i = int(np.searchsorted(cum, max(1, int(np.ceil(q * n))), side="left"))
             lo, hi = key_bounds([self.start + i])
@@ -102,7 +104,7 @@ class Reduction:
     counts: dict = field(default_factory=lambda: dict.fromkeys(COUNTS, 0))
     best_index: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     best_objective: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    best_design: np.ndarray = None
+    best_design: np.ndarray | None = None  # n x variables (empty() gives it its width)
     best_understeer: np.ndarray = field(default_factory=lambda: np.zeros(0))
     heat: list = field(default_factory=list)  # per pair: (len(ey)-1) x (len(ex)-1) minima (inf: no feasible design)
     objective_hist: LogHistogram = field(default_factory=LogHistogram)
