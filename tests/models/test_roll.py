@@ -226,3 +226,26 @@ def test_srt_expression_is_the_staged_solution_for_any_lift_order():
         orders.add(r.lift_order)
         assert float(f(loads)) == pytest.approx(r.lateral_acceleration, rel=1e-12)
     assert len(orders) > 5  # many different lift orders were met
+
+
+def test_friction_limit_is_the_lower_of_saturation_and_rollover():
+    from models.axles import on_tyre_model
+    from models.nonlinear import friction_limit
+    from models.presets import truck_8x4_laden
+    from models.steady_state import vehicle_outputs
+    from models.tyres import MagicFormula
+
+    v = on_tyre_model(truck_8x4_laden(), "magic_formula")
+    srt = rollover([a.load for a in v.axles], v.mass, v.roll_setup()).lateral_acceleration
+    lim = friction_limit(v, 200.0)  # dry road: the truck rolls over first, past its tandem's lift
+    assert lim["reason"] == "rollover" and lim["lateral_acceleration"] == pytest.approx(srt, rel=1e-9)
+    wet = replace(v, axles=tuple(replace(a, tyre=MagicFormula(replace(a.tyre.c, LMUY=0.45), a.tyre.file, a.tyre.sha256,
+                                                                         a.tyre.dimensions)) for a in v.axles))
+    lim = friction_limit(wet, 200.0)
+    assert lim["reason"] == "saturation" and lim["lateral_acceleration"] < srt
+    # a steady state just below the limit, none just above
+    for factor, holds in ((0.98, True), (1.02, False)):
+        V = np.sqrt(factor * lim["lateral_acceleration"] * 200.0)
+        o = vehicle_outputs(wet, "fixed_path", 200.0, [V])
+        ok = o["residual"][0, 0] <= 1e-9 and o["existence_margin"][0, 0] > 0 and o["lift_margin"][0, 0] > 0
+        assert ok == holds
