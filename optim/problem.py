@@ -415,6 +415,8 @@ def implied_rows(constraints, maneuver) -> list:
       largest value over the speeds is at one of the two ends;
     - ``wheel_lift``: each side's load F_N/2 +- share M a_y h / T is affine in a_y, so the margin
       (their minimum over sides and axles, over F_N/2) is concave in a_y: its smallest is at an end.
+      With the static roll model it is the rollover margin, which falls as |a_y| grows
+      (``models.roll.state``; ``tests/models/test_roll.py``): its smallest is at the fastest speed.
 
     The others' rows are dropped (``elements`` keeps the rows left, for reports). IPOPT then
     carries about 16 constraints instead of 257 at 50 speeds: the same feasible set, a solve about

@@ -249,3 +249,12 @@ def test_friction_limit_is_the_lower_of_saturation_and_rollover():
         o = vehicle_outputs(wet, "fixed_path", 200.0, [V])
         ok = o["residual"][0, 0] <= 1e-9 and o["existence_margin"][0, 0] > 0 and o["lift_margin"][0, 0] > 0
         assert ok == holds
+
+
+def test_rollover_margin_falls_as_the_lateral_acceleration_grows():
+    """What lets the NLP keep only the end speeds' wheel-lift rows on a fixed path (optim.problem.implied_rows)."""
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        roll = truck_roll(roll_stiffness=tuple(rng.uniform(1.0e5, 1.2e6, 4)))
+        margins = [numeric_state(TRUCK_LOADS, TRUCK_MASS, a, roll)[2] for a in np.linspace(0.0, 7.0, 141)]
+        assert margins[0] == pytest.approx(1.0) and np.all(np.diff(margins) <= 1e-12)
