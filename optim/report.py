@@ -258,8 +258,10 @@ def roll_section(res: SolveResult) -> str:
             "the axles still on the ground cannot hold the body (the roll diverges)"
         binding = {"rollover": "rollover binds the friction limit (it comes before the tyres saturate)",
                    "saturation": "the tyres' saturation binds the friction limit (before rollover)"}.get(r["binding"], "no friction limit computed")
+        past = " (past the small-angle range: an estimate)" if abs(r["roll_angle_at_srt"]) > ROLL_ANGLE_RANGE else ""
         lines.append(f"- {label}: static rollover threshold **{r['srt']:.3f} g** at roll angle "
-                     f"{math.degrees(r['roll_angle_at_srt']):.2f} deg, where {why}; inner wheels lift: {lifts}. {binding[0].upper() + binding[1:]}.")
+                     f"{math.degrees(r['roll_angle_at_srt']):.2f} deg{past}, where {why}; inner wheels lift: {lifts}. "
+                     f"{binding[0].upper() + binding[1:]}.")
     return "\n\n".join(lines[:4]) + "\n\n" + "\n".join(lines[4:])
 
 
