@@ -441,6 +441,8 @@ def implied_rows(constraints, maneuver, exact: bool = False) -> list:
       largest value over the speeds is at one of the two ends;
     - ``wheel_lift``: each side's load F_N/2 +- share M a_y h / T is affine in a_y, so the margin
       (their minimum over sides and axles, over F_N/2) is concave in a_y: its smallest is at an end.
+      With the static roll model it is the rollover margin, which falls as |a_y| grows
+      (``models.roll.state``; ``tests/models/test_roll.py``): its smallest is at the fastest speed.
 
     On the exact kinematics (``exact``) the slip angles are not affine in a_y: every ``friction`` row
     is kept. The others' rows are dropped (``elements`` keeps the rows left, for reports). IPOPT then
