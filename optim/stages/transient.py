@@ -116,7 +116,11 @@ def run(study, core, ctx) -> StageResult:
                             duration=float(t[-1]), runs=runs, checks=checks,
                             holds={"step_steer": holds, "fixed_path": holds} if holds is not None else {},
                             verdict=("holds" if holds else "does not hold") if holds is not None else "")
-    return StageResult(KEY, headline=True, data=data, markdown=markdown(data), figures={"transient.png": figure_of(data, study.name)})
+    text = markdown(data)
+    if study.vehicle.tyre_setup().exact:  # the step response is the linear small-angle single-track model's
+        text += ("\n\nThe step response is the linear single-track model's on the small-angle kinematics; the study's "
+                 f"steady states are on the exact kinematics ({study.vehicle.model}; docs/kinematics.md).")
+    return StageResult(KEY, headline=True, data=data, markdown=text, figures={"transient.png": figure_of(data, study.name)})
 
 
 def markdown(data: TransientSection) -> str:

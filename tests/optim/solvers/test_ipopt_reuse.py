@@ -19,9 +19,11 @@ ROOT = Path(__file__).resolve().parents[3]
 TOL = 1e-10
 
 
-@pytest.fixture(scope="module")
-def study():
-    return load_study(ROOT / "studies" / "heavy_passenger_vehicle.yaml")
+@pytest.fixture(scope="module", params=["exact", "small_angle"])
+def study(request):
+    """The main study on the exact kinematics (its default) and on the small-angle one (a closed-form NLP)."""
+    st = load_study(ROOT / "studies" / "heavy_passenger_vehicle.yaml")
+    return replace(st, vehicle=replace(st.vehicle, kinematics=request.param))
 
 
 def embedded_optimum(problem, x0, options):
@@ -54,9 +56,10 @@ def variants_of(study):
         "Lt x 1.2": replace(study, vehicle=modified_vehicle(v, [{"name": "Lt", "scale": 1.2}])),
         "Ld x 0.9, CG 0.2 m forward": replace(study, vehicle=modified_vehicle(
             v, [{"name": "Ld", "scale": 0.9}, {"name": "cg_shift", "value": 0.2}])),
-        "rear axle steered 0.1": replace(study, vehicle=modified_vehicle(v, [{"name": "steer", "axle": v.axle_names[2], "value": 0.1}])),
         "150 m circle": replace(study, maneuver=replace(study.maneuver, radius=150.0)),
-    }
+    } | ({} if v.kinematics == "exact" else {  # on the exact kinematics steering an axle takes it out of the
+        # default traction split (the unsteered axles drive): another structure
+        "rear axle steered 0.1": replace(study, vehicle=modified_vehicle(v, [{"name": "steer", "axle": v.axle_names[2], "value": 0.1}]))})
 
 
 def test_problems_differing_in_numbers_share_one_solver_and_keep_their_optima(study):
