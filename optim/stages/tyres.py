@@ -172,9 +172,12 @@ def bounds(study, optimum_vehicle) -> dict | None:
         sol = solve_bound(lin[which], study.maneuver, study.objective, measure=measure, steerable=steerable)
         linear.update(bound=sol.fun, status=sol.status)
     saturating = bound_saturating.solve(sat[which], study.maneuver, study.objective, measure)
-    return {"measure": measure, "vehicle": which, "linear": linear,
-            "magic_formula": {**saturating.to_dict(), "bound": saturating.fun,
-                              "objective": {k: _measure(v, study, measure) for k, v in sat.items()}}}
+    out = {"measure": measure, "vehicle": which, "linear": linear,
+           "magic_formula": {**saturating.to_dict(), "bound": saturating.fun,
+                             "objective": {k: _measure(v, study, measure) for k, v in sat.items()}}}
+    if study.vehicle.tyre_setup().exact:  # both bounds are the small-angle model's; the objectives are not
+        out["basis"] = {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False}
+    return out
 
 
 def run(study, core, ctx) -> StageResult:
@@ -315,6 +318,9 @@ def markdown(section: TyresSection, m) -> str:
             last = objs.get("optimum", objs["baseline"])
             cells = [f"{objs['baseline']:.6g}"] + ([f"{objs['optimum']:.6g}"] if "optimum" in objs else [])
             lines.append(f"| {model} | {value:.6g} | {what} | " + " | ".join(cells) + f" | {100 * (last - value) / value:+.2f} % |")
+        if b.get("basis") is not None:
+            lines += ["", "Both bounds are built on the small-angle model, the objectives on the exact kinematics: they do "
+                      "not bound these objectives (docs/kinematics.md)."]
         lines.append("")
     if "settled_claim" in data:
         lines += ["**The step response's claim under each tyre model** (its settled, steady-state wear rate; the step response "
