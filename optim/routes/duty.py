@@ -56,9 +56,19 @@ def route_totals(vehicle, variables, route, data: AxleData, d):
                       yaw_inertia=base.yaw_inertia, reference_load=base.reference_load)
     args = param_args(p, ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split), ca.DM(data.brake_split),
                       data.rolling_resistance)
-    f = route_function(vehicle.n_axles, route.n, vehicle.tyre_setup())  # linear or saturating tyres
-    rows = [ca.DM(v[None, :]) for v in (route.curvature, route.speed, route.acceleration, route.ds)]
-    return dict(zip(TOTALS + ("residual",), f(*args, *rows)))
+    setup = vehicle.tyre_setup()
+    columns = (route.curvature, route.speed, route.acceleration, route.ds)
+    curved = route.curvature != 0
+    if setup.closed_form or curved.all() or not curved.any():
+        f = route_function(vehicle.n_axles, route.n, setup)  # linear or saturating tyres
+        return dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[None, :]) for v in columns])))
+    # Newton-solved stations (saturating tyres, exact kinematics): only the curved ones need it. On a
+    # straight every model has zero slip and no traction to hold a turn, so the closed form is exact there
+    f = route_function(vehicle.n_axles, int(curved.sum()), setup)
+    bent = dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[curved][None, :]) for v in columns])))
+    g = route_function(vehicle.n_axles, int((~curved).sum()))
+    straight = dict(zip(TOTALS, g(*args, *[ca.DM(v[~curved][None, :]) for v in columns])))
+    return {**{k: bent[k] + straight[k] for k in TOTALS}, "residual": bent["residual"]}
 
 
 @dataclass
