@@ -342,3 +342,36 @@ def test_global_tpe_check_finds_the_brute_force_optimum_and_flags_a_local_one(tm
     poor = {"x": corner.tolist(), "objective": float(prob.functions()[0](corner))}
     flagged = tpe_check(prob, poor, trials=8, seed=3)
     assert not flagged["agrees"] and flagged["relative_gap"] > 1e-3
+
+
+@pytest.mark.parametrize("kinematics", ["small_angle", "exact"])
+def test_low_speed_share_of_friction_work_from_the_circles(tmp_path, kinematics):
+    """Two constant segments (12 m at 10 km/h, 100 m at 50 km/h, no speed profile): each segment's friction work
+    per metre is the fixed-path steady state's on its circle (lateral -F alpha and the traction's X^2 / C_x,
+    solved separately), so the share from below 15 m radius and below 20 km/h is the tight segment's."""
+    from dataclasses import replace
+
+    from models.steady_state import vehicle_outputs
+
+    block = {"routes": [{"name": "two", "segments": [{"length": 30.0, "radius": 12.0, "speed_kmh": 10.0},
+                                                     {"length": 150.0, "radius": -100.0, "speed_kmh": 50.0}]}],
+             "longitudinal": {"rolling_resistance": 0.0}}
+    path = write(tmp_path, block, vehicle={"preset": "heavy_passenger_vehicle", "kinematics": kinematics})
+    out = tmp_path / "out"
+    assert main([str(path), "--out", str(out), "--no-figures"]) == 0
+    res = json.loads((out / "results.json").read_text())
+    (entry,) = res["route"]
+    assert entry["kinematics"] == kinematics
+    study = load_study(path)
+    x = res["route_duty_cycle"]["designs"]["duty_optimum"]["steer[front2]"]
+    vehicle = replace(study.vehicle, axles=tuple(replace(a, steer=x) if a.name == "front2" else a for a in study.vehicle.axles))
+    work = []
+    for radius, kmh, length in ((12.0, 10.0, 30.0), (100.0, 50.0, 150.0)):
+        o = vehicle_outputs(vehicle, "fixed_path", radius, [kmh / 3.6])
+        per_m = float(np.sum(-o["lateral_forces"] * o["slip_angles"]) + np.sum(o["longitudinal_work"]))
+        work.append(per_m * length)
+    share = entry["low_speed_share"]
+    assert share["radius_below_15_m"] == pytest.approx(work[0] / sum(work), rel=1e-7)
+    assert share["speed_below_20_kmh"] == pytest.approx(work[0] / sum(work), rel=1e-7)
+    assert share["distance_share_radius_below_15_m"] == pytest.approx(30.0 / 180.0)
+    assert "friction work below 15 m radius" in (out / "report.md").read_text()
