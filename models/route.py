@@ -123,8 +123,9 @@ def _curvature_residual(p, setup, z, kappa, speed, drive=None):
 
 
 # Linear tyres on the exact kinematics: the only nonlinearity is the trigonometry, and Newton from the
-# small-angle steady state converges quadratically without the homotopy (to 1e-13 of M g in 5 steps at a
-# 6.5 m radius and standstill for the shipped trucks and buses); 7 steps, a third of the homotopy's.
+# small-angle steady state converges quadratically without the homotopy (to 1e-12 of M g at a 6.5 m
+# radius and standstill for the shipped trucks and buses, tests/models/test_kinematics.py); 7 steps,
+# a third of the homotopy's.
 LINEAR_EXACT_SCHEDULE = ((1.0,), (7,))
 
 

@@ -13,6 +13,7 @@ import pytest
 from scipy.optimize import fsolve
 
 from models import kinematics
+from models.axles import default_drive_split
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from models.route import PARAM_INPUTS, param_args, stations_function
 from models.steady_state import OUTPUTS, model_function, vehicle_outputs
@@ -315,3 +316,23 @@ def test_low_speed_state_is_the_standstill_circle(model):
     L, b = vehicle.axles[0].x - vehicle.axles[1].x, -vehicle.axles[1].x
     assert st["radius"] == pytest.approx(math.hypot(L / math.tan(delta), b), rel=1e-10)  # the CG's radius
     np.testing.assert_allclose(st["slip_angles"], 0.0, atol=1e-9)
+
+
+@pytest.mark.parametrize("preset", ["truck_8x4_laden", "truck_8x4_unladen", "heavy_passenger_vehicle_unequal", "nordic_6x2_tag"])
+def test_linear_exact_route_stations_converge_at_tight_radii(preset):
+    """The route stations' Newton without homotopy (linear tyres, exact kinematics) holds its residual below
+    1e-12 of M g down to a 6.5 m radius at standstill, and its solution is the fixed path's (homotopy) one."""
+    from models.presets import PRESETS
+
+    vehicle = exact(PRESETS[preset]())
+    n = vehicle.n_axles
+    f = stations_function(n, 3, vehicle.tyre_setup())
+    loads = np.array([a.load for a in vehicle.axles])
+    args = param_args(vehicle.params(), ca.DM(17.7 * loads), ca.DM(default_drive_split(vehicle)),
+                      ca.DM(loads / loads.sum()), 0.0)
+    kappa, speed = [1 / 6.5, 1 / 8.0, 1 / 12.0], [0.0, 1.0, 3.0]
+    out = dict(zip(f.name_out(), f(*args, ca.DM([kappa]), ca.DM([speed]), ca.DM.zeros(1, 3))))
+    assert np.max(np.array(out["residual"])) < 1e-12
+    for k in range(3):
+        ref = vehicle_outputs(vehicle, "fixed_path", 1 / kappa[k], [speed[k]])
+        assert float(np.array(out["steer"])[0, k]) == pytest.approx(ref["steer"][0, 0], abs=1e-10)
