@@ -122,13 +122,6 @@ def _curvature_residual(p, setup, z, kappa, speed, drive=None):
     return r, alpha, a_y, force, 0 * p.x, 0 * p.x, -force * alpha
 
 
-# Linear tyres on the exact kinematics: the only nonlinearity is the trigonometry, and Newton from the
-# small-angle steady state converges quadratically without the homotopy (to 1e-12 of M g at a 6.5 m
-# radius and standstill for the shipped trucks and buses, tests/models/test_kinematics.py); 7 steps,
-# a third of the homotopy's.
-LINEAR_EXACT_SCHEDULE = ((1.0,), (7,))
-
-
 @cache
 def saturating_station_function(setup) -> ca.Function:
     """One station with the tyres of ``setup`` (``models.axles.TyreSetup``): Newton on the equilibrium.
@@ -151,10 +144,11 @@ def saturating_station_function(setup) -> ca.Function:
     r = _curvature_residual(p, setup, zs, ks, speed, drive)[0]
     J = ca.jacobian(r, zs)
     newton = ca.Function("newton", [zs, ks] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [zs - ca.solve(J, r)])
-    stages, iterations = LINEAR_EXACT_SCHEDULE if setup.all_linear else (nonlinear.STAGES, nonlinear.ITERATIONS)
-    z = ca.vertcat(beta0, delta0) * stages[0]
-    t_prev = stages[0]
-    for t, steps in zip(stages, iterations):
+    # the homotopy also for linear tyres on the exact kinematics: at a tight station Newton straight from
+    # the small-angle state can land on another root of the trigonometry (a steady state of another branch)
+    z = ca.vertcat(beta0, delta0) * nonlinear.STAGES[0]
+    t_prev = nonlinear.STAGES[0]
+    for t, steps in zip(nonlinear.STAGES, nonlinear.ITERATIONS):
         z = z * (t / t_prev)
         t_prev = t
         for _ in range(steps):

@@ -320,8 +320,8 @@ def test_low_speed_state_is_the_standstill_circle(model):
 
 @pytest.mark.parametrize("preset", ["truck_8x4_laden", "truck_8x4_unladen", "heavy_passenger_vehicle_unequal", "nordic_6x2_tag"])
 def test_linear_exact_route_stations_converge_at_tight_radii(preset):
-    """The route stations' Newton without homotopy (linear tyres, exact kinematics) holds its residual below
-    1e-12 of M g down to a 6.5 m radius at standstill, and its solution is the fixed path's (homotopy) one."""
+    """The route stations' Newton (linear tyres, exact kinematics) holds its residual below 1e-12 of M g down
+    to a 6.5 m radius at standstill, and its solution is the fixed path's."""
     from models.presets import PRESETS
 
     vehicle = exact(PRESETS[preset]())
