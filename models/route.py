@@ -137,6 +137,8 @@ def saturating_station_function(setup) -> ca.Function:
     r = _curvature_residual(p, setup, zs, ks, speed, drive, cs)[0]
     J = ca.jacobian(r, zs)
     newton = ca.Function("newton", [zs, ks, cs] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [zs - ca.solve(J, r)])
+    # the homotopy also for linear tyres on the exact kinematics: at a tight station Newton straight from
+    # the small-angle state can land on another root of the trigonometry (a steady state of another branch)
     z = ca.vertcat(beta0, delta0) * nonlinear.STAGES[0]
     t_prev = nonlinear.STAGES[0]
     for t, steps in zip(nonlinear.STAGES, nonlinear.ITERATIONS):
