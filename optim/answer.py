@@ -68,9 +68,24 @@ def core_lines(core, report: str) -> list[str]:
     return [line1, f"{rests}report: {report}"]
 
 
+def verdict_lines(section, report: str) -> list[str] | None:
+    """A finding's verdict (a variants or transient stage: the study judges a claim of the seed paper)."""
+    verdict = getattr(section, "verdict", "")
+    if not verdict:
+        return None
+    finding = getattr(section, "finding", None) or "the claim"
+    claim = " ".join(str(section.claim or "").split())  # one line, however the study file wrapped it
+    return [f"answer: {finding}: {verdict}", f"claim: {claim}; report: {report}"]
+
+
 def lines(done: RunResult) -> list[str]:
     """Two lines: the answer, and what it rests on with the report's path."""
     report = str(done.out / "report.md")
+    for key in ("variants", "transient"):  # a study that judges a finding answers with its verdict
+        stage = done.stages.get(key)
+        found = verdict_lines(stage.data, report) if stage is not None else None
+        if found is not None:
+            return found
     route = done.stages.get("route")
     duty = route.sections.get("route_duty_cycle") if route is not None and route.sections else None
     if duty is not None:

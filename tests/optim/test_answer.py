@@ -16,7 +16,7 @@ from types import SimpleNamespace
 
 import pytest
 
-from optim.answer import route_lines
+from optim.answer import route_lines, verdict_lines
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -64,3 +64,12 @@ def test_a_route_study_leads_with_the_duty_cycle():
                      "155.61 -> 133.33 J/m (-14.32 %); first tyres to replace: front2's, after 16,091 km")
     assert second == ("steer[front2] = 0.7635 keeps the first tyres longest (33,096 km); the circle's optimum wears "
                       f"{100 * (247.32 / 133.33 - 1):.2f} % more here; report: out/report.md")
+
+
+def test_a_study_that_judges_a_finding_answers_with_its_verdict():
+    section = SimpleNamespace(finding="Fig. 6", verdict="holds only under the fixed-input comparison",
+                              claim="A smaller steering relation\nreduces the wear of axles 2-4.\n")
+    assert verdict_lines(section, "out/report.md") == [
+        "answer: Fig. 6: holds only under the fixed-input comparison",
+        "claim: A smaller steering relation reduces the wear of axles 2-4.; report: out/report.md"]
+    assert verdict_lines(SimpleNamespace(verdict="", claim=None), "r") is None
