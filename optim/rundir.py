@@ -1,32 +1,8 @@
 """The results folder (``--out``): one run at a time, complete or clearly not, never outside its place.
 
-Layout of ``OUT``::
-
-    .lock                    held (fcntl.flock) by the run writing into OUT; holds its pid
-    run.json                 manifest of the published run: run id, fingerprint, status, artefacts with sha256
-    results.json, report.md, *.png, study_resolved.json, sweep/, search/   the published run
-    .staging-<run id>/       a run in progress, or one that failed or was interrupted (its run.json says which)
-
-- **One run per folder.** A run takes an exclusive ``flock`` on ``OUT/.lock`` for its whole life; a
-  second run into the same folder exits 2 at once, naming the folder and the other run's pid.
-- **Staging.** Everything a run writes - results, report, figures, and its working state (sweep
-  chunks, the search's default optuna journal) - goes into its own ``.staging-<run id>/``. Nothing in
-  ``OUT`` changes until the run has finished computing and writing: a crash, kill, full disk or bad
-  input mid-run leaves the previous complete run as it was.
-- **Publish** (signals held off): the staging manifest gets status ``complete`` and the sha256 of
-  every file; then ``OUT/results.json`` is removed first, each artefact is swapped in by ``rename``
-  (the previous run's are moved out into the staging folder), ``run.json`` follows, and
-  ``results.json`` comes last. So ``results.json`` exists only beside the complete run that wrote it.
-- **A complete run**: ``run.json`` says ``complete`` and every artefact it lists (``results.json``
-  included) is there with its sha256 (``python -m optim.rundir OUT`` checks it; exit 0 only then).
-- **Cleaning.** Once the lock is taken, staging folders and temporary files of dead runs are
-  removed (except one being resumed). Deletion never leaves ``OUT``, and a symlink is removed as a
-  link, never followed.
-- **--resume** continues only a run whose fingerprint (the validated study and ``--seed``) matches:
-  the newest unfinished staging folder with that fingerprint, or else the published complete run
-  (its chunks hard-linked, its journal copied, so the published run stays intact until the new one
-  publishes). Sweep chunks are kept only where their sha256 matches the one recorded when they were
-  written (``optim.sweep.store``). A different fingerprint exits 2.
+The guarantees (the folder is the engine's, only what it made is removed and by name, staging and
+publish, no links, no secrets, bad input writes nothing), the layout of ``OUT`` and the order of
+operations are stated once, in docs/results-folder.md.
 """
 from __future__ import annotations
 

@@ -74,6 +74,7 @@ def check_pbf(file: FilePath, name: str) -> None:
 def network(file: FilePath):
     """(osm, nodes, edges, graph, projection) of a map file's drivable network; read once per process."""
     import pyrosm
+    from google.protobuf.message import DecodeError
     from pyproj import Transformer
     from pyrosm.exceptions import PBFException
 
@@ -82,7 +83,7 @@ def network(file: FilePath):
         try:
             osm = pyrosm.OSM(str(file))
             nodes, edges = osm.get_network(network_type="driving", nodes=True)
-        except (PBFException, ValueError, OSError, KeyError, IndexError) as exc:  # a file that passed check_pbf
+        except (PBFException, DecodeError, ValueError, OSError, KeyError, IndexError, EOFError) as exc:  # passed check_pbf
             raise RouteError("osm.map", f"{file.name}: not a readable OpenStreetMap extract "
                              f"({type(exc).__name__}: {str(exc).splitlines()[0][:200] if str(exc) else ''})") from None
         if nodes is None or edges is None or len(nodes) == 0:

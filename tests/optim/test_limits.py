@@ -129,3 +129,15 @@ def test_the_pareto_search_stops_at_its_time_limit(tmp_path):
 
     res = json.loads((tmp_path / "o" / "results.json").read_text())["pareto"]
     assert 0 < res["n_trials"] < 100_000
+
+
+def test_the_documented_caps_are_the_engines():
+    from optim import tyre_files
+    from optim.routes import csv_file, osm
+    from optim.safe_yaml import MAX_BYTES as STUDY_BYTES
+    from optim.schema import ParetoSpec
+
+    doc = (ROOT / "docs" / "results-folder.md").read_text()
+    assert (f"study {STUDY_BYTES // 1_000_000} MB, tyre file {tyre_files.MAX_BYTES // 1_000_000} MB, route CSV "
+            f"{csv_file.MAX_BYTES // 1_000_000} MB, map\n  extract {osm.MAX_MAP_BYTES // 1_000_000_000} GB") in doc
+    assert f"`pareto.timeout_s`, default {ParetoSpec.model_fields['timeout_s'].default / 3600:g} h" in doc
