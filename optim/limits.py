@@ -16,7 +16,7 @@ GRID_POINTS_TOTAL = 1_000_000  # search grid: points ^ variables (they go into r
 # feasibility as Python lists in the results, their JSON-clean copy, the JSON text of results.json and of the
 # page's data (measured: tests/optim/test_limits.py checks this against the peak of a child process)
 GRID_BYTES_PER_POINT = 600
-WORKER_BYTES = 250_000_000  # a worker process: Python, casadi, numpy, optuna and the study's functions
+WORKER_BYTES = 150_000_000  # a worker process: Python, casadi, numpy, optuna and the study's functions (measured: 110 MB)
 
 
 def cores() -> int:

@@ -32,7 +32,26 @@ PEAK = textwrap.dedent("""\
     import resource, sys
     from optim.run import main
     assert main([sys.argv[1], "--out", sys.argv[2], "--no-figures", *sys.argv[3:]]) == 0
-    print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024)
+    print(own_peak(), resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024)
+    """)
+# this process's own high-water mark: ru_maxrss of RUSAGE_SELF would keep the peak of the process that exec'd
+# it (Linux carries it across execve), so a child of a large test process would report that one's peak
+OWN_PEAK = textwrap.dedent("""\
+    def own_peak():
+        for line in open("/proc/self/status"):
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) * 1024
+    """)
+PEAK = OWN_PEAK + PEAK
+WORKER = OWN_PEAK + textwrap.dedent("""\
+    import sys
+    import optuna  # noqa: F401 - what a search worker imports
+    from optim.pipeline import load_study
+    from optim.problem import build_problem
+    from optim.search import worker  # noqa: F401
+    problem = build_problem(load_study(sys.argv[1]))
+    problem.outputs_function()
+    print(own_peak())
     """)
 
 
@@ -62,9 +81,9 @@ def test_workers_are_counted_by_the_estimate_and_measured_per_process(tmp_path):
     search_one = dict(limits.estimates(spec, 1))[("search", "trials")]
     search_eight = dict(limits.estimates(spec, 8))[("search", "trials")]
     assert search_eight - search_one == 7 * limits.WORKER_BYTES
-    # a worker process's own peak (spawned optuna workers: RUSAGE_CHILDREN is the largest of them)
-    p = subprocess.run([sys.executable, "-c", PEAK, str(grid_study(tmp_path, 10)), str(tmp_path / "w"), "--workers", "2"],
-                       cwd=ROOT, capture_output=True, text=True, timeout=600)
+    # what a spawned search worker holds: a fresh process with the worker's imports and the study's functions
+    p = subprocess.run([sys.executable, "-c", WORKER, str(grid_study(tmp_path, 10))], cwd=ROOT, capture_output=True,
+                       text=True, timeout=600)
     assert p.returncode == 0, p.stderr[-2000:]
     child = int(p.stdout.split()[-1])
     assert 0.5 < limits.WORKER_BYTES / child < 2.0, child
