@@ -109,7 +109,7 @@ def sections(text: str) -> dict[str, dict[str, tuple[str, int]]]:
         if m is None:
             if current is None:
                 continue  # free text before the first section
-            raise TirError(f"line {lineno}: cannot read '{line}' (expected KEY = value)")
+            raise TirError(f"line {lineno}: cannot read it (expected KEY = value)")
         if current is None:
             raise TirError(f"line {lineno}: key {m.group(1).upper()} outside any [SECTION]")
         current[m.group(1).upper()] = (m.group(2).strip(), lineno)
