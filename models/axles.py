@@ -158,9 +158,15 @@ def setup_of(vehicle) -> TyreSetup:
     )
 
 
-def _two_track_fields(vehicle) -> dict:
-    from models.kinematics import reference_x
+def reference_x(vehicle) -> float:
+    """x [m] of the Ackermann reference line: the vehicle's own, else the mean x of its unsteered axles."""
+    if vehicle.ackermann_reference_x is not None:
+        return float(vehicle.ackermann_reference_x)
+    xs = [a.x for a in vehicle.axles if a.steer == 0]
+    return float(sum(xs) / len(xs)) if xs else float(min(a.x for a in vehicle.axles))
 
+
+def _two_track_fields(vehicle) -> dict:
     x_ref = reference_x(vehicle)
     return {"model": "two_track", "ackermann": tuple(float(a.ackermann) for a in vehicle.axles),
             "twin_spacing": tuple(float(a.twin_spacing or 0.0) for a in vehicle.axles),

@@ -97,14 +97,6 @@ def ackermann_angle(delta_c, y, arm, fraction):
 
 
 # ---------------------------------------------------------------- the two-track model
-def reference_x(vehicle) -> float:
-    """x [m] of the Ackermann reference line: the vehicle's own, else the mean x of its unsteered axles."""
-    if vehicle.ackermann_reference_x is not None:
-        return float(vehicle.ackermann_reference_x)
-    xs = [a.x for a in vehicle.axles if a.steer == 0]
-    return float(sum(xs) / len(xs)) if xs else float(min(a.x for a in vehicle.axles))
-
-
 def wheel_stations(setup) -> tuple:
     """The wheel stations of a two-track setup, front to rear, left before right: tuples
     ``(axle index, side, tyre, side sign, twin offset sign, tyres at the station)``. ``side`` is

@@ -49,7 +49,7 @@ from itertools import combinations
 import casadi as ca
 import numpy as np
 
-from models.vehicle import GRAVITY
+from models.constants import GRAVITY
 
 ROLL_ANGLE_RANGE = 0.15  # rad (8.6 deg): the linearised weight shift h' phi holds within 1.2 % (cos phi)
 

@@ -17,7 +17,8 @@ from dataclasses import dataclass, field, replace
 import casadi as ca
 import numpy as np
 
-GRAVITY = 9.81  # m/s^2
+from models.constants import GRAVITY
+
 ROLL_KEYS = ("roll_stiffness", "roll_centre_height", "unsprung_mass", "unsprung_cg_height", "effective_track")
 
 

@@ -354,7 +354,7 @@ def _two_track_bounds(var, vehicle) -> list[str]:
 def _check_two_track(vehicle: Vehicle, v: VehicleSpec, errors) -> None:
     """The two-track model's geometry: a track on every axle, twins narrower than their track, an
     Ackermann axle off its reference line; and no two-track keys on the single-track model."""
-    from models.kinematics import reference_x
+    from models.axles import reference_x
 
     def where(i, key):
         return ("vehicle", "axle_overrides", vehicle.axles[i].name, key) if v.preset is not None else ("vehicle", "axles", i, key)
