@@ -74,4 +74,6 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    from _record import record
+
+    record("wear_measures", main)  # prints, and writes the figures into docs/performance.md
