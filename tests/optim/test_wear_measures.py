@@ -20,8 +20,13 @@ RADIUS = 200.0
 PHYSICAL = ["friction_work", "max_axle_friction_work", "max_tyre_friction_work", "tread_life"]
 
 
+# The hand calculations here are the small-angle single track on a rigid body: the real-vehicle preset
+# defaults to exact kinematics and the roll model, so the studies pin both.
+SMALL_ANGLE_RIGID = {"preset": "heavy_passenger_vehicle_unequal", "kinematics": "small_angle", "load_transfer": "rigid"}
+
+
 def study(measure, weights=None, wear=None, bounds=(0.3, 1.0)):
-    data = {"study": "measures", "vehicle": {"preset": "heavy_passenger_vehicle_unequal"},
+    data = {"study": "measures", "vehicle": dict(SMALL_ANGLE_RIGID),
             "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": SPEEDS_KMH},
             "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": list(bounds)}]},
             "objective": {"measure": measure, **({"speed_weights": weights} if weights else {})}}
@@ -192,7 +197,7 @@ def test_report_leads_with_tread_life_per_axle(tmp_path):
 
     from optim.pipeline import run
 
-    data = {"study": "life", "vehicle": {"preset": "heavy_passenger_vehicle_unequal"},
+    data = {"study": "life", "vehicle": dict(SMALL_ANGLE_RIGID),
             "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": SPEEDS_KMH},
             "objective": {"measure": "tread_life"}, "wear": {"abrasion": {"driving": "motorway"}}}
     out = run(data, out=tmp_path / "run", figures=False)
