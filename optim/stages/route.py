@@ -133,9 +133,10 @@ def hold_check(route, i, lc, friction_limit):
 
         from models.route import param_args, stations_function
 
-        data = duty.axle_data(LongitudinalSpec(), lc.vehicle)
-        f = stations_function(lc.vehicle.n_axles, route.n, setup)
-        out = dict(zip(f.name_out(), f(*param_args(lc.vehicle.params(), ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split),
+        # the axles on the road, as the setup: a lifted axle has no tyre forces to balance
+        data = duty.axle_data(LongitudinalSpec(), vehicle)
+        f = stations_function(vehicle.n_axles, route.n, setup)
+        out = dict(zip(f.name_out(), f(*param_args(vehicle.params(), ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split),
                                                     ca.DM(data.brake_split), 0.0),
                                        route.curvature[None], route.speed[None], route.acceleration[None],
                                        route.crossfall[None], route.grade[None])))

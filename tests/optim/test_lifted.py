@@ -30,12 +30,15 @@ def test_lifted_tag_gives_the_statics_of_the_two_axle_vehicle():
 
 def test_lifted_tag_wears_like_the_vehicle_without_it():
     """The same study on a two-axle vehicle given directly (front and drive at the lever-rule loads): same wear."""
-    lifted = solve(six_by_two(["tag"]))
-    st = load_study(six_by_two(["tag"]))
+    # the preset defaults to exact kinematics, a vehicle given axle by axle to small-angle: both pinned alike
+    data = six_by_two(["tag"])
+    data["vehicle"]["kinematics"] = "exact"
+    lifted = solve(data)
+    st = load_study(data)
     axles = [{"name": a.name, "x": a.x, "steer": a.steer, "tyres": a.tyres, "track_width": a.track_width,
               "tyre": {"file": "models/tyres/data/truck_315_80R22_5.tir"}} for a in st.vehicle.axles]
     plain = solve({"study": "plain", "vehicle": {"mass": 11000.0, "yaw_inertia": 1.4e5, "cg_height": 1.1, "axles": axles,
-                                                "tyre_model": "linear"},
+                                                "tyre_model": "linear", "kinematics": "exact"},
                    "maneuver": CIRCLE})
     np.testing.assert_allclose([a.load for a in plain.vehicle.axles], [a.load for a in lifted.vehicle.axles], rtol=1e-12)
     np.testing.assert_allclose(lifted.baseline.wear, plain.baseline.wear, rtol=1e-9)
