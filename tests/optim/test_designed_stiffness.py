@@ -70,7 +70,8 @@ C_FRONT = 2 * abs(PKY1) * FNOMIN * math.sin(2 * math.atan(5800 * 9.81 / 2 / (PKY
 def test_optimum_vehicle_keeps_the_designed_stiffness_of_magic_formula_axles(variable, scales_of):
     study = load_study({
         "study": "stiff", "vehicle": {"preset": "heavy_passenger_vehicle_unequal", "tyre_model": "magic_formula",
-                                     "load_transfer": "rigid"},
+                                     # the hand calculation's model: small-angle slip, rigid body (not the preset's exact, roll)
+                                     "kinematics": "small_angle", "load_transfer": "rigid"},
         "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": SPEEDS_KMH},
         "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}, variable]},
         "objective": {"measure": "total"}})
@@ -101,7 +102,8 @@ def test_optimum_vehicle_keeps_the_designed_stiffness_of_magic_formula_axles(var
 def test_the_tyres_stage_twin_of_a_linear_stiffness_design_carries_the_scale():
     """On the linear model the design's stiffness also reaches the linearised tyres' saturating twin."""
     study = load_study({
-        "study": "stiff_lin", "vehicle": {"preset": "heavy_passenger_vehicle_unequal", "load_transfer": "rigid"},
+        "study": "stiff_lin", "vehicle": {"preset": "heavy_passenger_vehicle_unequal", "load_transfer": "rigid",
+                                          "kinematics": "small_angle"},  # the hand calculation's small-angle slip
         "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": SPEEDS_KMH},
         "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]},
                                  {"name": "cornering_stiffness_scale", "bounds": [0.8, 1.3]}]},
