@@ -104,7 +104,9 @@ def test_no_bound_where_the_premise_fails(change, needle):
 def test_a_saturating_study_reports_the_linear_bound_as_the_linear_models(tmp_path):
     from optim.run import run
 
-    spec = {"study": "sat_bound", "vehicle": {"preset": "heavy_passenger_vehicle_unequal", "tyre_model": "magic_formula"},
+    # the reference below is the preset's small-angle linear model: the study pins it (the preset defaults to exact)
+    spec = {"study": "sat_bound", "vehicle": {"preset": "heavy_passenger_vehicle_unequal", "tyre_model": "magic_formula",
+                                              "kinematics": "small_angle"},
             "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": [40, 70, 100]},
             "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
             "objective": {"measure": "total"}, "bound": {}}
