@@ -60,6 +60,9 @@ def variants_of(study):
 
 
 def test_problems_differing_in_numbers_share_one_solver_and_keep_their_optima(study):
+    # small-angle slip: under exact kinematics steering the rear axle moves the traction onto the unsteered
+    # axles (models.axles.default_drive_split), a setup of its own and rightly a solver of its own
+    study = replace(study, vehicle=replace(study.vehicle, kinematics="small_angle"))
     ipopt.clear_solvers()
     problems = {name: build_problem(st) for name, st in variants_of(study).items()}
     assert len({nlp_key(p) for p in problems.values()}) == 1  # one structure
