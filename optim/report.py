@@ -348,8 +348,8 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead
     veh = res.vehicle
     parts = [
         f"# Study `{res.study}`",
+        *lead_sections,  # a stage's lead (tread life, validation) comes first, above the description
         md_text(res.description or ""),
-        *lead_sections,
         summary(res) if not lead_sections or res.optimum is None else "On the core maneuver: " + summary(res),
         *headline_sections,
         "## Vehicle",
