@@ -148,7 +148,8 @@ def setup_of(vehicle) -> TyreSetup:
         tyres=tuple(tyre_of(a) for a in vehicle.axles),
         n_tyres=tuple(int(a.tyres) for a in vehicle.axles),
         track_width=tuple(float(a.track_width or 1.0) for a in vehicle.axles),  # unused when cg_height = 0
-        reference_stiffness=tuple(float(a.cornering_stiffness) for a in vehicle.axles),
+        # a load case's lifted axle has C = 0: its tyres scale by 0 / 1 (no force), not by 0 / 0
+        reference_stiffness=tuple(float(a.cornering_stiffness) or 1.0 for a in vehicle.axles),
         roll_share=None if all(s is None for s in shares) else tuple(float(s) for s in shares),
         cg_height=float(vehicle.cg_height),
         kinematics=vehicle.kinematics,

@@ -120,8 +120,8 @@ def state(load, mass, a_y, roll: RollSetup):
     phi = ca.mmax(ca.vertcat(*roots))
     margin = ca.DM(1.0)
     for S, slope, intercept, held in lines:
-        if S:
-            margin = ca.fmin(margin, ca.if_else(slope <= 0, (intercept + slope * phi) / held, 1.0))
+        if S:  # a set of lifted axles only (no load, nothing held) has no line of its own
+            margin = ca.fmin(margin, ca.if_else(ca.logic_and(slope <= 0, held > 0), (intercept + slope * phi) / held, 1.0))
     transfer = ca.fmin(cap, K * phi + a * c) / T
     return sign * transfer, sign * phi, margin
 
@@ -157,7 +157,7 @@ def rollover(loads, mass: float, roll: RollSetup) -> Rollover:
     cap, c, K, _, Mh, w = (np.array(ca.DM(v), float).ravel() for v in _terms(ca.DM(loads), mass, roll))
     Mh, w = float(Mh[0]), float(w[0])
     n = len(loads)
-    lifted, order, accel = [], [], []
+    lifted, order, accel = [i for i in range(n) if not loads[i] > 0], [], []  # a lifted axle holds nothing
     a, phi = 0.0, 0.0
     while len(lifted) < n:
         free = [i for i in range(n) if i not in lifted]
@@ -197,10 +197,13 @@ def roll_setup_of(vehicle) -> RollSetup | None:
     """The vehicle's ``RollSetup`` (None: the rigid body). Assumes a validated vehicle (``problems``)."""
     if not uses_roll_model(vehicle):
         return None
+    # a load case's lifted axle (load 0) has no wheels on the road: it holds no roll moment and its
+    # unsprung mass rides with the body (no stiffness, no unsprung mass of its own; it transfers nothing)
+    down = [a.load > 0 for a in vehicle.axles]
     return RollSetup(
-        roll_stiffness=tuple(float(a.roll_stiffness) for a in vehicle.axles),
+        roll_stiffness=tuple(float(a.roll_stiffness) if d else 0.0 for a, d in zip(vehicle.axles, down)),
         roll_centre_height=tuple(float(a.roll_centre_height) for a in vehicle.axles),
-        unsprung_mass=tuple(float(a.unsprung_mass or 0.0) for a in vehicle.axles),
+        unsprung_mass=tuple(float(a.unsprung_mass or 0.0) if d else 0.0 for a, d in zip(vehicle.axles, down)),
         unsprung_cg_height=tuple(float(unsprung_height(a) or 0.0) for a in vehicle.axles),
         track=tuple(float(a.effective_track or a.track_width) for a in vehicle.axles),
         cg_height=float(vehicle.cg_height),

@@ -96,7 +96,9 @@ def test_load_case_with_the_tag_lifted(tmp_path):
     weight = base.mass * GRAVITY
     np.testing.assert_allclose([ax.load for ax in up.axles], [weight * b / (a + b), weight * a / (a + b), 0.0], rtol=1e-12)
     assert up.axles[2].cornering_stiffness == 0
-    out = run({"study": "tagcase", "vehicle": {"preset": "nordic_6x2_tag"}, "maneuver": CIRCLE, "route": route},
+    # the reference below is the small-angle closed form: the run pins it (the preset defaults to exact, on the roll model)
+    out = run({"study": "tagcase", "vehicle": {"preset": "nordic_6x2_tag", "kinematics": "small_angle"}, "maneuver": CIRCLE,
+               "route": route},
               out=tmp_path / "run", figures=False)
     entries = {e["load_case"]: e for e in json.loads(out.results_json.read_text())["route"]}
     tag = entries["tag_up"]["axles"][2]
@@ -127,3 +129,33 @@ def test_load_case_lifting_too_much_is_refused(lifted, message):
     with pytest.raises(StudyError) as exc:
         load_study(data)
     assert any("route.load_cases[0]" in m and message in m for m in exc.value.messages), exc.value.messages
+
+
+@pytest.mark.parametrize("load_transfer", ["roll", "rigid"])
+def test_load_case_with_the_tag_lifted_on_the_exact_kinematics(tmp_path, load_transfer):
+    """Exact kinematics (Newton-solved stations) with the tag lifted in a load case: the route's friction work per
+    axle is that of the two-axle vehicle without the tag (the tag carries no force, no roll moment), and finite."""
+    import casadi as ca
+
+    from models.vehicle import lift_axles
+    from optim.routes import build, duty, loadcases
+    from optim.routes.spec import ProfileSpec, RouteSpec
+
+    route = {"routes": [{"name": "r", "step": 10.0, "segments": [
+        {"length": 300, "straight": True, "speed_kmh": 50}, {"length": 150, "radius": 120, "speed_kmh": 40}]}],
+        "load_cases": [{"name": "tag_up", "share": 1.0, "lifted": ["tag"]}]}
+    st = load_study({"study": "tagexact", "vehicle": {"preset": "nordic_6x2_tag", "kinematics": "exact",
+                                                      "load_transfer": load_transfer}, "maneuver": CIRCLE, "route": route})
+    block = st.block("route")
+    cases, errors = loadcases.resolve(block, st.vehicle)
+    assert not errors
+    up = cases[0].vehicle
+    assert up.kinematics == "exact" and (up.tyre_setup().roll is not None) == (load_transfer == "roll")
+    r = build(RouteSpec.model_validate(route["routes"][0]), ProfileSpec(), tmp_path)
+    two = lift_axles(up, ["tag"])
+    got, want = (duty.route_totals(v, st.variables, r, duty.axle_data(block.longitudinal, v), ca.DM.zeros(0, 1))
+                 for v in (up, two))
+    for key in ("lateral_work", "longitudinal_work"):
+        g, w = np.array(got[key]).ravel(), np.array(want[key]).ravel()
+        assert np.all(np.isfinite(g)) and g[2] == 0
+        np.testing.assert_allclose(g[:2], w, rtol=1e-9)
