@@ -154,6 +154,8 @@ def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None, deman
         alpha = wheel_slip_angle(p.x[i], y, angle, beta, kappa)
         side_load = inner[i] if sign > 0 else outer[i]
         fz = side_load / (setup.n_tyres[i] / 2)  # each tyre of the side
+        if setup.roll is not None:  # a lifted side carries 0: its tyres at 1 N as models.axles' (twin scrub is 0/0 at 0)
+            fz = ca.fmax(fz, _lifted_load())
         scale = p.cornering_stiffness[i] / setup.reference_stiffness[i]
         F = count * (setup.tyres[i].lateral_force(alpha, fz, scale) if forces is None else forces(alpha, fz, i))
         rows.append({"i": i, "tyre": tyre, "x": p.x[i], "y": y, "angle": angle, "alpha": alpha, "F": F, "fz": fz,
@@ -233,6 +235,12 @@ def twin_scrub(u_inner, u_outer, fz_inner, fz_outer):
     u_h = (c_in + c_out) / (c_in / u_inner + c_out / u_outer)
     s_in, s_out = (u_h - u_inner) / u_inner, (u_h - u_outer) / u_outer
     return c_in * s_in, c_out * s_out, c_in * s_in**2 * u_inner, c_out * s_out**2 * u_outer
+
+
+def _lifted_load() -> float:
+    from models.axles import LIFTED_LOAD
+
+    return LIFTED_LOAD
 
 
 def _side_loads(p, setup, a_y):
