@@ -89,7 +89,7 @@ def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0) -> str:
     straight = np.arange(-40.0, 0.0, h)
     phi = np.arange(0.0, math.pi / 2, h / radius)
     x = np.concatenate([straight, radius * np.sin(phi), np.full(len(straight), radius)])
-    y = np.concatenate([np.zeros(len(straight)), radius * (1 - np.cos(phi)), radius - straight])
+    y = np.concatenate([np.zeros(len(straight)), radius * (1 - np.cos(phi)), radius - straight[::-1]])  # away from the arc
     rows = "\n".join(f"{a:.6f},{b:.6f},{speed_kmh}" for a, b in zip(x, y))
     (tmp_path / "corner.csv").write_text("x,y,speed_kmh\n" + rows + "\n")
     return "corner.csv"
@@ -128,6 +128,7 @@ def test_min_radius_vehicle_widens_to_the_hand_calculated_tightest_radius(tmp_pa
     k_max = math.radians(LOCK) / (L + K * v**2)
     sharp = np.abs(before.curvature) > k_max
     assert sharp.sum() > 5
+    np.testing.assert_allclose(before.speed[sharp], v, rtol=1e-12)  # the corner as drawn: no speed capped by the profile
     tol = 1e-8  # the lock check's own tolerance, 1e-9 rad on a 0.61 rad lock, and the bisection's
     np.testing.assert_allclose(np.abs(after.curvature[sharp]), k_max, rtol=tol)
     np.testing.assert_array_equal(after.curvature[~sharp], before.curvature[~sharp])
