@@ -42,7 +42,10 @@ def circle(radius, speeds, vehicle=None):
 
 def test_a_circle_needing_more_than_the_lock_is_refused_end_to_end(tmp_path):
     """9.2 m at 5 km/h: above the exact turning circle, but the (small-angle) steady state needs more than 39 deg."""
-    res = run_cli(write(tmp_path, circle(9.2, [5.0])), tmp_path / "out")
+    # small-angle pinned: the hand calculation is the linear small-angle model (the preset's default, exact
+    # kinematics, needs 37.8 deg here, within the lock)
+    vehicle = {"preset": "truck_8x4_laden", "kinematics": "small_angle"}
+    res = run_cli(write(tmp_path, circle(9.2, [5.0], vehicle)), tmp_path / "out")
     assert res.returncode == 2 and not (tmp_path / "out").exists()
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "maneuver.speeds_kmh[0]" in lines[0] and "5 km/h on the 9.2 m circle" in lines[0]
