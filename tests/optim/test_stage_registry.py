@@ -22,8 +22,23 @@ from optim import pipeline, rundir
 from optim.errors import StudyError
 from optim.results import Section, StageResult
 from optim.schema import Real, Strict
-from optim.stages import bound, pareto, route, search, sensitivity, sweep, transient, tyres, variants
+from optim.stages import (
+    abrasion_validation,
+    bound,
+    pareto,
+    route,
+    search,
+    section_type,
+    sensitivity,
+    sweep,
+    transient,
+    turning_circle,
+    tyres,
+    variants,
+    wear,
+)
 from optim.stages.registry import STAGES, ModuleStage, Registry, Stage
+from optim.web import figures as web
 
 
 def _png() -> bytes:
@@ -131,10 +146,14 @@ def test_an_unregistered_stages_block_is_an_unknown_key(tmp_path):
 
 
 def test_the_engines_stages_in_run_order():
-    assert STAGES.keys() == ["search", "sweep", "sensitivity", "bound", "pareto", "variants", "transient", "route", "tyres"]
-    modules = [search, sweep, sensitivity, bound, pareto, variants, transient, route, tyres]
+    assert STAGES.keys() == ["search", "sweep", "sensitivity", "bound", "pareto", "variants", "transient", "route", "tyres",
+                             "turning_circle", "wear", "abrasion_validation"]
+    modules = [search, sweep, sensitivity, bound, pareto, variants, transient, route, tyres,
+               turning_circle, wear, abrasion_validation]
     assert [s.module for s in STAGES] == modules
     assert STAGES.blocks() == {m.KEY: m.BLOCK for m in modules if m.BLOCK is not None}
+    # each reads its results.json section back by its key (a resumed run, a rebuilt report)
+    assert all(issubclass(s.section, Section) and section_type(s.key) is s.section for s in STAGES)
     assert [s.key for s in STAGES if s.finds_optimum] == ["search"] and [s.key for s in STAGES if s.static_figures] == ["tyres"]
     described = STAGES.describe().splitlines()
     assert len(described) == len(modules) and described[0].startswith("search: SearchSpec; resumable: trials, timeout")
@@ -144,7 +163,9 @@ def test_every_web_figure_is_one_the_stage_draws():
     """A stage's interactive figures are named like its PNGs (the report links them by that name)."""
     for stage in STAGES:
         assert all(name.endswith(".png") for name in stage.web_figures)
-    assert len(STAGES.web_figures()) == 2 + sum(len(s.web_figures) for s in STAGES)  # none shadows another
+    core = {"wear_vs_speed.png", "roll_load_transfer.png", "objective_scan.png"}  # drawn by optim.report
+    assert set(web.CORE_FIGURES) == core
+    assert len(STAGES.web_figures()) == len(core) + sum(len(s.web_figures) for s in STAGES)  # none shadows another
 
 
 def test_a_registry_refuses_a_clash_or_an_incomplete_stage():
