@@ -15,6 +15,7 @@ import yaml
 
 from optim import limits
 from optim.pipeline import load_study
+from optim.progress import is_progress
 from optim.run import main
 from tests.optim.sweep.test_resume import VEHICLE
 
@@ -74,8 +75,9 @@ def test_workers_beyond_the_cores_are_capped_with_a_note(tmp_path, capsys, monke
     monkeypatch.setattr(limits, "cores", lambda: 2)
     path = grid_study(tmp_path, 5)
     assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "256"]) == 0
-    err = capsys.readouterr().err
-    assert err.count("\n") == 1 and "note: --workers 256 capped at the 2 cores of this machine" in err
+    # progress goes to stderr too (plain lines off a terminal): set aside, the note is the one other line
+    lines = [line for line in capsys.readouterr().err.splitlines() if not is_progress(line)]
+    assert len(lines) == 1 and "note: --workers 256 capped at the 2 cores of this machine" in lines[0]
     run_json = (tmp_path / "o" / "run.json").read_text()
     assert '"workers": 2' in run_json
 
