@@ -17,6 +17,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
+from pydantic import BaseModel
+
 from optim import compare, paper, rundir
 from optim.errors import StudyError
 from optim.pipeline import load_study
@@ -44,7 +46,8 @@ def check(argv: list[str]) -> int:
                 print(f"error: {line}", file=sys.stderr)
             code = 2
             continue
-        blocks = [key for key in study.spec if study.block(key) is not None and key not in ("study", "description")]
+        # the blocks only: a study's scalar keys (its name, description, workers_beyond_cores) are no blocks
+        blocks = [key for key in study.spec if isinstance(study.block(key), BaseModel)]
         print(f"{path}: valid study '{study.name}' ({', '.join(blocks)})")
     return code
 

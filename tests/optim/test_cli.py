@@ -66,6 +66,13 @@ def test_run_report_check_and_compare_a_study(tmp_path):
     assert proc.returncode == 1 and "study_resolved.json: missing" in proc.stdout
 
 
+def test_check_lists_the_blocks_not_the_scalar_keys(tmp_path):
+    study = tmp_path / "s.yaml"
+    study.write_text(STUDY + "workers_beyond_cores: true\ndescription: a study\n")
+    proc = tyrewear("check", study)
+    assert proc.stdout.strip() == f"{study}: valid study 'cli_study' (vehicle, maneuver, design, objective, solver)"
+
+
 @pytest.mark.parametrize("command", ["run", "report", "compare", "paper"])
 def test_each_command_has_its_help(command):
     proc = tyrewear(command, "--help")
