@@ -221,10 +221,9 @@ class StageResult:
     key: str  # its section name in results.json
     data: object  # the section: a typed result (``to_dict()`` is what results.json holds) or, untyped, a dict
     markdown: str = ""  # a report section (starts with "## ")
-    lead: str = ""  # the study's answer when a stage holds it (a route study's duty cycle): shown first
+    lead: str = ""  # the study's answer when a stage holds it (a route study's duty cycle, tread life): shown first
     figures: dict = field(default_factory=dict)  # file name -> PNG bytes
     headline: bool = False  # the study's point (e.g. a verdict): shown right after the summary
-    lead: str = ""  # what a user acts on (tread life): the report's first lines, before the description
     optimum: Optimum | None = None  # a better optimum than the core's (the search): the pipeline adopts it
     sections: dict = field(default_factory=dict)  # further results.json sections of this stage, by key
 
