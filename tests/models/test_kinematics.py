@@ -273,6 +273,35 @@ def test_twin_scrub_of_one_axle_on_a_circle_by_hand():
     assert out["longitudinal_work"][1, 0] > out["scrub_work"][1, 0]
 
 
+def test_two_track_on_the_roll_model_past_a_wheel_lift():
+    """The real-vehicle preset on the static roll model: its rear tandem's inner wheels lift at 4.04 m/s^2,
+    long before the rollover threshold. Past that lift the two-track steady state stays a steady state.
+    Linear tyres carry -C alpha whatever their load, so with the twins merged at their hub (no scrub) the
+    roll model's steady state is the rigid body's; with twin spacing the lifted inner twins scrub nothing,
+    so the axle scrubs less than on the rigid body, whose inner twins on the tighter radius still carry load."""
+    from models import nonlinear, roll
+    from models.presets import truck_8x4_laden
+
+    base = truck_8x4_laden()
+    srt = roll.rollover([a.load for a in base.axles], base.mass, base.roll_setup())
+    radius, a_y = 12.0, 4.3
+    assert srt.lift_acceleration[0] < a_y < srt.lateral_acceleration
+    speed = math.sqrt(a_y * radius)
+    out = {}
+    for spacing in (None, 0.35):
+        for transfer in ("rigid", "roll"):
+            vehicle = two_track(replace(base, load_transfer=transfer),
+                                twin_spacing=[spacing if a.tyres == 4 else None for a in base.axles])
+            out[spacing, transfer] = vehicle_outputs(vehicle, "fixed_path", radius, [speed])
+            assert out[spacing, transfer]["residual"][0, 0] < 1e-12
+            limit = nonlinear.friction_limit(vehicle, radius)
+            assert limit["reason"] == "friction" and math.isfinite(limit["lateral_acceleration"])
+    for key in ("steer", "beta", "slip_angles", "lateral_forces"):
+        np.testing.assert_allclose(out[None, "roll"][key], out[None, "rigid"][key], rtol=1e-12, atol=0, err_msg=key)
+    rigid, rolled = out[0.35, "rigid"]["scrub_work"][2:, 0], out[0.35, "roll"]["scrub_work"][2:, 0]
+    assert np.all(np.isfinite(rolled)) and np.all(0 < rolled) and np.all(rolled < rigid)
+
+
 @pytest.mark.parametrize("tyres", ["linear", "magic_formula"])
 def test_derivatives_through_the_two_track_model(tyres):
     """d(wear + scrub)/d(x, steer gain, Ackermann fraction, twin spacing) of the two-track steady state
@@ -316,32 +345,3 @@ def test_low_speed_state_is_the_standstill_circle(model):
     L, b = vehicle.axles[0].x - vehicle.axles[1].x, -vehicle.axles[1].x
     assert st["radius"] == pytest.approx(math.hypot(L / math.tan(delta), b), rel=1e-10)  # the CG's radius
     np.testing.assert_allclose(st["slip_angles"], 0.0, atol=1e-9)
-
-
-def test_two_track_on_the_roll_model_past_a_wheel_lift():
-    """The real-vehicle preset on the static roll model: its rear tandem's inner wheels lift at 4.04 m/s^2,
-    long before the rollover threshold. Past that lift the two-track steady state stays a steady state.
-    Linear tyres carry -C alpha whatever their load, so with the twins merged at their hub (no scrub) the
-    roll model's steady state is the rigid body's; with twin spacing the lifted inner twins scrub nothing,
-    so the axle scrubs less than on the rigid body, whose inner twins on the tighter radius still carry load."""
-    from models import nonlinear, roll
-    from models.presets import truck_8x4_laden
-
-    base = truck_8x4_laden()
-    srt = roll.rollover([a.load for a in base.axles], base.mass, base.roll_setup())
-    radius, a_y = 12.0, 4.3
-    assert srt.lift_acceleration[0] < a_y < srt.lateral_acceleration
-    speed = math.sqrt(a_y * radius)
-    out = {}
-    for spacing in (None, 0.35):
-        for transfer in ("rigid", "roll"):
-            vehicle = two_track(replace(base, load_transfer=transfer),
-                                twin_spacing=[spacing if a.tyres == 4 else None for a in base.axles])
-            out[spacing, transfer] = vehicle_outputs(vehicle, "fixed_path", radius, [speed])
-            assert out[spacing, transfer]["residual"][0, 0] < 1e-12
-            limit = nonlinear.friction_limit(vehicle, radius)
-            assert limit["reason"] == "friction" and math.isfinite(limit["lateral_acceleration"])
-    for key in ("steer", "beta", "slip_angles", "lateral_forces"):
-        np.testing.assert_allclose(out[None, "roll"][key], out[None, "rigid"][key], rtol=1e-12, atol=0, err_msg=key)
-    rigid, rolled = out[0.35, "rigid"]["scrub_work"][2:, 0], out[0.35, "roll"]["scrub_work"][2:, 0]
-    assert np.all(np.isfinite(rolled)) and np.all(0 < rolled) and np.all(rolled < rigid)
