@@ -42,7 +42,10 @@ def circle(radius, speeds, vehicle=None):
 
 def test_a_circle_needing_more_than_the_lock_is_refused_end_to_end(tmp_path):
     """9.2 m at 5 km/h: above the exact turning circle, but the (small-angle) steady state needs more than 39 deg."""
-    res = run_cli(write(tmp_path, circle(9.2, [5.0])), tmp_path / "out")
+    # small-angle pinned: the hand calculation is the linear small-angle model (the preset's default, exact
+    # kinematics, needs 37.8 deg here, within the lock)
+    vehicle = {"preset": "truck_8x4_laden", "kinematics": "small_angle"}
+    res = run_cli(write(tmp_path, circle(9.2, [5.0], vehicle)), tmp_path / "out")
     assert res.returncode == 2 and not (tmp_path / "out").exists()
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "maneuver.speeds_kmh[0]" in lines[0] and "5 km/h on the 9.2 m circle" in lines[0]
@@ -89,7 +92,7 @@ def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0) -> str:
     straight = np.arange(-40.0, 0.0, h)
     phi = np.arange(0.0, math.pi / 2, h / radius)
     x = np.concatenate([straight, radius * np.sin(phi), np.full(len(straight), radius)])
-    y = np.concatenate([np.zeros(len(straight)), radius * (1 - np.cos(phi)), radius - straight])
+    y = np.concatenate([np.zeros(len(straight)), radius * (1 - np.cos(phi)), radius - straight[::-1]])  # away from the arc
     rows = "\n".join(f"{a:.6f},{b:.6f},{speed_kmh}" for a, b in zip(x, y))
     (tmp_path / "corner.csv").write_text("x,y,speed_kmh\n" + rows + "\n")
     return "corner.csv"
@@ -128,6 +131,7 @@ def test_min_radius_vehicle_widens_to_the_hand_calculated_tightest_radius(tmp_pa
     k_max = math.radians(LOCK) / (L + K * v**2)
     sharp = np.abs(before.curvature) > k_max
     assert sharp.sum() > 5
+    np.testing.assert_allclose(before.speed[sharp], v, rtol=1e-12)  # the corner as drawn: no speed capped by the profile
     tol = 1e-8  # the lock check's own tolerance, 1e-9 rad on a 0.61 rad lock, and the bisection's
     np.testing.assert_allclose(np.abs(after.curvature[sharp]), k_max, rtol=tol)
     np.testing.assert_array_equal(after.curvature[~sharp], before.curvature[~sharp])
