@@ -183,7 +183,7 @@ def test_roll_stiffness_variant_moves_the_transfer_as_the_textbook_says():
 @pytest.fixture(scope="module")
 def split_study(tmp_path_factory):
     out = tmp_path_factory.mktemp("split") / "out"
-    run(load_study(ROOT / "studies" / "truck_8x4_roll.yaml"), out)
+    run(load_study(ROOT / "studies" / "truck_8x4_roll.yaml"), out, figures=False, progress=False)  # only its results are read
     return json.loads((out / "results.json").read_text())["variants"]
 
 
