@@ -63,13 +63,13 @@ maneuver: {kind: fixed_path, radius: 150.0, speeds_kmh: [30, 60, 90]}
 design:
   variables: [{name: steer, axle: front2, bounds: [0.3, 1.0]}]
 objective: {measure: max_axle}
-search: {trials: 20, multistart: 0, polish: 0}
-pareto: {handling: understeer_gradient_change, trials: 30}
+search: {trials: 8, multistart: 0, polish: 0}
+pareto: {handling: understeer_gradient_change, trials: 10}
 """)
     proc = subprocess.run([sys.executable, "-m", "optim.run", str(study), "--out", str(tmp_path / "out"), "--no-figures"],
                           capture_output=True, text=True, timeout=300, cwd=Path(__file__).resolve().parents[2])
     assert proc.returncode == 0, proc.stderr[-2000:]
     assert "\r" not in proc.stderr
     err = proc.stderr.splitlines()
-    assert any(line.startswith("optuna trials: 20/20 trials (100 %)") for line in err), proc.stderr
-    assert any(line.startswith("pareto trials: 30/30 trials (100 %)") for line in err), proc.stderr
+    assert any(line.startswith("optuna trials: 8/8 trials (100 %)") for line in err), proc.stderr
+    assert any(line.startswith("pareto trials: 10/10 trials (100 %)") for line in err), proc.stderr
