@@ -361,7 +361,8 @@ def test_linear_exact_route_stations_converge_at_tight_radii(preset):
     args = param_args(vehicle.params(), ca.DM(17.7 * loads), ca.DM(default_drive_split(vehicle)),
                       ca.DM(loads / loads.sum()), 0.0)
     kappa, speed = [1 / 6.5, 1 / 8.0, 1 / 12.0], [0.0, 1.0, 3.0]
-    out = dict(zip(f.name_out(), f(*args, ca.DM([kappa]), ca.DM([speed]), ca.DM.zeros(1, 3))))
+    flat = ca.DM.zeros(1, 3)  # no acceleration, crossfall or grade
+    out = dict(zip(f.name_out(), f(*args, ca.DM([kappa]), ca.DM([speed]), flat, flat, flat)))
     assert np.max(np.array(out["residual"])) < 1e-12
     for k in range(3):
         ref = vehicle_outputs(vehicle, "fixed_path", 1 / kappa[k], [speed[k]])
