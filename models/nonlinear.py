@@ -255,6 +255,8 @@ def _friction_limit(vehicle, radius: float) -> dict:
     V = np.sqrt(a * radius)
     d0, b0, _ = (float(v) for v in linear_start(p, vehicle.tyre_setup(), "fixed_path", radius, V))
     z = corrected(np.array([b0, d0]), a)
+    if z is None:  # no steady state even at the first, small a_y (a tyre that holds next to nothing)
+        return {"lateral_acceleration": 0.0, "reason": "saturation"}
     h = a
     while h > 1e-7 * a:
         a_try = min(a + h, a_top * (1 - 1e-9))
@@ -271,7 +273,8 @@ def _friction_limit(vehicle, radius: float) -> dict:
         from scipy.optimize import brentq
 
         def excess(a_):
-            return float(f["check"](corrected(z, a_), a_, *pa, radius)[1]) - 1.0
+            z_ = corrected(z, a_)
+            return 1.0 if z_ is None else float(f["check"](z_, a_, *pa, radius)[1]) - 1.0  # no steady state: past the limit
         return {"lateral_acceleration": brentq(excess, a, a + 4 * h, xtol=1e-12), "reason": "friction"}
     w = np.append(z, a)
     for _ in range(30):  # Newton on the fold system

@@ -144,7 +144,7 @@ def test_benchmark_figures_stand_only_in_the_performance_page():
 RUN = ("python3 -m venv .venv && . .venv/bin/activate && pip install -c constraints.txt -e . && "
        "python -m optim.run studies/heavy_passenger_vehicle.yaml")
 TEST = ("python3 -m venv .venv && . .venv/bin/activate && pip install -c constraints.txt -e '.[test]' && "
-        "ruff check . && python -m pytest")
+        "ruff check . && mypy && python -m pytest")
 
 
 def test_the_readme_gives_the_two_commands_and_ci_runs_the_second():
