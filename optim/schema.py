@@ -410,12 +410,14 @@ class SensitivitySpec(Strict):
     steer: Literal["nonzero", "all"] = "nonzero"  # which axles' steer gains are parameters
     maneuver: bool = False  # also radius (or steer input), abrasion and distance
     parameters: short_list(Name, key="parameters") | None = None  # subset of parameter labels (default: all)
+    timeout_s: Real("timeout") = 3600.0  # no block of Sobol samples starts after this long (the samples done stand)
 
 
 class BoundSpec(Strict):
     """Convex lower bound (fixed_path only): axles that may steer independently (default: the steered ones)."""
 
     steerable: short_list(AxleName, 1, key="axles") | None = None
+    timeout_s: Real("timeout") = 3600.0  # the convex solver's time limit (reached: no bound, the stage says so)
 
 
 class ParetoSpec(Strict):
@@ -540,6 +542,7 @@ class SweepSpec(Strict):
     precision: Literal["float64", "float32"] = "float64"  # stored rows' float columns
     compression: Literal["snappy", "none"] = "snappy"  # stored rows' Parquet compression
     design_table: bool = False  # stored rows: per-design values in a side table, not on every speed's row
+    timeout_s: Real("timeout") = 86400.0  # no chunk starts after this long (the chunks done stand; --resume continues)
 
     @model_validator(mode="after")
     def _size(self):

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
+from optim.deadline import Stopped
 from optim.errors import StudyError
 from optim.fingerprint import fingerprint
 from optim.results import Section, StageResult
@@ -25,7 +26,7 @@ KEY = "sweep"
 BLOCK = SweepSpec
 # keys a resume may change: rows of the report's table, and how the rows are computed (the backends agree
 # within the stored precision, tests/optim/sweep)
-RESUMABLE = ("best", "backend")
+RESUMABLE = ("best", "backend", "timeout_s")  # and the time limit of each run
 FIGURE = "sweep_heat_maps.png"
 
 
@@ -83,7 +84,8 @@ class RowSweep(SweepSection):
     n_feasible: int
     objective_baseline: float  # N m
     best: list[SweepDesign]
-    OPTIONAL = ("design_files",)
+    stopped: Stopped | None = None  # the sweep stopped at its time limit: the rows done (the others: --resume)
+    OPTIONAL = ("design_files", "stopped")
 
 
 @dataclass(frozen=True)
@@ -113,6 +115,8 @@ class ReducedSweep(SweepSection):
     objective_baseline: float
     best: list[SweepDesign]
     reduced: dict
+    stopped: Stopped | None = None  # the sweep stopped at its time limit: the points done (the others: --resume)
+    OPTIONAL = ("stopped",)
 
 
 SECTION = SweepSection
@@ -156,8 +160,10 @@ def run(study, core, ctx) -> StageResult:
     except ValueError as exc:
         raise StudyError(f"sweep: {exc}") from None
     idx, obj, feas, ug = per_design(store, model, model.speeds[0])
-    if len(idx) != len(D) or np.any(idx != np.arange(len(D))):
+    held = np.concatenate([np.arange(*store.bounds(k)) for k in store.done()])  # every design, unless stopped
+    if len(idx) != len(held) or np.any(idx != held) or ("stopped" not in summary and len(idx) != len(D)):
         raise RuntimeError("sweep chunks do not hold every design exactly once")
+    D = D[idx]
     labels = model.variables
     units = [KINDS[v.kind].UNIT for v in study.variables]
     bounds = [v.bounds for v in study.variables]
@@ -165,14 +171,14 @@ def run(study, core, ctx) -> StageResult:
     order = good[np.argsort(obj[good], kind="stable")][: spec.best]
     optimum = core.optimum
     f_base = model.objective([optimum.design_baseline[lab] for lab in labels])
-    best = best_designs(labels, order, obj[order], D[order], ug[order], f_base)
+    best = best_designs(labels, idx[order], obj[order], D[order], ug[order], f_base)
     data = RowSweep.from_dict({**summary, "n_feasible": int(len(good)), "objective_baseline": f_base, "best": best})
     figures = {}
     marks = {}
     if optimum is not None:
         marks["IPOPT optimum"] = [optimum.design[lab] for lab in labels]
         marks["baseline"] = [optimum.design_baseline[lab] for lab in labels]
-    if len(labels) >= 2 and len(good):
+    if len(labels) >= 2 and len(good):  # D: the designs computed (every one, unless the sweep stopped)
         figures[FIGURE] = heat_maps(D[good], obj[good], labels, units, bounds, best=D[order[0]], marks=marks,
                                     title=f"{study.name}: {study.objective.measure} objective, minimum over the other variables"
                                           f" ({len(good)} feasible of {len(D)} designs)")
@@ -218,7 +224,7 @@ def _run_reduced(study, core, ctx) -> StageResult:
         figures[FIGURE] = heat_map_grids(grids, source.heat_edges(), (best[0].objective, q95), labels, units,
                                          best=red.best_design[0], marks=marks,
                                          title=f"{study.name}: {study.objective.measure} objective, minimum over the other "
-                                               f"variables ({red.counts['feasible']} feasible of {source.n} designs)")
+                                               f"variables ({red.counts['feasible']} feasible of {red.counts['designs']} designs)")
     return StageResult(KEY, data=data, markdown=with_objective_unit(reduced_markdown(data, optimum, labels, units),
                                                                     study.objective.measure), figures=figures)
 
@@ -266,7 +272,15 @@ def markdown(s: RowSweep, optimum, labels, units, kind) -> str:
     if len(labels) >= 2:
         lines.append(f"Heat maps: the lowest objective of the feasible designs in each bin of a pair of variables "
                      f"(minimum over the other variables).\n\n![objective heat maps]({FIGURE})")
-    return "\n\n".join(lines)
+    return "\n\n".join(_stopped(lines, s.stopped))
+
+
+def _stopped(lines: list, stopped: Stopped | None) -> list:
+    """The section's lines with, after its first paragraph, where the sweep stopped at its time limit."""
+    if stopped is None:
+        return lines
+    note = stopped.sentence("the section", "Rerun with `--resume` to compute the rest (the chunks done are kept).")
+    return [lines[0], note, *lines[1:]]
 
 
 def reduced_markdown(s: ReducedSweep, optimum, labels, units) -> str:
@@ -293,7 +307,7 @@ def reduced_markdown(s: ReducedSweep, optimum, labels, units) -> str:
     if len(labels) >= 2 and s.best:
         lines.append("Heat maps: the lowest objective of the feasible designs in each bin of a pair of variables "
                      f"(minimum over the other variables), reduced chunk by chunk.\n\n![objective heat maps]({FIGURE})")
-    return "\n\n".join(lines)
+    return "\n\n".join(_stopped(lines, s.stopped))
 
 
 def check(study) -> list:

@@ -36,6 +36,7 @@ from pathlib import Path
 
 import numpy as np
 
+from optim.deadline import Deadline, Stopped
 from optim.fingerprint import digest, fingerprint
 from optim.output import atomic_write
 from optim.procs import die_with_parent
@@ -254,8 +255,13 @@ def _load(path: Path, base: Reduction, fingerprint: str):
 
 
 # ---------------------------------------------------------------- running it
-def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: int | None = None, progress: bool = True):
-    """Compute (or finish) the reduced sweep of ``study``; returns (summary dict, Reduction, model, source)."""
+def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: int | None = None, progress: bool = True,
+                clock=None):
+    """Compute (or finish) the reduced sweep of ``study``; returns (summary dict, Reduction, model, source).
+
+    ``spec.timeout_s``: no chunk starts after that long (on ``clock``, default ``optim.deadline.now``), but
+    one is always computed; the state saved holds the chunks done and the summary's ``stopped`` says
+    how many points they hold (``--resume`` computes the rest)."""
 
     folder = Path(folder)
     source = DesignSource.from_spec(study, spec)
@@ -286,11 +292,14 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
     bar = progress_bar(total=source.n * per_design, initial=sum(b - a for c, (a, b) in enumerate(bounds) if c in done) * per_design,
                unit="point", unit_scale=True, desc="sweep (reduced)", disable=not progress, mininterval=0.5)
     start = last = time.perf_counter()
+    deadline = Deadline(spec.timeout_s, clock)
+    made: list[int] = []  # chunks computed by this run
 
     def absorb(c, red):
         nonlocal state, last
         state = state.merge(red)
         done.add(c)
+        made.append(c)
         a, b = bounds[c]
         bar.update((b - a) * per_design)
         now = time.perf_counter()
@@ -302,12 +311,16 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
         if workers <= 1 or len(todo) <= 1:
             executor = "in-process"
             for c in todo:
+                if made and deadline.passed():
+                    break
                 absorb(c, reduce_chunk(model, source, *bounds[c], k, heat_edges))
         else:
             executor = f"process pool ({workers} workers)"
             queue, pending = list(todo), {}
             with ProcessPoolExecutor(workers, initializer=die_with_parent) as pool:
                 while queue or pending:
+                    if queue and len(queue) < len(todo) and deadline.passed():  # past the limit: finish those in flight
+                        queue = []
                     while queue and len(pending) < 2 * workers:  # bounded: a few chunks in flight
                         c = queue.pop(0)
                         pending[pool.submit(reduce_chunk, model, source, *bounds[c], k, heat_edges)] = c
@@ -319,7 +332,8 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
         if todo:
             _save(path, state, done, fp)
     wall = time.perf_counter() - start
-    computed = sum(bounds[c][1] - bounds[c][0] for c in todo) * per_design
+    computed = sum(bounds[c][1] - bounds[c][0] for c in made) * per_design
+    left = sum(bounds[c][1] - bounds[c][0] for c in range(n_chunks) if c not in done) * per_design
     summary = {
         "store": "reduced",
         "method": source.method,
@@ -332,12 +346,13 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
         "chunk_size": chunk,
         "n_chunks": n_chunks,
         "chunks_resumed": resumed,
-        "chunks_computed": len(todo),
+        "chunks_computed": len(made),
         "backend": model.resolved_backend(),
         "executor": executor,
         "wall_time": wall,
         "points_per_second": computed / wall if wall > 0 and computed else None,
         "state_file": f"sweep/{STATE}",
+        **({"stopped": Stopped(spec.timeout_s, source.n * per_design - left, source.n * per_design, "points")} if left else {}),
     }
     return summary, state, model, source
 

@@ -16,6 +16,7 @@ from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, ThreadPoolE
 import numpy as np
 import pyarrow as pa
 
+from optim.deadline import Deadline, Stopped
 from optim.fingerprint import digest
 from optim.procs import die_with_parent
 from optim.progress import bar as progress_bar
@@ -101,8 +102,12 @@ def sweep_model(study, spec: SweepSpec) -> SweepModel:
 
 
 def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool = False, workers: int | None = None,
-              scheduler: str | None = None, progress: bool = True):
+              scheduler: str | None = None, progress: bool = True, clock=None):
     """Compute (or finish) the sweep of ``study`` into ``folder``.
+
+    ``spec.timeout_s``: no chunk starts after that long (on ``clock``, default ``optim.deadline.now``),
+    but one is always computed; the chunks done stand and the summary's ``stopped`` says how many
+    rows they hold (``--resume`` computes the rest).
 
     ``run_fingerprint`` (``optim.fingerprint``) names what the rows were made from: ``resume``
     keeps chunks only of the same fingerprint and the same column layout.
@@ -126,23 +131,29 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
     bar = progress_bar(total=total, initial=done_rows, unit="row", unit_scale=True, desc="sweep", disable=not progress,
                mininterval=0.5)
     start = time.perf_counter()
+    deadline = Deadline(spec.timeout_s, clock)
+    made: list[int] = []  # chunks computed by this run, as they are stored
     try:
         if scheduler:
             executor = "dask"
-            _run_dask(scheduler, model, store, D, todo, bar, fmt)
+            _run_dask(scheduler, model, store, D, todo, bar, fmt, deadline, made)
         elif workers <= 1 or len(todo) <= 1:
             executor = "in-process"
             for k in todo:
+                if made and deadline.passed():
+                    break
                 a, b = store.bounds(k)
                 store.adopt(k, chunk_files(model, a, D[a:b], store.paths(k), **fmt))
+                made.append(k)
                 bar.update(store.expected_rows(k))
         else:
             executor = f"process pool ({workers} workers)"
-            _run_pool(workers, model, store, D, todo, bar, fmt)
+            _run_pool(workers, model, store, D, todo, bar, fmt, deadline, made)
     finally:
         bar.close()
     wall = time.perf_counter() - start
-    computed = sum(store.expected_rows(k) for k in todo)
+    computed = sum(store.expected_rows(k) for k in made)
+    left = sum(store.expected_rows(k) for k in todo if k not in set(made))
     return {
         "method": spec.method,
         "n_designs": store.n_designs,
@@ -154,7 +165,7 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
         "chunk_size": store.chunk_size,
         "n_chunks": store.n_chunks,
         "chunks_resumed": store.n_chunks - len(todo),
-        "chunks_computed": len(todo),
+        "chunks_computed": len(made),
         "backend": model.resolved_backend(),
         "executor": executor,
         "wall_time": wall,
@@ -166,21 +177,26 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
         "float_rtol": FLOAT32_RTOL if fmt["precision"] == "float32" else 0.0,  # of every stored float against float64
         "compression": fmt["compression"],
         "bytes": store.bytes(),
+        **({"stopped": Stopped(spec.timeout_s, total - left, total, "rows")} if left else {}),
     }, store, D, model
 
 
-def _run_pool(workers, model, store, D, todo, bar, fmt):
+def _run_pool(workers, model, store, D, todo, bar, fmt, deadline, made):
     """Chunks on a process pool; a thread writes them (write, fsync, rename), so the disk's waits overlap
     the computing and this loop keeps every worker busy. At most ``2 * workers`` chunks are in flight
-    and ``workers`` wait for the disk: memory stays a few chunks."""
+    and ``workers`` wait for the disk: memory stays a few chunks. Past the ``deadline`` no chunk is
+    submitted; those in flight are finished and stored."""
     pending, queue, writes = {}, list(todo), []
 
     def write(k, files):
         store.adopt(k, files)
+        made.append(k)
         bar.update(store.expected_rows(k))
 
     with ProcessPoolExecutor(workers, initializer=worker_init) as pool, ThreadPoolExecutor(1) as disk:
         while queue or pending:
+            if queue and len(queue) < len(todo) and deadline.passed():
+                queue = []
             while queue and len(pending) < 2 * workers:
                 k = queue.pop(0)
                 a, b = store.bounds(k)
@@ -215,7 +231,7 @@ def _check_workers(client, address) -> None:
                          "worker (pip install -c constraints.txt -e '.[dask]' in the repository), then restart them")
 
 
-def _run_dask(address, model, store, D, todo, bar, fmt):
+def _run_dask(address, model, store, D, todo, bar, fmt, deadline, made):
     try:
         from distributed import Client, as_completed  # dask is an optional dependency (pip install .[dask]): loaded only for --scheduler
     except ImportError:
@@ -234,5 +250,10 @@ def _run_dask(address, model, store, D, todo, bar, fmt):
         for fut in as_completed(futures):
             k = futures[fut]
             store.write(k, fut.result())
+            made.append(k)
             bar.update(store.expected_rows(k))
             fut.release()
+            if deadline.passed():  # the chunks not yet finished are dropped (a rerun with --resume computes them)
+                rest = [f for f in futures if not f.done()]
+                client.cancel(rest)
+                break

@@ -26,6 +26,7 @@ objective: {measure: total, speed_weights: [1, 1, 1]}
 """
 SWEEP = (ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml").read_text()
 SEARCH = (ROOT / "studies" / "heavy_passenger_vehicle_search.yaml").read_text()
+MAIN = (ROOT / "studies" / "heavy_passenger_vehicle.yaml").read_text()
 
 
 def messages(tmp_path, text):
@@ -67,6 +68,16 @@ CASES = [
     (SEARCH.replace("multistart: 8", "grid_points: 1000000000"), "search.grid_points", "less than or equal"),
     (SEARCH.replace("trials: 200", "trials: 0"), "search.trials", "greater than or equal to 1"),
     (SEARCH.replace("trials: 200", "trials: 2000000000"), "search.trials", "less than or equal"),
+    # the stages' time limits: positive seconds, at most 7 days
+    (SWEEP.replace("  best: 10\n", "  best: 10\n  timeout_s: 0\n"), "sweep.timeout_s", "physical range [0.001, 604800] s"),
+    (SWEEP.replace("  best: 10\n", "  best: 10\n  timeout_s: -5\n"), "sweep.timeout_s", "physical range"),
+    (SWEEP.replace("  best: 10\n", "  best: 10\n  timeout_s: 1e9\n"), "sweep.timeout_s", "physical range"),
+    (SWEEP.replace("  best: 10\n", "  best: 10\n  timeout_s: .nan\n"), "sweep.timeout_s", "finite"),
+    (SWEEP.replace("  best: 10\n", "  best: 10\n  timeout_s: soon\n"), "sweep.timeout_s", "valid number"),
+    (SWEEP.replace("  local: true\n", "  local: true\n  timeout_s: 0\n"), "sensitivity.timeout_s", "physical range"),
+    (SWEEP.replace("  local: true\n", "  local: true\n  timeout_s: one hour\n"), "sensitivity.timeout_s", "valid number"),
+    (MAIN.replace("bound: {}", "bound: {timeout_s: -1}"), "bound.timeout_s", "physical range"),
+    (MAIN.replace("bound: {}", "bound: {timeout_s: .inf}"), "bound.timeout_s", "finite"),
 ]
 
 
