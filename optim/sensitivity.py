@@ -51,6 +51,7 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.vehicle import VehicleParams, redistribute_loads
+from optim.deadline import Stopped
 from optim.design import baseline_values, design_params
 from optim.problem import problem_of
 from optim.progress import bar as progress_bar
@@ -277,7 +278,7 @@ def percent_bounds(params, percent: float, explicit=None) -> list[list[float]]:
 
 
 def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names=None,
-                  num_resamples: int = 100, conf_level: float = 0.95, check=None) -> dict:
+                  num_resamples: int = 100, conf_level: float = 0.95, check=None, deadline=None) -> dict:
     """First-order and total Sobol indices of each output of ``func`` over uniform ``bounds``.
 
     ``func(X) -> Y``: vectorised, X [N x D] -> Y [N x K] (or [N]). Sample:
@@ -286,20 +287,36 @@ def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names
     with bootstrap confidence intervals at ``conf_level``. ``check(X, Y)`` may
     raise on points where the function is not defined. Returns, per output,
     ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` (lists over ``names``).
+
+    ``deadline`` (``optim.deadline.Deadline``): the sample is evaluated in blocks of whole base
+    samples (the D + 2 rows of each, SALib's order) and no block starts past it, the first always
+    runs; the indices are then those of the largest power-of-2 prefix of base samples done (a
+    balanced Sobol prefix), ``samples`` says how many and ``stopped`` of how many asked.
     """
     from SALib.analyze import sobol as sobol_analyze  # start-up time: SALib loads only when used (python -X importtime)
     from SALib.sample import sobol as sobol_sample  # start-up time: SALib loads only when used (python -X importtime)
 
     problem = {"num_vars": len(names), "names": list(names), "bounds": [list(map(float, b)) for b in bounds]}
     X = sobol_sample.sample(problem, samples, calc_second_order=False, seed=seed)
-    Y = np.asarray(func(X), float)
-    if Y.ndim == 1:
-        Y = Y[:, None]
+    per = len(names) + 2  # rows of one base sample: A, the D mixed rows, B
+    step = max(1, CHUNK // per) * per
+    parts = []
+    for s in range(0, X.shape[0], step):
+        if parts and deadline is not None and deadline.passed():
+            break
+        Ys = np.asarray(func(X[s:s + step]), float)
+        parts.append(Ys[:, None] if Ys.ndim == 1 else Ys)
+    Y = np.concatenate(parts)
+    done = Y.shape[0] // per
+    if done < samples:
+        X, Y = X[:(1 << (done.bit_length() - 1)) * per], Y[:(1 << (done.bit_length() - 1)) * per]
     if check is not None:
         check(X, Y)
     output_names = list(output_names) if output_names is not None else [f"y{i}" for i in range(Y.shape[1])]
-    out = {"parameters": list(names), "bounds": problem["bounds"], "samples": samples, "seed": seed,
+    out = {"parameters": list(names), "bounds": problem["bounds"], "samples": X.shape[0] // per, "seed": seed,
            "evaluations": int(X.shape[0]), "conf_level": conf_level, "indices": {}}
+    if done < samples:
+        out["stopped"] = Stopped(deadline.timeout_s, X.shape[0] // per, samples, "base samples")
     for i, name in enumerate(output_names):
         res = sobol_analyze.analyze(problem, Y[:, i], calc_second_order=False, num_resamples=num_resamples,
                                     conf_level=conf_level, seed=seed)
@@ -310,19 +327,25 @@ def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names
 def sobol(model: Model, samples: int, seed: int = 1, bounds_percent: float = 20.0, bounds=None, **kw) -> dict:
     """``sobol_indices`` of the model's outputs over its parameters' bounds (``percent_bounds``)."""
     b = percent_bounds(model.parameters, bounds_percent, bounds)
-    exists = {}
+    exists = []
+    bar = progress_bar(total=samples * (len(b) + 2), desc="sensitivity", unit="run", leave=False)
 
     def func(X):
-        Y, E = model.evaluate(X, progress=True)
-        exists["E"] = E
+        Y, E = model.evaluate(X)
+        exists.append(E)
+        bar.update(len(X))
         return Y
 
     def check(X, Y):
-        bad = int(np.sum(~(exists["E"] > 0)) + np.sum(~np.isfinite(Y).all(axis=1) & (exists["E"] > 0)))
+        E = np.concatenate(exists)[:X.shape[0]]
+        bad = int(np.sum(~(E > 0)) + np.sum(~np.isfinite(Y).all(axis=1) & (E > 0)))
         if bad:
             raise NoSteadyState(bad, X.shape[0])
 
-    return sobol_indices(func, model.labels, b, samples, seed, model.output_names, check=check, **kw)
+    try:
+        return sobol_indices(func, model.labels, b, samples, seed, model.output_names, check=check, **kw)
+    finally:
+        bar.close()
 
 
 class NoSteadyState(ValueError):

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 
 from optim import sensitivity as sens
 from optim import sensitivity_plots as plots
+from optim.deadline import Deadline, Stopped
 from optim.errors import StudyError
 from optim.results import Section, StageResult
 from optim.schema import SensitivitySpec
@@ -108,6 +109,8 @@ class SobolIndices(Section):
     evaluations: int
     conf_level: float
     indices: dict[str, OutputIndices]  # by output
+    stopped: Stopped | None = None  # the time limit ended the sample: ``samples`` of how many asked
+    OPTIONAL = ("stopped",)
 
 
 @dataclass(frozen=True)
@@ -145,6 +148,7 @@ SECTION = SensitivitySection
 
 def run(study, core, ctx) -> StageResult:
     spec: SensitivitySpec = study.block(KEY)
+    deadline = Deadline(spec.timeout_s)  # the Sobol sample stops at it (the local and one-at-a-time parts are small)
     params = sens.parameters(study, spec.steer, spec.maneuver, spec.parameters)
     model = sens.build_model(study, params)
     found = {}
@@ -189,7 +193,7 @@ def run(study, core, ctx) -> StageResult:
         try:
             sob = sens.sobol(model, sob_spec.samples, sob_spec.seed, sob_spec.bounds_percent,
                              sob_spec.bounds, num_resamples=sob_spec.num_resamples,
-                             conf_level=sob_spec.conf_level)
+                             conf_level=sob_spec.conf_level, deadline=deadline)
         except sens.NoSteadyState as exc:
             raise StudyError(f"{study.source.get('path', 'study')}: sensitivity.sobol: {exc}: narrow "
                              "bounds_percent or give explicit bounds") from None
@@ -204,6 +208,8 @@ def run(study, core, ctx) -> StageResult:
                   f"vectorised casadi map), seed {sob.seed}, {100 * sob.conf_level:g} % bootstrap intervals. "
                   "S1: share of the objective's variance due to the parameter alone; ST: including its "
                   f"interactions. Sum of S1 = {sum(o.S1):.3f} (1 means no interactions).",
+                  *([sob.stopped.sentence("N", "The indices are those of this balanced prefix of the Sobol "
+                                          "sample; their intervals widen as N falls.")] if sob.stopped else []),
                   _table(["parameter", "bounds (SI)", "S1", "ST"], rows),
                   "![Sobol indices](sensitivity_sobol.png)"]
     data = SensitivitySection(

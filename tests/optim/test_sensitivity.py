@@ -307,3 +307,80 @@ def test_a_bad_design_axle_is_reported_once_not_as_a_crash(tmp_path):
     with pytest.raises(StudyError) as err:
         study_from(tmp_path, HEAVY.replace("axle: front2", "axle: nope") + "sensitivity: {}\n")
     assert len(err.value.messages) == 1 and "design.variables[0].axle: no axle 'nope'" in err.value.messages[0]
+
+
+# ---------------------------------------------------------------- time limit
+class Ticking:
+    """A monotonic clock one second further at each reading: a limit of 1.5 s lets two blocks run."""
+
+    def __init__(self):
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        self.t += 1.0
+        return self.t
+
+
+def test_sobol_stopped_at_its_limit_gives_salibs_indices_of_the_balanced_prefix_done():
+    from SALib.analyze import sobol as sobol_analyze
+    from SALib.sample import sobol as sobol_sample
+
+    from optim.deadline import Deadline
+
+    bounds = [[-np.pi, np.pi]] * 3
+    res = sens.sobol_indices(ishigami, ["x1", "x2", "x3"], bounds, samples=4096, seed=3, output_names=["y"],
+                             deadline=Deadline(1.5, Ticking()))
+    per_block = sens.CHUNK // 5  # base samples of 5 rows per block: two blocks ran, 2 * 1638 of them
+    assert 2 * per_block >= 2048 > per_block
+    assert res["samples"] == 2048 and res["evaluations"] == 2048 * 5
+    assert res["stopped"].to_dict() == {"timeout_s": 1.5, "done": 2048, "total": 4096, "unit": "base samples"}
+    problem = {"num_vars": 3, "names": ["x1", "x2", "x3"], "bounds": bounds}
+    X = sobol_sample.sample(problem, 4096, calc_second_order=False, seed=3)[:2048 * 5]
+    ref = sobol_analyze.analyze(problem, ishigami(X), calc_second_order=False, num_resamples=100, seed=3)
+    for key in ("S1", "S1_conf", "ST", "ST_conf"):
+        assert res["indices"]["y"][key] == np.asarray(ref[key]).tolist()
+    for key, exact in (("S1", [0.3139, 0.4424, 0.0]), ("ST", [0.5576, 0.4424, 0.2437])):
+        got, conf = np.array(res["indices"]["y"][key]), np.array(res["indices"]["y"][f"{key}_conf"])
+        assert np.all(np.abs(got - exact) <= np.maximum(3 * conf, 0.02)), (key, got, conf)
+
+
+def test_a_limit_generous_or_never_reached_changes_no_index():
+    from optim.deadline import Deadline
+
+    kw = {"samples": 1024, "seed": 3, "output_names": ["y"]}
+    free = sens.sobol_indices(ishigami, ["x1", "x2", "x3"], [[-np.pi, np.pi]] * 3, **kw)
+    timed = sens.sobol_indices(ishigami, ["x1", "x2", "x3"], [[-np.pi, np.pi]] * 3, **kw, deadline=Deadline(1.5, Ticking()))
+    assert free == timed and "stopped" not in timed  # one block: the first always runs
+
+
+def test_the_stage_stopped_at_its_limit_equals_the_smaller_unlimited_sample(tmp_path, monkeypatch):
+    import json
+
+    from optim import deadline
+    from optim.run import run
+
+    text = """
+study: lcv_limit
+vehicle: {preset: light_commercial_vehicle}
+maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [30, 60]}
+sensitivity: {local: false, one_at_a_time: null, sobol: {samples: SAMPLES, bounds_percent: 10}TIMEOUT}
+"""
+    small, big = tmp_path / "small.yaml", tmp_path / "big.yaml"
+    small.write_text(text.replace("SAMPLES", "1024").replace("TIMEOUT", ""))
+    big.write_text(text.replace("SAMPLES", "2048").replace("TIMEOUT", ", timeout_s: 1.5"))
+    options = {"figures": False, "progress": False}
+    run(small, tmp_path / "small", options)
+    monkeypatch.setattr(deadline, "now", Ticking())
+    run(big, tmp_path / "big", options)
+
+    def refuse(name):
+        raise AssertionError(f"{name} in results.json")
+
+    a, b = (json.loads((tmp_path / n / "results.json").read_text(), parse_constant=refuse)["sensitivity"]["sobol"]
+            for n in ("small", "big"))
+    n_rows = (len(a["parameters"]) + 2)
+    assert 2 * (sens.CHUNK // n_rows) < 2048  # the limit ends the sample after two blocks
+    assert b.pop("stopped") == {"timeout_s": 1.5, "done": 1024, "total": 2048, "unit": "base samples"}
+    assert a == b
+    report = (tmp_path / "big" / "report.md").read_text()
+    assert "**Stopped at its time limit** (`timeout_s: 1.5`): N covers 1024 of 2048 base samples (50 %)." in report
