@@ -28,6 +28,8 @@ is retyped here. All values SI (rad, N m).
 """
 from __future__ import annotations
 
+import time
+import warnings
 from dataclasses import asdict, dataclass, field, replace
 from types import SimpleNamespace
 
@@ -44,6 +46,27 @@ SOLVER_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}
 ROUTE_SOLVER_OPTIONS = {"tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7}  # ~1e4 stations: tighter stalls (AlmostSolved)
 TIE_WEIGHT = 1e-9  # max_axle tie-break: weight of the total wear beside the multiplier-weighted sum
 TIE_TOLERANCE = 1e-8  # max_axle tie-break: accepted when its worst axle is within this of the bound
+
+
+class TimeLimit(Exception):
+    """The convex solver reached its time limit before it converged: its iterate bounds nothing."""
+
+    def __init__(self, time_limit: float):
+        self.time_limit = time_limit
+        super().__init__(f"the convex solver ({SOLVER}) reached its time limit of {time_limit:g} s before converging")
+
+
+def _solve(prob, options: dict, time_limit: float | None) -> None:
+    """``prob.solve`` with ``SOLVER``; ``time_limit`` [s] is the solver's own (its iterations, not cvxpy's compiling).
+    Raises ``TimeLimit`` when the solver stopped at it."""
+    with warnings.catch_warnings(record=True) as caught:  # cvxpy's "may be inaccurate": said by TimeLimit instead
+        warnings.simplefilter("always")
+        prob.solve(solver=SOLVER, **options, **({"time_limit": time_limit} if time_limit is not None else {}))
+    stats = prob.solver_stats
+    if time_limit is not None and prob.status == "user_limit" and (stats is None or (stats.solve_time or 0.0) >= time_limit):
+        raise TimeLimit(time_limit)
+    for w in caught:
+        warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
 
 
 @dataclass
@@ -137,13 +160,15 @@ def reference_value(graph, p, maneuver) -> float:
     return float(graph(p, maneuver.radius, maneuver.abrasion, maneuver.distance)["objective"])
 
 
-def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, graph=None) -> BoundResult:
+def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, graph=None, time_limit=None) -> BoundResult:
     """The convex lower bound of ``measure`` (default: the objective's) for ``vehicle`` on the fixed path.
 
     ``maneuver``: resolved Maneuver (speeds [m/s], radius [m], abrasion, distance);
     ``objective``: resolved Objective (axle indices, speed weights);
     ``steerable``: axle indices (default ``steerable_axles(vehicle)``);
-    ``graph``: the study's problem graph under ``fixed_path`` and ``measure`` (built when not given).
+    ``graph``: the study's problem graph under ``fixed_path`` and ``measure`` (built when not given);
+    ``time_limit`` [s]: the solver's (``TimeLimit`` when reached; the max_axle tie-break gets what is left,
+    and past it the cone program's own optimum stands).
     """
     import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 
@@ -165,17 +190,19 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     r = [cp.multiply(np.sqrt(w[k] * c[chosen] / scale), co.G[chosen] @ Z[k] + co.a0[chosen]) for k, co in enumerate(coeffs)]
     cons = [co.E @ Z[k] + co.e0 == 0 for k, co in enumerate(coeffs)]
     axle_sums = cp.sum(cp.vstack([cp.square(rk) for rk in r]), axis=0)  # per chosen axle
+    start = time.monotonic()
     if _summed(measure):
         prob = cp.Problem(cp.Minimize(cp.sum(axle_sums)), cons)
-        prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
+        _solve(prob, SOLVER_OPTIONS, time_limit)
     else:
         t = cp.Variable()
         epigraph = axle_sums <= t
         prob = cp.Problem(cp.Minimize(t), cons + [epigraph])
-        prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
+        _solve(prob, SOLVER_OPTIONS, time_limit)
         if Z.value is not None:
             stage1 = _result(vehicle, measure, str(prob.status), Z.value, coeffs, steerable, c, w, chosen)
-            tie = _tie_break(cp, Z, cons, axle_sums, epigraph.dual_value)
+            left = None if time_limit is None else max(0.0, time_limit - (time.monotonic() - start))
+            tie = _tie_break(cp, Z, cons, axle_sums, epigraph.dual_value, left)
             if tie is None:
                 return stage1
             out = _result(vehicle, measure, stage1.status, tie, coeffs, steerable, c, w, chosen)
@@ -204,7 +231,7 @@ def steering_determined(co: SpeedCoefficients, chosen, rtol=1e-9) -> bool:
     return sv.size == N.shape[1] and sv.min() > rtol * max(1.0, np.linalg.norm(co.G))
 
 
-def _tie_break(cp, Z, cons, axle_sums, multipliers):
+def _tie_break(cp, Z, cons, axle_sums, multipliers, time_limit=None):
     """The max_axle optimum as the minimiser of its Lagrangian: sum_i lambda_i S_i (+ a trace of sum_i S_i).
 
     The epigraph program's minimisers all minimise the multiplier-weighted sum of
@@ -222,8 +249,8 @@ def _tie_break(cp, Z, cons, axle_sums, multipliers):
     lam = lam / lam.sum()
     prob = cp.Problem(cp.Minimize(lam @ axle_sums + TIE_WEIGHT * cp.sum(axle_sums)), cons)
     try:
-        prob.solve(solver=SOLVER, **SOLVER_OPTIONS)
-    except cp.error.SolverError:
+        _solve(prob, SOLVER_OPTIONS, time_limit)
+    except (cp.error.SolverError, TimeLimit):
         return None
     return Z.value if prob.status == "optimal" and Z.value is not None else None
 
@@ -307,7 +334,8 @@ class RouteBoundResult:
         return asdict(self)
 
 
-def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None, scale=1.0) -> RouteBoundResult:
+def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None, scale=1.0,
+                time_limit=None) -> RouteBoundResult:
     """Least Eq. 11 wear per metre of the duty cycle if the ``steerable`` axles steered freely at every station.
 
     ``cases``: [(name, share, numeric VehicleParams)], each load case's vehicle at the design bounded;
@@ -321,7 +349,8 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
     the largest over the cases (worst) is minimised: a QP (expected, total) or an SOCP. A fixed linkage
     is one feasible point of each station's program, so the optimum bounds from below every fixed
     steering relation of these vehicles on these routes. ``scale``: a wear of the size of the answer (the
-    fixed linkage's), so the solver sees an objective near 1.
+    fixed linkage's), so the solver sees an objective near 1. ``time_limit`` [s]: the solver's (``TimeLimit``
+    when reached).
     """
     import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 
@@ -359,7 +388,7 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
     else:
         objective = cp.maximum(*[measured(S) for _, _, S in per_case]) if len(per_case) > 1 else measured(per_case[0][2])
     prob = cp.Problem(cp.Minimize(objective / (scale if np.isfinite(scale) and scale > 0 else 1.0)), checks)
-    prob.solve(solver=SOLVER, **ROUTE_SOLVER_OPTIONS)
+    _solve(prob, ROUTE_SOLVER_OPTIONS, time_limit)
     stations = sum(len(r.curvature) for r in routes)
     names = list(names) if names is not None else [str(i) for i in steerable]
     if prob.value is None or per_case[0][2].value is None:

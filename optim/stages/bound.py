@@ -12,7 +12,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from optim import plots
-from optim.bound import BoundResult, solve_bound, steerable_axles, validate
+from optim.bound import BoundResult, TimeLimit, solve_bound, steerable_axles, validate
+from optim.deadline import Deadline, Stopped
 from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
 from optim.problem import problem_of
@@ -67,6 +68,28 @@ class BoundSection(Section):
 SECTION = BoundSection
 
 
+@dataclass(frozen=True)
+class BoundStopped(Section):
+    """results.json ``bound`` when the convex solver reached ``bound.timeout_s`` before converging: no bound."""
+
+    measure: str
+    status: str  # "stopped at its time limit"
+    stopped: Stopped  # 0 of 1 convex programs solved
+    solver: str
+
+
+STOPPED = "stopped at its time limit"
+
+
+def stopped_result(measure: str, timeout_s: float, solver: str) -> StageResult:
+    """The stage's result when the solver reached its limit: said in results.json and the report, no number."""
+    data = BoundStopped(measure, STOPPED, Stopped(timeout_s, 0, 1, "convex programs solved"), solver)
+    text = ("## Convex lower bound\n\n" + data.stopped.sentence("the bound")
+            + f" The convex solver (cvxpy {solver}) had not converged: an unconverged iterate bounds nothing, so no "
+            "bound is reported. Raise `bound.timeout_s` to compute it.")
+    return StageResult(KEY, data=data, markdown=text)
+
+
 def basis_of(study) -> dict | None:
     """The bound is built on the small-angle model: on the exact kinematics it does not bound the study's objective."""
     if study.vehicle.kinematics != "exact":
@@ -78,7 +101,7 @@ NOT_APPLIES = ("The bound is built on the small-angle model, the study on the ex
                "exact-kinematics optimum, and the gaps compare objectives of two models (docs/kinematics.md).")
 
 
-def _route_run(study, core) -> StageResult:
+def _route_run(study, core, deadline) -> StageResult:
     """Kind route: steering free at every station of the route block's routes (``optim.bound.route_bound``)."""
 
     has_opt = core.optimum is not None
@@ -86,7 +109,9 @@ def _route_run(study, core) -> StageResult:
     objective = core.optimum.objective if has_opt else core.baseline.objective
     block = study.block("route")
     data = _bound(study, routes_of(block, study.folder), [LoadCase("study vehicle", 1.0, study.vehicle)], block,
-                  study.objective.measure, x, objective, "optimum" if has_opt else "baseline")
+                  study.objective.measure, x, objective, "optimum" if has_opt else "baseline", deadline.remaining())
+    if data is not None and data["status"] == STOPPED:
+        return stopped_result(data["measure"], deadline.timeout_s, data["solver"])
     if data is None:
         return StageResult(KEY, data={"measure": study.objective.measure, "status": "not available"},
                            markdown="## Convex lower bound\n\nOn routes the convex bound is that of the paper's Eq. 11 "
@@ -100,12 +125,18 @@ def _route_run(study, core) -> StageResult:
 
 
 def run(study, core, ctx) -> StageResult:
+    deadline = Deadline(study.block(KEY).timeout_s)  # from the stage's start: building the program counts too
     if study.maneuver.kind == "route":
-        return _route_run(study, core)
+        return _route_run(study, core, deadline)
     has_opt = core.optimum is not None
     vehicle = _vehicle_of(study, core.optimum.vehicle) if has_opt else study.vehicle
     steerable = steerable_axles(vehicle, study.variables, study.block(KEY).steerable)
-    sol = solve_bound(vehicle, study.maneuver, study.objective, steerable=steerable, graph=problem_of(study).graph)
+    graph = problem_of(study).graph
+    try:
+        sol = solve_bound(vehicle, study.maneuver, study.objective, steerable=steerable, graph=graph,
+                          time_limit=deadline.remaining())
+    except TimeLimit:
+        return stopped_result(study.objective.measure, deadline.timeout_s, "CLARABEL")
     base = core.baseline.objective
     optimum = {}
     if has_opt:

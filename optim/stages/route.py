@@ -24,6 +24,7 @@ from models.route_wear import rubber_loss_per_km, tread_life_km, tread_mass
 from models.vehicle import GRAVITY
 from optim import tread
 from optim.abrasion import C1_NOTE, is_heavy
+from optim.deadline import Stopped
 from optim.results import Section, StageResult
 from optim.routes import RouteError, build, duty, loadcases
 from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
@@ -305,16 +306,19 @@ def run(study, core, ctx) -> StageResult:
 SCAN_POINTS = 201
 
 
-def _bound(study, routes, cases, block, measure, x, objective, design):
+def _bound(study, routes, cases, block, measure, x, objective, design, time_limit=None):
     """The convex bound (``optim.bound.route_bound``) for the load cases' vehicles at design x, beside its objective;
-    None under a physical measure (its longitudinal work is no part of the bound's program)."""
+    None under a physical measure (its longitudinal work is no part of the bound's program). ``time_limit`` [s]:
+    the solver's (default: the bound block's ``timeout_s``, else its default); reached, the status says so and
+    no bound is given."""
     from optim.objectives import MEASURES
 
     if MEASURES[measure].BASIS != "index":
         return None
     from models.vehicle import VehicleParams
-    from optim.bound import route_bound, steerable_axles
+    from optim.bound import SOLVER, TimeLimit, route_bound, steerable_axles
     from optim.design import design_function
+    from optim.schema import BoundSpec
 
     vehicles = []
     for lc in cases:
@@ -323,8 +327,14 @@ def _bound(study, routes, cases, block, measure, x, objective, design):
         vehicles.append((lc.name, lc.share, VehicleParams(x=xs, cornering_stiffness=C, steer=s, load=load, mass=base.mass,
                                                           yaw_inertia=base.yaw_inertia, reference_load=base.reference_load)))
     steerable = steerable_axles(study.vehicle, study.variables)
-    res = route_bound(vehicles, routes, steerable, measure, block.objective.aggregate, study.objective.axles,
-                      [study.vehicle.axle_names[i] for i in steerable], scale=objective)
+    if time_limit is None:
+        time_limit = (study.block("bound") or BoundSpec()).timeout_s
+    try:
+        res = route_bound(vehicles, routes, steerable, measure, block.objective.aggregate, study.objective.axles,
+                          [study.vehicle.axle_names[i] for i in steerable], scale=objective, time_limit=time_limit)
+    except TimeLimit as exc:
+        return {"measure": measure, "status": "stopped at its time limit", "solver": SOLVER, "design": design,
+                "objective": objective, "stopped": Stopped(exc.time_limit, 0, 1, "convex programs solved").to_dict()}
     gap = 100 * (objective / res.fun - 1) if res.fun > 0 else None  # no cornering wear on the routes: no gap to state
     return {**res.to_dict(), "design": design, "objective": objective, "gap_percent": gap}
 
@@ -729,7 +739,10 @@ def markdown(entries, summary, study) -> str:
                     f"At the index's optimum the first tyres to replace are {first}'s{fewest}, after {km['duty_optimum']:,.0f} km "
                     f"({'shorter' if shorter else 'longer'} than the baseline's {km['baseline']:,.0f} km); the design that keeps the "
                     f"first tyres longest (tread_life_optimum) gets {km['tread_life_optimum']:,.0f} km.")
-        if summary.get("bound") and np.isfinite(summary["bound"]["fun"]):
+        if summary.get("bound") and "stopped" in summary["bound"]:
+            parts.append(Stopped.from_dict(summary["bound"]["stopped"]).sentence("the convex bound")
+                         + " An unconverged iterate bounds nothing: no bound is reported.")
+        elif summary.get("bound") and np.isfinite(summary["bound"]["fun"]):
             b = summary["bound"]
             parts.append(f"Convex bound (`optim.bound.route_bound`, cvxpy {b['solver']}, {b['status']}): if "
                          f"{', '.join(b['steerable'])} steered freely at each of the {b['stations']} stations of every route and "

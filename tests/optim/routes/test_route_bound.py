@@ -106,3 +106,15 @@ def test_one_station_bound_equals_the_fixed_linkage_optimum(tmp_path):
     res = route_bound(vehicles_at(study, cases, sol["x"]), routes, steerable_axles(study.vehicle, study.variables),
                       "max_axle", "expected", study.objective.axles)
     assert res.fun == pytest.approx(sol["objective"], rel=1e-6)
+
+
+def test_a_route_bound_stopped_at_its_time_limit_is_no_bound_and_a_generous_one_changes_nothing(tmp_path):
+    from optim.bound import TimeLimit
+
+    study, block, routes, cases = setup(tmp_path, aggregate="worst")  # a cone program: the solver iterates
+    steer = steerable_axles(study.vehicle, study.variables)
+    vehicles = vehicles_at(study, cases, [0.5])
+    free = route_bound(vehicles, routes, steer, "max_axle", "worst", range(4))
+    with pytest.raises(TimeLimit):
+        route_bound(vehicles, routes, steer, "max_axle", "worst", range(4), time_limit=0.0)
+    assert route_bound(vehicles, routes, steer, "max_axle", "worst", range(4), time_limit=3600.0) == free
