@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 
 CORE = ""  # the key of the study's own top-level settings in ``Study.resumable``
 CORE_RESUMABLE = ("description", "workers_beyond_cores")  # top-level keys a resume may change
+SOLVER_RESUMABLE = ("timeout_s",)  # keys of the solver block a resume may change (a time limit, not what is solved)
 NOT_BLOCKS = {"study", "description", "vehicle", "maneuver", "design", "objective"}  # resolved below instead
 
 

@@ -369,6 +369,7 @@ class ObjectiveSpec(Strict):
 class SolverSpec(Strict):
     max_iter: Count("max_iter") = 500
     tol: Real("tol") = 1e-10
+    timeout_s: Real("timeout") = 3600.0  # wall time of each IPOPT solve (reached: status Maximum_WallTime_Exceeded)
 
 
 class CompareSpec(Strict):

@@ -210,6 +210,7 @@ def solve(prob: DutyProblem, options=None, x0=None) -> dict:
         f = prob.terms[0] * scale
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.tol": options.tol, "ipopt.max_iter": options.max_iter,
+            "ipopt.max_wall_time": options.timeout_s,  # the solver block's limit on each solve
             "ipopt.hessian_approximation": "exact"}
     solver = ca.nlpsol("duty_cycle", "ipopt", {"x": x, "f": f, "g": ca.vertcat(*g) if g else ca.MX(0, 1)}, opts)
     start = prob.x0 if x0 is None else np.asarray(x0, float)

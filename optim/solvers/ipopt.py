@@ -30,7 +30,7 @@ def _nlp(problem, options):
     models, other studies of one structure in a process) and every start share it: building it is
     most of a solve's time (70-100 % at 500 speeds). The problem keeps its bounds and parameters.
     """
-    okey = (options.max_iter, options.tol)
+    okey = (options.max_iter, options.tol, options.timeout_s)
     mine = problem.__dict__.setdefault("_solvers", {})
     if okey not in mine:
         try:
@@ -88,6 +88,7 @@ def _build(nlp, options):
         "ipopt.sb": "yes",
         "ipopt.max_iter": options.max_iter,
         "ipopt.tol": options.tol,
+        "ipopt.max_wall_time": options.timeout_s,  # a solve past it ends as Maximum_WallTime_Exceeded (success false)
         "ipopt.constr_viol_tol": 1e-9,  # handling limits are scaled to order 1: hold them to 1e-9 relative
         "ipopt.hessian_approximation": "exact",
     }

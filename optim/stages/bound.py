@@ -24,6 +24,7 @@ from optim.stages.route import _bound, routes_of
 
 KEY = "bound"
 BLOCK = BoundSpec
+RESUMABLE = ("timeout_s",)  # a time limit says how long to work, not what: no part of the fingerprint
 
 
 def applies(study) -> bool:

@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from pydantic import BaseModel, create_model
 
-from optim.fingerprint import CORE, CORE_RESUMABLE
+from optim.fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
 from optim.results import StageResult
 from optim.schema import CoreSpec
 from optim.stages import (
@@ -210,7 +210,8 @@ class Registry:
 
     def resumable(self) -> dict[str, tuple[str, ...]]:
         """Block -> the keys a resume may change: the study's own (key ``""``) and each stage's."""
-        return {CORE: CORE_RESUMABLE, **{s.key: s.resumable for s in self._stages.values() if s.resumable}}
+        return {CORE: CORE_RESUMABLE, "solver": SOLVER_RESUMABLE,
+                **{s.key: s.resumable for s in self._stages.values() if s.resumable}}
 
     def web_figures(self) -> dict[str, WebFigure]:
         """Report PNG name -> builder of its interactive figure: the core's, then each stage's."""

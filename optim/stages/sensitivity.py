@@ -27,6 +27,7 @@ from optim.schema import SensitivitySpec
 
 KEY = "sensitivity"
 BLOCK = SensitivitySpec
+RESUMABLE = ("timeout_s",)  # a time limit says how long to work, not what: no part of the fingerprint
 
 
 def applies(study) -> bool:

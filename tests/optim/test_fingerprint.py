@@ -30,7 +30,7 @@ STUDY = {
 }
 RESUMABLE = {  # block -> key -> a new value a resume may bring
     "search": {"trials": 6, "timeout": 600.0, "multistart": 2, "polish": 1},
-    "sweep": {"best": 3, "backend": "auto"},
+    "sweep": {"best": 3, "backend": "auto", "timeout_s": 120.0},
 }
 REFUSED = {  # block -> key -> a new value that changes what is computed
     "search": {"sampler": "tpe", "spread": "lhs", "grid_points": 5, "seed": 7},
