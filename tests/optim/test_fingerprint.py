@@ -31,6 +31,7 @@ STUDY = {
 RESUMABLE = {  # block -> key -> a new value a resume may bring
     "search": {"trials": 6, "timeout": 600.0, "multistart": 2, "polish": 1},
     "sweep": {"best": 3, "backend": "auto", "timeout_s": 120.0},
+    "solver": {"timeout_s": 600.0},  # a time limit says how long, not what
 }
 REFUSED = {  # block -> key -> a new value that changes what is computed
     "search": {"sampler": "tpe", "spread": "lhs", "grid_points": 5, "seed": 7},
@@ -44,7 +45,7 @@ def _changed(block, key, value):
     if key == "levels":  # levels belong to a grid
         data[block].update(method="grid", points=None, levels=4)
     else:
-        data[block][key] = value
+        data.setdefault(block, {})[key] = value
     return data
 
 
@@ -109,3 +110,11 @@ def test_a_resume_that_changes_any_other_key_is_refused_before_anything_is_writt
     with pytest.raises(StudyError, match="--resume: the run in .* was made from a different study"):
         pipeline.run(_changed(block, key, REFUSED[block][key]), out, figures=False, progress=False, resume=True)
     assert _snapshot(out) == before
+
+
+def test_the_time_limits_of_the_sensitivity_and_the_bound_are_no_part_of_the_fingerprint():
+    base = {**copy.deepcopy(STUDY), "sensitivity": {"one_at_a_time": None}, "bound": {}}
+    timed = copy.deepcopy(base)
+    timed["sensitivity"]["timeout_s"] = 5.0
+    timed["bound"]["timeout_s"] = 5.0
+    assert fingerprint(pipeline.load_study(base)) == fingerprint(pipeline.load_study(timed))
