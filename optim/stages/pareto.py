@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from optim import plots
+from optim.deadline import Stopped
 from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
 from optim.pareto import is_feasible, search, validate
@@ -88,7 +89,8 @@ class ParetoSection(Section):
     front: list[FrontDesign]  # sorted by handling change, then wear
     trials: list[ParetoTrial]
     optimum: ParetoPoint | None = None  # the single-objective optimum, with a design block
-    OPTIONAL = ("optimum",)
+    stopped: Stopped | None = None  # timeout_s ended the search: the trials run of those asked
+    OPTIONAL = ("optimum", "stopped")
 
 
 SECTION = ParetoSection
@@ -137,7 +139,8 @@ def run(study, core, ctx) -> StageResult:
         front=[FrontDesign(t.number, dict(t.params), t.values[0], t.values[1], t.user_attrs["handling_change_signed"],
                            axle_wear(t.params)) for t in front],
         trials=trials,
-        optimum=point(core.optimum.solver.x) if core.optimum is not None else None)
+        optimum=point(core.optimum.solver.x) if core.optimum is not None else None,
+        stopped=Stopped(spec.timeout_s, len(trials), spec.trials, "trials") if len(trials) < spec.trials else None)
     return StageResult(KEY, data=data, markdown=_markdown(study, data), figures={"pareto_front.png": _figure(study, data)})
 
 
@@ -168,6 +171,7 @@ def _markdown(study, data: ParetoSection) -> str:
         f"{LABELS[data.handling]} {data.metric_baseline:.6g} (SI). {data.n_trials} trials: {data.n_complete} complete "
         f"({data.n_infeasible} outside the study's constraints), {data.n_failed} failed. The baseline and the "
         "single-objective optimum are enqueued as the first trials; the front holds feasible designs only.",
+        *(["", data.stopped.sentence("the search")] if data.stopped else []),
         "",
         "![Pareto front: wear against handling change](pareto_front.png)",
         "",
