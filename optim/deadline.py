@@ -44,8 +44,8 @@ class Stopped(Section):
     total: int
     unit: str
 
-    def sentence(self, what: str, rerun: str = "") -> str:
-        """The report's line: the stage stopped at its limit and how far it got."""
+    def sentence(self, got: str, then: str = "") -> str:
+        """The report's line: the stage stopped at its limit and how far it got (``got``: "the section covers")."""
         share = f" ({100.0 * self.done / self.total:.3g} %)" if self.total else ""
-        return (f"**Stopped at its time limit** (`timeout_s: {self.timeout_s:g}`): {what} covers {self.done} of "
-                f"{self.total} {self.unit}{share}.{' ' + rerun if rerun else ''}")
+        return (f"**Stopped at its time limit** (`timeout_s: {self.timeout_s:g}`): {got} {self.done} of "
+                f"{self.total} {self.unit}{share}.{' ' + then if then else ''}")

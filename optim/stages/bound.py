@@ -75,7 +75,7 @@ class BoundStopped(Section):
 
     measure: str
     status: str  # "stopped at its time limit"
-    stopped: Stopped  # 0 of 1 convex programs solved
+    stopped: Stopped  # 0 of 1 convex programs finished
     solver: str
 
 
@@ -84,8 +84,8 @@ STOPPED = "stopped at its time limit"
 
 def stopped_result(measure: str, timeout_s: float, solver: str) -> StageResult:
     """The stage's result when the solver reached its limit: said in results.json and the report, no number."""
-    data = BoundStopped(measure, STOPPED, Stopped(timeout_s, 0, 1, "convex programs solved"), solver)
-    text = ("## Convex lower bound\n\n" + data.stopped.sentence("the bound")
+    data = BoundStopped(measure, STOPPED, Stopped(timeout_s, 0, 1, "convex programs"), solver)
+    text = ("## Convex lower bound\n\n" + data.stopped.sentence("the solver finished")
             + f" The convex solver (cvxpy {solver}) had not converged: an unconverged iterate bounds nothing, so no "
             "bound is reported. Raise `bound.timeout_s` to compute it.")
     return StageResult(KEY, data=data, markdown=text)

@@ -171,7 +171,7 @@ def _markdown(study, data: ParetoSection) -> str:
         f"{LABELS[data.handling]} {data.metric_baseline:.6g} (SI). {data.n_trials} trials: {data.n_complete} complete "
         f"({data.n_infeasible} outside the study's constraints), {data.n_failed} failed. The baseline and the "
         "single-objective optimum are enqueued as the first trials; the front holds feasible designs only.",
-        *(["", data.stopped.sentence("the search")] if data.stopped else []),
+        *(["", data.stopped.sentence("the search ran")] if data.stopped else []),
         "",
         "![Pareto front: wear against handling change](pareto_front.png)",
         "",

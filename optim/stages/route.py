@@ -334,7 +334,7 @@ def _bound(study, routes, cases, block, measure, x, objective, design, time_limi
                           [study.vehicle.axle_names[i] for i in steerable], scale=objective, time_limit=time_limit)
     except TimeLimit as exc:
         return {"measure": measure, "status": "stopped at its time limit", "solver": SOLVER, "design": design,
-                "objective": objective, "stopped": Stopped(exc.time_limit, 0, 1, "convex programs solved").to_dict()}
+                "objective": objective, "stopped": Stopped(exc.time_limit, 0, 1, "convex programs").to_dict()}
     gap = 100 * (objective / res.fun - 1) if res.fun > 0 else None  # no cornering wear on the routes: no gap to state
     return {**res.to_dict(), "design": design, "objective": objective, "gap_percent": gap}
 
@@ -740,7 +740,7 @@ def markdown(entries, summary, study) -> str:
                     f"({'shorter' if shorter else 'longer'} than the baseline's {km['baseline']:,.0f} km); the design that keeps the "
                     f"first tyres longest (tread_life_optimum) gets {km['tread_life_optimum']:,.0f} km.")
         if summary.get("bound") and "stopped" in summary["bound"]:
-            parts.append(Stopped.from_dict(summary["bound"]["stopped"]).sentence("the convex bound")
+            parts.append(Stopped.from_dict(summary["bound"]["stopped"]).sentence("the convex bound's solver finished")
                          + " An unconverged iterate bounds nothing: no bound is reported.")
         elif summary.get("bound") and np.isfinite(summary["bound"]["fun"]):
             b = summary["bound"]

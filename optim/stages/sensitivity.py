@@ -209,7 +209,7 @@ def run(study, core, ctx) -> StageResult:
                   f"vectorised casadi map), seed {sob.seed}, {100 * sob.conf_level:g} % bootstrap intervals. "
                   "S1: share of the objective's variance due to the parameter alone; ST: including its "
                   f"interactions. Sum of S1 = {sum(o.S1):.3f} (1 means no interactions).",
-                  *([sob.stopped.sentence("N", "The indices are those of this balanced prefix of the Sobol "
+                  *([sob.stopped.sentence("the indices rest on", "The indices are those of this balanced prefix of the Sobol "
                                           "sample; their intervals widen as N falls.")] if sob.stopped else []),
                   _table(["parameter", "bounds (SI)", "S1", "ST"], rows),
                   "![Sobol indices](sensitivity_sobol.png)"]

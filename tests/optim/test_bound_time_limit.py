@@ -58,9 +58,9 @@ def test_a_run_whose_bound_stops_at_its_limit_says_so_and_gives_no_number(tmp_pa
     run(_study(tmp_path, 1.0), tmp_path / "out", options)
     res = _results(tmp_path / "out")
     assert res["bound"] == {"measure": "max_axle", "status": "stopped at its time limit", "solver": "CLARABEL",
-                            "stopped": {"timeout_s": 1.0, "done": 0, "total": 1, "unit": "convex programs solved"}}
+                            "stopped": {"timeout_s": 1.0, "done": 0, "total": 1, "unit": "convex programs"}}
     report = (tmp_path / "out" / "report.md").read_text()
-    assert "**Stopped at its time limit** (`timeout_s: 1`): the bound covers 0 of 1 convex programs solved" in report
+    assert "**Stopped at its time limit** (`timeout_s: 1`): the solver finished 0 of 1 convex programs" in report
     assert "no bound is reported" in report
 
 

@@ -151,7 +151,7 @@ def test_the_pareto_search_stops_at_its_time_limit(tmp_path):
     res = json.loads((tmp_path / "o" / "results.json").read_text())["pareto"]
     assert 0 < res["n_trials"] < 100_000
     assert res["stopped"] == {"timeout_s": 0.5, "done": res["n_trials"], "total": 100_000, "unit": "trials"}
-    assert (f"**Stopped at its time limit** (`timeout_s: 0.5`): the search covers {res['n_trials']} of 100000 trials"
+    assert (f"**Stopped at its time limit** (`timeout_s: 0.5`): the search ran {res['n_trials']} of 100000 trials"
             in (tmp_path / "o" / "report.md").read_text())
 
 

@@ -383,4 +383,4 @@ sensitivity: {local: false, one_at_a_time: null, sobol: {samples: SAMPLES, bound
     assert b.pop("stopped") == {"timeout_s": 1.5, "done": 1024, "total": 2048, "unit": "base samples"}
     assert a == b
     report = (tmp_path / "big" / "report.md").read_text()
-    assert "**Stopped at its time limit** (`timeout_s: 1.5`): N covers 1024 of 2048 base samples (50 %)." in report
+    assert "**Stopped at its time limit** (`timeout_s: 1.5`): the indices rest on 1024 of 2048 base samples (50 %)." in report
