@@ -299,7 +299,7 @@ def run(study, core, ctx) -> StageResult:
             summary["scan"], circle_scan, f"{study.name}: duty cycle" + ("" if circle_scan is None else " against the circle"),
             unit=VARIABLE_KINDS[study.variables[0].kind].UNIT, duty_opt=duty_opt, circle_opt=circle_opt)
     return StageResult(KEY, data=[RouteEntry.from_dict(e) for e in entries], markdown=markdown(entries, summary, study),
-                       lead=_lead(summary, study) + (f"\n\n{answer}" if (answer := duty_lead(summary, study)) else ""),
+                       lead=lead(summary, study),
                        figures=figures, sections={"route_duty_cycle": RouteDutyCycle.from_dict(summary)})
 
 
@@ -500,23 +500,49 @@ def _duty_life(entries, names):
             "tread_life_km_range": [list(pair) for pair in zip(*band)]}
 
 
-def _lead(summary, study) -> str:
-    """The report's first lines: tread life per axle over the duty cycle, the first tyres to replace (``optim.life``)."""
+def lead(summary, study) -> str:
+    """The report's first lines: tread life per axle over the duty cycle and the first tyres to replace
+    (``optim.life``), then the duty cycle's answer (the question of a route study is the duty cycle): the
+    design of least wear, its first tyres to replace against the baseline's, and the design that keeps
+    them longest. Both read ``duty_cycle_life``, so they name the same tyres and distances."""
     from optim import life
 
-    t = summary["tyres"]
+    t, lives = summary["tyres"], summary["duty_cycle_life"]
     kg = tread_mass(1.0, np.array(t["tread_depth"]), np.array(t["tread_width"]), np.array(t["diameter"]), t["density"])
-    order = [k for k in ("duty_optimum", "tread_life_optimum", "circle_optimum", "baseline") if k in summary["duty_cycle_life"]]
     designs = {}
-    for k in order:
-        d = summary["duty_cycle_life"][k]
+    for k in (k for k in ("duty_optimum", "tread_life_optimum", "circle_optimum", "baseline") if k in lives):
+        d = lives[k]
         designs[k.replace("_", " ")] = [
             life.AxleLife(a, float(n), float(w) / 1000.0 / n, float(m), km, list(band))
             for a, n, w, m, km, band in zip(d["axles"], t["count"], d["friction_work_per_km"], kg, d["tread_life_km"],
                                             d["tread_life_km_range"])]
     basis = ("Basis: lateral and longitudinal friction work over the duty cycle (routes and load cases by their shares "
              "of distance).")
-    return life.lead(designs, study.block(KEY).abrasion.resolved(), is_heavy(study.vehicle), basis)
+    text = life.lead(designs, study.block(KEY).abrasion.resolved(), is_heavy(study.vehicle), basis)
+    d, f = summary["designs"], summary["objective"]
+    if "duty_optimum" not in d:
+        return text
+    what = "worst-axle" if summary["measure"] == "max_axle" else "total"
+    design = "; ".join(f"**{k} = {v:.4f}** (original {d['baseline'][k]:.4f})" for k, v in d["duty_optimum"].items())
+    pct = 100.0 * (f["duty_optimum"] / f["baseline"] - 1.0) if f["baseline"] else float("nan")
+
+    def first(name):
+        x = lives[name]
+        return f"{x['first_worn_axle']}'s, after {x['first_worn_km']:,.0f} km" if x.get("first_worn_km") else "none"
+
+    answer = (f"**Over the duty cycle** ({', '.join(r['name'] for r in summary['routes'])}; load cases "
+              f"{', '.join(c['name'] for c in summary['load_cases'])}) the least {what} wear is at {design}: "
+              f"{f['baseline']:.5g} -> {f['duty_optimum']:.5g} J/m ({pct:+.2f} %). Its first tyres to replace are "
+              f"{first('duty_optimum')} (at the baseline: {first('baseline')})")
+    if "tread_life_optimum" in d and lives["tread_life_optimum"].get("first_worn_km"):
+        answer += ("; the design that keeps the first tyres longest, "
+                   + ", ".join(f"{k} = {v:.4f}" for k, v in d["tread_life_optimum"].items())
+                   + f", replaces them after {lives['tread_life_optimum']['first_worn_km']:,.0f} km")
+    answer += "."
+    if "circle_optimum" in d:
+        answer += (f" The optimum below is the core maneuver's (the circle's), not the duty cycle's: over the duty cycle "
+                   f"it wears {100 * (f['circle_optimum'] / f['duty_optimum'] - 1):.2f} % more.")
+    return f"{text}\n\n{answer}"
 
 
 def _jsonable(info):
@@ -634,35 +660,6 @@ def _widened_text(r) -> str:
             f"({100 * w['share_of_distance']:.2f} % of the route's distance), radii widened by up to "
             f"{w['largest_radius_change']:.2f} m (the sharpest from {w['smallest_radius_before']:.2f} m to "
             f"{w['smallest_radius_after']:.2f} m).")
-
-
-def duty_lead(summary, study) -> str:
-    """The duty cycle's answer, first in the report: the question of a route study is the duty cycle."""
-    d, f = summary["designs"], summary["objective"]
-    if "duty_optimum" not in d:
-        return ""
-    life = summary["duty_cycle_life"]
-    what = "worst-axle" if summary["measure"] == "max_axle" else "total"
-    design = "; ".join(f"**{k} = {v:.4f}** (original {d['baseline'][k]:.4f})" for k, v in d["duty_optimum"].items())
-    pct = 100.0 * (f["duty_optimum"] / f["baseline"] - 1.0) if f["baseline"] else float("nan")
-
-    def first(name):
-        x = life[name]
-        return f"{x['first_worn_axle']}'s, after {x['first_worn_km']:,.0f} km" if x.get("first_worn_km") else "none"
-
-    text = (f"**Over the duty cycle** ({', '.join(r['name'] for r in summary['routes'])}; load cases "
-            f"{', '.join(c['name'] for c in summary['load_cases'])}) the least {what} wear is at {design}: "
-            f"{f['baseline']:.5g} -> {f['duty_optimum']:.5g} J/m ({pct:+.2f} %). Its first tyres to replace are "
-            f"{first('duty_optimum')} (at the baseline: {first('baseline')})")
-    if "tread_life_optimum" in d and life["tread_life_optimum"].get("first_worn_km"):
-        text += ("; the design that keeps the first tyres longest, "
-                 + ", ".join(f"{k} = {v:.4f}" for k, v in d["tread_life_optimum"].items())
-                 + f", replaces them after {life['tread_life_optimum']['first_worn_km']:,.0f} km")
-    text += "."
-    if "circle_optimum" in d:
-        text += (f" The optimum below is the core maneuver's (the circle's), not the duty cycle's: over the duty cycle "
-                 f"it wears {100 * (f['circle_optimum'] / f['duty_optimum'] - 1):.2f} % more.")
-    return text
 
 
 def markdown(entries, summary, study) -> str:

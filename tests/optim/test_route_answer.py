@@ -8,7 +8,17 @@ from pathlib import Path
 from types import SimpleNamespace
 
 from optim.compare import route_table
-from optim.stages.route import duty_lead as lead
+from optim.routes.spec import AbrasionSpec
+from optim.stages.route import lead
+
+
+def _life(first, km, other_km):
+    """One design's duty-cycle life of two axles, ``first`` worn first after ``km`` (the other after ``other_km``)."""
+    kms = [km, other_km] if first == "front2" else [other_km, km]
+    return {"first_worn_axle": first, "first_worn_km": km, "axles": ["front2", "rear2"],
+            "friction_work_per_km": [1500.0, 2500.0], "tread_life_km": kms,
+            "tread_life_km_range": [[0.2 * v, 1.3 * v] for v in kms]}
+
 
 DUTY = {
     "measure": "max_axle",
@@ -17,21 +27,27 @@ DUTY = {
     "designs": {"baseline": {"steer[front2]": 0.6937}, "duty_optimum": {"steer[front2]": 0.8703},
                 "tread_life_optimum": {"steer[front2]": 0.7635}, "circle_optimum": {"steer[front2]": 1.0}},
     "objective": {"baseline": 155.61, "duty_optimum": 133.33, "tread_life_optimum": 146.22, "circle_optimum": 247.32},
-    "duty_cycle_life": {"baseline": {"first_worn_axle": "rear2", "first_worn_km": 31319.0},
-                        "duty_optimum": {"first_worn_axle": "front2", "first_worn_km": 16091.0},
-                        "tread_life_optimum": {"first_worn_axle": "rear2", "first_worn_km": 33096.0},
-                        "circle_optimum": {"first_worn_axle": "front2", "first_worn_km": 8784.0}},
+    "duty_cycle_life": {"baseline": _life("rear2", 31319.0, 90000.0), "duty_optimum": _life("front2", 16091.0, 40000.0),
+                        "tread_life_optimum": _life("rear2", 33096.0, 35000.0),
+                        "circle_optimum": _life("front2", 8784.0, 60000.0)},
+    "tyres": {"tread_depth": [0.012, 0.012], "tread_width": [0.3, 0.3], "diameter": [1.0, 1.0], "density": 1150.0,
+              "count": [2, 4]},
 }
+STUDY = SimpleNamespace(block=lambda key: SimpleNamespace(abrasion=AbrasionSpec()), vehicle=SimpleNamespace(mass=26000.0))
 
 
-def test_the_report_leads_with_the_duty_cycle():
-    text = lead(DUTY, None)
-    assert text.startswith("**Over the duty cycle** (line_788, across; load cases full, off_peak) the least worst-axle "
-                           "wear is at **steer[front2] = 0.8703** (original 0.6937): 155.61 -> 133.33 J/m (-14.32 %).")
-    assert "first tyres to replace are front2's, after 16,091 km (at the baseline: rear2's, after 31,319 km)" in text
-    assert "steer[front2] = 0.7635, replaces them after 33,096 km" in text
-    assert text.endswith(f"over the duty cycle it wears {100 * (247.32 / 133.33 - 1):.2f} % more.")
-    assert lead({**DUTY, "designs": {"baseline": {"steer[front2]": 0.6937}}}, None) == ""  # nothing optimised
+def test_the_report_leads_with_tread_life_and_then_the_duty_cycle():
+    text = lead(DUTY, STUDY)
+    assert text.startswith("## Tread life\n\n**First tyres to replace** - duty optimum: **front2's tyres after 16,091 km**")
+    assert "baseline: **rear2's tyres after 31,319 km**" in text  # the same tyres and distances as the answer below
+    answer = text.split("\n\n")[-1]
+    assert answer.startswith("**Over the duty cycle** (line_788, across; load cases full, off_peak) the least worst-axle "
+                             "wear is at **steer[front2] = 0.8703** (original 0.6937): 155.61 -> 133.33 J/m (-14.32 %).")
+    assert "first tyres to replace are front2's, after 16,091 km (at the baseline: rear2's, after 31,319 km)" in answer
+    assert "steer[front2] = 0.7635, replaces them after 33,096 km" in answer
+    assert answer.endswith(f"over the duty cycle it wears {100 * (247.32 / 133.33 - 1):.2f} % more.")
+    alone = lead({**DUTY, "designs": {"baseline": {"steer[front2]": 0.6937}}}, STUDY)  # nothing optimised: no answer
+    assert "**Over the duty cycle**" not in alone and alone.startswith("## Tread life")
 
 
 def test_the_compare_index_shows_route_results():
