@@ -279,7 +279,7 @@ def _stopped(lines: list, stopped: Stopped | None) -> list:
     """The section's lines with, after its first paragraph, where the sweep stopped at its time limit."""
     if stopped is None:
         return lines
-    note = stopped.sentence("the section covers", "Rerun with `--resume` to compute the rest (the chunks done are kept).")
+    note = stopped.sentence("the section covers", "Rerun with `--resume` to compute the rest: what is done is kept.")
     return [lines[0], note, *lines[1:]]
 
 
