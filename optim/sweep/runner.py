@@ -153,7 +153,8 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
         bar.close()
     wall = time.perf_counter() - start
     computed = sum(store.expected_rows(k) for k in made)
-    left = sum(store.expected_rows(k) for k in todo if k not in set(made))
+    stored = set(made)
+    left = sum(store.expected_rows(k) for k in todo if k not in stored)
     return {
         "method": spec.method,
         "n_designs": store.n_designs,
