@@ -188,7 +188,7 @@ def side_loads(p, setup: TyreSetup, a_y):
     """(outer, inner) side loads [N] per axle (n_axles column vectors) at lateral acceleration a_y."""
     load = p.load
     if setup.roll is not None:
-        transfer = roll_model.load_transfer(load, p.mass, a_y, setup.roll)
+        transfer = roll_model.load_transfer(load, p.mass, a_y, setup.roll, getattr(p, "roll_stiffness", None))
         return load / 2 + transfer, load / 2 - transfer
     share = ca.DM(setup.roll_share) if setup.roll_share is not None else load / ca.sum1(load)
     transfer = share * p.mass * a_y * setup.cg_height / ca.DM(setup.track_width)
@@ -199,7 +199,7 @@ def lift_margin(p, setup: TyreSetup, a_y):
     """min_i inner_i / (F_N,i / 2): 1 without load transfer, 0 at the first wheel lift (the roll model:
     its rollover margin, 0 when the last inner wheel lifts)."""
     if setup.roll is not None:
-        return roll_model.state(p.load, p.mass, a_y, setup.roll)[2]
+        return roll_model.state(p.load, p.mass, a_y, setup.roll, getattr(p, "roll_stiffness", None))[2]
     outer, inner = side_loads(p, setup, a_y)
     r = ca.fmin(outer, inner) / (p.load / 2)
     return ca.mmin(r) if r.shape[0] > 1 else r
@@ -212,21 +212,25 @@ def _per_setup(body):
     build (each operation crosses into casadi); calling its Function inlines the same expression
     graph at C++ speed, so every graph built on the axles (Newton steps, steady-state outputs, the
     NLP) costs a fraction. The values are those of ``body``: the same operations in the same order.
-    ``body`` reads only ``p.load``, ``p.mass`` and ``p.cornering_stiffness``.
+    ``body`` reads only ``p.load``, ``p.mass``, ``p.cornering_stiffness`` and, with the roll model,
+    ``p.roll_stiffness`` (an input then: a design column; the setup's where ``p`` has none).
     """
     @cache
     def function(setup):
         n = len(setup.tyres)
         alpha, a_y = ca.SX.sym("alpha", n), ca.SX.sym("a_y")
         load, mass, stiffness = ca.SX.sym("load", n), ca.SX.sym("mass"), ca.SX.sym("C", n)
-        out = body(SimpleNamespace(load=load, mass=mass, cornering_stiffness=stiffness), setup, alpha, a_y)
+        roll = [ca.SX.sym("roll_stiffness", n)] if setup.roll is not None else []
+        out = body(SimpleNamespace(load=load, mass=mass, cornering_stiffness=stiffness, roll_stiffness=(roll or [None])[0]),
+                   setup, alpha, a_y)
         many = isinstance(out, tuple)
-        return ca.Function(body.__name__.strip("_"), [alpha, a_y, load, mass, stiffness], list(out) if many else [out]), many
+        return ca.Function(body.__name__.strip("_"), [alpha, a_y, load, mass, stiffness] + roll, list(out) if many else [out]), many
 
     @wraps(body)
     def call(p, setup: TyreSetup, alpha, a_y):
         f, many = function(setup)
-        out = f(alpha, a_y, p.load, p.mass, p.cornering_stiffness)
+        roll = [] if setup.roll is None else [roll_model.stiffness_of(setup.roll, getattr(p, "roll_stiffness", None))]
+        out = f(alpha, a_y, p.load, p.mass, p.cornering_stiffness, *roll)
         return tuple(out) if many else out
     call.body = body  # the Python definition (tests compare the two)
     return call

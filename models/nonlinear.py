@@ -84,11 +84,24 @@ def _residual(p, setup, kind, z, t, speed, value, forces=None):
 
 
 def fields(setup=None) -> tuple:
-    """The vehicle's inputs of the graphs built here: P_FIELDS, and the two-track model's design columns."""
-    return P_FIELDS + (TWO_TRACK_FIELDS if setup is not None and setup.two_track else ())
+    """The vehicle's inputs of the graphs built here: P_FIELDS, and the setup's design columns."""
+    return P_FIELDS + design_fields(setup)
 
 
 TWO_TRACK_FIELDS = ("ackermann", "twin_spacing")
+ROLL_FIELDS = ("roll_stiffness",)
+
+
+def design_fields(setup=None) -> tuple:
+    """The design columns a setup's graphs take as inputs: the two-track model's, the roll model's K."""
+    if setup is None:
+        return ()
+    return (TWO_TRACK_FIELDS if setup.two_track else ()) + (ROLL_FIELDS if setup.roll is not None else ())
+
+
+def design_default(setup, key):
+    """A design column's value of the setup (where ``p`` has none)."""
+    return ca.DM(setup.roll.roll_stiffness) if key in ROLL_FIELDS else ca.DM(getattr(setup, key))
 
 
 def _symbols(n, setup=None):
@@ -99,10 +112,9 @@ def _symbols(n, setup=None):
 
 
 def _args(p, setup=None):
-    """``p``'s values of ``fields(setup)`` (the two-track columns: the setup's where ``p`` has none)."""
+    """``p``'s values of ``fields(setup)`` (the design columns: the setup's where ``p`` has none)."""
     out = [getattr(p, k) for k in P_FIELDS]
-    if setup is not None and setup.two_track:
-        out += [getattr(p, k) if getattr(p, k) is not None else ca.DM(getattr(setup, k)) for k in TWO_TRACK_FIELDS]
+    out += [getattr(p, k) if getattr(p, k, None) is not None else design_default(setup, k) for k in design_fields(setup)]
     return out
 
 

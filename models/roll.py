@@ -81,22 +81,29 @@ class Rollover:
         return self.lateral_acceleration / GRAVITY
 
 
-def _terms(load, mass, roll: RollSetup):
+def _terms(load, mass, roll: RollSetup, stiffness=None):
     """(cap, c, K, T, Mh, w): each axle's moment capacity F_N T / 2 and roll-centre/unsprung lever c,
-    roll stiffness and track, the whole vehicle's M h and the sprung weight's roll moment w per rad."""
-    K, T = ca.DM(roll.roll_stiffness), ca.DM(roll.track)
+    roll stiffness and track, the whole vehicle's M h and the sprung weight's roll moment w per rad.
+    ``stiffness``: K per axle (a casadi column: a design variable), default the setup's."""
+    K, T = stiffness_of(roll, stiffness), ca.DM(roll.track)
     m_u = ca.DM(roll.unsprung_mass)
     c = (load / GRAVITY - m_u) * ca.DM(roll.roll_centre_height) + m_u * ca.DM(roll.unsprung_cg_height)
     Mh = mass * roll.cg_height
     return load * T / 2, c, K, T, Mh, GRAVITY * (Mh - ca.sum1(c))
 
 
+def stiffness_of(roll: RollSetup, stiffness=None):
+    """K per axle: ``stiffness`` (numbers or casadi symbols) where given, else the setup's constants."""
+    return ca.DM(roll.roll_stiffness) if stiffness is None else stiffness
+
+
 def _subsets(n: int):
     return [s for k in range(n + 1) for s in combinations(range(n), k)]
 
 
-def state(load, mass, a_y, roll: RollSetup):
-    """(transfer, phi, margin) at lateral acceleration a_y (casadi, signed: a_y > 0 turns left).
+def state(load, mass, a_y, roll: RollSetup, stiffness=None):
+    """(transfer, phi, margin) at lateral acceleration a_y (casadi, signed: a_y > 0 turns left);
+    ``stiffness`` the axles' K (a design column) in place of the setup's.
 
     ``transfer`` [N, n x 1]: the load each axle moves from its inner to its outer side; ``phi``
     [rad] the sprung mass's roll angle (the sign of a_y); ``margin``: 1 at rest, 0 at rollover
@@ -104,7 +111,7 @@ def state(load, mass, a_y, roll: RollSetup):
     beyond it, where ``transfer`` and ``phi`` are no equilibrium.
     """
     n = len(roll.roll_stiffness)
-    cap, c, K, T, Mh, w = _terms(load, mass, roll)
+    cap, c, K, T, Mh, w = _terms(load, mass, roll, stiffness)
     sign = ca.if_else(a_y >= 0, 1, -1)
     a = sign * a_y
     roots, lines = [], []
@@ -126,9 +133,9 @@ def state(load, mass, a_y, roll: RollSetup):
     return sign * transfer, sign * phi, margin
 
 
-def load_transfer(load, mass, a_y, roll: RollSetup):
+def load_transfer(load, mass, a_y, roll: RollSetup, stiffness=None):
     """Each axle's load transfer [N] (inner -> outer) at a_y: ``state``'s first output."""
-    return state(load, mass, a_y, roll)[0]
+    return state(load, mass, a_y, roll, stiffness)[0]
 
 
 @cache
@@ -251,12 +258,17 @@ def problems(vehicle) -> list[tuple[int | None, str, str]]:
     return out
 
 
-def srt_expression(load, mass, roll: RollSetup):
+def upright_stiffness(loads, mass: float, roll: RollSetup) -> float:
+    """m_s g h' [N m/rad]: the total roll stiffness the axles need, and must exceed, to hold the body upright."""
+    return float(_terms(ca.DM(list(loads)), mass, roll)[5])
+
+
+def srt_expression(load, mass, roll: RollSetup, stiffness=None):
     """The SRT [m/s^2] as a casadi expression of the axle loads and the mass: the staged lift-off of
     ``rollover`` with every lift order written out (each stage's next axle is the one that lifts first,
     chosen by ``if_else``), so it follows the loads wherever their order changes; exact derivatives
-    away from ties (where the branches meet with equal values)."""
-    cap, c, K, _, Mh, w = _terms(load, mass, roll)
+    away from ties (where the branches meet with equal values). ``stiffness``: K (a design column)."""
+    cap, c, K, _, Mh, w = _terms(load, mass, roll, stiffness)
     n = len(roll.roll_stiffness)
 
     def after(lifted, a):

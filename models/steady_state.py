@@ -221,13 +221,13 @@ def model_function(n_axles_or_setup, kind: str, schedule: str = "robust") -> ca.
 
 
 def inputs_of(setup) -> tuple:
-    """INPUTS, and after them the two-track model's design columns (ackermann, twin_spacing)."""
-    return INPUTS + (nonlinear.TWO_TRACK_FIELDS if setup.two_track else ())
+    """INPUTS, and after them the setup's design columns (two-track: ackermann, twin_spacing; roll: roll_stiffness)."""
+    return INPUTS + nonlinear.design_fields(setup)
 
 
 def _symbols(setup):
     n_axles = len(setup.tyres)
-    extra = nonlinear.TWO_TRACK_FIELDS if setup.two_track else ()
+    extra = nonlinear.design_fields(setup)
     sym = {name: ca.SX.sym(name, n_axles) for name in PARAM_INPUTS[:4] + extra}
     sym.update({name: ca.SX.sym(name) for name in PARAM_INPUTS[4:] + INPUTS[len(PARAM_INPUTS):]})
     p = VehicleParams(**{k: sym[k] for k in PARAM_INPUTS + extra})
@@ -235,7 +235,7 @@ def _symbols(setup):
 
 
 def two_track_args(p, setup) -> list:
-    """``p``'s two-track design columns (the setup's where it has none); nothing on other models."""
+    """``p``'s design columns of the setup (``nonlinear.design_fields``: the setup's where it has none)."""
     return nonlinear._args(p, setup)[len(PARAM_INPUTS):]
 
 

@@ -186,6 +186,8 @@ class VehicleParams:
     # two-track design columns (None: the setup's constants, models.kinematics)
     ackermann: ca.GenericMatrixCommon | None = None
     twin_spacing: ca.GenericMatrixCommon | None = None
+    # the static roll model's design column (None: the roll setup's constants, models.roll)
+    roll_stiffness: ca.GenericMatrixCommon | None = None
 
 
 def two_axle_loads(mass: float, x_front: float, x_rear: float) -> tuple[float, float]:

@@ -42,6 +42,9 @@ def design_params(vehicle, variables, d, base: VehicleParams | None = None) -> V
         setup = vehicle.tyre_setup()
         for k in ("ackermann", "twin_spacing"):
             cols[k] = ca.SX(getattr(base, k) if getattr(base, k) is not None else ca.DM(getattr(setup, k)))
+    roll = vehicle.roll_setup()
+    if roll is not None:  # the roll model's design column: each axle's roll stiffness
+        cols["roll_stiffness"] = ca.SX(base.roll_stiffness if base.roll_stiffness is not None else ca.DM(roll.roll_stiffness))
     for i, var in enumerate(variables):
         KINDS[var.kind].apply(cols, d[i], vehicle, var.axle)
     load = ca.SX(base.load)
@@ -71,6 +74,6 @@ def vehicle_at(vehicle, variables, values):
             designed = replace(designed, axles=tuple(axles))
     out = with_designed_stiffness(vehicle, designed)
     for var, value in zip(variables, np.asarray(values, float)):  # kinds of the numeric vehicle (roll stiffness)
-        if getattr(KINDS[var.kind], "VEHICLE_ONLY", False):
+        if getattr(KINDS[var.kind], "NUMERIC_VEHICLE", False):
             out = KINDS[var.kind].apply_vehicle(out, value, var.axle)
     return out

@@ -59,8 +59,9 @@ def beyond_bounds(problem, result) -> BeyondBounds | None:
         width = hi - lo
         if (v.label, "lower") in sides:
             lo = max(lo - width, 0.5 * lo) if KINDS[v.kind].POSITIVE else lo - width
-        if (v.label, "upper") in sides:
-            hi = hi + width
+        if (v.label, "upper") in sides:  # a share's upper bound at most halfway to its limit (UPPER_LIMIT)
+            top = getattr(KINDS[v.kind], "UPPER_LIMIT", None)
+            hi = hi + width if top is None else min(hi + width, 0.5 * (hi + top))
         variables.append(dataclasses.replace(v, bounds=(lo, hi)))
     wide = build_problem(dataclasses.replace(problem.study, variables=tuple(variables)), problem.maneuver.kind,
                          problem.measure)

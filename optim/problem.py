@@ -31,7 +31,7 @@ import casadi as ca
 import numpy as np
 
 from models import nonlinear
-from models.nonlinear import TWO_TRACK_FIELDS as TWO_TRACK_COLUMNS
+from models import roll as roll_model
 from models.single_track import stiffness_moments
 from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate, two_track_args
 from models.vehicle import VehicleParams
@@ -124,12 +124,12 @@ def graph_key(study, kind: str, measure: str, setup=None) -> tuple:
 
     geometry = geometry_of(study.vehicle) if any(needs_geometry(c.metric) for c in study.constraints) else None
     return (study.vehicle.n_axles, tuple(study.maneuver.speeds), study.objective, tuple(study.constraints),
-            setup or study.vehicle.tyre_setup(), kind, measure) + ((geometry,) if geometry is not None else ())
+            setup or study.vehicle.tyre_setup(), kind, measure, study.vehicle.roll_setup()) + ((geometry,) if geometry is not None else ())
 
 
 def vehicle_inputs(setup) -> tuple:
-    """The graph's vehicle inputs: VEHICLE_INPUTS, and the two-track model's design columns."""
-    return VEHICLE_INPUTS + (TWO_TRACK_COLUMNS if setup.two_track else ())
+    """The graph's vehicle inputs: VEHICLE_INPUTS, and the setup's design columns (two-track, roll)."""
+    return VEHICLE_INPUTS + nonlinear.design_fields(setup)
 
 
 def _input_name(key: str) -> str:
@@ -148,6 +148,7 @@ class Graph:
     objective: object  # the resolved Objective (axles, speed weights)
     constraints: tuple  # the study's Constraint list, in the order of the ``metrics`` output
     setup: object = None  # its TyreSetup (the two-track model's design columns are inputs too)
+    roll: object = None  # the study's RollSetup when the setup has none: its roll_stiffness is an input (the roll metrics)
 
     @classmethod
     def build(cls, study, kind: str, measure: str, setup=None) -> Graph:
@@ -174,6 +175,10 @@ class Graph:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         setup = setup or study.vehicle.tyre_setup()
         columns = vehicle_inputs(setup)
+        # other tyres than the study's (linear, no roll model) still take the roll metrics of the study's roll model
+        roll = study.vehicle.roll_setup() if setup.roll is None else None
+        if roll is not None:
+            columns += nonlinear.ROLL_FIELDS
         sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4] + columns[len(VEHICLE_INPUTS):]}
         sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:]})
         sym["value"] = ca.SX.sym("value", 1, len(speeds))
@@ -194,14 +199,16 @@ class Graph:
         names_out = list(OUTPUTS + ("axle_wear", "friction_work", "axle_friction_work") + PER_SPEED + SCALARS + ("metrics",))
         f = ca.Function(f"study_{kind}_{measure}", [sym[k] for k in names_in], [out[k] for k in names_out],
                         [_input_name(k) for k in names_in], names_out)
-        return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints), setup)
+        return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints), setup, roll)
 
     def __call__(self, p: VehicleParams, value, abrasion=1.0, distance=1.0) -> dict:
         """Outputs at vehicle ``p`` (numbers or casadi symbols); ``value`` one number or one per speed."""
         value = ca.repmat(value, 1, len(self.speeds)) if ca.SX(value).numel() == 1 else value
         args = {_input_name(k): getattr(p, k) for k in VEHICLE_INPUTS}
-        if self.setup is not None and self.setup.two_track:
-            args.update(zip(TWO_TRACK_COLUMNS, two_track_args(p, self.setup)))
+        if self.setup is not None:
+            args.update(zip(nonlinear.design_fields(self.setup), two_track_args(p, self.setup)))
+        if self.roll is not None:
+            args["roll_stiffness"] = roll_model.stiffness_of(self.roll, getattr(p, "roll_stiffness", None))
         args.update(value=value, abrasion=abrasion, distance=distance)
         return self.function.call(args)
 

@@ -61,6 +61,7 @@ RANGES = {
     "mu": (0.0, 5.0, "-"),  # open below
     "share": (0.0, 1.0, "-"),  # roll_stiffness_share
     "ackermann": (0.0, 1.0, "-"),  # the design variable: an Ackermann fraction
+    "roll_stiffness_front_share": (0.0, 1.0, "-"),  # the design variable: strictly inside (optim.variables)
     "twin_spacing": (0.0, 10.0, "m"),
     "max_steer_deg": (0.0, 89.0, "deg"),  # open below: a lock of 0 steers nothing
     "body_length": (0.0, 100.0, "m"),  # open below

@@ -29,8 +29,8 @@ from optim.metrics import needs_geometry
 from optim.metrics import vehicle_problem as metric_vehicle_problem
 from optim.schema import CompareSpec, CoreSpec, SolverSpec, VehicleSpec
 from optim.tyre_files import load_tyre
-from optim.variables import KINDS as VARIABLE_KINDS
 from optim.variables import check as variable_rules
+from optim.variables.roll_stiffness import design_problems as roll_design_problems
 
 DICT_SOURCE = "<dict>"  # how messages name a study given as a dict
 
@@ -557,10 +557,8 @@ def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path = Pat
             for where, msg in variable_rules(var.name, var.axle, vehicle, lower=var.bounds[0]):  # the kind's own rules
                 errors.append((("design", "variables", i, where), msg))
             errors += [(("design", "variables", i, "bounds"), msg) for msg in _two_track_bounds(var, vehicle)]
-            if getattr(VARIABLE_KINDS[var.name], "VEHICLE_ONLY", False):
-                errors.append((("design", "variables", i, "name"), f"'{var.name}' changes the roll model the NLP is built on: "
-                               "compare values as variants (variants: modify), each optimised on its own with optimise: true"))
             variables.append(Variable(var.name, var.axle, tuple(var.bounds), var.initial))
+        errors += [(("design", "variables", j, "bounds"), msg) for j, msg in roll_design_problems(spec.design.variables, vehicle)]
         labels = [v.label for v in variables]
         for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):
             errors.append((("design", "variables"), f"variable {lab} appears more than once"))

@@ -13,7 +13,15 @@ from __future__ import annotations
 
 from typing import Protocol
 
-from optim.metrics import equivalent_wheelbase, srt, swept_width, turning_circle, understeer_gradient, yaw_rate_gain
+from optim.metrics import (
+    equivalent_wheelbase,
+    roll_stiffness_total,
+    srt,
+    swept_width,
+    turning_circle,
+    understeer_gradient,
+    yaw_rate_gain,
+)
 
 
 class Metric(Protocol):
@@ -31,6 +39,7 @@ METRICS: dict[str, Metric] = {
     "turning_circle": turning_circle,
     "swept_width": swept_width,
     "srt": srt,
+    "roll_stiffness_total": roll_stiffness_total,
 }
 
 

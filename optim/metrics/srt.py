@@ -2,7 +2,8 @@
 wheel lifts, or the roll diverges. Needs the static roll model (``vehicle.load_transfer: roll``).
 
 In an optimisation it is the staged formula with every lift order written out
-(``models.roll.srt_expression``), a casadi expression of the designed axle loads and the mass."""
+(``models.roll.srt_expression``), a casadi expression of the designed axle loads, the mass and the
+axles' roll stiffness (``roll_stiffness`` design variables)."""
 from models.roll import srt_expression
 from models.vehicle import GRAVITY
 
@@ -12,4 +13,4 @@ NEEDS_ROLL = True  # only on a vehicle with the static roll model
 
 
 def value(p, speed=None, vehicle=None):
-    return srt_expression(p.load, p.mass, vehicle.roll_setup()) / GRAVITY
+    return srt_expression(p.load, p.mass, vehicle.roll_setup(), getattr(p, "roll_stiffness", None)) / GRAVITY

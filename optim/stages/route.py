@@ -66,7 +66,7 @@ def check(study) -> list:
     from optim.variables import TWO_TRACK_KINDS
 
     for i, v in enumerate(study.variables):
-        if v.kind in TWO_TRACK_KINDS:  # the duty cycle's graph holds the two-track columns at the study's values
+        if v.kind in TWO_TRACK_KINDS or v.kind == "roll_stiffness":  # the duty cycle's graph holds those columns at the study's values
             errors.append((("design", "variables", i), f"'{v.kind}' is not yet a design variable of the route duty cycle"))
     for key, items in (("routes", block.routes), ("load_cases", block.load_cases or [])):
         if items and abs(sum(i.share for i in items) - 1.0) > SHARE_TOL:

@@ -4,8 +4,8 @@ A kind (``DesignVariable``) declares its unit, whether it moves axles (loads
 are then re-derived), whether it belongs to one axle, whether its value must
 stay positive, the fewest axles it makes sense on and, when the variable *is*
 one axle's parameter, which column of ``models.vehicle.VehicleParams`` that is.
-A kind with ``VEHICLE_ONLY`` changes the numeric vehicle (``apply_vehicle``), not the NLP's
-columns: it is a ``variants`` modification only. ``check`` enforces these rules for a study's variables and the variants'
+A kind with ``NUMERIC_VEHICLE`` sets a field of the numeric vehicle outside the axle columns
+(``apply_vehicle``) besides its design column. ``check`` enforces these rules for a study's variables and the variants'
 modifications alike. Adding a kind means adding a module and an entry in
 ``KINDS``; the schema takes its names from here.
 """
@@ -21,6 +21,7 @@ from optim.variables import (
     ld,
     lt,
     roll_stiffness,
+    roll_stiffness_front_share,
     steer,
     tandem_shift,
     twin_spacing,
@@ -55,6 +56,7 @@ KINDS: dict[str, DesignVariable] = {
     "ackermann": ackermann,
     "twin_spacing": twin_spacing,
     "roll_stiffness": roll_stiffness,
+    "roll_stiffness_front_share": roll_stiffness_front_share,
 }
 TWO_TRACK_KINDS = tuple(k for k, m in KINDS.items() if getattr(m, "COLUMN", None))  # set a two-track column
 

@@ -42,6 +42,8 @@ def vehicle_for(name):
     if name in TWO_TRACK_KINDS:
         block = {"preset": "heavy_passenger_vehicle", "model": "two_track", "axle_overrides": TWIN}
         return FOUR_TWO_TRACK, block, "rear1" if name == "twin_spacing" else "front2"
+    if needs_roll(KINDS[name]):
+        return ROLL, "truck_8x4_laden", "front2"
     return FOUR, "heavy_passenger_vehicle", "front2"
 
 
@@ -82,13 +84,6 @@ def sensible_bounds(name, vehicle, axle=None):
 @pytest.mark.parametrize("name", sorted(KINDS))
 def test_variable_kind_axle_rule_is_enforced(tmp_path, name):
     kind = KINDS[name]
-    if getattr(kind, "VEHICLE_ONLY", False):  # a variants modification: its rules, and refused as an NLP variable
-        vehicle = ROLL if needs_roll(kind) else FOUR
-        assert (variable_rules(name, "front2", vehicle) == []) == kind.NEEDS_AXLE
-        assert (variable_rules(name, None, vehicle) == []) == (not kind.NEEDS_AXLE)
-        msgs = errors_of(study_file(tmp_path, {"name": name, "axle": "front2", "bounds": [1.0, 2.0]}, "truck_8x4_laden"))
-        assert any("design.variables[0].name" in m and "variants" in m for m in msgs), msgs
-        return
     vehicle, block, axle = vehicle_for(name)
     bounds = sensible_bounds(name, vehicle, axle)
     with_axle = errors_of(study_file(tmp_path, {"name": name, "axle": axle, "bounds": bounds}, block))
@@ -155,6 +150,11 @@ def test_variable_kind_geometric_and_axle_parameter_are_what_it_moves(name):
     if getattr(kind, "COLUMN", None):  # a two-track kind sets its own column and nothing else
         assert not changed
         assert float(ca.evalf(getattr(p, kind.COLUMN)[vehicle.index(axle)])) == pytest.approx(value)
+    if needs_roll(kind):  # the roll model's design column: its axle's entry, nothing else
+        assert not changed
+        expected = np.array(vehicle.roll_setup().roll_stiffness)
+        expected[vehicle.index(axle)] = value
+        assert np.array(ca.evalf(p.roll_stiffness)).ravel() == pytest.approx(expected, rel=1e-12)
     assert kind.UNIT
 
 

@@ -143,11 +143,10 @@ OVERRIDE = "  axle_overrides:\n    {axle}: {{{key}: {value}}}\n"
     (OVERRIDE.format(axle="rear2", key="unsprung_mass", value="9000.0"), "steer", "unsprung_mass 9000 kg must be >= 0 and below the axle's load"),
     ("  load_transfer: rigid\n", "steer", "srt needs the static roll model"),
     (OVERRIDE.format(axle="rear2", key="roll_stiffness_share", value="0.25"), "steer", "roll_stiffness_share is the rigid body's split"),
-    ("", "roll_stiffness", "compare values as variants"),
 ], ids=["zero-stiffness", "negative-stiffness", "roll-centre-above-cg", "unsprung-above-load", "srt-without-roll",
-        "share-with-roll", "roll-stiffness-in-nlp"])
+        "share-with-roll"])
 def test_bad_roll_input_is_one_line_exit_2_nothing_written(tmp_path, vehicle, variable, needle):
-    path = study(tmp_path, vehicle, variable, "1.0e5, 9.0e5" if variable == "roll_stiffness" else "0.3, 1.0")
+    path = study(tmp_path, vehicle, variable, "0.3, 1.0")
     with pytest.raises(StudyError) as exc:
         load_study(path)
     assert needle in str(exc.value)
