@@ -155,6 +155,9 @@ def roll_fields(vehicle, lateral_acceleration, limits, reasons) -> dict:
     return {"roll_angle": angle, "axle_load_transfer": transfer,
             "roll_angle_within_range": [abs(x) <= roll_model.ROLL_ANGLE_RANGE for x in angle],
             "rollover": {"srt": float(r.srt_g), "roll_angle_at_srt": float(r.roll_angle), "binding": binding,
+                         # the SRT's roll angle within the small-angle model's range (else the SRT is an estimate)
+                         "roll_angle_within_range": bool(abs(r.roll_angle) <= roll_model.ROLL_ANGLE_RANGE),
+                         "roll_angle_range": roll_model.ROLL_ANGLE_RANGE,
                          "lift_order": [vehicle.axles[i].name for i in r.lift_order],
                          "lift_lateral_acceleration": [float(a) for a in r.lift_acceleration], "reason": r.reason}}
 

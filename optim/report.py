@@ -292,9 +292,13 @@ def roll_section(res: SolveResult) -> str:
             row += [f"{math.degrees(ex['roll_angle'][j]):.2f}"] + [f"{t / 1e3:.2f}" for t in ex["axle_load_transfer"][j]]
         rows.append(row)
     roll = res.vehicle.roll_setup()
-    axles = _table(["axle", "roll stiffness [kN m/rad]", "roll centre [m]", "unsprung mass [kg]", "unsprung CG [m]", "effective track [m]"],
-                   [[n, _fmt(k / 1e3), _fmt(h), _fmt(m), _fmt(hu), _fmt(t)] for n, k, h, m, hu, t in
-                    zip(names, roll.roll_stiffness, roll.roll_centre_height, roll.unsprung_mass, roll.unsprung_cg_height, roll.track)])
+    opt_roll = res.optimum.vehicle.roll_setup() if res.optimum is not None else None
+    moved = opt_roll is not None and opt_roll.roll_stiffness != roll.roll_stiffness  # roll stiffness design variables
+    axles = _table(["axle", "roll stiffness [kN m/rad]"] + (["optimum roll stiffness [kN m/rad]"] if moved else [])
+                   + ["roll centre [m]", "unsprung mass [kg]", "unsprung CG [m]", "effective track [m]"],
+                   [[n, _fmt(k / 1e3)] + ([_fmt(ko / 1e3)] if moved else []) + [_fmt(h), _fmt(m), _fmt(hu), _fmt(t)]
+                    for n, k, ko, h, m, hu, t in zip(names, roll.roll_stiffness, (opt_roll or roll).roll_stiffness,
+                                                     roll.roll_centre_height, roll.unsprung_mass, roll.unsprung_cg_height, roll.track)])
     beyond = [f"{V * 3.6:g}" for (_, ex) in cases for V, ok in zip(res.maneuver.speeds, ex["roll_angle_within_range"]) if not ok]
     caution = (f" **Caution**: the roll angle exceeds the small-angle model's {math.degrees(ROLL_ANGLE_RANGE):.1f} deg at "
                f"{', '.join(sorted(set(beyond), key=float))} km/h." if beyond else "")
@@ -311,7 +315,8 @@ def roll_section(res: SolveResult) -> str:
             "the axles still on the ground cannot hold the body (the roll diverges)"
         binding = {"rollover": "rollover binds the friction limit (it comes before the tyres saturate)",
                    "saturation": "the tyres' saturation binds the friction limit (before rollover)"}.get(r["binding"], "no friction limit computed")
-        past = " (past the small-angle range: an estimate)" if abs(r["roll_angle_at_srt"]) > ROLL_ANGLE_RANGE else ""
+        past = (f" (past the small-angle model's {math.degrees(ROLL_ANGLE_RANGE):.1f} deg: an estimate)"
+                if abs(r["roll_angle_at_srt"]) > ROLL_ANGLE_RANGE else "")
         lines.append(f"- {label}: static rollover threshold **{r['srt']:.3f} g** at roll angle "
                      f"{math.degrees(r['roll_angle_at_srt']):.2f} deg{past}, where {why}; inner wheels lift: {lifts}. "
                      f"{binding[0].upper() + binding[1:]}.")

@@ -40,6 +40,7 @@ import numpy as np
 from models.axles import on_tyre_model
 from models.handling import critical_speed_value, understeer_gradient
 from models.maneuvers import KINDS as MANEUVER_KINDS
+from models.roll import ROLL_ANGLE_RANGE, rollover
 from models.roll import problems as roll_problems
 from models.single_track import steady_state_step
 from models.steady_state import evaluate
@@ -188,7 +189,19 @@ def evaluate_case(vehicle, kind, values, maneuver, weights) -> dict:
         "loads": [a.load for a in vehicle.axles],
         "x": [a.x for a in vehicle.axles],
         "steer_gains": [a.steer for a in vehicle.axles],
+        **rollover_of(vehicle),
     }
+
+
+def rollover_of(vehicle) -> dict:
+    """The case's static rollover threshold (``models.roll.rollover``; nothing on a rigid body):
+    ``srt`` [g], the roll angle there [rad] and whether it lies in the small-angle model's range."""
+    roll = vehicle.roll_setup()
+    if roll is None:
+        return {}
+    r = rollover([a.load for a in vehicle.axles], vehicle.mass, roll)
+    return {"rollover": {"srt": float(r.srt_g), "roll_angle_at_srt": float(r.roll_angle), "reason": r.reason,
+                         "roll_angle_within_range": bool(abs(r.roll_angle) <= ROLL_ANGLE_RANGE)}}
 
 
 # ---------------------------------------------------------------- the comparison

@@ -122,13 +122,17 @@ def markdown(section, study_name) -> str:
         parts.append(f"{_kind_param(data, kind)}. Wear sums over the speeds {', '.join(f'{v * 3.6:g}' for v in data['speeds'])} km/h "
                      f"[N m per metre, Eq. 11 with S = 1 m]; changes against `{ref}`.")
         rows = []
+        srt = any("rollover" in entry["kinds"][kind] for entry in data["cases"].values())
         for name, entry in data["cases"].items():
             r = entry["kinds"][kind]
             design = ", ".join(f"{k} = {v:.4f}" for k, v in r.get("design", {}).items()) or "-"
             rows.append([md_code(name), md_cell(entry["description"]), design, f"{r['lateral_acceleration_change_percent']:+.1f} %"]
                         + [f"{w:.4g} ({c:+.1f} %)" for w, c in zip(r["axle_wear"], r["axle_wear_change_percent"])]
-                        + [f"{r['total_change_percent']:+.1f} %"])
-        parts.append(_table(["case", "modifications", "optimised design", "a_y change"] + [f"{n} wear (change)" for n in names] + ["total change"], rows))
+                        + [f"{r['total_change_percent']:+.1f} %"] + ([_srt_cell(r.get("rollover"))] if srt else []))
+        parts.append(_table(["case", "modifications", "optimised design", "a_y change"] + [f"{n} wear (change)" for n in names]
+                            + ["total change"] + (["SRT [g] (roll angle)"] if srt else []), rows))
+        if srt:
+            parts.append(_srt_note(data["cases"], kind))
         parts.append(f"![{kind}: wear per axle, normalised as the paper does](variants_{kind}.png)")
         parts.append(f"![{kind}: wear per axle, absolute](variants_{kind}_absolute.png)")
     if len(data["cases"]) > 1:
@@ -164,6 +168,23 @@ def markdown(section, study_name) -> str:
         parts.append(_table([md_cell(sens["label"])] + [f"`{k}`" for k in kinds] + [f"{what} `{k}`" for k in kinds] + design_cols + verdict_cols, rows))
         parts.append("![sensitivity of the verdict](variants_sensitivity.png)")
     return "\n\n".join(parts)
+
+
+def _srt_cell(r) -> str:
+    if r is None:
+        return "-"
+    return f"{r['srt']:.3f} ({math.degrees(r['roll_angle_at_srt']):.1f} deg{'' if r['roll_angle_within_range'] else ', past range'})"
+
+
+def _srt_note(cases, kind) -> str:
+    """What the SRT column is, and which cases reach it past the small-angle model's range."""
+    from models.roll import ROLL_ANGLE_RANGE
+
+    past = [f"`{n}`" for n, e in cases.items() if not e["kinds"][kind].get("rollover", {}).get("roll_angle_within_range", True)]
+    return ("SRT: each case's static rollover threshold (docs/roll.md), on its own roll stiffness and loads (the optimised "
+            "design's where optimised), with the roll angle at it." + (
+                f" **Past the small-angle range** ({math.degrees(ROLL_ANGLE_RANGE):.1f} deg, the linearised roll moment) "
+                f"at {', '.join(past)}: there the SRT is an estimate." if past else ""))
 
 
 @figure

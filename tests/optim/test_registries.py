@@ -150,11 +150,15 @@ def test_variable_kind_geometric_and_axle_parameter_are_what_it_moves(name):
     if getattr(kind, "COLUMN", None):  # a two-track kind sets its own column and nothing else
         assert not changed
         assert float(ca.evalf(getattr(p, kind.COLUMN)[vehicle.index(axle)])) == pytest.approx(value)
-    if needs_roll(kind):  # the roll model's design column: its axle's entry, nothing else
+    if needs_roll(kind):  # the roll model's design column, as the numeric vehicle takes it
         assert not changed
-        expected = np.array(vehicle.roll_setup().roll_stiffness)
-        expected[vehicle.index(axle)] = value
-        assert np.array(ca.evalf(p.roll_stiffness)).ravel() == pytest.approx(expected, rel=1e-12)
+        column, before = np.array(ca.evalf(p.roll_stiffness)).ravel(), np.array(vehicle.roll_setup().roll_stiffness)
+        numeric = vehicle_at(vehicle, [Variable(name, axle, (-math.inf, math.inf))], [value]).roll_setup().roll_stiffness
+        assert column == pytest.approx(np.array(numeric), rel=1e-12)
+        if kind.NEEDS_AXLE:  # its axle's entry, nothing else
+            assert column[vehicle.index(axle)] == pytest.approx(value) and np.sum(column != before) == 1
+        else:  # a share of the total: the total held
+            assert column.sum() == pytest.approx(before.sum(), rel=1e-12) and not np.allclose(column, before)
     assert kind.UNIT
 
 

@@ -139,3 +139,16 @@ def test_bad_roll_design_input_is_one_line_naming_file_line_and_key(tmp_path, va
         load_study(path)
     text = str(exc.value)
     assert len(text.strip().splitlines()) == 1 and str(path) in text and key in text and needle in text, text
+
+
+def test_each_variant_has_its_own_srt_against_an_independent_solve():
+    from optim.stages.variants import modified_vehicle, rollover_of
+    from tests.models.test_roll_range import srt_by_bisection
+
+    base = truck_8x4_laden()
+    for K in ((6.0e5, 6.0e5, 5.0e5, 5.0e5), (1.5e5, 1.5e5, 9.5e5, 9.5e5)):  # the shipped variants' splits
+        v = modified_vehicle(base, [{"name": "roll_stiffness", "axle": n, "value": k} for n, k in zip(base.axle_names, K)])
+        r = rollover_of(v)["rollover"]
+        assert r["srt"] == pytest.approx(srt_by_bisection(v, exact=False), rel=1e-9)
+        assert r["roll_angle_within_range"] == (abs(r["roll_angle_at_srt"]) <= 0.15)
+    assert rollover_of(replace(base, load_transfer="rigid")) == {}  # a rigid body: no roll model, no SRT
