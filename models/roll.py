@@ -51,7 +51,9 @@ import numpy as np
 
 from models.constants import GRAVITY
 
-ROLL_ANGLE_RANGE = 0.15  # rad (8.6 deg): the linearised weight shift h' phi holds within 1.2 % (cos phi)
+# rad (8.6 deg): the roll moment m_s h' (a_y cos phi + g sin phi) is taken as m_s h' (a_y + g phi), within 1.2 %
+# there (cos phi); at the presets' 10 deg SRT the exact trigonometry gives a 1 % higher SRT (tests/models/test_roll_range.py)
+ROLL_ANGLE_RANGE = 0.15
 
 
 @dataclass(frozen=True)
