@@ -474,6 +474,14 @@ KIND_TEXT = {"step_steer": "the paper's comparison: the same steering input",
              "fixed_path": "the fair comparison: the same circle at each speed"}
 
 
+def _srt_text(r) -> str:
+    """A variant's static rollover threshold for its hover text (nothing on a rigid body)."""
+    if not r:
+        return ""
+    return (f"<br>SRT {r['srt']:.3f} g at roll angle {math.degrees(r['roll_angle_at_srt']):.1f} deg"
+            + ("" if r["roll_angle_within_range"] else " (past the small-angle range: an estimate)"))
+
+
 def variants_change(res, folder=None):
     """Each variant's per-axle wear change against the reference, under each comparison (one panel each)."""
     from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
@@ -494,6 +502,7 @@ def variants_change(res, folder=None):
                 text.append(f"{name} ({c.get('description', '')})<br>{axle}: {r['axle_wear'][i]:.5g} N m "
                             f"(original {r['reference_axle_wear'][i]:.5g})<br>total change {r['total_change_percent']:+.2f} %"
                             f"<br>lateral acceleration change {r['lateral_acceleration_change_percent']:+.2f} %"
+                            + _srt_text(r.get("rollover"))
                             + ("<br>optimised: " + design_text(design) if design else ""))
             fig.add_trace(go.Bar(x=x, y=y, name=axle, legendgroup=axle, showlegend=col == 1,
                                  marker_color=COLOURS[i % len(COLOURS)], text=text, textposition="none",
