@@ -134,8 +134,8 @@ def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None, deman
     """
     stations = wheel_stations(setup)
     n_axles = len(setup.n_tyres)
-    outer, inner = _side_loads(p, setup, a_y)
     demand = a_y if demand is None else demand  # what the balance asks of the tyres (a_y, or a_y with a crossfall's share)
+    outer, inner = _side_loads(p, setup, demand)  # the in-plane side force at the CG transfers the load, gravity's share too
     cb, sb = ca.cos(beta), ca.sin(beta)
     rows = []
     for i, _side, tyre, sign, offset, count in stations:
@@ -249,7 +249,8 @@ def balance(p, setup, beta, delta, kappa, a_y, drive=None, stiffness=None, deman
     the two-track model ``wheels`` (``two_track_state``). ``stiffness``: linear tyres of these per-axle
     stiffnesses instead of the setup's tyres (the linear reference of the existence margin). ``demand``:
     the lateral acceleration the tyres must hold, normal to the path (default a_y; on a crossfall
-    a_y cos(phi) + g sin(phi)); the load transfer stays that of a_y."""
+    a_y cos(phi) + g sin(phi)), which also sets the lateral load transfer (the side force in the road plane
+    acts at the CG height, whatever part of it is gravity's)."""
     from models import axles as ax
 
     n = p.x.shape[0]
@@ -259,8 +260,9 @@ def balance(p, setup, beta, delta, kappa, a_y, drive=None, stiffness=None, deman
         w = two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces, demand)
         return {"r": w["r"], "alpha": w["alpha_axle"], "F": w["F_axle"], "X": w["X_axle"], "scrub": w["scrub_axle"],
                 "lateral_work": w["lateral_work_axle"], "wheels": w}
-    forces = (lambda a: ax.axle_forces(p, setup, a, a_y)) if stiffness is None else (lambda a: -stiffness * a)
-    r, alpha, F, X = exact_balance(p, beta, delta, kappa, a_y if demand is None else demand, drive, forces)
+    demand = a_y if demand is None else demand
+    forces = (lambda a: ax.axle_forces(p, setup, a, demand)) if stiffness is None else (lambda a: -stiffness * a)
+    r, alpha, F, X = exact_balance(p, beta, delta, kappa, demand, drive, forces)
     return {"r": r, "alpha": alpha, "F": F, "X": X, "scrub": 0 * X, "lateral_work": -F * alpha}
 
 

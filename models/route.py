@@ -21,7 +21,12 @@ component of gravity in the road plane: the tyres carry
 turn at its balance speed V^2 kappa = -g c, and is M g sin phi on a straight
 (shared by the axles as the yaw moment balance says; gravity acts at the CG).
 Grade (signed fraction, positive uphill, theta = atan grade) adds M g sin theta
-to the longitudinal force. The axle loads stay the static ones.
+to the longitudinal force. The lateral load transfer (rigid body or roll model, ``models.axles``)
+follows the side force in the road plane, M (V^2 kappa cos phi + g sin phi) at the CG height, so on
+a straight the downhill wheels carry more. The axle loads (each axle's sides summed) stay the
+static ones: the normal load M (g cos phi - V^2 kappa sin phi) differs from M g by 1 - cos phi on a
+straight (0.03 % at c = 0.025, 1.1 % at the largest accepted c = 0.15) and by about (a_y/g) sin phi
+in a bend (2.4 % at 4 m/s^2 on a 6 % bank), which is not modelled.
 
 Per station and axle, per metre driven (S = 1 m):
 
@@ -100,7 +105,8 @@ def _curvature_residual(p, setup, z, kappa, speed, drive=None, crossfall=0.0):
     As ``models.nonlinear`` writes it for a fixed path, in curvature form (yaw
     rate V kappa): finite at V = 0 and zero slip at kappa = 0 on a flat road. The exact kinematics
     (``models.kinematics``) shares the traction that holds the turn by ``drive`` (per axle). A
-    crossfall c adds its weight's share to what the tyres hold: M (a_y cos(phi) + g sin(phi)).
+    crossfall c adds its weight's share to what the tyres hold: M (a_y cos(phi) + g sin(phi)), and the
+    lateral load transfer follows that side force (at the CG height, gravity's share included).
     """
     a_y = speed**2 * kappa
     cos, sin = crossfall_terms(crossfall)
@@ -109,7 +115,7 @@ def _curvature_residual(p, setup, z, kappa, speed, drive=None, crossfall=0.0):
         b = kinematics.balance(p, setup, z[0], z[1], kappa, a_y, drive, demand=demand)
         return b["r"], b["alpha"], a_y, b["F"], b["X"], b["scrub"], b["lateral_work"]
     alpha = z[0] + p.x * kappa - p.steer * z[1]
-    force = ax.axle_forces(p, setup, alpha, a_y)
+    force = ax.axle_forces(p, setup, alpha, demand)  # the load transfer of the side force in the road plane
     weight = p.mass * GRAVITY
     r = ca.vertcat((ca.sum1(force) - p.mass * demand) / weight, ca.sum1(p.x * force) / weight)
     return r, alpha, a_y, force, 0 * p.x, 0 * p.x, -force * alpha

@@ -295,9 +295,9 @@ class RouteBoundResult:
     measure: str
     aggregate: str
     status: str
-    fun: float  # the bound [J/m with S = 1 m: Eq. 11 wear per metre of the duty cycle]
+    fun: float  # the bound per metre of the duty cycle in the measure's unit (Eq. 11: J/m with S = 1 m)
     steerable: list
-    axle_wear: dict = field(default_factory=dict)  # load case -> per-axle wear per metre at the bound's steering
+    axle_wear: dict = field(default_factory=dict)  # load case -> per-axle measure's sums per metre at the bound's steering
     equilibrium_residual: float = float("nan")  # max over stations of |force and moment balance| / (M g)
     stations: int = 0
     solver: str = SOLVER
@@ -307,8 +307,9 @@ class RouteBoundResult:
         return asdict(self)
 
 
-def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None, scale=1.0) -> RouteBoundResult:
-    """Least Eq. 11 wear per metre of the duty cycle if the ``steerable`` axles steered freely at every station.
+def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None, scale=1.0, objective=None,
+                offsets=None) -> RouteBoundResult:
+    """Least wear per metre of the duty cycle under ``measure`` if the ``steerable`` axles steered freely at every station.
 
     ``cases``: [(name, share, numeric VehicleParams)], each load case's vehicle at the design bounded;
     ``routes``: objects with ``curvature``, ``speed``, ``ds``, ``share``, ``distance`` (``optim.routes.Route``).
@@ -322,8 +323,20 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
     is one feasible point of each station's program, so the optimum bounds from below every fixed
     steering relation of these vehicles on these routes. ``scale``: a wear of the size of the answer (the
     fixed linkage's), so the solver sees an objective near 1.
+
+    Under a physical measure (``optim.objectives``, ``BASIS = "friction_work"``) c_i = C_i times the
+    measure's per-axle factor (1, 1/tyres, 1/(tyres x tread mass of one tyre) from ``objective``), and
+    ``offsets`` (load case -> per-axle friction work per metre that the steering does not change: the
+    longitudinal work of traction, braking, rolling resistance and grade [J/m]) is added to each axle's
+    sum under the same factor. A constant per axle keeps each sum convex and the largest of them
+    convex, so the program stays a QP (sums) or an SOCP (maxima). ``tread_life``'s value, the
+    largest friction work per kg of tread, is bounded so; the life it sets, 1/(k x value), is not
+    convex in the steering, but it is longest where the value is least, so 1/(k x bound) bounds the
+    life from above.
     """
     import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
+
+    from optim.objectives import MEASURES, axle_scale
 
     n = cases[0][2].x.shape[0]
     m = 1 + len(steerable)
@@ -335,7 +348,10 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
     per_case, checks, parts = [], [], []
     for name, share, p in cases:
         x, C, load = (np.array(ca.evalf(getattr(p, k))).ravel() for k in ("x", "cornering_stiffness", "load"))
-        M, c = float(ca.evalf(p.mass)), wear_coefficients(p)
+        M = float(ca.evalf(p.mass))
+        physical = MEASURES[measure].BASIS != "index"
+        factor = axle_scale(measure, objective) if physical else None
+        c = C * factor if physical else wear_coefficients(p)
         S = 0
         for r in routes:
             kappa, w = r.curvature, r.share / total_share * r.ds / r.distance
@@ -348,11 +364,15 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
             parts.append((alpha, demand, C, M))
             weight_n = M * 9.81  # the balances relative to the weight: rows near 1
             checks += [(alpha @ C + M * demand) / weight_n == 0, (alpha @ (x * C)) / (weight_n * max(abs(x))) == 0]
+        if physical and offsets is not None:
+            S = S + np.asarray(offsets[name], float) * factor
         per_case.append((name, share, S))
     chosen = list(chosen)
 
+    summed = MEASURES[measure].REDUCE == "sum"
+
     def measured(S):
-        return cp.sum(S[chosen]) if measure == "total" else cp.max(S[chosen])
+        return cp.sum(S[chosen]) if summed else cp.max(S[chosen])
 
     if aggregate == "expected":
         objective = measured(sum(share * S for _, share, S in per_case))
@@ -366,10 +386,10 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
         return RouteBoundResult(measure, aggregate, str(prob.status), float("nan"), names, stations=stations)
     # evaluated exactly at the solution (not the solver's objective)
     wear = {name: np.asarray(S.value, float) for name, _, S in per_case}
-    values = [float(np.sum(v[chosen]) if measure == "total" else np.max(v[chosen])) for v in wear.values()]
+    values = [float(np.sum(v[chosen]) if summed else np.max(v[chosen])) for v in wear.values()]
     if aggregate == "expected":
         mixed = sum(share * wear[name] for name, share, _ in per_case)
-        fun = float(np.sum(mixed[chosen]) if measure == "total" else np.max(mixed[chosen]))
+        fun = float(np.sum(mixed[chosen]) if summed else np.max(mixed[chosen]))
     else:
         fun = max(values)
     resid = max(float(np.max(np.abs(np.asarray(a.value) @ C + M * q))) / (M * 9.81) for a, q, C, M in parts)

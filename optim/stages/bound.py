@@ -87,15 +87,17 @@ def _route_run(study, core) -> StageResult:
     block = study.block("route")
     data = _bound(study, routes_of(block, study.folder), [LoadCase("study vehicle", 1.0, study.vehicle)], block,
                   study.objective.measure, x, objective, "optimum" if has_opt else "baseline")
-    if data is None:
-        return StageResult(KEY, data={"measure": study.objective.measure, "status": "not available"},
-                           markdown="## Convex lower bound\n\nOn routes the convex bound is that of the paper's Eq. 11 "
-                           f"index only; under `{study.objective.measure}` it is not computed.")
+    from optim.objectives import MEASURES
+
+    what = "Eq. 11 wear" if MEASURES[data["measure"]].BASIS == "index" else "friction work (lateral and longitudinal)"
+    gap = f"{data['gap_percent']:.3g} % above it" if data["gap_percent"] is not None else "not above it (no cornering wear)"
     text = ("## Convex lower bound\n\n"
             f"If {', '.join(data['steerable'])} steered freely at each of the route's {data['stations']} stations, the "
-            f"`{data['measure']}` Eq. 11 wear per metre would be at least {data['fun']:.6g} (cvxpy {data['solver']}, "
-            f"{data['status']}); the {data['design']}'s fixed linkage ({data['objective']:.6g}) is {data['gap_percent']:.3g} % "
-            "above it. See docs/routes.md.")
+            f"`{data['measure']}` {what} per metre would be at least {data['fun']:.6g} (cvxpy {data['solver']}, "
+            f"{data['status']}); the {data['design']}'s fixed linkage ({data['objective']:.6g}) is {gap}. "
+            "See docs/routes.md and docs/wear-measures.md.")
+    if data["basis"]["applies"] is False:
+        text += f"\n\nThe bound is the linear small-angle model's and does not bound this objective: {data['basis']['reason']}."
     return StageResult(KEY, data=data, markdown=text)
 
 

@@ -24,6 +24,7 @@ from models.route_wear import rubber_loss_per_km, tread_life_km, tread_mass
 from models.vehicle import GRAVITY
 from optim import tread
 from optim.abrasion import C1_NOTE, is_heavy
+from optim.objectives import MEASURES
 from optim.results import Section, StageResult
 from optim.routes import RouteError, build, duty, loadcases
 from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
@@ -306,12 +307,12 @@ SCAN_POINTS = 201
 
 
 def _bound(study, routes, cases, block, measure, x, objective, design):
-    """The convex bound (``optim.bound.route_bound``) for the load cases' vehicles at design x, beside its objective;
-    None under a physical measure (its longitudinal work is no part of the bound's program)."""
-    from optim.objectives import MEASURES
+    """The convex bound (``optim.bound.route_bound``) for the load cases' vehicles at design x, beside its objective.
 
-    if MEASURES[measure].BASIS != "index":
-        return None
+    Under a physical measure each axle's longitudinal friction work at x (traction, braking, rolling
+    resistance, grade: on the linear small-angle model the steering does not change it) is a constant
+    of the program. ``basis``: the bound's model, and whether it bounds the study's objective (not where the
+    stations are Newton-solved: saturating tyres, the exact kinematics or the two-track model)."""
     from models.vehicle import VehicleParams
     from optim.bound import route_bound, steerable_axles
     from optim.design import design_function
@@ -323,10 +324,42 @@ def _bound(study, routes, cases, block, measure, x, objective, design):
         vehicles.append((lc.name, lc.share, VehicleParams(x=xs, cornering_stiffness=C, steer=s, load=load, mass=base.mass,
                                                           yaw_inertia=base.yaw_inertia, reference_load=base.reference_load)))
     steerable = steerable_axles(study.vehicle, study.variables)
+    offsets = None
+    if MEASURES[measure].BASIS != "index":
+        offsets = {lc.name: _longitudinal_per_m(study, routes, lc, block, x) for lc in cases}
     res = route_bound(vehicles, routes, steerable, measure, block.objective.aggregate, study.objective.axles,
-                      [study.vehicle.axle_names[i] for i in steerable], scale=objective)
+                      [study.vehicle.axle_names[i] for i in steerable], scale=objective, objective=study.objective,
+                      offsets=offsets)
     gap = 100 * (objective / res.fun - 1) if res.fun > 0 else None  # no cornering wear on the routes: no gap to state
-    return {**res.to_dict(), "design": design, "objective": objective, "gap_percent": gap}
+    return {**res.to_dict(), "design": design, "objective": objective, "gap_percent": gap,
+            "basis": _bound_basis(study.vehicle, measure)}
+
+
+def _longitudinal_per_m(study, routes, lc, block, x) -> list:
+    """Each axle's longitudinal friction work per metre of load case ``lc``'s routes at design x [J/m]."""
+    import casadi as ca
+
+    data = duty.axle_data(block.longitudinal, lc.vehicle)
+    total_share = sum(r.share for r in routes)
+    d = ca.DM(np.asarray(x, float).reshape(-1, 1)) if len(x) else ca.DM(0, 1)
+    work = sum(r.share / total_share / r.distance
+               * np.array(duty.route_totals(lc.vehicle, study.variables, r, data, d)["longitudinal_work"], float).ravel()
+               for r in routes)
+    return np.asarray(work, float).tolist()
+
+
+def _bound_basis(vehicle, measure) -> dict:
+    """What the route bound is built on and whether it bounds the study's objective (with the reason where not)."""
+    setup = vehicle.tyre_setup()
+    out = {"tyre_model": "linear", "kinematics": "small_angle", "measure": measure,
+           "measure_basis": MEASURES[measure].BASIS, "applies": bool(setup.closed_form)}
+    if not setup.all_linear:
+        out["reason"] = ("the study's tyres saturate: its slip angles are not affine in the steering, so its friction "
+                         "work is not convex in it and the linear bound does not bound it")
+    elif setup.exact:
+        out["reason"] = ("the study runs on the exact kinematics" + (" (two-track model)" if setup.two_track else "")
+                         + ": the bound is the small-angle model's and does not bound its objective")
+    return out
 
 
 def _core_is_route(study) -> bool:
@@ -731,15 +764,18 @@ def markdown(entries, summary, study) -> str:
                     f"first tyres longest (tread_life_optimum) gets {km['tread_life_optimum']:,.0f} km.")
         if summary.get("bound") and np.isfinite(summary["bound"]["fun"]):
             b = summary["bound"]
+            unit = MEASURES[b["measure"]].UNIT.replace("N m", "J/m")  # the index per metre driven (S = 1 m)
+            what = "Eq. 11 wear" if MEASURES[b["measure"]].BASIS == "index" else "objective (lateral and longitudinal friction work)"
+            reason = (b.get("basis") or {}).get("reason") or "the routes are solved on the exact kinematics"
             parts.append(f"Convex bound (`optim.bound.route_bound`, cvxpy {b['solver']}, {b['status']}): if "
                          f"{', '.join(b['steerable'])} steered freely at each of the {b['stations']} stations of every route and "
-                         f"load case, the duty cycle's {b['aggregate']} {b['measure']} Eq. 11 wear would be at least "
-                         f"{b['fun']:.5g} J/m; the fixed linkage of the {b['design']} ({b['objective']:.5g} J/m) is "
+                         f"load case, the duty cycle's {b['aggregate']} {b['measure']} {what} would be at least "
+                         f"{b['fun']:.5g} {unit}; the fixed linkage of the {b['design']} ({b['objective']:.5g} {unit}) is "
                          + (f"{b['gap_percent']:.3g} % above it" if b["gap_percent"] is not None else "not above it (no cornering wear)")
                          + f" (equilibrium residual {b['equilibrium_residual']:.1e} of M g). "
                          "What active steering could still save on these routes, for these vehicles."
-                         + (" The bound is the small-angle model's and the routes are solved on the exact kinematics: "
-                            "it does not bound this objective (docs/kinematics.md)." if b.get("applies") is False else ""))
+                         + (f" The bound is the linear small-angle model's and does not bound this objective: {reason} "
+                            "(docs/wear-measures.md)." if b.get("applies") is False else ""))
         if "scan" in summary:
             sc = summary["scan"]
             verdict = "at or below" if sc.get("ipopt_at_or_below_grid") else "ABOVE"
