@@ -120,13 +120,42 @@ def _axles(runs):
     return names
 
 
-def wear_change(run) -> dict:
-    """Axle name -> change of its speed-weighted wear from the baseline to the optimum [%]."""
+def axle_measure(run, which: str) -> tuple[list | None, str]:
+    """Each axle's speed-weighted sum under the run's measure at ``which`` (``baseline`` or ``optimum``), and
+    its unit: the paper's Eq. 11 index [N m] (``total``, ``max_axle``), or friction work [J/m] per axle, per
+    tyre or per kg of one tyre's usable tread (the physical measures, ``optim.objectives.axle_scale``).
+    None where the run does not hold it (no optimum; a physical measure without its friction work or tread)."""
+    from types import SimpleNamespace
+
+    from optim.objectives import MEASURES, axle_scale
+
     r = run.results
-    if "optimum" not in r:
+    evaluation = r.get(which)
+    measure = r["objective_spec"]["measure"]
+    m = MEASURES.get(measure)
+    if evaluation is None or m is None:
+        return None, ""
+    if m.BASIS == "index":
+        return list(evaluation["axle_wear"]), "N m"
+    spec = r["objective_spec"]
+    tyres = spec.get("tyres") or [a.get("tyres", 1) for a in r["vehicle"]["axles"]]
+    tread = spec.get("tread_mass")
+    work = evaluation.get("axle_friction_work")
+    if work is None or (m.PER == "tread" and not tread):
+        return None, m.UNIT
+    scale = axle_scale(measure, SimpleNamespace(tyres=tyres, tread_mass=tread or [1.0] * len(tyres)))
+    return [float(w * f) for w, f in zip(work, scale)], m.UNIT
+
+
+def wear_change(run) -> dict:
+    """Axle name -> change of its speed-weighted sum under the run's measure from the baseline to the optimum [%]."""
+    r = run.results
+    base, _ = axle_measure(run, "baseline")
+    opt, _ = axle_measure(run, "optimum")
+    if base is None or opt is None:
         return {}
     names = [a["name"] for a in r["vehicle"]["axles"]]
-    return {n: 100 * (o - b) / b for n, o, b in zip(names, r["optimum"]["axle_wear"], r["baseline"]["axle_wear"]) if b}
+    return {n: 100 * (o - b) / b for n, o, b in zip(names, opt, base) if b}
 
 
 def wear_table(runs, labels) -> str:
@@ -140,11 +169,16 @@ def wear_table(runs, labels) -> str:
                 row.append("-")
                 continue
             i = names.index(name)
-            b = r["baseline"]["axle_wear"][i]
-            row.append(f"{_f(b)} &rarr; {_f(r['optimum']['axle_wear'][i])} ({_pct(r['optimum']['axle_wear'][i], b)})"
-                       if "optimum" in r else _f(b))
+            base, unit = axle_measure(run, "baseline")
+            opt, _ = axle_measure(run, "optimum")
+            if base is None:
+                row.append("-")
+                continue
+            b = base[i]
+            row.append(f"{_f(b)} &rarr; {_f(opt[i])} ({_pct(opt[i], b)}) {_e(unit)}" if opt is not None else f"{_f(b)} {_e(unit)}")
         rows.append(row)
-    return _wide(page.table(["axle: speed-weighted wear [N m]"] + [_e(lab) for lab in labels], rows))
+    return _wide(page.table(["axle: speed-weighted sum under the run's measure (the paper's Eq. 11 index, or friction work "
+                             "per axle, per tyre or per kg of tread)"] + [_e(lab) for lab in labels], rows))
 
 
 def handling_table(runs, labels) -> str:
@@ -169,8 +203,8 @@ def wear_figure(runs, labels):
                                  hovertemplate=f"{lab}<br>%{{x}}: %{{y:+.2f}} %<extra></extra>"))
     if not fig.data:
         return None
-    return layout(fig, "Change of each axle's speed-weighted wear, optimum against baseline", "axle",
-                   "wear change [%]", barmode="group")
+    return layout(fig, "Change of each axle's speed-weighted sum under its run's measure, optimum against baseline", "axle",
+                   "change [%]", barmode="group")
 
 
 def flatten(obj, prefix="") -> dict:

@@ -176,6 +176,8 @@ def baseline_of(study) -> SolveResult:
             "measure": study.objective.measure,
             "axles": [study.vehicle.axle_names[i] for i in study.objective.axles],
             "speed_weights": list(study.objective.speed_weights),
+            "tyres": list(study.objective.tyres),  # per axle: the per-tyre and per-tread measures' divisors
+            "tread_mass": list(study.objective.tread_mass),  # per axle: usable tread of one tyre [kg]
         },
         baseline=Evaluation.from_dict(evaluate_design(problem, problem.baseline)),
     )

@@ -29,8 +29,11 @@ objective and existence tests as the optimiser), so derivatives are exact. Rules
   the axle parameters: no parameter shadows another.
 
 Outputs (``output_names``): ``objective`` (the study's measure over the
-chosen axles' speed-weighted wear sums, ``optim.problem.axle_wear_sums``) and
-``wear[axle]``, every axle's speed-weighted wear sum [N m].
+chosen axles' speed-weighted sums, ``optim.problem.axle_wear_sums``) and every
+axle's speed-weighted sum under the same measure: ``wear[axle]`` (the paper's
+Eq. 11 index [N m]) under ``total`` and ``max_axle``; ``friction_work[axle]``
+[J/m], ``friction_work_per_tyre[axle]`` [J/m] or ``friction_work_per_tread_kg[axle]``
+[J/(m kg)] under the physical measures (``optim.objectives.axle_output``).
 
 Three analyses, each a plain function of a ``Model`` (or, for Sobol, of any
 vectorised function):
@@ -52,6 +55,7 @@ import numpy as np
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.vehicle import VehicleParams, redistribute_loads
 from optim.design import baseline_values, design_params
+from optim.objectives import axle_output, every_axle_value
 from optim.problem import problem_of
 from optim.progress import bar as progress_bar
 from optim.variables import KINDS
@@ -212,8 +216,11 @@ def build_model(study, params) -> Model:
     nominal = graph(_evalf(nominal_p), ca.evalf(nominal_man["value"]))  # one value, or a route's one per station
     margin0, authority0 = np.array(nominal["stability_margin"]), float(nominal["authority"])
     existence = ca.fmin(ca.mmin(out["stability_margin"] / ca.DM(np.abs(margin0))), out["authority"] / authority0)
-    names = ["objective"] + [f"wear[{n}]" for n in study.vehicle.axle_names]
-    return Model(list(params), names, q, ca.vertcat(out["objective"], out["axle_wear"]), existence)
+    # each axle's sum under the study's measure: the Eq. 11 index, or friction work (per tyre, per kg of tread)
+    measure = study.objective.measure
+    per_axle = every_axle_value(measure, out["axle_wear"], out["axle_friction_work"], study.objective)
+    names = ["objective"] + [f"{axle_output(measure)}[{n}]" for n in study.vehicle.axle_names]
+    return Model(list(params), names, q, ca.vertcat(out["objective"], per_axle), existence)
 
 
 def _evalf(p):

@@ -27,7 +27,7 @@ def _heat(ax, M, rows, cols, label, cmap="RdBu_r", symmetric=True, fmt="{:+.2f}"
 
 
 def _axle_cols(outputs):
-    return [o.removeprefix("wear[").removesuffix("]") for o in outputs]
+    return [o.split("[", 1)[-1].removesuffix("]") for o in outputs]  # wear[axle], friction_work[axle], ...
 
 
 @figure

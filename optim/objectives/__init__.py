@@ -77,6 +77,27 @@ def axle_values(measure: str, wear, friction_work, objective):
     return sums[list(objective.axles)]
 
 
+AXLE_OUTPUTS = {"axle": "friction_work", "tyre": "friction_work_per_tyre", "tread": "friction_work_per_tread_kg"}
+
+
+def axle_output(measure: str) -> str:
+    """Name of the per-axle quantity ``measure`` reduces: ``wear`` (the Eq. 11 index), ``friction_work``,
+    ``friction_work_per_tyre`` or ``friction_work_per_tread_kg`` (the sensitivity's outputs, the compare page)."""
+    m = MEASURES[measure]
+    return "wear" if m.BASIS == "index" else AXLE_OUTPUTS[m.PER]
+
+
+def every_axle_value(measure: str, axle_wear, axle_friction_work, objective):
+    """Every axle's speed-weighted sum under ``measure`` (casadi or numbers): its Eq. 11 index, or its friction
+    work times the measure's per-axle factor (``axle_scale``)."""
+    if MEASURES[measure].BASIS == "index":
+        return axle_wear
+    scale = axle_scale(measure, objective)
+    if isinstance(axle_friction_work, (ca.SX, ca.MX, ca.DM)):
+        return axle_friction_work * ca.DM(scale)
+    return np.asarray(axle_friction_work, float) * scale
+
+
 def reduce(measure: str, values) -> float:
     """The measure of numeric per-axle values (the chosen axles' sums)."""
     values = np.asarray(values, float)

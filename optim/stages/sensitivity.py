@@ -21,6 +21,7 @@ from dataclasses import dataclass
 from optim import sensitivity as sens
 from optim import sensitivity_plots as plots
 from optim.errors import StudyError
+from optim.objectives import axle_output, label
 from optim.results import Section, StageResult
 from optim.schema import SensitivitySpec
 
@@ -126,14 +127,16 @@ class SensitivitySection(Section):
 
 def max_axle_note(study, model) -> MaxAxleNote | None:
     """For ``max_axle``: the axle that sets the objective and how far below it the next one is."""
-    if study.objective.measure != "max_axle" or len(study.objective.axles) < 2:
+    from optim.objectives import MEASURES
+
+    if MEASURES[study.objective.measure].REDUCE != "max" or len(study.objective.axles) < 2:
         return None
     wear = model(model.nominal[None, :])[0][1:]
     chosen = sorted(study.objective.axles, key=lambda i: -wear[i])
     names = study.vehicle.axle_names
     top, second = chosen[0], chosen[1]
     gap = 100 * (wear[top] - wear[second]) / wear[top]
-    note = (f"The objective is the largest chosen axle's wear: here `{names[top]}`'s, with `{names[second]}` "
+    note = (f"The objective is the largest chosen axle's value: here `{names[top]}`'s, with `{names[second]}` "
             f"{gap:.1f} % below it. Local elasticities of the objective are `{names[top]}`'s; a move that makes "
             f"another axle the worst one changes the objective at that axle's rate instead (one-at-a-time moves "
             "in both directions can then both raise it).")
@@ -151,7 +154,8 @@ def run(study, core, ctx) -> StageResult:
     figures, parts = {}, [
         "## Sensitivity",
         f"At the study's vehicle (baseline design), for the objective `{study.objective.measure}` and each axle's "
-        "speed-weighted wear sum. Loads follow equilibrium (a `load` parameter is the axle's requested load, "
+        f"speed-weighted sum under it (`{axle_output(study.objective.measure)}[axle]`: "
+        f"{label(study.objective.measure)}). Loads follow equilibrium (a `load` parameter is the axle's requested load, "
         "redistributed so that sum F_N = M g and sum x F_N = 0); F_N0 stays the study's. "
         f"{len(params)} parameters: " + ", ".join(f"`{p.label}` = {p.nominal:.6g} {p.unit}" for p in params) + ".",
     ]

@@ -174,6 +174,60 @@ def test_saturating_tyres_measure_is_minus_force_times_slip(measure):
     assert res.success and res.fun <= best * (1 + 1e-9)
 
 
+def per_axle_by_hand(vehicle, measure, weights):
+    """Each axle's speed-weighted C alpha^2, per axle, per tyre or per kg of one tyre's tread."""
+    C = np.array([a.cornering_stiffness for a in vehicle.axles])
+    n = np.array([a.tyres for a in vehicle.axles], float)
+    work = sum(w * C * slip_angles_by_hand(vehicle, v / 3.6, RADIUS) ** 2 for v, w in zip(SPEEDS_KMH, weights))
+    return {"friction_work": work, "max_axle_friction_work": work, "max_tyre_friction_work": work / n,
+            "tread_life": work / n / tread_kg_by_hand()}[measure]
+
+
+@pytest.mark.parametrize("measure, output", [("friction_work", "friction_work"),
+                                             ("max_tyre_friction_work", "friction_work_per_tyre"),
+                                             ("tread_life", "friction_work_per_tread_kg")])
+def test_sensitivity_outputs_each_axle_under_the_measure(measure, output):
+    """The sensitivity's per-axle outputs are the measure's per-axle sums, not the Eq. 11 index."""
+    from optim import sensitivity as sens
+
+    weights = [1.0, 0.5, 2.0, 1.0, 0.25]
+    st = study(measure, weights)
+    model = sens.build_model(st, sens.parameters(st))
+    y = np.asarray(model(model.nominal[None, :]), float).ravel()
+    assert model.output_names[1:] == [f"{output}[{a.name}]" for a in st.vehicle.axles]
+    np.testing.assert_allclose(y[1:], per_axle_by_hand(st.vehicle, measure, weights), rtol=1e-9)
+    assert y[0] == pytest.approx(measure_by_hand(st.vehicle, measure, weights, tread_kg_by_hand()), rel=1e-9)
+
+
+@pytest.mark.parametrize("measure, unit", [("max_tyre_friction_work", "J/m"), ("tread_life", "J/(m kg)"),
+                                           ("max_axle", "N m")])
+def test_compare_page_per_axle_columns_under_the_measure(measure, unit):
+    """The compare page's per-axle cells: C alpha^2 summed here (per tyre, per kg of tread) at the baseline and at
+    another design; under the paper's index its Eq. 11 sums."""
+    from types import SimpleNamespace
+
+    from optim import compare
+    from optim.evaluate import evaluate_design
+    from optim.optimize import baseline_of
+
+    st = study(measure)
+    results = baseline_of(st).to_dict()
+    results["optimum"] = evaluate_design(build_problem(st), np.array([0.9]), friction=False)
+    run = SimpleNamespace(results=results)
+    base, got_unit = compare.axle_measure(run, "baseline")
+    opt, _ = compare.axle_measure(run, "optimum")
+    assert got_unit == unit
+    if measure == "max_axle":
+        assert base == results["baseline"]["axle_wear"] and opt == results["optimum"]["axle_wear"]
+        return
+    ones = [1.0] * 5
+    np.testing.assert_allclose(base, per_axle_by_hand(st.vehicle, measure, ones), rtol=1e-9)
+    designed = vehicle_at(st.vehicle, st.variables, np.array([0.9]))
+    np.testing.assert_allclose(opt, per_axle_by_hand(designed, measure, ones), rtol=1e-9)
+    html = compare.wear_table([run], ["measures"])
+    assert f"{base[1]:.5g} &rarr; {opt[1]:.5g}" in html and unit in html
+
+
 def test_wear_block_sets_tread_mass():
     st = study("tread_life", wear={"tyres": {"tread_depth": 0.015, "density": 1130.0}})
     assert st.objective.tread_mass[0] == pytest.approx(1130 * math.pi * 1.0755 * 0.315 * 0.015, rel=1e-12)

@@ -86,7 +86,11 @@ def test_duty_cycle_under_friction_work_sums_lateral_and_longitudinal_work(tmp_p
     res = json.loads(out.results_json.read_text())
     duty = res["route_duty_cycle"]
     entry = res["route"][0]
-    assert duty["measure"] == "friction_work" and "bound" not in duty
+    assert duty["measure"] == "friction_work"
     work = sum(a["friction_work"] for a in entry["axles"]) / entry["distance"]
     assert duty["objective"]["duty_optimum"] == pytest.approx(work, rel=1e-9)
     assert duty["objective"]["duty_optimum"] <= duty["objective"]["baseline"] * (1 + 1e-9)
+    # on two axles the force and moment balance fix both slip angles whatever the axles steer: the convex bound
+    # (steering free at every station, the longitudinal work a constant) is the fixed linkage's friction work
+    assert duty["bound"]["basis"]["applies"] is True
+    assert duty["bound"]["fun"] == pytest.approx(work, rel=1e-6)
