@@ -12,6 +12,7 @@ import numpy as np
 
 from optim.design import vehicle_at
 from optim.evaluate import evaluate_design
+from optim.objectives import axle_output, every_axle_value
 from optim.problem import build_problem, problem_of
 from optim.results import BeyondBounds, CompareRow, Evaluation, Optimum, Scan, SolveResult
 from optim.solvers import get_solver
@@ -137,6 +138,7 @@ def compare_section(study, starts=(None,)) -> list[CompareRow]:
             base = evaluate_design(problem, problem.baseline, friction=False)  # a row shows wear and handling only
             opt = evaluate_design(problem, result.x, friction=False)
             change = [100.0 * (o - b) / b if b else 0.0 for o, b in zip(opt["axle_wear"], base["axle_wear"])]
+            values = {k: _measure_values(study, measure, e) for k, e in (("baseline", base), ("optimum", opt))}
             rows.append(CompareRow(
                 kind=kind,
                 measure=measure,
@@ -151,8 +153,40 @@ def compare_section(study, starts=(None,)) -> list[CompareRow]:
                 axle_wear_change_percent=change,
                 understeer_gradient=opt["handling"]["understeer_gradient"],
                 understeer_gradient_baseline=base["handling"]["understeer_gradient"],
+                axle_measure=axle_output(measure),
+                axle_values_baseline=values["baseline"],
+                axle_values=values["optimum"],
+                axle_change_percent=[100.0 * (o - b) / b if b else 0.0 for o, b in zip(values["optimum"], values["baseline"])],
+                first_tyres=_first_tyres(study, {"optimum": opt, "baseline": base}),
             ))
     return rows
+
+
+def _measure_values(study, measure, evaluation) -> list:
+    """Each axle's speed-weighted sum under ``measure`` (``optim.objectives.every_axle_value``)."""
+    return np.asarray(every_axle_value(measure, evaluation["axle_wear"], evaluation["axle_friction_work"],
+                                       study.objective), float).tolist()
+
+
+def _first_tyres(study, evaluations) -> dict | None:
+    """With a ``wear`` block: per design, the first tyres to wear out and after how many km, the friction work per
+    tyre taken as a rate per metre driven (the speeds sharing the distance as the speed weights do, as
+    ``optim.stages.wear`` does)."""
+    block = study.block("wear") if study.block("route") is None else None
+    if block is None:
+        return None
+    from optim import life, tread
+
+    count = tread.geometry(block.tyres, study.vehicle)["count"]
+    kg = tread.mass_per_tyre(block.tyres, study.vehicle)
+    share = float(np.sum(study.objective.speed_weights))
+    out = {}
+    for name, e in evaluations.items():
+        lives = life.axle_lives(study.vehicle.axle_names, np.asarray(e["axle_friction_work"], float) / share, count, kg,
+                                block.abrasion.resolved())
+        first = life.first_worn(lives)
+        out[name] = {"axle": first.axle, "km": first.tread_life_km}
+    return out
 
 
 def _best(results):

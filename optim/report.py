@@ -171,15 +171,22 @@ def design_table(res: SolveResult) -> str:
 
 
 def compare_table(res: SolveResult) -> str:
+    """Per row the optimum under one maneuver x measure; the per-axle columns are the changes of the sums that
+    row's measure reduces (the Eq. 11 index, or friction work per axle, per tyre or per kg of tread), and with a
+    wear block the first tyres to replace at the row's optimum."""
     names = res.vehicle.axle_names
+    life = any(r.first_tyres for r in res.compare)
     rows = []
     for r in res.compare:
+        change = r.axle_change_percent if r.axle_change_percent is not None else r.axle_wear_change_percent
+        first = (r.first_tyres or {}).get("optimum")
         rows.append([r.kind, r.measure, ", ".join(f"{k} = {v:.4f}" for k, v in r.design.items()),
-                     f"{r.objective_change_percent:+.2f} %"]
-                    + [f"{c:+.1f} %" for c in r.axle_wear_change_percent]
+                     f"{r.objective_change_percent:+.2f} %", f"`{r.axle_measure or 'wear'}`"]
+                    + [f"{c:+.1f} %" for c in change]
+                    + ([(f"{first['axle']} after {first['km']:,.0f} km" if first and first["km"] else "never")] if life else [])
                     + [_pct(r.understeer_gradient, r.understeer_gradient_baseline), r.status])
-    return _table(["maneuver", "measure", "optimal design", "objective change"] + [f"{n} wear" for n in names]
-                  + ["understeer gradient change", "status"], rows)
+    return _table(["maneuver", "measure", "optimal design", "objective change", "per axle"] + [f"{n}" for n in names]
+                  + (["first tyres to replace"] if life else []) + ["understeer gradient change", "status"], rows)
 
 
 def compare_summary(res: SolveResult) -> str:
@@ -388,7 +395,13 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead
         ]
     parts += ["## Handling", handling_table(res), oversteer_note(res), roll_section(res)]
     if res.compare is not None:
-        parts += ["## How the answer depends on the comparison and the measure", compare_table(res), compare_summary(res)]
+        parts += ["## How the answer depends on the comparison and the measure",
+                  "Per axle: the change from the original of each axle's speed-weighted sum under the row's measure "
+                  "(`wear`: the paper's Eq. 11 index; `friction_work`, `friction_work_per_tyre`, "
+                  "`friction_work_per_tread_kg`: friction work per axle, per tyre, per kg of one tyre's tread)"
+                  + ("; first tyres to replace: their tread life at the row's optimum, taken as the Tread life section "
+                     "takes it." if any(r.first_tyres for r in res.compare) else "."),
+                  compare_table(res), compare_summary(res)]
     parts += list(extra_sections)
     return "\n\n".join(p for p in parts if p) + "\n"
 

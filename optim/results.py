@@ -192,6 +192,14 @@ class CompareRow(Section):
     axle_wear_change_percent: list
     understeer_gradient: float
     understeer_gradient_baseline: float
+    # each axle's sum under the row's measure (optim.objectives.axle_output names it): the Eq. 11 index, or friction
+    # work per axle, per tyre or per kg of tread [its unit]
+    axle_measure: str | None = None
+    axle_values_baseline: list | None = None
+    axle_values: list | None = None
+    axle_change_percent: list | None = None
+    first_tyres: dict | None = None  # with a wear block: the first tyres to wear out, {design: {axle, km}}
+    OPTIONAL = ("axle_measure", "axle_values_baseline", "axle_values", "axle_change_percent", "first_tyres")
 
 
 @dataclass(frozen=True)

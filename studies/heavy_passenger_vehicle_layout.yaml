@@ -24,6 +24,7 @@ design:
     - {metric: understeer_gradient, max_rel_change: 0.25}
 objective:
   measure: max_axle
+wear: {}               # tread life per axle (12 mm usable tread, 1150 kg/m^3, the cited abrasion coefficient) and the tread-life optimum
 search:
   trials: 400
   sampler: tpe

@@ -19,3 +19,4 @@ design:
     - {metric: srt, min: 0.40}   # g: the performance-based standards' static rollover threshold for a bus
 objective:
   measure: total
+wear: {}               # tread life per axle (12 mm usable tread, 1150 kg/m^3, the cited abrasion coefficient) and the tread-life optimum

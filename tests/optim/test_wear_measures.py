@@ -2,6 +2,7 @@
 computed here from slip angles and forces, their optima against brute-force scans, and the tread
 arithmetic by hand."""
 import math
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -204,8 +205,6 @@ def test_sensitivity_outputs_each_axle_under_the_measure(measure, output):
 def test_compare_page_per_axle_columns_under_the_measure(measure, unit):
     """The compare page's per-axle cells: C alpha^2 summed here (per tyre, per kg of tread) at the baseline and at
     another design; under the paper's index its Eq. 11 sums."""
-    from types import SimpleNamespace
-
     from optim import compare
     from optim.evaluate import evaluate_design
     from optim.optimize import baseline_of
@@ -226,6 +225,35 @@ def test_compare_page_per_axle_columns_under_the_measure(measure, unit):
     np.testing.assert_allclose(opt, per_axle_by_hand(designed, measure, ones), rtol=1e-9)
     html = compare.wear_table([run], ["measures"])
     assert f"{base[1]:.5g} &rarr; {opt[1]:.5g}" in html and unit in html
+
+
+def test_compare_rows_per_axle_under_the_row_measure_and_first_tyres():
+    """The report's compare table: under max_tyre_friction_work each axle's C alpha^2 per tyre summed here, at the
+    original and at the row's optimum; the first tyres' life by hand (tread over the mean rate per metre x k)."""
+    from optim.optimize import compare_section
+    from optim.report import compare_table
+
+    data = {"study": "rows", "vehicle": dict(SMALL_ANGLE_RIGID),
+            "maneuver": {"kind": "fixed_path", "radius": RADIUS, "speeds_kmh": SPEEDS_KMH},
+            "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
+            "objective": {"measure": "max_axle"}, "wear": {},
+            "compare": {"kinds": ["fixed_path"], "measures": ["max_tyre_friction_work"]}}
+    st = load_study(data)
+    row, = compare_section(st)
+    ones = [1.0] * 5
+    at_optimum = vehicle_at(st.vehicle, st.variables, np.array([row.design["steer[front2]"]]))
+    base, opt = per_axle_by_hand(st.vehicle, row.measure, ones), per_axle_by_hand(at_optimum, row.measure, ones)
+    assert row.axle_measure == "friction_work_per_tyre"
+    np.testing.assert_allclose(row.axle_values_baseline, base, rtol=1e-9)
+    np.testing.assert_allclose(row.axle_values, opt, rtol=1e-9)
+    np.testing.assert_allclose(row.axle_change_percent, 100 * (opt / base - 1), rtol=1e-9)
+    worst = int(np.argmax(opt))
+    km = tread_kg_by_hand() / (opt[worst] / 5 * 2.4 * MG_PER_KJ * 1000.0)  # Cenek's median 2.4 mg/kJ, 5 speeds
+    assert row.first_tyres["optimum"]["axle"] == st.vehicle.axle_names[worst]
+    assert row.first_tyres["optimum"]["km"] == pytest.approx(km, rel=1e-9)
+    table = compare_table(SimpleNamespace(vehicle=st.vehicle, compare=[row]))
+    assert f"| `friction_work_per_tyre` | {row.axle_change_percent[0]:+.1f} %" in table
+    assert f"{st.vehicle.axle_names[worst]} after {km:,.0f} km" in table
 
 
 def test_wear_block_sets_tread_mass():
