@@ -121,12 +121,14 @@ def hold_check(route, i, lc, friction_limit):
     vehicle = lift_axles(lc.vehicle, lifted) if lifted else lc.vehicle
     setup = vehicle.tyre_setup()
     if vehicle.cg_height > 0:  # the contract of the core (optim.study): a wheel lifting means no steady state
-        lift = lift_margins(vehicle, lat)
+        # the load transfer follows the side force in the road plane, a crossfall's share of the weight included
+        side = np.abs(route.speed**2 * route.curvature + GRAVITY * route.crossfall) / np.sqrt(1.0 + route.crossfall**2)
+        lift = lift_margins(vehicle, side)
         bad = np.flatnonzero(~(lift > 0))
         if bad.size:
             k = int(bad[0])
             return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m "
-                     f"at {route.speed[k] * 3.6:.1f} km/h: {lat[k]:.2f} m/s^2 "
+                     f"at {route.speed[k] * 3.6:.1f} km/h: {side[k]:.2f} m/s^2 in the road plane "
                      f"{'rolls the vehicle over (static roll model, ' if setup.roll is not None else 'lifts an inner wheel ('}cg_height "
                      f"{lc.vehicle.cg_height:g} m); no steady state, the vehicle cannot hold this curve")]
     if not setup.closed_form:

@@ -94,3 +94,27 @@ def test_duty_cycle_under_friction_work_sums_lateral_and_longitudinal_work(tmp_p
     # (steering free at every station, the longitudinal work a constant) is the fixed linkage's friction work
     assert duty["bound"]["basis"]["applies"] is True
     assert duty["bound"]["fun"] == pytest.approx(work, rel=1e-6)
+
+
+@pytest.mark.parametrize("crossfall, lifts", [(0.0, False), (0.08, True), (-0.08, False)])
+def test_a_crossfall_falling_out_of_the_bend_lifts_the_inner_wheel_sooner(crossfall, lifts):
+    """Rigid body: the inner wheels lift at the side acceleration g T / (2 h) in the road plane (by hand, 5.93 m/s^2
+    for h = 1.2 m, T = 1.45 m); a bend at 5.5 m/s^2 holds flat and banked into the turn, not with the road
+    falling out of it, where gravity's share adds g sin(phi)."""
+    from dataclasses import replace
+    from types import SimpleNamespace
+
+    from optim.routes import Route
+    from optim.stages.route import hold_check
+
+    vehicle = replace(VEH, cg_height=1.2)
+    assert GRAVITY * 1.45 / 2.4 == pytest.approx(5.927, abs=1e-3)
+    kappa = 1 / 50.0
+    v = math.sqrt(5.5 / kappa)
+    one = np.ones(1)
+    route = Route("r", 1.0, "segments", s=0.5 * one, ds=one, curvature=kappa * one, speed=v * one,
+                  acceleration=0 * one, crossfall=crossfall * one)
+    errors = hold_check(route, 0, SimpleNamespace(name="full", vehicle=vehicle), friction_limit=2.0)
+    assert bool(errors) is lifts
+    if lifts:
+        assert "lifts an inner wheel" in errors[0][1] and "6.26 m/s^2 in the road plane" in errors[0][1]
