@@ -179,3 +179,20 @@ def test_physical_bound_is_below_the_ipopt_optimum_of_the_fixed_linkage(duty_cyc
     assert out["status"] == "optimal" and out["basis"]["applies"] is True
     assert out["fun"] <= sol["objective"] * (1 + 1e-6)
     assert out["gap_percent"] >= -1e-4
+
+
+def test_basis_says_where_the_bound_does_not_bound_the_objective():
+    """Linear small-angle: it applies; saturating tyres or the exact kinematics: it does not, with the reason."""
+    from dataclasses import replace
+
+    from models.axles import on_tyre_model
+    from models.presets import heavy_passenger_vehicle
+    from optim.stages.route import _bound_basis
+
+    linear = heavy_passenger_vehicle()
+    assert _bound_basis(linear, "tread_life") == {"tyre_model": "linear", "kinematics": "small_angle", "measure": "tread_life",
+                                                 "measure_basis": "friction_work", "applies": True}
+    saturating = _bound_basis(on_tyre_model(linear, "magic_formula"), "friction_work")
+    assert saturating["applies"] is False and "saturate" in saturating["reason"]
+    exact = _bound_basis(replace(linear, kinematics="exact"), "max_axle")
+    assert exact["applies"] is False and "exact kinematics" in exact["reason"]
