@@ -71,7 +71,8 @@ def basis_of(study) -> dict | None:
     """The bound is built on the small-angle model: on the exact kinematics it does not bound the study's objective."""
     if study.vehicle.kinematics != "exact":
         return None
-    return {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False}
+    return {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False,
+            "reason": "the bound is the small-angle model's; the study runs on the exact kinematics"}
 
 
 NOT_APPLIES = ("The bound is built on the small-angle model, the study on the exact kinematics: it does not certify the "

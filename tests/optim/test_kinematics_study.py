@@ -84,7 +84,8 @@ def test_results_and_report_name_the_kinematics_and_the_bound_says_it_does_not_a
     assert res["baseline"]["kinematics"] == "exact"
     lw = np.array(res["baseline"]["longitudinal_work"])
     assert lw.shape == (3, 4) and np.all(lw[:, 2:] > 0) and np.all(lw[:, :2] == 0)  # the tandem drives
-    assert res["bound"]["basis"] == {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False}
+    assert res["bound"]["basis"] == {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False,
+                                     "reason": "the bound is the small-angle model's; the study runs on the exact kinematics"}
     report = (out / "report.md").read_text()
     assert "Kinematics `exact`" in report
     assert "does not certify the exact-kinematics optimum" in report
