@@ -20,8 +20,34 @@ def _design(design: dict, original: dict | None = None) -> str:
     return text
 
 
+WHAT = {"total": "total wear", "max_axle": "worst-axle wear", "friction_work": "friction work",
+        "max_axle_friction_work": "worst axle's friction work", "max_tyre_friction_work": "worst friction work per tyre",
+        "tread_life": "worst friction work per kg of tread"}
+
+
 def _what(measure: str) -> str:
-    return "worst-axle wear" if measure == "max_axle" else "total wear"
+    return WHAT.get(measure, measure)
+
+
+def _unit(measure: str, per_metre: bool = False) -> str:
+    """The measure's unit (``optim.objectives``); a duty cycle's Eq. 11 index is per metre driven (S = 1 m): J/m."""
+    from optim.objectives import MEASURES
+
+    unit = MEASURES[measure].UNIT if measure in MEASURES else "N m"
+    return "J/m" if per_metre and unit == "N m" else unit
+
+
+def _axle_values(core) -> list:
+    """Each axle's sum under the core's measure at the baseline (``optim.objectives.every_axle_value``)."""
+    from types import SimpleNamespace
+
+    from optim.objectives import every_axle_value
+
+    spec, base = core.objective_spec, core.baseline
+    if "tyres" not in spec:
+        return list(base.axle_wear)
+    objective = SimpleNamespace(tyres=spec["tyres"], tread_mass=spec["tread_mass"])
+    return list(every_axle_value(spec["measure"], base.axle_wear, base.extra.get("axle_friction_work"), objective))
 
 
 def route_lines(duty, report: str) -> list[str] | None:
@@ -33,7 +59,8 @@ def route_lines(duty, report: str) -> list[str] | None:
     first = (f"first tyres to replace: {life['first_worn_axle']}'s, after {life['first_worn_km']:,.0f} km"
              if life.get("first_worn_km") else "no tyre wears out")
     line1 = (f"answer: over the duty cycle, {_design(d['duty_optimum'], d['baseline'])}: {_what(duty.measure)} "
-             f"{f['baseline']:.5g} -> {f['duty_optimum']:.5g} J/m ({_pct(f['duty_optimum'], f['baseline'])}); {first}")
+             f"{f['baseline']:.5g} -> {f['duty_optimum']:.5g} {_unit(duty.measure, per_metre=True)} "
+             f"({_pct(f['duty_optimum'], f['baseline'])}); {first}")
     rest = []
     if "tread_life_optimum" in d:
         longest = duty.duty_cycle_life["tread_life_optimum"]
@@ -51,11 +78,12 @@ def core_lines(core, report: str) -> list[str]:
     opt = core.optimum
     if opt is None:
         names = core.vehicle.axle_names
-        worst = max(range(len(names)), key=lambda i: base.axle_wear[i])
-        return [f"answer: {_what(measure)} {base.objective:.6g} N m under {core.maneuver.kind}; the worst axle is "
-                f"{names[worst]} ({base.axle_wear[worst]:.6g} N m)", f"report: {report}"]
+        values = _axle_values(core)
+        worst = max(range(len(names)), key=lambda i: values[i])
+        return [f"answer: {_what(measure)} {base.objective:.6g} {_unit(measure)} under {core.maneuver.kind}; the worst axle is "
+                f"{names[worst]} ({values[worst]:.6g} {_unit(measure)})", f"report: {report}"]
     line1 = (f"answer: {_design(opt.design, opt.design_baseline)}: {_what(measure)} {base.objective:.6g} -> "
-             f"{opt.objective:.6g} N m ({_pct(opt.objective, base.objective)}) under {core.maneuver.kind}, "
+             f"{opt.objective:.6g} {_unit(measure)} ({_pct(opt.objective, base.objective)}) under {core.maneuver.kind}, "
              f"IPOPT {opt.solver.status}")
     b = opt.beyond_bounds
     crit = opt.evaluation.handling.get("critical_speed")

@@ -73,3 +73,24 @@ def test_a_study_that_judges_a_finding_answers_with_its_verdict():
         "answer: Fig. 6: holds only under the fixed-input comparison",
         "claim: A smaller steering relation reduces the wear of axles 2-4.; report: out/report.md"]
     assert verdict_lines(SimpleNamespace(verdict="", claim=None), "r") is None
+
+
+def test_the_answer_names_a_physical_measure_and_its_unit():
+    """Under tread_life the worst axle is the largest friction work per kg of one tyre's tread (by hand here),
+    not the largest Eq. 11 index; a duty cycle's objective is given in the measure's unit."""
+    from optim.answer import core_lines
+
+    work, tyres, tread = [300.0, 280.0, 500.0], [2.0, 2.0, 4.0], [14.0, 10.0, 14.0]
+    per_kg = [w / (n * m) for w, n, m in zip(work, tyres, tread)]  # 10.71, 14.0, 8.93: the second axle's
+    core = SimpleNamespace(
+        objective_spec={"measure": "tread_life", "tyres": tyres, "tread_mass": tread},
+        baseline=SimpleNamespace(objective=max(per_kg), axle_wear=[900.0, 100.0, 400.0],
+                                 extra={"axle_friction_work": work}),
+        optimum=None, vehicle=SimpleNamespace(axle_names=["front", "mid", "rear"]),
+        maneuver=SimpleNamespace(kind="fixed_path"))
+    assert core_lines(core, "r")[0] == ("answer: worst friction work per kg of tread 14 J/(m kg) under fixed_path; "
+                                        "the worst axle is mid (14 J/(m kg))")
+    duty = SimpleNamespace(measure="max_tyre_friction_work", designs={"baseline": {"s": 0.7}, "duty_optimum": {"s": 0.8}},
+                           objective={"baseline": 120.0, "duty_optimum": 100.0},
+                           duty_cycle_life={"duty_optimum": {"first_worn_axle": "mid", "first_worn_km": 5000.0}})
+    assert "worst friction work per tyre 120 -> 100 J/m (-16.67 %)" in route_lines(duty, "r")[0]
