@@ -86,11 +86,13 @@ def _route_run(study, core) -> StageResult:
     x = [core.optimum.design[v.label] for v in study.variables] if has_opt else []
     objective = core.optimum.objective if has_opt else core.baseline.objective
     block = study.block("route")
+    # the core's objective on the route counts lateral friction work only: so does its bound (the route section's
+    # duty-cycle bound adds the longitudinal work)
     data = _bound(study, routes_of(block, study.folder), [LoadCase("study vehicle", 1.0, study.vehicle)], block,
-                  study.objective.measure, x, objective, "optimum" if has_opt else "baseline")
+                  study.objective.measure, x, objective, "optimum" if has_opt else "baseline", longitudinal=False)
     from optim.objectives import MEASURES
 
-    what = "Eq. 11 wear" if MEASURES[data["measure"]].BASIS == "index" else "friction work (lateral and longitudinal)"
+    what = "Eq. 11 wear" if MEASURES[data["measure"]].BASIS == "index" else "lateral friction work"
     gap = f"{data['gap_percent']:.3g} % above it" if data["gap_percent"] is not None else "not above it (no cornering wear)"
     text = ("## Convex lower bound\n\n"
             f"If {', '.join(data['steerable'])} steered freely at each of the route's {data['stations']} stations, the "

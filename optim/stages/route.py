@@ -308,13 +308,14 @@ def run(study, core, ctx) -> StageResult:
 SCAN_POINTS = 201
 
 
-def _bound(study, routes, cases, block, measure, x, objective, design):
+def _bound(study, routes, cases, block, measure, x, objective, design, longitudinal=True):
     """The convex bound (``optim.bound.route_bound``) for the load cases' vehicles at design x, beside its objective.
 
     Under a physical measure each axle's longitudinal friction work at x (traction, braking, rolling
     resistance, grade: on the linear small-angle model the steering does not change it) is a constant
-    of the program. ``basis``: the bound's model, and whether it bounds the study's objective (not where the
-    stations are Newton-solved: saturating tyres, the exact kinematics or the two-track model)."""
+    of the program (``longitudinal=False``: left out, for an objective of lateral friction work only, as the
+    core's under kind route). ``basis``: the bound's model, and whether it bounds the study's objective (not where
+    the stations are Newton-solved: saturating tyres, the exact kinematics or the two-track model)."""
     from models.vehicle import VehicleParams
     from optim.bound import route_bound, steerable_axles
     from optim.design import design_function
@@ -327,14 +328,14 @@ def _bound(study, routes, cases, block, measure, x, objective, design):
                                                           yaw_inertia=base.yaw_inertia, reference_load=base.reference_load)))
     steerable = steerable_axles(study.vehicle, study.variables)
     offsets = None
-    if MEASURES[measure].BASIS != "index":
+    if MEASURES[measure].BASIS != "index" and longitudinal:
         offsets = {lc.name: _longitudinal_per_m(study, routes, lc, block, x) for lc in cases}
     res = route_bound(vehicles, routes, steerable, measure, block.objective.aggregate, study.objective.axles,
                       [study.vehicle.axle_names[i] for i in steerable], scale=objective, objective=study.objective,
                       offsets=offsets)
     gap = 100 * (objective / res.fun - 1) if res.fun > 0 else None  # no cornering wear on the routes: no gap to state
     return {**res.to_dict(), "design": design, "objective": objective, "gap_percent": gap,
-            "basis": _bound_basis(study.vehicle, measure)}
+            "basis": _bound_basis(study.vehicle, measure), "longitudinal_work": offsets is not None}
 
 
 def _longitudinal_per_m(study, routes, lc, block, x) -> list:

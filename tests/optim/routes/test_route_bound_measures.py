@@ -196,3 +196,27 @@ def test_basis_says_where_the_bound_does_not_bound_the_objective():
     assert saturating["applies"] is False and "saturate" in saturating["reason"]
     exact = _bound_basis(replace(linear, kinematics="exact"), "max_axle")
     assert exact["applies"] is False and "exact kinematics" in exact["reason"]
+
+
+def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_work(tmp_path):
+    """Under kind route the core's objective is the lateral friction work of its equivalent stations; the bound
+    stage bounds that (no longitudinal constant), and on the equal-load preset with equal tandem stiffnesses the
+    kinematic baseline already reaches it: kinematic steering minimises physical friction work."""
+    from types import SimpleNamespace
+
+    from optim.design import baseline_values
+    from optim.problem import build_problem
+    from optim.stages.bound import _route_run
+
+    data = {**BASE, "maneuver": {"kind": "route"}, "objective": {"measure": "friction_work"}, "bound": {},
+            "route": {"routes": [{**ROUTES[1], "share": 1.0, "step": 20.0, "segments": [{k: v for k, v in g.items() if k != "grade"}
+                                                                          for g in ROUTES[1]["segments"]]}],
+                      "global_check": 0, "multistart": 0}}  # kind route takes flat roads
+    path = tmp_path / "k.yaml"
+    path.write_text(yaml.safe_dump(data))
+    study = load_study(path)
+    objective = build_problem(study).objective_at(baseline_values(study.vehicle, study.variables))
+    out = _route_run(study, SimpleNamespace(optimum=None, baseline=SimpleNamespace(objective=objective))).data
+    assert out["longitudinal_work"] is False and out["basis"]["applies"] is True
+    assert out["fun"] <= objective * (1 + 1e-6)
+    assert out["fun"] == pytest.approx(objective, rel=1e-5)
