@@ -375,10 +375,10 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
         return cp.sum(S[chosen]) if summed else cp.max(S[chosen])
 
     if aggregate == "expected":
-        objective = measured(sum(share * S for _, share, S in per_case))
+        goal = measured(sum(share * S for _, share, S in per_case))
     else:
-        objective = cp.maximum(*[measured(S) for _, _, S in per_case]) if len(per_case) > 1 else measured(per_case[0][2])
-    prob = cp.Problem(cp.Minimize(objective / (scale if np.isfinite(scale) and scale > 0 else 1.0)), checks)
+        goal = cp.maximum(*[measured(S) for _, _, S in per_case]) if len(per_case) > 1 else measured(per_case[0][2])
+    prob = cp.Problem(cp.Minimize(goal / (scale if np.isfinite(scale) and scale > 0 else 1.0)), checks)
     prob.solve(solver=SOLVER, **ROUTE_SOLVER_OPTIONS)
     stations = sum(len(r.curvature) for r in routes)
     names = list(names) if names is not None else [str(i) for i in steerable]
