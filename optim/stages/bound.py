@@ -95,7 +95,8 @@ def basis_of(study) -> dict | None:
     """The bound is built on the small-angle model: on the exact kinematics it does not bound the study's objective."""
     if study.vehicle.kinematics != "exact":
         return None
-    return {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False}
+    return {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False,
+            "reason": "the bound is the small-angle model's; the study runs on the exact kinematics"}
 
 
 NOT_APPLIES = ("The bound is built on the small-angle model, the study on the exact kinematics: it does not certify the "
@@ -109,19 +110,24 @@ def _route_run(study, core, deadline) -> StageResult:
     x = [core.optimum.design[v.label] for v in study.variables] if has_opt else []
     objective = core.optimum.objective if has_opt else core.baseline.objective
     block = study.block("route")
+    # the core's objective on the route counts lateral friction work only: so does its bound (the route section's
+    # duty-cycle bound adds the longitudinal work)
     data = _bound(study, routes_of(block, study.folder), [LoadCase("study vehicle", 1.0, study.vehicle)], block,
-                  study.objective.measure, x, objective, "optimum" if has_opt else "baseline", deadline.remaining())
-    if data is not None and data["status"] == STOPPED:
+                  study.objective.measure, x, objective, "optimum" if has_opt else "baseline", deadline.remaining(),
+                  longitudinal=False)
+    if data["status"] == STOPPED:
         return stopped_result(data["measure"], deadline.timeout_s, data["solver"])
-    if data is None:
-        return StageResult(KEY, data={"measure": study.objective.measure, "status": "not available"},
-                           markdown="## Convex lower bound\n\nOn routes the convex bound is that of the paper's Eq. 11 "
-                           f"index only; under `{study.objective.measure}` it is not computed.")
+    from optim.objectives import MEASURES
+
+    what = "Eq. 11 wear" if MEASURES[data["measure"]].BASIS == "index" else "lateral friction work"
+    gap = f"{data['gap_percent']:.3g} % above it" if data["gap_percent"] is not None else "not above it (no cornering wear)"
     text = ("## Convex lower bound\n\n"
             f"If {', '.join(data['steerable'])} steered freely at each of the route's {data['stations']} stations, the "
-            f"`{data['measure']}` Eq. 11 wear per metre would be at least {data['fun']:.6g} (cvxpy {data['solver']}, "
-            f"{data['status']}); the {data['design']}'s fixed linkage ({data['objective']:.6g}) is {data['gap_percent']:.3g} % "
-            "above it. See docs/routes.md.")
+            f"`{data['measure']}` {what} per metre would be at least {data['fun']:.6g} (cvxpy {data['solver']}, "
+            f"{data['status']}); the {data['design']}'s fixed linkage ({data['objective']:.6g}) is {gap}. "
+            "See docs/routes.md and docs/wear-measures.md.")
+    if data["basis"]["applies"] is False:
+        text += f"\n\nThe bound is the linear small-angle model's and does not bound this objective: {data['basis']['reason']}."
     return StageResult(KEY, data=data, markdown=text)
 
 
