@@ -14,16 +14,10 @@ folder holds a complete run (``python -m optim.rundir``: exit 0 only then, else 
 """
 from __future__ import annotations
 
+import importlib
 import sys
+from collections.abc import Callable
 from pathlib import Path
-
-from pydantic import BaseModel
-
-from optim import compare, paper, rundir
-from optim.errors import StudyError
-from optim.pipeline import load_study
-from optim.run import main as run_main
-from optim.web import report as html_report
 
 USAGE = __doc__.split("::", 1)[1].split("Each subcommand", 1)[0].strip("\n")
 
@@ -34,11 +28,18 @@ def check(argv: list[str]) -> int:
     if not argv or argv[0] in ("-h", "--help"):
         print("usage: tyrewear check PATH...\n  a study file (YAML): validate it; a run folder: is it a complete run?")
         return 0 if argv else 2
+    from optim import rundir
+
     code = 0
     for path in argv:
         if Path(path).is_dir():
             code = max(code, rundir.main([path]))
             continue
+        from pydantic import BaseModel
+
+        from optim.errors import StudyError
+        from optim.pipeline import load_study
+
         try:
             study = load_study(path)
         except StudyError as exc:
@@ -52,11 +53,17 @@ def check(argv: list[str]) -> int:
     return code
 
 
+def _main_of(module: str) -> Callable[[list[str]], int]:
+    """``module.main``, imported when its command runs: ``tyrewear --help`` or a mistyped command answers
+    without loading the engine (about a second)."""
+    return lambda argv: importlib.import_module(module).main(argv)
+
+
 COMMANDS = {
-    "run": run_main,
-    "report": html_report.main,
-    "compare": compare.main,
-    "paper": paper.main,
+    "run": _main_of("optim.run"),
+    "report": _main_of("optim.web.report"),
+    "compare": _main_of("optim.compare"),
+    "paper": _main_of("optim.paper"),
     "check": check,
 }
 

@@ -18,6 +18,12 @@ import pytest
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+# Bytecode is cached (in the gitignored __pycache__ folders) also where PYTHONDONTWRITEBYTECODE is set:
+# without the cache each xdist worker parses, assertion-rewrites and compiles every test module, and
+# each subprocess a test starts compiles the engine, on every run (half of a worker's collection time).
+sys.dont_write_bytecode = False
+os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+
 ROOT = str(Path(__file__).resolve().parents[1])
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
