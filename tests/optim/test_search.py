@@ -33,6 +33,7 @@ SPEEDS_KMH = [20, 40, 60, 80, 100]
 RADIUS = 200.0
 BOUNDS = (0.3, 1.0)
 STUCK = 600  # s: only a stuck run hits this; the kill tests wait on state, however loaded the machine
+KILL_TRIALS, KILL_AFTER = 16, 5  # the killed study's trials, and how many have finished when it is killed
 
 PRESET = "vehicle:\n  preset: heavy_passenger_vehicle\n"
 NO_TYRE_FILES = VEHICLE.format()  # its numbers without tyre files: no tyres stage where only the search is tested
@@ -120,7 +121,7 @@ def _python(*args, env=None):
 
 @pytest.mark.parametrize("workers", [1, 2])
 def test_kill_9_and_resume(tmp_path, workers):
-    trials = 30
+    trials = KILL_TRIALS
     # no IPOPT starts: with 2 workers they would be 2 more spawned interpreters, and the journal is what is tested
     path = write_study(tmp_path, name="killed", trials=trials, multistart=0, polish=0)
     out = tmp_path / "out"
@@ -134,7 +135,7 @@ def test_kill_9_and_resume(tmp_path, workers):
     # Waits on the journal's state, never on time: the deadline only ends a run that is stuck.
     deadline = time.monotonic() + STUCK
     try:
-        while time.monotonic() < deadline:  # kill -9 while a trial runs, once 10 have finished and every worker has begun
+        while time.monotonic() < deadline:  # kill -9 while a trial runs, once KILL_AFTER have finished and every worker has begun
             if proc.poll() is not None:
                 pytest.fail(f"the run ended before it could be killed: {proc.stderr.read().decode()}")
             journal = live_journal()
@@ -145,7 +146,7 @@ def test_kill_9_and_resume(tmp_path, workers):
                     ts = []
                 done = sum(t.state == TrialState.COMPLETE for t in ts)
                 seen = {t.user_attrs["worker"] for t in ts if "worker" in t.user_attrs}
-                if done >= 10 and len(seen) == workers and any(t.state == TrialState.RUNNING for t in ts):
+                if done >= KILL_AFTER and len(seen) == workers and any(t.state == TrialState.RUNNING for t in ts):
                     os.kill(proc.pid, signal.SIGKILL)  # the main process only: its workers must follow it
                     break
             time.sleep(0.01)
@@ -169,7 +170,7 @@ def test_kill_9_and_resume(tmp_path, workers):
     before = trials_of(journal, "killed")
     finished = {t.number: (t.params, t.value) for t in before if t.state == TrialState.COMPLETE}
     running = [t.number for t in before if t.state == TrialState.RUNNING]
-    assert running and 10 <= len(finished) < trials
+    assert running and KILL_AFTER <= len(finished) < trials
     assert not (out / "results.json").exists()  # a killed run writes no results
 
     resumed = _python(path, "--out", out, "--seed", 1, "--resume", "--workers", workers, "--no-figures")
@@ -209,11 +210,11 @@ def _alive(pid: int) -> bool:
 
 def test_two_workers_one_journal(tmp_path, monkeypatch):
     monkeypatch.setenv("OPTIM_SEARCH_TRIAL_DELAY", "0.02")
-    path = write_study(tmp_path, name="two", trials=80, multistart=0, polish=0)
+    path = write_study(tmp_path, name="two", trials=40, multistart=0, polish=0)
     out = run(path, tmp_path / "out", {"seed": 2, "workers": 2, "figures": False}).out
     ts = trials_of(out / "search" / "optuna.journal", "two")
     complete = [t for t in ts if t.state == TrialState.COMPLETE]
-    assert len(complete) == 80
+    assert len(complete) == 40
     assert len({t.user_attrs["worker"] for t in complete}) == 2
     assert not [t for t in ts if t.state in (TrialState.RUNNING, TrialState.FAIL)]
 

@@ -27,7 +27,7 @@ SCRIPT = textwrap.dedent("""
         "objective": {"measure": "max_axle"},
         "search": {"trials": 6, "multistart": 2, "polish": 1},
     }
-    done = run(spec, out="runs/unguarded", seed=1, workers=2)
+    done = run(spec, out="runs/unguarded", seed=1, workers=2, figures=False)  # figures fork, they spawn nothing
     print("optimum", done.optimum.design, flush=True)
 """)
 

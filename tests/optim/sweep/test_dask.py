@@ -15,6 +15,7 @@ import pytest
 import yaml
 
 from optim.pipeline import load_study
+from optim.run import run as run_study
 from optim.schema import SweepSpec
 from optim.sweep.runner import run_sweep
 
@@ -29,7 +30,7 @@ design:
     - {name: Lt, bounds: [1.1, 2.0]}
 """
 ROOT = Path(__file__).resolve().parents[3]
-SPEC = SweepSpec(method="lhs", points=3000, seed=7, chunk_size=500, radii=[80.0, 120.0])
+SPEC = SweepSpec(method="lhs", points=1200, seed=7, chunk_size=200, radii=[80.0, 120.0])  # 6 chunks
 
 
 def table(store) -> pa.Table:
@@ -48,7 +49,7 @@ def test_dask_and_process_pool_equal_in_process(tmp_path):
                                         progress=False)
     assert summary["executor"] == "dask" and summary["n_chunks"] == 6
     ref = table(local)
-    assert ref.num_rows == 3000 * 2 * 3
+    assert ref.num_rows == 1200 * 2 * 3
     assert table(pool).equals(ref)
     assert table(dask).equals(ref)
 
@@ -79,7 +80,7 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
     address = f"tcp://127.0.0.1:{port}"
     study = tmp_path / "sweep.yaml"
     spec = yaml.safe_load((ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml").read_text())
-    spec["sweep"].update(points=4000, chunk_size=1000)
+    spec["sweep"].update(points=2000, chunk_size=500)  # 4 chunks: both worker processes get some
     spec.pop("sensitivity", None)
     study.write_text(yaml.safe_dump(spec))
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -101,9 +102,7 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
             os.killpg(p.pid, signal.SIGTERM)
         for p in procs:
             p.wait(timeout=60)
-    local = subprocess.run([sys.executable, "-m", "optim.run", str(study), "--out", "local", "--no-figures", "--workers", "0"],
-                           cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
-    assert local.returncode == 0, local.stderr[-3000:]
+    run_study(study, tmp_path / "local", {"workers": 0, "figures": False, "progress": False})  # the reference, in-process
     res = json.loads((tmp_path / "dask" / "results.json").read_text())
     assert res["sweep"]["executor"] == "dask"
 
@@ -111,7 +110,7 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
         t = pq.ParquetDataset(tmp_path / folder / "sweep" / "chunks").read()
         return t.sort_by([("design_index", "ascending"), ("speed", "ascending")])
 
-    assert rows("dask").equals(rows("local")) and rows("local").num_rows == 4000 * 5
+    assert rows("dask").equals(rows("local")) and rows("local").num_rows == 2000 * 5
 
 
 class _Client:

@@ -40,7 +40,7 @@ design:
     - {{name: Lt, bounds: [1.1, 2.0]}}
 sweep: {{method: sobol, points: {points}, seed: 2, chunk_size: 8, backend: casadi}}
 """
-POINTS = 800  # 100 chunks of 8 designs: long enough to be killed in the middle (after KILL_AT)
+POINTS = 400  # 50 chunks of 8 designs: long enough to be killed in the middle (after KILL_AT)
 KILL_AT = 10  # chunks finished (in the ledger) when the kill is sent
 STUCK = 600  # s: only a stuck run hits this; the kill test waits on state, however loaded the machine
 

@@ -67,6 +67,14 @@ def _open(browser, path):
     return page, errors
 
 
+@pytest.fixture(scope="module")
+def main_page(browser, main_run):
+    """The main report, loaded once for the tests that look at it (the hover test, which zooms, comes last)."""
+    page, errors = _open(browser, main_run / "report.html")
+    yield page, errors
+    page.close()
+
+
 def _plots(page) -> dict:
     """Each plot: traces in its data, traces drawn, points drawn per trace, drawn size."""
     return page.evaluate("""() => Object.fromEntries(Array.from(document.querySelectorAll('.js-plotly-plot')).map(gd => {
@@ -95,9 +103,9 @@ def _search_groups(trials):
     return [n for n in groups.values() if n]
 
 
-def test_main_report_renders_every_plot(browser, main_run, shots):
+def test_main_report_renders_every_plot(main_page, main_run, shots):
     res = json.loads((main_run / "results.json").read_text())
-    page, errors = _open(browser, main_run / "report.html")
+    page, errors = main_page
     plots = _plots(page)
     n_axles, n_speeds = len(res["vehicle"]["axles"]), len(res["maneuver"]["speeds"])
     p = res["pareto"]
@@ -125,12 +133,11 @@ def test_main_report_renders_every_plot(browser, main_run, shots):
     assert "speed [km/h]" in plots["fig-wear_vs_speed-0"]["xtitle"]
     _not_blank(page, shots / "report-main.png")
     assert errors == []
-    page.close()
 
 
-def test_hovering_a_pareto_point_shows_its_design_and_axle_wear(browser, main_run, shots):
+def test_hovering_a_pareto_point_shows_its_design_and_axle_wear(main_page, main_run, shots):
     res = json.loads((main_run / "results.json").read_text())
-    page, errors = _open(browser, main_run / "report.html")
+    page, errors = main_page
     # every point drawn (all traces), and the axes' ranges, in data units
     pts = page.evaluate("document.getElementById('fig-pareto_front-0').data.flatMap((t, i) => "
                         "t.x.map((x, j) => [i, j, x, t.y[j]]))")
@@ -161,7 +168,6 @@ def test_hovering_a_pareto_point_shows_its_design_and_axle_wear(browser, main_ru
         assert f"{axle['name']}: {w:.5g} N m" in text
     page.screenshot(path=str(shots / "report-pareto-hover.png"))
     assert errors == []
-    page.close()
 
 
 def test_sweep_report_heat_map_control_and_sensitivity_bars(browser, sweep_run, shots):
