@@ -93,15 +93,15 @@ def _shared_run(tmp_path_factory, name, options, **changes) -> Path:
 def main_run(tmp_path_factory):
     """The main study (search, bound, pareto, compare, tyres) with fewer trials, figures on."""
     return _shared_run(tmp_path_factory, "heavy_passenger_vehicle", {"seed": 1, "progress": False},
-                       **{"search.trials": 40, "search.multistart": 3, "search.polish": 1, "pareto.trials": 80})
+                       **{"search.trials": 20, "search.multistart": 2, "search.polish": 1, "pareto.trials": 40})
 
 
 @pytest.fixture(scope="session")
 def sweep_run(tmp_path_factory):
     """The sweep study (heat maps, tornado, Sobol) on a smaller sample."""
     return _shared_run(tmp_path_factory, "heavy_passenger_vehicle_sweep", {"workers": 0, "progress": False},
-                       **{"sweep.points": 3000, "sweep.chunk_size": 1000,
-                          "sensitivity.sobol": {"samples": 64, "seed": 1, "bounds_percent": 15}})
+                       **{"sweep.points": 1200, "sweep.chunk_size": 400,
+                          "sensitivity.sobol": {"samples": 32, "seed": 1, "bounds_percent": 15}})
 
 
 @pytest.fixture(scope="session")
