@@ -108,13 +108,18 @@ def test_friction_work_optimum_is_kinematic_steering_for_equal_tandem_stiffness(
 def test_tread_life_optimum_against_a_brute_force_scan(measure):
     st = study(measure)
     res = solve(build_problem(st))
-    grid = np.linspace(0.3, 1.0, 7001)
 
     def f(s2):
         return measure_by_hand(vehicle_at(st.vehicle, st.variables, np.array([s2])), measure, [1.0] * 5, tread_kg_by_hand())
 
+    # A coarse scan (step 0.01) over the bounds, then the same 1e-4 step as a full fine scan in the coarse
+    # minimum's bracket: the measure is a maximum of smooth per-axle works with one minimum over the bounds.
+    coarse = np.linspace(0.3, 1.0, 71)
+    c = int(np.argmin([f(s) for s in coarse]))
+    grid = np.linspace(coarse[max(c - 1, 0)], coarse[min(c + 1, 70)], 201)
     values = np.array([f(s) for s in grid])
     k = int(np.argmin(values))
+    assert 0 < k < len(grid) - 1  # inside the bracket, not at its edge
     assert res.success
     assert res.fun <= values[k] * (1 + 1e-9)
     assert res.x[0] == pytest.approx(grid[k], abs=2e-4)
