@@ -15,7 +15,6 @@ from __future__ import annotations
 import io
 import json
 from dataclasses import asdict, dataclass, field
-from functools import lru_cache
 
 import numpy as np
 
@@ -40,14 +39,19 @@ def applies(study) -> bool:
 
 
 # ---------------------------------------------------------------- input
-@lru_cache(maxsize=8)
-def _routes_cached(block_json: str, study_dir: str):
-    block = RouteBlockSpec.model_validate_json(block_json)
-    return tuple(build(r, block.profile, study_dir) for r in block.routes)
+# (route block as JSON, study folder) -> its built routes. The check at loading builds them from the files
+# and leaves them here, so the stages of that run read the same routes without smoothing the CSV or
+# reading the OSM file again; each check starts afresh, as a file may have changed between loads.
+_BUILT: dict[tuple[str, str], tuple] = {}
 
 
 def routes_of(block, study_dir):
-    return _routes_cached(block.model_dump_json(), str(study_dir))
+    key = (block.model_dump_json(), str(study_dir))
+    if key not in _BUILT:
+        if len(_BUILT) >= 8:
+            _BUILT.clear()
+        _BUILT[key] = tuple(build(r, block.profile, study_dir) for r in block.routes)
+    return _BUILT[key]
 
 
 def _per_axle(value, n, loc, errors):
@@ -93,7 +97,8 @@ def check(study) -> list:
             errors.append((("route", "routes", i) + tuple(int(p) if p.isdigit() else p for p in exc.where.split(".") if p), exc.message))
     if errors:
         return errors
-    _routes_cached.cache_clear()
+    _BUILT.clear()
+    _BUILT[(block.model_dump_json(), str(study_dir))] = tuple(routes)
     routes = drivable(routes, block, [lc.vehicle for lc in cases])
     for i, r in enumerate(routes):
         if r.n > 200_000:

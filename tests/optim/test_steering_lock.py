@@ -1,8 +1,8 @@
 """Steering lock: refusals (circle and route, end to end), the tightest-path widening of data routes, bad input."""
+import contextlib
+import io
 import math
-import os
-import subprocess
-import sys
+import types
 from pathlib import Path
 
 import numpy as np
@@ -24,9 +24,13 @@ VAN = {"mass": 3000.0, "yaw_inertia": 5000.0, "axles": [
 
 
 def run_cli(study: Path, out: Path):
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.run([sys.executable, "-m", "optim.run", str(study), "--out", str(out), "--no-figures"],
-                          capture_output=True, text=True, cwd=ROOT, env=env, timeout=300)
+    """``python -m optim.run STUDY --out OUT --no-figures`` in this process: its exit code and what it prints."""
+    from optim.run import main
+
+    stdout, stderr = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        code = main([str(study), "--out", str(out), "--no-figures"])
+    return types.SimpleNamespace(returncode=code, stdout=stdout.getvalue(), stderr=stderr.getvalue())
 
 
 def write(tmp_path, data) -> Path:
