@@ -285,9 +285,10 @@ def run(study, core, ctx) -> StageResult:
     summary["bound"] = _bound(study, routes, cases, block, measure, designs[main], prob.objective_value(designs[main]), main)
     if vehicle.kinematics == "exact":  # the bound is built on the small-angle model (optim.bound)
         summary["bound"].update(kinematics="small_angle", study_kinematics="exact", applies=False)
-    if len(study.variables) == 1:
-        summary["scan"] = _scan(prob, study, designs)
-    summary["verdict"] = _verdict(prob, study, core, designs, cases, vehicle, block)
+    grid_scan = _grid_scan(prob, study.variables[0]) if len(study.variables) == 1 else None
+    if grid_scan is not None:
+        summary["scan"] = _scan(prob, study, designs, grid_scan)
+    summary["verdict"] = _verdict(prob, study, core, designs, cases, vehicle, block, grid_scan)
     figures = _station_files(prob, designs[main], routes, cases, block, study)
     figures.update(_figures(prob, designs[main], routes, cases, block, study, evaluated[main], main))
     if "scan" in summary:
@@ -340,19 +341,24 @@ def _core_is_route(study) -> bool:
     return KINDS[study.maneuver.kind].STATIONS
 
 
-def _scan(prob, study, designs):
+def _grid_scan(prob, var):
+    """(grid, objective, steady) of the duty cycle over the one variable's bounds: evaluated once, read by the
+    scan and the verdict (each station solved at SCAN_POINTS designs is most of the stage's time)."""
+    grid = np.linspace(*var.bounds, SCAN_POINTS)
+    values = np.array(prob.functions()[0].map(SCAN_POINTS)(grid[None, :])).ravel()
+    return grid, values, steady_points(prob, grid)  # steady: every station keeps its steady state
+
+
+def _scan(prob, study, designs, grid_scan):
     """The duty-cycle objective on a grid over the one variable's bounds: brute-force evidence for IPOPT's optimum."""
     var = study.variables[0]
-    grid = np.linspace(*var.bounds, SCAN_POINTS)
-    f = prob.functions()[0].map(SCAN_POINTS)
-    values = np.array(f(grid[None, :])).ravel()
+    grid, values, steady = grid_scan
     feasible = np.ones(SCAN_POINTS, bool)
     import casadi as ca
 
     for expr, lo, hi, _ in prob.constraints:  # the study's handling constraints, as IPOPT sees them
         g = np.array(ca.Function("g", [prob.d], [expr]).map(SCAN_POINTS)(grid[None, :])).reshape(-1, SCAN_POINTS)
         feasible &= np.all((g >= lo - 1e-9) & (g <= hi + 1e-9), axis=0)
-    steady = steady_points(prob, grid)  # and every station keeps its steady state
     feasible &= steady
     best = int(np.argmin(np.where(feasible, values, np.inf)))
     out = {"variable": var.label, "grid": grid.tolist(), "objective": values.tolist(), "feasible": feasible.tolist(),
@@ -370,7 +376,7 @@ def steady_points(prob, grid) -> np.ndarray:
     return residual < RESIDUAL_TOL
 
 
-def _verdict(prob, study, core, designs, cases, vehicle, block):
+def _verdict(prob, study, core, designs, cases, vehicle, block, grid_scan):
     """Does the circle's finding survive the duty cycle? Worst axle at the baseline, and the optimum's place."""
     names = vehicle.axle_names
     out = {}
@@ -393,9 +399,8 @@ def _verdict(prob, study, core, designs, cases, vehicle, block):
         out["circle_optimum_extra_percent"] = 100 * (prob.objective_value(x_c) / prob.objective_value(x_d) - 1)
     core_scan = core.scan if core_is_circle else None
     if core_scan and len(study.variables) == 1 and core_scan.variable == study.variables[0].label:
-        grid = np.linspace(*study.variables[0].bounds, 201)
-        duty_values = np.array(prob.functions()[0].map(grid.size)(grid[None, :])).ravel()
-        duty_values = duty_values[steady_points(prob, grid)]  # designs that lose a station's steady state have no wear to compare
+        _, duty_values, steady = grid_scan
+        duty_values = duty_values[steady]  # designs that lose a station's steady state have no wear to compare
         circle_values = np.asarray(core_scan.objective, float)
         if duty_values.size and duty_values.min() > 0 and circle_values.min() > 0:  # a route without curves has no cornering wear to spread
             out["circle_spread_percent"] = float(100 * (circle_values.max() / circle_values.min() - 1))

@@ -357,16 +357,16 @@ def test_a_route_without_curves_has_no_cornering_gap_and_completes(tmp_path):
 
 @pytest.mark.parametrize("kinematics", ["small_angle", "exact"])
 def test_low_speed_share_of_friction_work_from_the_circles(tmp_path, kinematics):
-    """Two constant segments (12 m at 10 km/h, 100 m at 50 km/h, no speed profile): each segment's friction work
+    """Two constant segments (12 m at 10 km/h, 100 m at 50 km/h, no speed profile, 5 m stations): each segment's friction work
     per metre is the fixed-path steady state's on its circle (lateral -F alpha and the traction's X^2 / C_x,
     solved separately), so the share from below 15 m radius and below 20 km/h is the tight segment's."""
     from dataclasses import replace
 
     from models.steady_state import vehicle_outputs
 
-    block = {"routes": [{"name": "two", "segments": [{"length": 30.0, "radius": 12.0, "speed_kmh": 10.0},
+    block = {"routes": [{"name": "two", "step": 5.0, "segments": [{"length": 30.0, "radius": 12.0, "speed_kmh": 10.0},
                                                      {"length": 150.0, "radius": -100.0, "speed_kmh": 50.0}]}],
-             "longitudinal": {"rolling_resistance": 0.0}}
+             "longitudinal": {"rolling_resistance": 0.0}, "global_check": 0}
     path = write(tmp_path, block, vehicle={"preset": "heavy_passenger_vehicle", "kinematics": kinematics})
     out = tmp_path / "out"
     assert main([str(path), "--out", str(out), "--no-figures"]) == 0
