@@ -78,7 +78,7 @@ def test_results_and_report_name_the_kinematics_and_the_bound_says_it_does_not_a
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n"
                  + "objective: {measure: total}\nbound: {}\n")
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out)]) == 0
+    assert main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
     res = json.loads((out / "results.json").read_text())
     assert res["vehicle"]["kinematics"] == "exact"
     assert res["baseline"]["kinematics"] == "exact"
@@ -120,7 +120,7 @@ def test_two_track_results_per_wheel(tmp_path):
     path = write(tmp_path, "study: k\n" + TWO_TRACK + CIRCLE
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n")
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out)]) == 0
+    assert main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
     res = json.loads((out / "results.json").read_text())
     assert res["vehicle"]["model"] == "two_track"
     for design in (res["baseline"], res["optimum"]):
