@@ -3,9 +3,6 @@ textbook formula, the srt constraint metric, and every bad roll input as one lin
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import casadi as ca
@@ -146,19 +143,20 @@ OVERRIDE = "  axle_overrides:\n    {axle}: {{{key}: {value}}}\n"
     ("", "roll_stiffness", "compare values as variants"),
 ], ids=["zero-stiffness", "negative-stiffness", "roll-centre-above-cg", "unsprung-above-load", "srt-without-roll",
         "share-with-roll", "roll-stiffness-in-nlp"])
-def test_bad_roll_input_is_one_line_exit_2_nothing_written(tmp_path, vehicle, variable, needle):
+def test_bad_roll_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, vehicle, variable, needle):
+    from optim.run import main
+
     path = study(tmp_path, vehicle, variable, "1.0e5, 9.0e5" if variable == "roll_stiffness" else "0.3, 1.0")
     with pytest.raises(StudyError) as exc:
         load_study(path)
     assert needle in str(exc.value)
     if variable == "steer" and "unsprung" in needle:  # once through the command line: exit 2, one line, no folder
         out = tmp_path / "out"
-        env = {**os.environ, "PYTHONPATH": str(ROOT)}
-        proc = subprocess.run([sys.executable, "-m", "optim.run", str(path), "--out", str(out)], capture_output=True,
-                              text=True, env=env, timeout=300)
-        lines = proc.stderr.strip().splitlines()
-        assert proc.returncode == 2 and len(lines) == 1 and lines[0].startswith("error: ") and str(path) in lines[0]
-        assert "vehicle.axle_overrides.rear2.unsprung_mass" in lines[0] and "Traceback" not in proc.stderr
+        code = main([str(path), "--out", str(out)])
+        err = capsys.readouterr().err
+        lines = err.strip().splitlines()
+        assert code == 2 and len(lines) == 1 and lines[0].startswith("error: ") and str(path) in lines[0]
+        assert "vehicle.axle_overrides.rear2.unsprung_mass" in lines[0] and "Traceback" not in err
         assert not out.exists()
 
 
