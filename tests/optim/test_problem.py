@@ -196,21 +196,35 @@ def hand_objective_and_feasible(s, d):
     return f, steady and abs(K - K0) <= 0.05 * abs(K0) and loads_kept
 
 
-def test_every_consumer_evaluates_the_same_objective_as_the_graph(layout):
+@pytest.fixture(scope="module")
+def by_hand(layout):
+    """Each design's (objective, feasible) without the graph, evaluated once for the tests that compare with it."""
+    s, _, designs = layout
+    return [hand_objective_and_feasible(s, d) for d in designs]
+
+
+@pytest.fixture(scope="module")
+def sweep_and_pareto(layout):
+    """The sweep's model and the pareto search's functions of the layout study, built once."""
     from optim.pareto import pareto_functions
-    from optim.search.evaluate import Evaluator
     from optim.sweep.model import SweepModel
+
+    s, pr, _ = layout
+    return SweepModel.from_study(s, backend="casadi"), pareto_functions(pr, "understeer_gradient_change")
+
+
+def test_every_consumer_evaluates_the_same_objective_as_the_graph(layout, by_hand, sweep_and_pareto):
+    from optim.search.evaluate import Evaluator
 
     s, pr, designs = layout
     f_graph = np.array(pr.objective_function().map(len(designs))(designs.T)).ravel()
-    f_hand = np.array([hand_objective_and_feasible(s, d)[0] for d in designs])
+    f_hand = np.array([f for f, _ in by_hand])
     np.testing.assert_allclose(f_graph, f_hand, rtol=1e-12)
     evaluator = Evaluator(pr)
     np.testing.assert_allclose([evaluator(d).value for d in designs], f_graph, rtol=1e-14)
     np.testing.assert_allclose(evaluator.map(designs)[0], f_graph, rtol=1e-14)
-    sweep = SweepModel.from_study(s, backend="casadi")
+    sweep, pareto = sweep_and_pareto
     np.testing.assert_allclose(sweep.evaluate(designs, s.maneuver.radius)[:, sweep.layout["objective"][0]], f_graph, rtol=1e-12)
-    pareto = pareto_functions(pr, "understeer_gradient_change")
     np.testing.assert_allclose([float(pareto.f(d)[0]) for d in designs], f_graph, rtol=1e-14)
 
 
@@ -225,22 +239,20 @@ def test_sensitivity_and_bound_read_the_same_graph(layout):
     assert reference_value(pr.graph, s.vehicle.params(), s.maneuver) == pytest.approx(f0, rel=1e-12)
 
 
-def test_one_feasibility_test_for_every_consumer(layout):
-    from optim.pareto import pareto_functions
+def test_one_feasibility_test_for_every_consumer(layout, by_hand, sweep_and_pareto):
     from optim.search.evaluate import Evaluator
-    from optim.sweep.model import SweepModel
 
     s, pr, designs = layout
-    hand = np.array([hand_objective_and_feasible(s, d)[1] for d in designs])
+    sweep, pareto = sweep_and_pareto
+    hand = np.array([ok for _, ok in by_hand])
     assert 0 < hand.sum() < len(designs)  # the sample has both kinds
     _, g, margin = (np.array(v) for v in pr.check_function().map(len(designs))(designs.T))
     np.testing.assert_array_equal(pr.feasible(g, margin), hand)
     ev = Evaluator(pr)
     np.testing.assert_array_equal([ev(d).feasible for d in designs], hand)
     np.testing.assert_array_equal(ev.map(designs)[3], hand)
-    rows = SweepModel.from_study(s, backend="casadi").rows(0, designs)
+    rows = sweep.rows(0, designs)
     np.testing.assert_array_equal(rows["feasible"][::len(SPEEDS)], hand)
-    pareto = pareto_functions(pr, "understeer_gradient_change")
     optuna_feasible = [bool(np.all(pareto.violations(np.array(pareto.f(d)[2]).ravel()) <= 0)) for d in designs]
     np.testing.assert_array_equal(optuna_feasible, hand)
 
