@@ -91,8 +91,8 @@ def test_a_body_shorter_than_its_axle_spread_is_bad_input(tmp_path):
 
 # ---------------------------------------------------------------- routes
 def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0) -> str:
-    """40 m straight, a 90 deg arc of ``radius``, 40 m straight; points 0.25 m apart, a constant speed."""
-    h = 0.25
+    """40 m straight, a 90 deg arc of ``radius``, 40 m straight; points 0.5 m apart, a constant speed."""
+    h = 0.5
     straight = np.arange(-40.0, 0.0, h)
     phi = np.arange(0.0, math.pi / 2, h / radius)
     x = np.concatenate([straight, radius * np.sin(phi), np.full(len(straight), radius)])
