@@ -174,7 +174,7 @@ def test_results_in_physical_units_by_hand(tmp_path):
                                                        {"length": 100.0, "straight": True, "speed_kmh": 50.0}]}],
              "tyres": {"count": [2, 2, 4, 4], "tread_depth": 0.012, "tread_width": 0.26, "diameter": 1.076, "density": 1150.0},
              "abrasion": {"coefficient_mg_per_kJ": 10.0, "low_mg_per_kJ": 3.0, "high_mg_per_kJ": 30.0},
-             "longitudinal": {"rolling_resistance": 0.006}}
+             "longitudinal": {"rolling_resistance": 0.006}, "global_check": 0}
     path = write(tmp_path, block)
     out = tmp_path / "out"
     assert main([str(path), "--out", str(out), "--no-figures"]) == 0  # the numbers, not the PNGs
