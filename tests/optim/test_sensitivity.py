@@ -44,6 +44,18 @@ def study_from(tmp_path, text, name="s.yaml"):
     return load_study(path)
 
 
+@pytest.fixture(scope="module")
+def heavy(tmp_path_factory):
+    """The four-axle study, loaded once: the tests only read it."""
+    return study_from(tmp_path_factory.mktemp("heavy"), HEAVY)
+
+
+@pytest.fixture(scope="module")
+def heavy_model(heavy):
+    """Its sensitivity model on the default parameters, built once for the Sobol tests."""
+    return sens.build_model(heavy, sens.parameters(heavy))
+
+
 def two_axle(tmp_path, kind, speed_kmh, extra=""):
     value = "steer_deg: 1.0" if kind == "step_steer" else "radius: 80.0"
     return study_from(tmp_path, f"""
@@ -99,8 +111,8 @@ def core_outputs(study, label, value):
 
 
 # ---------------------------------------------------------------- local
-def test_local_elasticities_match_central_differences(tmp_path):
-    study = study_from(tmp_path, HEAVY)
+def test_local_elasticities_match_central_differences(heavy):
+    study = heavy
     params = sens.parameters(study, "all", True)
     labels = [p.label for p in params]
     assert {"Ld", "Lt", "steer[rear1]", "load[rear2]", "radius", "abrasion"} <= set(labels)
@@ -162,9 +174,9 @@ def test_two_axle_fixed_path_closed_form_elasticities(tmp_path, speed_kmh):
     assert loc["value"][2] == pytest.approx(W, rel=1e-9)
 
 
-def test_euler_identities_of_the_four_axle_vehicle(tmp_path):
+def test_euler_identities_of_the_four_axle_vehicle(heavy):
     """Scaling every C_i and M by the same factor leaves the steady state alone and scales loads: sum of those elasticities = 2."""
-    study = study_from(tmp_path, HEAVY)
+    study = heavy
     params = sens.parameters(study, "all")
     loc = sens.local(sens.build_model(study, params))
     for out in loc["outputs"]:
@@ -176,8 +188,8 @@ def test_euler_identities_of_the_four_axle_vehicle(tmp_path):
 
 
 # ---------------------------------------------------------------- one at a time
-def test_one_at_a_time_matches_separate_evaluations(tmp_path):
-    study = study_from(tmp_path, HEAVY)
+def test_one_at_a_time_matches_separate_evaluations(heavy):
+    study = heavy
     params = sens.parameters(study, "all")
     model = sens.build_model(study, params)
     oat = sens.one_at_a_time(model, [-20, 10])
@@ -208,9 +220,8 @@ def test_sobol_indices_of_the_ishigami_function():
         assert np.all(np.abs(got - exact) <= np.maximum(3 * conf, 0.01)), (key, got, conf)
 
 
-def test_sobol_on_the_model(tmp_path):
-    study = study_from(tmp_path, HEAVY)
-    model = sens.build_model(study, sens.parameters(study))
+def test_sobol_on_the_model(heavy_model):
+    model = heavy_model
     res = sens.sobol(model, samples=1024, seed=2, bounds_percent=10)
     k_inertia = model.labels.index("yaw_inertia")
     k_mass = model.labels.index("mass")
@@ -227,9 +238,8 @@ def test_sobol_on_the_model(tmp_path):
     np.testing.assert_allclose(res["bounds"], np.c_[q0 - 0.1 * abs(q0), q0 + 0.1 * abs(q0)], rtol=1e-12)
 
 
-def test_sobol_refuses_points_without_steady_state(tmp_path):
-    study = study_from(tmp_path, HEAVY)
-    model = sens.build_model(study, sens.parameters(study))
+def test_sobol_refuses_points_without_steady_state(heavy_model):
+    model = heavy_model
     with pytest.raises(sens.NoSteadyState):
         sens.sobol(model, samples=128, seed=1, bounds_percent=60)
 
