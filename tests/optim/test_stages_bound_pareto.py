@@ -25,7 +25,7 @@ design:
 """
 
 
-def write(tmp_path, kind="fixed_path", design=DESIGN, blocks="bound: {}\npareto: {handling: understeer_gradient_change, trials: 30}"):
+def write(tmp_path, kind="fixed_path", design=DESIGN, blocks="bound: {}\npareto: {handling: understeer_gradient_change, trials: 60}"):
     path = tmp_path / "study.yaml"
     path.write_text(STUDY.format(kind=kind, design=design, blocks=blocks))
     return path
@@ -44,7 +44,7 @@ def test_bound_and_pareto_sections(tmp_path):
     assert b["relation_optimum"]["front2"] == pytest.approx(res["optimum"]["design"]["steer[front2]"], rel=1e-12)
     assert len(b["solution"]["steer_ratio"]["front2"]) == 3
     p = res["pareto"]
-    assert p["n_trials"] == 30
+    assert p["n_trials"] == 60
     assert p["baseline"]["wear"] == pytest.approx(res["baseline"]["objective"], rel=1e-12)
     assert p["baseline"]["handling_change_percent"] == pytest.approx(0.0, abs=1e-9)
     feasible = [(t["wear"], t["handling_change_percent"]) for t in p["trials"] if t.get("feasible")]
@@ -65,7 +65,7 @@ def test_bound_and_pareto_sections(tmp_path):
 
 
 def test_pareto_seed_repeats(tmp_path):
-    path = write(tmp_path, blocks="pareto: {handling: yaw_rate_gain_change, speed_kmh: 60, trials: 20, sampler: motpe}")
+    path = write(tmp_path, blocks="pareto: {handling: yaw_rate_gain_change, speed_kmh: 60, trials: 40, sampler: motpe}")
     fronts = []
     for k in range(2):
         out = run(path, tmp_path / f"o{k}", options={"seed": 11, "figures": False}).out
