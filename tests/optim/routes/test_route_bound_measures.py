@@ -206,6 +206,7 @@ def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_wo
 
     from optim.design import baseline_values
     from optim.problem import build_problem
+    from optim.deadline import Deadline
     from optim.stages.bound import _route_run
 
     data = {**BASE, "maneuver": {"kind": "route"}, "objective": {"measure": "friction_work"}, "bound": {},
@@ -216,7 +217,7 @@ def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_wo
     path.write_text(yaml.safe_dump(data))
     study = load_study(path)
     objective = build_problem(study).objective_at(baseline_values(study.vehicle, study.variables))
-    out = _route_run(study, SimpleNamespace(optimum=None, baseline=SimpleNamespace(objective=objective))).data
+    out = _route_run(study, SimpleNamespace(optimum=None, baseline=SimpleNamespace(objective=objective)), Deadline(None)).data
     assert out["longitudinal_work"] is False and out["basis"]["applies"] is True
     assert out["fun"] <= objective * (1 + 1e-6)
     assert out["fun"] == pytest.approx(objective, rel=1e-5)
