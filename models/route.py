@@ -125,6 +125,14 @@ def saturating_station_function(setup) -> ca.Function:
     the linear branch below the force peak; ``residual`` (max |r|, relative to
     M g) is an output for the caller's convergence check.
     """
+    return newton_station_function(setup, nonlinear.STAGES, nonlinear.ITERATIONS)
+
+
+def newton_station_function(setup, stages, iterations, name="route_station_saturating", checks=False) -> ca.Function:
+    """``saturating_station_function`` with the homotopy schedule given: Newton steps ``iterations[j]``
+    at curvature and crossfall scaled by ``stages[j]`` (``(1.0,), (k,)``: k steps straight from the
+    linear start, no homotopy). ``checks`` adds the outputs ``branch`` (det J at the solution over
+    det J at the start: > 0 on the start's branch, 0 at a fold) and ``step`` (max |dz| of the last step)."""
     n = len(setup.tyres)
     sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
     sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS + STATION_INPUTS})
@@ -137,14 +145,17 @@ def saturating_station_function(setup) -> ca.Function:
     r = _curvature_residual(p, setup, zs, ks, speed, drive, cs)[0]
     J = ca.jacobian(r, zs)
     newton = ca.Function("newton", [zs, ks, cs] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [zs - ca.solve(J, r)])
+    det = ca.Function("det", [zs, ks, cs] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [ca.det(J)])
     # the homotopy also for linear tyres on the exact kinematics: at a tight station Newton straight from
     # the small-angle state can land on another root of the trigonometry (a steady state of another branch)
-    z = ca.vertcat(beta0, delta0) * nonlinear.STAGES[0]
-    t_prev = nonlinear.STAGES[0]
-    for t, steps in zip(nonlinear.STAGES, nonlinear.ITERATIONS):
+    z = ca.vertcat(beta0, delta0) * stages[0]
+    t_prev = stages[0]
+    det0 = det(z / stages[0], kappa, cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
+    for t, steps in zip(stages, iterations):
         z = z * (t / t_prev)
         t_prev = t
         for _ in range(steps):
+            z_prev = z
             z = newton(z, t * kappa, t * cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
     res, alpha, _, force, traction, scrub, lateral_work = _curvature_residual(p, setup, z, kappa, speed, drive, cross)
     # the traction that holds the turn (exact kinematics) adds to the route's own tractive force
@@ -157,10 +168,12 @@ def saturating_station_function(setup) -> ca.Function:
         "longitudinal_work": longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0) + scrub,
         "wear": lateral_work * p.load / p.reference_load,  # Eq. 11, friction-work form, S = 1 m
         "residual": ca.norm_inf(res),
+        "branch": det(z, kappa, cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive) / det0,
+        "step": ca.norm_inf(z - z_prev),
     }
     names = PARAM_INPUTS + STATION_INPUTS
-    outs = STATION_OUTPUTS + ("residual",)
-    return ca.Function("route_station_saturating", [sym[k] for k in names], [out[k] for k in outs],
+    outs = STATION_OUTPUTS + ("residual",) + (("branch", "step") if checks else ())
+    return ca.Function(name, [sym[k] for k in names], [out[k] for k in outs],
                        [_io_name(k) for k in names], list(outs))
 
 

@@ -1,0 +1,57 @@
+"""Route stations solved all at once: a fixed number of Newton steps from the linear start.
+
+The robust station solve (``models.route.saturating_station_function``) grows each
+station's steady state from the linear one through the homotopy of
+``models.nonlinear`` (19 Newton steps). Most stations of a real route need far
+fewer: their steady state is close to the small-angle, linear-tyre one. Here
+each station takes ``STEPS`` full Newton steps straight from that linear start
+(each axle's small-slip stiffness at its static load), as one casadi Function
+mapped over the stations. The graph is the robust one with another schedule:
+the same residual, the same outputs, and three numbers per station for the
+caller's check (``converged``):
+
+- ``residual``: max |r| relative to M g after the last step;
+- ``step``: max |dz| [rad] of the last step (quadratic convergence makes it
+  about the square root of the residual before it, so a small one says the
+  iteration has settled, not passed through a small residual on its way);
+- ``branch``: det J at the solution over det J at the start. It is 1 at small
+  slip and falls to 0 at the fold of the linear branch (the friction limit): a
+  root reached with the sign of det J changed lies on another branch (a steady
+  state beyond the force peak, or another root of the exact kinematics'
+  trigonometry at a tight station) and is refused.
+
+A station that fails the check is solved again by the robust homotopy
+(``optim.routes.newton``); none is used unchecked.
+"""
+from __future__ import annotations
+
+from functools import cache
+
+import casadi as ca
+
+from models.route import newton_station_function
+
+STEPS = 5  # full Newton steps from the linear start
+RESIDUAL_TOL = 1e-11  # of M g: the outputs then agree with the homotopy's to ~1e-11 relative
+STEP_TOL = 1e-7  # rad: the last Newton step of a settled iteration
+BRANCH_MIN = 1e-3  # det J / det J(start): on the start's branch, not at its fold
+
+
+@cache
+def station_function(setup, steps: int = STEPS) -> ca.Function:
+    """One station (inputs as ``models.route.stations_function``): ``steps`` Newton steps from the
+    linear start; outputs ``models.route.STATION_OUTPUTS`` and ``residual``, ``branch``, ``step``."""
+    return newton_station_function(setup, (1.0,), (steps,), name=f"route_station_newton_{steps}", checks=True)
+
+
+@cache
+def stations_function(setup, n_stations: int, steps: int = STEPS, parallel: str = "serial") -> ca.Function:
+    """``station_function`` mapped over 1 x n_stations rows (``parallel``: casadi's map mode,
+    "serial" or "thread")."""
+    f = station_function(setup, steps)
+    return f.map(n_stations, parallel, 2) if parallel == "thread" else f.map(n_stations)
+
+
+def converged(residual, branch, step):
+    """Per station (numpy): the fast solve holds (small residual, settled, on the start's branch)."""
+    return (residual < RESIDUAL_TOL) & (step < STEP_TOL) & (branch > BRANCH_MIN)
