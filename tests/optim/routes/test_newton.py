@@ -1,0 +1,58 @@
+"""Newton-solved route stations at speed: every station's values are the robust homotopy's, whether the
+fixed-step solve held there or the station fell back to the homotopy."""
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
+from models.route import stations_function
+from optim.routes import newton
+from tests.models.test_route_newton import KAPPA, SPEED, args_of, on_truck_tyres
+
+KEYS = ("steer", "beta", "slip_angles", "lateral_forces", "longitudinal_forces", "lateral_work", "longitudinal_work",
+        "wear")
+
+
+def rows_of(kappa, speed):
+    n = kappa.size
+    return [kappa[None], speed[None], np.linspace(-1, 1, n)[None], np.full((1, n), 0.02), np.full((1, n), -0.03)]
+
+
+def robust(vehicle, rows):
+    f = stations_function(vehicle.n_axles, rows[0].shape[1], vehicle.tyre_setup())
+    return {k: np.array(v) for k, v in zip(f.name_out(), f(*args_of(vehicle), *rows))}
+
+
+def assert_same(got, ref):
+    for key in KEYS:
+        np.testing.assert_allclose(got[key], ref[key], rtol=1e-9, atol=1e-12 * np.abs(ref[key]).max(), err_msg=key)
+    assert got["residual"].max() < 1e-12 and ref["residual"].max() < 1e-12
+
+
+@pytest.mark.parametrize("steps", [newton.route_newton.STEPS, 1])
+def test_station_values_are_the_homotopys_with_or_without_the_fallback(steps):
+    """With the default steps every station holds; with one Newton step most fail the check and are solved
+    again by the homotopy: either way the values are the homotopy's (crossfall, grade and acceleration too)."""
+    vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
+    rows = rows_of(KAPPA, SPEED)
+    got = newton.station_values(vehicle.tyre_setup(), vehicle.n_axles, args_of(vehicle), rows, compiled=False, steps=steps)
+    assert_same(got, robust(vehicle, rows))
+    curved = KAPPA != 0
+    if steps == 1:
+        assert not got["fast"][curved].any()
+    else:
+        assert got["fast"].all()
+
+
+def test_compiled_stations_equal_the_virtual_machines():
+    if not newton.can_compile():
+        pytest.skip("no C compiler")
+    vehicle = replace(light_commercial_vehicle(), kinematics="exact")
+    rows = rows_of(KAPPA, SPEED)
+    setup = vehicle.tyre_setup()
+    got = newton.station_values(setup, vehicle.n_axles, args_of(vehicle), rows, compiled=True)
+    assert got["fast"].all()
+    assert_same(got, robust(vehicle, rows))
