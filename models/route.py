@@ -128,11 +128,13 @@ def saturating_station_function(setup) -> ca.Function:
     return newton_station_function(setup, nonlinear.STAGES, nonlinear.ITERATIONS)
 
 
-def newton_station_function(setup, stages, iterations, name="route_station_saturating", checks=False) -> ca.Function:
+def newton_station_function(setup, stages, iterations, name="route_station_saturating", checks=False,
+                            start=False) -> ca.Function:
     """``saturating_station_function`` with the homotopy schedule given: Newton steps ``iterations[j]``
     at curvature and crossfall scaled by ``stages[j]`` (``(1.0,), (k,)``: k steps straight from the
     linear start, no homotopy). ``checks`` adds the outputs ``branch`` (det J at the solution over
-    det J at the start: > 0 on the start's branch, 0 at a fold) and ``step`` (max |dz| of the last step)."""
+    det J at the start: > 0 on the start's branch, 0 at a fold) and ``step`` (max |dz| of the last step).
+    ``start``: the iteration starts from a last input ``start`` (beta, delta) instead of the linear state."""
     n = len(setup.tyres)
     sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
     sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS + STATION_INPUTS})
@@ -148,9 +150,11 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
     det = ca.Function("det", [zs, ks, cs] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [ca.det(J)])
     # the homotopy also for linear tyres on the exact kinematics: at a tight station Newton straight from
     # the small-angle state can land on another root of the trigonometry (a steady state of another branch)
-    z = ca.vertcat(beta0, delta0) * stages[0]
+    z_start = ca.SX.sym("start", 2)
+    z = (z_start if start else ca.vertcat(beta0, delta0)) * stages[0]
     t_prev = stages[0]
     det0 = det(z / stages[0], kappa, cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
+    z_prev = z
     for t, steps in zip(stages, iterations):
         z = z * (t / t_prev)
         t_prev = t
@@ -173,8 +177,8 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
     }
     names = PARAM_INPUTS + STATION_INPUTS
     outs = STATION_OUTPUTS + ("residual",) + (("branch", "step") if checks else ())
-    return ca.Function(name, [sym[k] for k in names], [out[k] for k in outs],
-                       [_io_name(k) for k in names], list(outs))
+    return ca.Function(name, [sym[k] for k in names] + ([z_start] if start else []), [out[k] for k in outs],
+                       [_io_name(k) for k in names] + (["start"] if start else []), list(outs))
 
 
 def _saturating(setup) -> bool:

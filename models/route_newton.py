@@ -55,3 +55,18 @@ def stations_function(setup, n_stations: int, steps: int = STEPS, parallel: str 
 def converged(residual, branch, step):
     """Per station (numpy): the fast solve holds (small residual, settled, on the start's branch)."""
     return (residual < RESIDUAL_TOL) & (step < STEP_TOL) & (branch > BRANCH_MIN)
+
+
+POLISH_STEPS = 2  # Newton steps from a converged start held constant (see ``polish_function``)
+
+
+@cache
+def polish_function(setup, steps: int = POLISH_STEPS) -> ca.Function:
+    """One station from a given start (a last input ``start``: beta, delta) by ``steps`` Newton steps.
+
+    For exact derivatives through the solve at the price of two steps: with a start z0 that solves the
+    station at the design p0 and is held constant (no derivative), the error of k Newton steps is
+    O(|p - p0|^(2^k)); two steps make the value, gradient and Hessian in p those of the implicit
+    function z(p) at p0 (to O(residual of z0)), as ``casadi.rootfinder``'s implicit-function-theorem
+    derivatives are, without the linear solves of its nested sensitivities."""
+    return newton_station_function(setup, (1.0,), (steps,), name=f"route_station_polish_{steps}", start=True)

@@ -75,11 +75,16 @@ def station_steer(vehicle, curvature, speed) -> np.ndarray:
 
     kappa = np.asarray(curvature, float)
     n = vehicle.n_axles
-    f = stations_function(n, kappa.size, vehicle.tyre_setup())
+    setup = vehicle.tyre_setup()
     ones = ca.DM.ones(n)
     args = param_args(vehicle.params(), ones, ones / n, ones / n, 0.0)
     flat = ca.DM.zeros(1, kappa.size)  # no acceleration, crossfall or grade: the lock needs the steer of the curve alone
-    out = f(*args, ca.DM(kappa[None, :]), ca.DM(np.asarray(speed, float)[None, :]), flat, flat, flat)
+    rows = [ca.DM(kappa[None, :]), ca.DM(np.asarray(speed, float)[None, :]), flat, flat, flat]
+    if not setup.closed_form:  # Newton-solved stations, at speed
+        from optim.routes.newton import station_values
+
+        return station_values(setup, n, args, rows)["steer"].ravel()
+    out = stations_function(n, kappa.size, setup)(*args, *rows)
     return np.array(out[0]).ravel()
 
 

@@ -24,6 +24,7 @@ from models.route import TOTALS, param_args, route_function
 from models.vehicle import VehicleParams
 from optim.design import design_function, initial_values
 from optim.objectives import MEASURES, axle_scale
+from optim.routes import newton
 from optim.schema import SolverSpec
 
 
@@ -64,12 +65,13 @@ def route_totals(vehicle, variables, route, data: AxleData, d):
     columns = (route.curvature, route.speed, route.acceleration, route.crossfall, route.grade, route.ds)
     solved = (route.curvature != 0) | (route.crossfall != 0)
     if setup.closed_form or solved.all() or not solved.any():
-        f = route_function(vehicle.n_axles, route.n, setup)  # linear or saturating tyres
+        f = (route_function(vehicle.n_axles, route.n, setup) if setup.closed_form  # linear tyres
+             else newton.route_function(setup, vehicle.n_axles, route.n))  # saturating: solved at speed
         return dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[None, :]) for v in columns])))
     # Newton-solved stations (saturating tyres, exact kinematics): only the curved or cross-sloped ones need
     # it. On a flat straight every model has zero slip and no traction to hold a turn, so the closed form is
     # exact there
-    f = route_function(vehicle.n_axles, int(solved.sum()), setup)
+    f = newton.route_function(setup, vehicle.n_axles, int(solved.sum()))  # solved at speed (optim.routes.newton)
     bent = dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[solved][None, :]) for v in columns])))
     g = route_function(vehicle.n_axles, int((~solved).sum()))
     straight = dict(zip(TOTALS, g(*args, *[ca.DM(v[~solved][None, :]) for v in columns])))

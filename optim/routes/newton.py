@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 
 from models import route_newton
-from models.route import stations_function
+from models.route import PARAM_INPUTS, STATION_INPUTS, TOTALS, stations_function
 
 COMPILE_MIN = 20_000  # stations: a shorter route is quicker in casadi's virtual machine than compiled
 COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slowly for no faster code
@@ -40,24 +40,26 @@ def can_compile() -> bool:
 
 
 @cache
-def _mapped(setup, n: int, compiled: bool, steps: int) -> ca.Function:
+def _mapped(setup, n: int, compiled: bool, steps: int, threads: int) -> ca.Function:
     if compiled:
-        return compiled_station_function(setup, steps).map(n)
-    return route_newton.stations_function(setup, n, steps)
+        f = compiled_station_function(setup, steps)
+        return f.map(n, "thread", threads) if threads > 1 else f.map(n)
+    return route_newton.stations_function(setup, n, steps, "thread" if threads > 1 else "serial")
 
 
 def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None,
-                   steps: int = route_newton.STEPS) -> dict:
+                   steps: int = route_newton.STEPS, threads: int = 1) -> dict:
     """``models.route.stations_function(n_axles, n, setup)``'s outputs (numpy, per axle n_axles x n) at
     the stations ``rows`` (curvature, speed, acceleration, crossfall, grade; 1 x n each), with ``args``
     the PARAM_INPUTS (``models.route.param_args``); and ``fast``, per station whether the fixed-step
     solve held (else the homotopy's values). ``compiled``: None compiles for routes of at least
-    COMPILE_MIN stations where gcc is available; ``steps``: the fixed solve's Newton steps."""
+    COMPILE_MIN stations where gcc is available; ``steps``: the fixed solve's Newton steps; ``threads``:
+    casadi's threaded map over that many threads."""
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
     if compiled is None:
         compiled = n >= COMPILE_MIN and can_compile()
-    f = _mapped(setup, n, bool(compiled), steps)
+    f = _mapped(setup, n, bool(compiled), steps, threads)
     out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
     fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
     bad = np.flatnonzero(~fast)
@@ -67,3 +69,61 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
             out[k][:, bad] = np.array(v)
     out["fast"] = fast
     return out
+
+
+class _StationSolve(ca.Callback):
+    """(PARAM_INPUTS..., STATION_INPUTS...) -> (z = (beta, delta) 2 x n, residual 1 x n) by ``station_values``:
+    numbers only (no derivatives; the graph of ``route_function`` differentiates through its polish)."""
+
+    def __init__(self, setup, n_axles: int, n: int):
+        ca.Callback.__init__(self)
+        self.setup, self.n_axles, self.n = setup, n_axles, n
+        self.template = route_newton.station_function(setup)
+        self.construct(f"route_station_solve_{n}", {})
+
+    def get_n_in(self):
+        return self.template.n_in()
+
+    def get_n_out(self):
+        return 2
+
+    def get_sparsity_in(self, i):
+        s = self.template.sparsity_in(i)
+        return ca.Sparsity.dense(1, self.n) if i >= len(PARAM_INPUTS) else ca.Sparsity.dense(s.size1(), s.size2())
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(2 if i == 0 else 1, self.n)
+
+    def eval(self, arg):
+        k = len(PARAM_INPUTS)
+        out = station_values(self.setup, self.n_axles, list(arg[:k]), [np.array(a) for a in arg[k:]])
+        return [ca.DM(np.vstack([out["beta"], out["steer"]])), ca.DM(out["residual"])]
+
+
+_CALLBACKS: list = []  # casadi holds Callbacks by a weak reference: kept alive here
+
+
+@cache
+def route_function(setup, n_axles: int, n: int) -> ca.Function:
+    """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
+    with its stations solved by ``station_values``, exact derivatives by ``models.route_newton.polish_function``.
+
+    The residual output is the larger of the solve's and the polished one's at each station, so a station
+    without a steady state (its homotopy's residual large) stays visible after the polish."""
+    solve = _StationSolve(setup, n_axles, n)
+    _CALLBACKS.append(solve)
+    inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
+    frozen = ca.Function(f"route_station_start_{n}", inner, solve(*inner), {"is_diff_in": [False] * len(inner),
+                                                                            "is_diff_out": [False, False]})
+    ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
+    z, r_solve = frozen(*ins)
+    polish = route_newton.polish_function(setup).map(n)
+    res = dict(zip(polish.name_out(), polish(*ins, z)))
+    ds = ca.MX.sym("ds", 1, n)
+    outs = [ca.mtimes(res[k], ds.T) for k in TOTALS] + [ca.mmax(ca.fmax(res["residual"], r_solve))]
+    return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(k) for k in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
+                       list(TOTALS) + ["residual"])
+
+
+def _io(k):
+    return "steer_gain" if k == "steer" else k

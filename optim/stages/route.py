@@ -131,15 +131,16 @@ def hold_check(route, i, lc, friction_limit):
     if not setup.closed_form:
         import casadi as ca
 
-        from models.route import param_args, stations_function
+        from models.route import param_args
+        from optim.routes.newton import station_values
 
         # the axles on the road, as the setup: a lifted axle has no tyre forces to balance
         data = duty.axle_data(LongitudinalSpec(), vehicle)
-        f = stations_function(vehicle.n_axles, route.n, setup)
-        out = dict(zip(f.name_out(), f(*param_args(vehicle.params(), ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split),
-                                                    ca.DM(data.brake_split), 0.0),
-                                       route.curvature[None], route.speed[None], route.acceleration[None],
-                                       route.crossfall[None], route.grade[None])))
+        out = station_values(setup, vehicle.n_axles,
+                             param_args(vehicle.params(), ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split),
+                                        ca.DM(data.brake_split), 0.0),
+                             [route.curvature[None], route.speed[None], route.acceleration[None],
+                              route.crossfall[None], route.grade[None]])
         residual = np.array(out["residual"]).ravel()
         bad = np.flatnonzero(~(residual < RESIDUAL_TOL))
         if bad.size:
@@ -562,9 +563,16 @@ def _station_values(prob, x, route, lc, block, study):
                       reference_load=base.reference_load)
     args = param_args(p, ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split), ca.DM(data.brake_split),
                       data.rolling_resistance)
-    f = stations_function(lc.vehicle.n_axles, route.n, lc.vehicle.tyre_setup())
-    res = f(*args, route.curvature[None], route.speed[None], route.acceleration[None], route.crossfall[None], route.grade[None])
-    return {k: np.array(v) for k, v in zip(f.name_out(), res)}
+    rows = [route.curvature[None], route.speed[None], route.acceleration[None], route.crossfall[None], route.grade[None]]
+    setup = lc.vehicle.tyre_setup()
+    if not setup.closed_form:  # Newton-solved stations, at speed (optim.routes.newton)
+        from optim.routes.newton import station_values
+
+        out = station_values(setup, lc.vehicle.n_axles, args, rows)
+        del out["fast"]
+        return out
+    f = stations_function(lc.vehicle.n_axles, route.n, setup)
+    return {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
 
 
 def _station_files(prob, x, routes, cases, block, study) -> dict:

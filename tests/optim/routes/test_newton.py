@@ -56,3 +56,33 @@ def test_compiled_stations_equal_the_virtual_machines():
     got = newton.station_values(setup, vehicle.n_axles, args_of(vehicle), rows, compiled=True)
     assert got["fast"].all()
     assert_same(got, robust(vehicle, rows))
+
+
+def test_route_totals_and_their_derivatives_are_the_homotopys():
+    """The duty cycle's totals over stations solved at speed: value, gradient and Hessian in a steer gain
+    equal those of the unrolled homotopy's graph, and central finite differences of its values."""
+    import casadi as ca
+
+    from models.route import PARAM_INPUTS, route_function
+
+    vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
+    n, setup = KAPPA.size, vehicle.tyre_setup()
+    rows = [ca.DM(r) for r in rows_of(KAPPA, SPEED)] + [ca.DM(np.full((1, n), 2.0))]
+    d = ca.MX.sym("d")
+    args = args_of(vehicle)
+    steer = args[PARAM_INPUTS.index("steer")]
+    args[PARAM_INPUTS.index("steer")] = ca.vertcat(steer[0], d, steer[2], steer[3])  # front2's gain the variable
+
+    def graph(f):
+        out = f(*args, *rows)
+        total = ca.sum1(out[2]) + ca.sum1(out[1])  # the wear index and the longitudinal work over the route
+        return ca.Function("g", [d], [total, ca.gradient(total, d), ca.hessian(total, d)[0], out[3]])
+
+    fast, ref = graph(newton.route_function(setup, vehicle.n_axles, n)), graph(route_function(vehicle.n_axles, n, setup))
+    d0, h = 0.7, 1e-4
+    got, want = [float(v) for v in fast(d0)], [float(v) for v in ref(d0)]
+    np.testing.assert_allclose(got[:3], want[:3], rtol=1e-9)
+    assert got[3] < 1e-12
+    values = [float(ref(d0 + k * h)[0]) for k in (-1, 0, 1)]
+    assert got[1] == pytest.approx((values[2] - values[0]) / (2 * h), rel=1e-6)
+    assert got[2] == pytest.approx((values[2] - 2 * values[1] + values[0]) / h**2, rel=1e-4)
