@@ -134,7 +134,8 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
     at curvature and crossfall scaled by ``stages[j]`` (``(1.0,), (k,)``: k steps straight from the
     linear start, no homotopy). ``checks`` adds the outputs ``branch`` (det J at the solution over
     det J at the start: > 0 on the start's branch, 0 at a fold) and ``step`` (max |dz| of the last step).
-    ``start``: the iteration starts from a last input ``start`` (beta, delta) instead of the linear state."""
+    ``start``: the iteration starts from an input ``start`` (beta, delta) instead of the linear state,
+    and a last input ``keep`` (1: no step taken, the outputs at the start)."""
     n = len(setup.tyres)
     sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
     sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS + STATION_INPUTS})
@@ -150,7 +151,7 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
     det = ca.Function("det", [zs, ks, cs] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [ca.det(J)])
     # the homotopy also for linear tyres on the exact kinematics: at a tight station Newton straight from
     # the small-angle state can land on another root of the trigonometry (a steady state of another branch)
-    z_start = ca.SX.sym("start", 2)
+    z_start, keep = ca.SX.sym("start", 2), ca.SX.sym("keep")
     z = (z_start if start else ca.vertcat(beta0, delta0)) * stages[0]
     t_prev = stages[0]
     det0 = det(z / stages[0], kappa, cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
@@ -161,6 +162,8 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
         for _ in range(steps):
             z_prev = z
             z = newton(z, t * kappa, t * cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
+            if start:
+                z = ca.if_else(keep, z_prev, z)
     res, alpha, _, force, traction, scrub, lateral_work = _curvature_residual(p, setup, z, kappa, speed, drive, cross)
     # the traction that holds the turn (exact kinematics) adds to the route's own tractive force
     fx = traction + axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
@@ -177,8 +180,8 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
     }
     names = PARAM_INPUTS + STATION_INPUTS
     outs = STATION_OUTPUTS + ("residual",) + (("branch", "step") if checks else ())
-    return ca.Function(name, [sym[k] for k in names] + ([z_start] if start else []), [out[k] for k in outs],
-                       [_io_name(k) for k in names] + (["start"] if start else []), list(outs))
+    return ca.Function(name, [sym[k] for k in names] + ([z_start, keep] if start else []), [out[k] for k in outs],
+                       [_io_name(k) for k in names] + (["start", "keep"] if start else []), list(outs))
 
 
 def _saturating(setup) -> bool:

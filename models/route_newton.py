@@ -37,18 +37,28 @@ STEP_TOL = 1e-7  # rad: the last Newton step of a settled iteration
 BRANCH_MIN = 1e-3  # det J / det J(start): on the start's branch, not at its fold
 
 
+CHECKS = ("residual", "branch", "step")
+
+
 @cache
-def station_function(setup, steps: int = STEPS) -> ca.Function:
+def station_function(setup, steps: int = STEPS, outputs: tuple | None = None) -> ca.Function:
     """One station (inputs as ``models.route.stations_function``): ``steps`` Newton steps from the
-    linear start; outputs ``models.route.STATION_OUTPUTS`` and ``residual``, ``branch``, ``step``."""
-    return newton_station_function(setup, (1.0,), (steps,), name=f"route_station_newton_{steps}", checks=True)
+    linear start; outputs ``models.route.STATION_OUTPUTS`` and CHECKS, or only ``outputs`` (names of
+    these, with CHECKS; the graph then holds only what they need)."""
+    f = newton_station_function(setup, (1.0,), (steps,), name=f"route_station_newton_{steps}", checks=True)
+    if outputs is None:
+        return f
+    names = tuple(outputs) + tuple(k for k in CHECKS if k not in outputs)
+    out = dict(zip(f.name_out(), f(*f.sx_in())))
+    return ca.Function(f"{f.name()}_{len(names)}", f.sx_in(), [out[k] for k in names], f.name_in(), list(names))
 
 
 @cache
-def stations_function(setup, n_stations: int, steps: int = STEPS, parallel: str = "serial") -> ca.Function:
+def stations_function(setup, n_stations: int, steps: int = STEPS, parallel: str = "serial",
+                      outputs: tuple | None = None) -> ca.Function:
     """``station_function`` mapped over 1 x n_stations rows (``parallel``: casadi's map mode,
     "serial" or "thread")."""
-    f = station_function(setup, steps)
+    f = station_function(setup, steps, outputs)
     return f.map(n_stations, parallel, 2) if parallel == "thread" else f.map(n_stations)
 
 
@@ -68,5 +78,6 @@ def polish_function(setup, steps: int = POLISH_STEPS) -> ca.Function:
     station at the design p0 and is held constant (no derivative), the error of k Newton steps is
     O(|p - p0|^(2^k)); two steps make the value, gradient and Hessian in p those of the implicit
     function z(p) at p0 (to O(residual of z0)), as ``casadi.rootfinder``'s implicit-function-theorem
-    derivatives are, without the linear solves of its nested sensitivities."""
+    derivatives are, without the linear solves of its nested sensitivities. ``keep`` = 1 takes no step
+    (a start that is no steady state keeps its values, and its residual)."""
     return newton_station_function(setup, (1.0,), (steps,), name=f"route_station_polish_{steps}", start=True)

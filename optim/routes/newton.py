@@ -30,50 +30,53 @@ COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slo
 
 
 @cache
-def compiled_station_function(setup, steps: int = route_newton.STEPS) -> ca.Function:
+def compiled_station_function(setup, steps: int = route_newton.STEPS, outputs: tuple | None = None) -> ca.Function:
     """``models.route_newton.station_function`` compiled to C by casadi's jit (gcc): built in a private
     temporary directory that is removed once the library is loaded."""
-    f = route_newton.station_function(setup, steps)
+    f = route_newton.station_function(setup, steps, outputs)
     with tempfile.TemporaryDirectory() as folder:
         opts = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
                 "jit_options": {"flags": COMPILE_FLAGS, "directory": folder + "/", "cleanup": False, "verbose": False}}
         return ca.Function(f"{f.name()}_c", f.sx_in(), f(*f.sx_in()), f.name_in(), f.name_out(), opts)
 
 
+@cache
 def can_compile() -> bool:
     return shutil.which("gcc") is not None
 
 
 @cache
-def _mapped(setup, n: int, compiled: bool, steps: int, threads: int) -> ca.Function:
+def _mapped(setup, n: int, compiled: bool, steps: int, threads: int, outputs) -> ca.Function:
     if compiled:
-        f = compiled_station_function(setup, steps)
+        f = compiled_station_function(setup, steps, outputs)
         return f.map(n, "thread", threads) if threads > 1 else f.map(n)
-    return route_newton.stations_function(setup, n, steps, "thread" if threads > 1 else "serial")
+    return route_newton.stations_function(setup, n, steps, "thread" if threads > 1 else "serial", outputs)
 
 
 def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None,
-                   steps: int = route_newton.STEPS, threads: int = 1) -> dict:
+                   steps: int = route_newton.STEPS, threads: int = 1, outputs: tuple | None = None) -> dict:
     """``models.route.stations_function(n_axles, n, setup)``'s outputs (numpy, per axle n_axles x n) at
     the stations ``rows`` (curvature, speed, acceleration, crossfall, grade; 1 x n each), with ``args``
     the PARAM_INPUTS (``models.route.param_args``); and ``fast``, per station whether the fixed-step
     solve held (else the homotopy's values). ``compiled``: None compiles where gcc is available, for
     a route of at least COMPILE_MIN stations or once COMPILE_AFTER stations of this setup have been
-    solved; ``steps``: the fixed solve's Newton steps; ``threads``: casadi's threaded map."""
+    solved; ``steps``: the fixed solve's Newton steps; ``threads``: casadi's threaded map; ``outputs``:
+    only these (and ``residual``)."""
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
     if compiled is None:
         compiled = (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
     if not compiled:
         _SOLVED[setup] = _SOLVED.get(setup, 0) + n
-    f = _mapped(setup, n, bool(compiled), steps, threads)
+    f = _mapped(setup, n, bool(compiled), steps, threads, outputs)
     out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
     fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
     bad = np.flatnonzero(~fast)
     if bad.size:
         g = stations_function(n_axles, int(bad.size), setup)
         for k, v in zip(g.name_out(), g(*args, *[r[:, bad] for r in rows])):
-            out[k][:, bad] = np.array(v)
+            if k in out:
+                out[k][:, bad] = np.array(v)
     out["fast"] = fast
     return out
 
@@ -85,6 +88,7 @@ class _StationSolve(ca.Callback):
     def __init__(self, setup, n_axles: int, n: int):
         ca.Callback.__init__(self)
         self.setup, self.n_axles, self.n = setup, n_axles, n
+        self.memo = {}
         self.template = route_newton.station_function(setup)
         self.construct(f"route_station_solve_{n}", {})
 
@@ -102,11 +106,20 @@ class _StationSolve(ca.Callback):
         return ca.Sparsity.dense(2 if i == 0 else 1, self.n)
 
     def eval(self, arg):
-        k = len(PARAM_INPUTS)
-        out = station_values(self.setup, self.n_axles, list(arg[:k]), [np.array(a) for a in arg[k:]])
-        return [ca.DM(np.vstack([out["beta"], out["steer"]])), ca.DM(out["residual"])]
+        # remembered by the inputs' bytes: a scan's objective and its residual check (and the verdict's
+        # scan of the same grid) ask for the same designs' stations
+        arrays = [a.full() for a in arg]
+        key = b"".join(a.tobytes() for a in arrays)
+        if key not in self.memo:
+            k = len(PARAM_INPUTS)
+            out = station_values(self.setup, self.n_axles, arrays[:k], arrays[k:], outputs=("beta", "steer"))
+            if len(self.memo) >= MEMO_SIZE:
+                self.memo.pop(next(iter(self.memo)))
+            self.memo[key] = [ca.DM(np.vstack([out["beta"], out["steer"]])), ca.DM(out["residual"])]
+        return self.memo[key]
 
 
+MEMO_SIZE = 1024  # designs remembered per route and load case
 _CALLBACKS: list = []  # casadi holds Callbacks by a weak reference: kept alive here
 
 
@@ -115,8 +128,8 @@ def route_function(setup, n_axles: int, n: int) -> ca.Function:
     """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
     with its stations solved by ``station_values``, exact derivatives by ``models.route_newton.polish_function``.
 
-    The residual output is the larger of the solve's and the polished one's at each station, so a station
-    without a steady state (its homotopy's residual large) stays visible after the polish."""
+    A station without a steady state (its homotopy's residual above ``models.route_newton.RESIDUAL_TOL``)
+    is not polished: its values and residual are the homotopy's, as in ``models.route.route_function``."""
     solve = _StationSolve(setup, n_axles, n)
     _CALLBACKS.append(solve)
     inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
@@ -125,9 +138,9 @@ def route_function(setup, n_axles: int, n: int) -> ca.Function:
     ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     z, r_solve = frozen(*ins)
     polish = route_newton.polish_function(setup).map(n)
-    res = dict(zip(polish.name_out(), polish(*ins, z)))
+    res = dict(zip(polish.name_out(), polish(*ins, z, r_solve >= route_newton.RESIDUAL_TOL)))
     ds = ca.MX.sym("ds", 1, n)
-    outs = [ca.mtimes(res[k], ds.T) for k in TOTALS] + [ca.mmax(ca.fmax(res["residual"], r_solve))]
+    outs = [ca.mtimes(res[k], ds.T) for k in TOTALS] + [ca.mmax(res["residual"])]
     return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(k) for k in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
                        list(TOTALS) + ["residual"])
 

@@ -86,3 +86,21 @@ def test_route_totals_and_their_derivatives_are_the_homotopys():
     values = [float(ref(d0 + k * h)[0]) for k in (-1, 0, 1)]
     assert got[1] == pytest.approx((values[2] - values[0]) / (2 * h), rel=1e-6)
     assert got[2] == pytest.approx((values[2] - 2 * values[1] + values[0]) / h**2, rel=1e-4)
+
+
+def test_a_route_with_a_station_beyond_the_force_peak_keeps_the_homotopys_values():
+    """A station with no steady state (40 m/s^2 on Magic Formula tyres) is not polished: the route's totals
+    and its residual are the homotopy graph's, so the duty cycle's residual check refuses the design."""
+    import casadi as ca
+
+    from models.route import route_function
+
+    vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
+    kappa, speed = np.array([1 / 40.0, 1 / 40.0, 1 / 80.0]), np.array([10.0, 40.0, 12.0])
+    rows = [ca.DM(r) for r in rows_of(kappa, speed)] + [ca.DM(np.ones((1, 3)))]
+    setup, n_ax = vehicle.tyre_setup(), vehicle.n_axles
+    got = newton.route_function(setup, n_ax, 3)(*args_of(vehicle), *rows)
+    want = route_function(n_ax, 3, setup)(*args_of(vehicle), *rows)
+    assert float(want[3]) > 1e-6
+    for g, w in zip(got, want):
+        np.testing.assert_allclose(np.array(g), np.array(w), rtol=1e-9)
