@@ -154,7 +154,7 @@ def derivatives(vehicle, n, repeats):
     residual_z = ca.Function("r", [z, ca.vertcat(*[ca.vec(v) for v in sym])], [r])
     rf = ca.rootfinder("rf", "newton", residual_z, {"abstol": 1e-14, "error_on_fail": False})
     wear_of = ca.Function("w", [z, ca.vertcat(*[ca.vec(v) for v in sym])],
-                          [ca.sum1(route_newton.polish_function(setup, 0)(*sym, z)[7])])
+                          [ca.sum1(route_newton.polish_function(setup, 0)(*sym, z, 0)[7])])
     P = ca.MX.sym("P", residual_z.sparsity_in(1))
     Z = ca.MX.sym("Z", 2)
     one = ca.Function("one", [Z, P], [wear_of(rf(Z, P), P)])
