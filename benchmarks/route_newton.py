@@ -165,8 +165,11 @@ def derivatives(vehicle, n, repeats):
     wear_rf = sum(one(z0[i], p_cols[i]) * 2.0 for i in range(n))
     root = ca.Function("g", [d], [wear_rf, ca.gradient(wear_rf, d), ca.hessian(wear_rf, d)[0]])
     results = {}
+    graphs = (("unrolled homotopy", unrolled), ("rootfinder (IFT)", root), ("two Newton steps", polished))
+    for _, g in graphs:
+        g(0.69)  # casadi's setup of the graph, not timed
     for _ in range(repeats):
-        for label, g in (("unrolled homotopy", unrolled), ("rootfinder (IFT)", root), ("two Newton steps", polished)):
+        for label, g in graphs:
             t, v = timed(lambda: g(0.7))
             results.setdefault(label, []).append((t, [float(x) for x in v]))
     ref = results["unrolled homotopy"][0][1]

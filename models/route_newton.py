@@ -31,7 +31,7 @@ import casadi as ca
 
 from models.route import newton_station_function
 
-STEPS = 5  # full Newton steps from the linear start
+STEPS = 5  # full Newton steps from the linear start (4 leave the tightest OpenStreetMap corners to the homotopy)
 RESIDUAL_TOL = 1e-11  # of M g: the outputs then agree with the homotopy's to ~1e-11 relative
 STEP_TOL = 1e-7  # rad: the last Newton step of a settled iteration
 BRANCH_MIN = 1e-3  # det J / det J(start): on the start's branch, not at its fold
