@@ -1,0 +1,83 @@
+"""Route stations solved all at once: a fixed number of Newton steps from the linear start.
+
+The robust station solve (``models.route.saturating_station_function``) grows each
+station's steady state from the linear one through the homotopy of
+``models.nonlinear`` (19 Newton steps). Most stations of a real route need far
+fewer: their steady state is close to the small-angle, linear-tyre one. Here
+each station takes ``STEPS`` full Newton steps straight from that linear start
+(each axle's small-slip stiffness at its static load), as one casadi Function
+mapped over the stations. The graph is the robust one with another schedule:
+the same residual, the same outputs, and three numbers per station for the
+caller's check (``converged``):
+
+- ``residual``: max |r| relative to M g after the last step;
+- ``step``: max |dz| [rad] of the last step (quadratic convergence makes it
+  about the square root of the residual before it, so a small one says the
+  iteration has settled, not passed through a small residual on its way);
+- ``branch``: det J at the solution over det J at the start. It is 1 at small
+  slip and falls to 0 at the fold of the linear branch (the friction limit): a
+  root reached with the sign of det J changed lies on another branch (a steady
+  state beyond the force peak, or another root of the exact kinematics'
+  trigonometry at a tight station) and is refused.
+
+A station that fails the check is solved again by the robust homotopy
+(``optim.routes.newton``); none is used unchecked.
+"""
+from __future__ import annotations
+
+from functools import cache
+
+import casadi as ca
+
+from models.route import newton_station_function
+
+STEPS = 5  # full Newton steps from the linear start (4 leave the tightest OpenStreetMap corners to the homotopy)
+RESIDUAL_TOL = 1e-11  # of M g: the outputs then agree with the homotopy's to ~1e-11 relative
+STEP_TOL = 1e-7  # rad: the last Newton step of a settled iteration
+BRANCH_MIN = 1e-3  # det J / det J(start): on the start's branch, not at its fold
+
+
+CHECKS = ("residual", "branch", "step")
+
+
+@cache
+def station_function(setup, steps: int = STEPS, outputs: tuple | None = None) -> ca.Function:
+    """One station (inputs as ``models.route.stations_function``): ``steps`` Newton steps from the
+    linear start; outputs ``models.route.STATION_OUTPUTS`` and CHECKS, or only ``outputs`` (names of
+    these, with CHECKS; the graph then holds only what they need)."""
+    f = newton_station_function(setup, (1.0,), (steps,), name=f"route_station_newton_{steps}", checks=True)
+    if outputs is None:
+        return f
+    names = tuple(outputs) + tuple(k for k in CHECKS if k not in outputs)
+    out = dict(zip(f.name_out(), f(*f.sx_in())))
+    return ca.Function(f"{f.name()}_{len(names)}", f.sx_in(), [out[k] for k in names], f.name_in(), list(names))
+
+
+@cache
+def stations_function(setup, n_stations: int, steps: int = STEPS, parallel: str = "serial",
+                      outputs: tuple | None = None) -> ca.Function:
+    """``station_function`` mapped over 1 x n_stations rows (``parallel``: casadi's map mode,
+    "serial" or "thread")."""
+    f = station_function(setup, steps, outputs)
+    return f.map(n_stations, parallel, 2) if parallel == "thread" else f.map(n_stations)
+
+
+def converged(residual, branch, step):
+    """Per station (numpy): the fast solve holds (small residual, settled, on the start's branch)."""
+    return (residual < RESIDUAL_TOL) & (step < STEP_TOL) & (branch > BRANCH_MIN)
+
+
+POLISH_STEPS = 2  # Newton steps from a converged start held constant (see ``polish_function``)
+
+
+@cache
+def polish_function(setup, steps: int = POLISH_STEPS) -> ca.Function:
+    """One station from a given start (a last input ``start``: beta, delta) by ``steps`` Newton steps.
+
+    For exact derivatives through the solve at the price of two steps: with a start z0 that solves the
+    station at the design p0 and is held constant (no derivative), the error of k Newton steps is
+    O(|p - p0|^(2^k)); two steps make the value, gradient and Hessian in p those of the implicit
+    function z(p) at p0 (to O(residual of z0)), as ``casadi.rootfinder``'s implicit-function-theorem
+    derivatives are, without the linear solves of its nested sensitivities. ``keep`` = 1 takes no step
+    (a start that is no steady state keeps its values, and its residual)."""
+    return newton_station_function(setup, (1.0,), (steps,), name=f"route_station_polish_{steps}", start=True)

@@ -1,0 +1,149 @@
+"""Newton-solved route stations (saturating tyres, exact kinematics, two-track) evaluated at speed.
+
+Every station first takes the vectorised fixed-step Newton solve of
+``models.route_newton`` (one casadi Function mapped over all stations, compiled
+to C for long routes); each station's result is checked (residual, last step,
+branch: ``models.route_newton.converged``) and the stations that fail it are
+solved again by the robust homotopy of ``models.route.stations_function``. The
+values returned are those of the robust solve to the solver's precision, at
+every station.
+"""
+from __future__ import annotations
+
+import shutil
+import tempfile
+from functools import cache
+
+import casadi as ca
+import numpy as np
+
+from models import route_newton
+from models.route import PARAM_INPUTS, STATION_INPUTS, TOTALS, stations_function
+
+# compiled C pays off once a tyre setup's stations solved in casadi's virtual machine would cost more than
+# the compiler (about a second for a single-track setup): a route this long, or this many stations over
+# repeated evaluations (an optimum, its scans and checks evaluate a duty cycle hundreds of times)
+COMPILE_MIN = 20_000
+COMPILE_AFTER = 100_000
+_SOLVED: dict = {}  # tyre setup -> stations solved in the virtual machine so far
+COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slowly for no faster code
+
+
+@cache
+def compiled_station_function(setup, steps: int = route_newton.STEPS, outputs: tuple | None = None) -> ca.Function:
+    """``models.route_newton.station_function`` compiled to C by casadi's jit (gcc): built in a private
+    temporary directory that is removed once the library is loaded."""
+    f = route_newton.station_function(setup, steps, outputs)
+    with tempfile.TemporaryDirectory() as folder:
+        opts = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
+                "jit_options": {"flags": COMPILE_FLAGS, "directory": folder + "/", "cleanup": False, "verbose": False}}
+        return ca.Function(f"{f.name()}_c", f.sx_in(), f(*f.sx_in()), f.name_in(), f.name_out(), opts)
+
+
+@cache
+def can_compile() -> bool:
+    return shutil.which("gcc") is not None
+
+
+@cache
+def _mapped(setup, n: int, compiled: bool, steps: int, threads: int, outputs) -> ca.Function:
+    if compiled:
+        f = compiled_station_function(setup, steps, outputs)
+        return f.map(n, "thread", threads) if threads > 1 else f.map(n)
+    return route_newton.stations_function(setup, n, steps, "thread" if threads > 1 else "serial", outputs)
+
+
+def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None,
+                   steps: int = route_newton.STEPS, threads: int = 1, outputs: tuple | None = None) -> dict:
+    """``models.route.stations_function(n_axles, n, setup)``'s outputs (numpy, per axle n_axles x n) at
+    the stations ``rows`` (curvature, speed, acceleration, crossfall, grade; 1 x n each), with ``args``
+    the PARAM_INPUTS (``models.route.param_args``); and ``fast``, per station whether the fixed-step
+    solve held (else the homotopy's values). ``compiled``: None compiles where gcc is available, for
+    a route of at least COMPILE_MIN stations or once COMPILE_AFTER stations of this setup have been
+    solved; ``steps``: the fixed solve's Newton steps; ``threads``: casadi's threaded map; ``outputs``:
+    only these (and ``residual``)."""
+    rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
+    n = rows[0].shape[1]
+    if compiled is None:
+        compiled = (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
+    if not compiled:
+        _SOLVED[setup] = _SOLVED.get(setup, 0) + n
+    f = _mapped(setup, n, bool(compiled), steps, threads, outputs)
+    out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
+    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+    bad = np.flatnonzero(~fast)
+    if bad.size:
+        g = stations_function(n_axles, int(bad.size), setup)
+        for k, v in zip(g.name_out(), g(*args, *[r[:, bad] for r in rows])):
+            if k in out:
+                out[k][:, bad] = np.array(v)
+    out["fast"] = fast
+    return out
+
+
+class _StationSolve(ca.Callback):
+    """(PARAM_INPUTS..., STATION_INPUTS...) -> (z = (beta, delta) 2 x n, residual 1 x n) by ``station_values``:
+    numbers only (no derivatives; the graph of ``route_function`` differentiates through its polish)."""
+
+    def __init__(self, setup, n_axles: int, n: int):
+        ca.Callback.__init__(self)
+        self.setup, self.n_axles, self.n = setup, n_axles, n
+        self.memo = {}
+        self.template = route_newton.station_function(setup)
+        self.construct(f"route_station_solve_{n}", {})
+
+    def get_n_in(self):
+        return self.template.n_in()
+
+    def get_n_out(self):
+        return 2
+
+    def get_sparsity_in(self, i):
+        s = self.template.sparsity_in(i)
+        return ca.Sparsity.dense(1, self.n) if i >= len(PARAM_INPUTS) else ca.Sparsity.dense(s.size1(), s.size2())
+
+    def get_sparsity_out(self, i):
+        return ca.Sparsity.dense(2 if i == 0 else 1, self.n)
+
+    def eval(self, arg):
+        # remembered by the inputs' bytes: a scan's objective and its residual check (and the verdict's
+        # scan of the same grid) ask for the same designs' stations
+        arrays = [a.full() for a in arg]
+        key = b"".join(a.tobytes() for a in arrays)
+        if key not in self.memo:
+            k = len(PARAM_INPUTS)
+            out = station_values(self.setup, self.n_axles, arrays[:k], arrays[k:], outputs=("beta", "steer"))
+            if len(self.memo) >= MEMO_SIZE:
+                self.memo.pop(next(iter(self.memo)))
+            self.memo[key] = [ca.DM(np.vstack([out["beta"], out["steer"]])), ca.DM(out["residual"])]
+        return self.memo[key]
+
+
+MEMO_SIZE = 1024  # designs remembered per route and load case
+_CALLBACKS: list = []  # casadi holds Callbacks by a weak reference: kept alive here
+
+
+@cache
+def route_function(setup, n_axles: int, n: int) -> ca.Function:
+    """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
+    with its stations solved by ``station_values``, exact derivatives by ``models.route_newton.polish_function``.
+
+    A station without a steady state (its homotopy's residual above ``models.route_newton.RESIDUAL_TOL``)
+    is not polished: its values and residual are the homotopy's, as in ``models.route.route_function``."""
+    solve = _StationSolve(setup, n_axles, n)
+    _CALLBACKS.append(solve)
+    inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
+    frozen = ca.Function(f"route_station_start_{n}", inner, solve(*inner), {"is_diff_in": [False] * len(inner),
+                                                                            "is_diff_out": [False, False]})
+    ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
+    z, r_solve = frozen(*ins)
+    polish = route_newton.polish_function(setup).map(n)
+    res = dict(zip(polish.name_out(), polish(*ins, z, r_solve >= route_newton.RESIDUAL_TOL)))
+    ds = ca.MX.sym("ds", 1, n)
+    outs = [ca.mtimes(res[k], ds.T) for k in TOTALS] + [ca.mmax(res["residual"])]
+    return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(k) for k in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
+                       list(TOTALS) + ["residual"])
+
+
+def _io(k):
+    return "steer_gain" if k == "steer" else k
