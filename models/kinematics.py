@@ -264,47 +264,109 @@ def balance(p, setup, beta, delta, kappa, a_y, drive=None, stiffness=None, deman
     return {"r": r, "alpha": alpha, "F": F, "X": X, "scrub": 0 * X, "lateral_work": -F * alpha}
 
 
-def low_speed_state(vehicle, delta_ref: float) -> dict:
-    """The steady state at walking pace (V -> 0, a_y = 0) under the steering input ``delta_ref`` [rad],
-    on the vehicle's own model (single or two track, exact kinematics): ``beta`` [rad], ``curvature``
-    kappa and ``radius`` 1/kappa [m] of the CG's path, per wheel station (per axle on the single
-    track) ``wheels`` (``wheel_labels``; axles on the single track), ``wheel_angles`` (road-wheel
-    angles [rad]) and ``slip_angles`` [rad], and ``residual`` (relative to M g).
+WALKING_PACE_STEPS = 12  # unrolled Newton steps of the walking-pace state: quadratic from the small-angle start
+_WALKING_PACE: dict = {}
 
-    Newton on the balance with unknowns (beta, kappa) from the small-angle kinematic state
-    (C0 beta + C1 kappa = D0 delta, C1 beta + C2 kappa = D1 delta with the static stiffnesses)."""
+
+def walking_pace_state(p, setup, delta_ref, steps: int = WALKING_PACE_STEPS) -> dict:
+    """The steady state at walking pace (V -> 0, a_y = 0) under the steering input ``delta_ref`` [rad], as
+    casadi expressions (SX or MX) of the vehicle ``p`` on the setup's own model (single or two track,
+    exact kinematics, its tyres): ``beta`` [rad], ``curvature`` kappa and ``radius`` 1/kappa [m] of the
+    CG's path, the turn centre ``x_c``, ``y_c`` = R (-sin(beta), cos(beta)) in the body frame [m], the
+    ``balance`` at the solution (``balance``: slip angles, forces, per wheel on the two track) and its
+    ``residual`` (max |r|, relative to M g).
+
+    As V -> 0 the inertial force M V^2 kappa vanishes: the tyres alone balance, and the slip angles are
+    the geometry's (``wheel_slip_angle`` at kappa). Newton on the lateral and yaw balance with unknowns
+    (beta, kappa), unrolled ``steps`` times in the graph (exact derivatives), from the small-angle
+    kinematic state of the static stiffnesses (C0 beta + C1 kappa = D0 t, C1 beta + C2 kappa = D1 t with
+    t = tan(delta_ref): exact for two axles with an unsteered rear)."""
     from dataclasses import replace
-
-    import numpy as np
 
     from models import axles as ax
     from models.single_track import stiffness_moments
 
-    setup = replace(vehicle.tyre_setup(), kinematics="exact")
-    p = vehicle.params()
-    pl = replace(p, cornering_stiffness=ax.small_slip_stiffness(p, setup))
-    C0, C1, C2, D0, D1 = (float(v) for v in stiffness_moments(pl))
-    beta0, kappa0 = np.linalg.solve([[C0, C1], [C1, C2]], [D0 * delta_ref, D1 * delta_ref])
-    z = ca.SX.sym("z", 2)
+    setup = replace(setup, kinematics="exact")
+    C0, C1, C2, D0, D1 = stiffness_moments(replace(p, cornering_stiffness=ax.small_slip_stiffness(p, setup)))
+    t = ca.tan(delta_ref)
+    det = C0 * C2 - C1**2
+    z = ca.vertcat(t * (C2 * D0 - C1 * D1) / det, t * (C0 * D1 - C1 * D0) / det)
+    zs = ca.MX.sym("z", 2) if isinstance(z, ca.MX) else ca.SX.sym("z", 2)
+    r = balance(p, setup, zs[0], delta_ref, zs[1], 0.0)["r"]
+    newton = zs - ca.solve(ca.jacobian(r, zs), r)
+    for _ in range(steps):
+        z = ca.substitute(newton, zs, z)
     state = balance(p, setup, z[0], delta_ref, z[1], 0.0)
-    f = ca.Function("low_speed", [z], [state["r"], ca.jacobian(state["r"], z)])
-    zk = np.array([beta0, kappa0], float)
-    for _ in range(50):
-        r, J = (np.array(v, float) for v in f(zk))
-        if np.max(np.abs(r)) < 1e-14:
-            break
-        zk = zk - np.linalg.solve(J, r.ravel())
-    n = vehicle.n_axles
+    beta, kappa = z[0], z[1]
+    radius = 1 / kappa
+    return {"beta": beta, "curvature": kappa, "radius": radius, "x_c": -radius * ca.sin(beta),
+            "y_c": radius * ca.cos(beta), "balance": state, "residual": ca.norm_inf(state["r"])}
+
+
+def walking_pace_setup(vehicle):
+    """The vehicle's tyre setup on the exact kinematics (its traction on the unsteered axles): the model
+    ``walking_pace_state`` solves, whichever kinematics the vehicle's other steady states use."""
+    from dataclasses import replace
+
+    return replace(vehicle, kinematics="exact").tyre_setup()
+
+
+def vehicle_symbols(n: int) -> tuple:
+    """(VehicleParams of SX symbols, their list): the numbers ``Vehicle.params`` gives, as inputs."""
+    from models.vehicle import VehicleParams
+
+    sym = {k: ca.SX.sym(k, n) for k in ("x", "cornering_stiffness", "steer", "load")}
+    sym.update({k: ca.SX.sym(k) for k in ("mass", "yaw_inertia", "reference_load")})
+    return VehicleParams(**sym), list(sym.values())
+
+
+def vehicle_numbers(vehicle) -> list:
+    """The vehicle's numbers in the order of ``vehicle_symbols``."""
+    p = vehicle.params()
+    return [p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load]
+
+
+def _walking_pace_function(vehicle) -> ca.Function:
+    """(vehicle numbers, delta_ref) -> low_speed_state's numbers; built once per tyre setup and axle count."""
+    setup, n = walking_pace_setup(vehicle), vehicle.n_axles
+    key = (setup, n)
+    try:
+        hit = _WALKING_PACE.get(key)
+    except TypeError:  # an unhashable setup: build without sharing
+        hit, key = None, None
+    if hit is not None:
+        return hit
+    p, inputs = vehicle_symbols(n)
+    delta_ref = ca.SX.sym("delta_ref")
+    st = walking_pace_state(p, setup, delta_ref)
+    s = st["balance"]
     if setup.two_track:
-        w = state["wheels"]
-        labels = wheel_labels(setup, vehicle.axle_names)
         angles = ca.vertcat(*[hub_angle(p, setup, i, delta_ref, sign * setup.track_width[i] / 2)
                               for i, _, _, sign, _, _ in wheel_stations(setup)])
-        slips = w["alpha"]
+        slips = s["wheels"]["alpha"]
+    else:
+        angles, slips = p.steer * delta_ref, s["alpha"]
+    f = ca.Function("low_speed_state", inputs + [delta_ref], [st["beta"], st["curvature"], angles, slips, st["residual"]])
+    if key is not None:
+        _WALKING_PACE[key] = f
+    return f
+
+
+def low_speed_state(vehicle, delta_ref: float) -> dict:
+    """``walking_pace_state`` of a Vehicle as numbers: ``beta`` [rad], ``curvature`` kappa and ``radius``
+    1/kappa [m] of the CG's path, per wheel station (per axle on the single track) ``wheels``
+    (``wheel_labels``; axles on the single track), ``wheel_angles`` (road-wheel angles [rad]) and
+    ``slip_angles`` [rad], and ``residual`` (relative to M g)."""
+    import numpy as np
+
+    setup = walking_pace_setup(vehicle)
+    beta, kappa, angles, slips, residual = _walking_pace_function(vehicle)(*vehicle_numbers(vehicle), delta_ref)
+    beta, kappa = float(beta), float(kappa)
+    if setup.two_track:
+        labels = wheel_labels(setup, vehicle.axle_names)
     else:
         labels = [{"axle": name, "side": "centre", "tyre": "axle"} for name in vehicle.axle_names]
-        angles, slips = p.steer * delta_ref, state["alpha"]
-    out = ca.Function("out", [z], [angles, slips, ca.norm_inf(state["r"])])(zk)
-    return {"beta": float(zk[0]), "curvature": float(zk[1]), "radius": float(1 / zk[1]) if zk[1] else float("inf"),
-            "wheels": labels, "wheel_angles": np.array(out[0], float).ravel().tolist(),
-            "slip_angles": np.array(out[1], float).ravel().tolist(), "residual": float(out[2]), "n_axles": n}
+    return {"beta": beta, "curvature": kappa, "radius": 1 / kappa if kappa else float("inf"),
+            "wheels": labels, "wheel_angles": np.array(angles, float).ravel().tolist(),
+            "slip_angles": np.array(slips, float).ravel().tolist(), "residual": float(residual),
+            "n_axles": vehicle.n_axles}

@@ -14,24 +14,15 @@ tan(delta_c) / L_a)`` (``L_a`` the axle's distance ahead of the Ackermann refere
 default the mean x of the unsteered axles), blended linearly in angle with the parallel angle
 ``delta_c`` by the axle's ``ackermann`` fraction.
 
-**The walking-pace turn centre** (``low_speed_state``). As V -> 0 the steady state is a rigid
-rotation about a centre; the inertial force M V^2/R vanishes and the tyres alone must balance.
-With the CG's side slip beta and the CG path's curvature kappa = 1/R as unknowns, axle i's exact
-slip angle is ``alpha_i = atan2(sin(beta) + x_i kappa, cos(beta)) - delta_i`` (the V -> 0 limit of
-``atan2(v + x omega, u - y omega) - delta`` on the centre line), its force ``F_i = -C_i alpha_i``
-(linear tyres), and the two equations are the lateral force and the yaw moment about the CG of
-the forces resolved through the wheel angles::
-
-    sum_i F_i cos(delta_i) = 0,        sum_i x_i F_i cos(delta_i) = 0
-
-(the longitudinal components -F_i sin(delta_i) are carried by the drive axle's traction, which
-acts along the centre line and has no yaw moment). This is the single-track model's exact steady
-state at V -> 0: the exact single-track model of ``models.kinematics``, solved at walking pace,
-must give the same (beta, kappa) - a check for whoever joins the two. The turn centre is then at
-``(x_c, y_c) = R (-sin(beta), cos(beta))``. For a 2-axle vehicle whose rear axle is unsteered the
-rear slip is zero and the centre is on the rear axle line; for a tandem it lies between its axles,
-where the two axles' scrub forces balance the front axles'. Newton's method, unrolled in the graph
-from the small-angle solution, solves it (``NEWTON_STEPS``; the residual is an output).
+**The walking-pace turn centre** (``models.kinematics.walking_pace_state``). As V -> 0 the steady
+state is a rigid rotation about a centre; the inertial force M V^2/R vanishes and the tyres alone
+must balance. It is the study's own model solved at walking pace: single or two track (each wheel
+at y = +-track_width/2, Ackermann angles on the steered axles, twin tyres and their scrub), exact
+kinematics, the study's tyres, the longitudinal components of the lateral forces carried by the
+drive axles' traction. The turn centre is at ``(x_c, y_c) = R (-sin(beta), cos(beta))``. For a
+2-axle vehicle whose rear axle is unsteered the rear slip is zero and the centre is on the rear
+axle line; for a tandem it lies between its axles, where the two axles' scrub forces balance the
+front axles'.
 
 **The turning circle** (``turning_circle``): at the largest ``delta_ref`` at which no steered
 axle's inner road wheel passes its lock (the first axle's inner wheel at full lock, unless
@@ -60,10 +51,13 @@ body's inner side is sampled at ``SIDE_SAMPLES`` points plus its point nearest t
 (exact within the quarter). Out-swing of the body's outer rear corner beyond the guide's path
 (tail swing, a separate PBS standard) is not part of it.
 
-Validity: kinematics exact at any angle, linear tyres at walking pace (at V -> 0 the slip angles
-are geometric, so the turn centre depends on the stiffnesses only through their ratios); a
-single-track balance (the track enters the radii, not the balance); no tyre compliance of the
-body's path beyond the slip angles; flat road.
+Validity: kinematics exact at any angle; the study's model and tyres at walking pace (at V -> 0 the
+slip angles are geometric, so with linear tyres the turn centre depends on the stiffnesses only
+through their ratios); on the single-track model the track enters the radii, not the balance; no
+tyre compliance of the body's path beyond the slip angles; flat road.
+
+Numbers (``turning_circle_of``, ``swept_width_of``, ``tightest_radius``, ``eu_circle_check``) come
+from casadi Functions of the vehicle's numbers built once per geometry (``numeric_function``).
 """
 from __future__ import annotations
 
@@ -74,9 +68,9 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
+from models.kinematics import vehicle_numbers, vehicle_symbols, walking_pace_setup, walking_pace_state
 from models.vehicle import Body, VehicleParams
 
-NEWTON_STEPS = 16  # walking-pace balance: quadratic convergence from the small-angle start
 INVERSE_STEPS = 8  # road-wheel angle -> centre angle of a blended Ackermann linkage
 SMOOTH_MIN_WIDTH = 1e-3  # rad: the limiting lock as a smooth minimum over the axles (smooth_min)
 LARGE_INPUT = 10.0  # rad: the "limit" of an unsteered axle with a lock (never the minimum)
@@ -101,6 +95,7 @@ class Geometry:
     body_length: float | None  # None: no body given (the lock's tightest radius only)
     body_width: float | None
     front_overhang: float | None
+    setup: object = None  # the vehicle's TyreSetup: the model the walking-pace state is solved on
 
 
 def geometry_of(vehicle, body: bool = True) -> Geometry | None:
@@ -114,7 +109,7 @@ def geometry_of(vehicle, body: bool = True) -> Geometry | None:
         lock=tuple(math.radians(a.max_steer_deg) if a.max_steer_deg is not None else None for a in vehicle.axles),
         ackermann=tuple(float(a.ackermann) for a in vehicle.axles),
         reference_x=vehicle.ackermann_reference_x,
-        body_length=b.length, body_width=b.width, front_overhang=b.front_overhang,
+        body_length=b.length, body_width=b.width, front_overhang=b.front_overhang, setup=walking_pace_setup(vehicle),
     )
 
 
@@ -156,41 +151,9 @@ def centre_angle(delta_w, y, arm, fraction):
     return dc
 
 
-def _balance(p: VehicleParams, delta, z):
-    """Residual of the walking-pace balance (lateral force, yaw moment) at z = (beta, kappa), relative."""
-    beta, kappa = z[0], z[1]
-    alpha = ca.atan2(ca.sin(beta) + p.x * kappa, ca.cos(beta)) - delta
-    fy = -p.cornering_stiffness * alpha * ca.cos(delta)
-    c0 = ca.sum1(p.cornering_stiffness)
-    spread = ca.mmax(p.x) - ca.mmin(p.x)
-    return ca.vertcat(ca.sum1(fy) / c0, ca.sum1(p.x * fy) / (c0 * spread)), alpha
-
-
-def low_speed_state(p: VehicleParams, delta_ref):
-    """Walking-pace (V -> 0) steady state at steering input ``delta_ref`` [rad] (see module docstring).
-
-    Returns dict: beta [rad], curvature kappa [1/m] of the CG path, radius [m], turn centre
-    x_c, y_c [m] (body frame), axle centre angles delta (n x 1), exact slip angles alpha (n x 1)
-    and the balance's residual (max |r|, relative).
-    """
-    from models.single_track import curvature_steady_state
-
-    delta = p.steer * delta_ref
-    d1, b1, _ = curvature_steady_state(p, 1.0, 0.0)  # small-angle steer and side slip per unit curvature at V = 0
-    kappa0 = ca.tan(delta_ref) / d1
-    z = ca.vertcat(b1 * kappa0, kappa0)
-    zs = ca.SX.sym("z", 2) if not isinstance(z, ca.MX) else ca.MX.sym("z", 2)
-    r_sym = _balance(p, delta, zs)[0]
-    J_sym = ca.jacobian(r_sym, zs)
-    for _ in range(NEWTON_STEPS):
-        r = ca.substitute(r_sym, zs, z)
-        J = ca.substitute(J_sym, zs, z)
-        z = z - ca.solve(J, r)
-    r, alpha = _balance(p, delta, z)
-    beta, kappa = z[0], z[1]
-    radius = 1 / kappa
-    return {"beta": beta, "curvature": kappa, "radius": radius, "x_c": -radius * ca.sin(beta),
-            "y_c": radius * ca.cos(beta), "delta": delta, "slip_angles": alpha, "residual": ca.norm_inf(r)}
+def low_speed_state(p: VehicleParams, g: Geometry, delta_ref) -> dict:
+    """The walking-pace state of the geometry's model (``models.kinematics.walking_pace_state``)."""
+    return walking_pace_state(p, g.setup, delta_ref)
 
 
 def lock_input(p: VehicleParams, g: Geometry):
@@ -240,7 +203,7 @@ def turning_circle(p: VehicleParams, g: Geometry) -> dict:
     """Turning circle at full lock, walking pace: kerb_to_kerb_radius, wall_to_wall_radius, inner_radius [m],
     and the state it rests on (steer_input, beta, turn centre x_c, y_c, residual); casadi expressions."""
     d_ref = lock_input(p, g)
-    state = low_speed_state(p, d_ref)
+    state = low_speed_state(p, g, d_ref)
     kerb, wall, inner = _radii_at(p, g, state)
     return {"kerb_to_kerb_radius": kerb, "wall_to_wall_radius": wall, "inner_radius": inner,
             "steer_input": d_ref, "beta": state["beta"], "x_c": state["x_c"], "y_c": state["y_c"],
@@ -319,7 +282,7 @@ def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner",
     centre); ``turn_deg`` up to 180. Returns dict: swept_width, no-slip point ``x_q`` [m] and tractrix
     length ``length`` [m] (guide ahead of the no-slip point).
     """
-    x_q = low_speed_state(p, lock_input(p, g))["x_c"]
+    x_q = low_speed_state(p, g, lock_input(p, g))["x_c"]
     w2 = g.body_width / 2
     x_front = p.x[0] + g.front_overhang
     x_rear = x_front - g.body_length
@@ -354,42 +317,72 @@ class TurningCircle:
     cg_path_radius: float  # the tightest CG path the vehicle can drive [m]
 
 
-def _numeric_function(vehicle, what, body: bool = True):
-    g = geometry_of(vehicle, body)
-    n = vehicle.n_axles
-    x, C, s = ca.SX.sym("x", n), ca.SX.sym("C", n), ca.SX.sym("s", n)
-    p = VehicleParams(x=x, cornering_stiffness=C, steer=s, load=ca.SX.ones(n), mass=ca.SX(1), yaw_inertia=ca.SX(1),
-                      reference_load=ca.SX(1))
-    out = what(p, g)
-    f = ca.Function("geometry", [x, C, s], list(out.values()))
-    q = vehicle.params()
-    values = [float(v) for v in f(q.x, q.cornering_stiffness, q.steer)]
-    return dict(zip(out, values))
+def _tightest(p, g):
+    d_ref = lock_input(p, g)
+    return {"radius": low_speed_state(p, g, d_ref)["radius"], "steer_input": d_ref}
+
+
+def _circle(p, g):
+    out = turning_circle(p, g)
+    return {**out, "radius": ca.hypot(out["x_c"], out["y_c"])}
+
+
+def _swept(guide, turn_deg):
+    def what(p, g):
+        return {"swept_width": swept_path(p, g, guide, turn_deg)["swept_width"]}
+    return what
+
+
+def _eu(p, g):
+    d = ca.SX.sym("d")
+    _, wall, inner = _radii_at(p, g, low_speed_state(p, g, d))
+    return {"wall": wall, "inner": inner, "lock": lock_input(p, g)}, [d]
+
+
+NUMBERS = {"tightest": _tightest, "circle": _circle, "eu": _eu,
+           "swept_corner": _swept("front_outer_corner", 90.0), "swept_tyre": _swept("outer_steer_tyre", 90.0)}
+
+
+def numeric_function(g: Geometry, what: str, turn_deg: float | None = None) -> tuple[ca.Function, tuple]:
+    """(Function of the vehicle's numbers (``models.kinematics.vehicle_numbers``) and of any extra inputs
+    ``what`` declares, its output names) for the numbers ``what`` of ``NUMBERS`` on geometry ``g``:
+    built once per geometry, then called as often as a scan or a bisection needs."""
+    try:
+        return _shared_function(g, what, turn_deg)
+    except TypeError:  # an unhashable tyre setup: build without sharing
+        return _build_function(g, what, turn_deg)
+
+
+@cache
+def _shared_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.Function, tuple]:
+    return _build_function(g, what, turn_deg)
+
+
+def _build_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.Function, tuple]:
+    p, inputs = vehicle_symbols(len(g.lock))
+    make = NUMBERS[what] if turn_deg is None else _swept(what, turn_deg)
+    out = make(p, g)
+    out, extra = out if isinstance(out, tuple) else (out, [])
+    return ca.Function(f"geometry_{what}", extra + inputs, list(out.values())), tuple(out)
+
+
+def _numbers(vehicle, what, body: bool = True, turn_deg: float | None = None) -> dict:
+    f, names = numeric_function(geometry_of(vehicle, body), what, turn_deg)
+    return dict(zip(names, (float(v) for v in f.call(vehicle_numbers(vehicle)))))
 
 
 def tightest_radius(vehicle) -> dict | None:
     """The CG path radius [m] at full lock, walking pace (needs only the locks): ``radius``, ``steer_input``."""
     if geometry_of(vehicle, body=False) is None:
         return None
-
-    def what(p, g):
-        d_ref = lock_input(p, g)
-        state = low_speed_state(p, d_ref)
-        return {"radius": state["radius"], "steer_input": d_ref}
-
-    return _numeric_function(vehicle, what, body=False)
+    return _numbers(vehicle, "tightest", body=False)
 
 
 def turning_circle_of(vehicle) -> TurningCircle | None:
     """Numeric turning circle of a Vehicle (None without body or lock)."""
     if geometry_of(vehicle) is None:
         return None
-
-    def what(p, g):
-        out = turning_circle(p, g)
-        return {**out, "radius": ca.hypot(out["x_c"], out["y_c"])}
-
-    v = _numeric_function(vehicle, what)
+    v = _numbers(vehicle, "circle")
     return TurningCircle(v["kerb_to_kerb_radius"], v["wall_to_wall_radius"], v["inner_radius"], v["steer_input"],
                          v["beta"], v["x_c"], v["y_c"], v["radius"])
 
@@ -398,7 +391,9 @@ def swept_width_of(vehicle, guide: str = "front_outer_corner", turn_deg: float =
     """Numeric swept width [m] of a Vehicle (None without body or lock)."""
     if geometry_of(vehicle) is None:
         return None
-    return _numeric_function(vehicle, lambda p, g: swept_path(p, g, guide, turn_deg))["swept_width"]
+    if turn_deg == 90.0:
+        return _numbers(vehicle, "swept_corner" if guide == "front_outer_corner" else "swept_tyre")["swept_width"]
+    return _numbers(vehicle, guide, turn_deg=turn_deg)["swept_width"]
 
 
 def eu_circle_check(vehicle) -> dict | None:
@@ -409,16 +404,11 @@ def eu_circle_check(vehicle) -> dict | None:
     g = geometry_of(vehicle)
     if g is None:
         return None
-    n = vehicle.n_axles
-    x, C, s, d = ca.SX.sym("x", n), ca.SX.sym("C", n), ca.SX.sym("s", n), ca.SX.sym("d")
-    p = VehicleParams(x=x, cornering_stiffness=C, steer=s, load=ca.SX.ones(n), mass=ca.SX(1), yaw_inertia=ca.SX(1),
-                      reference_load=ca.SX(1))
-    _, wall, inner = _radii_at(p, g, low_speed_state(p, d))
-    q = vehicle.params()
-    f = ca.Function("eu", [d, x, C, s], [wall, inner, lock_input(p, g)])
+    f, _ = numeric_function(g, "eu")
+    numbers = vehicle_numbers(vehicle)
 
     def at(delta):
-        w, i, lock = (float(v) for v in f(delta, q.x, q.cornering_stiffness, q.steer))
+        w, i, lock = (float(v) for v in f.call([delta, *numbers]))
         return w, i, lock
 
     wall_lock, inner_lock, d_lock = at(1.0)

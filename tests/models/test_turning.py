@@ -1,17 +1,17 @@
 """Turning circle, walking-pace turn centre and low-speed swept path against independent truth."""
 import math
+from dataclasses import replace
 
-import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
+from models.kinematics import low_speed_state
 from models.presets import nordic_6x2_tag, truck_8x4_laden
 from models.turning import (
     centre_angle,
     eu_circle_check,
-    low_speed_state,
     swept_width_of,
     turning_circle_of,
     wheel_angle,
@@ -19,17 +19,20 @@ from models.turning import (
 from models.vehicle import Axle, Body, Vehicle
 
 
-def two_axle(lock=40.0, L=3.5, a=1.5, T=1.8, W=2.2, fo=0.9, length=5.6, ackermann=1.0):
+def two_axle(lock=40.0, L=3.5, a=1.5, T=1.8, W=2.2, fo=0.9, length=5.6, ackermann=1.0, model="single_track"):
     """2 axles, full Ackermann about the rear axle (the reference line is the unsteered rear axle's)."""
-    return Vehicle(mass=2000.0, yaw_inertia=3000.0, body=Body(length, W, fo), axles=(
+    return Vehicle(mass=2000.0, yaw_inertia=3000.0, body=Body(length, W, fo), model=model, kinematics="exact", axles=(
         Axle("front", a, 1.2e5, 1e4, 1.0, track_width=T, max_steer_deg=lock, ackermann=ackermann),
         Axle("rear", a - L, 1.4e5, 1e4, 0.0, track_width=T)))
 
 
+@pytest.mark.parametrize("model", ["single_track", "two_track"])
 @pytest.mark.parametrize("lock, L, T, W, fo", [(40.0, 3.5, 1.8, 2.2, 0.9), (50.0, 5.9, 2.04, 2.55, 2.6),
                                                (30.0, 2.3, 1.45, 1.94, 0.93)])
-def test_two_axle_full_ackermann_turning_circle_is_the_closed_form(lock, L, T, W, fo):
-    tc = turning_circle_of(two_axle(lock, L, 0.45 * L, T, W, fo, length=L + fo + 1.0))
+def test_two_axle_full_ackermann_turning_circle_is_the_closed_form(lock, L, T, W, fo, model):
+    """On either model the walking-pace state of full Ackermann about the rear axle slips nowhere: the centre
+    is on the rear axle line at R_r = L / tan(lock) + T/2 from its middle."""
+    tc = turning_circle_of(two_axle(lock, L, 0.45 * L, T, W, fo, length=L + fo + 1.0, model=model))
     r_rear = L / math.tan(math.radians(lock)) + T / 2
     assert tc.kerb_to_kerb_radius == pytest.approx(math.hypot(r_rear + T / 2, L), rel=1e-12)
     assert tc.wall_to_wall_radius == pytest.approx(math.hypot(r_rear + W / 2, L + fo), rel=1e-12)
@@ -37,17 +40,19 @@ def test_two_axle_full_ackermann_turning_circle_is_the_closed_form(lock, L, T, W
     assert tc.turn_centre_x == pytest.approx(-(L - 0.45 * L), abs=1e-10)  # on the rear axle line
 
 
+@pytest.mark.parametrize("model", ["single_track", "two_track"])
 @pytest.mark.parametrize("radius", [8.0, 15.0])
-def test_two_axle_at_walking_pace_slips_nowhere_and_has_the_geometric_side_slip(radius):
+def test_two_axle_at_walking_pace_slips_nowhere_and_has_the_geometric_side_slip(radius, model):
     """Front steered to the Ackermann angle of an R circle of the CG: every slip 0, beta = atan(b / sqrt(R^2 - b^2))."""
-    v = two_axle()
+    v = two_axle(model=model)
     a, b = v.axles[0].x, -v.axles[1].x
     y_c = math.sqrt(radius**2 - b**2)
     delta = math.atan((a + b) / y_c)
-    out = {k: np.array(ca.evalf(val)).ravel() for k, val in low_speed_state(v.params(), delta).items()}
+    out = low_speed_state(v, delta)
+    assert len(out["slip_angles"]) == (4 if model == "two_track" else 2)
     np.testing.assert_allclose(out["slip_angles"], 0.0, atol=1e-8)
-    assert out["beta"][0] == pytest.approx(math.atan(b / math.sqrt(radius**2 - b**2)), abs=1e-10)
-    assert out["radius"][0] == pytest.approx(radius, rel=1e-10)
+    assert out["beta"] == pytest.approx(math.atan(b / math.sqrt(radius**2 - b**2)), abs=1e-10)
+    assert out["radius"] == pytest.approx(radius, rel=1e-10)
 
 
 def _fsolve_centre(vehicle, delta_ref):
@@ -88,6 +93,62 @@ def test_tandem_and_tag_turn_centre_is_fsolves_balance(preset):
     assert tc.kerb_to_kerb_radius == pytest.approx(kerb, rel=1e-9)
     assert tc.wall_to_wall_radius == pytest.approx(wall, rel=1e-9)
     assert tc.inner_radius == pytest.approx(y_c - b.width / 2, rel=1e-9)
+
+
+def _fsolve_two_track_centre(vehicle, delta_ref):
+    """The two-track walking-pace balance written here on its own (linear tyres, parallel steering, static
+    loads): each tyre's velocity is perpendicular to its ray from the centre (x_c, y_c); a twin's two tyres
+    on one hub turn at the hub speed at which their slip forces C_x (u_h - u)/u cancel (C_x = 17.7 F_z);
+    the traction T is shared equally by the unsteered axles' tyres. Unknowns (x_c, y_c, T)."""
+    tyres = []  # (x, y, road-wheel angle, lateral stiffness, traction share, twin pair id)
+    driven = [a for a in vehicle.axles if a.steer == 0]
+    for i, a in enumerate(vehicle.axles):
+        for side in (1, -1):
+            hub = side * a.track_width / 2
+            offsets = [-side * a.twin_spacing / 2, side * a.twin_spacing / 2] if a.twin_spacing else [0.0]
+            for o in offsets:
+                share = 1 / (len(driven) * a.tyres) if a.steer == 0 else 0.0
+                k = a.tyres // len(offsets) // 2  # tyres at this position
+                tyres.append((a.x, hub + o, a.steer * delta_ref, k * a.cornering_stiffness / a.tyres, k * share,
+                              (i, side) if a.twin_spacing else None, a.load / a.tyres))
+
+    def balance(z):
+        x_c, y_c, T = z
+        fx = fy = yaw = 0.0
+        speeds = {}
+        for x, y, d, *_, pair, _fz in tyres:
+            u = (y_c - y) * math.cos(d) + (x - x_c) * math.sin(d)  # along the wheel, per unit yaw rate
+            speeds.setdefault(pair, []).append(u)
+        for x, y, d, C, share, pair, fz in tyres:
+            alpha = math.atan2(x - x_c, y_c - y) - d
+            F = -C * alpha
+            X = share * T
+            if pair is not None:  # equal loads on the twin's tyres: u_h the harmonic mean of the two
+                u1, u2 = speeds[pair]
+                u = (y_c - y) * math.cos(d) + (x - x_c) * math.sin(d)
+                X += 17.7 * fz * (2 / (1 / u1 + 1 / u2) - u) / u
+            fxw, fyw = X * math.cos(d) - F * math.sin(d), X * math.sin(d) + F * math.cos(d)
+            fx, fy, yaw = fx + fxw, fy + fyw, yaw + x * fyw - y * fxw
+        weight = vehicle.mass * 9.81
+        return [fx / weight, fy / weight, yaw / weight]
+
+    unsteered = np.mean([a.x for a in driven])
+    z = fsolve(balance, [unsteered, (vehicle.axles[0].x - unsteered) / math.tan(delta_ref), 0.0], xtol=1e-13)
+    assert max(abs(r) for r in balance(z)) < 1e-12
+    return z[:2]
+
+
+@pytest.mark.parametrize("preset", [truck_8x4_laden, nordic_6x2_tag])
+def test_two_track_tandem_turn_centre_is_fsolves_balance_with_twin_scrub(preset):
+    """The turning circle of the two-track model rests on its own walking-pace state: wheels at +-T/2, twins
+    at +-s/2 about their hubs with their longitudinal scrub."""
+    v = replace(preset(), model="two_track", kinematics="exact")
+    tc = turning_circle_of(v)
+    x_c, y_c = _fsolve_two_track_centre(v, tc.steer_input)
+    assert tc.turn_centre_x == pytest.approx(x_c, abs=1e-8)
+    assert tc.turn_centre_y == pytest.approx(y_c, abs=1e-8)
+    single = turning_circle_of(preset())
+    assert abs(tc.turn_centre_x - single.turn_centre_x) > 1e-4  # the two tracks' balance is not the single's
 
 
 def test_another_axle_reaching_its_lock_first_sets_the_turning_circle():
