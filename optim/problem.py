@@ -39,6 +39,7 @@ from optim.design import baseline_values, design_params, initial_values
 from optim.fingerprint import digest, fingerprint_data
 from optim.metrics import METRICS, needs_geometry
 from optim.objectives import MEASURES, axle_values
+from optim.steering_lock import lock_constraints, lock_key
 from optim.variables import KINDS
 from optim.variables.groups import rear_group
 
@@ -502,6 +503,7 @@ def checked_constraints(study, out, p, base, divisors=None, base_load=None) -> l
         # steering must keep turning the vehicle the same way (yaw gain numerator)
         constraints.append(NlpConstraint("steer_authority", out["authority"] / div[n + 1], STABILITY_FLOOR, np.inf, "stability"))
         constraints += friction_constraints(out, study.vehicle.tyre_setup(), study.vehicle.cg_height)
+        constraints += lock_constraints(study.vehicle, p, out["steer"])  # an optimum must be drivable
         if any(KINDS[v.kind].GEOMETRIC for v in study.variables):
             loads0 = ca.DM(np.array(study.vehicle.params().load).ravel()) if base_load is None else base_load
             constraints.append(NlpConstraint("axle_loads", p.load / loads0, LOAD_FLOOR, np.inf, "load"))
@@ -547,8 +549,11 @@ def state_formulation(study, maneuver, measure, p, constraints, setup, maneuver_
     so = state_evaluate(p, maneuver.kind, value, maneuver.speeds, z, abrasion, distance, setup)
     sums = measured_sums(measure, so, study.objective)
     f_nlp, t, g_epi = MEASURES[measure].nlp(sums)
-    nlp_cons = [c for c in constraints if c.kind not in ("friction", "epigraph")]
+    on_path = maneuver.kind == "fixed_path"  # the states z = (beta, delta): the lock at their steering input
+    nlp_cons = [c for c in constraints if c.kind not in ("friction", "epigraph") and not (on_path and c.kind == "lock")]
     nlp_cons.append(NlpConstraint("steady_state_equations", ca.vec(so["equations"]), 0.0, 0.0, "state"))
+    if on_path:
+        nlp_cons += lock_constraints(study.vehicle, p, z[1, :])
     nlp_cons += implied_rows(friction_constraints(so, setup, study.vehicle.cg_height), maneuver, setup.exact)
     if t.numel():
         nlp_cons.append(NlpConstraint("epigraph", g_epi, 0.0, np.inf, "epigraph"))
@@ -596,7 +601,8 @@ def nlp_key(problem) -> tuple:
     study = problem.study
     vehicle = study.vehicle
     variables = tuple((v.kind, vehicle.index(v.axle) if v.axle is not None else None) for v in study.variables)
-    return (graph_key(study, problem.maneuver.kind, problem.measure), variables, tuple(rear_group(vehicle)))
+    return (graph_key(study, problem.maneuver.kind, problem.measure), variables, tuple(rear_group(vehicle)),
+            lock_key(vehicle))
 
 
 def parametric_nlp(problem) -> ParametricNlp:

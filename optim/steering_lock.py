@@ -174,3 +174,37 @@ def drivable(routes, block, vehicles):
     if getattr(block, "min_radius", None) != "vehicle":
         return routes
     return tuple(widen(r, vehicles)[0] if r.source in ("csv", "osm") else r for r in routes)
+
+
+# ---------------------------------------------------------------- the lock as a design constraint
+def locked_axles(vehicle) -> tuple:
+    """Steered axles with a lock: (index, half track [m], Ackermann fraction, lock [rad]), front to rear."""
+    return tuple((i, 0.5 * (a.track_width or 0.0), float(a.ackermann), math.radians(a.max_steer_deg))
+                 for i, a in enumerate(vehicle.axles) if a.max_steer_deg is not None and a.steer != 0)
+
+
+def lock_key(vehicle) -> tuple:
+    """What the lock constraints' expressions depend on beyond the design (not the locks: those are bounds)."""
+    return tuple(row[:3] for row in locked_axles(vehicle)) + (vehicle.ackermann_reference_x,)
+
+
+def lock_constraints(vehicle, p, steer) -> list:
+    """The steering lock at the design ``p``: for each steered axle with a lock, the road-wheel angle its
+    inner wheel needs at every speed (``inner_wheel_angles``, as casadi expressions of the design and of
+    the steering inputs ``steer``, 1 x n_speeds) within +-lock. Empty without a lock.
+
+    So an optimum is drivable: a design that needs more steer than an axle's lock (a larger gain on a
+    tight circle or an equivalent route station) is infeasible, not reported."""
+    from optim.problem import NlpConstraint
+
+    rows = locked_axles(vehicle)
+    if not rows:
+        return []
+    x_ref = reference_x(p, vehicle.ackermann_reference_x)
+    magnitude = ca.fabs(steer)  # the inner wheel of the turn, whichever way it turns (as inner_wheel_angles)
+    out = []
+    for i, half, fraction, lock in rows:
+        centre = p.steer[i] * magnitude
+        angle = wheel_angle(centre, half, p.x[i] - x_ref, fraction) if fraction else centre
+        out.append(NlpConstraint(f"steering_lock[{vehicle.axles[i].name}]", ca.vec(angle), -lock, lock, "lock"))
+    return out

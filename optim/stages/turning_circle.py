@@ -20,9 +20,9 @@ from optim.results import Section, StageResult
 
 KEY = "turning_circle"
 BLOCK = None  # no study block: it applies whenever the vehicle has a body and a lock
-BASIS = ("walking pace (V -> 0): exact kinematics, linear tyres, single-track force and moment balance for the turn "
-         "centre; wheel and body positions from track widths, twin spacing and the body block; inner road wheel at "
-         "its lock (models.turning)")
+BASIS = ("walking pace (V -> 0): exact kinematics, the study's model (single or two track) and tyres for the turn "
+         "centre (models.kinematics.walking_pace_state); wheel and body positions from track widths, twin spacing and "
+         "the body block; inner road wheel at its lock (models.turning)")
 
 
 def applies(study) -> bool:

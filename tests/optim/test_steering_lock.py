@@ -151,3 +151,36 @@ def test_min_radius_vehicle_route_runs_and_reports_the_widening(tmp_path):
     report = (tmp_path / "out" / "report.md").read_text()
     assert "**corner** follows the tightest path the vehicle can drive (`route.min_radius: vehicle`)" in report
     assert "% of the route's distance), radii widened by up to" in report
+
+
+@pytest.mark.parametrize("kinematics", ["exact", "small_angle"])
+def test_an_optimum_that_would_need_more_than_the_lock_sits_on_it(kinematics):
+    """On an 11 m circle the wear-optimal gain of front2 (its kinematic gain, near 0.69) needs more than a
+    22 deg lock: IPOPT's optimum is the scan's best drivable gain, where front2's wheel is at its lock."""
+    import casadi as ca
+
+    from models.steady_state import vehicle_outputs
+    from optim.pipeline import solve
+    from optim.problem import build_problem
+
+    lock, speeds = 22.0, [5.0, 10.0]
+    data = {**circle(11.0, speeds, {"preset": "truck_8x4_laden", "kinematics": kinematics,
+                                    "axle_overrides": {"front2": {"steer": 0.5, "max_steer_deg": lock}}}),
+            "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
+            "objective": {"measure": "max_axle"}}
+    study = load_study(data)
+    res = solve(study)
+    assert res.optimum.solver.status == "Solve_Succeeded"
+    s2 = res.optimum.design["steer[front2]"]
+    prob = build_problem(study)
+    f = ca.Function("f", [prob.d], [prob.outputs["objective"], prob.outputs["steer"]])
+    gains = np.linspace(0.3, 1.0, 351)
+    wear, steer = zip(*(f(g) for g in gains))
+    wear = np.array([float(w) for w in wear])
+    need = np.degrees(gains * np.array([np.max(np.abs(np.array(s))) for s in steer]))  # front2's wheel angle
+    assert need[np.argmin(wear)] > lock  # unconstrained, the optimum is not drivable
+    best = np.argmin(np.where(need <= lock, wear, np.inf))
+    assert abs(s2 - gains[best]) <= gains[1] - gains[0]
+    assert res.optimum.objective <= wear[best] * (1 + 1e-9)
+    at_optimum = vehicle_outputs(res.optimum.vehicle, "fixed_path", 11.0, [v / 3.6 for v in speeds])["steer"]
+    assert math.degrees(s2 * np.max(np.abs(at_optimum))) == pytest.approx(lock, abs=1e-6)  # on the lock
