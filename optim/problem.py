@@ -549,7 +549,7 @@ def state_formulation(study, maneuver, measure, p, constraints, setup, maneuver_
     so = state_evaluate(p, maneuver.kind, value, maneuver.speeds, z, abrasion, distance, setup)
     sums = measured_sums(measure, so, study.objective)
     f_nlp, t, g_epi = MEASURES[measure].nlp(sums)
-    on_path = maneuver.kind == "fixed_path"  # the states z = (beta, delta): the lock at their steering input
+    on_path = maneuver.kind in ("fixed_path", "route")  # the states z = (beta, delta): the lock at their steering input
     nlp_cons = [c for c in constraints if c.kind not in ("friction", "epigraph") and not (on_path and c.kind == "lock")]
     nlp_cons.append(NlpConstraint("steady_state_equations", ca.vec(so["equations"]), 0.0, 0.0, "state"))
     if on_path:

@@ -273,6 +273,8 @@ def run(study, core, ctx) -> StageResult:
     }
     if not vehicle.tyre_setup().closed_form:  # Newton-solved stations: each design's largest residual (of M g)
         summary["station_residual"] = {k: float(prob.residual_function()(np.asarray(x, float))) for k, x in designs.items()}
+    if study.variables:  # the lock at each design on every station (the duty IPOPT holds only the core's maneuver to it)
+        summary["steering_lock"] = {k: _lock_refusals(study, routes, cases, x) for k, x in designs.items() if k != "baseline"}
     if solution is not None and block.global_check:
         from optim.routes.global_check import tpe_check
 
@@ -327,6 +329,20 @@ def _bound(study, routes, cases, block, measure, x, objective, design):
                       [study.vehicle.axle_names[i] for i in steerable], scale=objective)
     gap = 100 * (objective / res.fun - 1) if res.fun > 0 else None  # no cornering wear on the routes: no gap to state
     return {**res.to_dict(), "design": design, "objective": objective, "gap_percent": gap}
+
+
+def _lock_refusals(study, routes, cases, x) -> list:
+    """Each route x load case whose first station needs more steer than a lock at design x (messages; [] drivable)."""
+    from types import SimpleNamespace
+
+    from optim.design import vehicle_at
+
+    out = []
+    for i, r in enumerate(routes):
+        for lc in cases:
+            at = SimpleNamespace(name=lc.name, vehicle=vehicle_at(lc.vehicle, study.variables, np.asarray(x, float)))
+            out += [message for _, message in route_refusal(r, i, at)]
+    return out
 
 
 def _core_is_route(study) -> bool:
@@ -661,6 +677,10 @@ def markdown(entries, summary, study) -> str:
     parts.append("Routes: " + "; ".join(f"**{r['name']}** ({r['source']}, {r['distance'] / 1000:.2f} km, {r['stations']} stations, "
                                          f"share {r['share']:g})" for r in routes) + ".")
     parts += [_widened_text(r) for r in routes if r["info"].get("min_radius", {}).get("stations")]
+    for k, messages in summary.get("steering_lock", {}).items():
+        if messages:
+            parts.append(f"**Not drivable - {k}**: at this design a station needs more steer than a lock: "
+                         + "; ".join(messages) + ".")
     for r in routes:
         cap, warn = r["info"].get("speed_capping"), r["info"].get("speed_warning")
         if cap:

@@ -86,10 +86,10 @@ def test_a_body_shorter_than_its_axle_spread_is_bad_input(tmp_path):
 
 
 # ---------------------------------------------------------------- routes
-def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0) -> str:
-    """40 m straight, a 90 deg arc of ``radius``, 40 m straight; points 0.25 m apart, a constant speed."""
+def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0, straight_length=40.0) -> str:
+    """A straight, a 90 deg arc of ``radius``, a straight (40 m each); points 0.25 m apart, a constant speed."""
     h = 0.25
-    straight = np.arange(-40.0, 0.0, h)
+    straight = np.arange(-straight_length, 0.0, h)
     phi = np.arange(0.0, math.pi / 2, h / radius)
     x = np.concatenate([straight, radius * np.sin(phi), np.full(len(straight), radius)])
     y = np.concatenate([np.zeros(len(straight)), radius * (1 - np.cos(phi)), radius - straight[::-1]])  # away from the arc
@@ -98,9 +98,10 @@ def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0) -> str:
     return "corner.csv"
 
 
-def route_study(tmp_path, **block):
+def route_study(tmp_path, straight_length=40.0, **block):
+    csv = corner_csv(tmp_path, straight_length=straight_length)
     return {**circle(200.0, [20.0], dict(VAN)), "route": {
-        "routes": [{"name": "corner", "step": 0.5, "csv": {"file": corner_csv(tmp_path), "smoothing_window": 2.0}}],
+        "routes": [{"name": "corner", "step": 0.5, "csv": {"file": csv, "smoothing_window": 2.0}}],
         "optimise": False, "global_check": 0, **block}}
 
 
@@ -151,6 +152,25 @@ def test_min_radius_vehicle_route_runs_and_reports_the_widening(tmp_path):
     report = (tmp_path / "out" / "report.md").read_text()
     assert "**corner** follows the tightest path the vehicle can drive (`route.min_radius: vehicle`)" in report
     assert "% of the route's distance), radii widened by up to" in report
+
+
+def test_a_route_design_that_needs_more_than_the_lock_is_flagged(tmp_path):
+    """The van with a counter-steered rear axle (gain -0.2, 10 deg lock): at the study's gains the widened
+    corner is drivable; a design counter-steering twice as hard needs about 14 deg at the rear and is
+    reported as not drivable, naming the axle."""
+    from optim.stages.route import _lock_refusals
+
+    van = {**VAN, "axles": [VAN["axles"][0], {**VAN["axles"][1], "steer": -0.2, "max_steer_deg": 10.0}]}
+    data = {**route_study(tmp_path, straight_length=8.0, min_radius="vehicle"), "vehicle": van,
+            "design": {"variables": [{"name": "steer", "axle": "rear", "bounds": [-0.5, 0.0]}]}}
+    block = RouteBlockSpec.model_validate(data.pop("route"))  # the route built once, here
+    study = load_study(data)
+    cases, _ = loadcases.resolve(block, study.vehicle)
+    routes = drivable((build(block.routes[0], block.profile, tmp_path),), block, [c.vehicle for c in cases])
+    assert _lock_refusals(study, routes, cases, [-0.2]) == []
+    message, = _lock_refusals(study, routes, cases, [-0.4])
+    need = float(message.split("needs ")[1].split(" deg")[0])
+    assert "the inner road wheel of axle 'rear'" in message and need > 10.0
 
 
 @pytest.mark.parametrize("kinematics", ["exact", "small_angle"])
