@@ -189,14 +189,17 @@ def vehicle_params(study, params, q):
             man["value" if p.label == MANEUVER_KINDS[study.maneuver.kind].PARAMETER else p.label] = q[k]
     # steer/cornering_stiffness design variables are the axle parameters themselves (not applied twice)
     rest = [j for j, var in enumerate(study.variables) if not KINDS[var.kind].AXLE_PARAMETER]
+    two_track = {}  # the two-track design columns (Ackermann fraction, twin spacing): the design's values
     if rest:
         variables = [study.variables[j] for j in rest]
         designed = design_params(v, variables, d[rest])
         for key in ("x", "cornering_stiffness", "steer"):
             cols[key] = cols[key] + (getattr(designed, key) - ca.SX(getattr(base, key)))
+        two_track = {k: getattr(designed, k) for k in ("ackermann", "twin_spacing") if getattr(designed, k) is not None}
     load = redistribute_loads(scalars["mass"], cols["x"], cols["load"])
     p = VehicleParams(x=cols["x"], cornering_stiffness=cols["cornering_stiffness"], steer=cols["steer"], load=load,
-                      mass=scalars["mass"], yaw_inertia=scalars["yaw_inertia"], reference_load=base.reference_load)
+                      mass=scalars["mass"], yaw_inertia=scalars["yaw_inertia"], reference_load=base.reference_load,
+                      **two_track)
     return p, man
 
 

@@ -216,8 +216,4 @@ def run(study, core, ctx) -> StageResult:
 
 def check(study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
-    from optim.variables import TWO_TRACK_KINDS
-
-    two = [(("design", "variables", i), f"'{v.kind}' is not yet a parameter of the sensitivity analysis: run it without "
-            "the sensitivity block") for i, v in enumerate(study.variables) if v.kind in TWO_TRACK_KINDS]
-    return two or sens.validate(study)
+    return sens.validate(study)

@@ -307,3 +307,34 @@ def test_a_bad_design_axle_is_reported_once_not_as_a_crash(tmp_path):
     with pytest.raises(StudyError) as err:
         study_from(tmp_path, HEAVY.replace("axle: front2", "axle: nope") + "sensitivity: {}\n")
     assert len(err.value.messages) == 1 and "design.variables[0].axle: no axle 'nope'" in err.value.messages[0]
+
+
+def test_two_track_design_variables_against_separately_built_evaluations():
+    """Ackermann fraction and twin spacing as sensitivity parameters (two-track model): the exact
+    derivatives of the objective are central differences of studies built with the moved values."""
+    import copy
+
+    base = {"study": "two_track_sens", "vehicle": {
+        "mass": 7000.0, "yaw_inertia": 2.0e4, "model": "two_track", "kinematics": "exact", "axles": [
+            {"name": "front", "x": 2.0, "cornering_stiffness": 1.5e5, "steer": 1.0, "track_width": 2.0, "ackermann": 0.5},
+            {"name": "rear", "x": -2.0, "cornering_stiffness": 3.0e5, "tyres": 4, "track_width": 1.8,
+             "twin_spacing": 0.35}]},
+        "maneuver": {"kind": "fixed_path", "radius": 15.0, "speeds_kmh": [10.0]},
+        "design": {"variables": [{"name": "ackermann", "axle": "front", "bounds": [0.0, 1.0]},
+                                 {"name": "twin_spacing", "axle": "rear", "bounds": [0.2, 0.5]}]}}
+    study = load_study({**base, "sensitivity": {"local": True}})
+    params = sens.parameters(study, "nonzero", False, ["ackermann[front]", "twin_spacing[rear]"])
+    derivative = sens.build_model(study, params).jacobian()[0]
+
+    def objective(ackermann, twin_spacing):
+        data = copy.deepcopy(base)
+        del data["design"]
+        data["vehicle"]["axles"][0]["ackermann"] = ackermann
+        data["vehicle"]["axles"][1]["twin_spacing"] = twin_spacing
+        return float(build_problem(load_study(data)).nominal["objective"])
+
+    h = 1e-4
+    fd = [(objective(0.5 + h, 0.35) - objective(0.5 - h, 0.35)) / (2 * h),
+          (objective(0.5, 0.35 + h) - objective(0.5, 0.35 - h)) / (2 * h)]
+    assert all(abs(d) > 1.0 for d in fd)  # both act on the objective
+    np.testing.assert_allclose(derivative, fd, rtol=1e-6)
