@@ -348,6 +348,8 @@ def _walking_pace_function(vehicle) -> ca.Function:
         angles, slips = p.steer * delta_ref, s["alpha"]
     f = ca.Function("low_speed_state", inputs + [delta_ref], [st["beta"], st["curvature"], angles, slips, st["residual"]])
     if key is not None:
+        if len(_WALKING_PACE) > 64:  # memory bounded when many setups pass through
+            _WALKING_PACE.clear()
         _WALKING_PACE[key] = f
     return f
 

@@ -63,7 +63,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 
 import casadi as ca
 import numpy as np
@@ -353,7 +353,7 @@ def numeric_function(g: Geometry, what: str, turn_deg: float | None = None) -> t
         return _build_function(g, what, turn_deg)
 
 
-@cache
+@lru_cache(maxsize=64)  # a scan over tyres or geometry makes a new one per design: keep the memory bounded
 def _shared_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.Function, tuple]:
     return _build_function(g, what, turn_deg)
 
