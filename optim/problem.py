@@ -39,7 +39,7 @@ from optim.design import baseline_values, design_params, initial_values
 from optim.fingerprint import digest, fingerprint_data
 from optim.metrics import METRICS, needs_geometry
 from optim.objectives import MEASURES, axle_values
-from optim.steering_lock import lock_constraints, lock_key
+from optim.steering_lock import lock_key, lock_rows
 from optim.variables import KINDS
 from optim.variables.groups import rear_group
 
@@ -474,6 +474,12 @@ def constraint_divisors(study, base) -> np.ndarray:
     return np.array(out, float)
 
 
+def lock_constraints(vehicle, p, steer) -> list:
+    """Each steered axle's inner road-wheel angle within its lock at every speed (``optim.steering_lock.lock_rows``):
+    an optimum must be drivable."""
+    return [NlpConstraint(label, expr, lower, upper, "lock") for label, expr, lower, upper in lock_rows(vehicle, p, steer)]
+
+
 def checked_constraints(study, out, p, base, divisors=None, base_load=None) -> list:
     """The design's constraints but the epigraph, from graph outputs ``out`` at the designed vehicle ``p``.
 
@@ -503,7 +509,7 @@ def checked_constraints(study, out, p, base, divisors=None, base_load=None) -> l
         # steering must keep turning the vehicle the same way (yaw gain numerator)
         constraints.append(NlpConstraint("steer_authority", out["authority"] / div[n + 1], STABILITY_FLOOR, np.inf, "stability"))
         constraints += friction_constraints(out, study.vehicle.tyre_setup(), study.vehicle.cg_height)
-        constraints += lock_constraints(study.vehicle, p, out["steer"])  # an optimum must be drivable
+        constraints += lock_constraints(study.vehicle, p, out["steer"])
         if any(KINDS[v.kind].GEOMETRIC for v in study.variables):
             loads0 = ca.DM(np.array(study.vehicle.params().load).ravel()) if base_load is None else base_load
             constraints.append(NlpConstraint("axle_loads", p.load / loads0, LOAD_FLOOR, np.inf, "load"))

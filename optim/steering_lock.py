@@ -188,15 +188,14 @@ def lock_key(vehicle) -> tuple:
     return tuple(row[:3] for row in locked_axles(vehicle)) + (vehicle.ackermann_reference_x,)
 
 
-def lock_constraints(vehicle, p, steer) -> list:
-    """The steering lock at the design ``p``: for each steered axle with a lock, the road-wheel angle its
-    inner wheel needs at every speed (``inner_wheel_angles``, as casadi expressions of the design and of
-    the steering inputs ``steer``, 1 x n_speeds) within +-lock. Empty without a lock.
+def lock_rows(vehicle, p, steer) -> list:
+    """The steering lock at the design ``p``: for each steered axle with a lock, (label, the road-wheel angle
+    its inner wheel needs at every speed (``inner_wheel_angles``, as casadi expressions of the design and of
+    the steering inputs ``steer``, 1 x n_speeds), -lock, lock) [rad]; the problem's constraints of kind
+    ``lock``. Empty without a lock.
 
     So an optimum is drivable: a design that needs more steer than an axle's lock (a larger gain on a
     tight circle or an equivalent route station) is infeasible, not reported."""
-    from optim.problem import NlpConstraint
-
     rows = locked_axles(vehicle)
     if not rows:
         return []
@@ -206,5 +205,5 @@ def lock_constraints(vehicle, p, steer) -> list:
     for i, half, fraction, lock in rows:
         centre = p.steer[i] * magnitude
         angle = wheel_angle(centre, half, p.x[i] - x_ref, fraction) if fraction else centre
-        out.append(NlpConstraint(f"steering_lock[{vehicle.axles[i].name}]", ca.vec(angle), -lock, lock, "lock"))
+        out.append((f"steering_lock[{vehicle.axles[i].name}]", ca.vec(angle), -lock, lock))
     return out
