@@ -60,7 +60,7 @@ class NlpConstraint:
     expr: ca.SX
     lower: float
     upper: float
-    kind: str = "handling"  # handling | stability | epigraph | load | friction
+    kind: str = "handling"  # handling | stability | epigraph | load | friction | lock
     scale: float = 1.0  # expr, lower and upper are divided by it (IPOPT sees numbers near 1)
     elements: tuple | None = None  # the full constraint's elements this one keeps (None: all; see implied_rows)
 

@@ -18,6 +18,11 @@ can drive becomes an arc of the vehicle's tightest radius turning through the sa
 than the centre line's. The stations' speeds stay those of the centre line (the driver slows for the
 corner as drawn); the accelerations follow from the speeds over the longer steps. The positions
 (``x``, ``y``, drawn on the route map) stay the centre line's.
+
+**At the optimum.** With design variables each locked axle's inner road-wheel angle at every speed
+is a constraint of the design problem (``lock_rows``, kind ``lock`` in ``optim.problem``), at the
+steady state's own steering input, so IPOPT's optimum is drivable; the route duty cycle's designs
+are checked station by station (``optim.stages.route``: ``route_duty_cycle.steering_lock``).
 """
 from __future__ import annotations
 
