@@ -39,6 +39,7 @@ from optim.design import baseline_values, design_params, initial_values
 from optim.fingerprint import digest, fingerprint_data
 from optim.metrics import METRICS, needs_geometry
 from optim.objectives import MEASURES, axle_values
+from optim.steering_lock import lock_key, lock_rows
 from optim.variables import KINDS
 from optim.variables.groups import rear_group
 
@@ -59,7 +60,7 @@ class NlpConstraint:
     expr: ca.SX
     lower: float
     upper: float
-    kind: str = "handling"  # handling | stability | epigraph | load | friction
+    kind: str = "handling"  # handling | stability | epigraph | load | friction | lock
     scale: float = 1.0  # expr, lower and upper are divided by it (IPOPT sees numbers near 1)
     elements: tuple | None = None  # the full constraint's elements this one keeps (None: all; see implied_rows)
 
@@ -480,6 +481,12 @@ def constraint_divisors(study, base) -> np.ndarray:
     return np.array(out, float)
 
 
+def lock_constraints(vehicle, p, steer) -> list:
+    """Each steered axle's inner road-wheel angle within its lock at every speed (``optim.steering_lock.lock_rows``):
+    an optimum must be drivable."""
+    return [NlpConstraint(label, expr, lower, upper, "lock") for label, expr, lower, upper in lock_rows(vehicle, p, steer)]
+
+
 def checked_constraints(study, out, p, base, divisors=None, base_load=None) -> list:
     """The design's constraints but the epigraph, from graph outputs ``out`` at the designed vehicle ``p``.
 
@@ -509,6 +516,7 @@ def checked_constraints(study, out, p, base, divisors=None, base_load=None) -> l
         # steering must keep turning the vehicle the same way (yaw gain numerator)
         constraints.append(NlpConstraint("steer_authority", out["authority"] / div[n + 1], STABILITY_FLOOR, np.inf, "stability"))
         constraints += friction_constraints(out, study.vehicle.tyre_setup(), study.vehicle.cg_height)
+        constraints += lock_constraints(study.vehicle, p, out["steer"])
         if any(KINDS[v.kind].GEOMETRIC for v in study.variables):
             loads0 = ca.DM(np.array(study.vehicle.params().load).ravel()) if base_load is None else base_load
             constraints.append(NlpConstraint("axle_loads", p.load / loads0, LOAD_FLOOR, np.inf, "load"))
@@ -554,8 +562,11 @@ def state_formulation(study, maneuver, measure, p, constraints, setup, maneuver_
     so = state_evaluate(p, maneuver.kind, value, maneuver.speeds, z, abrasion, distance, setup)
     sums = measured_sums(measure, so, study.objective)
     f_nlp, t, g_epi = MEASURES[measure].nlp(sums)
-    nlp_cons = [c for c in constraints if c.kind not in ("friction", "epigraph")]
+    on_path = maneuver.kind in ("fixed_path", "route")  # the states z = (beta, delta): the lock at their steering input
+    nlp_cons = [c for c in constraints if c.kind not in ("friction", "epigraph") and not (on_path and c.kind == "lock")]
     nlp_cons.append(NlpConstraint("steady_state_equations", ca.vec(so["equations"]), 0.0, 0.0, "state"))
+    if on_path:
+        nlp_cons += lock_constraints(study.vehicle, p, z[1, :])
     nlp_cons += implied_rows(friction_constraints(so, setup, study.vehicle.cg_height), maneuver, setup.exact)
     if t.numel():
         nlp_cons.append(NlpConstraint("epigraph", g_epi, 0.0, np.inf, "epigraph"))
@@ -603,7 +614,8 @@ def nlp_key(problem) -> tuple:
     study = problem.study
     vehicle = study.vehicle
     variables = tuple((v.kind, vehicle.index(v.axle) if v.axle is not None else None) for v in study.variables)
-    return (graph_key(study, problem.maneuver.kind, problem.measure), variables, tuple(rear_group(vehicle)))
+    return (graph_key(study, problem.maneuver.kind, problem.measure), variables, tuple(rear_group(vehicle)),
+            lock_key(vehicle))
 
 
 def parametric_nlp(problem) -> ParametricNlp:

@@ -18,6 +18,11 @@ can drive becomes an arc of the vehicle's tightest radius turning through the sa
 than the centre line's. The stations' speeds stay those of the centre line (the driver slows for the
 corner as drawn); the accelerations follow from the speeds over the longer steps. The positions
 (``x``, ``y``, drawn on the route map) stay the centre line's.
+
+**At the optimum.** With design variables each locked axle's inner road-wheel angle at every speed
+is a constraint of the design problem (``lock_rows``, kind ``lock`` in ``optim.problem``), at the
+steady state's own steering input, so IPOPT's optimum is drivable; the route duty cycle's designs
+are checked station by station (``optim.stages.route``: ``route_duty_cycle.steering_lock``).
 """
 from __future__ import annotations
 
@@ -179,3 +184,36 @@ def drivable(routes, block, vehicles):
     if getattr(block, "min_radius", None) != "vehicle":
         return routes
     return tuple(widen(r, vehicles)[0] if r.source in ("csv", "osm") else r for r in routes)
+
+
+# ---------------------------------------------------------------- the lock as a design constraint
+def locked_axles(vehicle) -> tuple:
+    """Steered axles with a lock: (index, half track [m], Ackermann fraction, lock [rad]), front to rear."""
+    return tuple((i, 0.5 * (a.track_width or 0.0), float(a.ackermann), math.radians(a.max_steer_deg))
+                 for i, a in enumerate(vehicle.axles) if a.max_steer_deg is not None and a.steer != 0)
+
+
+def lock_key(vehicle) -> tuple:
+    """What the lock constraints' expressions depend on beyond the design (not the locks: those are bounds)."""
+    return tuple(row[:3] for row in locked_axles(vehicle)) + (vehicle.ackermann_reference_x,)
+
+
+def lock_rows(vehicle, p, steer) -> list:
+    """The steering lock at the design ``p``: for each steered axle with a lock, (label, the road-wheel angle
+    its inner wheel needs at every speed (``inner_wheel_angles``, as casadi expressions of the design and of
+    the steering inputs ``steer``, 1 x n_speeds), -lock, lock) [rad]; the problem's constraints of kind
+    ``lock``. Empty without a lock.
+
+    So an optimum is drivable: a design that needs more steer than an axle's lock (a larger gain on a
+    tight circle or an equivalent route station) is infeasible, not reported."""
+    rows = locked_axles(vehicle)
+    if not rows:
+        return []
+    x_ref = reference_x(p, vehicle.ackermann_reference_x)
+    magnitude = ca.fabs(steer)  # the inner wheel of the turn, whichever way it turns (as inner_wheel_angles)
+    out = []
+    for i, half, fraction, lock in rows:
+        centre = p.steer[i] * magnitude
+        angle = wheel_angle(centre, half, p.x[i] - x_ref, fraction) if fraction else centre
+        out.append((f"steering_lock[{vehicle.axles[i].name}]", ca.vec(angle), -lock, lock))
+    return out

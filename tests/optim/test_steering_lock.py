@@ -90,10 +90,10 @@ def test_a_body_shorter_than_its_axle_spread_is_bad_input(tmp_path):
 
 
 # ---------------------------------------------------------------- routes
-def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0) -> str:
-    """40 m straight, a 90 deg arc of ``radius``, 40 m straight; points 0.5 m apart, a constant speed."""
+def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0, straight_length=40.0) -> str:
+    """A straight, a 90 deg arc of ``radius``, a straight (40 m each by default); points 0.5 m apart, a constant speed."""
     h = 0.5
-    straight = np.arange(-40.0, 0.0, h)
+    straight = np.arange(-straight_length, 0.0, h)
     phi = np.arange(0.0, math.pi / 2, h / radius)
     x = np.concatenate([straight, radius * np.sin(phi), np.full(len(straight), radius)])
     y = np.concatenate([np.zeros(len(straight)), radius * (1 - np.cos(phi)), radius - straight[::-1]])  # away from the arc
@@ -102,9 +102,10 @@ def corner_csv(tmp_path, radius=4.0, speed_kmh=5.0) -> str:
     return "corner.csv"
 
 
-def route_study(tmp_path, **block):
+def route_study(tmp_path, straight_length=40.0, **block):
+    csv = corner_csv(tmp_path, straight_length=straight_length)
     return {**circle(200.0, [20.0], dict(VAN)), "route": {
-        "routes": [{"name": "corner", "step": 0.5, "csv": {"file": corner_csv(tmp_path), "smoothing_window": 2.0}}],
+        "routes": [{"name": "corner", "step": 0.5, "csv": {"file": csv, "smoothing_window": 2.0}}],
         "optimise": False, "global_check": 0, **block}}
 
 
@@ -155,3 +156,55 @@ def test_min_radius_vehicle_route_runs_and_reports_the_widening(tmp_path):
     report = (tmp_path / "out" / "report.md").read_text()
     assert "**corner** follows the tightest path the vehicle can drive (`route.min_radius: vehicle`)" in report
     assert "% of the route's distance), radii widened by up to" in report
+
+
+def test_a_route_design_that_needs_more_than_the_lock_is_flagged(tmp_path):
+    """The van with a counter-steered rear axle (gain -0.2, 10 deg lock): at the study's gains the widened
+    corner is drivable; a design counter-steering twice as hard needs about 14 deg at the rear and is
+    reported as not drivable, naming the axle."""
+    from optim.stages.route import _lock_refusals
+
+    van = {**VAN, "axles": [VAN["axles"][0], {**VAN["axles"][1], "steer": -0.2, "max_steer_deg": 10.0}]}
+    data = {**route_study(tmp_path, straight_length=8.0, min_radius="vehicle"), "vehicle": van,
+            "design": {"variables": [{"name": "steer", "axle": "rear", "bounds": [-0.5, 0.0]}]}}
+    block = RouteBlockSpec.model_validate(data.pop("route"))  # the route built once, here
+    study = load_study(data)
+    cases, _ = loadcases.resolve(block, study.vehicle)
+    routes = drivable((build(block.routes[0], block.profile, tmp_path),), block, [c.vehicle for c in cases])
+    assert _lock_refusals(study, routes, cases, [-0.2]) == []
+    message, = _lock_refusals(study, routes, cases, [-0.4])
+    need = float(message.split("needs ")[1].split(" deg")[0])
+    assert "the inner road wheel of axle 'rear'" in message and need > 10.0
+
+
+@pytest.mark.parametrize("kinematics", ["exact", "small_angle"])
+def test_an_optimum_that_would_need_more_than_the_lock_sits_on_it(kinematics):
+    """On an 11 m circle the wear-optimal gain of front2 (its kinematic gain, near 0.69) needs more than a
+    22 deg lock: IPOPT's optimum is the scan's best drivable gain, where front2's wheel is at its lock."""
+    import casadi as ca
+
+    from models.steady_state import vehicle_outputs
+    from optim.pipeline import solve
+    from optim.problem import build_problem
+
+    lock, speeds = 22.0, [5.0, 10.0]
+    data = {**circle(11.0, speeds, {"preset": "truck_8x4_laden", "kinematics": kinematics,
+                                    "axle_overrides": {"front2": {"steer": 0.5, "max_steer_deg": lock}}}),
+            "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
+            "objective": {"measure": "max_axle"}}
+    study = load_study(data)
+    res = solve(study)
+    assert res.optimum.solver.status == "Solve_Succeeded"
+    s2 = res.optimum.design["steer[front2]"]
+    prob = build_problem(study)
+    f = ca.Function("f", [prob.d], [prob.outputs["objective"], prob.outputs["steer"]])
+    gains = np.linspace(0.3, 1.0, 351)
+    wear, steer = zip(*(f(g) for g in gains))
+    wear = np.array([float(w) for w in wear])
+    need = np.degrees(gains * np.array([np.max(np.abs(np.array(s))) for s in steer]))  # front2's wheel angle
+    assert need[np.argmin(wear)] > lock  # unconstrained, the optimum is not drivable
+    best = np.argmin(np.where(need <= lock, wear, np.inf))
+    assert abs(s2 - gains[best]) <= gains[1] - gains[0]
+    assert res.optimum.objective <= wear[best] * (1 + 1e-9)
+    at_optimum = vehicle_outputs(res.optimum.vehicle, "fixed_path", 11.0, [v / 3.6 for v in speeds])["steer"]
+    assert math.degrees(s2 * np.max(np.abs(at_optimum))) == pytest.approx(lock, abs=1e-6)  # on the lock

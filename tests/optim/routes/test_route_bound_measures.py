@@ -204,9 +204,9 @@ def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_wo
     kinematic baseline already reaches it: kinematic steering minimises physical friction work."""
     from types import SimpleNamespace
 
+    from optim.deadline import Deadline
     from optim.design import baseline_values
     from optim.problem import build_problem
-    from optim.deadline import Deadline
     from optim.stages.bound import _route_run
 
     data = {**BASE, "maneuver": {"kind": "route"}, "objective": {"measure": "friction_work"}, "bound": {},
