@@ -22,7 +22,11 @@ from models.route import PARAM_INPUTS, STATION_INPUTS, TOTALS, stations_function
 
 # compiled C pays off once a tyre setup's stations solved in casadi's virtual machine would cost more than
 # the compiler (about a second for a single-track setup): a route this long, or this many stations over
-# repeated evaluations (an optimum, its scans and checks evaluate a duty cycle hundreds of times)
+# repeated evaluations (an optimum, its scans and checks evaluate a duty cycle hundreds of times).
+# A run never compiles on its own: casadi's jit writes its C source and library into a folder outside the
+# run folder, and a run writes nowhere else. ``AUTO_COMPILE = True`` (the Python API, benchmarks) lets
+# ``station_values(compiled=None)`` compile past these sizes.
+AUTO_COMPILE = False
 COMPILE_MIN = 20_000
 COMPILE_AFTER = 100_000
 _SOLVED: dict = {}  # tyre setup -> stations solved in the virtual machine so far
@@ -58,14 +62,14 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     """``models.route.stations_function(n_axles, n, setup)``'s outputs (numpy, per axle n_axles x n) at
     the stations ``rows`` (curvature, speed, acceleration, crossfall, grade; 1 x n each), with ``args``
     the PARAM_INPUTS (``models.route.param_args``); and ``fast``, per station whether the fixed-step
-    solve held (else the homotopy's values). ``compiled``: None compiles where gcc is available, for
+    solve held (else the homotopy's values). ``compiled``: None compiles (with ``AUTO_COMPILE`` set, where gcc is available) for
     a route of at least COMPILE_MIN stations or once COMPILE_AFTER stations of this setup have been
     solved; ``steps``: the fixed solve's Newton steps; ``threads``: casadi's threaded map; ``outputs``:
     only these (and ``residual``)."""
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
     if compiled is None:
-        compiled = (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
+        compiled = AUTO_COMPILE and (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
     if not compiled:
         _SOLVED[setup] = _SOLVED.get(setup, 0) + n
     f = _mapped(setup, n, bool(compiled), steps, threads, outputs)
