@@ -377,10 +377,9 @@ def _bound_basis(vehicle, measure) -> dict:
            "measure_basis": MEASURES[measure].BASIS, "applies": bool(setup.closed_form)}
     if not setup.all_linear:
         out["reason"] = ("the study's tyres saturate: its slip angles are not affine in the steering, so its friction "
-                         "work is not convex in it and the linear bound does not bound it")
+                         "work is not convex in it")
     elif setup.exact:
-        out["reason"] = ("the study runs on the exact kinematics" + (" (two-track model)" if setup.two_track else "")
-                         + ": the bound is the small-angle model's and does not bound its objective")
+        out["reason"] = "the study runs on the exact kinematics" + (" (two-track model)" if setup.two_track else "")
     return out
 
 
