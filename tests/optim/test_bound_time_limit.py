@@ -11,6 +11,7 @@ from optim import deadline
 from optim.bound import TimeLimit, solve_bound
 from optim.pipeline import load_study
 from optim.run import main, run
+from tests.optim.clock import Ticking
 from tests.optim.sweep.test_resume import VEHICLE
 
 STUDY = """
@@ -20,15 +21,6 @@ maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 40, 60, 80, 100]}
 objective: {measure: max_axle}
 bound: {steerable: [front1, front2]LIMIT}
 """
-
-
-class Ticking:
-    def __init__(self):
-        self.t = 0.0
-
-    def __call__(self) -> float:
-        self.t += 1.0
-        return self.t
 
 
 def _study(tmp_path, limit=None):

@@ -24,6 +24,7 @@ from optim.errors import StudyError
 from optim.evaluate import evaluate_design
 from optim.pipeline import load_study
 from optim.problem import build_problem
+from tests.optim.clock import Ticking
 
 HEAVY = """
 study: heavy_sens
@@ -317,18 +318,6 @@ def test_a_bad_design_axle_is_reported_once_not_as_a_crash(tmp_path):
     with pytest.raises(StudyError) as err:
         study_from(tmp_path, HEAVY.replace("axle: front2", "axle: nope") + "sensitivity: {}\n")
     assert len(err.value.messages) == 1 and "design.variables[0].axle: no axle 'nope'" in err.value.messages[0]
-
-
-# ---------------------------------------------------------------- time limit
-class Ticking:
-    """A monotonic clock one second further at each reading: a limit of 1.5 s lets two blocks run."""
-
-    def __init__(self):
-        self.t = 0.0
-
-    def __call__(self) -> float:
-        self.t += 1.0
-        return self.t
 
 
 def test_sobol_stopped_at_its_limit_gives_salibs_indices_of_the_balanced_prefix_done():

@@ -14,20 +14,10 @@ from optim.pipeline import load_study
 from optim.run import main, run
 from optim.sweep import reduce
 from optim.sweep.runner import run_sweep
+from tests.optim.clock import Ticking
 from tests.optim.sweep.test_resume import STUDY
 
 POINTS, CHUNK = 240, 8  # 30 chunks
-
-
-class Ticking:
-    """A monotonic clock one second further at each reading."""
-
-    def __init__(self):
-        self.t = 0.0
-
-    def __call__(self) -> float:
-        self.t += 1.0
-        return self.t
 
 
 def _study(tmp_path, limit=None, store=None):
