@@ -6,13 +6,13 @@ import numpy as np
 import pytest
 import yaml
 
-from models.vehicle import GRAVITY, VehicleParams
+from models.vehicle import GRAVITY
 from optim.bound import route_bound, steerable_axles
-from optim.design import design_function
 from optim.objectives import axle_scale
 from optim.pipeline import load_study
 from optim.routes import duty, loadcases
 from optim.stages.route import _bound, _longitudinal_per_m, routes_of
+from tests.optim.routes.test_route_bound import vehicles_at
 
 BASE = {"study": "bound_route_measures", "vehicle": {"preset": "heavy_passenger_vehicle"},
         "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [40.0]},
@@ -47,16 +47,6 @@ def duty_cycle(tmp_path_factory):
 @pytest.fixture(scope="module")
 def one_station(tmp_path_factory):
     return setup(tmp_path_factory.mktemp("one"), routes=ONE, cases=[{"name": "full"}])
-
-
-def vehicles_at(study, cases, x):
-    out = []
-    for lc in cases:
-        xs, C, s, load = design_function(lc.vehicle, study.variables)(np.asarray(x, float))
-        b = lc.vehicle.params()
-        out.append((lc.name, lc.share, VehicleParams(x=xs, cornering_stiffness=C, steer=s, load=load, mass=b.mass,
-                                                     yaw_inertia=b.yaw_inertia, reference_load=b.reference_load)))
-    return out
 
 
 def numbers(p):
