@@ -74,15 +74,20 @@ def _worst_axle(vehicle, delta_ref: float) -> tuple[str, float, float]:
     return vehicle.axles[best].name, math.degrees(angles[best]), vehicle.axles[best].max_steer_deg
 
 
-def station_steer(vehicle, curvature, speed) -> np.ndarray:
-    """The steering input delta_ref [rad] of the steady state at each station (the route's own model)."""
+def station_steer(vehicle, curvature, speed, drive=None) -> np.ndarray:
+    """The steering input delta_ref [rad] of the steady state at each station (the route's own model).
+
+    ``drive``: each axle's share of the traction (the route's drive split, ``optim.routes.duty.axle_data``);
+    on the exact kinematics the traction that holds a turn acts through the wheel angles, so the steer
+    follows where it is applied. None: shared equally."""
     from models.route import param_args, stations_function
 
     kappa = np.asarray(curvature, float)
     n = vehicle.n_axles
     setup = vehicle.tyre_setup()
     ones = ca.DM.ones(n)
-    args = param_args(vehicle.params(), ones, ones / n, ones / n, 0.0)
+    share = ones / n if drive is None else ca.DM(np.asarray(drive, float))
+    args = param_args(vehicle.params(), ones, share, ones / n, 0.0)
     flat = ca.DM.zeros(1, kappa.size)  # no acceleration, crossfall or grade: the lock needs the steer of the curve alone
     rows = [ca.DM(kappa[None, :]), ca.DM(np.asarray(speed, float)[None, :]), flat, flat, flat]
     if not setup.closed_form:  # Newton-solved stations, at speed
@@ -93,14 +98,26 @@ def station_steer(vehicle, curvature, speed) -> np.ndarray:
     return np.array(out[0]).ravel()
 
 
-def route_refusal(route, i, lc) -> list:
-    """(location, message): the first station of ``route`` whose steady state needs more than a lock."""
+def route_drive(vehicle, longitudinal=None):
+    """The traction shares of the route's ``longitudinal`` block (``optim.routes.spec.LongitudinalSpec``;
+    None: its defaults, the unsteered axles) for ``vehicle``: the drive split of every route station."""
+    from optim.routes.duty import axle_data
+    from optim.routes.spec import LongitudinalSpec
+
+    return axle_data(longitudinal or LongitudinalSpec(), vehicle).drive_split
+
+
+def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:
+    """(location, message): the first station of ``route`` whose steady state needs more than a lock
+    (the curve alone, at the station's speed, with the traction where the ``longitudinal`` block puts it;
+    ``drive``: these shares instead, e.g. the load case's for a vehicle at a design)."""
     if not has_lock(lc.vehicle):
         return []
     curved = np.flatnonzero(route.curvature != 0)
     if not curved.size:
         return []
-    delta = station_steer(lc.vehicle, route.curvature[curved], route.speed[curved])
+    delta = station_steer(lc.vehicle, route.curvature[curved], route.speed[curved],
+                          route_drive(lc.vehicle, longitudinal) if drive is None else drive)
     bad = np.flatnonzero(lock_excess(lc.vehicle, delta) > 0)
     if not bad.size:
         return []
@@ -135,7 +152,7 @@ def circle_refusals(vehicle, maneuver, steer) -> list:
     return errors
 
 
-def widen(route, vehicles):
+def widen(route, vehicles, longitudinal=None):
     """``route`` with each station beyond a lock widened to the tightest drivable curvature (module docstring).
 
     Returns (route, summary) where summary gives the widened stations' count, their distance before
@@ -143,11 +160,12 @@ def widen(route, vehicles):
     """
     kappa = route.curvature.copy()
     locked = [v for v in vehicles if has_lock(v)]
+    drive = {id(v): route_drive(v, longitudinal) for v in locked}
     curved = np.flatnonzero(kappa != 0)
     bad = np.zeros(len(curved), bool)
     for v in locked:
         if curved.size:
-            bad |= lock_excess(v, station_steer(v, kappa[curved], route.speed[curved])) > 0
+            bad |= lock_excess(v, station_steer(v, kappa[curved], route.speed[curved], drive[id(v)])) > 0
     idx = curved[bad]
     summary = {"stations": int(idx.size), "distance_before": 0.0, "distance_after": 0.0, "share_of_distance": 0.0,
                "largest_radius_change": 0.0, "smallest_radius_before": None, "smallest_radius_after": None}
@@ -159,7 +177,7 @@ def widen(route, vehicles):
         mid = 0.5 * (lo + hi)
         ok = np.ones(idx.size, bool)
         for v in locked:
-            ok &= lock_excess(v, station_steer(v, mid, speed)) <= 0
+            ok &= lock_excess(v, station_steer(v, mid, speed, drive[id(v)])) <= 0
         lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
     k_new = np.maximum(lo, 1e-12)
     ds = route.ds.copy()
@@ -183,7 +201,8 @@ def drivable(routes, block, vehicles):
     (routes from CSV or OpenStreetMap data), else as given."""
     if getattr(block, "min_radius", None) != "vehicle":
         return routes
-    return tuple(widen(r, vehicles)[0] if r.source in ("csv", "osm") else r for r in routes)
+    lon = getattr(block, "longitudinal", None)
+    return tuple(widen(r, vehicles, lon)[0] if r.source in ("csv", "osm") else r for r in routes)
 
 
 # ---------------------------------------------------------------- the lock as a design constraint

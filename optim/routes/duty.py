@@ -11,7 +11,9 @@ chosen axles) of
 
 with a max taken through an epigraph variable, so IPOPT sees smooth functions
 with exact gradients and Hessians throughout. The study's handling
-constraints (``optim.problem``) are kept as they are.
+constraints (``optim.problem``) are kept as they are, and each locked axle's
+inner road-wheel angle at the route stations that can come near its lock is a
+constraint too (``optim.routes.lock``: the optimum is drivable at every station).
 """
 from __future__ import annotations
 
@@ -44,8 +46,9 @@ def axle_data(lon, vehicle) -> AxleData:
     if lon.drive_split is not None:
         drive = np.asarray(lon.drive_split, float)
     else:
-        driven = np.array([a.steer == 0 for a in vehicle.axles], float)
-        drive = driven / driven.sum()
+        from models.axles import default_drive_split
+
+        drive = np.array(default_drive_split(vehicle), float)  # the unsteered axles (every axle if all steer)
     brake = np.asarray(lon.brake_split, float) if lon.brake_split is not None else loads / loads.sum()
     down = loads > 0  # a load case's lifted axle (load 0) drives and brakes nothing: the others share its part
     drive, brake = (np.where(down, v, 0.0) / np.where(down, v, 0.0).sum() for v in (drive, brake))
@@ -89,6 +92,30 @@ class DutyProblem:
     lower: np.ndarray = None
     upper: np.ndarray = None
     x0: np.ndarray = None
+    variables: list = field(default_factory=list)
+    lock: list = field(default_factory=list)  # optim.routes.lock.Stations per route and load case with a lock
+
+    def add_lock(self, st, idx) -> None:
+        """The lock at stations ``idx`` of ``st`` (``optim.routes.lock.Stations``) as constraints."""
+        from optim.routes.lock import constraint_rows
+
+        self.constraints += constraint_rows(st, self.variables, self.d, idx)
+        st.constrained = sorted(set(st.constrained) | set(idx))
+
+    def lock_violations(self, x) -> int:
+        """Add every station beyond a lock at design x that is not yet a constraint; how many were added."""
+        from optim.routes.lock import violations
+
+        added = 0
+        for st in self.lock:
+            new = violations(st, self.variables, x)
+            if new:
+                self.add_lock(st, new)
+                added += len(new)
+        return added
+
+    def lock_stations(self) -> int:
+        return sum(len(st.constrained) for st in self.lock)
 
     def functions(self):
         if not hasattr(self, "_functions"):
@@ -163,8 +190,26 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
     prob = DutyProblem(d, terms, objective, totals, route_shares=[(r.name, r.share, r.distance) for r in routes],
                        lower=np.array([v.bounds[0] for v in variables], float),
                        upper=np.array([v.bounds[1] for v in variables], float),
-                       x0=initial_values(study.vehicle, variables))
+                       x0=initial_values(study.vehicle, variables), variables=list(variables))
+    if variables:
+        _lock_constraints(prob, routes, cases, block)
     return prob
+
+
+def _lock_constraints(prob: DutyProblem, routes, cases, block) -> None:
+    """The steering lock at the stations that can come near it (``optim.routes.lock``), as constraints."""
+    from optim.routes import lock
+
+    designs = lock.screening_designs(prob.lower, prob.upper, prob.x0)
+    for r in routes:
+        for lc in cases:
+            st = lock.stations(r, lc, block.longitudinal)
+            if st is None:
+                continue
+            lock.screen(st, prob.variables, designs)
+            idx, st.constrained = st.constrained, []
+            prob.add_lock(st, idx)
+            prob.lock.append(st)
 
 
 def add_study_constraints(prob: DutyProblem, core_problem) -> None:
@@ -191,7 +236,23 @@ def multistart(prob: DutyProblem, starts: int, seed: int = 0, options=None) -> d
 
 
 def solve(prob: DutyProblem, options=None, x0=None) -> dict:
-    """IPOPT with exact derivatives; the max over terms through an epigraph variable."""
+    """IPOPT with exact derivatives; the max over terms through an epigraph variable. A station found beyond a
+    lock at the optimum joins the constraints and IPOPT solves again from there (``optim.routes.lock``)."""
+    from optim.routes.lock import ROUNDS
+
+    res = _solve(prob, options, x0)
+    rounds = iterations = 0
+    while rounds < ROUNDS and prob.lock_violations(res["x"]):
+        rounds += 1
+        iterations += res["iterations"]
+        res = dict(_solve(prob, options, res["x"]), objective_start=res["objective_start"])
+    out = dict(res, iterations=res["iterations"] + iterations)
+    if prob.lock:
+        out.update(lock_stations=prob.lock_stations(), lock_rounds=rounds)
+    return out
+
+
+def _solve(prob: DutyProblem, options=None, x0=None) -> dict:
     options = options or SolverSpec()  # the study's solver block
     nt = 1 if len(prob.terms) > 1 else 0
     f0 = prob.objective_value(prob.x0)

@@ -77,7 +77,7 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     total = sum(r.share for r in routes)
     study_vehicle = LoadCase("study vehicle", 1.0, vehicle)
     for i, r in enumerate(routes):
-        errors += hold_check(r, i, study_vehicle, block.friction_limit)
+        errors += hold_check(r, i, study_vehicle, block.friction_limit, block.longitudinal)
     if errors:
         return None, errors
     kappa = np.concatenate([r.curvature for r in routes])

@@ -28,7 +28,7 @@ from optim.objectives import MEASURES
 from optim.results import Section, StageResult
 from optim.routes import RouteError, build, duty, loadcases
 from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
-from optim.steering_lock import drivable, route_refusal
+from optim.steering_lock import drivable, route_drive, route_refusal
 
 KEY = "route"
 BLOCK = RouteBlockSpec
@@ -107,11 +107,11 @@ def check(study) -> list:
             errors.append((("route", "routes", i, "step"), f"{r.n} stations, more than 200000"))
             continue
         for lc in cases:
-            errors += hold_check(r, i, lc, block.friction_limit)
+            errors += hold_check(r, i, lc, block.friction_limit, block.longitudinal)
     return errors[:10]
 
 
-def hold_check(route, i, lc, friction_limit):
+def hold_check(route, i, lc, friction_limit, longitudinal=None):
     """The curve the vehicle cannot hold at the route's speed: above the friction limit or the critical speed."""
     lat = route.speed**2 * np.abs(route.curvature)
     bad = np.flatnonzero(lat > friction_limit * GRAVITY)
@@ -165,7 +165,7 @@ def hold_check(route, i, lc, friction_limit):
         k = int(fast[0])
         return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m: "
                  f"{route.speed[k] * 3.6:.1f} km/h is at or above the critical speed {v_crit * 3.6:.1f} km/h: no steady state")]
-    return route_refusal(route, i, lc)
+    return route_refusal(route, i, lc, longitudinal)
 
 
 def lift_margins(vehicle, lateral_acceleration):
@@ -284,7 +284,8 @@ def run(study, core, ctx) -> StageResult:
     if not vehicle.tyre_setup().closed_form:  # Newton-solved stations: each design's largest residual (of M g)
         summary["station_residual"] = {k: float(prob.residual_function()(np.asarray(x, float))) for k, x in designs.items()}
     if study.variables:  # the lock at each design on every station (the duty IPOPT holds only the core's maneuver to it)
-        summary["steering_lock"] = {k: _lock_refusals(study, routes, cases, x) for k, x in designs.items() if k != "baseline"}
+        summary["steering_lock"] = {k: _lock_refusals(study, routes, cases, x, block.longitudinal)
+                                    for k, x in designs.items() if k != "baseline"}
     if solution is not None and block.global_check:
         from optim.routes.global_check import tpe_check
 
@@ -383,7 +384,7 @@ def _bound_basis(vehicle, measure) -> dict:
     return out
 
 
-def _lock_refusals(study, routes, cases, x) -> list:
+def _lock_refusals(study, routes, cases, x, longitudinal=None) -> list:
     """Each route x load case whose first station needs more steer than a lock at design x (messages; [] drivable)."""
     from types import SimpleNamespace
 
@@ -393,7 +394,9 @@ def _lock_refusals(study, routes, cases, x) -> list:
     for i, r in enumerate(routes):
         for lc in cases:
             at = SimpleNamespace(name=lc.name, vehicle=vehicle_at(lc.vehicle, study.variables, np.asarray(x, float)))
-            out += [message for _, message in route_refusal(r, i, at)]
+            # the traction where the duty cycle puts it: the load case's drive split (optim.routes.duty.axle_data)
+            drive = route_drive(lc.vehicle, longitudinal)
+            out += [message for _, message in route_refusal(r, i, at, drive=drive)]
     return out
 
 
@@ -770,10 +773,15 @@ def markdown(entries, summary, study) -> str:
             rows.append(f"| {k} | " + " | ".join(f"{v:.4f}" for v in vals.values()) + f" | {summary['objective'][k]:.5g} | {km} |")
         multi = (f" Best of {sol['starts']} IPOPT starts (scrambled Sobol in the bounds), {sol['converged']} converged; "
                  f"their optima differ by at most {100 * sol['objective_spread']:.2g} % in the objective.") if "starts" in sol else ""
+        lock_note = (f" Each locked axle's inner road-wheel angle is a constraint at the {sol['lock_stations']} distinct curved "
+                     "stations that can come near its lock (every station is checked at the optimum; docs/routes.md)"
+                     + (f": the {', '.join(k for k, m in summary.get('steering_lock', {}).items() if not m)} "
+                        "need no more than the lock anywhere." if any(not m for m in summary.get("steering_lock", {}).values())
+                        else ".") if sol.get("lock_stations") else "")
         life_note = (" `tread_life_optimum` is a second IPOPT solve that minimises the largest axle's friction work per kg "
                      "of usable tread, i.e. keeps the first tyres longest." if "tread_life_optimum" in d else "")
         parts.append(f"IPOPT over the whole duty cycle (exact derivatives through every station): {sol['status']}, "
-                     f"{sol['iterations']} iterations.{multi}{life_note}\n\n" + "\n".join(rows))
+                     f"{sol['iterations']} iterations.{multi}{lock_note}{life_note}\n\n" + "\n".join(rows))
         if "global_check" in summary:
             parts.append(_global_check_note(summary["global_check"]))
         if "circle_optimum" in d:

@@ -1,0 +1,149 @@
+"""The steering lock as a constraint of the route duty cycle's IPOPT: on a route whose free optimum turns
+front2's inner wheel past its lock, the optimum sits on the lock, where the steady state's balance
+(written out here) says, and no design of a brute-force scan that keeps the lock wears less."""
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+import math
+from dataclasses import replace
+
+import casadi as ca
+import numpy as np
+import pytest
+import yaml
+from scipy.optimize import brentq
+
+from optim.pipeline import load_study
+from optim.routes import build, duty, loadcases
+from optim.routes import lock as route_lock
+from optim.routes.spec import RouteBlockSpec
+from tests.models.test_route_newton import balance_fsolve
+
+LOCK2 = 15.0  # deg: front2's lock, below what its inner wheel needs at the free optimum (about 18 deg)
+TIGHT = (1 / 14.0, 10 / 3.6)  # the route's tight station: curvature [1/m], speed [m/s]
+
+
+def study_data(kinematics):
+    return {"study": "route_lock", "vehicle": {
+                "preset": "heavy_passenger_vehicle", "kinematics": kinematics,
+                "axle_overrides": {"front1": {"max_steer_deg": 60.0}, "front2": {"max_steer_deg": LOCK2, "steer": 0.3}}},
+            "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [60.0]},
+            "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
+            "objective": {"measure": "total"},
+            "route": {"routes": [{"name": "a", "segments": [{"length": 30.0, "radius": 14.0, "speed_kmh": 10.0},
+                                                             {"length": 200.0, "radius": -150.0, "speed_kmh": 50.0}]}],
+                      "profile": {"lateral_acceleration": 3.0}}}
+
+
+def problem(tmp_path, kinematics):
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(study_data(kinematics), sort_keys=False))
+    study = load_study(path)
+    block = RouteBlockSpec.model_validate(study.spec["route"])
+    routes = [build(r, block.profile, tmp_path) for r in block.routes]
+    cases, _ = loadcases.resolve(block, study.vehicle)
+    return study, duty.build(study, routes, cases, block, "total", (0, 1, 2, 3))
+
+
+def front2_angle(vehicle, s2, kinematics):
+    """front2's road-wheel angle [rad] at the tight station with gain s2 (parallel steering: s2 |delta_ref|),
+    delta_ref from the balance written here: the linear small-angle equations solved by numpy, or the
+    exact single track's vector balance solved by fsolve (tests/models/test_route_newton.py)."""
+    axles = list(vehicle.axles)
+    axles[1] = replace(axles[1], steer=s2)
+    v = replace(vehicle, axles=tuple(axles))
+    kappa, speed = TIGHT
+    if kinematics == "small_angle":
+        # alpha_i = beta + x_i kappa - s_i delta; sum C alpha = -M V^2 kappa, sum x C alpha = 0
+        x, C, s = (np.array([getattr(a, k) for a in v.axles]) for k in ("x", "cornering_stiffness", "steer"))
+        A = np.array([[C.sum(), -(C * s).sum()], [(x * C).sum(), -(x * C * s).sum()]])
+        b = np.array([-v.mass * speed**2 * kappa - (C * x).sum() * kappa, -(x * x * C).sum() * kappa])
+        delta = np.linalg.solve(A, b)[1]
+    else:
+        delta = balance_fsolve(v, kappa, speed, [0.0, 0.4, 0.0])[1]
+    return s2 * abs(delta)
+
+
+@pytest.mark.parametrize("kinematics", ["small_angle", "exact"])
+def test_the_duty_optimum_sits_on_the_lock_and_beats_every_drivable_design_of_a_scan(tmp_path, kinematics):
+    study, prob = problem(tmp_path, kinematics)
+    lock = math.radians(LOCK2)
+    res = duty.solve(prob)
+    assert res["success"] and res["lock_stations"] == 1  # the 150 m bend cannot come near the lock
+    # the design at which front2's inner wheel reaches its lock at the tight station, by the balance above
+    s_lock = brentq(lambda s: front2_angle(study.vehicle, s, kinematics) - lock, 0.3, 1.0, xtol=1e-13)
+    assert res["x"][0] == pytest.approx(s_lock, abs=1e-6)
+    assert front2_angle(study.vehicle, res["x"][0], kinematics) == pytest.approx(lock, abs=1e-6)
+    # brute force: the objective on a grid, drivable where the balance keeps front2 within its lock
+    grid = np.linspace(0.3, 1.0, 141)
+    values = np.array(prob.functions()[0].map(grid.size)(grid[None, :])).ravel()
+    drivable = np.array([front2_angle(study.vehicle, s, kinematics) <= lock for s in grid])
+    assert not drivable[np.argmin(values)]  # the free optimum breaks the lock
+    best = int(np.argmin(np.where(drivable, values, np.inf)))
+    assert res["objective"] <= values[best] * (1 + 1e-9)
+    assert abs(res["x"][0] - grid[best]) <= grid[1] - grid[0]
+
+
+@pytest.mark.parametrize("kinematics", ["small_angle", "exact"])
+def test_the_lock_constraint_derivatives_match_finite_differences(tmp_path, kinematics):
+    _, prob = problem(tmp_path, kinematics)
+    (expr, lo, hi, label), = [c for c in prob.constraints if c[3].startswith("steering_lock[front2]")]
+    assert hi == pytest.approx(math.radians(LOCK2), abs=1e-7) and lo == -hi and label.endswith("on a, as_specified")
+    f = ca.Function("g", [prob.d], [expr])
+    grad = ca.Function("dg", [prob.d], [ca.jacobian(expr, prob.d)])
+    hess = ca.Function("hg", [prob.d], [ca.hessian(expr, prob.d)[0]])
+    h = 1e-5
+    for x in (0.35, 0.6, 0.9):
+        fd = (float(f(x + h)) - float(f(x - h))) / (2 * h)
+        fd2 = (float(f(x + h)) - 2 * float(f(x)) + float(f(x - h))) / h**2
+        assert float(grad(x)) == pytest.approx(fd, rel=1e-7)
+        assert float(hess(x)) == pytest.approx(fd2, rel=1e-3, abs=1e-6)
+
+
+def test_a_station_the_screening_misses_joins_the_constraints_at_the_optimum(tmp_path, monkeypatch):
+    """With no station screened in, IPOPT's first optimum breaks the lock at the tight station; it joins the
+    constraints and the second solve ends where the screened problem does."""
+    _, screened = problem(tmp_path, "small_angle")
+    expected = duty.solve(screened)
+    monkeypatch.setattr(route_lock, "SCREEN", 10.0)
+    _, prob = problem(tmp_path, "small_angle")
+    assert prob.lock_stations() == 0
+    res = duty.solve(prob)
+    assert res["lock_rounds"] == 1 and res["lock_stations"] == 1
+    assert res["x"][0] == pytest.approx(expected["x"][0], abs=1e-7)
+
+
+def test_the_route_report_says_the_duty_optimum_is_drivable(tmp_path):
+    from optim.run import main
+
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(study_data("small_angle"), sort_keys=False))
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+        assert main([str(path), "--out", str(tmp_path / "out"), "--no-figures"]) == 0
+    out = tmp_path / "out"
+    results = json.loads((out / "results.json").read_text())
+    duty_cycle = results["route_duty_cycle"]
+    assert duty_cycle["steering_lock"]["duty_optimum"] == []
+    assert duty_cycle["solver"]["lock_stations"] == 1
+    report = (out / "report.md").read_text()
+    assert "Not drivable - duty_optimum" not in report
+    assert "the duty_optimum" in report and "need no more than the lock anywhere" in report
+
+
+def test_widening_and_the_refusal_take_the_traction_where_the_route_puts_it():
+    """On the exact kinematics the traction holding a turn acts through the wheel angles: the steer a station
+    needs depends on which axles drive, and the lock's check uses the route's drive split."""
+    from models.presets import heavy_passenger_vehicle
+    from optim.routes.spec import LongitudinalSpec
+    from optim.steering_lock import route_drive, station_steer
+
+    v = replace(heavy_passenger_vehicle(), kinematics="exact")
+    rear = route_drive(v)
+    assert rear.tolist() == [0.0, 0.0, 0.5, 0.5]
+    front = route_drive(v, LongitudinalSpec(drive_split=[0.5, 0.5, 0.0, 0.0]))
+    kappa, speed = np.array([1 / 12.0]), np.array([2.0])
+    by_rear, by_front = (station_steer(v, kappa, speed, d)[0] for d in (rear, front))
+    assert by_rear == pytest.approx(balance_fsolve(v, kappa[0], speed[0], [0.0, 0.5, 0.0])[1], rel=1e-9)
+    assert abs(by_front - by_rear) > 1e-4
