@@ -382,6 +382,10 @@ def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead
         "Wear index W_i = Ab C_i alpha_i^2 S F_N,i/F_N0 [N m] (seed Eq. 11) at each speed. " + validity_note(res),
         wear_table(res),
         "![wear per axle against speed](wear_vs_speed.png)" if m.curvature is None else
+        f"The rows are the routes' {m.route['distinct_stations']} distinct curved stations (curvature and speed), each "
+        f"weighted by the distance it stands for: their weighted wear is that of all {m.route['stations']} stations of the "
+        "routes on the exact kinematics (docs/routes.md, \"The route kind\"). The route stage below plots the wear along "
+        "each route." if m.route.get("distinct_stations") else
         f"The rows are the route's equivalent stations: for linear tyres their weighted wear equals, exactly, that of "
         f"all {m.route['stations']} stations of the routes (rows of weight 0: the fastest curved station and the one of "
         "the largest lateral acceleration, for the constraints; docs/routes.md, \"The route kind\"). The route stage "

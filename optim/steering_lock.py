@@ -21,8 +21,9 @@ corner as drawn); the accelerations follow from the speeds over the longer steps
 
 **At the optimum.** With design variables each locked axle's inner road-wheel angle at every speed
 is a constraint of the design problem (``lock_rows``, kind ``lock`` in ``optim.problem``), at the
-steady state's own steering input, so IPOPT's optimum is drivable; the route duty cycle's designs
-are checked station by station (``optim.stages.route``: ``route_duty_cycle.steering_lock``).
+steady state's own steering input, so IPOPT's optimum is drivable; the route duty cycle holds it at
+its stations (``optim.routes.lock``) and checks every design station by station (``optim.stages.route``:
+``route_duty_cycle.steering_lock``).
 """
 from __future__ import annotations
 

@@ -225,7 +225,8 @@ def _tyre_fields(a, loc, study_dir, errors) -> dict:
 def default_kinematics(preset: str | None, kind: str | None) -> str:
     """``exact`` for a preset that is a real vehicle (``models.presets.REAL_VEHICLES``), ``small_angle``
     for the seed paper's idealised presets and vehicles given axle by axle, and under maneuver kind
-    route (whose equivalent stations are exact only on the small-angle model)."""
+    route (whose equivalent stations are exact only on the small-angle model; ``kinematics: exact`` there
+    solves every distinct curved station instead, ``optim.routes.kind``)."""
     return "exact" if preset in REAL_VEHICLES and kind != "route" else "small_angle"
 
 

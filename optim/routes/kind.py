@@ -41,11 +41,21 @@ def refusals(spec, vehicle) -> list:
         errors.append((("maneuver", "kind"), "kind route needs linear tyres: its exact equivalent stations hold only when each "
                        "axle's force is linear in its slip (the route block alone, under another kind, solves every "
                        "station with saturating tyres)"))
-    if vehicle is not None and vehicle.kinematics == "exact":
-        errors.append((("vehicle", "kinematics"), "kind route needs kinematics small_angle: its exact equivalent stations "
-                       "hold only when each slip angle is linear in the state (the route block alone, under another "
-                       "kind, solves every station on the exact kinematics)"))
     return errors
+
+
+MAX_STATIONS = 400  # distinct curved stations the core solves one by one (exact kinematics)
+
+
+def distinct_stations(curvature, speed, weight):
+    """The curved stations as distinct (curvature, speed) rows, each weighted by the stations it stands for:
+    (speeds, curvatures, weights). Exact for every model: stations that share curvature and speed share
+    their steady state (on a flat road), and a flat straight wears no tyre sideways."""
+    kappa, speed, weight = (np.asarray(a, float) for a in (curvature, speed, weight))
+    curved = kappa != 0
+    rows, where = np.unique(np.column_stack([kappa[curved], speed[curved]]), axis=0, return_inverse=True)
+    weights = np.bincount(where.ravel(), weights=weight[curved], minlength=len(rows))
+    return (tuple(rows[:, 1].tolist()), tuple(rows[:, 0].tolist()), tuple(weights.tolist()))
 
 
 def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
@@ -83,9 +93,17 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     kappa = np.concatenate([r.curvature for r in routes])
     speed = np.concatenate([r.speed for r in routes])
     weight = np.concatenate([r.share / total * r.ds / r.distance for r in routes])
-    speeds, curvature, weights = equivalent_stations(kappa, speed, weight)
+    exact = vehicle.kinematics == "exact"
+    # the equivalent stations hold for the small-angle linear model only; on the exact kinematics every distinct
+    # curved station is a core speed
+    speeds, curvature, weights = (distinct_stations if exact else equivalent_stations)(kappa, speed, weight)
     if not speeds:
         return None, [(("route", "routes"), "no station of the routes is curved: a route of straights wears no tyre sideways")]
+    if len(speeds) > MAX_STATIONS:
+        return None, [(("maneuver", "kind"), f"kind route on the exact kinematics solves each distinct curved station in the "
+                       f"core problem: these routes have {len(speeds)}, more than {MAX_STATIONS}; keep the core on a "
+                       "circle (kind fixed_path) and let the route block's duty cycle solve every station on the exact "
+                       "kinematics, or give vehicle.kinematics: small_angle for the route's exact equivalent stations")]
     curved = np.flatnonzero(kappa != 0)
     fast = curved[np.argmax(speed[curved])]
     lateral = curved[np.argmax(speed[curved] ** 2 * np.abs(kappa[curved]))]
@@ -93,9 +111,12 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     summary = {
         "routes": [{"name": r.name, "share": r.share / total, "distance": r.distance, "stations": r.n} for r in routes],
         "stations": int(sum(r.n for r in routes)),
-        "equivalent_stations": len(speeds),
+        "equivalent_stations": 0 if exact else len(speeds),
+        "distinct_stations": len(speeds) if exact else 0,
         "extreme_stations": [{"speed": float(speed[k]), "curvature": float(kappa[k])} for k in extremes],
     }
+    if exact:  # the extremes are stations of their own
+        return {"speeds": speeds, "curvature": curvature, "weights": weights, "route": summary}, []
     return {"speeds": speeds + tuple(float(max(speed[k], 1e-3)) for k in extremes),
             "curvature": curvature + tuple(float(kappa[k]) for k in extremes),
             "weights": weights + (0.0,) * len(extremes),

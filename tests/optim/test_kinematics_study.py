@@ -107,14 +107,6 @@ CUSTOM = """vehicle:
     - {name: front, x: 1.2, cornering_stiffness: 120000.0, steer: 1.0, track_width: 1.5}
     - {name: rear, x: -1.4, cornering_stiffness: 110000.0}
 """
-ROUTE = """vehicle: {preset: truck_8x4_laden, kinematics: exact}
-maneuver: {kind: route}
-route:
-  routes:
-    - {name: r, segments: [{length: 50, radius: 40, speed_kmh: 30}]}
-"""
-
-
 def test_two_track_results_per_wheel(tmp_path):
     from optim.run import main
 
@@ -147,7 +139,6 @@ def test_two_track_results_per_wheel(tmp_path):
     (CUSTOM + CIRCLE, "vehicle.axles[1].track_width: axle 'rear' needs a track_width for model two_track"),
     (TWO_TRACK.replace("model: two_track", "model: two_track\n  kinematics: small_angle") + CIRCLE, "vehicle.kinematics"),
     (TWO_TRACK.replace("  model: two_track\n", "") + CIRCLE, "act on model two_track only"),
-    (ROUTE, "vehicle.kinematics: kind route needs kinematics small_angle"),
     (TWO_TRACK + CIRCLE + "design:\n  variables:\n    - {name: ackermann, axle: front1, bounds: [0.0, 1.2]}\n",
      "design.variables[0]: 1.2 - lies outside the physical range [0, 1]"),
     (TWO_TRACK + CIRCLE + "design:\n  variables:\n    - {name: ackermann, axle: rear1, bounds: [0.0, 1.0]}\n",

@@ -129,7 +129,7 @@ def test_the_route_report_says_the_duty_optimum_is_drivable(tmp_path):
     assert duty_cycle["solver"]["lock_stations"] == 1
     report = (out / "report.md").read_text()
     assert "Not drivable - duty_optimum" not in report
-    assert "the duty_optimum" in report and "need no more than the lock anywhere" in report
+    assert "duty_optimum and tread_life_optimum need no more than the lock anywhere" in report
 
 
 def test_widening_and_the_refusal_take_the_traction_where_the_route_puts_it():
