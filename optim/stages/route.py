@@ -264,6 +264,9 @@ def run(study, core, ctx) -> StageResult:
     entries = [dict(e, design=main, baseline=_short(b), low_speed_share=shares[(e["route"], e["load_case"])],
                     kinematics=vehicle.kinematics)
                for e, b in zip(evaluated[main], evaluated["baseline"])]
+    if vehicle.model == "two_track":  # each axle's outer and inner wheels (optim.routes.wheels)
+        wheels = wheel_work(prob, designs[main], routes, cases, block, study)
+        entries = [dict(e, wheel_friction_work=wheels[(e["route"], e["load_case"])]) for e in entries]
     labels = [v.label for v in study.variables]
     summary = {
         "measure": measure,
@@ -638,6 +641,29 @@ def low_speed_shares(prob, x, routes, cases, block, study) -> dict:
     return out
 
 
+def wheel_work(prob, x, routes, cases, block, study) -> dict:
+    """(route, load case) -> per axle its outer and inner wheels' friction work over the route [J] at design x
+    (two-track model; ``optim.routes.wheels``), with each side's per km."""
+    from models.vehicle import VehicleParams
+    from optim.design import design_function
+    from optim.routes.wheels import KEYS, SIDES, side_work
+
+    out = {}
+    for r in routes:
+        for lc in cases:
+            xs, C, s, load = design_function(lc.vehicle, study.variables)(np.asarray(x, float))
+            base = lc.vehicle.params()
+            p = VehicleParams(x=xs, cornering_stiffness=C, steer=s, load=load, mass=base.mass,
+                              yaw_inertia=base.yaw_inertia, reference_load=base.reference_load)
+            drive = duty.axle_data(block.longitudinal, lc.vehicle).drive_split
+            rows = side_work(lc.vehicle, p, drive, r, station_values(prob, x, r, lc, block, study))
+            for row in rows:
+                for side in SIDES:
+                    row[side].update({f"{k}_per_km": row[side][k] / r.distance * 1000.0 for k in KEYS})
+            out[(r.name, lc.name)] = rows
+    return out
+
+
 _STATIONS: dict = {}  # one run's station values, by design, route and load case (the shares, files and figures share them)
 
 
@@ -850,6 +876,8 @@ def markdown(entries, summary, study) -> str:
             rows.append(f"| {e['route']} | {e['load_case']} | {a['name']} | {a['friction_work_per_km'] / 1000:.3g} | "
                         f"{a['friction_work_per_km_per_tyre'] / 1000:.3g} | {a['rubber_loss_g_per_1000km']:.3g} | {life} |")
     parts.append("\n".join(rows))
+    if any("wheel_friction_work" in e for e in entries):
+        parts.append(_wheel_table(entries))
     worst = [f"- {e['route']}, {e['load_case']}: **{e['first_worn_axle']}** first, after "
              + (f"{e['first_worn_km']:,.0f} km" if e["first_worn_km"] is not None else "never") for e in entries]
     dl = summary["duty_cycle_life"][entries[0]["design"]]
@@ -868,6 +896,21 @@ def markdown(entries, summary, study) -> str:
                      "`route_duty_cycle.station_residual`).")
     parts.append(_low_speed_text(entries, study))
     return "\n\n".join(parts)
+
+
+def _wheel_table(entries) -> str:
+    """Each axle's outer and inner wheels (two-track model): lateral and longitudinal friction work per km."""
+    rows = ["| route | load case | axle | outer: lateral [kJ/km] | outer: longitudinal [kJ/km] (twin scrub) "
+            "| inner: lateral [kJ/km] | inner: longitudinal [kJ/km] (twin scrub) |", "|---|---|---|---|---|---|---|"]
+    for e in entries:
+        for a in e["wheel_friction_work"]:
+            o, i = a["outer"], a["inner"]
+            rows.append(f"| {e['route']} | {e['load_case']} | {a['axle']} | {o['lateral_per_km'] / 1000:.3g} | "
+                        f"{o['longitudinal_per_km'] / 1000:.3g} ({o['twin_scrub_per_km'] / 1000:.3g}) | "
+                        f"{i['lateral_per_km'] / 1000:.3g} | {i['longitudinal_per_km'] / 1000:.3g} "
+                        f"({i['twin_scrub_per_km'] / 1000:.3g}) |")
+    return ("Per wheel (two-track model, the design above): each axle's wheels on the outer and on the inner side of "
+            "the turns (docs/routes.md); the two sides sum to the axle's friction work.\n\n" + "\n".join(rows))
 
 
 def _low_speed_text(entries, study) -> str:
