@@ -76,3 +76,14 @@ def test_the_refusal_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "study.yaml:" in err[0] and "more than 50" in err[0] and "Traceback" not in err[0]
     assert not out.exists()
+
+
+def test_the_two_track_model_under_kind_route_is_the_duty_cycle_on_every_station(tmp_path):
+    data = {**EXACT, "vehicle": {**EXACT["vehicle"], "model": "two_track"}}
+    study = load_study(write(tmp_path, data))
+    core = build_problem(study)
+    block = study.block("route")
+    cases, _ = loadcases.resolve(block, study.vehicle)
+    prob = duty.build(study, routes_of(block, study.folder), cases, block, "max_axle", study.objective.axles)
+    for d in np.random.default_rng(7).uniform(core.lower, core.upper, (2, 2)):
+        assert float(core.objective_function()(d)) == pytest.approx(float(prob.functions()[0](d)), rel=1e-12)
