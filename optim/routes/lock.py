@@ -27,7 +27,7 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from models.route import PARAM_INPUTS, STATION_INPUTS, param_args, stations_function
+from models.route import param_args, stations_function
 from models.vehicle import VehicleParams
 from optim.design import design_function, vehicle_at
 from optim.steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
@@ -90,8 +90,9 @@ def screen(st: Stations, variables, designs) -> None:
 
 def violations(st: Stations, variables, x) -> list:
     """Stations not yet constrained that are beyond a lock at design x."""
-    locks = min(np.radians(a.max_steer_deg) for a in st.vehicle.axles if a.max_steer_deg is not None and a.steer != 0)
-    bad = np.flatnonzero(excess(st, variables, x) > TOL / locks)
+    # over the largest lock: an excess of TOL / lock_max is at most TOL [rad] beyond any axle's lock
+    lock_max = max(np.radians(a.max_steer_deg) for a in st.vehicle.axles if a.max_steer_deg is not None and a.steer != 0)
+    bad = np.flatnonzero(excess(st, variables, x) > TOL / lock_max)
     return [int(k) for k in bad if k not in st.constrained]
 
 
@@ -134,7 +135,6 @@ def constraint_rows(st: Stations, variables, d, idx) -> list:
     idx = np.asarray(idx, int)
     zeros = ca.DM.zeros(1, idx.size)  # the curve alone: no acceleration, crossfall or grade
     rows = [ca.DM(st.curvature[idx][None, :]), ca.DM(st.speed[idx][None, :]), zeros, zeros, zeros]
-    assert len(PARAM_INPUTS) + len(STATION_INPUTS) == len(args) + len(rows)
     steer = steer_function(vehicle.tyre_setup(), n, int(idx.size))(*args, *rows)
     # the inner wheels' angles as an SX function of the design and the steering inputs (the Ackermann
     # reference line of models.turning is written for SX), called on the MX ones
