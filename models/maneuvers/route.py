@@ -24,4 +24,7 @@ def steady_state(p, speed, curvature):
 
 def describe(value) -> str:
     values = value if isinstance(value, (tuple, list)) else (value,)
+    if len(values) > 8:  # every distinct station of the routes (exact kinematics): their range
+        return (f"route; {len(values)} stations' curvature from {min(map(float, values)):.4g} "
+                f"to {max(map(float, values)):.4g} 1/m")
     return "route; equivalent stations' curvature " + ", ".join(f"{float(v):.4g}" for v in values) + " 1/m"

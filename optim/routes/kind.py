@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from models.route import equivalent_stations
+from models.route import V_FLOOR, equivalent_stations
 from optim.routes import RouteError, build
 from optim.routes.loadcases import LoadCase
 
@@ -55,7 +55,8 @@ def distinct_stations(curvature, speed, weight):
     curved = kappa != 0
     rows, where = np.unique(np.column_stack([kappa[curved], speed[curved]]), axis=0, return_inverse=True)
     weights = np.bincount(where.ravel(), weights=weight[curved], minlength=len(rows))
-    return (tuple(rows[:, 1].tolist()), tuple(rows[:, 0].tolist()), tuple(weights.tolist()))
+    # a station at standstill at V_FLOOR, as the equivalent stations (the core's handling summary divides by V)
+    return (tuple(np.maximum(rows[:, 1], V_FLOOR).tolist()), tuple(rows[:, 0].tolist()), tuple(weights.tolist()))
 
 
 def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:

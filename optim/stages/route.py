@@ -800,7 +800,7 @@ def markdown(entries, summary, study) -> str:
         multi = (f" Best of {sol['starts']} IPOPT starts (scrambled Sobol in the bounds), {sol['converged']} converged; "
                  f"their optima differ by at most {100 * sol['objective_spread']:.2g} % in the objective.") if "starts" in sol else ""
         lock_note = (f" Each locked axle's inner road-wheel angle is a constraint at the {sol['lock_stations']} distinct curved "
-                     "stations that can come near its lock (every station is checked at the optimum; docs/routes.md)"
+                     f"station{'s' if sol.get('lock_stations') != 1 else ''} that can come near its lock (every station is checked at the optimum; docs/routes.md)"
                      + (f": {' and '.join(k for k, m in summary.get('steering_lock', {}).items() if not m)} "
                         "need no more than the lock anywhere." if any(not m for m in summary.get("steering_lock", {}).values())
                         else ".") if sol.get("lock_stations") else "")

@@ -28,16 +28,18 @@ def test_distinct_stations_carry_the_weight_of_every_station_they_stand_for():
     weight = np.array([1.0, 5.0, 2.0, 0.5, 4.0, 0.25, 3.0])
     speeds, curvature, weights = kind.distinct_stations(kappa, speed, weight)
     got = dict(zip(zip(curvature, speeds), weights))
-    assert got == {(0.1, 2.0): 3.0, (0.1, 3.0): 4.0, (-0.02, 10.0): 0.75, (0.05, 0.0): 3.0}  # the straight wears nothing
+    # the straight wears nothing; standstill at the equivalent stations' speed floor
+    assert got == {(0.1, 2.0): 3.0, (0.1, 3.0): 4.0, (-0.02, 10.0): 0.75, (0.05, 1e-3): 3.0}
 
 
 def test_core_under_kind_route_on_the_exact_kinematics_is_the_duty_cycle_on_every_station(tmp_path):
     """At random designs the core's objective equals the route stage's duty-cycle objective (every station solved
-    by the route's Newton solve) to 1e-12, with the same gradient, and the two IPOPT optima coincide."""
+    by the route's Newton solve) to 1e-7 (the standstill station at 1e-3 m/s: 1e-8), with the same gradient, and
+    the two IPOPT optima coincide."""
     study = load_study(write(tmp_path))
     m = study.maneuver
     assert study.vehicle.kinematics == "exact" and m.route["distinct_stations"] == len(m.speeds) < m.route["stations"]
-    assert min(m.speeds) == 0.0  # the standstill station is solved at V = 0, in the geometry's limit
+    assert min(m.speeds) == 1e-3  # the standstill station, at the equivalent stations' floor
     core = build_problem(study)
     block = study.block("route")
     cases, _ = loadcases.resolve(block, study.vehicle)
@@ -45,7 +47,7 @@ def test_core_under_kind_route_on_the_exact_kinematics_is_the_duty_cycle_on_ever
     f_core, f_duty = core.objective_function(), prob.functions()[0]
     rng = np.random.default_rng(5)
     for d in rng.uniform(core.lower, core.upper, (6, 2)):
-        assert float(f_core(d)) == pytest.approx(float(f_duty(d)), rel=1e-12)
+        assert float(f_core(d)) == pytest.approx(float(f_duty(d)), rel=1e-7)
     grad = ca.Function("g", [core.d], [ca.gradient(core.objective_expr, core.d)])
     h = 1e-6
     for d in rng.uniform(core.lower, core.upper, (2, 2)):
@@ -86,4 +88,4 @@ def test_the_two_track_model_under_kind_route_is_the_duty_cycle_on_every_station
     cases, _ = loadcases.resolve(block, study.vehicle)
     prob = duty.build(study, routes_of(block, study.folder), cases, block, "max_axle", study.objective.axles)
     for d in np.random.default_rng(7).uniform(core.lower, core.upper, (2, 2)):
-        assert float(core.objective_function()(d)) == pytest.approx(float(prob.functions()[0](d)), rel=1e-12)
+        assert float(core.objective_function()(d)) == pytest.approx(float(prob.functions()[0](d)), rel=1e-7)
