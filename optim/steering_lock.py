@@ -126,6 +126,8 @@ def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:
     k = int(curved[j])
     name, need, lock = _worst_axle(lc.vehicle, delta[j])
     hint = ("; give route.min_radius: vehicle to follow the tightest path the vehicle can drive"
+            if route.source in ("csv", "osm") and "min_radius" not in route.info else
+            "; the route follows the tightest path of the study's vehicle, which this design steers past"
             if route.source in ("csv", "osm") else "")
     return [(("route", "routes", i), f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, radius "
              f"{1 / abs(route.curvature[k]):.1f} m, {route.speed[k] * 3.6:.1f} km/h: the inner road wheel of axle "
@@ -170,8 +172,8 @@ def widen(route, vehicles, longitudinal=None):
     idx = curved[bad]
     summary = {"stations": int(idx.size), "distance_before": 0.0, "distance_after": 0.0, "share_of_distance": 0.0,
                "largest_radius_change": 0.0, "smallest_radius_before": None, "smallest_radius_after": None}
-    if not idx.size:
-        return route, summary
+    if not idx.size:  # nothing to widen: the route as given, marked as following the vehicle's path
+        return replace(route, info={**route.info, "min_radius": summary}), summary
     k_abs, speed = np.abs(kappa[idx]), route.speed[idx]
     lo, hi = np.zeros(idx.size), k_abs.copy()
     for _ in range(BISECTIONS):

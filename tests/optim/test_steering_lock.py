@@ -175,6 +175,8 @@ def test_a_route_design_that_needs_more_than_the_lock_is_flagged(tmp_path):
     message, = _lock_refusals(study, routes, cases, [-0.4])
     need = float(message.split("needs ")[1].split(" deg")[0])
     assert "the inner road wheel of axle 'rear'" in message and need > 10.0
+    # the route already follows the study vehicle's tightest path: no advice to widen it
+    assert message.endswith("the route follows the tightest path of the study's vehicle, which this design steers past")
 
 
 @pytest.mark.parametrize("kinematics", ["exact", "small_angle"])
