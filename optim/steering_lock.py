@@ -78,7 +78,7 @@ def _worst_axle(vehicle, delta_ref: float) -> tuple[str, float, float]:
 def station_steer(vehicle, curvature, speed, drive=None) -> np.ndarray:
     """The steering input delta_ref [rad] of the steady state at each station (the route's own model).
 
-    ``drive``: each axle's share of the traction (the route's drive split, ``optim.routes.duty.axle_data``);
+    ``drive``: each axle's share of the traction (the route's drive split, ``optim.routes.traction.splits``);
     on the exact kinematics the traction that holds a turn acts through the wheel angles, so the steer
     follows where it is applied. None: shared equally."""
     from models.route import param_args, stations_function
@@ -102,10 +102,10 @@ def station_steer(vehicle, curvature, speed, drive=None) -> np.ndarray:
 def route_drive(vehicle, longitudinal=None):
     """The traction shares of the route's ``longitudinal`` block (``optim.routes.spec.LongitudinalSpec``;
     None: its defaults, the unsteered axles) for ``vehicle``: the drive split of every route station."""
-    from optim.routes.duty import axle_data
     from optim.routes.spec import LongitudinalSpec
+    from optim.routes.traction import splits
 
-    return axle_data(longitudinal or LongitudinalSpec(), vehicle).drive_split
+    return splits(longitudinal or LongitudinalSpec(), vehicle)[0]
 
 
 def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:

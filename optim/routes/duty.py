@@ -27,6 +27,7 @@ from models.vehicle import VehicleParams
 from optim.design import design_function, initial_values
 from optim.objectives import MEASURES, axle_scale
 from optim.routes import newton
+from optim.routes.traction import splits
 from optim.schema import SolverSpec
 
 
@@ -43,15 +44,8 @@ class AxleData:
 def axle_data(lon, vehicle) -> AxleData:
     """From the ``route.longitudinal`` block (``optim.routes.spec.LongitudinalSpec``) and the load case's vehicle."""
     loads = np.array([a.load for a in vehicle.axles])
-    if lon.drive_split is not None:
-        drive = np.asarray(lon.drive_split, float)
-    else:
-        from models.axles import default_drive_split
-
-        drive = np.array(default_drive_split(vehicle), float)  # the unsteered axles (every axle if all steer)
-    brake = np.asarray(lon.brake_split, float) if lon.brake_split is not None else loads / loads.sum()
-    down = loads > 0  # a load case's lifted axle (load 0) drives and brakes nothing: the others share its part
-    drive, brake = (np.where(down, v, 0.0) / np.where(down, v, 0.0).sum() for v in (drive, brake))
+    drive, brake = splits(lon, vehicle)
+    down = loads > 0
     # a lifted axle's slip stiffness is a placeholder: its force is 0, so is its slip work
     return AxleData(np.where(down, lon.slip_stiffness_per_load * loads, 1.0), drive, brake, lon.rolling_resistance)
 
