@@ -1,6 +1,10 @@
 """``tyrewear``, the console script (``optim.cli``, declared in pyproject.toml's ``[project.scripts]``):
 each subcommand as a user types it. References: the run folder's own check (``optim.rundir.state``), the
-files each command writes, and the one-line messages of bad input."""
+files each command writes, and the one-line messages of bad input.
+
+The installed script runs as a process where the process is what is checked (its commands, a run,
+report, compare and check of the run folder, exit codes); the messages of ``check`` and each command's
+help come from ``optim.cli.main`` in-process, the function the script calls."""
 from __future__ import annotations
 
 import shutil
@@ -10,7 +14,7 @@ from pathlib import Path
 
 import pytest
 
-from optim import rundir
+from optim import cli, rundir
 
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = shutil.which("tyrewear", path=str(Path(sys.executable).parent)) or shutil.which("tyrewear")
@@ -38,19 +42,20 @@ def test_the_script_lists_its_commands():
     assert proc.returncode == 2 and proc.stderr.strip() == "error: unknown command 'optimise' (commands: run, report, compare, paper, check)"
 
 
-def test_check_names_a_bad_study_and_writes_nothing(tmp_path):
+def test_check_names_a_bad_study_and_writes_nothing(tmp_path, monkeypatch, capsys):
     bad = tmp_path / "bad.yaml"
     bad.write_text(STUDY.replace("bounds: [0.3, 1.0]", "bounds: [1.0, 0.3]"))
-    proc = tyrewear("check", bad, cwd=tmp_path)
-    assert proc.returncode == 2
-    assert proc.stderr.strip() == f"error: {bad}:6: design.variables[0]: bounds [1.0, 0.3] are inverted or empty (need lower < upper)"
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["check", str(bad)]) == 2
+    out = capsys.readouterr()
+    assert out.err.strip() == f"error: {bad}:6: design.variables[0]: bounds [1.0, 0.3] are inverted or empty (need lower < upper)"
+    assert out.out == ""
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml"]
 
 
 def test_run_report_check_and_compare_a_study(tmp_path):
     study, out = tmp_path / "s.yaml", tmp_path / "out"
     study.write_text(STUDY)
-    assert tyrewear("check", study).stdout.strip() == f"{study}: valid study 'cli_study' (vehicle, maneuver, design, objective, solver)"
     proc = tyrewear("run", study, "--out", out, "--no-figures")
     assert proc.returncode == 0, proc.stderr
     assert rundir.state(out)[0] == "complete"
@@ -66,17 +71,22 @@ def test_run_report_check_and_compare_a_study(tmp_path):
     assert proc.returncode == 1 and "study_resolved.json: missing" in proc.stdout
 
 
-def test_check_lists_the_blocks_not_the_scalar_keys(tmp_path):
-    study = tmp_path / "s.yaml"
+def test_check_lists_the_blocks_not_the_scalar_keys(tmp_path, capsys):
+    study, plain = tmp_path / "s.yaml", tmp_path / "plain.yaml"
     study.write_text(STUDY + "workers_beyond_cores: true\ndescription: a study\n")
-    proc = tyrewear("check", study)
-    assert proc.stdout.strip() == f"{study}: valid study 'cli_study' (vehicle, maneuver, design, objective, solver)"
+    plain.write_text(STUDY)
+    assert cli.main(["check", str(study), str(plain)]) == 0
+    assert capsys.readouterr().out.splitlines() == [
+        f"{path}: valid study 'cli_study' (vehicle, maneuver, design, objective, solver)" for path in (study, plain)]
 
 
-@pytest.mark.parametrize("command", ["run", "report", "compare", "paper"])
-def test_each_command_has_its_help(command):
-    proc = tyrewear(command, "--help")
-    assert proc.returncode == 0 and "usage:" in proc.stdout
+@pytest.mark.parametrize("command", ["run", "report", "compare", "paper", "check"])
+def test_each_command_has_its_help(command, capsys):
+    try:
+        code = cli.main([command, "--help"])
+    except SystemExit as exc:  # argparse's --help exits 0 after printing
+        code = exc.code
+    assert code == 0 and "usage:" in capsys.readouterr().out
 
 
 def test_python_m_optim_run_stays():
