@@ -7,6 +7,7 @@ the optuna storage itself.
 """
 from __future__ import annotations
 
+import functools
 import json
 import os
 import signal
@@ -18,10 +19,12 @@ from pathlib import Path
 import numpy as np
 import optuna
 import pytest
+import yaml
 from optuna.trial import TrialState
 
-from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
+from models.presets import light_commercial_vehicle
 from models.steady_state import PARAM_INPUTS, model_function
+from models.vehicle import Axle, Vehicle
 from optim.errors import StudyError
 from optim.run import run
 from optim.rundir import active_staging
@@ -35,8 +38,7 @@ BOUNDS = (0.3, 1.0)
 STUCK = 600  # s: only a stuck run hits this; the kill tests wait on state, however loaded the machine
 KILL_TRIALS, KILL_AFTER = 16, 5  # the killed study's trials, and how many have finished when it is killed
 
-PRESET = "vehicle:\n  preset: heavy_passenger_vehicle\n"
-NO_TYRE_FILES = VEHICLE.format()  # its numbers without tyre files: no tyres stage where only the search is tested
+NO_TYRE_FILES = VEHICLE.format()  # the heavy vehicle's numbers without tyre files: no tyres stage, only the search
 STUDY = """\
 study: {name}
 {vehicle}maneuver:
@@ -65,8 +67,17 @@ def write_study(folder: Path, name="steer_search", measure="total", trials=60, s
 
 
 def brute_force(measure: str, n=20001):
-    """Objective on a dense grid of s_2, from the single-speed model function and numpy alone."""
-    veh = heavy_passenger_vehicle()
+    """Objective on a dense grid of s_2 for the studies' vehicle, from the single-speed model function and numpy alone."""
+    s2, wear = _brute_force_wear(n)
+    obj = wear.sum(axis=1) if measure == "total" else wear.max(axis=1)
+    return s2, obj
+
+
+@functools.cache
+def _brute_force_wear(n: int):
+    """Each axle's wear summed over the speeds on the grid of s_2 (one evaluation serves every measure)."""
+    spec = yaml.safe_load(NO_TYRE_FILES)["vehicle"]  # the numbers the study files hold, read without the engine
+    veh = Vehicle(mass=spec["mass"], yaw_inertia=spec["yaw_inertia"], axles=tuple(Axle(**a) for a in spec["axles"]))
     p = veh.params()
     s2 = np.linspace(*BOUNDS, n)
     f = model_function(veh.n_axles, "fixed_path").map(n)
@@ -79,8 +90,8 @@ def brute_force(measure: str, n=20001):
         del args["steer"]
         out = f.call({**args, "speed": v, "value": RADIUS, "abrasion": 1.0, "distance": 1.0})
         wear += np.array(out["wear"]).T
-    obj = wear.sum(axis=1) if measure == "total" else wear.max(axis=1)
-    return s2, obj
+    s2.flags.writeable = wear.flags.writeable = False  # shared by the tests: read only
+    return s2, wear
 
 
 def trials_of(journal: Path, name: str):
@@ -89,8 +100,9 @@ def trials_of(journal: Path, name: str):
 
 @pytest.mark.parametrize("measure", ["total", "max_axle"])
 def test_search_agrees_with_brute_force(tmp_path, measure):
-    path = write_study(tmp_path, measure=measure, vehicle=PRESET)  # the preset brute_force evaluates
-    out = run(path, tmp_path / "out", {"seed": 3, "workers": 1}).out
+    path = write_study(tmp_path, measure=measure)
+    figures = measure == "total"  # the search's figure and report section once; the other measure checks the numbers
+    out = run(path, tmp_path / "out", {"seed": 3, "workers": 1, "figures": figures}).out
     res = json.loads((out / "results.json").read_text())
     search = res["search"]
     s2, obj = brute_force(measure)
@@ -110,8 +122,9 @@ def test_search_agrees_with_brute_force(tmp_path, measure):
     assert search["grid"]["best"]["objective"] == pytest.approx(obj[np.argmin(np.abs(s2 - search["grid"]["best"]["design"]["steer[front2]"]))], rel=1e-9)
     assert search["agreement"]["agree"] is True
     assert search["trial_counts"]["complete"] == 60
-    assert (out / "search.png").stat().st_size > 10_000
     assert "## Global search" in (out / "report.md").read_text()
+    if figures:
+        assert (out / "search.png").stat().st_size > 10_000
 
 
 def _python(*args, env=None):
