@@ -85,9 +85,13 @@ def test_bad_study_exits_nonzero_with_lines_and_writes_nothing(tmp_path):
     assert not out.exists()
 
 
-def test_missing_file_is_a_clear_error(tmp_path):
-    proc = run_cli(tmp_path / "missing.yaml")
-    assert proc.returncode == 2 and "no such study file" in proc.stderr and "Traceback" not in proc.stderr
+def test_missing_file_is_a_clear_error(tmp_path, capsys):
+    from optim.run import main  # the same entry as the process above, in-process
+
+    assert main([str(tmp_path / "missing.yaml")]) == 2
+    err = capsys.readouterr().err
+    assert "no such study file" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_atomic_write_keeps_old_file_when_interrupted(tmp_path, monkeypatch):
