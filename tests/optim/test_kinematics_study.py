@@ -13,13 +13,7 @@ from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.solvers.ipopt import solve
 from optim.study import Maneuver, Objective, Study, Variable
-
-
-def write(tmp_path, text, name="s.yaml"):
-    p = tmp_path / name
-    p.write_text(text)
-    return p
-
+from tests.optim.studies import write_study
 
 CIRCLE = "maneuver: {kind: fixed_path, radius: 12.0, speeds_kmh: [3, 7, 12]}\n"
 
@@ -33,7 +27,7 @@ CIRCLE = "maneuver: {kind: fixed_path, radius: 12.0, speeds_kmh: [3, 7, 12]}\n"
     ("{preset: heavy_passenger_vehicle, kinematics: exact}", "exact"),
 ])
 def test_default_kinematics_by_preset(tmp_path, vehicle, expected):
-    study = load_study(write(tmp_path, f"study: k\nvehicle: {vehicle}\n" + CIRCLE))
+    study = load_study(write_study(tmp_path, f"study: k\nvehicle: {vehicle}\n" + CIRCLE))
     assert study.vehicle.kinematics == expected
     assert study.vehicle.tyre_setup().kinematics == expected
 
@@ -74,7 +68,7 @@ def test_ipopt_on_the_exact_kinematics_matches_a_scan(measure):
 def test_results_and_report_name_the_kinematics_and_the_bound_says_it_does_not_apply(tmp_path):
     from optim.run import main
 
-    path = write(tmp_path, "study: k\nvehicle: {preset: truck_8x4_laden}\n" + CIRCLE
+    path = write_study(tmp_path, "study: k\nvehicle: {preset: truck_8x4_laden}\n" + CIRCLE
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n"
                  + "objective: {measure: total}\nbound: {}\n")
     out = tmp_path / "out"
@@ -118,7 +112,7 @@ route:
 def test_two_track_results_per_wheel(tmp_path):
     from optim.run import main
 
-    path = write(tmp_path, "study: k\n" + TWO_TRACK + CIRCLE
+    path = write_study(tmp_path, "study: k\n" + TWO_TRACK + CIRCLE
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n")
     out = tmp_path / "out"
     assert main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
@@ -160,7 +154,7 @@ def test_two_track_results_per_wheel(tmp_path):
 def test_bad_kinematics_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, needle):
     from optim.run import main
 
-    path = write(tmp_path, "study: k\n" + text)
+    path = write_study(tmp_path, "study: k\n" + text)
     out = tmp_path / "out"
     assert main([str(path), "--out", str(out)]) == 2
     err = capsys.readouterr().err

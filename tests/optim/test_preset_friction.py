@@ -13,15 +13,10 @@ from optim.evaluate import evaluate_design
 from optim.pipeline import load_study, solve
 from optim.problem import FRICTION_MARGIN, build_problem
 from optim.sweep.model import SweepModel
+from tests.optim.studies import write_study
 
 G = 9.81
 PDY1 = {"heavy_passenger_vehicle": 0.73957, "light_commercial_vehicle": 1.0}  # models/tyres/data/*.tir, LMUY = 1
-
-
-def write(tmp_path, text, name="s.yaml"):
-    path = tmp_path / name
-    path.write_text(text)
-    return path
 
 
 @pytest.mark.parametrize("make", [heavy_passenger_vehicle, light_commercial_vehicle])
@@ -53,7 +48,7 @@ def test_four_axle_limit_is_below_mu_g():
 def test_paper_presets_past_the_limit_are_refused_at_load(tmp_path, capsys, preset, speeds, index, asks):
     from optim.run import main
 
-    path = write(tmp_path, f"study: past\nvehicle: {{preset: {preset}}}\n"
+    path = write_study(tmp_path, f"study: past\nvehicle: {{preset: {preset}}}\n"
                            f"maneuver: {{kind: fixed_path, radius: 100.0, speeds_kmh: {speeds}}}\n")
     out = tmp_path / "out"
     assert main([str(path), "--out", str(out)]) == 2  # the CLI's exit code (a real process's: tests/optim/test_run.py)
@@ -71,7 +66,7 @@ def test_an_optimum_near_the_limit_keeps_the_friction_margin(tmp_path):
     radius = 150.0
     lim = nonlinear.friction_limit(heavy_passenger_vehicle(), radius)["lateral_acceleration"]
     kmh = round(math.sqrt(0.982 * lim * radius) * 3.6, 2)
-    study = load_study(write(tmp_path, f"""
+    study = load_study(write_study(tmp_path, f"""
 study: near_limit
 vehicle: {{preset: heavy_passenger_vehicle}}
 maneuver: {{kind: fixed_path, radius: {radius}, speeds_kmh: [{kmh}]}}
@@ -101,7 +96,7 @@ objective: {{measure: total}}
 
 
 def test_a_sweep_past_the_limit_gives_rows_without_steady_state_and_a_reason(tmp_path):
-    study = load_study(write(tmp_path, """
+    study = load_study(write_study(tmp_path, """
 study: sweep_past
 vehicle: {preset: heavy_passenger_vehicle}
 maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 100]}

@@ -39,6 +39,7 @@ from optim.stages import (
 )
 from optim.stages.registry import STAGES, ModuleStage, Registry, Stage
 from optim.web import figures as web
+from tests.optim.studies import write_study
 
 
 def _png() -> bytes:
@@ -99,12 +100,6 @@ toy:
 """
 
 
-def _study(tmp_path, text):
-    path = tmp_path / "toy.yaml"
-    path.write_text(text)
-    return path
-
-
 def test_the_toy_follows_the_protocol():
     assert isinstance(Toy(), Stage) and all(isinstance(s, Stage) for s in STAGES)
 
@@ -112,7 +107,7 @@ def test_the_toy_follows_the_protocol():
 def test_a_registered_stage_runs_a_study_with_its_block_end_to_end(tmp_path):
     with STAGES.registered(Toy()):
         assert "toy" in STAGES.study_schema().model_fields and STAGES.resumable()["toy"] == ("label",)
-        result = pipeline.run(_study(tmp_path, STUDY.replace("FACTOR", "3.0")), tmp_path / "out", progress=False)
+        result = pipeline.run(write_study(tmp_path, STUDY.replace("FACTOR", "3.0"), "toy.yaml"), tmp_path / "out", progress=False)
         out = tmp_path / "out"
         results = json.loads((out / "results.json").read_text())
         assert results["toy"]["factor"] == 3.0
@@ -122,27 +117,27 @@ def test_a_registered_stage_runs_a_study_with_its_block_end_to_end(tmp_path):
         assert 'id="fig-toy-0"' in (out / "report.html").read_text()  # the interactive twin of toy.png
         assert rundir.state(out)[0] == "complete" and result.stages["toy"].data.factor == 3.0
         # its resumable key continues the run; another key of its block is refused
-        pipeline.run(_study(tmp_path, STUDY.replace("FACTOR", "3.0") + "  label: b\n"), out, progress=False, resume=True)
+        pipeline.run(write_study(tmp_path, STUDY.replace("FACTOR", "3.0") + "  label: b\n", "toy.yaml"), out, progress=False, resume=True)
         assert "## Toy (b)" in (out / "report.md").read_text()
         with pytest.raises(StudyError, match="fingerprint differs"):
-            pipeline.run(_study(tmp_path, STUDY.replace("FACTOR", "4.0")), out, progress=False, resume=True)
+            pipeline.run(write_study(tmp_path, STUDY.replace("FACTOR", "4.0"), "toy.yaml"), out, progress=False, resume=True)
     assert "toy" not in STAGES and "toy" not in STAGES.study_schema().model_fields
 
 
 def test_its_block_is_validated_with_file_line_and_key(tmp_path):
     with STAGES.registered(Toy()):
         with pytest.raises(StudyError) as info:
-            pipeline.load_study(_study(tmp_path, STUDY.replace("FACTOR", "3.0\n  factr: 1.0")))
+            pipeline.load_study(write_study(tmp_path, STUDY.replace("FACTOR", "3.0\n  factr: 1.0"), "toy.yaml"))
         path = tmp_path / "toy.yaml"
         assert info.value.messages == [f"{path}:10: toy.factr: unknown key 'factr' (did you mean 'factor'?)"]
         with pytest.raises(StudyError) as info:
-            pipeline.load_study(_study(tmp_path, STUDY.replace("FACTOR", "30.0")))
+            pipeline.load_study(write_study(tmp_path, STUDY.replace("FACTOR", "30.0"), "toy.yaml"))
         assert info.value.messages == [f"{path}:9: toy.factor: factor 30 is more than 10"]
 
 
 def test_an_unregistered_stages_block_is_an_unknown_key(tmp_path):
     with pytest.raises(StudyError, match=r"toy\.yaml:8: toy: unknown key 'toy'"):
-        pipeline.load_study(_study(tmp_path, STUDY.replace("FACTOR", "3.0")))
+        pipeline.load_study(write_study(tmp_path, STUDY.replace("FACTOR", "3.0"), "toy.yaml"))
 
 
 def test_the_engines_stages_in_run_order():

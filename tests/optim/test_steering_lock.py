@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from models.handling import equivalent_wheelbase, understeer_gradient
 from optim.errors import StudyError
@@ -15,6 +14,7 @@ from optim.pipeline import load_study
 from optim.routes import build, loadcases
 from optim.routes.spec import RouteBlockSpec
 from optim.steering_lock import drivable
+from tests.optim.studies import write_study
 
 ROOT = Path(__file__).resolve().parents[2]
 LOCK = 35.0
@@ -33,12 +33,6 @@ def run_cli(study: Path, out: Path):
     return types.SimpleNamespace(returncode=code, stdout=stdout.getvalue(), stderr=stderr.getvalue())
 
 
-def write(tmp_path, data) -> Path:
-    path = tmp_path / "study.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
-
-
 def circle(radius, speeds, vehicle=None):
     return {"study": "lock", "vehicle": vehicle or {"preset": "truck_8x4_laden"},
             "maneuver": {"kind": "fixed_path", "radius": radius, "speeds_kmh": speeds}}
@@ -49,7 +43,7 @@ def test_a_circle_needing_more_than_the_lock_is_refused_end_to_end(tmp_path):
     # small-angle pinned: the hand calculation is the linear small-angle model (the preset's default, exact
     # kinematics, needs 37.8 deg here, within the lock)
     vehicle = {"preset": "truck_8x4_laden", "kinematics": "small_angle"}
-    res = run_cli(write(tmp_path, circle(9.2, [5.0], vehicle)), tmp_path / "out")
+    res = run_cli(write_study(tmp_path, circle(9.2, [5.0], vehicle)), tmp_path / "out")
     assert res.returncode == 2 and not (tmp_path / "out").exists()
     lines = res.stderr.strip().splitlines()
     assert len(lines) == 1 and "maneuver.speeds_kmh[0]" in lines[0] and "5 km/h on the 9.2 m circle" in lines[0]
@@ -65,17 +59,17 @@ def test_a_circle_needing_more_than_the_lock_is_refused_end_to_end(tmp_path):
 
 def test_a_circle_below_the_turning_circle_is_refused(tmp_path):
     with pytest.raises(StudyError, match=r"maneuver.radius: 8 m is below the vehicle's turning circle: .* 8\.86 m"):
-        load_study(write(tmp_path, circle(8.0, [5.0])))
+        load_study(write_study(tmp_path, circle(8.0, [5.0])))
 
 
 def test_a_circle_within_the_lock_loads(tmp_path):
-    assert load_study(write(tmp_path, circle(12.0, [5.0, 10.0]))).maneuver.radius == 12.0
+    assert load_study(write_study(tmp_path, circle(12.0, [5.0, 10.0]))).maneuver.radius == 12.0
 
 
 @pytest.mark.parametrize("lock", [0.0, 89.5, 120.0])
 def test_a_lock_of_zero_or_past_89_deg_is_bad_input(tmp_path, lock):
     data = circle(200.0, [20.0], {"preset": "truck_8x4_laden", "axle_overrides": {"front1": {"max_steer_deg": lock}}})
-    res = run_cli(write(tmp_path, data), tmp_path / "out")
+    res = run_cli(write_study(tmp_path, data), tmp_path / "out")
     assert res.returncode == 2 and not (tmp_path / "out").exists()
     line, = res.stderr.strip().splitlines()
     assert "vehicle.axle_overrides.front1.max_steer_deg" in line and "outside the physical range (0, 89] deg" in line
@@ -83,7 +77,7 @@ def test_a_lock_of_zero_or_past_89_deg_is_bad_input(tmp_path, lock):
 
 def test_a_body_shorter_than_its_axle_spread_is_bad_input(tmp_path):
     data = circle(200.0, [20.0], {"preset": "truck_8x4_laden", "body": {"length": 6.5, "width": 2.55, "front_overhang": 1.0}})
-    res = run_cli(write(tmp_path, data), tmp_path / "out")
+    res = run_cli(write_study(tmp_path, data), tmp_path / "out")
     assert res.returncode == 2 and not (tmp_path / "out").exists()
     line, = res.stderr.strip().splitlines()
     assert "vehicle.body.length" in line and "shorter than its front overhang 1 m plus the axle spread 7 m" in line
@@ -110,7 +104,7 @@ def route_study(tmp_path, straight_length=40.0, **block):
 
 
 def test_a_route_station_beyond_the_lock_is_refused_end_to_end(tmp_path):
-    res = run_cli(write(tmp_path, route_study(tmp_path)), tmp_path / "out")
+    res = run_cli(write_study(tmp_path, route_study(tmp_path)), tmp_path / "out")
     assert res.returncode == 2 and not (tmp_path / "out").exists()
     line, = res.stderr.strip().splitlines()
     assert "route.routes[0]: load case as_specified: station " in line
@@ -125,7 +119,7 @@ def test_a_route_station_beyond_the_lock_is_refused_end_to_end(tmp_path):
 def test_min_radius_vehicle_widens_to_the_hand_calculated_tightest_radius(tmp_path):
     """The van's small-angle steady state needs delta = kappa (L + K V^2): at the lock kappa_max =
     lock / (L + K V^2). Every station sharper than that gets kappa_max and keeps its heading change."""
-    study = load_study(write(tmp_path, route_study(tmp_path, min_radius="vehicle")))
+    study = load_study(write_study(tmp_path, route_study(tmp_path, min_radius="vehicle")))
     block = RouteBlockSpec.model_validate(study.spec["route"])
     before = build(block.routes[0], block.profile, tmp_path)
     cases, _ = loadcases.resolve(block, study.vehicle)
@@ -151,7 +145,7 @@ def test_min_radius_vehicle_widens_to_the_hand_calculated_tightest_radius(tmp_pa
 
 
 def test_min_radius_vehicle_route_runs_and_reports_the_widening(tmp_path):
-    res = run_cli(write(tmp_path, route_study(tmp_path, min_radius="vehicle")), tmp_path / "out")
+    res = run_cli(write_study(tmp_path, route_study(tmp_path, min_radius="vehicle")), tmp_path / "out")
     assert res.returncode == 0, res.stderr
     report = (tmp_path / "out" / "report.md").read_text()
     assert "**corner** follows the tightest path the vehicle can drive (`route.min_radius: vehicle`)" in report

@@ -11,31 +11,26 @@ import json
 
 import numpy as np
 import pytest
-import yaml
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from optim.optimize import solve
 from optim.pipeline import load_study
 from optim.run import main, run
+from tests.optim.studies import write_study
 
 SPEEDS = [30, 60, 90]
 RADIUS = 150.0
 
 
-def write(path, data):
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
-
-
 def run_study(tmp_path, data, figures=False):
-    f = write(tmp_path / f"{data['study']}.yaml", data)
+    f = write_study(tmp_path, data, f"{data['study']}.yaml")
     out = run(f, tmp_path / data["study"], {"figures": figures}).out  # the numbers and the report; PNGs where asked
     return json.loads((out / "results.json").read_text())
 
 
 def solve_study(tmp_path, data):
     """A separate study's core results (baseline, optimum), from its own file, without writing a report."""
-    return solve(load_study(write(tmp_path / f"{data['study']}.yaml", data))).to_dict()
+    return solve(load_study(write_study(tmp_path, data, f"{data['study']}.yaml"))).to_dict()
 
 
 def maneuver(kind):
@@ -153,9 +148,9 @@ def test_verdicts_from_expectations(tmp_path):
     ({"claim": "x", "reference": "nope"}, "variants.reference: no case 'nope'"),
 ])
 def test_bad_variants_block_is_one_line_error(tmp_path, capsys, block, needle):
-    f = write(tmp_path / "bad.yaml", {"study": "bad", "vehicle": {"preset": "light_commercial_vehicle"},
+    f = write_study(tmp_path, {"study": "bad", "vehicle": {"preset": "light_commercial_vehicle"},
                                       "maneuver": {"kind": "step_steer", "steer_deg": 0.3, "speeds_kmh": [60, 140]},
-                                      "variants": block})
+                                      "variants": block}, "bad.yaml")
     assert main([str(f), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert needle in err, err
@@ -164,9 +159,9 @@ def test_bad_variants_block_is_one_line_error(tmp_path, capsys, block, needle):
 
 
 def test_bad_transient_block_is_one_line_error(tmp_path, capsys):
-    f = write(tmp_path / "badt.yaml", {"study": "badt", "vehicle": {"preset": "light_commercial_vehicle"},
+    f = write_study(tmp_path, {"study": "badt", "vehicle": {"preset": "light_commercial_vehicle"},
                                        "maneuver": {"kind": "fixed_path", "radius": 100.0, "speeds_kmh": [60]},
-                                       "transient": {"speeds_kmh": [60], "expect": {"worst_axle": "middle"}}})
+                                       "transient": {"speeds_kmh": [60], "expect": {"worst_axle": "middle"}}}, "badt.yaml")
     assert main([str(f), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "transient: the step response needs maneuver.steer_deg" in err
@@ -221,9 +216,9 @@ def test_the_variants_and_tyres_sections_are_typed_and_read_back(tmp_path):
     from optim.output import _clean
     from optim.stages import section_type, tyres, variants
 
-    f = write(tmp_path / "typed.yaml", {"study": "typed", "vehicle": {"preset": "light_commercial_vehicle"},
+    f = write_study(tmp_path, {"study": "typed", "vehicle": {"preset": "light_commercial_vehicle"},
                                         "maneuver": maneuver("step_steer"),
-                                        "variants": {"claim": "x", "items": [{"name": "long", "modify": [{"name": "wheelbase_scale", "value": 1.1}]}]}})
+                                        "variants": {"claim": "x", "items": [{"name": "long", "modify": [{"name": "wheelbase_scale", "value": 1.1}]}]}}, "typed.yaml")
     result = run(f, tmp_path / "typed", {"figures": False})
     res = _json.loads((result.out / "results.json").read_text())
     for stage in (variants, tyres):
