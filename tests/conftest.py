@@ -29,8 +29,9 @@ if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
 
 # Slowest modules first (measured: --durations=0 summed per file), so the two workers end together:
-# with --dist loadscope and --no-loadscope-reorder (pyproject) pytest-xdist hands out whole modules
-# in collection order, and a slow module collected late would run alone while the other worker idles.
+# with --dist loadgroup and --no-loadscope-reorder (pyproject) pytest-xdist hands out whole groups (modules,
+# SAME_WORKER below) in collection order, and a slow module collected late would run alone while the other
+# worker idles.
 # web/test_report.py early: it makes the shared runs (below) that test_browser.py and test_run.py read.
 SLOW_FIRST = ("optim/test_search.py", "optim/web/test_report.py", "optim/test_rundir.py", "optim/test_rundir_concurrency.py",
               "optim/web/test_browser.py", "optim/sweep/test_dask.py", "optim/test_wear_measures.py",
@@ -45,19 +46,26 @@ SLOW_FIRST = ("optim/test_search.py", "optim/web/test_report.py", "optim/test_ru
               "optim/test_paper.py", "optim/test_variants.py", "optim/test_transient_stage.py", "optim/sweep/test_reduce.py",
               "optim/test_problem.py", "optim/routes/test_route_kind.py", "models/test_nonlinear.py", "optim/test_run.py",
               "optim/test_stage_registry.py", "optim/test_fingerprint.py", "models/test_kinematics.py")
+# Modules that share a per-process resource run on one worker (one xdist group), so it starts once:
+# Chromium for the browser tests, a PostgreSQL server for the storage tests. Every other module is its own group.
+SAME_WORKER = {"optim/web/test_hostile_report.py": "optim/web/test_browser.py",
+               "optim/test_secrets.py": "optim/test_search.py"}
 TESTS = Path(__file__).resolve().parent
+
+
+def _module(item) -> str:
+    try:
+        return Path(str(item.fspath)).resolve().relative_to(TESTS).as_posix()
+    except ValueError:  # a test outside tests/
+        return str(item.fspath)
 
 
 def pytest_collection_modifyitems(config, items):
     rank = {name: i for i, name in enumerate(SLOW_FIRST)}
-
-    def first(item):
-        try:
-            return rank.get(Path(str(item.fspath)).resolve().relative_to(TESTS).as_posix(), len(rank))
-        except ValueError:  # a test outside tests/
-            return len(rank)
-
-    items.sort(key=first)  # stable: a module's tests keep their order and stay together
+    items.sort(key=lambda item: rank.get(_module(item), len(rank)))  # stable: a module's tests keep their order
+    for item in items:  # --dist loadgroup (pyproject): a group's tests go to one worker, in this order
+        module = _module(item)
+        item.add_marker(pytest.mark.xdist_group(SAME_WORKER.get(module, module)))
 
 
 def _study(tmp, name, **changes):
@@ -110,3 +118,20 @@ def paper_run(tmp_path_factory):
     return _shared_run(tmp_path_factory, "paper/fig3", {"progress": False}, **{
         "maneuver.speeds_kmh": [20, 60, 100],
         "variants.sensitivity": {"modify": {"name": "cg_shift", "value": 0.0}, "values": [0.0, 0.1], "label": "CG moved forward [m]"}})
+
+
+@pytest.fixture(scope="session")
+def postgres_url():
+    """A throwaway PostgreSQL server (tests/services/postgres.sh) for this process's storage tests: its URL.
+    Skips with the reason where no server can be started."""
+    import subprocess
+
+    script = TESTS / "services" / "postgres.sh"
+    proc = subprocess.run(["bash", str(script), "start"], capture_output=True, text=True, timeout=900)
+    if proc.returncode != 0:
+        pytest.skip(f"no PostgreSQL server: {(proc.stderr or proc.stdout).strip().splitlines()[-1:]}")
+    info = dict(line.split("=", 1) for line in proc.stdout.split() if "=" in line)
+    try:
+        yield info["URL"]
+    finally:
+        subprocess.run(["bash", str(script), "stop", info["DIR"]], capture_output=True, timeout=60)

@@ -288,20 +288,7 @@ def test_bad_search_block_is_a_one_line_error(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-# ---------------------------------------------------------------- PostgreSQL
-@pytest.fixture(scope="module")
-def postgres_url():
-    script = ROOT / "tests" / "services" / "postgres.sh"
-    proc = subprocess.run(["bash", str(script), "start"], capture_output=True, text=True, timeout=900)
-    if proc.returncode != 0:
-        pytest.skip(f"no PostgreSQL server: {(proc.stderr or proc.stdout).strip().splitlines()[-1:]}")
-    info = dict(line.split("=", 1) for line in proc.stdout.split() if "=" in line)
-    try:
-        yield info["URL"]
-    finally:
-        subprocess.run(["bash", str(script), "stop", info["DIR"]], capture_output=True, timeout=60)
-
-
+# ---------------------------------------------------------------- PostgreSQL (postgres_url: tests/conftest.py)
 def test_two_workers_on_postgresql(tmp_path, postgres_url):
     path = write_study(tmp_path, name="pg", trials=16, multistart=0, polish=0)
     out = run(path, tmp_path / "out", {"seed": 1, "workers": 2, "storage": postgres_url, "figures": False}).out

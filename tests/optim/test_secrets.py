@@ -5,7 +5,6 @@ Truth: the bytes of every file under the run folder (walked without the engine's
 the command line printed, searched for the password.
 """
 import os
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -18,17 +17,11 @@ ROOT = Path(__file__).resolve().parents[2]
 PASSWORD = "Hunter2Secret-f00d"
 
 
-@pytest.fixture(scope="module")
-def url_with_password():
-    script = ROOT / "tests" / "services" / "postgres.sh"
-    proc = subprocess.run(["bash", str(script), "start"], capture_output=True, text=True, timeout=900)
-    if proc.returncode != 0:
-        pytest.skip(f"no PostgreSQL server: {(proc.stderr or proc.stdout).strip().splitlines()[-1:]}")
-    info = dict(line.split("=", 1) for line in proc.stdout.split() if "=" in line)
-    try:  # the test server trusts local connections: any password is accepted, so a fake one does
-        yield info["URL"].replace("://postgres@", f"://postgres:{PASSWORD}@")
-    finally:
-        subprocess.run(["bash", str(script), "stop", info["DIR"]], capture_output=True, timeout=60)
+@pytest.fixture
+def url_with_password(postgres_url):
+    """The test server's URL (tests/conftest.py) with a password: the server trusts local connections, so any
+    password is accepted, and a fake one does."""
+    return postgres_url.replace("://postgres@", f"://postgres:{PASSWORD}@")
 
 
 def files_holding(folder: Path, secret: str) -> list[str]:

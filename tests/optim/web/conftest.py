@@ -1,6 +1,34 @@
-"""The web tests' own fixture: optuna-dashboard over the main run's journal. The run folders they read
-(``main_run``, ``sweep_run``, ``paper_run``) are the shared runs of tests/conftest.py."""
+"""The web tests' own fixtures: a headless browser, and optuna-dashboard over the main run's journal. The run
+folders they read (``main_run``, ``sweep_run``, ``paper_run``) are the shared runs of tests/conftest.py."""
+import os
+import shutil
+
 import pytest
+
+
+def _chromium():
+    for name in (os.environ.get("CHROMIUM"), "chromium", "chromium-browser", "google-chrome"):
+        if name and shutil.which(name):
+            return shutil.which(name)
+    return None
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """Headless Chromium driven by playwright, started once per process for the pages tested in it."""
+    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright)")
+    exe = _chromium()
+    if exe is None:
+        pytest.skip("no chromium on PATH (Debian: apt-get install chromium)")
+    pw = sync_api.sync_playwright().start()
+    try:
+        b = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-dev-shm-usage", "--disable-gpu"])
+    except Exception as exc:  # noqa: BLE001 - any launch failure is a reason to skip, said in one line
+        pw.stop()
+        pytest.skip(f"chromium ({exe}) does not start: {str(exc).splitlines()[0]}")
+    yield b
+    b.close()
+    pw.stop()
 
 
 @pytest.fixture(scope="module")

@@ -4,13 +4,13 @@ Loads the main study's report.html, the sweep study's and an index page; checks 
 errors, every plot is drawn with the traces and points results.json implies, hovering a Pareto point
 shows its design and per-axle wear, the heat-map control switches the map, and screenshots are not blank.
 Skips with the reason where playwright or Chromium is missing or cannot start.
-Screenshots go to $WEB_SCREENSHOTS (if set) or the test's temporary folder.
+Screenshots go to $WEB_SCREENSHOTS (if set) or the test's temporary folder. The browser is the web tests'
+shared one (tests/optim/web/conftest.py).
 """
 import io
 import json
 import os
 import re
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -19,30 +19,6 @@ import pytest
 from optim.compare import main as compare_main
 
 MIN_VARIANCE = 50.0  # grey-level variance of a screenshot [levels^2]; a blank page has 0
-
-
-def _chromium():
-    for name in (os.environ.get("CHROMIUM"), "chromium", "chromium-browser", "google-chrome"):
-        if name and shutil.which(name):
-            return shutil.which(name)
-    return None
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install playwright)")
-    exe = _chromium()
-    if exe is None:
-        pytest.skip("no chromium on PATH (Debian: apt-get install chromium)")
-    pw = sync_api.sync_playwright().start()
-    try:
-        b = pw.chromium.launch(executable_path=exe, args=["--no-sandbox", "--disable-dev-shm-usage", "--disable-gpu"])
-    except Exception as exc:  # noqa: BLE001 - any launch failure is a reason to skip, said in one line
-        pw.stop()
-        pytest.skip(f"chromium ({exe}) does not start: {str(exc).splitlines()[0]}")
-    yield b
-    b.close()
-    pw.stop()
 
 
 @pytest.fixture()

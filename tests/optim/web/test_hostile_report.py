@@ -14,7 +14,6 @@ import yaml
 
 from optim.run import main
 from optim.web.report import main as report_main
-from tests.optim.web.test_browser import browser  # noqa: F401 - the shared Chromium fixture
 
 ROOT = Path(__file__).resolve().parents[3]
 VAN = ROOT / "studies" / "light_commercial_vehicle.yaml"
@@ -57,7 +56,7 @@ def local_bytes_in(page_html: str, secret: str) -> list[str]:
     return found
 
 
-def open_page(browser, path: Path):  # noqa: F811 - the fixture's browser
+def open_page(browser, path: Path):
     page = browser.new_page()
     requests = []
     page.on("request", lambda r: requests.append(r.url))
@@ -78,7 +77,7 @@ def test_hostile_study_text_is_escaped_in_report_md(hostile_run):
     assert "&lt;script&gt;" in md  # still there, as words
 
 
-def test_hostile_study_runs_no_script_and_embeds_no_local_byte(browser, hostile_run):  # noqa: F811
+def test_hostile_study_runs_no_script_and_embeds_no_local_byte(browser, hostile_run):
     out, marker, secret = hostile_run
     text = (out / "report.html").read_text()
     assert local_bytes_in(text, secret) == []
@@ -89,7 +88,7 @@ def test_hostile_study_runs_no_script_and_embeds_no_local_byte(browser, hostile_
     page.close()
 
 
-def test_a_tampered_report_md_rebuilt_into_html_embeds_only_the_runs_figures(browser, hostile_run, tmp_path):  # noqa: F811
+def test_a_tampered_report_md_rebuilt_into_html_embeds_only_the_runs_figures(browser, hostile_run, tmp_path):
     out, marker, secret = hostile_run
     (out / "report.md").write_text(f"# Study `x`\n\n![a]({marker})\n\n![b](../wear_vs_speed.png)\n\n![c](/etc/passwd)\n\n"
                                    "<script>window.pwned = 'raw'</script>\n\ninline ![d](/etc/passwd) image\n")
