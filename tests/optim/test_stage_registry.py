@@ -117,7 +117,8 @@ def test_a_registered_stage_runs_a_study_with_its_block_end_to_end(tmp_path):
         assert 'id="fig-toy-0"' in (out / "report.html").read_text()  # the interactive twin of toy.png
         assert rundir.state(out)[0] == "complete" and result.stages["toy"].data.factor == 3.0
         # its resumable key continues the run; another key of its block is refused
-        pipeline.run(write_study(tmp_path, STUDY.replace("FACTOR", "3.0") + "  label: b\n", "toy.yaml"), out, progress=False, resume=True)
+        pipeline.run(write_study(tmp_path, STUDY.replace("FACTOR", "3.0") + "  label: b\n", "toy.yaml"), out, progress=False, resume=True,
+                     figures=False)  # its report is read, its figure was checked above
         assert "## Toy (b)" in (out / "report.md").read_text()
         with pytest.raises(StudyError, match="fingerprint differs"):
             pipeline.run(write_study(tmp_path, STUDY.replace("FACTOR", "4.0"), "toy.yaml"), out, progress=False, resume=True)
