@@ -45,7 +45,8 @@ SLOW_FIRST = ("optim/test_search.py", "optim/web/test_report.py", "optim/test_ru
               "optim/test_stages_bound_pareto.py", "optim/routes/test_route_stage.py",
               "optim/test_paper.py", "optim/test_variants.py", "optim/test_transient_stage.py", "optim/sweep/test_reduce.py",
               "optim/test_problem.py", "optim/routes/test_route_kind.py", "models/test_nonlinear.py", "optim/test_run.py",
-              "optim/test_stage_registry.py", "optim/test_fingerprint.py", "models/test_kinematics.py")
+              "optim/test_stage_registry.py", "optim/test_fingerprint.py", "models/test_kinematics.py", "test_imports.py",
+              "optim/test_tyre_inputs.py")
 # Modules that share a per-process resource run on one worker (one xdist group), so it starts once:
 # Chromium for the browser tests, a PostgreSQL server for the storage tests. Every other module is its own group.
 SAME_WORKER = {"optim/web/test_hostile_report.py": "optim/web/test_browser.py",
