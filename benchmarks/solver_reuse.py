@@ -42,6 +42,7 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
+from optim.caches import Caches  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
 from optim.search.multistart import spread  # noqa: E402
@@ -148,14 +149,16 @@ def main(argv=None):
     args = ap.parse_args(argv)
     load0 = os.getloadavg()[0]
     study = study_at(args.speeds)
-    problem = build_problem(study)
+    owner = Caches()  # every problem below shares its nlpsols
+    problem = build_problem(study, caches=owner)
     starts = spread(problem.lower, problem.upper, args.starts, "sobol", seed=0)
-    variants = [build_problem(replace(study, vehicle=replace(study.vehicle, yaw_inertia=s * study.vehicle.yaw_inertia)))
+    variants = [build_problem(replace(study, vehicle=replace(study.vehicle, yaw_inertia=s * study.vehicle.yaw_inertia)),
+                              caches=owner)
                 for s in np.linspace(0.9, 1.3, 4)]
     rows = []
     for label, problems, n_starts in ((f"a multistart of {args.starts} on one problem", [problem], args.starts),
                                       (f"{len(variants)} problems differing in numbers, 2 starts each", variants, 2)):
-        ipopt.clear_solvers()
+        owner.solvers.clear()
         fresh, reused, embedded = interleaved(
             (lambda: multistart(problems, starts[:n_starts], study.solver, fresh=True),
              lambda: multistart(problems, starts[:n_starts], study.solver, fresh=False),

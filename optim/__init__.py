@@ -2,11 +2,14 @@
 
 The Python API::
 
-    from optim import load_study, solve, run
+    from optim import Caches, load_study, run, solve
 
     study = load_study("studies/heavy_passenger_vehicle.yaml")  # or a dict of the same keys
     result = solve(study)           # typed: result.optimum.design, .solver.status, .baseline.axle_wear, ...
     done = run(study, out="results/x", seed=1, workers=2)      # every stage, files written; a RunResult
+    owner = Caches()                # runs given one owner share its graphs, problems and solvers
+    for f in files:
+        run(f, out=f"results/{f.stem}", caches=owner)
 
 Names are imported on first use, so ``import optim.<module>`` stays light.
 """
@@ -16,6 +19,7 @@ import importlib
 
 _API = {
     "load_study": "optim.pipeline",
+    "Caches": "optim.caches",
     "solve": "optim.pipeline",
     "run": "optim.pipeline",
     "Study": "optim.study",

@@ -148,11 +148,12 @@ def steerable_axles(vehicle, variables=(), names=None) -> list[int]:
     return [i for i, a in enumerate(vehicle.axles) if a.steer != 0 or a.name in design]
 
 
-def study_graph(vehicle, maneuver, objective, measure):
-    """The problem graph (``optim.problem.Graph``) of a study on this vehicle, path and objective."""
+def study_graph(vehicle, maneuver, objective, measure, caches=None):
+    """The problem graph (``optim.problem.Graph``) of a study on this vehicle, path and objective (shared
+    through ``caches``, ``optim.caches``; None: built here)."""
 
     study = SimpleNamespace(vehicle=vehicle, maneuver=maneuver, objective=objective, constraints=())
-    return Graph.build(study, "fixed_path", measure)
+    return Graph.build(study, "fixed_path", measure, caches=caches)
 
 
 def reference_value(graph, p, maneuver) -> float:
@@ -160,7 +161,8 @@ def reference_value(graph, p, maneuver) -> float:
     return float(graph(p, maneuver.radius, maneuver.abrasion, maneuver.distance)["objective"])
 
 
-def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, graph=None, time_limit=None) -> BoundResult:
+def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, graph=None, time_limit=None,
+                caches=None) -> BoundResult:
     """The convex lower bound of ``measure`` (default: the objective's) for ``vehicle`` on the fixed path.
 
     ``maneuver``: resolved Maneuver (speeds [m/s], radius [m], abrasion, distance);
@@ -180,7 +182,7 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     chosen = list(objective.axles)
     coeffs = [speed_coefficients(p, steerable, v, maneuver.radius) for v in maneuver.speeds]
     if graph is None or graph.measure != measure or graph.kind != "fixed_path":
-        graph = study_graph(vehicle, maneuver, objective, measure)
+        graph = study_graph(vehicle, maneuver, objective, measure, caches)
     scale = reference_value(graph, p, maneuver)
     scale = scale if np.isfinite(scale) and scale > 0 else 1.0
 

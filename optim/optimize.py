@@ -10,6 +10,7 @@ import dataclasses
 
 import numpy as np
 
+from optim.caches import Caches
 from optim.design import vehicle_at
 from optim.evaluate import evaluate_design
 from optim.objectives import axle_output, every_axle_value
@@ -65,7 +66,7 @@ def beyond_bounds(problem, result) -> BeyondBounds | None:
             hi = hi + width if top is None else min(hi + width, 0.5 * (hi + top))
         variables.append(dataclasses.replace(v, bounds=(lo, hi)))
     wide = build_problem(dataclasses.replace(problem.study, variables=tuple(variables)), problem.maneuver.kind,
-                         problem.measure)
+                         problem.measure, problem.caches)
     found = solve_local(wide, result.x)
     f0 = wide.objective_at(wide.baseline)
     return BeyondBounds(
@@ -125,16 +126,18 @@ def scan_index(problem) -> int:
     return 0
 
 
-def compare_section(study, starts=(None,)) -> list[CompareRow]:
+def compare_section(study, starts=(None,), caches: Caches | None = None) -> list[CompareRow]:
     """Optimum under each maneuver kind x objective measure, with per-axle wear change.
 
     Each row is IPOPT's best feasible result from ``starts`` (None: the baseline); the pipeline
-    adds the search's optimum as a start when the search improved on the core's.
+    adds the search's optimum as a start when the search improved on the core's. ``caches``: the owner of
+    the problems and solvers (``optim.caches``; None: one for these rows).
     """
+    caches = caches if caches is not None else Caches()
     rows = []
     for kind in study.compare.kinds:
         for measure in study.compare.measures:
-            problem = problem_of(study, kind=kind, measure=measure)
+            problem = problem_of(study, kind=kind, measure=measure, caches=caches)
             result = _best(solve_local(problem, x0) for x0 in starts)
             base = evaluate_design(problem, problem.baseline, friction=False)  # a row shows wear and handling only
             opt = evaluate_design(problem, result.x, friction=False)
@@ -199,9 +202,9 @@ def _best(results):
     return best
 
 
-def baseline_of(study) -> SolveResult:
-    """The study's input as resolved and its baseline design's evaluation."""
-    problem = problem_of(study)
+def baseline_of(study, caches: Caches | None = None) -> SolveResult:
+    """The study's input as resolved and its baseline design's evaluation (``caches``: as ``compare_section``'s)."""
+    problem = problem_of(study, caches=caches)
     return SolveResult(
         study=study.name,
         description=study.description,
@@ -218,23 +221,23 @@ def baseline_of(study) -> SolveResult:
     )
 
 
-def optimum_of(study, spread: bool = True) -> Optimum | None:
+def optimum_of(study, spread: bool = True, caches: Caches | None = None) -> Optimum | None:
     """IPOPT from the baseline (None without design variables)."""
     if not study.variables:
         return None
-    problem = problem_of(study)
+    problem = problem_of(study, caches=caches)
     return optimum_section(problem, solve_local(problem), spread=spread)
 
 
-def with_spread(study, optimum: Optimum | None) -> Optimum | None:
+def with_spread(study, optimum: Optimum | None, caches: Caches | None = None) -> Optimum | None:
     """``optimum`` with its ``objective_spread`` (which ``optimum_of(study, spread=False)`` left out)."""
     if optimum is None:
         return None
-    return dataclasses.replace(optimum, objective_spread=objective_spread(problem_of(study)))
+    return dataclasses.replace(optimum, objective_spread=objective_spread(problem_of(study, caches=caches)))
 
 
 def derived(study, core: SolveResult, optimum: Optimum | None, improved: bool = False,
-            compare: bool = True) -> SolveResult:
+            compare: bool = True, caches: Caches | None = None) -> SolveResult:
     """The core with ``optimum`` and what depends on it: the scan through it, the constraints, compare.
 
     ``improved``: the optimum is better than IPOPT's from the baseline (the search found it), so
@@ -242,16 +245,19 @@ def derived(study, core: SolveResult, optimum: Optimum | None, improved: bool = 
     """
     if optimum is None:
         return core
-    problem = problem_of(study)
+    caches = caches if caches is not None else Caches()
+    problem = problem_of(study, caches=caches)
     x = optimum.solver.x
     return core.replace(
         optimum=optimum,
         scan=scan(problem, x, scan_index(problem)),
         constraints=[{"label": c.label, "kind": c.kind, "lower": c.lower, "upper": c.upper} for c in problem.constraints],
-        compare=compare_section(study, (None, x) if improved else (None,)) if study.compare and compare else None,
+        compare=compare_section(study, (None, x) if improved else (None,), caches) if study.compare and compare else None,
     )
 
 
-def solve(study) -> SolveResult:
-    """The core of a study: baseline and, with a design block, IPOPT's optimum, scan and compare."""
-    return derived(study, baseline_of(study), optimum_of(study))
+def solve(study, caches: Caches | None = None) -> SolveResult:
+    """The core of a study: baseline and, with a design block, IPOPT's optimum, scan and compare (on one
+    owner's problems and solvers, ``optim.caches``: ``caches``, or one of its own)."""
+    caches = caches if caches is not None else Caches()
+    return derived(study, baseline_of(study, caches), optimum_of(study, caches=caches), caches=caches)

@@ -17,6 +17,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from optim.anchor import anchor
+from optim.caches import Caches
 from optim.errors import StudyError
 from optim.output import atomic_write
 from optim.pipeline import run as run_study
@@ -182,10 +183,10 @@ def main(argv=None) -> int:
     if not files:
         print(f"error: no study files in {studies}", file=sys.stderr)
         return 2
-    names = []
+    names, caches = [], Caches()  # one owner for every study: those of one structure share graphs and solvers
     for f in tqdm(files, desc="paper studies", unit="study"):
         try:
-            run_study(f, out / f.stem)
+            run_study(f, out / f.stem, caches=caches)
         except StudyError as exc:
             for line in exc.messages:
                 print(f"error: {line}", file=sys.stderr)

@@ -27,6 +27,7 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from optim import optimize, report, rundir
+from optim.caches import Caches
 from optim.errors import StudyError, key_path
 from optim.figures import SKIPPED, Renderer, png, without_images
 from optim.mdtext import printable
@@ -56,9 +57,10 @@ def load_study(source, stages: Registry = STAGES) -> Study:
     return study
 
 
-def solve(study) -> SolveResult:
-    """The core of a study (a ``Study``, path or dict): baseline, optimum, per-axle wear, handling."""
-    return optimize.solve(_as_study(study))
+def solve(study, caches: Caches | None = None) -> SolveResult:
+    """The core of a study (a ``Study``, path or dict): baseline, optimum, per-axle wear, handling.
+    ``caches``: as ``run``'s."""
+    return optimize.solve(_as_study(study), caches)
 
 
 def run_options(options=None, **flags) -> RunOptions:
@@ -68,40 +70,43 @@ def run_options(options=None, **flags) -> RunOptions:
     return RunOptions(**{**base.__dict__, **given})
 
 
-def start(study: Study, out: Path, options: RunOptions, stages: Registry = STAGES) -> dict:
-    """key -> what an optimum stage started ahead of the core (the search's trials, forked)."""
-    begun = {stage.key: stage.start(study, out, options) for stage in stages if stage.finds_optimum and stage.applies(study)}
+def start(study: Study, out: Path, options: RunOptions, stages: Registry = STAGES, caches: Caches | None = None) -> dict:
+    """key -> what an optimum stage started ahead of the core (the search's trials, forked), on ``caches``."""
+    caches = caches if caches is not None else Caches()
+    begun = {stage.key: stage.start(study, out, options, caches) for stage in stages
+             if stage.finds_optimum and stage.applies(study)}
     return {key: b for key, b in begun.items() if b is not None}
 
 
 def compute(study: Study, out: Path, options: RunOptions, on_core=None, started=None,
-            stages: Registry = STAGES) -> tuple[SolveResult, dict]:
+            stages: Registry = STAGES, caches: Caches | None = None) -> tuple[SolveResult, dict]:
     """The core and every stage that applies: (core results, key -> StageResult).
 
     ``on_core(core)`` is called with the core's results as soon as they are known (the core's own
     optimum), and again if a stage found a better one, before the later stages. ``started``:
-    from ``start`` (else each stage starts its own work when it runs).
+    from ``start`` (else each stage starts its own work when it runs). ``caches``: the owner of the
+    problems and solvers the core and the stages share (``optim.caches``; None: one for this run).
     """
     started = started or {}
     try:
-        return _compute(study, out, options, on_core, started, stages)
+        return _compute(study, out, options, on_core, started, stages, caches if caches is not None else Caches())
     finally:
         for begun in started.values():
             begun.stop()  # collected by its stage (a no-op), unless the run failed first
 
 
-def _compute(study, out, options, on_core, started, stages):
-    ctx = RunContext(out=out, options=options, started=started)
-    core = optimize.baseline_of(study)
+def _compute(study, out, options, on_core, started, stages, caches):
+    ctx = RunContext(out=out, options=options, started=started, caches=caches)
+    core = optimize.baseline_of(study, caches)
     # the core's figures need only the optimum's wear and the scan: they are asked for before the
     # objective spread (whose Sobol sample imports scipy.stats, about 0.5 s) and compare are computed
-    optimum = optimize.optimum_of(study, spread=False)
+    optimum = optimize.optimum_of(study, spread=False, caches=caches)
     if on_core is not None:
-        on_core(optimize.derived(study, core, optimum, compare=False))
-    optimum = optimize.with_spread(study, optimum)
+        on_core(optimize.derived(study, core, optimum, compare=False, caches=caches))
+    optimum = optimize.with_spread(study, optimum, caches)
     # what follows from the core's own optimum, before the search: it stands unless the search improves
     # on it (the usual case)
-    final = optimize.derived(study, core, optimum)
+    final = optimize.derived(study, core, optimum, caches=caches)
     done, improved = {}, False
     for stage in stages:
         if stage.finds_optimum and stage.applies(study):
@@ -110,7 +115,7 @@ def _compute(study, out, options, on_core, started, stages):
             if result.optimum is not None:
                 optimum, improved = result.optimum, True
     if improved:
-        final = optimize.derived(study, core, optimum, improved)
+        final = optimize.derived(study, core, optimum, improved, caches=caches)
         if on_core is not None:
             on_core(final)
     core = final
@@ -122,12 +127,14 @@ def _compute(study, out, options, on_core, started, stages):
     return core, done
 
 
-def run(study, out=None, options=None, **flags) -> RunResult:
+def run(study, out=None, options=None, *, caches: Caches | None = None, **flags) -> RunResult:
     """Run every stage of a study (a ``Study``, path or dict) and write its run folder.
 
     ``out``: the folder (default ``results/<study>/``); ``options``: a ``RunOptions`` (or a mapping
     of its fields); ``flags``: its fields by name (``seed=1, workers=2, resume=True, ...``), over
-    ``options``. Raises ``StudyError`` on bad input.
+    ``options``; ``caches``: the owner of the problem graphs, problems and solvers the run builds
+    (``optim.caches``; None: one for this run), which a process running many studies passes to each to
+    reuse what they share. Raises ``StudyError`` on bad input.
     """
 
     options = run_options(options, **flags)
@@ -140,7 +147,7 @@ def run(study, out=None, options=None, **flags) -> RunResult:
     with rundir.RunDir(out, study, options) as rd:
         for note in rd.notes:
             print(note, file=sys.stderr)
-        staged = _write(study, rd.staging, options)
+        staged = _write(study, rd.staging, options, caches)
     return dataclasses.replace(staged, out=out, results_json=out / "results.json", report=out / "report.md",
                                figures={name: out / name for name in staged.figures})  # where publishing put them
 
@@ -166,13 +173,14 @@ def _bounded_workers(study: Study, options: RunOptions) -> RunOptions:
     return options
 
 
-def _write(study: Study, out: Path, options: RunOptions) -> RunResult:
+def _write(study: Study, out: Path, options: RunOptions, caches: Caches | None = None) -> RunResult:
     """Compute and write every file of the run into ``out`` (its staging folder)."""
     # forked before the figure process and its threads: the search's trials run beside the core
-    started = start(study, out, options)
+    caches = caches if caches is not None else Caches()  # this run's, unless the caller owns one
+    started = start(study, out, options, caches=caches)
     with Renderer(enabled=options.figures) as renderer:
         # the core's figures are asked for early, so they are drawn while the later stages compute
-        core, stages = compute(study, out, options, on_core=report.figures, started=started)
+        core, stages = compute(study, out, options, on_core=report.figures, started=started, caches=caches)
         results = core.to_dict()
         sections, headlines, leads = [], [], []
         for key, result in stages.items():

@@ -35,6 +35,7 @@ from models import roll as roll_model
 from models.single_track import stiffness_moments
 from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate, two_track_args
 from models.vehicle import VehicleParams
+from optim.caches import Caches
 from optim.design import baseline_values, design_params, initial_values
 from optim.fingerprint import digest, fingerprint_data
 from optim.metrics import METRICS, needs_geometry
@@ -116,9 +117,6 @@ def feasible(g, margin, lower, upper) -> np.ndarray | bool:
     return ok
 
 
-_GRAPHS: dict = {}
-
-
 def graph_key(study, kind: str, measure: str, setup=None) -> tuple:
     """What a ``Graph`` depends on: everything of the study but its vehicle's and maneuver's numbers."""
     from models.turning import geometry_of
@@ -152,24 +150,18 @@ class Graph:
     roll: object = None  # the study's RollSetup when the setup has none: its roll_stiffness is an input (the roll metrics)
 
     @classmethod
-    def build(cls, study, kind: str, measure: str, setup=None) -> Graph:
-        """The graph of ``study`` under ``kind`` and ``measure``; built once for each distinct key.
+    def build(cls, study, kind: str, measure: str, setup=None, caches: Caches | None = None) -> Graph:
+        """The graph of ``study`` under ``kind`` and ``measure``; built once for each distinct key in ``caches``
+        (``optim.caches``; None: built here, not shared).
 
         The graph depends on the vehicle only through its number of axles and tyre setup (the
         numbers are inputs), so every study sharing speeds, objective, constraints, tyres, kind
         and measure shares one graph (variants, separate studies in a process, tests).
         ``setup``: other tyres than the study's (``Problem.nlp_graph``: linear ones).
         """
-        key = graph_key(study, kind, measure, setup)
-        try:
-            hit = _GRAPHS.get(key)
-        except TypeError:  # an unhashable part: build without sharing
+        if caches is None:
             return cls._build(study, kind, measure, setup)
-        if hit is None:
-            if len(_GRAPHS) > 256:
-                _GRAPHS.clear()
-            hit = _GRAPHS[key] = cls._build(study, kind, measure, setup)
-        return hit
+        return caches.graphs.get(graph_key(study, kind, measure, setup), lambda: cls._build(study, kind, measure, setup))
 
     @classmethod
     def _build(cls, study, kind: str, measure: str, setup=None) -> Graph:
@@ -243,6 +235,7 @@ class Problem:
     baseline: np.ndarray = None
     x0: np.ndarray = None
     _cache: dict = field(default_factory=dict, repr=False)
+    caches: Caches = field(default_factory=Caches, repr=False, compare=False)  # its owner's graphs and solvers
 
     @property
     def saturating(self) -> bool:
@@ -256,7 +249,8 @@ class Problem:
     # ------------------------------------------------------------ the study's graph
     @property
     def graph(self) -> Graph:
-        return self._once("graph", lambda: Graph.build(self.study, self.maneuver.kind, self.measure))
+        return self._once("graph", lambda: Graph.build(self.study, self.maneuver.kind, self.measure,
+                                                                  caches=self.caches))
 
     @property
     def nominal(self) -> dict:
@@ -289,7 +283,8 @@ class Problem:
         if not self.saturating:
             return self.graph
         setup = linear_setup(self.study.vehicle.n_axles)
-        return self._once("nlp_graph", lambda: Graph.build(self.study, self.maneuver.kind, self.measure, setup))
+        return self._once("nlp_graph", lambda: Graph.build(self.study, self.maneuver.kind, self.measure, setup,
+                                                                         self.caches))
 
     @property
     def nlp_nominal(self) -> dict:
@@ -523,14 +518,15 @@ def checked_constraints(study, out, p, base, divisors=None, base_load=None) -> l
     return constraints
 
 
-def build_problem(study, kind: str | None = None, measure: str | None = None) -> Problem:
+def build_problem(study, kind: str | None = None, measure: str | None = None, caches: Caches | None = None) -> Problem:
     """The study's problem, optionally under another maneuver kind or objective measure (its parts are
-    built when first asked for: see ``Problem``)."""
+    built when first asked for: see ``Problem``). ``caches``: the owner whose graphs and solvers it shares
+    (``optim.caches``; None: its own)."""
     maneuver = study.maneuver.with_kind(kind) if kind else study.maneuver
     return Problem(study=study, maneuver=maneuver, measure=measure or study.objective.measure,
                    d=ca.SX.sym("d", len(study.variables)),
                    baseline=baseline_values(study.vehicle, study.variables),
-                   x0=initial_values(study.vehicle, study.variables))
+                   x0=initial_values(study.vehicle, study.variables), caches=caches if caches is not None else Caches())
 
 
 def _graph_parts(study, measure, graph, d, vehicle_params, maneuver_params, base, divisors=None) -> dict:
@@ -661,22 +657,16 @@ def nlp_parameters(problem) -> np.ndarray:
     return problem._once("nlp_parameters", make)
 
 
-_PROBLEMS: dict = {}  # (the study's content, kind, measure) -> Problem
-
-
 def study_key(study) -> str:
     """The study's content (``optim.fingerprint``, nothing left out but its name), as a cache key."""
     return digest({"name": study.name, "study": fingerprint_data(study, resumable={})})
 
 
-def problem_of(study, kind: str | None = None, measure: str | None = None) -> Problem:
-    """``build_problem`` once per study content, kind and measure: the stages of a run share it
-    (the study's own kind and measure, named or not, are one problem; two loads of one file, too)."""
+def problem_of(study, kind: str | None = None, measure: str | None = None, caches: Caches | None = None) -> Problem:
+    """``build_problem`` once per study content, kind and measure in ``caches`` (``optim.caches``): the stages
+    of a run share it (the study's own kind and measure, named or not, are one problem; two loads of one
+    file, too). None: a problem of its own, as ``build_problem``."""
+    if caches is None:
+        return build_problem(study, kind, measure)
     key = (study_key(study), kind or study.maneuver.kind, measure or study.objective.measure)
-    hit = _PROBLEMS.get(key)
-    if hit is not None:
-        return hit
-    if len(_PROBLEMS) > 64:  # a long-lived process (a notebook) builds many studies
-        _PROBLEMS.clear()
-    problem = _PROBLEMS[key] = build_problem(study, kind, measure)
-    return problem
+    return caches.problems.get(key, lambda: build_problem(study, kind, measure, caches))

@@ -210,9 +210,10 @@ def vehicle_params(study, params, q):
     return p, man
 
 
-def build_model(study, params) -> Model:
-    """The study's objective and per-axle speed-weighted wear as functions of q (the problem's graph)."""
-    graph = problem_of(study).graph
+def build_model(study, params, caches=None) -> Model:
+    """The study's objective and per-axle speed-weighted wear as functions of q (the problem's graph, from
+    ``caches``: ``optim.caches``; None: built here)."""
+    graph = problem_of(study, caches=caches).graph
     q = ca.SX.sym("q", len(params))
     p, man = vehicle_params(study, params, q)
     out = graph(p, man["value"], man["abrasion"], man["distance"])

@@ -18,33 +18,19 @@ from optim.solvers import OptimizeResult
 ACTIVE_TOL = 1e-6  # relative to the bound's magnitude (at least 1)
 
 
-_SOLVERS: dict = {}  # (problem structure, options) -> nlpsol of its parametric NLP
-_MAX_SOLVERS = 64
-
-
 def _nlp(problem, options):
     """The problem's ``_Entry`` (nlpsol, bounds, parameters): one nlpsol per problem structure and options, shared.
 
     The nlpsol solves the problem's ``optim.problem.parametric_nlp``, its numbers fed as parameters
     (``nlp_parameters``), so the problems that differ only in numbers (compare rows, variants, tyre
     models, other studies of one structure in a process) and every start share it: building it is
-    most of a solve's time (70-100 % at 500 speeds). The problem keeps its bounds and parameters.
+    most of a solve's time (70-100 % at 500 speeds). The nlpsols are the problem's owner's
+    (``Problem.caches.solvers``, ``optim.caches``); the problem keeps its bounds and parameters.
     """
     okey = (options.max_iter, options.tol, options.timeout_s)
     mine = problem.__dict__.setdefault("_solvers", {})
     if okey not in mine:
-        try:
-            key = (nlp_key(problem), okey)
-            hash(key)
-        except TypeError:  # an unhashable part: a solver of its own
-            key = None
-        solver = _SOLVERS.get(key) if key is not None else None
-        if solver is None:
-            solver = _build(parametric_nlp(problem), options)
-            if key is not None:
-                if len(_SOLVERS) >= _MAX_SOLVERS:
-                    _SOLVERS.clear()
-                _SOLVERS[key] = solver
+        solver = problem.caches.solvers.get((nlp_key(problem), okey), lambda: _build(parametric_nlp(problem), options))
         cons = problem.nlp_constraints  # implied rows dropped; with saturating tyres the steady-state equations
         lbg = np.concatenate([np.full(c.expr.numel(), c.lower) for c in cons]) if cons else np.zeros(0)
         ubg = np.concatenate([np.full(c.expr.numel(), c.upper) for c in cons]) if cons else np.zeros(0)
@@ -69,11 +55,10 @@ class _Entry(NamedTuple):
     sizes: list  # rows of each NLP constraint
 
 
-def clear_solvers(problem=None) -> None:
-    """Forget the shared nlpsols (and ``problem``'s own references): the next solve builds afresh."""
-    _SOLVERS.clear()
-    if problem is not None:
-        problem.__dict__.pop("_solvers", None)
+def clear_solvers(problem) -> None:
+    """Forget ``problem``'s nlpsols and those its owner shares (``problem.caches``): its next solve builds afresh."""
+    problem.caches.solvers.clear()
+    problem.__dict__.pop("_solvers", None)
 
 
 def _states(problem):

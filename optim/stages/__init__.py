@@ -10,7 +10,7 @@ A stage follows ``optim.stages.registry.Stage``; one written as a module defines
     def applies(study) -> bool                 # does the study ask for it?
     def check(study) -> list                   # semantic checks of its block against the validated Study:
                                                #   [(dotted location, message)]
-    def start(study, out, options)             # optional: work begun ahead of the core (the search's trials)
+    def start(study, out, options, caches)     # optional: work begun ahead of the core (the search's trials)
     def run(study, core, ctx) -> StageResult   # core: optim.results.SolveResult; ctx: RunContext
 
 A stage reads its typed block (``study.block(KEY)``) and the core's typed results, and returns an
@@ -27,6 +27,7 @@ import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from optim.caches import Caches
 from optim.options import RunOptions
 from optim.results import StageResult
 
@@ -43,3 +44,4 @@ class RunContext:
     out: Path  # the run folder (a stage writes only below it)
     options: RunOptions = field(default_factory=RunOptions)
     started: dict = field(default_factory=dict)  # key -> what a stage started ahead of the core (optim.pipeline.start)
+    caches: Caches = field(default_factory=Caches)  # the run's problems and solvers (optim.caches): a stage builds on them

@@ -138,7 +138,7 @@ def run(study, core, ctx) -> StageResult:
     has_opt = core.optimum is not None
     vehicle = _vehicle_of(study, core.optimum.vehicle) if has_opt else study.vehicle
     steerable = steerable_axles(vehicle, study.variables, study.block(KEY).steerable)
-    graph = problem_of(study).graph
+    graph = problem_of(study, caches=ctx.caches).graph
     try:
         sol = solve_bound(vehicle, study.maneuver, study.objective, steerable=steerable, graph=graph,
                           time_limit=deadline.remaining())

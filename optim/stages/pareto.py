@@ -100,7 +100,7 @@ def run(study, core, ctx) -> StageResult:
     spec: ParetoSpec = study.block(KEY)
     speed = spec.speed_kmh / 3.6 if spec.speed_kmh else None
     seed = spec.seed if ctx.options.seed is None else ctx.options.seed
-    problem = problem_of(study)
+    problem = problem_of(study, caches=ctx.caches)
     enqueue = [problem.baseline]
     if core.optimum is not None:
         enqueue.append(np.array(core.optimum.solver.x))

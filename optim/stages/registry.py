@@ -47,6 +47,7 @@ from optim.web import figures as web
 if TYPE_CHECKING:
     from pathlib import Path
 
+    from optim.caches import Caches
     from optim.options import RunOptions
     from optim.results import SolveResult
     from optim.stages import RunContext
@@ -93,9 +94,10 @@ class Stage(Protocol):
     def check(self, study: Study) -> list:
         """Semantic checks of its block against the validated Study: [(dotted location, message)]."""
 
-    def start(self, study: Study, out: Path, options: RunOptions) -> object | None:
+    def start(self, study: Study, out: Path, options: RunOptions, caches: Caches) -> object | None:
         """Work begun ahead of the core (forked), collected by ``run``; None where there is none.
-        The object returned has ``stop()`` (the run failed before the stage collected it)."""
+        The object returned has ``stop()`` (the run failed before the stage collected it). ``caches``:
+        the run's problems and solvers (``optim.caches``), as ``RunContext.caches`` later."""
 
     def run(self, study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         """Its result (``StageResult``, data its ``section``) from the study and the core's typed results."""
@@ -133,9 +135,9 @@ class ModuleStage:
     def check(self, study: Study) -> list:
         return self.module.check(study)
 
-    def start(self, study: Study, out: Path, options: RunOptions) -> object | None:
+    def start(self, study: Study, out: Path, options: RunOptions, caches: Caches) -> object | None:
         begin = getattr(self.module, "start", None)
-        return begin(study, out, options) if begin is not None else None
+        return begin(study, out, options, caches=caches) if begin is not None else None
 
     def run(self, study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         return self.module.run(study, core, ctx)

@@ -28,6 +28,7 @@ import numpy as np
 import optuna
 from optuna.trial import TrialState
 
+from optim.caches import Caches
 from optim.fingerprint import fingerprint
 from optim.objectives import MEASURES
 from optim.optimize import optimum_section, solve_local
@@ -319,17 +320,18 @@ class Started:
             self.process.join()
 
 
-def start(study, out, options, fork: bool = True) -> Started:
+def start(study, out, options, fork: bool = True, caches: Caches | None = None) -> Started:
     """Ready the storage and, with one worker and ``fork``, start the trials in a forked process.
 
     The trials need neither the core's optimum nor anything after it, so they run on the second
     core while this process computes the core (``optim.pipeline``); the same seeded sampler
     and designs give the same trials as in this process. The worker dies with the run
-    (``optim.procs``); ``run`` waits for it.
+    (``optim.procs``); ``run`` waits for it. ``caches``: the run's (``optim.caches``), where the core
+    finds the problem built here.
     """
 
     s = _settings(study.block(KEY), options)
-    problem = problem_of(study)
+    problem = problem_of(study, caches=caches)
     labels = [v.label for v in problem.variables]
     default = not options.storage
     spec = str(storage.default_journal(out)) if default else options.storage
@@ -378,9 +380,9 @@ def _finish_trials(started: Started, problem) -> None:
 
 def run(study, core, ctx) -> StageResult:
     block = study.block(KEY)
-    problem = problem_of(study)
+    problem = problem_of(study, caches=ctx.caches)
     labels = [v.label for v in problem.variables]
-    started = ctx.started.get(KEY) or start(study, ctx.out, ctx.options, fork=False)
+    started = ctx.started.get(KEY) or start(study, ctx.out, ctx.options, fork=False, caches=ctx.caches)
     s, spec, found, reclaimed, ostudy = started.settings, started.spec, started.found, started.reclaimed, started.ostudy
     _finish_trials(started, problem)
     search_time = time.perf_counter() - started.t0

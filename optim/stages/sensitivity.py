@@ -154,7 +154,7 @@ def run(study, core, ctx) -> StageResult:
     spec: SensitivitySpec = study.block(KEY)
     deadline = Deadline(spec.timeout_s)  # the Sobol sample stops at it (the local and one-at-a-time parts are small)
     params = sens.parameters(study, spec.steer, spec.maneuver, spec.parameters)
-    model = sens.build_model(study, params)
+    model = sens.build_model(study, params, ctx.caches)
     found = {}
     figures, parts = {}, [
         "## Sensitivity",

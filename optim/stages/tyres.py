@@ -111,11 +111,11 @@ def _point_table(vehicle, m) -> dict:
     return out
 
 
-def _reoptimise(study, model) -> dict:
+def _reoptimise(study, model, caches=None) -> dict:
 
     try:
         st = replace(study, vehicle=on_tyre_model(study.vehicle, model))
-        problem = build_problem(st)
+        problem = build_problem(st, caches=caches)
         result = solve_local(problem)
         f, f0 = problem.objective_at(result.x), problem.objective_at(problem.baseline)
         return {"status": result.status, "success": bool(result.success), "design": design_dict(problem, result.x),
@@ -154,7 +154,7 @@ def _measure(vehicle, study, measure) -> float:
     return reduce(measure, np.array(axle_values(measure, ca.DM(o["wear"]), ca.DM(work), obj)).ravel())
 
 
-def bounds(study, optimum_vehicle) -> dict | None:
+def bounds(study, optimum_vehicle, caches=None) -> dict | None:
     """The convex bound of each tyre model for the optimum's (or the baseline's) vehicle, against that model's wear."""
     block = study.block("bound")
     if block is None or study.maneuver.kind != "fixed_path":
@@ -171,7 +171,7 @@ def bounds(study, optimum_vehicle) -> dict | None:
     if study.vehicle.tyre_setup().all_linear:  # the bound stage has it: not computed twice
         linear.update(bound=None, in_section="bound")
     else:
-        sol = solve_bound(lin[which], study.maneuver, study.objective, measure=measure, steerable=steerable)
+        sol = solve_bound(lin[which], study.maneuver, study.objective, measure=measure, steerable=steerable, caches=caches)
         linear.update(bound=sol.fun, status=sol.status)
     saturating = bound_saturating.solve(sat[which], study.maneuver, study.objective, measure)
     out = {"measure": measure, "vehicle": which, "linear": linear,
@@ -196,8 +196,8 @@ def run(study, core, ctx) -> StageResult:
         values = [core.optimum.design[v.label] for v in study.variables]
         optimum_vehicle = vehicle_at(study.vehicle, study.variables, values)
         data["optimum"] = _point_table(optimum_vehicle, m)
-        data["optimum_by_model"] = {model: _reoptimise(study, model) for model in ("linear", "magic_formula")}
-    bound = bounds(study, optimum_vehicle)
+        data["optimum_by_model"] = {model: _reoptimise(study, model, ctx.caches) for model in ("linear", "magic_formula")}
+    bound = bounds(study, optimum_vehicle, ctx.caches)
     if bound is not None:
         data["bounds"] = bound
     section = TyresSection(**data)

@@ -161,12 +161,13 @@ def kind_values(kind, maneuver, radii):
     return [getattr(maneuver, MANEUVER_KINDS[kind].FIELD)] * len(maneuver.speeds)
 
 
-def optimise(study, vehicle, kind, values):
-    """IPOPT optimum of the study's design block on ``vehicle`` under ``kind`` -> (vehicle, design, result)."""
+def optimise(study, vehicle, kind, values, caches=None):
+    """IPOPT optimum of the study's design block on ``vehicle`` under ``kind`` -> (vehicle, design, result);
+    ``caches`` (``optim.caches``): the owner whose solvers the cases of one structure share (None: its own)."""
 
     value = ca.DM(values).T  # one maneuver parameter per speed
     man = replace(study.maneuver, kind=kind, **{MANEUVER_KINDS[kind].FIELD: value})
-    problem = build_problem(replace(study, vehicle=vehicle, maneuver=man))
+    problem = build_problem(replace(study, vehicle=vehicle, maneuver=man), caches=caches)
     result = solve_local(problem)
     return vehicle_at(vehicle, study.variables, result.x), design_dict(problem, result.x), result
 
@@ -221,8 +222,8 @@ def cases_of(block: VariantsSpec):
     return out
 
 
-def compare(study, base_vehicle, block) -> dict:
-    """Every case under every kind, the changes against the reference and the checks."""
+def compare(study, base_vehicle, block, caches=None) -> dict:
+    """Every case under every kind, the changes against the reference and the checks (``caches``: ``optimise``'s)."""
     man = study.maneuver
     weights = list(study.objective.speed_weights)
     names = base_vehicle.axle_names
@@ -240,7 +241,7 @@ def compare(study, base_vehicle, block) -> dict:
             values = kind_values(kind, man, radii)
             veh, extra = veh0, {}
             if opt:
-                veh, design, result = optimise(study, veh0, kind, values)
+                veh, design, result = optimise(study, veh0, kind, values, caches)
                 extra = {"design": design, "solver_status": result.status, "solver_success": result.success,
                          "design_original": {v.label: KINDS[v.kind].baseline(veh0, v.axle) for v in study.variables},
                          "active_bounds": result.active_bounds}
@@ -280,7 +281,7 @@ def compare(study, base_vehicle, block) -> dict:
             "verdict": verdicts.overall(holds)}
 
 
-def sensitivity(study, block: VariantsSpec) -> dict | None:
+def sensitivity(study, block: VariantsSpec, caches=None) -> dict | None:
     sens = block.sensitivity
     if sens is None:
         return None
@@ -291,8 +292,8 @@ def sensitivity(study, block: VariantsSpec) -> dict | None:
     for v in sens.values:
         m = {"name": mod["name"], "axle": mod.get("axle"), key: v}
         base = modified_vehicle(study.vehicle, [m])
-        res = compare(study, base, block)
-        others = {model: compare(study, on_model(base, model), block) for model in tyre_models(study.vehicle)[1:]}
+        res = compare(study, base, block, caches)
+        others = {model: compare(study, on_model(base, model), block, caches) for model in tyre_models(study.vehicle)[1:]}
         rows.append({
             "verdict_by_tyre_model": {model_of(study.vehicle): res["verdict"], **{k: r["verdict"] for k, r in others.items()}},
             key: v,
@@ -329,12 +330,12 @@ def rests_on(study, vehicle, model, result) -> str:
     return "; ".join(parts)
 
 
-def by_tyre_model(study, block, own) -> dict:
+def by_tyre_model(study, block, own, caches=None) -> dict:
     """Each tyre model's verdict, checks, cases and what it rests on (the study's own model: ``own``)."""
     out = {}
     for model in tyre_models(study.vehicle):
         vehicle = on_model(study.vehicle, model)
-        res = own if model == model_of(study.vehicle) else compare(study, vehicle, block)
+        res = own if model == model_of(study.vehicle) else compare(study, vehicle, block, caches)
         cases = {}
         for name, entry in res["cases"].items():
             cases[name] = {kind: {k: r[k] for k in ("design", "solver_status", "total_change_percent", "axle_wear",
@@ -348,12 +349,12 @@ def by_tyre_model(study, block, own) -> dict:
 
 def run(study, core, ctx) -> StageResult:
     block: VariantsSpec = study.block(KEY)
-    data = compare(study, study.vehicle, block)
-    data["tyre_models"] = by_tyre_model(study, block, data)
+    data = compare(study, study.vehicle, block, ctx.caches)
+    data["tyre_models"] = by_tyre_model(study, block, data, ctx.caches)
     data.update({"claim": block.claim, "finding": block.finding, "note": block.note,
                  "kinds": list(block.kinds), "axles": study.vehicle.axle_names,
                  "speeds": list(study.maneuver.speeds), "steer": study.maneuver.steer})
-    data["sensitivity"] = sensitivity(study, block)
+    data["sensitivity"] = sensitivity(study, block, ctx.caches)
     data["reason"] = verdicts.reason(data)
     section = VariantsSection(**data)
     return StageResult(KEY, headline=True, data=section, markdown=variants_report.markdown(section, study.name),

@@ -41,7 +41,7 @@ class WearLife(Section):
 SECTION = WearLife
 
 
-def _tread_life_optimum(study) -> dict:
+def _tread_life_optimum(study, caches=None) -> dict:
     """{name: per-axle friction work} of the design that keeps the first tyres longest (IPOPT under ``tread_life``),
     when the study optimises another measure."""
     from optim.evaluate import evaluate_design
@@ -50,7 +50,7 @@ def _tread_life_optimum(study) -> dict:
 
     if study.objective.measure == "tread_life" or not study.variables:
         return {}
-    problem = problem_of(study, measure="tread_life")
+    problem = problem_of(study, measure="tread_life", caches=caches)
     result = solve_local(problem, problem.baseline)
     if not result.success:
         return {}
@@ -67,7 +67,7 @@ def run(study, core, ctx) -> StageResult:
     evaluations = {"baseline": core.baseline.extra["axle_friction_work"]}
     if core.optimum is not None:
         evaluations = {f"optimum (`{study.objective.measure}`)": core.optimum.evaluation.extra["axle_friction_work"],
-                       **_tread_life_optimum(study), **evaluations}
+                       **_tread_life_optimum(study, ctx.caches), **evaluations}
     designs = {name: life.axle_lives(study.vehicle.axle_names, np.asarray(work) / share, t["count"], kg, ab)
                for name, work in evaluations.items()}
     basis = (f"Basis: lateral friction work -F alpha per tyre on the study's `{study.maneuver.kind}` maneuver, the speeds "

@@ -98,7 +98,7 @@ def test_an_optimum_found_by_a_stage_is_what_scan_and_compare_follow(tmp_path):
             return []
 
         @staticmethod
-        def start(study, out, options):
+        def start(study, out, options, caches):
             return None
 
         @staticmethod

@@ -1,9 +1,11 @@
-"""``optim.problem.problem_of``: one problem per study content, kind and measure, never per object identity."""
+"""``optim.problem.problem_of``: one problem per study content, kind and measure in its owner
+(``optim.caches.Caches``), never per object identity."""
 from __future__ import annotations
 
 import copy
 
 from optim import pipeline
+from optim.caches import Caches
 from optim.problem import problem_of, study_key
 
 STUDY = {
@@ -18,9 +20,10 @@ STUDY = {
 def test_two_loads_of_one_study_share_its_problem():
     a, b = pipeline.load_study(STUDY), pipeline.load_study(copy.deepcopy(STUDY))
     assert a is not b and study_key(a) == study_key(b)
-    assert problem_of(a) is problem_of(b)
-    assert problem_of(a, "fixed_path", "max_axle") is problem_of(a)  # its own kind and measure, named
-    assert problem_of(a, "step_steer") is not problem_of(a)
+    owner = Caches()
+    assert problem_of(a, caches=owner) is problem_of(b, caches=owner)
+    assert problem_of(a, "fixed_path", "max_axle", owner) is problem_of(a, caches=owner)  # its own kind and measure, named
+    assert problem_of(a, "step_steer", caches=owner) is not problem_of(a, caches=owner)
 
 
 def test_a_changed_study_gets_its_own_problem():
@@ -29,5 +32,6 @@ def test_a_changed_study_gets_its_own_problem():
     changed["maneuver"]["radius"] = 150.0
     b = pipeline.load_study(changed)
     assert study_key(a) != study_key(b)
-    pa, pb = problem_of(a), problem_of(b)
+    owner = Caches()
+    pa, pb = problem_of(a, caches=owner), problem_of(b, caches=owner)
     assert pa is not pb and pa.study.maneuver.value == 200.0 and pb.study.maneuver.value == 150.0

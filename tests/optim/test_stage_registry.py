@@ -76,7 +76,7 @@ class Toy:
         f = study.block("toy").factor
         return [(("toy", "factor"), f"factor {f:g} is more than 10")] if f > 10 else []
 
-    def start(self, study, out, options):
+    def start(self, study, out, options, caches):
         return None
 
     def run(self, study, core, ctx):

@@ -1,6 +1,6 @@
 """IPOPT builds one nlpsol per problem structure and reuses it: the vehicle's and maneuver's numbers are
 casadi parameters of one parametric NLP (``optim.problem.parametric_nlp``), so problems that differ only
-in numbers share a solver. A solve on the shared solver gives what a freshly built one gives, and what
+in numbers share a solver, their owner's (``optim.caches.Caches``). A solve on the shared solver gives what a freshly built one gives, and what
 an nlpsol of the problem's own expressions (numbers written in, built here) gives, to 1e-10."""
 from dataclasses import replace
 from pathlib import Path
@@ -9,6 +9,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
+from optim.caches import Caches
 from optim.optimize import compare_section
 from optim.pipeline import load_study
 from optim.problem import build_problem, nlp_key
@@ -66,23 +67,25 @@ def test_problems_differing_in_numbers_share_one_solver_and_keep_their_optima(st
     # small-angle slip: under exact kinematics steering the rear axle moves the traction onto the unsteered
     # axles (models.axles.default_drive_split), a setup of its own and rightly a solver of its own
     study = replace(study, vehicle=replace(study.vehicle, kinematics="small_angle"))
-    ipopt.clear_solvers()
-    problems = {name: build_problem(st) for name, st in variants_of(study).items()}
+    owner = Caches()
+    problems = {name: build_problem(st, caches=owner) for name, st in variants_of(study).items()}
     assert len({nlp_key(p) for p in problems.values()}) == 1  # one structure
     for name, problem in problems.items():
         shared = ipopt.solve(problem, None, study.solver)
         assert shared.success, name
         assert np.allclose(shared.x, embedded_optimum(problem, problem.x0, study.solver), rtol=0, atol=TOL), name
-    assert len(ipopt._SOLVERS) == 1  # every one of them solved on the first one's nlpsol
+    assert len(owner.solvers) == 1  # every one of them solved on the first one's nlpsol
     optima = [ipopt.solve(p, None, study.solver).x[0] for p in problems.values()]
     assert np.ptp(optima) > 1e-3  # the numbers reached the solver: the optima differ
 
 
 def test_a_shared_solver_equals_a_fresh_one_iteration_for_iteration(study):
-    problem = build_problem(study)
-    ipopt.solve(build_problem(variants_of(study)["Lt x 1.2"]), [0.35], study.solver)  # builds the shared one
+    owner = Caches()
+    problem = build_problem(study, caches=owner)
+    ipopt.solve(build_problem(variants_of(study)["Lt x 1.2"], caches=owner), [0.35], study.solver)  # builds the shared one
     shared = ipopt.solve(problem, [0.95], study.solver)
     ipopt.clear_solvers(problem)
+    assert not owner.solvers
     fresh = ipopt.solve(problem, [0.95], study.solver)
     assert shared.success and fresh.success
     assert shared.x == fresh.x and shared.iterations == fresh.iterations and shared.fun == fresh.fun
@@ -90,23 +93,23 @@ def test_a_shared_solver_equals_a_fresh_one_iteration_for_iteration(study):
 
 
 def test_compare_rows_on_shared_solvers_equal_embedded_optima(study):
-    ipopt.clear_solvers()
+    owner = Caches()
     for st in (study, variants_of(study)["yaw inertia x 1.3"]):
-        for row in compare_section(st):
+        for row in compare_section(st, caches=owner):
             problem = build_problem(st, row.kind, row.measure)
             x = embedded_optimum(problem, problem.x0, study.solver)
             assert np.allclose(list(row.design.values()), x, rtol=0, atol=TOL), (row.kind, row.measure)
-    assert len(ipopt._SOLVERS) == len(study.compare.kinds) * len(study.compare.measures)  # the second study reused them
+    assert len(owner.solvers) == len(study.compare.kinds) * len(study.compare.measures)  # the second study reused them
 
 
 def test_variants_optimised_on_one_solver_equal_embedded_optima(study):
-    ipopt.clear_solvers()
+    owner = Caches()
     for mods in ([], [{"name": "Lt", "scale": 0.8}], [{"name": "Ld", "scale": 1.1}]):
         vehicle = modified_vehicle(study.vehicle, mods)
         radii = matched_radii(vehicle, study.maneuver)  # a circle per speed: the maneuver value as a vector
-        _, design, result = optimise(study, vehicle, "fixed_path", radii)
+        _, design, result = optimise(study, vehicle, "fixed_path", radii, owner)
         man = replace(study.maneuver, kind="fixed_path", radius=ca.DM(radii).T)
         problem = build_problem(replace(study, vehicle=vehicle, maneuver=man))
         assert result.success
         assert np.allclose(list(design.values()), embedded_optimum(problem, problem.x0, study.solver), rtol=0, atol=TOL)
-    assert len(ipopt._SOLVERS) == 1
+    assert len(owner.solvers) == 1
