@@ -30,7 +30,7 @@ class Store:
     limit: int
     items: dict = field(default_factory=dict)
 
-    def get(self, key: Hashable, build: Callable[[], Any]) -> Any:
+    def get(self, key: Hashable, build: Callable[[], Any]) -> Any:  # noqa: ANN401 - a graph, a problem or an nlpsol
         """The value stored under ``key``, built by ``build()`` the first time; an unhashable key: built, not stored."""
         try:
             hit = self.items.get(key)

@@ -8,16 +8,21 @@ scipy.optimize and python-control (``x``, ``fun``, ``status``, ``success``, ``it
 from __future__ import annotations
 
 import functools
+import sys
 import types
 import typing
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
 
 from models.vehicle import Vehicle
 from optim.solvers import OptimizeResult
 
+if TYPE_CHECKING:  # not at run time: the study's resolution imports the stages, which import this module
+    from optim.study import Maneuver
 
-def plain(value):
+
+def plain(value: Any) -> Any:  # noqa: ANN401 - any result, as JSON holds it
     """A result as results.json holds it: typed results by their ``to_dict()``, lists and dicts of them."""
     if hasattr(value, "to_dict"):
         return value.to_dict()
@@ -28,7 +33,7 @@ def plain(value):
     return value
 
 
-def _typed(hint, value):
+def _typed(hint: Any, value: Any) -> Any:  # noqa: ANN401 - a type hint and what results.json holds
     """``value`` (as results.json holds it) as the type ``hint`` names: sections, lists and dicts of them."""
     if value is None:
         return None
@@ -45,9 +50,14 @@ def _typed(hint, value):
 
 
 @functools.cache
-def _layout(cls) -> tuple[dict, list]:
+def _layout(cls: type) -> tuple[dict, list]:
     """(type hints, field names but ``extra``) of a section class: resolved once (per search trial otherwise)."""
-    return typing.get_type_hints(cls), [f.name for f in fields(cls) if f.name != "extra"]
+    # ``Maneuver`` (SolveResult's) resolves from optim.study, loaded wherever a study was: not imported here (see above)
+    study = vars(sys.modules["optim.study"]) if "optim.study" in sys.modules else {}
+    return typing.get_type_hints(cls, localns=study), [f.name for f in fields(cls) if f.name != "extra"]
+
+
+S = TypeVar("S", bound="Section")
 
 
 class Section:
@@ -57,6 +67,7 @@ class Section:
     """
 
     OPTIONAL: tuple = ()
+    __dataclass_fields__: ClassVar[dict]  # every section is a dataclass
 
     def to_dict(self) -> dict:
         out = {}
@@ -69,8 +80,8 @@ class Section:
         return out
 
     @classmethod
-    def from_dict(cls, d: dict):
-        hints, names = _layout(cls)
+    def from_dict(cls: type[S], d: dict) -> S:
+        hints, names = _layout(cls)  # type: ignore[arg-type]  # a class is hashable; mypy reads Section's __hash__ as unbound
         kw = {k: _typed(hints[k], d[k]) for k in names if k in d}
         kw.update({k: None for k in cls.OPTIONAL if k not in d})  # left out of results.json when None
         rest = {k: v for k, v in d.items() if k not in names}
@@ -209,7 +220,7 @@ class SolveResult(Section):
     study: str
     description: str
     vehicle: Vehicle
-    maneuver: object  # optim.study.Maneuver
+    maneuver: Maneuver
     objective_spec: dict
     baseline: Evaluation
     optimum: Optimum | None = None
@@ -218,7 +229,7 @@ class SolveResult(Section):
     compare: list | None = None  # CompareRow per kind x measure
     OPTIONAL = ("optimum", "scan", "constraints", "compare")
 
-    def replace(self, **changes) -> SolveResult:
+    def replace(self, **changes: Any) -> SolveResult:  # noqa: ANN401 - any of its fields
         return replace(self, **changes)
 
 

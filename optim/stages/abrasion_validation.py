@@ -11,6 +11,7 @@ to the block's lateral limit; the fit is repeated at each of ``sensitivity_limit
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -20,23 +21,31 @@ from optim.plots import COLOURS, plt, to_png
 from optim.proving_ground import AbrasionValidationSpec, DataError, fit_log, read, test_work
 from optim.results import Section, StageResult
 
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from optim.proving_ground import Data
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 KEY = "abrasion_validation"
 BLOCK = AbrasionValidationSpec
 GOAL = 0.25  # relative error the cross-validation must stay within
 RIVM = {"motorway": 3.5, "rural": 5.8, "urban": 6.5}  # mg/kJ, centres of RIVM's own fit (optim.abrasion)
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None
 
 
-def _folder(study):
+def _folder(study: Study) -> Path:
     return study.folder / study.block(KEY).data
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     block = study.block(KEY)
-    errors = []
+    errors: list[tuple[tuple[str, ...], str]] = []
     if study.vehicle.n_axles != 2:
         errors.append(((KEY,), f"needs a two-axle vehicle (the study's has {study.vehicle.n_axles} axles)"))
     try:
@@ -55,13 +64,13 @@ class TestRow(Section):
 
     test: str
     distance_km: float
-    lateral_kJ_per_km: list  # front, rear
-    longitudinal_kJ_per_km: list  # traction and braking together
-    traction_kJ_per_km: list  # driving force: acceleration, rolling resistance, drag
-    braking_kJ_per_km: list
-    measured_mg_per_km: list  # front, rear (per wheel)
-    predicted_mg_per_km: list
-    error_percent: list
+    lateral_kJ_per_km: list[float]  # front, rear
+    longitudinal_kJ_per_km: list[float]  # traction and braking together
+    traction_kJ_per_km: list[float]  # driving force: acceleration, rolling resistance, drag
+    braking_kJ_per_km: list[float]
+    measured_mg_per_km: list[float]  # front, rear (per wheel)
+    predicted_mg_per_km: list[float]
+    error_percent: list[float]
     measured_total: float
     predicted_total: float
     total_error_percent: float
@@ -71,40 +80,93 @@ class TestRow(Section):
     peak_lateral_acceleration: float
 
 
+# the per-test maps below (test name -> number) stay maps: their keys are the block's tests, which the
+# study chooses (``tests:``), so they are data, not fields
 @dataclass(frozen=True)
 class CrossRow(Section):
+    """The coefficient fitted on one test alone, and each test's errors predicted with it."""
+
     fitted_on: str
     coefficient_mg_per_kJ: float
-    total_error_percent: dict  # predicted test -> error of its four-wheel abrasion
-    ratio_error_percent: dict
+    total_error_percent: dict[str, float]  # predicted test -> error of its four-wheel abrasion
+    ratio_error_percent: dict[str, float]
 
 
 @dataclass(frozen=True)
 class LimitRow(Section):
+    """The fit with the bends widened to another lateral limit [m/s^2]."""
+
     lateral_limit: float
     coefficient_mg_per_kJ: float
-    total_error_percent: dict
-    ratio_error_percent: dict
-    distance_km: dict
+    total_error_percent: dict[str, float]  # test -> error
+    ratio_error_percent: dict[str, float]
+    distance_km: dict[str, float]  # test -> its distance at this limit
+
+
+@dataclass(frozen=True)
+class Widened(Section):
+    """A bend too sharp for the lateral limit at its highest speed, widened to it."""
+
+    radius: float  # [m]
+    length: float  # [m]
+    asked: float  # the lateral acceleration the tabulated bend asks [m/s^2]
+
+
+@dataclass(frozen=True)
+class Compressed(Section):
+    """A sector whose speed changes need more than its length, compressed to it."""
+
+    needed: float  # [m]
+    length: float  # [m]
+
+
+@dataclass(frozen=True)
+class ChangedSector(Section):
+    """A tabulated sector made drivable (``optim.proving_ground.sector_pieces``)."""
+
+    test: str
+    section: str
+    sector: str
+    widened: Widened | None = None
+    compressed: Compressed | None = None
+    OPTIONAL = ("widened", "compressed")
+
+
+@dataclass(frozen=True)
+class CarBasis(Section):
+    """The two-axle vehicle the friction work is computed for (``models.proving_ground.Car``), SI."""
+
+    vehicle: str  # the study's preset
+    mass: float
+    wheelbase: float
+    front_share: float  # of the weight on the front axle
+    cg_height: float
+    track: float
+    tyre: str | None  # the front axle's tyre file
+    slip_stiffness_per_load: float
+    drag_area: float
+    rolling_resistance: float
+    rotating_fraction: float
+    brake_front: float
 
 
 @dataclass(frozen=True)
 class ValidationSection(Section):
     coefficient_mg_per_kJ: float
     lateral_limit: float
-    tests: list  # TestRow
-    cross_validation: list  # CrossRow
-    sensitivity: list  # LimitRow
+    tests: list[TestRow]
+    cross_validation: list[CrossRow]
+    sensitivity: list[LimitRow]
     goal_met: bool
-    misses: list  # sentences
-    changed_sectors: list  # how the tabulated sectors were made drivable
-    car: dict
+    misses: list[str]  # sentences
+    changed_sectors: list[ChangedSector]  # how the tabulated sectors were made drivable
+    car: CarBasis
 
 
 SECTION = ValidationSection
 
 
-def car_of(study, data) -> Car:
+def car_of(study: Study, data: Data) -> Car:
     """The study's two-axle vehicle as ``models.proving_ground.Car`` (tyres: each axle's file where it has one)."""
     block = study.block(KEY)
     front, rear = study.vehicle.axles
@@ -116,11 +178,11 @@ def car_of(study, data) -> Car:
                brake_front=block.brake_front)
 
 
-def _pct(p, m) -> float:
+def _pct(p: float, m: float) -> float:
     return 100.0 * (p / m - 1.0)
 
 
-def evaluate(car, data, tests, limit, substeps) -> dict:
+def evaluate(car: Car, data: Data, tests: list[str], limit: float, substeps: int) -> dict:
     """Per test: per-wheel friction work [kJ/km] (front, rear means), distance and changes; at one lateral limit."""
     out = {}
     for t in tests:
@@ -134,19 +196,19 @@ def evaluate(car, data, tests, limit, substeps) -> dict:
     return out
 
 
-def fit(data, works, tests) -> float:
+def fit(data: Data, works: dict, tests: list[str]) -> float:
     measured = [data.measured[t][a] for t in tests for a in ("front", "rear")]
     return fit_log(measured, [works[t]["work"][i] for t in tests for i in (0, 1)])
 
 
-def _errors(data, works, k, tests) -> tuple[dict, dict]:
+def _errors(data: Data, works: dict, k: float, tests: list[str]) -> tuple[dict, dict]:
     total = {t: _pct(2 * k * sum(works[t]["work"]), data.measured[t]["total"]) for t in tests}
     ratio = {t: _pct(works[t]["work"][0] / works[t]["work"][1], data.measured[t]["front"] / data.measured[t]["rear"])
              for t in tests}
     return total, ratio
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     block = study.block(KEY)
     data = read(_folder(study))
     car = car_of(study, data)
@@ -175,12 +237,12 @@ def run(study, core, ctx) -> StageResult:
         sens.append(LimitRow(limit, kl, total, ratio, {t: wl[t]["distance_km"] for t in tests}))
     misses = _misses(rows, cross)
     changed = _changed(works)
-    section = ValidationSection(k, block.lateral_limit, rows, cross, sens, not misses, misses, changed, _car_dict(car, study))
+    section = ValidationSection(k, block.lateral_limit, rows, cross, sens, not misses, misses, changed, _car_basis(car, study))
     text = _markdown(section, study, block)
     return StageResult(KEY, data=section, lead=text, figures={"abrasion_validation.png": _figure(section, study.name)})
 
 
-def _misses(rows, cross) -> list:
+def _misses(rows: list[TestRow], cross: list[CrossRow]) -> list:
     out = []
     for c in cross:
         for t, e in c.total_error_percent.items():
@@ -194,7 +256,7 @@ def _misses(rows, cross) -> list:
     return out
 
 
-def _changed(works) -> list:
+def _changed(works: dict) -> list[ChangedSector]:
     seen, out = set(), []
     for t, w in works.items():
         for n in w["changed"]:
@@ -202,23 +264,23 @@ def _changed(works) -> list:
             if key in seen:
                 continue
             seen.add(key)
-            out.append({"test": t, **n})
+            out.append(ChangedSector.from_dict({"test": t, **n}))
     return out
 
 
-def _car_dict(car: Car, study) -> dict:
-    return {"vehicle": study.vehicle.name, "mass": car.mass, "wheelbase": car.wheelbase, "front_share": car.front_share,
-            "cg_height": car.cg_height, "track": car.track, "tyre": getattr(car.tyre_front, "file", None),
-            "slip_stiffness_per_load": car.slip_stiffness_per_load, "drag_area": car.drag_area,
-            "rolling_resistance": car.rolling_resistance, "rotating_fraction": car.rotating_fraction,
-            "brake_front": car.brake_front}
+def _car_basis(car: Car, study: Study) -> CarBasis:
+    return CarBasis(vehicle=study.vehicle.name, mass=car.mass, wheelbase=car.wheelbase, front_share=car.front_share,
+                    cg_height=car.cg_height, track=car.track, tyre=getattr(car.tyre_front, "file", None),
+                    slip_stiffness_per_load=car.slip_stiffness_per_load, drag_area=car.drag_area,
+                    rolling_resistance=car.rolling_resistance, rotating_fraction=car.rotating_fraction,
+                    brake_front=car.brake_front)
 
 
-def _f(v, d=3) -> str:
+def _f(v: float, d: int = 3) -> str:
     return f"{v:.{d}g}"
 
 
-def _markdown(s: ValidationSection, study, block) -> str:
+def _markdown(s: ValidationSection, study: Study, block: AbrasionValidationSpec) -> str:
     c = s.car
     parts = ["## Validation against measured abrasion (LEON-T tests at IDIADA)"]
     verdict = ("**The goal is met**: one coefficient predicts each test's four-wheel abrasion and front-to-rear ratio "
@@ -272,13 +334,12 @@ def _markdown(s: ValidationSection, study, block) -> str:
                  f"({100 * (max(ks) / min(ks) - 1):.0f} %):\n\n" + "\n".join(rows))
     changed = []
     for n in s.changed_sectors:
-        if "widened" in n:
-            w = n["widened"]
-            changed.append(f"{n['section']} {n['sector']}: {w['asked']:.1f} m/s^2 asked, radius {w['radius']:.1f} m, "
-                           f"{w['length']:.1f} m")
-        if "compressed" in n:
-            q = n["compressed"]
-            changed.append(f"{n['section']} {n['sector']}: manoeuvres need {q['needed']:.1f} m of {q['length']:.1f} m, compressed")
+        if n.widened is not None:
+            w = n.widened
+            changed.append(f"{n.section} {n.sector}: {w.asked:.1f} m/s^2 asked, radius {w.radius:.1f} m, {w.length:.1f} m")
+        if n.compressed is not None:
+            q = n.compressed
+            changed.append(f"{n.section} {n.sector}: manoeuvres need {q.needed:.1f} m of {q.length:.1f} m, compressed")
     if changed:
         parts.append(f"Sectors changed at {s.lateral_limit:g} m/s^2: " + "; ".join(changed) + ".")
     parts.append(
@@ -289,19 +350,19 @@ def _markdown(s: ValidationSection, study, block) -> str:
         "front-to-rear ratio does not depend on the coefficient, so a ratio that misses says where the friction work "
         "itself is wrong.")
     parts.append(
-        f"**Basis.** Vehicle `{c['vehicle']}`: {c['mass']:g} kg, wheelbase {c['wheelbase']:.3g} m, {100 * c['front_share']:.0f} % "
-        f"of the weight on the front axle, CG height {c['cg_height']:g} m, track {c['track']:g} m, front-wheel drive; tyre "
-        f"file `{c['tyre']}` (cornering stiffness at each wheel's load, linear in slip); longitudinal slip stiffness "
-        f"{c['slip_stiffness_per_load']:g} x wheel load; drag area c_d A = {c['drag_area']:.3g} m^2 (the data's vehicle); "
-        f"rolling resistance {c['rolling_resistance']:g}; rotating mass {100 * c['rotating_fraction']:.0f} %; braking "
-        f"{100 * c['brake_front']:.0f} % front. Data: RIVM, rivm-syso/tyre-friction-abrasion-emission (Meesters and Quik; "
+        f"**Basis.** Vehicle `{c.vehicle}`: {c.mass:g} kg, wheelbase {c.wheelbase:.3g} m, {100 * c.front_share:.0f} % "
+        f"of the weight on the front axle, CG height {c.cg_height:g} m, track {c.track:g} m, front-wheel drive; tyre "
+        f"file `{c.tyre}` (cornering stiffness at each wheel's load, linear in slip); longitudinal slip stiffness "
+        f"{c.slip_stiffness_per_load:g} x wheel load; drag area c_d A = {c.drag_area:.3g} m^2 (the data's vehicle); "
+        f"rolling resistance {c.rolling_resistance:g}; rotating mass {100 * c.rotating_fraction:.0f} %; braking "
+        f"{100 * c.brake_front:.0f} % front. Data: RIVM, rivm-syso/tyre-friction-abrasion-emission (Meesters and Quik; "
         f"EUPL-1.2), the LEON-T abrasion tests, copied in `{block.data}/` with its README. See docs/validation.md.")
     parts.append("![measured against predicted abrasion per wheel](abrasion_validation.png)")
     return "\n\n".join(parts)
 
 
 @figure
-def _figure(s: ValidationSection, name) -> bytes:
+def _figure(s: ValidationSection, name: str) -> bytes:
     fig, ax = plt.subplots(1, 2, figsize=(11, 4.8))
     lo = min(min(r.measured_mg_per_km + r.predicted_mg_per_km) for r in s.tests) * 0.6
     hi = max(max(r.measured_mg_per_km + r.predicted_mg_per_km) for r in s.tests) * 1.6

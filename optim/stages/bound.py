@@ -8,6 +8,7 @@ relation of that vehicle. See ``optim.bound``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,47 +23,64 @@ from optim.routes.loadcases import LoadCase
 from optim.schema import BoundSpec
 from optim.stages.route import _bound, routes_of
 
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 KEY = "bound"
 BLOCK = BoundSpec
 RESUMABLE = ("timeout_s",)  # a time limit says how long to work, not what: no part of the fingerprint
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     # the bound is the linear model's; a saturating study gets it, labelled so, in the Tyres section
     return study.block(KEY) is not None and study.vehicle.tyre_setup().all_linear
 
 
-def _vehicle_of(study, vehicle):
+def _vehicle_of(study: Study, vehicle: Vehicle) -> Vehicle:
     """The study's Vehicle with the axle columns (x, stiffness, load, steer) of ``vehicle``."""
     axles = vehicle.axles
     return study.vehicle.with_axles(**{k: [getattr(a, k) for a in axles] for k in ("x", "cornering_stiffness", "load", "steer")})
 
 
-def _relation(vehicle, steerable) -> dict:
+def _relation(vehicle: Vehicle, steerable: list[int]) -> dict:
     """Constant steering relation s_j / s_ref of a fixed linkage (None where s_ref = 0)."""
     ref = vehicle.axles[steerable[0]].steer
     return {vehicle.axle_names[i]: (vehicle.axles[i].steer / ref if ref else None) for i in steerable[1:]}
 
 
 @dataclass(frozen=True)
+class BoundBasis(Section):
+    """The model the bound is built on, against the study's, when they differ (the exact kinematics)."""
+
+    kinematics: str  # the bound's: "small_angle"
+    study_kinematics: str  # the study's
+    applies: bool  # does it bound the study's objective?
+    reason: str
+
+
+# the relations below stay maps (axle name -> steer ratio): their keys are the study's steered axles
+@dataclass(frozen=True)
 class BoundSection(Section):
     """results.json ``bound``: the convex lower bound and the gaps of the baseline (and optimum) to it [N m]."""
 
     measure: str
     vehicle: str  # whose geometry and tyres: "optimum" or "baseline"
-    steerable: list  # axle names
+    steerable: list[str]  # axle names
     status: str
     bound: float
     baseline_objective: float
     baseline_gap: float
     baseline_gap_percent: float
-    relation_baseline: dict  # axle name -> fixed steer ratio s_j / s_ref (None where s_ref = 0)
+    relation_baseline: dict[str, float | None]  # axle name -> fixed steer ratio s_j / s_ref (None where s_ref = 0)
     solution: BoundResult
     optimum_objective: float | None = None  # these four with a design block
     gap: float | None = None
     gap_percent: float | None = None
-    relation_optimum: dict | None = None
-    basis: dict | None = None  # on the exact kinematics: the bound's model and whether it certifies the study's optimum
+    relation_optimum: dict[str, float | None] | None = None
+    basis: BoundBasis | None = None  # on the exact kinematics: the bound's model and whether it certifies the study's optimum
     OPTIONAL = ("optimum_objective", "gap", "gap_percent", "relation_optimum", "basis")
 
 
@@ -91,24 +109,25 @@ def stopped_result(measure: str, timeout_s: float, solver: str) -> StageResult:
     return StageResult(KEY, data=data, markdown=text)
 
 
-def basis_of(study) -> dict | None:
+def basis_of(study: Study) -> BoundBasis | None:
     """The bound is built on the small-angle model: on the exact kinematics it does not bound the study's objective."""
     if study.vehicle.kinematics != "exact":
         return None
-    return {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False,
-            "reason": "the bound is the small-angle model's; the study runs on the exact kinematics"}
+    return BoundBasis(kinematics="small_angle", study_kinematics="exact", applies=False,
+                      reason="the bound is the small-angle model's; the study runs on the exact kinematics")
 
 
 NOT_APPLIES = ("The bound is built on the small-angle model, the study on the exact kinematics: it does not certify the "
                "exact-kinematics optimum, and the gaps compare objectives of two models (docs/kinematics.md).")
 
 
-def _route_run(study, core, deadline) -> StageResult:
+def _route_run(study: Study, core: SolveResult, deadline: Deadline) -> StageResult:
     """Kind route: steering free at every station of the route block's routes (``optim.bound.route_bound``)."""
 
-    has_opt = core.optimum is not None
-    x = [core.optimum.design[v.label] for v in study.variables] if has_opt else []
-    objective = core.optimum.objective if has_opt else core.baseline.objective
+    found = core.optimum
+    has_opt = found is not None
+    x = [found.design[v.label] for v in study.variables] if found is not None else []
+    objective = found.objective if found is not None else core.baseline.objective
     block = study.block("route")
     # the core's objective on the route counts lateral friction work only: so does its bound (the route section's
     # duty-cycle bound adds the longitudinal work)
@@ -116,7 +135,7 @@ def _route_run(study, core, deadline) -> StageResult:
                   study.objective.measure, x, objective, "optimum" if has_opt else "baseline", deadline.remaining(),
                   longitudinal=False)
     if data["status"] == STOPPED:
-        return stopped_result(data["measure"], deadline.timeout_s, data["solver"])
+        return stopped_result(data["measure"], study.block(KEY).timeout_s, data["solver"])
     from optim.objectives import MEASURES
 
     what = "Eq. 11 wear" if MEASURES[data["measure"]].BASIS == "index" else "lateral friction work"
@@ -131,23 +150,24 @@ def _route_run(study, core, deadline) -> StageResult:
     return StageResult(KEY, data=data, markdown=text)
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     deadline = Deadline(study.block(KEY).timeout_s)  # from the stage's start: building the program counts too
     if study.maneuver.kind == "route":
         return _route_run(study, core, deadline)
-    has_opt = core.optimum is not None
-    vehicle = _vehicle_of(study, core.optimum.vehicle) if has_opt else study.vehicle
+    found = core.optimum
+    has_opt = found is not None
+    vehicle = _vehicle_of(study, found.vehicle) if found is not None else study.vehicle
     steerable = steerable_axles(vehicle, study.variables, study.block(KEY).steerable)
     graph = problem_of(study, caches=ctx.caches).graph
     try:
         sol = solve_bound(vehicle, study.maneuver, study.objective, steerable=steerable, graph=graph,
                           time_limit=deadline.remaining())
     except TimeLimit:
-        return stopped_result(study.objective.measure, deadline.timeout_s, "CLARABEL")
+        return stopped_result(study.objective.measure, study.block(KEY).timeout_s, "CLARABEL")
     base = core.baseline.objective
-    optimum = {}
-    if has_opt:
-        opt = core.optimum.objective
+    optimum: dict = {}
+    if found is not None:
+        opt = found.objective
         optimum = {"optimum_objective": opt, "gap": opt - sol.fun, "gap_percent": 100.0 * (opt - sol.fun) / sol.fun,
                    "relation_optimum": _relation(vehicle, steerable)}
     data = BoundSection(
@@ -161,7 +181,7 @@ def run(study, core, ctx) -> StageResult:
     return StageResult(KEY, data=data, markdown=_markdown(study, core, data), figures=figures)
 
 
-def _figure(study, data: BoundSection) -> bytes:
+def _figure(study: Study, data: BoundSection) -> bytes:
     kmh = [v * 3.6 for v in study.maneuver.speeds]
     sol = data.solution
     ref = sol.steerable[0]
@@ -174,11 +194,11 @@ def _figure(study, data: BoundSection) -> bytes:
     return plots.steer_relation(kmh, curves, levels, f"{study.name}: steering relation against speed", ref)
 
 
-def _f(v, d=6):
+def _f(v: float | None, d: int = 6) -> str:  # a number the table shows (None only where the row is left out)
     return "-" if v is None or not np.isfinite(v) else f"{v:.{d}g}"
 
 
-def _markdown(study, core, d: BoundSection) -> str:
+def _markdown(study: Study, core: SolveResult, d: BoundSection) -> str:
     sol = d.solution
     ref = sol.steerable[0]
     lines = [
@@ -239,6 +259,6 @@ def _markdown(study, core, d: BoundSection) -> str:
     return "\n".join(lines)
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
     return validate(study.config, study.vehicle)

@@ -13,6 +13,7 @@ See ``optim.pareto``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,13 +26,18 @@ from optim.problem import problem_of
 from optim.results import Section, StageResult
 from optim.schema import ParetoSpec
 
+if TYPE_CHECKING:
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 KEY = "pareto"
 BLOCK = ParetoSpec
 TABLE_ROWS = 15
 LABELS = {"understeer_gradient_change": "understeer gradient", "yaw_rate_gain_change": "yaw-rate gain"}
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None and bool(study.variables)
 
 
@@ -49,11 +55,11 @@ class FrontDesign(Section):
     """A design on the Pareto front (feasible only), with each axle's speed-weighted wear [N m]."""
 
     number: int
-    design: dict  # label -> value (SI)
+    design: dict[str, float]  # label -> value (SI): a map, its keys the study's design variables
     wear: float
     handling_change_percent: float
     handling_change_signed_percent: float
-    axle_wear: list
+    axle_wear: list[float]
 
 
 @dataclass(frozen=True)
@@ -62,7 +68,7 @@ class ParetoTrial(Section):
 
     number: int
     state: str
-    design: dict
+    design: dict[str, float]  # label -> value (SI)
     wear: float | None = None
     handling_change_percent: float | None = None
     handling_change_signed_percent: float | None = None
@@ -96,7 +102,7 @@ class ParetoSection(Section):
 SECTION = ParetoSection
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     spec: ParetoSpec = study.block(KEY)
     speed = spec.speed_kmh / 3.6 if spec.speed_kmh else None
     seed = spec.seed if ctx.options.seed is None else ctx.options.seed
@@ -124,10 +130,10 @@ def run(study, core, ctx) -> StageResult:
     front.sort(key=lambda t: (t.values[1], t.values[0]))
     outputs, weights = problem.outputs_function(), np.array(study.objective.speed_weights)
 
-    def axle_wear(params):  # each axle's speed-weighted wear, as results' axle_wear: the web report shows it on hover
+    def axle_wear(params: dict[str, float]) -> list[float]:  # each axle's speed-weighted wear: the web report shows it on hover
         return (np.array(outputs.call({"d": np.array([params[k] for k in labels])})["wear"]) @ weights).tolist()
 
-    def point(d):
+    def point(d: np.ndarray | list[float]) -> ParetoPoint:
         wear, change = (float(np.array(v).ravel()[0]) for v in funcs.f(np.asarray(d, float))[:2])
         return ParetoPoint(wear, abs(change), change)
 
@@ -144,14 +150,14 @@ def run(study, core, ctx) -> StageResult:
     return StageResult(KEY, data=data, markdown=_markdown(study, data), figures={"pareto_front.png": _figure(study, data)})
 
 
-def _label(data: ParetoSection, signed=False) -> str:
+def _label(data: ParetoSection, signed: bool = False) -> str:
     at = f" at {data.speed * 3.6:g} km/h" if data.speed else ""
     if signed:
         return f"change of {LABELS[data.handling]}{at} from baseline [%]"
     return f"|change of {LABELS[data.handling]}{at}| from baseline [%]"
 
 
-def _figure(study, data: ParetoSection) -> bytes:
+def _figure(study: Study, data: ParetoSection) -> bytes:
     # the front minimises the size of the handling change; the plot shows which way it goes
     pts = [(r.wear, r.handling_change_signed_percent) for r in data.trials if r.feasible]
     infeasible = [(r.wear, r.handling_change_signed_percent) for r in data.trials if r.feasible is False]
@@ -162,7 +168,7 @@ def _figure(study, data: ParetoSection) -> bytes:
     return plots.pareto_front(pts, front, marks, _label(data, signed=True), f"{study.name}: wear against handling", infeasible)
 
 
-def _markdown(study, data: ParetoSection) -> str:
+def _markdown(study: Study, data: ParetoSection) -> str:
     labels = [v.label for v in study.variables]
     lines = [
         "## Wear against handling",
@@ -197,6 +203,6 @@ def _markdown(study, data: ParetoSection) -> str:
     return "\n".join(lines)
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
     return validate(study.config, study.vehicle)
