@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from pydantic import BaseModel, create_model
 
+from optim.analyses.sensitivity import web as sensitivity_web
 from optim.fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
 from optim.results import StageResult
 from optim.schema import CoreSpec
@@ -238,8 +239,9 @@ _VARIANT_FIGURES = {f"variants_{kind}{tail}.png": web.variants_figure(kind, abso
 _BUILTIN = (
     ModuleStage(search, finds_optimum=True, web_figures={"search.png": web.search_history}),
     ModuleStage(sweep, web_figures={"sweep_heat_maps.png": web.sweep_heat_maps}),  # returns (figures, control data)
-    ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": web.tornado, "sensitivity_sobol.png": web.sobol,
-                                          "sensitivity_one_at_a_time.png": web.one_at_a_time}),
+    ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": sensitivity_web.tornado,
+                                          "sensitivity_sobol.png": sensitivity_web.sobol,
+                                          "sensitivity_one_at_a_time.png": sensitivity_web.one_at_a_time}),
     ModuleStage(bound, web_figures={"bound_steer_relation.png": web.bound_relation}),
     ModuleStage(pareto, web_figures={"pareto_front.png": web.pareto_front}),
     ModuleStage(variants, web_figures={"variants_change.png": web.variants_change,

@@ -32,7 +32,7 @@ def _axle_cols(outputs):
 
 @figure
 def tornado(local, title: str) -> bytes:
-    """``local``: ``optim.stages.sensitivity.LocalElasticities``. Elasticities [% per %]: objective as sorted horizontal bars; per-axle wear changes as a share of the objective."""
+    """``local``: ``optim.analyses.sensitivity.stage.LocalElasticities``. Elasticities [% per %]: objective as sorted horizontal bars; per-axle wear changes as a share of the objective."""
     labels = local.parameters
     e = np.array([np.nan if v is None else v for v in local.elasticity["objective"]], float)
     keep = [k for k in range(len(labels)) if np.isfinite(e[k])]

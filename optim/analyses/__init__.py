@@ -1,0 +1,5 @@
+"""The engine's analyses, one package per feature: its engine, its typed section, its figures (PNG and
+web) and its report text, with the stage in ``optim.stages`` a thin adapter registering it.
+
+- ``optim.analyses.sensitivity``: local elasticities, one-at-a-time moves and Sobol indices.
+"""
