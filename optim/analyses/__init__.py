@@ -1,5 +1,6 @@
 """The engine's analyses, one package per feature: its engine, its typed section, its figures (PNG and
 web) and its report text, with the stage in ``optim.stages`` a thin adapter registering it.
 
-- ``optim.analyses.sensitivity``: local elasticities, one-at-a-time moves and Sobol indices.
+- ``optim.analyses.sensitivity``: local elasticities, one-at-a-time moves and Sobol indices;
+- ``optim.analyses.variants``: modified vehicles under both comparisons, a verdict per tyre model.
 """

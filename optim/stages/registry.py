@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 from pydantic import BaseModel, create_model
 
 from optim.analyses.sensitivity import web as sensitivity_web
+from optim.analyses.variants import web as variants_web
 from optim.fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
 from optim.results import StageResult
 from optim.schema import CoreSpec
@@ -234,7 +235,7 @@ class Registry:
         return "\n".join(lines)
 
 
-_VARIANT_FIGURES = {f"variants_{kind}{tail}.png": web.variants_figure(kind, absolute)
+_VARIANT_FIGURES = {f"variants_{kind}{tail}.png": variants_web.variants_figure(kind, absolute)
                     for kind in ("step_steer", "fixed_path") for tail, absolute in (("", False), ("_absolute", True))}
 _BUILTIN = (
     ModuleStage(search, finds_optimum=True, web_figures={"search.png": web.search_history}),
@@ -244,8 +245,8 @@ _BUILTIN = (
                                           "sensitivity_one_at_a_time.png": sensitivity_web.one_at_a_time}),
     ModuleStage(bound, web_figures={"bound_steer_relation.png": web.bound_relation}),
     ModuleStage(pareto, web_figures={"pareto_front.png": web.pareto_front}),
-    ModuleStage(variants, web_figures={"variants_change.png": web.variants_change,
-                                       "variants_sensitivity.png": web.variants_sensitivity, **_VARIANT_FIGURES}),
+    ModuleStage(variants, web_figures={"variants_change.png": variants_web.variants_change,
+                                       "variants_sensitivity.png": variants_web.variants_sensitivity, **_VARIANT_FIGURES}),
     ModuleStage(transient, web_figures={"transient.png": web.transient}),
     ModuleStage(route),
     ModuleStage(tyres, static_figures=True),  # its figures are images in report.html too: the page waits for them
