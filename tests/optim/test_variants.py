@@ -232,4 +232,4 @@ def test_the_variants_and_tyres_sections_are_typed_and_read_back(tmp_path):
         as_json = _json.loads(_json.dumps(_clean(data.to_dict())))
         assert as_json == res[stage.KEY] and list(as_json) == list(res[stage.KEY])
         assert _json.loads(_json.dumps(_clean(stage.SECTION.from_dict(res[stage.KEY]).to_dict()))) == res[stage.KEY]
-    assert result.stages["variants"].data.tyre_models["magic_formula"]["verdict"] == res["variants"]["tyre_models"]["magic_formula"]["verdict"]
+    assert result.stages["variants"].data.tyre_models["magic_formula"].verdict == res["variants"]["tyre_models"]["magic_formula"]["verdict"]

@@ -62,28 +62,91 @@ BASE = "original"
 MODELS = ("linear", "magic_formula")
 
 
+# Maps stay maps where their keys are the study's own names: the block's cases, its maneuver kinds, the tyre
+# models compared, the axles. A case's numbers under one kind (``kinds``) stay a map too: they are the steady-state
+# outputs of ``models.steady_state`` (what the tyre model yields) with the changes against the reference beside them.
+@dataclass(frozen=True)
+class Check(Section):
+    """One check of a case's expectation under one comparison (``optim.analyses.variants.verdicts``)."""
+
+    case: str
+    check: str  # what is expected, in words
+    holds: bool
+    value: str  # what was found, in words
+
+
+@dataclass(frozen=True)
+class VariantCase(Section):
+    """One case of the block: its changes to the vehicle and its numbers under each comparison."""
+
+    modify: list  # the block's changes, as given
+    description: str
+    optimise: bool  # the study's design block optimised on it
+    expect: dict | list | None  # the block's expectations, as given
+    kinds: dict[str, dict]  # kind -> its numbers (SI; per-axle lists n_speeds x n_axles)
+
+
+@dataclass(frozen=True)
+class TyreModelVerdict(Section):
+    """The verdict, checks and headline numbers under one tyre model, and what they rest on."""
+
+    verdict: str
+    holds: dict[str, bool]  # kind -> the claim holds
+    checks: dict[str, list[Check]]  # kind -> its checks
+    radii: list[float]  # fixed_path radius [m] at each speed
+    rests_on: str
+    cases: dict[str, dict[str, dict]]  # case -> kind -> its headline numbers
+
+
+@dataclass(frozen=True, kw_only=True)
+class SensitivityRow(Section):
+    """The verdict at one value of the swept preset number (``scale`` or ``value``, as the block moves it)."""
+
+    verdict_by_tyre_model: dict[str, str]
+    scale: float | None = None
+    value: float | None = None
+    holds: dict[str, bool]
+    verdict: str
+    focus_axle_wear: dict[str, list[float]]  # kind -> the focus case's per-axle wear
+    focus_change_percent: dict[str, list[float]]
+    focus_design: dict[str, dict[str, float]]  # kind -> its optimised design (label -> value), {} if not optimised
+    failed: dict[str, list[str]]  # kind -> the checks that failed
+    OPTIONAL = ("scale", "value")
+
+
+@dataclass(frozen=True)
+class VariantsSensitivity(Section):
+    """The verdict's sensitivity to one preset number swept over values."""
+
+    modify: dict  # the change swept, as the block gives it
+    key: str  # "scale" or "value"
+    label: str
+    focus: str  # the case whose numbers are shown
+    rows: list[SensitivityRow]
+
+
 @dataclass(frozen=True)
 class VariantsSection(Section):
     """results.json ``variants``: every case under every comparison with the study's own tyre model, the
     checks of the claim and the verdict; ``tyre_models``: each tyre model's verdict, checks, cases and what
     it rests on, side by side (SI; per-axle lists n_speeds x n_axles)."""
 
-    radii: list  # fixed_path radius [m] at each speed
+    radii: list[float]  # fixed_path radius [m] at each speed
     reference: str  # the case the changes are against
-    cases: dict  # name -> {modify, description, optimise, expect, kinds: {kind: numbers}}
-    checks: dict  # kind -> [{case, check, holds, value}]
-    holds: dict  # kind -> bool
+    cases: dict[str, VariantCase]  # name -> the case
+    checks: dict[str, list[Check]]  # kind -> its checks
+    holds: dict[str, bool]  # kind -> the claim holds
     verdict: str
-    tyre_models: dict  # model -> {verdict, holds, checks, radii, rests_on, cases}
+    tyre_models: dict[str, TyreModelVerdict]  # model -> its verdict, the study's own first
     claim: str
     finding: str
     note: str
-    kinds: list
-    axles: list
-    speeds: list  # m/s
+    kinds: list[str]
+    axles: list[str]
+    speeds: list[float]  # m/s
     steer: float | None  # rad, the step steer's input
-    sensitivity: dict | None  # the sweep of a preset number, each value's verdict per tyre model
-    reason: list  # the computed explanation, sentence by sentence
+    sensitivity: VariantsSensitivity | None  # the sweep of a preset number, each value's verdict per tyre model
+    reason: list[str]  # the computed explanation, sentence by sentence
 
 
 SECTION = VariantsSection
@@ -357,7 +420,7 @@ def run(study, core, ctx) -> StageResult:
                  "speeds": list(study.maneuver.speeds), "steer": study.maneuver.steer})
     data["sensitivity"] = sensitivity(study, block, ctx.caches)
     data["reason"] = verdicts.reason(data)
-    section = VariantsSection(**data)
+    section = VariantsSection.from_dict(data)  # the typed section of what the engine computed
     return StageResult(KEY, headline=True, data=section, markdown=variants_report.markdown(section, study.name),
                        figures=variants_report.figures(section, study.name))
 
