@@ -26,10 +26,12 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from optim.caches import Caches
 from optim.run import main
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "100"))
+OWNER = Caches()  # the cases' cores share graphs and solvers where their structure is one
 FULL_RUN = "light_commercial_vehicle.yaml"  # the quickest shipped study: valid mutations of it run end to end
 BASES = {p.name: p.read_text() for p in sorted((ROOT / "studies").glob("*.yaml")) if not p.name.startswith("routes_")}
 ERROR = re.compile(r"^error: (.+?\.yaml(:\d+)?: [^:\s]+(?: [^:\s]+)?: .+|--[a-z]+ .+: .+)$")
@@ -125,8 +127,8 @@ def test_mutated_shipped_studies_fail_cleanly_or_run_finite(sandbox, capsys, mon
     from optim.output import write_json
     from optim.results import RunResult
 
-    def core_only(study, out, options):  # the other shipped studies: every number of the core, written as results.json
-        core = pipeline.solve(study)
+    def core_only(study, out, options, caches=None):  # the other shipped studies: every number of the core, written as results.json
+        core = pipeline.solve(study, OWNER)
         results = core.to_dict()
         write_json(out / "results.json", results)
         return RunResult(out=out, results_json=out / "results.json", report=out / "report.md", figures={}, core=core,
@@ -296,8 +298,8 @@ def test_mutated_route_csv_map_and_tyre_inputs_fail_cleanly_or_read_finite(sandb
     from optim.results import RunResult
     from optim.stages import route as route_stage
 
-    def read_only(study, out, options):  # what the readers made: the routes' stations and the core, as results.json
-        core = pipeline.solve(study)
+    def read_only(study, out, options, caches=None):  # what the readers made: the routes' stations and the core, as results.json
+        core = pipeline.solve(study, OWNER)
         routes = route_stage.routes_of(study.block("route"), study.folder)
         for r in routes:
             for name in ("s", "ds", "curvature", "speed", "acceleration"):

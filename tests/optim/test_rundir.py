@@ -89,7 +89,7 @@ def test_failed_run_leaves_the_previous_complete_run_intact(complete, tmp_path, 
     before = snapshot(out)
     import optim.pipeline as pipeline
 
-    def broken(study, staging, options):
+    def broken(study, staging, options, caches=None):
         (staging / "report.md").write_text("half")
         raise RuntimeError("boom")
 
