@@ -25,6 +25,8 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from pydantic import BaseModel, create_model
 
+from optim.analyses.sensitivity import web as sensitivity_web
+from optim.analyses.variants import web as variants_web
 from optim.fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
 from optim.results import StageResult
 from optim.schema import CoreSpec
@@ -47,6 +49,7 @@ from optim.web import figures as web
 if TYPE_CHECKING:
     from pathlib import Path
 
+    from optim.caches import Caches
     from optim.options import RunOptions
     from optim.results import SolveResult
     from optim.stages import RunContext
@@ -93,9 +96,10 @@ class Stage(Protocol):
     def check(self, study: Study) -> list:
         """Semantic checks of its block against the validated Study: [(dotted location, message)]."""
 
-    def start(self, study: Study, out: Path, options: RunOptions) -> object | None:
+    def start(self, study: Study, out: Path, options: RunOptions, caches: Caches) -> object | None:
         """Work begun ahead of the core (forked), collected by ``run``; None where there is none.
-        The object returned has ``stop()`` (the run failed before the stage collected it)."""
+        The object returned has ``stop()`` (the run failed before the stage collected it). ``caches``:
+        the run's problems and solvers (``optim.caches``), as ``RunContext.caches`` later."""
 
     def run(self, study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         """Its result (``StageResult``, data its ``section``) from the study and the core's typed results."""
@@ -133,9 +137,9 @@ class ModuleStage:
     def check(self, study: Study) -> list:
         return self.module.check(study)
 
-    def start(self, study: Study, out: Path, options: RunOptions) -> object | None:
+    def start(self, study: Study, out: Path, options: RunOptions, caches: Caches) -> object | None:
         begin = getattr(self.module, "start", None)
-        return begin(study, out, options) if begin is not None else None
+        return begin(study, out, options, caches=caches) if begin is not None else None
 
     def run(self, study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         return self.module.run(study, core, ctx)
@@ -231,17 +235,18 @@ class Registry:
         return "\n".join(lines)
 
 
-_VARIANT_FIGURES = {f"variants_{kind}{tail}.png": web.variants_figure(kind, absolute)
+_VARIANT_FIGURES = {f"variants_{kind}{tail}.png": variants_web.variants_figure(kind, absolute)
                     for kind in ("step_steer", "fixed_path") for tail, absolute in (("", False), ("_absolute", True))}
 _BUILTIN = (
     ModuleStage(search, finds_optimum=True, web_figures={"search.png": web.search_history}),
     ModuleStage(sweep, web_figures={"sweep_heat_maps.png": web.sweep_heat_maps}),  # returns (figures, control data)
-    ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": web.tornado, "sensitivity_sobol.png": web.sobol,
-                                          "sensitivity_one_at_a_time.png": web.one_at_a_time}),
+    ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": sensitivity_web.tornado,
+                                          "sensitivity_sobol.png": sensitivity_web.sobol,
+                                          "sensitivity_one_at_a_time.png": sensitivity_web.one_at_a_time}),
     ModuleStage(bound, web_figures={"bound_steer_relation.png": web.bound_relation}),
     ModuleStage(pareto, web_figures={"pareto_front.png": web.pareto_front}),
-    ModuleStage(variants, web_figures={"variants_change.png": web.variants_change,
-                                       "variants_sensitivity.png": web.variants_sensitivity, **_VARIANT_FIGURES}),
+    ModuleStage(variants, web_figures={"variants_change.png": variants_web.variants_change,
+                                       "variants_sensitivity.png": variants_web.variants_sensitivity, **_VARIANT_FIGURES}),
     ModuleStage(transient, web_figures={"transient.png": web.transient}),
     ModuleStage(route),
     ModuleStage(tyres, static_figures=True),  # its figures are images in report.html too: the page waits for them
