@@ -10,6 +10,7 @@ import dataclasses
 
 import numpy as np
 
+from optim import sobol
 from optim.design import vehicle_at
 from optim.evaluate import evaluate_design
 from optim.objectives import axle_output, every_axle_value
@@ -89,9 +90,7 @@ def objective_spread(problem, points=64) -> float:
     (e.g. a two-axle vehicle's wear on a fixed path does not depend on its
     wheelbase): then every design is optimal and the report says so.
     """
-    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
-
-    sample = qmc.scale(qmc.Sobol(len(problem.variables), seed=0).random(points), problem.lower, problem.upper)
+    sample = sobol.scale(sobol.sample(len(problem.variables), points, seed=0), problem.lower, problem.upper)
     values = np.array(problem.objective_function().map(points)(sample.T)).ravel()
     values = values[np.isfinite(values)]
     if values.size == 0 or values.max() <= 0:

@@ -94,7 +94,7 @@ def _compute(study, out, options, on_core, started, stages):
     ctx = RunContext(out=out, options=options, started=started)
     core = optimize.baseline_of(study)
     # the core's figures need only the optimum's wear and the scan: they are asked for before the
-    # objective spread (whose Sobol sample imports scipy.stats, about 0.5 s) and compare are computed
+    # objective spread and compare are computed
     optimum = optimize.optimum_of(study, spread=False)
     if on_core is not None:
         on_core(optimize.derived(study, core, optimum, compare=False))

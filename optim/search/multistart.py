@@ -7,8 +7,8 @@ solves (tens of ms). With more workers: IPOPT (casadi ``nlpsol``) is not
 thread-safe, and a ``Problem`` holds casadi SX, so each worker process gets
 the validated ``Study`` by pickle, builds the problem once (pool initializer)
 and solves the starts it is given; only numbers and the study cross the
-process boundary. Starts are spread over the bounds by ``scipy.stats.qmc``
-(scrambled Sobol or Latin hypercube).
+process boundary. Starts are spread over the bounds by a scrambled Sobol sample
+(``optim.sobol``, scipy's points) or a Latin hypercube (``scipy.stats.qmc``).
 """
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
+from optim import sobol
 from optim.optimize import solve_local
 from optim.problem import build_problem
 from optim.procs import die_with_parent, spawn_without_main
@@ -32,9 +33,11 @@ def spread(lower, upper, n: int, method: str = "sobol", seed=None) -> np.ndarray
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if n <= 0:
         return np.zeros((0, lower.size))
-    from scipy.stats import qmc  # here: scipy.stats costs 0.5 s to import
+    if method == "sobol":  # scipy's points, without importing scipy.stats (optim.sobol)
+        return sobol.scale(sobol.sample(lower.size, n, seed), lower, upper)
+    from scipy.stats import qmc  # here: scipy.stats costs 0.5-1.5 s to import
 
-    engine = qmc.Sobol(lower.size, scramble=True, seed=seed) if method == "sobol" else qmc.LatinHypercube(lower.size, seed=seed)
+    engine = qmc.LatinHypercube(lower.size, seed=seed)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")  # Sobol prefers powers of two; any n is fine here
         unit = engine.random(n)
