@@ -18,6 +18,13 @@ Two measurements per study, each in a fresh process and a fresh output folder:
   while the last figures draw), and writing the files; wall and CPU time of each. The search's
   optuna trials run in a forked process beside the core: its row is the IPOPT multistart,
   polish and grid that follow them, in this process.
+
+The main study's goal is relative too: at most ``RATIO_GOAL`` times a **bare import of its
+dependencies**, measured in the same run, whole-process, interleaved with the study's runs (median of
+each). The floor imports, in a fresh ``python -c`` process, every module outside the engine that a run
+of the study had loaded at its end (``--modules``: numpy, casadi, scipy's submodules, cvxpy, optuna,
+pydantic, plotly, the standard library, ...), plus matplotlib's pyplot, which the figure process
+imports: what any run of the study must load before it computes anything.
 """
 from __future__ import annotations
 
@@ -35,6 +42,9 @@ ROOT = Path(__file__).resolve().parents[1]
 MAIN = "studies/heavy_passenger_vehicle.yaml"
 DEFAULT = (MAIN, MAIN + " --no-figures", "studies/heavy_passenger_vehicle_sweep.yaml")
 GOAL = {MAIN: 3.0}  # s, cold, on 2 cores
+RATIO_GOAL = {MAIN: 1.8}  # at most this many times the bare import of the study's dependencies
+ENGINE = ("optim", "models", "benchmarks", "_record", "__main__", "end_to_end")
+FIGURE_MODULES = ("matplotlib", "matplotlib.pyplot")  # imported by the figure process (optim.figures._warm)
 
 
 def _env():
@@ -61,6 +71,44 @@ def phases_once(study: str) -> dict:
     if proc.returncode != 0:
         raise SystemExit(f"{study} (phases): exit {proc.returncode}: {proc.stderr.strip().splitlines()[-3:]}")
     return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def dependencies(study: str) -> list[str]:
+    """The modules outside the engine that a run of ``study`` has loaded at its end, in import order."""
+    path, *flags = study.split()
+    with tempfile.TemporaryDirectory() as out:
+        proc = subprocess.run([sys.executable, __file__, "--modules", path, out, *flags], cwd=ROOT, env=_env(),
+                              capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise SystemExit(f"{study} (modules): exit {proc.returncode}: {proc.stderr.strip().splitlines()[-3:]}")
+    mods = json.loads(proc.stdout.strip().splitlines()[-1])
+    return mods + ([m for m in FIGURE_MODULES if m not in mods] if "--no-figures" not in flags else [])
+
+
+_FLOOR = ("import importlib, sys\n"
+          "for name in open(sys.argv[1]).read().split():\n"
+          "    try:\n"
+          "        importlib.import_module(name)\n"
+          "    except Exception:\n"
+          "        pass\n")
+
+
+def floor_once(listing: str) -> float:
+    """Wall time of a fresh process that only imports the modules listed in the file ``listing``."""
+    start = time.perf_counter()
+    subprocess.run([sys.executable, "-c", _FLOOR, listing], cwd=ROOT, env=_env(), check=True)
+    return time.perf_counter() - start
+
+
+def _modules(study: str, out: str, flags) -> None:
+    """In this (fresh) process: run the study, then print the non-engine modules loaded (JSON)."""
+    sys.path.insert(0, str(ROOT))
+    import optim.run
+
+    rc = optim.run.main([study, "--out", out, *flags])
+    if rc:
+        raise SystemExit(rc)
+    print(json.dumps([m for m in list(sys.modules) if m.split(".")[0] not in ENGINE]))
 
 
 def startup_once() -> float:
@@ -115,14 +163,15 @@ def _phases(study: str, out: str, flags) -> None:
     print(json.dumps({"wall": times, "cpu": cpu}))
 
 
+def _met(value, goal, unit) -> str:
+    return "-" if goal is None else f"<= {goal:.1f}{unit}: {'met' if value <= goal else 'not met'}"
+
+
 def _load():
     return os.getloadavg()[0]
 
 
 def main(argv=None):
-    if argv is None and len(sys.argv) > 1 and sys.argv[1] == "--phases":
-        _phases(sys.argv[2], sys.argv[3], sys.argv[4:])
-        return
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("studies", nargs="*", default=list(DEFAULT), help="study files (with flags: 'STUDY --no-figures')")
     ap.add_argument("--repeats", type=int, default=5)
@@ -136,15 +185,35 @@ def main(argv=None):
     print()
     print("| study | wall, median [s] | min [s] | max [s] | goal | load |")
     print("|---|---|---|---|---|---|")
-    breakdowns = {}
+    breakdowns, ratios = {}, {}
     for study in args.studies:
-        walls = [run_once(study) for _ in range(args.repeats)]
+        if study in RATIO_GOAL:  # the study and its import floor interleaved, so both see the same load
+            with tempfile.NamedTemporaryFile("w", suffix=".txt") as listing:
+                listing.write("\n".join(dependencies(study)))
+                listing.flush()
+                walls, floors = [], []
+                for _ in range(args.repeats):
+                    walls.append(run_once(study))
+                    floors.append(floor_once(listing.name))
+            ratios[study] = (statistics.median(walls), statistics.median(floors), min(floors), max(floors))
+        else:
+            walls = [run_once(study) for _ in range(args.repeats)]
         runs = [phases_once(study) for _ in range(max(1, args.repeats // 2))]
         breakdowns[study] = {k: (statistics.median(r["wall"].get(k, 0.0) for r in runs),
                                  statistics.median(r["cpu"].get(k, 0.0) for r in runs)) for k in runs[0]["wall"]}
         goal = GOAL.get(study)
         print(f"| `{study}` | {statistics.median(walls):.2f} | {min(walls):.2f} | {max(walls):.2f} | "
-              f"{f'<= {goal:.1f} s' if goal else '-'} | {_load():.2f} |")
+              f"{_met(statistics.median(walls), goal, ' s')} | {_load():.2f} |")
+    if ratios:
+        print()
+        print(f"Against the bare import of each study's dependencies, measured interleaved with its runs (median of "
+              f"{args.repeats} each, whole process):")
+        print()
+        print("| study | run [s] | import floor [s] (min-max) | ratio | goal |")
+        print("|---|---|---|---|---|")
+        for study, (wall, floor, lo, hi) in ratios.items():
+            print(f"| `{study}` | {wall:.2f} | {floor:.2f} ({lo:.2f}-{hi:.2f}) | {wall / floor:.2f}x | "
+                  f"{_met(wall / floor, RATIO_GOAL[study], 'x')} |")
     for study, ph in breakdowns.items():
         print()
         print(f"Where the seconds go, `{study}` (median of {max(1, args.repeats // 2)} runs in-process; CPU: "
@@ -158,6 +227,9 @@ def main(argv=None):
 
 
 if __name__ == "__main__":
+    if sys.argv[1:2] in (["--phases"], ["--modules"]):  # a measured child process: prints its JSON, records nothing
+        (_phases if sys.argv[1] == "--phases" else _modules)(sys.argv[2], sys.argv[3], sys.argv[4:])
+        sys.exit(0)
     from _record import record
 
     record("end_to_end", main)  # prints, and writes the figures into docs/performance.md

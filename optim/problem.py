@@ -175,6 +175,30 @@ class Graph:
     def _build(cls, study, kind: str, measure: str, setup=None) -> Graph:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         setup = setup or study.vehicle.tyre_setup()
+        sym, columns, roll, out = cls._outputs(study, kind, setup)
+        out = {**out, "objective": MEASURES[measure].value(measured_sums(measure, out, study.objective))}
+        names_in = list(columns + MANEUVER_INPUTS)
+        names_out = list(OUTPUTS + ("axle_wear", "friction_work", "axle_friction_work") + PER_SPEED + SCALARS + ("metrics",))
+        f = ca.Function(f"study_{kind}_{measure}", [sym[k] for k in names_in], [out[k] for k in names_out],
+                        [_input_name(k) for k in names_in], names_out)
+        return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints), setup, roll)
+
+    @classmethod
+    def _outputs(cls, study, kind: str, setup) -> tuple:
+        """The graph's symbols and its outputs but the objective: the same expressions under every measure,
+        so the graphs of one study's measures (its comparison rows) share them, built once."""
+        try:
+            key = ("outputs",) + graph_key(study, kind, None, setup)
+            hit = _GRAPHS.get(key)
+        except TypeError:  # an unhashable part: not shared
+            return cls._symbolic(study, kind, setup)
+        if hit is None:
+            hit = _GRAPHS[key] = cls._symbolic(study, kind, setup)
+        return hit
+
+    @staticmethod
+    def _symbolic(study, kind: str, setup) -> tuple:
+        n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         columns = vehicle_inputs(setup)
         # other tyres than the study's (linear, no roll model) still take the roll metrics of the study's roll model
         roll = study.vehicle.roll_setup() if setup.roll is None else None
@@ -189,18 +213,13 @@ class Graph:
         out["axle_wear"] = ca.mtimes(out["wear"], ca.DM(list(study.objective.speed_weights)))
         out["friction_work"] = -out["lateral_forces"] * out["slip_angles"]  # J/m per axle (C alpha^2 if linear)
         out["axle_friction_work"] = ca.mtimes(out["friction_work"], ca.DM(list(study.objective.speed_weights)))
-        out["objective"] = MEASURES[measure].value(measured_sums(measure, out, study.objective))
         out["yaw_rate_gain"] = ca.horzcat(*[METRICS["yaw_rate_gain"].value(p, v) for v in speeds])
         out["understeer_gradient"] = METRICS["understeer_gradient"].value(p)
         out["equivalent_wheelbase"] = METRICS["equivalent_wheelbase"].value(p)
         C0, C1, _, D0, D1 = stiffness_moments(p)
         out["authority"] = C0 * D1 - C1 * D0  # > 0: steering turns the vehicle the way it is steered
         out["metrics"] = ca.vertcat(*[metric_expr(p, c.metric, c.speed, study.vehicle) for c in study.constraints]) if study.constraints else ca.SX(0, 1)
-        names_in = list(columns + MANEUVER_INPUTS)
-        names_out = list(OUTPUTS + ("axle_wear", "friction_work", "axle_friction_work") + PER_SPEED + SCALARS + ("metrics",))
-        f = ca.Function(f"study_{kind}_{measure}", [sym[k] for k in names_in], [out[k] for k in names_out],
-                        [_input_name(k) for k in names_in], names_out)
-        return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints), setup, roll)
+        return sym, columns, roll, out
 
     def __call__(self, p: VehicleParams, value, abrasion=1.0, distance=1.0) -> dict:
         """Outputs at vehicle ``p`` (numbers or casadi symbols); ``value`` one number or one per speed."""
