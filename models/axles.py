@@ -188,7 +188,7 @@ def side_loads(p, setup: TyreSetup, a_y):
     """(outer, inner) side loads [N] per axle (n_axles column vectors) at lateral acceleration a_y."""
     load = p.load
     if setup.roll is not None:
-        transfer = roll_model.load_transfer(load, p.mass, a_y, setup.roll, getattr(p, "roll_stiffness", None))
+        transfer = roll_model.state_called(load, p.mass, a_y, setup.roll, getattr(p, "roll_stiffness", None))[0]
         return load / 2 + transfer, load / 2 - transfer
     share = ca.DM(setup.roll_share) if setup.roll_share is not None else load / ca.sum1(load)
     transfer = share * p.mass * a_y * setup.cg_height / ca.DM(setup.track_width)
@@ -199,7 +199,7 @@ def lift_margin(p, setup: TyreSetup, a_y):
     """min_i inner_i / (F_N,i / 2): 1 without load transfer, 0 at the first wheel lift (the roll model:
     its rollover margin, 0 when the last inner wheel lifts)."""
     if setup.roll is not None:
-        return roll_model.state(p.load, p.mass, a_y, setup.roll, getattr(p, "roll_stiffness", None))[2]
+        return roll_model.state_called(p.load, p.mass, a_y, setup.roll, getattr(p, "roll_stiffness", None))[2]
     outer, inner = side_loads(p, setup, a_y)
     r = ca.fmin(outer, inner) / (p.load / 2)
     return ca.mmin(r) if r.shape[0] > 1 else r

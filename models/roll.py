@@ -141,6 +141,20 @@ def load_transfer(load, mass, a_y, roll: RollSetup, stiffness=None):
 
 
 @cache
+def _state_of_stiffness(roll: RollSetup) -> ca.Function:
+    n = len(roll.roll_stiffness)
+    load, mass, a_y, stiffness = ca.SX.sym("load", n), ca.SX.sym("mass"), ca.SX.sym("a_y"), ca.SX.sym("K", n)
+    return ca.Function("roll_state_k", [load, mass, a_y, stiffness], list(state(load, mass, a_y, roll, stiffness)))
+
+
+def state_called(load, mass, a_y, roll: RollSetup, stiffness=None) -> tuple:
+    """``state`` as one call of a casadi Function built once per roll setup: the same operations in the
+    same order (the same numbers), without crossing into casadi op by op at every call (7 ms a call with
+    numbers, and as much per graph that inlines it)."""
+    return tuple(_state_of_stiffness(roll)(load, mass, a_y, stiffness_of(roll, stiffness)))
+
+
+@cache
 def state_function(roll: RollSetup) -> ca.Function:
     """``(load, mass, a_y) -> (transfer, phi, margin)`` as a casadi Function (numbers or symbols)."""
     n = len(roll.roll_stiffness)
