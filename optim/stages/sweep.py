@@ -16,9 +16,6 @@ from optim.errors import StudyError
 from optim.fingerprint import fingerprint
 from optim.results import Section, StageResult
 from optim.schema import SweepSpec
-from optim.sweep import reduce
-from optim.sweep.plots import heat_map_grids, heat_maps
-from optim.sweep.runner import run_sweep
 from optim.sweep.validate import sweep_errors
 from optim.variables import KINDS
 
@@ -155,6 +152,8 @@ def run(study, core, ctx) -> StageResult:
         return _run_reduced(study, core, ctx)
     opts = ctx.options
     try:
+        from optim.sweep.runner import run_sweep  # start-up time: pyarrow and the sweep's modules load only when used
+
         summary, store, D, model = run_sweep(study, spec, ctx.out / "sweep", fingerprint(study), resume=opts.resume,
                                              workers=opts.workers, scheduler=opts.scheduler, progress=opts.progress)
     except ValueError as exc:
@@ -179,6 +178,8 @@ def run(study, core, ctx) -> StageResult:
         marks["IPOPT optimum"] = [optimum.design[lab] for lab in labels]
         marks["baseline"] = [optimum.design_baseline[lab] for lab in labels]
     if len(labels) >= 2 and len(good):  # D: the designs computed (every one, unless the sweep stopped)
+        from optim.sweep.plots import heat_maps
+
         figures[FIGURE] = heat_maps(D[good], obj[good], labels, units, bounds, best=D[order[0]], marks=marks,
                                     title=f"{study.name}: {study.objective.measure} objective, minimum over the other variables"
                                           f" ({len(good)} feasible of {len(D)} designs)")
@@ -204,6 +205,9 @@ def _run_reduced(study, core, ctx) -> StageResult:
     optimum = core.optimum  # typed (a sweep has design variables, so an optimum)
     spec = study.block(KEY)
     opts = ctx.options
+    from optim.sweep import reduce  # start-up time: pyarrow and the sweep's modules load only when used
+    from optim.sweep.plots import heat_map_grids
+
     try:
         summary, red, model, source = reduce.run_reduced(study, spec, ctx.out / "sweep", resume=opts.resume,
                                                          workers=opts.workers, progress=opts.progress)
