@@ -135,13 +135,14 @@ def saturating_station_function(setup) -> ca.Function:
 
 
 def newton_station_function(setup, stages, iterations, name="route_station_saturating", checks=False,
-                            start=False) -> ca.Function:
+                            start=False, frozen_jacobian=False) -> ca.Function:
     """``saturating_station_function`` with the homotopy schedule given: Newton steps ``iterations[j]``
     at curvature and crossfall scaled by ``stages[j]`` (``(1.0,), (k,)``: k steps straight from the
     linear start, no homotopy). ``checks`` adds the outputs ``branch`` (det J at the solution over
     det J at the start: > 0 on the start's branch, 0 at a fold) and ``step`` (max |dz| of the last step).
     ``start``: the iteration starts from an input ``start`` (beta, delta) instead of the linear state,
-    and a last input ``keep`` (1: no step taken, the outputs at the start)."""
+    and a last input ``keep`` (1: no step taken, the outputs at the start). ``frozen_jacobian`` (with ``start``):
+    the steps take the Jacobian of the residual from a further last input ``jacobian`` (2 x 2), held as given."""
     n = len(setup.tyres)
     sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
     sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS + STATION_INPUTS})
@@ -153,7 +154,9 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
     drive = sym["drive_split"]
     r = _curvature_residual(p, setup, zs, ks, speed, drive, cs)[0]
     J = ca.jacobian(r, zs)
-    newton = ca.Function("newton", [zs, ks, cs] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [zs - ca.solve(J, r)])
+    J_given = ca.SX.sym("jacobian", 2, 2)
+    newton = ca.Function("newton", [zs, ks, cs, J_given] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive],
+                         [zs - ca.solve(J_given if frozen_jacobian else J, r)])
     det = ca.Function("det", [zs, ks, cs] + [sym[k] for k in VEHICLE_INPUTS] + [speed, drive], [ca.det(J)])
     # the homotopy also for linear tyres on the exact kinematics: at a tight station Newton straight from
     # the small-angle state can land on another root of the trigonometry (a steady state of another branch)
@@ -167,7 +170,7 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
         t_prev = t
         for _ in range(steps):
             z_prev = z
-            z = newton(z, t * kappa, t * cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
+            z = newton(z, t * kappa, t * cross, J_given, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
             if start:
                 z = ca.if_else(keep, z_prev, z)
     res, alpha, _, force, traction, scrub, lateral_work = _curvature_residual(p, setup, z, kappa, speed, drive, cross)
@@ -186,8 +189,10 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
     }
     names = PARAM_INPUTS + STATION_INPUTS
     outs = STATION_OUTPUTS + ("residual",) + (("branch", "step") if checks else ())
-    return ca.Function(name, [sym[k] for k in names] + ([z_start, keep] if start else []), [out[k] for k in outs],
-                       [_io_name(k) for k in names] + (["start", "keep"] if start else []), list(outs))
+    extra = ([z_start, keep] if start else []) + ([J_given] if frozen_jacobian else [])
+    return ca.Function(name, [sym[k] for k in names] + extra, [out[k] for k in outs],
+                       [_io_name(k) for k in names] + (["start", "keep"] if start else [])
+                       + (["jacobian"] if frozen_jacobian else []), list(outs))
 
 
 def _saturating(setup) -> bool:

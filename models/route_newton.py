@@ -29,7 +29,8 @@ from functools import cache
 
 import casadi as ca
 
-from models.route import newton_station_function
+from models.route import VEHICLE_INPUTS, _curvature_residual, newton_station_function
+from models.vehicle import VehicleParams
 
 STEPS = 5  # full Newton steps from the linear start (4 leave the tightest OpenStreetMap corners to the homotopy)
 RESIDUAL_TOL = 1e-11  # of M g: the outputs then agree with the homotopy's to ~1e-11 relative
@@ -68,6 +69,19 @@ def converged(residual, branch, step):
 
 
 POLISH_STEPS = 2  # Newton steps from a converged start held constant (see ``polish_function``)
+WARM_STEPS = 3  # Newton steps from a nearby design's steady state (see ``warm_function``)
+
+
+@cache
+def warm_function(setup, steps: int = WARM_STEPS) -> ca.Function:
+    """``station_function`` (outputs beta, steer and CHECKS) from a given start (inputs ``start``: beta, delta,
+    and ``keep`` = 0): for an optimiser's next design, started from the last design's steady state. Quadratic
+    convergence from a start within about 1e-2 rad passes the check in three steps; ``branch`` is then det J
+    over det J at the start, whose own branch was checked."""
+    f = newton_station_function(setup, (1.0,), (steps,), name=f"route_station_warm_{steps}", checks=True, start=True)
+    out = dict(zip(f.name_out(), f(*f.sx_in())))
+    names = ("beta", "steer") + CHECKS
+    return ca.Function(f"{f.name()}_{len(names)}", f.sx_in(), [out[k] for k in names], f.name_in(), list(names))
 
 
 @cache
@@ -81,3 +95,39 @@ def polish_function(setup, steps: int = POLISH_STEPS) -> ca.Function:
     derivatives are, without the linear solves of its nested sensitivities. ``keep`` = 1 takes no step
     (a start that is no steady state keeps its values, and its residual)."""
     return newton_station_function(setup, (1.0,), (steps,), name=f"route_station_polish_{steps}", start=True)
+
+
+@cache
+def gradient_polish_function(setup) -> ca.Function:
+    """``polish_function`` (outputs lateral_work, longitudinal_work, wear and residual) with one Newton step
+    whose Jacobian is a last input ``jacobian`` (2 x 2), given as
+    numbers at the start (``jacobian_function``). At a start z0 that solves the station at p0 the step's
+    derivative in p is -J^-1 dr/dp, the implicit function's: the value and gradient are exact, with first
+    derivatives of the residual only (a step through its own Jacobian also differentiates J, times r = 0)."""
+    f = newton_station_function(setup, (1.0,), (1,), name="route_station_polish_gradient", start=True,
+                                frozen_jacobian=True)
+    out = dict(zip(f.name_out(), f(*f.sx_in())))
+    names = ("lateral_work", "longitudinal_work", "wear", "residual")  # what a route's totals need: casadi's
+    # derivative of a mapped Function takes every output's sensitivity
+    return ca.Function(f"{f.name()}_totals", f.sx_in(), [out[k] for k in names], f.name_in(), list(names))
+
+
+@cache
+def jacobian_function(setup) -> ca.Function:
+    """(z, inputs of ``station_function``...) -> d residual / dz (2 x 2) at z."""
+    f = residual_function(setup)
+    sym = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+    return ca.Function("route_station_jacobian", sym, [ca.jacobian(f(*sym), sym[0])], f.name_in(), ["jacobian"])
+
+
+@cache
+def residual_function(setup) -> ca.Function:
+    """(z = (beta, delta), inputs of ``station_function``...) -> the station's equilibrium residual (2, relative
+    to M g), whose root is the steady state: for casadi's rootfinder (first input the unknown)."""
+    f = station_function(setup)
+    sym = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
+    named = dict(zip(f.name_in(), sym))
+    p = VehicleParams(**{k: named["steer_gain" if k == "steer" else k] for k in VEHICLE_INPUTS})
+    z = ca.SX.sym("z", 2)
+    r = _curvature_residual(p, setup, z, named["curvature"], named["speed"], named["drive_split"], named["crossfall"])[0]
+    return ca.Function("route_station_residual", [z, *sym], [r], ["z", *f.name_in()], ["r"])

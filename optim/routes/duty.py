@@ -89,6 +89,7 @@ class DutyProblem:
     lower: np.ndarray = None
     upper: np.ndarray = None
     x0: np.ndarray = None
+    hessian: str = "exact"  # IPOPT's hessian_approximation: what the stations' graph differentiates exactly
 
     def functions(self):
         if not hasattr(self, "_functions"):
@@ -164,6 +165,8 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
                        lower=np.array([v.bounds[0] for v in variables], float),
                        upper=np.array([v.bounds[1] for v in variables], float),
                        x0=initial_values(study.vehicle, variables))
+    if any(not lc.vehicle.tyre_setup().closed_form for lc in cases):  # Newton-solved stations (optim.routes.newton)
+        prob.hessian = newton.HESSIAN[newton.DERIVATIVES]
     return prob
 
 
@@ -213,7 +216,7 @@ def solve(prob: DutyProblem, options=None, x0=None) -> dict:
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.tol": options.tol, "ipopt.max_iter": options.max_iter,
             "ipopt.max_wall_time": options.timeout_s,  # the solver block's limit on each solve
-            "ipopt.hessian_approximation": "exact"}
+            "ipopt.hessian_approximation": prob.hessian}
     solver = ca.nlpsol("duty_cycle", "ipopt", {"x": x, "f": f, "g": ca.vertcat(*g) if g else ca.MX(0, 1)}, opts)
     start = prob.x0 if x0 is None else np.asarray(x0, float)
     x0 = np.concatenate([start, [prob.objective_value(start) * scale] * nt])

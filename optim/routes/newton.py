@@ -85,6 +85,30 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     return out
 
 
+def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
+    """``station_values(..., outputs=("beta", "steer"))`` from ``start`` (2 x n: beta, delta of a nearby
+    design's steady state) by ``models.route_newton.warm_function``; the stations that fail the check are
+    solved by ``station_values`` from the linear start (and so, if need be, the homotopy)."""
+    rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
+    n = rows[0].shape[1]
+    f = _warm_mapped(setup, n)
+    out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows, start, 0))}
+    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+    bad = np.flatnonzero(~fast)
+    if bad.size:
+        cold = station_values(setup, n_axles, args, [r[:, bad] for r in rows], outputs=("beta", "steer"))
+        for k in ("beta", "steer", "residual"):
+            out[k][:, bad] = cold[k]
+        fast[bad] = cold["fast"]
+    out["fast"] = fast
+    return out
+
+
+@cache
+def _warm_mapped(setup, n: int) -> ca.Function:
+    return route_newton.warm_function(setup).map(n)
+
+
 class _StationSolve(ca.Callback):
     """(PARAM_INPUTS..., STATION_INPUTS...) -> (z = (beta, delta) 2 x n, residual 1 x n) by ``station_values``:
     numbers only (no derivatives; the graph of ``route_function`` differentiates through its polish)."""
@@ -93,6 +117,7 @@ class _StationSolve(ca.Callback):
         ca.Callback.__init__(self)
         self.setup, self.n_axles, self.n = setup, n_axles, n
         self.memo = {}
+        self.last = None  # (beta, delta) at every station of the last design solved
         self.template = route_newton.station_function(setup)
         self.construct(f"route_station_solve_{n}", {})
 
@@ -116,7 +141,13 @@ class _StationSolve(ca.Callback):
         key = b"".join(a.tobytes() for a in arrays)
         if key not in self.memo:
             k = len(PARAM_INPUTS)
-            out = station_values(self.setup, self.n_axles, arrays[:k], arrays[k:], outputs=("beta", "steer"))
+            if self.last is None:
+                out = station_values(self.setup, self.n_axles, arrays[:k], arrays[k:], outputs=("beta", "steer"))
+            else:  # from the last design's steady state: an optimiser's designs follow one another closely
+                out = warm_station_values(self.setup, self.n_axles, arrays[:k], arrays[k:], self.last)
+            self.last = np.vstack([out["beta"], out["steer"]])
+            if not np.all(out["residual"] < route_newton.RESIDUAL_TOL):
+                self.last = None  # a start without a steady state at every station: the next design starts cold
             if len(self.memo) >= MEMO_SIZE:
                 self.memo.pop(next(iter(self.memo)))
             self.memo[key] = [ca.DM(np.vstack([out["beta"], out["steer"]])), ca.DM(out["residual"])]
@@ -127,13 +158,30 @@ MEMO_SIZE = 1024  # designs remembered per route and load case
 _CALLBACKS: list = []  # casadi holds Callbacks by a weak reference: kept alive here
 
 
-@cache
-def route_function(setup, n_axles: int, n: int) -> ca.Function:
+# What the duty cycle's graph differentiates exactly through the stations' solve, and the Hessian IPOPT then
+# takes (``HESSIAN``): ``hessian`` two Newton steps from the solve (value, gradient and Hessian exact),
+# ``gradient`` one step through the Jacobian at the solve held constant (value and gradient exact, first
+# derivatives of the residual only; IPOPT's limited-memory Hessian), ``rootfinder`` casadi's
+# rootfinder from the solve (implicit-function-theorem derivatives of every order). The optimum is the same;
+# ``gradient`` reaches it in about a third of the time (benchmarks/duty_cycle.py): no second derivatives of
+# the Newton graph, and one step of it instead of two.
+DERIVATIVES = "gradient"
+HESSIAN = {"hessian": "exact", "rootfinder": "exact", "gradient": "limited-memory"}
+
+
+def route_function(setup, n_axles: int, n: int, derivatives: str | None = None) -> ca.Function:
     """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
-    with its stations solved by ``station_values``, exact derivatives by ``models.route_newton.polish_function``.
+    with its stations solved by ``station_values``, derivatives through the solve by ``derivatives``
+    (``DERIVATIVES`` if None): Newton steps of ``models.route_newton.polish_function`` from the solve, or
+    casadi's rootfinder started there.
 
     A station without a steady state (its homotopy's residual above ``models.route_newton.RESIDUAL_TOL``)
     is not polished: its values and residual are the homotopy's, as in ``models.route.route_function``."""
+    return _route_function(setup, n_axles, n, derivatives or DERIVATIVES)
+
+
+@cache
+def _route_function(setup, n_axles: int, n: int, derivatives: str) -> ca.Function:
     solve = _StationSolve(setup, n_axles, n)
     _CALLBACKS.append(solve)
     inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
@@ -141,12 +189,31 @@ def route_function(setup, n_axles: int, n: int) -> ca.Function:
                                                                             "is_diff_out": [False, False]})
     ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     z, r_solve = frozen(*ins)
-    polish = route_newton.polish_function(setup).map(n)
-    res = dict(zip(polish.name_out(), polish(*ins, z, r_solve >= route_newton.RESIDUAL_TOL)))
+    keep = r_solve >= route_newton.RESIDUAL_TOL
+    if derivatives == "gradient":  # one step through the Jacobian at the solve, held constant
+        jac = route_newton.jacobian_function(setup).map(n)
+        inner = [ca.MX.sym(jac.name_in(i), jac.sparsity_in(i)) for i in range(jac.n_in())]
+        held = ca.Function(f"route_station_jacobian_{n}", inner, [jac(*inner)],
+                           {"is_diff_in": [False] * len(inner), "is_diff_out": [False]})
+        polish = route_newton.gradient_polish_function(setup).map(n)
+        res = dict(zip(polish.name_out(), polish(*ins, z, keep, held(z, *ins))))
+    else:
+        if derivatives == "rootfinder":
+            z = _rootfinder(setup).map(n)(z, *ins)
+        polish = route_newton.polish_function(setup, 0 if derivatives == "rootfinder" else route_newton.POLISH_STEPS).map(n)
+        res = dict(zip(polish.name_out(), polish(*ins, z, keep)))
     ds = ca.MX.sym("ds", 1, n)
     outs = [ca.mtimes(res[k], ds.T) for k in TOTALS] + [ca.mmax(res["residual"])]
     return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(k) for k in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
                        list(TOTALS) + ["residual"])
+
+
+@cache
+def _rootfinder(setup) -> ca.Function:
+    """(start z, PARAM_INPUTS..., STATION_INPUTS...) -> the station's steady state z = (beta, delta) by casadi's
+    Newton rootfinder on the station's equilibrium residual (``models.route_newton.residual_function``)."""
+    r = route_newton.residual_function(setup)
+    return ca.rootfinder("route_station_root", "newton", r, {"abstol": 1e-14, "error_on_fail": False})
 
 
 def _io(k):

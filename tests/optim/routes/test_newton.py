@@ -58,9 +58,11 @@ def test_compiled_stations_equal_the_virtual_machines():
     assert_same(got, robust(vehicle, rows))
 
 
-def test_route_totals_and_their_derivatives_are_the_homotopys():
-    """The duty cycle's totals over stations solved at speed: value, gradient and Hessian in a steer gain
-    equal those of the unrolled homotopy's graph, and central finite differences of its values."""
+@pytest.mark.parametrize("derivatives", list(newton.HESSIAN))
+def test_route_totals_and_their_derivatives_are_the_homotopys(derivatives):
+    """The duty cycle's totals over stations solved at speed: value and gradient in a steer gain (and the
+    Hessian, where IPOPT takes it exact) equal those of the unrolled homotopy's graph, and central finite
+    differences of its values."""
     import casadi as ca
 
     from models.route import PARAM_INPUTS, route_function
@@ -78,14 +80,54 @@ def test_route_totals_and_their_derivatives_are_the_homotopys():
         total = ca.sum1(out[2]) + ca.sum1(out[1])  # the wear index and the longitudinal work over the route
         return ca.Function("g", [d], [total, ca.gradient(total, d), ca.hessian(total, d)[0], out[3]])
 
-    fast, ref = graph(newton.route_function(setup, vehicle.n_axles, n)), graph(route_function(vehicle.n_axles, n, setup))
+    fast = graph(newton.route_function(setup, vehicle.n_axles, n, derivatives))
+    ref = graph(route_function(vehicle.n_axles, n, setup))
     d0, h = 0.7, 1e-4
     got, want = [float(v) for v in fast(d0)], [float(v) for v in ref(d0)]
-    np.testing.assert_allclose(got[:3], want[:3], rtol=1e-9)
+    exact = 3 if newton.HESSIAN[derivatives] == "exact" else 2
+    np.testing.assert_allclose(got[:exact], want[:exact], rtol=1e-9)
     assert got[3] < 1e-12
     values = [float(ref(d0 + k * h)[0]) for k in (-1, 0, 1)]
     assert got[1] == pytest.approx((values[2] - values[0]) / (2 * h), rel=1e-6)
-    assert got[2] == pytest.approx((values[2] - 2 * values[1] + values[0]) / h**2, rel=1e-4)
+    if exact == 3:
+        assert got[2] == pytest.approx((values[2] - 2 * values[1] + values[0]) / h**2, rel=1e-4)
+
+
+def test_stations_started_from_another_designs_steady_state_are_the_homotopys():
+    """From the steady states at another steer gain of front2 (0.67 for 0.69) three Newton steps hold at every
+    station but the 8 m corner at standstill (its 20 deg of steer move most); from a start far off (0.4 rad)
+    they fail the check at every bend. The stations that fail are solved from the linear start: either way
+    the values are the homotopy's at the design."""
+    from models.route import PARAM_INPUTS
+
+    vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
+    setup, rows, args = vehicle.tyre_setup(), rows_of(KAPPA, SPEED), args_of(vehicle)
+    other = list(args)
+    steer = np.array(args[PARAM_INPUTS.index("steer")]).ravel()
+    other[PARAM_INPUTS.index("steer")] = np.array([steer[0], 0.67, steer[2], steer[3]])
+    near = newton.station_values(setup, vehicle.n_axles, other, rows, compiled=False)
+    ref = robust(vehicle, rows)
+    far = np.full((2, KAPPA.size), 0.4)
+    for start in (np.vstack([near["beta"], near["steer"]]), far):
+        got = newton.warm_station_values(setup, vehicle.n_axles, args, rows, start)
+        assert got["fast"].all()
+        for key in ("beta", "steer"):
+            np.testing.assert_allclose(got[key], ref[key], rtol=1e-9, atol=1e-13)
+        assert got["residual"].max() < 1e-12
+    warm = route_newton_warm(setup, args, rows)
+    assert warm(np.vstack([near["beta"], near["steer"]]))[1:].all() and not warm(far)[KAPPA != 0].any()
+
+
+def route_newton_warm(setup, args, rows):
+    """start -> per station whether three Newton steps from it pass the check."""
+    from models import route_newton
+
+    f = route_newton.warm_function(setup).map(rows[0].shape[1])
+
+    def held(start):
+        out = dict(zip(f.name_out(), f(*args, *rows, start, 0)))
+        return route_newton.converged(*(np.array(out[k]).ravel() for k in route_newton.CHECKS))
+    return held
 
 
 def test_a_route_with_a_station_beyond_the_force_peak_keeps_the_homotopys_values():
@@ -104,3 +146,46 @@ def test_a_route_with_a_station_beyond_the_force_peak_keeps_the_homotopys_values
     assert float(want[3]) > 1e-6
     for g, w in zip(got, want):
         np.testing.assert_allclose(np.array(g), np.array(w), rtol=1e-9)
+
+
+def test_duty_cycle_optimum_is_the_same_on_the_limited_memory_hessian(tmp_path, monkeypatch):
+    """Magic Formula tyres and the exact kinematics, two load cases: IPOPT on the one-step graph with its
+    limited-memory Hessian reaches the optimum of the exact Hessian (two steps, and casadi's rootfinder) to
+    1e-7 in the design and 1e-10 in the objective, and no design of a 201-point scan is better."""
+    import yaml
+
+    from optim.pipeline import load_study
+    from optim.routes import build, duty, loadcases
+    from optim.routes.spec import RouteBlockSpec
+
+    data = {"study": "duty_hessian", "vehicle": {"preset": "heavy_passenger_vehicle"},
+            "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [60.0]},
+            "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
+            "objective": {"measure": "max_axle"},
+            "route": {"routes": [{"name": "a", "segments": [
+                {"length": 40.0, "radius": 15.0, "speed_kmh": 15.0}, {"length": 30.0, "straight": True, "speed_kmh": 30.0},
+                {"length": 100.0, "radius": -60.0, "speed_kmh": 40.0}]}],
+                "load_cases": [{"name": "laden", "share": 0.6, "payload": {"mass": 1.0, "x": 0.0}},
+                               {"name": "part", "share": 0.4, "payload": {"mass": 3000.0, "x": -2.0, "yaw_inertia": 5000.0}}]}}
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    study = load_study(path)
+    study = replace(study, vehicle=replace(on_truck_tyres(study.vehicle), kinematics="exact"))
+    block = RouteBlockSpec.model_validate(study.spec["route"])
+    routes = [build(r, block.profile, tmp_path) for r in block.routes]
+    cases, _ = loadcases.resolve(block, study.vehicle)
+    runs = {}
+    for derivatives in ("gradient", "hessian", "rootfinder"):
+        monkeypatch.setattr(newton, "DERIVATIVES", derivatives)
+        prob = duty.build(study, routes, cases, block, "max_axle", (0, 1, 2, 3))
+        assert prob.hessian == newton.HESSIAN[derivatives]
+        runs[derivatives] = duty.solve(prob)
+        assert runs[derivatives]["success"], runs[derivatives]
+    best = runs["gradient"]
+    for other in ("hessian", "rootfinder"):
+        assert best["x"][0] == pytest.approx(runs[other]["x"][0], abs=1e-7)
+        assert best["objective"] == pytest.approx(runs[other]["objective"], rel=1e-10)
+    grid = np.linspace(0.3, 1.0, 201)
+    scan = np.array(prob.functions()[0].map(grid.size)(grid[None, :])).ravel()
+    assert best["objective"] <= scan.min() * (1 + 1e-12)
+    assert 0.3 < best["x"][0] < 1.0  # an interior optimum: the gradient decides it
