@@ -29,8 +29,19 @@ from functools import cache
 
 import casadi as ca
 
-from models.route import VEHICLE_INPUTS, _curvature_residual, newton_station_function
+from models.route import (
+    AXLE_INPUTS,
+    PARAM_INPUTS,
+    SCALAR_INPUTS,
+    STATION_INPUTS,
+    VEHICLE_INPUTS,
+    _curvature_residual,
+    _io_name,
+    axle_longitudinal_forces,
+    newton_station_function,
+)
 from models.vehicle import VehicleParams
+from models.wear import longitudinal_friction_work
 
 STEPS = 5  # full Newton steps from the linear start (4 leave the tightest OpenStreetMap corners to the homotopy)
 RESIDUAL_TOL = 1e-11  # of M g: the outputs then agree with the homotopy's to ~1e-11 relative
@@ -131,3 +142,21 @@ def residual_function(setup) -> ca.Function:
     z = ca.SX.sym("z", 2)
     r = _curvature_residual(p, setup, z, named["curvature"], named["speed"], named["drive_split"], named["crossfall"])[0]
     return ca.Function("route_station_residual", [z, *sym], [r], ["z", *f.name_in()], ["r"])
+
+
+@cache
+def straight_function(n_axles: int, n: int) -> ca.Function:
+    """Stations on a flat straight (curvature and crossfall 0; inputs as ``stations_function``): the steady
+    state is zero slip in every model, so only the route's tractive force acts; outputs
+    ``longitudinal_forces`` and ``longitudinal_work`` (n_axles x n), as the Newton stations compute them."""
+    sym = {k: ca.MX.sym(k, n_axles) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
+    sym.update({k: ca.MX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS})
+    sym.update({k: ca.MX.sym(k, 1, n) for k in STATION_INPUTS})
+    p = VehicleParams(**{k: sym[k] for k in VEHICLE_INPUTS})
+    fx = axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
+                                  sym["rolling_resistance"], sym["grade"])
+    slip = ca.mtimes(ca.diag(1.0 / sym["longitudinal_stiffness"]), fx)
+    names = PARAM_INPUTS + STATION_INPUTS
+    return ca.Function(f"route_straight_{n_axles}_{n}", [sym[k] for k in names],
+                       [fx, longitudinal_friction_work(fx, slip, 1.0)], [_io_name(k) for k in names],
+                       ["longitudinal_forces", "longitudinal_work"])

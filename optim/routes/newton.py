@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 
 from models import route_newton
-from models.route import PARAM_INPUTS, STATION_INPUTS, TOTALS, stations_function
+from models.route import PARAM_INPUTS, STATION_INPUTS, STATION_OUTPUTS, TOTALS, stations_function
 
 # compiled C pays off once a tyre setup's stations solved in casadi's virtual machine would cost more than
 # the compiler (about a second for a single-track setup): a route this long, or this many stations over
@@ -37,7 +37,16 @@ COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slo
 def compiled_station_function(setup, steps: int = route_newton.STEPS, outputs: tuple | None = None) -> ca.Function:
     """``models.route_newton.station_function`` compiled to C by casadi's jit (gcc): built in a private
     temporary directory that is removed once the library is loaded."""
-    f = route_newton.station_function(setup, steps, outputs)
+    return _jit(route_newton.station_function(setup, steps, outputs))
+
+
+@cache
+def compiled_warm_function(setup) -> ca.Function:
+    """``models.route_newton.warm_function`` compiled as ``compiled_station_function``."""
+    return _jit(route_newton.warm_function(setup))
+
+
+def _jit(f: ca.Function) -> ca.Function:
     with tempfile.TemporaryDirectory() as folder:
         opts = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
                 "jit_options": {"flags": COMPILE_FLAGS, "directory": folder + "/", "cleanup": False, "verbose": False}}
@@ -47,6 +56,14 @@ def compiled_station_function(setup, steps: int = route_newton.STEPS, outputs: t
 @cache
 def can_compile() -> bool:
     return shutil.which("gcc") is not None
+
+
+def _compiling(setup, n: int, compiled: bool | None) -> bool:
+    if compiled is None:
+        compiled = AUTO_COMPILE and (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
+    if not compiled:
+        _SOLVED[setup] = _SOLVED.get(setup, 0) + n
+    return bool(compiled)
 
 
 @cache
@@ -65,13 +82,32 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     solve held (else the homotopy's values). ``compiled``: None compiles (with ``AUTO_COMPILE`` set, where gcc is available) for
     a route of at least COMPILE_MIN stations or once COMPILE_AFTER stations of this setup have been
     solved; ``steps``: the fixed solve's Newton steps; ``threads``: casadi's threaded map; ``outputs``:
-    only these (and ``residual``)."""
+    only these (and ``residual``).
+
+    Only the stations in a bend or on a crossfall are solved: on a flat straight every model has zero slip and
+    no traction to hold a turn, so there the steady state is zero and only the route's own tractive force
+    acts (``models.route_newton.straight_function``)."""
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
-    if compiled is None:
-        compiled = AUTO_COMPILE and (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
-    if not compiled:
-        _SOLVED[setup] = _SOLVED.get(setup, 0) + n
+    bent = np.flatnonzero((rows[0][0] != 0) | (rows[3][0] != 0))
+    if bent.size == n:
+        return _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs)
+    f = route_newton.straight_function(n_axles, n)
+    straight = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
+    names = (outputs or STATION_OUTPUTS) + ("residual",)
+    out = {k: straight[k] if k in straight else np.zeros((1 if k in ("steer", "beta", "residual") else n_axles, n))
+           for k in names}
+    out["fast"] = np.ones(n, bool)
+    if bent.size:
+        solved = _newton_values(setup, n_axles, args, [r[:, bent] for r in rows], compiled, steps, threads, outputs)
+        for k, v in solved.items():
+            out[k][..., bent] = v
+    return out
+
+
+def _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs) -> dict:
+    n = rows[0].shape[1]
+    compiled = _compiling(setup, n, compiled)
     f = _mapped(setup, n, bool(compiled), steps, threads, outputs)
     out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
     fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
@@ -87,11 +123,12 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
 
 def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
     """``station_values(..., outputs=("beta", "steer"))`` from ``start`` (2 x n: beta, delta of a nearby
-    design's steady state) by ``models.route_newton.warm_function``; the stations that fail the check are
-    solved by ``station_values`` from the linear start (and so, if need be, the homotopy)."""
+    design's steady state) by ``models.route_newton.warm_function`` (compiled as ``station_values`` decides
+    with ``compiled=None``); the stations that fail the check are solved by ``station_values`` from the
+    linear start (and so, if need be, the homotopy)."""
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
-    f = _warm_mapped(setup, n)
+    f = _warm_mapped(setup, n, _compiling(setup, n, None))
     out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows, start, 0))}
     fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
     bad = np.flatnonzero(~fast)
@@ -105,8 +142,8 @@ def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
 
 
 @cache
-def _warm_mapped(setup, n: int) -> ca.Function:
-    return route_newton.warm_function(setup).map(n)
+def _warm_mapped(setup, n: int, compiled: bool) -> ca.Function:
+    return (compiled_warm_function(setup) if compiled else route_newton.warm_function(setup)).map(n)
 
 
 class _StationSolve(ca.Callback):

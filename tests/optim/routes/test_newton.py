@@ -47,6 +47,23 @@ def test_station_values_are_the_homotopys_with_or_without_the_fallback(steps):
         assert got["fast"].all()
 
 
+@pytest.mark.parametrize("model", ["single_track", "two_track"])
+def test_flat_straights_take_the_zero_steady_state_and_equal_the_homotopy(model):
+    """Stations on a flat straight (curvature and crossfall 0) between bends, accelerating, braking, up and down
+    hill, are not Newton-solved: every output (the tractive force's work, zero slip) is the homotopy's."""
+    vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
+    if model == "two_track":
+        vehicle = replace(vehicle, model="two_track", axles=tuple(replace(a, track_width=2.0) for a in vehicle.axles))
+    kappa = np.array([0.0, 1 / 40.0, 0.0, 0.0, -1 / 90.0, 0.0])
+    speed = np.array([3.0, 8.0, 15.0, 20.0, 12.0, 0.0])
+    n = kappa.size
+    rows = [kappa[None], speed[None], np.linspace(-1.2, 0.8, n)[None], np.zeros((1, n)), np.linspace(-0.05, 0.04, n)[None]]
+    got = newton.station_values(vehicle.tyre_setup(), vehicle.n_axles, args_of(vehicle), rows, compiled=False)
+    ref = robust(vehicle, rows)
+    assert_same(got, ref)
+    assert got["fast"].all() and (np.abs(ref["longitudinal_work"][:, kappa == 0]).max(axis=0) > 0).all()
+
+
 def test_compiled_stations_equal_the_virtual_machines():
     if not newton.can_compile():
         pytest.skip("no C compiler")
