@@ -3,8 +3,11 @@
     python benchmarks/route_newton.py [--stations N] [--repeats R]
 
 A route of N stations (the random bends of ``benchmarks/route_stations.py``, up to
-3.5 m/s^2) driven by the seed's heavy passenger vehicle on the Magic Formula truck
-tyres, on the exact single-track kinematics and on the two-track model.
+3.5 m/s^2, with straights between them) driven by the seed's heavy passenger vehicle
+on the Magic Formula truck tyres, on the exact single-track kinematics and on the
+two-track model, and on its linear tyres on the two-track model. Only the stations in
+a bend are Newton-solved (a flat straight's steady state is zero slip); their share is
+printed.
 
 - at speed: ``optim.routes.newton.station_values``, the fixed-step Newton solve
   of ``models.route_newton`` over all stations as one compiled casadi Function
@@ -56,10 +59,17 @@ def on_truck_tyres(vehicle):
     return replace(vehicle, axles=tuple(axles))
 
 
+def two_track(vehicle):
+    return replace(vehicle, kinematics="exact", model="two_track", axles=tuple(replace(a, track_width=2.0) for a in vehicle.axles))
+
+
 def vehicles():
     mf = on_truck_tyres(heavy_passenger_vehicle())
-    two = replace(mf, kinematics="exact", model="two_track", axles=tuple(replace(a, track_width=2.0) for a in mf.axles))
-    return {"Magic Formula, exact single track": replace(mf, kinematics="exact"), "Magic Formula, two track": two}
+    return {"Magic Formula, exact single track": replace(mf, kinematics="exact"), "Magic Formula, two track": two_track(mf),
+            "linear tyres, two track": two_track(heavy_passenger_vehicle())}
+
+
+GOALS_S = {"linear tyres, two track": 0.100}  # the others: GOAL_S
 
 
 def route(n, seed=0):
@@ -109,10 +119,14 @@ def stations(name, vehicle, n, repeats):
         np.testing.assert_allclose(out[key][:, :m_map], want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
     med = {k: statistics.median(v) for k, v in times.items()}
     fell_back = int((~out["fast"]).sum())
-    goal = f"<= {GOAL_S * 1e3:.0f} ms for {GOAL_STATIONS:.0e} stations"
+    goal_s = GOALS_S.get(name, GOAL_S)
+    goal = f"<= {goal_s * 1e3:.0f} ms for {GOAL_STATIONS:.0e} stations"
     scaled = med["threads"] * GOAL_STATIONS / n
-    print(f"| {name}, {n} stations at speed (compiled, 2 threads; median of {repeats}) | {goal} | "
-          f"{med['threads'] * 1e3:.0f} ms ({scaled * 1e3:.0f} ms per 1e5; {scaled / GOAL_S:.2f}x the goal); "
+    bent = int(((rows[0] != 0) | (rows[3] != 0)).sum())
+    print(f"| {name}, {n} stations at speed, {bent} of them in bends and Newton-solved (compiled, 2 threads; "
+          f"median of {repeats}) | {goal} | "
+          f"{med['threads'] * 1e3:.0f} ms ({scaled * 1e3:.0f} ms per 1e5; {scaled / goal_s:.2f}x the goal; "
+          f"{bent / med['threads']:.3g} Newton-solved stations/s); "
           f"{med['loop'] / med['threads']:.0f}x the per-station loop, {med['map'] / med['threads']:.1f}x the mapped homotopy |")
     print(f"| the same, serial (1 thread) | - | {med['serial'] * 1e3:.0f} ms; {med['loop'] / med['serial']:.0f}x the loop, "
           f"{med['map'] / med['serial']:.1f}x the mapped homotopy |")
@@ -143,7 +157,7 @@ def derivatives(vehicle, n, repeats):
         return ca.Function("g", [d], [w, ca.gradient(w, d), ca.hessian(w, d)[0]])
 
     unrolled = graph(route_function(n_ax, n, setup)(*args, *rows))
-    polished = graph(newton.route_function(setup, n_ax, n)(*args, *rows))
+    polished = graph(newton.route_function(setup, n_ax, n, "hessian")(*args, *rows))
     # casadi's rootfinder per station (Newton, IFT derivatives), started from the linear state
     f = route_newton.station_function(setup)
     z = ca.SX.sym("z", 2)

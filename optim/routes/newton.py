@@ -68,10 +68,34 @@ def _compiling(setup, n: int, compiled: bool | None) -> bool:
 
 @cache
 def _mapped(setup, n: int, compiled: bool, steps: int, threads: int, outputs) -> ca.Function:
+    if threads == 1:  # the vehicle's inputs shared, not repeated per station (``evaluate``)
+        f = compiled_station_function(setup, steps, outputs) if compiled else route_newton.station_function(setup, steps, outputs)
+        return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))), [])
     if compiled:
-        f = compiled_station_function(setup, steps, outputs)
-        return f.map(n, "thread", threads) if threads > 1 else f.map(n)
-    return route_newton.stations_function(setup, n, steps, "thread" if threads > 1 else "serial", outputs)
+        return compiled_station_function(setup, steps, outputs).map(n, "thread", threads)
+    return route_newton.stations_function(setup, n, steps, "thread", outputs)
+
+
+def evaluate(f: ca.Function, inputs) -> dict:
+    """``f``'s outputs (numpy, casadi's shapes) at ``inputs`` given in their full shapes (a mapped Function's
+    shared inputs at their own size): written by casadi straight into numpy buffers, without converting each
+    output through a casadi matrix (that took as long as the compiled stations themselves)."""
+    buf, run = f.buffer()
+    held = []
+    for i, a in enumerate(inputs):
+        a = np.ascontiguousarray(np.asarray(a, float).T).ravel()  # casadi stores column by column
+        if a.size != f.sparsity_in(i).numel():
+            raise ValueError(f"input {f.name_in(i)}: {a.size} numbers for {f.sparsity_in(i).numel()}")
+        held.append(a)
+        buf.set_arg(i, memoryview(a))
+    out = {}
+    for j in range(f.n_out()):
+        rows, cols = f.sparsity_out(j).shape
+        res = np.empty((cols, rows))
+        buf.set_res(j, memoryview(res))
+        out[f.name_out(j)] = res.T
+    run()
+    return out
 
 
 def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None,
@@ -93,7 +117,7 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     if bent.size == n:
         return _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs)
     f = route_newton.straight_function(n_axles, n)
-    straight = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
+    straight = evaluate(f, [np.array(a, float) for a in args] + rows)
     names = (outputs or STATION_OUTPUTS) + ("residual",)
     out = {k: straight[k] if k in straight else np.zeros((1 if k in ("steer", "beta", "residual") else n_axles, n))
            for k in names}
@@ -109,7 +133,10 @@ def _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs
     n = rows[0].shape[1]
     compiled = _compiling(setup, n, compiled)
     f = _mapped(setup, n, bool(compiled), steps, threads, outputs)
-    out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
+    if threads == 1:
+        out = evaluate(f, [np.array(a, float) for a in args] + rows)
+    else:
+        out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
     fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
     bad = np.flatnonzero(~fast)
     if bad.size:
@@ -129,7 +156,7 @@ def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
     f = _warm_mapped(setup, n, _compiling(setup, n, None))
-    out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows, start, 0))}
+    out = evaluate(f, [np.array(a, float) for a in args] + rows + [start, 0.0])
     fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
     bad = np.flatnonzero(~fast)
     if bad.size:
@@ -143,7 +170,9 @@ def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
 
 @cache
 def _warm_mapped(setup, n: int, compiled: bool) -> ca.Function:
-    return (compiled_warm_function(setup) if compiled else route_newton.warm_function(setup)).map(n)
+    f = compiled_warm_function(setup) if compiled else route_newton.warm_function(setup)
+    k = len(PARAM_INPUTS) + len(STATION_INPUTS)
+    return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))) + [k + 1], [])  # keep: shared
 
 
 class _StationSolve(ca.Callback):
