@@ -139,6 +139,7 @@ def real_vehicle(repeats, folder):
     study = study_file(folder, {"tyre_model": "magic_formula", "kinematics": "exact"}, road_only=True)
     parts = problem_parts(study)
     n = sum(r.n for r in parts[2])
+    bent = sum(int(((r.curvature != 0) | (r.crossfall != 0)).sum()) for r in parts[2])
     variants = {"one step, limited-memory Hessian (default)": ("gradient", False),
                 "two Newton steps, exact Hessian": ("hessian", False),
                 "rootfinder (IFT), exact Hessian": ("rootfinder", False),
@@ -158,7 +159,7 @@ def real_vehicle(repeats, folder):
     newton.DERIVATIVES, newton.AUTO_COMPILE = "gradient", False
     ref = runs[next(iter(variants))][0][1]
     base = statistics.median(r[0] for r in runs[next(iter(variants))])
-    print(f"IPOPT over a {n}-station duty cycle (regional road), 2 load cases (laden 32 t, unladen 13 t), Magic Formula "
+    print(f"IPOPT over a {n}-station duty cycle (regional road, {bent} stations in bends: Newton-solved), 2 load cases (laden 32 t, unladen 13 t), Magic Formula "
           f"truck tyres, exact single-track kinematics, max-axle objective over front2's steering relation; "
           f"build + solve, medians of {repeats} interleaved rounds.\n")
     print("| what | goal | measured |")

@@ -121,15 +121,18 @@ def stations(name, vehicle, n, repeats):
     fell_back = int((~out["fast"]).sum())
     goal_s = GOALS_S.get(name, GOAL_S)
     goal = f"<= {goal_s * 1e3:.0f} ms for {GOAL_STATIONS:.0e} stations"
-    scaled = med["threads"] * GOAL_STATIONS / n
+    best = min(("serial", "threads"), key=med.get)
+    other = "threads" if best == "serial" else "serial"
+    how = {"serial": "1 thread, into numpy buffers", "threads": "casadi's 2-thread map"}
+    scaled = med[best] * GOAL_STATIONS / n
     bent = int(((rows[0] != 0) | (rows[3] != 0)).sum())
-    print(f"| {name}, {n} stations at speed, {bent} of them in bends and Newton-solved (compiled, 2 threads; "
+    print(f"| {name}, {n} stations at speed, {bent} of them in bends and Newton-solved (compiled, {how[best]}; "
           f"median of {repeats}) | {goal} | "
-          f"{med['threads'] * 1e3:.0f} ms ({scaled * 1e3:.0f} ms per 1e5; {scaled / goal_s:.2f}x the goal; "
-          f"{bent / med['threads']:.3g} Newton-solved stations/s); "
-          f"{med['loop'] / med['threads']:.0f}x the per-station loop, {med['map'] / med['threads']:.1f}x the mapped homotopy |")
-    print(f"| the same, serial (1 thread) | - | {med['serial'] * 1e3:.0f} ms; {med['loop'] / med['serial']:.0f}x the loop, "
-          f"{med['map'] / med['serial']:.1f}x the mapped homotopy |")
+          f"{med[best] * 1e3:.0f} ms ({scaled * 1e3:.0f} ms per 1e5; {scaled / goal_s:.2f}x the goal; "
+          f"{bent / med[best]:.3g} Newton-solved stations/s); "
+          f"{med['loop'] / med[best]:.0f}x the per-station loop, {med['map'] / med[best]:.1f}x the mapped homotopy |")
+    print(f"| the same, {how[other]} | - | {med[other] * 1e3:.0f} ms; {med['loop'] / med[other]:.0f}x the loop, "
+          f"{med['map'] / med[other]:.1f}x the mapped homotopy |")
     print(f"| per-station loop / mapped homotopy (scaled from {m_loop} / {m_map} stations) | - | "
           f"{med['loop']:.1f} s / {med['map']:.2f} s |")
     print(f"| compiling the station (once per tyre setup) | - | {t_compile:.2f} s; {fell_back} of {n} stations fell back "
