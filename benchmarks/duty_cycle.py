@@ -127,11 +127,12 @@ def solve_once(study, parts, derivatives, compiled):
     newton.DERIVATIVES = derivatives
     newton.AUTO_COMPILE, newton.COMPILE_MIN = compiled, (0 if compiled else newton.COMPILE_MIN)
     block, cases, routes = parts
-    t = time.perf_counter()
+    t, cpu = time.perf_counter(), time.process_time()
     with Split() as split:
         prob = duty.build(study, routes, cases, block, "max_axle", (0, 1, 2, 3))
         duty.add_study_constraints(prob, build_problem(study))
         res = duty.solve(prob)
+    split.cpu = time.process_time() - cpu
     return time.perf_counter() - t, res, split
 
 
@@ -172,7 +173,9 @@ def real_vehicle(repeats, folder):
         assert dx < 1e-7, (label, res["x"], ref["x"])
         goal = f"<= {GOAL_S:.0f} s" if "default" in label or "compiled" in label else "-"
         ratio = f"{med / GOAL_S:.2f}x the goal; " if goal != "-" else ""
-        print(f"| {label} | {goal} | {med:.2f} s ({ratio}{med / base:.2f}x the default), {res['iterations']} iterations, "
+        cpu = statistics.median(r[2].cpu for r in rs)
+        print(f"| {label} | {goal} | {med:.2f} s, CPU {cpu:.2f} s ({ratio}{med / base:.2f}x the default), "
+              f"{res['iterations']} iterations, "
               f"s_front2 = {res['x'][0]:.8f} (differs by {dx:.1e}); {split.text()} |")
     print(f"| compiling the station solves (once per tyre setup, both load cases) | - | {t_compile:.2f} s |")
 
@@ -188,13 +191,16 @@ def shipped(repeats, folder):
         for k, (s, p) in parts.items():
             runs[k].append(solve_once(s, p, "gradient", False))
     med = {k: statistics.median(r[0] for r in v) for k, v in runs.items()}
+    cpu = {k: statistics.median(r[2].cpu for r in v) for k, v in runs.items()}
     n = sum(r.n for r in parts["exact"][1][2])
     it = {k: v[0][1]["iterations"] for k, v in runs.items()}
     ratio = med["exact"] / med["small_angle"]
     print(f"| `studies/routes_regional_truck.yaml` as shipped ({n} stations, 2 routes, 2 load cases, linear tyres): "
           f"exact single track against the small-angle single track (medians of {repeats} interleaved rounds) | "
-          f"<= {GOAL_RATIO:.0f}x | {ratio:.2f}x ({ratio / GOAL_RATIO:.2f}x the goal): {med['exact']:.2f} s "
-          f"({it['exact']} iterations) against {med['small_angle']:.2f} s ({it['small_angle']}) |")
+          f"<= {GOAL_RATIO:.0f}x | {ratio:.2f}x ({ratio / GOAL_RATIO:.2f}x the goal; CPU "
+          f"{cpu['exact'] / cpu['small_angle']:.2f}x): {med['exact']:.2f} s, CPU {cpu['exact']:.2f} s "
+          f"({it['exact']} iterations) against {med['small_angle']:.2f} s, CPU {cpu['small_angle']:.2f} s "
+          f"({it['small_angle']}) |")
 
 
 def main(argv=None):

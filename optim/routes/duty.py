@@ -226,4 +226,4 @@ def solve(prob: DutyProblem, options=None, x0=None) -> dict:
     xd = np.array(sol["x"]).ravel()[: len(prob.x0)]
     return {"x": xd.tolist(), "objective": prob.objective_value(xd), "objective_start": float(prob.objective_value(start)),
             "status": stats.get("return_status", "unknown"), "success": bool(stats.get("success", False)),
-            "iterations": int(stats.get("iter_count", 0))}
+            "iterations": int(stats.get("iter_count", 0)), "hessian": prob.hessian}
