@@ -64,7 +64,8 @@ def test_flat_straights_take_the_zero_steady_state_and_equal_the_homotopy(model)
     assert got["fast"].all() and (np.abs(ref["longitudinal_work"][:, kappa == 0]).max(axis=0) > 0).all()
 
 
-def test_compiled_stations_equal_the_virtual_machines():
+def test_compiled_stations_equal_the_virtual_machines(monkeypatch):
+    """Compiled: the stations from the linear start, and from another design's steady state."""
     if not newton.can_compile():
         pytest.skip("no C compiler")
     vehicle = replace(light_commercial_vehicle(), kinematics="exact")
@@ -72,7 +73,15 @@ def test_compiled_stations_equal_the_virtual_machines():
     setup = vehicle.tyre_setup()
     got = newton.station_values(setup, vehicle.n_axles, args_of(vehicle), rows, compiled=True)
     assert got["fast"].all()
-    assert_same(got, robust(vehicle, rows))
+    ref = robust(vehicle, rows)
+    assert_same(got, ref)
+    monkeypatch.setattr(newton, "AUTO_COMPILE", True)
+    monkeypatch.setattr(newton, "COMPILE_MIN", 0)
+    start = np.vstack([got["beta"], got["steer"]]) * 0.97
+    warm = newton.warm_station_values(setup, vehicle.n_axles, args_of(vehicle), rows, start)
+    assert newton.compiled_warm_function.cache_info().currsize and warm["fast"].all()  # compiled, and held
+    for key in ("beta", "steer"):
+        np.testing.assert_allclose(warm[key], ref[key], rtol=1e-9, atol=1e-13)
 
 
 @pytest.mark.parametrize("derivatives", list(newton.HESSIAN))
