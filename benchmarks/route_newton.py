@@ -86,13 +86,13 @@ def args_of(vehicle):
     return param_args(vehicle.params(), ca.DM(17.7 * loads), ca.DM([0, 0, 0.5, 0.5]), ca.DM(loads / loads.sum()), 0.006)
 
 
-def scalar_limit() -> float:
-    """One scalar operation per cycle on each of 2 cores at the CPU's clock (/proc/cpuinfo), or 0 if unknown."""
+def scalar_limit(cores: int) -> float:
+    """One scalar operation per cycle on each of ``cores`` at the CPU's clock (/proc/cpuinfo), or 0 if unknown."""
     try:
         mhz = [float(line.split(":")[1]) for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("cpu MHz")]
     except OSError:
         return 0.0
-    return 2 * max(mhz) * 1e6 if mhz else 0.0
+    return cores * max(mhz) * 1e6 if mhz else 0.0
 
 
 def timed(fn):
@@ -148,10 +148,12 @@ def stations(name, vehicle, n, repeats):
           f"to the homotopy; values equal the homotopy's to 1e-9 |")
     ops = newton.route_newton.station_function(setup).n_instructions()
     rate = ops * bent / med[best]
-    limit = scalar_limit()
+    cores = 1 if best == "serial" else 2
+    limit = scalar_limit(cores)
     print(f"| work per Newton-solved station | - | {ops} operations of casadi's graph (scalar, each at most one "
           f"floating-point operation): {rate / 1e9:.2f} Gop/s" + (f", {rate / limit:.1%} of one operation per cycle on "
-                                                                  f"each of the 2 cores at {limit / 2e9:.2f} GHz |" if limit else " |"))
+                                                                  f"{cores} core(s) at {limit / cores / 1e9:.2f} GHz |"
+                                                                  if limit else " |"))
 
 
 def derivatives(vehicle, n, repeats):
