@@ -229,7 +229,7 @@ _CALLBACKS: list = []  # casadi holds Callbacks by a weak reference: kept alive 
 # ``gradient`` one step through the Jacobian at the solve held constant (value and gradient exact, first
 # derivatives of the residual only; IPOPT's limited-memory Hessian), ``rootfinder`` casadi's
 # rootfinder from the solve (implicit-function-theorem derivatives of every order). The optimum is the same;
-# ``gradient`` reaches it in about a third of the time (benchmarks/duty_cycle.py): no second derivatives of
+# ``gradient`` reaches it in well under half the time (benchmarks/duty_cycle.py): no second derivatives of
 # the Newton graph, and one step of it instead of two.
 DERIVATIVES = "gradient"
 HESSIAN = {"hessian": "exact", "rootfinder": "exact", "gradient": "limited-memory"}
