@@ -89,7 +89,6 @@ class DutyProblem:
     lower: np.ndarray = None
     upper: np.ndarray = None
     x0: np.ndarray = None
-    hessian: str = "exact"  # IPOPT's hessian_approximation: what the stations' graph differentiates exactly
 
     def functions(self):
         if not hasattr(self, "_functions"):
@@ -120,6 +119,13 @@ class DutyProblem:
             v = np.array(r).ravel().reshape(3, n_axles)
             out[k] = {"lateral_work": v[0], "longitudinal_work": v[1], "wear": v[2]}
         return out
+
+    @property
+    def hessian(self) -> str:
+        """IPOPT's hessian_approximation: exact, unless a route's stations are Newton-solved, whose graph is
+        exact to the order ``optim.routes.newton.DERIVATIVES`` says (their totals carry a residual)."""
+        newton_solved = any("residual" in t for t in self.totals.values())
+        return newton.HESSIAN[newton.DERIVATIVES] if newton_solved else "exact"
 
 
 def _quantity(t, measure, objective, tread_mass):
@@ -165,8 +171,6 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
                        lower=np.array([v.bounds[0] for v in variables], float),
                        upper=np.array([v.bounds[1] for v in variables], float),
                        x0=initial_values(study.vehicle, variables))
-    if any(not lc.vehicle.tyre_setup().closed_form for lc in cases):  # Newton-solved stations (optim.routes.newton)
-        prob.hessian = newton.HESSIAN[newton.DERIVATIVES]
     return prob
 
 

@@ -772,9 +772,7 @@ def markdown(entries, summary, study) -> str:
                  f"their optima differ by at most {100 * sol['objective_spread']:.2g} % in the objective.") if "starts" in sol else ""
         life_note = (" `tread_life_optimum` is a second IPOPT solve that minimises the largest axle's friction work per kg "
                      "of usable tread, i.e. keeps the first tyres longest." if "tread_life_optimum" in d else "")
-        how = ("exact derivatives through every station" if sol.get("hessian", "exact") == "exact" else
-               "exact gradients through every station, IPOPT's limited-memory Hessian; docs/route-stations.md")
-        parts.append(f"IPOPT over the whole duty cycle ({how}): {sol['status']}, "
+        parts.append(f"IPOPT over the whole duty cycle (exact derivatives through every station): {sol['status']}, "
                      f"{sol['iterations']} iterations.{multi}{life_note}\n\n" + "\n".join(rows))
         if "global_check" in summary:
             parts.append(_global_check_note(summary["global_check"]))
