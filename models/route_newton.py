@@ -124,6 +124,17 @@ def gradient_polish_function(setup) -> ca.Function:
 
 
 @cache
+def weighted_polish_function(setup) -> ca.Function:
+    """``gradient_polish_function`` with a last input ``ds`` [m], the station's step: outputs lateral_work,
+    longitudinal_work and wear times ds [J] (a route's totals are their sums) and residual."""
+    f = gradient_polish_function(setup)
+    sym = f.sx_in() + [ca.SX.sym("ds")]
+    out = f(*sym[:-1])
+    return ca.Function(f"{f.name()}_ds", sym, [v * sym[-1] for v in out[:3]] + [out[3]], f.name_in() + ["ds"],
+                       f.name_out())
+
+
+@cache
 def jacobian_function(setup) -> ca.Function:
     """(z, inputs of ``station_function``...) -> d residual / dz (2 x 2) at z."""
     f = residual_function(setup)

@@ -256,21 +256,28 @@ def _route_function(setup, n_axles: int, n: int, derivatives: str) -> ca.Functio
     ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     z, r_solve = frozen(*ins)
     keep = r_solve >= route_newton.RESIDUAL_TOL
+    ds = ca.MX.sym("ds", 1, n)
+    k = len(PARAM_INPUTS)
     if derivatives == "gradient":  # one step through the Jacobian at the solve, held constant
-        jac = route_newton.jacobian_function(setup).map(n)
+        # the vehicle's inputs shared by the mapped stations and the totals summed by the map itself: no
+        # per-station copies of the inputs or n-wide outputs in the graph IPOPT's derivatives are built from
+        jac = route_newton.jacobian_function(setup)
+        jac = jac.map(f"{jac.name()}_{n}", "serial", n, list(range(1, 1 + k)), [])
         inner = [ca.MX.sym(jac.name_in(i), jac.sparsity_in(i)) for i in range(jac.n_in())]
         held = ca.Function(f"route_station_jacobian_{n}", inner, [jac(*inner)],
                            {"is_diff_in": [False] * len(inner), "is_diff_out": [False]})
-        polish = route_newton.gradient_polish_function(setup).map(n)
-        res = dict(zip(polish.name_out(), polish(*ins, z, keep, held(z, *ins))))
-    else:
-        if derivatives == "rootfinder":
-            z = _rootfinder(setup).map(n)(z, *ins)
-        polish = route_newton.polish_function(setup, 0 if derivatives == "rootfinder" else route_newton.POLISH_STEPS).map(n)
-        res = dict(zip(polish.name_out(), polish(*ins, z, keep)))
-    ds = ca.MX.sym("ds", 1, n)
-    outs = [ca.mtimes(res[k], ds.T) for k in TOTALS] + [ca.mmax(res["residual"])]
-    return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(k) for k in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
+        polish = route_newton.weighted_polish_function(setup)
+        polish = polish.map(f"{polish.name()}_{n}", "serial", n, list(range(k)), [0, 1, 2])
+        res = dict(zip(polish.name_out(), polish(*ins, z, keep, held(z, *ins), ds)))
+        outs = [res[key] for key in TOTALS] + [ca.mmax(res["residual"])]
+        return ca.Function(f"route_newton_{n}", ins + [ds], outs,
+                           [_io(key) for key in PARAM_INPUTS + STATION_INPUTS] + ["ds"], list(TOTALS) + ["residual"])
+    if derivatives == "rootfinder":
+        z = _rootfinder(setup).map(n)(z, *ins)
+    polish = route_newton.polish_function(setup, 0 if derivatives == "rootfinder" else route_newton.POLISH_STEPS).map(n)
+    res = dict(zip(polish.name_out(), polish(*ins, z, keep)))
+    outs = [ca.mtimes(res[key], ds.T) for key in TOTALS] + [ca.mmax(res["residual"])]
+    return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(key) for key in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
                        list(TOTALS) + ["residual"])
 
 
