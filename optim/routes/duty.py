@@ -141,6 +141,13 @@ class DutyProblem:
             out[k] = {"lateral_work": v[0], "longitudinal_work": v[1], "wear": v[2]}
         return out
 
+    @property
+    def hessian(self) -> str:
+        """IPOPT's hessian_approximation: exact, unless a route's stations are Newton-solved, whose graph is
+        exact to the order ``optim.routes.newton.DERIVATIVES`` says (their totals carry a residual)."""
+        newton_solved = any("residual" in t for t in self.totals.values())
+        return newton.HESSIAN[newton.DERIVATIVES] if newton_solved else "exact"
+
 
 def _quantity(t, measure, objective, tread_mass):
     """Per-axle totals the measure reduces: the Eq. 11 index, or friction work (lateral and longitudinal)
@@ -268,7 +275,7 @@ def _solve(prob: DutyProblem, options=None, x0=None) -> dict:
     opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
             "ipopt.tol": options.tol, "ipopt.max_iter": options.max_iter,
             "ipopt.max_wall_time": options.timeout_s,  # the solver block's limit on each solve
-            "ipopt.hessian_approximation": "exact"}
+            "ipopt.hessian_approximation": prob.hessian}
     solver = ca.nlpsol("duty_cycle", "ipopt", {"x": x, "f": f, "g": ca.vertcat(*g) if g else ca.MX(0, 1)}, opts)
     start = prob.x0 if x0 is None else np.asarray(x0, float)
     x0 = np.concatenate([start, [prob.objective_value(start) * scale] * nt])
@@ -278,4 +285,4 @@ def _solve(prob: DutyProblem, options=None, x0=None) -> dict:
     xd = np.array(sol["x"]).ravel()[: len(prob.x0)]
     return {"x": xd.tolist(), "objective": prob.objective_value(xd), "objective_start": float(prob.objective_value(start)),
             "status": stats.get("return_status", "unknown"), "success": bool(stats.get("success", False)),
-            "iterations": int(stats.get("iter_count", 0))}
+            "iterations": int(stats.get("iter_count", 0)), "hessian": prob.hessian}

@@ -18,7 +18,7 @@ import casadi as ca
 import numpy as np
 
 from models import route_newton
-from models.route import PARAM_INPUTS, STATION_INPUTS, TOTALS, stations_function
+from models.route import PARAM_INPUTS, STATION_INPUTS, STATION_OUTPUTS, TOTALS, stations_function
 
 # compiled C pays off once a tyre setup's stations solved in casadi's virtual machine would cost more than
 # the compiler (about a second for a single-track setup): a route this long, or this many stations over
@@ -37,7 +37,16 @@ COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slo
 def compiled_station_function(setup, steps: int = route_newton.STEPS, outputs: tuple | None = None) -> ca.Function:
     """``models.route_newton.station_function`` compiled to C by casadi's jit (gcc): built in a private
     temporary directory that is removed once the library is loaded."""
-    f = route_newton.station_function(setup, steps, outputs)
+    return _jit(route_newton.station_function(setup, steps, outputs))
+
+
+@cache
+def compiled_warm_function(setup) -> ca.Function:
+    """``models.route_newton.warm_function`` compiled as ``compiled_station_function``."""
+    return _jit(route_newton.warm_function(setup))
+
+
+def _jit(f: ca.Function) -> ca.Function:
     with tempfile.TemporaryDirectory() as folder:
         opts = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
                 "jit_options": {"flags": COMPILE_FLAGS, "directory": folder + "/", "cleanup": False, "verbose": False}}
@@ -49,12 +58,44 @@ def can_compile() -> bool:
     return shutil.which("gcc") is not None
 
 
+def _compiling(setup, n: int, compiled: bool | None) -> bool:
+    if compiled is None:
+        compiled = AUTO_COMPILE and (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
+    if not compiled:
+        _SOLVED[setup] = _SOLVED.get(setup, 0) + n
+    return bool(compiled)
+
+
 @cache
 def _mapped(setup, n: int, compiled: bool, steps: int, threads: int, outputs) -> ca.Function:
+    if threads == 1:  # the vehicle's inputs shared, not repeated per station (``evaluate``)
+        f = compiled_station_function(setup, steps, outputs) if compiled else route_newton.station_function(setup, steps, outputs)
+        return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))), [])
     if compiled:
-        f = compiled_station_function(setup, steps, outputs)
-        return f.map(n, "thread", threads) if threads > 1 else f.map(n)
-    return route_newton.stations_function(setup, n, steps, "thread" if threads > 1 else "serial", outputs)
+        return compiled_station_function(setup, steps, outputs).map(n, "thread", threads)
+    return route_newton.stations_function(setup, n, steps, "thread", outputs)
+
+
+def evaluate(f: ca.Function, inputs) -> dict:
+    """``f``'s outputs (numpy, casadi's shapes) at ``inputs`` given in their full shapes (a mapped Function's
+    shared inputs at their own size): written by casadi straight into numpy buffers, without converting each
+    output through a casadi matrix (that took as long as the compiled stations themselves)."""
+    buf, run = f.buffer()
+    held = []
+    for i, a in enumerate(inputs):
+        a = np.ascontiguousarray(np.asarray(a, float).T).ravel()  # casadi stores column by column
+        if a.size != f.sparsity_in(i).numel():
+            raise ValueError(f"input {f.name_in(i)}: {a.size} numbers for {f.sparsity_in(i).numel()}")
+        held.append(a)
+        buf.set_arg(i, memoryview(a))
+    out = {}
+    for j in range(f.n_out()):
+        rows, cols = f.sparsity_out(j).shape
+        res = np.empty((cols, rows))
+        buf.set_res(j, memoryview(res))
+        out[f.name_out(j)] = res.T
+    run()
+    return out
 
 
 def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None,
@@ -65,15 +106,37 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     solve held (else the homotopy's values). ``compiled``: None compiles (with ``AUTO_COMPILE`` set, where gcc is available) for
     a route of at least COMPILE_MIN stations or once COMPILE_AFTER stations of this setup have been
     solved; ``steps``: the fixed solve's Newton steps; ``threads``: casadi's threaded map; ``outputs``:
-    only these (and ``residual``)."""
+    only these (and ``residual``).
+
+    Only the stations in a bend or on a crossfall are solved: on a flat straight every model has zero slip and
+    no traction to hold a turn, so there the steady state is zero and only the route's own tractive force
+    acts (``models.route_newton.straight_function``)."""
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
-    if compiled is None:
-        compiled = AUTO_COMPILE and (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
-    if not compiled:
-        _SOLVED[setup] = _SOLVED.get(setup, 0) + n
+    bent = np.flatnonzero((rows[0][0] != 0) | (rows[3][0] != 0))
+    if bent.size == n:
+        return _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs)
+    f = route_newton.straight_function(n_axles, n)
+    straight = evaluate(f, [np.array(a, float) for a in args] + rows)
+    names = (outputs or STATION_OUTPUTS) + ("residual",)
+    out = {k: straight[k] if k in straight else np.zeros((1 if k in ("steer", "beta", "residual") else n_axles, n))
+           for k in names}
+    out["fast"] = np.ones(n, bool)
+    if bent.size:
+        solved = _newton_values(setup, n_axles, args, [r[:, bent] for r in rows], compiled, steps, threads, outputs)
+        for k, v in solved.items():
+            out[k][..., bent] = v
+    return out
+
+
+def _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs) -> dict:
+    n = rows[0].shape[1]
+    compiled = _compiling(setup, n, compiled)
     f = _mapped(setup, n, bool(compiled), steps, threads, outputs)
-    out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
+    if threads == 1:
+        out = evaluate(f, [np.array(a, float) for a in args] + rows)
+    else:
+        out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
     fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
     bad = np.flatnonzero(~fast)
     if bad.size:
@@ -85,6 +148,33 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     return out
 
 
+def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
+    """``station_values(..., outputs=("beta", "steer"))`` from ``start`` (2 x n: beta, delta of a nearby
+    design's steady state) by ``models.route_newton.warm_function`` (compiled as ``station_values`` decides
+    with ``compiled=None``); the stations that fail the check are solved by ``station_values`` from the
+    linear start (and so, if need be, the homotopy)."""
+    rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
+    n = rows[0].shape[1]
+    f = _warm_mapped(setup, n, _compiling(setup, n, None))
+    out = evaluate(f, [np.array(a, float) for a in args] + rows + [start, 0.0])
+    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+    bad = np.flatnonzero(~fast)
+    if bad.size:
+        cold = station_values(setup, n_axles, args, [r[:, bad] for r in rows], outputs=("beta", "steer"))
+        for k in ("beta", "steer", "residual"):
+            out[k][:, bad] = cold[k]
+        fast[bad] = cold["fast"]
+    out["fast"] = fast
+    return out
+
+
+@cache
+def _warm_mapped(setup, n: int, compiled: bool) -> ca.Function:
+    f = compiled_warm_function(setup) if compiled else route_newton.warm_function(setup)
+    k = len(PARAM_INPUTS) + len(STATION_INPUTS)
+    return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))) + [k + 1], [])  # keep: shared
+
+
 class _StationSolve(ca.Callback):
     """(PARAM_INPUTS..., STATION_INPUTS...) -> (z = (beta, delta) 2 x n, residual 1 x n) by ``station_values``:
     numbers only (no derivatives; the graph of ``route_function`` differentiates through its polish)."""
@@ -93,6 +183,7 @@ class _StationSolve(ca.Callback):
         ca.Callback.__init__(self)
         self.setup, self.n_axles, self.n = setup, n_axles, n
         self.memo = {}
+        self.last = None  # (beta, delta) at every station of the last design solved
         self.template = route_newton.station_function(setup)
         self.construct(f"route_station_solve_{n}", {})
 
@@ -116,7 +207,13 @@ class _StationSolve(ca.Callback):
         key = b"".join(a.tobytes() for a in arrays)
         if key not in self.memo:
             k = len(PARAM_INPUTS)
-            out = station_values(self.setup, self.n_axles, arrays[:k], arrays[k:], outputs=("beta", "steer"))
+            if self.last is None:
+                out = station_values(self.setup, self.n_axles, arrays[:k], arrays[k:], outputs=("beta", "steer"))
+            else:  # from the last design's steady state: an optimiser's designs follow one another closely
+                out = warm_station_values(self.setup, self.n_axles, arrays[:k], arrays[k:], self.last)
+            self.last = np.vstack([out["beta"], out["steer"]])
+            if not np.all(out["residual"] < route_newton.RESIDUAL_TOL):
+                self.last = None  # a start without a steady state at every station: the next design starts cold
             if len(self.memo) >= MEMO_SIZE:
                 self.memo.pop(next(iter(self.memo)))
             self.memo[key] = [ca.DM(np.vstack([out["beta"], out["steer"]])), ca.DM(out["residual"])]
@@ -127,13 +224,30 @@ MEMO_SIZE = 1024  # designs remembered per route and load case
 _CALLBACKS: list = []  # casadi holds Callbacks by a weak reference: kept alive here
 
 
-@cache
-def route_function(setup, n_axles: int, n: int) -> ca.Function:
+# What the duty cycle's graph differentiates exactly through the stations' solve, and the Hessian IPOPT then
+# takes (``HESSIAN``): ``hessian`` two Newton steps from the solve (value, gradient and Hessian exact),
+# ``gradient`` one step through the Jacobian at the solve held constant (value and gradient exact, first
+# derivatives of the residual only; IPOPT's limited-memory Hessian), ``rootfinder`` casadi's
+# rootfinder from the solve (implicit-function-theorem derivatives of every order). The optimum is the same;
+# ``gradient`` reaches it in well under half the time (benchmarks/duty_cycle.py): no second derivatives of
+# the Newton graph, and one step of it instead of two.
+DERIVATIVES = "gradient"
+HESSIAN = {"hessian": "exact", "rootfinder": "exact", "gradient": "limited-memory"}
+
+
+def route_function(setup, n_axles: int, n: int, derivatives: str | None = None) -> ca.Function:
     """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
-    with its stations solved by ``station_values``, exact derivatives by ``models.route_newton.polish_function``.
+    with its stations solved by ``station_values``, derivatives through the solve by ``derivatives``
+    (``DERIVATIVES`` if None): Newton steps of ``models.route_newton.polish_function`` from the solve, or
+    casadi's rootfinder started there.
 
     A station without a steady state (its homotopy's residual above ``models.route_newton.RESIDUAL_TOL``)
     is not polished: its values and residual are the homotopy's, as in ``models.route.route_function``."""
+    return _route_function(setup, n_axles, n, derivatives or DERIVATIVES)
+
+
+@cache
+def _route_function(setup, n_axles: int, n: int, derivatives: str) -> ca.Function:
     solve = _StationSolve(setup, n_axles, n)
     _CALLBACKS.append(solve)
     inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
@@ -141,12 +255,38 @@ def route_function(setup, n_axles: int, n: int) -> ca.Function:
                                                                             "is_diff_out": [False, False]})
     ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     z, r_solve = frozen(*ins)
-    polish = route_newton.polish_function(setup).map(n)
-    res = dict(zip(polish.name_out(), polish(*ins, z, r_solve >= route_newton.RESIDUAL_TOL)))
+    keep = r_solve >= route_newton.RESIDUAL_TOL
     ds = ca.MX.sym("ds", 1, n)
-    outs = [ca.mtimes(res[k], ds.T) for k in TOTALS] + [ca.mmax(res["residual"])]
-    return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(k) for k in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
+    k = len(PARAM_INPUTS)
+    if derivatives == "gradient":  # one step through the Jacobian at the solve, held constant
+        # the vehicle's inputs shared by the mapped stations and the totals summed by the map itself: no
+        # per-station copies of the inputs or n-wide outputs in the graph IPOPT's derivatives are built from
+        jac = route_newton.jacobian_function(setup)
+        jac = jac.map(f"{jac.name()}_{n}", "serial", n, list(range(1, 1 + k)), [])
+        inner = [ca.MX.sym(jac.name_in(i), jac.sparsity_in(i)) for i in range(jac.n_in())]
+        held = ca.Function(f"route_station_jacobian_{n}", inner, [jac(*inner)],
+                           {"is_diff_in": [False] * len(inner), "is_diff_out": [False]})
+        polish = route_newton.weighted_polish_function(setup)
+        polish = polish.map(f"{polish.name()}_{n}", "serial", n, list(range(k)), [0, 1, 2])
+        res = dict(zip(polish.name_out(), polish(*ins, z, keep, held(z, *ins), ds)))
+        outs = [res[key] for key in TOTALS] + [ca.mmax(res["residual"])]
+        return ca.Function(f"route_newton_{n}", ins + [ds], outs,
+                           [_io(key) for key in PARAM_INPUTS + STATION_INPUTS] + ["ds"], list(TOTALS) + ["residual"])
+    if derivatives == "rootfinder":
+        z = _rootfinder(setup).map(n)(z, *ins)
+    polish = route_newton.polish_function(setup, 0 if derivatives == "rootfinder" else route_newton.POLISH_STEPS).map(n)
+    res = dict(zip(polish.name_out(), polish(*ins, z, keep)))
+    outs = [ca.mtimes(res[key], ds.T) for key in TOTALS] + [ca.mmax(res["residual"])]
+    return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(key) for key in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
                        list(TOTALS) + ["residual"])
+
+
+@cache
+def _rootfinder(setup) -> ca.Function:
+    """(start z, PARAM_INPUTS..., STATION_INPUTS...) -> the station's steady state z = (beta, delta) by casadi's
+    Newton rootfinder on the station's equilibrium residual (``models.route_newton.residual_function``)."""
+    r = route_newton.residual_function(setup)
+    return ca.rootfinder("route_station_root", "newton", r, {"abstol": 1e-14, "error_on_fail": False})
 
 
 def _io(k):
