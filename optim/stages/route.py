@@ -806,7 +806,9 @@ def markdown(entries, summary, study) -> str:
                         else ".") if sol.get("lock_stations") else "")
         life_note = (" `tread_life_optimum` is a second IPOPT solve that minimises the largest axle's friction work per kg "
                      "of usable tread, i.e. keeps the first tyres longest." if "tread_life_optimum" in d else "")
-        parts.append(f"IPOPT over the whole duty cycle (exact derivatives through every station): {sol['status']}, "
+        derivatives = ("exact first and second derivatives through every station" if sol.get("hessian", "exact") == "exact"
+                       else "exact gradients through every station, IPOPT's limited-memory Hessian")
+        parts.append(f"IPOPT over the whole duty cycle ({derivatives}): {sol['status']}, "
                      f"{sol['iterations']} iterations.{multi}{lock_note}{life_note}\n\n" + "\n".join(rows))
         if "global_check" in summary:
             parts.append(_global_check_note(summary["global_check"]))
