@@ -94,19 +94,32 @@ def duty_scan(scan, circle_scan, title, unit="-", duty_opt=None, circle_opt=None
     curves = [(scan, duty_opt, COLOURS[0], "duty cycle (routes x load cases)")]
     if circle_scan and circle_scan.get("variable") == scan["variable"]:
         curves.append((circle_scan, circle_opt, COLOURS[1], "circle (the core maneuver)"))
-    shaded = False
+    shaded, allowed, beyond = False, [1.0], [1.0]
     for s, opt, colour, label in curves:
         grid, values = np.asarray(s["grid"], float), np.asarray(s["objective"], float)
         ok = np.asarray(s.get("feasible") or [True] * len(grid), bool)
         ref = opt[1] if opt is not None else (values[ok].min() if ok.any() else values.min())
+        allowed += list(values[ok] / ref)
+        beyond += list(values[~ok] / ref)
         ax.plot(grid, np.where(ok, values / ref, np.nan), color=colour, label=label)
         if not ok.all():
             ax.plot(grid, np.where(ok, np.nan, values / ref), "--", color=colour, alpha=0.5, lw=1)
             if not shaded:
-                shade_infeasible(ax, grid, ok)
+                shade_infeasible(ax, grid, ok, label="outside the constraints (handling, steering lock at the stations)" if s is scan
+                                 else "outside the study's constraints")
                 shaded = True
         if opt is not None:
             ax.plot([opt[0]], [1.0], "*", ms=11, color=colour, label=f"its optimum (IPOPT, within the constraints): {opt[0]:.4g}")
+    # the scale follows the designs the constraints allow: outside them a curve may rise by orders of magnitude
+    # (stations near losing their steady state), which would flatten every allowed design onto one line
+    allowed, beyond = np.asarray(allowed)[np.isfinite(allowed)], np.asarray(beyond)[np.isfinite(beyond)]
+    top = 1.0 + 1.25 * (allowed.max() - 1.0) if allowed.max() > 1.0 else 1.1
+    top = max(top, 1.1)
+    if beyond.max() > 2.0 * top:
+        low = min(allowed.min(), beyond.min())
+        ax.set_ylim(low - 0.05 * (top - low), top)
+        ax.annotate(f"dashed, outside the constraints: up to {beyond.max():.3g} x, off the scale", (0.01, 0.97),
+                    xycoords="axes fraction", va="top", fontsize=8, color="0.3")
     ax.set_xlabel(f"{scan['variable']} [{unit}]")
     ax.set_ylabel("objective / its optimum's [-]")
     ax.set_title(title, fontsize=10)
