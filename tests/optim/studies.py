@@ -12,3 +12,16 @@ def write_study(folder: Path, study: str | dict, name: str = "s.yaml") -> Path:
     path = Path(folder) / name
     path.write_text(study if isinstance(study, str) else yaml.safe_dump(study, sort_keys=False))
     return path
+
+
+def route_duty_problem(folder: Path, study: dict, measure: str, axles: tuple) -> tuple:
+    """(study, route block, routes, load cases, duty problem) of a route study written to ``folder``."""
+    from optim.pipeline import load_study
+    from optim.routes import build, duty, loadcases
+    from optim.routes.spec import RouteBlockSpec
+
+    loaded = load_study(write_study(folder, study, "study.yaml"))
+    block = RouteBlockSpec.model_validate(loaded.spec["route"])
+    routes = [build(r, block.profile, folder) for r in block.routes]
+    cases, _ = loadcases.resolve(block, loaded.vehicle)
+    return loaded, block, routes, cases, duty.build(loaded, routes, cases, block, measure, axles)

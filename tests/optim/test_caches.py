@@ -15,14 +15,7 @@ from optim import pipeline
 from optim.caches import Caches, Store
 from optim.problem import problem_of
 from optim.solvers import ipopt
-
-STUDY = {
-    "study": "cache",
-    "vehicle": {"preset": "heavy_passenger_vehicle"},
-    "maneuver": {"kind": "fixed_path", "radius": 200.0, "steer_deg": 1.0, "speeds_kmh": [20, 60]},
-    "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
-    "objective": {"measure": "max_axle"},
-}
+from tests.optim.test_problem_cache import STUDY
 
 
 def study_with(**maneuver):

@@ -15,11 +15,10 @@ import pytest
 import yaml
 from scipy.optimize import brentq
 
-from optim.pipeline import load_study
-from optim.routes import build, duty, loadcases
+from optim.routes import duty
 from optim.routes import lock as route_lock
-from optim.routes.spec import RouteBlockSpec
 from tests.models.test_route_newton import balance_fsolve
+from tests.optim.studies import route_duty_problem
 
 LOCK2 = 15.0  # deg: front2's lock, below what its inner wheel needs at the free optimum (about 18 deg)
 TIGHT = (1 / 14.0, 10 / 3.6)  # the route's tight station: curvature [1/m], speed [m/s]
@@ -38,13 +37,8 @@ def study_data(kinematics):
 
 
 def problem(tmp_path, kinematics):
-    path = tmp_path / "study.yaml"
-    path.write_text(yaml.safe_dump(study_data(kinematics), sort_keys=False))
-    study = load_study(path)
-    block = RouteBlockSpec.model_validate(study.spec["route"])
-    routes = [build(r, block.profile, tmp_path) for r in block.routes]
-    cases, _ = loadcases.resolve(block, study.vehicle)
-    return study, duty.build(study, routes, cases, block, "total", (0, 1, 2, 3))
+    study, _, _, _, prob = route_duty_problem(tmp_path, study_data(kinematics), "total", (0, 1, 2, 3))
+    return study, prob
 
 
 def front2_angle(vehicle, s2, kinematics):

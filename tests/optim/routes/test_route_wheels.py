@@ -8,10 +8,8 @@ import pytest
 import yaml
 
 from models.kinematics import LONGITUDINAL_SLIP_STIFFNESS_PER_LOAD
-from optim.pipeline import load_study
-from optim.routes import build, duty, loadcases
-from optim.routes.spec import RouteBlockSpec
 from optim.stages.route import station_values, wheel_work
+from tests.optim.studies import route_duty_problem
 
 RADIUS, SPEED_KMH, LENGTH = 20.0, 15.0, 60.0
 
@@ -25,14 +23,7 @@ def study_data(sign=1.0):
 
 
 def setup(tmp_path, sign):
-    path = tmp_path / "study.yaml"
-    path.write_text(yaml.safe_dump(study_data(sign), sort_keys=False))
-    study = load_study(path)
-    block = RouteBlockSpec.model_validate(study.spec["route"])
-    routes = [build(r, block.profile, tmp_path) for r in block.routes]
-    cases, _ = loadcases.resolve(block, study.vehicle)
-    prob = duty.build(study, routes, cases, block, "total", (0, 1, 2, 3))
-    return study, block, routes, cases, prob
+    return route_duty_problem(tmp_path, study_data(sign), "total", (0, 1, 2, 3))
 
 
 def by_hand(vehicle, beta, delta, kappa):
