@@ -26,14 +26,24 @@ stiffness with the roll centres on the ground, no unsprung mass and K_i in the r
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import cache, wraps
 from types import SimpleNamespace
+from typing import TYPE_CHECKING, Any, cast
 
 import casadi as ca
 
 from models import roll as roll_model
-from models.tyres import Linear, MagicFormula
+from models._types import Expr, Scalar
+from models.tyres import Linear, MagicFormula, TyreModel
+
+if TYPE_CHECKING:
+    from models.roll import RollSetup
+    from models.vehicle import Axle, Vehicle, VehicleParams
+
+    # ``body(p, setup, alpha, a_y)`` of ``_per_setup``: an expression or a tuple of them
+    AxleBody = Callable[[VehicleParams, "TyreSetup", Expr, Expr], Expr | tuple[Expr, ...]]
 
 LIFTED_LOAD = 1.0  # N: the load a lifted tyre is evaluated at (the Magic Formula's B = K/(C D) is 0/0 at 0)
 
@@ -42,7 +52,7 @@ LIFTED_LOAD = 1.0  # N: the load a lifted tyre is evaluated at (the Magic Formul
 class TyreSetup:
     """What the casadi graphs hold constant: per-axle tyre models and counts, load transfer."""
 
-    tyres: tuple  # TyreModel per axle
+    tyres: tuple[TyreModel, ...]  # per axle
     n_tyres: tuple[int, ...]
     track_width: tuple[float, ...]
     reference_stiffness: tuple[float, ...]  # the axle's C at the study's loads: stiffness_scale = C / this
@@ -55,7 +65,7 @@ class TyreSetup:
     twin_spacing: tuple[float, ...] | None = None  # per axle [m], 0 = no twin split (two_track)
     ackermann_reference_x: float = 0.0  # x [m] of the Ackermann reference line (two_track)
     steered: tuple[bool, ...] | None = None  # per axle: steered in the study, so its wheels take Ackermann angles
-    roll: object | None = None  # models.roll.RollSetup: the static roll model; None = the rigid body
+    roll: RollSetup | None = None  # the static roll model (models.roll); None = the rigid body
 
     @property
     def all_linear(self) -> bool:
@@ -87,7 +97,7 @@ def linearised(tyre: MagicFormula, load: float, n_tyres: int, friction: bool = T
     return Linear(float(tyre.cornering_stiffness(load / n_tyres)), mu, saturating=tyre)
 
 
-def with_static_stiffness(vehicle):
+def with_static_stiffness(vehicle: Vehicle) -> Vehicle:
     """Each axle's ``cornering_stiffness`` = tyres * C_tyre(load / tyres) of its tyre (linear ones kept)."""
     axles = []
     for a in vehicle.axles:
@@ -100,7 +110,7 @@ def with_static_stiffness(vehicle):
     return replace(vehicle, axles=tuple(axles))
 
 
-def with_designed_stiffness(base, designed):
+def with_designed_stiffness(base: Vehicle, designed: Vehicle) -> Vehicle:
     """``designed`` (``base`` with its axle columns moved by a design) with each axle's tyre scaled by
     C_designed / C_base, so the vehicle carries a designed stiffness in its tyres as the problem does
     (``stiffness_scale`` = C / reference): a Magic Formula axle's Ky (LKY) and then its
@@ -116,7 +126,7 @@ def with_designed_stiffness(base, designed):
     return replace(designed, axles=tuple(axles))
 
 
-def on_tyre_model(vehicle, model: str):
+def on_tyre_model(vehicle: Vehicle, model: str) -> Vehicle:
     """The vehicle with every axle on ``model``: "linear" linearises each Magic Formula tyre at its
     static load (mu = PDY1); "magic_formula" puts each linearised tyre back on its file's formula.
     Raises ValueError naming an axle that has no tyre file for "magic_formula"."""
@@ -133,7 +143,7 @@ def on_tyre_model(vehicle, model: str):
     return with_static_stiffness(replace(vehicle, axles=tuple(axles)))
 
 
-def tyre_of(axle):
+def tyre_of(axle: Axle) -> TyreModel:
     """The axle's tyre model (a linear tyre when none is given; the axle's own mu wins for a linear one)."""
     if isinstance(axle.tyre, Linear) and axle.mu is not None:
         return Linear(axle.tyre.stiffness, axle.mu, saturating=axle.tyre.saturating)
@@ -142,7 +152,7 @@ def tyre_of(axle):
     return Linear(axle.cornering_stiffness / axle.tyres, axle.mu)
 
 
-def setup_of(vehicle) -> TyreSetup:
+def setup_of(vehicle: Vehicle) -> TyreSetup:
     shares = [a.roll_stiffness_share for a in vehicle.axles]
     return TyreSetup(
         tyres=tuple(tyre_of(a) for a in vehicle.axles),
@@ -150,7 +160,8 @@ def setup_of(vehicle) -> TyreSetup:
         track_width=tuple(float(a.track_width or 1.0) for a in vehicle.axles),  # unused when cg_height = 0
         # a load case's lifted axle has C = 0: its tyres scale by 0 / 1 (no force), not by 0 / 0
         reference_stiffness=tuple(float(a.cornering_stiffness) or 1.0 for a in vehicle.axles),
-        roll_share=None if all(s is None for s in shares) else tuple(float(s) for s in shares),
+        # every axle's share or none (the study checks)
+        roll_share=None if all(s is None for s in shares) else tuple(float(cast(float, s)) for s in shares),
         cg_height=float(vehicle.cg_height),
         kinematics=vehicle.kinematics,
         drive_split=default_drive_split(vehicle) if vehicle.kinematics == "exact" else None,
@@ -159,7 +170,7 @@ def setup_of(vehicle) -> TyreSetup:
     )
 
 
-def reference_x(vehicle) -> float:
+def reference_x(vehicle: Vehicle) -> float:
     """x [m] of the Ackermann reference line: the vehicle's own, else the mean x of its unsteered axles."""
     if vehicle.ackermann_reference_x is not None:
         return float(vehicle.ackermann_reference_x)
@@ -167,7 +178,7 @@ def reference_x(vehicle) -> float:
     return float(sum(xs) / len(xs)) if xs else float(min(a.x for a in vehicle.axles))
 
 
-def _two_track_fields(vehicle) -> dict:
+def _two_track_fields(vehicle: Vehicle) -> dict[str, Any]:
     x_ref = reference_x(vehicle)
     return {"model": "two_track", "ackermann": tuple(float(a.ackermann) for a in vehicle.axles),
             "twin_spacing": tuple(float(a.twin_spacing or 0.0) for a in vehicle.axles),
@@ -176,7 +187,7 @@ def _two_track_fields(vehicle) -> dict:
             "steered": tuple(a.steer != 0 and abs(a.x - x_ref) > 1e-6 for a in vehicle.axles)}
 
 
-def default_drive_split(vehicle) -> tuple[float, ...]:
+def default_drive_split(vehicle: Vehicle) -> tuple[float, ...]:
     """The traction's share per axle: the unsteered axles equally (every axle if all are steered)."""
     driven = [float(a.steer == 0) for a in vehicle.axles]
     if not any(driven):
@@ -184,7 +195,7 @@ def default_drive_split(vehicle) -> tuple[float, ...]:
     return tuple(d / sum(driven) for d in driven)
 
 
-def side_loads(p, setup: TyreSetup, a_y):
+def side_loads(p: VehicleParams, setup: TyreSetup, a_y: Scalar) -> tuple[Expr, Expr]:
     """(outer, inner) side loads [N] per axle (n_axles column vectors) at lateral acceleration a_y."""
     load = p.load
     if setup.roll is not None:
@@ -195,7 +206,7 @@ def side_loads(p, setup: TyreSetup, a_y):
     return load / 2 + transfer, load / 2 - transfer
 
 
-def lift_margin(p, setup: TyreSetup, a_y):
+def lift_margin(p: VehicleParams, setup: TyreSetup, a_y: Scalar) -> Expr:
     """min_i inner_i / (F_N,i / 2): 1 without load transfer, 0 at the first wheel lift (the roll model:
     its rollover margin, 0 when the last inner wheel lifts)."""
     if setup.roll is not None:
@@ -205,7 +216,7 @@ def lift_margin(p, setup: TyreSetup, a_y):
     return ca.mmin(r) if r.shape[0] > 1 else r
 
 
-def _per_setup(body):
+def _per_setup(body: AxleBody) -> AxleBody:
     """``body(p, setup, alpha, a_y)`` as one casadi Function per setup, called on the arguments.
 
     Written out op by op from Python, a Magic Formula axle costs about 0.6 ms per tyre call to
@@ -216,27 +227,29 @@ def _per_setup(body):
     ``p.roll_stiffness`` (an input then: a design column; the setup's where ``p`` has none).
     """
     @cache
-    def function(setup):
+    def function(setup: TyreSetup) -> tuple[ca.Function, bool]:
         n = len(setup.tyres)
         alpha, a_y = ca.SX.sym("alpha", n), ca.SX.sym("a_y")
         load, mass, stiffness = ca.SX.sym("load", n), ca.SX.sym("mass"), ca.SX.sym("C", n)
         roll = [ca.SX.sym("roll_stiffness", n)] if setup.roll is not None else []
-        out = body(SimpleNamespace(load=load, mass=mass, cornering_stiffness=stiffness, roll_stiffness=(roll or [None])[0]),
-                   setup, alpha, a_y)
+        # the inputs ``body`` reads, under VehicleParams' names
+        inputs = SimpleNamespace(load=load, mass=mass, cornering_stiffness=stiffness, roll_stiffness=roll[0] if roll else None)
+        out = body(cast("VehicleParams", inputs), setup, alpha, a_y)
         many = isinstance(out, tuple)
         return ca.Function(body.__name__.strip("_"), [alpha, a_y, load, mass, stiffness] + roll, list(out) if many else [out]), many
 
     @wraps(body)
-    def call(p, setup: TyreSetup, alpha, a_y):
+    def call(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> Expr | tuple[Expr, ...]:
         f, many = function(setup)
         roll = [] if setup.roll is None else [roll_model.stiffness_of(setup.roll, getattr(p, "roll_stiffness", None))]
         out = f(alpha, a_y, p.load, p.mass, p.cornering_stiffness, *roll)
         return tuple(out) if many else out
-    call.body = body  # the Python definition (tests compare the two)
+    call.body = body  # type: ignore[attr-defined]  # the Python definition (tests compare the two)
     return call
 
 
-def _per_axle(p, setup: TyreSetup, alpha, a_y, fn):
+def _per_axle(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar,
+              fn: Callable[[TyreModel, Expr, Expr, Expr, Expr, float], Expr]) -> list[Expr]:
     outer, inner = side_loads(p, setup, a_y)
     rows = []
     for i, tyre in enumerate(setup.tyres):
@@ -250,31 +263,31 @@ def _per_axle(p, setup: TyreSetup, alpha, a_y, fn):
 
 
 @_per_setup
-def axle_forces(p, setup: TyreSetup, alpha, a_y):
+def axle_forces(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> Expr:
     """F_i [N] per axle (column vector)."""
-    def force(tyre, a, fo, fi, scale, half):
+    def force(tyre: TyreModel, a: Expr, fo: Expr, fi: Expr, scale: Expr, half: float) -> Expr:
         return half * (tyre.lateral_force(a, fo, scale) + tyre.lateral_force(a, fi, scale))
     return ca.vertcat(*_per_axle(p, setup, alpha, a_y, force))
 
 
 @_per_setup
-def side_forces(p, setup: TyreSetup, alpha, a_y):
+def side_forces(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> tuple[Expr, Expr]:
     """(outer, inner) lateral force of one tyre [N] per axle."""
     rows = _per_axle(p, setup, alpha, a_y,
                      lambda t, a, fo, fi, s, h: ca.horzcat(t.lateral_force(a, fo, s), t.lateral_force(a, fi, s)))
-    m = ca.vertcat(*rows)
+    m: Expr = ca.vertcat(*rows)
     return m[:, 0], m[:, 1]
 
 
 @_per_setup
-def tyre_utilisation(p, setup: TyreSetup, alpha, a_y):
+def tyre_utilisation(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> tuple[Expr, Expr]:
     """(outer, inner) |Fy| / peak of one tyre per axle; 0 where the tyre has no friction limit.
 
     A linear tyre does not move force to its loaded side, so its per-side
     figure would be an artefact of the model: it is judged on the axle, its
     force against mu times the axle's static load (both sides the same).
     """
-    def util(tyre, a, fo, fi, scale, half):
+    def util(tyre: TyreModel, a: Expr, fo: Expr, fi: Expr, scale: Expr, half: float) -> Expr:
         if tyre.friction_coefficient() is None:
             return ca.horzcat(0 * a, 0 * a)
         if isinstance(tyre, Linear):
@@ -283,17 +296,17 @@ def tyre_utilisation(p, setup: TyreSetup, alpha, a_y):
             return ca.horzcat(u, u)
         return ca.horzcat(ca.fabs(tyre.lateral_force(a, fo, scale)) / tyre.peak_force(fo),
                           ca.fabs(tyre.lateral_force(a, fi, scale)) / tyre.peak_force(fi))
-    m = ca.vertcat(*_per_axle(p, setup, alpha, a_y, util))
+    m: Expr = ca.vertcat(*_per_axle(p, setup, alpha, a_y, util))
     return m[:, 0], m[:, 1]
 
 
-def small_slip_stiffness(p, setup: TyreSetup):
+def small_slip_stiffness(p: VehicleParams, setup: TyreSetup) -> Expr:
     """Each axle's small-slip stiffness at its static load, no transfer [N/rad] (the linear start)."""
     return _small_slip_stiffness(p, setup, ca.DM.zeros(len(setup.tyres)), 0.0)
 
 
 @_per_setup
-def _small_slip_stiffness(p, setup: TyreSetup, alpha, a_y):
+def _small_slip_stiffness(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> Expr:
     rows = _per_axle(p, setup, alpha, a_y,
                      lambda t, a, fo, fi, s, h: h * (t.cornering_stiffness(fo, s) + t.cornering_stiffness(fi, s)))
     return ca.vertcat(*rows)

@@ -13,24 +13,28 @@ L_eq/R: delta = L_eq/R + K a_y. For two axles K = (M/L)(b/C_f - a/C_r).
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
+from typing import Any
+
 import casadi as ca
 import numpy as np
 
+from models._types import Expr, Scalar
 from models.single_track import state_matrix, stiffness_moments
 from models.vehicle import VehicleParams
 
 
-def equivalent_wheelbase(p: VehicleParams):
+def equivalent_wheelbase(p: VehicleParams) -> Expr:
     C0, C1, C2, D0, D1 = stiffness_moments(p)
     return (C0 * C2 - C1**2) / (C0 * D1 - C1 * D0)
 
 
-def understeer_gradient(p: VehicleParams):
+def understeer_gradient(p: VehicleParams) -> Expr:
     C0, C1, _, D0, D1 = stiffness_moments(p)
     return -p.mass * C1 / (C0 * D1 - C1 * D0)
 
 
-def yaw_rate_gain(p: VehicleParams, speed):
+def yaw_rate_gain(p: VehicleParams, speed: Scalar) -> Expr:
     """Steady-state yaw rate per steering input [1/s]."""
     return speed / (equivalent_wheelbase(p) + understeer_gradient(p) * speed**2)
 
@@ -54,7 +58,7 @@ def characteristic_speed_value(p: VehicleParams) -> float:
     return float(np.sqrt(L / K))
 
 
-def eigenvalues(p: VehicleParams, speed) -> np.ndarray:
+def eigenvalues(p: VehicleParams, speed: Scalar) -> np.ndarray:
     """Eigenvalues [1/s] of A at speed V (numeric, complex)."""
     return np.linalg.eigvals(np.array(ca.DM(state_matrix(p, speed))))
 
@@ -63,7 +67,7 @@ def _speed_or_none(v: float) -> float | None:
     return v if np.isfinite(v) else None
 
 
-def handling_summary(p: VehicleParams, speeds) -> dict:
+def handling_summary(p: VehicleParams, speeds: Iterable[float]) -> dict[str, Any]:
     """Numeric handling metrics of a vehicle, SI units, for reports and results.json.
 
     ``critical_speed`` is None (JSON null) when the vehicle does not oversteer:

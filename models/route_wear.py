@@ -11,21 +11,23 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 MG_PER_KJ = 1e-9  # kg/J per mg/kJ
 
 
-def tread_mass(count, depth, width, diameter, density):
+def tread_mass(count: ArrayLike, depth: ArrayLike, width: ArrayLike, diameter: ArrayLike, density: ArrayLike) -> np.ndarray:
     """Usable tread rubber of an axle's tyres [kg]."""
     return np.asarray(count) * density * np.pi * np.asarray(diameter) * np.asarray(width) * np.asarray(depth)
 
 
-def rubber_loss_per_km(friction_work_per_km, abrasion_mg_per_kJ):
+def rubber_loss_per_km(friction_work_per_km: ArrayLike, abrasion_mg_per_kJ: ArrayLike) -> np.ndarray:
     """Rubber lost per km [kg/km] from friction work per km [J/km]."""
     return np.asarray(friction_work_per_km) * abrasion_mg_per_kJ * MG_PER_KJ
 
 
-def tread_life_km(friction_work_per_km, abrasion_mg_per_kJ, count, depth, width, diameter, density):
+def tread_life_km(friction_work_per_km: ArrayLike, abrasion_mg_per_kJ: ArrayLike, count: ArrayLike, depth: ArrayLike,
+                  width: ArrayLike, diameter: ArrayLike, density: ArrayLike) -> np.ndarray:
     """km until the axle's tyres have lost their usable tread (inf where no friction work)."""
     loss = rubber_loss_per_km(friction_work_per_km, abrasion_mg_per_kJ)
     mass = tread_mass(count, depth, width, diameter, density)

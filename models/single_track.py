@@ -28,10 +28,11 @@ from __future__ import annotations
 
 import casadi as ca
 
+from models._types import Expr, Scalar
 from models.vehicle import GRAVITY, VehicleParams
 
 
-def stiffness_moments(p: VehicleParams):
+def stiffness_moments(p: VehicleParams) -> tuple[Expr, Expr, Expr, Expr, Expr]:
     """(C0, C1, C2, D0, D1): sums of C_i, C_i x_i, C_i x_i^2, C_i s_i, C_i x_i s_i."""
     C, x, s = p.cornering_stiffness, p.x, p.steer
     return (
@@ -43,7 +44,7 @@ def stiffness_moments(p: VehicleParams):
     )
 
 
-def state_matrix(p: VehicleParams, speed):
+def state_matrix(p: VehicleParams, speed: Scalar) -> Expr:
     """A [2x2] of z = (beta, yaw_rate) at speed V [m/s] (seed Eq. 13)."""
     C0, C1, C2, _, _ = stiffness_moments(p)
     M, I, V = p.mass, p.yaw_inertia, speed
@@ -53,18 +54,18 @@ def state_matrix(p: VehicleParams, speed):
     )
 
 
-def input_matrix(p: VehicleParams, speed):
+def input_matrix(p: VehicleParams, speed: Scalar) -> Expr:
     """B [2 x n_axles]: response to each axle's own steer angle delta_i (seed Eq. 14)."""
     C, x = p.cornering_stiffness, p.x
     return ca.vertcat((C / (p.mass * speed)).T, (C * x / p.yaw_inertia).T)
 
 
-def steer_input_vector(p: VehicleParams, speed):
+def steer_input_vector(p: VehicleParams, speed: Scalar) -> Expr:
     """b [2x1]: response to the steering input delta, b = B s."""
     return ca.mtimes(input_matrix(p, speed), p.steer)
 
 
-def stability_margin(p: VehicleParams, speed):
+def stability_margin(p: VehicleParams, speed: Scalar) -> Expr:
     """``C0 C2 - C1^2 - M V^2 C1`` [N^2 m^2/rad^2]: det(A) times M I V^2.
 
     The trace of A is always negative, so the steady state exists and is
@@ -74,7 +75,7 @@ def stability_margin(p: VehicleParams, speed):
     return C0 * C2 - C1**2 - p.mass * speed**2 * C1
 
 
-def steady_state_step(p: VehicleParams, speed, delta):
+def steady_state_step(p: VehicleParams, speed: Scalar, delta: Scalar) -> tuple[Expr, Expr]:
     """Steady state under a fixed steering input delta [rad]: (beta, yaw_rate).
 
     Solves A z + b delta = 0 in closed form (2x2 Cramer's rule).
@@ -88,7 +89,7 @@ def steady_state_step(p: VehicleParams, speed, delta):
     return beta, yaw_rate
 
 
-def steady_state_path(p: VehicleParams, speed, radius):
+def steady_state_path(p: VehicleParams, speed: Scalar, radius: Scalar) -> tuple[Expr, Expr, Expr]:
     """Steady state on a path of radius R [m] at speed V: (delta, beta, yaw_rate).
 
     The yaw rate is V/R; the steering input and side slip follow from the two
@@ -106,22 +107,22 @@ def steady_state_path(p: VehicleParams, speed, radius):
     return delta, beta, yaw_rate
 
 
-def slip_angles(p: VehicleParams, speed, delta, beta, yaw_rate):
+def slip_angles(p: VehicleParams, speed: Scalar, delta: Scalar, beta: Scalar, yaw_rate: Scalar) -> Expr:
     """alpha_i = beta + x_i omega / V - s_i delta [rad] (seed Eq. 15)."""
     return beta + p.x * yaw_rate / speed - p.steer * delta
 
 
-def lateral_forces(p: VehicleParams, alpha):
+def lateral_forces(p: VehicleParams, alpha: Expr) -> Expr:
     """F_i = -C_i alpha_i [N]."""
     return -p.cornering_stiffness * alpha
 
 
-def crossfall_terms(crossfall):
+def crossfall_terms(crossfall: Scalar) -> tuple[Expr, Expr]:
     """(cos phi, sin phi) of a crossfall or grade given as a signed fraction (tan phi)."""
     return 1.0 / ca.sqrt(1.0 + crossfall**2), crossfall / ca.sqrt(1.0 + crossfall**2)
 
 
-def curvature_steady_state(p: VehicleParams, curvature, speed, crossfall=0.0):
+def curvature_steady_state(p: VehicleParams, curvature: Scalar, speed: Scalar, crossfall: Scalar = 0.0) -> tuple[Expr, Expr, Expr]:
     """(delta, beta, alpha) of the steady state on curvature kappa [1/m] at speed V [m/s] and crossfall c.
 
     ``curvature``, ``speed`` and ``crossfall`` are scalars or 1 x N rows of stations; delta and

@@ -12,12 +12,21 @@ can be differentiated with respect to design parameters.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
+from models._types import Expr, Scalar
 from models.constants import GRAVITY
+
+if TYPE_CHECKING:
+    from models.axles import TyreSetup
+    from models.roll import RollSetup
+    from models.tyres import TyreModel
 
 ROLL_KEYS = ("roll_stiffness", "roll_centre_height", "unsprung_mass", "unsprung_cg_height", "effective_track")
 
@@ -43,7 +52,7 @@ class Axle:
     steer: float = 0.0
     tyres: int = 2
     track_width: float | None = None
-    tyre: object | None = None
+    tyre: TyreModel | None = None
     mu: float | None = None
     roll_stiffness_share: float | None = None
     max_steer_deg: float | None = None  # steering lock of the inner road wheel [deg]; None = no lock
@@ -78,12 +87,11 @@ class Vehicle:
     axles: tuple[Axle, ...]
     reference_load: float | None = None
     name: str = field(default="vehicle", compare=False)
-    cg_height: float = 0.0  # m; 0 = no lateral load transfer
+    cg_height: float = 0.0  # m; 0 = no lateral load transfer; the whole vehicle's CG (sprung and unsprung)
     kinematics: str = "small_angle"  # "exact" | "small_angle" (models.kinematics)
     model: str = "single_track"  # "single_track" | "two_track"
     ackermann_reference_x: float | None = None  # m; None = the mean x of the unsteered axles
     body: Body | None = None
-    cg_height: float = 0.0  # m; 0 = no lateral load transfer; the whole vehicle's CG (sprung and unsprung)
     # "rigid": the rigid body's load transfer; "roll": the static roll model (models.roll); None: roll
     # when every axle gives a roll_stiffness, else rigid
     load_transfer: str | None = None
@@ -106,27 +114,28 @@ class Vehicle:
     def index(self, axle_name: str) -> int:
         return self.axle_names.index(axle_name)
 
-    def with_axles(self, **columns) -> Vehicle:
+    def with_axles(self, **columns: Sequence[float]) -> Vehicle:
         """Copy with per-axle columns replaced, e.g. ``with_axles(steer=[1, 0.8, 0, 0])``."""
         axles = []
         for i, axle in enumerate(self.axles):
-            axles.append(replace(axle, **{k: float(v[i]) for k, v in columns.items()}))
+            values: dict[str, Any] = {k: float(v[i]) for k, v in columns.items()}
+            axles.append(replace(axle, **values))
         return replace(self, axles=tuple(axles))
 
-    def tyre_setup(self):
+    def tyre_setup(self) -> TyreSetup:
         """The vehicle's tyres and load transfer as a hashable ``models.axles.TyreSetup``."""
         from models.axles import setup_of
 
         return setup_of(self)
 
-    def roll_setup(self):
+    def roll_setup(self) -> RollSetup | None:
         """The static roll model's ``models.roll.RollSetup``, or None for the rigid body (see ``load_transfer``)."""
         from models.roll import roll_setup_of
 
         return roll_setup_of(self)
 
     def params(self) -> VehicleParams:
-        def col(key):
+        def col(key: str) -> ca.DM:
             return ca.DM([getattr(a, key) for a in self.axles])
         return VehicleParams(
             x=col("x"),
@@ -138,7 +147,7 @@ class Vehicle:
             reference_load=ca.DM(self.resolved_reference_load),
         )
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         from models.axles import tyre_of
 
         return {
@@ -176,18 +185,18 @@ class Vehicle:
 class VehicleParams:
     """The vehicle as casadi column vectors (length n_axles) and scalars."""
 
-    x: ca.GenericMatrixCommon
-    cornering_stiffness: ca.GenericMatrixCommon
-    steer: ca.GenericMatrixCommon
-    load: ca.GenericMatrixCommon
-    mass: ca.GenericMatrixCommon
-    yaw_inertia: ca.GenericMatrixCommon
-    reference_load: ca.GenericMatrixCommon
+    x: Expr
+    cornering_stiffness: Expr
+    steer: Expr
+    load: Expr
+    mass: Scalar
+    yaw_inertia: Scalar
+    reference_load: Scalar
     # two-track design columns (None: the setup's constants, models.kinematics)
-    ackermann: ca.GenericMatrixCommon | None = None
-    twin_spacing: ca.GenericMatrixCommon | None = None
+    ackermann: Expr | None = None
+    twin_spacing: Expr | None = None
     # the static roll model's design column (None: the roll setup's constants, models.roll)
-    roll_stiffness: ca.GenericMatrixCommon | None = None
+    roll_stiffness: Expr | None = None
 
 
 def two_axle_loads(mass: float, x_front: float, x_rear: float) -> tuple[float, float]:
@@ -197,7 +206,7 @@ def two_axle_loads(mass: float, x_front: float, x_rear: float) -> tuple[float, f
     return weight * (-x_rear) / wheelbase, weight * x_front / wheelbase
 
 
-def equilibrium_residual(mass: float, x, load) -> tuple[float, float]:
+def equilibrium_residual(mass: float, x: ArrayLike, load: ArrayLike) -> tuple[float, float]:
     """Relative residuals of vertical (sum F = M g) and pitch (sum x F = 0) equilibrium.
 
     Pitch residual is relative to M g times the axle spread.
@@ -209,14 +218,14 @@ def equilibrium_residual(mass: float, x, load) -> tuple[float, float]:
     return (load.sum() - weight) / weight, float(x @ load) / (weight * spread)
 
 
-def load_centre(x, load) -> float:
+def load_centre(x: ArrayLike, load: ArrayLike) -> float:
     """Longitudinal position [m] of the resultant of the axle loads."""
     x = np.asarray(x, float)
     load = np.asarray(load, float)
     return float(x @ load / load.sum())
 
 
-def lift_axles(vehicle: Vehicle, names) -> Vehicle:
+def lift_axles(vehicle: Vehicle, names: Iterable[str]) -> Vehicle:
     """The vehicle on the axles that touch the road, ``names`` lifted: a lifted axle carries no load and
     no force and wears nothing, so it leaves the model; the others' loads follow from vertical and pitch
     equilibrium by ``redistribute_loads`` of their own loads (exactly statics when two axles remain).
@@ -230,7 +239,7 @@ def lift_axles(vehicle: Vehicle, names) -> Vehicle:
     return replace(vehicle, axles=axles, lifted=vehicle.lifted + lifted)
 
 
-def redistribute_loads(mass, x, load_ref):
+def redistribute_loads(mass: Scalar, x: Expr, load_ref: Expr) -> Expr:
     """Axle loads at new axle positions ``x`` (the load-sharing rule of design changes).
 
     The loads are the ones nearest to the reference loads ``load_ref`` in

@@ -1,8 +1,11 @@
 """Friction-work wear indices (seed Eqs. 5, 9-11)."""
 from __future__ import annotations
 
+from models._types import Expr, Scalar
 
-def wear_index(cornering_stiffness, alpha, load, reference_load, abrasion=1.0, distance=1.0):
+
+def wear_index(cornering_stiffness: Expr, alpha: Expr, load: Expr, reference_load: Scalar, abrasion: Scalar = 1.0,
+               distance: Scalar = 1.0) -> Expr:
     """Lateral wear index per axle, seed Eq. 11 [N m, times Ab]::
 
         W_i = Ab * C_i * alpha_i^2 * S * F_N,i / F_N0
@@ -14,7 +17,7 @@ def wear_index(cornering_stiffness, alpha, load, reference_load, abrasion=1.0, d
     return abrasion * cornering_stiffness * alpha**2 * distance * load / reference_load
 
 
-def longitudinal_friction_work(longitudinal_force, slip_ratio, distance=1.0):
+def longitudinal_friction_work(longitudinal_force: Expr, slip_ratio: Expr, distance: Scalar = 1.0) -> Expr:
     """Friction work of steady longitudinal driving or braking, seed Eq. 5 [N m]::
 
         L_a = F_x * beta_x * S
@@ -26,7 +29,8 @@ def longitudinal_friction_work(longitudinal_force, slip_ratio, distance=1.0):
     return longitudinal_force * slip_ratio * distance
 
 
-def friction_work_wear(lateral_force, alpha, load, reference_load, abrasion=1.0, distance=1.0):
+def friction_work_wear(lateral_force: Expr, alpha: Expr, load: Expr, reference_load: Scalar, abrasion: Scalar = 1.0,
+                       distance: Scalar = 1.0) -> Expr:
     """Lateral wear index per axle for any tyre, the friction-work form of seed Eq. 11 [N m, times Ab]::
 
         W_i = Ab * S * (-F_i * alpha_i) * F_N,i / F_N0

@@ -7,23 +7,30 @@ force of a tyre at load Fz is mu * Fz.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+from models._types import Expr, Scalar
+
+if TYPE_CHECKING:
+    from models.tyres.magic_formula import MagicFormula
+
 NAME = "linear"
 
 
 class Linear:
     name = NAME
 
-    def __init__(self, stiffness: float, mu: float | None = None, saturating=None):
+    def __init__(self, stiffness: float, mu: float | None = None, saturating: MagicFormula | None = None) -> None:
         self.stiffness = float(stiffness)
         self.mu = mu
         # the saturating tyre this one linearises (a MagicFormula from a file), if any: the twin
         # that the linear model's validity is judged against; not part of the model's identity
         self.saturating = saturating
 
-    def __eq__(self, other):
+    def __eq__(self, other: object) -> bool:
         return isinstance(other, Linear) and (self.stiffness, self.mu) == (other.stiffness, other.mu)
 
-    def __hash__(self):
+    def __hash__(self) -> int:
         return hash((NAME, self.stiffness, self.mu))
 
     def scaled(self, factor: float) -> Linear:
@@ -33,20 +40,20 @@ class Linear:
         twin = self.saturating.scaled(factor) if self.saturating is not None else None
         return Linear(self.stiffness * factor, self.mu, saturating=twin)
 
-    def lateral_force(self, alpha, fz, stiffness_scale=1.0):
+    def lateral_force(self, alpha: Expr, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
         return -self.stiffness * stiffness_scale * alpha
 
-    def cornering_stiffness(self, fz, stiffness_scale=1.0):
+    def cornering_stiffness(self, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
         return self.stiffness * stiffness_scale + 0 * fz
 
-    def peak_force(self, fz):
+    def peak_force(self, fz: Expr) -> Expr:
         return (self.mu if self.mu is not None else float("inf")) * fz
 
     def friction_coefficient(self) -> float | None:
         return self.mu
 
-    def describe(self) -> dict:
-        out = {"model": NAME}
+    def describe(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"model": NAME}
         if self.mu is not None:
             out["mu"] = self.mu
         if self.saturating is not None:

@@ -28,9 +28,11 @@ from __future__ import annotations
 
 from dataclasses import replace
 from functools import cache
+from typing import Any
 
 import casadi as ca
 
+from models._types import Expr, Scalar
 from models.tyres.tir import Dimensions, Pac2002Lateral
 
 NAME = "magic_formula"
@@ -42,7 +44,7 @@ class MagicFormula:
     name = NAME
 
     def __init__(self, coefficients: Pac2002Lateral, file: str | None = None, sha256: str | None = None,
-                 dimensions: Dimensions | None = None):
+                 dimensions: Dimensions | None = None) -> None:
         self.c = coefficients
         self.file = file
         self.sha256 = sha256
@@ -57,13 +59,13 @@ class MagicFormula:
         out.stiffness_scale = self.stiffness_scale * factor
         return out
 
-    def __eq__(self, other):
+    def __eq__(self, other: object) -> bool:
         return isinstance(other, MagicFormula) and self.c == other.c
 
-    def __hash__(self):
+    def __hash__(self) -> int:
         return hash(self.c)
 
-    def _load_terms(self, fz):
+    def _load_terms(self, fz: Expr) -> tuple[Expr, Expr, Expr]:
         c = self.c
         fz0 = c.FNOMIN * c.LFZO
         dfz = (fz - fz0) / fz0
@@ -71,13 +73,13 @@ class MagicFormula:
         dy = (c.PDY1 + c.PDY2 * dfz) * c.LMUY * fz
         return dfz, ky, dy
 
-    def lateral_force(self, alpha, fz, stiffness_scale=1.0):
+    def lateral_force(self, alpha: Expr, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
         """Fy [N] of one tyre at slip angle alpha [rad] and load fz [N]."""
         if _symbolic_scalars(alpha, fz, stiffness_scale):
             return _force_function(self)(alpha, fz, stiffness_scale)
         return self._lateral_force(alpha, fz, stiffness_scale)
 
-    def _lateral_force(self, alpha, fz, stiffness_scale=1.0):
+    def _lateral_force(self, alpha: Expr, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
         c = self.c
         dfz, ky, dy = self._load_terms(fz)
         ky = ky * stiffness_scale
@@ -89,11 +91,11 @@ class MagicFormula:
         svy = fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * c.LMUY
         return dy * ca.sin(cy * ca.atan(x - ey * (x - ca.atan(x)))) + svy
 
-    def cornering_stiffness(self, fz, stiffness_scale=1.0):
+    def cornering_stiffness(self, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
         """C = -Ky [N/rad] of one tyre (the slope -dFy/dalpha at alpha_y = 0)."""
         return -self._load_terms(fz)[1] * stiffness_scale
 
-    def peak_force(self, fz):
+    def peak_force(self, fz: Expr) -> Expr:
         """|Dy| [N]: the largest |Fy - SVy| of one tyre at load fz."""
         return ca.fabs(self._load_terms(fz)[2])
 
@@ -101,14 +103,14 @@ class MagicFormula:
         """|PDY1| LMUY: the peak friction coefficient at the nominal load."""
         return abs(self.c.PDY1) * self.c.LMUY
 
-    def describe(self) -> dict:
-        out = {"model": NAME, "file": self.file, "sha256": self.sha256}
+    def describe(self) -> dict[str, Any]:
+        out: dict[str, Any] = {"model": NAME, "file": self.file, "sha256": self.sha256}
         if self.stiffness_scale != 1.0:
             out["stiffness_scale"] = self.stiffness_scale  # the file's LKY times this
         return out
 
 
-def _symbolic_scalars(*args) -> bool:
+def _symbolic_scalars(*args: Scalar) -> bool:
     """All arguments scalars and one of them a casadi symbol: the tyre's Function applies."""
     return (any(isinstance(a, (ca.SX, ca.MX)) for a in args)
             and all(not hasattr(a, "numel") or a.numel() == 1 for a in args))
