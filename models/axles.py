@@ -30,7 +30,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, replace
 from functools import cache, wraps
 from types import SimpleNamespace
-from typing import TYPE_CHECKING, Any, cast
+from typing import TYPE_CHECKING, Any, TypeVar, cast
 
 import casadi as ca
 
@@ -42,8 +42,7 @@ if TYPE_CHECKING:
     from models.roll import RollSetup
     from models.vehicle import Axle, Vehicle, VehicleParams
 
-    # ``body(p, setup, alpha, a_y)`` of ``_per_setup``: an expression or a tuple of them
-    AxleBody = Callable[[VehicleParams, "TyreSetup", Expr, Expr], Expr | tuple[Expr, ...]]
+Out = TypeVar("Out")  # what an axle body gives: an expression or a tuple of them
 
 LIFTED_LOAD = 1.0  # N: the load a lifted tyre is evaluated at (the Magic Formula's B = K/(C D) is 0/0 at 0)
 
@@ -216,7 +215,7 @@ def lift_margin(p: VehicleParams, setup: TyreSetup, a_y: Scalar) -> Expr:
     return ca.mmin(r) if r.shape[0] > 1 else r
 
 
-def _per_setup(body: AxleBody) -> AxleBody:
+def _per_setup(body: Callable[[VehicleParams, TyreSetup, Expr, Scalar], Out]) -> Callable[[VehicleParams, TyreSetup, Expr, Scalar], Out]:
     """``body(p, setup, alpha, a_y)`` as one casadi Function per setup, called on the arguments.
 
     Written out op by op from Python, a Magic Formula axle costs about 0.6 ms per tyre call to
@@ -234,16 +233,16 @@ def _per_setup(body: AxleBody) -> AxleBody:
         roll = [ca.SX.sym("roll_stiffness", n)] if setup.roll is not None else []
         # the inputs ``body`` reads, under VehicleParams' names
         inputs = SimpleNamespace(load=load, mass=mass, cornering_stiffness=stiffness, roll_stiffness=roll[0] if roll else None)
-        out = body(cast("VehicleParams", inputs), setup, alpha, a_y)
+        out: Expr | tuple[Expr, ...] = body(cast("VehicleParams", inputs), setup, alpha, a_y)
         many = isinstance(out, tuple)
         return ca.Function(body.__name__.strip("_"), [alpha, a_y, load, mass, stiffness] + roll, list(out) if many else [out]), many
 
     @wraps(body)
-    def call(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> Expr | tuple[Expr, ...]:
+    def call(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> Out:
         f, many = function(setup)
         roll = [] if setup.roll is None else [roll_model.stiffness_of(setup.roll, getattr(p, "roll_stiffness", None))]
         out = f(alpha, a_y, p.load, p.mass, p.cornering_stiffness, *roll)
-        return tuple(out) if many else out
+        return cast(Out, tuple(out) if many else out)
     call.body = body  # type: ignore[attr-defined]  # the Python definition (tests compare the two)
     return call
 

@@ -27,8 +27,10 @@ to r = 0, no wheel lift and, for linear tyres with mu, no tyre above mu Fz).
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
 from functools import cache, lru_cache
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -36,8 +38,12 @@ import numpy as np
 from models import axles as ax
 from models import kinematics
 from models import roll as roll_model
+from models._types import Expr, Scalar
 from models.maneuvers import KINDS
 from models.vehicle import GRAVITY, VehicleParams
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
 
 STAGES = (0.5, 0.8, 0.9, 0.95, 0.98, 1.0)
 ITERATIONS = (2, 2, 2, 2, 3, 8)  # Newton steps at each stage (converges to within 0.1 % of the friction limit)
@@ -47,7 +53,7 @@ SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), (4,))}
 P_FIELDS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 
 
-def states(kind: str, z, t, speed, value):
+def states(kind: str, z: Expr, t: Scalar, speed: Scalar, value: Scalar) -> tuple[Expr, Expr, Expr]:
     """(delta, beta, yaw_rate) from the unknowns z at homotopy parameter t."""
     if kind == "fixed_path":
         return z[1], z[0], t * speed / value
@@ -58,11 +64,11 @@ def states(kind: str, z, t, speed, value):
     raise KeyError(kind)
 
 
-def unknowns(kind: str, delta, beta, yaw_rate):
+def unknowns(kind: str, delta: Scalar, beta: Scalar, yaw_rate: Scalar) -> Expr:
     return ca.vertcat(beta, delta) if kind in ("fixed_path", "route") else ca.vertcat(beta, yaw_rate)
 
 
-def curvature(kind: str, z, t, speed, value):
+def curvature(kind: str, z: Expr, t: Scalar, speed: Scalar, value: Scalar) -> Scalar:
     """The CG path's curvature kappa = omega / V [1/m] at the unknowns z (finite at V = 0 on a path)."""
     if kind == "fixed_path":
         return t / value
@@ -71,7 +77,8 @@ def curvature(kind: str, z, t, speed, value):
     return z[1] / speed  # step_steer: the yaw rate is the unknown, V > 0
 
 
-def _residual(p, setup, kind, z, t, speed, value, forces=None):
+def _residual(p: VehicleParams, setup: ax.TyreSetup, kind: str, z: Expr, t: Scalar, speed: Scalar, value: Scalar,
+              forces: Expr | Callable[[Expr], Expr] | None = None) -> Expr:
     delta, beta, yaw = states(kind, z, t, speed, value)
     a_y = speed * yaw
     if setup.exact:  # forces: the linear reference, given as its stiffness
@@ -83,7 +90,7 @@ def _residual(p, setup, kind, z, t, speed, value, forces=None):
     return ca.vertcat((ca.sum1(F) - p.mass * a_y) / weight, ca.sum1(p.x * F) / weight)
 
 
-def fields(setup=None) -> tuple:
+def fields(setup: ax.TyreSetup | None = None) -> tuple[str, ...]:
     """The vehicle's inputs of the graphs built here: P_FIELDS, and the setup's design columns."""
     return P_FIELDS + design_fields(setup)
 
@@ -92,34 +99,38 @@ TWO_TRACK_FIELDS = ("ackermann", "twin_spacing")
 ROLL_FIELDS = ("roll_stiffness",)
 
 
-def design_fields(setup=None) -> tuple:
+def design_fields(setup: ax.TyreSetup | None = None) -> tuple[str, ...]:
     """The design columns a setup's graphs take as inputs: the two-track model's, the roll model's K."""
     if setup is None:
         return ()
     return (TWO_TRACK_FIELDS if setup.two_track else ()) + (ROLL_FIELDS if setup.roll is not None else ())
 
 
-def design_default(setup, key):
+def design_default(setup: ax.TyreSetup, key: str) -> ca.DM:
     """A design column's value of the setup (where ``p`` has none)."""
-    return ca.DM(setup.roll.roll_stiffness) if key in ROLL_FIELDS else ca.DM(getattr(setup, key))
+    if key in ROLL_FIELDS:
+        assert setup.roll is not None  # design_fields gives the roll model's columns only with it
+        return ca.DM(setup.roll.roll_stiffness)
+    return ca.DM(getattr(setup, key))
 
 
-def _symbols(n, setup=None):
+def _symbols(n: int, setup: ax.TyreSetup | None = None) -> tuple[VehicleParams, list[ca.SX]]:
     names = fields(setup)
     sym = {k: ca.SX.sym(k, n) for k in P_FIELDS[:4] + names[len(P_FIELDS):]}
     sym.update({k: ca.SX.sym(k) for k in P_FIELDS[4:]})
     return VehicleParams(**sym), [sym[k] for k in names]
 
 
-def _args(p, setup=None):
+def _args(p: VehicleParams, setup: ax.TyreSetup | None = None) -> list[Expr]:
     """``p``'s values of ``fields(setup)`` (the design columns: the setup's where ``p`` has none)."""
     out = [getattr(p, k) for k in P_FIELDS]
-    out += [getattr(p, k) if getattr(p, k, None) is not None else design_default(setup, k) for k in design_fields(setup)]
+    if setup is not None:  # design_fields(None) is empty
+        out += [getattr(p, k) if getattr(p, k, None) is not None else design_default(setup, k) for k in design_fields(setup)]
     return out
 
 
 @cache
-def _functions(setup: ax.TyreSetup, kind: str):
+def _functions(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Function, ca.Function]:
     """Newton step, residual norm and existence margin as casadi Functions (built once per setup and kind)."""
     n = len(setup.tyres)
     p, pargs = _symbols(n, setup)
@@ -148,7 +159,7 @@ def _local_stiffness_function(setup: ax.TyreSetup) -> ca.Function:
     return ca.Function("local_stiffness", [alpha, a_y] + pargs, [-ca.diag(ca.jacobian(F, alpha))])
 
 
-def linear_start(p, setup, kind, value, speed):
+def linear_start(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar) -> tuple[Expr, Expr, Expr]:
     """The linear steady state with each axle's small-slip stiffness at its static load."""
     pl = replace(p, cornering_stiffness=ax.small_slip_stiffness(p, setup))
     if setup.exact and kind == "fixed_path":  # in curvature form: a circle at standstill starts from its geometry
@@ -159,7 +170,8 @@ def linear_start(p, setup, kind, value, speed):
     return KINDS[kind].steady_state(pl, speed, value)
 
 
-def solve(p: VehicleParams, setup: ax.TyreSetup, kind: str, value, speed, schedule: str = "robust"):
+def solve(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar,
+          schedule: str = "robust") -> tuple[Expr, Expr, Expr]:
     """(delta, beta, yaw_rate) of the steady state on the branch of the linear one (casadi expressions)."""
     step = _functions(setup, kind)[0]
     stages, iterations = SCHEDULES[schedule]
@@ -186,28 +198,31 @@ def branch_function(setup: ax.TyreSetup, kind: str, schedule: str = "robust") ->
     return ca.Function(f"branch_{kind}", pargs + [V, value], [z], list(fields(setup)) + ["speed", "value"], ["z"])
 
 
-def equations(p, setup, kind, value, speed, delta, beta, yaw_rate):
+def equations(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar, delta: Scalar, beta: Scalar,
+              yaw_rate: Scalar) -> Expr:
     """The residual r (2 values, relative to M g) at a state: 0 exactly at a steady state."""
     return _residual(p, setup, kind, unknowns(kind, delta, beta, yaw_rate), 1.0, speed, value)
 
 
-def residual_norm(p, setup, kind, value, speed, delta, beta, yaw_rate):
+def residual_norm(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar, delta: Scalar, beta: Scalar,
+                  yaw_rate: Scalar) -> Expr:
     """max |r| (relative to M g) at the solution: the convergence check."""
     return _functions(setup, kind)[1](unknowns(kind, delta, beta, yaw_rate), 1.0, *_args(p, setup), speed, value)
 
 
-def existence_margin(p, setup, kind, value, speed, delta, beta, yaw_rate):
+def existence_margin(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar, delta: Scalar,
+                     beta: Scalar, yaw_rate: Scalar) -> Expr:
     return _functions(setup, kind)[2](unknowns(kind, delta, beta, yaw_rate), 1.0, *_args(p, setup), speed, value)
 
 
-def local_stiffness(p, setup, alpha, a_y):
+def local_stiffness(p: VehicleParams, setup: ax.TyreSetup, alpha: Expr, a_y: Scalar) -> Expr:
     """-dF_i/dalpha_i at the operating point, loads held [N/rad]: the linearisation for handling metrics."""
     if setup.all_linear:
         return p.cornering_stiffness
     return _local_stiffness_function(setup)(alpha, a_y, *_args(p))
 
 
-def friction_limit(vehicle, radius: float) -> dict:
+def friction_limit(vehicle: Vehicle, radius: float) -> dict[str, Any]:
     """Largest lateral acceleration [m/s^2] with a steady state on a path of ``radius`` [m] (see
     ``_friction_limit``); remembered per vehicle and radius, as a run asks for the same ones
     several times (loading, the core, the comparison, the tyres stage)."""
@@ -218,11 +233,11 @@ def friction_limit(vehicle, radius: float) -> dict:
 
 
 @lru_cache(maxsize=256)
-def _remembered_limit(vehicle, radius: float) -> dict:
+def _remembered_limit(vehicle: Vehicle, radius: float) -> dict[str, Any]:
     return _friction_limit(vehicle, radius)
 
 
-def _friction_limit(vehicle, radius: float) -> dict:
+def _friction_limit(vehicle: Vehicle, radius: float) -> dict[str, Any]:
     """Largest lateral acceleration [m/s^2] with a steady state on a path of ``radius`` [m].
 
     On a fixed path the slip angles depend on the speed only through a_y, so
@@ -244,7 +259,7 @@ def _friction_limit(vehicle, radius: float) -> dict:
     if linear and not vehicle.tyre_setup().has_friction:
         return {"lateral_acceleration": a_lift, "reason": _lift_reason(vehicle) if np.isfinite(a_lift) else "none"}
 
-    def corrected(z, a):
+    def corrected(z: np.ndarray, a: float) -> np.ndarray | None:
         for _ in range(40):
             r, J = (np.array(v, float) for v in f["rJ"](z, a, *pa, radius))
             if np.max(np.abs(r)) < 1e-13:
@@ -257,7 +272,7 @@ def _friction_limit(vehicle, radius: float) -> dict:
                 return None
         return z if np.max(np.abs(np.array(f["rJ"](z, a, *pa, radius)[0]))) < 1e-11 else None
 
-    def ok(z, a):
+    def ok(z: np.ndarray | None, a: float) -> bool:
         if z is None:
             return False
         margin, util = (float(v) for v in f["check"](z, a, *pa, radius))
@@ -274,7 +289,7 @@ def _friction_limit(vehicle, radius: float) -> dict:
         a_try = min(a + h, a_top * (1 - 1e-9))
         with np.errstate(all="ignore"):
             z_try = corrected(z + (a_try - a) * np.array(f["tangent"](z, a, *pa, radius)).ravel(), a_try)
-        if ok(z_try, a_try):
+        if z_try is not None and ok(z_try, a_try):
             a, z = a_try, z_try
             if a >= a_top * (1 - 1e-9) and a_top == a_lift:
                 return {"lateral_acceleration": float(a_lift), "reason": _lift_reason(vehicle)}
@@ -284,7 +299,7 @@ def _friction_limit(vehicle, radius: float) -> dict:
     if linear:  # utilisation reaches 1 between a and a + 2h
         from scipy.optimize import brentq
 
-        def excess(a_):
+        def excess(a_: float) -> float:
             z_ = corrected(z, a_)
             return 1.0 if z_ is None else float(f["check"](z_, a_, *pa, radius)[1]) - 1.0  # no steady state: past the limit
         return {"lateral_acceleration": brentq(excess, a, a + 4 * h, xtol=1e-12), "reason": "friction"}
@@ -303,7 +318,7 @@ def _friction_limit(vehicle, radius: float) -> dict:
 
 
 @cache
-def _limit_functions(setup: ax.TyreSetup, n: int) -> dict:
+def _limit_functions(setup: ax.TyreSetup, n: int) -> dict[str, ca.Function]:
     p, pargs = _symbols(n)
     z, a_y, R = ca.SX.sym("z", 2), ca.SX.sym("a_y"), ca.SX.sym("R")
     weight = p.mass * GRAVITY
@@ -336,7 +351,7 @@ def _limit_functions(setup: ax.TyreSetup, n: int) -> dict:
     }
 
 
-def _lift_acceleration(vehicle) -> float:
+def _lift_acceleration(vehicle: Vehicle) -> float:
     """a_y [m/s^2] at which the first inner side unloads (inf without load transfer); with the roll
     model, the static rollover threshold (the last inner wheel's lift, ``models.roll.rollover``)."""
     if vehicle.cg_height <= 0:
@@ -350,12 +365,12 @@ def _lift_acceleration(vehicle) -> float:
     return float(np.min(loads / 2 / per_ay))
 
 
-def _lift_reason(vehicle) -> str:
+def _lift_reason(vehicle: Vehicle) -> str:
     """The reason of a limit at ``_lift_acceleration``: ``rollover`` with the roll model, else ``wheel_lift``."""
     return "rollover" if vehicle.tyre_setup().roll is not None else "wheel_lift"
 
 
-def _peak_acceleration(vehicle) -> float:
+def _peak_acceleration(vehicle: Vehicle) -> float:
     """sum of the axles' peak forces without load transfer over M, times 1.5 [m/s^2] (an upper bound)."""
     total = 0.0
     for axle, tyre in zip(vehicle.axles, vehicle.tyre_setup().tyres):

@@ -42,14 +42,21 @@ to the axle loads and the mass (design variables move them).
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from functools import cache
 from itertools import combinations
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
+from models._types import Expr, Scalar
 from models.constants import GRAVITY
+
+if TYPE_CHECKING:
+    from models.vehicle import Axle, Vehicle
 
 # rad (8.6 deg): the roll moment m_s h' (a_y cos phi + g sin phi) is taken as m_s h' (a_y + g phi), within 1.2 %
 # there (cos phi); at the presets' 10 deg SRT the exact trigonometry gives a 1 % higher SRT (tests/models/test_roll_range.py)
@@ -83,7 +90,7 @@ class Rollover:
         return self.lateral_acceleration / GRAVITY
 
 
-def _terms(load, mass, roll: RollSetup, stiffness=None):
+def _terms(load: Expr, mass: Scalar, roll: RollSetup, stiffness: Expr | None = None) -> tuple[Expr, Expr, Expr, Expr, Scalar, Expr]:
     """(cap, c, K, T, Mh, w): each axle's moment capacity F_N T / 2 and roll-centre/unsprung lever c,
     roll stiffness and track, the whole vehicle's M h and the sprung weight's roll moment w per rad.
     ``stiffness``: K per axle (a casadi column: a design variable), default the setup's."""
@@ -94,16 +101,16 @@ def _terms(load, mass, roll: RollSetup, stiffness=None):
     return load * T / 2, c, K, T, Mh, GRAVITY * (Mh - ca.sum1(c))
 
 
-def stiffness_of(roll: RollSetup, stiffness=None):
+def stiffness_of(roll: RollSetup, stiffness: Expr | None = None) -> Expr:
     """K per axle: ``stiffness`` (numbers or casadi symbols) where given, else the setup's constants."""
     return ca.DM(roll.roll_stiffness) if stiffness is None else stiffness
 
 
-def _subsets(n: int):
+def _subsets(n: int) -> list[tuple[int, ...]]:
     return [s for k in range(n + 1) for s in combinations(range(n), k)]
 
 
-def state(load, mass, a_y, roll: RollSetup, stiffness=None):
+def state(load: Expr, mass: Scalar, a_y: Scalar, roll: RollSetup, stiffness: Expr | None = None) -> tuple[Expr, Expr, Expr]:
     """(transfer, phi, margin) at lateral acceleration a_y (casadi, signed: a_y > 0 turns left);
     ``stiffness`` the axles' K (a design column) in place of the setup's.
 
@@ -135,7 +142,7 @@ def state(load, mass, a_y, roll: RollSetup, stiffness=None):
     return sign * transfer, sign * phi, margin
 
 
-def load_transfer(load, mass, a_y, roll: RollSetup, stiffness=None):
+def load_transfer(load: Expr, mass: Scalar, a_y: Scalar, roll: RollSetup, stiffness: Expr | None = None) -> Expr:
     """Each axle's load transfer [N] (inner -> outer) at a_y: ``state``'s first output."""
     return state(load, mass, a_y, roll, stiffness)[0]
 
@@ -147,7 +154,7 @@ def _state_of_stiffness(roll: RollSetup) -> ca.Function:
     return ca.Function("roll_state_k", [load, mass, a_y, stiffness], list(state(load, mass, a_y, roll, stiffness)))
 
 
-def state_called(load, mass, a_y, roll: RollSetup, stiffness=None) -> tuple:
+def state_called(load: Expr, mass: Scalar, a_y: Scalar, roll: RollSetup, stiffness: Expr | None = None) -> tuple[Expr, ...]:
     """``state`` as one call of a casadi Function built once per roll setup: the same operations in the
     same order (the same numbers), without crossing into casadi op by op at every call (7 ms a call with
     numbers, and as much per graph that inlines it)."""
@@ -163,24 +170,26 @@ def state_function(roll: RollSetup) -> ca.Function:
                        ["load", "mass", "a_y"], ["transfer", "roll_angle", "margin"])
 
 
-def sprung_cg_height(loads, mass: float, roll: RollSetup) -> float:
+def sprung_cg_height(loads: ArrayLike, mass: float, roll: RollSetup) -> float:
     """h_s [m]: the sprung mass's CG height from the whole vehicle's (``M h = m_s h_s + sum m_u h_u``)."""
     m_u, h_u = np.array(roll.unsprung_mass), np.array(roll.unsprung_cg_height)
     m_s = np.sum(np.asarray(loads, float)) / GRAVITY - m_u.sum()
     return float((mass * roll.cg_height - m_u @ h_u) / m_s)
 
 
-def rollover(loads, mass: float, roll: RollSetup) -> Rollover:
+def rollover(loads: ArrayLike, mass: float, roll: RollSetup) -> Rollover:
     """The static rollover threshold by the staged lift-off (each stage linear in a_y, solved in turn).
 
     Stage with the lifted set L: ``phi = (a (M h - sum_{free} c) - sum_L F_N T / 2) / (sum_{free} K - w)``;
     the next free axle to lift is the one whose ``K_i phi + a c_i`` first reaches ``F_N,i T_i / 2``.
     """
-    loads = np.asarray(loads, float)
-    cap, c, K, _, Mh, w = (np.array(ca.DM(v), float).ravel() for v in _terms(ca.DM(loads), mass, roll))
-    Mh, w = float(Mh[0]), float(w[0])
-    n = len(loads)
-    lifted, order, accel = [i for i in range(n) if not loads[i] > 0], [], []  # a lifted axle holds nothing
+    F_N = np.asarray(loads, float)
+    cap, c, K, _, Mh_, w_ = (np.array(ca.DM(v), float).ravel() for v in _terms(ca.DM(F_N), mass, roll))
+    Mh, w = float(Mh_[0]), float(w_[0])
+    n = len(F_N)
+    lifted = [i for i in range(n) if not F_N[i] > 0]  # a lifted axle holds nothing
+    order: list[int] = []
+    accel: list[float] = []
     a, phi = 0.0, 0.0
     while len(lifted) < n:
         free = [i for i in range(n) if i not in lifted]
@@ -189,7 +198,7 @@ def rollover(loads, mass: float, roll: RollSetup) -> Rollover:
             return Rollover(a, phi, tuple(order), tuple(accel), "roll_instability")
         A, B = Mh - c[free].sum(), cap[lifted].sum()
         lift = {i: (cap[i] + K[i] * B / D) / (K[i] * A / D + c[i]) for i in free}
-        i = min(lift, key=lift.get)
+        i = min(lift, key=lambda j: lift[j])
         a = max(a, lift[i])
         phi = (a * A - B) / D
         lifted.append(i)
@@ -198,7 +207,7 @@ def rollover(loads, mass: float, roll: RollSetup) -> Rollover:
     return Rollover(a, phi, tuple(order), tuple(accel), "last_wheel_lift")
 
 
-def unsprung_height(axle) -> float | None:
+def unsprung_height(axle: Axle) -> float | None:
     """h_u [m] of an axle: its ``unsprung_cg_height``, else its tyre file's UNLOADED_RADIUS (the wheel centre)."""
     if axle.unsprung_cg_height is not None:
         return float(axle.unsprung_cg_height)
@@ -207,7 +216,7 @@ def unsprung_height(axle) -> float | None:
     return None if dims is None or dims.unloaded_radius is None else float(dims.unloaded_radius)
 
 
-def uses_roll_model(vehicle) -> bool:
+def uses_roll_model(vehicle: Vehicle) -> bool:
     """The roll model applies: ``load_transfer`` "roll", or unset with every axle's roll_stiffness given;
     and a CG height above the ground (0 is the paper's model without load transfer)."""
     if vehicle.cg_height <= 0 or vehicle.load_transfer == "rigid":
@@ -216,28 +225,29 @@ def uses_roll_model(vehicle) -> bool:
     return vehicle.load_transfer == "roll" or all(given)
 
 
-def roll_setup_of(vehicle) -> RollSetup | None:
+def roll_setup_of(vehicle: Vehicle) -> RollSetup | None:
     """The vehicle's ``RollSetup`` (None: the rigid body). Assumes a validated vehicle (``problems``)."""
     if not uses_roll_model(vehicle):
         return None
     # a load case's lifted axle (load 0) has no wheels on the road: it holds no roll moment and its
     # unsprung mass rides with the body (no stiffness, no unsprung mass of its own; it transfers nothing)
     down = [a.load > 0 for a in vehicle.axles]
+    # the keys the roll model needs are given (``problems``)
     return RollSetup(
-        roll_stiffness=tuple(float(a.roll_stiffness) if d else 0.0 for a, d in zip(vehicle.axles, down)),
-        roll_centre_height=tuple(float(a.roll_centre_height) for a in vehicle.axles),
+        roll_stiffness=tuple(float(cast(float, a.roll_stiffness)) if d else 0.0 for a, d in zip(vehicle.axles, down)),
+        roll_centre_height=tuple(float(cast(float, a.roll_centre_height)) for a in vehicle.axles),
         unsprung_mass=tuple(float(a.unsprung_mass or 0.0) if d else 0.0 for a, d in zip(vehicle.axles, down)),
         unsprung_cg_height=tuple(float(unsprung_height(a) or 0.0) for a in vehicle.axles),
-        track=tuple(float(a.effective_track or a.track_width) for a in vehicle.axles),
+        track=tuple(float(cast(float, a.effective_track or a.track_width)) for a in vehicle.axles),
         cg_height=float(vehicle.cg_height),
     )
 
 
-def problems(vehicle) -> list[tuple[int | None, str, str]]:
+def problems(vehicle: Vehicle) -> list[tuple[int | None, str, str]]:
     """What keeps the roll model from applying to ``vehicle``: [(axle index or None, key, message)]."""
     if not uses_roll_model(vehicle):
         return []
-    out = []
+    out: list[tuple[int | None, str, str]] = []
     for i, a in enumerate(vehicle.axles):
         for key in ("roll_stiffness", "roll_centre_height"):
             if getattr(a, key) is None:
@@ -259,10 +269,11 @@ def problems(vehicle) -> list[tuple[int | None, str, str]]:
     if out:
         return out
     roll = roll_setup_of(vehicle)
+    assert roll is not None  # uses_roll_model
     loads = [a.load for a in vehicle.axles]
     h_s = sprung_cg_height(loads, vehicle.mass, roll)
     for i, a in enumerate(vehicle.axles):
-        if not a.roll_centre_height < h_s:
+        if not cast(float, a.roll_centre_height) < h_s:  # given (checked above)
             out.append((i, "roll_centre_height", f"axle '{a.name}': roll centre {a.roll_centre_height:g} m is not below the sprung "
                                                  f"mass's CG ({h_s:.4g} m from cg_height {vehicle.cg_height:g} m)"))
     if out:
@@ -274,12 +285,12 @@ def problems(vehicle) -> list[tuple[int | None, str, str]]:
     return out
 
 
-def upright_stiffness(loads, mass: float, roll: RollSetup) -> float:
+def upright_stiffness(loads: Iterable[float], mass: float, roll: RollSetup) -> float:
     """m_s g h' [N m/rad]: the total roll stiffness the axles need, and must exceed, to hold the body upright."""
     return float(_terms(ca.DM(list(loads)), mass, roll)[5])
 
 
-def srt_expression(load, mass, roll: RollSetup, stiffness=None):
+def srt_expression(load: Expr, mass: Scalar, roll: RollSetup, stiffness: Expr | None = None) -> Expr:
     """The SRT [m/s^2] as a casadi expression of the axle loads and the mass: the staged lift-off of
     ``rollover`` with every lift order written out (each stage's next axle is the one that lifts first,
     chosen by ``if_else``), so it follows the loads wherever their order changes; exact derivatives
@@ -287,7 +298,7 @@ def srt_expression(load, mass, roll: RollSetup, stiffness=None):
     cap, c, K, _, Mh, w = _terms(load, mass, roll, stiffness)
     n = len(roll.roll_stiffness)
 
-    def after(lifted, a):
+    def after(lifted: list[int], a: Expr) -> Expr:
         free = [j for j in range(n) if j not in lifted]
         if not free:
             return a

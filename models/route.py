@@ -45,15 +45,22 @@ a route's totals have exact derivatives in the vehicle's numbers.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import cache
+from typing import TYPE_CHECKING
 
 import casadi as ca
 
 from models import axles as ax
 from models import kinematics, nonlinear
+from models._types import Expr, Scalar
 from models.single_track import crossfall_terms, curvature_steady_state
 from models.vehicle import GRAVITY, VehicleParams
 from models.wear import longitudinal_friction_work, wear_index
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import ArrayLike
 
 VEHICLE_INPUTS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 AXLE_INPUTS = ("longitudinal_stiffness", "drive_split", "brake_split")  # per axle
@@ -64,19 +71,21 @@ STATION_OUTPUTS = ("steer", "beta", "slip_angles", "lateral_forces", "longitudin
 TOTALS = ("lateral_work", "longitudinal_work", "wear")  # per axle, integrated over distance [J]
 
 
-def _outer(column, row):
+def _outer(column: Expr, row: Expr) -> Expr:
     """column (n x 1) times row (1 x N): n x N (casadi has no broadcasting)."""
     return ca.mtimes(column, row)
 
 
-def axle_longitudinal_forces(p: VehicleParams, acceleration, drive_split, brake_split, rolling_resistance, grade=0.0):
+def axle_longitudinal_forces(p: VehicleParams, acceleration: Expr, drive_split: Expr, brake_split: Expr, rolling_resistance: Scalar,
+                             grade: Scalar = 0.0) -> Expr:
     """Per-axle longitudinal tyre force [N]: (M a + c_r M g + M g sin theta) split by drive or brake shares."""
     total = p.mass * acceleration + rolling_resistance * p.mass * GRAVITY + p.mass * GRAVITY * crossfall_terms(grade)[1]
     return _outer(drive_split, ca.fmax(total, 0)) + _outer(brake_split, ca.fmin(total, 0))
 
 
-def station_outputs(p: VehicleParams, curvature, speed, acceleration, longitudinal_stiffness,
-                    drive_split, brake_split, rolling_resistance=0.0, crossfall=0.0, grade=0.0) -> dict:
+def station_outputs(p: VehicleParams, curvature: Expr, speed: Expr, acceleration: Expr, longitudinal_stiffness: Expr,
+                    drive_split: Expr, brake_split: Expr, rolling_resistance: Scalar = 0.0, crossfall: Scalar = 0.0,
+                    grade: Scalar = 0.0) -> dict[str, Expr]:
     """STATION_OUTPUTS at stations given as 1 x N rows (per-axle outputs n_axles x N)."""
     delta, beta, alpha = curvature_steady_state(p, curvature, speed, crossfall)
     fx = axle_longitudinal_forces(p, acceleration, drive_split, brake_split, rolling_resistance, grade)
@@ -97,7 +106,8 @@ def station_outputs(p: VehicleParams, curvature, speed, acceleration, longitudin
 PARAM_INPUTS = VEHICLE_INPUTS + AXLE_INPUTS + SCALAR_INPUTS
 
 
-def _curvature_residual(p, setup, z, kappa, speed, drive=None, crossfall=0.0):
+def _curvature_residual(p: VehicleParams, setup: ax.TyreSetup, z: Expr, kappa: Scalar, speed: Scalar, drive: Expr | None = None,
+                        crossfall: Scalar = 0.0) -> tuple[Expr, Expr, Scalar, Expr, Expr, Expr, Expr]:
     """Equilibrium residual of a station solved by Newton (saturating tyres or the exact kinematics),
     unknowns z = (beta, delta), relative to M g; (residual, alpha, a_y, lateral force, cornering traction,
     twin scrub work per metre, lateral friction work per metre).
@@ -122,7 +132,7 @@ def _curvature_residual(p, setup, z, kappa, speed, drive=None, crossfall=0.0):
 
 
 @cache
-def saturating_station_function(setup) -> ca.Function:
+def saturating_station_function(setup: ax.TyreSetup) -> ca.Function:
     """One station with the tyres of ``setup`` (``models.axles.TyreSetup``): Newton on the equilibrium.
 
     The homotopy of ``models.nonlinear`` (curvature scaled through its
@@ -134,8 +144,9 @@ def saturating_station_function(setup) -> ca.Function:
     return newton_station_function(setup, nonlinear.STAGES, nonlinear.ITERATIONS)
 
 
-def newton_station_function(setup, stages, iterations, name="route_station_saturating", checks=False,
-                            start=False, frozen_jacobian=False) -> ca.Function:
+def newton_station_function(setup: ax.TyreSetup, stages: Sequence[float], iterations: Sequence[int],
+                            name: str = "route_station_saturating", checks: bool = False, start: bool = False,
+                            frozen_jacobian: bool = False) -> ca.Function:
     """``saturating_station_function`` with the homotopy schedule given: Newton steps ``iterations[j]``
     at curvature and crossfall scaled by ``stages[j]`` (``(1.0,), (k,)``: k steps straight from the
     linear start, no homotopy). ``checks`` adds the outputs ``branch`` (det J at the solution over
@@ -161,7 +172,8 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
     # the homotopy also for linear tyres on the exact kinematics: at a tight station Newton straight from
     # the small-angle state can land on another root of the trigonometry (a steady state of another branch)
     z_start, keep = ca.SX.sym("start", 2), ca.SX.sym("keep")
-    z = (z_start if start else ca.vertcat(beta0, delta0)) * stages[0]
+    z0: Expr = z_start if start else ca.vertcat(beta0, delta0)
+    z = z0 * stages[0]
     t_prev = stages[0]
     det0 = det(z / stages[0], kappa, cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive)
     z_prev = z
@@ -195,17 +207,17 @@ def newton_station_function(setup, stages, iterations, name="route_station_satur
                        + (["jacobian"] if frozen_jacobian else []), list(outs))
 
 
-def _saturating(setup) -> bool:
+def _saturating(setup: ax.TyreSetup | None) -> bool:
     """Stations solved by Newton: saturating tyres or the exact kinematics (else the closed form)."""
     return setup is not None and not setup.closed_form
 
 
-def _io_name(k):
+def _io_name(k: str) -> str:
     return "steer_gain" if k == "steer" else k  # "steer" names the output
 
 
 @cache
-def stations_function(n_axles: int, n_stations: int = 1, setup=None) -> ca.Function:
+def stations_function(n_axles: int, n_stations: int = 1, setup: ax.TyreSetup | None = None) -> ca.Function:
     """casadi Function (PARAM_INPUTS..., curvature, speed, acceleration, crossfall, grade) -> STATION_OUTPUTS.
 
     Station inputs are 1 x n_stations rows, per-axle outputs n_axles x n_stations.
@@ -213,7 +225,7 @@ def stations_function(n_axles: int, n_stations: int = 1, setup=None) -> ca.Funct
     Python or casadi. Saturating tyres (``setup``): the Newton station function
     mapped over the stations (it adds the output ``residual``).
     """
-    if _saturating(setup):
+    if setup is not None and _saturating(setup):
         return saturating_station_function(setup).map(n_stations)
     sym = {k: ca.MX.sym(k, n_axles) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
     sym.update({k: ca.MX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS})
@@ -228,7 +240,7 @@ def stations_function(n_axles: int, n_stations: int = 1, setup=None) -> ca.Funct
 
 
 @cache
-def route_function(n_axles: int, n_stations: int, setup=None) -> ca.Function:
+def route_function(n_axles: int, n_stations: int, setup: ax.TyreSetup | None = None) -> ca.Function:
     """(PARAM_INPUTS..., curvature, speed, acceleration, crossfall, grade, ds) -> per-axle TOTALS over the route [J].
 
     Station inputs and ``ds`` are 1 x n rows; each total is ``sum_k value_k ds_k``
@@ -238,7 +250,7 @@ def route_function(n_axles: int, n_stations: int, setup=None) -> ca.Function:
     saturating tyres (``setup``) the mapped Newton stations are summed, and the
     largest station residual is a fourth output.
     """
-    if _saturating(setup):
+    if setup is not None and _saturating(setup):
         return _saturating_route_function(setup, n_stations)
     f = stations_function(n_axles, 1)
     names = PARAM_INPUTS + STATION_INPUTS
@@ -261,7 +273,7 @@ def route_function(n_axles: int, n_stations: int, setup=None) -> ca.Function:
                        [_io_name(k) for k in inputs], list(TOTALS))
 
 
-def _saturating_route_function(setup, n_stations: int) -> ca.Function:
+def _saturating_route_function(setup: ax.TyreSetup, n_stations: int) -> ca.Function:
     f = stations_function(len(setup.tyres), n_stations, setup)
     names = PARAM_INPUTS + STATION_INPUTS
     sym = [ca.MX.sym(k, f.sparsity_in(i)) for i, k in enumerate(names)]
@@ -272,12 +284,14 @@ def _saturating_route_function(setup, n_stations: int) -> ca.Function:
                        [_io_name(k) for k in names] + ["ds"], list(TOTALS) + ["residual"])
 
 
-def param_args(p: VehicleParams, longitudinal_stiffness, drive_split, brake_split, rolling_resistance=0.0) -> list:
+def param_args(p: VehicleParams, longitudinal_stiffness: Expr, drive_split: Expr, brake_split: Expr,
+               rolling_resistance: Scalar = 0.0) -> list[Expr]:
     """Arguments PARAM_INPUTS in order (casadi or numbers)."""
     return [getattr(p, k) for k in VEHICLE_INPUTS] + [longitudinal_stiffness, drive_split, brake_split, rolling_resistance]
 
 
-def stations_from_segments(lengths, curvatures, speeds, step: float):
+def stations_from_segments(lengths: ArrayLike, curvatures: ArrayLike, speeds: ArrayLike,
+                           step: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Stations at the midpoints of steps of at most ``step`` [m] along constant-curvature segments.
 
     Returns numpy arrays (s, ds, curvature, speed): s the station's arc length
@@ -299,7 +313,8 @@ def stations_from_segments(lengths, curvatures, speeds, step: float):
 V_FLOOR = 1e-3  # m/s: an equivalent station at standstill is put here (the kinds divide the yaw rate by V)
 
 
-def equivalent_stations(curvature, speed, weight):
+def equivalent_stations(curvature: ArrayLike, speed: ArrayLike,
+                        weight: ArrayLike) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
     """Stations with the same Eq. 11 wear as a whole route, for linear tyres: (speeds, curvatures, weights).
 
     With linear tyres every slip angle of the curvature-form steady state is kappa times an affine

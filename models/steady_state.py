@@ -23,17 +23,24 @@ which for a linear tyre is exactly ``Ab * C_i * alpha_i^2 * S * F_N,i / F_N0``.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from functools import cache
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
+import numpy as np
 
 from models import axles as ax
 from models import kinematics, nonlinear
+from models._types import Expr, Scalar
 from models.maneuvers import KINDS
 from models.single_track import slip_angles, stability_margin
 from models.tyres import Linear
 from models.vehicle import VehicleParams
 from models.wear import friction_work_wear, wear_index
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
 
 OUTPUTS = (
     "steer",
@@ -75,8 +82,8 @@ def linear_setup(n_axles: int) -> ax.TyreSetup:
                         reference_stiffness=(1.0,) * n_axles, roll_share=None, cg_height=0.0)
 
 
-def outputs(p: VehicleParams, kind: str, value, speed, abrasion=1.0, distance=1.0, setup: ax.TyreSetup | None = None,
-            schedule: str = "robust") -> dict:
+def outputs(p: VehicleParams, kind: str, value: Scalar, speed: Scalar, abrasion: Scalar = 1.0, distance: Scalar = 1.0,
+            setup: ax.TyreSetup | None = None, schedule: str = "robust") -> dict[str, Expr]:
     """Steady-state outputs at speed V [m/s] (SI units; see module docstring); ``schedule`` of the
     Newton iteration (``models.nonlinear.SCHEDULES``)."""
     setup = setup or linear_setup(p.x.shape[0])
@@ -95,8 +102,8 @@ def outputs(p: VehicleParams, kind: str, value, speed, abrasion=1.0, distance=1.
     return out
 
 
-def outputs_at(p: VehicleParams, kind: str, value, speed, delta, beta, yaw_rate, abrasion=1.0, distance=1.0,
-               setup: ax.TyreSetup | None = None) -> dict:
+def outputs_at(p: VehicleParams, kind: str, value: Scalar, speed: Scalar, delta: Scalar, beta: Scalar, yaw_rate: Scalar,
+               abrasion: Scalar = 1.0, distance: Scalar = 1.0, setup: ax.TyreSetup | None = None) -> dict[str, Expr]:
     """The outputs at a given state (delta, beta, yaw_rate) - a steady state only where ``residual`` is 0.
 
     An NLP that takes the state as its own variables uses ``state_function`` instead (its equations
@@ -160,16 +167,16 @@ def outputs_at(p: VehicleParams, kind: str, value, speed, delta, beta, yaw_rate,
     return out
 
 
-def _per_wheel(column, wheels):
+def _per_wheel(column: Expr, wheels: dict[str, Any]) -> Expr:
     """An axle column repeated for each of the axle's wheel stations."""
     return ca.vertcat(*[column[i] for i in wheels["axle"]])
 
 
-def _per_axle(values, wheels, n):
+def _per_axle(values: Expr, wheels: dict[str, Any], n: int) -> Expr:
     return ca.vertcat(*[sum(values[k] for k, i in enumerate(wheels["axle"]) if i == a) for a in range(n)])
 
 
-def wheel_utilisation(p, setup, wheels):
+def wheel_utilisation(p: VehicleParams, setup: ax.TyreSetup, wheels: dict[str, Any]) -> Expr:
     """Per axle, the two-track model's friction use: a saturating tyre's largest |Fy| / peak over the
     axle's tyres; a linear tyre's (no force moves to its loaded side) the axle's force over mu F_N."""
     rows = []
@@ -186,7 +193,8 @@ def wheel_utilisation(p, setup, wheels):
     return ca.vertcat(*rows)
 
 
-def _state(p, setup, kind, value, speed, delta, beta, yaw_rate) -> dict:
+def _state(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar, delta: Scalar, beta: Scalar,
+           yaw_rate: Scalar) -> dict[str, Any]:
     """Per-axle slip angles ``alpha``, traction ``X`` and twin scrub ``scrub`` (both 0 on the small-angle model),
     and on the two-track model its ``wheels``."""
     if not setup.exact:
@@ -194,14 +202,15 @@ def _state(p, setup, kind, value, speed, delta, beta, yaw_rate) -> dict:
     return _exact_state(p, setup, kind, value, speed, delta, beta, yaw_rate)
 
 
-def _exact_state(p, setup, kind, value, speed, delta, beta, yaw_rate) -> dict:
+def _exact_state(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar, delta: Scalar, beta: Scalar,
+                 yaw_rate: Scalar) -> dict[str, Any]:
     z = nonlinear.unknowns(kind, delta, beta, yaw_rate)
     kappa = nonlinear.curvature(kind, z, 1.0, speed, value)
     return kinematics.balance(p, setup, beta, delta, kappa, speed * yaw_rate)
 
 
 @cache
-def model_function(n_axles_or_setup, kind: str, schedule: str = "robust") -> ca.Function:
+def model_function(n_axles_or_setup: int | ax.TyreSetup, kind: str, schedule: str = "robust") -> ca.Function:
     """casadi Function ``(x, C, s, F_N, M, I, F_N0, V, value, Ab, S) -> OUTPUTS`` for one speed.
 
     Give the number of axles (the paper's linear model) or a ``TyreSetup``.
@@ -220,12 +229,12 @@ def model_function(n_axles_or_setup, kind: str, schedule: str = "robust") -> ca.
     )
 
 
-def inputs_of(setup) -> tuple:
+def inputs_of(setup: ax.TyreSetup | None) -> tuple[str, ...]:
     """INPUTS, and after them the setup's design columns (two-track: ackermann, twin_spacing; roll: roll_stiffness)."""
     return INPUTS + nonlinear.design_fields(setup)
 
 
-def _symbols(setup):
+def _symbols(setup: ax.TyreSetup) -> tuple[dict[str, ca.SX], VehicleParams]:
     n_axles = len(setup.tyres)
     extra = nonlinear.design_fields(setup)
     sym = {name: ca.SX.sym(name, n_axles) for name in PARAM_INPUTS[:4] + extra}
@@ -234,12 +243,13 @@ def _symbols(setup):
     return sym, p
 
 
-def two_track_args(p, setup) -> list:
+def two_track_args(p: VehicleParams, setup: ax.TyreSetup) -> list[Expr]:
     """``p``'s design columns of the setup (``nonlinear.design_fields``: the setup's where it has none)."""
     return nonlinear._args(p, setup)[len(PARAM_INPUTS):]
 
 
-def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=1.0, setup: ax.TyreSetup | None = None) -> dict:
+def evaluate(p: VehicleParams, kind: str, value: Scalar, speeds: Sequence[float], abrasion: Scalar = 1.0, distance: Scalar = 1.0,
+             setup: ax.TyreSetup | None = None) -> dict[str, Expr]:
     """Outputs at each of ``speeds``, horizontally stacked over the speeds.
 
     Scalar outputs come back as 1 x n_speeds and per-axle outputs as
@@ -294,7 +304,8 @@ def state_function(setup: ax.TyreSetup, kind: str) -> ca.Function:
                        ca.cse([out[k] for k in STATE_OUTPUTS]))
 
 
-def state_evaluate(p: VehicleParams, kind: str, value, speeds, z, abrasion=1.0, distance=1.0, setup=None) -> dict:
+def state_evaluate(p: VehicleParams, kind: str, value: Scalar, speeds: Sequence[float], z: Expr, abrasion: Scalar = 1.0,
+                   distance: Scalar = 1.0, setup: ax.TyreSetup | None = None) -> dict[str, Expr]:
     """``state_function`` at each speed for the unknowns z (2 x n_speeds: (beta, delta) on a fixed path,
     (beta, yaw_rate) under a step steer), stacked like ``evaluate`` (per-axle wear n_axles x n_speeds)."""
     setup = setup or linear_setup(p.x.shape[0])
@@ -303,7 +314,8 @@ def state_evaluate(p: VehicleParams, kind: str, value, speeds, z, abrasion=1.0, 
     return dict(zip(STATE_OUTPUTS, f(*args, *two_track_args(p, setup))))
 
 
-def vehicle_outputs(vehicle, kind: str, value, speeds, abrasion=1.0, distance=1.0) -> dict:
+def vehicle_outputs(vehicle: Vehicle, kind: str, value: Scalar, speeds: Sequence[float], abrasion: Scalar = 1.0,
+                    distance: Scalar = 1.0) -> dict[str, np.ndarray]:
     """Numeric outputs of a ``Vehicle`` with its own tyres (a clean entry point for other callers)."""
     return {k: ca.DM(v).full() for k, v in
             evaluate(vehicle.params(), kind, value, speeds, abrasion, distance, vehicle.tyre_setup()).items()}

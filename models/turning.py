@@ -62,14 +62,21 @@ from casadi Functions of the vehicle's numbers built once per geometry (``numeri
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache, lru_cache
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
 
+from models._types import Expr, Scalar
 from models.kinematics import vehicle_numbers, vehicle_symbols, walking_pace_setup, walking_pace_state
-from models.vehicle import Body, VehicleParams
+from models.vehicle import VehicleParams
+
+if TYPE_CHECKING:
+    from models.axles import TyreSetup
+    from models.vehicle import Vehicle
 
 INVERSE_STEPS = 8  # road-wheel angle -> centre angle of a blended Ackermann linkage
 SMOOTH_MIN_WIDTH = 1e-3  # rad: the limiting lock as a smooth minimum over the axles (smooth_min)
@@ -87,33 +94,39 @@ SIDE_SAMPLES = 9
 class Geometry:
     """What the design does not move, per axle (tuples front to rear) and of the body [m, rad]."""
 
-    half_track: tuple  # 0 where no track width is given (the single track's road wheel)
-    half_twin: tuple  # 0 for single tyres
-    lock: tuple  # rad; None = no lock
-    ackermann: tuple
+    half_track: tuple[float, ...]  # 0 where no track width is given (the single track's road wheel)
+    half_twin: tuple[float, ...]  # 0 for single tyres
+    lock: tuple[float | None, ...]  # rad; None = no lock
+    ackermann: tuple[float, ...]
     reference_x: float | None
     body_length: float | None  # None: no body given (the lock's tightest radius only)
     body_width: float | None
     front_overhang: float | None
-    setup: object = None  # the vehicle's TyreSetup: the model the walking-pace state is solved on
+    setup: TyreSetup | None = None  # the vehicle's: the model the walking-pace state is solved on
+
+    def body(self) -> tuple[float, float, float]:
+        """(length, width, front overhang) [m]; only geometries made with a body have them (``geometry_of``)."""
+        assert self.body_length is not None and self.body_width is not None and self.front_overhang is not None
+        return self.body_length, self.body_width, self.front_overhang
 
 
-def geometry_of(vehicle, body: bool = True) -> Geometry | None:
+def geometry_of(vehicle: Vehicle, body: bool = True) -> Geometry | None:
     """The vehicle's low-speed geometry; None without a lock on a steered axle, or (``body``) without a body."""
     if (body and vehicle.body is None) or not any(a.max_steer_deg is not None and a.steer != 0 for a in vehicle.axles):
         return None
-    b = vehicle.body or Body(None, None, None)
+    b = vehicle.body
     return Geometry(
         half_track=tuple(0.5 * (a.track_width or 0.0) for a in vehicle.axles),
         half_twin=tuple(0.5 * (a.twin_spacing or 0.0) if a.tyres == 4 else 0.0 for a in vehicle.axles),
         lock=tuple(math.radians(a.max_steer_deg) if a.max_steer_deg is not None else None for a in vehicle.axles),
         ackermann=tuple(float(a.ackermann) for a in vehicle.axles),
         reference_x=vehicle.ackermann_reference_x,
-        body_length=b.length, body_width=b.width, front_overhang=b.front_overhang, setup=walking_pace_setup(vehicle),
+        body_length=b.length if b else None, body_width=b.width if b else None,
+        front_overhang=b.front_overhang if b else None, setup=walking_pace_setup(vehicle),
     )
 
 
-def reference_x(p: VehicleParams, geometry_or_x):
+def reference_x(p: VehicleParams, geometry_or_x: Geometry | Scalar | None) -> Scalar:
     """x of the Ackermann reference line: given, else the mean x of the unsteered axles (of the design)."""
     given = geometry_or_x.reference_x if isinstance(geometry_or_x, Geometry) else geometry_or_x
     if given is not None:
@@ -122,28 +135,28 @@ def reference_x(p: VehicleParams, geometry_or_x):
     return ca.sum1(unsteered * p.x) / ca.fmax(ca.sum1(unsteered), 1)
 
 
-def full_ackermann(delta_c, y, arm):
+def full_ackermann(delta_c: Scalar, y: Scalar, arm: Scalar) -> Scalar:
     """tan(delta_w) = tan(delta_c) / (1 - y tan(delta_c) / arm), written so it stays finite
     (``arm`` = L_a, signed; the quadrant of delta_c is kept)."""
     s = ca.sign(arm)
     return ca.atan2(s * arm * ca.sin(delta_c), s * (arm * ca.cos(delta_c) - y * ca.sin(delta_c)))
 
 
-def wheel_angle(delta_c, y, arm, fraction):
+def wheel_angle(delta_c: Scalar, y: Scalar, arm: Scalar, fraction: Scalar) -> Scalar:
     """Road-wheel angle [rad] at lateral offset y of an axle with centre angle delta_c."""
     if isinstance(fraction, (int, float)) and fraction == 0:
         return delta_c
     return (1 - fraction) * delta_c + fraction * full_ackermann(delta_c, y, arm)
 
 
-def centre_angle(delta_w, y, arm, fraction):
+def centre_angle(delta_w: Scalar, y: Scalar, arm: Scalar, fraction: Scalar) -> Scalar:
     """The centre angle whose wheel at offset y turns to delta_w (Newton on ``wheel_angle``)."""
     if isinstance(fraction, (int, float)) and fraction == 0:
         return delta_w
     s = ca.sign(arm)
     exact_full = ca.atan2(s * arm * ca.sin(delta_w), s * (arm * ca.cos(delta_w) + y * ca.sin(delta_w)))
     dc = (1 - fraction) * delta_w + fraction * exact_full
-    d = ca.SX.sym("d") if not isinstance(delta_w, ca.MX) else ca.MX.sym("d")
+    d: Expr = ca.SX.sym("d") if not isinstance(delta_w, ca.MX) else ca.MX.sym("d")
     for _ in range(INVERSE_STEPS):
         g = wheel_angle(dc, y, arm, fraction) - delta_w
         dg = ca.substitute(ca.jacobian(wheel_angle(d, y, arm, fraction), d), d, dc)
@@ -151,12 +164,12 @@ def centre_angle(delta_w, y, arm, fraction):
     return dc
 
 
-def low_speed_state(p: VehicleParams, g: Geometry, delta_ref) -> dict:
+def low_speed_state(p: VehicleParams, g: Geometry, delta_ref: Scalar) -> dict[str, Expr]:
     """The walking-pace state of the geometry's model (``models.kinematics.walking_pace_state``)."""
     return walking_pace_state(p, g.setup, delta_ref)
 
 
-def lock_input(p: VehicleParams, g: Geometry):
+def lock_input(p: VehicleParams, g: Geometry) -> Scalar:
     """The largest steering input delta_ref [rad] at which no steered axle's inner road wheel passes its lock."""
     x_ref = reference_x(p, g)
     limits = []
@@ -170,7 +183,7 @@ def lock_input(p: VehicleParams, g: Geometry):
     return smooth_min(limits)
 
 
-def smooth_min(values, width: float = SMOOTH_MIN_WIDTH):
+def smooth_min(values: Sequence[Scalar], width: float = SMOOTH_MIN_WIDTH) -> Scalar:
     """min of ``values`` as a log-sum-exp: smooth where the minimum passes from one to another (a design
     moving a second axle's gain across the ratio of the locks), so IPOPT sees no kink. Exact to rounding
     where the values differ by more than 40 ``width``; at most ``width`` ln(n) below the minimum."""
@@ -182,7 +195,7 @@ def smooth_min(values, width: float = SMOOTH_MIN_WIDTH):
     return low - width * ca.log(sum(ca.exp(-(v - low) / width) for v in values))
 
 
-def _radii_at(p: VehicleParams, g: Geometry, state):
+def _radii_at(p: VehicleParams, g: Geometry, state: dict[str, Expr]) -> tuple[Scalar, Scalar, Scalar]:
     xc, yc = state["x_c"], state["y_c"]
     n = p.x.shape[0]
     kerb = None
@@ -190,16 +203,17 @@ def _radii_at(p: VehicleParams, g: Geometry, state):
         y_out = -(g.half_track[i] + g.half_twin[i])
         r = ca.hypot(p.x[i] - xc, yc - y_out)
         kerb = r if kerb is None else ca.fmax(kerb, r)
-    x_front = p.x[0] + g.front_overhang
-    x_rear = x_front - g.body_length
-    w2 = g.body_width / 2
+    body_length, body_width, front_overhang = g.body()
+    x_front = p.x[0] + front_overhang
+    x_rear = x_front - body_length
+    w2 = body_width / 2
     wall = ca.fmax(ca.hypot(x_front - xc, yc + w2), ca.hypot(x_rear - xc, yc + w2))
     dx = ca.fmax(ca.fmax(x_rear - xc, xc - x_front), 0)
     inner = ca.sqrt(dx**2 + ca.fmax(yc - w2, 0) ** 2 + 1e-30)
     return kerb, wall, inner
 
 
-def turning_circle(p: VehicleParams, g: Geometry) -> dict:
+def turning_circle(p: VehicleParams, g: Geometry) -> dict[str, Scalar]:
     """Turning circle at full lock, walking pace: kerb_to_kerb_radius, wall_to_wall_radius, inner_radius [m],
     and the state it rests on (steer_input, beta, turn centre x_c, y_c, residual); casadi expressions."""
     d_ref = lock_input(p, g)
@@ -210,11 +224,11 @@ def turning_circle(p: VehicleParams, g: Geometry) -> dict:
             "residual": state["residual"]}
 
 
-def _path_heading(sigma, arc_length):
+def _path_heading(sigma: Scalar, arc_length: Scalar) -> Scalar:
     return ca.fmin(sigma, arc_length) / PBS_RADIUS
 
 
-def _inward_distance(qx, qy, turn):
+def _inward_distance(qx: Scalar, qy: Scalar, turn: float) -> Scalar:
     """Distance of q inward from the guide's path: the entry along y = 0 up to (0, 0), the arc of radius R
     about O = (0, R) through the angle ``turn``, the exit straight from its end E; a point is measured
     against the piece whose region (before the start radius, within the arc's sector, past the end
@@ -263,7 +277,7 @@ def _tractrix_step(turn_deg: float) -> ca.Function:
     arc_length, length = params[0], params[1]
     psi, sigma = state[0], state[1]
 
-    def rate(sg, heading):
+    def rate(sg: Scalar, heading: Scalar) -> Scalar:
         return ca.sin(_path_heading(sg, arc_length) - heading) / length
 
     k1 = rate(sigma, psi)
@@ -275,7 +289,7 @@ def _tractrix_step(turn_deg: float) -> ca.Function:
     return ca.Function("tractrix_step", [state, h] + params, [ca.vertcat(psi_next, sigma + h, width)])
 
 
-def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner", turn_deg: float = 90.0) -> dict:
+def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner", turn_deg: float = 90.0) -> dict[str, Scalar]:
     """Swept width [m] of the turn (90 deg) whose guide point follows a 12.5 m radius (module docstring).
 
     ``guide``: ``front_outer_corner`` (the body's) or ``outer_steer_tyre`` (the first axle's outer tyre
@@ -283,9 +297,10 @@ def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner",
     length ``length`` [m] (guide ahead of the no-slip point).
     """
     x_q = low_speed_state(p, g, lock_input(p, g))["x_c"]
-    w2 = g.body_width / 2
-    x_front = p.x[0] + g.front_overhang
-    x_rear = x_front - g.body_length
+    body_length, body_width, front_overhang = g.body()
+    w2 = body_width / 2
+    x_front = p.x[0] + front_overhang
+    x_rear = x_front - body_length
     if guide == "front_outer_corner":
         gx, gy = x_front, -w2
     else:
@@ -317,33 +332,34 @@ class TurningCircle:
     cg_path_radius: float  # the tightest CG path the vehicle can drive [m]
 
 
-def _tightest(p, g):
+def _tightest(p: VehicleParams, g: Geometry) -> dict[str, Scalar]:
     d_ref = lock_input(p, g)
     return {"radius": low_speed_state(p, g, d_ref)["radius"], "steer_input": d_ref}
 
 
-def _circle(p, g):
+def _circle(p: VehicleParams, g: Geometry) -> dict[str, Scalar]:
     out = turning_circle(p, g)
     return {**out, "radius": ca.hypot(out["x_c"], out["y_c"])}
 
 
-def _swept(guide, turn_deg):
-    def what(p, g):
+def _swept(guide: str, turn_deg: float) -> Callable[[VehicleParams, Geometry], dict[str, Scalar]]:
+    def what(p: VehicleParams, g: Geometry) -> dict[str, Scalar]:
         return {"swept_width": swept_path(p, g, guide, turn_deg)["swept_width"]}
     return what
 
 
-def _eu(p, g):
+def _eu(p: VehicleParams, g: Geometry) -> tuple[dict[str, Scalar], list[ca.SX]]:
     d = ca.SX.sym("d")
     _, wall, inner = _radii_at(p, g, low_speed_state(p, g, d))
     return {"wall": wall, "inner": inner, "lock": lock_input(p, g)}, [d]
 
 
-NUMBERS = {"tightest": _tightest, "circle": _circle, "eu": _eu,
+# what: (p, geometry) -> {name: expression}, or (that, the extra inputs it declares)
+NUMBERS: dict[str, Callable[[VehicleParams, Geometry], Any]] = {"tightest": _tightest, "circle": _circle, "eu": _eu,
            "swept_corner": _swept("front_outer_corner", 90.0), "swept_tyre": _swept("outer_steer_tyre", 90.0)}
 
 
-def numeric_function(g: Geometry, what: str, turn_deg: float | None = None) -> tuple[ca.Function, tuple]:
+def numeric_function(g: Geometry, what: str, turn_deg: float | None = None) -> tuple[ca.Function, tuple[str, ...]]:
     """(Function of the vehicle's numbers (``models.kinematics.vehicle_numbers``) and of any extra inputs
     ``what`` declares, its output names) for the numbers ``what`` of ``NUMBERS`` on geometry ``g``:
     built once per geometry, then called as often as a scan or a bisection needs."""
@@ -354,11 +370,11 @@ def numeric_function(g: Geometry, what: str, turn_deg: float | None = None) -> t
 
 
 @lru_cache(maxsize=64)  # a scan over tyres or geometry makes a new one per design: keep the memory bounded
-def _shared_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.Function, tuple]:
+def _shared_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.Function, tuple[str, ...]]:
     return _build_function(g, what, turn_deg)
 
 
-def _build_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.Function, tuple]:
+def _build_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.Function, tuple[str, ...]]:
     p, inputs = vehicle_symbols(len(g.lock))
     make = NUMBERS[what] if turn_deg is None else _swept(what, turn_deg)
     out = make(p, g)
@@ -366,19 +382,21 @@ def _build_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.
     return ca.Function(f"geometry_{what}", extra + inputs, list(out.values())), tuple(out)
 
 
-def _numbers(vehicle, what, body: bool = True, turn_deg: float | None = None) -> dict:
-    f, names = numeric_function(geometry_of(vehicle, body), what, turn_deg)
+def _numbers(vehicle: Vehicle, what: str, body: bool = True, turn_deg: float | None = None) -> dict[str, float]:
+    g = geometry_of(vehicle, body)
+    assert g is not None  # the callers return None without a geometry
+    f, names = numeric_function(g, what, turn_deg)
     return dict(zip(names, (float(v) for v in f.call(vehicle_numbers(vehicle)))))
 
 
-def tightest_radius(vehicle) -> dict | None:
+def tightest_radius(vehicle: Vehicle) -> dict[str, float] | None:
     """The CG path radius [m] at full lock, walking pace (needs only the locks): ``radius``, ``steer_input``."""
     if geometry_of(vehicle, body=False) is None:
         return None
     return _numbers(vehicle, "tightest", body=False)
 
 
-def turning_circle_of(vehicle) -> TurningCircle | None:
+def turning_circle_of(vehicle: Vehicle) -> TurningCircle | None:
     """Numeric turning circle of a Vehicle (None without body or lock)."""
     if geometry_of(vehicle) is None:
         return None
@@ -387,7 +405,7 @@ def turning_circle_of(vehicle) -> TurningCircle | None:
                          v["beta"], v["x_c"], v["y_c"], v["radius"])
 
 
-def swept_width_of(vehicle, guide: str = "front_outer_corner", turn_deg: float = 90.0) -> float | None:
+def swept_width_of(vehicle: Vehicle, guide: str = "front_outer_corner", turn_deg: float = 90.0) -> float | None:
     """Numeric swept width [m] of a Vehicle (None without body or lock)."""
     if geometry_of(vehicle) is None:
         return None
@@ -396,7 +414,7 @@ def swept_width_of(vehicle, guide: str = "front_outer_corner", turn_deg: float =
     return _numbers(vehicle, guide, turn_deg=turn_deg)["swept_width"]
 
 
-def eu_circle_check(vehicle) -> dict | None:
+def eu_circle_check(vehicle: Vehicle) -> dict[str, Any] | None:
     """Directive 96/53/EC, Annex I, 1.5: the vehicle turns within a swept circle of 12.5 m outer and
     5.3 m inner radius. The outer radius at full lock (wall to wall) must be at most 12.5 m; then, on
     the circle whose wall-to-wall radius is 12.5 m (a steering input below lock, found by bisection),
@@ -407,13 +425,13 @@ def eu_circle_check(vehicle) -> dict | None:
     f, _ = numeric_function(g, "eu")
     numbers = vehicle_numbers(vehicle)
 
-    def at(delta):
+    def at(delta: float) -> tuple[float, float, float]:
         w, i, lock = (float(v) for v in f.call([delta, *numbers]))
         return w, i, lock
 
     wall_lock, inner_lock, d_lock = at(1.0)
     wall_lock, inner_lock, _ = at(d_lock)
-    out = {"outer_radius_limit": EU_OUTER_RADIUS, "inner_radius_limit": EU_INNER_RADIUS,
+    out: dict[str, Any] = {"outer_radius_limit": EU_OUTER_RADIUS, "inner_radius_limit": EU_INNER_RADIUS,
            "wall_to_wall_radius_at_lock": wall_lock, "inner_radius_at_12_5m": None, "passes": False}
     if wall_lock > EU_OUTER_RADIUS:
         out["reason"] = f"at full lock the body sweeps a {wall_lock:.4f} m outer radius, more than {EU_OUTER_RADIUS} m"
