@@ -33,35 +33,44 @@ Every function takes casadi expressions and returns casadi expressions: exact de
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any
+
 import casadi as ca
 
+from models._types import Expr, Scalar
 from models.vehicle import GRAVITY
+
+if TYPE_CHECKING:
+    from models.axles import TyreSetup
+    from models.vehicle import Vehicle, VehicleParams
 
 KINEMATICS = ("small_angle", "exact")
 MODELS = ("single_track", "two_track")
 LONGITUDINAL_SLIP_STIFFNESS_PER_LOAD = 17.7  # C_x / F_N [-]: the route block's default slip stiffness
 
 
-def wheel_slip_angle(x, y, delta, beta, kappa):
+def wheel_slip_angle(x: Scalar, y: Scalar, delta: Scalar, beta: Scalar, kappa: Scalar) -> Expr:
     """Exact slip angle [rad] of a wheel at (x, y) with road-wheel angle delta, CG side slip beta,
     path curvature kappa [1/m] (``omega / V``): ``atan2(sin(beta) + x kappa, cos(beta) - y kappa) - delta``."""
     return ca.atan2(ca.sin(beta) + x * kappa, ca.cos(beta) - y * kappa) - delta
 
 
-def slip_angles(p, beta, delta, kappa, kinematics: str = "exact"):
+def slip_angles(p: VehicleParams, beta: Scalar, delta: Scalar, kappa: Scalar, kinematics: str = "exact") -> Expr:
     """Per-axle slip angles of the single-track model (every axle at y = 0) [rad]."""
     if kinematics == "exact":
         return wheel_slip_angle(p.x, 0.0, p.steer * delta, beta, kappa)
     return beta + p.x * kappa - p.steer * delta
 
 
-def drive_vector(setup, n: int):
+def drive_vector(setup: TyreSetup, n: int) -> ca.DM:
     """The traction's share per axle as a casadi column (the setup's, else the last axle alone)."""
     split = setup.drive_split if setup.drive_split is not None else (0.0,) * (n - 1) + (1.0,)
     return ca.DM(split)
 
 
-def exact_balance(p, beta, delta, kappa, a_y, drive, forces):
+def exact_balance(p: VehicleParams, beta: Scalar, delta: Scalar, kappa: Scalar, a_y: Scalar, drive: Expr,
+                  forces: Callable[[Expr], Expr]) -> tuple[Expr, Expr, Expr, Expr]:
     """The exact single-track equilibrium at (beta, delta) on curvature kappa at lateral acceleration a_y.
 
     ``forces(alpha)`` gives the axles' lateral forces [N] (tyre model and load transfer), ``drive``
@@ -81,12 +90,12 @@ def exact_balance(p, beta, delta, kappa, a_y, drive, forces):
     return r, alpha, F, X
 
 
-def traction_work(X, load, distance=1.0):
+def traction_work(X: Expr, load: Expr, distance: Scalar = 1.0) -> Expr:
     """Friction work of the traction X [N] per axle over ``distance`` [m]: X^2 / (C_x/F_N * F_N) * S (Eq. 5)."""
     return X**2 / (LONGITUDINAL_SLIP_STIFFNESS_PER_LOAD * load) * distance
 
 
-def ackermann_angle(delta_c, y, arm, fraction):
+def ackermann_angle(delta_c: Scalar, y: Scalar, arm: Scalar, fraction: Scalar) -> Scalar:
     """Road-wheel angle [rad] of a wheel at lateral position y [m] for the virtual centre-wheel angle
     delta_c, its axle ``arm`` [m] ahead of the Ackermann reference line: full Ackermann
     ``tan(delta_w) = tan(delta_c) / (1 - y tan(delta_c) / arm)``, blended with the parallel wheel
@@ -97,7 +106,7 @@ def ackermann_angle(delta_c, y, arm, fraction):
 
 
 # ---------------------------------------------------------------- the two-track model
-def wheel_stations(setup) -> tuple:
+def wheel_stations(setup: TyreSetup) -> tuple[tuple[int, str, str, float, float, int], ...]:
     """The wheel stations of a two-track setup, front to rear, left before right: tuples
     ``(axle index, side, tyre, side sign, twin offset sign, tyres at the station)``. ``side`` is
     "left" (y > 0) or "right"; ``tyre`` "single" (one tyre, or a twin merged at its centre when no
@@ -113,12 +122,13 @@ def wheel_stations(setup) -> tuple:
     return tuple(out)
 
 
-def wheel_labels(setup, axle_names) -> list[dict]:
+def wheel_labels(setup: TyreSetup, axle_names: Sequence[str]) -> list[dict[str, str]]:
     """``[{axle, side, tyre}]`` of ``wheel_stations`` (results.json ``wheels``)."""
     return [{"axle": axle_names[i], "side": side, "tyre": tyre} for i, side, tyre, *_ in wheel_stations(setup)]
 
 
-def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None, demand=None):
+def two_track_state(p: VehicleParams, setup: TyreSetup, beta: Scalar, delta: Scalar, kappa: Scalar, a_y: Scalar, drive: Expr,
+                    forces: Callable[[Expr, Expr, int], Expr] | None = None, demand: Scalar | None = None) -> dict[str, Any]:
     """The exact two-track equilibrium at (beta, delta) on curvature kappa at lateral acceleration a_y.
 
     Each wheel station w of axle i sits at (x_i, y_w), y_w = +-T_i/2 (+- s_i/2 for a twin's tyres),
@@ -170,7 +180,7 @@ def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None, deman
     weight = p.mass * GRAVITY
     lateral = sum(fy) - p.mass * demand * cb
     yaw = sum(r["x"] * fy[k] - r["y"] * fx[k] for k, r in enumerate(rows))
-    def per_axle(values):
+    def per_axle(values: Sequence[Expr]) -> Expr:
         return ca.vertcat(*[sum(v for v, r in zip(values, rows) if r["i"] == i) for i in range(n_axles)])
     scrub = [r.get("scrub", 0.0 * r["F"]) for r in rows]
     return {
@@ -190,16 +200,16 @@ def two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces=None, deman
     }
 
 
-def ackermann_of(p, setup, i):
+def ackermann_of(p: VehicleParams, setup: TyreSetup, i: int) -> Scalar:
     """Axle i's Ackermann fraction: the designed one (``p.ackermann``) or the setup's."""
     return p.ackermann[i] if getattr(p, "ackermann", None) is not None else setup.ackermann[i]
 
 
-def twin_spacing_of(p, setup, i):
+def twin_spacing_of(p: VehicleParams, setup: TyreSetup, i: int) -> Scalar:
     return p.twin_spacing[i] if getattr(p, "twin_spacing", None) is not None else setup.twin_spacing[i]
 
 
-def hub_angle(p, setup, i, delta, y_hub):
+def hub_angle(p: VehicleParams, setup: TyreSetup, i: int, delta: Scalar, y_hub: float) -> Scalar:
     """Road-wheel angle of axle i's hub at y_hub: Ackermann on an axle steered in the study, else s_i delta."""
     centre = p.steer[i] * delta
     if not (setup.steered and setup.steered[i]):
@@ -207,7 +217,7 @@ def hub_angle(p, setup, i, delta, y_hub):
     return ackermann_angle(centre, y_hub, p.x[i] - setup.ackermann_reference_x, ackermann_of(p, setup, i))
 
 
-def twin_scrub(u_inner, u_outer, fz_inner, fz_outer):
+def twin_scrub(u_inner: Scalar, u_outer: Scalar, fz_inner: Scalar, fz_outer: Scalar) -> tuple[Scalar, Scalar, Scalar, Scalar]:
     """Longitudinal scrub of a twin's two tyres on one hub: (X_inner, X_outer, work_inner, work_outer).
 
     The tyres turn at one speed, the hub's, but their contact points travel at ``u`` (their ground
@@ -235,13 +245,14 @@ def _lifted_load() -> float:
     return LIFTED_LOAD
 
 
-def _side_loads(p, setup, a_y):
+def _side_loads(p: VehicleParams, setup: TyreSetup, a_y: Scalar) -> tuple[Expr, Expr]:
     from models.axles import side_loads
 
     return side_loads(p, setup, a_y)
 
 
-def balance(p, setup, beta, delta, kappa, a_y, drive=None, stiffness=None, demand=None) -> dict:
+def balance(p: VehicleParams, setup: TyreSetup, beta: Scalar, delta: Scalar, kappa: Scalar, a_y: Scalar, drive: Expr | None = None,
+            stiffness: Expr | None = None, demand: Scalar | None = None) -> dict[str, Any]:
     """The exact equilibrium of the setup's model (single or two track) at (beta, delta) on curvature
     kappa: ``r`` (2 residuals relative to M g), per axle ``alpha`` (a two-track axle's: the mean over
     its tyres), ``F`` (lateral force), ``X`` (traction), ``scrub`` (twin scrub work per metre),
@@ -270,7 +281,7 @@ WALKING_PACE_STEPS = 12  # unrolled Newton steps of the walking-pace state: quad
 _WALKING_PACE: dict = {}
 
 
-def walking_pace_state(p, setup, delta_ref, steps: int = WALKING_PACE_STEPS) -> dict:
+def walking_pace_state(p: VehicleParams, setup: TyreSetup, delta_ref: Scalar, steps: int = WALKING_PACE_STEPS) -> dict[str, Any]:
     """The steady state at walking pace (V -> 0, a_y = 0) under the steering input ``delta_ref`` [rad], as
     casadi expressions (SX or MX) of the vehicle ``p`` on the setup's own model (single or two track,
     exact kinematics, its tyres): ``beta`` [rad], ``curvature`` kappa and ``radius`` 1/kappa [m] of the
@@ -305,7 +316,7 @@ def walking_pace_state(p, setup, delta_ref, steps: int = WALKING_PACE_STEPS) -> 
             "y_c": radius * ca.cos(beta), "balance": state, "residual": ca.norm_inf(state["r"])}
 
 
-def walking_pace_setup(vehicle):
+def walking_pace_setup(vehicle: Vehicle) -> TyreSetup:
     """The vehicle's tyre setup on the exact kinematics (its traction on the unsteered axles): the model
     ``walking_pace_state`` solves, whichever kinematics the vehicle's other steady states use."""
     from dataclasses import replace
@@ -313,7 +324,7 @@ def walking_pace_setup(vehicle):
     return replace(vehicle, kinematics="exact").tyre_setup()
 
 
-def vehicle_symbols(n: int) -> tuple:
+def vehicle_symbols(n: int) -> tuple[VehicleParams, list[ca.SX]]:
     """(VehicleParams of SX symbols, their list): the numbers ``Vehicle.params`` gives, as inputs."""
     from models.vehicle import VehicleParams
 
@@ -322,13 +333,13 @@ def vehicle_symbols(n: int) -> tuple:
     return VehicleParams(**sym), list(sym.values())
 
 
-def vehicle_numbers(vehicle) -> list:
+def vehicle_numbers(vehicle: Vehicle) -> list[Expr]:
     """The vehicle's numbers in the order of ``vehicle_symbols``."""
     p = vehicle.params()
     return [p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load]
 
 
-def _walking_pace_function(vehicle) -> ca.Function:
+def _walking_pace_function(vehicle: Vehicle) -> ca.Function:
     """(vehicle numbers, delta_ref) -> low_speed_state's numbers; built once per tyre setup and axle count."""
     setup, n = walking_pace_setup(vehicle), vehicle.n_axles
     key = (setup, n)
@@ -356,7 +367,7 @@ def _walking_pace_function(vehicle) -> ca.Function:
     return f
 
 
-def low_speed_state(vehicle, delta_ref: float) -> dict:
+def low_speed_state(vehicle: Vehicle, delta_ref: float) -> dict[str, Any]:
     """``walking_pace_state`` of a Vehicle as numbers: ``beta`` [rad], ``curvature`` kappa and ``radius``
     1/kappa [m] of the CG's path, per wheel station (per axle on the single track) ``wheels``
     (``wheel_labels``; axles on the single track), ``wheel_angles`` (road-wheel angles [rad]) and

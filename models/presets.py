@@ -9,6 +9,8 @@ estimate.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
+from typing import Any
 
 from models.axles import linearised
 from models.tyres.data import CAR_245_40R18, TRUCK_315_80R22_5, VAN_225_75R16, shipped
@@ -161,8 +163,8 @@ def heavy_passenger_vehicle() -> Vehicle:
     c_rear = 4 * pac2002_cornering_stiffness(axle_load / 4, **tyre)
     s2 = kinematic_steer_gain(x[0], x[1], (x[2] + x[3]) / 2)
     mf = shipped(TRUCK_315_80R22_5)
-    front = dict(tyres=2, track_width=TRACK_SINGLE, tyre=linearised(mf, axle_load, 2))
-    rear = dict(tyres=4, track_width=TRACK_TWIN, tyre=linearised(mf, axle_load, 4), twin_spacing=TWIN_SPACING)
+    front: dict[str, Any] = dict(tyres=2, track_width=TRACK_SINGLE, tyre=linearised(mf, axle_load, 2))
+    rear: dict[str, Any] = dict(tyres=4, track_width=TRACK_TWIN, tyre=linearised(mf, axle_load, 4), twin_spacing=TWIN_SPACING)
     return Vehicle(
         name="heavy_passenger_vehicle",
         mass=mass,
@@ -176,8 +178,9 @@ def heavy_passenger_vehicle() -> Vehicle:
     )
 
 
-def _four_axle(name, mass, yaw_inertia, positions, loads_t, cg_height, tyre_model="linear", body=BODY_8X4,
-               locks=(LOCK_MAN_1, LOCK_MAN_2), roll=(ROLL_STEER, ROLL_DRIVE)) -> Vehicle:
+def _four_axle(name: str, mass: float, yaw_inertia: float, positions: Sequence[float], loads_t: Sequence[float], cg_height: float,
+               tyre_model: str = "linear", body: Body | None = BODY_8X4, locks: Sequence[float | None] = (LOCK_MAN_1, LOCK_MAN_2),
+               roll: Sequence[Mapping[str, float]] = (ROLL_STEER, ROLL_DRIVE)) -> Vehicle:
     """Two steered front axles on 315/80R22.5 singles, a twin-tyre tandem; CG at the loads' centre.
 
     Axle positions from axle 1; loads [t]; steer of axle 2 kinematic (turn

@@ -28,12 +28,22 @@ All arithmetic is casadi (exact derivatives); ``work_function`` maps it over man
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import casadi as ca
 
+from models._types import Expr, Scalar
 from models.vehicle import GRAVITY
 
 WHEELS = ("front_outer", "front_inner", "rear_outer", "rear_inner")
+
+
+class WheelTyre(Protocol):
+    """A tyre model as the car needs it (any ``models.tyres.TyreModel``)."""
+
+    def cornering_stiffness(self, fz: Expr) -> Expr:
+        """C(Fz) of one wheel [N/rad]."""
+        ...
 
 
 @dataclass(frozen=True)
@@ -43,8 +53,8 @@ class Car:
     front_share: float  # static front axle load / weight
     cg_height: float  # m
     track: float  # m
-    tyre_front: object  # cornering_stiffness(fz) per wheel [N/rad]
-    tyre_rear: object
+    tyre_front: WheelTyre
+    tyre_rear: WheelTyre
     slip_stiffness_per_load: float  # k_x: longitudinal slip stiffness / wheel load [-]
     drag_area: float  # c_d A [m^2]
     air_density: float = 1.205  # kg/m^3
@@ -54,7 +64,7 @@ class Car:
     drive_front: bool = True
 
 
-def point_work(car: Car, speed, accel, curvature, bank, grade) -> dict:
+def point_work(car: Car, speed: Scalar, accel: Scalar, curvature: Scalar, bank: Scalar, grade: Scalar) -> dict[str, Expr]:
     """Per wheel (``WHEELS``), friction work per metre [J/m]: ``lateral`` and ``longitudinal`` (casadi), the latter
     also as ``traction`` (F_x > 0: acceleration, rolling resistance, drag, grade) and ``braking`` (F_x < 0)."""
     m, g, h, L, f = car.mass, GRAVITY, car.cg_height, car.wheelbase, car.front_share

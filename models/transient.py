@@ -38,6 +38,7 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from models.single_track import state_matrix, steer_input_vector
 from models.vehicle import Vehicle
@@ -84,7 +85,7 @@ def axle_rows(vehicle: Vehicle, speed: float) -> np.ndarray:
     return np.array([[1.0, a.x / speed, -a.steer] for a in vehicle.axles])
 
 
-def step_response(vehicle: Vehicle, speed: float, delta: float, time, abrasion: float = 1.0) -> StepResponse:
+def step_response(vehicle: Vehicle, speed: float, delta: float, time: ArrayLike, abrasion: float = 1.0) -> StepResponse:
     """Response to a step of the steering input to ``delta`` [rad] at t = 0, at speed V [m/s].
 
     ``time`` [s]: grid of non-negative times (any spacing). See the module
@@ -123,7 +124,7 @@ def step_response(vehicle: Vehicle, speed: float, delta: float, time, abrasion: 
     )
 
 
-def _integral_alpha_squared(A, b, delta, g, t) -> np.ndarray:
+def _integral_alpha_squared(A: np.ndarray, b: np.ndarray, delta: float, g: np.ndarray, t: np.ndarray) -> np.ndarray:
     """int_0^t alpha_i^2 dt [rad^2 s] at each time (n_times x n_axles), exact (module docstring)."""
     from scipy.linalg import expm, solve_continuous_lyapunov
 

@@ -11,9 +11,13 @@ value (the others). Adding a kind means adding a module here and an entry in ``K
 """
 from __future__ import annotations
 
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
+from models._types import Expr, Scalar
 from models.maneuvers import fixed_path, route, step_steer
+
+if TYPE_CHECKING:
+    from models.vehicle import VehicleParams
 
 
 class ManeuverKind(Protocol):
@@ -25,10 +29,10 @@ class ManeuverKind(Protocol):
     COMPARISON: str  # what designs have in common under this kind
     STATIONS: bool  # speeds and parameter per speed from the route block, not maneuver.speeds_kmh
 
-    def steady_state(self, p, speed, value):
+    def steady_state(self, p: VehicleParams, speed: Scalar, value: Scalar) -> tuple[Scalar, Expr, Expr]:
         """(steering input delta [rad], side slip beta [rad], yaw rate [rad/s]) at one speed."""
 
-    def describe(self, value) -> str:
+    def describe(self, value: Scalar) -> str:
         """The parameter in words with its unit, for reports (``value`` in SI)."""
 
 

@@ -6,7 +6,16 @@ come from the study's ``route`` block (``STATIONS``), not from ``maneuver.speeds
 tyres a whole route is replaced, exactly, by its equivalent stations
 (``models.route.equivalent_stations``), so every stage sees a handful of speeds.
 """
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from models._types import Expr, Scalar
 from models.single_track import curvature_steady_state
+
+if TYPE_CHECKING:
+    from models.vehicle import VehicleParams
 
 PARAMETER = "curvature"
 UNIT = "1/m"
@@ -17,12 +26,12 @@ COMPARISON = "the same route (each station's curvature at its speed)"
 STATIONS = True
 
 
-def steady_state(p, speed, curvature):
+def steady_state(p: VehicleParams, speed: Scalar, curvature: Scalar) -> tuple[Scalar, Expr, Expr]:
     delta, beta, _ = curvature_steady_state(p, curvature, speed)
     return delta, beta, speed * curvature
 
 
-def describe(value) -> str:
+def describe(value: Scalar | Sequence[Scalar]) -> str:
     values = value if isinstance(value, (tuple, list)) else (value,)
     if len(values) > 8:  # every distinct station of the routes (exact kinematics): their range
         return (f"route; {len(values)} stations' curvature from {min(map(float, values)):.4g} "
