@@ -166,6 +166,7 @@ def centre_angle(delta_w: Scalar, y: Scalar, arm: Scalar, fraction: Scalar) -> S
 
 def low_speed_state(p: VehicleParams, g: Geometry, delta_ref: Scalar) -> dict[str, Expr]:
     """The walking-pace state of the geometry's model (``models.kinematics.walking_pace_state``)."""
+    assert g.setup is not None  # geometry_of gives every geometry its setup
     return walking_pace_state(p, g.setup, delta_ref)
 
 
