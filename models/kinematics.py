@@ -202,11 +202,19 @@ def two_track_state(p: VehicleParams, setup: TyreSetup, beta: Scalar, delta: Sca
 
 def ackermann_of(p: VehicleParams, setup: TyreSetup, i: int) -> Scalar:
     """Axle i's Ackermann fraction: the designed one (``p.ackermann``) or the setup's."""
-    return p.ackermann[i] if getattr(p, "ackermann", None) is not None else setup.ackermann[i]
+    designed = getattr(p, "ackermann", None)
+    if designed is not None:
+        return designed[i]
+    assert setup.ackermann is not None  # a two-track setup's
+    return setup.ackermann[i]
 
 
 def twin_spacing_of(p: VehicleParams, setup: TyreSetup, i: int) -> Scalar:
-    return p.twin_spacing[i] if getattr(p, "twin_spacing", None) is not None else setup.twin_spacing[i]
+    designed = getattr(p, "twin_spacing", None)
+    if designed is not None:
+        return designed[i]
+    assert setup.twin_spacing is not None  # a two-track setup's
+    return setup.twin_spacing[i]
 
 
 def hub_angle(p: VehicleParams, setup: TyreSetup, i: int, delta: Scalar, y_hub: float) -> Scalar:
@@ -267,8 +275,8 @@ def balance(p: VehicleParams, setup: TyreSetup, beta: Scalar, delta: Scalar, kap
     n = p.x.shape[0]
     drive = drive_vector(setup, n) if drive is None else drive
     if setup.two_track:
-        forces = None if stiffness is None else (lambda a, fz, i: -stiffness[i] / setup.n_tyres[i] * a)
-        w = two_track_state(p, setup, beta, delta, kappa, a_y, drive, forces, demand)
+        wheel_forces = None if stiffness is None else (lambda a, fz, i: -stiffness[i] / setup.n_tyres[i] * a)
+        w = two_track_state(p, setup, beta, delta, kappa, a_y, drive, wheel_forces, demand)
         return {"r": w["r"], "alpha": w["alpha_axle"], "F": w["F_axle"], "X": w["X_axle"], "scrub": w["scrub_axle"],
                 "lateral_work": w["lateral_work_axle"], "wheels": w}
     demand = a_y if demand is None else demand
@@ -304,7 +312,7 @@ def walking_pace_state(p: VehicleParams, setup: TyreSetup, delta_ref: Scalar, st
     t = ca.tan(delta_ref)
     det = C0 * C2 - C1**2
     z = ca.vertcat(t * (C2 * D0 - C1 * D1) / det, t * (C0 * D1 - C1 * D0) / det)
-    zs = ca.MX.sym("z", 2) if isinstance(z, ca.MX) else ca.SX.sym("z", 2)
+    zs: Expr = ca.MX.sym("z", 2) if isinstance(z, ca.MX) else ca.SX.sym("z", 2)
     r = balance(p, setup, zs[0], delta_ref, zs[1], 0.0)["r"]
     newton = zs - ca.solve(ca.jacobian(r, zs), r)
     for _ in range(steps):
@@ -342,7 +350,7 @@ def vehicle_numbers(vehicle: Vehicle) -> list[Expr]:
 def _walking_pace_function(vehicle: Vehicle) -> ca.Function:
     """(vehicle numbers, delta_ref) -> low_speed_state's numbers; built once per tyre setup and axle count."""
     setup, n = walking_pace_setup(vehicle), vehicle.n_axles
-    key = (setup, n)
+    key: tuple[TyreSetup, int] | None = (setup, n)
     try:
         hit = _WALKING_PACE.get(key)
     except TypeError:  # an unhashable setup: build without sharing
@@ -375,8 +383,8 @@ def low_speed_state(vehicle: Vehicle, delta_ref: float) -> dict[str, Any]:
     import numpy as np
 
     setup = walking_pace_setup(vehicle)
-    beta, kappa, angles, slips, residual = _walking_pace_function(vehicle)(*vehicle_numbers(vehicle), delta_ref)
-    beta, kappa = float(beta), float(kappa)
+    beta_, kappa_, angles, slips, residual = _walking_pace_function(vehicle)(*vehicle_numbers(vehicle), delta_ref)
+    beta, kappa = float(beta_), float(kappa_)
     if setup.two_track:
         labels = wheel_labels(setup, vehicle.axle_names)
     else:
