@@ -53,8 +53,8 @@ class Car:
     front_share: float  # static front axle load / weight
     cg_height: float  # m
     track: float  # m
-    tyre_front: WheelTyre
-    tyre_rear: WheelTyre
+    tyre_front: WheelTyre | None  # None: no tyre given (no car to drive: point_work refuses it)
+    tyre_rear: WheelTyre | None
     slip_stiffness_per_load: float  # k_x: longitudinal slip stiffness / wheel load [-]
     drag_area: float  # c_d A [m^2]
     air_density: float = 1.205  # kg/m^3
@@ -81,6 +81,7 @@ def point_work(car: Car, speed: Scalar, accel: Scalar, curvature: Scalar, bank: 
     long_axle = tuple(ca.if_else(f_x > 0, d, b) for d, b in zip(drive, braking))
     lateral, longitudinal = [], []
     for tyre, load, fy, fx in zip((car.tyre_front, car.tyre_rear), loads, lateral_axle, long_axle):
+        assert tyre is not None, "the car needs a tyre on each axle"
         shift = fy * h / car.track
         wheels = (load / 2 + shift, load / 2 - shift)
         c = [tyre.cornering_stiffness(w) for w in wheels]
