@@ -26,7 +26,6 @@ A station that fails the check is solved again by the robust homotopy
 from __future__ import annotations
 
 from functools import cache
-from typing import TYPE_CHECKING
 
 import casadi as ca
 
@@ -44,11 +43,6 @@ from models.route import (
 from models.vehicle import VehicleParams
 from models.wear import longitudinal_friction_work
 
-if TYPE_CHECKING:
-    import numpy as np
-
-    from models.axles import TyreSetup
-
 STEPS = 5  # full Newton steps from the linear start (4 leave the tightest OpenStreetMap corners to the homotopy)
 RESIDUAL_TOL = 1e-11  # of M g: the outputs then agree with the homotopy's to ~1e-11 relative
 STEP_TOL = 1e-7  # rad: the last Newton step of a settled iteration
@@ -59,7 +53,7 @@ CHECKS = ("residual", "branch", "step")
 
 
 @cache
-def station_function(setup: TyreSetup, steps: int = STEPS, outputs: tuple[str, ...] | None = None) -> ca.Function:
+def station_function(setup, steps: int = STEPS, outputs: tuple | None = None) -> ca.Function:
     """One station (inputs as ``models.route.stations_function``): ``steps`` Newton steps from the
     linear start; outputs ``models.route.STATION_OUTPUTS`` and CHECKS, or only ``outputs`` (names of
     these, with CHECKS; the graph then holds only what they need)."""
@@ -72,15 +66,15 @@ def station_function(setup: TyreSetup, steps: int = STEPS, outputs: tuple[str, .
 
 
 @cache
-def stations_function(setup: TyreSetup, n_stations: int, steps: int = STEPS, parallel: str = "serial",
-                      outputs: tuple[str, ...] | None = None) -> ca.Function:
+def stations_function(setup, n_stations: int, steps: int = STEPS, parallel: str = "serial",
+                      outputs: tuple | None = None) -> ca.Function:
     """``station_function`` mapped over 1 x n_stations rows (``parallel``: casadi's map mode,
     "serial" or "thread")."""
     f = station_function(setup, steps, outputs)
     return f.map(n_stations, parallel, 2) if parallel == "thread" else f.map(n_stations)
 
 
-def converged(residual: np.ndarray, branch: np.ndarray, step: np.ndarray) -> np.ndarray:
+def converged(residual, branch, step):
     """Per station (numpy): the fast solve holds (small residual, settled, on the start's branch)."""
     return (residual < RESIDUAL_TOL) & (step < STEP_TOL) & (branch > BRANCH_MIN)
 
@@ -90,7 +84,7 @@ WARM_STEPS = 3  # Newton steps from a nearby design's steady state (see ``warm_f
 
 
 @cache
-def warm_function(setup: TyreSetup, steps: int = WARM_STEPS) -> ca.Function:
+def warm_function(setup, steps: int = WARM_STEPS) -> ca.Function:
     """``station_function`` (outputs beta, steer and CHECKS) from a given start (inputs ``start``: beta, delta,
     and ``keep`` = 0): for an optimiser's next design, started from the last design's steady state. Quadratic
     convergence from a start within about 1e-2 rad passes the check in three steps; ``branch`` is then det J
@@ -102,7 +96,7 @@ def warm_function(setup: TyreSetup, steps: int = WARM_STEPS) -> ca.Function:
 
 
 @cache
-def polish_function(setup: TyreSetup, steps: int = POLISH_STEPS) -> ca.Function:
+def polish_function(setup, steps: int = POLISH_STEPS) -> ca.Function:
     """One station from a given start (a last input ``start``: beta, delta) by ``steps`` Newton steps.
 
     For exact derivatives through the solve at the price of two steps: with a start z0 that solves the
@@ -115,7 +109,7 @@ def polish_function(setup: TyreSetup, steps: int = POLISH_STEPS) -> ca.Function:
 
 
 @cache
-def gradient_polish_function(setup: TyreSetup) -> ca.Function:
+def gradient_polish_function(setup) -> ca.Function:
     """``polish_function`` (outputs lateral_work, longitudinal_work, wear and residual) with one Newton step
     whose Jacobian is a last input ``jacobian`` (2 x 2), given as
     numbers at the start (``jacobian_function``). At a start z0 that solves the station at p0 the step's
@@ -130,7 +124,7 @@ def gradient_polish_function(setup: TyreSetup) -> ca.Function:
 
 
 @cache
-def weighted_polish_function(setup: TyreSetup) -> ca.Function:
+def weighted_polish_function(setup) -> ca.Function:
     """``gradient_polish_function`` with a last input ``ds`` [m], the station's step: outputs lateral_work,
     longitudinal_work and wear times ds [J] (a route's totals are their sums) and residual."""
     f = gradient_polish_function(setup)
@@ -141,7 +135,7 @@ def weighted_polish_function(setup: TyreSetup) -> ca.Function:
 
 
 @cache
-def jacobian_function(setup: TyreSetup) -> ca.Function:
+def jacobian_function(setup) -> ca.Function:
     """(z, inputs of ``station_function``...) -> d residual / dz (2 x 2) at z."""
     f = residual_function(setup)
     sym = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
@@ -149,7 +143,7 @@ def jacobian_function(setup: TyreSetup) -> ca.Function:
 
 
 @cache
-def residual_function(setup: TyreSetup) -> ca.Function:
+def residual_function(setup) -> ca.Function:
     """(z = (beta, delta), inputs of ``station_function``...) -> the station's equilibrium residual (2, relative
     to M g), whose root is the steady state: for casadi's rootfinder (first input the unknown)."""
     f = station_function(setup)
