@@ -23,10 +23,10 @@ import casadi as ca
 import numpy as np
 
 from models.route import TOTALS, param_args, route_function
-from models.vehicle import VehicleParams
+from models.vehicle import Vehicle, VehicleParams
 from optim.design import design_function, initial_values
 from optim.objectives import MEASURES, axle_scale
-from optim.routes import newton
+from optim.routes import Route, newton
 from optim.routes.traction import splits
 from optim.schema import SolverSpec
 
@@ -50,7 +50,7 @@ def axle_data(lon, vehicle) -> AxleData:
     return AxleData(np.where(down, lon.slip_stiffness_per_load * loads, 1.0), drive, brake, lon.rolling_resistance)
 
 
-def route_totals(vehicle, variables, route, data: AxleData, d):
+def route_totals(vehicle: Vehicle, variables: list, route: Route, data: AxleData, d: ca.MX | np.ndarray) -> dict:
     """Per-axle totals (lateral_work, longitudinal_work, wear) [J] of one route at design d (MX or numbers)."""
     x, C, s, load = design_function(vehicle, variables)(d)
     base = vehicle.params()
@@ -61,18 +61,30 @@ def route_totals(vehicle, variables, route, data: AxleData, d):
     setup = vehicle.tyre_setup()
     columns = (route.curvature, route.speed, route.acceleration, route.crossfall, route.grade, route.ds)
     solved = (route.curvature != 0) | (route.crossfall != 0)
-    if setup.closed_form or solved.all() or not solved.any():
+    if setup.closed_form or not solved.any():
         f = (route_function(vehicle.n_axles, route.n, setup) if setup.closed_form  # linear tyres
              else newton.route_function(setup, vehicle.n_axles, route.n))  # saturating: solved at speed
         return dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[None, :]) for v in columns])))
     # Newton-solved stations (saturating tyres, exact kinematics): only the curved or cross-sloped ones need
-    # it. On a flat straight every model has zero slip and no traction to hold a turn, so the closed form is
-    # exact there
-    f = newton.route_function(setup, vehicle.n_axles, int(solved.sum()))  # solved at speed (optim.routes.newton)
-    bent = dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[solved][None, :]) for v in columns])))
+    # it, and each distinct one once (``distinct_stations``). On a flat straight every model has zero slip and
+    # no traction to hold a turn, so the closed form is exact there
+    rows, ds = distinct_stations([c[solved] for c in columns[:-1]], route.ds[solved])
+    f = newton.route_function(setup, vehicle.n_axles, ds.size)  # solved at speed (optim.routes.newton)
+    bent = dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[None, :]) for v in rows + [ds]])))
+    if solved.all():
+        return bent
     g = route_function(vehicle.n_axles, int((~solved).sum()))
     straight = dict(zip(TOTALS, g(*args, *[ca.DM(v[~solved][None, :]) for v in columns])))
     return {**{k: bent[k] + straight[k] for k in TOTALS}, "residual": bent["residual"]}
+
+
+def distinct_stations(columns: list, ds: np.ndarray) -> tuple[list, np.ndarray]:
+    """The stations given by ``columns`` (curvature, speed, acceleration, crossfall, grade) as their distinct
+    rows, each with the summed step ``ds`` [m] of the stations it stands for. Exact: a route's totals are
+    sums over its stations of a station's work per metre times its step, and stations with the same
+    inputs have the same steady state (a curve, a roundabout's ring at a steady speed: one station)."""
+    table, where = np.unique(np.column_stack(columns), axis=0, return_inverse=True)
+    return list(table.T), np.bincount(where.ravel(), weights=ds, minlength=len(table))
 
 
 @dataclass
