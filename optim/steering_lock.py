@@ -75,12 +75,14 @@ def _worst_axle(vehicle, delta_ref: float) -> tuple[str, float, float]:
     return vehicle.axles[best].name, math.degrees(angles[best]), vehicle.axles[best].max_steer_deg
 
 
-def station_steer(vehicle, curvature, speed, drive=None) -> np.ndarray:
+def station_steer(vehicle, curvature, speed, drive=None, crossfall=None) -> np.ndarray:
     """The steering input delta_ref [rad] of the steady state at each station (the route's own model).
 
     ``drive``: each axle's share of the traction (the route's drive split, ``optim.routes.traction.splits``);
     on the exact kinematics the traction that holds a turn acts through the wheel angles, so the steer
-    follows where it is applied. None: shared equally."""
+    follows where it is applied. None: shared equally. ``crossfall``: each station's (signed fraction, as
+    the route's): its weight's share across the road is held by the tyres as the curve's acceleration is,
+    and so turns the wheels as far as the station's own steady state does. None: a flat road."""
     from models.route import param_args, stations_function
 
     kappa = np.asarray(curvature, float)
@@ -89,8 +91,9 @@ def station_steer(vehicle, curvature, speed, drive=None) -> np.ndarray:
     ones = ca.DM.ones(n)
     share = ones / n if drive is None else ca.DM(np.asarray(drive, float))
     args = param_args(vehicle.params(), ones, share, ones / n, 0.0)
-    flat = ca.DM.zeros(1, kappa.size)  # no acceleration, crossfall or grade: the lock needs the steer of the curve alone
-    rows = [ca.DM(kappa[None, :]), ca.DM(np.asarray(speed, float)[None, :]), flat, flat, flat]
+    flat = ca.DM.zeros(1, kappa.size)  # acceleration and grade act along the path: the steer does not depend on them
+    cross = flat if crossfall is None else ca.DM(np.asarray(crossfall, float).reshape(1, -1))
+    rows = [ca.DM(kappa[None, :]), ca.DM(np.asarray(speed, float)[None, :]), flat, cross, flat]
     if not setup.closed_form:  # Newton-solved stations, at speed
         from optim.routes.newton import station_values
 
@@ -110,7 +113,7 @@ def route_drive(vehicle, longitudinal=None):
 
 def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:
     """(location, message): the first station of ``route`` whose steady state needs more than a lock
-    (the curve alone, at the station's speed, with the traction where the ``longitudinal`` block puts it;
+    (the curve on the station's crossfall, at its speed, with the traction where the ``longitudinal`` block puts it;
     ``drive``: these shares instead, e.g. the load case's for a vehicle at a design)."""
     if not has_lock(lc.vehicle):
         return []
@@ -118,7 +121,7 @@ def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:
     if not curved.size:
         return []
     delta = station_steer(lc.vehicle, route.curvature[curved], route.speed[curved],
-                          route_drive(lc.vehicle, longitudinal) if drive is None else drive)
+                          route_drive(lc.vehicle, longitudinal) if drive is None else drive, route.crossfall[curved])
     bad = np.flatnonzero(lock_excess(lc.vehicle, delta) > 0)
     if not bad.size:
         return []
@@ -168,19 +171,20 @@ def widen(route, vehicles, longitudinal=None):
     bad = np.zeros(len(curved), bool)
     for v in locked:
         if curved.size:
-            bad |= lock_excess(v, station_steer(v, kappa[curved], route.speed[curved], drive[id(v)])) > 0
+            bad |= lock_excess(v, station_steer(v, kappa[curved], route.speed[curved], drive[id(v)],
+                                                route.crossfall[curved])) > 0
     idx = curved[bad]
     summary = {"stations": int(idx.size), "distance_before": 0.0, "distance_after": 0.0, "share_of_distance": 0.0,
                "largest_radius_change": 0.0, "smallest_radius_before": None, "smallest_radius_after": None}
     if not idx.size:  # nothing to widen: the route as given, marked as following the vehicle's path
         return replace(route, info={**route.info, "min_radius": summary}), summary
-    k_abs, speed = np.abs(kappa[idx]), route.speed[idx]
+    k_abs, speed, cross = np.abs(kappa[idx]), route.speed[idx], route.crossfall[idx]
     lo, hi = np.zeros(idx.size), k_abs.copy()
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)
         ok = np.ones(idx.size, bool)
         for v in locked:
-            ok &= lock_excess(v, station_steer(v, mid, speed, drive[id(v)])) <= 0
+            ok &= lock_excess(v, station_steer(v, np.sign(kappa[idx]) * mid, speed, drive[id(v)], cross)) <= 0
         lo, hi = np.where(ok, mid, lo), np.where(ok, hi, mid)
     k_new = np.maximum(lo, 1e-12)
     ds = route.ds.copy()

@@ -1,6 +1,6 @@
 """The steering lock at the route stations, as constraints of the duty cycle's IPOPT.
 
-At a curved station the steady state of the curve (at the station's speed, on a flat road, with the
+At a curved station the steady state of the curve (at the station's speed, on its crossfall, with the
 traction where the route's ``longitudinal`` block puts it: the convention of the route refusal and of
 the widening, ``optim.steering_lock``) has a steering input delta_ref(d), a function of the design d
 through the station's solve - the closed form of the small-angle linear model, or the Newton solve of
@@ -9,7 +9,8 @@ Each locked axle's inner road wheel then turns to ``optim.steering_lock.lock_row
 ``|angle| <= lock`` is a constraint.
 
 **Which stations.** A route has thousands of curved stations, a few of which come near a lock.
-Stations with the same curvature and speed need the same angle and are one constraint. A station is
+Stations with the same curvature, speed and crossfall need the same angle and are one constraint
+(acceleration and grade act along the path: the steer does not depend on them). A station is
 a candidate when, at any of the screening designs (the start, the centre and the corners of the
 design box, or ``SCREEN_POINTS`` scrambled-Sobol points in it past ``CORNERS_MAX`` variables), the
 need of some locked axle reaches ``SCREEN`` of its lock; the candidates are the constraints. Screening
@@ -30,6 +31,9 @@ import numpy as np
 from models.route import param_args, stations_function
 from models.vehicle import VehicleParams
 from optim.design import design_function, vehicle_at
+from optim.routes import Route
+from optim.routes.loadcases import LoadCase
+from optim.routes.spec import LongitudinalSpec
 from optim.steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
 
 SCREEN = 0.8  # a station whose need reaches this fraction of a lock at a screening design is a constraint
@@ -42,7 +46,8 @@ MARGIN = 5e-8  # rad: the constraint's bound inside the lock, so that IPOPT's re
 
 @dataclass
 class Stations:
-    """The lock's stations of one route and load case: unique (curvature, speed) rows, and those constrained."""
+    """The lock's stations of one route and load case: unique (curvature, speed, crossfall) rows, and those
+    constrained."""
 
     route: str
     case: str
@@ -50,24 +55,27 @@ class Stations:
     curvature: np.ndarray
     speed: np.ndarray
     drive: np.ndarray
-    constrained: list = field(default_factory=list)  # indices into curvature / speed
+    crossfall: np.ndarray
+    constrained: list = field(default_factory=list)  # indices into curvature / speed / crossfall
 
 
-def stations(route, lc, longitudinal) -> Stations | None:
-    """The distinct curved (curvature, speed) rows of ``route`` for load case ``lc`` (None: no lock or no curve)."""
+def stations(route: Route, lc: LoadCase, longitudinal: LongitudinalSpec) -> Stations | None:
+    """The distinct curved (curvature, speed, crossfall) rows of ``route`` for load case ``lc`` (None: no lock or
+    no curve)."""
     if not has_lock(lc.vehicle):
         return None
     curved = route.curvature != 0
     if not curved.any():
         return None
-    rows = np.unique(np.column_stack([route.curvature[curved], route.speed[curved]]), axis=0)
-    return Stations(route.name, lc.name, lc.vehicle, rows[:, 0], rows[:, 1], route_drive(lc.vehicle, longitudinal))
+    rows = np.unique(np.column_stack([route.curvature[curved], route.speed[curved], route.crossfall[curved]]), axis=0)
+    return Stations(route.name, lc.name, lc.vehicle, rows[:, 0], rows[:, 1], route_drive(lc.vehicle, longitudinal),
+                    rows[:, 2])
 
 
-def excess(st: Stations, variables, x) -> np.ndarray:
+def excess(st: Stations, variables: list, x: np.ndarray) -> np.ndarray:
     """Per station at design x: the largest needed inner angle over the lock of any axle, minus 1."""
     v = vehicle_at(st.vehicle, variables, np.asarray(x, float))
-    return lock_excess(v, station_steer(v, st.curvature, st.speed, st.drive))
+    return lock_excess(v, station_steer(v, st.curvature, st.speed, st.drive, st.crossfall))
 
 
 def screening_designs(lower, upper, x0, seed: int = 0) -> np.ndarray:
@@ -120,7 +128,7 @@ def steer_function(setup, n_axles: int, n: int) -> ca.Function:
     return ca.Function(f"route_steer_{n}", ins, [res["steer"]])
 
 
-def constraint_rows(st: Stations, variables, d, idx) -> list:
+def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list) -> list:
     """(expr MX, lower, upper, label) of each locked axle's inner road-wheel angle at stations ``idx`` at design d."""
     if not len(idx):
         return []
@@ -133,8 +141,9 @@ def constraint_rows(st: Stations, variables, d, idx) -> list:
     ones = ca.DM.ones(n)
     args = param_args(p, ones, ca.DM(st.drive), ones / n, 0.0)
     idx = np.asarray(idx, int)
-    zeros = ca.DM.zeros(1, idx.size)  # the curve alone: no acceleration, crossfall or grade
-    rows = [ca.DM(st.curvature[idx][None, :]), ca.DM(st.speed[idx][None, :]), zeros, zeros, zeros]
+    zeros = ca.DM.zeros(1, idx.size)  # acceleration and grade act along the path: the steer does not depend on them
+    rows = [ca.DM(st.curvature[idx][None, :]), ca.DM(st.speed[idx][None, :]), zeros, ca.DM(st.crossfall[idx][None, :]),
+            zeros]
     steer = steer_function(vehicle.tyre_setup(), n, int(idx.size))(*args, *rows)
     # the inner wheels' angles as an SX function of the design and the steering inputs (the Ackermann
     # reference line of models.turning is written for SX), called on the MX ones

@@ -141,3 +141,86 @@ def test_widening_and_the_refusal_take_the_traction_where_the_route_puts_it():
     by_rear, by_front = (station_steer(v, kappa, speed, d)[0] for d in (rear, front))
     assert by_rear == pytest.approx(balance_fsolve(v, kappa[0], speed[0], [0.0, 0.5, 0.0])[1], rel=1e-9)
     assert abs(by_front - by_rear) > 1e-4
+
+
+def exact_steer_on_crossfall(vehicle, kappa: float, speed: float, crossfall: float) -> float:
+    """delta_ref of the exact single track (linear tyres, no load transfer) on a road that falls to the right by
+    ``crossfall`` (tan phi), from the balance in the road plane written here: each axle's force along its
+    wheel (traction T on the driven axles) and across it, turned into body axes; gravity's share across the
+    road M g sin(phi) pulls to the right (-y of the road), the centripetal acceleration's share in the road
+    plane is V^2 kappa cos(phi), both normal to the path (-sin beta, cos beta); and the yaw moment."""
+    from scipy.optimize import fsolve
+
+    from models.axles import default_drive_split
+    from models.vehicle import GRAVITY
+
+    phi = math.atan(crossfall)
+    drive = np.array(default_drive_split(vehicle), float)
+    omega = speed * kappa
+
+    def residual(z):
+        beta, delta, T = z
+        total, moment = np.zeros(2), 0.0
+        for a, share in zip(vehicle.axles, drive):
+            w = speed * np.array([math.cos(beta), math.sin(beta)]) + omega * np.array([0.0, a.x])
+            angle = a.steer * delta
+            alpha = math.atan2(w[1], w[0]) - angle
+            rot = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
+            f = rot @ np.array([share * T, -a.cornering_stiffness * alpha])
+            total += f
+            moment += a.x * f[1]
+        normal = np.array([-math.sin(beta), math.cos(beta)])
+        gravity = -vehicle.mass * GRAVITY * math.sin(phi) * normal
+        accel = speed**2 * kappa * math.cos(phi) * normal
+        return [*(total + gravity - vehicle.mass * accel) / (vehicle.mass * GRAVITY), moment / (vehicle.mass * GRAVITY)]
+
+    z, _, _, msg = fsolve(residual, [0.0, 0.3, 0.0], xtol=1e-14, full_output=True)
+    assert max(abs(np.array(residual(z)))) < 1e-11, msg
+    return float(z[1])
+
+
+CROSSFALL = 0.08  # the tight station's: falling to the right, out of its left-hand turn (adverse)
+
+
+@pytest.mark.parametrize("crossfall", [CROSSFALL, -CROSSFALL])
+def test_the_lock_at_a_station_turns_the_wheels_as_its_crossfall_does(tmp_path, crossfall):
+    """The lock's constraint at a station on a crossfall is front2's inner angle at the station's own steady
+    state: the balance above with gravity's share across the road, not the flat road's."""
+    data = study_data("exact")
+    data["route"]["routes"][0]["segments"][0]["crossfall"] = crossfall
+    study, _, _, _, prob = route_duty_problem(tmp_path, data, "total", (0, 1, 2, 3))
+    (expr, _, _, _), = [c for c in prob.constraints if c[3].startswith("steering_lock[front2]")]
+    angle = ca.Function("g", [prob.d], [expr])
+    vehicle = replace(study.vehicle, cg_height=0.0, load_transfer=None)
+    axles = list(vehicle.axles)
+    for s2 in (0.4, 0.8):
+        axles[1] = replace(axles[1], steer=s2)
+        v = replace(vehicle, axles=tuple(axles))
+        on_crossfall = s2 * abs(exact_steer_on_crossfall(v, *TIGHT, crossfall))
+        flat = s2 * abs(exact_steer_on_crossfall(v, *TIGHT, 0.0))
+        assert float(angle(s2)) == pytest.approx(on_crossfall, rel=1e-9)
+        assert abs(on_crossfall - flat) > 1e-3 * flat  # the crossfall matters at this station
+        assert (on_crossfall > flat) == (crossfall > 0)  # adverse crossfall: more steer
+
+
+def test_widening_on_a_crossfall_ends_at_the_lock_of_the_stations_own_steady_state():
+    """A corner on a crossfall sharper than the lock allows is widened to the curvature at which the balance
+    above (crossfall included, both ways round the turn) turns the inner wheel exactly to its lock."""
+    from models.presets import heavy_passenger_vehicle
+    from optim.routes import Route
+    from optim.steering_lock import widen
+
+    v = replace(heavy_passenger_vehicle(), kinematics="exact", cg_height=0.0, load_transfer=None)
+    kappa = np.array([1 / 6.0, -1 / 6.0, 1 / 6.0])
+    cross = np.array([CROSSFALL, CROSSFALL, -CROSSFALL])
+    speed, ds = np.full(3, 4.0), np.full(3, 1.0)
+    route = Route("r", 1.0, "csv", np.cumsum(ds) - 0.5, ds, kappa, speed, np.zeros(3), crossfall=cross)
+    widened, summary = widen(route, [v])
+    assert summary["stations"] == 3
+    i, lock = max(((i, math.radians(a.max_steer_deg) / a.steer) for i, a in enumerate(v.axles) if a.max_steer_deg),
+                  key=lambda t: -t[1])
+    for k in range(3):
+        need = abs(exact_steer_on_crossfall(v, widened.curvature[k], speed[k], cross[k]))
+        assert need == pytest.approx(lock, rel=1e-8), (k, i)
+    # a right-hand turn on a road falling to the right is banked into the turn: it drives tighter
+    assert abs(widened.curvature[1]) > abs(widened.curvature[0])
