@@ -29,7 +29,7 @@ import casadi as ca
 import numpy as np
 
 from models.route import param_args, stations_function
-from models.vehicle import VehicleParams
+from models.vehicle import Vehicle, VehicleParams
 from optim.design import design_function, vehicle_at
 from optim.routes import Route
 from optim.routes.loadcases import LoadCase
@@ -156,3 +156,17 @@ def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list) -> list:
         angle = ca.Function("lock_angle", [d_sx, steer_sx], [expr])(d, steer)
         out.append((angle, lo + MARGIN, hi - MARGIN, f"{label} on {st.route}, {st.case}"))
     return out
+
+
+def circle_note(summary: dict, vehicle: Vehicle) -> str:
+    """The route report's sentence on the circle's optimum and the lock ('' without a lock or a circle's
+    optimum): the core problem holds it to the lock on its own circle only; the route stage checks it at
+    every curved station of every route and load case (``summary["steering_lock"]``, a list of refusals
+    per design: empty where the design is drivable)."""
+    checked = summary.get("steering_lock", {})
+    if "circle_optimum" not in checked or not has_lock(vehicle):
+        return ""
+    found = ("needs more than a lock (**Not drivable - circle_optimum** above), so its figures here are those of a "
+             "design that cannot drive these routes" if checked["circle_optimum"] else "needs no more than the lock anywhere")
+    return (" The circle's optimum is held to the steering lock on its own circle only (the core problem's constraint); "
+            f"checked at every curved station of these routes and load cases, it {found}.")

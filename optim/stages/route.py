@@ -27,6 +27,7 @@ from optim.deadline import Stopped
 from optim.objectives import MEASURES
 from optim.results import Section, StageResult
 from optim.routes import RouteError, build, duty, loadcases
+from optim.routes import lock as route_lock
 from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
 from optim.steering_lock import drivable, route_drive, route_refusal
 
@@ -814,7 +815,9 @@ def markdown(entries, summary, study) -> str:
             parts.append(_global_check_note(summary["global_check"]))
         if "circle_optimum" in d:
             f_d, f_c = summary["objective"]["duty_optimum"], summary["objective"]["circle_optimum"]
-            parts.append(f"The circle's optimum costs {100 * (f_c / f_d - 1):.2f} % more on the duty cycle than the duty cycle's own optimum.")
+            more = 100 * (f_c / f_d - 1)  # below 0 only for a design beyond a lock (route_lock.circle_note)
+            parts.append(f"The circle's optimum {'costs' if more >= 0 else 'wears'} {abs(more):.2f} % {'more' if more >= 0 else 'less'} "
+                         "on the duty cycle than the duty cycle's own optimum." + route_lock.circle_note(summary, study.vehicle))
         v = summary["verdict"]
         if "duty_optimum_interior" in v:
             labels = list(d["baseline"])

@@ -109,7 +109,10 @@ def test_a_station_the_screening_misses_joins_the_constraints_at_the_optimum(tmp
     assert res["x"][0] == pytest.approx(expected["x"][0], abs=1e-7)
 
 
-def test_the_route_report_says_the_duty_optimum_is_drivable(tmp_path):
+def test_the_route_report_says_the_duty_optimum_is_drivable_and_what_the_circles_optimum_was_held_to(tmp_path):
+    """The duty optimum holds the lock at every station; the circle's optimum only on its circle, and the report
+    says whether, checked at the route's stations, it can drive them (by the balance above)."""
+    from optim.pipeline import load_study
     from optim.run import main
 
     path = tmp_path / "study.yaml"
@@ -124,6 +127,17 @@ def test_the_route_report_says_the_duty_optimum_is_drivable(tmp_path):
     report = (out / "report.md").read_text()
     assert "Not drivable - duty_optimum" not in report
     assert "duty_optimum and tread_life_optimum need no more than the lock anywhere" in report
+    x_c = results["route_duty_cycle"]["designs"]["circle_optimum"]["steer[front2]"]
+    beyond = front2_angle(load_study(path).vehicle, x_c, "small_angle") > math.radians(LOCK2)
+    assert beyond == bool(duty_cycle["steering_lock"]["circle_optimum"])
+    held = "The circle's optimum is held to the steering lock on its own circle only"
+    found = ("it needs more than a lock (**Not drivable - circle_optimum** above)" if beyond
+             else "it needs no more than the lock anywhere")
+    assert f"{held} (the core problem's constraint); checked at every curved station of these routes and load cases, {found}" in report
+    assert ("**Not drivable - circle_optimum**" in report) == beyond
+    f = results["route_duty_cycle"]["objective"]
+    more = 100 * (f["circle_optimum"] / f["duty_optimum"] - 1)
+    assert (f"The circle's optimum costs {more:.2f} % more" if more >= 0 else f"The circle's optimum wears {-more:.2f} % less") in report
 
 
 def test_widening_and_the_refusal_take_the_traction_where_the_route_puts_it():
