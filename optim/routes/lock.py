@@ -28,7 +28,8 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from models.route import param_args, stations_function
+from models.axles import TyreSetup
+from models.route import PARAM_INPUTS, param_args, stations_function
 from models.vehicle import Vehicle, VehicleParams
 from optim.design import design_function, vehicle_at
 from optim.routes import Route
@@ -105,10 +106,13 @@ def violations(st: Stations, variables, x) -> list:
 
 
 @cache
-def steer_function(setup, n_axles: int, n: int) -> ca.Function:
+def steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str = "hessian") -> ca.Function:
     """(PARAM_INPUTS..., STATION_INPUTS... as 1 x n rows) -> the steering input delta_ref (1 x n) of each station,
     with exact derivatives: the closed form (linear tyres, small-angle), else the Newton solve of
-    ``optim.routes.newton`` polished by ``models.route_newton.polish_function`` (as the route totals are)."""
+    ``optim.routes.newton``, differentiated as the route totals are (``optim.routes.newton.DERIVATIVES``):
+    ``gradient`` one Newton step through the Jacobian at the solve, held constant (exact value and gradient,
+    for IPOPT's limited-memory Hessian), otherwise ``models.route_newton.polish_function``'s two steps (exact
+    Hessian too)."""
     if setup.closed_form:
         f = stations_function(n_axles, n, setup)
         ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
@@ -123,9 +127,32 @@ def steer_function(setup, n_axles: int, n: int) -> ca.Function:
                          {"is_diff_in": [False] * len(inner), "is_diff_out": [False, False]})
     ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     z, r_solve = frozen(*ins)
+    keep = r_solve >= route_newton.RESIDUAL_TOL
+    if derivatives == "gradient":
+        k = len(PARAM_INPUTS)
+        jac = route_newton.jacobian_function(setup)
+        jac = jac.map(f"{jac.name()}_{n}", "serial", n, list(range(1, 1 + k)), [])
+        inner = [ca.MX.sym(jac.name_in(i), jac.sparsity_in(i)) for i in range(jac.n_in())]
+        held = ca.Function(f"route_steer_jacobian_{n}", inner, [jac(*inner)],
+                           {"is_diff_in": [False] * len(inner), "is_diff_out": [False]})
+        step = _steer_step(setup)
+        step = step.map(f"{step.name()}_{n}", "serial", n, list(range(k)), [])  # the vehicle's inputs shared
+        return ca.Function(f"route_steer_{n}", ins, [step(*ins, z, keep, held(z, *ins))])
     polish = route_newton.polish_function(setup).map(n)
-    res = dict(zip(polish.name_out(), polish(*ins, z, r_solve >= route_newton.RESIDUAL_TOL)))
+    res = dict(zip(polish.name_out(), polish(*ins, z, keep)))
     return ca.Function(f"route_steer_{n}", ins, [res["steer"]])
+
+
+@cache
+def _steer_step(setup: TyreSetup) -> ca.Function:
+    """One station's steer after one Newton step from a start that solves it, through a Jacobian given as an
+    input (``models.route.newton_station_function``'s ``frozen_jacobian``): at the start z0(p0) the step's
+    derivative in p is -J^-1 dr/dp, the implicit function's."""
+    from models.route import newton_station_function
+
+    f = newton_station_function(setup, (1.0,), (1,), name="route_station_steer_step", start=True, frozen_jacobian=True)
+    out = dict(zip(f.name_out(), f(*f.sx_in())))
+    return ca.Function(f.name(), f.sx_in(), [out["steer"]], f.name_in(), ["steer"])
 
 
 def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list) -> list:
@@ -144,7 +171,9 @@ def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list) -> list:
     zeros = ca.DM.zeros(1, idx.size)  # acceleration and grade act along the path: the steer does not depend on them
     rows = [ca.DM(st.curvature[idx][None, :]), ca.DM(st.speed[idx][None, :]), zeros, ca.DM(st.crossfall[idx][None, :]),
             zeros]
-    steer = steer_function(vehicle.tyre_setup(), n, int(idx.size))(*args, *rows)
+    from optim.routes import newton
+
+    steer = steer_function(vehicle.tyre_setup(), n, int(idx.size), newton.DERIVATIVES)(*args, *rows)
     # the inner wheels' angles as an SX function of the design and the steering inputs (the Ackermann
     # reference line of models.turning is written for SX), called on the MX ones
     d_sx, steer_sx = ca.SX.sym("d", d.numel()), ca.SX.sym("steer", 1, int(idx.size))

@@ -80,9 +80,17 @@ def test_the_duty_optimum_sits_on_the_lock_and_beats_every_drivable_design_of_a_
     assert abs(res["x"][0] - grid[best]) <= grid[1] - grid[0]
 
 
-@pytest.mark.parametrize("kinematics", ["small_angle", "exact"])
-def test_the_lock_constraint_derivatives_match_finite_differences(tmp_path, kinematics):
+@pytest.mark.parametrize("kinematics, derivatives", [("small_angle", "gradient"), ("exact", "gradient"),
+                                                     ("exact", "hessian")])
+def test_the_lock_constraint_derivatives_match_finite_differences(tmp_path, monkeypatch, kinematics, derivatives):
+    """Exact gradients; and exact Hessians where the problem has them: the small-angle closed form, and the
+    Newton-solved stations' two polishing steps (``derivatives: gradient`` takes one step through the held
+    Jacobian, for IPOPT's limited-memory Hessian, as the route totals do)."""
+    from optim.routes import newton
+
+    monkeypatch.setattr(newton, "DERIVATIVES", derivatives)
     _, prob = problem(tmp_path, kinematics)
+    assert prob.hessian == ("exact" if kinematics == "small_angle" else newton.HESSIAN[derivatives])
     (expr, lo, hi, label), = [c for c in prob.constraints if c[3].startswith("steering_lock[front2]")]
     assert hi == pytest.approx(math.radians(LOCK2), abs=1e-7) and lo == -hi and label.endswith("on a, as_specified")
     f = ca.Function("g", [prob.d], [expr])
@@ -93,7 +101,8 @@ def test_the_lock_constraint_derivatives_match_finite_differences(tmp_path, kine
         fd = (float(f(x + h)) - float(f(x - h))) / (2 * h)
         fd2 = (float(f(x + h)) - 2 * float(f(x)) + float(f(x - h))) / h**2
         assert float(grad(x)) == pytest.approx(fd, rel=1e-7)
-        assert float(hess(x)) == pytest.approx(fd2, rel=1e-3, abs=1e-6)
+        if prob.hessian == "exact":
+            assert float(hess(x)) == pytest.approx(fd2, rel=1e-3, abs=1e-6)
 
 
 def test_a_station_the_screening_misses_joins_the_constraints_at_the_optimum(tmp_path, monkeypatch):
