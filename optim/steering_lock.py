@@ -29,11 +29,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from models.turning import reference_x, wheel_angle
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+    from optim.routes import Route
+    from optim.routes.loadcases import LoadCase
+    from optim.routes.spec import LongitudinalSpec
 
 BISECTIONS = 50
 ANGLE_TOL = 1e-9  # rad: a needed angle this far above the lock still counts as at the lock
@@ -75,7 +82,8 @@ def _worst_axle(vehicle, delta_ref: float) -> tuple[str, float, float]:
     return vehicle.axles[best].name, math.degrees(angles[best]), vehicle.axles[best].max_steer_deg
 
 
-def station_steer(vehicle, curvature, speed, drive=None, crossfall=None) -> np.ndarray:
+def station_steer(vehicle: Vehicle, curvature: np.ndarray, speed: np.ndarray, drive: np.ndarray | None = None,
+                  crossfall: np.ndarray | None = None) -> np.ndarray:
     """The steering input delta_ref [rad] of the steady state at each station (the route's own model).
 
     ``drive``: each axle's share of the traction (the route's drive split, ``optim.routes.traction.splits``);
@@ -111,7 +119,8 @@ def route_drive(vehicle, longitudinal=None):
     return splits(longitudinal or LongitudinalSpec(), vehicle)[0]
 
 
-def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:
+def route_refusal(route: Route, i: int, lc: LoadCase, longitudinal: LongitudinalSpec | None = None,
+                  drive: np.ndarray | None = None) -> list:
     """(location, message): the first station of ``route`` whose steady state needs more than a lock
     (the curve on the station's crossfall, at its speed, with the traction where the ``longitudinal`` block puts it;
     ``drive``: these shares instead, e.g. the load case's for a vehicle at a design)."""
@@ -121,7 +130,7 @@ def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:
     if not curved.size:
         return []
     delta = station_steer(lc.vehicle, route.curvature[curved], route.speed[curved],
-                          route_drive(lc.vehicle, longitudinal) if drive is None else drive, route.crossfall[curved])
+                          route_drive(lc.vehicle, longitudinal) if drive is None else drive, np.asarray(route.crossfall)[curved])
     bad = np.flatnonzero(lock_excess(lc.vehicle, delta) > 0)
     if not bad.size:
         return []
@@ -158,7 +167,7 @@ def circle_refusals(vehicle, maneuver, steer) -> list:
     return errors
 
 
-def widen(route, vehicles, longitudinal=None):
+def widen(route: Route, vehicles: list, longitudinal: LongitudinalSpec | None = None) -> tuple[Route, dict]:
     """``route`` with each station beyond a lock widened to the tightest drivable curvature (module docstring).
 
     Returns (route, summary) where summary gives the widened stations' count, their distance before
@@ -172,13 +181,13 @@ def widen(route, vehicles, longitudinal=None):
     for v in locked:
         if curved.size:
             bad |= lock_excess(v, station_steer(v, kappa[curved], route.speed[curved], drive[id(v)],
-                                                route.crossfall[curved])) > 0
+                                                np.asarray(route.crossfall)[curved])) > 0
     idx = curved[bad]
     summary = {"stations": int(idx.size), "distance_before": 0.0, "distance_after": 0.0, "share_of_distance": 0.0,
                "largest_radius_change": 0.0, "smallest_radius_before": None, "smallest_radius_after": None}
     if not idx.size:  # nothing to widen: the route as given, marked as following the vehicle's path
         return replace(route, info={**route.info, "min_radius": summary}), summary
-    k_abs, speed, cross = np.abs(kappa[idx]), route.speed[idx], route.crossfall[idx]
+    k_abs, speed, cross = np.abs(kappa[idx]), route.speed[idx], np.asarray(route.crossfall)[idx]
     lo, hi = np.zeros(idx.size), k_abs.copy()
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)

@@ -59,7 +59,7 @@ def route_totals(vehicle: Vehicle, variables: list, route: Route, data: AxleData
     args = param_args(p, ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split), ca.DM(data.brake_split),
                       data.rolling_resistance)
     setup = vehicle.tyre_setup()
-    columns = (route.curvature, route.speed, route.acceleration, route.crossfall, route.grade, route.ds)
+    columns = (route.curvature, route.speed, route.acceleration, np.asarray(route.crossfall), np.asarray(route.grade), route.ds)
     solved = (route.curvature != 0) | (route.crossfall != 0)
     if setup.closed_form or not solved.any():
         f = (route_function(vehicle.n_axles, route.n, setup) if setup.closed_form  # linear tyres
@@ -197,8 +197,8 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
     for w in groups:
         terms += [ca.sum1(w)] if MEASURES[measure].REDUCE == "sum" else [w[i] for i in range(w.numel())]
     objective = terms[0]
-    for t in terms[1:]:
-        objective = ca.fmax(objective, t)
+    for term in terms[1:]:
+        objective = ca.fmax(objective, term)
 
     prob = DutyProblem(d, terms, objective, totals, route_shares=[(r.name, r.share, r.distance) for r in routes],
                        lower=np.array([v.bounds[0] for v in variables], float),

@@ -52,7 +52,7 @@ class Stations:
 
     route: str
     case: str
-    vehicle: object  # the load case's vehicle (not at a design)
+    vehicle: Vehicle  # the load case's vehicle (not at a design)
     curvature: np.ndarray
     speed: np.ndarray
     drive: np.ndarray
@@ -68,7 +68,7 @@ def stations(route: Route, lc: LoadCase, longitudinal: LongitudinalSpec) -> Stat
     curved = route.curvature != 0
     if not curved.any():
         return None
-    rows = np.unique(np.column_stack([route.curvature[curved], route.speed[curved], route.crossfall[curved]]), axis=0)
+    rows = np.unique(np.column_stack([route.curvature[curved], route.speed[curved], np.asarray(route.crossfall)[curved]]), axis=0)
     return Stations(route.name, lc.name, lc.vehicle, rows[:, 0], rows[:, 1], route_drive(lc.vehicle, longitudinal),
                     rows[:, 2])
 
@@ -133,7 +133,7 @@ def steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str = "h
         jac = route_newton.jacobian_function(setup)
         jac = jac.map(f"{jac.name()}_{n}", "serial", n, list(range(1, 1 + k)), [])
         inner = [ca.MX.sym(jac.name_in(i), jac.sparsity_in(i)) for i in range(jac.n_in())]
-        held = ca.Function(f"route_steer_jacobian_{n}", inner, [jac(*inner)],
+        held = ca.Function(f"route_steer_jacobian_{n}", inner, [jac.call(inner)[0]],
                            {"is_diff_in": [False] * len(inner), "is_diff_out": [False]})
         step = _steer_step(setup)
         step = step.map(f"{step.name()}_{n}", "serial", n, list(range(k)), [])  # the vehicle's inputs shared
@@ -155,7 +155,7 @@ def _steer_step(setup: TyreSetup) -> ca.Function:
     return ca.Function(f.name(), f.sx_in(), [out["steer"]], f.name_in(), ["steer"])
 
 
-def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list) -> list:
+def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list | np.ndarray) -> list:
     """(expr MX, lower, upper, label) of each locked axle's inner road-wheel angle at stations ``idx`` at design d."""
     if not len(idx):
         return []
