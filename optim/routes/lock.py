@@ -197,5 +197,5 @@ def circle_note(summary: dict, vehicle: Vehicle) -> str:
         return ""
     found = ("needs more than a lock (**Not drivable - circle_optimum** above), so its figures here are those of a "
              "design that cannot drive these routes" if checked["circle_optimum"] else "needs no more than the lock anywhere")
-    return (" The circle's optimum is held to the steering lock on its own circle only (the core problem's constraint); "
+    return (" It is held to the steering lock on its own circle only (the core problem's constraint); "
             f"checked at every curved station of these routes and load cases, it {found}.")

@@ -139,7 +139,7 @@ def test_the_route_report_says_the_duty_optimum_is_drivable_and_what_the_circles
     x_c = results["route_duty_cycle"]["designs"]["circle_optimum"]["steer[front2]"]
     beyond = front2_angle(load_study(path).vehicle, x_c, "small_angle") > math.radians(LOCK2)
     assert beyond == bool(duty_cycle["steering_lock"]["circle_optimum"])
-    held = "The circle's optimum is held to the steering lock on its own circle only"
+    held = "It is held to the steering lock on its own circle only"
     found = ("it needs more than a lock (**Not drivable - circle_optimum** above)" if beyond
              else "it needs no more than the lock anywhere")
     assert f"{held} (the core problem's constraint); checked at every curved station of these routes and load cases, {found}" in report
