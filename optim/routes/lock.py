@@ -1,6 +1,6 @@
 """The steering lock at the route stations, as constraints of the duty cycle's IPOPT.
 
-At a curved station the steady state of the curve (at the station's speed, on a flat road, with the
+At a curved station the steady state of the curve (at the station's speed, on its crossfall, with the
 traction where the route's ``longitudinal`` block puts it: the convention of the route refusal and of
 the widening, ``optim.steering_lock``) has a steering input delta_ref(d), a function of the design d
 through the station's solve - the closed form of the small-angle linear model, or the Newton solve of
@@ -9,7 +9,8 @@ Each locked axle's inner road wheel then turns to ``optim.steering_lock.lock_row
 ``|angle| <= lock`` is a constraint.
 
 **Which stations.** A route has thousands of curved stations, a few of which come near a lock.
-Stations with the same curvature and speed need the same angle and are one constraint. A station is
+Stations with the same curvature, speed and crossfall need the same angle and are one constraint
+(acceleration and grade act along the path: the steer does not depend on them). A station is
 a candidate when, at any of the screening designs (the start, the centre and the corners of the
 design box, or ``SCREEN_POINTS`` scrambled-Sobol points in it past ``CORNERS_MAX`` variables), the
 need of some locked axle reaches ``SCREEN`` of its lock; the candidates are the constraints. Screening
@@ -27,9 +28,13 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
-from models.route import param_args, stations_function
-from models.vehicle import VehicleParams
+from models.axles import TyreSetup
+from models.route import PARAM_INPUTS, param_args, stations_function
+from models.vehicle import Vehicle, VehicleParams
 from optim.design import design_function, vehicle_at
+from optim.routes import Route
+from optim.routes.loadcases import LoadCase
+from optim.routes.spec import LongitudinalSpec
 from optim.steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
 
 SCREEN = 0.8  # a station whose need reaches this fraction of a lock at a screening design is a constraint
@@ -42,32 +47,36 @@ MARGIN = 5e-8  # rad: the constraint's bound inside the lock, so that IPOPT's re
 
 @dataclass
 class Stations:
-    """The lock's stations of one route and load case: unique (curvature, speed) rows, and those constrained."""
+    """The lock's stations of one route and load case: unique (curvature, speed, crossfall) rows, and those
+    constrained."""
 
     route: str
     case: str
-    vehicle: object  # the load case's vehicle (not at a design)
+    vehicle: Vehicle  # the load case's vehicle (not at a design)
     curvature: np.ndarray
     speed: np.ndarray
     drive: np.ndarray
-    constrained: list = field(default_factory=list)  # indices into curvature / speed
+    crossfall: np.ndarray
+    constrained: list = field(default_factory=list)  # indices into curvature / speed / crossfall
 
 
-def stations(route, lc, longitudinal) -> Stations | None:
-    """The distinct curved (curvature, speed) rows of ``route`` for load case ``lc`` (None: no lock or no curve)."""
+def stations(route: Route, lc: LoadCase, longitudinal: LongitudinalSpec) -> Stations | None:
+    """The distinct curved (curvature, speed, crossfall) rows of ``route`` for load case ``lc`` (None: no lock or
+    no curve)."""
     if not has_lock(lc.vehicle):
         return None
     curved = route.curvature != 0
     if not curved.any():
         return None
-    rows = np.unique(np.column_stack([route.curvature[curved], route.speed[curved]]), axis=0)
-    return Stations(route.name, lc.name, lc.vehicle, rows[:, 0], rows[:, 1], route_drive(lc.vehicle, longitudinal))
+    rows = np.unique(np.column_stack([route.curvature[curved], route.speed[curved], np.asarray(route.crossfall)[curved]]), axis=0)
+    return Stations(route.name, lc.name, lc.vehicle, rows[:, 0], rows[:, 1], route_drive(lc.vehicle, longitudinal),
+                    rows[:, 2])
 
 
-def excess(st: Stations, variables, x) -> np.ndarray:
+def excess(st: Stations, variables: list, x: np.ndarray) -> np.ndarray:
     """Per station at design x: the largest needed inner angle over the lock of any axle, minus 1."""
     v = vehicle_at(st.vehicle, variables, np.asarray(x, float))
-    return lock_excess(v, station_steer(v, st.curvature, st.speed, st.drive))
+    return lock_excess(v, station_steer(v, st.curvature, st.speed, st.drive, st.crossfall))
 
 
 def screening_designs(lower, upper, x0, seed: int = 0) -> np.ndarray:
@@ -97,10 +106,13 @@ def violations(st: Stations, variables, x) -> list:
 
 
 @cache
-def steer_function(setup, n_axles: int, n: int) -> ca.Function:
+def steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str = "hessian") -> ca.Function:
     """(PARAM_INPUTS..., STATION_INPUTS... as 1 x n rows) -> the steering input delta_ref (1 x n) of each station,
     with exact derivatives: the closed form (linear tyres, small-angle), else the Newton solve of
-    ``optim.routes.newton`` polished by ``models.route_newton.polish_function`` (as the route totals are)."""
+    ``optim.routes.newton``, differentiated as the route totals are (``optim.routes.newton.DERIVATIVES``):
+    ``gradient`` one Newton step through the Jacobian at the solve, held constant (exact value and gradient,
+    for IPOPT's limited-memory Hessian), otherwise ``models.route_newton.polish_function``'s two steps (exact
+    Hessian too)."""
     if setup.closed_form:
         f = stations_function(n_axles, n, setup)
         ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
@@ -115,12 +127,35 @@ def steer_function(setup, n_axles: int, n: int) -> ca.Function:
                          {"is_diff_in": [False] * len(inner), "is_diff_out": [False, False]})
     ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     z, r_solve = frozen(*ins)
+    keep = r_solve >= route_newton.RESIDUAL_TOL
+    if derivatives == "gradient":
+        k = len(PARAM_INPUTS)
+        jac = route_newton.jacobian_function(setup)
+        jac = jac.map(f"{jac.name()}_{n}", "serial", n, list(range(1, 1 + k)), [])
+        inner = [ca.MX.sym(jac.name_in(i), jac.sparsity_in(i)) for i in range(jac.n_in())]
+        held = ca.Function(f"route_steer_jacobian_{n}", inner, [jac.call(inner)[0]],
+                           {"is_diff_in": [False] * len(inner), "is_diff_out": [False]})
+        step = _steer_step(setup)
+        step = step.map(f"{step.name()}_{n}", "serial", n, list(range(k)), [])  # the vehicle's inputs shared
+        return ca.Function(f"route_steer_{n}", ins, [step(*ins, z, keep, held(z, *ins))])
     polish = route_newton.polish_function(setup).map(n)
-    res = dict(zip(polish.name_out(), polish(*ins, z, r_solve >= route_newton.RESIDUAL_TOL)))
+    res = dict(zip(polish.name_out(), polish(*ins, z, keep)))
     return ca.Function(f"route_steer_{n}", ins, [res["steer"]])
 
 
-def constraint_rows(st: Stations, variables, d, idx) -> list:
+@cache
+def _steer_step(setup: TyreSetup) -> ca.Function:
+    """One station's steer after one Newton step from a start that solves it, through a Jacobian given as an
+    input (``models.route.newton_station_function``'s ``frozen_jacobian``): at the start z0(p0) the step's
+    derivative in p is -J^-1 dr/dp, the implicit function's."""
+    from models.route import newton_station_function
+
+    f = newton_station_function(setup, (1.0,), (1,), name="route_station_steer_step", start=True, frozen_jacobian=True)
+    out = dict(zip(f.name_out(), f(*f.sx_in())))
+    return ca.Function(f.name(), f.sx_in(), [out["steer"]], f.name_in(), ["steer"])
+
+
+def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list | np.ndarray) -> list:
     """(expr MX, lower, upper, label) of each locked axle's inner road-wheel angle at stations ``idx`` at design d."""
     if not len(idx):
         return []
@@ -133,9 +168,12 @@ def constraint_rows(st: Stations, variables, d, idx) -> list:
     ones = ca.DM.ones(n)
     args = param_args(p, ones, ca.DM(st.drive), ones / n, 0.0)
     idx = np.asarray(idx, int)
-    zeros = ca.DM.zeros(1, idx.size)  # the curve alone: no acceleration, crossfall or grade
-    rows = [ca.DM(st.curvature[idx][None, :]), ca.DM(st.speed[idx][None, :]), zeros, zeros, zeros]
-    steer = steer_function(vehicle.tyre_setup(), n, int(idx.size))(*args, *rows)
+    zeros = ca.DM.zeros(1, idx.size)  # acceleration and grade act along the path: the steer does not depend on them
+    rows = [ca.DM(st.curvature[idx][None, :]), ca.DM(st.speed[idx][None, :]), zeros, ca.DM(st.crossfall[idx][None, :]),
+            zeros]
+    from optim.routes import newton
+
+    steer = steer_function(vehicle.tyre_setup(), n, int(idx.size), newton.DERIVATIVES)(*args, *rows)
     # the inner wheels' angles as an SX function of the design and the steering inputs (the Ackermann
     # reference line of models.turning is written for SX), called on the MX ones
     d_sx, steer_sx = ca.SX.sym("d", d.numel()), ca.SX.sym("steer", 1, int(idx.size))
@@ -147,3 +185,17 @@ def constraint_rows(st: Stations, variables, d, idx) -> list:
         angle = ca.Function("lock_angle", [d_sx, steer_sx], [expr])(d, steer)
         out.append((angle, lo + MARGIN, hi - MARGIN, f"{label} on {st.route}, {st.case}"))
     return out
+
+
+def circle_note(summary: dict, vehicle: Vehicle) -> str:
+    """The route report's sentence on the circle's optimum and the lock ('' without a lock or a circle's
+    optimum): the core problem holds it to the lock on its own circle only; the route stage checks it at
+    every curved station of every route and load case (``summary["steering_lock"]``, a list of refusals
+    per design: empty where the design is drivable)."""
+    checked = summary.get("steering_lock", {})
+    if "circle_optimum" not in checked or not has_lock(vehicle):
+        return ""
+    found = ("needs more than a lock (**Not drivable - circle_optimum** above), so its figures here are those of a "
+             "design that cannot drive these routes" if checked["circle_optimum"] else "needs no more than the lock anywhere")
+    return (" It is held to the steering lock on its own circle only (the core problem's constraint); "
+            f"checked at every curved station of these routes and load cases, it {found}.")
