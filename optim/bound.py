@@ -40,6 +40,15 @@ from models.single_track import input_matrix, slip_angles, state_matrix
 from models.wear import wear_index
 from optim.problem import Graph
 from optim.results import Section
+from optim.schema import AxleName, Real, Strict, short_list
+
+
+class BoundSpec(Strict):
+    """Convex lower bound (fixed_path only): axles that may steer independently (default: the steered ones)."""
+
+    steerable: short_list(AxleName, 1, key="axles") | None = None
+    timeout_s: Real("timeout") = 3600.0  # the convex solver's time limit (reached: no bound, the stage says so)
+
 
 SOLVER = "CLARABEL"
 SOLVER_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}  # on the scaled program

@@ -6,9 +6,15 @@ Validation into typed objects happens once, in ``optim.study``.
 Every number is finite, not subnormal, and within the physical range of ``RANGES`` (documented in
 docs/study-file.md, "Limits of a study file"); every count has a maximum (``MAX``) so no input can ask
 for unbounded time or memory; names are safe slugs.
+
+This module holds the core's blocks (``CoreSpec``) and the field types every block is built from
+(``Strict``, ``Real``, ``Count``, ``short_list``, ...). Each stage's block lives in its feature's home and
+is joined to the study schema by the stage registry (``optim.stages.registry``); ``BLOCK_HOMES`` says
+where, and ``optim.schema.SearchSpec`` and the like still resolve there.
 """
 from __future__ import annotations
 
+import importlib
 import math
 import sys
 from typing import Annotated, Literal
@@ -20,8 +26,6 @@ from models.maneuvers import SPEED_KINDS
 from optim.mdtext import CONTROL
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
-from optim.routes.spec import AbrasionSpec, TyresSpec
-from optim.search.samplers import SAMPLERS
 from optim.variables import KINDS as VARIABLE_KINDS
 
 ManeuverKind = Literal[tuple(MANEUVER_KINDS)]  # the registries name what a study may ask for
@@ -380,205 +384,6 @@ class CompareSpec(Strict):
     measures: short_list(MeasureName) = ["total", "max_axle"]
 
 
-class SobolSpec(Strict):
-    """Global sensitivity (SALib): ``samples`` N (power of 2; N (D + 2) model runs), uniform
-    bounds of +/- ``bounds_percent`` of each parameter, or explicit ``bounds`` by label (SI)."""
-
-    samples: Count("sobol_samples") = 1024
-    seed: Seed = 1
-    bounds_percent: Annotated[Real("percent"), Field(gt=0)] = 20.0
-    bounds: Annotated[dict[Name, Annotated[list[Real("limit")], Field(min_length=2, max_length=2)]],
-                      Field(max_length=MAX["parameters"])] = {}
-    num_resamples: Count("num_resamples") = 100
-    conf_level: Annotated[float, Field(ge=0.5, le=0.999)] = 0.95
-
-    @model_validator(mode="after")
-    def _physical(self):
-        for label, pair in self.bounds.items():  # mass, C[front1], x[rear1], ...: each in its quantity's range
-            quantity = label.split("[", 1)[0]
-            for x in pair:
-                problem = in_range(quantity, x) if quantity in RANGES else None
-                if problem:
-                    raise ValueError(f"bounds of {label}: {problem}")
-        return self
-
-
-class SensitivitySpec(Strict):
-    """Sensitivity of the objective and each axle's wear to the vehicle parameters (``optim.sensitivity``)."""
-
-    local: bool = True
-    one_at_a_time: short_list(Real("percent")) | None = [-20.0, -10.0, 10.0, 20.0]  # per cent moves
-    sobol: SobolSpec | None = None
-    steer: Literal["nonzero", "all"] = "nonzero"  # which axles' steer gains are parameters
-    maneuver: bool = False  # also radius (or steer input), abrasion and distance
-    parameters: short_list(Name, key="parameters") | None = None  # subset of parameter labels (default: all)
-    timeout_s: Real("timeout") = 3600.0  # no block of Sobol samples starts after this long (the samples done stand)
-
-
-class BoundSpec(Strict):
-    """Convex lower bound (fixed_path only): axles that may steer independently (default: the steered ones)."""
-
-    steerable: short_list(AxleName, 1, key="axles") | None = None
-    timeout_s: Real("timeout") = 3600.0  # the convex solver's time limit (reached: no bound, the stage says so)
-
-
-class ParetoSpec(Strict):
-    """Multi-objective search: wear against the relative change of a handling metric from the baseline."""
-
-    handling: Literal["understeer_gradient_change", "yaw_rate_gain_change"]
-    speed_kmh: Real("speed_kmh") | None = None
-    trials: Count("trials") = 300
-    timeout_s: Real("timeout") = 3600.0  # no trial starts after this long (the trials done stand)
-    sampler: Literal["nsga2", "motpe"] = "nsga2"
-    seed: Seed = 1  # the CLI's --seed, where given, takes precedence
-
-    @model_validator(mode="after")
-    def _speed(self):
-        if self.handling == "yaw_rate_gain_change" and self.speed_kmh is None:
-            raise ValueError("yaw_rate_gain_change needs speed_kmh")
-        if self.handling != "yaw_rate_gain_change" and self.speed_kmh is not None:
-            raise ValueError(f"speed_kmh is only for yaw_rate_gain_change (handling is {self.handling})")
-        return self
-
-
-class ModificationSpec(Strict):
-    """One change of the base vehicle: a design-variable kind set to ``value`` (SI) or to ``scale`` times its original."""
-
-    name: VariableName
-    axle: AxleName | None = None
-    value: Real("limit") | None = None
-    scale: Real("scale") | None = None
-
-    @model_validator(mode="after")
-    def _one(self):
-        if (self.value is None) == (self.scale is None):
-            raise ValueError("give exactly one of value or scale")
-        problem = in_range(self.name, self.value) if self.value is not None else None
-        if problem:
-            raise ValueError(f"value: {problem}")
-        return self
-
-
-class ExpectSpec(Strict):
-    """What the paper's claim says about one case, checked against the numbers."""
-
-    worst_axle: Slug | None = None  # this axle wears most at every speed
-    change: Literal["lower", "higher", "none", "not_lower"] | None = None  # against the reference; not_lower: no improvement beyond the tolerance
-    about_percent: Real("percent") | None = None  # total change of ``axles`` is about this [%]
-    axles: short_list(Slug, key="axles") | None = None  # default: all
-    change_of: Literal["each", "total"] = "each"  # ``change`` of each listed axle, or of their total
-    optimum: Literal["below", "above"] | None = None  # optimised case: every design variable strictly inside its bounds and below/above the original
-    tolerance_percent: Annotated[Real("percent"), Field(gt=0)] = 2.0  # |change| within this is "none"; about_percent within this
-
-    @model_validator(mode="after")
-    def _something(self):
-        if self.worst_axle is None and self.change is None and self.about_percent is None and self.optimum is None:
-            raise ValueError("an expectation needs worst_axle, change, about_percent or optimum")
-        return self
-
-
-class VariantSpec(Strict):
-    name: Name
-    modify: short_list(ModificationSpec) = []
-    optimise: bool = False  # optimise the design block on this variant, under each kind
-    expect: ExpectSpec | short_list(ExpectSpec) | None = None
-
-
-class VariantSweepSpec(Strict):
-    """Sweep one preset number the paper does not give; the whole comparison is redone at each value."""
-
-    modify: ModificationSpec  # its value or scale is the sweep's centre (for the label only)
-    values: short_list(Real("limit"), 2)  # each used as value (or as scale if modify has scale)
-    label: Text = ""
-    focus: Name | None = None
-
-    @model_validator(mode="after")
-    def _physical(self):
-        quantity = "scale" if self.modify.scale is not None else self.modify.name
-        for x in self.values:
-            problem = in_range(quantity, x)
-            if problem:
-                raise ValueError(f"values: {problem}")
-        return self  # case whose per-axle numbers are plotted (default: base, or the first with expect)
-
-
-class VariantsSpec(Strict):
-    """Base vehicle plus named variants on the same maneuver, under both comparisons."""
-
-    claim: Annotated[Text, Field(min_length=1)]
-    finding: Text = ""  # short label for summaries, e.g. "Fig. 3"
-    note: Text = ""  # the physical reason in words, added to the computed verdict
-    kinds: short_list(SpeedKind, 1) = list(SPEED_KINDS)
-    radius: Real("radius") | Literal["matched"] = "matched"  # fixed_path radius [m]; matched: the base's step-steer circle at each speed
-    reference: Name | None = None  # case the changes are against (default: base)
-    base_optimise: bool = False  # the base itself at the optimum of the design block
-    base_expect: ExpectSpec | short_list(ExpectSpec) | None = None
-    items: short_list(VariantSpec, key="variants") = []
-    sensitivity: VariantSweepSpec | None = None
-
-
-class TransientSpec(Strict):
-    """Step response (seed Fig. 2a/5a) at some speeds, with cumulative wear."""
-
-    speeds_kmh: Annotated[list[Real("speed_kmh")], Field(min_length=1, max_length=6)]
-    duration: Real("duration") = 3.0  # s
-    points: Annotated[int, Field(ge=11, le=5001)] = 301
-    claim: Text = ""
-    finding: Text = ""
-    note: Text = ""
-    expect: ExpectSpec | None = None  # worst_axle only: in settled wear rate and in cumulative wear
-
-
-class SweepSpec(Strict):
-    """Batch sweep over the design variables' bounds, crossed with the speeds (and ``radii``)."""
-
-    method: Literal["grid", "lhs", "sobol"] = "lhs"
-    points: Count("sweep_points") | None = None  # designs (grid: levels = round(points^(1/n)))
-    levels: Count("levels", 2) | short_list(Count("levels", 2)) | None = None  # grid only
-    seed: Seed = 0
-    chunk_size: Count("chunk_size") = 20000  # designs per Parquet chunk
-    radii: short_list(Real("radius"), 1) | None = None  # m, fixed_path only
-    backend: Literal["auto", "c", "casadi"] = "auto"  # compiled C (casadi codegen) or casadi's map
-    best: Count("best") = 10  # rows of the report's table of best designs
-    store: Literal["rows", "reduced"] = "rows"  # rows: Parquet chunks; reduced: only what the report needs, no rows
-    precision: Literal["float64", "float32"] = "float64"  # stored rows' float columns
-    compression: Literal["snappy", "none"] = "snappy"  # stored rows' Parquet compression
-    design_table: bool = False  # stored rows: per-design values in a side table, not on every speed's row
-    timeout_s: Real("timeout") = 86400.0  # no chunk starts after this long (the chunks done stand; --resume continues)
-
-    @model_validator(mode="after")
-    def _size(self):
-        if self.method == "grid":
-            if self.points is None and self.levels is None:
-                raise ValueError("method grid needs points or levels")
-        else:
-            if self.points is None:
-                raise ValueError(f"method {self.method} needs points")
-            if self.levels is not None:
-                raise ValueError(f"levels is for method grid, not {self.method}")
-        return self
-
-
-class SearchSpec(Strict):
-    """Global search around the IPOPT optimum (``optim.stages.search``)."""
-
-    trials: Count("trials") = 200  # COMPLETE optuna trials to reach
-    timeout: Real("timeout") | None = None  # s, per run (a resumed run gets its own)
-    sampler: Literal[tuple(SAMPLERS)] = "tpe"
-    multistart: Count("multistart", 0) = 8  # IPOPT starts spread over the bounds
-    spread: Literal["sobol", "lhs"] = "sobol"  # how the multistart starts are spread (scipy.stats.qmc)
-    polish: Count("polish", 0) = 3  # best optuna trials polished by IPOPT
-    grid_points: Count("grid_points", 3) | None = None  # per variable, 1-2 variable studies
-    seed: Seed = 1  # samplers and multistart starts: a one-worker search is repeatable; --seed takes precedence
-
-
-class WearSpec(Strict):
-    """Tread and abrasion data of a study: tread life in km per axle and the tread_life objective's tread masses."""
-
-    tyres: TyresSpec = TyresSpec()
-    abrasion: AbrasionSpec = AbrasionSpec()
-
-
 class CoreSpec(Strict):
     """The study file's core; each stage adds its optional block (``optim.stages.registry``: ``STAGES.study_schema()``)."""
 
@@ -591,3 +396,22 @@ class CoreSpec(Strict):
     objective: ObjectiveSpec = ObjectiveSpec()
     solver: SolverSpec = SolverSpec()
     compare: CompareSpec | None = None
+
+
+# each stage's block, in its feature's home (they import the field types above, so this module imports none
+# of them): the names resolve on first use, as ``optim.schema.SearchSpec``
+BLOCK_HOMES = {
+    "SobolSpec": "optim.analyses.sensitivity.spec", "SensitivitySpec": "optim.analyses.sensitivity.spec",
+    "ModificationSpec": "optim.analyses.variants.spec", "ExpectSpec": "optim.analyses.variants.spec",
+    "VariantSpec": "optim.analyses.variants.spec", "VariantSweepSpec": "optim.analyses.variants.spec",
+    "VariantsSpec": "optim.analyses.variants.spec", "BoundSpec": "optim.bound", "ParetoSpec": "optim.stages.pareto",
+    "TransientSpec": "optim.stages.transient", "SweepSpec": "optim.sweep.spec", "SearchSpec": "optim.search.spec",
+    "WearSpec": "optim.stages.wear", "TyresSpec": "optim.routes.spec", "AbrasionSpec": "optim.routes.spec",
+}
+
+
+def __getattr__(name: str) -> type[BaseModel]:
+    """A stage's block by its former name here (``BLOCK_HOMES``)."""
+    if name not in BLOCK_HOMES:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(BLOCK_HOMES[name]), name)

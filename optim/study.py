@@ -589,7 +589,7 @@ def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path = Pat
 
 def tyre_block(spec: CoreSpec):
     """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim.tread``)."""
-    from optim.schema import TyresSpec
+    from optim.routes.spec import TyresSpec
 
     if spec.wear is not None:
         return spec.wear.tyres

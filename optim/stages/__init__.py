@@ -3,7 +3,7 @@
 A stage follows ``optim.stages.registry.Stage``; one written as a module defines::
 
     KEY: str                                   # its block's key in the study and its section in results.json
-    BLOCK: type | None                         # its block's pydantic model (optim.schema); None: no block
+    BLOCK: type | None                         # its block's pydantic model, in its feature's home; None: no block
     SECTION: type                              # its typed result (optim.results.Section): to_dict() is the
                                                #   results.json section, from_dict() reads it back
     RESUMABLE: tuple[str, ...]                 # optional: keys of its block a resume may change

@@ -13,14 +13,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from optim import plots
-from optim.bound import BoundResult, TimeLimit, solve_bound, steerable_axles, validate
+from optim.bound import BoundResult, BoundSpec, TimeLimit, solve_bound, steerable_axles, validate
 from optim.deadline import Deadline, Stopped
 from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
 from optim.problem import problem_of
 from optim.results import Section, StageResult
 from optim.routes.loadcases import LoadCase
-from optim.schema import BoundSpec
 from optim.stages.route import _bound, routes_of
 
 if TYPE_CHECKING:

@@ -13,9 +13,10 @@ See ``optim.pareto``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
+from pydantic import model_validator
 
 from optim import plots
 from optim.deadline import Stopped
@@ -24,12 +25,32 @@ from optim.objectives import label as measure_label
 from optim.pareto import is_feasible, search, validate
 from optim.problem import problem_of
 from optim.results import Section, StageResult
-from optim.schema import ParetoSpec
+from optim.schema import Count, Real, Seed, Strict
 
 if TYPE_CHECKING:
     from optim.results import SolveResult
     from optim.stages import RunContext
     from optim.study import Study
+
+
+class ParetoSpec(Strict):
+    """Multi-objective search: wear against the relative change of a handling metric from the baseline."""
+
+    handling: Literal["understeer_gradient_change", "yaw_rate_gain_change"]
+    speed_kmh: Real("speed_kmh") | None = None
+    trials: Count("trials") = 300
+    timeout_s: Real("timeout") = 3600.0  # no trial starts after this long (the trials done stand)
+    sampler: Literal["nsga2", "motpe"] = "nsga2"
+    seed: Seed = 1  # the CLI's --seed, where given, takes precedence
+
+    @model_validator(mode="after")
+    def _speed(self) -> ParetoSpec:
+        if self.handling == "yaw_rate_gain_change" and self.speed_kmh is None:
+            raise ValueError("yaw_rate_gain_change needs speed_kmh")
+        if self.handling != "yaw_rate_gain_change" and self.speed_kmh is not None:
+            raise ValueError(f"speed_kmh is only for yaw_rate_gain_change (handling is {self.handling})")
+        return self
+
 
 KEY = "pareto"
 BLOCK = ParetoSpec

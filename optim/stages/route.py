@@ -333,9 +333,8 @@ def _bound(study, routes, cases, block, measure, x, objective, design, time_limi
     core's under kind route). ``basis``: the bound's model, and whether it bounds the study's objective (not where
     the stations are Newton-solved: saturating tyres, the exact kinematics or the two-track model)."""
     from models.vehicle import VehicleParams
-    from optim.bound import SOLVER, TimeLimit, route_bound, steerable_axles
+    from optim.bound import SOLVER, BoundSpec, TimeLimit, route_bound, steerable_axles
     from optim.design import design_function
-    from optim.schema import BoundSpec
 
     vehicles = []
     for lc in cases:

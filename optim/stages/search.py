@@ -36,11 +36,11 @@ from optim.problem import FEASIBILITY_TOL, problem_of
 from optim.procs import spawn_without_main
 from optim.progress import bar as progress_bar
 from optim.results import Optimum, Section, StageResult
-from optim.schema import SearchSpec
 from optim.search import grid as grid_mod
 from optim.search import multistart, storage, validate, worker
 from optim.search.evaluate import Evaluator
 from optim.search.plots import search_figure
+from optim.search.spec import SearchSpec
 
 KEY = "search"
 BLOCK = SearchSpec

@@ -15,7 +15,7 @@ from optim.deadline import Stopped
 from optim.errors import StudyError
 from optim.fingerprint import fingerprint
 from optim.results import Section, StageResult
-from optim.schema import SweepSpec
+from optim.sweep.spec import SweepSpec
 from optim.sweep.validate import sweep_errors
 from optim.variables import KINDS
 

@@ -17,17 +17,33 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Annotated
 
 import numpy as np
+from pydantic import Field
 
 from models.handling import critical_speed_value
 from models.steady_state import outputs
 from models.transient import settling_time, step_response
+from optim.analyses.variants.spec import ExpectSpec
 from optim.figures import figure
 from optim.mdtext import md_text
 from optim.plots import COLOURS, plt, to_png
 from optim.results import Section, StageResult
-from optim.schema import TransientSpec
+from optim.schema import Real, Strict, Text
+
+
+class TransientSpec(Strict):
+    """Step response (seed Fig. 2a/5a) at some speeds, with cumulative wear."""
+
+    speeds_kmh: Annotated[list[Real("speed_kmh")], Field(min_length=1, max_length=6)]
+    duration: Real("duration") = 3.0  # s
+    points: Annotated[int, Field(ge=11, le=5001)] = 301
+    claim: Text = ""
+    finding: Text = ""
+    note: Text = ""
+    expect: ExpectSpec | None = None  # worst_axle only: in settled wear rate and in cumulative wear
+
 
 KEY = "transient"
 BLOCK = TransientSpec

@@ -14,7 +14,16 @@ import numpy as np
 from optim import life, tread
 from optim.abrasion import is_heavy
 from optim.results import Section, StageResult
-from optim.schema import WearSpec
+from optim.routes.spec import AbrasionSpec, TyresSpec
+from optim.schema import Strict
+
+
+class WearSpec(Strict):
+    """Tread and abrasion data of a study: tread life in km per axle and the tread_life objective's tread masses."""
+
+    tyres: TyresSpec = TyresSpec()
+    abrasion: AbrasionSpec = AbrasionSpec()
+
 
 KEY = "wear"
 BLOCK = WearSpec

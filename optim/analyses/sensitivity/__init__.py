@@ -2,7 +2,7 @@
 
 - ``engine``: the parameters, the model q -> outputs on the study's problem graph, local elasticities
   (exact derivatives), one-at-a-time moves and Sobol indices (SALib);
-- ``stage``: the stage (block ``sensitivity``, ``optim.schema.SensitivitySpec``), its typed section and
+- ``stage``: the stage (block ``sensitivity``, ``optim.analyses.sensitivity.spec.SensitivitySpec``), its typed section and
   report text; ``optim.stages.sensitivity`` registers it;
 - ``plots``: its PNG figures (matplotlib); ``web``: its interactive figures in report.html (plotly).
 

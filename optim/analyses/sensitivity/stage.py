@@ -1,7 +1,7 @@
 """The sensitivity stage: local elasticities, one-at-a-time moves and Sobol indices (``optim.stages.sensitivity``
 registers it).
 
-Study-file block (``optim.schema.SensitivitySpec``)::
+Study-file block (``optim.analyses.sensitivity.spec.SensitivitySpec``)::
 
     sensitivity:
       local: true                          # exact-derivative elasticities
@@ -21,11 +21,11 @@ from dataclasses import dataclass
 
 from optim.analyses.sensitivity import engine as sens
 from optim.analyses.sensitivity import plots
+from optim.analyses.sensitivity.spec import SensitivitySpec
 from optim.deadline import Deadline, Stopped
 from optim.errors import StudyError
 from optim.objectives import axle_output, label
 from optim.results import Section, StageResult
-from optim.schema import SensitivitySpec
 
 KEY = "sensitivity"
 BLOCK = SensitivitySpec

@@ -47,11 +47,11 @@ from models.steady_state import evaluate
 from models.tyres import Linear, MagicFormula
 from optim.analyses.variants import report as variants_report
 from optim.analyses.variants import verdicts
+from optim.analyses.variants.spec import VariantsSpec
 from optim.design import vehicle_at
 from optim.optimize import design_dict, solve_local
 from optim.problem import build_problem
 from optim.results import Section, StageResult
-from optim.schema import VariantsSpec
 from optim.study import Variable, steady_state_problem
 from optim.variables import KINDS
 from optim.variables import check as variable_rules

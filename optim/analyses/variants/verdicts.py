@@ -33,7 +33,7 @@ def _axes(expect, names):
 
 
 def check(expect, case, r, names, speeds) -> list[dict]:
-    """Each expectation (``optim.schema.ExpectSpec``, or a list of them) of ``case`` against its result
+    """Each expectation (``optim.analyses.variants.spec.ExpectSpec``, or a list of them) of ``case`` against its result
     ``r`` under one comparison."""
     if isinstance(expect, list):
         return [c for e in expect for c in check(e, case, r, names, speeds)]
