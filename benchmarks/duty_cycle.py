@@ -65,7 +65,8 @@ def study_file(folder, vehicle, road_only):
 
 
 def problem_parts(study):
-    from optim.stages.route import drivable, routes_of
+    from optim.routes.checks import routes_of
+    from optim.steering_lock import drivable
 
     block = RouteBlockSpec.model_validate(study.spec["route"])
     cases, _ = loadcases.resolve(block, study.vehicle)

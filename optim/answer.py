@@ -53,21 +53,21 @@ def _axle_values(core) -> list:
 def route_lines(duty, report: str) -> list[str] | None:
     """The duty cycle's answer (``RouteDutyCycle``), or None when the route block did not optimise."""
     d, f = duty.designs, duty.objective
-    if "duty_optimum" not in d:
+    if d.duty_optimum is None:
         return None
-    life = duty.duty_cycle_life["duty_optimum"]
-    first = (f"first tyres to replace: {life['first_worn_axle']}'s, after {life['first_worn_km']:,.0f} km"
-             if life.get("first_worn_km") else "no tyre wears out")
-    line1 = (f"answer: over the duty cycle, {_design(d['duty_optimum'], d['baseline'])}: {_what(duty.measure)} "
-             f"{f['baseline']:.5g} -> {f['duty_optimum']:.5g} {_unit(duty.measure, per_metre=True)} "
-             f"({_pct(f['duty_optimum'], f['baseline'])}); {first}")
+    life = duty.duty_cycle_life.duty_optimum
+    first = (f"first tyres to replace: {life.first_worn_axle}'s, after {life.first_worn_km:,.0f} km"
+             if life.first_worn_km else "no tyre wears out")
+    line1 = (f"answer: over the duty cycle, {_design(d.duty_optimum, d.baseline)}: {_what(duty.measure)} "
+             f"{f.baseline:.5g} -> {f.duty_optimum:.5g} {_unit(duty.measure, per_metre=True)} "
+             f"({_pct(f.duty_optimum, f.baseline)}); {first}")
     rest = []
-    if "tread_life_optimum" in d:
-        longest = duty.duty_cycle_life["tread_life_optimum"]
-        if longest.get("first_worn_km"):
-            rest.append(f"{_design(d['tread_life_optimum'])} keeps the first tyres longest ({longest['first_worn_km']:,.0f} km)")
-    if "circle_optimum" in d:
-        rest.append(f"the circle's optimum wears {100 * (f['circle_optimum'] / f['duty_optimum'] - 1):.2f} % more here")
+    if d.tread_life_optimum is not None:
+        longest = duty.duty_cycle_life.tread_life_optimum
+        if longest.first_worn_km:
+            rest.append(f"{_design(d.tread_life_optimum)} keeps the first tyres longest ({longest.first_worn_km:,.0f} km)")
+    if d.circle_optimum is not None:
+        rest.append(f"the circle's optimum wears {100 * (f.circle_optimum / f.duty_optimum - 1):.2f} % more here")
     return [line1, "; ".join([*rest, f"report: {report}"])]
 
 

@@ -136,7 +136,7 @@ def _chain(graph, circle) -> str:
 def test_the_graph_sees_module_and_function_level_imports():
     graph = import_graph()
     assert "optim.study" in graph["optim.pipeline"]  # at module level
-    assert "optim.stages.route" in graph["optim.routes.kind"]  # inside a function
+    assert "optim.routes.checks" in graph["optim.routes.kind"]  # inside a function
     assert "optim.solvers" in graph["optim.solvers.ipopt"]  # a package's names
 
 

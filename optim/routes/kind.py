@@ -6,7 +6,7 @@ stations (``models.route.equivalent_stations``: exact for linear tyres), plus tw
 route itself with weight 0, so that the core's constraints see its extremes: the fastest curved
 station (stability margin at the top speed) and the station of the largest lateral acceleration
 (friction use, wheel lift). Every station of the route is checked for a steady state of the study
-vehicle as the route stage checks its load cases (``optim.stages.route``). What cannot apply to a
+vehicle as the route stage checks its load cases (``optim.routes.checks``). What cannot apply to a
 route is refused here, one line each (``refusals``).
 """
 from __future__ import annotations
@@ -62,9 +62,9 @@ def distinct_stations(curvature, speed, weight):
 def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     """({speeds, curvature, weights, route}, errors): the study vehicle's equivalent stations of the route block."""
 
-    # the route stage's check, imported here: the stage loads the problem graph and figures, which validating a
+    # the route block's station check, imported here: it loads the duty cycle's problem graph, which validating a
     # study does not otherwise load (optim.study loads no stage: tests/optim/test_pipeline.py)
-    from optim.stages.route import hold_check
+    from optim.routes.checks import hold_check
 
     block, errors, routes = spec.route, [], []
     for i, r in enumerate(block.routes):

@@ -19,8 +19,9 @@ from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
 from optim.problem import problem_of
 from optim.results import Section, StageResult
+from optim.routes.bound import duty_bound
+from optim.routes.checks import routes_of
 from optim.routes.loadcases import LoadCase
-from optim.stages.route import _bound, routes_of
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle
@@ -130,9 +131,9 @@ def _route_run(study: Study, core: SolveResult, deadline: Deadline) -> StageResu
     block = study.block("route")
     # the core's objective on the route counts lateral friction work only: so does its bound (the route section's
     # duty-cycle bound adds the longitudinal work)
-    data = _bound(study, routes_of(block, study.folder), [LoadCase("study vehicle", 1.0, study.vehicle)], block,
-                  study.objective.measure, x, objective, "optimum" if has_opt else "baseline", deadline.remaining(),
-                  longitudinal=False)
+    data = duty_bound(study, routes_of(block, study.folder), [LoadCase("study vehicle", 1.0, study.vehicle)], block,
+                      study.objective.measure, x, objective, "optimum" if has_opt else "baseline", deadline.remaining(),
+                      longitudinal=False).to_dict()
     if data["status"] == STOPPED:
         return stopped_result(data["measure"], study.block(KEY).timeout_s, data["solver"])
     from optim.objectives import MEASURES

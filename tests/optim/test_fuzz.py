@@ -296,11 +296,11 @@ def test_mutated_route_csv_map_and_tyre_inputs_fail_cleanly_or_read_finite(sandb
     import optim.pipeline as pipeline
     from optim.output import write_json
     from optim.results import RunResult
-    from optim.stages import route as route_stage
+    from optim.routes.checks import routes_of
 
     def read_only(study, out, options, caches=None):  # what the readers made: the routes' stations and the core, as results.json
         core = pipeline.solve(study, OWNER)
-        routes = route_stage.routes_of(study.block("route"), study.folder)
+        routes = routes_of(study.block("route"), study.folder)
         for r in routes:
             for name in ("s", "ds", "curvature", "speed", "acceleration"):
                 assert np.all(np.isfinite(getattr(r, name))), (r.name, name)

@@ -8,8 +8,9 @@ from pathlib import Path
 from types import SimpleNamespace
 
 from optim.compare import route_table
+from optim.routes.report import lead
+from optim.routes.sections import RouteDutyCycle
 from optim.routes.spec import AbrasionSpec
-from optim.stages.route import lead
 
 
 def _life(first, km, other_km):
@@ -33,11 +34,28 @@ DUTY = {
     "tyres": {"tread_depth": [0.012, 0.012], "tread_width": [0.3, 0.3], "diameter": [1.0, 1.0], "density": 1150.0,
               "count": [2, 4]},
 }
+
+
+def typed(duty: dict) -> RouteDutyCycle:
+    """The hand-written section as the stage types it, the fields the lead does not read filled in."""
+    return RouteDutyCycle.from_dict({
+        "aggregate": "expected", "solver": None, "tread_life_solver": None, "first_worn": {},
+        "abrasion_mg_per_kJ": {"driving": None, "coefficient_mg_per_kJ": 2.4, "low_mg_per_kJ": 1.8, "high_mg_per_kJ": 11.2,
+                               "source": "by hand"},
+        **duty,
+        "routes": [{"name": r["name"], "share": 0.5, "source": "segments", "distance": 1000.0, "stations": 10,
+                    "has_map": False, "info": {}} for r in duty["routes"]],
+        "load_cases": [{"name": c["name"], "share": 0.5, "mass": 26000.0, "yaw_inertia": 3e5, "loads": [1e5, 1e5],
+                        "note": ""} for c in duty["load_cases"]],
+        "tyres": {**duty["tyres"], "tread_width_from": ["study"] * 2, "diameter_from": ["study"] * 2, "axles": ["front2", "rear2"]},
+    })
+
+
 STUDY = SimpleNamespace(block=lambda key: SimpleNamespace(abrasion=AbrasionSpec()), vehicle=SimpleNamespace(mass=26000.0))
 
 
 def test_the_report_leads_with_tread_life_and_then_the_duty_cycle():
-    text = lead(DUTY, STUDY)
+    text = lead(typed(DUTY), STUDY)
     assert text.startswith("## Tread life\n\n**First tyres to replace** - duty optimum: **front2's tyres after 16,091 km**")
     assert "baseline: **rear2's tyres after 31,319 km**" in text  # the same tyres and distances as the answer below
     answer = text.split("\n\n")[-1]
@@ -46,7 +64,7 @@ def test_the_report_leads_with_tread_life_and_then_the_duty_cycle():
     assert "first tyres to replace are front2's, after 16,091 km (at the baseline: rear2's, after 31,319 km)" in answer
     assert "steer[front2] = 0.7635, replaces them after 33,096 km" in answer
     assert answer.endswith(f"over the duty cycle it wears {100 * (247.32 / 133.33 - 1):.2f} % more.")
-    alone = lead({**DUTY, "designs": {"baseline": {"steer[front2]": 0.6937}}}, STUDY)  # nothing optimised: no answer
+    alone = lead(typed({**DUTY, "designs": {"baseline": {"steer[front2]": 0.6937}}}), STUDY)  # nothing optimised: no answer
     assert "**Over the duty cycle**" not in alone and alone.startswith("## Tread life")
 
 

@@ -107,4 +107,9 @@ def test_the_route_sections_are_typed(tmp_path):
     assert _as_json(duty.to_dict()) == res["route_duty_cycle"]
     assert _as_json(RouteDutyCycle.from_dict(res["route_duty_cycle"]).to_dict()) == res["route_duty_cycle"]
     assert stage.data[0].route == "bends" and stage.data[0].distance == res["route"][0]["distance"]
-    assert duty.scan["variable"] == "steer[front2]" and duty.designs == res["route_duty_cycle"]["designs"]
+    assert duty.scan.variable == "steer[front2]" and duty.designs.to_dict() == res["route_duty_cycle"]["designs"]
+    from optim.routes.sections import DutyLife, RouteSummary
+
+    assert isinstance(duty.duty_cycle_life.baseline, DutyLife) and isinstance(duty.routes[0], RouteSummary)
+    assert duty.objective.baseline == res["route_duty_cycle"]["objective"]["baseline"]
+    assert stage.data[0].axles[0].name == res["route"][0]["axles"][0]["name"]

@@ -156,7 +156,7 @@ def test_a_route_design_that_needs_more_than_the_lock_is_flagged(tmp_path):
     """The van with a counter-steered rear axle (gain -0.2, 10 deg lock): at the study's gains the widened
     corner is drivable; a design counter-steering twice as hard needs about 14 deg at the rear and is
     reported as not drivable, naming the axle."""
-    from optim.stages.route import _lock_refusals
+    from optim.routes.evaluate import lock_refusals as _lock_refusals
 
     van = {**VAN, "axles": [VAN["axles"][0], {**VAN["axles"][1], "steer": -0.2, "max_steer_deg": 10.0}]}
     data = {**route_study(tmp_path, straight_length=8.0, min_radius="vehicle"), "vehicle": van,

@@ -105,7 +105,7 @@ def test_a_crossfall_falling_out_of_the_bend_lifts_the_inner_wheel_sooner(crossf
     from types import SimpleNamespace
 
     from optim.routes import Route
-    from optim.stages.route import hold_check
+    from optim.routes.checks import hold_check
 
     vehicle = replace(VEH, cg_height=1.2)
     assert GRAVITY * 1.45 / 2.4 == pytest.approx(5.927, abs=1e-3)

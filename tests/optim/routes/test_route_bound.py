@@ -9,7 +9,7 @@ from optim.bound import route_bound, steerable_axles
 from optim.design import design_function
 from optim.pipeline import load_study
 from optim.routes import duty, loadcases
-from optim.stages.route import routes_of
+from optim.routes.checks import routes_of
 
 BASE = {"study": "bound_route", "vehicle": {"preset": "heavy_passenger_vehicle"},
         "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [40.0]},

@@ -11,7 +11,8 @@ from optim.bound import route_bound, steerable_axles
 from optim.objectives import axle_scale
 from optim.pipeline import load_study
 from optim.routes import duty, loadcases
-from optim.stages.route import _bound, _longitudinal_per_m, routes_of
+from optim.routes.bound import bound_basis, duty_bound, longitudinal_per_m
+from optim.routes.checks import routes_of
 from tests.optim.routes.test_route_bound import vehicles_at
 
 BASE = {"study": "bound_route_measures", "vehicle": {"preset": "heavy_passenger_vehicle"},
@@ -106,7 +107,7 @@ def test_friction_work_bound_is_the_least_squares_plus_the_longitudinal_work_by_
     study, block, routes, cases = duty_cycle
     steer = steerable_axles(study.vehicle, study.variables)
     vehicles = vehicles_at(study, cases, [0.5])
-    offsets = {lc.name: _longitudinal_per_m(study, routes, lc, block, [0.5]) for lc in cases}
+    offsets = {lc.name: longitudinal_per_m(study, routes, lc, block, [0.5]) for lc in cases}
     for (_, _, p), lc in zip(vehicles, cases):
         np.testing.assert_allclose(offsets[lc.name], longitudinal_by_hand(study, block, routes, p), rtol=1e-9)
     res = route_bound(vehicles, routes, steer, "friction_work", "expected", range(4), objective=study.objective,
@@ -165,10 +166,10 @@ def test_physical_bound_is_below_the_ipopt_optimum_of_the_fixed_linkage(duty_cyc
     prob = duty.build(study, routes, cases, block, measure, study.objective.axles)
     sol = duty.solve(prob, study.solver)
     assert sol["success"]
-    out = _bound(study, routes, cases, block, measure, sol["x"], sol["objective"], "duty_optimum")
-    assert out["status"] == "optimal" and out["basis"]["applies"] is True
-    assert out["fun"] <= sol["objective"] * (1 + 1e-6)
-    assert out["gap_percent"] >= -1e-4
+    out = duty_bound(study, routes, cases, block, measure, sol["x"], sol["objective"], "duty_optimum")
+    assert out.status == "optimal" and out.basis.applies is True
+    assert out.fun <= sol["objective"] * (1 + 1e-6)
+    assert out.gap_percent >= -1e-4
 
 
 def test_basis_says_where_the_bound_does_not_bound_the_objective():
@@ -177,15 +178,15 @@ def test_basis_says_where_the_bound_does_not_bound_the_objective():
 
     from models.axles import on_tyre_model
     from models.presets import heavy_passenger_vehicle
-    from optim.stages.route import _bound_basis
 
     linear = heavy_passenger_vehicle()
-    assert _bound_basis(linear, "tread_life") == {"tyre_model": "linear", "kinematics": "small_angle", "measure": "tread_life",
-                                                 "measure_basis": "friction_work", "applies": True}
-    saturating = _bound_basis(on_tyre_model(linear, "magic_formula"), "friction_work")
-    assert saturating["applies"] is False and "saturate" in saturating["reason"]
-    exact = _bound_basis(replace(linear, kinematics="exact"), "max_axle")
-    assert exact["applies"] is False and "exact kinematics" in exact["reason"]
+    assert bound_basis(linear, "tread_life").to_dict() == {"tyre_model": "linear", "kinematics": "small_angle",
+                                                           "measure": "tread_life", "measure_basis": "friction_work",
+                                                           "applies": True}
+    saturating = bound_basis(on_tyre_model(linear, "magic_formula"), "friction_work")
+    assert saturating.applies is False and "saturate" in saturating.reason
+    exact = bound_basis(replace(linear, kinematics="exact"), "max_axle")
+    assert exact.applies is False and "exact kinematics" in exact.reason
 
 
 def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_work(tmp_path):

@@ -10,8 +10,8 @@ from optim.errors import StudyError
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.routes import duty, loadcases
+from optim.routes.checks import routes_of
 from optim.run import main
-from optim.stages.route import routes_of
 
 ROUTES = {"routes": [
     {"name": "town", "share": 0.4, "segments": [{"length": 100.0, "radius": 30.0, "speed_kmh": 20.0},

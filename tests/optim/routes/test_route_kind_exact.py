@@ -10,7 +10,7 @@ from optim.errors import StudyError
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.routes import duty, kind, loadcases
-from optim.stages.route import routes_of
+from optim.routes.checks import routes_of
 from tests.optim.routes.test_route_kind import STUDY
 
 EXACT = {**STUDY, "vehicle": {"preset": "heavy_passenger_vehicle", "kinematics": "exact"}}

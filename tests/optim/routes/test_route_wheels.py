@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from models.kinematics import LONGITUDINAL_SLIP_STIFFNESS_PER_LOAD
-from optim.stages.route import station_values, wheel_work
+from optim.routes.stations import Stations, station_values, wheel_work
 from tests.optim.studies import route_duty_problem
 
 RADIUS, SPEED_KMH, LENGTH = 20.0, 15.0, 60.0
@@ -58,11 +58,11 @@ def by_hand(vehicle, beta, delta, kappa):
 def test_outer_and_inner_wheels_by_hand_on_a_circle(tmp_path, sign):
     study, block, routes, cases, prob = setup(tmp_path, sign)
     r, lc = routes[0], cases[0]
-    st = station_values(prob, prob.x0, r, lc, block, study)
+    st = station_values(prob.x0, r, lc, block, study)
     beta, delta = float(st["beta"].ravel()[0]), float(st["steer"].ravel()[0])
     assert np.ptp(st["beta"]) == 0 and abs(delta) > math.radians(10)  # one steady state, a tight circle
     hand = by_hand(lc.vehicle, beta, delta, float(r.curvature[0]))
-    got = wheel_work(prob, prob.x0, routes, cases, block, study)[(r.name, lc.name)]
+    got = [a.to_dict() for a in wheel_work(Stations(block, study), prob.x0, routes, cases)[(r.name, lc.name)]]
     totals = prob.totals_at(prob.x0, 4)[(r.name, lc.name)]
     for i, (g, h) in enumerate(zip(got, hand)):
         for side in ("outer", "inner"):
