@@ -17,7 +17,8 @@ from __future__ import annotations
 import importlib
 import math
 import sys
-from typing import Annotated, Literal
+from collections.abc import Callable
+from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInfo, model_validator
 
@@ -84,7 +85,7 @@ MAX = {
 }
 
 
-def _range_check(quantity, lo_open=False):
+def _range_check(quantity: str, lo_open: bool = False) -> Callable[[float], float]:
     lo, hi, unit = RANGES[quantity]
 
     def check(x: float) -> float:
@@ -98,7 +99,7 @@ def _range_check(quantity, lo_open=False):
     return check
 
 
-def Real(quantity: str, lo_open: bool = False):
+def Real(quantity: str, lo_open: bool = False) -> Any:  # noqa: ANN401 - an Annotated type, a field's annotation
     """A finite, normal float within ``RANGES[quantity]``."""
     return Annotated[float, AfterValidator(_range_check(quantity, lo_open))]
 
@@ -114,7 +115,7 @@ def in_range(quantity: str, x: float) -> str | None:
     return None
 
 
-def Count(hi_key: str, lo: int = 1):
+def Count(hi_key: str, lo: int = 1) -> Any:  # noqa: ANN401 - an Annotated type
     return Annotated[int, Field(ge=lo, le=MAX[hi_key])]
 
 
@@ -150,7 +151,7 @@ Seed = Annotated[int, Field(ge=0, le=MAX["seed"])]
 Speeds = Annotated[list[Real("speed_kmh")], Field(min_length=1, max_length=MAX["speeds"])]
 
 
-def short_list(item, min_length: int = 0, key: str = "list"):
+def short_list(item: Any, min_length: int = 0, key: str = "list") -> Any:  # noqa: ANN401 - an Annotated type
     return Annotated[list[item], Field(min_length=min_length, max_length=MAX[key])]
 
 
@@ -207,7 +208,7 @@ class AxleSpec(Strict):
     lifted: bool = False  # off the road: no load, no force, no wear (models.vehicle.lift_axles)
 
     @model_validator(mode="after")
-    def _stiffness_or_file(self):
+    def _stiffness_or_file(self) -> AxleSpec:
         if self.tyre is not None and self.cornering_stiffness is not None:
             raise ValueError("give either cornering_stiffness or tyre.file, not both (the file gives the stiffness)")
         if self.tyre is None and self.cornering_stiffness is None:
@@ -238,7 +239,7 @@ class AxleOverride(Strict):
     lifted: bool | None = None  # off the road (models.vehicle.lift_axles)
 
     @model_validator(mode="after")
-    def _stiffness_or_file(self):
+    def _stiffness_or_file(self) -> AxleOverride:
         if self.tyre is not None and self.cornering_stiffness is not None:
             raise ValueError("give either cornering_stiffness or tyre.file, not both (the file gives the stiffness)")
         return self
@@ -276,7 +277,7 @@ class VehicleSpec(Strict):
     body: BodySpec | None = None  # the turning circle and swept path (models.turning)
 
     @model_validator(mode="after")
-    def _complete(self):
+    def _complete(self) -> VehicleSpec:
         if self.preset is None:
             missing = [k for k in ("mass", "yaw_inertia", "axles") if getattr(self, k) is None]
             if missing:
@@ -297,7 +298,7 @@ class ManeuverSpec(Strict):
     abrasion: Real("abrasion") = 1.0
 
     @model_validator(mode="after")
-    def _parameter(self):
+    def _parameter(self) -> ManeuverSpec:
         kind = MANEUVER_KINDS[self.kind]
         if kind.STATIONS:  # the study's route block gives speeds and curvature (optim.study)
             given = [k for k in ("speeds_kmh", "steer_deg", "radius") if getattr(self, k) is not None]
@@ -325,7 +326,7 @@ class VariableSpec(Strict):
     initial: Real("limit") | None = None
 
     @model_validator(mode="after")
-    def _bounds(self):
+    def _bounds(self) -> VariableSpec:
         lo, hi = self.bounds
         for x in (lo, hi) + ((self.initial,) if self.initial is not None else ()):
             problem = in_range(self.name, x)
@@ -346,7 +347,7 @@ class ConstraintSpec(Strict):
     max_rel_change: Real("rel_change") | None = None
 
     @model_validator(mode="after")
-    def _limits(self):
+    def _limits(self) -> ConstraintSpec:
         if self.min is None and self.max is None and self.max_rel_change is None:
             raise ValueError("a constraint needs min, max or max_rel_change")
         if self.min is not None and self.max is not None and self.min > self.max:

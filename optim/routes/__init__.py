@@ -4,6 +4,11 @@
 stations with arc length, step, curvature, speed and longitudinal acceleration
 (speeds from the data, else from ``optim.routes.profile``). Each source is one
 module with ``load(spec, base_dir) -> Path``; I/O lives here, never in ``models``.
+
+The package is the route feature: the ``route:`` block (``spec``), its checks (``checks``), the duty
+cycle (``loadcases``, ``duty``, ``lock``, ``newton``), the designs' evaluation (``stations``,
+``evaluate``, ``bound``), the typed results (``sections``), the stage (``stage``; ``optim.stages.route``
+registers it) and its outputs (``report``, ``plots``, ``parquet``).
 """
 from __future__ import annotations
 
@@ -31,10 +36,10 @@ class Route:
     x: np.ndarray | None = None
     y: np.ndarray | None = None
     info: dict = field(default_factory=dict)
-    crossfall: np.ndarray | None = None  # per station, signed fraction (None: zeros)
-    grade: np.ndarray | None = None
+    crossfall: np.ndarray = None  # type: ignore[assignment]  # per station, signed fraction (None: zeros, __post_init__)
+    grade: np.ndarray = None  # type: ignore[assignment]
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         for key in ("crossfall", "grade"):
             if getattr(self, key) is None:
                 object.__setattr__(self, key, np.zeros_like(self.s))

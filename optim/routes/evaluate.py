@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from types import SimpleNamespace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 import numpy as np
@@ -82,9 +82,9 @@ def entries(prob: DutyProblem, x: Design, routes: Sequence[Route], cases: Sequen
             tot = totals[(r.name, lc.name)]
             work = tot["lateral_work"] + tot["longitudinal_work"]
             per_km = work / r.distance * 1000.0
-            life = {k: tread_life_km(per_km, c, t["count"], t["tread_depth"], t["tread_width"], t["diameter"], t["density"])
-                    for k, c in (("central", ab.coefficient_mg_per_kJ), ("low_abrasion", ab.low_mg_per_kJ),
-                                 ("high_abrasion", ab.high_mg_per_kJ))}
+            central, low_abrasion, high_abrasion = (
+                tread_life_km(per_km, c, t["count"], t["tread_depth"], t["tread_width"], t["diameter"], t["density"])
+                for c in (ab.coefficient_mg_per_kJ, ab.low_mg_per_kJ, ab.high_mg_per_kJ))
             axles = [AxleWear(
                 name=a.name,
                 friction_work=float(work[i]),
@@ -98,10 +98,10 @@ def entries(prob: DutyProblem, x: Design, routes: Sequence[Route], cases: Sequen
                                                 for c in (ab.low_mg_per_kJ, ab.high_mg_per_kJ)],
                 tread_mass_kg=float(tread_mass(t["count"][i], t["tread_depth"][i], t["tread_width"][i], t["diameter"][i],
                                                t["density"])),
-                tread_life_km=_finite(life["central"][i]),
-                tread_life_km_range=[_finite(life["high_abrasion"][i]), _finite(life["low_abrasion"][i])],
+                tread_life_km=_finite(central[i]),
+                tread_life_km_range=[_finite(high_abrasion[i]), _finite(low_abrasion[i])],
             ) for i, a in enumerate(lc.vehicle.axles)]
-            first = min(range(len(axles)), key=lambda i: life["central"][i])
+            first = min(range(len(axles)), key=lambda i: central[i])
             out.append(Evaluated(r.name, lc.name, r.share, lc.share, r.distance, axles, axles[first].name,
                                  axles[first].tread_life_km))
     return out
@@ -122,11 +122,11 @@ def duty_life(evaluated: Sequence[Evaluated], names: Sequence[str]) -> DutyLife:
     def share(e: Evaluated) -> float:
         return e.route_share * e.load_case_share
 
-    work = sum(share(e) * np.array([a.friction_work_per_km for a in e.axles]) for e in evaluated)
-    life = sum(share(e) / np.array([a.tread_life_km or np.inf for a in e.axles]) for e in evaluated)
+    work = cast(np.ndarray, sum(share(e) * np.array([a.friction_work_per_km for a in e.axles]) for e in evaluated))
+    life = cast(np.ndarray, sum(share(e) / np.array([a.tread_life_km or np.inf for a in e.axles]) for e in evaluated))
     life_km = [float(1.0 / v) if v > 0 else None for v in life]  # wear rates add: 1/life is per km
     band = [[float(1.0 / v) if v > 0 else None for v in
-             sum(share(e) / np.array([a.tread_life_km_range[j] or np.inf for a in e.axles]) for e in evaluated)]
+             cast(np.ndarray, sum(share(e) / np.array([a.tread_life_km_range[j] or np.inf for a in e.axles]) for e in evaluated))]
             for j in (0, 1)]
     first = int(np.argmax(life))
     return DutyLife(friction_work_per_km=work.tolist(), tread_life_km=life_km, first_worn_axle=names[first],
@@ -155,7 +155,7 @@ def steady_points(prob: DutyProblem, grid: np.ndarray) -> np.ndarray:
 def grid_scan(prob: DutyProblem, bounds: Sequence[float]) -> GridScan:
     """(grid, objective, steady) of the duty cycle over the one variable's bounds: evaluated once, read by the
     scan and the verdict (each station solved at SCAN_POINTS designs is most of the stage's time)."""
-    grid = np.linspace(*bounds, SCAN_POINTS)
+    grid = np.linspace(bounds[0], bounds[1], SCAN_POINTS)
     values = np.array(prob.functions()[0].map(SCAN_POINTS)(grid[None, :])).ravel()
     return grid, values, steady_points(prob, grid)  # steady: every station keeps its steady state
 
@@ -181,33 +181,31 @@ def verdict(prob: DutyProblem, study: Study, core: SolveResult, designs: dict[st
             vehicle: Vehicle, scanned: GridScan | None) -> Verdict:
     """Does the circle's finding survive the duty cycle? Worst axle at the baseline, and the optimum's place."""
     names = vehicle.axle_names
-    out: dict = {}
     core_is_circle = not core_is_route(study)  # under kind route the core's results are these routes', not a circle's
     circle = core.baseline.axle_wear if core_is_circle else None
-    if circle:
-        out["circle_worst_axle"] = names[int(np.argmax(circle))]
     tot = prob.totals_at(designs["baseline"], vehicle.n_axles)
-    per_m = sum(lc.share * r_share * tot[(r_name, lc.name)]["wear"] / dist
-                for lc in cases for (r_name, r_share, dist) in prob.route_shares)
-    out["duty_worst_axle"] = names[int(np.argmax(per_m))]
-    out["duty_wear_per_m_baseline"] = per_m.tolist()
-    if "duty_optimum" in designs and "circle_optimum" in designs:
+    per_m = cast(np.ndarray, sum(lc.share * r_share * tot[(r_name, lc.name)]["wear"] / dist
+                                 for lc in cases for (r_name, r_share, dist) in prob.route_shares))
+    place: dict[str, bool | float] = {}  # where the duty cycle's optimum lies against the circle's
+    x_d, x_c, x_b = designs.get("duty_optimum"), designs.get("circle_optimum"), designs["baseline"]
+    if x_d is not None and x_c is not None:
         lo, hi = prob.lower, prob.upper
-        x_d, x_c, x_b = designs["duty_optimum"], designs["circle_optimum"], designs["baseline"]
 
         def inside(x: np.ndarray) -> bool:
             return bool(np.all((x > lo + 1e-6 * (hi - lo)) & (x < hi - 1e-6 * (hi - lo))))
 
-        out["duty_optimum_interior"] = inside(x_d)
-        out["circle_optimum_interior"] = inside(x_c)
-        out["same_direction_as_circle"] = bool(np.all(np.sign(x_d - x_b) == np.sign(x_c - x_b)))
-        out["circle_optimum_extra_percent"] = 100 * (prob.objective_value(x_c) / prob.objective_value(x_d) - 1)
+        place = {"duty_optimum_interior": inside(x_d), "circle_optimum_interior": inside(x_c),
+                 "same_direction_as_circle": bool(np.all(np.sign(x_d - x_b) == np.sign(x_c - x_b))),
+                 "circle_optimum_extra_percent": 100 * (prob.objective_value(x_c) / prob.objective_value(x_d) - 1)}
+    spread: dict[str, float] = {}
     core_scan = core.scan if core_is_circle else None
     if core_scan and scanned is not None and len(study.variables) == 1 and core_scan.variable == study.variables[0].label:
         _, duty_values, steady = scanned
         duty_values = duty_values[steady]  # designs that lose a station's steady state have no wear to compare
         circle_values = np.asarray(core_scan.objective, float)
         if duty_values.size and duty_values.min() > 0 and circle_values.min() > 0:  # a route without curves has no cornering wear to spread
-            out["circle_spread_percent"] = float(100 * (circle_values.max() / circle_values.min() - 1))
-            out["duty_spread_percent"] = float(100 * (duty_values.max() / duty_values.min() - 1))
-    return Verdict(**out)
+            spread = {"circle_spread_percent": float(100 * (circle_values.max() / circle_values.min() - 1)),
+                      "duty_spread_percent": float(100 * (duty_values.max() / duty_values.min() - 1))}
+    return Verdict(circle_worst_axle=names[int(np.argmax(circle))] if circle else None,
+                   duty_worst_axle=names[int(np.argmax(per_m))], duty_wear_per_m_baseline=per_m.tolist(),
+                   **place, **spread)  # type: ignore[arg-type]  # the optional fields, set together

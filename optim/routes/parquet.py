@@ -27,7 +27,7 @@ def station_files(stations: Stations, x: Sequence[float] | np.ndarray, routes: I
             st = stations.at(x, r, lc)
             cols = {"s": r.s, "ds": r.ds, "curvature": r.curvature, "speed": r.speed, "acceleration": r.acceleration,
                     "crossfall": r.crossfall, "grade": r.grade}
-            if r.x is not None:
+            if r.x is not None and r.y is not None:  # positions come as a pair
                 cols.update(x=r.x, y=r.y)
             cols.update(steer=st["steer"].ravel(), beta=st["beta"].ravel())
             for i, a in enumerate(lc.vehicle.axles):

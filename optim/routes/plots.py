@@ -24,11 +24,13 @@ if TYPE_CHECKING:
 def route_map(route: Route, rate: np.ndarray, title: str) -> bytes:
     """The route in its local plane [m], each step coloured by the friction work rate [J/m], all axles."""
     fig, ax = plt.subplots(figsize=(7.5, 6.5))
+    assert route.x is not None and route.y is not None  # a route with positions (the caller checks)
     pts = np.column_stack([route.x, route.y])
     segs = np.stack([pts[:-1], pts[1:]], axis=1)
     values = 0.5 * (rate[:-1] + rate[1:])
     floor = max(float(values.max()) * 1e-3, 1e-9)  # log colours: three decades below the peak
-    lc = LineCollection(segs, cmap="viridis", linewidths=3, capstyle="round", norm=LogNorm(vmin=floor, vmax=max(float(values.max()), 2 * floor)))
+    lc = LineCollection(segs, cmap="viridis", linewidths=3, capstyle="round",  # type: ignore[arg-type]  # (n, 2, 2) array of segments
+                        norm=LogNorm(vmin=floor, vmax=max(float(values.max()), 2 * floor)))
     lc.set_array(np.maximum(values, floor))
     ax.add_collection(lc)
     ax.plot(*pts[0], "o", color="k", ms=6, label="start")
@@ -104,16 +106,17 @@ def duty_scan(scan: DutyScan, circle_scan: Scan | None, title: str, unit: str = 
     from optim.plots import shade_infeasible
 
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    curves = [(scan, duty_opt, COLOURS[0], "duty cycle (routes x load cases)")]
+    curves: list[tuple[DutyScan | Scan, tuple[float, float] | None, str, str]] = [
+        (scan, duty_opt, COLOURS[0], "duty cycle (routes x load cases)")]
     if circle_scan is not None and circle_scan.variable == scan.variable:
         curves.append((circle_scan, circle_opt, COLOURS[1], "circle (the core maneuver)"))
-    shaded, allowed, beyond = False, [1.0], [1.0]
+    shaded, allowed_ratios, beyond_ratios = False, [1.0], [1.0]
     for s, opt, colour, label in curves:
         grid, values = np.asarray(s.grid, float), np.asarray(s.objective, float)
         ok = np.asarray(s.feasible or [True] * len(grid), bool)
         ref = opt[1] if opt is not None else (values[ok].min() if ok.any() else values.min())
-        allowed += list(values[ok] / ref)
-        beyond += list(values[~ok] / ref)
+        allowed_ratios += list(values[ok] / ref)
+        beyond_ratios += list(values[~ok] / ref)
         ax.plot(grid, np.where(ok, values / ref, np.nan), color=colour, label=label)
         if not ok.all():
             ax.plot(grid, np.where(ok, np.nan, values / ref), "--", color=colour, alpha=0.5, lw=1)
@@ -125,7 +128,7 @@ def duty_scan(scan: DutyScan, circle_scan: Scan | None, title: str, unit: str = 
             ax.plot([opt[0]], [1.0], "*", ms=11, color=colour, label=f"its optimum (IPOPT, within the constraints): {opt[0]:.4g}")
     # the scale follows the designs the constraints allow: outside them a curve may rise by orders of magnitude
     # (stations near losing their steady state), which would flatten every allowed design onto one line
-    allowed, beyond = np.asarray(allowed)[np.isfinite(allowed)], np.asarray(beyond)[np.isfinite(beyond)]
+    allowed, beyond = (np.asarray(r)[np.isfinite(r)] for r in (allowed_ratios, beyond_ratios))
     top = 1.0 + 1.25 * (allowed.max() - 1.0) if allowed.max() > 1.0 else 1.1
     top = max(top, 1.1)
     if beyond.max() > 2.0 * top:

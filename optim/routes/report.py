@@ -108,7 +108,8 @@ def optimum_text(duty: RouteDutyCycle) -> str:
         km = f"{lived.first_worn_axle} after {lived.first_worn_km:,.0f} km" if lived.first_worn_km else "never"
         rows.append(f"| {k} | " + " | ".join(f"{v:.4f}" for v in vals.values()) + f" | {getattr(duty.objective, k):.5g} | {km} |")
     multi = (f" Best of {sol.starts} IPOPT starts (scrambled Sobol in the bounds), {sol.converged} converged; "
-             f"their optima differ by at most {100 * sol.objective_spread:.2g} % in the objective.") if sol.starts is not None else ""
+             f"their optima differ by at most {100 * sol.objective_spread:.2g} % in the objective."
+             ) if sol.starts is not None and sol.objective_spread is not None else ""
     everywhere = _drivable_everywhere(duty)
     lock_note = (f" Each locked axle's inner road-wheel angle is a constraint at the {sol.lock_stations} distinct curved "
                  f"station{'s' if sol.lock_stations != 1 else ''} that can come near its lock (every station is checked at the optimum; docs/routes.md)"
@@ -135,11 +136,13 @@ def circle_texts(duty: RouteDutyCycle) -> list[str]:
     """The circle's optimum on the duty cycle, and whether the circle's finding survives it."""
     d, f, v = duty.designs, duty.objective, duty.verdict
     parts = []
-    if d.circle_optimum is not None:
+    if f.circle_optimum is not None and f.duty_optimum is not None:
         parts.append(f"The circle's optimum costs {100 * (f.circle_optimum / f.duty_optimum - 1):.2f} % more on the duty cycle "
                      "than the duty cycle's own optimum.")
     if v is None or v.duty_optimum_interior is None:
         return parts
+    # the verdict places the optimum only with both the duty cycle's and the circle's
+    assert d.baseline is not None and d.circle_optimum is not None and d.duty_optimum is not None
     moves = ", ".join(f"{k} {d.baseline[k]:.4f} -> circle {d.circle_optimum[k]:.4f}, duty cycle {d.duty_optimum[k]:.4f}"
                       for k in d.baseline)
     parts.append(
@@ -160,19 +163,19 @@ def circle_texts(duty: RouteDutyCycle) -> list[str]:
 def life_text(duty: RouteDutyCycle) -> str | None:
     """Least wear is not longest tyre life: the first tyres to replace at the index's optimum and at the life's."""
     lives = duty.duty_cycle_life
-    km = {k: getattr(lives, k).first_worn_km for k in ("baseline", "duty_optimum", "tread_life_optimum")
-          if getattr(lives, k) is not None}
-    if not all(km.values()):
+    base, least, longest = lives.baseline, lives.duty_optimum, lives.tread_life_optimum
+    if base is None or least is None or longest is None:
         return None
-    first = lives.duty_optimum.first_worn_axle
+    base_km, least_km, longest_km = base.first_worn_km, least.first_worn_km, longest.first_worn_km
+    if not (base_km and least_km and longest_km):
+        return None
     counts = dict(zip(duty.tyres.axles, duty.tyres.count))
-    fewest = " (an axle with the fewest tyres)" if counts[first] == min(counts.values()) else ""
-    shorter = km["duty_optimum"] < km["baseline"]
-    return (("**Least wear is not longest tyre life.** " if km["duty_optimum"] < 0.95 * km["baseline"] else "")
+    fewest = " (an axle with the fewest tyres)" if counts[least.first_worn_axle] == min(counts.values()) else ""
+    return (("**Least wear is not longest tyre life.** " if least_km < 0.95 * base_km else "")
             + "The Eq. 11 index weighs each axle's friction work by its load, not by how much tread its tyres carry. "
-            f"At the index's optimum the first tyres to replace are {first}'s{fewest}, after {km['duty_optimum']:,.0f} km "
-            f"({'shorter' if shorter else 'longer'} than the baseline's {km['baseline']:,.0f} km); the design that keeps the "
-            f"first tyres longest (tread_life_optimum) gets {km['tread_life_optimum']:,.0f} km.")
+            f"At the index's optimum the first tyres to replace are {least.first_worn_axle}'s{fewest}, after {least_km:,.0f} km "
+            f"({'shorter' if least_km < base_km else 'longer'} than the baseline's {base_km:,.0f} km); the design that keeps "
+            f"the first tyres longest (tread_life_optimum) gets {longest_km:,.0f} km.")
 
 
 def bound_text(b: DutyBound | DutyBoundStopped) -> str | None:
@@ -338,6 +341,7 @@ def answer_text(duty: RouteDutyCycle) -> str | None:
     d, f, lives = duty.designs, duty.objective, duty.duty_cycle_life
     if d.duty_optimum is None:
         return None
+    assert d.baseline is not None and f.baseline is not None and f.duty_optimum is not None  # every run has its baseline
     what = "worst-axle" if duty.measure == "max_axle" else "total"
     design = "; ".join(f"**{k} = {v:.4f}** (original {d.baseline[k]:.4f})" for k, v in d.duty_optimum.items())
     pct = 100.0 * (f.duty_optimum / f.baseline - 1.0) if f.baseline else float("nan")
@@ -351,7 +355,7 @@ def answer_text(duty: RouteDutyCycle) -> str | None:
                    + ", ".join(f"{k} = {v:.4f}" for k, v in d.tread_life_optimum.items())
                    + f", replaces them after {longest.first_worn_km:,.0f} km")
     answer += "."
-    if d.circle_optimum is not None:
+    if f.circle_optimum is not None:
         answer += (f" The optimum below is the core maneuver's (the circle's), not the duty cycle's: over the duty cycle "
                    f"it wears {100 * (f.circle_optimum / f.duty_optimum - 1):.2f} % more.")
     return answer

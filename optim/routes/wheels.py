@@ -47,7 +47,7 @@ def wheel_function(setup, n: int) -> ca.Function:
 
 def side_work(vehicle, params, drive, route, station) -> list:
     """Per axle of ``vehicle`` (a two-track load case's): {axle, outer: {KEYS}, inner: {KEYS}} [J over the route],
-    from the route's station values ``station`` (``optim.stages.route.station_values``: beta, steer and the
+    from the route's station values ``station`` (``optim.routes.stations.station_values``: beta, steer and the
     axles' longitudinal work) at the design whose numbers are ``params`` (``VehicleParams``)."""
     setup = vehicle.tyre_setup()
     n = route.n
