@@ -17,6 +17,7 @@ from types import SimpleNamespace
 import pytest
 
 from optim.answer import route_lines, verdict_lines
+from optim.routes.sections import DesignLives, DesignObjectives, DesignPoints, DutyLife
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -51,14 +52,18 @@ def test_the_readme_shows_what_its_own_vehicle_study_prints(tmp_path):
     assert "\r" not in proc.stderr  # no progress bar's carriage returns in a log
 
 
+def _life(axle: str, km: float) -> DutyLife:
+    """A duty-cycle life whose first tyres to replace are ``axle``'s after ``km``."""
+    return DutyLife([1000.0], [km], axle, km, [axle], [[0.5 * km, 2.0 * km]])
+
+
 def test_a_route_study_leads_with_the_duty_cycle():
     duty = SimpleNamespace(
         measure="max_axle",
-        designs={"baseline": {"steer[front2]": 0.6937}, "duty_optimum": {"steer[front2]": 0.8703},
-                 "tread_life_optimum": {"steer[front2]": 0.7635}, "circle_optimum": {"steer[front2]": 1.0}},
-        objective={"baseline": 155.61, "duty_optimum": 133.33, "tread_life_optimum": 146.22, "circle_optimum": 247.32},
-        duty_cycle_life={"duty_optimum": {"first_worn_axle": "front2", "first_worn_km": 16091.2},
-                         "tread_life_optimum": {"first_worn_axle": "rear2", "first_worn_km": 33096.0}})
+        designs=DesignPoints(baseline={"steer[front2]": 0.6937}, duty_optimum={"steer[front2]": 0.8703},
+                             tread_life_optimum={"steer[front2]": 0.7635}, circle_optimum={"steer[front2]": 1.0}),
+        objective=DesignObjectives(baseline=155.61, duty_optimum=133.33, tread_life_optimum=146.22, circle_optimum=247.32),
+        duty_cycle_life=DesignLives(duty_optimum=_life("front2", 16091.2), tread_life_optimum=_life("rear2", 33096.0)))
     first, second = route_lines(duty, "out/report.md")
     assert first == ("answer: over the duty cycle, steer[front2] = 0.8703 (original 0.6937): worst-axle wear "
                      "155.61 -> 133.33 J/m (-14.32 %); first tyres to replace: front2's, after 16,091 km")
@@ -90,7 +95,7 @@ def test_the_answer_names_a_physical_measure_and_its_unit():
         maneuver=SimpleNamespace(kind="fixed_path"))
     assert core_lines(core, "r")[0] == ("answer: worst friction work per kg of tread 14 J/(m kg) under fixed_path; "
                                         "the worst axle is mid (14 J/(m kg))")
-    duty = SimpleNamespace(measure="max_tyre_friction_work", designs={"baseline": {"s": 0.7}, "duty_optimum": {"s": 0.8}},
-                           objective={"baseline": 120.0, "duty_optimum": 100.0},
-                           duty_cycle_life={"duty_optimum": {"first_worn_axle": "mid", "first_worn_km": 5000.0}})
+    duty = SimpleNamespace(measure="max_tyre_friction_work", designs=DesignPoints(baseline={"s": 0.7}, duty_optimum={"s": 0.8}),
+                           objective=DesignObjectives(baseline=120.0, duty_optimum=100.0),
+                           duty_cycle_life=DesignLives(duty_optimum=_life("mid", 5000.0)))
     assert "worst friction work per tyre 120 -> 100 J/m (-16.67 %)" in route_lines(duty, "r")[0]
