@@ -8,13 +8,17 @@ from __future__ import annotations
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import casadi as ca
 import numpy as np
 
+from models.axles import lift_margin
 from models.handling import critical_speed_value
-from models.vehicle import GRAVITY, Vehicle
-from optim.routes import Route, RouteError, build, duty, loadcases
+from models.route import param_args
+from models.vehicle import GRAVITY, Vehicle, lift_axles
+from optim.routes import Route, RouteError, build, duty, loadcases, newton
 from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
 from optim.steering_lock import drivable, route_refusal
+from optim.variables import TWO_TRACK_KINDS
 
 if TYPE_CHECKING:
     from optim.routes.loadcases import LoadCase
@@ -54,8 +58,6 @@ def check(study: Study) -> Problems:
     block = study.block("route")
     vehicle = study.vehicle
     errors: Problems = []
-    from optim.variables import TWO_TRACK_KINDS
-
     for i, v in enumerate(study.variables):
         if v.kind in TWO_TRACK_KINDS or v.kind == "roll_stiffness":  # the duty cycle's graph holds those columns at the study's values
             errors.append((("design", "variables", i), f"'{v.kind}' is not yet a design variable of the route duty cycle"))
@@ -107,8 +109,6 @@ def hold_check(route: Route, i: int, lc: LoadCase, friction_limit: float,
         return [(where, f"load case {lc.name}: station {k} at {route.s[k]:.1f} m, curvature {route.curvature[k]:.4g} 1/m "
                  f"(radius {1 / abs(route.curvature[k]):.4g} m): {lat[k]:.4g} m/s^2 at {route.speed[k] * 3.6:.4g} km/h "
                  f"is beyond the friction limit {friction_limit:g} g; the vehicle cannot hold this curve")]
-    from models.vehicle import lift_axles
-
     lifted = [a.name for a in lc.vehicle.axles if a.load == 0]  # a load case's lifted axles: checked without them
     vehicle = lift_axles(lc.vehicle, lifted) if lifted else lc.vehicle
     setup = vehicle.tyre_setup()
@@ -124,14 +124,9 @@ def hold_check(route: Route, i: int, lc: LoadCase, friction_limit: float,
                      f"{'rolls the vehicle over (static roll model, ' if setup.roll is not None else 'lifts an inner wheel ('}cg_height "
                      f"{lc.vehicle.cg_height:g} m); no steady state, the vehicle cannot hold this curve")]
     if not setup.closed_form:
-        import casadi as ca
-
-        from models.route import param_args
-        from optim.routes.newton import station_values
-
         # the axles on the road, as the setup: a lifted axle has no tyre forces to balance
         data = duty.axle_data(LongitudinalSpec(), vehicle)
-        out = station_values(setup, vehicle.n_axles,
+        out = newton.station_values(setup, vehicle.n_axles,
                              param_args(vehicle.params(), ca.DM(data.longitudinal_stiffness), ca.DM(data.drive_split),
                                         ca.DM(data.brake_split), 0.0),
                              [route.curvature[None], route.speed[None], route.acceleration[None],
@@ -156,10 +151,6 @@ def hold_check(route: Route, i: int, lc: LoadCase, friction_limit: float,
 
 def lift_margins(vehicle: Vehicle, lateral_acceleration: np.ndarray) -> np.ndarray:
     """``models.axles.lift_margin`` (smallest inner-side load over its static share; <= 0: a wheel lifts) per station."""
-    import casadi as ca
-
-    from models.axles import lift_margin
-
     a_y = ca.SX.sym("a_y")
     f = ca.Function("lift", [a_y], [lift_margin(vehicle.params(), vehicle.tyre_setup(), a_y)])
     a = np.abs(np.asarray(lateral_acceleration, float))

@@ -17,11 +17,13 @@ text (``report``), with the typed results in ``sections``.
 """
 from __future__ import annotations
 
+import json
 from dataclasses import asdict, replace
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from optim.problem import build_problem
 from optim.results import StageResult
 from optim.routes import duty, evaluate, loadcases, parquet, plots, report
 from optim.routes.bound import duty_bound
@@ -44,6 +46,7 @@ from optim.routes.sections import (
 from optim.routes.spec import RouteBlockSpec
 from optim.routes.stations import Stations, low_speed_shares, wheel_work
 from optim.steering_lock import drivable
+from optim.variables import KINDS as VARIABLE_KINDS
 
 if TYPE_CHECKING:
     from optim.results import SolveResult
@@ -66,8 +69,6 @@ def _solve(prob: duty.DutyProblem, starts: int, seed: int, study: Study) -> dict
 
 
 def _jsonable(info: dict) -> dict:
-    import json
-
     return json.loads(json.dumps(info, default=lambda o: o.tolist() if hasattr(o, "tolist") else str(o)))
 
 
@@ -81,8 +82,6 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     designs = {"baseline": prob.x0 if not study.variables else evaluate.baseline(study)}  # design name -> its vector
     solution = life_solution = None
     if study.variables and block.optimise:
-        from optim.problem import build_problem  # the layering: the core's problem graph is built after the stages load
-
         duty.add_study_constraints(prob, build_problem(study))
         starts = block.multistart if block.multistart is not None else (0 if len(study.variables) == 1 else 8)
         seed = ctx.options.seed or 0
@@ -169,8 +168,6 @@ def _global_check(prob: duty.DutyProblem, solution: DutySolve, block: RouteBlock
 
 def _scan_figure(summary: RouteDutyCycle, study: Study, core: SolveResult, designs: dict[str, np.ndarray]) -> bytes:
     """The duty-cycle objective along the one variable, beside the circle's (the core's scan) under a speed kind."""
-    from optim.variables import KINDS as VARIABLE_KINDS  # the layering: the variables' registry loads the models
-
     assert summary.scan is not None
     circle_scan = None if evaluate.core_is_route(study) else core.scan  # under kind route the core's scan is this one
     label = study.variables[0].label
