@@ -187,15 +187,14 @@ def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list | np.ndar
     return out
 
 
-def circle_note(summary: dict, vehicle: Vehicle) -> str:
+def circle_note(refused: list[str] | None, vehicle: Vehicle) -> str:
     """The route report's sentence on the circle's optimum and the lock ('' without a lock or a circle's
     optimum): the core problem holds it to the lock on its own circle only; the route stage checks it at
-    every curved station of every route and load case (``summary["steering_lock"]``, a list of refusals
-    per design: empty where the design is drivable)."""
-    checked = summary.get("steering_lock", {})
-    if "circle_optimum" not in checked or not has_lock(vehicle):
+    every curved station of every route and load case (``refused``: the route x load cases whose first
+    station needs more steer than a lock, empty where the circle's optimum is drivable; None: not checked)."""
+    if refused is None or not has_lock(vehicle):
         return ""
     found = ("needs more than a lock (**Not drivable - circle_optimum** above), so its figures here are those of a "
-             "design that cannot drive these routes" if checked["circle_optimum"] else "needs no more than the lock anywhere")
+             "design that cannot drive these routes" if refused else "needs no more than the lock anywhere")
     return (" It is held to the steering lock on its own circle only (the core problem's constraint); "
             f"checked at every curved station of these routes and load cases, it {found}.")
