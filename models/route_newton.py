@@ -28,22 +28,35 @@ from __future__ import annotations
 from functools import cache
 
 import casadi as ca
+import numpy as np
 
+from models.axles import TyreSetup, small_slip_stiffness
 from models.route import (
     AXLE_INPUTS,
     PARAM_INPUTS,
     SCALAR_INPUTS,
     STATION_INPUTS,
+    STATION_OUTPUTS,
     VEHICLE_INPUTS,
     _curvature_residual,
     _io_name,
     axle_longitudinal_forces,
     newton_station_function,
 )
+from models.single_track import curvature_steady_state
 from models.vehicle import VehicleParams
 from models.wear import longitudinal_friction_work
 
 STEPS = 5  # full Newton steps from the linear start (4 leave the tightest OpenStreetMap corners to the homotopy)
+# The first, cheaper schedule every station takes (``first_steps``); a station that fails the check takes
+# STEPS, and then the homotopy. Its last step is a chord step through the last Newton step's Jacobian: it
+# costs the residual alone, and after the quadratic convergence before it its size is the error of the
+# iterate it starts from, so a small one says the iteration has settled. Linear tyres are nonlinear only
+# through the exact kinematics' trigonometry: two Newton steps from the small-angle start. Saturating
+# tyres: three from the linear start. (With fewer Newton steps and more chord steps, more stations
+# pass with a residual just below RESIDUAL_TOL, about 1e-12, instead of 1e-14.)
+FIRST_STEPS_LINEAR = (2, 1)
+FIRST_STEPS = (3, 1)
 RESIDUAL_TOL = 1e-11  # of M g: the outputs then agree with the homotopy's to ~1e-11 relative
 STEP_TOL = 1e-7  # rad: the last Newton step of a settled iteration
 BRANCH_MIN = 1e-3  # det J / det J(start): on the start's branch, not at its fold
@@ -52,30 +65,95 @@ BRANCH_MIN = 1e-3  # det J / det J(start): on the start's branch, not at its fol
 CHECKS = ("residual", "branch", "step")
 
 
+Steps = int | tuple[int, int]  # k Newton steps, or (k, m): k Newton steps, then m through the k-th's Jacobian
+
+
 @cache
-def station_function(setup, steps: int = STEPS, outputs: tuple | None = None) -> ca.Function:
+def station_function(setup: TyreSetup, steps: Steps = STEPS, outputs: tuple[str, ...] | None = None) -> ca.Function:
     """One station (inputs as ``models.route.stations_function``): ``steps`` Newton steps from the
-    linear start; outputs ``models.route.STATION_OUTPUTS`` and CHECKS, or only ``outputs`` (names of
-    these, with CHECKS; the graph then holds only what they need)."""
-    f = newton_station_function(setup, (1.0,), (steps,), name=f"route_station_newton_{steps}", checks=True)
-    if outputs is None:
-        return f
-    names = tuple(outputs) + tuple(k for k in CHECKS if k not in outputs)
-    out = dict(zip(f.name_out(), f(*f.sx_in())))
-    return ca.Function(f"{f.name()}_{len(names)}", f.sx_in(), [out[k] for k in names], f.name_in(), list(names))
+    linear start (``(k, m)``: k Newton steps, then m chord steps through the k-th step's Jacobian, held);
+    outputs ``models.route.STATION_OUTPUTS`` and CHECKS, or only ``outputs`` (names of these, with CHECKS;
+    the graph then holds only what they need).
+
+    The graph is written for speed and is the same mathematics as the robust station's: each 2 x 2 Newton
+    system solved in closed form (Cramer's rule), the outputs, the residual and det J for the ``branch``
+    check evaluated together at the solution (one pass through the residual's graph and its Jacobian), and
+    the common subexpressions of the unrolled steps merged (``casadi.cse``: what does not depend on the
+    iterate, such as the tyres' coefficients at their loads, is computed once, not once per step)."""
+    newton_steps, chord_steps = (steps, 0) if isinstance(steps, int) else steps
+    n = len(setup.tyres)
+    sym = {k: ca.SX.sym(k, n) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
+    sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS + STATION_INPUTS})
+    p = VehicleParams(**{k: sym[k] for k in VEHICLE_INPUTS})
+    kappa, speed, cross, drive = sym["curvature"], sym["speed"], sym["crossfall"], sym["drive_split"]
+    lin = VehicleParams(**{**{k: sym[k] for k in VEHICLE_INPUTS}, "cornering_stiffness": small_slip_stiffness(p, setup)})
+    delta0, beta0, _ = curvature_steady_state(lin, kappa, speed, cross)
+    zs = ca.SX.sym("z", 2)
+    given = [sym[k] for k in VEHICLE_INPUTS + AXLE_INPUTS] + [kappa, speed, cross]
+    res, alpha, _, force, traction, scrub, lateral_work = _curvature_residual(p, setup, zs, kappa, speed, drive, cross)
+    jac = ca.jacobian(res, zs)
+    residual = ca.Function("r", [zs, *given], [res])
+    newton = ca.Function("rj", [zs, *given], [res, jac])
+    at_root = ca.Function("at", [zs, *given], [res, _det(jac), alpha, force, traction, scrub, lateral_work])
+    z = z_prev = ca.vertcat(beta0, delta0)
+    det0 = held = None
+    for _ in range(newton_steps):
+        r, held = newton(z, *given)
+        det0 = _det(held) if det0 is None else det0
+        z_prev, z = z, z - _solve(held, r)
+    for _ in range(chord_steps):
+        z_prev, z = z, z - _solve(held, residual(z, *given))
+    res, det, alpha, force, traction, scrub, lateral_work = at_root(z, *given)
+    if det0 is None:  # no step taken: the branch is the start's own
+        det0 = det
+    # the traction that holds the turn (exact kinematics) adds to the route's own tractive force
+    fx = traction + axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
+                                             sym["rolling_resistance"], sym["grade"])
+    out = {
+        "steer": z[1], "beta": z[0], "slip_angles": alpha, "lateral_forces": force, "longitudinal_forces": fx,
+        "lateral_work": lateral_work,
+        # the twins' scrub (two-track model) is longitudinal friction work too
+        "longitudinal_work": longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0) + scrub,
+        "wear": lateral_work * p.load / p.reference_load,  # Eq. 11, friction-work form, S = 1 m
+        "residual": ca.norm_inf(res),
+        "branch": det / det0,  # det J at the solution over det J at the start
+        "step": ca.norm_inf(z - z_prev),
+    }
+    names = tuple(outputs) + tuple(k for k in CHECKS if k not in outputs) if outputs is not None \
+        else STATION_OUTPUTS + CHECKS
+    label = f"{newton_steps}" if not chord_steps else f"{newton_steps}_{chord_steps}"
+    inputs = PARAM_INPUTS + STATION_INPUTS
+    return ca.Function(f"route_station_newton_{label}" + ("" if outputs is None else f"_{len(names)}"),
+                       [sym[k] for k in inputs], ca.cse([out[k] for k in names]), [_io_name(k) for k in inputs],
+                       list(names))
+
+
+def first_steps(setup: TyreSetup) -> Steps:
+    """The first schedule of the setup's stations: FIRST_STEPS_LINEAR on linear tyres, else FIRST_STEPS."""
+    return FIRST_STEPS_LINEAR if setup.all_linear else FIRST_STEPS
+
+
+def _det(J: ca.SX) -> ca.SX:
+    return J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+
+
+def _solve(J: ca.SX, r: ca.SX) -> ca.SX:
+    """J^-1 r of the 2 x 2 system in closed form (casadi's generic ``solve`` builds a QR factorisation)."""
+    return ca.vertcat(J[1, 1] * r[0] - J[0, 1] * r[1], J[0, 0] * r[1] - J[1, 0] * r[0]) / _det(J)
 
 
 @cache
-def stations_function(setup, n_stations: int, steps: int = STEPS, parallel: str = "serial",
-                      outputs: tuple | None = None) -> ca.Function:
+def stations_function(setup: TyreSetup, n_stations: int, steps: Steps = STEPS, parallel: str = "serial",
+                      outputs: tuple[str, ...] | None = None) -> ca.Function:
     """``station_function`` mapped over 1 x n_stations rows (``parallel``: casadi's map mode,
     "serial" or "thread")."""
     f = station_function(setup, steps, outputs)
     return f.map(n_stations, parallel, 2) if parallel == "thread" else f.map(n_stations)
 
 
-def converged(residual, branch, step):
-    """Per station (numpy): the fast solve holds (small residual, settled, on the start's branch)."""
+def converged(residual: np.ndarray, branch: np.ndarray, step: np.ndarray) -> np.ndarray:
+    """Per station (numpy): the fast solve holds (small residual, settled, on the start's branch; a NaN
+    fails every comparison)."""
     return (residual < RESIDUAL_TOL) & (step < STEP_TOL) & (branch > BRANCH_MIN)
 
 

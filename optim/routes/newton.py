@@ -18,7 +18,9 @@ import casadi as ca
 import numpy as np
 
 from models import route_newton
+from models.axles import TyreSetup
 from models.route import PARAM_INPUTS, STATION_INPUTS, STATION_OUTPUTS, TOTALS, stations_function
+from models.route_newton import Steps
 
 # compiled C pays off once a tyre setup's stations solved in casadi's virtual machine would cost more than
 # the compiler (about a second for a single-track setup): a route this long, or this many stations over
@@ -34,7 +36,8 @@ COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slo
 
 
 @cache
-def compiled_station_function(setup, steps: int = route_newton.STEPS, outputs: tuple | None = None) -> ca.Function:
+def compiled_station_function(setup: TyreSetup, steps: Steps = route_newton.STEPS,
+                              outputs: tuple[str, ...] | None = None) -> ca.Function:
     """``models.route_newton.station_function`` compiled to C by casadi's jit (gcc): built in a private
     temporary directory that is removed once the library is loaded."""
     return _jit(route_newton.station_function(setup, steps, outputs))
@@ -67,7 +70,8 @@ def _compiling(setup, n: int, compiled: bool | None) -> bool:
 
 
 @cache
-def _mapped(setup, n: int, compiled: bool, steps: int, threads: int, outputs) -> ca.Function:
+def _mapped(setup: TyreSetup, n: int, compiled: bool, steps: Steps, threads: int,
+            outputs: tuple[str, ...] | None) -> ca.Function:
     if threads == 1:  # the vehicle's inputs shared, not repeated per station (``evaluate``)
         f = compiled_station_function(setup, steps, outputs) if compiled else route_newton.station_function(setup, steps, outputs)
         return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))), [])
@@ -98,14 +102,15 @@ def evaluate(f: ca.Function, inputs) -> dict:
     return out
 
 
-def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None,
-                   steps: int = route_newton.STEPS, threads: int = 1, outputs: tuple | None = None) -> dict:
+def station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, compiled: bool | None = None,
+                   steps: Steps | None = None, threads: int = 1, outputs: tuple[str, ...] | None = None) -> dict:
     """``models.route.stations_function(n_axles, n, setup)``'s outputs (numpy, per axle n_axles x n) at
     the stations ``rows`` (curvature, speed, acceleration, crossfall, grade; 1 x n each), with ``args``
     the PARAM_INPUTS (``models.route.param_args``); and ``fast``, per station whether the fixed-step
     solve held (else the homotopy's values). ``compiled``: None compiles (with ``AUTO_COMPILE`` set, where gcc is available) for
     a route of at least COMPILE_MIN stations or once COMPILE_AFTER stations of this setup have been
-    solved; ``steps``: the fixed solve's Newton steps; ``threads``: casadi's threaded map; ``outputs``:
+    solved; ``steps``: the fixed solve's Newton steps (``models.route_newton.station_function``), None for the
+    first schedule and then STEPS where it fails; ``threads``: casadi's threaded map; ``outputs``:
     only these (and ``residual``).
 
     Only the stations in a bend or on a crossfall are solved: on a flat straight every model has zero slip and
@@ -129,15 +134,25 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     return out
 
 
-def _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs) -> dict:
+def _newton_values(setup: TyreSetup, n_axles: int, args: list, rows: list[np.ndarray], compiled: bool | None,
+                   steps: Steps | None, threads: int, outputs: tuple[str, ...] | None) -> dict:
+    """Every station by the first schedule (``models.route_newton.first_steps``, or ``steps``), the stations
+    that fail the check by STEPS (unless ``steps`` is given), those that fail again by the homotopy."""
     n = rows[0].shape[1]
     compiled = _compiling(setup, n, compiled)
-    f = _mapped(setup, n, bool(compiled), steps, threads, outputs)
-    if threads == 1:
-        out = evaluate(f, [np.array(a, float) for a in args] + rows)
-    else:
-        out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
-    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+    schedules = (steps,) if steps is not None else (route_newton.first_steps(setup), route_newton.STEPS)
+    out = _fixed_steps(setup, args, rows, schedules[0], compiled, threads, outputs)
+    fast = _held(out)
+    for later in schedules[1:]:
+        bad = np.flatnonzero(~fast)
+        if not bad.size:
+            break
+        # few stations: casadi's virtual machine, not another compiled library
+        again = _fixed_steps(setup, args, [r[:, bad] for r in rows], later, False, 1, outputs)
+        held = _held(again)
+        for k, v in again.items():
+            out[k][:, bad[held]] = v[:, held]
+        fast[bad[held]] = True
     bad = np.flatnonzero(~fast)
     if bad.size:
         g = stations_function(n_axles, int(bad.size), setup)
@@ -146,6 +161,25 @@ def _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs
                 out[k][:, bad] = np.array(v)
     out["fast"] = fast
     return out
+
+
+def _fixed_steps(setup: TyreSetup, args: list, rows: list[np.ndarray], steps: Steps, compiled: bool, threads: int,
+                 outputs: tuple[str, ...] | None) -> dict:
+    """``models.route_newton.station_function``'s outputs (numpy, casadi's shapes) at every station."""
+    n = rows[0].shape[1]
+    f = _mapped(setup, n, compiled, steps, threads, outputs)
+    if threads == 1:
+        return evaluate(f, [np.array(a, float) for a in args] + rows)
+    return {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
+
+
+def _held(out: dict) -> np.ndarray:
+    """Per station whether the fixed steps held (``models.route_newton.converged``) and every output is a
+    number (a NaN that the residual's largest entry would hide is refused too); pops the checks."""
+    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+    for v in out.values():
+        fast &= np.isfinite(v).all(axis=0)
+    return fast
 
 
 def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
