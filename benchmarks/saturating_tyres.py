@@ -34,7 +34,7 @@ import numpy as np  # noqa: E402
 
 from models.axles import on_tyre_model  # noqa: E402
 from models.presets import truck_8x4_laden  # noqa: E402
-from models.steady_state import OUTPUTS, model_function  # noqa: E402
+from models.steady_state import OUTPUTS, model_function, two_track_args  # noqa: E402
 from optim.sweep.compiled import CompiledFunction  # noqa: E402
 
 RADIUS = 200.0
@@ -47,7 +47,8 @@ def point_function(vehicle, schedule="robust") -> ca.Function:
     d, V = ca.SX.sym("d", 2), ca.SX.sym("V")
     steer = ca.vertcat(p.steer[0], d[0], p.steer[2], p.steer[3])
     C = p.cornering_stiffness * d[1]
-    res = model_function(setup, "fixed_path", schedule)(p.x, C, steer, p.load, p.mass, p.yaw_inertia, p.reference_load, V, RADIUS, 1.0, 1.0)
+    res = model_function(setup, "fixed_path", schedule)(p.x, C, steer, p.load, p.mass, p.yaw_inertia, p.reference_load, V, RADIUS, 1.0, 1.0,
+                                                         *two_track_args(p, setup))
     out = dict(zip(OUTPUTS, res))
     y = ca.vertcat(ca.sum1(out["wear"]), out["residual"], out["existence_margin"], out["lift_margin"])
     return ca.Function(f"sat_point_{schedule}", [d, V], [y], {"cse": True})

@@ -71,12 +71,14 @@ def c_source(f: ca.Function) -> str:
         sz_res=max(1, f.sz_res()), nd=f.nnz_in(0), ny=f.nnz_out(0))
 
 
-def shared_library(name: str, src: str, cache_dir: Path | None = None) -> Path:
+def shared_library(name: str, src: str, cache_dir: Path | None = None, flags: tuple = FLAGS,
+                   libs: tuple = ("-lm",)) -> Path:
     """The shared library of C source ``src``, compiled once and cached by the hash of the source and flags."""
     cc = compiler()
     if cc is None:
         raise RuntimeError("no C compiler found (set CC, or use backend casadi)")
-    digest = hashlib.sha256((src + " ".join(FLAGS)).encode()).hexdigest()[:16]
+    extra = "" if (flags, libs) == (FLAGS, ("-lm",)) else " ".join(libs)  # the default's hash as before
+    digest = hashlib.sha256((src + " ".join(flags) + extra).encode()).hexdigest()[:16]
     folder = Path(cache_dir or cache_folder())
     try:
         folder.mkdir(parents=True, exist_ok=True)
@@ -89,7 +91,7 @@ def shared_library(name: str, src: str, cache_dir: Path | None = None) -> Path:
         c_file.write_text(src)
         tmp = folder / f".{lib.name}.{os.getpid()}.tmp"
         try:
-            subprocess.run([cc, *FLAGS, "-o", str(tmp), str(c_file), "-lm"], check=True, capture_output=True, text=True)
+            subprocess.run([cc, *flags, "-o", str(tmp), str(c_file), *libs], check=True, capture_output=True, text=True)
             os.replace(tmp, lib)  # atomic: concurrent workers may race, either result is the same
         except subprocess.CalledProcessError as exc:
             raise RuntimeError(f"C compilation failed: {exc.stderr.strip().splitlines()[-1:]}") from None

@@ -1,0 +1,145 @@
+"""The batch evaluator: casadi's algorithm per point, the point loop vectorised; casadi's own numbers."""
+import subprocess
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from optim.sweep import compiled, vector
+
+pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
+PATHS = [False] + ([True] if vector.vector_path() else [])
+
+
+def every_operation(fmod: bool = True) -> ca.Function:
+    """One output per operation the batch C writes (and a few of their combinations); ``fmod``: with
+    fmod, which has no vector variant."""
+    x, y = ca.SX.sym("x", 2), ca.SX.sym("y")
+    a, b = x[0], x[1]
+    e = [ca.sin(a) * y + 2, b ** 2, ca.if_else(a > y, ca.atan(b), ca.exp(y)), ca.fmax(a, y), ca.fmin(a, 0.3), 2 * b,
+         1 / a, a ** 3, ca.fabs(y), ca.sign(a), ca.atan2(a, y), ca.sqrt(y), a ** y, ca.tanh(y), ca.cos(a) * ca.sin(a),
+         ca.log(y), ca.tan(a / 4), ca.asin(a / 3), ca.acos(b / 3), ca.sinh(a), ca.cosh(b), ca.erf(a), ca.floor(3 * a),
+         ca.ceil(3 * b), ca.fmod(3 * a, 0.7) if fmod else a, ca.hypot(a, b), ca.logic_and(a > 0, b < 0), ca.logic_or(a > 1, b > 1),
+         ca.logic_not(a <= b), a == b, a != y, -a, ca.copysign(y, a), ca.log1p(y), ca.expm1(a), ca.asinh(a),
+         ca.acosh(1 + y), ca.atanh(b / 3), ca.inf * (a > 1), ca.constpow(y, 2.5)]
+    return ca.Function("every_op", [x, y], [ca.vertcat(*e), a * b])
+
+
+def points(n: int = 1001):
+    rng = np.random.default_rng(0)
+    return rng.uniform(-2, 2, (n, 2)), rng.uniform(0.1, 3, n)
+
+
+def vm(f, X, Y):
+    """casadi's virtual machine over the points: the independent truth."""
+    return [np.array(o).T for o in f.map(len(X))(X.T, Y[None, :])]
+
+
+def close(a, b, rtol=1e-12):
+    """Equal to rtol relative (absolute near 0), NaN where the other is NaN, inf where the other is."""
+    both_nan = np.isnan(a) & np.isnan(b)
+    same_inf = np.isinf(a) & (a == b)
+    fin = ~both_nan & ~same_inf
+    return bool(np.all(np.isfinite(a[fin]) & np.isfinite(b[fin])) and np.all(
+        np.abs(a[fin] - b[fin]) <= rtol * np.maximum(np.abs(b[fin]), 1e-3)))
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_every_operation_gives_casadi_s_values(tmp_path, path):
+    f = every_operation(fmod=not path)
+    X, Y = points()
+    b = vector.BatchFunction(f, tmp_path, vector=path)
+    assert b.vector is path
+    got = b(X, Y)
+    for g, e in zip(got, vm(f, X, Y)):
+        assert close(g, e, 1e-12 if path else 1e-15)
+
+
+def test_scalar_path_gives_the_bits_of_casadi_s_generated_c(tmp_path):
+    f = every_operation()
+    X, Y = points()
+    got = vector.BatchFunction(f, tmp_path, vector=False)(X, Y)[0]
+    x, y = f.sx_in()
+    C = compiled.CompiledFunction(ca.Function("first", [x, y], [f(x, y)[0]]), tmp_path)(X, Y)
+    assert np.array_equal(got, C, equal_nan=True)
+
+
+@pytest.mark.skipif(not vector.vector_path(), reason="no AVX2 + FMA vector path on this machine")
+def test_the_point_loop_vectorises_four_wide(tmp_path):
+    src = tmp_path / "k.c"
+    src.write_text(vector.batch_source(every_operation(fmod=False), True))
+    out = subprocess.run([compiled.compiler(), *vector.VECTOR_FLAGS, "-fopt-info-vec-optimized", "-o",
+                          str(tmp_path / "k.so"), str(src), *vector.VECTOR_LIBS], capture_output=True, text=True,
+                         check=True)
+    assert "loop vectorized using 32 byte vectors" in out.stderr  # 4 doubles per AVX2 register
+    symbols = subprocess.run(["nm", "-D", str(tmp_path / "k.so")], capture_output=True, text=True).stdout
+    assert "_ZGVdN4v_atan" in symbols and "_ZGVdN4vv_pow" in symbols  # libmvec's 4-wide AVX2 maths
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_a_nan_or_inf_point_fails_alone(tmp_path, path):
+    x = ca.SX.sym("x", 2)
+    r = ca.vertcat(x[0] + ca.atan(x[1]), ca.fabs(x[0] - x[1]) <= 1e-9, ca.sqrt(x[0]), ca.fmax(x[0], 0.0))
+    f = ca.Function("check", [x], [r])
+    X = np.tile([0.5, 0.25], (9, 1))
+    X[3, 0], X[5, 1], X[7, 0] = np.nan, np.inf, -1.0
+    got = vector.BatchFunction(f, tmp_path, vector=path)(X)[0]
+    assert close(got, np.array(f.map(9)(X.T)).T)
+    assert np.isnan(got[3, 0]) and got[3, 1] == 0.0  # a NaN compares false: "not converged"
+    assert got[3, 3] == 0.0  # fmax's C99 rule: the other argument
+    assert np.isclose(got[5, 0], 0.5 + np.pi / 2) and got[5, 1] == 0.0
+    assert np.isnan(got[7, 2])  # sqrt of a negative number stays NaN (no errno, no finite-math assumption)
+    good = np.setdiff1d(np.arange(9), [3, 5, 7])
+    assert np.all(np.isfinite(got[good])) and np.all(got[good] == got[0])  # the others untouched
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_strided_broadcast_and_threaded_inputs(tmp_path, path):
+    f = every_operation(fmod=not path)
+    X, Y = points(501)
+    b = vector.BatchFunction(f, tmp_path, vector=path)
+    plain = b(X, Y)
+    Xt = np.asfortranarray(X)  # column-major: point stride 1
+    out = [np.empty((len(X), 40)).T.copy().T, np.empty((len(X), 1))]  # a column-major output too
+    assert all(np.array_equal(a, c, equal_nan=True) for a, c in zip(b(Xt, Y, threads=2, out=out), plain))
+    one = b(X[7], Y)  # one point's x for every point
+    assert np.array_equal(one[0], b(np.tile(X[7], (len(X), 1)), Y)[0], equal_nan=True)
+    for k in (0, 3, 250, 500):  # a point's bits do not depend on its place in the batch
+        alone = b(X[k:k + 1], Y[k:k + 1])
+        assert all(np.array_equal(a[0], c[k], equal_nan=True) for a, c in zip(alone, plain))
+    with pytest.raises(ValueError):
+        b(X[:10], Y)
+
+
+def test_second_build_loads_the_cached_library(tmp_path, monkeypatch):
+    f = every_operation()
+    first = vector.BatchFunction(f, tmp_path, vector=False)
+
+    def no_compiler(*a, **k):
+        raise AssertionError("compiled again")
+
+    monkeypatch.setattr(subprocess, "run", no_compiler)
+    assert vector.BatchFunction(f, tmp_path, vector=False).path == first.path
+
+
+@pytest.mark.parametrize("path", PATHS)
+def test_fmod_takes_the_scalar_path(tmp_path, path):
+    f = every_operation()
+    assert vector.BatchFunction(f, tmp_path, vector=path).vector is False
+    assert vector.BatchFunction(every_operation(fmod=False), tmp_path, vector=path).vector is path
+
+
+def test_an_mx_function_is_refused():
+    x = ca.MX.sym("x")
+    with pytest.raises(ValueError, match="SX Function"):
+        vector.loop_body(ca.Function("mx", [x], [ca.sin(x)]))
+
+
+def test_scalar_path_when_forced(monkeypatch):
+    vector.vector_path.cache_clear()
+    monkeypatch.setenv("TYREWEAR_SCALAR", "1")
+    try:
+        assert vector.vector_path() is False
+    finally:
+        monkeypatch.delenv("TYREWEAR_SCALAR")
+        vector.vector_path.cache_clear()
