@@ -234,18 +234,23 @@ def residual_function(setup) -> ca.Function:
 
 
 @cache
-def straight_function(n_axles: int, n: int) -> ca.Function:
-    """Stations on a flat straight (curvature and crossfall 0; inputs as ``stations_function``): the steady
+def straight_station_function(n_axles: int) -> ca.Function:
+    """One station on a flat straight (curvature and crossfall 0; inputs as ``station_function``): the steady
     state is zero slip in every model, so only the route's tractive force acts; outputs
-    ``longitudinal_forces`` and ``longitudinal_work`` (n_axles x n), as the Newton stations compute them."""
-    sym = {k: ca.MX.sym(k, n_axles) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
-    sym.update({k: ca.MX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS})
-    sym.update({k: ca.MX.sym(k, 1, n) for k in STATION_INPUTS})
+    ``longitudinal_forces`` and ``longitudinal_work`` (n_axles), as the Newton stations compute them."""
+    sym = {k: ca.SX.sym(k, n_axles) for k in VEHICLE_INPUTS[:4] + AXLE_INPUTS}
+    sym.update({k: ca.SX.sym(k) for k in VEHICLE_INPUTS[4:] + SCALAR_INPUTS + STATION_INPUTS})
     p = VehicleParams(**{k: sym[k] for k in VEHICLE_INPUTS})
     fx = axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
                                   sym["rolling_resistance"], sym["grade"])
-    slip = ca.mtimes(ca.diag(1.0 / sym["longitudinal_stiffness"]), fx)
     names = PARAM_INPUTS + STATION_INPUTS
-    return ca.Function(f"route_straight_{n_axles}_{n}", [sym[k] for k in names],
-                       [fx, longitudinal_friction_work(fx, slip, 1.0)], [_io_name(k) for k in names],
-                       ["longitudinal_forces", "longitudinal_work"])
+    return ca.Function(f"route_straight_{n_axles}", [sym[k] for k in names],
+                       [fx, longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0)],
+                       [_io_name(k) for k in names], ["longitudinal_forces", "longitudinal_work"])
+
+
+@cache
+def straight_function(n_axles: int, n: int) -> ca.Function:
+    """``straight_station_function`` mapped over 1 x n stations, the vehicle's inputs shared (given once)."""
+    f = straight_station_function(n_axles)
+    return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))), [])

@@ -13,6 +13,7 @@ from __future__ import annotations
 import shutil
 import tempfile
 from functools import cache
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
@@ -21,6 +22,7 @@ from models import route_newton
 from models.axles import TyreSetup
 from models.route import PARAM_INPUTS, STATION_INPUTS, STATION_OUTPUTS, TOTALS, stations_function
 from models.route_newton import Steps
+from optim.sweep.vector import BatchFunction
 
 # compiled C pays off once a tyre setup's stations solved in casadi's virtual machine would cost more than
 # the compiler (about a second for a single-track setup): a route this long, or this many stations over
@@ -35,12 +37,37 @@ _SOLVED: dict = {}  # tyre setup -> stations solved in the virtual machine so fa
 COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slowly for no faster code
 
 
+THREADS = 2  # the compiled stations' threads: the route split in halves, each on one core
+
+
 @cache
 def compiled_station_function(setup: TyreSetup, steps: Steps = route_newton.STEPS,
-                              outputs: tuple[str, ...] | None = None) -> ca.Function:
-    """``models.route_newton.station_function`` compiled to C by casadi's jit (gcc): built in a private
-    temporary directory that is removed once the library is loaded."""
-    return _jit(route_newton.station_function(setup, steps, outputs))
+                              outputs: tuple[str, ...] | None = None) -> BatchFunction:
+    """``models.route_newton.station_function`` compiled to C with the loop over the stations innermost
+    (``optim.sweep.vector.BatchFunction``: four stations at a time on AVX2, the transcendental functions by
+    glibc's libmvec), built in a private temporary directory that is removed once the library is loaded."""
+    with tempfile.TemporaryDirectory() as folder:
+        return BatchFunction(route_newton.station_function(setup, steps, outputs), cache_dir=Path(folder))
+
+
+@cache
+def compiled_straight_function(n_axles: int) -> BatchFunction:
+    """``models.route_newton.straight_station_function`` compiled as ``compiled_station_function``."""
+    with tempfile.TemporaryDirectory() as folder:
+        return BatchFunction(route_newton.straight_station_function(n_axles), cache_dir=Path(folder))
+
+
+def batch_values(f: BatchFunction, names: list[str], sizes: list[int], args: list, rows: list[np.ndarray],
+                 threads: int = THREADS) -> dict:
+    """``f``'s outputs ``names`` (numpy, per output sizes[j] x n, as casadi's map gives them) at the stations
+    ``rows`` (1 x n each), with the vehicle's ``args`` shared by every station; ``threads`` halves of the
+    route run in parallel (the compiled call releases the GIL)."""
+    n = rows[0].shape[1]
+    shared = [np.asarray(a, float).ravel() for a in args]
+    shared = [float(a[0]) if a.size == 1 else a for a in shared]
+    res = [np.empty((m, n)) for m in sizes]  # station innermost: each output row contiguous
+    f(*shared, *[np.ascontiguousarray(r[0]) for r in rows], threads=threads, out=[r.T for r in res])
+    return dict(zip(names, res))
 
 
 @cache
@@ -70,13 +97,11 @@ def _compiling(setup, n: int, compiled: bool | None) -> bool:
 
 
 @cache
-def _mapped(setup: TyreSetup, n: int, compiled: bool, steps: Steps, threads: int,
-            outputs: tuple[str, ...] | None) -> ca.Function:
+def _mapped(setup: TyreSetup, n: int, steps: Steps, threads: int, outputs: tuple[str, ...] | None) -> ca.Function:
+    """The stations in casadi's virtual machine."""
     if threads == 1:  # the vehicle's inputs shared, not repeated per station (``evaluate``)
-        f = compiled_station_function(setup, steps, outputs) if compiled else route_newton.station_function(setup, steps, outputs)
+        f = route_newton.station_function(setup, steps, outputs)
         return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))), [])
-    if compiled:
-        return compiled_station_function(setup, steps, outputs).map(n, "thread", threads)
     return route_newton.stations_function(setup, n, steps, "thread", outputs)
 
 
@@ -103,14 +128,15 @@ def evaluate(f: ca.Function, inputs) -> dict:
 
 
 def station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, compiled: bool | None = None,
-                   steps: Steps | None = None, threads: int = 1, outputs: tuple[str, ...] | None = None) -> dict:
+                   steps: Steps | None = None, threads: int | None = None, outputs: tuple[str, ...] | None = None) -> dict:
     """``models.route.stations_function(n_axles, n, setup)``'s outputs (numpy, per axle n_axles x n) at
     the stations ``rows`` (curvature, speed, acceleration, crossfall, grade; 1 x n each), with ``args``
     the PARAM_INPUTS (``models.route.param_args``); and ``fast``, per station whether the fixed-step
     solve held (else the homotopy's values). ``compiled``: None compiles (with ``AUTO_COMPILE`` set, where gcc is available) for
     a route of at least COMPILE_MIN stations or once COMPILE_AFTER stations of this setup have been
     solved; ``steps``: the fixed solve's Newton steps (``models.route_newton.station_function``), None for the
-    first schedule and then STEPS where it fails; ``threads``: casadi's threaded map; ``outputs``:
+    first schedule and then STEPS where it fails; ``threads``: the compiled stations' threads (None: THREADS), or
+    casadi's threaded map in its virtual machine (None: 1); ``outputs``:
     only these (and ``residual``).
 
     Only the stations in a bend or on a crossfall are solved: on a flat straight every model has zero slip and
@@ -119,10 +145,15 @@ def station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, compi
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
     bent = np.flatnonzero((rows[0][0] != 0) | (rows[3][0] != 0))
+    compiled = _compiling(setup, bent.size, compiled)
     if bent.size == n:
         return _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs)
-    f = route_newton.straight_function(n_axles, n)
-    straight = evaluate(f, [np.array(a, float) for a in args] + rows)
+    if compiled:
+        f = route_newton.straight_station_function(n_axles)
+        straight = batch_values(compiled_straight_function(n_axles), f.name_out(), [n_axles, n_axles], args, rows,
+                                threads or THREADS)
+    else:
+        straight = evaluate(route_newton.straight_function(n_axles, n), [np.array(a, float) for a in args] + rows)
     names = (outputs or STATION_OUTPUTS) + ("residual",)
     out = {k: straight[k] if k in straight else np.zeros((1 if k in ("steer", "beta", "residual") else n_axles, n))
            for k in names}
@@ -134,12 +165,10 @@ def station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, compi
     return out
 
 
-def _newton_values(setup: TyreSetup, n_axles: int, args: list, rows: list[np.ndarray], compiled: bool | None,
-                   steps: Steps | None, threads: int, outputs: tuple[str, ...] | None) -> dict:
+def _newton_values(setup: TyreSetup, n_axles: int, args: list, rows: list[np.ndarray], compiled: bool,
+                   steps: Steps | None, threads: int | None, outputs: tuple[str, ...] | None) -> dict:
     """Every station by the first schedule (``models.route_newton.first_steps``, or ``steps``), the stations
     that fail the check by STEPS (unless ``steps`` is given), those that fail again by the homotopy."""
-    n = rows[0].shape[1]
-    compiled = _compiling(setup, n, compiled)
     schedules = (steps,) if steps is not None else (route_newton.first_steps(setup), route_newton.STEPS)
     out = _fixed_steps(setup, args, rows, schedules[0], compiled, threads, outputs)
     fast = _held(out)
@@ -163,11 +192,18 @@ def _newton_values(setup: TyreSetup, n_axles: int, args: list, rows: list[np.nda
     return out
 
 
-def _fixed_steps(setup: TyreSetup, args: list, rows: list[np.ndarray], steps: Steps, compiled: bool, threads: int,
-                 outputs: tuple[str, ...] | None) -> dict:
-    """``models.route_newton.station_function``'s outputs (numpy, casadi's shapes) at every station."""
+def _fixed_steps(setup: TyreSetup, args: list, rows: list[np.ndarray], steps: Steps, compiled: bool,
+                 threads: int | None, outputs: tuple[str, ...] | None) -> dict:
+    """``models.route_newton.station_function``'s outputs (numpy, casadi's shapes) at every station: compiled
+    (``threads`` None: THREADS), or in casadi's virtual machine (``threads`` None: 1; more: casadi's
+    threaded map)."""
+    if compiled:
+        f = route_newton.station_function(setup, steps, outputs)
+        return batch_values(compiled_station_function(setup, steps, outputs), f.name_out(),
+                            [f.nnz_out(j) for j in range(f.n_out())], args, rows, threads or THREADS)
     n = rows[0].shape[1]
-    f = _mapped(setup, n, compiled, steps, threads, outputs)
+    threads = threads or 1
+    f = _mapped(setup, n, steps, threads, outputs)
     if threads == 1:
         return evaluate(f, [np.array(a, float) for a in args] + rows)
     return {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
