@@ -10,9 +10,11 @@ a bend are Newton-solved (a flat straight's steady state is zero slip); their sh
 printed.
 
 - at speed: ``optim.routes.newton.station_values``, the fixed-step Newton solve
-  of ``models.route_newton`` over all stations as one compiled casadi Function
-  (casadi's jit, gcc -O1), each station checked, the homotopy where it fails;
-  serial and on casadi's 2-thread map;
+  of ``models.route_newton`` over all stations, compiled with the stations' loop
+  innermost (``optim.sweep.vector``: four stations per instruction on AVX2), each
+  station checked, the homotopy where it fails; on both cores and on one;
+- the route evaluation before: five Newton steps per station, casadi's jit, one
+  station per call through casadi's map, one thread;
 - per-station loop: the robust homotopy station (``models.route.stations_function``
   with one station) called from Python station by station, on a slice of the
   route, its time scaled to N stations;
@@ -101,10 +103,38 @@ def timed(fn):
     return time.perf_counter() - t, out
 
 
+def old_path(setup, n_axles):
+    """The route evaluation before the vectorised stations: five Newton steps from the linear start (the 2 x 2
+    systems by casadi's solve, det J at the solution evaluated apart), compiled by casadi's jit (gcc -O1), on
+    casadi's serial map into numpy buffers, one thread; straights by casadi's virtual machine; the check."""
+    from models.route import PARAM_INPUTS, newton_station_function
+
+    jit = newton._jit(newton_station_function(setup, (1.0,), (5,), name="route_station_newton_5_old", checks=True))
+    maps = {}
+
+    def values(args, rows):
+        bent = np.flatnonzero((rows[0][0] != 0) | (rows[3][0] != 0))
+        n = rows[0].shape[1]
+        if bent.size not in maps:
+            maps[bent.size] = jit.map(f"old_{bent.size}", "serial", int(bent.size), list(range(len(PARAM_INPUTS))), [])
+        params = [np.array(a, float) for a in args]
+        out = newton.evaluate(newton.route_newton.straight_function(n_axles, n), params + rows)
+        solved = newton.evaluate(maps[bent.size], params + [r[:, bent] for r in rows])
+        fast = newton.route_newton.converged(solved.pop("residual").ravel(), solved.pop("branch").ravel(),
+                                             solved.pop("step").ravel())
+        for k, v in solved.items():
+            out.setdefault(k, np.zeros((v.shape[0], n)))[:, bent] = v
+        return out, fast
+    return jit, values
+
+
 def stations(name, vehicle, n, repeats):
     setup, n_ax = vehicle.tyre_setup(), vehicle.n_axles
     args, rows = args_of(vehicle), route(n)
-    t_compile, _ = timed(lambda: newton.compiled_station_function(setup))
+    first = newton.route_newton.first_steps(setup)
+    t_compile, _ = timed(lambda: (newton.compiled_station_function(setup, first),
+                                  newton.compiled_straight_function(n_ax)))
+    t_old_compile, (old_jit, old) = timed(lambda: old_path(setup, n_ax))
     m_loop, m_map = min(n, 1000), min(n, 10_000)
     one = stations_function(n_ax, 1, setup)
     mapped = stations_function(n_ax, m_map, setup)
@@ -113,12 +143,14 @@ def stations(name, vehicle, n, repeats):
         return np.hstack([np.array(one(*args, *[r[0, i] for r in rows])[3]) for i in range(m_loop)])
 
     fast = lambda threads: newton.station_values(setup, n_ax, args, rows, compiled=True, threads=threads)  # noqa: E731
-    fast(1), fast(2)  # casadi's setup of the maps
-    times = {"serial": [], "threads": [], "loop": [], "map": []}
+    fast(1), fast(2), old(args, rows)  # the maps' and buffers' setup
+    times = {"threads": [], "serial": [], "old": [], "loop": [], "map": []}
     for _ in range(repeats):  # interleaved rounds
-        t, out = timed(lambda: fast(1))
-        times["serial"].append(t)
-        times["threads"].append(timed(lambda: fast(2))[0])
+        t, out = timed(lambda: fast(2))
+        times["threads"].append(t)
+        times["serial"].append(timed(lambda: fast(1))[0])
+        t, (old_out, old_fast) = timed(lambda: old(args, rows))
+        times["old"].append(t)
         times["loop"].append(timed(loop)[0] * n / m_loop)
         t, ref = timed(lambda: mapped(*args, *[r[:, :m_map] for r in rows]))
         times["map"].append(t * n / m_map)
@@ -126,34 +158,40 @@ def stations(name, vehicle, n, repeats):
     for key in ("steer", "slip_angles", "wear", "longitudinal_work"):
         want = np.array(ref[key])
         np.testing.assert_allclose(out[key][:, :m_map], want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
+        np.testing.assert_allclose(old_out[key], out[key], rtol=1e-9, atol=1e-12 * np.abs(want).max())
     med = {k: statistics.median(v) for k, v in times.items()}
     fell_back = int((~out["fast"]).sum())
     goal_s = GOALS_S.get(name, GOAL_S)
     goal = f"<= {goal_s * 1e3:.0f} ms for {GOAL_STATIONS:.0e} stations"
-    best = min(("serial", "threads"), key=med.get)
+    best = min(("threads", "serial"), key=med.get)
     other = "threads" if best == "serial" else "serial"
-    how = {"serial": "1 thread, into numpy buffers", "threads": "casadi's 2-thread map"}
+    width = 4 if newton.compiled_station_function(setup, first).vector else 1
+    how = {"threads": f"{newton.THREADS} threads", "serial": "1 thread"}
     scaled = med[best] * GOAL_STATIONS / n
     bent = int(((rows[0] != 0) | (rows[3] != 0)).sum())
-    print(f"| {name}, {n} stations at speed, {bent} of them in bends and Newton-solved (compiled, {how[best]}; "
-          f"median of {repeats}) | {goal} | "
+    print(f"| {name}, {n} stations at speed, {bent} of them in bends and Newton-solved (compiled, "
+          f"{width} stations per instruction, {how[best]}; median of {repeats}) | {goal} | "
           f"{med[best] * 1e3:.0f} ms ({scaled * 1e3:.0f} ms per 1e5; {scaled / goal_s:.2f}x the goal; "
-          f"{bent / med[best]:.3g} Newton-solved stations/s); "
-          f"{med['loop'] / med[best]:.0f}x the per-station loop, {med['map'] / med[best]:.1f}x the mapped homotopy |")
-    print(f"| the same, {how[other]} | - | {med[other] * 1e3:.0f} ms; {med['loop'] / med[other]:.0f}x the loop, "
-          f"{med['map'] / med[other]:.1f}x the mapped homotopy |")
+          f"{bent / med[best]:.3g} Newton-solved stations/s); {med['old'] / med[best]:.1f}x the route evaluation "
+          f"before, {med['loop'] / med[best]:.0f}x the per-station loop, {med['map'] / med[best]:.1f}x the mapped homotopy |")
+    print(f"| the same, {how[other]} | - | {med[other] * 1e3:.0f} ms; {med['old'] / med[other]:.1f}x the route "
+          f"evaluation before |")
+    print(f"| the route evaluation before (5 Newton steps, casadi's jit, 1 station per call, 1 thread; "
+          f"{int((~old_fast).sum())} stations fail its check) | - | {med['old'] * 1e3:.0f} ms |")
     print(f"| per-station loop / mapped homotopy (scaled from {m_loop} / {m_map} stations) | - | "
           f"{med['loop']:.1f} s / {med['map']:.2f} s |")
-    print(f"| compiling the station (once per tyre setup) | - | {t_compile:.2f} s; {fell_back} of {n} stations fell back "
-          f"to the homotopy; values equal the homotopy's to 1e-9 |")
-    ops = newton.route_newton.station_function(setup).n_instructions()
+    print(f"| compiling the stations (once per tyre setup) | - | {t_compile:.2f} s (before: {t_old_compile:.2f} s); "
+          f"{fell_back} of {n} stations fell back to the homotopy; values equal the homotopy's to 1e-9 |")
+    f = newton.route_newton.station_function(setup, first)
+    ops = f.n_instructions()
     rate = ops * bent / med[best]
-    cores = 1 if best == "serial" else 2
+    cores = newton.THREADS if best == "threads" else 1
     limit = scalar_limit(cores)
-    print(f"| work per Newton-solved station | - | {ops} operations of casadi's graph (scalar, each at most one "
-          f"floating-point operation): {rate / 1e9:.2f} Gop/s" + (f", {rate / limit:.1%} of one operation per cycle on "
-                                                                  f"{cores} core(s) at {limit / cores / 1e9:.2f} GHz |"
-                                                                  if limit else " |"))
+    print(f"| work per Newton-solved station | - | {ops} operations of casadi's graph ({first[0]} Newton steps and "
+          f"{first[1]} chord step; before: {old_jit.n_instructions()}; scalar, each at most one floating-point "
+          f"operation): {rate / 1e9:.2f} Gop/s" + (f", {rate / limit:.1%} of one operation per cycle on {cores} core(s) "
+                                                   f"at {limit / cores / 1e9:.2f} GHz, {rate / limit / 4:.1%} of four |"
+                                                   if limit else " |"))
 
 
 def derivatives(vehicle, n, repeats):

@@ -215,3 +215,139 @@ def test_duty_cycle_optimum_is_the_same_on_the_limited_memory_hessian(tmp_path, 
     scan = np.array(prob.functions()[0].map(grid.size)(grid[None, :])).ravel()
     assert best["objective"] <= scan.min() * (1 + 1e-12)
     assert 0.3 < best["x"][0] < 1.0  # an interior optimum: the gradient decides it
+
+
+def test_first_schedule_falls_back_to_the_full_newton_steps_and_then_the_homotopy():
+    """On Magic Formula tyres the first schedule (three Newton steps and a chord step) fails the check at the
+    8 m corner at standstill; that station takes STEPS and holds: every station is the homotopy's, none from
+    the homotopy itself."""
+    from models import route_newton
+
+    vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
+    setup, rows, args = vehicle.tyre_setup(), rows_of(KAPPA, SPEED), args_of(vehicle)
+    f = route_newton.station_function(setup, route_newton.first_steps(setup)).map(KAPPA.size)
+    out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
+    first = route_newton.converged(*(out[k].ravel() for k in route_newton.CHECKS))
+    assert not first.all() and first.sum() >= KAPPA.size - 2
+    calls = []
+    fixed = newton._fixed_steps
+
+    def counted(setup, args, rows, steps, *rest):
+        calls.append((steps, rows[0].shape[1]))
+        return fixed(setup, args, rows, steps, *rest)
+
+    got = newton.station_values(setup, vehicle.n_axles, args, rows, compiled=False)
+    assert_same(got, robust(vehicle, rows))
+    assert got["fast"].all()
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(newton, "_fixed_steps", counted)
+        newton.station_values(setup, vehicle.n_axles, args, rows, compiled=False)
+    assert calls == [(route_newton.first_steps(setup), KAPPA.size), (route_newton.STEPS, int((~first).sum()))]
+
+
+@pytest.mark.parametrize("fault", ["nan", "residual"])
+def test_a_station_with_a_nan_or_unconverged_result_is_solved_again(fault, monkeypatch):
+    """A station whose fixed steps give a NaN in any output (its residual below the tolerance: the residual's
+    largest entry hides a NaN) or a residual above the tolerance is never used: it is solved again, and its
+    values are the homotopy's."""
+    vehicle = replace(light_commercial_vehicle(), kinematics="exact")
+    setup, rows, args = vehicle.tyre_setup(), rows_of(KAPPA, SPEED), args_of(vehicle)
+    fixed = newton._fixed_steps
+    again = []
+
+    def faulty(setup, args, rows, steps, *rest):
+        out = fixed(setup, args, rows, steps, *rest)
+        if not again:  # the first schedule, at every station: station 3 spoilt
+            if fault == "nan":
+                out["lateral_forces"][0, 3] = np.nan
+            else:
+                out["residual"][0, 3] = 10 * newton.route_newton.RESIDUAL_TOL
+        again.append(rows[0].shape[1])
+        return out
+
+    monkeypatch.setattr(newton, "_fixed_steps", faulty)
+    got = newton.station_values(setup, vehicle.n_axles, args, rows, compiled=False)
+    assert again == [KAPPA.size, 1]  # station 3 alone solved again
+    assert_same(got, robust(vehicle, rows))
+    assert np.isfinite(got["lateral_forces"]).all()
+
+
+def test_the_branch_check_takes_det_j_at_the_solution():
+    """``branch`` is det J at the returned steady state over det J at the linear start, with J the residual's
+    Jacobian by casadi's AD of ``models.route_newton.residual_function`` (not of the solve's own graph)."""
+    from models import route_newton
+
+    for vehicle in (replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact"),
+                    replace(light_commercial_vehicle(), kinematics="exact", model="two_track",
+                            axles=tuple(replace(a, track_width=1.6) for a in light_commercial_vehicle().axles))):
+        setup, rows, args = vehicle.tyre_setup(), rows_of(KAPPA, SPEED), args_of(vehicle)
+        n = KAPPA.size
+        solved = route_newton.station_function(setup, route_newton.first_steps(setup)).map(n)
+        start = route_newton.station_function(setup, 0).map(n)  # no step: the linear start's (beta, delta)
+        jac = route_newton.jacobian_function(setup).map(n)
+        dets = []
+        for f in (solved, start):
+            out = dict(zip(f.name_out(), f(*args, *rows)))
+            J = np.array(jac(np.vstack([np.array(out["beta"]), np.array(out["steer"])]), *args, *rows))
+            J = J.reshape(2, n, 2).transpose(1, 0, 2)  # casadi's horizontal stacking of n 2 x 2 blocks
+            dets.append(np.linalg.det(J))
+        branch = np.array(dict(zip(solved.name_out(), solved(*args, *rows)))["branch"]).ravel()
+        np.testing.assert_allclose(branch, dets[0] / dets[1], rtol=1e-9)
+        assert (branch > route_newton.BRANCH_MIN).all()
+
+
+def compiled_paths():
+    from optim.sweep import vector
+
+    return [False] + ([True] if vector.vector_path() else [])
+
+
+@pytest.mark.parametrize("vector", compiled_paths())
+def test_compiled_stations_vector_and_scalar_equal_the_virtual_machine(vector):
+    """The first schedule compiled with the stations' loop innermost, on the vector path (four stations per
+    instruction, libmvec) and the scalar path, over a number of stations that is no multiple of four:
+    every output equals casadi's virtual machine on the same graph (to 1e-12, the vector path's libmvec and
+    FMA), the same stations pass the check, and two threads give the bits of one."""
+    import tempfile
+    from pathlib import Path
+
+    from models import route_newton
+    from models.route import PARAM_INPUTS
+    from optim.sweep.vector import BatchFunction
+
+    if not newton.can_compile():
+        pytest.skip("no C compiler")
+    vehicle = replace(light_commercial_vehicle(), kinematics="exact")
+    setup = vehicle.tyre_setup()
+    kappa, speed = np.tile(KAPPA, 37)[:293], np.tile(SPEED, 37)[:293] * np.linspace(0.5, 1.2, 293)
+    rows = rows_of(kappa, speed)
+    f = route_newton.station_function(setup, route_newton.first_steps(setup))
+    with tempfile.TemporaryDirectory() as folder:
+        b = BatchFunction(f, cache_dir=Path(folder), vector=vector)
+    assert b.vector == vector
+    sizes = [f.nnz_out(j) for j in range(f.n_out())]
+    got = newton.batch_values(b, f.name_out(), sizes, args_of(vehicle), rows, threads=1)
+    two = newton.batch_values(b, f.name_out(), sizes, args_of(vehicle), rows, threads=2)
+    ref = newton.evaluate(f.map("vm", "serial", kappa.size, list(range(len(PARAM_INPUTS))), []),
+                          [np.array(a, float) for a in args_of(vehicle)] + rows)
+    for key in f.name_out():
+        assert np.array_equal(got[key], two[key]), key
+        if key not in route_newton.CHECKS:
+            np.testing.assert_allclose(got[key], ref[key], rtol=1e-12, atol=1e-14 * np.abs(ref[key]).max(), err_msg=key)
+    held = [route_newton.converged(*(o[k].ravel() for k in route_newton.CHECKS)) for o in (got, ref)]
+    assert np.array_equal(*held) and held[0].sum() > 250
+
+
+def test_compiled_station_values_with_straights_equal_the_homotopy():
+    """``station_values`` compiled (vector path where the machine has it, both threads), bends and flat
+    straights (accelerating, braking, on a grade): every output is the homotopy's."""
+    if not newton.can_compile():
+        pytest.skip("no C compiler")
+    vehicle = replace(light_commercial_vehicle(), kinematics="exact")
+    kappa = np.array([0.0, 1 / 40.0, 0.0, 0.0, -1 / 90.0, 0.0, 1 / 12.0])
+    speed = np.array([3.0, 8.0, 15.0, 20.0, 12.0, 0.0, 2.0])
+    n = kappa.size
+    rows = [kappa[None], speed[None], np.linspace(-1.2, 0.8, n)[None], np.zeros((1, n)), np.linspace(-0.05, 0.04, n)[None]]
+    got = newton.station_values(vehicle.tyre_setup(), vehicle.n_axles, args_of(vehicle), rows, compiled=True)
+    assert_same(got, robust(vehicle, rows))
+    assert got["fast"].all()
