@@ -136,7 +136,7 @@ def solve_once(study, parts, derivatives, compiled):
     return time.perf_counter() - t, res, split
 
 
-def real_vehicle(repeats, folder):
+def real_vehicle(repeats: int, folder: str) -> None:
     study = study_file(folder, {"tyre_model": "magic_formula", "kinematics": "exact"}, road_only=True)
     parts = problem_parts(study)
     n = sum(r.n for r in parts[2])
@@ -146,14 +146,13 @@ def real_vehicle(repeats, folder):
                 "rootfinder (IFT), exact Hessian": ("rootfinder", False),
                 "one step, limited-memory Hessian, station solves compiled": ("gradient", True)}
     t = time.perf_counter()
-    for setup in {c.vehicle.tyre_setup() for c in parts[1]}:
-        newton.compiled_station_function(setup)  # once per tyre setup (API), not timed below
-        newton.compiled_station_function(setup, newton.route_newton.STEPS, ("beta", "steer"))
+    for setup, n_axles in {(c.vehicle.tyre_setup(), c.vehicle.n_axles) for c in parts[1]}:
+        newton.compile_stations(setup, n_axles, ("beta", "steer"))  # once per tyre setup (API), not timed below
         newton.compiled_warm_function(setup)
     t_compile = time.perf_counter() - t
     for der, comp in variants.values():  # SX graphs of each variant built once per process, not timed
         solve_once(study, parts, der, comp)
-    runs = {k: [] for k in variants}
+    runs: dict[str, list] = {k: [] for k in variants}
     for _ in range(repeats):
         for label, (der, comp) in variants.items():
             runs[label].append(solve_once(study, parts, der, comp))

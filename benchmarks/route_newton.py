@@ -35,8 +35,10 @@ import os
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import TypeVar
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -44,16 +46,19 @@ sys.path.insert(0, str(ROOT))
 import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 
+from models.axles import TyreSetup  # noqa: E402
 from models.presets import heavy_passenger_vehicle  # noqa: E402
 from models.route import param_args, stations_function  # noqa: E402
 from models.tyres import MagicFormula, parse  # noqa: E402
+from models.vehicle import Vehicle  # noqa: E402
 from optim.routes import newton  # noqa: E402
 
+T = TypeVar("T")
 GOAL_S = 0.200  # 1e5 stations with Magic Formula tyres and the exact kinematics on 2 cores
 GOAL_STATIONS = 100_000
 
 
-def on_truck_tyres(vehicle):
+def on_truck_tyres(vehicle: Vehicle) -> Vehicle:
     tyre = MagicFormula(parse((ROOT / "models" / "tyres" / "data" / "truck_315_80R22_5.tir").read_text()))
     axles = [replace(a, tyre=tyre, tyres=2 if a.steer else 4,
                      cornering_stiffness=(2 if a.steer else 4) * float(tyre.cornering_stiffness(a.load / (2 if a.steer else 4))))
@@ -61,11 +66,11 @@ def on_truck_tyres(vehicle):
     return replace(vehicle, axles=tuple(axles))
 
 
-def two_track(vehicle):
+def two_track(vehicle: Vehicle) -> Vehicle:
     return replace(vehicle, kinematics="exact", model="two_track", axles=tuple(replace(a, track_width=2.0) for a in vehicle.axles))
 
 
-def vehicles():
+def vehicles() -> dict[str, Vehicle]:
     mf = on_truck_tyres(heavy_passenger_vehicle())
     return {"Magic Formula, exact single track": replace(mf, kinematics="exact"), "Magic Formula, two track": two_track(mf),
             "linear tyres, two track": two_track(heavy_passenger_vehicle())}
@@ -74,7 +79,7 @@ def vehicles():
 GOALS_S = {"linear tyres, two track": 0.100}  # the others: GOAL_S
 
 
-def route(n, seed=0):
+def route(n: int, seed: int = 0) -> list[np.ndarray]:
     rng = np.random.default_rng(seed)
     k = np.convolve(np.where(rng.random(n) < 0.02, rng.normal(0, 0.05, n), 0.0), np.ones(15) / 15, "same")
     v = np.minimum(80 / 3.6, np.sqrt(3.5 / np.maximum(np.abs(k), 1e-9)))
@@ -83,7 +88,7 @@ def route(n, seed=0):
     return [r[None, :] for r in (k, v, a, flat, flat)]
 
 
-def args_of(vehicle):
+def args_of(vehicle: Vehicle) -> list:
     loads = np.array([a.load for a in vehicle.axles])
     return param_args(vehicle.params(), ca.DM(17.7 * loads), ca.DM([0, 0, 0.5, 0.5]), ca.DM(loads / loads.sum()), 0.006)
 
@@ -97,13 +102,13 @@ def scalar_limit(cores: int) -> float:
     return cores * max(mhz) * 1e6 if mhz else 0.0
 
 
-def timed(fn):
+def timed(fn: Callable[[], T]) -> tuple[float, T]:
     t = time.perf_counter()
     out = fn()
     return time.perf_counter() - t, out
 
 
-def old_path(setup, n_axles):
+def old_path(setup: TyreSetup, n_axles: int) -> tuple[ca.Function, Callable]:
     """The route evaluation before the vectorised stations: five Newton steps from the linear start (the 2 x 2
     systems by casadi's solve, det J at the solution evaluated apart), compiled by casadi's jit (gcc -O1), on
     casadi's serial map into numpy buffers, one thread; straights by casadi's virtual machine; the check."""
@@ -112,7 +117,7 @@ def old_path(setup, n_axles):
     jit = newton._jit(newton_station_function(setup, (1.0,), (5,), name="route_station_newton_5_old", checks=True))
     maps = {}
 
-    def values(args, rows):
+    def values(args: list, rows: list[np.ndarray]) -> tuple[dict, np.ndarray]:
         bent = np.flatnonzero((rows[0][0] != 0) | (rows[3][0] != 0))
         n = rows[0].shape[1]
         if bent.size not in maps:
@@ -128,23 +133,23 @@ def old_path(setup, n_axles):
     return jit, values
 
 
-def stations(name, vehicle, n, repeats):
+def stations(name: str, vehicle: Vehicle, n: int, repeats: int) -> None:
     setup, n_ax = vehicle.tyre_setup(), vehicle.n_axles
     args, rows = args_of(vehicle), route(n)
     first = newton.route_newton.first_steps(setup)
-    t_compile, _ = timed(lambda: (newton.compiled_station_function(setup, first),
-                                  newton.compiled_straight_function(n_ax)))
+    assert isinstance(first, tuple)
+    t_compile, _ = timed(lambda: newton.compile_stations(setup, n_ax))
     t_old_compile, (old_jit, old) = timed(lambda: old_path(setup, n_ax))
     m_loop, m_map = min(n, 1000), min(n, 10_000)
     one = stations_function(n_ax, 1, setup)
     mapped = stations_function(n_ax, m_map, setup)
 
-    def loop():
+    def loop() -> np.ndarray:
         return np.hstack([np.array(one(*args, *[r[0, i] for r in rows])[3]) for i in range(m_loop)])
 
     fast = lambda threads: newton.station_values(setup, n_ax, args, rows, compiled=True, threads=threads)  # noqa: E731
     fast(1), fast(2), old(args, rows)  # the maps' and buffers' setup
-    times = {"threads": [], "serial": [], "old": [], "loop": [], "map": []}
+    times: dict[str, list[float]] = {"threads": [], "serial": [], "old": [], "loop": [], "map": []}
     for _ in range(repeats):  # interleaved rounds
         t, out = timed(lambda: fast(2))
         times["threads"].append(t)
@@ -163,7 +168,7 @@ def stations(name, vehicle, n, repeats):
     fell_back = int((~out["fast"]).sum())
     goal_s = GOALS_S.get(name, GOAL_S)
     goal = f"<= {goal_s * 1e3:.0f} ms for {GOAL_STATIONS:.0e} stations"
-    best = min(("threads", "serial"), key=med.get)
+    best = min(("threads", "serial"), key=lambda k: med[k])
     other = "threads" if best == "serial" else "serial"
     width = 4 if newton.compiled_station_function(setup, first).vector else 1
     how = {"threads": f"{newton.THREADS} threads", "serial": "1 thread"}
@@ -194,7 +199,7 @@ def stations(name, vehicle, n, repeats):
                                                    if limit else " |"))
 
 
-def derivatives(vehicle, n, repeats):
+def derivatives(vehicle: Vehicle, n: int, repeats: int) -> None:
     """Gradient and Hessian of a route's wear in front2's steer gain: three graphs of the same solve."""
     from models import route_newton
     from models.route import PARAM_INPUTS, VEHICLE_INPUTS, _curvature_residual, route_function
@@ -210,7 +215,7 @@ def derivatives(vehicle, n, repeats):
     s = args[PARAM_INPUTS.index("steer")]
     args[PARAM_INPUTS.index("steer")] = ca.vertcat(s[0], d, s[2], s[3])
 
-    def graph(totals):
+    def graph(totals: list) -> ca.Function:
         w = ca.sum1(totals[2])
         return ca.Function("g", [d], [w, ca.gradient(w, d), ca.hessian(w, d)[0]])
 
@@ -236,25 +241,24 @@ def derivatives(vehicle, n, repeats):
     z0 = [ca.DM([start["beta"][0, i], start["steer"][0, i]]) for i in range(n)]  # the solution at the baseline
     wear_rf = sum(one(z0[i], p_cols[i]) * 2.0 for i in range(n))
     root = ca.Function("g", [d], [wear_rf, ca.gradient(wear_rf, d), ca.hessian(wear_rf, d)[0]])
-    results = {}
+    results: dict[str, list] = {}
     graphs = (("unrolled homotopy", unrolled), ("rootfinder (IFT)", root), ("two Newton steps", polished))
     for _, g in graphs:
         g(0.69)  # casadi's setup of the graph, not timed
     for _ in range(repeats):
         for label, g in graphs:
-            t, v = timed(lambda: g(0.7))
-            results.setdefault(label, []).append((t, [float(x) for x in v]))
+            t, got = timed(lambda: g.call([0.7]))
+            results.setdefault(label, []).append((t, [float(x) for x in got]))
     ref = results["unrolled homotopy"][0][1]
     base = statistics.median(t for t, _ in results["unrolled homotopy"])
     for label, runs in results.items():
         t = statistics.median(x for x, _ in runs)
-        v = runs[0][1]
-        err = max(abs(a - b) / abs(b) for a, b in zip(v, ref))
+        err = max(abs(a - b) / abs(b) for a, b in zip(runs[0][1], ref))
         print(f"| duty-cycle derivatives, {n} stations: value, gradient and Hessian by the {label} (median of {repeats}) | - | "
               f"{t * 1e3:.0f} ms ({base / t:.1f}x faster than the unrolled homotopy); largest relative difference {err:.1e} |")
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--stations", type=int, default=GOAL_STATIONS)
     ap.add_argument("--repeats", type=int, default=5)

@@ -4,8 +4,9 @@ The robust station solve (``models.route.saturating_station_function``) grows ea
 station's steady state from the linear one through the homotopy of
 ``models.nonlinear`` (19 Newton steps). Most stations of a real route need far
 fewer: their steady state is close to the small-angle, linear-tyre one. Here
-each station takes ``STEPS`` full Newton steps straight from that linear start
-(each axle's small-slip stiffness at its static load), as one casadi Function
+each station takes a fixed number of Newton steps straight from that linear start
+(each axle's small-slip stiffness at its static load; ``first_steps``, then
+``STEPS`` where that fails the check), as one casadi Function of a station,
 mapped over the stations. The graph is the robust one with another schedule:
 the same residual, the same outputs, and three numbers per station for the
 caller's check (``converged``):
@@ -96,12 +97,15 @@ def station_function(setup: TyreSetup, steps: Steps = STEPS, outputs: tuple[str,
     newton = ca.Function("rj", [zs, *given], [res, jac])
     at_root = ca.Function("at", [zs, *given], [res, _det(jac), alpha, force, traction, scrub, lateral_work])
     z = z_prev = ca.vertcat(beta0, delta0)
+    if chord_steps and not newton_steps:
+        raise ValueError("a chord step needs a Newton step's Jacobian before it")
     det0 = held = None
     for _ in range(newton_steps):
         r, held = newton(z, *given)
         det0 = _det(held) if det0 is None else det0
         z_prev, z = z, z - _solve(held, r)
     for _ in range(chord_steps):
+        assert held is not None
         z_prev, z = z, z - _solve(held, residual(z, *given))
     res, det, alpha, force, traction, scrub, lateral_work = at_root(z, *given)
     if det0 is None:  # no step taken: the branch is the start's own
@@ -114,7 +118,7 @@ def station_function(setup: TyreSetup, steps: Steps = STEPS, outputs: tuple[str,
         "lateral_work": lateral_work,
         # the twins' scrub (two-track model) is longitudinal friction work too
         "longitudinal_work": longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0) + scrub,
-        "wear": lateral_work * p.load / p.reference_load,  # Eq. 11, friction-work form, S = 1 m
+        "wear": lateral_work * sym["load"] / sym["reference_load"],  # Eq. 11, friction-work form, S = 1 m
         "residual": ca.norm_inf(res),
         "branch": det / det0,  # det J at the solution over det J at the start
         "step": ca.norm_inf(z - z_prev),
@@ -162,7 +166,7 @@ WARM_STEPS = 3  # Newton steps from a nearby design's steady state (see ``warm_f
 
 
 @cache
-def warm_function(setup, steps: int = WARM_STEPS) -> ca.Function:
+def warm_function(setup: TyreSetup, steps: int = WARM_STEPS) -> ca.Function:
     """``station_function`` (outputs beta, steer and CHECKS) from a given start (inputs ``start``: beta, delta,
     and ``keep`` = 0): for an optimiser's next design, started from the last design's steady state. Quadratic
     convergence from a start within about 1e-2 rad passes the check in three steps; ``branch`` is then det J
@@ -174,7 +178,7 @@ def warm_function(setup, steps: int = WARM_STEPS) -> ca.Function:
 
 
 @cache
-def polish_function(setup, steps: int = POLISH_STEPS) -> ca.Function:
+def polish_function(setup: TyreSetup, steps: int = POLISH_STEPS) -> ca.Function:
     """One station from a given start (a last input ``start``: beta, delta) by ``steps`` Newton steps.
 
     For exact derivatives through the solve at the price of two steps: with a start z0 that solves the
@@ -187,7 +191,7 @@ def polish_function(setup, steps: int = POLISH_STEPS) -> ca.Function:
 
 
 @cache
-def gradient_polish_function(setup) -> ca.Function:
+def gradient_polish_function(setup: TyreSetup) -> ca.Function:
     """``polish_function`` (outputs lateral_work, longitudinal_work, wear and residual) with one Newton step
     whose Jacobian is a last input ``jacobian`` (2 x 2), given as
     numbers at the start (``jacobian_function``). At a start z0 that solves the station at p0 the step's
@@ -202,7 +206,7 @@ def gradient_polish_function(setup) -> ca.Function:
 
 
 @cache
-def weighted_polish_function(setup) -> ca.Function:
+def weighted_polish_function(setup: TyreSetup) -> ca.Function:
     """``gradient_polish_function`` with a last input ``ds`` [m], the station's step: outputs lateral_work,
     longitudinal_work and wear times ds [J] (a route's totals are their sums) and residual."""
     f = gradient_polish_function(setup)
@@ -213,7 +217,7 @@ def weighted_polish_function(setup) -> ca.Function:
 
 
 @cache
-def jacobian_function(setup) -> ca.Function:
+def jacobian_function(setup: TyreSetup) -> ca.Function:
     """(z, inputs of ``station_function``...) -> d residual / dz (2 x 2) at z."""
     f = residual_function(setup)
     sym = [ca.SX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
@@ -221,7 +225,7 @@ def jacobian_function(setup) -> ca.Function:
 
 
 @cache
-def residual_function(setup) -> ca.Function:
+def residual_function(setup: TyreSetup) -> ca.Function:
     """(z = (beta, delta), inputs of ``station_function``...) -> the station's equilibrium residual (2, relative
     to M g), whose root is the steady state: for casadi's rootfinder (first input the unknown)."""
     f = station_function(setup)

@@ -1,17 +1,19 @@
 """Newton-solved route stations (saturating tyres, exact kinematics, two-track) evaluated at speed.
 
-Every station first takes the vectorised fixed-step Newton solve of
-``models.route_newton`` (one casadi Function mapped over all stations, compiled
-to C for long routes); each station's result is checked (residual, last step,
-branch: ``models.route_newton.converged``) and the stations that fail it are
-solved again by the robust homotopy of ``models.route.stations_function``. The
-values returned are those of the robust solve to the solver's precision, at
-every station.
+Every station first takes the fixed-step Newton solve of ``models.route_newton``
+(one casadi Function of a station, mapped over all stations in casadi's virtual
+machine, or compiled to C with the stations' loop innermost and vectorised, on
+both cores); each station's result is checked (residual, last step, branch:
+``models.route_newton.converged``, and every output a number) and the stations
+that fail it are solved again by five Newton steps, then by the robust homotopy
+of ``models.route.stations_function``. The values returned are those of the
+robust solve to the solver's precision, at every station.
 """
 from __future__ import annotations
 
 import shutil
 import tempfile
+from collections.abc import Sequence
 from functools import cache
 from pathlib import Path
 
@@ -24,17 +26,18 @@ from models.route import PARAM_INPUTS, STATION_INPUTS, STATION_OUTPUTS, TOTALS, 
 from models.route_newton import Steps
 from optim.sweep.vector import BatchFunction
 
-# compiled C pays off once a tyre setup's stations solved in casadi's virtual machine would cost more than
-# the compiler (about a second for a single-track setup): a route this long, or this many stations over
-# repeated evaluations (an optimum, its scans and checks evaluate a duty cycle hundreds of times).
-# A run never compiles on its own: casadi's jit writes its C source and library into a folder outside the
-# run folder, and a run writes nowhere else. ``AUTO_COMPILE = True`` (the Python API, benchmarks) lets
+# compiled C pays off once a tyre setup's stations solved in casadi's virtual machine (about 20 to 40 us a
+# station on one core) would cost more than the compiler (gcc at -O3 on the vectorised loop: several
+# seconds, the two-track on Magic Formula tyres the longest): a route this long, or this many stations
+# over repeated evaluations (an optimum, its scans and checks evaluate a duty cycle hundreds of times).
+# A run never compiles on its own: the C source and library go into a temporary folder outside the run
+# folder, and a run writes nowhere else. ``AUTO_COMPILE = True`` (the Python API, benchmarks) lets
 # ``station_values(compiled=None)`` compile past these sizes.
 AUTO_COMPILE = False
-COMPILE_MIN = 20_000
-COMPILE_AFTER = 100_000
+COMPILE_MIN = 200_000
+COMPILE_AFTER = 500_000
 _SOLVED: dict = {}  # tyre setup -> stations solved in the virtual machine so far
-COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slowly for no faster code
+COMPILE_FLAGS = ["-O1"]  # the warm start's jit: -O2 builds the Magic Formula graph about twice as slowly
 
 
 THREADS = 2  # the compiled stations' threads: the route split in halves, each on one core
@@ -57,30 +60,38 @@ def compiled_straight_function(n_axles: int) -> BatchFunction:
         return BatchFunction(route_newton.straight_station_function(n_axles), cache_dir=Path(folder))
 
 
+def compile_stations(setup: TyreSetup, n_axles: int, outputs: tuple[str, ...] | None = None) -> None:
+    """Build the compiled libraries that ``station_values(..., compiled=True, outputs=outputs)`` calls (the
+    first schedule's stations and the straights), so that no later call compiles."""
+    compiled_station_function(setup, route_newton.first_steps(setup), outputs)
+    compiled_straight_function(n_axles)
+
+
 def batch_values(f: BatchFunction, names: list[str], sizes: list[int], args: list, rows: list[np.ndarray],
                  threads: int = THREADS) -> dict:
     """``f``'s outputs ``names`` (numpy, per output sizes[j] x n, as casadi's map gives them) at the stations
     ``rows`` (1 x n each), with the vehicle's ``args`` shared by every station; ``threads`` halves of the
     route run in parallel (the compiled call releases the GIL)."""
     n = rows[0].shape[1]
-    shared = [np.asarray(a, float).ravel() for a in args]
-    shared = [float(a[0]) if a.size == 1 else a for a in shared]
+    flat = [np.asarray(a, float).ravel() for a in args]
+    shared: list[float | np.ndarray] = [float(a[0]) if a.size == 1 else a for a in flat]
     res = [np.empty((m, n)) for m in sizes]  # station innermost: each output row contiguous
     f(*shared, *[np.ascontiguousarray(r[0]) for r in rows], threads=threads, out=[r.T for r in res])
     return dict(zip(names, res))
 
 
 @cache
-def compiled_warm_function(setup) -> ca.Function:
+def compiled_warm_function(setup: TyreSetup) -> ca.Function:
     """``models.route_newton.warm_function`` compiled as ``compiled_station_function``."""
     return _jit(route_newton.warm_function(setup))
 
 
 def _jit(f: ca.Function) -> ca.Function:
     with tempfile.TemporaryDirectory() as folder:
-        opts = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
+        opts: dict = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
                 "jit_options": {"flags": COMPILE_FLAGS, "directory": folder + "/", "cleanup": False, "verbose": False}}
-        return ca.Function(f"{f.name()}_c", f.sx_in(), f(*f.sx_in()), f.name_in(), f.name_out(), opts)
+        sym = f.sx_in()
+        return ca.Function(f"{f.name()}_c", sym, f.call(sym), f.name_in(), f.name_out(), opts)
 
 
 @cache
@@ -88,7 +99,7 @@ def can_compile() -> bool:
     return shutil.which("gcc") is not None
 
 
-def _compiling(setup, n: int, compiled: bool | None) -> bool:
+def _compiling(setup: TyreSetup, n: int, compiled: bool | None) -> bool:
     if compiled is None:
         compiled = AUTO_COMPILE and (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
     if not compiled:
@@ -105,7 +116,7 @@ def _mapped(setup: TyreSetup, n: int, steps: Steps, threads: int, outputs: tuple
     return route_newton.stations_function(setup, n, steps, "thread", outputs)
 
 
-def evaluate(f: ca.Function, inputs) -> dict:
+def evaluate(f: ca.Function, inputs: list) -> dict:
     """``f``'s outputs (numpy, casadi's shapes) at ``inputs`` given in their full shapes (a mapped Function's
     shared inputs at their own size): written by casadi straight into numpy buffers, without converting each
     output through a casadi matrix (that took as long as the compiled stations themselves)."""
@@ -116,12 +127,12 @@ def evaluate(f: ca.Function, inputs) -> dict:
         if a.size != f.sparsity_in(i).numel():
             raise ValueError(f"input {f.name_in(i)}: {a.size} numbers for {f.sparsity_in(i).numel()}")
         held.append(a)
-        buf.set_arg(i, memoryview(a))
+        buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]  # the buffer's size is its own
     out = {}
     for j in range(f.n_out()):
         rows, cols = f.sparsity_out(j).shape
         res = np.empty((cols, rows))
-        buf.set_res(j, memoryview(res))
+        buf.set_res(j, memoryview(res))  # type: ignore[call-arg, arg-type]
         out[f.name_out(j)] = res.T
     run()
     return out
@@ -218,7 +229,7 @@ def _held(out: dict) -> np.ndarray:
     return fast
 
 
-def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
+def warm_station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, start: np.ndarray) -> dict:
     """``station_values(..., outputs=("beta", "steer"))`` from ``start`` (2 x n: beta, delta of a nearby
     design's steady state) by ``models.route_newton.warm_function`` (compiled as ``station_values`` decides
     with ``compiled=None``); the stations that fail the check are solved by ``station_values`` from the
@@ -239,7 +250,7 @@ def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
 
 
 @cache
-def _warm_mapped(setup, n: int, compiled: bool) -> ca.Function:
+def _warm_mapped(setup: TyreSetup, n: int, compiled: bool) -> ca.Function:
     f = compiled_warm_function(setup) if compiled else route_newton.warm_function(setup)
     k = len(PARAM_INPUTS) + len(STATION_INPUTS)
     return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))) + [k + 1], [])  # keep: shared
@@ -249,28 +260,28 @@ class _StationSolve(ca.Callback):
     """(PARAM_INPUTS..., STATION_INPUTS...) -> (z = (beta, delta) 2 x n, residual 1 x n) by ``station_values``:
     numbers only (no derivatives; the graph of ``route_function`` differentiates through its polish)."""
 
-    def __init__(self, setup, n_axles: int, n: int):
+    def __init__(self, setup: TyreSetup, n_axles: int, n: int) -> None:
         ca.Callback.__init__(self)
         self.setup, self.n_axles, self.n = setup, n_axles, n
-        self.memo = {}
-        self.last = None  # (beta, delta) at every station of the last design solved
+        self.memo: dict[bytes, list[ca.DM]] = {}
+        self.last: np.ndarray | None = None  # (beta, delta) at every station of the last design solved
         self.template = route_newton.station_function(setup)
         self.construct(f"route_station_solve_{n}", {})
 
-    def get_n_in(self):
+    def get_n_in(self) -> int:
         return self.template.n_in()
 
-    def get_n_out(self):
+    def get_n_out(self) -> int:
         return 2
 
-    def get_sparsity_in(self, i):
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
         s = self.template.sparsity_in(i)
         return ca.Sparsity.dense(1, self.n) if i >= len(PARAM_INPUTS) else ca.Sparsity.dense(s.size1(), s.size2())
 
-    def get_sparsity_out(self, i):
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(2 if i == 0 else 1, self.n)
 
-    def eval(self, arg):
+    def eval(self, arg: Sequence[ca.DM]) -> list[ca.DM]:
         # remembered by the inputs' bytes: a scan's objective and its residual check (and the verdict's
         # scan of the same grid) ask for the same designs' stations
         arrays = [a.full() for a in arg]
@@ -305,7 +316,7 @@ DERIVATIVES = "gradient"
 HESSIAN = {"hessian": "exact", "rootfinder": "exact", "gradient": "limited-memory"}
 
 
-def route_function(setup, n_axles: int, n: int, derivatives: str | None = None) -> ca.Function:
+def route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str | None = None) -> ca.Function:
     """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
     with its stations solved by ``station_values``, derivatives through the solve by ``derivatives``
     (``DERIVATIVES`` if None): Newton steps of ``models.route_newton.polish_function`` from the solve, or
@@ -317,12 +328,12 @@ def route_function(setup, n_axles: int, n: int, derivatives: str | None = None) 
 
 
 @cache
-def _route_function(setup, n_axles: int, n: int, derivatives: str) -> ca.Function:
+def _route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str) -> ca.Function:
     solve = _StationSolve(setup, n_axles, n)
     _CALLBACKS.append(solve)
     inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
-    frozen = ca.Function(f"route_station_start_{n}", inner, solve(*inner), {"is_diff_in": [False] * len(inner),
-                                                                            "is_diff_out": [False, False]})
+    frozen = ca.Function(f"route_station_start_{n}", inner, solve.call(inner), {"is_diff_in": [False] * len(inner),
+                                                                               "is_diff_out": [False, False]})
     ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     z, r_solve = frozen(*ins)
     keep = r_solve >= route_newton.RESIDUAL_TOL
@@ -352,12 +363,12 @@ def _route_function(setup, n_axles: int, n: int, derivatives: str) -> ca.Functio
 
 
 @cache
-def _rootfinder(setup) -> ca.Function:
+def _rootfinder(setup: TyreSetup) -> ca.Function:
     """(start z, PARAM_INPUTS..., STATION_INPUTS...) -> the station's steady state z = (beta, delta) by casadi's
     Newton rootfinder on the station's equilibrium residual (``models.route_newton.residual_function``)."""
     r = route_newton.residual_function(setup)
     return ca.rootfinder("route_station_root", "newton", r, {"abstol": 1e-14, "error_on_fail": False})
 
 
-def _io(k):
+def _io(k: str) -> str:
     return "steer_gain" if k == "steer" else k

@@ -217,7 +217,7 @@ def test_duty_cycle_optimum_is_the_same_on_the_limited_memory_hessian(tmp_path, 
     assert 0.3 < best["x"][0] < 1.0  # an interior optimum: the gradient decides it
 
 
-def test_first_schedule_falls_back_to_the_full_newton_steps_and_then_the_homotopy():
+def test_first_schedule_falls_back_to_the_full_newton_steps_and_then_the_homotopy() -> None:
     """On Magic Formula tyres the first schedule (three Newton steps and a chord step) fails the check at the
     8 m corner at standstill; that station takes STEPS and holds: every station is the homotopy's, none from
     the homotopy itself."""
@@ -232,7 +232,7 @@ def test_first_schedule_falls_back_to_the_full_newton_steps_and_then_the_homotop
     calls = []
     fixed = newton._fixed_steps
 
-    def counted(setup, args, rows, steps, *rest):
+    def counted(setup: object, args: list, rows: list, steps: object, *rest: object) -> dict:
         calls.append((steps, rows[0].shape[1]))
         return fixed(setup, args, rows, steps, *rest)
 
@@ -246,7 +246,7 @@ def test_first_schedule_falls_back_to_the_full_newton_steps_and_then_the_homotop
 
 
 @pytest.mark.parametrize("fault", ["nan", "residual"])
-def test_a_station_with_a_nan_or_unconverged_result_is_solved_again(fault, monkeypatch):
+def test_a_station_with_a_nan_or_unconverged_result_is_solved_again(fault: str, monkeypatch: pytest.MonkeyPatch) -> None:
     """A station whose fixed steps give a NaN in any output (its residual below the tolerance: the residual's
     largest entry hides a NaN) or a residual above the tolerance is never used: it is solved again, and its
     values are the homotopy's."""
@@ -255,7 +255,7 @@ def test_a_station_with_a_nan_or_unconverged_result_is_solved_again(fault, monke
     fixed = newton._fixed_steps
     again = []
 
-    def faulty(setup, args, rows, steps, *rest):
+    def faulty(setup: object, args: list, rows: list, steps: object, *rest: object) -> dict:
         out = fixed(setup, args, rows, steps, *rest)
         if not again:  # the first schedule, at every station: station 3 spoilt
             if fault == "nan":
@@ -272,7 +272,7 @@ def test_a_station_with_a_nan_or_unconverged_result_is_solved_again(fault, monke
     assert np.isfinite(got["lateral_forces"]).all()
 
 
-def test_the_branch_check_takes_det_j_at_the_solution():
+def test_the_branch_check_takes_det_j_at_the_solution() -> None:
     """``branch`` is det J at the returned steady state over det J at the linear start, with J the residual's
     Jacobian by casadi's AD of ``models.route_newton.residual_function`` (not of the solve's own graph)."""
     from models import route_newton
@@ -296,14 +296,14 @@ def test_the_branch_check_takes_det_j_at_the_solution():
         assert (branch > route_newton.BRANCH_MIN).all()
 
 
-def compiled_paths():
+def compiled_paths() -> list[bool]:
     from optim.sweep import vector
 
     return [False] + ([True] if vector.vector_path() else [])
 
 
 @pytest.mark.parametrize("vector", compiled_paths())
-def test_compiled_stations_vector_and_scalar_equal_the_virtual_machine(vector):
+def test_compiled_stations_vector_and_scalar_equal_the_virtual_machine(vector: bool) -> None:
     """The first schedule compiled with the stations' loop innermost, on the vector path (four stations per
     instruction, libmvec) and the scalar path, over a number of stations that is no multiple of four:
     every output equals casadi's virtual machine on the same graph (to 1e-12, the vector path's libmvec and
@@ -338,7 +338,7 @@ def test_compiled_stations_vector_and_scalar_equal_the_virtual_machine(vector):
     assert np.array_equal(*held) and held[0].sum() > 250
 
 
-def test_compiled_station_values_with_straights_equal_the_homotopy():
+def test_compiled_station_values_with_straights_equal_the_homotopy() -> None:
     """``station_values`` compiled (vector path where the machine has it, both threads), bends and flat
     straights (accelerating, braking, on a grade): every output is the homotopy's."""
     if not newton.can_compile():
