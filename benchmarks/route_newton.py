@@ -34,6 +34,7 @@ import argparse
 import os
 import statistics
 import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import replace
@@ -114,7 +115,12 @@ def old_path(setup: TyreSetup, n_axles: int) -> tuple[ca.Function, Callable]:
     casadi's serial map into numpy buffers, one thread; straights by casadi's virtual machine; the check."""
     from models.route import PARAM_INPUTS, newton_station_function
 
-    jit = newton._jit(newton_station_function(setup, (1.0,), (5,), name="route_station_newton_5_old", checks=True))
+    f = newton_station_function(setup, (1.0,), (5,), name="route_station_newton_5_old", checks=True)
+    with tempfile.TemporaryDirectory() as folder:
+        opts: dict = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
+                      "jit_options": {"flags": ["-O1"], "directory": folder + "/", "cleanup": False, "verbose": False}}
+        sym = f.sx_in()
+        jit = ca.Function(f"{f.name()}_c", sym, f.call(sym), f.name_in(), f.name_out(), opts)
     maps = {}
 
     def values(args: list, rows: list[np.ndarray]) -> tuple[dict, np.ndarray]:

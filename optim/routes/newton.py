@@ -37,7 +37,6 @@ AUTO_COMPILE = False
 COMPILE_MIN = 200_000
 COMPILE_AFTER = 500_000
 _SOLVED: dict = {}  # tyre setup -> stations solved in the virtual machine so far
-COMPILE_FLAGS = ["-O1"]  # the warm start's jit: -O2 builds the Magic Formula graph about twice as slowly
 
 
 THREADS = 2  # the compiled stations' threads: the route split in halves, each on one core
@@ -68,30 +67,29 @@ def compile_stations(setup: TyreSetup, n_axles: int, outputs: tuple[str, ...] | 
 
 
 def batch_values(f: BatchFunction, names: list[str], sizes: list[int], args: list, rows: list[np.ndarray],
-                 threads: int = THREADS) -> dict:
+                 threads: int = THREADS, tail: tuple = ()) -> dict:
     """``f``'s outputs ``names`` (numpy, per output sizes[j] x n, as casadi's map gives them) at the stations
-    ``rows`` (1 x n each), with the vehicle's ``args`` shared by every station; ``threads`` halves of the
-    route run in parallel (the compiled call releases the GIL)."""
+    ``rows`` (k x n each, a station's input a column), with the vehicle's ``args`` (and the inputs ``tail``
+    after the stations') shared by every station; ``threads`` halves of the route run in parallel (the
+    compiled call releases the GIL)."""
     n = rows[0].shape[1]
-    flat = [np.asarray(a, float).ravel() for a in args]
-    shared: list[float | np.ndarray] = [float(a[0]) if a.size == 1 else a for a in flat]
     res = [np.empty((m, n)) for m in sizes]  # station innermost: each output row contiguous
-    f(*shared, *[np.ascontiguousarray(r[0]) for r in rows], threads=threads, out=[r.T for r in res])
+    f(*_shared(args), *[np.ascontiguousarray(r[0]) if r.shape[0] == 1 else r.T for r in rows], *_shared(tail),
+      threads=threads, out=[r.T for r in res])
     return dict(zip(names, res))
 
 
+def _shared(args: Sequence) -> list[float | np.ndarray]:
+    """Inputs every station shares, as ``BatchFunction`` broadcasts them (a number, or a station's values)."""
+    flat = [np.asarray(a, float).ravel() for a in args]
+    return [float(a[0]) if a.size == 1 else a for a in flat]
+
+
 @cache
-def compiled_warm_function(setup: TyreSetup) -> ca.Function:
+def compiled_warm_function(setup: TyreSetup) -> BatchFunction:
     """``models.route_newton.warm_function`` compiled as ``compiled_station_function``."""
-    return _jit(route_newton.warm_function(setup))
-
-
-def _jit(f: ca.Function) -> ca.Function:
     with tempfile.TemporaryDirectory() as folder:
-        opts: dict = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
-                "jit_options": {"flags": COMPILE_FLAGS, "directory": folder + "/", "cleanup": False, "verbose": False}}
-        sym = f.sx_in()
-        return ca.Function(f"{f.name()}_c", sym, f.call(sym), f.name_in(), f.name_out(), opts)
+        return BatchFunction(route_newton.warm_function(setup), cache_dir=Path(folder))
 
 
 @cache
@@ -236,9 +234,14 @@ def warm_station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, 
     linear start (and so, if need be, the homotopy)."""
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
-    f = _warm_mapped(setup, n, _compiling(setup, n, None))
-    out = evaluate(f, [np.array(a, float) for a in args] + rows + [start, 0.0])
-    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+    start = np.asarray(start, float)
+    if _compiling(setup, n, None):
+        g = route_newton.warm_function(setup)
+        out = batch_values(compiled_warm_function(setup), g.name_out(), [1] * g.n_out(), args, rows + [start],
+                           tail=(0.0,))
+    else:
+        out = evaluate(_warm_mapped(setup, n), [np.array(a, float) for a in args] + rows + [start, 0.0])
+    fast = _held(out)
     bad = np.flatnonzero(~fast)
     if bad.size:
         cold = station_values(setup, n_axles, args, [r[:, bad] for r in rows], outputs=("beta", "steer"))
@@ -250,8 +253,8 @@ def warm_station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, 
 
 
 @cache
-def _warm_mapped(setup: TyreSetup, n: int, compiled: bool) -> ca.Function:
-    f = compiled_warm_function(setup) if compiled else route_newton.warm_function(setup)
+def _warm_mapped(setup: TyreSetup, n: int) -> ca.Function:
+    f = route_newton.warm_function(setup)
     k = len(PARAM_INPUTS) + len(STATION_INPUTS)
     return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))) + [k + 1], [])  # keep: shared
 
