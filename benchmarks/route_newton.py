@@ -10,9 +10,11 @@ a bend are Newton-solved (a flat straight's steady state is zero slip); their sh
 printed.
 
 - at speed: ``optim.routes.newton.station_values``, the fixed-step Newton solve
-  of ``models.route_newton`` over all stations as one compiled casadi Function
-  (casadi's jit, gcc -O1), each station checked, the homotopy where it fails;
-  serial and on casadi's 2-thread map;
+  of ``models.route_newton`` over all stations, compiled with the stations' loop
+  innermost (``optim.sweep.vector``: four stations per instruction on AVX2), each
+  station checked, the homotopy where it fails; on both cores and on one;
+- the route evaluation before: five Newton steps per station, casadi's jit, one
+  station per call through casadi's map, one thread;
 - per-station loop: the robust homotopy station (``models.route.stations_function``
   with one station) called from Python station by station, on a slice of the
   route, its time scaled to N stations;
@@ -32,9 +34,12 @@ import argparse
 import os
 import statistics
 import sys
+import tempfile
 import time
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
+from typing import TypeVar
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -42,16 +47,19 @@ sys.path.insert(0, str(ROOT))
 import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 
+from models.axles import TyreSetup  # noqa: E402
 from models.presets import heavy_passenger_vehicle  # noqa: E402
 from models.route import param_args, stations_function  # noqa: E402
 from models.tyres import MagicFormula, parse  # noqa: E402
+from models.vehicle import Vehicle  # noqa: E402
 from optim.routes import newton  # noqa: E402
 
+T = TypeVar("T")
 GOAL_S = 0.200  # 1e5 stations with Magic Formula tyres and the exact kinematics on 2 cores
 GOAL_STATIONS = 100_000
 
 
-def on_truck_tyres(vehicle):
+def on_truck_tyres(vehicle: Vehicle) -> Vehicle:
     tyre = MagicFormula(parse((ROOT / "models" / "tyres" / "data" / "truck_315_80R22_5.tir").read_text()))
     axles = [replace(a, tyre=tyre, tyres=2 if a.steer else 4,
                      cornering_stiffness=(2 if a.steer else 4) * float(tyre.cornering_stiffness(a.load / (2 if a.steer else 4))))
@@ -59,11 +67,11 @@ def on_truck_tyres(vehicle):
     return replace(vehicle, axles=tuple(axles))
 
 
-def two_track(vehicle):
+def two_track(vehicle: Vehicle) -> Vehicle:
     return replace(vehicle, kinematics="exact", model="two_track", axles=tuple(replace(a, track_width=2.0) for a in vehicle.axles))
 
 
-def vehicles():
+def vehicles() -> dict[str, Vehicle]:
     mf = on_truck_tyres(heavy_passenger_vehicle())
     return {"Magic Formula, exact single track": replace(mf, kinematics="exact"), "Magic Formula, two track": two_track(mf),
             "linear tyres, two track": two_track(heavy_passenger_vehicle())}
@@ -72,7 +80,7 @@ def vehicles():
 GOALS_S = {"linear tyres, two track": 0.100}  # the others: GOAL_S
 
 
-def route(n, seed=0):
+def route(n: int, seed: int = 0) -> list[np.ndarray]:
     rng = np.random.default_rng(seed)
     k = np.convolve(np.where(rng.random(n) < 0.02, rng.normal(0, 0.05, n), 0.0), np.ones(15) / 15, "same")
     v = np.minimum(80 / 3.6, np.sqrt(3.5 / np.maximum(np.abs(k), 1e-9)))
@@ -81,7 +89,7 @@ def route(n, seed=0):
     return [r[None, :] for r in (k, v, a, flat, flat)]
 
 
-def args_of(vehicle):
+def args_of(vehicle: Vehicle) -> list:
     loads = np.array([a.load for a in vehicle.axles])
     return param_args(vehicle.params(), ca.DM(17.7 * loads), ca.DM([0, 0, 0.5, 0.5]), ca.DM(loads / loads.sum()), 0.006)
 
@@ -95,30 +103,65 @@ def scalar_limit(cores: int) -> float:
     return cores * max(mhz) * 1e6 if mhz else 0.0
 
 
-def timed(fn):
+def timed(fn: Callable[[], T]) -> tuple[float, T]:
     t = time.perf_counter()
     out = fn()
     return time.perf_counter() - t, out
 
 
-def stations(name, vehicle, n, repeats):
+def old_path(setup: TyreSetup, n_axles: int) -> tuple[ca.Function, Callable]:
+    """The route evaluation before the vectorised stations: five Newton steps from the linear start (the 2 x 2
+    systems by casadi's solve, det J at the solution evaluated apart), compiled by casadi's jit (gcc -O1), on
+    casadi's serial map into numpy buffers, one thread; straights by casadi's virtual machine; the check."""
+    from models.route import PARAM_INPUTS, newton_station_function
+
+    f = newton_station_function(setup, (1.0,), (5,), name="route_station_newton_5_old", checks=True)
+    with tempfile.TemporaryDirectory() as folder:
+        opts: dict = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
+                      "jit_options": {"flags": ["-O1"], "directory": folder + "/", "cleanup": False, "verbose": False}}
+        sym = f.sx_in()
+        jit = ca.Function(f"{f.name()}_c", sym, f.call(sym), f.name_in(), f.name_out(), opts)
+    maps = {}
+
+    def values(args: list, rows: list[np.ndarray]) -> tuple[dict, np.ndarray]:
+        bent = np.flatnonzero((rows[0][0] != 0) | (rows[3][0] != 0))
+        n = rows[0].shape[1]
+        if bent.size not in maps:
+            maps[bent.size] = jit.map(f"old_{bent.size}", "serial", int(bent.size), list(range(len(PARAM_INPUTS))), [])
+        params = [np.array(a, float) for a in args]
+        out = newton.evaluate(newton.route_newton.straight_function(n_axles, n), params + rows)
+        solved = newton.evaluate(maps[bent.size], params + [r[:, bent] for r in rows])
+        fast = newton.route_newton.converged(solved.pop("residual").ravel(), solved.pop("branch").ravel(),
+                                             solved.pop("step").ravel())
+        for k, v in solved.items():
+            out.setdefault(k, np.zeros((v.shape[0], n)))[:, bent] = v
+        return out, fast
+    return jit, values
+
+
+def stations(name: str, vehicle: Vehicle, n: int, repeats: int) -> None:
     setup, n_ax = vehicle.tyre_setup(), vehicle.n_axles
     args, rows = args_of(vehicle), route(n)
-    t_compile, _ = timed(lambda: newton.compiled_station_function(setup))
+    first = newton.route_newton.first_steps(setup)
+    assert isinstance(first, tuple)
+    t_compile, _ = timed(lambda: newton.compile_stations(setup, n_ax))
+    t_old_compile, (old_jit, old) = timed(lambda: old_path(setup, n_ax))
     m_loop, m_map = min(n, 1000), min(n, 10_000)
     one = stations_function(n_ax, 1, setup)
     mapped = stations_function(n_ax, m_map, setup)
 
-    def loop():
+    def loop() -> np.ndarray:
         return np.hstack([np.array(one(*args, *[r[0, i] for r in rows])[3]) for i in range(m_loop)])
 
     fast = lambda threads: newton.station_values(setup, n_ax, args, rows, compiled=True, threads=threads)  # noqa: E731
-    fast(1), fast(2)  # casadi's setup of the maps
-    times = {"serial": [], "threads": [], "loop": [], "map": []}
+    fast(1), fast(2), old(args, rows)  # the maps' and buffers' setup
+    times: dict[str, list[float]] = {"threads": [], "serial": [], "old": [], "loop": [], "map": []}
     for _ in range(repeats):  # interleaved rounds
-        t, out = timed(lambda: fast(1))
-        times["serial"].append(t)
-        times["threads"].append(timed(lambda: fast(2))[0])
+        t, out = timed(lambda: fast(2))
+        times["threads"].append(t)
+        times["serial"].append(timed(lambda: fast(1))[0])
+        t, (old_out, old_fast) = timed(lambda: old(args, rows))
+        times["old"].append(t)
         times["loop"].append(timed(loop)[0] * n / m_loop)
         t, ref = timed(lambda: mapped(*args, *[r[:, :m_map] for r in rows]))
         times["map"].append(t * n / m_map)
@@ -126,37 +169,43 @@ def stations(name, vehicle, n, repeats):
     for key in ("steer", "slip_angles", "wear", "longitudinal_work"):
         want = np.array(ref[key])
         np.testing.assert_allclose(out[key][:, :m_map], want, rtol=1e-9, atol=1e-12 * np.abs(want).max())
+        np.testing.assert_allclose(old_out[key], out[key], rtol=1e-9, atol=1e-12 * np.abs(want).max())
     med = {k: statistics.median(v) for k, v in times.items()}
     fell_back = int((~out["fast"]).sum())
     goal_s = GOALS_S.get(name, GOAL_S)
     goal = f"<= {goal_s * 1e3:.0f} ms for {GOAL_STATIONS:.0e} stations"
-    best = min(("serial", "threads"), key=med.get)
+    best = min(("threads", "serial"), key=lambda k: med[k])
     other = "threads" if best == "serial" else "serial"
-    how = {"serial": "1 thread, into numpy buffers", "threads": "casadi's 2-thread map"}
+    width = 4 if newton.compiled_station_function(setup, first).vector else 1
+    how = {"threads": f"{newton.THREADS} threads", "serial": "1 thread"}
     scaled = med[best] * GOAL_STATIONS / n
     bent = int(((rows[0] != 0) | (rows[3] != 0)).sum())
-    print(f"| {name}, {n} stations at speed, {bent} of them in bends and Newton-solved (compiled, {how[best]}; "
-          f"median of {repeats}) | {goal} | "
+    print(f"| {name}, {n} stations at speed, {bent} of them in bends and Newton-solved (compiled, "
+          f"{width} stations per instruction, {how[best]}; median of {repeats}) | {goal} | "
           f"{med[best] * 1e3:.0f} ms ({scaled * 1e3:.0f} ms per 1e5; {scaled / goal_s:.2f}x the goal; "
-          f"{bent / med[best]:.3g} Newton-solved stations/s); "
-          f"{med['loop'] / med[best]:.0f}x the per-station loop, {med['map'] / med[best]:.1f}x the mapped homotopy |")
-    print(f"| the same, {how[other]} | - | {med[other] * 1e3:.0f} ms; {med['loop'] / med[other]:.0f}x the loop, "
-          f"{med['map'] / med[other]:.1f}x the mapped homotopy |")
+          f"{bent / med[best]:.3g} Newton-solved stations/s); {med['old'] / med[best]:.1f}x the route evaluation "
+          f"before, {med['loop'] / med[best]:.0f}x the per-station loop, {med['map'] / med[best]:.1f}x the mapped homotopy |")
+    print(f"| the same, {how[other]} | - | {med[other] * 1e3:.0f} ms; {med['old'] / med[other]:.1f}x the route "
+          f"evaluation before |")
+    print(f"| the route evaluation before (5 Newton steps, casadi's jit, 1 station per call, 1 thread; "
+          f"{int((~old_fast).sum())} stations fail its check) | - | {med['old'] * 1e3:.0f} ms |")
     print(f"| per-station loop / mapped homotopy (scaled from {m_loop} / {m_map} stations) | - | "
           f"{med['loop']:.1f} s / {med['map']:.2f} s |")
-    print(f"| compiling the station (once per tyre setup) | - | {t_compile:.2f} s; {fell_back} of {n} stations fell back "
-          f"to the homotopy; values equal the homotopy's to 1e-9 |")
-    ops = newton.route_newton.station_function(setup).n_instructions()
+    print(f"| compiling the stations (once per tyre setup) | - | {t_compile:.2f} s (before: {t_old_compile:.2f} s); "
+          f"{fell_back} of {n} stations fell back to the homotopy; values equal the homotopy's to 1e-9 |")
+    f = newton.route_newton.station_function(setup, first)
+    ops = f.n_instructions()
     rate = ops * bent / med[best]
-    cores = 1 if best == "serial" else 2
+    cores = newton.THREADS if best == "threads" else 1
     limit = scalar_limit(cores)
-    print(f"| work per Newton-solved station | - | {ops} operations of casadi's graph (scalar, each at most one "
-          f"floating-point operation): {rate / 1e9:.2f} Gop/s" + (f", {rate / limit:.1%} of one operation per cycle on "
-                                                                  f"{cores} core(s) at {limit / cores / 1e9:.2f} GHz |"
-                                                                  if limit else " |"))
+    print(f"| work per Newton-solved station | - | {ops} operations of casadi's graph ({first[0]} Newton steps and "
+          f"{first[1]} chord step; before: {old_jit.n_instructions()}; scalar, each at most one floating-point "
+          f"operation): {rate / 1e9:.2f} Gop/s" + (f", {rate / limit:.1%} of one operation per cycle on {cores} core(s) "
+                                                   f"at {limit / cores / 1e9:.2f} GHz, {rate / limit / 4:.1%} of four |"
+                                                   if limit else " |"))
 
 
-def derivatives(vehicle, n, repeats):
+def derivatives(vehicle: Vehicle, n: int, repeats: int) -> None:
     """Gradient and Hessian of a route's wear in front2's steer gain: three graphs of the same solve."""
     from models import route_newton
     from models.route import PARAM_INPUTS, VEHICLE_INPUTS, _curvature_residual, route_function
@@ -172,7 +221,7 @@ def derivatives(vehicle, n, repeats):
     s = args[PARAM_INPUTS.index("steer")]
     args[PARAM_INPUTS.index("steer")] = ca.vertcat(s[0], d, s[2], s[3])
 
-    def graph(totals):
+    def graph(totals: list) -> ca.Function:
         w = ca.sum1(totals[2])
         return ca.Function("g", [d], [w, ca.gradient(w, d), ca.hessian(w, d)[0]])
 
@@ -198,25 +247,24 @@ def derivatives(vehicle, n, repeats):
     z0 = [ca.DM([start["beta"][0, i], start["steer"][0, i]]) for i in range(n)]  # the solution at the baseline
     wear_rf = sum(one(z0[i], p_cols[i]) * 2.0 for i in range(n))
     root = ca.Function("g", [d], [wear_rf, ca.gradient(wear_rf, d), ca.hessian(wear_rf, d)[0]])
-    results = {}
+    results: dict[str, list] = {}
     graphs = (("unrolled homotopy", unrolled), ("rootfinder (IFT)", root), ("two Newton steps", polished))
     for _, g in graphs:
         g(0.69)  # casadi's setup of the graph, not timed
     for _ in range(repeats):
         for label, g in graphs:
-            t, v = timed(lambda: g(0.7))
-            results.setdefault(label, []).append((t, [float(x) for x in v]))
+            t, got = timed(lambda: g.call([0.7]))
+            results.setdefault(label, []).append((t, [float(x) for x in got]))
     ref = results["unrolled homotopy"][0][1]
     base = statistics.median(t for t, _ in results["unrolled homotopy"])
     for label, runs in results.items():
         t = statistics.median(x for x, _ in runs)
-        v = runs[0][1]
-        err = max(abs(a - b) / abs(b) for a, b in zip(v, ref))
+        err = max(abs(a - b) / abs(b) for a, b in zip(runs[0][1], ref))
         print(f"| duty-cycle derivatives, {n} stations: value, gradient and Hessian by the {label} (median of {repeats}) | - | "
               f"{t * 1e3:.0f} ms ({base / t:.1f}x faster than the unrolled homotopy); largest relative difference {err:.1e} |")
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--stations", type=int, default=GOAL_STATIONS)
     ap.add_argument("--repeats", type=int, default=5)

@@ -1,56 +1,95 @@
 """Newton-solved route stations (saturating tyres, exact kinematics, two-track) evaluated at speed.
 
-Every station first takes the vectorised fixed-step Newton solve of
-``models.route_newton`` (one casadi Function mapped over all stations, compiled
-to C for long routes); each station's result is checked (residual, last step,
-branch: ``models.route_newton.converged``) and the stations that fail it are
-solved again by the robust homotopy of ``models.route.stations_function``. The
-values returned are those of the robust solve to the solver's precision, at
-every station.
+Every station first takes the fixed-step Newton solve of ``models.route_newton``
+(one casadi Function of a station, mapped over all stations in casadi's virtual
+machine, or compiled to C with the stations' loop innermost and vectorised, on
+both cores); each station's result is checked (residual, last step, branch:
+``models.route_newton.converged``, and every output a number) and the stations
+that fail it are solved again by five Newton steps, then by the robust homotopy
+of ``models.route.stations_function``. The values returned are those of the
+robust solve to the solver's precision, at every station.
 """
 from __future__ import annotations
 
 import shutil
 import tempfile
+from collections.abc import Sequence
 from functools import cache
+from pathlib import Path
 
 import casadi as ca
 import numpy as np
 
 from models import route_newton
+from models.axles import TyreSetup
 from models.route import PARAM_INPUTS, STATION_INPUTS, STATION_OUTPUTS, TOTALS, stations_function
+from models.route_newton import Steps
+from optim.sweep.vector import BatchFunction
 
-# compiled C pays off once a tyre setup's stations solved in casadi's virtual machine would cost more than
-# the compiler (about a second for a single-track setup): a route this long, or this many stations over
-# repeated evaluations (an optimum, its scans and checks evaluate a duty cycle hundreds of times).
-# A run never compiles on its own: casadi's jit writes its C source and library into a folder outside the
-# run folder, and a run writes nowhere else. ``AUTO_COMPILE = True`` (the Python API, benchmarks) lets
+# compiled C pays off once a tyre setup's stations solved in casadi's virtual machine (about 20 to 40 us a
+# station on one core) would cost more than the compiler (gcc at -O3 on the vectorised loop: several
+# seconds, the two-track on Magic Formula tyres the longest): a route this long, or this many stations
+# over repeated evaluations (an optimum, its scans and checks evaluate a duty cycle hundreds of times).
+# A run never compiles on its own: the C source and library go into a temporary folder outside the run
+# folder, and a run writes nowhere else. ``AUTO_COMPILE = True`` (the Python API, benchmarks) lets
 # ``station_values(compiled=None)`` compile past these sizes.
 AUTO_COMPILE = False
-COMPILE_MIN = 20_000
-COMPILE_AFTER = 100_000
+COMPILE_MIN = 200_000
+COMPILE_AFTER = 500_000
 _SOLVED: dict = {}  # tyre setup -> stations solved in the virtual machine so far
-COMPILE_FLAGS = ["-O1"]  # -O2 builds the Magic Formula graph about twice as slowly for no faster code
+
+
+THREADS = 2  # the compiled stations' threads: the route split in halves, each on one core
 
 
 @cache
-def compiled_station_function(setup, steps: int = route_newton.STEPS, outputs: tuple | None = None) -> ca.Function:
-    """``models.route_newton.station_function`` compiled to C by casadi's jit (gcc): built in a private
-    temporary directory that is removed once the library is loaded."""
-    return _jit(route_newton.station_function(setup, steps, outputs))
-
-
-@cache
-def compiled_warm_function(setup) -> ca.Function:
-    """``models.route_newton.warm_function`` compiled as ``compiled_station_function``."""
-    return _jit(route_newton.warm_function(setup))
-
-
-def _jit(f: ca.Function) -> ca.Function:
+def compiled_station_function(setup: TyreSetup, steps: Steps = route_newton.STEPS,
+                              outputs: tuple[str, ...] | None = None) -> BatchFunction:
+    """``models.route_newton.station_function`` compiled to C with the loop over the stations innermost
+    (``optim.sweep.vector.BatchFunction``: four stations at a time on AVX2, the transcendental functions by
+    glibc's libmvec), built in a private temporary directory that is removed once the library is loaded."""
     with tempfile.TemporaryDirectory() as folder:
-        opts = {"jit": True, "compiler": "shell", "jit_name": "route_newton", "jit_cleanup": False,
-                "jit_options": {"flags": COMPILE_FLAGS, "directory": folder + "/", "cleanup": False, "verbose": False}}
-        return ca.Function(f"{f.name()}_c", f.sx_in(), f(*f.sx_in()), f.name_in(), f.name_out(), opts)
+        return BatchFunction(route_newton.station_function(setup, steps, outputs), cache_dir=Path(folder))
+
+
+@cache
+def compiled_straight_function(n_axles: int) -> BatchFunction:
+    """``models.route_newton.straight_station_function`` compiled as ``compiled_station_function``."""
+    with tempfile.TemporaryDirectory() as folder:
+        return BatchFunction(route_newton.straight_station_function(n_axles), cache_dir=Path(folder))
+
+
+def compile_stations(setup: TyreSetup, n_axles: int, outputs: tuple[str, ...] | None = None) -> None:
+    """Build the compiled libraries that ``station_values(..., compiled=True, outputs=outputs)`` calls (the
+    first schedule's stations and the straights), so that no later call compiles."""
+    compiled_station_function(setup, route_newton.first_steps(setup), outputs)
+    compiled_straight_function(n_axles)
+
+
+def batch_values(f: BatchFunction, names: list[str], sizes: list[int], args: list, rows: list[np.ndarray],
+                 threads: int = THREADS, tail: tuple = ()) -> dict:
+    """``f``'s outputs ``names`` (numpy, per output sizes[j] x n, as casadi's map gives them) at the stations
+    ``rows`` (k x n each, a station's input a column), with the vehicle's ``args`` (and the inputs ``tail``
+    after the stations') shared by every station; ``threads`` halves of the route run in parallel (the
+    compiled call releases the GIL)."""
+    n = rows[0].shape[1]
+    res = [np.empty((m, n)) for m in sizes]  # station innermost: each output row contiguous
+    f(*_shared(args), *[np.ascontiguousarray(r[0]) if r.shape[0] == 1 else r.T for r in rows], *_shared(tail),
+      threads=threads, out=[r.T for r in res])
+    return dict(zip(names, res))
+
+
+def _shared(args: Sequence) -> list[float | np.ndarray]:
+    """Inputs every station shares, as ``BatchFunction`` broadcasts them (a number, or a station's values)."""
+    flat = [np.asarray(a, float).ravel() for a in args]
+    return [float(a[0]) if a.size == 1 else a for a in flat]
+
+
+@cache
+def compiled_warm_function(setup: TyreSetup) -> BatchFunction:
+    """``models.route_newton.warm_function`` compiled as ``compiled_station_function``."""
+    with tempfile.TemporaryDirectory() as folder:
+        return BatchFunction(route_newton.warm_function(setup), cache_dir=Path(folder))
 
 
 @cache
@@ -58,7 +97,7 @@ def can_compile() -> bool:
     return shutil.which("gcc") is not None
 
 
-def _compiling(setup, n: int, compiled: bool | None) -> bool:
+def _compiling(setup: TyreSetup, n: int, compiled: bool | None) -> bool:
     if compiled is None:
         compiled = AUTO_COMPILE and (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
     if not compiled:
@@ -67,16 +106,15 @@ def _compiling(setup, n: int, compiled: bool | None) -> bool:
 
 
 @cache
-def _mapped(setup, n: int, compiled: bool, steps: int, threads: int, outputs) -> ca.Function:
+def _mapped(setup: TyreSetup, n: int, steps: Steps, threads: int, outputs: tuple[str, ...] | None) -> ca.Function:
+    """The stations in casadi's virtual machine."""
     if threads == 1:  # the vehicle's inputs shared, not repeated per station (``evaluate``)
-        f = compiled_station_function(setup, steps, outputs) if compiled else route_newton.station_function(setup, steps, outputs)
+        f = route_newton.station_function(setup, steps, outputs)
         return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))), [])
-    if compiled:
-        return compiled_station_function(setup, steps, outputs).map(n, "thread", threads)
     return route_newton.stations_function(setup, n, steps, "thread", outputs)
 
 
-def evaluate(f: ca.Function, inputs) -> dict:
+def evaluate(f: ca.Function, inputs: list) -> dict:
     """``f``'s outputs (numpy, casadi's shapes) at ``inputs`` given in their full shapes (a mapped Function's
     shared inputs at their own size): written by casadi straight into numpy buffers, without converting each
     output through a casadi matrix (that took as long as the compiled stations themselves)."""
@@ -87,25 +125,27 @@ def evaluate(f: ca.Function, inputs) -> dict:
         if a.size != f.sparsity_in(i).numel():
             raise ValueError(f"input {f.name_in(i)}: {a.size} numbers for {f.sparsity_in(i).numel()}")
         held.append(a)
-        buf.set_arg(i, memoryview(a))
+        buf.set_arg(i, memoryview(a))  # type: ignore[call-arg, arg-type]  # the buffer's size is its own
     out = {}
     for j in range(f.n_out()):
         rows, cols = f.sparsity_out(j).shape
         res = np.empty((cols, rows))
-        buf.set_res(j, memoryview(res))
+        buf.set_res(j, memoryview(res))  # type: ignore[call-arg, arg-type]
         out[f.name_out(j)] = res.T
     run()
     return out
 
 
-def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None,
-                   steps: int = route_newton.STEPS, threads: int = 1, outputs: tuple | None = None) -> dict:
+def station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, compiled: bool | None = None,
+                   steps: Steps | None = None, threads: int | None = None, outputs: tuple[str, ...] | None = None) -> dict:
     """``models.route.stations_function(n_axles, n, setup)``'s outputs (numpy, per axle n_axles x n) at
     the stations ``rows`` (curvature, speed, acceleration, crossfall, grade; 1 x n each), with ``args``
     the PARAM_INPUTS (``models.route.param_args``); and ``fast``, per station whether the fixed-step
     solve held (else the homotopy's values). ``compiled``: None compiles (with ``AUTO_COMPILE`` set, where gcc is available) for
     a route of at least COMPILE_MIN stations or once COMPILE_AFTER stations of this setup have been
-    solved; ``steps``: the fixed solve's Newton steps; ``threads``: casadi's threaded map; ``outputs``:
+    solved; ``steps``: the fixed solve's Newton steps (``models.route_newton.station_function``), None for the
+    first schedule and then STEPS where it fails; ``threads``: the compiled stations' threads (None: THREADS), or
+    casadi's threaded map in its virtual machine (None: 1); ``outputs``:
     only these (and ``residual``).
 
     Only the stations in a bend or on a crossfall are solved: on a flat straight every model has zero slip and
@@ -114,10 +154,15 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
     bent = np.flatnonzero((rows[0][0] != 0) | (rows[3][0] != 0))
+    compiled = _compiling(setup, bent.size, compiled)
     if bent.size == n:
         return _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs)
-    f = route_newton.straight_function(n_axles, n)
-    straight = evaluate(f, [np.array(a, float) for a in args] + rows)
+    if compiled:
+        f = route_newton.straight_station_function(n_axles)
+        straight = batch_values(compiled_straight_function(n_axles), f.name_out(), [n_axles, n_axles], args, rows,
+                                threads or THREADS)
+    else:
+        straight = evaluate(route_newton.straight_function(n_axles, n), [np.array(a, float) for a in args] + rows)
     names = (outputs or STATION_OUTPUTS) + ("residual",)
     out = {k: straight[k] if k in straight else np.zeros((1 if k in ("steer", "beta", "residual") else n_axles, n))
            for k in names}
@@ -129,15 +174,23 @@ def station_values(setup, n_axles: int, args, rows, compiled: bool | None = None
     return out
 
 
-def _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs) -> dict:
-    n = rows[0].shape[1]
-    compiled = _compiling(setup, n, compiled)
-    f = _mapped(setup, n, bool(compiled), steps, threads, outputs)
-    if threads == 1:
-        out = evaluate(f, [np.array(a, float) for a in args] + rows)
-    else:
-        out = {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
-    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+def _newton_values(setup: TyreSetup, n_axles: int, args: list, rows: list[np.ndarray], compiled: bool,
+                   steps: Steps | None, threads: int | None, outputs: tuple[str, ...] | None) -> dict:
+    """Every station by the first schedule (``models.route_newton.first_steps``, or ``steps``), the stations
+    that fail the check by STEPS (unless ``steps`` is given), those that fail again by the homotopy."""
+    schedules = (steps,) if steps is not None else (route_newton.first_steps(setup), route_newton.STEPS)
+    out = _fixed_steps(setup, args, rows, schedules[0], compiled, threads, outputs)
+    fast = _held(out)
+    for later in schedules[1:]:
+        bad = np.flatnonzero(~fast)
+        if not bad.size:
+            break
+        # few stations: casadi's virtual machine, not another compiled library
+        again = _fixed_steps(setup, args, [r[:, bad] for r in rows], later, False, 1, outputs)
+        held = _held(again)
+        for k, v in again.items():
+            out[k][:, bad[held]] = v[:, held]
+        fast[bad[held]] = True
     bad = np.flatnonzero(~fast)
     if bad.size:
         g = stations_function(n_axles, int(bad.size), setup)
@@ -148,16 +201,47 @@ def _newton_values(setup, n_axles, args, rows, compiled, steps, threads, outputs
     return out
 
 
-def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
+def _fixed_steps(setup: TyreSetup, args: list, rows: list[np.ndarray], steps: Steps, compiled: bool,
+                 threads: int | None, outputs: tuple[str, ...] | None) -> dict:
+    """``models.route_newton.station_function``'s outputs (numpy, casadi's shapes) at every station: compiled
+    (``threads`` None: THREADS), or in casadi's virtual machine (``threads`` None: 1; more: casadi's
+    threaded map)."""
+    if compiled:
+        f = route_newton.station_function(setup, steps, outputs)
+        return batch_values(compiled_station_function(setup, steps, outputs), f.name_out(),
+                            [f.nnz_out(j) for j in range(f.n_out())], args, rows, threads or THREADS)
+    n = rows[0].shape[1]
+    threads = threads or 1
+    f = _mapped(setup, n, steps, threads, outputs)
+    if threads == 1:
+        return evaluate(f, [np.array(a, float) for a in args] + rows)
+    return {k: np.array(v) for k, v in zip(f.name_out(), f(*args, *rows))}
+
+
+def _held(out: dict) -> np.ndarray:
+    """Per station whether the fixed steps held (``models.route_newton.converged``) and every output is a
+    number (a NaN that the residual's largest entry would hide is refused too); pops the checks."""
+    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+    for v in out.values():
+        fast &= np.isfinite(v).all(axis=0)
+    return fast
+
+
+def warm_station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, start: np.ndarray) -> dict:
     """``station_values(..., outputs=("beta", "steer"))`` from ``start`` (2 x n: beta, delta of a nearby
     design's steady state) by ``models.route_newton.warm_function`` (compiled as ``station_values`` decides
     with ``compiled=None``); the stations that fail the check are solved by ``station_values`` from the
     linear start (and so, if need be, the homotopy)."""
     rows = [np.atleast_2d(np.asarray(r, float)) for r in rows]
     n = rows[0].shape[1]
-    f = _warm_mapped(setup, n, _compiling(setup, n, None))
-    out = evaluate(f, [np.array(a, float) for a in args] + rows + [start, 0.0])
-    fast = route_newton.converged(out["residual"].ravel(), out.pop("branch").ravel(), out.pop("step").ravel())
+    start = np.asarray(start, float)
+    if _compiling(setup, n, None):
+        g = route_newton.warm_function(setup)
+        out = batch_values(compiled_warm_function(setup), g.name_out(), [1] * g.n_out(), args, rows + [start],
+                           tail=(0.0,))
+    else:
+        out = evaluate(_warm_mapped(setup, n), [np.array(a, float) for a in args] + rows + [start, 0.0])
+    fast = _held(out)
     bad = np.flatnonzero(~fast)
     if bad.size:
         cold = station_values(setup, n_axles, args, [r[:, bad] for r in rows], outputs=("beta", "steer"))
@@ -169,8 +253,8 @@ def warm_station_values(setup, n_axles: int, args, rows, start) -> dict:
 
 
 @cache
-def _warm_mapped(setup, n: int, compiled: bool) -> ca.Function:
-    f = compiled_warm_function(setup) if compiled else route_newton.warm_function(setup)
+def _warm_mapped(setup: TyreSetup, n: int) -> ca.Function:
+    f = route_newton.warm_function(setup)
     k = len(PARAM_INPUTS) + len(STATION_INPUTS)
     return f.map(f"{f.name()}_{n}", "serial", n, list(range(len(PARAM_INPUTS))) + [k + 1], [])  # keep: shared
 
@@ -179,28 +263,28 @@ class _StationSolve(ca.Callback):
     """(PARAM_INPUTS..., STATION_INPUTS...) -> (z = (beta, delta) 2 x n, residual 1 x n) by ``station_values``:
     numbers only (no derivatives; the graph of ``route_function`` differentiates through its polish)."""
 
-    def __init__(self, setup, n_axles: int, n: int):
+    def __init__(self, setup: TyreSetup, n_axles: int, n: int) -> None:
         ca.Callback.__init__(self)
         self.setup, self.n_axles, self.n = setup, n_axles, n
-        self.memo = {}
-        self.last = None  # (beta, delta) at every station of the last design solved
+        self.memo: dict[bytes, list[ca.DM]] = {}
+        self.last: np.ndarray | None = None  # (beta, delta) at every station of the last design solved
         self.template = route_newton.station_function(setup)
         self.construct(f"route_station_solve_{n}", {})
 
-    def get_n_in(self):
+    def get_n_in(self) -> int:
         return self.template.n_in()
 
-    def get_n_out(self):
+    def get_n_out(self) -> int:
         return 2
 
-    def get_sparsity_in(self, i):
+    def get_sparsity_in(self, i: int) -> ca.Sparsity:
         s = self.template.sparsity_in(i)
         return ca.Sparsity.dense(1, self.n) if i >= len(PARAM_INPUTS) else ca.Sparsity.dense(s.size1(), s.size2())
 
-    def get_sparsity_out(self, i):
+    def get_sparsity_out(self, i: int) -> ca.Sparsity:
         return ca.Sparsity.dense(2 if i == 0 else 1, self.n)
 
-    def eval(self, arg):
+    def eval(self, arg: Sequence[ca.DM]) -> list[ca.DM]:
         # remembered by the inputs' bytes: a scan's objective and its residual check (and the verdict's
         # scan of the same grid) ask for the same designs' stations
         arrays = [a.full() for a in arg]
@@ -235,7 +319,7 @@ DERIVATIVES = "gradient"
 HESSIAN = {"hessian": "exact", "rootfinder": "exact", "gradient": "limited-memory"}
 
 
-def route_function(setup, n_axles: int, n: int, derivatives: str | None = None) -> ca.Function:
+def route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str | None = None) -> ca.Function:
     """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
     with its stations solved by ``station_values``, derivatives through the solve by ``derivatives``
     (``DERIVATIVES`` if None): Newton steps of ``models.route_newton.polish_function`` from the solve, or
@@ -247,12 +331,12 @@ def route_function(setup, n_axles: int, n: int, derivatives: str | None = None) 
 
 
 @cache
-def _route_function(setup, n_axles: int, n: int, derivatives: str) -> ca.Function:
+def _route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str) -> ca.Function:
     solve = _StationSolve(setup, n_axles, n)
     _CALLBACKS.append(solve)
     inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
-    frozen = ca.Function(f"route_station_start_{n}", inner, solve(*inner), {"is_diff_in": [False] * len(inner),
-                                                                            "is_diff_out": [False, False]})
+    frozen = ca.Function(f"route_station_start_{n}", inner, solve.call(inner), {"is_diff_in": [False] * len(inner),
+                                                                               "is_diff_out": [False, False]})
     ins = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     z, r_solve = frozen(*ins)
     keep = r_solve >= route_newton.RESIDUAL_TOL
@@ -282,12 +366,12 @@ def _route_function(setup, n_axles: int, n: int, derivatives: str) -> ca.Functio
 
 
 @cache
-def _rootfinder(setup) -> ca.Function:
+def _rootfinder(setup: TyreSetup) -> ca.Function:
     """(start z, PARAM_INPUTS..., STATION_INPUTS...) -> the station's steady state z = (beta, delta) by casadi's
     Newton rootfinder on the station's equilibrium residual (``models.route_newton.residual_function``)."""
     r = route_newton.residual_function(setup)
     return ca.rootfinder("route_station_root", "newton", r, {"abstol": 1e-14, "error_on_fail": False})
 
 
-def _io(k):
+def _io(k: str) -> str:
     return "steer_gain" if k == "steer" else k
