@@ -239,14 +239,15 @@ def two_track_args(p, setup) -> list:
     return nonlinear._args(p, setup)[len(PARAM_INPUTS):]
 
 
-def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=1.0, setup: ax.TyreSetup | None = None) -> dict:
-    """Outputs at each of ``speeds``, horizontally stacked over the speeds.
+def evaluate(p: VehicleParams, kind: str, value, speeds, abrasion=1.0, distance=1.0, setup: ax.TyreSetup | None = None,
+             schedule: str = "robust") -> dict:
+    """Outputs at each of ``speeds``, horizontally stacked over the speeds (``schedule``: see ``outputs``).
 
     Scalar outputs come back as 1 x n_speeds and per-axle outputs as
     n_axles x n_speeds casadi matrices (DM for numeric ``p``, SX for symbolic).
     """
     n = p.x.shape[0]
-    f = model_function(setup or n, kind).map(len(speeds))
+    f = model_function(setup or n, kind, schedule).map(len(speeds))
     args = [getattr(p, k) for k in PARAM_INPUTS] + [ca.DM(list(speeds)).T, value, abrasion, distance]
     res = f(*args, *two_track_args(p, setup or linear_setup(n)))
     return dict(zip(OUTPUTS, res))

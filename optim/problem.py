@@ -150,24 +150,27 @@ class Graph:
     roll: object = None  # the study's RollSetup when the setup has none: its roll_stiffness is an input (the roll metrics)
 
     @classmethod
-    def build(cls, study, kind: str, measure: str, setup=None, caches: Caches | None = None) -> Graph:
+    def build(cls, study, kind: str, measure: str, setup=None, caches: Caches | None = None,
+              schedule: str = "robust") -> Graph:
         """The graph of ``study`` under ``kind`` and ``measure``; built once for each distinct key in ``caches``
         (``optim.caches``; None: built here, not shared).
 
         The graph depends on the vehicle only through its number of axles and tyre setup (the
         numbers are inputs), so every study sharing speeds, objective, constraints, tyres, kind
         and measure shares one graph (variants, separate studies in a process, tests).
-        ``setup``: other tyres than the study's (``Problem.nlp_graph``: linear ones).
+        ``setup``: other tyres than the study's (``Problem.nlp_graph``: linear ones). ``schedule``: the
+        saturating tyres' Newton schedule (``models.nonlinear.SCHEDULES``; the sweep's first pass: "fast").
         """
         if caches is None:
-            return cls._build(study, kind, measure, setup, None)
-        return caches.graphs.get(graph_key(study, kind, measure, setup), lambda: cls._build(study, kind, measure, setup, caches))
+            return cls._build(study, kind, measure, setup, None, schedule)
+        key = graph_key(study, kind, measure, setup) + (() if schedule == "robust" else (schedule,))
+        return caches.graphs.get(key, lambda: cls._build(study, kind, measure, setup, caches, schedule))
 
     @classmethod
-    def _build(cls, study, kind: str, measure: str, setup, caches: Caches | None) -> Graph:
+    def _build(cls, study, kind: str, measure: str, setup, caches: Caches | None, schedule: str = "robust") -> Graph:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         setup = setup or study.vehicle.tyre_setup()
-        sym, columns, roll, out = cls._outputs(study, kind, setup, caches)
+        sym, columns, roll, out = cls._outputs(study, kind, setup, caches, schedule)
         out = {**out, "objective": MEASURES[measure].value(measured_sums(measure, out, study.objective))}
         names_in = list(columns + MANEUVER_INPUTS)
         names_out = list(OUTPUTS + ("axle_wear", "friction_work", "axle_friction_work") + PER_SPEED + SCALARS + ("metrics",))
@@ -176,15 +179,16 @@ class Graph:
         return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints), setup, roll)
 
     @classmethod
-    def _outputs(cls, study, kind: str, setup, caches: Caches | None) -> tuple:
+    def _outputs(cls, study, kind: str, setup, caches: Caches | None, schedule: str = "robust") -> tuple:
         """The graph's symbols and its outputs but the objective: the same expressions under every measure,
         so the graphs of one study's measures (its comparison rows) share them, built once per owner."""
         if caches is None:
-            return cls._symbolic(study, kind, setup)
-        return caches.graphs.get(("outputs",) + graph_key(study, kind, None, setup), lambda: cls._symbolic(study, kind, setup))
+            return cls._symbolic(study, kind, setup, schedule)
+        key = ("outputs",) + graph_key(study, kind, None, setup) + (() if schedule == "robust" else (schedule,))
+        return caches.graphs.get(key, lambda: cls._symbolic(study, kind, setup, schedule))
 
     @staticmethod
-    def _symbolic(study, kind: str, setup) -> tuple:
+    def _symbolic(study, kind: str, setup, schedule: str = "robust") -> tuple:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         columns = vehicle_inputs(setup)
         # other tyres than the study's (linear, no roll model) still take the roll metrics of the study's roll model
@@ -196,7 +200,7 @@ class Graph:
         sym["value"] = ca.SX.sym("value", 1, len(speeds))
         sym["abrasion"], sym["distance"] = ca.SX.sym("abrasion"), ca.SX.sym("distance")
         p = VehicleParams(**{k: sym[k] for k in columns})
-        out = dict(evaluate(p, kind, sym["value"], speeds, sym["abrasion"], sym["distance"], setup))
+        out = dict(evaluate(p, kind, sym["value"], speeds, sym["abrasion"], sym["distance"], setup, schedule))
         out["axle_wear"] = ca.mtimes(out["wear"], ca.DM(list(study.objective.speed_weights)))
         out["friction_work"] = -out["lateral_forces"] * out["slip_angles"]  # J/m per axle (C alpha^2 if linear)
         out["axle_friction_work"] = ca.mtimes(out["friction_work"], ca.DM(list(study.objective.speed_weights)))

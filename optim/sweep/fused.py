@@ -100,8 +100,9 @@ int {name}_reduce(const double* D, long long start, long long n, const double* v
                   const double* upper, const double* edges, const long long* edge_off, const long long* pairs,
                   const long long* heat_off, long long k, long long* counts, double* heap_obj, long long* heap_idx,
                   double* heap_design, double* heap_us, double* heat, long long* hist, long long* hist_lohi,
-                  long long* hist_other, double* y) {{
-  /* y: the NV x NY outputs of the design at hand (a buffer from the caller: it may exceed the stack) */
+                  long long* hist_other, double* y, const double* Yin) {{
+  /* y: the NV x NY outputs of the design at hand (a buffer from the caller: it may exceed the stack);
+     Yin: the n x NV x NY outputs already evaluated (NULL: evaluate them here) */
   double w[{sz_w}];
   casadi_int iw[{sz_iw}];
   const casadi_real* arg[{sz_arg}];
@@ -109,13 +110,16 @@ int {name}_reduce(const double* D, long long start, long long n, const double* v
   long long bins[ND];
   for (long long i = 0; i < n; ++i) {{
     const double* d = D + i * ND;
+    const double* yd = Yin ? Yin + i * (NV * NY) : y;
     int steady = 1, feasible = 1;
     double obj = 0.0;
     for (int v = 0; v < NV; ++v) {{
-      const double* yv = y + v * NY;
+      const double* yv = yd + v * NY;
       int steady_v = 1, cons_v = 1;
-      arg[0] = d; arg[1] = values + v; res[0] = y + v * NY;
-      if ({name}(arg, res, iw, w, 0)) return 1;
+      if (!Yin) {{
+        arg[0] = d; arg[1] = values + v; res[0] = y + v * NY;
+        if ({name}(arg, res, iw, w, 0)) return 1;
+      }}
       for (int s = 0; s < NS; ++s) steady_v &= yv[OFF_MARGIN + s] > 0;
       for (int g = 0; g < NG; ++g) cons_v &= yv[OFF_CONS + g] >= lower[g] && yv[OFF_CONS + g] <= upper[g];
       steady &= steady_v;
@@ -129,7 +133,7 @@ int {name}_reduce(const double* D, long long start, long long n, const double* v
     counts[3] += steady && !feasible;
     if (!feasible) continue;
     if (!isfinite(obj)) {{ counts[4]++; continue; }}
-    heap_push(heap_obj, heap_idx, heap_design, heap_us, counts + 5, k, obj, start + i, d, y[OFF_US]);
+    heap_push(heap_obj, heap_idx, heap_design, heap_us, counts + 5, k, obj, start + i, d, yd[OFF_US]);
     for (int j = 0; j < ND; ++j) bins[j] = bin_of(edges + edge_off[j], edge_off[j + 1] - edge_off[j], d[j]);
     for (int p = 0; p < NP; ++p) {{
       long long a = pairs[2 * p], b = pairs[2 * p + 1];
@@ -141,8 +145,22 @@ int {name}_reduce(const double* D, long long start, long long n, const double* v
       for (int s = 0; s < NS; ++s)
         for (int a = 0; a < NA; ++a)  /* wear element (axle a, speed s) at OFF_WEAR + a + NA * s (column-major) */
           hist_add(hist + (1 + a) * {nkeys}LL, hist_lohi + 2 * (1 + a), hist_other + 2 * (1 + a),
-                   y[v * NY + OFF_WEAR + a + NA * s]);
+                   yd[v * NY + OFF_WEAR + a + NA * s]);
   }}
+  return 0;
+}}
+
+/* the NV x NY outputs of each of n designs into Y (n x NV x NY) */
+int {name}_evaluate(const double* D, long long n, const double* values, double* Y) {{
+  double w[{sz_w}];
+  casadi_int iw[{sz_iw}];
+  const casadi_real* arg[{sz_arg}];
+  casadi_real* res[{sz_res}];
+  for (long long i = 0; i < n; ++i)
+    for (int v = 0; v < NV; ++v) {{
+      arg[0] = D + i * ND; arg[1] = values + v; res[0] = Y + (i * NV + v) * NY;
+      if ({name}(arg, res, iw, w, 0)) return 1;
+    }}
   return 0;
 }}
 """
@@ -191,7 +209,10 @@ class FusedReducer:
         lib = ctypes.CDLL(str(shared_library(f"{f.name()}_reduce", reducer_source(model))))
         self._fn = getattr(lib, f"{f.name()}_reduce")
         self._fn.restype = ctypes.c_int
+        self._eval = getattr(lib, f"{f.name()}_evaluate")
+        self._eval.restype = ctypes.c_int
         self.k, self.nd, self.na = int(k), len(model.variables), len(model.axles)
+        self.ny = f.nnz_out(0)
         self.pairs = list(itertools.combinations(range(self.nd), 2))
         self.shapes = [(len(heat_edges[j]) - 1, len(heat_edges[i]) - 1) for i, j in self.pairs]
         self._values = np.ascontiguousarray(model.values, float)
@@ -229,8 +250,30 @@ class FusedReducer:
                     ptr(self._upper), ptr(self._edges), ptr(self._edge_off), ptr(self._pairs), ptr(self._heat_off),
                     ctypes.c_longlong(self.k), ptr(self._counts), ptr(self._heap_obj), ptr(self._heap_idx),
                     ptr(self._heap_design), ptr(self._heap_us), ptr(self._heat), ptr(self._hist), ptr(self._lohi),
-                    ptr(self._other), ptr(self._y)):
+                    ptr(self._other), ptr(self._y), None):
             raise RuntimeError("compiled model returned an error")
+
+    def add_outputs(self, Y: np.ndarray, D: np.ndarray, start: int) -> None:
+        """Reduce designs D (global indices from ``start``) from their outputs Y (n x n_values x ny of
+        ``reduced_function``), evaluated elsewhere (``optim.sweep.saturating``)."""
+        D = np.ascontiguousarray(D, float)
+        Y = np.ascontiguousarray(Y, float)
+        if D.ndim != 2 or D.shape[1] != self.nd or Y.shape != (len(D), len(self._values), self.ny):
+            raise ValueError(f"D must be n x {self.nd} and Y n x {len(self._values)} x {self.ny}")
+        if self._fn(ptr(D), ctypes.c_longlong(start), ctypes.c_longlong(len(D)), ptr(self._values), ptr(self._lower),
+                    ptr(self._upper), ptr(self._edges), ptr(self._edge_off), ptr(self._pairs), ptr(self._heat_off),
+                    ctypes.c_longlong(self.k), ptr(self._counts), ptr(self._heap_obj), ptr(self._heap_idx),
+                    ptr(self._heap_design), ptr(self._heap_us), ptr(self._heat), ptr(self._hist), ptr(self._lohi),
+                    ptr(self._other), ptr(self._y), ptr(Y)):
+            raise RuntimeError("compiled model returned an error")
+
+    def evaluate(self, D: np.ndarray) -> np.ndarray:
+        """The outputs Y (n x n_values x ny) of designs D by the compiled reduced function."""
+        D = np.ascontiguousarray(D, float)
+        Y = np.empty((len(D), len(self._values), self.ny))
+        if len(D) and self._eval(ptr(D), ctypes.c_longlong(len(D)), ptr(self._values), ptr(Y)):
+            raise RuntimeError("compiled model returned an error")
+        return Y
 
     def take(self):
         """The reduction of every design added since the last ``take`` (an ``optim.sweep.reduction.Reduction``)."""

@@ -22,7 +22,7 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim.design import design_params
-from optim.problem import checked_constraints, feasible, problem_of
+from optim.problem import Graph, checked_constraints, feasible, problem_of
 from optim.sweep.compiled import CompiledFunction, compiler
 from optim.variables import KINDS
 
@@ -33,15 +33,20 @@ REASONS = ("critical_speed", "no_solution", "fold", "wheel_lift", "friction")
 PER_DESIGN = ("objective", "understeer_gradient", "equivalent_wheelbase")
 
 
-def design_function(study) -> tuple[ca.Function, dict, np.ndarray, np.ndarray]:
+def design_function(study, schedule: str = "robust") -> tuple[ca.Function, dict, np.ndarray, np.ndarray]:
     """``(d, value) -> y`` of the study, the layout of ``y`` (name -> (start, rows, cols)) and
-    the constraint bounds (lower, upper) of ``Problem.g_bounds`` (the constraints as the problem scales them)."""
+    the constraint bounds (lower, upper) of ``Problem.g_bounds`` (the constraints as the problem scales them).
+
+    ``schedule``: the saturating tyres' Newton schedule (``models.nonlinear.SCHEDULES``); another than
+    the problem's own ("robust") builds the problem's graph again with it, the same outputs."""
     problem = problem_of(study)
     m = study.maneuver
     value = ca.SX.sym("value")
     p = design_params(study.vehicle, study.variables, problem.d)
     at = ca.DM(m.value).T if MANEUVER_KINDS[m.kind].STATIONS else value  # a route's stations carry their own curvature
-    out = problem.graph(p, at, m.abrasion, m.distance)  # the problem's graph at the maneuver parameter ``value``
+    graph = problem.graph if schedule == "robust" else Graph.build(problem.study, problem.maneuver.kind, problem.measure,
+                                                                   caches=problem.caches, schedule=schedule)
+    out = graph(p, at, m.abrasion, m.distance)  # the problem's graph at the maneuver parameter ``value``
     pieces = {k: out[k] for k in PER_SPEED}
     pieces["wear"] = out["wear"]  # n_axles x n_speeds
     for k in PER_DESIGN:
@@ -75,15 +80,19 @@ class SweepModel:
     values: list  # the maneuver kind's parameter (SI): radii [m] (fixed_path) or the steering input [rad] (step_steer)
     kind: str
     backend: str = "auto"
+    fast_function: str = ""  # saturating tyres: design_function under the "fast" schedule (optim.sweep.saturating)
     _eval: object = field(default=None, repr=False, compare=False)
 
     @classmethod
-    def from_study(cls, study, values=None, backend="auto") -> SweepModel:
+    def from_study(cls, study, values=None, backend="auto", fast: bool = False) -> SweepModel:
+        """``fast``: with the fast schedule's design function too, where the tyres saturate."""
         f, layout, lower, upper = design_function(study)
         m = study.maneuver
+        newton = not study.vehicle.tyre_setup().closed_form and not MANEUVER_KINDS[m.kind].STATIONS
         return cls(f.serialize(), layout, lower, upper, [v.label for v in study.variables],
                    list(study.vehicle.axle_names), list(m.speeds),
-                   list(values or [0.0 if MANEUVER_KINDS[m.kind].STATIONS else m.value]), m.kind, backend)
+                   list(values or [0.0 if MANEUVER_KINDS[m.kind].STATIONS else m.value]), m.kind, backend,
+                   design_function(study, "fast")[0].serialize() if fast and newton else "")
 
     def __getstate__(self):
         state = dict(self.__dict__)

@@ -43,6 +43,7 @@ from optim.procs import die_with_parent
 from optim.progress import bar as progress_bar
 from optim.schema import SweepSpec
 from optim.sweep.fused import FusedReducer
+from optim.sweep.model import SweepModel
 from optim.sweep.plots import BINS, edges
 from optim.sweep.reduction import (  # noqa: F401 - QUANTILES, log_keys, key_bounds: named here too
     COUNTS,
@@ -55,8 +56,9 @@ from optim.sweep.reduction import (  # noqa: F401 - QUANTILES, log_keys, key_bou
     key_bounds,
     log_keys,
 )
-from optim.sweep.runner import _MODELS, sweep_model
+from optim.sweep.runner import _MODELS
 from optim.sweep.sampling import grid_levels
+from optim.sweep.saturating import fast_pass, reduce_block
 
 CHECKPOINT = 2.0  # s between checkpoints of the merged state
 BLOCK = 16384  # designs evaluated and reduced at once inside a task (their outputs fit in the cache)
@@ -207,6 +209,12 @@ def reduce_chunk(model, source: DesignSource, a: int, b: int, k: int, heat_edges
     key = (model.function, model.backend, tuple(model.values))
     model = _MODELS.setdefault(key, model)  # its evaluator built once per process
     fused = fused_reducer(model, k, heat_edges)
+    fast = fast_pass(model) if fused is not None else None
+    if fast is not None:  # saturating tyres: the vectorised fast Newton pass, its misses re-solved robustly
+        resolved = sum(reduce_block(fused, fast, source.chunk(s, min(b, s + BLOCK)), s) for s in range(a, b, BLOCK))
+        red = fused.take()
+        red.resolved = resolved
+        return red
     if fused is not None:
         for s in range(a, b, BLOCK):
             fused.add(source.chunk(s, min(b, s + BLOCK)), s)
@@ -230,7 +238,7 @@ def _save(path: Path, red: Reduction, done: set, fingerprint: str) -> None:
     hists = [red.objective_hist, *red.wear_hist]
     for h_i, h in enumerate(hists):
         arrays[f"hist_{h_i}"] = h.counts
-    meta = {"fingerprint": fingerprint, "counts": red.counts, "k": red.k,
+    meta = {"fingerprint": fingerprint, "counts": red.counts, "k": red.k, "resolved": red.resolved,
             "hists": [[h.start, h.nonpositive, h.nonfinite] for h in hists]}
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), np.uint8)
     buf = io.BytesIO()
@@ -248,7 +256,8 @@ def _load(path: Path, base: Reduction, fingerprint: str):
             hists = [LogHistogram(s, z[f"hist_{i}"].astype(np.int64), npos, nfin)
                      for i, (s, npos, nfin) in enumerate(meta["hists"])]
             red = Reduction(base.k, base.pairs, meta["counts"], z["best_index"], z["best_objective"], z["best_design"],
-                            z["best_understeer"], [z[f"heat_{p}"] for p in range(len(base.pairs))], hists[0], hists[1:])
+                            z["best_understeer"], [z[f"heat_{p}"] for p in range(len(base.pairs))], hists[0], hists[1:],
+                            int(meta.get("resolved", 0)))
             return red, set(z["done"].tolist())
     except (OSError, KeyError, EOFError):
         return None
@@ -265,7 +274,7 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
 
     folder = Path(folder)
     source = DesignSource.from_spec(study, spec)
-    model = sweep_model(study, spec)
+    model = SweepModel.from_study(study, spec.radii or None, spec.backend, fast=True)  # as runner.sweep_model, and the fast pass
     k = spec.best
     chunk = spec.chunk_size
     n_chunks = -(-source.n // chunk)
@@ -284,6 +293,7 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
     resumed = n_chunks - len(todo)
     if todo:
         fused_reducer(model, k, heat_edges)  # compile (or load) once here, so the workers find the library cached
+        fast_pass(model)
         if source.method == "sobol":
             from scipy.stats import qmc  # noqa: F401  (imported once here: forked workers inherit it)
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
@@ -351,6 +361,7 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
         "executor": executor,
         "wall_time": wall,
         "points_per_second": computed / wall if wall > 0 and computed else None,
+        "resolved_designs": state.resolved,  # saturating tyres: designs the fast Newton pass missed, solved robustly
         "state_file": f"sweep/{STATE}",
         **({"stopped": Stopped(spec.timeout_s, source.n * per_design - left, source.n * per_design, "points")} if left else {}),
     }

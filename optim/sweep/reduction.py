@@ -109,6 +109,7 @@ class Reduction:
     heat: list = field(default_factory=list)  # per pair: (len(ey)-1) x (len(ex)-1) minima (inf: no feasible design)
     objective_hist: LogHistogram = field(default_factory=LogHistogram)
     wear_hist: list = field(default_factory=list)  # per axle
+    resolved: int = 0  # designs the fast Newton pass missed, solved again by the robust graph (optim.sweep.saturating)
 
     def merge(self, o: Reduction) -> Reduction:
         counts = {key: self.counts[key] + o.counts[key] for key in self.counts}
@@ -120,4 +121,4 @@ class Reduction:
         return Reduction(self.k, self.pairs, counts, idx[order], obj[order], design[order], und[order],
                          [np.minimum(a, b) for a, b in zip(self.heat, o.heat)],
                          self.objective_hist.merge(o.objective_hist),
-                         [a.merge(b) for a, b in zip(self.wear_hist, o.wear_hist)])
+                         [a.merge(b) for a, b in zip(self.wear_hist, o.wear_hist)], self.resolved + o.resolved)

@@ -1,30 +1,29 @@
-"""A casadi SX Function compiled to C whose point loop vectorises: many points per call, 4 at a time.
+"""A casadi SX Function compiled to C that evaluates four points at once: many points per call.
 
 ``BatchFunction(f)`` evaluates ``f`` (SX, dense inputs and outputs) at n points in one call. The C is
 written here from casadi's own algorithm of ``f`` (``Function.instruction_*``: one operation per
-instruction, in casadi's order, on casadi's work slots), not parsed from casadi's C: the loop over
-the points is the innermost loop and its body is the straight-line algorithm, so gcc vectorises it
-(``#pragma omp simd``). Each operation is written as casadi's C generator writes it (``casadi_sq``
-as ``x*x``, ``fmax`` as the IEEE select below, ...), so the scalar path gives the same bits as
-casadi's generated C (``optim.sweep.compiled``).
+instruction, in casadi's order, on casadi's work slots), not parsed from casadi's C. The loop over
+the points is the innermost loop and its body the straight-line algorithm.
 
 Data: element j of input k at point i is ``arg_k[i * si_k + j * sj_k]`` (any 2-D numpy strides, in
 doubles; stride 0 broadcasts one value to every point), outputs alike.
 
 Two paths, chosen once per process (``vector_path``):
 
-- vector: ``-O3 -mavx2 -mfma -fopenmp-simd -fno-math-errno -fno-trapping-math`` and glibc's libmvec
-  (``_ZGVdN4v_atan`` ... : the transcendental functions four points at a time, declared here with
-  ``#pragma omp declare simd``, as glibc's own header declares them only under -ffast-math; sin and cos
-  are not builtins, else gcc merges them into a complex ``sincos`` that does not vectorise). No
-  flag changes a value: ``-fno-math-errno`` only stops ``sqrt``/``exp``... setting ``errno`` (which
-  nothing reads), ``-fno-trapping-math`` only lets the compiler assume no floating-point trap is
-  enabled (none is). No ``-ffinite-math-only`` or ``-ffast-math``: a NaN or inf still propagates, and
-  ``isnan``, ``x != x`` and comparisons keep their IEEE meaning, so a point that fails is seen as
-  failed. The values differ from the scalar path's in the last bits (libmvec is within 4 ulp, FMA
-  contraction): relative 1e-12 after a Newton solve.
-- scalar: the same C with ``-O3`` only (the CPU has no AVX2 + FMA, or the compiler or libmvec is
-  missing): the bits of casadi's generated C.
+- vector: the body is written on GCC's vector type of 4 doubles (one AVX2 register), so every
+  operation is one instruction on 4 points, whatever gcc's auto-vectoriser makes of a graph of
+  thousands of operations (on the Magic Formula's graph it gave up: if-converted selects of
+  booleans of mixed width); the transcendental functions are glibc's libmvec 4-wide AVX2 variants
+  (``_ZGVdN4v_atan``, ``_ZGVdN4vv_pow``, ...) called by their vector-ABI names. Flags
+  ``-O3 -mavx2 -mfma``, no ``-ffast-math`` or ``-ffinite-math-only``: a NaN or inf propagates as in
+  IEEE arithmetic, comparisons with NaN are false, and ``fmax``/``fmin`` keep C99's rule (the other
+  argument where one is NaN), so a point that fails is seen as failed. The values differ from the
+  scalar path's in the last bits (libmvec is within 4 ulp; ``a*b+c`` contracts to FMA): relative
+  1e-12 after a Newton solve. Points are computed in whole blocks of 4 (the last ones padded), so a
+  point's bits do not depend on where it sits in the batch.
+- scalar: the same algorithm on doubles with ``-O3`` (no AVX2 + FMA, no libmvec, or an operation with
+  no 4-wide variant: fmod, remainder): each operation written as casadi's C generator writes it
+  (``casadi_sq`` as ``x*x``, ``fmax`` as the C99 select), the bits of casadi's generated C.
 
 Libraries are kept in the per-user cache of ``optim.sweep.compiled`` (named by the hash of source and flags).
 """
@@ -42,8 +41,7 @@ import numpy as np
 
 from optim.sweep.compiled import compiler, shared_library
 
-VECTOR_FLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition", "-mavx2", "-mfma", "-fopenmp-simd",
-                "-fno-math-errno", "-fno-trapping-math", "-fno-builtin-sin", "-fno-builtin-cos")
+VECTOR_FLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition", "-mavx2", "-mfma")
 SCALAR_FLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition")
 VECTOR_LIBS = ("-lmvec", "-lm")
 SCALAR_LIBS = ("-lm",)
@@ -52,16 +50,18 @@ WIDTH = 4  # doubles per AVX2 register: the vector path's block of points
 # casadi opcode -> C of the operation on x (and y), as casadi's C generator writes it
 _UNARY = {
     ca.OP_ASSIGN: "{x}", ca.OP_NEG: "(-{x})", ca.OP_SQ: "({x}*{x})", ca.OP_TWICE: "(2.*{x})",
-    ca.OP_INV: "(1./{x})", ca.OP_NOT: "(!{x})", ca.OP_FABS: "fabs({x})",
+    ca.OP_INV: "(1./{x})", ca.OP_NOT: "({x}==0)", ca.OP_FABS: "fabs({x})",
     ca.OP_SIGN: "({x}<0 ? -1. : {x}>0 ? 1. : {x})", ca.OP_SQRT: "sqrt({x})", ca.OP_FLOOR: "floor({x})",
     ca.OP_CEIL: "ceil({x})",
 }
 _BINARY = {
     ca.OP_ADD: "({x}+{y})", ca.OP_SUB: "({x}-{y})", ca.OP_MUL: "({x}*{y})", ca.OP_DIV: "({x}/{y})",
     ca.OP_LT: "({x}<{y})", ca.OP_LE: "({x}<={y})", ca.OP_EQ: "({x}=={y})", ca.OP_NE: "({x}!={y})",
-    ca.OP_AND: "({x}&&{y})", ca.OP_OR: "({x}||{y})", ca.OP_IF_ELSE_ZERO: "({x} ? {y} : 0.)",
-    # fmax/fmin with C99's NaN rule (the other argument when one is NaN), as selects that vectorise
-    ca.OP_FMAX: "(({x}>{y} || {y}!={y}) ? {x} : {y})", ca.OP_FMIN: "(({x}<{y} || {y}!={y}) ? {x} : {y})",
+    # the logical operations without short-circuit (the same 0/1, NaN counting as true): comparisons and
+    # selects only, which vectorise as masks
+    ca.OP_AND: "(({x}!=0) & ({y}!=0))", ca.OP_OR: "(({x}!=0) | ({y}!=0))", ca.OP_IF_ELSE_ZERO: "(({x}!=0) ? {y} : 0.)",
+    # fmax/fmin with C99's NaN rule (the other argument when one is NaN), as nested selects
+    ca.OP_FMAX: "({y}!={y} ? {x} : {x}>{y} ? {x} : {y})", ca.OP_FMIN: "({y}!={y} ? {x} : {x}<{y} ? {x} : {y})",
 }
 # the libm functions (libmvec has a 4-wide AVX2 variant of each)
 _MATH1 = {ca.OP_EXP: "exp", ca.OP_LOG: "log", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan",
@@ -73,6 +73,34 @@ _PLAIN2 = {ca.OP_FMOD: "fmod", ca.OP_COPYSIGN: "copysign", ca.OP_REMAINDER: "rem
 NO_VECTOR = frozenset({"fmod", "remainder"})  # no libmvec variant: a function calling them takes the scalar path
 
 
+# the vector path's C of each operation on 4 points at once (GCC's vector extensions: v4d holds 4 doubles;
+# a comparison gives a v4i mask of -1/0; B() turns a mask into casadi's 1.0/0.0, SEL(m, a, b) picks lanes)
+_VUNARY = {
+    ca.OP_ASSIGN: "{x}", ca.OP_NEG: "(-{x})", ca.OP_SQ: "({x}*{x})", ca.OP_TWICE: "(K(2.)*{x})",
+    ca.OP_INV: "(K(1.)/{x})", ca.OP_NOT: "B({x}==K(0.))", ca.OP_FABS: "((v4d)((v4i){x} & ~(v4i)K(-0.)))",
+    ca.OP_SIGN: "SEL({x}<K(0.), K(-1.), SEL({x}>K(0.), K(1.), {x}))", ca.OP_SQRT: "_mm256_sqrt_pd({x})",
+    ca.OP_FLOOR: "_mm256_floor_pd({x})", ca.OP_CEIL: "_mm256_ceil_pd({x})",
+}
+_VBINARY = {
+    ca.OP_ADD: "({x}+{y})", ca.OP_SUB: "({x}-{y})", ca.OP_MUL: "({x}*{y})", ca.OP_DIV: "({x}/{y})",
+    ca.OP_LT: "B({x}<{y})", ca.OP_LE: "B({x}<={y})", ca.OP_EQ: "B({x}=={y})", ca.OP_NE: "B({x}!={y})",
+    ca.OP_AND: "B(({x}!=K(0.)) & ({y}!=K(0.)))", ca.OP_OR: "B(({x}!=K(0.)) | ({y}!=K(0.)))",
+    ca.OP_IF_ELSE_ZERO: "SEL({x}!=K(0.), {y}, K(0.))",
+    ca.OP_FMAX: "SEL(({y}!={y}) | ({x}>{y}), {x}, {y})", ca.OP_FMIN: "SEL(({y}!={y}) | ({x}<{y}), {x}, {y})",
+    ca.OP_COPYSIGN: "((v4d)(((v4i){x} & ~(v4i)K(-0.)) | ((v4i){y} & (v4i)K(-0.))))",
+}
+_VPRELUDE = """#include <immintrin.h>
+typedef double v4d __attribute__((vector_size(32)));
+typedef long long v4i __attribute__((vector_size(32)));
+#define K(c) ((v4d){c, c, c, c})
+#define B(m) __builtin_convertvector(-(m), v4d)
+#define SEL(m, a, b) ((v4d)(((v4i)(a) & (m)) | ((v4i)(b) & ~(m))))
+#define LD(x, si, sj, j) ((v4d){x[i*si + j*sj], x[(i+1)*si + j*sj], x[(i+2)*si + j*sj], x[(i+3)*si + j*sj]})
+#define ST(y, ri, rj, j, a) do { y[i*ri + j*rj] = a[0]; y[(i+1)*ri + j*rj] = a[1]; \\
+                                 y[(i+2)*ri + j*rj] = a[2]; y[(i+3)*ri + j*rj] = a[3]; } while (0)
+"""
+
+
 def _literal(v: float) -> str:
     if math.isnan(v):
         return "NAN"
@@ -81,66 +109,78 @@ def _literal(v: float) -> str:
     return f"{float(v).hex()}"  # exact: C's hexadecimal floating literal
 
 
-def loop_body(f: ca.Function) -> tuple[list[str], set[str], int]:
-    """The C statements of one point of ``f`` (casadi's algorithm, one statement per instruction), the
-    libm functions they call and the number of work slots. Raises ValueError on an operation it cannot write."""
+def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str], int]:
+    """The C statements of one point of ``f`` (``vector``: of 4 points at once) - casadi's algorithm, one
+    statement per instruction -, the libm functions they call and the number of work slots. Raises
+    ValueError on an operation it cannot write."""
     if not f.is_a("SXFunction"):
         raise ValueError(f"{f.name()}: an SX Function is needed (expand an MX one: f.expand())")
+    unary, binary = (_VUNARY, _VBINARY) if vector else (_UNARY, _BINARY)
     lines, used, nw = [], set(), 0
     for k in range(f.n_instructions()):
         op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
         if op == ca.OP_OUTPUT:
-            lines.append(f"y{o[0]}[i*ri{o[0]} + {o[1]}*rj{o[0]}] = a{i[0]};")
+            lines.append(f"ST(y{o[0]}, ri{o[0]}, rj{o[0]}, {o[1]}, a{i[0]});" if vector
+                         else f"y{o[0]}[i*ri{o[0]} + {o[1]}*rj{o[0]}] = a{i[0]};")
             continue
         nw = max(nw, o[0] + 1)
         x, y = (f"a{i[0]}" if i else ""), (f"a{i[1]}" if len(i) > 1 else "")
         if op == ca.OP_INPUT:
-            rhs = f"x{i[0]}[i*si{i[0]} + {i[1]}*sj{i[0]}]"
+            rhs = (f"LD(x{i[0]}, si{i[0]}, sj{i[0]}, {i[1]})" if vector
+                   else f"x{i[0]}[i*si{i[0]} + {i[1]}*sj{i[0]}]")
         elif op == ca.OP_CONST:
-            rhs = _literal(f.instruction_constant(k))
-        elif op in _UNARY:
-            rhs = _UNARY[op].format(x=x)
-        elif op in _BINARY:
-            rhs = _BINARY[op].format(x=x, y=y)
+            rhs = f"K({_literal(f.instruction_constant(k))})" if vector else _literal(f.instruction_constant(k))
+        elif op in unary:
+            rhs = unary[op].format(x=x)
+        elif op in binary:
+            rhs = binary[op].format(x=x, y=y)
         elif op in _MATH1:
-            rhs = f"{_MATH1[op]}({x})"
+            rhs = f"_ZGVdN4v_{_MATH1[op]}({x})" if vector else f"{_MATH1[op]}({x})"
             used.add(_MATH1[op])
         elif op in _MATH2:
-            rhs = f"{_MATH2[op]}({x},{y})"
+            rhs = f"_ZGVdN4vv_{_MATH2[op]}({x},{y})" if vector else f"{_MATH2[op]}({x},{y})"
             used.add(_MATH2[op])
-        elif op in _PLAIN2:
+        elif op in _PLAIN2 and not vector:
             rhs = f"{_PLAIN2[op]}({x},{y})"
             used.add(_PLAIN2[op])
         else:
-            raise ValueError(f"{f.name()}: operation {op} has no batch C form")
+            raise ValueError(f"{f.name()}: operation {op} has no {'vector ' if vector else ''}batch C form")
         lines.append(f"a{o[0]} = {rhs};")
     return lines, used, nw
+
+
+def vectorisable(f: ca.Function) -> bool:
+    """Whether ``f`` has a vector form: no operation without a 4-wide variant (fmod, remainder)."""
+    return not (loop_body(f)[1] & NO_VECTOR)
 
 
 def batch_source(f: ca.Function, vector: bool) -> str:
     """C of ``int NAME_batch(arg, arg_strides, res, res_strides, n)``: the points' loop around ``loop_body``.
 
-    ``arg_strides``: per input k the pair (si_k, sj_k) in doubles; ``res_strides`` alike."""
-    lines, used, nw = loop_body(f)
+    ``arg_strides``: per input k the pair (si_k, sj_k) in doubles; ``res_strides`` alike. The vector
+    path takes n a multiple of ``WIDTH`` (``BatchFunction`` pads the rest)."""
+    lines, used, nw = loop_body(f, vector)
     name = f.name()
     head = ["#include <math.h>"]
-    if vector:  # glibc's libmvec variants (its header declares them only under -ffast-math)
-        for fn in sorted(used - set(_PLAIN2.values())):
-            ar = "double, double" if fn in _MATH2.values() else "double"
-            head.append(f"#pragma omp declare simd notinbranch\nextern double {fn}({ar}) __attribute__((const, nothrow));")
+    if vector:  # glibc's libmvec: the 4-wide AVX2 variants, by their vector-ABI names
+        head.append(_VPRELUDE)
+        for fn in sorted(used):
+            ar = "v4d, v4d" if fn in _MATH2.values() else "v4d"
+            head.append(f"extern v4d _ZGVdN4{'vv' if fn in _MATH2.values() else 'v'}_{fn}({ar});")
     decl = []
     for k in range(f.n_in()):
         decl.append(f"  const double* restrict x{k} = arg[{k}]; const long long si{k} = sa[{2 * k}], sj{k} = sa[{2 * k + 1}];")
     for k in range(f.n_out()):
         decl.append(f"  double* restrict y{k} = res[{k}]; const long long ri{k} = sr[{2 * k}], rj{k} = sr[{2 * k + 1}];")
-    work = f"    double {', '.join(f'a{j}' for j in range(nw))};" if nw else ""
+    kind = "v4d" if vector else "double"
+    work = f"    {kind} {', '.join(f'a{j}' for j in range(nw))};" if nw else ""
     body = "\n".join("    " + s for s in lines)
-    pragma = "  #pragma omp simd\n" if vector else ""
+    loop = "for (long long i = 0; i + 4 <= n; i += 4)" if vector else "for (long long i = 0; i < n; ++i)"
     return "\n".join(head) + f"""
 
 int {name}_batch(const double* const* arg, const long long* sa, double* const* res, const long long* sr, long long n) {{
 {chr(10).join(decl)}
-{pragma}  for (long long i = 0; i < n; ++i) {{
+  {loop} {{
 {work}
 {body}
   }}
@@ -185,7 +225,7 @@ class BatchFunction:
 
     def __init__(self, f: ca.Function, cache_dir: Path | None = None, vector: bool | None = None):
         self.vector = vector_path() if vector is None else bool(vector)
-        self.vector = self.vector and not (loop_body(f)[1] & NO_VECTOR)
+        self.vector = self.vector and vectorisable(f)
         src = batch_source(f, self.vector)
         lib = shared_library(f"{f.name()}_batch", src, cache_dir, flags=VECTOR_FLAGS if self.vector else SCALAR_FLAGS,
                              libs=VECTOR_LIBS if self.vector else SCALAR_LIBS)

@@ -65,14 +65,11 @@ def test_scalar_path_gives_the_bits_of_casadi_s_generated_c(tmp_path):
 
 
 @pytest.mark.skipif(not vector.vector_path(), reason="no AVX2 + FMA vector path on this machine")
-def test_the_point_loop_vectorises_four_wide(tmp_path):
-    src = tmp_path / "k.c"
-    src.write_text(vector.batch_source(every_operation(fmod=False), True))
-    out = subprocess.run([compiled.compiler(), *vector.VECTOR_FLAGS, "-fopt-info-vec-optimized", "-o",
-                          str(tmp_path / "k.so"), str(src), *vector.VECTOR_LIBS], capture_output=True, text=True,
-                         check=True)
-    assert "loop vectorized using 32 byte vectors" in out.stderr  # 4 doubles per AVX2 register
-    symbols = subprocess.run(["nm", "-D", str(tmp_path / "k.so")], capture_output=True, text=True).stdout
+def test_the_vector_path_computes_four_points_per_instruction(tmp_path):
+    b = vector.BatchFunction(every_operation(fmod=False), tmp_path)
+    code = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(b.path)], capture_output=True, text=True).stdout
+    assert "vdivpd" in code and "ymm" in code and "vdivsd" not in code  # 4-wide divisions, none one at a time
+    symbols = subprocess.run(["nm", "-D", str(b.path)], capture_output=True, text=True).stdout
     assert "_ZGVdN4v_atan" in symbols and "_ZGVdN4vv_pow" in symbols  # libmvec's 4-wide AVX2 maths
 
 

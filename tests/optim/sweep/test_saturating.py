@@ -1,0 +1,105 @@
+"""The reduced sweep on Magic Formula tyres: the vectorised fast Newton pass gives the robust graph's
+answers (counts, best designs, heat maps, histograms); a design it misses is solved again, counted, and
+never taken from the fast pass."""
+import numpy as np
+import pytest
+
+from optim.pipeline import load_study
+from optim.sweep import compiled, reduce, saturating
+from optim.sweep.reduce import fused_reducer
+
+pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
+
+STUDY = """
+study: saturating_reduce_check
+vehicle: {preset: heavy_passenger_vehicle_unequal, tyre_model: magic_formula}
+maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [40, 90]}
+design:
+  variables:
+    - {name: steer, axle: front2, bounds: [0.3, 1.0]}
+    - {name: Lt, bounds: [1.1, 2.0]}
+  constraints:
+    - {metric: understeer_gradient, max_rel_change: 0.1}
+objective: {measure: max_axle}
+sweep: {method: sobol, store: reduced, points: 600, seed: 2, chunk_size: 300, best: 6, radii: [140.0, 200.0]}
+"""
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory):
+    path = tmp_path_factory.mktemp("sat") / "s.yaml"
+    path.write_text(STUDY)
+    return load_study(path)
+
+
+@pytest.fixture(scope="module")
+def runs(study, tmp_path_factory):
+    """The reduced sweep on the fast route, and on the robust graph alone (the reference)."""
+    spec = study.block("sweep")
+    fast = reduce.run_reduced(study, spec, tmp_path_factory.mktemp("fast"), workers=0, progress=False)
+    mp = pytest.MonkeyPatch()
+    mp.setattr(reduce, "fast_pass", lambda model: None)
+    try:
+        robust = reduce.run_reduced(study, spec, tmp_path_factory.mktemp("robust"), workers=0, progress=False)
+    finally:
+        mp.undo()
+    return fast, robust
+
+
+def same_reduction(a, b):
+    assert a.counts == b.counts
+    assert np.array_equal(a.best_index, b.best_index)
+    np.testing.assert_allclose(a.best_objective, b.best_objective, rtol=1e-12)
+    np.testing.assert_allclose(a.best_design, b.best_design, rtol=0)
+    for ha, hb in zip(a.heat, b.heat):
+        assert np.array_equal(np.isinf(ha), np.isinf(hb))
+        np.testing.assert_allclose(ha[np.isfinite(ha)], hb[np.isfinite(hb)], rtol=1e-12)
+    for ha, hb in zip([a.objective_hist, *a.wear_hist], [b.objective_hist, *b.wear_hist]):
+        assert (ha.start, ha.nonpositive, ha.nonfinite) == (hb.start, hb.nonpositive, hb.nonfinite)
+        assert np.array_equal(ha.counts, hb.counts)
+
+
+def test_fast_route_gives_the_robust_graph_s_answers(runs):
+    (s_fast, r_fast, model, _), (s_rob, r_rob, _, _) = runs
+    assert model.fast_function and s_fast["resolved_designs"] == r_fast.resolved
+    assert 0 < r_fast.counts["feasible"] < r_fast.counts["designs"]  # the sample has both kinds
+    assert r_fast.counts["no_steady_state"] + r_fast.counts["constraint_broken"] > 0
+    same_reduction(r_fast, r_rob)
+
+
+def test_fast_states_equal_the_robust_ones_where_they_pass_the_checks(runs):
+    _, _, model, source = runs[0]
+    D = source.chunk(0, source.n)
+    fused = fused_reducer(model, 6, source.heat_edges())
+    Y, ok = saturating.fast_pass(model).evaluate(D)
+    ref = fused.evaluate(D)  # the robust graph, casadi's C
+    assert ok.mean() > 0.5
+    np.testing.assert_allclose(Y[ok], ref[ok], rtol=1e-12, atol=1e-12)
+
+
+def test_scalar_fast_pass_equals_the_vector_one(runs):
+    _, _, model, source = runs[0]
+    D = source.chunk(0, 203)  # not a multiple of the vector width
+    Yv, okv = saturating.fast_pass(model).evaluate(D)
+    Ys, oks = saturating.FastPass(model, vector=False).evaluate(D)
+    assert np.array_equal(okv, oks)
+    np.testing.assert_allclose(Yv[okv], Ys[oks], rtol=1e-12, atol=1e-12)
+
+
+def test_a_missed_design_is_solved_again_and_counted_never_used(runs, monkeypatch):
+    (_, _, model, source), (_, r_rob, _, _) = runs
+    D = source.chunk(0, source.n)
+    fused, fast = fused_reducer(model, 6, source.heat_edges()), saturating.fast_pass(model)
+    passed = fast.evaluate(D)[1]
+    bad = np.arange(len(D)) % 3 == 0
+    real = saturating.FastPass.evaluate
+
+    def failing(self, D):
+        Y, ok = real(self, D)
+        Y[bad] = np.nan  # what a failed Newton pass could leave behind
+        return Y, ok & ~bad  # and the checks' verdict on it
+
+    monkeypatch.setattr(saturating.FastPass, "evaluate", failing)
+    fused.take()  # a fresh state
+    assert saturating.reduce_block(fused, fast, D, 0) == np.count_nonzero(bad | ~passed)
+    same_reduction(fused.take(), r_rob)
