@@ -1,11 +1,14 @@
 """Saturating tyres: steady-state throughput over a batch, and IPOPT's wall time against the linear tyre.
 
-    python benchmarks/saturating_tyres.py [--points N] [--repeats R] [--ipopt-only]
+    python benchmarks/saturating_tyres.py [--points N] [--repeats R] [--ipopt-only | --throughput-only]
 
 1. Throughput: design-speed points per second of the Magic Formula steady state (Newton unrolled in
    the casadi graph: ``models.nonlinear``, 19 fixed iterations along the homotopy, with the residual
    as an output so every point is checked), compiled to C by casadi's code generator
-   (``optim.sweep.compiled``) and run on 1 and 2 threads; the linear closed form alongside. The
+   (``optim.sweep.compiled``) and run on 1 and 2 threads; the linear closed form alongside; the fast
+   schedule (4 steps) on casadi's C and on the vectorised batch C (``optim.sweep.vector``), each with
+   the robust re-solve of its unconverged points, beside the goal (5e6 points/s on 2 cores) and the
+   work per point against the machine's peak. The
    vehicle is the 8x4 laden truck on the shipped 315/80R22.5 file with load transfer; each point is
    a design (steer gain of axle 2, stiffness scale) and a speed on a 200 m circle. The share of
    points that converged (residual <= 1e-9, on the branch) is printed too.
@@ -36,6 +39,7 @@ from models.axles import on_tyre_model  # noqa: E402
 from models.presets import truck_8x4_laden  # noqa: E402
 from models.steady_state import OUTPUTS, model_function, two_track_args  # noqa: E402
 from optim.sweep.compiled import CompiledFunction  # noqa: E402
+from optim.sweep.vector import BatchFunction  # noqa: E402
 
 RADIUS = 200.0
 
@@ -58,9 +62,13 @@ def converged(Y):
     return (Y[:, 1] <= 1e-9) & (Y[:, 2] > 0) & (Y[:, 3] > 0)
 
 
-def throughput(vehicle, n, repeats, threads, schedules=("robust",)):
-    """Points/s of the first schedule, re-solving its unconverged points with the next ones (two-pass)."""
+def throughput(vehicle, n, repeats, threads, schedules=("robust",), vector=False):
+    """Points/s of the first schedule, re-solving its unconverged points with the next ones (two-pass);
+    ``vector``: the first schedule on the vectorised batch C (``optim.sweep.vector``)."""
     fs = [CompiledFunction(point_function(vehicle, s)) for s in schedules]
+    if vector:
+        batch = BatchFunction(point_function(vehicle, schedules[0]))
+        fs[0] = lambda D, V, threads=1: batch(D, V, threads=threads)[0]
     rng = np.random.default_rng(1)
     D = np.column_stack([rng.uniform(0.5, 0.9, n), rng.uniform(0.8, 1.2, n)])
     V = rng.uniform(20, 100, n) / 3.6  # up to 3.9 m/s^2 on the 200 m circle
@@ -151,6 +159,8 @@ def ipopt_routes(model, repeats, cold):
 
 
 GOAL = 3.0  # the saturating optimum at most 3x the linear one's wall time
+STEADY_GOAL = 5e6  # Magic Formula steady states per second on 2 cores
+PEAK = 2 * 2.25e9 * 4 * 2  # flop/s: 2 cores x 2.25 GHz x 4 doubles x 2 (one fused multiply-add per cycle)
 
 
 def main():
@@ -161,10 +171,14 @@ def main():
     ap.add_argument("--points", type=int, default=1_000_000)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--ipopt-only", action="store_true", help="skip the steady-state throughput")
+    ap.add_argument("--throughput-only", action="store_true", help="skip the IPOPT comparison")
     args = ap.parse_args()
     print(f"load average before: {os.getloadavg()}")
     if not args.ipopt_only:
         throughput_table(args)
+    if args.throughput_only:
+        print(f"load average after: {os.getloadavg()}")
+        return
     cold = cold_times(("linear", "magic_formula"), args.repeats)
     routes = {model: ipopt_routes(model, args.repeats, cold[model]) for model in ("linear", "magic_formula")}
     lin, sat = routes["linear"], routes["magic_formula"]
@@ -191,23 +205,46 @@ def main():
     print(f"load average after: {os.getloadavg()}")
 
 
+def operations(f: ca.Function) -> int:
+    """casadi's operation count of ``f``: its instructions but the inputs, outputs and constants (each
+    at most one floating-point operation; a sin or atan counts as one)."""
+    skip = (ca.OP_INPUT, ca.OP_OUTPUT, ca.OP_CONST)
+    return sum(f.instruction_id(k) not in skip for k in range(f.n_instructions()))
+
+
 def throughput_table(args):
     sat = on_tyre_model(truck_8x4_laden(), "magic_formula")
     lin = on_tyre_model(truck_8x4_laden(), "linear")
-    print("| steady states (8x4 truck, 200 m circle) | threads | points/s (wall) | points per CPU second | converged |")
-    print("|---|---|---|---|---|")
-    ref = None
-    for label, veh, schedules in (("linear (closed form)", lin, ("robust",)),
-                                  ("Magic Formula, robust schedule (19 Newton steps)", sat, ("robust",)),
-                                  ("Magic Formula, fast (4 steps) + robust re-solve of unconverged points", sat, ("fast", "robust"))):
+    print("| steady states (8x4 truck, 200 m circle) | threads | points/s (wall) | points per CPU second | converged | goal |")
+    print("|---|---|---|---|---|---|")
+    ref, vec2 = None, None
+    for label, veh, schedules, vector in (
+            ("linear (closed form)", lin, ("robust",), False),
+            ("Magic Formula, robust schedule (19 Newton steps)", sat, ("robust",), False),
+            ("Magic Formula, fast (4 steps) + robust re-solve of unconverged points", sat, ("fast", "robust"), False),
+            ("Magic Formula, fast (4 steps) on the vectorised batch C (4 points per instruction) + robust re-solve",
+             sat, ("fast", "robust"), True)):
         for threads in (1, 2):
-            rate, ok, Y, per_cpu = throughput(veh, args.points, args.repeats, threads, schedules)
-            print(f"| {label} | {threads} | {rate:.3g} | {per_cpu:.3g} | {100 * ok:.2f} % |")
+            rate, ok, Y, per_cpu = throughput(veh, args.points, args.repeats, threads, schedules, vector)
+            goal = ""
+            if veh is sat and schedules[0] == "fast" and threads == 2:
+                goal = f">= {STEADY_GOAL:.0e} points/s: {rate / STEADY_GOAL:.2f}x"
+                vec2 = rate if vector else vec2
+            print(f"| {label} | {threads} | {rate:.3g} | {per_cpu:.3g} | {100 * ok:.2f} % | {goal} |")
             if veh is sat:
                 if ref is None:
                     ref = Y
-                else:  # both schedules find the same steady states
+                else:  # every route finds the same steady states
                     assert np.allclose(Y[:, 0], ref[:, 0], rtol=1e-9), "fast and robust schedules disagree"
+    ops = operations(point_function(sat, "fast"))
+    print()
+    print(f"Work per point of the fast schedule: {ops} operations of casadi's graph (8 tyres: 4 Newton steps, the "
+          "final residual, existence margin, lift margin and wear). By hand, one Magic Formula force with its "
+          "slope at a known load is about 31 operations (2 atan, 1 sin, 1 cos, 2 divisions), the load terms "
+          "about 20 more per tyre and speed; a Newton step is 8 of them plus the 2 x 2 solve. At the vectorised "
+          f"rate on 2 threads that is {vec2 * ops / 1e9:.2f} Gop/s, {vec2 * ops / PEAK:.1%} of the machine's "
+          f"{PEAK / 1e9:.0f} Gflop/s (2 cores x 2.25 GHz x 4-wide FMA), counting each operation as one flop "
+          "(an atan or sin is in fact tens).")
 
 
 if __name__ == "__main__":

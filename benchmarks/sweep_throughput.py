@@ -20,7 +20,9 @@ Every route evaluates the same casadi graph (``optim.sweep.model.design_function
 - reduced sweep: ``optim.sweep.reduce.run_reduced`` of ``--reduced-points`` design-speed points
   (default 1e9) on the process pool, no rows on disk, in a child process (its memory is its own); goal:
   2e7 points/s on 2 cores, bounded memory; printed beside its share of the compiled evaluator's own
-  rate on 2 threads in the same run (what the sweep machinery costs, whatever the machine's load).
+  rate on 2 threads in the same run (what the sweep machinery costs, whatever the machine's load);
+- reduced sweep on Magic Formula tyres: the same of ``--mf-points`` points (default 2e7) of
+  ``studies/heavy_passenger_vehicle_sweep_mf.yaml``; goal: 5e6 points/s on 2 cores.
 """
 from __future__ import annotations
 
@@ -51,6 +53,8 @@ from optim.sweep.runner import chunk_tables, run_sweep  # noqa: E402
 from optim.sweep.sampling import samples  # noqa: E402
 
 STUDY = ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml"
+MF_STUDY = ROOT / "studies" / "heavy_passenger_vehicle_sweep_mf.yaml"  # the same vehicle on Magic Formula tyres
+MF_GOAL = 5e6  # reduced-sweep points/s on 2 cores with Magic Formula tyres
 
 
 def point_function(study) -> ca.Function:
@@ -81,10 +85,13 @@ def main(argv=None):
     ap.add_argument("--no-stored", action="store_true", help="skip the stored sweeps (and dd)")
     ap.add_argument("--stored-designs", type=int, default=1_000_000,
                     help="designs of each stored sweep (x 5 speeds: rows); about dd's 512 MiB in the default format")
+    ap.add_argument("--mf-points", type=int, default=20_000_000,
+                    help="design-speed points of the reduced sweep on Magic Formula tyres (0: skip it)")
     ap.add_argument("--reduced-child", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--reduced-study", default=str(STUDY), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.reduced_child:
-        return reduced_child(args.reduced_points)
+        return reduced_child(args.reduced_points, Path(args.reduced_study))
 
     load_start = os.getloadavg()[0]
     study = load_study(STUDY)
@@ -131,6 +138,11 @@ def main(argv=None):
     proc = subprocess.run([sys.executable, __file__, "--reduced-child", "--reduced-points", str(args.reduced_points)],
                           capture_output=True, text=True, check=True)
     red = json.loads(proc.stdout.strip().splitlines()[-1])
+    mf = None
+    if args.mf_points:
+        proc = subprocess.run([sys.executable, __file__, "--reduced-child", "--reduced-points", str(args.mf_points),
+                               "--reduced-study", str(MF_STUDY)], capture_output=True, text=True, check=True)
+        mf = json.loads(proc.stdout.strip().splitlines()[-1])
 
     # stored sweeps: rows/s, bytes per row and MB/s against the disk's own sequential write figure
     workers = os.cpu_count() or 1
@@ -192,11 +204,25 @@ def main(argv=None):
     per_cpu = red["n_points"] / red["cpu_s"]
     print(f"| reduced, {red['executor']} | {red['n_points']:.3g} | {red['wall_time']:.1f} | {rate:.3g} | >= 2e7 "
           f"({rate / 2e7:.0%}) | {rate / raw[2]:.0%} | {per_cpu:.3g}, {per_cpu / raw_cpu:.0%} | {red['max_rss_mb']:.0f} MB |")
+    if mf is not None:
+        print()
+        print(f"Reduced sweep on Magic Formula tyres (`{MF_STUDY.relative_to(ROOT)}`: the same vehicle, variables and "
+              "speeds on its 315/80R22.5 Magic Formula tyres with load transfer; `optim.sweep.saturating`: the fast "
+              "Newton pass on the vectorised batch C, the designs it misses re-solved by the robust graph), "
+              f"{mf['n_points']:.3g} design-speed points, {mf['executor']}, {mf['cpu_s']:.0f} CPU-s, "
+              f"{mf['resolved_designs']} of {mf['n_designs']:.3g} designs re-solved. Goal: {MF_GOAL:.0e} points/s on 2 cores.")
+        print()
+        print("| sweep | points | wall [s] | points/s | goal | points per CPU-s | memory (largest process) |")
+        print("|---|---|---|---|---|---|---|")
+        r = mf["points_per_second"]
+        print(f"| reduced, Magic Formula tyres, {mf['executor']} | {mf['n_points']:.3g} | {mf['wall_time']:.1f} | {r:.3g} "
+              f"| >= {MF_GOAL:.0e} ({r / MF_GOAL:.2f}x) | {mf['n_points'] / mf['cpu_s']:.3g} | {mf['max_rss_mb']:.0f} MB |")
 
 
-def reduced_child(points: int) -> None:
-    """The reduced sweep of ``points`` design-speed points on every core; prints its summary as JSON."""
-    study = load_study(STUDY)
+def reduced_child(points: int, path: Path = STUDY) -> None:
+    """The reduced sweep of ``points`` design-speed points of the study at ``path`` on every core; prints
+    its summary as JSON."""
+    study = load_study(path)
     ns = len(study.maneuver.speeds)
     spec = study.block("sweep").model_copy(update={"method": "sobol", "points": points // ns, "seed": 0,
                                                    "store": "reduced", "chunk_size": 200_000})
@@ -209,7 +235,7 @@ def reduced_child(points: int) -> None:
     summary["max_rss_mb"] = max(summary["worker_rss_mb"], peak_rss_mb())
     summary["cpu_s"] = kids.ru_utime + kids.ru_stime + cpu  # the workers and the merging process, during the sweep
     print(json.dumps({k: summary[k] for k in ("n_points", "n_designs", "wall_time", "points_per_second", "executor",
-                                              "max_rss_mb", "worker_rss_mb", "cpu_s")}))
+                                              "max_rss_mb", "worker_rss_mb", "cpu_s", "resolved_designs")}))
 
 
 def peak_rss_mb() -> float:

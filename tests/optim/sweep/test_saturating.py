@@ -59,6 +59,12 @@ def same_reduction(a, b):
         assert np.array_equal(ha.counts, hb.counts)
 
 
+def test_the_fast_graph_is_a_fraction_of_the_robust_one(runs):
+    model = runs[0][2]
+    fast = saturating.fast_reduced_function(model).n_instructions()
+    assert fast < 0.35 * model.casadi_function.n_instructions()  # 4 Newton steps against 19
+
+
 def test_fast_route_gives_the_robust_graph_s_answers(runs):
     (s_fast, r_fast, model, _), (s_rob, r_rob, _, _) = runs
     assert model.fast_function and s_fast["resolved_designs"] == r_fast.resolved
