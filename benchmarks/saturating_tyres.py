@@ -27,7 +27,9 @@ import os
 import statistics
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -38,16 +40,17 @@ import numpy as np  # noqa: E402
 from models.axles import on_tyre_model  # noqa: E402
 from models.presets import truck_8x4_laden  # noqa: E402
 from models.steady_state import OUTPUTS, model_function, two_track_args  # noqa: E402
+from models.vehicle import Vehicle  # noqa: E402
 from optim.sweep.compiled import CompiledFunction  # noqa: E402
 from optim.sweep.vector import BatchFunction  # noqa: E402
 
 RADIUS = 200.0
 
 
-def point_function(vehicle, schedule="robust") -> ca.Function:
+def point_function(vehicle: Vehicle, schedule: str = "robust") -> ca.Function:
     """(d = [s2, stiffness scale], V) -> [total wear, residual, existence margin, lift margin]."""
     setup = vehicle.tyre_setup()
-    p = vehicle.params()
+    p: Any = vehicle.params()  # casadi matrices (its stubs do not index them)
     d, V = ca.SX.sym("d", 2), ca.SX.sym("V")
     steer = ca.vertcat(p.steer[0], d[0], p.steer[2], p.steer[3])
     C = p.cornering_stiffness * d[1]
@@ -58,14 +61,15 @@ def point_function(vehicle, schedule="robust") -> ca.Function:
     return ca.Function(f"sat_point_{schedule}", [d, V], [y], {"cse": True})
 
 
-def converged(Y):
+def converged(Y: np.ndarray) -> np.ndarray:
     return (Y[:, 1] <= 1e-9) & (Y[:, 2] > 0) & (Y[:, 3] > 0)
 
 
-def throughput(vehicle, n, repeats, threads, schedules=("robust",), vector=False):
+def throughput(vehicle: Vehicle, n: int, repeats: int, threads: int, schedules: tuple = ("robust",),
+               vector: bool = False) -> tuple[float, float, np.ndarray, float]:
     """Points/s of the first schedule, re-solving its unconverged points with the next ones (two-pass);
     ``vector``: the first schedule on the vectorised batch C (``optim.sweep.vector``)."""
-    fs = [CompiledFunction(point_function(vehicle, s)) for s in schedules]
+    fs: list[Callable[..., np.ndarray]] = [CompiledFunction(point_function(vehicle, s)) for s in schedules]
     if vector:
         batch = BatchFunction(point_function(vehicle, schedules[0]))
         fs[0] = lambda D, V, threads=1: batch(D, V, threads=threads)[0]
@@ -163,7 +167,7 @@ STEADY_GOAL = 5e6  # Magic Formula steady states per second on 2 cores
 PEAK = 2 * 2.25e9 * 4 * 2  # flop/s: 2 cores x 2.25 GHz x 4 doubles x 2 (one fused multiply-add per cycle)
 
 
-def main():
+def main() -> None:
     if len(sys.argv) > 2 and sys.argv[1] == "--cold":
         _cold(sys.argv[2])
         return
@@ -212,12 +216,12 @@ def operations(f: ca.Function) -> int:
     return sum(f.instruction_id(k) not in skip for k in range(f.n_instructions()))
 
 
-def throughput_table(args):
+def throughput_table(args: argparse.Namespace) -> None:
     sat = on_tyre_model(truck_8x4_laden(), "magic_formula")
     lin = on_tyre_model(truck_8x4_laden(), "linear")
     print("| steady states (8x4 truck, 200 m circle) | threads | points/s (wall) | points per CPU second | converged | goal |")
     print("|---|---|---|---|---|---|")
-    ref, vec2 = None, None
+    ref, vec2 = None, 0.0
     for label, veh, schedules, vector in (
             ("linear (closed form)", lin, ("robust",), False),
             ("Magic Formula, robust schedule (19 Newton steps)", sat, ("robust",), False),

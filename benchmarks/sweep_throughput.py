@@ -76,7 +76,7 @@ def median_time(fn, repeats, clock=time.perf_counter):
     return statistics.median(times)
 
 
-def main(argv=None):
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--designs", type=int, default=200_000)
     ap.add_argument("--repeats", type=int, default=5)
@@ -96,7 +96,7 @@ def main(argv=None):
     load_start = os.getloadavg()[0]
     study = load_study(STUDY)
     speeds = list(study.maneuver.speeds)
-    ns, R = len(speeds), study.maneuver.radius
+    ns, R = len(speeds), float(study.maneuver.radius or 0.0)  # a fixed path: its radius
     model = SweepModel.from_study(study, backend="c")
     f = model.casadi_function
     D = samples("lhs", [v.bounds for v in study.variables], points=args.designs, seed=0)
@@ -147,10 +147,10 @@ def main(argv=None):
     # stored sweeps: rows/s, bytes per row and MB/s against the disk's own sequential write figure
     workers = os.cpu_count() or 1
     stored = []
-    disk = None
+    disk = 0.0
     if not args.no_stored:
         disk = dd_write_bandwidth()
-        formats = (("snappy, float64, every column on every row (default)", {}),
+        formats: tuple[tuple[str, dict], ...] = (("snappy, float64, every column on every row (default)", {}),
                    ("no compression, float64", {"compression": "none"}),
                    ("no compression, float32, per-design side table", {"compression": "none", "precision": "float32",
                                                                        "design_table": True}),

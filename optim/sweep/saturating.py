@@ -16,16 +16,21 @@ about 1e-13 rad): the sweep's answers are those of the robust graph (tested equa
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import casadi as ca
 import numpy as np
 
-from optim.sweep.fused import REDUCED_OUTPUTS
+from optim.sweep.fused import REDUCED_OUTPUTS, FusedReducer
 from optim.sweep.vector import BatchFunction
+
+if TYPE_CHECKING:
+    from optim.sweep.model import SweepModel
 
 TOLERANCE = 1e-12  # max |r| / (M g) at the fast pass's final state for it to be used
 
 
-def fast_reduced_function(model) -> ca.Function:
+def fast_reduced_function(model: SweepModel) -> ca.Function:
     """``(d, value) -> (y, ok)``: the fast schedule's outputs in the layout of ``fused.reduced_function``,
     and ok = 1 where every speed's steady state passed the checks (see module)."""
     f = ca.Function.deserialize(model.fast_function)
@@ -46,7 +51,7 @@ def fast_reduced_function(model) -> ca.Function:
 class FastPass:
     """The fast schedule over blocks of designs; ``evaluate(D)`` -> (Y: n x n_values x ny, ok: n)."""
 
-    def __init__(self, model, vector: bool | None = None):
+    def __init__(self, model: SweepModel, vector: bool | None = None) -> None:
         self.batch = BatchFunction(fast_reduced_function(model), vector=vector)
         self.values = [float(v) for v in model.values]
         self.ny = self.batch.nnz_out[0]
@@ -63,7 +68,7 @@ class FastPass:
 _PASSES: dict = {}  # per process: the fast pass of each model, compiled or loaded once
 
 
-def fast_pass(model) -> FastPass | None:
+def fast_pass(model: SweepModel) -> FastPass | None:
     """The model's ``FastPass`` (saturating tyres, compiled route), or None."""
     if not model.fast_function or model.resolved_backend() != "c":
         return None
@@ -73,7 +78,7 @@ def fast_pass(model) -> FastPass | None:
     return _PASSES[key]
 
 
-def reduce_block(fused, fast: FastPass, D: np.ndarray, start: int) -> int:
+def reduce_block(fused: FusedReducer, fast: FastPass, D: np.ndarray, start: int) -> int:
     """Evaluate designs D by the fast pass, re-solve the designs it missed by the robust graph, and add
     all to ``fused`` (an ``optim.sweep.fused.FusedReducer``); returns how many designs were re-solved."""
     Y, ok = fast.evaluate(D)

@@ -223,7 +223,7 @@ class BatchFunction:
     scalar input), or one point's values for all points (a number, or an (nnz,) array when nnz > 1);
     returns one (n, nnz_out) array per output (``out``: arrays to write into, any float64 strides)."""
 
-    def __init__(self, f: ca.Function, cache_dir: Path | None = None, vector: bool | None = None):
+    def __init__(self, f: ca.Function, cache_dir: Path | None = None, vector: bool | None = None) -> None:
         self.vector = vector_path() if vector is None else bool(vector)
         self.vector = self.vector and vectorisable(f)
         src = batch_source(f, self.vector)
@@ -238,7 +238,7 @@ class BatchFunction:
         self._fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_longlong]
         self._fn.restype = ctypes.c_int
 
-    def _inputs(self, args) -> tuple[list[np.ndarray], int]:
+    def _inputs(self, args: tuple) -> tuple[list[np.ndarray], int]:
         if len(args) != len(self.nnz_in):
             raise ValueError(f"{self.name}: {len(self.nnz_in)} inputs expected, got {len(args)}")
         arrays, n = [], None
@@ -261,7 +261,7 @@ class BatchFunction:
             arrays.append(a)
         return arrays, 1 if n is None else n
 
-    def __call__(self, *args, threads: int = 1, out: list[np.ndarray] | None = None) -> list[np.ndarray]:
+    def __call__(self, *args: np.ndarray | float, threads: int = 1, out: list[np.ndarray] | None = None) -> list[np.ndarray]:
         ins, n = self._inputs(args)
         if out is None:
             out = [np.empty((n, m)) for m in self.nnz_out]
