@@ -206,7 +206,7 @@ def reduce_chunk(model, source: DesignSource, a: int, b: int, k: int, heat_edges
     Compiled route: block by block, drawn and then evaluated and reduced in one C loop
     (``optim.sweep.fused``). Else (backend casadi) casadi's map and ``reduce_outputs``."""
 
-    key = (model.function, model.backend, tuple(model.values))
+    key = (model.function, model.backend, tuple(model.values), model.fast_function)
     model = _MODELS.setdefault(key, model)  # its evaluator built once per process
     fused = fused_reducer(model, k, heat_edges)
     fast = fast_pass(model) if fused is not None else None
