@@ -211,7 +211,16 @@ def reduce_chunk(model, source: DesignSource, a: int, b: int, k: int, heat_edges
     fused = fused_reducer(model, k, heat_edges)
     fast = fast_pass(model) if fused is not None else None
     if fast is not None:  # saturating tyres: the vectorised fast Newton pass, its misses re-solved robustly
-        resolved = sum(reduce_block(fused, fast, source.chunk(s, min(b, s + BLOCK)), s) for s in range(a, b, BLOCK))
+        resolved, trying = 0, True
+        for s in range(a, b, BLOCK):
+            Ds = source.chunk(s, min(b, s + BLOCK))
+            if trying:
+                missed = reduce_block(fused, fast, Ds, s)
+                trying = 2 * missed <= len(Ds)  # most missed (near the friction limit): the robust graph alone
+            else:
+                fused.add(Ds, s)
+                missed = len(Ds)
+            resolved += missed
         red = fused.take()
         red.resolved = resolved
         return red
@@ -361,7 +370,7 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
         "executor": executor,
         "wall_time": wall,
         "points_per_second": computed / wall if wall > 0 and computed else None,
-        "resolved_designs": state.resolved,  # saturating tyres: designs the fast Newton pass missed, solved robustly
+        "resolved_designs": state.resolved,  # saturating tyres: designs solved by the robust graph, not the fast pass
         "state_file": f"sweep/{STATE}",
         **({"stopped": Stopped(spec.timeout_s, source.n * per_design - left, source.n * per_design, "points")} if left else {}),
     }

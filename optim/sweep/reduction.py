@@ -109,7 +109,7 @@ class Reduction:
     heat: list = field(default_factory=list)  # per pair: (len(ey)-1) x (len(ex)-1) minima (inf: no feasible design)
     objective_hist: LogHistogram = field(default_factory=LogHistogram)
     wear_hist: list = field(default_factory=list)  # per axle
-    resolved: int = 0  # designs the fast Newton pass missed, solved again by the robust graph (optim.sweep.saturating)
+    resolved: int = 0  # saturating tyres: designs solved by the robust graph, not the fast Newton pass (optim.sweep.saturating)
 
     def merge(self, o: Reduction) -> Reduction:
         counts = {key: self.counts[key] + o.counts[key] for key in self.counts}

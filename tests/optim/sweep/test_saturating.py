@@ -73,6 +73,23 @@ def test_fast_route_gives_the_robust_graph_s_answers(runs):
     same_reduction(r_fast, r_rob)
 
 
+def test_a_chunk_whose_first_block_the_fast_pass_mostly_misses_goes_on_the_robust_graph(runs, study, monkeypatch,
+                                                                                        tmp_path):
+    (_, _, model, _), (_, r_rob, _, _) = runs
+    calls = []
+
+    def missing(self, D):
+        calls.append(len(D))
+        return np.full((len(D), len(self.values), self.ny), np.nan), np.zeros(len(D), bool)
+
+    monkeypatch.setattr(saturating.FastPass, "evaluate", missing)
+    monkeypatch.setattr(reduce, "BLOCK", 100)
+    summary, red, _, _ = reduce.run_reduced(study, study.block("sweep"), tmp_path, workers=0, progress=False)
+    assert calls == [100, 100]  # the first block of each of the 2 chunks; the other blocks: robust alone
+    assert summary["resolved_designs"] == red.resolved == 600
+    same_reduction(red, r_rob)
+
+
 def test_fast_states_equal_the_robust_ones_where_they_pass_the_checks(runs):
     _, _, model, source = runs[0]
     D = source.chunk(0, source.n)
