@@ -44,7 +44,7 @@ def design_function(study, schedule: str = "robust") -> tuple[ca.Function, dict,
     value = ca.SX.sym("value")
     p = design_params(study.vehicle, study.variables, problem.d)
     at = ca.DM(m.value).T if MANEUVER_KINDS[m.kind].STATIONS else value  # a route's stations carry their own curvature
-    graph = problem.graph if schedule == "robust" else Graph.build(problem.study, problem.maneuver.kind, problem.measure,
+    graph = problem.graph if schedule == "robust" else Graph.build(problem.study, problem.graph.kind, problem.measure,
                                                                    caches=problem.caches, schedule=schedule)
     out = graph(p, at, m.abrasion, m.distance)  # the problem's graph at the maneuver parameter ``value``
     pieces = {k: out[k] for k in PER_SPEED}
