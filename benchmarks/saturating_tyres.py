@@ -252,6 +252,9 @@ def throughput_table(args: argparse.Namespace) -> None:
 
 
 if __name__ == "__main__":
-    from _record import record
+    if "--cold" in sys.argv:  # a child of cold_times: prints its JSON only, never the page's block
+        main()
+    else:
+        from _record import record
 
-    record("saturating_tyres", main)  # prints, and writes the figures into docs/performance.md
+        record("saturating_tyres", main)  # prints, and writes the figures into docs/performance.md
