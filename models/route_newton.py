@@ -31,6 +31,7 @@ from functools import cache
 import casadi as ca
 import numpy as np
 
+from models._types import Expr
 from models.axles import TyreSetup, small_slip_stiffness
 from models.route import (
     AXLE_INPUTS,
@@ -96,7 +97,8 @@ def station_function(setup: TyreSetup, steps: Steps = STEPS, outputs: tuple[str,
     residual = ca.Function("r", [zs, *given], [res])
     newton = ca.Function("rj", [zs, *given], [res, jac])
     at_root = ca.Function("at", [zs, *given], [res, _det(jac), alpha, force, traction, scrub, lateral_work])
-    z = z_prev = ca.vertcat(beta0, delta0)
+    z: Expr = ca.vertcat(beta0, delta0)  # the stubs type vertcat's result as Sparsity
+    z_prev = z
     if chord_steps and not newton_steps:
         raise ValueError("a chord step needs a Newton step's Jacobian before it")
     det0 = held = None
