@@ -30,16 +30,29 @@ from __future__ import annotations
 
 import time
 import warnings
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
-from types import SimpleNamespace
+from types import ModuleType, SimpleNamespace
+from typing import TYPE_CHECKING, Any, cast
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from models.single_track import input_matrix, slip_angles, state_matrix
 from models.wear import wear_index
 from optim.problem import Graph
 from optim.results import Section
+
+if TYPE_CHECKING:
+    import cvxpy as cp
+
+    from models.vehicle import Vehicle, VehicleParams
+    from optim.caches import Caches
+    from optim.routes import Route
+    from optim.schema import CoreSpec
+    from optim.study import Maneuver, Objective, Study, Variable
+
 
 SOLVER = "CLARABEL"
 SOLVER_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}  # on the scaled program
@@ -51,12 +64,12 @@ TIE_TOLERANCE = 1e-8  # max_axle tie-break: accepted when its worst axle is with
 class TimeLimit(Exception):
     """The convex solver reached its time limit before it converged: its iterate bounds nothing."""
 
-    def __init__(self, time_limit: float):
+    def __init__(self, time_limit: float) -> None:
         self.time_limit = time_limit
         super().__init__(f"the convex solver ({SOLVER}) reached its time limit of {time_limit:g} s before converging")
 
 
-def _solve(prob, options: dict, time_limit: float | None) -> None:
+def _solve(prob: cp.Problem, options: dict, time_limit: float | None) -> None:
     """``prob.solve`` with ``SOLVER``; ``time_limit`` [s] is the solver's own (its iterations, not cvxpy's compiling).
     Raises ``TimeLimit`` when the solver stopped at it."""
     with warnings.catch_warnings(record=True) as caught:  # cvxpy's "may be inaccurate": said by TimeLimit instead
@@ -98,12 +111,12 @@ class BoundResult(Section):
     solver: str = SOLVER
 
 
-def wear_coefficients(p, abrasion=1.0, distance=1.0) -> np.ndarray:
+def wear_coefficients(p: VehicleParams, abrasion: float = 1.0, distance: float = 1.0) -> np.ndarray:
     """c_i [N m/rad^2]: the wear index of Eq. 11 at alpha = 1 rad."""
     return np.array(ca.evalf(wear_index(p.cornering_stiffness, 1.0, p.load, p.reference_load, abrasion, distance))).ravel()
 
 
-def measure_coefficients(p, maneuver, objective, measure) -> np.ndarray:
+def measure_coefficients(p: VehicleParams, maneuver: Maneuver, objective: Objective, measure: str) -> np.ndarray:
     """c_i [per rad^2] of ``measure``'s per-axle sums at alpha = 1 rad (linear tyres): the Eq. 11 index's
     ``wear_coefficients``, or C_i times the measure's per-axle factor (1, 1/tyres, 1/(tyres x tread mass))."""
     from optim.objectives import MEASURES, axle_scale
@@ -113,13 +126,13 @@ def measure_coefficients(p, maneuver, objective, measure) -> np.ndarray:
     return np.array(ca.evalf(p.cornering_stiffness)).ravel() * axle_scale(measure, objective)
 
 
-def _summed(measure) -> bool:
+def _summed(measure: str) -> bool:
     from optim.objectives import MEASURES
 
     return MEASURES[measure].REDUCE == "sum"
 
 
-def speed_coefficients(p, steerable, speed, radius) -> SpeedCoefficients:
+def speed_coefficients(p: VehicleParams, steerable: Sequence[int], speed: float, radius: float) -> SpeedCoefficients:
     """The affine slip angles and equilibrium rows in z = (beta, delta_steerable) at one speed.
 
     ``p``: numeric VehicleParams; ``steerable``: axle indices; ``speed`` [m/s],
@@ -140,7 +153,7 @@ def speed_coefficients(p, steerable, speed, radius) -> SpeedCoefficients:
     return SpeedCoefficients(G=G, a0=a0.ravel(), E=E / norm[:, None], e0=e0.ravel() / norm)
 
 
-def steerable_axles(vehicle, variables=(), names=None) -> list[int]:
+def steerable_axles(vehicle: Vehicle, variables: Sequence[Variable] = (), names: Sequence[str] | None = None) -> list[int]:
     """Axles that may steer in the bound: ``names`` if given, else steer gain != 0 or a steer variable."""
     if names:
         return [vehicle.index(a) for a in names]
@@ -148,21 +161,23 @@ def steerable_axles(vehicle, variables=(), names=None) -> list[int]:
     return [i for i, a in enumerate(vehicle.axles) if a.steer != 0 or a.name in design]
 
 
-def study_graph(vehicle, maneuver, objective, measure, caches=None):
+def study_graph(vehicle: Vehicle, maneuver: Maneuver, objective: Objective, measure: str, caches: Caches | None = None) -> Graph:
     """The problem graph (``optim.problem.Graph``) of a study on this vehicle, path and objective (shared
     through ``caches``, ``optim.caches``; None: built here)."""
 
-    study = SimpleNamespace(vehicle=vehicle, maneuver=maneuver, objective=objective, constraints=())
+    # the parts of a study that a graph reads
+    study = cast("Study", SimpleNamespace(vehicle=vehicle, maneuver=maneuver, objective=objective, constraints=()))
     return Graph.build(study, "fixed_path", measure, caches=caches)
 
 
-def reference_value(graph, p, maneuver) -> float:
+def reference_value(graph: Graph, p: VehicleParams, maneuver: Maneuver) -> float:
     """The objective of the vehicle's own steering relation (a feasible point, used to scale)."""
     return float(graph(p, maneuver.radius, maneuver.abrasion, maneuver.distance)["objective"])
 
 
-def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, graph=None, time_limit=None,
-                caches=None) -> BoundResult:
+def solve_bound(vehicle: Vehicle, maneuver: Maneuver, objective: Objective, measure: str | None = None,
+                steerable: Sequence[int] | None = None, graph: Graph | None = None, time_limit: float | None = None,
+                caches: Caches | None = None) -> BoundResult:
     """The convex lower bound of ``measure`` (default: the objective's) for ``vehicle`` on the fixed path.
 
     ``maneuver``: resolved Maneuver (speeds [m/s], radius [m], abrasion, distance);
@@ -180,7 +195,8 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     c = measure_coefficients(p, maneuver, objective, measure)
     w = np.asarray(objective.speed_weights, float)
     chosen = list(objective.axles)
-    coeffs = [speed_coefficients(p, steerable, v, maneuver.radius) for v in maneuver.speeds]
+    radius = cast(float, maneuver.radius)  # a fixed path's (the bound's validation)
+    coeffs = [speed_coefficients(p, steerable, v, radius) for v in maneuver.speeds]
     if graph is None or graph.measure != measure or graph.kind != "fixed_path":
         graph = study_graph(vehicle, maneuver, objective, measure, caches)
     scale = reference_value(graph, p, maneuver)
@@ -217,7 +233,7 @@ def solve_bound(vehicle, maneuver, objective, measure=None, steerable=None, grap
     return _result(vehicle, measure, str(prob.status), Z.value, coeffs, steerable, c, w, chosen)
 
 
-def steering_determined(co: SpeedCoefficients, chosen, rtol=1e-9) -> bool:
+def steering_determined(co: SpeedCoefficients, chosen: Sequence[int], rtol: float = 1e-9) -> bool:
     """Does the chosen axles' wear fix the steering at this speed?
 
     No when a steering change that keeps the equilibrium (null space of E)
@@ -230,10 +246,11 @@ def steering_determined(co: SpeedCoefficients, chosen, rtol=1e-9) -> bool:
     if N.shape[1] == 0:
         return True
     sv = np.linalg.svd(co.G[list(chosen)] @ N, compute_uv=False)
-    return sv.size == N.shape[1] and sv.min() > rtol * max(1.0, np.linalg.norm(co.G))
+    return sv.size == N.shape[1] and sv.min() > rtol * max(1.0, float(np.linalg.norm(co.G)))
 
 
-def _tie_break(cp, Z, cons, axle_sums, multipliers, time_limit=None):
+def _tie_break(cp: ModuleType, Z: cp.Variable, cons: list[cp.Constraint], axle_sums: cp.Expression,
+               multipliers: np.ndarray | None, time_limit: float | None = None) -> np.ndarray | None:
     """The max_axle optimum as the minimiser of its Lagrangian: sum_i lambda_i S_i (+ a trace of sum_i S_i).
 
     The epigraph program's minimisers all minimise the multiplier-weighted sum of
@@ -257,7 +274,8 @@ def _tie_break(cp, Z, cons, axle_sums, multipliers, time_limit=None):
     return Z.value if prob.status == "optimal" and Z.value is not None else None
 
 
-def _result(vehicle, measure, status, Zv, coeffs, steerable, c, w, chosen) -> BoundResult:
+def _result(vehicle: Vehicle, measure: str, status: str, Zv: np.ndarray, coeffs: list[SpeedCoefficients], steerable: list[int],
+            c: np.ndarray, w: np.ndarray, chosen: list[int]) -> BoundResult:
     """Evaluate the solution exactly (not the solver's objective)."""
     n = vehicle.n_axles
     alpha = np.array([co.G @ Zv[k] + co.a0 for k, co in enumerate(coeffs)])  # K x n
@@ -290,12 +308,12 @@ def _result(vehicle, measure, status, Zv, coeffs, steerable, c, w, chosen) -> Bo
     )
 
 
-def validate(spec, vehicle) -> list:
+def validate(spec: CoreSpec, vehicle: Vehicle | None) -> list:
     """Semantic checks of the ``bound`` block: [(dotted location, message)]."""
     block = getattr(spec, "bound", None)
     if block is None:
         return []
-    errors = []
+    errors: list[tuple[tuple[str, ...], str]] = []
     if spec.maneuver.kind not in ("fixed_path", "route"):
         errors.append((("bound",), f"the convex bound needs maneuver.kind fixed_path (got {spec.maneuver.kind}): "
                                    "under step_steer the designs do not drive the same path"))
@@ -336,8 +354,10 @@ class RouteBoundResult:
         return asdict(self)
 
 
-def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None, scale=1.0, objective=None,
-                offsets=None, time_limit=None) -> RouteBoundResult:
+def route_bound(cases: Sequence[tuple[str, float, VehicleParams]], routes: Sequence[Route], steerable: Sequence[int], measure: str,
+                aggregate: str, chosen: Sequence[int], names: Sequence[str] | None = None, scale: float = 1.0,
+                objective: Objective | None = None, offsets: dict[str, ArrayLike] | None = None,
+                time_limit: float | None = None) -> RouteBoundResult:
     """Least wear per metre of the duty cycle under ``measure`` if the ``steerable`` axles steered freely at every station.
 
     ``cases``: [(name, share, numeric VehicleParams)], each load case's vehicle at the design bounded;
@@ -382,11 +402,12 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
         physical = MEASURES[measure].BASIS != "index"
         factor = axle_scale(measure, objective) if physical else None
         c = C * factor if physical else wear_coefficients(p)
-        S = 0
+        S: Any = 0  # a cvxpy expression once the first route is added
         for r in routes:
             kappa, w = r.curvature, r.share / total_share * r.ds / r.distance
+            crossfall = cast(np.ndarray, r.crossfall)  # zeros when the route gives none (Route.__post_init__)
             # the lateral acceleration the tyres carry: V^2 kappa cos phi + g sin phi (crossfall c = tan phi)
-            demand = (r.speed**2 * kappa + 9.81 * r.crossfall) / np.sqrt(1.0 + r.crossfall**2)
+            demand = (r.speed**2 * kappa + 9.81 * crossfall) / np.sqrt(1.0 + crossfall**2)
             Z = cp.Variable((len(kappa), m))  # mrad: slip angles of a few mrad, so the solver sees numbers near 1
             alpha = 1e-3 * (Z @ G.T) + np.outer(kappa, x)
             root = np.sqrt(w)[:, None]  # one second-order cone per axle and route, not one per station
@@ -401,11 +422,12 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
 
     summed = MEASURES[measure].REDUCE == "sum"
 
-    def measured(S):
+    def measured(S: cp.Expression) -> cp.Expression:
         return cp.sum(S[chosen]) if summed else cp.max(S[chosen])
 
     if aggregate == "expected":
-        goal = measured(sum(share * S for _, share, S in per_case))
+        goal = measured(cast("cp.Expression", sum(share * S for _, share, S in per_case)))
+
     else:
         goal = cp.maximum(*[measured(S) for _, _, S in per_case]) if len(per_case) > 1 else measured(per_case[0][2])
     prob = cp.Problem(cp.Minimize(goal / (scale if np.isfinite(scale) and scale > 0 else 1.0)), checks)
@@ -418,7 +440,8 @@ def route_bound(cases, routes, steerable, measure, aggregate, chosen, names=None
     wear = {name: np.asarray(S.value, float) for name, _, S in per_case}
     values = [float(np.sum(v[chosen]) if summed else np.max(v[chosen])) for v in wear.values()]
     if aggregate == "expected":
-        mixed = sum(share * wear[name] for name, share, _ in per_case)
+        mixed = cast(np.ndarray, sum(share * wear[name] for name, share, _ in per_case))
+
         fun = float(np.sum(mixed[chosen]) if summed else np.max(mixed[chosen]))
     else:
         fun = max(values)

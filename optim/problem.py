@@ -25,10 +25,13 @@ violation in optuna's convention (<= 0 within the bound).
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, TypeVar
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from models import nonlinear
 from models import roll as roll_model
@@ -43,6 +46,15 @@ from optim.objectives import MEASURES, axle_values
 from optim.steering_lock import lock_key, lock_rows
 from optim.variables import KINDS
 from optim.variables.groups import rear_group
+
+if TYPE_CHECKING:  # not at run time: the study imports the stages, which import this module
+    from models.axles import TyreSetup
+    from models.roll import RollSetup
+    from models.vehicle import Vehicle
+    from optim.study import Maneuver, Objective, Study, Variable
+
+T = TypeVar("T")
+
 
 STABILITY_FLOOR = 1e-3  # keep stability margin and steer authority above this share of the baseline's
 LOAD_FLOOR = 0.05  # keep every axle load above this share of its study value
@@ -66,19 +78,19 @@ class NlpConstraint:
     elements: tuple | None = None  # the full constraint's elements this one keeps (None: all; see implied_rows)
 
 
-def axle_wear_sums(wear, objective):
+def axle_wear_sums(wear: ca.SX, objective: Objective) -> ca.SX:
     """Chosen axles' speed-weighted wear sums; ``wear`` is n_axles x n_speeds."""
     w = ca.DM(list(objective.speed_weights))
     return ca.mtimes(wear, w)[list(objective.axles)]
 
 
-def measured_sums(measure, out, objective):
+def measured_sums(measure: str, out: dict, objective: Objective) -> ca.SX:
     """The chosen axles' speed-weighted sums that ``measure`` reduces, from outputs with ``wear`` (the
     Eq. 11 index) and ``friction_work`` (-F alpha per axle [J/m]), each n_axles x n_speeds."""
     return axle_values(measure, out["wear"], out["friction_work"], objective)
 
 
-def metric_expr(p, metric: str, speed=None, vehicle=None):
+def metric_expr(p: VehicleParams, metric: str, speed: float | None = None, vehicle: Vehicle | None = None) -> ca.SX:
     """A constraint metric of vehicle ``p`` (the ``optim.metrics`` registry); a geometry metric takes the
     low-speed geometry of ``vehicle`` (the study's: what the design does not move); a roll metric the
     study's vehicle, which has the static roll model."""
@@ -91,7 +103,7 @@ def metric_expr(p, metric: str, speed=None, vehicle=None):
     return METRICS[metric].value(p, speed)
 
 
-def violations(g, lower, upper) -> np.ndarray:
+def violations(g: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> np.ndarray:
     """Relative violation of each constraint value (rows of ``g``; columns: designs), <= 0 within its bounds.
 
     v_j = max(lower_j - g_j, g_j - upper_j) / max(|lower_j|, |upper_j|) over the finite bounds (1 if none).
@@ -104,7 +116,7 @@ def violations(g, lower, upper) -> np.ndarray:
         return np.fmax(lower.reshape(shape) - g, g - upper.reshape(shape)) / size
 
 
-def feasible(g, margin, lower, upper) -> np.ndarray | bool:
+def feasible(g: ArrayLike, margin: ArrayLike, lower: ArrayLike, upper: ArrayLike) -> np.ndarray | bool:
     """The one feasibility test: a steady state at every speed and every violation <= FEASIBILITY_TOL.
 
     ``g`` (n_g, or n_g x N designs) and ``margin`` (n_speeds, or n_speeds x N) as
@@ -117,7 +129,7 @@ def feasible(g, margin, lower, upper) -> np.ndarray | bool:
     return ok
 
 
-def graph_key(study, kind: str, measure: str, setup=None) -> tuple:
+def graph_key(study: Study, kind: str, measure: str | None, setup: TyreSetup | None = None) -> tuple:
     """What a ``Graph`` depends on: everything of the study but its vehicle's and maneuver's numbers."""
     from models.turning import geometry_of
 
@@ -126,7 +138,7 @@ def graph_key(study, kind: str, measure: str, setup=None) -> tuple:
             setup or study.vehicle.tyre_setup(), kind, measure, study.vehicle.roll_setup()) + ((geometry,) if geometry is not None else ())
 
 
-def vehicle_inputs(setup) -> tuple:
+def vehicle_inputs(setup: TyreSetup) -> tuple:
     """The graph's vehicle inputs: VEHICLE_INPUTS, and the setup's design columns (two-track, roll)."""
     return VEHICLE_INPUTS + nonlinear.design_fields(setup)
 
@@ -144,13 +156,13 @@ class Graph:
     measure: str
     n_axles: int
     speeds: tuple
-    objective: object  # the resolved Objective (axles, speed weights)
+    objective: Objective  # the resolved Objective (axles, speed weights)
     constraints: tuple  # the study's Constraint list, in the order of the ``metrics`` output
-    setup: object = None  # its TyreSetup (the two-track model's design columns are inputs too)
-    roll: object = None  # the study's RollSetup when the setup has none: its roll_stiffness is an input (the roll metrics)
+    setup: TyreSetup | None = None  # its TyreSetup (the two-track model's design columns are inputs too)
+    roll: RollSetup | None = None  # the study's RollSetup when the setup has none: its roll_stiffness is an input (the roll metrics)
 
     @classmethod
-    def build(cls, study, kind: str, measure: str, setup=None, caches: Caches | None = None) -> Graph:
+    def build(cls, study: Study, kind: str, measure: str, setup: TyreSetup | None = None, caches: Caches | None = None) -> Graph:
         """The graph of ``study`` under ``kind`` and ``measure``; built once for each distinct key in ``caches``
         (``optim.caches``; None: built here, not shared).
 
@@ -164,7 +176,7 @@ class Graph:
         return caches.graphs.get(graph_key(study, kind, measure, setup), lambda: cls._build(study, kind, measure, setup, caches))
 
     @classmethod
-    def _build(cls, study, kind: str, measure: str, setup, caches: Caches | None) -> Graph:
+    def _build(cls, study: Study, kind: str, measure: str, setup: TyreSetup | None, caches: Caches | None) -> Graph:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         setup = setup or study.vehicle.tyre_setup()
         sym, columns, roll, out = cls._outputs(study, kind, setup, caches)
@@ -176,7 +188,7 @@ class Graph:
         return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints), setup, roll)
 
     @classmethod
-    def _outputs(cls, study, kind: str, setup, caches: Caches | None) -> tuple:
+    def _outputs(cls, study: Study, kind: str, setup: TyreSetup, caches: Caches | None) -> tuple:
         """The graph's symbols and its outputs but the objective: the same expressions under every measure,
         so the graphs of one study's measures (its comparison rows) share them, built once per owner."""
         if caches is None:
@@ -184,7 +196,7 @@ class Graph:
         return caches.graphs.get(("outputs",) + graph_key(study, kind, None, setup), lambda: cls._symbolic(study, kind, setup))
 
     @staticmethod
-    def _symbolic(study, kind: str, setup) -> tuple:
+    def _symbolic(study: Study, kind: str, setup: TyreSetup) -> tuple:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         columns = vehicle_inputs(setup)
         # other tyres than the study's (linear, no roll model) still take the roll metrics of the study's roll model
@@ -208,7 +220,8 @@ class Graph:
         out["metrics"] = ca.vertcat(*[metric_expr(p, c.metric, c.speed, study.vehicle) for c in study.constraints]) if study.constraints else ca.SX(0, 1)
         return sym, columns, roll, out
 
-    def __call__(self, p: VehicleParams, value, abrasion=1.0, distance=1.0) -> dict:
+    def __call__(self, p: VehicleParams, value: float | ArrayLike | ca.SX, abrasion: float | ca.SX = 1.0,
+                 distance: float | ca.SX = 1.0) -> dict:
         """Outputs at vehicle ``p`` (numbers or casadi symbols); ``value`` one number or one per speed."""
         value = ca.repmat(value, 1, len(self.speeds)) if ca.SX(value).numel() == 1 else value
         args = {_input_name(k): getattr(p, k) for k in VEHICLE_INPUTS}
@@ -242,12 +255,12 @@ class Problem:
     (``models.nonlinear.branch_function``). An IPOPT optimum then costs a few times the linear one.
     """
 
-    study: object
-    maneuver: object
+    study: Study
+    maneuver: Maneuver
     measure: str
     d: ca.SX
-    baseline: np.ndarray = None
-    x0: np.ndarray = None
+    baseline: np.ndarray
+    x0: np.ndarray
     _cache: dict = field(default_factory=dict, repr=False)
     caches: Caches = field(default_factory=Caches, repr=False, compare=False)  # its owner's graphs and solvers
 
@@ -308,7 +321,7 @@ class Problem:
         return self._once("nlp_nominal", lambda: self.nlp_graph(self.study.vehicle.params(), *self.maneuver_params))
 
     def _nlp(self) -> dict:
-        def make():
+        def make() -> dict:
             if not self.saturating:
                 design = self._design()
                 return {"nlp_f": design["nlp_f"], "nlp_t": design["nlp_t"], "nlp_z": None,
@@ -343,27 +356,27 @@ class Problem:
     def z_start(self) -> ca.Function | None:
         return self._nlp()["z_start"]
 
-    def objective_at(self, d) -> float:
+    def objective_at(self, d: ArrayLike) -> float:
         """The objective of design ``d`` (a number); for saturating tyres from its Newton steady states
         and the NLP's own expressions, without the unrolled graph (the same operations)."""
         d = np.asarray(d, float)
         if not self.saturating:
             return float(self.objective_function()(d))
-        return float(self._nlp()["state_objective"](d, self.z_start(d)))
+        return float(self._nlp()["state_objective"](d, self._nlp()["z_start"](d)))
 
     @property
-    def variables(self):
+    def variables(self) -> tuple[Variable, ...]:
         return self.study.variables
 
     @property
-    def lower(self):
+    def lower(self) -> np.ndarray:
         return np.array([v.bounds[0] for v in self.variables], float)
 
     @property
-    def upper(self):
+    def upper(self) -> np.ndarray:
         return np.array([v.bounds[1] for v in self.variables], float)
 
-    def _once(self, key, make):
+    def _once(self, key: str, make: Callable[[], T]) -> T:
         if key not in self._cache:
             self._cache[key] = make()
         return self._cache[key]
@@ -411,21 +424,21 @@ class Problem:
             "check", [self.d], [self.objective_expr, self.g, ca.vec(self.outputs["stability_margin"])],
             ["d"], ["objective", "g", "margin"]))
 
-    def violations(self, g) -> np.ndarray:
+    def violations(self, g: ArrayLike) -> np.ndarray:
         """``violations`` of constraint values ``g`` against this problem's bounds."""
         return violations(g, *self.g_bounds)
 
-    def feasible(self, g, margin) -> np.ndarray | bool:
+    def feasible(self, g: ArrayLike, margin: ArrayLike) -> np.ndarray | bool:
         """``feasible`` against this problem's bounds: the one feasibility test of every consumer."""
         return feasible(g, margin, *self.g_bounds)
 
-    def check(self, d) -> tuple[float, np.ndarray, np.ndarray, bool]:
+    def check(self, d: ArrayLike) -> tuple[float, np.ndarray, np.ndarray, bool]:
         """(objective, g, margin, feasible) of one design."""
         f, g, margin = (np.array(v, float).ravel() for v in self.check_function()(np.asarray(d, float)))
         return float(f[0]), g, margin, bool(self.feasible(g, margin))
 
 
-def friction_constraints(out, setup, cg_height) -> list:
+def friction_constraints(out: dict, setup: TyreSetup, cg_height: float) -> list[NlpConstraint]:
     """A design must keep its steady state at every speed, with a margin (``FRICTION_MARGIN``):
     linear tyres with mu below mu F_N on every axle; saturating tyres away from the fold
     (existence margin det J / det J_linear); no inner side near lifting."""
@@ -439,7 +452,7 @@ def friction_constraints(out, setup, cg_height) -> list:
     return out_c
 
 
-def end_speeds(maneuver) -> tuple | None:
+def end_speeds(maneuver: Maneuver) -> tuple | None:
     """The speeds (indices) that bound the lateral acceleration on a fixed path, or None elsewhere."""
     if maneuver.kind != "fixed_path" or len(maneuver.speeds) < 3:
         return None
@@ -447,7 +460,7 @@ def end_speeds(maneuver) -> tuple | None:
     return tuple(sorted({int(np.argmin(v2)), int(np.argmax(v2))}))
 
 
-def implied_rows(constraints, maneuver, exact: bool = False) -> list:
+def implied_rows(constraints: list[NlpConstraint], maneuver: Maneuver, exact: bool = False) -> list[NlpConstraint]:
     """``constraints`` for the NLP, without the rows that the others imply exactly.
 
     On a fixed path of radius R every speed's lateral acceleration a_y = V^2/R is a number, the
@@ -479,7 +492,7 @@ def implied_rows(constraints, maneuver, exact: bool = False) -> list:
     return out
 
 
-def constraint_divisors(study, base) -> np.ndarray:
+def constraint_divisors(study: Study, base: dict) -> np.ndarray:
     """What ``checked_constraints`` divides each constraint by, so that IPOPT sees numbers near 1: the
     size of each study constraint's value at the study's vehicle (``base``: the graph there), then,
     with design variables, the baseline's stability margin at the top speed and its steer authority."""
@@ -490,13 +503,14 @@ def constraint_divisors(study, base) -> np.ndarray:
     return np.array(out, float)
 
 
-def lock_constraints(vehicle, p, steer) -> list:
+def lock_constraints(vehicle: Vehicle, p: VehicleParams, steer: ca.SX) -> list[NlpConstraint]:
     """Each steered axle's inner road-wheel angle within its lock at every speed (``optim.steering_lock.lock_rows``):
     an optimum must be drivable."""
     return [NlpConstraint(label, expr, lower, upper, "lock") for label, expr, lower, upper in lock_rows(vehicle, p, steer)]
 
 
-def checked_constraints(study, out, p, base, divisors=None, base_load=None) -> list:
+def checked_constraints(study: Study, out: dict, p: VehicleParams, base: dict, divisors: ca.SX | None = None,
+                        base_load: ca.SX | None = None) -> list[NlpConstraint]:
     """The design's constraints but the epigraph, from graph outputs ``out`` at the designed vehicle ``p``.
 
     Bounds and scales come from ``base``, the graph at the study's vehicle, so the constraints of the
@@ -532,7 +546,7 @@ def checked_constraints(study, out, p, base, divisors=None, base_load=None) -> l
     return constraints
 
 
-def build_problem(study, kind: str | None = None, measure: str | None = None, caches: Caches | None = None) -> Problem:
+def build_problem(study: Study, kind: str | None = None, measure: str | None = None, caches: Caches | None = None) -> Problem:
     """The study's problem, optionally under another maneuver kind or objective measure (its parts are
     built when first asked for: see ``Problem``). ``caches``: the owner whose graphs and solvers it shares
     (``optim.caches``; None: its own)."""
@@ -543,7 +557,8 @@ def build_problem(study, kind: str | None = None, measure: str | None = None, ca
                    x0=initial_values(study.vehicle, study.variables), caches=caches if caches is not None else Caches())
 
 
-def _graph_parts(study, measure, graph, d, vehicle_params, maneuver_params, base, divisors=None) -> dict:
+def _graph_parts(study: Study, measure: str, graph: Graph, d: ca.SX, vehicle_params: VehicleParams, maneuver_params: tuple,
+                 base: dict, divisors: ca.SX | None = None) -> dict:
     """``graph`` at the design ``d`` on a vehicle of numbers ``vehicle_params`` under ``maneuver_params``
     (value, abrasion, distance): numbers for a ``Problem``, casadi symbols for the ``parametric_nlp``.
     Gives the designed vehicle ``p``, the outputs, the NLP objective and epigraph variable, and the
@@ -557,7 +572,8 @@ def _graph_parts(study, measure, graph, d, vehicle_params, maneuver_params, base
     return {"p": p, "out": out, "nlp_f": f_nlp, "nlp_t": t, "constraints": constraints}
 
 
-def state_formulation(study, maneuver, measure, p, constraints, setup, maneuver_params=None) -> dict:
+def state_formulation(study: Study, maneuver: Maneuver, measure: str, p: VehicleParams, constraints: list[NlpConstraint],
+                      setup: TyreSetup, maneuver_params: tuple | None = None) -> dict:
     """The NLP of a saturating-tyre problem with the steady states as variables (see ``Problem``).
 
     The objective and the friction constraints are those of the states z; the equilibrium equations
@@ -584,7 +600,7 @@ def state_formulation(study, maneuver, measure, p, constraints, setup, maneuver_
             "objective": MEASURES[measure].value(sums)}
 
 
-def branch_start(study, maneuver) -> ca.Function:
+def branch_start(study: Study, maneuver: Maneuver) -> ca.Function:
     """d -> the designed vehicle's Newton steady states at every speed (2 x n_speeds, stacked like
     ``ca.vec(z)``): the unrolled graph's own iteration (``models.nonlinear.branch_function``), called
     as one node, so building it costs no copy of the unrolled Newton."""
@@ -617,7 +633,7 @@ class ParametricNlp:
     g: list  # one SX per NLP constraint
 
 
-def nlp_key(problem) -> tuple:
+def nlp_key(problem: Problem) -> tuple:
     """The structure of a problem's NLP: its graph's, the design variables' kinds and axles, the rear
     group the geometric ones move (problems with equal keys differ only in numbers)."""
 
@@ -628,7 +644,7 @@ def nlp_key(problem) -> tuple:
             lock_key(vehicle))
 
 
-def parametric_nlp(problem) -> ParametricNlp:
+def parametric_nlp(problem: Problem) -> ParametricNlp:
     """The NLP of ``problem``'s structure with symbols for every number (see ``ParametricNlp``)."""
     study, maneuver = problem.study, problem.maneuver
     n, n_speeds = study.vehicle.n_axles, len(maneuver.speeds)
@@ -652,31 +668,32 @@ def parametric_nlp(problem) -> ParametricNlp:
     return ParametricNlp(x=ca.vertcat(d, t, z), p=p, f=f, g=g)
 
 
-def objective_scale(problem) -> float:
+def objective_scale(problem: Problem) -> float:
     """1 / the objective at the start, so IPOPT's tolerances mean the same for every study (1 if not positive)."""
     f0 = problem.objective_at(problem.x0)
     return 1.0 / f0 if np.isfinite(f0) and f0 > 0 else 1.0
 
 
-def nlp_parameters(problem) -> np.ndarray:
+def nlp_parameters(problem: Problem) -> np.ndarray:
     """The values of ``ParametricNlp.p`` for ``problem``; computed once per problem."""
-    def make():
+    def make() -> np.ndarray:
         study, maneuver = problem.study, problem.maneuver
         v = study.vehicle.params()
         value = np.broadcast_to(np.array(ca.DM(maneuver.value), float).ravel(), (len(maneuver.speeds),))
-        parts = [np.array(ca.DM(getattr(v, k)), float).ravel() for k in VEHICLE_INPUTS]
+        parts: list[ArrayLike] = [np.array(ca.DM(getattr(v, k)), float).ravel() for k in VEHICLE_INPUTS]
+
         parts += [value, [float(maneuver.abrasion), float(maneuver.distance)],
                   constraint_divisors(study, problem.nlp_nominal), [objective_scale(problem)]]
         return np.concatenate([np.asarray(x, float).ravel() for x in parts])
     return problem._once("nlp_parameters", make)
 
 
-def study_key(study) -> str:
+def study_key(study: Study) -> str:
     """The study's content (``optim.fingerprint``, nothing left out but its name), as a cache key."""
     return digest({"name": study.name, "study": fingerprint_data(study, resumable={})})
 
 
-def problem_of(study, kind: str | None = None, measure: str | None = None, caches: Caches | None = None) -> Problem:
+def problem_of(study: Study, kind: str | None = None, measure: str | None = None, caches: Caches | None = None) -> Problem:
     """``build_problem`` once per study content, kind and measure in ``caches`` (``optim.caches``): the stages
     of a run share it (the study's own kind and measure, named or not, are one problem; two loads of one
     file, too). None: a problem of its own, as ``build_problem``."""

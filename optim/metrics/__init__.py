@@ -11,7 +11,10 @@ schema takes its names from here.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Protocol
+
+import casadi as ca
 
 from optim.metrics import (
     equivalent_wheelbase,
@@ -28,8 +31,9 @@ class Metric(Protocol):
     UNIT: str
     NEEDS_SPEED: bool
 
-    def value(self, p, speed=None):
-        """The metric of VehicleParams ``p`` (casadi), at ``speed`` [m/s] when NEEDS_SPEED."""
+    # the metric of VehicleParams ``p`` (casadi), at ``speed`` [m/s] when NEEDS_SPEED; a GEOMETRY metric also
+    # takes the low-speed geometry, a NEEDS_ROLL metric the study's vehicle: (p, speed, geometry or vehicle)
+    value: Callable[..., ca.SX]
 
 
 METRICS: dict[str, Metric] = {

@@ -33,6 +33,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any, cast
 
 import casadi as ca
 import numpy as np
@@ -55,6 +56,17 @@ from optim.schema import VariantsSpec
 from optim.study import Variable, steady_state_problem
 from optim.variables import KINDS
 from optim.variables import check as variable_rules
+
+if TYPE_CHECKING:
+    from pydantic import BaseModel
+
+    from models.vehicle import Vehicle
+    from optim.caches import Caches
+    from optim.results import SolveResult
+    from optim.schema import CoreSpec, ExpectSpec, ModificationSpec
+    from optim.solvers import OptimizeResult
+    from optim.stages import RunContext
+    from optim.study import Maneuver, Study
 
 KEY = "variants"
 BLOCK = VariantsSpec
@@ -152,11 +164,11 @@ class VariantsSection(Section):
 SECTION = VariantsSection
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None
 
 
-def _plain(model):
+def _plain(model: BaseModel | list | None) -> Any:
     """A modification or expectation as results.json holds it (the study's keys, unset ones left out)."""
     if model is None:
         return None
@@ -166,7 +178,7 @@ def _plain(model):
 
 
 # ---------------------------------------------------------------- vehicles
-def modified_vehicle(base, mods):
+def modified_vehicle(base: Vehicle, mods: list[dict]) -> Vehicle:
     """The base ``Vehicle`` with ``mods`` (dicts: name, axle, value | scale) applied in order."""
     if not mods:
         return base
@@ -176,7 +188,7 @@ def modified_vehicle(base, mods):
     return vehicle_at(base, variables, values)
 
 
-def describe(mods) -> str:
+def describe(mods: list[dict]) -> str:
     out = []
     for m in mods:
         what = m["name"] + (f"[{m['axle']}]" if m.get("axle") else "")
@@ -188,7 +200,7 @@ def describe(mods) -> str:
     return ", ".join(out) or "-"
 
 
-def matched_radii(vehicle, maneuver) -> list[float]:
+def matched_radii(vehicle: Vehicle, maneuver: Maneuver) -> list[float]:
     """Radius [m] at each speed of the circle ``vehicle`` drives under the step steer: V / omega
     (on its own tyres: the saturating steady state for a Magic Formula vehicle)."""
     if vehicle.tyre_setup().closed_form:
@@ -200,12 +212,12 @@ def matched_radii(vehicle, maneuver) -> list[float]:
     return [v / float(w) for v, w in zip(maneuver.speeds, np.array(out["yaw_rate"]).ravel())]
 
 
-def model_of(vehicle) -> str:
+def model_of(vehicle: Vehicle) -> str:
     """The tyre model a vehicle runs on: magic_formula when every axle does, else linear."""
     return "magic_formula" if all(isinstance(a.tyre, MagicFormula) for a in vehicle.axles) else "linear"
 
 
-def tyre_models(vehicle) -> list[str]:
+def tyre_models(vehicle: Vehicle) -> list[str]:
     """The vehicle's own model first, then the other when every axle names a tyre file."""
     own = model_of(vehicle)
     has_file = all(isinstance(a.tyre, MagicFormula) or (isinstance(a.tyre, Linear) and a.tyre.saturating is not None)
@@ -213,19 +225,20 @@ def tyre_models(vehicle) -> list[str]:
     return [own] + ([m for m in MODELS if m != own] if has_file else [])
 
 
-def on_model(vehicle, model):
+def on_model(vehicle: Vehicle, model: str) -> Vehicle:
     """``vehicle`` on tyre ``model``; the vehicle itself when it already runs on it (numbers kept bit for bit)."""
     return vehicle if model_of(vehicle) == model else on_tyre_model(vehicle, model)
 
 
-def kind_values(kind, maneuver, radii):
+def kind_values(kind: str, maneuver: Maneuver, radii: list[float]) -> list[float]:
     """The maneuver parameter at each speed: steering input [rad] or path radius [m]."""
     if MANEUVER_KINDS[kind].FIELD == "radius":  # a path: the study's circle, or the matched circles
         return list(radii)
     return [getattr(maneuver, MANEUVER_KINDS[kind].FIELD)] * len(maneuver.speeds)
 
 
-def optimise(study, vehicle, kind, values, caches=None):
+def optimise(study: Study, vehicle: Vehicle, kind: str, values: list[float],
+             caches: Caches | None = None) -> tuple[Vehicle, dict, OptimizeResult]:
     """IPOPT optimum of the study's design block on ``vehicle`` under ``kind`` -> (vehicle, design, result);
     ``caches`` (``optim.caches``): the owner whose solvers the cases of one structure share (None: its own)."""
 
@@ -236,7 +249,7 @@ def optimise(study, vehicle, kind, values, caches=None):
     return vehicle_at(vehicle, study.variables, result.x), design_dict(problem, result.x), result
 
 
-def evaluate_case(vehicle, kind, values, maneuver, weights) -> dict:
+def evaluate_case(vehicle: Vehicle, kind: str, values: list[float], maneuver: Maneuver, weights: list[float]) -> dict:
     """Steady-state outputs of one vehicle under one comparison (SI; per-axle lists n_speeds x n_axles)."""
 
     out = evaluate(vehicle.params(), kind, ca.DM(values).T, maneuver.speeds, maneuver.abrasion, maneuver.distance, vehicle.tyre_setup())
@@ -258,7 +271,7 @@ def evaluate_case(vehicle, kind, values, maneuver, weights) -> dict:
     }
 
 
-def rollover_of(vehicle) -> dict:
+def rollover_of(vehicle: Vehicle) -> dict:
     """The case's static rollover threshold (``models.roll.rollover``; nothing on a rigid body):
     ``srt`` [g], the roll angle there [rad] and whether it lies in the small-angle model's range."""
     roll = vehicle.roll_setup()
@@ -270,23 +283,23 @@ def rollover_of(vehicle) -> dict:
 
 
 # ---------------------------------------------------------------- the comparison
-def _expectations(expect) -> list:
+def _expectations(expect: ExpectSpec | list[ExpectSpec] | None) -> list[ExpectSpec]:
     """The typed expectations (``ExpectSpec``) of a case as a list."""
     if expect is None:
         return []
     return list(expect) if isinstance(expect, list) else [expect]
 
 
-def cases_of(block: VariantsSpec):
+def cases_of(block: VariantsSpec) -> list[tuple[str, list[dict], bool, list[ExpectSpec]]]:
     """[(name, modifications, optimise, expect)] with the base first: modifications as dicts, expectations
     as the typed ``ExpectSpec`` list of the study (empty: nothing to check)."""
-    out = [(BASE, [], block.base_optimise, _expectations(block.base_expect))]
+    out: list[tuple[str, list[dict], bool, list[ExpectSpec]]] = [(BASE, [], block.base_optimise, _expectations(block.base_expect))]
     for item in block.items:
         out.append((item.name, _plain(item.modify), item.optimise, _expectations(item.expect)))
     return out
 
 
-def compare(study, base_vehicle, block, caches=None) -> dict:
+def compare(study: Study, base_vehicle: Vehicle, block: VariantsSpec, caches: Caches | None = None) -> dict:
     """Every case under every kind, the changes against the reference and the checks (``caches``: ``optimise``'s)."""
     man = study.maneuver
     weights = list(study.objective.speed_weights)
@@ -298,7 +311,7 @@ def compare(study, base_vehicle, block, caches=None) -> dict:
     cases, checked = {}, {}
     for name, mods, opt, expect in cases_of(block):
         veh0 = modified_vehicle(base_vehicle, mods)
-        entry = {"modify": mods, "description": describe(mods), "optimise": opt,
+        entry: dict[str, Any] = {"modify": mods, "description": describe(mods), "optimise": opt,
                  "expect": None if not expect else _plain(expect if len(expect) > 1 else expect[0]), "kinds": {}}
         checked[name] = expect
         for kind in block.kinds:
@@ -326,7 +339,7 @@ def compare(study, base_vehicle, block, caches=None) -> dict:
             r["total_change_percent"] = 100.0 * (sum(r["axle_wear"]) - sum(b["axle_wear"])) / sum(b["axle_wear"])
             ay, ay0 = np.array(r["lateral_acceleration"]), np.array(b["lateral_acceleration"])
             r["lateral_acceleration_change_percent"] = float(100.0 * np.mean(ay / ay0 - 1.0))
-    checks = {kind: [] for kind in block.kinds}
+    checks: dict[str, list[dict]] = {kind: [] for kind in block.kinds}
     saturating = not base_vehicle.tyre_setup().closed_form
     for name, entry in cases.items():
         for kind in block.kinds:
@@ -345,7 +358,7 @@ def compare(study, base_vehicle, block, caches=None) -> dict:
             "verdict": verdicts.overall(holds)}
 
 
-def sensitivity(study, block: VariantsSpec, caches=None) -> dict | None:
+def sensitivity(study: Study, block: VariantsSpec, caches: Caches | None = None) -> dict | None:
     sens = block.sensitivity
     if sens is None:
         return None
@@ -372,7 +385,7 @@ def sensitivity(study, block: VariantsSpec, caches=None) -> dict | None:
 
 
 # ---------------------------------------------------------------- stage
-def rests_on(study, vehicle, model, result) -> str:
+def rests_on(study: Study, vehicle: Vehicle, model: str, result: dict) -> str:
     """What a verdict rests on, in words: preset, loads, CG height, tyres and the two comparisons."""
     loads = " / ".join(f"{a.load / 9.81 / 1000:.2f}".rstrip("0").rstrip(".") for a in vehicle.axles)
     files = sorted({(a.tyre.saturating if isinstance(a.tyre, Linear) else a.tyre).file or "a tyre file"
@@ -394,7 +407,7 @@ def rests_on(study, vehicle, model, result) -> str:
     return "; ".join(parts)
 
 
-def by_tyre_model(study, block, own, caches=None) -> dict:
+def by_tyre_model(study: Study, block: VariantsSpec, own: dict, caches: Caches | None = None) -> dict:
     """Each tyre model's verdict, checks, cases and what it rests on (the study's own model: ``own``)."""
     out = {}
     for model in tyre_models(study.vehicle):
@@ -411,7 +424,7 @@ def by_tyre_model(study, block, own, caches=None) -> dict:
     return out
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     block: VariantsSpec = study.block(KEY)
     data = compare(study, study.vehicle, block, ctx.caches)
     data["tyre_models"] = by_tyre_model(study, block, data, ctx.caches)
@@ -426,19 +439,19 @@ def run(study, core, ctx) -> StageResult:
 
 
 # ---------------------------------------------------------------- semantic checks (called by optim.pipeline)
-def check(study) -> list:
+def check(study: Study) -> list:
     """(dotted location, message) for every problem of the ``variants`` block."""
-    spec, vehicle, maneuver = study.config, study.vehicle, study.maneuver
-    block = spec.variants
-    errors = []
+    spec, vehicle, maneuver = cast("CoreSpec", study.config), study.vehicle, study.maneuver  # a loaded study's
+    block: VariantsSpec = spec.variants  # type: ignore[attr-defined]  # the registry's study schema has it
+    errors: list[tuple[tuple, str]] = []
     names = vehicle.axle_names
     loc0 = ("variants",)
 
-    def check_mod(m, loc):
+    def check_mod(m: ModificationSpec, loc: tuple) -> None:
         for where, msg in variable_rules(m.name, m.axle, vehicle, lower=m.value, scale=m.scale):  # the kind's own rules
             errors.append((loc + ("value" if where == "bounds" else where,), msg))
 
-    def check_expect(e, loc):
+    def check_expect(e: ExpectSpec | list[ExpectSpec] | None, loc: tuple) -> None:
         if e is None:
             return
         if isinstance(e, list):
@@ -476,7 +489,8 @@ def check(study) -> list:
     if errors:
         return errors
     # every case must have a steady state at every speed
-    bases = [(loc0, vehicle)]
+    bases: list[tuple[tuple, Vehicle]] = [(loc0, vehicle)]
+
     if block.sensitivity is not None:
         m = block.sensitivity.modify.model_dump()
         key = "scale" if m.get("scale") is not None else "value"
@@ -489,7 +503,8 @@ def check(study) -> list:
             v_crit = critical_speed_value(veh.params())
             if max(maneuver.speeds) >= v_crit:
                 where = loc_b if item is None or loc_b != loc0 else loc0 + ("items", i - 1)
-                at = f" (at sensitivity value {block.sensitivity.values[loc_b[-1]]:g})" if loc_b != loc0 else ""
+                at = (f" (at sensitivity value {block.sensitivity.values[loc_b[-1]]:g})"  # type: ignore[union-attr]  # a sweep's base
+                      if loc_b != loc0 else "")
                 errors.append((where, f"case '{item.name if item else BASE}'{at}: top speed {max(maneuver.speeds) * 3.6:g} km/h "
                                       f"is at or above its critical speed {v_crit * 3.6:.1f} km/h"))
             if min(a.load for a in veh.axles) <= 0:
