@@ -29,12 +29,12 @@ from pathlib import Path
 
 from optim.caches import Caches
 from optim.options import RunOptions
-from optim.results import StageResult
+from optim.results import Section, StageResult
 
 __all__ = ["RunContext", "StageResult", "section_type"]
 
 
-def section_type(key: str) -> type:
+def section_type(key: str) -> type[Section]:
     """The typed result of the stage whose results.json section is ``key`` (imports only that stage)."""
     return importlib.import_module(f"optim.stages.{key}").SECTION
 

@@ -11,19 +11,32 @@ from __future__ import annotations
 import itertools
 import json
 import math
+from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 import plotly.graph_objects as go
 
 from optim.colours import COLOURS  # the same colour for an axle as in report.md's PNGs
+from optim.results import Section
 from optim.stages import section_type
 from optim.sweep.plots import BINS, edges, pair_minimum
+
+if TYPE_CHECKING:
+    import pyarrow as pa
+
+    from optim.stages.bound import BoundSection
+    from optim.stages.pareto import FrontDesign, ParetoSection
+    from optim.stages.search import Candidate, DenseGrid, SearchSection, Trial
+    from optim.stages.sweep import ReducedSweep, RowSweep
+    from optim.stages.transient import TransientSection
+
 
 FONT = dict(family="sans-serif", size=13)
 
 
-def layout(fig, title, x, y, **kw):
+def layout(fig: go.Figure, title: str, x: str, y: str, **kw: object) -> go.Figure:
     # plotly's "none" template and a few axis settings: a full template (plotly_white) costs a deep copy per figure
     axis = dict(showgrid=True, gridcolor="#e6e6e6", zeroline=True, zerolinecolor="#c8c8c8", linecolor="#999999",
                 ticks="outside", tickcolor="#999999", automargin=True)
@@ -34,8 +47,9 @@ def layout(fig, title, x, y, **kw):
     return fig
 
 
-def _section(res, key):
-    """A stage's results.json section as its typed result (None where the run has no such section)."""
+def _section(res: dict, key: str) -> Section | None:
+    """A stage's results.json section as its typed result (None where the run has no such section): the stage's
+    own ``Section`` class, which the key names (the builders cast to it)."""
 
     return section_type(key).from_dict(res[key]) if res.get(key) is not None else None
 
@@ -44,7 +58,7 @@ def design_text(design: dict) -> str:
     return "<br>".join(f"{k} = {v:.6g}" for k, v in design.items())
 
 
-def wear_vs_speed(res, folder=None):
+def wear_vs_speed(res: dict, folder: Path | None = None) -> list[go.Figure]:
     names = [a["name"] for a in res["vehicle"]["axles"]]
     kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
     fig = go.Figure()
@@ -60,7 +74,7 @@ def wear_vs_speed(res, folder=None):
                     "speed [km/h]", "wear index W_i [N m]")]
 
 
-def roll_load_transfer(res, folder=None):
+def roll_load_transfer(res: dict, folder: Path | None = None) -> list[go.Figure]:
     """Each axle's lateral load transfer [kN] against speed (the static roll model), and the roll angle."""
     names = [a["name"] for a in res["vehicle"]["axles"]]
     kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
@@ -83,7 +97,7 @@ def roll_load_transfer(res, folder=None):
             layout(angle, f"{res['study']}: roll angle of the sprung mass", "speed [km/h]", "roll angle [deg]", height=360)]
 
 
-def objective_scan(res, folder=None):
+def objective_scan(res: dict, folder: Path | None = None) -> list[go.Figure]:
     s, opt = res["scan"], res["optimum"]
     var, unit = s["variable"], s["unit"]
     ok = s.get("feasible") or [True] * len(s["grid"])
@@ -103,7 +117,7 @@ def objective_scan(res, folder=None):
                                  marker=dict(size=12, symbol=["circle-open", "star", "diamond", "square"][k % 4],
                                              color=COLOURS[(k + 1) % len(COLOURS)], line=dict(width=2)),
                                  hovertemplate=f"{name}<br>{var} = %{{x:.6g}} [{unit}]<br>objective %{{y:.6g}} N m<extra></extra>"))
-    b = _section(res, "bound") if res["maneuver"]["kind"] != "route" else None  # a route's bound has no scan line
+    b = cast("BoundSection | None", _section(res, "bound")) if res["maneuver"]["kind"] != "route" else None  # a route's bound has no scan line
     if b is not None and b.status == "optimal":
         fig.add_trace(go.Scatter(x=[s["grid"][0], s["grid"][-1]], y=[b.bound, b.bound], mode="lines",
                                  name="convex lower bound (any steering)", line=dict(color="black", dash="dot"),
@@ -112,13 +126,13 @@ def objective_scan(res, folder=None):
                     f"{var} [{unit}]", "objective [N m]")]
 
 
-def search_history(res, folder=None):
-    srch = _section(res, "search")
+def search_history(res: dict, folder: Path | None = None) -> list[go.Figure]:
+    srch = cast("SearchSection", _section(res, "search"))
     trials = srch.trials
     best_f = srch.best.objective
     fig = go.Figure()
-    groups = {"feasible": [], "breaks a constraint": [], "no answer": []}
-    def answered(t):  # a number: nan in memory is null in results.json
+    groups: dict[str, list[Trial]] = {"feasible": [], "breaks a constraint": [], "no answer": []}
+    def answered(t: Trial) -> bool:  # a number: nan in memory is null in results.json
         return isinstance(t.value, (int, float)) and math.isfinite(t.value)
 
     for t in trials:
@@ -126,7 +140,7 @@ def search_history(res, folder=None):
             groups["no answer"].append(t)
         else:
             groups["feasible" if t.feasible else "breaks a constraint"].append(t)
-    finite = [t.value for t in groups["feasible"] + groups["breaks a constraint"]]
+    finite = [cast(float, t.value) for t in groups["feasible"] + groups["breaks a constraint"]]  # answered
     top = max(finite) if finite else best_f
     for k, (name, ts) in enumerate(groups.items()):
         if not ts:
@@ -157,7 +171,7 @@ def search_history(res, folder=None):
     return figs
 
 
-def _search_grid(res, grid, candidates):
+def _search_grid(res: dict, grid: DenseGrid, candidates: list[Candidate]) -> go.Figure:
     var, unit = grid.variables[0], grid.units[0]
     x = np.asarray(grid.axes[0], float)
     g = np.asarray(grid.objective, float)
@@ -177,10 +191,10 @@ def _search_grid(res, grid, candidates):
                    "objective [N m]")
 
 
-def pareto_front(res, folder=None):
+def pareto_front(res: dict, folder: Path | None = None) -> list[go.Figure]:
     """Wear against the signed handling change (the front minimises its size, so it may have a branch on
     each side of 0), as the PNG."""
-    p = _section(res, "pareto")
+    p = cast("ParetoSection", _section(res, "pareto"))
     names = [a["name"] for a in res["vehicle"]["axles"]]
     label = {"understeer_gradient_change": "understeer gradient", "yaw_rate_gain_change": "yaw-rate gain"}[p.handling]
     at = f" at {p.speed * 3.6:g} km/h" if p.speed else ""
@@ -195,7 +209,7 @@ def pareto_front(res, folder=None):
                                hovertemplate="%{text}<br>wear %{y:.6g} N m<br>" + hx + "<extra></extra>"))
     front = sorted(p.front, key=lambda r: r.handling_change_signed_percent)
 
-    def hover(r):
+    def hover(r: FrontDesign) -> str:
         axles = "".join(f"<br>{n}: {w:.5g} N m" for n, w in zip(names, r.axle_wear))
         return f"Pareto design, trial {r.number}<br>" + design_text(r.design) + (
             "<br>wear per axle:" + axles if axles else "")
@@ -222,8 +236,8 @@ def pareto_front(res, folder=None):
                    "wear objective [N m]")]
 
 
-def bound_relation(res, folder=None):
-    b = _section(res, "bound")
+def bound_relation(res: dict, folder: Path | None = None) -> list[go.Figure]:
+    b = cast("BoundSection", _section(res, "bound"))
     kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
     fig = go.Figure()
     for k, (axle, ratio) in enumerate(b.solution.steer_ratio.items()):
@@ -243,13 +257,13 @@ def bound_relation(res, folder=None):
 
 # --- sweep heat maps: the chunks, binned as the PNG is, with a control for the pair and the quantity ---
 
-def sweep_data(res, folder: Path) -> dict | None:
+def sweep_data(res: dict, folder: Path) -> dict | None:
     """Heat-map grids of the sweep: for each pair of design variables and each quantity (the objective,
     the worst axle's wear at each speed), the minimum over the other variables in each bin of the
     feasible designs. Reads the Parquet chunks one at a time (memory bounded by the chunk size)."""
     import pyarrow.dataset as ds  # start-up time: pyarrow.dataset loads only when used (python -X importtime)
 
-    sw = _section(res, "sweep")
+    sw = cast("RowSweep | ReducedSweep", _section(res, "sweep"))
     chunks = folder / "sweep" / "chunks"
     if not chunks.is_dir():
         return None
@@ -261,7 +275,7 @@ def sweep_data(res, folder: Path) -> dict | None:
     where = ds.field(sw.value_column) == sw.values[0] if sw.value_column else None  # several radii: the first
     speeds = sw.speeds
 
-    def tables(columns):
+    def tables(columns: list[str]) -> Iterator[pa.Table]:
         for fragment in dataset.get_fragments():
             yield fragment.to_table(columns=columns, filter=where)
 
@@ -270,7 +284,7 @@ def sweep_data(res, folder: Path) -> dict | None:
     bad = np.zeros(n, bool)
     lo = {lab: np.inf for lab in labels}
     hi = {lab: -np.inf for lab in labels}
-    levels = {lab: set() for lab in labels}
+    levels: dict[str, set[float]] = {lab: set() for lab in labels}
     for t in tables(["design_index", "feasible", "speed", *labels]):
         idx = t["design_index"].to_numpy()
         bad[idx[~t["feasible"].to_numpy()]] = True
@@ -287,7 +301,7 @@ def sweep_data(res, folder: Path) -> dict | None:
     # pass 2: bin minima, chunk by chunk
     quantities = ["objective (all speeds)"] + [f"worst axle's wear at {v * 3.6:g} km/h" for v in speeds]
     pairs = list(itertools.combinations(labels, 2))
-    grids = {}
+    grids: dict[str, np.ndarray] = {}
     for t in tables(["design_index", "speed", "objective", *labels, *(f"wear_{a}" for a in axles)]):
         ok = ~bad[t["design_index"].to_numpy()]
         speed = t["speed"].to_numpy()
@@ -316,7 +330,7 @@ def sweep_data(res, folder: Path) -> dict | None:
             "maps": maps, "marks": marks, "feasible": int((~bad).sum()), "designs": n}
 
 
-def sweep_heat_maps(res, folder):
+def sweep_heat_maps(res: dict, folder: Path | str | None) -> tuple[list[go.Figure], dict] | None:
     data = sweep_data(res, Path(folder)) if folder else None
     if not data or not data["maps"]:
         return None
@@ -339,11 +353,11 @@ def sweep_heat_maps(res, folder):
 DASHES = ("solid", "dash", "dot", "dashdot", "longdash")
 
 
-def transient(res, folder=None):
+def transient(res: dict, folder: Path | None = None) -> list[go.Figure]:
     """Step response at each speed: yaw rate, side slip, wear rate (per axle) and cumulative wear (per axle)."""
     from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
-    data = _section(res, "transient")
+    data = cast("TransientSection", _section(res, "transient"))
     names = data.axles
     peak = max(max(r.peak_wear_power) / max(r.settled_wear_power) for r in data.runs)
     log_rate = peak > 5  # as the PNG: a large initial jump at low speed would flatten the rest
