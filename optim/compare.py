@@ -16,6 +16,7 @@ import html
 import json
 import os
 import sys
+from collections.abc import Iterable
 from pathlib import Path
 
 import plotly.graph_objects as go
@@ -24,7 +25,7 @@ from optim.errors import StudyError
 from optim.output import atomic_write
 from optim.web import page
 from optim.web.figures import COLOURS, layout
-from optim.web.load import load_run
+from optim.web.load import Run, load_run
 from optim.web.report import NAME as REPORT
 from optim.web.report import VERDICT_HEADER, verdict_rows
 
@@ -32,11 +33,11 @@ HANDLING = (("understeer_gradient", "rad s^2/m"), ("equivalent_wheelbase", "m"),
             ("critical_speed", "m/s"))
 
 
-def _e(v) -> str:
+def _e(v: object) -> str:
     return html.escape(str(v))
 
 
-def _f(v, digits=5) -> str:
+def _f(v: float | str | None, digits: int = 5) -> str:
     if v is None:
         return "-"
     if isinstance(v, str):
@@ -44,9 +45,10 @@ def _f(v, digits=5) -> str:
     return f"{v:.{digits}g}"
 
 
-def _pct(new, old) -> str:
-    try:
-        new, old = float(new), float(old)
+def _pct(new: float | str | None, old: float | str | None) -> str:
+    try:  # a results.json value: None gives "-"
+        new, old = float(new), float(old)  # type: ignore[arg-type]
+
     except (TypeError, ValueError):
         return "-"
     if not (old and abs(old) != float("inf") and abs(new) != float("inf")):
@@ -54,19 +56,19 @@ def _pct(new, old) -> str:
     return f"{100 * (new - old) / old:+.2f} %"
 
 
-def _label(run, runs) -> str:
+def _label(run: Run, runs: list[Run]) -> str:
     """A run's column name: its study, with the folder where two runs share a study name."""
     name = run.results["study"]
     same = [r for r in runs if r.results["study"] == name]
     return name if len(same) == 1 else f"{name} ({run.folder.name})"
 
 
-def _link(run, out_dir: Path, fragment: str = "") -> str:
+def _link(run: Run, out_dir: Path, fragment: str = "") -> str:
     target = run.folder / REPORT if (run.folder / REPORT).is_file() else run.folder / "report.md"
     return html.escape(os.path.relpath(target, out_dir)) + (f"#{fragment}" if fragment else "")
 
 
-def runs_table(runs, labels, out_dir) -> str:
+def runs_table(runs: list[Run], labels: list[str], out_dir: Path) -> str:
     rows = []
     for run, lab in zip(runs, labels):
         r = run.results
@@ -89,7 +91,7 @@ def _wide(table: str) -> str:
     return f'<div class="wide">{table}</div>'
 
 
-def design_table(runs, labels) -> str:
+def design_table(runs: list[Run], labels: list[str]) -> str:
     names = []
     for run in runs:
         for k in (run.results.get("optimum") or {}).get("design", {}):
@@ -111,7 +113,7 @@ def design_table(runs, labels) -> str:
         "<p>No run has design variables.</p>"
 
 
-def _axles(runs):
+def _axles(runs: list[Run]) -> list[str]:
     names = []
     for run in runs:
         for a in run.results["vehicle"]["axles"]:
@@ -120,7 +122,7 @@ def _axles(runs):
     return names
 
 
-def axle_measure(run, which: str) -> tuple[list | None, str]:
+def axle_measure(run: Run, which: str) -> tuple[list | None, str]:
     """Each axle's speed-weighted sum under the run's measure at ``which`` (``baseline`` or ``optimum``), and
     its unit: the paper's Eq. 11 index [N m] (``total``, ``max_axle``), or friction work [J/m] per axle, per
     tyre or per kg of one tyre's usable tread (the physical measures, ``optim.objectives.axle_scale``).
@@ -147,7 +149,7 @@ def axle_measure(run, which: str) -> tuple[list | None, str]:
     return [float(w * f) for w, f in zip(work, scale)], m.UNIT
 
 
-def wear_change(run) -> dict:
+def wear_change(run: Run) -> dict:
     """Axle name -> change of its speed-weighted sum under the run's measure from the baseline to the optimum [%]."""
     r = run.results
     base, _ = axle_measure(run, "baseline")
@@ -158,7 +160,7 @@ def wear_change(run) -> dict:
     return {n: 100 * (o - b) / b for n, o, b in zip(names, opt, base) if b}
 
 
-def wear_table(runs, labels) -> str:
+def wear_table(runs: list[Run], labels: list[str]) -> str:
     rows = []
     for name in _axles(runs):
         row = [_e(name)]
@@ -181,7 +183,7 @@ def wear_table(runs, labels) -> str:
                              "per axle, per tyre or per kg of tread)"] + [_e(lab) for lab in labels], rows))
 
 
-def handling_table(runs, labels) -> str:
+def handling_table(runs: list[Run], labels: list[str]) -> str:
     rows = []
     for key, unit in HANDLING:
         row = [f"{_e(key)} [{_e(unit)}]"]
@@ -194,7 +196,7 @@ def handling_table(runs, labels) -> str:
     return _wide(page.table(["handling metric"] + [_e(lab) for lab in labels], rows))
 
 
-def wear_figure(runs, labels):
+def wear_figure(runs: list[Run], labels: list[str]) -> go.Figure | None:
     fig = go.Figure()
     for k, (run, lab) in enumerate(zip(runs, labels)):
         ch = wear_change(run)
@@ -207,7 +209,7 @@ def wear_figure(runs, labels):
                    "change [%]", barmode="group")
 
 
-def flatten(obj, prefix="") -> dict:
+def flatten(obj: object, prefix: str = "") -> dict:
     """Dotted keys to leaf values (lists of numbers stay one value)."""
     if isinstance(obj, dict):
         out = {}
@@ -231,7 +233,7 @@ def _cell(text: str, same: bool) -> str:
     return f'<span title="{_e(text)}"{cls}>{_e(short)}</span>' if short != text or same else _e(text)
 
 
-def study_diff(runs, labels) -> str:
+def study_diff(runs: list[Run], labels: list[str]) -> str:
     flat = [flatten(r.resolved) if r.resolved is not None else None for r in runs]
     have = [f for f in flat if f is not None]
     if len(have) < 2:
@@ -255,7 +257,7 @@ def study_diff(runs, labels) -> str:
             + '<div class="scroll">' + page.table(["key"] + [_e(lab) for lab in labels], rows) + "</div>")
 
 
-def route_table(runs, labels) -> str:
+def route_table(runs: list[Run], labels: list[str]) -> str:
     """The duty cycle's answer of each route study (results.json ``route_duty_cycle``): its optimum,
     the objective's change, the first tyres to replace, and what the core maneuver's optimum costs there."""
     rows = []
@@ -265,7 +267,7 @@ def route_table(runs, labels) -> str:
             continue
         d, f, life = duty["designs"], duty["objective"], duty["duty_cycle_life"]
 
-        def first(name):
+        def first(name: str) -> str:
             x = life.get(name) or {}
             return f"{_e(x['first_worn_axle'])} after {x['first_worn_km']:,.0f} km" if x.get("first_worn_km") else "-"
 
@@ -280,17 +282,17 @@ def route_table(runs, labels) -> str:
                        "core optimum over the duty cycle"], rows) if rows else ""
 
 
-def verdict_table(runs, out_dir) -> str:
+def verdict_table(runs: list[Run], out_dir: Path) -> str:
     rows = []
     for run in runs:
-        def link(b, run=run):  # report.html's verdict table, which links on to the figures' sections
+        def link(b: dict, run: Run = run) -> str:  # report.html's verdict table, which links on to the figures' sections
             fragment = "paper-verdict" if (run.folder / REPORT).is_file() else ""
             return f'<a href="{_link(run, out_dir, fragment)}">{_e(b["finding"])}</a>'
         rows += verdict_rows(run.results, link)
     return page.table(VERDICT_HEADER, rows) if rows else ""
 
 
-def build_index(folders, out: Path) -> str:
+def build_index(folders: Iterable[Path], out: Path) -> str:
     runs, errors = [], []
     for folder in folders:
         try:
@@ -303,7 +305,7 @@ def build_index(folders, out: Path) -> str:
     out_dir = out.parent
     parts, sections = [], [(1, "runs-compared", "Runs compared")]
 
-    def section(sid, title, content):
+    def section(sid: str, title: str, content: str) -> None:
         sections.append((2, sid, title))
         parts.append(f'<h2 id="{sid}">{html.escape(title)}</h2>\n{content}')
 
@@ -330,7 +332,7 @@ def build_index(folders, out: Path) -> str:
 MAX_DEPTH = 3  # a folder of runs: run folders this deep below it
 
 
-def expand(folders) -> list[Path]:
+def expand(folders: Iterable[str | Path]) -> list[Path]:
     """Run folders: each given folder, or where it holds no run itself, the run folders below it
     (results.json within MAX_DEPTH levels), e.g. ``results/`` for every shipped study."""
     out = []
@@ -343,7 +345,7 @@ def expand(folders) -> list[Path]:
     return out
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
 
     ap = argparse.ArgumentParser(prog="python -m optim.compare", description=__doc__.splitlines()[0])
     ap.add_argument("runs", nargs="+", help="run folders (each with results.json), or folders of runs (e.g. results/)")
