@@ -21,8 +21,11 @@ import datetime
 import multiprocessing as mp
 import os
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
+from multiprocessing.process import BaseProcess
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 import optuna
@@ -41,6 +44,14 @@ from optim.search import grid as grid_mod
 from optim.search import multistart, storage, validate, worker
 from optim.search.evaluate import Evaluator
 from optim.search.plots import search_figure
+
+if TYPE_CHECKING:
+    from optim.options import RunOptions
+    from optim.problem import Problem
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 
 KEY = "search"
 BLOCK = SearchSpec
@@ -216,18 +227,18 @@ class SearchSection(Section):
 SECTION = SearchSection
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None and bool(study.variables)
 
 
-def _settings(block: SearchSpec, options) -> Settings:
+def _settings(block: SearchSpec, options: RunOptions) -> Settings:
     return Settings(trials=block.trials, timeout=block.timeout, sampler=block.sampler, multistart=block.multistart,
                     spread=block.spread, polish=block.polish, seed=block.seed if options.seed is None else options.seed,
                     workers=max(1, options.workers or 1))  # None (not given) or 0 (in-process): one worker, here
 
 
 # ---------------------------------------------------------------- running the trials
-def run_trials(args: worker.WorkerArgs, workers: int, problem=None) -> None:
+def run_trials(args: worker.WorkerArgs, workers: int, problem: Problem | None = None) -> None:
     """One worker in this process, or ``workers`` spawned processes (each with its own storage connection)."""
     if workers == 1:
         worker.run(args, 0, problem)
@@ -260,7 +271,7 @@ def run_trials(args: worker.WorkerArgs, workers: int, problem=None) -> None:
         raise RuntimeError("search worker(s) failed: " + ", ".join(f"{n} exit code {c}" for n, c in bad))
 
 
-def trial_table(study, labels) -> tuple[dict, dict]:
+def trial_table(study: optuna.Study, labels: list[str]) -> tuple[list[dict], dict[str, int]]:
     """History for results.json and the counts of each kind of trial."""
 
     trials = study.get_trials(deepcopy=False)
@@ -306,12 +317,12 @@ class Started:
     spec: str
     found: dict
     reclaimed: dict
-    ostudy: object
+    ostudy: optuna.Study
     args: worker.WorkerArgs
     t0: float  # time.perf_counter() at the start
     when: datetime.datetime  # the same, as the trials' clock
     default: bool  # the run's own journal (no --storage)
-    process: object = None  # the forked single worker (None: the trials run in ``run``)
+    process: BaseProcess | None = None  # the forked single worker (None: the trials run in ``run``)
 
     def stop(self) -> None:
         """End the forked worker (the run failed before the stage collected it)."""
@@ -320,7 +331,7 @@ class Started:
             self.process.join()
 
 
-def start(study, out, options, fork: bool = True, caches: Caches | None = None) -> Started:
+def start(study: Study, out: Path, options: RunOptions, fork: bool = True, caches: Caches | None = None) -> Started:
     """Ready the storage and, with one worker and ``fork``, start the trials in a forked process.
 
     The trials need neither the core's optimum nor anything after it, so they run on the second
@@ -334,7 +345,7 @@ def start(study, out, options, fork: bool = True, caches: Caches | None = None) 
     problem = problem_of(study, caches=caches)
     labels = [v.label for v in problem.variables]
     default = not options.storage
-    spec = str(storage.default_journal(out)) if default else options.storage
+    spec = str(storage.default_journal(out)) if default else cast(str, options.storage)
     fp = fingerprint(study)
     found = storage.prepare(spec, study.name, options.resume, default, fp)
     optuna.logging.set_verbosity(optuna.logging.ERROR)
@@ -354,14 +365,14 @@ def start(study, out, options, fork: bool = True, caches: Caches | None = None) 
     return started
 
 
-def _forked_trials(args: worker.WorkerArgs, problem) -> None:
+def _forked_trials(args: worker.WorkerArgs, problem: Problem) -> None:
     try:
         worker.child_main(args, 0, problem)
     except BaseException:  # noqa: BLE001 - quietly: the run finishes the trials itself, and reports the error there
         os._exit(1)
 
 
-def _finish_trials(started: Started, problem) -> None:
+def _finish_trials(started: Started, problem: Problem) -> None:
     proc = started.process
     if proc is not None:
         try:
@@ -378,7 +389,7 @@ def _finish_trials(started: Started, problem) -> None:
     run_trials(started.args, started.settings.workers, problem if started.settings.workers == 1 else None)
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     block = study.block(KEY)
     problem = problem_of(study, caches=ctx.caches)
     labels = [v.label for v in problem.variables]
@@ -390,10 +401,10 @@ def run(study, core, ctx) -> StageResult:
         ends = [t.datetime_complete for t in ostudy.get_trials(deepcopy=False) if t.datetime_complete is not None]
         if ends:
             search_time = min(search_time, max(0.0, (max(ends) - started.when).total_seconds()))
-    history, counts = trial_table(ostudy, labels)
-    history = [Trial.from_dict(r) for r in history]
+    rows, counts = trial_table(ostudy, labels)
+    history = [Trial.from_dict(r) for r in rows]
 
-    feasible = sorted((r for r in history if r.feasible), key=lambda r: r.value)
+    feasible = sorted((r for r in history if r.feasible), key=lambda r: cast(float, r.value))  # a feasible trial has one
     best_trial = feasible[0] if feasible else None
     polish_from, seen = [], set()
     for r in feasible:
@@ -414,7 +425,7 @@ def run(study, core, ctx) -> StageResult:
     grid = grid_mod.dense_grid(problem, block.grid_points)
     sample = grid_mod.dense_sample(problem, seed=s.seed) if grid is None else None
 
-    opt = core.optimum
+    opt = cast(Optimum, core.optimum)  # a study with design variables has one
     core_run = {"x": [opt.design[k] for k in labels], "fun": opt.objective, "status": opt.solver.status,
                 "success": opt.solver.success, "feasible": Evaluator(problem)([opt.design[k] for k in labels]).feasible,
                 "x0": opt.solver.x0}
@@ -440,7 +451,7 @@ def run(study, core, ctx) -> StageResult:
     return StageResult(KEY, data=data, markdown=markdown, figures={"search.png": fig}, optimum=better)
 
 
-def adopt_best(problem, optimum: Optimum, best: Best) -> Optimum | None:
+def adopt_best(problem: Problem, optimum: Optimum, best: Best) -> Optimum | None:
     """The search's reported optimum when another IPOPT run beat the core's ``optimum`` (else None).
 
     The winner is re-solved in this process from its own design (the same
@@ -456,11 +467,13 @@ def adopt_best(problem, optimum: Optimum, best: Best) -> Optimum | None:
     return optimum_section(problem, res, found_by=best.source)
 
 
-def _design(labels, x):
+def _design(labels: list[str], x: Iterable[float]) -> dict[str, float]:
     return {k: float(v) for k, v in zip(labels, x)}
 
 
-def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid, sample=None) -> tuple[Best, list, Agreement]:
+def compare(labels: list[str], core_run: dict, ms_runs: list[dict], polish_runs: list[dict],
+            best_trial: Trial | None, grid: dict | None, sample: dict | None = None
+            ) -> tuple[Best, list[Candidate], Agreement]:
     """The reported optimum, the candidates side by side, and where they disagree.
 
     ``core_run``, ``ms_runs``, ``polish_runs``: IPOPT runs as dicts (x, fun, status, success, feasible[, trial]).
@@ -475,12 +488,12 @@ def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid, sample=Non
         best_name, best = good[0]  # the core's optimum, unless another run beats it beyond the tolerance
     f_best = float(best["fun"])
 
-    def rel(f):
+    def rel(f: float) -> float:
         return (f - f_best) / abs(f_best) if f_best else f - f_best
 
     rows, issues = [], []
 
-    def local_row(source, r, extra=""):
+    def local_row(source: str, r: dict, extra: str = "") -> None:
         d = rel(r["fun"]) if np.isfinite(r["fun"]) else float("nan")
         ok = r["success"] and r["feasible"] and abs(d) <= AGREE
         rows.append(Candidate(source, "local", _design(labels, r["x"]), float(r["fun"]), d,
@@ -498,7 +511,7 @@ def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid, sample=Non
         label = f"{group} (best of {len(runs)})" + (f", from trial {pick['trial']}" if "trial" in pick else "")
         local_row(label, pick, f"{reached} of {len(runs)} runs reach the optimum")
 
-    def sampled_row(source, design, f, status, note):
+    def sampled_row(source: str, design: dict, f: float, status: str, note: str) -> None:
         d = rel(f)
         ok = d >= -AGREE
         rows.append(Candidate(source, "sampled", design, float(f), d, status, bool(ok), note))
@@ -506,7 +519,8 @@ def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid, sample=Non
             issues.append(f"{source} is better than the reported optimum by {-d:.3g} relative: IPOPT missed a better design")
 
     if best_trial is not None:
-        sampled_row(f"optuna best trial {best_trial.number}", best_trial.params, best_trial.value, "COMPLETE", "sampled")
+        sampled_row(f"optuna best trial {best_trial.number}", best_trial.params, cast(float, best_trial.value), "COMPLETE",
+                    "sampled")
     if grid is not None and "best" in grid:
         design = grid["best"]["design"]
         steps = [abs(design[k] - best["x"][i]) / st for i, (k, st) in enumerate(zip(labels, grid["step"]))]
@@ -525,13 +539,13 @@ def compare(labels, core_run, ms_runs, polish_runs, best_trial, grid, sample=Non
 
 
 # ---------------------------------------------------------------- report
-def _fmt(v, digits=6):
+def _fmt(v: float | None, digits: int = 6) -> str:
     if v is None or (isinstance(v, float) and not np.isfinite(v)):
         return "-"
     return f"{v:.{digits}g}"
 
 
-def report_section(study, data: SearchSection, labels) -> str:
+def report_section(study: Study, data: SearchSection, labels: list[str]) -> str:
     unit = MEASURES[study.objective.measure].UNIT
     s, c, best = data.settings, data.trial_counts, data.best
     lines = ["## Global search", ""]
@@ -554,11 +568,11 @@ def report_section(study, data: SearchSection, labels) -> str:
     if c.complete < s.trials:
         why = f"the timeout of {s.timeout:g} s" if s.timeout else "too many designs without an answer or the grid sampler's grid"
         lines += ["", f"The search stopped at {c.complete} of {s.trials} trials: {why} ended it (`--resume` continues it)."]
-    r = data.resume
-    if r.resumed:
+    resume = data.resume
+    if resume.resumed:
         lines.append("")
-        lines.append(f"Resumed a stored study of {r.stored_trials} trials: {len(r.marked_failed)} left RUNNING by the "
-                     f"interrupted run marked FAIL, {len(r.enqueued)} interrupted trials enqueued again with their parameters.")
+        lines.append(f"Resumed a stored study of {resume.stored_trials} trials: {len(resume.marked_failed)} left RUNNING by the "
+                     f"interrupted run marked FAIL, {len(resume.enqueued)} interrupted trials enqueued again with their parameters.")
     lines.append("")
     lines.append(f"**Reported optimum** ({best.source}): "
                  + ", ".join(f"{k} = {_fmt(v, 8)}" for k, v in best.design.items())
@@ -586,13 +600,13 @@ def report_section(study, data: SearchSection, labels) -> str:
     if not a.core_is_best:
         lines.append("")
         lines.append("The core's optimum (IPOPT from the baseline) is **not** the best design found; use the reported optimum above.")
-    runs = [("multistart", i + 1, r) for i, r in enumerate(data.multistart)] + [("polish", r.trial, r) for r in data.polish]
-    if runs:
+    ipopt_runs = [("multistart", i + 1, r) for i, r in enumerate(data.multistart)] + [("polish", r.trial, r) for r in data.polish]
+    if ipopt_runs:
         lines += ["", "Every IPOPT run of the search:", ""]
         head = ["run", "start"] + labels + [f"objective [{unit}]", "status", "iterations", "feasible"]
         lines.append("| " + " | ".join(head) + " |")
         lines.append("|" + "---|" * len(head))
-        for kind, k, r in runs:
+        for kind, k, r in ipopt_runs:
             start = ", ".join(_fmt(v, 4) for v in r.x0)
             lines.append("| " + " | ".join([f"{kind} {k}" if kind == "multistart" else f"polish of trial {k}", start]
                                            + [_fmt(v, 8) for v in r.x]
@@ -608,6 +622,6 @@ def report_section(study, data: SearchSection, labels) -> str:
     return "\n".join(lines)
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
     return validate(study.config)
