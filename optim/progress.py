@@ -10,6 +10,8 @@ from __future__ import annotations
 import re
 import sys
 import time
+from collections.abc import Iterable, Iterator, Sized
+from typing import Protocol, TextIO, cast
 
 EVERY = 10.0  # s between plain lines
 LINE = re.compile(r"[^:\n]+: \d+(/\d+)? \S+( \(\d+ %\))?, \d+\.\d s")  # what Lines writes
@@ -20,7 +22,7 @@ def is_progress(line: str) -> bool:
     return LINE.fullmatch(line) is not None
 
 
-def _tty(stream) -> bool:
+def _tty(stream: TextIO) -> bool:
     try:
         return stream.isatty()
     except (AttributeError, ValueError):
@@ -30,9 +32,10 @@ def _tty(stream) -> bool:
 class Lines:
     """tqdm's ``update``/``close``/``n``/iteration, written as plain lines."""
 
-    def __init__(self, iterable=None, total=None, initial=0, desc="", unit="it", stream=None, every=EVERY):
+    def __init__(self, iterable: Iterable | None = None, total: int | None = None, initial: int = 0, desc: str = "", unit: str = "it",
+                 stream: TextIO | None = None, every: float = EVERY) -> None:
         self.iterable = iterable
-        self.total = total if total is not None else (len(iterable) if hasattr(iterable, "__len__") else None)
+        self.total = total if total is not None else (len(iterable) if isinstance(iterable, Sized) else None)
         self.n = initial
         self.desc = desc or "progress"
         self.unit = unit
@@ -42,63 +45,77 @@ class Lines:
         self.closed = False
         self._write()
 
-    def _write(self):
+    def _write(self) -> None:
         if self.total:
             done = f"{self.n}/{self.total} {self.unit}s ({100.0 * self.n / self.total:.0f} %)"
         else:
             done = f"{self.n} {self.unit}s"
         print(f"{self.desc}: {done}, {time.perf_counter() - self.start:.1f} s", file=self.stream, flush=True)
 
-    def update(self, n=1):
+    def update(self, n: int = 1) -> None:
         self.n += n
         now = time.perf_counter()
         if now - self.last >= self.every:
             self.last = now
             self._write()
 
-    def close(self):
+    def close(self) -> None:
         if not self.closed:
             self.closed = True
             self._write()
 
-    def __iter__(self):
+    def __iter__(self) -> Iterator:
         try:
-            for item in self.iterable:
+            for item in cast(Iterable, self.iterable):  # None: a bar that is only updated
                 yield item
                 self.update(1)
         finally:
             self.close()
 
-    def __enter__(self):
+    def __enter__(self) -> Lines:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         self.close()
 
 
 class _Off:
     n = 0
 
-    def __init__(self, iterable=None, initial=0):
+    def __init__(self, iterable: Iterable | None = None, initial: int = 0) -> None:
         self.iterable, self.n = iterable, initial
 
-    def update(self, n=1):
+    def update(self, n: int = 1) -> None:
         self.n += n
 
-    def close(self):
+    def close(self) -> None:
         pass
 
-    def __iter__(self):
-        return iter(self.iterable)
+    def __iter__(self) -> Iterator:
+        return iter(cast(Iterable, self.iterable))  # None: a bar that is only updated
 
-    def __enter__(self):
+    def __enter__(self) -> _Off:
         return self
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> None:
         pass
 
 
-def bar(iterable=None, *, total=None, initial=0, desc="", unit="it", disable=False, stream=None, **tqdm_kw):
+class Bar(Protocol):
+    """What ``bar`` gives: tqdm's ``update``/``close``/``n``, iteration and a context."""
+
+    @property
+    def n(self) -> float: ...
+
+    def update(self, n: int = 1) -> bool | None: ...
+
+    def close(self) -> None: ...
+
+    def __iter__(self) -> Iterator: ...
+
+
+def bar(iterable: Iterable | None = None, *, total: int | None = None, initial: int = 0, desc: str = "", unit: str = "it",
+        disable: bool = False, stream: TextIO | None = None, **tqdm_kw: object) -> Bar:
     """A tqdm bar on a terminal, plain lines elsewhere, nothing with ``disable``; on stderr."""
     stream = stream if stream is not None else sys.stderr
     if disable:

@@ -47,10 +47,13 @@ vectorised function):
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field, fields, replace
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.vehicle import VehicleParams, redistribute_loads
@@ -60,6 +63,12 @@ from optim.objectives import axle_output, every_axle_value
 from optim.problem import problem_of
 from optim.progress import bar as progress_bar
 from optim.variables import KINDS
+
+if TYPE_CHECKING:
+    from optim.caches import Caches
+    from optim.deadline import Deadline
+    from optim.study import Study
+
 
 AXLE_GROUPS = ("x", "cornering_stiffness", "steer", "load")
 UNITS = {"x": "m", "cornering_stiffness": "N/rad", "steer": "-", "load": "N", "mass": "kg",
@@ -80,7 +89,7 @@ class Parameter:
     index: int | None = None  # axle index, or design-variable index for group "design"
 
 
-def parameters(study, steer: str = "nonzero", maneuver: bool = False, only=None) -> list[Parameter]:
+def parameters(study: Study, steer: str = "nonzero", maneuver: bool = False, only: Iterable[str] | None = None) -> list[Parameter]:
     """The parameter vector of ``study`` (see module docstring); ``only``: keep these labels, in q's order."""
     v = study.vehicle
     out = []
@@ -97,7 +106,7 @@ def parameters(study, steer: str = "nonzero", maneuver: bool = False, only=None)
     for j, var in enumerate(study.variables):
         if KINDS[var.kind].AXLE_PARAMETER:
             if var.label not in labels:  # an unsteered axle's steer gain under steer: nonzero
-                i = v.index(var.axle)
+                i = v.index(cast(str, var.axle))  # an axle parameter's kind names its axle
                 out.append(Parameter(var.label, var.kind, float(base[j]), UNITS[var.kind], var.axle, i))
                 labels.add(var.label)
             continue
@@ -139,13 +148,13 @@ class Model:
             self._cache["f"] = ca.Function("sensitivity_model", [self.q], [self.y, self.existence], ["q"], ["y", "existence"])
         return self._cache["f"]
 
-    def jacobian(self, q=None) -> np.ndarray:
+    def jacobian(self, q: ArrayLike | None = None) -> np.ndarray:
         """dy/dq [n_outputs x n_parameters] (SI units), exact, at q (default nominal)."""
         if "J" not in self._cache:
             self._cache["J"] = ca.Function("sensitivity_jacobian", [self.q], [ca.jacobian(self.y, self.q)])
         return np.array(self._cache["J"](self.nominal if q is None else q))
 
-    def evaluate(self, Q, progress=False) -> tuple[np.ndarray, np.ndarray]:
+    def evaluate(self, Q: ArrayLike, progress: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """Outputs at each row of Q [N x n_parameters]: (Y [N x n_outputs], existence [N]).
 
         Vectorised: the model Function mapped over chunks of ``CHUNK`` columns.
@@ -154,7 +163,7 @@ class Model:
         n = Q.shape[0]
         Y = np.empty((n, len(self.output_names)))
         E = np.empty(n)
-        starts = range(0, n, CHUNK)
+        starts: Iterable[int] = range(0, n, CHUNK)
         if progress:
 
             starts = progress_bar(starts, desc="sensitivity", unit="chunk", leave=False)
@@ -168,12 +177,12 @@ class Model:
             E[s:s + m] = np.array(e).ravel()
         return Y, E
 
-    def __call__(self, Q) -> np.ndarray:
+    def __call__(self, Q: ArrayLike) -> np.ndarray:
         """Y of ``evaluate``: the pluggable vectorised function of ``sobol_indices``."""
         return self.evaluate(Q)[0]
 
 
-def vehicle_params(study, params, q):
+def vehicle_params(study: Study, params: Sequence[Parameter], q: ca.SX) -> tuple[VehicleParams, dict]:
     """(VehicleParams, maneuver dict) of parameter vector q (casadi SX) by the module's rules."""
     v = study.vehicle
     base = v.params()
@@ -183,15 +192,15 @@ def vehicle_params(study, params, q):
     man = {"value": ca.SX(value).T if isinstance(value, tuple) else ca.SX(value), "abrasion": ca.SX(study.maneuver.abrasion),
            "distance": ca.SX(study.maneuver.distance)}
     d = ca.SX(baseline_values(v, study.variables)) if study.variables else ca.SX(0, 1)
-    for k, p in enumerate(params):
-        if p.group in AXLE_GROUPS:
-            cols[p.group][p.index] = q[k]
-        elif p.group in scalars:
-            scalars[p.group] = q[k]
-        elif p.group == "design":
-            d[p.index] = q[k]
+    for k, par in enumerate(params):
+        if par.group in AXLE_GROUPS:
+            cols[par.group][par.index] = q[k]
+        elif par.group in scalars:
+            scalars[par.group] = q[k]
+        elif par.group == "design":
+            d[par.index] = q[k]
         else:
-            man["value" if p.label == MANEUVER_KINDS[study.maneuver.kind].PARAMETER else p.label] = q[k]
+            man["value" if par.label == MANEUVER_KINDS[study.maneuver.kind].PARAMETER else par.label] = q[k]
     # steer/cornering_stiffness design variables are the axle parameters themselves (not applied twice)
     rest = [j for j, var in enumerate(study.variables) if not KINDS[var.kind].AXLE_PARAMETER]
     roll = None
@@ -210,7 +219,7 @@ def vehicle_params(study, params, q):
     return p, man
 
 
-def build_model(study, params, caches=None) -> Model:
+def build_model(study: Study, params: Sequence[Parameter], caches: Caches | None = None) -> Model:
     """The study's objective and per-axle speed-weighted wear as functions of q (the problem's graph, from
     ``caches``: ``optim.caches``; None: built here)."""
     graph = problem_of(study, caches=caches).graph
@@ -230,7 +239,7 @@ def build_model(study, params, caches=None) -> Model:
     return Model(list(params), names, q, ca.vertcat(out["objective"], per_axle), existence)
 
 
-def _evalf(p):
+def _evalf(p: VehicleParams) -> VehicleParams:
 
     return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p) if getattr(p, f.name) is not None})
 
@@ -254,7 +263,7 @@ def local(model: Model) -> dict:
 
 
 # ---------------------------------------------------------------- one at a time
-def one_at_a_time(model: Model, percents) -> dict:
+def one_at_a_time(model: Model, percents: Iterable[float]) -> dict:
     """Each parameter with a non-zero nominal moved by each of ``percents`` [%], the others nominal.
 
     ``change_percent[output][k][j]``: 100 (f/f_0 - 1) for parameter k moved by
@@ -277,7 +286,7 @@ def one_at_a_time(model: Model, percents) -> dict:
 
 
 # ---------------------------------------------------------------- global
-def percent_bounds(params, percent: float, explicit=None) -> list[list[float]]:
+def percent_bounds(params: Sequence[Parameter], percent: float, explicit: dict[str, Sequence[float]] | None = None) -> list[list[float]]:
     """[lo, hi] per parameter: nominal -/+ percent of |nominal|, unless given in ``explicit`` (label -> [lo, hi])."""
     explicit = explicit or {}
     out = []
@@ -290,8 +299,9 @@ def percent_bounds(params, percent: float, explicit=None) -> list[list[float]]:
     return out
 
 
-def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names=None,
-                  num_resamples: int = 100, conf_level: float = 0.95, check=None, deadline=None) -> dict:
+def sobol_indices(func: Callable[[np.ndarray], ArrayLike], names: Sequence[str], bounds: Sequence[Sequence[float]], samples: int,
+                  seed: int = 1, output_names: Sequence[str] | None = None, num_resamples: int = 100, conf_level: float = 0.95,
+                  check: Callable[[np.ndarray, np.ndarray], None] | None = None, deadline: Deadline | None = None) -> dict:
     """First-order and total Sobol indices of each output of ``func`` over uniform ``bounds``.
 
     ``func(X) -> Y``: vectorised, X [N x D] -> Y [N x K] (or [N]). Sample:
@@ -313,7 +323,7 @@ def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names
     X = sobol_sample.sample(problem, samples, calc_second_order=False, seed=seed)
     per = len(names) + 2  # rows of one base sample: A, the D mixed rows, B
     step = max(1, CHUNK // per) * per
-    parts = []
+    parts: list[np.ndarray] = []
     for s in range(0, X.shape[0], step):
         if parts and deadline is not None and deadline.passed():
             break
@@ -329,7 +339,8 @@ def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names
     out = {"parameters": list(names), "bounds": problem["bounds"], "samples": X.shape[0] // per, "seed": seed,
            "evaluations": int(X.shape[0]), "conf_level": conf_level, "indices": {}}
     if done < samples:
-        out["stopped"] = Stopped(deadline.timeout_s, X.shape[0] // per, samples, "base samples")
+        timeout = cast(float, cast("Deadline", deadline).timeout_s)  # only a deadline with a time limit stops it
+        out["stopped"] = Stopped(timeout, X.shape[0] // per, samples, "base samples")
     for i, name in enumerate(output_names):
         res = sobol_analyze.analyze(problem, Y[:, i], calc_second_order=False, num_resamples=num_resamples,
                                     conf_level=conf_level, seed=seed)
@@ -337,26 +348,28 @@ def sobol_indices(func, names, bounds, samples: int, seed: int = 1, output_names
     return out
 
 
-def sobol(model: Model, samples: int, seed: int = 1, bounds_percent: float = 20.0, bounds=None, **kw) -> dict:
+def sobol(model: Model, samples: int, seed: int = 1, bounds_percent: float = 20.0, bounds: dict[str, Sequence[float]] | None = None,
+          num_resamples: int = 100, conf_level: float = 0.95, deadline: Deadline | None = None) -> dict:
     """``sobol_indices`` of the model's outputs over its parameters' bounds (``percent_bounds``)."""
     b = percent_bounds(model.parameters, bounds_percent, bounds)
     exists = []
     bar = progress_bar(total=samples * (len(b) + 2), desc="sensitivity", unit="run", leave=False)
 
-    def func(X):
+    def func(X: np.ndarray) -> np.ndarray:
         Y, E = model.evaluate(X)
         exists.append(E)
         bar.update(len(X))
         return Y
 
-    def check(X, Y):
+    def check(X: np.ndarray, Y: np.ndarray) -> None:
         E = np.concatenate(exists)[:X.shape[0]]
         bad = int(np.sum(~(E > 0)) + np.sum(~np.isfinite(Y).all(axis=1) & (E > 0)))
         if bad:
             raise NoSteadyState(bad, X.shape[0])
 
     try:
-        return sobol_indices(func, model.labels, b, samples, seed, model.output_names, check=check, **kw)
+        return sobol_indices(func, model.labels, b, samples, seed, model.output_names, check=check, num_resamples=num_resamples,
+                             conf_level=conf_level, deadline=deadline)
     finally:
         bar.close()
 
@@ -364,13 +377,13 @@ def sobol(model: Model, samples: int, seed: int = 1, bounds_percent: float = 20.
 class NoSteadyState(ValueError):
     """Some points of the Sobol design have no steady state (the bounds are too wide)."""
 
-    def __init__(self, bad, total):
+    def __init__(self, bad: int, total: int) -> None:
         self.bad, self.total = bad, total
         super().__init__(f"{bad} of {total} Sobol points have no steady state (vehicle unstable at a study speed)")
 
 
 # ---------------------------------------------------------------- study-file checks
-def validate(study) -> list:
+def validate(study: Study) -> list:
     """Semantic checks of the validated Study's ``sensitivity`` block: list of (dotted location, message)."""
     s = study.block("sensitivity")
     if s is None:
@@ -383,7 +396,7 @@ def validate(study) -> list:
     everything = {p.label: p for p in parameters(study, "all", True)}
     available = {p.label: p for p in parameters(study, s.steer, s.maneuver)}
 
-    def check_label(label, loc):
+    def check_label(label: str, loc: tuple) -> bool:
         if label in available:
             return True
         hint = ""
