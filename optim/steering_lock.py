@@ -28,18 +28,29 @@ its stations (``optim.routes.lock``) and checks every design station by station 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import replace
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 
 from models.turning import reference_x, wheel_angle
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle, VehicleParams
+    from optim.routes import Route
+    from optim.routes.loadcases import LoadCase
+    from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
+    from optim.study import Maneuver
+
 
 BISECTIONS = 50
 ANGLE_TOL = 1e-9  # rad: a needed angle this far above the lock still counts as at the lock
 
 
-def inner_wheel_angles(vehicle, delta_ref) -> np.ndarray:
+def inner_wheel_angles(vehicle: Vehicle, delta_ref: ArrayLike) -> np.ndarray:
     """|inner road-wheel angle| [rad] of each axle (n_axles x N) for steering inputs ``delta_ref`` (N)."""
     d = np.abs(np.atleast_1d(np.asarray(delta_ref, float)))
     p = vehicle.params()
@@ -53,7 +64,7 @@ def inner_wheel_angles(vehicle, delta_ref) -> np.ndarray:
     return np.vstack(out)
 
 
-def lock_excess(vehicle, delta_ref) -> np.ndarray:
+def lock_excess(vehicle: Vehicle, delta_ref: ArrayLike) -> np.ndarray:
     """Per input: the largest needed inner angle over lock of any axle minus 1 (> 0: beyond a lock)."""
     angles = inner_wheel_angles(vehicle, delta_ref)
     ratio = np.zeros(angles.shape[1]) - 1.0
@@ -63,19 +74,19 @@ def lock_excess(vehicle, delta_ref) -> np.ndarray:
     return ratio
 
 
-def has_lock(vehicle) -> bool:
+def has_lock(vehicle: Vehicle) -> bool:
     return any(a.max_steer_deg is not None and a.steer != 0 for a in vehicle.axles)
 
 
-def _worst_axle(vehicle, delta_ref: float) -> tuple[str, float, float]:
+def _worst_axle(vehicle: Vehicle, delta_ref: float) -> tuple[str, float, float]:
     """(axle name, needed angle [deg], lock [deg]) of the axle furthest beyond its lock."""
     angles = inner_wheel_angles(vehicle, [delta_ref])[:, 0]
     best = max((i for i, a in enumerate(vehicle.axles) if a.max_steer_deg is not None and a.steer != 0),
-               key=lambda i: angles[i] / math.radians(vehicle.axles[i].max_steer_deg))
-    return vehicle.axles[best].name, math.degrees(angles[best]), vehicle.axles[best].max_steer_deg
+               key=lambda i: angles[i] / math.radians(cast(float, vehicle.axles[i].max_steer_deg)))
+    return vehicle.axles[best].name, math.degrees(angles[best]), cast(float, vehicle.axles[best].max_steer_deg)  # it has a lock
 
 
-def station_steer(vehicle, curvature, speed, drive=None) -> np.ndarray:
+def station_steer(vehicle: Vehicle, curvature: ArrayLike, speed: ArrayLike, drive: ArrayLike | None = None) -> np.ndarray:
     """The steering input delta_ref [rad] of the steady state at each station (the route's own model).
 
     ``drive``: each axle's share of the traction (the route's drive split, ``optim.routes.traction.splits``);
@@ -99,7 +110,7 @@ def station_steer(vehicle, curvature, speed, drive=None) -> np.ndarray:
     return np.array(out[0]).ravel()
 
 
-def route_drive(vehicle, longitudinal=None):
+def route_drive(vehicle: Vehicle, longitudinal: LongitudinalSpec | None = None) -> np.ndarray:
     """The traction shares of the route's ``longitudinal`` block (``optim.routes.spec.LongitudinalSpec``;
     None: its defaults, the unsteered axles) for ``vehicle``: the drive split of every route station."""
     from optim.routes.spec import LongitudinalSpec
@@ -108,7 +119,8 @@ def route_drive(vehicle, longitudinal=None):
     return splits(longitudinal or LongitudinalSpec(), vehicle)[0]
 
 
-def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:
+def route_refusal(route: Route, i: int, lc: LoadCase, longitudinal: LongitudinalSpec | None = None,
+                  drive: ArrayLike | None = None) -> list:
     """(location, message): the first station of ``route`` whose steady state needs more than a lock
     (the curve alone, at the station's speed, with the traction where the ``longitudinal`` block puts it;
     ``drive``: these shares instead, e.g. the load case's for a vehicle at a design)."""
@@ -134,7 +146,7 @@ def route_refusal(route, i, lc, longitudinal=None, drive=None) -> list:
              f"'{name}' needs {need:.1f} deg, beyond its {lock:g} deg lock{hint}")]
 
 
-def circle_refusals(vehicle, maneuver, steer) -> list:
+def circle_refusals(vehicle: Vehicle, maneuver: Maneuver, steer: ArrayLike) -> list:
     """(location, message) for each speed of a circle or step-steer study that needs more than a lock.
 
     ``steer``: the steering input delta_ref [rad] at each speed (the steady state's ``steer`` output;
@@ -149,13 +161,13 @@ def circle_refusals(vehicle, maneuver, steer) -> list:
         name, need, lock = _worst_axle(vehicle, steer[j])
         v = maneuver.speeds[j] * 3.6
         what = (f"on the {maneuver.radius:g} m circle" if maneuver.kind == "fixed_path"
-                else f"under the {math.degrees(maneuver.steer):g} deg step steer")
+                else f"under the {math.degrees(cast(float, maneuver.steer)):g} deg step steer")  # a step steer's input
         errors.append((("maneuver", "speeds_kmh", int(j)), f"{v:g} km/h {what}: the inner road wheel of axle '{name}' "
                        f"needs {need:.1f} deg, beyond its {lock:g} deg lock"))
     return errors
 
 
-def widen(route, vehicles, longitudinal=None):
+def widen(route: Route, vehicles: Sequence[Vehicle], longitudinal: LongitudinalSpec | None = None) -> tuple[Route, dict]:
     """``route`` with each station beyond a lock widened to the tightest drivable curvature (module docstring).
 
     Returns (route, summary) where summary gives the widened stations' count, their distance before
@@ -199,7 +211,7 @@ def widen(route, vehicles, longitudinal=None):
     return replace(route, s=s, ds=ds, curvature=kappa, acceleration=accel, info=info), summary
 
 
-def drivable(routes, block, vehicles):
+def drivable(routes: Sequence[Route], block: RouteBlockSpec, vehicles: Sequence[Vehicle]) -> Sequence[Route]:
     """The routes as the vehicles drive them: widened where ``route.min_radius: vehicle`` applies
     (routes from CSV or OpenStreetMap data), else as given."""
     if getattr(block, "min_radius", None) != "vehicle":
@@ -209,18 +221,18 @@ def drivable(routes, block, vehicles):
 
 
 # ---------------------------------------------------------------- the lock as a design constraint
-def locked_axles(vehicle) -> tuple:
+def locked_axles(vehicle: Vehicle) -> tuple:
     """Steered axles with a lock: (index, half track [m], Ackermann fraction, lock [rad]), front to rear."""
     return tuple((i, 0.5 * (a.track_width or 0.0), float(a.ackermann), math.radians(a.max_steer_deg))
                  for i, a in enumerate(vehicle.axles) if a.max_steer_deg is not None and a.steer != 0)
 
 
-def lock_key(vehicle) -> tuple:
+def lock_key(vehicle: Vehicle) -> tuple:
     """What the lock constraints' expressions depend on beyond the design (not the locks: those are bounds)."""
     return tuple(row[:3] for row in locked_axles(vehicle)) + (vehicle.ackermann_reference_x,)
 
 
-def lock_rows(vehicle, p, steer) -> list:
+def lock_rows(vehicle: Vehicle, p: VehicleParams, steer: ca.SX) -> list:
     """The steering lock at the design ``p``: for each steered axle with a lock, (label, the road-wheel angle
     its inner wheel needs at every speed (``inner_wheel_angles``, as casadi expressions of the design and of
     the steering inputs ``steer``, 1 x n_speeds), -lock, lock) [rad]; the problem's constraints of kind
