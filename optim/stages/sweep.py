@@ -7,6 +7,7 @@ summary and the best designs. CLI options: ``--resume`` (keep finished chunks), 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -14,10 +15,18 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim.deadline import Stopped
 from optim.errors import StudyError
 from optim.fingerprint import fingerprint
-from optim.results import Section, StageResult
+from optim.results import S, Section, StageResult
 from optim.schema import SweepSpec
 from optim.sweep.validate import sweep_errors
 from optim.variables import KINDS
+
+if TYPE_CHECKING:
+    from optim.results import Optimum, SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+    from optim.sweep.model import SweepModel
+    from optim.sweep.store import ChunkStore
+
 
 KEY = "sweep"
 BLOCK = SweepSpec
@@ -42,7 +51,7 @@ class SweepSection(Section):
     """The typed ``sweep`` section: a ``RowSweep`` or a ``ReducedSweep``; ``from_dict`` picks by ``store``."""
 
     @classmethod
-    def from_dict(cls, d: dict):
+    def from_dict(cls: type[S], d: dict) -> S:
         if cls is SweepSection:
             cls = ReducedSweep if d.get("store") == "reduced" else RowSweep
         return Section.from_dict.__func__(cls, d)
@@ -119,16 +128,17 @@ class ReducedSweep(SweepSection):
 SECTION = SweepSection
 
 
-def best_designs(labels, index, objective, designs, understeer, f_base) -> list[SweepDesign]:
+def best_designs(labels: list[str], index: np.ndarray, objective: np.ndarray, designs: np.ndarray, understeer: np.ndarray,
+                 f_base: float) -> list[SweepDesign]:
     return [SweepDesign(int(i), dict(zip(labels, map(float, d))), float(f), 100.0 * (f - f_base) / f_base, float(u))
             for i, f, d, u in zip(index, objective, designs, understeer)]
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None
 
 
-def per_design(store, model, speed0):
+def per_design(store: ChunkStore, model: SweepModel, speed0: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """(design_index, objective, feasible, understeer_gradient) per design: the mean objective over the
     radii (one value with a single radius), feasible at every radius."""
     cols = ["design_index", "objective", "feasible", "understeer_gradient"]
@@ -146,7 +156,7 @@ def per_design(store, model, speed0):
     return idx, obj, feas, ug
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     spec: SweepSpec = study.block(KEY)
     if spec.store == "reduced":  # no rows: reduced on the workers (optim.sweep.reduce)
         return _run_reduced(study, core, ctx)
@@ -200,7 +210,7 @@ def with_objective_unit(text: str, measure: str) -> str:
     return re.sub(r"(objective|optimum has) ([-+0-9.eE]+) N m", rf"\1 \2 {unit}", text)
 
 
-def _run_reduced(study, core, ctx) -> StageResult:
+def _run_reduced(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     """The stage for ``store: reduced``: the summary, report section and heat maps of ``optim.sweep.reduce``."""
     optimum = core.optimum  # typed (a sweep has design variables, so an optimum)
     spec = study.block(KEY)
@@ -233,11 +243,11 @@ def _run_reduced(study, core, ctx) -> StageResult:
                                                                     study.objective.measure), figures=figures)
 
 
-def _fmt(v):
+def _fmt(v: float | None) -> str:
     return "-" if v is None else f"{v:.5g}"
 
 
-def _best_table(best, labels, units) -> str:
+def _best_table(best: list[SweepDesign], labels: list[str], units: list[str]) -> str:
     """The report's table of the best sampled designs."""
     header = ["rank", "design"] + [f"{lab} [{u}]" for lab, u in zip(labels, units)] + ["objective [N m]", "change", "understeer gradient [rad s^2/m]"]
     rows = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -248,7 +258,7 @@ def _best_table(best, labels, units) -> str:
     return "\n".join(rows)
 
 
-def best_line(b, values, optimum) -> str:
+def best_line(b: SweepDesign, values: list, optimum: Optimum | None) -> str:
     """The report's sentence on the best sampled design ``b`` (against the IPOPT optimum on one radius)."""
     line = f"Best sampled design: objective {_fmt(b.objective)} N m ({b.objective_change_percent:+.2f} % against the baseline)"
     if optimum is not None and len(values) == 1:
@@ -259,7 +269,7 @@ def best_line(b, values, optimum) -> str:
     return line + "."
 
 
-def markdown(s: RowSweep, optimum, labels, units, kind) -> str:
+def markdown(s: RowSweep, optimum: Optimum | None, labels: list[str], units: list[str], kind: str) -> str:
     what = " / ".join(MANEUVER_KINDS[kind].describe(v) for v in s.values)
     lines = [
         "## Design sweep",
@@ -287,7 +297,7 @@ def _stopped(lines: list, stopped: Stopped | None) -> list:
     return [lines[0], note, *lines[1:]]
 
 
-def reduced_markdown(s: ReducedSweep, optimum, labels, units) -> str:
+def reduced_markdown(s: ReducedSweep, optimum: Optimum | None, labels: list[str], units: list[str]) -> str:
     """The report section of a reduced sweep (``store: reduced``); ``optimum``: the core's."""
     r, c = s.reduced, s.reduced["counts"]
     lines = ["## Design sweep (reduced: no rows stored)",
@@ -314,6 +324,6 @@ def reduced_markdown(s: ReducedSweep, optimum, labels, units) -> str:
     return "\n\n".join(_stopped(lines, s.stopped))
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
     return sweep_errors(study.config)
