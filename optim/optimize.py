@@ -7,8 +7,11 @@ Returns the typed results of ``optim.results`` (SI units), named as in results.j
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Iterable, Sequence
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from optim.caches import Caches
 from optim.design import vehicle_at
@@ -19,14 +22,20 @@ from optim.results import BeyondBounds, CompareRow, Evaluation, Optimum, Scan, S
 from optim.solvers import get_solver
 from optim.variables import KINDS
 
+if TYPE_CHECKING:
+    from optim.problem import Problem
+    from optim.schema import CompareSpec, SolverSpec
+    from optim.solvers import OptimizeResult
+    from optim.study import Study
+
 SCAN_POINTS = 201
 
 
-def design_dict(problem, x) -> dict:
+def design_dict(problem: Problem, x: np.ndarray | list[float]) -> dict:
     return {v.label: float(xi) for v, xi in zip(problem.variables, x)}
 
 
-def optimum_section(problem, result, found_by: str | None = None, spread: bool = True) -> Optimum:
+def optimum_section(problem: Problem, result: OptimizeResult, found_by: str | None = None, spread: bool = True) -> Optimum:
     """``optimum``: the baseline's fields at the optimal design, plus design, vehicle, solver.
 
     ``spread=False`` leaves ``objective_spread`` NaN, for ``with_spread`` to fill in later.
@@ -43,7 +52,7 @@ def optimum_section(problem, result, found_by: str | None = None, spread: bool =
     )
 
 
-def beyond_bounds(problem, result) -> BeyondBounds | None:
+def beyond_bounds(problem: Problem, result: OptimizeResult) -> BeyondBounds | None:
     """What lies past the bounds an optimum sits on (None if it sits on none, or did not succeed).
 
     Each bound the optimum is on moves out by its variable's range (a positive quantity's lower
@@ -83,7 +92,7 @@ def beyond_bounds(problem, result) -> BeyondBounds | None:
 FLAT_TOL = 1e-9  # relative spread below which the objective counts as independent of the design
 
 
-def objective_spread(problem, points=64) -> float:
+def objective_spread(problem: Problem, points: int = 64) -> float:
     """Relative range (max - min)/max of the objective over a Sobol sample of the bounds.
 
     Near zero means the objective does not depend on the design variables
@@ -100,11 +109,11 @@ def objective_spread(problem, points=64) -> float:
     return float((values.max() - values.min()) / values.max())
 
 
-def solve_local(problem, x0=None, options=None):
+def solve_local(problem: Problem, x0: ArrayLike | None = None, options: SolverSpec | None = None) -> OptimizeResult:
     return get_solver("ipopt").solve(problem, x0, options or problem.study.solver)
 
 
-def scan(problem, x_opt, index, points=SCAN_POINTS) -> Scan:
+def scan(problem: Problem, x_opt: ArrayLike, index: int, points: int = SCAN_POINTS) -> Scan:
     """Objective along variable ``index`` over its bounds, the others held at ``x_opt``."""
     var = problem.variables[index]
     grid = np.linspace(*var.bounds, points)
@@ -118,7 +127,7 @@ def scan(problem, x_opt, index, points=SCAN_POINTS) -> Scan:
                 feasible=feasible.tolist())
 
 
-def scan_index(problem) -> int:
+def scan_index(problem: Problem) -> int:
     """Variable to scan for the report: the first steer gain, else the first variable."""
     for i, v in enumerate(problem.variables):
         if v.kind == "steer":
@@ -126,7 +135,7 @@ def scan_index(problem) -> int:
     return 0
 
 
-def compare_section(study, starts=(None,), caches: Caches | None = None) -> list[CompareRow]:
+def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), caches: Caches | None = None) -> list[CompareRow]:
     """Optimum under each maneuver kind x objective measure, with per-axle wear change.
 
     Each row is IPOPT's best feasible result from ``starts`` (None: the baseline); the pipeline
@@ -135,8 +144,9 @@ def compare_section(study, starts=(None,), caches: Caches | None = None) -> list
     """
     caches = caches if caches is not None else Caches()
     rows = []
-    for kind in study.compare.kinds:
-        for measure in study.compare.measures:
+    compare = cast("CompareSpec", study.compare)  # the pipeline asks for rows only where a study compares
+    for kind in compare.kinds:
+        for measure in compare.measures:
             problem = problem_of(study, kind=kind, measure=measure, caches=caches)
             result = _best(solve_local(problem, x0) for x0 in starts)
             base = evaluate_design(problem, problem.baseline, friction=False)  # a row shows wear and handling only
@@ -166,13 +176,13 @@ def compare_section(study, starts=(None,), caches: Caches | None = None) -> list
     return rows
 
 
-def _measure_values(study, measure, evaluation) -> list:
+def _measure_values(study: Study, measure: str, evaluation: dict[str, Any]) -> list:
     """Each axle's speed-weighted sum under ``measure`` (``optim.objectives.every_axle_value``)."""
     return np.asarray(every_axle_value(measure, evaluation["axle_wear"], evaluation["axle_friction_work"],
                                        study.objective), float).tolist()
 
 
-def _first_tyres(study, evaluations) -> dict | None:
+def _first_tyres(study: Study, evaluations: dict[str, dict[str, Any]]) -> dict | None:
     """With a ``wear`` block: per design, the first tyres to wear out and after how many km, the friction work per
     tyre taken as a rate per metre driven (the speeds sharing the distance as the speed weights do, as
     ``optim.stages.wear`` does)."""
@@ -193,16 +203,16 @@ def _first_tyres(study, evaluations) -> dict | None:
     return out
 
 
-def _best(results):
+def _best(results: Iterable[OptimizeResult]) -> OptimizeResult:
     """The first result unless a later successful one has a lower objective."""
     best = None
     for r in results:
         if best is None or (r.success and np.isfinite(r.fun) and (not best.success or r.fun < best.fun)):
             best = r
-    return best
+    return cast("OptimizeResult", best)  # one result at least
 
 
-def baseline_of(study, caches: Caches | None = None) -> SolveResult:
+def baseline_of(study: Study, caches: Caches | None = None) -> SolveResult:
     """The study's input as resolved and its baseline design's evaluation (``caches``: as ``compare_section``'s)."""
     problem = problem_of(study, caches=caches)
     return SolveResult(
@@ -221,7 +231,7 @@ def baseline_of(study, caches: Caches | None = None) -> SolveResult:
     )
 
 
-def optimum_of(study, spread: bool = True, caches: Caches | None = None) -> Optimum | None:
+def optimum_of(study: Study, spread: bool = True, caches: Caches | None = None) -> Optimum | None:
     """IPOPT from the baseline (None without design variables)."""
     if not study.variables:
         return None
@@ -229,14 +239,14 @@ def optimum_of(study, spread: bool = True, caches: Caches | None = None) -> Opti
     return optimum_section(problem, solve_local(problem), spread=spread)
 
 
-def with_spread(study, optimum: Optimum | None, caches: Caches | None = None) -> Optimum | None:
+def with_spread(study: Study, optimum: Optimum | None, caches: Caches | None = None) -> Optimum | None:
     """``optimum`` with its ``objective_spread`` (which ``optimum_of(study, spread=False)`` left out)."""
     if optimum is None:
         return None
     return dataclasses.replace(optimum, objective_spread=objective_spread(problem_of(study, caches=caches)))
 
 
-def derived(study, core: SolveResult, optimum: Optimum | None, improved: bool = False,
+def derived(study: Study, core: SolveResult, optimum: Optimum | None, improved: bool = False,
             compare: bool = True, caches: Caches | None = None) -> SolveResult:
     """The core with ``optimum`` and what depends on it: the scan through it, the constraints, compare.
 
@@ -256,7 +266,7 @@ def derived(study, core: SolveResult, optimum: Optimum | None, improved: bool = 
     )
 
 
-def solve(study, caches: Caches | None = None) -> SolveResult:
+def solve(study: Study, caches: Caches | None = None) -> SolveResult:
     """The core of a study: baseline and, with a design block, IPOPT's optimum, scan and compare (on one
     owner's problems and solvers, ``optim.caches``: ``caches``, or one of its own)."""
     caches = caches if caches is not None else Caches()
