@@ -12,6 +12,10 @@ Both measure passenger-car (C1) tyres; no cited value for truck and bus (C3) tyr
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
 
 CENEK = "Cenek et al. (1997), median of 14 passenger-car tyres, range min-max (via RIVM's LEON-T data sheet)"
 RIVM = "RIVM's fit to the LEON-T abrasion tests at IDIADA (Meesters and Quik), {driving} driving, centre and range of its runs"
@@ -40,7 +44,7 @@ class Abrasion:
         return self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ
 
 
-def resolve(coefficient=None, low=None, high=None, driving=None) -> Abrasion:
+def resolve(coefficient: None = None, low: None = None, high: None = None, driving: None = None) -> Abrasion:
     """The cited value of ``driving`` (None: Cenek's median), each part replaced where given."""
     (c0, lo0, hi0), source = CITED[driving]
     given = [k for k, v in (("coefficient", coefficient), ("low", low), ("high", high)) if v is not None]
@@ -58,6 +62,6 @@ def range_problem(a: Abrasion) -> str | None:
     return None
 
 
-def is_heavy(vehicle) -> bool:
+def is_heavy(vehicle: Vehicle) -> bool:
     """A truck or bus (C3 tyres): mass above 3.5 t, the passenger-car and light-van limit."""
     return vehicle.mass > 3500.0

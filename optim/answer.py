@@ -6,7 +6,13 @@ second says what the answer rests on and where the report is.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from optim.results import RunResult
+
+if TYPE_CHECKING:
+    from optim.analyses.variants.stage import VariantsSection
+    from optim.results import SolveResult
 
 
 def _pct(new: float, old: float) -> str:
@@ -71,7 +77,7 @@ def route_lines(duty, report: str) -> list[str] | None:
     return [line1, "; ".join([*rest, f"report: {report}"])]
 
 
-def core_lines(core, report: str) -> list[str]:
+def core_lines(core: SolveResult, report: str) -> list[str]:
     """The core's answer: the optimum against the original, or the baseline without a design block."""
     measure = core.objective_spec["measure"]
     base = core.baseline
@@ -96,7 +102,7 @@ def core_lines(core, report: str) -> list[str]:
     return [line1, f"{rests}report: {report}"]
 
 
-def verdict_lines(section, report: str) -> list[str] | None:
+def verdict_lines(section: VariantsSection, report: str) -> list[str] | None:
     """A finding's verdict (a variants or transient stage: the study judges a claim of the seed paper)."""
     verdict = getattr(section, "verdict", "")
     if not verdict:

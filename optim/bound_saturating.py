@@ -26,12 +26,17 @@ bound is given.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from models import axles as ax
 from models.tyres import MagicFormula
 from models.vehicle import GRAVITY
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+    from optim.study import Maneuver, Objective
 
 SOLVER = "CLARABEL"
 
@@ -51,7 +56,7 @@ class SaturatingBound:
         return asdict(self)
 
 
-def premises(vehicle, a_ys) -> list[str]:
+def premises(vehicle: Vehicle, a_ys: np.ndarray) -> list[str]:
     """Why the tangent inequality may fail for this vehicle's tyres at these lateral accelerations (empty: it holds)."""
     problems = []
     setup = vehicle.tyre_setup()
@@ -77,7 +82,7 @@ def premises(vehicle, a_ys) -> list[str]:
     return sorted(set(problems))
 
 
-def solve(vehicle, maneuver, objective, measure=None) -> SaturatingBound:
+def solve(vehicle: Vehicle, maneuver: Maneuver, objective: Objective, measure: str | None = None) -> SaturatingBound:
     """The relaxation bound of ``measure`` (default the objective's) for ``vehicle`` on the fixed path."""
     import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 

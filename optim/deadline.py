@@ -22,7 +22,7 @@ def now() -> float:
 class Deadline:
     """``timeout_s`` seconds from now on ``clock`` (default ``now``; None: no limit)."""
 
-    def __init__(self, timeout_s: float | None, clock: Callable[[], float] | None = None):
+    def __init__(self, timeout_s: float | None, clock: Callable[[], float] | None = None) -> None:
         clock = clock or now
         self.timeout_s, self.clock = timeout_s, clock
         self.end = clock() + timeout_s if timeout_s is not None else None

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from dataclasses import fields, replace
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -13,8 +14,14 @@ from models.steady_state import vehicle_outputs
 from optim.design import design_params, vehicle_at
 from optim.study import steady_state_problem
 
+if TYPE_CHECKING:
 
-def evaluate_design(problem, d, friction: bool = True) -> dict:
+    from models.vehicle import Vehicle, VehicleParams
+    from optim.problem import Problem
+    from optim.study import Maneuver
+
+
+def evaluate_design(problem: Problem, d: list[float] | np.ndarray, friction: bool = True) -> dict:
     """Steady-state results of design ``d`` (SI), in results.json's layout.
 
     Per-speed lists: ``steer``, ``beta``, ``yaw_rate``, ``lateral_acceleration``;
@@ -59,7 +66,7 @@ def evaluate_design(problem, d, friction: bool = True) -> dict:
     return out
 
 
-def operating_point_handling(vehicle, m) -> dict:
+def operating_point_handling(vehicle: Vehicle, m: Maneuver) -> dict:
     """Understeer gradient and equivalent wheelbase per speed with each axle's local stiffness -dF/dalpha."""
 
     o = vehicle_outputs(vehicle, m.kind, m.value, m.speeds, m.abrasion, m.distance)
@@ -75,7 +82,7 @@ def operating_point_handling(vehicle, m) -> dict:
 VALIDITY_FLAG = 0.05  # the linear model's wear differs from the saturating tyre's by more than this: flagged
 
 
-def friction_fields(problem, d, res) -> dict:
+def friction_fields(problem: Problem, d: np.ndarray, res: dict[str, ca.DM]) -> dict:
     """Per speed: friction use, tyre loads, friction limit, steady-state flag and the linear model's validity."""
 
     m = problem.maneuver
@@ -130,7 +137,7 @@ def friction_fields(problem, d, res) -> dict:
     return out
 
 
-def roll_fields(vehicle, lateral_acceleration, limits, reasons) -> dict:
+def roll_fields(vehicle: Vehicle, lateral_acceleration: ca.DM, limits: list[float], reasons: list[str]) -> dict:
     """The static roll model's results of a vehicle at its lateral accelerations (``models.roll``):
     ``roll_angle`` [rad] per speed, ``axle_load_transfer`` [N, n_speeds x n_axles: the load each axle
     moves from its inner to its outer side], ``roll_angle_within_range`` (the small-angle model's
@@ -162,6 +169,6 @@ def roll_fields(vehicle, lateral_acceleration, limits, reasons) -> dict:
                          "lift_lateral_acceleration": [float(a) for a in r.lift_acceleration], "reason": r.reason}}
 
 
-def _numeric(p):
+def _numeric(p: VehicleParams) -> VehicleParams:
 
     return replace(p, **{f.name: ca.DM(ca.evalf(getattr(p, f.name))) for f in fields(p) if getattr(p, f.name) is not None})

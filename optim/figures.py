@@ -19,8 +19,10 @@ import importlib
 import multiprocessing as mp
 import pickle
 import sys
+from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from typing import Any
 
 from optim.colours import COLOURS  # noqa: F401 - re-exported: the figures' colours (optim.plots)
 from optim.procs import die_with_parent
@@ -56,7 +58,7 @@ def _draw(module: str, qualname: str, args, kwargs) -> bytes:
     return _function(module, qualname)(*args, **kwargs)
 
 
-def figure(fn):
+def figure(fn: Callable) -> Callable:
     """Decorator of a plot function returning PNG bytes: drawn now, elsewhere, or not at all."""
     @functools.wraps(fn)
     def call(*args, **kwargs):
@@ -88,12 +90,12 @@ class _Inline:
 class Renderer:
     """Context manager: figure calls inside it go to one worker process (or are skipped)."""
 
-    def __init__(self, enabled: bool = True):
+    def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled
         self.pool = None
         self.jobs: dict = {}  # pickled job -> handle: the same figure asked again is drawn once
 
-    def __enter__(self):
+    def __enter__(self) -> Renderer:
         if self.enabled and "fork" in mp.get_all_start_methods() and sys.platform != "darwin":
             # fork: the worker starts with this process's modules (the plot modules) already loaded
             self.pool = ProcessPoolExecutor(1, mp_context=mp.get_context("fork"), initializer=_warm)
@@ -101,7 +103,7 @@ class Renderer:
         _ACTIVE.append(self)
         return self
 
-    def submit(self, module, qualname, args, kwargs):
+    def submit(self, module: str, qualname: str, args: tuple, kwargs: dict[str, object]) -> _Handle:
         if not self.enabled:
             return SKIPPED
         job = (module, qualname, args, kwargs)
@@ -115,7 +117,7 @@ class Renderer:
                 return _Inline(job)
         return self.jobs[key]
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc) -> bool:
         _ACTIVE.remove(self)
         if self.pool is not None:
             self.pool.shutdown(wait=exc[0] is None, cancel_futures=exc[0] is not None)
@@ -123,7 +125,7 @@ class Renderer:
 
 
 class _Handle:
-    def __init__(self, fut: Future, job):
+    def __init__(self, fut: Future, job: Any) -> None:
         self.fut, self.job = fut, job
 
     def result(self) -> bytes:
@@ -133,7 +135,7 @@ class _Handle:
             return _draw(*self.job)
 
 
-def png(value) -> bytes | None:
+def png(value: _Handle) -> bytes | None:
     """The PNG bytes of what a figure call returned (waits for a figure being drawn elsewhere)."""
     if value is None or isinstance(value, (bytes, bytearray)):
         return value

@@ -7,12 +7,17 @@ short end of the life band).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from models.route_wear import MG_PER_KJ
 from optim.abrasion import C1_NOTE
 from optim.results import Section
+
+if TYPE_CHECKING:
+
+    from optim.abrasion import Abrasion
 
 
 @dataclass(frozen=True)
@@ -27,13 +32,13 @@ class AxleLife(Section):
     tread_life_km_range: list  # [at the high coefficient, at the low one]
 
 
-def life_km(work_per_tyre, tread_kg, coefficient_mg_per_kJ):
+def life_km(work_per_tyre: float, tread_kg: float, coefficient_mg_per_kJ: float) -> float:
     """km until one tyre's usable tread is gone (None without friction work)."""
     rate = work_per_tyre * coefficient_mg_per_kJ * MG_PER_KJ * 1000.0  # kg per km
     return float(tread_kg / rate) if rate > 0 else None
 
 
-def axle_lives(names, work_per_metre, tyres, tread_kg, abrasion) -> list[AxleLife]:
+def axle_lives(names: list[str], work_per_metre: np.ndarray, tyres: np.ndarray, tread_kg: np.ndarray, abrasion: Abrasion) -> list[AxleLife]:
     """Per axle: ``work_per_metre`` the axle's friction work per metre driven [J/m]."""
     out = []
     for name, w, n, m in zip(names, np.asarray(work_per_metre, float), tyres, tread_kg):
@@ -47,11 +52,11 @@ def first_worn(lives: list[AxleLife]) -> AxleLife:
     return min(lives, key=lambda a: a.tread_life_km if a.tread_life_km is not None else np.inf)
 
 
-def _km(v) -> str:
+def _km(v: float) -> str:
     return "never" if v is None else f"{v:,.0f} km"
 
 
-def lead(designs: dict, abrasion, heavy: bool, basis: str) -> str:
+def lead(designs: dict, abrasion: Abrasion, heavy: bool, basis: str) -> str:
     """The report's first lines: first tyres to replace per design, then every axle's life with its band.
 
     ``designs``: design name -> list of ``AxleLife`` (the first is the one the study recommends).

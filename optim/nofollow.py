@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import os
 import stat
+from collections.abc import Iterator
 from pathlib import Path
 
 from optim.errors import StudyError
@@ -98,7 +99,7 @@ def remove_tree(path: Path) -> None:
 
 
 @contextlib.contextmanager
-def guard(root: Path):
+def guard(root: Path) -> Iterator[None]:
     root = Path(os.path.abspath(root))
     _ROOTS.append(root)
     try:

@@ -9,6 +9,10 @@ import subprocess
 import tempfile
 from importlib import metadata
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from optim.study import Study
 
 PACKAGES = ("casadi", "numpy", "scipy", "pyyaml", "pydantic", "matplotlib", "optuna", "cvxpy", "pyarrow", "SALib", "dask")
 
@@ -27,7 +31,7 @@ class NonFiniteOutput(ValueError):
         super().__init__(f"{where} = {value} (non-finite)")
 
 
-def _clean(obj, path=()):
+def _clean(obj: Any, path: Any = ()) -> Any:
     """JSON-safe: numpy to Python; a non-finite float raises NonFiniteOutput naming its dotted path, except
     where it means "none" or "no answer" (the two sets above, and the grid's objective) - then null."""
     if isinstance(obj, dict):
@@ -72,11 +76,11 @@ def atomic_write(path: Path, data: bytes | str) -> None:
         raise
 
 
-def write_json(path: Path, obj) -> None:
+def write_json(path: Path, obj: dict[str, Any]) -> None:
     atomic_write(path, json.dumps(_clean(obj), indent=2, allow_nan=False) + "\n")
 
 
-def provenance(study) -> dict:
+def provenance(study: Study) -> dict:
     versions = {}
     for name in PACKAGES:
         try:

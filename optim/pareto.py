@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -32,6 +33,15 @@ from optuna.trial import TrialState
 from optim.design import design_params
 from optim.problem import metric_expr
 from optim.progress import bar as progress_bar
+
+if TYPE_CHECKING:
+    from optuna.samplers.nsgaii._sampler import NSGAIISampler
+    from optuna.study.study import Study
+    from optuna.trial._frozen import FrozenTrial
+
+    from models.vehicle import Vehicle
+    from optim.problem import Problem
+    from optim.stages.registry import StudySpec
 
 FEASIBILITY_TOL = 1e-4  # relative: a design on a bound as IPOPT leaves it (constr_viol_tol 1e-4) is feasible
 HANDLING = {"understeer_gradient_change": "understeer_gradient", "yaw_rate_gain_change": "yaw_rate_gain"}
@@ -46,12 +56,12 @@ class ParetoFunctions:
     metric_baseline: float
     problem: object
 
-    def violations(self, g) -> np.ndarray:
+    def violations(self, g: np.ndarray) -> np.ndarray:
         """optuna's constraint values (<= 0 feasible): the problem's relative violations less its tolerance."""
         return self.problem.violations(g) - FEASIBILITY_TOL
 
 
-def pareto_functions(problem, handling: str, speed=None) -> ParetoFunctions:
+def pareto_functions(problem: Problem, handling: str, speed: None = None) -> ParetoFunctions:
     """Casadi function of the design for both objectives and the problem's constraint values."""
     metric = HANDLING[handling]
     study = problem.study
@@ -63,7 +73,7 @@ def pareto_functions(problem, handling: str, speed=None) -> ParetoFunctions:
     return ParetoFunctions(f, problem.g_labels, m0, problem)
 
 
-def make_sampler(name: str, seed=None, n_variables: int = 1):
+def make_sampler(name: str, seed: int | None = None, n_variables: int = 1) -> NSGAIISampler:
 
     if name == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=seed, population_size=max(20, 10 * n_variables))
@@ -72,8 +82,8 @@ def make_sampler(name: str, seed=None, n_variables: int = 1):
     raise KeyError(name)
 
 
-def search(problem, handling: str, speed=None, trials: int = 300, sampler: str = "nsga2", seed=None,
-           enqueue=(), progress: bool = True, timeout_s: float | None = None):
+def search(problem: Problem, handling: str, speed: None = None, trials: int = 300, sampler: str = "nsga2", seed: int | None = None,
+           enqueue: list[np.ndarray] = (), progress: bool = True, timeout_s: float | None = None) -> tuple[Study, ParetoFunctions]:
     """Run the multi-objective search; return (optuna Study, ParetoFunctions). ``timeout_s``: no trial starts
     after that many seconds (the trials done stand; the section says how many ran)."""
 
@@ -106,12 +116,12 @@ def search(problem, handling: str, speed=None, trials: int = 300, sampler: str =
     return st, funcs
 
 
-def is_feasible(trial) -> bool:
+def is_feasible(trial: FrozenTrial) -> bool:
     """A completed trial the problem counts feasible (``Problem.feasible``; optuna counts the same)."""
     return trial.values is not None and bool(trial.user_attrs.get("feasible", False))
 
 
-def validate(spec, vehicle) -> list:
+def validate(spec: StudySpec, vehicle: Vehicle) -> list:
     """Semantic checks of the ``pareto`` block: [(dotted location, message)]."""
     block = getattr(spec, "pareto", None)
     if block is None:

@@ -23,8 +23,9 @@ import dataclasses
 import multiprocessing as mp
 import os
 import sys
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from optim import optimize, report, rundir
 from optim.caches import Caches
@@ -41,8 +42,14 @@ from optim.stages.registry import STAGES, Registry
 from optim.study import Study, load_core, messages
 from optim.web import report as web_report
 
+if TYPE_CHECKING:
+    from pathlib import PosixPath
 
-def load_study(source, stages: Registry = STAGES) -> Study:
+    from optim.results import StageResult
+    from optim.stages.search import Started
+
+
+def load_study(source: str, stages: Registry = STAGES) -> Study:
     """A study file (path) or dict -> validated ``Study``; raises ``StudyError`` with every problem.
 
     ``stages``: the registry whose blocks the study may hold (``optim.stages.registry``)."""
@@ -63,7 +70,7 @@ def solve(study, caches: Caches | None = None) -> SolveResult:
     return optimize.solve(_as_study(study), caches)
 
 
-def run_options(options=None, **flags) -> RunOptions:
+def run_options(options: RunOptions | None = None, **flags) -> RunOptions:
     """``RunOptions`` from an object or a mapping of its fields, with ``flags`` on top (None: not given)."""
     base = options if isinstance(options, RunOptions) else RunOptions(**dict(options or {}))
     given = {k: v for k, v in flags.items() if v is not None}
@@ -78,7 +85,7 @@ def start(study: Study, out: Path, options: RunOptions, stages: Registry = STAGE
     return {key: b for key, b in begun.items() if b is not None}
 
 
-def compute(study: Study, out: Path, options: RunOptions, on_core=None, started=None,
+def compute(study: Study, out: Path, options: RunOptions, on_core: Callable | None = None, started: dict[str, Started] | None = None,
             stages: Registry = STAGES, caches: Caches | None = None) -> tuple[SolveResult, dict]:
     """The core and every stage that applies: (core results, key -> StageResult).
 
@@ -95,7 +102,7 @@ def compute(study: Study, out: Path, options: RunOptions, on_core=None, started=
             begun.stop()  # collected by its stage (a no-op), unless the run failed first
 
 
-def _compute(study, out, options, on_core, started, stages, caches):
+def _compute(study: Study, out: PosixPath, options: RunOptions, on_core: Callable, started: dict[str, Started], stages: Registry, caches: Caches) -> tuple[SolveResult, dict[str, StageResult]]:
     ctx = RunContext(out=out, options=options, started=started, caches=caches)
     core = optimize.baseline_of(study, caches)
     # the core's figures need only the optimum's wear and the scan: they are asked for before the
@@ -127,7 +134,7 @@ def _compute(study, out, options, on_core, started, stages, caches):
     return core, done
 
 
-def run(study, out=None, options=None, *, caches: Caches | None = None, **flags) -> RunResult:
+def run(study: str, out: str | None = None, options: RunOptions | None = None, *, caches: Caches | None = None, **flags) -> RunResult:
     """Run every stage of a study (a ``Study``, path or dict) and write its run folder.
 
     ``out``: the folder (default ``results/<study>/``); ``options``: a ``RunOptions`` (or a mapping
@@ -233,7 +240,7 @@ class _Page:
     warning or a full disk is reported as the run's own.
     """
 
-    def __init__(self, out: Path, results: dict, figures: set, forked: bool):
+    def __init__(self, out: Path, results: dict, figures: set, forked: bool) -> None:
         self.out, self.results, self.figures, self.proc = out, results, figures, None
         if forked and "fork" in mp.get_all_start_methods() and sys.platform != "darwin":
             self.proc = mp.get_context("fork").Process(target=_page_child, args=(out, results, figures), daemon=True,
@@ -274,7 +281,7 @@ def _write_html(out: Path, results: dict, figures: set) -> str | None:
         return None
 
 
-def _as_study(study) -> Study:
+def _as_study(study: str) -> Study:
     if isinstance(study, Study):
         return study
     if isinstance(study, (str, Path, Mapping)):

@@ -42,7 +42,7 @@ def at_least(ax, values, span: float = MIN_SPAN) -> None:
 
 
 @figure
-def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str, weights=None, objective=None) -> bytes:
+def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str, weights = None, objective=None) -> bytes:
     """Per-axle wear index [N m] against speed (absolute, log scale); ``curves``: label -> n_speeds x n_axles.
 
     With two curves (baseline, optimum) a second panel shows each axle's change at each speed as a
@@ -100,7 +100,7 @@ def _with_unit(value: float, shown: str) -> str:
 
 
 @figure
-def objective_scan(label, unit, grid, values, marks: dict, title: str, feasible=None, ylabel="objective [N m]") -> bytes:
+def objective_scan(label, unit, grid, values, marks: dict, title: str, feasible = None, ylabel="objective [N m]") -> bytes:
     """Objective [N m] along one design variable, with marked designs (label -> (x, f)); grid points outside
     the study's constraints shaded and drawn dashed, so a constrained optimum above the curve's minimum is
     explained by the band it avoids."""
@@ -141,7 +141,7 @@ def steer_relation(speeds_kmh, curves: dict, levels: dict, title: str, ref: str 
 
 
 @figure
-def pareto_front(points, front, marks: dict, xlabel: str, title: str, infeasible=()) -> bytes:
+def pareto_front(points, front, marks: dict, xlabel: str, title: str, infeasible = ()) -> bytes:
     """Wear [N m] against the signed handling change [%]: trials, the Pareto front, marked designs (label -> (h, f)).
 
     Left: every trial (infeasible ones as crosses, in the legend); right: zoomed on the front.

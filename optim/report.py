@@ -3,6 +3,7 @@ sections of results.json) and the stages' report sections."""
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -15,8 +16,12 @@ from optim.objectives import label as measure_label
 from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
 
+if TYPE_CHECKING:
 
-def _fmt(v, digits=4):
+    from models.vehicle import Vehicle
+
+
+def _fmt(v: float | float, digits: int = 4) -> str:
     if v is None:
         return "-"
     if isinstance(v, str):
@@ -26,11 +31,11 @@ def _fmt(v, digits=4):
     return f"{v:.{digits}g}"
 
 
-def _pct(new, old):
+def _pct(new: float, old: float) -> str:
     return f"{100.0 * (new - old) / old:+.2f} %" if old else "-"
 
 
-def _change(new, old):
+def _change(new: float, old: float) -> str:
     """A design value's change: per cent of the original, or the signed difference where a per cent
     means nothing (the original is 0, or the value crosses zero, as a steer gain may)."""
     if not old or new * old < 0:
@@ -38,7 +43,7 @@ def _change(new, old):
     return _pct(new, old)
 
 
-def _table(header, rows) -> str:
+def _table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
@@ -75,7 +80,7 @@ def figures(res: SolveResult) -> dict[str, bytes]:
     return figs
 
 
-def kinematics_note(vehicle) -> str:
+def kinematics_note(vehicle: Vehicle) -> str:
     """The kinematics the results rest on, where it is not the seed's small-angle model (whose reports stay as they were)."""
     if vehicle.model == "two_track":
         return (" Model `two_track`, kinematics `exact`: each side of an axle (each tyre of a twin) is a wheel station "
@@ -354,7 +359,7 @@ def summary(res: SolveResult) -> str:
             f"{_pct(opt.objective, res.baseline.objective)}.{status}")
 
 
-def build_report(res: SolveResult, extra_sections=(), headline_sections=(), lead_sections=()) -> str:
+def build_report(res: SolveResult, extra_sections: list[str] = (), headline_sections: list[str | Any] = (), lead_sections: list[str | Any] = ()) -> str:
     m = res.maneuver
     kind = m.kind
     param = MANEUVER_KINDS[kind].describe(m.value)

@@ -20,10 +20,18 @@ import socket
 import sys
 import time
 import uuid
+from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from optim.errors import StudyError
 from optim.fingerprint import run_fingerprint
+
+if TYPE_CHECKING:
+    from pathlib import PosixPath
+
+    from optim.options import RunOptions
+    from optim.study import Study
 
 LOCK = ".lock"
 MANIFEST = "run.json"
@@ -72,12 +80,12 @@ class Terminated(KeyboardInterrupt):
 
 
 # ---------------------------------------------------------------- checks before any work
-def _get(options, name: str):
+def _get(options: RunOptions, name: str) -> bool | None:
     """A run option from ``RunOptions`` or a mapping (None when not given)."""
     return options.get(name) if isinstance(options, dict) else getattr(options, name, None)
 
 
-def check_options(options, out: Path | None) -> None:
+def check_options(options: RunOptions, out: Path | None) -> None:
     """CLI flags and the output folder, before the study is even read. Raises StudyError (exit 2)."""
     errors = []
     seed = _get(options, "seed")
@@ -197,7 +205,7 @@ def check_storage(spec: str | None, out: Path) -> None:
         raise StudyError(f"--storage {spec}: not inside {rel.parts[0]}/ of the output folder (a run replaces it)")
 
 
-def fingerprint(study, options) -> str:
+def fingerprint(study: Study, options: RunOptions) -> str:
     """What a run's results depend on (``optim.fingerprint.run_fingerprint``): the validated study, but
     the keys its stages declare resumable, and the seed (not workers, not paths)."""
     return run_fingerprint(study, _get(options, "seed"))
@@ -288,7 +296,7 @@ def written_file(exc: BaseException) -> str:
 
 
 @contextlib.contextmanager
-def _signals_held():
+def _signals_held() -> Iterator[None]:
     """Publishing is a few renames: SIGINT and SIGTERM wait until it is done."""
     sigs = {signal.SIGINT, signal.SIGTERM}
     try:
@@ -413,7 +421,7 @@ class RunDir:
     """``with RunDir(out, study, options) as rd:`` write everything into ``rd.staging``; a normal exit
     publishes it, an exception leaves it marked ``failed`` or ``interrupted`` (and ``OUT`` untouched)."""
 
-    def __init__(self, out, study, options):
+    def __init__(self, out: PosixPath, study: Study, options: RunOptions) -> None:
         self.out = Path(out)
         self.study = study.name
         self.options = {k: _get(options, k) for k in ("seed", "resume", "workers", "storage")}
@@ -604,7 +612,7 @@ class RunDir:
             self._guard = None
             guard.__exit__(None, None, None)
 
-    def __exit__(self, exc_type, exc, tb):
+    def __exit__(self, exc_type: None, exc: None, tb: None) -> bool:
         try:
             if exc_type is None:
                 try:

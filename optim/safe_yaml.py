@@ -14,11 +14,17 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import yaml
 from yaml.events import AliasEvent, MappingEndEvent, MappingStartEvent, ScalarEvent, SequenceEndEvent, SequenceStartEvent
 
 from optim.errors import StudyError, key_path
+
+if TYPE_CHECKING:
+    from pathlib import PosixPath
+
+    from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 MAX_BYTES = 1_000_000  # a study file is a few KB
 MAX_DEPTH = 32  # nesting of mappings and lists (the schema needs 6)
@@ -45,7 +51,7 @@ for _tag, _pattern, _first in (
     _Loader.add_implicit_resolver(_tag, re.compile(_pattern), list(_first))
 
 
-def _int_core(loader, node):
+def _int_core(loader: _Loader, node: ScalarNode) -> int:
     text = loader.construct_scalar(node)
     if text.startswith(("0o", "0x")):
         return int(text[2:], 8 if text[1] == "o" else 16)
@@ -87,7 +93,7 @@ def read_text(path: Path) -> str:
 class _Frame:
     __slots__ = ("kind", "path", "items", "key", "expect_key")
 
-    def __init__(self, kind, path):
+    def __init__(self, kind: str, path: Any) -> None:
         self.kind, self.path, self.items, self.key, self.expect_key = kind, path, 0, None, kind == "map"
 
 
@@ -148,7 +154,7 @@ def check_events(text: str, path: Path) -> None:
             advance(ev)
 
 
-def _line_index(node, path=(), index=None):
+def _line_index(node: ScalarNode | MappingNode | SequenceNode, path: Any = (), index: Any | None = None) -> Any:
     """Map each dotted path of a composed YAML tree to its 1-based line; flag duplicate keys.
     (Recursion is bounded by ``MAX_DEPTH``, checked before.)"""
     if index is None:
@@ -169,7 +175,7 @@ def _line_index(node, path=(), index=None):
     return index
 
 
-def load_yaml(path) -> tuple[dict, dict]:
+def load_yaml(path: PosixPath) -> tuple[dict, dict]:
     """Safe-load a study file: (data, line index of every dotted path). Raises StudyError."""
     path = Path(path)
     text = read_text(path)

@@ -7,14 +7,22 @@ The route stage and the ``tread_life`` objective read the same numbers.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
 import numpy as np
 
 from models.route_wear import tread_mass
 
+if TYPE_CHECKING:
+    from models.tyres.linear import Linear
+    from models.tyres.magic_formula import MagicFormula
+    from models.vehicle import Vehicle
+    from optim.routes.spec import TyresSpec
+
 FALLBACK_SIZE = {"tread_width": 0.26, "diameter": 1.076}  # m, 315/80R22.5 estimates for an axle without a tyre file
 
 
-def _per_axle(value, n, errors):
+def _per_axle(value: float | list[int], n: int, errors: list[Any]) -> list[int | float]:
     values = value if isinstance(value, list) else [value] * n
     if len(values) != n:
         errors.append(f"{len(values)} values for {n} axles")
@@ -22,7 +30,7 @@ def _per_axle(value, n, errors):
     return values
 
 
-def tyre_file_size(tyre):
+def tyre_file_size(tyre: MagicFormula | Linear) -> dict[str, float | str]:
     """{file, tread_width, diameter} of an axle's .tir file (a linearised tyre keeps its file), None without one."""
     mf = getattr(tyre, "saturating", None) or tyre
     dims, file = getattr(mf, "dimensions", None), getattr(mf, "file", None)
@@ -32,7 +40,7 @@ def tyre_file_size(tyre):
             "diameter": None if dims.unloaded_radius is None else 2.0 * dims.unloaded_radius}
 
 
-def geometry(t, vehicle) -> dict:
+def geometry(t: TyresSpec, vehicle: Vehicle) -> dict:
     """Per-axle tread geometry of tyre block ``t``: the study's values, else the axle's tyre file, else FALLBACK_SIZE."""
     errors, n = [], vehicle.n_axles
     count = t.count if t.count is not None else [a.tyres for a in vehicle.axles]
@@ -51,7 +59,7 @@ def geometry(t, vehicle) -> dict:
     return out
 
 
-def mass_per_tyre(t, vehicle) -> np.ndarray:
+def mass_per_tyre(t: TyresSpec, vehicle: Vehicle) -> np.ndarray:
     """Usable tread mass of one tyre of each axle [kg]."""
     g = geometry(t, vehicle)
     return tread_mass(1.0, g["tread_depth"], g["tread_width"], g["diameter"], g["density"])

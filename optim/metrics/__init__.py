@@ -12,19 +12,14 @@ schema takes its names from here.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import casadi as ca
 
-from optim.metrics import (
-    equivalent_wheelbase,
-    roll_stiffness_total,
-    srt,
-    swept_width,
-    turning_circle,
-    understeer_gradient,
-    yaw_rate_gain,
-)
+from optim.metrics import equivalent_wheelbase, roll_stiffness_total, srt, swept_width, turning_circle, understeer_gradient, yaw_rate_gain
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
 
 
 class Metric(Protocol):
@@ -51,7 +46,7 @@ def needs_geometry(name: str) -> bool:
     return getattr(METRICS[name], "GEOMETRY", False)
 
 
-def check(name: str, speed) -> str | None:
+def check(name: str, speed: None) -> str | None:
     """Why a constraint on metric ``name`` with ``speed`` (None: not given) is wrong, or None."""
     metric = METRICS[name]
     if metric.NEEDS_SPEED and speed is None:
@@ -61,7 +56,7 @@ def check(name: str, speed) -> str | None:
     return None
 
 
-def vehicle_problem(name: str, vehicle) -> str | None:
+def vehicle_problem(name: str, vehicle: Vehicle) -> str | None:
     """Why metric ``name`` cannot be taken on ``vehicle`` (None: it can)."""
     if getattr(METRICS[name], "NEEDS_ROLL", False) and vehicle.roll_setup() is None:
         return (f"{name} needs the static roll model: give every axle roll_stiffness and roll_centre_height "

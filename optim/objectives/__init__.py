@@ -17,19 +17,16 @@ Adding a measure means adding a module and an entry in ``MEASURES``;
 """
 from __future__ import annotations
 
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import casadi as ca
 import numpy as np
 
-from optim.objectives import (
-    friction_work,
-    max_axle,
-    max_axle_friction_work,
-    max_tyre_friction_work,
-    total,
-    tread_life,
-)
+from optim.objectives import friction_work, max_axle, max_axle_friction_work, max_tyre_friction_work, total, tread_life
+
+if TYPE_CHECKING:
+
+    from optim.study import Objective
 
 
 class Measure(Protocol):
@@ -52,7 +49,7 @@ MEASURES: dict[str, Measure] = {"total": total, "max_axle": max_axle, "friction_
 PHYSICAL = tuple(k for k, m in MEASURES.items() if m.BASIS == "friction_work")
 
 
-def axle_scale(measure: str, objective) -> np.ndarray:
+def axle_scale(measure: str, objective: Objective) -> np.ndarray:
     """Per-axle factor on an axle's friction work under ``measure`` (all axles): 1, 1/tyres or
     1/(tyres x tread mass of one tyre [kg])."""
     per = MEASURES[measure].PER
@@ -64,7 +61,7 @@ def axle_scale(measure: str, objective) -> np.ndarray:
     return 1.0 / (np.asarray(objective.tyres, float) * np.asarray(objective.tread_mass, float))
 
 
-def axle_values(measure: str, wear, friction_work, objective):
+def axle_values(measure: str, wear: ca.DM | ca.SX, friction_work: ca.DM | ca.SX, objective: Objective) -> ca.DM | ca.SX:
     """The chosen axles' speed-weighted sums that ``measure`` reduces (casadi).
 
     ``wear``: the Eq. 11 index, ``friction_work``: -F alpha [J/m], both n_axles x n_speeds.
@@ -87,7 +84,7 @@ def axle_output(measure: str) -> str:
     return "wear" if m.BASIS == "index" else AXLE_OUTPUTS[m.PER]
 
 
-def every_axle_value(measure: str, axle_wear, axle_friction_work, objective):
+def every_axle_value(measure: str, axle_wear: list[float] | ca.SX, axle_friction_work: list[float] | ca.SX, objective: Objective) -> list[float] | np.ndarray | ca.SX:
     """Every axle's speed-weighted sum under ``measure`` (casadi or numbers): its Eq. 11 index, or its friction
     work times the measure's per-axle factor (``axle_scale``)."""
     if MEASURES[measure].BASIS == "index":
@@ -98,7 +95,7 @@ def every_axle_value(measure: str, axle_wear, axle_friction_work, objective):
     return np.asarray(axle_friction_work, float) * scale
 
 
-def reduce(measure: str, values) -> float:
+def reduce(measure: str, values: np.ndarray) -> float:
     """The measure of numeric per-axle values (the chosen axles' sums)."""
     values = np.asarray(values, float)
     return float(values.sum() if MEASURES[measure].REDUCE == "sum" else values.max())

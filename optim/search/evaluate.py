@@ -8,10 +8,14 @@ the bound) and its one feasibility test ``Problem.feasible``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from optim.problem import FEASIBILITY_TOL
+
+if TYPE_CHECKING:
+    from optim.problem import Problem
 
 __all__ = ["FEASIBILITY_TOL", "Evaluator", "TrialValue"]
 
@@ -27,7 +31,7 @@ class TrialValue:
 class Evaluator:
     """Evaluates designs of one problem; ``map`` over many at once (casadi Function.map)."""
 
-    def __init__(self, problem):
+    def __init__(self, problem: Problem) -> None:
         self.problem = problem
         self.function = problem.check_function()
         self.labels = problem.g_labels
@@ -37,14 +41,14 @@ class Evaluator:
         """Columns of g (n_constraints x N) -> violations (same shape), <= 0 within the bounds."""
         return self.problem.violations(g)
 
-    def __call__(self, x) -> TrialValue:
+    def __call__(self, x: list[float]) -> TrialValue:
         f, g, margin = (np.array(v, float).ravel() for v in self.function(np.asarray(x, float)))
         reason = self.reason(float(f[0]), g, margin)
         v = self.violations(g[:, None]).ravel()
         feasible = reason is None and bool(self.problem.feasible(g, margin))
         return TrialValue(float(f[0]) if reason is None else float("nan"), v.tolist(), reason, feasible)
 
-    def reason(self, f, g, margin) -> str | None:
+    def reason(self, f: float, g: np.ndarray, margin: np.ndarray) -> str | None:
         bad = np.nonzero(~(margin > 0))[0]
         if bad.size:
             kmh = ", ".join(f"{v * 3.6:g}" for v in self.speeds[bad])
@@ -53,7 +57,7 @@ class Evaluator:
             return "non-finite objective or constraint values"
         return None
 
-    def map(self, X: np.ndarray):
+    def map(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Designs as rows of X (N x n_vars) -> (objective, max violation, has steady state, feasible), each length N."""
         n = X.shape[0]
         f, g, margin = (np.array(v, float) for v in self.function.map(n)(X.T))

@@ -6,16 +6,21 @@ from its best point.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from optim.search.evaluate import Evaluator
 from optim.search.multistart import spread
 from optim.variables import KINDS
 
+if TYPE_CHECKING:
+    from optim.problem import Problem
+
 DEFAULT_POINTS = {1: 2001, 2: 201}  # per variable
 
 
-def dense_grid(problem, points: int | None = None, evaluator=None) -> dict | None:
+def dense_grid(problem: Problem, points: int | None = None, evaluator: None = None) -> dict | None:
     """None for three or more variables; else axes, values, feasibility and the best feasible point."""
     k = len(problem.variables)
     if k not in DEFAULT_POINTS:

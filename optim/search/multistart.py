@@ -15,6 +15,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import warnings
 from concurrent.futures import ProcessPoolExecutor
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -23,11 +24,15 @@ from optim.problem import build_problem
 from optim.procs import die_with_parent, spawn_without_main
 from optim.search.evaluate import Evaluator
 
+if TYPE_CHECKING:
+    from optim.problem import Problem
+    from optim.study import Study
+
 _PROBLEM = None  # the worker process's problem (set by _init)
 _EVALUATOR = None
 
 
-def spread(lower, upper, n: int, method: str = "sobol", seed=None) -> np.ndarray:
+def spread(lower: np.ndarray, upper: np.ndarray, n: int, method: str = "sobol", seed: int | None = None) -> np.ndarray:
     """n starts (rows) in the box [lower, upper], spread by a low-discrepancy design."""
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if n <= 0:
@@ -48,7 +53,7 @@ def _init(study) -> None:
     _EVALUATOR = Evaluator(_PROBLEM)
 
 
-def _solve(x0, problem=None, evaluator=None) -> dict:
+def _solve(x0: list[float], problem: Problem | None = None, evaluator: Evaluator | None = None) -> dict:
     problem, evaluator = problem or _PROBLEM, evaluator or _EVALUATOR
     result = solve_local(problem, np.asarray(x0, float)).to_dict()
     check = evaluator(result["x"]) if np.all(np.isfinite(result["x"])) else None
@@ -57,7 +62,7 @@ def _solve(x0, problem=None, evaluator=None) -> dict:
     return result
 
 
-def solve_starts(study, starts, workers: int = 1, problem=None) -> list[dict]:
+def solve_starts(study: Study, starts: np.ndarray, workers: int = 1, problem: Problem | None = None) -> list[dict]:
     """IPOPT from each start (rows of ``starts``) in ``workers`` processes; results in order.
 
     With one worker (or one start) and the study's ``problem`` given, the starts are

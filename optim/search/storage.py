@@ -30,12 +30,18 @@ import json
 import os
 import socket
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import optuna
 from optuna.storages.journal import JournalFileBackend, JournalStorage
 from optuna.trial import TrialState
 
 from optim.errors import StudyError
+
+if TYPE_CHECKING:
+    from pathlib import PosixPath
+
+    from optuna.storages.journal._storage import JournalStorage
 
 JOURNAL = Path("search") / "optuna.journal"
 # optuna's journal operation codes (the ``op_code`` of each line; its enum is private): the trial's own
@@ -47,7 +53,7 @@ TRIAL_OPS = {CREATE_TRIAL, SET_TRIAL_PARAM, SET_TRIAL_USER_ATTR, SET_TRIAL_SYSTE
 UNTAGGED_GRACE = 30  # s: a live worker tags its trial within milliseconds of asking for it
 
 
-def default_journal(out) -> Path:
+def default_journal(out: PosixPath) -> Path:
     return Path(out) / JOURNAL
 
 
@@ -93,7 +99,7 @@ def _durable_backend():
     return TrialDurableBackend
 
 
-def open_storage(spec: str):
+def open_storage(spec: str) -> optuna.storages.journal._storage.JournalStorage:
     """optuna storage from a journal path or an RDB URL (each process opens its own)."""
     if is_journal(spec):
 
@@ -102,7 +108,7 @@ def open_storage(spec: str):
     return optuna.storages.RDBStorage(spec, engine_kwargs={"pool_pre_ping": True})
 
 
-def display(spec: str, out) -> str:
+def display(spec: str, out: PosixPath) -> str:
     """The storage as the report shows it: a path relative to the results folder, or the URL without password."""
     if is_journal(spec):
         try:
@@ -179,7 +185,7 @@ def _first_line(exc) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def _close(storage):
+def _close(storage: optuna.storages.journal._storage.JournalStorage) -> None:
     if isinstance(storage, optuna.storages.RDBStorage):
         storage.engine.dispose()
 

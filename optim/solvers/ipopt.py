@@ -6,7 +6,7 @@ Never raises on solver trouble: a failed or aborted run comes back as an
 from __future__ import annotations
 
 import time
-from typing import NamedTuple
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -15,10 +15,14 @@ from optim.problem import nlp_key, nlp_parameters, parametric_nlp
 from optim.schema import SolverSpec
 from optim.solvers import OptimizeResult
 
+if TYPE_CHECKING:
+
+    from optim.problem import ParametricNlp, Problem
+
 ACTIVE_TOL = 1e-6  # relative to the bound's magnitude (at least 1)
 
 
-def _nlp(problem, options):
+def _nlp(problem: Problem, options: SolverSpec) -> _Entry:
     """The problem's ``_Entry`` (nlpsol, bounds, parameters): one nlpsol per problem structure and options, shared.
 
     The nlpsol solves the problem's ``optim.problem.parametric_nlp``, its numbers fed as parameters
@@ -61,12 +65,12 @@ def clear_solvers(problem) -> None:
     problem.__dict__.pop("_solvers", None)
 
 
-def _states(problem):
+def _states(problem: Problem) -> ca.SX:
     z = getattr(problem, "nlp_z", None)
     return z if z is not None else ca.SX(0, 1)
 
 
-def _build(nlp, options):
+def _build(nlp: ParametricNlp, options: SolverSpec) -> ca.Function:
     opts = {
         "ipopt.print_level": 0,
         "print_time": False,
@@ -81,13 +85,13 @@ def _build(nlp, options):
     return ca.nlpsol("wear_nlp", "ipopt", {"x": nlp.x, "p": nlp.p, "f": nlp.f, "g": g}, opts)
 
 
-def _t_start(problem, d0):
+def _t_start(problem: Problem, d0: np.ndarray) -> np.ndarray:
     if not problem.nlp_t.numel():
         return np.zeros(0)
     return np.array([problem.objective_at(d0)])
 
 
-def solve(problem, x0=None, options: SolverSpec | None = None) -> OptimizeResult:
+def solve(problem: Problem, x0: list[float] | np.ndarray | None = None, options: SolverSpec | None = None) -> OptimizeResult:
     """IPOPT from ``x0`` (default: the problem's start) with the study's ``solver`` block (default: its defaults)."""
     options = options or SolverSpec()
     d0 = np.asarray(problem.x0 if x0 is None else x0, float)
@@ -122,11 +126,11 @@ def solve(problem, x0=None, options: SolverSpec | None = None) -> OptimizeResult
     )
 
 
-def _near(value, bound):
+def _near(value: float, bound: float) -> bool:
     return np.isfinite(bound) and abs(value - bound) <= ACTIVE_TOL * max(1.0, abs(bound))
 
 
-def _active_bounds(problem, x):
+def _active_bounds(problem: Problem, x: np.ndarray) -> list[dict[str, float | str] | Any]:
     out = []
     for var, xi, lo, hi in zip(problem.variables, x, problem.lower, problem.upper):
         if _near(xi, lo):
@@ -136,13 +140,13 @@ def _active_bounds(problem, x):
     return out
 
 
-def _near_all(values, bounds) -> np.ndarray:
+def _near_all(values: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     """``_near`` of each of ``values`` to its bound (one pass over every constraint row)."""
     with np.errstate(invalid="ignore"):
         return np.isfinite(bounds) & (np.abs(values - bounds) <= ACTIVE_TOL * np.maximum(1.0, np.abs(bounds)))
 
 
-def _active_constraints(problem, g, entry):
+def _active_constraints(problem: Problem, g: np.ndarray, entry: _Entry) -> list[dict[str, str | int | float] | dict[str, float | str] | Any]:
     out, i = [], 0
     near_lower, near_upper = _near_all(g, entry.lbg), _near_all(g, entry.ubg)
     for c, n in zip(problem.nlp_constraints, entry.sizes):

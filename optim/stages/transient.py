@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -29,12 +30,15 @@ from optim.plots import COLOURS, plt, to_png
 from optim.results import Section, StageResult
 from optim.schema import TransientSpec
 
+if TYPE_CHECKING:
+    from optim.study import Study
+
 KEY = "transient"
 BLOCK = TransientSpec
 STYLES = ["-", "--", ":", "-."]
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None
 
 

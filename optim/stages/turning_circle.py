@@ -14,9 +14,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
 
 from models.turning import PBS_RADIUS, eu_circle_check, geometry_of, swept_width_of, turning_circle_of
 from optim.results import Section, StageResult
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
 
 KEY = "turning_circle"
 BLOCK = None  # no study block: it applies whenever the vehicle has a body and a lock
@@ -25,7 +32,7 @@ BASIS = ("walking pace (V -> 0): exact kinematics, the study's model (single or 
          "the body block; inner road wheel at its lock (models.turning)")
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return geometry_of(study.vehicle) is not None
 
 
@@ -56,7 +63,7 @@ class TurningCircleResult(Section):
 SECTION = TurningCircleResult
 
 
-def _of(vehicle) -> dict:
+def _of(vehicle: Vehicle) -> dict:
     tc = asdict(turning_circle_of(vehicle))
     tc["eu_96_53"] = eu_circle_check(vehicle)
     tc["swept_path"] = {"radius": PBS_RADIUS, "turn_deg": 90.0,
@@ -66,7 +73,7 @@ def _of(vehicle) -> dict:
     return tc
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     data = _of(study.vehicle)
     if core.optimum is not None:
         data["optimum"] = _of(core.optimum.vehicle)
@@ -74,7 +81,7 @@ def run(study, core, ctx) -> StageResult:
     return StageResult(KEY, data=result, markdown=markdown(result, study.vehicle))
 
 
-def _row(name, d) -> str:
+def _row(name: str, d: dict[str, Any]) -> str:
     eu = d["eu_96_53"]
     verdict = "passes" if eu["passes"] else "fails"
     return (f"| {name} | {d['kerb_to_kerb_radius']:.2f} | {d['wall_to_wall_radius']:.2f} | {d['inner_radius']:.2f} | "
@@ -82,7 +89,7 @@ def _row(name, d) -> str:
             f"{verdict}: {eu['reason']} |")
 
 
-def markdown(r: TurningCircleResult, vehicle) -> str:
+def markdown(r: TurningCircleResult, vehicle: Vehicle) -> str:
     locks = ", ".join(f"{a.name} {a.max_steer_deg:g} deg" for a in vehicle.axles if a.max_steer_deg is not None)
     b = vehicle.body
     rows = ["| design | kerb to kerb [m] | wall to wall [m] | inner [m] | swept width, 90 deg turn [m] "

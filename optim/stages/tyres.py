@@ -19,6 +19,7 @@ outer/inner loads of the fastest point) with the operating points marked.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -39,6 +40,13 @@ from optim.problem import build_problem
 from optim.results import Section, StageResult
 from optim.stages.variants import on_model
 from optim.study import steady_state_problem
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+    from optim.caches import Caches
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Maneuver, Study
 
 KEY = "tyres"
 BLOCK = None  # no block: it runs for every vehicle whose tyres saturate
@@ -64,7 +72,7 @@ class TyresSection(Section):
 SECTION = TyresSection
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
 
     if KINDS[study.maneuver.kind].STATIONS:  # a route's equivalent stations are exact for linear tyres only
         return False
@@ -76,13 +84,13 @@ def check(study) -> list:
     return []
 
 
-def _linear_with_friction(vehicle):
+def _linear_with_friction(vehicle: Vehicle) -> Vehicle:
     """Every axle linearised, with mu = the file's PDY1 for the friction check."""
     lin = on_tyre_model(vehicle, "linear")
     return replace(lin, axles=tuple(replace(a, mu=a.tyre.saturating.friction_coefficient()) for a in lin.axles))
 
 
-def _point_table(vehicle, m) -> dict:
+def _point_table(vehicle: Vehicle, m: Maneuver) -> dict:
     lin, sat = _linear_with_friction(vehicle), on_tyre_model(vehicle, "magic_formula")
     out = {}
     for label, veh in (("linear", lin), ("magic_formula", sat)):
@@ -111,7 +119,7 @@ def _point_table(vehicle, m) -> dict:
     return out
 
 
-def _reoptimise(study, model, caches=None) -> dict:
+def _reoptimise(study: Study, model: str, caches: Caches | None = None) -> dict:
 
     try:
         st = replace(study, vehicle=on_tyre_model(study.vehicle, model))
@@ -124,7 +132,7 @@ def _reoptimise(study, model, caches=None) -> dict:
         return {"status": f"failed: {exc.__class__.__name__}: {str(exc).splitlines()[0][:200]}", "success": False}
 
 
-def settled_claim(study) -> dict | None:
+def settled_claim(study: Study) -> dict | None:
     """The step response's claim (``transient.expect.worst_axle``) on the settled wear under each tyre model."""
     block = study.block("transient")
     if block is None or block.expect is None or not block.expect.worst_axle:
@@ -146,7 +154,7 @@ def settled_claim(study) -> dict | None:
     return out
 
 
-def _measure(vehicle, study, measure) -> float:
+def _measure(vehicle: Vehicle, study: Study, measure: str) -> float:
     """The objective's measure of ``vehicle`` on its own tyres (speed-weighted axle sums, chosen axles)."""
     m, obj = study.maneuver, study.objective
     o = vehicle_outputs(vehicle, m.kind, m.value, m.speeds, m.abrasion, m.distance)
@@ -154,7 +162,7 @@ def _measure(vehicle, study, measure) -> float:
     return reduce(measure, np.array(axle_values(measure, ca.DM(o["wear"]), ca.DM(work), obj)).ravel())
 
 
-def bounds(study, optimum_vehicle, caches=None) -> dict | None:
+def bounds(study: Study, optimum_vehicle: Vehicle | None, caches: Caches | None = None) -> dict | None:
     """The convex bound of each tyre model for the optimum's (or the baseline's) vehicle, against that model's wear."""
     block = study.block("bound")
     if block is None or study.maneuver.kind != "fixed_path":
@@ -182,7 +190,7 @@ def bounds(study, optimum_vehicle, caches=None) -> dict | None:
     return out
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     m = study.maneuver
     data = {"speeds": list(m.speeds), "flag_threshold": FLAG,
             "baseline": _point_table(study.vehicle, m),
@@ -205,7 +213,7 @@ def run(study, core, ctx) -> StageResult:
                        figures={"tyres.png": force_slip_figure(_curves(study.vehicle, data), study.name)})
 
 
-def _curves(vehicle, data) -> dict:
+def _curves(vehicle: Vehicle, data: dict[str, Any]) -> dict:
     """Per axle: per-tyre force-slip curves (static, outer, inner load at the fastest point) and operating points."""
     sat = on_tyre_model(vehicle, "magic_formula")
     lin = on_tyre_model(vehicle, "linear")
@@ -259,11 +267,11 @@ def force_slip_figure(curves: dict, title: str) -> bytes:
     return to_png(fig)
 
 
-def _fmt(x, spec=".3g"):
+def _fmt(x: float, spec: str = ".3g") -> str:
     return "-" if x is None else format(x, spec)
 
 
-def markdown(section: TyresSection, m) -> str:
+def markdown(section: TyresSection, m: Maneuver) -> str:
     data = section.to_dict()  # as results.json holds it
     lines = ["## Tyres: linear against saturating (Magic Formula)", "",
              "Each axle's tyre file, linearised at its static load (the paper's linear model) and on its PAC2002 formula "

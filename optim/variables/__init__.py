@@ -11,7 +11,7 @@ modifications alike. Adding a kind means adding a module and an entry in
 """
 from __future__ import annotations
 
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 from optim.variables import (
     ackermann,
@@ -27,6 +27,9 @@ from optim.variables import (
     twin_spacing,
     wheelbase_scale,
 )
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
 
 
 class DesignVariable(Protocol):
@@ -61,7 +64,7 @@ KINDS: dict[str, DesignVariable] = {
 TWO_TRACK_KINDS = tuple(k for k, m in KINDS.items() if getattr(m, "COLUMN", None))  # set a two-track column
 
 
-def check(name: str, axle: str | None, vehicle, lower: float | None = None, scale: float | None = None) -> list:
+def check(name: str, axle: str | None, vehicle: Vehicle, lower: float | None = None, scale: float | None = None) -> list:
     """Problems of one use of kind ``name``: [(field, message)], field ``axle``, ``name``, ``bounds`` or ``scale``.
 
     ``lower``: the smallest value the use allows (a lower bound, or a set value);

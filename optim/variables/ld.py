@@ -7,7 +7,17 @@ axle, or a 3-axle truck's rear tandem) the whole group moves with it, so a
 tandem is never split; on a vehicle with two front axles only the second one
 moves. The other axles do not move.
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import casadi as ca
+
 from optim.variables.groups import rear_group
+
+if TYPE_CHECKING:
+
+    from models.vehicle import Vehicle
 
 UNIT = "m"
 GEOMETRIC = True
@@ -17,11 +27,11 @@ MIN_AXLES = 2
 AXLE_PARAMETER = None
 
 
-def baseline(vehicle, axle=None):
+def baseline(vehicle: Vehicle, axle: None = None) -> float:
     return vehicle.axles[0].x - vehicle.axles[1].x
 
 
-def apply(cols, value, vehicle, axle=None):
+def apply(cols: dict[str, ca.SX], value: float | ca.SX, vehicle: Vehicle, axle: None = None) -> None:
     group = rear_group(vehicle)
     moved = group if 1 in group else [1]
     shift = (cols["x"][0] - value) - cols["x"][1]  # how far the second axle moves (forward > 0)

@@ -4,7 +4,17 @@ A design column of the roll model (``VehicleParams.roll_stiffness``): the NLP's 
 rollover margin and ``srt`` metric follow it with exact derivatives. A ``variants`` modification
 too. Needs the static roll model; ``roll_stiffness_total`` bounds the sum (docs/roll.md).
 """
+from __future__ import annotations
+
 from dataclasses import replace
+from typing import TYPE_CHECKING
+
+import casadi as ca
+
+if TYPE_CHECKING:
+
+    from models.vehicle import Vehicle
+    from optim.schema import VariableSpec
 
 UNIT = "N m/rad"
 GEOMETRIC = False
@@ -20,18 +30,18 @@ def baseline(vehicle, axle):
     return vehicle.axles[vehicle.index(axle)].roll_stiffness or 0.0
 
 
-def apply(cols, value, vehicle, axle):
+def apply(cols: dict[str, ca.SX], value: ca.SX, vehicle: Vehicle, axle: str) -> None:
     cols["roll_stiffness"][vehicle.index(axle)] = value
 
 
-def apply_vehicle(vehicle, value, axle):
+def apply_vehicle(vehicle: Vehicle, value: float, axle: str) -> Vehicle:
     i = vehicle.index(axle)
     axles = list(vehicle.axles)
     axles[i] = replace(axles[i], roll_stiffness=float(value))
     return replace(vehicle, axles=tuple(axles))
 
 
-def design_problems(variables, vehicle) -> list[tuple[int, str]]:
+def design_problems(variables: list[VariableSpec], vehicle: Vehicle) -> list[tuple[int, str]]:
     """What the roll-stiffness variables' bounds allow that the roll model cannot take: [(variable index,
     message)]. A front share stays inside (0, 1), with axles on both sides of the CG; the least total
     roll stiffness the bounds allow must hold the sprung mass upright (more than m_s g h')."""

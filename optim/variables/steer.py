@@ -1,4 +1,14 @@
 """Steer gain s_i of one axle [-] (the steering relation delta_i / delta)."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import casadi as ca
+
+if TYPE_CHECKING:
+
+    from models.vehicle import Vehicle
+
 UNIT = "-"
 GEOMETRIC = False
 NEEDS_AXLE = True
@@ -7,9 +17,9 @@ MIN_AXLES = 2
 AXLE_PARAMETER = "steer"
 
 
-def baseline(vehicle, axle):
+def baseline(vehicle: Vehicle, axle: str) -> float:
     return vehicle.axles[vehicle.index(axle)].steer
 
 
-def apply(cols, value, vehicle, axle):
+def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str) -> None:
     cols["steer"][vehicle.index(axle)] = value

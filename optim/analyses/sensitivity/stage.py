@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 from optim.analyses.sensitivity import engine as sens
 from optim.analyses.sensitivity import plots
@@ -27,23 +28,29 @@ from optim.objectives import axle_output, label
 from optim.results import Section, StageResult
 from optim.schema import SensitivitySpec
 
+if TYPE_CHECKING:
+    from optim.analyses.sensitivity.engine import Model
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 KEY = "sensitivity"
 BLOCK = SensitivitySpec
 RESUMABLE = ("timeout_s",)  # a time limit says how long to work, not what: no part of the fingerprint
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None
 
 
-def _fmt(v, spec="+.3f"):
+def _fmt(v: float, spec: str = "+.3f") -> str:
     if v is None or (isinstance(v, float) and not math.isfinite(v)):
         return "-"
     text = format(v, spec)
     return text.replace("-", "+") if float(text) == 0 else text  # no "-0.000" from round-off
 
 
-def _table(header, rows) -> str:
+def _table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     return "\n".join(lines + ["| " + " | ".join(str(c) for c in r) + " |" for r in rows])
 
@@ -130,7 +137,7 @@ class SensitivitySection(Section):
     OPTIONAL = ("max_axle", "local", "one_at_a_time", "sobol")
 
 
-def max_axle_note(study, model) -> MaxAxleNote | None:
+def max_axle_note(study: Study, model: Model) -> MaxAxleNote | None:
     """For ``max_axle``: the axle that sets the objective and how far below it the next one is."""
     from optim.objectives import MEASURES
 
@@ -151,7 +158,7 @@ def max_axle_note(study, model) -> MaxAxleNote | None:
 SECTION = SensitivitySection
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     spec: SensitivitySpec = study.block(KEY)
     deadline = Deadline(spec.timeout_s)  # the Sobol sample stops at it (the local and one-at-a-time parts are small)
     params = sens.parameters(study, spec.steer, spec.maneuver, spec.parameters)
@@ -226,6 +233,6 @@ def run(study, core, ctx) -> StageResult:
     return StageResult(KEY, data=data, markdown="\n\n".join(parts), figures=figures)
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
     return sens.validate(study)

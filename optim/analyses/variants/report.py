@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -10,18 +11,21 @@ from optim.figures import figure
 from optim.mdtext import md_cell, md_code, md_text
 from optim.plots import COLOURS, at_least, plt, to_png
 
+if TYPE_CHECKING:
+    from optim.analyses.variants.stage import VariantsSection
+
 KIND_TEXT = {"step_steer": "the paper's comparison", "fixed_path": "the fair comparison"}
 MODEL_TEXT = {"linear": "linear tyres", "magic_formula": "Magic Formula tyres"}
 STYLES = ["-", "--", "-.", (0, (5, 1.5, 1, 1.5, 1, 1.5))]
 
 
-def _table(header, rows) -> str:
+def _table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
     return "\n".join(lines)
 
 
-def _kind_param(data, kind) -> str:
+def _kind_param(data: dict[str, Any], kind: str) -> str:
     kind_ = MANEUVER_KINDS[kind]
     if kind_.FIELD != "radius":
         return kind_.describe(data[kind_.FIELD])
@@ -32,13 +36,13 @@ def _kind_param(data, kind) -> str:
             + ", ".join(f"{v * 3.6:g} km/h {x:.0f} m" for v, x in zip(data["speeds"], r)))
 
 
-def _cell(holds, checks) -> str:
+def _cell(holds: bool, checks: list[dict[str, str | bool]]) -> str:
     if holds is None:
         return "-"
     return ("holds" if holds else "fails") + f" ({sum(c['holds'] for c in checks)}/{len(checks)} checks)"
 
 
-def _by_model(data, models) -> list[str]:
+def _by_model(data: dict[str, Any], models: dict[str, dict[str, str | dict[str, bool] | dict[str, list[dict[str, str | bool]]] | list[float] | dict[str, dict[str, dict[str, float | list[float] | list[None]]]]]]) -> list[str]:
     """The verdict, the checks and each case's change under every tyre model, side by side."""
     kinds = data["kinds"]
     parts = ["### The verdict under each tyre model"]
@@ -88,7 +92,7 @@ def _by_model(data, models) -> list[str]:
     return parts
 
 
-def markdown(section, study_name) -> str:
+def markdown(section: VariantsSection, study_name: str) -> str:
     data = section.to_dict()  # the section as results.json holds it
     names = data["axles"]
     kinds = data["kinds"]
@@ -170,13 +174,13 @@ def markdown(section, study_name) -> str:
     return "\n\n".join(parts)
 
 
-def _srt_cell(r) -> str:
+def _srt_cell(r: dict[str, float | str | bool]) -> str:
     if r is None:
         return "-"
     return f"{r['srt']:.3f} ({math.degrees(r['roll_angle_at_srt']):.1f} deg{'' if r['roll_angle_within_range'] else ', past range'})"
 
 
-def _srt_note(cases, kind) -> str:
+def _srt_note(cases: dict[str, dict[str, Any]], kind: str) -> str:
     """What the SRT column is, and which cases reach it past the small-angle model's range."""
     from models.roll import ROLL_ANGLE_RANGE
 
@@ -307,7 +311,7 @@ def _share_of_reference(row, kind, i) -> float:
     return float(100.0 * (w[i] - ref[i]) / ref.sum())
 
 
-def figures(section, study_name) -> dict[str, bytes]:
+def figures(section: VariantsSection, study_name: str) -> dict[str, bytes]:
     data = section.to_dict()
     figs = {}
     for kind in data["kinds"]:

@@ -15,11 +15,15 @@ input, a different lateral acceleration) and what is left on the same circle.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.presets import kinematic_steer_gain
+
+if TYPE_CHECKING:
+    from optim.schema import ExpectSpec
 
 AY_NOTED = 0.5  # % lateral-acceleration change below which a fixed-input optimum's turning is not remarked on
 HOLDS = "holds"
@@ -28,11 +32,11 @@ FAIR_ONLY = "holds only under the fair (fixed-path) comparison"
 FAILS = "does not hold"
 
 
-def _axes(expect, names):
+def _axes(expect: ExpectSpec, names: list[str]) -> list[str]:
     return list(expect.axles or names)
 
 
-def check(expect, case, r, names, speeds) -> list[dict]:
+def check(expect: ExpectSpec | list[ExpectSpec], case: str, r: dict[str, list[None] | list[float] | list[list[float]] | float | dict[str, float | str | bool]], names: list[str], speeds: tuple[float, float, float, float, float]) -> list[dict]:
     """Each expectation (``optim.schema.ExpectSpec``, or a list of them) of ``case`` against its result
     ``r`` under one comparison."""
     if isinstance(expect, list):
@@ -90,7 +94,7 @@ def check(expect, case, r, names, speeds) -> list[dict]:
     return out
 
 
-def without_steady_state(checks, r, speeds) -> list[dict]:
+def without_steady_state(checks: list[Any | dict[str, str | bool]], r: dict[str, list[None]], speeds: tuple[float, float, float, float, float]) -> list[dict]:
     """``checks`` of one case, each failed with the reason where the case has no steady state at some speed."""
     missing = [f"{v * 3.6:g}" for v, why in zip(speeds, r.get("steady_state_reason", [])) if why]
     if not missing:
@@ -118,7 +122,7 @@ def _pcts(values, names) -> str:
     return ", ".join(f"{n} {v:+.1f} %" for n, v in zip(names, values))
 
 
-def reason(data) -> list[str]:
+def reason(data: dict[str, Any]) -> list[str]:
     """Physical explanation of the numbers, sentence by sentence (markdown bullets)."""
     names = data["axles"]
     cases = data["cases"]
@@ -171,7 +175,7 @@ def reason(data) -> list[str]:
     return lines
 
 
-def _optimum_lines(data) -> list[str]:
+def _optimum_lines(data: dict[str, Any]) -> list[str]:
     """Where the optimised cases' steering relations sit: at a bound, or near the kinematic relation."""
     names = data["axles"]
     out = []

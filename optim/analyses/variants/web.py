@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
 import plotly.graph_objects as go
@@ -11,6 +12,9 @@ import plotly.graph_objects as go
 from optim.analyses.variants.report import _share_of_reference
 from optim.colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.web.figures import DASHES, design_text, layout
+
+if TYPE_CHECKING:
+    pass
 
 KIND_TEXT = {"step_steer": "the paper's comparison: the same steering input",
              "fixed_path": "the fair comparison: the same circle at each speed"}
@@ -147,6 +151,6 @@ def variants_sensitivity(res, folder=None):
     return [fig]
 
 
-def variants_figure(kind: str, absolute: bool):
+def variants_figure(kind: str, absolute: bool) -> functools.partial:
     """The builder of the variants stage's case grid under maneuver ``kind`` (``absolute``: wear, not change)."""
     return functools.partial(variants_cases, kind=kind, absolute=absolute)
