@@ -44,7 +44,7 @@ class Abrasion:
         return self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ
 
 
-def resolve(coefficient: None = None, low: None = None, high: None = None, driving: None = None) -> Abrasion:
+def resolve(coefficient: float | None = None, low: float | None = None, high: float | None = None, driving: str | None = None) -> Abrasion:
     """The cited value of ``driving`` (None: Cenek's median), each part replaced where given."""
     (c0, lo0, hi0), source = CITED[driving]
     given = [k for k, v in (("coefficient", coefficient), ("low", low), ("high", high)) if v is not None]

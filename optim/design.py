@@ -8,6 +8,7 @@ stiffnesses are not changed by load changes (only by stiffness variables).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -24,18 +25,18 @@ if TYPE_CHECKING:
     from optim.study import Variable
 
 
-def baseline_values(vehicle: Vehicle, variables: tuple[Variable] | tuple[Variable, Variable, Variable, Variable] | tuple[()] | tuple[Variable, Variable, Variable]) -> np.ndarray:
+def baseline_values(vehicle: Vehicle, variables: tuple[Variable, ...]) -> np.ndarray:
     return np.array([KINDS[v.kind].baseline(vehicle, v.axle) for v in variables], float)
 
 
-def initial_values(vehicle: Vehicle, variables: tuple[Variable] | tuple[Variable, Variable, Variable, Variable] | tuple[()] | tuple[Variable, Variable, Variable]) -> np.ndarray:
+def initial_values(vehicle: Vehicle, variables: tuple[Variable, ...]) -> np.ndarray:
     """Start of the local search: the study's ``initial`` or the baseline, clipped to the bounds."""
     base = baseline_values(vehicle, variables)
     out = [v.initial if v.initial is not None else float(np.clip(b, *v.bounds)) for v, b in zip(variables, base)]
     return np.array(out, float)
 
 
-def design_params(vehicle: Vehicle, variables: tuple[Variable] | tuple[Variable, Variable, Variable, Variable] | list[Variable] | tuple[()] | tuple[Variable, Variable, Variable], d: ca.SX | np.ndarray, base: VehicleParams | None = None) -> VehicleParams:
+def design_params(vehicle: Vehicle, variables: Sequence[Variable], d: ca.SX | np.ndarray, base: VehicleParams | None = None) -> VehicleParams:
     """The vehicle at design ``d`` (casadi ca.SX vector of len(variables), or numbers).
 
     ``base``: the vehicle's numbers (default ``vehicle.params()``), or casadi symbols standing for
@@ -60,7 +61,7 @@ def design_params(vehicle: Vehicle, variables: tuple[Variable] | tuple[Variable,
                          reference_load=base.reference_load, **cols)
 
 
-def design_function(vehicle: Vehicle, variables: tuple[Variable] | tuple[Variable, Variable, Variable, Variable] | tuple[Variable, Variable, Variable]) -> ca.Function:
+def design_function(vehicle: Vehicle, variables: tuple[Variable, ...]) -> ca.Function:
     """casadi Function d -> (x, cornering_stiffness, steer, load) of the designed vehicle."""
     d = ca.SX.sym("d", len(variables))
     p = design_params(vehicle, variables, d)
@@ -68,7 +69,7 @@ def design_function(vehicle: Vehicle, variables: tuple[Variable] | tuple[Variabl
                        ["d"], ["x", "cornering_stiffness", "steer", "load"])
 
 
-def vehicle_at(vehicle: Vehicle, variables: tuple[Variable] | tuple[Variable, Variable, Variable, Variable] | tuple[Variable, Variable, Variable], values: list[float] | np.ndarray) -> Vehicle:
+def vehicle_at(vehicle: Vehicle, variables: tuple[Variable, ...], values: list[float] | np.ndarray) -> Vehicle:
     """Numeric ``Vehicle`` at design ``values``; a designed stiffness goes into the axles' tyres."""
     x, C, s, load = (np.array(v).ravel() for v in design_function(vehicle, variables)(np.asarray(values, float)))
     designed = vehicle.with_axles(x=x, cornering_stiffness=C, steer=s, load=load)

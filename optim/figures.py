@@ -22,7 +22,6 @@ import sys
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
-from typing import Any
 
 from optim.colours import COLOURS  # noqa: F401 - re-exported: the figures' colours (optim.plots)
 from optim.procs import die_with_parent
@@ -125,7 +124,7 @@ class Renderer:
 
 
 class _Handle:
-    def __init__(self, fut: Future, job: Any) -> None:
+    def __init__(self, fut: Future, job: tuple) -> None:
         self.fut, self.job = fut, job
 
     def result(self) -> bytes:

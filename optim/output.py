@@ -31,7 +31,7 @@ class NonFiniteOutput(ValueError):
         super().__init__(f"{where} = {value} (non-finite)")
 
 
-def _clean(obj: Any, path: Any = ()) -> Any:
+def _clean(obj: object, path: tuple = ()) -> object:
     """JSON-safe: numpy to Python; a non-finite float raises NonFiniteOutput naming its dotted path, except
     where it means "none" or "no answer" (the two sets above, and the grid's objective) - then null."""
     if isinstance(obj, dict):

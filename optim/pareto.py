@@ -61,7 +61,7 @@ class ParetoFunctions:
         return self.problem.violations(g) - FEASIBILITY_TOL
 
 
-def pareto_functions(problem: Problem, handling: str, speed: None = None) -> ParetoFunctions:
+def pareto_functions(problem: Problem, handling: str, speed: float | None = None) -> ParetoFunctions:
     """Casadi function of the design for both objectives and the problem's constraint values."""
     metric = HANDLING[handling]
     study = problem.study
@@ -82,7 +82,7 @@ def make_sampler(name: str, seed: int | None = None, n_variables: int = 1) -> NS
     raise KeyError(name)
 
 
-def search(problem: Problem, handling: str, speed: None = None, trials: int = 300, sampler: str = "nsga2", seed: int | None = None,
+def search(problem: Problem, handling: str, speed: float | None = None, trials: int = 300, sampler: str = "nsga2", seed: int | None = None,
            enqueue: list[np.ndarray] = (), progress: bool = True, timeout_s: float | None = None) -> tuple[Study, ParetoFunctions]:
     """Run the multi-objective search; return (optuna Study, ParetoFunctions). ``timeout_s``: no trial starts
     after that many seconds (the trials done stand; the section says how many ran)."""

@@ -43,7 +43,6 @@ from optim.study import Study, load_core, messages
 from optim.web import report as web_report
 
 if TYPE_CHECKING:
-    from pathlib import PosixPath
 
     from optim.results import StageResult
     from optim.stages.search import Started
@@ -102,7 +101,7 @@ def compute(study: Study, out: Path, options: RunOptions, on_core: Callable | No
             begun.stop()  # collected by its stage (a no-op), unless the run failed first
 
 
-def _compute(study: Study, out: PosixPath, options: RunOptions, on_core: Callable, started: dict[str, Started], stages: Registry, caches: Caches) -> tuple[SolveResult, dict[str, StageResult]]:
+def _compute(study: Study, out: Path, options: RunOptions, on_core: Callable, started: dict[str, Started], stages: Registry, caches: Caches) -> tuple[SolveResult, dict[str, StageResult]]:
     ctx = RunContext(out=out, options=options, started=started, caches=caches)
     core = optimize.baseline_of(study, caches)
     # the core's figures need only the optimum's wear and the scan: they are asked for before the

@@ -3,7 +3,8 @@ sections of results.json) and the stages' report sections."""
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -359,7 +360,7 @@ def summary(res: SolveResult) -> str:
             f"{_pct(opt.objective, res.baseline.objective)}.{status}")
 
 
-def build_report(res: SolveResult, extra_sections: list[str] = (), headline_sections: list[str | Any] = (), lead_sections: list[str | Any] = ()) -> str:
+def build_report(res: SolveResult, extra_sections: Sequence[str] = (), headline_sections: Sequence[str] = (), lead_sections: Sequence[str] = ()) -> str:
     m = res.maneuver
     kind = m.kind
     param = MANEUVER_KINDS[kind].describe(m.value)

@@ -28,7 +28,8 @@ from optim.errors import StudyError
 from optim.fingerprint import run_fingerprint
 
 if TYPE_CHECKING:
-    from pathlib import PosixPath
+
+    from types import TracebackType
 
     from optim.options import RunOptions
     from optim.study import Study
@@ -421,7 +422,7 @@ class RunDir:
     """``with RunDir(out, study, options) as rd:`` write everything into ``rd.staging``; a normal exit
     publishes it, an exception leaves it marked ``failed`` or ``interrupted`` (and ``OUT`` untouched)."""
 
-    def __init__(self, out: PosixPath, study: Study, options: RunOptions) -> None:
+    def __init__(self, out: Path, study: Study, options: RunOptions) -> None:
         self.out = Path(out)
         self.study = study.name
         self.options = {k: _get(options, k) for k in ("seed", "resume", "workers", "storage")}
@@ -612,7 +613,7 @@ class RunDir:
             self._guard = None
             guard.__exit__(None, None, None)
 
-    def __exit__(self, exc_type: None, exc: None, tb: None) -> bool:
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> bool:
         try:
             if exc_type is None:
                 try:

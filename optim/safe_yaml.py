@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import yaml
 from yaml.events import AliasEvent, MappingEndEvent, MappingStartEvent, ScalarEvent, SequenceEndEvent, SequenceStartEvent
@@ -22,7 +22,6 @@ from yaml.events import AliasEvent, MappingEndEvent, MappingStartEvent, ScalarEv
 from optim.errors import StudyError, key_path
 
 if TYPE_CHECKING:
-    from pathlib import PosixPath
 
     from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
@@ -93,7 +92,7 @@ def read_text(path: Path) -> str:
 class _Frame:
     __slots__ = ("kind", "path", "items", "key", "expect_key")
 
-    def __init__(self, kind: str, path: Any) -> None:
+    def __init__(self, kind: str, path: tuple) -> None:
         self.kind, self.path, self.items, self.key, self.expect_key = kind, path, 0, None, kind == "map"
 
 
@@ -154,7 +153,7 @@ def check_events(text: str, path: Path) -> None:
             advance(ev)
 
 
-def _line_index(node: ScalarNode | MappingNode | SequenceNode, path: Any = (), index: Any | None = None) -> Any:
+def _line_index(node: ScalarNode | MappingNode | SequenceNode, path: tuple = (), index: dict | None = None) -> dict:
     """Map each dotted path of a composed YAML tree to its 1-based line; flag duplicate keys.
     (Recursion is bounded by ``MAX_DEPTH``, checked before.)"""
     if index is None:
@@ -175,7 +174,7 @@ def _line_index(node: ScalarNode | MappingNode | SequenceNode, path: Any = (), i
     return index
 
 
-def load_yaml(path: PosixPath) -> tuple[dict, dict]:
+def load_yaml(path: Path) -> tuple[dict, dict]:
     """Safe-load a study file: (data, line index of every dotted path). Raises StudyError."""
     path = Path(path)
     text = read_text(path)

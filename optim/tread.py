@@ -7,7 +7,7 @@ The route stage and the ``tread_life`` objective read the same numbers.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,7 +22,7 @@ if TYPE_CHECKING:
 FALLBACK_SIZE = {"tread_width": 0.26, "diameter": 1.076}  # m, 315/80R22.5 estimates for an axle without a tyre file
 
 
-def _per_axle(value: float | list[int], n: int, errors: list[Any]) -> list[int | float]:
+def _per_axle(value: float | list[int], n: int, errors: list) -> list[float]:
     values = value if isinstance(value, list) else [value] * n
     if len(values) != n:
         errors.append(f"{len(values)} values for {n} axles")

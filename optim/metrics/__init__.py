@@ -46,7 +46,7 @@ def needs_geometry(name: str) -> bool:
     return getattr(METRICS[name], "GEOMETRY", False)
 
 
-def check(name: str, speed: None) -> str | None:
+def check(name: str, speed: float | None) -> str | None:
     """Why a constraint on metric ``name`` with ``speed`` (None: not given) is wrong, or None."""
     metric = METRICS[name]
     if metric.NEEDS_SPEED and speed is None:

@@ -15,5 +15,5 @@ UNIT = "m"
 NEEDS_SPEED = False
 
 
-def value(p: VehicleParams, speed: None = None) -> ca.SX:
+def value(p: VehicleParams, speed: float | None = None) -> ca.SX:
     return handling.equivalent_wheelbase(p)

@@ -21,5 +21,5 @@ NEEDS_SPEED = False
 GEOMETRY = True
 
 
-def value(p: VehicleParams, speed: None = None, geometry: Geometry | None = None) -> ca.SX:
+def value(p: VehicleParams, speed: float | None = None, geometry: Geometry | None = None) -> ca.SX:
     return turning.turning_circle(p, geometry)["wall_to_wall_radius"]

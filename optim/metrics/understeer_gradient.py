@@ -15,5 +15,5 @@ UNIT = "rad s^2/m"
 NEEDS_SPEED = False
 
 
-def value(p: VehicleParams, speed: None = None) -> ca.SX | ca.DM:
+def value(p: VehicleParams, speed: float | None = None) -> ca.SX | ca.DM:
     return handling.understeer_gradient(p)

@@ -20,7 +20,7 @@ if TYPE_CHECKING:
 DEFAULT_POINTS = {1: 2001, 2: 201}  # per variable
 
 
-def dense_grid(problem: Problem, points: int | None = None, evaluator: None = None) -> dict | None:
+def dense_grid(problem: Problem, points: int | None = None, evaluator: Evaluator | None = None) -> dict | None:
     """None for three or more variables; else axes, values, feasibility and the best feasible point."""
     k = len(problem.variables)
     if k not in DEFAULT_POINTS:

@@ -39,7 +39,6 @@ from optuna.trial import TrialState
 from optim.errors import StudyError
 
 if TYPE_CHECKING:
-    from pathlib import PosixPath
 
     from optuna.storages.journal._storage import JournalStorage
 
@@ -53,7 +52,7 @@ TRIAL_OPS = {CREATE_TRIAL, SET_TRIAL_PARAM, SET_TRIAL_USER_ATTR, SET_TRIAL_SYSTE
 UNTAGGED_GRACE = 30  # s: a live worker tags its trial within milliseconds of asking for it
 
 
-def default_journal(out: PosixPath) -> Path:
+def default_journal(out: Path) -> Path:
     return Path(out) / JOURNAL
 
 
@@ -108,7 +107,7 @@ def open_storage(spec: str) -> optuna.storages.journal._storage.JournalStorage:
     return optuna.storages.RDBStorage(spec, engine_kwargs={"pool_pre_ping": True})
 
 
-def display(spec: str, out: PosixPath) -> str:
+def display(spec: str, out: Path) -> str:
     """The storage as the report shows it: a path relative to the results folder, or the URL without password."""
     if is_journal(spec):
         try:
@@ -191,7 +190,7 @@ def _close(storage: optuna.storages.journal._storage.JournalStorage) -> None:
 
 
 # ---------------------------------------------------------------- workers and orphans
-def _proc_stat(pid: int) -> tuple[str, str] | None:
+def _proc_stat(pid: int) -> tuple[str, ...] | None:
     """(state letter, start time in clock ticks since boot) from /proc, None where unknown."""
     try:
         with open(f"/proc/{pid}/stat", "rb") as fh:

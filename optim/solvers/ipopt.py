@@ -6,7 +6,7 @@ Never raises on solver trouble: a failed or aborted run comes back as an
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import casadi as ca
 import numpy as np
@@ -130,7 +130,7 @@ def _near(value: float, bound: float) -> bool:
     return np.isfinite(bound) and abs(value - bound) <= ACTIVE_TOL * max(1.0, abs(bound))
 
 
-def _active_bounds(problem: Problem, x: np.ndarray) -> list[dict[str, float | str] | Any]:
+def _active_bounds(problem: Problem, x: np.ndarray) -> list[dict]:
     out = []
     for var, xi, lo, hi in zip(problem.variables, x, problem.lower, problem.upper):
         if _near(xi, lo):
@@ -146,7 +146,7 @@ def _near_all(values: np.ndarray, bounds: np.ndarray) -> np.ndarray:
         return np.isfinite(bounds) & (np.abs(values - bounds) <= ACTIVE_TOL * np.maximum(1.0, np.abs(bounds)))
 
 
-def _active_constraints(problem: Problem, g: np.ndarray, entry: _Entry) -> list[dict[str, str | int | float] | dict[str, float | str] | Any]:
+def _active_constraints(problem: Problem, g: np.ndarray, entry: _Entry) -> list[dict]:
     out, i = [], 0
     near_lower, near_upper = _near_all(g, entry.lbg), _near_all(g, entry.ubg)
     for c, n in zip(problem.nlp_constraints, entry.sizes):

@@ -27,11 +27,11 @@ MIN_AXLES = 2
 AXLE_PARAMETER = None
 
 
-def baseline(vehicle: Vehicle, axle: None = None) -> float:
+def baseline(vehicle: Vehicle, axle: str | None = None) -> float:
     return vehicle.axles[0].x - vehicle.axles[1].x
 
 
-def apply(cols: dict[str, ca.SX], value: float | ca.SX, vehicle: Vehicle, axle: None = None) -> None:
+def apply(cols: dict[str, ca.SX], value: float | ca.SX, vehicle: Vehicle, axle: str | None = None) -> None:
     group = rear_group(vehicle)
     moved = group if 1 in group else [1]
     shift = (cols["x"][0] - value) - cols["x"][1]  # how far the second axle moves (forward > 0)

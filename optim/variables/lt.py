@@ -21,11 +21,11 @@ MIN_AXLES = 3
 AXLE_PARAMETER = None
 
 
-def baseline(vehicle: Vehicle, axle: None = None) -> float:
+def baseline(vehicle: Vehicle, axle: str | None = None) -> float:
     return vehicle.axles[-2].x - vehicle.axles[-1].x
 
 
-def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: None = None) -> None:
+def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str | None = None) -> None:
     centre = (cols["x"][-2] + cols["x"][-1]) / 2
     n = len(vehicle.axles)
     cols["x"][n - 2] = centre + value / 2

@@ -36,7 +36,7 @@ def _axes(expect: ExpectSpec, names: list[str]) -> list[str]:
     return list(expect.axles or names)
 
 
-def check(expect: ExpectSpec | list[ExpectSpec], case: str, r: dict[str, list[None] | list[float] | list[list[float]] | float | dict[str, float | str | bool]], names: list[str], speeds: tuple[float, float, float, float, float]) -> list[dict]:
+def check(expect: ExpectSpec | list[ExpectSpec], case: str, r: dict, names: list[str], speeds: tuple[float, ...]) -> list[dict]:
     """Each expectation (``optim.schema.ExpectSpec``, or a list of them) of ``case`` against its result
     ``r`` under one comparison."""
     if isinstance(expect, list):
@@ -94,7 +94,7 @@ def check(expect: ExpectSpec | list[ExpectSpec], case: str, r: dict[str, list[No
     return out
 
 
-def without_steady_state(checks: list[Any | dict[str, str | bool]], r: dict[str, list[None]], speeds: tuple[float, float, float, float, float]) -> list[dict]:
+def without_steady_state(checks: list[dict], r: dict, speeds: tuple[float, ...]) -> list[dict]:
     """``checks`` of one case, each failed with the reason where the case has no steady state at some speed."""
     missing = [f"{v * 3.6:g}" for v, why in zip(speeds, r.get("steady_state_reason", [])) if why]
     if not missing:
