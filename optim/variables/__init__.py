@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Protocol
 
+import casadi as ca
+
 from optim.variables import (
     ackermann,
     cg_shift,
@@ -40,10 +42,10 @@ class DesignVariable(Protocol):
     MIN_AXLES: int  # fewest axles of a vehicle it applies to
     AXLE_PARAMETER: str | None  # the VehicleParams column of its axle it replaces, or None
 
-    def baseline(self, vehicle, axle=None) -> float:
+    def baseline(self, vehicle: Vehicle, axle: str | None) -> float:
         """The variable's value on ``vehicle`` as given."""
 
-    def apply(self, cols, value, vehicle, axle=None) -> None:
+    def apply(self, cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str | None) -> None:
         """Edit ``cols["x" | "cornering_stiffness" | "steer"]`` (casadi columns; ``value`` may be a symbol)."""
 
 

@@ -1,4 +1,13 @@
 """Scale [-] on every axle's cornering stiffness (1 = as given)."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import casadi as ca
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+
 UNIT = "-"
 GEOMETRIC = False
 NEEDS_AXLE = False
@@ -7,9 +16,9 @@ MIN_AXLES = 2
 AXLE_PARAMETER = None
 
 
-def baseline(vehicle, axle=None):
+def baseline(vehicle: Vehicle, axle: str | None = None) -> float:
     return 1.0
 
 
-def apply(cols, value, vehicle, axle=None):
+def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str | None = None) -> None:
     cols["cornering_stiffness"] = cols["cornering_stiffness"] * value

@@ -26,7 +26,7 @@ NEEDS_ROLL = True
 NUMERIC_VEHICLE = True  # the numeric vehicle takes it by ``apply_vehicle`` (the NLP's column by ``apply``)
 
 
-def baseline(vehicle, axle):
+def baseline(vehicle: Vehicle, axle: str | None) -> float:
     return vehicle.axles[vehicle.index(axle)].roll_stiffness or 0.0
 
 

@@ -17,9 +17,9 @@ MIN_AXLES = 2
 AXLE_PARAMETER = "steer"
 
 
-def baseline(vehicle: Vehicle, axle: str) -> float:
+def baseline(vehicle: Vehicle, axle: str | None) -> float:
     return vehicle.axles[vehicle.index(axle)].steer
 
 
-def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str) -> None:
+def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str | None) -> None:
     cols["steer"][vehicle.index(axle)] = value

@@ -6,7 +6,16 @@ stays and the distance from the front axles to the group's centre grows by
 ``value``. The front axles do not move; the static loads are re-derived
 (``GEOMETRIC``) by the load-sharing rule of ``models.vehicle.redistribute_loads``.
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import casadi as ca
+
 from optim.variables.groups import rear_group
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
 
 UNIT = "m"
 GEOMETRIC = True
@@ -16,10 +25,10 @@ MIN_AXLES = 3
 AXLE_PARAMETER = None
 
 
-def baseline(vehicle, axle=None):
+def baseline(vehicle: Vehicle, axle: str | None = None) -> float:
     return 0.0
 
 
-def apply(cols, value, vehicle, axle=None):
+def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str | None = None) -> None:
     for i in rear_group(vehicle):
         cols["x"][i] = cols["x"][i] - value

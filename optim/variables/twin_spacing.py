@@ -1,4 +1,13 @@
 """Twin spacing of one axle on twin tyres [m] (two-track model): the distance between the twin's tyre centres."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import casadi as ca
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+
 UNIT = "m"
 GEOMETRIC = False
 NEEDS_AXLE = True
@@ -8,9 +17,9 @@ AXLE_PARAMETER = None
 COLUMN = "twin_spacing"  # the two-track column of models.vehicle.VehicleParams it sets
 
 
-def baseline(vehicle, axle):
+def baseline(vehicle: Vehicle, axle: str | None) -> float:
     return vehicle.axles[vehicle.index(axle)].twin_spacing or 0.0
 
 
-def apply(cols, value, vehicle, axle):
+def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str | None) -> None:
     cols["twin_spacing"][vehicle.index(axle)] = value

@@ -3,6 +3,15 @@
 All axle positions scale about the CG, so every spacing (wheelbase, Ld, Lt)
 scales and the CG keeps its relative place.
 """
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import casadi as ca
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+
 UNIT = "-"
 GEOMETRIC = True
 NEEDS_AXLE = False
@@ -11,9 +20,9 @@ MIN_AXLES = 2
 AXLE_PARAMETER = None
 
 
-def baseline(vehicle, axle=None):
+def baseline(vehicle: Vehicle, axle: str | None = None) -> float:
     return 1.0
 
 
-def apply(cols, value, vehicle, axle=None):
+def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str | None = None) -> None:
     cols["x"] = cols["x"] * value
