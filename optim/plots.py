@@ -2,13 +2,20 @@
 from __future__ import annotations
 
 import io
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from optim.figures import COLOURS, figure, plt  # noqa: F401  (plt: matplotlib.pyplot, imported on first use)
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
 
-def to_png(fig, layout: bool = True) -> bytes:
+
+def to_png(fig: Figure, layout: bool = True) -> bytes:
     """PNG bytes of ``fig``, drawn once (``layout``: tight layout, unless the caller laid it out)."""
     if layout:
         # fig.tight_layout()'s layout, applied once: it leaves a placeholder layout engine behind, for
@@ -31,7 +38,7 @@ def display_unit(unit: str) -> tuple[str, float]:
     return DISPLAY_UNITS.get(unit, (unit, 1.0))
 
 
-def at_least(ax, values, span: float = MIN_SPAN) -> None:
+def at_least(ax: Axes, values: ArrayLike, span: float = MIN_SPAN) -> None:
     """Keep the y axis at least +/- ``span`` around 0 (a change of 1e-14 % is no change, not a full-scale curve)."""
     values = np.asarray(values, float)
     finite = values[np.isfinite(values)]
@@ -42,7 +49,8 @@ def at_least(ax, values, span: float = MIN_SPAN) -> None:
 
 
 @figure
-def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str, weights = None, objective=None) -> bytes:
+def wear_vs_speed(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves: dict, title: str, weights: Sequence[float] | None = None,
+                  objective: str | None = None) -> bytes:
     """Per-axle wear index [N m] against speed (absolute, log scale); ``curves``: label -> n_speeds x n_axles.
 
     With two curves (baseline, optimum) a second panel shows each axle's change at each speed as a
@@ -84,7 +92,7 @@ def wear_vs_speed(speeds_kmh, axle_names, curves: dict, title: str, weights = No
     return to_png(fig)
 
 
-def shade_infeasible(ax, x, feasible, label="outside the study's constraints") -> None:
+def shade_infeasible(ax: Axes, x: ArrayLike, feasible: ArrayLike, label: str = "outside the study's constraints") -> None:
     """Grey bands over the runs of grid points that break a constraint (or have no steady state)."""
     x, bad = np.asarray(x, float), ~np.asarray(feasible, bool)
     if not bad.any():
@@ -100,7 +108,8 @@ def _with_unit(value: float, shown: str) -> str:
 
 
 @figure
-def objective_scan(label, unit, grid, values, marks: dict, title: str, feasible = None, ylabel="objective [N m]") -> bytes:
+def objective_scan(label: str, unit: str, grid: ArrayLike, values: ArrayLike, marks: dict, title: str, feasible: ArrayLike | None = None,
+                   ylabel: str = "objective [N m]") -> bytes:
     """Objective [N m] along one design variable, with marked designs (label -> (x, f)); grid points outside
     the study's constraints shaded and drawn dashed, so a constrained optimum above the curve's minimum is
     explained by the band it avoids."""
@@ -124,7 +133,7 @@ def objective_scan(label, unit, grid, values, marks: dict, title: str, feasible 
 
 
 @figure
-def steer_relation(speeds_kmh, curves: dict, levels: dict, title: str, ref: str = "1") -> bytes:
+def steer_relation(speeds_kmh: Sequence[float], curves: dict, levels: dict, title: str, ref: str = "1") -> bytes:
     """Steering relation [-] against speed: speed-dependent ``curves`` (label -> values) and constant ``levels``."""
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     for k, (label, values) in enumerate(curves.items()):
@@ -141,7 +150,8 @@ def steer_relation(speeds_kmh, curves: dict, levels: dict, title: str, ref: str 
 
 
 @figure
-def pareto_front(points, front, marks: dict, xlabel: str, title: str, infeasible = ()) -> bytes:
+def pareto_front(points: Sequence[tuple[float, float]], front: Sequence[tuple[float, float]], marks: dict, xlabel: str, title: str,
+                 infeasible: Sequence[tuple[float, float]] = ()) -> bytes:
     """Wear [N m] against the signed handling change [%]: trials, the Pareto front, marked designs (label -> (h, f)).
 
     Left: every trial (infeasible ones as crosses, in the legend); right: zoomed on the front.
@@ -180,7 +190,7 @@ def pareto_front(points, front, marks: dict, xlabel: str, title: str, infeasible
 
 
 @figure
-def roll_load_transfer(speeds_kmh, axle_names, curves: dict, srt_g: float, title: str) -> bytes:
+def roll_load_transfer(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves: dict, srt_g: float, title: str) -> bytes:
     """Each axle's lateral load transfer [kN] against speed; ``curves``: label -> n_speeds x n_axles [N]."""
     fig, ax = plt.subplots(figsize=(7.5, 4.6))
     styles = ["--", "-"]

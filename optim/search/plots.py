@@ -1,10 +1,15 @@
 """Figures of the search: trial history and, for one or two variables, the dense grid."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from optim.figures import figure
 from optim.plots import COLOURS, display_unit, plt, to_png
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 MARKS = "*sDP^v"
 
@@ -84,7 +89,7 @@ def search_figure(history: dict, grid: dict | None, optima: dict, f_best: float,
     return to_png(fig)
 
 
-def _displayed(grid, params, optima):
+def _displayed(grid: dict, params: list[dict], optima: dict) -> tuple[dict, list[dict], dict]:
     """Grid, trial parameters and optima with every axis in its display unit (``optim.plots.display_unit``)."""
     factors = {name: display_unit(unit) for name, unit in zip(grid["variables"], grid["units"])}
     if all(f == 1.0 for _, f in factors.values()):
@@ -95,7 +100,7 @@ def _displayed(grid, params, optima):
     return grid, [scale(p) for p in params], {k: (scale(d), f) for k, (d, f) in optima.items()}
 
 
-def _inset(ax, x, g, px, pf, optima, name):
+def _inset(ax: Axes, x: np.ndarray, g: np.ndarray, px: np.ndarray, pf: np.ndarray, optima: dict, name: str) -> None:
     """Close-up of the valley: 0.4 % of the range either side of the first optimum."""
     if not optima:
         return
@@ -119,7 +124,7 @@ def _inset(ax, x, g, px, pf, optima, name):
     ins.grid(True, alpha=0.3)
 
 
-def _zoom(values, f_best):
+def _zoom(values: np.ndarray, f_best: float) -> tuple[float, float]:
     """y range showing the valley: from the optimum to a bit above, not the whole grid's spread."""
     values = values[np.isfinite(values)]
     hi = float(np.max(values))

@@ -161,7 +161,7 @@ def _complete(study) -> int:
     return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
 
 
-def child_main(args: WorkerArgs, worker_index: int, problem = None) -> None:
+def child_main(args: WorkerArgs, worker_index: int, problem=None) -> None:
     """Entry point of a worker process (spawned, or forked with the parent's ``problem``)."""
     die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and ends its workers

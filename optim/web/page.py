@@ -6,11 +6,16 @@ import base64
 import functools
 import html
 import json
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
 
 from markdown_it import MarkdownIt
 from markdown_it.token import Token
 
 from optim.anchor import anchor
+
+if TYPE_CHECKING:
+    import plotly.graph_objects as go
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:0;color:#222;line-height:1.45}
@@ -37,7 +42,7 @@ def _plotly_js() -> str:
     return get_plotlyjs()
 
 
-def figure_html(fig, div_id: str) -> str:
+def figure_html(fig: go.Figure, div_id: str) -> str:
     """A plotly figure as a div and its script (plotly.js itself is in the page's head)."""
     return fig.to_html(full_html=False, include_plotlyjs=False, div_id=div_id,
                        config={"displaylogo": False, "responsive": True})
@@ -51,7 +56,7 @@ def _md() -> MarkdownIt:
     return MarkdownIt("commonmark", {"html": False}).enable("table")
 
 
-def render_markdown(text: str, figure, ids: set | None = None):
+def render_markdown(text: str, figure: Callable[[str, str], str], ids: set | None = None) -> tuple[str, list, dict]:
     """report.md as HTML: headings get GitHub's anchors; a paragraph that is only an image becomes
     ``figure(src, alt)`` (HTML). Returns (html, sections [(level, id, title)], figure section {src: id})."""
     md = _md()
@@ -98,7 +103,7 @@ def _image_as_text(tok: Token) -> Token:
     return text
 
 
-def table(header, rows) -> str:
+def table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
     """HTML table; cells are HTML already (escape text with ``html.escape``)."""
     head = "".join(f"<th>{h}</th>" for h in header)
     body = "".join("<tr>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>" for row in rows)
@@ -109,7 +114,7 @@ def verdict_class(verdict: str) -> str:
     return "verdict-holds" if verdict == "holds" else "verdict-fails" if verdict == "does not hold" else ""
 
 
-def page(title: str, body: str, sections, footer: str = "", scripts: str = "") -> str:
+def page(title: str, body: str, sections: Sequence[tuple[int, str, str]], footer: str = "", scripts: str = "") -> str:
     nav = "".join(f'<a href="#{sid}" style="padding-left:{8 * (lvl - 1)}px">{html.escape(t)}</a>'
                   for lvl, sid, t in sections if lvl <= 3)
     return (
@@ -121,7 +126,8 @@ def page(title: str, body: str, sections, footer: str = "", scripts: str = "") -
     )
 
 
-def json_script(element_id: str, data) -> str:
+def json_script(element_id: str, data: object) -> str:
+
     """Data for the page's scripts, as a JSON script element (never executed)."""
     text = json.dumps(data, separators=(",", ":"), allow_nan=False).replace("</", "<\\/")
     return f'<script type="application/json" id="{element_id}">{text}</script>'

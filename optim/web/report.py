@@ -12,12 +12,17 @@ import json
 import os
 import stat
 import sys
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from optim.errors import StudyError
 from optim.stages.registry import STAGES
 from optim.web import page
 from optim.web.load import load_run
+
+if TYPE_CHECKING:
+    from optim.web.load import Run
 
 NAME = "report.html"
 
@@ -45,8 +50,8 @@ SWEEP_JS = """
 """
 
 
-def _sweep_controls(data) -> str:
-    def select(eid, label, options):
+def _sweep_controls(data: dict) -> str:
+    def select(eid: str, label: str, options: Iterable[str]) -> str:
         opts = "".join(f'<option value="{html.escape(o)}">{html.escape(o)}</option>' for o in options)
         return f'<label for="{eid}">{label}</label><select id="{eid}">{opts}</select>'
 
@@ -80,7 +85,7 @@ class _Figures:
     ``allowed``: the figure file names the run wrote (its manifest, or the run itself while it writes):
     only those are ever read. An image report.md shows under any other name is not followed."""
 
-    def __init__(self, run, allowed):
+    def __init__(self, run: Run, allowed: Iterable[str]) -> None:
         self.run = run
         self.allowed = set(allowed)
         self.sweep = None
@@ -111,7 +116,7 @@ class _Figures:
         return f'{note}<p><em>(figure {html.escape(src)} is not in the run folder)</em></p>'
 
 
-def verdict_rows(results: dict, link) -> list:
+def verdict_rows(results: dict, link: Callable[[dict], str]) -> list:
     """Rows of the paper-verdict table for each block of ``results`` that judges a finding."""
     rows = []
     for block in results.values():
@@ -133,7 +138,7 @@ def verdict_rows(results: dict, link) -> list:
 VERDICT_HEADER = ["finding", "the paper's claim", "<code>step_steer</code>", "<code>fixed_path</code>", "verdict"]
 
 
-def build_html(folder, results: dict | None = None, figures: set | None = None) -> str:
+def build_html(folder: Path | str, results: dict | None = None, figures: set | None = None) -> str:
     """The page; ``figures``: the figure names the run wrote (default: those its manifest lists)."""
     run = load_run(folder, results)
     res = run.results
@@ -161,7 +166,7 @@ def build_html(folder, results: dict | None = None, figures: set | None = None) 
     return page.page(f"Study {res['study']}", body, sections, footer, scripts)
 
 
-def write_html(folder, results: dict | None = None, figures: set | None = None) -> Path:
+def write_html(folder: Path | str, results: dict | None = None, figures: set | None = None) -> Path:
     """Write ``report.html`` into the run folder; ``results``: the run's results (JSON-clean) if not yet written;
     ``figures``: the figure names the run writes (default: those its manifest lists)."""
     from optim.output import atomic_write
@@ -176,7 +181,7 @@ def write_html(folder, results: dict | None = None, figures: set | None = None) 
     return folder / NAME
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     import argparse
 
     ap = argparse.ArgumentParser(prog="python -m optim.report", description="(re)build report.html of a run folder")

@@ -1,13 +1,23 @@
 """Figures of the sensitivity stage (PNG bytes): tornado, one-at-a-time bars, Sobol bars."""
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from optim.figures import figure
 from optim.plots import COLOURS, plt, to_png
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
-def _heat(ax, M, rows, cols, label, cmap="RdBu_r", symmetric=True, fmt="{:+.2f}"):
+    from optim.analyses.sensitivity.stage import LocalElasticities, OneAtATime, SobolIndices
+
+
+def _heat(ax: Axes, M: ArrayLike, rows: Sequence[str], cols: Sequence[str], label: str, cmap: str = "RdBu_r", symmetric: bool = True,
+          fmt: str = "{:+.2f}") -> None:
     M = np.asarray(M, float)
     finite = M[np.isfinite(M)]
     vmax = float(np.max(np.abs(finite))) if finite.size else 1.0
@@ -26,12 +36,12 @@ def _heat(ax, M, rows, cols, label, cmap="RdBu_r", symmetric=True, fmt="{:+.2f}"
     cb.set_label(label, fontsize=8)
 
 
-def _axle_cols(outputs):
+def _axle_cols(outputs: Sequence[str]) -> list[str]:
     return [o.split("[", 1)[-1].removesuffix("]") for o in outputs]  # wear[axle], friction_work[axle], ...
 
 
 @figure
-def tornado(local, title: str) -> bytes:
+def tornado(local: LocalElasticities, title: str) -> bytes:
     """``local``: ``optim.analyses.sensitivity.stage.LocalElasticities``. Elasticities [% per %]: objective as sorted horizontal bars; per-axle wear changes as a share of the objective."""
     labels = local.parameters
     e = np.array([np.nan if v is None else v for v in local.elasticity["objective"]], float)
@@ -66,7 +76,7 @@ def tornado(local, title: str) -> bytes:
 
 
 @figure
-def one_at_a_time(oat, title: str) -> bytes:
+def one_at_a_time(oat: OneAtATime, title: str) -> bytes:
     """Objective change [%] for each parameter moved by each percentage (grouped horizontal bars)."""
     labels = oat.parameters
     C = np.array(oat.change_percent["objective"], float)  # n_params x n_percents
@@ -87,7 +97,7 @@ def one_at_a_time(oat, title: str) -> bytes:
 
 
 @figure
-def sobol(sob, title: str) -> bytes:
+def sobol(sob: SobolIndices, title: str) -> bytes:
     """Sobol indices [-]: objective S1 and ST with confidence intervals, per-axle ST as a heat map."""
     labels = sob.parameters
     ind = sob.indices

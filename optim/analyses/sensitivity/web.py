@@ -2,21 +2,29 @@
 elasticities, the one-at-a-time moves and the Sobol indices, each with a menu choosing the output."""
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
 import numpy as np
 import plotly.graph_objects as go
+from numpy.typing import ArrayLike
 
 from optim.colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.web.figures import _section, layout
 
+if TYPE_CHECKING:
+    from optim.analyses.sensitivity.stage import SensitivitySection
 
-def _tornado_bars(names, values, title, xlabel):
+
+def _tornado_bars(names: Sequence[str], values: ArrayLike, title: str, xlabel: str) -> go.Bar:
     order = np.argsort(np.abs(values))
     return go.Bar(x=np.asarray(values)[order], y=np.asarray(names)[order], orientation="h", name=title,
                   marker_color=[COLOURS[1] if v > 0 else COLOURS[0] for v in np.asarray(values)[order]],
                   hovertemplate="%{y}: %{x:.4g}<extra>" + title + "</extra>")
 
 
-def _output_menu(fig, outputs, traces_per_output):
+def _output_menu(fig: go.Figure, outputs: Sequence[str], traces_per_output: int) -> None:
     """A drop-down choosing which output's traces are visible."""
     n = len(outputs) * traces_per_output
     buttons = []
@@ -27,17 +35,17 @@ def _output_menu(fig, outputs, traces_per_output):
                                         showactive=True, direction="down")])
 
 
-def _with_units(sens, labels):
+def _with_units(sens: SensitivitySection, labels: Sequence[str]) -> list[str]:
     units = {p.label: p.unit for p in sens.parameters}
     return [f"{n} [{units.get(n, '-')}]" for n in labels]
 
 
-def _floats(values):
+def _floats(values: Iterable[object]) -> np.ndarray:
     """JSON numbers to floats, anything else (null, "nan") to NaN."""
     return np.array([v if isinstance(v, (int, float)) and not isinstance(v, bool) else np.nan for v in values], float)
 
 
-def tornado(res, folder=None):
+def tornado(res: dict, folder: Path | None = None) -> list[go.Figure]:
     sens = _section(res, "sensitivity")
     loc = sens.local
     names = _with_units(sens, loc.parameters)
@@ -52,7 +60,7 @@ def tornado(res, folder=None):
                     showlegend=False)]
 
 
-def one_at_a_time(res, folder=None):
+def one_at_a_time(res: dict, folder: Path | None = None) -> list[go.Figure]:
     sens = _section(res, "sensitivity")
     oat = sens.one_at_a_time
     names = _with_units(sens, oat.parameters)
@@ -75,7 +83,7 @@ def one_at_a_time(res, folder=None):
                     "change of the output [%]", "parameter [its unit]", height=140 + 34 * len(names), barmode="group")]
 
 
-def sobol(res, folder=None):
+def sobol(res: dict, folder: Path | None = None) -> list[go.Figure]:
     sens = _section(res, "sensitivity")
     sob = sens.sobol
     names = _with_units(sens, sob.parameters)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -20,7 +21,7 @@ KIND_TEXT = {"step_steer": "the paper's comparison: the same steering input",
              "fixed_path": "the fair comparison: the same circle at each speed"}
 
 
-def _srt_text(r) -> str:
+def _srt_text(r: dict | None) -> str:
     """A variant's static rollover threshold for its hover text (nothing on a rigid body)."""
     if not r:
         return ""
@@ -28,7 +29,7 @@ def _srt_text(r) -> str:
             + ("" if r["roll_angle_within_range"] else " (past the small-angle range: an estimate)"))
 
 
-def variants_change(res, folder=None):
+def variants_change(res: dict, folder: Path | None = None) -> list[go.Figure]:
     """Each variant's per-axle wear change against the reference, under each comparison (one panel each)."""
     from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
 
@@ -63,7 +64,7 @@ def variants_change(res, folder=None):
     return [fig]
 
 
-def variants_cases(res, folder=None, kind="step_steer", absolute=False):
+def variants_cases(res: dict, folder: Path | None = None, kind: str = "step_steer", absolute: bool = False) -> list[go.Figure]:
     """Wear per axle against speed, one panel per variant, the reference dotted in the others;
     normalised as the paper does (the largest over all variants of this comparison = 1) or absolute."""
     from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
@@ -113,7 +114,7 @@ def variants_cases(res, folder=None, kind="step_steer", absolute=False):
     return [fig]
 
 
-def variants_sensitivity(res, folder=None):
+def variants_sensitivity(res: dict, folder: Path | None = None) -> list[go.Figure]:
     """Per-axle wear (share, or the focus case's change) over the swept preset number, one panel per
     comparison; hover: the verdict at that value."""
     from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
