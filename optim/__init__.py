@@ -34,7 +34,8 @@ _API = {
 __all__ = list(_API)
 
 
-def __getattr__(name: str):
+def __getattr__(name: str) -> object:
+
     if name not in _API:
         raise AttributeError(f"module 'optim' has no attribute {name!r}")
     value = getattr(importlib.import_module(_API[name]), name)

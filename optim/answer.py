@@ -43,7 +43,7 @@ def _unit(measure: str, per_metre: bool = False) -> str:
     return "J/m" if per_metre and unit == "N m" else unit
 
 
-def _axle_values(core) -> list:
+def _axle_values(core: SolveResult) -> list:
     """Each axle's sum under the core's measure at the baseline (``optim.objectives.every_axle_value``)."""
     from types import SimpleNamespace
 
@@ -56,7 +56,7 @@ def _axle_values(core) -> list:
     return list(every_axle_value(spec["measure"], base.axle_wear, base.extra.get("axle_friction_work"), objective))
 
 
-def route_lines(duty, report: str) -> list[str] | None:
+def route_lines(duty: object, report: str) -> list[str] | None:
     """The duty cycle's answer (``RouteDutyCycle``), or None when the route block did not optimise."""
     d, f = duty.designs, duty.objective
     if "duty_optimum" not in d:

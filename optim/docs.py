@@ -139,7 +139,7 @@ def sync(root: Path = ROOT, write: bool = True, results: Path | None = None) -> 
     return changed, errors
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m optim.docs", description=(
         "Rewrite every number the documents quote from the committed reports (results/*/report.md)."))
     ap.add_argument("--check", action="store_true",

@@ -34,7 +34,7 @@ _ACTIVE: list = []  # the active renderer (innermost last)
 class _LazyPyplot:
     """``matplotlib.pyplot`` with the Agg backend, imported on the first attribute access."""
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str):  # noqa: ANN204  # pyplot's functions, whatever they are
         import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
         matplotlib.use("Agg")
@@ -46,21 +46,21 @@ class _LazyPyplot:
 plt = _LazyPyplot()
 
 
-def _function(module: str, qualname: str):
+def _function(module: str, qualname: str) -> Callable[..., bytes]:
     obj = importlib.import_module(module)
     for part in qualname.split("."):
         obj = getattr(obj, part)
     return getattr(obj, "__wrapped__", obj)
 
 
-def _draw(module: str, qualname: str, args, kwargs) -> bytes:
+def _draw(module: str, qualname: str, args: tuple, kwargs: dict) -> bytes:
     return _function(module, qualname)(*args, **kwargs)
 
 
 def figure(fn: Callable) -> Callable:
     """Decorator of a plot function returning PNG bytes: drawn now, elsewhere, or not at all."""
     @functools.wraps(fn)
-    def call(*args, **kwargs):
+    def call(*args: object, **kwargs: object) -> bytes | _Handle:
         if not _ACTIVE:
             return fn(*args, **kwargs)
         return _ACTIVE[-1].submit(fn.__module__, fn.__qualname__, args, kwargs)
@@ -79,10 +79,10 @@ def _warm() -> None:
 class _Inline:
     """A figure drawn in this process (the worker process broke, or there is no fork)."""
 
-    def __init__(self, job):
+    def __init__(self, job: tuple) -> None:
         self.job = job
 
-    def result(self):
+    def result(self) -> bytes:
         return _draw(*self.job)
 
 
@@ -116,7 +116,7 @@ class Renderer:
                 return _Inline(job)
         return self.jobs[key]
 
-    def __exit__(self, *exc) -> bool:
+    def __exit__(self, *exc: object) -> bool:
         _ACTIVE.remove(self)
         if self.pool is not None:
             self.pool.shutdown(wait=exc[0] is None, cancel_futures=exc[0] is not None)

@@ -9,8 +9,12 @@ not measurements.
 from __future__ import annotations
 
 import os
+from typing import TYPE_CHECKING
 
 from optim.sweep.sampling import grid_levels
+
+if TYPE_CHECKING:
+    from optim.schema import CoreSpec
 
 SHARE = 0.5  # of the available memory a study may plan to use
 GRID_POINTS_TOTAL = 1_000_000  # search grid: points ^ variables (they go into results.json, about 45 bytes each)
@@ -44,7 +48,7 @@ def available_bytes() -> int:
         return 1 << 50
 
 
-def estimates(spec, workers: int | None = None) -> list[tuple[tuple, int]]:
+def estimates(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple, int]]:
     """(dotted location of the count that drives it, bytes) for each block that holds large arrays;
     ``workers``: the run's ``--workers`` (None: the default, one per core for sweeps, one for the search)."""
     out = []
@@ -92,7 +96,7 @@ def estimates(spec, workers: int | None = None) -> list[tuple[tuple, int]]:
     return out
 
 
-def check(spec, workers: int | None = None) -> list[tuple[tuple, str]]:
+def check(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple, str]]:
     """Semantic limits: [(dotted location, message)]."""
     errors = []
     if spec.search is not None and spec.design is not None and spec.search.grid_points:

@@ -21,7 +21,7 @@ _ROOTS: list[Path] = []  # run folders being written (inherited by forked worker
 class LinkError(StudyError):
     """A symbolic link inside a run folder."""
 
-    def __init__(self, link: Path):
+    def __init__(self, link: Path) -> None:
         self.link = Path(link)
         super().__init__(f"{link}: a symbolic link inside the run folder; the engine never writes, reads or deletes "
                          "through links: remove it (or choose another --out)")

@@ -26,7 +26,7 @@ NAN_MEANS_NO_ANSWER = frozenset({"value", "fun", "relative_difference", "steer_r
 class NonFiniteOutput(ValueError):
     """A computed quantity is NaN or infinite where a number is due: never written."""
 
-    def __init__(self, where: str, value):
+    def __init__(self, where: str, value: object) -> None:
         self.where, self.value = where, value
         super().__init__(f"{where} = {value} (non-finite)")
 

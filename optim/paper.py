@@ -12,6 +12,7 @@ import argparse
 import json
 import math
 import sys
+from collections.abc import Sequence
 from pathlib import Path
 
 from tqdm import tqdm
@@ -51,7 +52,7 @@ sweep of that number.
 MODELS = ("linear", "magic_formula")
 
 
-def _changes(cases, reference) -> str:
+def _changes(cases: dict, reference: str) -> str:
     """Each variant's total wear change step / path (and its optimised design) in one cell."""
     cells = []
     for n, k in cases.items():
@@ -66,7 +67,7 @@ def _changes(cases, reference) -> str:
     return "; ".join(cells)
 
 
-def key_numbers(res) -> str:
+def key_numbers(res: dict) -> str:
     """The numbers behind a verdict in one cell: worst axles, or each variant's total wear change, per tyre model."""
     names = [a["name"] for a in res["vehicle"]["axles"]]
     if "variants" in res:
@@ -96,7 +97,7 @@ def key_numbers(res) -> str:
     return "; ".join(out)
 
 
-def rests_on(res) -> str:
+def rests_on(res: dict) -> str:
     """Preset, axle loads, CG height and the two comparisons of a study, in one cell."""
     veh, man = res["vehicle"], res["maneuver"]
     loads = " / ".join(f"{a['load'] / 9.81 / 1000:.2f}".rstrip("0").rstrip(".") for a in veh["axles"])
@@ -108,7 +109,7 @@ def rests_on(res) -> str:
     return out
 
 
-def verdicts_of(res) -> dict:
+def verdicts_of(res: dict) -> dict:
     """{tyre model: (holds per comparison, checks per comparison, verdict)} of a variants or transient study."""
     if "variants" in res:
         v = res["variants"]
@@ -124,14 +125,14 @@ def verdicts_of(res) -> dict:
     return out
 
 
-def summary(out: Path, names) -> str:
+def summary(out: Path, names: Sequence[str]) -> str:
     rows = []
     for name in names:
         res = json.loads((out / name / "results.json").read_text())
         block = res.get("variants") or res.get("transient")
         by_model = verdicts_of(res)
 
-        def cells(model):
+        def cells(model: str) -> list[str]:
             if model not in by_model:
                 return ["-", "-"]
             holds, checks, verdict = by_model[model]
@@ -173,7 +174,7 @@ def summary(out: Path, names) -> str:
     return INTRO + "\n## Findings and verdicts\n\n" + table + "\n"
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m optim.paper", description=__doc__.splitlines()[0])
     ap.add_argument("--studies", default="studies/paper", help="folder of the paper's study files")
     ap.add_argument("--out", default="results/paper", help="output folder")

@@ -63,13 +63,13 @@ def load_study(source: str, stages: Registry = STAGES) -> Study:
     return study
 
 
-def solve(study, caches: Caches | None = None) -> SolveResult:
+def solve(study: Study, caches: Caches | None = None) -> SolveResult:
     """The core of a study (a ``Study``, path or dict): baseline, optimum, per-axle wear, handling.
     ``caches``: as ``run``'s."""
     return optimize.solve(_as_study(study), caches)
 
 
-def run_options(options: RunOptions | None = None, **flags) -> RunOptions:
+def run_options(options: RunOptions | None = None, **flags: object) -> RunOptions:
     """``RunOptions`` from an object or a mapping of its fields, with ``flags`` on top (None: not given)."""
     base = options if isinstance(options, RunOptions) else RunOptions(**dict(options or {}))
     given = {k: v for k, v in flags.items() if v is not None}
@@ -133,7 +133,7 @@ def _compute(study: Study, out: Path, options: RunOptions, on_core: Callable, st
     return core, done
 
 
-def run(study: str, out: str | None = None, options: RunOptions | None = None, *, caches: Caches | None = None, **flags) -> RunResult:
+def run(study: str, out: str | None = None, options: RunOptions | None = None, *, caches: Caches | None = None, **flags: object) -> RunResult:
     """Run every stage of a study (a ``Study``, path or dict) and write its run folder.
 
     ``out``: the folder (default ``results/<study>/``); ``options``: a ``RunOptions`` (or a mapping

@@ -9,6 +9,7 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Iterator
 
 
 def die_with_parent() -> None:
@@ -32,7 +33,7 @@ def die_with_parent() -> None:
         except OSError:
             pass
 
-    def watch():
+    def watch() -> None:
         while os.getppid() == parent:
             time.sleep(0.2)
         os._exit(1)
@@ -41,7 +42,7 @@ def die_with_parent() -> None:
 
 
 @contextlib.contextmanager
-def spawn_without_main():
+def spawn_without_main() -> Iterator[None]:
     """Spawned engine workers do not import the calling script again.
 
     ``multiprocessing``'s spawn start method re-imports the parent's ``__main__`` file in every

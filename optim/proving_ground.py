@@ -23,12 +23,14 @@ from __future__ import annotations
 
 import csv
 import math
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Annotated, Literal
 
 import casadi as ca
 import numpy as np
+from numpy.typing import ArrayLike
 from pydantic import Field
 
 from models.proving_ground import WHEELS, Car, work_function
@@ -53,7 +55,7 @@ class AbrasionValidationSpec(Strict):
 
 
 class DataError(ValueError):
-    def __init__(self, file: str, line: int | None, message: str):
+    def __init__(self, file: str, line: int | None, message: str) -> None:
         self.file, self.line, self.message = file, line, message
         super().__init__(f"{file}{'' if line is None else f':{line}'}: {message}")
 
@@ -99,7 +101,7 @@ class Data:
     shifts: dict  # test -> number of values averaged per wheel position
 
 
-def _rows(folder: Path, name: str):
+def _rows(folder: Path, name: str) -> Iterator[tuple[int, dict[str, str]]]:
     path = folder / name
     if not path.is_file():
         raise DataError(name, None, "file not found")
@@ -113,7 +115,7 @@ def _rows(folder: Path, name: str):
                 yield i, dict(zip([h.strip() for h in header], [c.strip() for c in row]))
 
 
-def _num(name, line, row, key, positive=False, nonneg=False):
+def _num(name: str, line: int, row: dict[str, str], key: str, positive: bool = False, nonneg: bool = False) -> float:
     try:
         value = float(row[key])
     except (KeyError, ValueError):
@@ -182,7 +184,7 @@ class Piece:
     grade: float
 
 
-def sector_pieces(sector: Sector, manoeuvres, lateral_limit: float) -> tuple[list[Piece], dict]:
+def sector_pieces(sector: Sector, manoeuvres: Sequence[Manoeuvre], lateral_limit: float) -> tuple[list[Piece], dict]:
     """The pieces of one sector in one section, and what was changed (widened, compressed)."""
     note = {}
     top = max(max(m.start, m.end) for m in manoeuvres)
@@ -231,7 +233,7 @@ def lap_pieces(data: Data, section: Section, lateral_limit: float) -> tuple[list
     return pieces, notes
 
 
-def samples(pieces, substeps: int) -> dict:
+def samples(pieces: Sequence[Piece], substeps: int) -> dict:
     """Midpoint samples of the pieces: speed, accel, curvature, bank, grade and each sample's length [m]."""
     out = {k: [] for k in ("speed", "accel", "curvature", "bank", "grade", "ds")}
     for p in pieces:
@@ -243,7 +245,7 @@ def samples(pieces, substeps: int) -> dict:
     return {k: np.concatenate(v) for k, v in out.items()}
 
 
-def lap_work(car: Car, pieces, substeps: int) -> dict:
+def lap_work(car: Car, pieces: Sequence[Piece], substeps: int) -> dict:
     """Per wheel (``WHEELS``): lateral and longitudinal friction work of one lap [J]; the lap's length [m]."""
     s = samples(pieces, substeps)
     f = work_function(car).map(len(s["ds"]))
@@ -270,7 +272,7 @@ def test_work(car: Car, data: Data, test: str, lateral_limit: float, substeps: i
             "peak_lateral_acceleration": peak, "wheels": list(WHEELS)}
 
 
-def fit_log(measured, predicted_per_coefficient) -> float:
+def fit_log(measured: ArrayLike, predicted_per_coefficient: ArrayLike) -> float:
     """The coefficient k minimising sum (ln m_j - ln(k w_j))^2: ln k = mean(ln m_j - ln w_j)."""
     m, w = np.asarray(measured, float), np.asarray(predicted_per_coefficient, float)
     return float(np.exp(np.mean(np.log(m) - np.log(w))))

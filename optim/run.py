@@ -14,6 +14,7 @@ import os
 import signal
 import sys
 import types
+from typing import TYPE_CHECKING
 
 from optim import rundir
 from optim.errors import StudyError
@@ -21,12 +22,15 @@ from optim.options import RunOptions
 from optim.output import NonFiniteOutput
 from optim.pipeline import run
 
+if TYPE_CHECKING:
+    from optim.results import RunResult
+
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
 EXIT_TERMINATED = 143  # 128 + SIGTERM
 
 
-def parse_args(argv=None):
+def parse_args(argv: list[str] | None = None) -> argparse.Namespace:
     ap = argparse.ArgumentParser(prog="python -m optim.run", description=__doc__.splitlines()[0])
     ap.add_argument("study", help="study file (YAML)")
     ap.add_argument("--out", help="output folder (default results/<study>/)")
@@ -44,13 +48,13 @@ def parse_args(argv=None):
     return ap.parse_args(argv)
 
 
-def options_of(args) -> RunOptions:
+def options_of(args: argparse.Namespace) -> RunOptions:
     """The parsed flags as the one typed ``RunOptions``."""
     return RunOptions(seed=args.seed, resume=args.resume, workers=args.workers, storage=args.storage,
                       scheduler=args.scheduler, figures=args.figures, force=args.force)
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
 
     args = parse_args(argv)
     rundir.install_signal_handlers()
@@ -86,7 +90,7 @@ def main(argv=None) -> int:
     return 0
 
 
-def _interrupted(signum) -> int:
+def _interrupted(signum: int) -> int:
 
     what = "terminated (SIGTERM)" if signum == signal.SIGTERM else "interrupted"
     print(f"{what}: nothing published, the previous complete run is as it was (finished sweep chunks and search "
@@ -98,7 +102,7 @@ class _Module(types.ModuleType):
     """``from optim import run`` may find this module (``optim.run``) rather than the function:
     calling it calls the function, so both spellings work."""
 
-    def __call__(self, *args, **kwargs):
+    def __call__(self, *args: object, **kwargs: object) -> RunResult:
         return run(*args, **kwargs)
 
 

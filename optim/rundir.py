@@ -28,8 +28,7 @@ from optim.errors import StudyError
 from optim.fingerprint import run_fingerprint
 
 if TYPE_CHECKING:
-
-    from types import TracebackType
+    from types import FrameType, TracebackType
 
     from optim.options import RunOptions
     from optim.study import Study
@@ -229,7 +228,7 @@ def storage_password(spec: str | None) -> str | None:
     return None
 
 
-def masked(text, spec: str | None = None) -> str:
+def masked(text: str, spec: str | None = None) -> str:
     """``text`` with every URL's password masked (and ``spec``'s password, also as it is spelled unquoted)."""
     text = _URL_PASSWORD.sub(lambda m: m.group("head") + (MASK if m.group("password") else "") + "@", str(text))
     if spec:
@@ -245,11 +244,11 @@ def install_signal_handlers() -> None:
     EFBIG on write instead of killing the process."""
     global _TERM_INSTALLED
 
-    def on_term(signum, frame):
+    def on_term(signum: int, frame: FrameType | None) -> None:
         SIGNALLED.append(signum)
         raise Terminated()
 
-    def on_int(signum, frame):
+    def on_int(signum: int, frame: FrameType | None) -> None:
         SIGNALLED.append(signum)
         raise KeyboardInterrupt()
 
@@ -403,7 +402,7 @@ def artefacts(folder: Path) -> dict:
     return dict(sorted(out.items()))
 
 
-def _pid_alive(pid) -> bool:
+def _pid_alive(pid: int) -> bool:
     try:
         os.kill(int(pid), 0)
     except (ProcessLookupError, ValueError, TypeError):
@@ -687,7 +686,7 @@ class RunDir:
 
 
 # ---------------------------------------------------------------- reading a folder
-def active_staging(out) -> Path | None:
+def active_staging(out: Path) -> Path | None:
     """The newest staging folder in OUT (a run in progress, or one that did not finish), or None."""
     out = Path(out)
     if not out.is_dir():
@@ -696,7 +695,7 @@ def active_staging(out) -> Path | None:
     return found[-1] if found else None
 
 
-def state(out) -> tuple[str, list[str]]:
+def state(out: Path) -> tuple[str, list[str]]:
     """(``complete`` | ``incomplete``, reasons): is OUT a complete run, every artefact as its manifest says?"""
     out = Path(out)
     m = read_manifest(out / MANIFEST)
@@ -729,7 +728,7 @@ def state(out) -> tuple[str, list[str]]:
     return ("complete" if not reasons else "incomplete"), reasons + notes
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     """``python -m optim.rundir OUT``: exit 0 when OUT holds a complete run, 1 when not."""
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NoReturn
 
 import yaml
 from yaml.events import AliasEvent, MappingEndEvent, MappingStartEvent, ScalarEvent, SequenceEndEvent, SequenceStartEvent
@@ -60,7 +60,7 @@ def _int_core(loader: _Loader, node: ScalarNode) -> int:
 _Loader.add_constructor("tag:yaml.org,2002:int", _int_core)  # 1.1's constructor reads "012" as octal
 
 
-def _dotted(path) -> str:
+def _dotted(path: tuple) -> str:
     if len(path) > 8:
         path = (*path[:4], "...", *path[-2:])
     return key_path(path)
@@ -101,7 +101,7 @@ def check_events(text: str, path: Path) -> None:
     stack: list[_Frame] = []
     nodes = 0
 
-    def here(ev) -> tuple:
+    def here(ev: yaml.Event) -> tuple:
         if not stack:
             return ()
         top = stack[-1]
@@ -109,10 +109,10 @@ def check_events(text: str, path: Path) -> None:
             return top.path + (top.items,)
         return top.path + ((top.key,) if not top.expect_key and top.key is not None else ())
 
-    def fail(ev, where, what):
+    def fail(ev: yaml.Event, where: str, what: str) -> NoReturn:
         raise StudyError(f"{path}:{ev.start_mark.line + 1}: {_dotted(where)}: {what}")
 
-    def advance(ev):
+    def advance(ev: yaml.Event) -> None:
         if stack:
             top = stack[-1]
             if top.kind == "seq":

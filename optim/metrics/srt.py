@@ -4,13 +4,22 @@ wheel lifts, or the roll diverges. Needs the static roll model (``vehicle.load_t
 In an optimisation it is the staged formula with every lift order written out
 (``models.roll.srt_expression``), a casadi expression of the designed axle loads, the mass and the
 axles' roll stiffness (``roll_stiffness`` design variables)."""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import casadi as ca
+
 from models.roll import srt_expression
 from models.vehicle import GRAVITY
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle, VehicleParams
 
 UNIT = "g"
 NEEDS_SPEED = False
 NEEDS_ROLL = True  # only on a vehicle with the static roll model
 
 
-def value(p, speed=None, vehicle=None):
+def value(p: VehicleParams, speed: float | None = None, vehicle: Vehicle | None = None) -> ca.SX:
     return srt_expression(p.load, p.mass, vehicle.roll_setup(), getattr(p, "roll_stiffness", None)) / GRAVITY

@@ -36,10 +36,10 @@ class Measure(Protocol):
     UNIT: str
     LABEL: str
 
-    def value(self, axle_wear):
+    def value(self, axle_wear: ca.SX) -> ca.SX:
         """The measure itself (casadi; ``axle_wear``: vector of the chosen axles' sums)."""
 
-    def nlp(self, axle_wear):
+    def nlp(self, axle_wear: ca.SX) -> tuple[ca.SX, ca.SX, ca.SX]:
         """Smooth NLP form (f, t, g): minimise f over the extra variables t subject to g >= 0."""
 
 

@@ -15,10 +15,15 @@ The stage that ties them together is ``optim.stages.search``.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from optim.search.samplers import availability
 
+if TYPE_CHECKING:
+    from optim.schema import CoreSpec
 
-def validate(spec) -> list[tuple[tuple, str]]:
+
+def validate(spec: CoreSpec | None) -> list[tuple[tuple, str]]:
     """Semantic checks of the ``search`` block: (dotted location, message) pairs."""
     if spec.search is None:
         return []

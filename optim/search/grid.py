@@ -49,7 +49,7 @@ def dense_grid(problem: Problem, points: int | None = None, evaluator: Evaluator
 SAMPLE_POINTS = 2**14
 
 
-def dense_sample(problem, points: int = SAMPLE_POINTS, seed=None, evaluator=None) -> dict:
+def dense_sample(problem: Problem, points: int = SAMPLE_POINTS, seed: int | None = None, evaluator: Evaluator | None = None) -> dict:
     """Scrambled Sobol sample of the box (for three or more variables, where a grid is too big):
     how many points, how many feasible, and the best feasible one."""
 

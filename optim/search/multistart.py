@@ -46,7 +46,7 @@ def spread(lower: np.ndarray, upper: np.ndarray, n: int, method: str = "sobol", 
     return qmc.scale(unit, lower, upper)
 
 
-def _init(study) -> None:
+def _init(study: Study) -> None:
     global _PROBLEM, _EVALUATOR
     die_with_parent()
     _PROBLEM = build_problem(study)

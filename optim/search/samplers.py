@@ -10,34 +10,38 @@ Adding a sampler means adding a function and an entry in ``SAMPLERS``.
 from __future__ import annotations
 
 import math
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    import optuna
 
 # optuna is imported in each sampler, not here, for start-up time: the study schema names the samplers from
 # SAMPLERS, and optuna would add about half a second (python -X importtime) to loading any study
 
 
-def tpe(space, seed, trials):
+def tpe(space: dict[str, tuple[float, float]], seed: int | None, trials: int) -> optuna.samplers.BaseSampler:
     """Tree-structured Parzen estimator, multivariate (the variables interact)."""
     import optuna  # start-up time: see above
 
     return optuna.samplers.TPESampler(seed=seed, multivariate=True)
 
 
-def cmaes(space, seed, trials):
+def cmaes(space: dict[str, tuple[float, float]], seed: int | None, trials: int) -> optuna.samplers.BaseSampler:
     """CMA-ES (needs the ``cmaes`` package); optuna's CmaEsSampler takes no constraints."""
     import optuna  # start-up time: see above
 
     return optuna.samplers.CmaEsSampler(seed=seed, warn_independent_sampling=False)
 
 
-def random(space, seed, trials):
+def random(space: dict[str, tuple[float, float]], seed: int | None, trials: int) -> optuna.samplers.BaseSampler:
     import optuna  # start-up time: see above
 
     return optuna.samplers.RandomSampler(seed=seed)
 
 
-def grid_axes(space, trials) -> dict:
+def grid_axes(space: dict[str, tuple[float, float]], trials: int) -> dict:
     """Evenly spaced values per variable, n per axis with n^k >= trials + 1.
 
     One point more than the trials needs: optuna's GridSampler stops the
@@ -50,7 +54,7 @@ def grid_axes(space, trials) -> dict:
     return {name: np.linspace(lo, hi, n).tolist() for name, (lo, hi) in space.items()}
 
 
-def grid(space, seed, trials):
+def grid(space: dict[str, tuple[float, float]], seed: int | None, trials: int) -> optuna.samplers.BaseSampler:
     import optuna  # start-up time: see above
 
     return optuna.samplers.GridSampler(grid_axes(space, trials), seed=seed)
@@ -72,5 +76,5 @@ def availability(name: str) -> str | None:
     return None
 
 
-def make(name, space, seed, trials):
+def make(name: str, space: dict[str, tuple[float, float]], seed: int | None, trials: int) -> optuna.samplers.BaseSampler:
     return SAMPLERS[name](space, seed, trials)

@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING
 
 import optuna
 from optuna.storages.journal import JournalFileBackend, JournalStorage
-from optuna.trial import TrialState
+from optuna.trial import FrozenTrial, TrialState
 
 from optim.errors import StudyError
 
@@ -61,7 +61,7 @@ def is_journal(spec: str) -> bool:
 
 
 @functools.cache
-def _durable_backend():
+def _durable_backend() -> type:
     """optuna's journal file backend, fsyncing only when a trial finishes or the study changes.
 
     ``JournalFileBackend.append_logs`` takes a lock file (created and unlinked on
@@ -75,7 +75,7 @@ def _durable_backend():
     network file systems (use ``--storage`` with a database there).
     """
 
-    def must_sync(log) -> bool:
+    def must_sync(log: dict) -> bool:
         op = log.get("op_code")
         if op == SET_TRIAL_STATE_VALUES:
             return TrialState(log["state"]).is_finished()
@@ -86,7 +86,7 @@ def _durable_backend():
             super().__init__(file_path)
             self.path = file_path  # our own: optuna's name for it is private
 
-        def append_logs(self, logs):
+        def append_logs(self, logs: list[dict]) -> None:
             text = "\n".join(json.dumps(log, separators=(",", ":")) for log in logs) + "\n"
             with open(self.path, "ab") as f:
                 fcntl.flock(f.fileno(), fcntl.LOCK_EX)  # released when the file closes
@@ -179,7 +179,7 @@ def prepare(spec: str, name: str, resume: bool, default: bool, fingerprint: str)
     return found
 
 
-def _first_line(exc) -> str:
+def _first_line(exc: BaseException) -> str:
     text = str(getattr(exc, "orig", None) or exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
 
@@ -232,7 +232,7 @@ def worker_alive(worker: str | None) -> bool | None:
     return start == "-" or stat[1] == start  # a new process under an old pid is not it
 
 
-def orphaned(trial, untagged: bool = False) -> bool:
+def orphaned(trial: FrozenTrial, untagged: bool = False) -> bool:
     """Is a RUNNING trial's worker gone? Its process on this host has ended, or it never got
     a worker tag (killed between asking and tagging) in ``UNTAGGED_GRACE`` s - or at once
     with ``untagged`` (resuming the run's own journal, which no other run is using)."""
@@ -245,12 +245,12 @@ def orphaned(trial, untagged: bool = False) -> bool:
     return worker_alive(worker) is False
 
 
-def holds_budget(trial) -> bool:
+def holds_budget(trial: FrozenTrial) -> bool:
     """Does a RUNNING trial still hold one of the study's trial slots? (Not if its worker is gone.)"""
     return not orphaned(trial)
 
 
-def reclaim(study, store, labels, own: bool = False) -> dict:
+def reclaim(study: optuna.Study, store: optuna.storages.BaseStorage, labels: list[str], own: bool = False) -> dict:
     """Re-run what an interrupted run left unfinished; never count it, never drop it.
 
     1. RUNNING trials whose worker process on this host is gone (kill -9)

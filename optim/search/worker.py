@@ -27,16 +27,21 @@ import signal
 import sys
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import optuna
-from optuna.trial import TrialState
+from optuna.trial import FrozenTrial, TrialState
 
 from optim.problem import build_problem
 from optim.procs import die_with_parent
 from optim.progress import bar as progress_bar
 from optim.search import samplers, storage
 from optim.search.evaluate import Evaluator
+
+if TYPE_CHECKING:
+    from optim.problem import Problem
 
 WAIT = 0.01  # s between looks at the storage while earlier trials hold the last slots
 PATIENCE = 120.0  # s without a newly COMPLETE trial after which a waiting worker gives up its trial
@@ -54,12 +59,12 @@ class WorkerArgs:
     progress: bool = False  # tqdm bar (the single in-process worker)
 
 
-def space_of(problem) -> dict:
+def space_of(problem: Problem) -> dict:
     return {v.label: tuple(v.bounds) for v in problem.variables}
 
 
 class _Objective:
-    def __init__(self, problem, trials, timeout=None):
+    def __init__(self, problem: Problem, trials: int, timeout: float | None = None) -> None:
         self.evaluator = Evaluator(problem)
         self.space = space_of(problem)
         self.trials = trials
@@ -67,7 +72,7 @@ class _Objective:
         self.delay = float(os.environ.get("OPTIM_SEARCH_TRIAL_DELAY", "0") or 0)
         self.deadline = time.monotonic() + timeout if timeout else None
 
-    def claim(self, study, trial) -> bool:
+    def claim(self, study: optuna.Study, trial: optuna.Trial) -> bool:
         """Wait for a free slot; False once the count is reached (the trial is surplus).
 
         Gives up (False) after the run's timeout, or when the count has not
@@ -93,7 +98,7 @@ class _Objective:
                 return False
             time.sleep(WAIT)
 
-    def __call__(self, trial):
+    def __call__(self, trial: optuna.Trial) -> float:
         trial.set_user_attr("worker", self.worker)
         if not self.claim(trial.study, trial):
             trial.set_user_attr("surplus", True)
@@ -114,8 +119,8 @@ class _Objective:
         return res.value
 
 
-def _stop_when_done(trials):
-    def callback(study, frozen):
+def _stop_when_done(trials: int) -> Callable[[optuna.Study, FrozenTrial], None]:
+    def callback(study: optuna.Study, frozen: FrozenTrial) -> None:
         done = study.get_trials(deepcopy=False, states=(TrialState.COMPLETE, TrialState.FAIL))
         complete = sum(t.state == TrialState.COMPLETE for t in done)
         failed = sum("failure_reason" in t.user_attrs for t in done)
@@ -124,7 +129,7 @@ def _stop_when_done(trials):
     return callback
 
 
-def open_study(args: WorkerArgs, worker_index: int = 0, problem=None):
+def open_study(args: WorkerArgs, worker_index: int = 0, problem: Problem | None = None) -> tuple[optuna.Study, Problem]:
     problem = problem or build_problem(args.study)
     seed = None if args.seed is None else args.seed + worker_index
     sampler = samplers.make(args.sampler, space_of(problem), seed, args.trials)
@@ -132,7 +137,7 @@ def open_study(args: WorkerArgs, worker_index: int = 0, problem=None):
     return study, problem
 
 
-def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
+def run(args: WorkerArgs, worker_index: int = 0, problem: Problem | None = None) -> None:
     """Run trials until the study holds ``args.trials`` COMPLETE trials (or the timeout)."""
     optuna.logging.set_verbosity(optuna.logging.ERROR)
     warnings.filterwarnings("ignore", message="Constraints have been set, but CmaEsSampler")  # documented in samplers
@@ -145,7 +150,7 @@ def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
         done = len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
         bar = progress_bar(total=args.trials, initial=min(done, args.trials), desc="optuna trials", unit="trial", leave=False)
 
-        def tick(study, frozen):
+        def tick(study: optuna.Study, frozen: FrozenTrial) -> None:
             if frozen.state == TrialState.COMPLETE:
                 bar.update(1)
         callbacks.append(tick)
@@ -157,11 +162,11 @@ def run(args: WorkerArgs, worker_index: int = 0, problem=None) -> None:
                 bar.close()
 
 
-def _complete(study) -> int:
+def _complete(study: optuna.Study) -> int:
     return len(study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,)))
 
 
-def child_main(args: WorkerArgs, worker_index: int, problem=None) -> None:
+def child_main(args: WorkerArgs, worker_index: int, problem: Problem | None = None) -> None:
     """Entry point of a worker process (spawned, or forked with the parent's ``problem``)."""
     die_with_parent()
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles Ctrl-C and ends its workers

@@ -16,7 +16,6 @@ from optim.schema import SolverSpec
 from optim.solvers import OptimizeResult
 
 if TYPE_CHECKING:
-
     from optim.problem import ParametricNlp, Problem
 
 ACTIVE_TOL = 1e-6  # relative to the bound's magnitude (at least 1)
@@ -59,7 +58,7 @@ class _Entry(NamedTuple):
     sizes: list  # rows of each NLP constraint
 
 
-def clear_solvers(problem) -> None:
+def clear_solvers(problem: Problem) -> None:
     """Forget ``problem``'s nlpsols and those its owner shares (``problem.caches``): its next solve builds afresh."""
     problem.caches.solvers.clear()
     problem.__dict__.pop("_solvers", None)

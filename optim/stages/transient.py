@@ -31,6 +31,8 @@ from optim.results import Section, StageResult
 from optim.schema import TransientSpec
 
 if TYPE_CHECKING:
+    from optim.results import SolveResult
+    from optim.stages import RunContext
     from optim.study import Study
 
 KEY = "transient"
@@ -83,7 +85,7 @@ class TransientSection(Section):
 SECTION = TransientSection
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     block: TransientSpec = study.block(KEY)
     veh, man = study.vehicle, study.maneuver
     names = veh.axle_names
@@ -172,7 +174,7 @@ def markdown(data: TransientSection) -> str:
 
 
 @figure
-def figure_of(data: TransientSection, study_name) -> bytes:
+def figure_of(data: TransientSection, study_name: str) -> bytes:
     names = data.axles
     fig, ax = plt.subplots(2, 2, figsize=(11, 7.5))
     for k, run in enumerate(data.runs):
@@ -209,7 +211,7 @@ def figure_of(data: TransientSection, study_name) -> bytes:
     return to_png(fig, layout=False)
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     """(dotted location, message) for every problem of the ``transient`` block."""
     vehicle, maneuver = study.vehicle, study.maneuver
     block = study.block(KEY)

@@ -36,7 +36,7 @@ def applies(study: Study) -> bool:
     return geometry_of(study.vehicle) is not None
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     return []
 
 

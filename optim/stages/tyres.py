@@ -80,7 +80,7 @@ def applies(study: Study) -> bool:
                for a in study.vehicle.axles)
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     return []
 
 

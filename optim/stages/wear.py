@@ -8,6 +8,7 @@ its band (``optim.abrasion``). Route studies report their own tread life (``opti
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -16,15 +17,21 @@ from optim.abrasion import is_heavy
 from optim.results import Section, StageResult
 from optim.schema import WearSpec
 
+if TYPE_CHECKING:
+    from optim.caches import Caches
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 KEY = "wear"
 BLOCK = WearSpec
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None and study.block("route") is None
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     return []
 
 
@@ -41,7 +48,7 @@ class WearLife(Section):
 SECTION = WearLife
 
 
-def _tread_life_optimum(study, caches=None) -> dict:
+def _tread_life_optimum(study: Study, caches: Caches | None = None) -> dict:
     """{name: per-axle friction work} of the design that keeps the first tyres longest (IPOPT under ``tread_life``),
     when the study optimises another measure."""
     from optim.evaluate import evaluate_design
@@ -58,7 +65,7 @@ def _tread_life_optimum(study, caches=None) -> dict:
     return {f"tread-life optimum ({design})": evaluate_design(problem, result.x, friction=False)["axle_friction_work"]}
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     block = study.block(KEY)
     ab = block.abrasion.resolved()
     t = tread.geometry(block.tyres, study.vehicle)

@@ -23,7 +23,7 @@ class Run:
     resolved: dict | None  # study_resolved.json, where present
 
 
-def _get(d, dotted):
+def _get(d: dict, dotted: str) -> object:
     for key in dotted.split("."):
         if not isinstance(d, dict) or key not in d:
             return None
@@ -35,7 +35,7 @@ def missing_fields(results: dict) -> list[str]:
     return [f for f in REQUIRED if _get(results, f) is None]
 
 
-def _numbers(v) -> bool:
+def _numbers(v: object) -> bool:
     return isinstance(v, list) and bool(v) and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
 
 
@@ -79,7 +79,7 @@ def _status(folder: Path) -> str | None:
     return None
 
 
-def load_run(folder, results: dict | None = None) -> Run:
+def load_run(folder: Path | str, results: dict | None = None) -> Run:
     """The run in ``folder``; ``results`` (the run's in-memory results) instead of its results.json.
 
     Raises StudyError with one line: not a run folder, an incomplete run, a run of an older version."""

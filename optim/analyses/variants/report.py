@@ -192,7 +192,7 @@ def _srt_note(cases: dict[str, dict[str, Any]], kind: str) -> str:
 
 
 @figure
-def _case_grid(data, kind, study_name, absolute: bool) -> bytes:
+def _case_grid(data: VariantsSection, kind: str, study_name: str, absolute: bool) -> bytes:
     """One panel per case (at most 3 a row); the reference case dotted in every other panel.
 
     Normalised as the paper does (the largest value over all cases of this comparison = 1), or absolute.
@@ -241,7 +241,7 @@ def _case_grid(data, kind, study_name, absolute: bool) -> bytes:
 
 
 @figure
-def _change_bars(data, study_name) -> bytes:
+def _change_bars(data: VariantsSection, study_name: str) -> bytes:
     names = data["axles"]
     kinds = data["kinds"]
     ref = data["reference"]
@@ -275,7 +275,7 @@ def _change_bars(data, study_name) -> bytes:
 
 
 @figure
-def _sensitivity(data, study_name) -> bytes:
+def _sensitivity(data: VariantsSection, study_name: str) -> bytes:
     sens = data["sensitivity"]
     names = data["axles"]
     kinds = data["kinds"]
@@ -304,7 +304,7 @@ def _sensitivity(data, study_name) -> bytes:
     return to_png(fig, layout=False)
 
 
-def _share_of_reference(row, kind, i) -> float:
+def _share_of_reference(row: dict, kind: str, i: int) -> float:
     """100 (W_i - W_i,ref) / sum_j W_j,ref of a sensitivity row, from the focus's wear and its per-cent changes."""
     w = np.asarray(row["focus_axle_wear"][kind], float)
     ref = w / (1.0 + np.asarray(row["focus_change_percent"][kind], float) / 100.0)

@@ -168,7 +168,7 @@ def applies(study: Study) -> bool:
     return study.block(KEY) is not None
 
 
-def _plain(model: BaseModel | list | None) -> Any:
+def _plain(model: BaseModel | list | None) -> Any:  # noqa: ANN401  # a case's block as results.json holds it: a dict, a list of them or None
     """A modification or expectation as results.json holds it (the study's keys, unset ones left out)."""
     if model is None:
         return None

@@ -15,6 +15,7 @@ input, a different lateral acceleration) and what is left on the same circle.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -118,7 +119,7 @@ def overall(holds: dict) -> str:
     return FAILS
 
 
-def _pcts(values, names) -> str:
+def _pcts(values: Sequence[float], names: Sequence[str]) -> str:
     return ", ".join(f"{n} {v:+.1f} %" for n, v in zip(names, values))
 
 
@@ -200,7 +201,7 @@ def _optimum_lines(data: dict[str, Any]) -> list[str]:
     return out
 
 
-def _kinematic_line(name, kind, r, names) -> str | None:
+def _kinematic_line(name: str, kind: str, r: dict, names: Sequence[str]) -> str | None:
     """The optimal second-axle steer gain on the same circle against the kinematic relation of the geometry.
 
     Only for a vehicle whose second axle is ahead of the CG (a second front axle) and that has a rear
