@@ -6,13 +6,15 @@ second says what the answer rests on and where the report is.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from optim.results import RunResult
 
 if TYPE_CHECKING:
     from optim.analyses.variants.stage import VariantsSection
     from optim.results import SolveResult
+    from optim.stages.route import RouteDutyCycle
+    from optim.study import Objective
 
 
 def _pct(new: float, old: float) -> str:
@@ -52,11 +54,11 @@ def _axle_values(core: SolveResult) -> list:
     spec, base = core.objective_spec, core.baseline
     if "tyres" not in spec:
         return list(base.axle_wear)
-    objective = SimpleNamespace(tyres=spec["tyres"], tread_mass=spec["tread_mass"])
+    objective = cast("Objective", SimpleNamespace(tyres=spec["tyres"], tread_mass=spec["tread_mass"]))  # its per-axle parts
     return list(every_axle_value(spec["measure"], base.axle_wear, base.extra.get("axle_friction_work"), objective))
 
 
-def route_lines(duty: object, report: str) -> list[str] | None:
+def route_lines(duty: RouteDutyCycle, report: str) -> list[str] | None:
     """The duty cycle's answer (``RouteDutyCycle``), or None when the route block did not optimise."""
     d, f = duty.designs, duty.objective
     if "duty_optimum" not in d:

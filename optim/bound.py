@@ -400,7 +400,7 @@ def route_bound(cases: Sequence[tuple[str, float, VehicleParams]], routes: Seque
         x, C, load = (np.array(ca.evalf(getattr(p, k))).ravel() for k in ("x", "cornering_stiffness", "load"))
         M = float(ca.evalf(p.mass))
         physical = MEASURES[measure].BASIS != "index"
-        factor = axle_scale(measure, objective) if physical else None
+        factor = axle_scale(measure, cast("Objective", objective)) if physical else None  # a physical measure's study gives it
         c = C * factor if physical else wear_coefficients(p)
         S: Any = 0  # a cvxpy expression once the first route is added
         for r in routes:

@@ -18,6 +18,7 @@ import os
 import sys
 from collections.abc import Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING, cast
 
 import plotly.graph_objects as go
 
@@ -28,6 +29,9 @@ from optim.web.figures import COLOURS, layout
 from optim.web.load import Run, load_run
 from optim.web.report import NAME as REPORT
 from optim.web.report import VERDICT_HEADER, verdict_rows
+
+if TYPE_CHECKING:
+    from optim.study import Objective
 
 HANDLING = (("understeer_gradient", "rad s^2/m"), ("equivalent_wheelbase", "m"), ("characteristic_speed", "m/s"),
             ("critical_speed", "m/s"))
@@ -145,7 +149,7 @@ def axle_measure(run: Run, which: str) -> tuple[list | None, str]:
     work = evaluation.get("axle_friction_work")
     if work is None or (m.PER == "tread" and not tread):
         return None, m.UNIT
-    scale = axle_scale(measure, SimpleNamespace(tyres=tyres, tread_mass=tread or [1.0] * len(tyres)))
+    scale = axle_scale(measure, cast("Objective", SimpleNamespace(tyres=tyres, tread_mass=tread or [1.0] * len(tyres))))  # its per-axle parts
     return [float(w * f) for w, f in zip(work, scale)], m.UNIT
 
 

@@ -32,7 +32,7 @@ class AxleLife(Section):
     tread_life_km_range: list  # [at the high coefficient, at the low one]
 
 
-def life_km(work_per_tyre: float, tread_kg: float, coefficient_mg_per_kJ: float) -> float:
+def life_km(work_per_tyre: float, tread_kg: float, coefficient_mg_per_kJ: float) -> float | None:
     """km until one tyre's usable tread is gone (None without friction work)."""
     rate = work_per_tyre * coefficient_mg_per_kJ * MG_PER_KJ * 1000.0  # kg per km
     return float(tread_kg / rate) if rate > 0 else None
@@ -52,7 +52,7 @@ def first_worn(lives: list[AxleLife]) -> AxleLife:
     return min(lives, key=lambda a: a.tread_life_km if a.tread_life_km is not None else np.inf)
 
 
-def _km(v: float) -> str:
+def _km(v: float | None) -> str:
     return "never" if v is None else f"{v:,.0f} km"
 
 

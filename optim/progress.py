@@ -36,7 +36,7 @@ class Lines:
                  stream: TextIO | None = None, every: float = EVERY) -> None:
         self.iterable = iterable
         self.total = total if total is not None else (len(iterable) if isinstance(iterable, Sized) else None)
-        self.n = initial
+        self.n: float = initial
         self.desc = desc or "progress"
         self.unit = unit
         self.stream = stream if stream is not None else sys.stderr
@@ -52,7 +52,7 @@ class Lines:
             done = f"{self.n} {self.unit}s"
         print(f"{self.desc}: {done}, {time.perf_counter() - self.start:.1f} s", file=self.stream, flush=True)
 
-    def update(self, n: int = 1) -> None:
+    def update(self, n: float = 1) -> None:
         self.n += n
         now = time.perf_counter()
         if now - self.last >= self.every:
@@ -80,12 +80,13 @@ class Lines:
 
 
 class _Off:
-    n = 0
+    n: float = 0
+
 
     def __init__(self, iterable: Iterable | None = None, initial: int = 0) -> None:
         self.iterable, self.n = iterable, initial
 
-    def update(self, n: int = 1) -> None:
+    def update(self, n: float = 1) -> None:
         self.n += n
 
     def close(self) -> None:
@@ -107,7 +108,7 @@ class Bar(Protocol):
     @property
     def n(self) -> float: ...
 
-    def update(self, n: int = 1) -> bool | None: ...
+    def update(self, n: float = 1) -> bool | None: ...
 
     def close(self) -> None: ...
 

@@ -3,7 +3,7 @@ the total while ``roll_stiffness`` variables move it between axles (anti-roll ba
 Needs the static roll model."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 
@@ -18,4 +18,4 @@ NEEDS_ROLL = True  # only on a vehicle with the static roll model
 
 
 def value(p: VehicleParams, speed: float | None = None, vehicle: Vehicle | None = None) -> ca.SX:
-    return ca.sum1(stiffness_of(vehicle.roll_setup(), p.roll_stiffness))
+    return ca.sum1(stiffness_of(cast("Vehicle", vehicle).roll_setup(), p.roll_stiffness))  # a roll metric is given the study's vehicle

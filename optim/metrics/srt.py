@@ -6,7 +6,7 @@ In an optimisation it is the staged formula with every lift order written out
 axles' roll stiffness (``roll_stiffness`` design variables)."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 
@@ -22,4 +22,5 @@ NEEDS_ROLL = True  # only on a vehicle with the static roll model
 
 
 def value(p: VehicleParams, speed: float | None = None, vehicle: Vehicle | None = None) -> ca.SX:
-    return srt_expression(p.load, p.mass, vehicle.roll_setup(), getattr(p, "roll_stiffness", None)) / GRAVITY
+    roll = cast("Vehicle", vehicle).roll_setup()  # a roll metric is given the study's vehicle
+    return srt_expression(p.load, p.mass, roll, getattr(p, "roll_stiffness", None)) / GRAVITY

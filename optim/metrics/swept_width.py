@@ -3,7 +3,7 @@
 vehicle's body and a lock (``GEOMETRY``)."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 
@@ -19,4 +19,4 @@ GEOMETRY = True
 
 
 def value(p: VehicleParams, speed: float | None = None, geometry: Geometry | None = None) -> ca.SX:
-    return turning.swept_path(p, geometry)["swept_width"]
+    return turning.swept_path(p, cast("Geometry", geometry))["swept_width"]  # a geometry metric is given it

@@ -5,7 +5,7 @@ The outer radius of the circle the body sweeps: Directive 96/53/EC asks at most 
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 
@@ -22,4 +22,4 @@ GEOMETRY = True
 
 
 def value(p: VehicleParams, speed: float | None = None, geometry: Geometry | None = None) -> ca.SX:
-    return turning.turning_circle(p, geometry)["wall_to_wall_radius"]
+    return turning.turning_circle(p, cast("Geometry", geometry))["wall_to_wall_radius"]  # a geometry metric is given it

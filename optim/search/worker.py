@@ -29,7 +29,7 @@ import time
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import optuna
 from optuna.trial import FrozenTrial, TrialState
@@ -42,6 +42,7 @@ from optim.search.evaluate import Evaluator
 
 if TYPE_CHECKING:
     from optim.problem import Problem
+    from optim.study import Study
 
 WAIT = 0.01  # s between looks at the storage while earlier trials hold the last slots
 PATIENCE = 120.0  # s without a newly COMPLETE trial after which a waiting worker gives up its trial
@@ -49,7 +50,8 @@ PATIENCE = 120.0  # s without a newly COMPLETE trial after which a waiting worke
 
 @dataclass
 class WorkerArgs:
-    study: object  # the validated optim.study.Study (pickled to spawned workers)
+    study: Study  # the validated optim.study.Study (pickled to spawned workers)
+
     storage: str  # journal path or URL
     study_name: str
     sampler: str
@@ -115,7 +117,7 @@ class _Objective:
         violation = res.violations[worst] if worst is not None else 0.0
         trial.set_constraint("max_violation", violation)  # optuna: feasible when <= 0
         if violation > 0:
-            trial.set_user_attr("violated", self.evaluator.labels[worst])
+            trial.set_user_attr("violated", self.evaluator.labels[cast(int, worst)])  # a violation: some constraint
         return res.value
 
 
