@@ -8,7 +8,7 @@ relation of that vehicle. See ``optim.bound``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from optim.stages.route import _bound, routes_of
 if TYPE_CHECKING:
     from models.vehicle import Vehicle
     from optim.results import SolveResult
+    from optim.schema import CoreSpec
     from optim.stages import RunContext
     from optim.study import Study
 
@@ -261,4 +262,4 @@ def _markdown(study: Study, core: SolveResult, d: BoundSection) -> str:
 
 def check(study: Study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
-    return validate(study.config, study.vehicle)
+    return validate(cast("CoreSpec", study.config), study.vehicle)  # a loaded study has its validated input

@@ -13,7 +13,7 @@ See ``optim.pareto``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -114,7 +114,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     labels = [v.label for v in problem.variables]
     trials = []
     for t in st.get_trials(deepcopy=False):  # read only: optuna's deep copy of 300 trials costs 0.15 s
-        design = {k: t.params.get(k) for k in labels}
+        design = cast("dict[str, float]", {k: t.params.get(k) for k in labels})  # every asked trial has its parameters
         if t.values is not None:
             trials.append(ParetoTrial(t.number, t.state.name, design, wear=t.values[0], handling_change_percent=t.values[1],
                                       handling_change_signed_percent=t.user_attrs["handling_change_signed"],
