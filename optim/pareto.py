@@ -21,6 +21,7 @@ Storage: optuna's in-memory storage.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -35,13 +36,12 @@ from optim.problem import metric_expr
 from optim.progress import bar as progress_bar
 
 if TYPE_CHECKING:
-    from optuna.samplers.nsgaii._sampler import NSGAIISampler
-    from optuna.study.study import Study
-    from optuna.trial._frozen import FrozenTrial
+    from optuna import Study
+    from optuna.trial import FrozenTrial
 
     from models.vehicle import Vehicle
     from optim.problem import Problem
-    from optim.stages.registry import StudySpec
+    from optim.schema import CoreSpec
 
 FEASIBILITY_TOL = 1e-4  # relative: a design on a bound as IPOPT leaves it (constr_viol_tol 1e-4) is feasible
 HANDLING = {"understeer_gradient_change": "understeer_gradient", "yaw_rate_gain_change": "yaw_rate_gain"}
@@ -54,7 +54,7 @@ class ParetoFunctions:
     f: ca.Function
     labels: list  # constraint labels, one per entry of g
     metric_baseline: float
-    problem: object
+    problem: Problem
 
     def violations(self, g: np.ndarray) -> np.ndarray:
         """optuna's constraint values (<= 0 feasible): the problem's relative violations less its tolerance."""
@@ -73,7 +73,7 @@ def pareto_functions(problem: Problem, handling: str, speed: float | None = None
     return ParetoFunctions(f, problem.g_labels, m0, problem)
 
 
-def make_sampler(name: str, seed: int | None = None, n_variables: int = 1) -> NSGAIISampler:
+def make_sampler(name: str, seed: int | None = None, n_variables: int = 1) -> optuna.samplers.BaseSampler:
 
     if name == "nsga2":
         return optuna.samplers.NSGAIISampler(seed=seed, population_size=max(20, 10 * n_variables))
@@ -83,7 +83,7 @@ def make_sampler(name: str, seed: int | None = None, n_variables: int = 1) -> NS
 
 
 def search(problem: Problem, handling: str, speed: float | None = None, trials: int = 300, sampler: str = "nsga2", seed: int | None = None,
-           enqueue: list[np.ndarray] = (), progress: bool = True, timeout_s: float | None = None) -> tuple[Study, ParetoFunctions]:
+           enqueue: Sequence[np.ndarray] = (), progress: bool = True, timeout_s: float | None = None) -> tuple[Study, ParetoFunctions]:
     """Run the multi-objective search; return (optuna Study, ParetoFunctions). ``timeout_s``: no trial starts
     after that many seconds (the trials done stand; the section says how many ran)."""
 
@@ -121,7 +121,7 @@ def is_feasible(trial: FrozenTrial) -> bool:
     return trial.values is not None and bool(trial.user_attrs.get("feasible", False))
 
 
-def validate(spec: StudySpec, vehicle: Vehicle) -> list:
+def validate(spec: CoreSpec, vehicle: Vehicle) -> list:
     """Semantic checks of the ``pareto`` block: [(dotted location, message)]."""
     block = getattr(spec, "pareto", None)
     if block is None:

@@ -150,8 +150,7 @@ def steer_relation(speeds_kmh: Sequence[float], curves: dict, levels: dict, titl
 
 
 @figure
-def pareto_front(points: Sequence[tuple[float, float]], front: Sequence[tuple[float, float]], marks: dict, xlabel: str, title: str,
-                 infeasible: Sequence[tuple[float, float]] = ()) -> bytes:
+def pareto_front(points: ArrayLike, front: ArrayLike, marks: dict, xlabel: str, title: str, infeasible: ArrayLike = ()) -> bytes:
     """Wear [N m] against the signed handling change [%]: trials, the Pareto front, marked designs (label -> (h, f)).
 
     Left: every trial (infeasible ones as crosses, in the legend); right: zoomed on the front.

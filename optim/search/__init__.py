@@ -27,8 +27,9 @@ def validate(spec: CoreSpec | None) -> list[tuple[tuple, str]]:
     """Semantic checks of the ``search`` block: (dotted location, message) pairs."""
     if spec.search is None:
         return []
-    errors = []
+    errors: list[tuple[tuple, str]] = []
     if spec.design is None:
+
         errors.append((("search",), "search needs a design block (variables to search over)"))
 
     problem = availability(spec.search.sampler)

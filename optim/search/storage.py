@@ -39,8 +39,7 @@ from optuna.trial import FrozenTrial, TrialState
 from optim.errors import StudyError
 
 if TYPE_CHECKING:
-
-    from optuna.storages.journal._storage import JournalStorage
+    from optuna.storages import JournalStorage
 
 JOURNAL = Path("search") / "optuna.journal"
 # optuna's journal operation codes (the ``op_code`` of each line; its enum is private): the trial's own

@@ -28,6 +28,7 @@ from optim.schema import ParetoSpec
 
 if TYPE_CHECKING:
     from optim.results import SolveResult
+    from optim.schema import CoreSpec
     from optim.stages import RunContext
     from optim.study import Study
 
@@ -205,4 +206,4 @@ def _markdown(study: Study, data: ParetoSection) -> str:
 
 def check(study: Study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
-    return validate(study.config, study.vehicle)
+    return validate(cast("CoreSpec", study.config), study.vehicle)  # a loaded study has its validated input

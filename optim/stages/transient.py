@@ -215,7 +215,7 @@ def check(study: Study) -> list:
     """(dotted location, message) for every problem of the ``transient`` block."""
     vehicle, maneuver = study.vehicle, study.maneuver
     block = study.block(KEY)
-    errors = []
+    errors: list[tuple[tuple, str]] = []
     if maneuver.steer is None:
         errors.append((("transient",), "the step response needs maneuver.steer_deg (the step's size)"))
     if block.expect is not None:
