@@ -118,7 +118,8 @@ def sync(root: Path = ROOT, write: bool = True, results: Path | None = None) -> 
 
     ``results``: read the reports from this folder (laid out as ``results/``) instead, e.g. to see
     what freshly generated reports would change before they are committed."""
-    changed, errors, cache = [], [], {}
+    changed, errors = [], []
+    cache: dict = {}
     for doc in documents(root):
         if not doc.is_file():
             continue

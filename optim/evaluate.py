@@ -99,7 +99,8 @@ def friction_fields(problem: Problem, d: np.ndarray, res: dict[str, ca.DM]) -> d
     reasons = [steady_state_problem(num, j) for j in range(n_speeds)]
     out["steady_state"] = [r is None for r in reasons]
     out["steady_state_reason"] = reasons
-    limits, reasons = [], []
+    limits: list[float | None] = []
+    reasons = []
     paper_mode = setup.all_linear and not setup.has_friction and vehicle.cg_height <= 0
     cache = {}
     for j, V in enumerate(m.speeds):
@@ -137,7 +138,7 @@ def friction_fields(problem: Problem, d: np.ndarray, res: dict[str, ca.DM]) -> d
     return out
 
 
-def roll_fields(vehicle: Vehicle, lateral_acceleration: ca.DM, limits: list[float], reasons: list[str]) -> dict:
+def roll_fields(vehicle: Vehicle, lateral_acceleration: ca.DM, limits: list[float | None], reasons: list[str | None]) -> dict:
     """The static roll model's results of a vehicle at its lateral accelerations (``models.roll``):
     ``roll_angle`` [rad] per speed, ``axle_load_transfer`` [N, n_speeds x n_axles: the load each axle
     moves from its inner to its outer side], ``roll_angle_within_range`` (the small-angle model's

@@ -235,7 +235,7 @@ def lap_pieces(data: Data, section: Section, lateral_limit: float) -> tuple[list
 
 def samples(pieces: Sequence[Piece], substeps: int) -> dict:
     """Midpoint samples of the pieces: speed, accel, curvature, bank, grade and each sample's length [m]."""
-    out = {k: [] for k in ("speed", "accel", "curvature", "bank", "grade", "ds")}
+    out: dict[str, list[np.ndarray]] = {k: [] for k in ("speed", "accel", "curvature", "bank", "grade", "ds")}
     for p in pieces:
         s = (np.arange(substeps) + 0.5) / substeps * p.length
         out["speed"].append(np.sqrt(np.maximum(p.start**2 + 2 * p.accel * s, 0.0)))

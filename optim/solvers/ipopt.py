@@ -6,7 +6,7 @@ Never raises on solver trouble: a failed or aborted run comes back as an
 from __future__ import annotations
 
 import time
-from typing import TYPE_CHECKING, NamedTuple
+from typing import TYPE_CHECKING, NamedTuple, cast
 
 import casadi as ca
 import numpy as np
@@ -48,7 +48,7 @@ def _nlp(problem: Problem, options: SolverSpec) -> _Entry:
 class _Entry(NamedTuple):
     """What a problem's solves share: the nlpsol, its constraint and variable bounds, the parameters."""
 
-    solver: object
+    solver: ca.Function
     lbg: np.ndarray
     ubg: np.ndarray
     p: np.ndarray
@@ -97,7 +97,8 @@ def solve(problem: Problem, x0: list[float] | np.ndarray | None = None, options:
     start = time.perf_counter()
     try:
         e = _nlp(problem, options)
-        z0 = np.array(problem.z_start(d0)).ravel() if e.nz else np.zeros(0)
+        z0 = np.array(cast("ca.Function", problem.z_start)(d0)).ravel() if e.nz else np.zeros(0)  # steady states: a start
+
         sol = e.solver(x0=np.concatenate([d0, _t_start(problem, d0), z0]), p=e.p, lbx=e.lbx, ubx=e.ubx, lbg=e.lbg, ubg=e.ubg)
         stats = e.solver.stats()
     except RuntimeError as exc:  # e.g. NaN at the start point: a reported failure

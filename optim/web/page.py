@@ -62,7 +62,8 @@ def render_markdown(text: str, figure: Callable[[str, str], str], ids: set | Non
     md = _md()
     tokens = md.parse(text)
     ids = set() if ids is None else ids
-    sections, where, out = [], {}, []
+    sections, out = [], []
+    where: dict[str, str] = {}
     current = ""
     i = 0
     while i < len(tokens):
