@@ -55,7 +55,7 @@ def dense_sample(problem: Problem, points: int = SAMPLE_POINTS, seed: int | None
 
     X = spread(problem.lower, problem.upper, points, "sobol", seed)
     f, _, steady, feasible = (evaluator or Evaluator(problem)).map(X)
-    out = {"variables": [v.label for v in problem.variables], "points": int(points), "n_feasible": int(feasible.sum())}
+    out: dict = {"variables": [v.label for v in problem.variables], "points": int(points), "n_feasible": int(feasible.sum())}
     if feasible.any():
         i = int(np.argmin(np.where(feasible, f, np.inf)))
         out["best"] = {"design": dict(zip(out["variables"], map(float, X[i]))), "objective": float(f[i])}

@@ -15,7 +15,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import warnings
 from concurrent.futures import ProcessPoolExecutor
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -28,8 +28,8 @@ if TYPE_CHECKING:
     from optim.problem import Problem
     from optim.study import Study
 
-_PROBLEM = None  # the worker process's problem (set by _init)
-_EVALUATOR = None
+_PROBLEM: Problem | None = None  # the worker process's problem (set by _init)
+_EVALUATOR: Evaluator | None = None
 
 
 def spread(lower: np.ndarray, upper: np.ndarray, n: int, method: str = "sobol", seed: int | None = None) -> np.ndarray:
@@ -54,7 +54,8 @@ def _init(study: Study) -> None:
 
 
 def _solve(x0: list[float], problem: Problem | None = None, evaluator: Evaluator | None = None) -> dict:
-    problem, evaluator = problem or _PROBLEM, evaluator or _EVALUATOR
+    problem, evaluator = cast("Problem", problem or _PROBLEM), cast("Evaluator", evaluator or _EVALUATOR)  # given, or the worker's
+
     result = solve_local(problem, np.asarray(x0, float)).to_dict()
     check = evaluator(result["x"]) if np.all(np.isfinite(result["x"])) else None
     result["feasible"] = bool(check is not None and check.feasible)
