@@ -109,7 +109,7 @@ def _inset(ax: Axes, x: np.ndarray, g: np.ndarray, px: np.ndarray, pf: np.ndarra
     sel = (x >= x0 - half) & (x <= x0 + half) & np.isfinite(g)
     if sel.sum() < 3:
         return
-    ins = ax.inset_axes([0.37, 0.28, 0.27, 0.3])
+    ins = ax.inset_axes((0.37, 0.28, 0.27, 0.3))
     ins.plot(x[sel], g[sel], ".-", color=COLOURS[0], ms=2, lw=0.8)
     near = (px >= x0 - half) & (px <= x0 + half)
     ins.plot(px[near], pf[near], ".", ms=3, color=COLOURS[2], alpha=0.7)

@@ -97,7 +97,7 @@ def _durable_backend() -> type:
     return TrialDurableBackend
 
 
-def open_storage(spec: str) -> optuna.storages.journal._storage.JournalStorage:
+def open_storage(spec: str) -> optuna.storages.BaseStorage:
     """optuna storage from a journal path or an RDB URL (each process opens its own)."""
     if is_journal(spec):
 
@@ -106,7 +106,7 @@ def open_storage(spec: str) -> optuna.storages.journal._storage.JournalStorage:
     return optuna.storages.RDBStorage(spec, engine_kwargs={"pool_pre_ping": True})
 
 
-def display(spec: str, out: Path) -> str:
+def display(spec: str, out: Path | str) -> str:
     """The storage as the report shows it: a path relative to the results folder, or the URL without password."""
     if is_journal(spec):
         try:
@@ -183,13 +183,13 @@ def _first_line(exc: BaseException) -> str:
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def _close(storage: optuna.storages.journal._storage.JournalStorage) -> None:
+def _close(storage: optuna.storages.BaseStorage) -> None:
     if isinstance(storage, optuna.storages.RDBStorage):
         storage.engine.dispose()
 
 
 # ---------------------------------------------------------------- workers and orphans
-def _proc_stat(pid: int) -> tuple[str, ...] | None:
+def _proc_stat(pid: int) -> tuple[str, str] | None:
     """(state letter, start time in clock ticks since boot) from /proc, None where unknown."""
     try:
         with open(f"/proc/{pid}/stat", "rb") as fh:
@@ -213,10 +213,10 @@ def worker_alive(worker: str | None) -> bool | None:
     """True/False for a worker on this host, None for another host (cannot tell)."""
     if not worker:
         return None
-    host, pid, start = worker.rsplit(":", 2)
+    host, pid_text, start = worker.rsplit(":", 2)
     if host != socket.gethostname():
         return None
-    pid = int(pid)
+    pid = int(pid_text)
     try:
         os.kill(pid, 0)
     except ProcessLookupError:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -93,7 +93,8 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     runs = []
     for kmh in block.speeds_kmh:
         V = kmh / 3.6
-        r = step_response(veh, V, man.steer, t, man.abrasion)
+        r = step_response(veh, V, cast(float, man.steer), t, man.abrasion)  # checked: a transient study gives steer_deg
+
         # the settled rate from the steady-state solve (exact), not the last sample
         steady = outputs(veh.params(), "step_steer", man.steer, V, man.abrasion, 1.0)
         settled = np.array(steady["wear"], float).ravel() * V
@@ -119,7 +120,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
             checks.append(TransientCheck(f"{want} has the largest {what} at every speed{extra}", not bad,
                                          "yes" if not bad else "no (" + ", ".join(bad) + ")"))
         holds = checks[0].holds  # the claim is the paper's: about the settled (steady-state) wear
-    data = TransientSection(claim=block.claim, finding=block.finding, note=block.note, axles=names, steer=man.steer,
+    data = TransientSection(claim=block.claim, finding=block.finding, note=block.note, axles=names, steer=cast(float, man.steer),
                             duration=float(t[-1]), runs=runs, checks=checks,
                             holds={"step_steer": holds, "fixed_path": holds} if holds is not None else {},
                             verdict=("holds" if holds else "does not hold") if holds is not None else "")
