@@ -22,11 +22,13 @@ import sys
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from typing import Literal, TypeAlias, cast
 
 from optim.colours import COLOURS  # noqa: F401 - re-exported: the figures' colours (optim.plots)
 from optim.procs import die_with_parent
 
 SKIPPED = None  # what a figure call returns under Renderer(enabled=False)
+Drawn: TypeAlias = "bytes | _Handle | _Inline | None"  # what a figure call returns: the PNG, one being drawn, or nothing
 
 _ACTIVE: list = []  # the active renderer (innermost last)
 
@@ -47,10 +49,11 @@ plt = _LazyPyplot()
 
 
 def _function(module: str, qualname: str) -> Callable[..., bytes]:
-    obj = importlib.import_module(module)
+    obj: object = importlib.import_module(module)
     for part in qualname.split("."):
         obj = getattr(obj, part)
-    return getattr(obj, "__wrapped__", obj)
+    return cast("Callable[..., bytes]", getattr(obj, "__wrapped__", obj))  # a plot function of the engine
+
 
 
 def _draw(module: str, qualname: str, args: tuple, kwargs: dict) -> bytes:
@@ -60,7 +63,7 @@ def _draw(module: str, qualname: str, args: tuple, kwargs: dict) -> bytes:
 def figure(fn: Callable) -> Callable:
     """Decorator of a plot function returning PNG bytes: drawn now, elsewhere, or not at all."""
     @functools.wraps(fn)
-    def call(*args: object, **kwargs: object) -> bytes | _Handle:
+    def call(*args: object, **kwargs: object) -> Drawn:
         if not _ACTIVE:
             return fn(*args, **kwargs)
         return _ACTIVE[-1].submit(fn.__module__, fn.__qualname__, args, kwargs)
@@ -91,7 +94,7 @@ class Renderer:
 
     def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled
-        self.pool = None
+        self.pool: ProcessPoolExecutor | None = None
         self.jobs: dict = {}  # pickled job -> handle: the same figure asked again is drawn once
 
     def __enter__(self) -> Renderer:
@@ -102,7 +105,7 @@ class Renderer:
         _ACTIVE.append(self)
         return self
 
-    def submit(self, module: str, qualname: str, args: tuple, kwargs: dict[str, object]) -> _Handle:
+    def submit(self, module: str, qualname: str, args: tuple, kwargs: dict[str, object]) -> Drawn:
         if not self.enabled:
             return SKIPPED
         job = (module, qualname, args, kwargs)
@@ -116,7 +119,7 @@ class Renderer:
                 return _Inline(job)
         return self.jobs[key]
 
-    def __exit__(self, *exc: object) -> bool:
+    def __exit__(self, *exc: object) -> Literal[False]:
         _ACTIVE.remove(self)
         if self.pool is not None:
             self.pool.shutdown(wait=exc[0] is None, cancel_futures=exc[0] is not None)
@@ -134,7 +137,7 @@ class _Handle:
             return _draw(*self.job)
 
 
-def png(value: _Handle) -> bytes | None:
+def png(value: Drawn) -> bytes | None:
     """The PNG bytes of what a figure call returned (waits for a figure being drawn elsewhere)."""
     if value is None or isinstance(value, (bytes, bytearray)):
         return value

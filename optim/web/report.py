@@ -59,7 +59,7 @@ def _sweep_controls(data: dict) -> str:
             + select("sweep-quantity", "quantity", data["quantities"]) + "</div>")
 
 
-def run_figures(folder: Path) -> set[str]:
+def run_figures(folder: Path | str) -> set[str]:
     """The figures a run wrote, as its manifest lists them: top-level PNGs of ``run.json``'s artefacts."""
     from optim.rundir import MANIFEST, read_manifest
 
@@ -142,8 +142,8 @@ def build_html(folder: Path | str, results: dict | None = None, figures: set | N
     """The page; ``figures``: the figure names the run wrote (default: those its manifest lists)."""
     run = load_run(folder, results)
     res = run.results
-    figures = _Figures(run, run_figures(folder) if figures is None else figures)
-    body, sections, where = page.render_markdown(run.markdown, figures, {"paper-verdict"})
+    shown = _Figures(run, run_figures(folder) if figures is None else figures)
+    body, sections, where = page.render_markdown(run.markdown, shown, {"paper-verdict"})
     verdicts = verdict_rows(res, lambda b: html.escape(b["finding"]))
     if verdicts:
         links = sorted(set(where.values()) - {""}, key=[s[1] for s in sections].index)
@@ -161,8 +161,8 @@ def build_html(folder: Path | str, results: dict | None = None, figures: set | N
               f"<code>{html.escape(res['study'])}</code> (study file {html.escape(str(prov.get('study_file') or 'unknown'))}, "
               f"git commit {html.escape(str(prov.get('git_commit') or 'unknown'))}). Units: SI unless an axis says otherwise.")
     scripts = ""
-    if figures.sweep:
-        scripts = page.json_script("sweep-data", figures.sweep) + SWEEP_JS
+    if shown.sweep:
+        scripts = page.json_script("sweep-data", shown.sweep) + SWEEP_JS
     return page.page(f"Study {res['study']}", body, sections, footer, scripts)
 
 
