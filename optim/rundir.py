@@ -402,7 +402,7 @@ def artefacts(folder: Path) -> dict:
     return dict(sorted(out.items()))
 
 
-def _pid_alive(pid: int) -> bool:
+def _pid_alive(pid: int | str | None) -> bool:  # a pid as the lock file or the manifest holds it
     try:
         os.kill(int(pid), 0)
     except (ProcessLookupError, ValueError, TypeError):
