@@ -42,7 +42,7 @@ def _cell(holds: bool, checks: list[dict[str, str | bool]]) -> str:
     return ("holds" if holds else "fails") + f" ({sum(c['holds'] for c in checks)}/{len(checks)} checks)"
 
 
-def _by_model(data: dict, models: dict[str, dict[str, str | dict[str, bool] | dict[str, list[dict[str, str | bool]]] | list[float] | dict[str, dict[str, dict[str, float | list[float] | list[None]]]]]]) -> list[str]:
+def _by_model(data: dict, models: dict[str, dict]) -> list[str]:
     """The verdict, the checks and each case's change under every tyre model, side by side."""
     kinds = data["kinds"]
     parts = ["### The verdict under each tyre model"]
