@@ -6,7 +6,15 @@ second says what the answer rests on and where the report is.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, cast
+
 from optim.results import RunResult
+
+if TYPE_CHECKING:
+    from optim.analyses.variants.stage import VariantsSection
+    from optim.results import SolveResult
+    from optim.stages.route import RouteDutyCycle
+    from optim.study import Objective
 
 
 def _pct(new: float, old: float) -> str:
@@ -37,7 +45,7 @@ def _unit(measure: str, per_metre: bool = False) -> str:
     return "J/m" if per_metre and unit == "N m" else unit
 
 
-def _axle_values(core) -> list:
+def _axle_values(core: SolveResult) -> list:
     """Each axle's sum under the core's measure at the baseline (``optim.objectives.every_axle_value``)."""
     from types import SimpleNamespace
 
@@ -46,11 +54,11 @@ def _axle_values(core) -> list:
     spec, base = core.objective_spec, core.baseline
     if "tyres" not in spec:
         return list(base.axle_wear)
-    objective = SimpleNamespace(tyres=spec["tyres"], tread_mass=spec["tread_mass"])
+    objective = cast("Objective", SimpleNamespace(tyres=spec["tyres"], tread_mass=spec["tread_mass"]))  # its per-axle parts
     return list(every_axle_value(spec["measure"], base.axle_wear, base.extra.get("axle_friction_work"), objective))
 
 
-def route_lines(duty, report: str) -> list[str] | None:
+def route_lines(duty: RouteDutyCycle, report: str) -> list[str] | None:
     """The duty cycle's answer (``RouteDutyCycle``), or None when the route block did not optimise."""
     d, f = duty.designs, duty.objective
     if d.duty_optimum is None:
@@ -71,7 +79,7 @@ def route_lines(duty, report: str) -> list[str] | None:
     return [line1, "; ".join([*rest, f"report: {report}"])]
 
 
-def core_lines(core, report: str) -> list[str]:
+def core_lines(core: SolveResult, report: str) -> list[str]:
     """The core's answer: the optimum against the original, or the baseline without a design block."""
     measure = core.objective_spec["measure"]
     base = core.baseline
@@ -96,7 +104,7 @@ def core_lines(core, report: str) -> list[str]:
     return [line1, f"{rests}report: {report}"]
 
 
-def verdict_lines(section, report: str) -> list[str] | None:
+def verdict_lines(section: VariantsSection, report: str) -> list[str] | None:
     """A finding's verdict (a variants or transient stage: the study judges a claim of the seed paper)."""
     verdict = getattr(section, "verdict", "")
     if not verdict:

@@ -118,7 +118,8 @@ def sync(root: Path = ROOT, write: bool = True, results: Path | None = None) -> 
 
     ``results``: read the reports from this folder (laid out as ``results/``) instead, e.g. to see
     what freshly generated reports would change before they are committed."""
-    changed, errors, cache = [], [], {}
+    changed, errors = [], []
+    cache: dict = {}
     for doc in documents(root):
         if not doc.is_file():
             continue
@@ -139,7 +140,7 @@ def sync(root: Path = ROOT, write: bool = True, results: Path | None = None) -> 
     return changed, errors
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m optim.docs", description=(
         "Rewrite every number the documents quote from the committed reports (results/*/report.md)."))
     ap.add_argument("--check", action="store_true",

@@ -19,13 +19,16 @@ import importlib
 import multiprocessing as mp
 import pickle
 import sys
+from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
+from typing import Literal, TypeAlias, cast
 
 from optim.colours import COLOURS  # noqa: F401 - re-exported: the figures' colours (optim.plots)
 from optim.procs import die_with_parent
 
 SKIPPED = None  # what a figure call returns under Renderer(enabled=False)
+Drawn: TypeAlias = "bytes | _Handle | _Inline | None"  # what a figure call returns: the PNG, one being drawn, or nothing
 
 _ACTIVE: list = []  # the active renderer (innermost last)
 
@@ -33,7 +36,7 @@ _ACTIVE: list = []  # the active renderer (innermost last)
 class _LazyPyplot:
     """``matplotlib.pyplot`` with the Agg backend, imported on the first attribute access."""
 
-    def __getattr__(self, name):
+    def __getattr__(self, name: str):  # noqa: ANN204  # pyplot's functions, whatever they are
         import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
         matplotlib.use("Agg")
@@ -45,21 +48,22 @@ class _LazyPyplot:
 plt = _LazyPyplot()
 
 
-def _function(module: str, qualname: str):
-    obj = importlib.import_module(module)
+def _function(module: str, qualname: str) -> Callable[..., bytes]:
+    obj: object = importlib.import_module(module)
     for part in qualname.split("."):
         obj = getattr(obj, part)
-    return getattr(obj, "__wrapped__", obj)
+    return cast("Callable[..., bytes]", getattr(obj, "__wrapped__", obj))  # a plot function of the engine
 
 
-def _draw(module: str, qualname: str, args, kwargs) -> bytes:
+
+def _draw(module: str, qualname: str, args: tuple, kwargs: dict) -> bytes:
     return _function(module, qualname)(*args, **kwargs)
 
 
-def figure(fn):
+def figure(fn: Callable) -> Callable:
     """Decorator of a plot function returning PNG bytes: drawn now, elsewhere, or not at all."""
     @functools.wraps(fn)
-    def call(*args, **kwargs):
+    def call(*args: object, **kwargs: object) -> Drawn:
         if not _ACTIVE:
             return fn(*args, **kwargs)
         return _ACTIVE[-1].submit(fn.__module__, fn.__qualname__, args, kwargs)
@@ -78,22 +82,22 @@ def _warm() -> None:
 class _Inline:
     """A figure drawn in this process (the worker process broke, or there is no fork)."""
 
-    def __init__(self, job):
+    def __init__(self, job: tuple) -> None:
         self.job = job
 
-    def result(self):
+    def result(self) -> bytes:
         return _draw(*self.job)
 
 
 class Renderer:
     """Context manager: figure calls inside it go to one worker process (or are skipped)."""
 
-    def __init__(self, enabled: bool = True):
+    def __init__(self, enabled: bool = True) -> None:
         self.enabled = enabled
-        self.pool = None
+        self.pool: ProcessPoolExecutor | None = None
         self.jobs: dict = {}  # pickled job -> handle: the same figure asked again is drawn once
 
-    def __enter__(self):
+    def __enter__(self) -> Renderer:
         if self.enabled and "fork" in mp.get_all_start_methods() and sys.platform != "darwin":
             # fork: the worker starts with this process's modules (the plot modules) already loaded
             self.pool = ProcessPoolExecutor(1, mp_context=mp.get_context("fork"), initializer=_warm)
@@ -101,7 +105,7 @@ class Renderer:
         _ACTIVE.append(self)
         return self
 
-    def submit(self, module, qualname, args, kwargs):
+    def submit(self, module: str, qualname: str, args: tuple, kwargs: dict[str, object]) -> Drawn:
         if not self.enabled:
             return SKIPPED
         job = (module, qualname, args, kwargs)
@@ -115,7 +119,7 @@ class Renderer:
                 return _Inline(job)
         return self.jobs[key]
 
-    def __exit__(self, *exc):
+    def __exit__(self, *exc: object) -> Literal[False]:
         _ACTIVE.remove(self)
         if self.pool is not None:
             self.pool.shutdown(wait=exc[0] is None, cancel_futures=exc[0] is not None)
@@ -123,7 +127,7 @@ class Renderer:
 
 
 class _Handle:
-    def __init__(self, fut: Future, job):
+    def __init__(self, fut: Future, job: tuple) -> None:
         self.fut, self.job = fut, job
 
     def result(self) -> bytes:
@@ -133,7 +137,7 @@ class _Handle:
             return _draw(*self.job)
 
 
-def png(value) -> bytes | None:
+def png(value: Drawn) -> bytes | None:
     """The PNG bytes of what a figure call returned (waits for a figure being drawn elsewhere)."""
     if value is None or isinstance(value, (bytes, bytearray)):
         return value

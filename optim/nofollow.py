@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import os
 import stat
+from collections.abc import Iterator
 from pathlib import Path
 
 from optim.errors import StudyError
@@ -20,7 +21,7 @@ _ROOTS: list[Path] = []  # run folders being written (inherited by forked worker
 class LinkError(StudyError):
     """A symbolic link inside a run folder."""
 
-    def __init__(self, link: Path):
+    def __init__(self, link: Path) -> None:
         self.link = Path(link)
         super().__init__(f"{link}: a symbolic link inside the run folder; the engine never writes, reads or deletes "
                          "through links: remove it (or choose another --out)")
@@ -98,7 +99,7 @@ def remove_tree(path: Path) -> None:
 
 
 @contextlib.contextmanager
-def guard(root: Path):
+def guard(root: Path) -> Iterator[None]:
     root = Path(os.path.abspath(root))
     _ROOTS.append(root)
     try:

@@ -20,10 +20,18 @@ import socket
 import sys
 import time
 import uuid
+from collections.abc import Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from optim.errors import StudyError
 from optim.fingerprint import run_fingerprint
+
+if TYPE_CHECKING:
+    from types import FrameType, TracebackType
+
+    from optim.options import RunOptions
+    from optim.study import Study
 
 LOCK = ".lock"
 MANIFEST = "run.json"
@@ -72,12 +80,12 @@ class Terminated(KeyboardInterrupt):
 
 
 # ---------------------------------------------------------------- checks before any work
-def _get(options, name: str):
+def _get(options: RunOptions, name: str) -> bool | None:
     """A run option from ``RunOptions`` or a mapping (None when not given)."""
     return options.get(name) if isinstance(options, dict) else getattr(options, name, None)
 
 
-def check_options(options, out: Path | None) -> None:
+def check_options(options: RunOptions, out: Path | None) -> None:
     """CLI flags and the output folder, before the study is even read. Raises StudyError (exit 2)."""
     errors = []
     seed = _get(options, "seed")
@@ -197,7 +205,7 @@ def check_storage(spec: str | None, out: Path) -> None:
         raise StudyError(f"--storage {spec}: not inside {rel.parts[0]}/ of the output folder (a run replaces it)")
 
 
-def fingerprint(study, options) -> str:
+def fingerprint(study: Study, options: RunOptions) -> str:
     """What a run's results depend on (``optim.fingerprint.run_fingerprint``): the validated study, but
     the keys its stages declare resumable, and the seed (not workers, not paths)."""
     return run_fingerprint(study, _get(options, "seed"))
@@ -220,7 +228,7 @@ def storage_password(spec: str | None) -> str | None:
     return None
 
 
-def masked(text, spec: str | None = None) -> str:
+def masked(text: str, spec: str | None = None) -> str:
     """``text`` with every URL's password masked (and ``spec``'s password, also as it is spelled unquoted)."""
     text = _URL_PASSWORD.sub(lambda m: m.group("head") + (MASK if m.group("password") else "") + "@", str(text))
     if spec:
@@ -236,11 +244,11 @@ def install_signal_handlers() -> None:
     EFBIG on write instead of killing the process."""
     global _TERM_INSTALLED
 
-    def on_term(signum, frame):
+    def on_term(signum: int, frame: FrameType | None) -> None:
         SIGNALLED.append(signum)
         raise Terminated()
 
-    def on_int(signum, frame):
+    def on_int(signum: int, frame: FrameType | None) -> None:
         SIGNALLED.append(signum)
         raise KeyboardInterrupt()
 
@@ -288,7 +296,7 @@ def written_file(exc: BaseException) -> str:
 
 
 @contextlib.contextmanager
-def _signals_held():
+def _signals_held() -> Iterator[None]:
     """Publishing is a few renames: SIGINT and SIGTERM wait until it is done."""
     sigs = {signal.SIGINT, signal.SIGTERM}
     try:
@@ -394,7 +402,7 @@ def artefacts(folder: Path) -> dict:
     return dict(sorted(out.items()))
 
 
-def _pid_alive(pid) -> bool:
+def _pid_alive(pid: int | str | None) -> bool:  # a pid as the lock file or the manifest holds it
     try:
         os.kill(int(pid), 0)
     except (ProcessLookupError, ValueError, TypeError):
@@ -413,7 +421,7 @@ class RunDir:
     """``with RunDir(out, study, options) as rd:`` write everything into ``rd.staging``; a normal exit
     publishes it, an exception leaves it marked ``failed`` or ``interrupted`` (and ``OUT`` untouched)."""
 
-    def __init__(self, out, study, options):
+    def __init__(self, out: Path, study: Study, options: RunOptions) -> None:
         self.out = Path(out)
         self.study = study.name
         self.options = {k: _get(options, k) for k in ("seed", "resume", "workers", "storage")}
@@ -604,7 +612,7 @@ class RunDir:
             self._guard = None
             guard.__exit__(None, None, None)
 
-    def __exit__(self, exc_type, exc, tb):
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> bool:
         try:
             if exc_type is None:
                 try:
@@ -678,7 +686,7 @@ class RunDir:
 
 
 # ---------------------------------------------------------------- reading a folder
-def active_staging(out) -> Path | None:
+def active_staging(out: Path) -> Path | None:
     """The newest staging folder in OUT (a run in progress, or one that did not finish), or None."""
     out = Path(out)
     if not out.is_dir():
@@ -687,7 +695,7 @@ def active_staging(out) -> Path | None:
     return found[-1] if found else None
 
 
-def state(out) -> tuple[str, list[str]]:
+def state(out: Path) -> tuple[str, list[str]]:
     """(``complete`` | ``incomplete``, reasons): is OUT a complete run, every artefact as its manifest says?"""
     out = Path(out)
     m = read_manifest(out / MANIFEST)
@@ -720,7 +728,7 @@ def state(out) -> tuple[str, list[str]]:
     return ("complete" if not reasons else "incomplete"), reasons + notes
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     """``python -m optim.rundir OUT``: exit 0 when OUT holds a complete run, 1 when not."""
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:

@@ -14,11 +14,16 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING, NoReturn
 
 import yaml
 from yaml.events import AliasEvent, MappingEndEvent, MappingStartEvent, ScalarEvent, SequenceEndEvent, SequenceStartEvent
 
 from optim.errors import StudyError, key_path
+
+if TYPE_CHECKING:
+
+    from yaml.nodes import MappingNode, ScalarNode, SequenceNode
 
 MAX_BYTES = 1_000_000  # a study file is a few KB
 MAX_DEPTH = 32  # nesting of mappings and lists (the schema needs 6)
@@ -45,7 +50,7 @@ for _tag, _pattern, _first in (
     _Loader.add_implicit_resolver(_tag, re.compile(_pattern), list(_first))
 
 
-def _int_core(loader, node):
+def _int_core(loader: _Loader, node: ScalarNode) -> int:
     text = loader.construct_scalar(node)
     if text.startswith(("0o", "0x")):
         return int(text[2:], 8 if text[1] == "o" else 16)
@@ -55,7 +60,7 @@ def _int_core(loader, node):
 _Loader.add_constructor("tag:yaml.org,2002:int", _int_core)  # 1.1's constructor reads "012" as octal
 
 
-def _dotted(path) -> str:
+def _dotted(path: tuple) -> str:
     if len(path) > 8:
         path = (*path[:4], "...", *path[-2:])
     return key_path(path)
@@ -87,7 +92,7 @@ def read_text(path: Path) -> str:
 class _Frame:
     __slots__ = ("kind", "path", "items", "key", "expect_key")
 
-    def __init__(self, kind, path):
+    def __init__(self, kind: str, path: tuple) -> None:
         self.kind, self.path, self.items, self.key, self.expect_key = kind, path, 0, None, kind == "map"
 
 
@@ -96,7 +101,7 @@ def check_events(text: str, path: Path) -> None:
     stack: list[_Frame] = []
     nodes = 0
 
-    def here(ev) -> tuple:
+    def here(ev: yaml.Event) -> tuple:
         if not stack:
             return ()
         top = stack[-1]
@@ -104,10 +109,10 @@ def check_events(text: str, path: Path) -> None:
             return top.path + (top.items,)
         return top.path + ((top.key,) if not top.expect_key and top.key is not None else ())
 
-    def fail(ev, where, what):
+    def fail(ev: yaml.Event, where: str, what: str) -> NoReturn:
         raise StudyError(f"{path}:{ev.start_mark.line + 1}: {_dotted(where)}: {what}")
 
-    def advance(ev):
+    def advance(ev: yaml.Event) -> None:
         if stack:
             top = stack[-1]
             if top.kind == "seq":
@@ -148,7 +153,7 @@ def check_events(text: str, path: Path) -> None:
             advance(ev)
 
 
-def _line_index(node, path=(), index=None):
+def _line_index(node: ScalarNode | MappingNode | SequenceNode, path: tuple = (), index: dict | None = None) -> dict:
     """Map each dotted path of a composed YAML tree to its 1-based line; flag duplicate keys.
     (Recursion is bounded by ``MAX_DEPTH``, checked before.)"""
     if index is None:
@@ -169,7 +174,7 @@ def _line_index(node, path=(), index=None):
     return index
 
 
-def load_yaml(path) -> tuple[dict, dict]:
+def load_yaml(path: Path) -> tuple[dict, dict]:
     """Safe-load a study file: (data, line index of every dotted path). Raises StudyError."""
     path = Path(path)
     text = read_text(path)

@@ -11,25 +11,24 @@ schema takes its names from here.
 """
 from __future__ import annotations
 
-from typing import Protocol
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Protocol
 
-from optim.metrics import (
-    equivalent_wheelbase,
-    roll_stiffness_total,
-    srt,
-    swept_width,
-    turning_circle,
-    understeer_gradient,
-    yaw_rate_gain,
-)
+import casadi as ca
+
+from optim.metrics import equivalent_wheelbase, roll_stiffness_total, srt, swept_width, turning_circle, understeer_gradient, yaw_rate_gain
+
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
 
 
 class Metric(Protocol):
     UNIT: str
     NEEDS_SPEED: bool
 
-    def value(self, p, speed=None):
-        """The metric of VehicleParams ``p`` (casadi), at ``speed`` [m/s] when NEEDS_SPEED."""
+    # the metric of VehicleParams ``p`` (casadi), at ``speed`` [m/s] when NEEDS_SPEED; a GEOMETRY metric also
+    # takes the low-speed geometry, a NEEDS_ROLL metric the study's vehicle: (p, speed, geometry or vehicle)
+    value: Callable[..., ca.SX]
 
 
 METRICS: dict[str, Metric] = {
@@ -47,7 +46,7 @@ def needs_geometry(name: str) -> bool:
     return getattr(METRICS[name], "GEOMETRY", False)
 
 
-def check(name: str, speed) -> str | None:
+def check(name: str, speed: float | None) -> str | None:
     """Why a constraint on metric ``name`` with ``speed`` (None: not given) is wrong, or None."""
     metric = METRICS[name]
     if metric.NEEDS_SPEED and speed is None:
@@ -57,7 +56,7 @@ def check(name: str, speed) -> str | None:
     return None
 
 
-def vehicle_problem(name: str, vehicle) -> str | None:
+def vehicle_problem(name: str, vehicle: Vehicle) -> str | None:
     """Why metric ``name`` cannot be taken on ``vehicle`` (None: it can)."""
     if getattr(METRICS[name], "NEEDS_ROLL", False) and vehicle.roll_setup() is None:
         return (f"{name} needs the static roll model: give every axle roll_stiffness and roll_centre_height "

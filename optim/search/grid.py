@@ -6,16 +6,21 @@ from its best point.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from optim.search.evaluate import Evaluator
 from optim.search.multistart import spread
 from optim.variables import KINDS
 
+if TYPE_CHECKING:
+    from optim.problem import Problem
+
 DEFAULT_POINTS = {1: 2001, 2: 201}  # per variable
 
 
-def dense_grid(problem, points: int | None = None, evaluator=None) -> dict | None:
+def dense_grid(problem: Problem, points: int | None = None, evaluator: Evaluator | None = None) -> dict | None:
     """None for three or more variables; else axes, values, feasibility and the best feasible point."""
     k = len(problem.variables)
     if k not in DEFAULT_POINTS:
@@ -44,13 +49,13 @@ def dense_grid(problem, points: int | None = None, evaluator=None) -> dict | Non
 SAMPLE_POINTS = 2**14
 
 
-def dense_sample(problem, points: int = SAMPLE_POINTS, seed=None, evaluator=None) -> dict:
+def dense_sample(problem: Problem, points: int = SAMPLE_POINTS, seed: int | None = None, evaluator: Evaluator | None = None) -> dict:
     """Scrambled Sobol sample of the box (for three or more variables, where a grid is too big):
     how many points, how many feasible, and the best feasible one."""
 
     X = spread(problem.lower, problem.upper, points, "sobol", seed)
     f, _, steady, feasible = (evaluator or Evaluator(problem)).map(X)
-    out = {"variables": [v.label for v in problem.variables], "points": int(points), "n_feasible": int(feasible.sum())}
+    out: dict = {"variables": [v.label for v in problem.variables], "points": int(points), "n_feasible": int(feasible.sum())}
     if feasible.any():
         i = int(np.argmin(np.where(feasible, f, np.inf)))
         out["best"] = {"design": dict(zip(out["variables"], map(float, X[i]))), "objective": float(f[i])}

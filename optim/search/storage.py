@@ -30,12 +30,16 @@ import json
 import os
 import socket
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import optuna
 from optuna.storages.journal import JournalFileBackend, JournalStorage
-from optuna.trial import TrialState
+from optuna.trial import FrozenTrial, TrialState
 
 from optim.errors import StudyError
+
+if TYPE_CHECKING:
+    from optuna.storages import JournalStorage
 
 JOURNAL = Path("search") / "optuna.journal"
 # optuna's journal operation codes (the ``op_code`` of each line; its enum is private): the trial's own
@@ -47,7 +51,7 @@ TRIAL_OPS = {CREATE_TRIAL, SET_TRIAL_PARAM, SET_TRIAL_USER_ATTR, SET_TRIAL_SYSTE
 UNTAGGED_GRACE = 30  # s: a live worker tags its trial within milliseconds of asking for it
 
 
-def default_journal(out) -> Path:
+def default_journal(out: Path) -> Path:
     return Path(out) / JOURNAL
 
 
@@ -56,7 +60,7 @@ def is_journal(spec: str) -> bool:
 
 
 @functools.cache
-def _durable_backend():
+def _durable_backend() -> type:
     """optuna's journal file backend, fsyncing only when a trial finishes or the study changes.
 
     ``JournalFileBackend.append_logs`` takes a lock file (created and unlinked on
@@ -70,7 +74,7 @@ def _durable_backend():
     network file systems (use ``--storage`` with a database there).
     """
 
-    def must_sync(log) -> bool:
+    def must_sync(log: dict) -> bool:
         op = log.get("op_code")
         if op == SET_TRIAL_STATE_VALUES:
             return TrialState(log["state"]).is_finished()
@@ -81,7 +85,7 @@ def _durable_backend():
             super().__init__(file_path)
             self.path = file_path  # our own: optuna's name for it is private
 
-        def append_logs(self, logs):
+        def append_logs(self, logs: list[dict]) -> None:
             text = "\n".join(json.dumps(log, separators=(",", ":")) for log in logs) + "\n"
             with open(self.path, "ab") as f:
                 fcntl.flock(f.fileno(), fcntl.LOCK_EX)  # released when the file closes
@@ -93,7 +97,7 @@ def _durable_backend():
     return TrialDurableBackend
 
 
-def open_storage(spec: str):
+def open_storage(spec: str) -> optuna.storages.BaseStorage:
     """optuna storage from a journal path or an RDB URL (each process opens its own)."""
     if is_journal(spec):
 
@@ -102,7 +106,7 @@ def open_storage(spec: str):
     return optuna.storages.RDBStorage(spec, engine_kwargs={"pool_pre_ping": True})
 
 
-def display(spec: str, out) -> str:
+def display(spec: str, out: Path | str) -> str:
     """The storage as the report shows it: a path relative to the results folder, or the URL without password."""
     if is_journal(spec):
         try:
@@ -174,12 +178,12 @@ def prepare(spec: str, name: str, resume: bool, default: bool, fingerprint: str)
     return found
 
 
-def _first_line(exc) -> str:
+def _first_line(exc: BaseException) -> str:
     text = str(getattr(exc, "orig", None) or exc).strip()
     return text.splitlines()[0] if text else type(exc).__name__
 
 
-def _close(storage):
+def _close(storage: optuna.storages.BaseStorage) -> None:
     if isinstance(storage, optuna.storages.RDBStorage):
         storage.engine.dispose()
 
@@ -209,10 +213,10 @@ def worker_alive(worker: str | None) -> bool | None:
     """True/False for a worker on this host, None for another host (cannot tell)."""
     if not worker:
         return None
-    host, pid, start = worker.rsplit(":", 2)
+    host, pid_text, start = worker.rsplit(":", 2)
     if host != socket.gethostname():
         return None
-    pid = int(pid)
+    pid = int(pid_text)
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
@@ -227,7 +231,7 @@ def worker_alive(worker: str | None) -> bool | None:
     return start == "-" or stat[1] == start  # a new process under an old pid is not it
 
 
-def orphaned(trial, untagged: bool = False) -> bool:
+def orphaned(trial: FrozenTrial, untagged: bool = False) -> bool:
     """Is a RUNNING trial's worker gone? Its process on this host has ended, or it never got
     a worker tag (killed between asking and tagging) in ``UNTAGGED_GRACE`` s - or at once
     with ``untagged`` (resuming the run's own journal, which no other run is using)."""
@@ -240,12 +244,12 @@ def orphaned(trial, untagged: bool = False) -> bool:
     return worker_alive(worker) is False
 
 
-def holds_budget(trial) -> bool:
+def holds_budget(trial: FrozenTrial) -> bool:
     """Does a RUNNING trial still hold one of the study's trial slots? (Not if its worker is gone.)"""
     return not orphaned(trial)
 
 
-def reclaim(study, store, labels, own: bool = False) -> dict:
+def reclaim(study: optuna.Study, store: optuna.storages.BaseStorage, labels: list[str], own: bool = False) -> dict:
     """Re-run what an interrupted run left unfinished; never count it, never drop it.
 
     1. RUNNING trials whose worker process on this host is gone (kill -9)

@@ -13,7 +13,7 @@ See ``optim.pareto``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Literal, cast
 
 import numpy as np
 from pydantic import model_validator
@@ -29,6 +29,7 @@ from optim.schema import Count, Real, Seed, Strict
 
 if TYPE_CHECKING:
     from optim.results import SolveResult
+    from optim.schema import CoreSpec
     from optim.stages import RunContext
     from optim.study import Study
 
@@ -135,7 +136,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     labels = [v.label for v in problem.variables]
     trials = []
     for t in st.get_trials(deepcopy=False):  # read only: optuna's deep copy of 300 trials costs 0.15 s
-        design = {k: t.params.get(k) for k in labels}
+        design = cast("dict[str, float]", {k: t.params.get(k) for k in labels})  # every asked trial has its parameters
         if t.values is not None:
             trials.append(ParetoTrial(t.number, t.state.name, design, wear=t.values[0], handling_change_percent=t.values[1],
                                       handling_change_signed_percent=t.user_attrs["handling_change_signed"],
@@ -226,4 +227,4 @@ def _markdown(study: Study, data: ParetoSection) -> str:
 
 def check(study: Study) -> list:
     """Semantic checks of this stage's block: [(dotted location, message)] (called by optim.pipeline)."""
-    return validate(study.config, study.vehicle)
+    return validate(cast("CoreSpec", study.config), study.vehicle)  # a loaded study has its validated input

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated, cast
 
 import numpy as np
 from pydantic import Field
@@ -45,12 +45,17 @@ class TransientSpec(Strict):
     expect: ExpectSpec | None = None  # worst_axle only: in settled wear rate and in cumulative wear
 
 
+if TYPE_CHECKING:
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 KEY = "transient"
 BLOCK = TransientSpec
 STYLES = ["-", "--", ":", "-."]
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None
 
 
@@ -95,7 +100,7 @@ class TransientSection(Section):
 SECTION = TransientSection
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     block: TransientSpec = study.block(KEY)
     veh, man = study.vehicle, study.maneuver
     names = veh.axle_names
@@ -103,7 +108,8 @@ def run(study, core, ctx) -> StageResult:
     runs = []
     for kmh in block.speeds_kmh:
         V = kmh / 3.6
-        r = step_response(veh, V, man.steer, t, man.abrasion)
+        r = step_response(veh, V, cast(float, man.steer), t, man.abrasion)  # checked: a transient study gives steer_deg
+
         # the settled rate from the steady-state solve (exact), not the last sample
         steady = outputs(veh.params(), "step_steer", man.steer, V, man.abrasion, 1.0)
         settled = np.array(steady["wear"], float).ravel() * V
@@ -129,7 +135,7 @@ def run(study, core, ctx) -> StageResult:
             checks.append(TransientCheck(f"{want} has the largest {what} at every speed{extra}", not bad,
                                          "yes" if not bad else "no (" + ", ".join(bad) + ")"))
         holds = checks[0].holds  # the claim is the paper's: about the settled (steady-state) wear
-    data = TransientSection(claim=block.claim, finding=block.finding, note=block.note, axles=names, steer=man.steer,
+    data = TransientSection(claim=block.claim, finding=block.finding, note=block.note, axles=names, steer=cast(float, man.steer),
                             duration=float(t[-1]), runs=runs, checks=checks,
                             holds={"step_steer": holds, "fixed_path": holds} if holds is not None else {},
                             verdict=("holds" if holds else "does not hold") if holds is not None else "")
@@ -184,7 +190,7 @@ def markdown(data: TransientSection) -> str:
 
 
 @figure
-def figure_of(data: TransientSection, study_name) -> bytes:
+def figure_of(data: TransientSection, study_name: str) -> bytes:
     names = data.axles
     fig, ax = plt.subplots(2, 2, figsize=(11, 7.5))
     for k, run in enumerate(data.runs):
@@ -221,11 +227,11 @@ def figure_of(data: TransientSection, study_name) -> bytes:
     return to_png(fig, layout=False)
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     """(dotted location, message) for every problem of the ``transient`` block."""
     vehicle, maneuver = study.vehicle, study.maneuver
     block = study.block(KEY)
-    errors = []
+    errors: list[tuple[tuple, str]] = []
     if maneuver.steer is None:
         errors.append((("transient",), "the step response needs maneuver.steer_deg (the step's size)"))
     if block.expect is not None:

@@ -8,6 +8,7 @@ its band (``optim.abrasion``). Route studies report their own tread life (``opti
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -25,15 +26,21 @@ class WearSpec(Strict):
     abrasion: AbrasionSpec = AbrasionSpec()
 
 
+if TYPE_CHECKING:
+    from optim.caches import Caches
+    from optim.results import SolveResult
+    from optim.stages import RunContext
+    from optim.study import Study
+
 KEY = "wear"
 BLOCK = WearSpec
 
 
-def applies(study) -> bool:
+def applies(study: Study) -> bool:
     return study.block(KEY) is not None and study.block("route") is None
 
 
-def check(study) -> list:
+def check(study: Study) -> list:
     return []
 
 
@@ -50,7 +57,7 @@ class WearLife(Section):
 SECTION = WearLife
 
 
-def _tread_life_optimum(study, caches=None) -> dict:
+def _tread_life_optimum(study: Study, caches: Caches | None = None) -> dict:
     """{name: per-axle friction work} of the design that keeps the first tyres longest (IPOPT under ``tread_life``),
     when the study optimises another measure."""
     from optim.evaluate import evaluate_design
@@ -67,7 +74,7 @@ def _tread_life_optimum(study, caches=None) -> dict:
     return {f"tread-life optimum ({design})": evaluate_design(problem, result.x, friction=False)["axle_friction_work"]}
 
 
-def run(study, core, ctx) -> StageResult:
+def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     block = study.block(KEY)
     ab = block.abrasion.resolved()
     t = tread.geometry(block.tyres, study.vehicle)

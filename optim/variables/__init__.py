@@ -11,7 +11,9 @@ modifications alike. Adding a kind means adding a module and an entry in
 """
 from __future__ import annotations
 
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
+
+import casadi as ca
 
 from optim.variables import (
     ackermann,
@@ -28,6 +30,9 @@ from optim.variables import (
     wheelbase_scale,
 )
 
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+
 
 class DesignVariable(Protocol):
     UNIT: str  # unit of the variable's value
@@ -37,10 +42,10 @@ class DesignVariable(Protocol):
     MIN_AXLES: int  # fewest axles of a vehicle it applies to
     AXLE_PARAMETER: str | None  # the VehicleParams column of its axle it replaces, or None
 
-    def baseline(self, vehicle, axle=None) -> float:
+    def baseline(self, vehicle: Vehicle, axle: str | None) -> float:
         """The variable's value on ``vehicle`` as given."""
 
-    def apply(self, cols, value, vehicle, axle=None) -> None:
+    def apply(self, cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: str | None) -> None:
         """Edit ``cols["x" | "cornering_stiffness" | "steer"]`` (casadi columns; ``value`` may be a symbol)."""
 
 
@@ -61,7 +66,7 @@ KINDS: dict[str, DesignVariable] = {
 TWO_TRACK_KINDS = tuple(k for k, m in KINDS.items() if getattr(m, "COLUMN", None))  # set a two-track column
 
 
-def check(name: str, axle: str | None, vehicle, lower: float | None = None, scale: float | None = None) -> list:
+def check(name: str, axle: str | None, vehicle: Vehicle, lower: float | None = None, scale: float | None = None) -> list:
     """Problems of one use of kind ``name``: [(field, message)], field ``axle``, ``name``, ``bounds`` or ``scale``.
 
     ``lower``: the smallest value the use allows (a lower bound, or a set value);

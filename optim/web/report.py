@@ -12,12 +12,17 @@ import json
 import os
 import stat
 import sys
+from collections.abc import Callable, Iterable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from optim.errors import StudyError
 from optim.stages.registry import STAGES
 from optim.web import page
 from optim.web.load import load_run
+
+if TYPE_CHECKING:
+    from optim.web.load import Run
 
 NAME = "report.html"
 
@@ -45,8 +50,8 @@ SWEEP_JS = """
 """
 
 
-def _sweep_controls(data) -> str:
-    def select(eid, label, options):
+def _sweep_controls(data: dict) -> str:
+    def select(eid: str, label: str, options: Iterable[str]) -> str:
         opts = "".join(f'<option value="{html.escape(o)}">{html.escape(o)}</option>' for o in options)
         return f'<label for="{eid}">{label}</label><select id="{eid}">{opts}</select>'
 
@@ -54,7 +59,7 @@ def _sweep_controls(data) -> str:
             + select("sweep-quantity", "quantity", data["quantities"]) + "</div>")
 
 
-def run_figures(folder: Path) -> set[str]:
+def run_figures(folder: Path | str) -> set[str]:
     """The figures a run wrote, as its manifest lists them: top-level PNGs of ``run.json``'s artefacts."""
     from optim.rundir import MANIFEST, read_manifest
 
@@ -80,7 +85,7 @@ class _Figures:
     ``allowed``: the figure file names the run wrote (its manifest, or the run itself while it writes):
     only those are ever read. An image report.md shows under any other name is not followed."""
 
-    def __init__(self, run, allowed):
+    def __init__(self, run: Run, allowed: Iterable[str]) -> None:
         self.run = run
         self.allowed = set(allowed)
         self.sweep = None
@@ -111,7 +116,7 @@ class _Figures:
         return f'{note}<p><em>(figure {html.escape(src)} is not in the run folder)</em></p>'
 
 
-def verdict_rows(results: dict, link) -> list:
+def verdict_rows(results: dict, link: Callable[[dict], str]) -> list:
     """Rows of the paper-verdict table for each block of ``results`` that judges a finding."""
     rows = []
     for block in results.values():
@@ -133,12 +138,12 @@ def verdict_rows(results: dict, link) -> list:
 VERDICT_HEADER = ["finding", "the paper's claim", "<code>step_steer</code>", "<code>fixed_path</code>", "verdict"]
 
 
-def build_html(folder, results: dict | None = None, figures: set | None = None) -> str:
+def build_html(folder: Path | str, results: dict | None = None, figures: set | None = None) -> str:
     """The page; ``figures``: the figure names the run wrote (default: those its manifest lists)."""
     run = load_run(folder, results)
     res = run.results
-    figures = _Figures(run, run_figures(folder) if figures is None else figures)
-    body, sections, where = page.render_markdown(run.markdown, figures, {"paper-verdict"})
+    shown = _Figures(run, run_figures(folder) if figures is None else figures)
+    body, sections, where = page.render_markdown(run.markdown, shown, {"paper-verdict"})
     verdicts = verdict_rows(res, lambda b: html.escape(b["finding"]))
     if verdicts:
         links = sorted(set(where.values()) - {""}, key=[s[1] for s in sections].index)
@@ -156,12 +161,12 @@ def build_html(folder, results: dict | None = None, figures: set | None = None) 
               f"<code>{html.escape(res['study'])}</code> (study file {html.escape(str(prov.get('study_file') or 'unknown'))}, "
               f"git commit {html.escape(str(prov.get('git_commit') or 'unknown'))}). Units: SI unless an axis says otherwise.")
     scripts = ""
-    if figures.sweep:
-        scripts = page.json_script("sweep-data", figures.sweep) + SWEEP_JS
+    if shown.sweep:
+        scripts = page.json_script("sweep-data", shown.sweep) + SWEEP_JS
     return page.page(f"Study {res['study']}", body, sections, footer, scripts)
 
 
-def write_html(folder, results: dict | None = None, figures: set | None = None) -> Path:
+def write_html(folder: Path | str, results: dict | None = None, figures: set | None = None) -> Path:
     """Write ``report.html`` into the run folder; ``results``: the run's results (JSON-clean) if not yet written;
     ``figures``: the figure names the run writes (default: those its manifest lists)."""
     from optim.output import atomic_write
@@ -176,7 +181,7 @@ def write_html(folder, results: dict | None = None, figures: set | None = None) 
     return folder / NAME
 
 
-def main(argv=None) -> int:
+def main(argv: list[str] | None = None) -> int:
     import argparse
 
     ap = argparse.ArgumentParser(prog="python -m optim.report", description="(re)build report.html of a run folder")
