@@ -2,16 +2,21 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from optim.figures import figure
 from optim.plots import display_unit, plt, to_png
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
 BINS = 24
 
 
-def pair_minimum(x, y, f, x_edges, y_edges) -> np.ndarray:
+def pair_minimum(x: ArrayLike, y: ArrayLike, f: ArrayLike, x_edges: np.ndarray, y_edges: np.ndarray) -> np.ndarray:
     """Minimum of f in each (x, y) bin (NaN where a bin has no design); shape (len(y_edges)-1, len(x_edges)-1)."""
     ix = np.clip(np.searchsorted(x_edges, x, side="right") - 1, 0, len(x_edges) - 2)
     iy = np.clip(np.searchsorted(y_edges, y, side="right") - 1, 0, len(y_edges) - 2)
@@ -21,7 +26,7 @@ def pair_minimum(x, y, f, x_edges, y_edges) -> np.ndarray:
     return grid
 
 
-def edges(values, lo, hi, bins=BINS) -> np.ndarray:
+def edges(values: ArrayLike, lo: float, hi: float, bins: int = BINS) -> np.ndarray:
     """Bin edges: one bin per grid level when the values sit on few levels, else ``bins`` even bins."""
     levels = np.unique(values)
     if len(levels) <= bins:
@@ -33,7 +38,8 @@ def edges(values, lo, hi, bins=BINS) -> np.ndarray:
 
 
 @figure
-def heat_maps(X, f, labels, units, bounds, best=None, marks=None, title="") -> bytes:
+def heat_maps(X: ArrayLike, f: np.ndarray, labels: Sequence[str], units: Sequence[str], bounds: Sequence[tuple[float, float]],
+              best: ArrayLike | None = None, marks: Mapping[str, ArrayLike] | None = None, title: str = "") -> bytes:
     """One panel per pair of variables: the minimum objective [N m] over the other variables.
 
     ``X`` (n x n_variables) feasible designs, ``f`` their objective; ``best`` the best design
@@ -47,13 +53,16 @@ def heat_maps(X, f, labels, units, bounds, best=None, marks=None, title="") -> b
 
 
 @figure
-def heat_map_grids(grids, edges_of, colour_range, labels, units, best=None, marks=None, title="") -> bytes:
+def heat_map_grids(grids: Sequence[ArrayLike], edges_of: Sequence[ArrayLike], colour_range: tuple[float, float],
+                   labels: Sequence[str], units: Sequence[str], best: ArrayLike | None = None,
+                   marks: Mapping[str, ArrayLike] | None = None, title: str = "") -> bytes:
     """The same figure from minima already reduced per pair (``optim.sweep.reduce``): ``grids`` in
     ``itertools.combinations`` order of the variables, NaN where a bin holds no feasible design."""
     return _draw([np.asarray(g, float) for g in grids], edges_of, colour_range, labels, units, best, marks, title)
 
 
-def _draw(grids, e, colour_range, labels, units, best, marks, title) -> bytes:
+def _draw(grids: Sequence[np.ndarray], e: Sequence[ArrayLike], colour_range: tuple[float, float], labels: Sequence[str],
+          units: Sequence[str], best: ArrayLike | None, marks: Mapping[str, ArrayLike] | None, title: str) -> bytes:
     pairs = list(itertools.combinations(range(len(labels)), 2))
     ncol = min(3, len(pairs))
     nrow = -(-len(pairs) // ncol)
@@ -61,18 +70,18 @@ def _draw(grids, e, colour_range, labels, units, best, marks, title) -> bytes:
     vmin, vmax = colour_range
     shown = [display_unit(u) for u in units]  # stiffnesses in kN/rad
     k_ = np.array([s[1] for s in shown])
-    e = [np.asarray(ei, float) * s for ei, s in zip(e, k_)]
-    best = None if best is None else np.asarray(best, float) * k_
-    marks = {name: np.asarray(x, float) * k_ for name, x in (marks or {}).items()}
+    scaled = [np.asarray(ei, float) * s for ei, s in zip(e, k_)]
+    star = None if best is None else np.asarray(best, float) * k_
+    named = {name: np.asarray(x, float) * k_ for name, x in (marks or {}).items()}
     for ax, (i, j), grid in zip(axes.flat, pairs, grids):
-        ex, ey = e[i], e[j]
+        ex, ey = scaled[i], scaled[j]
         # bins without a feasible design (a constraint broken, or no steady state) show the hatched background
         ax.fill([ex[0], ex[-1], ex[-1], ex[0]], [ey[0], ey[0], ey[-1], ey[-1]], facecolor="0.9", edgecolor="0.55",
                 hatch="//", lw=0, zorder=0, label="no feasible design in the bin" if np.isnan(grid).any() else None)
         im = ax.pcolormesh(ex, ey, grid, cmap="viridis", vmin=vmin, vmax=vmax, shading="flat", zorder=1)
-        if best is not None:
-            ax.plot(best[i], best[j], "*", ms=14, color="red", mec="white", label="best sampled", zorder=3)
-        for k, (name, x) in enumerate(marks.items()):
+        if star is not None:
+            ax.plot(star[i], star[j], "*", ms=14, color="red", mec="white", label="best sampled", zorder=3)
+        for k, (name, x) in enumerate(named.items()):
             ax.plot(x[i], x[j], "os"[k % 2], ms=8, mfc="none", mec=["cyan", "orange"][k % 2], mew=2, label=name, zorder=3)
         ax.set_xlabel(f"{labels[i]} [{shown[i][0]}]")
         ax.set_ylabel(f"{labels[j]} [{shown[j][0]}]")

@@ -7,23 +7,31 @@
 from __future__ import annotations
 
 import warnings
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
-def grid_levels(n_variables: int, points: int | None, levels) -> list[int]:
+
+def grid_levels(n_variables: int, points: int | None, levels: int | Sequence[int] | None) -> list[int]:
     """Levels per variable: ``levels`` (one int for all, or one per variable), else round(points^(1/n))."""
     if levels is not None:
-        return [int(levels)] * n_variables if np.isscalar(levels) else [int(v) for v in levels]
+        return [int(v) for v in levels] if isinstance(levels, Sequence) else [int(levels)] * n_variables
+    if points is None:  # the sweep block's validator requires points or levels for a grid
+        raise ValueError("a grid needs points or levels")
     per = max(2, int(round(points ** (1.0 / n_variables))))
     return [per] * n_variables
 
 
-def samples(method: str, bounds, points: int | None = None, levels=None, seed: int = 0) -> np.ndarray:
+def samples(method: str, bounds: ArrayLike, points: int | None = None, levels: int | Sequence[int] | None = None,
+            seed: int = 0) -> np.ndarray:
     """Designs as an (n_designs, n_variables) array within ``bounds`` [(lower, upper), ...]."""
-    bounds = np.asarray(bounds, float)
-    lo, hi = bounds[:, 0], bounds[:, 1]
-    n = len(bounds)
+    b = np.asarray(bounds, float)
+    lo, hi = b[:, 0], b[:, 1]
+    n = len(b)
     if method == "grid":
         axes = [np.linspace(a, b, k) for a, b, k in zip(lo, hi, grid_levels(n, points, levels))]
         mesh = np.meshgrid(*axes, indexing="ij")

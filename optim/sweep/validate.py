@@ -1,17 +1,23 @@
 """Semantic checks of the ``sweep`` block against the rest of the study: ``(dotted path, message)`` pairs."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 from optim.sweep.sampling import grid_levels
+
+if TYPE_CHECKING:
+    from optim.schema import CoreSpec
+    from optim.sweep.spec import SweepSpec
 
 MAX_DESIGNS = 50_000_000  # stored rows: a guard against typos (samples are held in memory)
 MAX_REDUCED_DESIGNS = 1_000_000_000  # store: reduced draws designs chunk by chunk: memory does not grow with them
 
 
-def sweep_errors(spec) -> list[tuple[tuple, str]]:
-    sw = spec.sweep
+def sweep_errors(spec: CoreSpec) -> list[tuple[tuple[str, ...], str]]:
+    sw: SweepSpec | None = getattr(spec, "sweep", None)  # the block the registry adds to the core's schema
     if sw is None:
         return []
-    errors = []
+    errors: list[tuple[tuple[str, ...], str]] = []
     if spec.design is None:
         errors.append((("sweep",), "a sweep needs a design block (its variables and bounds)"))
         return errors
