@@ -11,11 +11,17 @@ route of backend casadi, and the reference this one is tested against.
 from __future__ import annotations
 
 import ctypes
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from optim.sweep.compiled import c_source, shared_library
 from optim.sweep.model import PER_DESIGN, PER_SPEED
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from optim.sweep.model import SweepModel
 
 _COLUMNS = r"""
 #define ND {nd}
@@ -55,7 +61,7 @@ int {name}_columns(const double* D, long long n, const double* values, long long
 """
 
 
-def columns_source(model) -> str:
+def columns_source(model: SweepModel) -> str:
     f = model.casadi_function
     L = model.layout
     return c_source(f) + _COLUMNS.format(
@@ -71,7 +77,7 @@ def _ptr(a: np.ndarray) -> ctypes.c_void_p:
 class ColumnWriter:
     """``columns(D, precision, design_table)``: the output columns of designs D, written by the compiled loop."""
 
-    def __init__(self, model):
+    def __init__(self, model: SweepModel) -> None:
 
         f = model.casadi_function
         lib = ctypes.CDLL(str(shared_library(f"{f.name()}_columns", columns_source(model))))
@@ -88,33 +94,45 @@ class ColumnWriter:
         self.per_speed += [(f"wear_{a}", [w0 + i + na * k for k in range(ns)]) for i, a in enumerate(model.axles)]
         self.per_design = [(name, L[name][0]) for name in PER_DESIGN]
 
-    def columns(self, D, precision: str = "float64", design_table: bool = False) -> tuple[dict, dict, np.ndarray]:
+    def columns(self, D: ArrayLike, precision: str = "float64",
+                design_table: bool = False) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], np.ndarray]:
         """(per-row columns, per-design columns, feasible per design x value) of designs D.
 
         Per-row: the per-speed outputs, ``steady_state`` and, without a side table, the per-design outputs
         repeated on each speed's row; per-design (``design_table``): those outputs once per design x value."""
-        D = np.ascontiguousarray(D, float)
-        n, nv, ns = len(D), len(self._values), self.ns
+        Dc = np.ascontiguousarray(D, float)
+        n, nv, ns = len(Dc), len(self._values), self.ns
         real = np.float32 if precision == "float32" else np.float64
-        cols, src, col, mult, add = [], [], [], [], []
-        rows, side = {}, {}
+        cols: list[np.ndarray] = []
+        src: list[int] = []  # per copy: output element, target column, row multiplier, row offset
+        col: list[int] = []
+        mult: list[int] = []
+        add: list[int] = []
+        rows: dict[str, np.ndarray] = {}
+        side: dict[str, np.ndarray] = {}
         for name, elements in self.per_speed:
             rows[name] = np.empty(n * nv * ns, real)
             for k, e in enumerate(elements):
-                src.append(e), col.append(len(cols)), mult.append(ns), add.append(k)
+                src.append(e)
+                col.append(len(cols))
+                mult.append(ns)
+                add.append(k)
             cols.append(rows[name])
         for name, e in self.per_design:
             target = side if design_table else rows
             reps = 1 if design_table else ns
             target[name] = np.empty(n * nv * reps, real)
             for k in range(reps):
-                src.append(e), col.append(len(cols)), mult.append(reps), add.append(k)
+                src.append(e)
+                col.append(len(cols))
+                mult.append(reps)
+                add.append(k)
             cols.append(target[name])
         steady = np.empty(n * nv * ns, np.uint8)
         feasible = np.empty(n * nv, np.uint8)
         table = (ctypes.c_void_p * len(cols))(*[c.ctypes.data for c in cols])
         ints = [np.asarray(x, np.int64) for x in (src, col, mult, add)]
-        if self._fn(_ptr(D), ctypes.c_longlong(n), _ptr(self._values), ctypes.c_longlong(nv), _ptr(self._lower),
+        if self._fn(_ptr(Dc), ctypes.c_longlong(n), _ptr(self._values), ctypes.c_longlong(nv), _ptr(self._lower),
                     _ptr(self._upper), ctypes.c_longlong(len(src)), *[_ptr(x) for x in ints], table,
                     ctypes.c_int(real is np.float32), _ptr(steady), _ptr(feasible)):
             raise RuntimeError("compiled model returned an error")

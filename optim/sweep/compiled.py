@@ -17,9 +17,13 @@ import subprocess
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
 
 FLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition")
 # no -ffast-math: the same IEEE arithmetic as casadi's VM; no interposition: casadi's small helpers
@@ -104,7 +108,7 @@ def shared_library(name: str, src: str, cache_dir: Path | None = None, flags: tu
 class CompiledFunction:
     """``f(d, value) -> y`` as a shared library; ``__call__(D, V)`` evaluates n designs at once."""
 
-    def __init__(self, f: ca.Function, cache_dir: Path | None = None):
+    def __init__(self, f: ca.Function, cache_dir: Path | None = None) -> None:
         lib = shared_library(f.name(), c_source(f), cache_dir)
         self.path = lib
         self.nd, self.ny = f.nnz_in(0), f.nnz_out(0)
@@ -113,27 +117,27 @@ class CompiledFunction:
         self._fn.argtypes = [ptr, ptr, ptr, ctypes.c_longlong]
         self._fn.restype = ctypes.c_int
 
-    def _run(self, D, V, Y):
+    def _run(self, D: np.ndarray, V: np.ndarray, Y: np.ndarray) -> None:
         ptr = ctypes.POINTER(ctypes.c_double)
         if self._fn(D.ctypes.data_as(ptr), V.ctypes.data_as(ptr), Y.ctypes.data_as(ptr), len(D)):
             raise RuntimeError("compiled model returned an error")
 
-    def __call__(self, D, V, threads: int = 1, out: np.ndarray | None = None) -> np.ndarray:
+    def __call__(self, D: ArrayLike, V: ArrayLike, threads: int = 1, out: np.ndarray | None = None) -> np.ndarray:
         """Y (n x ny) for designs D (n x nd) and values V (n,); ``threads`` slices run in parallel.
 
         ``out``: a C-contiguous float64 n x ny array to write into (a buffer reused block after block)."""
-        D = np.ascontiguousarray(D, dtype=float)
-        V = np.ascontiguousarray(np.broadcast_to(np.asarray(V, float), (len(D),)))
-        if D.ndim != 2 or D.shape[1] != self.nd:
+        Dc = np.ascontiguousarray(D, dtype=float)
+        Vc = np.ascontiguousarray(np.broadcast_to(np.asarray(V, float), (len(Dc),)))
+        if Dc.ndim != 2 or Dc.shape[1] != self.nd:
             raise ValueError(f"D must be n x {self.nd}")
-        if out is not None and (out.shape != (len(D), self.ny) or out.dtype != np.float64 or not out.flags.c_contiguous):
-            raise ValueError(f"out must be a C-contiguous float64 array of {len(D)} x {self.ny}")
-        Y = np.empty((len(D), self.ny)) if out is None else out
-        if threads <= 1 or len(D) < 2 * threads:
-            self._run(D, V, Y)
+        if out is not None and (out.shape != (len(Dc), self.ny) or out.dtype != np.float64 or not out.flags.c_contiguous):
+            raise ValueError(f"out must be a C-contiguous float64 array of {len(Dc)} x {self.ny}")
+        Y = np.empty((len(Dc), self.ny)) if out is None else out
+        if threads <= 1 or len(Dc) < 2 * threads:
+            self._run(Dc, Vc, Y)
             return Y
-        cuts = np.linspace(0, len(D), threads + 1).astype(int)
+        cuts = np.linspace(0, len(Dc), threads + 1).astype(int)
         with ThreadPoolExecutor(threads) as pool:
-            list(pool.map(lambda k: self._run(D[cuts[k]:cuts[k + 1]], V[cuts[k]:cuts[k + 1]], Y[cuts[k]:cuts[k + 1]]),
+            list(pool.map(lambda k: self._run(Dc[cuts[k]:cuts[k + 1]], Vc[cuts[k]:cuts[k + 1]], Y[cuts[k]:cuts[k + 1]]),
                           range(threads)))
         return Y

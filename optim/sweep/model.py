@@ -15,7 +15,9 @@ one row per design x value x speed (design-major, speeds fastest).
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -26,6 +28,11 @@ from optim.problem import Graph, checked_constraints, feasible, problem_of
 from optim.sweep.compiled import CompiledFunction, compiler
 from optim.variables import KINDS
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from optim.study import Study
+
 PER_SPEED = ("steer", "beta", "yaw_rate", "lateral_acceleration", "stability_margin", "yaw_rate_gain",
              "friction_utilisation", "residual", "existence_margin", "lift_margin")
 # why a row has no steady state (steady_state_reason; "" when it has one), checked in this order
@@ -33,7 +40,7 @@ REASONS = ("critical_speed", "no_solution", "fold", "wheel_lift", "friction")
 PER_DESIGN = ("objective", "understeer_gradient", "equivalent_wheelbase")
 
 
-def design_function(study, schedule: str = "robust") -> tuple[ca.Function, dict, np.ndarray, np.ndarray]:
+def design_function(study: Study, schedule: str = "robust") -> tuple[ca.Function, dict, np.ndarray, np.ndarray]:
     """``(d, value) -> y`` of the study, the layout of ``y`` (name -> (start, rows, cols)) and
     the constraint bounds (lower, upper) of ``Problem.g_bounds`` (the constraints as the problem scales them).
 
@@ -81,10 +88,11 @@ class SweepModel:
     kind: str
     backend: str = "auto"
     fast_function: str = ""  # saturating tyres: design_function under the "fast" schedule (optim.sweep.saturating)
-    _eval: object = field(default=None, repr=False, compare=False)
+    _eval: CompiledFunction | _MapEvaluator | None = field(default=None, repr=False, compare=False)
 
     @classmethod
-    def from_study(cls, study, values=None, backend="auto", fast: bool = False) -> SweepModel:
+    def from_study(cls, study: Study, values: Sequence[float] | None = None, backend: str = "auto",
+                   fast: bool = False) -> SweepModel:
         """``fast``: with the fast schedule's design function too, where the tyres saturate."""
         f, layout, lower, upper = design_function(study)
         m = study.maneuver
@@ -94,7 +102,7 @@ class SweepModel:
                    list(values or [0.0 if MANEUVER_KINDS[m.kind].STATIONS else m.value]), m.kind, backend,
                    design_function(study, "fast")[0].serialize() if fast and newton else "")
 
-    def __getstate__(self):
+    def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
         state["_eval"] = None
         return state
@@ -114,7 +122,7 @@ class SweepModel:
 
         return "c" if compiler() else "casadi"
 
-    def evaluator(self):
+    def evaluator(self) -> CompiledFunction | _MapEvaluator:
         """Callable ``(D, V) -> Y`` (n x ny), built once per process."""
         if self._eval is None:
             f = self.casadi_function
@@ -125,11 +133,12 @@ class SweepModel:
                 self._eval = _MapEvaluator(f)
         return self._eval
 
-    def evaluate(self, D, value) -> np.ndarray:
+    def evaluate(self, D: ArrayLike, value: float) -> np.ndarray:
         """Y (n x ny) of designs D (n x n_variables) at one value (radius or steering input)."""
-        return self.evaluator()(np.asarray(D, float), np.full(len(D), float(value)))
+        Da = np.asarray(D, float)
+        return self.evaluator()(Da, np.full(len(Da), float(value)))
 
-    def objective(self, d) -> float:
+    def objective(self, d: ArrayLike) -> float:
         """The design's objective [N m] as the sweep ranks it: the mean over the values (radii)."""
         s = self.layout["objective"][0]
         return float(np.mean([self.evaluate(np.atleast_2d(d), v)[0, s] for v in self.values]))
@@ -151,23 +160,23 @@ class SweepModel:
         units.update({label: KINDS[label.split("[")[0]].UNIT for label in self.variables})
         return {c: units[c] for c in self.columns()}
 
-    def rows(self, start: int, D) -> dict:
+    def rows(self, start: int, D: ArrayLike) -> dict[str, np.ndarray]:
         """Table columns of designs D (global indices start, start+1, ...): one row per design x value x speed."""
-        D = np.asarray(D, float)
-        n, nv, ns = len(D), len(self.values), len(self.speeds)
-        Y = np.stack([self.evaluate(D, v) for v in self.values], axis=1)  # n x nv x ny
+        Da = np.asarray(D, float)
+        n, nv, ns = len(Da), len(self.values), len(self.speeds)
+        Y = np.stack([self.evaluate(Da, v) for v in self.values], axis=1)  # n x nv x ny
 
-        def per_speed(name, row=0):
+        def per_speed(name: str, row: int = 0) -> np.ndarray:
             s, rows, _ = self.layout[name]
             return Y[:, :, s + row: s + row + rows * ns: rows].reshape(-1)  # elements (row, k), k = 0..ns-1
 
-        def per_design(name):
+        def per_design(name: str) -> np.ndarray:
             s = self.layout[name][0]
             return np.repeat(Y[:, :, s], ns, axis=1).reshape(-1)
 
         out = {"design_index": np.repeat(np.arange(start, start + n, dtype=np.int64), nv * ns)}
         for j, label in enumerate(self.variables):
-            out[label] = np.repeat(D[:, j], nv * ns)
+            out[label] = np.repeat(Da[:, j], nv * ns)
         if self.value_column:
             out[self.value_column] = np.tile(np.repeat(np.asarray(self.values, float), ns), n)
         out["speed"] = np.tile(np.asarray(self.speeds, float), n * nv)
@@ -194,7 +203,7 @@ class SweepModel:
             out[name] = per_design(name)
         s, ng, _ = self.layout["constraints"]
         g = Y[:, :, s:s + ng].reshape(-1, ng).T  # constraints x (design, value)
-        ok = feasible(g, margin.reshape(-1, ns).T, self.lower, self.upper).reshape(n, nv)  # the problem's one test
+        ok = np.asarray(feasible(g, margin.reshape(-1, ns).T, self.lower, self.upper)).reshape(n, nv)  # the problem's one test
         out["feasible"] = np.repeat(ok, ns, axis=1).reshape(-1)
         return out
 
@@ -202,10 +211,11 @@ class SweepModel:
 class _MapEvaluator:
     """casadi's own VM over a block: ``Function.map`` of the design function."""
 
-    def __init__(self, f: ca.Function, mode: str = "serial", threads: int = 1):
-        self.f, self.mode, self.threads, self._maps = f, mode, threads, {}
+    def __init__(self, f: ca.Function, mode: str = "serial", threads: int = 1) -> None:
+        self.f, self.mode, self.threads = f, mode, threads
+        self._maps: dict[int, ca.Function] = {}
 
-    def __call__(self, D, V, threads: int | None = None) -> np.ndarray:
+    def __call__(self, D: np.ndarray, V: ArrayLike, threads: int | None = None) -> np.ndarray:
         n = len(D)
         if n not in self._maps:
             self._maps[n] = self.f.map(n, self.mode, self.threads) if self.mode == "thread" else self.f.map(n)
