@@ -15,7 +15,6 @@ one row per design x value x speed (design-major, speeds fastest).
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -29,6 +28,8 @@ from optim.sweep.compiled import CompiledFunction, compiler
 from optim.variables import KINDS
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from numpy.typing import ArrayLike
 
     from optim.study import Study

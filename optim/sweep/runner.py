@@ -12,6 +12,7 @@ import os
 import sys
 import time
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, ThreadPoolExecutor, wait
+from typing import TYPE_CHECKING, Any, TypedDict
 
 import numpy as np
 import pyarrow as pa
@@ -20,14 +21,35 @@ from optim.deadline import Deadline, Stopped
 from optim.fingerprint import digest
 from optim.procs import die_with_parent
 from optim.progress import bar as progress_bar
-from optim.schema import SweepSpec
 from optim.sweep.columns import ColumnWriter
 from optim.sweep.model import SweepModel
 from optim.sweep.sampling import samples
 from optim.sweep.store import FLOAT32_RTOL, ChunkStore, arrow_tables, encode, write_staged
 
-_MODELS: dict = {}  # per process: the model of each sweep, with its evaluator built once
-_WRITERS: dict = {}  # per process: the compiled column writer of each model
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    from concurrent.futures import Future
+    from pathlib import Path
+
+    from distributed import Client
+    from numpy.typing import ArrayLike
+
+    from optim.progress import Bar
+    from optim.study import Study
+    from optim.sweep.spec import SweepSpec
+    from optim.sweep.store import Blob
+
+
+class ChunkFormat(TypedDict):
+    """How a chunk's rows are stored (the sweep block's keys of the same names)."""
+
+    precision: str
+    compression: str
+    design_table: bool
+
+
+_MODELS: dict[tuple, SweepModel] = {}  # per process: the model of each sweep, with its evaluator built once
+_WRITERS: dict[tuple, ColumnWriter] = {}  # per process: the compiled column writer of each model
 
 
 def worker_init() -> None:
@@ -45,23 +67,24 @@ def worker_init() -> None:
             pass
 
 
-def chunk_tables(model: SweepModel, start: int, D, precision="float64", design_table=False):
+def chunk_tables(model: SweepModel, start: int, D: ArrayLike, precision: str = "float64",
+                 design_table: bool = False) -> tuple[pa.Table, pa.Table | None]:
     """The rows of designs D (global indices from ``start``) as Arrow tables: (rows, side table or None).
 
     Compiled route: the outputs go straight into the columns (``optim.sweep.columns``); else
     casadi's map and ``store.output_columns``."""
     key = (model.function, model.backend, tuple(model.values))
     cached = _MODELS.setdefault(key, model)
-    D = np.asarray(D, float)
+    Da = np.asarray(D, float)
     writer = column_writer(cached)
     if writer is not None:
-        return arrow_tables(cached, start, D, precision=precision, design_table=design_table,
-                            outputs=writer.columns(D, precision, design_table))
-    Y = np.stack([cached.evaluate(D, v) for v in cached.values], axis=1)  # n x n_values x ny
-    return arrow_tables(cached, start, D, Y, precision, design_table)
+        return arrow_tables(cached, start, Da, precision=precision, design_table=design_table,
+                            outputs=writer.columns(Da, precision, design_table))
+    Y = np.stack([cached.evaluate(Da, v) for v in cached.values], axis=1)  # n x n_values x ny
+    return arrow_tables(cached, start, Da, Y, precision, design_table)
 
 
-def column_writer(model: SweepModel):
+def column_writer(model: SweepModel) -> ColumnWriter | None:
     """The model's ``ColumnWriter`` (compiled route, built once per process), or None (backend casadi)."""
     if model.resolved_backend() != "c":
         return None
@@ -72,12 +95,13 @@ def column_writer(model: SweepModel):
     return _WRITERS[key]
 
 
-def chunk_table(model: SweepModel, start: int, D) -> pa.Table:
+def chunk_table(model: SweepModel, start: int, D: ArrayLike) -> pa.Table:
     """The rows of designs D (global indices from ``start``) as one Arrow table (every column on every row)."""
     return chunk_tables(model, start, D)[0]
 
 
-def chunk_parquet(model: SweepModel, start: int, D, precision="float64", compression="snappy", design_table=False):
+def chunk_parquet(model: SweepModel, start: int, D: ArrayLike, precision: str = "float64", compression: str = "snappy",
+                  design_table: bool = False) -> Blob:
     """The task a worker runs: the chunk's rows (and side table), encoded as Parquet (the caller only writes)."""
     rows, designs = chunk_tables(model, start, D, precision, design_table)
     if designs is None:
@@ -85,24 +109,26 @@ def chunk_parquet(model: SweepModel, start: int, D, precision="float64", compres
     return encode(rows, compression), encode(designs, compression)
 
 
-def chunk_files(model: SweepModel, start: int, D, paths, precision="float64", compression="snappy", design_table=False):
+def chunk_files(model: SweepModel, start: int, D: ArrayLike, paths: Sequence[Path | str], precision: str = "float64",
+                compression: str = "snappy", design_table: bool = False) -> list[tuple[str, str]]:
     """The task a local worker runs: the chunk encoded and written beside its final ``paths`` (the caller
     checks, fsyncs and renames them: ``ChunkStore.adopt``); returns (temporary path, sha256) per file."""
     rows, designs = chunk_tables(model, start, D, precision, design_table)
     return write_staged(paths, [rows] + ([designs] if designs is not None else []), compression)
 
 
-def sweep_designs(study, spec: SweepSpec) -> np.ndarray:
+def sweep_designs(study: Study, spec: SweepSpec) -> np.ndarray:
     bounds = [v.bounds for v in study.variables]
     return samples(spec.method, bounds, spec.points, spec.levels, spec.seed)
 
 
-def sweep_model(study, spec: SweepSpec) -> SweepModel:
+def sweep_model(study: Study, spec: SweepSpec) -> SweepModel:
     return SweepModel.from_study(study, spec.radii or None, spec.backend)
 
 
-def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool = False, workers: int | None = None,
-              scheduler: str | None = None, progress: bool = True, clock=None):
+def run_sweep(study: Study, spec: SweepSpec, folder: Path, run_fingerprint: str, resume: bool = False,
+              workers: int | None = None, scheduler: str | None = None, progress: bool = True,
+              clock: Callable[[], float] | None = None) -> tuple[dict[str, Any], ChunkStore, np.ndarray, SweepModel]:
     """Compute (or finish) the sweep of ``study`` into ``folder``.
 
     ``spec.timeout_s``: no chunk starts after that long (on ``clock``, default ``optim.deadline.now``),
@@ -120,7 +146,7 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
     model = sweep_model(study, spec)
     per_design = len(model.values) * len(model.speeds)
     fp = digest({"run": run_fingerprint, "columns": model.columns()})
-    fmt = {"precision": spec.precision, "compression": spec.compression, "design_table": spec.design_table}
+    fmt = ChunkFormat(precision=spec.precision, compression=spec.compression, design_table=spec.design_table)
     store = ChunkStore(folder, len(D), spec.chunk_size, per_design, fp, len(model.values) if fmt["design_table"] else 0)
     todo = store.open(resume)
     if todo and not scheduler:
@@ -182,14 +208,17 @@ def run_sweep(study, spec: SweepSpec, folder, run_fingerprint: str, resume: bool
     }, store, D, model
 
 
-def _run_pool(workers, model, store, D, todo, bar, fmt, deadline, made):
+def _run_pool(workers: int, model: SweepModel, store: ChunkStore, D: np.ndarray, todo: list[int], bar: Bar,
+              fmt: ChunkFormat, deadline: Deadline, made: list[int]) -> None:
     """Chunks on a process pool; a thread writes them (write, fsync, rename), so the disk's waits overlap
     the computing and this loop keeps every worker busy. At most ``2 * workers`` chunks are in flight
     and ``workers`` wait for the disk: memory stays a few chunks. Past the ``deadline`` no chunk is
     submitted; those in flight are finished and stored."""
-    pending, queue, writes = {}, list(todo), []
+    pending: dict[Future[list[tuple[str, str]]], int] = {}
+    queue = list(todo)
+    writes: list[Future[None]] = []
 
-    def write(k, files):
+    def write(k: int, files: list[tuple[str, str]]) -> None:
         store.adopt(k, files)
         made.append(k)
         bar.update(store.expected_rows(k))
@@ -218,7 +247,7 @@ WORKER_WAIT = 60.0  # s: how long a run waits for the cluster's first worker
 _HAS_ENGINE = "__import__('importlib.util').util.find_spec('optim') is not None"
 
 
-def _check_workers(client, address) -> None:
+def _check_workers(client: Client, address: str) -> None:
     """One line naming what is wrong: no worker joined, or a worker cannot import the engine."""
     try:
         client.wait_for_workers(1, timeout=WORKER_WAIT)
@@ -232,7 +261,8 @@ def _check_workers(client, address) -> None:
                          "worker (pip install -c constraints.txt -e '.[dask]' in the repository), then restart them")
 
 
-def _run_dask(address, model, store, D, todo, bar, fmt, deadline, made):
+def _run_dask(address: str, model: SweepModel, store: ChunkStore, D: np.ndarray, todo: list[int], bar: Bar,
+              fmt: ChunkFormat, deadline: Deadline, made: list[int]) -> None:
     try:
         from distributed import Client, as_completed  # dask is an optional dependency (pip install .[dask]): loaded only for --scheduler
     except ImportError:

@@ -29,6 +29,7 @@ import json
 import os
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pyarrow as pa
@@ -37,6 +38,18 @@ import pyarrow.parquet as pq
 from optim import nofollow
 from optim.output import atomic_write, write_json
 from optim.sweep.model import PER_DESIGN, PER_SPEED
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+    from typing import IO
+
+    from numpy.typing import ArrayLike
+
+    from optim.sweep.model import SweepModel
+
+# a chunk's Parquet bytes: the row table's, or (rows, side table) with a side table
+Blob = bytes | tuple[bytes, bytes]
+Columns = dict[str, np.ndarray]
 
 MANIFEST = "manifest.json"
 FLOAT32_RTOL = 2.0 ** -24  # float32 rounding of a float64 value, relative (normal range)
@@ -56,7 +69,7 @@ def encode(table: pa.Table, compression: str = "snappy") -> bytes:
 WRITE_BATCH = 65536  # rows per batch of the Parquet writer (its default 1024 costs a fifth of the encoding)
 
 
-def _write(table: pa.Table, sink, compression: str) -> None:
+def _write(table: pa.Table, sink: IO[bytes] | _HashingFile, compression: str) -> None:
     """``table`` as Parquet into ``sink``: the one encoding of every chunk (see ``encode``)."""
     pq.write_table(table, sink, compression=None if compression == "none" else compression, use_dictionary=False,
                    write_statistics=["design_index"], write_batch_size=WRITE_BATCH)
@@ -70,14 +83,15 @@ def _column(values: np.ndarray) -> pa.Array:
     return pa.Array.from_buffers(kind, values.size, [None, pa.py_buffer(np.ascontiguousarray(values))])
 
 
-def output_columns(model, Y, precision: str = "float64", design_table: bool = False) -> tuple[dict, dict, np.ndarray]:
+def output_columns(model: SweepModel, Y: np.ndarray, precision: str = "float64",
+                   design_table: bool = False) -> tuple[Columns, Columns, np.ndarray]:
     """(per-row columns, per-design columns, feasible per design x value) from the evaluator's output
     ``Y`` (n x n_values x ny) with numpy: ``optim.sweep.columns.ColumnWriter.columns``'s result."""
 
     ns = len(model.speeds)
     real = np.float32 if precision == "float32" else np.float64
 
-    def per_speed(name, row=0):
+    def per_speed(name: str, row: int = 0) -> np.ndarray:
         s, rows, _ = model.layout[name]
         return np.ascontiguousarray(Y[:, :, s + row: s + row + rows * ns: rows], dtype=real).reshape(-1)
 
@@ -90,7 +104,7 @@ def output_columns(model, Y, precision: str = "float64", design_table: bool = Fa
     for i, axle in enumerate(model.axles):
         rows[f"wear_{axle}"] = per_speed("wear", i)
     rows["steady_state"] = (margin > 0).reshape(-1)
-    side = {}
+    side: Columns = {}
     for name in PER_DESIGN:
         values = np.ascontiguousarray(Y[:, :, model.layout[name][0]], dtype=real).reshape(-1)
         if design_table:
@@ -100,7 +114,9 @@ def output_columns(model, Y, precision: str = "float64", design_table: bool = Fa
     return rows, side, feasible.reshape(-1)
 
 
-def arrow_tables(model, start: int, D, Y=None, precision: str = "float64", design_table: bool = False, outputs=None):
+def arrow_tables(model: SweepModel, start: int, D: ArrayLike, Y: np.ndarray | None = None, precision: str = "float64",
+                 design_table: bool = False, outputs: tuple[Columns, Columns, np.ndarray] | None = None,
+                 ) -> tuple[pa.Table, pa.Table | None]:
     """(rows, designs): the chunk's row table (one row per design x value x speed, design-major, speeds
     fastest) and, with ``design_table``, the per-design table (one row per design x value), else None.
 
@@ -109,21 +125,25 @@ def arrow_tables(model, start: int, D, Y=None, precision: str = "float64", desig
     ``model.columns()``'s.
     """
 
-    D = np.asarray(D, float)
-    n, nv, ns = len(D), len(model.values), len(model.speeds)
+    Da = np.asarray(D, float)
+    n, nv, ns = len(Da), len(model.values), len(model.speeds)
     real = np.float32 if precision == "float32" else np.float64
     per_row = nv * ns
-    out_rows, out_side, feasible = outputs if outputs is not None else output_columns(model, Y, precision, design_table)
+    if outputs is None:
+        if Y is None:
+            raise ValueError("arrow_tables needs the evaluator's output Y or the column writer's outputs")
+        outputs = output_columns(model, Y, precision, design_table)
+    out_rows, out_side, feasible = outputs
 
-    def design_level(values, reps):  # one value per design (x value), repeated on its rows when there is no side table
+    def design_level(values: np.ndarray, reps: int) -> np.ndarray:  # one value per design (x value), repeated on its rows when there is no side table
         return values.reshape(-1) if reps == 1 else np.repeat(values.reshape(-1), reps)
 
     index = np.arange(start, start + n, dtype=np.int64)
     rows = {"design_index": np.repeat(index, per_row)}
-    side = {"design_index": np.repeat(index, nv)} if design_table else None
+    side = {"design_index": np.repeat(index, nv)}  # the side table's columns, used with design_table only
     target = side if design_table else rows
     for j, label in enumerate(model.variables):
-        target[label] = design_level(np.ascontiguousarray(D[:, j], dtype=real), nv if design_table else per_row)
+        target[label] = design_level(np.ascontiguousarray(Da[:, j], dtype=real), nv if design_table else per_row)
     if model.value_column:
         vals = np.asarray(model.values, real)
         rows[model.value_column] = np.tile(np.repeat(vals, ns), n)
@@ -136,7 +156,7 @@ def arrow_tables(model, start: int, D, Y=None, precision: str = "float64", desig
     target["feasible"] = design_level(feasible, 1 if design_table else ns)
     units = model.units()
 
-    def table(cols):  # no column has nulls: not nullable, so Parquet writes no definition levels
+    def table(cols: Columns) -> pa.Table:  # no column has nulls: not nullable, so Parquet writes no definition levels
         arrays = [_column(v) for v in cols.values()]
         schema = pa.schema([pa.field(c, a.type, nullable=False) for c, a in zip(cols, arrays)],
                            metadata={"units": json.dumps({c: units[c] for c in cols})})
@@ -148,10 +168,10 @@ def arrow_tables(model, start: int, D, Y=None, precision: str = "float64", desig
 class _HashingFile:
     """A binary file that hashes what goes through it (sha256), for ``pq.write_table``."""
 
-    def __init__(self, fh):
+    def __init__(self, fh: IO[bytes]) -> None:
         self.fh, self.sha, self.size, self.closed = fh, hashlib.sha256(), 0, False
 
-    def write(self, data) -> int:
+    def write(self, data: bytes) -> int:
         self.sha.update(data)
         self.size += self.fh.write(data)
         return len(data)
@@ -166,7 +186,7 @@ class _HashingFile:
 _STAGED_TMP = re.compile(r"\.part-\d{5,}\.parquet\.\d+\.tmp")  # write_staged's temporary names
 
 
-def write_staged(paths, tables, compression: str = "snappy") -> list[tuple[str, str]]:
+def write_staged(paths: Sequence[Path | str], tables: Sequence[pa.Table], compression: str = "snappy") -> list[tuple[str, str]]:
     """Encode each table (as ``encode``) straight into a temporary file beside its final path, hashing it on
     the way; returns (temporary path, sha256) per file. Not fsynced: ``ChunkStore.adopt`` does that and
     renames it. Run by local workers, so a chunk's bytes go from the encoder to the page cache once."""
@@ -185,7 +205,7 @@ def write_staged(paths, tables, compression: str = "snappy") -> list[tuple[str, 
 
 class ChunkStore:
     def __init__(self, folder: Path, n_designs: int, chunk_size: int, rows_per_design: int, fingerprint: str,
-                 designs_per_design: int = 0):
+                 designs_per_design: int = 0) -> None:
         self.folder = Path(folder)
         self.chunks = self.folder / "chunks"
         self.designs = self.folder / "designs"  # the side table (designs_per_design rows per design), if any
@@ -305,7 +325,7 @@ class ChunkStore:
             checks.insert(0, (items[1], (b - a) * self.designs_per_design, self.design_path(k)))
         return checks
 
-    def write(self, k: int, data) -> None:
+    def write(self, k: int, data: Blob) -> None:
         """Store chunk k from its Parquet bytes (``encode``; with a side table, the pair (rows, designs)).
 
         Each file is written once, fsynced once and renamed (``atomic_write``); the side table goes
@@ -321,7 +341,7 @@ class ChunkStore:
             atomic_write(path, blob)
             self._record(path, hashlib.sha256(blob).hexdigest())
 
-    def adopt(self, k: int, files) -> None:
+    def adopt(self, k: int, files: Sequence[tuple[str, str]]) -> None:
         """Store chunk k from files a worker wrote beside their final paths (``write_staged``: (temporary
         path, sha256) per file of ``paths(k)``): each is checked by its footer's row count, fsynced once
         and renamed, the side table first, and its sha256 recorded. Nothing is copied through this process."""
@@ -353,12 +373,12 @@ class ChunkStore:
     def done(self) -> list[int]:
         return [k for k in range(self.n_chunks) if self.path(k).exists()]
 
-    def read(self, columns=None, filters=None) -> pa.Table:
+    def read(self, columns: list[str] | None = None, filters: list[tuple] | None = None) -> pa.Table:
         """All chunks as one table (optionally only some columns / rows)."""
         files = [str(self.path(k)) for k in self.done()]
         return pq.ParquetDataset(files, filters=filters).read(columns=columns)
 
-    def read_designs(self, columns=None) -> pa.Table:
+    def read_designs(self, columns: list[str] | None = None) -> pa.Table:
         """The side table of every chunk (``design_table: true``)."""
         files = [str(self.design_path(k)) for k in self.done()]
         return pq.ParquetDataset(files).read(columns=columns)
