@@ -15,12 +15,18 @@ from __future__ import annotations
 
 import ctypes
 import itertools
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from optim.sweep.compiled import c_source, shared_library
 from optim.sweep.reduction import COUNTS, MANTISSA_BITS, SHIFT, LogHistogram, Reduction
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from optim.sweep.model import SweepModel
 
 NKEYS = 2047 << MANTISSA_BITS  # bin keys of every positive finite double: (exponent, leading mantissa bits)
 
@@ -169,13 +175,15 @@ int {name}_evaluate(const double* D, long long n, const double* values, double* 
 REDUCED_OUTPUTS = ("stability_margin", "wear", "objective", "understeer_gradient", "constraints")
 
 
-def reduced_function(model) -> tuple[ca.Function, dict]:
+def reduced_function(model: SweepModel) -> tuple[ca.Function, dict[str, tuple[int, int, int]]]:
     """The design function with only the outputs the reduction reads (casadi drops the rest of the graph),
     and their layout. The same operations on the same inputs: the same numbers."""
     f = model.casadi_function
     d, value = ca.SX.sym("d", f.nnz_in(0)), ca.SX.sym("value")
     y = f(d, value)
-    layout, parts, start = {}, [], 0
+    layout: dict[str, tuple[int, int, int]] = {}
+    parts = []
+    start = 0
     for name in REDUCED_OUTPUTS:
         s, rows, cols = model.layout[name]
         layout[name] = (start, rows, cols)
@@ -184,7 +192,7 @@ def reduced_function(model) -> tuple[ca.Function, dict]:
     return ca.Function("sweep_reduced", [d, value], [ca.cse(ca.vertcat(*parts))], ["d", "value"], ["y"]), layout
 
 
-def reducer_source(model) -> str:
+def reducer_source(model: SweepModel) -> str:
     """casadi's C of the model's reduced design function plus the fused loop, with the layout compiled in."""
     f, L = reduced_function(model)
     ns, na = len(model.speeds), len(model.axles)
@@ -204,7 +212,7 @@ def ptr(a: np.ndarray) -> ctypes.c_void_p:
 class FusedReducer:
     """Evaluate and reduce blocks of designs in C; ``take`` returns the reduction so far and starts afresh."""
 
-    def __init__(self, model, heat_edges, k: int):
+    def __init__(self, model: SweepModel, heat_edges: Sequence[np.ndarray], k: int) -> None:
         f, _ = reduced_function(model)
         lib = ctypes.CDLL(str(shared_library(f"{f.name()}_reduce", reducer_source(model))))
         self._fn = getattr(lib, f"{f.name()}_reduce")
@@ -275,7 +283,7 @@ class FusedReducer:
             raise RuntimeError("compiled model returned an error")
         return Y
 
-    def take(self):
+    def take(self) -> Reduction:
         """The reduction of every design added since the last ``take`` (an ``optim.sweep.reduction.Reduction``)."""
         hn = int(self._counts[-1])
         order = np.lexsort((self._heap_idx[:hn], self._heap_obj[:hn]))

@@ -33,6 +33,7 @@ import warnings
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -41,7 +42,6 @@ from optim.fingerprint import digest, fingerprint
 from optim.output import atomic_write
 from optim.procs import die_with_parent
 from optim.progress import bar as progress_bar
-from optim.schema import SweepSpec
 from optim.sweep.fused import FusedReducer
 from optim.sweep.model import SweepModel
 from optim.sweep.plots import BINS, edges
@@ -60,6 +60,15 @@ from optim.sweep.runner import _MODELS
 from optim.sweep.sampling import grid_levels
 from optim.sweep.saturating import fast_pass, reduce_block
 
+if TYPE_CHECKING:
+    from collections.abc import Callable, Sequence
+    from concurrent.futures import Future
+
+    from scipy.stats import qmc
+
+    from optim.study import Study
+    from optim.sweep.spec import SweepSpec
+
 CHECKPOINT = 2.0  # s between checkpoints of the merged state
 BLOCK = 16384  # designs evaluated and reduced at once inside a task (their outputs fit in the cache)
 STATE = "reduced.npz"
@@ -73,18 +82,20 @@ class DesignSource:
     method: str  # grid | sobol
     lower: np.ndarray
     upper: np.ndarray
-    levels: list = field(default_factory=list)  # grid: levels per variable
+    levels: list[int] = field(default_factory=list)  # grid: levels per variable
     seed: int = 0
     n: int = 0
 
     @classmethod
-    def from_spec(cls, study, spec: SweepSpec) -> DesignSource:
+    def from_spec(cls, study: Study, spec: SweepSpec) -> DesignSource:
         bounds = np.asarray([v.bounds for v in study.variables], float)
         method = spec.method
         if method == "grid":
             levels = grid_levels(len(bounds), spec.points, spec.levels)
             return cls("grid", bounds[:, 0], bounds[:, 1], levels, 0, int(np.prod(levels, dtype=np.int64)))
         if method == "sobol":
+            if spec.points is None:  # the sweep block's validator requires points for sobol
+                raise ValueError("method sobol needs points")
             return cls("sobol", bounds[:, 0], bounds[:, 1], [], spec.seed, spec.points)
         raise ValueError(f"store: reduced draws designs chunk by chunk: method grid or sobol, not {method}")
 
@@ -114,10 +125,10 @@ class DesignSource:
         return [np.linspace(a, b, BINS + 1) for a, b in zip(self.lower, self.upper)]
 
 
-_ENGINES: dict = {}  # per process: (dimension, seed) -> the scrambled Sobol engine where its last chunk ended
+_ENGINES: dict[tuple[int, int], qmc.Sobol] = {}  # per process: (dimension, seed) -> the scrambled Sobol engine where its last chunk ended
 
 
-def _sobol(d: int, seed: int, a: int):
+def _sobol(d: int, seed: int, a: int) -> qmc.Sobol:
     """The scrambled Sobol engine of (d, seed) standing at point ``a``.
 
     ``qmc.Sobol.fast_forward`` steps through every skipped point, so a worker keeps its engine and
@@ -133,7 +144,7 @@ def _sobol(d: int, seed: int, a: int):
     return engine
 
 
-def empty(model, source: DesignSource, k: int) -> Reduction:
+def empty(model: SweepModel, source: DesignSource, k: int) -> Reduction:
     nvar = len(model.variables)
     pairs = list(itertools.combinations(range(nvar), 2))
     e = source.heat_edges()
@@ -142,7 +153,8 @@ def empty(model, source: DesignSource, k: int) -> Reduction:
                      wear_hist=[LogHistogram() for _ in model.axles])
 
 
-def reduce_outputs(model, Y: np.ndarray, D: np.ndarray, start: int, k: int, heat_edges) -> Reduction:
+def reduce_outputs(model: SweepModel, Y: np.ndarray, D: np.ndarray, start: int, k: int,
+                   heat_edges: Sequence[np.ndarray]) -> Reduction:
     """The reduction of designs D (global indices from ``start``) from their outputs Y (n x n_values x ny)."""
     n, nv = len(D), len(model.values)
     ns = len(model.speeds)
@@ -187,10 +199,10 @@ def reduce_outputs(model, Y: np.ndarray, D: np.ndarray, start: int, k: int, heat
     return red
 
 
-_FUSED: dict = {}  # per process: the fused C reducer of each (model, k, heat edges), compiled or loaded once
+_FUSED: dict[tuple, FusedReducer] = {}  # per process: the fused C reducer of each (model, k, heat edges), compiled or loaded once
 
 
-def fused_reducer(model, k: int, heat_edges):
+def fused_reducer(model: SweepModel, k: int, heat_edges: Sequence[np.ndarray]) -> FusedReducer | None:
     """``optim.sweep.fused.FusedReducer`` of the model (the compiled C route), or None (backend casadi)."""
     if model.resolved_backend() != "c":
         return None
@@ -200,7 +212,8 @@ def fused_reducer(model, k: int, heat_edges):
     return _FUSED[key]
 
 
-def reduce_chunk(model, source: DesignSource, a: int, b: int, k: int, heat_edges) -> Reduction:
+def reduce_chunk(model: SweepModel, source: DesignSource, a: int, b: int, k: int,
+                 heat_edges: Sequence[np.ndarray]) -> Reduction:
     """The task a worker runs: draw designs [a, b), evaluate them, reduce.
 
     Compiled route: block by block, drawn and then evaluated and reduced in one C loop
@@ -210,7 +223,7 @@ def reduce_chunk(model, source: DesignSource, a: int, b: int, k: int, heat_edges
     model = _MODELS.setdefault(key, model)  # its evaluator built once per process
     fused = fused_reducer(model, k, heat_edges)
     fast = fast_pass(model) if fused is not None else None
-    if fast is not None:  # saturating tyres: the vectorised fast Newton pass, its misses re-solved robustly
+    if fused is not None and fast is not None:  # saturating tyres: the vectorised fast Newton pass, its misses re-solved robustly
         resolved, trying = 0, True
         for s in range(a, b, BLOCK):
             Ds = source.chunk(s, min(b, s + BLOCK))
@@ -228,19 +241,21 @@ def reduce_chunk(model, source: DesignSource, a: int, b: int, k: int, heat_edges
         for s in range(a, b, BLOCK):
             fused.add(source.chunk(s, min(b, s + BLOCK)), s)
         return fused.take()
-    red = None
+    merged: Reduction | None = None
     for s in range(a, b, BLOCK):  # blocks whose outputs stay in the cache while they are reduced
         Ds = source.chunk(s, min(b, s + BLOCK))
         Y = np.stack([model.evaluate(Ds, v) for v in model.values], axis=1)
         part = reduce_outputs(model, Y, Ds, s, k, heat_edges)
-        red = part if red is None else red.merge(part)
-    return red
+        merged = part if merged is None else merged.merge(part)
+    if merged is None:
+        raise ValueError(f"designs [{a}, {b}): a chunk holds at least one design")
+    return merged
 
 
 # ---------------------------------------------------------------- checkpoint
-def _save(path: Path, red: Reduction, done: set, fingerprint: str) -> None:
+def _save(path: Path, red: Reduction, done: set[int], fingerprint: str) -> None:
 
-    arrays = {"best_index": red.best_index, "best_objective": red.best_objective, "best_design": red.best_design,
+    arrays: dict[str, np.ndarray] = {"best_index": red.best_index, "best_objective": red.best_objective, "best_design": red.best_design,
               "best_understeer": red.best_understeer, "done": np.array(sorted(done), np.int64)}
     for p, h in enumerate(red.heat):
         arrays[f"heat_{p}"] = h
@@ -251,11 +266,12 @@ def _save(path: Path, red: Reduction, done: set, fingerprint: str) -> None:
             "hists": [[h.start, h.nonpositive, h.nonfinite] for h in hists]}
     arrays["meta"] = np.frombuffer(json.dumps(meta).encode(), np.uint8)
     buf = io.BytesIO()
-    np.savez(buf, **arrays)
+    # numpy's stub checks the named arrays against its allow_pickle flag too (a bool): the names are never that
+    np.savez(buf, **arrays)  # type: ignore[arg-type]
     atomic_write(path, buf.getvalue())
 
 
-def _load(path: Path, base: Reduction, fingerprint: str):
+def _load(path: Path, base: Reduction, fingerprint: str) -> tuple[Reduction, set[int]] | None:
     """(merged reduction, done chunks) from a checkpoint of the same sweep, else None."""
     try:
         with np.load(path) as z:
@@ -273,15 +289,16 @@ def _load(path: Path, base: Reduction, fingerprint: str):
 
 
 # ---------------------------------------------------------------- running it
-def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: int | None = None, progress: bool = True,
-                clock=None):
+def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool = False, workers: int | None = None,
+                progress: bool = True, clock: Callable[[], float] | None = None,
+                ) -> tuple[dict[str, Any], Reduction, SweepModel, DesignSource]:
     """Compute (or finish) the reduced sweep of ``study``; returns (summary dict, Reduction, model, source).
 
     ``spec.timeout_s``: no chunk starts after that long (on ``clock``, default ``optim.deadline.now``), but
     one is always computed; the state saved holds the chunks done and the summary's ``stopped`` says
     how many points they hold (``--resume`` computes the rest)."""
 
-    folder = Path(folder)
+    out = Path(folder)
     source = DesignSource.from_spec(study, spec)
     model = SweepModel.from_study(study, spec.radii or None, spec.backend, fast=True)  # as runner.sweep_model, and the fast pass
     k = spec.best
@@ -289,15 +306,15 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
     n_chunks = -(-source.n // chunk)
     fp = digest({"run": fingerprint(study), "bits": MANTISSA_BITS})  # the sweep block is in it; k (best): checked apart
     heat_edges = source.heat_edges()
-    state, done = empty(model, source, k), set()
-    path = folder / STATE
+    state, done = empty(model, source, k), set[int]()
+    path = out / STATE
     if resume and path.exists():
         loaded = _load(path, state, fp)
         if loaded is not None:
             state, done = loaded
     elif path.exists():
         path.unlink()
-    folder.mkdir(parents=True, exist_ok=True)
+    out.mkdir(parents=True, exist_ok=True)
     todo = [c for c in range(n_chunks) if c not in done]
     resumed = n_chunks - len(todo)
     if todo:
@@ -314,7 +331,7 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
     deadline = Deadline(spec.timeout_s, clock)
     made: list[int] = []  # chunks computed by this run
 
-    def absorb(c, red):
+    def absorb(c: int, red: Reduction) -> None:
         nonlocal state, last
         state = state.merge(red)
         done.add(c)
@@ -335,7 +352,8 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
                 absorb(c, reduce_chunk(model, source, *bounds[c], k, heat_edges))
         else:
             executor = f"process pool ({workers} workers)"
-            queue, pending = list(todo), {}
+            queue = list(todo)
+            pending: dict[Future[Reduction], int] = {}
             with ProcessPoolExecutor(workers, initializer=die_with_parent) as pool:
                 while queue or pending:
                     if queue and len(queue) < len(todo) and deadline.passed():  # past the limit: finish those in flight
@@ -377,7 +395,7 @@ def run_reduced(study, spec: SweepSpec, folder, resume: bool = False, workers: i
     return summary, state, model, source
 
 
-def summarise(red: Reduction, model, source: DesignSource) -> dict:
+def summarise(red: Reduction, model: SweepModel, source: DesignSource) -> dict[str, Any]:
     """The reduction as results.json holds it (SI units)."""
     e = source.heat_edges()
     labels = model.variables

@@ -104,7 +104,7 @@ class Reduction:
     counts: dict = field(default_factory=lambda: dict.fromkeys(COUNTS, 0))
     best_index: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     best_objective: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    best_design: np.ndarray | None = None  # n x variables (empty() gives it its width)
+    best_design: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # n x variables (empty() gives it its width)
     best_understeer: np.ndarray = field(default_factory=lambda: np.zeros(0))
     heat: list = field(default_factory=list)  # per pair: (len(ey)-1) x (len(ex)-1) minima (inf: no feasible design)
     objective_hist: LogHistogram = field(default_factory=LogHistogram)
