@@ -7,7 +7,7 @@ summary and the best designs. CLI options: ``--resume`` (keep finished chunks), 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -53,8 +53,9 @@ class SweepSection(Section):
     @classmethod
     def from_dict(cls: type[S], d: dict) -> S:
         if cls is SweepSection:
-            cls = ReducedSweep if d.get("store") == "reduced" else RowSweep
-        return Section.from_dict.__func__(cls, d)
+            kind = ReducedSweep if d.get("store") == "reduced" else RowSweep
+            return cast(S, kind.from_dict(d))  # S is SweepSection here, of which both are subclasses
+        return super().from_dict(d)
 
 
 @dataclass(frozen=True)
@@ -156,8 +157,21 @@ def per_design(store: ChunkStore, model: SweepModel, speed0: float) -> tuple[np.
     return idx, obj, feas, ug
 
 
+def _spec(study: Study) -> SweepSpec:
+    spec = study.block(KEY)
+    if not isinstance(spec, SweepSpec):  # the stage runs only where the study has the block
+        raise RuntimeError("the sweep stage runs only on a study with a sweep block")
+    return spec
+
+
+def _optimum(core: SolveResult) -> Optimum:
+    if core.optimum is None:  # the block's check requires design variables, and with them the core has an optimum
+        raise RuntimeError("a sweep needs the core's optimum (a design block)")
+    return core.optimum
+
+
 def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
-    spec: SweepSpec = study.block(KEY)
+    spec = _spec(study)
     if spec.store == "reduced":  # no rows: reduced on the workers (optim.sweep.reduce)
         return _run_reduced(study, core, ctx)
     opts = ctx.options
@@ -178,15 +192,13 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     bounds = [v.bounds for v in study.variables]
     good = np.flatnonzero(feas & np.isfinite(obj))
     order = good[np.argsort(obj[good], kind="stable")][: spec.best]
-    optimum = core.optimum
+    optimum = _optimum(core)
     f_base = model.objective([optimum.design_baseline[lab] for lab in labels])
     best = best_designs(labels, idx[order], obj[order], D[order], ug[order], f_base)
     data = RowSweep.from_dict({**summary, "n_feasible": int(len(good)), "objective_baseline": f_base, "best": best})
     figures = {}
-    marks = {}
-    if optimum is not None:
-        marks["IPOPT optimum"] = [optimum.design[lab] for lab in labels]
-        marks["baseline"] = [optimum.design_baseline[lab] for lab in labels]
+    marks = {"IPOPT optimum": [optimum.design[lab] for lab in labels],
+             "baseline": [optimum.design_baseline[lab] for lab in labels]}
     if len(labels) >= 2 and len(good):  # D: the designs computed (every one, unless the sweep stopped)
         from optim.sweep.plots import heat_maps
 
@@ -212,8 +224,8 @@ def with_objective_unit(text: str, measure: str) -> str:
 
 def _run_reduced(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     """The stage for ``store: reduced``: the summary, report section and heat maps of ``optim.sweep.reduce``."""
-    optimum = core.optimum  # typed (a sweep has design variables, so an optimum)
-    spec = study.block(KEY)
+    optimum = _optimum(core)
+    spec = _spec(study)
     opts = ctx.options
     from optim.sweep import reduce  # start-up time: pyarrow and the sweep's modules load only when used
     from optim.sweep.plots import heat_map_grids

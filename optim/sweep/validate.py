@@ -13,9 +13,10 @@ MAX_DESIGNS = 50_000_000  # stored rows: a guard against typos (samples are held
 MAX_REDUCED_DESIGNS = 1_000_000_000  # store: reduced draws designs chunk by chunk: memory does not grow with them
 
 
-def sweep_errors(spec: CoreSpec) -> list[tuple[tuple[str, ...], str]]:
+def sweep_errors(spec: CoreSpec | None) -> list[tuple[tuple[str, ...], str]]:
+    """The errors of the study's ``sweep`` block; none without one (or without a validated input, ``spec`` None)."""
     sw: SweepSpec | None = getattr(spec, "sweep", None)  # the block the registry adds to the core's schema
-    if sw is None:
+    if spec is None or sw is None:
         return []
     errors: list[tuple[tuple[str, ...], str]] = []
     if spec.design is None:
