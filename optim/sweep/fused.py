@@ -26,7 +26,7 @@ from optim.sweep.reduction import COUNTS, MANTISSA_BITS, SHIFT, LogHistogram, Re
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
-    from optim.sweep.model import SweepModel
+    from optim.sweep.model import Layout, SweepModel
 
 NKEYS = 2047 << MANTISSA_BITS  # bin keys of every positive finite double: (exponent, leading mantissa bits)
 
@@ -175,13 +175,13 @@ int {name}_evaluate(const double* D, long long n, const double* values, double* 
 REDUCED_OUTPUTS = ("stability_margin", "wear", "objective", "understeer_gradient", "constraints")
 
 
-def reduced_function(model: SweepModel) -> tuple[ca.Function, dict[str, tuple[int, int, int]]]:
+def reduced_function(model: SweepModel) -> tuple[ca.Function, Layout]:
     """The design function with only the outputs the reduction reads (casadi drops the rest of the graph),
     and their layout. The same operations on the same inputs: the same numbers."""
     f = model.casadi_function
     d, value = ca.SX.sym("d", f.nnz_in(0)), ca.SX.sym("value")
     y = f(d, value)
-    layout: dict[str, tuple[int, int, int]] = {}
+    layout: Layout = {}
     parts = []
     start = 0
     for name in REDUCED_OUTPUTS:

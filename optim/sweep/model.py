@@ -41,7 +41,10 @@ REASONS = ("critical_speed", "no_solution", "fold", "wheel_lift", "friction")
 PER_DESIGN = ("objective", "understeer_gradient", "equivalent_wheelbase")
 
 
-def design_function(study: Study, schedule: str = "robust") -> tuple[ca.Function, dict, np.ndarray, np.ndarray]:
+Layout = dict[str, tuple[int, int, int]]  # output name -> (start, rows, cols) in the design function's y
+
+
+def design_function(study: Study, schedule: str = "robust") -> tuple[ca.Function, Layout, np.ndarray, np.ndarray]:
     """``(d, value) -> y`` of the study, the layout of ``y`` (name -> (start, rows, cols)) and
     the constraint bounds (lower, upper) of ``Problem.g_bounds`` (the constraints as the problem scales them).
 
@@ -79,13 +82,13 @@ class SweepModel:
     """Everything a worker needs to evaluate chunks (plain, picklable)."""
 
     function: str  # casadi serialisation of design_function
-    layout: dict
+    layout: Layout
     lower: np.ndarray
     upper: np.ndarray
-    variables: list  # labels, the design columns
-    axles: list
-    speeds: list  # m/s
-    values: list  # the maneuver kind's parameter (SI): radii [m] (fixed_path) or the steering input [rad] (step_steer)
+    variables: list[str]  # labels, the design columns
+    axles: list[str]
+    speeds: list[float]  # m/s
+    values: list[float]  # the maneuver kind's parameter (SI): radii [m] (fixed_path) or the steering input [rad] (step_steer)
     kind: str
     backend: str = "auto"
     fast_function: str = ""  # saturating tyres: design_function under the "fast" schedule (optim.sweep.saturating)

@@ -257,8 +257,8 @@ def _save(path: Path, red: Reduction, done: set[int], fingerprint: str) -> None:
 
     arrays: dict[str, np.ndarray] = {"best_index": red.best_index, "best_objective": red.best_objective, "best_design": red.best_design,
               "best_understeer": red.best_understeer, "done": np.array(sorted(done), np.int64)}
-    for p, h in enumerate(red.heat):
-        arrays[f"heat_{p}"] = h
+    for p, grid in enumerate(red.heat):
+        arrays[f"heat_{p}"] = grid
     hists = [red.objective_hist, *red.wear_hist]
     for h_i, h in enumerate(hists):
         arrays[f"hist_{h_i}"] = h.counts

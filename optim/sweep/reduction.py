@@ -100,15 +100,15 @@ class Reduction:
     """What a reduced sweep keeps; ``merge`` of the reductions of chunks is the reduction of their union."""
 
     k: int
-    pairs: list  # (i, j) variable pairs of the heat maps
-    counts: dict = field(default_factory=lambda: dict.fromkeys(COUNTS, 0))
+    pairs: list[tuple[int, int]]  # (i, j) variable pairs of the heat maps
+    counts: dict[str, int] = field(default_factory=lambda: dict.fromkeys(COUNTS, 0))
     best_index: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int64))
     best_objective: np.ndarray = field(default_factory=lambda: np.zeros(0))
     best_design: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # n x variables (empty() gives it its width)
     best_understeer: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    heat: list = field(default_factory=list)  # per pair: (len(ey)-1) x (len(ex)-1) minima (inf: no feasible design)
+    heat: list[np.ndarray] = field(default_factory=list)  # per pair: (len(ey)-1) x (len(ex)-1) minima (inf: no feasible design)
     objective_hist: LogHistogram = field(default_factory=LogHistogram)
-    wear_hist: list = field(default_factory=list)  # per axle
+    wear_hist: list[LogHistogram] = field(default_factory=list)  # per axle
     resolved: int = 0  # saturating tyres: designs solved by the robust graph, not the fast Newton pass (optim.sweep.saturating)
 
     def merge(self, o: Reduction) -> Reduction:
