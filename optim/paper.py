@@ -86,15 +86,15 @@ def key_numbers(res: dict) -> str:
         return "total wear change step / path: " + " ".join(
             f"{'linear' if m == 'linear' else 'Magic Formula'}: {_changes(r['cases'], v['reference'])}." for m, r in by_model.items())
     t = res["transient"]
-    out = []
+    per_speed = []
     for run in t["runs"]:
         w = run["settled_wear_power"]
         c = run["cumulative_wear"]
-        out.append(f"{run['speed'] * 3.6:g} km/h: settled worst {names[w.index(max(w))]}, cumulative worst {names[c.index(max(c))]}")
+        per_speed.append(f"{run['speed'] * 3.6:g} km/h: settled worst {names[w.index(max(w))]}, cumulative worst {names[c.index(max(c))]}")
     settled = res.get("tyres", {}).get("settled_claim", {}).get("magic_formula")
     if settled:
-        out.append("Magic Formula settled worst " + ", ".join(sorted(set(settled["worst_axle"]))))
-    return "; ".join(out)
+        per_speed.append("Magic Formula settled worst " + ", ".join(sorted(set(settled["worst_axle"]))))
+    return "; ".join(per_speed)
 
 
 def rests_on(res: dict) -> str:
@@ -148,7 +148,7 @@ def summary(out: Path, names: Sequence[str]) -> str:
             s = res["variants"]["sensitivity"]
             parts = []
             for model in MODELS:
-                runs = []  # consecutive sweep values with the same verdict
+                runs: list[list[str | float]] = []  # [verdict, first value, last value] of consecutive sweep values with the same verdict
                 for r in s["rows"]:
                     verdict = (r.get("verdict_by_tyre_model") or {"linear": r["verdict"]}).get(model)
                     if verdict is None:

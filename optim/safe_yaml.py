@@ -109,7 +109,7 @@ def check_events(text: str, path: Path) -> None:
             return top.path + (top.items,)
         return top.path + ((top.key,) if not top.expect_key and top.key is not None else ())
 
-    def fail(ev: yaml.Event, where: str, what: str) -> NoReturn:
+    def fail(ev: yaml.Event, where: tuple, what: str) -> NoReturn:
         raise StudyError(f"{path}:{ev.start_mark.line + 1}: {_dotted(where)}: {what}")
 
     def advance(ev: yaml.Event) -> None:

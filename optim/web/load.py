@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TypeGuard
 
 from optim.errors import StudyError
 
@@ -35,20 +36,24 @@ def missing_fields(results: dict) -> list[str]:
     return [f for f in REQUIRED if _get(results, f) is None]
 
 
-def _numbers(v: object) -> bool:
+def _numbers(v: object) -> TypeGuard[list[float]]:
     return isinstance(v, list) and bool(v) and all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)
 
 
 def wrong_fields(results: dict) -> list[str]:
     """Fields every page reads whose shape is not this version's: 'dotted.key (what it should be)'."""
-    axles, speeds = _get(results, "vehicle.axles"), _get(results, "maneuver.speeds")
+    axles_read, speeds_read = _get(results, "vehicle.axles"), _get(results, "maneuver.speeds")
     out = []
-    if not (isinstance(axles, list) and axles and all(isinstance(a, dict) and isinstance(a.get("name"), str) for a in axles)):
+    axles: list | None = None
+    speeds: list[float] | None = None
+    if isinstance(axles_read, list) and axles_read and all(isinstance(a, dict) and isinstance(a.get("name"), str) for a in axles_read):
+        axles = axles_read
+    else:
         out.append("vehicle.axles (a list of axles with names)")
-        axles = None
-    if not _numbers(speeds):
+    if _numbers(speeds_read):
+        speeds = speeds_read
+    else:
         out.append("maneuver.speeds (a list of speeds)")
-        speeds = None
     for case in ("baseline", "optimum"):
         block = results.get(case)
         if case == "optimum" and block is None:

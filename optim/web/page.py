@@ -78,10 +78,11 @@ def render_markdown(text: str, figure: Callable[[str, str], str], ids: set | Non
             tok.attrSet("id", sid)
             sections.append((int(tok.tag[1]), sid, title))
             current = sid
-        if (tok.type == "paragraph_open" and i + 2 < len(tokens) and tokens[i + 1].type == "inline"
-                and len(tokens[i + 1].children or []) == 1 and tokens[i + 1].children[0].type == "image"):
-            img = tokens[i + 1].children[0]
-            src = img.attrGet("src")
+        inline = tokens[i + 1] if i + 2 < len(tokens) else None
+        if (tok.type == "paragraph_open" and inline is not None and inline.type == "inline"
+                and inline.children is not None and len(inline.children) == 1 and inline.children[0].type == "image"):
+            img = inline.children[0]
+            src = str(img.attrGet("src"))  # markdown-it gives every image its src as a string
             where.setdefault(src, current)
             block = Token("html_block", "", 0)
             block.content = figure(src, img.content or "") + "\n"
