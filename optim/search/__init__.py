@@ -21,18 +21,21 @@ from optim.search.samplers import availability
 
 if TYPE_CHECKING:
     from optim.schema import CoreSpec
+    from optim.search.spec import SearchSpec
 
 
 def validate(spec: CoreSpec | None) -> list[tuple[tuple, str]]:
     """Semantic checks of the ``search`` block: (dotted location, message) pairs."""
-    if spec.search is None:
+    # the block is a field of the registry's StudySpec, the subclass of CoreSpec made from the stages' blocks
+    search: SearchSpec | None = getattr(spec, "search", None)
+    if spec is None or search is None:
         return []
     errors: list[tuple[tuple, str]] = []
     if spec.design is None:
 
         errors.append((("search",), "search needs a design block (variables to search over)"))
 
-    problem = availability(spec.search.sampler)
+    problem = availability(search.sampler)
     if problem:
         errors.append((("search", "sampler"), problem))
     return errors

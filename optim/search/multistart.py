@@ -70,13 +70,13 @@ def solve_starts(study: Study, starts: np.ndarray, workers: int = 1, problem: Pr
     solved in this process. Each result is ``OptimizeResult.to_dict()`` plus
     ``feasible`` and ``max_violation`` (optuna convention, <= 0 feasible).
     """
-    starts = [list(map(float, s)) for s in np.atleast_2d(starts)] if len(starts) else []
-    if not starts:
+    rows = [list(map(float, s)) for s in np.atleast_2d(starts)] if len(starts) else []
+    if not rows:
         return []
-    if problem is not None and (workers <= 1 or len(starts) == 1):
+    if problem is not None and (workers <= 1 or len(rows) == 1):
         evaluator = Evaluator(problem)
-        return [_solve(x0, problem, evaluator) for x0 in starts]
+        return [_solve(x0, problem, evaluator) for x0 in rows]
     ctx = mp.get_context("spawn")  # a fresh interpreter: no casadi or IPOPT state inherited
-    with spawn_without_main(), ProcessPoolExecutor(max_workers=max(1, min(workers, len(starts))), mp_context=ctx,
+    with spawn_without_main(), ProcessPoolExecutor(max_workers=max(1, min(workers, len(rows))), mp_context=ctx,
                                                    initializer=_init, initargs=(study,)) as pool:
-        return list(pool.map(_solve, starts))  # the pool's processes start here, the calling script not re-run
+        return list(pool.map(_solve, rows))  # the pool's processes start here, the calling script not re-run

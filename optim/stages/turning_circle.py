@@ -64,7 +64,10 @@ SECTION = TurningCircleResult
 
 
 def _of(vehicle: Vehicle) -> dict:
-    tc = asdict(turning_circle_of(vehicle))
+    circle = turning_circle_of(vehicle)
+    # the stage applies only to a vehicle with a body and a lock (``applies``); a design changes neither
+    assert circle is not None, "turning circle of a vehicle without a body or a steering lock"
+    tc = asdict(circle)
     tc["eu_96_53"] = eu_circle_check(vehicle)
     tc["swept_path"] = {"radius": PBS_RADIUS, "turn_deg": 90.0,
                         "swept_width": swept_width_of(vehicle, "front_outer_corner"),
@@ -92,6 +95,7 @@ def _row(name: str, d: dict[str, Any]) -> str:
 def markdown(r: TurningCircleResult, vehicle: Vehicle) -> str:
     locks = ", ".join(f"{a.name} {a.max_steer_deg:g} deg" for a in vehicle.axles if a.max_steer_deg is not None)
     b = vehicle.body
+    assert b is not None, "the stage applies only to a vehicle with a body (applies)"
     rows = ["| design | kerb to kerb [m] | wall to wall [m] | inner [m] | swept width, 90 deg turn [m] "
             "| swept width, steer-tyre guided [m] | EU 96/53/EC (12.5 m / 5.3 m) |",
             "|---|---|---|---|---|---|---|", _row("study vehicle", asdict(r))]
