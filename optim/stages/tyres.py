@@ -19,7 +19,7 @@ outer/inner loads of the fastest point) with the operating points marked.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -42,7 +42,7 @@ from optim.stages.variants import on_model
 from optim.study import steady_state_problem
 
 if TYPE_CHECKING:
-    from models.vehicle import Vehicle
+    from models.vehicle import Axle, Vehicle
     from optim.caches import Caches
     from optim.results import SolveResult
     from optim.stages import RunContext
@@ -87,20 +87,35 @@ def check(study: Study) -> list:
 def _linear_with_friction(vehicle: Vehicle) -> Vehicle:
     """Every axle linearised, with mu = the file's PDY1 for the friction check."""
     lin = on_tyre_model(vehicle, "linear")
-    return replace(lin, axles=tuple(replace(a, mu=a.tyre.saturating.friction_coefficient()) for a in lin.axles))
+    return replace(lin, axles=tuple(replace(a, mu=_tyre_file(a).friction_coefficient()) for a in lin.axles))
+
+
+def _linear_tyre(axle: Axle) -> Linear:
+    """The tyre of an axle on the linear model (``on_tyre_model(..., "linear")``)."""
+    assert isinstance(axle.tyre, Linear), f"axle '{axle.name}' is not on the linear model"
+    return axle.tyre
+
+
+def _tyre_file(axle: Axle) -> MagicFormula:
+    """The file a linearised axle's tyre rests on: every axle has one where the stage applies (``applies``)."""
+    file = _linear_tyre(axle).saturating
+    assert file is not None, f"axle '{axle.name}' has no tyre file"
+    return file
 
 
 def _point_table(vehicle: Vehicle, m: Maneuver) -> dict:
     lin, sat = _linear_with_friction(vehicle), on_tyre_model(vehicle, "magic_formula")
-    out = {}
+    tables: dict[str, dict] = {}
     for label, veh in (("linear", lin), ("magic_formula", sat)):
         o = vehicle_outputs(veh, m.kind, m.value, m.speeds, m.abrasion, m.distance)
         ok = [steady_state_problem(o, j) is None for j in range(len(m.speeds))]
-        radii = [m.radius if m.kind == "fixed_path" else abs(V / o["yaw_rate"][0, j]) for j, V in enumerate(m.speeds)]
+        radius = m.radius  # given for every fixed_path maneuver (the study schema)
+        radii = [radius if m.kind == "fixed_path" and radius is not None else abs(V / o["yaw_rate"][0, j])
+                 for j, V in enumerate(m.speeds)]
         lims = {}
         for R in sorted(set(round(r, 9) for r in radii)):
             lims[R] = friction_limit(veh, R)["lateral_acceleration"]
-        out[label] = {
+        tables[label] = {
             "steady_state": ok,
             "lateral_acceleration": o["lateral_acceleration"].ravel().tolist(),
             "friction_limit_lateral_acceleration": [lims[round(r, 9)] if np.isfinite(lims[round(r, 9)]) else None for r in radii],
@@ -112,11 +127,10 @@ def _point_table(vehicle: Vehicle, m: Maneuver) -> dict:
             "tyre_loads_outer": o["tyre_loads_outer"].T.tolist(),
             "tyre_loads_inner": o["tyre_loads_inner"].T.tolist(),
         }
-    lw, sw = np.array(out["linear"]["total_wear"]), np.array(out["magic_formula"]["total_wear"])
-    diff = np.where(out["magic_formula"]["steady_state"], lw / sw - 1, np.nan)
-    out["linear_model_wear_difference"] = [None if not np.isfinite(x) else float(x) for x in diff]
-    out["flagged"] = [bool(not np.isfinite(x) or abs(x) > FLAG) for x in diff]
-    return out
+    lw, sw = np.array(tables["linear"]["total_wear"]), np.array(tables["magic_formula"]["total_wear"])
+    diff = np.where(tables["magic_formula"]["steady_state"], lw / sw - 1, np.nan)
+    return {**tables, "linear_model_wear_difference": [None if not np.isfinite(x) else float(x) for x in diff],
+            "flagged": [bool(not np.isfinite(x) or abs(x) > FLAG) for x in diff]}
 
 
 def _reoptimise(study: Study, model: str, caches: Caches | None = None) -> dict:
@@ -174,7 +188,7 @@ def bounds(study: Study, optimum_vehicle: Vehicle | None, caches: Caches | None 
     lin = {k: on_tyre_model(v, "linear") for k, v in designs.items()}
     sat = {k: on_tyre_model(v, "magic_formula") for k, v in designs.items()}
     steerable = steerable_axles(lin[which], study.variables, block.steerable)
-    linear = {"objective": {k: _measure(v, study, measure) for k, v in lin.items()},
+    linear: dict[str, object] = {"objective": {k: _measure(v, study, measure) for k, v in lin.items()},
               "steerable": [lin[which].axle_names[i] for i in steerable]}
     if study.vehicle.tyre_setup().all_linear:  # the bound stage has it: not computed twice
         linear.update(bound=None, in_section="bound")
@@ -192,52 +206,51 @@ def bounds(study: Study, optimum_vehicle: Vehicle | None, caches: Caches | None 
 
 def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     m = study.maneuver
-    data = {"speeds": list(m.speeds), "flag_threshold": FLAG,
-            "baseline": _point_table(study.vehicle, m),
-            "axles": [{"name": a.name, "tyres": a.tyres, "tyre": tyre_of(a).describe()} for a in study.vehicle.axles]}
+    baseline = _point_table(study.vehicle, m)
     claim = settled_claim(study)
-    if claim is not None:
-        data["settled_claim"] = claim
-        data["transient_speeds"] = [v / 3.6 for v in study.block("transient").speeds_kmh]
-    optimum_vehicle = None
+    transient = study.block("transient")  # settled_claim has a claim only from the transient block
+    optimum_vehicle, optimum, optimum_by_model = None, None, None
     if study.variables and core.optimum is not None:
         values = [core.optimum.design[v.label] for v in study.variables]
         optimum_vehicle = vehicle_at(study.vehicle, study.variables, values)
-        data["optimum"] = _point_table(optimum_vehicle, m)
-        data["optimum_by_model"] = {model: _reoptimise(study, model, ctx.caches) for model in ("linear", "magic_formula")}
-    bound = bounds(study, optimum_vehicle, ctx.caches)
-    if bound is not None:
-        data["bounds"] = bound
-    section = TyresSection(**data)
+        optimum = _point_table(optimum_vehicle, m)
+        optimum_by_model = {model: _reoptimise(study, model, ctx.caches) for model in ("linear", "magic_formula")}
+    section = TyresSection(
+        speeds=list(m.speeds), flag_threshold=FLAG, baseline=baseline,
+        axles=[{"name": a.name, "tyres": a.tyres, "tyre": tyre_of(a).describe()} for a in study.vehicle.axles],
+        settled_claim=claim,
+        transient_speeds=[v / 3.6 for v in transient.speeds_kmh] if claim is not None and transient is not None else None,
+        optimum=optimum, optimum_by_model=optimum_by_model, bounds=bounds(study, optimum_vehicle, ctx.caches))
     return StageResult(KEY, data=section, markdown=markdown(section, m),
-                       figures={"tyres.png": force_slip_figure(_curves(study.vehicle, data), study.name)})
+                       figures={"tyres.png": force_slip_figure(_curves(study.vehicle, section), study.name)})
 
 
-def _curves(vehicle: Vehicle, data: dict[str, Any]) -> dict:
+def _curves(vehicle: Vehicle, section: TyresSection) -> dict:
     """Per axle: per-tyre force-slip curves (static, outer, inner load at the fastest point) and operating points."""
     sat = on_tyre_model(vehicle, "magic_formula")
     lin = on_tyre_model(vehicle, "linear")
-    base = data["baseline"]
-    j = len(data["speeds"]) - 1
+    base = section.baseline
+    speeds = section.speeds
+    j = len(speeds) - 1
     ok = [k for k, s in enumerate(base["magic_formula"]["steady_state"]) if s]
     j = ok[-1] if ok else j
     axles = []
     for i, (a_sat, a_lin) in enumerate(zip(sat.axles, lin.axles)):
         half = a_sat.tyres / 2
-        amax = max(0.14, 1.5 * max(abs(base["magic_formula"]["slip_angles"][k][i]) for k in range(len(data["speeds"]))))
+        amax = max(0.14, 1.5 * max(abs(base["magic_formula"]["slip_angles"][k][i]) for k in range(len(speeds))))
         alpha = np.linspace(-amax, amax, 401)
         loads = {"static": a_sat.load / a_sat.tyres, "outer": base["magic_formula"]["tyre_loads_outer"][j][i],
                  "inner": base["magic_formula"]["tyre_loads_inner"][j][i]}
-        curves = {k: [float(a_sat.tyre.lateral_force(x, fz)) for x in alpha] for k, fz in loads.items()}
+        curves = {k: [float(tyre_of(a_sat).lateral_force(x, fz)) for x in alpha] for k, fz in loads.items()}
         axles.append({
             "name": a_sat.name, "alpha": alpha.tolist(), "curves": curves, "loads": loads, "speed_index": j,
-            "linear": (-a_lin.tyre.stiffness * alpha).tolist(),
+            "linear": (-_linear_tyre(a_lin).stiffness * alpha).tolist(),
             "points_linear": [(base["linear"]["slip_angles"][k][i], base["linear"]["lateral_forces"][k][i] / (2 * half))
-                              for k in range(len(data["speeds"]))],
+                              for k in range(len(speeds))],
             "points_magic_formula": [(base["magic_formula"]["slip_angles"][k][i], base["magic_formula"]["lateral_forces"][k][i] / (2 * half))
-                                     for k in range(len(data["speeds"])) if base["magic_formula"]["steady_state"][k]],
+                                     for k in range(len(speeds)) if base["magic_formula"]["steady_state"][k]],
         })
-    return {"axles": axles, "speeds_kmh": [v * 3.6 for v in data["speeds"]]}
+    return {"axles": axles, "speeds_kmh": [v * 3.6 for v in speeds]}
 
 
 @figure
@@ -267,7 +280,7 @@ def force_slip_figure(curves: dict, title: str) -> bytes:
     return to_png(fig)
 
 
-def _fmt(x: float, spec: str = ".3g") -> str:
+def _fmt(x: float | None, spec: str = ".3g") -> str:
     return "-" if x is None else format(x, spec)
 
 
@@ -278,11 +291,11 @@ def markdown(section: TyresSection, m: Maneuver) -> str:
              "with lateral load transfer. Wear is the friction work W = Ab S (-F alpha) F_N/F_N0 under both; "
              f"points where the linear model's total wear differs by more than {100 * data['flag_threshold']:.0f} % are flagged. "
              "The friction limit is the largest a_y with a steady state on the same circle.", ""]
-    for section in ("baseline", "optimum"):
-        if section not in data:
+    for case in ("baseline", "optimum"):
+        if case not in data:
             continue
-        t = data[section]
-        lines += [f"**{section}**", "", "| speed [km/h] | a_y [m/s^2] | limit, linear [m/s^2] | limit, saturating [m/s^2] | "
+        t = data[case]
+        lines += [f"**{case}**", "", "| speed [km/h] | a_y [m/s^2] | limit, linear [m/s^2] | limit, saturating [m/s^2] | "
                   "friction use, saturating | total wear, linear [N m] | total wear, saturating [N m] | linear vs saturating | flag |",
                   "|---|---|---|---|---|---|---|---|---|"]
         for j, V in enumerate(data["speeds"]):
