@@ -25,7 +25,7 @@ import os
 import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 from optim import optimize, report, rundir
 from optim.caches import Caches
@@ -43,27 +43,28 @@ from optim.study import Study, load_core, messages
 from optim.web import report as web_report
 
 if TYPE_CHECKING:
-
     from optim.results import StageResult
+    from optim.schema import CoreSpec
     from optim.stages.search import Started
 
 
-def load_study(source: str, stages: Registry = STAGES) -> Study:
+def load_study(source: str | Path | dict, stages: Registry = STAGES) -> Study:
     """A study file (path) or dict -> validated ``Study``; raises ``StudyError`` with every problem.
 
     ``stages``: the registry whose blocks the study may hold (``optim.stages.registry``)."""
-    study, errors, (where, lines) = load_core(source, stages.study_schema())
+    # study_schema is pydantic's create_model with __base__=CoreSpec: a subclass of CoreSpec
+    study, errors, (where, lines) = load_core(source, cast("type[CoreSpec]", stages.study_schema()))
     if study is not None:
         study = dataclasses.replace(study, resumable=stages.resumable())
         for stage in stages:
             if study.block(stage.key) is not None:
                 errors += messages(where, lines, stage.check(study))
-    if errors:
+    if errors or study is None:  # load_core gives no study only with its problems
         raise StudyError(errors)
     return study
 
 
-def solve(study: Study, caches: Caches | None = None) -> SolveResult:
+def solve(study: Study | str | Path | Mapping, caches: Caches | None = None) -> SolveResult:
     """The core of a study (a ``Study``, path or dict): baseline, optimum, per-axle wear, handling.
     ``caches``: as ``run``'s."""
     return optimize.solve(_as_study(study), caches)
@@ -101,7 +102,7 @@ def compute(study: Study, out: Path, options: RunOptions, on_core: Callable | No
             begun.stop()  # collected by its stage (a no-op), unless the run failed first
 
 
-def _compute(study: Study, out: Path, options: RunOptions, on_core: Callable, started: dict[str, Started], stages: Registry, caches: Caches) -> tuple[SolveResult, dict[str, StageResult]]:
+def _compute(study: Study, out: Path, options: RunOptions, on_core: Callable | None, started: dict[str, Started], stages: Registry, caches: Caches) -> tuple[SolveResult, dict[str, StageResult]]:
     ctx = RunContext(out=out, options=options, started=started, caches=caches)
     core = optimize.baseline_of(study, caches)
     # the core's figures need only the optimum's wear and the scan: they are asked for before the
@@ -133,7 +134,7 @@ def _compute(study: Study, out: Path, options: RunOptions, on_core: Callable, st
     return core, done
 
 
-def run(study: str, out: str | None = None, options: RunOptions | None = None, *, caches: Caches | None = None, **flags: object) -> RunResult:
+def run(study: Study | str | Path | Mapping, out: str | Path | None = None, options: RunOptions | None = None, *, caches: Caches | None = None, **flags: object) -> RunResult:
     """Run every stage of a study (a ``Study``, path or dict) and write its run folder.
 
     ``out``: the folder (default ``results/<study>/``); ``options``: a ``RunOptions`` (or a mapping
@@ -145,17 +146,17 @@ def run(study: str, out: str | None = None, options: RunOptions | None = None, *
 
     options = run_options(options, **flags)
     rundir.check_options(options, Path(out) if out else None)  # flags and --out before any work
-    study = _as_study(study)
-    out = Path(out) if out else Path("results") / study.name
-    rundir.check_options(options, out)
-    rundir.check_storage(options.storage, out)
-    options = _bounded_workers(study, options)
-    with rundir.RunDir(out, study, options) as rd:
+    valid = _as_study(study)
+    folder = Path(out) if out else Path("results") / valid.name
+    rundir.check_options(options, folder)
+    rundir.check_storage(options.storage, folder)
+    options = _bounded_workers(valid, options)
+    with rundir.RunDir(folder, valid, options) as rd:
         for note in rd.notes:
             print(note, file=sys.stderr)
-        staged = _write(study, rd.staging, options, caches)
-    return dataclasses.replace(staged, out=out, results_json=out / "results.json", report=out / "report.md",
-                               figures={name: out / name for name in staged.figures})  # where publishing put them
+        staged = _write(valid, rd.staging_path(), options, caches)
+    return dataclasses.replace(staged, out=folder, results_json=folder / "results.json", report=folder / "report.md",
+                               figures={name: folder / name for name in staged.figures})  # where publishing put them
 
 
 def _bounded_workers(study: Study, options: RunOptions) -> RunOptions:
@@ -188,7 +189,9 @@ def _write(study: Study, out: Path, options: RunOptions, caches: Caches | None =
         # the core's figures are asked for early, so they are drawn while the later stages compute
         core, stages = compute(study, out, options, on_core=report.figures, started=started, caches=caches)
         results = core.to_dict()
-        sections, headlines, leads = [], [], []
+        sections: list[str] = []
+        headlines: list[str] = []
+        leads: list[str] = []
         for key, result in stages.items():
             results.update({k: plain(v) for k, v in result.sections.items()})
             results[key] = result.section()
@@ -215,9 +218,9 @@ def _write(study: Study, out: Path, options: RunOptions, caches: Caches | None =
         except BaseException:
             page.stop()
             raise
-        page = page.text()
+        html = page.text()
         written.update(later)
-        if page is not None and any(f"(figure {name} is not in the run folder)" in page for name in later):
+        if html is not None and any(f"(figure {name} is not in the run folder)" in html for name in later):
             _write_html(out, results, set(figures))  # an interactive figure fell back to its image: now there
     write_json(out / "results.json", results)  # checked finite; published last (optim.rundir)
     return RunResult(out=out, results_json=out / "results.json", report=out / "report.md",
@@ -280,7 +283,7 @@ def _write_html(out: Path, results: dict, figures: set) -> str | None:
         return None
 
 
-def _as_study(study: str) -> Study:
+def _as_study(study: Study | str | Path | Mapping) -> Study:
     if isinstance(study, Study):
         return study
     if isinstance(study, (str, Path, Mapping)):

@@ -14,16 +14,12 @@ import os
 import signal
 import sys
 import types
-from typing import TYPE_CHECKING
 
 from optim import rundir
 from optim.errors import StudyError
 from optim.options import RunOptions
 from optim.output import NonFiniteOutput
 from optim.pipeline import run
-
-if TYPE_CHECKING:
-    from optim.results import RunResult
 
 EXIT_BAD_INPUT = 2
 EXIT_INTERRUPTED = 130
@@ -80,7 +76,7 @@ def main(argv: list[str] | None = None) -> int:
             return 1
         if args.debug:
             raise
-        print(f"error: internal error: {type(exc).__name__}: {rundir.masked(exc, args.storage)} "
+        print(f"error: internal error: {type(exc).__name__}: {rundir.masked(str(exc), args.storage)} "
               "(rerun with --debug for the traceback)", file=sys.stderr)
         return 1
     from optim.answer import lines
@@ -90,7 +86,7 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _interrupted(signum: int) -> int:
+def _interrupted(signum: int | None) -> int:
 
     what = "terminated (SIGTERM)" if signum == signal.SIGTERM else "interrupted"
     print(f"{what}: nothing published, the previous complete run is as it was (finished sweep chunks and search "
@@ -102,8 +98,7 @@ class _Module(types.ModuleType):
     """``from optim import run`` may find this module (``optim.run``) rather than the function:
     calling it calls the function, so both spellings work."""
 
-    def __call__(self, *args: object, **kwargs: object) -> RunResult:
-        return run(*args, **kwargs)
+    __call__ = staticmethod(run)  # optim.pipeline.run itself, its signature and all
 
 
 sys.modules[__name__].__class__ = _Module

@@ -22,7 +22,7 @@ import time
 import uuid
 from collections.abc import Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal, cast
 
 from optim.errors import StudyError
 from optim.fingerprint import run_fingerprint
@@ -80,18 +80,23 @@ class Terminated(KeyboardInterrupt):
 
 
 # ---------------------------------------------------------------- checks before any work
-def _get(options: RunOptions, name: str) -> bool | None:
+def _get(options: RunOptions | dict, name: str) -> bool | int | str | None:
     """A run option from ``RunOptions`` or a mapping (None when not given)."""
     return options.get(name) if isinstance(options, dict) else getattr(options, name, None)
 
 
-def check_options(options: RunOptions, out: Path | None) -> None:
+def _count(options: RunOptions | dict, name: str) -> int | None:
+    """``seed`` or ``workers``: RunOptions types them int (the CLI parses them so)."""
+    return cast("int | None", _get(options, name))
+
+
+def check_options(options: RunOptions | dict, out: Path | None) -> None:
     """CLI flags and the output folder, before the study is even read. Raises StudyError (exit 2)."""
     errors = []
-    seed = _get(options, "seed")
+    seed = _count(options, "seed")
     if seed is not None and not 0 <= seed <= MAX_SEED:
         errors.append(f"--seed {seed}: must be an integer from 0 to {MAX_SEED}")
-    workers = _get(options, "workers")
+    workers = _count(options, "workers")
     if workers is not None and not 0 <= workers <= MAX_WORKERS:
         errors.append(f"--workers {workers}: must be an integer from 0 (in-process) to {MAX_WORKERS}")
     if out is not None:
@@ -205,10 +210,10 @@ def check_storage(spec: str | None, out: Path) -> None:
         raise StudyError(f"--storage {spec}: not inside {rel.parts[0]}/ of the output folder (a run replaces it)")
 
 
-def fingerprint(study: Study, options: RunOptions) -> str:
+def fingerprint(study: Study, options: RunOptions | dict) -> str:
     """What a run's results depend on (``optim.fingerprint.run_fingerprint``): the validated study, but
     the keys its stages declare resumable, and the seed (not workers, not paths)."""
-    return run_fingerprint(study, _get(options, "seed"))
+    return run_fingerprint(study, _count(options, "seed"))
 
 
 # ---------------------------------------------------------------- secrets
@@ -233,8 +238,9 @@ def masked(text: str, spec: str | None = None) -> str:
     text = _URL_PASSWORD.sub(lambda m: m.group("head") + (MASK if m.group("password") else "") + "@", str(text))
     if spec:
         m = _URL_PASSWORD.search(spec)
-        for secret in {storage_password(spec), m.group("password") if m else None} - {None, ""}:
-            text = text.replace(secret, MASK)
+        for secret in {storage_password(spec), m.group("password") if m else None}:
+            if secret:
+                text = text.replace(secret, MASK)
     return text
 
 
@@ -269,11 +275,12 @@ def signalled() -> int | None:
 def disk_full(exc: BaseException) -> OSError | None:
     """The disk-full OSError behind ``exc`` (itself, a cause or a context), if any."""
     seen = set()
-    while exc is not None and id(exc) not in seen:
-        seen.add(id(exc))
-        if isinstance(exc, OSError) and exc.errno in DISK_FULL:
-            return exc
-        exc = exc.__cause__ or exc.__context__
+    e: BaseException | None = exc
+    while e is not None and id(e) not in seen:
+        seen.add(id(e))
+        if isinstance(e, OSError) and e.errno in DISK_FULL:
+            return e
+        e = e.__cause__ or e.__context__
     return None
 
 
@@ -282,7 +289,8 @@ def written_file(exc: BaseException) -> str:
     full = disk_full(exc)
     if full is not None and full.filename:
         return str(full.filename)
-    e, seen = exc, set()
+    seen = set()
+    e: BaseException | None = exc
     while e is not None and id(e) not in seen:
         seen.add(id(e))
         tb = e.__traceback__
@@ -403,6 +411,8 @@ def artefacts(folder: Path) -> dict:
 
 
 def _pid_alive(pid: int | str | None) -> bool:  # a pid as the lock file or the manifest holds it
+    if pid is None:
+        return False
     try:
         os.kill(int(pid), 0)
     except (ProcessLookupError, ValueError, TypeError):
@@ -421,20 +431,27 @@ class RunDir:
     """``with RunDir(out, study, options) as rd:`` write everything into ``rd.staging``; a normal exit
     publishes it, an exception leaves it marked ``failed`` or ``interrupted`` (and ``OUT`` untouched)."""
 
-    def __init__(self, out: Path, study: Study, options: RunOptions) -> None:
+    def __init__(self, out: Path, study: Study, options: RunOptions | dict) -> None:
         self.out = Path(out)
         self.study = study.name
-        self.options = {k: _get(options, k) for k in ("seed", "resume", "workers", "storage")}
-        self.options["storage"] = masked(self.options["storage"]) if self.options["storage"] else None  # never on disk
+        storage = _get(options, "storage")
+        self.secret = str(storage) if storage else None  # only to mask its password in what is written
+        self.options: dict[str, bool | int | str | None] = {k: _get(options, k) for k in ("seed", "resume", "workers")}
+        self.options["storage"] = masked(self.secret) if self.secret else None  # never on disk
         self.fingerprint = fingerprint(study, options)
-        self.secret = _get(options, "storage")  # only to mask its password in what is written
         self.resume = bool(_get(options, "resume"))
         self.force = bool(_get(options, "force"))
-        self.fd = None
+        self.fd: int | None = None
         self.staging: Path | None = None
         self.manifest: dict = {}
         self.notes: list[str] = []
         self.published = False
+
+    def staging_path(self) -> Path:
+        """The staging folder, made on entering the run (``__enter__``)."""
+        if self.staging is None:
+            raise RuntimeError("the run folder is not entered: no staging folder")
+        return self.staging
 
     # -- lock
     def _lock(self) -> None:
@@ -551,7 +568,7 @@ class RunDir:
                 continue
             for dirpath, _dirs, filenames in os.walk(src):  # os.walk does not follow symlinked folders
                 d = Path(dirpath)
-                dst = self.staging / d.relative_to(self.out)
+                dst = self.staging_path() / d.relative_to(self.out)
                 dst.mkdir(parents=True, exist_ok=True)
                 for fn in filenames:
                     f = d / fn
@@ -573,7 +590,7 @@ class RunDir:
         self._lock()
         from optim.nofollow import guard
 
-        self._guard = guard(self.out)  # every write under OUT checks for links from here on (optim.nofollow)
+        self._guard: contextlib.AbstractContextManager[None] | None = guard(self.out)  # every write under OUT checks for links from here on (optim.nofollow)
         self._guard.__enter__()
         try:
             foreign = foreign_entry(self.out)  # again under the lock: another process may have changed it
@@ -585,6 +602,7 @@ class RunDir:
             keep, source = self._pick_resume(published) if self.resume else (None, None)
             self._clean_stale(keep, published)
             if keep is not None:
+                assert source is not None  # _pick_resume returns a staging folder with its manifest
                 self.staging = keep
                 self.manifest = {**source, "status": "running", "pid": os.getpid(), "resumes": source.get("resumes", 0) + 1,
                                  "resumed": _now()}
@@ -612,7 +630,7 @@ class RunDir:
             self._guard = None
             guard.__exit__(None, None, None)
 
-    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> bool:
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> Literal[False]:
         try:
             if exc_type is None:
                 try:
@@ -631,8 +649,8 @@ class RunDir:
                 self._undo_mkdir()
                 return False
             with contextlib.suppress(OSError, ValueError):  # best effort: the disk may be full
-                _write_manifest(self.staging / MANIFEST, {**self.manifest, "status": status, "finished": _now(),
-                                                          "message": masked(f"{exc_type.__name__}: {exc}", self.secret)[:2000]})
+                _write_manifest(self.staging_path() / MANIFEST, {**self.manifest, "status": status, "finished": _now(),
+                                                            "message": masked(f"{exc_type.__name__}: {exc}", self.secret)[:2000]})
             return False
         finally:
             self._unlock()
@@ -648,10 +666,11 @@ class RunDir:
     # -- publish
     def publish(self) -> None:
         """Swap the staging folder's artefacts into OUT; results.json last (see the module docstring)."""
-        if not (self.staging / RESULTS).is_file():
+        staging = self.staging_path()
+        if not (staging / RESULTS).is_file():
             raise RuntimeError(f"nothing to publish: {RESULTS} missing from the staging folder")
         old_manifest = read_manifest(self.out / MANIFEST) or {}
-        new = sorted(p.name for p in self.staging.iterdir() if p.name not in (MANIFEST, RESULTS, OLD) and not _TMP.fullmatch(p.name))
+        new = sorted(p.name for p in staging.iterdir() if p.name not in (MANIFEST, RESULTS, OLD) and not _TMP.fullmatch(p.name))
         old = {rel.split("/", 1)[0] for rel in old_manifest.get("artefacts", {})} | ({RESULTS} if old_manifest else set())
         old = {n for n in old if _ARTEFACT.fullmatch(n) and n not in (MANIFEST, LOCK)}
         for name in new:  # a folder the old manifest does not list is not the engine's: never replaced
@@ -659,9 +678,9 @@ class RunDir:
             if name not in old and not target.is_symlink() and target.is_dir():
                 raise StudyError(f"--out {self.out}: {target} is a folder this engine did not write "
                                  "(its run manifest does not list it); move it away, or choose another --out")
-        done = {**self.manifest, "status": "complete", "finished": _now(), "artefacts": artefacts(self.staging)}
-        _write_manifest(self.staging / MANIFEST, done)  # the last write of data: a full disk stops here, OUT untouched
-        trash = self.staging / OLD
+        done = {**self.manifest, "status": "complete", "finished": _now(), "artefacts": artefacts(staging)}
+        _write_manifest(staging / MANIFEST, done)  # the last write of data: a full disk stops here, OUT untouched
+        trash = staging / OLD
         if trash.exists() or trash.is_symlink():  # left by a publish that was killed half-way
             remove(trash, self.out)
         with _signals_held():
@@ -674,15 +693,15 @@ class RunDir:
                 if name != RESULTS and (target.is_symlink() or target.exists()):
                     os.replace(target, trash / name)  # a symlink moves as a link; its target is never touched
                 if name in new:
-                    os.replace(self.staging / name, target)
-            os.replace(self.staging / MANIFEST, self.out / MANIFEST)
+                    os.replace(staging / name, target)
+            os.replace(staging / MANIFEST, self.out / MANIFEST)
             _fsync_dir(self.out)
-            os.replace(self.staging / RESULTS, results)
+            os.replace(staging / RESULTS, results)
             _fsync_dir(self.out)
             self.published = True
             self.manifest = done
             with contextlib.suppress(OSError):  # leftovers of a published run are cleaned by the next one
-                remove(self.staging, self.out)
+                remove(staging, self.out)
 
 
 # ---------------------------------------------------------------- reading a folder
@@ -734,7 +753,7 @@ def main(argv: list[str] | None = None) -> int:
     if len(argv) != 1:
         print("usage: python -m optim.rundir OUT", file=sys.stderr)
         return 2
-    verdict, reasons = state(argv[0])
+    verdict, reasons = state(Path(argv[0]))
     m = read_manifest(Path(argv[0]) / MANIFEST) or {}
     print(f"{argv[0]}: {verdict}" + (f" (run {m.get('run_id')}, study {m.get('study')})" if m else ""))
     for r in reasons:
