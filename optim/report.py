@@ -18,11 +18,18 @@ from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
 
 if TYPE_CHECKING:
-
     from models.vehicle import Vehicle
+    from optim.results import Optimum
 
 
-def _fmt(v: float | float, digits: int = 4) -> str:
+def _optimum(res: SolveResult) -> Optimum:
+    """The optimum, for the parts of the report drawn only for a study that has one (design variables)."""
+    if res.optimum is None:
+        raise ValueError(f"study {res.study}: no optimum (no design variables)")
+    return res.optimum
+
+
+def _fmt(v: float | str | None, digits: int = 4) -> str:
     if v is None:
         return "-"
     if isinstance(v, str):
@@ -69,7 +76,7 @@ def figures(res: SolveResult) -> dict[str, bytes]:
         figs["roll_load_transfer.png"] = plots.roll_load_transfer(kmh, names, transfer, res.baseline.extra["rollover"]["srt"],
                                                                   f"{res.study}: load transfer per axle")
     if res.scan is not None:
-        s, opt = res.scan, res.optimum
+        s, opt = res.scan, _optimum(res)  # a scan is made of a design variable
         marks = {
             "baseline": (opt.design_baseline[s.variable], res.baseline.objective),
             "IPOPT optimum (within the constraints)": (opt.design[s.variable], opt.objective),
@@ -149,7 +156,8 @@ def wear_table(res: SolveResult) -> str:
     names = res.vehicle.axle_names
     kmh = [v * 3.6 for v in res.maneuver.speeds]
     b = np.array(res.baseline.wear)
-    o = np.array(res.optimum.evaluation.wear) if res.optimum is not None else None
+    opt = res.optimum
+    o = np.array(opt.evaluation.wear) if opt is not None else None
     header = ["speed [km/h]"] + [f"{n} base" for n in names] + ([f"{n} opt" for n in names] if o is not None else [])
     rows = []
     for k, v in enumerate(kmh):
@@ -158,16 +166,16 @@ def wear_table(res: SolveResult) -> str:
             row += [_fmt(w) for w in o[k]]
         rows.append(row)
     sums = ["weighted sum"] + [_fmt(w) for w in res.baseline.axle_wear]
-    if o is not None:
-        sums += [_fmt(w) for w in res.optimum.evaluation.axle_wear]
+    if opt is not None:
+        sums += [_fmt(w) for w in opt.evaluation.axle_wear]
     rows.append(sums)
-    if o is not None:
-        rows.append(["change"] + [""] * len(names) + [_pct(n, p) for n, p in zip(res.optimum.evaluation.axle_wear, res.baseline.axle_wear)])
+    if opt is not None:
+        rows.append(["change"] + [""] * len(names) + [_pct(n, p) for n, p in zip(opt.evaluation.axle_wear, res.baseline.axle_wear)])
     return _table(header, rows)
 
 
 def design_table(res: SolveResult) -> str:
-    opt = res.optimum
+    opt = _optimum(res)
     active = {a["variable"]: a["side"] for a in opt.solver.active_bounds}
     rows = []
     for label, x in opt.design.items():
@@ -181,9 +189,10 @@ def compare_table(res: SolveResult) -> str:
     row's measure reduces (the Eq. 11 index, or friction work per axle, per tyre or per kg of tread), and with a
     wear block the first tyres to replace at the row's optimum."""
     names = res.vehicle.axle_names
-    life = any(r.first_tyres for r in res.compare)
+    compare = res.compare or []
+    life = any(r.first_tyres for r in compare)
     rows = []
-    for r in res.compare:
+    for r in compare:
         change = r.axle_change_percent if r.axle_change_percent is not None else r.axle_wear_change_percent
         first = (r.first_tyres or {}).get("optimum")
         rows.append([r.kind, r.measure, ", ".join(f"{k} = {v:.4f}" for k, v in r.design.items()),
@@ -197,7 +206,7 @@ def compare_table(res: SolveResult) -> str:
 
 def compare_summary(res: SolveResult) -> str:
     """Sentences on how the optimum depends on the comparison and the measure."""
-    rows = {(r.kind, r.measure): r for r in res.compare}
+    rows = {(r.kind, r.measure): r for r in res.compare or []}
     lines = []
     for (kind, measure), r in rows.items():
         d = ", ".join(f"{k} = {v:.4f}" for k, v in r.design.items())
@@ -220,7 +229,7 @@ def compare_summary(res: SolveResult) -> str:
 
 
 def solver_text(res: SolveResult) -> str:
-    sol = res.optimum.solver
+    sol = _optimum(res).solver
     lines = [f"- solver `{sol.name}`: status **{sol.status}**, {sol.iterations} iterations"]
     if sol.active_bounds:
         lines.append("- active bounds: " + ", ".join(f"{a['variable']} at {a['side']} bound {a['bound']:g}" for a in sol.active_bounds))
@@ -239,7 +248,8 @@ def solver_text(res: SolveResult) -> str:
 
 def beyond_bounds_text(res: SolveResult) -> str:
     """What lies past the bounds the optimum sits on (``Optimum.beyond_bounds``), or nothing."""
-    b, opt = res.optimum.beyond_bounds, res.optimum
+    opt = _optimum(res)
+    b = opt.beyond_bounds
     if b is None:
         return ""
     where = ", ".join(f"{a['variable']} from {a['bound']:g} to {b.bounds[a['variable']][0 if a['side'] == 'lower' else 1]:.4g}"
@@ -305,6 +315,7 @@ def roll_section(res: SolveResult) -> str:
             row += [f"{math.degrees(ex['roll_angle'][j]):.2f}"] + [f"{t / 1e3:.2f}" for t in ex["axle_load_transfer"][j]]
         rows.append(row)
     roll = res.vehicle.roll_setup()
+    assert roll is not None, "a roll section without a roll model"  # the baseline has a rollover threshold (above)
     opt_roll = res.optimum.vehicle.roll_setup() if res.optimum is not None else None
     moved = opt_roll is not None and opt_roll.roll_stiffness != roll.roll_stiffness  # roll stiffness design variables
     axles = _table(["axle", "roll stiffness [kN m/rad]"] + (["optimum roll stiffness [kN m/rad]"] if moved else [])
@@ -366,6 +377,7 @@ def build_report(res: SolveResult, extra_sections: Sequence[str] = (), headline_
     param = MANEUVER_KINDS[kind].describe(m.value)
     obj = res.objective_spec
     veh = res.vehicle
+    route = m.route or {}  # the routes' stations, for a maneuver that has them (curvature given)
     parts = [
         f"# Study `{res.study}`",
         *lead_sections,  # a stage's lead (tread life, validation) comes first, above the description
@@ -388,12 +400,12 @@ def build_report(res: SolveResult, extra_sections: Sequence[str] = (), headline_
         "Wear index W_i = Ab C_i alpha_i^2 S F_N,i/F_N0 [N m] (seed Eq. 11) at each speed. " + validity_note(res),
         wear_table(res),
         "![wear per axle against speed](wear_vs_speed.png)" if m.curvature is None else
-        f"The rows are the routes' {m.route['distinct_stations']} distinct curved stations (curvature and speed), each "
-        f"weighted by the distance it stands for: their weighted wear is that of all {m.route['stations']} stations of the "
+        f"The rows are the routes' {route['distinct_stations']} distinct curved stations (curvature and speed), each "
+        f"weighted by the distance it stands for: their weighted wear is that of all {route['stations']} stations of the "
         "routes on the exact kinematics (docs/routes.md, \"The route kind\"). The route stage below plots the wear along "
-        "each route." if m.route.get("distinct_stations") else
+        "each route." if route.get("distinct_stations") else
         f"The rows are the route's equivalent stations: for linear tyres their weighted wear equals, exactly, that of "
-        f"all {m.route['stations']} stations of the routes (rows of weight 0: the fastest curved station and the one of "
+        f"all {route['stations']} stations of the routes (rows of weight 0: the fastest curved station and the one of "
         "the largest lateral acceleration, for the constraints; docs/routes.md, \"The route kind\"). The route stage "
         "below plots the wear along each route.",
     ]
