@@ -13,11 +13,19 @@ registers it) and its outputs (``report``, ``plots``, ``parquet``).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from optim.routes.path import Path, RouteError
 from optim.routes.profile import speed_profile, station_acceleration
+
+if TYPE_CHECKING:
+    from pathlib import Path as FilePath
+
+    from numpy.typing import ArrayLike
+
+    from optim.routes.spec import ProfileSpec, RouteSpec
 
 __all__ = ["Path", "Route", "RouteError", "build"]
 
@@ -53,7 +61,7 @@ class Route:
         return len(self.s)
 
 
-def speed_changes(given, capped) -> dict:
+def speed_changes(given: ArrayLike, capped: ArrayLike) -> dict:
     """How much the profile's limits lowered the data's speeds: share of the stations, largest and mean [km/h]."""
     drop = (np.asarray(given) - np.asarray(capped)) * 3.6
     changed = drop > 1e-6
@@ -61,7 +69,8 @@ def speed_changes(given, capped) -> dict:
             "mean_reduction_kmh": float(drop.mean())}
 
 
-def beyond_limits(s, curvature, speed, accel, profile) -> dict | None:
+def beyond_limits(s: np.ndarray, curvature: np.ndarray, speed: np.ndarray, accel: np.ndarray,
+                  profile: ProfileSpec) -> dict | None:
     """Where speeds used as given exceed the profile's limits (None: nowhere): the largest of each and the share."""
     lat = speed**2 * np.abs(curvature)
     over = {"lateral_acceleration": (lat, profile.lateral_acceleration), "acceleration": (accel, profile.acceleration),
@@ -75,7 +84,7 @@ def beyond_limits(s, curvature, speed, accel, profile) -> dict | None:
     return out or None
 
 
-def build(spec, profile, base_dir) -> Route:
+def build(spec: RouteSpec, profile: ProfileSpec, base_dir: FilePath | str) -> Route:
     """One route entry (``optim.routes.spec.RouteSpec``) -> Route. Raises RouteError."""
     # imported here for start-up time: the sources import scipy.signal, scipy.interpolate and pyarrow.csv,
     # several times what this package costs (python -X importtime); only a study with routes pays for them
@@ -89,7 +98,7 @@ def build(spec, profile, base_dir) -> Route:
         raise RouteError("step", f"{spec.step:g} m between stations is longer than the route ({length:.4g} m): give a step "
                          "of at most the route's length")
     mode = spec.speeds or ("capped" if kind == "csv" else "data")
-    extra = {}
+    extra: dict[str, dict | None] = {}
     if path.speed is not None and mode == "capped":
         speed, accel = speed_profile(path.s, path.curvature, path.speed, profile.lateral_acceleration,
                                      profile.acceleration, profile.braking, ())

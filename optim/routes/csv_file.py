@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path as FilePath
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pyarrow as pa
@@ -19,6 +20,9 @@ from optim.routes.geometry import chord_length, curvature_stations
 from optim.routes.path import Path, RouteError
 from optim.routes.spec import MAX_CROSSFALL, MAX_GRADE, MAX_STATIONS
 
+if TYPE_CHECKING:
+    from optim.routes.spec import CsvSpec, ProfileSpec
+
 MIN_POINTS = 5  # the smoothing spline's minimum
 MAX_POINTS = 1_000_000
 MAX_BYTES = 64_000_000  # a million rows of a few numbers each
@@ -28,7 +32,7 @@ MAX_TIME = 1e7  # s (116 days): the span of one route's time column
 MAX_MEAN_SPEED = 100.0  # m/s (360 km/h): faster than that, the times do not belong to a road vehicle's route
 
 
-def read_columns(file: FilePath) -> dict:
+def read_columns(file: FilePath) -> dict[str, np.ndarray]:
     """The CSV's columns as floats; every problem a RouteError naming the file (never echoing its content)."""
     if not file.is_file():
         raise RouteError("csv.file", f"no such file {file.name} in {file.parent} (a relative path is taken from the study file's folder)")
@@ -58,7 +62,7 @@ def read_columns(file: FilePath) -> dict:
     return cols
 
 
-def _reason(exc) -> str:
+def _reason(exc: Exception) -> str:
     """pyarrow's reason without the file's content (its parse errors quote the offending line)."""
     text = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
     m = re.match(r"(CSV parse error: Expected \d+ columns, got \d+)", text)
@@ -82,14 +86,14 @@ def read_bytes(file: FilePath, limit: int, key: str) -> bytes:
     return raw
 
 
-def _check(cols, name, file):
+def _check(cols: dict[str, np.ndarray], name: str, file: FilePath) -> None:
     for key, values in cols.items():
         bad = np.flatnonzero(~np.isfinite(values))
         if bad.size:
             raise RouteError("csv.file", f"{file.name}: row {bad[0] + 2}: {key} is not a finite number")
 
 
-def positions(cols, file):
+def positions(cols: dict[str, np.ndarray], file: FilePath) -> tuple[np.ndarray, np.ndarray]:
     if {"x", "y"} <= cols.keys():
         return cols["x"], cols["y"]
     if {"lat", "lon"} <= cols.keys():
@@ -110,7 +114,7 @@ def positions(cols, file):
     raise RouteError("csv.file", f"{file.name}: needs columns x, y [m] or lat, lon [deg] (has {', '.join(cols)})")
 
 
-def load(spec, step, profile, base_dir) -> Path:
+def load(spec: CsvSpec, step: float, profile: ProfileSpec, base_dir: FilePath | str) -> Path:
     file = FilePath(base_dir) / spec.file
     cols = read_columns(file)
     _check(cols, spec.file, file)

@@ -15,18 +15,24 @@ Method (``curvature_stations``):
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from scipy.interpolate import make_smoothing_spline
 from scipy.signal import savgol_filter
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
 OVERSAMPLE = 20  # quadrature points per input point for the smoothed curve's arc length
 
 
-def chord_length(x, y) -> np.ndarray:
+def chord_length(x: ArrayLike, y: ArrayLike) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))])
 
 
-def curvature_stations(x, y, step: float, window: float):
+def curvature_stations(x: ArrayLike, y: ArrayLike, step: float,
+                       window: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Stations along the smoothed path of points (x, y) [m].
 
     Returns (s, ds, curvature, xs, ys, u): station midpoints s [m] along the

@@ -11,11 +11,23 @@ route is refused here, one line each (``refusals``).
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from models.route import V_FLOOR, equivalent_stations
 from optim.routes import RouteError, build
 from optim.routes.loadcases import LoadCase
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from numpy.typing import ArrayLike
+
+    from models.vehicle import Vehicle
+    from optim.routes.checks import Problems
+    from optim.routes.spec import RouteBlockSpec
+    from optim.schema import CoreSpec
 
 WHY_NOT = {  # block or key -> why it cannot apply under kind route (docs/routes.md, "The route kind")
     ("compare",): "compare re-solves the study under each kind at maneuver.speeds_kmh; a route brings its own "
@@ -27,10 +39,16 @@ WHY_NOT = {  # block or key -> why it cannot apply under kind route (docs/routes
 }
 
 
-def refusals(spec, vehicle) -> list:
+def route_block(spec: CoreSpec) -> RouteBlockSpec | None:
+    """The study's route block: a field the route stage adds to the study schema (``optim.stages.registry``), not
+    one of ``CoreSpec``'s own."""
+    return getattr(spec, "route", None)
+
+
+def refusals(spec: CoreSpec, vehicle: Vehicle | None) -> Problems:
     """(location, message) for every part of the study that cannot apply to a route."""
-    errors = []
-    if spec.route is None:
+    errors: Problems = []
+    if route_block(spec) is None:
         return [(("maneuver", "kind"), "kind route drives the routes of the study's route block, and there is none")]
     for loc, why in WHY_NOT.items():
         block = getattr(spec, loc[0], None)
@@ -47,7 +65,8 @@ def refusals(spec, vehicle) -> list:
 MAX_STATIONS = 400  # distinct curved stations the core solves one by one (exact kinematics)
 
 
-def distinct_stations(curvature, speed, weight):
+def distinct_stations(curvature: ArrayLike, speed: ArrayLike,
+                      weight: ArrayLike) -> tuple[tuple[float, ...], tuple[float, ...], tuple[float, ...]]:
     """The curved stations as distinct (curvature, speed) rows, each weighted by the stations it stands for:
     (speeds, curvatures, weights). Exact for every model: stations that share curvature and speed share
     their steady state (on a flat road), and a flat straight wears no tyre sideways."""
@@ -59,17 +78,19 @@ def distinct_stations(curvature, speed, weight):
     return (tuple(np.maximum(rows[:, 1], V_FLOOR).tolist()), tuple(rows[:, 0].tolist()), tuple(weights.tolist()))
 
 
-def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
+def resolve(spec: CoreSpec, vehicle: Vehicle, folder: Path | str) -> tuple[dict | None, Problems]:
     """({speeds, curvature, weights, route}, errors): the study vehicle's equivalent stations of the route block."""
 
     # the route block's station check, imported here: it loads the duty cycle's problem graph, which validating a
     # study does not otherwise load (optim.study loads no stage: tests/optim/test_pipeline.py)
     from optim.routes.checks import hold_check
 
-    block, errors, routes = spec.route, [], []
-    for i, r in enumerate(block.routes):
+    block, errors, routes = route_block(spec), [], []
+    if block is None:
+        return None, refusals(spec, vehicle)
+    for i, entry in enumerate(block.routes):
         try:
-            routes.append(build(r, block.profile, folder))
+            routes.append(build(entry, block.profile, folder))
         except RouteError as exc:
             errors.append((("route", "routes", i) + tuple(p for p in exc.where.split(".") if p), exc.message))
     if errors:
@@ -84,7 +105,7 @@ def resolve(spec, vehicle, folder) -> tuple[dict | None, list]:
     from optim.steering_lock import drivable
 
     cases, _ = loadcases.resolve(block, vehicle)  # widened as the route stage widens them: for every load case
-    routes = drivable(routes, block, [vehicle] + [c.vehicle for c in cases])
+    routes = list(drivable(routes, block, [vehicle] + [c.vehicle for c in cases]))
     total = sum(r.share for r in routes)
     study_vehicle = LoadCase("study vehicle", 1.0, vehicle)
     for i, r in enumerate(routes):

@@ -11,14 +11,22 @@ which ``numpy.minimum.accumulate`` gives for all stations at once.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
+if TYPE_CHECKING:
+    from collections.abc import Iterable
 
-def _forward(cap2, s, accel):
+    from numpy.typing import ArrayLike
+
+
+def _forward(cap2: np.ndarray, s: np.ndarray, accel: float) -> np.ndarray:
     return np.minimum.accumulate(cap2 - 2.0 * accel * s) + 2.0 * accel * s
 
 
-def speed_profile(s, curvature, limit, lateral_acceleration, acceleration, braking, stops=()):
+def speed_profile(s: ArrayLike, curvature: ArrayLike, limit: ArrayLike, lateral_acceleration: float, acceleration: float,
+                  braking: float, stops: Iterable[int] = ()) -> tuple[np.ndarray, np.ndarray]:
     """(speed [m/s], longitudinal acceleration [m/s^2]) at stations s [m].
 
     ``limit`` [m/s] per station; ``stops``: station indices where the vehicle
@@ -33,7 +41,7 @@ def speed_profile(s, curvature, limit, lateral_acceleration, acceleration, braki
     return np.sqrt(v2), station_acceleration(s, v2)
 
 
-def station_acceleration(s, v2):
+def station_acceleration(s: np.ndarray, v2: np.ndarray) -> np.ndarray:
     """dV/dt = d(V^2/2)/ds at the stations (central differences, one-sided at the ends)."""
     if len(s) < 2:
         return np.zeros(len(s))

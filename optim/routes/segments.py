@@ -1,22 +1,29 @@
 """Route source: constant-curvature segments in the study, each driven at its own steady speed."""
 from __future__ import annotations
 
+from pathlib import Path as FilePath
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from models.route import stations_from_segments
 from optim.routes.path import Path, RouteError
 from optim.routes.spec import MAX_STATIONS
 
+if TYPE_CHECKING:
+    from optim.routes.spec import ProfileSpec, SegmentSpec
 
-def load(segments, step, profile, base_dir) -> Path:
+
+def load(segments: list[SegmentSpec], step: float, profile: ProfileSpec, base_dir: FilePath | str) -> Path:
     for i, seg in enumerate(segments):
         if seg.speed_kmh is None:
             raise RouteError(f"segments.{i}.speed_kmh", "a segment needs its speed (segments are driven at steady speed)")
     lengths = [seg.length for seg in segments]
     if sum(lengths) / step > MAX_STATIONS:
         raise RouteError("step", f"{sum(lengths):.0f} m at step {step} m is more than {MAX_STATIONS} stations")
-    curv = [0.0 if seg.straight else 1.0 / seg.radius for seg in segments]
-    speeds = [seg.speed_kmh / 3.6 for seg in segments]
+    # a segment has a radius unless straight (SegmentSpec); every speed is given (checked above)
+    curv = [0.0 if seg.radius is None else 1.0 / seg.radius for seg in segments]
+    speeds = [seg.speed_kmh / 3.6 for seg in segments if seg.speed_kmh is not None]
     s, ds, k, v = stations_from_segments(lengths, curv, speeds, step)
     ends = np.searchsorted(s, np.cumsum(lengths)) - 1  # last station of each segment
     stops = tuple(int(ends[i]) for i, seg in enumerate(segments) if seg.stop)

@@ -5,9 +5,12 @@ SI units except where the key says so (``speed_kmh``, ``_mg_per_kJ``).
 from __future__ import annotations
 
 import sys
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal, Self
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+
+if TYPE_CHECKING:
+    from optim.abrasion import Abrasion
 
 HUGE = 1e9  # no number of a route block is this large in SI (lengths, masses, loads, rates)
 
@@ -61,7 +64,7 @@ class SegmentSpec(Strict):
     grade: Grade = 0.0
 
     @model_validator(mode="after")
-    def _shape(self):
+    def _shape(self) -> Self:
         if self.straight == (self.radius is not None):
             raise ValueError("a segment has either radius or straight: true")
         return self
@@ -83,7 +86,7 @@ class OsmSpec(Strict):
     straight_radius: Positive = 1000.0  # m
 
     @model_validator(mode="after")
-    def _one(self):
+    def _one(self) -> Self:
         if (self.between is None) == (self.relation is None):
             raise ValueError("give either between (two [lat, lon] points) or relation (an OSM route relation id)")
         return self
@@ -111,7 +114,7 @@ class RouteSpec(Strict):
     osm: OsmSpec | None = None
 
     @model_validator(mode="after")
-    def _one(self):
+    def _one(self) -> Self:
         given = [k for k in ("segments", "csv", "osm") if getattr(self, k) is not None]
         if len(given) != 1:
             raise ValueError(f"a route is given by exactly one of segments, csv, osm (got {', '.join(given) or 'none'})")
@@ -135,7 +138,7 @@ class LoadCaseSpec(Strict):
     note: str = ""
 
     @model_validator(mode="after")
-    def _shape(self):
+    def _shape(self) -> Self:
         if self.payload is not None and (self.loads or self.mass or self.yaw_inertia):
             raise ValueError("give either payload or loads with mass and yaw_inertia, not both")
         if self.loads is not None and (self.mass is None or self.yaw_inertia is None):
@@ -167,7 +170,7 @@ class AbrasionSpec(Strict):
     high_mg_per_kJ: Positive | None = None
 
     @model_validator(mode="after")
-    def _cited(self):
+    def _cited(self) -> Self:
         from optim.abrasion import range_problem, resolve
 
         a = resolve(self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ, self.driving)
@@ -176,7 +179,7 @@ class AbrasionSpec(Strict):
             raise ValueError(problem)
         return self
 
-    def resolved(self):
+    def resolved(self) -> Abrasion:
         """The coefficient, band and source (``optim.abrasion.Abrasion``)."""
         from optim.abrasion import resolve
 

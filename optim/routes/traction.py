@@ -1,12 +1,18 @@
 """Where a route's traction and braking act: the ``longitudinal`` block's splits for a load case's vehicle."""
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from models.axles import default_drive_split
 
+if TYPE_CHECKING:
+    from models.vehicle import Vehicle
+    from optim.routes.spec import LongitudinalSpec
 
-def splits(lon, vehicle) -> tuple[np.ndarray, np.ndarray]:
+
+def splits(lon: LongitudinalSpec, vehicle: Vehicle) -> tuple[np.ndarray, np.ndarray]:
     """(drive, brake) shares per axle from the ``route.longitudinal`` block (``optim.routes.spec.LongitudinalSpec``):
     its splits, else the unsteered axles for traction (every axle if all steer) and the static loads for
     braking. A load case's lifted axle (load 0) drives and brakes nothing: the others share its part."""
