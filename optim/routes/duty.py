@@ -17,7 +17,9 @@ constraint too (``optim.routes.lock``: the optimum is drivable at every station)
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -30,6 +32,15 @@ from optim.routes import Route, newton
 from optim.routes.traction import splits
 from optim.schema import SolverSpec
 
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from optim.problem import Problem
+    from optim.routes.loadcases import LoadCase
+    from optim.routes.lock import Stations
+    from optim.routes.spec import LongitudinalSpec, RouteBlockSpec
+    from optim.study import Objective, Study, Variable
+
 
 @dataclass
 class AxleData:
@@ -41,7 +52,7 @@ class AxleData:
     rolling_resistance: float
 
 
-def axle_data(lon, vehicle) -> AxleData:
+def axle_data(lon: LongitudinalSpec, vehicle: Vehicle) -> AxleData:
     """From the ``route.longitudinal`` block (``optim.routes.spec.LongitudinalSpec``) and the load case's vehicle."""
     loads = np.array([a.load for a in vehicle.axles])
     drive, brake = splits(lon, vehicle)
@@ -50,7 +61,7 @@ def axle_data(lon, vehicle) -> AxleData:
     return AxleData(np.where(down, lon.slip_stiffness_per_load * loads, 1.0), drive, brake, lon.rolling_resistance)
 
 
-def route_totals(vehicle: Vehicle, variables: list, route: Route, data: AxleData, d: ca.MX | np.ndarray) -> dict:
+def route_totals(vehicle: Vehicle, variables: tuple[Variable, ...], route: Route, data: AxleData, d: ca.MX | np.ndarray) -> dict:
     """Per-axle totals (lateral_work, longitudinal_work, wear) [J] of one route at design d (MX or numbers)."""
     x, C, s, load = design_function(vehicle, variables)(d)
     base = vehicle.params()
@@ -95,20 +106,21 @@ class DutyProblem:
     totals: dict  # (route name, case name) -> dict of per-axle MX totals
     route_shares: list = field(default_factory=list)  # (name, share, distance [m]) per route
     constraints: list = field(default_factory=list)  # (expr MX, lower, upper, label)
-    lower: np.ndarray = None
-    upper: np.ndarray = None
-    x0: np.ndarray = None
-    variables: list = field(default_factory=list)
+    # the design's bounds and start, one per variable (``build`` sets them)
+    lower: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    upper: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    variables: tuple[Variable, ...] = ()
     lock: list = field(default_factory=list)  # optim.routes.lock.Stations per route and load case with a lock
 
-    def add_lock(self, st, idx) -> None:
+    def add_lock(self, st: Stations, idx: Sequence[int] | np.ndarray) -> None:
         """The lock at stations ``idx`` of ``st`` (``optim.routes.lock.Stations``) as constraints."""
         from optim.routes.lock import constraint_rows
 
         self.constraints += constraint_rows(st, self.variables, self.d, idx)
         st.constrained = sorted(set(st.constrained) | set(idx))
 
-    def lock_violations(self, x) -> int:
+    def lock_violations(self, x: ArrayLike) -> int:
         """Add every station beyond a lock at design x that is not yet a constraint; how many were added."""
         from optim.routes.lock import violations
 
@@ -123,7 +135,7 @@ class DutyProblem:
     def lock_stations(self) -> int:
         return sum(len(st.constrained) for st in self.lock)
 
-    def functions(self):
+    def functions(self) -> tuple[ca.Function, ca.Function, list[tuple[str, str]]]:
         if not hasattr(self, "_functions"):
             keys = list(self.totals)
             outs = [ca.vertcat(*[self.totals[k][t] for t in ("lateral_work", "longitudinal_work", "wear")]) for k in keys]
@@ -140,10 +152,10 @@ class DutyProblem:
             self._residual = ca.Function("duty_residual", [self.d], [ca.mmax(ca.vertcat(*res)) if res else ca.MX(0)])
         return self._residual
 
-    def objective_value(self, x) -> float:
+    def objective_value(self, x: ArrayLike) -> float:
         return float(self.functions()[0](np.asarray(x, float)))
 
-    def totals_at(self, x, n_axles) -> dict:
+    def totals_at(self, x: ArrayLike, n_axles: int) -> dict:
         f, keys = self.functions()[1], self.functions()[2]
         res = f(np.asarray(x, float))
         res = res if isinstance(res, (list, tuple)) else [res]
@@ -161,7 +173,7 @@ class DutyProblem:
         return newton.HESSIAN[newton.DERIVATIVES] if newton_solved else "exact"
 
 
-def _quantity(t, measure, objective, tread_mass):
+def _quantity(t: dict, measure: str, objective: Objective, tread_mass: np.ndarray | None) -> ca.MX:
     """Per-axle totals the measure reduces: the Eq. 11 index, or friction work (lateral and longitudinal)
     times the measure's per-axle factor (``optim.objectives.axle_scale``); with ``tread_mass`` [kg per axle]
     friction work over it."""
@@ -173,7 +185,8 @@ def _quantity(t, measure, objective, tread_mass):
     return work * ca.DM(axle_scale(measure, objective))
 
 
-def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> DutyProblem:
+def build(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], block: RouteBlockSpec, measure: str,
+          axles: Sequence[int], tread_mass: np.ndarray | None = None) -> DutyProblem:
     """The duty-cycle problem; with ``tread_mass`` [kg per axle] the quantity is each axle's friction work
     per metre over its usable tread mass [J/(m kg)] - proportional to the rate at which its tread wears out,
     so max_axle then maximises the km until the first tyres need replacing - instead of the Eq. 11 index."""
@@ -182,14 +195,14 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
     totals, per_case = {}, []
     for lc in cases:
         data = axle_data(block.longitudinal, lc.vehicle)
-        w = 0
+        w: ca.MX = 0  # the sum over the routes below (MX)
         for r in routes:
             t = route_totals(lc.vehicle, variables, r, data, d)
             totals[(r.name, lc.name)] = t
             w = w + r.share * _quantity(t, measure, study.objective, tread_mass) / r.distance
         per_case.append(w[list(axles)])
     if block.objective.aggregate == "expected":
-        expected = sum(lc.share * w for lc, w in zip(cases, per_case))
+        expected: ca.MX = sum(lc.share * w for lc, w in zip(cases, per_case))
         groups = [expected]
     else:
         groups = per_case
@@ -203,13 +216,13 @@ def build(study, routes, cases, block, measure: str, axles, tread_mass=None) -> 
     prob = DutyProblem(d, terms, objective, totals, route_shares=[(r.name, r.share, r.distance) for r in routes],
                        lower=np.array([v.bounds[0] for v in variables], float),
                        upper=np.array([v.bounds[1] for v in variables], float),
-                       x0=initial_values(study.vehicle, variables), variables=list(variables))
+                       x0=initial_values(study.vehicle, variables), variables=tuple(variables))
     if variables:
         _lock_constraints(prob, routes, cases, block)
     return prob
 
 
-def _lock_constraints(prob: DutyProblem, routes, cases, block) -> None:
+def _lock_constraints(prob: DutyProblem, routes: Sequence[Route], cases: Sequence[LoadCase], block: RouteBlockSpec) -> None:
     """The steering lock at the stations that can come near it (``optim.routes.lock``), as constraints."""
     from optim.routes import lock
 
@@ -225,7 +238,7 @@ def _lock_constraints(prob: DutyProblem, routes, cases, block) -> None:
             prob.lock.append(st)
 
 
-def add_study_constraints(prob: DutyProblem, core_problem) -> None:
+def add_study_constraints(prob: DutyProblem, core_problem: Problem) -> None:
     """The core problem's handling/stability constraints (SX in its d) on the duty problem's d."""
     for c in core_problem.constraints:
         if c.kind == "epigraph":
@@ -234,7 +247,7 @@ def add_study_constraints(prob: DutyProblem, core_problem) -> None:
         prob.constraints.append((f(prob.d), c.lower, c.upper, c.label))
 
 
-def multistart(prob: DutyProblem, starts: int, seed: int = 0, options=None) -> dict:
+def multistart(prob: DutyProblem, starts: int, seed: int = 0, options: SolverSpec | None = None) -> dict:
     """IPOPT from the start and from ``starts`` scrambled-Sobol points in the bounds (scipy.stats.qmc); the best."""
     from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
 
@@ -248,7 +261,7 @@ def multistart(prob: DutyProblem, starts: int, seed: int = 0, options=None) -> d
                 optima=[r["x"] for r in ok])
 
 
-def solve(prob: DutyProblem, options=None, x0=None) -> dict:
+def solve(prob: DutyProblem, options: SolverSpec | None = None, x0: ArrayLike | None = None) -> dict:
     """IPOPT with exact derivatives; the max over terms through an epigraph variable. A station found beyond a
     lock at the optimum joins the constraints and IPOPT solves again from there (``optim.routes.lock``)."""
     from optim.routes.lock import ROUNDS
@@ -265,7 +278,7 @@ def solve(prob: DutyProblem, options=None, x0=None) -> dict:
     return out
 
 
-def _solve(prob: DutyProblem, options=None, x0=None) -> dict:
+def _solve(prob: DutyProblem, options: SolverSpec | None = None, x0: ArrayLike | None = None) -> dict:
     options = options or SolverSpec()  # the study's solver block
     nt = 1 if len(prob.terms) > 1 else 0
     f0 = prob.objective_value(prob.x0)
@@ -280,7 +293,8 @@ def _solve(prob: DutyProblem, options=None, x0=None) -> dict:
     if nt:
         for term in prob.terms:
             g.append(t * (1 / scale) - term)
-            lbg.append(0.0), ubg.append(np.inf)
+            lbg.append(0.0)
+            ubg.append(np.inf)
         f = t
     else:
         f = prob.terms[0] * scale

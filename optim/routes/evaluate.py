@@ -5,7 +5,7 @@ lock at each design; and the verdict on the circle's finding. Typed results (``o
 from __future__ import annotations
 
 from collections.abc import Sequence
-from types import SimpleNamespace
+from dataclasses import replace
 from typing import TYPE_CHECKING, cast
 
 import casadi as ca
@@ -139,7 +139,7 @@ def lock_refusals(study: Study, routes: Sequence[Route], cases: Sequence[LoadCas
     out = []
     for i, r in enumerate(routes):
         for lc in cases:
-            at = SimpleNamespace(name=lc.name, vehicle=vehicle_at(lc.vehicle, study.variables, np.asarray(x, float)))
+            at = replace(lc, vehicle=vehicle_at(lc.vehicle, study.variables, np.asarray(x, float)))
             # the traction where the duty cycle puts it: the load case's drive split (optim.routes.duty.axle_data)
             drive = route_drive(lc.vehicle, longitudinal)
             out += [message for _, message in route_refusal(r, i, at, drive=drive)]

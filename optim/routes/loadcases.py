@@ -11,11 +11,15 @@ the study vehicle's, so indices of all load cases are comparable.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
 
 from models.vehicle import GRAVITY, Vehicle, redistribute_loads
+
+if TYPE_CHECKING:
+    from optim.routes.spec import LoadCaseSpec, RouteBlockSpec
 
 LOAD_SENSITIVITY = 0.9
 TOLERANCE = 1e-6
@@ -29,7 +33,7 @@ class LoadCase:
     note: str = ""
 
 
-def resolve(block, vehicle: Vehicle) -> tuple[list[LoadCase], list]:
+def resolve(block: RouteBlockSpec, vehicle: Vehicle) -> tuple[list[LoadCase], list[tuple[tuple, str]]]:
     """(load cases, errors as (location below route, message))."""
     if not block.load_cases:
         return [LoadCase("as_specified", 1.0, vehicle, "the study vehicle")], []
@@ -42,7 +46,7 @@ def resolve(block, vehicle: Vehicle) -> tuple[list[LoadCase], list]:
     return cases, errors
 
 
-def _lift(lc, base: Vehicle, mass, x, loads) -> np.ndarray:
+def _lift(lc: LoadCaseSpec, base: Vehicle, mass: float, x: np.ndarray, loads: np.ndarray) -> np.ndarray:
     """The loads with the load case's ``lifted`` axles at 0 and the others from the statics of the axles that touch
     the road (``redistribute_loads`` of their own loads). A lifted axle stays in the load case's vehicle with no
     load and no stiffness, so it carries no force and wears nothing (linear tyres: its slip work C alpha^2 is 0)."""
@@ -63,7 +67,7 @@ def _lift(lc, base: Vehicle, mass, x, loads) -> np.ndarray:
     return out
 
 
-def _vehicle(lc, base: Vehicle) -> Vehicle:
+def _vehicle(lc: LoadCaseSpec, base: Vehicle) -> Vehicle:
     if lc.payload is None and lc.loads is None and not lc.lifted:
         return replace(base, reference_load=base.resolved_reference_load, name=f"{base.name}:{lc.name}")
     x0 = np.array([a.x for a in base.axles])
@@ -82,6 +86,8 @@ def _vehicle(lc, base: Vehicle) -> Vehicle:
         loads = np.asarray(lc.loads, float)
         if len(loads) != base.n_axles:
             raise ValueError(f"loads: {len(loads)} values for {base.n_axles} axles")
+        if lc.mass is None or lc.yaw_inertia is None:  # refused by LoadCaseSpec already: loads come with both
+            raise ValueError("loads need mass and yaw_inertia")
         m, inertia = lc.mass, lc.yaw_inertia
         if abs(loads.sum() - m * GRAVITY) > TOLERANCE * m * GRAVITY:
             raise ValueError(f"loads sum to {loads.sum():.6g} N but mass x g = {m * GRAVITY:.6g} N")

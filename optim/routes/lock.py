@@ -22,8 +22,10 @@ problem with all of them (its feasible set is a subset), so the answer is the fu
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -36,6 +38,11 @@ from optim.routes import Route
 from optim.routes.loadcases import LoadCase
 from optim.routes.spec import LongitudinalSpec
 from optim.steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
+
+if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
+    from optim.study import Variable
 
 SCREEN = 0.8  # a station whose need reaches this fraction of a lock at a screening design is a constraint
 CORNERS_MAX = 4  # design variables up to which the box's corners are screened (2^4 = 16 designs)
@@ -73,13 +80,13 @@ def stations(route: Route, lc: LoadCase, longitudinal: LongitudinalSpec) -> Stat
                     rows[:, 2])
 
 
-def excess(st: Stations, variables: list, x: np.ndarray) -> np.ndarray:
+def excess(st: Stations, variables: tuple[Variable, ...], x: ArrayLike) -> np.ndarray:
     """Per station at design x: the largest needed inner angle over the lock of any axle, minus 1."""
     v = vehicle_at(st.vehicle, variables, np.asarray(x, float))
     return lock_excess(v, station_steer(v, st.curvature, st.speed, st.drive, st.crossfall))
 
 
-def screening_designs(lower, upper, x0, seed: int = 0) -> np.ndarray:
+def screening_designs(lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, seed: int = 0) -> np.ndarray:
     """The designs the stations are screened at: the start, the box's centre and corners (or Sobol points)."""
     m = len(x0)
     if m <= CORNERS_MAX:
@@ -91,13 +98,13 @@ def screening_designs(lower, upper, x0, seed: int = 0) -> np.ndarray:
     return np.vstack([x0, 0.5 * (lower + upper), lower + corners * (upper - lower)])
 
 
-def screen(st: Stations, variables, designs) -> None:
+def screen(st: Stations, variables: tuple[Variable, ...], designs: np.ndarray) -> None:
     """Constrain the stations whose need reaches SCREEN of a lock at any of ``designs``."""
     worst = np.max([excess(st, variables, x) for x in designs], axis=0)
     st.constrained = sorted(set(st.constrained) | set(np.flatnonzero(worst >= SCREEN - 1.0).tolist()))
 
 
-def violations(st: Stations, variables, x) -> list:
+def violations(st: Stations, variables: tuple[Variable, ...], x: ArrayLike) -> list[int]:
     """Stations not yet constrained that are beyond a lock at design x."""
     # over the largest lock: an excess of TOL / lock_max is at most TOL [rad] beyond any axle's lock
     lock_max = max(np.radians(a.max_steer_deg) for a in st.vehicle.axles if a.max_steer_deg is not None and a.steer != 0)
@@ -155,7 +162,7 @@ def _steer_step(setup: TyreSetup) -> ca.Function:
     return ca.Function(f.name(), f.sx_in(), [out["steer"]], f.name_in(), ["steer"])
 
 
-def constraint_rows(st: Stations, variables: list, d: ca.MX, idx: list | np.ndarray) -> list:
+def constraint_rows(st: Stations, variables: tuple[Variable, ...], d: ca.MX, idx: Sequence[int] | np.ndarray) -> list:
     """(expr MX, lower, upper, label) of each locked axle's inner road-wheel angle at stations ``idx`` at design d."""
     if not len(idx):
         return []

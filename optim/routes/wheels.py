@@ -17,6 +17,7 @@ Integrated over the route (``value_k ds_k``) [J]; the two sides of an axle sum t
 from __future__ import annotations
 
 from functools import cache
+from typing import TYPE_CHECKING
 
 import casadi as ca
 import numpy as np
@@ -25,12 +26,18 @@ from models import kinematics
 from models.single_track import crossfall_terms
 from models.vehicle import GRAVITY
 
+if TYPE_CHECKING:
+    from models.axles import TyreSetup
+    from models.vehicle import Vehicle, VehicleParams
+    from optim.routes import Route
+    from optim.routes.stations import Values
+
 SIDES = ("outer", "inner")
 KEYS = ("lateral", "longitudinal", "twin_scrub")
 
 
 @cache
-def wheel_function(setup, n: int) -> ca.Function:
+def wheel_function(setup: TyreSetup, n: int) -> ca.Function:
     """(vehicle numbers (``models.kinematics.vehicle_symbols``), drive split, curvature, speed, crossfall,
     beta, steer; rows 1 x n) -> per wheel station (``models.kinematics.wheel_stations``) lateral work
     -F alpha and twin scrub work [J/m], n_wheels x n."""
@@ -45,7 +52,7 @@ def wheel_function(setup, n: int) -> ca.Function:
     return f.map(n)
 
 
-def side_work(vehicle, params, drive, route, station) -> list:
+def side_work(vehicle: Vehicle, params: VehicleParams, drive: np.ndarray, route: Route, station: Values) -> list[dict]:
     """Per axle of ``vehicle`` (a two-track load case's): {axle, outer: {KEYS}, inner: {KEYS}} [J over the route],
     from the route's station values ``station`` (``optim.routes.stations.station_values``: beta, steer and the
     axles' longitudinal work) at the design whose numbers are ``params`` (``VehicleParams``)."""
@@ -63,7 +70,7 @@ def side_work(vehicle, params, drive, route, station) -> list:
         tyres = sum(stations[k][5] for k in rows_i)
         scrub_axle = scrub[rows_i].sum(axis=0)
         traction = station["longitudinal_work"][i] - scrub_axle  # the axle's traction and braking work [J/m]
-        entry = {"axle": a.name}
+        entry: dict[str, str | dict[str, float]] = {"axle": a.name}
         for side in SIDES:
             inner = left_inner if side == "inner" else ~left_inner
             lat = sum(np.where((stations[k][3] > 0) == inner, lateral[k], 0.0) for k in rows_i)
