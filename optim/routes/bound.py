@@ -24,6 +24,8 @@ from optim.routes.spec import RouteBlockSpec
 from optim.routes.stations import designed_params
 
 if TYPE_CHECKING:
+    from numpy.typing import ArrayLike
+
     from optim.study import Study
 
 
@@ -43,7 +45,7 @@ def duty_bound(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase],
     steerable = steerable_axles(study.vehicle, study.variables)
     if time_limit is None:
         time_limit = (study.block("bound") or BoundSpec()).timeout_s
-    offsets = None
+    offsets: dict[str, ArrayLike] | None = None
     if MEASURES[measure].BASIS != "index" and longitudinal:
         offsets = {lc.name: longitudinal_per_m(study, routes, lc, block, x) for lc in cases}
     try:

@@ -35,7 +35,7 @@ RESIDUAL_TOL = 1e-8  # relative to M g: a saturating-tyre station's Newton solve
 _BUILT: dict[tuple[str, str], tuple[Route, ...]] = {}
 
 
-def routes_of(block: RouteBlockSpec, study_dir: Path | str | None) -> tuple[Route, ...]:
+def routes_of(block: RouteBlockSpec, study_dir: Path | str) -> tuple[Route, ...]:
     """The block's routes, built from their files once per check (``check`` leaves them here)."""
     key = (block.model_dump_json(), str(study_dir))
     if key not in _BUILT:
@@ -88,7 +88,7 @@ def check(study: Study) -> Problems:
         return errors
     _BUILT.clear()
     _BUILT[(block.model_dump_json(), str(study_dir))] = tuple(routes)
-    routes = drivable(routes, block, [lc.vehicle for lc in cases])
+    routes = list(drivable(routes, block, [lc.vehicle for lc in cases]))
     for i, r in enumerate(routes):
         if r.n > 200_000:
             errors.append((("route", "routes", i, "step"), f"{r.n} stations, more than 200000"))
