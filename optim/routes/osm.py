@@ -21,11 +21,26 @@ import json
 import warnings
 from functools import lru_cache
 from pathlib import Path as FilePath
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from optim.routes.geometry import chord_length, curvature_stations
 from optim.routes.path import Path, RouteError
+
+if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    import networkx as nx
+    import pyrosm
+    from geopandas import GeoDataFrame
+    from pyproj import Transformer
+
+    from optim.routes.spec import OsmSpec, ProfileSpec
+
+    # a path's points (x, y [m]), where each speed limit ends along them [m], the limits [km/h], the
+    # junctions' positions [m] and what the source says of itself
+    Points = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[float], dict]
 
 MAX_MAP_BYTES = 1_000_000_000  # bytes of a map extract (a country's; the route needs a city's)
 MAX_HEADER = 64 * 1024  # bytes: the PBF format's limit on a BlobHeader
@@ -36,7 +51,7 @@ DEFAULT_KMH = {"motorway": 100.0, "trunk": 80.0, "primary": 50.0, "secondary": 5
 FALLBACK_KMH = 40.0
 
 
-def map_file(name: str, base_dir) -> FilePath:
+def map_file(name: str, base_dir: FilePath | str) -> FilePath:
     if name.startswith("pyrosm:"):
         import pyrosm  # start-up time: pyrosm loads only when used (python -X importtime)
 
@@ -71,7 +86,7 @@ def check_pbf(file: FilePath, name: str) -> None:
 
 
 @lru_cache(maxsize=4)
-def network(file: FilePath):
+def network(file: FilePath) -> tuple[pyrosm.OSM, GeoDataFrame, GeoDataFrame, nx.MultiDiGraph, Transformer]:
     """(osm, nodes, edges, graph, projection) of a map file's drivable network; read once per process."""
     import pyrosm  # start-up time: pyrosm loads only when used (python -X importtime)
     from google.protobuf.message import DecodeError  # with pyrosm, whose extracts are protobuf: loads only when used
@@ -96,7 +111,7 @@ def network(file: FilePath):
     return osm, nodes, edges, graph, proj
 
 
-def speed_limit_kmh(maxspeed, highway, defaults) -> float:
+def speed_limit_kmh(maxspeed: object, highway: object, defaults: dict[str, float]) -> float:
     try:
         return float(str(maxspeed).split()[0])
     except (TypeError, ValueError):
@@ -105,14 +120,14 @@ def speed_limit_kmh(maxspeed, highway, defaults) -> float:
     return defaults.get(cls, DEFAULT_KMH.get(cls, FALLBACK_KMH))
 
 
-def map_extent(graph) -> str:
+def map_extent(graph: nx.MultiDiGraph) -> str:
     """The drivable network's extent, as a reader wants it when a point falls outside: lat and lon ranges."""
     lats = [graph.nodes[n]["y"] for n in graph.nodes]
     lons = [graph.nodes[n]["x"] for n in graph.nodes]
     return (f"the map's roads span lat {min(lats):.5f} to {max(lats):.5f}, lon {min(lons):.5f} to {max(lons):.5f}")
 
 
-def _nearest_node(graph, proj, lat, lon, key):
+def _nearest_node(graph: nx.MultiDiGraph, proj: Transformer, lat: float, lon: float, key: str) -> int:
     """The graph's node nearest to (lat, lon), on whichever piece of the drivable network it lies."""
     ids = np.array(list(graph.nodes))
     x, y = proj.transform([graph.nodes[n]["x"] for n in ids], [graph.nodes[n]["y"] for n in ids])
@@ -125,13 +140,13 @@ def _nearest_node(graph, proj, lat, lon, key):
     return ids[i].item()
 
 
-def shortest_path(file, between):
+def shortest_path(file: FilePath, between: Sequence[Sequence[float]]) -> tuple[list[int], list[dict], float]:
     """(node ids, edge attribute dicts, length [m]) of the shortest drivable path; raises RouteError."""
     import networkx as nx  # start-up time: networkx loads only when used (python -X importtime)
 
     _, _, _, graph, proj = network(file)
-    a = _nearest_node(graph, proj, *between[0], "osm.between.0")
-    b = _nearest_node(graph, proj, *between[1], "osm.between.1")
+    a = _nearest_node(graph, proj, between[0][0], between[0][1], "osm.between.0")  # [lat, lon] each (OsmSpec)
+    b = _nearest_node(graph, proj, between[1][0], between[1][1], "osm.between.1")
     if a == b:
         raise RouteError("osm.between", "both points snap to the same road node: the route is empty")
     try:
@@ -143,7 +158,7 @@ def shortest_path(file, between):
     return ids, edges, float(length)
 
 
-def _edge_coords(edge, start_xy, proj):
+def _edge_coords(edge: dict, start_xy: tuple[float, float], proj: Transformer) -> tuple[np.ndarray, np.ndarray]:
     lon, lat = np.asarray(edge["geometry"].coords).T
     x, y = proj.transform(lon, lat)
     x, y = np.asarray(x), np.asarray(y)
@@ -152,16 +167,20 @@ def _edge_coords(edge, start_xy, proj):
     return x, y
 
 
-def _from_between(spec, file, profile):
+def _from_between(spec: OsmSpec, between: Sequence[Sequence[float]], file: FilePath, profile: ProfileSpec) -> Points:
     osm, nodes, _, graph, proj = network(file)
-    ids, edges, length = shortest_path(file, spec.between)
+    ids, edges, length = shortest_path(file, between)
     node_xy = {n: proj.transform(graph.nodes[n]["x"], graph.nodes[n]["y"]) for n in ids}
-    xs, ys, kmh, ends = [], [], [], []
+    xs: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    kmh: list[float] = []
+    ends: list[int] = []
     for (u, _), edge in zip(zip(ids[:-1], ids[1:]), edges):
         x, y = _edge_coords(edge, node_xy[u], proj)
         if xs:
             x, y = x[1:], y[1:]
-        xs.append(x), ys.append(y)
+        xs.append(x)
+        ys.append(y)
         kmh.append(speed_limit_kmh(edge.get("maxspeed"), edge.get("highway"), profile.default_speed_kmh))
         ends.append(sum(map(len, xs)) - 1)  # index of the edge's last point
     x, y = np.concatenate(xs), np.concatenate(ys)
@@ -173,7 +192,7 @@ def _from_between(spec, file, profile):
     return x[keep], y[keep], edge_end[:], np.array(kmh), junctions, info
 
 
-def _from_relation(spec, file, profile):
+def _from_relation(spec: OsmSpec, file: FilePath, profile: ProfileSpec) -> Points:
     from shapely.ops import linemerge  # start-up time: shapely loads only when used (python -X importtime)
 
     osm, nodes, edges, _, proj = network(file)
@@ -181,8 +200,8 @@ def _from_relation(spec, file, profile):
         warnings.simplefilter("ignore")
         rel = osm.get_data_by_custom_criteria(custom_filter={"route": ["bus", "trolleybus", "tram", "road"]},
                                               filter_type="keep", keep_relations=True, keep_ways=False, keep_nodes=False)
-    row = rel[rel["id"] == spec.relation] if rel is not None else []
-    if len(row) == 0:
+    row = rel[rel["id"] == spec.relation] if rel is not None else None
+    if row is None or len(row) == 0:
         known = ", ".join(str(i) for i in sorted(rel["id"])[:8]) if rel is not None else "none"
         raise RouteError("osm.relation", f"no route relation {spec.relation} in the map file (e.g. {known})")
     geom = row.geometry.iloc[0]
@@ -210,10 +229,10 @@ def _from_relation(spec, file, profile):
     return x, y, u_pts, kmh_pts, [], info
 
 
-def load(spec, step, profile, base_dir) -> Path:
+def load(spec: OsmSpec, step: float, profile: ProfileSpec, base_dir: FilePath | str) -> Path:
     file = map_file(spec.map, base_dir)
     if spec.between is not None:
-        x, y, edge_end, kmh, junctions, info = _from_between(spec, file, profile)
+        x, y, edge_end, kmh, junctions, info = _from_between(spec, spec.between, file, profile)
         limit_at = lambda u: kmh[np.minimum(np.searchsorted(edge_end, u), len(kmh) - 1)]  # noqa: E731
     else:
         x, y, u_pts, kmh, junctions, info = _from_relation(spec, file, profile)
