@@ -11,8 +11,10 @@ import hashlib
 import json
 import math
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, cast
 
 from pydantic import BaseModel, ValidationError
 
@@ -32,9 +34,15 @@ from optim.tyre_files import load_tyre
 from optim.variables import check as variable_rules
 from optim.variables.roll_stiffness import design_problems as roll_design_problems
 
+if TYPE_CHECKING:
+    from models.tyres import MagicFormula
+    from optim.routes.spec import TyresSpec
+    from optim.schema import AxleOverride, AxleSpec, TyreSpec, VariableSpec
+
 DICT_SOURCE = "<dict>"  # how messages name a study given as a dict
 
 LOAD_TOLERANCE = 1e-6  # relative, vertical and pitch equilibrium
+Problems = list[tuple[tuple, str]]  # (location: the key's path, message), as the checks below collect them
 
 
 @dataclass(frozen=True)
@@ -119,7 +127,8 @@ class Study:
     config: CoreSpec | None = None  # the validated input, typed (the registry's StudySpec): each stage reads its block here
     resumable: dict = field(default_factory=dict)  # block -> keys a resume may change (its stage's, optim.fingerprint)
 
-    def block(self, key: str):
+    # Any: each block's model is its stage's (optim.stages.registry), known from the key at run time only
+    def block(self, key: str) -> Any:  # noqa: ANN401
         """The validated block ``key`` (a pydantic model of ``optim.schema``), or None when absent."""
         return getattr(self.config, key, None)
 
@@ -131,7 +140,7 @@ class Study:
 
 
 # ---------------------------------------------------------------- YAML with lines (optim.safe_yaml)
-def _line_of(lines: dict, loc) -> int | None:
+def _line_of(lines: dict, loc: Sequence[str | int]) -> int | None:
     loc = tuple(loc)
     while loc:
         if loc in lines:
@@ -148,7 +157,7 @@ def load_yaml(path: Path) -> tuple[dict, dict]:
 
 
 # ---------------------------------------------------------------- validation
-def _known_keys(model_cls, loc):
+def _known_keys(model_cls: type[BaseModel] | None, loc: Sequence[str | int]) -> list[str]:
     """Field names allowed at ``loc`` for a "did you mean" hint."""
     cls = model_cls
     for part in loc[:-1]:
@@ -161,7 +170,7 @@ def _known_keys(model_cls, loc):
     return list(cls.model_fields) if cls is not None else []
 
 
-def _model_in(annotation):
+def _model_in(annotation: object) -> type[BaseModel] | None:
     stack = [annotation]
     while stack:
         a = stack.pop()
@@ -174,7 +183,7 @@ def _model_in(annotation):
 _YAML11_FLOAT = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)[eE][-+]?\d+")
 
 
-def _yaml11_hint(value) -> str:
+def _yaml11_hint(value: object) -> str:
     """PyYAML (YAML 1.1) reads ``1.1e5`` as a string: it wants a sign in the exponent. Say so."""
     if isinstance(value, str) and _YAML11_FLOAT.fullmatch(value.strip()):
         return ("; a number in exponent form arrives as a string when the file is read with PyYAML (YAML 1.1): "
@@ -182,7 +191,7 @@ def _yaml11_hint(value) -> str:
     return ""
 
 
-def _pydantic_messages(exc: ValidationError, path: Path, lines: dict, schema: type[BaseModel]) -> list[str]:
+def _pydantic_messages(exc: ValidationError, path: str, lines: dict, schema: type[BaseModel]) -> list[str]:
     out = []
     for err in exc.errors():
         loc = [p for p in err["loc"] if not (isinstance(p, str) and ("[" in p or p in ("function-after",)))]
@@ -195,11 +204,11 @@ def _pydantic_messages(exc: ValidationError, path: Path, lines: dict, schema: ty
         elif "input" in err and err["type"].endswith(("_type", "_parsing")):
             msg = f"{msg} (got {err['input']!r})" + _yaml11_hint(err["input"])
         line = _line_of(lines, loc)
-        out.append(f"{path}:{line}: {key_path(loc)}: {msg}" if line else f"{path}: {key_path(loc)}: {msg}")
+        out.append(f"{path}:{line}: {key_path(tuple(loc))}: {msg}" if line else f"{path}: {key_path(tuple(loc))}: {msg}")
     return sorted(set(out), key=out.index)
 
 
-def _axle_tyre(tyre_spec, loc, study_dir, errors):
+def _axle_tyre(tyre_spec: TyreSpec, loc: tuple, study_dir: Path, errors: Problems) -> MagicFormula | Linear | None:
     """The tyre model of an axle's ``tyre: {file, model}`` (None, recorded in errors, if unreadable)."""
     try:
         mf = load_tyre(tyre_spec.file, study_dir)
@@ -209,7 +218,7 @@ def _axle_tyre(tyre_spec, loc, study_dir, errors):
     return mf if tyre_spec.model == "magic_formula" else Linear(1.0, mf.friction_coefficient(), saturating=mf)
 
 
-def _tyre_fields(a, loc, study_dir, errors) -> dict:
+def _tyre_fields(a: AxleSpec | AxleOverride, loc: tuple, study_dir: Path, errors: Problems) -> dict:
     """The Axle fields of a spec or override's tyre keys (only those given)."""
     out = {k: getattr(a, k) for k in ("tyres", "track_width", "mu", "roll_stiffness_share", "ackermann", "twin_spacing", "max_steer_deg",
                                       *ROLL_KEYS) if getattr(a, k) is not None}
@@ -230,7 +239,7 @@ def default_kinematics(preset: str | None, kind: str | None) -> str:
     return "exact" if preset in REAL_VEHICLES and kind != "route" else "small_angle"
 
 
-def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: str | None = None) -> Vehicle | None:
+def _resolve_vehicle(v: VehicleSpec, errors: Problems, study_dir: Path = Path("."), kind: str | None = None) -> Vehicle | None:
     if v.preset is not None:
         if v.preset not in PRESETS:
             errors.append((("vehicle", "preset"), f"unknown preset '{v.preset}' (choose from {', '.join(PRESETS)})"))
@@ -260,7 +269,8 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
             # two axles: loads follow from statics after any mass or position override
             vehicle = vehicle.with_axles(load=two_axle_loads(mass, axles[0].x, axles[1].x))
     else:
-        specs = v.axles
+        # without a preset the vehicle gives mass, yaw_inertia and axles (VehicleSpec._complete)
+        specs = cast("list[AxleSpec]", v.axles)
         if len(specs) < 2:
             errors.append((("vehicle", "axles"), f"a vehicle needs at least two axles (got {len(specs)})"))
             return None
@@ -272,20 +282,22 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
             return None  # loads from statics and every later check divide by axle spacings
         loads = [a.load for a in specs]
         if len(specs) == 2 and all(ld is None for ld in loads):
-            loads = list(two_axle_loads(v.mass, specs[0].x, specs[1].x))
+            loads = list(two_axle_loads(cast(float, v.mass), specs[0].x, specs[1].x))
         elif any(ld is None for ld in loads):
             for i, a in enumerate(specs):
                 if a.load is None:
                     errors.append((("vehicle", "axles", i, "load"), f"axle '{a.name}': load is required for vehicles with more than two axles"))
             return None
-        axles = tuple(Axle(a.name, a.x, a.cornering_stiffness or 1.0, ld, a.steer,
+        # every load given, or both from the statics (above)
+        built = tuple(Axle(a.name, a.x, a.cornering_stiffness or 1.0, cast(float, ld), a.steer,
                            **_tyre_fields(a, ("vehicle", "axles", i), study_dir, errors))
                       for i, (a, ld) in enumerate(zip(specs, loads)))
-        vehicle = Vehicle(mass=v.mass, yaw_inertia=v.yaw_inertia, axles=axles, reference_load=v.reference_load, name="custom",
+        vehicle = Vehicle(mass=cast(float, v.mass), yaw_inertia=cast(float, v.yaw_inertia), axles=built, reference_load=v.reference_load, name="custom",
                           cg_height=v.cg_height or 0.0, load_transfer=v.load_transfer)
-    vehicle = _lifted(vehicle, v, errors)
-    if vehicle is None:
+    lifted = _lifted(vehicle, v, errors)
+    if lifted is None:
         return None
+    vehicle = lifted
     model = v.model or "single_track"
     kinematics = v.kinematics or ("exact" if model == "two_track" else default_kinematics(v.preset, kind))
     if v.body is not None:
@@ -304,21 +316,21 @@ def _resolve_vehicle(v: VehicleSpec, errors, study_dir: Path = Path("."), kind: 
     return vehicle
 
 
-def _lifted(vehicle: Vehicle, v: VehicleSpec, errors) -> Vehicle | None:
+def _lifted(vehicle: Vehicle, v: VehicleSpec, errors: Problems) -> Vehicle | None:
     """The vehicle on the axles that touch the road (``lifted: true`` on an axle or its override); None when
     the lifted axles leave no statics (fewer than two axles, the CG outside them, a load not positive)."""
     if v.preset is not None:
         names = [n for n, ov in (v.axle_overrides or {}).items() if ov.lifted]
         loc = ("vehicle", "axle_overrides")
     else:
-        names = [a.name for a in v.axles if a.lifted]
+        names = [a.name for a in cast("list[AxleSpec]", v.axles) if a.lifted]  # given without a preset (VehicleSpec)
         loc = ("vehicle", "axles")
     if not names:
         return vehicle
     return lift_or_refuse(vehicle, names, loc, errors)
 
 
-def lift_or_refuse(vehicle: Vehicle, names, loc, errors) -> Vehicle | None:
+def lift_or_refuse(vehicle: Vehicle, names: Sequence[str], loc: tuple, errors: Problems) -> Vehicle | None:
     """``models.vehicle.lift_axles`` where the statics hold; else one error at ``loc`` and None."""
     from models.vehicle import lift_axles
 
@@ -339,7 +351,7 @@ def lift_or_refuse(vehicle: Vehicle, names, loc, errors) -> Vehicle | None:
     return lifted
 
 
-def _two_track_bounds(var, vehicle) -> list[str]:
+def _two_track_bounds(var: VariableSpec, vehicle: Vehicle | None) -> list[str]:
     """An Ackermann fraction stays in [0, 1], a twin spacing below the axle's track."""
     if vehicle is None or var.axle not in vehicle.axle_names:
         return []
@@ -352,12 +364,12 @@ def _two_track_bounds(var, vehicle) -> list[str]:
     return []
 
 
-def _check_two_track(vehicle: Vehicle, v: VehicleSpec, errors) -> None:
+def _check_two_track(vehicle: Vehicle, v: VehicleSpec, errors: Problems) -> None:
     """The two-track model's geometry: a track on every axle, twins narrower than their track, an
     Ackermann axle off its reference line; and no two-track keys on the single-track model."""
     from models.axles import reference_x
 
-    def where(i, key):
+    def where(i: int, key: str) -> tuple:
         return ("vehicle", "axle_overrides", vehicle.axles[i].name, key) if v.preset is not None else ("vehicle", "axles", i, key)
 
     two = vehicle.model == "two_track"
@@ -373,7 +385,7 @@ def _check_two_track(vehicle: Vehicle, v: VehicleSpec, errors) -> None:
             elif a.track_width is not None and a.twin_spacing >= a.track_width:
                 errors.append((where(i, "twin_spacing"), f"axle '{a.name}': twin spacing {a.twin_spacing:g} m is not "
                                f"narrower than its track {a.track_width:g} m"))
-        if two and a.ackermann > 0 and a.steer != 0 and abs(a.x - x_ref) < 1e-6:
+        if x_ref is not None and a.ackermann > 0 and a.steer != 0 and abs(a.x - x_ref) < 1e-6:  # x_ref: two_track
             errors.append((where(i, "ackermann"), f"axle '{a.name}' lies on the Ackermann reference line "
                            f"(x = {x_ref:g} m): no Ackermann angle there"))
     given = list(v.axles or []) + list((v.axle_overrides or {}).values())  # the study's own keys (a preset's act on two_track only)
@@ -382,7 +394,7 @@ def _check_two_track(vehicle: Vehicle, v: VehicleSpec, errors) -> None:
         errors.append((("vehicle", "model"), "ackermann, twin_spacing and ackermann_reference_x act on model two_track only"))
 
 
-def _check_body(vehicle: Vehicle, errors) -> None:
+def _check_body(vehicle: Vehicle, errors: Problems) -> None:
     body = vehicle.body
     if body is None:
         return
@@ -392,7 +404,7 @@ def _check_body(vehicle: Vehicle, errors) -> None:
                        f"{body.front_overhang:g} m plus the axle spread {spread:.4g} m: the last axle would lie behind it"))
 
 
-def _x_ordered(x, loc, errors) -> bool:
+def _x_ordered(x: Sequence[float], loc: tuple, errors: Problems) -> bool:
     """Axles front to rear at distinct positions (two at the same x have no wheelbase between them)."""
     same = [(i, i + 1) for i in range(len(x) - 1) if x[i] == x[i + 1]]
     if same:
@@ -406,25 +418,26 @@ def _x_ordered(x, loc, errors) -> bool:
     return True
 
 
-def _check_tyres(vehicle: Vehicle, errors, preset: bool = False) -> None:
+def _check_tyres(vehicle: Vehicle, errors: Problems, preset: bool = False) -> None:
     if vehicle.cg_height > 0:
         for i, a in enumerate(vehicle.axles):
             if a.track_width is None:
                 errors.append((("vehicle", "axles", i, "track_width"), f"axle '{a.name}' needs a track_width when cg_height > 0 (load transfer)"))
     if vehicle.load_transfer == "roll" and vehicle.cg_height <= 0:
         errors.append((("vehicle", "load_transfer"), "the roll model needs cg_height > 0"))
-    for i, key, msg in roll_problems(vehicle):  # a preset's axle: where its override would be
-        where = () if i is None else ("axle_overrides", vehicle.axles[i].name, key) if preset else ("axles", i, key)
+    for j, key, msg in roll_problems(vehicle):  # a preset's axle: where its override would be
+        where: tuple = () if j is None else ("axle_overrides", vehicle.axles[j].name, key) if preset else ("axles", j, key)
         errors.append((("vehicle",) + where, msg))
     shares = [a.roll_stiffness_share for a in vehicle.axles]
-    if any(s is not None for s in shares) and vehicle.roll_setup() is None:
-        if any(s is None for s in shares):
+    given = [s for s in shares if s is not None]
+    if given and vehicle.roll_setup() is None:
+        if len(given) < len(shares):
             errors.append((("vehicle", "axles"), "roll_stiffness_share must be given for every axle or for none"))
-        elif abs(sum(shares) - 1.0) > 1e-9:
-            errors.append((("vehicle", "axles"), f"roll_stiffness_share sums to {sum(shares):.6g}, not 1"))
+        elif abs(sum(given) - 1.0) > 1e-9:
+            errors.append((("vehicle", "axles"), f"roll_stiffness_share sums to {sum(given):.6g}, not 1"))
 
 
-def _check_steady_states(vehicle: Vehicle, maneuver, errors) -> None:
+def _check_steady_states(vehicle: Vehicle, maneuver: Maneuver, errors: Problems) -> None:
     """Refuse a study whose baseline has no steady state at a requested point (friction or wheel lift)."""
     from models import nonlinear
     from models.steady_state import vehicle_outputs
@@ -432,7 +445,7 @@ def _check_steady_states(vehicle: Vehicle, maneuver, errors) -> None:
     setup = vehicle.tyre_setup()
     if setup.closed_form and not setup.has_friction and vehicle.cg_height <= 0:
         return  # the paper's linear model: only the critical speed limits it
-    if maneuver.kind == "fixed_path":
+    if maneuver.kind == "fixed_path" and maneuver.radius is not None:  # a fixed path has its radius (ManeuverSpec)
         lim = nonlinear.friction_limit(vehicle, maneuver.radius)
         for i, v in enumerate(maneuver.speeds):
             a_y = v * v / maneuver.radius
@@ -447,11 +460,11 @@ def _check_steady_states(vehicle: Vehicle, maneuver, errors) -> None:
         if why:
             what = (f"on a {maneuver.radius:g} m circle" if maneuver.kind == "fixed_path" else
                     f"on the route's equivalent station of curvature {maneuver.curvature[i]:.4g} 1/m" if maneuver.curvature
-                    else f"with a {math.degrees(maneuver.steer):g} deg step steer")
+                    else f"with a {math.degrees(cast(float, maneuver.steer)):g} deg step steer")  # a step steer's (ManeuverSpec)
             errors.append((("maneuver", "speeds_kmh", i), f"{v * 3.6:g} km/h {what} has no steady state: {why}"))
 
 
-def _check_lock(vehicle: Vehicle, maneuver, errors) -> None:
+def _check_lock(vehicle: Vehicle, maneuver: Maneuver, errors: Problems) -> None:
     """Refuse a circle below the vehicle's turning circle, and a speed whose steady state needs more than a lock."""
     from models.steady_state import vehicle_outputs
     from models.turning import tightest_radius
@@ -459,9 +472,9 @@ def _check_lock(vehicle: Vehicle, maneuver, errors) -> None:
 
     if not has_lock(vehicle):
         return
-    if maneuver.kind == "fixed_path":
+    if maneuver.kind == "fixed_path" and maneuver.radius is not None:  # a fixed path has its radius (ManeuverSpec)
         tight = tightest_radius(vehicle)
-        if maneuver.radius < tight["radius"]:
+        if tight is not None and maneuver.radius < tight["radius"]:  # a lock: tight is not None
             errors.append((("maneuver", "radius"), f"{maneuver.radius:g} m is below the vehicle's turning circle: at full lock "
                            f"(walking pace) its CG path has a radius of {tight['radius']:.2f} m"))
             return
@@ -482,7 +495,7 @@ def steady_state_problem(out: dict, j: int) -> str | None:
     return None
 
 
-def _check_vehicle(vehicle: Vehicle, errors) -> None:
+def _check_vehicle(vehicle: Vehicle, errors: Problems) -> None:
     x = [a.x for a in vehicle.axles]
     if any(x[i] <= x[i + 1] for i in range(len(x) - 1)):
         errors.append((("vehicle", "axles"), f"axles must be listed front to rear with strictly decreasing x (got {x})"))
@@ -499,22 +512,24 @@ def _check_vehicle(vehicle: Vehicle, errors) -> None:
         errors.append((("vehicle", "axles"), f"axle loads put the CG at x = {load_centre(x, loads):+.4f} m, not at 0 (pitch equilibrium)"))
 
 
-def _route_maneuver(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path):
+def _route_maneuver(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems,
+                    folder: Path) -> tuple[Maneuver, tuple[float, ...]]:
     """Kind route: the Maneuver of the route block's equivalent stations and their weights (None on errors)."""
     from optim.routes import kind
 
     problems = kind.refusals(spec, vehicle)
+    stations = None
     if not problems and vehicle is not None:
         stations, problems = kind.resolve(spec, vehicle, folder)
     errors += problems
-    if problems or vehicle is None:
+    if problems or stations is None:  # stations None: no vehicle, or refused
         return Maneuver(spec.maneuver.kind, (), None, None), ()
     m = spec.maneuver
     return Maneuver(m.kind, stations["speeds"], None, None, m.distance, m.abrasion, stations["curvature"],
                     stations["route"]), stations["weights"]
 
 
-def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path = Path(".")) -> dict:
+def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems, folder: Path = Path(".")) -> dict:
     m = spec.maneuver
     route_weights = None
     if MANEUVER_KINDS[m.kind].STATIONS:
@@ -522,7 +537,7 @@ def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path = Pat
     else:
         maneuver = Maneuver(
             kind=m.kind,
-            speeds=tuple(v / 3.6 for v in m.speeds_kmh),
+            speeds=tuple(v / 3.6 for v in cast("list[float]", m.speeds_kmh)),  # every kind but route's (ManeuverSpec)
             steer=math.radians(m.steer_deg) if m.steer_deg is not None else None,  # the kinds' STUDY_KEY / STUDY_SCALE
             radius=m.radius,
             distance=m.distance,
@@ -555,16 +570,18 @@ def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path = Pat
     variables, constraints = [], []
     if spec.design is not None:
         for i, var in enumerate(spec.design.variables):
-            for where, msg in variable_rules(var.name, var.axle, vehicle, lower=var.bounds[0]):  # the kind's own rules
+            # the kind's own rules; without a vehicle (refused above) it checks the axle and bounds only
+            for where, msg in variable_rules(var.name, var.axle, vehicle, lower=var.bounds[0]):  # type: ignore[arg-type]
                 errors.append((("design", "variables", i, where), msg))
             errors += [(("design", "variables", i, "bounds"), msg) for msg in _two_track_bounds(var, vehicle)]
             variables.append(Variable(var.name, var.axle, tuple(var.bounds), var.initial))
-        errors += [(("design", "variables", j, "bounds"), msg) for j, msg in roll_design_problems(spec.design.variables, vehicle)]
+        errors += [(("design", "variables", j, "bounds"), msg)  # without a vehicle: none (refused above)
+                   for j, msg in roll_design_problems(spec.design.variables, vehicle)]  # type: ignore[arg-type]
         labels = [v.label for v in variables]
         for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):
             errors.append((("design", "variables"), f"variable {lab} appears more than once"))
         for i, c in enumerate(spec.design.constraints):
-            why = metric_vehicle_problem(c.metric, vehicle)
+            why = metric_vehicle_problem(c.metric, vehicle) if vehicle is not None else None  # no vehicle: refused above
             if why:
                 errors.append((("design", "constraints", i, "metric"), why))
             elif needs_geometry(c.metric) and vehicle is not None and geometry_of(vehicle) is None:
@@ -587,25 +604,27 @@ def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors, folder: Path = Pat
     )
 
 
-def tyre_block(spec: CoreSpec):
+def tyre_block(spec: CoreSpec) -> TyresSpec:
     """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim.tread``)."""
     from optim.routes.spec import TyresSpec
 
-    if spec.wear is not None:
-        return spec.wear.tyres
-    if spec.route is not None:
-        return spec.route.tyres
+    # wear and route: blocks the stages add to the study schema (optim.stages.registry), not CoreSpec's own
+    wear, route = getattr(spec, "wear", None), getattr(spec, "route", None)
+    if wear is not None:
+        return wear.tyres
+    if route is not None:
+        return route.tyres
     return TyresSpec()
 
 
-def _tyre_data(spec: CoreSpec, vehicle: Vehicle | None, errors) -> tuple:
+def _tyre_data(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(tyres per axle, tread mass of one tyre per axle [kg]) for the objective; empty without a vehicle."""
     from optim.tread import geometry, mass_per_tyre
 
     if vehicle is None:
         return (), ()
     t = tyre_block(spec)
-    if spec.wear is not None:
+    if getattr(spec, "wear", None) is not None:  # the wear stage's block (tyre_block)
         for key in ("count", "tread_depth", "tread_width", "diameter"):
             value = getattr(t, key)
             if isinstance(value, list) and len(value) != vehicle.n_axles:
@@ -623,12 +642,12 @@ def _vehicle_context(data: dict, folder: Path) -> tuple[Vehicle | None, list]:
         v = VehicleSpec.model_validate(data.get("vehicle"))
     except ValidationError:
         return None, []  # reported with the full validation below
-    errors: list = []
+    errors: Problems = []
     kind = (data.get("maneuver") or {}).get("kind") if isinstance(data.get("maneuver"), dict) else None
     return _resolve_vehicle(v, errors, folder, kind), errors
 
 
-def _source(source) -> tuple[dict, dict, str, dict]:
+def _source(source: str | Path | dict) -> tuple[dict, dict, str, dict]:
     """(data, line index, name used in messages, source record) of a path or a dict."""
     if isinstance(source, dict):
         text = json.dumps(source, sort_keys=True, default=str).encode()
@@ -640,7 +659,7 @@ def _source(source) -> tuple[dict, dict, str, dict]:
     return data, lines, str(path), {"path": path.as_posix(), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
 
 
-def messages(where: str, lines: dict, errors) -> list[str]:
+def messages(where: str, lines: dict, errors: Problems) -> list[str]:
     """One-line messages ``where:line: dotted.path: what`` of (location, message) pairs."""
     out = []
     for loc, msg in errors:
@@ -649,7 +668,7 @@ def messages(where: str, lines: dict, errors) -> list[str]:
     return out
 
 
-def load_core(source, schema: type[CoreSpec]) -> tuple[Study | None, list[str], tuple]:
+def load_core(source: str | Path | dict, schema: type[CoreSpec]) -> tuple[Study | None, list[str], tuple]:
     """Validate a study file or dict: (core Study or None, every problem as a message, (where, lines)).
 
     ``schema``: the study file's schema, the core's and the stages' blocks (``optim.stages.registry``,
