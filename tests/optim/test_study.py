@@ -80,6 +80,22 @@ def test_bad_input_gives_one_line_error(tmp_path, text, needle):
     assert any(needle in m for m in msgs), msgs
 
 
+def test_unknown_preset_with_a_roll_metric_constraint_names_the_preset(tmp_path):
+    # without a vehicle the roll metric's own check cannot run: the one problem is the preset
+    text = """\
+    study: p
+    vehicle: {preset: no_such_vehicle}
+    maneuver: {kind: fixed_path, radius: 80.0, speeds_kmh: [30]}
+    design:
+      variables:
+        - {name: wheelbase_scale, bounds: [0.9, 1.1]}
+      constraints:
+        - {metric: srt, min: 0.35}
+    """
+    msgs = errors_of(tmp_path, text)
+    assert len(msgs) == 1 and "study.yaml:2:" in msgs[0] and "unknown preset 'no_such_vehicle'" in msgs[0], msgs
+
+
 def test_missing_file(tmp_path):
     with pytest.raises(StudyError, match="no such study file"):
         load_study(tmp_path / "nope.yaml")
