@@ -11,7 +11,6 @@ import hashlib
 import json
 import math
 import re
-from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, cast
@@ -35,6 +34,8 @@ from optim.variables import check as variable_rules
 from optim.variables.roll_stiffness import design_problems as roll_design_problems
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from models.tyres import MagicFormula
     from optim.routes.spec import TyresSpec
     from optim.schema import AxleOverride, AxleSpec, TyreSpec, VariableSpec

@@ -17,7 +17,6 @@ constraint too (``optim.routes.lock``: the optimum is drivable at every station)
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -33,6 +32,8 @@ from optim.routes.traction import splits
 from optim.schema import SolverSpec
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from numpy.typing import ArrayLike
 
     from optim.problem import Problem

@@ -22,7 +22,6 @@ problem with all of them (its feasible set is a subset), so the answer is the fu
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from typing import TYPE_CHECKING
@@ -40,6 +39,8 @@ from optim.routes.spec import LongitudinalSpec
 from optim.steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from numpy.typing import ArrayLike
 
     from optim.study import Variable

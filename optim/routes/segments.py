@@ -1,7 +1,6 @@
 """Route source: constant-curvature segments in the study, each driven at its own steady speed."""
 from __future__ import annotations
 
-from pathlib import Path as FilePath
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -11,6 +10,8 @@ from optim.routes.path import Path, RouteError
 from optim.routes.spec import MAX_STATIONS
 
 if TYPE_CHECKING:
+    from pathlib import Path as FilePath
+
     from optim.routes.spec import ProfileSpec, SegmentSpec
 
 
