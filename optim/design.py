@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import casadi as ca
 import numpy as np
@@ -18,6 +18,7 @@ import numpy as np
 from models.axles import with_designed_stiffness
 from models.vehicle import VehicleParams, redistribute_loads
 from optim.variables import KINDS
+from optim.variables._axle import axle_index
 
 if TYPE_CHECKING:
 
@@ -72,15 +73,18 @@ def design_function(vehicle: Vehicle, variables: tuple[Variable, ...]) -> ca.Fun
 def vehicle_at(vehicle: Vehicle, variables: tuple[Variable, ...], values: list[float] | np.ndarray) -> Vehicle:
     """Numeric ``Vehicle`` at design ``values``; a designed stiffness goes into the axles' tyres."""
     x, C, s, load = (np.array(v).ravel() for v in design_function(vehicle, variables)(np.asarray(values, float)))
-    designed = vehicle.with_axles(x=x, cornering_stiffness=C, steer=s, load=load)
+    designed = vehicle.with_axles(x=x.tolist(), cornering_stiffness=C.tolist(), steer=s.tolist(), load=load.tolist())
     for var, value in zip(variables, np.asarray(values, float)):  # the two-track columns
-        if getattr(KINDS[var.kind], "COLUMN", None):
-            i = vehicle.index(var.axle)
+        column = getattr(KINDS[var.kind], "COLUMN", None)  # kinds that set one (optim.variables)
+        if column:
+            i = axle_index(vehicle, var.axle)
             axles = list(designed.axles)
-            axles[i] = replace(axles[i], **{KINDS[var.kind].COLUMN: float(value)})
+            field: dict[str, Any] = {column: float(value)}
+            axles[i] = replace(axles[i], **field)
             designed = replace(designed, axles=tuple(axles))
     out = with_designed_stiffness(vehicle, designed)
     for var, value in zip(variables, np.asarray(values, float)):  # kinds of the numeric vehicle (roll stiffness)
-        if getattr(KINDS[var.kind], "NUMERIC_VEHICLE", False):
-            out = KINDS[var.kind].apply_vehicle(out, value, var.axle)
+        apply_vehicle = getattr(KINDS[var.kind], "apply_vehicle", None)  # kinds with NUMERIC_VEHICLE define it
+        if getattr(KINDS[var.kind], "NUMERIC_VEHICLE", False) and apply_vehicle is not None:
+            out = apply_vehicle(out, value, var.axle)
     return out

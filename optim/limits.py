@@ -14,7 +14,11 @@ from typing import TYPE_CHECKING
 from optim.sweep.sampling import grid_levels
 
 if TYPE_CHECKING:
+    from optim.analyses.sensitivity.spec import SensitivitySpec
     from optim.schema import CoreSpec
+    from optim.search.spec import SearchSpec
+    from optim.stages.pareto import ParetoSpec
+    from optim.sweep.spec import SweepSpec
 
 SHARE = 0.5  # of the available memory a study may plan to use
 GRID_POINTS_TOTAL = 1_000_000  # search grid: points ^ variables (they go into results.json, about 45 bytes each)
@@ -48,10 +52,18 @@ def available_bytes() -> int:
         return 1 << 50
 
 
-def estimates(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple, int]]:
+def _blocks(spec: CoreSpec) -> tuple[SweepSpec | None, SearchSpec | None, SensitivitySpec | None, ParetoSpec | None]:
+    """The sweep, search, sensitivity and pareto blocks: the stage registry adds them to the study schema
+    (``optim.stages.registry``), so the core's ``CoreSpec`` does not declare them; None when not given."""
+    return (getattr(spec, "sweep", None), getattr(spec, "search", None), getattr(spec, "sensitivity", None),
+            getattr(spec, "pareto", None))
+
+
+def estimates(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple[str, ...], int]]:
     """(dotted location of the count that drives it, bytes) for each block that holds large arrays;
     ``workers``: the run's ``--workers`` (None: the default, one per core for sweeps, one for the search)."""
-    out = []
+    out: list[tuple[tuple[str, ...], int]] = []
+    sweep, search, sensitivity, pareto = _blocks(spec)
     n_axles = len(spec.vehicle.axles) if spec.vehicle.axles else 4  # presets have 2 or 4 axles
     n_speeds = len(spec.maneuver.speeds_kmh or range(4))  # a route: two equivalent stations and two extremes
     if spec.maneuver.kind == "route" and (spec.vehicle.kinematics == "exact" or spec.vehicle.model == "two_track"):
@@ -59,8 +71,8 @@ def estimates(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple, i
 
         n_speeds = MAX_STATIONS  # on the exact kinematics every distinct curved station, up to this many
     n_vars = len(spec.design.variables) if spec.design else 0
-    if spec.sweep is not None and n_vars:
-        sw = spec.sweep
+    if sweep is not None and n_vars:
+        sw = sweep
         if sw.method == "grid":
 
             try:
@@ -81,28 +93,29 @@ def estimates(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple, i
         else:
             chunk = min(sw.chunk_size, max(n, 1)) * per_design * cols * 8 * (2 * workers + 2)
             out.append((("sweep", "points"), 3 * n * n_vars * 8 + n * per_design * 4 * 8 + chunk + workers * WORKER_BYTES))
-    if spec.search is not None and n_vars in (1, 2) and spec.search.grid_points:
-        n = spec.search.grid_points ** n_vars
+    if search is not None and n_vars in (1, 2) and search.grid_points:
+        n = search.grid_points ** n_vars
         out.append((("search", "grid_points"), n * (GRID_BYTES_PER_POINT + 24 * n_vars)))
-    if spec.sensitivity is not None and spec.sensitivity.sobol is not None:
+    if sensitivity is not None and sensitivity.sobol is not None:
         d = 4 * n_axles + 2 + n_vars + 3
-        rows = spec.sensitivity.sobol.samples * (d + 2)
+        rows = sensitivity.sobol.samples * (d + 2)
         out.append((("sensitivity", "sobol", "samples"), rows * (d + n_axles + 2) * 8 * 3))
-    for loc, trials in ((("search", "trials"), spec.search.trials if spec.search else 0),
-                        (("pareto", "trials"), spec.pareto.trials if spec.pareto else 0)):
+    for loc, trials in ((("search", "trials"), search.trials if search else 0),
+                        (("pareto", "trials"), pareto.trials if pareto else 0)):
         if trials:
             search_workers = max(1, workers or 1) if loc[0] == "search" else 1  # spawned processes, each its own
             out.append((loc, trials * 4096 + (search_workers - 1) * WORKER_BYTES))  # optuna keeps every trial in memory
     return out
 
 
-def check(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple, str]]:
+def check(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple[str, ...], str]]:
     """Semantic limits: [(dotted location, message)]."""
-    errors = []
-    if spec.search is not None and spec.design is not None and spec.search.grid_points:
+    errors: list[tuple[tuple[str, ...], str]] = []
+    search = _blocks(spec)[1]
+    if search is not None and spec.design is not None and search.grid_points:
         k = len(spec.design.variables)
-        if k in (1, 2) and spec.search.grid_points ** k > GRID_POINTS_TOTAL:
-            errors.append((("search", "grid_points"), f"{spec.search.grid_points}^{k} grid points exceed the limit of "
+        if k in (1, 2) and search.grid_points ** k > GRID_POINTS_TOTAL:
+            errors.append((("search", "grid_points"), f"{search.grid_points}^{k} grid points exceed the limit of "
                                                       f"{GRID_POINTS_TOTAL} (they go into results.json)"))
     avail = available_bytes()
     for loc, need in estimates(spec, workers):

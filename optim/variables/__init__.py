@@ -29,6 +29,7 @@ from optim.variables import (
     twin_spacing,
     wheelbase_scale,
 )
+from optim.variables._axle import axle_index
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle
@@ -84,7 +85,7 @@ def check(name: str, axle: str | None, vehicle: Vehicle, lower: float | None = N
         errors.append(("name", f"'{name}' needs {kind.MIN_AXLES} or more axles (the vehicle has {vehicle.n_axles})"))
         return errors
     if name in TWO_TRACK_KINDS and vehicle is not None:
-        a = vehicle.axles[vehicle.index(axle)]
+        a = vehicle.axles[axle_index(vehicle, axle)]
         if vehicle.model != "two_track":
             return [("name", f"'{name}' acts on the two-track model only (vehicle.model: two_track)")]
         if name == "ackermann" and a.steer == 0:

@@ -18,7 +18,7 @@ GEOMETRIC = True
 NEEDS_AXLE = False
 POSITIVE = True
 MIN_AXLES = 3
-AXLE_PARAMETER = None
+AXLE_PARAMETER: str | None = None
 
 
 def baseline(vehicle: Vehicle, axle: str | None = None) -> float:

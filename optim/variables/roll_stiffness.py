@@ -11,6 +11,8 @@ from typing import TYPE_CHECKING
 
 import casadi as ca
 
+from optim.variables._axle import axle_index
+
 if TYPE_CHECKING:
 
     from models.vehicle import Vehicle
@@ -21,21 +23,21 @@ GEOMETRIC = False
 NEEDS_AXLE = True
 POSITIVE = True
 MIN_AXLES = 2
-AXLE_PARAMETER = None
+AXLE_PARAMETER: str | None = None
 NEEDS_ROLL = True
 NUMERIC_VEHICLE = True  # the numeric vehicle takes it by ``apply_vehicle`` (the NLP's column by ``apply``)
 
 
 def baseline(vehicle: Vehicle, axle: str | None) -> float:
-    return vehicle.axles[vehicle.index(axle)].roll_stiffness or 0.0
+    return vehicle.axles[axle_index(vehicle, axle)].roll_stiffness or 0.0
 
 
-def apply(cols: dict[str, ca.SX], value: ca.SX, vehicle: Vehicle, axle: str) -> None:
-    cols["roll_stiffness"][vehicle.index(axle)] = value
+def apply(cols: dict[str, ca.SX], value: ca.SX, vehicle: Vehicle, axle: str | None) -> None:
+    cols["roll_stiffness"][axle_index(vehicle, axle)] = value
 
 
-def apply_vehicle(vehicle: Vehicle, value: float, axle: str) -> Vehicle:
-    i = vehicle.index(axle)
+def apply_vehicle(vehicle: Vehicle, value: float, axle: str | None) -> Vehicle:
+    i = axle_index(vehicle, axle)
     axles = list(vehicle.axles)
     axles[i] = replace(axles[i], roll_stiffness=float(value))
     return replace(vehicle, axles=tuple(axles))

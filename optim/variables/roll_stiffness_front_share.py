@@ -23,7 +23,7 @@ NEEDS_AXLE = False
 POSITIVE = True
 UPPER_LIMIT = 1.0  # a share: below 1 (the rear group keeps some roll stiffness)
 MIN_AXLES = 2
-AXLE_PARAMETER = None
+AXLE_PARAMETER: str | None = None
 NEEDS_ROLL = True
 NUMERIC_VEHICLE = True  # the numeric vehicle takes it by ``apply_vehicle`` (the NLP's column by ``apply``)
 

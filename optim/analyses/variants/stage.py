@@ -61,9 +61,10 @@ if TYPE_CHECKING:
     from pydantic import BaseModel
 
     from models.vehicle import Vehicle
+    from optim.analyses.variants.spec import ExpectSpec, ModificationSpec
     from optim.caches import Caches
     from optim.results import SolveResult
-    from optim.schema import CoreSpec, ExpectSpec, ModificationSpec
+    from optim.schema import CoreSpec
     from optim.solvers import OptimizeResult
     from optim.stages import RunContext
     from optim.study import Maneuver, Study

@@ -24,7 +24,7 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.presets import kinematic_steer_gain
 
 if TYPE_CHECKING:
-    from optim.schema import ExpectSpec
+    from optim.analyses.variants.spec import ExpectSpec
 
 AY_NOTED = 0.5  # % lateral-acceleration change below which a fixed-input optimum's turning is not remarked on
 HOLDS = "holds"
