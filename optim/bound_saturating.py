@@ -97,15 +97,15 @@ def solve(vehicle: Vehicle, maneuver: Maneuver, objective: Objective, measure: s
     load = np.array([a.load for a in vehicle.axles])
     f_n0 = vehicle.resolved_reference_load
     weight = vehicle.mass * GRAVITY
-    c_eff = []
+    c_eff_rows: list[list[float]] = []
     for a_y in a_ys:
         outer, inner = (np.array(v, float).ravel() for v in ax.side_loads(p, setup, a_y))
         if np.any(inner <= 0):
             return SaturatingBound(measure, "no steady state", float("inf"), f"an inner wheel lifts at {a_y:.3g} m/s^2")
         half = np.array(setup.n_tyres) / 2
-        c_eff.append([h * (float(t.cornering_stiffness(fo / h)) + float(t.cornering_stiffness(fi / h)))
+        c_eff_rows.append([h * (float(t.cornering_stiffness(fo / h)) + float(t.cornering_stiffness(fi / h)))
                       for t, h, fo, fi in zip(setup.tyres, half, outer, inner)])
-    c_eff = np.array(c_eff)  # n_speeds x n_axles
+    c_eff = np.array(c_eff_rows)  # n_speeds x n_axles
     from optim.objectives import MEASURES, axle_scale
 
     if MEASURES[measure].BASIS == "index":

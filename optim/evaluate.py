@@ -148,6 +148,8 @@ def roll_fields(vehicle: Vehicle, lateral_acceleration: ca.DM, limits: list[floa
     from models import roll as roll_model
 
     roll = vehicle.roll_setup()
+    if roll is None:
+        raise ValueError("roll results need the static roll model (vehicle.load_transfer: roll)")
     loads = [a.load for a in vehicle.axles]
     f = roll_model.state_function(roll)
     transfer, angle = [], []

@@ -22,7 +22,9 @@ def to_png(fig: Figure, layout: bool = True) -> bytes:
         # which savefig lays every text out again in a dry draw before the real one
         from matplotlib.layout_engine import TightLayoutEngine
 
-        TightLayoutEngine(rect=None).execute(fig)
+        # rect=None as fig.tight_layout() passes it: one layout pass (a rect, even (0, 0, 1, 1), makes a second);
+        # matplotlib's stubs allow only a tuple, the engine takes None
+        TightLayoutEngine(rect=None).execute(fig)  # type: ignore[arg-type]
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=110)
     plt.close(fig)

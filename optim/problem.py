@@ -97,6 +97,8 @@ def metric_expr(p: VehicleParams, metric: str, speed: float | None = None, vehic
     if needs_geometry(metric):
         from models.turning import geometry_of
 
+        if vehicle is None:
+            raise ValueError(f"metric '{metric}' needs the study's vehicle (its low-speed geometry)")
         return METRICS[metric].value(p, speed, geometry_of(vehicle))
     if getattr(METRICS[metric], "NEEDS_ROLL", False):
         return METRICS[metric].value(p, speed, vehicle)

@@ -36,7 +36,8 @@ from pydantic import Field
 from models.proving_ground import WHEELS, Car, work_function
 from optim.routes.spec import NonNegative, Positive, Strict
 
-TESTS = ("rural", "motorway", "urban")
+TestName = Literal["rural", "motorway", "urban"]
+TESTS: tuple[TestName, ...] = ("rural", "motorway", "urban")
 FILES = ("tests.csv", "sectors.csv", "maneuvers.csv", "vehicles.csv", "abrasion_mg_per_km.csv")
 
 
@@ -44,7 +45,7 @@ class AbrasionValidationSpec(Strict):
     """``abrasion_validation:`` block: measured abrasion against the friction-work model, one coefficient."""
 
     data: str = "leon-t-idiada"  # folder of the CSV files, relative to the study file
-    tests: Annotated[list[Literal["rural", "motorway", "urban"]], Field(min_length=1, max_length=3)] = list(TESTS)
+    tests: Annotated[list[TestName], Field(min_length=1, max_length=3)] = list(TESTS)
     lateral_limit: Annotated[float, Field(gt=0, le=10)] = 4.0  # m/s^2: steeper bends are widened to it
     sensitivity_limits: Annotated[list[Annotated[float, Field(gt=0, le=10)]], Field(max_length=8)] = [3.0, 4.0, 5.0, 6.0]
     slip_stiffness_per_load: Positive | None = None  # longitudinal; default: the front tyre file's PKX1

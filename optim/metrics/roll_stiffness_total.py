@@ -3,11 +3,12 @@ the total while ``roll_stiffness`` variables move it between axles (anti-roll ba
 Needs the static roll model."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING
 
 import casadi as ca
 
 from models.roll import stiffness_of
+from optim.metrics._roll import roll_of
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle, VehicleParams
@@ -18,4 +19,4 @@ NEEDS_ROLL = True  # only on a vehicle with the static roll model
 
 
 def value(p: VehicleParams, speed: float | None = None, vehicle: Vehicle | None = None) -> ca.SX:
-    return ca.sum1(stiffness_of(cast("Vehicle", vehicle).roll_setup(), p.roll_stiffness))  # a roll metric is given the study's vehicle
+    return ca.sum1(stiffness_of(roll_of(vehicle), p.roll_stiffness))

@@ -6,12 +6,13 @@ In an optimisation it is the staged formula with every lift order written out
 axles' roll stiffness (``roll_stiffness`` design variables)."""
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, cast
+from typing import TYPE_CHECKING
 
 import casadi as ca
 
 from models.roll import srt_expression
 from models.vehicle import GRAVITY
+from optim.metrics._roll import roll_of
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle, VehicleParams
@@ -22,5 +23,5 @@ NEEDS_ROLL = True  # only on a vehicle with the static roll model
 
 
 def value(p: VehicleParams, speed: float | None = None, vehicle: Vehicle | None = None) -> ca.SX:
-    roll = cast("Vehicle", vehicle).roll_setup()  # a roll metric is given the study's vehicle
+    roll = roll_of(vehicle)
     return srt_expression(p.load, p.mass, roll, getattr(p, "roll_stiffness", None)) / GRAVITY
