@@ -61,9 +61,9 @@ def _axle_values(core: SolveResult) -> list:
 def route_lines(duty: RouteDutyCycle, report: str) -> list[str] | None:
     """The duty cycle's answer (``RouteDutyCycle``), or None when the route block did not optimise."""
     d, f = duty.designs, duty.objective
-    if d.duty_optimum is None:
+    life = duty.duty_cycle_life.duty_optimum  # given with the optimum, as its objective
+    if d.duty_optimum is None or life is None or f.duty_optimum is None or f.baseline is None:
         return None
-    life = duty.duty_cycle_life.duty_optimum
     first = (f"first tyres to replace: {life.first_worn_axle}'s, after {life.first_worn_km:,.0f} km"
              if life.first_worn_km else "no tyre wears out")
     line1 = (f"answer: over the duty cycle, {_design(d.duty_optimum, d.baseline)}: {_what(duty.measure)} "
@@ -72,9 +72,9 @@ def route_lines(duty: RouteDutyCycle, report: str) -> list[str] | None:
     rest = []
     if d.tread_life_optimum is not None:
         longest = duty.duty_cycle_life.tread_life_optimum
-        if longest.first_worn_km:
+        if longest is not None and longest.first_worn_km:
             rest.append(f"{_design(d.tread_life_optimum)} keeps the first tyres longest ({longest.first_worn_km:,.0f} km)")
-    if d.circle_optimum is not None:
+    if d.circle_optimum is not None and f.circle_optimum is not None:
         rest.append(f"the circle's optimum wears {100 * (f.circle_optimum / f.duty_optimum - 1):.2f} % more here")
     return [line1, "; ".join([*rest, f"report: {report}"])]
 

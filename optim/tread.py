@@ -7,30 +7,30 @@ The route stage and the ``tread_life`` objective read the same numbers.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from models.route_wear import tread_mass
 
 if TYPE_CHECKING:
-    from models.tyres.linear import Linear
-    from models.tyres.magic_formula import MagicFormula
+    from models.tyres import TyreModel
     from models.vehicle import Vehicle
     from optim.routes.spec import TyresSpec
 
 FALLBACK_SIZE = {"tread_width": 0.26, "diameter": 1.076}  # m, 315/80R22.5 estimates for an axle without a tyre file
 
 
-def _per_axle(value: float | list[int], n: int, errors: list) -> list[float]:
-    values = value if isinstance(value, list) else [value] * n
+def _per_axle(value: float | Sequence[float], n: int, errors: list[str]) -> list[float]:
+    values = list(value) if isinstance(value, Sequence) else [value] * n
     if len(values) != n:
         errors.append(f"{len(values)} values for {n} axles")
         return [values[0]] * n
     return values
 
 
-def tyre_file_size(tyre: MagicFormula | Linear) -> dict[str, float | str]:
+def tyre_file_size(tyre: TyreModel | None) -> dict[str, float | str | None] | None:
     """{file, tread_width, diameter} of an axle's .tir file (a linearised tyre keeps its file), None without one."""
     mf = getattr(tyre, "saturating", None) or tyre
     dims, file = getattr(mf, "dimensions", None), getattr(mf, "file", None)
@@ -40,11 +40,13 @@ def tyre_file_size(tyre: MagicFormula | Linear) -> dict[str, float | str]:
             "diameter": None if dims.unloaded_radius is None else 2.0 * dims.unloaded_radius}
 
 
-def geometry(t: TyresSpec, vehicle: Vehicle) -> dict:
-    """Per-axle tread geometry of tyre block ``t``: the study's values, else the axle's tyre file, else FALLBACK_SIZE."""
-    errors, n = [], vehicle.n_axles
+def geometry(t: TyresSpec, vehicle: Vehicle) -> dict[str, Any]:
+    """Per-axle tread geometry of tyre block ``t``: the study's values, else the axle's tyre file, else FALLBACK_SIZE
+    (arrays per axle [m, or tyres for ``count``], their sources ``*_from`` as lists of str, and ``density``)."""
+    errors: list[str] = []
+    n = vehicle.n_axles
     count = t.count if t.count is not None else [a.tyres for a in vehicle.axles]
-    out = {"tread_depth": np.asarray(_per_axle(t.tread_depth, n, errors), float)}
+    out: dict[str, Any] = {"tread_depth": np.asarray(_per_axle(t.tread_depth, n, errors), float)}
     files = [tyre_file_size(a.tyre) for a in vehicle.axles]
     for key in ("tread_width", "diameter"):
         given = getattr(t, key)

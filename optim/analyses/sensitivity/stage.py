@@ -29,6 +29,8 @@ from optim.objectives import axle_output, label
 from optim.results import Section, StageResult
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from optim.analyses.sensitivity.engine import Model
     from optim.results import SolveResult
     from optim.stages import RunContext
@@ -163,7 +165,9 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     deadline = Deadline(spec.timeout_s)  # the Sobol sample stops at it (the local and one-at-a-time parts are small)
     params = sens.parameters(study, spec.steer, spec.maneuver, spec.parameters)
     model = sens.build_model(study, params, ctx.caches)
-    found = {}
+    local: LocalElasticities | None = None
+    oat: OneAtATime | None = None
+    sob: SobolIndices | None = None
     figures, parts = {}, [
         "## Sensitivity",
         f"At the study's vehicle (baseline design), for the objective `{study.objective.measure}` and each axle's "
@@ -177,7 +181,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         parts.append(kink.note)
     title = f"{study.name}: {study.maneuver.kind}, {study.objective.measure}"
     if spec.local:
-        loc = found["local"] = LocalElasticities.from_dict(sens.local(model))
+        loc = local = LocalElasticities.from_dict(sens.local(model))
         figures["sensitivity_tornado.png"] = plots.tornado(loc, f"{title}: local elasticities")
         order = sorted(range(len(params)), key=lambda k: -abs(loc.elasticity["objective"][k] or 0))
         rows = [[params[k].label] + [_fmt(loc.elasticity[o][k]) for o in model.output_names] for k in order]
@@ -188,7 +192,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
                   "![tornado of local elasticities](sensitivity_tornado.png)"]
     pcts = spec.one_at_a_time
     if pcts:
-        oat = found["one_at_a_time"] = OneAtATime.from_dict(sens.one_at_a_time(model, pcts))
+        oat = OneAtATime.from_dict(sens.one_at_a_time(model, pcts))
         figures["sensitivity_one_at_a_time.png"] = plots.one_at_a_time(oat, f"{title}: one parameter at a time")
         rows = []
         for k, lab in enumerate(oat.parameters):
@@ -203,14 +207,15 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
                   "![one-at-a-time changes](sensitivity_one_at_a_time.png)"]
     sob_spec = spec.sobol
     if sob_spec is not None:
+        bounds: dict[str, Sequence[float]] = {name: list(pair) for name, pair in sob_spec.bounds.items()}
         try:
-            sob = sens.sobol(model, sob_spec.samples, sob_spec.seed, sob_spec.bounds_percent,
-                             sob_spec.bounds, num_resamples=sob_spec.num_resamples,
+            raw = sens.sobol(model, sob_spec.samples, sob_spec.seed, sob_spec.bounds_percent,
+                             bounds, num_resamples=sob_spec.num_resamples,
                              conf_level=sob_spec.conf_level, deadline=deadline)
         except sens.NoSteadyState as exc:
             raise StudyError(f"{study.source.get('path', 'study')}: sensitivity.sobol: {exc}: narrow "
                              "bounds_percent or give explicit bounds") from None
-        sob = found["sobol"] = SobolIndices.from_dict(sob)
+        sob = SobolIndices.from_dict(raw)
         figures["sensitivity_sobol.png"] = plots.sobol(sob, f"{title}: Sobol indices")
         o = sob.indices["objective"]
         order = sorted(range(len(params)), key=lambda k: -o.ST[k])
@@ -229,7 +234,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         parameters=[Parameter(p.label, p.group, p.nominal, p.unit) for p in params], outputs=model.output_names,
         rules="loads re-derived by equilibrium (redistribute_loads of the requested loads); F_N0 fixed; "
               "design variables add their change to the nominal vehicle; at the study's baseline design",
-        max_axle=kink, **found)
+        max_axle=kink, local=local, one_at_a_time=oat, sobol=sob)
     return StageResult(KEY, data=data, markdown="\n\n".join(parts), figures=figures)
 
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 import plotly.graph_objects as go
@@ -45,9 +45,16 @@ def _floats(values: Iterable[object]) -> np.ndarray:
     return np.array([v if isinstance(v, (int, float)) and not isinstance(v, bool) else np.nan for v in values], float)
 
 
+def _sensitivity(res: dict) -> SensitivitySection:
+    # these figures are drawn for a run with the sensitivity section, which _section builds as the stage's own class
+    return cast("SensitivitySection", _section(res, "sensitivity"))
+
+
 def tornado(res: dict, folder: Path | None = None) -> list[go.Figure]:
-    sens = _section(res, "sensitivity")
+    sens = _sensitivity(res)
     loc = sens.local
+    if loc is None:  # not asked for
+        return []
     names = _with_units(sens, loc.parameters)
     fig = go.Figure()
     for j, o in enumerate(loc.outputs):
@@ -61,8 +68,10 @@ def tornado(res: dict, folder: Path | None = None) -> list[go.Figure]:
 
 
 def one_at_a_time(res: dict, folder: Path | None = None) -> list[go.Figure]:
-    sens = _section(res, "sensitivity")
+    sens = _sensitivity(res)
     oat = sens.one_at_a_time
+    if oat is None:  # not asked for
+        return []
     names = _with_units(sens, oat.parameters)
     outputs = list(oat.change_percent)
     n = len(oat.percents)
@@ -84,8 +93,10 @@ def one_at_a_time(res: dict, folder: Path | None = None) -> list[go.Figure]:
 
 
 def sobol(res: dict, folder: Path | None = None) -> list[go.Figure]:
-    sens = _section(res, "sensitivity")
+    sens = _sensitivity(res)
     sob = sens.sobol
+    if sob is None:  # not asked for
+        return []
     names = _with_units(sens, sob.parameters)
     fig = go.Figure()
     outputs = list(sob.indices)
