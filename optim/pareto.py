@@ -37,6 +37,7 @@ from optim.progress import bar as progress_bar
 
 if TYPE_CHECKING:
     from optuna import Study
+    from optuna.distributions import BaseDistribution
     from optuna.trial import FrozenTrial
 
     from models.vehicle import Vehicle
@@ -90,7 +91,7 @@ def search(problem: Problem, handling: str, speed: float | None = None, trials: 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     funcs = pareto_functions(problem, handling, speed)
     labels = [v.label for v in problem.variables]
-    dists = {lab: FloatDistribution(*v.bounds) for lab, v in zip(labels, problem.variables)}
+    dists: dict[str, BaseDistribution] = {lab: FloatDistribution(*v.bounds) for lab, v in zip(labels, problem.variables)}
     st = optuna.create_study(directions=["minimize", "minimize"],
                              sampler=make_sampler(sampler, seed, len(labels)),
                              storage=optuna.storages.InMemoryStorage())

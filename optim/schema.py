@@ -148,7 +148,8 @@ def _text(x: str) -> str:
 
 Text = Annotated[str, Field(max_length=MAX["text"]), AfterValidator(_text)]
 Seed = Annotated[int, Field(ge=0, le=MAX["seed"])]
-Speeds = Annotated[list[Real("speed_kmh")], Field(min_length=1, max_length=MAX["speeds"])]
+SpeedKmh = Real("speed_kmh")  # named: mypy reads a call inside list[...] as no type at all
+Speeds = Annotated[list[SpeedKmh], Field(min_length=1, max_length=MAX["speeds"])]
 
 
 def short_list(item: Any, min_length: int = 0, key: str = "list") -> Any:  # noqa: ANN401 - an Annotated type

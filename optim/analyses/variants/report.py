@@ -36,10 +36,10 @@ def _kind_param(data: dict[str, Any], kind: str) -> str:
             + ", ".join(f"{v * 3.6:g} km/h {x:.0f} m" for v, x in zip(data["speeds"], r)))
 
 
-def _cell(holds: bool, checks: list[dict[str, str | bool]]) -> str:
+def _cell(holds: bool | None, checks: list[dict[str, str | bool]]) -> str:
     if holds is None:
         return "-"
-    return ("holds" if holds else "fails") + f" ({sum(c['holds'] for c in checks)}/{len(checks)} checks)"
+    return ("holds" if holds else "fails") + f" ({sum(bool(c['holds']) for c in checks)}/{len(checks)} checks)"
 
 
 def _by_model(data: dict, models: dict[str, dict]) -> list[str]:
@@ -174,7 +174,7 @@ def markdown(section: VariantsSection, study_name: str) -> str:
     return "\n\n".join(parts)
 
 
-def _srt_cell(r: dict[str, float | str | bool]) -> str:
+def _srt_cell(r: dict[str, float | bool] | None) -> str:
     if r is None:
         return "-"
     return f"{r['srt']:.3f} ({math.degrees(r['roll_angle_at_srt']):.1f} deg{'' if r['roll_angle_within_range'] else ', past range'})"
@@ -192,7 +192,7 @@ def _srt_note(cases: dict[str, dict[str, Any]], kind: str) -> str:
 
 
 @figure
-def _case_grid(data: VariantsSection, kind: str, study_name: str, absolute: bool) -> bytes:
+def _case_grid(data: dict, kind: str, study_name: str, absolute: bool) -> bytes:
     """One panel per case (at most 3 a row); the reference case dotted in every other panel.
 
     Normalised as the paper does (the largest value over all cases of this comparison = 1), or absolute.
@@ -241,7 +241,7 @@ def _case_grid(data: VariantsSection, kind: str, study_name: str, absolute: bool
 
 
 @figure
-def _change_bars(data: VariantsSection, study_name: str) -> bytes:
+def _change_bars(data: dict, study_name: str) -> bytes:
     names = data["axles"]
     kinds = data["kinds"]
     ref = data["reference"]
@@ -275,7 +275,7 @@ def _change_bars(data: VariantsSection, study_name: str) -> bytes:
 
 
 @figure
-def _sensitivity(data: VariantsSection, study_name: str) -> bytes:
+def _sensitivity(data: dict, study_name: str) -> bytes:
     sens = data["sensitivity"]
     names = data["axles"]
     kinds = data["kinds"]

@@ -389,8 +389,8 @@ def sensitivity(study: Study, block: VariantsSpec, caches: Caches | None = None)
 def rests_on(study: Study, vehicle: Vehicle, model: str, result: dict) -> str:
     """What a verdict rests on, in words: preset, loads, CG height, tyres and the two comparisons."""
     loads = " / ".join(f"{a.load / 9.81 / 1000:.2f}".rstrip("0").rstrip(".") for a in vehicle.axles)
-    files = sorted({(a.tyre.saturating if isinstance(a.tyre, Linear) else a.tyre).file or "a tyre file"
-                    for a in vehicle.axles if a.tyre is not None and not (isinstance(a.tyre, Linear) and a.tyre.saturating is None)})
+    behind = [a.tyre.saturating if isinstance(a.tyre, Linear) else a.tyre for a in vehicle.axles]  # a linearised tyre's file
+    files = sorted({(t.file if isinstance(t, MagicFormula) else None) or "a tyre file" for t in behind if t is not None})
     tyres = (f"linear tyres (`{'`, `'.join(files)}` linearised at each static load; the stiffness stays when a variant moves the loads)"
              if model == "linear" else
              f"Magic Formula tyres (`{'`, `'.join(files)}`: PAC2002, stiffness and peak follow the loads"

@@ -73,15 +73,15 @@ def check(expect: ExpectSpec | list[ExpectSpec], case: str, r: dict, names: list
     if expect.optimum:
         want = expect.optimum
         at_bound = {a["variable"]: f"{a['side']} bound {a['bound']:g}" for a in r.get("active_bounds", [])}
-        parts, ok = [], True
+        parts, interior = [], True
         for label, x in r.get("design", {}).items():
             x0 = r["design_original"][label]
             rel = 100.0 * (x - x0) / abs(x0) if x0 else x - x0
             inside = label not in at_bound
             moved = rel < -0.5 if want == "below" else rel > 0.5
-            ok = ok and inside and moved
+            interior = interior and inside and moved
             parts.append(f"{label} {x0:.4g} -> {x:.4g} ({rel:+.1f} %" + (f", at the {at_bound[label]})" if not inside else ")"))
-        out.append({"case": case, "check": f"an interior optimum {want} the original", "holds": ok and bool(parts),
+        out.append({"case": case, "check": f"an interior optimum {want} the original", "holds": interior and bool(parts),
                     "value": "; ".join(parts) or "not optimised"})
     if expect.about_percent is not None:
         axles = _axes(expect, names)
@@ -195,9 +195,9 @@ def _optimum_lines(data: dict[str, Any]) -> list[str]:
                 else:
                     line += "."
                 out.append(line)
-            line = _kinematic_line(name, kind, r, names)
-            if line:
-                out.append(line)
+            kinematic = _kinematic_line(name, kind, r, names)
+            if kinematic:
+                out.append(kinematic)
     return out
 
 
