@@ -6,9 +6,9 @@
    2 m; stops, depot turns, roundabouts, a junction) with its laden and unladen load
    cases, on the Magic Formula truck tyres (``tyre_model: magic_formula``) and the exact
    single-track kinematics; max-axle objective over front2's steering relation, the
-   study's handling constraint. Build + IPOPT solve, as ``optim.routes.duty`` does in a
+   study's handling constraint. Build + IPOPT solve, as ``optim.routes._duty`` does in a
    run, for each way of differentiating through the stations' Newton solve
-   (``optim.routes.newton.DERIVATIVES``):
+   (``optim.routes._newton.DERIVATIVES``):
 
    - ``gradient`` (the default): one Newton step through the Jacobian at the solve,
      held constant; exact value and gradient, IPOPT's limited-memory Hessian;
@@ -46,8 +46,11 @@ import yaml  # noqa: E402
 
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
-from optim.routes import build, duty, loadcases, newton  # noqa: E402
-from optim.routes.spec import RouteBlockSpec  # noqa: E402
+from optim.routes import _duty as duty  # noqa: E402
+from optim.routes import _loadcases as loadcases  # noqa: E402
+from optim.routes import _newton as newton  # noqa: E402
+from optim.routes import build  # noqa: E402
+from optim.routes._spec import RouteBlockSpec  # noqa: E402
 
 STUDY = ROOT / "studies" / "routes_regional_truck.yaml"
 GOAL_S = 5.0  # the Magic Formula, exact-kinematics optimum over 1e4 stations and two load cases, 2 cores
@@ -65,8 +68,8 @@ def study_file(folder, vehicle, road_only):
 
 
 def problem_parts(study):
-    from optim.routes.checks import routes_of
-    from optim.steering_lock import drivable
+    from optim._steering_lock import drivable
+    from optim.routes._checks import routes_of
 
     block = RouteBlockSpec.model_validate(study.spec["route"])
     cases, _ = loadcases.resolve(block, study.vehicle)
@@ -123,7 +126,7 @@ class Split:
 
 
 def solve_once(study, parts, derivatives, compiled):
-    """Build + IPOPT as ``optim.routes.duty`` in a run, the route graphs afresh (nothing remembered)."""
+    """Build + IPOPT as ``optim.routes._duty`` in a run, the route graphs afresh (nothing remembered)."""
     newton._route_function.cache_clear()
     newton.DERIVATIVES = derivatives
     newton.AUTO_COMPILE, newton.COMPILE_MIN = compiled, (0 if compiled else newton.COMPILE_MIN)

@@ -32,7 +32,7 @@ from scipy.optimize import minimize  # noqa: E402
 
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
-from optim.solvers import ipopt  # noqa: E402
+from optim.solvers import _ipopt as ipopt  # noqa: E402
 
 STUDY = """
 study: ipopt_vs_slsqp
@@ -50,7 +50,7 @@ objective: {measure: max_axle}
 
 
 def slsqp(problem):
-    """SLSQP on the same NLP as ``optim.solvers.ipopt``, finite-difference derivatives."""
+    """SLSQP on the same NLP as ``optim.solvers._ipopt``, finite-difference derivatives."""
     start = time.perf_counter()
     x = ca.vertcat(problem.d, problem.nlp_t)
     f0 = float(ca.Function("f0", [problem.d], [problem.objective_expr])(problem.x0))

@@ -4,8 +4,8 @@
 
 Side by side in one run:
 
-1. trials per second of one worker (the objective and bookkeeping of ``optim.search.worker``, TPE),
-   and fsyncs per trial, on: the default journal file (``optim.search.storage``: every operation
+1. trials per second of one worker (the objective and bookkeeping of ``optim.search._worker``, TPE),
+   and fsyncs per trial, on: the default journal file (``optim.search._storage``: every operation
    written and flushed, one fsync per finished trial), optuna's stock ``JournalFileBackend`` (an fsync
    per operation), SQLite and optuna's in-memory storage; medians of ``--repeats`` runs;
 2. how many trials each sampler needs until its best feasible trial is within 0.1 % of the IPOPT
@@ -35,11 +35,12 @@ import numpy as np  # noqa: E402
 import optuna  # noqa: E402
 from optuna.trial import TrialState  # noqa: E402
 
-from optim.optimize import solve_local  # noqa: E402
+from optim._optimize import solve_local  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
-from optim.search import samplers, worker  # noqa: E402
-from optim.search.storage import open_storage  # noqa: E402
+from optim.search import _samplers as samplers  # noqa: E402
+from optim.search import _worker as worker  # noqa: E402
+from optim.search._storage import open_storage  # noqa: E402
 
 DEFAULT_STUDIES = [ROOT / "studies" / "heavy_passenger_vehicle_search.yaml", ROOT / "studies" / "heavy_passenger_vehicle_layout.yaml"]
 TARGET = 1e-3  # within 0.1 % of the IPOPT optimum

@@ -6,7 +6,7 @@ The duty cycle: the regional road of ``studies/routes_regional_truck.yaml``
 (10 415 stations of 2 m, speed profile with stops) with its laden and unladen
 load cases, max-axle objective over the steering relation of axle 2.
 
-Vectorised: ``optim.routes.duty`` (each route one casadi Function of all its
+Vectorised: ``optim.routes._duty`` (each route one casadi Function of all its
 stations; exact gradient and Hessian through the whole route). Loop: the same
 objective assembled in Python station by station (one casadi call node per
 station and load case), the way a naive implementation would build it, solved
@@ -29,11 +29,13 @@ import casadi as ca  # noqa: E402
 
 from models.route import param_args, stations_function  # noqa: E402
 from models.vehicle import VehicleParams  # noqa: E402
-from optim.design import design_function  # noqa: E402
+from optim._design import design_function  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
-from optim.routes import build, duty, loadcases  # noqa: E402
-from optim.routes.spec import RouteBlockSpec  # noqa: E402
+from optim.routes import _duty as duty  # noqa: E402
+from optim.routes import _loadcases as loadcases  # noqa: E402
+from optim.routes import build  # noqa: E402
+from optim.routes._spec import RouteBlockSpec  # noqa: E402
 
 
 def vectorised(study, r, cases, block):
@@ -72,7 +74,7 @@ def looped(study, r, cases, block):
 
 def kind_route(path):
     """The core study under ``maneuver: {kind: route}`` on the same road (study vehicle, laden): load + IPOPT."""
-    from optim.optimize import solve_local
+    from optim._optimize import solve_local
 
     study = load_study(path)
     problem = build_problem(study)

@@ -9,9 +9,9 @@ two-track model, and on its linear tyres on the two-track model. Only the statio
 a bend are Newton-solved (a flat straight's steady state is zero slip); their share is
 printed.
 
-- at speed: ``optim.routes.newton.station_values``, the fixed-step Newton solve
-  of ``models.route_newton`` over all stations, compiled with the stations' loop
-  innermost (``optim.sweep.vector``: four stations per instruction on AVX2), each
+- at speed: ``optim.routes._newton.station_values``, the fixed-step Newton solve
+  of ``models._route_newton`` over all stations, compiled with the stations' loop
+  innermost (``optim.sweep._vector``: four stations per instruction on AVX2), each
   station checked, the homotopy where it fails; on both cores and on one;
 - the route evaluation before: five Newton steps per station, casadi's jit, one
   station per call through casadi's map, one thread;
@@ -26,7 +26,7 @@ rounds. Every station's values are checked against the homotopy's (to 1e-9).
 Also: the duty cycle's derivatives (gradient and Hessian of the route's wear in a
 steer gain) through the unrolled homotopy, through casadi's ``rootfinder`` (the
 implicit function theorem) and through the two Newton steps of
-``models.route_newton.polish_function``, on a short route.
+``models._route_newton.polish_function``, on a short route.
 """
 from __future__ import annotations
 
@@ -52,7 +52,7 @@ from models.presets import heavy_passenger_vehicle  # noqa: E402
 from models.route import param_args, stations_function  # noqa: E402
 from models.tyres import MagicFormula, parse  # noqa: E402
 from models.vehicle import Vehicle  # noqa: E402
-from optim.routes import newton  # noqa: E402
+from optim.routes import _newton as newton  # noqa: E402
 
 T = TypeVar("T")
 GOAL_S = 0.200  # 1e5 stations with Magic Formula tyres and the exact kinematics on 2 cores
@@ -207,7 +207,7 @@ def stations(name: str, vehicle: Vehicle, n: int, repeats: int) -> None:
 
 def derivatives(vehicle: Vehicle, n: int, repeats: int) -> None:
     """Gradient and Hessian of a route's wear in front2's steer gain: three graphs of the same solve."""
-    from models import route_newton
+    from models import _route_newton as route_newton
     from models.route import PARAM_INPUTS, VEHICLE_INPUTS, _curvature_residual, route_function
     from models.vehicle import VehicleParams
 

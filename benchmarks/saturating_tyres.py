@@ -5,8 +5,8 @@
 1. Throughput: design-speed points per second of the Magic Formula steady state (Newton unrolled in
    the casadi graph: ``models.nonlinear``, 19 fixed iterations along the homotopy, with the residual
    as an output so every point is checked), compiled to C by casadi's code generator
-   (``optim.sweep.compiled``) and run on 1 and 2 threads; the linear closed form alongside; the fast
-   schedule (4 steps) on casadi's C and on the vectorised batch C (``optim.sweep.vector``), each with
+   (``optim.sweep._compiled``) and run on 1 and 2 threads; the linear closed form alongside; the fast
+   schedule (4 steps) on casadi's C and on the vectorised batch C (``optim.sweep._vector``), each with
    the robust re-solve of its unconverged points, beside the goal (5e6 points/s on 2 cores) and the
    work per point against the machine's peak. The
    vehicle is the 8x4 laden truck on the shipped 315/80R22.5 file with load transfer; each point is
@@ -41,8 +41,8 @@ from models.axles import on_tyre_model  # noqa: E402
 from models.presets import truck_8x4_laden  # noqa: E402
 from models.steady_state import OUTPUTS, model_function, two_track_args  # noqa: E402
 from models.vehicle import Vehicle  # noqa: E402
-from optim.sweep.compiled import CompiledFunction  # noqa: E402
-from optim.sweep.vector import BatchFunction  # noqa: E402
+from optim.sweep._compiled import CompiledFunction  # noqa: E402
+from optim.sweep._vector import BatchFunction  # noqa: E402
 
 RADIUS = 200.0
 
@@ -68,7 +68,7 @@ def converged(Y: np.ndarray) -> np.ndarray:
 def throughput(vehicle: Vehicle, n: int, repeats: int, threads: int, schedules: tuple = ("robust",),
                vector: bool = False) -> tuple[float, float, np.ndarray, float]:
     """Points/s of the first schedule, re-solving its unconverged points with the next ones (two-pass);
-    ``vector``: the first schedule on the vectorised batch C (``optim.sweep.vector``)."""
+    ``vector``: the first schedule on the vectorised batch C (``optim.sweep._vector``)."""
     fs: list[Callable[..., np.ndarray]] = [CompiledFunction(point_function(vehicle, s)) for s in schedules]
     if vector:
         batch = BatchFunction(point_function(vehicle, schedules[0]))
@@ -111,7 +111,7 @@ def _cold(model):
     """In this fresh process: build the problem and solve it once (imports done first); print JSON."""
     import json
 
-    from optim.optimize import solve_local
+    from optim._optimize import solve_local
     from optim.problem import build_problem
 
     st = bench_study(vehicle_of(model))
@@ -150,7 +150,7 @@ def timed(fn, repeats):
 
 def ipopt_routes(model, repeats, cold):
     """(wall, CPU, result) of the three routes of one tyre model (``cold``: its ``cold_times``); see ``main``."""
-    from optim.optimize import solve_local
+    from optim._optimize import solve_local
     from optim.problem import build_problem
 
     problem = build_problem(bench_study(vehicle_of(model)))

@@ -6,11 +6,11 @@ side by side in one run (medians of several runs; prints a Markdown table).
 The problem is the main study's (``studies/heavy_passenger_vehicle.yaml``: 4 axles, the second
 axle's steer gain, the understeer gradient within 25 %, max-axle objective) on a fixed path driven
 at N speeds (default 50, 10-100 km/h). Both routes solve the same K Sobol starts
-(``optim.search.multistart.spread``) with ``optim.solvers.ipopt.solve``:
+(``optim.search._multistart.spread``) with ``optim.solvers._ipopt.solve``:
 
 - fresh builds: the shared nlpsol is dropped before each start (``ipopt.clear_solvers``), so each
   start builds the problem structure's parametric NLP and its nlpsol (what every solve did before);
-- reused: one nlpsol for the problem structure, built by the first start (``optim.solvers.ipopt._nlp``).
+- reused: one nlpsol for the problem structure, built by the first start (``optim.solvers._ipopt._nlp``).
 
 Every route solves the same NLP: the problem's own constraints without the rows that others imply
 (``optim.problem.implied_rows``), so the comparison is of builds, not of NLP sizes.
@@ -25,7 +25,7 @@ reused route solves on the nlpsol that the first solve of the structure built (i
 optimum), so its 8 solves build nothing. The three routes run one after the other in each round,
 and each speed-up is the median of the rounds' own ratios (``interleaved``).
 It also reports the compiled sweep evaluator's build: compiling its C source against loading the
-library from the per-user cache (``optim.sweep.compiled``).
+library from the per-user cache (``optim.sweep._compiled``).
 """
 from __future__ import annotations
 
@@ -42,11 +42,11 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from optim.caches import Caches  # noqa: E402
+from optim import Caches  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
-from optim.search.multistart import spread  # noqa: E402
-from optim.solvers import ipopt  # noqa: E402
+from optim.search._multistart import spread  # noqa: E402
+from optim.solvers import _ipopt as ipopt  # noqa: E402
 
 STUDY = ROOT / "studies" / "heavy_passenger_vehicle.yaml"
 GOAL = 5.0
@@ -121,8 +121,8 @@ def ratio(a, b, k=3):
 
 def compile_times(study, repeats):
     """(compile, load from cache) seconds of the sweep's compiled evaluator."""
-    from optim.sweep import compiled
-    from optim.sweep.model import SweepModel
+    from optim.sweep import _compiled as compiled
+    from optim.sweep._model import SweepModel
 
     if compiled.compiler() is None:
         return None

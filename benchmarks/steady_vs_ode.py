@@ -60,7 +60,7 @@ def ode_slip_angles(A_list, b_list, x, s, speeds, rtol, method):
 
 def batched_route(vehicle, p):
     """(V (n x 1) speeds, deltas (n,)) -> slip angles (n x n_axles): casadi's C of the steady state, compiled once."""
-    from optim.sweep.compiled import CompiledFunction
+    from optim.sweep._compiled import CompiledFunction
 
     v, delta = ca.SX.sym("v", 1), ca.SX.sym("delta")
     f = model_function(vehicle.n_axles, "step_steer")

@@ -3,21 +3,21 @@ disk's own bandwidth, and the reduced sweep of 1e9 points (one command, prints M
 
     python benchmarks/sweep_throughput.py [--designs N] [--repeats R] [--reduced-points P]
 
-Every route evaluates the same casadi graph (``optim.sweep.model.design_function``, built from
-``optim.design.design_params`` and ``models.steady_state``) of the 4-axle study
+Every route evaluates the same casadi graph (``optim.sweep._model.design_function``, built from
+``optim._design.design_params`` and ``models.steady_state``) of the 4-axle study
 ``studies/heavy_passenger_vehicle_sweep.yaml`` (4 design variables, 5 speeds, fixed path):
 
 - per-point loop: a Python loop calling a casadi Function of (design, speed) once per point;
 - per-design loop: a Python loop calling the design Function (all speeds at once) per design;
 - casadi map: ``Function.map(N)`` (casadi's virtual machine), serial and with 2 threads;
 - compiled C: casadi's C code generation compiled with the system compiler, 1 and 2 threads;
-- sweep rows: the compiled route plus the Arrow columns (``optim.sweep.runner.chunk_tables``);
+- sweep rows: the compiled route plus the Arrow columns (``optim.sweep._runner.chunk_tables``);
 - stored sweeps: ``run_sweep`` on the local process pool writing Parquet chunks (one fsync each) to
   the project's disk, in four formats, with the bytes per row and the disk's ``dd`` figure
   (``--stored-designs``, default 1e6 designs = 5e6 rows: a sustained write of about the size of
   dd's, not the pool's start-up);
   goal: half the disk's write bandwidth or 1e7 rows/s, whichever is fewer rows/s;
-- reduced sweep: ``optim.sweep.reduce.run_reduced`` of ``--reduced-points`` design-speed points
+- reduced sweep: ``optim.sweep._reduce.run_reduced`` of ``--reduced-points`` design-speed points
   (default 1e9) on the process pool, no rows on disk, in a child process (its memory is its own); goal:
   2e7 points/s on 2 cores, bounded memory; printed beside its share of the compiled evaluator's own
   rate on 2 threads in the same run (what the sweep machinery costs, whatever the machine's load);
@@ -44,13 +44,13 @@ import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 
 from models.steady_state import outputs  # noqa: E402
-from optim.design import design_params  # noqa: E402
+from optim._design import design_params  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
-from optim.sweep.compiled import CompiledFunction  # noqa: E402
-from optim.sweep.model import SweepModel, _MapEvaluator  # noqa: E402
-from optim.sweep.reduce import run_reduced  # noqa: E402
-from optim.sweep.runner import chunk_tables, run_sweep  # noqa: E402
-from optim.sweep.sampling import samples  # noqa: E402
+from optim.sweep._compiled import CompiledFunction  # noqa: E402
+from optim.sweep._model import SweepModel, _MapEvaluator  # noqa: E402
+from optim.sweep._reduce import run_reduced  # noqa: E402
+from optim.sweep._runner import chunk_tables, run_sweep  # noqa: E402
+from optim.sweep._sampling import samples  # noqa: E402
 
 STUDY = ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml"
 MF_STUDY = ROOT / "studies" / "heavy_passenger_vehicle_sweep_mf.yaml"  # the same vehicle on Magic Formula tyres
@@ -133,7 +133,7 @@ def main(argv: list[str] | None = None) -> None:
     t = median_time(lambda: chunk_tables(model, 0, D), args.repeats)
     results.append(("sweep rows (compiled, 1 thread, + Arrow columns)", n_eval / t, None, None))
 
-    # reduced sweep: no rows, reduced on the workers (optim.sweep.reduce), in a fresh process so that its
+    # reduced sweep: no rows, reduced on the workers (optim.sweep._reduce), in a fresh process so that its
     # memory is its own (forked workers would otherwise carry this process's arrays)
     proc = subprocess.run([sys.executable, __file__, "--reduced-child", "--reduced-points", str(args.reduced_points)],
                           capture_output=True, text=True, check=True)
@@ -207,7 +207,7 @@ def main(argv: list[str] | None = None) -> None:
     if mf is not None:
         print()
         print(f"Reduced sweep on Magic Formula tyres (`{MF_STUDY.relative_to(ROOT)}`: the same vehicle, variables and "
-              "speeds on its 315/80R22.5 Magic Formula tyres with load transfer; `optim.sweep.saturating`: the fast "
+              "speeds on its 315/80R22.5 Magic Formula tyres with load transfer; `optim.sweep._saturating`: the fast "
               "Newton pass on the vectorised batch C, the designs it misses re-solved by the robust graph), "
               f"{mf['n_points']:.3g} design-speed points, {mf['executor']}, {mf['cpu_s']:.0f} CPU-s, "
               f"{mf['resolved_designs']} of {mf['n_designs']:.3g} designs re-solved. Goal: {MF_GOAL:.0e} points/s on 2 cores.")

@@ -24,7 +24,7 @@ sys.path.insert(0, str(ROOT))
 from optim.objectives import MEASURES  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
-from optim.solvers import ipopt  # noqa: E402
+from optim.solvers import _ipopt as ipopt  # noqa: E402
 
 
 def study(measure: str, tyres: str):

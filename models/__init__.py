@@ -3,3 +3,5 @@
 Pure: builds casadi expressions and functions from a vehicle description; no
 files, YAML or solvers here."""
 from models.vehicle import Axle, Vehicle, VehicleParams  # noqa: F401
+
+__all__ = ["Axle", "Vehicle", "VehicleParams"]

@@ -59,7 +59,7 @@ def states(kind: str, z: Expr, t: Scalar, speed: Scalar, value: Scalar) -> tuple
         return z[1], z[0], t * speed / value
     if kind == "step_steer":
         return t * value, z[0], z[1]
-    if kind == "route":  # value: the curvature; yaw rate V kappa, finite at V = 0 (models.maneuvers.route)
+    if kind == "route":  # value: the curvature; yaw rate V kappa, finite at V = 0 (models.maneuvers._route)
         return z[1], z[0], t * speed * value
     raise KeyError(kind)
 

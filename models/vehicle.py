@@ -20,8 +20,8 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
+from models._constants import GRAVITY
 from models._types import Expr, Scalar
-from models.constants import GRAVITY
 
 if TYPE_CHECKING:
     from models.axles import TyreSetup

@@ -19,12 +19,12 @@ import importlib
 
 _API = {
     "load_study": "optim.pipeline",
-    "Caches": "optim.caches",
+    "Caches": "optim._caches",
     "solve": "optim.pipeline",
     "run": "optim.pipeline",
     "Study": "optim.study",
-    "StudyError": "optim.errors",
-    "RunOptions": "optim.options",
+    "StudyError": "optim._errors",
+    "RunOptions": "optim._options",
     "RunResult": "optim.results",
     "SolveResult": "optim.results",
     "Optimum": "optim.results",

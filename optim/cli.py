@@ -37,7 +37,7 @@ def check(argv: list[str]) -> int:
             continue
         from pydantic import BaseModel
 
-        from optim.errors import StudyError
+        from optim._errors import StudyError
         from optim.pipeline import load_study
 
         try:

@@ -22,11 +22,11 @@ from typing import TYPE_CHECKING, cast
 
 import plotly.graph_objects as go
 
-from optim.errors import StudyError
-from optim.output import atomic_write
-from optim.web import page
-from optim.web.figures import COLOURS, layout
-from optim.web.load import Run, load_run
+from optim._errors import StudyError
+from optim._output import atomic_write
+from optim.web import _page as page
+from optim.web._figures import COLOURS, layout
+from optim.web._load import Run, load_run
 from optim.web.report import NAME as REPORT
 from optim.web.report import VERDICT_HEADER, verdict_rows
 

@@ -17,10 +17,10 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from optim.anchor import anchor
-from optim.caches import Caches
-from optim.errors import StudyError
-from optim.output import atomic_write
+from optim._anchor import anchor
+from optim._caches import Caches
+from optim._errors import StudyError
+from optim._output import atomic_write
 from optim.pipeline import run as run_study
 
 ORDER = ["fig2a", "fig2b", "fig3", "fig4", "fig5a", "fig5b", "fig6", "fig8"]

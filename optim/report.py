@@ -10,11 +10,11 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.roll import ROLL_ANGLE_RANGE
-from optim import plots
-from optim.mdtext import md_text
+from optim import _plots as plots
+from optim._mdtext import md_text
+from optim._optimize import FLAT_TOL
 from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
-from optim.optimize import FLAT_TOL
 from optim.results import SolveResult
 
 if TYPE_CHECKING:
@@ -276,7 +276,7 @@ LINEAR_LIMIT = 4.0  # m/s^2: the linear tyre and no-load-transfer model holds fo
 def validity_note(res: SolveResult) -> str:
     """How far the linear tyre is from the same files' Magic Formula here (the Tyres section's comparison),
     or, without tyre files to compare with, whether the lateral acceleration is low."""
-    from optim.evaluate import VALIDITY_FLAG
+    from optim._evaluate import VALIDITY_FLAG
 
     cases = [res.baseline] + ([res.optimum.evaluation] if res.optimum is not None else [])
     ay = max(abs(a) for case in cases for a in case.lateral_acceleration)
@@ -298,7 +298,7 @@ def validity_note(res: SolveResult) -> str:
 
 
 def roll_section(res: SolveResult) -> str:
-    """The static roll model's results (``optim.evaluate.roll_fields``): roll angle and each axle's load
+    """The static roll model's results (``optim._evaluate.roll_fields``): roll angle and each axle's load
     transfer per speed, and the static rollover threshold; empty without a roll model."""
     base = res.baseline.extra
     if "rollover" not in base:

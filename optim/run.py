@@ -16,9 +16,9 @@ import sys
 import types
 
 from optim import rundir
-from optim.errors import StudyError
-from optim.options import RunOptions
-from optim.output import NonFiniteOutput
+from optim._errors import StudyError
+from optim._options import RunOptions
+from optim._output import NonFiniteOutput
 from optim.pipeline import run
 
 EXIT_BAD_INPUT = 2
@@ -79,7 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: internal error: {type(exc).__name__}: {rundir.masked(str(exc), args.storage)} "
               "(rerun with --debug for the traceback)", file=sys.stderr)
         return 1
-    from optim.answer import lines
+    from optim._answer import lines
 
     for line in lines(done):  # the answer, and what it rests on with the report's path
         print(line)

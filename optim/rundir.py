@@ -24,13 +24,13 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal, cast
 
-from optim.errors import StudyError
-from optim.fingerprint import run_fingerprint
+from optim._errors import StudyError
+from optim._fingerprint import run_fingerprint
 
 if TYPE_CHECKING:
     from types import FrameType, TracebackType
 
-    from optim.options import RunOptions
+    from optim._options import RunOptions
     from optim.study import Study
 
 LOCK = ".lock"
@@ -41,7 +41,7 @@ OLD = ".old"  # inside a staging folder: the previous run's artefacts, moved out
 WORK = ("sweep", "search")  # working-state folders of the stages (resumable)
 LOCK_WAIT = 10.0  # s: after kill -9, pool workers of the dead run may hold the lock a moment longer
 _ARTEFACT = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")  # a top-level name a run may publish or remove
-_TMP = re.compile(r"\.[A-Za-z0-9_.-]+\.[A-Za-z0-9_]+\.tmp")  # optim.output.atomic_write's temporary files (never deleted by it)
+_TMP = re.compile(r"\.[A-Za-z0-9_.-]+\.[A-Za-z0-9_]+\.tmp")  # optim._output.atomic_write's temporary files (never deleted by it)
 _STAGING_ID = re.compile(r"\.staging-(\d{8}T\d{6}Z-[0-9a-f]{8})")  # the engine's own staging names (run ids)
 # names the engine writes at the top of OUT itself (``atomic_write``'s temporary names are ``.NAME.XXXXXXXX.tmp``)
 _OWN_TMP = re.compile(r"\.(?:run|results)\.json\.[A-Za-z0-9_]{8}\.tmp")
@@ -211,7 +211,7 @@ def check_storage(spec: str | None, out: Path) -> None:
 
 
 def fingerprint(study: Study, options: RunOptions | dict) -> str:
-    """What a run's results depend on (``optim.fingerprint.run_fingerprint``): the validated study, but
+    """What a run's results depend on (``optim._fingerprint.run_fingerprint``): the validated study, but
     the keys its stages declare resumable, and the seed (not workers, not paths)."""
     return run_fingerprint(study, _count(options, "seed"))
 
@@ -324,7 +324,7 @@ def _now() -> str:
 
 
 def _write_manifest(path: Path, data: dict) -> None:
-    from optim.output import write_json
+    from optim._output import write_json
 
     write_json(path, data)
 
@@ -401,7 +401,7 @@ def artefacts(folder: Path) -> dict:
             p = d / name
             rel = p.relative_to(folder).as_posix()
             if p.is_symlink():
-                from optim.nofollow import LinkError
+                from optim._nofollow import LinkError
 
                 raise LinkError(p)
             if rel == MANIFEST or _TMP.fullmatch(name):
@@ -511,7 +511,7 @@ class RunDir:
     def _refuse_links(self, published: dict | None) -> None:
         """A link in the engine's part of OUT - a name the published run lists or a run writes, or anything
         in a staging folder of this engine - refuses the run, naming it: the engine never works through one."""
-        from optim.nofollow import refuse_links
+        from optim._nofollow import refuse_links
 
         names = {rel.split("/", 1)[0] for rel in (published or {}).get("artefacts", {})} | set(WORK) | set(OWN_NAMES)
         for name in sorted(n for n in names if _ARTEFACT.fullmatch(n)):
@@ -588,9 +588,9 @@ class RunDir:
         if foreign is not None:
             raise StudyError(f"--out {self.out}: {out_problem(self.out)}")
         self._lock()
-        from optim.nofollow import guard
+        from optim._nofollow import guard
 
-        self._guard: contextlib.AbstractContextManager[None] | None = guard(self.out)  # every write under OUT checks for links from here on (optim.nofollow)
+        self._guard: contextlib.AbstractContextManager[None] | None = guard(self.out)  # every write under OUT checks for links from here on (optim._nofollow)
         self._guard.__enter__()
         try:
             foreign = foreign_entry(self.out)  # again under the lock: another process may have changed it
@@ -732,7 +732,7 @@ def state(out: Path) -> tuple[str, list[str]]:
             reasons.append(f"{rel}: missing")
         elif sha256_file(p) != info.get("sha256"):
             reasons.append(f"{rel}: sha256 differs from {MANIFEST}")
-    from optim.nofollow import links_under
+    from optim._nofollow import links_under
 
     for name in sorted({rel.split("/", 1)[0] for rel in arts}):
         reasons += [f"{link.relative_to(out).as_posix()}: a symbolic link (a complete run holds none)"

@@ -24,7 +24,7 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInf
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
-from optim.mdtext import CONTROL
+from optim._mdtext import CONTROL
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
 from optim.variables import KINDS as VARIABLE_KINDS
@@ -76,7 +76,7 @@ RANGES = {
     "height": (0.0, 20.0, "m"),  # roll_centre_height, unsprung_cg_height
     "unsprung_mass": (0.0, 1e5, "kg"),
 }
-# count-type settings: the most a study may ask for (memory and time are then checked by optim.limits)
+# count-type settings: the most a study may ask for (memory and time are then checked by optim._limits)
 MAX = {
     "axles": 20, "speeds": 100, "list": 100, "max_iter": 100_000, "trials": 100_000, "multistart": 1_000,
     "polish": 100, "grid_points": 100_001, "sweep_points": 1_000_000_000, "levels": 100_000, "chunk_size": 1_000_000,
@@ -403,12 +403,12 @@ class CoreSpec(Strict):
 # each stage's block, in its feature's home (they import the field types above, so this module imports none
 # of them): the names resolve on first use, as ``optim.schema.SearchSpec``
 BLOCK_HOMES = {
-    "SobolSpec": "optim.analyses.sensitivity.spec", "SensitivitySpec": "optim.analyses.sensitivity.spec",
-    "ModificationSpec": "optim.analyses.variants.spec", "ExpectSpec": "optim.analyses.variants.spec",
-    "VariantSpec": "optim.analyses.variants.spec", "VariantSweepSpec": "optim.analyses.variants.spec",
-    "VariantsSpec": "optim.analyses.variants.spec", "BoundSpec": "optim.bound", "ParetoSpec": "optim.stages.pareto",
-    "TransientSpec": "optim.stages.transient", "SweepSpec": "optim.sweep.spec", "SearchSpec": "optim.search.spec",
-    "WearSpec": "optim.stages.wear", "TyresSpec": "optim.routes.spec", "AbrasionSpec": "optim.routes.spec",
+    "SobolSpec": "optim.analyses.sensitivity._spec", "SensitivitySpec": "optim.analyses.sensitivity._spec",
+    "ModificationSpec": "optim.analyses.variants._spec", "ExpectSpec": "optim.analyses.variants._spec",
+    "VariantSpec": "optim.analyses.variants._spec", "VariantSweepSpec": "optim.analyses.variants._spec",
+    "VariantsSpec": "optim.analyses.variants._spec", "BoundSpec": "optim._bound", "ParetoSpec": "optim.stages._pareto",
+    "TransientSpec": "optim.stages._transient", "SweepSpec": "optim.sweep._spec", "SearchSpec": "optim.search._spec",
+    "WearSpec": "optim.stages._wear", "TyresSpec": "optim.routes._spec", "AbrasionSpec": "optim.routes._spec",
 }
 
 

@@ -25,19 +25,19 @@ from models.roll import problems as roll_problems
 from models.turning import geometry_of
 from models.tyres import Linear
 from models.vehicle import ROLL_KEYS, Axle, Body, Vehicle, equilibrium_residual, load_centre, two_axle_loads
-from optim.errors import StudyError, key_path
+from optim._errors import StudyError, key_path
+from optim._tyre_files import load_tyre
 from optim.metrics import needs_geometry
 from optim.metrics import vehicle_problem as metric_vehicle_problem
 from optim.schema import CompareSpec, CoreSpec, SolverSpec, VehicleSpec
-from optim.tyre_files import load_tyre
 from optim.variables import check as variable_rules
-from optim.variables.roll_stiffness import design_problems as roll_design_problems
+from optim.variables._roll_stiffness import design_problems as roll_design_problems
 
 if TYPE_CHECKING:
     from collections.abc import Sequence
 
     from models.tyres import MagicFormula
-    from optim.routes.spec import TyresSpec
+    from optim.routes._spec import TyresSpec
     from optim.schema import AxleOverride, AxleSpec, TyreSpec, VariableSpec
 
 DICT_SOURCE = "<dict>"  # how messages name a study given as a dict
@@ -57,7 +57,7 @@ class Maneuver:
     distance: float = 1.0
     abrasion: float = 1.0
     curvature: tuple[float, ...] | None = None  # 1/m at each speed (kind route: its equivalent stations)
-    route: dict | None = None  # kind route: the routes and stations the speeds stand for (optim.routes.kind)
+    route: dict | None = None  # kind route: the routes and stations the speeds stand for (optim.routes._kind)
 
     @property
     def value(self) -> float:
@@ -109,7 +109,7 @@ class Objective:
     axles: tuple[int, ...]
     speed_weights: tuple[float, ...]
     tyres: tuple[float, ...] = ()  # per axle: tyres (the per-tyre and tread measures, optim.objectives)
-    tread_mass: tuple[float, ...] = ()  # per axle: usable tread of one tyre [kg] (optim.tread)
+    tread_mass: tuple[float, ...] = ()  # per axle: usable tread of one tyre [kg] (optim._tread)
 
 
 @dataclass(frozen=True)
@@ -126,7 +126,7 @@ class Study:
     source: dict = field(default_factory=dict)  # path (None for a dict) and sha256 of the input
     spec: dict = field(default_factory=dict)  # the validated input as plain JSON (study_resolved.json)
     config: CoreSpec | None = None  # the validated input, typed (the registry's StudySpec): each stage reads its block here
-    resumable: dict = field(default_factory=dict)  # block -> keys a resume may change (its stage's, optim.fingerprint)
+    resumable: dict = field(default_factory=dict)  # block -> keys a resume may change (its stage's, optim._fingerprint)
 
     # Any: each block's model is its stage's (optim.stages.registry), known from the key at run time only
     def block(self, key: str) -> Any:  # noqa: ANN401
@@ -140,7 +140,7 @@ class Study:
         return Path(path).parent if path else Path(".")
 
 
-# ---------------------------------------------------------------- YAML with lines (optim.safe_yaml)
+# ---------------------------------------------------------------- YAML with lines (optim._safe_yaml)
 def _line_of(lines: dict, loc: Sequence[str | int]) -> int | None:
     loc = tuple(loc)
     while loc:
@@ -151,8 +151,8 @@ def _line_of(lines: dict, loc: Sequence[str | int]) -> int | None:
 
 
 def load_yaml(path: Path) -> tuple[dict, dict]:
-    """Safe-load the study file: (data, line index). Raises StudyError (bounded: see ``optim.safe_yaml``)."""
-    from optim.safe_yaml import load_yaml as safe_load
+    """Safe-load the study file: (data, line index). Raises StudyError (bounded: see ``optim._safe_yaml``)."""
+    from optim._safe_yaml import load_yaml as safe_load
 
     return safe_load(path)
 
@@ -236,7 +236,7 @@ def default_kinematics(preset: str | None, kind: str | None) -> str:
     """``exact`` for a preset that is a real vehicle (``models.presets.REAL_VEHICLES``), ``small_angle``
     for the seed paper's idealised presets and vehicles given axle by axle, and under maneuver kind
     route (whose equivalent stations are exact only on the small-angle model; ``kinematics: exact`` there
-    solves every distinct curved station instead, ``optim.routes.kind``)."""
+    solves every distinct curved station instead, ``optim.routes._kind``)."""
     return "exact" if preset in REAL_VEHICLES and kind != "route" else "small_angle"
 
 
@@ -469,7 +469,7 @@ def _check_lock(vehicle: Vehicle, maneuver: Maneuver, errors: Problems) -> None:
     """Refuse a circle below the vehicle's turning circle, and a speed whose steady state needs more than a lock."""
     from models.steady_state import vehicle_outputs
     from models.turning import tightest_radius
-    from optim.steering_lock import circle_refusals, has_lock
+    from optim._steering_lock import circle_refusals, has_lock
 
     if not has_lock(vehicle):
         return
@@ -516,7 +516,7 @@ def _check_vehicle(vehicle: Vehicle, errors: Problems) -> None:
 def _route_maneuver(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems,
                     folder: Path) -> tuple[Maneuver, tuple[float, ...]]:
     """Kind route: the Maneuver of the route block's equivalent stations and their weights (None on errors)."""
-    from optim.routes import kind
+    from optim.routes import _kind as kind
 
     problems = kind.refusals(spec, vehicle)
     stations = None
@@ -606,8 +606,8 @@ def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems, folder: 
 
 
 def tyre_block(spec: CoreSpec) -> TyresSpec:
-    """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim.tread``)."""
-    from optim.routes.spec import TyresSpec
+    """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim._tread``)."""
+    from optim.routes._spec import TyresSpec
 
     # wear and route: blocks the stages add to the study schema (optim.stages.registry), not CoreSpec's own
     wear, route = getattr(spec, "wear", None), getattr(spec, "route", None)
@@ -620,7 +620,7 @@ def tyre_block(spec: CoreSpec) -> TyresSpec:
 
 def _tyre_data(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(tyres per axle, tread mass of one tyre per axle [kg]) for the objective; empty without a vehicle."""
-    from optim.tread import geometry, mass_per_tyre
+    from optim._tread import geometry, mass_per_tyre
 
     if vehicle is None:
         return (), ()
@@ -687,7 +687,7 @@ def load_core(source: str | Path | dict, schema: type[CoreSpec]) -> tuple[Study 
     except ValidationError as exc:
         return None, _pydantic_messages(exc, where, lines, schema) + messages(where, lines, errors), (where, lines)
     resolved = _resolve(spec, vehicle, errors, folder)
-    from optim import limits
+    from optim import _limits as limits
 
     errors += limits.check(spec)  # counts together against the memory available now
     if errors:

@@ -136,8 +136,8 @@ def _chain(graph, circle) -> str:
 def test_the_graph_sees_module_and_function_level_imports():
     graph = import_graph()
     assert "optim.study" in graph["optim.pipeline"]  # at module level
-    assert "optim.routes.checks" in graph["optim.routes.kind"]  # inside a function
-    assert "optim.solvers" in graph["optim.solvers.ipopt"]  # a package's names
+    assert "optim.routes._checks" in graph["optim.routes._kind"]  # inside a function
+    assert "optim.solvers" in graph["optim.solvers._ipopt"]  # a package's names
 
 
 def test_the_finder_reports_a_circle():

@@ -14,10 +14,14 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Protocol
 
 from models._types import Expr, Scalar
-from models.maneuvers import fixed_path, route, step_steer
+from models.maneuvers import _fixed_path as fixed_path
+from models.maneuvers import _route as route
+from models.maneuvers import _step_steer as step_steer
 
 if TYPE_CHECKING:
     from models.vehicle import VehicleParams
+
+__all__ = ["KINDS", "ManeuverKind", "SPEED_KINDS"]
 
 
 class ManeuverKind(Protocol):

@@ -12,10 +12,11 @@ from __future__ import annotations
 from typing import Protocol
 
 from models._types import Expr, Scalar
-from models.tyres import linear, magic_formula
-from models.tyres.linear import Linear
-from models.tyres.magic_formula import MagicFormula
-from models.tyres.tir import Dimensions, Pac2002Lateral, TirError, dimensions, parse
+from models.tyres import _linear as linear
+from models.tyres import _magic_formula as magic_formula
+from models.tyres._linear import Linear
+from models.tyres._magic_formula import MagicFormula
+from models.tyres._tir import Dimensions, Pac2002Lateral, TirError, dimensions, parse
 
 MODELS = {linear.NAME: Linear, magic_formula.NAME: MagicFormula}
 

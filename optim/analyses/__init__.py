@@ -4,3 +4,5 @@ web) and its report text, with the stage in ``optim.stages`` a thin adapter regi
 - ``optim.analyses.sensitivity``: local elasticities, one-at-a-time moves and Sobol indices;
 - ``optim.analyses.variants``: modified vehicles under both comparisons, a verdict per tyre model.
 """
+
+__all__: list[str] = []  # nothing re-exported: its modules are private

@@ -16,10 +16,18 @@ from typing import TYPE_CHECKING, Protocol
 
 import casadi as ca
 
-from optim.metrics import equivalent_wheelbase, roll_stiffness_total, srt, swept_width, turning_circle, understeer_gradient, yaw_rate_gain
+from optim.metrics import _equivalent_wheelbase as equivalent_wheelbase
+from optim.metrics import _roll_stiffness_total as roll_stiffness_total
+from optim.metrics import _srt as srt
+from optim.metrics import _swept_width as swept_width
+from optim.metrics import _turning_circle as turning_circle
+from optim.metrics import _understeer_gradient as understeer_gradient
+from optim.metrics import _yaw_rate_gain as yaw_rate_gain
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle
+
+__all__ = ["METRICS", "Metric", "check", "needs_geometry", "vehicle_problem"]
 
 
 class Metric(Protocol):

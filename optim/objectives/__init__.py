@@ -7,7 +7,7 @@ Two families:
 - physical friction work [J/m] (``BASIS = "friction_work"``): ``-F_i alpha_i`` per axle, not
   weighted by load (``C_i alpha_i^2`` for a linear tyre), per axle, per tyre (``PER = "tyre"``:
   divided by the axle's tyres) or per kg of usable tread of one tyre (``PER = "tread"``: divided
-  by the axle's tyres and one tyre's tread mass, ``optim.tread``). ``tread_life`` is the largest
+  by the axle's tyres and one tyre's tread mass, ``optim._tread``). ``tread_life`` is the largest
   of the last: the first tyres to wear out set it, so minimising it maximises their life.
 
 Each module declares ``BASIS``, ``PER``, ``REDUCE`` (``sum`` or ``max``), ``UNIT`` and ``LABEL``
@@ -22,11 +22,18 @@ from typing import TYPE_CHECKING, Protocol
 import casadi as ca
 import numpy as np
 
-from optim.objectives import friction_work, max_axle, max_axle_friction_work, max_tyre_friction_work, total, tread_life
+from optim.objectives import _friction_work as friction_work
+from optim.objectives import _max_axle as max_axle
+from optim.objectives import _max_axle_friction_work as max_axle_friction_work
+from optim.objectives import _max_tyre_friction_work as max_tyre_friction_work
+from optim.objectives import _total as total
+from optim.objectives import _tread_life as tread_life
 
 if TYPE_CHECKING:
 
     from optim.study import Objective
+
+__all__ = ["AXLE_OUTPUTS", "MEASURES", "Measure", "PHYSICAL", "axle_output", "axle_scale", "axle_values", "every_axle_value", "label", "reduce"]
 
 
 class Measure(Protocol):

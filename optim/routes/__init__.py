@@ -2,12 +2,12 @@
 
 ``build(spec, profile, base_dir)`` turns one ``route:`` entry into a ``Route``:
 stations with arc length, step, curvature, speed and longitudinal acceleration
-(speeds from the data, else from ``optim.routes.profile``). Each source is one
+(speeds from the data, else from ``optim.routes._profile``). Each source is one
 module with ``load(spec, base_dir) -> Path``; I/O lives here, never in ``models``.
 
 The package is the route feature: the ``route:`` block (``spec``), its checks (``checks``), the duty
 cycle (``loadcases``, ``duty``, ``lock``, ``newton``), the designs' evaluation (``stations``,
-``evaluate``, ``bound``), the typed results (``sections``), the stage (``stage``; ``optim.stages.route``
+``evaluate``, ``bound``), the typed results (``sections``), the stage (``stage``; ``optim.stages._route``
 registers it) and its outputs (``report``, ``plots``, ``parquet``).
 """
 from __future__ import annotations
@@ -17,15 +17,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from optim.routes.path import Path, RouteError
-from optim.routes.profile import speed_profile, station_acceleration
+from optim.routes._path import Path, RouteError
+from optim.routes._profile import speed_profile, station_acceleration
 
 if TYPE_CHECKING:
     from pathlib import Path as FilePath
 
     from numpy.typing import ArrayLike
 
-    from optim.routes.spec import ProfileSpec, RouteSpec
+    from optim.routes._spec import ProfileSpec, RouteSpec
 
 __all__ = ["Path", "Route", "RouteError", "build"]
 
@@ -85,10 +85,12 @@ def beyond_limits(s: np.ndarray, curvature: np.ndarray, speed: np.ndarray, accel
 
 
 def build(spec: RouteSpec, profile: ProfileSpec, base_dir: FilePath | str) -> Route:
-    """One route entry (``optim.routes.spec.RouteSpec``) -> Route. Raises RouteError."""
+    """One route entry (``optim.routes._spec.RouteSpec``) -> Route. Raises RouteError."""
     # imported here for start-up time: the sources import scipy.signal, scipy.interpolate and pyarrow.csv,
     # several times what this package costs (python -X importtime); only a study with routes pays for them
-    from optim.routes import csv_file, osm, segments
+    from optim.routes import _csv_file as csv_file
+    from optim.routes import _osm as osm
+    from optim.routes import _segments as segments
 
     kind = next(k for k in ("segments", "csv", "osm") if getattr(spec, k) is not None)
     source = {"segments": segments, "csv": csv_file, "osm": osm}[kind]

@@ -2,26 +2,29 @@
 
 Modules, one job each:
 
-- ``samplers``: sampler name -> optuna sampler (``tpe``, ``cmaes``, ``random``, ``grid``)
-- ``storage``: where trials live (journal file by default, any optuna URL), fresh start
+- ``_samplers``: sampler name -> optuna sampler (``tpe``, ``cmaes``, ``random``, ``grid``)
+- ``_storage``: where trials live (journal file by default, any optuna URL), fresh start
   and the reclaim of trials an interrupted run left unfinished
-- ``evaluate``: one design -> objective, constraint violations or the reason it has no answer
-- ``worker``: one optuna worker (a process) running trials until the study has its count
-- ``multistart``: IPOPT from starts spread over the bounds, in worker processes
-- ``grid``: the dense grid of the objective for one- and two-variable studies
-- ``plots``: trial history and grid figures
+- ``_evaluate``: one design -> objective, constraint violations or the reason it has no answer
+- ``_worker``: one optuna worker (a process) running trials until the study has its count
+- ``_multistart``: IPOPT from starts spread over the bounds, in worker processes
+- ``_grid``: the dense grid of the objective for one- and two-variable studies
+- ``_plots``: trial history and grid figures
 
-The stage that ties them together is ``optim.stages.search``.
+The stage that ties them together is ``optim.stages._search``.
 """
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from optim.search.samplers import availability
+from optim.search._samplers import availability
 
 if TYPE_CHECKING:
     from optim.schema import CoreSpec
-    from optim.search.spec import SearchSpec
+    from optim.search._spec import SearchSpec
+from optim.search._samplers import SAMPLERS
+
+__all__ = ["SAMPLERS", "availability", "validate"]
 
 
 def validate(spec: CoreSpec | None) -> list[tuple[tuple, str]]:

@@ -10,7 +10,10 @@ import importlib
 from dataclasses import asdict, dataclass, field
 from types import ModuleType
 
-SOLVERS = {"ipopt": "optim.solvers.ipopt"}  # name -> module
+__all__ = ["SOLVERS", "OptimizeResult", "get_solver"]
+
+
+SOLVERS = {"ipopt": "optim.solvers._ipopt"}  # name -> module
 
 
 @dataclass

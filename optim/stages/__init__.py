@@ -27,8 +27,8 @@ import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from optim.caches import Caches
-from optim.options import RunOptions
+from optim._caches import Caches
+from optim._options import RunOptions
 from optim.results import Section, StageResult
 
 __all__ = ["RunContext", "StageResult", "section_type"]
@@ -36,7 +36,7 @@ __all__ = ["RunContext", "StageResult", "section_type"]
 
 def section_type(key: str) -> type[Section]:
     """The typed result of the stage whose results.json section is ``key`` (imports only that stage)."""
-    return importlib.import_module(f"optim.stages.{key}").SECTION
+    return importlib.import_module(f"optim.stages._{key}").SECTION
 
 
 @dataclass(frozen=True)
@@ -44,4 +44,4 @@ class RunContext:
     out: Path  # the run folder (a stage writes only below it)
     options: RunOptions = field(default_factory=RunOptions)
     started: dict = field(default_factory=dict)  # key -> what a stage started ahead of the core (optim.pipeline.start)
-    caches: Caches = field(default_factory=Caches)  # the run's problems and solvers (optim.caches): a stage builds on them
+    caches: Caches = field(default_factory=Caches)  # the run's problems and solvers (optim._caches): a stage builds on them

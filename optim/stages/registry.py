@@ -9,7 +9,7 @@ and from it come:
   others in the order they were registered, those with static figures computed first;
 - each stage's interactive figures in report.html (``Registry.web_figures``), beside the core's;
 - the report's sections (a stage's ``StageResult.markdown``, in the registry's order);
-- the keys a resume may change (``Registry.resumable``, ``optim.fingerprint``).
+- the keys a resume may change (``Registry.resumable``, ``optim._fingerprint``).
 
 Adding a stage means writing its module (or package) and registering it: a line in ``_BUILTIN``
 below for the engine's own, or ``STAGES.register(stage)`` for one of your own before the study is
@@ -25,32 +25,30 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from pydantic import BaseModel, create_model
 
-from optim.analyses.sensitivity import web as sensitivity_web
-from optim.analyses.variants import web as variants_web
-from optim.fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
+from optim._fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
+from optim.analyses.sensitivity import _web as sensitivity_web
+from optim.analyses.variants import _web as variants_web
 from optim.results import StageResult
 from optim.schema import CoreSpec
-from optim.stages import (
-    abrasion_validation,
-    bound,
-    pareto,
-    route,
-    search,
-    sensitivity,
-    sweep,
-    transient,
-    turning_circle,
-    tyres,
-    variants,
-    wear,
-)
-from optim.web import figures as web
+from optim.stages import _abrasion_validation as abrasion_validation
+from optim.stages import _bound as bound
+from optim.stages import _pareto as pareto
+from optim.stages import _route as route
+from optim.stages import _search as search
+from optim.stages import _sensitivity as sensitivity
+from optim.stages import _sweep as sweep
+from optim.stages import _transient as transient
+from optim.stages import _turning_circle as turning_circle
+from optim.stages import _tyres as tyres
+from optim.stages import _variants as variants
+from optim.stages import _wear as wear
+from optim.web import _figures as web
 
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from optim.caches import Caches
-    from optim.options import RunOptions
+    from optim._caches import Caches
+    from optim._options import RunOptions
     from optim.results import SolveResult
     from optim.stages import RunContext
     from optim.study import Study
@@ -99,7 +97,7 @@ class Stage(Protocol):
     def start(self, study: Study, out: Path, options: RunOptions, caches: Caches) -> object | None:
         """Work begun ahead of the core (forked), collected by ``run``; None where there is none.
         The object returned has ``stop()`` (the run failed before the stage collected it). ``caches``:
-        the run's problems and solvers (``optim.caches``), as ``RunContext.caches`` later."""
+        the run's problems and solvers (``optim._caches``), as ``RunContext.caches`` later."""
 
     def run(self, study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         """Its result (``StageResult``, data its ``section``) from the study and the core's typed results."""

@@ -15,24 +15,24 @@ from typing import TYPE_CHECKING, Protocol
 
 import casadi as ca
 
-from optim.variables import (
-    ackermann,
-    cg_shift,
-    cornering_stiffness,
-    cornering_stiffness_scale,
-    ld,
-    lt,
-    roll_stiffness,
-    roll_stiffness_front_share,
-    steer,
-    tandem_shift,
-    twin_spacing,
-    wheelbase_scale,
-)
+from optim.variables import _ackermann as ackermann
+from optim.variables import _cg_shift as cg_shift
+from optim.variables import _cornering_stiffness as cornering_stiffness
+from optim.variables import _cornering_stiffness_scale as cornering_stiffness_scale
+from optim.variables import _ld as ld
+from optim.variables import _lt as lt
+from optim.variables import _roll_stiffness as roll_stiffness
+from optim.variables import _roll_stiffness_front_share as roll_stiffness_front_share
+from optim.variables import _steer as steer
+from optim.variables import _tandem_shift as tandem_shift
+from optim.variables import _twin_spacing as twin_spacing
+from optim.variables import _wheelbase_scale as wheelbase_scale
 from optim.variables._axle import axle_index
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle
+
+__all__ = ["KINDS", "TWO_TRACK_KINDS", "DesignVariable", "check"]
 
 
 class DesignVariable(Protocol):

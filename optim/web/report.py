@@ -16,13 +16,13 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from optim.errors import StudyError
+from optim._errors import StudyError
 from optim.stages.registry import STAGES
-from optim.web import page
-from optim.web.load import load_run
+from optim.web import _page as page
+from optim.web._load import load_run
 
 if TYPE_CHECKING:
-    from optim.web.load import Run
+    from optim.web._load import Run
 
 NAME = "report.html"
 
@@ -169,11 +169,11 @@ def build_html(folder: Path | str, results: dict | None = None, figures: set | N
 def write_html(folder: Path | str, results: dict | None = None, figures: set | None = None) -> Path:
     """Write ``report.html`` into the run folder; ``results``: the run's results (JSON-clean) if not yet written;
     ``figures``: the figure names the run writes (default: those its manifest lists)."""
-    from optim.output import atomic_write
+    from optim._output import atomic_write
 
     folder = Path(folder)
     if results is not None:
-        from optim.output import _clean
+        from optim._output import _clean
 
         results = json.loads(json.dumps(_clean(results)))  # exactly what results.json will hold
     text = build_html(folder, results, figures)

@@ -11,7 +11,7 @@ exact. The SRT is the largest a with an equilibrium, by bisection.
 import numpy as np
 import pytest
 
-from models.constants import GRAVITY as g
+from models._constants import GRAVITY as g
 from models.presets import nordic_6x2_tag, truck_8x4_laden, truck_8x4_unladen
 from models.roll import ROLL_ANGLE_RANGE, rollover
 

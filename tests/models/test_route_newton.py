@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from scipy.optimize import fsolve
 
-from models import route_newton
+from models import _route_newton as route_newton
 from models.axles import default_drive_split
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from models.route import param_args, stations_function

@@ -8,8 +8,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from models.tyres import Linear, MagicFormula, TirError, parse
-from models.tyres.tir import Pac2002Lateral
+from models.tyres import Linear, MagicFormula, Pac2002Lateral, TirError, parse
 
 DATA = Path(__file__).resolve().parents[2] / "models" / "tyres" / "data"
 TRUCK = dict(FNOMIN=35000.0, PCY1=1.5874, PDY1=0.73957, PDY2=-0.0750, PEY1=0.3756, PEY2=0.0, PEY3=0.2917,

@@ -17,8 +17,10 @@ def write_study(folder: Path, study: str | dict, name: str = "s.yaml") -> Path:
 def route_duty_problem(folder: Path, study: dict, measure: str, axles: tuple) -> tuple:
     """(study, route block, routes, load cases, duty problem) of a route study written to ``folder``."""
     from optim.pipeline import load_study
-    from optim.routes import build, duty, loadcases
-    from optim.routes.spec import RouteBlockSpec
+    from optim.routes import _duty as duty
+    from optim.routes import _loadcases as loadcases
+    from optim.routes import build
+    from optim.routes._spec import RouteBlockSpec
 
     loaded = load_study(write_study(folder, study, "study.yaml"))
     block = RouteBlockSpec.model_validate(loaded.spec["route"])

@@ -121,7 +121,7 @@ def test_a_route_across_longitude_180_has_the_length_of_its_arc(tmp_path):
     (tmp_path / "antimeridian.csv").write_text(text)
     assert any(float(line.split(",")[1]) < 0 for line in text.splitlines()[1:])  # it does cross
     from optim.routes import build
-    from optim.routes.spec import RouteBlockSpec
+    from optim.routes._spec import RouteBlockSpec
 
     block = RouteBlockSpec.model_validate({"routes": [{"name": "r", "csv": {"file": "antimeridian.csv"}}]})
     r = build(block.routes[0], block.profile, tmp_path)
@@ -149,8 +149,7 @@ def test_a_failed_run_leaves_a_state_the_next_run_cleans(tmp_path, monkeypatch):
 
 
 def test_bad_input_found_inside_the_run_removes_its_staging_lock_and_folder(tmp_path, monkeypatch):
-    from optim import pipeline
-    from optim.errors import StudyError
+    from optim import StudyError, pipeline
 
     van = ROOT / "studies" / "light_commercial_vehicle.yaml"
     out = tmp_path / "new" / "out"

@@ -6,7 +6,7 @@ import pytest
 
 from models.presets import light_commercial_vehicle
 from models.vehicle import GRAVITY
-from optim.design import vehicle_at
+from optim._design import vehicle_at
 from optim.study import Variable
 
 

@@ -1,8 +1,10 @@
-"""An axle has one colour in report.md's PNGs and in report.html's figures (``optim.colours``)."""
+"""An axle has one colour in report.md's PNGs and in report.html's figures (``optim._colours``)."""
 from __future__ import annotations
 
-from optim import colours, figures, plots
-from optim.web import figures as web
+from optim import _colours as colours
+from optim import _figures as figures
+from optim import _plots as plots
+from optim.web import _figures as web
 
 
 def test_one_colour_order_for_both_reports():

@@ -13,8 +13,8 @@ ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 
 SCRIPT = textwrap.dedent("""
     import sys
-    from optim import plots
-    from optim.figures import Renderer, png
+    from optim import _plots as plots
+    from optim._figures import Renderer, png
     args = ("steer[front2]", "-", [0.3, 0.6, 1.0], [3.0e3, 2.9e3, 3.4e3], {"optimum": (0.6, 2.9e3)}, "scan")
     with Renderer() as r:
         handle = plots.objective_scan(*args)
@@ -49,7 +49,7 @@ def test_no_figures_writes_no_png_and_links_none(tmp_path):
 def test_multistart_in_process_matches_worker_processes(tmp_path):
     from optim.pipeline import load_study
     from optim.problem import build_problem
-    from optim.search.multistart import solve_starts, spread
+    from optim.search._multistart import solve_starts, spread
 
     path = ROOT / "studies" / "heavy_passenger_vehicle.yaml"
     study = load_study(path)
@@ -66,7 +66,7 @@ def test_multistart_in_process_matches_worker_processes(tmp_path):
 def test_the_renderer_dies_with_the_run():
     script = textwrap.dedent("""
         import os, sys, time
-        from optim.figures import Renderer
+        from optim._figures import Renderer
         r = Renderer().__enter__()
         (pid,) = [p.pid for p in r.pool._processes.values()]
         print(pid, flush=True)

@@ -1,4 +1,4 @@
-"""``optim.fingerprint``: one definition of "the same run" for the run folder, the search's journal and the sweep's chunks.
+"""``optim._fingerprint``: one definition of "the same run" for the run folder, the search's journal and the sweep's chunks.
 
 A resume that changes a key its stage declares resumable continues the run (the search keeps its
 stored trials, the sweep its chunks); a resume that changes any other key of those blocks is
@@ -13,11 +13,11 @@ from pathlib import Path
 
 import pytest
 
-from optim import pipeline, rundir
-from optim.errors import StudyError
-from optim.fingerprint import fingerprint, run_fingerprint
+from optim import StudyError, pipeline, rundir
+from optim._fingerprint import fingerprint, run_fingerprint
 from optim.schema import SearchSpec, SweepSpec
-from optim.stages import search, sweep
+from optim.stages import _search as search
+from optim.stages import _sweep as sweep
 
 STUDY = {
     "study": "resume",

@@ -26,7 +26,7 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from optim.caches import Caches
+from optim import Caches
 from optim.run import main
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -124,7 +124,7 @@ def sandbox(tmp_path, monkeypatch):
 
 def test_mutated_shipped_studies_fail_cleanly_or_run_finite(sandbox, capsys, monkeypatch):
     import optim.pipeline as pipeline
-    from optim.output import write_json
+    from optim._output import write_json
     from optim.results import RunResult
 
     def core_only(study, out, options, caches=None):  # the other shipped studies: every number of the core, written as results.json
@@ -294,9 +294,9 @@ def test_mutated_route_csv_map_and_tyre_inputs_fail_cleanly_or_read_finite(sandb
     import numpy as np
 
     import optim.pipeline as pipeline
-    from optim.output import write_json
+    from optim._output import write_json
     from optim.results import RunResult
-    from optim.routes.checks import routes_of
+    from optim.routes._checks import routes_of
 
     def read_only(study, out, options, caches=None):  # what the readers made: the routes' stations and the core, as results.json
         core = pipeline.solve(study, OWNER)

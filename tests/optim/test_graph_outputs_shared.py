@@ -7,8 +7,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from optim import pipeline, problem
-from optim.caches import Caches
+from optim import Caches, pipeline, problem
 from optim.objectives import MEASURES
 
 STUDY = {

@@ -11,7 +11,7 @@ import pytest
 from models.presets import truck_8x4_laden
 from optim.pipeline import load_study
 from optim.problem import build_problem
-from optim.solvers.ipopt import solve
+from optim.solvers._ipopt import solve
 from optim.study import Maneuver, Objective, Study, Variable
 from tests.optim.studies import write_study
 

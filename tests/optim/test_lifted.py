@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from models.vehicle import GRAVITY
-from optim.errors import StudyError
+from optim import StudyError
 from optim.pipeline import load_study, solve
 
 CIRCLE = {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [20, 60, 100]}
@@ -81,8 +81,8 @@ def test_load_case_with_the_tag_lifted(tmp_path):
     from models.presets import nordic_6x2_tag
     from models.route import param_args, stations_function
     from optim.pipeline import run
-    from optim.routes import loadcases
-    from optim.routes.spec import RouteBlockSpec
+    from optim.routes import _loadcases as loadcases
+    from optim.routes._spec import RouteBlockSpec
 
     route = {"routes": [{"name": "r", "step": 10.0, "segments": [
         {"length": 300, "straight": True, "speed_kmh": 50}, {"length": 150, "radius": 120, "speed_kmh": 40}]}],
@@ -109,7 +109,7 @@ def test_load_case_with_the_tag_lifted(tmp_path):
     sub = type(two)(**{k: (getattr(two, k)[keep] if getattr(two, k).shape[0] == 3 else getattr(two, k))
                        for k in ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")})
     from optim.routes import build
-    from optim.routes.spec import ProfileSpec, RouteSpec
+    from optim.routes._spec import ProfileSpec, RouteSpec
 
     r = build(RouteSpec.model_validate(route["routes"][0]), ProfileSpec(), tmp_path)
     f = stations_function(2, r.n)
@@ -138,8 +138,10 @@ def test_load_case_with_the_tag_lifted_on_the_exact_kinematics(tmp_path, load_tr
     import casadi as ca
 
     from models.vehicle import lift_axles
-    from optim.routes import build, duty, loadcases
-    from optim.routes.spec import ProfileSpec, RouteSpec
+    from optim.routes import _duty as duty
+    from optim.routes import _loadcases as loadcases
+    from optim.routes import build
+    from optim.routes._spec import ProfileSpec, RouteSpec
 
     route = {"routes": [{"name": "r", "step": 10.0, "segments": [
         {"length": 300, "straight": True, "speed_kmh": 50}, {"length": 150, "radius": 120, "speed_kmh": 40}]}],

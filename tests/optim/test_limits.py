@@ -13,9 +13,9 @@ from pathlib import Path
 import pytest
 import yaml
 
-from optim import limits
+from optim import _limits as limits
+from optim._progress import is_progress
 from optim.pipeline import load_study
-from optim.progress import is_progress
 from optim.run import main
 from tests.optim.sweep.test_resume import VEHICLE
 
@@ -49,7 +49,7 @@ WORKER = OWN_PEAK + textwrap.dedent("""\
     import optuna  # noqa: F401 - what a search worker imports
     from optim.pipeline import load_study
     from optim.problem import build_problem
-    from optim.search import worker  # noqa: F401
+    from optim.search import _worker as worker  # noqa: F401
     problem = build_problem(load_study(sys.argv[1]))
     problem.outputs_function()
     print(own_peak())
@@ -120,7 +120,9 @@ def test_the_memory_estimate_refuses_too_many_workers_naming_the_flag(tmp_path, 
 
 
 def test_input_files_have_byte_caps(tmp_path, monkeypatch):
-    from optim.routes import RouteError, csv_file, osm
+    from optim.routes import RouteError
+    from optim.routes import _csv_file as csv_file
+    from optim.routes import _osm as osm
 
     big = tmp_path / "big.csv"
     big.write_text("x,y\n" + "1,2\n" * 1000)
@@ -132,8 +134,8 @@ def test_input_files_have_byte_caps(tmp_path, monkeypatch):
     pbf.write_bytes(b"\x00\x00\x00\x0d" + b"\x0a\x09OSMHeader" + b"\x00" * 100)
     with pytest.raises(RouteError, match="more than the limit of 10"):
         osm.check_pbf(pbf, pbf.name)
-    from optim import tyre_files
-    from optim.safe_yaml import MAX_BYTES as STUDY_BYTES
+    from optim import _tyre_files as tyre_files
+    from optim._safe_yaml import MAX_BYTES as STUDY_BYTES
 
     assert tyre_files.MAX_BYTES <= 10_000_000 and STUDY_BYTES <= 10_000_000
 
@@ -156,9 +158,10 @@ def test_the_pareto_search_stops_at_its_time_limit(tmp_path):
 
 
 def test_the_documented_caps_are_the_engines():
-    from optim import tyre_files
-    from optim.routes import csv_file, osm
-    from optim.safe_yaml import MAX_BYTES as STUDY_BYTES
+    from optim import _tyre_files as tyre_files
+    from optim._safe_yaml import MAX_BYTES as STUDY_BYTES
+    from optim.routes import _csv_file as csv_file
+    from optim.routes import _osm as osm
     from optim.schema import ParetoSpec
 
     doc = (ROOT / "docs" / "results-folder.md").read_text()

@@ -10,8 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from optim import nofollow, rundir
-from optim.output import atomic_write
+from optim import _nofollow as nofollow
+from optim import rundir
+from optim._output import atomic_write
 from optim.run import main, run
 from tests.optim.test_rundir_concurrency import popen, staged_chunks, study, wait_for
 

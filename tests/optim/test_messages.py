@@ -77,7 +77,7 @@ def test_an_oversteering_vehicle_is_flagged():
 
 def test_a_missing_route_file_names_the_folder_searched(tmp_path):
     from optim.routes import RouteError
-    from optim.routes.csv_file import read_columns
+    from optim.routes._csv_file import read_columns
 
     with pytest.raises(RouteError) as info:
         read_columns(tmp_path / "routes" / "roundabout.csv")
@@ -89,7 +89,7 @@ def test_a_point_off_the_map_gives_the_maps_extent():
     from pyproj import Transformer
 
     from optim.routes import RouteError
-    from optim.routes.osm import _nearest_node
+    from optim.routes._osm import _nearest_node
 
     graph = nx.MultiDiGraph()
     graph.add_node(1, x=24.90, y=60.15)

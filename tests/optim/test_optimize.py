@@ -1,11 +1,11 @@
-"""The core's optimum (``optim.optimize``): what lies past the bounds it sits on, against a scan."""
+"""The core's optimum (``optim._optimize``): what lies past the bounds it sits on, against a scan."""
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from optim.optimize import beyond_bounds, solve_local
+from optim._optimize import beyond_bounds, solve_local
 from optim.pipeline import load_study
 from optim.problem import build_problem
 

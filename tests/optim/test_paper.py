@@ -1,7 +1,7 @@
 """``python -m optim.paper``: runs a folder of studies and writes the findings table from their results."""
 import yaml
 
-from optim.anchor import anchor
+from optim._anchor import anchor
 from optim.paper import main
 
 

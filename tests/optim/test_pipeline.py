@@ -11,16 +11,15 @@ import copy
 import numpy as np
 import pytest
 
-from optim import pipeline
-from optim.errors import StudyError
-from optim.fingerprint import fingerprint
-from optim.optimize import optimum_section, solve_local
+from optim import StudyError, pipeline
+from optim._fingerprint import fingerprint
+from optim._optimize import optimum_section, solve_local
 from optim.problem import build_problem
 from optim.results import StageResult
-from optim.search import storage
+from optim.search import _storage as storage
 from optim.solvers import OptimizeResult
 from optim.stages.registry import Registry
-from optim.sweep.store import ChunkStore
+from optim.sweep._store import ChunkStore
 
 BAD = """\
 study: bad

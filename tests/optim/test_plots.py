@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from optim.plots import at_least, display_unit, plt
-from optim.stages.variants_report import _share_of_reference
+from optim._plots import at_least, display_unit, plt
+from optim.analyses.variants._report import _share_of_reference
 
 
 def test_a_change_of_round_off_is_drawn_as_no_change():

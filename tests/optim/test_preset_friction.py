@@ -9,10 +9,10 @@ import pytest
 
 from models import nonlinear
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
-from optim.evaluate import evaluate_design
+from optim._evaluate import evaluate_design
 from optim.pipeline import load_study, solve
 from optim.problem import FRICTION_MARGIN, build_problem
-from optim.sweep.model import SweepModel
+from optim.sweep._model import SweepModel
 from tests.optim.studies import write_study
 
 G = 9.81

@@ -6,10 +6,10 @@ import pytest
 from models.handling import understeer_gradient
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from models.vehicle import equilibrium_residual
-from optim.design import design_params, vehicle_at
+from optim._design import design_params, vehicle_at
 from optim.problem import build_problem
 from optim.schema import SolverSpec
-from optim.solvers.ipopt import solve
+from optim.solvers._ipopt import solve
 from optim.study import Constraint, Maneuver, Objective, Study, Variable
 
 SPEEDS = tuple(v / 3.6 for v in (20, 40, 60, 80, 100))
@@ -135,7 +135,7 @@ def test_symbolic_vehicle_equals_numeric_at_baseline():
 def test_two_axle_fixed_path_wear_follows_statics_and_ignores_wheelbase():
     """On a fixed path a two-axle vehicle's axle forces follow from statics (F_f = M a_y b / L),
     so W_i = F_i^2 / C_i * F_N,i / F_N0 whatever the wheelbase scale."""
-    from optim.optimize import objective_spread
+    from optim._optimize import objective_spread
 
     v = light_commercial_vehicle()
     st = study(v, [Variable("wheelbase_scale", None, (0.9, 1.1))])
@@ -206,15 +206,15 @@ def by_hand(layout):
 @pytest.fixture(scope="module")
 def sweep_and_pareto(layout):
     """The sweep's model and the pareto search's functions of the layout study, built once."""
-    from optim.pareto import pareto_functions
-    from optim.sweep.model import SweepModel
+    from optim._pareto import pareto_functions
+    from optim.sweep._model import SweepModel
 
     s, pr, _ = layout
     return SweepModel.from_study(s, backend="casadi"), pareto_functions(pr, "understeer_gradient_change")
 
 
 def test_every_consumer_evaluates_the_same_objective_as_the_graph(layout, by_hand, sweep_and_pareto):
-    from optim.search.evaluate import Evaluator
+    from optim.search._evaluate import Evaluator
 
     s, pr, designs = layout
     f_graph = np.array(pr.objective_function().map(len(designs))(designs.T)).ravel()
@@ -229,8 +229,8 @@ def test_every_consumer_evaluates_the_same_objective_as_the_graph(layout, by_han
 
 
 def test_sensitivity_and_bound_read_the_same_graph(layout):
-    from optim.bound import reference_value
-    from optim.sensitivity import build_model, parameters
+    from optim._bound import reference_value
+    from optim.analyses.sensitivity._engine import build_model, parameters
 
     s, pr, _ = layout
     model = build_model(s, parameters(s))
@@ -240,7 +240,7 @@ def test_sensitivity_and_bound_read_the_same_graph(layout):
 
 
 def test_one_feasibility_test_for_every_consumer(layout, by_hand, sweep_and_pareto):
-    from optim.search.evaluate import Evaluator
+    from optim.search._evaluate import Evaluator
 
     s, pr, designs = layout
     sweep, pareto = sweep_and_pareto

@@ -1,11 +1,10 @@
 """``optim.problem.problem_of``: one problem per study content, kind and measure in its owner
-(``optim.caches.Caches``), never per object identity."""
+(``optim._caches.Caches``), never per object identity."""
 from __future__ import annotations
 
 import copy
 
-from optim import pipeline
-from optim.caches import Caches
+from optim import Caches, pipeline
 from optim.problem import problem_of, study_key
 
 STUDY = {

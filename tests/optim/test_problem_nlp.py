@@ -14,7 +14,7 @@ import pytest
 from models.axles import on_tyre_model
 from models.presets import heavy_passenger_vehicle_unequal, truck_8x4_laden
 from optim.problem import build_problem, implied_rows
-from optim.solvers import ipopt
+from optim.solvers import _ipopt as ipopt
 from optim.study import Maneuver, Objective, Study, Variable
 
 SPEEDS = tuple(v / 3.6 for v in (60, 20, 80, 40, 70, 30))  # unsorted on purpose: the ends are 20 and 80 km/h

@@ -10,7 +10,7 @@ import subprocess
 import sys
 from pathlib import Path
 
-from optim.progress import Lines, bar, is_progress
+from optim._progress import Lines, bar, is_progress
 
 
 class Tty(io.StringIO):

@@ -19,8 +19,8 @@ from models.presets import heavy_passenger_vehicle, light_commercial_vehicle, tr
 from models.single_track import steady_state_path, steady_state_step
 from models.turning import geometry_of
 from models.vehicle import Body
-from optim.design import design_params, vehicle_at
-from optim.errors import StudyError
+from optim import StudyError
+from optim._design import design_params, vehicle_at
 from optim.metrics import METRICS
 from optim.objectives import MEASURES
 from optim.pipeline import load_study

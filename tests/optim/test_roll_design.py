@@ -12,8 +12,8 @@ import pytest
 from models.presets import truck_8x4_laden
 from models.roll import rollover, srt_expression, state
 from models.steady_state import vehicle_outputs
-from optim.errors import StudyError
-from optim.optimize import solve_local
+from optim import StudyError
+from optim._optimize import solve_local
 from optim.pipeline import load_study
 from optim.problem import problem_of
 
@@ -142,7 +142,7 @@ def test_bad_roll_design_input_is_one_line_naming_file_line_and_key(tmp_path, va
 
 
 def test_each_variant_has_its_own_srt_against_an_independent_solve():
-    from optim.stages.variants import modified_vehicle, rollover_of
+    from optim.stages._variants import modified_vehicle, rollover_of
     from tests.models.test_roll_range import srt_by_bisection
 
     base = truck_8x4_laden()

@@ -12,7 +12,7 @@ import pytest
 from models.presets import truck_8x4_laden
 from models.roll import rollover, srt_expression
 from models.vehicle import GRAVITY as g
-from optim.errors import StudyError
+from optim import StudyError
 from optim.pipeline import load_study, run
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -160,7 +160,7 @@ def test_bad_roll_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, veh
 
 
 def test_roll_stiffness_variant_moves_the_transfer_as_the_textbook_says():
-    from optim.stages.variants import modified_vehicle
+    from optim.stages._variants import modified_vehicle
 
     base = truck_8x4_laden()
     mods = [{"name": "roll_stiffness", "axle": n, "value": k}

@@ -8,9 +8,9 @@ from pathlib import Path
 from types import SimpleNamespace
 
 from optim.compare import route_table
-from optim.routes.report import lead
-from optim.routes.sections import RouteDutyCycle
-from optim.routes.spec import AbrasionSpec
+from optim.routes._report import lead
+from optim.routes._sections import RouteDutyCycle
+from optim.routes._spec import AbrasionSpec
 
 
 def _life(first, km, other_km):

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from optim import output
+from optim import _output as output
 
 ROOT = Path(__file__).resolve().parents[2]
 

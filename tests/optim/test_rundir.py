@@ -14,10 +14,9 @@ from pathlib import Path
 
 import pytest
 
-from optim import rundir
-from optim.errors import StudyError
+from optim import StudyError, rundir
+from optim._progress import is_progress
 from optim.pipeline import load_study
-from optim.progress import is_progress
 from optim.run import main, run
 
 ROOT = Path(__file__).resolve().parents[2]

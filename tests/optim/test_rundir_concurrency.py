@@ -16,10 +16,9 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from optim import rundir
-from optim.errors import StudyError
+from optim import StudyError, rundir
 from optim.run import main, run
-from optim.sweep.sampling import samples
+from optim.sweep._sampling import samples
 from tests.optim.sweep.test_resume import VEHICLE, recorded  # a vehicle without tyre files
 
 ROOT = Path(__file__).resolve().parents[2]

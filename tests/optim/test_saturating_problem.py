@@ -7,7 +7,7 @@ import pytest
 from models.axles import on_tyre_model
 from models.presets import truck_8x4_laden
 from optim.problem import build_problem
-from optim.solvers.ipopt import solve
+from optim.solvers._ipopt import solve
 from optim.study import Maneuver, Objective, Study, Variable
 
 SPEEDS = tuple(v / 3.6 for v in (20, 40, 60, 80))

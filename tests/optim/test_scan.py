@@ -15,7 +15,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from optim import solve  # noqa: E402
-from optim.plots import shade_infeasible  # noqa: E402
+from optim._plots import shade_infeasible  # noqa: E402
 
 LIMIT = 0.05
 SPEC = {"study": "tight", "vehicle": {"preset": "heavy_passenger_vehicle_unequal"},

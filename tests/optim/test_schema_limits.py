@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from optim.errors import StudyError
+from optim import StudyError
 from optim.pipeline import load_study
 from optim.schema import MAX, RANGES
 

@@ -1,5 +1,5 @@
 """The study schema names what the registries hold: design variables (``optim.variables.KINDS``) and the
-search's samplers (``optim.search.samplers.SAMPLERS``), every one accepted and nothing else."""
+search's samplers (``optim.search._samplers.SAMPLERS``), every one accepted and nothing else."""
 from __future__ import annotations
 
 import sys
@@ -9,7 +9,7 @@ import pytest
 from pydantic import ValidationError
 
 from optim.schema import SearchSpec, VariableSpec
-from optim.search.samplers import SAMPLERS
+from optim.search import SAMPLERS
 from optim.variables import KINDS
 
 

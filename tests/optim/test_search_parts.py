@@ -15,9 +15,9 @@ import pytest
 from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState, create_trial
 
-from optim.search import storage
-from optim.search.multistart import spread
-from optim.search.samplers import availability, grid_axes
+from optim.search import _storage as storage
+from optim.search._multistart import spread
+from optim.search._samplers import availability, grid_axes
 
 
 def dead_worker() -> str:
@@ -104,10 +104,10 @@ def test_storage_display_hides_passwords_and_machine_paths(tmp_path):
 def test_dense_sample_of_a_three_variable_study():
     from pathlib import Path
 
-    from optim.optimize import solve_local
+    from optim._optimize import solve_local
     from optim.pipeline import load_study
     from optim.problem import build_problem
-    from optim.search.grid import dense_sample
+    from optim.search._grid import dense_sample
 
     root = Path(__file__).resolve().parents[2]
     problem = build_problem(load_study(root / "studies" / "heavy_passenger_vehicle_layout.yaml"))
@@ -123,10 +123,10 @@ def test_dense_sample_of_a_three_variable_study():
 def test_a_better_search_optimum_replaces_the_cores(tmp_path):
     """When multistart or polish beats the core's IPOPT run, the search returns that optimum for the pipeline."""
     from models.presets import heavy_passenger_vehicle
-    from optim.optimize import optimum_section, solve_local
+    from optim._optimize import optimum_section, solve_local
     from optim.problem import build_problem
     from optim.schema import SolverSpec
-    from optim.stages.search import Best, adopt_best
+    from optim.stages._search import Best, adopt_best
     from optim.study import Maneuver, Objective, Study, Variable
 
     v = heavy_passenger_vehicle()

@@ -9,7 +9,7 @@ import yaml
 from scipy.optimize import minimize_scalar
 
 from models.handling import characteristic_speed_value, yaw_rate_gain
-from optim.mdtext import md_text, printable
+from optim._mdtext import md_text, printable
 from optim.pipeline import load_study
 from optim.run import main
 from tests.optim.test_tyre_inputs import TRUCK_TIR, study_text

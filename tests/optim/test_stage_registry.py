@@ -18,27 +18,24 @@ from typing import Literal
 import plotly.graph_objects as go
 import pytest
 
-from optim import pipeline, rundir
-from optim.errors import StudyError
+from optim import StudyError, pipeline, rundir
 from optim.results import Section, StageResult
 from optim.schema import Real, Strict
-from optim.stages import (
-    abrasion_validation,
-    bound,
-    pareto,
-    route,
-    search,
-    section_type,
-    sensitivity,
-    sweep,
-    transient,
-    turning_circle,
-    tyres,
-    variants,
-    wear,
-)
+from optim.stages import _abrasion_validation as abrasion_validation
+from optim.stages import _bound as bound
+from optim.stages import _pareto as pareto
+from optim.stages import _route as route
+from optim.stages import _search as search
+from optim.stages import _sensitivity as sensitivity
+from optim.stages import _sweep as sweep
+from optim.stages import _transient as transient
+from optim.stages import _turning_circle as turning_circle
+from optim.stages import _tyres as tyres
+from optim.stages import _variants as variants
+from optim.stages import _wear as wear
+from optim.stages import section_type
 from optim.stages.registry import STAGES, ModuleStage, Registry, Stage
-from optim.web import figures as web
+from optim.web import _figures as web
 from tests.optim.studies import write_study
 
 

@@ -7,8 +7,14 @@ import pytest
 import yaml
 
 from optim import run
-from optim.output import _clean
-from optim.stages import bound, pareto, search, section_type, sensitivity, sweep, transient
+from optim._output import _clean
+from optim.stages import _bound as bound
+from optim.stages import _pareto as pareto
+from optim.stages import _search as search
+from optim.stages import _sensitivity as sensitivity
+from optim.stages import _sweep as sweep
+from optim.stages import _transient as transient
+from optim.stages import section_type
 
 STUDY = {
     "study": "sections",
@@ -90,7 +96,7 @@ def test_the_pages_are_built_from_the_typed_sections(done):
 
 
 def test_the_route_sections_are_typed(tmp_path):
-    from optim.stages.route import RouteDutyCycle, RouteEntry
+    from optim.stages._route import RouteDutyCycle, RouteEntry
 
     study = {"study": "route_sections", "vehicle": {"preset": "heavy_passenger_vehicle"},
              "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [60.0]},
@@ -108,7 +114,7 @@ def test_the_route_sections_are_typed(tmp_path):
     assert _as_json(RouteDutyCycle.from_dict(res["route_duty_cycle"]).to_dict()) == res["route_duty_cycle"]
     assert stage.data[0].route == "bends" and stage.data[0].distance == res["route"][0]["distance"]
     assert duty.scan.variable == "steer[front2]" and duty.designs.to_dict() == res["route_duty_cycle"]["designs"]
-    from optim.routes.sections import DutyLife, RouteSummary
+    from optim.routes._sections import DutyLife, RouteSummary
 
     assert isinstance(duty.duty_cycle_life.baseline, DutyLife) and isinstance(duty.routes[0], RouteSummary)
     assert duty.objective.baseline == res["route_duty_cycle"]["objective"]["baseline"]

@@ -9,11 +9,12 @@ import numpy as np
 import pytest
 
 from models.handling import equivalent_wheelbase, understeer_gradient
-from optim.errors import StudyError
+from optim import StudyError
+from optim._steering_lock import drivable
 from optim.pipeline import load_study
-from optim.routes import build, loadcases
-from optim.routes.spec import RouteBlockSpec
-from optim.steering_lock import drivable
+from optim.routes import _loadcases as loadcases
+from optim.routes import build
+from optim.routes._spec import RouteBlockSpec
 from tests.optim.studies import write_study
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -156,7 +157,7 @@ def test_a_route_design_that_needs_more_than_the_lock_is_flagged(tmp_path):
     """The van with a counter-steered rear axle (gain -0.2, 10 deg lock): at the study's gains the widened
     corner is drivable; a design counter-steering twice as hard needs about 14 deg at the rear and is
     reported as not drivable, naming the axle."""
-    from optim.routes.evaluate import lock_refusals as _lock_refusals
+    from optim.routes._evaluate import lock_refusals as _lock_refusals
 
     van = {**VAN, "axles": [VAN["axles"][0], {**VAN["axles"][1], "steer": -0.2, "max_steer_deg": 10.0}]}
     data = {**route_study(tmp_path, straight_length=8.0, min_radius="vehicle"), "vehicle": van,

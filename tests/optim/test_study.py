@@ -4,7 +4,7 @@ import textwrap
 
 import pytest
 
-from optim.errors import StudyError
+from optim import StudyError
 from optim.pipeline import load_study
 
 GOOD = """\

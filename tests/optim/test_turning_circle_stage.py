@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from models.turning import swept_width_of, turning_circle_of
-from optim.design import vehicle_at
-from optim.errors import StudyError
+from optim import StudyError
+from optim._design import vehicle_at
 from optim.pipeline import load_study, run, solve
 
 ROOT = Path(__file__).resolve().parents[2]

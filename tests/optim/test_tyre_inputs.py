@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from optim.errors import StudyError
+from optim import StudyError
 from optim.pipeline import load_study
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -136,7 +136,7 @@ def test_sweep_rows_past_the_limit_say_steady_state_false_with_a_reason(tmp_path
 
     import numpy as np
 
-    from optim.sweep.model import SweepModel
+    from optim.sweep._model import SweepModel
 
     text = study_text(cg=0.8, speeds="30, 60") + "design:\n  variables:\n    - {name: cornering_stiffness_scale, bounds: [0.8, 1.2]}\n"
     st = load_study(write(tmp_path, text))

@@ -7,9 +7,9 @@ import pytest
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from models.vehicle import GRAVITY, Axle, Vehicle
-from optim.design import vehicle_at
+from optim._design import vehicle_at
 from optim.study import Variable
-from optim.variables.groups import rear_group
+from optim.variables._groups import rear_group
 
 
 def truck() -> Vehicle:

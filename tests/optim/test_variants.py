@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
-from optim.optimize import solve
+from optim._optimize import solve
 from optim.pipeline import load_study
 from optim.run import main, run
 from tests.optim.studies import write_study
@@ -213,8 +213,10 @@ def test_the_variants_and_tyres_sections_are_typed_and_read_back(tmp_path):
     and ``from_dict`` reads it back to the same thing."""
     import json as _json
 
-    from optim.output import _clean
-    from optim.stages import section_type, tyres, variants
+    from optim._output import _clean
+    from optim.stages import _tyres as tyres
+    from optim.stages import _variants as variants
+    from optim.stages import section_type
 
     f = write_study(tmp_path, {"study": "typed", "vehicle": {"preset": "light_commercial_vehicle"},
                                         "maneuver": maneuver("step_steer"),

@@ -1,7 +1,7 @@
 """The variants' verdict text follows from the computed numbers, not from the name of the comparison."""
 import pytest
 
-from optim.stages.verdicts import _optimum_lines
+from optim.analyses.variants._verdicts import _optimum_lines
 
 NAMES4 = ["front1", "front2", "rear1", "rear2"]
 X4 = [3.6325, 1.7025, -1.9675, -3.3675]
@@ -56,8 +56,8 @@ def test_no_kinematic_line_when_the_second_axle_is_behind_the_cg():
 
 def test_checks_take_the_study_files_typed_expectations():
     """``check`` reads the validated ``ExpectSpec`` (defaults and all), computing each change by hand here."""
+    from optim.analyses.variants._verdicts import check
     from optim.schema import ExpectSpec
-    from optim.stages.verdicts import check
 
     r = {"axle_wear": [9.0, 11.0, 20.0, 20.0], "reference_axle_wear": [10.0, 10.0, 20.0, 21.0],
          "axle_wear_change_percent": [-10.0, 10.0, 0.0, 100 * (20 - 21) / 21], "wear": [[1.0, 2.0, 3.0, 2.5]]}

@@ -9,12 +9,12 @@ import pytest
 
 from models.presets import heavy_passenger_vehicle_unequal
 from models.route_wear import MG_PER_KJ
-from optim.bound import solve_bound
-from optim.design import vehicle_at
-from optim.errors import StudyError
+from optim import StudyError
+from optim._bound import solve_bound
+from optim._design import vehicle_at
 from optim.pipeline import load_study
 from optim.problem import build_problem
-from optim.solvers.ipopt import solve
+from optim.solvers._ipopt import solve
 
 SPEEDS_KMH = [20, 40, 60, 80, 100]
 RADIUS = 200.0
@@ -194,7 +194,7 @@ def per_axle_by_hand(vehicle, measure, weights):
                                              ("tread_life", "friction_work_per_tread_kg")])
 def test_sensitivity_outputs_each_axle_under_the_measure(measure, output):
     """The sensitivity's per-axle outputs are the measure's per-axle sums, not the Eq. 11 index."""
-    from optim import sensitivity as sens
+    from optim.analyses.sensitivity import _engine as sens
 
     weights = [1.0, 0.5, 2.0, 1.0, 0.25]
     st = study(measure, weights)
@@ -211,8 +211,8 @@ def test_compare_page_per_axle_columns_under_the_measure(measure, unit):
     """The compare page's per-axle cells: C alpha^2 summed here (per tyre, per kg of tread) at the baseline and at
     another design; under the paper's index its Eq. 11 sums."""
     from optim import compare
-    from optim.evaluate import evaluate_design
-    from optim.optimize import baseline_of
+    from optim._evaluate import evaluate_design
+    from optim._optimize import baseline_of
 
     st = study(measure)
     results = baseline_of(st).to_dict()
@@ -235,7 +235,7 @@ def test_compare_page_per_axle_columns_under_the_measure(measure, unit):
 def test_compare_rows_per_axle_under_the_row_measure_and_first_tyres():
     """The report's compare table: under max_tyre_friction_work each axle's C alpha^2 per tyre summed here, at the
     original and at the row's optimum; the first tyres' life by hand (tread over the mean rate per metre x k)."""
-    from optim.optimize import compare_section
+    from optim._optimize import compare_section
     from optim.report import compare_table
 
     data = {"study": "rows", "vehicle": dict(SMALL_ANGLE_RIGID),

@@ -4,8 +4,11 @@ from __future__ import annotations
 import hashlib
 from importlib import resources
 
-from models.tyres.magic_formula import MagicFormula
-from models.tyres.tir import dimensions, parse
+from models.tyres._magic_formula import MagicFormula
+from models.tyres._tir import dimensions, parse
+
+__all__ = ["CAR_245_40R18", "TRUCK_315_80R22_5", "VAN_225_75R16", "shipped"]
+
 
 TRUCK_315_80R22_5 = "truck_315_80R22_5.tir"
 VAN_225_75R16 = "van_225_75R16.tir"

@@ -21,7 +21,7 @@ def station(curvature, speed):
 def test_crossfall_beyond_its_range_is_refused(tmp_path):
     import yaml
 
-    from optim.errors import StudyError
+    from optim import StudyError
     from optim.pipeline import load_study
 
     data = {"study": "x", "vehicle": {"preset": "light_commercial_vehicle"},
@@ -35,8 +35,9 @@ def test_crossfall_beyond_its_range_is_refused(tmp_path):
 
 
 def test_csv_crossfall_beyond_its_range_is_refused(tmp_path):
-    from optim.routes import RouteError, csv_file
-    from optim.routes.spec import CsvSpec, ProfileSpec
+    from optim.routes import RouteError
+    from optim.routes import _csv_file as csv_file
+    from optim.routes._spec import CsvSpec, ProfileSpec
 
     x = np.linspace(0, 200, 21)
     rows = ["x,y,crossfall"] + [f"{xi},{0.001 * xi**2},{0.3 if i == 7 else 0.02}" for i, xi in enumerate(x)]
@@ -105,7 +106,7 @@ def test_a_crossfall_falling_out_of_the_bend_lifts_the_inner_wheel_sooner(crossf
     from types import SimpleNamespace
 
     from optim.routes import Route
-    from optim.routes.checks import hold_check
+    from optim.routes._checks import hold_check
 
     vehicle = replace(VEH, cg_height=1.2)
     assert GRAVITY * 1.45 / 2.4 == pytest.approx(5.927, abs=1e-3)

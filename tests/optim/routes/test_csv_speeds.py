@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from optim.routes import RouteError, build
-from optim.routes.spec import ProfileSpec, RouteSpec
+from optim.routes._spec import ProfileSpec, RouteSpec
 
 PROFILE = ProfileSpec(acceleration=0.8, braking=1.5, lateral_acceleration=2.0)
 

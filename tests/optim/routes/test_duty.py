@@ -10,8 +10,10 @@ import pytest
 
 from models.presets import heavy_passenger_vehicle
 from models.route import TOTALS, param_args
-from optim.routes import Route, duty, newton
-from optim.routes.spec import LongitudinalSpec
+from optim.routes import Route
+from optim.routes import _duty as duty
+from optim.routes import _newton as newton
+from optim.routes._spec import LongitudinalSpec
 
 
 def repeating_route() -> Route:

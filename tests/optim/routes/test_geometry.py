@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy.special import fresnel
 
-from optim.routes.geometry import curvature_stations
+from optim.routes._geometry import curvature_stations
 
 
 @pytest.mark.parametrize("radius,spacing", [(15.0, 0.5), (50.0, 2.0), (200.0, 5.0)])

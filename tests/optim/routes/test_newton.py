@@ -9,7 +9,7 @@ import pytest
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from models.route import stations_function
-from optim.routes import newton
+from optim.routes import _newton as newton
 from tests.models.test_route_newton import KAPPA, SPEED, args_of, on_truck_tyres
 
 KEYS = ("steer", "beta", "slip_angles", "lateral_forces", "longitudinal_forces", "lateral_work", "longitudinal_work",
@@ -146,7 +146,7 @@ def test_stations_started_from_another_designs_steady_state_are_the_homotopys():
 
 def route_newton_warm(setup, args, rows):
     """start -> per station whether three Newton steps from it pass the check."""
-    from models import route_newton
+    from models import _route_newton as route_newton
 
     f = route_newton.warm_function(setup).map(rows[0].shape[1])
 
@@ -181,8 +181,10 @@ def test_duty_cycle_optimum_is_the_same_on_the_limited_memory_hessian(tmp_path, 
     import yaml
 
     from optim.pipeline import load_study
-    from optim.routes import build, duty, loadcases
-    from optim.routes.spec import RouteBlockSpec
+    from optim.routes import _duty as duty
+    from optim.routes import _loadcases as loadcases
+    from optim.routes import build
+    from optim.routes._spec import RouteBlockSpec
 
     data = {"study": "duty_hessian", "vehicle": {"preset": "heavy_passenger_vehicle"},
             "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [60.0]},
@@ -221,7 +223,7 @@ def test_first_schedule_falls_back_to_the_full_newton_steps_and_then_the_homotop
     """On Magic Formula tyres the first schedule (three Newton steps and a chord step) fails the check at the
     8 m corner at standstill; that station takes STEPS and holds: every station is the homotopy's, none from
     the homotopy itself."""
-    from models import route_newton
+    from models import _route_newton as route_newton
 
     vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
     setup, rows, args = vehicle.tyre_setup(), rows_of(KAPPA, SPEED), args_of(vehicle)
@@ -274,8 +276,8 @@ def test_a_station_with_a_nan_or_unconverged_result_is_solved_again(fault: str, 
 
 def test_the_branch_check_takes_det_j_at_the_solution() -> None:
     """``branch`` is det J at the returned steady state over det J at the linear start, with J the residual's
-    Jacobian by casadi's AD of ``models.route_newton.residual_function`` (not of the solve's own graph)."""
-    from models import route_newton
+    Jacobian by casadi's AD of ``models._route_newton.residual_function`` (not of the solve's own graph)."""
+    from models import _route_newton as route_newton
 
     for vehicle in (replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact"),
                     replace(light_commercial_vehicle(), kinematics="exact", model="two_track",
@@ -297,7 +299,7 @@ def test_the_branch_check_takes_det_j_at_the_solution() -> None:
 
 
 def compiled_paths() -> list[bool]:
-    from optim.sweep import vector
+    from optim.sweep import _vector as vector
 
     return [False] + ([True] if vector.vector_path() else [])
 
@@ -311,9 +313,9 @@ def test_compiled_stations_vector_and_scalar_equal_the_virtual_machine(vector: b
     import tempfile
     from pathlib import Path
 
-    from models import route_newton
+    from models import _route_newton as route_newton
     from models.route import PARAM_INPUTS
-    from optim.sweep.vector import BatchFunction
+    from optim.sweep._vector import BatchFunction
 
     if not newton.can_compile():
         pytest.skip("no C compiler")

@@ -1,7 +1,7 @@
 """The speed profile never exceeds any of its limits, and reaches them where it can."""
 import numpy as np
 
-from optim.routes.profile import speed_profile
+from optim.routes._profile import speed_profile
 
 
 def test_profile_respects_every_limit():

@@ -1,15 +1,16 @@
-"""The convex bound over a duty cycle (``optim.bound.route_bound``): below every fixed linkage, exact by hand."""
+"""The convex bound over a duty cycle (``optim._bound.route_bound``): below every fixed linkage, exact by hand."""
 import casadi as ca
 import numpy as np
 import pytest
 import yaml
 
 from models.vehicle import VehicleParams
-from optim.bound import route_bound, steerable_axles
-from optim.design import design_function
+from optim._bound import route_bound, steerable_axles
+from optim._design import design_function
 from optim.pipeline import load_study
-from optim.routes import duty, loadcases
-from optim.routes.checks import routes_of
+from optim.routes import _duty as duty
+from optim.routes import _loadcases as loadcases
+from optim.routes._checks import routes_of
 
 BASE = {"study": "bound_route", "vehicle": {"preset": "heavy_passenger_vehicle"},
         "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [40.0]},
@@ -109,7 +110,7 @@ def test_one_station_bound_equals_the_fixed_linkage_optimum(tmp_path):
 
 
 def test_a_route_bound_stopped_at_its_time_limit_is_no_bound_and_a_generous_one_changes_nothing(tmp_path):
-    from optim.bound import TimeLimit
+    from optim._bound import TimeLimit
 
     study, block, routes, cases = setup(tmp_path, aggregate="worst")  # a cone program: the solver iterates
     steer = steerable_axles(study.vehicle, study.variables)

@@ -7,12 +7,13 @@ import pytest
 import yaml
 
 from models.vehicle import GRAVITY
-from optim.bound import route_bound, steerable_axles
+from optim._bound import route_bound, steerable_axles
 from optim.objectives import axle_scale
 from optim.pipeline import load_study
-from optim.routes import duty, loadcases
-from optim.routes.bound import bound_basis, duty_bound, longitudinal_per_m
-from optim.routes.checks import routes_of
+from optim.routes import _duty as duty
+from optim.routes import _loadcases as loadcases
+from optim.routes._bound import bound_basis, duty_bound, longitudinal_per_m
+from optim.routes._checks import routes_of
 from tests.optim.routes.test_route_bound import vehicles_at
 
 BASE = {"study": "bound_route_measures", "vehicle": {"preset": "heavy_passenger_vehicle"},
@@ -195,10 +196,10 @@ def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_wo
     kinematic baseline already reaches it: kinematic steering minimises physical friction work."""
     from types import SimpleNamespace
 
-    from optim.deadline import Deadline
-    from optim.design import baseline_values
+    from optim._deadline import Deadline
+    from optim._design import baseline_values
     from optim.problem import build_problem
-    from optim.stages.bound import _route_run
+    from optim.stages._bound import _route_run
 
     data = {**BASE, "maneuver": {"kind": "route"}, "objective": {"measure": "friction_work"}, "bound": {},
             "route": {"routes": [{**ROUTES[1], "share": 1.0, "step": 20.0, "segments": [{k: v for k, v in g.items() if k != "grade"}

@@ -6,11 +6,12 @@ import yaml
 from models.presets import heavy_passenger_vehicle
 from models.route import equivalent_stations
 from models.steady_state import evaluate
-from optim.errors import StudyError
+from optim import StudyError
 from optim.pipeline import load_study
 from optim.problem import build_problem
-from optim.routes import duty, loadcases
-from optim.routes.checks import routes_of
+from optim.routes import _duty as duty
+from optim.routes import _loadcases as loadcases
+from optim.routes._checks import routes_of
 from optim.run import main
 
 ROUTES = {"routes": [
@@ -96,7 +97,7 @@ def test_core_under_kind_route_is_the_duty_cycle_on_every_station(tmp_path):
     for d in rng.uniform(core.lower, core.upper, (4, 2)):
         fd = [(float(f_duty(d + h * e)) - float(f_duty(d - h * e))) / (2 * h) for e in np.eye(2)]
         np.testing.assert_allclose(np.array(grad(d)).ravel(), fd, rtol=1e-5)  # exact gradient against every station
-    from optim.optimize import solve_local
+    from optim._optimize import solve_local
 
     x_core = solve_local(core).x
     x_duty = duty.solve(prob, study.solver)["x"]

@@ -6,11 +6,13 @@ import numpy as np
 import pytest
 import yaml
 
-from optim.errors import StudyError
+from optim import StudyError
 from optim.pipeline import load_study
 from optim.problem import build_problem
-from optim.routes import duty, kind, loadcases
-from optim.routes.checks import routes_of
+from optim.routes import _duty as duty
+from optim.routes import _kind as kind
+from optim.routes import _loadcases as loadcases
+from optim.routes._checks import routes_of
 from tests.optim.routes.test_route_kind import STUDY
 
 EXACT = {**STUDY, "vehicle": {"preset": "heavy_passenger_vehicle", "kinematics": "exact"}}
@@ -53,7 +55,7 @@ def test_core_under_kind_route_on_the_exact_kinematics_is_the_duty_cycle_on_ever
     for d in rng.uniform(core.lower, core.upper, (2, 2)):
         fd = [(float(f_duty(d + h * e)) - float(f_duty(d - h * e))) / (2 * h) for e in np.eye(2)]
         np.testing.assert_allclose(np.array(grad(d)).ravel(), fd, rtol=1e-5)
-    from optim.optimize import solve_local
+    from optim._optimize import solve_local
 
     x_core = solve_local(core).x
     x_duty = duty.solve(prob, study.solver)["x"]

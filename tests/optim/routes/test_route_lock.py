@@ -15,8 +15,8 @@ import pytest
 import yaml
 from scipy.optimize import brentq
 
-from optim.routes import duty
-from optim.routes import lock as route_lock
+from optim.routes import _duty as duty
+from optim.routes import _lock as route_lock
 from tests.models.test_route_newton import balance_fsolve
 from tests.optim.studies import route_duty_problem
 
@@ -86,7 +86,7 @@ def test_the_lock_constraint_derivatives_match_finite_differences(tmp_path, monk
     """Exact gradients; and exact Hessians where the problem has them: the small-angle closed form, and the
     Newton-solved stations' two polishing steps (``derivatives: gradient`` takes one step through the held
     Jacobian, for IPOPT's limited-memory Hessian, as the route totals do)."""
-    from optim.routes import newton
+    from optim.routes import _newton as newton
 
     monkeypatch.setattr(newton, "DERIVATIVES", derivatives)
     _, prob = problem(tmp_path, kinematics)
@@ -153,8 +153,8 @@ def test_widening_and_the_refusal_take_the_traction_where_the_route_puts_it():
     """On the exact kinematics the traction holding a turn acts through the wheel angles: the steer a station
     needs depends on which axles drive, and the lock's check uses the route's drive split."""
     from models.presets import heavy_passenger_vehicle
-    from optim.routes.spec import LongitudinalSpec
-    from optim.steering_lock import route_drive, station_steer
+    from optim._steering_lock import route_drive, station_steer
+    from optim.routes._spec import LongitudinalSpec
 
     v = replace(heavy_passenger_vehicle(), kinematics="exact")
     rear = route_drive(v)
@@ -230,8 +230,8 @@ def test_widening_on_a_crossfall_ends_at_the_lock_of_the_stations_own_steady_sta
     """A corner on a crossfall sharper than the lock allows is widened to the curvature at which the balance
     above (crossfall included, both ways round the turn) turns the inner wheel exactly to its lock."""
     from models.presets import heavy_passenger_vehicle
+    from optim._steering_lock import widen
     from optim.routes import Route
-    from optim.steering_lock import widen
 
     v = replace(heavy_passenger_vehicle(), kinematics="exact", cg_height=0.0, load_transfer=None)
     kappa = np.array([1 / 6.0, -1 / 6.0, 1 / 6.0])

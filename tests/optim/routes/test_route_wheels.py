@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from models.kinematics import LONGITUDINAL_SLIP_STIFFNESS_PER_LOAD
-from optim.routes.stations import Stations, station_values, wheel_work
+from optim.routes._stations import Stations, station_values, wheel_work
 from tests.optim.studies import route_duty_problem
 
 RADIUS, SPEED_KMH, LENGTH = 20.0, 15.0, 60.0

@@ -4,8 +4,9 @@ import pytest
 
 from models.presets import heavy_passenger_vehicle
 from models.vehicle import GRAVITY
-from optim.routes import build, loadcases
-from optim.routes.spec import LoadCaseSpec, ProfileSpec, RouteBlockSpec, RouteSpec
+from optim.routes import _loadcases as loadcases
+from optim.routes import build
+from optim.routes._spec import LoadCaseSpec, ProfileSpec, RouteBlockSpec, RouteSpec
 
 
 def test_csv_lat_lon_with_time_gives_curvature_and_speed(tmp_path):

@@ -7,7 +7,7 @@ import os
 import optuna
 from optuna.trial import TrialState
 
-from optim.search.storage import open_storage
+from optim.search._storage import open_storage
 
 STUDY_OPS = {0, 1, 2, 3}  # optuna's JournalOperation: create/delete study, study user/system attribute
 SET_STATE = 6
@@ -60,7 +60,7 @@ def test_an_unfinished_trial_is_in_the_file_for_other_processes(tmp_path):
 
 def test_the_journal_operation_codes_are_optunas(tmp_path):
     """The codes the durable backend tells trial operations by are those optuna writes (read back by what each line holds)."""
-    from optim.search import storage
+    from optim.search import _storage as storage
 
     journal = tmp_path / "optuna.journal"
     optuna.logging.set_verbosity(optuna.logging.ERROR)

@@ -4,11 +4,11 @@ from __future__ import annotations
 import pytest
 
 from optim import solvers
-from optim.solvers import ipopt
+from optim.solvers import _ipopt as ipopt
 
 
 def test_every_registered_solver_loads_and_solves():
-    assert solvers.SOLVERS == {"ipopt": "optim.solvers.ipopt"}
+    assert solvers.SOLVERS == {"ipopt": "optim.solvers._ipopt"}
     assert solvers.get_solver("ipopt") is ipopt and callable(ipopt.solve)
 
 

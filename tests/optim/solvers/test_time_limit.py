@@ -6,7 +6,7 @@ import pytest
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.schema import SolverSpec
-from optim.solvers import ipopt
+from optim.solvers import _ipopt as ipopt
 from tests.optim.sweep.test_resume import VEHICLE
 
 STUDY = """

@@ -5,7 +5,7 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from optim.sweep import compiled
+from optim.sweep import _compiled as compiled
 
 
 def small_function():

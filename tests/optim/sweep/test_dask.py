@@ -17,7 +17,7 @@ import yaml
 from optim.pipeline import load_study
 from optim.run import run as run_study
 from optim.schema import SweepSpec
-from optim.sweep.runner import run_sweep
+from optim.sweep._runner import run_sweep
 
 STUDY = """
 study: sweep_dask
@@ -127,7 +127,7 @@ class _Client:
 
 
 def test_a_worker_without_the_engine_or_no_worker_is_one_line():
-    from optim.sweep import runner
+    from optim.sweep import _runner as runner
 
     with pytest.raises(ValueError, match=r"^Dask worker\(s\) tcp://b:1 cannot import optim: install the package on every worker"):
         runner._check_workers(_Client(has={"tcp://a:1": True, "tcp://b:1": False}), "tcp://s:8786")

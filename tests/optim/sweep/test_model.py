@@ -1,15 +1,15 @@
-"""Sweep rows against the per-point path (``optim.evaluate.evaluate_design`` of a study, numpy
+"""Sweep rows against the per-point path (``optim._evaluate.evaluate_design`` of a study, numpy
 eigenvalues of the state matrix) on random rows, for both evaluation backends."""
 import numpy as np
 import pytest
 
 from models.handling import eigenvalues
-from optim.design import vehicle_at
-from optim.evaluate import evaluate_design
+from optim._design import vehicle_at
+from optim._evaluate import evaluate_design
 from optim.pipeline import load_study
 from optim.problem import build_problem
-from optim.sweep.model import SweepModel
-from optim.sweep.sampling import samples
+from optim.sweep._model import SweepModel
+from optim.sweep._sampling import samples
 
 HEAVY = """
 study: sweep_test

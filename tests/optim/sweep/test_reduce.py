@@ -8,11 +8,12 @@ import pytest
 
 from optim.pipeline import load_study
 from optim.schema import SweepSpec
-from optim.sweep import compiled, reduce
-from optim.sweep.fused import FusedReducer
-from optim.sweep.plots import pair_minimum
-from optim.sweep.runner import run_sweep
-from optim.sweep.sampling import samples
+from optim.sweep import _compiled as compiled
+from optim.sweep import _reduce as reduce
+from optim.sweep._fused import FusedReducer
+from optim.sweep._plots import pair_minimum
+from optim.sweep._runner import run_sweep
+from optim.sweep._sampling import samples
 
 STUDY = """
 study: reduce_check
@@ -148,7 +149,7 @@ def same_reduction(a, b):
 @pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
 def test_the_fused_c_reducer_equals_numpy_over_casadis_map(study, reduced, tmp_path):
     _, red, model, _ = reduced
-    assert model.resolved_backend() == "c"  # the fixtures ran the fused C loop (optim.sweep.fused)
+    assert model.resolved_backend() == "c"  # the fixtures ran the fused C loop (optim.sweep._fused)
     spec = study.block("sweep").model_copy(update={"store": "reduced", "backend": "casadi"})
     summary, numpy_red, _, _ = reduce.run_reduced(study, spec, tmp_path / "sobol", workers=0, progress=False)
     assert summary["backend"] == "casadi"

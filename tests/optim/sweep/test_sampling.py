@@ -4,7 +4,7 @@ import itertools
 import numpy as np
 import pytest
 
-from optim.sweep.sampling import samples
+from optim.sweep._sampling import samples
 
 BOUNDS = [(0.3, 1.0), (1.5, 2.5), (280e3, 460e3)]
 

@@ -5,8 +5,10 @@ import numpy as np
 import pytest
 
 from optim.pipeline import load_study
-from optim.sweep import compiled, reduce, saturating
-from optim.sweep.reduce import fused_reducer
+from optim.sweep import _compiled as compiled
+from optim.sweep import _reduce as reduce
+from optim.sweep import _saturating as saturating
+from optim.sweep._reduce import fused_reducer
 
 pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
 

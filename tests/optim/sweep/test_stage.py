@@ -6,7 +6,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from optim.run import run as run_study
-from optim.sweep.plots import edges, pair_minimum
+from optim.sweep._plots import edges, pair_minimum
 
 STUDY = """
 study: sweep_stage

@@ -5,9 +5,9 @@ import pyarrow.parquet as pq
 import pytest
 
 from optim.pipeline import load_study
-from optim.sweep import compiled
-from optim.sweep.runner import chunk_tables, column_writer, run_sweep, sweep_designs, sweep_model
-from optim.sweep.store import FLOAT32_RTOL, _column
+from optim.sweep import _compiled as compiled
+from optim.sweep._runner import chunk_tables, column_writer, run_sweep, sweep_designs, sweep_model
+from optim.sweep._store import FLOAT32_RTOL, _column
 
 STUDY = """
 study: formats

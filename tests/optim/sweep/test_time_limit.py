@@ -9,11 +9,11 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from optim import deadline
+from optim import _deadline as deadline
 from optim.pipeline import load_study
 from optim.run import main, run
-from optim.sweep import reduce
-from optim.sweep.runner import run_sweep
+from optim.sweep import _reduce as reduce
+from optim.sweep._runner import run_sweep
 from tests.optim.clock import Ticking
 from tests.optim.sweep.test_resume import STUDY
 

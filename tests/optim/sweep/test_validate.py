@@ -1,7 +1,7 @@
 """Bad sweep blocks: one clear line per problem, naming the dotted key."""
 import pytest
 
-from optim.errors import StudyError
+from optim import StudyError
 from optim.pipeline import load_study
 
 BASE = """
@@ -34,7 +34,7 @@ def test_bad_sweep_block(tmp_path, kind, design, sweep, expected):
 
 
 def test_a_reduced_sweep_of_1e9_designs_is_not_refused_for_memory(tmp_path):
-    """Its memory does not grow with the designs (optim.sweep.reduce); the same count stored would be refused."""
+    """Its memory does not grow with the designs (optim.sweep._reduce); the same count stored would be refused."""
     path = tmp_path / "s.yaml"
     path.write_text(BASE.format(kind="fixed_path", design=DESIGN, sweep="{method: sobol, points: 1000000000, store: reduced}"))
     assert load_study(path).block("sweep").points == 10**9

@@ -5,7 +5,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from optim.sweep import compiled, vector
+from optim.sweep import _compiled as compiled
+from optim.sweep import _vector as vector
 
 pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
 PATHS = [False] + ([True] if vector.vector_path() else [])

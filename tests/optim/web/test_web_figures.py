@@ -1,7 +1,7 @@
 """Figure builders on small results blocks: traces, units on every axis."""
 import numpy as np
 
-from optim.web.figures import transient
+from optim.web._figures import transient
 
 
 def _titles(fig):

@@ -1,0 +1,152 @@
+"""Rendering of the run's figures: lazily, and in a separate process while the run computes on.
+
+A plot function decorated with ``@figure`` is called by the stages as before. With no
+``Renderer`` active it draws at once and returns the PNG bytes (tests, scripts). Inside
+``with Renderer():`` (``optim.run``) the call returns at once with a handle: the drawing is
+sent to one forked worker process (matplotlib is imported there, never in the run's own
+process), which draws while the stages go on computing; ``png(handle)`` waits for its bytes.
+``Renderer(enabled=False)`` (``--no-figures``) draws nothing: the handle is ``SKIPPED``. A figure
+asked again with the same data is drawn once, so a caller may ask early, on data that may yet
+change, and again at the end.
+
+``plt`` is ``matplotlib.pyplot`` (Agg backend) imported on first use, so modules that plot can
+import it at the top without paying for matplotlib until a figure is drawn.
+"""
+from __future__ import annotations
+
+import functools
+import importlib
+import multiprocessing as mp
+import pickle
+import sys
+from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures.process import BrokenProcessPool
+from typing import Literal, TypeAlias, cast
+
+from optim._colours import COLOURS  # noqa: F401 - re-exported: the figures' colours (optim._plots)
+from optim._procs import die_with_parent
+
+SKIPPED = None  # what a figure call returns under Renderer(enabled=False)
+Drawn: TypeAlias = "bytes | _Handle | _Inline | None"  # what a figure call returns: the PNG, one being drawn, or nothing
+
+_ACTIVE: list = []  # the active renderer (innermost last)
+
+
+class _LazyPyplot:
+    """``matplotlib.pyplot`` with the Agg backend, imported on the first attribute access."""
+
+    def __getattr__(self, name: str):  # noqa: ANN204  # pyplot's functions, whatever they are
+        import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as pyplot  # start-up time: matplotlib loads only when used (python -X importtime)
+
+        return getattr(pyplot, name)
+
+
+plt = _LazyPyplot()
+
+
+def _function(module: str, qualname: str) -> Callable[..., bytes]:
+    obj: object = importlib.import_module(module)
+    for part in qualname.split("."):
+        obj = getattr(obj, part)
+    return cast("Callable[..., bytes]", getattr(obj, "__wrapped__", obj))  # a plot function of the engine
+
+
+
+def _draw(module: str, qualname: str, args: tuple, kwargs: dict) -> bytes:
+    return _function(module, qualname)(*args, **kwargs)
+
+
+def figure(fn: Callable) -> Callable:
+    """Decorator of a plot function returning PNG bytes: drawn now, elsewhere, or not at all."""
+    @functools.wraps(fn)
+    def call(*args: object, **kwargs: object) -> Drawn:
+        if not _ACTIVE:
+            return fn(*args, **kwargs)
+        return _ACTIVE[-1].submit(fn.__module__, fn.__qualname__, args, kwargs)
+    return call
+
+
+def _warm() -> None:
+    """Worker initializer: die with the run, and import matplotlib while the run's process computes."""
+    die_with_parent()
+    import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401
+
+
+class _Inline:
+    """A figure drawn in this process (the worker process broke, or there is no fork)."""
+
+    def __init__(self, job: tuple) -> None:
+        self.job = job
+
+    def result(self) -> bytes:
+        return _draw(*self.job)
+
+
+class Renderer:
+    """Context manager: figure calls inside it go to one worker process (or are skipped)."""
+
+    def __init__(self, enabled: bool = True) -> None:
+        self.enabled = enabled
+        self.pool: ProcessPoolExecutor | None = None
+        self.jobs: dict = {}  # pickled job -> handle: the same figure asked again is drawn once
+
+    def __enter__(self) -> Renderer:
+        if self.enabled and "fork" in mp.get_all_start_methods() and sys.platform != "darwin":
+            # fork: the worker starts with this process's modules (the plot modules) already loaded
+            self.pool = ProcessPoolExecutor(1, mp_context=mp.get_context("fork"), initializer=_warm)
+            self.pool.submit(int)  # start it now, so it imports matplotlib while the run computes
+        _ACTIVE.append(self)
+        return self
+
+    def submit(self, module: str, qualname: str, args: tuple, kwargs: dict[str, object]) -> Drawn:
+        if not self.enabled:
+            return SKIPPED
+        job = (module, qualname, args, kwargs)
+        if self.pool is None:
+            return _Inline(job)
+        key = pickle.dumps(job)
+        if key not in self.jobs:
+            try:
+                self.jobs[key] = _Handle(self.pool.submit(_draw, *job), job)
+            except (BrokenProcessPool, RuntimeError):
+                return _Inline(job)
+        return self.jobs[key]
+
+    def __exit__(self, *exc: object) -> Literal[False]:
+        _ACTIVE.remove(self)
+        if self.pool is not None:
+            self.pool.shutdown(wait=exc[0] is None, cancel_futures=exc[0] is not None)
+        return False
+
+
+class _Handle:
+    def __init__(self, fut: Future, job: tuple) -> None:
+        self.fut, self.job = fut, job
+
+    def result(self) -> bytes:
+        try:
+            return self.fut.result()
+        except BrokenProcessPool:  # the worker died (e.g. out of memory): draw it here instead
+            return _draw(*self.job)
+
+
+def png(value: Drawn) -> bytes | None:
+    """The PNG bytes of what a figure call returned (waits for a figure being drawn elsewhere)."""
+    if value is None or isinstance(value, (bytes, bytearray)):
+        return value
+    return value.result()
+
+
+def without_images(markdown: str, figures: dict) -> str:
+    """The report without the image links of figures that were not drawn (``--no-figures``)."""
+    skipped = {name for name, data in figures.items() if data is None}
+    keep = [line for line in markdown.split("\n")
+            if not (line.startswith("![") and line.rstrip().endswith(")") and line.rstrip()[line.rfind("(") + 1:-1] in skipped)]
+    return "\n".join(keep)

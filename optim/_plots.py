@@ -1,0 +1,208 @@
+"""Figures of a study as PNG bytes (matplotlib, Agg). Units on every axis."""
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from optim._figures import COLOURS, figure, plt  # noqa: F401  (plt: matplotlib.pyplot, imported on first use)
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+
+def to_png(fig: Figure, layout: bool = True) -> bytes:
+    """PNG bytes of ``fig``, drawn once (``layout``: tight layout, unless the caller laid it out)."""
+    if layout:
+        # fig.tight_layout()'s layout, applied once: it leaves a placeholder layout engine behind, for
+        # which savefig lays every text out again in a dry draw before the real one
+        from matplotlib.layout_engine import TightLayoutEngine
+
+        # rect=None as fig.tight_layout() passes it: one layout pass (a rect, even (0, 0, 1, 1), makes a second);
+        # matplotlib's stubs allow only a tuple, the engine takes None
+        TightLayoutEngine(rect=None).execute(fig)  # type: ignore[arg-type]
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+DISPLAY_UNITS = {"N/rad": ("kN/rad", 1e-3)}  # SI unit -> (unit on a plot axis, factor): stiffnesses in kN/rad
+MIN_SPAN = 1.0  # per cent: a change panel spans at least +/- this, so round-off is never drawn at full scale
+
+
+def display_unit(unit: str) -> tuple[str, float]:
+    """(unit shown on an axis, factor from SI): the numbers a reader knows, e.g. kN/rad for a stiffness."""
+    return DISPLAY_UNITS.get(unit, (unit, 1.0))
+
+
+def at_least(ax: Axes, values: ArrayLike, span: float = MIN_SPAN) -> None:
+    """Keep the y axis at least +/- ``span`` around 0 (a change of 1e-14 % is no change, not a full-scale curve)."""
+    values = np.asarray(values, float)
+    finite = values[np.isfinite(values)]
+    lo, hi = (min(finite.min(), 0.0), max(finite.max(), 0.0)) if finite.size else (0.0, 0.0)
+    if hi - lo < 2 * span:
+        mid = (hi + lo) / 2
+        ax.set_ylim(mid - span, mid + span)
+
+
+@figure
+def wear_vs_speed(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves: dict, title: str, weights: Sequence[float] | None = None,
+                  objective: str | None = None) -> bytes:
+    """Per-axle wear index [N m] against speed (absolute, log scale); ``curves``: label -> n_speeds x n_axles.
+
+    With two curves (baseline, optimum) a second panel shows each axle's change at each speed as a
+    share of the baseline objective, 100 w_k (W_new - W_base) / f_base [%] (``weights``: the speed
+    weights w_k, ``objective``: f_base): a large relative change of a negligible wear stays small.
+    """
+    labels = list(curves)
+    compare = len(labels) == 2
+    fig, axes = plt.subplots(1, 2 if compare else 1, figsize=(12, 4.6) if compare else (7.5, 4.6), squeeze=False)
+    ax = axes[0, 0]
+    styles = ["--", "-", ":", "-."]
+    for k, (label, wear) in enumerate(curves.items()):
+        wear = np.asarray(wear)
+        for i, name in enumerate(axle_names):
+            ax.plot(speeds_kmh, wear[:, i], styles[k % len(styles)], color=COLOURS[i % len(COLOURS)],
+                    marker="o", ms=3, label=f"{name} ({label})")
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel("wear index W = Ab C alpha^2 S F_N/F_N0 [N m]")
+    ax.set_yscale("log")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    if compare:
+        base, new = (np.asarray(curves[k]) for k in labels)
+        ax2 = axes[0, 1]
+        w = np.ones(base.shape[0]) if weights is None else np.asarray(weights, float)
+        scale = float(objective) if objective else float((w @ base).sum())
+        change = 100.0 * w[:, None] * (new - base) / scale
+        for i, name in enumerate(axle_names):
+            ax2.plot(speeds_kmh, change[:, i], "-", color=COLOURS[i % len(COLOURS)], marker="o", ms=3, label=name)
+        ax2.axhline(0.0, color="k", lw=0.8)
+        at_least(ax2, change)
+        ax2.set_xlabel("speed [km/h]")
+        share = "baseline objective" if objective else "baseline total wear"
+        ax2.set_ylabel(f"weighted wear change [% of {share}]")
+        ax2.set_title(f"{labels[1]} - {labels[0]} per axle and speed (x speed weight / objective)")
+        ax2.grid(True, alpha=0.3)
+        ax2.legend(fontsize=8)
+    return to_png(fig)
+
+
+def shade_infeasible(ax: Axes, x: ArrayLike, feasible: ArrayLike, label: str = "outside the study's constraints") -> None:
+    """Grey bands over the runs of grid points that break a constraint (or have no steady state)."""
+    x, bad = np.asarray(x, float), ~np.asarray(feasible, bool)
+    if not bad.any():
+        return
+    step = (x[-1] - x[0]) / max(len(x) - 1, 1) / 2
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], bad.astype(int), [0]])))
+    for k, (a, b) in enumerate(zip(edges[::2], edges[1::2] - 1)):
+        ax.axvspan(x[a] - step, x[b] + step, color="0.85", zorder=0, label=label if k == 0 else None)
+
+
+def _with_unit(value: float, shown: str) -> str:
+    return f"{value:.4g}" if shown in ("-", "") else f"{value:.4g} {shown}"
+
+
+@figure
+def objective_scan(label: str, unit: str, grid: ArrayLike, values: ArrayLike, marks: dict, title: str, feasible: ArrayLike | None = None,
+                   ylabel: str = "objective [N m]") -> bytes:
+    """Objective [N m] along one design variable, with marked designs (label -> (x, f)); grid points outside
+    the study's constraints shaded and drawn dashed, so a constrained optimum above the curve's minimum is
+    explained by the band it avoids."""
+    shown, factor = display_unit(unit)
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    x, v = np.asarray(grid, float) * factor, np.asarray(values, float)
+    ok = np.ones(len(x), bool) if feasible is None else np.asarray(feasible, bool)
+    ax.plot(x, np.where(ok, v, np.nan), "-", color=COLOURS[0], label="objective, the others at the optimum")
+    if not ok.all():
+        ax.plot(x, np.where(ok, np.nan, v), "--", color=COLOURS[0], alpha=0.5, lw=1)
+        shade_infeasible(ax, x, ok)
+    for k, (name, (xm, f)) in enumerate(marks.items()):
+        ax.plot([xm * factor], [f], "o*sD"[k % 4], ms=9, color=COLOURS[(k + 1) % len(COLOURS)],
+                label=f"{name}: {_with_unit(xm * factor, shown)}")
+    ax.set_xlabel(f"{label} [{shown}]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return to_png(fig)
+
+
+@figure
+def steer_relation(speeds_kmh: Sequence[float], curves: dict, levels: dict, title: str, ref: str = "1") -> bytes:
+    """Steering relation [-] against speed: speed-dependent ``curves`` (label -> values) and constant ``levels``."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    for k, (label, values) in enumerate(curves.items()):
+        ax.plot(speeds_kmh, values, "-o", ms=4, color=COLOURS[k % len(COLOURS)], label=label)
+    styles = ["--", ":", "-."]
+    for k, (label, value) in enumerate(levels.items()):
+        ax.axhline(value, ls=styles[k % len(styles)], color=COLOURS[(len(curves) + k) % len(COLOURS)], label=label)
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel(f"steering relation delta_j / delta_{ref} [-]")
+    ax.set_title(title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return to_png(fig)
+
+
+@figure
+def pareto_front(points: ArrayLike, front: ArrayLike, marks: dict, xlabel: str, title: str, infeasible: ArrayLike = ()) -> bytes:
+    """Wear [N m] against the signed handling change [%]: trials, the Pareto front, marked designs (label -> (h, f)).
+
+    Left: every trial (infeasible ones as crosses, in the legend); right: zoomed on the front.
+    The front minimises the size of the change, so it may have a branch on each side of 0.
+    """
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
+    points = np.asarray(points, float).reshape(-1, 2)
+    front = np.asarray(front, float).reshape(-1, 2)
+    infeasible = np.asarray(infeasible, float).reshape(-1, 2)
+    for ax in axes:
+        if len(infeasible):
+            ax.plot(infeasible[:, 1], infeasible[:, 0], "x", ms=3, color="tab:red", alpha=0.5,
+                    label="infeasible trials (outside the constraints)")
+        if len(points):
+            ax.plot(points[:, 1], points[:, 0], ".", ms=4, color="0.7", label="feasible trials")
+        if len(front):
+            order = np.argsort(front[:, 1])
+            ax.plot(front[order, 1], front[order, 0], "-o", ms=4, color=COLOURS[0], label="Pareto front")
+        for k, (name, (h, f)) in enumerate(marks.items()):
+            ax.plot([h], [f], "*sD^"[k % 4], ms=11, color=COLOURS[(k + 1) % len(COLOURS)], label=name)
+        ax.axvline(0.0, color="0.5", lw=0.8)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("wear objective [N m]")
+        ax.grid(True, alpha=0.3)
+    if len(front):
+        ref = np.vstack([front] + [np.array([[f, h]]) for h, f in marks.values()])
+        lo, hi = ref.min(axis=0), ref.max(axis=0)
+        pad = 0.08 * np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.abs(hi)))
+        axes[1].set_xlim(lo[1] - pad[1], hi[1] + pad[1])
+        axes[1].set_ylim(lo[0] - pad[0], hi[0] + pad[0])
+    axes[0].set_title("all trials")
+    axes[1].set_title("the front (zoomed)")
+    axes[0].legend(fontsize=8)
+    fig.suptitle(title)
+    return to_png(fig)
+
+
+@figure
+def roll_load_transfer(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves: dict, srt_g: float, title: str) -> bytes:
+    """Each axle's lateral load transfer [kN] against speed; ``curves``: label -> n_speeds x n_axles [N]."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.6))
+    styles = ["--", "-"]
+    for k, (label, transfer) in enumerate(curves.items()):
+        transfer = np.asarray(transfer) / 1e3
+        for i, name in enumerate(axle_names):
+            ax.plot(speeds_kmh, transfer[:, i], styles[k % len(styles)], color=COLOURS[i % len(COLOURS)],
+                    marker="o", ms=3, label=f"{name} ({label})")
+    ax.set_xlabel("speed [km/h]")
+    ax.set_ylabel("load transfer, inner to outer [kN]")
+    ax.set_title(f"{title} (SRT {srt_g:.3f} g)")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, ncol=2)
+    return to_png(fig)

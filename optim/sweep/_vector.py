@@ -1,0 +1,298 @@
+"""A casadi SX Function compiled to C that evaluates four points at once: many points per call.
+
+``BatchFunction(f)`` evaluates ``f`` (SX, dense inputs and outputs) at n points in one call. The C is
+written here from casadi's own algorithm of ``f`` (``Function.instruction_*``: one operation per
+instruction, in casadi's order, on casadi's work slots), not parsed from casadi's C. The loop over
+the points is the innermost loop and its body the straight-line algorithm.
+
+Data: element j of input k at point i is ``arg_k[i * si_k + j * sj_k]`` (any 2-D numpy strides, in
+doubles; stride 0 broadcasts one value to every point), outputs alike.
+
+Two paths, chosen once per process (``vector_path``):
+
+- vector: the body is written on GCC's vector type of 4 doubles (one AVX2 register), so every
+  operation is one instruction on 4 points, whatever gcc's auto-vectoriser makes of a graph of
+  thousands of operations (on the Magic Formula's graph it gave up: if-converted selects of
+  booleans of mixed width); the transcendental functions are glibc's libmvec 4-wide AVX2 variants
+  (``_ZGVdN4v_atan``, ``_ZGVdN4vv_pow``, ...) called by their vector-ABI names. Flags
+  ``-O3 -mavx2 -mfma``, no ``-ffast-math`` or ``-ffinite-math-only``: a NaN or inf propagates as in
+  IEEE arithmetic, comparisons with NaN are false, and ``fmax``/``fmin`` keep C99's rule (the other
+  argument where one is NaN), so a point that fails is seen as failed. The values differ from the
+  scalar path's in the last bits (libmvec is within 4 ulp; ``a*b+c`` contracts to FMA): relative
+  1e-12 after a Newton solve. Points are computed in whole blocks of 4 (the last ones padded), so a
+  point's bits do not depend on where it sits in the batch.
+- scalar: the same algorithm on doubles with ``-O3`` (no AVX2 + FMA, no libmvec, or an operation with
+  no 4-wide variant: fmod, remainder): each operation written as casadi's C generator writes it
+  (``casadi_sq`` as ``x*x``, ``fmax`` as the C99 select), the bits of casadi's generated C.
+
+Libraries are kept in the per-user cache of ``optim.sweep._compiled`` (named by the hash of source and flags).
+"""
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+from concurrent.futures import ThreadPoolExecutor
+from functools import cache
+from pathlib import Path
+
+import casadi as ca
+import numpy as np
+
+from optim.sweep._compiled import compiler, shared_library
+
+VECTOR_FLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition", "-mavx2", "-mfma")
+SCALAR_FLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition")
+VECTOR_LIBS = ("-lmvec", "-lm")
+SCALAR_LIBS = ("-lm",)
+WIDTH = 4  # doubles per AVX2 register: the vector path's block of points
+
+# casadi opcode -> C of the operation on x (and y), as casadi's C generator writes it
+_UNARY = {
+    ca.OP_ASSIGN: "{x}", ca.OP_NEG: "(-{x})", ca.OP_SQ: "({x}*{x})", ca.OP_TWICE: "(2.*{x})",
+    ca.OP_INV: "(1./{x})", ca.OP_NOT: "({x}==0)", ca.OP_FABS: "fabs({x})",
+    ca.OP_SIGN: "({x}<0 ? -1. : {x}>0 ? 1. : {x})", ca.OP_SQRT: "sqrt({x})", ca.OP_FLOOR: "floor({x})",
+    ca.OP_CEIL: "ceil({x})",
+}
+_BINARY = {
+    ca.OP_ADD: "({x}+{y})", ca.OP_SUB: "({x}-{y})", ca.OP_MUL: "({x}*{y})", ca.OP_DIV: "({x}/{y})",
+    ca.OP_LT: "({x}<{y})", ca.OP_LE: "({x}<={y})", ca.OP_EQ: "({x}=={y})", ca.OP_NE: "({x}!={y})",
+    # the logical operations without short-circuit (the same 0/1, NaN counting as true): comparisons and
+    # selects only, which vectorise as masks
+    ca.OP_AND: "(({x}!=0) & ({y}!=0))", ca.OP_OR: "(({x}!=0) | ({y}!=0))", ca.OP_IF_ELSE_ZERO: "(({x}!=0) ? {y} : 0.)",
+    # fmax/fmin with C99's NaN rule (the other argument when one is NaN), as nested selects
+    ca.OP_FMAX: "({y}!={y} ? {x} : {x}>{y} ? {x} : {y})", ca.OP_FMIN: "({y}!={y} ? {x} : {x}<{y} ? {x} : {y})",
+}
+# the libm functions (libmvec has a 4-wide AVX2 variant of each)
+_MATH1 = {ca.OP_EXP: "exp", ca.OP_LOG: "log", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan",
+          ca.OP_ASIN: "asin", ca.OP_ACOS: "acos", ca.OP_ATAN: "atan", ca.OP_SINH: "sinh", ca.OP_COSH: "cosh",
+          ca.OP_TANH: "tanh", ca.OP_ASINH: "asinh", ca.OP_ACOSH: "acosh", ca.OP_ATANH: "atanh", ca.OP_ERF: "erf",
+          ca.OP_EXPM1: "expm1", ca.OP_LOG1P: "log1p"}
+_MATH2 = {ca.OP_POW: "pow", ca.OP_CONSTPOW: "pow", ca.OP_ATAN2: "atan2", ca.OP_HYPOT: "hypot"}
+_PLAIN2 = {ca.OP_FMOD: "fmod", ca.OP_COPYSIGN: "copysign", ca.OP_REMAINDER: "remainder"}
+NO_VECTOR = frozenset({"fmod", "remainder"})  # no libmvec variant: a function calling them takes the scalar path
+
+
+# the vector path's C of each operation on 4 points at once (GCC's vector extensions: v4d holds 4 doubles;
+# a comparison gives a v4i mask of -1/0; B() turns a mask into casadi's 1.0/0.0, SEL(m, a, b) picks lanes)
+_VUNARY = {
+    ca.OP_ASSIGN: "{x}", ca.OP_NEG: "(-{x})", ca.OP_SQ: "({x}*{x})", ca.OP_TWICE: "(K(2.)*{x})",
+    ca.OP_INV: "(K(1.)/{x})", ca.OP_NOT: "B({x}==K(0.))", ca.OP_FABS: "((v4d)((v4i){x} & ~(v4i)K(-0.)))",
+    ca.OP_SIGN: "SEL({x}<K(0.), K(-1.), SEL({x}>K(0.), K(1.), {x}))", ca.OP_SQRT: "_mm256_sqrt_pd({x})",
+    ca.OP_FLOOR: "_mm256_floor_pd({x})", ca.OP_CEIL: "_mm256_ceil_pd({x})",
+}
+_VBINARY = {
+    ca.OP_ADD: "({x}+{y})", ca.OP_SUB: "({x}-{y})", ca.OP_MUL: "({x}*{y})", ca.OP_DIV: "({x}/{y})",
+    ca.OP_LT: "B({x}<{y})", ca.OP_LE: "B({x}<={y})", ca.OP_EQ: "B({x}=={y})", ca.OP_NE: "B({x}!={y})",
+    ca.OP_AND: "B(({x}!=K(0.)) & ({y}!=K(0.)))", ca.OP_OR: "B(({x}!=K(0.)) | ({y}!=K(0.)))",
+    ca.OP_IF_ELSE_ZERO: "SEL({x}!=K(0.), {y}, K(0.))",
+    ca.OP_FMAX: "SEL(({y}!={y}) | ({x}>{y}), {x}, {y})", ca.OP_FMIN: "SEL(({y}!={y}) | ({x}<{y}), {x}, {y})",
+    ca.OP_COPYSIGN: "((v4d)(((v4i){x} & ~(v4i)K(-0.)) | ((v4i){y} & (v4i)K(-0.))))",
+}
+_VPRELUDE = """#include <immintrin.h>
+typedef double v4d __attribute__((vector_size(32)));
+typedef long long v4i __attribute__((vector_size(32)));
+#define K(c) ((v4d){c, c, c, c})
+#define B(m) __builtin_convertvector(-(m), v4d)
+#define SEL(m, a, b) ((v4d)(((v4i)(a) & (m)) | ((v4i)(b) & ~(m))))
+#define LD(x, si, sj, j) ((v4d){x[i*si + j*sj], x[(i+1)*si + j*sj], x[(i+2)*si + j*sj], x[(i+3)*si + j*sj]})
+#define ST(y, ri, rj, j, a) do { y[i*ri + j*rj] = a[0]; y[(i+1)*ri + j*rj] = a[1]; \\
+                                 y[(i+2)*ri + j*rj] = a[2]; y[(i+3)*ri + j*rj] = a[3]; } while (0)
+"""
+
+
+def _literal(v: float) -> str:
+    if math.isnan(v):
+        return "NAN"
+    if math.isinf(v):
+        return "INFINITY" if v > 0 else "(-INFINITY)"
+    return f"{float(v).hex()}"  # exact: C's hexadecimal floating literal
+
+
+def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str], int]:
+    """The C statements of one point of ``f`` (``vector``: of 4 points at once) - casadi's algorithm, one
+    statement per instruction -, the libm functions they call and the number of work slots. Raises
+    ValueError on an operation it cannot write."""
+    if not f.is_a("SXFunction"):
+        raise ValueError(f"{f.name()}: an SX Function is needed (expand an MX one: f.expand())")
+    unary, binary = (_VUNARY, _VBINARY) if vector else (_UNARY, _BINARY)
+    lines, used, nw = [], set(), 0
+    for k in range(f.n_instructions()):
+        op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+        if op == ca.OP_OUTPUT:
+            lines.append(f"ST(y{o[0]}, ri{o[0]}, rj{o[0]}, {o[1]}, a{i[0]});" if vector
+                         else f"y{o[0]}[i*ri{o[0]} + {o[1]}*rj{o[0]}] = a{i[0]};")
+            continue
+        nw = max(nw, o[0] + 1)
+        x, y = (f"a{i[0]}" if i else ""), (f"a{i[1]}" if len(i) > 1 else "")
+        if op == ca.OP_INPUT:
+            rhs = (f"LD(x{i[0]}, si{i[0]}, sj{i[0]}, {i[1]})" if vector
+                   else f"x{i[0]}[i*si{i[0]} + {i[1]}*sj{i[0]}]")
+        elif op == ca.OP_CONST:
+            rhs = f"K({_literal(f.instruction_constant(k))})" if vector else _literal(f.instruction_constant(k))
+        elif op in unary:
+            rhs = unary[op].format(x=x)
+        elif op in binary:
+            rhs = binary[op].format(x=x, y=y)
+        elif op in _MATH1:
+            rhs = f"_ZGVdN4v_{_MATH1[op]}({x})" if vector else f"{_MATH1[op]}({x})"
+            used.add(_MATH1[op])
+        elif op in _MATH2:
+            rhs = f"_ZGVdN4vv_{_MATH2[op]}({x},{y})" if vector else f"{_MATH2[op]}({x},{y})"
+            used.add(_MATH2[op])
+        elif op in _PLAIN2 and not vector:
+            rhs = f"{_PLAIN2[op]}({x},{y})"
+            used.add(_PLAIN2[op])
+        else:
+            raise ValueError(f"{f.name()}: operation {op} has no {'vector ' if vector else ''}batch C form")
+        lines.append(f"a{o[0]} = {rhs};")
+    return lines, used, nw
+
+
+def vectorisable(f: ca.Function) -> bool:
+    """Whether ``f`` has a vector form: no operation without a 4-wide variant (fmod, remainder)."""
+    return not (loop_body(f)[1] & NO_VECTOR)
+
+
+def batch_source(f: ca.Function, vector: bool) -> str:
+    """C of ``int NAME_batch(arg, arg_strides, res, res_strides, n)``: the points' loop around ``loop_body``.
+
+    ``arg_strides``: per input k the pair (si_k, sj_k) in doubles; ``res_strides`` alike. The vector
+    path takes n a multiple of ``WIDTH`` (``BatchFunction`` pads the rest)."""
+    lines, used, nw = loop_body(f, vector)
+    name = f.name()
+    head = ["#include <math.h>"]
+    if vector:  # glibc's libmvec: the 4-wide AVX2 variants, by their vector-ABI names
+        head.append(_VPRELUDE)
+        for fn in sorted(used):
+            ar = "v4d, v4d" if fn in _MATH2.values() else "v4d"
+            head.append(f"extern v4d _ZGVdN4{'vv' if fn in _MATH2.values() else 'v'}_{fn}({ar});")
+    decl = []
+    for k in range(f.n_in()):
+        decl.append(f"  const double* restrict x{k} = arg[{k}]; const long long si{k} = sa[{2 * k}], sj{k} = sa[{2 * k + 1}];")
+    for k in range(f.n_out()):
+        decl.append(f"  double* restrict y{k} = res[{k}]; const long long ri{k} = sr[{2 * k}], rj{k} = sr[{2 * k + 1}];")
+    kind = "v4d" if vector else "double"
+    work = f"    {kind} {', '.join(f'a{j}' for j in range(nw))};" if nw else ""
+    body = "\n".join("    " + s for s in lines)
+    loop = "for (long long i = 0; i + 4 <= n; i += 4)" if vector else "for (long long i = 0; i < n; ++i)"
+    return "\n".join(head) + f"""
+
+int {name}_batch(const double* const* arg, const long long* sa, double* const* res, const long long* sr, long long n) {{
+{chr(10).join(decl)}
+  {loop} {{
+{work}
+{body}
+  }}
+  return 0;
+}}
+"""
+
+
+@cache
+def vector_path() -> bool:
+    """Whether this machine takes the vector path: Linux on a CPU with AVX2 and FMA, a C compiler that
+    accepts the flags, and glibc's libmvec (a test kernel calling ``atan`` compiles, links and loads)."""
+    if os.environ.get("TYREWEAR_SCALAR"):  # forced off (tests, or a CPU misreported)
+        return False
+    try:
+        flags = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags")).split()
+    except (OSError, StopIteration):
+        return False
+    if "avx2" not in flags or "fma" not in flags or compiler() is None:
+        return False
+    x = ca.SX.sym("x")
+    try:
+        lib = shared_library("vector_probe", batch_source(ca.Function("vector_probe", [x], [ca.atan(x)]), True),
+                             flags=VECTOR_FLAGS, libs=VECTOR_LIBS)
+        ctypes.CDLL(str(lib))
+    except (RuntimeError, OSError):
+        return False
+    return True
+
+
+def _strides(a: np.ndarray) -> tuple[int, int]:
+    return a.strides[0] // 8, a.strides[1] // 8
+
+
+class BatchFunction:
+    """``f`` (a casadi SX Function of dense inputs) over n points per call; ``vector``: which path (see module;
+    None: the vector path where this machine has it and ``f`` calls nothing without a vector variant).
+
+    ``f(*args, threads=1, out=None)``: each input an (n, nnz) array (any strides; an (n,) array for a
+    scalar input), or one point's values for all points (a number, or an (nnz,) array when nnz > 1);
+    returns one (n, nnz_out) array per output (``out``: arrays to write into, any float64 strides)."""
+
+    def __init__(self, f: ca.Function, cache_dir: Path | None = None, vector: bool | None = None) -> None:
+        self.vector = vector_path() if vector is None else bool(vector)
+        self.vector = self.vector and vectorisable(f)
+        src = batch_source(f, self.vector)
+        lib = shared_library(f"{f.name()}_batch", src, cache_dir, flags=VECTOR_FLAGS if self.vector else SCALAR_FLAGS,
+                             libs=VECTOR_LIBS if self.vector else SCALAR_LIBS)
+        self.path = lib
+        self.name = f.name()
+        self.nnz_in = [f.nnz_in(k) for k in range(f.n_in())]
+        self.nnz_out = [f.nnz_out(k) for k in range(f.n_out())]
+        self.n_instructions = f.n_instructions()
+        self._fn = getattr(ctypes.CDLL(str(lib)), f"{f.name()}_batch")
+        self._fn.argtypes = [ctypes.c_void_p] * 4 + [ctypes.c_longlong]
+        self._fn.restype = ctypes.c_int
+
+    def _inputs(self, args: tuple) -> tuple[list[np.ndarray], int]:
+        if len(args) != len(self.nnz_in):
+            raise ValueError(f"{self.name}: {len(self.nnz_in)} inputs expected, got {len(args)}")
+        arrays, n = [], None
+        for k, (a, nnz) in enumerate(zip(args, self.nnz_in)):
+            a = np.asarray(a, dtype=np.float64)
+            if a.ndim == 0 or (a.ndim == 1 and nnz > 1):  # one point's values for every point
+                if a.size != nnz:
+                    raise ValueError(f"{self.name}: input {k} has {nnz} values, got {a.size}")
+                a = np.ascontiguousarray(a.reshape(1, nnz))
+                arrays.append(np.lib.stride_tricks.as_strided(a, (1, nnz), (0, 8)))  # point stride 0
+                continue
+            a = a.reshape(-1, 1) if a.ndim == 1 else a
+            if a.ndim != 2 or a.shape[1] != nnz:
+                raise ValueError(f"{self.name}: input {k} must be (n, {nnz}), got {a.shape}")
+            if a.strides[0] % 8 or a.strides[1] % 8:
+                a = np.ascontiguousarray(a)
+            if n is not None and len(a) != n:
+                raise ValueError(f"{self.name}: input {k} has {len(a)} points, the others {n}")
+            n = len(a)
+            arrays.append(a)
+        return arrays, 1 if n is None else n
+
+    def __call__(self, *args: np.ndarray | float, threads: int = 1, out: list[np.ndarray] | None = None) -> list[np.ndarray]:
+        ins, n = self._inputs(args)
+        if out is None:
+            out = [np.empty((n, m)) for m in self.nnz_out]
+        elif len(out) != len(self.nnz_out) or any(o.shape != (n, m) or o.dtype != np.float64 or o.strides[0] % 8
+                                                   or o.strides[1] % 8 for o, m in zip(out, self.nnz_out)):
+            raise ValueError(f"{self.name}: out must be float64 arrays of shapes {[(n, m) for m in self.nnz_out]}")
+        # the vector path computes whole blocks of WIDTH points (a point's bits do not depend on where it
+        # sits in the batch or which thread takes it): the last n % WIDTH points go through a padded block
+        width = WIDTH if self.vector else 1
+        main = n - n % width
+        if threads <= 1 or main < 64 * threads:
+            self._run(ins, out, 0, main)
+        else:
+            cuts = (np.linspace(0, main // width, threads + 1).astype(int) * width).tolist()
+            with ThreadPoolExecutor(threads) as pool:
+                list(pool.map(lambda k: self._run(ins, out, cuts[k], cuts[k + 1]), range(threads)))
+        if main < n:
+            pad = [x if x.strides[0] == 0 else x[np.minimum(np.arange(main, main + width), n - 1)] for x in ins]
+            part = [np.empty((width, m)) for m in self.nnz_out]
+            self._run(pad, part, 0, width)
+            for o, p in zip(out, part):
+                o[main:] = p[:n - main]
+        return out
+
+    def _run(self, ins: list[np.ndarray], out: list[np.ndarray], a: int, b: int) -> None:
+        """Points [a, b) of ``ins`` into ``out`` (ctypes releases the GIL: threads run slices at once)."""
+        if b <= a:
+            return
+        sa = np.array([s for x in ins for s in _strides(x)], np.int64)
+        sr = np.array([s for y in out for s in _strides(y)], np.int64)
+        xp = (ctypes.c_void_p * len(ins))(*[int(x.ctypes.data + a * x.strides[0]) for x in ins])
+        yp = (ctypes.c_void_p * len(out))(*[int(y.ctypes.data + a * y.strides[0]) for y in out])
+        if self._fn(xp, sa.ctypes.data, yp, sr.ctypes.data, b - a):
+            raise RuntimeError(f"{self.name}: the compiled batch returned an error")
