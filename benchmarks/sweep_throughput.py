@@ -259,4 +259,6 @@ def dd_write_bandwidth(mb: int = 512) -> float:
 if __name__ == "__main__":
     from _record import record
 
+    if "--reduced-child" in sys.argv:  # a measurement the parent reads from stdout: never recorded on its own
+        sys.exit(main())
     record("sweep_throughput", main)  # prints, and writes the figures into docs/performance.md

@@ -20,7 +20,7 @@ PNG_BUDGET = 300_000  # bytes per committed PNG (the README's promise)
 
 # How the work was done is no part of the project: issue and pull-request numbers, sessions, and the
 # machine's own paths. (A pytest "session" scope is named in code as scope="session", not matched.)
-FORBIDDEN = r"\bissue #?[0-9]+|\bPR #?[0-9]+|this session|previous session|last session|earlier session|/work/wt/|/work/main"
+FORBIDDEN = r"\bissue #?[0-9]+|\bPR #?[0-9]+|this session|previous session|last session|earlier session|/work/"
 
 git = shutil.which("git")
 needs_git = pytest.mark.skipif(git is None or not (ROOT / ".git").exists(), reason="not a git checkout")
@@ -41,7 +41,7 @@ def test_no_issue_numbers_or_accounts_of_the_work_in_tracked_files():
 
 def test_the_pattern_catches_what_it_should():
     for bad in ("the contract of issue 8", "see Issue #12", "what this session changed", "in the previous session",
-                "written in /work/wt/docs"):
+                "written in /work/wt/docs", "--reduced-study /work/wt2/x/studies/a.yaml"):
         assert re.search(FORBIDDEN, bad, re.I), bad
     for fine in ("the session-scoped fixture", "issues: []", "the tissue 9"):
         assert not re.search(FORBIDDEN, fine, re.I), fine

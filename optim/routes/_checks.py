@@ -32,20 +32,9 @@ SHARE_TOL = 1e-9
 RESIDUAL_TOL = 1e-8  # relative to M g: a saturating-tyre station's Newton solve has converged
 
 
-# (route block as JSON, study folder) -> its built routes. The check at loading builds them from the files
-# and leaves them here, so the stages of that run read the same routes without smoothing the CSV or
-# reading the OSM file again; each check starts afresh, as a file may have changed between loads.
-_BUILT: dict[tuple[str, str], tuple[Route, ...]] = {}
-
-
 def routes_of(block: RouteBlockSpec, study_dir: Path | str) -> tuple[Route, ...]:
-    """The block's routes, built from their files once per check (``check`` leaves them here)."""
-    key = (block.model_dump_json(), str(study_dir))
-    if key not in _BUILT:
-        if len(_BUILT) >= 8:
-            _BUILT.clear()
-        _BUILT[key] = tuple(build(r, block.profile, study_dir) for r in block.routes)
-    return _BUILT[key]
+    """The block's routes, built from their files once per load (``check`` leaves them with the block)."""
+    return block.built_routes(str(study_dir), lambda: tuple(build(r, block.profile, study_dir) for r in block.routes))
 
 
 def _per_axle(value: float | list, n: int, loc: tuple, errors: Problems) -> list:
@@ -89,8 +78,7 @@ def check(study: Study) -> Problems:
             errors.append((("route", "routes", i) + tuple(int(p) if p.isdigit() else p for p in exc.where.split(".") if p), exc.message))
     if errors:
         return errors
-    _BUILT.clear()
-    _BUILT[(block.model_dump_json(), str(study_dir))] = tuple(routes)
+    block.keep_routes(str(study_dir), tuple(routes))
     routes = list(drivable(routes, block, [lc.vehicle for lc in cases]))
     for i, r in enumerate(routes):
         if r.n > 200_000:

@@ -100,7 +100,7 @@ def can_compile() -> bool:
 def _compiling(setup: TyreSetup, n: int, compiled: bool | None) -> bool:
     if compiled is None:
         compiled = AUTO_COMPILE and (n >= COMPILE_MIN or _SOLVED.get(setup, 0) >= COMPILE_AFTER) and can_compile()
-    if not compiled:
+    if not compiled and AUTO_COMPILE:  # counted only where it can decide: a run (AUTO_COMPILE off) changes no module state
         _SOLVED[setup] = _SOLVED.get(setup, 0) + n
     return bool(compiled)
 

@@ -7,10 +7,13 @@ from __future__ import annotations
 import sys
 from typing import TYPE_CHECKING, Annotated, Literal, Self
 
-from pydantic import AfterValidator, BaseModel, ConfigDict, Field, model_validator
+from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 if TYPE_CHECKING:
+    from collections.abc import Callable
+
     from optim._abrasion import Abrasion
+    from optim.routes import Route
 
 HUGE = 1e9  # no number of a route block is this large in SI (lengths, masses, loads, rates)
 
@@ -207,6 +210,19 @@ class RouteBlockSpec(Strict):
     tyres: TyresSpec = TyresSpec()
     abrasion: AbrasionSpec = AbrasionSpec()
     longitudinal: LongitudinalSpec = LongitudinalSpec()
+    # the routes built from this block's files, by study folder (``optim.routes._checks.routes_of``): the check at
+    # loading builds them and leaves them with the block, so the stages of that run read the same routes without
+    # smoothing the CSV or reading the OSM file again; a load makes a new block, so a changed file is read afresh
+    _built: dict[str, tuple[Route, ...]] = PrivateAttr(default_factory=dict)
+
+    def built_routes(self, folder: str, build: Callable[[], tuple[Route, ...]]) -> tuple[Route, ...]:
+        """The routes built for ``folder``, built by ``build()`` the first time."""
+        if folder not in self._built:
+            self._built[folder] = build()
+        return self._built[folder]
+
+    def keep_routes(self, folder: str, routes: tuple[Route, ...]) -> None:
+        self._built[folder] = routes
     objective: DutyObjectiveSpec = DutyObjectiveSpec()
     friction_limit: Positive = 0.8  # lateral acceleration / g a curve may ask for
     optimise: bool = True
