@@ -34,16 +34,21 @@ Every function takes casadi expressions and returns casadi expressions: exact de
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import casadi as ca
+import numpy as np
 
+from models import axles as ax
 from models._types import Expr, Scalar
-from models.vehicle import GRAVITY
+from models.axles import LIFTED_LOAD, side_loads
+from models.single_track import stiffness_moments
+from models.vehicle import GRAVITY, VehicleParams
 
 if TYPE_CHECKING:
     from models.axles import TyreSetup
-    from models.vehicle import Vehicle, VehicleParams
+    from models.vehicle import Vehicle
 
 KINEMATICS = ("small_angle", "exact")
 MODELS = ("single_track", "two_track")
@@ -248,13 +253,11 @@ def twin_scrub(u_inner: Scalar, u_outer: Scalar, fz_inner: Scalar, fz_outer: Sca
 
 
 def _lifted_load() -> float:
-    from models.axles import LIFTED_LOAD
 
     return LIFTED_LOAD
 
 
 def _side_loads(p: VehicleParams, setup: TyreSetup, a_y: Scalar) -> tuple[Expr, Expr]:
-    from models.axles import side_loads
 
     return side_loads(p, setup, a_y)
 
@@ -270,7 +273,6 @@ def balance(p: VehicleParams, setup: TyreSetup, beta: Scalar, delta: Scalar, kap
     the lateral acceleration the tyres must hold, normal to the path (default a_y; on a crossfall
     a_y cos(phi) + g sin(phi)), which also sets the lateral load transfer (the side force in the road plane
     acts at the CG height, whatever part of it is gravity's)."""
-    from models import axles as ax
 
     n = p.x.shape[0]
     drive = drive_vector(setup, n) if drive is None else drive
@@ -302,10 +304,7 @@ def walking_pace_state(p: VehicleParams, setup: TyreSetup, delta_ref: Scalar, st
     (beta, kappa), unrolled ``steps`` times in the graph (exact derivatives), from the small-angle
     kinematic state of the static stiffnesses (C0 beta + C1 kappa = D0 t, C1 beta + C2 kappa = D1 t with
     t = tan(delta_ref): exact for two axles with an unsteered rear)."""
-    from dataclasses import replace
 
-    from models import axles as ax
-    from models.single_track import stiffness_moments
 
     setup = replace(setup, kinematics="exact")
     C0, C1, C2, D0, D1 = stiffness_moments(replace(p, cornering_stiffness=ax.small_slip_stiffness(p, setup)))
@@ -327,15 +326,12 @@ def walking_pace_state(p: VehicleParams, setup: TyreSetup, delta_ref: Scalar, st
 def walking_pace_setup(vehicle: Vehicle) -> TyreSetup:
     """The vehicle's tyre setup on the exact kinematics (its traction on the unsteered axles): the model
     ``walking_pace_state`` solves, whichever kinematics the vehicle's other steady states use."""
-    from dataclasses import replace
 
     return replace(vehicle, kinematics="exact").tyre_setup()
 
 
 def vehicle_symbols(n: int) -> tuple[VehicleParams, list[ca.SX]]:
     """(VehicleParams of SX symbols, their list): the numbers ``Vehicle.params`` gives, as inputs."""
-    from models.vehicle import VehicleParams
-
     sym = {k: ca.SX.sym(k, n) for k in ("x", "cornering_stiffness", "steer", "load")}
     sym.update({k: ca.SX.sym(k) for k in ("mass", "yaw_inertia", "reference_load")})
     return VehicleParams(**sym), list(sym.values())
@@ -380,7 +376,6 @@ def low_speed_state(vehicle: Vehicle, delta_ref: float) -> dict[str, Any]:
     1/kappa [m] of the CG's path, per wheel station (per axle on the single track) ``wheels``
     (``wheel_labels``; axles on the single track), ``wheel_angles`` (road-wheel angles [rad]) and
     ``slip_angles`` [rad], and ``residual`` (relative to M g)."""
-    import numpy as np
 
     setup = walking_pace_setup(vehicle)
     beta_, kappa_, angles, slips, residual = _walking_pace_function(vehicle)(*vehicle_numbers(vehicle), delta_ref)

@@ -50,6 +50,7 @@ from functools import cache
 from typing import TYPE_CHECKING
 
 import casadi as ca
+import numpy as np
 
 from models import axles as ax
 from models import kinematics, nonlinear
@@ -59,7 +60,6 @@ from models.vehicle import GRAVITY, VehicleParams
 from models.wear import longitudinal_friction_work, wear_index
 
 if TYPE_CHECKING:
-    import numpy as np
     from numpy.typing import ArrayLike
 
 VEHICLE_INPUTS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
@@ -298,8 +298,6 @@ def stations_from_segments(lengths: ArrayLike, curvatures: ArrayLike, speeds: Ar
     [m] from the start, ds its step [m]; speeds are per segment (accelerations
     come from a speed profile, not from here).
     """
-    import numpy as np
-
     lengths = np.asarray(lengths, float)
     counts = np.maximum(1, np.ceil(lengths / step).astype(int))
     seg = np.repeat(np.arange(len(lengths)), counts)
@@ -328,8 +326,6 @@ def equivalent_stations(curvature: ArrayLike, speed: ArrayLike,
     and the weight that restores the measure. One station only when the curved stations share one
     speed. ``weight``: the stations' share of the distance (sum 1 per metre driven).
     """
-    import numpy as np
-
     kappa, u, w = (np.asarray(a, float) for a in (curvature, np.square(speed), weight))
     curved = kappa != 0
     m = w * kappa**2

@@ -22,6 +22,8 @@ from numpy.typing import ArrayLike
 
 from models._constants import GRAVITY
 from models._types import Expr, Scalar
+from models.axles import setup_of, tyre_of
+from models.roll import roll_setup_of
 
 if TYPE_CHECKING:
     from models.axles import TyreSetup
@@ -124,13 +126,11 @@ class Vehicle:
 
     def tyre_setup(self) -> TyreSetup:
         """The vehicle's tyres and load transfer as a hashable ``models.axles.TyreSetup``."""
-        from models.axles import setup_of
 
         return setup_of(self)
 
     def roll_setup(self) -> RollSetup | None:
         """The static roll model's ``models.roll.RollSetup``, or None for the rigid body (see ``load_transfer``)."""
-        from models.roll import roll_setup_of
 
         return roll_setup_of(self)
 
@@ -148,7 +148,6 @@ class Vehicle:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        from models.axles import tyre_of
 
         return {
             "name": self.name,

@@ -6,8 +6,10 @@ second says what the answer rests on and where the report is.
 """
 from __future__ import annotations
 
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, cast
 
+from optim.objectives import MEASURES, every_axle_value
 from optim.results import RunResult
 
 if TYPE_CHECKING:
@@ -39,7 +41,6 @@ def _what(measure: str) -> str:
 
 def _unit(measure: str, per_metre: bool = False) -> str:
     """The measure's unit (``optim.objectives``); a duty cycle's Eq. 11 index is per metre driven (S = 1 m): J/m."""
-    from optim.objectives import MEASURES
 
     unit = MEASURES[measure].UNIT if measure in MEASURES else "N m"
     return "J/m" if per_metre and unit == "N m" else unit
@@ -47,9 +48,7 @@ def _unit(measure: str, per_metre: bool = False) -> str:
 
 def _axle_values(core: SolveResult) -> list:
     """Each axle's sum under the core's measure at the baseline (``optim.objectives.every_axle_value``)."""
-    from types import SimpleNamespace
 
-    from optim.objectives import every_axle_value
 
     spec, base = core.objective_spec, core.baseline
     if "tyres" not in spec:

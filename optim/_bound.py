@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike
 
 from models.single_track import input_matrix, slip_angles, state_matrix
 from models.wear import wear_index
+from optim.objectives import MEASURES, axle_scale
 from optim.problem import Graph
 from optim.results import Section
 from optim.schema import AxleName, Real, Strict, short_list
@@ -128,7 +129,6 @@ def wear_coefficients(p: VehicleParams, abrasion: float = 1.0, distance: float =
 def measure_coefficients(p: VehicleParams, maneuver: Maneuver, objective: Objective, measure: str) -> np.ndarray:
     """c_i [per rad^2] of ``measure``'s per-axle sums at alpha = 1 rad (linear tyres): the Eq. 11 index's
     ``wear_coefficients``, or C_i times the measure's per-axle factor (1, 1/tyres, 1/(tyres x tread mass))."""
-    from optim.objectives import MEASURES, axle_scale
 
     if MEASURES[measure].BASIS == "index":
         return wear_coefficients(p, maneuver.abrasion, maneuver.distance)
@@ -136,7 +136,6 @@ def measure_coefficients(p: VehicleParams, maneuver: Maneuver, objective: Object
 
 
 def _summed(measure: str) -> bool:
-    from optim.objectives import MEASURES
 
     return MEASURES[measure].REDUCE == "sum"
 

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from models import roll as roll_model
 from models.axles import on_tyre_model
 from models.handling import equivalent_wheelbase, handling_summary, understeer_gradient
 from models.nonlinear import friction_limit
@@ -145,7 +146,6 @@ def roll_fields(vehicle: Vehicle, lateral_acceleration: ca.DM, limits: list[floa
     |phi| <= ``models.roll.ROLL_ANGLE_RANGE``) and ``rollover``: the static rollover threshold ``srt``
     [g], the roll angle there [rad], the order the axles lift in, and which limit binds the friction
     limit (``rollover`` or ``saturation``: the lower one, at the tightest of the speeds' paths)."""
-    from models import roll as roll_model
 
     roll = vehicle.roll_setup()
     if roll is None:

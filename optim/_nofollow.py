@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import shutil
 import stat
 from collections.abc import Iterator
 from pathlib import Path
@@ -90,7 +91,6 @@ def remove_tree(path: Path) -> None:
     refuse_links(path)
     check(path)
     if path.is_dir():
-        import shutil
 
         shutil.rmtree(path)
     else:

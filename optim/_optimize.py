@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
+from optim import _life as life
+from optim import _tread as tread
 from optim._caches import Caches
 from optim._design import vehicle_at
 from optim._evaluate import evaluate_design
@@ -189,8 +191,6 @@ def _first_tyres(study: Study, evaluations: dict[str, dict[str, Any]]) -> dict |
     block = study.block("wear") if study.block("route") is None else None
     if block is None:
         return None
-    from optim import _life as life
-    from optim import _tread as tread
 
     count = tread.geometry(block.tyres, study.vehicle)["count"]
     kg = tread.mass_per_tyre(block.tyres, study.vehicle)

@@ -11,6 +11,8 @@ from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from optim import _nofollow as nofollow
+
 if TYPE_CHECKING:
     from optim.study import Study
 
@@ -55,7 +57,6 @@ os.umask(_UMASK)
 
 def atomic_write(path: Path, data: bytes | str) -> None:
     """Write to a temporary file in the same folder, fsync, then rename over ``path``."""
-    from optim import _nofollow as nofollow
 
     path = Path(path)
     nofollow.make_dir(path.parent)  # in a run folder: no link on the way, nor at ``path`` itself

@@ -13,6 +13,8 @@ import time
 from collections.abc import Iterable, Iterator, Sized
 from typing import Protocol, TextIO, cast
 
+from tqdm import tqdm
+
 EVERY = 10.0  # s between plain lines
 LINE = re.compile(r"[^:\n]+: \d+(/\d+)? \S+( \(\d+ %\))?, \d+\.\d s")  # what Lines writes
 
@@ -122,7 +124,6 @@ def bar(iterable: Iterable | None = None, *, total: int | None = None, initial: 
     if disable:
         return _Off(iterable, initial)
     if _tty(stream):
-        from tqdm import tqdm
 
         return tqdm(iterable, total=total, initial=initial, desc=desc, unit=unit, file=stream, **tqdm_kw)
     return Lines(iterable, total=total, initial=initial, desc=desc, unit=unit, stream=stream)

@@ -36,13 +36,17 @@ import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
+from models.route import param_args, stations_function
 from models.turning import reference_x, wheel_angle
+from optim.routes._profile import station_acceleration
+from optim.routes._spec import LongitudinalSpec
+from optim.routes._traction import splits
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle, VehicleParams
     from optim.routes import Route
     from optim.routes._loadcases import LoadCase
-    from optim.routes._spec import LongitudinalSpec, RouteBlockSpec
+    from optim.routes._spec import RouteBlockSpec
     from optim.study import Maneuver
 
 
@@ -95,7 +99,6 @@ def station_steer(vehicle: Vehicle, curvature: ArrayLike, speed: ArrayLike, driv
     follows where it is applied. None: shared equally. ``crossfall``: each station's (signed fraction, as
     the route's): its weight's share across the road is held by the tyres as the curve's acceleration is,
     and so turns the wheels as far as the station's own steady state does. None: a flat road."""
-    from models.route import param_args, stations_function
 
     kappa = np.asarray(curvature, float)
     n = vehicle.n_axles
@@ -117,9 +120,6 @@ def station_steer(vehicle: Vehicle, curvature: ArrayLike, speed: ArrayLike, driv
 def route_drive(vehicle: Vehicle, longitudinal: LongitudinalSpec | None = None) -> np.ndarray:
     """The traction shares of the route's ``longitudinal`` block (``optim.routes._spec.LongitudinalSpec``;
     None: its defaults, the unsteered axles) for ``vehicle``: the drive split of every route station."""
-    from optim.routes._spec import LongitudinalSpec
-    from optim.routes._traction import splits
-
     return splits(longitudinal or LongitudinalSpec(), vehicle)[0]
 
 
@@ -204,7 +204,6 @@ def widen(route: Route, vehicles: Sequence[Vehicle], longitudinal: LongitudinalS
     ds[idx] = route.ds[idx] * k_abs / k_new
     kappa[idx] = np.sign(kappa[idx]) * k_new
     s = np.cumsum(ds) - ds / 2
-    from optim.routes._profile import station_acceleration
 
     accel = station_acceleration(s, route.speed**2)
     r_old, r_new = 1 / k_abs, 1 / k_new

@@ -19,6 +19,8 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
+from optim._errors import StudyError
+
 USAGE = __doc__.split("::", 1)[1].split("Each subcommand", 1)[0].strip("\n")
 
 
@@ -37,7 +39,6 @@ def check(argv: list[str]) -> int:
             continue
         from pydantic import BaseModel
 
-        from optim._errors import StudyError
         from optim.pipeline import load_study
 
         try:

@@ -18,12 +18,14 @@ import os
 import sys
 from collections.abc import Iterable
 from pathlib import Path
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, cast
 
 import plotly.graph_objects as go
 
 from optim._errors import StudyError
 from optim._output import atomic_write
+from optim.objectives import MEASURES, axle_scale
 from optim.web import _page as page
 from optim.web._figures import COLOURS, layout
 from optim.web._load import Run, load_run
@@ -131,9 +133,7 @@ def axle_measure(run: Run, which: str) -> tuple[list | None, str]:
     its unit: the paper's Eq. 11 index [N m] (``total``, ``max_axle``), or friction work [J/m] per axle, per
     tyre or per kg of one tyre's usable tread (the physical measures, ``optim.objectives.axle_scale``).
     None where the run does not hold it (no optimum; a physical measure without its friction work or tread)."""
-    from types import SimpleNamespace
 
-    from optim.objectives import MEASURES, axle_scale
 
     r = run.results
     evaluation = r.get(which)

@@ -27,6 +27,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
+from optim import _limits as limits
 from optim import _optimize as optimize
 from optim import report, rundir
 from optim._caches import Caches
@@ -164,7 +165,6 @@ def _bounded_workers(study: Study, options: RunOptions) -> RunOptions:
     """``--workers`` beyond this machine's cores is capped at them, with a one-line note (unless the study asks
     for more with ``workers_beyond_cores: true``, or a Dask scheduler runs them); the memory estimate is then
     checked for the workers the run will start."""
-    from optim import _limits as limits
 
     workers = options.workers
     n = limits.cores()

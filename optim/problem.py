@@ -37,6 +37,7 @@ from models import nonlinear
 from models import roll as roll_model
 from models.single_track import stiffness_moments
 from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate, two_track_args
+from models.turning import geometry_of
 from models.vehicle import VehicleParams
 from optim._caches import Caches
 from optim._design import baseline_values, design_params, initial_values
@@ -95,7 +96,6 @@ def metric_expr(p: VehicleParams, metric: str, speed: float | None = None, vehic
     low-speed geometry of ``vehicle`` (the study's: what the design does not move); a roll metric the
     study's vehicle, which has the static roll model."""
     if needs_geometry(metric):
-        from models.turning import geometry_of
 
         if vehicle is None:
             raise ValueError(f"metric '{metric}' needs the study's vehicle (its low-speed geometry)")
@@ -133,7 +133,6 @@ def feasible(g: ArrayLike, margin: ArrayLike, lower: ArrayLike, upper: ArrayLike
 
 def graph_key(study: Study, kind: str, measure: str | None, setup: TyreSetup | None = None) -> tuple:
     """What a ``Graph`` depends on: everything of the study but its vehicle's and maneuver's numbers."""
-    from models.turning import geometry_of
 
     geometry = geometry_of(study.vehicle) if any(needs_geometry(c.metric) for c in study.constraints) else None
     return (study.vehicle.n_axles, tuple(study.maneuver.speeds), study.objective, tuple(study.constraints),

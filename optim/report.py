@@ -11,6 +11,7 @@ import numpy as np
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.roll import ROLL_ANGLE_RANGE
 from optim import _plots as plots
+from optim._evaluate import VALIDITY_FLAG
 from optim._mdtext import md_text
 from optim._optimize import FLAT_TOL
 from optim.objectives import MEASURES
@@ -276,7 +277,6 @@ LINEAR_LIMIT = 4.0  # m/s^2: the linear tyre and no-load-transfer model holds fo
 def validity_note(res: SolveResult) -> str:
     """How far the linear tyre is from the same files' Magic Formula here (the Tyres section's comparison),
     or, without tyre files to compare with, whether the lateral acceleration is low."""
-    from optim._evaluate import VALIDITY_FLAG
 
     cases = [res.baseline] + ([res.optimum.evaluation] if res.optimum is not None else [])
     ay = max(abs(a) for case in cases for a in case.lateral_acceleration)

@@ -16,6 +16,7 @@ import sys
 import types
 
 from optim import rundir
+from optim._answer import lines
 from optim._errors import StudyError
 from optim._options import RunOptions
 from optim._output import NonFiniteOutput
@@ -79,7 +80,6 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: internal error: {type(exc).__name__}: {rundir.masked(str(exc), args.storage)} "
               "(rerun with --debug for the traceback)", file=sys.stderr)
         return 1
-    from optim._answer import lines
 
     for line in lines(done):  # the answer, and what it rests on with the report's path
         print(line)

@@ -23,9 +23,12 @@ import uuid
 from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Literal, cast
+from urllib.parse import unquote
 
 from optim._errors import StudyError
 from optim._fingerprint import run_fingerprint
+from optim._nofollow import LinkError, guard, links_under, refuse_links
+from optim._output import write_json
 
 if TYPE_CHECKING:
     from types import FrameType, TracebackType
@@ -227,7 +230,6 @@ def storage_password(spec: str | None) -> str | None:
         return None
     m = _URL_PASSWORD.search(spec)
     if m and m.group("password"):
-        from urllib.parse import unquote
 
         return m.group("password") if unquote(m.group("password")) == m.group("password") else unquote(m.group("password"))
     return None
@@ -324,7 +326,6 @@ def _now() -> str:
 
 
 def _write_manifest(path: Path, data: dict) -> None:
-    from optim._output import write_json
 
     write_json(path, data)
 
@@ -401,7 +402,6 @@ def artefacts(folder: Path) -> dict:
             p = d / name
             rel = p.relative_to(folder).as_posix()
             if p.is_symlink():
-                from optim._nofollow import LinkError
 
                 raise LinkError(p)
             if rel == MANIFEST or _TMP.fullmatch(name):
@@ -511,7 +511,6 @@ class RunDir:
     def _refuse_links(self, published: dict | None) -> None:
         """A link in the engine's part of OUT - a name the published run lists or a run writes, or anything
         in a staging folder of this engine - refuses the run, naming it: the engine never works through one."""
-        from optim._nofollow import refuse_links
 
         names = {rel.split("/", 1)[0] for rel in (published or {}).get("artefacts", {})} | set(WORK) | set(OWN_NAMES)
         for name in sorted(n for n in names if _ARTEFACT.fullmatch(n)):
@@ -588,7 +587,6 @@ class RunDir:
         if foreign is not None:
             raise StudyError(f"--out {self.out}: {out_problem(self.out)}")
         self._lock()
-        from optim._nofollow import guard
 
         self._guard: contextlib.AbstractContextManager[None] | None = guard(self.out)  # every write under OUT checks for links from here on (optim._nofollow)
         self._guard.__enter__()
@@ -732,7 +730,6 @@ def state(out: Path) -> tuple[str, list[str]]:
             reasons.append(f"{rel}: missing")
         elif sha256_file(p) != info.get("sha256"):
             reasons.append(f"{rel}: sha256 differs from {MANIFEST}")
-    from optim._nofollow import links_under
 
     for name in sorted({rel.split("/", 1)[0] for rel in arts}):
         reasons += [f"{link.relative_to(out).as_posix()}: a symbolic link (a complete run holds none)"

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import re
 import sys
 from collections.abc import Callable
 from typing import Annotated, Any, Literal
@@ -120,7 +121,6 @@ def Count(hi_key: str, lo: int = 1) -> Any:  # noqa: ANN401 - an Annotated type
 
 
 def _slug(x: str) -> str:
-    import re
 
     if not re.fullmatch(r"[A-Za-z0-9][A-Za-z0-9_-]{0,99}", x):
         shown = x if len(x) <= 40 else x[:40] + "..."

@@ -17,18 +17,24 @@ from typing import TYPE_CHECKING, Any, cast
 
 from pydantic import BaseModel, ValidationError
 
-from models.axles import on_tyre_model, with_static_stiffness
+from models import nonlinear
+from models.axles import on_tyre_model, reference_x, with_static_stiffness
 from models.handling import critical_speed_value
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.presets import PRESETS, REAL_VEHICLES
 from models.roll import problems as roll_problems
-from models.turning import geometry_of
+from models.steady_state import vehicle_outputs
+from models.turning import geometry_of, tightest_radius
 from models.tyres import Linear
-from models.vehicle import ROLL_KEYS, Axle, Body, Vehicle, equilibrium_residual, load_centre, two_axle_loads
+from models.vehicle import ROLL_KEYS, Axle, Body, Vehicle, equilibrium_residual, lift_axles, load_centre, two_axle_loads
+from optim import _limits as limits
 from optim._errors import StudyError, key_path
+from optim._steering_lock import circle_refusals, has_lock
+from optim._tread import geometry, mass_per_tyre
 from optim._tyre_files import load_tyre
 from optim.metrics import needs_geometry
 from optim.metrics import vehicle_problem as metric_vehicle_problem
+from optim.routes._spec import TyresSpec
 from optim.schema import CompareSpec, CoreSpec, SolverSpec, VehicleSpec
 from optim.variables import check as variable_rules
 from optim.variables._roll_stiffness import design_problems as roll_design_problems
@@ -37,7 +43,6 @@ if TYPE_CHECKING:
     from collections.abc import Sequence
 
     from models.tyres import MagicFormula
-    from optim.routes._spec import TyresSpec
     from optim.schema import AxleOverride, AxleSpec, TyreSpec, VariableSpec
 
 DICT_SOURCE = "<dict>"  # how messages name a study given as a dict
@@ -333,7 +338,6 @@ def _lifted(vehicle: Vehicle, v: VehicleSpec, errors: Problems) -> Vehicle | Non
 
 def lift_or_refuse(vehicle: Vehicle, names: Sequence[str], loc: tuple, errors: Problems) -> Vehicle | None:
     """``models.vehicle.lift_axles`` where the statics hold; else one error at ``loc`` and None."""
-    from models.vehicle import lift_axles
 
     keep = [a for a in vehicle.axles if a.name not in names]
     what = f"lifting {', '.join(names)}"
@@ -368,7 +372,6 @@ def _two_track_bounds(var: VariableSpec, vehicle: Vehicle | None) -> list[str]:
 def _check_two_track(vehicle: Vehicle, v: VehicleSpec, errors: Problems) -> None:
     """The two-track model's geometry: a track on every axle, twins narrower than their track, an
     Ackermann axle off its reference line; and no two-track keys on the single-track model."""
-    from models.axles import reference_x
 
     def where(i: int, key: str) -> tuple:
         return ("vehicle", "axle_overrides", vehicle.axles[i].name, key) if v.preset is not None else ("vehicle", "axles", i, key)
@@ -440,8 +443,6 @@ def _check_tyres(vehicle: Vehicle, errors: Problems, preset: bool = False) -> No
 
 def _check_steady_states(vehicle: Vehicle, maneuver: Maneuver, errors: Problems) -> None:
     """Refuse a study whose baseline has no steady state at a requested point (friction or wheel lift)."""
-    from models import nonlinear
-    from models.steady_state import vehicle_outputs
 
     setup = vehicle.tyre_setup()
     if setup.closed_form and not setup.has_friction and vehicle.cg_height <= 0:
@@ -467,9 +468,6 @@ def _check_steady_states(vehicle: Vehicle, maneuver: Maneuver, errors: Problems)
 
 def _check_lock(vehicle: Vehicle, maneuver: Maneuver, errors: Problems) -> None:
     """Refuse a circle below the vehicle's turning circle, and a speed whose steady state needs more than a lock."""
-    from models.steady_state import vehicle_outputs
-    from models.turning import tightest_radius
-    from optim._steering_lock import circle_refusals, has_lock
 
     if not has_lock(vehicle):
         return
@@ -607,7 +605,6 @@ def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems, folder: 
 
 def tyre_block(spec: CoreSpec) -> TyresSpec:
     """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim._tread``)."""
-    from optim.routes._spec import TyresSpec
 
     # wear and route: blocks the stages add to the study schema (optim.stages.registry), not CoreSpec's own
     wear, route = getattr(spec, "wear", None), getattr(spec, "route", None)
@@ -620,7 +617,6 @@ def tyre_block(spec: CoreSpec) -> TyresSpec:
 
 def _tyre_data(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems) -> tuple[tuple[float, ...], tuple[float, ...]]:
     """(tyres per axle, tread mass of one tyre per axle [kg]) for the objective; empty without a vehicle."""
-    from optim._tread import geometry, mass_per_tyre
 
     if vehicle is None:
         return (), ()
@@ -687,7 +683,6 @@ def load_core(source: str | Path | dict, schema: type[CoreSpec]) -> tuple[Study 
     except ValidationError as exc:
         return None, _pydantic_messages(exc, where, lines, schema) + messages(where, lines, errors), (where, lines)
     resolved = _resolve(spec, vehicle, errors, folder)
-    from optim import _limits as limits
 
     errors += limits.check(spec)  # counts together against the memory available now
     if errors:

@@ -28,7 +28,9 @@ from models.vehicle import Vehicle, VehicleParams
 from optim._design import design_function, initial_values
 from optim.objectives import MEASURES, axle_scale
 from optim.routes import Route
+from optim.routes import _lock as lock
 from optim.routes import _newton as newton
+from optim.routes._lock import ROUNDS, constraint_rows, violations
 from optim.routes._traction import splits
 from optim.schema import SolverSpec
 
@@ -117,14 +119,12 @@ class DutyProblem:
 
     def add_lock(self, st: Stations, idx: Sequence[int] | np.ndarray) -> None:
         """The lock at stations ``idx`` of ``st`` (``optim.routes._lock.Stations``) as constraints."""
-        from optim.routes._lock import constraint_rows
 
         self.constraints += constraint_rows(st, self.variables, self.d, idx)
         st.constrained = sorted(set(st.constrained) | set(idx))
 
     def lock_violations(self, x: ArrayLike) -> int:
         """Add every station beyond a lock at design x that is not yet a constraint; how many were added."""
-        from optim.routes._lock import violations
 
         added = 0
         for st in self.lock:
@@ -226,7 +226,6 @@ def build(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], bloc
 
 def _lock_constraints(prob: DutyProblem, routes: Sequence[Route], cases: Sequence[LoadCase], block: RouteBlockSpec) -> None:
     """The steering lock at the stations that can come near it (``optim.routes._lock``), as constraints."""
-    from optim.routes import _lock as lock
 
     designs = lock.screening_designs(prob.lower, prob.upper, prob.x0)
     for r in routes:
@@ -266,7 +265,6 @@ def multistart(prob: DutyProblem, starts: int, seed: int = 0, options: SolverSpe
 def solve(prob: DutyProblem, options: SolverSpec | None = None, x0: ArrayLike | None = None) -> dict:
     """IPOPT with exact derivatives; the max over terms through an epigraph variable. A station found beyond a
     lock at the optimum joins the constraints and IPOPT solves again from there (``optim.routes._lock``)."""
-    from optim.routes._lock import ROUNDS
 
     res = _solve(prob, options, x0)
     rounds = iterations = 0

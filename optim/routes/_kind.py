@@ -16,7 +16,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from models.route import V_FLOOR, equivalent_stations
+from optim._steering_lock import drivable
 from optim.routes import RouteError, build
+from optim.routes import _loadcases as loadcases
 from optim.routes._loadcases import LoadCase
 
 if TYPE_CHECKING:
@@ -101,8 +103,6 @@ def resolve(spec: CoreSpec, vehicle: Vehicle, folder: Path | str) -> tuple[dict 
                            "hold for curvature alone; the route block under another kind drives the crossfall"))
     if errors:
         return None, errors
-    from optim._steering_lock import drivable
-    from optim.routes import _loadcases as loadcases
 
     cases, _ = loadcases.resolve(block, vehicle)  # widened as the route stage widens them: for every load case
     routes = list(drivable(routes, block, [vehicle] + [c.vehicle for c in cases]))

@@ -29,12 +29,14 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from models import _route_newton as route_newton
 from models.axles import TyreSetup
-from models.route import PARAM_INPUTS, param_args, stations_function
+from models.route import PARAM_INPUTS, newton_station_function, param_args, stations_function
 from models.vehicle import Vehicle, VehicleParams
 from optim._design import design_function, vehicle_at
 from optim._steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
 from optim.routes import Route
+from optim.routes import _newton as newton
 from optim.routes._loadcases import LoadCase
 from optim.routes._spec import LongitudinalSpec
 
@@ -125,8 +127,6 @@ def steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str = "h
         f = stations_function(n_axles, n, setup)
         ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
         return ca.Function(f"route_steer_{n}", ins, [f(*ins)[0]])
-    from models import _route_newton as route_newton
-    from optim.routes import _newton as newton
 
     solve = newton._StationSolve(setup, n_axles, n)
     newton._CALLBACKS.append(solve)
@@ -156,7 +156,6 @@ def _steer_step(setup: TyreSetup) -> ca.Function:
     """One station's steer after one Newton step from a start that solves it, through a Jacobian given as an
     input (``models.route.newton_station_function``'s ``frozen_jacobian``): at the start z0(p0) the step's
     derivative in p is -J^-1 dr/dp, the implicit function's."""
-    from models.route import newton_station_function
 
     f = newton_station_function(setup, (1.0,), (1,), name="route_station_steer_step", start=True, frozen_jacobian=True)
     out = dict(zip(f.name_out(), f(*f.sx_in())))
@@ -179,7 +178,6 @@ def constraint_rows(st: Stations, variables: tuple[Variable, ...], d: ca.MX, idx
     zeros = ca.DM.zeros(1, idx.size)  # acceleration and grade act along the path: the steer does not depend on them
     rows = [ca.DM(st.curvature[idx][None, :]), ca.DM(st.speed[idx][None, :]), zeros, ca.DM(st.crossfall[idx][None, :]),
             zeros]
-    from optim.routes import _newton as newton
 
     steer = steer_function(vehicle.tyre_setup(), n, int(idx.size), newton.DERIVATIVES)(*args, *rows)
     # the inner wheels' angles as an SX function of the design and the steering inputs (the Ackermann

@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.collections import LineCollection
 from matplotlib.colors import LogNorm
 
-from optim._plots import COLOURS, figure, plt, to_png
+from optim._plots import COLOURS, figure, plt, shade_infeasible, to_png
 
 if TYPE_CHECKING:
     from optim.results import Scan
@@ -103,7 +103,6 @@ def duty_scan(scan: DutyScan, circle_scan: Scan | None, title: str, unit: str = 
     reported optimum (``duty_opt``, ``circle_opt``: (x, objective) of IPOPT's constrained optima, starred);
     grid points outside the study's constraints are shaded and drawn dashed, so a curve may dip below 1
     only where no design is allowed."""
-    from optim._plots import shade_infeasible
 
     fig, ax = plt.subplots(figsize=(7.5, 4.5))
     curves: list[tuple[DutyScan | Scan, tuple[float, float] | None, str, str]] = [

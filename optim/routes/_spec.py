@@ -9,6 +9,8 @@ from typing import TYPE_CHECKING, Annotated, Literal, Self
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
+from optim._abrasion import range_problem, resolve
+
 if TYPE_CHECKING:
     from collections.abc import Callable
 
@@ -174,7 +176,6 @@ class AbrasionSpec(Strict):
 
     @model_validator(mode="after")
     def _cited(self) -> Self:
-        from optim._abrasion import range_problem, resolve
 
         a = resolve(self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ, self.driving)
         problem = range_problem(a)
@@ -184,7 +185,6 @@ class AbrasionSpec(Strict):
 
     def resolved(self) -> Abrasion:
         """The coefficient, band and source (``optim._abrasion.Abrasion``)."""
-        from optim._abrasion import resolve
 
         return resolve(self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ, self.driving)
 

@@ -137,7 +137,6 @@ def _route_run(study: Study, core: SolveResult, deadline: Deadline) -> StageResu
                       longitudinal=False).to_dict()
     if data["status"] == STOPPED:
         return stopped_result(data["measure"], study.block(KEY).timeout_s, data["solver"])
-    from optim.objectives import MEASURES
 
     what = "Eq. 11 wear" if MEASURES[data["measure"]].BASIS == "index" else "lateral friction work"
     gap = f"{data['gap_percent']:.3g} % above it" if data["gap_percent"] is not None else "not above it (no cornering wear)"

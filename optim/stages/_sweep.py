@@ -6,6 +6,7 @@ summary and the best designs. CLI options: ``--resume`` (keep finished chunks), 
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, cast
 
@@ -15,6 +16,7 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim._deadline import Stopped
 from optim._errors import StudyError
 from optim._fingerprint import fingerprint
+from optim.objectives import MEASURES
 from optim.results import S, Section, StageResult
 from optim.sweep._spec import SweepSpec
 from optim.sweep._validate import sweep_errors
@@ -211,9 +213,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
 
 def with_objective_unit(text: str, measure: str) -> str:
     """The sweep's objective in the measure's unit (the tables are written in N m, the Eq. 11 index's)."""
-    import re
 
-    from optim.objectives import MEASURES
 
     unit = MEASURES[measure].UNIT
     if unit == "N m":

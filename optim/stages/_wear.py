@@ -15,6 +15,9 @@ import numpy as np
 from optim import _life as life
 from optim import _tread as tread
 from optim._abrasion import is_heavy
+from optim._evaluate import evaluate_design
+from optim._optimize import design_dict, solve_local
+from optim.problem import problem_of
 from optim.results import Section, StageResult
 from optim.routes._spec import AbrasionSpec, TyresSpec
 from optim.schema import Strict
@@ -61,9 +64,6 @@ SECTION = WearLife
 def _tread_life_optimum(study: Study, caches: Caches | None = None) -> dict:
     """{name: per-axle friction work} of the design that keeps the first tyres longest (IPOPT under ``tread_life``),
     when the study optimises another measure."""
-    from optim._evaluate import evaluate_design
-    from optim._optimize import design_dict, solve_local
-    from optim.problem import problem_of
 
     if study.objective.measure == "tread_life" or not study.variables:
         return {}

@@ -11,7 +11,9 @@ from typing import TYPE_CHECKING
 
 import casadi as ca
 
+from models.roll import upright_stiffness
 from optim.variables._axle import axle_index
+from optim.variables._roll_stiffness_front_share import groups
 
 if TYPE_CHECKING:
 
@@ -47,8 +49,6 @@ def design_problems(variables: list[VariableSpec], vehicle: Vehicle) -> list[tup
     """What the roll-stiffness variables' bounds allow that the roll model cannot take: [(variable index,
     message)]. A front share stays inside (0, 1), with axles on both sides of the CG; the least total
     roll stiffness the bounds allow must hold the sprung mass upright (more than m_s g h')."""
-    from models.roll import upright_stiffness
-    from optim.variables._roll_stiffness_front_share import groups
 
     roll = vehicle.roll_setup() if vehicle is not None else None
     if roll is None:

@@ -8,6 +8,7 @@ and axles on both sides of the CG.
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import casadi as ca
@@ -56,7 +57,6 @@ def apply(cols: dict[str, ca.SX], value: ca.SX | float, vehicle: Vehicle, axle: 
 
 
 def apply_vehicle(vehicle: Vehicle, value: float, axle: str | None = None) -> Vehicle:
-    from dataclasses import replace
 
     K = _shared([a.roll_stiffness for a in vehicle.axles], float(value), *groups(vehicle))
     return replace(vehicle, axles=tuple(replace(a, roll_stiffness=float(k)) for a, k in zip(vehicle.axles, K)))

@@ -7,6 +7,7 @@ counterpart are embedded as data.
 """
 from __future__ import annotations
 
+import argparse
 import html
 import json
 import os
@@ -17,6 +18,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from optim._errors import StudyError
+from optim._output import _clean, atomic_write
+from optim.rundir import MANIFEST, read_manifest
 from optim.stages.registry import STAGES
 from optim.web import _page as page
 from optim.web._load import load_run
@@ -61,7 +64,6 @@ def _sweep_controls(data: dict) -> str:
 
 def run_figures(folder: Path | str) -> set[str]:
     """The figures a run wrote, as its manifest lists them: top-level PNGs of ``run.json``'s artefacts."""
-    from optim.rundir import MANIFEST, read_manifest
 
     arts = (read_manifest(Path(folder) / MANIFEST) or {}).get("artefacts") or {}
     return {name for name in arts if isinstance(name, str) and "/" not in name and name.endswith(".png")}
@@ -169,11 +171,9 @@ def build_html(folder: Path | str, results: dict | None = None, figures: set | N
 def write_html(folder: Path | str, results: dict | None = None, figures: set | None = None) -> Path:
     """Write ``report.html`` into the run folder; ``results``: the run's results (JSON-clean) if not yet written;
     ``figures``: the figure names the run writes (default: those its manifest lists)."""
-    from optim._output import atomic_write
 
     folder = Path(folder)
     if results is not None:
-        from optim._output import _clean
 
         results = json.loads(json.dumps(_clean(results)))  # exactly what results.json will hold
     text = build_html(folder, results, figures)
@@ -182,7 +182,6 @@ def write_html(folder: Path | str, results: dict | None = None, figures: set | N
 
 
 def main(argv: list[str] | None = None) -> int:
-    import argparse
 
     ap = argparse.ArgumentParser(prog="python -m optim.report", description="(re)build report.html of a run folder")
     ap.add_argument("run_dir", help="a run folder (results.json, report.md, its PNGs)")

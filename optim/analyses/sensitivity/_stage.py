@@ -25,7 +25,7 @@ from optim._errors import StudyError
 from optim.analyses.sensitivity import _engine as sens
 from optim.analyses.sensitivity import _plots as plots
 from optim.analyses.sensitivity._spec import SensitivitySpec
-from optim.objectives import axle_output, label
+from optim.objectives import MEASURES, axle_output, label
 from optim.results import Section, StageResult
 
 if TYPE_CHECKING:
@@ -141,7 +141,6 @@ class SensitivitySection(Section):
 
 def max_axle_note(study: Study, model: Model) -> MaxAxleNote | None:
     """For ``max_axle``: the axle that sets the objective and how far below it the next one is."""
-    from optim.objectives import MEASURES
 
     if MEASURES[study.objective.measure].REDUCE != "max" or len(study.objective.axles) < 2:
         return None

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
+from models.roll import ROLL_ANGLE_RANGE
 from optim._figures import figure
 from optim._mdtext import md_cell, md_code, md_text
 from optim._plots import COLOURS, at_least, plt, to_png
@@ -182,7 +183,6 @@ def _srt_cell(r: dict[str, float | bool] | None) -> str:
 
 def _srt_note(cases: dict[str, dict[str, Any]], kind: str) -> str:
     """What the SRT column is, and which cases reach it past the small-angle model's range."""
-    from models.roll import ROLL_ANGLE_RANGE
 
     past = [f"`{n}`" for n, e in cases.items() if not e["kinds"][kind].get("rollover", {}).get("roll_angle_within_range", True)]
     return ("SRT: each case's static rollover threshold (docs/roll.md), on its own roll stiffness and loads (the optimised "
