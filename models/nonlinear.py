@@ -40,6 +40,7 @@ from models import kinematics
 from models import roll as roll_model
 from models._types import Expr, Scalar
 from models.maneuvers import KINDS
+from models.single_track import curvature_steady_state
 from models.vehicle import GRAVITY, VehicleParams
 
 if TYPE_CHECKING:
@@ -163,7 +164,6 @@ def linear_start(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar
     """The linear steady state with each axle's small-slip stiffness at its static load."""
     pl = replace(p, cornering_stiffness=ax.small_slip_stiffness(p, setup))
     if setup.exact and kind == "fixed_path":  # in curvature form: a circle at standstill starts from its geometry
-        from models.single_track import curvature_steady_state
 
         delta, beta, _ = curvature_steady_state(pl, 1 / value, speed)
         return delta, beta, speed / value
@@ -297,7 +297,7 @@ def _friction_limit(vehicle: Vehicle, radius: float) -> dict[str, Any]:
         else:
             h /= 2
     if linear:  # utilisation reaches 1 between a and a + 2h
-        from scipy.optimize import brentq
+        from scipy.optimize import brentq  # lazy: scipy.optimize costs 0.57 s at start-up
 
         def excess(a_: float) -> float:
             z_ = corrected(z, a_)

@@ -97,7 +97,7 @@ def step_response(vehicle: Vehicle, speed: float, delta: float, time: ArrayLike,
     A, b = system(vehicle, speed)
     M = augmented_matrix(A, b)
     xi0 = np.array([0.0, 0.0, delta])
-    from scipy.linalg import expm
+    from scipy.linalg import expm  # lazy: scipy.linalg costs 0.19 s at start-up
 
     xi = np.array([expm(M * tk) @ xi0 for tk in t])  # n_times x 3
     beta, yaw = xi[:, 0], xi[:, 1]
@@ -126,7 +126,7 @@ def step_response(vehicle: Vehicle, speed: float, delta: float, time: ArrayLike,
 
 def _integral_alpha_squared(A: np.ndarray, b: np.ndarray, delta: float, g: np.ndarray, t: np.ndarray) -> np.ndarray:
     """int_0^t alpha_i^2 dt [rad^2 s] at each time (n_times x n_axles), exact (module docstring)."""
-    from scipy.linalg import expm, solve_continuous_lyapunov
+    from scipy.linalg import expm, solve_continuous_lyapunov  # lazy: scipy.linalg costs 0.19 s at start-up
 
     z_ss = -np.linalg.solve(A, b * delta)
     e0 = -z_ss

@@ -394,7 +394,6 @@ def route_bound(cases: Sequence[tuple[str, float, VehicleParams]], routes: Seque
     """
     import cvxpy as cp  # start-up time: cvxpy loads only when used (python -X importtime)
 
-    from optim.objectives import MEASURES, axle_scale
 
     n = cases[0][2].x.shape[0]
     m = 1 + len(steerable)

@@ -33,6 +33,7 @@ import numpy as np
 from models import axles as ax
 from models.tyres import MagicFormula
 from models.vehicle import GRAVITY
+from optim.objectives import MEASURES, axle_scale
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle
@@ -106,7 +107,6 @@ def solve(vehicle: Vehicle, maneuver: Maneuver, objective: Objective, measure: s
         c_eff_rows.append([h * (float(t.cornering_stiffness(fo / h)) + float(t.cornering_stiffness(fi / h)))
                       for t, h, fo, fi in zip(setup.tyres, half, outer, inner)])
     c_eff = np.array(c_eff_rows)  # n_speeds x n_axles
-    from optim.objectives import MEASURES, axle_scale
 
     if MEASURES[measure].BASIS == "index":
         q = maneuver.abrasion * maneuver.distance * load / f_n0 / c_eff  # W_ik >= q_ik F_ik^2 [N m / N^2]

@@ -10,6 +10,7 @@ import numpy as np
 from models import roll as roll_model
 from models.axles import on_tyre_model
 from models.handling import equivalent_wheelbase, handling_summary, understeer_gradient
+from models.kinematics import wheel_labels
 from models.nonlinear import friction_limit
 from models.steady_state import vehicle_outputs
 from optim._design import design_params, vehicle_at
@@ -57,7 +58,6 @@ def evaluate_design(problem: Problem, d: list[float] | np.ndarray, friction: boo
         for key in ("longitudinal_forces", "longitudinal_work"):
             out[key] = np.array(res[key]).T.tolist()
     if vehicle.model == "two_track":  # per wheel station, per speed (n_speeds x n_wheels)
-        from models.kinematics import wheel_labels
 
         out["wheels"] = wheel_labels(vehicle.tyre_setup(), vehicle.axle_names)
         for key in ("wheel_slip_angles", "wheel_lateral_forces", "wheel_wear"):

@@ -67,7 +67,7 @@ def estimates(spec: CoreSpec, workers: int | None = None) -> list[tuple[tuple[st
     n_axles = len(spec.vehicle.axles) if spec.vehicle.axles else 4  # presets have 2 or 4 axles
     n_speeds = len(spec.maneuver.speeds_kmh or range(4))  # a route: two equivalent stations and two extremes
     if spec.maneuver.kind == "route" and (spec.vehicle.kinematics == "exact" or spec.vehicle.model == "two_track"):
-        from optim.routes._kind import MAX_STATIONS
+        from optim.routes._kind import MAX_STATIONS  # lazy: optim.routes._kind costs 2 ms at start-up
 
         n_speeds = MAX_STATIONS  # on the exact kinematics every distinct curved station, up to this many
     n_vars = len(spec.design.variables) if spec.design else 0

@@ -38,6 +38,7 @@ from numpy.typing import ArrayLike
 
 from models.route import param_args, stations_function
 from models.turning import reference_x, wheel_angle
+from optim.routes._newton import station_values
 from optim.routes._profile import station_acceleration
 from optim.routes._spec import LongitudinalSpec
 from optim.routes._traction import splits
@@ -110,7 +111,6 @@ def station_steer(vehicle: Vehicle, curvature: ArrayLike, speed: ArrayLike, driv
     cross = flat if crossfall is None else ca.DM(np.asarray(crossfall, float).reshape(1, -1))
     rows = [ca.DM(kappa[None, :]), ca.DM(np.asarray(speed, float)[None, :]), flat, cross, flat]
     if not setup.closed_form:  # Newton-solved stations, at speed
-        from optim.routes._newton import station_values
 
         return station_values(setup, n, args, rows)["steer"].ravel()
     out = stations_function(n, kappa.size, setup)(*args, *rows)

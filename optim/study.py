@@ -157,7 +157,7 @@ def _line_of(lines: dict, loc: Sequence[str | int]) -> int | None:
 
 def load_yaml(path: Path) -> tuple[dict, dict]:
     """Safe-load the study file: (data, line index). Raises StudyError (bounded: see ``optim._safe_yaml``)."""
-    from optim._safe_yaml import load_yaml as safe_load
+    from optim._safe_yaml import load_yaml as safe_load  # lazy: optim._safe_yaml (yaml) costs 18 ms at start-up
 
     return safe_load(path)
 
@@ -514,7 +514,7 @@ def _check_vehicle(vehicle: Vehicle, errors: Problems) -> None:
 def _route_maneuver(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems,
                     folder: Path) -> tuple[Maneuver, tuple[float, ...]]:
     """Kind route: the Maneuver of the route block's equivalent stations and their weights (None on errors)."""
-    from optim.routes import _kind as kind
+    from optim.routes import _kind as kind  # lazy: optim.routes._kind costs 2 ms at start-up
 
     problems = kind.refusals(spec, vehicle)
     stations = None

@@ -7,6 +7,8 @@ under ``if TYPE_CHECKING:``, which never run), relative imports resolved, and th
 from __future__ import annotations
 
 import ast
+import io
+import tokenize
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -157,3 +159,71 @@ def test_physics_imports_nothing_from_optim():
     graph = import_graph()
     leaks = {m: sorted(d for d in deps if d.startswith("optim")) for m, deps in graph.items() if m.startswith("models")}
     assert not {m: d for m, d in leaks.items() if d}
+
+
+def uncommented_function_imports(source: str) -> list[int]:
+    """Lines of the imports inside functions of ``source`` that say nothing of why they are there: no comment on
+    the import's own lines, none on a comment line just before it, and not straight after such an import (a run of
+    imports under one comment)."""
+    comments = {tok.start[0] for tok in tokenize.generate_tokens(io.StringIO(source).readline) if tok.type == tokenize.COMMENT}
+    lines = source.splitlines()
+
+    def said(node, prev_said) -> bool:
+        own = any(k in comments for k in range(node.lineno, node.end_lineno + 1))
+        above = node.lineno - 1 in comments and lines[node.lineno - 2].lstrip().startswith("#")
+        return own or above or prev_said
+
+    out = []
+
+    def visit(node, in_function):
+        for field in ("body", "orelse", "finalbody"):
+            block = getattr(node, field, None)
+            if not (in_function and isinstance(block, list)):
+                continue
+            prev, prev_said = None, False
+            for statement in block:
+                if isinstance(statement, (ast.Import, ast.ImportFrom)):
+                    chained = isinstance(prev, (ast.Import, ast.ImportFrom)) and prev_said and prev.end_lineno == statement.lineno - 1
+                    prev_said = said(statement, chained)
+                    if not prev_said:
+                        out.append(statement.lineno)
+                prev = statement
+        for child in ast.iter_child_nodes(node):
+            visit(child, in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)))
+
+    visit(ast.parse(source), False)
+    return sorted(out)
+
+
+def test_the_comment_check_finds_an_uncommented_import():
+    source = (
+        "import os\n"
+        "def f():\n"
+        "    x = 1  # a comment on the line before, about something else\n"
+        "    import json\n"
+        "    # lazy: a reason on the line before\n"
+        "    import csv\n"
+        "    import re\n"
+        "    if x:\n"
+        "        import zlib  # lazy: a reason on its line\n"
+        "    else:\n"
+        "        import gzip\n"
+        "    try:\n"
+        "        import bz2\n"
+        "    except ImportError:\n"
+        "        pass\n"
+        "    import lzma\n"
+    )
+    assert uncommented_function_imports(source) == [4, 11, 13, 16]
+
+
+def test_every_import_inside_a_function_says_why():
+    """Module level unless it costs start-up time (``python -X importtime``) or would close a circle; either
+    reason is written beside the import."""
+    silent = {
+        str(path.relative_to(ROOT)): lines
+        for pkg in PACKAGES
+        for path in sorted((ROOT / pkg).rglob("*.py"))
+        if (lines := uncommented_function_imports(path.read_text()))
+    }
+    assert not silent, f"imports inside functions without a comment saying why (file: lines): {silent}"

@@ -95,7 +95,7 @@ def screening_designs(lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, seed
     if m <= CORNERS_MAX:
         corners = np.array(np.meshgrid(*[[0.0, 1.0]] * m, indexing="ij")).reshape(m, -1).T
     else:
-        from scipy.stats import qmc
+        from scipy.stats import qmc  # lazy: scipy.stats costs 1.0 s at start-up
 
         corners = qmc.Sobol(m, scramble=True, seed=seed).random_base2(int(np.log2(SCREEN_POINTS)))
     return np.vstack([x0, 0.5 * (lower + upper), lower + corners * (upper - lower)])

@@ -18,6 +18,7 @@ from optim._errors import StudyError
 from optim._fingerprint import fingerprint
 from optim.objectives import MEASURES
 from optim.results import S, Section, StageResult
+from optim.sweep._plots import heat_maps
 from optim.sweep._spec import SweepSpec
 from optim.sweep._validate import sweep_errors
 from optim.variables import KINDS
@@ -202,7 +203,6 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     marks = {"IPOPT optimum": [optimum.design[lab] for lab in labels],
              "baseline": [optimum.design_baseline[lab] for lab in labels]}
     if len(labels) >= 2 and len(good):  # D: the designs computed (every one, unless the sweep stopped)
-        from optim.sweep._plots import heat_maps
 
         figures[FIGURE] = heat_maps(D[good], obj[good], labels, units, bounds, best=D[order[0]], marks=marks,
                                     title=f"{study.name}: {study.objective.measure} objective, minimum over the other variables"
