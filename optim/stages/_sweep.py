@@ -6,6 +6,7 @@ summary and the best designs. CLI options: ``--resume`` (keep finished chunks), 
 """
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, cast
 
@@ -15,7 +16,9 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim._deadline import Stopped
 from optim._errors import StudyError
 from optim._fingerprint import fingerprint
+from optim.objectives import MEASURES
 from optim.results import S, Section, StageResult
+from optim.sweep._plots import heat_maps
 from optim.sweep._spec import SweepSpec
 from optim.sweep._validate import sweep_errors
 from optim.variables import KINDS
@@ -200,7 +203,6 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     marks = {"IPOPT optimum": [optimum.design[lab] for lab in labels],
              "baseline": [optimum.design_baseline[lab] for lab in labels]}
     if len(labels) >= 2 and len(good):  # D: the designs computed (every one, unless the sweep stopped)
-        from optim.sweep._plots import heat_maps
 
         figures[FIGURE] = heat_maps(D[good], obj[good], labels, units, bounds, best=D[order[0]], marks=marks,
                                     title=f"{study.name}: {study.objective.measure} objective, minimum over the other variables"
@@ -211,9 +213,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
 
 def with_objective_unit(text: str, measure: str) -> str:
     """The sweep's objective in the measure's unit (the tables are written in N m, the Eq. 11 index's)."""
-    import re
 
-    from optim.objectives import MEASURES
 
     unit = MEASURES[measure].UNIT
     if unit == "N m":
