@@ -27,7 +27,7 @@ if TYPE_CHECKING:
 
     from optim.routes._spec import ProfileSpec, RouteSpec
 
-__all__ = ["Path", "Route", "RouteError", "build"]
+__all__ = ["Path", "Route", "RouteError", "build", "distinct_rows"]
 
 
 @dataclass(frozen=True)
@@ -59,6 +59,14 @@ class Route:
     @property
     def n(self) -> int:
         return len(self.s)
+
+
+def distinct_rows(columns: list[np.ndarray], weights: ArrayLike) -> tuple[list[np.ndarray], np.ndarray]:
+    """The stations given by ``columns`` (one array per input: curvature, speed, ...) as their distinct rows,
+    each with the summed ``weights`` (steps [m], or counts) of the stations it stands for. Exact for any
+    route total: stations with the same inputs have the same steady state, and totals are sums over stations."""
+    table, where = np.unique(np.column_stack(columns), axis=0, return_inverse=True)
+    return list(table.T), np.bincount(where.ravel(), weights=np.asarray(weights, float), minlength=len(table))
 
 
 def speed_changes(given: ArrayLike, capped: ArrayLike) -> dict:

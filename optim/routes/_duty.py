@@ -27,7 +27,7 @@ from models.route import TOTALS, param_args, route_function
 from models.vehicle import Vehicle, VehicleParams
 from optim._design import design_function, initial_values
 from optim.objectives import MEASURES, axle_scale
-from optim.routes import Route
+from optim.routes import Route, distinct_rows
 from optim.routes import _lock as lock
 from optim.routes import _newton as newton
 from optim.routes._lock import ROUNDS, constraint_rows, violations
@@ -81,9 +81,9 @@ def route_totals(vehicle: Vehicle, variables: tuple[Variable, ...], route: Route
              else newton.route_function(setup, vehicle.n_axles, route.n))  # saturating: solved at speed
         return dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[None, :]) for v in columns])))
     # Newton-solved stations (saturating tyres, exact kinematics): only the curved or cross-sloped ones need
-    # it, and each distinct one once (``distinct_stations``). On a flat straight every model has zero slip and
+    # it, and each distinct one once (``optim.routes.distinct_rows``). On a flat straight every model has zero slip and
     # no traction to hold a turn, so the closed form is exact there
-    rows, ds = distinct_stations([c[solved] for c in columns[:-1]], route.ds[solved])
+    rows, ds = distinct_rows([c[solved] for c in columns[:-1]], route.ds[solved])
     f = newton.route_function(setup, vehicle.n_axles, ds.size)  # solved at speed (optim.routes._newton)
     bent = dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[None, :]) for v in rows + [ds]])))
     if solved.all():
@@ -91,15 +91,6 @@ def route_totals(vehicle: Vehicle, variables: tuple[Variable, ...], route: Route
     g = route_function(vehicle.n_axles, int((~solved).sum()))
     straight = dict(zip(TOTALS, g(*args, *[ca.DM(v[~solved][None, :]) for v in columns])))
     return {**{k: bent[k] + straight[k] for k in TOTALS}, "residual": bent["residual"]}
-
-
-def distinct_stations(columns: list, ds: np.ndarray) -> tuple[list, np.ndarray]:
-    """The stations given by ``columns`` (curvature, speed, acceleration, crossfall, grade) as their distinct
-    rows, each with the summed step ``ds`` [m] of the stations it stands for. Exact: a route's totals are
-    sums over its stations of a station's work per metre times its step, and stations with the same
-    inputs have the same steady state (a curve, a roundabout's ring at a steady speed: one station)."""
-    table, where = np.unique(np.column_stack(columns), axis=0, return_inverse=True)
-    return list(table.T), np.bincount(where.ravel(), weights=ds, minlength=len(table))
 
 
 @dataclass

@@ -17,7 +17,7 @@ import numpy as np
 
 from models.route import V_FLOOR, equivalent_stations
 from optim._steering_lock import drivable
-from optim.routes import RouteError, build
+from optim.routes import RouteError, build, distinct_rows
 from optim.routes import _loadcases as loadcases
 from optim.routes._loadcases import LoadCase
 
@@ -74,10 +74,9 @@ def distinct_stations(curvature: ArrayLike, speed: ArrayLike,
     their steady state (on a flat road), and a flat straight wears no tyre sideways."""
     kappa, speed, weight = (np.asarray(a, float) for a in (curvature, speed, weight))
     curved = kappa != 0
-    rows, where = np.unique(np.column_stack([kappa[curved], speed[curved]]), axis=0, return_inverse=True)
-    weights = np.bincount(where.ravel(), weights=weight[curved], minlength=len(rows))
+    (kappas, speeds), weights = distinct_rows([kappa[curved], speed[curved]], weight[curved])
     # a station at standstill at V_FLOOR, as the equivalent stations (the core's handling summary divides by V)
-    return (tuple(np.maximum(rows[:, 1], V_FLOOR).tolist()), tuple(rows[:, 0].tolist()), tuple(weights.tolist()))
+    return (tuple(np.maximum(speeds, V_FLOOR).tolist()), tuple(kappas.tolist()), tuple(weights.tolist()))
 
 
 def resolve(spec: CoreSpec, vehicle: Vehicle, folder: Path | str) -> tuple[dict | None, Problems]:

@@ -35,7 +35,7 @@ from models.route import PARAM_INPUTS, newton_station_function, param_args, stat
 from models.vehicle import Vehicle, VehicleParams
 from optim._design import design_function, vehicle_at
 from optim._steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
-from optim.routes import Route
+from optim.routes import Route, distinct_rows
 from optim.routes import _newton as newton
 from optim.routes._loadcases import LoadCase
 from optim.routes._spec import LongitudinalSpec
@@ -78,9 +78,9 @@ def stations(route: Route, lc: LoadCase, longitudinal: LongitudinalSpec) -> Stat
     curved = route.curvature != 0
     if not curved.any():
         return None
-    rows = np.unique(np.column_stack([route.curvature[curved], route.speed[curved], np.asarray(route.crossfall)[curved]]), axis=0)
-    return Stations(route.name, lc.name, lc.vehicle, rows[:, 0], rows[:, 1], route_drive(lc.vehicle, longitudinal),
-                    rows[:, 2])
+    (kappa, speed, crossfall), _ = distinct_rows(
+        [route.curvature[curved], route.speed[curved], np.asarray(route.crossfall)[curved]], curved[curved])
+    return Stations(route.name, lc.name, lc.vehicle, kappa, speed, route_drive(lc.vehicle, longitudinal), crossfall)
 
 
 def excess(st: Stations, variables: tuple[Variable, ...], x: ArrayLike) -> np.ndarray:

@@ -10,7 +10,7 @@ import pytest
 
 from models.presets import heavy_passenger_vehicle
 from models.route import TOTALS, param_args
-from optim.routes import Route
+from optim.routes import Route, distinct_rows
 from optim.routes import _duty as duty
 from optim.routes import _newton as newton
 from optim.routes._spec import LongitudinalSpec
@@ -30,7 +30,7 @@ def repeating_route() -> Route:
 
 def test_distinct_stations_sum_the_steps_of_equal_stations():
     r = repeating_route()
-    rows, ds = duty.distinct_stations([r.curvature, r.speed, r.acceleration, r.crossfall, r.grade], r.ds)
+    rows, ds = distinct_rows([r.curvature, r.speed, r.acceleration, r.crossfall, r.grade], r.ds)
     table = np.column_stack(rows)
     assert len(table) == 6  # ring (4 stations), bend braking (2), bend at 7.5 m/s, three straights
     assert len(np.unique(table, axis=0)) == len(table)
