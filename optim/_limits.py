@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING
 from optim.sweep._sampling import grid_levels
 
 if TYPE_CHECKING:
+    from optim.analyses.pareto._spec import ParetoSpec
     from optim.analyses.sensitivity._spec import SensitivitySpec
     from optim.schema import CoreSpec
     from optim.search._spec import SearchSpec
-    from optim.stages._pareto import ParetoSpec
     from optim.sweep._spec import SweepSpec
 
 SHARE = 0.5  # of the available memory a study may plan to use

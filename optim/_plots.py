@@ -152,45 +152,6 @@ def steer_relation(speeds_kmh: Sequence[float], curves: dict, levels: dict, titl
 
 
 @figure
-def pareto_front(points: ArrayLike, front: ArrayLike, marks: dict, xlabel: str, title: str, infeasible: ArrayLike = ()) -> bytes:
-    """Wear [N m] against the signed handling change [%]: trials, the Pareto front, marked designs (label -> (h, f)).
-
-    Left: every trial (infeasible ones as crosses, in the legend); right: zoomed on the front.
-    The front minimises the size of the change, so it may have a branch on each side of 0.
-    """
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.5))
-    points = np.asarray(points, float).reshape(-1, 2)
-    front = np.asarray(front, float).reshape(-1, 2)
-    infeasible = np.asarray(infeasible, float).reshape(-1, 2)
-    for ax in axes:
-        if len(infeasible):
-            ax.plot(infeasible[:, 1], infeasible[:, 0], "x", ms=3, color="tab:red", alpha=0.5,
-                    label="infeasible trials (outside the constraints)")
-        if len(points):
-            ax.plot(points[:, 1], points[:, 0], ".", ms=4, color="0.7", label="feasible trials")
-        if len(front):
-            order = np.argsort(front[:, 1])
-            ax.plot(front[order, 1], front[order, 0], "-o", ms=4, color=COLOURS[0], label="Pareto front")
-        for k, (name, (h, f)) in enumerate(marks.items()):
-            ax.plot([h], [f], "*sD^"[k % 4], ms=11, color=COLOURS[(k + 1) % len(COLOURS)], label=name)
-        ax.axvline(0.0, color="0.5", lw=0.8)
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("wear objective [N m]")
-        ax.grid(True, alpha=0.3)
-    if len(front):
-        ref = np.vstack([front] + [np.array([[f, h]]) for h, f in marks.values()])
-        lo, hi = ref.min(axis=0), ref.max(axis=0)
-        pad = 0.08 * np.maximum(hi - lo, 1e-9 * np.maximum(1.0, np.abs(hi)))
-        axes[1].set_xlim(lo[1] - pad[1], hi[1] + pad[1])
-        axes[1].set_ylim(lo[0] - pad[0], hi[0] + pad[0])
-    axes[0].set_title("all trials")
-    axes[1].set_title("the front (zoomed)")
-    axes[0].legend(fontsize=8)
-    fig.suptitle(title)
-    return to_png(fig)
-
-
-@figure
 def roll_load_transfer(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves: dict, srt_g: float, title: str) -> bytes:
     """Each axle's lateral load transfer [kN] against speed; ``curves``: label -> n_speeds x n_axles [N]."""
     fig, ax = plt.subplots(figsize=(7.5, 4.6))

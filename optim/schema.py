@@ -406,8 +406,8 @@ BLOCK_HOMES = {
     "SobolSpec": "optim.analyses.sensitivity._spec", "SensitivitySpec": "optim.analyses.sensitivity._spec",
     "ModificationSpec": "optim.analyses.variants._spec", "ExpectSpec": "optim.analyses.variants._spec",
     "VariantSpec": "optim.analyses.variants._spec", "VariantSweepSpec": "optim.analyses.variants._spec",
-    "VariantsSpec": "optim.analyses.variants._spec", "BoundSpec": "optim._bound", "ParetoSpec": "optim.stages._pareto",
-    "TransientSpec": "optim.stages._transient", "SweepSpec": "optim.sweep._spec", "SearchSpec": "optim.search._spec",
+    "VariantsSpec": "optim.analyses.variants._spec", "BoundSpec": "optim._bound", "ParetoSpec": "optim.analyses.pareto._spec",
+    "TransientSpec": "optim.analyses.transient._spec", "SweepSpec": "optim.sweep._spec", "SearchSpec": "optim.search._spec",
     "WearSpec": "optim.stages._wear", "TyresSpec": "optim.routes._spec", "AbrasionSpec": "optim.routes._spec",
 }
 

@@ -43,7 +43,7 @@ SLOW_FIRST = ("optim/test_search.py", "optim/web/test_report.py", "optim/test_ru
               "optim/test_bad_inputs.py", "optim/test_links.py", "optim/test_fuzz.py",
               "optim/test_sensitivity.py", "optim/sweep/test_stage.py",
               "optim/test_stages_bound_pareto.py", "optim/routes/test_route_stage.py",
-              "optim/test_paper.py", "optim/test_variants.py", "optim/test_transient_stage.py", "optim/sweep/test_reduce.py",
+              "optim/test_paper.py", "optim/test_variants.py", "optim/analyses/transient/test_stage.py", "optim/sweep/test_reduce.py",
               "optim/test_problem.py", "optim/routes/test_route_kind.py", "models/test_nonlinear.py", "optim/test_run.py",
               "optim/test_stage_registry.py", "optim/test_fingerprint.py", "models/test_kinematics.py", "test_imports.py",
               "optim/test_tyre_inputs.py")

@@ -26,7 +26,9 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 from pydantic import BaseModel, create_model
 
 from optim._fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
+from optim.analyses.pareto import _web as pareto_web
 from optim.analyses.sensitivity import _web as sensitivity_web
+from optim.analyses.transient import _web as transient_web
 from optim.analyses.variants import _web as variants_web
 from optim.results import StageResult
 from optim.schema import CoreSpec
@@ -242,10 +244,10 @@ _BUILTIN = (
                                           "sensitivity_sobol.png": sensitivity_web.sobol,
                                           "sensitivity_one_at_a_time.png": sensitivity_web.one_at_a_time}),
     ModuleStage(bound, web_figures={"bound_steer_relation.png": web.bound_relation}),
-    ModuleStage(pareto, web_figures={"pareto_front.png": web.pareto_front}),
+    ModuleStage(pareto, web_figures={"pareto_front.png": pareto_web.pareto_front}),
     ModuleStage(variants, web_figures={"variants_change.png": variants_web.variants_change,
                                        "variants_sensitivity.png": variants_web.variants_sensitivity, **_VARIANT_FIGURES}),
-    ModuleStage(transient, web_figures={"transient.png": web.transient}),
+    ModuleStage(transient, web_figures={"transient.png": transient_web.transient}),
     ModuleStage(route),
     ModuleStage(tyres, static_figures=True),  # its figures are images in report.html too: the page waits for them
     ModuleStage(turning_circle),

@@ -27,10 +27,8 @@ if TYPE_CHECKING:
     import pyarrow as pa
 
     from optim.stages._bound import BoundSection
-    from optim.stages._pareto import FrontDesign, ParetoSection
     from optim.stages._search import Candidate, DenseGrid, SearchSection, Trial
     from optim.stages._sweep import ReducedSweep, RowSweep
-    from optim.stages._transient import TransientSection
 
 
 FONT = dict(family="sans-serif", size=13)
@@ -191,51 +189,6 @@ def _search_grid(res: dict, grid: DenseGrid, candidates: list[Candidate]) -> go.
                    "objective [N m]")
 
 
-def pareto_front(res: dict, folder: Path | None = None) -> list[go.Figure]:
-    """Wear against the signed handling change (the front minimises its size, so it may have a branch on
-    each side of 0), as the PNG."""
-    p = cast("ParetoSection", _section(res, "pareto"))
-    names = [a["name"] for a in res["vehicle"]["axles"]]
-    label = {"understeer_gradient_change": "understeer gradient", "yaw_rate_gain_change": "yaw-rate gain"}[p.handling]
-    at = f" at {p.speed * 3.6:g} km/h" if p.speed else ""
-    xlabel = f"change of {label}{at} from baseline [%]"
-    hx = "handling change %{x:+.4g} %"
-    # trials on the front (and repeats of a front design: samplers re-ask designs) are the front's points
-    on_front = {(r.wear, r.handling_change_signed_percent) for r in p.front}
-    feas = [t for t in p.trials if t.feasible and (t.wear, t.handling_change_signed_percent) not in on_front]
-    fig = go.Figure(go.Scatter(x=[t.handling_change_signed_percent for t in feas], y=[t.wear for t in feas],
-                               mode="markers", name="other feasible trials", marker=dict(size=5, color="#bbbbbb"),
-                               text=[f"trial {t.number}<br>" + design_text(t.design) for t in feas],
-                               hovertemplate="%{text}<br>wear %{y:.6g} N m<br>" + hx + "<extra></extra>"))
-    front = sorted(p.front, key=lambda r: r.handling_change_signed_percent)
-
-    def hover(r: FrontDesign) -> str:
-        axles = "".join(f"<br>{n}: {w:.5g} N m" for n, w in zip(names, r.axle_wear))
-        return f"Pareto design, trial {r.number}<br>" + design_text(r.design) + (
-            "<br>wear per axle:" + axles if axles else "")
-
-    fig.add_trace(go.Scatter(x=[r.handling_change_signed_percent for r in front], y=[r.wear for r in front],
-                             mode="markers", name="Pareto front",
-                             marker=dict(size=8, color=COLOURS[0]), line=dict(color=COLOURS[0]), text=[hover(r) for r in front],
-                             hovertemplate="%{text}<br>objective %{y:.6g} N m<br>" + hx + "<extra></extra>"))
-    marks = {"baseline": p.baseline}
-    if p.optimum is not None:
-        marks["single-objective optimum (IPOPT)"] = p.optimum
-    for k, (name, m) in enumerate(marks.items()):
-        fig.add_trace(go.Scatter(x=[m.handling_change_signed_percent], y=[m.wear], mode="markers", name=name,
-                                 marker=dict(size=14, symbol=["star", "square"][k % 2], color=COLOURS[k + 1]),
-                                 hovertemplate=f"{name}<br>wear %{{y:.6g}} N m<br>{hx}<extra></extra>"))
-    bad = [t for t in p.trials if t.feasible is False]
-    if bad:
-        fig.add_trace(go.Scatter(x=[t.handling_change_signed_percent for t in bad], y=[t.wear for t in bad], mode="markers",
-                                 name="infeasible trials (outside the constraints)",
-                                 marker=dict(size=5, symbol="x", color=COLOURS[1], opacity=0.5),
-                                 text=[f"trial {t.number} (infeasible)<br>" + design_text(t.design) for t in bad],
-                                 hovertemplate="%{text}<br>wear %{y:.6g} N m<br>" + hx + "<extra></extra>"))
-    return [layout(fig, f"{res['study']}: wear against handling (hover: design and wear per axle)", xlabel,
-                   "wear objective [N m]")]
-
-
 def bound_relation(res: dict, folder: Path | None = None) -> list[go.Figure]:
     b = cast("BoundSection", _section(res, "bound"))
     kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
@@ -351,50 +304,6 @@ def sweep_heat_maps(res: dict, folder: Path | str | None) -> tuple[list[go.Figur
 
 
 DASHES = ("solid", "dash", "dot", "dashdot", "longdash")
-
-
-def transient(res: dict, folder: Path | None = None) -> list[go.Figure]:
-    """Step response at each speed: yaw rate, side slip, wear rate (per axle) and cumulative wear (per axle)."""
-    from plotly.subplots import make_subplots  # start-up time: plotly.subplots loads only when used (python -X importtime)
-
-    data = cast("TransientSection", _section(res, "transient"))
-    names = data.axles
-    peak = max(max(r.peak_wear_power) / max(r.settled_wear_power) for r in data.runs)
-    log_rate = peak > 5  # as the PNG: a large initial jump at low speed would flatten the rest
-    fig = make_subplots(rows=2, cols=2, horizontal_spacing=0.1, vertical_spacing=0.14,
-                        subplot_titles=["yaw rate", "vehicle side slip", "wear rate per axle", "cumulative wear per axle"])
-    for k, run in enumerate(data.runs):
-        r, lab, dash = run.response, f"{run.speed * 3.6:g} km/h", DASHES[k % len(DASHES)]
-        t = r["time"]
-        for col, key in ((1, "yaw_rate"), (2, "beta")):
-            fig.add_trace(go.Scatter(x=t, y=np.degrees(r[key]), mode="lines", name=lab, legendgroup=lab,
-                                     showlegend=col == 1, line=dict(color=COLOURS[k % len(COLOURS)], dash=dash),
-                                     hovertemplate=f"{lab}<br>t = %{{x:.3g}} s<br>%{{y:.4g}} deg{'/s' if col == 1 else ''}"
-                                                   "<extra></extra>"), row=1, col=col)
-        power, cum = np.asarray(r["wear_power"], float), np.asarray(r["cumulative_wear"], float)
-        top = max(run.settled_wear_power)
-        for i, n in enumerate(names):
-            style = dict(color=COLOURS[(i + 3) % len(COLOURS)], dash=dash)
-            fig.add_trace(go.Scatter(x=t, y=power[:, i] / top, mode="lines", name=f"{n}, {lab}", legendgroup=f"{n}{lab}",
-                                     line=style, hovertemplate=f"{n}, {lab}<br>t = %{{x:.3g}} s<br>%{{y:.4g}}<extra></extra>"),
-                          row=2, col=1)
-            fig.add_trace(go.Scatter(x=t, y=cum[:, i], mode="lines", name=f"{n}, {lab}", legendgroup=f"{n}{lab}",
-                                     showlegend=False, line=style,
-                                     hovertemplate=f"{n}, {lab}<br>t = %{{x:.3g}} s<br>%{{y:.5g}} N m<extra></extra>"),
-                          row=2, col=2)
-    layout(fig, f"{res['study']}: response to a {math.degrees(data.steer):g} deg step steer",
-            "time after the step [s]", "yaw rate [deg/s]", height=760)
-    fig.update_annotations(font_size=12)
-    for row, col in ((1, 2), (2, 1), (2, 2)):
-        fig.update_xaxes(title_text="time after the step [s]", row=row, col=col)
-    fig.update_yaxes(title_text="side slip beta [deg]", row=1, col=2)
-    rate_range = [-3, math.log10(1.5 * peak)] if log_rate else None  # from 1e-3, as the PNG: the start is 0
-    fig.update_yaxes(title_text="wear rate / largest settled rate [-]", type="log" if log_rate else "linear",
-                     range=rate_range, dtick=1 if log_rate else None, row=2, col=1)
-    top_cum = max(float(np.max(r.response["cumulative_wear"])) for r in data.runs)
-    fig.update_yaxes(title_text="cumulative wear [N m]", type="log", row=2, col=2,
-                     range=[math.log10(top_cum) - 5, math.log10(top_cum) + 0.2], dtick=1)  # five decades: the start is 0
-    return [fig]
 
 
 CORE_FIGURES = {  # the core's figures; each stage names its own (optim.stages.registry)

@@ -206,7 +206,7 @@ def by_hand(layout):
 @pytest.fixture(scope="module")
 def sweep_and_pareto(layout):
     """The sweep's model and the pareto search's functions of the layout study, built once."""
-    from optim._pareto import pareto_functions
+    from optim.analyses.pareto._engine import pareto_functions
     from optim.sweep._model import SweepModel
 
     s, pr, _ = layout

@@ -16,14 +16,15 @@ violations less ``optim.problem.FEASIBILITY_TOL``, so optuna and
 ``Problem.feasible`` agree): the front holds feasible designs only. A design whose values are not finite is a failed trial with the
 reason in its user attributes. The baseline and the single-objective optimum
 are enqueued as the first trials, so the front is never worse than either.
-Storage: optuna's in-memory storage.
+Storage: optuna's in-memory storage. ``front_search`` runs it for a study and
+returns its typed section (``optim.analyses.pareto._sections``).
 """
 from __future__ import annotations
 
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, cast
 
 import casadi as ca
 import numpy as np
@@ -31,8 +32,10 @@ import optuna
 from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 
+from optim._deadline import Stopped
 from optim._design import design_params
 from optim._progress import bar as progress_bar
+from optim.analyses.pareto._sections import FrontDesign, ParetoPoint, ParetoSection, ParetoTrial
 from optim.problem import metric_expr
 
 if TYPE_CHECKING:
@@ -41,6 +44,7 @@ if TYPE_CHECKING:
     from optuna.trial import FrozenTrial
 
     from models.vehicle import Vehicle
+    from optim.analyses.pareto._spec import ParetoSpec
     from optim.problem import Problem
     from optim.schema import CoreSpec
 
@@ -120,6 +124,63 @@ def search(problem: Problem, handling: str, speed: float | None = None, trials: 
 def is_feasible(trial: FrozenTrial) -> bool:
     """A completed trial the problem counts feasible (``Problem.feasible``; optuna counts the same)."""
     return trial.values is not None and bool(trial.user_attrs.get("feasible", False))
+
+
+def trials_of(st: Study, labels: Sequence[str]) -> list[ParetoTrial]:
+    """Every trial of the search, in order: its objectives and feasibility, or why it failed."""
+    trials = []
+    for t in st.get_trials(deepcopy=False):  # read only: optuna's deep copy of 300 trials costs 0.15 s
+        design = cast("dict[str, float]", {k: t.params.get(k) for k in labels})  # every asked trial has its parameters
+        if t.values is not None:
+            trials.append(ParetoTrial(t.number, t.state.name, design, wear=t.values[0], handling_change_percent=t.values[1],
+                                      handling_change_signed_percent=t.user_attrs["handling_change_signed"],
+                                      feasible=is_feasible(t)))
+        else:
+            trials.append(ParetoTrial(t.number, t.state.name, design, reason=t.user_attrs.get("reason", "")))
+    return trials
+
+
+def front_of(st: Study, labels: Sequence[str]) -> list[FrozenTrial]:
+    """optuna's best trials, each design once, sorted by handling change, then wear."""
+    front, seen = [], set()
+    for t in sorted(st.best_trials, key=lambda t: t.number):  # samplers repeat designs: keep each once
+        key = tuple(t.params[k] for k in labels)
+        if key not in seen:
+            seen.add(key)
+            front.append(t)
+    front.sort(key=lambda t: (t.values[1], t.values[0]))
+    return front
+
+
+def front_search(problem: Problem, spec: ParetoSpec, seed: int, optimum: np.ndarray | None,
+                 speed_weights: Sequence[float]) -> ParetoSection:
+    """The block's search on the study's problem, from the baseline and the single-objective optimum
+    (``optimum``: its design vector, where the study has one), as the stage's typed section."""
+    speed = spec.speed_kmh / 3.6 if spec.speed_kmh else None
+    enqueue = [problem.baseline] + ([optimum] if optimum is not None else [])
+    st, funcs = search(problem, spec.handling, speed, spec.trials, spec.sampler, seed, enqueue, timeout_s=spec.timeout_s)
+    labels = [v.label for v in problem.variables]
+    trials = trials_of(st, labels)
+    front = front_of(st, labels)
+    outputs, weights = problem.outputs_function(), np.array(speed_weights)
+
+    def axle_wear(params: dict[str, float]) -> list[float]:  # each axle's speed-weighted wear: the web report shows it on hover
+        return (np.array(outputs.call({"d": np.array([params[k] for k in labels])})["wear"]) @ weights).tolist()
+
+    def point(d: np.ndarray | list[float]) -> ParetoPoint:
+        wear, change = (float(np.array(v).ravel()[0]) for v in funcs.f(np.asarray(d, float))[:2])
+        return ParetoPoint(wear, abs(change), change)
+
+    return ParetoSection(
+        handling=spec.handling, speed=speed, sampler=spec.sampler, seed=seed, storage="in-memory",
+        metric_baseline=funcs.metric_baseline, n_trials=len(trials),
+        n_complete=sum(r.state == "COMPLETE" for r in trials), n_failed=sum(r.state == "FAIL" for r in trials),
+        n_infeasible=sum(r.feasible is False for r in trials), baseline=point(problem.baseline),
+        front=[FrontDesign(t.number, dict(t.params), t.values[0], t.values[1], t.user_attrs["handling_change_signed"],
+                           axle_wear(t.params)) for t in front],
+        trials=trials,
+        optimum=point(optimum) if optimum is not None else None,
+        stopped=Stopped(spec.timeout_s, len(trials), spec.trials, "trials") if len(trials) < spec.trials else None)
 
 
 def validate(spec: CoreSpec, vehicle: Vehicle) -> list:

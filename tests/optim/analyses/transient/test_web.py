@@ -1,7 +1,7 @@
-"""Figure builders on small results blocks: traces, units on every axis."""
+"""The step response's interactive figure on a small results block: traces, units on every axis."""
 import numpy as np
 
-from optim.web._figures import transient
+from optim.analyses.transient._web import transient
 
 
 def _titles(fig):

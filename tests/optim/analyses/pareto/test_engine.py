@@ -1,4 +1,4 @@
-"""Wear against handling (optim._pareto): the optuna front against brute force.
+"""Wear against handling (optim.analyses.pareto._engine): the optuna front against brute force.
 
 References: pairwise dominance over all trials; a dense scan of the one
 design variable with the understeer gradient typed in by hand
@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from models.presets import heavy_passenger_vehicle
-from optim._pareto import FEASIBILITY_TOL, is_feasible, search
+from optim.analyses.pareto._engine import FEASIBILITY_TOL, is_feasible, search
 from optim.problem import build_problem
 from optim.study import Constraint, Maneuver, Objective, Study, Variable
 
