@@ -42,6 +42,8 @@ PUBLIC = (
     "optim.analyses",  # the analyses, one package per feature
     "optim.analyses.sensitivity",  # the sensitivity feature (package; its modules are private)
     "optim.analyses.variants",  # the variants feature (package; its modules are private)
+    "optim.analyses.pareto",  # the wear-against-handling feature (package; its modules are private)
+    "optim.analyses.transient",  # the step-response feature (package; its modules are private)
     "models",  # Vehicle, Axle, VehicleParams
     "models.vehicle",  # the vehicle description (Vehicle, Axle, VehicleParams, loads)
     "models.presets",  # the seed paper's preset vehicles from public data

@@ -2,7 +2,9 @@
 web) and its report text, with the stage in ``optim.stages`` a thin adapter registering it.
 
 - ``optim.analyses.sensitivity``: local elasticities, one-at-a-time moves and Sobol indices;
-- ``optim.analyses.variants``: modified vehicles under both comparisons, a verdict per tyre model.
+- ``optim.analyses.variants``: modified vehicles under both comparisons, a verdict per tyre model;
+- ``optim.analyses.pareto``: wear against handling, an optuna multi-objective search and its front;
+- ``optim.analyses.transient``: the step response, each axle's wear rate and cumulative wear.
 """
 
 __all__: list[str] = []  # nothing re-exported: its modules are private

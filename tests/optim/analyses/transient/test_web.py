@@ -14,8 +14,12 @@ def test_transient_traces_and_axes():
     runs = []
     for v in (10.0, 20.0):
         power = np.column_stack([np.exp(-t) + 1, 1 - np.exp(-t)])  # front starts high, rear from 0
-        runs.append({"speed": v, "response": {"time": t.tolist(), "yaw_rate": (0.1 * (1 - np.exp(-t))).tolist(),
-                                              "beta": (-0.01 * t).tolist(), "wear_power": power.tolist(),
+        zeros = np.zeros_like(power).tolist()  # series the figure does not draw
+        runs.append({"speed": v, "response": {"time": t.tolist(), "speed": v, "steer": 0.01745,
+                                              "beta": (-0.01 * t).tolist(), "yaw_rate": (0.1 * (1 - np.exp(-t))).tolist(),
+                                              "lateral_acceleration": (0.1 * v * (1 - np.exp(-t))).tolist(),
+                                              "slip_angles": zeros, "lateral_forces": zeros, "wear_power": power.tolist(),
+                                              "wear_per_metre": (power / v).tolist(),
                                               "cumulative_wear": np.cumsum(power, axis=0).tolist()},
                      "settled_wear_power": [1.0, 1.0], "peak_wear_power": [2.0, 1.0], "settling_time": 1.0,
                      "overshoot_percent": [100.0, 0.0], "initial_wear_power": [2.0, 0.0], "cumulative_wear": [3.0, 1.0],
