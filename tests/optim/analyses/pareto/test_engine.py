@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from models.presets import heavy_passenger_vehicle
-from optim.analyses.pareto._engine import FEASIBILITY_TOL, is_feasible, search
+from optim.analyses.pareto._engine import FEASIBILITY_TOL, front_of, is_feasible, search, trials_of
 from optim.problem import build_problem
 from optim.study import Constraint, Maneuver, Objective, Study, Variable
 
@@ -117,3 +117,21 @@ def test_non_finite_designs_are_failed_trials_and_the_search_goes_on():
     assert all("non-finite" in t.user_attrs["reason"] for t in failed)
     assert len(st.trials) == 40
     assert all(t.params["steer[front2]"] <= 0.9 for t in st.best_trials)
+
+
+def test_the_front_is_each_non_dominated_feasible_design_once_by_handling_change():
+    problem = build_problem(hpv_study(constraints=[Constraint("understeer_gradient", max_rel_change=0.1)]))
+    st, _ = search(problem, "understeer_gradient_change", trials=60, sampler="nsga2", seed=3,
+                   enqueue=[problem.baseline, problem.baseline], progress=False)  # a repeated design
+    labels = [v.label for v in problem.variables]
+    front = front_of(st, labels)
+    # by pairwise dominance over the feasible trials, written here
+    done = [t for t in st.trials if t.values is not None and is_feasible(t)]
+    expected = {tuple(t.params[k] for k in labels) for t in done if not any(dominates(o.values, t.values) for o in done)}
+    designs = [tuple(t.params[k] for k in labels) for t in front]
+    assert len(designs) == len(set(designs)) and set(designs) == expected
+    keys = [(t.values[1], t.values[0]) for t in front]
+    assert keys == sorted(keys)
+    trials = trials_of(st, labels)
+    assert [t.number for t in trials] == list(range(60)) and trials[0].design == trials[1].design
+    assert [t.feasible for t in trials] == [is_feasible(t) if t.values is not None else None for t in st.trials]
