@@ -36,7 +36,7 @@ from optim._deadline import Stopped
 from optim._design import design_params
 from optim._progress import bar as progress_bar
 from optim.analyses.pareto._sections import FrontDesign, ParetoPoint, ParetoSection, ParetoTrial
-from optim.problem import metric_expr
+from optim.problem import FEASIBILITY_TOL, metric_expr
 
 if TYPE_CHECKING:
     from optuna import Study
@@ -48,7 +48,6 @@ if TYPE_CHECKING:
     from optim.problem import Problem
     from optim.schema import CoreSpec
 
-FEASIBILITY_TOL = 1e-4  # relative: a design on a bound as IPOPT leaves it (constr_viol_tol 1e-4) is feasible
 HANDLING = {"understeer_gradient_change": "understeer_gradient", "yaw_rate_gain_change": "yaw_rate_gain"}
 
 

@@ -135,3 +135,27 @@ def test_the_front_is_each_non_dominated_feasible_design_once_by_handling_change
     trials = trials_of(st, labels)
     assert [t.number for t in trials] == list(range(60)) and trials[0].design == trials[1].design
     assert [t.feasible for t in trials] == [is_feasible(t) if t.values is not None else None for t in st.trials]
+
+
+def test_a_design_just_outside_the_problems_tolerance_is_infeasible_to_optuna_too():
+    """optuna's constraint values are the problem's relative violations less its one tolerance: a design
+    whose understeer gradient breaks its limit by 1e-5 (relative) is infeasible to both."""
+    from scipy.optimize import brentq
+
+    from optim.analyses.pareto._engine import pareto_functions
+    from optim.problem import FEASIBILITY_TOL as PROBLEM_TOL
+
+    problem = build_problem(hpv_study(constraints=[Constraint("understeer_gradient", max_rel_change=0.1)]))
+    funcs = pareto_functions(problem, "understeer_gradient_change")
+
+    def worst(s):
+        return float(np.max(problem.violations(np.array(funcs.f(np.array([s]))[2]).ravel())))
+
+    grid = np.linspace(0.3, 1.2, 91)
+    inside = [s for s in grid if worst(s) < 0]
+    s_edge = brentq(lambda s: worst(s) - 1e-5, inside[-1], grid[np.searchsorted(grid, inside[-1]) + 1], xtol=1e-14)
+    _, _, g, margin = (np.array(v).ravel() for v in funcs.f(np.array([s_edge])))
+    assert PROBLEM_TOL < worst(s_edge) < 1e-4
+    assert not problem.feasible(g, margin)
+    assert np.max(funcs.violations(g)) > 0  # optuna: infeasible (a constraint value > 0)
+    assert FEASIBILITY_TOL == PROBLEM_TOL
