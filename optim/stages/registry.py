@@ -42,6 +42,7 @@ from optim.stages import _turning_circle as turning_circle
 from optim.stages import _tyres as tyres
 from optim.stages import _variants as variants
 from optim.stages import _wear as wear
+from optim.sweep import _web as sweep_web
 from optim.web import _figures as web
 
 if TYPE_CHECKING:
@@ -237,7 +238,7 @@ _VARIANT_FIGURES = {f"variants_{kind}{tail}.png": variants_web.variants_figure(k
                     for kind in ("step_steer", "fixed_path") for tail, absolute in (("", False), ("_absolute", True))}
 _BUILTIN = (
     ModuleStage(search, finds_optimum=True, web_figures={"search.png": web.search_history}),
-    ModuleStage(sweep, web_figures={"sweep_heat_maps.png": web.sweep_heat_maps}),  # returns (figures, control data)
+    ModuleStage(sweep, web_figures={"sweep_heat_maps.png": sweep_web.sweep_heat_maps}),  # returns (figures, control data)
     ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": sensitivity_web.tornado,
                                           "sensitivity_sobol.png": sensitivity_web.sobol,
                                           "sensitivity_one_at_a_time.png": sensitivity_web.one_at_a_time}),
