@@ -135,23 +135,6 @@ def objective_scan(label: str, unit: str, grid: ArrayLike, values: ArrayLike, ma
 
 
 @figure
-def steer_relation(speeds_kmh: Sequence[float], curves: dict, levels: dict, title: str, ref: str = "1") -> bytes:
-    """Steering relation [-] against speed: speed-dependent ``curves`` (label -> values) and constant ``levels``."""
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
-    for k, (label, values) in enumerate(curves.items()):
-        ax.plot(speeds_kmh, values, "-o", ms=4, color=COLOURS[k % len(COLOURS)], label=label)
-    styles = ["--", ":", "-."]
-    for k, (label, value) in enumerate(levels.items()):
-        ax.axhline(value, ls=styles[k % len(styles)], color=COLOURS[(len(curves) + k) % len(COLOURS)], label=label)
-    ax.set_xlabel("speed [km/h]")
-    ax.set_ylabel(f"steering relation delta_j / delta_{ref} [-]")
-    ax.set_title(title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    return to_png(fig)
-
-
-@figure
 def pareto_front(points: ArrayLike, front: ArrayLike, marks: dict, xlabel: str, title: str, infeasible: ArrayLike = ()) -> bytes:
     """Wear [N m] against the signed handling change [%]: trials, the Pareto front, marked designs (label -> (h, f)).
 

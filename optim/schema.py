@@ -406,7 +406,7 @@ BLOCK_HOMES = {
     "SobolSpec": "optim.analyses.sensitivity._spec", "SensitivitySpec": "optim.analyses.sensitivity._spec",
     "ModificationSpec": "optim.analyses.variants._spec", "ExpectSpec": "optim.analyses.variants._spec",
     "VariantSpec": "optim.analyses.variants._spec", "VariantSweepSpec": "optim.analyses.variants._spec",
-    "VariantsSpec": "optim.analyses.variants._spec", "BoundSpec": "optim._bound", "ParetoSpec": "optim.stages._pareto",
+    "VariantsSpec": "optim.analyses.variants._spec", "BoundSpec": "optim.analyses.bound._spec", "ParetoSpec": "optim.stages._pareto",
     "TransientSpec": "optim.stages._transient", "SweepSpec": "optim.sweep._spec", "SearchSpec": "optim.search._spec",
     "WearSpec": "optim.stages._wear", "TyresSpec": "optim.routes._spec", "AbrasionSpec": "optim.routes._spec",
 }

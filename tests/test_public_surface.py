@@ -40,6 +40,7 @@ PUBLIC = (
     "optim.routes",  # routes a vehicle drives (Route, build, Path, RouteError)
     "optim.sweep",  # the batch sweep (package; its modules are private)
     "optim.analyses",  # the analyses, one package per feature
+    "optim.analyses.bound",  # the convex bound feature (package; its modules are private)
     "optim.analyses.sensitivity",  # the sensitivity feature (package; its modules are private)
     "optim.analyses.variants",  # the variants feature (package; its modules are private)
     "models",  # Vehicle, Axle, VehicleParams

@@ -1,6 +1,7 @@
 """The engine's analyses, one package per feature: its engine, its typed section, its figures (PNG and
 web) and its report text, with the stage in ``optim.stages`` a thin adapter registering it.
 
+- ``optim.analyses.bound``: the convex lower bound on the wear of any steering relation, and the gaps to it;
 - ``optim.analyses.sensitivity``: local elasticities, one-at-a-time moves and Sobol indices;
 - ``optim.analyses.variants``: modified vehicles under both comparisons, a verdict per tyre model.
 """

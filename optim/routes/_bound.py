@@ -1,9 +1,9 @@
-"""The convex bound over a duty cycle at a design (``optim._bound.route_bound``): the least wear if the
+"""The convex bound over a duty cycle at a design (``optim.analyses.bound._engine.route_bound``): the least wear if the
 steerable axles steered freely at every station of every route and load case, beside the design's
 objective, with the model it is built on and whether it bounds the study's objective.
 
 The route section reports it at its main design; the bound stage under ``maneuver: {kind: route}``
-reports it at the core's optimum (``optim.stages._bound``).
+reports it at the core's optimum (``optim.analyses.bound._stage``).
 """
 from __future__ import annotations
 
@@ -14,8 +14,9 @@ import casadi as ca
 import numpy as np
 
 from models.vehicle import Vehicle
-from optim._bound import SOLVER, BoundSpec, TimeLimit, route_bound, steerable_axles
 from optim._deadline import Stopped
+from optim.analyses.bound._engine import SOLVER, TimeLimit, route_bound, steerable_axles
+from optim.analyses.bound._spec import BoundSpec
 from optim.objectives import MEASURES
 from optim.routes import Route
 from optim.routes import _duty as duty
@@ -33,7 +34,7 @@ if TYPE_CHECKING:
 def duty_bound(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], block: RouteBlockSpec, measure: str,
                x: Sequence[float] | np.ndarray, objective: float, design: str, time_limit: float | None = None,
                longitudinal: bool = True) -> DutyBound | DutyBoundStopped:
-    """The convex bound (``optim._bound.route_bound``) for the load cases' vehicles at design x, beside its objective.
+    """The convex bound (``optim.analyses.bound._engine.route_bound``) for the load cases' vehicles at design x, beside its objective.
     ``time_limit`` [s]: the solver's (default: the bound block's ``timeout_s``, else its default); reached, the
     status says so and no bound is given.
 

@@ -191,7 +191,7 @@ def bound_text(b: DutyBound | DutyBoundStopped) -> str | None:
     unit = MEASURES[b.measure].UNIT.replace("N m", "J/m")  # the index per metre driven (S = 1 m)
     what = "Eq. 11 wear" if MEASURES[b.measure].BASIS == "index" else "objective (lateral and longitudinal friction work)"
     reason = b.basis.reason or "the routes are solved on the exact kinematics"
-    return (f"Convex bound (`optim._bound.route_bound`, cvxpy {b.solver}, {b.status}): if "
+    return (f"Convex bound (`optim.analyses.bound._engine.route_bound`, cvxpy {b.solver}, {b.status}): if "
             f"{', '.join(b.steerable)} steered freely at each of the {b.stations} stations of every route and "
             f"load case, the duty cycle's {b.aggregate} {b.measure} {what} would be at least "
             f"{b.fun:.5g} {unit}; the fixed linkage of the {b.design} ({b.objective:.5g} {unit}) is "

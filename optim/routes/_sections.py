@@ -221,7 +221,7 @@ class BoundBasis(Section):
 
 @dataclass(frozen=True)
 class DutyBound(Section):
-    """The convex bound at the main design (``optim._bound.route_bound``), beside its objective."""
+    """The convex bound at the main design (``optim.analyses.bound._engine.route_bound``), beside its objective."""
 
     measure: str
     aggregate: str

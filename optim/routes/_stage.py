@@ -130,7 +130,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     if solution is not None and block.global_check:  # optuna's TPE over the bounds, then IPOPT from its best trial
         checked = GlobalCheck.from_dict(_global_check(prob, solution, block, ctx, study, labels))
     bound = duty_bound(study, routes, cases, block, measure, designs[main], prob.objective_value(designs[main]), main)
-    if vehicle.kinematics == "exact":  # the bound is built on the small-angle model (optim._bound)
+    if vehicle.kinematics == "exact":  # the bound is built on the small-angle model (optim.analyses.bound._engine)
         bound = replace(bound, kinematics="small_angle", study_kinematics="exact", applies=False)
     scanned = evaluate.grid_scan(prob, study.variables[0].bounds) if len(study.variables) == 1 else None
     scan = evaluate.scan(prob, study.variables[0].label, designs.get("duty_optimum"), scanned) if scanned is not None else None

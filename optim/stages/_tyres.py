@@ -11,8 +11,8 @@ the other tyre model, so the design verdict is shown under both; with a
 ``transient`` block whose claim names the worst axle it checks that claim on
 the settled (steady-state) wear under both tyre models. With a ``bound`` block
 on a fixed path it says what the convex bound is a bound of: the linear
-model's (``optim._bound``), and, for the saturating tyres, the relaxation bound
-of ``optim._bound_saturating``, each against its own model's wear. The figure
+model's (``optim.analyses.bound._engine``), and, for the saturating tyres, the relaxation bound
+of ``optim.analyses.bound._saturating``, each against its own model's wear. The figure
 draws each axle's force-slip curve (per tyre, at its static load and at the
 outer/inner loads of the fastest point) with the operating points marked.
 """
@@ -29,12 +29,12 @@ from models.maneuvers import KINDS
 from models.nonlinear import friction_limit
 from models.steady_state import vehicle_outputs
 from models.tyres import Linear, MagicFormula
-from optim import _bound_saturating as bound_saturating
-from optim._bound import solve_bound, steerable_axles
 from optim._design import vehicle_at
 from optim._figures import figure
 from optim._optimize import design_dict, solve_local
 from optim._plots import COLOURS, plt, to_png
+from optim.analyses.bound import _saturating as bound_saturating
+from optim.analyses.bound._engine import solve_bound, steerable_axles
 from optim.objectives import axle_values, reduce
 from optim.problem import build_problem
 from optim.results import Section, StageResult
@@ -322,7 +322,7 @@ def markdown(section: TyresSection, m: Maneuver) -> str:
                   "that problem is not convex and nothing shows the linear bound to bound the saturating model. What does: "
                   "|Fy| <= C(Fz) |alpha| for this PAC2002 file (no shifts, 0 <= Ey <= 1, Cy <= 2), so each axle's "
                   "friction work is at least F^2/C_eff (C_eff at the load transfer of each speed); minimised over the "
-                  "forces that balance the path (every axle free, any steering: `optim/_bound_saturating.py`). It is "
+                  "forces that balance the path (every axle free, any steering: `optim/analyses/bound/_saturating.py`). It is "
                   "weaker than the linear bound, as it frees every axle.", "",
                   "| tyre model | bound [N m] | what it bounds | baseline [N m] | " + ("optimum [N m] | gap of the optimum |" if "optimum" in b["linear"]["objective"] else "gap of the baseline |"),
                   "|---|---|---|---|---|" + ("---|" if "optimum" in b["linear"]["objective"] else "")]

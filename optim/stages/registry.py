@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 from pydantic import BaseModel, create_model
 
 from optim._fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
+from optim.analyses.bound import _web as bound_web
 from optim.analyses.sensitivity import _web as sensitivity_web
 from optim.analyses.variants import _web as variants_web
 from optim.results import StageResult
@@ -242,7 +243,7 @@ _BUILTIN = (
     ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": sensitivity_web.tornado,
                                           "sensitivity_sobol.png": sensitivity_web.sobol,
                                           "sensitivity_one_at_a_time.png": sensitivity_web.one_at_a_time}),
-    ModuleStage(bound, web_figures={"bound_steer_relation.png": web.bound_relation}),
+    ModuleStage(bound, web_figures={"bound_steer_relation.png": bound_web.bound_relation}),
     ModuleStage(pareto, web_figures={"pareto_front.png": web.pareto_front}),
     ModuleStage(variants, web_figures={"variants_change.png": variants_web.variants_change,
                                        "variants_sensitivity.png": variants_web.variants_sensitivity, **_VARIANT_FIGURES}),

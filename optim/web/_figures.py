@@ -20,7 +20,7 @@ from optim.results import Section
 from optim.stages import section_type
 
 if TYPE_CHECKING:
-    from optim.stages._bound import BoundSection
+    from optim.analyses.bound._sections import BoundSection
     from optim.stages._pareto import FrontDesign, ParetoSection
     from optim.stages._search import Candidate, DenseGrid, SearchSection, Trial
     from optim.stages._transient import TransientSection
@@ -227,25 +227,6 @@ def pareto_front(res: dict, folder: Path | None = None) -> list[go.Figure]:
                                  hovertemplate="%{text}<br>wear %{y:.6g} N m<br>" + hx + "<extra></extra>"))
     return [layout(fig, f"{res['study']}: wear against handling (hover: design and wear per axle)", xlabel,
                    "wear objective [N m]")]
-
-
-def bound_relation(res: dict, folder: Path | None = None) -> list[go.Figure]:
-    b = cast("BoundSection", _section(res, "bound"))
-    kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
-    fig = go.Figure()
-    for k, (axle, ratio) in enumerate(b.solution.steer_ratio.items()):
-        fig.add_trace(go.Scatter(x=kmh, y=ratio, mode="lines+markers", name=f"{axle}: ideal ratio (convex bound)",
-                                 line=dict(color=COLOURS[k % len(COLOURS)]),
-                                 hovertemplate=f"{axle}<br>%{{x:g}} km/h<br>ratio %{{y:.5g}}<extra></extra>"))
-        for case, dash in (("relation_baseline", "dash"), ("relation_optimum", "dot")):
-            relation = getattr(b, case) or {}
-            if axle in relation:
-                fig.add_trace(go.Scatter(x=[kmh[0], kmh[-1]], y=[relation[axle]] * 2, mode="lines",
-                                         name=f"{axle}: {case.split('_')[1]} fixed relation",
-                                         line=dict(color=COLOURS[k % len(COLOURS)], dash=dash),
-                                         hovertemplate=f"{case.split('_')[1]} %{{y:.5g}}<extra></extra>"))
-    return [layout(fig, f"{res['study']}: ideal steering relation against speed", "speed [km/h]",
-                    "steer angle ratio to the first axle [-]")]
 
 
 DASHES = ("solid", "dash", "dot", "dashdot", "longdash")

@@ -229,7 +229,7 @@ def test_every_consumer_evaluates_the_same_objective_as_the_graph(layout, by_han
 
 
 def test_sensitivity_and_bound_read_the_same_graph(layout):
-    from optim._bound import reference_value
+    from optim.analyses.bound._engine import reference_value
     from optim.analyses.sensitivity._engine import build_model, parameters
 
     s, pr, _ = layout

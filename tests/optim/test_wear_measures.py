@@ -10,8 +10,8 @@ import pytest
 from models.presets import heavy_passenger_vehicle_unequal
 from models.route_wear import MG_PER_KJ
 from optim import StudyError
-from optim._bound import solve_bound
 from optim._design import vehicle_at
+from optim.analyses.bound._engine import solve_bound
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.solvers._ipopt import solve

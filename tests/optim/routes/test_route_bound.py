@@ -1,12 +1,12 @@
-"""The convex bound over a duty cycle (``optim._bound.route_bound``): below every fixed linkage, exact by hand."""
+"""The convex bound over a duty cycle (``optim.analyses.bound._engine.route_bound``): below every fixed linkage, exact by hand."""
 import casadi as ca
 import numpy as np
 import pytest
 import yaml
 
 from models.vehicle import VehicleParams
-from optim._bound import route_bound, steerable_axles
 from optim._design import design_function
+from optim.analyses.bound._engine import route_bound, steerable_axles
 from optim.pipeline import load_study
 from optim.routes import _duty as duty
 from optim.routes import _loadcases as loadcases
@@ -110,7 +110,7 @@ def test_one_station_bound_equals_the_fixed_linkage_optimum(tmp_path):
 
 
 def test_a_route_bound_stopped_at_its_time_limit_is_no_bound_and_a_generous_one_changes_nothing(tmp_path):
-    from optim._bound import TimeLimit
+    from optim.analyses.bound._engine import TimeLimit
 
     study, block, routes, cases = setup(tmp_path, aggregate="worst")  # a cone program: the solver iterates
     steer = steerable_axles(study.vehicle, study.variables)

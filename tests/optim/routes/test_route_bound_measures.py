@@ -7,7 +7,7 @@ import pytest
 import yaml
 
 from models.vehicle import GRAVITY
-from optim._bound import route_bound, steerable_axles
+from optim.analyses.bound._engine import route_bound, steerable_axles
 from optim.objectives import axle_scale
 from optim.pipeline import load_study
 from optim.routes import _duty as duty
@@ -198,8 +198,8 @@ def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_wo
 
     from optim._deadline import Deadline
     from optim._design import baseline_values
+    from optim.analyses.bound._stage import _route_run
     from optim.problem import build_problem
-    from optim.stages._bound import _route_run
 
     data = {**BASE, "maneuver": {"kind": "route"}, "objective": {"measure": "friction_work"}, "bound": {},
             "route": {"routes": [{**ROUTES[1], "share": 1.0, "step": 20.0, "segments": [{k: v for k, v in g.items() if k != "grade"}
@@ -210,6 +210,6 @@ def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_wo
     study = load_study(path)
     objective = build_problem(study).objective_at(baseline_values(study.vehicle, study.variables))
     out = _route_run(study, SimpleNamespace(optimum=None, baseline=SimpleNamespace(objective=objective)), Deadline(None)).data
-    assert out["longitudinal_work"] is False and out["basis"]["applies"] is True
-    assert out["fun"] <= objective * (1 + 1e-6)
-    assert out["fun"] == pytest.approx(objective, rel=1e-5)
+    assert out.longitudinal_work is False and out.basis.applies is True
+    assert out.fun <= objective * (1 + 1e-6)
+    assert out.fun == pytest.approx(objective, rel=1e-5)

@@ -1,6 +1,6 @@
 """A lower bound on the wear of saturating (Magic Formula) tyres, for any steering, on a fixed path.
 
-The convex bound of ``optim._bound`` is the linear model's: with saturating tyres the per-speed
+The convex bound of ``optim.analyses.bound._engine`` is the linear model's: with saturating tyres the per-speed
 problem (slip kinematics through F(alpha)) is not convex, and the linear bound is not a bound of
 the saturating model. This one is, by a relaxation:
 

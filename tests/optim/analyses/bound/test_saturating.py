@@ -1,4 +1,4 @@
-"""The relaxation bound of saturating tyres (``optim._bound_saturating``) is a lower bound: below the Magic
+"""The relaxation bound of saturating tyres (``optim.analyses.bound._saturating``) is a lower bound: below the Magic
 Formula wear of every steering tried by brute force, equal to a closed form where statics fix the forces,
 refused where its premise (|Fy| <= C |alpha|) does not hold; and a saturating study's report calls the
 convex bound the linear model's, never a bound of the saturating model."""
@@ -15,8 +15,8 @@ from models.presets import heavy_passenger_vehicle_unequal, light_commercial_veh
 from models.steady_state import vehicle_outputs
 from models.tyres import MagicFormula
 from models.tyres.data import TRUCK_315_80R22_5, VAN_225_75R16, shipped
-from optim import _bound_saturating as bound_saturating
-from optim._bound import solve_bound
+from optim.analyses.bound import _saturating as bound_saturating
+from optim.analyses.bound._engine import solve_bound
 from optim.study import Maneuver, Objective
 
 RADIUS = 200.0

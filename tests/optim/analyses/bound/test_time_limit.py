@@ -8,7 +8,7 @@ import json
 import pytest
 
 from optim import _deadline as deadline
-from optim._bound import TimeLimit, solve_bound
+from optim.analyses.bound._engine import TimeLimit, solve_bound
 from optim.pipeline import load_study
 from optim.run import main, run
 from tests.optim.clock import Ticking

@@ -1,4 +1,4 @@
-"""Convex lower bound (optim._bound) against IPOPT, scipy and hand-typed equilibrium.
+"""Convex lower bound (optim.analyses.bound._engine) against IPOPT, scipy and hand-typed equilibrium.
 
 References: IPOPT on the fixed-linkage problem (optim.problem / solvers); at a
 single speed the fixed relation sweeps the same one-dimensional set the QP
@@ -17,7 +17,7 @@ from scipy.optimize import minimize
 from models.handling import critical_speed_value
 from models.presets import heavy_passenger_vehicle
 from models.vehicle import Axle, Vehicle, redistribute_loads
-from optim._bound import solve_bound, steerable_axles
+from optim.analyses.bound._engine import solve_bound, steerable_axles
 from optim.problem import build_problem
 from optim.schema import SolverSpec
 from optim.solvers import _ipopt as ipopt
