@@ -81,21 +81,21 @@ def _stopped(lines: list, stopped: Stopped | None) -> list:
 
 def reduced_markdown(s: ReducedSweep, optimum: Optimum | None, labels: list[str], units: list[str]) -> str:
     """The report section of a reduced sweep (``store: reduced``); ``optimum``: the core's."""
-    r, c = s.reduced, s.reduced["counts"]
+    r, c = s.reduced, s.reduced.counts
     lines = ["## Design sweep (reduced: no rows stored)",
              f"{s.method} sample of {s.n_designs} designs x {len(s.speeds)} speeds x {len(s.values)} "
              f"{'radii' if s.value_column == 'radius' else 'steering inputs' if s.value_column else 'routes (their equivalent stations)'}: {s.n_points:.4g} design-speed points, "
              f"reduced on the workers as they were computed ({s.n_chunks} chunks, {s.executor}, backend "
              f"`{s.backend}`; {s.chunks_resumed} chunks kept from an earlier run). Kept: counts, the {len(s.best)} best designs, "
-             f"the heat-map minima and log histograms (quantiles within {100 * r['quantile_rtol']:.2g} % relative).",
-             f"Designs: {c['feasible']} feasible, {c['no_steady_state']} without a steady state at some speed, "
-             f"{c['constraint_broken']} breaking a constraint."]
-    qs = r["quantile_levels"]
+             f"the heat-map minima and log histograms (quantiles within {100 * r.quantile_rtol:.2g} % relative).",
+             f"Designs: {c.feasible} feasible, {c.no_steady_state} without a steady state at some speed, "
+             f"{c.constraint_broken} breaking a constraint."]
+    qs = r.quantile_levels
     head = ["quantity"] + [f"q{100 * q:g} %" for q in qs]
     rows = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head),
-            "| objective [N m] (feasible designs) | " + " | ".join(_fmt(v) for v in r["objective"]["quantiles"]) + " |"]
-    for axle, w in r["wear"].items():
-        rows.append(f"| wear {axle} [N m] (feasible designs x speeds) | " + " | ".join(_fmt(v) for v in w["quantiles"]) + " |")
+            "| objective [N m] (feasible designs) | " + " | ".join(_fmt(v) for v in r.objective.quantiles) + " |"]
+    for axle, w in r.wear.items():
+        rows.append(f"| wear {axle} [N m] (feasible designs x speeds) | " + " | ".join(_fmt(v) for v in w.quantiles) + " |")
     lines.append("\n".join(rows))
     if s.best:
         lines.append(best_line(s.best[0], s.values, optimum))

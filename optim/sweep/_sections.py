@@ -71,9 +71,71 @@ class RowSweep(SweepSection):
 
 
 @dataclass(frozen=True)
+class ReducedCounts(Section):
+    """A reduced sweep's designs by outcome (every design counted once)."""
+
+    designs: int
+    feasible: int  # a steady state at every speed, the study's constraints met
+    no_steady_state: int  # without a steady state at some speed
+    constraint_broken: int  # a steady state everywhere, a constraint broken
+    objective_not_finite: int  # feasible, but the objective is not a finite number
+
+
+@dataclass(frozen=True)
+class CoarseHistogram(Section):
+    """A log histogram on equal log-width bins from the smallest to the largest value (for a figure)."""
+
+    edges: list[float]  # bins + 1 edges (empty: no value)
+    counts: list[int]
+
+
+@dataclass(frozen=True)
+class ObjectiveHistogram(Section):
+    """The objective of the feasible designs: quantiles at ``quantile_levels`` and a coarse histogram."""
+
+    quantiles: list[float | None]
+    histogram: CoarseHistogram
+    n: int  # values counted
+
+
+@dataclass(frozen=True)
+class WearHistogram(Section):
+    """One axle's wear over the feasible designs x values x speeds: as ``ObjectiveHistogram``, and the zeros."""
+
+    quantiles: list[float | None]
+    histogram: CoarseHistogram
+    n: int
+    zero: int  # values at or below 0 (outside the log bins)
+
+
+@dataclass(frozen=True)
+class HeatMapMinima(Section):
+    """For one pair of variables, the lowest objective of the feasible designs in each bin (None: no design)."""
+
+    x: str  # variable label
+    y: str
+    x_edges: list[float]  # SI
+    y_edges: list[float]
+    minimum: list[list[float | None]]  # x bins x y bins
+
+
+# ``wear`` stays a map (axle name -> its histograms): its keys are the vehicle's axles
+@dataclass(frozen=True)
+class SweepReduction(Section):
+    """What a reduced sweep keeps (``optim.sweep._reduce.summarise``): counts, quantiles, histograms, heat-map minima."""
+
+    counts: ReducedCounts
+    quantile_levels: list[float]
+    quantile_rtol: float  # the quantiles are within this of the exact ones, relative
+    objective: ObjectiveHistogram
+    wear: dict[str, WearHistogram]
+    heat_maps: list[HeatMapMinima]
+
+
+@dataclass(frozen=True)
 class ReducedSweep(SweepSection):
     """results.json ``sweep`` of a reduced sweep (``store: reduced``): no rows; ``reduced`` holds the counts,
-    quantiles, histograms and heat-map minima (``optim.sweep._reduce.summarise``). ``extra``: as ``RowSweep``'s."""
+    quantiles, histograms and heat-map minima. ``extra``: as ``RowSweep``'s."""
 
     store: str  # "reduced"
     method: str
@@ -96,7 +158,7 @@ class ReducedSweep(SweepSection):
     n_feasible: int
     objective_baseline: float
     best: list[SweepDesign]
-    reduced: dict
+    reduced: SweepReduction
     stopped: Stopped | None = None  # the sweep stopped at its time limit: the points done (the others: --resume)
     OPTIONAL = ("stopped",)
 

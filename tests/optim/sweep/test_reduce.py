@@ -14,6 +14,7 @@ from optim.sweep._fused import FusedReducer
 from optim.sweep._plots import pair_minimum
 from optim.sweep._runner import run_sweep
 from optim.sweep._sampling import samples
+from optim.sweep._sections import SweepReduction
 
 STUDY = """
 study: reduce_check
@@ -87,6 +88,22 @@ def test_counts_and_best_designs_equal_the_stored_sweep(stored, reduced):
     assert red.best_index.tolist() == order.tolist()
     assert red.best_objective.tolist() == obj[order].tolist()
     assert np.array_equal(red.best_design, D[order])
+
+
+def test_the_typed_reduction_is_what_results_json_holds_and_counts_the_stored_sweep(stored, reduced):
+    import json
+
+    t, D, model = stored
+    _, red, rmodel, source = reduced
+    held = json.loads(json.dumps(reduce.summarise(red, rmodel, source)))  # as results.json holds it
+    r = SweepReduction.from_dict(held)
+    assert list(r.to_dict()) == list(held) and json.loads(json.dumps(r.to_dict())) == held  # same keys, order, values
+    _, feas, steady, _ = per_design(t, model)
+    assert (r.counts.designs, r.counts.feasible, r.counts.no_steady_state, r.counts.constraint_broken) == (
+        len(D), feas.sum(), (~steady).sum(), (steady & ~feas).sum())
+    assert r.objective.n == feas.sum() and sum(r.objective.histogram.counts) == feas.sum()
+    assert list(r.wear) == list(model.axles) and [(h.x, h.y) for h in r.heat_maps] == list(
+        itertools.combinations(model.variables, 2))
 
 
 def test_heat_map_minima_equal_the_stored_sweep(stored, reduced):
