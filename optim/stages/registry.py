@@ -26,6 +26,7 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 from pydantic import BaseModel, create_model
 
 from optim._fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
+from optim.analyses.bound import _web as bound_web
 from optim.analyses.pareto import _web as pareto_web
 from optim.analyses.sensitivity import _web as sensitivity_web
 from optim.analyses.transient import _web as transient_web
@@ -44,6 +45,7 @@ from optim.stages import _turning_circle as turning_circle
 from optim.stages import _tyres as tyres
 from optim.stages import _variants as variants
 from optim.stages import _wear as wear
+from optim.sweep import _web as sweep_web
 from optim.web import _figures as web
 
 if TYPE_CHECKING:
@@ -239,11 +241,11 @@ _VARIANT_FIGURES = {f"variants_{kind}{tail}.png": variants_web.variants_figure(k
                     for kind in ("step_steer", "fixed_path") for tail, absolute in (("", False), ("_absolute", True))}
 _BUILTIN = (
     ModuleStage(search, finds_optimum=True, web_figures={"search.png": web.search_history}),
-    ModuleStage(sweep, web_figures={"sweep_heat_maps.png": web.sweep_heat_maps}),  # returns (figures, control data)
+    ModuleStage(sweep, web_figures={"sweep_heat_maps.png": sweep_web.sweep_heat_maps}),  # returns (figures, control data)
     ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": sensitivity_web.tornado,
                                           "sensitivity_sobol.png": sensitivity_web.sobol,
                                           "sensitivity_one_at_a_time.png": sensitivity_web.one_at_a_time}),
-    ModuleStage(bound, web_figures={"bound_steer_relation.png": web.bound_relation}),
+    ModuleStage(bound, web_figures={"bound_steer_relation.png": bound_web.bound_relation}),
     ModuleStage(pareto, web_figures={"pareto_front.png": pareto_web.pareto_front}),
     ModuleStage(variants, web_figures={"variants_change.png": variants_web.variants_change,
                                        "variants_sensitivity.png": variants_web.variants_sensitivity, **_VARIANT_FIGURES}),
