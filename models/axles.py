@@ -304,6 +304,11 @@ def small_slip_stiffness(p: VehicleParams, setup: TyreSetup) -> Expr:
     return _small_slip_stiffness(p, setup, ca.DM.zeros(len(setup.tyres)), 0.0)
 
 
+def loaded_small_slip_stiffness(p: VehicleParams, setup: TyreSetup, a_y: Scalar) -> Expr:
+    """Each axle's small-slip stiffness at its outer and inner loads at lateral acceleration a_y [N/rad]."""
+    return _small_slip_stiffness(p, setup, ca.DM.zeros(len(setup.tyres)), a_y)
+
+
 @_per_setup
 def _small_slip_stiffness(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> Expr:
     rows = _per_axle(p, setup, alpha, a_y,

@@ -48,9 +48,14 @@ if TYPE_CHECKING:
 
 STAGES = (0.5, 0.8, 0.9, 0.95, 0.98, 1.0)
 ITERATIONS = (2, 2, 2, 2, 3, 8)  # Newton steps at each stage (converges to within 0.1 % of the friction limit)
-# "fast": 4 Newton steps straight from the linear start, for batches whose points are checked one by
-# one (residual, existence margin) and re-solved with the default schedule where they did not converge
-SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), (4,))}
+# "fast": few steps straight from the loaded linear start (``solve_fast``), for batches whose points are
+# checked one by one (residual, existence margin) and re-solved with the robust schedule where they did not
+# converge: ``FAST_STEPS`` (k, m), k Newton steps, then m chord steps through the k-th step's Jacobian (a
+# chord step costs the residual alone: no slope, so no cosine of the Magic Formula). The start carries the
+# load transfer's loss of stiffness, so 3 Newton steps and 1 chord step do what 4 Newton steps from the
+# static-load start did (docs/tyres.md).
+FAST_STEPS = (3, 1)
+SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), FAST_STEPS[:1])}  # "fast" as solve_fast takes it
 P_FIELDS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 
 
@@ -153,6 +158,46 @@ def _functions(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Function
 
 
 @cache
+def _step_parts(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Function]:
+    """(r, J) and r alone at the unknowns z, as casadi Functions of ``_functions``' inputs (the fast
+    schedule's Newton and chord steps)."""
+    n = len(setup.tyres)
+    p, pargs = _symbols(n, setup)
+    z, t, V, value = ca.SX.sym("z", 2), ca.SX.sym("t"), ca.SX.sym("V"), ca.SX.sym("value")
+    r = _residual(p, setup, kind, z, t, V, value)
+    ins = [z, t] + pargs + [V, value]
+    names = ["z", "t"] + list(fields(setup)) + ["speed", "value"]
+    return (ca.Function("residual_jacobian", ins, [r, ca.jacobian(r, z)], names, ["r", "J"]),
+            ca.Function("residual_vector", ins, [r], names, ["r"]))
+
+
+def _solve2(J: Expr, r: Expr) -> Expr:
+    """J^-1 r of the 2 x 2 system in closed form (Cramer's rule)."""
+    det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+    return ca.vertcat(J[1, 1] * r[0] - J[0, 1] * r[1], -J[1, 0] * r[0] + J[0, 0] * r[1]) / det
+
+
+def solve_fast(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar,
+               steps: tuple[int, int] | None = None) -> tuple[Expr, Expr, Expr]:
+    """(delta, beta, yaw_rate) after ``steps`` (k Newton steps, then m chord steps through the k-th
+    step's Jacobian; None: ``FAST_STEPS``) from ``loaded_linear_start``. Unchecked: the caller checks
+    the residual and the existence margin at the state (``steady_state.outputs`` gives both)."""
+    rj, rv = _step_parts(setup, kind)
+    newton, chord = steps or FAST_STEPS
+    if newton < 1:
+        raise ValueError("the fast schedule needs a Newton step")
+    args = _args(p, setup)
+    z = unknowns(kind, *loaded_linear_start(p, setup, kind, value, speed))
+    J = None
+    for _ in range(newton):
+        r, J = rj(z, 1.0, *args, speed, value)
+        z = z - _solve2(J, r)
+    for _ in range(chord):
+        z = z - _solve2(J, rv(z, 1.0, *args, speed, value))
+    return states(kind, z, 1.0, speed, value)
+
+
+@cache
 def _local_stiffness_function(setup: ax.TyreSetup) -> ca.Function:
     p, pargs = _symbols(len(setup.tyres))
     alpha, a_y = ca.SX.sym("alpha", len(setup.tyres)), ca.SX.sym("a_y")
@@ -170,9 +215,27 @@ def linear_start(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar
     return KINDS[kind].steady_state(pl, speed, value)
 
 
+def loaded_linear_start(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar) -> tuple[Expr, Expr, Expr]:
+    """The linear steady state with each axle's small-slip stiffness at its loads of the manoeuvre's
+    lateral acceleration (outer and inner side), on a path, where a_y = V^2 kappa is known before the
+    solve: the load transfer's loss of axle stiffness is in the start, only the tyres' saturation is
+    left to Newton. Under a fixed steering input (a_y unknown): ``linear_start``."""
+    if kind not in ("fixed_path", "route") or setup.all_linear:
+        return linear_start(p, setup, kind, value, speed)
+    a_y = speed * states(kind, ca.DM.zeros(2), 1.0, speed, value)[2]
+    pl = replace(p, cornering_stiffness=ax.loaded_small_slip_stiffness(p, setup, a_y))
+    if setup.exact and kind == "fixed_path":
+        delta, beta, _ = curvature_steady_state(pl, 1 / value, speed)
+        return delta, beta, speed / value
+    return KINDS[kind].steady_state(pl, speed, value)
+
+
 def solve(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar,
           schedule: str = "robust") -> tuple[Expr, Expr, Expr]:
-    """(delta, beta, yaw_rate) of the steady state on the branch of the linear one (casadi expressions)."""
+    """(delta, beta, yaw_rate) of the steady state on the branch of the linear one (casadi expressions);
+    the fast schedule: ``solve_fast``."""
+    if schedule == "fast":
+        return solve_fast(p, setup, kind, value, speed)
     step = _functions(setup, kind)[0]
     stages, iterations = SCHEDULES[schedule]
     z = unknowns(kind, *linear_start(p, setup, kind, value, speed)) * stages[0]

@@ -90,7 +90,7 @@ def outputs(p: VehicleParams, kind: str, value: Scalar, speed: Scalar, abrasion:
     if setup.closed_form:
         delta, beta, yaw_rate = KINDS[kind].steady_state(p, speed, value)
         return outputs_at(p, kind, value, speed, delta, beta, yaw_rate, abrasion, distance, setup)
-    delta, beta, yaw_rate = nonlinear.solve(p, setup, kind, value, speed, schedule)
+    delta, beta, yaw_rate = nonlinear.solve(p, setup, kind, value, speed, schedule)  # the fast schedule: solve_fast
     out = outputs_at(p, kind, value, speed, delta, beta, yaw_rate, abrasion, distance, setup)
     if kind == "step_steer":
         # Under a fixed input the branch that grows from the linear steady state keeps the linear yaw

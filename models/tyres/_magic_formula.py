@@ -69,7 +69,8 @@ class MagicFormula:
         c = self.c
         fz0 = c.FNOMIN * c.LFZO
         dfz = (fz - fz0) / fz0
-        ky = c.PKY1 * fz0 * ca.sin(2 * ca.atan(fz / (c.PKY2 * fz0))) * c.LKY
+        u = fz / (c.PKY2 * fz0)
+        ky = c.PKY1 * fz0 * (2 * u / (1 + u * u)) * c.LKY  # sin(2 atan u), exactly: no transcendental function
         dy = (c.PDY1 + c.PDY2 * dfz) * c.LMUY * fz
         return dfz, ky, dy
 

@@ -253,6 +253,47 @@ def test_fast_schedule_finds_the_same_steady_state_or_says_it_did_not_converge()
     assert float(out["robust"]["residual"][2]) <= 1e-9
 
 
+@pytest.mark.parametrize("R, V_kmh", [(100.0, 30), (100.0, 60), (200.0, 80), (200.0, 100)])
+def test_fast_schedule_three_newton_steps_and_a_chord_step_reach_fsolve_s_root(R, V_kmh):
+    """Up to 3.9 m/s^2 (about half the truck tyres' friction; the sweep study's circle at 100 km/h): the
+    fast schedule (``FAST_STEPS``: 3 Newton steps, 1 chord step, from the loaded linear start) converges
+    to 1e-12 of M g, at the root fsolve finds of the equilibrium written out here. (Nearer the limit it
+    may not: the residual says so, and its caller solves the point again by the robust schedule.)"""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    setup, p = veh.tyre_setup(), veh.params()
+    V = V_kmh / 3.6
+    assert nonlinear.FAST_STEPS == (3, 1)
+    f = model_function(setup, "fixed_path", "fast")
+    out = dict(zip(OUTPUTS, f(p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load,
+                              V, R, 1.0, 1.0)))
+    assert float(out["residual"]) <= 1e-12 and float(out["existence_margin"]) > 0
+    r = equations(veh, "fixed_path", R, V)
+    z = [float(out["beta"]), float(out["steer"])]
+    z_fs = fsolve(r, z, xtol=1e-13)
+    np.testing.assert_allclose(z, z_fs, rtol=1e-9, atol=1e-13)
+    assert np.max(np.abs(r(z))) <= 1e-12
+
+
+def test_the_loaded_start_is_nearer_the_root_than_the_static_one():
+    """With load transfer an axle's stiffness at its outer and inner loads is below the static one: the
+    start at the loads of the path's a_y is nearer the steady state (fsolve's root of the equations
+    written out here) than the start at the static loads, and the same at vanishing load transfer."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    setup, p = veh.tyre_setup(), veh.params()
+    for V in (50 / 3.6, 80 / 3.6):
+        r = equations(veh, "fixed_path", 100.0, V)
+        static = nonlinear.linear_start(p, setup, "fixed_path", 100.0, V)
+        loaded = nonlinear.loaded_linear_start(p, setup, "fixed_path", 100.0, V)
+        z0, z1 = (np.array([float(s[1]), float(s[0])]) for s in (static, loaded))
+        root = fsolve(r, z0, xtol=1e-13)
+        assert np.linalg.norm(z1 - root) < 0.95 * np.linalg.norm(z0 - root)
+    flat = on_truck_tyres(heavy_passenger_vehicle(), cg_height=0.0)
+    fs, fp = flat.tyre_setup(), flat.params()
+    for a, b in zip(nonlinear.linear_start(fp, fs, "fixed_path", 100.0, 20.0),
+                    nonlinear.loaded_linear_start(fp, fs, "fixed_path", 100.0, 20.0)):
+        assert float(a) == pytest.approx(float(b), rel=1e-14)
+
+
 def test_handling_at_the_operating_point_is_the_local_linearisation():
     """Without load transfer, d(steer)/d(a_y) on a fixed path equals the understeer gradient with each
     axle's local stiffness -dF/dalpha at the operating point (central differences in a_y)."""
