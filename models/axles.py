@@ -270,6 +270,15 @@ def axle_forces(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) ->
 
 
 @_per_setup
+def axle_series_forces(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> Expr:
+    """F_i [N] per axle from each tyre's ``lateral_force_series`` (a polynomial in alpha: the start of
+    the fast steady state, ``models.nonlinear.solve_fast``)."""
+    def force(tyre: TyreModel, a: Expr, fo: Expr, fi: Expr, scale: Expr, half: float) -> Expr:
+        return half * (tyre.lateral_force_series(a, fo, scale) + tyre.lateral_force_series(a, fi, scale))
+    return ca.vertcat(*_per_axle(p, setup, alpha, a_y, force))
+
+
+@_per_setup
 def side_forces(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> tuple[Expr, Expr]:
     """(outer, inner) lateral force of one tyre [N] per axle."""
     rows = _per_axle(p, setup, alpha, a_y,

@@ -54,7 +54,8 @@ ITERATIONS = (2, 2, 2, 2, 3, 8)  # Newton steps at each stage (converges to with
 # chord step costs the residual alone: no slope, so no cosine of the Magic Formula). The start carries the
 # load transfer's loss of stiffness, so 3 Newton steps and 1 chord step do what 4 Newton steps from the
 # static-load start did (docs/tyres.md).
-FAST_STEPS = (3, 1)
+FAST_STEPS = (2, 1)
+SERIES_STEPS = 1  # Newton steps on the tyres' series polynomials before FAST_STEPS (``solve_fast``)
 SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), FAST_STEPS[:1])}  # "fast" as solve_fast takes it
 P_FIELDS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 
@@ -87,8 +88,11 @@ def _residual(p: VehicleParams, setup: ax.TyreSetup, kind: str, z: Expr, t: Scal
               forces: Expr | Callable[[Expr], Expr] | None = None) -> Expr:
     delta, beta, yaw = states(kind, z, t, speed, value)
     a_y = speed * yaw
-    if setup.exact:  # forces: the linear reference, given as its stiffness
+    if setup.exact:  # forces: the linear reference, given as its stiffness, or (single track) a function of alpha
         kappa = curvature(kind, z, t, speed, value)
+        if forces is not None and not isinstance(forces, (ca.SX, ca.MX, ca.DM)):
+            drive = kinematics.drive_vector(setup, p.x.shape[0])
+            return kinematics.exact_balance(p, beta, delta, kappa, a_y, drive, forces)[0]
         return kinematics.balance(p, setup, beta, delta, kappa, a_y, stiffness=forces)["r"]
     alpha = beta + p.x * yaw / speed - p.steer * delta
     F = ax.axle_forces(p, setup, alpha, a_y) if forces is None else forces(alpha)
@@ -171,6 +175,22 @@ def _step_parts(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Functio
             ca.Function("residual_vector", ins, [r], names, ["r"]))
 
 
+@cache
+def _series_step(setup: ax.TyreSetup, kind: str) -> ca.Function | None:
+    """A Newton step on the equilibrium with each tyre's force its fifth-order series
+    (``lateral_force_series``: rational, no transcendental function), as a casadi Function of
+    ``_functions``' inputs; None on the two-track model (its wheels' forces are not axle functions)."""
+    if setup.two_track:
+        return None
+    p, pargs = _symbols(len(setup.tyres), setup)
+    z, t, V, value = ca.SX.sym("z", 2), ca.SX.sym("t"), ca.SX.sym("V"), ca.SX.sym("value")
+    a_y = V * states(kind, z, t, V, value)[2]
+    r = _residual(p, setup, kind, z, t, V, value, forces=lambda a: ax.axle_series_forces(p, setup, a, a_y))
+    ins = [z, t] + pargs + [V, value]
+    return ca.Function("series_step", ins, [z - _solve2(ca.jacobian(r, z), r)],
+                       ["z", "t"] + list(fields(setup)) + ["speed", "value"], ["z_next"])
+
+
 def _solve2(J: Expr, r: Expr) -> Expr:
     """J^-1 r of the 2 x 2 system in closed form (Cramer's rule)."""
     det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
@@ -187,7 +207,14 @@ def solve_fast(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, 
     if newton < 1:
         raise ValueError("the fast schedule needs a Newton step")
     args = _args(p, setup)
-    z = unknowns(kind, *loaded_linear_start(p, setup, kind, value, speed))
+    z = z0 = unknowns(kind, *loaded_linear_start(p, setup, kind, value, speed))
+    series = _series_step(setup, kind)
+    if series is not None and SERIES_STEPS:
+        for _ in range(SERIES_STEPS):
+            z = series(z, 1.0, *args, speed, value)
+        # the series is a start only: where its steps ran off (not finite, or moved the start by more
+        # than half of it: past the series' range, near the friction limit), the loaded start
+        z = ca.if_else(ca.norm_inf(z - z0) <= 0.5 * ca.norm_inf(z0), z, z0)
     J = None
     for _ in range(newton):
         r, J = rj(z, 1.0, *args, speed, value)

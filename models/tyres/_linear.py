@@ -43,6 +43,10 @@ class Linear:
     def lateral_force(self, alpha: Expr, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
         return -self.stiffness * stiffness_scale * alpha
 
+    def lateral_force_series(self, alpha: Expr, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
+        """The force itself (already a polynomial in alpha)."""
+        return self.lateral_force(alpha, fz, stiffness_scale)
+
     def cornering_stiffness(self, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
         return self.stiffness * stiffness_scale + 0 * fz
 

@@ -92,6 +92,30 @@ class MagicFormula:
         svy = fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * c.LMUY
         return dy * ca.sin(cy * ca.atan(x - ey * (x - ca.atan(x)))) + svy
 
+    def lateral_force_series(self, alpha: Expr, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
+        """Fy's Taylor polynomial in alpha_y to the fifth order [N], x = By alpha_y::
+
+            Fy ~ SVy + Ky alpha_y (1 - k3 x^2 + k5 x^4),   a3 = (1 + Ey) / 3,   a5 = (3 + 8 Ey) / 15,
+            k3 = a3 + Cy^2 / 6,   k5 = a5 + Cy^2 a3 / 2 + Cy^4 / 120
+
+        (atan x = x - x^3/3 + x^5/5, so atan(x - Ey (x - atan x)) = x - a3 x^3 + a5 x^5, and
+        sin(Cy u) = Cy u - (Cy u)^3/6 + (Cy u)^5/120; Dy Cy By = Ky). Rational in alpha: no
+        transcendental function. A start for Newton's method on the formula itself (``models.nonlinear``),
+        good while |x| is well below 1 (tested against the formula)."""
+        c = self.c
+        dfz, ky, dy = self._load_terms(fz)
+        ky = ky * stiffness_scale
+        cy = c.PCY1 * c.LCY
+        alpha_y = alpha + (c.PHY1 + c.PHY2 * dfz) * c.LHY
+        ey = (c.PEY1 + c.PEY2 * dfz) * (1 - c.PEY3 * ca.sign(alpha_y)) * c.LEY
+        x = ky / (cy * dy) * alpha_y
+        a3 = (1 + ey) / 3
+        k3 = a3 + cy**2 / 6
+        k5 = (3 + 8 * ey) / 15 + cy**2 * a3 / 2 + cy**4 / 120
+        x2 = x * x
+        svy = fz * (c.PVY1 + c.PVY2 * dfz) * c.LVY * c.LMUY
+        return ky * alpha_y * (1 - x2 * (k3 - k5 * x2)) + svy
+
     def cornering_stiffness(self, fz: Expr, stiffness_scale: Scalar = 1.0) -> Expr:
         """C = -Ky [N/rad] of one tyre (the slope -dFy/dalpha at alpha_y = 0)."""
         return -self._load_terms(fz)[1] * stiffness_scale

@@ -254,15 +254,16 @@ def test_fast_schedule_finds_the_same_steady_state_or_says_it_did_not_converge()
 
 
 @pytest.mark.parametrize("R, V_kmh", [(100.0, 30), (100.0, 60), (200.0, 80), (200.0, 100)])
-def test_fast_schedule_three_newton_steps_and_a_chord_step_reach_fsolve_s_root(R, V_kmh):
+def test_fast_schedule_two_newton_steps_and_a_chord_step_reach_fsolve_s_root(R, V_kmh):
     """Up to 3.9 m/s^2 (about half the truck tyres' friction; the sweep study's circle at 100 km/h): the
-    fast schedule (``FAST_STEPS``: 3 Newton steps, 1 chord step, from the loaded linear start) converges
-    to 1e-12 of M g, at the root fsolve finds of the equilibrium written out here. (Nearer the limit it
-    may not: the residual says so, and its caller solves the point again by the robust schedule.)"""
+    fast schedule (``SERIES_STEPS``: 1 Newton step on the tyres' series from the loaded linear start, then
+    ``FAST_STEPS``: 2 Newton steps and 1 chord step on the formula) converges to 1e-12 of M g, at the
+    root fsolve finds of the equilibrium written out here. (Nearer the limit it may not: the residual
+    says so, and its caller solves the point again by the robust schedule.)"""
     veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
     setup, p = veh.tyre_setup(), veh.params()
     V = V_kmh / 3.6
-    assert nonlinear.FAST_STEPS == (3, 1)
+    assert (nonlinear.SERIES_STEPS, nonlinear.FAST_STEPS) == (1, (2, 1))
     f = model_function(setup, "fixed_path", "fast")
     out = dict(zip(OUTPUTS, f(p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load,
                               V, R, 1.0, 1.0)))

@@ -71,6 +71,24 @@ def test_force_curve_matches_the_formula_by_hand_with_every_term():
         assert float(_f(MagicFormula(Pac2002Lateral(**TRUCK)))(alpha, fz)[0]) == pytest.approx(fy, rel=1e-13)
 
 
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_the_series_force_is_the_formula_s_taylor_polynomial_to_fifth_order(sign):
+    """lateral_force_series is Fy to O(alpha^7): its error against the formula by hand falls 2^7-fold
+    when alpha halves, with every term non-zero (shifts, load terms, the PEY3 sign on both sides)."""
+    c = dict(TRUCK, PEY2=-0.1, PHY1=0.002, PHY2=-0.001, PVY1=0.01, PVY2=-0.005)
+    tyre = MagicFormula(Pac2002Lateral(**c))
+    fz = 30e3
+    shy = c["PHY1"] + c["PHY2"] * (fz - c["FNOMIN"]) / c["FNOMIN"]
+    errors = []
+    for alpha_y in (0.016, 0.008, 0.004):
+        a = sign * alpha_y - shy
+        errors.append(abs(float(tyre.lateral_force_series(a, fz)) - fy_by_hand(a, fz, c)))
+    assert errors[1] < errors[0] / 90 and errors[2] < errors[1] / 90  # 2^7 = 128 at the limit
+    assert errors[0] < 1e-4 * abs(fy_by_hand(sign * 0.016 - shy, fz, c))
+    lin = Linear(2e5)
+    assert float(lin.lateral_force_series(0.01, fz)) == float(lin.lateral_force(0.01, fz))
+
+
 def test_scaling_factors_act_as_in_pacejka():
     """LKY scales the stiffness, LMUY the peak, LFZO the nominal load."""
     base = MagicFormula(Pac2002Lateral(**TRUCK))

@@ -12,6 +12,10 @@ from optim.sweep._reduce import fused_reducer
 
 pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
 
+# Both routes stop at a residual of at most TOLERANCE (1e-12 of M g), so their states differ by up to
+# about 1e-13 rad: the outputs agree to about 1e-12 relative (a small slip angle's wear to a few times that)
+RTOL = 1e-10
+
 STUDY = """
 study: saturating_reduce_check
 vehicle: {preset: heavy_passenger_vehicle_unequal, tyre_model: magic_formula}
@@ -51,11 +55,11 @@ def runs(study, tmp_path_factory):
 def same_reduction(a, b):
     assert a.counts == b.counts
     assert np.array_equal(a.best_index, b.best_index)
-    np.testing.assert_allclose(a.best_objective, b.best_objective, rtol=1e-12)
+    np.testing.assert_allclose(a.best_objective, b.best_objective, rtol=RTOL)
     np.testing.assert_allclose(a.best_design, b.best_design, rtol=0)
     for ha, hb in zip(a.heat, b.heat):
         assert np.array_equal(np.isinf(ha), np.isinf(hb))
-        np.testing.assert_allclose(ha[np.isfinite(ha)], hb[np.isfinite(hb)], rtol=1e-12)
+        np.testing.assert_allclose(ha[np.isfinite(ha)], hb[np.isfinite(hb)], rtol=RTOL)
     for ha, hb in zip([a.objective_hist, *a.wear_hist], [b.objective_hist, *b.wear_hist]):
         assert (ha.start, ha.nonpositive, ha.nonfinite) == (hb.start, hb.nonpositive, hb.nonfinite)
         assert np.array_equal(ha.counts, hb.counts)
@@ -99,7 +103,7 @@ def test_fast_states_equal_the_robust_ones_where_they_pass_the_checks(runs):
     Y, ok = saturating.fast_pass(model).evaluate(D)
     ref = fused.evaluate(D)  # the robust graph, casadi's C
     assert ok.mean() > 0.5
-    np.testing.assert_allclose(Y[ok], ref[ok], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(Y[ok], ref[ok], rtol=RTOL, atol=1e-12)
 
 
 def test_scalar_fast_pass_equals_the_vector_one(runs):
