@@ -6,7 +6,9 @@
    the casadi graph: ``models.nonlinear``, 19 fixed iterations along the homotopy, with the residual
    as an output so every point is checked), compiled to C by casadi's code generator
    (``optim.sweep._compiled``) and run on 1 and 2 threads; the linear closed form alongside; the fast
-   schedule (4 steps) on casadi's C and on the vectorised batch C (``optim.sweep._vector``), each with
+   schedule (``models.nonlinear.solve_fast``: 1 Newton step on the tyres' series from the loaded linear
+   start, 2 Newton steps and 1 chord step on the formula) on casadi's C and on the vectorised batch C
+   (``optim.sweep._vector``), each with
    the robust re-solve of its unconverged points, beside the goal (5e6 points/s on 2 cores) and the
    work per point against the machine's peak. The
    vehicle is the 8x4 laden truck on the shipped 315/80R22.5 file with load transfer; each point is
@@ -37,6 +39,7 @@ sys.path.insert(0, str(ROOT))
 import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 
+from models import nonlinear  # noqa: E402
 from models.axles import on_tyre_model  # noqa: E402
 from models.presets import truck_8x4_laden  # noqa: E402
 from models.steady_state import OUTPUTS, model_function, two_track_args  # noqa: E402
@@ -209,6 +212,17 @@ def main() -> None:
     print(f"load average after: {os.getloadavg()}")
 
 
+FAST = (f"{nonlinear.SERIES_STEPS} series + {nonlinear.FAST_STEPS[0]} Newton + {nonlinear.FAST_STEPS[1]} chord "
+        "steps")  # the fast schedule's steps (models.nonlinear.solve_fast)
+
+
+def operation_counts(f: ca.Function) -> dict[str, int]:
+    """How many of ``f``'s operations are atan, sin, cos and divisions (the costly ones)."""
+    ops = [f.instruction_id(k) for k in range(f.n_instructions())]
+    return {name: ops.count(op) for name, op in (("atan", ca.OP_ATAN), ("sin", ca.OP_SIN), ("cos", ca.OP_COS),
+                                                  ("divisions", ca.OP_DIV))}
+
+
 def operations(f: ca.Function) -> int:
     """casadi's operation count of ``f``: its instructions but the inputs, outputs and constants (each
     at most one floating-point operation; a sin or atan counts as one)."""
@@ -225,8 +239,8 @@ def throughput_table(args: argparse.Namespace) -> None:
     for label, veh, schedules, vector in (
             ("linear (closed form)", lin, ("robust",), False),
             ("Magic Formula, robust schedule (19 Newton steps)", sat, ("robust",), False),
-            ("Magic Formula, fast (4 steps) + robust re-solve of unconverged points", sat, ("fast", "robust"), False),
-            ("Magic Formula, fast (4 steps) on the vectorised batch C (4 points per instruction) + robust re-solve",
+            (f"Magic Formula, fast ({FAST}) + robust re-solve of unconverged points", sat, ("fast", "robust"), False),
+            (f"Magic Formula, fast ({FAST}) on the vectorised batch C (4 points per instruction) + robust re-solve",
              sat, ("fast", "robust"), True)):
         for threads in (1, 2):
             rate, ok, Y, per_cpu = throughput(veh, args.points, args.repeats, threads, schedules, vector)
@@ -240,12 +254,14 @@ def throughput_table(args: argparse.Namespace) -> None:
                     ref = Y
                 else:  # every route finds the same steady states
                     assert np.allclose(Y[:, 0], ref[:, 0], rtol=1e-9), "fast and robust schedules disagree"
-    ops = operations(point_function(sat, "fast"))
+    fast = point_function(sat, "fast")
+    ops, counts = operations(fast), operation_counts(fast)
     print()
-    print(f"Work per point of the fast schedule: {ops} operations of casadi's graph (8 tyres: 4 Newton steps, the "
-          "final residual, existence margin, lift margin and wear). By hand, one Magic Formula force with its "
-          "slope at a known load is about 31 operations (2 atan, 1 sin, 1 cos, 2 divisions), the load terms "
-          "about 20 more per tyre and speed; a Newton step is 8 of them plus the 2 x 2 solve. At the vectorised "
+    print(f"Work per point of the fast schedule: {ops} operations of casadi's graph ({', '.join(f'{v} {k}' for k, v in counts.items())}; "
+          f"8 tyres: {FAST}, the final residual and Jacobian (existence margin), lift margin and wear). By hand, "
+          "one Magic Formula force with its slope at a known load is about 31 operations (2 atan, 1 sin, 1 cos, "
+          "2 divisions), without its slope (a chord step) the same but the cosine; a series step is rational; "
+          "the load terms (Ky's sin(2 atan u) written as 2u/(1+u^2)) about 20 more per tyre and speed. At the vectorised "
           f"rate on 2 threads that is {vec2 * ops / 1e9:.2f} Gop/s, {vec2 * ops / PEAK:.1%} of the machine's "
           f"{PEAK / 1e9:.0f} Gflop/s (2 cores x 2.25 GHz x 4-wide FMA), counting each operation as one flop "
           "(an atan or sin is in fact tens).")

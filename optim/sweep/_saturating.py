@@ -2,9 +2,10 @@
 
 A saturating tyre's steady state is Newton-solved in the graph (``models.nonlinear``). The study's own
 graph takes the robust schedule (19 steps along a homotopy); the first pass here takes the ``fast`` one
-(4 Newton steps straight from the linear steady state with each axle's small-slip stiffness at its
-load), about a quarter of the operations, compiled by ``optim.sweep._vector`` so that four designs are
-solved at once. Each design-value is checked at every speed: the residual of the equilibrium at the
+(``models.nonlinear.solve_fast``: from the linear steady state with each axle's small-slip stiffness at
+its loads, one Newton step on the tyres' series polynomials, then 2 Newton steps and 1 chord step on
+the formula), about a fifth of the operations, compiled by ``optim.sweep._vector`` so that four designs
+are solved at once. Each design-value is checked at every speed: the residual of the equilibrium at the
 final state (max |r| relative to M g) at most ``TOLERANCE`` and the existence margin (det J / det
 J_linear) positive, so the state is on the branch that grows from the linear one. NaN fails both
 checks. A design that fails anywhere is evaluated again whole by the study's robust graph (the fused
@@ -12,7 +13,8 @@ reducer's compiled function) and counted (``Reduction.resolved``); no unchecked 
 The reduction of the outputs is the fused one (``optim.sweep._fused``).
 
 Where the fast pass converged, its states are the robust ones to the residual (1e-12 of the weight:
-about 1e-13 rad): the sweep's answers are those of the robust graph (tested equal on a sweep).
+about 1e-13 rad): the sweep's answers are those of the robust graph (tested equal on a sweep: counts,
+best designs and histograms exactly, values to 1e-10 relative).
 """
 from __future__ import annotations
 

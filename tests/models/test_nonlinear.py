@@ -275,6 +275,21 @@ def test_fast_schedule_two_newton_steps_and_a_chord_step_reach_fsolve_s_root(R, 
     assert np.max(np.abs(r(z))) <= 1e-12
 
 
+def test_fast_schedule_evaluates_8_atan_4_sin_3_cos_per_tyre():
+    """The fast schedule's cost is its transcendental functions: per tyre (4 axles x outer/inner) the
+    series step none, 2 Newton steps and the final state 2 atan, 1 sin, 1 cos each, the chord step 2 atan
+    and 1 sin, the load terms none (Ky's sin(2 atan u) as 2u / (1 + u^2))."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    setup, p = veh.tyre_setup(), veh.params()
+    V = ca.SX.sym("V")
+    out = dict(zip(OUTPUTS, model_function(setup, "fixed_path", "fast")(
+        p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load, V, 100.0, 1.0, 1.0)))
+    f = ca.Function("f", [V], [ca.sum1(out["wear"]), out["residual"], out["existence_margin"]], {"cse": True})
+    ops = [f.instruction_id(k) for k in range(f.n_instructions())]
+    tyres = 2 * len(veh.axles)
+    assert (ops.count(ca.OP_ATAN), ops.count(ca.OP_SIN), ops.count(ca.OP_COS)) == (8 * tyres, 4 * tyres, 3 * tyres)
+
+
 def test_the_loaded_start_is_nearer_the_root_than_the_static_one():
     """With load transfer an axle's stiffness at its outer and inner loads is below the static one: the
     start at the loads of the path's a_y is nearer the steady state (fsolve's root of the equations
