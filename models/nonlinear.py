@@ -56,6 +56,7 @@ ITERATIONS = (2, 2, 2, 2, 3, 8)  # Newton steps at each stage (converges to with
 # static-load start did (docs/tyres.md).
 FAST_STEPS = (2, 1)
 SERIES_STEPS = 1  # Newton steps on the tyres' series polynomials before FAST_STEPS (``solve_fast``)
+FAST_STEPS_WITHOUT_SERIES = (3, 1)  # the two-track model (no series step): from the loaded start alone
 SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), FAST_STEPS[:1])}  # "fast" as solve_fast takes it
 P_FIELDS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 
@@ -199,17 +200,18 @@ def _solve2(J: Expr, r: Expr) -> Expr:
 
 def solve_fast(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar,
                steps: tuple[int, int] | None = None) -> tuple[Expr, Expr, Expr]:
-    """(delta, beta, yaw_rate) after ``steps`` (k Newton steps, then m chord steps through the k-th
-    step's Jacobian; None: ``FAST_STEPS``) from ``loaded_linear_start``. Unchecked: the caller checks
+    """(delta, beta, yaw_rate) after ``SERIES_STEPS`` Newton steps on the tyres' series and then ``steps``
+    (k Newton steps, then m chord steps through the k-th step's Jacobian; None: ``FAST_STEPS``, or
+    ``FAST_STEPS_WITHOUT_SERIES`` on the two-track model) from ``loaded_linear_start``. Unchecked: the caller checks
     the residual and the existence margin at the state (``steady_state.outputs`` gives both)."""
     rj, rv = _step_parts(setup, kind)
-    newton, chord = steps or FAST_STEPS
+    series = _series_step(setup, kind) if SERIES_STEPS else None
+    newton, chord = steps or (FAST_STEPS if series is not None else FAST_STEPS_WITHOUT_SERIES)
     if newton < 1:
         raise ValueError("the fast schedule needs a Newton step")
     args = _args(p, setup)
     z = z0 = unknowns(kind, *loaded_linear_start(p, setup, kind, value, speed))
-    series = _series_step(setup, kind)
-    if series is not None and SERIES_STEPS:
+    if series is not None:
         for _ in range(SERIES_STEPS):
             z = series(z, 1.0, *args, speed, value)
         # the series is a start only: where its steps ran off (not finite, or moved the start by more
