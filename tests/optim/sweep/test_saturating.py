@@ -132,3 +132,16 @@ def test_a_missed_design_is_solved_again_and_counted_never_used(runs, monkeypatc
     fused.take()  # a fresh state
     assert saturating.reduce_block(fused, fast, D, 0) == np.count_nonzero(bad | ~passed)
     same_reduction(fused.take(), r_rob)
+
+
+def test_a_design_s_fast_state_does_not_depend_on_its_place_in_the_block(runs):
+    _, _, model, source = runs[0]
+    D = source.chunk(0, 203)
+    fast = saturating.fast_pass(model)
+    Y, ok = fast.evaluate(D)
+    for a, b in ((5, 12), (200, 203), (0, 1)):
+        Ys, oks = fast.evaluate(D[a:b])
+        assert np.array_equal(oks, ok[a:b]) and np.array_equal(Ys, Y[a:b], equal_nan=True)
+    batch = fast.batch
+    out = batch(D, fast.values[0], threads=2)  # two threads split the block: the same bits
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(out, batch(D, fast.values[0])))
