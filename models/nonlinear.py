@@ -52,8 +52,9 @@ ITERATIONS = (2, 2, 2, 2, 3, 8)  # Newton steps at each stage (converges to with
 # checked one by one (residual, existence margin) and re-solved with the robust schedule where they did not
 # converge: ``FAST_STEPS`` (k, m), k Newton steps, then m chord steps through the k-th step's Jacobian (a
 # chord step costs the residual alone: no slope, so no cosine of the Magic Formula). The start carries the
-# load transfer's loss of stiffness, so 3 Newton steps and 1 chord step do what 4 Newton steps from the
-# static-load start did (docs/tyres.md).
+# load transfer's loss of stiffness and ``SERIES_STEPS`` (one Newton step on the tyres' series, rational)
+# most of their saturation, so 2 Newton steps and 1 chord step do what 4 Newton steps from the static-load
+# start did (docs/tyres.md).
 FAST_STEPS = (2, 1)
 SERIES_STEPS = 1  # Newton steps on the tyres' series polynomials before FAST_STEPS (``solve_fast``)
 FAST_STEPS_WITHOUT_SERIES = (3, 1)  # the two-track model (no series step): from the loaded start alone
