@@ -270,6 +270,15 @@ def axle_forces(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) ->
 
 
 @_per_setup
+def axle_series_forces(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> Expr:
+    """F_i [N] per axle from each tyre's ``lateral_force_series`` (a polynomial in alpha: the start of
+    the fast steady state, ``models.nonlinear.solve_fast``)."""
+    def force(tyre: TyreModel, a: Expr, fo: Expr, fi: Expr, scale: Expr, half: float) -> Expr:
+        return half * (tyre.lateral_force_series(a, fo, scale) + tyre.lateral_force_series(a, fi, scale))
+    return ca.vertcat(*_per_axle(p, setup, alpha, a_y, force))
+
+
+@_per_setup
 def side_forces(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scalar) -> tuple[Expr, Expr]:
     """(outer, inner) lateral force of one tyre [N] per axle."""
     rows = _per_axle(p, setup, alpha, a_y,
@@ -302,6 +311,11 @@ def tyre_utilisation(p: VehicleParams, setup: TyreSetup, alpha: Expr, a_y: Scala
 def small_slip_stiffness(p: VehicleParams, setup: TyreSetup) -> Expr:
     """Each axle's small-slip stiffness at its static load, no transfer [N/rad] (the linear start)."""
     return _small_slip_stiffness(p, setup, ca.DM.zeros(len(setup.tyres)), 0.0)
+
+
+def loaded_small_slip_stiffness(p: VehicleParams, setup: TyreSetup, a_y: Scalar) -> Expr:
+    """Each axle's small-slip stiffness at its outer and inner loads at lateral acceleration a_y [N/rad]."""
+    return _small_slip_stiffness(p, setup, ca.DM.zeros(len(setup.tyres)), a_y)
 
 
 @_per_setup

@@ -48,9 +48,17 @@ if TYPE_CHECKING:
 
 STAGES = (0.5, 0.8, 0.9, 0.95, 0.98, 1.0)
 ITERATIONS = (2, 2, 2, 2, 3, 8)  # Newton steps at each stage (converges to within 0.1 % of the friction limit)
-# "fast": 4 Newton steps straight from the linear start, for batches whose points are checked one by
-# one (residual, existence margin) and re-solved with the default schedule where they did not converge
-SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), (4,))}
+# "fast": few steps straight from the loaded linear start (``solve_fast``), for batches whose points are
+# checked one by one (residual, existence margin) and re-solved with the robust schedule where they did not
+# converge: ``FAST_STEPS`` (k, m), k Newton steps, then m chord steps through the k-th step's Jacobian (a
+# chord step costs the residual alone: no slope, so no cosine of the Magic Formula). The start carries the
+# load transfer's loss of stiffness and ``SERIES_STEPS`` (one Newton step on the tyres' series, rational)
+# most of their saturation, so 2 Newton steps and 1 chord step do what 4 Newton steps from the static-load
+# start did (docs/tyres.md).
+FAST_STEPS = (2, 1)
+SERIES_STEPS = 1  # Newton steps on the tyres' series polynomials before FAST_STEPS (``solve_fast``)
+FAST_STEPS_WITHOUT_SERIES = (3, 1)  # the two-track model (no series step): from the loaded start alone
+SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), FAST_STEPS[:1])}  # "fast" as solve_fast takes it
 P_FIELDS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 
 
@@ -82,8 +90,11 @@ def _residual(p: VehicleParams, setup: ax.TyreSetup, kind: str, z: Expr, t: Scal
               forces: Expr | Callable[[Expr], Expr] | None = None) -> Expr:
     delta, beta, yaw = states(kind, z, t, speed, value)
     a_y = speed * yaw
-    if setup.exact:  # forces: the linear reference, given as its stiffness
+    if setup.exact:  # forces: the linear reference, given as its stiffness, or (single track) a function of alpha
         kappa = curvature(kind, z, t, speed, value)
+        if forces is not None and not isinstance(forces, (ca.SX, ca.MX, ca.DM)):
+            drive = kinematics.drive_vector(setup, p.x.shape[0])
+            return kinematics.exact_balance(p, beta, delta, kappa, a_y, drive, forces)[0]
         return kinematics.balance(p, setup, beta, delta, kappa, a_y, stiffness=forces)["r"]
     alpha = beta + p.x * yaw / speed - p.steer * delta
     F = ax.axle_forces(p, setup, alpha, a_y) if forces is None else forces(alpha)
@@ -153,6 +164,70 @@ def _functions(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Function
 
 
 @cache
+def _step_parts(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Function]:
+    """(r, J) and r alone at the unknowns z, as casadi Functions of ``_functions``' inputs (the fast
+    schedule's Newton and chord steps)."""
+    n = len(setup.tyres)
+    p, pargs = _symbols(n, setup)
+    z, t, V, value = ca.SX.sym("z", 2), ca.SX.sym("t"), ca.SX.sym("V"), ca.SX.sym("value")
+    r = _residual(p, setup, kind, z, t, V, value)
+    ins = [z, t] + pargs + [V, value]
+    names = ["z", "t"] + list(fields(setup)) + ["speed", "value"]
+    return (ca.Function("residual_jacobian", ins, [r, ca.jacobian(r, z)], names, ["r", "J"]),
+            ca.Function("residual_vector", ins, [r], names, ["r"]))
+
+
+@cache
+def _series_step(setup: ax.TyreSetup, kind: str) -> ca.Function | None:
+    """A Newton step on the equilibrium with each tyre's force its fifth-order series
+    (``lateral_force_series``: rational, no transcendental function), as a casadi Function of
+    ``_functions``' inputs; None on the two-track model (its wheels' forces are not axle functions)."""
+    if setup.two_track:
+        return None
+    p, pargs = _symbols(len(setup.tyres), setup)
+    z, t, V, value = ca.SX.sym("z", 2), ca.SX.sym("t"), ca.SX.sym("V"), ca.SX.sym("value")
+    a_y = V * states(kind, z, t, V, value)[2]
+    r = _residual(p, setup, kind, z, t, V, value, forces=lambda a: ax.axle_series_forces(p, setup, a, a_y))
+    ins = [z, t] + pargs + [V, value]
+    return ca.Function("series_step", ins, [z - _solve2(ca.jacobian(r, z), r)],
+                       ["z", "t"] + list(fields(setup)) + ["speed", "value"], ["z_next"])
+
+
+def _solve2(J: Expr, r: Expr) -> Expr:
+    """J^-1 r of the 2 x 2 system in closed form (Cramer's rule)."""
+    det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+    return ca.vertcat(J[1, 1] * r[0] - J[0, 1] * r[1], -J[1, 0] * r[0] + J[0, 0] * r[1]) / det
+
+
+def solve_fast(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar,
+               steps: tuple[int, int] | None = None) -> tuple[Expr, Expr, Expr]:
+    """(delta, beta, yaw_rate) after ``SERIES_STEPS`` Newton steps on the tyres' series and then ``steps``
+    (k Newton steps, then m chord steps through the k-th step's Jacobian; None: ``FAST_STEPS``, or
+    ``FAST_STEPS_WITHOUT_SERIES`` on the two-track model) from ``loaded_linear_start``. Unchecked: the caller checks
+    the residual and the existence margin at the state (``steady_state.outputs`` gives both)."""
+    rj, rv = _step_parts(setup, kind)
+    series = _series_step(setup, kind) if SERIES_STEPS else None
+    newton, chord = steps or (FAST_STEPS if series is not None else FAST_STEPS_WITHOUT_SERIES)
+    if newton < 1:
+        raise ValueError("the fast schedule needs a Newton step")
+    args = _args(p, setup)
+    z = z0 = unknowns(kind, *loaded_linear_start(p, setup, kind, value, speed))
+    if series is not None:
+        for _ in range(SERIES_STEPS):
+            z = series(z, 1.0, *args, speed, value)
+        # the series is a start only: where its steps ran off (not finite, or moved the start by more
+        # than half of it: past the series' range, near the friction limit), the loaded start
+        z = ca.if_else(ca.norm_inf(z - z0) <= 0.5 * ca.norm_inf(z0), z, z0)
+    J = None
+    for _ in range(newton):
+        r, J = rj(z, 1.0, *args, speed, value)
+        z = z - _solve2(J, r)
+    for _ in range(chord):
+        z = z - _solve2(J, rv(z, 1.0, *args, speed, value))
+    return states(kind, z, 1.0, speed, value)
+
+
+@cache
 def _local_stiffness_function(setup: ax.TyreSetup) -> ca.Function:
     p, pargs = _symbols(len(setup.tyres))
     alpha, a_y = ca.SX.sym("alpha", len(setup.tyres)), ca.SX.sym("a_y")
@@ -170,9 +245,27 @@ def linear_start(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar
     return KINDS[kind].steady_state(pl, speed, value)
 
 
+def loaded_linear_start(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar) -> tuple[Expr, Expr, Expr]:
+    """The linear steady state with each axle's small-slip stiffness at its loads of the manoeuvre's
+    lateral acceleration (outer and inner side), on a path, where a_y = V^2 kappa is known before the
+    solve: the load transfer's loss of axle stiffness is in the start, only the tyres' saturation is
+    left to Newton. Under a fixed steering input (a_y unknown): ``linear_start``."""
+    if kind not in ("fixed_path", "route") or setup.all_linear:
+        return linear_start(p, setup, kind, value, speed)
+    a_y = speed * states(kind, ca.DM.zeros(2), 1.0, speed, value)[2]
+    pl = replace(p, cornering_stiffness=ax.loaded_small_slip_stiffness(p, setup, a_y))
+    if setup.exact and kind == "fixed_path":
+        delta, beta, _ = curvature_steady_state(pl, 1 / value, speed)
+        return delta, beta, speed / value
+    return KINDS[kind].steady_state(pl, speed, value)
+
+
 def solve(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar,
           schedule: str = "robust") -> tuple[Expr, Expr, Expr]:
-    """(delta, beta, yaw_rate) of the steady state on the branch of the linear one (casadi expressions)."""
+    """(delta, beta, yaw_rate) of the steady state on the branch of the linear one (casadi expressions);
+    the fast schedule: ``solve_fast``."""
+    if schedule == "fast":
+        return solve_fast(p, setup, kind, value, speed)
     step = _functions(setup, kind)[0]
     stages, iterations = SCHEDULES[schedule]
     z = unknowns(kind, *linear_start(p, setup, kind, value, speed)) * stages[0]

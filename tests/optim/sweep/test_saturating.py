@@ -12,6 +12,10 @@ from optim.sweep._reduce import fused_reducer
 
 pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
 
+# Both routes stop at a residual of at most TOLERANCE (1e-12 of M g), so their states differ by up to
+# about 1e-13 rad: the outputs agree to about 1e-12 relative (a small slip angle's wear to a few times that)
+RTOL = 1e-10
+
 STUDY = """
 study: saturating_reduce_check
 vehicle: {preset: heavy_passenger_vehicle_unequal, tyre_model: magic_formula}
@@ -51,11 +55,11 @@ def runs(study, tmp_path_factory):
 def same_reduction(a, b):
     assert a.counts == b.counts
     assert np.array_equal(a.best_index, b.best_index)
-    np.testing.assert_allclose(a.best_objective, b.best_objective, rtol=1e-12)
+    np.testing.assert_allclose(a.best_objective, b.best_objective, rtol=RTOL)
     np.testing.assert_allclose(a.best_design, b.best_design, rtol=0)
     for ha, hb in zip(a.heat, b.heat):
         assert np.array_equal(np.isinf(ha), np.isinf(hb))
-        np.testing.assert_allclose(ha[np.isfinite(ha)], hb[np.isfinite(hb)], rtol=1e-12)
+        np.testing.assert_allclose(ha[np.isfinite(ha)], hb[np.isfinite(hb)], rtol=RTOL)
     for ha, hb in zip([a.objective_hist, *a.wear_hist], [b.objective_hist, *b.wear_hist]):
         assert (ha.start, ha.nonpositive, ha.nonfinite) == (hb.start, hb.nonpositive, hb.nonfinite)
         assert np.array_equal(ha.counts, hb.counts)
@@ -99,7 +103,7 @@ def test_fast_states_equal_the_robust_ones_where_they_pass_the_checks(runs):
     Y, ok = saturating.fast_pass(model).evaluate(D)
     ref = fused.evaluate(D)  # the robust graph, casadi's C
     assert ok.mean() > 0.5
-    np.testing.assert_allclose(Y[ok], ref[ok], rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(Y[ok], ref[ok], rtol=RTOL, atol=1e-12)
 
 
 def test_scalar_fast_pass_equals_the_vector_one(runs):
@@ -128,3 +132,16 @@ def test_a_missed_design_is_solved_again_and_counted_never_used(runs, monkeypatc
     fused.take()  # a fresh state
     assert saturating.reduce_block(fused, fast, D, 0) == np.count_nonzero(bad | ~passed)
     same_reduction(fused.take(), r_rob)
+
+
+def test_a_design_s_fast_state_does_not_depend_on_its_place_in_the_block(runs):
+    _, _, model, source = runs[0]
+    D = source.chunk(0, 203)
+    fast = saturating.fast_pass(model)
+    Y, ok = fast.evaluate(D)
+    for a, b in ((5, 12), (200, 203), (0, 1)):
+        Ys, oks = fast.evaluate(D[a:b])
+        assert np.array_equal(oks, ok[a:b]) and np.array_equal(Ys, Y[a:b], equal_nan=True)
+    batch = fast.batch
+    out = batch(D, fast.values[0], threads=2)  # two threads split the block: the same bits
+    assert all(np.array_equal(x, y, equal_nan=True) for x, y in zip(out, batch(D, fast.values[0])))
