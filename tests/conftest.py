@@ -33,7 +33,7 @@ if ROOT not in sys.path:
 # SAME_WORKER below) in collection order, and a slow module collected late would run alone while the other
 # worker idles.
 # web/test_report.py early: it makes the shared runs (below) that test_browser.py and test_run.py read.
-SLOW_FIRST = ("optim/test_search.py", "optim/web/test_report.py", "optim/test_rundir.py", "optim/test_rundir_concurrency.py",
+SLOW_FIRST = ("optim/search/test_search.py", "optim/web/test_report.py", "optim/test_rundir.py", "optim/test_rundir_concurrency.py",
               "optim/web/test_browser.py", "optim/sweep/test_dask.py", "optim/test_wear_measures.py",
               "optim/test_steering_lock.py", "optim/test_turning_circle_stage.py", "optim/test_limits.py", "optim/test_spawned_workers.py",
               "optim/test_cli.py", "optim/test_roll_stage.py", "optim/web/test_dashboard.py", "optim/sweep/test_resume.py",
@@ -50,7 +50,7 @@ SLOW_FIRST = ("optim/test_search.py", "optim/web/test_report.py", "optim/test_ru
 # Modules that share a per-process resource run on one worker (one xdist group), so it starts once:
 # Chromium for the browser tests, a PostgreSQL server for the storage tests. Every other module is its own group.
 SAME_WORKER = {"optim/web/test_hostile_report.py": "optim/web/test_browser.py",
-               "optim/test_secrets.py": "optim/test_search.py"}
+               "optim/search/test_secrets.py": "optim/search/test_search.py"}
 TESTS = Path(__file__).resolve().parent
 
 

@@ -9,9 +9,15 @@ Modules, one job each:
 - ``_worker``: one optuna worker (a process) running trials until the study has its count
 - ``_multistart``: IPOPT from starts spread over the bounds, in worker processes
 - ``_grid``: the dense grid of the objective for one- and two-variable studies
-- ``_plots``: trial history and grid figures
-
-The stage that ties them together is ``optim.stages._search``.
+- ``_trials``: the storage made ready, the trials run (forked beside the core, here or in workers)
+  and read back as typed rows and counts
+- ``_compare``: the reported optimum and how every other result compares with it
+- ``_engine``: the trials, the IPOPT runs and the grid (or sample) into one typed section
+- ``_sections``: the typed results (results.json ``search``)
+- ``_report``: its report.md text; ``_plots``: its PNG (trial history and grid); ``_web``: its
+  interactive figures in report.html
+- ``_stage``: the stage (block ``search``, ``optim.search._spec.SearchSpec``), a thin adapter in front
+  of the engine; ``optim.stages._search`` registers it
 """
 from __future__ import annotations
 

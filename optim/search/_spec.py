@@ -8,7 +8,7 @@ from optim.search._samplers import SAMPLERS
 
 
 class SearchSpec(Strict):
-    """Global search around the IPOPT optimum (``optim.stages._search``)."""
+    """Global search around the IPOPT optimum (``optim.search._stage``)."""
 
     trials: Count("trials") = 200  # COMPLETE optuna trials to reach
     timeout: Real("timeout") | None = None  # s, per run (a resumed run gets its own)

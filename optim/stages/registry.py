@@ -30,6 +30,7 @@ from optim.analyses.sensitivity import _web as sensitivity_web
 from optim.analyses.variants import _web as variants_web
 from optim.results import StageResult
 from optim.schema import CoreSpec
+from optim.search import _web as search_web
 from optim.stages import _abrasion_validation as abrasion_validation
 from optim.stages import _bound as bound
 from optim.stages import _pareto as pareto
@@ -236,7 +237,7 @@ class Registry:
 _VARIANT_FIGURES = {f"variants_{kind}{tail}.png": variants_web.variants_figure(kind, absolute)
                     for kind in ("step_steer", "fixed_path") for tail, absolute in (("", False), ("_absolute", True))}
 _BUILTIN = (
-    ModuleStage(search, finds_optimum=True, web_figures={"search.png": web.search_history}),
+    ModuleStage(search, finds_optimum=True, web_figures={"search.png": search_web.history}),
     ModuleStage(sweep, web_figures={"sweep_heat_maps.png": web.sweep_heat_maps}),  # returns (figures, control data)
     ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": sensitivity_web.tornado,
                                           "sensitivity_sobol.png": sensitivity_web.sobol,

@@ -28,7 +28,6 @@ if TYPE_CHECKING:
 
     from optim.stages._bound import BoundSection
     from optim.stages._pareto import FrontDesign, ParetoSection
-    from optim.stages._search import Candidate, DenseGrid, SearchSection, Trial
     from optim.stages._sweep import ReducedSweep, RowSweep
     from optim.stages._transient import TransientSection
 
@@ -124,71 +123,6 @@ def objective_scan(res: dict, folder: Path | None = None) -> list[go.Figure]:
                                  hovertemplate="convex lower bound %{y:.6g} N m<extra></extra>"))
     return [layout(fig, f"{res['study']}: {res['objective_spec']['measure']} objective against {var}",
                     f"{var} [{unit}]", "objective [N m]")]
-
-
-def search_history(res: dict, folder: Path | None = None) -> list[go.Figure]:
-    srch = cast("SearchSection", _section(res, "search"))
-    trials = srch.trials
-    best_f = srch.best.objective
-    fig = go.Figure()
-    groups: dict[str, list[Trial]] = {"feasible": [], "breaks a constraint": [], "no answer": []}
-    def answered(t: Trial) -> bool:  # a number: nan in memory is null in results.json
-        return isinstance(t.value, (int, float)) and math.isfinite(t.value)
-
-    for t in trials:
-        if not answered(t):
-            groups["no answer"].append(t)
-        else:
-            groups["feasible" if t.feasible else "breaks a constraint"].append(t)
-    finite = [cast(float, t.value) for t in groups["feasible"] + groups["breaks a constraint"]]  # answered
-    top = max(finite) if finite else best_f
-    for k, (name, ts) in enumerate(groups.items()):
-        if not ts:
-            continue
-        y = [t.value if name != "no answer" else top for t in ts]
-        text = [f"trial {t.number} ({t.state})<br>" + design_text(t.params) + (f"<br>{t.reason}" if t.reason else "")
-                for t in ts]
-        fig.add_trace(go.Scatter(x=[t.number for t in ts], y=y, mode="markers", name=f"trial: {name}",
-                                 marker=dict(size=6, color=[COLOURS[0], "#999999", COLOURS[1]][k],
-                                             symbol=["circle", "x", "triangle-down"][k]),
-                                 text=text, hovertemplate="%{text}<br>objective %{y:.6g} N m<extra></extra>"))
-    n = [t.number for t in trials]
-    vals = [t.value if t.feasible and answered(t) else math.inf for t in trials]
-    order = np.argsort(n, kind="stable")
-    best = np.minimum.accumulate(np.asarray(vals, float)[order])
-    shown = np.isfinite(best)
-    fig.add_trace(go.Scatter(x=np.asarray(n)[order][shown], y=best[shown], mode="lines", line_shape="hv",
-                             name="best so far", line=dict(color=COLOURS[1], width=2), hoverinfo="skip"))
-    fig.add_trace(go.Scatter(x=[min(n, default=0), max(n, default=1)], y=[best_f, best_f], mode="lines",
-                             name=f"reported optimum {best_f:.6g}", line=dict(color="black", dash="dash"), hoverinfo="skip"))
-    if finite:  # the valley, not the worst trials' spread
-        hi = float(np.percentile(finite, 90))
-        fig.update_yaxes(range=[best_f - 0.05 * (hi - best_f + 1e-12 * abs(best_f)), hi + 0.05 * (hi - best_f)])
-    figs = [layout(fig, f"{res['study']}: optuna trials (hover: the trial's design)", "trial number", "objective [N m]")]
-    grid = srch.grid
-    if grid is not None and len(grid.variables) == 1:
-        figs.append(_search_grid(res, grid, srch.candidates))
-    return figs
-
-
-def _search_grid(res: dict, grid: DenseGrid, candidates: list[Candidate]) -> go.Figure:
-    var, unit = grid.variables[0], grid.units[0]
-    x = np.asarray(grid.axes[0], float)
-    g = np.asarray(grid.objective, float)
-    feas = np.asarray(grid.feasible, bool)
-    fig = go.Figure(go.Scatter(x=x, y=np.where(feas, g, np.nan), mode="lines", name=f"dense grid, {x.size} points",
-                               line=dict(color=COLOURS[0]),
-                               hovertemplate=f"{var} = %{{x:.6g}} [{unit}]<br>objective %{{y:.6g}} N m<extra></extra>"))
-    if not feas.all():
-        fig.add_trace(go.Scatter(x=x, y=np.where(~feas, g, np.nan), mode="lines", name="grid (breaks a constraint)",
-                                 line=dict(color="#999999", dash="dot"), hoverinfo="skip"))
-    for k, c in enumerate(candidates):
-        fig.add_trace(go.Scatter(x=[c.design[var]], y=[c.objective], mode="markers", name=c.source,
-                                 marker=dict(size=11 - k, symbol="diamond-open", color=COLOURS[(k + 1) % len(COLOURS)],
-                                             line=dict(width=2)),
-                                 hovertemplate=f"{c.source}<br>{var} = %{{x:.8g}}<br>objective %{{y:.8g}} N m<extra></extra>"))
-    return layout(fig, f"{res['study']}: dense grid and the candidates (zoom in on the valley)", f"{var} [{unit}]",
-                   "objective [N m]")
 
 
 def pareto_front(res: dict, folder: Path | None = None) -> list[go.Figure]:

@@ -11,9 +11,9 @@ import pytest
 
 from optim import rundir
 from optim.run import main
-from tests.optim.test_search import write_study
+from tests.optim.search.test_search import write_study
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 PASSWORD = "Hunter2Secret-f00d"
 
 

@@ -109,15 +109,15 @@ def test_dense_sample_of_a_three_variable_study():
     from optim.problem import build_problem
     from optim.search._grid import dense_sample
 
-    root = Path(__file__).resolve().parents[2]
+    root = Path(__file__).resolve().parents[3]
     problem = build_problem(load_study(root / "studies" / "heavy_passenger_vehicle_layout.yaml"))
     smp = dense_sample(problem, points=1024, seed=1)
-    best = smp["best"]
-    x = [best["design"][v.label] for v in problem.variables]
+    best = smp.best
+    x = [best.design[v.label] for v in problem.variables]
     assert np.all(np.array(x) >= problem.lower) and np.all(np.array(x) <= problem.upper)
-    assert float(problem.objective_function()(x)) == pytest.approx(best["objective"], rel=1e-12)
-    assert 0 < smp["n_feasible"] <= 1024
-    assert best["objective"] >= solve_local(problem).fun * (1 - 1e-9)  # no sampled design beats IPOPT's
+    assert float(problem.objective_function()(x)) == pytest.approx(best.objective, rel=1e-12)
+    assert 0 < smp.n_feasible <= 1024
+    assert best.objective >= solve_local(problem).fun * (1 - 1e-9)  # no sampled design beats IPOPT's
 
 
 def test_a_better_search_optimum_replaces_the_cores(tmp_path):
@@ -126,7 +126,8 @@ def test_a_better_search_optimum_replaces_the_cores(tmp_path):
     from optim._optimize import optimum_section, solve_local
     from optim.problem import build_problem
     from optim.schema import SolverSpec
-    from optim.stages._search import Best, adopt_best
+    from optim.search._compare import adopt_best
+    from optim.search._sections import Best
     from optim.study import Maneuver, Objective, Study, Variable
 
     v = heavy_passenger_vehicle()

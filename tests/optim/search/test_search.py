@@ -31,7 +31,7 @@ from optim.rundir import active_staging
 from optim.search._storage import open_storage
 from tests.optim.sweep.test_resume import VEHICLE
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 SPEEDS_KMH = [20, 40, 60, 80, 100]
 RADIUS = 200.0
 BOUNDS = (0.3, 1.0)
