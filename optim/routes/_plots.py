@@ -6,8 +6,6 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
-from matplotlib.collections import LineCollection
-from matplotlib.colors import LogNorm
 
 from optim._plots import COLOURS, figure, plt, shade_infeasible, to_png
 
@@ -23,6 +21,9 @@ if TYPE_CHECKING:
 @figure
 def route_map(route: Route, rate: np.ndarray, title: str) -> bytes:
     """The route in its local plane [m], each step coloured by the friction work rate [J/m], all axles."""
+    from matplotlib.collections import LineCollection  # here: matplotlib costs 0.4-0.6 s to import, drawn in the figure process
+    from matplotlib.colors import LogNorm
+
     fig, ax = plt.subplots(figsize=(7.5, 6.5))
     assert route.x is not None and route.y is not None  # a route with positions (the caller checks)
     pts = np.column_stack([route.x, route.y])
