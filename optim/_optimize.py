@@ -18,6 +18,7 @@ from optim import _tread as tread
 from optim._caches import Caches
 from optim._design import vehicle_at
 from optim._evaluate import evaluate_design
+from optim._sobol import scale, sobol
 from optim.objectives import axle_output, every_axle_value
 from optim.problem import build_problem, problem_of
 from optim.results import BeyondBounds, CompareRow, Evaluation, Optimum, Scan, SolveResult
@@ -101,9 +102,7 @@ def objective_spread(problem: Problem, points: int = 64) -> float:
     (e.g. a two-axle vehicle's wear on a fixed path does not depend on its
     wheelbase): then every design is optimal and the report says so.
     """
-    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
-
-    sample = qmc.scale(qmc.Sobol(len(problem.variables), seed=0).random(points), problem.lower, problem.upper)
+    sample = scale(sobol(len(problem.variables), points, seed=0), problem.lower, problem.upper)
     values = np.array(problem.objective_function().map(points)(sample.T)).ravel()
     values = values[np.isfinite(values)]
     if values.size == 0 or values.max() <= 0:

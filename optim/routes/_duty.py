@@ -26,6 +26,7 @@ import numpy as np
 from models.route import TOTALS, param_args, route_function
 from models.vehicle import Vehicle, VehicleParams
 from optim._design import design_function, initial_values
+from optim._sobol import scale, sobol
 from optim.objectives import MEASURES, axle_scale
 from optim.routes import Route, distinct_rows
 from optim.routes import _lock as lock
@@ -241,10 +242,8 @@ def add_study_constraints(prob: DutyProblem, core_problem: Problem) -> None:
 
 def multistart(prob: DutyProblem, starts: int, seed: int = 0, options: SolverSpec | None = None) -> dict:
     """IPOPT from the start and from ``starts`` scrambled-Sobol points in the bounds (scipy.stats.qmc); the best."""
-    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
-
-    sobol = qmc.Sobol(len(prob.x0), scramble=True, seed=seed).random_base2(max(0, int(np.ceil(np.log2(starts)))))
-    points = qmc.scale(sobol[:starts], prob.lower, prob.upper)
+    unit = sobol(len(prob.x0), 2 ** max(0, int(np.ceil(np.log2(starts)))), seed)  # qmc.Sobol(..., seed=seed).random_base2's
+    points = scale(unit[:starts], prob.lower, prob.upper)
     runs = [solve(prob, options)] + [solve(prob, options, x0) for x0 in points]
     ok = [r for r in runs if r["success"]] or runs
     best = min(ok, key=lambda r: r["objective"])

@@ -34,6 +34,7 @@ from models.axles import TyreSetup
 from models.route import PARAM_INPUTS, newton_station_function, param_args, stations_function
 from models.vehicle import Vehicle, VehicleParams
 from optim._design import design_function, vehicle_at
+from optim._sobol import sobol
 from optim._steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
 from optim.routes import Route, distinct_rows
 from optim.routes import _newton as newton
@@ -95,9 +96,7 @@ def screening_designs(lower: np.ndarray, upper: np.ndarray, x0: np.ndarray, seed
     if m <= CORNERS_MAX:
         corners = np.array(np.meshgrid(*[[0.0, 1.0]] * m, indexing="ij")).reshape(m, -1).T
     else:
-        from scipy.stats import qmc  # lazy: scipy.stats costs 1.0 s at start-up
-
-        corners = qmc.Sobol(m, scramble=True, seed=seed).random_base2(int(np.log2(SCREEN_POINTS)))
+        corners = sobol(m, 2 ** int(np.log2(SCREEN_POINTS)), seed)  # qmc.Sobol(m, seed=seed).random_base2's points
     return np.vstack([x0, 0.5 * (lower + upper), lower + corners * (upper - lower)])
 
 

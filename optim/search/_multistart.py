@@ -13,7 +13,6 @@ process boundary. Starts are spread over the bounds by ``scipy.stats.qmc``
 from __future__ import annotations
 
 import multiprocessing as mp
-import warnings
 from concurrent.futures import ProcessPoolExecutor
 from typing import TYPE_CHECKING, cast
 
@@ -21,6 +20,7 @@ import numpy as np
 
 from optim._optimize import solve_local
 from optim._procs import die_with_parent, spawn_without_main
+from optim._sobol import scale, sobol
 from optim.problem import build_problem
 from optim.search._evaluate import Evaluator
 
@@ -37,13 +37,11 @@ def spread(lower: np.ndarray, upper: np.ndarray, n: int, method: str = "sobol", 
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if n <= 0:
         return np.zeros((0, lower.size))
-    from scipy.stats import qmc  # here: scipy.stats costs 0.5 s to import
+    if method == "sobol":  # scipy.stats.qmc.Sobol's points, without importing scipy.stats (optim._sobol)
+        return scale(sobol(lower.size, n, seed), lower, upper)
+    from scipy.stats import qmc  # here: scipy.stats costs 0.5-1.5 s to import
 
-    engine = qmc.Sobol(lower.size, scramble=True, seed=seed) if method == "sobol" else qmc.LatinHypercube(lower.size, seed=seed)
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # Sobol prefers powers of two; any n is fine here
-        unit = engine.random(n)
-    return qmc.scale(unit, lower, upper)
+    return qmc.scale(qmc.LatinHypercube(lower.size, seed=seed).random(n), lower, upper)
 
 
 def _init(study: Study) -> None:
