@@ -32,6 +32,7 @@ from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 
 from optim._design import design_params
+from optim._optuna_constraint import one_value
 from optim._progress import bar as progress_bar
 from optim.problem import metric_expr
 
@@ -109,8 +110,8 @@ def search(problem: Problem, handling: str, speed: float | None = None, trials: 
             trial.set_user_attr("reason", "non-finite wear, handling or constraint value (no steady state?)")
             st.tell(trial, state=TrialState.FAIL)
             continue
-        for lab, gi in zip(funcs.labels, funcs.violations(g)):
-            trial.set_constraint(lab, float(gi))
+        if funcs.labels:  # one value to optuna, meaning what the rows mean to it (optim._optuna_constraint)
+            trial.set_constraint("violation", one_value(funcs.violations(g)))
         trial.set_user_attr("feasible", bool(problem.feasible(g, margin)))
         trial.set_user_attr("handling_change_signed", float(change[0]))
         st.tell(trial, values)
