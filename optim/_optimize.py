@@ -147,11 +147,17 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
     rows = []
     compare = cast("CompareSpec", study.compare)  # the pipeline asks for rows only where a study compares
     for kind in compare.kinds:
+        first, base_outputs = None, None
         for measure in compare.measures:
             problem = problem_of(study, kind=kind, measure=measure, caches=caches)
             result = _best(solve_local(problem, x0) for x0 in starts)
-            base = evaluate_design(problem, problem.baseline, friction=False)  # a row shows wear and handling only
-            opt = evaluate_design(problem, result.x, friction=False)
+            # a row shows wear and handling only; they are the same expressions under every measure of a kind (one
+            # model evaluation, optim.problem.Graph), so the kind's first problem evaluates them, and the baseline once
+            first = problem if first is None else first
+            if base_outputs is None or not np.array_equal(problem.baseline, first.baseline):
+                base_outputs = evaluate_design(first, problem.baseline, friction=False)
+            base = _with_objective(base_outputs, problem, problem.baseline)
+            opt = _with_objective(evaluate_design(first, result.x, friction=False), problem, result.x)
             change = [100.0 * (o - b) / b if b else 0.0 for o, b in zip(opt["axle_wear"], base["axle_wear"])]
             values = {k: _measure_values(study, measure, e) for k, e in (("baseline", base), ("optimum", opt))}
             rows.append(CompareRow(
@@ -175,6 +181,11 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
                 first_tyres=_first_tyres(study, {"optimum": opt, "baseline": base}),
             ))
     return rows
+
+
+def _with_objective(evaluation: dict[str, Any], problem: Problem, d: ArrayLike) -> dict[str, Any]:
+    """``evaluation`` of a design with ``problem``'s objective (what ``evaluate_design(problem, d)`` gives)."""
+    return {**evaluation, "objective": float(problem.objective_function()(np.asarray(d, float)))}
 
 
 def _measure_values(study: Study, measure: str, evaluation: dict[str, Any]) -> list:

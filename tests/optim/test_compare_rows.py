@@ -1,0 +1,32 @@
+"""The comparison's rows (``optim._optimize.compare_section``) evaluate wear and handling once per maneuver
+kind: every number of every row equals, bit for bit, the row's own problem evaluating its designs."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from optim._caches import Caches
+from optim._evaluate import evaluate_design
+from optim._optimize import compare_section
+from optim.pipeline import load_study
+from optim.problem import problem_of
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.mark.parametrize("name", ["heavy_passenger_vehicle", "light_commercial_vehicle"])
+def test_each_row_is_its_own_problems_evaluation(name):
+    study = load_study(ROOT / "studies" / f"{name}.yaml")
+    caches = Caches()
+    rows = compare_section(study, caches=caches)
+    assert len({row.kind for row in rows}) == len(study.compare.kinds) and len(rows) > len(study.compare.kinds)
+    for row in rows:
+        problem = problem_of(study, kind=row.kind, measure=row.measure, caches=caches)
+        x = np.array([row.design[v.label] for v in problem.variables])
+        base = evaluate_design(problem, problem.baseline, friction=False)
+        opt = evaluate_design(problem, x, friction=False)
+        assert row.objective_baseline == base["objective"] and row.objective == opt["objective"]
+        assert row.axle_wear_baseline == base["axle_wear"] and row.axle_wear == opt["axle_wear"]
+        assert row.understeer_gradient_baseline == base["handling"]["understeer_gradient"]
+        assert row.understeer_gradient == opt["handling"]["understeer_gradient"]
+        assert row.objective_change_percent == 100.0 * (opt["objective"] - base["objective"]) / base["objective"]
