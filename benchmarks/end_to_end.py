@@ -140,8 +140,8 @@ def _phases(study: str, out: str, flags) -> None:
 
     pipeline.load_study = timed("load study", pipeline.load_study)
     pipeline.start = timed("search storage ready, its trials forked (they run beside the core)", pipeline.start)
-    for name in ("baseline_of", "optimum_of", "derived"):
-        setattr(optimize, name, timed("core (baseline, IPOPT optimum, compare, scan)", getattr(optimize, name)))
+    for name in ("baseline_of", "optimum_of", "with_spread", "derived"):
+        setattr(optimize, name, timed("core (baseline, IPOPT optimum, objective spread, compare, scan)", getattr(optimize, name)))
     for stage in pipeline.STAGES:
         stage.module.run = timed(f"stage {stage.key}", stage.module.run)
     report.figures = timed("core figures (queued)", report.figures)
