@@ -18,6 +18,7 @@ from optim import _tread as tread
 from optim._caches import Caches
 from optim._design import vehicle_at
 from optim._evaluate import evaluate_design
+from optim._sobol import scale, sobol
 from optim.objectives import axle_output, every_axle_value
 from optim.problem import build_problem, problem_of
 from optim.results import BeyondBounds, CompareRow, Evaluation, Optimum, Scan, SolveResult
@@ -101,9 +102,7 @@ def objective_spread(problem: Problem, points: int = 64) -> float:
     (e.g. a two-axle vehicle's wear on a fixed path does not depend on its
     wheelbase): then every design is optimal and the report says so.
     """
-    from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
-
-    sample = qmc.scale(qmc.Sobol(len(problem.variables), seed=0).random(points), problem.lower, problem.upper)
+    sample = scale(sobol(len(problem.variables), points, seed=0), problem.lower, problem.upper)
     values = np.array(problem.objective_function().map(points)(sample.T)).ravel()
     values = values[np.isfinite(values)]
     if values.size == 0 or values.max() <= 0:
@@ -148,11 +147,17 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
     rows = []
     compare = cast("CompareSpec", study.compare)  # the pipeline asks for rows only where a study compares
     for kind in compare.kinds:
+        first, base_outputs = None, None
         for measure in compare.measures:
             problem = problem_of(study, kind=kind, measure=measure, caches=caches)
             result = _best(solve_local(problem, x0) for x0 in starts)
-            base = evaluate_design(problem, problem.baseline, friction=False)  # a row shows wear and handling only
-            opt = evaluate_design(problem, result.x, friction=False)
+            # a row shows wear and handling only; they are the same expressions under every measure of a kind (one
+            # model evaluation, optim.problem.Graph), so the kind's first problem evaluates them, and the baseline once
+            first = problem if first is None else first
+            if base_outputs is None or not np.array_equal(problem.baseline, first.baseline):
+                base_outputs = evaluate_design(first, problem.baseline, friction=False)
+            base = _with_objective(base_outputs, problem, problem.baseline)
+            opt = _with_objective(evaluate_design(first, result.x, friction=False), problem, result.x)
             change = [100.0 * (o - b) / b if b else 0.0 for o, b in zip(opt["axle_wear"], base["axle_wear"])]
             values = {k: _measure_values(study, measure, e) for k, e in (("baseline", base), ("optimum", opt))}
             rows.append(CompareRow(
@@ -176,6 +181,11 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
                 first_tyres=_first_tyres(study, {"optimum": opt, "baseline": base}),
             ))
     return rows
+
+
+def _with_objective(evaluation: dict[str, Any], problem: Problem, d: ArrayLike) -> dict[str, Any]:
+    """``evaluation`` of a design with ``problem``'s objective (what ``evaluate_design(problem, d)`` gives)."""
+    return {**evaluation, "objective": float(problem.objective_function()(np.asarray(d, float)))}
 
 
 def _measure_values(study: Study, measure: str, evaluation: dict[str, Any]) -> list:
