@@ -5,7 +5,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from optim._caches import Caches
+from optim import Caches
 from optim._evaluate import evaluate_design
 from optim._optimize import compare_section
 from optim.pipeline import load_study

@@ -34,8 +34,8 @@ from optuna.trial import TrialState
 
 from optim._deadline import Stopped
 from optim._design import design_params
-from optim._optuna_constraint import one_value
 from optim._progress import bar as progress_bar
+from optim.analyses.pareto._constraint import one_value
 from optim.analyses.pareto._sections import FrontDesign, ParetoPoint, ParetoSection, ParetoTrial
 from optim.problem import FEASIBILITY_TOL, metric_expr
 
@@ -113,7 +113,7 @@ def search(problem: Problem, handling: str, speed: float | None = None, trials: 
             trial.set_user_attr("reason", "non-finite wear, handling or constraint value (no steady state?)")
             st.tell(trial, state=TrialState.FAIL)
             continue
-        if funcs.labels:  # one value to optuna, meaning what the rows mean to it (optim._optuna_constraint)
+        if funcs.labels:  # one value to optuna, meaning what the rows mean to it (optim.analyses.pareto._constraint)
             trial.set_constraint("violation", one_value(funcs.violations(g)))
         trial.set_user_attr("feasible", bool(problem.feasible(g, margin)))
         trial.set_user_attr("handling_change_signed", float(change[0]))

@@ -1,4 +1,4 @@
-"""Many constraint values given to optuna as one (``optim._optuna_constraint``): optuna's samplers decide
+"""Many constraint values given to optuna as one (``optim.analyses.pareto._constraint``): optuna's samplers decide
 alike, and the Pareto search asks and keeps the same trials as with one constraint per row."""
 import numpy as np
 import optuna
@@ -8,11 +8,11 @@ from optuna.samplers.nsgaii._constraints_evaluation import _constrained_dominate
 from optuna.study import StudyDirection
 from optuna.trial import TrialState, create_trial
 
-from optim._optuna_constraint import one_value
-from optim._pareto import pareto_functions, search
+from optim.analyses.pareto._constraint import one_value
+from optim.analyses.pareto._engine import pareto_functions, search
 from optim.problem import build_problem
 from optim.study import Constraint
-from tests.optim.test_pareto import hpv_study
+from tests.optim.analyses.pareto.test_engine import hpv_study
 
 DIRECTIONS = [StudyDirection.MINIMIZE, StudyDirection.MINIMIZE]
 
@@ -39,7 +39,7 @@ def reference_search(problem, handling, speed, trials, sampler, seed, enqueue):
     funcs = pareto_functions(problem, handling, speed)
     labels = [v.label for v in problem.variables]
     dists = {lab: FloatDistribution(*v.bounds) for lab, v in zip(labels, problem.variables)}
-    from optim._pareto import make_sampler
+    from optim.analyses.pareto._engine import make_sampler
 
     st = optuna.create_study(directions=["minimize", "minimize"], sampler=make_sampler(sampler, seed, len(labels)))
     for d in enqueue:
