@@ -25,14 +25,18 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInf
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
+from models.tyres import MODELS as TYRE_MODELS
 from optim._mdtext import CONTROL
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
+from optim.objectives import MEASURES
 from optim.variables import KINDS as VARIABLE_KINDS
 
 ManeuverKind = Literal[tuple(MANEUVER_KINDS)]  # the registries name what a study may ask for
 SpeedKind = Literal[SPEED_KINDS]  # kinds that drive the study's speeds_kmh (a route brings its own stations)
 MetricName = Literal[tuple(METRICS)]
+TyreModelName = Literal[tuple(TYRE_MODELS)]
+MeasureName = Literal[tuple(MEASURES)]
 
 # quantity -> (lowest, highest, unit): what a study may ask for (a guard against typos and overflow, not a model limit)
 RANGES = {
@@ -184,7 +188,7 @@ class TyreSpec(Strict):
     (``models/tyres/data/NAME.tir``). ``model: linear`` linearises it at the static load."""
 
     file: Annotated[str, Field(min_length=1, max_length=1000)]
-    model: Literal["magic_formula", "linear"] = "magic_formula"
+    model: TyreModelName = "magic_formula"
 
 
 class AxleSpec(Strict):
@@ -267,7 +271,7 @@ class VehicleSpec(Strict):
     load_transfer: Literal["rigid", "roll"] | None = None
     # every axle on this tyre model: linear (each file linearised at its static load, mu = PDY1) or
     # magic_formula (every axle needs a tyre file); None = as each axle says
-    tyre_model: Literal["linear", "magic_formula"] | None = None
+    tyre_model: TyreModelName | None = None
     # exact (atan2 slip angles, forces resolved through the wheel angles) or small_angle (the seed's
     # linearised trigonometry); None = exact for a real-vehicle preset, small_angle otherwise
     # (optim.study.default_kinematics, docs/kinematics.md)
@@ -362,9 +366,6 @@ class ConstraintSpec(Strict):
 class DesignSpec(Strict):
     variables: short_list(VariableSpec, 1)
     constraints: short_list(ConstraintSpec) = []
-
-
-MeasureName = Literal["total", "max_axle", "friction_work", "max_axle_friction_work", "max_tyre_friction_work", "tread_life"]
 
 
 class ObjectiveSpec(Strict):

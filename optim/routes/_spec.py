@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING, Annotated, Literal, Self
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
 from optim._abrasion import range_problem, resolve
+from optim.schema import MeasureName
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -199,8 +200,7 @@ class LongitudinalSpec(Strict):
 
 class DutyObjectiveSpec(Strict):
     aggregate: Literal["expected", "worst"] = "expected"
-    measure: Literal["total", "max_axle", "friction_work", "max_axle_friction_work", "max_tyre_friction_work",
-                     "tread_life"] | None = None  # default: the study's objective.measure (optim.objectives)
+    measure: MeasureName | None = None  # default: the study's objective.measure (optim.objectives)
 
 
 class RouteBlockSpec(Strict):
