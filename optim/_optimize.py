@@ -187,7 +187,7 @@ def _measure_values(study: Study, measure: str, evaluation: dict[str, Any]) -> l
 def _first_tyres(study: Study, evaluations: dict[str, dict[str, Any]]) -> dict | None:
     """With a ``wear`` block: per design, the first tyres to wear out and after how many km, the friction work per
     tyre taken as a rate per metre driven (the speeds sharing the distance as the speed weights do, as
-    ``optim.stages._wear`` does)."""
+    ``optim.analyses.wear`` does)."""
     block = study.block("wear") if study.block("route") is None else None
     if block is None:
         return None

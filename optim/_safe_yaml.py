@@ -96,61 +96,91 @@ class _Frame:
         self.kind, self.path, self.items, self.key, self.expect_key = kind, path, 0, None, kind == "map"
 
 
-def check_events(text: str, path: Path) -> None:
-    """Walk the event stream once (no tree, no recursion) and refuse aliases and anything too big."""
-    stack: list[_Frame] = []
-    nodes = 0
+class _Walk:
+    """The event stream's state: the open maps and lists, and how many values so far."""
 
-    def here(ev: yaml.Event) -> tuple:
-        if not stack:
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        self.stack: list[_Frame] = []
+        self.nodes = 0
+
+    def here(self) -> tuple:
+        """The dotted location of the next value."""
+        if not self.stack:
             return ()
-        top = stack[-1]
+        top = self.stack[-1]
         if top.kind == "seq":
             return top.path + (top.items,)
         return top.path + ((top.key,) if not top.expect_key and top.key is not None else ())
 
-    def fail(ev: yaml.Event, where: tuple, what: str) -> NoReturn:
-        raise StudyError(f"{path}:{ev.start_mark.line + 1}: {_dotted(where)}: {what}")
+    def fail(self, ev: yaml.Event, where: tuple, what: str) -> NoReturn:
+        raise StudyError(f"{self.path}:{ev.start_mark.line + 1}: {_dotted(where)}: {what}")
 
-    def advance(ev: yaml.Event) -> None:
-        if stack:
-            top = stack[-1]
-            if top.kind == "seq":
-                top.items += 1
-            elif not top.expect_key:
-                top.items += 1
-                top.expect_key = True
-            if top.items > MAX_ITEMS:
-                fail(ev, top.path, f"more than {MAX_ITEMS} entries")
+    def advance(self, ev: yaml.Event) -> None:
+        """A value ended: count it in the list or map that holds it, at most ``MAX_ITEMS`` there."""
+        if not self.stack:
+            return
+        top = self.stack[-1]
+        if top.kind == "seq":
+            top.items += 1
+        elif not top.expect_key:
+            top.items += 1
+            top.expect_key = True
+        if top.items > MAX_ITEMS:
+            self.fail(ev, top.path, f"more than {MAX_ITEMS} entries")
 
+    def count(self, ev: yaml.Event) -> None:
+        """At most ``MAX_NODES`` values in the file."""
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            self.fail(ev, self.here(), f"the file has more than {MAX_NODES} values")
+
+    def expects_key(self) -> _Frame | None:
+        """The open map whose next value is a key, if that is where the stream is."""
+        top = self.stack[-1] if self.stack else None
+        return top if top is not None and top.kind == "map" and top.expect_key else None
+
+    def scalar(self, ev: ScalarEvent) -> None:
+        """A plain value: at most ``MAX_STRING`` characters, an integer of at most ``MAX_INT_DIGITS`` digits."""
+        if len(ev.value) > MAX_STRING:
+            self.fail(ev, self.here(), f"a value of {len(ev.value)} characters (the limit is {MAX_STRING})")
+        if ev.style is None and len(ev.value) > MAX_INT_DIGITS and _PLAIN_INT.fullmatch(ev.value):
+            self.fail(ev, self.here(), f"an integer of {len(ev.value.lstrip('+-'))} digits: too large for any value of a study "
+                      f"(at most {MAX_INT_DIGITS} digits)")
+        top = self.expects_key()
+        if top is not None:
+            top.key, top.expect_key = ev.value, False
+            return
+        self.advance(ev)
+
+    def open(self, ev: MappingStartEvent | SequenceStartEvent) -> None:
+        """A map or list begins: never as a key, at most ``MAX_DEPTH`` levels deep."""
+        top = self.expects_key()
+        if top is not None:
+            self.fail(ev, top.path, "a key must be a plain value, not a list or mapping")
+        self.stack.append(_Frame("map" if isinstance(ev, MappingStartEvent) else "seq", self.here()))
+        if len(self.stack) > MAX_DEPTH:
+            self.fail(ev, self.stack[-1].path, f"nested more than {MAX_DEPTH} levels deep")
+
+    def close(self, ev: MappingEndEvent | SequenceEndEvent) -> None:
+        self.stack.pop()
+        self.advance(ev)
+
+
+def check_events(text: str, path: Path) -> None:
+    """Walk the event stream once (no tree, no recursion) and refuse aliases and anything too big."""
+    walk = _Walk(path)
     for ev in yaml.parse(text, Loader=_Loader):
         if isinstance(ev, AliasEvent):
-            fail(ev, here(ev), f"YAML aliases (*{ev.anchor}) are not allowed in a study file: write the value out")
+            walk.fail(ev, walk.here(), f"YAML aliases (*{ev.anchor}) are not allowed in a study file: write the value out")
         if isinstance(ev, (ScalarEvent, MappingStartEvent, SequenceStartEvent)):
-            nodes += 1
-            if nodes > MAX_NODES:
-                fail(ev, here(ev), f"the file has more than {MAX_NODES} values")
+            walk.count(ev)
         if isinstance(ev, ScalarEvent):
-            if len(ev.value) > MAX_STRING:
-                fail(ev, here(ev), f"a value of {len(ev.value)} characters (the limit is {MAX_STRING})")
-            if ev.style is None and len(ev.value) > MAX_INT_DIGITS and _PLAIN_INT.fullmatch(ev.value):
-                fail(ev, here(ev), f"an integer of {len(ev.value.lstrip('+-'))} digits: too large for any value of a study "
-                     f"(at most {MAX_INT_DIGITS} digits)")
-            top = stack[-1] if stack else None
-            if top is not None and top.kind == "map" and top.expect_key:
-                top.key, top.expect_key = ev.value, False
-                continue
-            advance(ev)
+            walk.scalar(ev)
         elif isinstance(ev, (MappingStartEvent, SequenceStartEvent)):
-            top = stack[-1] if stack else None
-            if top is not None and top.kind == "map" and top.expect_key:
-                fail(ev, top.path, "a key must be a plain value, not a list or mapping")
-            stack.append(_Frame("map" if isinstance(ev, MappingStartEvent) else "seq", here(ev)))
-            if len(stack) > MAX_DEPTH:
-                fail(ev, stack[-1].path, f"nested more than {MAX_DEPTH} levels deep")
+            walk.open(ev)
         elif isinstance(ev, (MappingEndEvent, SequenceEndEvent)):
-            stack.pop()
-            advance(ev)
+            walk.close(ev)
 
 
 def _line_index(node: ScalarNode | MappingNode | SequenceNode, path: tuple = (), index: dict | None = None) -> dict:

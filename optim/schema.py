@@ -409,7 +409,7 @@ BLOCK_HOMES = {
     "VariantSpec": "optim.analyses.variants._spec", "VariantSweepSpec": "optim.analyses.variants._spec",
     "VariantsSpec": "optim.analyses.variants._spec", "BoundSpec": "optim._bound", "ParetoSpec": "optim.stages._pareto",
     "TransientSpec": "optim.stages._transient", "SweepSpec": "optim.sweep._spec", "SearchSpec": "optim.search._spec",
-    "WearSpec": "optim.stages._wear", "TyresSpec": "optim.routes._spec", "AbrasionSpec": "optim.routes._spec",
+    "WearSpec": "optim.analyses.wear._spec", "TyresSpec": "optim.routes._spec", "AbrasionSpec": "optim.routes._spec",
 }
 
 

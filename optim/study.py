@@ -35,7 +35,7 @@ from optim._tyre_files import load_tyre
 from optim.metrics import needs_geometry
 from optim.metrics import vehicle_problem as metric_vehicle_problem
 from optim.routes._spec import TyresSpec
-from optim.schema import CompareSpec, CoreSpec, SolverSpec, VehicleSpec
+from optim.schema import CompareSpec, CoreSpec, DesignSpec, SolverSpec, VehicleSpec
 from optim.variables import check as variable_rules
 from optim.variables._roll_stiffness import design_problems as roll_design_problems
 
@@ -528,76 +528,116 @@ def _route_maneuver(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems,
                     stations["route"]), stations["weights"]
 
 
-def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems, folder: Path = Path(".")) -> dict:
+def _maneuver(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems, folder: Path) -> tuple[Maneuver, tuple | None]:
+    """The maneuver in SI, and a route's station weights (None for the other kinds)."""
     m = spec.maneuver
-    route_weights = None
     if MANEUVER_KINDS[m.kind].STATIONS:
-        maneuver, route_weights = _route_maneuver(spec, vehicle, errors, folder)
-    else:
-        maneuver = Maneuver(
-            kind=m.kind,
-            speeds=tuple(v / 3.6 for v in cast("list[float]", m.speeds_kmh)),  # every kind but route's (ManeuverSpec)
-            steer=math.radians(m.steer_deg) if m.steer_deg is not None else None,  # the kinds' STUDY_KEY / STUDY_SCALE
-            radius=m.radius,
-            distance=m.distance,
-            abrasion=m.abrasion,
-        )
+        return _route_maneuver(spec, vehicle, errors, folder)
+    return Maneuver(
+        kind=m.kind,
+        speeds=tuple(v / 3.6 for v in cast("list[float]", m.speeds_kmh)),  # every kind but route's (ManeuverSpec)
+        steer=math.radians(m.steer_deg) if m.steer_deg is not None else None,  # the kinds' STUDY_KEY / STUDY_SCALE
+        radius=m.radius,
+        distance=m.distance,
+        abrasion=m.abrasion,
+    ), None
+
+
+def _check_speeds(vehicle: Vehicle | None, maneuver: Maneuver, errors: Problems) -> None:
+    """Every speed below the critical speed, with a steady state, and within the steering lock."""
     vehicle_bad = any(loc[:1] == ("vehicle",) for loc, _ in errors)  # a bad tyre file, say: its stand-in is no vehicle
-    if vehicle is not None and maneuver.speeds and not vehicle_bad:
-        v_crit = critical_speed_value(vehicle.params())
-        for i, v in enumerate(maneuver.speeds):
-            if v >= v_crit:
-                errors.append((("maneuver", "speeds_kmh", i), f"{v * 3.6:g} km/h is at or above the critical speed {v_crit * 3.6:.1f} km/h: no steady state"))
-        if not errors:
-            _check_steady_states(vehicle, maneuver, errors)
-        if not errors and maneuver.curvature is None:
-            _check_lock(vehicle, maneuver, errors)
-    names = vehicle.axle_names if vehicle else []
+    if vehicle is None or not maneuver.speeds or vehicle_bad:
+        return
+    v_crit = critical_speed_value(vehicle.params())
+    for i, v in enumerate(maneuver.speeds):
+        if v >= v_crit:
+            errors.append((("maneuver", "speeds_kmh", i), f"{v * 3.6:g} km/h is at or above the critical speed {v_crit * 3.6:.1f} km/h: no steady state"))
+    if not errors:
+        _check_steady_states(vehicle, maneuver, errors)
+    if not errors and maneuver.curvature is None:
+        _check_lock(vehicle, maneuver, errors)
+
+
+def _objective_axles(spec: CoreSpec, names: list[str], errors: Problems) -> tuple[int, ...]:
+    """The objective's axles by index: every axle unless the study names some."""
     obj = spec.objective
-    axles = tuple(range(len(names)))
-    if obj.axles is not None:  # unknown names: optim.schema.AxleName
-        if not obj.axles:
-            errors.append((("objective", "axles"), "the list of axles is empty"))
-        axles = tuple(names.index(a) for a in obj.axles if a in names)
+    if obj.axles is None:
+        return tuple(range(len(names)))
+    if not obj.axles:  # unknown names: optim.schema.AxleName
+        errors.append((("objective", "axles"), "the list of axles is empty"))
+    return tuple(names.index(a) for a in obj.axles if a in names)
+
+
+def _speed_weights(spec: CoreSpec, maneuver: Maneuver, route_weights: tuple | None, errors: Problems) -> tuple:
+    """One weight per speed, at least one positive; a route's: each equivalent station's share of the duty
+    cycle's wear per metre."""
+    obj = spec.objective
     weights = tuple(obj.speed_weights) if obj.speed_weights is not None else (1.0,) * len(maneuver.speeds)
     if route_weights is not None:
-        weights = route_weights  # each equivalent station's share of the duty cycle's wear per metre
-    elif len(weights) != len(maneuver.speeds):
+        return route_weights
+    if len(weights) != len(maneuver.speeds):
         errors.append((("objective", "speed_weights"), f"{len(weights)} weights for {len(maneuver.speeds)} speeds"))
     elif not any(w > 0 for w in weights):
         errors.append((("objective", "speed_weights"), "at least one weight must be positive"))
-    variables, constraints = [], []
-    if spec.design is not None:
-        for i, var in enumerate(spec.design.variables):
-            # the kind's own rules; without a vehicle (refused above) it checks the axle and bounds only
-            for where, msg in variable_rules(var.name, var.axle, vehicle, lower=var.bounds[0]):  # type: ignore[arg-type]
-                errors.append((("design", "variables", i, where), msg))
-            errors += [(("design", "variables", i, "bounds"), msg) for msg in _two_track_bounds(var, vehicle)]
-            variables.append(Variable(var.name, var.axle, tuple(var.bounds), var.initial))
-        errors += [(("design", "variables", j, "bounds"), msg)  # without a vehicle: none (refused above)
-                   for j, msg in roll_design_problems(spec.design.variables, vehicle)]  # type: ignore[arg-type]
-        labels = [v.label for v in variables]
-        for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):
-            errors.append((("design", "variables"), f"variable {lab} appears more than once"))
-        for i, c in enumerate(spec.design.constraints):
-            why = metric_vehicle_problem(c.metric, vehicle) if vehicle is not None else None  # no vehicle: refused above
-            if why:
-                errors.append((("design", "constraints", i, "metric"), why))
-            elif needs_geometry(c.metric) and vehicle is not None and geometry_of(vehicle) is None:
-                errors.append((("design", "constraints", i, "metric"), f"{c.metric} needs the vehicle's body (vehicle.body) "
-                               "and a steering lock (max_steer_deg) on a steered axle"))
-            constraints.append(Constraint(c.metric, c.speed_kmh / 3.6 if c.speed_kmh else None, c.min, c.max, c.max_rel_change))
-    if spec.compare is not None and route_weights is None:
-        for kind in spec.compare.kinds:
-            key = MANEUVER_KINDS[kind].STUDY_KEY
-            if getattr(m, key) is None:
-                errors.append((("compare", "kinds"), f"comparing {kind} needs maneuver.{key}"))
-        if spec.design is None:
-            errors.append((("compare",), "compare needs a design block to optimise"))
+    return weights
+
+
+def _variables(design: DesignSpec, vehicle: Vehicle | None, errors: Problems) -> list[Variable]:
+    """The design variables, each under its kind's rules, none twice."""
+    variables = []
+    for i, var in enumerate(design.variables):
+        # the kind's own rules; without a vehicle (refused above) it checks the axle and bounds only
+        for where, msg in variable_rules(var.name, var.axle, vehicle, lower=var.bounds[0]):  # type: ignore[arg-type]
+            errors.append((("design", "variables", i, where), msg))
+        errors += [(("design", "variables", i, "bounds"), msg) for msg in _two_track_bounds(var, vehicle)]
+        variables.append(Variable(var.name, var.axle, tuple(var.bounds), var.initial))
+    errors += [(("design", "variables", j, "bounds"), msg)  # without a vehicle: none (refused above)
+               for j, msg in roll_design_problems(design.variables, vehicle)]  # type: ignore[arg-type]
+    labels = [v.label for v in variables]
+    for lab in sorted({lab for lab in labels if labels.count(lab) > 1}):
+        errors.append((("design", "variables"), f"variable {lab} appears more than once"))
+    return variables
+
+
+def _constraints(design: DesignSpec, vehicle: Vehicle | None, errors: Problems) -> list[Constraint]:
+    """The design constraints, each on a metric the vehicle has."""
+    constraints = []
+    for i, c in enumerate(design.constraints):
+        why = metric_vehicle_problem(c.metric, vehicle) if vehicle is not None else None  # no vehicle: refused above
+        if why:
+            errors.append((("design", "constraints", i, "metric"), why))
+        elif needs_geometry(c.metric) and vehicle is not None and geometry_of(vehicle) is None:
+            errors.append((("design", "constraints", i, "metric"), f"{c.metric} needs the vehicle's body (vehicle.body) "
+                           "and a steering lock (max_steer_deg) on a steered axle"))
+        constraints.append(Constraint(c.metric, c.speed_kmh / 3.6 if c.speed_kmh else None, c.min, c.max, c.max_rel_change))
+    return constraints
+
+
+def _check_compare(spec: CoreSpec, errors: Problems) -> None:
+    """Each compared kind has its maneuver key, and there is a design to optimise."""
+    if spec.compare is None:
+        return
+    for kind in spec.compare.kinds:
+        key = MANEUVER_KINDS[kind].STUDY_KEY
+        if getattr(spec.maneuver, key) is None:
+            errors.append((("compare", "kinds"), f"comparing {kind} needs maneuver.{key}"))
+    if spec.design is None:
+        errors.append((("compare",), "compare needs a design block to optimise"))
+
+
+def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems, folder: Path = Path(".")) -> dict:
+    maneuver, route_weights = _maneuver(spec, vehicle, errors, folder)
+    _check_speeds(vehicle, maneuver, errors)
+    axles = _objective_axles(spec, vehicle.axle_names if vehicle else [], errors)
+    weights = _speed_weights(spec, maneuver, route_weights, errors)
+    variables = _variables(spec.design, vehicle, errors) if spec.design is not None else []
+    constraints = _constraints(spec.design, vehicle, errors) if spec.design is not None else []
+    if route_weights is None:  # a route brings its own comparison (the duty cycle's)
+        _check_compare(spec, errors)
     return dict(
         vehicle=vehicle,
         maneuver=maneuver,
-        objective=Objective(obj.measure, axles, weights, *_tyre_data(spec, vehicle, errors)),
+        objective=Objective(spec.objective.measure, axles, weights, *_tyre_data(spec, vehicle, errors)),
         variables=tuple(variables),
         constraints=tuple(constraints),
     )

@@ -35,7 +35,7 @@ if ROOT not in sys.path:
 # web/test_report.py early: it makes the shared runs (below) that test_browser.py and test_run.py read.
 SLOW_FIRST = ("optim/test_search.py", "optim/web/test_report.py", "optim/test_rundir.py", "optim/test_rundir_concurrency.py",
               "optim/web/test_browser.py", "optim/sweep/test_dask.py", "optim/test_wear_measures.py",
-              "optim/test_steering_lock.py", "optim/test_turning_circle_stage.py", "optim/test_limits.py", "optim/test_spawned_workers.py",
+              "optim/test_steering_lock.py", "optim/analyses/turning_circle/test_stage.py", "optim/test_limits.py", "optim/test_spawned_workers.py",
               "optim/test_cli.py", "optim/test_roll_stage.py", "optim/web/test_dashboard.py", "optim/sweep/test_resume.py",
               "optim/test_api.py",
               "optim/test_stage_sections.py",

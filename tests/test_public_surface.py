@@ -42,6 +42,10 @@ PUBLIC = (
     "optim.analyses",  # the analyses, one package per feature
     "optim.analyses.sensitivity",  # the sensitivity feature (package; its modules are private)
     "optim.analyses.variants",  # the variants feature (package; its modules are private)
+    "optim.analyses.turning_circle",  # the turning-circle feature (package; its modules are private)
+    "optim.analyses.wear",  # the tread-life feature (package; its modules are private)
+    "optim.analyses.abrasion_validation",  # the validation against measured abrasion (package; its modules are private)
+    "optim.analyses.tyres",  # linear against saturating tyres (package; its modules are private)
     "models",  # Vehicle, Axle, VehicleParams
     "models.vehicle",  # the vehicle description (Vehicle, Axle, VehicleParams, loads)
     "models.presets",  # the seed paper's preset vehicles from public data

@@ -62,7 +62,7 @@ if TYPE_CHECKING:
 
     from models.vehicle import Vehicle
     from optim._caches import Caches
-    from optim.analyses.variants._spec import ExpectSpec, ModificationSpec
+    from optim.analyses.variants._spec import ExpectSpec, ModificationSpec, VariantSpec
     from optim.results import SolveResult
     from optim.schema import CoreSpec
     from optim.solvers import OptimizeResult
@@ -440,58 +440,68 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
 
 
 # ---------------------------------------------------------------- semantic checks (called by optim.pipeline)
-def check(study: Study) -> list:
-    """(dotted location, message) for every problem of the ``variants`` block."""
-    spec, vehicle, maneuver = cast("CoreSpec", study.config), study.vehicle, study.maneuver  # a loaded study's
-    block: VariantsSpec = spec.variants  # type: ignore[attr-defined]  # the registry's study schema has it
-    errors: list[tuple[tuple, str]] = []
-    names = vehicle.axle_names
+Problems = list[tuple[tuple, str]]  # (dotted location, message)
+
+
+def _mod_problems(m: ModificationSpec, loc: tuple, vehicle: Vehicle) -> Problems:
+    """A modification against the kind's own rules (a bound problem is the value's)."""
+    return [(loc + ("value" if where == "bounds" else where,), msg)
+            for where, msg in variable_rules(m.name, m.axle, vehicle, lower=m.value, scale=m.scale)]
+
+
+def _expect_problems(e: ExpectSpec | list[ExpectSpec] | None, loc: tuple, names: list[str]) -> Problems:
+    """Every axle an expectation names is one of the vehicle's."""
+    if e is None:
+        return []
+    if isinstance(e, list):
+        return [p for k, ek in enumerate(e) for p in _expect_problems(ek, loc + (k,), names)]
+    return [(loc, f"no axle '{a}' (axles: {', '.join(names)})")
+            for a in ([e.worst_axle] if e.worst_axle else []) + list(e.axles or []) if a not in names]
+
+
+def _item_problems(item: VariantSpec, loc: tuple, seen: set[str], vehicle: Vehicle, has_design: bool) -> Problems:
+    """One variant: a name of its own, valid modifications and expectations, optimise only with a design block."""
+    errors: Problems = []
+    if item.name in seen:
+        errors.append((loc + ("name",), f"variant name '{item.name}' is used twice (or is the base's name '{BASE}')"))
+    for j, m in enumerate(item.modify):
+        errors += _mod_problems(m, loc + ("modify", j), vehicle)
+    errors += _expect_problems(item.expect, loc + ("expect",), vehicle.axle_names)
+    if item.optimise and not has_design:
+        errors.append((loc + ("optimise",), "optimise needs a design block"))
+    expects = item.expect if isinstance(item.expect, list) else [item.expect] if item.expect else []
+    if any(e.optimum for e in expects) and not item.optimise:
+        errors.append((loc + ("expect", "optimum"), "expect.optimum needs optimise: true"))
+    return errors
+
+
+def _block_problems(block: VariantsSpec, vehicle: Vehicle, maneuver: Maneuver, has_design: bool) -> Problems:
+    """The block's own rules: names, references to cases and axles, what each comparison needs."""
     loc0 = ("variants",)
-
-    def check_mod(m: ModificationSpec, loc: tuple) -> None:
-        for where, msg in variable_rules(m.name, m.axle, vehicle, lower=m.value, scale=m.scale):  # the kind's own rules
-            errors.append((loc + ("value" if where == "bounds" else where,), msg))
-
-    def check_expect(e: ExpectSpec | list[ExpectSpec] | None, loc: tuple) -> None:
-        if e is None:
-            return
-        if isinstance(e, list):
-            for k, ek in enumerate(e):
-                check_expect(ek, loc + (k,))
-            return
-        for a in ([e.worst_axle] if e.worst_axle else []) + list(e.axles or []):
-            if a not in names:
-                errors.append((loc, f"no axle '{a}' (axles: {', '.join(names)})"))
-
-    check_expect(block.base_expect, loc0 + ("base_expect",))
+    errors = _expect_problems(block.base_expect, loc0 + ("base_expect",), vehicle.axle_names)
     seen = {BASE}
     for i, item in enumerate(block.items):
-        loc = loc0 + ("items", i)
-        if item.name in seen:
-            errors.append((loc + ("name",), f"variant name '{item.name}' is used twice (or is the base's name '{BASE}')"))
+        errors += _item_problems(item, loc0 + ("items", i), seen, vehicle, has_design)
         seen.add(item.name)
-        for j, m in enumerate(item.modify):
-            check_mod(m, loc + ("modify", j))
-        check_expect(item.expect, loc + ("expect",))
-        if item.optimise and spec.design is None:
-            errors.append((loc + ("optimise",), "optimise needs a design block"))
-        if any(e.optimum for e in (item.expect if isinstance(item.expect, list) else [item.expect] if item.expect else [])) and not item.optimise:
-            errors.append((loc + ("expect", "optimum"), "expect.optimum needs optimise: true"))
-    if block.base_optimise and spec.design is None:
+    if block.base_optimise and not has_design:
         errors.append((loc0 + ("base_optimise",), "base_optimise needs a design block"))
     if block.reference is not None and block.reference not in seen:
         errors.append((loc0 + ("reference",), f"no case '{block.reference}' (cases: {', '.join(sorted(seen))})"))
     if maneuver.steer is None and ("step_steer" in block.kinds or block.radius == "matched"):
         errors.append((loc0 + ("kinds",), "step_steer (and radius: matched) need maneuver.steer_deg"))
     if block.sensitivity is not None:
-        check_mod(block.sensitivity.modify, loc0 + ("sensitivity", "modify"))
+        errors += _mod_problems(block.sensitivity.modify, loc0 + ("sensitivity", "modify"), vehicle)
         if block.sensitivity.focus is not None and block.sensitivity.focus not in seen:
             errors.append((loc0 + ("sensitivity", "focus"), f"no case '{block.sensitivity.focus}'"))
-    if errors:
-        return errors
-    # every case must have a steady state at every speed
-    bases: list[tuple[tuple, Vehicle]] = [(loc0, vehicle)]
+    return errors
 
+
+def _steady_state_problems(block: VariantsSpec, vehicle: Vehicle, maneuver: Maneuver) -> Problems:
+    """Every case (each sensitivity value's too) below its critical speed, with positive loads and a roll model
+    that still holds."""
+    loc0 = ("variants",)
+    errors: Problems = []
+    bases: list[tuple[tuple, Vehicle]] = [(loc0, vehicle)]
     if block.sensitivity is not None:
         m = block.sensitivity.modify.model_dump()
         key = "scale" if m.get("scale") is not None else "value"
@@ -501,17 +511,25 @@ def check(study: Study) -> list:
         for i, item in enumerate([None] + list(block.items)):
             mods = [m.model_dump() for m in item.modify] if item else []
             veh = modified_vehicle(base, mods)
+            where = loc_b if item is None or loc_b != loc0 else loc0 + ("items", i - 1)
+            name = item.name if item else BASE
             v_crit = critical_speed_value(veh.params())
             if max(maneuver.speeds) >= v_crit:
-                where = loc_b if item is None or loc_b != loc0 else loc0 + ("items", i - 1)
                 at = (f" (at sensitivity value {block.sensitivity.values[loc_b[-1]]:g})"  # type: ignore[union-attr]  # a sweep's base
                       if loc_b != loc0 else "")
-                errors.append((where, f"case '{item.name if item else BASE}'{at}: top speed {max(maneuver.speeds) * 3.6:g} km/h "
+                errors.append((where, f"case '{name}'{at}: top speed {max(maneuver.speeds) * 3.6:g} km/h "
                                       f"is at or above its critical speed {v_crit * 3.6:.1f} km/h"))
             if min(a.load for a in veh.axles) <= 0:
-                errors.append((loc0, f"case '{item.name if item else BASE}': an axle load is not positive"))
+                errors.append((loc0, f"case '{name}': an axle load is not positive"))
             elif mods:  # the roll model of the modified vehicle (roll stiffness, loads) must still hold
-                for _, _, msg in roll_problems(veh):
-                    where = loc_b if item is None or loc_b != loc0 else loc0 + ("items", i - 1)
-                    errors.append((where, f"case '{item.name if item else BASE}': {msg}"))
+                errors += [(where, f"case '{name}': {msg}") for _, _, msg in roll_problems(veh)]
     return errors
+
+
+def check(study: Study) -> list:
+    """(dotted location, message) for every problem of the ``variants`` block: the block's own rules first,
+    then (when they hold) a steady state for every case."""
+    spec = cast("CoreSpec", study.config)  # a loaded study's
+    block: VariantsSpec = spec.variants  # type: ignore[attr-defined]  # the registry's study schema has it
+    errors = _block_problems(block, study.vehicle, study.maneuver, spec.design is not None)
+    return errors or _steady_state_problems(block, study.vehicle, study.maneuver)

@@ -10,7 +10,7 @@ from optim import StudyError
 from optim._design import vehicle_at
 from optim.pipeline import load_study, run, solve
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[4]
 LIMIT = 13.0
 STUDY = {"study": "turn", "vehicle": {"preset": "truck_8x4_laden"},
          "maneuver": {"kind": "step_steer", "steer_deg": 1.0, "speeds_kmh": [20.0, 40.0, 60.0]},

@@ -12,10 +12,10 @@ import pytest
 from models.proving_ground import Car, point_work
 from models.vehicle import GRAVITY
 from optim import StudyError
-from optim._proving_ground import Manoeuvre, Sector, fit_log, lap_work, sector_pieces
+from optim.analyses.abrasion_validation._proving_ground import Manoeuvre, Sector, fit_log, lap_work, sector_pieces
 from optim.pipeline import load_study, run
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[4]
 STUDY = ROOT / "studies" / "validation" / "leon_t_idiada.yaml"
 
 
@@ -176,8 +176,8 @@ def test_the_vehicle_mass_is_an_ordinary_study_parameter(tmp_path):
     """Another mass (or tyre) runs the same way: the two-axle preset's loads follow from statics."""
     import yaml
 
-    from optim._proving_ground import read
-    from optim.stages._abrasion_validation import car_of
+    from optim.analyses.abrasion_validation._engine import car_of
+    from optim.analyses.abrasion_validation._proving_ground import read
 
     data = yaml.safe_load(STUDY.read_text())
     data["vehicle"]["mass"] = 1900.0

@@ -26,33 +26,17 @@ import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Literal
 
 import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
-from pydantic import Field
 
 from models.proving_ground import WHEELS, Car, work_function
-from optim.routes._spec import NonNegative, Positive, Strict
 
 TestName = Literal["rural", "motorway", "urban"]
 TESTS: tuple[TestName, ...] = ("rural", "motorway", "urban")
 FILES = ("tests.csv", "sectors.csv", "maneuvers.csv", "vehicles.csv", "abrasion_mg_per_km.csv")
-
-
-class AbrasionValidationSpec(Strict):
-    """``abrasion_validation:`` block: measured abrasion against the friction-work model, one coefficient."""
-
-    data: str = "leon-t-idiada"  # folder of the CSV files, relative to the study file
-    tests: Annotated[list[TestName], Field(min_length=1, max_length=3)] = list(TESTS)
-    lateral_limit: Annotated[float, Field(gt=0, le=10)] = 4.0  # m/s^2: steeper bends are widened to it
-    sensitivity_limits: Annotated[list[Annotated[float, Field(gt=0, le=10)]], Field(max_length=8)] = [3.0, 4.0, 5.0, 6.0]
-    slip_stiffness_per_load: Positive | None = None  # longitudinal; default: the front tyre file's PKX1
-    rolling_resistance: NonNegative = 0.009  # c_rr: EU label class C of C1 tyres is 7.8-9.0 N/kN
-    rotating_fraction: Annotated[float, Field(ge=0, le=0.5)] = 0.14  # RIVM's constants: 0.13-0.15
-    brake_front: Annotated[float, Field(ge=0, le=1)] = 0.7  # front share of braking (estimate)
-    substeps: Annotated[int, Field(ge=1, le=200)] = 20
 
 
 class DataError(ValueError):
