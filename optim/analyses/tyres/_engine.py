@@ -16,7 +16,15 @@ from models.tyres import Linear, MagicFormula
 from optim import _bound_saturating as bound_saturating
 from optim._bound import solve_bound, steerable_axles
 from optim._optimize import design_dict, solve_local
-from optim.analyses.tyres._sections import Reoptimised
+from optim.analyses.tyres._sections import (
+    BoundBasis,
+    LinearBound,
+    PointComparison,
+    PointTable,
+    Reoptimised,
+    SettledClaim,
+    TyreBounds,
+)
 from optim.analyses.variants._stage import on_model
 from optim.objectives import axle_values, reduce
 from optim.problem import build_problem
@@ -49,9 +57,11 @@ def _tyre_file(axle: Axle) -> MagicFormula:
     return file
 
 
-def point_table(vehicle: Vehicle, m: Maneuver) -> dict:
+def point_table(vehicle: Vehicle, m: Maneuver) -> PointComparison:
+    """Per speed, the steady states under both tyre models, the friction limit on the same circle and the linear
+    model's total wear against the saturating one's."""
     lin, sat = _linear_with_friction(vehicle), on_tyre_model(vehicle, "magic_formula")
-    tables: dict[str, dict] = {}
+    tables: dict[str, PointTable] = {}
     for label, veh in (("linear", lin), ("magic_formula", sat)):
         o = vehicle_outputs(veh, m.kind, m.value, m.speeds, m.abrasion, m.distance)
         ok = [steady_state_problem(o, j) is None for j in range(len(m.speeds))]
@@ -61,22 +71,23 @@ def point_table(vehicle: Vehicle, m: Maneuver) -> dict:
         lims = {}
         for R in sorted(set(round(r, 9) for r in radii)):
             lims[R] = friction_limit(veh, R)["lateral_acceleration"]
-        tables[label] = {
-            "steady_state": ok,
-            "lateral_acceleration": o["lateral_acceleration"].ravel().tolist(),
-            "friction_limit_lateral_acceleration": [lims[round(r, 9)] if np.isfinite(lims[round(r, 9)]) else None for r in radii],
-            "friction_utilisation": o["friction_utilisation"].ravel().tolist(),
-            "total_wear": o["wear"].sum(axis=0).tolist(),
-            "wear": o["wear"].T.tolist(),
-            "slip_angles": o["slip_angles"].T.tolist(),
-            "lateral_forces": o["lateral_forces"].T.tolist(),
-            "tyre_loads_outer": o["tyre_loads_outer"].T.tolist(),
-            "tyre_loads_inner": o["tyre_loads_inner"].T.tolist(),
-        }
-    lw, sw = np.array(tables["linear"]["total_wear"]), np.array(tables["magic_formula"]["total_wear"])
-    diff = np.where(tables["magic_formula"]["steady_state"], lw / sw - 1, np.nan)
-    return {**tables, "linear_model_wear_difference": [None if not np.isfinite(x) else float(x) for x in diff],
-            "flagged": [bool(not np.isfinite(x) or abs(x) > FLAG) for x in diff]}
+        tables[label] = PointTable(
+            steady_state=ok,
+            lateral_acceleration=o["lateral_acceleration"].ravel().tolist(),
+            friction_limit_lateral_acceleration=[lims[round(r, 9)] if np.isfinite(lims[round(r, 9)]) else None for r in radii],
+            friction_utilisation=o["friction_utilisation"].ravel().tolist(),
+            total_wear=o["wear"].sum(axis=0).tolist(),
+            wear=o["wear"].T.tolist(),
+            slip_angles=o["slip_angles"].T.tolist(),
+            lateral_forces=o["lateral_forces"].T.tolist(),
+            tyre_loads_outer=o["tyre_loads_outer"].T.tolist(),
+            tyre_loads_inner=o["tyre_loads_inner"].T.tolist(),
+        )
+    lw, sw = np.array(tables["linear"].total_wear), np.array(tables["magic_formula"].total_wear)
+    diff = np.where(tables["magic_formula"].steady_state, lw / sw - 1, np.nan)
+    return PointComparison(tables["linear"], tables["magic_formula"],
+                           [None if not np.isfinite(x) else float(x) for x in diff],
+                           [bool(not np.isfinite(x) or abs(x) > FLAG) for x in diff])
 
 
 def reoptimise(study: Study, model: str, caches: Caches | None = None) -> Reoptimised:
@@ -91,14 +102,14 @@ def reoptimise(study: Study, model: str, caches: Caches | None = None) -> Reopti
         return Reoptimised(f"failed: {exc.__class__.__name__}: {str(exc).splitlines()[0][:200]}", False)
 
 
-def settled_claim(study: Study) -> dict | None:
+def settled_claim(study: Study) -> dict[str, SettledClaim] | None:
     """The step response's claim (``transient.expect.worst_axle``) on the settled wear under each tyre model."""
     block = study.block("transient")
     if block is None or block.expect is None or not block.expect.worst_axle:
         return None
 
     want, names, speeds = block.expect.worst_axle, study.vehicle.axle_names, [v / 3.6 for v in block.speeds_kmh]
-    out = {}
+    out: dict[str, SettledClaim] = {}
     for model in ("linear", "magic_formula"):
         o = vehicle_outputs(on_model(study.vehicle, model), "step_steer", study.maneuver.steer, speeds,
                             study.maneuver.abrasion, study.maneuver.distance)
@@ -106,10 +117,9 @@ def settled_claim(study: Study) -> dict | None:
         worst = [names[int(np.argmax(o["wear"][:, j]))] for j in range(len(speeds))]
         bad = [f"{v * 3.6:g} km/h: " + (f"no steady state ({why})" if why else w)
                for v, w, why in zip(speeds, worst, reasons) if why or w != want]
-        out[model] = {"check": f"{want} has the largest settled wear rate at every speed", "holds": not bad,
-                      "value": "yes" if not bad else "no (" + ", ".join(bad) + ")", "worst_axle": worst,
-                      "lateral_acceleration": o["lateral_acceleration"].ravel().tolist(),
-                      "wear": o["wear"].T.tolist(), "steady_state_reason": reasons}
+        out[model] = SettledClaim(f"{want} has the largest settled wear rate at every speed", not bad,
+                                  "yes" if not bad else "no (" + ", ".join(bad) + ")", worst,
+                                  o["lateral_acceleration"].ravel().tolist(), o["wear"].T.tolist(), reasons)
     return out
 
 
@@ -121,7 +131,7 @@ def _measure(vehicle: Vehicle, study: Study, measure: str) -> float:
     return reduce(measure, np.array(axle_values(measure, ca.DM(o["wear"]), ca.DM(work), obj)).ravel())
 
 
-def bounds(study: Study, optimum_vehicle: Vehicle | None, caches: Caches | None = None) -> dict | None:
+def bounds(study: Study, optimum_vehicle: Vehicle | None, caches: Caches | None = None) -> TyreBounds | None:
     """The convex bound of each tyre model for the optimum's (or the baseline's) vehicle, against that model's wear."""
     block = study.block("bound")
     if block is None or study.maneuver.kind != "fixed_path":
@@ -133,17 +143,16 @@ def bounds(study: Study, optimum_vehicle: Vehicle | None, caches: Caches | None 
     lin = {k: on_tyre_model(v, "linear") for k, v in designs.items()}
     sat = {k: on_tyre_model(v, "magic_formula") for k, v in designs.items()}
     steerable = steerable_axles(lin[which], study.variables, block.steerable)
-    linear: dict[str, object] = {"objective": {k: _measure(v, study, measure) for k, v in lin.items()},
-              "steerable": [lin[which].axle_names[i] for i in steerable]}
+    objective = {k: _measure(v, study, measure) for k, v in lin.items()}
+    names = [lin[which].axle_names[i] for i in steerable]
     if study.vehicle.tyre_setup().all_linear:  # the bound stage has it: not computed twice
-        linear.update(bound=None, in_section="bound")
+        linear = LinearBound(objective, names, None, in_section="bound")
     else:
         sol = solve_bound(lin[which], study.maneuver, study.objective, measure=measure, steerable=steerable, caches=caches)
-        linear.update(bound=sol.fun, status=sol.status)
+        linear = LinearBound(objective, names, sol.fun, status=sol.status)
     saturating = bound_saturating.solve(sat[which], study.maneuver, study.objective, measure)
-    out = {"measure": measure, "vehicle": which, "linear": linear,
-           "magic_formula": {**saturating.to_dict(), "bound": saturating.fun,
-                             "objective": {k: _measure(v, study, measure) for k, v in sat.items()}}}
-    if study.vehicle.tyre_setup().exact:  # both bounds are the small-angle model's; the objectives are not
-        out["basis"] = {"kinematics": "small_angle", "study_kinematics": "exact", "applies": False}
-    return out
+    magic_formula = {**saturating.to_dict(), "bound": saturating.fun,
+                     "objective": {k: _measure(v, study, measure) for k, v in sat.items()}}
+    # both bounds are the small-angle model's; with exact kinematics the objectives are not
+    basis = BoundBasis("small_angle", "exact", False) if study.vehicle.tyre_setup().exact else None
+    return TyreBounds(measure, which, linear, magic_formula, basis)

@@ -22,23 +22,23 @@ def curves(vehicle: Vehicle, section: TyresSection) -> dict:
     base = section.baseline
     speeds = section.speeds
     j = len(speeds) - 1
-    ok = [k for k, s in enumerate(base["magic_formula"]["steady_state"]) if s]
+    ok = [k for k, s in enumerate(base.magic_formula.steady_state) if s]
     j = ok[-1] if ok else j
     axles = []
     for i, (a_sat, a_lin) in enumerate(zip(sat.axles, lin.axles)):
         half = a_sat.tyres / 2
-        amax = max(0.14, 1.5 * max(abs(base["magic_formula"]["slip_angles"][k][i]) for k in range(len(speeds))))
+        amax = max(0.14, 1.5 * max(abs(base.magic_formula.slip_angles[k][i]) for k in range(len(speeds))))
         alpha = np.linspace(-amax, amax, 401)
-        loads = {"static": a_sat.load / a_sat.tyres, "outer": base["magic_formula"]["tyre_loads_outer"][j][i],
-                 "inner": base["magic_formula"]["tyre_loads_inner"][j][i]}
+        loads = {"static": a_sat.load / a_sat.tyres, "outer": base.magic_formula.tyre_loads_outer[j][i],
+                 "inner": base.magic_formula.tyre_loads_inner[j][i]}
         curves = {k: [float(tyre_of(a_sat).lateral_force(x, fz)) for x in alpha] for k, fz in loads.items()}
         axles.append({
             "name": a_sat.name, "alpha": alpha.tolist(), "curves": curves, "loads": loads, "speed_index": j,
             "linear": (-linear_tyre(a_lin).stiffness * alpha).tolist(),
-            "points_linear": [(base["linear"]["slip_angles"][k][i], base["linear"]["lateral_forces"][k][i] / (2 * half))
+            "points_linear": [(base.linear.slip_angles[k][i], base.linear.lateral_forces[k][i] / (2 * half))
                               for k in range(len(speeds))],
-            "points_magic_formula": [(base["magic_formula"]["slip_angles"][k][i], base["magic_formula"]["lateral_forces"][k][i] / (2 * half))
-                                     for k in range(len(speeds)) if base["magic_formula"]["steady_state"][k]],
+            "points_magic_formula": [(base.magic_formula.slip_angles[k][i], base.magic_formula.lateral_forces[k][i] / (2 * half))
+                                     for k in range(len(speeds)) if base.magic_formula.steady_state[k]],
         })
     return {"axles": axles, "speeds_kmh": [v * 3.6 for v in speeds]}
 
