@@ -71,7 +71,7 @@ class Compressed(Section):
 
 @dataclass(frozen=True)
 class ChangedSector(Section):
-    """A tabulated sector made drivable (``optim._proving_ground.sector_pieces``)."""
+    """A tabulated sector made drivable (``_proving_ground.sector_pieces``)."""
 
     test: str
     section: str
