@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     from models.proving_ground import Car
+    from optim.analyses.abrasion_validation._engine import TestWork
     from optim.results import SolveResult
     from optim.stages import RunContext
     from optim.study import Study
@@ -71,11 +72,11 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     rows = []
     for t in tests:
         w, m = works[t], data.measured[t]
-        pred = [k * x for x in w["work"]]
+        pred = [k * x for x in w.work]
         meas = [m["front"], m["rear"]]
-        rows.append(TestRow(t, w["distance_km"], w["lateral"], w["longitudinal"], w["traction"], w["braking"], meas, pred,
+        rows.append(TestRow(t, w.distance_km, w.lateral, w.longitudinal, w.traction, w.braking, meas, pred,
                             [pct(p, q) for p, q in zip(pred, meas)], m["total"], 2 * sum(pred), pct(2 * sum(pred), m["total"]),
-                            m["front"] / m["rear"], pred[0] / pred[1], pct(pred[0] / pred[1], m["front"] / m["rear"]), w["peak"]))
+                            m["front"] / m["rear"], pred[0] / pred[1], pct(pred[0] / pred[1], m["front"] / m["rear"]), w.peak))
     cross = []
     for t in tests:
         kt = fit(data, works, [t])
@@ -87,7 +88,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         wl = works if limit == block.lateral_limit else evaluate(car, data, tests, limit, block.substeps)
         kl = fit(data, wl, tests)
         total, ratio = errors(data, wl, kl, tests)
-        sens.append(LimitRow(limit, kl, total, ratio, {t: wl[t]["distance_km"] for t in tests}))
+        sens.append(LimitRow(limit, kl, total, ratio, {t: wl[t].distance_km for t in tests}))
     misses = report.misses(rows, cross)
     changed = _changed(works)
     section = ValidationSection(k, block.lateral_limit, rows, cross, sens, not misses, misses, changed, _car_basis(car, study))
@@ -95,10 +96,10 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
                        figures={"abrasion_validation.png": measured_against_predicted(section, study.name)})
 
 
-def _changed(works: dict) -> list[ChangedSector]:
+def _changed(works: dict[str, TestWork]) -> list[ChangedSector]:
     seen, out = set(), []
     for t, w in works.items():
-        for n in w["changed"]:
+        for n in w.changed:
             key = (t, n["sector"], tuple(sorted(k for k in n if k in ("widened", "compressed"))))
             if key in seen:
                 continue
