@@ -7,6 +7,7 @@ under ``if TYPE_CHECKING:``, which never run), relative imports resolved, and th
 from __future__ import annotations
 
 import ast
+import functools
 import io
 import tokenize
 from pathlib import Path
@@ -24,6 +25,13 @@ def _modules() -> dict[str, tuple[Path, bool]]:
             is_pkg = parts[-1] == "__init__"
             out[".".join(parts[:-1] if is_pkg else parts)] = (path, is_pkg)
     return out
+
+
+@functools.cache
+def _parsed(path: Path) -> tuple[str, ast.Module]:
+    """A file's source and its tree, parsed once for every check of this module (the files do not change)."""
+    source = path.read_text()
+    return source, ast.parse(source, str(path))
 
 
 def _resolve(name: str, modules) -> str | None:
@@ -47,13 +55,14 @@ def _executed(tree):
         stack.extend(child for child in ast.iter_child_nodes(node) if not (isinstance(child, ast.If) and _typing_only(child)))
 
 
+@functools.cache
 def import_graph() -> dict[str, dict[str, int]]:
-    """Module -> {module it imports: line of the first such import}, within ``PACKAGES``."""
+    """Module -> {module it imports: line of the first such import}, within ``PACKAGES`` (built once; read only)."""
     modules = _modules()
     graph: dict[str, dict[str, int]] = {m: {} for m in modules}
     for name, (path, is_pkg) in modules.items():
         here = name if is_pkg else name.rpartition(".")[0]
-        for node in _executed(ast.parse(path.read_text(), str(path))):
+        for node in _executed(_parsed(path)[1]):
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):
@@ -161,7 +170,7 @@ def test_physics_imports_nothing_from_optim():
     assert not {m: d for m, d in leaks.items() if d}
 
 
-def uncommented_function_imports(source: str) -> list[int]:
+def uncommented_function_imports(source: str, tree: ast.Module | None = None) -> list[int]:
     """Lines of the imports inside functions of ``source`` that say nothing of why they are there: no comment on
     the import's own lines, none on a comment line just before it, and not straight after such an import (a run of
     imports under one comment)."""
@@ -191,7 +200,7 @@ def uncommented_function_imports(source: str) -> list[int]:
         for child in ast.iter_child_nodes(node):
             visit(child, in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)))
 
-    visit(ast.parse(source), False)
+    visit(tree if tree is not None else ast.parse(source), False)
     return sorted(out)
 
 
@@ -224,6 +233,6 @@ def test_every_import_inside_a_function_says_why():
         str(path.relative_to(ROOT)): lines
         for pkg in PACKAGES
         for path in sorted((ROOT / pkg).rglob("*.py"))
-        if (lines := uncommented_function_imports(path.read_text()))
+        if (lines := uncommented_function_imports(*_parsed(path)))
     }
     assert not silent, f"imports inside functions without a comment saying why (file: lines): {silent}"

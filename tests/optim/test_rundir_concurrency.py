@@ -2,12 +2,17 @@
 
 Every wait is on the file system's state (a staging folder, a number of chunks), never on time; the
 deadline only ends a run that is stuck.
+
+The run that is stopped, killed or signalled is a process of its own, forked from the test with the
+engine already imported: what is tested is a writer that dies (kill -9) or ends on SIGTERM at any
+moment, not an interpreter's start-up, which a fork spares. It runs ``optim.run.main`` with the
+arguments of ``python -m optim.run`` and exits with its code.
 """
 import json
+import multiprocessing
 import os
 import random
 import signal
-import subprocess
 import sys
 import time
 from pathlib import Path
@@ -42,11 +47,43 @@ def study(tmp_path, seed, points=800, name="s"):
     return p
 
 
-def popen(path, out, *extra):
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    return subprocess.Popen([sys.executable, "-m", "optim.run", str(path), "--out", str(out), "--workers", "0",
-                             "--no-figures", *map(str, extra)], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+def _child(args, err):  # the forked run: stdout discarded, stderr to a file the test reads (its fd and sys.stderr)
+    sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - the process's streams until it exits
+    sys.stderr = open(err, "w", buffering=1)  # noqa: SIM115
+    os.dup2(sys.stdout.fileno(), 1)
+    os.dup2(sys.stderr.fileno(), 2)
+    sys.exit(main(args))
+
+
+class Writer:
+    """A run in a forked process (``optim.run.main``), as ``subprocess.Popen`` is used here."""
+
+    def __init__(self, path, out, err):
+        self.err = Path(err)
+        self.proc = multiprocessing.get_context("fork").Process(
+            target=_child, args=([str(path), "--out", str(out), "--workers", "0", "--no-figures"], str(err)))
+        self.proc.start()
+        self.pid = self.proc.pid
+
+    def poll(self):
+        return self.proc.exitcode
+
+    def send_signal(self, sig):
+        os.kill(self.pid, sig)
+
+    def kill(self):
+        self.send_signal(signal.SIGKILL)
+
+    def wait(self, timeout=None):
+        self.proc.join(timeout)
+        return self.proc.exitcode
+
+    def stderr(self) -> str:
+        return self.err.read_text() if self.err.exists() else ""
+
+
+def popen(path, out):
+    return Writer(path, out, Path(out).parent / f"stderr-{time.monotonic_ns()}.txt")
 
 
 def staged_chunks(out) -> int:
@@ -76,14 +113,14 @@ def test_two_runs_into_one_folder_one_wins_nothing_mixed(tmp_path, capsys):
     out = tmp_path / "out"
     a = popen(study(tmp_path, 2, points=240), out)
     try:
-        assert wait_for(lambda: staged_chunks(out) >= 2, a), a.stderr.read()  # A holds the lock and is writing
+        assert wait_for(lambda: staged_chunks(out) >= 2, a), a.stderr()  # A holds the lock and is writing
         a.send_signal(signal.SIGSTOP)  # A stays in the middle of its run however long B takes to start
         b = main([str(study(tmp_path, 3, points=240)), "--out", str(out), "--workers", "0", "--no-figures"])  # in-process
         a.send_signal(signal.SIGCONT)
         assert b == 2
         assert capsys.readouterr().err.strip() == (f"error: --out {out}: another run (pid {a.pid}) is writing into this folder; "
                                                    "wait for it to finish or choose another --out")
-        assert a.wait(timeout=STUCK) == 0, a.stderr.read()
+        assert a.wait(timeout=STUCK) == 0, a.stderr()
     finally:
         if a.poll() is None:
             a.kill()
@@ -134,10 +171,10 @@ def test_sigterm_is_exit_143_with_a_message_and_resumable(tmp_path):
     path = study(tmp_path, 4, points=160)
     proc = popen(path, out)
     try:
-        assert wait_for(lambda: staged_chunks(out) >= 3, proc), proc.stderr.read()
+        assert wait_for(lambda: staged_chunks(out) >= 3, proc), proc.stderr()
         proc.send_signal(signal.SIGTERM)
         rc = proc.wait(timeout=STUCK)
-        err = proc.stderr.read()
+        err = proc.stderr()
         assert rc == 143, err
     finally:
         if proc.poll() is None:

@@ -186,9 +186,8 @@ def test_kill_9_and_resume(tmp_path, workers):
     assert running and KILL_AFTER <= len(finished) < trials
     assert not (out / "results.json").exists()  # a killed run writes no results
 
-    resumed = _python(path, "--out", out, "--seed", 1, "--resume", "--workers", workers, "--no-figures")
-    _, err = resumed.communicate(timeout=STUCK)
-    assert resumed.returncode == 0, err.decode()
+    # the resume in-process: the kill is what needs a process of its own (one interpreter start less)
+    run(path, out, {"seed": 1, "resume": True, "workers": workers, "figures": False, "progress": False})
     assert active_staging(out) is None  # published
     after = trials_of(out / "search" / "optuna.journal", "killed")
     complete = [t for t in after if t.state == TrialState.COMPLETE]
