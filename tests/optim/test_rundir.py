@@ -9,7 +9,6 @@ import os
 import re
 import resource
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -18,6 +17,7 @@ from optim import StudyError, rundir
 from optim._progress import is_progress
 from optim.pipeline import load_study
 from optim.run import main, run
+from tests.optim.test_rundir_concurrency import Writer
 
 ROOT = Path(__file__).resolve().parents[2]
 VAN = ROOT / "studies" / "light_commercial_vehicle.yaml"  # the quickest shipped study
@@ -250,13 +250,19 @@ def _limit_file_size(limit):
     return apply
 
 
+def forked_run(args, err: Path, limit: int) -> subprocess.CompletedProcess:
+    """``python -m optim.run args`` with a file-size limit, in a process forked from the test with the engine
+    imported (the limit and the process's exit are what is tested, not an interpreter's start-up)."""
+    proc = Writer(args, err, setup=_limit_file_size(limit))
+    rc = proc.wait(timeout=600)
+    return subprocess.CompletedProcess(args, rc, "", proc.stderr())
+
+
 def test_full_disk_is_one_line_and_keeps_the_previous_run(complete, tmp_path):
     """RLIMIT_FSIZE in the child: every write past 20 kB fails (EFBIG) as on a full disk."""
     out = copy_of(complete, tmp_path / "out")
     before = snapshot(out)
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.run([sys.executable, "-m", "optim.run", str(VAN), "--out", str(out), "--no-figures"], cwd=ROOT, env=env,
-                          capture_output=True, text=True, timeout=600, preexec_fn=_limit_file_size(20_000))
+    proc = forked_run([VAN, "--out", out, "--no-figures"], tmp_path / "stderr.txt", 20_000)
     assert proc.returncode == 1, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in proc.stderr
@@ -296,9 +302,7 @@ def test_full_disk_while_the_search_writes_its_journal(tmp_path):
     """optuna's own journal write fails (EFBIG past 60 kB): one line naming the journal, not optuna's error."""
     path = tmp_path / "s.yaml"
     path.write_text(SEARCH)
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    proc = subprocess.run([sys.executable, "-m", "optim.run", str(path), "--out", str(tmp_path / "out"), "--no-figures", "--seed", "1"],
-                          cwd=ROOT, env=env, capture_output=True, text=True, timeout=600, preexec_fn=_limit_file_size(60_000))
+    proc = forked_run([path, "--out", tmp_path / "out", "--no-figures", "--seed", 1], tmp_path / "stderr.txt", 60_000)
     assert proc.returncode == 1
     assert [line for line in proc.stderr.strip().splitlines() if not is_progress(line)] == [
         "error: no space left on device while writing the search's optuna journal (search/optuna.journal) "

@@ -47,21 +47,24 @@ def study(tmp_path, seed, points=800, name="s"):
     return p
 
 
-def _child(args, err):  # the forked run: stdout discarded, stderr to a file the test reads (its fd and sys.stderr)
+def _child(args, err, env, setup):  # the forked run: stdout discarded, stderr to a file the test reads (its fd and sys.stderr)
     sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - the process's streams until it exits
     sys.stderr = open(err, "w", buffering=1)  # noqa: SIM115
     os.dup2(sys.stdout.fileno(), 1)
     os.dup2(sys.stderr.fileno(), 2)
+    os.environ.update(env or {})
+    if setup is not None:
+        setup()
     sys.exit(main(args))
 
 
 class Writer:
-    """A run in a forked process (``optim.run.main``), as ``subprocess.Popen`` is used here."""
+    """``optim.run.main(args)`` in a forked process, used as ``subprocess.Popen``: ``env`` is added to its
+    environment and ``setup`` runs in it first (as ``preexec_fn``); its stderr is kept in the file ``err``."""
 
-    def __init__(self, path, out, err):
+    def __init__(self, args, err, env=None, setup=None):
         self.err = Path(err)
-        self.proc = multiprocessing.get_context("fork").Process(
-            target=_child, args=([str(path), "--out", str(out), "--workers", "0", "--no-figures"], str(err)))
+        self.proc = multiprocessing.get_context("fork").Process(target=_child, args=(list(map(str, args)), str(err), env, setup))
         self.proc.start()
         self.pid = self.proc.pid
 
@@ -83,7 +86,7 @@ class Writer:
 
 
 def popen(path, out):
-    return Writer(path, out, Path(out).parent / f"stderr-{time.monotonic_ns()}.txt")
+    return Writer([path, "--out", out, "--workers", 0, "--no-figures"], Path(out).parent / f"stderr-{time.monotonic_ns()}.txt")
 
 
 def staged_chunks(out) -> int:

@@ -11,8 +11,6 @@ import functools
 import json
 import os
 import signal
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -30,6 +28,7 @@ from optim.run import run
 from optim.rundir import active_staging
 from optim.search._storage import open_storage
 from tests.optim.sweep.test_resume import VEHICLE
+from tests.optim.test_rundir_concurrency import Writer
 
 ROOT = Path(__file__).resolve().parents[2]
 SPEEDS_KMH = [20, 40, 60, 80, 100]
@@ -127,9 +126,10 @@ def test_search_agrees_with_brute_force(tmp_path, measure):
         assert (out / "search.png").stat().st_size > 10_000
 
 
-def _python(*args, env=None):
-    return subprocess.Popen([sys.executable, "-m", "optim.run", *map(str, args)], cwd=ROOT, env=env,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, start_new_session=True)
+def _python(*args, env=None, err):
+    """``python -m optim.run`` in a process of its own session, forked from the test with the engine imported:
+    the kill is what is tested, not an interpreter's start-up."""
+    return Writer(args, err, env=env, setup=os.setsid)
 
 
 @pytest.mark.parametrize("workers", [1, 2])
@@ -143,14 +143,14 @@ def test_kill_9_and_resume(tmp_path, workers):
         staging = active_staging(out)
         return (staging or out) / "search" / "optuna.journal"
 
-    env = {**os.environ, "OPTIM_SEARCH_TRIAL_DELAY": "0.05"}
-    proc = _python(path, "--out", out, "--seed", 1, "--workers", workers, "--no-figures", env=env)
+    proc = _python(path, "--out", out, "--seed", 1, "--workers", workers, "--no-figures", env={"OPTIM_SEARCH_TRIAL_DELAY": "0.05"},
+                   err=tmp_path / "stderr.txt")
     # Waits on the journal's state, never on time: the deadline only ends a run that is stuck.
     deadline = time.monotonic() + STUCK
     try:
         while time.monotonic() < deadline:  # kill -9 while a trial runs, once KILL_AFTER have finished and every worker has begun
             if proc.poll() is not None:
-                pytest.fail(f"the run ended before it could be killed: {proc.stderr.read().decode()}")
+                pytest.fail(f"the run ended before it could be killed: {proc.stderr()}")
             journal = live_journal()
             if journal.exists() and journal.stat().st_size:
                 try:
