@@ -1,16 +1,14 @@
 """Progress goes to stderr: a tqdm bar on a terminal, plain lines (no carriage returns) in a log,
 the search's trials included; nothing when disabled.
 
-Reference: the written text itself, and a search run's stderr captured by a pipe.
+Reference: the written text itself, and a search run's stderr written to a file.
 """
 from __future__ import annotations
 
 import io
-import subprocess
-import sys
-from pathlib import Path
 
 from optim._progress import Lines, bar, is_progress
+from tests.optim.test_rundir_concurrency import Writer
 
 
 class Tty(io.StringIO):
@@ -66,10 +64,11 @@ objective: {measure: max_axle}
 search: {trials: 8, multistart: 0, polish: 0}
 pareto: {handling: understeer_gradient_change, trials: 10}
 """)
-    proc = subprocess.run([sys.executable, "-m", "optim.run", str(study), "--out", str(tmp_path / "out"), "--no-figures"],
-                          capture_output=True, text=True, timeout=300, cwd=Path(__file__).resolve().parents[2])
-    assert proc.returncode == 0, proc.stderr[-2000:]
-    assert "\r" not in proc.stderr
-    err = proc.stderr.splitlines()
-    assert any(line.startswith("optuna trials: 8/8 trials (100 %)") for line in err), proc.stderr
-    assert any(line.startswith("pareto trials: 10/10 trials (100 %)") for line in err), proc.stderr
+    # python -m optim.run with its stderr in a file (a log), forked from the test with the engine imported
+    proc = Writer([study, "--out", tmp_path / "out", "--no-figures"], tmp_path / "stderr.log")
+    assert proc.wait(timeout=300) == 0, proc.stderr()[-2000:]
+    stderr = proc.stderr()
+    assert "\r" not in stderr
+    err = stderr.splitlines()
+    assert any(line.startswith("optuna trials: 8/8 trials (100 %)") for line in err), stderr
+    assert any(line.startswith("pareto trials: 10/10 trials (100 %)") for line in err), stderr
