@@ -34,6 +34,7 @@ EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "100"))
 OWNER = Caches()  # the cases' cores share graphs and solvers where their structure is one
 FULL_RUN = "light_commercial_vehicle.yaml"  # the quickest shipped study: valid mutations of it run end to end
 BASES = {p.name: p.read_text() for p in sorted((ROOT / "studies").glob("*.yaml")) if not p.name.startswith("routes_")}
+PARSED = {name: yaml.safe_load(text) for name, text in BASES.items()}  # read once; each example mutates a deep copy
 ERROR = re.compile(r"^error: (.+?\.yaml(:\d+)?: [^:\s]+(?: [^:\s]+)?: .+|--[a-z]+ .+: .+)$")
 
 NUMBERS = st.sampled_from([float("nan"), float("inf"), -float("inf"), 1e308, -1e308, 1e-320, 5e-324, 1e-300, -1.0, 0.0,
@@ -62,7 +63,7 @@ def at(obj, path):
 @st.composite
 def mutated(draw):
     name = draw(st.sampled_from(sorted(BASES)))
-    data = yaml.safe_load(BASES[name])
+    data = copy.deepcopy(PARSED[name])
     for _ in range(draw(st.integers(1, 3))):
         ps = paths(data)
         kind = draw(st.sampled_from(["delete", "replace", "replace", "replace", "unknown", "text"]))

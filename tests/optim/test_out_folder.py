@@ -5,6 +5,7 @@ Truth: the file system before and after (every file's bytes), and the exit code 
 """
 import json
 import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -86,9 +87,16 @@ def test_a_committed_report_without_manifest_is_the_engines_folder(tmp_path):
     assert rundir.state(out)[0] == "complete" and "as committed" not in (out / "report.md").read_text()
 
 
-def test_a_user_folder_at_a_name_the_run_publishes_is_refused(tmp_path):
-    out = tmp_path / "out"
+@pytest.fixture(scope="module")
+def complete(tmp_path_factory):
+    """A complete run of the van study, made once: the tests below start from a copy of it."""
+    out = tmp_path_factory.mktemp("van") / "out"
     run(VAN, out, FAST)
+    return out
+
+
+def test_a_user_folder_at_a_name_the_run_publishes_is_refused(tmp_path, complete):
+    out = shutil.copytree(complete, tmp_path / "out", symlinks=True)
     (out / "study_resolved.json").unlink()
     m = json.loads((out / "run.json").read_text())
     m["artefacts"] = {k: v for k, v in m["artefacts"].items() if k != "study_resolved.json"}
@@ -100,9 +108,8 @@ def test_a_user_folder_at_a_name_the_run_publishes_is_refused(tmp_path):
     assert (out / "study_resolved.json" / "thesis.tex").read_text() == "work"
 
 
-def test_cleaning_removes_only_the_engines_staging_by_name(tmp_path):
-    out = tmp_path / "out"
-    run(VAN, out, FAST)
+def test_cleaning_removes_only_the_engines_staging_by_name(tmp_path, complete):
+    out = shutil.copytree(complete, tmp_path / "out", symlinks=True)
     user = out / ".staging-mine"
     user.mkdir()
     (user / "keep.txt").write_text("not a run")
