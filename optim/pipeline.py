@@ -170,7 +170,7 @@ def _bounded_workers(study: Study, options: RunOptions) -> RunOptions:
     n = limits.cores()
     beyond = bool(study.config is not None and getattr(study.config, "workers_beyond_cores", False))
     if workers is not None and workers > n and not options.scheduler and not beyond:
-        print(f"note: --workers {workers} capped at the {n} cores of this machine (a study may ask for more with "
+        print(f"note: --workers {workers} capped at the {n} core{'s' * (n != 1)} of this machine (a study may ask for more with "
               "workers_beyond_cores: true)", file=sys.stderr)
         options = dataclasses.replace(options, workers=n)
     if options.workers is not None and study.config is not None:

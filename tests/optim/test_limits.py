@@ -109,6 +109,16 @@ def test_a_study_may_ask_for_more_workers_than_cores(tmp_path, capsys, monkeypat
     assert "capped" not in capsys.readouterr().err
 
 
+def test_the_cap_note_counts_one_core_in_the_singular(tmp_path, capsys, monkeypatch):
+    from optim import RunOptions
+    from optim.pipeline import _bounded_workers
+
+    monkeypatch.setattr(limits, "cores", lambda: 1)
+    options = _bounded_workers(load_study(grid_study(tmp_path, 5)), RunOptions(workers=3))
+    assert options.workers == 1
+    assert "note: --workers 3 capped at the 1 core of this machine" in capsys.readouterr().err
+
+
 def test_the_memory_estimate_refuses_too_many_workers_naming_the_flag(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(limits, "available_bytes", lambda: 3 * limits.WORKER_BYTES)
     monkeypatch.setattr(limits, "cores", lambda: 64)
