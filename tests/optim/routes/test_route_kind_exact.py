@@ -16,6 +16,11 @@ from optim.routes._checks import routes_of
 from tests.optim.routes.test_route_kind import STUDY
 
 EXACT = {**STUDY, "vehicle": {"preset": "heavy_passenger_vehicle", "kinematics": "exact"}}
+# The same routes with the profiled road sampled every 10 m instead of 2 m: 29 distinct curved stations instead of
+# 119 (still with the standstill station and speeds varying along the profile), so the core's equality with the
+# duty cycle is checked on every one of them at a quarter of the cost; the refusal below counts the 2 m stations.
+COARSE = {**EXACT, "route": {**EXACT["route"], "routes": [EXACT["route"]["routes"][0],
+                                                          {**EXACT["route"]["routes"][1], "step": 10.0}]}}
 
 
 def write(tmp_path, data=EXACT):
@@ -38,7 +43,7 @@ def test_core_under_kind_route_on_the_exact_kinematics_is_the_duty_cycle_on_ever
     """At random designs the core's objective equals the route stage's duty-cycle objective (every station solved
     by the route's Newton solve) to 1e-7 (the standstill station at 1e-3 m/s: 1e-8), with the same gradient, and
     the two IPOPT optima coincide."""
-    study = load_study(write(tmp_path))
+    study = load_study(write(tmp_path, COARSE))
     m = study.maneuver
     assert study.vehicle.kinematics == "exact" and m.route["distinct_stations"] == len(m.speeds) < m.route["stations"]
     assert min(m.speeds) == 1e-3  # the standstill station, at the equivalent stations' floor
@@ -83,7 +88,7 @@ def test_the_refusal_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
 
 
 def test_the_two_track_model_under_kind_route_is_the_duty_cycle_on_every_station(tmp_path):
-    data = {**EXACT, "vehicle": {**EXACT["vehicle"], "model": "two_track"}}
+    data = {**COARSE, "vehicle": {**EXACT["vehicle"], "model": "two_track"}}
     study = load_study(write(tmp_path, data))
     core = build_problem(study)
     block = study.block("route")
