@@ -15,7 +15,6 @@ import pytest
 import yaml
 
 from optim.pipeline import load_study
-from optim.run import run as run_study
 from optim.schema import SweepSpec
 from optim.sweep._runner import run_sweep
 
@@ -80,7 +79,8 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
     address = f"tcp://127.0.0.1:{port}"
     study = tmp_path / "sweep.yaml"
     spec = yaml.safe_load((ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml").read_text())
-    spec["sweep"].update(points=2000, chunk_size=500)  # 4 chunks: both worker processes get some
+    # 4 chunks: both worker processes get some; the processes' start-up, not the rows, is what costs here
+    spec["sweep"].update(points=400, chunk_size=100)
     spec.pop("sensitivity", None)
     study.write_text(yaml.safe_dump(spec))
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
@@ -102,7 +102,9 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
             os.killpg(p.pid, signal.SIGTERM)
         for p in procs:
             p.wait(timeout=60)
-    run_study(study, tmp_path / "local", {"workers": 0, "figures": False, "progress": False})  # the reference, in-process
+    # the reference: the same study's sweep, in-process (the rows only: the run's other stages are not compared)
+    local = load_study(study)
+    run_sweep(local, local.block("sweep"), tmp_path / "local" / "sweep", "fp", workers=0, progress=False)
     res = json.loads((tmp_path / "dask" / "results.json").read_text())
     assert res["sweep"]["executor"] == "dask"
 
@@ -110,7 +112,7 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
         t = pq.ParquetDataset(tmp_path / folder / "sweep" / "chunks").read()
         return t.sort_by([("design_index", "ascending"), ("speed", "ascending")])
 
-    assert rows("dask").equals(rows("local")) and rows("local").num_rows == 2000 * 5
+    assert rows("dask").equals(rows("local")) and rows("local").num_rows == 400 * 5
 
 
 class _Client:
