@@ -315,7 +315,7 @@ def test_compiled_stations_vector_and_scalar_equal_the_virtual_machine(vector: b
 
     from models import _route_newton as route_newton
     from models.route import PARAM_INPUTS
-    from optim.sweep._vector import BatchFunction
+    from optim.sweep._vector import BatchFunction, vector_path
 
     if not newton.can_compile():
         pytest.skip("no C compiler")
@@ -324,8 +324,11 @@ def test_compiled_stations_vector_and_scalar_equal_the_virtual_machine(vector: b
     kappa, speed = np.tile(KAPPA, 37)[:293], np.tile(SPEED, 37)[:293] * np.linspace(0.5, 1.2, 293)
     rows = rows_of(kappa, speed)
     f = route_newton.station_function(setup, route_newton.first_steps(setup))
-    with tempfile.TemporaryDirectory() as folder:
-        b = BatchFunction(f, cache_dir=Path(folder), vector=vector)
+    if vector == vector_path():  # the machine's own path: the engine's library of this graph, compiled once per process
+        b = newton.compiled_station_function(setup, route_newton.first_steps(setup), None)  # as station_values calls it
+    else:
+        with tempfile.TemporaryDirectory() as folder:
+            b = BatchFunction(f, cache_dir=Path(folder), vector=vector)
     assert b.vector == vector
     sizes = [f.nnz_out(j) for j in range(f.n_out())]
     got = newton.batch_values(b, f.name_out(), sizes, args_of(vehicle), rows, threads=1)

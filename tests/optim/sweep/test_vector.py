@@ -12,6 +12,14 @@ pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compil
 PATHS = [False] + ([True] if vector.vector_path() else [])
 
 
+@pytest.fixture(scope="module")
+def libs(tmp_path_factory):
+    """One library folder for the module: the engine caches libraries by the hash of their C source, so a function
+    several tests build is compiled once; what is tested is the library, not its compiling (the cache itself:
+    test_second_build_loads_the_cached_library, in a folder of its own)."""
+    return tmp_path_factory.mktemp("compiled")
+
+
 def every_operation(fmod: bool = True) -> ca.Function:
     """One output per operation the batch C writes (and a few of their combinations); ``fmod``: with
     fmod, which has no vector variant."""
@@ -46,28 +54,28 @@ def close(a, b, rtol=1e-12):
 
 
 @pytest.mark.parametrize("path", PATHS)
-def test_every_operation_gives_casadi_s_values(tmp_path, path):
+def test_every_operation_gives_casadi_s_values(libs, path):
     f = every_operation(fmod=not path)
     X, Y = points()
-    b = vector.BatchFunction(f, tmp_path, vector=path)
+    b = vector.BatchFunction(f, libs, vector=path)
     assert b.vector is path
     got = b(X, Y)
     for g, e in zip(got, vm(f, X, Y)):
         assert close(g, e, 1e-12 if path else 1e-15)
 
 
-def test_scalar_path_gives_the_bits_of_casadi_s_generated_c(tmp_path):
+def test_scalar_path_gives_the_bits_of_casadi_s_generated_c(libs):
     f = every_operation()
     X, Y = points()
-    got = vector.BatchFunction(f, tmp_path, vector=False)(X, Y)[0]
+    got = vector.BatchFunction(f, libs, vector=False)(X, Y)[0]
     x, y = f.sx_in()
-    C = compiled.CompiledFunction(ca.Function("first", [x, y], [f(x, y)[0]]), tmp_path)(X, Y)
+    C = compiled.CompiledFunction(ca.Function("first", [x, y], [f(x, y)[0]]), libs)(X, Y)
     assert np.array_equal(got, C, equal_nan=True)
 
 
 @pytest.mark.skipif(not vector.vector_path(), reason="no AVX2 + FMA vector path on this machine")
-def test_the_vector_path_computes_four_points_per_instruction(tmp_path):
-    b = vector.BatchFunction(every_operation(fmod=False), tmp_path)
+def test_the_vector_path_computes_four_points_per_instruction(libs):
+    b = vector.BatchFunction(every_operation(fmod=False), libs)
     code = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(b.path)], capture_output=True, text=True).stdout
     assert "vdivpd" in code and "ymm" in code and "vdivsd" not in code  # 4-wide divisions, none one at a time
     symbols = subprocess.run(["nm", "-D", str(b.path)], capture_output=True, text=True).stdout
@@ -75,13 +83,13 @@ def test_the_vector_path_computes_four_points_per_instruction(tmp_path):
 
 
 @pytest.mark.parametrize("path", PATHS)
-def test_a_nan_or_inf_point_fails_alone(tmp_path, path):
+def test_a_nan_or_inf_point_fails_alone(libs, path):
     x = ca.SX.sym("x", 2)
     r = ca.vertcat(x[0] + ca.atan(x[1]), ca.fabs(x[0] - x[1]) <= 1e-9, ca.sqrt(x[0]), ca.fmax(x[0], 0.0))
     f = ca.Function("check", [x], [r])
     X = np.tile([0.5, 0.25], (9, 1))
     X[3, 0], X[5, 1], X[7, 0] = np.nan, np.inf, -1.0
-    got = vector.BatchFunction(f, tmp_path, vector=path)(X)[0]
+    got = vector.BatchFunction(f, libs, vector=path)(X)[0]
     assert close(got, np.array(f.map(9)(X.T)).T)
     assert np.isnan(got[3, 0]) and got[3, 1] == 0.0  # a NaN compares false: "not converged"
     assert got[3, 3] == 0.0  # fmax's C99 rule: the other argument
@@ -92,10 +100,10 @@ def test_a_nan_or_inf_point_fails_alone(tmp_path, path):
 
 
 @pytest.mark.parametrize("path", PATHS)
-def test_strided_broadcast_and_threaded_inputs(tmp_path, path):
+def test_strided_broadcast_and_threaded_inputs(libs, path):
     f = every_operation(fmod=not path)
     X, Y = points(501)
-    b = vector.BatchFunction(f, tmp_path, vector=path)
+    b = vector.BatchFunction(f, libs, vector=path)
     plain = b(X, Y)
     Xt = np.asfortranarray(X)  # column-major: point stride 1
     out = [np.empty((len(X), 40)).T.copy().T, np.empty((len(X), 1))]  # a column-major output too
@@ -121,10 +129,10 @@ def test_second_build_loads_the_cached_library(tmp_path, monkeypatch):
 
 
 @pytest.mark.parametrize("path", PATHS)
-def test_fmod_takes_the_scalar_path(tmp_path, path):
+def test_fmod_takes_the_scalar_path(libs, path):
     f = every_operation()
-    assert vector.BatchFunction(f, tmp_path, vector=path).vector is False
-    assert vector.BatchFunction(every_operation(fmod=False), tmp_path, vector=path).vector is path
+    assert vector.BatchFunction(f, libs, vector=path).vector is False
+    assert vector.BatchFunction(every_operation(fmod=False), libs, vector=path).vector is path
 
 
 def test_an_mx_function_is_refused():
