@@ -8,6 +8,7 @@ from pathlib import Path
 import casadi as ca
 import numpy as np
 import pytest
+import yaml
 
 from optim import Caches
 from optim._optimize import compare_section
@@ -21,9 +22,15 @@ TOL = 1e-10
 
 
 @pytest.fixture(scope="module", params=["exact", "small_angle"])
-def study(request):
-    """The main study on the exact kinematics (its default) and on the small-angle one (a closed-form NLP)."""
-    st = load_study(ROOT / "studies" / "heavy_passenger_vehicle.yaml")
+def study(request, tmp_path_factory):
+    """The main study on the exact kinematics (its default) and on the small-angle one (a closed-form NLP), at
+    three of its five speeds: the same structure per speed and the same blocks, so the same sharing, in NLPs of
+    three speeds instead of five."""
+    spec = yaml.safe_load((ROOT / "studies" / "heavy_passenger_vehicle.yaml").read_text())
+    spec["maneuver"]["speeds_kmh"] = [20, 60, 100]
+    path = tmp_path_factory.mktemp("study") / "heavy_passenger_vehicle.yaml"
+    path.write_text(yaml.safe_dump(spec))
+    st = load_study(path)
     return replace(st, vehicle=replace(st.vehicle, kinematics=request.param))
 
 
