@@ -100,9 +100,8 @@ def test_kill_9_then_resume_loses_and_repeats_no_row(tmp_path):
     assert KILL_AT <= len(before) < POINTS // 8, "the kill must land in the middle of the sweep"
     assert not (out / "results.json").exists()
 
-    cmd, env = cli(study, "--out", out, "--workers", "0", "--no-figures", "--resume")
-    done = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=STUCK)
-    assert done.returncode == 0, done.stderr
+    # the resume in-process (the CLI's main): what is tested is the killed run's folder, not a second process
+    assert main([str(study), "--out", str(out), "--workers", "0", "--no-figures", "--resume"]) == 0
     chunks = out / "sweep" / "chunks"  # published by renames: the same files
     summary = json.loads((out / "results.json").read_text())["sweep"]
     assert summary["chunks_resumed"] >= len(before)
