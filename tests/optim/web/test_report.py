@@ -2,7 +2,6 @@
 import json
 import re
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -205,7 +204,9 @@ def test_a_failing_web_page_leaves_the_run_complete(tmp_path, monkeypatch, capsy
         raise RuntimeError("boom")
 
     monkeypatch.setattr(optim.web.report, "write_html", broken)
-    study = Path(__file__).resolve().parents[3] / "studies" / "light_commercial_vehicle.yaml"
+    # a small study: the page fails the same way after any run
+    study = {"study": "web_fails", "vehicle": {"preset": "light_commercial_vehicle"},
+             "maneuver": {"kind": "step_steer", "steer_deg": 1.0, "speeds_kmh": [20, 60]}}
     out = run(study, tmp_path / "run", {"progress": False, "figures": False}).out
     assert (out / "results.json").is_file() and not (out / "report.html").exists()
     assert "warning: report.html not written (RuntimeError: boom); rebuild it with python -m optim.report" in capsys.readouterr().err
