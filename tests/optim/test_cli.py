@@ -2,9 +2,9 @@
 each subcommand as a user types it. References: the run folder's own check (``optim.rundir.state``), the
 files each command writes, and the one-line messages of bad input.
 
-The installed script runs as a process where the process is what is checked (its commands, a run,
-report, compare and check of the run folder, exit codes); the messages of ``check`` and each command's
-help come from ``optim.cli.main`` in-process, the function the script calls."""
+The installed script runs as a process where the process is what is checked (its commands, a run, a
+failed check of the run folder, exit codes); rebuilding the report, comparing, the messages of ``check``
+and each command's help come from ``optim.cli.main`` in-process, the function the script calls."""
 from __future__ import annotations
 
 import shutil
@@ -53,21 +53,24 @@ def test_check_names_a_bad_study_and_writes_nothing(tmp_path, monkeypatch, capsy
     assert sorted(p.name for p in tmp_path.iterdir()) == ["bad.yaml"]
 
 
-def test_run_report_check_and_compare_a_study(tmp_path):
+def test_run_report_check_and_compare_a_study(tmp_path, capsys):
     study, out = tmp_path / "s.yaml", tmp_path / "out"
     study.write_text(STUDY)
-    proc = tyrewear("run", study, "--out", out, "--no-figures")
+    proc = tyrewear("run", study, "--out", out, "--no-figures")  # the script: a run, exit 0
     assert proc.returncode == 0, proc.stderr
     assert rundir.state(out)[0] == "complete"
     html = (out / "report.html").read_text()
     (out / "report.html").unlink()
-    proc = tyrewear("report", out)
-    assert proc.returncode == 0 and (out / "report.html").read_text() == html  # rebuilt from the folder alone
-    assert tyrewear("check", out).returncode == 0  # rebuilt byte for byte: the run is as its manifest says
-    proc = tyrewear("compare", out, "--out", tmp_path / "index.html")
-    assert proc.returncode == 0 and "cli_study" in (tmp_path / "index.html").read_text()
+    # report, check and compare: the function the script calls, in this process (the script's exit codes
+    # are checked by the run above, the failed check below and the command listing)
+    assert cli.main(["report", str(out)]) == 0
+    assert (out / "report.html").read_text() == html  # rebuilt from the folder alone
+    assert cli.main(["check", str(out)]) == 0  # rebuilt byte for byte: the run is as its manifest says
+    assert cli.main(["compare", str(out), "--out", str(tmp_path / "index.html")]) == 0
+    assert "cli_study" in (tmp_path / "index.html").read_text()
+    capsys.readouterr()
     (out / "study_resolved.json").unlink()
-    proc = tyrewear("check", out)
+    proc = tyrewear("check", out)  # the script: a failed check, exit 1
     assert proc.returncode == 1 and "study_resolved.json: missing" in proc.stdout
 
 
