@@ -42,6 +42,7 @@ from models.route import (
     VEHICLE_INPUTS,
     _curvature_residual,
     _io_name,
+    _station_fields,
     axle_longitudinal_forces,
     newton_station_function,
 )
@@ -112,16 +113,8 @@ def station_function(setup: TyreSetup, steps: Steps = STEPS, outputs: tuple[str,
     res, det, alpha, force, traction, scrub, lateral_work = at_root(z, *given)
     if det0 is None:  # no step taken: the branch is the start's own
         det0 = det
-    # the traction that holds the turn (exact kinematics) adds to the route's own tractive force
-    fx = traction + axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
-                                             sym["rolling_resistance"], sym["grade"])
     out = {
-        "steer": z[1], "beta": z[0], "slip_angles": alpha, "lateral_forces": force, "longitudinal_forces": fx,
-        "lateral_work": lateral_work,
-        # the twins' scrub (two-track model) is longitudinal friction work too
-        "longitudinal_work": longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0) + scrub,
-        "wear": lateral_work * sym["load"] / sym["reference_load"],  # Eq. 11, friction-work form, S = 1 m
-        "residual": ca.norm_inf(res),
+        **_station_fields(p, sym, z, res, alpha, force, traction, scrub, lateral_work),
         "branch": det / det0,  # det J at the solution over det J at the start
         "step": ca.norm_inf(z - z_prev),
     }

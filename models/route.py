@@ -186,16 +186,8 @@ def newton_station_function(setup: ax.TyreSetup, stages: Sequence[float], iterat
             if start:
                 z = ca.if_else(keep, z_prev, z)
     res, alpha, _, force, traction, scrub, lateral_work = _curvature_residual(p, setup, z, kappa, speed, drive, cross)
-    # the traction that holds the turn (exact kinematics) adds to the route's own tractive force
-    fx = traction + axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
-                                             sym["rolling_resistance"], sym["grade"])
     out = {
-        "steer": z[1], "beta": z[0], "slip_angles": alpha, "lateral_forces": force, "longitudinal_forces": fx,
-        "lateral_work": lateral_work,
-        # the twins' scrub (two-track model) is longitudinal friction work too
-        "longitudinal_work": longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0) + scrub,
-        "wear": lateral_work * p.load / p.reference_load,  # Eq. 11, friction-work form, S = 1 m
-        "residual": ca.norm_inf(res),
+        **_station_fields(p, sym, z, res, alpha, force, traction, scrub, lateral_work),
         "branch": det(z, kappa, cross, *[sym[k] for k in VEHICLE_INPUTS], speed, drive) / det0,
         "step": ca.norm_inf(z - z_prev),
     }
@@ -205,6 +197,23 @@ def newton_station_function(setup: ax.TyreSetup, stages: Sequence[float], iterat
     return ca.Function(name, [sym[k] for k in names] + extra, [out[k] for k in outs],
                        [_io_name(k) for k in names] + (["start", "keep"] if start else [])
                        + (["jacobian"] if frozen_jacobian else []), list(outs))
+
+
+def _station_fields(p: VehicleParams, sym: dict, z: Expr, res: Expr, alpha: Expr, force: Expr, traction: Expr,
+                    scrub: Expr, lateral_work: Expr) -> dict:
+    """A station's outputs at its solved state ``z`` = (beta, steer), from the curvature residual's parts: the
+    fields every station solver gives (``STATION_OUTPUTS`` and the residual)."""
+    # the traction that holds the turn (exact kinematics) adds to the route's own tractive force
+    fx = traction + axle_longitudinal_forces(p, sym["acceleration"], sym["drive_split"], sym["brake_split"],
+                                             sym["rolling_resistance"], sym["grade"])
+    return {
+        "steer": z[1], "beta": z[0], "slip_angles": alpha, "lateral_forces": force, "longitudinal_forces": fx,
+        "lateral_work": lateral_work,
+        # the twins' scrub (two-track model) is longitudinal friction work too
+        "longitudinal_work": longitudinal_friction_work(fx, fx / sym["longitudinal_stiffness"], 1.0) + scrub,
+        "wear": lateral_work * p.load / p.reference_load,  # Eq. 11, friction-work form, S = 1 m
+        "residual": ca.norm_inf(res),
+    }
 
 
 def _saturating(setup: ax.TyreSetup | None) -> bool:

@@ -46,9 +46,8 @@ def _as_json(value):
     return json.loads(json.dumps(_clean(value)))
 
 
-@pytest.mark.parametrize("stage", TYPED, ids=lambda s: s.KEY)
-def test_the_typed_section_is_the_results_json_section(done, stage):
-    result, res = done
+def assert_section_is_results_json(result, res: dict, stage) -> None:
+    """The stage's typed section of ``result`` is its section of results.json ``res``, and reads back from it."""
     data = result.stages[stage.KEY].data
     assert isinstance(data, stage.SECTION) and section_type(stage.KEY) is stage.SECTION
     d = data.to_dict()
@@ -56,6 +55,12 @@ def test_the_typed_section_is_the_results_json_section(done, stage):
     assert _as_json(d) == res[stage.KEY]  # and the same values
     back = stage.SECTION.from_dict(res[stage.KEY])  # the file's section read back, nested results typed
     assert _as_json(back.to_dict()) == res[stage.KEY]
+    assert type(back) is type(data)
+
+
+@pytest.mark.parametrize("stage", TYPED, ids=lambda s: s.KEY)
+def test_the_typed_section_is_the_results_json_section(done, stage):
+    assert_section_is_results_json(*done, stage)
 
 
 def test_from_dict_refuses_a_key_it_does_not_know(done):

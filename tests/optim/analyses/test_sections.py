@@ -10,11 +10,10 @@ import pytest
 import yaml
 
 from optim import run
-from optim._output import _clean
 from optim.stages import _turning_circle as turning_circle
 from optim.stages import _tyres as tyres
 from optim.stages import _wear as wear
-from optim.stages import section_type
+from tests.optim.test_stage_sections import assert_section_is_results_json
 
 STUDY = {
     "study": "packages",
@@ -36,21 +35,9 @@ def done(tmp_path_factory):
     return result, json.loads(result.results_json.read_text())
 
 
-def _as_json(value):
-    return json.loads(json.dumps(_clean(value)))
-
-
 @pytest.mark.parametrize("stage", STAGES, ids=lambda s: s.KEY)
 def test_the_typed_section_is_the_results_json_section(done, stage):
-    result, res = done
-    data = result.stages[stage.KEY].data
-    assert isinstance(data, stage.SECTION) and section_type(stage.KEY) is stage.SECTION
-    d = data.to_dict()
-    assert list(d) == list(res[stage.KEY])  # the same keys, in the same order
-    assert _as_json(d) == res[stage.KEY]  # and the same values
-    back = stage.SECTION.from_dict(res[stage.KEY])  # the file's section read back, nested results typed
-    assert _as_json(back.to_dict()) == res[stage.KEY]
-    assert type(back) is type(data)
+    assert_section_is_results_json(*done, stage)
 
 
 def test_each_tread_life_is_the_tread_over_the_wear_rate(done):
