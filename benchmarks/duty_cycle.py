@@ -127,7 +127,6 @@ class Split:
 
 def solve_once(study, parts, derivatives, compiled):
     """Build + IPOPT as ``optim.routes._duty`` in a run, the route graphs afresh (nothing remembered)."""
-    newton._route_function.cache_clear()
     newton.DERIVATIVES = derivatives
     newton.AUTO_COMPILE, newton.COMPILE_MIN = compiled, (0 if compiled else newton.COMPILE_MIN)
     block, cases, routes = parts

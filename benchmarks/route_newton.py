@@ -226,7 +226,8 @@ def derivatives(vehicle: Vehicle, n: int, repeats: int) -> None:
         return ca.Function("g", [d], [w, ca.gradient(w, d), ca.hessian(w, d)[0]])
 
     unrolled = graph(route_function(n_ax, n, setup)(*args, *rows))
-    polished = graph(newton.route_function(setup, n_ax, n, "hessian")(*args, *rows))
+    solved = newton.route_function(setup, n_ax, n, "hessian")  # held: it keeps its station solve alive
+    polished = graph(solved(*args, *rows))
     # casadi's rootfinder per station (Newton, IFT derivatives), started from the linear state
     f = route_newton.station_function(setup)
     z = ca.SX.sym("z", 2)

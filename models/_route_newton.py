@@ -71,7 +71,7 @@ CHECKS = ("residual", "branch", "step")
 Steps = int | tuple[int, int]  # k Newton steps, or (k, m): k Newton steps, then m through the k-th's Jacobian
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def station_function(setup: TyreSetup, steps: Steps = STEPS, outputs: tuple[str, ...] | None = None) -> ca.Function:
     """One station (inputs as ``models.route.stations_function``): ``steps`` Newton steps from the
     linear start (``(k, m)``: k Newton steps, then m chord steps through the k-th step's Jacobian, held);
@@ -141,7 +141,7 @@ def _solve(J: ca.SX, r: ca.SX) -> ca.SX:
     return ca.vertcat(J[1, 1] * r[0] - J[0, 1] * r[1], J[0, 0] * r[1] - J[1, 0] * r[0]) / _det(J)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def stations_function(setup: TyreSetup, n_stations: int, steps: Steps = STEPS, parallel: str = "serial",
                       outputs: tuple[str, ...] | None = None) -> ca.Function:
     """``station_function`` mapped over 1 x n_stations rows (``parallel``: casadi's map mode,
@@ -160,7 +160,7 @@ POLISH_STEPS = 2  # Newton steps from a converged start held constant (see ``pol
 WARM_STEPS = 3  # Newton steps from a nearby design's steady state (see ``warm_function``)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def warm_function(setup: TyreSetup, steps: int = WARM_STEPS) -> ca.Function:
     """``station_function`` (outputs beta, steer and CHECKS) from a given start (inputs ``start``: beta, delta,
     and ``keep`` = 0): for an optimiser's next design, started from the last design's steady state. Quadratic
@@ -172,7 +172,7 @@ def warm_function(setup: TyreSetup, steps: int = WARM_STEPS) -> ca.Function:
     return ca.Function(f"{f.name()}_{len(names)}", f.sx_in(), [out[k] for k in names], f.name_in(), list(names))
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def polish_function(setup: TyreSetup, steps: int = POLISH_STEPS) -> ca.Function:
     """One station from a given start (a last input ``start``: beta, delta) by ``steps`` Newton steps.
 
@@ -185,7 +185,7 @@ def polish_function(setup: TyreSetup, steps: int = POLISH_STEPS) -> ca.Function:
     return newton_station_function(setup, (1.0,), (steps,), name=f"route_station_polish_{steps}", start=True)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def gradient_polish_function(setup: TyreSetup) -> ca.Function:
     """``polish_function`` (outputs lateral_work, longitudinal_work, wear and residual) with one Newton step
     whose Jacobian is a last input ``jacobian`` (2 x 2), given as
@@ -200,7 +200,7 @@ def gradient_polish_function(setup: TyreSetup) -> ca.Function:
     return ca.Function(f"{f.name()}_totals", f.sx_in(), [out[k] for k in names], f.name_in(), list(names))
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def weighted_polish_function(setup: TyreSetup) -> ca.Function:
     """``gradient_polish_function`` with a last input ``ds`` [m], the station's step: outputs lateral_work,
     longitudinal_work and wear times ds [J] (a route's totals are their sums) and residual."""
@@ -211,7 +211,7 @@ def weighted_polish_function(setup: TyreSetup) -> ca.Function:
                        f.name_out())
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def jacobian_function(setup: TyreSetup) -> ca.Function:
     """(z, inputs of ``station_function``...) -> d residual / dz (2 x 2) at z."""
     f = residual_function(setup)
@@ -219,7 +219,7 @@ def jacobian_function(setup: TyreSetup) -> ca.Function:
     return ca.Function("route_station_jacobian", sym, [ca.jacobian(f(*sym), sym[0])], f.name_in(), ["jacobian"])
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def residual_function(setup: TyreSetup) -> ca.Function:
     """(z = (beta, delta), inputs of ``station_function``...) -> the station's equilibrium residual (2, relative
     to M g), whose root is the steady state: for casadi's rootfinder (first input the unknown)."""
@@ -232,7 +232,7 @@ def residual_function(setup: TyreSetup) -> ca.Function:
     return ca.Function("route_station_residual", [z, *sym], [r], ["z", *f.name_in()], ["r"])
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def straight_station_function(n_axles: int) -> ca.Function:
     """One station on a flat straight (curvature and crossfall 0; inputs as ``station_function``): the steady
     state is zero slip in every model, so only the route's tractive force acts; outputs
@@ -248,7 +248,7 @@ def straight_station_function(n_axles: int) -> ca.Function:
                        [_io_name(k) for k in names], ["longitudinal_forces", "longitudinal_work"])
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def straight_function(n_axles: int, n: int) -> ca.Function:
     """``straight_station_function`` mapped over 1 x n stations, the vehicle's inputs shared (given once)."""
     f = straight_station_function(n_axles)

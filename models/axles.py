@@ -225,7 +225,7 @@ def _per_setup(body: Callable[[VehicleParams, TyreSetup, Expr, Scalar], Out]) ->
     ``body`` reads only ``p.load``, ``p.mass``, ``p.cornering_stiffness`` and, with the roll model,
     ``p.roll_stiffness`` (an input then: a design column; the setup's where ``p`` has none).
     """
-    @cache
+    @cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
     def function(setup: TyreSetup) -> tuple[ca.Function, bool]:
         n = len(setup.tyres)
         alpha, a_y = ca.SX.sym("alpha", n), ca.SX.sym("a_y")

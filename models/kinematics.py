@@ -35,6 +35,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import replace
+from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
 import casadi as ca
@@ -288,7 +289,6 @@ def balance(p: VehicleParams, setup: TyreSetup, beta: Scalar, delta: Scalar, kap
 
 
 WALKING_PACE_STEPS = 12  # unrolled Newton steps of the walking-pace state: quadratic from the small-angle start
-_WALKING_PACE: dict = {}
 
 
 def walking_pace_state(p: VehicleParams, setup: TyreSetup, delta_ref: Scalar, steps: int = WALKING_PACE_STEPS) -> dict[str, Any]:
@@ -346,13 +346,19 @@ def vehicle_numbers(vehicle: Vehicle) -> list[Expr]:
 def _walking_pace_function(vehicle: Vehicle) -> ca.Function:
     """(vehicle numbers, delta_ref) -> low_speed_state's numbers; built once per tyre setup and axle count."""
     setup, n = walking_pace_setup(vehicle), vehicle.n_axles
-    key: tuple[TyreSetup, int] | None = (setup, n)
     try:
-        hit = _WALKING_PACE.get(key)
-    except TypeError:  # an unhashable setup: build without sharing
-        hit, key = None, None
-    if hit is not None:
-        return hit
+        hash(setup)
+    except TypeError:  # an unhashable setup: built without sharing
+        return _build_walking_pace(setup, n)
+    return _walking_pace_of(setup, n)
+
+
+@lru_cache(maxsize=64)  # pure memo keyed by content (the setup's value, the axle count); bounded: many setups may pass
+def _walking_pace_of(setup: TyreSetup, n: int) -> ca.Function:
+    return _build_walking_pace(setup, n)
+
+
+def _build_walking_pace(setup: TyreSetup, n: int) -> ca.Function:
     p, inputs = vehicle_symbols(n)
     delta_ref = ca.SX.sym("delta_ref")
     st = walking_pace_state(p, setup, delta_ref)
@@ -363,12 +369,7 @@ def _walking_pace_function(vehicle: Vehicle) -> ca.Function:
         slips = s["wheels"]["alpha"]
     else:
         angles, slips = p.steer * delta_ref, s["alpha"]
-    f = ca.Function("low_speed_state", inputs + [delta_ref], [st["beta"], st["curvature"], angles, slips, st["residual"]])
-    if key is not None:
-        if len(_WALKING_PACE) > 64:  # memory bounded when many setups pass through
-            _WALKING_PACE.clear()
-        _WALKING_PACE[key] = f
-    return f
+    return ca.Function("low_speed_state", inputs + [delta_ref], [st["beta"], st["curvature"], angles, slips, st["residual"]])
 
 
 def low_speed_state(vehicle: Vehicle, delta_ref: float) -> dict[str, Any]:

@@ -141,7 +141,7 @@ def _args(p: VehicleParams, setup: ax.TyreSetup | None = None) -> list[Expr]:
     return out
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _functions(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Function, ca.Function]:
     """Newton step, residual norm and existence margin as casadi Functions (built once per setup and kind)."""
     n = len(setup.tyres)
@@ -163,7 +163,7 @@ def _functions(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Function
     return step, res, margin
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _step_parts(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Function]:
     """(r, J) and r alone at the unknowns z, as casadi Functions of ``_functions``' inputs (the fast
     schedule's Newton and chord steps)."""
@@ -177,7 +177,7 @@ def _step_parts(setup: ax.TyreSetup, kind: str) -> tuple[ca.Function, ca.Functio
             ca.Function("residual_vector", ins, [r], names, ["r"]))
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _series_step(setup: ax.TyreSetup, kind: str) -> ca.Function | None:
     """A Newton step on the equilibrium with each tyre's force its fifth-order series
     (``lateral_force_series``: rational, no transcendental function), as a casadi Function of
@@ -227,7 +227,7 @@ def solve_fast(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, 
     return states(kind, z, 1.0, speed, value)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _local_stiffness_function(setup: ax.TyreSetup) -> ca.Function:
     p, pargs = _symbols(len(setup.tyres))
     alpha, a_y = ca.SX.sym("alpha", len(setup.tyres)), ca.SX.sym("a_y")
@@ -278,7 +278,7 @@ def solve(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed
     return states(kind, z, 1.0, speed, value)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def branch_function(setup: ax.TyreSetup, kind: str, schedule: str = "robust") -> ca.Function:
     """``(x, C, s, F_N, M, I, F_N0, V, value) -> z``: the unknowns of ``solve`` at one speed, alone.
 
@@ -325,7 +325,7 @@ def friction_limit(vehicle: Vehicle, radius: float) -> dict[str, Any]:
         return _friction_limit(vehicle, radius)
 
 
-@lru_cache(maxsize=256)
+@lru_cache(maxsize=256)  # pure memo: a vehicle's friction limit on a radius, by value; at most 256
 def _remembered_limit(vehicle: Vehicle, radius: float) -> dict[str, Any]:
     return _friction_limit(vehicle, radius)
 
@@ -410,7 +410,7 @@ def _friction_limit(vehicle: Vehicle, radius: float) -> dict[str, Any]:
     return {"lateral_acceleration": float(a), "reason": "saturation"}
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _limit_functions(setup: ax.TyreSetup, n: int) -> dict[str, ca.Function]:
     p, pargs = _symbols(n)
     z, a_y, R = ca.SX.sym("z", 2), ca.SX.sym("a_y"), ca.SX.sym("R")

@@ -147,7 +147,7 @@ def load_transfer(load: Expr, mass: Scalar, a_y: Scalar, roll: RollSetup, stiffn
     return state(load, mass, a_y, roll, stiffness)[0]
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _state_of_stiffness(roll: RollSetup) -> ca.Function:
     n = len(roll.roll_stiffness)
     load, mass, a_y, stiffness = ca.SX.sym("load", n), ca.SX.sym("mass"), ca.SX.sym("a_y"), ca.SX.sym("K", n)
@@ -161,7 +161,7 @@ def state_called(load: Expr, mass: Scalar, a_y: Scalar, roll: RollSetup, stiffne
     return tuple(_state_of_stiffness(roll)(load, mass, a_y, stiffness_of(roll, stiffness)))
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def state_function(roll: RollSetup) -> ca.Function:
     """``(load, mass, a_y) -> (transfer, phi, margin)`` as a casadi Function (numbers or symbols)."""
     n = len(roll.roll_stiffness)

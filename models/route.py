@@ -131,7 +131,7 @@ def _curvature_residual(p: VehicleParams, setup: ax.TyreSetup, z: Expr, kappa: S
     return r, alpha, a_y, force, 0 * p.x, 0 * p.x, -force * alpha
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def saturating_station_function(setup: ax.TyreSetup) -> ca.Function:
     """One station with the tyres of ``setup`` (``models.axles.TyreSetup``): Newton on the equilibrium.
 
@@ -225,7 +225,7 @@ def _io_name(k: str) -> str:
     return "steer_gain" if k == "steer" else k  # "steer" names the output
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def stations_function(n_axles: int, n_stations: int = 1, setup: ax.TyreSetup | None = None) -> ca.Function:
     """casadi Function (PARAM_INPUTS..., curvature, speed, acceleration, crossfall, grade) -> STATION_OUTPUTS.
 
@@ -248,7 +248,7 @@ def stations_function(n_axles: int, n_stations: int = 1, setup: ax.TyreSetup | N
                        [out[k] for k in STATION_OUTPUTS], [_io_name(k) for k in names], list(STATION_OUTPUTS))
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def route_function(n_axles: int, n_stations: int, setup: ax.TyreSetup | None = None) -> ca.Function:
     """(PARAM_INPUTS..., curvature, speed, acceleration, crossfall, grade, ds) -> per-axle TOTALS over the route [J].
 

@@ -75,7 +75,7 @@ PARAM_INPUTS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inerti
 INPUTS = PARAM_INPUTS + ("speed", "value", "abrasion", "distance")
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def linear_setup(n_axles: int) -> ax.TyreSetup:
     """The paper's model: linear tyres (stiffness from p), two per axle, no load transfer."""
     return ax.TyreSetup(tyres=(Linear(0.5),) * n_axles, n_tyres=(2,) * n_axles, track_width=(1.0,) * n_axles,
@@ -209,7 +209,7 @@ def _exact_state(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar
     return kinematics.balance(p, setup, beta, delta, kappa, speed * yaw_rate)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def model_function(n_axles_or_setup: int | ax.TyreSetup, kind: str, schedule: str = "robust") -> ca.Function:
     """casadi Function ``(x, C, s, F_N, M, I, F_N0, V, value, Ab, S) -> OUTPUTS`` for one speed.
 
@@ -265,7 +265,7 @@ def evaluate(p: VehicleParams, kind: str, value: Scalar, speeds: Sequence[float]
 STATE_OUTPUTS = ("wear", "friction_work", "equations", "existence_margin", "lift_margin", "axle_utilisation")
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def state_function(setup: ax.TyreSetup, kind: str) -> ca.Function:
     """casadi Function ``(z, x, C, s, F_N, M, I, F_N0, V, value, Ab, S) -> STATE_OUTPUTS`` at the state z
     of a saturating-tyre vehicle: what an NLP with the steady states as variables needs (its

@@ -243,7 +243,7 @@ def _inward_distance(qx: Scalar, qy: Scalar, turn: float) -> Scalar:
     return ca.if_else(before_start, qy, ca.if_else(past_end, exit_distance, arc))
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _body_widths(turn_deg: float) -> ca.Function:
     """(sigma, psi, arc_length, l, y_P, x_q, x_rear, x_front, w/2) -> the largest inward distance of the
     body's inner side from the guide's path, with the guide at arc length sigma and the body at heading psi."""
@@ -270,7 +270,7 @@ def _body_widths(turn_deg: float) -> ca.Function:
     return ca.Function("body_widths", [sigma, heading, arc_length, length, gy, x_q, x_rear, x_front, w2], [width])
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _tractrix_step(turn_deg: float) -> ca.Function:
     """One RK4 step of d psi/d sigma = sin(theta - psi)/l on the state (psi, sigma, widest so far)."""
     state, h = ca.SX.sym("state", 3), ca.SX.sym("h")

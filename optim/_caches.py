@@ -1,13 +1,17 @@
 """What a run builds once and reuses, in one object its owner holds: problem graphs, problems, IPOPT solvers.
 
-``Caches`` has three bounded stores, each keyed by content (never by object identity):
+``Caches`` has four bounded stores, each keyed by content (never by object identity):
 
 - ``graphs``: ``optim.problem.Graph`` by ``optim.problem.graph_key`` (the study's structure: axles,
   speeds, objective, constraints, tyres, kind, measure), shared by studies that differ only in numbers;
 - ``problems``: ``optim.problem.Problem`` by the study's content, kind and measure
   (``optim.problem.problem_of``), shared by the stages of a run;
 - ``solvers``: IPOPT's ``nlpsol`` by the NLP's structure and the solver options
-  (``optim.solvers._ipopt``), shared by every problem of one structure and every start.
+  (``optim.solvers._ipopt``), shared by every problem of one structure and every start;
+- ``stations``: a route's Newton-solved station functions (``optim.routes._newton.route_function``,
+  ``optim.routes._lock.steer_function``) by tyre setup, axle count, station count and derivatives, each
+  holding its station solve (a casadi Callback with its memo of designs and its warm start), shared by
+  the route stage's problems and its bound.
 
 The pipeline (``optim.pipeline.run``) makes one per run unless it is given one, and passes it down:
 to the core (``optim._optimize``), to each stage (``RunContext.caches``) and, through each problem it
@@ -51,13 +55,14 @@ class Store:
 
 @dataclass
 class Caches:
-    """The owner of a run's graphs, problems and solvers (see the module's docstring)."""
+    """The owner of a run's graphs, problems, solvers and route station functions (see the module's docstring)."""
 
     graphs: Store = field(default_factory=lambda: Store(256))
     problems: Store = field(default_factory=lambda: Store(64))
     solvers: Store = field(default_factory=lambda: Store(64))
+    stations: Store = field(default_factory=lambda: Store(64))
 
     def clear(self) -> None:
         """Forget everything built: the next use builds afresh."""
-        for store in (self.graphs, self.problems, self.solvers):
+        for store in (self.graphs, self.problems, self.solvers, self.stations):
             store.clear()

@@ -30,7 +30,7 @@ from optim._procs import die_with_parent
 SKIPPED = None  # what a figure call returns under Renderer(enabled=False)
 Drawn: TypeAlias = "bytes | _Handle | _Inline | None"  # what a figure call returns: the PNG, one being drawn, or nothing
 
-_ACTIVE: list = []  # the active renderer (innermost last)
+_ACTIVE: list = []  # process state, not a cache: the renderers active in this process (innermost last)
 
 
 class _LazyPyplot:

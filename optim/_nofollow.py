@@ -16,7 +16,7 @@ from pathlib import Path
 
 from optim._errors import StudyError
 
-_ROOTS: list[Path] = []  # run folders being written (inherited by forked workers)
+_ROOTS: list[Path] = []  # process state, not a cache: the run folders this process writes (inherited by forked workers)
 
 
 class LinkError(StudyError):

@@ -72,4 +72,4 @@ def spawn_without_main() -> Iterator[None]:
             main.__spec__ = spec
 
 
-_MAIN_LOCK = threading.Lock()
+_MAIN_LOCK = threading.Lock()  # process state, not a cache: one process's __main__ is swapped by one thread at a time

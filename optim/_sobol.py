@@ -21,7 +21,7 @@ BITS = 30  # scipy's default: points are multiples of 2**-30
 _NUMBERS = Path(scipy.__file__).parent / "stats" / "_sobol_direction_numbers.npz"
 
 
-@cache
+@cache  # pure memo: the shipped direction numbers, read once
 def _direction_numbers() -> tuple[np.ndarray, np.ndarray]:
     with np.load(_NUMBERS) as data:
         return data["poly"], data["vinit"]

@@ -49,7 +49,7 @@ def _typed(hint: Any, value: Any) -> Any:  # noqa: ANN401 - a type hint and what
     return value
 
 
-@functools.cache
+@functools.cache  # pure memo: a section class's fields and hints; the classes are few and fixed
 def _layout(cls: type) -> tuple[dict, list]:
     """(type hints, field names but ``extra``) of a section class: resolved once (per search trial otherwise)."""
     # ``Maneuver`` (SolveResult's) resolves from optim.study, loaded wherever a study was: not imported here (see above)

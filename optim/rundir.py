@@ -56,7 +56,8 @@ MAX_WORKERS = 256
 MAX_SEED = 2**32 - 1
 
 
-_TERM_INSTALLED = False
+# process state, not caches: what this process's signal handlers and run-folder locks hold
+_TERM_INSTALLED = False  # whether this process installed its signal handlers
 SIGNALLED: list[int] = []  # signals received by install_signal_handlers' handlers
 _HELD: set[int] = set()  # lock fds of this process: closed in forked children (below)
 

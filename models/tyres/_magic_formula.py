@@ -141,7 +141,7 @@ def _symbolic_scalars(*args: Scalar) -> bool:
             and all(not hasattr(a, "numel") or a.numel() == 1 for a in args))
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _force_function(tyre: MagicFormula) -> ca.Function:
     """One tyre's Fy(alpha, Fz, stiffness_scale) as a casadi Function, built once per coefficient set.
 

@@ -28,12 +28,13 @@ from optim.routes._stations import designed_params
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
+    from optim._caches import Store
     from optim.study import Study
 
 
 def duty_bound(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], block: RouteBlockSpec, measure: str,
                x: Sequence[float] | np.ndarray, objective: float, design: str, time_limit: float | None = None,
-               longitudinal: bool = True) -> DutyBound | DutyBoundStopped:
+               longitudinal: bool = True, stations: Store | None = None) -> DutyBound | DutyBoundStopped:
     """The convex bound (``optim.analyses.bound._engine.route_bound``) for the load cases' vehicles at design x, beside its objective.
     ``time_limit`` [s]: the solver's (default: the bound block's ``timeout_s``, else its default); reached, the
     status says so and no bound is given.
@@ -49,7 +50,7 @@ def duty_bound(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase],
         time_limit = (study.block("bound") or BoundSpec()).timeout_s
     offsets: dict[str, ArrayLike] | None = None
     if MEASURES[measure].BASIS != "index" and longitudinal:
-        offsets = {lc.name: longitudinal_per_m(study, routes, lc, block, x) for lc in cases}
+        offsets = {lc.name: longitudinal_per_m(study, routes, lc, block, x, stations) for lc in cases}
     try:
         res = route_bound(vehicles, routes, steerable, measure, block.objective.aggregate, study.objective.axles,
                           [study.vehicle.axle_names[i] for i in steerable], scale=objective, objective=study.objective,
@@ -63,13 +64,14 @@ def duty_bound(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase],
 
 
 def longitudinal_per_m(study: Study, routes: Sequence[Route], lc: LoadCase, block: RouteBlockSpec,
-                       x: Sequence[float] | np.ndarray) -> list[float]:
-    """Each axle's longitudinal friction work per metre of load case ``lc``'s routes at design x [J/m]."""
+                       x: Sequence[float] | np.ndarray, stations: Store | None = None) -> list[float]:
+    """Each axle's longitudinal friction work per metre of load case ``lc``'s routes at design x [J/m]
+    (``stations``: the run's station functions, ``optim.routes._duty.route_totals``'s)."""
     data = duty.axle_data(block.longitudinal, lc.vehicle)
     total_share = sum(r.share for r in routes)
     d = ca.DM(np.asarray(x, float).reshape(-1, 1)) if len(x) else ca.DM(0, 1)
     work = sum(r.share / total_share / r.distance
-               * np.array(duty.route_totals(lc.vehicle, study.variables, r, data, d)["longitudinal_work"], float).ravel()
+               * np.array(duty.route_totals(lc.vehicle, study.variables, r, data, d, stations)["longitudinal_work"], float).ravel()
                for r in routes)
     return np.asarray(work, float).tolist()
 

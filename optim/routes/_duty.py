@@ -25,6 +25,7 @@ import numpy as np
 
 from models.route import TOTALS, param_args, route_function
 from models.vehicle import Vehicle, VehicleParams
+from optim._caches import Store
 from optim._design import design_function, initial_values
 from optim._sobol import scale, sobol
 from optim.objectives import MEASURES, axle_scale
@@ -40,6 +41,7 @@ if TYPE_CHECKING:
 
     from numpy.typing import ArrayLike
 
+    from optim._caches import Caches
     from optim.problem import Problem
     from optim.routes._loadcases import LoadCase
     from optim.routes._lock import Stations
@@ -66,8 +68,11 @@ def axle_data(lon: LongitudinalSpec, vehicle: Vehicle) -> AxleData:
     return AxleData(np.where(down, lon.slip_stiffness_per_load * loads, 1.0), drive, brake, lon.rolling_resistance)
 
 
-def route_totals(vehicle: Vehicle, variables: tuple[Variable, ...], route: Route, data: AxleData, d: ca.MX | np.ndarray) -> dict:
-    """Per-axle totals (lateral_work, longitudinal_work, wear) [J] of one route at design d (MX or numbers)."""
+def route_totals(vehicle: Vehicle, variables: tuple[Variable, ...], route: Route, data: AxleData, d: ca.MX | np.ndarray,
+                 stations: Store | None = None) -> dict:
+    """Per-axle totals (lateral_work, longitudinal_work, wear) [J] of one route at design d (MX or numbers).
+    ``stations``: the store that keeps the Newton-solved station functions (``optim.routes._newton.route_function``;
+    None: built for this call, for d numbers only: an MX graph calls them later)."""
     x, C, s, load = design_function(vehicle, variables)(d)
     base = vehicle.params()
     p = VehicleParams(x=x, cornering_stiffness=C, steer=s, load=load, mass=base.mass,
@@ -79,13 +84,13 @@ def route_totals(vehicle: Vehicle, variables: tuple[Variable, ...], route: Route
     solved = (route.curvature != 0) | (route.crossfall != 0)
     if setup.closed_form or not solved.any():
         f = (route_function(vehicle.n_axles, route.n, setup) if setup.closed_form  # linear tyres
-             else newton.route_function(setup, vehicle.n_axles, route.n))  # saturating: solved at speed
+             else newton.route_function(setup, vehicle.n_axles, route.n, stations=stations))  # saturating: solved at speed
         return dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[None, :]) for v in columns])))
     # Newton-solved stations (saturating tyres, exact kinematics): only the curved or cross-sloped ones need
     # it, and each distinct one once (``optim.routes.distinct_rows``). On a flat straight every model has zero slip and
     # no traction to hold a turn, so the closed form is exact there
     rows, ds = distinct_rows([c[solved] for c in columns[:-1]], route.ds[solved])
-    f = newton.route_function(setup, vehicle.n_axles, ds.size)  # solved at speed (optim.routes._newton)
+    f = newton.route_function(setup, vehicle.n_axles, ds.size, stations=stations)  # solved at speed (optim.routes._newton)
     bent = dict(zip(TOTALS + ("residual",), f(*args, *[ca.DM(v[None, :]) for v in rows + [ds]])))
     if solved.all():
         return bent
@@ -108,11 +113,13 @@ class DutyProblem:
     x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     variables: tuple[Variable, ...] = ()
     lock: list = field(default_factory=list)  # optim.routes._lock.Stations per route and load case with a lock
+    # the station functions the graph calls (optim._caches.Caches.stations): their station solves live as long as it
+    stations: Store = field(default_factory=lambda: Store(64))
 
     def add_lock(self, st: Stations, idx: Sequence[int] | np.ndarray) -> None:
         """The lock at stations ``idx`` of ``st`` (``optim.routes._lock.Stations``) as constraints."""
 
-        self.constraints += constraint_rows(st, self.variables, self.d, idx)
+        self.constraints += constraint_rows(st, self.variables, self.d, idx, self.stations)
         st.constrained = sorted(set(st.constrained) | set(idx))
 
     def lock_violations(self, x: ArrayLike) -> int:
@@ -180,18 +187,20 @@ def _quantity(t: dict, measure: str, objective: Objective, tread_mass: np.ndarra
 
 
 def build(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], block: RouteBlockSpec, measure: str,
-          axles: Sequence[int], tread_mass: np.ndarray | None = None) -> DutyProblem:
+          axles: Sequence[int], tread_mass: np.ndarray | None = None, caches: Caches | None = None) -> DutyProblem:
     """The duty-cycle problem; with ``tread_mass`` [kg per axle] the quantity is each axle's friction work
     per metre over its usable tread mass [J/(m kg)] - proportional to the rate at which its tread wears out,
-    so max_axle then maximises the km until the first tyres need replacing - instead of the Eq. 11 index."""
+    so max_axle then maximises the km until the first tyres need replacing - instead of the Eq. 11 index.
+    ``caches``: the run's owner (``optim._caches``), whose station functions the problem shares (None: its own)."""
     variables = study.variables
+    stations = caches.stations if caches is not None else Store(64)
     d = ca.MX.sym("d", len(variables))
     totals, per_case = {}, []
     for lc in cases:
         data = axle_data(block.longitudinal, lc.vehicle)
         w: ca.MX = 0  # the sum over the routes below (MX)
         for r in routes:
-            t = route_totals(lc.vehicle, variables, r, data, d)
+            t = route_totals(lc.vehicle, variables, r, data, d, stations)
             totals[(r.name, lc.name)] = t
             w = w + r.share * _quantity(t, measure, study.objective, tread_mass) / r.distance
         per_case.append(w[list(axles)])
@@ -210,7 +219,7 @@ def build(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], bloc
     prob = DutyProblem(d, terms, objective, totals, route_shares=[(r.name, r.share, r.distance) for r in routes],
                        lower=np.array([v.bounds[0] for v in variables], float),
                        upper=np.array([v.bounds[1] for v in variables], float),
-                       x0=initial_values(study.vehicle, variables), variables=tuple(variables))
+                       x0=initial_values(study.vehicle, variables), variables=tuple(variables), stations=stations)
     if variables:
         _lock_constraints(prob, routes, cases, block)
     return prob

@@ -33,6 +33,7 @@ from models import _route_newton as route_newton
 from models.axles import TyreSetup
 from models.route import PARAM_INPUTS, newton_station_function, param_args, stations_function
 from models.vehicle import Vehicle, VehicleParams
+from optim._caches import Store
 from optim._design import design_function, vehicle_at
 from optim._sobol import sobol
 from optim._steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
@@ -114,21 +115,25 @@ def violations(st: Stations, variables: tuple[Variable, ...], x: ArrayLike) -> l
     return [int(k) for k in bad if k not in st.constrained]
 
 
-@cache
-def steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str = "hessian") -> ca.Function:
+def steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str = "hessian",
+                   stations: Store | None = None) -> ca.Function:
     """(PARAM_INPUTS..., STATION_INPUTS... as 1 x n rows) -> the steering input delta_ref (1 x n) of each station,
     with exact derivatives: the closed form (linear tyres, small-angle), else the Newton solve of
     ``optim.routes._newton``, differentiated as the route totals are (``optim.routes._newton.DERIVATIVES``):
     ``gradient`` one Newton step through the Jacobian at the solve, held constant (exact value and gradient,
     for IPOPT's limited-memory Hessian), otherwise ``models._route_newton.polish_function``'s two steps (exact
-    Hessian too)."""
+    Hessian too). ``stations``: the owner's store that keeps it (``optim.routes._newton.route_function``'s)."""
+    return (stations if stations is not None else Store(1)).get(
+        ("steer", setup, n_axles, n, derivatives), lambda: _steer_function(setup, n_axles, n, derivatives))
+
+
+def _steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str) -> ca.Function:
     if setup.closed_form:
         f = stations_function(n_axles, n, setup)
         ins = [ca.MX.sym(f.name_in(i), f.sparsity_in(i)) for i in range(f.n_in())]
         return ca.Function(f"route_steer_{n}", ins, [f(*ins)[0]])
 
     solve = newton._StationSolve(setup, n_axles, n)
-    newton._CALLBACKS.append(solve)
     inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     frozen = ca.Function(f"route_steer_start_{n}", inner, solve(*inner),
                          {"is_diff_in": [False] * len(inner), "is_diff_out": [False, False]})
@@ -144,13 +149,13 @@ def steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str = "h
                            {"is_diff_in": [False] * len(inner), "is_diff_out": [False]})
         step = _steer_step(setup)
         step = step.map(f"{step.name()}_{n}", "serial", n, list(range(k)), [])  # the vehicle's inputs shared
-        return ca.Function(f"route_steer_{n}", ins, [step(*ins, z, keep, held(z, *ins))])
+        return newton.kept(ca.Function(f"route_steer_{n}", ins, [step(*ins, z, keep, held(z, *ins))]), solve)
     polish = route_newton.polish_function(setup).map(n)
     res = dict(zip(polish.name_out(), polish(*ins, z, keep)))
-    return ca.Function(f"route_steer_{n}", ins, [res["steer"]])
+    return newton.kept(ca.Function(f"route_steer_{n}", ins, [res["steer"]]), solve)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _steer_step(setup: TyreSetup) -> ca.Function:
     """One station's steer after one Newton step from a start that solves it, through a Jacobian given as an
     input (``models.route.newton_station_function``'s ``frozen_jacobian``): at the start z0(p0) the step's
@@ -161,8 +166,10 @@ def _steer_step(setup: TyreSetup) -> ca.Function:
     return ca.Function(f.name(), f.sx_in(), [out["steer"]], f.name_in(), ["steer"])
 
 
-def constraint_rows(st: Stations, variables: tuple[Variable, ...], d: ca.MX, idx: Sequence[int] | np.ndarray) -> list:
-    """(expr MX, lower, upper, label) of each locked axle's inner road-wheel angle at stations ``idx`` at design d."""
+def constraint_rows(st: Stations, variables: tuple[Variable, ...], d: ca.MX, idx: Sequence[int] | np.ndarray,
+                    stations: Store | None = None) -> list:
+    """(expr MX, lower, upper, label) of each locked axle's inner road-wheel angle at stations ``idx`` at design d
+    (``stations``: the store that keeps the steer functions, ``steer_function``'s)."""
     if not len(idx):
         return []
     vehicle = st.vehicle
@@ -178,7 +185,7 @@ def constraint_rows(st: Stations, variables: tuple[Variable, ...], d: ca.MX, idx
     rows = [ca.DM(st.curvature[idx][None, :]), ca.DM(st.speed[idx][None, :]), zeros, ca.DM(st.crossfall[idx][None, :]),
             zeros]
 
-    steer = steer_function(vehicle.tyre_setup(), n, int(idx.size), newton.DERIVATIVES)(*args, *rows)
+    steer = steer_function(vehicle.tyre_setup(), n, int(idx.size), newton.DERIVATIVES, stations)(*args, *rows)
     # the inner wheels' angles as an SX function of the design and the steering inputs (the Ackermann
     # reference line of models.turning is written for SX), called on the MX ones
     d_sx, steer_sx = ca.SX.sym("d", d.numel()), ca.SX.sym("steer", 1, int(idx.size))

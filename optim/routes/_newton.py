@@ -24,6 +24,7 @@ from models import _route_newton as route_newton
 from models._route_newton import Steps
 from models.axles import TyreSetup
 from models.route import PARAM_INPUTS, STATION_INPUTS, STATION_OUTPUTS, TOTALS, stations_function
+from optim._caches import Store
 from optim.sweep._vector import BatchFunction
 
 # compiled C pays off once a tyre setup's stations solved in casadi's virtual machine (about 20 to 40 us a
@@ -36,13 +37,15 @@ from optim.sweep._vector import BatchFunction
 AUTO_COMPILE = False
 COMPILE_MIN = 200_000
 COMPILE_AFTER = 500_000
-_SOLVED: dict = {}  # tyre setup -> stations solved in the virtual machine so far
+# process state, not a cache (the Python API's, AUTO_COMPILE on): tyre setup -> stations solved in the virtual
+# machine so far, where compiling starts to pay; a run (AUTO_COMPILE off) never writes it
+_SOLVED: dict = {}
 
 
 THREADS = 2  # the compiled stations' threads: the route split in halves, each on one core
 
 
-@cache
+@cache  # pure memo: a library compiled from its arguments' content, only outside a run (AUTO_COMPILE)
 def compiled_station_function(setup: TyreSetup, steps: Steps = route_newton.STEPS,
                               outputs: tuple[str, ...] | None = None) -> BatchFunction:
     """``models._route_newton.station_function`` compiled to C with the loop over the stations innermost
@@ -52,7 +55,7 @@ def compiled_station_function(setup: TyreSetup, steps: Steps = route_newton.STEP
         return BatchFunction(route_newton.station_function(setup, steps, outputs), cache_dir=Path(folder))
 
 
-@cache
+@cache  # pure memo: a library compiled from its arguments' content, only outside a run (AUTO_COMPILE)
 def compiled_straight_function(n_axles: int) -> BatchFunction:
     """``models._route_newton.straight_station_function`` compiled as ``compiled_station_function``."""
     with tempfile.TemporaryDirectory() as folder:
@@ -85,14 +88,14 @@ def _shared(args: Sequence) -> list[float | np.ndarray]:
     return [float(a[0]) if a.size == 1 else a for a in flat]
 
 
-@cache
+@cache  # pure memo: a library compiled from its arguments' content, only outside a run (AUTO_COMPILE)
 def compiled_warm_function(setup: TyreSetup) -> BatchFunction:
     """``models._route_newton.warm_function`` compiled as ``compiled_station_function``."""
     with tempfile.TemporaryDirectory() as folder:
         return BatchFunction(route_newton.warm_function(setup), cache_dir=Path(folder))
 
 
-@cache
+@cache  # pure memo: whether this machine has gcc
 def can_compile() -> bool:
     return shutil.which("gcc") is not None
 
@@ -105,7 +108,7 @@ def _compiling(setup: TyreSetup, n: int, compiled: bool | None) -> bool:
     return bool(compiled)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _mapped(setup: TyreSetup, n: int, steps: Steps, threads: int, outputs: tuple[str, ...] | None) -> ca.Function:
     """The stations in casadi's virtual machine."""
     if threads == 1:  # the vehicle's inputs shared, not repeated per station (``evaluate``)
@@ -252,7 +255,7 @@ def warm_station_values(setup: TyreSetup, n_axles: int, args: list, rows: list, 
     return out
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _warm_mapped(setup: TyreSetup, n: int) -> ca.Function:
     f = route_newton.warm_function(setup)
     k = len(PARAM_INPUTS) + len(STATION_INPUTS)
@@ -305,7 +308,6 @@ class _StationSolve(ca.Callback):
 
 
 MEMO_SIZE = 1024  # designs remembered per route and load case
-_CALLBACKS: list = []  # casadi holds Callbacks by a weak reference: kept alive here
 
 
 # What the duty cycle's graph differentiates exactly through the stations' solve, and the Hessian IPOPT then
@@ -319,21 +321,34 @@ DERIVATIVES = "gradient"
 HESSIAN = {"hessian": "exact", "rootfinder": "exact", "gradient": "limited-memory"}
 
 
-def route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str | None = None) -> ca.Function:
+def route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str | None = None,
+                   stations: Store | None = None) -> ca.Function:
     """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
     with its stations solved by ``station_values``, derivatives through the solve by ``derivatives``
     (``DERIVATIVES`` if None): Newton steps of ``models._route_newton.polish_function`` from the solve, or
     casadi's rootfinder started there.
 
     A station without a steady state (its homotopy's residual above ``models._route_newton.RESIDUAL_TOL``)
-    is not polished: its values and residual are the homotopy's, as in ``models.route.route_function``."""
-    return _route_function(setup, n_axles, n, derivatives or DERIVATIVES)
+    is not polished: its values and residual are the homotopy's, as in ``models.route.route_function``.
+
+    ``stations``: the owner's store (``optim._caches.Caches.stations``) that keeps the function, and with it
+    its station solve's memo and warm start, for every problem built on it; None: one of its own, whose
+    station solve lives as long as the returned Function's Python object (hold it while a graph built on it
+    is called: casadi holds a Callback by a weak reference)."""
+    derivatives = derivatives or DERIVATIVES
+    return (stations if stations is not None else Store(1)).get(
+        ("route", setup, n_axles, n, derivatives), lambda: _route_function(setup, n_axles, n, derivatives))
 
 
-@cache
+def kept(f: ca.Function, solve: ca.Callback) -> ca.Function:
+    """``f``, holding ``solve``: casadi holds a Callback by a weak reference, so it lives as long as ``f``'s
+    Python object does (kept by its owner's store, ``optim._caches``)."""
+    f.station_solve = solve
+    return f
+
+
 def _route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str) -> ca.Function:
     solve = _StationSolve(setup, n_axles, n)
-    _CALLBACKS.append(solve)
     inner = [ca.MX.sym(solve.name_in(i), solve.sparsity_in(i)) for i in range(solve.n_in())]
     frozen = ca.Function(f"route_station_start_{n}", inner, solve.call(inner), {"is_diff_in": [False] * len(inner),
                                                                                "is_diff_out": [False, False]})
@@ -354,18 +369,19 @@ def _route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str) ->
         polish = polish.map(f"{polish.name()}_{n}", "serial", n, list(range(k)), [0, 1, 2])
         res = dict(zip(polish.name_out(), polish(*ins, z, keep, held(z, *ins), ds)))
         outs = [res[key] for key in TOTALS] + [ca.mmax(res["residual"])]
-        return ca.Function(f"route_newton_{n}", ins + [ds], outs,
-                           [_io(key) for key in PARAM_INPUTS + STATION_INPUTS] + ["ds"], list(TOTALS) + ["residual"])
+        return kept(ca.Function(f"route_newton_{n}", ins + [ds], outs,
+                                [_io(key) for key in PARAM_INPUTS + STATION_INPUTS] + ["ds"], list(TOTALS) + ["residual"]),
+                    solve)
     if derivatives == "rootfinder":
         z = _rootfinder(setup).map(n)(z, *ins)
     polish = route_newton.polish_function(setup, 0 if derivatives == "rootfinder" else route_newton.POLISH_STEPS).map(n)
     res = dict(zip(polish.name_out(), polish(*ins, z, keep)))
     outs = [ca.mtimes(res[key], ds.T) for key in TOTALS] + [ca.mmax(res["residual"])]
-    return ca.Function(f"route_newton_{n}", ins + [ds], outs, [_io(key) for key in PARAM_INPUTS + STATION_INPUTS] + ["ds"],
-                       list(TOTALS) + ["residual"])
+    return kept(ca.Function(f"route_newton_{n}", ins + [ds], outs,
+                            [_io(key) for key in PARAM_INPUTS + STATION_INPUTS] + ["ds"], list(TOTALS) + ["residual"]), solve)
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def _rootfinder(setup: TyreSetup) -> ca.Function:
     """(start z, PARAM_INPUTS..., STATION_INPUTS...) -> the station's steady state z = (beta, delta) by casadi's
     Newton rootfinder on the station's equilibrium residual (``models._route_newton.residual_function``)."""

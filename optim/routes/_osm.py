@@ -38,6 +38,8 @@ if TYPE_CHECKING:
 
     from optim.routes._spec import OsmSpec, ProfileSpec
 
+    Network = tuple[pyrosm.OSM, GeoDataFrame, GeoDataFrame, nx.MultiDiGraph, Transformer]
+
     # a path's points (x, y [m]), where each speed limit ends along them [m], the limits [km/h], the
     # junctions' positions [m] and what the source says of itself
     Points = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[float], dict]
@@ -85,9 +87,21 @@ def check_pbf(file: FilePath, name: str) -> None:
         raise RouteError("osm.map", f"{name}: not an OpenStreetMap PBF file (its first block is not an OSMHeader)")
 
 
-@lru_cache(maxsize=4)
-def network(file: FilePath) -> tuple[pyrosm.OSM, GeoDataFrame, GeoDataFrame, nx.MultiDiGraph, Transformer]:
-    """(osm, nodes, edges, graph, projection) of a map file's drivable network; read once per process."""
+def network(file: FilePath) -> Network:
+    """(osm, nodes, edges, graph, projection) of a map file's drivable network; read once per process for
+    each content of the file (its size and modification time with its path: a map replaced in place is read
+    again)."""
+    try:
+        st = FilePath(file).stat()
+    except OSError as exc:
+        raise RouteError("osm.map", f"{FilePath(file).name}: cannot read it ({exc.strerror})") from None
+    return _network(FilePath(file).resolve(), st.st_size, st.st_mtime_ns)
+
+
+# a pure memo of a map file's network by the file's fingerprint (path, size, mtime), bounded: the routes are
+# built while the study is validated, before a run's owner of caches exists (optim._caches)
+@lru_cache(maxsize=4)  # pure memo: a map file's network by its path, size and mtime; at most 4
+def _network(file: FilePath, size: int, mtime_ns: int) -> Network:
     import pyrosm  # start-up time: pyrosm loads only when used (python -X importtime)
     from google.protobuf.message import DecodeError  # with pyrosm, whose extracts are protobuf: loads only when used
     from pyproj import Transformer  # start-up time: pyproj loads only when used (python -X importtime)

@@ -83,7 +83,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     cases, _ = loadcases.resolve(block, vehicle)
     routes = drivable(routes_of(block, study.folder), block, [c.vehicle for c in cases])
     measure = block.objective.measure or study.objective.measure
-    prob = duty.build(study, routes, cases, block, measure, study.objective.axles)
+    prob = duty.build(study, routes, cases, block, measure, study.objective.axles, caches=ctx.caches)
     designs = {"baseline": prob.x0 if not study.variables else evaluate.baseline(study)}  # design name -> its vector
     solution = life_solution = None
     if study.variables and block.optimise:
@@ -94,7 +94,7 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         designs["duty_optimum"] = np.array(solution.x)
         # the fleet's question: the design that keeps the first tyres longest (max over axles of the wear-out rate)
         life_prob = duty.build(study, routes, cases, block, "max_axle", study.objective.axles,
-                               evaluate.tread_masses(block, vehicle))
+                               evaluate.tread_masses(block, vehicle), caches=ctx.caches)
         duty.add_study_constraints(life_prob, build_problem(study))
         life_solution = DutySolve.from_dict(_solve(life_prob, starts, seed, study))
         if life_solution.success:
@@ -129,7 +129,8 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     checked = None
     if solution is not None and block.global_check:  # optuna's TPE over the bounds, then IPOPT from its best trial
         checked = GlobalCheck.from_dict(_global_check(prob, solution, block, ctx, study, labels))
-    bound = duty_bound(study, routes, cases, block, measure, designs[main], prob.objective_value(designs[main]), main)
+    bound = duty_bound(study, routes, cases, block, measure, designs[main], prob.objective_value(designs[main]), main,
+                       stations=ctx.caches.stations)
     if vehicle.kinematics == "exact":  # the bound is built on the small-angle model (optim.analyses.bound._engine)
         bound = replace(bound, kinematics="small_angle", study_kinematics="exact", applies=False)
     scanned = evaluate.grid_scan(prob, study.variables[0].bounds) if len(study.variables) == 1 else None

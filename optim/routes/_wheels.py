@@ -36,7 +36,7 @@ SIDES = ("outer", "inner")
 KEYS = ("lateral", "longitudinal", "twin_scrub")
 
 
-@cache
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
 def wheel_function(setup: TyreSetup, n: int) -> ca.Function:
     """(vehicle numbers (``models.kinematics.vehicle_symbols``), drive split, curvature, speed, crossfall,
     beta, steer; rows 1 x n) -> per wheel station (``models.kinematics.wheel_stations``) lateral work

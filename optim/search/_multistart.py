@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, cast
 
 import numpy as np
@@ -28,8 +29,18 @@ if TYPE_CHECKING:
     from optim.problem import Problem
     from optim.study import Study
 
-_PROBLEM: Problem | None = None  # the worker process's problem (set by _init)
-_EVALUATOR: Evaluator | None = None
+
+@dataclass(frozen=True)
+class StartWorker:
+    """The one state of a multistart worker process: the study's problem and its evaluator, built once by
+    the pool's initializer (``_init``) and used by every start the worker is given. Nothing else in this
+    module outlives a call."""
+
+    problem: Problem
+    evaluator: Evaluator
+
+
+_WORKER: StartWorker | None = None  # this worker process's (set by _init; None in the calling process)
 
 
 def spread(lower: np.ndarray, upper: np.ndarray, n: int, method: str = "sobol", seed: int | None = None) -> np.ndarray:
@@ -45,14 +56,15 @@ def spread(lower: np.ndarray, upper: np.ndarray, n: int, method: str = "sobol", 
 
 
 def _init(study: Study) -> None:
-    global _PROBLEM, _EVALUATOR
+    global _WORKER
     die_with_parent()
-    _PROBLEM = build_problem(study)
-    _EVALUATOR = Evaluator(_PROBLEM)
+    problem = build_problem(study)
+    _WORKER = StartWorker(problem, Evaluator(problem))
 
 
 def _solve(x0: list[float], problem: Problem | None = None, evaluator: Evaluator | None = None) -> dict:
-    problem, evaluator = cast("Problem", problem or _PROBLEM), cast("Evaluator", evaluator or _EVALUATOR)  # given, or the worker's
+    if problem is None or evaluator is None:  # in a worker process: its own
+        problem, evaluator = cast("StartWorker", _WORKER).problem, cast("StartWorker", _WORKER).evaluator
 
     result = solve_local(problem, np.asarray(x0, float)).to_dict()
     check = evaluator(result["x"]) if np.all(np.isfinite(result["x"])) else None

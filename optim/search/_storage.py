@@ -59,7 +59,7 @@ def is_journal(spec: str) -> bool:
     return spec.endswith(".journal") and "://" not in spec
 
 
-@functools.cache
+@functools.cache  # pure memo: a class made once from optuna's
 def _durable_backend() -> type:
     """optuna's journal file backend, fsyncing only when a trial finishes or the study changes.
 

@@ -42,6 +42,7 @@ from optim._fingerprint import digest, fingerprint
 from optim._output import atomic_write
 from optim._procs import die_with_parent
 from optim._progress import bar as progress_bar
+from optim.sweep import _worker as worker
 from optim.sweep._fused import FusedReducer
 from optim.sweep._model import SweepModel
 from optim.sweep._plots import BINS, edges
@@ -56,7 +57,6 @@ from optim.sweep._reduction import (  # noqa: F401 - QUANTILES, log_keys, key_bo
     key_bounds,
     log_keys,
 )
-from optim.sweep._runner import _MODELS
 from optim.sweep._sampling import grid_levels
 from optim.sweep._saturating import fast_pass, reduce_block
 
@@ -125,9 +125,6 @@ class DesignSource:
         return [np.linspace(a, b, BINS + 1) for a, b in zip(self.lower, self.upper)]
 
 
-_ENGINES: dict[tuple[int, int], qmc.Sobol] = {}  # per process: (dimension, seed) -> the scrambled Sobol engine where its last chunk ended
-
-
 def _sobol(d: int, seed: int, a: int) -> qmc.Sobol:
     """The scrambled Sobol engine of (d, seed) standing at point ``a``.
 
@@ -136,9 +133,10 @@ def _sobol(d: int, seed: int, a: int) -> qmc.Sobol:
     whole sweep each worker steps through the sequence once instead of once per chunk."""
     from scipy.stats import qmc  # start-up time: scipy.stats loads only when used (python -X importtime)
 
-    engine = _ENGINES.get((d, seed))
-    if engine is None or engine.num_generated > a:
-        engine = _ENGINES[(d, seed)] = qmc.Sobol(d, scramble=True, rng=seed)
+    engines = worker.state().engines  # (dimension, seed) -> the engine where this process's last chunk ended
+    engine = engines.get((d, seed), lambda: qmc.Sobol(d, scramble=True, rng=seed))
+    if engine.num_generated > a:
+        engine = engines.items[(d, seed)] = qmc.Sobol(d, scramble=True, rng=seed)
     if a > engine.num_generated:
         engine.fast_forward(a - engine.num_generated)
     return engine
@@ -199,17 +197,18 @@ def reduce_outputs(model: SweepModel, Y: np.ndarray, D: np.ndarray, start: int, 
     return red
 
 
-_FUSED: dict[tuple, FusedReducer] = {}  # per process: the fused C reducer of each (model, k, heat edges), compiled or loaded once
-
-
 def fused_reducer(model: SweepModel, k: int, heat_edges: Sequence[np.ndarray]) -> FusedReducer | None:
     """``optim.sweep._fused.FusedReducer`` of the model (the compiled C route), or None (backend casadi)."""
     if model.resolved_backend() != "c":
         return None
     key = (model.function, tuple(model.values), k, b"".join(np.asarray(e, float).tobytes() for e in heat_edges))
-    if key not in _FUSED:
-        _FUSED[key] = FusedReducer(model, heat_edges, k)
-    return _FUSED[key]
+    return worker.state().fused.get(key, lambda: FusedReducer(model, heat_edges, k))  # compiled or loaded once per process
+
+
+def _worker_init() -> None:
+    """Initialiser of a reducing pool worker: it dies with its parent and holds its one state (``optim.sweep._worker``)."""
+    die_with_parent()
+    worker.state()
 
 
 def reduce_chunk(model: SweepModel, source: DesignSource, a: int, b: int, k: int,
@@ -220,7 +219,7 @@ def reduce_chunk(model: SweepModel, source: DesignSource, a: int, b: int, k: int
     (``optim.sweep._fused``). Else (backend casadi) casadi's map and ``reduce_outputs``."""
 
     key = (model.function, model.backend, tuple(model.values), model.fast_function)
-    model = _MODELS.setdefault(key, model)  # its evaluator built once per process
+    model = worker.state().models.get(key, lambda: model)  # its evaluator built once per process
     fused = fused_reducer(model, k, heat_edges)
     fast = fast_pass(model) if fused is not None else None
     if fused is not None and fast is not None:  # saturating tyres: the vectorised fast Newton pass, its misses re-solved robustly
@@ -354,7 +353,7 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
             executor = f"process pool ({workers} workers)"
             queue = list(todo)
             pending: dict[Future[Reduction], int] = {}
-            with ProcessPoolExecutor(workers, initializer=die_with_parent) as pool:
+            with ProcessPoolExecutor(workers, initializer=_worker_init) as pool:
                 while queue or pending:
                     if queue and len(queue) < len(todo) and deadline.passed():  # past the limit: finish those in flight
                         queue = []

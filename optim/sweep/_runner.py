@@ -21,6 +21,7 @@ from optim._deadline import Deadline, Stopped
 from optim._fingerprint import digest
 from optim._procs import die_with_parent
 from optim._progress import bar as progress_bar
+from optim.sweep import _worker as worker
 from optim.sweep._columns import ColumnWriter
 from optim.sweep._model import SweepModel
 from optim.sweep._sampling import samples
@@ -48,15 +49,13 @@ class ChunkFormat(TypedDict):
     design_table: bool
 
 
-_MODELS: dict[tuple, SweepModel] = {}  # per process: the model of each sweep, with its evaluator built once
-_WRITERS: dict[tuple, ColumnWriter] = {}  # per process: the compiled column writer of each model
-
-
 def worker_init() -> None:
-    """Initialiser of a local pool worker: it dies with its parent, and (glibc) keeps freed chunk-sized
-    buffers in its heap: a chunk's columns are then not mapped and page-faulted afresh each time, which
-    otherwise costs about as much as computing them."""
+    """Initialiser of a local pool worker: it dies with its parent, holds its one state
+    (``optim.sweep._worker``), and (glibc) keeps freed chunk-sized buffers in its heap: a chunk's
+    columns are then not mapped and page-faulted afresh each time, which otherwise costs about as much
+    as computing them."""
     die_with_parent()
+    worker.state()
     if sys.platform.startswith("linux"):
 
         try:
@@ -74,7 +73,7 @@ def chunk_tables(model: SweepModel, start: int, D: ArrayLike, precision: str = "
     Compiled route: the outputs go straight into the columns (``optim.sweep._columns``); else
     casadi's map and ``store.output_columns``."""
     key = (model.function, model.backend, tuple(model.values))
-    cached = _MODELS.setdefault(key, model)
+    cached = worker.state().models.get(key, lambda: model)  # its evaluator built once per process
     Da = np.asarray(D, float)
     writer = column_writer(cached)
     if writer is not None:
@@ -88,11 +87,7 @@ def column_writer(model: SweepModel) -> ColumnWriter | None:
     """The model's ``ColumnWriter`` (compiled route, built once per process), or None (backend casadi)."""
     if model.resolved_backend() != "c":
         return None
-    key = (model.function, tuple(model.values))
-    if key not in _WRITERS:
-
-        _WRITERS[key] = ColumnWriter(model)
-    return _WRITERS[key]
+    return worker.state().writers.get((model.function, tuple(model.values)), lambda: ColumnWriter(model))
 
 
 def chunk_table(model: SweepModel, start: int, D: ArrayLike) -> pa.Table:

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING
 import casadi as ca
 import numpy as np
 
+from optim.sweep import _worker as worker
 from optim.sweep._fused import REDUCED_OUTPUTS, FusedReducer
 from optim.sweep._vector import BatchFunction
 
@@ -67,17 +68,12 @@ class FastPass:
         return Y, ok.min(axis=1) > 0
 
 
-_PASSES: dict = {}  # per process: the fast pass of each model, compiled or loaded once
-
-
 def fast_pass(model: SweepModel) -> FastPass | None:
     """The model's ``FastPass`` (saturating tyres, compiled route), or None."""
     if not model.fast_function or model.resolved_backend() != "c":
         return None
     key = (model.fast_function, tuple(model.values))
-    if key not in _PASSES:
-        _PASSES[key] = FastPass(model)
-    return _PASSES[key]
+    return worker.state().passes.get(key, lambda: FastPass(model))  # compiled or loaded once per process
 
 
 def reduce_block(fused: FusedReducer, fast: FastPass, D: np.ndarray, start: int) -> int:

@@ -189,7 +189,7 @@ int {name}_batch(const double* const* arg, const long long* sa, double* const* r
 """
 
 
-@cache
+@cache  # pure memo: whether this machine takes the vector path
 def vector_path() -> bool:
     """Whether this machine takes the vector path: Linux on a CPU with AVX2 and FMA, a C compiler that
     accepts the flags, and glibc's libmvec (a test kernel calling ``atan`` compiles, links and loads)."""

@@ -35,7 +35,7 @@ footer{margin-top:40px;font-size:12px;color:#666}
 """
 
 
-@functools.cache
+@functools.cache  # pure memo: the installed plotly.js, read once
 def _plotly_js() -> str:
     from plotly.offline import get_plotlyjs  # start-up time: plotly.offline (plotly.js, 4.6 MB) loads only when used (python -X importtime)
 

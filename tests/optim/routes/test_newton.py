@@ -106,7 +106,8 @@ def test_route_totals_and_their_derivatives_are_the_homotopys(derivatives):
         total = ca.sum1(out[2]) + ca.sum1(out[1])  # the wear index and the longitudinal work over the route
         return ca.Function("g", [d], [total, ca.gradient(total, d), ca.hessian(total, d)[0], out[3]])
 
-    fast = graph(newton.route_function(setup, vehicle.n_axles, n, derivatives))
+    solved = newton.route_function(setup, vehicle.n_axles, n, derivatives)  # held: it keeps its station solve alive
+    fast = graph(solved)
     ref = graph(route_function(vehicle.n_axles, n, setup))
     d0, h = 0.7, 1e-4
     got, want = [float(v) for v in fast(d0)], [float(v) for v in ref(d0)]
@@ -356,3 +357,35 @@ def test_compiled_station_values_with_straights_equal_the_homotopy() -> None:
     got = newton.station_values(vehicle.tyre_setup(), vehicle.n_axles, args_of(vehicle), rows, compiled=True)
     assert_same(got, robust(vehicle, rows))
     assert got["fast"].all()
+
+
+def test_an_owner_builds_each_station_function_once_and_keeps_its_solve_alive():
+    """The route's Newton-solved function belongs to the store it was built in (``optim._caches.Caches.stations``):
+    asked again of one store it is the same function, of another a function of its own; a graph built on it
+    evaluates after every other reference to the function is gone (casadi holds its station solve weakly),
+    with the homotopy graph's values."""
+    import gc
+
+    import casadi as ca
+
+    from models.route import route_function
+    from optim._caches import Store
+
+    vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
+    setup, n_ax, n = vehicle.tyre_setup(), vehicle.n_axles, KAPPA.size
+    rows = [ca.DM(r) for r in rows_of(KAPPA, SPEED)] + [ca.DM(np.full((1, n), 2.0))]
+    owner, other = Store(8), Store(8)
+    f = newton.route_function(setup, n_ax, n, stations=owner)
+    assert newton.route_function(setup, n_ax, n, stations=owner) is f and len(owner) == 1
+    assert newton.route_function(setup, n_ax, n, stations=other) is not f
+    d = ca.MX.sym("d")
+    args = args_of(vehicle)
+    args[0] = args[0] * d  # the axle positions scaled by the design
+    g = ca.Function("g", [d], f(*args, *rows))
+    del f
+    gc.collect()
+    want = route_function(n_ax, n, setup)(*[a * 1.02 if i == 0 else a for i, a in enumerate(args_of(vehicle))], *rows)
+    got = g(1.02)
+    for mine, ref in zip(got[:3], want[:3]):  # the totals; the residuals are each solve's own, both at round-off
+        np.testing.assert_allclose(np.array(mine), np.array(ref), rtol=1e-9)
+    assert float(got[3]) < 1e-12
