@@ -91,12 +91,16 @@ def shared_library(name: str, src: str, cache_dir: Path | None = None, flags: tu
         folder.mkdir(parents=True, exist_ok=True)
     lib = folder / f"{name}-{digest}.so"
     if not lib.exists():
-        c_file = folder / f"{name}-{digest}.{os.getpid()}.c"
-        c_file.write_text(src)
-        tmp = folder / f".{lib.name}.{os.getpid()}.tmp"
+        # the folder is shared by every process and thread of this user (two runs at once, a Dask worker's
+        # threads): each compile writes its own uniquely named source and library, then renames the library
+        # into place (atomic: racing compiles give the same bytes, and a reader sees a whole library or none)
+        fd, c_name = tempfile.mkstemp(prefix=f".{name}-{digest}.", suffix=".c", dir=folder)
+        with os.fdopen(fd, "w") as fh:
+            fh.write(src)
+        c_file, tmp = Path(c_name), Path(c_name).with_suffix(".so.tmp")
         try:
             subprocess.run([cc, *flags, "-o", str(tmp), str(c_file), *libs], check=True, capture_output=True, text=True)
-            os.replace(tmp, lib)  # atomic: concurrent workers may race, either result is the same
+            os.replace(tmp, lib)
         except subprocess.CalledProcessError as exc:
             raise RuntimeError(f"C compilation failed: {exc.stderr.strip().splitlines()[-1:]}") from None
         finally:
