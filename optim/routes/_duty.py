@@ -69,7 +69,7 @@ def axle_data(lon: LongitudinalSpec, vehicle: Vehicle) -> AxleData:
 
 
 def route_totals(vehicle: Vehicle, variables: tuple[Variable, ...], route: Route, data: AxleData, d: ca.MX | np.ndarray,
-                 stations: Store | None = None) -> dict:
+                 stations: Store | newton.StationFunctions | None = None) -> dict:
     """Per-axle totals (lateral_work, longitudinal_work, wear) [J] of one route at design d (MX or numbers).
     ``stations``: the store that keeps the Newton-solved station functions (``optim.routes._newton.route_function``;
     None: built for this call, for d numbers only: an MX graph calls them later)."""
@@ -113,8 +113,8 @@ class DutyProblem:
     x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     variables: tuple[Variable, ...] = ()
     lock: list = field(default_factory=list)  # optim.routes._lock.Stations per route and load case with a lock
-    # the station functions the graph calls (optim._caches.Caches.stations): their station solves live as long as it
-    stations: Store = field(default_factory=lambda: Store(64))
+    # the station functions the graph calls (on optim._caches.Caches.stations): their station solves live as long as it
+    stations: newton.StationFunctions = field(default_factory=newton.StationFunctions)
 
     def add_lock(self, st: Stations, idx: Sequence[int] | np.ndarray) -> None:
         """The lock at stations ``idx`` of ``st`` (``optim.routes._lock.Stations``) as constraints."""
@@ -193,7 +193,7 @@ def build(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], bloc
     so max_axle then maximises the km until the first tyres need replacing - instead of the Eq. 11 index.
     ``caches``: the run's owner (``optim._caches``), whose station functions the problem shares (None: its own)."""
     variables = study.variables
-    stations = caches.stations if caches is not None else Store(64)
+    stations = newton.StationFunctions(caches.stations) if caches is not None else newton.StationFunctions()
     d = ca.MX.sym("d", len(variables))
     totals, per_case = {}, []
     for lc in cases:

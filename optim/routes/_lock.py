@@ -116,7 +116,7 @@ def violations(st: Stations, variables: tuple[Variable, ...], x: ArrayLike) -> l
 
 
 def steer_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str = "hessian",
-                   stations: Store | None = None) -> ca.Function:
+                   stations: Store | newton.StationFunctions | None = None) -> ca.Function:
     """(PARAM_INPUTS..., STATION_INPUTS... as 1 x n rows) -> the steering input delta_ref (1 x n) of each station,
     with exact derivatives: the closed form (linear tyres, small-angle), else the Newton solve of
     ``optim.routes._newton``, differentiated as the route totals are (``optim.routes._newton.DERIVATIVES``):
@@ -167,7 +167,7 @@ def _steer_step(setup: TyreSetup) -> ca.Function:
 
 
 def constraint_rows(st: Stations, variables: tuple[Variable, ...], d: ca.MX, idx: Sequence[int] | np.ndarray,
-                    stations: Store | None = None) -> list:
+                    stations: Store | newton.StationFunctions | None = None) -> list:
     """(expr MX, lower, upper, label) of each locked axle's inner road-wheel angle at stations ``idx`` at design d
     (``stations``: the store that keeps the steer functions, ``steer_function``'s)."""
     if not len(idx):

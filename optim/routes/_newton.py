@@ -13,7 +13,8 @@ from __future__ import annotations
 
 import shutil
 import tempfile
-from collections.abc import Sequence
+from collections.abc import Callable, Hashable, Sequence
+from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 
@@ -322,7 +323,7 @@ HESSIAN = {"hessian": "exact", "rootfinder": "exact", "gradient": "limited-memor
 
 
 def route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str | None = None,
-                   stations: Store | None = None) -> ca.Function:
+                   stations: Store | StationFunctions | None = None) -> ca.Function:
     """``models.route.route_function(n_axles, n, setup)`` (per-axle TOTALS and the largest station residual)
     with its stations solved by ``station_values``, derivatives through the solve by ``derivatives``
     (``DERIVATIVES`` if None): Newton steps of ``models._route_newton.polish_function`` from the solve, or
@@ -331,13 +332,30 @@ def route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str | No
     A station without a steady state (its homotopy's residual above ``models._route_newton.RESIDUAL_TOL``)
     is not polished: its values and residual are the homotopy's, as in ``models.route.route_function``.
 
-    ``stations``: the owner's store (``optim._caches.Caches.stations``) that keeps the function, and with it
-    its station solve's memo and warm start, for every problem built on it; None: one of its own, whose
+    ``stations``: the owner's store (``optim._caches.Caches.stations``, or a problem's ``StationFunctions`` on it)
+    that keeps the function, and with it its station solve's memo and warm start, for every problem built on it;
+    None: one of its own, whose
     station solve lives as long as the returned Function's Python object (hold it while a graph built on it
     is called: casadi holds a Callback by a weak reference)."""
     derivatives = derivatives or DERIVATIVES
     return (stations if stations is not None else Store(1)).get(
         ("route", setup, n_axles, n, derivatives), lambda: _route_function(setup, n_axles, n, derivatives))
+
+
+@dataclass
+class StationFunctions:
+    """The station functions one problem's graph calls: taken from its owner's store (``optim._caches.Caches.stations``,
+    shared by a run's problems) and held here too, so that the store emptying at its limit never frees a station
+    solve this graph still calls. ``get`` as ``Store.get``."""
+
+    store: Store = field(default_factory=lambda: Store(64))
+    held: list[ca.Function] = field(default_factory=list)
+
+    def get(self, key: Hashable, build: Callable[[], ca.Function]) -> ca.Function:
+        f = self.store.get(key, build)
+        if not any(f is g for g in self.held):
+            self.held.append(f)
+        return f
 
 
 def kept(f: ca.Function, solve: ca.Callback) -> ca.Function:

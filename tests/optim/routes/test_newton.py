@@ -363,7 +363,8 @@ def test_an_owner_builds_each_station_function_once_and_keeps_its_solve_alive():
     """The route's Newton-solved function belongs to the store it was built in (``optim._caches.Caches.stations``):
     asked again of one store it is the same function, of another a function of its own; a graph built on it
     evaluates after every other reference to the function is gone (casadi holds its station solve weakly),
-    with the homotopy graph's values."""
+    with the homotopy graph's values, and so does a problem's graph after the store emptied at its limit
+    (the problem holds what it calls: ``StationFunctions``)."""
     import gc
 
     import casadi as ca
@@ -385,7 +386,14 @@ def test_an_owner_builds_each_station_function_once_and_keeps_its_solve_alive():
     del f
     gc.collect()
     want = route_function(n_ax, n, setup)(*[a * 1.02 if i == 0 else a for i, a in enumerate(args_of(vehicle))], *rows)
-    got = g(1.02)
-    for mine, ref in zip(got[:3], want[:3]):  # the totals; the residuals are each solve's own, both at round-off
-        np.testing.assert_allclose(np.array(mine), np.array(ref), rtol=1e-9)
-    assert float(got[3]) < 1e-12
+    held = newton.StationFunctions(Store(1))
+    h = newton.route_function(setup, n_ax, n, stations=held)
+    newton.route_function(setup, n_ax, 3, stations=held)  # the store at its limit: emptied, h held by the problem
+    assert len(held.store) == 1 and len(held.held) == 2
+    g_held = ca.Function("g_held", [d], h(*args, *rows))
+    del h
+    gc.collect()
+    for got in (g(1.02), g_held(1.02)):
+        for mine, ref in zip(got[:3], want[:3]):  # the totals; the residuals are each solve's own, both at round-off
+            np.testing.assert_allclose(np.array(mine), np.array(ref), rtol=1e-9)
+        assert float(got[3]) < 1e-12

@@ -64,7 +64,8 @@ def test_two_sweeps_of_different_models_keep_their_own_kernels(tmp_path, builds)
     reduced(first, tmp_path / "a")
     got = reduced(second, tmp_path / "b")
     if compiler():  # the compiled route (backend auto)
-        assert len(builds) == 2 and len(state.fused) == 2  # one kernel each: the second did not take the first's
+        # one kernel each over its three chunks (once per process, not per chunk); the second did not take the first's
+        assert len(builds) == 2 and len(state.fused) == 2
     worker.start()  # a fresh state: what a fresh process computes
     same(got, reduced(second, tmp_path / "b-fresh"))
     assert got.counts["designs"] == 300
