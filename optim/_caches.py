@@ -18,7 +18,10 @@ to the core (``optim._optimize``), to each stage (``RunContext.caches``) and, th
 builds (``Problem.caches``), to the graph and the solver. A process that runs many studies keeps one
 and passes it to every run to reuse what they share: the paper's runner does, and so may a notebook
 (``optim.run(study, caches=owner)``). Forked workers inherit their parent's. There is no
-module-level cache: two owners share nothing.
+module-level cache: two owners share nothing. A process of a pool keeps what its tasks reuse in one
+state object its initializer makes (``optim.sweep._worker.WorkerState``,
+``optim.search._multistart.StartWorker``), keyed by content too; ``tests/test_module_state.py``
+keeps every other module-level container, memo and global to an allow-list with its reason.
 """
 from __future__ import annotations
 
