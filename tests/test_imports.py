@@ -1,7 +1,7 @@
 """The import graph of ``optim`` and ``models``: no circles, and physics that imports nothing of ``optim``.
 
 Read from the source with ``ast``: imports at module level and inside functions alike (not those
-under ``if TYPE_CHECKING:``, which never run), relative imports resolved, and the packages a dotted import runs (``import a.b.c`` runs ``a/__init__`` and
+under ``if TYPE_CHECKING:``, which never run), objects named ``"module:name"`` to be imported when first used, relative imports resolved, and the packages a dotted import runs (``import a.b.c`` runs ``a/__init__`` and
 ``a/b/__init__`` first). A circle is reported as the chain of modules with the line of each import.
 """
 from __future__ import annotations
@@ -9,11 +9,15 @@ from __future__ import annotations
 import ast
 import functools
 import io
+import re
 import tokenize
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("optim", "models")
+# a string naming an object in a module ("optim.search._web:history"): the stage registry imports what it
+# names when first used (optim.stages.registry.resolve), an import all the same
+BY_NAME = re.compile(r"^(?:optim|models)(?:\.\w+)+:\w+$")
 
 
 def _modules() -> dict[str, tuple[Path, bool]]:
@@ -63,7 +67,9 @@ def import_graph() -> dict[str, dict[str, int]]:
     for name, (path, is_pkg) in modules.items():
         here = name if is_pkg else name.rpartition(".")[0]
         for node in _executed(_parsed(path)[1]):
-            if isinstance(node, ast.Import):
+            if isinstance(node, ast.Constant) and isinstance(node.value, str) and BY_NAME.match(node.value):
+                targets = [node.value.partition(":")[0]]  # a module imported by its name when first used
+            elif isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
             elif isinstance(node, ast.ImportFrom):
                 base = node.module or ""
@@ -149,6 +155,12 @@ def test_the_graph_sees_module_and_function_level_imports():
     assert "optim.study" in graph["optim.pipeline"]  # at module level
     assert "optim.routes._checks" in graph["optim.routes._kind"]  # inside a function
     assert "optim.solvers" in graph["optim.solvers._ipopt"]  # a package's names
+
+
+def test_the_graph_sees_modules_imported_by_name():
+    graph = import_graph()
+    # the registry names each stage's module, block, section and web figures; it imports them when they are used
+    assert {"optim.search._spec", "optim.search._sections", "optim.search._web"} <= set(graph["optim.stages.registry"])
 
 
 def test_the_finder_reports_a_circle():

@@ -18,6 +18,7 @@ loaded. ``STAGES.describe()`` lists what is registered.
 from __future__ import annotations
 
 import contextlib
+import importlib
 from collections.abc import Callable, Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from types import ModuleType
@@ -26,35 +27,14 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 from pydantic import BaseModel, create_model
 
 from optim._fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
-from optim.analyses.bound import _web as bound_web
-from optim.analyses.pareto import _web as pareto_web
-from optim.analyses.sensitivity import _web as sensitivity_web
-from optim.analyses.transient import _web as transient_web
-from optim.analyses.variants import _web as variants_web
-from optim.results import StageResult
 from optim.schema import CoreSpec
-from optim.search import _web as search_web
-from optim.stages import _abrasion_validation as abrasion_validation
-from optim.stages import _bound as bound
-from optim.stages import _pareto as pareto
-from optim.stages import _route as route
-from optim.stages import _search as search
-from optim.stages import _sensitivity as sensitivity
-from optim.stages import _sweep as sweep
-from optim.stages import _transient as transient
-from optim.stages import _turning_circle as turning_circle
-from optim.stages import _tyres as tyres
-from optim.stages import _variants as variants
-from optim.stages import _wear as wear
-from optim.sweep import _web as sweep_web
-from optim.web import _figures as web
 
 if TYPE_CHECKING:
     from pathlib import Path
 
     from optim._caches import Caches
     from optim._options import RunOptions
-    from optim.results import SolveResult
+    from optim.results import SolveResult, StageResult
     from optim.stages import RunContext
     from optim.study import Study
 
@@ -108,33 +88,95 @@ class Stage(Protocol):
         """Its result (``StageResult``, data its ``section``) from the study and the core's typed results."""
 
 
+def imported(name: str) -> ModuleType:
+    """The module ``name``, imported on first use."""
+    # imported here, by name, for start-up time: the stages' engines, figures and web code (casadi problems, cvxpy,
+    # matplotlib, plotly) cost 1.9 s of CPU to import (python -X importtime -c "import optim.run", all imported
+    # up front), paid by every process that imports the registry, spawned workers included
+    return importlib.import_module(name)
+
+
+def resolve(ref: str) -> Any:  # noqa: ANN401 - a class or a function, named by its module
+    """The object ``"package.module:name"`` names, its module imported on first use."""
+    module, _, name = ref.partition(":")
+    return getattr(imported(module), name)
+
+
+@dataclass(frozen=True)
+class Described:
+    """What the registry knows of a stage before its module is imported: its key, its block (the
+    schema needs it; blocks are pydantic models in light modules, ``_spec``), its typed section and
+    the keys of its block a resume may change. ``block`` and ``section`` name an object as
+    ``"package.module:Name"``; ``tests/optim/test_stage_registry.py`` checks them against the module's own."""
+
+    key: str
+    block: str | None
+    section: str
+    resumable: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class LazyFigure:
+    """An interactive figure's builder named ``"package.module:name"``, imported when the figure is drawn
+    (plotly and the stage's web code load in the process that draws report.html). ``args``: the builder
+    is ``name(*args)``, one of a family of figures made by one function."""
+
+    ref: str
+    args: tuple = ()
+
+    def __call__(self, *args: object, **kwargs: object) -> Any:  # noqa: ANN401 - what the builder returns
+        build = resolve(self.ref)
+        return (build(*self.args) if self.args else build)(*args, **kwargs)
+
+
 @dataclass(frozen=True)
 class ModuleStage:
     """A stage written as a module: ``KEY``, ``BLOCK``, ``SECTION``, ``applies``, ``check``, ``run``, and
-    optionally ``RESUMABLE`` and ``start``."""
+    optionally ``RESUMABLE`` and ``start``.
 
-    module: ModuleType
+    ``source``: the module, or its dotted name with ``described`` (``Described``): then the module, its
+    engine and figures are imported only when the stage checks its block, applies or runs; a stage with
+    a block does not apply, and imports nothing, while the study has no such block."""
+
+    source: ModuleType | str
     finds_optimum: bool = False
     static_figures: bool = False
     web_figures: Mapping[str, WebFigure] = field(default_factory=dict)
+    described: Described | None = None
+
+    def __post_init__(self) -> None:
+        if isinstance(self.source, str) and self.described is None:
+            raise TypeError(f"stage module {self.source!r} named without its description (optim.stages.registry.Described)")
+
+    @property
+    def module(self) -> ModuleType:
+        if isinstance(self.source, str):
+            return imported(self.source)
+        return self.source
 
     @property
     def key(self) -> str:
-        return self.module.KEY
+        return self.described.key if self.described is not None else self.module.KEY
 
     @property
     def block(self) -> type[BaseModel] | None:
-        return self.module.BLOCK
+        if self.described is None:
+            return self.module.BLOCK
+        return resolve(self.described.block) if self.described.block is not None else None
 
     @property
     def section(self) -> type:
-        return self.module.SECTION
+        return resolve(self.described.section) if self.described is not None else self.module.SECTION
 
     @property
     def resumable(self) -> tuple[str, ...]:
+        if self.described is not None:
+            return self.described.resumable
         return tuple(getattr(self.module, "RESUMABLE", ()))
 
     def applies(self, study: Study) -> bool:
+        if self.described is not None and self.described.block is not None and study.block(self.key) is None:
+            return False  # without its block, no stage of the engine applies: its module stays unimported
         return self.module.applies(study)
 
     def check(self, study: Study) -> list:
@@ -148,6 +190,11 @@ class ModuleStage:
         return self.module.run(study, core, ctx)
 
 
+def _has(stage: object, name: str) -> bool:
+    """Has ``stage`` the attribute ``name``, without computing it (a described stage's section imports its module)?"""
+    return hasattr(type(stage), name) or name in getattr(stage, "__dict__", {})
+
+
 class Registry:
     """Stages by key, in registration order."""
 
@@ -159,7 +206,7 @@ class Registry:
 
     def register(self, stage: Stage) -> Stage:
         missing = [name for name in ("key", "block", "section", "resumable", "finds_optimum", "static_figures",
-                                     "web_figures", "applies", "check", "start", "run") if not hasattr(stage, name)]
+                                     "web_figures", "applies", "check", "start", "run") if not _has(stage, name)]
         if missing:
             raise TypeError(f"stage {getattr(stage, 'key', stage)!r} lacks {', '.join(missing)} (optim.stages.registry.Stage)")
         if stage.key in self._stages or stage.key in CoreSpec.model_fields:
@@ -222,6 +269,9 @@ class Registry:
 
     def web_figures(self) -> dict[str, WebFigure]:
         """Report PNG name -> builder of its interactive figure: the core's, then each stage's."""
+        # imported here for start-up time: the core's interactive figures import plotly (python -X importtime),
+        # needed only by the process that writes report.html
+        from optim.web import _figures as web
         out = dict(web.CORE_FIGURES)
         for s in self._stages.values():
             out.update(s.web_figures)
@@ -238,24 +288,48 @@ class Registry:
         return "\n".join(lines)
 
 
-_VARIANT_FIGURES = {f"variants_{kind}{tail}.png": variants_web.variants_figure(kind, absolute)
+_VARIANT_FIGURES = {f"variants_{kind}{tail}.png": LazyFigure("optim.analyses.variants._web:variants_figure", (kind, absolute))
                     for kind in ("step_steer", "fixed_path") for tail, absolute in (("", False), ("_absolute", True))}
+# the stages by their module's name, imported when one checks its block, applies or runs; what the registry needs
+# before that (key, block, section, resumable keys, figures) is described here, the objects named in full (so the
+# import graph's test sees them); tests/optim/test_stage_registry.py checks the descriptions against the modules
 _BUILTIN = (
-    ModuleStage(search, finds_optimum=True, web_figures={"search.png": search_web.history}),
-    ModuleStage(sweep, web_figures={"sweep_heat_maps.png": sweep_web.sweep_heat_maps}),  # returns (figures, control data)
-    ModuleStage(sensitivity, web_figures={"sensitivity_tornado.png": sensitivity_web.tornado,
-                                          "sensitivity_sobol.png": sensitivity_web.sobol,
-                                          "sensitivity_one_at_a_time.png": sensitivity_web.one_at_a_time}),
-    ModuleStage(bound, web_figures={"bound_steer_relation.png": bound_web.bound_relation}),
-    ModuleStage(pareto, web_figures={"pareto_front.png": pareto_web.pareto_front}),
-    ModuleStage(variants, web_figures={"variants_change.png": variants_web.variants_change,
-                                       "variants_sensitivity.png": variants_web.variants_sensitivity, **_VARIANT_FIGURES}),
-    ModuleStage(transient, web_figures={"transient.png": transient_web.transient}),
-    ModuleStage(route),
-    ModuleStage(tyres, static_figures=True),  # its figures are images in report.html too: the page waits for them
-    ModuleStage(turning_circle),
-    ModuleStage(wear),
-    ModuleStage(abrasion_validation),
+    ModuleStage("optim.stages._search", finds_optimum=True, web_figures={"search.png": LazyFigure("optim.search._web:history")},
+                described=Described("search", "optim.search._spec:SearchSpec", "optim.search._sections:SearchSection",
+                                    ("trials", "timeout", "multistart", "polish"))),
+    ModuleStage("optim.stages._sweep",
+                web_figures={"sweep_heat_maps.png": LazyFigure("optim.sweep._web:sweep_heat_maps")},  # returns (figures, control data)
+                described=Described("sweep", "optim.sweep._spec:SweepSpec", "optim.sweep._sections:SweepSection",
+                                    ("best", "backend", "timeout_s"))),
+    ModuleStage("optim.stages._sensitivity",
+                web_figures={"sensitivity_tornado.png": LazyFigure("optim.analyses.sensitivity._web:tornado"),
+                             "sensitivity_sobol.png": LazyFigure("optim.analyses.sensitivity._web:sobol"),
+                             "sensitivity_one_at_a_time.png": LazyFigure("optim.analyses.sensitivity._web:one_at_a_time")},
+                described=Described("sensitivity", "optim.analyses.sensitivity._spec:SensitivitySpec",
+                                    "optim.analyses.sensitivity._stage:SensitivitySection", ("timeout_s",))),
+    ModuleStage("optim.stages._bound", web_figures={"bound_steer_relation.png": LazyFigure("optim.analyses.bound._web:bound_relation")},
+                described=Described("bound", "optim.analyses.bound._spec:BoundSpec", "optim.analyses.bound._sections:BoundSection",
+                                    ("timeout_s",))),
+    ModuleStage("optim.stages._pareto", web_figures={"pareto_front.png": LazyFigure("optim.analyses.pareto._web:pareto_front")},
+                described=Described("pareto", "optim.analyses.pareto._spec:ParetoSpec", "optim.analyses.pareto._sections:ParetoSection")),
+    ModuleStage("optim.stages._variants",
+                web_figures={"variants_change.png": LazyFigure("optim.analyses.variants._web:variants_change"),
+                             "variants_sensitivity.png": LazyFigure("optim.analyses.variants._web:variants_sensitivity"),
+                             **_VARIANT_FIGURES},
+                described=Described("variants", "optim.analyses.variants._spec:VariantsSpec",
+                                    "optim.analyses.variants._stage:VariantsSection")),
+    ModuleStage("optim.stages._transient", web_figures={"transient.png": LazyFigure("optim.analyses.transient._web:transient")},
+                described=Described("transient", "optim.analyses.transient._spec:TransientSpec",
+                                    "optim.analyses.transient._sections:TransientSection")),
+    ModuleStage("optim.stages._route", described=Described("route", "optim.routes._spec:RouteBlockSpec", "optim.routes._sections:RouteEntry")),
+    ModuleStage("optim.stages._tyres", static_figures=True,  # its figures are images in report.html too: the page waits for them
+                described=Described("tyres", None, "optim.analyses.tyres._sections:TyresSection")),
+    ModuleStage("optim.stages._turning_circle",
+                described=Described("turning_circle", None, "optim.analyses.turning_circle._sections:TurningCircleResult")),
+    ModuleStage("optim.stages._wear", described=Described("wear", "optim.analyses.wear._spec:WearSpec", "optim.analyses.wear._sections:WearLife")),
+    ModuleStage("optim.stages._abrasion_validation",
+                described=Described("abrasion_validation", "optim.analyses.abrasion_validation._spec:AbrasionValidationSpec",
+                                    "optim.analyses.abrasion_validation._sections:ValidationSection")),
 )
 STAGES = Registry(_BUILTIN)
 StudySpec = STAGES.study_schema()  # the study file's schema with the engine's stages

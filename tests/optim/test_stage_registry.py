@@ -34,7 +34,7 @@ from optim.stages import _tyres as tyres
 from optim.stages import _variants as variants
 from optim.stages import _wear as wear
 from optim.stages import section_type
-from optim.stages.registry import STAGES, ModuleStage, Registry, Stage
+from optim.stages.registry import STAGES, LazyFigure, ModuleStage, Registry, Stage, resolve
 from optim.web import _figures as web
 from tests.optim.studies import write_study
 
@@ -150,6 +150,30 @@ def test_the_engines_stages_in_run_order():
     assert [s.key for s in STAGES if s.finds_optimum] == ["search"] and [s.key for s in STAGES if s.static_figures] == ["tyres"]
     described = STAGES.describe().splitlines()
     assert len(described) == len(modules) and described[0].startswith("search: SearchSpec; resumable: trials, timeout")
+
+
+def test_each_engine_stage_is_described_as_its_module_says():
+    """The registry describes its stages without importing them: the description is the module's own."""
+    for stage, module in zip(STAGES, [search, sweep, sensitivity, bound, pareto, variants, transient, route, tyres,
+                                      turning_circle, wear, abrasion_validation]):
+        assert stage.source == module.__name__ and stage.described is not None
+        assert (stage.key, stage.block, stage.section) == (module.KEY, module.BLOCK, module.SECTION)
+        assert stage.resumable == tuple(getattr(module, "RESUMABLE", ()))
+        for figure in stage.web_figures.values():
+            assert isinstance(figure, LazyFigure) and callable(resolve(figure.ref))
+
+
+def test_a_stage_with_a_block_does_not_apply_without_it():
+    study = pipeline.load_study("studies/heavy_passenger_vehicle.yaml")
+    assert study.block("sweep") is None and not STAGES["sweep"].applies(study)
+    with pytest.raises(TypeError, match="without its description"):
+        ModuleStage("optim.stages._sweep")
+
+
+def test_a_named_builder_is_imported_and_called_when_used():
+    """``LazyFigure("module:name")`` calls ``name``; with ``args``, ``name(*args)`` makes the builder (a family of figures)."""
+    assert LazyFigure("math:hypot")(3.0, 4.0) == 5.0
+    assert LazyFigure("operator:itemgetter", (1,))(["first", "second"]) == "second"
 
 
 def test_every_web_figure_is_one_the_stage_draws():
