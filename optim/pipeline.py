@@ -25,6 +25,7 @@ import os
 import sys
 from collections.abc import Callable, Mapping
 from pathlib import Path
+from types import ModuleType
 from typing import TYPE_CHECKING, cast
 
 from optim import _limits as limits
@@ -42,7 +43,6 @@ from optim.rundir import disk_full
 from optim.stages import RunContext
 from optim.stages.registry import STAGES, Registry
 from optim.study import Study, load_core, messages
-from optim.web import report as web_report
 
 if TYPE_CHECKING:
     from optim.results import StageResult
@@ -254,7 +254,7 @@ class _Page:
         if self.proc is not None:
             self.proc.join()
             if self.proc.exitcode == 0:
-                return (self.out / web_report.NAME).read_text()
+                return (self.out / "report.html").read_text()  # optim.web.report.NAME
         return _write_html(self.out, self.results, self.figures)
 
     def stop(self) -> None:
@@ -263,10 +263,18 @@ class _Page:
             self.proc.join()
 
 
+def _web_report() -> ModuleType:
+    """``optim.web.report``, imported by the process that writes the page."""
+    # imported here for start-up time: the page's markdown parser (markdown_it) costs 0.03 s of CPU to import
+    # (python -X importtime -c "import optim.run"), paid by the forked process that writes report.html, not the run
+    from optim.web import report
+    return report
+
+
 def _page_child(out: Path, results: dict, figures: set) -> None:
     die_with_parent()
     try:
-        web_report.write_html(out, results, figures)
+        _web_report().write_html(out, results, figures)
     except BaseException:  # noqa: BLE001 - quietly: the run writes the page itself and reports why
         os._exit(1)
 
@@ -274,7 +282,7 @@ def _page_child(out: Path, results: dict, figures: set) -> None:
 def _write_html(out: Path, results: dict, figures: set) -> str | None:
     """report.html from what results.json will hold (``figures``: the names this run draws); its text, or None."""
     try:
-        return web_report.write_html(out, results, figures).read_text()
+        return _web_report().write_html(out, results, figures).read_text()
     except Exception as exc:  # noqa: BLE001 - a derived page: the run's results stand without it
 
         if disk_full(exc):

@@ -171,7 +171,9 @@ AxleName = Annotated[Slug, AfterValidator(_known_axle)]  # an axle of the study'
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+    # defer_build: each model's validator is built when it first validates, not at import: a process that imports
+    # the engine or unpickles a validated study (a spawned worker) builds none (0.09 s of import optim.run's CPU)
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, defer_build=True)
 
 
 def _tyre_count(n: int) -> int:

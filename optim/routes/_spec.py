@@ -36,7 +36,9 @@ NonNegative = Annotated[Real, Field(ge=0)]
 
 
 class Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False)
+    # defer_build: each model's validator is built when it first validates, not at import: a process that imports
+    # the engine or unpickles a validated study (a spawned worker) builds none (0.09 s of import optim.run's CPU)
+    model_config = ConfigDict(extra="forbid", strict=True, allow_inf_nan=False, defer_build=True)
 
 
 Share = Annotated[Real, Field(gt=0, le=1)]

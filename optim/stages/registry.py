@@ -90,9 +90,9 @@ class Stage(Protocol):
 
 def imported(name: str) -> ModuleType:
     """The module ``name``, imported on first use."""
-    # imported here, by name, for start-up time: the stages' engines, figures and web code (casadi problems, cvxpy,
-    # matplotlib, plotly) cost 1.9 s of CPU to import (python -X importtime -c "import optim.run", all imported
-    # up front), paid by every process that imports the registry, spawned workers included
+    # imported here, by name, for start-up time: the stages' modules with their engines, figures and web code
+    # (optuna, plotly) cost 0.35-0.45 s of the CPU of ``import optim.run`` (1.05-1.15 s with them, 0.68-0.71 s without;
+    # python -X importtime), paid by every process that imports the registry, spawned workers included
     return importlib.import_module(name)
 
 
@@ -269,10 +269,7 @@ class Registry:
 
     def web_figures(self) -> dict[str, WebFigure]:
         """Report PNG name -> builder of its interactive figure: the core's, then each stage's."""
-        # imported here for start-up time: the core's interactive figures import plotly (python -X importtime),
-        # needed only by the process that writes report.html
-        from optim.web import _figures as web
-        out = dict(web.CORE_FIGURES)
+        out = dict(CORE_WEB_FIGURES)
         for s in self._stages.values():
             out.update(s.web_figures)
         return out
@@ -288,6 +285,10 @@ class Registry:
         return "\n".join(lines)
 
 
+# the core's interactive figures (``optim.web._figures.CORE_FIGURES``), named: plotly loads in the process that draws them
+CORE_WEB_FIGURES = {"wear_vs_speed.png": LazyFigure("optim.web._figures:wear_vs_speed"),
+                    "roll_load_transfer.png": LazyFigure("optim.web._figures:roll_load_transfer"),
+                    "objective_scan.png": LazyFigure("optim.web._figures:objective_scan")}
 _VARIANT_FIGURES = {f"variants_{kind}{tail}.png": LazyFigure("optim.analyses.variants._web:variants_figure", (kind, absolute))
                     for kind in ("step_steer", "fixed_path") for tail, absolute in (("", False), ("_absolute", True))}
 # the stages by their module's name, imported when one checks its block, applies or runs; what the registry needs

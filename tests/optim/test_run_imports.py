@@ -1,4 +1,4 @@
-"""What a run's own process imports up front: the engine and every stage module, but neither matplotlib
+"""What a run's own process imports: the engine and (when they run) the stage modules, but neither matplotlib
 (figures are drawn in the figure process, which imports it) nor scipy.stats (Sobol' points come from
 ``optim._sobol``): each costs 0.4-1.5 s of start-up CPU."""
 import os

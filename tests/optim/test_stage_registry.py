@@ -34,7 +34,7 @@ from optim.stages import _tyres as tyres
 from optim.stages import _variants as variants
 from optim.stages import _wear as wear
 from optim.stages import section_type
-from optim.stages.registry import STAGES, LazyFigure, ModuleStage, Registry, Stage, resolve
+from optim.stages.registry import CORE_WEB_FIGURES, STAGES, LazyFigure, ModuleStage, Registry, Stage, resolve
 from optim.web import _figures as web
 from tests.optim.studies import write_study
 
@@ -182,6 +182,8 @@ def test_every_web_figure_is_one_the_stage_draws():
         assert all(name.endswith(".png") for name in stage.web_figures)
     core = {"wear_vs_speed.png", "roll_load_transfer.png", "objective_scan.png"}  # drawn by optim.report
     assert set(web.CORE_FIGURES) == core
+    # the registry names them, plotly unimported: the same builders
+    assert {name: resolve(f.ref) for name, f in CORE_WEB_FIGURES.items()} == web.CORE_FIGURES
     assert len(STAGES.web_figures()) == len(core) + sum(len(s.web_figures) for s in STAGES)  # none shadows another
 
 
