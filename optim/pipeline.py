@@ -185,6 +185,10 @@ def _write(study: Study, out: Path, options: RunOptions, caches: Caches | None =
     """Compute and write every file of the run into ``out`` (its staging folder)."""
     # forked before the figure process and its threads: the search's trials run beside the core
     caches = caches if caches is not None else Caches()  # this run's, unless the caller owns one
+    # the modules of the stages the study runs, imported (STAGES imports a stage when it applies) before the search's
+    # trials and the figure process are forked: they inherit them, the stages' plot modules too, not import them again
+    for stage in STAGES:
+        stage.applies(study)
     started = start(study, out, options, caches=caches)
     with Renderer(enabled=options.figures) as renderer:
         # the core's figures are asked for early, so they are drawn while the later stages compute
