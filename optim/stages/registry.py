@@ -269,7 +269,7 @@ class Registry:
 
     def web_figures(self) -> dict[str, WebFigure]:
         """Report PNG name -> builder of its interactive figure: the core's, then each stage's."""
-        out = dict(CORE_WEB_FIGURES)
+        out: dict[str, WebFigure] = dict(CORE_WEB_FIGURES)
         for s in self._stages.values():
             out.update(s.web_figures)
         return out
