@@ -14,6 +14,13 @@ and from it come:
 Adding a stage means writing its module (or package) and registering it: a line in ``_BUILTIN``
 below for the engine's own, or ``STAGES.register(stage)`` for one of your own before the study is
 loaded. ``STAGES.describe()`` lists what is registered.
+
+The engine's stages are registered by name (``ModuleStage("optim.stages._<key>", described=...)``):
+what the registry needs before a stage runs (its key, block, section, resumable keys and web
+figures) is described here by the names of its objects, and the stage's module, with its engine,
+figures and web code, is imported only when the stage checks its block, applies or runs. So
+importing the registry (every run, every spawned worker that unpickles a study) costs the blocks'
+pydantic models alone.
 """
 from __future__ import annotations
 
