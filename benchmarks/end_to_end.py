@@ -23,8 +23,9 @@ The main study's goal is relative too: at most ``RATIO_GOAL`` times a **bare imp
 dependencies**, measured in the same run, whole-process, interleaved with the study's runs (median of
 each). The floor imports, in a fresh ``python -c`` process, every module outside the engine that a run
 of the study had loaded at its end (``--modules``: numpy, casadi, scipy's submodules, cvxpy, optuna,
-pydantic, plotly, the standard library, ...), plus matplotlib's pyplot, which the figure process
-imports: what any run of the study must load before it computes anything.
+pydantic, the standard library, ...), plus matplotlib's pyplot, which the figure process imports,
+and markdown-it and plotly, which report.html's process imports: what any run of the study must load
+before it computes anything.
 """
 from __future__ import annotations
 
@@ -45,6 +46,7 @@ GOAL = {MAIN: 3.0}  # s, cold, on 2 cores
 RATIO_GOAL = {MAIN: 1.8}  # at most this many times the bare import of the study's dependencies
 ENGINE = ("optim", "models", "benchmarks", "_record", "__main__", "end_to_end")
 FIGURE_MODULES = ("matplotlib", "matplotlib.pyplot")  # imported by the figure process (optim._figures._warm)
+PAGE_MODULES = ("markdown_it", "plotly.graph_objects")  # imported by report.html's forked process (optim.pipeline._web_report)
 
 
 def _env():
@@ -82,7 +84,8 @@ def dependencies(study: str) -> list[str]:
     if proc.returncode != 0:
         raise SystemExit(f"{study} (modules): exit {proc.returncode}: {proc.stderr.strip().splitlines()[-3:]}")
     mods = json.loads(proc.stdout.strip().splitlines()[-1])
-    return mods + ([m for m in FIGURE_MODULES if m not in mods] if "--no-figures" not in flags else [])
+    beside = (FIGURE_MODULES if "--no-figures" not in flags else ()) + PAGE_MODULES  # in the processes beside the run
+    return mods + [m for m in beside if m not in mods]
 
 
 _FLOOR = ("import importlib, sys\n"
