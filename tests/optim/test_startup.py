@@ -44,3 +44,17 @@ def test_a_spawned_search_worker_imports_only_what_evaluates_its_trials():
         assert "optim.problem" in loaded and "optim.stages.registry" in loaded, name  # its problem; the study's schema
         assert not loaded & {*DRAWING, *ENGINES, *REPORTING}, (name, sorted(loaded & {*DRAWING, *ENGINES, *REPORTING}))
     assert "optuna" not in loaded  # multistart: IPOPT only
+
+
+def test_a_run_imports_only_the_stages_its_study_asks_for(tmp_path):
+    """A study without sweep, search, sensitivity, Pareto, transient, route or validation blocks runs without
+    importing those stages (the registry imports a stage when it applies)."""
+    study = {"study": "few_stages", "vehicle": {"preset": "light_commercial_vehicle"},
+             "maneuver": {"kind": "step_steer", "steer_deg": 1.0, "speeds_kmh": [20, 60]}}
+    code = (f"from optim import run\nrun({study!r}, {str(tmp_path / 'run')!r}, {{'progress': False, 'figures': False}})")
+    loaded = _modules(code)
+    assert "optim.stages._turning_circle" in loaded  # a stage without a block: it is asked whether it applies
+    unasked = {f"optim.stages._{key}" for key in ("search", "sweep", "sensitivity", "pareto", "transient", "route",
+                                                  "abrasion_validation", "variants", "bound")}
+    assert not loaded & unasked, sorted(loaded & unasked)
+    assert (tmp_path / "run" / "results.json").is_file()
