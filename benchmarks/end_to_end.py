@@ -10,9 +10,9 @@ Two measurements per study, each in a fresh process and a fresh output folder:
 
 - **wall**: ``python -m optim.run STUDY --out TMP`` timed from outside, interpreter start-up,
   imports, computing, figures and writing all included;
-- **phases**: the same run through ``optim.run.main`` inside a process that times each phase
+- **phases**: the same run through ``optim.cli.run_main`` inside a process that times each phase
   (``python benchmarks/end_to_end.py --phases STUDY OUT``): interpreter start-up (``python -c
-  pass``), the imports ``optim.run`` makes, loading the study, the core (IPOPT optimum and
+  pass``), the imports a run makes, loading the study, the core (IPOPT optimum and
   comparisons), each stage, the report, the wait for the figures (drawn in another process while
   the stages compute, ``optim._figures``), the wait for report.html (written by a forked process
   while the last figures draw), and writing the files; wall and CPU time of each. The search's
@@ -103,9 +103,9 @@ def floor_once(listing: str) -> float:
 def _modules(study: str, out: str, flags) -> None:
     """In this (fresh) process: run the study, then print the non-engine modules loaded (JSON)."""
     sys.path.insert(0, str(ROOT))
-    import optim.run
+    import optim.cli
 
-    rc = optim.run.main([study, "--out", out, *flags])
+    rc = optim.cli.run_main([study, "--out", out, *flags])
     if rc:
         raise SystemExit(rc)
     print(json.dumps([m for m in list(sys.modules) if m.split(".")[0] not in ENGINE]))
@@ -118,10 +118,10 @@ def startup_once() -> float:
 
 
 def _phases(study: str, out: str, flags) -> None:
-    """In this (fresh) process: run the study through optim.run.main, timing each phase; print JSON."""
+    """In this (fresh) process: run the study through optim.cli.run_main, timing each phase; print JSON."""
     t0, c0 = time.perf_counter(), time.process_time()
     sys.path.insert(0, str(ROOT))
-    import optim.run  # noqa: F401
+    import optim.cli  # noqa: F401
     from optim import _optimize as optimize  # what a run imports up front
     from optim import pipeline, report  # what a run imports up front
 
@@ -151,9 +151,9 @@ def _phases(study: str, out: str, flags) -> None:
     pipeline.write_json = timed("write files", pipeline.write_json)
     pipeline._Page.text = timed("wait for report.html (written by a forked process)", pipeline._Page.text)
     s, c = time.perf_counter(), time.process_time()
-    rc = optim.run.main([study, "--out", out, *flags])
-    times["run (all of optim.run.main)"] = time.perf_counter() - s
-    cpu["run (all of optim.run.main)"] = time.process_time() - c
+    rc = optim.cli.run_main([study, "--out", out, *flags])
+    times["run (all of optim.cli.run_main)"] = time.perf_counter() - s
+    cpu["run (all of optim.cli.run_main)"] = time.process_time() - c
     import resource  # the ended (reaped) child processes: figures, search trials, report.html
 
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)

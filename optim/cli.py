@@ -14,14 +14,103 @@ folder holds a complete run (``python -m optim.rundir``: exit 0 only then, else 
 """
 from __future__ import annotations
 
+import argparse
 import importlib
+import signal
 import sys
 from collections.abc import Callable
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from optim._errors import StudyError
 
+if TYPE_CHECKING:
+    from optim._options import RunOptions
+
 USAGE = __doc__.split("::", 1)[1].split("Each subcommand", 1)[0].strip("\n")
+
+EXIT_BAD_INPUT = 2
+EXIT_INTERRUPTED = 130
+EXIT_TERMINATED = 143  # 128 + SIGTERM
+RUN_DESCRIPTION = "``python -m optim.run STUDY.yaml [--out DIR]``: run a study and write its results."
+
+
+def parse_run_args(argv: list[str] | None = None) -> argparse.Namespace:
+    """The flags of ``python -m optim.run`` (and ``tyrewear run``)."""
+    ap = argparse.ArgumentParser(prog="python -m optim.run", description=RUN_DESCRIPTION)
+    ap.add_argument("study", help="study file (YAML)")
+    ap.add_argument("--out", help="output folder (default results/<study>/)")
+    ap.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    ap.add_argument("--seed", type=int, help="seed of the search's optuna samplers and multistart (a search with one worker is repeatable)")
+    ap.add_argument("--resume", action="store_true",
+                    help="continue an interrupted run, keeping its finished work (sweep chunks, search trials; interrupted trials are re-run)")
+    ap.add_argument("--storage", metavar="URL", help="optuna storage URL for the search (default: journal file <out>/search/optuna.journal)")
+    ap.add_argument("--workers", type=int,
+                    help="parallel worker processes (sweeps: default one per core, 0 = in-process; the search: default 1)")
+    ap.add_argument("--scheduler", help="Dask scheduler address: run sweep chunks on that cluster")
+    ap.add_argument("--no-figures", dest="figures", action="store_false",
+                    help="draw no figures (the report then has no image links)")
+    ap.add_argument("--force", action="store_true", help="replace a run of another study in --out")
+    return ap.parse_args(argv)
+
+
+def options_of(args: argparse.Namespace) -> RunOptions:
+    """The parsed flags as the one typed ``RunOptions``."""
+    from optim._options import RunOptions  # lazy: 20 ms at start-up, which `tyrewear CMD --help` need not pay
+
+    return RunOptions(seed=args.seed, resume=args.resume, workers=args.workers, storage=args.storage,
+                      scheduler=args.scheduler, figures=args.figures, force=args.force)
+
+
+def run_main(argv: list[str] | None = None) -> int:
+    """``python -m optim.run STUDY.yaml [--out DIR] ...`` and ``tyrewear run``: run a study through
+    ``optim.pipeline.run``, print its answer; exit 2 on bad input (one line per problem), 130 or 143 when
+    interrupted or terminated, 1 on an internal error (one line, unless ``--debug``)."""
+    args = parse_run_args(argv)
+    # lazy: optim.pipeline (the engine) costs 0.8 s at start-up, optim.rundir 0.13 s and the answer 0.26 s,
+    # which `tyrewear CMD --help` need not pay
+    from optim import rundir
+    from optim._answer import lines
+    from optim._output import NonFiniteOutput
+    from optim.pipeline import run
+
+    rundir.install_signal_handlers()
+    try:
+        done = run(args.study, args.out, options_of(args))
+    except StudyError as exc:
+        for line in exc.messages:
+            print(f"error: {rundir.masked(line, args.storage)}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except KeyboardInterrupt:
+        return _interrupted(rundir.signalled())
+    except NonFiniteOutput as exc:
+        print(f"error: a computed result is not a finite number: {exc.where} = {exc.value}; nothing published "
+              "(the study's numbers lead outside what the model can compute)", file=sys.stderr)
+        return 1
+    except Exception as exc:  # noqa: BLE001 - one line, never a traceback, unless asked
+        if rundir.signalled():  # a library turned the KeyboardInterrupt into its own error (casadi does)
+            return _interrupted(rundir.signalled())
+        full = rundir.disk_full(exc)
+        if full is not None:
+            print(f"error: no space left on device while writing {rundir.written_file(exc)} "
+                  "(nothing published; the previous complete run is as it was)", file=sys.stderr)
+            return 1
+        if args.debug:
+            raise
+        print(f"error: internal error: {type(exc).__name__}: {rundir.masked(str(exc), args.storage)} "
+              "(rerun with --debug for the traceback)", file=sys.stderr)
+        return 1
+
+    for line in lines(done):  # the answer, and what it rests on with the report's path
+        print(line)
+    return 0
+
+
+def _interrupted(signum: int | None) -> int:
+    what = "terminated (SIGTERM)" if signum == signal.SIGTERM else "interrupted"
+    print(f"{what}: nothing published, the previous complete run is as it was (finished sweep chunks and search "
+          "trials are kept: rerun with --resume)", file=sys.stderr)
+    return EXIT_TERMINATED if signum == signal.SIGTERM else EXIT_INTERRUPTED
 
 
 def check(argv: list[str]) -> int:
@@ -61,7 +150,7 @@ def _main_of(module: str) -> Callable[[list[str]], int]:
 
 
 COMMANDS = {
-    "run": _main_of("optim.run"),
+    "run": run_main,
     "report": _main_of("optim.web.report"),
     "compare": _main_of("optim.compare"),
     "paper": _main_of("optim.paper"),

@@ -1,6 +1,6 @@
 """``python -m optim.paper [--studies DIR] [--out DIR]``: rerun the seed paper, figure by figure.
 
-Runs every study file in ``studies/paper/`` (``optim.run.run``: each writes
+Runs every study file in ``studies/paper/`` (``optim.pipeline.run``: each writes
 its report, plots and results.json into ``<out>/<study>/``) and then writes
 ``<out>/README.md``: the paper's findings against the engine's verdicts,
 built from the results.json files just written. Default out:

@@ -280,7 +280,7 @@ def _write_html(out: Path, results: dict, figures: set) -> str | None:
         if disk_full(exc):
             raise
         print(f"warning: report.html not written ({type(exc).__name__}: {exc}); "
-              "rebuild it with python -m optim.report OUT", file=sys.stderr)
+              "rebuild it with python -m optim.web.report OUT", file=sys.stderr)
         return None
 
 

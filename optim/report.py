@@ -433,9 +433,9 @@ def build_report(res: SolveResult, extra_sections: Sequence[str] = (), headline_
     return "\n\n".join(p for p in parts if p) + "\n"
 
 
-if __name__ == "__main__":  # python -m optim.report RUN_DIR: rebuild the run's report.html
+if __name__ == "__main__":  # not a command: say which one rebuilds what
     import sys
 
-    from optim.web.report import main
-
-    sys.exit(main())
+    print("error: optim.report writes report.md during a run and rebuilds nothing; rebuild report.html with "
+          "python -m optim.web.report RUN_DIR (tyrewear report RUN_DIR)", file=sys.stderr)
+    sys.exit(2)

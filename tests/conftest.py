@@ -84,7 +84,7 @@ def _study(tmp, name, **changes):
 
 
 def _shared_run(tmp_path_factory, name, options, **changes) -> Path:
-    from optim.run import run
+    from optim import run
 
     base = tmp_path_factory.getbasetemp()
     if os.environ.get("PYTEST_XDIST_WORKER"):

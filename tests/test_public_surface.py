@@ -17,8 +17,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PUBLIC = (
     "optim",  # the Python API (load_study, solve, run, Caches, Study, the typed results), re-exported lazily
     "optim.cli",  # the console script tyrewear
-    "optim.run",  # python -m optim.run: run a study
-    "optim.report",  # report.md of a run; python -m optim.report rebuilds report.html
+    "optim.run",  # python -m optim.run: run a study (a __main__ file only: optim.cli.run_main, never imported)
+    "optim.report",  # report.md of a run (written by the run only)
     "optim.compare",  # python -m optim.compare: runs side by side
     "optim.paper",  # python -m optim.paper: the seed paper's studies
     "optim.docs",  # python -m optim.docs [--check]: the numbers quoted in the documents
@@ -94,7 +94,7 @@ def test_every_declared_public_module_exists():
     assert not [m for m in PUBLIC if m not in _modules()]
 
 
-@pytest.mark.parametrize("name", PUBLIC)
+@pytest.mark.parametrize("name", [m for m in PUBLIC if m != "optim.run"])  # it would hide the function optim.run
 def test_a_public_module_imports(name):
     importlib.import_module(name)
 

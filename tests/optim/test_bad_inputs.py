@@ -14,8 +14,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-from optim import rundir
-from optim.run import main, run
+from optim import run, rundir
+from optim.cli import run_main
 
 ROOT = Path(__file__).resolve().parents[2]
 TRUCK_TIR = ROOT / "models" / "tyres" / "data" / "truck_315_80R22_5.tir"
@@ -92,7 +92,7 @@ def test_bad_input_is_exit_2_naming_the_key_and_writes_nothing(tmp_path, capsys,
     else:
         path.write_text(yaml.safe_dump(spec))
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out), "--no-figures"]) == 2
+    assert run_main([str(path), "--out", str(out), "--no-figures"]) == 2
     err = capsys.readouterr().err
     lines = err.strip().splitlines()
     assert len(lines) == 1, err  # one line: no follow-on errors of a stand-in
@@ -105,7 +105,7 @@ def test_a_csv_parse_error_does_not_echo_the_files_content(tmp_path, capsys):
     write_inputs(tmp_path)
     path = tmp_path / "study.yaml"
     path.write_text(yaml.safe_dump(route({"csv": {"file": "passwd.csv"}})))
-    assert main([str(path), "--out", str(tmp_path / "out"), "--no-figures"]) == 2
+    assert run_main([str(path), "--out", str(tmp_path / "out"), "--no-figures"]) == 2
     err = capsys.readouterr().err
     assert "route.routes[0].csv.file: passwd.csv: not a readable CSV" in err
     assert "root:x:0" not in err and "/bin/bash" not in err

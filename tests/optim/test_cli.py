@@ -7,6 +7,7 @@ failed check of the run folder, exit codes); rebuilding the report, comparing, t
 and each command's help come from ``optim.cli.main`` in-process, the function the script calls."""
 from __future__ import annotations
 
+import ast
 import shutil
 import subprocess
 import sys
@@ -95,3 +96,35 @@ def test_each_command_has_its_help(command, capsys):
 def test_python_m_optim_run_stays():
     proc = subprocess.run([sys.executable, "-m", "optim.run", "--help"], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0 and "usage: python -m optim.run" in proc.stdout
+
+
+def _imports_of_optim_run(path: Path) -> list[int]:
+    """Lines of ``path`` that import the module ``optim.run`` (``import optim.run``, ``from optim.run import ...``,
+    ``importlib.import_module("optim.run")``); ``from optim import run`` imports the function."""
+    lines = []
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import) and any(a.name == "optim.run" for a in node.names):
+            lines.append(node.lineno)
+        elif isinstance(node, ast.ImportFrom) and node.module == "optim.run":
+            lines.append(node.lineno)
+        elif (isinstance(node, ast.Call) and node.args and isinstance(node.args[0], ast.Constant)
+              and node.args[0].value == "optim.run"):
+            lines.append(node.lineno)
+    return lines
+
+
+def test_no_module_imports_optim_run_the_command_line_file():
+    found = [f"{path.relative_to(ROOT)}:{line}" for folder in ("optim", "tests", "benchmarks")
+             for path in sorted((ROOT / folder).rglob("*.py")) for line in _imports_of_optim_run(path)]
+    assert not found, "imports optim.run as a module (call optim.cli.run_main): " + ", ".join(found)
+
+
+def test_from_optim_import_run_is_the_pipelines_run_in_a_fresh_process():
+    code = ("import optim.pipeline, optim.cli\nfrom optim import run\n"
+            "assert run is optim.pipeline.run, run\nassert 'optim.run' not in __import__('sys').modules\n")
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+
+
+def test_tyrewear_run_is_the_command_line_of_python_m_optim_run():
+    assert cli.COMMANDS["run"] is cli.run_main

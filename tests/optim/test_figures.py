@@ -39,14 +39,14 @@ def test_renderer_draws_elsewhere_the_same_png():
 def test_no_figures_writes_no_png_and_links_none(tmp_path):
     import yaml
 
-    from optim.run import main
+    from optim.cli import run_main
 
     # the van's study at two speeds: each of its stages (scan, optimum, compare) still has its figures to skip
     spec = yaml.safe_load((ROOT / "studies" / "light_commercial_vehicle.yaml").read_text())
     spec["maneuver"]["speeds_kmh"] = [20, 80]
     (tmp_path / "van.yaml").write_text(yaml.safe_dump(spec))
     out = tmp_path / "out"
-    assert main([str(tmp_path / "van.yaml"), "--out", str(out), "--no-figures"]) == 0
+    assert run_main([str(tmp_path / "van.yaml"), "--out", str(out), "--no-figures"]) == 0
     assert (out / "results.json").is_file() and not list(out.glob("*.png"))
     report = (out / "report.md").read_text()
     assert ".png)" not in report and "## " in report

@@ -3,7 +3,7 @@ successful run whose results.json holds only finite numbers; never a traceback, 
 
 Mutations: delete a key, change a value's type, non-finite, huge, tiny (subnormal) and negative numbers,
 long strings, YAML aliases and anchors, sexagesimal numbers, deep nesting, unknown blocks and keys.
-Runs go in-process through ``optim.run.main`` (fast); a study that passes validation is run to the end
+Runs go in-process through ``optim.cli.run_main`` (fast); a study that passes validation is run to the end
 (the van study in full, the others through the core, which computes every number the vehicle and the
 maneuver give). Bounded: ``FUZZ_EXAMPLES`` examples (default 100: the suite's share), fixed seed (derandomized).
 ``FUZZ_EXAMPLES=5000 python -m pytest tests/optim/test_fuzz.py`` is the long run.
@@ -27,7 +27,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from optim import Caches
-from optim.run import main
+from optim.cli import run_main
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "100"))
@@ -149,7 +149,7 @@ def test_mutated_shipped_studies_fail_cleanly_or_run_finite(sandbox, capsys, mon
         with monkeypatch.context() as m:
             if not full:
                 m.setattr(pipeline, "_write", core_only)
-            rc = main([str(study), "--out", str(out), "--no-figures", "--workers", "0"])
+            rc = run_main([str(study), "--out", str(out), "--no-figures", "--workers", "0"])
         err = capsys.readouterr().err
         assert "Traceback" not in err
         assert rc in (0, 2), err
@@ -325,7 +325,7 @@ def test_mutated_route_csv_map_and_tyre_inputs_fail_cleanly_or_read_finite(sandb
         try:
             with monkeypatch.context() as m:
                 m.setattr(pipeline, "_write", read_only)
-                rc = main([str(study), "--out", str(out), "--no-figures", "--workers", "0"])
+                rc = run_main([str(study), "--out", str(out), "--no-figures", "--workers", "0"])
         finally:
             written = {p for p in listing(sandbox) if p not in {"study.yaml", *files} and p != "out" and not p.startswith("out/")}
             for name in files:

@@ -66,13 +66,13 @@ def test_ipopt_on_the_exact_kinematics_matches_a_scan(measure):
 
 
 def test_results_and_report_name_the_kinematics_and_the_bound_says_it_does_not_apply(tmp_path):
-    from optim.run import main
+    from optim.cli import run_main
 
     path = write_study(tmp_path, "study: k\nvehicle: {preset: truck_8x4_laden}\n" + CIRCLE
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n"
                  + "objective: {measure: total}\nbound: {}\n")
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
+    assert run_main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
     res = json.loads((out / "results.json").read_text())
     assert res["vehicle"]["kinematics"] == "exact"
     assert res["baseline"]["kinematics"] == "exact"
@@ -102,12 +102,12 @@ CUSTOM = """vehicle:
     - {name: rear, x: -1.4, cornering_stiffness: 110000.0}
 """
 def test_two_track_results_per_wheel(tmp_path):
-    from optim.run import main
+    from optim.cli import run_main
 
     path = write_study(tmp_path, "study: k\n" + TWO_TRACK + CIRCLE
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n")
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
+    assert run_main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
     res = json.loads((out / "results.json").read_text())
     assert res["vehicle"]["model"] == "two_track"
     for design in (res["baseline"], res["optimum"]):
@@ -143,11 +143,11 @@ def test_two_track_results_per_wheel(tmp_path):
      "acts on the two-track model only"),
 ])
 def test_bad_kinematics_is_one_line_exit_2_nothing_written(tmp_path, capsys, text, needle):
-    from optim.run import main
+    from optim.cli import run_main
 
     path = write_study(tmp_path, "study: k\n" + text)
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out)]) == 2
+    assert run_main([str(path), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err, err

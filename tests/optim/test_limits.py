@@ -15,8 +15,8 @@ import yaml
 
 from optim import _limits as limits
 from optim._progress import is_progress
+from optim.cli import run_main
 from optim.pipeline import load_study
-from optim.run import main
 from tests.optim.sweep.test_resume import VEHICLE
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -31,8 +31,8 @@ GRID_STUDY = "study: grid_mem\n" + VEHICLE.format() + textwrap.dedent("""\
     """)
 PEAK = textwrap.dedent("""\
     import resource, sys
-    from optim.run import main
-    assert main([sys.argv[1], "--out", sys.argv[2], "--no-figures", *sys.argv[3:]]) == 0
+    from optim.cli import run_main
+    assert run_main([sys.argv[1], "--out", sys.argv[2], "--no-figures", *sys.argv[3:]]) == 0
     print(own_peak(), resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024)
     """)
 # this process's own high-water mark: ru_maxrss of RUSAGE_SELF would keep the peak of the process that exec'd
@@ -93,7 +93,7 @@ def test_workers_are_counted_by_the_estimate_and_measured_per_process(tmp_path):
 def test_workers_beyond_the_cores_are_capped_with_a_note(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(limits, "cores", lambda: 2)
     path = grid_study(tmp_path, 5)
-    assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "256"]) == 0
+    assert run_main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "256"]) == 0
     # progress goes to stderr too (plain lines off a terminal): set aside, the note is the one other line
     lines = [line for line in capsys.readouterr().err.splitlines() if not is_progress(line)]
     assert len(lines) == 1 and "note: --workers 256 capped at the 2 cores of this machine" in lines[0]
@@ -105,7 +105,7 @@ def test_a_study_may_ask_for_more_workers_than_cores(tmp_path, capsys, monkeypat
     monkeypatch.setattr(limits, "cores", lambda: 1)
     path = grid_study(tmp_path, 5)
     path.write_text(path.read_text() + "workers_beyond_cores: true\n")
-    assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "2"]) == 0
+    assert run_main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "2"]) == 0
     assert "capped" not in capsys.readouterr().err
 
 
@@ -123,7 +123,7 @@ def test_the_memory_estimate_refuses_too_many_workers_naming_the_flag(tmp_path, 
     monkeypatch.setattr(limits, "available_bytes", lambda: 3 * limits.WORKER_BYTES)
     monkeypatch.setattr(limits, "cores", lambda: 64)
     path = grid_study(tmp_path, 5)
-    assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "16"]) == 2
+    assert run_main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "16"]) == 2
     err = capsys.readouterr().err
     assert "search.trials: would need about" in err and "with --workers 16" in err
     assert not (tmp_path / "o").exists()
@@ -156,7 +156,7 @@ def test_the_pareto_search_stops_at_its_time_limit(tmp_path):
     path = tmp_path / "p.yaml"
     path.write_text(yaml.safe_dump(data))
     before = resource.getrusage(resource.RUSAGE_SELF).ru_utime
-    assert main([str(path), "--out", str(tmp_path / "o"), "--no-figures"]) == 0
+    assert run_main([str(path), "--out", str(tmp_path / "o"), "--no-figures"]) == 0
     assert resource.getrusage(resource.RUSAGE_SELF).ru_utime - before < 120  # not 100 000 trials
     import json
 

@@ -11,9 +11,9 @@ from pathlib import Path
 import pytest
 
 from optim import _nofollow as nofollow
-from optim import rundir
+from optim import run, rundir
 from optim._output import atomic_write
-from optim.run import main, run
+from optim.cli import run_main
 from tests.optim.test_rundir_concurrency import popen, staged_chunks, study, wait_for
 
 FAST = {"workers": 0, "figures": False, "progress": False}
@@ -47,12 +47,12 @@ def test_a_symlinked_chunks_folder_in_a_killed_sweep_refuses_the_resume(tmp_path
     chunks = staging / "sweep" / "chunks"
     shutil.rmtree(chunks)
     chunks.symlink_to(other, target_is_directory=True)
-    assert main([str(path), "--out", str(out), "--workers", "0", "--no-figures", "--resume"]) == 2
+    assert run_main([str(path), "--out", str(out), "--workers", "0", "--no-figures", "--resume"]) == 2
     err = capsys.readouterr().err
     assert f"error: {chunks}: a symbolic link inside the run folder" in err, err
     assert tree(other) == before  # nothing written there, nothing deleted
     assert chunks.is_symlink() and not (out / "results.json").exists()
-    assert main([str(path), "--out", str(out), "--workers", "0", "--no-figures"]) == 2  # a fresh run is refused too
+    assert run_main([str(path), "--out", str(out), "--workers", "0", "--no-figures"]) == 2  # a fresh run is refused too
     assert tree(other) == before
     assert rundir.main([str(out)]) == 1
 

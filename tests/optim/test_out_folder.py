@@ -12,8 +12,8 @@ from pathlib import Path
 
 import pytest
 
-from optim import rundir
-from optim.run import main, run
+from optim import run, rundir
+from optim.cli import run_main
 
 ROOT = Path(__file__).resolve().parents[2]
 VAN = ROOT / "studies" / "light_commercial_vehicle.yaml"
@@ -49,7 +49,7 @@ def test_force_does_not_open_a_foreign_folder(tmp_path, capsys, force):
     out.mkdir()
     (out / "notes.txt").write_text("mine")
     before = tree(out)
-    assert main([str(VAN), "--out", str(out), "--no-figures", *(["--force"] if force else [])]) == 2
+    assert run_main([str(VAN), "--out", str(out), "--no-figures", *(["--force"] if force else [])]) == 2
     assert f"--out {out}: exists, is not empty" in capsys.readouterr().err
     assert tree(out) == before  # not even a lock file
 
@@ -63,7 +63,7 @@ def test_root_home_and_working_folder_are_refused(tmp_path, monkeypatch, capsys)
     monkeypatch.chdir(work)
     for out, what in (("/", "the filesystem root"), (str(home), "the home folder"), (".", "the working folder"),
                       (str(work), "the working folder")):
-        assert main([str(VAN), "--out", out, "--no-figures"]) == 2
+        assert run_main([str(VAN), "--out", out, "--no-figures"]) == 2
         assert f"--out {out}: is {what}" in capsys.readouterr().err
     assert tree(home) == {} and tree(work) == {}
 

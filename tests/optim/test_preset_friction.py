@@ -46,12 +46,12 @@ def test_four_axle_limit_is_below_mu_g():
     ("light_commercial_vehicle", "[20, 60, 120]", 2, "120 km/h on a 100 m circle asks 11 m/s^2"),  # > mu g = 9.8
 ])
 def test_paper_presets_past_the_limit_are_refused_at_load(tmp_path, capsys, preset, speeds, index, asks):
-    from optim.run import main
+    from optim.cli import run_main
 
     path = write_study(tmp_path, f"study: past\nvehicle: {{preset: {preset}}}\n"
                            f"maneuver: {{kind: fixed_path, radius: 100.0, speeds_kmh: {speeds}}}\n")
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out)]) == 2  # the CLI's exit code (a real process's: tests/optim/test_run.py)
+    assert run_main([str(path), "--out", str(out)]) == 2  # the CLI's exit code (a real process's: tests/optim/test_run.py)
     err = capsys.readouterr().err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in err, err

@@ -143,7 +143,7 @@ OVERRIDE = "  axle_overrides:\n    {axle}: {{{key}: {value}}}\n"
 ], ids=["zero-stiffness", "negative-stiffness", "roll-centre-above-cg", "unsprung-above-load", "srt-without-roll",
         "share-with-roll"])
 def test_bad_roll_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, vehicle, variable, needle):
-    from optim.run import main
+    from optim.cli import run_main
 
     path = study(tmp_path, vehicle, variable, "0.3, 1.0")
     with pytest.raises(StudyError) as exc:
@@ -151,7 +151,7 @@ def test_bad_roll_input_is_one_line_exit_2_nothing_written(tmp_path, capsys, veh
     assert needle in str(exc.value)
     if variable == "steer" and "unsprung" in needle:  # once through the command line: exit 2, one line, no folder
         out = tmp_path / "out"
-        code = main([str(path), "--out", str(out)])
+        code = run_main([str(path), "--out", str(out)])
         err = capsys.readouterr().err
         lines = err.strip().splitlines()
         assert code == 2 and len(lines) == 1 and lines[0].startswith("error: ") and str(path) in lines[0]

@@ -86,9 +86,9 @@ def test_bad_study_exits_nonzero_with_lines_and_writes_nothing(tmp_path):
 
 
 def test_missing_file_is_a_clear_error(tmp_path, capsys):
-    from optim.run import main  # the same entry as the process above, in-process
+    from optim.cli import run_main  # the same entry as the process above, in-process
 
-    assert main([str(tmp_path / "missing.yaml")]) == 2
+    assert run_main([str(tmp_path / "missing.yaml")]) == 2
     err = capsys.readouterr().err
     assert "no such study file" in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
     assert list(tmp_path.iterdir()) == []

@@ -10,7 +10,7 @@ ROOT = Path(__file__).resolve().parents[2]
 
 CODE = """
 import sys
-import optim.run, optim.pipeline
+import optim.cli, optim.pipeline
 from optim.pipeline import STAGES
 assert STAGES and all(stage.module for stage in STAGES)
 print(sorted(m for m in ("matplotlib", "scipy.stats") if m in sys.modules))

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import pytest
 
-from optim import StudyError, rundir
+from optim import StudyError, run, rundir
 from optim._progress import is_progress
+from optim.cli import run_main
 from optim.pipeline import load_study
-from optim.run import main, run
 from tests.optim.test_rundir_concurrency import Writer
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -75,7 +75,7 @@ def test_second_run_into_a_locked_folder_exits_2_naming_folder_and_pid(complete,
     out = copy_of(complete, tmp_path / "out")
     before = snapshot(out)
     with pytest.raises(KeyboardInterrupt), rundir.RunDir(out, load_study(VAN), {}):  # holds the lock, on its own open file
-        assert main([str(VAN), "--out", str(out), "--no-figures"]) == 2
+        assert run_main([str(VAN), "--out", str(out), "--no-figures"]) == 2
         raise KeyboardInterrupt  # the first run ends without publishing
     err = capsys.readouterr().err
     assert f"--out {out}: another run (pid {os.getpid()}) is writing into this folder" in err
@@ -181,7 +181,7 @@ def test_study_named_dotdot_is_refused_and_deletes_nothing(tmp_path, monkeypatch
     bad.write_text((ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml").read_text().replace(
         "study: heavy_passenger_vehicle_sweep", "study: .."))
     before = snapshot(tmp_path)
-    assert main([str(bad)]) == 2
+    assert run_main([str(bad)]) == 2
     err = capsys.readouterr().err
     assert "dots.yaml:1: study: '..' is not a safe name" in err
     assert snapshot(tmp_path) == before
@@ -193,7 +193,7 @@ def test_study_named_dotdot_is_refused_and_deletes_nothing(tmp_path, monkeypatch
     (["--workers", "-5"], "--workers -5: must be an integer from 0"),
 ])
 def test_cli_flags_are_checked_before_the_study_is_read(tmp_path, capsys, args, needle):
-    assert main([str(tmp_path / "missing.yaml"), *args]) == 2  # the flag is reported, not the missing file
+    assert run_main([str(tmp_path / "missing.yaml"), *args]) == 2  # the flag is reported, not the missing file
     err = capsys.readouterr().err
     assert needle in err and "no such study file" not in err
 
@@ -203,9 +203,9 @@ def test_out_problems_exit_2(tmp_path, capsys):
     a_file.write_text("x")
     dangling = tmp_path / "dangling"
     dangling.symlink_to(tmp_path / "nowhere")
-    assert main([str(VAN), "--out", str(a_file), "--no-figures"]) == 2
-    assert main([str(VAN), "--out", str(dangling), "--no-figures"]) == 2
-    assert main([str(VAN), "--out", str(a_file / "sub"), "--no-figures"]) == 2
+    assert run_main([str(VAN), "--out", str(a_file), "--no-figures"]) == 2
+    assert run_main([str(VAN), "--out", str(dangling), "--no-figures"]) == 2
+    assert run_main([str(VAN), "--out", str(a_file / "sub"), "--no-figures"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert err[0] == f"error: --out {a_file}: exists and is not a folder"
     assert err[1] == f"error: --out {dangling}: a dangling symlink (its target does not exist)"
@@ -238,7 +238,7 @@ def test_non_finite_output_is_exit_1_naming_the_quantity(complete, tmp_path, mon
     monkeypatch.setattr(SolveResult, "to_dict", poisoned)
     out = copy_of(complete, tmp_path / "out")
     before = snapshot(out)
-    assert main([str(VAN), "--out", str(out), "--no-figures"]) == 1
+    assert run_main([str(VAN), "--out", str(out), "--no-figures"]) == 1
     err = capsys.readouterr().err
     assert "error: a computed result is not a finite number: optimum.objective = nan" in err
     assert {k: v for k, v in snapshot(out).items() if not k.startswith(".staging-")} == before

@@ -5,7 +5,7 @@ deadline only ends a run that is stuck.
 
 The run that is stopped, killed or signalled is a process of its own, forked from the test with the
 engine already imported: what is tested is a writer that dies (kill -9) or ends on SIGTERM at any
-moment, not an interpreter's start-up, which a fork spares. It runs ``optim.run.main`` with the
+moment, not an interpreter's start-up, which a fork spares. It runs ``optim.cli.run_main`` with the
 arguments of ``python -m optim.run`` and exits with its code.
 """
 import json
@@ -21,8 +21,8 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from optim import StudyError, rundir
-from optim.run import main, run
+from optim import StudyError, run, rundir
+from optim.cli import run_main
 from optim.sweep._sampling import samples
 from tests.optim.sweep.test_resume import VEHICLE, recorded  # a vehicle without tyre files
 
@@ -55,11 +55,11 @@ def _child(args, err, env, setup):  # the forked run: stdout discarded, stderr t
     os.environ.update(env or {})
     if setup is not None:
         setup()
-    sys.exit(main(args))
+    sys.exit(run_main(args))
 
 
 class Writer:
-    """``optim.run.main(args)`` in a forked process, used as ``subprocess.Popen``: ``env`` is added to its
+    """``optim.cli.run_main(args)`` in a forked process, used as ``subprocess.Popen``: ``env`` is added to its
     environment and ``setup`` runs in it first (as ``preexec_fn``); its stderr is kept in the file ``err``."""
 
     def __init__(self, args, err, env=None, setup=None):
@@ -118,7 +118,7 @@ def test_two_runs_into_one_folder_one_wins_nothing_mixed(tmp_path, capsys):
     try:
         assert wait_for(lambda: staged_chunks(out) >= 2, a), a.stderr()  # A holds the lock and is writing
         a.send_signal(signal.SIGSTOP)  # A stays in the middle of its run however long B takes to start
-        b = main([str(study(tmp_path, 3, points=240)), "--out", str(out), "--workers", "0", "--no-figures"])  # in-process
+        b = run_main([str(study(tmp_path, 3, points=240)), "--out", str(out), "--workers", "0", "--no-figures"])  # in-process
         a.send_signal(signal.SIGCONT)
         assert b == 2
         assert capsys.readouterr().err.strip() == (f"error: --out {out}: another run (pid {a.pid}) is writing into this folder; "
@@ -187,7 +187,7 @@ def test_sigterm_is_exit_143_with_a_message_and_resumable(tmp_path):
     assert json.loads((staging / "run.json").read_text())["status"] == "interrupted"
     kept = len(recorded(staging / "sweep"))  # finished chunks (a chunk renamed but not yet in the ledger is not)
     assert not (out / "results.json").exists()
-    assert main([str(path), "--out", str(out), "--workers", "0", "--no-figures", "--resume"]) == 0  # resumed in-process
+    assert run_main([str(path), "--out", str(out), "--workers", "0", "--no-figures", "--resume"]) == 0  # resumed in-process
     summary = json.loads((out / "results.json").read_text())["sweep"]
     assert summary["chunks_resumed"] >= min(kept, 3) and summary["chunks_resumed"] + summary["chunks_computed"] == 20
     assert rundir.state(out)[0] == "complete"

@@ -262,7 +262,7 @@ def test_bad_sensitivity_blocks_are_one_line_errors(tmp_path, block, key):
 
 
 def test_stage_writes_sections_and_figures(tmp_path):
-    from optim.run import run
+    from optim import run
 
     study_path = tmp_path / "s.yaml"
     study_path.write_text("""
@@ -306,11 +306,11 @@ def test_sobol_on_the_model_matches_the_two_axle_power_law(tmp_path):
 
 
 def test_stage_refuses_sobol_bounds_without_steady_state(tmp_path):
-    from optim.run import main
+    from optim.cli import run_main
 
     study_path = tmp_path / "s.yaml"
     study_path.write_text(HEAVY + "sensitivity: {sobol: {samples: 64, bounds_percent: 60}}\n")
-    assert main([str(study_path), "--out", str(tmp_path / "out")]) == 2
+    assert run_main([str(study_path), "--out", str(tmp_path / "out")]) == 2
     assert not (tmp_path / "out").exists()
 
 
@@ -356,7 +356,7 @@ def test_the_stage_stopped_at_its_limit_equals_the_smaller_unlimited_sample(tmp_
     import json
 
     from optim import _deadline as deadline
-    from optim.run import run
+    from optim import run
 
     text = """
 study: lcv_limit

@@ -10,8 +10,8 @@ from scipy.optimize import minimize_scalar
 
 from models.handling import characteristic_speed_value, yaw_rate_gain
 from optim._mdtext import md_text, printable
+from optim.cli import run_main
 from optim.pipeline import load_study
-from optim.run import main
 from tests.optim.test_tyre_inputs import TRUCK_TIR, study_text
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -24,7 +24,7 @@ TWO_AXLES = {"study": "two", "vehicle": {"mass": 2000.0, "yaw_inertia": 3000.0, 
 def test_one_bad_tyre_file_gives_its_own_errors_only(tmp_path, capsys):
     (tmp_path / "truck.tir").write_text(re.sub(r"^PKY1\s*=\s*\S+", "PKY1 = 5", TRUCK_TIR.read_text(), flags=re.M))
     (tmp_path / "s.yaml").write_text(study_text())
-    assert main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o")]) == 2
+    assert run_main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o")]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 2 and all("tyre.file: tyre file 'truck.tir'" in line for line in lines)  # one per axle
     assert not any("critical speed" in line for line in lines)
@@ -34,7 +34,7 @@ def test_one_bad_tyre_file_gives_its_own_errors_only(tmp_path, capsys):
 def test_control_characters_in_study_text_are_refused_naming_the_key(tmp_path, capsys, char):
     data = dict(TWO_AXLES, description=f"a description{char}with a control character")
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(data))
-    assert main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o")]) == 2
+    assert run_main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err
     assert re.search(r"s\.yaml:\d+: description: .*control character", err), err
     assert not (tmp_path / "o").exists()
@@ -45,7 +45,7 @@ def test_no_control_character_reaches_report_md(tmp_path):
     assert md_text("bell\x07") == "bell"
     data = dict(TWO_AXLES, description="tab\there\nand a new line")
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(data))
-    assert main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o"), "--no-figures"]) == 0
+    assert run_main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o"), "--no-figures"]) == 0
     text = (tmp_path / "o" / "report.md").read_text()
     assert not re.search(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]", text)
 
@@ -71,5 +71,5 @@ def test_a_slip_stiffness_of_no_tyre_is_refused(tmp_path, capsys):
     data = dict(TWO_AXLES, route={"routes": [{"name": "r", "segments": [{"length": 100.0, "radius": 50.0, "speed_kmh": 30.0}]}],
                                   "longitudinal": {"slip_stiffness_per_load": 1e-300}})
     (tmp_path / "s.yaml").write_text(yaml.safe_dump(data))
-    assert main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o")]) == 2
+    assert run_main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "o")]) == 2
     assert "route.longitudinal.slip_stiffness_per_load: " in capsys.readouterr().err

@@ -3,7 +3,8 @@ import json
 
 import pytest
 
-from optim.run import main, run
+from optim import run
+from optim.cli import run_main
 
 STUDY = """\
 study: s
@@ -33,7 +34,7 @@ def write(tmp_path, kind="fixed_path", design=DESIGN, blocks="bound: {}\npareto:
 
 def test_bound_and_pareto_sections(tmp_path):
     out = tmp_path / "out"
-    assert main([str(write(tmp_path)), "--out", str(out)]) == 0
+    assert run_main([str(write(tmp_path)), "--out", str(out)]) == 0
     res = json.loads((out / "results.json").read_text())
     b = res["bound"]
     assert b["status"] == "optimal" and b["steerable"] == ["front1", "front2"]
@@ -90,7 +91,7 @@ def test_pareto_seed_repeats(tmp_path):
 ])
 def test_bad_blocks_are_one_line_errors(tmp_path, capsys, kind, design, blocks, needle):
     out = tmp_path / "out"
-    assert main([str(write(tmp_path, kind, design, blocks)), "--out", str(out)]) == 2
+    assert run_main([str(write(tmp_path, kind, design, blocks)), "--out", str(out)]) == 2
     err = capsys.readouterr().err
     assert needle in err
     assert "Traceback" not in err

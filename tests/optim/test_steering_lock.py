@@ -26,11 +26,11 @@ VAN = {"mass": 3000.0, "yaw_inertia": 5000.0, "axles": [
 
 def run_cli(study: Path, out: Path):
     """``python -m optim.run STUDY --out OUT --no-figures`` in this process: its exit code and what it prints."""
-    from optim.run import main
+    from optim.cli import run_main
 
     stdout, stderr = io.StringIO(), io.StringIO()
     with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
-        code = main([str(study), "--out", str(out), "--no-figures"])
+        code = run_main([str(study), "--out", str(out), "--no-figures"])
     return types.SimpleNamespace(returncode=code, stdout=stdout.getvalue(), stderr=stderr.getvalue())
 
 

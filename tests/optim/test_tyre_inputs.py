@@ -104,11 +104,11 @@ def test_tyre_model_switch_runs_the_same_vehicle_on_both_models(tmp_path):
 
 
 def test_cli_exit_2_and_nothing_written(tmp_path, capsys):
-    from optim.run import main
+    from optim.cli import run_main
 
     path = write(tmp_path, study_text(n_rear=3))
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out)]) == 2  # the CLI's entry, in-process (a real process's exit: test_run.py)
+    assert run_main([str(path), "--out", str(out)]) == 2  # the CLI's entry, in-process (a real process's exit: test_run.py)
     err = capsys.readouterr().err
     lines = err.strip().splitlines()
     assert len(lines) == 1 and "vehicle.axles[1].tyres" in lines[0] and "Traceback" not in err
@@ -116,12 +116,12 @@ def test_cli_exit_2_and_nothing_written(tmp_path, capsys):
 
 
 def test_a_magic_formula_study_runs_and_reports_the_friction_fields(tmp_path):
-    from optim.run import main
+    from optim.cli import run_main
 
     text = study_text(speeds="30, 60, 80") + "design:\n  variables:\n    - {name: cornering_stiffness_scale, bounds: [0.8, 1.2]}\n"
     path = write(tmp_path, text)
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out), "--no-figures"]) == 0  # the figures are not what is tested
+    assert run_main([str(path), "--out", str(out), "--no-figures"]) == 0  # the figures are not what is tested
     res = json.loads((out / "results.json").read_text())
     for section in ("baseline", "optimum"):
         b = res[section]

@@ -2,7 +2,7 @@
 
 Each variant is written by hand as its own study file (axle_overrides with
 the modified numbers, computed here from the preset - not by the stage's
-``vehicle_at``), run through the CLI's ``optim.run.run`` and its baseline (or
+``vehicle_at``), run through the CLI's ``optim.pipeline.run`` and its baseline (or
 optimum) compared with the comparison study's numbers. For the two-axle
 wheelbase variant the separate study derives its loads by statics
 (``two_axle_loads``), independently of the stage's load-sharing rule.
@@ -13,9 +13,10 @@ import numpy as np
 import pytest
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
+from optim import run
 from optim._optimize import solve
+from optim.cli import run_main
 from optim.pipeline import load_study
-from optim.run import main, run
 from tests.optim.studies import write_study
 
 SPEEDS = [30, 60, 90]
@@ -151,7 +152,7 @@ def test_bad_variants_block_is_one_line_error(tmp_path, capsys, block, needle):
     f = write_study(tmp_path, {"study": "bad", "vehicle": {"preset": "light_commercial_vehicle"},
                                       "maneuver": {"kind": "step_steer", "steer_deg": 0.3, "speeds_kmh": [60, 140]},
                                       "variants": block}, "bad.yaml")
-    assert main([str(f), "--out", str(tmp_path / "out")]) == 2
+    assert run_main([str(f), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert needle in err, err
     assert "Traceback" not in err
@@ -162,7 +163,7 @@ def test_bad_transient_block_is_one_line_error(tmp_path, capsys):
     f = write_study(tmp_path, {"study": "badt", "vehicle": {"preset": "light_commercial_vehicle"},
                                        "maneuver": {"kind": "fixed_path", "radius": 100.0, "speeds_kmh": [60]},
                                        "transient": {"speeds_kmh": [60], "expect": {"worst_axle": "middle"}}}, "badt.yaml")
-    assert main([str(f), "--out", str(tmp_path / "out")]) == 2
+    assert run_main([str(f), "--out", str(tmp_path / "out")]) == 2
     err = capsys.readouterr().err
     assert "transient: the step response needs maneuver.steer_deg" in err
     assert "transient.expect.worst_axle: no axle 'middle'" in err

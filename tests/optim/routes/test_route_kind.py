@@ -7,12 +7,12 @@ from models.presets import heavy_passenger_vehicle
 from models.route import equivalent_stations
 from models.steady_state import evaluate
 from optim import StudyError
+from optim.cli import run_main
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.routes import _duty as duty
 from optim.routes import _loadcases as loadcases
 from optim.routes._checks import routes_of
-from optim.run import main
 
 ROUTES = {"routes": [
     {"name": "town", "share": 0.4, "segments": [{"length": 100.0, "radius": 30.0, "speed_kmh": 20.0},
@@ -141,7 +141,7 @@ def test_what_cannot_apply_to_a_route_is_refused_in_one_line(tmp_path, changes, 
 
 def test_refusal_exits_2_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "out"
-    assert main([str(write(tmp_path, compare={})), "--out", str(out)]) == 2
+    assert run_main([str(write(tmp_path, compare={})), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "study.yaml:" in err[0] and "compare" in err[0]
     assert not out.exists()

@@ -77,11 +77,11 @@ def test_too_many_distinct_stations_are_refused_with_what_to_run_instead(tmp_pat
 
 
 def test_the_refusal_exits_2_and_writes_nothing(tmp_path, monkeypatch, capsys):
-    from optim.run import main
+    from optim.cli import run_main
 
     monkeypatch.setattr(kind, "MAX_STATIONS", 50)
     out = tmp_path / "out"
-    assert main([str(write(tmp_path)), "--out", str(out)]) == 2
+    assert run_main([str(write(tmp_path)), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "study.yaml:" in err[0] and "more than 50" in err[0] and "Traceback" not in err[0]
     assert not out.exists()

@@ -121,13 +121,13 @@ def test_a_station_the_screening_misses_joins_the_constraints_at_the_optimum(tmp
 def test_the_route_report_says_the_duty_optimum_is_drivable_and_what_the_circles_optimum_was_held_to(tmp_path):
     """The duty optimum holds the lock at every station; the circle's optimum only on its circle, and the report
     says whether, checked at the route's stations, it can drive them (by the balance above)."""
+    from optim.cli import run_main
     from optim.pipeline import load_study
-    from optim.run import main
 
     path = tmp_path / "study.yaml"
     path.write_text(yaml.safe_dump(study_data("small_angle"), sort_keys=False))
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        assert main([str(path), "--out", str(tmp_path / "out"), "--no-figures"]) == 0
+        assert run_main([str(path), "--out", str(tmp_path / "out"), "--no-figures"]) == 0
     out = tmp_path / "out"
     results = json.loads((out / "results.json").read_text())
     duty_cycle = results["route_duty_cycle"]

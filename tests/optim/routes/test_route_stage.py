@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import yaml
 
+from optim.cli import run_main
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.routes import _duty as duty
@@ -15,7 +16,6 @@ from optim.routes import _loadcases as loadcases
 from optim.routes import build
 from optim.routes._osm import map_file, network, shortest_path
 from optim.routes._spec import ProfileSpec, RouteBlockSpec, RouteSpec
-from optim.run import main
 
 ROOT = Path(__file__).resolve().parents[3]
 BASE = {
@@ -127,7 +127,7 @@ def test_bad_input_one_line_exit_2_nothing_written(tmp_path, capsys, block, mess
     (tmp_path / "time.csv").write_text("x,y,time\n0,0,0\n1,0,2\n2,0,1\n3,0,3\n4,0,4\n")
     path = write(tmp_path, block)
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out)]) == 2
+    assert run_main([str(path), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0], err
     assert "study.yaml:" in err[0]
@@ -163,7 +163,7 @@ def test_linear_tyres_wheel_lift_on_a_route_is_no_steady_state(tmp_path, capsys,
         assert load_study(path).vehicle.cg_height == 2.0  # validates: the curve is held
         return
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out)]) == 2
+    assert run_main([str(path), "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1, err
     assert "station 15 at 31.0 m, curvature 0.05 1/m" in err[0] and "lifts an inner wheel" in err[0], err
@@ -179,7 +179,7 @@ def test_results_in_physical_units_by_hand(tmp_path):
              "longitudinal": {"rolling_resistance": 0.006}, "global_check": 0}
     path = write(tmp_path, block)
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out), "--no-figures"]) == 0  # the numbers, not the PNGs
+    assert run_main([str(path), "--out", str(out), "--no-figures"]) == 0  # the numbers, not the PNGs
     assert not list(out.glob("*.png"))  # --no-figures draws no route figure either
     res = json.loads((out / "results.json").read_text())
     (entry,) = res["route"]
@@ -352,7 +352,7 @@ def test_a_route_without_curves_has_no_cornering_gap_and_completes(tmp_path):
     path = write(tmp_path, {"routes": [{"name": "straight", "segments": [{"length": 300.0, "straight": True, "speed_kmh": 50.0}]}],
                             "optimise": False, "global_check": 0, "compare_circle": False})
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out), "--no-figures"]) == 0
+    assert run_main([str(path), "--out", str(out), "--no-figures"]) == 0
     res = json.loads((out / "results.json").read_text())
     bound = res["route_duty_cycle"]["bound"]
     assert bound["fun"] == pytest.approx(0.0, abs=1e-9) and bound["gap_percent"] is None
@@ -372,7 +372,7 @@ def test_low_speed_share_of_friction_work_from_the_circles(tmp_path, kinematics)
              "longitudinal": {"rolling_resistance": 0.0}, "global_check": 0}
     path = write(tmp_path, block, vehicle={"preset": "heavy_passenger_vehicle", "kinematics": kinematics})
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out), "--no-figures"]) == 0
+    assert run_main([str(path), "--out", str(out), "--no-figures"]) == 0
     res = json.loads((out / "results.json").read_text())
     (entry,) = res["route"]
     assert entry["kinematics"] == kinematics

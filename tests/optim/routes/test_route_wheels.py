@@ -81,12 +81,12 @@ def test_results_and_report_carry_the_wheels(tmp_path):
     import contextlib
     import io
 
-    from optim.run import main
+    from optim.cli import run_main
 
     path = tmp_path / "study.yaml"
     path.write_text(yaml.safe_dump(study_data(), sort_keys=False))
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
-        assert main([str(path), "--out", str(tmp_path / "out"), "--no-figures"]) == 0
+        assert run_main([str(path), "--out", str(tmp_path / "out"), "--no-figures"]) == 0
     entry, = json.loads((tmp_path / "out" / "results.json").read_text())["route"]
     wheels = entry["wheel_friction_work"]
     assert [w["axle"] for w in wheels] == ["front1", "front2", "rear1", "rear2"]

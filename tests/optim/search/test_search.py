@@ -23,8 +23,7 @@ from optuna.trial import TrialState
 from models.presets import light_commercial_vehicle
 from models.steady_state import PARAM_INPUTS, model_function
 from models.vehicle import Axle, Vehicle
-from optim import StudyError
-from optim.run import run
+from optim import StudyError, run
 from optim.rundir import active_staging
 from optim.search._storage import open_storage
 from tests.optim.sweep.test_resume import VEHICLE

@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from optim import rundir
-from optim.run import main
+from optim.cli import run_main
 from tests.optim.search.test_search import write_study
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -45,11 +45,11 @@ def test_the_storage_password_is_on_no_file_and_no_screen(tmp_path, url_with_pas
     assert PASSWORD in url_with_password
     path = write_study(tmp_path, name="secret_pg", trials=6, multistart=0, polish=0)
     out = tmp_path / "out"
-    assert main([str(path), "--out", str(out), "--storage", url_with_password, "--no-figures", "--seed", "1"]) == 0
-    assert main([str(path), "--out", str(out), "--storage", url_with_password, "--no-figures", "--seed", "1",
+    assert run_main([str(path), "--out", str(out), "--storage", url_with_password, "--no-figures", "--seed", "1"]) == 0
+    assert run_main([str(path), "--out", str(out), "--storage", url_with_password, "--no-figures", "--seed", "1",
                  "--resume"]) == 0
     # refused: the study is already on the server; the message names the storage
-    assert main([str(path), "--out", str(tmp_path / "out2"), "--storage", url_with_password, "--no-figures"]) == 2
+    assert run_main([str(path), "--out", str(tmp_path / "out2"), "--storage", url_with_password, "--no-figures"]) == 2
     printed = capfd.readouterr()
     assert PASSWORD not in printed.out + printed.err
     assert "postgres:***@" in printed.err

@@ -43,11 +43,11 @@ def test_a_generous_limit_changes_nothing(problem):
 
 @pytest.mark.parametrize("value", ["0", "-1", "forever"])
 def test_a_bad_limit_is_one_line_naming_its_key(tmp_path, capsys, value):
-    from optim.run import main
+    from optim.cli import run_main
 
     path = tmp_path / "s.yaml"
     path.write_text(STUDY.replace("SOLVER", f"solver: {{timeout_s: {value}}}\n"))
     line = 1 + next(i for i, t in enumerate(path.read_text().splitlines()) if "timeout_s" in t)
-    assert main([str(path), "--out", str(tmp_path / "out")]) == 2
+    assert run_main([str(path), "--out", str(tmp_path / "out")]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {path}:{line}: solver.timeout_s: "), lines

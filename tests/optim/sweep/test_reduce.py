@@ -202,10 +202,10 @@ def test_what_the_fused_reducer_keeps_does_not_grow_with_the_designs(study, redu
 def test_the_stage_through_the_cli_stores_no_rows(tmp_path):
     import json
 
-    from optim.run import main
+    from optim.cli import run_main
 
     (tmp_path / "s.yaml").write_text(STUDY.replace("sobol, points: 2500", "sobol, store: reduced, points: 2500"))
-    assert main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "out")]) == 0  # the CLI's entry, in-process
+    assert run_main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "out")]) == 0  # the CLI's entry, in-process
     s = json.loads((tmp_path / "out" / "results.json").read_text())["sweep"]
     assert s["store"] == "reduced" and s["n_points"] == 2500 * 2 * 3 and len(s["best"]) == 7
     assert sum(s["reduced"]["counts"][k] for k in ("feasible", "no_steady_state", "constraint_broken")) == 2500

@@ -12,7 +12,8 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from optim.run import main, run
+from optim import run
+from optim.cli import run_main
 from optim.rundir import active_staging
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -101,7 +102,7 @@ def test_kill_9_then_resume_loses_and_repeats_no_row(tmp_path):
     assert not (out / "results.json").exists()
 
     # the resume in-process (the CLI's main): what is tested is the killed run's folder, not a second process
-    assert main([str(study), "--out", str(out), "--workers", "0", "--no-figures", "--resume"]) == 0
+    assert run_main([str(study), "--out", str(out), "--workers", "0", "--no-figures", "--resume"]) == 0
     chunks = out / "sweep" / "chunks"  # published by renames: the same files
     summary = json.loads((out / "results.json").read_text())["sweep"]
     assert summary["chunks_resumed"] >= len(before)
@@ -125,7 +126,7 @@ def test_resume_refuses_chunks_of_another_sweep(tmp_path, capsys, change):
     out = tmp_path / "out"
     run(study, out, {"workers": 0, "figures": False, "progress": False})
     study.write_text(STUDY.format(**{"points": 64, "radius": 200.0, **change}))
-    assert main([str(study), "--out", str(out), "--workers", "0", "--resume"]) == 2  # the CLI's answer, in-process
+    assert run_main([str(study), "--out", str(out), "--workers", "0", "--resume"]) == 2  # the CLI's answer, in-process
     err = capsys.readouterr().err
     assert "different study" in err and "Traceback" not in err
     assert len(err.strip().splitlines()) == 1

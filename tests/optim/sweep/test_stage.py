@@ -5,7 +5,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from optim.run import run as run_study
+from optim import run as run_study
 from optim.sweep._plots import edges, pair_minimum
 
 STUDY = """

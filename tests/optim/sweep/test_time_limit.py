@@ -10,8 +10,9 @@ import pyarrow.parquet as pq
 import pytest
 
 from optim import _deadline as deadline
+from optim import run
+from optim.cli import run_main
 from optim.pipeline import load_study
-from optim.run import main, run
 from optim.sweep import _reduce as reduce
 from optim.sweep._runner import run_sweep
 from tests.optim.clock import Ticking
@@ -136,7 +137,7 @@ def test_a_bad_limit_is_one_line_naming_file_line_and_key_and_writes_nothing(tmp
     text = STUDY.format(points=POINTS, radius=200.0).replace("backend: casadi}", f"backend: casadi,\n  timeout_s: {value}}}")
     path.write_text(text)
     line = 1 + next(i for i, t in enumerate(text.splitlines()) if "timeout_s" in t)
-    assert main([str(path), "--out", str(tmp_path / "out")]) == 2
+    assert run_main([str(path), "--out", str(tmp_path / "out")]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {path}:{line}: sweep.timeout_s: "), lines
     assert not (tmp_path / "out").exists()

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from optim.run import main
+from optim.cli import run_main
 from optim.web.report import main as report_main
 
 ROOT = Path(__file__).resolve().parents[3]
@@ -37,7 +37,7 @@ def hostile_run(tmp_path_factory):
     study = tmp / "hostile.yaml"
     study.write_text(yaml.safe_dump(spec))
     out = tmp / "out"
-    assert main([str(study), "--out", str(out)]) == 0
+    assert run_main([str(study), "--out", str(out)]) == 0
     return out, marker, secret
 
 

@@ -2,6 +2,9 @@
 import json
 import re
 import shutil
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -36,6 +39,18 @@ def test_rebuild_from_the_folder_is_identical(main_run, tmp_path):
     (copy / "report.html").unlink()
     assert main([str(copy)]) == 0
     assert (copy / "report.html").read_bytes() == (main_run / "report.html").read_bytes()
+
+
+def test_python_m_optim_report_rebuilds_nothing_and_names_the_command_that_does(main_run, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(main_run, copy)
+    (copy / "report.html").unlink()
+    before = sorted(p.name for p in copy.iterdir())
+    proc = subprocess.run([sys.executable, "-m", "optim.report", str(copy)], capture_output=True, text=True, timeout=300,
+                          cwd=Path(__file__).resolve().parents[3])
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr.count("\n") == 1 and "python -m optim.web.report RUN_DIR" in proc.stderr
+    assert sorted(p.name for p in copy.iterdir()) == before
 
 
 def test_hover_texts_have_the_design_and_axle_wear(main_run):
@@ -198,7 +213,7 @@ def test_verdict_rows_of_variants_and_transient_blocks():
 
 def test_a_failing_web_page_leaves_the_run_complete(tmp_path, monkeypatch, capsys):
     import optim.web.report
-    from optim.run import run
+    from optim import run
 
     def broken(*args, **kwargs):
         raise RuntimeError("boom")
@@ -209,7 +224,7 @@ def test_a_failing_web_page_leaves_the_run_complete(tmp_path, monkeypatch, capsy
              "maneuver": {"kind": "step_steer", "steer_deg": 1.0, "speeds_kmh": [20, 60]}}
     out = run(study, tmp_path / "run", {"progress": False, "figures": False}).out
     assert (out / "results.json").is_file() and not (out / "report.html").exists()
-    assert "warning: report.html not written (RuntimeError: boom); rebuild it with python -m optim.report" in capsys.readouterr().err
+    assert "warning: report.html not written (RuntimeError: boom); rebuild it with python -m optim.web.report" in capsys.readouterr().err
 
 
 def test_heat_map_bins_are_the_minimum_over_the_feasible_designs(sweep_run):

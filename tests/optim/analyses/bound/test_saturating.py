@@ -102,7 +102,7 @@ def test_no_bound_where_the_premise_fails(change, needle):
 
 
 def test_a_saturating_study_reports_the_linear_bound_as_the_linear_models(tmp_path):
-    from optim.run import run
+    from optim import run
 
     # the reference below is the preset's small-angle linear model: the study pins it (the preset defaults to exact)
     spec = {"study": "sat_bound", "vehicle": {"preset": "heavy_passenger_vehicle_unequal", "tyre_model": "magic_formula",

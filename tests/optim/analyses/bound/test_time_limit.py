@@ -8,9 +8,10 @@ import json
 import pytest
 
 from optim import _deadline as deadline
+from optim import run
 from optim.analyses.bound._engine import TimeLimit, solve_bound
+from optim.cli import run_main
 from optim.pipeline import load_study
-from optim.run import main, run
 from tests.optim.clock import Ticking
 from tests.optim.sweep.test_resume import VEHICLE
 
@@ -69,7 +70,7 @@ def test_a_generous_limit_changes_no_byte_of_the_results_but_timings(tmp_path):
 def test_a_bad_limit_is_one_line_naming_file_line_and_key(tmp_path, capsys, value):
     path = _study(tmp_path, value)
     line = 1 + next(i for i, t in enumerate(path.read_text().splitlines()) if "timeout_s" in t)
-    assert main([str(path), "--out", str(tmp_path / "out")]) == 2
+    assert run_main([str(path), "--out", str(tmp_path / "out")]) == 2
     lines = capsys.readouterr().err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith(f"error: {path}:{line}: bound.timeout_s: "), lines
     assert not (tmp_path / "out").exists()

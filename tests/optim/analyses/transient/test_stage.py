@@ -5,7 +5,7 @@ import json
 import numpy as np
 import yaml
 
-from optim.run import run
+from optim import run
 
 
 def test_transient_stage_settles_on_the_core_baseline(tmp_path):
