@@ -51,10 +51,8 @@ def _axle_values(core: SolveResult) -> list:
 
 
     spec, base = core.objective_spec, core.baseline
-    if "tyres" not in spec:
-        return list(base.axle_wear)
-    objective = cast("Objective", SimpleNamespace(tyres=spec["tyres"], tread_mass=spec["tread_mass"]))  # its per-axle parts
-    return list(every_axle_value(spec["measure"], base.axle_wear, base.extra.get("axle_friction_work"), objective))
+    objective = cast("Objective", SimpleNamespace(tyres=spec.tyres, tread_mass=spec.tread_mass))  # its per-axle parts
+    return list(every_axle_value(spec.measure, base.axle_wear, base.extra.get("axle_friction_work"), objective))
 
 
 def route_lines(duty: RouteDutyCycle, report: str) -> list[str] | None:
@@ -80,7 +78,7 @@ def route_lines(duty: RouteDutyCycle, report: str) -> list[str] | None:
 
 def core_lines(core: SolveResult, report: str) -> list[str]:
     """The core's answer: the optimum against the original, or the baseline without a design block."""
-    measure = core.objective_spec["measure"]
+    measure = core.objective_spec.measure
     base = core.baseline
     opt = core.optimum
     if opt is None:
@@ -93,7 +91,7 @@ def core_lines(core: SolveResult, report: str) -> list[str]:
              f"{opt.objective:.6g} {_unit(measure)} ({_pct(opt.objective, base.objective)}) under {core.maneuver.kind}, "
              f"IPOPT {opt.solver.status}")
     b = opt.beyond_bounds
-    crit = opt.evaluation.handling.get("critical_speed")
+    crit = opt.evaluation.handling.critical_speed
     rests = f"it oversteers (critical speed {crit:.3g} m/s); " if crit is not None else ""
     if b is not None and b.success and b.objective < opt.objective * (1 - 1e-9):
         rests += (f"it sits on a bound of the study file: past it, {_design(b.design)} gives "

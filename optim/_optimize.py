@@ -21,7 +21,17 @@ from optim._evaluate import evaluate_design
 from optim._sobol import scale, sobol
 from optim.objectives import axle_output, every_axle_value
 from optim.problem import build_problem, problem_of
-from optim.results import BeyondBounds, CompareRow, Evaluation, Optimum, Scan, SolveResult
+from optim.results import (
+    BeyondBounds,
+    CompareRow,
+    ConstraintRow,
+    Evaluation,
+    FirstTyres,
+    ObjectiveSpec,
+    Optimum,
+    Scan,
+    SolveResult,
+)
 from optim.solvers import get_solver
 from optim.variables import KINDS
 
@@ -66,7 +76,7 @@ def beyond_bounds(problem: Problem, result: OptimizeResult) -> BeyondBounds | No
 
     if not result.success or not result.active_bounds:
         return None
-    sides = {(a["variable"], a["side"]) for a in result.active_bounds}
+    sides = {(a.variable, a.side) for a in result.active_bounds}
     variables = []
     for v in problem.variables:
         lo, hi = v.bounds
@@ -86,7 +96,7 @@ def beyond_bounds(problem: Problem, result: OptimizeResult) -> BeyondBounds | No
         design=design_dict(wide, found.x),
         objective=float(found.fun),
         objective_change_percent=100.0 * (found.fun / f0 - 1) if f0 else 0.0,
-        on_bound=[a["variable"] for a in found.active_bounds],
+        on_bound=[a.variable for a in found.active_bounds],
         status=found.status,
         success=bool(found.success),
     )
@@ -194,7 +204,7 @@ def _measure_values(study: Study, measure: str, evaluation: dict[str, Any]) -> l
                                        study.objective), float).tolist()
 
 
-def _first_tyres(study: Study, evaluations: dict[str, dict[str, Any]]) -> dict | None:
+def _first_tyres(study: Study, evaluations: dict[str, dict[str, Any]]) -> dict[str, FirstTyres] | None:
     """With a ``wear`` block: per design, the first tyres to wear out and after how many km, the friction work per
     tyre taken as a rate per metre driven (the speeds sharing the distance as the speed weights do, as
     ``optim.analyses.wear`` does)."""
@@ -210,7 +220,7 @@ def _first_tyres(study: Study, evaluations: dict[str, dict[str, Any]]) -> dict |
         lives = life.axle_lives(study.vehicle.axle_names, np.asarray(e["axle_friction_work"], float) / share, count, kg,
                                 block.abrasion.resolved())
         first = life.first_worn(lives)
-        out[name] = {"axle": first.axle, "km": first.tread_life_km}
+        out[name] = FirstTyres(first.axle, first.tread_life_km)
     return out
 
 
@@ -231,13 +241,13 @@ def baseline_of(study: Study, caches: Caches | None = None) -> SolveResult:
         description=study.description,
         vehicle=study.vehicle,
         maneuver=study.maneuver,
-        objective_spec={
-            "measure": study.objective.measure,
-            "axles": [study.vehicle.axle_names[i] for i in study.objective.axles],
-            "speed_weights": list(study.objective.speed_weights),
-            "tyres": list(study.objective.tyres),  # per axle: the per-tyre and per-tread measures' divisors
-            "tread_mass": list(study.objective.tread_mass),  # per axle: usable tread of one tyre [kg]
-        },
+        objective_spec=ObjectiveSpec(
+            measure=study.objective.measure,
+            axles=[study.vehicle.axle_names[i] for i in study.objective.axles],
+            speed_weights=list(study.objective.speed_weights),
+            tyres=list(study.objective.tyres),  # per axle: the per-tyre and per-tread measures' divisors
+            tread_mass=list(study.objective.tread_mass),  # per axle: usable tread of one tyre [kg]
+        ),
         baseline=Evaluation.from_dict(evaluate_design(problem, problem.baseline)),
     )
 
@@ -272,7 +282,7 @@ def derived(study: Study, core: SolveResult, optimum: Optimum | None, improved: 
     return core.replace(
         optimum=optimum,
         scan=scan(problem, x, scan_index(problem)),
-        constraints=[{"label": c.label, "kind": c.kind, "lower": c.lower, "upper": c.upper} for c in problem.constraints],
+        constraints=[ConstraintRow(c.label, c.kind, c.lower, c.upper) for c in problem.constraints],
         compare=compare_section(study, (None, x) if improved else (None,), caches) if study.compare and compare else None,
     )
 

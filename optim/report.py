@@ -69,7 +69,7 @@ def figures(res: SolveResult) -> dict[str, bytes]:
     figs = {}
     if res.maneuver.curvature is None:  # a route's equivalent stations are no speed sweep: the route stage plots it
         figs["wear_vs_speed.png"] = plots.wear_vs_speed(kmh, names, curves, f"{res.study}: wear per axle, {kind}",
-                                                        res.objective_spec["speed_weights"], res.baseline.objective)
+                                                        res.objective_spec.speed_weights, res.baseline.objective)
     if "rollover" in res.baseline.extra:
         transfer = {"baseline": res.baseline.extra["axle_load_transfer"]}
         if res.optimum is not None:
@@ -84,8 +84,8 @@ def figures(res: SolveResult) -> dict[str, bytes]:
         }
         figs["objective_scan.png"] = plots.objective_scan(
             s.variable, s.unit, s.grid, s.objective, marks,
-            f"{res.study}: {res.objective_spec['measure']} wear against {s.variable}", feasible=s.feasible,
-            ylabel=f"{'worst-axle' if res.objective_spec['measure'] == 'max_axle' else 'total'} wear [N m]")
+            f"{res.study}: {res.objective_spec.measure} wear against {s.variable}", feasible=s.feasible,
+            ylabel=f"{'worst-axle' if res.objective_spec.measure == 'max_axle' else 'total'} wear [N m]")
     return figs
 
 
@@ -127,15 +127,15 @@ def handling_table(res: SolveResult) -> str:
     for key, unit in (("understeer_gradient", "rad s^2/m"), ("equivalent_wheelbase", "m"),
                       ("characteristic_speed", "m/s"), ("critical_speed", "m/s")):
         none = "none (no oversteer)" if key == "critical_speed" else "none (not understeering)"
-        row = [key, unit, _fmt(hb[key]) if hb[key] is not None else none]
+        b, o = getattr(hb, key), getattr(ho, key) if ho else None
+        row = [key, unit, _fmt(b) if b is not None else none]
         if ho:
-            row += [_fmt(ho[key]) if ho[key] is not None else none,
-                    _pct(ho[key], hb[key]) if hb[key] is not None and ho[key] is not None else "-"]
+            row += [_fmt(o) if o is not None else none, _pct(o, b) if b is not None and o is not None else "-"]
         rows.append(row)
     for k, v in enumerate(res.maneuver.speeds):
-        row = [f"yaw_rate_gain at {v * 3.6:g} km/h", "1/s", _fmt(hb["yaw_rate_gain"][k])]
+        row = [f"yaw_rate_gain at {v * 3.6:g} km/h", "1/s", _fmt(hb.yaw_rate_gain[k])]
         if ho:
-            row += [_fmt(ho["yaw_rate_gain"][k]), _pct(ho["yaw_rate_gain"][k], hb["yaw_rate_gain"][k])]
+            row += [_fmt(ho.yaw_rate_gain[k]), _pct(ho.yaw_rate_gain[k], hb.yaw_rate_gain[k])]
         rows.append(row)
     header = ["metric", "unit", "baseline"] + (["optimum", "change"] if ho else [])
     return _table(header, rows)
@@ -145,7 +145,7 @@ def oversteer_note(res: SolveResult) -> str:
     """A flag when the baseline or the optimum oversteers: above its critical speed no steady state is stable."""
     cases = [("the baseline", res.baseline)] + ([("the optimum", res.optimum.evaluation)] if res.optimum is not None else [])
     top = max(res.maneuver.speeds)
-    found = [(who, case.handling["critical_speed"]) for who, case in cases if case.handling.get("critical_speed") is not None]
+    found = [(who, case.handling.critical_speed) for who, case in cases if case.handling.critical_speed is not None]
     if not found:
         return ""
     text = "; ".join(f"{who}'s critical speed is {v:.3g} m/s ({3.6 * v:.0f} km/h)" for who, v in found)
@@ -177,7 +177,7 @@ def wear_table(res: SolveResult) -> str:
 
 def design_table(res: SolveResult) -> str:
     opt = _optimum(res)
-    active = {a["variable"]: a["side"] for a in opt.solver.active_bounds}
+    active = {a.variable: a.side for a in opt.solver.active_bounds}
     rows = []
     for label, x in opt.design.items():
         x0 = opt.design_baseline[label]
@@ -199,7 +199,7 @@ def compare_table(res: SolveResult) -> str:
         rows.append([r.kind, r.measure, ", ".join(f"{k} = {v:.4f}" for k, v in r.design.items()),
                      f"{r.objective_change_percent:+.2f} %", f"`{r.axle_measure or 'wear'}`"]
                     + [f"{c:+.1f} %" for c in change]
-                    + ([(f"{first['axle']} after {first['km']:,.0f} km" if first and first["km"] else "never")] if life else [])
+                    + ([(f"{first.axle} after {first.km:,.0f} km" if first and first.km else "never")] if life else [])
                     + [_pct(r.understeer_gradient, r.understeer_gradient_baseline), r.status])
     return _table(["maneuver", "measure", "optimal design", "objective change", "per axle"] + [f"{n}" for n in names]
                   + (["first tyres to replace"] if life else []) + ["understeer gradient change", "status"], rows)
@@ -233,13 +233,14 @@ def solver_text(res: SolveResult) -> str:
     sol = _optimum(res).solver
     lines = [f"- solver `{sol.name}`: status **{sol.status}**, {sol.iterations} iterations"]
     if sol.active_bounds:
-        lines.append("- active bounds: " + ", ".join(f"{a['variable']} at {a['side']} bound {a['bound']:g}" for a in sol.active_bounds))
+        lines.append("- active bounds: " + ", ".join(f"{a.variable} at {a.side} bound {a.bound:g}" for a in sol.active_bounds))
     else:
         lines.append("- active bounds: none")
     act = list(sol.active_constraints)
     if act:
         lines.append("- active constraints: " + ", ".join(
-            f"{a['constraint']}" + (f" ({a['axle']})" if "axle" in a else f" {a.get('side', '')} {_fmt(a.get('bound', ''))}") for a in act))
+            a.constraint + (f" ({a.axle})" if a.axle is not None else f" {a.side or ''} {_fmt(a.bound if a.bound is not None else '')}")
+            for a in act))
     else:
         lines.append("- active constraints: none")
     if not sol.success:
@@ -253,7 +254,7 @@ def beyond_bounds_text(res: SolveResult) -> str:
     b = opt.beyond_bounds
     if b is None:
         return ""
-    where = ", ".join(f"{a['variable']} from {a['bound']:g} to {b.bounds[a['variable']][0 if a['side'] == 'lower' else 1]:.4g}"
+    where = ", ".join(f"{a.variable} from {a.bound:g} to {b.bounds[a.variable][0 if a.side == 'lower' else 1]:.4g}"
                       for a in opt.solver.active_bounds)
     one = len(opt.solver.active_bounds) == 1
     head = (f"**The optimum sits on {'a bound' if one else 'bounds'} of the study file.** With "
@@ -355,7 +356,7 @@ def summary(res: SolveResult) -> str:
     names = res.vehicle.axle_names
     design = "; ".join(f"**{k} = {v:.4f}** (original {opt.design_baseline[k]:.4f}, {_change(v, opt.design_baseline[k])})"
                        for k, v in opt.design.items())
-    measure = res.objective_spec["measure"]
+    measure = res.objective_spec.measure
     key, what_per_axle = ("axle_wear", "Eq. 11 index") if MEASURES[measure].BASIS == "index" else ("axle_friction_work", "friction work")
     ours, base = (opt.evaluation.to_dict()[key], res.baseline.to_dict()[key])
     changes = ", ".join(f"{n} {_pct(o, b)}" for n, o, b in zip(names, ours, base))
@@ -394,8 +395,8 @@ def build_report(res: SolveResult, extra_sections: Sequence[str] = (), headline_
         vehicle_table(res),
         "## Maneuver and objective",
         f"`{kind}`, {param}, speeds {', '.join(f'{v * 3.6:g}' for v in m.speeds)} km/h, distance S = {m.distance:g} m, "
-        f"abrasion Ab = {m.abrasion:g}. Objective `{obj['measure']}` ({measure_label(obj['measure'])}) over axles {', '.join(obj['axles'])}, "
-        f"speed weights {', '.join(f'{w:g}' for w in obj['speed_weights'])}.",
+        f"abrasion Ab = {m.abrasion:g}. Objective `{obj.measure}` ({measure_label(obj.measure)}) over axles {', '.join(obj.axles)}, "
+        f"speed weights {', '.join(f'{w:g}' for w in obj.speed_weights)}.",
         "## Wear per axle",
         "Wear index W_i = Ab C_i alpha_i^2 S F_N,i/F_N0 [N m] (seed Eq. 11) at each speed. " + validity_note(res),
         wear_table(res),

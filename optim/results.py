@@ -93,6 +93,22 @@ class Section:
 
 
 @dataclass(frozen=True)
+class Handling(Section):
+    """Handling metrics of one design (``models.handling.handling_summary``, SI): ``understeer_gradient``
+    [rad s^2/m], ``equivalent_wheelbase`` [m], ``characteristic_speed`` [m/s] (None unless it understeers),
+    ``critical_speed`` [m/s] (None unless it oversteers); per speed ``yaw_rate_gain`` [1/s] and the
+    eigenvalues of the lateral dynamics (real and imaginary parts [1/s])."""
+
+    understeer_gradient: float
+    equivalent_wheelbase: float
+    characteristic_speed: float | None
+    critical_speed: float | None
+    yaw_rate_gain: list[float]
+    eigenvalues_real: list[list[float]]
+    eigenvalues_imag: list[list[float]]
+
+
+@dataclass(frozen=True)
 class Evaluation(Section):
     """Steady states of one design at the study's speeds.
 
@@ -112,7 +128,7 @@ class Evaluation(Section):
     wear: list
     axle_wear: list
     objective: float
-    handling: dict
+    handling: Handling
     extra: dict = field(default_factory=dict)  # outputs a model adds beyond these (kept in results.json)
     axles: list | None = None  # axle names, front to rear: the columns of the per-axle lists
     OPTIONAL = ("axles",)
@@ -173,6 +189,13 @@ class Optimum(Section):
         del rest["evaluation"]
         return {**out, **rest}
 
+    @classmethod
+    def from_dict(cls, d: dict) -> Optimum:
+        """Read back from results.json's ``optimum``, where the evaluation's fields sit beside the optimum's own."""
+        own = {f.name for f in fields(cls)} - {"evaluation"}
+        return super().from_dict({**{k: v for k, v in d.items() if k in own},
+                                  "evaluation": {k: v for k, v in d.items() if k not in own}})
+
 
 @dataclass(frozen=True)
 class Scan(Section):
@@ -184,6 +207,14 @@ class Scan(Section):
     objective: list
     feasible: list | None = None  # per grid point: a steady state at every speed and every constraint met
     OPTIONAL = ("feasible",)
+
+
+@dataclass(frozen=True)
+class FirstTyres(Section):
+    """A design's first tyres to wear out (a ``wear`` block): their axle and tread life [km] (None: never)."""
+
+    axle: str
+    km: float | None
 
 
 @dataclass(frozen=True)
@@ -209,8 +240,31 @@ class CompareRow(Section):
     axle_values_baseline: list | None = None
     axle_values: list | None = None
     axle_change_percent: list | None = None
-    first_tyres: dict | None = None  # with a wear block: the first tyres to wear out, {design: {axle, km}}
+    first_tyres: dict[str, FirstTyres] | None = None  # with a wear block: design (baseline, optimum) -> its first tyres
     OPTIONAL = ("axle_measure", "axle_values_baseline", "axle_values", "axle_change_percent", "first_tyres")
+
+
+@dataclass(frozen=True)
+class ObjectiveSpec(Section):
+    """The study's objective as resolved: its ``measure``, the ``axles`` it sums over (names), the
+    ``speed_weights``, and per axle the ``tyres`` (the per-tyre measures' divisor) and the usable
+    ``tread_mass`` of one tyre [kg] (the per-tread measures')."""
+
+    measure: str
+    axles: list[str]
+    speed_weights: list[float]
+    tyres: list[float]
+    tread_mass: list[float]
+
+
+@dataclass(frozen=True)
+class ConstraintRow(Section):
+    """One of the problem's constraints: its ``label``, ``kind`` and bounds (its metric's unit; None: open)."""
+
+    label: str
+    kind: str
+    lower: float | None
+    upper: float | None
 
 
 @dataclass(frozen=True)
@@ -221,12 +275,12 @@ class SolveResult(Section):
     description: str
     vehicle: Vehicle
     maneuver: Maneuver
-    objective_spec: dict
+    objective_spec: ObjectiveSpec
     baseline: Evaluation
     optimum: Optimum | None = None
     scan: Scan | None = None
-    constraints: list | None = None  # the problem's constraints: label, kind, lower, upper
-    compare: list | None = None  # CompareRow per kind x measure
+    constraints: list[ConstraintRow] | None = None  # the problem's constraints
+    compare: list[CompareRow] | None = None  # per kind x measure
     OPTIONAL = ("optimum", "scan", "constraints", "compare")
 
     def replace(self, **changes: Any) -> SolveResult:  # noqa: ANN401 - any of its fields

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from optim.results import Section
+from optim.solvers import ActiveBound, ActiveConstraint
 
 
 @dataclass(frozen=True)
@@ -70,8 +71,8 @@ class IpoptRun(Section):
     wall_time: float
     message: str
     x0: list[float]
-    active_bounds: list[dict]  # as OptimizeResult holds them (optim.solvers)
-    active_constraints: list[dict]
+    active_bounds: list[ActiveBound]  # as OptimizeResult holds them (optim.solvers)
+    active_constraints: list[ActiveConstraint]
     evaluations: dict[str, int]  # the solver's call counters
     feasible: bool
     max_violation: float | None  # None: no answer at the run's design

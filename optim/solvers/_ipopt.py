@@ -13,7 +13,7 @@ import numpy as np
 
 from optim.problem import nlp_key, nlp_parameters, parametric_nlp
 from optim.schema import SolverSpec
-from optim.solvers import OptimizeResult
+from optim.solvers import ActiveBound, ActiveConstraint, OptimizeResult
 
 if TYPE_CHECKING:
     from optim.problem import ParametricNlp, Problem
@@ -130,13 +130,13 @@ def _near(value: float, bound: float) -> bool:
     return np.isfinite(bound) and abs(value - bound) <= ACTIVE_TOL * max(1.0, abs(bound))
 
 
-def _active_bounds(problem: Problem, x: np.ndarray) -> list[dict]:
+def _active_bounds(problem: Problem, x: np.ndarray) -> list[ActiveBound]:
     out = []
     for var, xi, lo, hi in zip(problem.variables, x, problem.lower, problem.upper):
         if _near(xi, lo):
-            out.append({"variable": var.label, "side": "lower", "bound": float(lo)})
+            out.append(ActiveBound(var.label, "lower", float(lo)))
         elif _near(xi, hi):
-            out.append({"variable": var.label, "side": "upper", "bound": float(hi)})
+            out.append(ActiveBound(var.label, "upper", float(hi)))
     return out
 
 
@@ -146,7 +146,7 @@ def _near_all(values: np.ndarray, bounds: np.ndarray) -> np.ndarray:
         return np.isfinite(bounds) & (np.abs(values - bounds) <= ACTIVE_TOL * np.maximum(1.0, np.abs(bounds)))
 
 
-def _active_constraints(problem: Problem, g: np.ndarray, entry: _Entry) -> list[dict]:
+def _active_constraints(problem: Problem, g: np.ndarray, entry: _Entry) -> list[ActiveConstraint]:
     out, i = [], 0
     near_lower, near_upper = _near_all(g, entry.lbg), _near_all(g, entry.ubg)
     for c, n in zip(problem.nlp_constraints, entry.sizes):
@@ -157,12 +157,12 @@ def _active_constraints(problem: Problem, g: np.ndarray, entry: _Entry) -> list[
         if c.kind == "epigraph":
             for j in np.flatnonzero(lower):  # this axle is (one of) the worst: t - W_i at its bound 0
                 axle = problem.study.vehicle.axle_names[problem.study.objective.axles[j]]
-                out.append({"constraint": "max_axle_epigraph", "axle": axle, "value": float(gc[j])})
+                out.append(ActiveConstraint("max_axle_epigraph", axle=axle, value=float(gc[j])))
             continue
         for j in np.flatnonzero(lower | upper):
             element = int(j) if c.elements is None else int(c.elements[j])  # in the full constraint
             for side, bound, near in (("lower", c.lower, lower), ("upper", c.upper, upper)):
                 if near[j]:
-                    out.append({"constraint": c.label, "element": element, "side": side,
-                                "bound": float(bound * c.scale), "value": float(gc[j] * c.scale)})
+                    out.append(ActiveConstraint(c.label, element=element, side=side, bound=float(bound * c.scale),
+                                                value=float(gc[j] * c.scale)))
     return out

@@ -15,6 +15,7 @@ import pytest
 
 from optim import StudyError, load_study, solve
 from optim.report import _change, build_report, solver_text
+from optim.solvers import ActiveConstraint
 
 SPEC = {"study": "msg", "vehicle": {"preset": "heavy_passenger_vehicle"},
         "maneuver": {"kind": "fixed_path", "radius": 150.0, "speeds_kmh": [30, 60]}}
@@ -45,8 +46,8 @@ def test_a_design_change_is_a_per_cent_only_where_that_means_something(new, old,
 
 def test_constraint_bounds_in_a_report_are_rounded():
     sol = SimpleNamespace(name="ipopt", status="Solve_Succeeded", iterations=9, success=True, active_bounds=[],
-                          active_constraints=[{"constraint": "understeer_gradient", "side": "upper",
-                                               "bound": 0.0008417406430684656}])
+                          active_constraints=[ActiveConstraint("understeer_gradient", side="upper",
+                                                                   bound=0.0008417406430684656)])
     text = solver_text(SimpleNamespace(optimum=SimpleNamespace(solver=sol)))
     assert "understeer_gradient upper 0.0008417" in text and "0.00084174064" not in text
 
@@ -69,7 +70,7 @@ def test_an_oversteering_vehicle_is_flagged():
         {"name": "rear", "x": -b, "cornering_stiffness": Cr}]},
         "maneuver": {"kind": "step_steer", "steer_deg": 0.5, "speeds_kmh": [20, 50]}}
     res = solve(spec)
-    assert res.baseline.handling["critical_speed"] == pytest.approx(v_crit, rel=1e-9)
+    assert res.baseline.handling.critical_speed == pytest.approx(v_crit, rel=1e-9)
     report = build_report(res)
     assert f"**The vehicle oversteers**: the baseline's critical speed is {v_crit:.3g} m/s ({3.6 * v_crit:.0f} km/h)" in report
     assert "oversteers" not in build_report(solve(SPEC))  # the understeering preset is not flagged

@@ -29,7 +29,7 @@ def scan(problem, lo, hi, points=4001):
 def test_past_the_bound_it_finds_the_scan_optimum_of_the_wider_range(study):
     problem = build_problem(study)
     result = solve_local(problem)
-    assert [a["side"] for a in result.active_bounds] == ["upper"]  # the premise: on the bound
+    assert [a.side for a in result.active_bounds] == ["upper"]  # the premise: on the bound
     past = beyond_bounds(problem, result)
     assert past.bounds == {"steer[front2]": [0.3, 1.7]}  # moved out by the range, 1.0 + 0.7
     wide = build_problem(replace(study, variables=(replace(study.variables[0], bounds=(0.3, 1.7)),)))
@@ -54,8 +54,8 @@ def test_a_positive_quantity_keeps_its_sign_past_a_lower_bound(study):
     layout = load_study(ROOT / "studies" / "heavy_passenger_vehicle_layout.yaml")
     problem = build_problem(layout)
     result = solve_local(problem)
-    lt = next(a for a in result.active_bounds if a["variable"] == "Lt")
+    lt = next(a for a in result.active_bounds if a.variable == "Lt")
     past = beyond_bounds(problem, result)
-    assert past.bounds["Lt"][0] == pytest.approx(max(lt["bound"] - np.ptp(next(v.bounds for v in layout.variables if v.label == "Lt")),
-                                                     0.5 * lt["bound"]))
+    assert past.bounds["Lt"][0] == pytest.approx(max(lt.bound - np.ptp(next(v.bounds for v in layout.variables if v.label == "Lt")),
+                                                     0.5 * lt.bound))
     assert past.bounds["Lt"][0] > 0

@@ -114,7 +114,7 @@ def test_handling_constraint_is_respected_and_reported_active():
     K = float(understeer_gradient(vehicle_at(v, pr.variables, res.x).params()))
     assert abs(K - K0) <= limit * abs(K0) * (1 + 1e-6)
     assert res.fun > free.fun  # the constraint costs wear
-    assert any(a["constraint"] == "understeer_gradient" for a in res.active_constraints)
+    assert any(a.constraint == "understeer_gradient" for a in res.active_constraints)
 
 
 def test_solver_failure_is_a_result_not_an_exception():

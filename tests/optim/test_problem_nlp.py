@@ -100,13 +100,13 @@ def test_the_reduced_nlp_has_the_full_one_optimum(mu):
     x_full, g_full, ubg = full_nlp_optimum(pr, pr.x0)
     assert res.success
     assert res.x[0] == pytest.approx(x_full[0], abs=1e-7)
-    active = [a for a in res.active_constraints if a["constraint"] == "friction"]
+    active = [a for a in res.active_constraints if a.constraint == "friction"]
     friction_rows = [i for i, name in enumerate(pr.g_labels) if name.startswith("friction")]
     if mu is None:
         assert not active and g_full[friction_rows].max() < 0.97
     else:  # friction binds, on front2 at the top speed, and is reported at its row in the full constraint
         top = int(np.argmax(SPEEDS))
-        assert [a["element"] for a in active] == [top * 4 + 1]
+        assert [a.element for a in active] == [top * 4 + 1]
         assert g_full[friction_rows[top * 4 + 1]] == pytest.approx(0.98, abs=1e-8)
 
 

@@ -8,6 +8,8 @@ import yaml
 
 from optim import run
 from optim._output import _clean
+from optim.results import CompareRow, ConstraintRow, Handling, ObjectiveSpec, SolveResult
+from optim.solvers import ActiveBound, ActiveConstraint, OptimizeResult
 from optim.stages import _bound as bound
 from optim.stages import _pareto as pareto
 from optim.stages import _search as search
@@ -91,6 +93,39 @@ def test_the_typed_fields_name_what_results_json_holds(done):
     assert sr.grid.variables == ["steer[front2]", "steer[rear2]"] and sr.grid.best.objective == res["search"]["grid"]["best"]["objective"]
     sw = st["sweep"].data
     assert sw.n_designs == 32 and len(sw.best) == 3 and sw.best[0].objective == res["sweep"]["best"][0]["objective"]
+
+
+def test_the_core_result_is_the_results_json_core_and_reads_back_typed(done):
+    result, res = done
+    core = result.core.to_dict()
+    assert list(core) == [k for k in res if k in core]  # the same keys, in the file's order
+    assert _as_json(core) == {k: res[k] for k in core}
+    back = SolveResult.from_dict({k: res[k] for k in core})
+    assert _as_json(back.to_dict()) == {k: res[k] for k in core}
+    opt = back.optimum
+    assert isinstance(opt.solver, OptimizeResult) and isinstance(back.baseline.handling, Handling)
+    assert isinstance(back.objective_spec, ObjectiveSpec) and back.objective_spec.measure == "max_axle"
+    assert all(isinstance(c, ConstraintRow) for c in back.constraints or [])
+    assert all(isinstance(r, CompareRow) for r in back.compare or [])
+    assert back.baseline.handling.understeer_gradient == res["baseline"]["handling"]["understeer_gradient"]
+    assert [a.to_dict() for a in opt.solver.active_constraints] == res["optimum"]["solver"]["active_constraints"]
+    assert all(isinstance(a, ActiveBound) for a in opt.solver.active_bounds)
+
+
+def test_active_bounds_and_constraints_are_records_named_as_in_results_json(done):
+    result, res = done
+    runs = result.stages["search"].data.multistart + result.stages["search"].data.polish
+    # max_axle: the worst axles' epigraph rows are active at an IPOPT optimum (constraint, axle, value)
+    epigraph = [a for r in runs for a in r.active_constraints if a.constraint == "max_axle_epigraph"]
+    assert epigraph and all(isinstance(a, ActiveConstraint) and a.axle in result.core.vehicle.axle_names for a in epigraph)
+    stored = [a for r in res["search"]["multistart"] + res["search"]["polish"] for a in r["active_constraints"]
+              if a["constraint"] == "max_axle_epigraph"]
+    assert [list(a) for a in stored] == [["constraint", "axle", "value"]] * len(stored)
+    bound_row = ActiveConstraint("understeer_gradient", element=0, side="upper", bound=1e-3, value=1e-3)
+    assert list(bound_row.to_dict()) == ["constraint", "element", "side", "bound", "value"]
+    assert ActiveConstraint.from_dict(bound_row.to_dict()) == bound_row
+    on = ActiveBound("steer[front2]", "lower", 0.3)
+    assert on.to_dict() == {"variable": "steer[front2]", "side": "lower", "bound": 0.3} and ActiveBound.from_dict(on.to_dict()) == on
 
 
 def test_the_pages_are_built_from_the_typed_sections(done):

@@ -254,8 +254,8 @@ def test_compare_rows_per_axle_under_the_row_measure_and_first_tyres():
     np.testing.assert_allclose(row.axle_change_percent, 100 * (opt / base - 1), rtol=1e-9)
     worst = int(np.argmax(opt))
     km = tread_kg_by_hand() / (opt[worst] / 5 * 2.4 * MG_PER_KJ * 1000.0)  # Cenek's median 2.4 mg/kJ, 5 speeds
-    assert row.first_tyres["optimum"]["axle"] == st.vehicle.axle_names[worst]
-    assert row.first_tyres["optimum"]["km"] == pytest.approx(km, rel=1e-9)
+    assert row.first_tyres["optimum"].axle == st.vehicle.axle_names[worst]
+    assert row.first_tyres["optimum"].km == pytest.approx(km, rel=1e-9)
     table = compare_table(SimpleNamespace(vehicle=st.vehicle, compare=[row]))
     assert f"| `friction_work_per_tyre` | {row.axle_change_percent[0]:+.1f} %" in table
     assert f"{st.vehicle.axle_names[worst]} after {km:,.0f} km" in table

@@ -322,7 +322,7 @@ def compare(study: Study, base_vehicle: Vehicle, block: VariantsSpec, caches: Ca
                 veh, design, result = optimise(study, veh0, kind, values, caches)
                 extra = {"design": design, "solver_status": result.status, "solver_success": result.success,
                          "design_original": {v.label: KINDS[v.kind].baseline(veh0, v.axle) for v in study.variables},
-                         "active_bounds": result.active_bounds}
+                         "active_bounds": [a.to_dict() for a in result.active_bounds]}
             case = evaluate_case(veh, kind, values, man, weights)
             if opt:  # the optimum against the same case at its original design, for the verdict's reasons
                 orig = evaluate_case(veh0, kind, values, man, weights)
