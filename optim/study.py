@@ -82,6 +82,14 @@ class Maneuver:
             **({"curvature": list(self.curvature), "route": self.route} if self.curvature is not None else {}),
         }
 
+    @classmethod
+    def from_dict(cls, d: dict) -> Maneuver:
+        """Read back from what ``to_dict`` (results.json's ``maneuver``) holds."""
+        curvature = d.get("curvature")
+        return cls(kind=d["kind"], speeds=tuple(d["speeds"]), steer=d["steer"], radius=d["radius"],
+                   distance=d["distance"], abrasion=d["abrasion"],
+                   curvature=None if curvature is None else tuple(curvature), route=d.get("route"))
+
 
 @dataclass(frozen=True)
 class Variable:
