@@ -88,7 +88,7 @@ def test_the_answer_names_a_physical_measure_and_its_unit():
     work, tyres, tread = [300.0, 280.0, 500.0], [2.0, 2.0, 4.0], [14.0, 10.0, 14.0]
     per_kg = [w / (n * m) for w, n, m in zip(work, tyres, tread)]  # 10.71, 14.0, 8.93: the second axle's
     core = SimpleNamespace(
-        objective_spec={"measure": "tread_life", "tyres": tyres, "tread_mass": tread},
+        objective_spec=SimpleNamespace(measure="tread_life", tyres=tyres, tread_mass=tread),
         baseline=SimpleNamespace(objective=max(per_kg), axle_wear=[900.0, 100.0, 400.0],
                                  extra={"axle_friction_work": work}),
         optimum=None, vehicle=SimpleNamespace(axle_names=["front", "mid", "rear"]),

@@ -1,9 +1,12 @@
 """An axle has one colour in report.md's PNGs and in report.html's figures (``optim._colours``)."""
 from __future__ import annotations
 
+import json
+
 from optim import _colours as colours
 from optim import _figures as figures
 from optim import _plots as plots
+from optim import load_study, solve
 from optim.web import _figures as web
 
 
@@ -14,10 +17,12 @@ def test_one_colour_order_for_both_reports():
 
 
 def test_the_web_figure_colours_each_axle_as_the_png_does():
-    res = {"study": "s", "vehicle": {"axles": [{"name": n} for n in ("front1", "front2", "rear1")]},
-           "maneuver": {"speeds": [10.0, 20.0], "kind": "fixed_path"},
-           "baseline": {"wear": [[1.0, 2.0, 3.0], [2.0, 3.0, 4.0]]}, "optimum": {"wear": [[1.0, 2.0, 3.0], [2.0, 3.0, 4.0]]}}
+    study = {"study": "s", "vehicle": {"preset": "heavy_passenger_vehicle"},
+             "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [20, 60]}}
+    res = json.loads(json.dumps(solve(load_study(study)).to_dict()))  # the baseline only, as results.json holds it
     (fig,) = web.wear_vs_speed(res)
+    names = [a["name"] for a in res["vehicle"]["axles"]]
+    assert len(fig.data) == len(names) == 4
     for trace in fig.data:
-        axle = ["front1", "front2", "rear1"].index(trace.name.split(",")[0])
+        axle = names.index(trace.name.split(",")[0])
         assert trace.line.color == colours.axle_colour(axle)
