@@ -100,6 +100,8 @@ def positions(cols: dict[str, np.ndarray], file: FilePath) -> tuple[np.ndarray, 
         from pyproj import Proj  # start-up time: pyproj loads only when used (python -X importtime)
 
         lat, lon = cols["lat"], cols["lon"]
+        if len(lat) < MIN_POINTS:  # before the range check, which has no maximum of no points
+            raise RouteError("csv.file", f"{file.name}: {len(lat)} points, at least {MIN_POINTS} needed")
         if np.abs(lat).max() > 90 or np.abs(lon).max() > 180:
             raise RouteError("csv.file", f"{file.name}: lat/lon out of range (degrees expected)")
         # a route may cross longitude 180: each longitude is taken nearest its predecessor (a step of -179.9 deg

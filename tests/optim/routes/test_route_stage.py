@@ -111,6 +111,7 @@ BAD = [
     ({"routes": [{"name": "a", "osm": {"between": [[60.1760, 24.9500], [60.1720635, 24.9380205]]}}]},
      "route.routes[0].osm.between: no drivable road connects"),
     ({"routes": [{"name": "a", "csv": {"file": "few.csv"}}]}, "few.csv: 4 points, at least 5"),
+    ({"routes": [{"name": "a", "csv": {"file": "empty.csv"}}]}, "empty.csv: 0 points, at least 5"),  # lat, lon: no rows
     ({"routes": [{"name": "a", "csv": {"file": "nan.csv"}}]}, "row 3: y is not a finite number"),
     ({"routes": [{"name": "a", "csv": {"file": "rep.csv"}}]}, "row 4 repeats the point of row 3"),
     ({"routes": [{"name": "a", "csv": {"file": "time.csv"}}]}, "row 4: time 1 s is not after 2 s"),
@@ -122,6 +123,7 @@ BAD = [
 @pytest.mark.parametrize("block,message", BAD)
 def test_bad_input_one_line_exit_2_nothing_written(tmp_path, capsys, block, message):
     (tmp_path / "few.csv").write_text("x,y\n0,0\n1,0\n2,0\n3,0\n")
+    (tmp_path / "empty.csv").write_text("lat,lon\n\n")
     (tmp_path / "nan.csv").write_text("x,y\n0,0\n1,nan\n2,0\n3,0\n4,0\n")
     (tmp_path / "rep.csv").write_text("x,y\n0,0\n1,0\n1,0\n3,0\n4,0\n")
     (tmp_path / "time.csv").write_text("x,y,time\n0,0,0\n1,0,2\n2,0,1\n3,0,3\n4,0,4\n")
