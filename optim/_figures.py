@@ -10,7 +10,8 @@ asked again with the same data is drawn once, so a caller may ask early, on data
 change, and again at the end.
 
 ``plt`` is ``matplotlib.pyplot`` (Agg backend) imported on first use, so modules that plot can
-import it at the top without paying for matplotlib until a figure is drawn.
+import it at the top without paying for matplotlib until a figure is drawn. Its ``subplots`` makes
+figures at the PNG's resolution (``DPI``).
 """
 from __future__ import annotations
 
@@ -31,6 +32,7 @@ SKIPPED = None  # what a figure call returns under Renderer(enabled=False)
 Drawn: TypeAlias = "bytes | _Handle | _Inline | None"  # what a figure call returns: the PNG, one being drawn, or nothing
 
 _ACTIVE: list = []  # the active renderer (innermost last)
+DPI = 110  # dots per inch of every PNG; figures are made at it (plt.subplots) as well as saved at it
 
 
 class _LazyPyplot:
@@ -42,6 +44,11 @@ class _LazyPyplot:
         matplotlib.use("Agg")
         import matplotlib.pyplot as pyplot  # start-up time: matplotlib loads only when used (python -X importtime)
 
+        if name == "subplots":
+            # made at the saved resolution: the layout and the draw then share one renderer and its cache of
+            # text extents (made at 100 dpi, savefig measures every text again at 110), and the layout is
+            # computed from the very text extents that are drawn
+            return functools.partial(pyplot.subplots, dpi=DPI)
         return getattr(pyplot, name)
 
 

@@ -8,15 +8,17 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from optim._figures import COLOURS, figure, plt  # noqa: F401  (plt: matplotlib.pyplot, imported on first use)
+from optim._figures import COLOURS, DPI, figure, plt  # noqa: F401  (plt: matplotlib.pyplot, imported on first use)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 
-def to_png(fig: Figure, layout: bool = True) -> bytes:
-    """PNG bytes of ``fig``, drawn once (``layout``: tight layout, unless the caller laid it out)."""
+def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, float] | None = None) -> bytes:
+    """PNG bytes of ``fig``, drawn once: laid out tight (within ``rect`` of the figure, e.g. to leave room for a
+    figure legend below), unless ``layout`` is False (the caller laid it out). A title wider than the canvas
+    is wrapped onto more lines and the layout made again, so no title runs off the image."""
     if layout:
         # fig.tight_layout()'s layout, applied once: it leaves a placeholder layout engine behind, for
         # which savefig lays every text out again in a dry draw before the real one
@@ -24,11 +26,42 @@ def to_png(fig: Figure, layout: bool = True) -> bytes:
 
         # rect=None as fig.tight_layout() passes it: one layout pass (a rect, even (0, 0, 1, 1), makes a second);
         # matplotlib's stubs allow only a tuple, the engine takes None
-        TightLayoutEngine(rect=None).execute(fig)  # type: ignore[arg-type]
+        engine = TightLayoutEngine(rect=rect)  # type: ignore[arg-type]
+        engine.execute(fig)
+        if wrap_wide_titles(fig):
+            engine.execute(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=DPI)
     plt.close(fig)
     return buf.getvalue()
+
+
+def wrap_wide_titles(fig: Figure) -> bool:
+    """Wrap each title (axes titles, the figure's suptitle) that reaches past the canvas, less the layout's
+    padding, onto as many lines as it needs at spaces; True if any was (the layout is then stale)."""
+    import textwrap
+
+    import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
+
+    renderer = fig.canvas.get_renderer()
+    box = fig.bbox
+    pad = 1.08 * matplotlib.rcParams["font.size"] * fig.dpi / 72  # tight layout's padding (1.08 font sizes) in pixels
+    texts = [fig._suptitle] + [t for ax in fig.axes for t in (ax.title, ax._left_title, ax._right_title)]
+    wrapped = False
+    for text in texts:
+        if text is None or not text.get_visible() or not text.get_text():
+            continue
+        bb = text.get_window_extent(renderer)
+        lo, hi = box.x0 + pad, box.x1 - pad
+        if bb.x0 >= lo and bb.x1 <= hi:
+            continue
+        align = text.get_horizontalalignment()
+        room = {"left": hi - bb.x0, "right": bb.x1 - lo}.get(align, 2 * min((bb.x0 + bb.x1) / 2 - lo, hi - (bb.x0 + bb.x1) / 2))
+        lines = text.get_text().split("\n")
+        chars = max(10, int(max(map(len, lines)) * room / bb.width))
+        text.set_text("\n".join(textwrap.fill(line, chars, break_long_words=False) for line in lines))
+        wrapped = True
+    return wrapped
 
 
 DISPLAY_UNITS = {"N/rad": ("kN/rad", 1e-3)}  # SI unit -> (unit on a plot axis, factor): stiffnesses in kN/rad

@@ -99,5 +99,4 @@ def _draw(grids: Sequence[np.ndarray], e: Sequence[ArrayLike], colour_range: tup
         fig.legend(handles, names, loc="upper center", ncol=len(handles), bbox_to_anchor=(0.5, 0.955), fontsize=9)
     fig.suptitle(title, y=0.995)
     top = 1.0 - 0.75 / fig.get_figheight()  # room for the title and the legend above the panels
-    fig.tight_layout(rect=(0, 0, 1, top))
-    return to_png(fig, layout=False)
+    return to_png(fig, rect=(0, 0, 1, top))

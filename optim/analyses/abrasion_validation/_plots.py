@@ -41,5 +41,4 @@ def measured_against_predicted(s: ValidationSection, name: str) -> bytes:
     for a in ax:
         a.grid(True, alpha=0.3)
     fig.suptitle(f"{name}: measured against predicted abrasion", fontsize=10)
-    fig.tight_layout()
-    return to_png(fig, layout=False)
+    return to_png(fig)

@@ -71,8 +71,7 @@ def tornado(local: LocalElasticities, title: str) -> bytes:
     omitted = [labels[k] for k in range(len(labels)) if k not in keep]
     if omitted:
         fig.text(0.01, 0.0, "no elasticity (0 in the study): " + ", ".join(omitted), fontsize=8, va="bottom")
-    fig.tight_layout(rect=(0, 0.03 if omitted else 0, 1, 1))
-    return to_png(fig, layout=False)
+    return to_png(fig, rect=(0, 0.03 if omitted else 0, 1, 1))
 
 
 @figure
@@ -121,5 +120,4 @@ def sobol(sob: SobolIndices, title: str) -> bytes:
     a2.set_xlabel("axle (speed-weighted wear)")
     a2.set_title("wear of each axle: ST", fontsize=10)
     fig.suptitle(title, fontsize=11)
-    fig.tight_layout()
-    return to_png(fig, layout=False)
+    return to_png(fig)

@@ -47,5 +47,4 @@ def figure_of(data: TransientSection, study_name: str) -> bytes:
     ax[1, 0].legend(fontsize=7, ncol=2)
     ax[1, 1].legend(fontsize=7, ncol=2)
     fig.suptitle(f"{study_name}: response to a {math.degrees(data.steer):g} deg step steer", fontsize=10)
-    fig.tight_layout()
-    return to_png(fig, layout=False)
+    return to_png(fig)

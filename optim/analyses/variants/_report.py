@@ -236,8 +236,7 @@ def _case_grid(data: dict, kind: str, study_name: str, absolute: bool) -> bytes:
     fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=8)
     what = "absolute" if absolute else "normalised"
     fig.suptitle(f"{study_name}: wear per axle ({what}), {kind} - {KIND_TEXT[kind]}", fontsize=10)
-    fig.tight_layout(rect=(0, 0.06 if nrows == 1 else 0.04, 1, 1))
-    return to_png(fig, layout=False)
+    return to_png(fig, rect=(0, 0.06 if nrows == 1 else 0.04, 1, 1))
 
 
 @figure
@@ -270,8 +269,7 @@ def _change_bars(data: dict, study_name: str) -> bytes:
             ax.set_ylabel(f"wear change against {ref} [% of its total wear]")
         ax.legend(fontsize=8)
     fig.suptitle(f"{study_name}: per-axle wear change (speed-weighted sums), as a share of the reference's total", fontsize=10)
-    fig.tight_layout()
-    return to_png(fig, layout=False)
+    return to_png(fig)
 
 
 @figure
@@ -300,8 +298,7 @@ def _sensitivity(data: dict, study_name: str) -> bytes:
                       else f"wear change of '{sens['focus']}' [% of the reference's total wear]", fontsize=9)
         ax.legend(fontsize=8)
     fig.suptitle(f"{study_name}: sensitivity of the verdict to {sens['label']}", fontsize=10)
-    fig.tight_layout()
-    return to_png(fig, layout=False)
+    return to_png(fig)
 
 
 def _share_of_reference(row: dict, kind: str, i: int) -> float:
