@@ -59,7 +59,7 @@ def wrap_wide_titles(fig: Figure) -> bool:
         room = {"left": hi - bb.x0, "right": bb.x1 - lo}.get(align, 2 * min((bb.x0 + bb.x1) / 2 - lo, hi - (bb.x0 + bb.x1) / 2))
         lines = text.get_text().split("\n")
         chars = max(10, int(max(map(len, lines)) * room / bb.width))
-        text.set_text("\n".join(textwrap.fill(line, chars, break_long_words=False) for line in lines))
+        text.set_text("\n".join(textwrap.fill(line, chars, break_long_words=False, break_on_hyphens=False) for line in lines))
         wrapped = True
     return wrapped
 

@@ -92,3 +92,24 @@ def test_the_renderer_dies_with_the_run():
         time.sleep(0.1)
     os.kill(pid, 9)
     raise AssertionError("the renderer outlived the run")
+
+
+def test_the_main_study_figures_are_not_clipped(main_run):
+    """Every PNG of the main study has a blank frame all round (tight layout's padding): no title, label or legend
+    runs off the image; and each is drawn at the PNG's resolution."""
+    import io
+
+    from PIL import Image
+
+    from optim._figures import DPI
+
+    pngs = sorted(main_run.glob("*.png"))
+    assert {p.name for p in pngs} >= {"wear_vs_speed.png", "objective_scan.png", "roll_load_transfer.png", "search.png",
+                                      "tyres.png", "bound_steer_relation.png", "pareto_front.png"}
+    for path in pngs:
+        image = Image.open(io.BytesIO(path.read_bytes()))
+        assert round(image.info["dpi"][0]) == DPI, path.name
+        ink = (np.asarray(image.convert("RGB")) < 250).any(axis=2)
+        rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+        margins = (rows[0], ink.shape[0] - 1 - rows[-1], cols[0], ink.shape[1] - 1 - cols[-1])
+        assert min(margins) >= 4, f"{path.name}: ink {margins} px from the top, bottom, left, right edge"

@@ -38,3 +38,73 @@ def test_variant_change_is_a_share_of_the_reference_total():
     row = {"focus_axle_wear": {"k": new.tolist()}, "focus_change_percent": {"k": (100 * (new / ref - 1)).tolist()}}
     assert _share_of_reference(row, "k", 0) == pytest.approx(100 * (new[0] - ref[0]) / ref.sum(), rel=1e-9)
     assert _share_of_reference(row, "k", 1) == pytest.approx(0.0, abs=1e-9)
+
+
+def _ink_margins(png: bytes) -> tuple[int, int, int, int]:
+    """Blank rows/columns (no pixel darker than 250 in any channel) at the top, bottom, left and right of a PNG."""
+    import io
+
+    from PIL import Image
+
+    ink = (np.asarray(Image.open(io.BytesIO(png)).convert("RGB")) < 250).any(axis=2)
+    rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
+    return rows[0], ink.shape[0] - 1 - rows[-1], cols[0], ink.shape[1] - 1 - cols[-1]
+
+
+def _clipped(fig) -> list[str]:
+    """What of ``fig`` reaches past its canvas: each axes with everything it draws (ticks, labels, title, legend)
+    and the figure's own texts and legends; empty for a figure with nothing clipped."""
+    renderer = fig.canvas.get_renderer()
+    parts = [(ax.get_title() or "axes", ax.get_tightbbox(renderer)) for ax in fig.axes]
+    parts += [(t.get_text(), t.get_window_extent(renderer)) for t in [*fig.texts, fig._suptitle] if t is not None and t.get_text()]
+    parts += [("legend", leg.get_window_extent(renderer)) for leg in fig.legends]
+    box = fig.bbox
+    return [name for name, bb in parts if bb.x0 < box.x0 or bb.x1 > box.x1 or bb.y0 < box.y0 or bb.y1 > box.y1]
+
+
+def test_a_title_wider_than_the_canvas_is_wrapped_inside_it_with_every_word(monkeypatch):
+    from optim._figures import DPI
+    from optim._plots import to_png
+
+    monkeypatch.setattr(plt, "close", lambda fig: None)  # the figure is looked at after it is drawn
+
+    words = "per-axle wear change (speed-weighted sums), as a share of the reference's total wear, per speed and axle"
+    fig, axes = plt.subplots(1, 2, figsize=(6.0, 3.0))
+    assert fig.dpi == DPI  # made at the PNG's resolution, so the layout measures the texts that are drawn
+    axes[1].set_title(words)
+    fig.suptitle("a study with a long name: " + words, fontsize=10)
+    png = to_png(fig)
+    assert _clipped(fig) == []
+    assert " ".join(axes[1].get_title().split()) == words and "\n" in axes[1].get_title()  # wrapped, no word lost
+    assert min(_ink_margins(png)) >= 4  # the pixels agree: a blank frame all round
+    assert png[16:24] == (int(6.0 * DPI)).to_bytes(4, "big") + (int(3.0 * DPI)).to_bytes(4, "big")
+
+
+def test_a_title_that_fits_is_left_on_one_line():
+    from optim._plots import to_png
+
+    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    ax.set_title("objective against steer[front2]")
+    to_png(fig)
+    assert ax.get_title() == "objective against steer[front2]"
+
+
+def test_the_core_figures_keep_every_text_inside_the_canvas(monkeypatch):
+    """The wear figure with its change panel and long labels, the scan with an infeasible band: nothing clipped."""
+    from optim import _plots as plots
+
+    drawn = []
+    monkeypatch.setattr(plots.plt, "close", drawn.append)
+    speeds, axles = [20, 40, 60, 80, 100], ["front1", "front2", "rear1", "rear2"]
+    base = np.outer([0.1, 1.0, 10.0, 100.0, 1000.0], [1.0, 2.0, 3.0, 4.0])
+    pngs = [plots.wear_vs_speed(speeds, axles, {"baseline": base, "optimum": 0.9 * base}, "heavy_passenger_vehicle_unequal: "
+                                "wear per axle, fixed_path", weights=[0.2] * 5, objective=float(base.sum())),
+            plots.objective_scan("steer[front2]", "-", np.linspace(0.3, 1.0, 41), np.linspace(3.6e3, 3.4e3, 41),
+                                 {"baseline": (0.69, 3.5e3), "IPOPT optimum (within the constraints)": (0.8, 3.47e3)},
+                                 "heavy_passenger_vehicle_unequal: max_axle objective against steer[front2]",
+                                 feasible=np.linspace(0.3, 1.0, 41) < 0.8),
+            plots.roll_load_transfer(speeds, axles, {"baseline": 1e3 * base[:, :4] / 100}, 0.41, "load transfer per axle")]
+    assert len(drawn) == 3
+    for fig, png in zip(drawn, pngs):
+        assert _clipped(fig) == [], fig.axes[0].get_title()
+        assert min(_ink_margins(png)) >= 4
