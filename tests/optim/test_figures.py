@@ -113,3 +113,10 @@ def test_the_main_study_figures_are_not_clipped(main_run):
         rows, cols = np.flatnonzero(ink.any(axis=1)), np.flatnonzero(ink.any(axis=0))
         margins = (rows[0], ink.shape[0] - 1 - rows[-1], cols[0], ink.shape[1] - 1 - cols[-1])
         assert min(margins) >= 4, f"{path.name}: ink {margins} px from the top, bottom, left, right edge"
+
+
+def test_the_figure_process_imports_a_plot_module_without_its_stage_engine():
+    """The figure process imports a plot module to draw it; the tyres figure needs none of the stage's solvers."""
+    code = "import sys, optim.analyses.tyres._plots; print('optim.analyses.tyres._engine' in sys.modules)"
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=ENV, timeout=300)
+    assert proc.returncode == 0 and proc.stdout.strip() == "False", proc.stderr

@@ -8,7 +8,6 @@ import numpy as np
 from models.axles import on_tyre_model, tyre_of
 from optim._figures import figure
 from optim._plots import COLOURS, plt, to_png
-from optim.analyses.tyres._engine import linear_tyre
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle
@@ -17,6 +16,9 @@ if TYPE_CHECKING:
 
 def curves(vehicle: Vehicle, section: TyresSection) -> dict:
     """Per axle: per-tyre force-slip curves (static, outer, inner load at the fastest point) and operating points."""
+    # here, not at the top: the figure process imports this module to draw, and needs none of the stage's engine
+    from optim.analyses.tyres._engine import linear_tyre
+
     sat = on_tyre_model(vehicle, "magic_formula")
     lin = on_tyre_model(vehicle, "linear")
     base = section.baseline
