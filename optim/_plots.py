@@ -121,7 +121,7 @@ def wear_vs_speed(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves
         ax2.set_xlabel("speed [km/h]")
         share = "baseline objective" if objective else "baseline total wear"
         ax2.set_ylabel(f"weighted wear change [% of {share}]")
-        ax2.set_title(f"{labels[1]} - {labels[0]} per axle and speed (x speed weight / objective)")
+        ax2.set_title(f"{labels[1]} - {labels[0]} per axle and speed\n(x speed weight / objective)")  # two lines: one is wider than the panel
         ax2.grid(True, alpha=0.3)
         ax2.legend(fontsize=8)
     return to_png(fig)
