@@ -108,3 +108,23 @@ def test_the_core_figures_keep_every_text_inside_the_canvas(monkeypatch):
     for fig, png in zip(drawn, pngs):
         assert _clipped(fig) == [], fig.axes[0].get_title()
         assert min(_ink_margins(png)) >= 4
+
+
+def test_the_layout_measures_the_texts_at_the_resolution_they_are_drawn(monkeypatch):
+    """Made, laid out and saved at one resolution: every text extent is measured at the PNG's dpi, so the draw
+    reuses the layout's extents (matplotlib caches them per renderer and dpi) and lays out what it measured."""
+    import matplotlib.text
+
+    from optim._figures import DPI
+    from optim._plots import objective_scan
+
+    measured = []
+    metrics = matplotlib.text._get_text_metrics_with_cache
+
+    def spy(renderer, text, fontprop, ismath, dpi):  # matplotlib passes the last two by keyword
+        measured.append((text, dpi))
+        return metrics(renderer, text, fontprop, ismath=ismath, dpi=dpi)
+
+    monkeypatch.setattr(matplotlib.text, "_get_text_metrics_with_cache", spy)
+    objective_scan("steer[front2]", "-", [0.3, 0.6, 1.0], [3.0e3, 2.9e3, 3.4e3], {"optimum": (0.6, 2.9e3)}, "scan")
+    assert measured and {dpi for _, dpi in measured} == {DPI}
