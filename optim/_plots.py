@@ -37,30 +37,35 @@ def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, fl
 
 
 def wrap_wide_titles(fig: Figure) -> bool:
-    """Wrap each title (axes titles, the figure's suptitle) that reaches past the canvas, less the layout's
-    padding, onto as many lines as it needs at spaces; True if any was (the layout is then stale)."""
+    """Wrap each title wider than its room onto as many lines as it needs, at spaces: an axes title within its
+    axes (so it neither overlaps the next panel's nor runs off the image), the figure's suptitle within the
+    canvas less the layout's padding. True if any was wrapped (the layout is then stale)."""
     import textwrap
 
     import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
     renderer = fig.canvas.get_renderer()
-    box = fig.bbox
     pad = 1.08 * matplotlib.rcParams["font.size"] * fig.dpi / 72  # tight layout's padding (1.08 font sizes) in pixels
-    texts = [fig._suptitle] + [t for ax in fig.axes for t in (ax.title, ax._left_title, ax._right_title)]
+    lo, hi = fig.bbox.x0 + pad, fig.bbox.x1 - pad
+    texts = [(fig._suptitle, lo, hi)] + [(t, max(lo, ax.bbox.x0), min(hi, ax.bbox.x1)) for ax in fig.axes
+                                          for t in (ax.title, ax._left_title, ax._right_title)]
     wrapped = False
-    for text in texts:
+    for text, left, right in texts:
         if text is None or not text.get_visible() or not text.get_text():
             continue
-        bb = text.get_window_extent(renderer)
-        lo, hi = box.x0 + pad, box.x1 - pad
-        if bb.x0 >= lo and bb.x1 <= hi:
-            continue
-        align = text.get_horizontalalignment()
-        room = {"left": hi - bb.x0, "right": bb.x1 - lo}.get(align, 2 * min((bb.x0 + bb.x1) / 2 - lo, hi - (bb.x0 + bb.x1) / 2))
-        lines = text.get_text().split("\n")
-        chars = max(10, int(max(map(len, lines)) * room / bb.width))
-        text.set_text("\n".join(textwrap.fill(line, chars, break_long_words=False, break_on_hyphens=False) for line in lines))
-        wrapped = True
+        original = text.get_text().split("\n")
+        chars = max(map(len, original))
+        for _ in range(8):  # a proportional font: narrow it until it fits (a word longer than the room stays whole)
+            bb = text.get_window_extent(renderer)
+            if bb.x0 >= left - 0.5 and bb.x1 <= right + 0.5:
+                break
+            room = {"left": right - bb.x0, "right": bb.x1 - left}.get(text.get_horizontalalignment(), right - left)
+            chars = min(chars - 1, int(chars * room / bb.width))
+            if chars < 8:
+                break
+            text.set_text("\n".join(textwrap.fill(line, chars, break_long_words=False, break_on_hyphens=False)
+                                     for line in original))
+            wrapped = True
     return wrapped
 
 

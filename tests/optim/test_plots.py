@@ -128,3 +128,21 @@ def test_the_layout_measures_the_texts_at_the_resolution_they_are_drawn(monkeypa
     monkeypatch.setattr(matplotlib.text, "_get_text_metrics_with_cache", spy)
     objective_scan("steer[front2]", "-", [0.3, 0.6, 1.0], [3.0e3, 2.9e3, 3.4e3], {"optimum": (0.6, 2.9e3)}, "scan")
     assert measured and {dpi for _, dpi in measured} == {DPI}
+
+
+def test_panel_titles_wider_than_their_panels_do_not_overlap(monkeypatch):
+    """Three panels, each titled with a long design (the variants' case grid): each title is wrapped within its own
+    panel, so no two titles share a pixel column."""
+    from optim._plots import to_png
+
+    monkeypatch.setattr(plt, "close", lambda fig: None)
+    fig, axes = plt.subplots(1, 3, figsize=(14.4, 4.4), sharey=True)
+    for ax, case in zip(axes, ("original", "front-heavy", "tandem-heavy")):
+        ax.set_title(f"{case}: roll_stiffness[front1] = 600000 N m/rad, roll_stiffness[rear1] = 500000 N m/rad", fontsize=9)
+    to_png(fig)
+    renderer = fig.canvas.get_renderer()
+    spans = [ax.title.get_window_extent(renderer) for ax in axes]
+    for ax, bb in zip(axes, spans):
+        assert ax.bbox.x0 - 0.5 <= bb.x0 and bb.x1 <= ax.bbox.x1 + 0.5
+    assert all(a.x1 < b.x0 for a, b in zip(spans, spans[1:]))
+    assert _clipped(fig) == []
