@@ -17,8 +17,9 @@ if TYPE_CHECKING:
 
 def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, float] | None = None) -> bytes:
     """PNG bytes of ``fig``, drawn once: laid out tight (within ``rect`` of the figure, e.g. to leave room for a
-    figure legend below), unless ``layout`` is False (the caller laid it out). A title wider than the canvas
-    is wrapped onto more lines and the layout made again, so no title runs off the image."""
+    figure legend below), unless ``layout`` is False (the caller laid it out). A title wider than its room
+    (its axes; the canvas, for the suptitle) is wrapped and the layout made again: no title runs off the
+    image or over the next panel's."""
     if layout:
         # fig.tight_layout()'s layout, applied once: it leaves a placeholder layout engine behind, for
         # which savefig lays every text out again in a dry draw before the real one
