@@ -17,9 +17,9 @@ if TYPE_CHECKING:
 
 def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, float] | None = None) -> bytes:
     """PNG bytes of ``fig``, drawn once: laid out tight (within ``rect`` of the figure, e.g. to leave room for a
-    figure legend below), unless ``layout`` is False (the caller laid it out). A title wider than its room
-    (its axes; the canvas, for the suptitle) is wrapped and the layout made again: no title runs off the
-    image or over the next panel's."""
+    figure legend below), unless ``layout`` is False (the caller laid it out). A title or axis label longer
+    than its room (its axes; the canvas, for the suptitle) is wrapped and the layout made again: no title
+    or label runs off the image or over the next panel's."""
     if layout:
         # fig.tight_layout()'s layout, applied once: it leaves a placeholder layout engine behind, for
         # which savefig lays every text out again in a dry draw before the real one
@@ -38,30 +38,37 @@ def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, fl
 
 
 def wrap_wide_titles(fig: Figure) -> bool:
-    """Wrap each title wider than its room onto as many lines as it needs, at spaces: an axes title within its
-    axes (so it neither overlaps the next panel's nor runs off the image), the figure's suptitle within the
-    canvas less the layout's padding. True if any was wrapped (the layout is then stale)."""
+    """Wrap each title and axis label longer than its room onto as many lines as it needs, at spaces: an axes
+    title and x label within the axes' width, a y label within their height (so none runs over the next
+    panel's or off the image), the figure's suptitle within the canvas less the layout's padding. True if any
+    was wrapped (the layout is then stale)."""
     import textwrap
 
     import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
     renderer = fig.canvas.get_renderer()
     pad = 1.08 * matplotlib.rcParams["font.size"] * fig.dpi / 72  # tight layout's padding (1.08 font sizes) in pixels
-    lo, hi = fig.bbox.x0 + pad, fig.bbox.x1 - pad
-    texts = [(fig._suptitle, lo, hi)] + [(t, max(lo, ax.bbox.x0), min(hi, ax.bbox.x1)) for ax in fig.axes
-                                          for t in (ax.title, ax._left_title, ax._right_title)]
+    box = fig.bbox
+    lo, hi = box.x0 + pad, box.x1 - pad
+    texts = [(fig._suptitle, 0, lo, hi)]
+    for ax in fig.axes:
+        across = (max(lo, ax.bbox.x0), min(hi, ax.bbox.x1))
+        texts += [(t, 0, *across) for t in (ax.title, ax._left_title, ax._right_title, ax.xaxis.label)]
+        texts.append((ax.yaxis.label, 1, max(box.y0 + pad, ax.bbox.y0), min(box.y1 - pad, ax.bbox.y1)))
     wrapped = False
-    for text, left, right in texts:
+    for text, vertical, start, end in texts:
         if text is None or not text.get_visible() or not text.get_text():
             continue
         original = text.get_text().split("\n")
         chars = max(map(len, original))
         for _ in range(8):  # a proportional font: narrow it until it fits (a word longer than the room stays whole)
             bb = text.get_window_extent(renderer)
-            if bb.x0 >= left - 0.5 and bb.x1 <= right + 0.5:
+            a, b = (bb.y0, bb.y1) if vertical else (bb.x0, bb.x1)
+            if a >= start - 0.5 and b <= end + 0.5:
                 break
-            room = {"left": right - bb.x0, "right": bb.x1 - left}.get(text.get_horizontalalignment(), right - left)
-            chars = min(chars - 1, int(chars * room / bb.width))
+            align = "center" if vertical else text.get_horizontalalignment()
+            room = {"left": end - a, "right": b - start}.get(align, end - start)
+            chars = min(chars - 1, int(chars * room / (b - a)))
             if chars < 8:
                 break
             text.set_text("\n".join(textwrap.fill(line, chars, break_long_words=False, break_on_hyphens=False)

@@ -146,3 +146,21 @@ def test_panel_titles_wider_than_their_panels_do_not_overlap(monkeypatch):
         assert ax.bbox.x0 - 0.5 <= bb.x0 and bb.x1 <= ax.bbox.x1 + 0.5
     assert all(a.x1 < b.x0 for a, b in zip(spans, spans[1:]))
     assert _clipped(fig) == []
+
+
+def test_a_y_label_longer_than_its_axes_is_wrapped_within_their_height(monkeypatch):
+    """A change axis labelled with its full basis (the variants' sensitivity figure): wrapped, every word kept."""
+    from optim._plots import to_png
+
+    monkeypatch.setattr(plt, "close", lambda fig: None)
+    label = "wear change of 'engine optimum' [% of the reference's total wear]"
+    fig, axes = plt.subplots(1, 2, figsize=(12.0, 4.2))
+    for ax in axes:
+        ax.set_ylabel(label, fontsize=9)
+    fig.suptitle("fig6: sensitivity of the verdict to original steer gain of front2 [-]", fontsize=10)
+    png = to_png(fig)
+    for ax in axes:
+        bb = ax.yaxis.label.get_window_extent(fig.canvas.get_renderer())
+        assert ax.bbox.y0 - 0.5 <= bb.y0 and bb.y1 <= ax.bbox.y1 + 0.5
+        assert " ".join(ax.get_ylabel().split()) == label and "\n" in ax.get_ylabel()
+    assert _clipped(fig) == [] and min(_ink_margins(png)) >= 4
