@@ -8,15 +8,18 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from optim._figures import COLOURS, figure, plt  # noqa: F401  (plt: matplotlib.pyplot, imported on first use)
+from optim._figures import COLOURS, DPI, figure, plt  # noqa: F401  (plt: matplotlib.pyplot, imported on first use)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
 
-def to_png(fig: Figure, layout: bool = True) -> bytes:
-    """PNG bytes of ``fig``, drawn once (``layout``: tight layout, unless the caller laid it out)."""
+def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, float] | None = None) -> bytes:
+    """PNG bytes of ``fig``, drawn once: laid out tight (within ``rect`` of the figure, e.g. to leave room for a
+    figure legend below), unless ``layout`` is False (the caller laid it out). A title or axis label longer
+    than its room (its axes; the canvas, for the suptitle) is wrapped and the layout made again: no title
+    or label runs off the image or over the next panel's."""
     if layout:
         # fig.tight_layout()'s layout, applied once: it leaves a placeholder layout engine behind, for
         # which savefig lays every text out again in a dry draw before the real one
@@ -24,11 +27,54 @@ def to_png(fig: Figure, layout: bool = True) -> bytes:
 
         # rect=None as fig.tight_layout() passes it: one layout pass (a rect, even (0, 0, 1, 1), makes a second);
         # matplotlib's stubs allow only a tuple, the engine takes None
-        TightLayoutEngine(rect=None).execute(fig)  # type: ignore[arg-type]
+        engine = TightLayoutEngine(rect=rect)  # type: ignore[arg-type]
+        engine.execute(fig)
+        if wrap_wide_titles(fig):
+            engine.execute(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=110)
+    fig.savefig(buf, format="png", dpi=DPI)
     plt.close(fig)
     return buf.getvalue()
+
+
+def wrap_wide_titles(fig: Figure) -> bool:
+    """Wrap each title and axis label longer than its room onto as many lines as it needs, at spaces: an axes
+    title and x label within the axes' width, a y label within their height (so none runs over the next
+    panel's or off the image), the figure's suptitle within the canvas less the layout's padding. True if any
+    was wrapped (the layout is then stale)."""
+    import textwrap
+
+    import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
+
+    renderer = fig.canvas.get_renderer()
+    pad = 1.08 * matplotlib.rcParams["font.size"] * fig.dpi / 72  # tight layout's padding (1.08 font sizes) in pixels
+    box = fig.bbox
+    lo, hi = box.x0 + pad, box.x1 - pad
+    texts = [(fig._suptitle, 0, lo, hi)]
+    for ax in fig.axes:
+        across = (max(lo, ax.bbox.x0), min(hi, ax.bbox.x1))
+        texts += [(t, 0, *across) for t in (ax.title, ax._left_title, ax._right_title, ax.xaxis.label)]
+        texts.append((ax.yaxis.label, 1, max(box.y0 + pad, ax.bbox.y0), min(box.y1 - pad, ax.bbox.y1)))
+    wrapped = False
+    for text, vertical, start, end in texts:
+        if text is None or not text.get_visible() or not text.get_text():
+            continue
+        original = text.get_text().split("\n")
+        chars = max(map(len, original))
+        for _ in range(8):  # a proportional font: narrow it until it fits (a word longer than the room stays whole)
+            bb = text.get_window_extent(renderer)
+            a, b = (bb.y0, bb.y1) if vertical else (bb.x0, bb.x1)
+            if a >= start - 0.5 and b <= end + 0.5:
+                break
+            align = "center" if vertical else text.get_horizontalalignment()
+            room = {"left": end - a, "right": b - start}.get(align, end - start)
+            chars = min(chars - 1, int(chars * room / (b - a)))
+            if chars < 8:
+                break
+            text.set_text("\n".join(textwrap.fill(line, chars, break_long_words=False, break_on_hyphens=False)
+                                     for line in original))
+            wrapped = True
+    return wrapped
 
 
 DISPLAY_UNITS = {"N/rad": ("kN/rad", 1e-3)}  # SI unit -> (unit on a plot axis, factor): stiffnesses in kN/rad
@@ -88,7 +134,7 @@ def wear_vs_speed(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves
         ax2.set_xlabel("speed [km/h]")
         share = "baseline objective" if objective else "baseline total wear"
         ax2.set_ylabel(f"weighted wear change [% of {share}]")
-        ax2.set_title(f"{labels[1]} - {labels[0]} per axle and speed (x speed weight / objective)")
+        ax2.set_title(f"{labels[1]} - {labels[0]} per axle and speed\n(x speed weight / objective)")  # two lines: one is wider than the panel
         ax2.grid(True, alpha=0.3)
         ax2.legend(fontsize=8)
     return to_png(fig)
