@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import io
+import textwrap
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -42,8 +43,6 @@ def wrap_wide_titles(fig: Figure) -> bool:
     title and x label within the axes' width, a y label within their height (so none runs over the next
     panel's or off the image), the figure's suptitle within the canvas less the layout's padding. True if any
     was wrapped (the layout is then stale)."""
-    import textwrap
-
     import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
     renderer = fig.canvas.get_renderer()

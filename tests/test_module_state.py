@@ -81,6 +81,7 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "optim/search/_samplers.py:SAMPLERS": ("constant", REGISTRY),
     "optim/search/_storage.py:TRIAL_OPS": ("constant", TABLE),
     "optim/solvers/__init__.py:SOLVERS": ("constant", REGISTRY),
+    "optim/stages/registry.py:CORE_WEB_FIGURES": ("constant", REGISTRY),
     "optim/stages/registry.py:_VARIANT_FIGURES": ("constant", REGISTRY),
     "optim/sweep/_vector.py:_BINARY": ("constant", TABLE),
     "optim/sweep/_vector.py:_MATH1": ("constant", TABLE),
