@@ -18,8 +18,9 @@ Two paths, chosen once per process (``vector_path``):
   ``-O3 -mavx2 -mfma``, no ``-ffast-math`` or ``-ffinite-math-only``: a NaN or inf propagates as in
   IEEE arithmetic, comparisons with NaN are false, and ``fmax``/``fmin`` keep C99's rule (the other
   argument where one is NaN), so a point that fails is seen as failed. The values differ from the
-  scalar path's in the last bits (libmvec is within 4 ulp; ``a*b+c`` contracts to FMA): relative
-  1e-12 after a Newton solve. Points are computed in whole blocks of 4 (the last ones padded), so a
+  scalar path's in the last bits (libmvec is within 4 ulp; ``a*b+c`` contracts to FMA; a division by
+  a constant, or by a divisor several quotients share, is a product by its reciprocal, within 1 ulp:
+  ``_divisors``): relative 1e-12 after a Newton solve. Points are computed in whole blocks of 4 (the last ones padded), so a
   point's bits do not depend on where it sits in the batch.
 - scalar: the same algorithm on doubles with ``-O3`` (no AVX2 + FMA, no libmvec, or an operation with
   no 4-wide variant: fmod, remainder): each operation written as casadi's C generator writes it
@@ -116,9 +117,23 @@ def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str]
     if not f.is_a("SXFunction"):
         raise ValueError(f"{f.name()}: an SX Function is needed (expand an MX one: f.expand())")
     unary, binary = (_VUNARY, _VBINARY) if vector else (_UNARY, _BINARY)
+    divisor = _divisors(f) if vector else {}
     lines, used, nw = [], set(), 0
+    reciprocal: dict[tuple[int, int], str] = {}  # a shared divisor -> its reciprocal's variable, once written
     for k in range(f.n_instructions()):
         op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+        if k in divisor:  # the vector path: a division by a constant or a shared divisor, as a product
+            c, key = divisor[k]
+            if c is not None:
+                rhs = f"(a{i[0]}*K({_literal(1.0 / c)}))"
+            else:
+                if key not in reciprocal:
+                    reciprocal[key] = f"r{len(reciprocal)}"
+                    lines.append(f"const v4d {reciprocal[key]} = K(1.)/a{i[1]};")
+                rhs = f"(a{i[0]}*{reciprocal[key]})"
+            lines.append(f"a{o[0]} = {rhs};")
+            nw = max(nw, o[0] + 1)
+            continue
         if op == ca.OP_OUTPUT:
             lines.append(f"ST(y{o[0]}, ri{o[0]}, rj{o[0]}, {o[1]}, a{i[0]});" if vector
                          else f"y{o[0]}[i*ri{o[0]} + {o[1]}*rj{o[0]}] = a{i[0]};")
@@ -147,6 +162,46 @@ def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str]
             raise ValueError(f"{f.name()}: operation {op} has no {'vector ' if vector else ''}batch C form")
         lines.append(f"a{o[0]} = {rhs};")
     return lines, used, nw
+
+
+def _divisors(f: ca.Function) -> dict[int, tuple[float | None, tuple[int, int]]]:
+    """The divisions the vector path writes as products: instruction -> (the constant divisor c, or None for
+    a divisor shared by several divisions; the divisor's (work slot, version)).
+
+    A division costs as much as 4-8 multiplications (``vdivpd``); casadi's algorithm divides by constants
+    (a load's ``/ Fz0``, the residual's ``/ (M g)``) and by one value several times (Cramer's rule's
+    determinant, the slopes of atan): x / c is written x * (1/c) (c normal and 1/c normal, else a division),
+    and the divisions by a shared divisor d as one 1/d and products. Within 1 ulp of each quotient (exact
+    where c is a power of 2); 1/0 = inf, 1/inf = 0 and NaN keep x / d's zeros, infinities and NaNs (a
+    subnormal shared d, whose reciprocal overflows, is no value of the graphs here)."""
+    const: dict[int, float] = {}
+    version: dict[int, int] = {}
+    uses: dict[tuple[int, int], list[int]] = {}
+    out: dict[int, tuple[float | None, tuple[int, int]]] = {}
+    for k in range(f.n_instructions()):
+        op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+        if op == ca.OP_OUTPUT:
+            continue
+        if op == ca.OP_DIV:
+            key = (i[1], version.get(i[1], 0))
+            c = const.get(i[1])
+            if c is not None and _normal(c) and _normal(1.0 / c):
+                out[k] = (c, key)
+            else:
+                uses.setdefault(key, []).append(k)
+        version[o[0]] = version.get(o[0], 0) + 1
+        if op == ca.OP_CONST:
+            const[o[0]] = f.instruction_constant(k)
+        else:
+            const.pop(o[0], None)
+    for key, ks in uses.items():
+        if len(ks) > 1:
+            out.update({k: (None, key) for k in ks})
+    return out
+
+
+def _normal(c: float) -> bool:
+    return math.isfinite(c) and abs(c) >= 2.2250738585072014e-308
 
 
 def vectorisable(f: ca.Function) -> bool:

@@ -82,6 +82,42 @@ def test_the_vector_path_computes_four_points_per_instruction(libs):
     assert "_ZGVdN4v_atan" in symbols and "_ZGVdN4vv_pow" in symbols  # libmvec's 4-wide AVX2 maths
 
 
+def divisions() -> ca.Function:
+    """Quotients by constants (one a power of 2, one whose reciprocal is subnormal), three by one divisor and
+    its reciprocal (casadi's own operation, ``OP_INV``)."""
+    x = ca.SX.sym("x", 2)
+    a, d = x[0], x[1]
+    return ca.Function("divisions", [x], [ca.vertcat(a / 3.7, a / 0.25, a / 1e308, a / d, (a + 1) / d, a * a / d, 1 / d)])
+
+
+def test_the_vector_path_divides_once_per_divisor():
+    lines = vector.loop_body(divisions(), vector=True)[0]
+    # 1/d once for its three quotients, a / 1e308 (1/1e308 is subnormal) and casadi's 1/d
+    assert sum("/" in line for line in lines) == 3
+    assert any(f"*K({(4.0).hex()})" in line for line in lines)  # a / 0.25 as a * 4, exactly
+    assert sum("/" in line for line in vector.loop_body(divisions())[0]) == 7  # the scalar path: casadi's divisions
+
+
+@pytest.mark.skipif(not vector.vector_path(), reason="no AVX2 + FMA vector path on this machine")
+def test_a_product_by_the_reciprocal_is_the_quotient_within_one_ulp(libs):
+    f = divisions()
+    rng = np.random.default_rng(3)
+    X = np.column_stack([rng.standard_cauchy(4000), rng.standard_cauchy(4000)])
+    specials = [(0.0, 0.0), (1.0, 0.0), (-1.0, 0.0), (1.0, -0.0), (0.0, np.inf), (np.inf, np.inf), (np.inf, 2.0),
+                (np.nan, 1.0), (1.0, np.nan), (-0.0, 3.0), (5e-324, 1.0), (1e300, 1e-300)]
+    X = np.vstack([X, specials])
+    with np.errstate(all="ignore"):  # numpy's quotients are the IEEE ones
+        a, d = X[:, 0], X[:, 1]
+        exact = np.column_stack([a / 3.7, a / 0.25, a / 1e308, a / d, (a + 1) / d, a * a / d, 1 / d])
+    got = vector.BatchFunction(f, libs, vector=True)(X)[0]
+    fin = np.isfinite(exact) & (exact != 0)
+    assert np.all(np.abs(got[fin] - exact[fin]) <= np.spacing(np.abs(exact[fin])))
+    assert np.array_equal(np.isnan(got), np.isnan(exact)) and np.array_equal(got[~fin & ~np.isnan(exact)],
+                                                                          exact[~fin & ~np.isnan(exact)])
+    assert np.array_equal(np.signbit(got[~np.isnan(exact)]), np.signbit(exact[~np.isnan(exact)]))  # -0 and -inf kept
+    assert np.array_equal(got[:, 1], exact[:, 1], equal_nan=True)  # by a power of 2: the same bits
+
+
 @pytest.mark.parametrize("path", PATHS)
 def test_a_nan_or_inf_point_fails_alone(libs, path):
     x = ca.SX.sym("x", 2)
