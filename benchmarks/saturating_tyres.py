@@ -10,7 +10,8 @@
    start, 2 Newton steps and 1 chord step on the formula) on casadi's C and on the vectorised batch C
    (``optim.sweep._vector``), each with
    the robust re-solve of its unconverged points, beside the goal (5e6 points/s on 2 cores) and the
-   work per point against the machine's peak. The
+   work per point against the machine's peak; then where the vectorised kernel's time goes (its CPU
+   time per point whole and without its atan, sin and cos calls, ``time_split``). The
    vehicle is the 8x4 laden truck on the shipped 315/80R22.5 file with load transfer; each point is
    a design (steer gain of axle 2, stiffness scale) and a speed on a 200 m circle. The share of
    points that converged (residual <= 1e-9, on the branch) is printed too.
@@ -30,6 +31,7 @@ import statistics
 import sys
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -44,6 +46,7 @@ from models.axles import on_tyre_model  # noqa: E402
 from models.presets import truck_8x4_laden  # noqa: E402
 from models.steady_state import OUTPUTS, model_function, two_track_args  # noqa: E402
 from models.vehicle import Vehicle  # noqa: E402
+from optim.sweep import _vector  # noqa: E402
 from optim.sweep._compiled import CompiledFunction  # noqa: E402
 from optim.sweep._vector import BatchFunction  # noqa: E402
 
@@ -167,7 +170,9 @@ def ipopt_routes(model, repeats, cold):
 
 GOAL = 3.0  # the saturating optimum at most 3x the linear one's wall time
 STEADY_GOAL = 5e6  # Magic Formula steady states per second on 2 cores
-PEAK = 2 * 2.25e9 * 4 * 2  # flop/s: 2 cores x 2.25 GHz x 4 doubles x 2 (one fused multiply-add per cycle)
+# flop/s: 2 cores x 2.25 GHz x 2 FMA pipes (Zen 2 has two 256-bit FMA units) x 4 doubles x 2 flops per FMA;
+# the base clock (the guest sees no boost): an upper bound of the double-precision arithmetic
+PEAK = 2 * 2.25e9 * 2 * 4 * 2
 
 
 def main() -> None:
@@ -230,6 +235,45 @@ def operations(f: ca.Function) -> int:
     return sum(f.instruction_id(k) not in skip for k in range(f.n_instructions()))
 
 
+@contextmanager
+def without_calls(names: tuple[str, ...]):
+    """Batch C written with libmvec's ``names`` (atan, sin, cos) replaced by their argument: a kernel that
+    does all of the work per point but those calls (its values are no steady states), to time them apart."""
+    plain = _vector.batch_source
+
+    def stripped(f: ca.Function, vector: bool) -> str:
+        src = plain(f, vector)
+        for name in names:
+            src = src.replace(f"= _ZGVdN4v_{name}(", "= (")
+        return src
+    _vector.batch_source = stripped
+    try:
+        yield
+    finally:
+        _vector.batch_source = plain
+
+
+def time_split(f: ca.Function, n: int, repeats: int) -> list[tuple[str, float]]:
+    """CPU seconds per point of the vectorised kernel of ``f`` on 1 thread, whole and without its
+    transcendental calls (``without_calls``); the kernels interleaved, medians of ``repeats`` rounds."""
+    variants = {"whole kernel": (), "without atan": ("atan",), "without sin, cos": ("sin", "cos"),
+                "without atan, sin, cos": ("atan", "sin", "cos")}
+    kernels = {}
+    for label, names in variants.items():
+        with without_calls(names):
+            kernels[label] = BatchFunction(f)
+    rng = np.random.default_rng(2)
+    D = np.column_stack([rng.uniform(0.5, 0.9, n), rng.uniform(0.8, 1.2, n)])
+    V = rng.uniform(20, 100, n) / 3.6
+    cpu: dict[str, list[float]] = {label: [] for label in kernels}
+    for _ in range(repeats):
+        for label, kernel in kernels.items():
+            c0 = time.process_time()
+            kernel(D, V)
+            cpu[label].append((time.process_time() - c0) / n)
+    return [(label, statistics.median(v)) for label, v in cpu.items()]
+
+
 def throughput_table(args: argparse.Namespace) -> None:
     sat = on_tyre_model(truck_8x4_laden(), "magic_formula")
     lin = on_tyre_model(truck_8x4_laden(), "linear")
@@ -256,6 +300,7 @@ def throughput_table(args: argparse.Namespace) -> None:
                     assert np.allclose(Y[:, 0], ref[:, 0], rtol=1e-9), "fast and robust schedules disagree"
     fast = point_function(sat, "fast")
     ops, counts = operations(fast), operation_counts(fast)
+    kept = sum("/" in line for line in _vector.loop_body(fast, vector=True)[0])
     print()
     print(f"Work per point of the fast schedule: {ops} operations of casadi's graph ({', '.join(f'{v} {k}' for k, v in counts.items())}; "
           f"8 tyres: {FAST}, the final residual and Jacobian (existence margin), lift margin and wear). By hand, "
@@ -263,8 +308,29 @@ def throughput_table(args: argparse.Namespace) -> None:
           "2 divisions), without its slope (a chord step) the same but the cosine; a series step is rational; "
           "the load terms (Ky's sin(2 atan u) written as 2u/(1+u^2)) about 20 more per tyre and speed. At the vectorised "
           f"rate on 2 threads that is {vec2 * ops / 1e9:.2f} Gop/s, {vec2 * ops / PEAK:.1%} of the machine's "
-          f"{PEAK / 1e9:.0f} Gflop/s (2 cores x 2.25 GHz x 4-wide FMA), counting each operation as one flop "
-          "(an atan or sin is in fact tens).")
+          f"{PEAK / 1e9:.0f} Gflop/s (2 cores x 2.25 GHz x 2 FMA pipes x 4 doubles x 2 flops), counting each "
+          "operation as one flop (an atan or sin is in fact tens). The vectorised C writes the divisions by a "
+          f"constant or by a shared divisor as products by its reciprocal: {kept} of the {counts['divisions']} "
+          "divisions are left.")
+    if vec2:
+        split = time_split(fast, min(args.points, 400_000), max(args.repeats, 5))
+        whole = split[0][1]
+        print()
+        print("Where the time of the vectorised kernel goes (CPU time per point on 1 thread, the kernels interleaved, "
+              "medians; a kernel without a function's calls does all the rest of the work):")
+        print()
+        print("| kernel | CPU ns per point | share of the whole kernel | cycles per point at 2.25 GHz |")
+        print("|---|---|---|---|")
+        for label, t in split:
+            print(f"| {label} | {t * 1e9:.0f} | {t / whole:.0%} | {t * 2.25e9:.0f} |")
+        rest, other = split[-1][1], ops - counts["atan"] - counts["sin"] - counts["cos"]
+        t_atan, t_trig = whole - split[1][1], whole - split[2][1]
+        print()
+        print(f"The {counts['atan']} atan calls take {t_atan / whole:.0%} of the kernel "
+              f"({4 * t_atan * 2.25e9 / counts['atan']:.0f} cycles per 4-wide call), the {counts['sin']} sin and "
+              f"{counts['cos']} cos calls {t_trig / whole:.0%} "
+              f"({4 * t_trig * 2.25e9 / (counts['sin'] + counts['cos']):.0f} cycles per call); the {other} other "
+              f"operations {rest / whole:.0%}, {other / (4 * rest * 2.25e9):.1f} 4-wide instructions per cycle.")
 
 
 if __name__ == "__main__":
