@@ -371,3 +371,27 @@ def test_axle_functions_equal_their_python_definitions():
                 assert np.allclose(np.array(g, float), np.array(w, float), rtol=1e-13, atol=1e-9)
     assert np.allclose(np.array(ax.small_slip_stiffness(p, setup)).ravel(),
                        [a.tyres * float(a.tyre.cornering_stiffness(a.load / a.tyres)) for a in veh.axles], rtol=1e-13)
+
+
+def test_the_series_start_is_nearer_the_root_than_the_previous_speed_s_steady_state():
+    """Why each speed starts afresh: on the sweep study's grid (200 m, 20-100 km/h in steps of 20 km/h)
+    the loaded linear start with one Newton step on the tyres' series is nearer each speed's steady
+    state (fsolve's root of the equations written out here) than the previous speed's steady state,
+    as it is or scaled by the ratio of the lateral accelerations: a warm start along the speeds would
+    need more Newton steps, not fewer."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    setup, p = veh.tyre_setup(), veh.params()
+    series = nonlinear._series_step(setup, "fixed_path")
+    args = nonlinear._args(p, setup)
+    R, previous = 200.0, None
+    for V in np.arange(20, 101, 20) / 3.6:
+        r = equations(veh, "fixed_path", R, V)
+        delta, beta, _ = nonlinear.loaded_linear_start(p, setup, "fixed_path", R, V)
+        start = np.array(series(ca.vertcat(beta, delta), 1.0, *args, V, R)).ravel()
+        root = fsolve(r, start, xtol=1e-13)
+        assert np.max(np.abs(r(root))) <= 1e-12
+        if previous is not None:
+            z, v2 = previous
+            nearest = np.linalg.norm(start - root)
+            assert nearest < np.linalg.norm(z - root) and nearest < np.linalg.norm(z * V**2 / v2 - root)
+        previous = (root, V**2)
