@@ -62,9 +62,11 @@ def wheel_slip_angle(x: Scalar, y: Scalar, delta: Scalar, beta: Scalar, kappa: S
 
 
 def slip_angles(p: VehicleParams, beta: Scalar, delta: Scalar, kappa: Scalar, kinematics: str = "exact") -> Expr:
-    """Per-axle slip angles of the single-track model (every axle at y = 0) [rad]."""
+    """Per-axle slip angles of the single-track model (every axle at y = 0) [rad]; exact:
+    ``atan((sin(beta) + x kappa) / cos(beta)) - delta``, ``wheel_slip_angle`` at y = 0 over the model's
+    range |beta| < 90 deg, where cos(beta) > 0 (one atan and a division cost less than an atan2)."""
     if kinematics == "exact":
-        return wheel_slip_angle(p.x, 0.0, p.steer * delta, beta, kappa)
+        return ca.atan((ca.sin(beta) + p.x * kappa) / ca.cos(beta)) - p.steer * delta
     return beta + p.x * kappa - p.steer * delta
 
 

@@ -96,6 +96,21 @@ def test_exact_single_track_is_the_vector_balance(radius, speed, tyres):
     np.testing.assert_allclose(out["longitudinal_forces"][:, 0], [0, 0, T / 2, T / 2], atol=1e-6 * vehicle.mass * G)
 
 
+def test_single_track_slip_angle_is_the_velocity_s_angle_over_the_range():
+    """The single track's exact slip angle, written with atan and a division, is the angle of the axle
+    station's velocity (cos(beta), sin(beta) + x kappa) less its wheel angle (numpy's atan2) for every
+    beta below 90 deg, on both sides of the turn and of the CG, up to tight curvatures."""
+    p = heavy_passenger_vehicle().params()
+    x, s = np.array(p.x).ravel(), np.array(p.steer).ravel()
+    b, d, k = ca.SX.sym("beta"), ca.SX.sym("delta"), ca.SX.sym("kappa")
+    f = ca.Function("alpha", [b, d, k], [kinematics.slip_angles(p, b, d, k, "exact")])
+    for beta in np.radians([-89.9, -60.0, -10.0, 0.0, 3.0, 45.0, 89.9]):
+        for kappa in (-0.2, -0.01, 0.0, 0.005, 0.125):
+            delta = 0.3 * kappa
+            hand = np.arctan2(np.sin(beta) + x * kappa, np.cos(beta)) - s * delta
+            np.testing.assert_allclose(np.array(f(beta, delta, kappa)).ravel(), hand, rtol=1e-14, atol=1e-15)
+
+
 def test_large_angles_differ_from_the_small_angle_model():
     """At 8 m the front steer is some 40 deg: exact and small-angle steady states part (the audit's point)."""
     vehicle = heavy_passenger_vehicle()
