@@ -59,6 +59,11 @@ FAST_STEPS = (2, 1)
 SERIES_STEPS = 1  # Newton steps on the tyres' series polynomials before FAST_STEPS (``solve_fast``)
 FAST_STEPS_WITHOUT_SERIES = (3, 1)  # the two-track model (no series step): from the loaded start alone
 SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), FAST_STEPS[:1])}  # "fast" as solve_fast takes it
+# The fast schedule graded by the lateral acceleration: the further a_y is below the tyres' friction, the
+# nearer the series start is to the root, so fewer steps reach the tolerance. (largest a_y / (mu g), steps)
+# in ascending order; above the last bound FAST_STEPS. ``graded_schedule`` names one per speed.
+GRADED_STEPS = ((0.05, (1, 0)), (0.2, (1, 1)))
+FAST_SCHEDULES = {"fast": None, **{f"fast_{k}_{m}": (k, m) for _, (k, m) in GRADED_STEPS}}  # name -> steps
 P_FIELDS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 
 
@@ -264,8 +269,8 @@ def solve(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed
           schedule: str = "robust") -> tuple[Expr, Expr, Expr]:
     """(delta, beta, yaw_rate) of the steady state on the branch of the linear one (casadi expressions);
     the fast schedule: ``solve_fast``."""
-    if schedule == "fast":
-        return solve_fast(p, setup, kind, value, speed)
+    if schedule in FAST_SCHEDULES:
+        return solve_fast(p, setup, kind, value, speed, FAST_SCHEDULES[schedule])
     step = _functions(setup, kind)[0]
     stages, iterations = SCHEDULES[schedule]
     z = unknowns(kind, *linear_start(p, setup, kind, value, speed)) * stages[0]
@@ -276,6 +281,22 @@ def solve(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed
         for _ in range(n_iter):
             z = step(z, t, *_args(p, setup), speed, value)
     return states(kind, z, 1.0, speed, value)
+
+
+def graded_schedule(setup: ax.TyreSetup, lateral_acceleration: float) -> str:
+    """The fast schedule (a name of ``FAST_SCHEDULES``) for states of lateral acceleration at most
+    ``lateral_acceleration`` [m/s^2]: ``GRADED_STEPS`` by its share of the tyres' least friction
+    coefficient times g; "fast" (``FAST_STEPS``) above them, on the two-track model (no series step)
+    and on tyres without a friction coefficient. Fewer steps are a cost only: the caller checks every
+    state and solves those that missed again by the robust schedule."""
+    mu = [t.friction_coefficient() for t in setup.tyres]
+    if setup.two_track or not mu or any(m is None or m <= 0 for m in mu):
+        return "fast"
+    share = abs(lateral_acceleration) / (min(m for m in mu if m is not None) * GRAVITY)
+    for bound, (k, m) in GRADED_STEPS:
+        if share <= bound:
+            return f"fast_{k}_{m}"
+    return "fast"
 
 
 @cache

@@ -249,17 +249,25 @@ def two_track_args(p: VehicleParams, setup: ax.TyreSetup) -> list[Expr]:
 
 
 def evaluate(p: VehicleParams, kind: str, value: Scalar, speeds: Sequence[float], abrasion: Scalar = 1.0, distance: Scalar = 1.0,
-             setup: ax.TyreSetup | None = None, schedule: str = "robust") -> dict[str, Expr]:
-    """Outputs at each of ``speeds``, horizontally stacked over the speeds (``schedule``: see ``outputs``).
+             setup: ax.TyreSetup | None = None, schedule: str | tuple[str, ...] = "robust") -> dict[str, Expr]:
+    """Outputs at each of ``speeds``, horizontally stacked over the speeds (``schedule``: see ``outputs``;
+    a tuple: one per speed, ``nonlinear.graded_schedule``).
 
     Scalar outputs come back as 1 x n_speeds and per-axle outputs as
     n_axles x n_speeds casadi matrices (DM for numeric ``p``, SX for symbolic).
     """
     n = p.x.shape[0]
-    f = model_function(setup or n, kind, schedule).map(len(speeds))
-    args = [getattr(p, k) for k in PARAM_INPUTS] + [ca.DM(list(speeds)).T, value, abrasion, distance]
-    res = f(*args, *two_track_args(p, setup or linear_setup(n)))
-    return dict(zip(OUTPUTS, res))
+    args = [getattr(p, k) for k in PARAM_INPUTS]
+    extra = two_track_args(p, setup or linear_setup(n))
+    if isinstance(schedule, str):
+        res = model_function(setup or n, kind, schedule).map(len(speeds))(*args, ca.DM(list(speeds)).T, value, abrasion,
+                                                                            distance, *extra)
+        return dict(zip(OUTPUTS, res))
+    shape = getattr(value, "shape", ())
+    per_speed = len(shape) == 2 and shape[1] == len(speeds) > 1  # one value per speed (a route's stations)
+    cols = [model_function(setup or n, kind, s)(*args, V, value[:, k] if per_speed else value, abrasion, distance, *extra)
+            for k, (V, s) in enumerate(zip(speeds, schedule, strict=True))]
+    return {name: ca.horzcat(*[c[i] for c in cols]) for i, name in enumerate(OUTPUTS)}
 
 
 STATE_OUTPUTS = ("wear", "friction_work", "equations", "existence_margin", "lift_margin", "axle_utilisation")

@@ -164,7 +164,7 @@ class Graph:
 
     @classmethod
     def build(cls, study: Study, kind: str, measure: str, setup: TyreSetup | None = None, caches: Caches | None = None,
-              schedule: str = "robust") -> Graph:
+              schedule: str | tuple[str, ...] = "robust") -> Graph:
         """The graph of ``study`` under ``kind`` and ``measure``; built once for each distinct key in ``caches``
         (``optim._caches``; None: built here, not shared).
 
@@ -172,7 +172,8 @@ class Graph:
         numbers are inputs), so every study sharing speeds, objective, constraints, tyres, kind
         and measure shares one graph (variants, separate studies in a process, tests).
         ``setup``: other tyres than the study's (``Problem.nlp_graph``: linear ones). ``schedule``: the
-        saturating tyres' Newton schedule (``models.nonlinear.SCHEDULES``; the sweep's first pass: "fast").
+        saturating tyres' Newton schedule (``models.nonlinear.SCHEDULES``; the sweep's first pass: a fast
+        schedule per speed, ``models.nonlinear.graded_schedule``).
         """
         if caches is None:
             return cls._build(study, kind, measure, setup, None, schedule)
@@ -181,7 +182,7 @@ class Graph:
 
     @classmethod
     def _build(cls, study: Study, kind: str, measure: str, setup: TyreSetup | None, caches: Caches | None,
-               schedule: str = "robust") -> Graph:
+               schedule: str | tuple[str, ...] = "robust") -> Graph:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         setup = setup or study.vehicle.tyre_setup()
         sym, columns, roll, out = cls._outputs(study, kind, setup, caches, schedule)
@@ -193,7 +194,8 @@ class Graph:
         return cls(f, kind, measure, n, speeds, study.objective, tuple(study.constraints), setup, roll)
 
     @classmethod
-    def _outputs(cls, study: Study, kind: str, setup: TyreSetup, caches: Caches | None, schedule: str = "robust") -> tuple:
+    def _outputs(cls, study: Study, kind: str, setup: TyreSetup, caches: Caches | None,
+                 schedule: str | tuple[str, ...] = "robust") -> tuple:
         """The graph's symbols and its outputs but the objective: the same expressions under every measure,
         so the graphs of one study's measures (its comparison rows) share them, built once per owner."""
         if caches is None:
@@ -202,7 +204,7 @@ class Graph:
         return caches.graphs.get(key, lambda: cls._symbolic(study, kind, setup, schedule))
 
     @staticmethod
-    def _symbolic(study: Study, kind: str, setup: TyreSetup, schedule: str = "robust") -> tuple:
+    def _symbolic(study: Study, kind: str, setup: TyreSetup, schedule: str | tuple[str, ...] = "robust") -> tuple:
         n, speeds = study.vehicle.n_axles, tuple(study.maneuver.speeds)
         columns = vehicle_inputs(setup)
         # other tyres than the study's (linear, no roll model) still take the roll metrics of the study's roll model

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 import casadi as ca
 import numpy as np
 
+from models import nonlinear
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim._design import design_params
 from optim.problem import Graph, checked_constraints, feasible, problem_of
@@ -44,12 +45,24 @@ PER_DESIGN = ("objective", "understeer_gradient", "equivalent_wheelbase")
 Layout = dict[str, tuple[int, int, int]]  # output name -> (start, rows, cols) in the design function's y
 
 
-def design_function(study: Study, schedule: str = "robust") -> tuple[ca.Function, Layout, np.ndarray, np.ndarray]:
+def fast_schedule(study: Study, values: Sequence[float]) -> tuple[str, ...]:
+    """The sweep's fast schedule at each speed (``models.nonlinear.graded_schedule``), graded by the
+    speed's largest lateral acceleration over the sweep's values: V^2 over the smallest radius on a
+    fixed path; "fast" at every speed under a fixed steering input (a_y unknown before the solve)."""
+    m = study.maneuver
+    if m.kind != "fixed_path":
+        return tuple("fast" for _ in m.speeds)
+    radius = min(abs(float(v)) for v in values)
+    return tuple(nonlinear.graded_schedule(study.vehicle.tyre_setup(), V**2 / radius) for V in m.speeds)
+
+
+def design_function(study: Study, schedule: str | tuple[str, ...] = "robust") -> tuple[ca.Function, Layout, np.ndarray, np.ndarray]:
     """``(d, value) -> y`` of the study, the layout of ``y`` (name -> (start, rows, cols)) and
     the constraint bounds (lower, upper) of ``Problem.g_bounds`` (the constraints as the problem scales them).
 
-    ``schedule``: the saturating tyres' Newton schedule (``models.nonlinear.SCHEDULES``); another than
-    the problem's own ("robust") builds the problem's graph again with it, the same outputs."""
+    ``schedule``: the saturating tyres' Newton schedule (``models.nonlinear.SCHEDULES``, or one per speed:
+    ``fast_schedule``); another than the problem's own ("robust") builds the problem's graph again with it,
+    the same outputs."""
     problem = problem_of(study)
     m = study.maneuver
     value = ca.SX.sym("value")
@@ -91,7 +104,7 @@ class SweepModel:
     values: list[float]  # the maneuver kind's parameter (SI): radii [m] (fixed_path) or the steering input [rad] (step_steer)
     kind: str
     backend: str = "auto"
-    fast_function: str = ""  # saturating tyres: design_function under the "fast" schedule (optim.sweep._saturating)
+    fast_function: str = ""  # saturating tyres: design_function under the fast schedules (``fast_schedule``; optim.sweep._saturating)
     _eval: CompiledFunction | _MapEvaluator | None = field(default=None, repr=False, compare=False)
 
     @classmethod
@@ -101,10 +114,10 @@ class SweepModel:
         f, layout, lower, upper = design_function(study)
         m = study.maneuver
         newton = not study.vehicle.tyre_setup().closed_form and not MANEUVER_KINDS[m.kind].STATIONS
+        values = list(values or [0.0 if MANEUVER_KINDS[m.kind].STATIONS else m.value])
         return cls(f.serialize(), layout, lower, upper, [v.label for v in study.variables],
-                   list(study.vehicle.axle_names), list(m.speeds),
-                   list(values or [0.0 if MANEUVER_KINDS[m.kind].STATIONS else m.value]), m.kind, backend,
-                   design_function(study, "fast")[0].serialize() if fast and newton else "")
+                   list(study.vehicle.axle_names), list(m.speeds), values, m.kind, backend,
+                   design_function(study, fast_schedule(study, values))[0].serialize() if fast and newton else "")
 
     def __getstate__(self) -> dict[str, Any]:
         state = dict(self.__dict__)
