@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -388,8 +389,10 @@ def test_the_series_start_is_nearer_the_root_than_the_previous_speed_s_steady_st
         r = equations(veh, "fixed_path", R, V)
         delta, beta, _ = nonlinear.loaded_linear_start(p, setup, "fixed_path", R, V)
         start = np.array(series(ca.vertcat(beta, delta), 1.0, *args, V, R)).ravel()
-        root = fsolve(r, start, xtol=1e-13)
-        assert np.max(np.abs(r(root))) <= 1e-12
+        with warnings.catch_warnings():  # at 20 km/h the start is the root to 1e-9: fsolve sees no progress
+            warnings.simplefilter("ignore", RuntimeWarning)
+            root = fsolve(r, start, xtol=1e-13)
+        assert np.max(np.abs(r(root))) <= 1e-12  # judged by the residual, not fsolve's exit flag
         if previous is not None:
             z, v2 = previous
             nearest = np.linalg.norm(start - root)
