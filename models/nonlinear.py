@@ -62,7 +62,7 @@ SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), FAST_STEPS[:1])}  
 # The fast schedule graded by the lateral acceleration: the further a_y is below the tyres' friction, the
 # nearer the series start is to the root, so fewer steps reach the tolerance. (largest a_y / (mu g), steps)
 # in ascending order; above the last bound FAST_STEPS. ``graded_schedule`` names one per speed.
-GRADED_STEPS = ((0.05, (1, 0)), (0.2, (1, 1)))
+GRADED_STEPS = ((0.05, (1, 0)), (0.2, (1, 1)), (0.35, (2, 0)))
 FAST_SCHEDULES = {"fast": None, **{f"fast_{k}_{m}": (k, m) for _, (k, m) in GRADED_STEPS}}  # name -> steps
 P_FIELDS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 

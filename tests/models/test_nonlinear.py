@@ -401,17 +401,19 @@ def test_the_series_start_is_nearer_the_root_than_the_previous_speed_s_steady_st
 
 
 @pytest.mark.parametrize("R, V_kmh, steps", [(200.0, 20, (1, 0)), (100.0, 20, (1, 0)), (200.0, 40, (1, 1)),
-                                             (200.0, 60, (1, 1)), (100.0, 40, (1, 1))])
+                                             (200.0, 60, (1, 1)), (100.0, 40, (1, 1)), (200.0, 80, (2, 0)),
+                                             (100.0, 55, (2, 0))])
 def test_graded_schedule_takes_fewer_steps_far_below_the_friction_and_still_reaches_fsolve_s_root(R, V_kmh, steps):
     """Far below the tyres' friction the series start is near the root: at a_y up to 5 % of mu g one Newton
-    step (and no chord step), up to 20 % one Newton and one chord step reach 1e-12 of M g, at the root
-    fsolve finds of the equilibrium written out here (mu: the file's |PDY1| LMUY)."""
+    step (and no chord step), up to 20 % one Newton and one chord step, up to 35 % two Newton steps reach
+    1e-12 of M g, at the root fsolve finds of the equilibrium written out here (mu: the file's |PDY1| LMUY)."""
     veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
     setup, p = veh.tyre_setup(), veh.params()
     V = V_kmh / 3.6
     c = truck_tyre().c
     share = V**2 / R / (abs(c.PDY1) * c.LMUY * G)
-    assert share <= (0.05 if steps == (1, 0) else 0.2) and (steps == (1, 0) or share > 0.05)
+    bounds = {(1, 0): (0.0, 0.05), (1, 1): (0.05, 0.2), (2, 0): (0.2, 0.35)}[steps]
+    assert bounds[0] < share <= bounds[1]
     schedule = nonlinear.graded_schedule(setup, V**2 / R)
     assert nonlinear.FAST_SCHEDULES[schedule] == steps
     out = dict(zip(OUTPUTS, model_function(setup, "fixed_path", schedule)(
@@ -422,14 +424,14 @@ def test_graded_schedule_takes_fewer_steps_far_below_the_friction_and_still_reac
     np.testing.assert_allclose(z, fsolve(r, z, xtol=1e-13), rtol=1e-9, atol=1e-13)
 
 
-def test_graded_schedule_is_the_full_fast_schedule_above_a_fifth_of_the_friction_and_on_the_two_track_model():
+def test_graded_schedule_is_the_full_fast_schedule_above_35_percent_of_the_friction_and_on_the_two_track_model():
     """The bounds are shares of mu g (the tyres' least friction coefficient); the two-track model has no
     series step, so it keeps its own steps."""
     veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
     c = truck_tyre().c
     mu_g = abs(c.PDY1) * c.LMUY * G
     setup = veh.tyre_setup()
-    assert [nonlinear.graded_schedule(setup, s * mu_g) for s in (0.01, 0.05, 0.06, 0.2, 0.21, 0.9)] == \
-        ["fast_1_0", "fast_1_0", "fast_1_1", "fast_1_1", "fast", "fast"]
+    assert [nonlinear.graded_schedule(setup, s * mu_g) for s in (0.01, 0.05, 0.06, 0.2, 0.21, 0.35, 0.36, 0.9)] == \
+        ["fast_1_0", "fast_1_0", "fast_1_1", "fast_1_1", "fast_2_0", "fast_2_0", "fast", "fast"]
     assert nonlinear.FAST_SCHEDULES["fast"] is None  # solve_fast's own FAST_STEPS
     assert nonlinear.graded_schedule(replace(setup, model="two_track"), 0.01 * mu_g) == "fast"
