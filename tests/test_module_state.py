@@ -37,6 +37,7 @@ GRAPH = "pure memo of a casadi graph builder keyed by its arguments' content; fe
 ALLOWED: dict[str, tuple[str, str]] = {
     # constants
     "models/maneuvers/__init__.py:KINDS": ("constant", REGISTRY),
+    "models/nonlinear.py:FAST_SCHEDULES": ("constant", TABLE),
     "models/nonlinear.py:SCHEDULES": ("constant", TABLE),
     "models/presets.py:PRESETS": ("constant", REGISTRY),
     "models/presets.py:ROLL_COACH_FRONT": ("constant", TABLE),

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -371,3 +372,66 @@ def test_axle_functions_equal_their_python_definitions():
                 assert np.allclose(np.array(g, float), np.array(w, float), rtol=1e-13, atol=1e-9)
     assert np.allclose(np.array(ax.small_slip_stiffness(p, setup)).ravel(),
                        [a.tyres * float(a.tyre.cornering_stiffness(a.load / a.tyres)) for a in veh.axles], rtol=1e-13)
+
+
+def test_the_series_start_is_nearer_the_root_than_the_previous_speed_s_steady_state():
+    """Why each speed starts afresh: on the sweep study's grid (200 m, 20-100 km/h in steps of 20 km/h)
+    the loaded linear start with one Newton step on the tyres' series is nearer each speed's steady
+    state (fsolve's root of the equations written out here) than the previous speed's steady state,
+    as it is or scaled by the ratio of the lateral accelerations: a warm start along the speeds would
+    need more Newton steps, not fewer."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    setup, p = veh.tyre_setup(), veh.params()
+    series = nonlinear._series_step(setup, "fixed_path")
+    args = nonlinear._args(p, setup)
+    R, previous = 200.0, None
+    for V in np.arange(20, 101, 20) / 3.6:
+        r = equations(veh, "fixed_path", R, V)
+        delta, beta, _ = nonlinear.loaded_linear_start(p, setup, "fixed_path", R, V)
+        start = np.array(series(ca.vertcat(beta, delta), 1.0, *args, V, R)).ravel()
+        with warnings.catch_warnings():  # at 20 km/h the start is the root to 1e-9: fsolve sees no progress
+            warnings.simplefilter("ignore", RuntimeWarning)
+            root = fsolve(r, start, xtol=1e-13)
+        assert np.max(np.abs(r(root))) <= 1e-12  # judged by the residual, not fsolve's exit flag
+        if previous is not None:
+            z, v2 = previous
+            nearest = np.linalg.norm(start - root)
+            assert nearest < np.linalg.norm(z - root) and nearest < np.linalg.norm(z * V**2 / v2 - root)
+        previous = (root, V**2)
+
+
+@pytest.mark.parametrize("R, V_kmh, steps", [(200.0, 20, (1, 0)), (100.0, 20, (1, 0)), (200.0, 40, (1, 1)),
+                                             (200.0, 60, (1, 1)), (100.0, 40, (1, 1)), (200.0, 80, (2, 0)),
+                                             (100.0, 55, (2, 0))])
+def test_graded_schedule_takes_fewer_steps_far_below_the_friction_and_still_reaches_fsolve_s_root(R, V_kmh, steps):
+    """Far below the tyres' friction the series start is near the root: at a_y up to 5 % of mu g one Newton
+    step (and no chord step), up to 20 % one Newton and one chord step, up to 35 % two Newton steps reach
+    1e-12 of M g, at the root fsolve finds of the equilibrium written out here (mu: the file's |PDY1| LMUY)."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    setup, p = veh.tyre_setup(), veh.params()
+    V = V_kmh / 3.6
+    c = truck_tyre().c
+    share = V**2 / R / (abs(c.PDY1) * c.LMUY * G)
+    bounds = {(1, 0): (0.0, 0.05), (1, 1): (0.05, 0.2), (2, 0): (0.2, 0.35)}[steps]
+    assert bounds[0] < share <= bounds[1]
+    schedule = nonlinear.graded_schedule(setup, V**2 / R)
+    assert nonlinear.FAST_SCHEDULES[schedule] == steps
+    out = dict(zip(OUTPUTS, model_function(setup, "fixed_path", schedule)(
+        p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load, V, R, 1.0, 1.0)))
+    assert float(out["residual"]) <= 1e-12 and float(out["existence_margin"]) > 0
+    r = equations(veh, "fixed_path", R, V)
+    z = [float(out["beta"]), float(out["steer"])]
+    np.testing.assert_allclose(z, fsolve(r, z, xtol=1e-13), rtol=1e-9, atol=1e-13)
+
+
+def test_graded_schedule_is_the_full_fast_schedule_above_35_percent_of_the_friction_and_on_the_two_track_model():
+    """The bounds are shares of mu g (the tyres' least friction coefficient); the two-track model has no
+    series step, so it keeps its own steps."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    c = truck_tyre().c
+    mu_g = abs(c.PDY1) * c.LMUY * G
+    setup = veh.tyre_setup()
+    assert [nonlinear.graded_schedule(setup, s * mu_g) for s in (0.01, 0.05, 0.06, 0.2, 0.21, 0.35, 0.36, 0.9)] == \
+        ["fast_1_0", "fast_1_0", "fast_1_1", "fast_1_1", "fast_2_0", "fast_2_0", "fast", "fast"]
+    assert nonlinear.FAST_SCHEDULES["fast"] is None  # solve_fast's own FAST_STEPS
+    assert nonlinear.graded_schedule(replace(setup, model="two_track"), 0.01 * mu_g) == "fast"
