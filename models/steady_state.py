@@ -263,7 +263,7 @@ def evaluate(p: VehicleParams, kind: str, value: Scalar, speeds: Sequence[float]
         res = model_function(setup or n, kind, schedule).map(len(speeds))(*args, ca.DM(list(speeds)).T, value, abrasion,
                                                                             distance, *extra)
         return dict(zip(OUTPUTS, res))
-    shape = getattr(value, "shape", ())
+    shape: tuple[int, ...] = getattr(value, "shape", ())
     per_speed = len(shape) == 2 and shape[1] == len(speeds) > 1  # one value per speed (a route's stations)
     cols = [model_function(setup or n, kind, s)(*args, V, value[:, k] if per_speed else value, abrasion, distance, *extra)
             for k, (V, s) in enumerate(zip(speeds, schedule, strict=True))]

@@ -45,14 +45,15 @@ def wrap_wide_titles(fig: Figure) -> bool:
     was wrapped (the layout is then stale)."""
     import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
-    renderer = fig.canvas.get_renderer()
+    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]  # Agg's canvas (the engine's only backend)
     pad = 1.08 * matplotlib.rcParams["font.size"] * fig.dpi / 72  # tight layout's padding (1.08 font sizes) in pixels
     box = fig.bbox
     lo, hi = box.x0 + pad, box.x1 - pad
-    texts = [(fig._suptitle, 0, lo, hi)]
+    texts = [(getattr(fig, "_suptitle", None), 0, lo, hi)]  # matplotlib 3.x's private title artists
     for ax in fig.axes:
         across = (max(lo, ax.bbox.x0), min(hi, ax.bbox.x1))
-        texts += [(t, 0, *across) for t in (ax.title, ax._left_title, ax._right_title, ax.xaxis.label)]
+        texts += [(t, 0, *across) for t in (ax.title, getattr(ax, "_left_title", None),
+                                                  getattr(ax, "_right_title", None), ax.xaxis.label)]
         texts.append((ax.yaxis.label, 1, max(box.y0 + pad, ax.bbox.y0), min(box.y1 - pad, ax.bbox.y1)))
     wrapped = False
     for text, vertical, start, end in texts:
