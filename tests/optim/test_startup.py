@@ -30,7 +30,7 @@ def _modules(code: str, data: bytes = b"") -> set[str]:
 
 
 def test_the_command_line_imports_no_stage_engine_and_nothing_that_draws():
-    loaded = _modules("import optim.run")
+    loaded = _modules("import optim.cli, optim.pipeline")  # python -m optim.run: the command line and what it runs
     assert "optim.stages.registry" in loaded and "casadi" in loaded  # the registry and the core's own
     assert not loaded & {*DRAWING, *ENGINES}, sorted(loaded & {*DRAWING, *ENGINES})
 
