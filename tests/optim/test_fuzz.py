@@ -35,6 +35,8 @@ OWNER = Caches()  # the cases' cores share graphs and solvers where their struct
 FULL_RUN = "light_commercial_vehicle.yaml"  # the quickest shipped study: valid mutations of it run end to end
 BASES = {p.name: p.read_text() for p in sorted((ROOT / "studies").glob("*.yaml")) if not p.name.startswith("routes_")}
 PARSED = {name: yaml.safe_load(text) for name, text in BASES.items()}  # read once; each example mutates a deep copy
+# libyaml's emitter where PyYAML has it: the same text as yaml.safe_dump, several times faster per example
+DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 ERROR = re.compile(r"^error: (.+?\.yaml(:\d+)?: [^:\s]+(?: [^:\s]+)?: .+|--[a-z]+ .+: .+)$")
 
 NUMBERS = st.sampled_from([float("nan"), float("inf"), -float("inf"), 1e308, -1e308, 1e-320, 5e-324, 1e-300, -1.0, 0.0,
@@ -76,7 +78,7 @@ def mutated(draw):
                 parent[path[-1]] = copy.deepcopy(draw(JUNK))  # st.just gives one shared object
         elif kind == "unknown":
             data[draw(st.sampled_from(["extra_block", "vehicle_", "Sweep"]))] = {"points": draw(NUMBERS)}
-    text = yaml.safe_dump(data, sort_keys=False, allow_unicode=True)
+    text = yaml.dump(data, Dumper=DUMPER, sort_keys=False, allow_unicode=True)
     trick = draw(st.sampled_from([None, None, "alias", "anchor", "sexagesimal", "deep", "bom", "latin1"]))
     if trick == "alias":
         text = "base: &b [1, 2]\n" + text + "again: *b\n"
@@ -320,7 +322,7 @@ def test_mutated_route_csv_map_and_tyre_inputs_fail_cleanly_or_read_finite(sandb
         for name, raw in files.items():
             (sandbox / name).write_bytes(raw)
         study = sandbox / "study.yaml"
-        study.write_text(yaml.safe_dump(data, sort_keys=False, allow_unicode=True))
+        study.write_text(yaml.dump(data, Dumper=DUMPER, sort_keys=False, allow_unicode=True))
         out = sandbox / "out"
         try:
             with monkeypatch.context() as m:

@@ -153,6 +153,7 @@ def test_input_files_have_byte_caps(tmp_path, monkeypatch):
 def test_the_pareto_search_stops_at_its_time_limit(tmp_path):
     data = yaml.safe_load((ROOT / "studies" / "light_commercial_vehicle.yaml").read_text())
     data["pareto"] = {"handling": "understeer_gradient_change", "trials": 100_000, "timeout_s": 0.5}
+    del data["compare"]  # the search's limit is what is tested, not the other manoeuvres' answers
     path = tmp_path / "p.yaml"
     path.write_text(yaml.safe_dump(data))
     before = resource.getrusage(resource.RUSAGE_SELF).ru_utime

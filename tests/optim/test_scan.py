@@ -7,15 +7,10 @@ checked against the mask by hand.
 """
 from __future__ import annotations
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from optim import solve  # noqa: E402
-from optim._plots import shade_infeasible  # noqa: E402
+from optim import solve
+from optim._plots import plt, shade_infeasible  # pyplot (Agg) on first use: collecting this module loads no matplotlib
 
 LIMIT = 0.05
 SPEC = {"study": "tight", "vehicle": {"preset": "heavy_passenger_vehicle_unequal"},
