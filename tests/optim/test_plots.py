@@ -2,28 +2,31 @@
 import numpy as np
 import pytest
 
-from optim._plots import at_least, display_unit, plt
+# _plots.plt is pyplot (Agg), loaded on first use: bound to a name of this module, collecting it (pytest looks at
+# every name for fixtures) would load matplotlib in every test worker
+from optim import _plots
+from optim._plots import at_least, display_unit
 from optim.analyses.variants._report import _share_of_reference
 
 
 def test_a_change_of_round_off_is_drawn_as_no_change():
-    fig, ax = plt.subplots()
+    fig, ax = _plots.plt.subplots()
     values = np.array([1e-14, -2e-14, 3e-15])
     ax.plot(values)
     at_least(ax, values)
     lo, hi = ax.get_ylim()
     assert lo <= -0.99 and hi >= 0.99  # the axis spans +/- 1 %, the curve lies flat on 0
-    plt.close(fig)
+    _plots.plt.close(fig)
 
 
 def test_a_real_change_keeps_its_own_scale():
-    fig, ax = plt.subplots()
+    fig, ax = _plots.plt.subplots()
     values = np.array([0.0, 5.0, 12.0])
     ax.plot(values)
     before = ax.get_ylim()
     at_least(ax, values)
     assert ax.get_ylim() == before
-    plt.close(fig)
+    _plots.plt.close(fig)
 
 
 def test_stiffness_is_shown_in_kn_per_rad():

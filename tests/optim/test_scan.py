@@ -9,8 +9,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from optim import solve
-from optim._plots import plt, shade_infeasible  # pyplot (Agg) on first use: collecting this module loads no matplotlib
+# _plots.plt is pyplot (Agg), loaded on first use: bound to a name of this module, collecting it (pytest looks at
+# every name for fixtures) would load matplotlib in every test worker
+from optim import _plots, solve
+from optim._plots import shade_infeasible
 
 LIMIT = 0.05
 SPEC = {"study": "tight", "vehicle": {"preset": "heavy_passenger_vehicle_unequal"},
@@ -46,9 +48,9 @@ def test_the_scan_marks_the_designs_outside_the_handling_limit():
 def test_the_bands_cover_exactly_the_infeasible_runs():
     x = np.linspace(0.0, 1.0, 11)
     ok = np.array([0, 0, 1, 1, 1, 0, 1, 1, 1, 0, 0], bool)
-    fig, ax = plt.subplots()
+    fig, ax = _plots.plt.subplots()
     shade_infeasible(ax, x, ok)
     spans = sorted((p.get_x(), p.get_x() + p.get_width()) for p in ax.patches)
     np.testing.assert_allclose(spans, [(-0.05, 0.15), (0.45, 0.55), (0.85, 1.05)], atol=1e-12)
     assert [p.get_label() for p in ax.patches][0] == "outside the study's constraints"
-    plt.close(fig)
+    _plots.plt.close(fig)
