@@ -12,12 +12,15 @@ from pathlib import Path
 
 import pytest
 
-from optim import rundir
+from optim import Caches, rundir
 from optim.run import main, run
 
 ROOT = Path(__file__).resolve().parents[2]
 VAN = ROOT / "studies" / "light_commercial_vehicle.yaml"
 FAST = {"figures": False, "progress": False}
+# one owner of the van study's graphs and solvers for the module's runs: what is tested is the folder,
+# and a shared solver solves as a fresh one does (tests/optim/solvers/test_ipopt_reuse.py)
+OWNER = Caches()
 
 
 def tree(folder: Path) -> dict:
@@ -71,10 +74,10 @@ def test_root_home_and_working_folder_are_refused(tmp_path, monkeypatch, capsys)
 def test_an_empty_folder_and_the_engines_own_folder_are_accepted(tmp_path):
     out = tmp_path / "empty"
     out.mkdir()
-    run(VAN, out, FAST)
+    run(VAN, out, FAST, caches=OWNER)
     assert rundir.state(out)[0] == "complete"
     (out / "notes.txt").write_text("the user's, beside a run")
-    run(VAN, out, FAST)  # a run manifest of this engine: its folder
+    run(VAN, out, FAST, caches=OWNER)  # a run manifest of this engine: its folder
     assert (out / "notes.txt").read_text() == "the user's, beside a run"  # not listed: not removed
 
 
@@ -83,7 +86,7 @@ def test_a_committed_report_without_manifest_is_the_engines_folder(tmp_path):
     out.mkdir()
     (out / "report.md").write_text("# Study `light_commercial_vehicle`\n\nas committed\n")
     (out / "wear_vs_speed.png").write_bytes(b"\x89PNG old")
-    run(VAN, out, FAST)
+    run(VAN, out, FAST, caches=OWNER)
     assert rundir.state(out)[0] == "complete" and "as committed" not in (out / "report.md").read_text()
 
 
@@ -91,7 +94,7 @@ def test_a_committed_report_without_manifest_is_the_engines_folder(tmp_path):
 def complete(tmp_path_factory):
     """A complete run of the van study, made once: the tests below start from a copy of it."""
     out = tmp_path_factory.mktemp("van") / "out"
-    run(VAN, out, FAST)
+    run(VAN, out, FAST, caches=OWNER)
     return out
 
 
@@ -104,7 +107,7 @@ def test_a_user_folder_at_a_name_the_run_publishes_is_refused(tmp_path, complete
     (out / "study_resolved.json").mkdir()
     (out / "study_resolved.json" / "thesis.tex").write_text("work")
     with pytest.raises(rundir.StudyError, match="study_resolved.json is a folder this engine did not write"):
-        run(VAN, out, FAST)
+        run(VAN, out, FAST, caches=OWNER)
     assert (out / "study_resolved.json" / "thesis.tex").read_text() == "work"
 
 
@@ -119,5 +122,5 @@ def test_cleaning_removes_only_the_engines_staging_by_name(tmp_path, complete):
     unborn = out / ".staging-20260101T000000Z-89abcdef"  # killed between mkdir and its manifest
     unborn.mkdir()
     (unborn / ".run.json.k2j4h5g6.tmp").write_text("{")
-    run(VAN, out, FAST)
+    run(VAN, out, FAST, caches=OWNER)
     assert (user / "keep.txt").exists() and (fake / "keep.txt").exists() and not unborn.exists()

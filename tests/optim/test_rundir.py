@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from optim import StudyError, rundir
+from optim import Caches, StudyError, rundir
 from optim._progress import is_progress
 from optim.pipeline import load_study
 from optim.run import main, run
@@ -22,6 +22,9 @@ from tests.optim.test_rundir_concurrency import Writer
 ROOT = Path(__file__).resolve().parents[2]
 VAN = ROOT / "studies" / "light_commercial_vehicle.yaml"  # the quickest shipped study
 FAST = {"figures": False, "progress": False}
+# one owner of the van study's graphs and solvers for the module's runs: what is tested is the folder,
+# and a shared solver solves as a fresh one does (tests/optim/solvers/test_ipopt_reuse.py)
+OWNER = Caches()
 
 
 def sha(p: Path) -> str:
@@ -42,7 +45,7 @@ def snapshot(folder: Path) -> dict:
 def complete(tmp_path_factory):
     """A complete run of the van study (made once), and a copy factory."""
     out = tmp_path_factory.mktemp("van") / "out"
-    run(VAN, out, FAST)
+    run(VAN, out, FAST, caches=OWNER)
     return out
 
 
@@ -94,7 +97,7 @@ def test_failed_run_leaves_the_previous_complete_run_intact(complete, tmp_path, 
 
     monkeypatch.setattr(pipeline, "_write", broken)
     with pytest.raises(RuntimeError):
-        run(VAN, out, FAST)
+        run(VAN, out, FAST, caches=OWNER)
     staging = rundir.active_staging(out)
     assert json.loads((staging / "run.json").read_text())["status"] == "failed"
     assert {k: v for k, v in snapshot(out).items() if not k.startswith(".staging-")} == before
@@ -102,14 +105,14 @@ def test_failed_run_leaves_the_previous_complete_run_intact(complete, tmp_path, 
 
     monkeypatch.setattr(pipeline, "_write", lambda *a: (_ for _ in ()).throw(KeyboardInterrupt()))
     with pytest.raises(KeyboardInterrupt):
-        run(VAN, out, FAST)
+        run(VAN, out, FAST, caches=OWNER)
     assert json.loads((rundir.active_staging(out) / "run.json").read_text())["status"] == "interrupted"
     assert len([p for p in out.iterdir() if p.name.startswith(".staging-")]) == 1  # the failed one was cleaned
 
     monkeypatch.undo()
     (out / ".results.json.abc12345.tmp").write_text("a temp file of a killed run")
     (out / ".notes.v1.tmp").write_text("the user's: not a name the engine writes")
-    run(VAN, out, FAST)  # a fresh run cleans what dead runs left, by name
+    run(VAN, out, FAST, caches=OWNER)  # a fresh run cleans what dead runs left, by name
     assert rundir.active_staging(out) is None and not (out / ".results.json.abc12345.tmp").exists()
     assert (out / ".notes.v1.tmp").read_text().startswith("the user's")
     assert rundir.state(out)[0] == "complete"
@@ -131,12 +134,12 @@ def test_another_studys_folder_is_refused_unless_forced(complete, tmp_path):
 def test_resume_needs_the_same_fingerprint(complete, tmp_path):
     out = copy_of(complete, tmp_path / "out")
     with pytest.raises(StudyError, match="different study or --seed"):
-        run(VAN, out, {**FAST, "resume": True, "seed": 7})
+        run(VAN, out, {**FAST, "resume": True, "seed": 7}, caches=OWNER)
     changed = tmp_path / "van.yaml"
     changed.write_text(VAN.read_text().replace("steer_deg: 1.0", "steer_deg: 1.2"))  # 1.5 deg would ask more than mu = 1.0 at 100 km/h
     with pytest.raises(StudyError, match="different study or --seed"):
         run(changed, out, {**FAST, "resume": True})
-    run(VAN, out, {**FAST, "resume": True})  # same inputs: continues from the published run
+    run(VAN, out, {**FAST, "resume": True}, caches=OWNER)  # same inputs: continues from the published run
     m = json.loads((out / "run.json").read_text())
     first = json.loads((complete / "run.json").read_text())["run_id"]  # the copy's published run
     assert m["resumed_from"] == first and m["run_id"] != first
@@ -153,7 +156,7 @@ def test_symlinked_work_folders_refuse_the_run_and_their_targets_are_kept(comple
     (out / "search").symlink_to(tmp_path / "missing")  # dangling
     before = snapshot(outside)
     with pytest.raises(StudyError, match="search: a symbolic link inside the run folder"):
-        run(VAN, out, FAST)
+        run(VAN, out, FAST, caches=OWNER)
     assert snapshot(outside) == before
     assert (out / "sweep").is_symlink() and (out / "search").is_symlink()  # not the engine's to remove
     assert rundir.state(out)[0] == "complete"  # the published run is as it was
