@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from optim import StudyError, pipeline, rundir
+from optim import Caches, StudyError, pipeline, rundir
 from optim._fingerprint import fingerprint, run_fingerprint
 from optim.schema import SearchSpec, SweepSpec
 from optim.stages import _search as search
@@ -84,10 +84,15 @@ def _snapshot(folder: Path) -> dict:
     return {p.relative_to(folder).as_posix(): p.read_bytes() if p.is_file() else None for p in sorted(folder.rglob("*"))}
 
 
+# one owner of the study's graphs and solvers for the module's runs: what is tested is what a resume keeps,
+# and a shared solver solves as a fresh one does (tests/optim/solvers/test_ipopt_reuse.py)
+OWNER = Caches()
+
+
 @pytest.fixture(scope="module")
 def complete(tmp_path_factory):
     out = tmp_path_factory.mktemp("resume") / "out"
-    pipeline.run(STUDY, out, figures=False, progress=False)
+    pipeline.run(STUDY, out, figures=False, progress=False, caches=OWNER)
     return out
 
 
@@ -95,7 +100,8 @@ def complete(tmp_path_factory):
 def test_a_resume_that_changes_a_resumable_key_continues_the_run(complete, tmp_path, block, key):
     out = tmp_path / "out"
     shutil.copytree(complete, out)
-    result = pipeline.run(_changed(block, key, RESUMABLE[block][key]), out, figures=False, progress=False, resume=True)
+    result = pipeline.run(_changed(block, key, RESUMABLE[block][key]), out, figures=False, progress=False, resume=True,
+                          caches=OWNER)
     found = result.results["search"]["resume"]
     assert found["resumed"] and found["stored_trials"] == STUDY["search"]["trials"]  # the stored trials kept
     assert result.results["sweep"]["chunks_resumed"] == 2 and result.results["sweep"]["chunks_computed"] == 0
