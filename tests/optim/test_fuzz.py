@@ -35,8 +35,9 @@ OWNER = Caches()  # the cases' cores share graphs and solvers where their struct
 FULL_RUN = "light_commercial_vehicle.yaml"  # the quickest shipped study: valid mutations of it run end to end
 BASES = {p.name: p.read_text() for p in sorted((ROOT / "studies").glob("*.yaml")) if not p.name.startswith("routes_")}
 PARSED = {name: yaml.safe_load(text) for name, text in BASES.items()}  # read once; each example mutates a deep copy
-# libyaml's emitter where PyYAML has it: the same text as yaml.safe_dump, several times faster per example
-DUMPER = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
+# libyaml's emitter where PyYAML has it: the same text as yaml.safe_dump, several times faster per example (no new
+# literal here: hypothesis draws from the constants of the test's source, and a new one would change the examples)
+DUMPER = yaml.CSafeDumper if yaml.__with_libyaml__ else yaml.SafeDumper
 ERROR = re.compile(r"^error: (.+?\.yaml(:\d+)?: [^:\s]+(?: [^:\s]+)?: .+|--[a-z]+ .+: .+)$")
 
 NUMBERS = st.sampled_from([float("nan"), float("inf"), -float("inf"), 1e308, -1e308, 1e-320, 5e-324, 1e-300, -1.0, 0.0,
