@@ -2,28 +2,31 @@
 import numpy as np
 import pytest
 
-from optim._plots import at_least, display_unit, plt
+# _plots.plt is pyplot (Agg), loaded on first use: bound to a name of this module, collecting it (pytest looks at
+# every name for fixtures) would load matplotlib in every test worker
+from optim import _plots
+from optim._plots import at_least, display_unit
 from optim.analyses.variants._report import _share_of_reference
 
 
 def test_a_change_of_round_off_is_drawn_as_no_change():
-    fig, ax = plt.subplots()
+    fig, ax = _plots.plt.subplots()
     values = np.array([1e-14, -2e-14, 3e-15])
     ax.plot(values)
     at_least(ax, values)
     lo, hi = ax.get_ylim()
     assert lo <= -0.99 and hi >= 0.99  # the axis spans +/- 1 %, the curve lies flat on 0
-    plt.close(fig)
+    _plots.plt.close(fig)
 
 
 def test_a_real_change_keeps_its_own_scale():
-    fig, ax = plt.subplots()
+    fig, ax = _plots.plt.subplots()
     values = np.array([0.0, 5.0, 12.0])
     ax.plot(values)
     before = ax.get_ylim()
     at_least(ax, values)
     assert ax.get_ylim() == before
-    plt.close(fig)
+    _plots.plt.close(fig)
 
 
 def test_stiffness_is_shown_in_kn_per_rad():
@@ -66,10 +69,10 @@ def test_a_title_wider_than_the_canvas_is_wrapped_inside_it_with_every_word(monk
     from optim._figures import DPI
     from optim._plots import to_png
 
-    monkeypatch.setattr(plt, "close", lambda fig: None)  # the figure is looked at after it is drawn
+    monkeypatch.setattr(_plots.plt, "close", lambda fig: None)  # the figure is looked at after it is drawn
 
     words = "per-axle wear change (speed-weighted sums), as a share of the reference's total wear, per speed and axle"
-    fig, axes = plt.subplots(1, 2, figsize=(6.0, 3.0))
+    fig, axes = _plots.plt.subplots(1, 2, figsize=(6.0, 3.0))
     assert fig.dpi == DPI  # made at the PNG's resolution, so the layout measures the texts that are drawn
     axes[1].set_title(words)
     fig.suptitle("a study with a long name: " + words, fontsize=10)
@@ -83,7 +86,7 @@ def test_a_title_wider_than_the_canvas_is_wrapped_inside_it_with_every_word(monk
 def test_a_title_that_fits_is_left_on_one_line():
     from optim._plots import to_png
 
-    fig, ax = plt.subplots(figsize=(7.5, 4.5))
+    fig, ax = _plots.plt.subplots(figsize=(7.5, 4.5))
     ax.set_title("objective against steer[front2]")
     to_png(fig)
     assert ax.get_title() == "objective against steer[front2]"
@@ -135,8 +138,8 @@ def test_panel_titles_wider_than_their_panels_do_not_overlap(monkeypatch):
     panel, so no two titles share a pixel column."""
     from optim._plots import to_png
 
-    monkeypatch.setattr(plt, "close", lambda fig: None)
-    fig, axes = plt.subplots(1, 3, figsize=(14.4, 4.4), sharey=True)
+    monkeypatch.setattr(_plots.plt, "close", lambda fig: None)
+    fig, axes = _plots.plt.subplots(1, 3, figsize=(14.4, 4.4), sharey=True)
     for ax, case in zip(axes, ("original", "front-heavy", "tandem-heavy")):
         ax.set_title(f"{case}: roll_stiffness[front1] = 600000 N m/rad, roll_stiffness[rear1] = 500000 N m/rad", fontsize=9)
     to_png(fig)
@@ -152,9 +155,9 @@ def test_a_y_label_longer_than_its_axes_is_wrapped_within_their_height(monkeypat
     """A change axis labelled with its full basis (the variants' sensitivity figure): wrapped, every word kept."""
     from optim._plots import to_png
 
-    monkeypatch.setattr(plt, "close", lambda fig: None)
+    monkeypatch.setattr(_plots.plt, "close", lambda fig: None)
     label = "wear change of 'engine optimum' [% of the reference's total wear]"
-    fig, axes = plt.subplots(1, 2, figsize=(12.0, 4.2))
+    fig, axes = _plots.plt.subplots(1, 2, figsize=(12.0, 4.2))
     for ax in axes:
         ax.set_ylabel(label, fontsize=9)
     fig.suptitle("fig6: sensitivity of the verdict to original steer gain of front2 [-]", fontsize=10)
