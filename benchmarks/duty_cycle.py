@@ -68,7 +68,7 @@ def study_file(folder, vehicle, road_only):
 
 
 def problem_parts(study):
-    from optim._steering_lock import drivable
+    from optim.core._steering_lock import drivable
     from optim.routes._checks import routes_of
 
     block = RouteBlockSpec.model_validate(study.spec["route"])

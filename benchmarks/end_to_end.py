@@ -14,7 +14,7 @@ Two measurements per study, each in a fresh process and a fresh output folder:
   (``python benchmarks/end_to_end.py --phases STUDY OUT``): interpreter start-up (``python -c
   pass``), the imports a run makes, loading the study, the core (IPOPT optimum and
   comparisons), each stage, the report, the wait for the figures (drawn in another process while
-  the stages compute, ``optim._figures``), the wait for report.html (written by a forked process
+  the stages compute, ``optim.reporting._figures``), the wait for report.html (written by a forked process
   while the last figures draw), and writing the files; wall and CPU time of each. The search's
   optuna trials run in a forked process beside the core: its row is the IPOPT multistart,
   polish and grid that follow them, in this process.
@@ -45,7 +45,7 @@ DEFAULT = (MAIN, MAIN + " --no-figures", "studies/heavy_passenger_vehicle_sweep.
 GOAL = {MAIN: 3.0}  # s, cold, on 2 cores
 RATIO_GOAL = {MAIN: 1.8}  # at most this many times the bare import of the study's dependencies
 ENGINE = ("optim", "models", "benchmarks", "_record", "__main__", "end_to_end")
-FIGURE_MODULES = ("matplotlib", "matplotlib.pyplot")  # imported by the figure process (optim._figures._warm)
+FIGURE_MODULES = ("matplotlib", "matplotlib.pyplot")  # imported by the figure process (optim.reporting._figures._warm)
 PAGE_MODULES = ("markdown_it", "plotly.graph_objects")  # imported by report.html's forked process (optim.pipeline._web_report)
 
 
@@ -125,8 +125,8 @@ def _phases(study: str, out: str, flags) -> None:
     t0, c0 = time.perf_counter(), time.process_time()
     sys.path.insert(0, str(ROOT))
     import optim.cli  # noqa: F401
-    from optim import _optimize as optimize  # what a run imports up front
     from optim import pipeline, report  # what a run imports up front
+    from optim.core import _optimize as optimize  # what a run imports up front
 
     times = {"imports": time.perf_counter() - t0}
     cpu = {"imports": time.process_time() - c0}

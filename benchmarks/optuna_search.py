@@ -35,7 +35,7 @@ import numpy as np  # noqa: E402
 import optuna  # noqa: E402
 from optuna.trial import TrialState  # noqa: E402
 
-from optim._optimize import solve_local  # noqa: E402
+from optim.core._optimize import solve_local  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
 from optim.search import _samplers as samplers  # noqa: E402

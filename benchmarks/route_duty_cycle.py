@@ -29,7 +29,7 @@ import casadi as ca  # noqa: E402
 
 from models.route import param_args, stations_function  # noqa: E402
 from models.vehicle import VehicleParams  # noqa: E402
-from optim._design import design_function  # noqa: E402
+from optim.core._design import design_function  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
 from optim.problem import build_problem  # noqa: E402
 from optim.routes import _duty as duty  # noqa: E402
@@ -74,7 +74,7 @@ def looped(study, r, cases, block):
 
 def kind_route(path):
     """The core study under ``maneuver: {kind: route}`` on the same road (study vehicle, laden): load + IPOPT."""
-    from optim._optimize import solve_local
+    from optim.core._optimize import solve_local
 
     study = load_study(path)
     problem = build_problem(study)

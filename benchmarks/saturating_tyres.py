@@ -117,7 +117,7 @@ def _cold(model):
     """In this fresh process: build the problem and solve it once (imports done first); print JSON."""
     import json
 
-    from optim._optimize import solve_local
+    from optim.core._optimize import solve_local
     from optim.problem import build_problem
 
     st = bench_study(vehicle_of(model))
@@ -156,7 +156,7 @@ def timed(fn, repeats):
 
 def ipopt_routes(model, repeats, cold):
     """(wall, CPU, result) of the three routes of one tyre model (``cold``: its ``cold_times``); see ``main``."""
-    from optim._optimize import solve_local
+    from optim.core._optimize import solve_local
     from optim.problem import build_problem
 
     problem = build_problem(bench_study(vehicle_of(model)))

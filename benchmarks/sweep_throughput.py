@@ -4,7 +4,7 @@ disk's own bandwidth, and the reduced sweep of 1e9 points (one command, prints M
     python benchmarks/sweep_throughput.py [--designs N] [--repeats R] [--reduced-points P]
 
 Every route evaluates the same casadi graph (``optim.sweep._model.design_function``, built from
-``optim._design.design_params`` and ``models.steady_state``) of the 4-axle study
+``optim.core._design.design_params`` and ``models.steady_state``) of the 4-axle study
 ``studies/heavy_passenger_vehicle_sweep.yaml`` (4 design variables, 5 speeds, fixed path):
 
 - per-point loop: a Python loop calling a casadi Function of (design, speed) once per point;
@@ -44,7 +44,7 @@ import casadi as ca  # noqa: E402
 import numpy as np  # noqa: E402
 
 from models.steady_state import outputs  # noqa: E402
-from optim._design import design_params  # noqa: E402
+from optim.core._design import design_params  # noqa: E402
 from optim.pipeline import load_study  # noqa: E402
 from optim.sweep._compiled import CompiledFunction  # noqa: E402
 from optim.sweep._model import SweepModel, _MapEvaluator  # noqa: E402

@@ -19,12 +19,12 @@ import importlib
 
 _API = {
     "load_study": "optim.pipeline",
-    "Caches": "optim._caches",
+    "Caches": "optim.runtime._caches",
     "solve": "optim.pipeline",
     "run": "optim.pipeline",
     "Study": "optim.study",
-    "StudyError": "optim._errors",
-    "RunOptions": "optim._options",
+    "StudyError": "optim.inputs._errors",
+    "RunOptions": "optim.runtime._options",
     "RunResult": "optim.results",
     "SolveResult": "optim.results",
     "Optimum": "optim.results",

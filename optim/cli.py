@@ -22,10 +22,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from optim._errors import StudyError
+from optim.inputs._errors import StudyError
 
 if TYPE_CHECKING:
-    from optim._options import RunOptions
+    from optim.runtime._options import RunOptions
 
 USAGE = __doc__.split("::", 1)[1].split("Each subcommand", 1)[0].strip("\n")
 
@@ -56,7 +56,7 @@ def parse_run_args(argv: list[str] | None = None) -> argparse.Namespace:
 
 def options_of(args: argparse.Namespace) -> RunOptions:
     """The parsed flags as the one typed ``RunOptions``."""
-    from optim._options import RunOptions  # lazy: 20 ms at start-up, which `tyrewear CMD --help` need not pay
+    from optim.runtime._options import RunOptions  # lazy: 20 ms at start-up, which `tyrewear CMD --help` need not pay
 
     return RunOptions(seed=args.seed, resume=args.resume, workers=args.workers, storage=args.storage,
                       scheduler=args.scheduler, figures=args.figures, force=args.force)
@@ -70,9 +70,9 @@ def run_main(argv: list[str] | None = None) -> int:
     # lazy: optim.pipeline (the engine) costs 0.8 s at start-up, optim.rundir 0.13 s and the answer 0.26 s,
     # which `tyrewear CMD --help` need not pay
     from optim import rundir
-    from optim._answer import lines
-    from optim._output import NonFiniteOutput
     from optim.pipeline import run
+    from optim.reporting._answer import lines
+    from optim.runtime._output import NonFiniteOutput
 
     rundir.install_signal_handlers()
     try:

@@ -23,9 +23,9 @@ from typing import TYPE_CHECKING, cast
 
 import plotly.graph_objects as go
 
-from optim._errors import StudyError
-from optim._output import atomic_write
+from optim.inputs._errors import StudyError
 from optim.objectives import MEASURES, axle_scale
+from optim.runtime._output import atomic_write
 from optim.web import _page as page
 from optim.web._figures import COLOURS, layout
 from optim.web._load import Run, load_run

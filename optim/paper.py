@@ -17,11 +17,11 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from optim._anchor import anchor
-from optim._caches import Caches
-from optim._errors import StudyError
-from optim._output import atomic_write
+from optim.inputs._errors import StudyError
 from optim.pipeline import run as run_study
+from optim.reporting._anchor import anchor
+from optim.runtime._caches import Caches
+from optim.runtime._output import atomic_write
 
 ORDER = ["fig2a", "fig2b", "fig3", "fig4", "fig5a", "fig5b", "fig6", "fig8"]
 

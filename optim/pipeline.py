@@ -4,7 +4,7 @@
 (each stage checks its own against the validated ``Study``), and raises one ``StudyError`` listing
 every problem found. ``run(study)`` computes, in this order:
 
-1. the core's baseline and IPOPT optimum (``optim._optimize``), and what depends on the
+1. the core's baseline and IPOPT optimum (``optim.core._optimize``), and what depends on the
    optimum: the scan through it and the kind x measure comparison;
 2. the stages that may find a better optimum (the search), each given the optimum so far;
 3. when one did, the scan and the comparison again, through the better optimum (the comparison
@@ -15,7 +15,7 @@ then writes ``results.json``, ``report.md``, ``report.html``, ``study_resolved.j
 figures, after all computing is done. Everything goes into the run's staging folder, published
 at the end (``optim.rundir``): bad input writes nothing, and a crash, kill or full disk leaves
 the previous complete run as it was. Figures are drawn in another process while the stages
-compute (``optim._figures``).
+compute (``optim.reporting._figures``).
 """
 from __future__ import annotations
 
@@ -28,18 +28,18 @@ from pathlib import Path
 from types import ModuleType
 from typing import TYPE_CHECKING, cast
 
-from optim import _limits as limits
-from optim import _optimize as optimize
 from optim import report, rundir
-from optim._caches import Caches
-from optim._errors import StudyError, key_path
-from optim._figures import SKIPPED, Renderer, png, without_images
-from optim._mdtext import printable
-from optim._options import RunOptions
-from optim._output import atomic_write, provenance, write_json
-from optim._procs import die_with_parent
+from optim.core import _optimize as optimize
+from optim.inputs import _limits as limits
+from optim.inputs._errors import StudyError, key_path
+from optim.reporting._figures import SKIPPED, Renderer, png, without_images
+from optim.reporting._mdtext import printable
 from optim.results import RunResult, SolveResult, plain
 from optim.rundir import disk_full
+from optim.runtime._caches import Caches
+from optim.runtime._options import RunOptions
+from optim.runtime._output import atomic_write, provenance, write_json
+from optim.runtime._procs import die_with_parent
 from optim.stages import RunContext
 from optim.stages.registry import STAGES, Registry
 from optim.study import Study, load_core, messages
@@ -94,7 +94,7 @@ def compute(study: Study, out: Path, options: RunOptions, on_core: Callable | No
     ``on_core(core)`` is called with the core's results as soon as they are known (the core's own
     optimum), and again if a stage found a better one, before the later stages. ``started``:
     from ``start`` (else each stage starts its own work when it runs). ``caches``: the owner of the
-    problems and solvers the core and the stages share (``optim._caches``; None: one for this run).
+    problems and solvers the core and the stages share (``optim.runtime._caches``; None: one for this run).
     """
     started = started or {}
     try:
@@ -142,7 +142,7 @@ def run(study: Study | str | Path | Mapping, out: str | Path | None = None, opti
     ``out``: the folder (default ``results/<study>/``); ``options``: a ``RunOptions`` (or a mapping
     of its fields); ``flags``: its fields by name (``seed=1, workers=2, resume=True, ...``), over
     ``options``; ``caches``: the owner of the problem graphs, problems and solvers the run builds
-    (``optim._caches``; None: one for this run), which a process running many studies passes to each to
+    (``optim.runtime._caches``; None: one for this run), which a process running many studies passes to each to
     reuse what they share. Raises ``StudyError`` on bad input.
     """
 
@@ -243,7 +243,7 @@ def _write_pngs(out: Path, pngs: dict) -> dict:
 class _Page:
     """report.html written by a forked process while this one waits for the figures (or here).
 
-    The fork dies with the run (``optim._procs``). If it fails, ``text`` writes the page here, so a
+    The fork dies with the run (``optim.runtime._procs``). If it fails, ``text`` writes the page here, so a
     warning or a full disk is reported as the run's own.
     """
 

@@ -11,7 +11,7 @@ Two layers, each one casadi SX graph with exact derivatives:
   optimiser and the search the designed vehicle, the sweep the designed
   vehicle at each path radius, the sensitivity analysis a vehicle of
   perturbed parameters, the bound the vehicle it bounds.
-- ``Problem``: the graph at the designed vehicle ``optim._design.design_params(d)``
+- ``Problem``: the graph at the designed vehicle ``optim.core._design.design_params(d)``
   (the design vector ``d`` moves axles, steer and tyres) with the maneuver's
   own parameter, plus the NLP's constraints (the study's handling limits,
   stability margin, steer authority, axle loads) and their bounds.
@@ -39,12 +39,12 @@ from models.single_track import stiffness_moments
 from models.steady_state import OUTPUTS, evaluate, linear_setup, state_evaluate, two_track_args
 from models.turning import geometry_of
 from models.vehicle import VehicleParams
-from optim._caches import Caches
-from optim._design import baseline_values, design_params, initial_values
-from optim._fingerprint import digest, fingerprint_data
-from optim._steering_lock import lock_key, lock_rows
+from optim.core._design import baseline_values, design_params, initial_values
+from optim.core._steering_lock import lock_key, lock_rows
 from optim.metrics import METRICS, needs_geometry
 from optim.objectives import MEASURES, axle_values
+from optim.runtime._caches import Caches
+from optim.runtime._fingerprint import digest, fingerprint_data
 from optim.variables import KINDS
 from optim.variables._groups import rear_group
 
@@ -166,7 +166,7 @@ class Graph:
     def build(cls, study: Study, kind: str, measure: str, setup: TyreSetup | None = None, caches: Caches | None = None,
               schedule: str | tuple[str, ...] = "robust") -> Graph:
         """The graph of ``study`` under ``kind`` and ``measure``; built once for each distinct key in ``caches``
-        (``optim._caches``; None: built here, not shared).
+        (``optim.runtime._caches``; None: built here, not shared).
 
         The graph depends on the vehicle only through its number of axles and tyre setup (the
         numbers are inputs), so every study sharing speeds, objective, constraints, tyres, kind
@@ -512,7 +512,7 @@ def constraint_divisors(study: Study, base: dict) -> np.ndarray:
 
 
 def lock_constraints(vehicle: Vehicle, p: VehicleParams, steer: ca.SX) -> list[NlpConstraint]:
-    """Each steered axle's inner road-wheel angle within its lock at every speed (``optim._steering_lock.lock_rows``):
+    """Each steered axle's inner road-wheel angle within its lock at every speed (``optim.core._steering_lock.lock_rows``):
     an optimum must be drivable."""
     return [NlpConstraint(label, expr, lower, upper, "lock") for label, expr, lower, upper in lock_rows(vehicle, p, steer)]
 
@@ -557,7 +557,7 @@ def checked_constraints(study: Study, out: dict, p: VehicleParams, base: dict, d
 def build_problem(study: Study, kind: str | None = None, measure: str | None = None, caches: Caches | None = None) -> Problem:
     """The study's problem, optionally under another maneuver kind or objective measure (its parts are
     built when first asked for: see ``Problem``). ``caches``: the owner whose graphs and solvers it shares
-    (``optim._caches``; None: its own)."""
+    (``optim.runtime._caches``; None: its own)."""
     maneuver = study.maneuver.with_kind(kind) if kind else study.maneuver
     return Problem(study=study, maneuver=maneuver, measure=measure or study.objective.measure,
                    d=ca.SX.sym("d", len(study.variables)),
@@ -697,12 +697,12 @@ def nlp_parameters(problem: Problem) -> np.ndarray:
 
 
 def study_key(study: Study) -> str:
-    """The study's content (``optim._fingerprint``, nothing left out but its name), as a cache key."""
+    """The study's content (``optim.runtime._fingerprint``, nothing left out but its name), as a cache key."""
     return digest({"name": study.name, "study": fingerprint_data(study, resumable={})})
 
 
 def problem_of(study: Study, kind: str | None = None, measure: str | None = None, caches: Caches | None = None) -> Problem:
-    """``build_problem`` once per study content, kind and measure in ``caches`` (``optim._caches``): the stages
+    """``build_problem`` once per study content, kind and measure in ``caches`` (``optim.runtime._caches``): the stages
     of a run share it (the study's own kind and measure, named or not, are one problem; two loads of one
     file, too). None: a problem of its own, as ``build_problem``."""
     if caches is None:

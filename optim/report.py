@@ -10,12 +10,12 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.roll import ROLL_ANGLE_RANGE
-from optim import _plots as plots
-from optim._evaluate import VALIDITY_FLAG
-from optim._mdtext import md_text
-from optim._optimize import FLAT_TOL
+from optim.core._evaluate import VALIDITY_FLAG
+from optim.core._optimize import FLAT_TOL
 from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
+from optim.reporting import _plots as plots
+from optim.reporting._mdtext import md_text
 from optim.results import SolveResult
 
 if TYPE_CHECKING:
@@ -299,7 +299,7 @@ def validity_note(res: SolveResult) -> str:
 
 
 def roll_section(res: SolveResult) -> str:
-    """The static roll model's results (``optim._evaluate.roll_fields``): roll angle and each axle's load
+    """The static roll model's results (``optim.core._evaluate.roll_fields``): roll angle and each axle's load
     transfer per speed, and the static rollover threshold; empty without a roll model."""
     base = res.baseline.extra
     if "rollover" not in base:

@@ -142,7 +142,7 @@ class Evaluation(Section):
 class BeyondBounds(Section):
     """IPOPT again with each bound the optimum sits on moved out by its variable's range (a positive
     quantity's lower bound at most halved), the study's constraints kept: whether the study file's
-    bound, not the vehicle, decides the answer (``optim._optimize.beyond_bounds``)."""
+    bound, not the vehicle, decides the answer (``optim.core._optimize.beyond_bounds``)."""
 
     bounds: dict  # label -> [lower, upper] searched
     design: dict  # label -> value found there (SI)

@@ -25,15 +25,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Literal, cast
 from urllib.parse import unquote
 
-from optim._errors import StudyError
-from optim._fingerprint import run_fingerprint
-from optim._nofollow import LinkError, guard, links_under, refuse_links
-from optim._output import write_json
+from optim.inputs._errors import StudyError
+from optim.runtime._fingerprint import run_fingerprint
+from optim.runtime._nofollow import LinkError, guard, links_under, refuse_links
+from optim.runtime._output import write_json
 
 if TYPE_CHECKING:
     from types import FrameType, TracebackType
 
-    from optim._options import RunOptions
+    from optim.runtime._options import RunOptions
     from optim.study import Study
 
 LOCK = ".lock"
@@ -44,7 +44,7 @@ OLD = ".old"  # inside a staging folder: the previous run's artefacts, moved out
 WORK = ("sweep", "search")  # working-state folders of the stages (resumable)
 LOCK_WAIT = 10.0  # s: after kill -9, pool workers of the dead run may hold the lock a moment longer
 _ARTEFACT = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]*")  # a top-level name a run may publish or remove
-_TMP = re.compile(r"\.[A-Za-z0-9_.-]+\.[A-Za-z0-9_]+\.tmp")  # optim._output.atomic_write's temporary files (never deleted by it)
+_TMP = re.compile(r"\.[A-Za-z0-9_.-]+\.[A-Za-z0-9_]+\.tmp")  # optim.runtime._output.atomic_write's temporary files (never deleted by it)
 _STAGING_ID = re.compile(r"\.staging-(\d{8}T\d{6}Z-[0-9a-f]{8})")  # the engine's own staging names (run ids)
 # names the engine writes at the top of OUT itself (``atomic_write``'s temporary names are ``.NAME.XXXXXXXX.tmp``)
 _OWN_TMP = re.compile(r"\.(?:run|results)\.json\.[A-Za-z0-9_]{8}\.tmp")
@@ -215,7 +215,7 @@ def check_storage(spec: str | None, out: Path) -> None:
 
 
 def fingerprint(study: Study, options: RunOptions | dict) -> str:
-    """What a run's results depend on (``optim._fingerprint.run_fingerprint``): the validated study, but
+    """What a run's results depend on (``optim.runtime._fingerprint.run_fingerprint``): the validated study, but
     the keys its stages declare resumable, and the seed (not workers, not paths)."""
     return run_fingerprint(study, _count(options, "seed"))
 
@@ -589,7 +589,7 @@ class RunDir:
             raise StudyError(f"--out {self.out}: {out_problem(self.out)}")
         self._lock()
 
-        self._guard: contextlib.AbstractContextManager[None] | None = guard(self.out)  # every write under OUT checks for links from here on (optim._nofollow)
+        self._guard: contextlib.AbstractContextManager[None] | None = guard(self.out)  # every write under OUT checks for links from here on (optim.runtime._nofollow)
         self._guard.__enter__()
         try:
             foreign = foreign_entry(self.out)  # again under the lock: another process may have changed it

@@ -26,10 +26,10 @@ from pydantic import AfterValidator, BaseModel, ConfigDict, Field, ValidationInf
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.maneuvers import SPEED_KINDS
 from models.tyres import MODELS as TYRE_MODELS
-from optim._mdtext import CONTROL
 from optim.metrics import METRICS
 from optim.metrics import check as metric_rules
 from optim.objectives import MEASURES
+from optim.reporting._mdtext import CONTROL
 from optim.variables import KINDS as VARIABLE_KINDS
 
 ManeuverKind = Literal[tuple(MANEUVER_KINDS)]  # the registries name what a study may ask for
@@ -81,7 +81,7 @@ RANGES = {
     "height": (0.0, 20.0, "m"),  # roll_centre_height, unsprung_cg_height
     "unsprung_mass": (0.0, 1e5, "kg"),
 }
-# count-type settings: the most a study may ask for (memory and time are then checked by optim._limits)
+# count-type settings: the most a study may ask for (memory and time are then checked by optim.inputs._limits)
 MAX = {
     "axles": 20, "speeds": 100, "list": 100, "max_iter": 100_000, "trials": 100_000, "multistart": 1_000,
     "polish": 100, "grid_points": 100_001, "sweep_points": 1_000_000_000, "levels": 100_000, "chunk_size": 1_000_000,

@@ -27,11 +27,11 @@ from models.steady_state import vehicle_outputs
 from models.turning import geometry_of, tightest_radius
 from models.tyres import Linear
 from models.vehicle import ROLL_KEYS, Axle, Body, Vehicle, equilibrium_residual, lift_axles, load_centre, two_axle_loads
-from optim import _limits as limits
-from optim._errors import StudyError, key_path
-from optim._steering_lock import circle_refusals, has_lock
-from optim._tread import geometry, mass_per_tyre
-from optim._tyre_files import load_tyre
+from optim.core._steering_lock import circle_refusals, has_lock
+from optim.core._tread import geometry, mass_per_tyre
+from optim.inputs import _limits as limits
+from optim.inputs._errors import StudyError, key_path
+from optim.inputs._tyre_files import load_tyre
 from optim.metrics import needs_geometry
 from optim.metrics import vehicle_problem as metric_vehicle_problem
 from optim.routes._spec import TyresSpec
@@ -122,7 +122,7 @@ class Objective:
     axles: tuple[int, ...]
     speed_weights: tuple[float, ...]
     tyres: tuple[float, ...] = ()  # per axle: tyres (the per-tyre and tread measures, optim.objectives)
-    tread_mass: tuple[float, ...] = ()  # per axle: usable tread of one tyre [kg] (optim._tread)
+    tread_mass: tuple[float, ...] = ()  # per axle: usable tread of one tyre [kg] (optim.core._tread)
 
 
 @dataclass(frozen=True)
@@ -139,7 +139,7 @@ class Study:
     source: dict = field(default_factory=dict)  # path (None for a dict) and sha256 of the input
     spec: dict = field(default_factory=dict)  # the validated input as plain JSON (study_resolved.json)
     config: CoreSpec | None = None  # the validated input, typed (the registry's StudySpec): each stage reads its block here
-    resumable: dict = field(default_factory=dict)  # block -> keys a resume may change (its stage's, optim._fingerprint)
+    resumable: dict = field(default_factory=dict)  # block -> keys a resume may change (its stage's, optim.runtime._fingerprint)
 
     # Any: each block's model is its stage's (optim.stages.registry), known from the key at run time only
     def block(self, key: str) -> Any:  # noqa: ANN401
@@ -153,7 +153,7 @@ class Study:
         return Path(path).parent if path else Path(".")
 
 
-# ---------------------------------------------------------------- YAML with lines (optim._safe_yaml)
+# ---------------------------------------------------------------- YAML with lines (optim.inputs._safe_yaml)
 def _line_of(lines: dict, loc: Sequence[str | int]) -> int | None:
     loc = tuple(loc)
     while loc:
@@ -164,8 +164,8 @@ def _line_of(lines: dict, loc: Sequence[str | int]) -> int | None:
 
 
 def load_yaml(path: Path) -> tuple[dict, dict]:
-    """Safe-load the study file: (data, line index). Raises StudyError (bounded: see ``optim._safe_yaml``)."""
-    from optim._safe_yaml import load_yaml as safe_load  # lazy: optim._safe_yaml (yaml) costs 18 ms at start-up
+    """Safe-load the study file: (data, line index). Raises StudyError (bounded: see ``optim.inputs._safe_yaml``)."""
+    from optim.inputs._safe_yaml import load_yaml as safe_load  # lazy: optim.inputs._safe_yaml (yaml) costs 18 ms at start-up
 
     return safe_load(path)
 
@@ -652,7 +652,7 @@ def _resolve(spec: CoreSpec, vehicle: Vehicle | None, errors: Problems, folder: 
 
 
 def tyre_block(spec: CoreSpec) -> TyresSpec:
-    """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim._tread``)."""
+    """The study's tyre block: ``wear.tyres``, else ``route.tyres``, else the defaults (``optim.core._tread``)."""
 
     # wear and route: blocks the stages add to the study schema (optim.stages.registry), not CoreSpec's own
     wear, route = getattr(spec, "wear", None), getattr(spec, "route", None)

@@ -36,17 +36,17 @@ if ROOT not in sys.path:
 # (no shared run) on the other worker meanwhile, so test_browser.py (with test_hostile_report.py the longest group)
 # starts on runs already made instead of waiting for them.
 SLOW_FIRST = ("optim/web/test_report.py", "optim/search/test_search.py", "optim/web/test_browser.py", "optim/sweep/test_dask.py",
-              "optim/test_fuzz.py", "optim/test_limits.py", "optim/test_stage_sections.py", "optim/test_sensitivity.py",
-              "optim/test_rundir.py", "optim/test_api.py", "optim/test_figures.py", "optim/test_kinematics_study.py",
+              "optim/test_fuzz.py", "optim/inputs/test_limits.py", "optim/test_stage_sections.py", "optim/test_sensitivity.py",
+              "optim/test_rundir.py", "optim/test_api.py", "optim/reporting/test_figures.py", "optim/test_kinematics_study.py",
               "optim/test_spawned_workers.py", "optim/test_variants.py", "optim/routes/test_route_stage.py",
               "optim/test_rundir_concurrency.py", "optim/test_wear_measures.py",
-              "optim/test_steering_lock.py", "optim/analyses/turning_circle/test_stage.py",
+              "optim/core/test_steering_lock.py", "optim/analyses/turning_circle/test_stage.py",
               "optim/test_cli.py", "optim/test_roll_stage.py", "optim/web/test_dashboard.py", "optim/sweep/test_resume.py",
               "optim/solvers/test_ipopt_reuse.py", "optim/test_bad_inputs.py", "optim/test_links.py", "optim/sweep/test_stage.py",
               "optim/test_stages_bound_pareto.py",
               "optim/test_paper.py", "optim/analyses/transient/test_stage.py", "optim/sweep/test_reduce.py",
               "optim/test_problem.py", "optim/routes/test_route_kind.py", "models/test_nonlinear.py", "optim/test_run.py",
-              "optim/test_stage_registry.py", "optim/test_fingerprint.py", "models/test_kinematics.py", "test_imports.py",
+              "optim/test_stage_registry.py", "optim/runtime/test_fingerprint.py", "models/test_kinematics.py", "test_imports.py",
               "optim/test_tyre_inputs.py")
 # Modules that share a per-process resource run on one worker (one xdist group), so it starts once:
 # Chromium for the browser tests, a PostgreSQL server for the storage tests. Every other module is its own group.

@@ -14,7 +14,7 @@ state) must be on ``ALLOWED``, each with its kind and the reason:
 - ``process``: process state that is not a cache (held locks, signal handlers, the no-follow roots).
 
 Whatever a run builds (problem graphs, problems, IPOPT solvers, a route's Newton-solved station
-functions) is owned by ``optim._caches.Caches``, made by the pipeline and passed down; a new module-level
+functions) is owned by ``optim.runtime._caches.Caches``, made by the pipeline and passed down; a new module-level
 cache fails here.
 """
 from __future__ import annotations
@@ -49,12 +49,12 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "models/tyres/__init__.py:MODELS": ("constant", REGISTRY),
     "models/tyres/_tir.py:SI_UNITS": ("constant", TABLE),
     "optim/__init__.py:_API": ("constant", "the public names and the modules they load from"),
-    "optim/_abrasion.py:CITED": ("constant", TABLE),
-    "optim/_answer.py:WHAT": ("constant", TABLE),
-    "optim/_fingerprint.py:NOT_BLOCKS": ("constant", TABLE),
-    "optim/_plots.py:DISPLAY_UNITS": ("constant", TABLE),
-    "optim/_safe_yaml.py:_Loader.yaml_implicit_resolvers": ("constant", "the loader's resolvers, set once at import"),
-    "optim/_tread.py:FALLBACK_SIZE": ("constant", TABLE),
+    "optim/core/_abrasion.py:CITED": ("constant", TABLE),
+    "optim/reporting/_answer.py:WHAT": ("constant", TABLE),
+    "optim/runtime/_fingerprint.py:NOT_BLOCKS": ("constant", TABLE),
+    "optim/reporting/_plots.py:DISPLAY_UNITS": ("constant", TABLE),
+    "optim/inputs/_safe_yaml.py:_Loader.yaml_implicit_resolvers": ("constant", "the loader's resolvers, set once at import"),
+    "optim/core/_tread.py:FALLBACK_SIZE": ("constant", TABLE),
     "optim/analyses/abrasion_validation/_report.py:RIVM": ("constant", TABLE),
     "optim/analyses/bound/_engine.py:ROUTE_SOLVER_OPTIONS": ("constant", TABLE),
     "optim/analyses/bound/_engine.py:SOLVER_OPTIONS": ("constant", TABLE),
@@ -127,7 +127,7 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "models/turning.py:_shared_function": ("memo", GRAPH + "; at most 64"),
     "models/turning.py:_tractrix_step": ("memo", GRAPH),
     "models/tyres/_magic_formula.py:_force_function": ("memo", GRAPH),
-    "optim/_sobol.py:_direction_numbers": ("memo", "the shipped direction numbers, read once"),
+    "optim/core/_sobol.py:_direction_numbers": ("memo", "the shipped direction numbers, read once"),
     "optim/results.py:_layout": ("memo", "a section class's fields and hints; the classes are few and fixed"),
     "optim/routes/_lock.py:_steer_step": ("memo", GRAPH),
     "optim/routes/_newton.py:_mapped": ("memo", GRAPH),
@@ -146,8 +146,8 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "optim/search/_multistart.py:_WORKER": ("worker", "the multistart worker's problem and evaluator"),
     "optim/sweep/_worker.py:_STATE": ("worker", "a sweep process's kernels, by content"),
     # process state that is not a cache
-    "optim/_figures.py:_ACTIVE": ("process", "the renderers active in this process, innermost last"),
-    "optim/_nofollow.py:_ROOTS": ("process", "the run folders this process writes, inherited by forked workers"),
+    "optim/reporting/_figures.py:_ACTIVE": ("process", "the renderers active in this process, innermost last"),
+    "optim/runtime/_nofollow.py:_ROOTS": ("process", "the run folders this process writes, inherited by forked workers"),
     "optim/routes/_newton.py:_SOLVED": ("process", "stations solved per setup, where the API decides to compile"),
     "optim/rundir.py:SIGNALLED": ("process", "signals this process received"),
     "optim/rundir.py:_HELD": ("process", "lock file descriptors this process holds"),
@@ -225,7 +225,7 @@ def _found() -> dict[str, int]:
 
 def test_every_module_level_container_cache_and_global_is_on_the_allow_list():
     hidden = sorted(f"{key} (line {line})" for key, line in _found().items() if key not in ALLOWED)
-    assert hidden == [], "give it an owner (optim._caches.Caches, or a worker's state), or allow it here with its reason"
+    assert hidden == [], "give it an owner (optim.runtime._caches.Caches, or a worker's state), or allow it here with its reason"
 
 
 def test_the_allow_list_names_only_what_is_there_each_with_a_kind_and_a_reason():

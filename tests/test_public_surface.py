@@ -33,6 +33,10 @@ PUBLIC = (
     "optim.stages",  # the stages' run context (RunContext, StageResult)
     "optim.stages.registry",  # the stage registry (STAGES, Stage, ModuleStage): where a plug-in registers
     "optim.results",  # the typed results (SolveResult, StageResult, Section ...), named as in results.json
+    "optim.reporting",  # the report machinery the stages share (package; its modules are private)
+    "optim.runtime",  # the run machinery (package; its modules are private)
+    "optim.inputs",  # reading a study's files (package; its modules are private)
+    "optim.core",  # the core analysis (package; its modules are private)
     "optim.metrics",  # constraint metrics (METRICS, Metric)
     "optim.objectives",  # objective measures (MEASURES, Measure)
     "optim.variables",  # design-variable kinds (KINDS, DesignVariable)

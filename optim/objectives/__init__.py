@@ -7,7 +7,7 @@ Two families:
 - physical friction work [J/m] (``BASIS = "friction_work"``): ``-F_i alpha_i`` per axle, not
   weighted by load (``C_i alpha_i^2`` for a linear tyre), per axle, per tyre (``PER = "tyre"``:
   divided by the axle's tyres) or per kg of usable tread of one tyre (``PER = "tread"``: divided
-  by the axle's tyres and one tyre's tread mass, ``optim._tread``). ``tread_life`` is the largest
+  by the axle's tyres and one tyre's tread mass, ``optim.core._tread``). ``tread_life`` is the largest
   of the last: the first tyres to wear out set it, so minimising it maximises their life.
 
 Each module declares ``BASIS``, ``PER``, ``REDUCE`` (``sum`` or ``max``), ``UNIT`` and ``LABEL``

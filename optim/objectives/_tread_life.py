@@ -1,7 +1,7 @@
 """``tread_life``: maximise the life of the first tyres to wear out.
 
 Minimises the largest friction work per kg of usable tread of one tyre [J/(m kg)]: an axle's
-friction work over its tyres and one tyre's tread mass (``optim._tread``). With one abrasion
+friction work over its tyres and one tyre's tread mass (``optim.core._tread``). With one abrasion
 coefficient k for all axles, tread life [m] = 1 / (k x this), so the axle with the largest value
 is the first to need new tyres (epigraph form, as ``max_axle``).
 """

@@ -14,7 +14,6 @@ import casadi as ca
 import numpy as np
 
 from models.vehicle import Vehicle
-from optim._deadline import Stopped
 from optim.analyses.bound._engine import SOLVER, TimeLimit, route_bound, steerable_axles
 from optim.analyses.bound._spec import BoundSpec
 from optim.objectives import MEASURES
@@ -24,11 +23,12 @@ from optim.routes._loadcases import LoadCase
 from optim.routes._sections import BoundBasis, DutyBound, DutyBoundStopped
 from optim.routes._spec import RouteBlockSpec
 from optim.routes._stations import designed_params
+from optim.runtime._deadline import Stopped
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
 
-    from optim._caches import Store
+    from optim.runtime._caches import Store
     from optim.study import Study
 
 

@@ -15,7 +15,7 @@ from models.axles import lift_margin
 from models.handling import critical_speed_value
 from models.route import param_args
 from models.vehicle import GRAVITY, Vehicle, lift_axles
-from optim._steering_lock import drivable, route_refusal
+from optim.core._steering_lock import drivable, route_refusal
 from optim.routes import Route, RouteError, build
 from optim.routes import _duty as duty
 from optim.routes import _loadcases as loadcases

@@ -25,15 +25,15 @@ import numpy as np
 
 from models.route import TOTALS, param_args, route_function
 from models.vehicle import Vehicle, VehicleParams
-from optim._caches import Store
-from optim._design import design_function, initial_values
-from optim._sobol import scale, sobol
+from optim.core._design import design_function, initial_values
+from optim.core._sobol import scale, sobol
 from optim.objectives import MEASURES, axle_scale
 from optim.routes import Route, distinct_rows
 from optim.routes import _lock as lock
 from optim.routes import _newton as newton
 from optim.routes._lock import ROUNDS, constraint_rows, violations
 from optim.routes._traction import splits
+from optim.runtime._caches import Store
 from optim.schema import SolverSpec
 
 if TYPE_CHECKING:
@@ -41,11 +41,11 @@ if TYPE_CHECKING:
 
     from numpy.typing import ArrayLike
 
-    from optim._caches import Caches
     from optim.problem import Problem
     from optim.routes._loadcases import LoadCase
     from optim.routes._lock import Stations
     from optim.routes._spec import LongitudinalSpec, RouteBlockSpec
+    from optim.runtime._caches import Caches
     from optim.study import Objective, Study, Variable
 
 
@@ -113,7 +113,7 @@ class DutyProblem:
     x0: np.ndarray = field(default_factory=lambda: np.zeros(0))
     variables: tuple[Variable, ...] = ()
     lock: list = field(default_factory=list)  # optim.routes._lock.Stations per route and load case with a lock
-    # the station functions the graph calls (on optim._caches.Caches.stations): their station solves live as long as it
+    # the station functions the graph calls (on optim.runtime._caches.Caches.stations): their station solves live as long as it
     stations: newton.StationFunctions = field(default_factory=newton.StationFunctions)
 
     def add_lock(self, st: Stations, idx: Sequence[int] | np.ndarray) -> None:
@@ -191,7 +191,7 @@ def build(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], bloc
     """The duty-cycle problem; with ``tread_mass`` [kg per axle] the quantity is each axle's friction work
     per metre over its usable tread mass [J/(m kg)] - proportional to the rate at which its tread wears out,
     so max_axle then maximises the km until the first tyres need replacing - instead of the Eq. 11 index.
-    ``caches``: the run's owner (``optim._caches``), whose station functions the problem shares (None: its own)."""
+    ``caches``: the run's owner (``optim.runtime._caches``), whose station functions the problem shares (None: its own)."""
     variables = study.variables
     stations = newton.StationFunctions(caches.stations) if caches is not None else newton.StationFunctions()
     d = ca.MX.sym("d", len(variables))

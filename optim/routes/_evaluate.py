@@ -14,9 +14,9 @@ import numpy as np
 from models.maneuvers import KINDS
 from models.route_wear import rubber_loss_per_km, tread_life_km, tread_mass
 from models.vehicle import Vehicle
-from optim import _tread as tread
-from optim._design import baseline_values, vehicle_at
-from optim._steering_lock import route_drive, route_refusal
+from optim.core import _tread as tread
+from optim.core._design import baseline_values, vehicle_at
+from optim.core._steering_lock import route_drive, route_refusal
 from optim.routes import Route
 from optim.routes._checks import RESIDUAL_TOL
 from optim.routes._duty import DutyProblem
@@ -53,7 +53,7 @@ def baseline(study: Study) -> np.ndarray:
 
 
 def tyres(block: RouteBlockSpec, vehicle: Vehicle) -> dict:
-    """Per-axle tread geometry: the study's values, else the axle's tyre file, else the estimates (``optim._tread``)."""
+    """Per-axle tread geometry: the study's values, else the axle's tyre file, else the estimates (``optim.core._tread``)."""
     return tread.geometry(block.tyres, vehicle)
 
 

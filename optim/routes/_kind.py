@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from models.route import V_FLOOR, equivalent_stations
-from optim._steering_lock import drivable
+from optim.core._steering_lock import drivable
 from optim.routes import RouteError, build, distinct_rows
 from optim.routes import _loadcases as loadcases
 from optim.routes._loadcases import LoadCase

@@ -2,10 +2,10 @@
 
 At a curved station the steady state of the curve (at the station's speed, on its crossfall, with the
 traction where the route's ``longitudinal`` block puts it: the convention of the route refusal and of
-the widening, ``optim._steering_lock``) has a steering input delta_ref(d), a function of the design d
+the widening, ``optim.core._steering_lock``) has a steering input delta_ref(d), a function of the design d
 through the station's solve - the closed form of the small-angle linear model, or the Newton solve of
 ``optim.routes._newton`` (exact kinematics, two-track, saturating tyres) with its exact derivatives.
-Each locked axle's inner road wheel then turns to ``optim._steering_lock.lock_rows`` of it, and
+Each locked axle's inner road wheel then turns to ``optim.core._steering_lock.lock_rows`` of it, and
 ``|angle| <= lock`` is a constraint.
 
 **Which stations.** A route has thousands of curved stations, a few of which come near a lock.
@@ -33,14 +33,14 @@ from models import _route_newton as route_newton
 from models.axles import TyreSetup
 from models.route import PARAM_INPUTS, newton_station_function, param_args, stations_function
 from models.vehicle import Vehicle, VehicleParams
-from optim._caches import Store
-from optim._design import design_function, vehicle_at
-from optim._sobol import sobol
-from optim._steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
+from optim.core._design import design_function, vehicle_at
+from optim.core._sobol import sobol
+from optim.core._steering_lock import has_lock, lock_excess, lock_rows, route_drive, station_steer
 from optim.routes import Route, distinct_rows
 from optim.routes import _newton as newton
 from optim.routes._loadcases import LoadCase
 from optim.routes._spec import LongitudinalSpec
+from optim.runtime._caches import Store
 
 if TYPE_CHECKING:
     from collections.abc import Sequence

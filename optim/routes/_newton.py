@@ -25,7 +25,7 @@ from models import _route_newton as route_newton
 from models._route_newton import Steps
 from models.axles import TyreSetup
 from models.route import PARAM_INPUTS, STATION_INPUTS, STATION_OUTPUTS, TOTALS, stations_function
-from optim._caches import Store
+from optim.runtime._caches import Store
 from optim.sweep._vector import BatchFunction
 
 # compiled C pays off once a tyre setup's stations solved in casadi's virtual machine (about 20 to 40 us a
@@ -332,7 +332,7 @@ def route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str | No
     A station without a steady state (its homotopy's residual above ``models._route_newton.RESIDUAL_TOL``)
     is not polished: its values and residual are the homotopy's, as in ``models.route.route_function``.
 
-    ``stations``: the owner's store (``optim._caches.Caches.stations``, or a problem's ``StationFunctions`` on it)
+    ``stations``: the owner's store (``optim.runtime._caches.Caches.stations``, or a problem's ``StationFunctions`` on it)
     that keeps the function, and with it its station solve's memo and warm start, for every problem built on it;
     None: one of its own, whose
     station solve lives as long as the returned Function's Python object (hold it while a graph built on it
@@ -344,7 +344,7 @@ def route_function(setup: TyreSetup, n_axles: int, n: int, derivatives: str | No
 
 @dataclass
 class StationFunctions:
-    """The station functions one problem's graph calls: taken from its owner's store (``optim._caches.Caches.stations``,
+    """The station functions one problem's graph calls: taken from its owner's store (``optim.runtime._caches.Caches.stations``,
     shared by a run's problems) and held here too, so that the store emptying at its limit never frees a station
     solve this graph still calls. ``get`` as ``Store.get``."""
 
@@ -360,7 +360,7 @@ class StationFunctions:
 
 def kept(f: ca.Function, solve: ca.Callback) -> ca.Function:
     """``f``, holding ``solve``: casadi holds a Callback by a weak reference, so it lives as long as ``f``'s
-    Python object does (kept by its owner's store, ``optim._caches``)."""
+    Python object does (kept by its owner's store, ``optim.runtime._caches``)."""
     f.station_solve = solve
     return f
 

@@ -99,7 +99,7 @@ def network(file: FilePath) -> Network:
 
 
 # a pure memo of a map file's network by the file's fingerprint (path, size, mtime), bounded: the routes are
-# built while the study is validated, before a run's owner of caches exists (optim._caches)
+# built while the study is validated, before a run's owner of caches exists (optim.runtime._caches)
 @lru_cache(maxsize=4)  # pure memo: a map file's network by its path, size and mtime; at most 4
 def _network(file: FilePath, size: int, mtime_ns: int) -> Network:
     import pyrosm  # start-up time: pyrosm loads only when used (python -X importtime)

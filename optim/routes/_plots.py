@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from optim._plots import COLOURS, figure, plt, shade_infeasible, to_png
+from optim.reporting._plots import COLOURS, figure, plt, shade_infeasible, to_png
 
 if TYPE_CHECKING:
     from optim.results import Scan

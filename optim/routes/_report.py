@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from models.route_wear import tread_mass
-from optim import _life as life
-from optim._abrasion import C1_NOTE, is_heavy
+from optim.core import _life as life
+from optim.core._abrasion import C1_NOTE, is_heavy
 from optim.objectives import MEASURES
 from optim.routes import _lock as route_lock
 from optim.routes._checks import RESIDUAL_TOL
@@ -314,7 +314,7 @@ def markdown(entries: Sequence[RouteEntry], duty: RouteDutyCycle, study: Study) 
 
 def lead(duty: RouteDutyCycle, study: Study) -> str:
     """The report's first lines: tread life per axle over the duty cycle and the first tyres to replace
-    (``optim._life``), then the duty cycle's answer (the question of a route study is the duty cycle): the
+    (``optim.core._life``), then the duty cycle's answer (the question of a route study is the duty cycle): the
     design of least wear, its first tyres to replace against the baseline's, and the design that keeps
     them longest. Both read ``duty_cycle_life``, so they name the same tyres and distances."""
     t, lives = duty.tyres, duty.duty_cycle_life

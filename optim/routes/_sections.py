@@ -15,8 +15,8 @@ from collections.abc import Iterator
 from dataclasses import dataclass, fields
 from typing import Any
 
-from optim._deadline import Stopped
 from optim.results import Section
+from optim.runtime._deadline import Stopped
 
 DESIGNS = ("baseline", "duty_optimum", "tread_life_optimum", "circle_optimum")
 

@@ -9,13 +9,13 @@ from typing import TYPE_CHECKING, Annotated, Literal, Self
 
 from pydantic import AfterValidator, BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
-from optim._abrasion import range_problem, resolve
+from optim.core._abrasion import range_problem, resolve
 from optim.schema import MeasureName
 
 if TYPE_CHECKING:
     from collections.abc import Callable
 
-    from optim._abrasion import Abrasion
+    from optim.core._abrasion import Abrasion
     from optim.routes import Route
 
 HUGE = 1e9  # no number of a route block is this large in SI (lengths, masses, loads, rates)
@@ -166,7 +166,7 @@ class TyresSpec(Strict):
 
 
 class AbrasionSpec(Strict):
-    """Abrasion coefficient [mg/kJ] and its low-high band: cited values (``optim._abrasion``) unless given.
+    """Abrasion coefficient [mg/kJ] and its low-high band: cited values (``optim.core._abrasion``) unless given.
 
     ``driving`` picks RIVM's fit for that driving type; without it, Cenek et al. (1997)'s median 2.4
     and range 1.8-11.2 mg/kJ. A coefficient outside its band is refused.
@@ -187,7 +187,7 @@ class AbrasionSpec(Strict):
         return self
 
     def resolved(self) -> Abrasion:
-        """The coefficient, band and source (``optim._abrasion.Abrasion``)."""
+        """The coefficient, band and source (``optim.core._abrasion.Abrasion``)."""
 
         return resolve(self.coefficient_mg_per_kJ, self.low_mg_per_kJ, self.high_mg_per_kJ, self.driving)
 
@@ -232,5 +232,5 @@ class RouteBlockSpec(Strict):
     global_check: Annotated[int, Field(ge=0, le=1000)] = 48  # optuna TPE trials checking IPOPT's optimum (0: off)
     compare_circle: bool = True  # report the core study's (circle) optimum on the duty cycle
     # vehicle: stations of CSV and OpenStreetMap routes sharper than the vehicle can drive (beyond a steering
-    # lock) follow its tightest path instead (optim._steering_lock.widen); None: such a station is refused
+    # lock) follow its tightest path instead (optim.core._steering_lock.widen); None: such a station is refused
     min_radius: Literal["vehicle"] | None = None

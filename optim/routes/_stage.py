@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from optim._steering_lock import drivable
+from optim.core._steering_lock import drivable
 from optim.problem import build_problem
 from optim.results import StageResult
 from optim.routes import _duty as duty

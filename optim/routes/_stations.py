@@ -17,7 +17,7 @@ import numpy as np
 
 from models.route import param_args, stations_function
 from models.vehicle import VehicleParams
-from optim._design import design_function
+from optim.core._design import design_function
 from optim.routes import Route
 from optim.routes import _duty as duty
 from optim.routes import _newton as newton
@@ -35,7 +35,7 @@ Values = dict[str, np.ndarray]  # output name -> n_axles x n stations (or 1 x n:
 
 
 def designed_params(lc: LoadCase, study: Study, x: Sequence[float] | np.ndarray) -> VehicleParams:
-    """The load case's vehicle numbers at design x (``optim._design.design_function``)."""
+    """The load case's vehicle numbers at design x (``optim.core._design.design_function``)."""
     xs, C, s, load = design_function(lc.vehicle, study.variables)(np.asarray(x, float))
     base = lc.vehicle.params()
     return VehicleParams(x=xs, cornering_stiffness=C, steer=s, load=load, mass=base.mass, yaw_inertia=base.yaw_inertia,

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
-from optim._optimize import optimum_section, solve_local
+from optim.core._optimize import optimum_section, solve_local
 from optim.search._sections import Agreement, Best, Candidate, DenseGrid, DenseSample, IpoptRun, Trial
 
 if TYPE_CHECKING:

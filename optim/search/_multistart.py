@@ -19,10 +19,10 @@ from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
-from optim._optimize import solve_local
-from optim._procs import die_with_parent, spawn_without_main
-from optim._sobol import scale, sobol
+from optim.core._optimize import solve_local
+from optim.core._sobol import scale, sobol
 from optim.problem import build_problem
+from optim.runtime._procs import die_with_parent, spawn_without_main
 from optim.search._evaluate import Evaluator
 
 if TYPE_CHECKING:
@@ -48,7 +48,7 @@ def spread(lower: np.ndarray, upper: np.ndarray, n: int, method: str = "sobol", 
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if n <= 0:
         return np.zeros((0, lower.size))
-    if method == "sobol":  # scipy.stats.qmc.Sobol's points, without importing scipy.stats (optim._sobol)
+    if method == "sobol":  # scipy.stats.qmc.Sobol's points, without importing scipy.stats (optim.core._sobol)
         return scale(sobol(lower.size, n, seed), lower, upper)
     from scipy.stats import qmc  # here: scipy.stats costs 0.5-1.5 s to import
 

@@ -5,8 +5,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from optim._figures import figure
-from optim._plots import COLOURS, display_unit, plt, to_png
+from optim.reporting._figures import figure
+from optim.reporting._plots import COLOURS, display_unit, plt, to_png
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -90,7 +90,7 @@ def search_figure(history: dict, grid: dict | None, optima: dict, f_best: float,
 
 
 def _displayed(grid: dict, params: list[dict], optima: dict) -> tuple[dict, list[dict], dict]:
-    """Grid, trial parameters and optima with every axis in its display unit (``optim._plots.display_unit``)."""
+    """Grid, trial parameters and optima with every axis in its display unit (``optim.reporting._plots.display_unit``)."""
     factors = {name: display_unit(unit) for name, unit in zip(grid["variables"], grid["units"])}
     if all(f == 1.0 for _, f in factors.values()):
         return grid, params, optima

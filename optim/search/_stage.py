@@ -36,9 +36,9 @@ from optim.search._trials import Started
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from optim._caches import Caches
-    from optim._options import RunOptions
     from optim.results import SolveResult
+    from optim.runtime._caches import Caches
+    from optim.runtime._options import RunOptions
     from optim.stages import RunContext
     from optim.study import Study
 
@@ -68,7 +68,7 @@ def settings(block: SearchSpec, options: RunOptions) -> Settings:
 
 def start(study: Study, out: Path, options: RunOptions, fork: bool = True, caches: Caches | None = None) -> Started:
     """Ready the storage and, with one worker and ``fork``, start the trials beside the core
-    (``optim.search._trials.start``). ``caches``: the run's (``optim._caches``), where the core finds the
+    (``optim.search._trials.start``). ``caches``: the run's (``optim.runtime._caches``), where the core finds the
     problem built here."""
     return trials.start(study, problem_of(study, caches=caches), settings(study.block(KEY), options), out,
                         options.storage, options.resume, options.progress, fork=fork)

@@ -36,7 +36,7 @@ import optuna
 from optuna.storages.journal import JournalFileBackend, JournalStorage
 from optuna.trial import FrozenTrial, TrialState
 
-from optim._errors import StudyError
+from optim.inputs._errors import StudyError
 
 if TYPE_CHECKING:
     from optuna.storages import JournalStorage

@@ -15,10 +15,10 @@ from typing import TYPE_CHECKING
 import optuna
 from optuna.trial import FrozenTrial, TrialState
 
-from optim._fingerprint import fingerprint
-from optim._procs import spawn_without_main
-from optim._progress import bar as progress_bar
 from optim.problem import FEASIBILITY_TOL
+from optim.runtime._fingerprint import fingerprint
+from optim.runtime._procs import spawn_without_main
+from optim.runtime._progress import bar as progress_bar
 from optim.search import _storage as storage
 from optim.search import _worker as worker
 from optim.search._sections import Resume, Settings, Trial, TrialCounts
@@ -126,7 +126,7 @@ def start(study: Study, problem: Problem, s: Settings, out: Path, storage_url: s
     The trials need neither the core's optimum nor anything after it, so they run on the second
     core while this process computes the core (``optim.pipeline``); the same seeded sampler
     and designs give the same trials as in this process. The worker dies with the run
-    (``optim._procs``); ``collect`` waits for it.
+    (``optim.runtime._procs``); ``collect`` waits for it.
     """
     labels = [v.label for v in problem.variables]
     default = not storage_url

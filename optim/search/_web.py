@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, cast
 import numpy as np
 import plotly.graph_objects as go
 
-from optim._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
+from optim.reporting._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.web._figures import _section, design_text, layout
 
 if TYPE_CHECKING:

@@ -34,9 +34,9 @@ from typing import TYPE_CHECKING, cast
 import optuna
 from optuna.trial import FrozenTrial, TrialState
 
-from optim._procs import die_with_parent
-from optim._progress import bar as progress_bar
 from optim.problem import build_problem
+from optim.runtime._procs import die_with_parent
+from optim.runtime._progress import bar as progress_bar
 from optim.search import _samplers as samplers
 from optim.search import _storage as storage
 from optim.search._evaluate import Evaluator

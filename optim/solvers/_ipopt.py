@@ -28,7 +28,7 @@ def _nlp(problem: Problem, options: SolverSpec) -> _Entry:
     (``nlp_parameters``), so the problems that differ only in numbers (compare rows, variants, tyre
     models, other studies of one structure in a process) and every start share it: building it is
     most of a solve's time (70-100 % at 500 speeds). The nlpsols are the problem's owner's
-    (``Problem.caches.solvers``, ``optim._caches``); the problem keeps its bounds and parameters.
+    (``Problem.caches.solvers``, ``optim.runtime._caches``); the problem keeps its bounds and parameters.
     """
     okey = (options.max_iter, options.tol, options.timeout_s)
     mine = problem.__dict__.setdefault("_solvers", {})

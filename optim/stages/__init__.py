@@ -27,9 +27,9 @@ import importlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from optim._caches import Caches
-from optim._options import RunOptions
 from optim.results import Section, StageResult
+from optim.runtime._caches import Caches
+from optim.runtime._options import RunOptions
 
 __all__ = ["RunContext", "StageResult", "section_type"]
 
@@ -44,4 +44,4 @@ class RunContext:
     out: Path  # the run folder (a stage writes only below it)
     options: RunOptions = field(default_factory=RunOptions)
     started: dict = field(default_factory=dict)  # key -> what a stage started ahead of the core (optim.pipeline.start)
-    caches: Caches = field(default_factory=Caches)  # the run's problems and solvers (optim._caches): a stage builds on them
+    caches: Caches = field(default_factory=Caches)  # the run's problems and solvers (optim.runtime._caches): a stage builds on them

@@ -9,7 +9,7 @@ and from it come:
   others in the order they were registered, those with static figures computed first;
 - each stage's interactive figures in report.html (``Registry.web_figures``), beside the core's;
 - the report's sections (a stage's ``StageResult.markdown``, in the registry's order);
-- the keys a resume may change (``Registry.resumable``, ``optim._fingerprint``).
+- the keys a resume may change (``Registry.resumable``, ``optim.runtime._fingerprint``).
 
 Adding a stage means writing its module (or package) and registering it: a line in ``_BUILTIN``
 below for the engine's own, or ``STAGES.register(stage)`` for one of your own before the study is
@@ -33,15 +33,15 @@ from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 from pydantic import BaseModel, create_model
 
-from optim._fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
+from optim.runtime._fingerprint import CORE, CORE_RESUMABLE, SOLVER_RESUMABLE
 from optim.schema import CoreSpec
 
 if TYPE_CHECKING:
     from pathlib import Path
 
-    from optim._caches import Caches
-    from optim._options import RunOptions
     from optim.results import SolveResult, StageResult
+    from optim.runtime._caches import Caches
+    from optim.runtime._options import RunOptions
     from optim.stages import RunContext
     from optim.study import Study
 
@@ -89,7 +89,7 @@ class Stage(Protocol):
     def start(self, study: Study, out: Path, options: RunOptions, caches: Caches) -> object | None:
         """Work begun ahead of the core (forked), collected by ``run``; None where there is none.
         The object returned has ``stop()`` (the run failed before the stage collected it). ``caches``:
-        the run's problems and solvers (``optim._caches``), as ``RunContext.caches`` later."""
+        the run's problems and solvers (``optim.runtime._caches``), as ``RunContext.caches`` later."""
 
     def run(self, study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         """Its result (``StageResult``, data its ``section``) from the study and the core's typed results."""

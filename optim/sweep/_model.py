@@ -23,7 +23,7 @@ import numpy as np
 
 from models import nonlinear
 from models.maneuvers import KINDS as MANEUVER_KINDS
-from optim._design import design_params
+from optim.core._design import design_params
 from optim.problem import Graph, checked_constraints, feasible, problem_of
 from optim.sweep._compiled import CompiledFunction, compiler
 from optim.variables import KINDS

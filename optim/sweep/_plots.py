@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from optim._figures import figure
-from optim._plots import display_unit, plt, to_png
+from optim.reporting._figures import figure
+from optim.reporting._plots import display_unit, plt, to_png
 
 if TYPE_CHECKING:
     from collections.abc import Mapping, Sequence

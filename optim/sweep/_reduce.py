@@ -37,11 +37,11 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from optim._deadline import Deadline, Stopped
-from optim._fingerprint import digest, fingerprint
-from optim._output import atomic_write
-from optim._procs import die_with_parent
-from optim._progress import bar as progress_bar
+from optim.runtime._deadline import Deadline, Stopped
+from optim.runtime._fingerprint import digest, fingerprint
+from optim.runtime._output import atomic_write
+from optim.runtime._procs import die_with_parent
+from optim.runtime._progress import bar as progress_bar
 from optim.sweep import _worker as worker
 from optim.sweep._fused import FusedReducer
 from optim.sweep._model import SweepModel
@@ -293,7 +293,7 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
                 ) -> tuple[dict[str, Any], Reduction, SweepModel, DesignSource]:
     """Compute (or finish) the reduced sweep of ``study``; returns (summary dict, Reduction, model, source).
 
-    ``spec.timeout_s``: no chunk starts after that long (on ``clock``, default ``optim._deadline.now``), but
+    ``spec.timeout_s``: no chunk starts after that long (on ``clock``, default ``optim.runtime._deadline.now``), but
     one is always computed; the state saved holds the chunks done and the summary's ``stopped`` says
     how many points they hold (``--resume`` computes the rest)."""
 

@@ -8,8 +8,8 @@ from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim.objectives import MEASURES
 
 if TYPE_CHECKING:
-    from optim._deadline import Stopped
     from optim.results import Optimum
+    from optim.runtime._deadline import Stopped
     from optim.sweep._sections import ReducedSweep, RowSweep, SweepDesign
 
 FIGURE = "sweep_heat_maps.png"

@@ -17,10 +17,10 @@ from typing import TYPE_CHECKING, Any, TypedDict
 import numpy as np
 import pyarrow as pa
 
-from optim._deadline import Deadline, Stopped
-from optim._fingerprint import digest
-from optim._procs import die_with_parent
-from optim._progress import bar as progress_bar
+from optim.runtime._deadline import Deadline, Stopped
+from optim.runtime._fingerprint import digest
+from optim.runtime._procs import die_with_parent
+from optim.runtime._progress import bar as progress_bar
 from optim.sweep import _worker as worker
 from optim.sweep._columns import ColumnWriter
 from optim.sweep._model import SweepModel
@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from distributed import Client
     from numpy.typing import ArrayLike
 
-    from optim._progress import Bar
+    from optim.runtime._progress import Bar
     from optim.study import Study
     from optim.sweep._spec import SweepSpec
     from optim.sweep._store import Blob
@@ -126,11 +126,11 @@ def run_sweep(study: Study, spec: SweepSpec, folder: Path, run_fingerprint: str,
               clock: Callable[[], float] | None = None) -> tuple[dict[str, Any], ChunkStore, np.ndarray, SweepModel]:
     """Compute (or finish) the sweep of ``study`` into ``folder``.
 
-    ``spec.timeout_s``: no chunk starts after that long (on ``clock``, default ``optim._deadline.now``),
+    ``spec.timeout_s``: no chunk starts after that long (on ``clock``, default ``optim.runtime._deadline.now``),
     but one is always computed; the chunks done stand and the summary's ``stopped`` says how many
     rows they hold (``--resume`` computes the rest).
 
-    ``run_fingerprint`` (``optim._fingerprint``) names what the rows were made from: ``resume``
+    ``run_fingerprint`` (``optim.runtime._fingerprint``) names what the rows were made from: ``resume``
     keeps chunks only of the same fingerprint and the same column layout.
 
     Returns ``(summary, store, designs, model)``: the summary dict (counts, SI values, times)

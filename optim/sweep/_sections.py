@@ -7,8 +7,8 @@ from typing import cast
 
 import numpy as np
 
-from optim._deadline import Stopped
 from optim.results import S, Section
+from optim.runtime._deadline import Stopped
 
 
 @dataclass(frozen=True)

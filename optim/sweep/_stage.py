@@ -11,9 +11,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from optim._errors import StudyError
-from optim._fingerprint import fingerprint
+from optim.inputs._errors import StudyError
 from optim.results import StageResult
+from optim.runtime._fingerprint import fingerprint
 from optim.sweep._plots import heat_map_grids, heat_maps
 from optim.sweep._report import FIGURE, markdown, reduced_markdown, with_objective_unit
 from optim.sweep._sections import ReducedSweep, RowSweep, SweepSection, best_designs

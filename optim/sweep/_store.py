@@ -13,7 +13,7 @@ repeating them on every speed's row.
 
 Chunk k holds designs ``[k * chunk_size, min(n_designs, (k + 1) * chunk_size))``, every row
 of them. Each file is written to a temporary name (by the local worker that encoded it, else by the
-calling process), fsynced once and renamed (``ChunkStore.adopt``, ``optim._output.atomic_write``),
+calling process), fsynced once and renamed (``ChunkStore.adopt``, ``optim.runtime._output.atomic_write``),
 so a file that exists is complete: after kill -9 a resumed sweep keeps every chunk file it finds
 (checked against its expected row count) and computes only the others - no row is lost or
 written twice. The manifest records what the chunks were made from (a fingerprint of the study's
@@ -35,8 +35,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from optim import _nofollow as nofollow
-from optim._output import atomic_write, write_json
+from optim.runtime import _nofollow as nofollow
+from optim.runtime._output import atomic_write, write_json
 from optim.sweep._model import PER_DESIGN, PER_SPEED
 
 if TYPE_CHECKING:

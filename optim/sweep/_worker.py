@@ -12,13 +12,13 @@ worker).
 Each store is keyed by content (a model's serialised casadi Function and its values, the reduction's k
 and heat-bin edges, a Sobol engine's dimension and seed), never by object identity: a process that
 computes two sweeps of different models keeps the kernels of each apart, and of equal models builds
-them once. The stores are bounded (``optim._caches.Store``).
+them once. The stores are bounded (``optim.runtime._caches.Store``).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from optim._caches import Store
+from optim.runtime._caches import Store
 
 
 @dataclass

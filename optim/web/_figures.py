@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, TypeVar, cast
 import numpy as np
 import plotly.graph_objects as go
 
-from optim._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
+from optim.reporting._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.results import Evaluation, Section, SolveResult
 from optim.stages import section_type
 from optim.study import Maneuver  # noqa: F401 - SolveResult's maneuver, which from_dict resolves from optim.study

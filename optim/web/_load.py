@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TypeGuard
 
-from optim._errors import StudyError
+from optim.inputs._errors import StudyError
 
 # fields the pages read; a results.json without one was written by an older version
 REQUIRED = (

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 from markdown_it import MarkdownIt
 from markdown_it.token import Token
 
-from optim._anchor import anchor
+from optim.reporting._anchor import anchor
 
 if TYPE_CHECKING:
     import plotly.graph_objects as go

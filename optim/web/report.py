@@ -17,9 +17,9 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from optim._errors import StudyError
-from optim._output import _clean, atomic_write
+from optim.inputs._errors import StudyError
 from optim.rundir import MANIFEST, read_manifest
+from optim.runtime._output import _clean, atomic_write
 from optim.stages.registry import STAGES
 from optim.web import _page as page
 from optim.web._load import load_run

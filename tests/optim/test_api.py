@@ -15,7 +15,7 @@ from pathlib import Path
 import pytest
 
 from optim import RunOptions, StudyError, load_study, run, solve
-from optim._output import _clean
+from optim.runtime._output import _clean
 
 ROOT = Path(__file__).resolve().parents[2]
 

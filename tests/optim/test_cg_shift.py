@@ -6,7 +6,7 @@ import pytest
 
 from models.presets import light_commercial_vehicle
 from models.vehicle import GRAVITY
-from optim._design import vehicle_at
+from optim.core._design import vehicle_at
 from optim.study import Variable
 
 

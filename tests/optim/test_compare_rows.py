@@ -1,4 +1,4 @@
-"""The comparison's rows (``optim._optimize.compare_section``) evaluate wear and handling once per maneuver
+"""The comparison's rows (``optim.core._optimize.compare_section``) evaluate wear and handling once per maneuver
 kind: every number of every row equals, bit for bit, the row's own problem evaluating its designs."""
 from pathlib import Path
 
@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from optim import Caches
-from optim._evaluate import evaluate_design
-from optim._optimize import compare_section
+from optim.core._evaluate import evaluate_design
+from optim.core._optimize import compare_section
 from optim.pipeline import load_study
 from optim.problem import problem_of
 

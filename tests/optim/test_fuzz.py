@@ -128,8 +128,8 @@ def sandbox(tmp_path, monkeypatch):
 
 def test_mutated_shipped_studies_fail_cleanly_or_run_finite(sandbox, capsys, monkeypatch):
     import optim.pipeline as pipeline
-    from optim._output import write_json
     from optim.results import RunResult
+    from optim.runtime._output import write_json
 
     def core_only(study, out, options, caches=None):  # the other shipped studies: every number of the core, written as results.json
         core = pipeline.solve(study, OWNER)
@@ -298,9 +298,9 @@ def test_mutated_route_csv_map_and_tyre_inputs_fail_cleanly_or_read_finite(sandb
     import numpy as np
 
     import optim.pipeline as pipeline
-    from optim._output import write_json
     from optim.results import RunResult
     from optim.routes._checks import routes_of
+    from optim.runtime._output import write_json
 
     def read_only(study, out, options, caches=None):  # what the readers made: the routes' stations and the core, as results.json
         core = pipeline.solve(study, OWNER)

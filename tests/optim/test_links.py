@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from optim import _nofollow as nofollow
 from optim import run, rundir
-from optim._output import atomic_write
 from optim.cli import run_main
+from optim.runtime import _nofollow as nofollow
+from optim.runtime._output import atomic_write
 from tests.optim.test_rundir_concurrency import popen, staged_chunks, study, wait_for
 
 FAST = {"workers": 0, "figures": False, "progress": False}

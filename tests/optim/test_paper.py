@@ -1,8 +1,8 @@
 """``python -m optim.paper``: runs a folder of studies and writes the findings table from their results."""
 import yaml
 
-from optim._anchor import anchor
 from optim.paper import main
+from optim.reporting._anchor import anchor
 
 
 def test_paper_runner_writes_summary(tmp_path):

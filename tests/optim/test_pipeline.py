@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from optim import StudyError, pipeline
-from optim._fingerprint import fingerprint
-from optim._optimize import optimum_section, solve_local
+from optim.core._optimize import optimum_section, solve_local
 from optim.problem import build_problem
 from optim.results import StageResult
+from optim.runtime._fingerprint import fingerprint
 from optim.search import _storage as storage
 from optim.solvers import OptimizeResult
 from optim.stages.registry import Registry

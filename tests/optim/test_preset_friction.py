@@ -9,7 +9,7 @@ import pytest
 
 from models import nonlinear
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
-from optim._evaluate import evaluate_design
+from optim.core._evaluate import evaluate_design
 from optim.pipeline import load_study, solve
 from optim.problem import FRICTION_MARGIN, build_problem
 from optim.sweep._model import SweepModel

@@ -6,7 +6,7 @@ import pytest
 from models.handling import understeer_gradient
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from models.vehicle import equilibrium_residual
-from optim._design import design_params, vehicle_at
+from optim.core._design import design_params, vehicle_at
 from optim.problem import build_problem
 from optim.schema import SolverSpec
 from optim.solvers._ipopt import solve
@@ -135,7 +135,7 @@ def test_symbolic_vehicle_equals_numeric_at_baseline():
 def test_two_axle_fixed_path_wear_follows_statics_and_ignores_wheelbase():
     """On a fixed path a two-axle vehicle's axle forces follow from statics (F_f = M a_y b / L),
     so W_i = F_i^2 / C_i * F_N,i / F_N0 whatever the wheelbase scale."""
-    from optim._optimize import objective_spread
+    from optim.core._optimize import objective_spread
 
     v = light_commercial_vehicle()
     st = study(v, [Variable("wheelbase_scale", None, (0.9, 1.1))])

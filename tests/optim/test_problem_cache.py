@@ -1,5 +1,5 @@
 """``optim.problem.problem_of``: one problem per study content, kind and measure in its owner
-(``optim._caches.Caches``), never per object identity."""
+(``optim.runtime._caches.Caches``), never per object identity."""
 from __future__ import annotations
 
 import copy

@@ -20,7 +20,7 @@ from models.single_track import steady_state_path, steady_state_step
 from models.turning import geometry_of
 from models.vehicle import Body
 from optim import StudyError
-from optim._design import design_params, vehicle_at
+from optim.core._design import design_params, vehicle_at
 from optim.metrics import METRICS
 from optim.objectives import MEASURES
 from optim.pipeline import load_study

@@ -13,7 +13,7 @@ from models.presets import truck_8x4_laden
 from models.roll import rollover, srt_expression, state
 from models.steady_state import vehicle_outputs
 from optim import StudyError
-from optim._optimize import solve_local
+from optim.core._optimize import solve_local
 from optim.pipeline import load_study
 from optim.problem import problem_of
 

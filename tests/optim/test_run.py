@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from optim import _output as output
+from optim.runtime import _output as output
 
 ROOT = Path(__file__).resolve().parents[2]
 

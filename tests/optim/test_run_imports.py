@@ -1,6 +1,6 @@
 """What a run's own process imports: the engine and (when they run) the stage modules, but neither matplotlib
 (figures are drawn in the figure process, which imports it) nor scipy.stats (Sobol' points come from
-``optim._sobol``): each costs 0.4-1.5 s of start-up CPU."""
+``optim.core._sobol``): each costs 0.4-1.5 s of start-up CPU."""
 import os
 import subprocess
 import sys
@@ -16,7 +16,7 @@ assert STAGES and all(stage.module for stage in STAGES)
 print(sorted(m for m in ("matplotlib", "scipy.stats") if m in sys.modules))
 
 import numpy as np
-from optim._optimize import objective_spread
+from optim.core._optimize import objective_spread
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.routes._lock import screening_designs

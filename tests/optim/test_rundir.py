@@ -14,9 +14,9 @@ from pathlib import Path
 import pytest
 
 from optim import Caches, StudyError, run, rundir
-from optim._progress import is_progress
 from optim.cli import run_main
 from optim.pipeline import load_study
+from optim.runtime._progress import is_progress
 from tests.optim.test_rundir_concurrency import Writer
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -9,10 +9,12 @@ from __future__ import annotations
 
 import numpy as np
 
+from optim import solve
+
 # _plots.plt is pyplot (Agg), loaded on first use: bound to a name of this module, collecting it (pytest looks at
 # every name for fixtures) would load matplotlib in every test worker
-from optim import _plots, solve
-from optim._plots import shade_infeasible
+from optim.reporting import _plots
+from optim.reporting._plots import shade_infeasible
 
 LIMIT = 0.05
 SPEC = {"study": "tight", "vehicle": {"preset": "heavy_passenger_vehicle_unequal"},

@@ -2,7 +2,7 @@
 
 - local elasticities: central finite differences of the objective and each
   axle's wear, with the perturbed vehicle evaluated through the core path
-  (``optim.problem.build_problem`` + ``optim._evaluate.evaluate_design``) and
+  (``optim.problem.build_problem`` + ``optim.core._evaluate.evaluate_design``) and
   the loads re-derived by solving the equilibrium least-squares problem's KKT
   system with numpy (not ``redistribute_loads``);
 - closed forms of the 2-axle vehicle: W_r = Ab S (F_N,r/F_N0) F_r^2 / C_r with
@@ -20,8 +20,8 @@ import pytest
 
 from models.vehicle import GRAVITY
 from optim import StudyError
-from optim._evaluate import evaluate_design
 from optim.analyses.sensitivity import _engine as sens
+from optim.core._evaluate import evaluate_design
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from tests.optim.clock import Ticking
@@ -324,7 +324,7 @@ def test_sobol_stopped_at_its_limit_gives_salibs_indices_of_the_balanced_prefix_
     from SALib.analyze import sobol as sobol_analyze
     from SALib.sample import sobol as sobol_sample
 
-    from optim._deadline import Deadline
+    from optim.runtime._deadline import Deadline
 
     bounds = [[-np.pi, np.pi]] * 3
     res = sens.sobol_indices(ishigami, ["x1", "x2", "x3"], bounds, samples=4096, seed=3, output_names=["y"],
@@ -344,7 +344,7 @@ def test_sobol_stopped_at_its_limit_gives_salibs_indices_of_the_balanced_prefix_
 
 
 def test_a_limit_generous_or_never_reached_changes_no_index():
-    from optim._deadline import Deadline
+    from optim.runtime._deadline import Deadline
 
     kw = {"samples": 1024, "seed": 3, "output_names": ["y"]}
     free = sens.sobol_indices(ishigami, ["x1", "x2", "x3"], [[-np.pi, np.pi]] * 3, **kw)
@@ -355,8 +355,8 @@ def test_a_limit_generous_or_never_reached_changes_no_index():
 def test_the_stage_stopped_at_its_limit_equals_the_smaller_unlimited_sample(tmp_path, monkeypatch):
     import json
 
-    from optim import _deadline as deadline
     from optim import run
+    from optim.runtime import _deadline as deadline
 
     text = """
 study: lcv_limit

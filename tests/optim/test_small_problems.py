@@ -9,9 +9,9 @@ import yaml
 from scipy.optimize import minimize_scalar
 
 from models.handling import characteristic_speed_value, yaw_rate_gain
-from optim._mdtext import md_text, printable
 from optim.cli import run_main
 from optim.pipeline import load_study
+from optim.reporting._mdtext import md_text, printable
 from tests.optim.test_tyre_inputs import TRUCK_TIR, study_text
 
 ROOT = Path(__file__).resolve().parents[2]

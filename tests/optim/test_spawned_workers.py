@@ -48,7 +48,7 @@ def test_an_unguarded_script_with_two_workers_runs_once(tmp_path):
 
 
 def test_the_main_module_is_restored_after_the_workers_start():
-    from optim._procs import spawn_without_main
+    from optim.runtime._procs import spawn_without_main
 
     main = sys.modules["__main__"]
     before = (getattr(main, "__file__", None), getattr(main, "__spec__", None))

@@ -7,8 +7,8 @@ import pytest
 import yaml
 
 from optim import run
-from optim._output import _clean
 from optim.results import CompareRow, ConstraintRow, Handling, ObjectiveSpec, SolveResult
+from optim.runtime._output import _clean
 from optim.solvers import ActiveBound, ActiveConstraint, OptimizeResult
 from optim.stages import _bound as bound
 from optim.stages import _pareto as pareto

@@ -15,7 +15,7 @@ from optim import pipeline
 from optim.search import _multistart, _worker
 
 STUDY = "studies/heavy_passenger_vehicle.yaml"
-DRAWING = ("matplotlib", "plotly", "optim.web._figures")  # the figure process's (optim._plots loads matplotlib when it draws)
+DRAWING = ("matplotlib", "plotly", "optim.web._figures")  # the figure process's (optim.reporting._plots loads matplotlib when it draws)
 ENGINES = ("cvxpy", "optim.search._engine", "optim.search._stage", "optim.sweep._stage", "optim.routes._stage",
            "optim.routes._duty", "optim.analyses.bound._engine", "optim.analyses.tyres._engine",
            "optim.analyses.pareto._engine", "optim.analyses.sensitivity._engine", "optim.analyses.transient._engine",

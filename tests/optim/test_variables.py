@@ -7,7 +7,7 @@ import pytest
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from models.vehicle import GRAVITY, Axle, Vehicle
-from optim._design import vehicle_at
+from optim.core._design import vehicle_at
 from optim.study import Variable
 from optim.variables._groups import rear_group
 

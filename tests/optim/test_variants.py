@@ -14,8 +14,8 @@ import pytest
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
 from optim import run
-from optim._optimize import solve
 from optim.cli import run_main
+from optim.core._optimize import solve
 from optim.pipeline import load_study
 from tests.optim.studies import write_study
 
@@ -214,7 +214,7 @@ def test_the_variants_and_tyres_sections_are_typed_and_read_back(tmp_path):
     and ``from_dict`` reads it back to the same thing."""
     import json as _json
 
-    from optim._output import _clean
+    from optim.runtime._output import _clean
     from optim.stages import _tyres as tyres
     from optim.stages import _variants as variants
     from optim.stages import section_type

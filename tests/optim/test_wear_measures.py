@@ -10,8 +10,8 @@ import pytest
 from models.presets import heavy_passenger_vehicle_unequal
 from models.route_wear import MG_PER_KJ
 from optim import StudyError
-from optim._design import vehicle_at
 from optim.analyses.bound._engine import solve_bound
+from optim.core._design import vehicle_at
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.solvers._ipopt import solve
@@ -211,8 +211,8 @@ def test_compare_page_per_axle_columns_under_the_measure(measure, unit):
     """The compare page's per-axle cells: C alpha^2 summed here (per tyre, per kg of tread) at the baseline and at
     another design; under the paper's index its Eq. 11 sums."""
     from optim import compare
-    from optim._evaluate import evaluate_design
-    from optim._optimize import baseline_of
+    from optim.core._evaluate import evaluate_design
+    from optim.core._optimize import baseline_of
 
     st = study(measure)
     results = baseline_of(st).to_dict()
@@ -235,7 +235,7 @@ def test_compare_page_per_axle_columns_under_the_measure(measure, unit):
 def test_compare_rows_per_axle_under_the_row_measure_and_first_tyres():
     """The report's compare table: under max_tyre_friction_work each axle's C alpha^2 per tyre summed here, at the
     original and at the row's optimum; the first tyres' life by hand (tread over the mean rate per metre x k)."""
-    from optim._optimize import compare_section
+    from optim.core._optimize import compare_section
     from optim.report import compare_table
 
     data = {"study": "rows", "vehicle": dict(SMALL_ANGLE_RIGID),

@@ -5,9 +5,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from optim._figures import figure
-from optim._plots import COLOURS, plt, to_png
 from optim.analyses.abrasion_validation._engine import GOAL
+from optim.reporting._figures import figure
+from optim.reporting._plots import COLOURS, plt, to_png
 
 if TYPE_CHECKING:
     from optim.analyses.abrasion_validation._sections import ValidationSection

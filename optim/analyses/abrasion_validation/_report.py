@@ -9,7 +9,7 @@ if TYPE_CHECKING:
     from optim.analyses.abrasion_validation._sections import CrossRow, TestRow, ValidationSection
     from optim.analyses.abrasion_validation._spec import AbrasionValidationSpec
 
-RIVM = {"motorway": 3.5, "rural": 5.8, "urban": 6.5}  # mg/kJ, centres of RIVM's own fit (optim._abrasion)
+RIVM = {"motorway": 3.5, "rural": 5.8, "urban": 6.5}  # mg/kJ, centres of RIVM's own fit (optim.core._abrasion)
 
 
 def misses(rows: list[TestRow], cross: list[CrossRow]) -> list:

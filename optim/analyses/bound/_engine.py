@@ -49,8 +49,8 @@ if TYPE_CHECKING:
     import cvxpy as cp
 
     from models.vehicle import Vehicle, VehicleParams
-    from optim._caches import Caches
     from optim.routes import Route
+    from optim.runtime._caches import Caches
     from optim.study import Maneuver, Objective, Study, Variable
 
 
@@ -161,7 +161,7 @@ def steerable_axles(vehicle: Vehicle, variables: Sequence[Variable] = (), names:
 
 def study_graph(vehicle: Vehicle, maneuver: Maneuver, objective: Objective, measure: str, caches: Caches | None = None) -> Graph:
     """The problem graph (``optim.problem.Graph``) of a study on this vehicle, path and objective (shared
-    through ``caches``, ``optim._caches``; None: built here)."""
+    through ``caches``, ``optim.runtime._caches``; None: built here)."""
 
     # the parts of a study that a graph reads
     study = cast("Study", SimpleNamespace(vehicle=vehicle, maneuver=maneuver, objective=objective, constraints=()))

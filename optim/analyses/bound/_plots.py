@@ -4,8 +4,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from optim._figures import figure
-from optim._plots import COLOURS, plt, to_png
+from optim.reporting._figures import figure
+from optim.reporting._plots import COLOURS, plt, to_png
 
 if TYPE_CHECKING:
     from optim.analyses.bound._sections import BoundSection

@@ -10,9 +10,9 @@ from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
 
 if TYPE_CHECKING:
-    from optim._deadline import Stopped
     from optim.analyses.bound._sections import BoundSection
     from optim.routes._sections import DutyBound
+    from optim.runtime._deadline import Stopped
 
 FIGURE = "bound_steer_relation.png"
 NOT_APPLIES = ("The bound is built on the small-angle model, the study on the exact kinematics: it does not certify the "

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from optim._deadline import Stopped
 from optim.analyses.bound._engine import BoundResult
 from optim.results import Section
+from optim.runtime._deadline import Stopped
 
 STOPPED = "stopped at its time limit"
 

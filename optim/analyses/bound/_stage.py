@@ -12,7 +12,6 @@ from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
-from optim._deadline import Deadline, Stopped
 from optim.analyses.bound._engine import SOLVER, TimeLimit, solve_bound, steerable_axles
 from optim.analyses.bound._plots import relation_figure
 from optim.analyses.bound._report import FIGURE, markdown, route_markdown, stopped_markdown
@@ -24,6 +23,7 @@ from optim.routes._bound import duty_bound
 from optim.routes._checks import routes_of
 from optim.routes._loadcases import LoadCase
 from optim.routes._sections import DutyBoundStopped
+from optim.runtime._deadline import Deadline, Stopped
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle

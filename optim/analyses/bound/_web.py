@@ -6,8 +6,8 @@ from pathlib import Path
 
 import plotly.graph_objects as go
 
-from optim._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.analyses.bound._sections import BoundSection
+from optim.reporting._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.web._figures import layout
 
 

@@ -32,12 +32,12 @@ import optuna
 from optuna.distributions import FloatDistribution
 from optuna.trial import TrialState
 
-from optim._deadline import Stopped
-from optim._design import design_params
-from optim._progress import bar as progress_bar
 from optim.analyses.pareto._constraint import one_value
 from optim.analyses.pareto._sections import FrontDesign, ParetoPoint, ParetoSection, ParetoTrial
+from optim.core._design import design_params
 from optim.problem import FEASIBILITY_TOL, metric_expr
+from optim.runtime._deadline import Stopped
+from optim.runtime._progress import bar as progress_bar
 
 if TYPE_CHECKING:
     from optuna import Study

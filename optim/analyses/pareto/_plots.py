@@ -4,10 +4,10 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from optim._figures import figure
-from optim._plots import COLOURS, plt, to_png
 from optim.analyses.pareto._report import handling_label
 from optim.analyses.pareto._sections import ParetoSection
+from optim.reporting._figures import figure
+from optim.reporting._plots import COLOURS, plt, to_png
 
 
 def front_figure(data: ParetoSection, study_name: str) -> bytes:

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from optim._deadline import Stopped
 from optim.results import Section
+from optim.runtime._deadline import Stopped
 
 
 @dataclass(frozen=True)

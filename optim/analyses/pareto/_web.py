@@ -6,9 +6,9 @@ from typing import cast
 
 import plotly.graph_objects as go
 
-from optim._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.analyses.pareto._report import handling_label
 from optim.analyses.pareto._sections import FrontDesign, ParetoSection
+from optim.reporting._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.web._figures import _section, design_text, layout
 
 

@@ -25,7 +25,7 @@ objective and existence tests as the optimiser), so derivatives are exact. Rules
 - The wear index's reference load F_N0 stays the study's (it is a unit of
   the index, not physics), so wear scales with the axle load.
 - Design variables enter as the *change* they make to the nominal vehicle
-  (``optim._design.design_params`` at the variable minus the nominal), added to
+  (``optim.core._design.design_params`` at the variable minus the nominal), added to
   the axle parameters: no parameter shadows another.
 
 Outputs (``output_names``): ``objective`` (the study's measure over the
@@ -57,16 +57,16 @@ from numpy.typing import ArrayLike
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.vehicle import VehicleParams, redistribute_loads
-from optim._deadline import Stopped
-from optim._design import baseline_values, design_params
-from optim._progress import bar as progress_bar
+from optim.core._design import baseline_values, design_params
 from optim.objectives import axle_output, every_axle_value
 from optim.problem import problem_of
+from optim.runtime._deadline import Stopped
+from optim.runtime._progress import bar as progress_bar
 from optim.variables import KINDS
 
 if TYPE_CHECKING:
-    from optim._caches import Caches
-    from optim._deadline import Deadline
+    from optim.runtime._caches import Caches
+    from optim.runtime._deadline import Deadline
     from optim.study import Study
 
 
@@ -221,7 +221,7 @@ def vehicle_params(study: Study, params: Sequence[Parameter], q: ca.SX) -> tuple
 
 def build_model(study: Study, params: Sequence[Parameter], caches: Caches | None = None) -> Model:
     """The study's objective and per-axle speed-weighted wear as functions of q (the problem's graph, from
-    ``caches``: ``optim._caches``; None: built here)."""
+    ``caches``: ``optim.runtime._caches``; None: built here)."""
     graph = problem_of(study, caches=caches).graph
     q = ca.SX.sym("q", len(params))
     p, man = vehicle_params(study, params, q)
@@ -311,7 +311,7 @@ def sobol_indices(func: Callable[[np.ndarray], ArrayLike], names: Sequence[str],
     raise on points where the function is not defined. Returns, per output,
     ``S1``, ``S1_conf``, ``ST``, ``ST_conf`` (lists over ``names``).
 
-    ``deadline`` (``optim._deadline.Deadline``): the sample is evaluated in blocks of whole base
+    ``deadline`` (``optim.runtime._deadline.Deadline``): the sample is evaluated in blocks of whole base
     samples (the D + 2 rows of each, SALib's order) and no block starts past it, the first always
     runs; the indices are then those of the largest power-of-2 prefix of base samples done (a
     balanced Sobol prefix), ``samples`` says how many and ``stopped`` of how many asked.

@@ -7,8 +7,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from optim._figures import figure
-from optim._plots import COLOURS, plt, to_png
+from optim.reporting._figures import figure
+from optim.reporting._plots import COLOURS, plt, to_png
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -20,13 +20,13 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-from optim._deadline import Deadline, Stopped
-from optim._errors import StudyError
 from optim.analyses.sensitivity import _engine as sens
 from optim.analyses.sensitivity import _plots as plots
 from optim.analyses.sensitivity._spec import SensitivitySpec
+from optim.inputs._errors import StudyError
 from optim.objectives import MEASURES, axle_output, label
 from optim.results import Section, StageResult
+from optim.runtime._deadline import Deadline, Stopped
 
 if TYPE_CHECKING:
     from collections.abc import Sequence

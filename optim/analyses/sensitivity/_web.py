@@ -10,7 +10,7 @@ import numpy as np
 import plotly.graph_objects as go
 from numpy.typing import ArrayLike
 
-from optim._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
+from optim.reporting._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.web._figures import _section, layout
 
 if TYPE_CHECKING:

@@ -5,9 +5,9 @@ import math
 
 import numpy as np
 
-from optim._figures import figure
-from optim._plots import COLOURS, plt, to_png
 from optim.analyses.transient._sections import TransientSection
+from optim.reporting._figures import figure
+from optim.reporting._plots import COLOURS, plt, to_png
 
 STYLES = ["-", "--", ":", "-."]  # one line style per speed
 

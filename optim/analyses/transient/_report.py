@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import math
 
-from optim._mdtext import md_text
 from optim.analyses.transient._sections import TransientSection
+from optim.reporting._mdtext import md_text
 
 
 def markdown(data: TransientSection) -> str:

@@ -8,8 +8,8 @@ from typing import cast
 import numpy as np
 import plotly.graph_objects as go
 
-from optim._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.analyses.transient._sections import TransientSection
+from optim.reporting._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.web._figures import DASHES, _section, layout
 
 

@@ -13,7 +13,6 @@ from models.axles import on_tyre_model
 from models.nonlinear import friction_limit
 from models.steady_state import vehicle_outputs
 from models.tyres import Linear, MagicFormula
-from optim._optimize import design_dict, solve_local
 from optim.analyses.bound import _saturating as bound_saturating
 from optim.analyses.bound._engine import solve_bound, steerable_axles
 from optim.analyses.tyres._sections import (
@@ -26,13 +25,14 @@ from optim.analyses.tyres._sections import (
     TyreBounds,
 )
 from optim.analyses.variants._stage import on_model
+from optim.core._optimize import design_dict, solve_local
 from optim.objectives import axle_values, reduce
 from optim.problem import build_problem
 from optim.study import steady_state_problem
 
 if TYPE_CHECKING:
     from models.vehicle import Axle, Vehicle
-    from optim._caches import Caches
+    from optim.runtime._caches import Caches
     from optim.study import Maneuver, Study
 
 FLAG = 0.05  # the linear model's total wear is flagged where it differs from the saturating one's by more

@@ -6,8 +6,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from models.axles import on_tyre_model, tyre_of
-from optim._figures import figure
-from optim._plots import COLOURS, plt, to_png
+from optim.reporting._figures import figure
+from optim.reporting._plots import COLOURS, plt, to_png
 
 if TYPE_CHECKING:
     from models.vehicle import Vehicle

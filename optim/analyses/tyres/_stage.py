@@ -23,11 +23,11 @@ from typing import TYPE_CHECKING
 from models.axles import tyre_of
 from models.maneuvers import KINDS
 from models.tyres import Linear, MagicFormula
-from optim._design import vehicle_at
 from optim.analyses.tyres._engine import FLAG, bounds, point_table, reoptimise, settled_claim
 from optim.analyses.tyres._plots import curves, force_slip_figure
 from optim.analyses.tyres._report import markdown
 from optim.analyses.tyres._sections import TyreAxle, TyresSection
+from optim.core._design import vehicle_at
 from optim.results import StageResult
 
 if TYPE_CHECKING:

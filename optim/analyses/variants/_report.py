@@ -8,9 +8,9 @@ import numpy as np
 
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from models.roll import ROLL_ANGLE_RANGE
-from optim._figures import figure
-from optim._mdtext import md_cell, md_code, md_text
-from optim._plots import COLOURS, at_least, plt, to_png
+from optim.reporting._figures import figure
+from optim.reporting._mdtext import md_cell, md_code, md_text
+from optim.reporting._plots import COLOURS, at_least, plt, to_png
 
 if TYPE_CHECKING:
     from optim.analyses.variants._stage import VariantsSection

@@ -3,7 +3,7 @@
 The general form of the seed's sensitivity analyses (Figs. 3, 4, 6, 8): each
 variant is a list of modifications of the base vehicle, each one a design
 variable kind of ``optim.variables`` set to a value or scaled
-(``optim._design.vehicle_at``, so axle loads are re-derived exactly as in an
+(``optim.core._design.vehicle_at``, so axle loads are re-derived exactly as in an
 optimisation). A variant may also be optimised: the study's design block is
 solved by IPOPT on the variant vehicle, separately under each comparison.
 
@@ -46,11 +46,11 @@ from models.roll import problems as roll_problems
 from models.single_track import steady_state_step
 from models.steady_state import evaluate
 from models.tyres import Linear, MagicFormula
-from optim._design import vehicle_at
-from optim._optimize import design_dict, solve_local
 from optim.analyses.variants import _report as variants_report
 from optim.analyses.variants import _verdicts as verdicts
 from optim.analyses.variants._spec import VariantsSpec
+from optim.core._design import vehicle_at
+from optim.core._optimize import design_dict, solve_local
 from optim.problem import build_problem
 from optim.results import Section, StageResult
 from optim.study import Variable, steady_state_problem
@@ -61,9 +61,9 @@ if TYPE_CHECKING:
     from pydantic import BaseModel
 
     from models.vehicle import Vehicle
-    from optim._caches import Caches
     from optim.analyses.variants._spec import ExpectSpec, ModificationSpec, VariantSpec
     from optim.results import SolveResult
+    from optim.runtime._caches import Caches
     from optim.schema import CoreSpec
     from optim.solvers import OptimizeResult
     from optim.stages import RunContext
@@ -241,7 +241,7 @@ def kind_values(kind: str, maneuver: Maneuver, radii: list[float]) -> list[float
 def optimise(study: Study, vehicle: Vehicle, kind: str, values: list[float],
              caches: Caches | None = None) -> tuple[Vehicle, dict, OptimizeResult]:
     """IPOPT optimum of the study's design block on ``vehicle`` under ``kind`` -> (vehicle, design, result);
-    ``caches`` (``optim._caches``): the owner whose solvers the cases of one structure share (None: its own)."""
+    ``caches`` (``optim.runtime._caches``): the owner whose solvers the cases of one structure share (None: its own)."""
 
     value = ca.DM(values).T  # one maneuver parameter per speed
     man = replace(study.maneuver, kind=kind, **{MANEUVER_KINDS[kind].FIELD: value})

@@ -10,8 +10,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 import plotly.graph_objects as go
 
-from optim._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.analyses.variants._report import _share_of_reference
+from optim.reporting._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
 from optim.web._figures import DASHES, design_text, layout
 
 if TYPE_CHECKING:

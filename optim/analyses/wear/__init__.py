@@ -2,7 +2,7 @@
 
 - ``_spec``: the block (``WearSpec``: the tyres' tread and the abrasion coefficient);
 - ``_engine``: each design's friction work per metre driven, and the tread-life optimum when the
-  study optimises another measure; the life per axle is ``optim._life``'s (shared with routes);
+  study optimises another measure; the life per axle is ``optim.core._life``'s (shared with routes);
 - ``_sections``: its typed section (results.json ``wear``); ``_report``: its report text;
 - ``_stage``: the stage; ``optim.stages._wear`` registers it.
 """

@@ -5,13 +5,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from optim._evaluate import evaluate_design
-from optim._optimize import design_dict, solve_local
+from optim.core._evaluate import evaluate_design
+from optim.core._optimize import design_dict, solve_local
 from optim.problem import problem_of
 
 if TYPE_CHECKING:
-    from optim._caches import Caches
     from optim.results import SolveResult
+    from optim.runtime._caches import Caches
     from optim.study import Study
 
 

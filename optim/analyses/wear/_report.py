@@ -1,14 +1,14 @@
-"""The tread-life stage's report text: what the lives rest on (the table is ``optim._life.lead``'s)."""
+"""The tread-life stage's report text: what the lives rest on (the table is ``optim.core._life.lead``'s)."""
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from optim import _life as life
+from optim.core import _life as life
 
 if TYPE_CHECKING:
     from collections.abc import Iterable, Sequence
 
-    from optim._life import AxleLife
+    from optim.core._life import AxleLife
 
 
 def basis(kind: str, axle_names: Sequence[str], tread_kg: Iterable[float], density: float, measure: str,

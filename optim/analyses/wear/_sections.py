@@ -3,13 +3,13 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from optim._life import AxleLife
+from optim.core._life import AxleLife
 from optim.results import Section
 
 
 @dataclass(frozen=True)
 class AbrasionCoefficient(Section):
-    """The abrasion coefficient the lives rest on [mg/kJ], its band and its source (``optim._abrasion``)."""
+    """The abrasion coefficient the lives rest on [mg/kJ], its band and its source (``optim.core._abrasion``)."""
 
     coefficient: float
     low: float

@@ -2,20 +2,20 @@
 
 The circle (or step-steer) study's friction work per tyre is taken as a rate per metre driven: the
 speed-weighted sum over the speeds divided by the weights' sum (the weights as shares of the distance,
-``optim._life``). The tyre block gives the tread (``optim._tread``), the abrasion block the coefficient and
-its band (``optim._abrasion``). Route studies report their own tread life (``optim.routes``).
+``optim.core._life``). The tyre block gives the tread (``optim.core._tread``), the abrasion block the coefficient and
+its band (``optim.core._abrasion``). Route studies report their own tread life (``optim.routes``).
 """
 from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-from optim import _life as life
-from optim import _tread as tread
-from optim._abrasion import is_heavy
 from optim.analyses.wear import _report as report
 from optim.analyses.wear._engine import work_per_metre
 from optim.analyses.wear._sections import AbrasionCoefficient, FirstWorn, WearLife
 from optim.analyses.wear._spec import WearSpec
+from optim.core import _life as life
+from optim.core import _tread as tread
+from optim.core._abrasion import is_heavy
 from optim.results import StageResult
 
 if TYPE_CHECKING:

@@ -360,7 +360,7 @@ def test_compiled_station_values_with_straights_equal_the_homotopy() -> None:
 
 
 def test_an_owner_builds_each_station_function_once_and_keeps_its_solve_alive():
-    """The route's Newton-solved function belongs to the store it was built in (``optim._caches.Caches.stations``):
+    """The route's Newton-solved function belongs to the store it was built in (``optim.runtime._caches.Caches.stations``):
     asked again of one store it is the same function, of another a function of its own; a graph built on it
     evaluates after every other reference to the function is gone (casadi holds its station solve weakly),
     with the homotopy graph's values, and so does a problem's graph after the store emptied at its limit
@@ -370,7 +370,7 @@ def test_an_owner_builds_each_station_function_once_and_keeps_its_solve_alive():
     import casadi as ca
 
     from models.route import route_function
-    from optim._caches import Store
+    from optim.runtime._caches import Store
 
     vehicle = replace(on_truck_tyres(heavy_passenger_vehicle()), kinematics="exact")
     setup, n_ax, n = vehicle.tyre_setup(), vehicle.n_axles, KAPPA.size

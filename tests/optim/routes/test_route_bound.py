@@ -5,8 +5,8 @@ import pytest
 import yaml
 
 from models.vehicle import VehicleParams
-from optim._design import design_function
 from optim.analyses.bound._engine import route_bound, steerable_axles
+from optim.core._design import design_function
 from optim.pipeline import load_study
 from optim.routes import _duty as duty
 from optim.routes import _loadcases as loadcases

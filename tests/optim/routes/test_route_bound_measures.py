@@ -196,10 +196,10 @@ def test_kind_route_bound_stage_bounds_the_core_objective_of_lateral_friction_wo
     kinematic baseline already reaches it: kinematic steering minimises physical friction work."""
     from types import SimpleNamespace
 
-    from optim._deadline import Deadline
-    from optim._design import baseline_values
     from optim.analyses.bound._stage import _route_run
+    from optim.core._design import baseline_values
     from optim.problem import build_problem
+    from optim.runtime._deadline import Deadline
 
     data = {**BASE, "maneuver": {"kind": "route"}, "objective": {"measure": "friction_work"}, "bound": {},
             "route": {"routes": [{**ROUTES[1], "share": 1.0, "step": 20.0, "segments": [{k: v for k, v in g.items() if k != "grade"}

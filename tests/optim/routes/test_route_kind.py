@@ -97,7 +97,7 @@ def test_core_under_kind_route_is_the_duty_cycle_on_every_station(tmp_path):
     for d in rng.uniform(core.lower, core.upper, (4, 2)):
         fd = [(float(f_duty(d + h * e)) - float(f_duty(d - h * e))) / (2 * h) for e in np.eye(2)]
         np.testing.assert_allclose(np.array(grad(d)).ravel(), fd, rtol=1e-5)  # exact gradient against every station
-    from optim._optimize import solve_local
+    from optim.core._optimize import solve_local
 
     x_core = solve_local(core).x
     x_duty = duty.solve(prob, study.solver)["x"]

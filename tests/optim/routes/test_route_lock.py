@@ -153,7 +153,7 @@ def test_widening_and_the_refusal_take_the_traction_where_the_route_puts_it():
     """On the exact kinematics the traction holding a turn acts through the wheel angles: the steer a station
     needs depends on which axles drive, and the lock's check uses the route's drive split."""
     from models.presets import heavy_passenger_vehicle
-    from optim._steering_lock import route_drive, station_steer
+    from optim.core._steering_lock import route_drive, station_steer
     from optim.routes._spec import LongitudinalSpec
 
     v = replace(heavy_passenger_vehicle(), kinematics="exact")
@@ -230,7 +230,7 @@ def test_widening_on_a_crossfall_ends_at_the_lock_of_the_stations_own_steady_sta
     """A corner on a crossfall sharper than the lock allows is widened to the curvature at which the balance
     above (crossfall included, both ways round the turn) turns the inner wheel exactly to its lock."""
     from models.presets import heavy_passenger_vehicle
-    from optim._steering_lock import widen
+    from optim.core._steering_lock import widen
     from optim.routes import Route
 
     v = replace(heavy_passenger_vehicle(), kinematics="exact", cg_height=0.0, load_transfer=None)

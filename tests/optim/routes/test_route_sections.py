@@ -5,8 +5,8 @@ from __future__ import annotations
 
 import pytest
 
-from optim._deadline import Stopped
 from optim.routes._sections import DesignObjectives, DesignPoints, DutyBound, DutyBoundStopped, RouteDutyCycle, Verdict
+from optim.runtime._deadline import Stopped
 
 STOPPED = {"measure": "max_axle", "status": "stopped at its time limit", "solver": "CLARABEL", "design": "duty_optimum",
            "objective": 157.7, "stopped": {"timeout_s": 0.5, "done": 0, "total": 1, "unit": "convex programs"}}

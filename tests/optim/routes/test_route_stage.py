@@ -312,7 +312,7 @@ def test_tread_life_objective_keeps_the_first_tyres_longest(tmp_path):
 
 def test_tread_size_comes_from_the_axle_tyre_file_unless_the_study_gives_it(tmp_path):
     """315/80R22.5 by hand (ETRTO): width 0.315 m, diameter 22.5 x 0.0254 + 2 x 0.80 x 0.315 = 1.0755 m."""
-    from optim._tread import FALLBACK_SIZE
+    from optim.core._tread import FALLBACK_SIZE
     from optim.routes._evaluate import tyres as _tyres
 
     segments = [{"length": 100.0, "radius": 40.0, "speed_kmh": 25.0}]

@@ -104,7 +104,7 @@ def test_storage_display_hides_passwords_and_machine_paths(tmp_path):
 def test_dense_sample_of_a_three_variable_study():
     from pathlib import Path
 
-    from optim._optimize import solve_local
+    from optim.core._optimize import solve_local
     from optim.pipeline import load_study
     from optim.problem import build_problem
     from optim.search._grid import dense_sample
@@ -123,7 +123,7 @@ def test_dense_sample_of_a_three_variable_study():
 def test_a_better_search_optimum_replaces_the_cores(tmp_path):
     """When multistart or polish beats the core's IPOPT run, the search returns that optimum for the pipeline."""
     from models.presets import heavy_passenger_vehicle
-    from optim._optimize import optimum_section, solve_local
+    from optim.core._optimize import optimum_section, solve_local
     from optim.problem import build_problem
     from optim.schema import SolverSpec
     from optim.search._compare import adopt_best

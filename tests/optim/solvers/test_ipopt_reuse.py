@@ -1,6 +1,6 @@
 """IPOPT builds one nlpsol per problem structure and reuses it: the vehicle's and maneuver's numbers are
 casadi parameters of one parametric NLP (``optim.problem.parametric_nlp``), so problems that differ only
-in numbers share a solver, their owner's (``optim._caches.Caches``). A solve on the shared solver gives what a freshly built one gives, and what
+in numbers share a solver, their owner's (``optim.runtime._caches.Caches``). A solve on the shared solver gives what a freshly built one gives, and what
 an nlpsol of the problem's own expressions (numbers written in, built here) gives, to 1e-10."""
 from dataclasses import replace
 from pathlib import Path
@@ -11,7 +11,7 @@ import pytest
 import yaml
 
 from optim import Caches
-from optim._optimize import compare_section
+from optim.core._optimize import compare_section
 from optim.pipeline import load_study
 from optim.problem import build_problem, nlp_key
 from optim.solvers import _ipopt as ipopt

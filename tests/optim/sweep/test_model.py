@@ -1,11 +1,11 @@
-"""Sweep rows against the per-point path (``optim._evaluate.evaluate_design`` of a study, numpy
+"""Sweep rows against the per-point path (``optim.core._evaluate.evaluate_design`` of a study, numpy
 eigenvalues of the state matrix) on random rows, for both evaluation backends."""
 import numpy as np
 import pytest
 
 from models.handling import eigenvalues
-from optim._design import vehicle_at
-from optim._evaluate import evaluate_design
+from optim.core._design import vehicle_at
+from optim.core._evaluate import evaluate_design
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.sweep._model import SweepModel

@@ -9,10 +9,10 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from optim import _deadline as deadline
 from optim import run
 from optim.cli import run_main
 from optim.pipeline import load_study
+from optim.runtime import _deadline as deadline
 from optim.sweep import _reduce as reduce
 from optim.sweep._runner import run_sweep
 from tests.optim.clock import Ticking

@@ -7,11 +7,11 @@ import json
 
 import pytest
 
-from optim import _deadline as deadline
 from optim import run
 from optim.analyses.bound._engine import TimeLimit, solve_bound
 from optim.cli import run_main
 from optim.pipeline import load_study
+from optim.runtime import _deadline as deadline
 from tests.optim.clock import Ticking
 from tests.optim.sweep.test_resume import VEHICLE
 

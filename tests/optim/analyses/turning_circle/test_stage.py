@@ -7,7 +7,7 @@ import pytest
 
 from models.turning import swept_width_of, turning_circle_of
 from optim import StudyError
-from optim._design import vehicle_at
+from optim.core._design import vehicle_at
 from optim.pipeline import load_study, run, solve
 
 ROOT = Path(__file__).resolve().parents[4]

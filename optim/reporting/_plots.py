@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import ArrayLike
 
-from optim._figures import COLOURS, DPI, figure, plt  # noqa: F401  (plt: matplotlib.pyplot, imported on first use)
+from optim.reporting._figures import COLOURS, DPI, figure, plt  # noqa: F401  (plt: matplotlib.pyplot, imported on first use)
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

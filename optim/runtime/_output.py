@@ -11,7 +11,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from optim import _nofollow as nofollow
+from optim.runtime import _nofollow as nofollow
 
 if TYPE_CHECKING:
     from optim.study import Study

@@ -13,7 +13,7 @@ from models.handling import equivalent_wheelbase, handling_summary, understeer_g
 from models.kinematics import wheel_labels
 from models.nonlinear import friction_limit
 from models.steady_state import vehicle_outputs
-from optim._design import design_params, vehicle_at
+from optim.core._design import design_params, vehicle_at
 from optim.study import steady_state_problem
 
 if TYPE_CHECKING:

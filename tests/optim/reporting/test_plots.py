@@ -2,11 +2,12 @@
 import numpy as np
 import pytest
 
+from optim.analyses.variants._report import _share_of_reference
+
 # _plots.plt is pyplot (Agg), loaded on first use: bound to a name of this module, collecting it (pytest looks at
 # every name for fixtures) would load matplotlib in every test worker
-from optim import _plots
-from optim._plots import at_least, display_unit
-from optim.analyses.variants._report import _share_of_reference
+from optim.reporting import _plots
+from optim.reporting._plots import at_least, display_unit
 
 
 def test_a_change_of_round_off_is_drawn_as_no_change():
@@ -66,8 +67,8 @@ def _clipped(fig) -> list[str]:
 
 
 def test_a_title_wider_than_the_canvas_is_wrapped_inside_it_with_every_word(monkeypatch):
-    from optim._figures import DPI
-    from optim._plots import to_png
+    from optim.reporting._figures import DPI
+    from optim.reporting._plots import to_png
 
     monkeypatch.setattr(_plots.plt, "close", lambda fig: None)  # the figure is looked at after it is drawn
 
@@ -84,7 +85,7 @@ def test_a_title_wider_than_the_canvas_is_wrapped_inside_it_with_every_word(monk
 
 
 def test_a_title_that_fits_is_left_on_one_line():
-    from optim._plots import to_png
+    from optim.reporting._plots import to_png
 
     fig, ax = _plots.plt.subplots(figsize=(7.5, 4.5))
     ax.set_title("objective against steer[front2]")
@@ -94,7 +95,7 @@ def test_a_title_that_fits_is_left_on_one_line():
 
 def test_the_core_figures_keep_every_text_inside_the_canvas(monkeypatch):
     """The wear figure with its change panel and long labels, the scan with an infeasible band: nothing clipped."""
-    from optim import _plots as plots
+    from optim.reporting import _plots as plots
 
     drawn = []
     monkeypatch.setattr(plots.plt, "close", drawn.append)
@@ -118,8 +119,8 @@ def test_the_layout_measures_the_texts_at_the_resolution_they_are_drawn(monkeypa
     reuses the layout's extents (matplotlib caches them per renderer and dpi) and lays out what it measured."""
     import matplotlib.text
 
-    from optim._figures import DPI
-    from optim._plots import objective_scan
+    from optim.reporting._figures import DPI
+    from optim.reporting._plots import objective_scan
 
     measured = []
     metrics = matplotlib.text._get_text_metrics_with_cache
@@ -136,7 +137,7 @@ def test_the_layout_measures_the_texts_at_the_resolution_they_are_drawn(monkeypa
 def test_panel_titles_wider_than_their_panels_do_not_overlap(monkeypatch):
     """Three panels, each titled with a long design (the variants' case grid): each title is wrapped within its own
     panel, so no two titles share a pixel column."""
-    from optim._plots import to_png
+    from optim.reporting._plots import to_png
 
     monkeypatch.setattr(_plots.plt, "close", lambda fig: None)
     fig, axes = _plots.plt.subplots(1, 3, figsize=(14.4, 4.4), sharey=True)
@@ -153,7 +154,7 @@ def test_panel_titles_wider_than_their_panels_do_not_overlap(monkeypatch):
 
 def test_a_y_label_longer_than_its_axes_is_wrapped_within_their_height(monkeypatch):
     """A change axis labelled with its full basis (the variants' sensitivity figure): wrapped, every word kept."""
-    from optim._plots import to_png
+    from optim.reporting._plots import to_png
 
     monkeypatch.setattr(_plots.plt, "close", lambda fig: None)
     label = "wear change of 'engine optimum' [% of the reference's total wear]"

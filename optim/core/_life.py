@@ -1,7 +1,7 @@
 """Tread life per axle from friction work per metre: what a user acts on, for the reports' first lines.
 
 life [km] = usable tread of one tyre [kg] / (its friction work per metre [J/m] x k [kg/J] x 1000 m/km),
-with k the abrasion coefficient (``optim._abrasion``) and its low-high band (a high coefficient gives the
+with k the abrasion coefficient (``optim.core._abrasion``) and its low-high band (a high coefficient gives the
 short end of the life band).
 """
 from __future__ import annotations
@@ -12,12 +12,12 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from models.route_wear import MG_PER_KJ
-from optim._abrasion import C1_NOTE
+from optim.core._abrasion import C1_NOTE
 from optim.results import Section
 
 if TYPE_CHECKING:
 
-    from optim._abrasion import Abrasion
+    from optim.core._abrasion import Abrasion
 
 
 @dataclass(frozen=True)

@@ -13,13 +13,13 @@ from pathlib import Path
 import pytest
 import yaml
 
-from optim import _limits as limits
-from optim._progress import is_progress
 from optim.cli import run_main
+from optim.inputs import _limits as limits
 from optim.pipeline import load_study
+from optim.runtime._progress import is_progress
 from tests.optim.sweep.test_resume import VEHICLE
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 GRID_STUDY = "study: grid_mem\n" + VEHICLE.format() + textwrap.dedent("""\
     maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 60, 100]}
     design:
@@ -144,8 +144,8 @@ def test_input_files_have_byte_caps(tmp_path, monkeypatch):
     pbf.write_bytes(b"\x00\x00\x00\x0d" + b"\x0a\x09OSMHeader" + b"\x00" * 100)
     with pytest.raises(RouteError, match="more than the limit of 10"):
         osm.check_pbf(pbf, pbf.name)
-    from optim import _tyre_files as tyre_files
-    from optim._safe_yaml import MAX_BYTES as STUDY_BYTES
+    from optim.inputs import _tyre_files as tyre_files
+    from optim.inputs._safe_yaml import MAX_BYTES as STUDY_BYTES
 
     assert tyre_files.MAX_BYTES <= 10_000_000 and STUDY_BYTES <= 10_000_000
 
@@ -169,8 +169,8 @@ def test_the_pareto_search_stops_at_its_time_limit(tmp_path):
 
 
 def test_the_documented_caps_are_the_engines():
-    from optim import _tyre_files as tyre_files
-    from optim._safe_yaml import MAX_BYTES as STUDY_BYTES
+    from optim.inputs import _tyre_files as tyre_files
+    from optim.inputs._safe_yaml import MAX_BYTES as STUDY_BYTES
     from optim.routes import _csv_file as csv_file
     from optim.routes import _osm as osm
     from optim.schema import ParetoSpec

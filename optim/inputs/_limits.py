@@ -24,7 +24,7 @@ SHARE = 0.5  # of the available memory a study may plan to use
 GRID_POINTS_TOTAL = 1_000_000  # search grid: points ^ variables (they go into results.json, about 45 bytes each)
 # bytes per search grid point the run keeps at its peak: the points, casadi's mapped outputs, the objective and
 # feasibility as Python lists in the results, their JSON-clean copy, the JSON text of results.json and of the
-# page's data (measured: tests/optim/test_limits.py checks this against the peak of a child process)
+# page's data (measured: tests/optim/inputs/test_limits.py checks this against the peak of a child process)
 GRID_BYTES_PER_POINT = 600
 WORKER_BYTES = 150_000_000  # a worker process: Python, casadi, numpy, optuna and the study's functions (measured: 110 MB)
 

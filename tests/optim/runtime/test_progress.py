@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import io
 
-from optim._progress import Lines, bar, is_progress
+from optim.runtime._progress import Lines, bar, is_progress
 from tests.optim.test_rundir_concurrency import Writer
 
 

@@ -19,7 +19,7 @@ from typing import TYPE_CHECKING, NoReturn
 import yaml
 from yaml.events import AliasEvent, MappingEndEvent, MappingStartEvent, ScalarEvent, SequenceEndEvent, SequenceStartEvent
 
-from optim._errors import StudyError, key_path
+from optim.inputs._errors import StudyError, key_path
 
 if TYPE_CHECKING:
 

@@ -10,14 +10,14 @@ import pytest
 
 from models.handling import equivalent_wheelbase, understeer_gradient
 from optim import StudyError
-from optim._steering_lock import drivable
+from optim.core._steering_lock import drivable
 from optim.pipeline import load_study
 from optim.routes import _loadcases as loadcases
 from optim.routes import build
 from optim.routes._spec import RouteBlockSpec
 from tests.optim.studies import write_study
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 LOCK = 35.0
 VAN = {"mass": 3000.0, "yaw_inertia": 5000.0, "axles": [
     {"name": "front", "x": 1.5, "cornering_stiffness": 1.2e5, "steer": 1.0, "max_steer_deg": LOCK},

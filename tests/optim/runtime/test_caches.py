@@ -1,4 +1,4 @@
-"""``optim._caches.Caches``: the owner of a run's graphs, problems and solvers, keyed by content.
+"""``optim.runtime._caches.Caches``: the owner of a run's graphs, problems and solvers, keyed by content.
 
 A run's core and stages build on one owner; runs given the same owner share what their studies share
 (one nlpsol for two studies of one structure), two owners share nothing, and no module keeps a cache
@@ -12,8 +12,8 @@ import sys
 import pytest
 
 from optim import pipeline
-from optim._caches import Caches, Store
 from optim.problem import problem_of
+from optim.runtime._caches import Caches, Store
 from optim.solvers import _ipopt as ipopt
 from tests.optim.test_problem_cache import STUDY
 

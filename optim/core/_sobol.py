@@ -6,7 +6,7 @@ parsing of its distributions' docstrings).
 Kuo's direction numbers, scrambled by a left linear matrix scramble and a digital shift drawn from
 ``numpy.random.default_rng(seed)``), and ``scale`` is ``qmc.scale``'s arithmetic. The direction
 numbers are read from the file scipy ships with them. The equality is tested against scipy itself
-(tests/optim/test_sobol.py) for several dimensions, seeds and lengths.
+(tests/optim/core/test_sobol.py) for several dimensions, seeds and lengths.
 """
 from __future__ import annotations
 

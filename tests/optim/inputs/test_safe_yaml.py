@@ -7,11 +7,11 @@ from pathlib import Path
 import pytest
 
 from optim import StudyError
-from optim import _safe_yaml as safe_yaml
-from optim._safe_yaml import load_yaml
+from optim.inputs import _safe_yaml as safe_yaml
+from optim.inputs._safe_yaml import load_yaml
 from optim.pipeline import load_study
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 GOOD = (ROOT / "studies" / "light_commercial_vehicle.yaml").read_text()
 LINE = re.compile(r"^.+:\d+: [^:]+: .+$")  # file:line: key: what
 
@@ -47,7 +47,7 @@ def test_alias_bomb_is_refused_at_the_first_alias_in_bounded_memory(tmp_path):
     p = tmp_path / "bomb.yaml"
     p.write_text("\n".join(levels) + "\n")
     code = ("import resource, sys; resource.setrlimit(resource.RLIMIT_AS, (512 << 20, 512 << 20));"
-            "from optim._safe_yaml import load_yaml; from optim._errors import StudyError\n"
+            "from optim.inputs._safe_yaml import load_yaml; from optim.inputs._errors import StudyError\n"
             f"try: load_yaml({str(p)!r})\nexcept StudyError as e: print(e); sys.exit(2)")
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=120)
     assert proc.returncode == 2, proc.stderr

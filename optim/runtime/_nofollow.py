@@ -1,6 +1,6 @@
 """No escape through links: the engine writes and deletes under a run folder only along real folders.
 
-``guard(root)`` marks a run folder for the life of a run: every write of ``optim._output.atomic_write``
+``guard(root)`` marks a run folder for the life of a run: every write of ``optim.runtime._output.atomic_write``
 under it, and every folder a stage prepares there, first checks each path component below the root
 with ``lstat``; a symbolic link on the way raises ``LinkError`` (exit 2, naming the link). Files are
 then opened with ``O_NOFOLLOW`` where the engine opens them itself.
@@ -14,7 +14,7 @@ import stat
 from collections.abc import Iterator
 from pathlib import Path
 
-from optim._errors import StudyError
+from optim.inputs._errors import StudyError
 
 _ROOTS: list[Path] = []  # process state, not a cache: the run folders this process writes (inherited by forked workers)
 

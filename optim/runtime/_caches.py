@@ -14,7 +14,7 @@
   the route stage's problems and its bound.
 
 The pipeline (``optim.pipeline.run``) makes one per run unless it is given one, and passes it down:
-to the core (``optim._optimize``), to each stage (``RunContext.caches``) and, through each problem it
+to the core (``optim.core._optimize``), to each stage (``RunContext.caches``) and, through each problem it
 builds (``Problem.caches``), to the graph and the solver. A process that runs many studies keeps one
 and passes it to every run to reuse what they share: the paper's runner does, and so may a notebook
 (``optim.run(study, caches=owner)``). Forked workers inherit their parent's. There is no

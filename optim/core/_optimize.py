@@ -13,12 +13,11 @@ from typing import TYPE_CHECKING, Any, cast
 import numpy as np
 from numpy.typing import ArrayLike
 
-from optim import _life as life
-from optim import _tread as tread
-from optim._caches import Caches
-from optim._design import vehicle_at
-from optim._evaluate import evaluate_design
-from optim._sobol import scale, sobol
+from optim.core import _life as life
+from optim.core import _tread as tread
+from optim.core._design import vehicle_at
+from optim.core._evaluate import evaluate_design
+from optim.core._sobol import scale, sobol
 from optim.objectives import axle_output, every_axle_value
 from optim.problem import build_problem, problem_of
 from optim.results import (
@@ -32,6 +31,7 @@ from optim.results import (
     Scan,
     SolveResult,
 )
+from optim.runtime._caches import Caches
 from optim.solvers import get_solver
 from optim.variables import KINDS
 
@@ -151,7 +151,7 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
 
     Each row is IPOPT's best feasible result from ``starts`` (None: the baseline); the pipeline
     adds the search's optimum as a start when the search improved on the core's. ``caches``: the owner of
-    the problems and solvers (``optim._caches``; None: one for these rows).
+    the problems and solvers (``optim.runtime._caches``; None: one for these rows).
     """
     caches = caches if caches is not None else Caches()
     rows = []
@@ -289,6 +289,6 @@ def derived(study: Study, core: SolveResult, optimum: Optimum | None, improved: 
 
 def solve(study: Study, caches: Caches | None = None) -> SolveResult:
     """The core of a study: baseline and, with a design block, IPOPT's optimum, scan and compare (on one
-    owner's problems and solvers, ``optim._caches``: ``caches``, or one of its own)."""
+    owner's problems and solvers, ``optim.runtime._caches``: ``caches``, or one of its own)."""
     caches = caches if caches is not None else Caches()
     return derived(study, baseline_of(study, caches), optimum_of(study, caches=caches), caches=caches)

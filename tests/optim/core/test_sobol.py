@@ -1,4 +1,4 @@
-"""Scrambled Sobol' points without scipy.stats (``optim._sobol``): scipy.stats.qmc's own points, bit for bit."""
+"""Scrambled Sobol' points without scipy.stats (``optim.core._sobol``): scipy.stats.qmc's own points, bit for bit."""
 import subprocess
 import sys
 import warnings
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.stats import qmc
 
-from optim._sobol import directions, scale, sobol
+from optim.core._sobol import directions, scale, sobol
 
 
 @pytest.mark.parametrize("d", [1, 2, 3, 5, 8, 13])
@@ -38,5 +38,5 @@ def test_scale_is_qmc_scale():
 
 
 def test_it_does_not_import_scipy_stats():
-    code = "import sys, optim._sobol as s; s.sobol(3, 8, 0); print('scipy.stats' in sys.modules)"
+    code = "import sys, optim.core._sobol as s; s.sobol(3, 8, 0); print('scipy.stats' in sys.modules)"
     assert subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout.strip() == "False"

@@ -8,13 +8,13 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 ENV = {**os.environ, "PYTHONPATH": str(ROOT)}
 
 SCRIPT = textwrap.dedent("""
     import sys
-    from optim import _plots as plots
-    from optim._figures import Renderer, png
+    from optim.reporting import _plots as plots
+    from optim.reporting._figures import Renderer, png
     args = ("steer[front2]", "-", [0.3, 0.6, 1.0], [3.0e3, 2.9e3, 3.4e3], {"optimum": (0.6, 2.9e3)}, "scan")
     with Renderer() as r:
         handle = plots.objective_scan(*args)
@@ -72,7 +72,7 @@ def test_multistart_in_process_matches_worker_processes(tmp_path):
 def test_the_renderer_dies_with_the_run():
     script = textwrap.dedent("""
         import os, sys, time
-        from optim._figures import Renderer
+        from optim.reporting._figures import Renderer
         r = Renderer().__enter__()
         (pid,) = [p.pid for p in r.pool._processes.values()]
         print(pid, flush=True)
@@ -101,7 +101,7 @@ def test_the_main_study_figures_are_not_clipped(main_run):
 
     from PIL import Image
 
-    from optim._figures import DPI
+    from optim.reporting._figures import DPI
 
     pngs = sorted(main_run.glob("*.png"))
     assert {p.name for p in pngs} >= {"wear_vs_speed.png", "objective_scan.png", "roll_load_transfer.png", "search.png",

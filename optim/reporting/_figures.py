@@ -25,8 +25,8 @@ from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Literal, TypeAlias, cast
 
-from optim._colours import COLOURS  # noqa: F401 - re-exported: the figures' colours (optim._plots)
-from optim._procs import die_with_parent
+from optim.reporting._colours import COLOURS  # noqa: F401 - re-exported: the figures' colours (optim.reporting._plots)
+from optim.runtime._procs import die_with_parent
 
 SKIPPED = None  # what a figure call returns under Renderer(enabled=False)
 Drawn: TypeAlias = "bytes | _Handle | _Inline | None"  # what a figure call returns: the PNG, one being drawn, or nothing

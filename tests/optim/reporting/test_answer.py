@@ -16,10 +16,10 @@ from types import SimpleNamespace
 
 import pytest
 
-from optim._answer import route_lines, verdict_lines
+from optim.reporting._answer import route_lines, verdict_lines
 from optim.routes._sections import DesignLives, DesignObjectives, DesignPoints, DutyLife
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 def readme_van() -> tuple[str, list[str]]:
@@ -83,7 +83,7 @@ def test_a_study_that_judges_a_finding_answers_with_its_verdict():
 def test_the_answer_names_a_physical_measure_and_its_unit():
     """Under tread_life the worst axle is the largest friction work per kg of one tyre's tread (by hand here),
     not the largest Eq. 11 index; a duty cycle's objective is given in the measure's unit."""
-    from optim._answer import core_lines
+    from optim.reporting._answer import core_lines
 
     work, tyres, tread = [300.0, 280.0, 500.0], [2.0, 2.0, 4.0], [14.0, 10.0, 14.0]
     per_kg = [w / (n * m) for w, n, m in zip(work, tyres, tread)]  # 10.71, 14.0, 8.93: the second axle's

@@ -1,15 +1,15 @@
-"""The core's optimum (``optim._optimize``): what lies past the bounds it sits on, against a scan."""
+"""The core's optimum (``optim.core._optimize``): what lies past the bounds it sits on, against a scan."""
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from optim._optimize import beyond_bounds, solve_local
+from optim.core._optimize import beyond_bounds, solve_local
 from optim.pipeline import load_study
 from optim.problem import build_problem
 
-ROOT = Path(__file__).resolve().parents[2]
+ROOT = Path(__file__).resolve().parents[3]
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,4 @@
-"""``optim._fingerprint``: one definition of "the same run" for the run folder, the search's journal and the sweep's chunks.
+"""``optim.runtime._fingerprint``: one definition of "the same run" for the run folder, the search's journal and the sweep's chunks.
 
 A resume that changes a key its stage declares resumable continues the run (the search keeps its
 stored trials, the sweep its chunks); a resume that changes any other key of those blocks is
@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from optim import Caches, StudyError, pipeline, rundir
-from optim._fingerprint import fingerprint, run_fingerprint
+from optim.runtime._fingerprint import fingerprint, run_fingerprint
 from optim.schema import SearchSpec, SweepSpec
 from optim.stages import _search as search
 from optim.stages import _sweep as sweep

@@ -1,12 +1,12 @@
-"""An axle has one colour in report.md's PNGs and in report.html's figures (``optim._colours``)."""
+"""An axle has one colour in report.md's PNGs and in report.html's figures (``optim.reporting._colours``)."""
 from __future__ import annotations
 
 import json
 
-from optim import _colours as colours
-from optim import _figures as figures
-from optim import _plots as plots
 from optim import load_study, solve
+from optim.reporting import _colours as colours
+from optim.reporting import _figures as figures
+from optim.reporting import _plots as plots
 from optim.web import _figures as web
 
 

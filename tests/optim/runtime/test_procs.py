@@ -1,4 +1,4 @@
-"""optim._procs.die_with_parent: a worker never outlives the run that started it, even when the run
+"""optim.runtime._procs.die_with_parent: a worker never outlives the run that started it, even when the run
 is killed (kill -9) before the worker has got as far as asking for its parent's death signal."""
 import os
 import signal
@@ -14,7 +14,7 @@ import pytest
 # initializer does when its run was killed while it was being forked.
 RUN = textwrap.dedent("""
     import multiprocessing as mp, os, sys, time
-    from optim._procs import die_with_parent
+    from optim.runtime._procs import die_with_parent
 
     def worker(go):
         deadline = time.monotonic() + 60
