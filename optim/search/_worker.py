@@ -17,8 +17,11 @@ its ``failure_reason`` (user attribute) and the search goes on; such trials
 do not count towards ``trials``. A worker stops early when the failures
 alone exceed ``trials`` (the bounds hold almost no valid design).
 
-Test hook: the environment variable ``OPTIM_SEARCH_TRIAL_DELAY`` [s] makes
-every trial sleep that long, so a test can kill a run in the middle of one.
+Test hooks: the environment variable ``OPTIM_SEARCH_TRIAL_DELAY`` [s] makes
+every trial sleep that long, so a test can kill a run in the middle of one;
+``OPTIM_SEARCH_TRIAL_HOLD`` (a count) makes a trial begun once that many are
+complete wait until its process is killed, so a kill -9 always finds trials
+running, however loaded the machine.
 """
 from __future__ import annotations
 
@@ -73,6 +76,7 @@ class _Objective:
         self.trials = trials
         self.worker = storage.worker_id()
         self.delay = float(os.environ.get("OPTIM_SEARCH_TRIAL_DELAY", "0") or 0)
+        self.hold = int(os.environ.get("OPTIM_SEARCH_TRIAL_HOLD", "0") or 0)
         self.deadline = time.monotonic() + timeout if timeout else None
 
     def claim(self, study: optuna.Study, trial: optuna.Trial) -> bool:
@@ -110,6 +114,9 @@ class _Objective:
         x = [trial.suggest_float(name, lo, hi) for name, (lo, hi) in self.space.items()]
         if self.delay:
             time.sleep(self.delay)
+        if self.hold and len(trial.study.get_trials(deepcopy=False, states=(TrialState.COMPLETE,))) >= self.hold:
+            while True:  # the test hook: held until the process is killed
+                time.sleep(1)
         res = self.evaluator(x)
         if res.reason is not None:
             trial.set_user_attr("failure_reason", res.reason)

@@ -142,9 +142,11 @@ def test_kill_9_and_resume(tmp_path, workers):
         staging = active_staging(out)
         return (staging or out) / "search" / "optuna.journal"
 
-    proc = _python(path, "--out", out, "--seed", 1, "--workers", workers, "--no-figures", env={"OPTIM_SEARCH_TRIAL_DELAY": "0.05"},
+    proc = _python(path, "--out", out, "--seed", 1, "--workers", workers, "--no-figures", env={"OPTIM_SEARCH_TRIAL_DELAY": "0.05", "OPTIM_SEARCH_TRIAL_HOLD": str(KILL_AFTER)},
                    err=tmp_path / "stderr.txt")
-    # Waits on the journal's state, never on time: the deadline only ends a run that is stuck.
+    # Waits on the journal's state, never on time: the deadline only ends a run that is stuck. A trial begun once
+    # KILL_AFTER are complete is held until the kill (OPTIM_SEARCH_TRIAL_HOLD): the run cannot end first, and the
+    # kill finds trials running on every worker that has begun.
     deadline = time.monotonic() + STUCK
     try:
         while time.monotonic() < deadline:  # kill -9 while a trial runs, once KILL_AFTER have finished and every worker has begun
