@@ -16,6 +16,7 @@ Names are imported on first use, so ``import optim.<module>`` stays light.
 from __future__ import annotations
 
 import importlib
+import sys
 
 _API = {
     "load_study": "optim.pipeline",
@@ -34,10 +35,15 @@ _API = {
 __all__ = list(_API)
 
 
-def __getattr__(name: str) -> object:
-
-    if name not in _API:
-        raise AttributeError(f"module 'optim' has no attribute {name!r}")
-    value = getattr(importlib.import_module(_API[name]), name)
-    globals()[name] = value
+def _exported(package: str, api: dict[str, str], name: str) -> object:
+    """A package's re-exported ``name``, imported from its module (``api``: name -> module) on first use
+    and then kept in the package, so a package's ``__getattr__`` runs once per name."""
+    if name not in api:
+        raise AttributeError(f"module {package!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(api[name]), name)
+    setattr(sys.modules[package], name, value)
     return value
+
+
+def __getattr__(name: str) -> object:
+    return _exported(__name__, _API, name)

@@ -16,7 +16,7 @@ one module of the package does not import the others.
 """
 from __future__ import annotations
 
-import importlib
+from optim import _exported
 
 _API = {
     "vehicle_at": "optim.core._design",
@@ -38,8 +38,4 @@ __all__ = list(_API)
 
 
 def __getattr__(name: str) -> object:
-    if name not in _API:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_API[name]), name)
-    globals()[name] = value
-    return value
+    return _exported(__name__, _API, name)

@@ -13,7 +13,7 @@ Its modules are private; the names below are re-exported, imported on first use.
 """
 from __future__ import annotations
 
-import importlib
+from optim import _exported
 
 _API = {
     "RunOptions": "optim.runtime._options",
@@ -34,8 +34,4 @@ __all__ = list(_API)
 
 
 def __getattr__(name: str) -> object:
-    if name not in _API:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(_API[name]), name)
-    globals()[name] = value
-    return value
+    return _exported(__name__, _API, name)
