@@ -7,7 +7,7 @@
    as an output so every point is checked), compiled to C by casadi's code generator
    (``optim.sweep._compiled``) and run on 1 and 2 threads; the linear closed form alongside; the fast
    schedule (``models.nonlinear.solve_fast``: 1 Newton step on the tyres' series from the loaded linear
-   start, 2 Newton steps and 1 chord step on the formula) on casadi's C and on the vectorised batch C
+   start, 2 Chebyshev steps on the formula) on casadi's C and on the vectorised batch C
    (``optim.sweep._vector``), each with
    the robust re-solve of its unconverged points, beside the goal (5e6 points/s on 2 cores) and the
    work per point against the machine's peak; then where the vectorised kernel's time goes (its CPU
@@ -217,8 +217,8 @@ def main() -> None:
     print(f"load average after: {os.getloadavg()}")
 
 
-FAST = (f"{nonlinear.SERIES_STEPS} series + {nonlinear.FAST_STEPS[0]} Newton + {nonlinear.FAST_STEPS[1]} chord "
-        "steps")  # the fast schedule's steps (models.nonlinear.solve_fast)
+FAST = " + ".join([f"{nonlinear.SERIES_STEPS} series"] + [f"{nonlinear.FAST_STEPS.count(k)} {k.capitalize()}"
+                   for k in dict.fromkeys(nonlinear.FAST_STEPS)]) + " steps"  # the fast schedule's steps (solve_fast)
 
 
 def operation_counts(f: ca.Function) -> dict[str, int]:
@@ -305,7 +305,7 @@ def throughput_table(args: argparse.Namespace) -> None:
     print(f"Work per point of the fast schedule: {ops} operations of casadi's graph ({', '.join(f'{v} {k}' for k, v in counts.items())}; "
           f"8 tyres: {FAST}, the final residual and Jacobian (existence margin), lift margin and wear). By hand, "
           "one Magic Formula force with its slope at a known load is about 31 operations (2 atan, 1 sin, 1 cos, "
-          "2 divisions), without its slope (a chord step) the same but the cosine; a series step is rational; "
+          "2 divisions), its second derivative (a Chebyshev step) from the same functions; a series step is rational; "
           "the load terms (Ky's sin(2 atan u) written as 2u/(1+u^2)) about 20 more per tyre and speed. At the vectorised "
           f"rate on 2 threads that is {vec2 * ops / 1e9:.2f} Gop/s, {vec2 * ops / PEAK:.1%} of the machine's "
           f"{PEAK / 1e9:.0f} Gflop/s (2 cores x 2.25 GHz x 2 FMA pipes x 4 doubles x 2 flops), counting each "

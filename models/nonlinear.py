@@ -50,20 +50,24 @@ STAGES = (0.5, 0.8, 0.9, 0.95, 0.98, 1.0)
 ITERATIONS = (2, 2, 2, 2, 3, 8)  # Newton steps at each stage (converges to within 0.1 % of the friction limit)
 # "fast": few steps straight from the loaded linear start (``solve_fast``), for batches whose points are
 # checked one by one (residual, existence margin) and re-solved with the robust schedule where they did not
-# converge: ``FAST_STEPS`` (k, m), k Newton steps, then m chord steps through the k-th step's Jacobian (a
-# chord step costs the residual alone: no slope, so no cosine of the Magic Formula). The start carries the
-# load transfer's loss of stiffness and ``SERIES_STEPS`` (one Newton step on the tyres' series, rational)
-# most of their saturation, so 2 Newton steps and 1 chord step do what 4 Newton steps from the static-load
-# start did (docs/tyres.md).
-FAST_STEPS = (2, 1)
+# converge. A fast schedule is a sequence of steps: "newton"; "chebyshev" (third order: the Newton step
+# corrected by the residual's second derivative along it, which costs no transcendental function more, as
+# F', F'' of the Magic Formula come from the same atan, sin and cos); "chord" (the residual alone, no slope,
+# so no cosine of the Magic Formula: through the last Newton step's Jacobian, or the last Chebyshev step's
+# carried to its new point to first order). The start carries the load transfer's loss of stiffness and
+# ``SERIES_STEPS`` (one Newton step on the tyres' series, rational) most of their saturation, so two
+# Chebyshev steps do more than 2 Newton steps and 1 chord step did (docs/tyres.md): two evaluations of
+# the formula instead of three, with the final state's (the check) the third.
+NEWTON, CHEBYSHEV, CHORD = "newton", "chebyshev", "chord"
+FAST_STEPS = (CHEBYSHEV, CHEBYSHEV)
 SERIES_STEPS = 1  # Newton steps on the tyres' series polynomials before FAST_STEPS (``solve_fast``)
-FAST_STEPS_WITHOUT_SERIES = (3, 1)  # the two-track model (no series step): from the loaded start alone
-SCHEDULES = {"robust": (STAGES, ITERATIONS), "fast": ((1.0,), FAST_STEPS[:1])}  # "fast" as solve_fast takes it
+FAST_STEPS_WITHOUT_SERIES = (NEWTON, NEWTON, NEWTON, CHORD)  # the two-track model (no series step): from the loaded start alone
+SCHEDULES = {"robust": (STAGES, ITERATIONS)}
 # The fast schedule graded by the lateral acceleration: the further a_y is below the tyres' friction, the
 # nearer the series start is to the root, so fewer steps reach the tolerance. (largest a_y / (mu g), steps)
 # in ascending order; above the last bound FAST_STEPS. ``graded_schedule`` names one per speed.
-GRADED_STEPS = ((0.05, (1, 0)), (0.2, (1, 1)), (0.35, (2, 0)))
-FAST_SCHEDULES = {"fast": None, **{f"fast_{k}_{m}": (k, m) for _, (k, m) in GRADED_STEPS}}  # name -> steps
+GRADED_STEPS = ((0.05, (NEWTON,)), (0.2, (CHEBYSHEV,)), (0.45, (CHEBYSHEV, CHORD)))
+FAST_SCHEDULES = {"fast": None, **{"_".join(("fast",) + steps): steps for _, steps in GRADED_STEPS}}  # name -> steps
 P_FIELDS = ("x", "cornering_stiffness", "steer", "load", "mass", "yaw_inertia", "reference_load")
 
 
@@ -204,17 +208,37 @@ def _solve2(J: Expr, r: Expr) -> Expr:
     return ca.vertcat(J[1, 1] * r[0] - J[0, 1] * r[1], -J[1, 0] * r[0] + J[0, 0] * r[1]) / det
 
 
+@cache  # pure memo: a casadi graph of its arguments' content (setup, counts); few per process
+def _chebyshev_step(setup: ax.TyreSetup, kind: str) -> ca.Function:
+    """``(z, ...) -> (z_next, J_next)``: one Chebyshev step, as a casadi Function of ``_functions``' inputs.
+
+    With d = -J^-1 r the Newton step and H[d, d] the residual's second derivative along it (forward over
+    forward mode: the tyres' F'' from the atan, sin and cos of F and F'), z_next = z + d - J^-1 H[d, d] / 2
+    converges cubically. J_next = J + dJ/dz [z_next - z] is the Jacobian at z_next to first order, for a
+    chord step after it (rational: no formula evaluated at z_next)."""
+    p, pargs = _symbols(len(setup.tyres), setup)
+    z, t, V, value, v = ca.SX.sym("z", 2), ca.SX.sym("t"), ca.SX.sym("V"), ca.SX.sym("value"), ca.SX.sym("v", 2)
+    r = _residual(p, setup, kind, z, t, V, value)
+    J = ca.jacobian(r, z)
+    d = -_solve2(J, r)
+    s = d - 0.5 * _solve2(J, ca.substitute(ca.jtimes(ca.jtimes(r, z, v), z, v), v, d))
+    J_next = J + ca.substitute(ca.jtimes(J, z, v), v, s)
+    ins = [z, t] + pargs + [V, value]
+    return ca.Function("chebyshev_step", ins, [z + s, J_next], ["z", "t"] + list(fields(setup)) + ["speed", "value"],
+                       ["z_next", "J_next"])
+
+
 def solve_fast(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, speed: Scalar,
-               steps: tuple[int, int] | None = None) -> tuple[Expr, Expr, Expr]:
+               steps: tuple[str, ...] | None = None) -> tuple[Expr, Expr, Expr]:
     """(delta, beta, yaw_rate) after ``SERIES_STEPS`` Newton steps on the tyres' series and then ``steps``
-    (k Newton steps, then m chord steps through the k-th step's Jacobian; None: ``FAST_STEPS``, or
-    ``FAST_STEPS_WITHOUT_SERIES`` on the two-track model) from ``loaded_linear_start``. Unchecked: the caller checks
-    the residual and the existence margin at the state (``steady_state.outputs`` gives both)."""
+    ("newton", "chebyshev", "chord", in order; None: ``FAST_STEPS``, or ``FAST_STEPS_WITHOUT_SERIES`` on the
+    two-track model) from ``loaded_linear_start``. Unchecked: the caller checks the residual and the existence
+    margin at the state (``steady_state.outputs`` gives both)."""
     rj, rv = _step_parts(setup, kind)
     series = _series_step(setup, kind) if SERIES_STEPS else None
-    newton, chord = steps or (FAST_STEPS if series is not None else FAST_STEPS_WITHOUT_SERIES)
-    if newton < 1:
-        raise ValueError("the fast schedule needs a Newton step")
+    steps = steps or (FAST_STEPS if series is not None else FAST_STEPS_WITHOUT_SERIES)
+    if steps[0] == CHORD or any(s not in (NEWTON, CHEBYSHEV, CHORD) for s in steps):
+        raise ValueError(f"a fast schedule is Newton or Chebyshev steps, then chord steps, not {steps}")
     args = _args(p, setup)
     z = z0 = unknowns(kind, *loaded_linear_start(p, setup, kind, value, speed))
     if series is not None:
@@ -224,11 +248,14 @@ def solve_fast(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, 
         # than half of it: past the series' range, near the friction limit), the loaded start
         z = ca.if_else(ca.norm_inf(z - z0) <= 0.5 * ca.norm_inf(z0), z, z0)
     J = None
-    for _ in range(newton):
-        r, J = rj(z, 1.0, *args, speed, value)
-        z = z - _solve2(J, r)
-    for _ in range(chord):
-        z = z - _solve2(J, rv(z, 1.0, *args, speed, value))
+    for step in steps:
+        if step == NEWTON:
+            r, J = rj(z, 1.0, *args, speed, value)
+            z = z - _solve2(J, r)
+        elif step == CHEBYSHEV:
+            z, J = _chebyshev_step(setup, kind)(z, 1.0, *args, speed, value)
+        else:
+            z = z - _solve2(J, rv(z, 1.0, *args, speed, value))
     return states(kind, z, 1.0, speed, value)
 
 
@@ -293,9 +320,9 @@ def graded_schedule(setup: ax.TyreSetup, lateral_acceleration: float) -> str:
     if setup.two_track or not mu or any(m is None or m <= 0 for m in mu):
         return "fast"
     share = abs(lateral_acceleration) / (min(m for m in mu if m is not None) * GRAVITY)
-    for bound, (k, m) in GRADED_STEPS:
+    for bound, steps in GRADED_STEPS:
         if share <= bound:
-            return f"fast_{k}_{m}"
+            return "_".join(("fast",) + steps)
     return "fast"
 
 

@@ -118,6 +118,7 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "models/nonlinear.py:_remembered_limit": ("memo", "a vehicle's friction limit on a radius, by value; at most 256"),
     "models/nonlinear.py:_series_step": ("memo", GRAPH),
     "models/nonlinear.py:_step_parts": ("memo", GRAPH),
+    "models/nonlinear.py:_chebyshev_step": ("memo", GRAPH),
     "models/nonlinear.py:branch_function": ("memo", GRAPH),
     "models/roll.py:_state_of_stiffness": ("memo", GRAPH),
     "models/roll.py:state_function": ("memo", GRAPH),

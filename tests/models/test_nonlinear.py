@@ -255,16 +255,16 @@ def test_fast_schedule_finds_the_same_steady_state_or_says_it_did_not_converge()
 
 
 @pytest.mark.parametrize("R, V_kmh", [(100.0, 30), (100.0, 60), (200.0, 80), (200.0, 100)])
-def test_fast_schedule_two_newton_steps_and_a_chord_step_reach_fsolve_s_root(R, V_kmh):
+def test_fast_schedule_two_chebyshev_steps_reach_fsolve_s_root(R, V_kmh):
     """Up to 3.9 m/s^2 (about half the truck tyres' friction; the sweep study's circle at 100 km/h): the
     fast schedule (``SERIES_STEPS``: 1 Newton step on the tyres' series from the loaded linear start, then
-    ``FAST_STEPS``: 2 Newton steps and 1 chord step on the formula) converges to 1e-12 of M g, at the
+    ``FAST_STEPS``: 2 Chebyshev steps on the formula) converges to 1e-12 of M g, at the
     root fsolve finds of the equilibrium written out here. (Nearer the limit it may not: the residual
     says so, and its caller solves the point again by the robust schedule.)"""
     veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
     setup, p = veh.tyre_setup(), veh.params()
     V = V_kmh / 3.6
-    assert (nonlinear.SERIES_STEPS, nonlinear.FAST_STEPS) == (1, (2, 1))
+    assert (nonlinear.SERIES_STEPS, nonlinear.FAST_STEPS) == (1, ("chebyshev", "chebyshev"))
     f = model_function(setup, "fixed_path", "fast")
     out = dict(zip(OUTPUTS, f(p.x, p.cornering_stiffness, p.steer, p.load, p.mass, p.yaw_inertia, p.reference_load,
                               V, R, 1.0, 1.0)))
@@ -276,10 +276,61 @@ def test_fast_schedule_two_newton_steps_and_a_chord_step_reach_fsolve_s_root(R, 
     assert np.max(np.abs(r(z))) <= 1e-12
 
 
-def test_fast_schedule_evaluates_8_atan_4_sin_3_cos_per_tyre():
+def _chebyshev(veh, R, V, z):
+    """``models.nonlinear``'s Chebyshev step from z on a fixed path: (z_next, J_next) as numbers."""
+    setup, p = veh.tyre_setup(), veh.params()
+    z_next, J_next = nonlinear._chebyshev_step(setup, "fixed_path")(ca.DM(z), 1.0, *nonlinear._args(p, setup), V, R)
+    return np.array(z_next).ravel(), np.array(J_next)
+
+
+def _jacobian_fd(r, z, h=1e-7):
+    return np.column_stack([(np.array(r(z + h * e)) - np.array(r(z - h * e))) / (2 * h) for e in np.eye(2)])
+
+
+def test_a_chebyshev_step_is_the_newton_step_corrected_by_the_residual_s_second_derivative():
+    """Against the equilibrium written out here, differentiated by central differences: d = -J^-1 r,
+    z_next = z + d - J^-1 H[d, d] / 2 with H[d, d] the second difference of r along d; J_next is the
+    Jacobian at z_next to first order (its error a small part of the Jacobian's change over the step)."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    R, V = 200.0, 90 / 3.6
+    r = equations(veh, "fixed_path", R, V)
+    root = fsolve(r, [0.0, 0.05], xtol=1e-13)
+    z = root + np.array([4e-3, -3e-3])
+    J = _jacobian_fd(r, z)
+    d = -np.linalg.solve(J, r(z))
+    t = 1e-2
+    Hdd = (np.array(r(z + t * d)) - 2 * np.array(r(z)) + np.array(r(z - t * d))) / t**2
+    correction = -0.5 * np.linalg.solve(J, Hdd)
+    z_next, J_next = _chebyshev(veh, R, V, z)
+    np.testing.assert_allclose(z_next - z - d, correction, rtol=1e-4)
+    J_true = _jacobian_fd(r, z_next)
+    assert np.abs(J_next - J_true).max() < 0.05 * np.abs(J_true - J).max()
+
+
+def test_a_chebyshev_step_converges_cubically_and_a_newton_step_quadratically():
+    """From starts e away from fsolve's root: halving e divides the error after a Chebyshev step by
+    about 8 and after a Newton step (the test's own, central-difference Jacobian) by about 4."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    R, V = 200.0, 90 / 3.6
+    r = equations(veh, "fixed_path", R, V)
+    root = fsolve(r, [0.0, 0.05], xtol=1e-13)
+    u = np.array([0.8, -0.6])
+    cheb, newton = [], []
+    for e in (4e-3, 2e-3, 1e-3):
+        z = root + e * u
+        cheb.append(np.abs(_chebyshev(veh, R, V, z)[0] - root).max())
+        newton.append(np.abs(z - np.linalg.solve(_jacobian_fd(r, z), r(z)) - root).max())
+    for k in range(2):
+        assert 6 < cheb[k] / cheb[k + 1] < 10
+        assert 3 < newton[k] / newton[k + 1] < 5
+    assert cheb[-1] < 0.05 * newton[-1]
+
+
+def test_fast_schedule_evaluates_6_atan_3_sin_3_cos_per_tyre():
     """The fast schedule's cost is its transcendental functions: per tyre (4 axles x outer/inner) the
-    series step none, 2 Newton steps and the final state 2 atan, 1 sin, 1 cos each, the chord step 2 atan
-    and 1 sin, the load terms none (Ky's sin(2 atan u) as 2u / (1 + u^2))."""
+    series step none, the 2 Chebyshev steps (their F'' from the same functions as F and F') and the
+    final state 2 atan, 1 sin, 1 cos each, the load terms none (Ky's sin(2 atan u) as
+    2u / (1 + u^2))."""
     veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
     setup, p = veh.tyre_setup(), veh.params()
     V = ca.SX.sym("V")
@@ -288,7 +339,15 @@ def test_fast_schedule_evaluates_8_atan_4_sin_3_cos_per_tyre():
     f = ca.Function("f", [V], [ca.sum1(out["wear"]), out["residual"], out["existence_margin"]], {"cse": True})
     ops = [f.instruction_id(k) for k in range(f.n_instructions())]
     tyres = 2 * len(veh.axles)
-    assert (ops.count(ca.OP_ATAN), ops.count(ca.OP_SIN), ops.count(ca.OP_COS)) == (8 * tyres, 4 * tyres, 3 * tyres)
+    assert (ops.count(ca.OP_ATAN), ops.count(ca.OP_SIN), ops.count(ca.OP_COS)) == (6 * tyres, 3 * tyres, 3 * tyres)
+
+
+def test_a_fast_schedule_is_newton_or_chebyshev_steps_then_chord_steps():
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    setup, p = veh.tyre_setup(), veh.params()
+    for steps in (("chord",), ("newton", "halley")):
+        with pytest.raises(ValueError, match="a fast schedule"):
+            nonlinear.solve_fast(p, setup, "fixed_path", 100.0, 20.0, steps)
 
 
 def test_the_loaded_start_is_nearer_the_root_than_the_static_one():
@@ -400,19 +459,21 @@ def test_the_series_start_is_nearer_the_root_than_the_previous_speed_s_steady_st
         previous = (root, V**2)
 
 
-@pytest.mark.parametrize("R, V_kmh, steps", [(200.0, 20, (1, 0)), (100.0, 20, (1, 0)), (200.0, 40, (1, 1)),
-                                             (200.0, 60, (1, 1)), (100.0, 40, (1, 1)), (200.0, 80, (2, 0)),
-                                             (100.0, 55, (2, 0))])
+N, T, TC = ("newton",), ("chebyshev",), ("chebyshev", "chord")
+
+
+@pytest.mark.parametrize("R, V_kmh, steps", [(200.0, 20, N), (100.0, 20, N), (200.0, 40, T), (200.0, 60, T), (100.0, 40, T),
+                                             (200.0, 80, TC), (100.0, 55, TC), (200.0, 90, TC), (100.0, 64, TC)])
 def test_graded_schedule_takes_fewer_steps_far_below_the_friction_and_still_reaches_fsolve_s_root(R, V_kmh, steps):
     """Far below the tyres' friction the series start is near the root: at a_y up to 5 % of mu g one Newton
-    step (and no chord step), up to 20 % one Newton and one chord step, up to 35 % two Newton steps reach
+    step, up to 20 % one Chebyshev step, up to 45 % one Chebyshev and one chord step reach
     1e-12 of M g, at the root fsolve finds of the equilibrium written out here (mu: the file's |PDY1| LMUY)."""
     veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
     setup, p = veh.tyre_setup(), veh.params()
     V = V_kmh / 3.6
     c = truck_tyre().c
     share = V**2 / R / (abs(c.PDY1) * c.LMUY * G)
-    bounds = {(1, 0): (0.0, 0.05), (1, 1): (0.05, 0.2), (2, 0): (0.2, 0.35)}[steps]
+    bounds = {N: (0.0, 0.05), T: (0.05, 0.2), TC: (0.2, 0.45)}[steps]
     assert bounds[0] < share <= bounds[1]
     schedule = nonlinear.graded_schedule(setup, V**2 / R)
     assert nonlinear.FAST_SCHEDULES[schedule] == steps
@@ -424,14 +485,15 @@ def test_graded_schedule_takes_fewer_steps_far_below_the_friction_and_still_reac
     np.testing.assert_allclose(z, fsolve(r, z, xtol=1e-13), rtol=1e-9, atol=1e-13)
 
 
-def test_graded_schedule_is_the_full_fast_schedule_above_35_percent_of_the_friction_and_on_the_two_track_model():
+def test_graded_schedule_is_the_full_fast_schedule_above_45_percent_of_the_friction_and_on_the_two_track_model():
     """The bounds are shares of mu g (the tyres' least friction coefficient); the two-track model has no
     series step, so it keeps its own steps."""
     veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
     c = truck_tyre().c
     mu_g = abs(c.PDY1) * c.LMUY * G
     setup = veh.tyre_setup()
-    assert [nonlinear.graded_schedule(setup, s * mu_g) for s in (0.01, 0.05, 0.06, 0.2, 0.21, 0.35, 0.36, 0.9)] == \
-        ["fast_1_0", "fast_1_0", "fast_1_1", "fast_1_1", "fast_2_0", "fast_2_0", "fast", "fast"]
+    assert [nonlinear.graded_schedule(setup, s * mu_g) for s in (0.01, 0.05, 0.06, 0.2, 0.21, 0.45, 0.46, 0.9)] == \
+        ["fast_newton", "fast_newton", "fast_chebyshev", "fast_chebyshev", "fast_chebyshev_chord",
+         "fast_chebyshev_chord", "fast", "fast"]
     assert nonlinear.FAST_SCHEDULES["fast"] is None  # solve_fast's own FAST_STEPS
     assert nonlinear.graded_schedule(replace(setup, model="two_track"), 0.01 * mu_g) == "fast"

@@ -70,13 +70,13 @@ def same_reduction(a, b):
 def test_the_fast_graph_is_a_fraction_of_the_robust_one(runs):
     model = runs[0][2]
     fast = saturating.fast_reduced_function(model).n_instructions()
-    assert fast < 0.35 * model.casadi_function.n_instructions()  # 4 Newton steps against 19
+    assert fast < 0.35 * model.casadi_function.n_instructions()  # 3 evaluations of the formula against 19 Newton steps
 
 
 def test_the_fast_pass_takes_fewer_steps_at_the_lower_speed(runs, study):
     """40 km/h on the smaller radius, 140 m: 0.88 m/s^2, 12 % of mu g (the tyres' |PDY1| LMUY 0.74), one
-    Newton and one chord step; 90 km/h (4.5 m/s^2) the full fast schedule. Fewer steps, fewer operations."""
-    assert fast_schedule(study, [140.0, 200.0]) == ("fast_1_1", "fast")
+    Chebyshev step; 90 km/h (4.5 m/s^2) the full fast schedule. Fewer steps, fewer operations."""
+    assert fast_schedule(study, [140.0, 200.0]) == ("fast_chebyshev", "fast")
     assert [t.friction_coefficient() for t in study.vehicle.tyre_setup().tyres] == pytest.approx([0.73957] * 4)
     graded = ca.Function.deserialize(runs[0][2].fast_function).n_instructions()
     assert graded < 0.95 * design_function(study, "fast")[0].n_instructions()
