@@ -276,6 +276,24 @@ def test_fast_schedule_two_chebyshev_steps_reach_fsolve_s_root(R, V_kmh):
     assert np.max(np.abs(r(z))) <= 1e-12
 
 
+@pytest.mark.parametrize("R", [100.0, 200.0])
+def test_two_chebyshev_steps_converge_nearer_the_friction_limit_than_two_newton_steps_and_a_chord_step(R):
+    """At 65 % of mu g the fast schedule reaches 1e-12 of M g at fsolve's root, where the 2 Newton steps
+    and 1 chord step it replaced (order 6 from the series start, against 9) miss it: fewer designs near
+    the limit need the robust re-solve."""
+    veh = on_truck_tyres(heavy_passenger_vehicle(), cg_height=1.0)
+    setup, p = veh.tyre_setup(), veh.params()
+    c = truck_tyre().c
+    V = math.sqrt(0.65 * abs(c.PDY1) * c.LMUY * G * R)
+    r = equations(veh, "fixed_path", R, V)
+    got = {}
+    for steps in (None, ("newton", "newton", "chord")):
+        delta, beta, _ = nonlinear.solve_fast(p, setup, "fixed_path", R, V, steps)
+        got[steps] = np.array([float(beta), float(delta)])
+    assert np.max(np.abs(r(got[None]))) <= 1e-12 < np.max(np.abs(r(got[("newton", "newton", "chord")])))
+    np.testing.assert_allclose(got[None], fsolve(r, got[None], xtol=1e-13), rtol=1e-9, atol=1e-13)
+
+
 def _chebyshev(veh, R, V, z):
     """``models.nonlinear``'s Chebyshev step from z on a fixed path: (z_next, J_next) as numbers."""
     setup, p = veh.tyre_setup(), veh.params()
