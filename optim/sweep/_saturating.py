@@ -3,8 +3,8 @@
 A saturating tyre's steady state is Newton-solved in the graph (``models.nonlinear``). The study's own
 graph takes the robust schedule (19 steps along a homotopy); the first pass here takes the ``fast`` one
 (``models.nonlinear.solve_fast``: from the linear steady state with each axle's small-slip stiffness at
-its loads, one Newton step on the tyres' series polynomials, then 2 Newton steps and 1 chord step on
-the formula), under a third of the operations, compiled by ``optim.sweep._vector`` so that four designs
+its loads, one Newton step on the tyres' series polynomials, then 2 Chebyshev steps on the formula,
+fewer graded by the speed's lateral acceleration), under a third of the operations, compiled by ``optim.sweep._vector`` so that four designs
 are solved at once. Each design-value is checked at every speed: the residual of the equilibrium at the
 final state (max |r| relative to M g) at most ``TOLERANCE`` and the existence margin (det J / det
 J_linear) positive, so the state is on the branch that grows from the linear one. NaN fails both

@@ -206,7 +206,9 @@ def _normal(c: float) -> bool:
 
 def vectorisable(f: ca.Function) -> bool:
     """Whether ``f`` has a vector form: no operation without a 4-wide variant (fmod, remainder)."""
-    return not (loop_body(f)[1] & NO_VECTOR)
+    # a scan of the opcodes, not a pass of ``loop_body``: writing a graph's C is a large part of building its kernel
+    ops = {f.instruction_id(k) for k in range(f.n_instructions())}
+    return not any(_PLAIN2.get(op) in NO_VECTOR for op in ops)
 
 
 def batch_source(f: ca.Function, vector: bool) -> str:
