@@ -238,7 +238,7 @@ def solve_fast(p: VehicleParams, setup: ax.TyreSetup, kind: str, value: Scalar, 
     series = _series_step(setup, kind) if SERIES_STEPS else None
     steps = steps or (FAST_STEPS if series is not None else FAST_STEPS_WITHOUT_SERIES)
     if steps[0] == CHORD or any(s not in (NEWTON, CHEBYSHEV, CHORD) for s in steps):
-        raise ValueError(f"a fast schedule is Newton or Chebyshev steps, then chord steps, not {steps}")
+        raise ValueError(f"a fast schedule is newton, chebyshev and chord steps, the first no chord step; not {steps}")
     args = _args(p, setup)
     z = z0 = unknowns(kind, *loaded_linear_start(p, setup, kind, value, speed))
     if series is not None:
