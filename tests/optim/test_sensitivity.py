@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from models.vehicle import GRAVITY
-from optim import StudyError
+from optim import Caches, StudyError
 from optim.analyses.sensitivity import _engine as sens
 from optim.core._evaluate import evaluate_design
 from optim.pipeline import load_study
@@ -57,6 +57,14 @@ def heavy_model(heavy):
     return sens.build_model(heavy, sens.parameters(heavy))
 
 
+@pytest.fixture(scope="module")
+def core_caches():
+    """One owner for the core evaluations of the moved vehicles: they differ only in numbers, so they share
+    one problem graph (the engine's own reuse, tested in tests/optim/solvers/test_ipopt_reuse.py); the
+    sensitivity model under test is built without it."""
+    return Caches()
+
+
 def two_axle(tmp_path, kind, speed_kmh, extra=""):
     value = "steer_deg: 1.0" if kind == "step_steer" else "radius: 80.0"
     return study_from(tmp_path, f"""
@@ -81,8 +89,9 @@ def kkt_loads(mass, x, load_ref):
     return np.linalg.solve(K, rhs)[:n]
 
 
-def core_outputs(study, label, value):
-    """(objective, per-axle wear sums) of ``study`` with parameter ``label`` set to ``value``, via the core path."""
+def core_outputs(study, label, value, caches):
+    """(objective, per-axle wear sums) of ``study`` with parameter ``label`` set to ``value``, via the core path
+    (its problems owned by ``caches``)."""
     v = study.vehicle
     cols = {k: [getattr(a, k) for a in v.axles] for k in ("x", "cornering_stiffness", "steer", "load")}
     mass, inertia = v.mass, v.yaw_inertia
@@ -102,7 +111,7 @@ def core_outputs(study, label, value):
     cols["load"] = kkt_loads(mass, cols["x"], cols["load"]).tolist()
     vehicle = replace(v, mass=mass, yaw_inertia=inertia, reference_load=v.resolved_reference_load).with_axles(**cols)
     moved = replace(study, vehicle=vehicle, maneuver=maneuver)
-    problem = build_problem(moved)
+    problem = build_problem(moved, caches=caches)
     d = problem.baseline.copy()
     for j, var in enumerate(study.variables):
         if var.label == label:  # a design variable (Ld, Lt, or an axle's steer gain)
@@ -112,7 +121,7 @@ def core_outputs(study, label, value):
 
 
 # ---------------------------------------------------------------- local
-def test_local_elasticities_match_central_differences(heavy):
+def test_local_elasticities_match_central_differences(heavy, core_caches):
     study = heavy
     params = sens.parameters(study, "all", True)
     labels = [p.label for p in params]
@@ -120,12 +129,12 @@ def test_local_elasticities_match_central_differences(heavy):
     assert labels.count("steer[front2]") == 1  # the design variable is the axle's own parameter
     model = sens.build_model(study, params)
     loc = sens.local(model)
-    y0 = core_outputs(study, "mass", study.vehicle.mass)
+    y0 = core_outputs(study, "mass", study.vehicle.mass, core_caches)
     np.testing.assert_allclose(loc["value"], y0, rtol=1e-12)
     h = 1e-5
     for k, p in enumerate(params):
         step = h * (abs(p.nominal) if p.nominal else 1.0)
-        fd = (core_outputs(study, p.label, p.nominal + step) - core_outputs(study, p.label, p.nominal - step)) / (2 * step)
+        fd = (core_outputs(study, p.label, p.nominal + step, core_caches) - core_outputs(study, p.label, p.nominal - step, core_caches)) / (2 * step)
         for i, name in enumerate(model.output_names):
             assert loc["derivative"][name][k] == pytest.approx(fd[i], rel=1e-5, abs=1e-7 * abs(y0[i]) / (abs(p.nominal) or 1.0)), (p.label, name)
             if p.nominal:
@@ -189,17 +198,17 @@ def test_euler_identities_of_the_four_axle_vehicle(heavy):
 
 
 # ---------------------------------------------------------------- one at a time
-def test_one_at_a_time_matches_separate_evaluations(heavy):
+def test_one_at_a_time_matches_separate_evaluations(heavy, core_caches):
     study = heavy
     params = sens.parameters(study, "all")
     model = sens.build_model(study, params)
     oat = sens.one_at_a_time(model, [-20, 10])
     assert set(oat["skipped"]) == {"steer[rear1]", "steer[rear2]"}
-    y0 = core_outputs(study, "mass", study.vehicle.mass)
+    y0 = core_outputs(study, "mass", study.vehicle.mass, core_caches)
     nominal = {p.label: p.nominal for p in params}
     for k, label in enumerate(oat["parameters"]):
         for j, pct in enumerate(oat["percents"]):
-            y = core_outputs(study, label, nominal[label] * (1 + pct / 100))
+            y = core_outputs(study, label, nominal[label] * (1 + pct / 100), core_caches)
             for i, name in enumerate(model.output_names):
                 assert oat["change_percent"][name][k][j] == pytest.approx(100 * (y[i] / y0[i] - 1), abs=1e-8), (label, pct, name)
             assert oat["exists"][k][j]

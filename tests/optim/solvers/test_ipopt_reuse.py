@@ -28,6 +28,10 @@ def study(request, tmp_path_factory):
     three speeds instead of five."""
     spec = yaml.safe_load((ROOT / "studies" / "heavy_passenger_vehicle.yaml").read_text())
     spec["maneuver"]["speeds_kmh"] = [20, 60, 100]
+    # the comparison under three of its five measures, covering each basis and form: the paper's index summed
+    # (total) and of the worst axle (max_axle, an epigraph), and the friction work per kg of one tyre's tread
+    # of the worst axle (tread_life: the physical basis, its divisors and an epigraph)
+    spec["compare"]["measures"] = ["total", "max_axle", "tread_life"]
     path = tmp_path_factory.mktemp("study") / "heavy_passenger_vehicle.yaml"
     path.write_text(yaml.safe_dump(spec))
     st = load_study(path)
