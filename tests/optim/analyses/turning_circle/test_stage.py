@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from models.turning import swept_width_of, turning_circle_of
-from optim import StudyError
+from optim import Caches, StudyError
 from optim.core._design import vehicle_at
 from optim.pipeline import load_study, run, solve
 
@@ -21,12 +21,13 @@ STUDY = {"study": "turn", "vehicle": {"preset": "truck_8x4_laden"},
 def test_ipopt_keeps_the_turning_circle_within_its_limit_and_matches_the_scan():
     """Under one steering input a longer truck wears less, and turns wider: the constraint decides the optimum."""
     study = load_study(STUDY)
-    res = solve(study)
+    owner = Caches()  # the scan evaluates the graph IPOPT solved on: built once
+    res = solve(study, owner)
     w_opt = res.optimum.design["wheelbase_scale"]
     scale = np.linspace(0.7, 1.4, 281)
     from optim.problem import build_problem
 
-    prob = build_problem(study)
+    prob = build_problem(study, caches=owner)
     import casadi as ca
 
     objective = ca.Function("f", [prob.d], [prob.outputs["objective"]])
@@ -49,11 +50,12 @@ def test_the_turning_circle_constraint_holds_where_the_second_axles_lock_limits(
     from optim.problem import build_problem
 
     study = load_study(ROOT / "studies" / "truck_8x4_turning_circle.yaml")
-    res = solve(study)
+    owner = Caches()  # the scan evaluates the graph IPOPT solved on: built once
+    res = solve(study, owner)
     assert res.optimum.solver.status == "Solve_Succeeded"
     s2 = res.optimum.design["steer[front2]"]
     assert s2 > 28.37 / 39.0
-    prob = build_problem(study)
+    prob = build_problem(study, caches=owner)
     objective = ca.Function("f", [prob.d], [prob.outputs["objective"]])
     gains = np.linspace(0.3, 1.0, 351)
     wear = np.array([float(objective(g)) for g in gains])
