@@ -4,6 +4,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from optim import Caches
 from optim.core._evaluate import evaluate_design
@@ -15,8 +16,14 @@ ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.mark.parametrize("name", ["heavy_passenger_vehicle", "light_commercial_vehicle"])
-def test_each_row_is_its_own_problems_evaluation(name):
-    study = load_study(ROOT / "studies" / f"{name}.yaml")
+def test_each_row_is_its_own_problems_evaluation(name, tmp_path):
+    # the shipped study at its first, middle and last speed: the rows and their evaluation per kind are the
+    # same at any number of speeds, and bit-for-bit equality does not depend on it
+    spec = yaml.safe_load((ROOT / "studies" / f"{name}.yaml").read_text())
+    speeds = spec["maneuver"]["speeds_kmh"]
+    spec["maneuver"]["speeds_kmh"] = [speeds[0], speeds[len(speeds) // 2], speeds[-1]]
+    (tmp_path / f"{name}.yaml").write_text(yaml.safe_dump(spec))
+    study = load_study(tmp_path / f"{name}.yaml")
     caches = Caches()
     rows = compare_section(study, caches=caches)
     assert len({row.kind for row in rows}) == len(study.compare.kinds) and len(rows) > len(study.compare.kinds)
