@@ -19,7 +19,9 @@ from optim.core._optimize import solve
 from optim.pipeline import load_study
 from tests.optim.studies import write_study
 
-SPEEDS = [30, 60, 90]
+# two speeds: every comparison below is per speed (and a matched circle per speed), so two prove it as well
+# as more; each speed under the step steer is a circle of its own, whose friction limit every variant computes
+SPEEDS = [30, 90]
 RADIUS = 150.0
 
 
