@@ -72,12 +72,22 @@ def test_two_axle_variants_equal_separate_studies(tmp_path):
             np.testing.assert_allclose(got["axle_wear_change_percent"], want, rtol=1e-8, atol=1e-9)
 
 
+def linear_vehicle(vehicle, **axle_changes):
+    """The preset's numbers written out as a vehicle of its own, on linear tyres without a tyre file, with
+    ``axle_changes`` (axle -> {field: value}) typed over them."""
+    return {"mass": vehicle.mass, "yaw_inertia": vehicle.yaw_inertia, "axles": [
+        {"name": a.name, "x": a.x, "cornering_stiffness": a.cornering_stiffness, "steer": a.steer, "load": a.load,
+         "tyres": a.tyres} | axle_changes.get(a.name, {}) for a in vehicle.axles]}
+
+
 def test_optimised_four_axle_variant_equals_separate_optimisation(tmp_path):
-    """A variant with ``optimise: true`` equals a separate study of the variant vehicle with the same design block."""
+    """A variant with ``optimise: true`` equals a separate study of the variant vehicle with the same design block.
+    The four-axle preset's numbers on linear tyres without a file: what is compared is the optimised variant,
+    and without a file neither the tyres stage nor the Magic Formula twin (tested below) runs."""
     veh = heavy_passenger_vehicle()
     design = {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]}
     comparison = {
-        "study": "cmp4", "vehicle": {"preset": "heavy_passenger_vehicle"}, "maneuver": maneuver("step_steer"),
+        "study": "cmp4", "vehicle": linear_vehicle(veh), "maneuver": maneuver("step_steer"),
         "design": design, "objective": {"measure": "max_axle"},
         "variants": {"claim": "test", "radius": RADIUS, "items": [
             {"name": "soft rear1", "modify": [{"name": "cornering_stiffness", "axle": "rear1", "scale": 0.7}], "optimise": True},
@@ -88,15 +98,15 @@ def test_optimised_four_axle_variant_equals_separate_optimisation(tmp_path):
     for kind in ("step_steer", "fixed_path"):
         alone = solve_study(tmp_path, {
             "study": f"alone4_{kind}", "maneuver": maneuver(kind), "design": design, "objective": {"measure": "max_axle"},
-            "vehicle": {"preset": "heavy_passenger_vehicle",
-                        "axle_overrides": {"rear1": {"cornering_stiffness": 0.7 * veh.axles[2].cornering_stiffness}}}})
+            "vehicle": linear_vehicle(veh, rear1={"cornering_stiffness": 0.7 * veh.axles[2].cornering_stiffness})})
         got = res["soft rear1"]["kinds"][kind]
         assert got["design"]["steer[front2]"] == pytest.approx(alone["optimum"]["design"]["steer[front2]"], rel=1e-7)
         np.testing.assert_allclose(got["wear"], alone["optimum"]["wear"], rtol=1e-6)
         alone_s = solve_study(tmp_path, {
             "study": f"alone4s_{kind}", "maneuver": maneuver(kind),
-            "vehicle": {"preset": "heavy_passenger_vehicle", "axle_overrides": {"front2": {"steer": 0.86 * veh.axles[1].steer}}}})
+            "vehicle": linear_vehicle(veh, front2={"steer": 0.86 * veh.axles[1].steer})})
         np.testing.assert_allclose(res["less steer"]["kinds"][kind]["wear"], alone_s["baseline"]["wear"], rtol=1e-10)
+        assert got["wear"] != res["original"]["kinds"][kind]["wear"]  # the variant moved the optimum's wear
 
 
 def test_matched_radius_is_the_base_step_steer_circle(tmp_path):
