@@ -7,6 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+import yaml
 
 from models.presets import truck_8x4_laden
 from optim.pipeline import load_study
@@ -101,10 +102,24 @@ CUSTOM = """vehicle:
     - {name: front, x: 1.2, cornering_stiffness: 120000.0, steer: 1.0, track_width: 1.5}
     - {name: rear, x: -1.4, cornering_stiffness: 110000.0}
 """
+
+
+def two_track_numbers():
+    """TWO_TRACK's vehicle as numbers of its own: the preset's axles (Ackermann 1 on front1, twins 0.35 m apart)
+    on linear tyres without a tyre file, and without its roll model and body: a run of it computes the same
+    per-wheel results without the tyres and turning-circle stages (which need the file and the body)."""
+    v = truck_8x4_laden()
+    axles = [{"name": a.name, "x": a.x, "cornering_stiffness": a.cornering_stiffness, "steer": a.steer, "load": a.load,
+              "tyres": a.tyres, "track_width": a.track_width}
+             | ({"ackermann": 1.0} if a.name == "front1" else {}) | ({"twin_spacing": 0.35} if a.tyres == 4 else {})
+             for a in v.axles]
+    return yaml.safe_dump({"vehicle": {"model": "two_track", "mass": v.mass, "yaw_inertia": v.yaw_inertia, "axles": axles}})
+
+
 def test_two_track_results_per_wheel(tmp_path):
     from optim.cli import run_main
 
-    path = write_study(tmp_path, "study: k\n" + TWO_TRACK + CIRCLE
+    path = write_study(tmp_path, "study: k\n" + two_track_numbers() + CIRCLE
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n")
     out = tmp_path / "out"
     assert run_main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
