@@ -106,8 +106,8 @@ CUSTOM = """vehicle:
 
 def two_track_numbers():
     """TWO_TRACK's vehicle as numbers of its own: the preset's axles (Ackermann 1 on front1, twins 0.35 m apart)
-    on linear tyres without a tyre file, and without its roll model and body: a run of it computes the same
-    per-wheel results without the tyres and turning-circle stages (which need the file and the body)."""
+    on linear tyres without a tyre file, and without its roll model and body: a run of it gives per-wheel
+    results of the same twelve wheels without the tyres and turning-circle stages (which need the file and the body)."""
     v = truck_8x4_laden()
     axles = [{"name": a.name, "x": a.x, "cornering_stiffness": a.cornering_stiffness, "steer": a.steer, "load": a.load,
               "tyres": a.tyres, "track_width": a.track_width}
