@@ -66,10 +66,21 @@ def test_ipopt_on_the_exact_kinematics_matches_a_scan(measure):
     assert abs(solve(small).x[0] - res.x[0]) > 1e-3
 
 
+def truck_numbers(vehicle, axle=lambda a: {}):
+    """The laden 8x4 truck's axles as numbers of its own (``vehicle``: its other keys; ``axle(a)``: more keys of
+    axle ``a``), on linear tyres without a tyre file and without its roll model and body: a run of it has no
+    tyres or turning-circle stage (they need the file and the body), which the tests using it do not read."""
+    v = truck_8x4_laden()
+    axles = [{"name": a.name, "x": a.x, "cornering_stiffness": a.cornering_stiffness, "steer": a.steer, "load": a.load,
+              "tyres": a.tyres} | axle(a) for a in v.axles]
+    return yaml.safe_dump({"vehicle": {"mass": v.mass, "yaw_inertia": v.yaw_inertia, "axles": axles} | vehicle})
+
+
 def test_results_and_report_name_the_kinematics_and_the_bound_says_it_does_not_apply(tmp_path):
     from optim.cli import run_main
 
-    path = write_study(tmp_path, "study: k\nvehicle: {preset: truck_8x4_laden}\n" + CIRCLE
+    # the truck's default kinematics is the preset's (test_default_kinematics_by_preset): here it is given
+    path = write_study(tmp_path, "study: k\n" + truck_numbers({"kinematics": "exact"}) + CIRCLE
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n"
                  + "objective: {measure: total}\nbound: {}\n")
     out = tmp_path / "out"
@@ -104,22 +115,12 @@ CUSTOM = """vehicle:
 """
 
 
-def two_track_numbers():
-    """TWO_TRACK's vehicle as numbers of its own: the preset's axles (Ackermann 1 on front1, twins 0.35 m apart)
-    on linear tyres without a tyre file, and without its roll model and body: a run of it gives per-wheel
-    results of the same twelve wheels without the tyres and turning-circle stages (which need the file and the body)."""
-    v = truck_8x4_laden()
-    axles = [{"name": a.name, "x": a.x, "cornering_stiffness": a.cornering_stiffness, "steer": a.steer, "load": a.load,
-              "tyres": a.tyres, "track_width": a.track_width}
-             | ({"ackermann": 1.0} if a.name == "front1" else {}) | ({"twin_spacing": 0.35} if a.tyres == 4 else {})
-             for a in v.axles]
-    return yaml.safe_dump({"vehicle": {"model": "two_track", "mass": v.mass, "yaw_inertia": v.yaw_inertia, "axles": axles}})
-
-
 def test_two_track_results_per_wheel(tmp_path):
     from optim.cli import run_main
 
-    path = write_study(tmp_path, "study: k\n" + two_track_numbers() + CIRCLE
+    # TWO_TRACK's vehicle (Ackermann 1 on front1, twins 0.35 m apart) as numbers: the same twelve wheels
+    path = write_study(tmp_path, "study: k\n" + truck_numbers({"model": "two_track"}, lambda a: {"track_width": a.track_width} | (
+        {"ackermann": 1.0} if a.name == "front1" else {}) | ({"twin_spacing": 0.35} if a.tyres == 4 else {})) + CIRCLE
                  + "design:\n  variables:\n    - {name: steer, axle: front2, bounds: [0.3, 1.0]}\n")
     out = tmp_path / "out"
     assert run_main([str(path), "--out", str(out), "--no-figures"]) == 0  # results and report are read, not the figures
