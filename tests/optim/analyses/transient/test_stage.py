@@ -5,13 +5,20 @@ import json
 import numpy as np
 import yaml
 
+from models.presets import heavy_passenger_vehicle
 from optim import run
 
 
 def test_transient_stage_settles_on_the_core_baseline(tmp_path):
+    # the coach preset's numbers on linear tyres without a tyre file: the transient and the core are what is
+    # compared, and without the file no tyres stage runs (nor draws its figure) beside them
+    v = heavy_passenger_vehicle()
+    vehicle = {"mass": v.mass, "yaw_inertia": v.yaw_inertia, "axles": [
+        {"name": a.name, "x": a.x, "cornering_stiffness": a.cornering_stiffness, "steer": a.steer, "load": a.load,
+         "tyres": a.tyres} for a in v.axles]}
     f = tmp_path / "t.yaml"
     f.write_text(yaml.safe_dump({
-        "study": "t", "vehicle": {"preset": "heavy_passenger_vehicle"},
+        "study": "t", "vehicle": vehicle,
         "maneuver": {"kind": "step_steer", "steer_deg": 1.0, "speeds_kmh": [40, 75]},
         "transient": {"speeds_kmh": [40, 75], "duration": 30.0, "points": 61, "claim": "c",
                       "expect": {"worst_axle": "rear2"}},
