@@ -110,8 +110,10 @@ def test_tread_life_optimum_against_a_brute_force_scan(measure):
     st = study(measure)
     res = solve(build_problem(st))
 
-    def f(s2):
-        return measure_by_hand(vehicle_at(st.vehicle, st.variables, np.array([s2])), measure, [1.0] * 5, tread_kg_by_hand())
+    def f(s2):  # front2's steer gain typed over the study's axles, for the hand calculation
+        axles = [SimpleNamespace(x=a.x, cornering_stiffness=a.cornering_stiffness, tyres=a.tyres,
+                                 steer=s2 if a.name == "front2" else a.steer) for a in st.vehicle.axles]
+        return measure_by_hand(SimpleNamespace(mass=st.vehicle.mass, axles=axles), measure, [1.0] * 5, tread_kg_by_hand())
 
     # A coarse scan (step 0.01) over the bounds, then the same 1e-4 step as a full fine scan in the coarse
     # minimum's bracket: the measure is a maximum of smooth per-axle works with one minimum over the bounds.
