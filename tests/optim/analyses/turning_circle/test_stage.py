@@ -59,8 +59,13 @@ def test_the_turning_circle_constraint_holds_where_the_second_axles_lock_limits(
     objective = ca.Function("f", [prob.d], [prob.outputs["objective"]])
     gains = np.linspace(0.3, 1.0, 351)
     wear = np.array([float(objective(g)) for g in gains])
-    circles = np.array([turning_circle_of(vehicle_at(study.vehicle, study.variables, [g])).wall_to_wall_radius
-                        for g in gains])
+    steer = [a.steer for a in study.vehicle.axles]
+    k = study.vehicle.index("front2")
+
+    def front2_at(gain):  # the vehicle with front2's gain typed over its axles
+        return study.vehicle.with_axles(steer=steer[:k] + [gain] + steer[k + 1:])
+
+    circles = np.array([turning_circle_of(front2_at(g)).wall_to_wall_radius for g in gains])
     best = np.argmin(np.where(circles <= 12.5, wear, np.inf))
     assert np.argmin(wear) > best and circles[np.argmin(wear)] > 12.5  # the constraint decides
     assert abs(s2 - gains[best]) <= gains[1] - gains[0]
