@@ -1,8 +1,8 @@
 """The variants stage against separately run studies of each variant.
 
-Each variant is written by hand as its own study file (axle_overrides with
-the modified numbers, computed here from the preset - not by the stage's
-``vehicle_at``), run through the CLI's ``optim.pipeline.run`` and its baseline (or
+Each variant is written by hand as its own study file (axle_overrides of the
+preset, or the preset's axles written out, with the modified numbers computed
+here from the preset - not by the stage's ``vehicle_at``), run through the CLI's ``optim.pipeline.run`` and its baseline (or
 optimum) compared with the comparison study's numbers. For the two-axle
 wheelbase variant the separate study derives its loads by statics
 (``two_axle_loads``), independently of the stage's load-sharing rule.
