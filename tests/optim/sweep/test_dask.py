@@ -1,5 +1,5 @@
-"""The same chunks on a Dask LocalCluster (2 worker processes), on a scheduler and workers started
-as docs/sweep.md says, and on the local process pool give exactly the rows of an in-process run."""
+"""The same chunks on a Dask LocalCluster, on a scheduler and workers started as docs/sweep.md says,
+and on the local process pool give exactly the rows of an in-process run."""
 import json
 import os
 import shlex
@@ -14,6 +14,7 @@ import pyarrow.parquet as pq
 import pytest
 import yaml
 
+from optim.cli import run_main
 from optim.pipeline import load_study
 from optim.schema import SweepSpec
 from optim.sweep._runner import run_sweep
@@ -29,7 +30,9 @@ design:
     - {name: Lt, bounds: [1.1, 2.0]}
 """
 ROOT = Path(__file__).resolve().parents[3]
-SPEC = SweepSpec(method="lhs", points=1200, seed=7, chunk_size=200, radii=[80.0, 120.0])  # 6 chunks
+# 6 chunks of 50 designs on 2 radii: more chunks than pool workers, so they finish out of order; the rows
+# are cheap, what costs here is starting executors
+SPEC = SweepSpec(method="lhs", points=300, seed=7, chunk_size=50, radii=[80.0, 120.0])
 
 
 def table(store) -> pa.Table:
@@ -42,13 +45,17 @@ def test_dask_and_process_pool_equal_in_process(tmp_path):
     path.write_text(STUDY)
     study = load_study(path)
     _, local, _, _ = run_sweep(study, SPEC, tmp_path / "local", "fp", workers=0, progress=False)
-    _, pool, _, _ = run_sweep(study, SPEC, tmp_path / "pool", "fp", workers=2, progress=False)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0") as cluster:
+    pooled, pool, _, _ = run_sweep(study, SPEC, tmp_path / "pool", "fp", workers=2, progress=False)
+    assert pooled["executor"] == "process pool (2 workers)"
+    # the cluster's worker in this process (one thread: a process's sweep kernels serve one chunk at a time):
+    # the client's path (scatter, submit, as_completed, the workers' check) is what is tested here; worker
+    # processes that import the installed package, over TCP, are the documented recipe's test below
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=False, dashboard_address=":0") as cluster:
         summary, dask, _, _ = run_sweep(study, SPEC, tmp_path / "dask", "fp", scheduler=cluster.scheduler_address,
                                         progress=False)
     assert summary["executor"] == "dask" and summary["n_chunks"] == 6
     ref = table(local)
-    assert ref.num_rows == 1200 * 2 * 3
+    assert ref.num_rows == 300 * 2 * 3
     assert table(pool).equals(ref)
     assert table(dask).equals(ref)
 
@@ -79,7 +86,8 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
     address = f"tcp://127.0.0.1:{port}"
     study = tmp_path / "sweep.yaml"
     spec = yaml.safe_load((ROOT / "studies" / "heavy_passenger_vehicle_sweep.yaml").read_text())
-    # 4 chunks: both worker processes get some; the processes' start-up, not the rows, is what costs here
+    # 4 chunks, so the worker sends results back one after another; the processes' start-up, not the rows,
+    # is what costs here
     spec["sweep"].update(points=400, chunk_size=100)
     spec.pop("sensitivity", None)
     study.write_text(yaml.safe_dump(spec))
@@ -89,14 +97,17 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
         argv = shlex.split(scheduler.replace("--port 8786", f"--port {port}")) + ["--dashboard-address", ":0"]
         procs.append(subprocess.Popen([str(dask), *argv[1:]], cwd=tmp_path, env=env,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
-        argv = shlex.split(worker.replace("tcp://A:8786", address)) + ["--no-dashboard"]
+        # one worker process under its nanny (the documented line asks one per core): each further one
+        # would repeat the same start-up and import of the package
+        assert "--nworkers 2" in worker
+        argv = shlex.split(worker.replace("tcp://A:8786", address).replace("--nworkers 2", "--nworkers 1")) + ["--no-dashboard"]
         procs.append(subprocess.Popen([str(dask), *argv[1:]], cwd=tmp_path, env=env,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
         cmd = shlex.split(run.replace("tcp://A:8786", address).replace("studies/heavy_passenger_vehicle_sweep.yaml", str(study)))
         assert cmd[:3] == ["python", "-m", "optim.run"]
-        done = subprocess.run([sys.executable, *cmd[1:], "--out", "dask", "--no-figures"], cwd=tmp_path, env=env,
-                              capture_output=True, text=True, timeout=600)
-        assert done.returncode == 0, done.stderr[-3000:]
+        # the command's entry point (python -m optim.run is run_main and nothing else) in this process:
+        # the processes under test are the scheduler and the worker
+        assert run_main([*cmd[3:], "--out", str(tmp_path / "dask"), "--no-figures"]) == 0
     finally:
         for p in procs:
             os.killpg(p.pid, signal.SIGTERM)

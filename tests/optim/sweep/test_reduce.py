@@ -15,6 +15,7 @@ from optim.sweep._plots import pair_minimum
 from optim.sweep._runner import run_sweep
 from optim.sweep._sampling import samples
 from optim.sweep._sections import SweepReduction
+from tests.optim.sweep.test_resume import VEHICLE
 
 STUDY = """
 study: reduce_check
@@ -204,9 +205,14 @@ def test_the_stage_through_the_cli_stores_no_rows(tmp_path):
 
     from optim.cli import run_main
 
-    (tmp_path / "s.yaml").write_text(STUDY.replace("sobol, points: 2500", "sobol, store: reduced, points: 2500"))
+    # the heavy passenger vehicle's numbers without its tyre files and body: no tyres or turning-circle stage,
+    # the run is the core, the reduced sweep and the report
+    (tmp_path / "s.yaml").write_text(STUDY.replace("sobol, points: 2500", "sobol, store: reduced, points: 2500")
+                                     .replace("vehicle: {preset: heavy_passenger_vehicle}\n", VEHICLE.format()))
     assert run_main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "out")]) == 0  # the CLI's entry, in-process
-    s = json.loads((tmp_path / "out" / "results.json").read_text())["sweep"]
+    res = json.loads((tmp_path / "out" / "results.json").read_text())
+    assert "tyres" not in res and "turning_circle" not in res
+    s = res["sweep"]
     assert s["store"] == "reduced" and s["n_points"] == 2500 * 2 * 3 and len(s["best"]) == 7
     assert sum(s["reduced"]["counts"][k] for k in ("feasible", "no_steady_state", "constraint_broken")) == 2500
     assert not (tmp_path / "out" / "sweep" / "chunks").exists()

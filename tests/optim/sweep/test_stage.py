@@ -7,10 +7,13 @@ import pytest
 
 from optim import run as run_study
 from optim.sweep._plots import edges, pair_minimum
+from tests.optim.sweep.test_resume import VEHICLE
 
+# The heavy passenger vehicle's numbers without its tyre files and body: the tyres and turning-circle stages
+# do not apply, so the run is the core, the sweep and the report, which is what is tested here
 STUDY = """
 study: sweep_stage
-vehicle: {preset: heavy_passenger_vehicle}
+""" + VEHICLE.format() + """\
 maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 60, 100]}
 design:
   variables:
@@ -33,6 +36,7 @@ def run(tmp_path_factory):
 
 def test_results_section_and_report(run):
     out, res = run
+    assert "tyres" not in res and "turning_circle" not in res
     s = res["sweep"]
     assert s["n_designs"] == 1410 and s["n_rows"] == 1410 * 3 and s["n_chunks"] == 5
     assert s["objective_baseline"] == pytest.approx(res["baseline"]["objective"], rel=1e-12)

@@ -13,11 +13,12 @@ PATHS = [False] + ([True] if vector.vector_path() else [])
 
 
 @pytest.fixture(scope="module")
-def libs(tmp_path_factory):
-    """One library folder for the module: the engine caches libraries by the hash of their C source, so a function
-    several tests build is compiled once; what is tested is the library, not its compiling (the cache itself:
-    test_second_build_loads_the_cached_library, in a folder of its own)."""
-    return tmp_path_factory.mktemp("compiled")
+def libs():
+    """The engine's own library folder (per user, as every run uses it): libraries are cached by the hash of
+    their C source and flags, so a function is compiled once per machine, not once per test session; what is
+    tested is the library, not its compiling (the cache itself: test_second_build_loads_the_cached_library,
+    in a folder of its own)."""
+    return compiled.cache_folder()
 
 
 def every_operation(fmod: bool = True) -> ca.Function:
