@@ -44,8 +44,10 @@ def test_rows_equal_point_by_point_evaluation(tmp_path, backend, measure):
     n_rows = 300 * len(radii) * len(study.maneuver.speeds)
     assert all(len(v) == n_rows for v in rows.values()) and list(rows) == model.columns()
     rng = np.random.default_rng(0)
-    problems = {r: build_problem(study_at(tmp_path, r, measure)) for r in radii}
+    problems = {radii[0]: build_problem(study), radii[1]: build_problem(study_at(tmp_path, radii[1], measure))}
     names = study.vehicle.axle_names
+    # the feasibility band's centre: the baseline's understeer gradient (on the study's own radius)
+    k0 = evaluate_design(problems[radii[0]], problems[radii[0]].baseline, friction=False)["handling"]["understeer_gradient"]
     for row in rng.choice(n_rows, 12, replace=False):
         i = rows["design_index"][row] - 1000
         d = D[i]
@@ -62,7 +64,6 @@ def test_rows_equal_point_by_point_evaluation(tmp_path, backend, measure):
         assert rows["equivalent_wheelbase"][row] == pytest.approx(h["equivalent_wheelbase"], rel=1e-10)
         assert rows["yaw_rate_gain"][row] == pytest.approx(h["yaw_rate_gain"][k], rel=1e-10)
         # feasible: steady everywhere and understeer gradient within 25 % of the baseline's
-        k0 = evaluate_design(problems[radii[0]], problems[radii[0]].baseline, friction=False)["handling"]["understeer_gradient"]
         inside = abs(h["understeer_gradient"] - k0) <= 0.25 * abs(k0) + 1e-15
         stable = all(np.all(np.real(eigenvalues(vehicle_at(study.vehicle, study.variables, d).params(), v)) < 0)
                      for v in study.maneuver.speeds)

@@ -9,7 +9,7 @@ import numpy as np
 import pyarrow.parquet as pq
 import pytest
 
-from optim import run
+from optim import Caches, run
 from optim.cli import run_main
 from optim.pipeline import load_study
 from optim.runtime import _deadline as deadline
@@ -35,10 +35,17 @@ def _rows(store):
     return store.read().sort_by("design_index")
 
 
-def test_a_stopped_sweep_holds_the_first_chunks_of_the_unlimited_one_and_a_resume_finishes_it(tmp_path):
-    full_study = load_study(_study(tmp_path))
-    full, full_store, _, _ = run_sweep(full_study, full_study.block("sweep"), tmp_path / "full", "fp", workers=0,
-                                       progress=False)
+@pytest.fixture(scope="module")
+def unlimited(tmp_path_factory):
+    """The sweep without a limit, in-process (made once; the tests only read it): (summary, store)."""
+    tmp = tmp_path_factory.mktemp("unlimited")
+    study = load_study(_study(tmp))
+    summary, store, _, _ = run_sweep(study, study.block("sweep"), tmp / "full", "fp", workers=0, progress=False)
+    return summary, store
+
+
+def test_a_stopped_sweep_holds_the_first_chunks_of_the_unlimited_one_and_a_resume_finishes_it(tmp_path, unlimited):
+    full, full_store = unlimited
     assert "stopped" not in full
     study = load_study(_study(tmp_path, 2.5))  # readings 2 and 3 are within it, 4 is past: three chunks
     part, store, _, _ = run_sweep(study, study.block("sweep"), tmp_path / "part", "fp", workers=0, progress=False,
@@ -64,12 +71,11 @@ def test_a_pool_stops_submitting_at_the_limit_and_keeps_what_was_in_flight(tmp_p
     assert part["chunks_computed"] == len(done)
 
 
-def test_a_stopped_reduced_sweep_counts_the_designs_done_and_a_resume_equals_the_unlimited_one(tmp_path):
+def test_a_stopped_reduced_sweep_counts_the_designs_done_and_a_resume_equals_the_unlimited_one(tmp_path, unlimited):
     full_study = load_study(_study(tmp_path, store="reduced"))
     spec = full_study.block("sweep")
     _, full, _, _ = reduce.run_reduced(full_study, spec, tmp_path / "full", workers=0, progress=False)
-    rows_study = load_study(_study(tmp_path))
-    _, rows, _, _ = run_sweep(rows_study, rows_study.block("sweep"), tmp_path / "rows", "fp", workers=0, progress=False)
+    rows = unlimited[1]  # the stored rows of the same designs
     summary, part, _, _ = reduce.run_reduced(full_study, spec.model_copy(update={"timeout_s": 2.5}), tmp_path / "part",
                                              workers=0, progress=False, clock=Ticking())
     assert summary["stopped"].to_dict() == {"timeout_s": 2.5, "done": 3 * CHUNK * 3, "total": POINTS * 3, "unit": "points"}
@@ -84,9 +90,9 @@ def test_a_stopped_reduced_sweep_counts_the_designs_done_and_a_resume_equals_the
     assert all(np.array_equal(a, b) for a, b in zip(resumed.heat, full.heat))
 
 
-def test_a_generous_limit_changes_nothing_but_the_timings(tmp_path):
-    a_study, b_study = load_study(_study(tmp_path)), load_study(_study(tmp_path, 7 * 86400))
-    a, a_store, _, _ = run_sweep(a_study, a_study.block("sweep"), tmp_path / "a", "fp", workers=0, progress=False)
+def test_a_generous_limit_changes_nothing_but_the_timings(tmp_path, unlimited):
+    a, a_store = unlimited
+    b_study = load_study(_study(tmp_path, 7 * 86400))
     b, b_store, _, _ = run_sweep(b_study, b_study.block("sweep"), tmp_path / "b", "fp", workers=0, progress=False)
     timings = ("wall_time", "rows_per_second")
     assert {k: v for k, v in a.items() if k not in timings} == {k: v for k, v in b.items() if k not in timings}
@@ -108,11 +114,14 @@ def _untimed(res):
 
 def test_a_run_stopped_at_the_limit_reports_it_and_a_resumed_run_equals_the_unlimited_one(tmp_path, monkeypatch):
     options = {"workers": 0, "figures": False, "progress": False}
-    run(_study(tmp_path), tmp_path / "full", options)
+    run(_study(tmp_path), tmp_path / "full", options)  # the reference, on graphs and solvers of its own
     full = _no_nan((tmp_path / "full" / "results.json").read_text())
     limited = _study(tmp_path, 2.5)
+    # the stopped run and its resume share one owner of graphs and solvers: what is tested is the sweep's
+    # limit and resume, and a shared solver solves as a fresh one does (tests/optim/solvers/test_ipopt_reuse.py)
+    owner = Caches()
     monkeypatch.setattr(deadline, "now", Ticking())
-    run(limited, tmp_path / "out", options)
+    run(limited, tmp_path / "out", options, caches=owner)
     monkeypatch.undo()
     res = _no_nan((tmp_path / "out" / "results.json").read_text())
     assert res["sweep"]["stopped"] == {"timeout_s": 2.5, "done": 3 * CHUNK * 3, "total": POINTS * 3, "unit": "rows"}
@@ -125,7 +134,7 @@ def test_a_run_stopped_at_the_limit_reports_it_and_a_resumed_run_equals_the_unli
     t = pq.ParquetDataset(files[:3]).read(columns=["objective", "feasible"]).to_pandas()
     assert res["sweep"]["best"][0]["objective"] == pytest.approx(t.objective[t.feasible].min(), rel=0, abs=0)
     limited.write_text(limited.read_text().replace("timeout_s: 2.5", "timeout_s: 3600"))
-    run(limited, tmp_path / "out", {**options, "resume": True})
+    run(limited, tmp_path / "out", {**options, "resume": True}, caches=owner)
     res = _no_nan((tmp_path / "out" / "results.json").read_text())
     assert "stopped" not in res["sweep"] and res["sweep"]["chunks_resumed"] == 3
     assert _untimed(res) == _untimed(full)
