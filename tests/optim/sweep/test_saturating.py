@@ -18,6 +18,9 @@ pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compil
 # about 1e-13 rad: the outputs agree to about 1e-12 relative (a small slip angle's wear to a few times that)
 RTOL = 1e-10
 
+# 256 designs in 2 chunks of 128 on 2 radii and 2 speeds: feasible and infeasible designs both occur, most pass
+# the fast checks, and a chunk holds more than one block of the reducer (BLOCK 100 in the test that counts
+# blocks); the graphs' building, not the points, is what costs here
 STUDY = """
 study: saturating_reduce_check
 vehicle: {preset: heavy_passenger_vehicle_unequal, tyre_model: magic_formula}
@@ -29,7 +32,7 @@ design:
   constraints:
     - {metric: understeer_gradient, max_rel_change: 0.1}
 objective: {measure: max_axle}
-sweep: {method: sobol, store: reduced, points: 600, seed: 2, chunk_size: 300, best: 6, radii: [140.0, 200.0]}
+sweep: {method: sobol, store: reduced, points: 256, seed: 2, chunk_size: 128, best: 6, radii: [140.0, 200.0]}
 """
 
 
@@ -103,7 +106,7 @@ def test_a_chunk_whose_first_block_the_fast_pass_mostly_misses_goes_on_the_robus
     monkeypatch.setattr(reduce, "BLOCK", 100)
     summary, red, _, _ = reduce.run_reduced(study, study.block("sweep"), tmp_path, workers=0, progress=False)
     assert calls == [100, 100]  # the first block of each of the 2 chunks; the other blocks: robust alone
-    assert summary["resolved_designs"] == red.resolved == 600
+    assert summary["resolved_designs"] == red.resolved == 256
     same_reduction(red, r_rob)
 
 
