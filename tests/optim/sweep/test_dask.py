@@ -30,7 +30,7 @@ design:
     - {name: Lt, bounds: [1.1, 2.0]}
 """
 ROOT = Path(__file__).resolve().parents[3]
-# 6 chunks of 50 designs on 2 radii: more chunks than pool workers, so they finish out of order; the rows
+# 6 chunks of 50 designs on 2 radii: more chunks than pool workers, which may finish out of order; the rows
 # are cheap, what costs here is starting executors
 SPEC = SweepSpec(method="lhs", points=300, seed=7, chunk_size=50, radii=[80.0, 120.0])
 
