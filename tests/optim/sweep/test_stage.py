@@ -7,10 +7,14 @@ import pytest
 
 from optim import run as run_study
 from optim.sweep._plots import edges, pair_minimum
+from tests.optim.sweep.figures import sweep_figures_only
+from tests.optim.sweep.test_resume import VEHICLE
 
+# The heavy passenger vehicle's numbers without its tyre files and body: the tyres and turning-circle stages
+# do not apply, so the run is the core, the sweep and the report, which is what is tested here
 STUDY = """
 study: sweep_stage
-vehicle: {preset: heavy_passenger_vehicle}
+""" + VEHICLE.format() + """\
 maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 60, 100]}
 design:
   variables:
@@ -27,12 +31,14 @@ sweep: {method: grid, levels: [141, 10], chunk_size: 300, best: 5}
 def run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("stage")
     (tmp / "s.yaml").write_text(STUDY)
-    run_study(tmp / "s.yaml", tmp / "out", {"progress": False})  # in-process: the CLI's own paths are tested in test_run.py
+    with sweep_figures_only():  # the heat maps drawn, the core's figures skipped
+        run_study(tmp / "s.yaml", tmp / "out", {"progress": False})  # in-process: the CLI's own paths are tested in test_run.py
     return tmp / "out", json.loads((tmp / "out" / "results.json").read_text())
 
 
 def test_results_section_and_report(run):
     out, res = run
+    assert "tyres" not in res and "turning_circle" not in res
     s = res["sweep"]
     assert s["n_designs"] == 1410 and s["n_rows"] == 1410 * 3 and s["n_chunks"] == 5
     assert s["objective_baseline"] == pytest.approx(res["baseline"]["objective"], rel=1e-12)
