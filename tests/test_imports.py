@@ -59,6 +59,29 @@ def _executed(tree):
         stack.extend(child for child in ast.iter_child_nodes(node) if not (isinstance(child, ast.If) and _typing_only(child)))
 
 
+def _blocks(node):
+    """The statements directly inside ``node`` (its body, else, finally, except and case blocks), in order: the
+    only places an import can stand (an expression holds no statement, a lambda's body included)."""
+    for field in ("body", "handlers", "orelse", "finalbody", "cases"):
+        block = getattr(node, field, None)
+        if isinstance(block, list):
+            yield from block
+
+
+def _executed_statements(tree):
+    """Every statement of ``tree`` (and except or case clause) but those under ``if TYPE_CHECKING:``: the nodes
+    that can be imports, a tenth of all nodes, so the graph walks every node only where a string may name a module."""
+    stack = [tree]
+    while stack:
+        node = stack.pop()
+        yield node
+        stack.extend(child for child in _blocks(node) if not (isinstance(child, ast.If) and _typing_only(child)))
+
+
+# a string literal that begins like a module of the packages: only a file holding one can import by name
+NAMES_A_MODULE = re.compile(r"""["'](?:optim|models)\.""")
+
+
 @functools.cache
 def import_graph() -> dict[str, dict[str, int]]:
     """Module -> {module it imports: line of the first such import}, within ``PACKAGES`` (built once; read only)."""
@@ -66,7 +89,8 @@ def import_graph() -> dict[str, dict[str, int]]:
     graph: dict[str, dict[str, int]] = {m: {} for m in modules}
     for name, (path, is_pkg) in modules.items():
         here = name if is_pkg else name.rpartition(".")[0]
-        for node in _executed(_parsed(path)[1]):
+        source, tree = _parsed(path)
+        for node in (_executed if NAMES_A_MODULE.search(source) else _executed_statements)(tree):
             if isinstance(node, ast.Constant) and isinstance(node.value, str) and BY_NAME.match(node.value):
                 targets = [node.value.partition(":")[0]]  # a module imported by its name when first used
             elif isinstance(node, ast.Import):
@@ -186,10 +210,14 @@ def uncommented_function_imports(source: str, tree: ast.Module | None = None) ->
     """Lines of the imports inside functions of ``source`` that say nothing of why they are there: no comment on
     the import's own lines, none on a comment line just before it, and not straight after such an import (a run of
     imports under one comment)."""
-    comments = {tok.start[0] for tok in tokenize.generate_tokens(io.StringIO(source).readline) if tok.type == tokenize.COMMENT}
     lines = source.splitlines()
 
+    @functools.cache  # tokenized only for a file with an import inside a function (a third have none)
+    def comment_lines() -> set[int]:
+        return {tok.start[0] for tok in tokenize.generate_tokens(io.StringIO(source).readline) if tok.type == tokenize.COMMENT}
+
     def said(node, prev_said) -> bool:
+        comments = comment_lines()
         own = any(k in comments for k in range(node.lineno, node.end_lineno + 1))
         above = node.lineno - 1 in comments and lines[node.lineno - 2].lstrip().startswith("#")
         return own or above or prev_said
@@ -209,7 +237,7 @@ def uncommented_function_imports(source: str, tree: ast.Module | None = None) ->
                     if not prev_said:
                         out.append(statement.lineno)
                 prev = statement
-        for child in ast.iter_child_nodes(node):
+        for child in _blocks(node):  # statements only: no expression holds an import
             visit(child, in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef)))
 
     visit(tree if tree is not None else ast.parse(source), False)
@@ -236,6 +264,21 @@ def test_the_comment_check_finds_an_uncommented_import():
         "    import lzma\n"
     )
     assert uncommented_function_imports(source) == [4, 11, 13, 16]
+    nested = (
+        "class C:\n"
+        "    def m(self):\n"
+        "        try:\n"
+        "            pass\n"
+        "        except ImportError:\n"
+        "            import pickle\n"
+        "        match self:\n"
+        "            case 1:\n"
+        "                import shelve\n"
+        "        f = lambda: __import__('x')  # not an import statement\n"
+        "        s = '# not a comment'\n"
+        "        import glob\n"
+    )
+    assert uncommented_function_imports(nested) == [6, 9, 12]  # in a method, an except block, a case block
 
 
 def test_every_import_inside_a_function_says_why():

@@ -7,6 +7,7 @@ and what the README and docs/ name in a public package (``optim.search.SAMPLERS`
 """
 from __future__ import annotations
 
+import functools
 import importlib
 import re
 from pathlib import Path
@@ -76,6 +77,7 @@ PUBLIC = (
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 
 
+@functools.cache  # read once: the parametrisations below ask for it about 70 times at collection (1.8 s of CPU)
 def _modules() -> dict[str, Path]:
     out = {}
     for pkg in ("optim", "models"):
@@ -134,8 +136,9 @@ def test_the_documents_name_what_the_public_modules_have():
 
 
 def test_a_documented_registry_name_is_reexported():
+    documented = _documented()
     for name in ("optim.search", "optim.metrics", "optim.objectives", "optim.variables", "optim.solvers",
                  "models.tyres", "models.maneuvers"):
         package = importlib.import_module(name)
-        for attr in _documented().get(name, ()):
+        for attr in documented.get(name, ()):
             assert attr in package.__all__, f"{name}.{attr}: named in the documents, not in __all__"

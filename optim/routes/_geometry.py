@@ -19,7 +19,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.interpolate import make_smoothing_spline
-from scipy.signal import savgol_filter
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike
@@ -54,6 +53,10 @@ def curvature_stations(x: ArrayLike, y: ArrayLike, step: float,
     heading = np.unwrap(np.arctan2(dfy(u), dfx(u)))
     w = min(int(round(window / h)) | 1, n if n % 2 else n - 1)
     if w >= 3:
+        # start-up time: scipy.signal (and the scipy.stats it imports) costs 0.63 s of CPU to import after
+        # scipy.interpolate (python -X importtime), paid by every process that imports the routes otherwise
+        from scipy.signal import savgol_filter
+
         kappa = savgol_filter(heading, w, 2, deriv=1, delta=h, mode="interp")
     elif n >= 2:
         kappa = np.gradient(heading, h)
