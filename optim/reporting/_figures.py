@@ -39,6 +39,8 @@ class _LazyPyplot:
     """``matplotlib.pyplot`` with the Agg backend, imported on the first attribute access."""
 
     def __getattr__(self, name: str):  # noqa: ANN204  # pyplot's functions, whatever they are
+        if name.startswith("_"):  # inspect, copy, pickle and pytest ask for these: no reason to import matplotlib
+            raise AttributeError(name)  # (0.65 s of CPU: inspect.unwrap(plt) did, asking for __wrapped__)
         import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
 
         matplotlib.use("Agg")

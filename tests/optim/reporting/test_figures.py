@@ -120,3 +120,16 @@ def test_the_figure_process_imports_a_plot_module_without_its_stage_engine():
     code = "import sys, optim.analyses.tyres._plots; print('optim.analyses.tyres._engine' in sys.modules)"
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, env=ENV, timeout=300)
     assert proc.returncode == 0 and proc.stdout.strip() == "False", proc.stderr
+
+
+def test_asking_the_lazy_pyplot_for_a_private_name_imports_no_matplotlib(monkeypatch):
+    """inspect.unwrap, copy and pytest ask an object for ``__wrapped__`` and the like: the answer is no, without
+    importing matplotlib (with matplotlib made unimportable, an import would raise instead of answering)."""
+    import copy
+    import inspect
+
+    from optim.reporting._figures import plt
+
+    monkeypatch.setitem(sys.modules, "matplotlib", None)
+    assert not hasattr(plt, "__wrapped__") and not hasattr(plt, "_pytestfixturefunction")
+    assert inspect.unwrap(plt) is plt and copy.copy(plt) is not None
