@@ -181,9 +181,19 @@ def _module_level(body: list[ast.stmt]):
             yield st
 
 
-def found_in(source: str, rel: str) -> dict[str, int]:
-    """``rel:name`` -> line of each module-level container, cache decorator and global statement of ``source``."""
-    tree = ast.parse(source)
+def _statements(node: ast.AST):
+    """The statements directly inside ``node`` (body, except, else, finally and case blocks): where a ``global``
+    statement or a decorated definition can stand (no expression holds one)."""
+    for field in ("body", "handlers", "orelse", "finalbody", "cases"):
+        block = getattr(node, field, None)
+        if isinstance(block, list):
+            yield from block
+
+
+def found_in(source: str, rel: str, tree: ast.Module | None = None) -> dict[str, int]:
+    """``rel:name`` -> line of each module-level container, cache decorator and global statement of ``source``
+    (``tree``: its parsed tree, where the caller has it)."""
+    tree = ast.parse(source) if tree is None else tree
     out = {}
     for st in _module_level(tree.body):
         if not isinstance(st, (ast.Assign, ast.AnnAssign)) or st.value is None:
@@ -198,7 +208,7 @@ def found_in(source: str, rel: str) -> dict[str, int]:
                     out[f"{rel}:{label}"] = st.lineno
 
     def walk(node: ast.AST, prefix: str) -> None:
-        for child in ast.iter_child_nodes(node):
+        for child in _statements(node):
             if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
                 for d in child.decorator_list:
                     if _name(d) in MEMOS:
@@ -220,10 +230,15 @@ def _sources() -> dict[str, str]:
 
 
 @functools.cache
+def _tree(rel: str) -> ast.Module:
+    return ast.parse(_sources()[rel])
+
+
+@functools.cache
 def _found() -> dict[str, int]:
     out = {}
     for rel, source in _sources().items():
-        out.update(found_in(source, rel))
+        out.update(found_in(source, rel, _tree(rel)))
     return out
 
 
@@ -238,9 +253,10 @@ def test_the_allow_list_names_only_what_is_there_each_with_a_kind_and_a_reason()
     assert all(reason for _, reason in ALLOWED.values())
 
 
-def _mutations(tree: ast.Module, name: str) -> list[int]:
-    """Lines where a function of the module changes the module-level ``name`` in place."""
-    lines = []
+def _all_mutations(tree: ast.Module) -> dict[str, list[int]]:
+    """Name -> lines where a function of the module changes that name in place (item assignment or deletion,
+    augmented assignment, a mutating method): one walk for every name of the module."""
+    lines: dict[str, list[int]] = {}
     for fn in ast.walk(tree):
         if not isinstance(fn, (ast.FunctionDef, ast.AsyncFunctionDef)):
             continue
@@ -248,14 +264,24 @@ def _mutations(tree: ast.Module, name: str) -> list[int]:
             if isinstance(node, (ast.Assign, ast.AugAssign, ast.Delete)):
                 targets = node.targets if isinstance(node, (ast.Assign, ast.Delete)) else [node.target]
                 for t in targets:
-                    if isinstance(t, ast.Subscript) and isinstance(t.value, ast.Name) and t.value.id == name:
-                        lines.append(node.lineno)
-                    if isinstance(node, ast.AugAssign) and isinstance(t, ast.Name) and t.id == name:
-                        lines.append(node.lineno)
+                    if isinstance(t, ast.Subscript) and isinstance(t.value, ast.Name):
+                        lines.setdefault(t.value.id, []).append(node.lineno)
+                    if isinstance(node, ast.AugAssign) and isinstance(t, ast.Name):
+                        lines.setdefault(t.id, []).append(node.lineno)
             if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute) and node.func.attr in MUTATORS
-                    and isinstance(node.func.value, ast.Name) and node.func.value.id == name):
-                lines.append(node.lineno)
+                    and isinstance(node.func.value, ast.Name)):
+                lines.setdefault(node.func.value.id, []).append(node.lineno)
     return lines
+
+
+def _mutations(tree: ast.Module, name: str) -> list[int]:
+    """Lines where a function of the module changes the module-level ``name`` in place."""
+    return _all_mutations(tree).get(name, [])
+
+
+@functools.cache  # each module's mutations found once, for all its constants
+def _mutations_in(rel: str) -> dict[str, list[int]]:
+    return _all_mutations(_tree(rel))
 
 
 def test_a_constant_is_never_changed_by_a_function_of_its_module():
@@ -263,7 +289,7 @@ def test_a_constant_is_never_changed_by_a_function_of_its_module():
     for key, (kind, _) in ALLOWED.items():
         rel, name = key.split(":")
         if kind == "constant" and "." not in name:
-            lines = _mutations(ast.parse(_sources()[rel]), name)
+            lines = _mutations_in(rel).get(name, [])
             if lines:
                 changed[key] = lines
     assert changed == {}

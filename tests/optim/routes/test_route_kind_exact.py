@@ -16,11 +16,12 @@ from optim.routes._checks import routes_of
 from tests.optim.routes.test_route_kind import STUDY
 
 EXACT = {**STUDY, "vehicle": {"preset": "heavy_passenger_vehicle", "kinematics": "exact"}}
-# The same routes with the profiled road sampled every 10 m instead of 2 m: 29 distinct curved stations instead of
-# 119 (still with the standstill station and speeds varying along the profile), so the core's equality with the
-# duty cycle is checked on every one of them at a quarter of the cost; the refusal below counts the 2 m stations.
+# The same routes with the profiled road sampled every 25 m instead of 2 m: 15 distinct curved stations instead of
+# 119 (still the standstill station, both curve directions and speeds from 25 to 70 km/h varying along the
+# profile), so the core's equality with the duty cycle is checked on every one of them at an eighth of the cost
+# (the core's graph grows with the stations); the refusal below counts the 2 m stations.
 COARSE = {**EXACT, "route": {**EXACT["route"], "routes": [EXACT["route"]["routes"][0],
-                                                          {**EXACT["route"]["routes"][1], "step": 10.0}]}}
+                                                          {**EXACT["route"]["routes"][1], "step": 25.0}]}}
 
 
 def write(tmp_path, data=EXACT):
