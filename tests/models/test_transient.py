@@ -96,7 +96,7 @@ def test_rear_slip_and_cumulative_wear_by_hand():
     power_ss = w alpha^2 V = 25 W; at T = 1 s the cumulative wear is
     25 (1 - 0.2 (1 - e^-10) + 0.05 (1 - e^-20)) = 21.2502270 N m."""
     veh, V, delta, p = hand_vehicle(), 10.0, 0.02, 10.0
-    t = np.linspace(0.0, 1.0, 2001)
+    t = np.linspace(0.0, 1.0, 401)  # 40 points per time constant (0.1 s); every point is checked against the hand values
     r = step_response(veh, V, delta, t)
     np.testing.assert_allclose(r.slip_angles[:, 1], -0.01 * (1 - np.exp(-p * t)), rtol=1e-10, atol=1e-15)
 
@@ -106,8 +106,8 @@ def test_rear_slip_and_cumulative_wear_by_hand():
     assert hand(1.0) == pytest.approx(21.2502270, rel=1e-8)
     np.testing.assert_allclose(r.cumulative_wear[:, 1], hand(t), rtol=1e-10, atol=1e-13)
     trap = cumulative_trapezoid(r.wear_power[:, 1], t, initial=0.0)
-    # trapezoid error ~ h^2/12 * int |P''| dt: h = 5e-4 s gives ~1e-6 relative
-    np.testing.assert_allclose(trap[-1], hand(1.0), rtol=1e-6)
+    # trapezoid error <= h^2/12 * int |P''| dt: h = 2.5e-3 s gives at most 6e-6 relative
+    np.testing.assert_allclose(trap[-1], hand(1.0), rtol=1e-5)
     assert r.wear_power[-1, 1] == pytest.approx(25.0 * (1 - np.exp(-p)) ** 2, rel=1e-10)
 
 
