@@ -50,10 +50,18 @@ def test_peak_force_equals_Dy(fz):
     """max |Fy| over a dense slip scan equals D_y = (PDY1 + PDY2 dfz) Fz, on both sides."""
     tyre = MagicFormula(Pac2002Lateral(**TRUCK))
     Dy = (TRUCK["PDY1"] + TRUCK["PDY2"] * (fz - 35e3) / 35e3) * fz
-    alpha = np.linspace(-1.2, 1.2, 240001)
-    F = np.array(_f(tyre).map(alpha.size)(alpha, fz)[0]).ravel()
-    assert np.max(np.abs(F[alpha > 0])) == pytest.approx(Dy, rel=1e-8)
-    assert np.max(np.abs(F[alpha < 0])) == pytest.approx(Dy, rel=1e-8)
+    f = _f(tyre)
+
+    def peak_of_scan(lo, hi):
+        """max |Fy| on [lo, hi]: a scan every 1e-3 rad, then one every 2e-6 rad over the best point's two steps
+        (finer than a single scan of 240 001 points, at a thirtieth of the evaluations)."""
+        alpha = np.linspace(lo, hi, int(round((hi - lo) / 1e-3)) + 1)
+        k = int(np.argmax(np.abs(np.array(f.map(alpha.size)(alpha, fz)[0]).ravel())))
+        fine = np.linspace(alpha[max(k - 1, 0)], alpha[min(k + 1, alpha.size - 1)], 1001)
+        return float(np.max(np.abs(np.array(f.map(fine.size)(fine, fz)[0]).ravel())))
+
+    assert peak_of_scan(1e-6, 1.2) == pytest.approx(Dy, rel=1e-8)
+    assert peak_of_scan(-1.2, -1e-6) == pytest.approx(Dy, rel=1e-8)
     assert float(tyre.peak_force(fz)) == pytest.approx(Dy, rel=1e-14)
 
 

@@ -17,13 +17,21 @@ def study():
     return load_study(ROOT / "studies" / "heavy_passenger_vehicle.yaml")  # its optimum sits on the bound s2 = 1
 
 
-def scan(problem, lo, hi, points=4001):
-    """The objective over [lo, hi] of the one variable, feasible designs only (numbers, per point)."""
+def scan(problem, lo, hi, points=281, refine=201):
+    """The objective over [lo, hi] of the one variable, feasible designs only (numbers, per point): a scan every
+    (hi - lo) / 280, then ``refine`` points over the best point's two steps (a step of 5e-5 here, finer than one
+    scan of 4001 points, with an eighth of the evaluations)."""
+
+    def best(grid):
+        ok = [problem.check([g]) for g in grid]
+        values = np.array([f if feasible else np.inf for f, _, _, feasible in ok])
+        k = int(np.argmin(values))
+        return k, grid[k], values[k]
+
     grid = np.linspace(lo, hi, points)
-    ok = [problem.check([g]) for g in grid]
-    values = np.array([f if feasible else np.inf for f, _, _, feasible in ok])
-    k = int(np.argmin(values))
-    return grid[k], values[k]
+    k, _, _ = best(grid)
+    _, x, f = best(np.linspace(grid[max(k - 1, 0)], grid[min(k + 1, points - 1)], refine))
+    return x, f
 
 
 def test_past_the_bound_it_finds_the_scan_optimum_of_the_wider_range(study):
