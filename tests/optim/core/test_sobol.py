@@ -5,14 +5,21 @@ import warnings
 
 import numpy as np
 import pytest
-from scipy.stats import qmc
 
 from optim.core._sobol import directions, scale, sobol
 
 
+@pytest.fixture(scope="module")
+def qmc():
+    """scipy.stats.qmc, the reference, imported by the tests that use it (0.5 s of CPU, not at collection)."""
+    from scipy.stats import qmc
+
+    return qmc
+
+
 @pytest.mark.parametrize("d", [1, 2, 3, 5, 8, 13])
 @pytest.mark.parametrize("seed", [0, 1, 7, 2026])
-def test_the_points_are_scipys_bit_for_bit(d, seed):
+def test_the_points_are_scipys_bit_for_bit(d, seed, qmc):
     for n in (0, 1, 2, 5, 16, 64, 100):
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # scipy warns when n is not a power of two
@@ -20,7 +27,7 @@ def test_the_points_are_scipys_bit_for_bit(d, seed):
         assert np.array_equal(sobol(d, n, seed), expected), (d, seed, n)
 
 
-def test_random_base2_is_the_first_power_of_two_points():
+def test_random_base2_is_the_first_power_of_two_points(qmc):
     assert np.array_equal(sobol(4, 2**5, 3), qmc.Sobol(4, scramble=True, seed=3).random_base2(5))
 
 
@@ -31,7 +38,7 @@ def test_unscrambled_directions_give_the_textbook_sequence():
     assert np.array_equal(v[1, :3], [0.5, 0.75, 0.625])
 
 
-def test_scale_is_qmc_scale():
+def test_scale_is_qmc_scale(qmc):
     unit = sobol(3, 64, 0)
     lower, upper = np.array([0.1, -2.0, 3.0]), np.array([0.5, 4.0, 3.5])
     assert np.array_equal(scale(unit, lower, upper), qmc.scale(unit, lower, upper))
