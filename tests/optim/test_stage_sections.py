@@ -1,6 +1,8 @@
 """Each stage returns a typed section: its ``to_dict()`` is exactly what results.json holds for that
 stage, ``from_dict`` reads the file's section back to the same object, and the report reads the typed
-fields. One run of a study with every typed stage, shared by the tests."""
+fields. One run of a study with every typed stage, shared by the tests; its figures are placeholders
+(tests/optim/placeholder_figures.py): the page's interactive figures are drawn from results.json, what the PNGs
+show is checked in tests/optim/reporting/."""
 import json
 
 import pytest
@@ -17,6 +19,7 @@ from optim.stages import _sensitivity as sensitivity
 from optim.stages import _sweep as sweep
 from optim.stages import _transient as transient
 from optim.stages import section_type
+from tests.optim.placeholder_figures import PNG, placeholder_figures
 
 STUDY = {
     "study": "sections",
@@ -40,7 +43,8 @@ TYPED = [bound, pareto, search, sensitivity, sweep, transient]
 def done(tmp_path_factory):
     folder = tmp_path_factory.mktemp("sections")
     (folder / "s.yaml").write_text(yaml.safe_dump(STUDY))
-    result = run(folder / "s.yaml", folder / "out", workers=0)
+    with placeholder_figures():
+        result = run(folder / "s.yaml", folder / "out", workers=0)
     return result, json.loads(result.results_json.read_text())
 
 
@@ -133,6 +137,7 @@ def test_the_pages_are_built_from_the_typed_sections(done):
     html = (result.out / "report.html").read_text()
     for name in ("fig-bound_steer_relation", "fig-pareto_front", "fig-sensitivity_sobol", "fig-transient", "fig-search"):
         assert name in html
+        assert result.figures[name[4:] + ".png"].read_bytes() == PNG  # the twin PNG, drawn as a placeholder
 
 
 def test_the_route_sections_are_typed(tmp_path):
