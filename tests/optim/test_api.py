@@ -3,7 +3,8 @@ a study built in code is searched by two worker processes, and the typed results
 results.json holds.
 
 References: the README's own text (extracted and executed); the files the run wrote; optuna's
-storage (the trial counts); the JSON the CLI path writes for the same study.
+storage (the trial counts); the JSON the CLI path writes for the same study. The example's figures are
+drawn as placeholders (tests/optim/placeholder_figures.py): what they show is checked in tests/optim/reporting/.
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ import pytest
 
 from optim import RunOptions, StudyError, load_study, run, solve
 from optim.runtime._output import _clean
+from tests.optim.placeholder_figures import PNG, placeholder_figures
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -35,7 +37,8 @@ def example(tmp_path_factory):
     os.chdir(folder)
     try:
         namespace = {"__name__": "__main__"}  # as when saved and run as a script
-        exec(compile(readme_example(), "README.md (Python API)", "exec"), namespace)  # noqa: S102 - our README
+        with placeholder_figures():
+            exec(compile(readme_example(), "README.md (Python API)", "exec"), namespace)  # noqa: S102 - our README
     finally:
         os.chdir(here)
     return folder, namespace
@@ -46,6 +49,7 @@ def test_the_readme_example_runs(example):
     done = ns["done"]
     assert done.out == Path("runs/my_layout") and (folder / done.results_json).is_file()
     assert (folder / done.report).read_text().startswith("#") and "search.png" in done.figures
+    assert (folder / done.figures["search.png"]).read_bytes() == PNG  # drawn by the run's figure process
     assert ns["opt"].solver.status == "Solve_Succeeded" and ns["result"].optimum is ns["opt"]
 
 
