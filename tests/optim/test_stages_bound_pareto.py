@@ -1,10 +1,13 @@
-"""The ``bound`` and ``pareto`` study blocks end to end: CLI, results.json, report, input errors."""
+"""The ``bound`` and ``pareto`` study blocks end to end: CLI, results.json, report, input errors. The run's
+figures are placeholders (tests/optim/placeholder_figures.py): what the two figures show is checked on the main
+study's (tests/optim/reporting/test_figures.py)."""
 import json
 
 import pytest
 
 from optim import run
 from optim.cli import run_main
+from tests.optim.placeholder_figures import PNG, placeholder_figures
 
 STUDY = """\
 study: s
@@ -34,7 +37,8 @@ def write(tmp_path, kind="fixed_path", design=DESIGN, blocks="bound: {}\npareto:
 
 def test_bound_and_pareto_sections(tmp_path):
     out = tmp_path / "out"
-    assert run_main([str(write(tmp_path)), "--out", str(out)]) == 0
+    with placeholder_figures():
+        assert run_main([str(write(tmp_path)), "--out", str(out)]) == 0
     res = json.loads((out / "results.json").read_text())
     b = res["bound"]
     assert b["status"] == "optimal" and b["steerable"] == ["front1", "front2"]
@@ -61,8 +65,8 @@ def test_bound_and_pareto_sections(tmp_path):
     assert min(f["wear"] for f in p["front"]) <= res["optimum"]["objective"] * (1 + 1e-12)
     report = (out / "report.md").read_text()
     assert "## Convex lower bound" in report and "## Wear against handling" in report
-    for name in ("bound_steer_relation.png", "pareto_front.png"):
-        assert (out / name).read_bytes()[:4] == b"\x89PNG"
+    for name in ("bound_steer_relation.png", "pareto_front.png"):  # the stages' figures, linked and written
+        assert f"]({name})" in report and (out / name).read_bytes() == PNG
 
 
 def test_pareto_seed_repeats(tmp_path):
