@@ -6,6 +6,7 @@ block is validated (its unknown keys and its own checks named by file, line and 
 section lands in results.json, its text in report.md, its PNG in the run folder and its interactive
 figure in report.html; unregistered, its block is an unknown key. References: the core's own
 optimum (the toy's section is a hand-computable multiple of it) and the registry's engine stages.
+The core's figures in that run are placeholders (tests/optim/placeholder_figures.py); the toy's PNG is its own.
 """
 from __future__ import annotations
 
@@ -36,6 +37,7 @@ from optim.stages import _wear as wear
 from optim.stages import section_type
 from optim.stages.registry import CORE_WEB_FIGURES, STAGES, LazyFigure, ModuleStage, Registry, Stage, resolve
 from optim.web import _figures as web
+from tests.optim.placeholder_figures import placeholder_figures
 from tests.optim.studies import write_study
 
 
@@ -102,7 +104,7 @@ def test_the_toy_follows_the_protocol():
 
 
 def test_a_registered_stage_runs_a_study_with_its_block_end_to_end(tmp_path):
-    with STAGES.registered(Toy()):
+    with STAGES.registered(Toy()), placeholder_figures():
         assert "toy" in STAGES.study_schema().model_fields and STAGES.resumable()["toy"] == ("label",)
         result = pipeline.run(write_study(tmp_path, STUDY.replace("FACTOR", "3.0"), "toy.yaml"), tmp_path / "out", progress=False)
         out = tmp_path / "out"
