@@ -8,6 +8,7 @@ and each command's help come from ``optim.cli.main`` in-process, the function th
 from __future__ import annotations
 
 import ast
+import re
 import shutil
 import subprocess
 import sys
@@ -101,8 +102,11 @@ def test_python_m_optim_run_stays():
 def _imports_of_optim_run(path: Path) -> list[int]:
     """Lines of ``path`` that import the module ``optim.run`` (``import optim.run``, ``from optim.run import ...``,
     ``importlib.import_module("optim.run")``); ``from optim import run`` imports the function."""
+    text = path.read_text()
+    if not re.search(r"optim\s*\.\s*run\b", text):  # a file that never names the module imports it nowhere:
+        return []  # only those that do are parsed (parsing all of them took 1.6 s)
     lines = []
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+    for node in ast.walk(ast.parse(text, str(path))):
         if isinstance(node, ast.Import) and any(a.name == "optim.run" for a in node.names):
             lines.append(node.lineno)
         elif isinstance(node, ast.ImportFrom) and node.module == "optim.run":
