@@ -22,7 +22,7 @@ SCRIPT = textwrap.dedent("""
     spec = {
         "study": "unguarded",
         "vehicle": {"preset": "heavy_passenger_vehicle"},
-        "maneuver": {"kind": "fixed_path", "radius": 150.0, "speeds_kmh": [30, 60, 90]},
+        "maneuver": {"kind": "fixed_path", "radius": 150.0, "speeds_kmh": [30, 90]},  # small: the workers are tested
         "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
         "objective": {"measure": "max_axle"},
         "search": {"trials": 6, "multistart": 2, "polish": 1},
