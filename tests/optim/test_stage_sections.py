@@ -33,7 +33,7 @@ STUDY = {
     "sensitivity": {"one_at_a_time": [-10, 10], "sobol": {"samples": 32, "num_resamples": 10,
                                                                 "bounds": {"steer[rear2]": [-0.05, 0.05]}}},
     "transient": {"speeds_kmh": [40], "duration": 4.0, "points": 21},
-    "search": {"trials": 6, "multistart": 2, "polish": 1},
+    "search": {"trials": 6, "multistart": 2, "polish": 1, "grid_points": 11},  # a grid, not the default 201 x 201
     "sweep": {"method": "sobol", "points": 32, "best": 3},
 }
 TYPED = [bound, pareto, search, sensitivity, sweep, transient]
