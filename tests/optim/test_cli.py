@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from optim import cli, rundir
+from tests.optim.sweep.test_resume import VEHICLE
 
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = shutil.which("tyrewear", path=str(Path(sys.executable).parent)) or shutil.which("tyrewear")
@@ -28,6 +29,10 @@ design:
   variables:
     - {name: steer, axle: front2, bounds: [0.3, 1.0]}
 """
+
+# the study the script runs: the heavy vehicle's numbers without tyre files (no tyres stage, whose cvxpy import and
+# Magic Formula solves would take the run's process half its CPU); the commands are what is tested
+RUN_STUDY = STUDY.replace("vehicle: {preset: heavy_passenger_vehicle}\n", VEHICLE.format())
 
 
 def tyrewear(*args, cwd=ROOT):
@@ -57,7 +62,7 @@ def test_check_names_a_bad_study_and_writes_nothing(tmp_path, monkeypatch, capsy
 
 def test_run_report_check_and_compare_a_study(tmp_path, capsys):
     study, out = tmp_path / "s.yaml", tmp_path / "out"
-    study.write_text(STUDY)
+    study.write_text(RUN_STUDY)
     proc = tyrewear("run", study, "--out", out, "--no-figures")  # the script: a run, exit 0
     assert proc.returncode == 0, proc.stderr
     assert rundir.state(out)[0] == "complete"

@@ -13,6 +13,12 @@ import sys
 import textwrap
 from pathlib import Path
 
+import yaml
+
+# the heavy vehicle's numbers without tyre files: no tyres stage, whose cvxpy import and Magic Formula solves
+# would take the script half its CPU; the workers are what is tested
+from tests.optim.sweep.test_resume import VEHICLE
+
 SCRIPT = textwrap.dedent("""
     from optim import run
 
@@ -21,7 +27,7 @@ SCRIPT = textwrap.dedent("""
     print("module body ran in", os.getpid(), flush=True)
     spec = {
         "study": "unguarded",
-        "vehicle": {"preset": "heavy_passenger_vehicle"},
+        "vehicle": VEHICLE,
         "maneuver": {"kind": "fixed_path", "radius": 150.0, "speeds_kmh": [30, 90]},  # small: the workers are tested
         "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
         "objective": {"measure": "max_axle"},
@@ -29,7 +35,7 @@ SCRIPT = textwrap.dedent("""
     }
     done = run(spec, out="runs/unguarded", seed=1, workers=2, figures=False)  # figures fork, they spawn nothing
     print("optimum", done.optimum.design, flush=True)
-""")
+""").replace("VEHICLE", repr(yaml.safe_load(VEHICLE.format())["vehicle"]))
 
 
 def test_an_unguarded_script_with_two_workers_runs_once(tmp_path):
