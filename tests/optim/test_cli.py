@@ -109,7 +109,7 @@ def _imports_of_optim_run(path: Path) -> list[int]:
     ``importlib.import_module("optim.run")``); ``from optim import run`` imports the function."""
     text = path.read_text()
     if not re.search(r"optim\s*\.\s*run\b", text):  # a file that never names the module imports it nowhere:
-        return []  # only those that do are parsed (parsing all of them took 1.6 s)
+        return []  # only those that do are parsed (parsing every file costs over a second of CPU)
     lines = []
     for node in ast.walk(ast.parse(text, str(path))):
         if isinstance(node, ast.Import) and any(a.name == "optim.run" for a in node.names):
