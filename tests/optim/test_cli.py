@@ -8,6 +8,7 @@ and each command's help come from ``optim.cli.main`` in-process, the function th
 from __future__ import annotations
 
 import ast
+import re
 import shutil
 import subprocess
 import sys
@@ -16,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from optim import cli, rundir
+from tests.optim.sweep.test_resume import VEHICLE
 
 ROOT = Path(__file__).resolve().parents[2]
 SCRIPT = shutil.which("tyrewear", path=str(Path(sys.executable).parent)) or shutil.which("tyrewear")
@@ -27,6 +29,10 @@ design:
   variables:
     - {name: steer, axle: front2, bounds: [0.3, 1.0]}
 """
+
+# the study the script runs: the heavy vehicle's numbers without tyre files (no tyres stage, whose cvxpy import and
+# Magic Formula solves would take the run's process half its CPU); the commands are what is tested
+RUN_STUDY = STUDY.replace("vehicle: {preset: heavy_passenger_vehicle}\n", VEHICLE.format())
 
 
 def tyrewear(*args, cwd=ROOT):
@@ -56,7 +62,7 @@ def test_check_names_a_bad_study_and_writes_nothing(tmp_path, monkeypatch, capsy
 
 def test_run_report_check_and_compare_a_study(tmp_path, capsys):
     study, out = tmp_path / "s.yaml", tmp_path / "out"
-    study.write_text(STUDY)
+    study.write_text(RUN_STUDY)
     proc = tyrewear("run", study, "--out", out, "--no-figures")  # the script: a run, exit 0
     assert proc.returncode == 0, proc.stderr
     assert rundir.state(out)[0] == "complete"
@@ -101,8 +107,11 @@ def test_python_m_optim_run_stays():
 def _imports_of_optim_run(path: Path) -> list[int]:
     """Lines of ``path`` that import the module ``optim.run`` (``import optim.run``, ``from optim.run import ...``,
     ``importlib.import_module("optim.run")``); ``from optim import run`` imports the function."""
+    text = path.read_text()
+    if not re.search(r"optim\s*\.\s*run\b", text):  # a file that never names the module imports it nowhere:
+        return []  # only those that do are parsed (parsing every file costs over a second of CPU)
     lines = []
-    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+    for node in ast.walk(ast.parse(text, str(path))):
         if isinstance(node, ast.Import) and any(a.name == "optim.run" for a in node.names):
             lines.append(node.lineno)
         elif isinstance(node, ast.ImportFrom) and node.module == "optim.run":
