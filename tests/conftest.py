@@ -108,10 +108,11 @@ def main_run(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def sweep_run(tmp_path_factory):
-    """The sweep study (heat maps, tornado, Sobol) on a smaller sample."""
+    """The sweep study (heat maps, tornado, Sobol) on a smaller sample: three chunks of designs, feasible and
+    infeasible ones, and the Sobol indices of every parameter (what the pages read; their size is not tested)."""
     return _shared_run(tmp_path_factory, "heavy_passenger_vehicle_sweep", {"workers": 0, "progress": False},
-                       **{"sweep.points": 1200, "sweep.chunk_size": 400,
-                          "sensitivity.sobol": {"samples": 32, "seed": 1, "bounds_percent": 15}})
+                       **{"sweep.points": 600, "sweep.chunk_size": 200,
+                          "sensitivity.sobol": {"samples": 8, "seed": 1, "bounds_percent": 15}})
 
 
 @pytest.fixture(scope="session")

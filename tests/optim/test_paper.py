@@ -5,7 +5,13 @@ from optim.paper import main
 from optim.reporting._anchor import anchor
 
 
-def test_paper_runner_writes_summary(tmp_path):
+def test_paper_runner_writes_summary(tmp_path, monkeypatch):
+    import optim.paper
+    from optim.pipeline import run
+
+    # the summary is built from each study's results.json and report.md's headings, not from its figures: the
+    # studies run without drawing them (the figure process costs more CPU than the two-speed study itself)
+    monkeypatch.setattr(optim.paper, "run_study", lambda study, out, caches: run(study, out, caches=caches, figures=False))
     studies = tmp_path / "studies"
     studies.mkdir()
     (studies / "fig4.yaml").write_text(yaml.safe_dump({

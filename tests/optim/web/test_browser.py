@@ -66,8 +66,10 @@ def _plots(page) -> dict:
 def _not_blank(page, path):
     from PIL import Image
 
-    png = page.screenshot(path=str(path), full_page=True)
-    grey = np.asarray(Image.open(io.BytesIO(png)).convert("L"), float)
+    # JPEG: Chromium encodes a whole report (1400 x 12 000 px) as PNG in about three times the CPU; a blank page
+    # is one grey level in either format, so the variance tells a drawn page from a blank one just as well
+    shot = page.screenshot(path=str(path), full_page=True, type="jpeg", quality=80)
+    grey = np.asarray(Image.open(io.BytesIO(shot)).convert("L"), float)
     assert grey.var() > MIN_VARIANCE, f"{path} looks blank (variance {grey.var():.1f})"
 
 
@@ -107,7 +109,7 @@ def test_main_report_renders_every_plot(main_page, main_run, shots):
         assert got["points"] == points, (div, got)
         assert got["width"] > 300 and got["height"] > 300, (div, got)
     assert "speed [km/h]" in plots["fig-wear_vs_speed-0"]["xtitle"]
-    _not_blank(page, shots / "report-main.png")
+    _not_blank(page, shots / "report-main.jpg")
     assert errors == []
 
 
@@ -187,7 +189,7 @@ def test_sweep_report_heat_map_control_and_sensitivity_bars(browser, sweep_run, 
     assert after != before
     data = json.loads(page.text_content("#sweep-data"))
     assert after == data["maps"]["Ld / Lt|worst axle's wear at 100 km/h"]["z"]
-    _not_blank(page, shots / "report-sweep.png")
+    _not_blank(page, shots / "report-sweep.jpg")
     assert errors == []
     page.close()
 
@@ -202,7 +204,7 @@ def test_index_page_compares_runs(browser, main_run, sweep_run, tmp_path, shots)
     rows = page.locator("#study-diff + p + .scroll table tbody tr").count()
     assert rows > 0  # the sweep study differs from the main one
     assert page.locator("a[href$='report.html']").count() == 2
-    _not_blank(page, shots / "index.png")
+    _not_blank(page, shots / "index.jpg")
     assert errors == []
     page.close()
 
@@ -216,5 +218,5 @@ def test_optuna_dashboard_shows_the_runs_search(browser, main_run, dashboard, sh
     card.click()  # the study's page: its trial history plot
     page.wait_for_url(f"{dashboard}/dashboard/studies/*")
     page.locator(".js-plotly-plot .main-svg").first.wait_for()
-    _not_blank(page, shots / "optuna-dashboard.png")
+    _not_blank(page, shots / "optuna-dashboard.jpg")
     page.close()

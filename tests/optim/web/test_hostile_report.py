@@ -34,6 +34,10 @@ def hostile_run(tmp_path_factory):
     marker.write_text(secret)
     spec = yaml.safe_load(VAN.read_text())
     spec["description"] = hostile(marker)
+    # the steady state alone (no search, no comparison): its page still holds both kinds of figure, an interactive
+    # wear_vs_speed.png (the marker's name) and a static tyres.png embedded as data, which is what the attacks aim at
+    for block in ("design", "objective", "compare"):
+        del spec[block]
     study = tmp / "hostile.yaml"
     study.write_text(yaml.safe_dump(spec))
     out = tmp / "out"
@@ -56,17 +60,34 @@ def local_bytes_in(page_html: str, secret: str) -> list[str]:
     return found
 
 
-def open_page(browser, path: Path):
+@pytest.fixture(scope="module")
+def tab(browser):
+    """One browser tab for the module's pages: both are report.html of the same folder, and loaded again in the
+    same tab the page's plotly.js (4.6 MB of script) is compiled once. Every load is a new document: a flag set by
+    the first page's script would not survive into the second."""
     page = browser.new_page()
+    yield page
+    page.close()
+
+
+def open_page(tab, path: Path):
+    """``path`` loaded in ``tab``: the page and every request it made."""
     requests = []
-    page.on("request", lambda r: requests.append(r.url))
-    page.goto(path.resolve().as_uri())
-    page.wait_for_load_state("load")
-    for a in page.query_selector_all("a[href]"):  # following every link may not run script either
+
+    def record(r):
+        requests.append(r.url)
+
+    tab.on("request", record)
+    try:
+        tab.goto(path.resolve().as_uri())
+        tab.wait_for_load_state("load")
+    finally:
+        tab.remove_listener("request", record)
+    for a in tab.query_selector_all("a[href]"):  # following every link may not run script either
         href = a.get_attribute("href") or ""
         if href.startswith("javascript:"):
             pytest.fail(f"a javascript: link in the page: {href}")
-    return page, requests
+    return tab, requests
 
 
 def test_hostile_study_text_is_escaped_in_report_md(hostile_run):
@@ -77,25 +98,26 @@ def test_hostile_study_text_is_escaped_in_report_md(hostile_run):
     assert "&lt;script&gt;" in md  # still there, as words
 
 
-def test_hostile_study_runs_no_script_and_embeds_no_local_byte(browser, hostile_run):
+def test_hostile_study_runs_no_script_and_embeds_no_local_byte(tab, hostile_run):
     out, marker, secret = hostile_run
     text = (out / "report.html").read_text()
+    # the run's own figures are there, one drawn by plotly, one as a PNG inside a data URI that local_bytes_in opens
+    assert '<div class="figure" data-figure="wear_vs_speed.png">' in text
+    assert '<div class="figure static" data-figure="tyres.png"><img alt=' in text
     assert local_bytes_in(text, secret) == []
-    page, requests = open_page(browser, out / "report.html")
+    page, requests = open_page(tab, out / "report.html")
     assert page.evaluate("window.pwned === undefined"), page.evaluate("window.pwned")
     assert [u for u in requests if u != (out / "report.html").resolve().as_uri()] == []  # no file, no network
     assert page.locator("text=<script>window.pwned").count() >= 1  # shown as text
-    page.close()
 
 
-def test_a_tampered_report_md_rebuilt_into_html_embeds_only_the_runs_figures(browser, hostile_run, tmp_path):
+def test_a_tampered_report_md_rebuilt_into_html_embeds_only_the_runs_figures(tab, hostile_run, tmp_path):
     out, marker, secret = hostile_run
     (out / "report.md").write_text(f"# Study `x`\n\n![a]({marker})\n\n![b](../wear_vs_speed.png)\n\n![c](/etc/passwd)\n\n"
                                    "<script>window.pwned = 'raw'</script>\n\ninline ![d](/etc/passwd) image\n")
     assert report_main([str(out)]) == 0
     text = (out / "report.html").read_text()
     assert local_bytes_in(text, secret) == []
-    page, requests = open_page(browser, out / "report.html")
+    page, requests = open_page(tab, out / "report.html")
     assert page.evaluate("window.pwned === undefined"), page.evaluate("window.pwned")
     assert [u for u in requests if u != (out / "report.html").resolve().as_uri()] == []
-    page.close()
