@@ -11,6 +11,7 @@ import io
 import json
 import os
 import re
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -28,15 +29,31 @@ def shots(tmp_path):
     return folder
 
 
-def _open(browser, path):
+@pytest.fixture(scope="module")
+def tab(browser, tmp_path_factory):
+    """One tab and one address for the module's report and index pages: each page is copied to (or written at) the
+    address before it is opened, so Chromium compiles plotly.js (4.6 MB, the same bytes at the same place in every
+    page) once for the module instead of once per page, about 2 s of CPU each. A page is one self-contained file: its
+    copy is the same page, and a file it fetched from beside it would be missing, an error the tests count."""
     page = browser.new_page(viewport={"width": 1400, "height": 900})
-    errors = []
-    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    requests = []
-    page.on("request", lambda r: requests.append(r.url))
+    seen: dict[str, list] = {"errors": [], "requests": []}  # the page being looked at's (see _open)
+    page.on("console", lambda m: seen["errors"].append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: seen["errors"].append(str(e)))
+    page.on("request", lambda r: seen["requests"].append(r.url))
     page.route(re.compile(r"^(?!file:).*"), lambda route: route.abort())  # offline: nothing but the file itself
-    page.goto(Path(path).resolve().as_uri())
+    yield page, seen, tmp_path_factory.mktemp("page") / "page.html"
+    page.close()
+
+
+def _open(tab, path=None):
+    """The tab showing ``path`` (copied to the tab's address; None: the page written there), every plot drawn, and
+    the list its console errors and fetches go to from now on."""
+    page, seen, address = tab
+    if path is not None:
+        shutil.copyfile(path, address)
+    errors, requests = [], []
+    seen["errors"], seen["requests"] = errors, requests
+    page.goto(address.as_uri())
     errors.extend(f"fetched {u}" for u in requests if not u.startswith("file:"))
     n = page.evaluate("document.querySelectorAll('div.figure .plotly-graph-div').length")
     page.wait_for_function(f"document.querySelectorAll('.js-plotly-plot .main-svg').length >= {2 * n}")
@@ -44,11 +61,10 @@ def _open(browser, path):
 
 
 @pytest.fixture(scope="module")
-def main_page(browser, main_run):
-    """The main report, loaded once for the tests that look at it (the hover test, which zooms, comes last)."""
-    page, errors = _open(browser, main_run / "report.html")
-    yield page, errors
-    page.close()
+def main_page(tab, main_run):
+    """The main report, loaded once for the tests that look at it (the hover test, which zooms, comes last; the
+    tests after them load their pages into the same tab)."""
+    return _open(tab, main_run / "report.html")
 
 
 def _plots(page) -> dict:
@@ -148,9 +164,9 @@ def test_hovering_a_pareto_point_shows_its_design_and_axle_wear(main_page, main_
     assert errors == []
 
 
-def test_sweep_report_heat_map_control_and_sensitivity_bars(browser, sweep_run, shots):
+def test_sweep_report_heat_map_control_and_sensitivity_bars(tab, sweep_run, shots):
     res = json.loads((sweep_run / "results.json").read_text())
-    page, errors = _open(browser, sweep_run / "report.html")
+    page, errors = _open(tab, sweep_run / "report.html")
     plots = _plots(page)
     n_par = len(res["sensitivity"]["local"]["parameters"])
     heat = plots["fig-sweep_heat_maps-0"]
@@ -191,13 +207,12 @@ def test_sweep_report_heat_map_control_and_sensitivity_bars(browser, sweep_run, 
     assert after == data["maps"]["Ld / Lt|worst axle's wear at 100 km/h"]["z"]
     _not_blank(page, shots / "report-sweep.jpg")
     assert errors == []
-    page.close()
 
 
-def test_index_page_compares_runs(browser, main_run, sweep_run, tmp_path, shots):
-    out = tmp_path / "index.html"
+def test_index_page_compares_runs(tab, main_run, sweep_run, shots):
+    _, _, out = tab  # the index written at the tab's address: its links lead from there to the runs
     assert compare_main([str(main_run), str(sweep_run), "--out", str(out)]) == 0
-    page, errors = _open(browser, out)
+    page, errors = _open(tab)
     plots = _plots(page)
     axles = [len(json.loads((r / "results.json").read_text())["vehicle"]["axles"]) for r in (main_run, sweep_run)]
     assert plots["fig-wear_change-0"]["data"] == 2 and plots["fig-wear_change-0"]["points"] == axles
@@ -206,7 +221,6 @@ def test_index_page_compares_runs(browser, main_run, sweep_run, tmp_path, shots)
     assert page.locator("a[href$='report.html']").count() == 2
     _not_blank(page, shots / "index.jpg")
     assert errors == []
-    page.close()
 
 
 def test_optuna_dashboard_shows_the_runs_search(browser, main_run, dashboard, shots):
