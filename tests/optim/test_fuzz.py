@@ -28,6 +28,7 @@ from hypothesis import strategies as st
 
 from optim import Caches
 from optim.cli import run_main
+from optim.inputs._safe_yaml import MAX_DEPTH
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "100"))
@@ -38,6 +39,10 @@ PARSED = {name: yaml.safe_load(text) for name, text in BASES.items()}  # read on
 # libyaml's emitter where PyYAML has it: the same text as yaml.safe_dump, several times faster per example (no new
 # literal here: hypothesis draws from the constants of the test's source, and a new one would change the examples)
 DUMPER = yaml.CSafeDumper if yaml.__with_libyaml__ else yaml.SafeDumper
+# nesting past the reader's depth limit: four times it is refused like any depth beyond (the 5000 levels past the
+# interpreter's recursion limit are tests/optim/inputs/test_safe_yaml.py's); PyYAML's pure-Python scanner costs the
+# square of the depth within its 1024-character look-ahead, 0.2 s an example at 5000 levels, a few ms here
+DEEP = 4 * MAX_DEPTH
 ERROR = re.compile(r"^error: (.+?\.yaml(:\d+)?: [^:\s]+(?: [^:\s]+)?: .+|--[a-z]+ .+: .+)$")
 
 NUMBERS = st.sampled_from([float("nan"), float("inf"), -float("inf"), 1e308, -1e308, 1e-320, 5e-324, 1e-300, -1.0, 0.0,
@@ -88,7 +93,7 @@ def mutated(draw):
     elif trick == "sexagesimal":
         text = re.sub(r"(?m)^(\s*)(mass|radius|steer_deg): .*$", r"\1\2: 25:00", text, count=1)
     elif trick == "deep":
-        text += "deep: " + "[" * 5000 + "]" * 5000 + "\n"
+        text += "deep: " + "[" * DEEP + "]" * DEEP + "\n"
     raw = text.encode("utf-8")
     if trick == "bom":
         raw = b"\xef\xbb\xbf" + raw

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from models.presets import light_commercial_vehicle
 from optim.cli import run_main
 from optim.inputs import _limits as limits
 from optim.pipeline import load_study
@@ -90,9 +91,18 @@ def test_workers_are_counted_by_the_estimate_and_measured_per_process(tmp_path):
     assert 0.5 < limits.WORKER_BYTES / child < 2.0, child
 
 
+def core_only_study(folder: Path) -> Path:
+    """The grid study without its search: the cap is decided on the options before any stage runs, and no search
+    workers (two spawned interpreters) are started for it."""
+    path = grid_study(folder, 5)
+    path.write_text("".join(line for line in path.read_text().splitlines(keepends=True) if not line.startswith("search:")))
+    assert "search" not in yaml.safe_load(path.read_text())
+    return path
+
+
 def test_workers_beyond_the_cores_are_capped_with_a_note(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(limits, "cores", lambda: 2)
-    path = grid_study(tmp_path, 5)
+    path = core_only_study(tmp_path)
     assert run_main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "256"]) == 0
     # progress goes to stderr too (plain lines off a terminal): set aside, the note is the one other line
     lines = [line for line in capsys.readouterr().err.splitlines() if not is_progress(line)]
@@ -103,10 +113,11 @@ def test_workers_beyond_the_cores_are_capped_with_a_note(tmp_path, capsys, monke
 
 def test_a_study_may_ask_for_more_workers_than_cores(tmp_path, capsys, monkeypatch):
     monkeypatch.setattr(limits, "cores", lambda: 1)
-    path = grid_study(tmp_path, 5)
+    path = core_only_study(tmp_path)
     path.write_text(path.read_text() + "workers_beyond_cores: true\n")
     assert run_main([str(path), "--out", str(tmp_path / "o"), "--no-figures", "--workers", "2"]) == 0
     assert "capped" not in capsys.readouterr().err
+    assert '"workers": 2' in (tmp_path / "o" / "run.json").read_text()  # the run kept the workers it was asked for
 
 
 def test_the_cap_note_counts_one_core_in_the_singular(tmp_path, capsys, monkeypatch):
@@ -154,6 +165,12 @@ def test_the_pareto_search_stops_at_its_time_limit(tmp_path):
     data = yaml.safe_load((ROOT / "studies" / "light_commercial_vehicle.yaml").read_text())
     data["pareto"] = {"handling": "understeer_gradient_change", "trials": 100_000, "timeout_s": 0.5}
     del data["compare"]  # the search's limit is what is tested, not the other manoeuvres' answers
+    # nor the tyres: the van's linear numbers without its tyre files (no tyres stage, no friction fields of the
+    # Magic Formula), a fifth of the run's CPU; the Pareto trials run to the limit all the same
+    van = light_commercial_vehicle()
+    data["vehicle"] = {"mass": van.mass, "yaw_inertia": van.yaw_inertia, "axles": [
+        {"name": a.name, "x": a.x, "cornering_stiffness": a.cornering_stiffness, "load": a.load, "steer": a.steer,
+         "tyres": a.tyres} for a in van.axles]}
     path = tmp_path / "p.yaml"
     path.write_text(yaml.safe_dump(data))
     before = resource.getrusage(resource.RUSAGE_SELF).ru_utime
