@@ -206,13 +206,15 @@ def csv_bytes(draw):
                                             ["lat", "lon", "time"]]),
                            st.lists(st.sampled_from(["x", "y", "lat", "lon", "time", "speed_kmh", "x", "h\u00e9", "", "note"]),
                                     min_size=1, max_size=5)))
-    n = draw(st.integers(0, 80))
+    # up to 30 rows, six times the reader's minimum of 5: the smoothing spline of every valid file costs the square
+    # of its rows (70 ms at 80 rows, 20 ms at 30), and a junk cell in 20 keeps a path's share of junk cells as it was
+    n = draw(st.integers(0, 30))
     smooth = draw(st.integers(0, 3)) > 0  # mostly a plausible path (most rows valid), else junk everywhere
     rows = []
     for i in range(n):
         cells = []
         for name in names:
-            if smooth and name in ("x", "y", "lat", "lon", "time", "speed_kmh") and draw(st.integers(0, 60)) > 0:
+            if smooth and name in ("x", "y", "lat", "lon", "time", "speed_kmh") and draw(st.integers(0, 20)) > 0:
                 base = {"x": 10.0 * i, "y": 30.0 * math.sin(i / 5), "lat": 60.17 + 1e-4 * i, "lon": 179.9999 + 3e-5 * i,
                         "time": 1.5 * i, "speed_kmh": 40.0}[name]
                 cells.append(repr(((base + 180) % 360 - 180) if name == "lon" else base))

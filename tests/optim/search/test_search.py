@@ -242,11 +242,15 @@ def test_fresh_start_without_resume_replaces_the_default_journal(tmp_path):
 
 def test_failed_designs_are_recorded_and_the_search_goes_on(tmp_path):
     # a soft rear axle makes the van oversteer: below about 70 kN/rad its critical speed
-    # falls under 100 km/h and those designs have no steady state
+    # falls under 100 km/h and those designs have no steady state. The van's linear numbers, without its
+    # tyre files: the closed form below is theirs, and no tyres stage runs (a quarter of the CPU otherwise)
+    veh = light_commercial_vehicle()
+    axles = "".join(f"    - {{name: {a.name}, x: {a.x!r}, cornering_stiffness: {a.cornering_stiffness!r}, load: {a.load!r}, "
+                    f"steer: {a.steer!r}, tyres: {a.tyres}}}\n" for a in veh.axles)
     path = tmp_path / "soft_rear.yaml"
     path.write_text(
         "study: soft_rear\n"
-        "vehicle: {preset: light_commercial_vehicle}\n"
+        f"vehicle:\n  mass: {veh.mass!r}\n  yaw_inertia: {veh.yaw_inertia!r}\n  axles:\n{axles}"
         "maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 60, 100]}\n"
         "design:\n  variables:\n    - {name: cornering_stiffness, axle: rear, bounds: [20000.0, 300000.0]}\n"
         "search: {trials: 30, sampler: random, multistart: 0, polish: 1}\n")
@@ -254,7 +258,6 @@ def test_failed_designs_are_recorded_and_the_search_goes_on(tmp_path):
     res = json.loads((out / "results.json").read_text())["search"]
     failed = [t for t in res["trials"] if t["state"] == "FAIL"]
     assert res["trial_counts"]["complete"] == 30 and res["trial_counts"]["failed"] == len(failed) > 0
-    veh = light_commercial_vehicle()
     front = veh.axles[0]
     x_rear = veh.axles[1].x
     for t in res["trials"]:  # closed form: the critical speed of a two-axle vehicle
