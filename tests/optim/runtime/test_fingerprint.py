@@ -12,16 +12,20 @@ import shutil
 from pathlib import Path
 
 import pytest
+import yaml
 
 from optim import Caches, StudyError, pipeline, rundir
 from optim.runtime._fingerprint import fingerprint, run_fingerprint
 from optim.schema import SearchSpec, SweepSpec
 from optim.stages import _search as search
 from optim.stages import _sweep as sweep
+from tests.optim.sweep.test_resume import VEHICLE
 
 STUDY = {
     "study": "resume",
-    "vehicle": {"preset": "heavy_passenger_vehicle"},
+    # the heavy vehicle's numbers without its tyre files: what a resume keeps is tested, not the tyres (no tyres
+    # stage in each of the module's ten runs)
+    "vehicle": yaml.safe_load(VEHICLE.format())["vehicle"],
     "maneuver": {"kind": "fixed_path", "radius": 200.0, "speeds_kmh": [20, 60, 100]},
     "design": {"variables": [{"name": "steer", "axle": "front2", "bounds": [0.3, 1.0]}]},
     "objective": {"measure": "max_axle"},

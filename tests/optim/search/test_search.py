@@ -99,8 +99,9 @@ def trials_of(journal: Path, name: str):
 @pytest.mark.parametrize("measure", ["total", "max_axle"])
 def test_search_agrees_with_brute_force(tmp_path, measure):
     path = write_study(tmp_path, measure=measure)
-    figures = measure == "total"  # the search's figure and report section once; the other measure checks the numbers
-    out = run(path, tmp_path / "out", {"seed": 3, "workers": 1, "figures": figures}).out
+    # no figures: the search's figure is drawn and checked on the main study's shared run
+    # (tests/optim/reporting/test_figures.py, tests/optim/web/test_report.py); a figure process here is 2.7 s of CPU
+    out = run(path, tmp_path / "out", {"seed": 3, "workers": 1, "figures": False}).out
     res = json.loads((out / "results.json").read_text())
     search = res["search"]
     s2, obj = brute_force(measure)
@@ -121,8 +122,6 @@ def test_search_agrees_with_brute_force(tmp_path, measure):
     assert search["agreement"]["agree"] is True
     assert search["trial_counts"]["complete"] == 60
     assert "## Global search" in (out / "report.md").read_text()
-    if figures:
-        assert (out / "search.png").stat().st_size > 10_000
 
 
 def _python(*args, env=None, err):
