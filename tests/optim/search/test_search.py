@@ -99,8 +99,9 @@ def trials_of(journal: Path, name: str):
 @pytest.mark.parametrize("measure", ["total", "max_axle"])
 def test_search_agrees_with_brute_force(tmp_path, measure):
     path = write_study(tmp_path, measure=measure)
-    figures = measure == "total"  # the search's figure and report section once; the other measure checks the numbers
-    out = run(path, tmp_path / "out", {"seed": 3, "workers": 1, "figures": figures}).out
+    # no figures: the search's figure is drawn and checked on the main study's shared run
+    # (tests/optim/reporting/test_figures.py, tests/optim/web/test_report.py); a figure process here is 2.7 s of CPU
+    out = run(path, tmp_path / "out", {"seed": 3, "workers": 1, "figures": False}).out
     res = json.loads((out / "results.json").read_text())
     search = res["search"]
     s2, obj = brute_force(measure)
@@ -121,8 +122,6 @@ def test_search_agrees_with_brute_force(tmp_path, measure):
     assert search["agreement"]["agree"] is True
     assert search["trial_counts"]["complete"] == 60
     assert "## Global search" in (out / "report.md").read_text()
-    if figures:
-        assert (out / "search.png").stat().st_size > 10_000
 
 
 def _python(*args, env=None, err):
@@ -242,11 +241,15 @@ def test_fresh_start_without_resume_replaces_the_default_journal(tmp_path):
 
 def test_failed_designs_are_recorded_and_the_search_goes_on(tmp_path):
     # a soft rear axle makes the van oversteer: below about 70 kN/rad its critical speed
-    # falls under 100 km/h and those designs have no steady state
+    # falls under 100 km/h and those designs have no steady state. The van's linear numbers, without its
+    # tyre files: the closed form below is theirs, and no tyres stage runs (a quarter of the CPU otherwise)
+    veh = light_commercial_vehicle()
+    axles = "".join(f"    - {{name: {a.name}, x: {a.x!r}, cornering_stiffness: {a.cornering_stiffness!r}, load: {a.load!r}, "
+                    f"steer: {a.steer!r}, tyres: {a.tyres}}}\n" for a in veh.axles)
     path = tmp_path / "soft_rear.yaml"
     path.write_text(
         "study: soft_rear\n"
-        "vehicle: {preset: light_commercial_vehicle}\n"
+        f"vehicle:\n  mass: {veh.mass!r}\n  yaw_inertia: {veh.yaw_inertia!r}\n  axles:\n{axles}"
         "maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [20, 60, 100]}\n"
         "design:\n  variables:\n    - {name: cornering_stiffness, axle: rear, bounds: [20000.0, 300000.0]}\n"
         "search: {trials: 30, sampler: random, multistart: 0, polish: 1}\n")
@@ -254,7 +257,6 @@ def test_failed_designs_are_recorded_and_the_search_goes_on(tmp_path):
     res = json.loads((out / "results.json").read_text())["search"]
     failed = [t for t in res["trials"] if t["state"] == "FAIL"]
     assert res["trial_counts"]["complete"] == 30 and res["trial_counts"]["failed"] == len(failed) > 0
-    veh = light_commercial_vehicle()
     front = veh.axles[0]
     x_rear = veh.axles[1].x
     for t in res["trials"]:  # closed form: the critical speed of a two-axle vehicle
