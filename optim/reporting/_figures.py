@@ -81,9 +81,18 @@ def _warm() -> None:
     """Worker initializer: die with the run, and import matplotlib while the run's process computes."""
     die_with_parent()
     import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
+    import matplotlib.artist
 
     matplotlib.use("Agg")
+    # matplotlib writes every Artist subclass's property table into its set() docstring as the class is
+    # made (artist.kwdoc: each setter's docstring parsed), about half of its import's CPU; this process
+    # reads no docstring, and the set() signatures and the drawing do not depend on it
+    matplotlib.artist.kwdoc = _no_kwdoc
     import matplotlib.pyplot  # noqa: F401
+
+
+def _no_kwdoc(artist: object) -> str:
+    return ""
 
 
 class _Inline:
