@@ -85,7 +85,7 @@ def _warm() -> None:
 
     matplotlib.use("Agg")
     # matplotlib writes every Artist subclass's property table into its set() docstring as the class is
-    # made (artist.kwdoc: each setter's docstring parsed), about half of its import's CPU; this process
+    # made (artist.kwdoc: each setter's docstring parsed), 0.1-0.2 s of its import's CPU; this process
     # reads no docstring, and the set() signatures and the drawing do not depend on it
     matplotlib.artist.kwdoc = _no_kwdoc
     import matplotlib.pyplot  # noqa: F401
