@@ -130,9 +130,6 @@ def _phases(study: str, out: str, flags) -> None:
     """In this (fresh) process: run the study through optim.cli.run_main, timing each phase; print JSON."""
     t0, c0 = time.perf_counter(), time.process_time()
     sys.path.insert(0, str(ROOT))
-    from optim.runtime._docstrings import without_notes
-
-    without_notes()  # as python -m optim.run does first
     import optim.cli  # noqa: F401
     from optim import pipeline, report  # what a run imports up front
     from optim.core import _optimize as optimize  # what a run imports up front

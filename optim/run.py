@@ -9,10 +9,6 @@ import sys
 from optim.cli import run_main
 
 if __name__ == "__main__":
-    # this process reads no docstring: scipy's notes it parses and writes into them were 0.25 s of CPU
-    from optim.runtime._docstrings import without_notes
-
-    without_notes()
     code = run_main()
     # everything is written, published and its worker processes ended: skip the interpreter's teardown of
     # casadi, cvxpy, scipy and optuna (0.3 s of finalizers and freeing, after the run is over)

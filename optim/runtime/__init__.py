@@ -8,7 +8,6 @@
 - ``_procs``: worker processes that never outlive the run that started them;
 - ``_progress``: the long stages' progress on stderr;
 - ``_deadline``: the long stages' time limits.
-- ``_docstrings``: scipy imported without the docstring notes it writes at import (``python -m optim.run``).
 
 Its modules are private; the names below are re-exported, imported on first use.
 """
