@@ -15,7 +15,7 @@ from optim.sweep._plots import pair_minimum
 from optim.sweep._runner import run_sweep
 from optim.sweep._sampling import samples
 from optim.sweep._sections import SweepReduction
-from tests.optim.sweep.figures import sweep_figures_only
+from tests.optim.placeholder_figures import placeholder_figures
 from tests.optim.sweep.test_resume import VEHICLE
 
 STUDY = """
@@ -210,7 +210,7 @@ def test_the_stage_through_the_cli_stores_no_rows(tmp_path):
     # the run is the core, the reduced sweep and the report
     (tmp_path / "s.yaml").write_text(STUDY.replace("sobol, points: 2500", "sobol, store: reduced, points: 2500")
                                      .replace("vehicle: {preset: heavy_passenger_vehicle}\n", VEHICLE.format()))
-    with sweep_figures_only():  # the heat maps drawn, the core's figures skipped
+    with placeholder_figures(drawn=("optim.sweep._plots",)):  # the heat maps drawn, the core's placeholders
         assert run_main([str(tmp_path / "s.yaml"), "--out", str(tmp_path / "out")]) == 0  # the CLI's entry, in-process
     res = json.loads((tmp_path / "out" / "results.json").read_text())
     assert "tyres" not in res and "turning_circle" not in res

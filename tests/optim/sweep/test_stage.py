@@ -7,7 +7,7 @@ import pytest
 
 from optim import run as run_study
 from optim.sweep._plots import edges, pair_minimum
-from tests.optim.sweep.figures import sweep_figures_only
+from tests.optim.placeholder_figures import placeholder_figures
 from tests.optim.sweep.test_resume import VEHICLE
 
 # The heavy passenger vehicle's numbers without its tyre files and body: the tyres and turning-circle stages
@@ -31,7 +31,7 @@ sweep: {method: grid, levels: [141, 10], chunk_size: 300, best: 5}
 def run(tmp_path_factory):
     tmp = tmp_path_factory.mktemp("stage")
     (tmp / "s.yaml").write_text(STUDY)
-    with sweep_figures_only():  # the heat maps drawn, the core's figures skipped
+    with placeholder_figures(drawn=("optim.sweep._plots",)):  # the heat maps drawn, the core's placeholders
         run_study(tmp / "s.yaml", tmp / "out", {"progress": False})  # in-process: the CLI's own paths are tested in test_run.py
     return tmp / "out", json.loads((tmp / "out" / "results.json").read_text())
 
