@@ -29,6 +29,7 @@ from optim.results import StageResult
 from optim.routes import _duty as duty
 from optim.routes import _evaluate as evaluate
 from optim.routes import _loadcases as loadcases
+from optim.routes import _magic_formula as magic_formula
 from optim.routes import _parquet as parquet
 from optim.routes import _plots as plots
 from optim.routes import _report as report
@@ -157,12 +158,19 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         station_residual=residual,
         steering_lock=lock,
     )
+    # the linear designs again on the axles' tyre files: does the route answer hold on saturating tyres?
+    on_mf, why_not = (magic_formula.evaluate(study, routes, cases, block, measure, designs)
+                      if vehicle.tyre_setup().all_linear else (None, "the study's tyres are Magic Formula already"))
     figures = parquet.station_files(stations, designs[main], routes, cases)
     figures.update(plots.figures(stations, designs[main], routes, cases, study, entries, main))
     if summary.scan is not None:
         figures["route_duty_cycle_scan.png"] = _scan_figure(summary, study, core, designs)
-    return StageResult(KEY, data=entries, markdown=report.markdown(entries, summary, study), lead=report.lead(summary, study),
-                       figures=figures, sections={"route_duty_cycle": summary})
+    sections: dict = {"route_duty_cycle": summary}
+    if on_mf is not None:
+        sections["route_magic_formula"] = on_mf
+    text = f"{report.markdown(entries, summary, study)}\n\n{magic_formula.markdown(on_mf, why_not)}"
+    return StageResult(KEY, data=entries, markdown=text, lead=report.lead(summary, study), figures=figures,
+                       sections=sections)
 
 
 def _global_check(prob: duty.DutyProblem, solution: DutySolve, block: RouteBlockSpec, ctx: RunContext, study: Study,
