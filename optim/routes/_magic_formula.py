@@ -162,10 +162,33 @@ def evaluate(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], b
     holds = None if saving_lin is None or saving_mf is None else bool(saving_mf < 0) == bool(saving_lin < 0)
     kinematics = study.vehicle.kinematics
     return RouteMagicFormula(
-        basis=f"each axle's tyre file (Magic Formula, pure slip at the station's loads), {kinematics} kinematics, "
-              f"objective {measure} ({block.objective.aggregate})",
+        basis=f"the axles' tyre files (Magic Formula), {kinematics} kinematics, objective {measure} "
+              f"({block.objective.aggregate})",
         kinematics=kinematics, flag=FLAG, objective_linear=obj_lin, objective_magic_formula=obj_mf,
         saving_linear_percent=saving_lin, saving_magic_formula_percent=saving_mf, saving_holds=holds, cases=rows), None
+
+
+def lead(mf: RouteMagicFormula | None) -> str | None:
+    """One line beside the route answer: does it hold on Magic Formula tyres, and how much of the work rests on
+    stations where the linear tyre is off (None: not checked; the report's paragraph says why)."""
+    if mf is None:
+        return None
+    main = "duty_optimum" if "duty_optimum" in mf.objective_linear else "baseline"
+    rows = [c for c in mf.cases if c.design == main]
+    shares = [100 * c.flagged_work_share for c in rows]
+    missing = sum(c.stations_without_steady_state for c in rows)
+    if mf.saving_linear_percent is not None and mf.saving_magic_formula_percent is not None:
+        head = (f"On the axles' Magic Formula tyres the same duty optimum changes the objective by "
+                f"{mf.saving_magic_formula_percent:+.2f} % (linear {mf.saving_linear_percent:+.2f} %): the saving "
+                + ("holds" if mf.saving_holds else "does NOT hold"))
+    elif mf.objective_magic_formula[main] is None:
+        head = f"On the axles' Magic Formula tyres {missing} stations have no steady state: no objective there"
+    else:
+        head = (f"On the axles' Magic Formula tyres the {main.replace('_', ' ')}'s objective is "
+                f"{mf.objective_magic_formula[main]:.4g} (linear {mf.objective_linear[main]:.4g})")
+    return (f"{head}; {min(shares):.1f} to {max(shares):.1f} % of the friction work per route and load case is done "
+            f"at stations where the two tyre models' friction work differs by more than {100 * mf.flag:.0f} %, where the "
+            "linear tyre does not stand for the tyre file.")
 
 
 def markdown(mf: RouteMagicFormula | None, why: str | None) -> str:

@@ -169,8 +169,10 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     if on_mf is not None:
         sections["route_magic_formula"] = on_mf
     text = f"{report.markdown(entries, summary, study)}\n\n{magic_formula.markdown(on_mf, why_not)}"
-    return StageResult(KEY, data=entries, markdown=text, lead=report.lead(summary, study), figures=figures,
-                       sections=sections)
+    lead = report.lead(summary, study)
+    mf_line = magic_formula.lead(on_mf)
+    return StageResult(KEY, data=entries, markdown=text, lead=lead if mf_line is None else f"{lead}\n\n{mf_line}",
+                       figures=figures, sections=sections)
 
 
 def _global_check(prob: duty.DutyProblem, solution: DutySolve, block: RouteBlockSpec, ctx: RunContext, study: Study,

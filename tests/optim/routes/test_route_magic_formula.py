@@ -143,4 +143,8 @@ def test_results_json_carries_the_typed_sections_names(setup, tmp_path):
     assert {"axles", "flagged_work_share", "stations_without_steady_state"} <= set(row)
     got = magic_formula.RouteMagicFormula.from_dict(res)
     assert got.saving_holds == ((got.saving_magic_formula_percent < 0) == (got.saving_linear_percent < 0))
-    assert "On Magic Formula tyres" in (out / "report.md").read_text()
+    text = (out / "report.md").read_text()
+    assert "On Magic Formula tyres" in text
+    share = 100 * got.cases[-1].flagged_work_share  # the duty optimum's one route and load case
+    assert (f"changes the objective by {got.saving_magic_formula_percent:+.2f} %" in text
+            and f"{share:.1f} to {share:.1f} % of the friction work" in text)
