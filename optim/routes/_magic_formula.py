@@ -161,8 +161,10 @@ def evaluate(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], b
     saving_mf = _percent(obj_mf["baseline"], obj_mf.get("duty_optimum"))
     holds = None if saving_lin is None or saving_mf is None else bool(saving_mf < 0) == bool(saving_lin < 0)
     kinematics = study.vehicle.kinematics
+    # the tyres see each side's load where the CG is above the ground (models.nonlinear), as in the Tyres section
+    transfer = " with lateral load transfer" if study.vehicle.cg_height > 0 else ""
     return RouteMagicFormula(
-        basis=f"the axles' tyre files (Magic Formula), {kinematics} kinematics, objective {measure} "
+        basis=f"the axles' tyre files (Magic Formula{transfer}), {kinematics} kinematics, objective {measure} "
               f"({block.objective.aggregate})",
         kinematics=kinematics, flag=FLAG, objective_linear=obj_lin, objective_magic_formula=obj_mf,
         saving_linear_percent=saving_lin, saving_magic_formula_percent=saving_mf, saving_holds=holds, cases=rows), None
