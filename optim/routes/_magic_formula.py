@@ -188,7 +188,8 @@ def lead(mf: RouteMagicFormula | None) -> str | None:
     else:
         head = (f"On the axles' Magic Formula tyres the {main.replace('_', ' ')}'s objective is "
                 f"{mf.objective_magic_formula[main]:.4g} (linear {mf.objective_linear[main]:.4g})")
-    return (f"{head}; {min(shares):.1f} to {max(shares):.1f} % of the friction work per route and load case is done "
+    span = f"{min(shares):.1f}" if len(shares) == 1 else f"{min(shares):.1f} to {max(shares):.1f}"
+    return (f"{head}; {span} % of the friction work per route and load case is done "
             f"at stations where the two tyre models' friction work differs by more than {100 * mf.flag:.0f} %, where the "
             "linear tyre does not stand for the tyre file.")
 

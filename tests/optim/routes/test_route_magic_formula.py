@@ -147,4 +147,4 @@ def test_results_json_carries_the_typed_sections_names(setup, tmp_path):
     assert "On Magic Formula tyres" in text
     share = 100 * got.cases[-1].flagged_work_share  # the duty optimum's one route and load case
     assert (f"changes the objective by {got.saving_magic_formula_percent:+.2f} %" in text
-            and f"{share:.1f} to {share:.1f} % of the friction work" in text)
+            and f"; {share:.1f} % of the friction work" in text)
