@@ -201,8 +201,8 @@ def markdown(mf: RouteMagicFormula | None, why: str | None) -> str:
     lines = [f"**On Magic Formula tyres** ({mf.basis}; the designs are the linear duty cycle's):"]
     for design, lin in mf.objective_linear.items():
         m = mf.objective_magic_formula[design]
-        lines.append(f"- {design.replace('_', ' ')}: objective {lin:.4g} linear, "
-                     + ("no steady state at every station on Magic Formula" if m is None else f"{m:.4g} Magic Formula"))
+        lines.append(f"- {design.replace('_', ' ')}: objective [J/m] {lin:.2f} linear, "
+                     + ("no steady state at every station on Magic Formula" if m is None else f"{m:.2f} Magic Formula"))
     if mf.saving_linear_percent is not None:
         lines.append(f"- the duty optimum's change against the baseline: {mf.saving_linear_percent:+.2f} % linear, "
                      + ("undefined" if mf.saving_magic_formula_percent is None
@@ -214,7 +214,7 @@ def markdown(mf: RouteMagicFormula | None, why: str | None) -> str:
                  f"work at stations off by > {100 * mf.flag:.0f} % | friction work per axle, linear / MF [kJ] |")
     lines.append("|---|---|---|---|---|---|---|")
     for c in mf.cases:
-        work = ", ".join(f"{a.name} {a.friction_work_linear / 1e3:.4g} / {a.friction_work_magic_formula / 1e3:.4g}"
+        work = ", ".join(f"{a.name} {a.friction_work_linear / 1e3:.1f} / {a.friction_work_magic_formula / 1e3:.1f}"
                          for a in c.axles)
         worst = ""
         if c.worst_curvature is not None and c.worst_speed is not None:
