@@ -1,16 +1,14 @@
 """The route's designs on the axles' Magic Formula tyres: stations as the force and moment balance solved by
 fsolve, the objective as the sum over stations, no tyre files no check, results.json as the typed section."""
 import json
-import math
 from dataclasses import fields, replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 import yaml
-from scipy.optimize import fsolve
 
-from models.axles import default_drive_split, on_tyre_model
+from models.axles import on_tyre_model
 from models.tyres import MagicFormula
 from optim.cli import run_main
 from optim.pipeline import load_study
@@ -20,6 +18,7 @@ from optim.routes import build
 from optim.routes._evaluate import baseline
 from optim.routes._loadcases import LoadCase
 from optim.routes._stations import station_values
+from tests.models.test_route_newton import balance_fsolve  # the exact single track's balance, by fsolve
 
 G = 9.81
 STUDY = {
@@ -49,31 +48,6 @@ def setup(tmp_path_factory):
     return study, block, routes, LoadCase("flat", 1.0, vehicle), path
 
 
-def balance_fsolve(vehicle, drive, kappa, speed, guess):
-    """(beta, delta) of the exact single-track steady state, no load transfer, from the vector balance: each
-    axle's velocity V (cos b, sin b) + omega x (x, 0), omega = V kappa, its lateral force from the tyre file at
-    the axle's static load, the traction T on the driven axles along their wheels; acceleration V^2 kappa."""
-    V, omega = speed, speed * kappa
-
-    def residual(z):
-        beta, delta, T = z
-        total, moment = np.zeros(2), 0.0
-        for a, d in zip(vehicle.axles, drive):
-            w = V * np.array([math.cos(beta), math.sin(beta)]) + omega * np.array([0.0, a.x])
-            angle = a.steer * delta
-            alpha = math.atan2(w[1], w[0]) - angle
-            rot = np.array([[math.cos(angle), -math.sin(angle)], [math.sin(angle), math.cos(angle)]])
-            f = rot @ np.array([d * T, a.tyres * float(a.tyre.lateral_force(alpha, a.load / a.tyres))])
-            total += f
-            moment += a.x * f[1]
-        accel = V**2 * kappa * np.array([-math.sin(beta), math.cos(beta)])
-        return [*(total - vehicle.mass * accel) / (vehicle.mass * G), moment / (vehicle.mass * G)]
-
-    z, _, _, msg = fsolve(residual, guess, xtol=1e-14, full_output=True)
-    assert max(abs(np.array(residual(z)))) < 1e-11, msg
-    return z
-
-
 def test_magic_formula_stations_are_the_balance_solved_by_fsolve(setup):
     study, block, routes, lc, _ = setup
     (mf,), why = magic_formula.magic_formula_cases([lc])
@@ -82,12 +56,11 @@ def test_magic_formula_stations_are_the_balance_solved_by_fsolve(setup):
     x0 = baseline(study)  # the preset's own steer gains: the vehicle's axles as they are
     st = station_values(x0, route, mf, block, study)
     vehicle = mf.vehicle
-    drive = np.array(default_drive_split(vehicle), float)
     picks = [int(np.argmax(np.abs(route.curvature))), int(np.argmin(route.curvature)), route.n // 2]
     for k in picks:
         if route.curvature[k] == 0:
             continue
-        beta, delta, _ = balance_fsolve(vehicle, drive, route.curvature[k], route.speed[k],
+        beta, delta, _ = balance_fsolve(vehicle, route.curvature[k], route.speed[k],
                                         [st["beta"][0, k], st["steer"][0, k], 0.0])
         assert st["beta"][0, k] == pytest.approx(beta, abs=1e-9)
         assert st["steer"][0, k] == pytest.approx(delta, abs=1e-9)
