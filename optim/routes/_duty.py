@@ -186,6 +186,16 @@ def _quantity(t: dict, measure: str, objective: Objective, tread_mass: np.ndarra
     return work * ca.DM(axle_scale(measure, objective))
 
 
+def objective_terms(per_case: list, cases: Sequence[LoadCase], block: RouteBlockSpec, measure: str) -> list:
+    """The terms whose largest is the duty-cycle objective, from each load case's per-axle quantity (casadi or
+    numpy, one column): their expectation over the load cases or each case, summed or each axle."""
+    groups: list = [sum(lc.share * w for lc, w in zip(cases, per_case))] if block.objective.aggregate == "expected" else per_case
+    terms = []
+    for w in groups:
+        terms += [ca.sum1(w)] if MEASURES[measure].REDUCE == "sum" else [w[i] for i in range(w.shape[0])]
+    return terms
+
+
 def build(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], block: RouteBlockSpec, measure: str,
           axles: Sequence[int], tread_mass: np.ndarray | None = None, caches: Caches | None = None) -> DutyProblem:
     """The duty-cycle problem; with ``tread_mass`` [kg per axle] the quantity is each axle's friction work
@@ -204,14 +214,7 @@ def build(study: Study, routes: Sequence[Route], cases: Sequence[LoadCase], bloc
             totals[(r.name, lc.name)] = t
             w = w + r.share * _quantity(t, measure, study.objective, tread_mass) / r.distance
         per_case.append(w[list(axles)])
-    if block.objective.aggregate == "expected":
-        expected: ca.MX = sum(lc.share * w for lc, w in zip(cases, per_case))
-        groups = [expected]
-    else:
-        groups = per_case
-    terms = []
-    for w in groups:
-        terms += [ca.sum1(w)] if MEASURES[measure].REDUCE == "sum" else [w[i] for i in range(w.numel())]
+    terms = objective_terms(per_case, cases, block, measure)
     objective = terms[0]
     for term in terms[1:]:
         objective = ca.fmax(objective, term)

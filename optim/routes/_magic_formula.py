@@ -19,6 +19,7 @@ from models.axles import on_tyre_model
 from optim.objectives import MEASURES, axle_scale
 from optim.results import Section
 from optim.routes import Route
+from optim.routes import _duty as duty
 from optim.routes._checks import RESIDUAL_TOL
 from optim.routes._loadcases import LoadCase
 from optim.routes._stations import Values, station_values
@@ -104,9 +105,7 @@ def objective(totals: dict[tuple[str, str], dict], routes: Sequence[Route], case
             q = t["wear"] if MEASURES[measure].BASIS == "index" else work * axle_scale(measure, study.objective)
             w = w + r.share * np.asarray(q, float) / r.distance
         per_case.append(np.asarray(w)[list(study.objective.axles)])
-    groups = [sum(lc.share * w for lc, w in zip(cases, per_case))] if block.objective.aggregate == "expected" else per_case
-    terms = [float(np.sum(w)) if MEASURES[measure].REDUCE == "sum" else float(np.max(w)) for w in groups]
-    return max(terms)
+    return max(float(t) for t in duty.objective_terms(per_case, cases, block, measure))
 
 
 def totals_of(st: Values, route: Route) -> dict:
