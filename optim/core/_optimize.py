@@ -10,6 +10,7 @@ import dataclasses
 from collections.abc import Iterable, Sequence
 from typing import TYPE_CHECKING, Any, cast
 
+import casadi as ca
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -18,8 +19,8 @@ from optim.core import _tread as tread
 from optim.core._design import vehicle_at
 from optim.core._evaluate import evaluate_design
 from optim.core._sobol import scale, sobol
-from optim.objectives import axle_output, every_axle_value
-from optim.problem import build_problem, problem_of
+from optim.objectives import MEASURES, axle_output, every_axle_value
+from optim.problem import build_problem, measured_sums, problem_of
 from optim.results import (
     BeyondBounds,
     CompareRow,
@@ -112,8 +113,16 @@ def objective_spread(problem: Problem, points: int = 64) -> float:
     (e.g. a two-axle vehicle's wear on a fixed path does not depend on its
     wheelbase): then every design is optimal and the report says so.
     """
-    sample = scale(sobol(len(problem.variables), points, seed=0), problem.lower, problem.upper)
-    values = np.array(problem.objective_function().map(points)(sample.T)).ravel()
+    return _spread(np.array(problem.objective_function().map(points)(_spread_sample(problem, points).T)).ravel())
+
+
+def _spread_sample(problem: Problem, points: int = 64) -> np.ndarray:
+    """The designs ``objective_spread`` evaluates (points x variables): a Sobol sample of the bounds."""
+    return scale(sobol(len(problem.variables), points, seed=0), problem.lower, problem.upper)
+
+
+def _spread(values: np.ndarray) -> float:
+    """(max - min)/max of the finite objective values of ``objective_spread``'s sample (NaN: none positive)."""
     values = values[np.isfinite(values)]
     if values.size == 0 or values.max() <= 0:
         return float("nan")
@@ -158,16 +167,19 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
     compare = cast("CompareSpec", study.compare)  # the pipeline asks for rows only where a study compares
     for kind in compare.kinds:
         first, base_outputs = None, None
-        for measure in compare.measures:
+        for j, measure in enumerate(compare.measures):
             problem = problem_of(study, kind=kind, measure=measure, caches=caches)
             result = _best(solve_local(problem, x0) for x0 in starts)
             # a row shows wear and handling only; they are the same expressions under every measure of a kind (one
-            # model evaluation, optim.problem.Graph), so the kind's first problem evaluates them, and the baseline once
-            first = problem if first is None else first
+            # model evaluation, optim.problem.Graph), so the kind's first problem evaluates them, and the baseline once;
+            # its graph at the design gives every measure's objective too (kind_objectives), and their spreads at once
+            if first is None:
+                first, objectives = problem, kind_objectives(problem, compare.measures)
+                spreads = np.array(objectives.map(64)(_spread_sample(problem).T))
             if base_outputs is None or not np.array_equal(problem.baseline, first.baseline):
                 base_outputs = evaluate_design(first, problem.baseline, friction=False)
-            base = _with_objective(base_outputs, problem, problem.baseline)
-            opt = _with_objective(evaluate_design(first, result.x, friction=False), problem, result.x)
+            base = _with_objective(base_outputs, objectives, j, problem.baseline)
+            opt = _with_objective(evaluate_design(first, result.x, friction=False), objectives, j, result.x)
             change = [100.0 * (o - b) / b if b else 0.0 for o, b in zip(opt["axle_wear"], base["axle_wear"])]
             values = {k: _measure_values(study, measure, e) for k, e in (("baseline", base), ("optimum", opt))}
             rows.append(CompareRow(
@@ -175,7 +187,7 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
                 measure=measure,
                 design=design_dict(problem, result.x),
                 status=result.status,
-                objective_spread=objective_spread(problem),
+                objective_spread=_spread(spreads[j]),
                 objective_baseline=base["objective"],
                 objective=opt["objective"],
                 objective_change_percent=100.0 * (opt["objective"] - base["objective"]) / base["objective"],
@@ -193,9 +205,20 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
     return rows
 
 
-def _with_objective(evaluation: dict[str, Any], problem: Problem, d: ArrayLike) -> dict[str, Any]:
-    """``evaluation`` of a design with ``problem``'s objective (what ``evaluate_design(problem, d)`` gives)."""
-    return {**evaluation, "objective": float(problem.objective_function()(np.asarray(d, float)))}
+def kind_objectives(problem: Problem, measures: Sequence[str]) -> ca.Function:
+    """d -> each of ``measures``' objective under ``problem``'s maneuver kind, one output per measure.
+
+    Each is what that measure's own problem's ``objective_function`` gives, the same operations on the same
+    numbers (its graph's objective, ``optim.problem.Graph``, is this reduction of the same outputs), built on
+    ``problem``'s graph at the design: one graph and one function for a kind's rows, not one per measure."""
+    out = problem.outputs
+    return ca.Function("objectives", [problem.d],
+                       [MEASURES[m].value(measured_sums(m, out, problem.study.objective)) for m in measures])
+
+
+def _with_objective(evaluation: dict[str, Any], objectives: ca.Function, j: int, d: ArrayLike) -> dict[str, Any]:
+    """``evaluation`` of a design with the objective of measure ``j`` of ``objectives`` (``kind_objectives``)."""
+    return {**evaluation, "objective": float(objectives(np.asarray(d, float))[j])}
 
 
 def _measure_values(study: Study, measure: str, evaluation: dict[str, Any]) -> list:

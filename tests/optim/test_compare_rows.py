@@ -1,5 +1,6 @@
 """The comparison's rows (``optim.core._optimize.compare_section``) evaluate wear and handling once per maneuver
-kind: every number of every row equals, bit for bit, the row's own problem evaluating its designs."""
+kind (its objectives and their spreads from one function of the kind's graph): every number of every row equals,
+bit for bit, the row's own problem evaluating its designs."""
 from pathlib import Path
 
 import numpy as np
@@ -8,7 +9,7 @@ import yaml
 
 from optim import Caches
 from optim.core._evaluate import evaluate_design
-from optim.core._optimize import compare_section
+from optim.core._optimize import compare_section, objective_spread
 from optim.pipeline import load_study
 from optim.problem import problem_of
 
@@ -37,3 +38,4 @@ def test_each_row_is_its_own_problems_evaluation(name, tmp_path):
         assert row.understeer_gradient_baseline == base["handling"]["understeer_gradient"]
         assert row.understeer_gradient == opt["handling"]["understeer_gradient"]
         assert row.objective_change_percent == 100.0 * (opt["objective"] - base["objective"]) / base["objective"]
+        assert row.objective_spread == objective_spread(problem) or np.isnan(row.objective_spread) and np.isnan(objective_spread(problem))
