@@ -175,7 +175,7 @@ def compare_section(study: Study, starts: Sequence[ArrayLike | None] = (None,), 
             # its graph at the design gives every measure's objective too (kind_objectives), and their spreads at once
             if first is None:
                 first, objectives = problem, kind_objectives(problem, compare.measures)
-                spreads = np.array(objectives.map(64)(_spread_sample(problem).T))
+                spreads = [np.array(v).ravel() for v in objectives.map(64).call([_spread_sample(problem).T])]
             if base_outputs is None or not np.array_equal(problem.baseline, first.baseline):
                 base_outputs = evaluate_design(first, problem.baseline, friction=False)
             base = _with_objective(base_outputs, objectives, j, problem.baseline)
@@ -218,7 +218,7 @@ def kind_objectives(problem: Problem, measures: Sequence[str]) -> ca.Function:
 
 def _with_objective(evaluation: dict[str, Any], objectives: ca.Function, j: int, d: ArrayLike) -> dict[str, Any]:
     """``evaluation`` of a design with the objective of measure ``j`` of ``objectives`` (``kind_objectives``)."""
-    return {**evaluation, "objective": float(objectives(np.asarray(d, float))[j])}
+    return {**evaluation, "objective": float(objectives.call([np.asarray(d, float)])[j])}
 
 
 def _measure_values(study: Study, measure: str, evaluation: dict[str, Any]) -> list:

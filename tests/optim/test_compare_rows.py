@@ -39,3 +39,22 @@ def test_each_row_is_its_own_problems_evaluation(name, tmp_path):
         assert row.understeer_gradient == opt["handling"]["understeer_gradient"]
         assert row.objective_change_percent == 100.0 * (opt["objective"] - base["objective"]) / base["objective"]
         assert row.objective_spread == objective_spread(problem) or np.isnan(row.objective_spread) and np.isnan(objective_spread(problem))
+
+
+def test_a_row_is_the_same_in_a_comparison_of_one_measure(tmp_path):
+    # each kind's objectives are one function's outputs: with one measure it has one output, and the row is the same
+    spec = yaml.safe_load((ROOT / "studies" / "heavy_passenger_vehicle.yaml").read_text())
+    speeds = spec["maneuver"]["speeds_kmh"]
+    spec["maneuver"]["speeds_kmh"] = [speeds[0], speeds[-1]]
+    measures = spec["compare"]["measures"]
+    assert len(measures) > 1
+    rows = {}
+    for chosen in (measures, measures[-1:]):
+        spec["compare"]["measures"] = chosen
+        (tmp_path / "study.yaml").write_text(yaml.safe_dump(spec))
+        rows[len(chosen)] = compare_section(load_study(tmp_path / "study.yaml"), caches=Caches())
+    alone = rows[1]
+    assert [r.measure for r in alone] == measures[-1:] * len(spec["compare"]["kinds"])
+    for row in alone:
+        among = next(r for r in rows[len(measures)] if (r.kind, r.measure) == (row.kind, row.measure))
+        assert row == among
