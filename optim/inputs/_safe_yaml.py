@@ -9,10 +9,16 @@ Scalars resolve by the YAML 1.2 core schema: ``true``/``false``, ``null``/``~``,
 ``0x`` integers, decimal floats and ``.inf``/``.nan``; everything else is a string. So ``25:00``
 (YAML 1.1 sexagesimal), ``yes``/``on``, ``2024-01-01`` and ``1_000`` stay strings, and the typed
 schema refuses them where it wants a number.
+
+Files are parsed by libyaml's C parser where PyYAML has it (5-10 times faster per study file than the
+pure-Python parser, with the same events, nodes and line marks); a file that libyaml or a check refuses,
+and the few texts libyaml reads more leniently (``_parsed``), are parsed again by the pure-Python parser,
+whose reading and message decide. So what a file gives, data or message, does not depend on libyaml.
 """
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, NoReturn
 
@@ -58,6 +64,44 @@ def _int_core(loader: _Loader, node: ScalarNode) -> int:
 
 
 _Loader.add_constructor("tag:yaml.org,2002:int", _int_core)  # 1.1's constructor reads "012" as octal
+
+
+def _refusing(construct: Callable, tag: str) -> Callable:
+    """``construct`` that refuses a value its tag cannot hold (``!!int abc``, ``!!bool maybe``) as malformed YAML."""
+    kind = tag.rpartition(":")[2]
+
+    def checked(loader: _Loader, node: yaml.Node) -> object:
+        try:
+            return construct(loader, node)
+        except (ValueError, KeyError, TypeError, AttributeError, OverflowError):
+            short = isinstance(node.value, str) and len(node.value) <= 40
+            shown = repr(node.value) if short else f"(a value of {len(node.value)} characters)"
+            raise yaml.constructor.ConstructorError(None, None, f"!!{kind} {shown}: not a valid {kind}",
+                                                    node.start_mark) from None
+
+    return checked
+
+
+for _tag, _construct in list(_Loader.yaml_constructors.items()):
+    if _tag is not None:
+        _Loader.add_constructor(_tag, _refusing(_construct, _tag))
+
+
+if yaml.__with_libyaml__:
+    class _CLoader(yaml.cyaml.CParser, yaml.constructor.SafeConstructor, yaml.resolver.Resolver):
+        """``_Loader`` on libyaml's parser and composer: the same resolvers and constructors (the same dicts)."""
+
+        yaml_implicit_resolvers = _Loader.yaml_implicit_resolvers
+        yaml_constructors = _Loader.yaml_constructors
+
+        def __init__(self, stream: str) -> None:
+            yaml.cyaml.CParser.__init__(self, stream)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+
+    LOADERS: tuple[type, ...] = (_CLoader, _Loader)
+else:  # a PyYAML built without libyaml: the pure-Python parser alone
+    LOADERS = (_Loader,)
 
 
 def _dotted(path: tuple) -> str:
@@ -141,10 +185,10 @@ class _Walk:
         return top if top is not None and top.kind == "map" and top.expect_key else None
 
     def scalar(self, ev: ScalarEvent) -> None:
-        """A plain value: at most ``MAX_STRING`` characters, an integer of at most ``MAX_INT_DIGITS`` digits."""
+        """A plain value (style None, libyaml's ''): at most ``MAX_STRING`` characters, an integer of at most ``MAX_INT_DIGITS`` digits."""
         if len(ev.value) > MAX_STRING:
             self.fail(ev, self.here(), f"a value of {len(ev.value)} characters (the limit is {MAX_STRING})")
-        if ev.style is None and len(ev.value) > MAX_INT_DIGITS and _PLAIN_INT.fullmatch(ev.value):
+        if not ev.style and len(ev.value) > MAX_INT_DIGITS and _PLAIN_INT.fullmatch(ev.value):
             self.fail(ev, self.here(), f"an integer of {len(ev.value.lstrip('+-'))} digits: too large for any value of a study "
                       f"(at most {MAX_INT_DIGITS} digits)")
         top = self.expects_key()
@@ -167,10 +211,10 @@ class _Walk:
         self.advance(ev)
 
 
-def check_events(text: str, path: Path) -> None:
+def check_events(text: str, path: Path, loader: type = _Loader) -> None:
     """Walk the event stream once (no tree, no recursion) and refuse aliases and anything too big."""
     walk = _Walk(path)
-    for ev in yaml.parse(text, Loader=_Loader):
+    for ev in yaml.parse(text, Loader=loader):
         if isinstance(ev, AliasEvent):
             walk.fail(ev, walk.here(), f"YAML aliases (*{ev.anchor}) are not allowed in a study file: write the value out")
         if isinstance(ev, (ScalarEvent, MappingStartEvent, SequenceStartEvent)):
@@ -204,18 +248,62 @@ def _line_index(node: ScalarNode | MappingNode | SequenceNode, path: tuple = (),
     return index
 
 
+def parse(text: str, path: Path, loader: type = _Loader) -> tuple[yaml.Node | None, object]:
+    """(root node, data) of a file's text on one loader, its events checked first. Raises StudyError, or
+    yaml.YAMLError where the text is not YAML."""
+    check_events(text, path, loader)
+    reader = loader(text)
+    try:
+        node = reader.get_single_node()
+        return node, (reader.construct_document(node) if node is not None else None)
+    finally:
+        reader.dispose()
+
+
+_LENIENT = re.compile("[\t\ufeff]")  # characters libyaml reads where the pure-Python parser refuses them (_parsed)
+
+
+def _plain_with(node: yaml.Node | None, chars: str) -> bool:
+    """Has the tree a plain scalar holding one of ``chars``?"""
+    stack = [node] if node is not None else []
+    while stack:
+        n = stack.pop()
+        if isinstance(n, yaml.ScalarNode):
+            if not n.style and any(c in n.value for c in chars):
+                return True
+        elif isinstance(n, yaml.SequenceNode):
+            stack += n.value
+        elif isinstance(n, yaml.MappingNode):
+            stack += [part for pair in n.value for part in pair]
+    return False
+
+
+def _parsed(text: str, path: Path) -> tuple[yaml.Node | None, object]:
+    """``parse`` on libyaml where it reads the file as the pure-Python parser does, else on the pure-Python parser.
+
+    libyaml reads more than the pure-Python parser in three places: tabs between tokens, where YAML allows
+    them (``200.0\t# m``), a byte-order mark inside the text (it skips it), and ``?`` inside a plain scalar of
+    a flow list or mapping (``[20?, 40]``). A text with a tab or a byte-order mark, or a plain scalar with a
+    ``?``, and any text libyaml refuses or a check refuses, is read by the pure-Python parser: its reading
+    decides, and its message is the message. So libyaml's result is
+    used only where it is the pure-Python parser's (``tests/optim/inputs/test_safe_yaml.py`` compares them)."""
+    if len(LOADERS) > 1 and not _LENIENT.search(text):
+        try:
+            node, data = parse(text, path, LOADERS[0])
+        except (yaml.YAMLError, StudyError):
+            pass
+        else:
+            if not _plain_with(node, "?"):
+                return node, data
+    return parse(text, path, LOADERS[-1])
+
+
 def load_yaml(path: Path) -> tuple[dict, dict]:
     """Safe-load a study file: (data, line index of every dotted path). Raises StudyError."""
     path = Path(path)
     text = read_text(path)
     try:
-        check_events(text, path)
-        loader = _Loader(text)
-        try:
-            node = loader.get_single_node()
-            data = loader.construct_document(node) if node is not None else None
-        finally:
-            loader.dispose()
+        node, data = _parsed(text, path)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         if mark is None and isinstance(exc, yaml.reader.ReaderError):

@@ -5,6 +5,8 @@ import sys
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from optim import StudyError
 from optim.inputs import _safe_yaml as safe_yaml
@@ -68,6 +70,8 @@ def test_deep_nesting_is_refused_without_recursion(tmp_path):
     ("a: 1\na: 2\n", "s.yaml:2: a: duplicate key"),
     ("[1]: 2\n", "a key must be a plain value"),
     ("a: [1,\n", "malformed YAML"),
+    ("a: 1\nb: !!int study\n", "s.yaml:2: (file): malformed YAML: !!int 'study': not a valid int"),  # a tag its value cannot hold
+    ("a: !!bool maybe\n", "s.yaml:1: (file): malformed YAML: !!bool 'maybe': not a valid bool"),
     ("- 1\n", "s.yaml:1: (top level): the study file must be a mapping"),
 ])
 def test_bad_files_are_one_line_errors(tmp_path, data, needle):
@@ -86,3 +90,104 @@ def test_file_size_is_capped_before_reading(tmp_path):
 def test_merge_key_is_not_special(tmp_path):
     msg = error_of(tmp_path, GOOD + "<<: {study: other}\n", load_study)
     assert "unknown key '<<'" in msg
+
+
+# ---------------------------------------------------------------- libyaml and the pure-Python parser read alike
+STUDIES = sorted((ROOT / "studies").rglob("*.yaml"))
+PURE = safe_yaml._Loader
+needs_libyaml = pytest.mark.skipif(len(safe_yaml.LOADERS) < 2, reason="this PyYAML has no libyaml")
+
+
+def events(text: str, loader: type) -> list[tuple]:
+    """Every event with its value, anchor, plain or quoted style and start and end marks."""
+    import yaml
+
+    return [(type(ev).__name__, getattr(ev, "value", None), getattr(ev, "anchor", None), getattr(ev, "style", None) or None,
+             ev.start_mark.line, ev.start_mark.column, ev.end_mark.line, ev.end_mark.column)
+            for ev in yaml.parse(text, Loader=loader)]
+
+
+def nodes(node) -> list[tuple]:
+    """The tree as (kind, tag, value or size, style, start line, column, end line, column), depth first."""
+    out, stack = [], [node]
+    while stack:
+        n = stack.pop()
+        value = n.value if isinstance(n.value, str) else len(n.value)
+        style = getattr(n, "style", None) or getattr(n, "flow_style", None)  # plain: None (pure) or "" (libyaml)
+        out.append((type(n).__name__, n.tag, value, style or None, n.start_mark.line, n.start_mark.column,
+                    n.end_mark.line, n.end_mark.column))
+        if not isinstance(n.value, str):
+            stack += [part for item in n.value for part in (item if isinstance(item, tuple) else (item,))]
+    return out
+
+
+@needs_libyaml
+@pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.relative_to(ROOT / "studies").as_posix())
+def test_libyaml_gives_the_pure_parsers_events_nodes_and_lines_for_every_shipped_study(path):
+    text = safe_yaml.read_text(path)
+    assert events(text, safe_yaml.LOADERS[0]) == events(text, PURE)
+    (c_node, c_data), (py_node, py_data) = safe_yaml.parse(text, path, safe_yaml.LOADERS[0]), safe_yaml.parse(text, path, PURE)
+    assert nodes(c_node) == nodes(py_node) and c_data == py_data
+    assert safe_yaml._line_index(c_node) == safe_yaml._line_index(py_node)
+    assert not safe_yaml._LENIENT.search(text) and not safe_yaml._plain_with(c_node, "?")  # so load_yaml reads it on libyaml
+
+
+def outcome(tmp_path, text: str) -> tuple:
+    """What load_yaml makes of a text: ("read", data, lines), or ("refused", the messages of its StudyError)."""
+    p = tmp_path / "s.yaml"
+    p.write_text(text, encoding="utf-8")
+    try:
+        return ("read", *load_yaml(p))
+    except StudyError as exc:
+        return "refused", exc.messages
+
+
+BROKEN = [
+    GOOD.replace("maneuver:", "maneuver: [", 1),  # an unclosed list
+    GOOD.replace("kind:", "kind: 'step", 1),  # an unclosed quote
+    GOOD + "deep: " + "[" * 40 + "]" * 40 + "\n",  # past the depth limit
+    GOOD + "again: *nothing\n",  # an alias (of no anchor)
+    GOOD.replace("study:", "study: &s", 1) + "copy: *s\n",  # an anchor and its alias
+    GOOD + "study: twice\n",  # a duplicate key
+    GOOD + "bell: \x07\n",  # a control character
+    GOOD + "x: {a: 1, a\n",  # an unclosed mapping at the end
+    # what libyaml reads and the pure-Python parser refuses: read by the pure-Python parser (load_yaml's _parsed)
+    GOOD.replace("speeds_kmh: [", "speeds_kmh: [20?, ", 1),
+    GOOD.replace("\nmaneuver:", "\nmaneuver:\t# a tab before a comment", 1),
+]
+BOM_INSIDE = GOOD.replace("\nmaneuver:", "\n\ufeffmaneuver:", 1)  # libyaml skips it; the pure-Python parser keeps it
+
+
+@needs_libyaml
+def test_a_broken_file_gives_the_pure_parsers_message_on_libyaml_too(tmp_path, monkeypatch):
+    with_libyaml = [outcome(tmp_path, text) for text in BROKEN]
+    monkeypatch.setattr(safe_yaml, "LOADERS", (PURE,))
+    pure = [outcome(tmp_path, text) for text in BROKEN]
+    assert with_libyaml == pure
+    assert all(o[0] == "refused" and len(o[1]) >= 1 and LINE.match(o[1][0]) for o in pure), pure  # file:line: key: what
+    assert all("malformed YAML" in o[1][0] for o in pure[-2:])  # what libyaml alone would have read
+    # a byte-order mark inside the text: part of the key, as the pure-Python parser reads it (the schema refuses the key)
+    assert "\ufeffmaneuver" in outcome(tmp_path, BOM_INSIDE)[1]
+    monkeypatch.undo()
+    assert "\ufeffmaneuver" in outcome(tmp_path, BOM_INSIDE)[1]
+
+
+MUTATIONS = ["\t", " ", "\n", "\r", "\x85", "\u2028", ":", ": ", "- ", "[", "]", "{", "}", ",", "&a ", "*a", "!!int ", "!!str ",
+             "%YAML 1.2\n", "---\n", "...\n", "'", '"', "#", " #", "|", ">", "?", "? ", "\x07", "\ufeff", "\u00e9", "0x", "1e5",
+             "~", "\\", "-", "<<: ", "\xa0"]
+
+
+@needs_libyaml
+@settings(max_examples=100, derandomize=True, database=None, deadline=None,
+          suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(st.lists(st.tuples(st.integers(0, len(GOOD)), st.sampled_from(MUTATIONS), st.integers(0, 4)), min_size=1, max_size=4))
+def test_a_mutated_study_reads_alike_on_libyaml_and_the_pure_parser(tmp_path, monkeypatch, edits):
+    """The shipped van study with characters inserted and deleted (the characters where the parsers' readings of
+    YAML differ, as those of its syntax): load_yaml's data, lines or messages are those of the pure-Python parser."""
+    text = GOOD
+    for at, insert, cut in edits:
+        text = text[:at] + insert + text[at + cut:]
+    with_libyaml = outcome(tmp_path, text)
+    with monkeypatch.context() as m:
+        m.setattr(safe_yaml, "LOADERS", (PURE,))
+        assert outcome(tmp_path, text) == with_libyaml
