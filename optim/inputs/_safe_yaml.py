@@ -211,10 +211,16 @@ class _Walk:
         self.advance(ev)
 
 
+class _PureParserDecides(Exception):
+    """libyaml read a plain scalar with a ``?`` (``_parsed``): the pure-Python parser reads the file instead."""
+
+
 def check_events(text: str, path: Path, loader: type = _Loader) -> None:
     """Walk the event stream once (no tree, no recursion) and refuse aliases and anything too big."""
     walk = _Walk(path)
     for ev in yaml.parse(text, Loader=loader):
+        if loader is not _Loader and isinstance(ev, ScalarEvent) and not ev.style and "?" in ev.value:
+            raise _PureParserDecides
         if isinstance(ev, AliasEvent):
             walk.fail(ev, walk.here(), f"YAML aliases (*{ev.anchor}) are not allowed in a study file: write the value out")
         if isinstance(ev, (ScalarEvent, MappingStartEvent, SequenceStartEvent)):
@@ -263,38 +269,21 @@ def parse(text: str, path: Path, loader: type = _Loader) -> tuple[yaml.Node | No
 _LENIENT = re.compile("[\t\ufeff]")  # characters libyaml reads where the pure-Python parser refuses them (_parsed)
 
 
-def _plain_with(node: yaml.Node | None, chars: str) -> bool:
-    """Has the tree a plain scalar holding one of ``chars``?"""
-    stack = [node] if node is not None else []
-    while stack:
-        n = stack.pop()
-        if isinstance(n, yaml.ScalarNode):
-            if not n.style and any(c in n.value for c in chars):
-                return True
-        elif isinstance(n, yaml.SequenceNode):
-            stack += n.value
-        elif isinstance(n, yaml.MappingNode):
-            stack += [part for pair in n.value for part in pair]
-    return False
-
-
 def _parsed(text: str, path: Path) -> tuple[yaml.Node | None, object]:
     """``parse`` on libyaml where it reads the file as the pure-Python parser does, else on the pure-Python parser.
 
     libyaml reads more than the pure-Python parser in three places: tabs between tokens, where YAML allows
     them (``200.0\t# m``), a byte-order mark inside the text (it skips it), and ``?`` inside a plain scalar of
-    a flow list or mapping (``[20?, 40]``). A text with a tab or a byte-order mark, or a plain scalar with a
-    ``?``, and any text libyaml refuses or a check refuses, is read by the pure-Python parser: its reading
-    decides, and its message is the message. So libyaml's result is
-    used only where it is the pure-Python parser's (``tests/optim/inputs/test_safe_yaml.py`` compares them)."""
+    a flow list or mapping (``[20?, 40]``). A text with a tab or a byte-order mark, one whose events reach a
+    plain scalar with a ``?``, and one that libyaml does not parse, are read by the pure-Python parser: its
+    reading decides, and its message is the message. Up to where libyaml stops, both give the same events,
+    so a check's refusal (an alias, a depth) is the same on either (``tests/optim/inputs/test_safe_yaml.py``
+    compares them)."""
     if len(LOADERS) > 1 and not _LENIENT.search(text):
         try:
-            node, data = parse(text, path, LOADERS[0])
-        except (yaml.YAMLError, StudyError):
+            return parse(text, path, LOADERS[0])
+        except (yaml.YAMLError, _PureParserDecides):
             pass
-        else:
-            if not _plain_with(node, "?"):
-                return node, data
     return parse(text, path, LOADERS[-1])
 
 

@@ -129,7 +129,7 @@ def test_libyaml_gives_the_pure_parsers_events_nodes_and_lines_for_every_shipped
     (c_node, c_data), (py_node, py_data) = safe_yaml.parse(text, path, safe_yaml.LOADERS[0]), safe_yaml.parse(text, path, PURE)
     assert nodes(c_node) == nodes(py_node) and c_data == py_data
     assert safe_yaml._line_index(c_node) == safe_yaml._line_index(py_node)
-    assert not safe_yaml._LENIENT.search(text) and not safe_yaml._plain_with(c_node, "?")  # so load_yaml reads it on libyaml
+    assert not safe_yaml._LENIENT.search(text)  # and libyaml's parse ran to its end above: load_yaml reads it on libyaml
 
 
 def outcome(tmp_path, text: str) -> tuple:
