@@ -1,4 +1,5 @@
 """Reading a study file: bounded, YAML 1.2 core schema, UTF-8, one ``file:line: key: what`` line per problem."""
+import os
 import re
 import subprocess
 import sys
@@ -177,8 +178,9 @@ MUTATIONS = ["\t", " ", "\n", "\r", "\x85", "\u2028", ":", ": ", "- ", "[", "]",
              "~", "\\", "-", "<<: ", "\xa0"]
 
 
+# 50 examples, about 8 ms each (the pure-Python parse most of it); FUZZ_EXAMPLES=5000 is the long run
 @needs_libyaml
-@settings(max_examples=100, derandomize=True, database=None, deadline=None,
+@settings(max_examples=int(os.environ.get("FUZZ_EXAMPLES", "50")), derandomize=True, database=None, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(st.tuples(st.integers(0, len(GOOD)), st.sampled_from(MUTATIONS), st.integers(0, 4)), min_size=1, max_size=4))
 def test_a_mutated_study_reads_alike_on_libyaml_and_the_pure_parser(tmp_path, monkeypatch, edits):
