@@ -35,10 +35,12 @@ EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "100"))
 OWNER = Caches()  # the cases' cores share graphs and solvers where their structure is one
 FULL_RUN = "light_commercial_vehicle.yaml"  # the quickest shipped study: valid mutations of it run end to end
 BASES = {p.name: p.read_text() for p in sorted((ROOT / "studies").glob("*.yaml")) if not p.name.startswith("routes_")}
-PARSED = {name: yaml.safe_load(text) for name, text in BASES.items()}  # read once; each example mutates a deep copy
-# libyaml's emitter where PyYAML has it: the same text as yaml.safe_dump, several times faster per example (no new
-# literal here: hypothesis draws from the constants of the test's source, and a new one would change the examples)
+# libyaml's loader and emitter where PyYAML has them: the same data as yaml.safe_load and the same text as
+# yaml.safe_dump, several times faster (no new literal here: hypothesis draws from the constants of the test's
+# source, and a new one would change the examples)
+LOADER = yaml.CSafeLoader if yaml.__with_libyaml__ else yaml.SafeLoader
 DUMPER = yaml.CSafeDumper if yaml.__with_libyaml__ else yaml.SafeDumper
+PARSED = {name: yaml.load(text, Loader=LOADER) for name, text in BASES.items()}  # read once; each example mutates a deep copy
 # nesting past the reader's depth limit: four times it is refused like any depth beyond (the 5000 levels past the
 # interpreter's recursion limit are tests/optim/inputs/test_safe_yaml.py's); PyYAML's pure-Python scanner costs the
 # square of the depth within its 1024-character look-ahead, 0.2 s an example at 5000 levels, a few ms here
