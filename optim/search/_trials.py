@@ -31,14 +31,22 @@ POLL = 0.5  # s, progress of several workers
 
 
 def run_trials(args: worker.WorkerArgs, workers: int, problem: Problem | None = None) -> None:
-    """One worker in this process, or ``workers`` spawned processes (each with its own storage connection)."""
+    """One worker in this process, or ``workers`` processes (each with its own storage connection).
+
+    With this process's ``problem`` and where ``fork`` exists, the workers are forked with it, as the
+    single worker beside the core is (``start``): a worker then costs neither an interpreter's start-up,
+    the engine's imports nor a build of the problem (about 1.5-2 s of CPU each), and evaluates the same
+    functions. Otherwise they are spawned and build the problem from the pickled study.
+    """
     if workers == 1:
         worker.run(args, 0, problem)
         return
 
-    ctx = mp.get_context("spawn")
+    fork = problem is not None and "fork" in mp.get_all_start_methods()
+    ctx = mp.get_context("fork" if fork else "spawn")
     quiet = replace(args, progress=False)  # this process shows the workers' progress
-    procs = [ctx.Process(target=worker.child_main, args=(quiet, k), name=f"optuna-worker-{k}") for k in range(workers)]
+    procs = [ctx.Process(target=worker.child_main, args=(quiet, k, problem if fork else None), name=f"optuna-worker-{k}")
+             for k in range(workers)]
     with spawn_without_main():  # the workers need nothing of the calling script: it is not run again
         for p in procs:
             p.start()
@@ -170,7 +178,7 @@ def _finish(started: Started, problem: Problem) -> None:
         # as the run's own (optim.rundir), after cutting a line torn by its death
         if started.default:
             storage.repair_journal(Path(started.spec))
-    run_trials(started.args, started.settings.workers, problem if started.settings.workers == 1 else None)
+    run_trials(started.args, started.settings.workers, problem)
 
 
 def collect(started: Started, problem: Problem) -> tuple[list[Trial], TrialCounts, float]:

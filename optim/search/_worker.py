@@ -1,9 +1,11 @@
 """One optuna worker: runs trials on a shared storage until the study has its count.
 
-A worker is a process (``run`` in the main process for one worker, or in
-``spawn``-ed child processes for ``--workers N``); it gets the validated
-``Study`` by pickle (so a study built in code is searched too) and builds its
-problem itself, so nothing casadi crosses a process boundary.
+A worker is a process (``run`` in the main process, or in child processes
+for ``--workers N``). Where the platform forks (Linux), the children are
+forked from the run with its problem already built (``child_main``'s
+``problem``); elsewhere they are ``spawn``-ed, get the validated ``Study`` by
+pickle (so a study built in code is searched too) and build the problem
+themselves, so nothing casadi crosses a process boundary.
 
 Counting: the study is done when it holds ``trials`` COMPLETE trials. Before
 a trial evaluates its design it claims a slot: if the COMPLETE trials plus

@@ -30,11 +30,14 @@ GRID_STUDY = "study: grid_mem\n" + VEHICLE.format() + textwrap.dedent("""\
     objective: {measure: total}
     search: {trials: 2, sampler: random, multistart: 0, polish: 0, grid_points: N}
     """)
+# runs the studies given as (study, out) pairs one after another, printing the process's peak after each: the
+# high-water mark only grows, so with the smaller study first the second peak is the larger study's
 PEAK = textwrap.dedent("""\
     import resource, sys
     from optim.cli import run_main
-    assert run_main([sys.argv[1], "--out", sys.argv[2], "--no-figures", *sys.argv[3:]]) == 0
-    print(own_peak(), resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024)
+    for study, out in zip(sys.argv[1::2], sys.argv[2::2]):
+        assert run_main([study, "--out", out, "--no-figures"]) == 0
+        print("peak", max(own_peak(), resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024), flush=True)
     """)
 # this process's own high-water mark: ru_maxrss of RUSAGE_SELF would keep the peak of the process that exec'd
 # it (Linux carries it across execve), so a child of a large test process would report that one's peak
@@ -64,15 +67,17 @@ def grid_study(folder: Path, n: int) -> Path:
 
 
 def test_the_grid_estimate_is_within_2x_of_the_measured_peak(tmp_path):
-    """Two grid sizes run at once in child processes: the growth of the peak between them against the estimate's."""
+    """Two grid sizes run one after the other in a child process: the growth of its peak between them against
+    the estimate's. One process, not one per size: the start-up, the imports and the problem's build are paid
+    once. What the first run leaves behind (its caches, and freed memory the allocator keeps) makes the growth
+    come out larger than between two fresh processes (about 108 MB against 90 MB for an estimate of 125 MB),
+    which is the safe side: an estimate too small fails sooner."""
     sizes = (100, 450)  # 10 000 and 202 500 points
-    procs = {n: subprocess.Popen([sys.executable, "-c", PEAK, str(grid_study(tmp_path, n)), str(tmp_path / f"out{n}")],
-                                 cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for n in sizes}
-    peak = {}
-    for n, p in procs.items():
-        out, err = p.communicate(timeout=600)
-        assert p.returncode == 0, err[-2000:]
-        peak[n] = max(map(int, out.split()[-2:]))
+    args = [str(a) for n in sizes for a in (grid_study(tmp_path, n), tmp_path / f"out{n}")]
+    p = subprocess.run([sys.executable, "-c", PEAK, *args], cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    peak = dict(zip(sizes, (int(line.split()[1]) for line in p.stdout.splitlines() if line.startswith("peak "))))
+    assert len(peak) == 2, p.stdout
     est = {n: dict(limits.estimates(load_study(grid_study(tmp_path, n)).config))[("search", "grid_points")] for n in sizes}
     grown, estimated = peak[450] - peak[100], est[450] - est[100]
     assert 0.5 < estimated / grown < 2.0, (grown, estimated)

@@ -8,6 +8,7 @@ from __future__ import annotations
 import io
 
 from optim.runtime._progress import Lines, bar, is_progress
+from tests.optim.sweep.test_resume import VEHICLE
 from tests.optim.test_rundir_concurrency import Writer
 
 
@@ -54,9 +55,11 @@ def test_a_bar_on_a_terminal_and_nothing_when_disabled():
 
 def test_a_search_in_a_log_reports_its_trials(tmp_path):
     study = tmp_path / "s.yaml"
+    # the heavy vehicle's numbers without its tyre files: no tyres stage (cvxpy's import and the Magic Formula
+    # solves, most of the run's CPU); the search's and the Pareto's progress lines are what is tested
     study.write_text("""
 study: logged
-vehicle: {preset: heavy_passenger_vehicle}
+""" + VEHICLE.format() + """\
 maneuver: {kind: fixed_path, radius: 150.0, speeds_kmh: [30, 60, 90]}
 design:
   variables: [{name: steer, axle: front2, bounds: [0.3, 1.0]}]

@@ -18,6 +18,7 @@ from optim.cli import run_main
 from optim.pipeline import load_study
 from optim.schema import SweepSpec
 from optim.sweep._runner import run_sweep
+from tests.optim.sweep.test_resume import VEHICLE
 
 STUDY = """
 study: sweep_dask
@@ -90,6 +91,9 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
     # is what costs here
     spec["sweep"].update(points=400, chunk_size=100)
     spec.pop("sensitivity", None)
+    # the preset's linear numbers without its tyre files: no tyres stage in the run's own process (cvxpy's import
+    # and the Magic Formula solves, most of its CPU); the sweep's chunks on the worker are what is tested
+    spec["vehicle"] = yaml.safe_load(VEHICLE.format())["vehicle"]
     study.write_text(yaml.safe_dump(spec))
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     procs = []
@@ -97,10 +101,12 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
         argv = shlex.split(scheduler.replace("--port 8786", f"--port {port}")) + ["--dashboard-address", ":0"]
         procs.append(subprocess.Popen([str(dask), *argv[1:]], cwd=tmp_path, env=env,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
-        # one worker process under its nanny (the documented line asks one per core): each further one
-        # would repeat the same start-up and import of the package
+        # one worker process (the documented line asks one per core): each further one would repeat the same
+        # start-up and import of the package; and without its nanny, the process that would supervise it (and
+        # restart it if it died, which no test here makes it do), so the worker is the command's own process
         assert "--nworkers 2" in worker
-        argv = shlex.split(worker.replace("tcp://A:8786", address).replace("--nworkers 2", "--nworkers 1")) + ["--no-dashboard"]
+        argv = shlex.split(worker.replace("tcp://A:8786", address).replace("--nworkers 2", "--nworkers 1")) + [
+            "--no-dashboard", "--no-nanny"]
         procs.append(subprocess.Popen([str(dask), *argv[1:]], cwd=tmp_path, env=env,
                                       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True))
         cmd = shlex.split(run.replace("tcp://A:8786", address).replace("studies/heavy_passenger_vehicle_sweep.yaml", str(study)))
@@ -109,9 +115,8 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
         # the processes under test are the scheduler and the worker
         assert run_main([*cmd[3:], "--out", str(tmp_path / "dask"), "--no-figures"]) == 0
     finally:
-        for p in procs:
+        for p in reversed(procs):  # the worker first: it says goodbye to a scheduler that is still there
             os.killpg(p.pid, signal.SIGTERM)
-        for p in procs:
             p.wait(timeout=60)
     # the reference: the same study's sweep, in-process (the rows only: the run's other stages are not compared)
     local = load_study(study)
