@@ -43,7 +43,7 @@ def run_trials(args: worker.WorkerArgs, workers: int, problem: Problem | None = 
         return
 
     fork = problem is not None and "fork" in mp.get_all_start_methods()
-    ctx = mp.get_context("fork" if fork else "spawn")
+    ctx = mp.get_context("fork") if fork else mp.get_context("spawn")
     quiet = replace(args, progress=False)  # this process shows the workers' progress
     procs = [ctx.Process(target=worker.child_main, args=(quiet, k, problem if fork else None), name=f"optuna-worker-{k}")
              for k in range(workers)]
