@@ -12,7 +12,9 @@ import subprocess
 from pathlib import Path
 
 import pytest
+import yaml
 
+from models.presets import light_commercial_vehicle
 from optim import Caches, StudyError, run, rundir
 from optim.cli import run_main
 from optim.pipeline import load_study
@@ -42,10 +44,26 @@ def snapshot(folder: Path) -> dict:
 
 
 @pytest.fixture(scope="module")
-def complete(tmp_path_factory):
+def van(tmp_path_factory) -> Path:
+    """The van study (its name, maneuver and design) on the preset's linear numbers, without its tyre files and
+    its compare block: what is tested is the folder a run writes, not the tyres stage or the other manoeuvres'
+    answers, which cost most of a run's CPU (cvxpy, the Magic Formula solves, four more IPOPT problems)."""
+    spec = yaml.safe_load(VAN.read_text())
+    veh = light_commercial_vehicle()
+    spec["vehicle"] = {"mass": veh.mass, "yaw_inertia": veh.yaw_inertia, "axles": [
+        {"name": a.name, "x": a.x, "cornering_stiffness": a.cornering_stiffness, "load": a.load, "steer": a.steer,
+         "tyres": a.tyres} for a in veh.axles]}
+    del spec["compare"]
+    path = tmp_path_factory.mktemp("study") / "light_commercial_vehicle.yaml"
+    path.write_text(yaml.safe_dump(spec, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="module")
+def complete(tmp_path_factory, van):
     """A complete run of the van study (made once), and a copy factory."""
     out = tmp_path_factory.mktemp("van") / "out"
-    run(VAN, out, FAST, caches=OWNER)
+    run(van, out, FAST, caches=OWNER)
     return out
 
 
@@ -74,11 +92,11 @@ def test_a_changed_artefact_makes_the_folder_not_complete(complete, tmp_path):
     assert rundir.main([str(out)]) == 1
 
 
-def test_second_run_into_a_locked_folder_exits_2_naming_folder_and_pid(complete, tmp_path, capsys):
+def test_second_run_into_a_locked_folder_exits_2_naming_folder_and_pid(complete, van, tmp_path, capsys):
     out = copy_of(complete, tmp_path / "out")
     before = snapshot(out)
-    with pytest.raises(KeyboardInterrupt), rundir.RunDir(out, load_study(VAN), {}):  # holds the lock, on its own open file
-        assert run_main([str(VAN), "--out", str(out), "--no-figures"]) == 2
+    with pytest.raises(KeyboardInterrupt), rundir.RunDir(out, load_study(van), {}):  # holds the lock, on its own open file
+        assert run_main([str(van), "--out", str(out), "--no-figures"]) == 2
         raise KeyboardInterrupt  # the first run ends without publishing
     err = capsys.readouterr().err
     assert f"--out {out}: another run (pid {os.getpid()}) is writing into this folder" in err
@@ -86,7 +104,7 @@ def test_second_run_into_a_locked_folder_exits_2_naming_folder_and_pid(complete,
     assert {k: v for k, v in after.items() if not k.startswith(".staging-")} == before  # the first run had not published
 
 
-def test_failed_run_leaves_the_previous_complete_run_intact(complete, tmp_path, monkeypatch):
+def test_failed_run_leaves_the_previous_complete_run_intact(complete, van, tmp_path, monkeypatch):
     out = copy_of(complete, tmp_path / "out")
     before = snapshot(out)
     import optim.pipeline as pipeline
@@ -97,7 +115,7 @@ def test_failed_run_leaves_the_previous_complete_run_intact(complete, tmp_path, 
 
     monkeypatch.setattr(pipeline, "_write", broken)
     with pytest.raises(RuntimeError):
-        run(VAN, out, FAST, caches=OWNER)
+        run(van, out, FAST, caches=OWNER)
     staging = rundir.active_staging(out)
     assert json.loads((staging / "run.json").read_text())["status"] == "failed"
     assert {k: v for k, v in snapshot(out).items() if not k.startswith(".staging-")} == before
@@ -105,23 +123,23 @@ def test_failed_run_leaves_the_previous_complete_run_intact(complete, tmp_path, 
 
     monkeypatch.setattr(pipeline, "_write", lambda *a: (_ for _ in ()).throw(KeyboardInterrupt()))
     with pytest.raises(KeyboardInterrupt):
-        run(VAN, out, FAST, caches=OWNER)
+        run(van, out, FAST, caches=OWNER)
     assert json.loads((rundir.active_staging(out) / "run.json").read_text())["status"] == "interrupted"
     assert len([p for p in out.iterdir() if p.name.startswith(".staging-")]) == 1  # the failed one was cleaned
 
     monkeypatch.undo()
     (out / ".results.json.abc12345.tmp").write_text("a temp file of a killed run")
     (out / ".notes.v1.tmp").write_text("the user's: not a name the engine writes")
-    run(VAN, out, FAST, caches=OWNER)  # a fresh run cleans what dead runs left, by name
+    run(van, out, FAST, caches=OWNER)  # a fresh run cleans what dead runs left, by name
     assert rundir.active_staging(out) is None and not (out / ".results.json.abc12345.tmp").exists()
     assert (out / ".notes.v1.tmp").read_text().startswith("the user's")
     assert rundir.state(out)[0] == "complete"
 
 
-def test_another_studys_folder_is_refused_unless_forced(complete, tmp_path):
+def test_another_studys_folder_is_refused_unless_forced(complete, van, tmp_path):
     out = copy_of(complete, tmp_path / "out")
     other = tmp_path / "other.yaml"
-    other.write_text(VAN.read_text().replace("study: light_commercial_vehicle", "study: another"))
+    other.write_text(van.read_text().replace("study: light_commercial_vehicle", "study: another"))
     before = snapshot(out)
     with pytest.raises(StudyError, match="holds a run of study 'light_commercial_vehicle', not 'another'.*--force"):
         run(other, out, FAST)
@@ -131,22 +149,22 @@ def test_another_studys_folder_is_refused_unless_forced(complete, tmp_path):
     assert rundir.state(out)[0] == "complete"
 
 
-def test_resume_needs_the_same_fingerprint(complete, tmp_path):
+def test_resume_needs_the_same_fingerprint(complete, van, tmp_path):
     out = copy_of(complete, tmp_path / "out")
     with pytest.raises(StudyError, match="different study or --seed"):
-        run(VAN, out, {**FAST, "resume": True, "seed": 7}, caches=OWNER)
+        run(van, out, {**FAST, "resume": True, "seed": 7}, caches=OWNER)
     changed = tmp_path / "van.yaml"
-    changed.write_text(VAN.read_text().replace("steer_deg: 1.0", "steer_deg: 1.2"))  # 1.5 deg would ask more than mu = 1.0 at 100 km/h
+    changed.write_text(van.read_text().replace("steer_deg: 1.0", "steer_deg: 1.2"))  # 1.5 deg would ask more than mu = 1.0 at 100 km/h
     with pytest.raises(StudyError, match="different study or --seed"):
         run(changed, out, {**FAST, "resume": True})
-    run(VAN, out, {**FAST, "resume": True}, caches=OWNER)  # same inputs: continues from the published run
+    run(van, out, {**FAST, "resume": True}, caches=OWNER)  # same inputs: continues from the published run
     m = json.loads((out / "run.json").read_text())
     first = json.loads((complete / "run.json").read_text())["run_id"]  # the copy's published run
     assert m["resumed_from"] == first and m["run_id"] != first
     assert rundir.state(out)[0] == "complete"
 
 
-def test_symlinked_work_folders_refuse_the_run_and_their_targets_are_kept(complete, tmp_path):
+def test_symlinked_work_folders_refuse_the_run_and_their_targets_are_kept(complete, van, tmp_path):
     out = copy_of(complete, tmp_path / "out")
     outside = tmp_path / "outside"
     (outside / "chunks").mkdir(parents=True)
@@ -156,7 +174,7 @@ def test_symlinked_work_folders_refuse_the_run_and_their_targets_are_kept(comple
     (out / "search").symlink_to(tmp_path / "missing")  # dangling
     before = snapshot(outside)
     with pytest.raises(StudyError, match="search: a symbolic link inside the run folder"):
-        run(VAN, out, FAST, caches=OWNER)
+        run(van, out, FAST, caches=OWNER)
     assert snapshot(outside) == before
     assert (out / "sweep").is_symlink() and (out / "search").is_symlink()  # not the engine's to remove
     assert rundir.state(out)[0] == "complete"  # the published run is as it was
@@ -228,7 +246,7 @@ def test_storage_journal_must_lie_inside_out(tmp_path):
     rundir.check_storage("sqlite:////anywhere/x.db", out)  # a URL is the user's explicit choice
 
 
-def test_non_finite_output_is_exit_1_naming_the_quantity(complete, tmp_path, monkeypatch, capsys):
+def test_non_finite_output_is_exit_1_naming_the_quantity(complete, van, tmp_path, monkeypatch, capsys):
     from optim.results import SolveResult
 
     real = SolveResult.to_dict
@@ -241,7 +259,7 @@ def test_non_finite_output_is_exit_1_naming_the_quantity(complete, tmp_path, mon
     monkeypatch.setattr(SolveResult, "to_dict", poisoned)
     out = copy_of(complete, tmp_path / "out")
     before = snapshot(out)
-    assert run_main([str(VAN), "--out", str(out), "--no-figures"]) == 1
+    assert run_main([str(van), "--out", str(out), "--no-figures"]) == 1
     err = capsys.readouterr().err
     assert "error: a computed result is not a finite number: optimum.objective = nan" in err
     assert {k: v for k, v in snapshot(out).items() if not k.startswith(".staging-")} == before
@@ -261,11 +279,11 @@ def forked_run(args, err: Path, limit: int) -> subprocess.CompletedProcess:
     return subprocess.CompletedProcess(args, rc, "", proc.stderr())
 
 
-def test_full_disk_is_one_line_and_keeps_the_previous_run(complete, tmp_path):
+def test_full_disk_is_one_line_and_keeps_the_previous_run(complete, van, tmp_path):
     """RLIMIT_FSIZE in the child: every write past 20 kB fails (EFBIG) as on a full disk."""
     out = copy_of(complete, tmp_path / "out")
     before = snapshot(out)
-    proc = forked_run([VAN, "--out", out, "--no-figures"], tmp_path / "stderr.txt", 20_000)
+    proc = forked_run([van, "--out", out, "--no-figures"], tmp_path / "stderr.txt", 20_000)
     assert proc.returncode == 1, proc.stderr
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and "Traceback" not in proc.stderr
