@@ -60,7 +60,9 @@ def test_a_study_from_a_dict_is_searched_by_two_workers(example):
     assert search.settings.workers == 2 and search.trial_counts.complete == 12
     assert search.agreement.agree == res["search"]["agreement"]["agree"] and search.best.design == res["search"]["best"]["design"]
     pids = {int(t.worker.split(":")[1]) for t in search.trials}
-    assert os.getpid() not in pids  # spawned workers ran them, with the Study by pickle (there is no file to load)
+    # worker processes ran them: forked with the run's problem, or spawned with the Study by pickle (there is no
+    # file to load)
+    assert os.getpid() not in pids
     assert res["provenance"]["study_file"] is None  # no file behind it
 
 

@@ -1,6 +1,7 @@
 """A script that calls ``optim.run(..., workers=2)`` at module level, without an
-``if __name__ == "__main__":`` guard, runs once: the engine's spawned workers (the optuna trials and
-the IPOPT multistart) do not import the calling script again.
+``if __name__ == "__main__":`` guard, runs once: the engine's worker processes (the optuna trials,
+forked from the run where the platform forks, and the IPOPT multistart, spawned) do not import the
+calling script again.
 
 Reference: the script's own output (it prints a line each time its module body runs) and the
 trial counts its run wrote.

@@ -231,6 +231,24 @@ def test_two_workers_one_journal(tmp_path, monkeypatch):
     assert not [t for t in ts if t.state in (TrialState.RUNNING, TrialState.FAIL)]
 
 
+def test_workers_are_spawned_where_the_platform_cannot_fork(tmp_path, monkeypatch):
+    """Without fork (macOS, Windows) the workers are spawned: each gets the Study by pickle and builds its problem
+    itself, and together they end with exactly the trials asked on one journal."""
+    import multiprocessing
+
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    asked, get_context = [], multiprocessing.get_context
+    monkeypatch.setattr(multiprocessing, "get_context", lambda method=None: asked.append(method) or get_context(method))
+    path = write_study(tmp_path, name="spawned", trials=6, multistart=0, polish=0)
+    out = run(path, tmp_path / "out", {"seed": 2, "workers": 2, "figures": False, "progress": False}).out
+    ts = trials_of(out / "search" / "optuna.journal", "spawned")
+    complete = [t for t in ts if t.state == TrialState.COMPLETE]
+    assert len(complete) == 6 and not [t for t in ts if t.state in (TrialState.RUNNING, TrialState.FAIL)]
+    pids = {int(t.user_attrs["worker"].split(":")[1]) for t in complete}
+    assert pids and os.getpid() not in pids  # worker processes, not this one
+    assert "spawn" in asked and "fork" not in asked
+
+
 def test_fresh_start_without_resume_replaces_the_default_journal(tmp_path):
     path = write_study(tmp_path, name="again", trials=10, multistart=0, polish=0)
     out = run(path, tmp_path / "out", {"seed": 1, "figures": False}).out
