@@ -297,11 +297,13 @@ def srt_expression(load: Expr, mass: Scalar, roll: RollSetup, stiffness: Expr | 
     away from ties (where the branches meet with equal values). ``stiffness``: K (a design column)."""
     cap, c, K, _, Mh, w = _terms(load, mass, roll, stiffness)
     n = len(roll.roll_stiffness)
+    # a stage's equilibrium and the stages after it depend on the set of axles lifted, not on the order they
+    # lifted in (only the fallback ``a``, the last lift, does): built once per set, 2^n stages instead of one
+    # per order (n! of them; 1950 stage graphs for four axles, and a graph that many times larger)
+    staged: dict[frozenset[int], tuple[Expr, Expr]] = {}
 
-    def after(lifted: list[int], a: Expr) -> Expr:
+    def stage(lifted: list[int]) -> tuple[Expr, Expr]:
         free = [j for j in range(n) if j not in lifted]
-        if not free:
-            return a
         D = sum((K[j] for j in free), ca.DM(0)) - w
         stable = D > 0
         D_safe = ca.if_else(stable, D, 1)
@@ -315,6 +317,15 @@ def srt_expression(load: Expr, mass: Scalar, roll: RollSetup, stiffness: Expr | 
                 if j != i:
                     first = ca.logic_and(first, lift[i] <= lift[j])
             value = ca.if_else(first, after(lifted + [i], lift[i]), value)
+        return stable, value
+
+    def after(lifted: list[int], a: Expr) -> Expr:
+        if len(lifted) == n:
+            return a
+        key = frozenset(lifted)
+        if key not in staged:
+            staged[key] = stage(lifted)
+        stable, value = staged[key]
         return ca.if_else(stable, value, a)
 
     return after([], ca.DM(0))

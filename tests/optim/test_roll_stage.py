@@ -14,6 +14,7 @@ from models.roll import rollover, srt_expression
 from models.vehicle import GRAVITY as g
 from optim import StudyError
 from optim.pipeline import load_study, run
+from tests.optim.placeholder_figures import placeholder_figures
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -58,9 +59,13 @@ def textbook_roll(vehicle, a_y):
 
 @pytest.fixture(scope="module")
 def solved(tmp_path_factory):
+    """The roll study run once; its figures are placeholders (what roll_load_transfer.png shows is checked in
+    tests/optim/reporting/test_plots.py and on the main study's PNGs): the run still asks for each figure by
+    name, writes it and builds report.html beside it."""
     folder = tmp_path_factory.mktemp("roll")
     out = folder / "out"
-    run(load_study(study(folder)), out)
+    with placeholder_figures():
+        run(load_study(study(folder)), out)
     return json.loads((out / "results.json").read_text()), (out / "report.md").read_text(), out
 
 

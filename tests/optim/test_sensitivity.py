@@ -25,6 +25,7 @@ from optim.core._evaluate import evaluate_design
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from tests.optim.clock import Ticking
+from tests.optim.placeholder_figures import placeholder_figures
 
 HEAVY = """
 study: heavy_sens
@@ -280,7 +281,11 @@ vehicle: {preset: light_commercial_vehicle}
 maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [30, 60]}
 sensitivity: {one_at_a_time: [-10, 10], sobol: {samples: 64, bounds_percent: 10}}
 """)
-    out = run(study_path, tmp_path / "out").out
+    # the figures as placeholders: the stage asks for each by name and the run writes it; matplotlib draws them
+    # in the sweep study's shared run (``sweep_run``: the PNGs in tests/optim/web/test_report.py, the pages in
+    # tests/optim/web/test_browser.py)
+    with placeholder_figures():
+        out = run(study_path, tmp_path / "out").out
     import json
 
     res = json.loads((out / "results.json").read_text())["sensitivity"]
@@ -411,12 +416,14 @@ def test_two_track_design_variables_against_separately_built_evaluations():
     params = sens.parameters(study, "nonzero", False, ["ackermann[front]", "twin_spacing[rear]"])
     derivative = sens.build_model(study, params).jacobian()[0]
 
+    moved = Caches()  # the moved studies differ only in numbers: one problem graph for the four (built without the model's)
+
     def objective(ackermann, twin_spacing):
         data = copy.deepcopy(base)
         del data["design"]
         data["vehicle"]["axles"][0]["ackermann"] = ackermann
         data["vehicle"]["axles"][1]["twin_spacing"] = twin_spacing
-        return float(build_problem(load_study(data)).nominal["objective"])
+        return float(build_problem(load_study(data), caches=moved).nominal["objective"])
 
     h = 1e-4
     fd = [(objective(0.5 + h, 0.35) - objective(0.5 - h, 0.35)) / (2 * h),

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from models.presets import heavy_passenger_vehicle, light_commercial_vehicle
-from optim import run
+from optim import Caches, run
 from optim.cli import run_main
 from optim.core._optimize import solve
 from optim.pipeline import load_study
@@ -31,9 +31,15 @@ def run_study(tmp_path, data, figures=False):
     return json.loads((out / "results.json").read_text())
 
 
+# the owner of the separate studies' problem graphs and IPOPT solvers, never the stage's (``run`` makes its own):
+# they differ from each other only in numbers, so they share one graph per maneuver kind (the engine's reuse,
+# tested in tests/optim/solvers/test_ipopt_reuse.py) instead of building it again for each study
+SEPARATE = Caches()
+
+
 def solve_study(tmp_path, data):
     """A separate study's core results (baseline, optimum), from its own file, without writing a report."""
-    return solve(load_study(write_study(tmp_path, data, f"{data['study']}.yaml"))).to_dict()
+    return solve(load_study(write_study(tmp_path, data, f"{data['study']}.yaml")), caches=SEPARATE).to_dict()
 
 
 def maneuver(kind):

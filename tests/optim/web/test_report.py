@@ -70,6 +70,7 @@ def test_sweep_heat_maps_and_sensitivity_are_interactive(sweep_run):
     figs = dict((src, static) for static, src in _figures(text))
     for src in ("sweep_heat_maps.png", "sensitivity_tornado.png", "sensitivity_sobol.png", "sensitivity_one_at_a_time.png"):
         assert figs[src] == ""
+        assert (sweep_run / src).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"  # drawn by matplotlib in the figure process
     data = json.loads(re.search(r'<script type="application/json" id="sweep-data">(.*?)</script>', text).group(1))
     assert len(data["pairs"]) == 6  # 4 variables
     assert len(data["quantities"]) == 1 + 5  # the objective and the worst wear at each speed

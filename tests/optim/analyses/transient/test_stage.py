@@ -7,6 +7,7 @@ import yaml
 
 from models.presets import heavy_passenger_vehicle
 from optim import run
+from tests.optim.placeholder_figures import placeholder_figures
 
 
 def test_transient_stage_settles_on_the_core_baseline(tmp_path):
@@ -23,7 +24,8 @@ def test_transient_stage_settles_on_the_core_baseline(tmp_path):
         "transient": {"speeds_kmh": [40, 75], "duration": 30.0, "points": 61, "claim": "c",
                       "expect": {"worst_axle": "rear2"}},
     }))
-    res = json.loads(run(f, tmp_path / "out").results_json.read_text())
+    with placeholder_figures(drawn=("optim.analyses.transient._plots",)):  # the transient's figure drawn, the core's placeholders
+        res = json.loads(run(f, tmp_path / "out").results_json.read_text())
     tr = res["transient"]
     for k, r in enumerate(tr["runs"]):
         np.testing.assert_allclose(np.array(r["settled_wear_power"]) / r["speed"], res["baseline"]["wear"][k], rtol=1e-9)
