@@ -140,7 +140,16 @@ class Renderer:
     def __exit__(self, *exc: object) -> Literal[False]:
         _ACTIVE.remove(self)
         if self.pool is not None:
-            self.pool.shutdown(wait=exc[0] is None, cancel_futures=exc[0] is not None)
+            failed = exc[0] is not None
+            if failed:
+                # the run failed: no figure is wanted, and its worker may still be importing matplotlib (1-2 s of
+                # CPU, the process reaped whenever it ends): ended now, so a failed run leaves no process behind
+                workers = list(getattr(self.pool, "_processes", {}).values())
+                for proc in workers:
+                    proc.terminate()
+                for proc in workers:
+                    proc.join()
+            self.pool.shutdown(wait=not failed, cancel_futures=failed)
         return False
 
 

@@ -133,3 +133,18 @@ def test_asking_the_lazy_pyplot_for_a_private_name_imports_no_matplotlib(monkeyp
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     assert not hasattr(plt, "__wrapped__") and not hasattr(plt, "_pytestfixturefunction")
     assert inspect.unwrap(plt) is plt and copy.copy(plt) is not None
+
+
+def test_a_failed_run_ends_its_figure_process():
+    """A run that fails (a bad input found while it computes: exit 2) wants no figure: its figure process, maybe
+    still importing matplotlib, is ended and reaped as the renderer closes, not left to finish."""
+    import multiprocessing
+
+    import pytest
+
+    from optim.reporting._figures import Renderer
+
+    with pytest.raises(RuntimeError, match="the run failed"), Renderer() as r:
+        (proc,) = r.pool._processes.values()
+        raise RuntimeError("the run failed")
+    assert proc.exitcode is not None and proc not in multiprocessing.active_children()
