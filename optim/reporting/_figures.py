@@ -144,7 +144,7 @@ class Renderer:
             if failed:
                 # the run failed: no figure is wanted, and its worker may still be importing matplotlib (1-2 s of
                 # CPU, the process reaped whenever it ends): ended now, so a failed run leaves no process behind
-                workers = list(getattr(self.pool, "_processes", {}).values())
+                workers = list(self.pool._processes.values())
                 for proc in workers:
                     proc.terminate()
                 for proc in workers:
