@@ -13,7 +13,6 @@ files; 300 examples by default, ``FUZZ_EXAMPLES`` over it): exit 2 with one ``fi
 line that never echoes a file's content, or finite routes and results; never another exit or a traceback.
 """
 import copy
-import functools
 import json
 import math
 import os
@@ -36,13 +35,7 @@ EXAMPLES = int(os.environ.get("FUZZ_EXAMPLES", "100"))
 OWNER = Caches()  # the cases' cores share graphs and solvers where their structure is one
 FULL_RUN = "light_commercial_vehicle.yaml"  # the quickest shipped study: valid mutations of it run end to end
 BASES = {p.name: p.read_text() for p in sorted((ROOT / "studies").glob("*.yaml")) if not p.name.startswith("routes_")}
-
-
-@functools.cache  # each shipped study parsed once, when first drawn (each example mutates a deep copy), not at
-def parsed(name: str) -> dict:  # collection: PyYAML's parse of all of them was 0.5 s of CPU in every worker
-    return yaml.safe_load(BASES[name])
-
-
+PARSED = {name: yaml.safe_load(text) for name, text in BASES.items()}  # read once; each example mutates a deep copy
 # libyaml's emitter where PyYAML has it: the same text as yaml.safe_dump, several times faster per example (no new
 # literal here: hypothesis draws from the constants of the test's source, and a new one would change the examples)
 DUMPER = yaml.CSafeDumper if yaml.__with_libyaml__ else yaml.SafeDumper
@@ -78,7 +71,7 @@ def at(obj, path):
 @st.composite
 def mutated(draw):
     name = draw(st.sampled_from(sorted(BASES)))
-    data = copy.deepcopy(parsed(name))
+    data = copy.deepcopy(PARSED[name])
     for _ in range(draw(st.integers(1, 3))):
         ps = paths(data)
         kind = draw(st.sampled_from(["delete", "replace", "replace", "replace", "unknown", "text"]))
