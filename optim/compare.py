@@ -21,13 +21,11 @@ from pathlib import Path
 from types import SimpleNamespace
 from typing import TYPE_CHECKING, cast
 
-import plotly.graph_objects as go
-
 from optim.inputs._errors import StudyError
 from optim.objectives import MEASURES, axle_scale
 from optim.runtime._output import atomic_write
 from optim.web import _page as page
-from optim.web._figures import COLOURS, layout
+from optim.web._figures import COLOURS, figure, layout, trace
 from optim.web._load import Run, load_run
 from optim.web.report import NAME as REPORT
 from optim.web.report import VERDICT_HEADER, verdict_rows
@@ -200,14 +198,14 @@ def handling_table(runs: list[Run], labels: list[str]) -> str:
     return _wide(page.table(["handling metric"] + [_e(lab) for lab in labels], rows))
 
 
-def wear_figure(runs: list[Run], labels: list[str]) -> go.Figure | None:
-    fig = go.Figure()
+def wear_figure(runs: list[Run], labels: list[str]) -> dict | None:
+    fig = figure()
     for k, (run, lab) in enumerate(zip(runs, labels)):
         ch = wear_change(run)
         if ch:
-            fig.add_trace(go.Bar(x=list(ch), y=list(ch.values()), name=lab, marker_color=COLOURS[k % len(COLOURS)],
+            fig["data"].append(trace("bar", x=list(ch), y=list(ch.values()), name=lab, marker=dict(color=COLOURS[k % len(COLOURS)]),
                                  hovertemplate=f"{lab}<br>%{{x}}: %{{y:+.2f}} %<extra></extra>"))
-    if not fig.data:
+    if not fig["data"]:
         return None
     return layout(fig, "Change of each axle's speed-weighted sum under its run's measure, optimum against baseline", "axle",
                    "change [%]", barmode="group")

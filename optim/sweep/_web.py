@@ -9,16 +9,20 @@ from pathlib import Path
 from typing import TYPE_CHECKING, cast
 
 import numpy as np
-import plotly.graph_objects as go
 
 from optim.sweep._plots import BINS, edges, pair_minimum
 from optim.sweep._sections import SweepSection
-from optim.web._figures import layout
+from optim.web._figures import figure, layout, trace, update
 
 if TYPE_CHECKING:
     import pyarrow as pa
 
     from optim.sweep._sections import ReducedSweep, RowSweep
+
+
+# plotly's "Viridis", as plotly.graph_objects writes a named colour scale (plotly.colors.sequential.Viridis)
+VIRIDIS = tuple((k / 9, c) for k, c in enumerate(("#440154", "#482878", "#3e4989", "#31688e", "#26828e", "#1f9e89", "#35b779",
+                                                   "#6ece58", "#b5de2b", "#fde725")))
 
 
 def sweep_data(res: dict, folder: Path) -> dict | None:
@@ -94,21 +98,21 @@ def sweep_data(res: dict, folder: Path) -> dict | None:
             "maps": maps, "marks": marks, "feasible": int((~bad).sum()), "designs": n}
 
 
-def sweep_heat_maps(res: dict, folder: Path | str | None) -> tuple[list[go.Figure], dict] | None:
+def sweep_heat_maps(res: dict, folder: Path | str | None) -> tuple[list[dict], dict] | None:
     data = sweep_data(res, Path(folder)) if folder else None
     if not data or not data["maps"]:
         return None
     key = f"{data['pairs'][0]}|{data['quantities'][0]}"
     m = data["maps"][key]
-    fig = go.Figure(go.Heatmap(x=m["x"], y=m["y"], z=m["z"], zmin=m["zmin"], zmax=m["zmax"], colorscale="Viridis",
-                               colorbar=dict(title="min [N m]"),
+    fig = figure(trace("heatmap", x=m["x"], y=m["y"], z=m["z"], zmin=m["zmin"], zmax=m["zmax"], colorscale=VIRIDIS,
+                               colorbar=dict(title=dict(text="min [N m]")),
                                hovertemplate="%{x:.4g}, %{y:.4g}<br>min %{z:.6g} N m<extra></extra>"))
     for k, (name, d) in enumerate(data["marks"].items()):
         a, b = m["pair"]
-        fig.add_trace(go.Scatter(x=[d[a]], y=[d[b]], mode="markers", name=name,
+        fig["data"].append(trace("scatter", x=[d[a]], y=[d[b]], mode="markers", name=name,
                                  marker=dict(size=13, symbol=["circle-open", "square-open", "star"][k % 3],
                                              color=["cyan", "orange", "red"][k % 3], line=dict(width=2))))
     fig = layout(fig, f"{res['study']}: minimum over the other variables ({data['feasible']} feasible of "
                        f"{data['designs']} designs)", m["xlabel"], m["ylabel"], height=520)
-    fig.update_layout(legend=dict(orientation="h", y=-0.18))
+    update(fig["layout"], dict(legend=dict(orientation="h", y=-0.18)))
     return [fig], data

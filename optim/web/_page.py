@@ -7,15 +7,11 @@ import functools
 import html
 import json
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
 
 from markdown_it import MarkdownIt
 from markdown_it.token import Token
 
 from optim.reporting._anchor import anchor
-
-if TYPE_CHECKING:
-    import plotly.graph_objects as go
 
 CSS = """
 body{font-family:system-ui,-apple-system,"Segoe UI",sans-serif;margin:0;color:#222;line-height:1.45}
@@ -42,9 +38,15 @@ def _plotly_js() -> str:
     return get_plotlyjs()
 
 
-def figure_html(fig: go.Figure, div_id: str) -> str:
-    """A plotly figure as a div and its script (plotly.js itself is in the page's head)."""
-    return fig.to_html(full_html=False, include_plotlyjs=False, div_id=div_id,
+def figure_html(fig: dict, div_id: str) -> str:
+    """A figure (``optim.web._figures``: the dict plotly.js reads) as a div and its script (plotly.js itself is in the
+    page's head); plotly.io writes it as it writes a ``plotly.graph_objects.Figure``, without validating it again."""
+    import plotly.io as pio  # start-up time: loads only when a page is written
+    from _plotly_utils.utils import convert_to_base64
+
+    fig = {"data": [dict(t) for t in fig["data"]], "layout": dict(fig["layout"])}  # the caller's dict stays as it is
+    convert_to_base64(fig)  # numpy arrays as plotly.js typed arrays, as plotly.graph_objects' to_dict writes them
+    return pio.to_html(fig, validate=False, full_html=False, include_plotlyjs=False, div_id=div_id,
                        config={"displaylogo": False, "responsive": True})
 
 

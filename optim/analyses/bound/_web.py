@@ -4,25 +4,23 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import plotly.graph_objects as go
-
 from optim.analyses.bound._sections import BoundSection
 from optim.reporting._colours import COLOURS  # the same colour for an axle as in report.md's PNGs
-from optim.web._figures import layout
+from optim.web._figures import figure, layout, trace
 
 
-def bound_relation(res: dict, folder: Path | None = None) -> list[go.Figure]:
+def bound_relation(res: dict, folder: Path | None = None) -> list[dict]:
     b = BoundSection.from_dict(res["bound"])
     kmh = [v * 3.6 for v in res["maneuver"]["speeds"]]
-    fig = go.Figure()
+    fig = figure()
     for k, (axle, ratio) in enumerate(b.solution.steer_ratio.items()):
-        fig.add_trace(go.Scatter(x=kmh, y=ratio, mode="lines+markers", name=f"{axle}: ideal ratio (convex bound)",
+        fig["data"].append(trace("scatter", x=kmh, y=ratio, mode="lines+markers", name=f"{axle}: ideal ratio (convex bound)",
                                  line=dict(color=COLOURS[k % len(COLOURS)]),
                                  hovertemplate=f"{axle}<br>%{{x:g}} km/h<br>ratio %{{y:.5g}}<extra></extra>"))
         for case, dash in (("relation_baseline", "dash"), ("relation_optimum", "dot")):
             relation = getattr(b, case) or {}
             if axle in relation:
-                fig.add_trace(go.Scatter(x=[kmh[0], kmh[-1]], y=[relation[axle]] * 2, mode="lines",
+                fig["data"].append(trace("scatter", x=[kmh[0], kmh[-1]], y=[relation[axle]] * 2, mode="lines",
                                          name=f"{axle}: {case.split('_')[1]} fixed relation",
                                          line=dict(color=COLOURS[k % len(COLOURS)], dash=dash),
                                          hovertemplate=f"{case.split('_')[1]} %{{y:.5g}}<extra></extra>"))

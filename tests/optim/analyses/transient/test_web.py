@@ -1,12 +1,15 @@
-"""The step response's interactive figure on a small results block: traces, units on every axis."""
+"""The step response's interactive figure on a small results block: traces, units on every axis, and the figure is
+what plotly.graph_objects validates it to."""
 import numpy as np
+import plotly.graph_objects as go
 
 from optim.analyses.transient._web import transient
+from tests.optim.web.test_figures import plain
 
 
 def _titles(fig):
-    lay = fig.layout
-    return [getattr(lay, k).title.text for k in dir(lay) if k.startswith(("xaxis", "yaxis")) and getattr(lay, k) is not None]
+    lay = fig["layout"]
+    return [lay[k]["title"]["text"] for k in sorted(lay) if k.startswith(("xaxis", "yaxis"))]
 
 
 def test_transient_traces_and_axes():
@@ -27,8 +30,9 @@ def test_transient_traces_and_axes():
     res = {"study": "s", "transient": {"claim": "", "finding": "", "note": "", "axles": ["front", "rear"], "steer": 0.01745,
                                        "duration": 2.0, "runs": runs, "checks": [], "holds": {}, "verdict": ""}}
     (fig,) = transient(res)
-    assert len(fig.data) == 2 * (2 + 2 * 2)  # per speed: yaw rate, side slip; per axle: wear rate, cumulative wear
+    assert plain(fig) == plain(go.Figure(fig).to_dict())
+    assert len(fig["data"]) == 2 * (2 + 2 * 2)  # per speed: yaw rate, side slip; per axle: wear rate, cumulative wear
     titles = _titles(fig)
     assert len(titles) == 8 and all(t and t.endswith("]") for t in titles)  # every axis has its unit
-    assert fig.data[0].y[-1] == np.degrees(runs[0]["response"]["yaw_rate"][-1])  # rad/s shown in deg/s
-    assert fig.layout.yaxis4.type == "log" and fig.layout.yaxis3.type == "linear"  # peak/settled 2 < 5: linear
+    assert fig["data"][0]["y"][-1] == np.degrees(runs[0]["response"]["yaw_rate"][-1])  # rad/s shown in deg/s
+    assert fig["layout"]["yaxis4"]["type"] == "log" and fig["layout"]["yaxis3"]["type"] == "linear"  # peak/settled 2 < 5: linear
