@@ -16,7 +16,6 @@ import zlib
 from dataclasses import dataclass
 from typing import Literal
 
-import plotly.graph_objects as go
 import pytest
 
 from optim import StudyError, pipeline, rundir
@@ -61,7 +60,7 @@ class ToySection(Section):
 
 
 def _toy_figure(res, folder=None):
-    return [go.Figure(go.Bar(x=["value"], y=[res["toy"]["value"]]))]
+    return [web.figure(web.trace("bar", x=["value"], y=[res["toy"]["value"]]))]  # the dict plotly.js reads
 
 
 class Toy:
