@@ -1,6 +1,7 @@
 """The web tests' own fixtures: a headless browser, and optuna-dashboard over the main run's journal. The run
 folders they read (``main_run``, ``sweep_run``, ``paper_run``) are the shared runs of tests/conftest.py."""
 import os
+import re
 import shutil
 
 import pytest
@@ -29,6 +30,25 @@ def browser():
     yield b
     b.close()
     pw.stop()
+
+
+@pytest.fixture(scope="session")
+def tab(browser, tmp_path_factory):
+    """One tab and one address for every report and index page the web tests open (test_browser.py's and
+    test_hostile_report.py's, one xdist group): each page is copied to (or written at) the address before it is opened,
+    so Chromium compiles plotly.js (4.6 MB, the same bytes at the same place in every page) once per test process
+    instead of once per page, about 3 s of CPU each (V8 reuses the compiled script for the same source at the same
+    address). A page is one self-contained file: its copy is the same page, and a file it fetched from beside it would
+    be missing, an error the tests count. Yields the tab, the console errors and requests of the page being looked at
+    (each test's opener resets them), and the address."""
+    page = browser.new_page(viewport={"width": 1400, "height": 900})
+    seen: dict[str, list] = {"errors": [], "requests": []}
+    page.on("console", lambda m: seen["errors"].append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: seen["errors"].append(str(e)))
+    page.on("request", lambda r: seen["requests"].append(r.url))  # also the requests aborted below
+    page.route(re.compile(r"^(?!file:).*"), lambda route: route.abort())  # offline: nothing but files
+    yield page, seen, tmp_path_factory.mktemp("page") / "page.html"
+    page.close()
 
 
 @pytest.fixture(scope="module")

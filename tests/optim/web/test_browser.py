@@ -2,7 +2,8 @@
 
 Loads the main study's report.html, the sweep study's and an index page; checks the console has no
 errors, every plot is drawn with the traces and points results.json implies, hovering a Pareto point
-shows its design and per-axle wear, the heat-map control switches the map, and screenshots are not blank.
+shows its design and per-axle wear, the heat-map control switches the map, and a plot of each page is painted
+(its screenshot is not blank).
 Skips with the reason where playwright or Chromium is missing or cannot start.
 Screenshots go to $WEB_SCREENSHOTS (if set) or the test's temporary folder. The browser is the web tests'
 shared one (tests/optim/web/conftest.py).
@@ -29,25 +30,9 @@ def shots(tmp_path):
     return folder
 
 
-@pytest.fixture(scope="module")
-def tab(browser, tmp_path_factory):
-    """One tab and one address for the module's report and index pages: each page is copied to (or written at) the
-    address before it is opened, so Chromium compiles plotly.js (4.6 MB, the same bytes at the same place in every
-    page) once for the module instead of once per page, about 2 s of CPU each. A page is one self-contained file: its
-    copy is the same page, and a file it fetched from beside it would be missing, an error the tests count."""
-    page = browser.new_page(viewport={"width": 1400, "height": 900})
-    seen: dict[str, list] = {"errors": [], "requests": []}  # the page being looked at's (see _open)
-    page.on("console", lambda m: seen["errors"].append(m.text) if m.type == "error" else None)
-    page.on("pageerror", lambda e: seen["errors"].append(str(e)))
-    page.on("request", lambda r: seen["requests"].append(r.url))
-    page.route(re.compile(r"^(?!file:).*"), lambda route: route.abort())  # offline: nothing but the file itself
-    yield page, seen, tmp_path_factory.mktemp("page") / "page.html"
-    page.close()
-
-
 def _open(tab, path=None):
-    """The tab showing ``path`` (copied to the tab's address; None: the page written there), every plot drawn, and
-    the list its console errors and fetches go to from now on."""
+    """The web tests' shared tab (conftest.py) showing ``path`` (copied to the tab's address; None: the page written
+    there), every plot drawn, and the list its console errors and fetches go to from now on."""
     page, seen, address = tab
     if path is not None:
         shutil.copyfile(path, address)
@@ -79,14 +64,18 @@ def _plots(page) -> dict:
     }))""")
 
 
-def _not_blank(page, path):
+def _not_blank(page, path, plot):
+    """The plot ``plot`` (a selector) is painted: its screenshot is not one grey level, which a blank one is. The page
+    is shot whole only where $WEB_SCREENSHOTS keeps the shots for a person: Chromium paints a whole report
+    (1400 x 12 000 px) in about 0.8 s of CPU, and a blank plot in a painted page would pass that shot's test anyway."""
     from PIL import Image
 
-    # JPEG: Chromium encodes a whole report (1400 x 12 000 px) as PNG in about three times the CPU; a blank page
-    # is one grey level in either format, so the variance tells a drawn page from a blank one just as well
-    shot = page.screenshot(path=str(path), full_page=True, type="jpeg", quality=80)
+    # JPEG: a blank picture is one grey level in either format, and PNG costs Chromium about three times the CPU
+    shot = page.locator(plot).first.screenshot(path=str(path.with_suffix(".plot.jpg")), type="jpeg", quality=80)
     grey = np.asarray(Image.open(io.BytesIO(shot)).convert("L"), float)
-    assert grey.var() > MIN_VARIANCE, f"{path} looks blank (variance {grey.var():.1f})"
+    assert grey.var() > MIN_VARIANCE, f"{plot} of {path.name} looks blank (variance {grey.var():.1f})"
+    if os.environ.get("WEB_SCREENSHOTS"):
+        page.screenshot(path=str(path), full_page=True, type="jpeg", quality=80)
 
 
 def _search_groups(trials):
@@ -125,7 +114,7 @@ def test_main_report_renders_every_plot(main_page, main_run, shots):
         assert got["points"] == points, (div, got)
         assert got["width"] > 300 and got["height"] > 300, (div, got)
     assert "speed [km/h]" in plots["fig-wear_vs_speed-0"]["xtitle"]
-    _not_blank(page, shots / "report-main.jpg")
+    _not_blank(page, shots / "report-main.jpg", "#fig-wear_vs_speed-0")
     assert errors == []
 
 
@@ -205,7 +194,7 @@ def test_sweep_report_heat_map_control_and_sensitivity_bars(tab, sweep_run, shot
     assert after != before
     data = json.loads(page.text_content("#sweep-data"))
     assert after == data["maps"]["Ld / Lt|worst axle's wear at 100 km/h"]["z"]
-    _not_blank(page, shots / "report-sweep.jpg")
+    _not_blank(page, shots / "report-sweep.jpg", "#fig-sweep_heat_maps-0")
     assert errors == []
 
 
@@ -219,7 +208,7 @@ def test_index_page_compares_runs(tab, main_run, sweep_run, shots):
     rows = page.locator("#study-diff + p + .scroll table tbody tr").count()
     assert rows > 0  # the sweep study differs from the main one
     assert page.locator("a[href$='report.html']").count() == 2
-    _not_blank(page, shots / "index.jpg")
+    _not_blank(page, shots / "index.jpg", "#fig-wear_change-0")
     assert errors == []
 
 
@@ -232,5 +221,5 @@ def test_optuna_dashboard_shows_the_runs_search(browser, main_run, dashboard, sh
     card.click()  # the study's page: its trial history plot
     page.wait_for_url(f"{dashboard}/dashboard/studies/*")
     page.locator(".js-plotly-plot .main-svg").first.wait_for()
-    _not_blank(page, shots / "optuna-dashboard.jpg")
+    _not_blank(page, shots / "optuna-dashboard.jpg", ".js-plotly-plot")
     page.close()

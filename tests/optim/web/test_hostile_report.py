@@ -6,6 +6,7 @@ and the bytes of a unique local file, looked for in the page and in every data U
 """
 import base64
 import re
+import shutil
 import uuid
 from pathlib import Path
 
@@ -60,34 +61,21 @@ def local_bytes_in(page_html: str, secret: str) -> list[str]:
     return found
 
 
-@pytest.fixture(scope="module")
-def tab(browser):
-    """One browser tab for the module's pages: both are report.html of the same folder, and loaded again in the
-    same tab the page's plotly.js (4.6 MB of script) is compiled once. Every load is a new document: a flag set by
-    the first page's script would not survive into the second."""
-    page = browser.new_page()
-    yield page
-    page.close()
-
-
 def open_page(tab, path: Path):
-    """``path`` loaded in ``tab``: the page and every request it made."""
-    requests = []
-
-    def record(r):
-        requests.append(r.url)
-
-    tab.on("request", record)
-    try:
-        tab.goto(path.resolve().as_uri())
-        tab.wait_for_load_state("load")
-    finally:
-        tab.remove_listener("request", record)
-    for a in tab.query_selector_all("a[href]"):  # following every link may not run script either
+    """``path`` loaded in the web tests' shared tab (conftest.py: copied to its address, where plotly.js is compiled
+    already; every load is a new document, so a flag set by an earlier page's script does not survive into this one):
+    the page, and every request it made other than the page itself."""
+    page, seen, address = tab
+    shutil.copyfile(path, address)
+    requests: list[str] = []
+    seen["requests"] = requests
+    page.goto(address.as_uri())
+    page.wait_for_load_state("load")
+    for a in page.query_selector_all("a[href]"):  # following every link may not run script either
         href = a.get_attribute("href") or ""
         if href.startswith("javascript:"):
             pytest.fail(f"a javascript: link in the page: {href}")
-    return tab, requests
+    return page, [u for u in requests if u != address.as_uri()]
 
 
 def test_hostile_study_text_is_escaped_in_report_md(hostile_run):
@@ -107,7 +95,7 @@ def test_hostile_study_runs_no_script_and_embeds_no_local_byte(tab, hostile_run)
     assert local_bytes_in(text, secret) == []
     page, requests = open_page(tab, out / "report.html")
     assert page.evaluate("window.pwned === undefined"), page.evaluate("window.pwned")
-    assert [u for u in requests if u != (out / "report.html").resolve().as_uri()] == []  # no file, no network
+    assert requests == []  # no file, no network
     assert page.locator("text=<script>window.pwned").count() >= 1  # shown as text
 
 
@@ -120,4 +108,4 @@ def test_a_tampered_report_md_rebuilt_into_html_embeds_only_the_runs_figures(tab
     assert local_bytes_in(text, secret) == []
     page, requests = open_page(tab, out / "report.html")
     assert page.evaluate("window.pwned === undefined"), page.evaluate("window.pwned")
-    assert [u for u in requests if u != (out / "report.html").resolve().as_uri()] == []
+    assert requests == []
