@@ -3,6 +3,7 @@ shows their PNGs, one page shell with plotly's JavaScript embedded (works offlin
 from __future__ import annotations
 
 import base64
+import copy
 import functools
 import html
 import json
@@ -44,7 +45,7 @@ def figure_html(fig: dict, div_id: str) -> str:
     import plotly.io as pio  # start-up time: loads only when a page is written
     from _plotly_utils.utils import convert_to_base64
 
-    fig = {"data": [dict(t) for t in fig["data"]], "layout": dict(fig["layout"])}  # the caller's dict stays as it is
+    fig = copy.deepcopy(fig)  # the caller's figure stays as it is
     convert_to_base64(fig)  # numpy arrays as plotly.js typed arrays, as plotly.graph_objects' to_dict writes them
     return pio.to_html(fig, validate=False, full_html=False, include_plotlyjs=False, div_id=div_id,
                        config={"displaylogo": False, "responsive": True})
