@@ -22,7 +22,7 @@ def test_the_web_figure_colours_each_axle_as_the_png_does():
     res = json.loads(json.dumps(solve(load_study(study)).to_dict()))  # the baseline only, as results.json holds it
     (fig,) = web.wear_vs_speed(res)
     names = [a["name"] for a in res["vehicle"]["axles"]]
-    assert len(fig.data) == len(names) == 4
-    for trace in fig.data:
-        axle = names.index(trace.name.split(",")[0])
-        assert trace.line.color == colours.axle_colour(axle)
+    assert len(fig["data"]) == len(names) == 4
+    for trace in fig["data"]:
+        axle = names.index(trace["name"].split(",")[0])
+        assert trace["line"]["color"] == colours.axle_colour(axle)
