@@ -45,7 +45,9 @@ def figure_html(fig: dict, div_id: str) -> str:
     import plotly.io as pio  # start-up time: loads only when a page is written
     from _plotly_utils.utils import convert_to_base64
 
-    fig = copy.deepcopy(fig)  # the caller's figure stays as it is
+    # the caller's figure stays as it is; a plotly.graph_objects figure (a builder written for one) gives its own,
+    # validated dict (tests/optim/web/test_figures.py tells its author to build the dict instead)
+    fig = copy.deepcopy(fig) if isinstance(fig, dict) else fig.to_dict()
     convert_to_base64(fig)  # numpy arrays as plotly.js typed arrays, as plotly.graph_objects' to_dict writes them
     return pio.to_html(fig, validate=False, full_html=False, include_plotlyjs=False, div_id=div_id,
                        config={"displaylogo": False, "responsive": True})
