@@ -112,40 +112,64 @@ def _literal(v: float) -> str:
 
 def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str], int]:
     """The C statements of one point of ``f`` (``vector``: of 4 points at once) - casadi's algorithm, one
-    statement per instruction -, the libm functions they call and the number of work slots. Raises
-    ValueError on an operation it cannot write."""
+    statement per instruction -, the libm functions they call and the number of work slots (the vector
+    path: 0, each statement its own variable, in the order of ``_by_level``). Raises ValueError on an
+    operation it cannot write."""
     if not f.is_a("SXFunction"):
         raise ValueError(f"{f.name()}: an SX Function is needed (expand an MX one: f.expand())")
     unary, binary = (_VUNARY, _VBINARY) if vector else (_UNARY, _BINARY)
     divisor = _divisors(f) if vector else {}
     lines, used, nw = [], set(), 0
     reciprocal: dict[tuple[int, int], str] = {}  # a shared divisor -> its reciprocal's variable, once written
+    held: dict[int, str] = {}  # the vector path: work slot -> the variable holding its value now
+    deps: list[list[str]] = []  # the vector path: per statement, the variables it reads
+
+    def slot(j: int) -> str:
+        return held[j] if vector else f"a{j}"
+
+    def put(j: int | None, rhs: str, reads: list[str], var: str) -> None:
+        """The statement (work slot j, or none) = rhs; the vector path: a new variable ``var``."""
+        if not vector:
+            lines.append(f"a{j} = {rhs};")
+            return
+        lines.append(f"const v4d {var} = {rhs};")
+        deps.append(reads)
+        if j is not None:
+            held[j] = var
+
     for k in range(f.n_instructions()):
         op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
         if k in divisor:  # the vector path: a division by a constant or a shared divisor, as a product
             c, key = divisor[k]
             if c is not None:
-                rhs = f"(a{i[0]}*K({_literal(1.0 / c)}))"
+                put(o[0], f"({slot(i[0])}*K({_literal(1.0 / c)}))", [slot(i[0])], f"t{k}")
             else:
                 if key not in reciprocal:
                     reciprocal[key] = f"r{len(reciprocal)}"
-                    lines.append(f"const v4d {reciprocal[key]} = K(1.)/a{i[1]};")
-                rhs = f"(a{i[0]}*{reciprocal[key]})"
-            lines.append(f"a{o[0]} = {rhs};")
-            nw = max(nw, o[0] + 1)
+                    put(None, f"K(1.)/{slot(i[1])}", [slot(i[1])], reciprocal[key])
+                put(o[0], f"({slot(i[0])}*{reciprocal[key]})", [slot(i[0]), reciprocal[key]], f"t{k}")
             continue
         if op == ca.OP_OUTPUT:
-            lines.append(f"ST(y{o[0]}, ri{o[0]}, rj{o[0]}, {o[1]}, a{i[0]});" if vector
-                         else f"y{o[0]}[i*ri{o[0]} + {o[1]}*rj{o[0]}] = a{i[0]};")
+            if vector:
+                lines.append(f"ST(y{o[0]}, ri{o[0]}, rj{o[0]}, {o[1]}, {slot(i[0])});")
+                deps.append([slot(i[0])])
+            else:
+                lines.append(f"y{o[0]}[i*ri{o[0]} + {o[1]}*rj{o[0]}] = a{i[0]};")
             continue
         nw = max(nw, o[0] + 1)
-        x, y = (f"a{i[0]}" if i else ""), (f"a{i[1]}" if len(i) > 1 else "")
         if op == ca.OP_INPUT:
             rhs = (f"LD(x{i[0]}, si{i[0]}, sj{i[0]}, {i[1]})" if vector
                    else f"x{i[0]}[i*si{i[0]} + {i[1]}*sj{i[0]}]")
-        elif op == ca.OP_CONST:
+            put(o[0], rhs, [], f"t{k}")
+            continue
+        if op == ca.OP_CONST:
             rhs = f"K({_literal(f.instruction_constant(k))})" if vector else _literal(f.instruction_constant(k))
-        elif op in unary:
+            put(o[0], rhs, [], f"t{k}")
+            continue
+        two = op in binary or op in _MATH2 or op in _PLAIN2
+        reads = [slot(i[0])] + ([slot(i[1])] if two else [])
+        x, y = reads[0], reads[-1]
+        if op in unary:
             rhs = unary[op].format(x=x)
         elif op in binary:
             rhs = binary[op].format(x=x, y=y)
@@ -160,8 +184,30 @@ def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str]
             used.add(_PLAIN2[op])
         else:
             raise ValueError(f"{f.name()}: operation {op} has no {'vector ' if vector else ''}batch C form")
-        lines.append(f"a{o[0]} = {rhs};")
+        put(o[0], rhs, reads, f"t{k}")
+    if vector:
+        return _by_level(lines, deps), used, 0
     return lines, used, nw
+
+
+def _by_level(lines: list[str], deps: list[list[str]]) -> list[str]:
+    """The vector path's statements (each defining its own variable, or storing an output), ordered by their
+    level: the longest chain of statements from the inputs that they end; ties in casadi's order.
+
+    casadi's algorithm evaluates one subexpression after another, so its long dependent chains (a
+    polynomial, a chain rule, the slopes of each tyre) follow each other and the core's out-of-order
+    window sees one at a time; by level, independent chains are interleaved, and the calls of libmvec of
+    one level (one per tyre) follow each other. The same operations on the same operands (the compiler's
+    contraction of a product and a sum into one FMA can differ with the order: values within an ulp or so
+    of each operation)."""
+    level: dict[str, int] = {}
+    keyed = []
+    for k, (line, reads) in enumerate(zip(lines, deps)):
+        n = 1 + max((level[r] for r in reads), default=0)
+        if line.startswith("const v4d "):
+            level[line.split()[2]] = n
+        keyed.append((n, k, line))
+    return [line for _, _, line in sorted(keyed)]
 
 
 def _divisors(f: ca.Function) -> dict[int, tuple[float | None, tuple[int, int]]]:

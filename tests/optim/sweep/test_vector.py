@@ -1,4 +1,5 @@
 """The batch evaluator: casadi's algorithm per point, the point loop vectorised; casadi's own numbers."""
+import re
 import subprocess
 
 import casadi as ca
@@ -81,6 +82,33 @@ def test_the_vector_path_computes_four_points_per_instruction(libs):
     assert "vdivpd" in code and "ymm" in code and "vdivsd" not in code  # 4-wide divisions, none one at a time
     symbols = subprocess.run(["nm", "-D", str(b.path)], capture_output=True, text=True).stdout
     assert "_ZGVdN4v_atan" in symbols and "_ZGVdN4vv_pow" in symbols  # libmvec's 4-wide AVX2 maths
+
+
+def test_the_vector_path_interleaves_independent_chains_in_a_valid_order():
+    """Statements by level: each variable written once and before it is read, and two independent chains
+    (casadi's algorithm: one after the other) interleaved; the values are casadi's."""
+    x = ca.SX.sym("x", 2)
+    a, b = x[0], x[1]
+    for _ in range(6):
+        a = a * a + 0.5
+        b = ca.sin(b) * 2.0
+    f = ca.Function("chains", [x], [a + b])
+    lines = vector.loop_body(f, vector=True)[0]
+    defined: set[str] = set()
+    for line in lines:
+        names = re.findall(r"\b[tr]\d+\b", line)
+        if line.startswith("const v4d "):
+            assert names[0] not in defined
+            assert set(names[1:]) <= defined, line
+            defined.add(names[0])
+        else:
+            assert set(names) <= defined, line
+    sines = [k for k, line in enumerate(lines) if "_ZGVdN4v_sin" in line]
+    squares = [k for k, line in enumerate(lines) if "*" in line and "K(" not in line]
+    assert len(sines) == 6 and min(sines) < max(squares) and min(squares) < max(sines)
+    X = np.random.default_rng(1).uniform(-1, 1, (41, 2))
+    got = vector.BatchFunction(f, compiled.cache_folder())(X)[0]
+    assert close(got, np.array(f.map(len(X))(X.T)).T)
 
 
 def divisions() -> ca.Function:
