@@ -2,8 +2,9 @@
 
 ``BatchFunction(f)`` evaluates ``f`` (SX, dense inputs and outputs) at n points in one call. The C is
 written here from casadi's own algorithm of ``f`` (``Function.instruction_*``: one operation per
-instruction, in casadi's order, on casadi's work slots), not parsed from casadi's C. The loop over
-the points is the innermost loop and its body the straight-line algorithm.
+instruction), not parsed from casadi's C. The loop over the points is the innermost loop and its
+body the straight-line algorithm: on the scalar path in casadi's order on casadi's work slots, on
+the vector path one variable per statement, ordered by level (``_by_level``).
 
 Data: element j of input k at point i is ``arg_k[i * si_k + j * sj_k]`` (any 2-D numpy strides, in
 doubles; stride 0 broadcasts one value to every point), outputs alike.
