@@ -191,14 +191,21 @@ def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str]
     return lines, used, nw
 
 
-def _by_level(lines: list[str], deps: list[list[str]]) -> list[str]:
-    """The vector path's statements (each defining its own variable, or storing an output), ordered by their
-    level: the longest chain of statements from the inputs that they end; ties in casadi's order.
+LEVEL_WINDOW = 1000  # statements of casadi's order that ``_by_level`` orders among themselves
+
+
+def _by_level(lines: list[str], deps: list[list[str]], window: int = LEVEL_WINDOW) -> list[str]:
+    """The vector path's statements (each defining its own variable, or storing an output) in windows of
+    ``window`` consecutive statements of casadi's order, within each ordered by level: the longest chain
+    of statements from the inputs that they end; ties in casadi's order. (A statement reads only earlier
+    ones of casadi's order: of an earlier window, or of its own at a lower level.)
 
     casadi's algorithm evaluates one subexpression after another, so its long dependent chains (a
     polynomial, a chain rule, the slopes of each tyre) follow each other and the core's out-of-order
     window sees one at a time; by level, independent chains are interleaved, and the calls of libmvec of
-    one level (one per tyre) follow each other. The same operations on the same operands (the compiler's
+    one level (one per tyre) follow each other. Over a whole graph of several speeds' states, level order
+    would keep too many values live at once (spilled to the stack); a window of about a thousand
+    statements holds one state's tyres. The same operations on the same operands (the compiler's
     contraction of a product and a sum into one FMA can differ with the order: values within an ulp or so
     of each operation)."""
     level: dict[str, int] = {}
@@ -207,8 +214,8 @@ def _by_level(lines: list[str], deps: list[list[str]]) -> list[str]:
         n = 1 + max((level[r] for r in reads), default=0)
         if line.startswith("const v4d "):
             level[line.split()[2]] = n
-        keyed.append((n, k, line))
-    return [line for _, _, line in sorted(keyed)]
+        keyed.append((k // window, n, k, line))
+    return [line for *_, line in sorted(keyed)]
 
 
 def _divisors(f: ca.Function) -> dict[int, tuple[float | None, tuple[int, int]]]:
