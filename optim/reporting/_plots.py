@@ -32,10 +32,43 @@ def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, fl
         engine.execute(fig)
         if wrap_wide_titles(fig):
             engine.execute(fig)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
+        keep_titles_placed(fig)
+    fig.canvas.draw()
+    png = encode_png(np.asarray(fig.canvas.buffer_rgba()))  # type: ignore[attr-defined]  # Agg's canvas
     plt.close(fig)
+    return png
+
+
+PNG_COMPRESSION = 3  # zlib level: a third less CPU than the default 6, and the files no larger (RGB, no alpha)
+
+
+def encode_png(rgba: np.ndarray) -> bytes:
+    """PNG bytes of an RGBA image (height x width x 4, uint8) at ``DPI``: RGB when it is opaque (a figure on its
+    own background always is), the same pixels in three quarters of the data; the same bytes for the same pixels."""
+    from PIL import Image  # start-up time: loads with matplotlib, in the figure process only
+
+    opaque = bool((rgba[..., 3] == 255).all())
+    image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]) if opaque else np.ascontiguousarray(rgba))
+    buf = io.BytesIO()
+    image.save(buf, format="png", compress_level=PNG_COMPRESSION, dpi=(DPI, DPI))
     return buf.getvalue()
+
+
+def keep_titles_placed(fig: Figure) -> None:
+    """Leave each axes' titles where the layout put them, where nothing can rise above the axes' top edge (x
+    ticks and label below, no y offset text, no twin or child axes): matplotlib would otherwise place them again
+    in the draw, measuring the whole y axis once more for each (a tenth of a figure's drawing), to land on the
+    same spot. Titles of any other axes are placed as before."""
+    for ax in fig.axes:
+        if getattr(ax, "_autotitlepos", False) is not None:  # matplotlib 3.x: None = placed at each draw
+            continue
+        titles = [t for t in (ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None)) if t is not None]
+        offset = ax.yaxis.offsetText
+        alone = (not ax.child_axes and ax._twinned_axes.get_siblings(ax) == [ax]  # what matplotlib looks at above the axes
+                 and fig._align_label_groups["title"].get_siblings(ax) == [ax])
+        if (alone and ax.xaxis.get_ticks_position() not in ("top", "unknown") and ax.xaxis.get_label_position() != "top"
+                and not (offset.get_visible() and offset.get_text()) and all(t.get_position()[1] == 1.0 for t in titles)):
+            ax._autotitlepos = False
 
 
 def wrap_wide_titles(fig: Figure) -> bool:

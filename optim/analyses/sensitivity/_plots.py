@@ -71,7 +71,7 @@ def tornado(local: LocalElasticities, title: str) -> bytes:
     omitted = [labels[k] for k in range(len(labels)) if k not in keep]
     if omitted:
         fig.text(0.01, 0.0, "no elasticity (0 in the study): " + ", ".join(omitted), fontsize=8, va="bottom")
-    return to_png(fig, rect=(0, 0.03 if omitted else 0, 1, 1))
+    return to_png(fig, rect=(0, 0.03, 1, 1) if omitted else None)  # a rect costs the layout a second pass
 
 
 @figure

@@ -168,3 +168,70 @@ def test_a_y_label_longer_than_its_axes_is_wrapped_within_their_height(monkeypat
         assert ax.bbox.y0 - 0.5 <= bb.y0 and bb.y1 <= ax.bbox.y1 + 0.5
         assert " ".join(ax.get_ylabel().split()) == label and "\n" in ax.get_ylabel()
     assert _clipped(fig) == [] and min(_ink_margins(png)) >= 4
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    import io
+
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))
+
+
+def _matplotlib_png(build, rect=None) -> bytes:
+    """The same figure the plain matplotlib way: tight layout, then savefig (its own PNG writer, its own title placement)."""
+    import io
+
+    fig = build()
+    fig.tight_layout(rect=rect)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=fig.dpi)
+    _plots.plt.close(fig)
+    return buf.getvalue()
+
+
+def _titled(offset: bool, top_ticks: bool = False):
+    def build():
+        fig, axes = _plots.plt.subplots(1, 2, figsize=(7.5, 3.2))
+        for k, ax in enumerate(axes):
+            y = 1e6 + np.linspace(0.0, 3.0, 20) if offset else np.linspace(0.0, 3.0, 20) ** 2
+            ax.plot(np.arange(20), y, "o-", ms=3, label="a curve")
+            ax.set_title(f"panel {k}: a title over the axes", loc="left" if k else "center")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [N]")
+            ax.legend(fontsize=8)
+            if top_ticks:
+                ax.xaxis.tick_top()
+        return fig
+    return build
+
+
+@pytest.mark.parametrize("offset, top_ticks", [(False, False), (True, False), (False, True)],
+                         ids=["titles-over-plain-axes", "y-offset-text-under-the-title", "x-ticks-on-top"])
+def test_a_figure_has_the_pixels_matplotlib_draws_for_it(offset, top_ticks):
+    """Titles kept where the layout put them only where nothing rises above the axes: with a y offset text
+    ("1e6", which pushes the title up) or ticks on top, matplotlib places them in the draw as it would. Either way
+    the PNG has exactly the pixels of matplotlib's own tight layout and savefig."""
+    build = _titled(offset, top_ticks)
+    ours, theirs = _plots.to_png(build()), _matplotlib_png(build)
+    assert np.array_equal(_pixels(ours), _pixels(theirs))
+
+
+def test_an_opaque_figure_is_written_as_rgb_and_the_same_pixels_give_the_same_bytes():
+    import io
+
+    from PIL import Image
+
+    png = _plots.to_png(_titled(False)())
+    assert Image.open(io.BytesIO(png)).mode == "RGB"
+    assert _plots.to_png(_titled(False)()) == png  # a rerun writes the same file
+
+
+def test_a_transparent_image_keeps_its_alpha():
+    rgba = np.zeros((6, 8, 4), np.uint8)
+    rgba[..., 0] = 200
+    rgba[2:4, 3:5, 3] = 255  # an opaque patch on a transparent ground
+    assert np.array_equal(_pixels(_plots.encode_png(rgba)), rgba)
+    opaque = rgba.copy()
+    opaque[..., 3] = 255
+    assert np.array_equal(_pixels(_plots.encode_png(opaque)), opaque)
