@@ -64,11 +64,13 @@ def keep_titles_placed(fig: Figure) -> None:
             continue
         titles = [t for t in (ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None)) if t is not None]
         offset = ax.yaxis.offsetText
-        alone = (not ax.child_axes and ax._twinned_axes.get_siblings(ax) == [ax]  # what matplotlib looks at above the axes
-                 and fig._align_label_groups["title"].get_siblings(ax) == [ax])
+        # what matplotlib 3.x looks at above the axes (private: another version without them keeps its own placement)
+        twins, aligned = getattr(ax, "_twinned_axes", None), getattr(fig, "_align_label_groups", {}).get("title")
+        alone = (not ax.child_axes and twins is not None and twins.get_siblings(ax) == [ax]
+                 and aligned is not None and aligned.get_siblings(ax) == [ax])
         if (alone and ax.xaxis.get_ticks_position() not in ("top", "unknown") and ax.xaxis.get_label_position() != "top"
                 and not (offset.get_visible() and offset.get_text()) and all(t.get_position()[1] == 1.0 for t in titles)):
-            ax._autotitlepos = False
+            setattr(ax, "_autotitlepos", False)  # noqa: B010 - a private attribute, not in matplotlib's stubs
 
 
 def wrap_wide_titles(fig: Figure) -> bool:
