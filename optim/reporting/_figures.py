@@ -16,6 +16,7 @@ figures at the PNG's resolution (``DPI``).
 from __future__ import annotations
 
 import functools
+import gc
 import importlib
 import multiprocessing as mp
 import pickle
@@ -82,6 +83,10 @@ def figure(fn: Callable) -> Callable:
 def _warm() -> None:
     """Worker initializer: die with the run, and import matplotlib while the run's process computes."""
     die_with_parent()
+    # the objects inherited from the run's process (its modules, the study) are never garbage here: out of the
+    # collector's sight, matplotlib's many collections no longer walk them (half of this process's GC time)
+    # nor touch their memory, which the fork shares with the run until written
+    gc.freeze()
     import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
     import matplotlib.artist
 
