@@ -95,10 +95,14 @@ def _warm() -> None:
     # made (artist.kwdoc: each setter's docstring parsed), 0.1-0.2 s of its import's CPU; this process
     # reads no docstring, and the set() signatures and the drawing do not depend on it
     matplotlib.artist.kwdoc = _no_kwdoc
+    # likewise each subclass's set() signature, built from its setters as the class is made (0.08 s); set() itself,
+    # which takes **kwargs, is unchanged
+    if hasattr(matplotlib.artist.Artist, "_update_set_signature_and_docstring"):
+        setattr(matplotlib.artist.Artist, "_update_set_signature_and_docstring", classmethod(_no_kwdoc))  # noqa: B010 - private, not in the stubs
     import matplotlib.pyplot  # noqa: F401
 
 
-def _no_kwdoc(artist: object) -> str:
+def _no_kwdoc(artist: object) -> str:  # also the classmethod that would set a class's set() signature
     return ""
 
 
