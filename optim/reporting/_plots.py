@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import io
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -14,6 +14,7 @@ from optim.reporting._figures import COLOURS, DPI, figure, plt  # noqa: F401  (p
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+    from matplotlib.layout_engine import TightLayoutEngine
 
 
 def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, float] | None = None) -> bytes:
@@ -29,14 +30,33 @@ def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, fl
         # rect=None as fig.tight_layout() passes it: one layout pass (a rect, even (0, 0, 1, 1), makes a second);
         # matplotlib's stubs allow only a tuple, the engine takes None
         engine = TightLayoutEngine(rect=rect)  # type: ignore[arg-type]
-        engine.execute(fig)
+        lay_out(fig, engine)
         if wrap_wide_titles(fig):
-            engine.execute(fig)
+            lay_out(fig, engine)
         keep_titles_placed(fig)
     fig.canvas.draw()
     png = encode_png(np.asarray(fig.canvas.buffer_rgba()))  # type: ignore[attr-defined]  # Agg's canvas
     plt.close(fig)
     return png
+
+
+def lay_out(fig: Figure, engine: TightLayoutEngine) -> None:
+    """``engine.execute(fig)``, each axes measured once. Within a rect the tight layout makes two passes, the second
+    from the first's margins, and each measures every axes with all it draws; nothing moves between them (the
+    layout is applied after both), so the second pass reads the first's measures: the same layout, at half its cost."""
+    measured: dict = {}
+    for ax in fig.axes:
+        def tight(*args: object, _ax: Axes = ax, _own: Callable = ax.get_tightbbox, **kwargs: object) -> object:
+            key = (_ax, args, tuple(sorted(kwargs.items())))
+            if key not in measured:
+                measured[key] = _own(*args, **kwargs)
+            return measured[key]
+        setattr(ax, "get_tightbbox", tight)  # noqa: B010 - this layout's only (mypy: not the method's signature)
+    try:
+        engine.execute(fig)
+    finally:
+        for ax in fig.axes:
+            del ax.get_tightbbox  # the class's own again: the draw and any later layout measure afresh
 
 
 PNG_COMPRESSION = 3  # zlib level: a third less CPU than the default 6, and the files no larger (RGB, no alpha)

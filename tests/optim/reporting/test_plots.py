@@ -235,3 +235,36 @@ def test_a_transparent_image_keeps_its_alpha():
     opaque = rgba.copy()
     opaque[..., 3] = 255
     assert np.array_equal(_pixels(_plots.encode_png(opaque)), opaque)
+
+
+def test_a_layout_within_a_rect_measures_each_axes_once_and_lays_out_as_matplotlib_does(monkeypatch):
+    """A figure legend below two rows of panels (rect= leaves it room): matplotlib's tight layout makes two passes
+    there, each measuring every axes; here the second reads the first's measures, and the PNG has exactly the
+    pixels of matplotlib's own fig.tight_layout(rect=...) and savefig."""
+    from matplotlib.axes import Axes
+
+    def build():
+        fig, axes = _plots.plt.subplots(2, 2, figsize=(7.5, 5.0))
+        for k, ax in enumerate(axes.flat):
+            ax.plot(np.arange(10), np.arange(10) ** (k + 1), label=f"curve {k}")
+            ax.set_title(f"panel {k}")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [N]" if k % 2 else "y [N m]")  # labels that fit: nothing wrapped, one layout
+        fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="lower center")
+        return fig
+
+    rect = (0, 0.08, 1, 1)
+    theirs = _matplotlib_png(build, rect=rect)
+    measured = []
+    own = Axes.get_tightbbox
+
+    def counting(self, *args, **kwargs):
+        measured.append(self)
+        return own(self, *args, **kwargs)
+
+    monkeypatch.setattr(Axes, "get_tightbbox", counting)
+    fig = build()
+    axes = list(fig.axes)
+    ours = _plots.to_png(fig, rect=rect)
+    assert sorted(map(axes.index, measured)) == [0, 1, 2, 3]  # once each (matplotlib's own layout: twice each)
+    assert np.array_equal(_pixels(ours), _pixels(theirs))
