@@ -192,11 +192,11 @@ def _matplotlib_png(build, rect=None) -> bytes:
 
 def _titled(offset: bool, top_ticks: bool = False):
     def build():
-        fig, axes = _plots.plt.subplots(1, 2, figsize=(7.5, 3.2))
+        fig, axes = _plots.plt.subplots(1, 2, figsize=(5.0, 2.4))  # small: two draws per case
         for k, ax in enumerate(axes):
-            y = 1e6 + np.linspace(0.0, 3.0, 20) if offset else np.linspace(0.0, 3.0, 20) ** 2
-            ax.plot(np.arange(20), y, "o-", ms=3, label="a curve")
-            ax.set_title(f"panel {k}: a title over the axes", loc="left" if k else "center")
+            y = 1e6 + np.linspace(0.0, 3.0, 5) if offset else np.linspace(0.0, 3.0, 5) ** 2
+            ax.plot(np.arange(5), y, "o-", ms=3, label="a curve")
+            ax.set_title(f"panel {k}: a title", loc="left" if k else "center")
             ax.set_xlabel("x [m]")
             ax.set_ylabel("y [N]")
             ax.legend(fontsize=8)
@@ -244,9 +244,9 @@ def test_a_layout_within_a_rect_measures_each_axes_once_and_lays_out_as_matplotl
     from matplotlib.axes import Axes
 
     def build():
-        fig, axes = _plots.plt.subplots(2, 2, figsize=(7.5, 5.0))
+        fig, axes = _plots.plt.subplots(2, 2, figsize=(5.0, 3.6))  # small: two draws
         for k, ax in enumerate(axes.flat):
-            ax.plot(np.arange(10), np.arange(10) ** (k + 1), label=f"curve {k}")
+            ax.plot(np.arange(4), np.arange(4) ** (k + 1), label=f"curve {k}")
             ax.set_title(f"panel {k}")
             ax.set_xlabel("x [m]")
             ax.set_ylabel("y [N]" if k % 2 else "y [N m]")  # labels that fit: nothing wrapped, one layout
