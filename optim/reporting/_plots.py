@@ -80,7 +80,7 @@ def keep_titles_placed(fig: Figure) -> None:
     in the draw, measuring the whole y axis once more for each (a tenth of a figure's drawing), to land on the
     same spot. Titles of any other axes are placed as before."""
     for ax in fig.axes:
-        if getattr(ax, "_autotitlepos", False) is not None:  # matplotlib 3.x: None = placed at each draw
+        if getattr(ax, "_autotitlepos", False) is False:  # matplotlib 3.x: None or True = placed at each draw
             continue
         titles = [t for t in (ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None)) if t is not None]
         offset = ax.yaxis.offsetText

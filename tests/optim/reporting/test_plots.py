@@ -213,8 +213,11 @@ def test_a_figure_has_the_pixels_matplotlib_draws_for_it(offset, top_ticks):
     ("1e6", which pushes the title up) or ticks on top, matplotlib places them in the draw as it would. Either way
     the PNG has exactly the pixels of matplotlib's own tight layout and savefig."""
     build = _titled(offset, top_ticks)
-    ours, theirs = _plots.to_png(build()), _matplotlib_png(build)
+    fig = build()
+    ours, theirs = _plots.to_png(fig), _matplotlib_png(build)
     assert np.array_equal(_pixels(ours), _pixels(theirs))
+    placed_by_the_draw = [ax._autotitlepos is not False for ax in fig.axes]  # matplotlib 3.x's flag (False: kept)
+    assert placed_by_the_draw == [offset or top_ticks] * 2
 
 
 def test_an_opaque_figure_is_written_as_rgb_and_the_same_pixels_give_the_same_bytes():
