@@ -16,6 +16,7 @@ figures at the PNG's resolution (``DPI``).
 from __future__ import annotations
 
 import functools
+import gc
 import importlib
 import multiprocessing as mp
 import pickle
@@ -82,6 +83,10 @@ def figure(fn: Callable) -> Callable:
 def _warm() -> None:
     """Worker initializer: die with the run, and import matplotlib while the run's process computes."""
     die_with_parent()
+    # the objects inherited from the run's process (its modules, the study) are never garbage here: out of the
+    # collector's sight, matplotlib's many collections no longer walk them (half of this process's GC time)
+    # nor touch their memory, which the fork shares with the run until written
+    gc.freeze()
     import matplotlib  # start-up time: matplotlib loads only when used (python -X importtime)
     import matplotlib.artist
 
@@ -90,10 +95,14 @@ def _warm() -> None:
     # made (artist.kwdoc: each setter's docstring parsed), 0.1-0.2 s of its import's CPU; this process
     # reads no docstring, and the set() signatures and the drawing do not depend on it
     matplotlib.artist.kwdoc = _no_kwdoc
+    # likewise each subclass's set() signature, built from its setters as the class is made (0.08 s); set() itself,
+    # which takes **kwargs, is unchanged
+    if hasattr(matplotlib.artist.Artist, "_update_set_signature_and_docstring"):
+        setattr(matplotlib.artist.Artist, "_update_set_signature_and_docstring", classmethod(_no_kwdoc))  # noqa: B010 - private, not in the stubs
     import matplotlib.pyplot  # noqa: F401
 
 
-def _no_kwdoc(artist: object) -> str:
+def _no_kwdoc(artist: object) -> str:  # also the classmethod that would set a class's set() signature
     return ""
 
 

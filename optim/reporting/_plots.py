@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import io
 import textwrap
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -14,6 +14,7 @@ from optim.reporting._figures import COLOURS, DPI, figure, plt  # noqa: F401  (p
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
+    from matplotlib.layout_engine import TightLayoutEngine
 
 
 def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, float] | None = None) -> bytes:
@@ -29,13 +30,67 @@ def to_png(fig: Figure, layout: bool = True, rect: tuple[float, float, float, fl
         # rect=None as fig.tight_layout() passes it: one layout pass (a rect, even (0, 0, 1, 1), makes a second);
         # matplotlib's stubs allow only a tuple, the engine takes None
         engine = TightLayoutEngine(rect=rect)  # type: ignore[arg-type]
-        engine.execute(fig)
+        lay_out(fig, engine)
         if wrap_wide_titles(fig):
-            engine.execute(fig)
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=DPI)
+            lay_out(fig, engine)
+        keep_titles_placed(fig)
+    fig.canvas.draw()
+    png = encode_png(np.asarray(fig.canvas.buffer_rgba()))  # type: ignore[attr-defined]  # Agg's canvas
     plt.close(fig)
+    return png
+
+
+def lay_out(fig: Figure, engine: TightLayoutEngine) -> None:
+    """``engine.execute(fig)``, each axes measured once. Within a rect the tight layout makes two passes, the second
+    from the first's margins, and each measures every axes with all it draws; nothing moves between them (the
+    layout is applied after both), so the second pass reads the first's measures: the same layout, at half its cost."""
+    measured: dict = {}
+    for ax in fig.axes:
+        def tight(*args: object, _ax: Axes = ax, _own: Callable = ax.get_tightbbox, **kwargs: object) -> object:
+            key = (_ax, args, tuple(sorted(kwargs.items())))
+            if key not in measured:
+                measured[key] = _own(*args, **kwargs)
+            return measured[key]
+        setattr(ax, "get_tightbbox", tight)  # noqa: B010 - this layout's only (mypy: not the method's signature)
+    try:
+        engine.execute(fig)
+    finally:
+        for ax in fig.axes:
+            del ax.get_tightbbox  # the class's own again: the draw and any later layout measure afresh
+
+
+PNG_COMPRESSION = 3  # zlib level: a third less CPU than the default 6, and the files no larger (RGB, no alpha)
+
+
+def encode_png(rgba: np.ndarray) -> bytes:
+    """PNG bytes of an RGBA image (height x width x 4, uint8) at ``DPI``: RGB when it is opaque (a figure on its
+    own background always is), the same pixels in three quarters of the data; the same bytes for the same pixels."""
+    from PIL import Image  # start-up time: loads with matplotlib, in the figure process only
+
+    opaque = bool((rgba[..., 3] == 255).all())
+    image = Image.fromarray(np.ascontiguousarray(rgba[..., :3]) if opaque else np.ascontiguousarray(rgba))
+    buf = io.BytesIO()
+    image.save(buf, format="png", compress_level=PNG_COMPRESSION, dpi=(DPI, DPI))
     return buf.getvalue()
+
+
+def keep_titles_placed(fig: Figure) -> None:
+    """Leave each axes' titles where the layout put them, where nothing can rise above the axes' top edge (x
+    ticks and label below, no y offset text, no twin or child axes): matplotlib would otherwise place them again
+    in the draw, measuring the whole y axis once more for each (a tenth of a figure's drawing), to land on the
+    same spot. Titles of any other axes are placed as before."""
+    for ax in fig.axes:
+        if getattr(ax, "_autotitlepos", False) is False:  # matplotlib 3.x: None or True = placed at each draw
+            continue
+        titles = [t for t in (ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None)) if t is not None]
+        offset = ax.yaxis.offsetText
+        # what matplotlib 3.x looks at above the axes (private: another version without them keeps its own placement)
+        twins, aligned = getattr(ax, "_twinned_axes", None), getattr(fig, "_align_label_groups", {}).get("title")
+        alone = (not ax.child_axes and twins is not None and twins.get_siblings(ax) == [ax]
+                 and aligned is not None and aligned.get_siblings(ax) == [ax])
+        if (alone and ax.xaxis.get_ticks_position() not in ("top", "unknown") and ax.xaxis.get_label_position() != "top"
+                and not (offset.get_visible() and offset.get_text()) and all(t.get_position()[1] == 1.0 for t in titles)):
+            setattr(ax, "_autotitlepos", False)  # noqa: B010 - a private attribute, not in matplotlib's stubs
 
 
 def wrap_wide_titles(fig: Figure) -> bool:

@@ -168,3 +168,106 @@ def test_a_y_label_longer_than_its_axes_is_wrapped_within_their_height(monkeypat
         assert ax.bbox.y0 - 0.5 <= bb.y0 and bb.y1 <= ax.bbox.y1 + 0.5
         assert " ".join(ax.get_ylabel().split()) == label and "\n" in ax.get_ylabel()
     assert _clipped(fig) == [] and min(_ink_margins(png)) >= 4
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    import io
+
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGBA"))
+
+
+def _matplotlib_png(build, rect=None) -> bytes:
+    """The same figure the plain matplotlib way: tight layout, then savefig (its own PNG writer, its own title placement)."""
+    import io
+
+    fig = build()
+    fig.tight_layout(rect=rect)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=fig.dpi)
+    _plots.plt.close(fig)
+    return buf.getvalue()
+
+
+def _titled(offset: bool, top_ticks: bool = False):
+    def build():
+        fig, axes = _plots.plt.subplots(1, 2, figsize=(5.0, 2.4))  # small: two draws per case
+        for k, ax in enumerate(axes):
+            y = 1e6 + np.linspace(0.0, 3.0, 5) if offset else np.linspace(0.0, 3.0, 5) ** 2
+            ax.plot(np.arange(5), y, "o-", ms=3, label="a curve")
+            ax.set_title(f"panel {k}: a title", loc="left" if k else "center")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [N]")
+            ax.legend(fontsize=8)
+            if top_ticks:
+                ax.xaxis.tick_top()
+        return fig
+    return build
+
+
+@pytest.mark.parametrize("offset, top_ticks", [(False, False), (True, False), (False, True)],
+                         ids=["titles-over-plain-axes", "y-offset-text-under-the-title", "x-ticks-on-top"])
+def test_a_figure_has_the_pixels_matplotlib_draws_for_it(offset, top_ticks):
+    """Titles kept where the layout put them only where nothing rises above the axes: with a y offset text
+    ("1e6", which pushes the title up) or ticks on top, matplotlib places them in the draw as it would. Either way
+    the PNG has exactly the pixels of matplotlib's own tight layout and savefig."""
+    build = _titled(offset, top_ticks)
+    fig = build()
+    ours, theirs = _plots.to_png(fig), _matplotlib_png(build)
+    assert np.array_equal(_pixels(ours), _pixels(theirs))
+    placed_by_the_draw = [ax._autotitlepos is not False for ax in fig.axes]  # matplotlib 3.x's flag (False: kept)
+    assert placed_by_the_draw == [offset or top_ticks] * 2
+
+
+def test_an_opaque_figure_is_written_as_rgb_and_the_same_pixels_give_the_same_bytes():
+    import io
+
+    from PIL import Image
+
+    png = _plots.to_png(_titled(False)())
+    assert Image.open(io.BytesIO(png)).mode == "RGB"
+    assert _plots.to_png(_titled(False)()) == png  # a rerun writes the same file
+
+
+def test_a_transparent_image_keeps_its_alpha():
+    rgba = np.zeros((6, 8, 4), np.uint8)
+    rgba[..., 0] = 200
+    rgba[2:4, 3:5, 3] = 255  # an opaque patch on a transparent ground
+    assert np.array_equal(_pixels(_plots.encode_png(rgba)), rgba)
+    opaque = rgba.copy()
+    opaque[..., 3] = 255
+    assert np.array_equal(_pixels(_plots.encode_png(opaque)), opaque)
+
+
+def test_a_layout_within_a_rect_measures_each_axes_once_and_lays_out_as_matplotlib_does(monkeypatch):
+    """A figure legend below two rows of panels (rect= leaves it room): matplotlib's tight layout makes two passes
+    there, each measuring every axes; here the second reads the first's measures, and the PNG has exactly the
+    pixels of matplotlib's own fig.tight_layout(rect=...) and savefig."""
+    from matplotlib.axes import Axes
+
+    def build():
+        fig, axes = _plots.plt.subplots(2, 2, figsize=(5.0, 3.6))  # small: two draws
+        for k, ax in enumerate(axes.flat):
+            ax.plot(np.arange(4), np.arange(4) ** (k + 1), label=f"curve {k}")
+            ax.set_title(f"panel {k}")
+            ax.set_xlabel("x [m]")
+            ax.set_ylabel("y [N]" if k % 2 else "y [N m]")  # labels that fit: nothing wrapped, one layout
+        fig.legend(*axes[0, 0].get_legend_handles_labels(), loc="lower center")
+        return fig
+
+    rect = (0, 0.08, 1, 1)
+    theirs = _matplotlib_png(build, rect=rect)
+    measured = []
+    own = Axes.get_tightbbox
+
+    def counting(self, *args, **kwargs):
+        measured.append(self)
+        return own(self, *args, **kwargs)
+
+    monkeypatch.setattr(Axes, "get_tightbbox", counting)
+    fig = build()
+    axes = list(fig.axes)
+    ours = _plots.to_png(fig, rect=rect)
+    assert sorted(map(axes.index, measured)) == [0, 1, 2, 3]  # once each (matplotlib's own layout: twice each)
+    assert np.array_equal(_pixels(ours), _pixels(theirs))
