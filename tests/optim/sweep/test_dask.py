@@ -117,7 +117,11 @@ def test_the_documented_dask_recipe_runs_a_sweep_on_a_scheduler_and_workers(tmp_
     finally:
         for p in reversed(procs):  # the worker first: it says goodbye to a scheduler that is still there
             os.killpg(p.pid, signal.SIGTERM)
-            p.wait(timeout=60)
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:  # a worker stuck in its goodbye: no process outlives the test
+                os.killpg(p.pid, signal.SIGKILL)
+                p.wait()
     # the reference: the same study's sweep, in-process (the rows only: the run's other stages are not compared)
     local = load_study(study)
     run_sweep(local, local.block("sweep"), tmp_path / "local" / "sweep", "fp", workers=0, progress=False)
