@@ -94,11 +94,13 @@ static void hist_add(long long* counts, long long* lohi, long long* other, doubl
   if (key > lohi[1]) lohi[1] = key;
 }}
 
-/* numpy's searchsorted(e, x, side="right") - 1, clipped to the m - 1 bins */
+/* numpy's searchsorted(e, x, side="right") - 1, clipped to the m - 1 bins: the count of edges <= x by a
+   branch-free halving (a select, not a jump, per step: on Sobol designs each jump of a binary search is
+   a coin toss the branch predictor loses), then 1 for the last edge standing */
 static long long bin_of(const double* e, long long m, double x) {{
-  long long lo = 0, hi = m;
-  while (lo < hi) {{ long long mid = (lo + hi) / 2; if (e[mid] <= x) lo = mid + 1; else hi = mid; }}
-  lo -= 1;
+  const double* b = e;
+  for (long long n = m; n > 1; n -= n / 2) b = b[n / 2] <= x ? b + n / 2 : b;
+  long long lo = (b - e) + (*b <= x) - 1;
   return lo < 0 ? 0 : (lo > m - 2 ? m - 2 : lo);
 }}
 

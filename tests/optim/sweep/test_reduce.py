@@ -10,7 +10,7 @@ from optim.pipeline import load_study
 from optim.schema import SweepSpec
 from optim.sweep import _compiled as compiled
 from optim.sweep import _reduce as reduce
-from optim.sweep._fused import FusedReducer
+from optim.sweep._fused import FusedReducer, reduced_function
 from optim.sweep._plots import pair_minimum
 from optim.sweep._runner import run_sweep
 from optim.sweep._sampling import samples
@@ -221,3 +221,33 @@ def test_the_stage_through_the_cli_stores_no_rows(tmp_path):
     report = (tmp_path / "out" / "report.md").read_text()
     assert "reduced: no rows stored" in report and "| objective [N m] (feasible designs) |" in report
     assert (tmp_path / "out" / "sweep_heat_maps.png").read_bytes()[:4] == b"\x89PNG"
+
+
+@pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
+def test_the_fused_reducers_heat_bins_are_numpys_searchsorted_at_on_and_beyond_the_edges(study, reduced):
+    """Designs exactly on every edge, between them and outside the bounds (uneven and repeated edges):
+    each feasible design's objective lands in numpy's bin (searchsorted side right, minus 1, clipped)."""
+    _, _, model, _ = reduced
+    rng = np.random.default_rng(5)
+    L = reduced_function(model)[1]  # the layout of the outputs the fused reducer reads
+    heat_edges = [np.array([0.0, 0.5, 0.5, 1.25, 2.0, 3.5]), np.linspace(-1.0, 1.0, 33), np.array([0.0, 1.0])]
+    D = np.column_stack([rng.choice(np.concatenate([e, (e[:-1] + e[1:]) / 2, [e[0] - 1, e[-1] + 1]]), 4000)
+                         for e in heat_edges])
+    fr = FusedReducer(model, heat_edges, 5)
+    ny, nv = fr.ny, len(model.values)
+    Y = np.zeros((len(D), nv, ny))
+    ns = len(model.speeds)
+    Y[:, :, L["stability_margin"][0]:L["stability_margin"][0] + ns] = 1.0  # steady at every speed
+    s, ng, _ = L["constraints"]
+    Y[:, :, s:s + ng] = np.where(np.isfinite(model.lower), model.lower, np.where(np.isfinite(model.upper), model.upper, 0.0))
+    Y[:, :, L["objective"][0]] = rng.uniform(1.0, 2.0, (len(D), 1))  # one per design, every value
+    Y[:, :, L["wear"][0]:L["wear"][0] + len(model.axles) * ns] = 1.0
+    fr.add_outputs(Y, D, 0)
+    red = fr.take()
+    assert red.counts["feasible"] == len(D) == 4000
+    obj = Y[:, 0, L["objective"][0]]
+    for (i, j), grid in zip(red.pairs, red.heat):
+        bi = [np.clip(np.searchsorted(heat_edges[k], D[:, k], side="right") - 1, 0, len(heat_edges[k]) - 2) for k in (i, j)]
+        expected = np.full(grid.shape, np.inf)
+        np.minimum.at(expected, (bi[1], bi[0]), obj)
+        assert np.array_equal(grid, expected)
