@@ -194,9 +194,10 @@ def reduced_function(model: SweepModel) -> tuple[ca.Function, Layout]:
     return ca.Function("sweep_reduced", [d, value], [ca.cse(ca.vertcat(*parts))], ["d", "value"], ["y"]), layout
 
 
-def reducer_source(model: SweepModel) -> str:
-    """casadi's C of the model's reduced design function plus the fused loop, with the layout compiled in."""
-    f, L = reduced_function(model)
+def reducer_source(model: SweepModel, reduced: tuple[ca.Function, Layout] | None = None) -> str:
+    """casadi's C of the model's reduced design function (``reduced``: ``reduced_function(model)``, built
+    once by the caller) plus the fused loop, with the layout compiled in."""
+    f, L = reduced if reduced is not None else reduced_function(model)
     ns, na = len(model.speeds), len(model.axles)
     assert L["stability_margin"][1:] == (1, ns) and L["wear"][1:] == (na, ns)
     return c_source(f) + _REDUCER.format(
@@ -215,8 +216,9 @@ class FusedReducer:
     """Evaluate and reduce blocks of designs in C; ``take`` returns the reduction so far and starts afresh."""
 
     def __init__(self, model: SweepModel, heat_edges: Sequence[np.ndarray], k: int) -> None:
-        f, _ = reduced_function(model)
-        lib = ctypes.CDLL(str(shared_library(f"{f.name()}_reduce", reducer_source(model))))
+        reduced = reduced_function(model)  # its graph built once: its C and the output count come from it
+        f = reduced[0]
+        lib = ctypes.CDLL(str(shared_library(f"{f.name()}_reduce", reducer_source(model, reduced))))
         self._fn = getattr(lib, f"{f.name()}_reduce")
         self._fn.restype = ctypes.c_int
         self._eval = getattr(lib, f"{f.name()}_evaluate")
