@@ -94,11 +94,13 @@ static void hist_add(long long* counts, long long* lohi, long long* other, doubl
   if (key > lohi[1]) lohi[1] = key;
 }}
 
-/* numpy's searchsorted(e, x, side="right") - 1, clipped to the m - 1 bins */
+/* numpy's searchsorted(e, x, side="right") - 1, clipped to the m - 1 bins: the count of edges <= x by a
+   branch-free halving (a select, not a jump, per step: on Sobol designs each jump of a binary search is
+   a coin toss the branch predictor loses), then 1 for the last edge standing */
 static long long bin_of(const double* e, long long m, double x) {{
-  long long lo = 0, hi = m;
-  while (lo < hi) {{ long long mid = (lo + hi) / 2; if (e[mid] <= x) lo = mid + 1; else hi = mid; }}
-  lo -= 1;
+  const double* b = e;
+  for (long long n = m; n > 1; n -= n / 2) b = b[n / 2] <= x ? b + n / 2 : b;
+  long long lo = (b - e) + (*b <= x) - 1;
   return lo < 0 ? 0 : (lo > m - 2 ? m - 2 : lo);
 }}
 
@@ -192,9 +194,10 @@ def reduced_function(model: SweepModel) -> tuple[ca.Function, Layout]:
     return ca.Function("sweep_reduced", [d, value], [ca.cse(ca.vertcat(*parts))], ["d", "value"], ["y"]), layout
 
 
-def reducer_source(model: SweepModel) -> str:
-    """casadi's C of the model's reduced design function plus the fused loop, with the layout compiled in."""
-    f, L = reduced_function(model)
+def reducer_source(model: SweepModel, reduced: tuple[ca.Function, Layout] | None = None) -> str:
+    """casadi's C of the model's reduced design function (``reduced``: ``reduced_function(model)``, built
+    once by the caller) plus the fused loop, with the layout compiled in."""
+    f, L = reduced if reduced is not None else reduced_function(model)
     ns, na = len(model.speeds), len(model.axles)
     assert L["stability_margin"][1:] == (1, ns) and L["wear"][1:] == (na, ns)
     return c_source(f) + _REDUCER.format(
@@ -213,8 +216,9 @@ class FusedReducer:
     """Evaluate and reduce blocks of designs in C; ``take`` returns the reduction so far and starts afresh."""
 
     def __init__(self, model: SweepModel, heat_edges: Sequence[np.ndarray], k: int) -> None:
-        f, _ = reduced_function(model)
-        lib = ctypes.CDLL(str(shared_library(f"{f.name()}_reduce", reducer_source(model))))
+        reduced = reduced_function(model)  # its graph built once: its C and the output count come from it
+        f = reduced[0]
+        lib = ctypes.CDLL(str(shared_library(f"{f.name()}_reduce", reducer_source(model, reduced))))
         self._fn = getattr(lib, f"{f.name()}_reduce")
         self._fn.restype = ctypes.c_int
         self._eval = getattr(lib, f"{f.name()}_evaluate")
