@@ -70,6 +70,18 @@ def pytest_collection_modifyitems(config, items):
         item.add_marker(pytest.mark.xdist_group(SAME_WORKER.get(module, module)))
 
 
+@pytest.hookimpl(trylast=True)
+def pytest_unconfigure(config):
+    """An xdist worker ends here, once its results have gone to the controller: the interpreter's own
+    finalisation (every module, casadi's and optuna's objects, the heap of 800 tests) took 2-3 s of wall time
+    at the end of every run, while the controller waited for it. Session fixtures (Chromium, PostgreSQL,
+    Dask) have been torn down before this hook."""
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(0)
+
+
 def _study(tmp, name, **changes):
     """A shipped study with some keys changed (smaller budgets, same blocks), written into ``tmp``."""
     import yaml
@@ -109,9 +121,11 @@ def main_run(tmp_path_factory):
 @pytest.fixture(scope="session")
 def sweep_run(tmp_path_factory):
     """The sweep study (heat maps, tornado, Sobol) on a smaller sample: three chunks of designs, feasible and
-    infeasible ones, and the Sobol indices of every parameter (what the pages read; their size is not tested)."""
+    infeasible ones, and the Sobol indices of every parameter (what the pages read; their size is not tested).
+    On casadi's virtual machine: its 3000 rows take it 0.1 s, where gcc takes about 10 s of CPU to compile the
+    model on a machine whose cache does not hold it yet (the compiled route has tests of its own, tests/optim/sweep)."""
     return _shared_run(tmp_path_factory, "heavy_passenger_vehicle_sweep", {"workers": 0, "progress": False},
-                       **{"sweep.points": 600, "sweep.chunk_size": 200,
+                       **{"sweep.points": 600, "sweep.chunk_size": 200, "sweep.backend": "casadi",
                           "sensitivity.sobol": {"samples": 8, "seed": 1, "bounds_percent": 15}})
 
 

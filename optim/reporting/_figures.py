@@ -161,7 +161,9 @@ class Renderer:
                     proc.kill()
                 for proc in workers:
                     proc.join()
-            self.pool.shutdown(wait=not failed, cancel_futures=failed)
+            # waited for in both cases: after the kill, the pool's manager thread may reap the worker first, so the
+            # join above can return before the exit code is known (os.waitpid's ECHILD); shutdown joins that thread
+            self.pool.shutdown(wait=True, cancel_futures=failed)
         return False
 
 

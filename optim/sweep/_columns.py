@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from optim.sweep._compiled import c_source, shared_library
-from optim.sweep._model import PER_DESIGN, PER_SPEED
+from optim.sweep._outputs import PER_DESIGN, PER_SPEED
 
 if TYPE_CHECKING:
     from numpy.typing import ArrayLike

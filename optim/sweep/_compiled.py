@@ -112,8 +112,11 @@ def shared_library(name: str, src: str, cache_dir: Path | None = None, flags: tu
 class CompiledFunction:
     """``f(d, value) -> y`` as a shared library; ``__call__(D, V)`` evaluates n designs at once."""
 
-    def __init__(self, f: ca.Function, cache_dir: Path | None = None) -> None:
-        lib = shared_library(f.name(), c_source(f), cache_dir)
+    def __init__(self, f: ca.Function, cache_dir: Path | None = None, source: str | None = None,
+                 name: str | None = None) -> None:
+        """``source``, ``name``: a larger library that holds ``c_source(f)`` (its ``{f.name()}_many`` loop),
+        compiled and cached under ``name``: one compile for several loops over the same model."""
+        lib = shared_library(name or f.name(), source or c_source(f), cache_dir)
         self.path = lib
         self.nd, self.ny = f.nnz_in(0), f.nnz_out(0)
         self._fn = getattr(ctypes.CDLL(str(lib)), f"{f.name()}_many")

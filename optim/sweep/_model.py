@@ -25,7 +25,9 @@ from models import nonlinear
 from models.maneuvers import KINDS as MANEUVER_KINDS
 from optim.core._design import design_params
 from optim.problem import Graph, checked_constraints, feasible, problem_of
+from optim.sweep._columns import columns_source
 from optim.sweep._compiled import CompiledFunction, compiler
+from optim.sweep._outputs import PER_DESIGN, PER_SPEED, Layout
 from optim.variables import KINDS
 
 if TYPE_CHECKING:
@@ -35,14 +37,8 @@ if TYPE_CHECKING:
 
     from optim.study import Study
 
-PER_SPEED = ("steer", "beta", "yaw_rate", "lateral_acceleration", "stability_margin", "yaw_rate_gain",
-             "friction_utilisation", "residual", "existence_margin", "lift_margin")
 # why a row has no steady state (steady_state_reason; "" when it has one), checked in this order
 REASONS = ("critical_speed", "no_solution", "fold", "wheel_lift", "friction")
-PER_DESIGN = ("objective", "understeer_gradient", "equivalent_wheelbase")
-
-
-Layout = dict[str, tuple[int, int, int]]  # output name -> (start, rows, cols) in the design function's y
 
 
 def fast_schedule(study: Study, values: Sequence[float]) -> tuple[str, ...]:
@@ -144,8 +140,10 @@ class SweepModel:
         if self._eval is None:
             f = self.casadi_function
             if self.resolved_backend() == "c":
-
-                self._eval = CompiledFunction(f)
+                # the library of the stored sweep's column writer (optim.sweep._columns), which holds this loop too:
+                # a sweep that stores its rows and evaluates designs (its best ones, the sensitivity stage) compiles
+                # the model once, where gcc takes seconds (about 5 s of CPU for the sweep study's 14 000 operations)
+                self._eval = CompiledFunction(f, source=columns_source(self), name=f"{f.name()}_columns")
             else:
                 self._eval = _MapEvaluator(f)
         return self._eval

@@ -6,6 +6,8 @@ import pytest
 
 from optim.pipeline import load_study
 from optim.sweep import _compiled as compiled
+from optim.sweep._columns import ColumnWriter
+from optim.sweep._model import SweepModel
 from optim.sweep._runner import chunk_tables, column_writer, run_sweep, sweep_designs, sweep_model
 from optim.sweep._store import FLOAT32_RTOL, _column
 
@@ -97,3 +99,18 @@ def test_columns_written_by_the_compiled_loop_equal_numpys_from_casadis_map(stud
         assert got[1].equals(expected[1], check_metadata=True) and got[1].num_rows == 300 * 2
     else:
         assert got[1] is None and expected[1] is None
+
+
+@pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
+def test_a_stored_sweep_compiles_its_model_once_for_rows_and_designs(study, tmp_path, monkeypatch):
+    """The column writer and the design evaluator (the best designs, the sensitivity stage) load one library:
+    gcc takes seconds per model, so a second compile of the same model would double a first run's wait."""
+    monkeypatch.setenv("TYREWEAR_CACHE", str(tmp_path / "cache"))
+    spec = study.block("sweep")
+    fast, reference = (SweepModel.from_study(study, spec.radii, b) for b in ("c", "casadi"))  # new: no memo
+    D = sweep_designs(study, spec)[:50]
+    ColumnWriter(fast).columns(D)
+    got = fast.evaluate(D, 110.0)
+    assert [p.suffix for p in (tmp_path / "cache").iterdir()] == [".so"]  # one library, nothing left beside it
+    assert fast.evaluator().path == next((tmp_path / "cache").iterdir())
+    assert np.array_equal(got, reference.evaluate(D, 110.0))  # casadi's virtual machine, the same bits
