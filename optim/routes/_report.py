@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from models.route_wear import tread_mass
+from optim.analyses.bound._engine import CLOSED_FORM
 from optim.core import _life as life
 from optim.core._abrasion import C1_NOTE, is_heavy
 from optim.objectives import MEASURES
@@ -191,7 +192,8 @@ def bound_text(b: DutyBound | DutyBoundStopped) -> str | None:
     unit = MEASURES[b.measure].UNIT.replace("N m", "J/m")  # the index per metre driven (S = 1 m)
     what = "Eq. 11 wear" if MEASURES[b.measure].BASIS == "index" else "objective (lateral and longitudinal friction work)"
     reason = b.basis.reason or "the routes are solved on the exact kinematics"
-    return (f"Convex bound (`optim.analyses.bound._engine.route_bound`, cvxpy {b.solver}, {b.status}): if "
+    how = f"cvxpy {b.solver}, {b.status}" if b.solver != CLOSED_FORM else ("in closed form: one feasible steering per station, or no lateral demand")
+    return (f"Convex bound (`optim.analyses.bound._engine.route_bound`, {how}): if "
             f"{', '.join(b.steerable)} steered freely at each of the {b.stations} stations of every route and "
             f"load case, the duty cycle's {b.aggregate} {b.measure} {what} would be at least "
             f"{b.fun:.5g} {unit}; the fixed linkage of the {b.design} ({b.objective:.5g} {unit}) is "

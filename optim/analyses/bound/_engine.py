@@ -55,6 +55,7 @@ if TYPE_CHECKING:
 
 
 SOLVER = "CLARABEL"
+CLOSED_FORM = "closed form"  # the route bound's solver where each station has one feasible steering, or none steers
 SOLVER_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}  # on the scaled program
 ROUTE_SOLVER_OPTIONS = {"tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7}  # ~1e4 stations: tighter stalls (AlmostSolved)
 TIE_WEIGHT = 1e-9  # max_axle tie-break: weight of the total wear beside the multiplier-weighted sum
@@ -366,7 +367,7 @@ def route_bound(cases: Sequence[tuple[str, float, VehicleParams]], routes: Seque
     for j, i in enumerate(steerable):
         G[i, 1 + j] = -1.0
     total_share = sum(r.share for r in routes)
-    per_case, checks, parts = [], [], []
+    per_case, checks, parts, fixed = [], [], [], []
     for name, share, p in cases:
         x, C, load = (np.array(ca.evalf(getattr(p, k))).ravel() for k in ("x", "cornering_stiffness", "load"))
         M = float(ca.evalf(p.mass))
@@ -384,6 +385,7 @@ def route_bound(cases: Sequence[tuple[str, float, VehicleParams]], routes: Seque
             root = np.sqrt(w)[:, None]  # one second-order cone per axle and route, not one per station
             S = S + cp.hstack([c[i] * cp.sum_squares(cp.multiply(root[:, 0], alpha[:, i])) for i in range(n)])
             parts.append((alpha, demand, C, M))
+            fixed.append((Z, _fixed_steering(G, x, C, M, kappa, demand)))
             weight_n = M * 9.81  # the balances relative to the weight: rows near 1
             checks += [(alpha @ C + M * demand) / weight_n == 0, (alpha @ (x * C)) / (weight_n * max(abs(x))) == 0]
         if physical and offsets is not None:
@@ -402,11 +404,20 @@ def route_bound(cases: Sequence[tuple[str, float, VehicleParams]], routes: Seque
     else:
         goal = cp.maximum(*[measured(S) for _, _, S in per_case]) if len(per_case) > 1 else measured(per_case[0][2])
     prob = cp.Problem(cp.Minimize(goal / (scale if np.isfinite(scale) and scale > 0 else 1.0)), checks)
-    _solve(prob, ROUTE_SOLVER_OPTIONS, time_limit)
     stations = sum(len(r.curvature) for r in routes)
     names = list(names) if names is not None else [str(i) for i in steerable]
-    if prob.value is None or per_case[0][2].value is None:
-        return RouteBoundResult(measure, aggregate, str(prob.status), float("nan"), names, stations=stations)
+    solver, status = SOLVER, "optimal"
+    if all(z is not None for _, z in fixed):
+        # each station's steering is the one its balances allow, or no station asks for a lateral force: the program's
+        # optimum is known without a solver, whose interior point stalls at "inaccurate" on a single feasible point
+        for Z, z in fixed:
+            Z.value = z
+        solver = CLOSED_FORM
+    else:
+        _solve(prob, ROUTE_SOLVER_OPTIONS, time_limit)
+        status = str(prob.status)
+        if prob.value is None or per_case[0][2].value is None:
+            return RouteBoundResult(measure, aggregate, status, float("nan"), names, stations=stations)
     # evaluated exactly at the solution (not the solver's objective)
     wear = {name: np.asarray(S.value, float) for name, _, S in per_case}
     values = [float(np.sum(v[chosen]) if summed else np.max(v[chosen])) for v in wear.values()]
@@ -417,6 +428,23 @@ def route_bound(cases: Sequence[tuple[str, float, VehicleParams]], routes: Seque
     else:
         fun = max(values)
     resid = max(float(np.max(np.abs(np.asarray(a.value) @ C + M * q))) / (M * 9.81) for a, q, C, M in parts)
-    return RouteBoundResult(measure, aggregate, str(prob.status), fun, names,
+    return RouteBoundResult(measure, aggregate, status, fun, names,
                             axle_wear={k: v.tolist() for k, v in wear.items()}, equilibrium_residual=resid,
-                            stations=stations)
+                            stations=stations, solver=solver)
+
+
+def _fixed_steering(G: np.ndarray, x: np.ndarray, C: np.ndarray, M: float, kappa: np.ndarray,
+                    demand: np.ndarray) -> np.ndarray | None:
+    """The route's Z [mrad] where the bound program needs no solver (None elsewhere): no station asks for a
+    lateral force or a yaw moment (curvature and crossfall 0: zero slip, the least of every axle's sum), or
+    one axle steers, so the force and moment balances fix (beta, delta) at every station (the only feasible point)."""
+    if not (np.any(kappa) or np.any(demand)):
+        return np.zeros((len(kappa), G.shape[1]))
+    if G.shape[1] != 2:
+        return None
+    # balances of alpha = 1e-3 Z G^T + kappa x^T: Z B = R, row by row
+    B = 1e-3 * np.column_stack([G.T @ C, G.T @ (x * C)])
+    if np.linalg.cond(B) > 1e8:
+        return None
+    R = np.column_stack([-M * demand - kappa * (x @ C), -kappa * (x @ (x * C))])
+    return np.linalg.solve(B.T, R.T).T

@@ -1,4 +1,6 @@
 """The convex bound over a duty cycle (``optim.analyses.bound._engine.route_bound``): below every fixed linkage, exact by hand."""
+import warnings
+
 import casadi as ca
 import numpy as np
 import pytest
@@ -24,10 +26,10 @@ CASES = [{"name": "full", "share": 0.5},
          {"name": "part", "share": 0.5, "payload": {"mass": 4000.0, "x": -2.5, "yaw_inertia": 8000.0}}]
 
 
-def setup(tmp_path, routes=ROUTES, cases=CASES, aggregate="expected"):
+def setup(tmp_path, routes=ROUTES, cases=CASES, aggregate="expected", base=BASE):
     path = tmp_path / "s.yaml"
     routes = [{**r, "step": 5.0} for r in routes]
-    path.write_text(yaml.safe_dump({**BASE, "route": {"routes": routes, "load_cases": cases,
+    path.write_text(yaml.safe_dump({**base, "route": {"routes": routes, "load_cases": cases,
                                                       "objective": {"aggregate": aggregate}, "global_check": 0}}))
     study = load_study(path)
     block = study.block("route")
@@ -119,3 +121,34 @@ def test_a_route_bound_stopped_at_its_time_limit_is_no_bound_and_a_generous_one_
     with pytest.raises(TimeLimit):
         route_bound(vehicles, routes, steer, "max_axle", "worst", range(4), time_limit=0.0)
     assert route_bound(vehicles, routes, steer, "max_axle", "worst", range(4), time_limit=3600.0) == free
+
+
+VAN = {**BASE, "vehicle": {"preset": "light_commercial_vehicle"},
+       "design": {"variables": [{"name": "cornering_stiffness", "axle": "rear", "bounds": [1.0e5, 2.0e5]}]}}
+
+
+def test_with_one_steered_axle_the_balances_fix_the_steering_and_the_bound_needs_no_solver(tmp_path):
+    """A van steers its front axle only: at each station the force and moment balances fix (beta, delta), so the
+    program's one feasible point is its optimum, found without the interior-point solver (which stalled at
+    "inaccurate" on it, with cvxpy's warning on the terminal): the KKT solution by hand, to rounding."""
+    study, block, routes, cases = setup(tmp_path, cases=[{"name": "full"}], base=VAN)
+    steer = steerable_axles(study.vehicle, study.variables)
+    assert steer == [0]
+    vehicles = vehicles_at(study, cases, [155600.0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = route_bound(vehicles, routes, steer, "total", "expected", range(2))
+    assert (res.status, res.solver) == ("optimal", "closed form") and res.equilibrium_residual < 1e-12
+    assert res.fun == pytest.approx(bound_by_hand(vehicles, routes, steer), rel=1e-12)
+
+
+def test_a_route_without_lateral_demand_is_bounded_at_zero_slip_without_a_solver(tmp_path):
+    """No curvature and no crossfall: zero slip on every axle meets both balances and is each axle's least wear."""
+    straight = [{"name": "straight", "segments": [{"length": 300.0, "straight": True, "speed_kmh": 50.0}]}]
+    study, block, routes, cases = setup(tmp_path, routes=straight, aggregate="worst")
+    steer = steerable_axles(study.vehicle, study.variables)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        res = route_bound(vehicles_at(study, cases, [0.5]), routes, steer, "max_axle", "worst", range(4))
+    assert (res.fun, res.solver, res.equilibrium_residual) == (0.0, "closed form", 0.0)
+    assert all(w == [0.0] * 4 for w in res.axle_wear.values())
