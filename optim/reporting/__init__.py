@@ -6,6 +6,7 @@
 - ``_colours``: one colour per axle, the same in report.md's PNGs and report.html's figures;
 - ``_mdtext``: study text in report.md shown as the words it is, never as markup;
 - ``_anchor``: the anchors of markdown headings (the paper's contents, report.html's links);
+- ``_numbers``: numbers in report text that would print the machine's rounding (residuals);
 - ``_answer``: the run's answer in two lines, printed when ``python -m optim.run`` ends.
 
 Its modules are private; the names below are re-exported, imported on first use (``_figures`` and
@@ -25,6 +26,7 @@ _API = {
     "md_cell": "optim.reporting._mdtext",
     "md_code": "optim.reporting._mdtext",
     "anchor": "optim.reporting._anchor",
+    "rounding_text": "optim.reporting._numbers",
 }
 __all__ = list(_API)
 

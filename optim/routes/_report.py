@@ -14,6 +14,7 @@ from optim.analyses.bound._engine import CLOSED_FORM
 from optim.core import _life as life
 from optim.core._abrasion import C1_NOTE, is_heavy
 from optim.objectives import MEASURES
+from optim.reporting._numbers import rounding_text
 from optim.routes import _lock as route_lock
 from optim.routes._checks import RESIDUAL_TOL
 from optim.routes._sections import (
@@ -198,7 +199,7 @@ def bound_text(b: DutyBound | DutyBoundStopped) -> str | None:
             f"load case, the duty cycle's {b.aggregate} {b.measure} {what} would be at least "
             f"{b.fun:.5g} {unit}; the fixed linkage of the {b.design} ({b.objective:.5g} {unit}) is "
             + (f"{b.gap_percent:.3g} % above it" if b.gap_percent is not None else "not above it (no cornering wear)")
-            + f" (equilibrium residual {b.equilibrium_residual:.1e} of M g). "
+            + f" (equilibrium residual {rounding_text(b.equilibrium_residual)} of M g). "
             "What active steering could still save on these routes, for these vehicles."
             + (f" The bound is the linear small-angle model's and does not bound this objective: {reason} "
                "(docs/wear-measures.md)." if b.applies is False else ""))

@@ -8,6 +8,7 @@ import numpy as np
 
 from optim.objectives import MEASURES
 from optim.objectives import label as measure_label
+from optim.reporting._numbers import rounding_text
 
 if TYPE_CHECKING:
     from optim.analyses.bound._sections import BoundSection
@@ -56,7 +57,7 @@ def markdown(d: BoundSection, speeds: Sequence[float], speed_weights: Sequence[f
         f"yaw rate V/R): the least `{d.measure}` wear that satisfies the lateral force and yaw moment balance is a "
         + ("convex QP" if MEASURES[d.measure].REDUCE == "sum" else "second-order cone program over all speeds at once")
         + f", solved with cvxpy ({sol.solver}, status {d.status}; equilibrium residual "
-        f"{sol.equilibrium_residual:.1e}). A fixed linkage is one feasible point of it, so no fixed steering relation of "
+        f"{rounding_text(sol.equilibrium_residual)}). A fixed linkage is one feasible point of it, so no fixed steering relation of "
         f"this vehicle ({d.vehicle}'s geometry and tyres) can wear less; handling constraints are not imposed on the bound.",
         "",
         f"The objective: {measure_label(d.measure)}.",
