@@ -60,6 +60,7 @@ MAX_SEED = 2**32 - 1
 _TERM_INSTALLED = False  # whether this process installed its signal handlers
 SIGNALLED: list[int] = []  # signals received by install_signal_handlers' handlers
 _HELD: set[int] = set()  # lock fds of this process: closed in forked children (below)
+_FORK_MASK: list[set[int | signal.Signals]] = []  # the parent's signal mask while it forks, blocked SIGTERM aside (below)
 
 
 def _close_held_in_child() -> None:
@@ -73,10 +74,25 @@ def _close_held_in_child() -> None:
         with contextlib.suppress(ValueError, OSError):
             signal.signal(signal.SIGTERM, signal.SIG_DFL)
             signal.signal(signal.SIGINT, signal.default_int_handler)
+    _restore_mask()  # a SIGTERM sent since the fork (held pending) ends the worker now, by the default action
+
+
+# A SIGTERM that reached a forked child before the hook above reset its handler ran the run's handler in the
+# child instead: its exception was lost in the at-fork hook or the child's start, and the child lived on while
+# its parent's terminate() and join() waited for it (19 of 20 children terminated just after start). So SIGTERM
+# is blocked while the run's process forks and held pending in the child until its handler is the default one.
+def _block_term() -> None:
+    if _TERM_INSTALLED:
+        _FORK_MASK.append(signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM}))
+
+
+def _restore_mask() -> None:
+    if _FORK_MASK:
+        signal.pthread_sigmask(signal.SIG_SETMASK, _FORK_MASK.pop())
 
 
 if hasattr(os, "register_at_fork"):
-    os.register_at_fork(after_in_child=_close_held_in_child)
+    os.register_at_fork(before=_block_term, after_in_parent=_restore_mask, after_in_child=_close_held_in_child)
 
 
 class Terminated(KeyboardInterrupt):
