@@ -18,6 +18,7 @@ import shutil
 import signal
 import socket
 import sys
+import threading
 import time
 import uuid
 from collections.abc import Iterator
@@ -60,7 +61,7 @@ MAX_SEED = 2**32 - 1
 _TERM_INSTALLED = False  # whether this process installed its signal handlers
 SIGNALLED: list[int] = []  # signals received by install_signal_handlers' handlers
 _HELD: set[int] = set()  # lock fds of this process: closed in forked children (below)
-_FORK_MASK: list[set[int | signal.Signals]] = []  # the parent's signal mask while it forks, blocked SIGTERM aside (below)
+_FORK_MASK = threading.local()  # per thread (a signal mask is a thread's): its mask before it forks (below)
 
 
 def _close_held_in_child() -> None:
@@ -83,12 +84,14 @@ def _close_held_in_child() -> None:
 # is blocked while the run's process forks and held pending in the child until its handler is the default one.
 def _block_term() -> None:
     if _TERM_INSTALLED:
-        _FORK_MASK.append(signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM}))
+        _FORK_MASK.saved = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGTERM})
 
 
 def _restore_mask() -> None:
-    if _FORK_MASK:
-        signal.pthread_sigmask(signal.SIG_SETMASK, _FORK_MASK.pop())
+    saved = getattr(_FORK_MASK, "saved", None)
+    if saved is not None:
+        _FORK_MASK.saved = None
+        signal.pthread_sigmask(signal.SIG_SETMASK, saved)
 
 
 if hasattr(os, "register_at_fork"):

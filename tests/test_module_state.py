@@ -157,7 +157,6 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "optim/rundir.py:SIGNALLED": ("process", "signals this process received"),
     "optim/rundir.py:_HELD": ("process", "lock file descriptors this process holds"),
     "optim/rundir.py:_TERM_INSTALLED": ("process", "whether this process installed its signal handlers"),
-    "optim/rundir.py:_FORK_MASK": ("process", "the signal mask this process restores once a fork is made"),
 }
 
 
