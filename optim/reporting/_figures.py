@@ -153,9 +153,8 @@ class Renderer:
             if failed:
                 # the run failed: no figure is wanted, and its worker may still be importing matplotlib (1-2 s of
                 # CPU, the process reaped whenever it ends): ended now, so a failed run leaves no process behind
-                # SIGKILL, not SIGTERM: a SIGTERM that lands in the child before its at-fork hook resets the run's
-                # handler (optim.rundir) only flags the inherited Python handler, the reset drops the flag, and
-                # the worker lives on, waiting for a task, while this join waits for it (seen under load)
+                # SIGKILL: the worker holds nothing to clean up (a SIGTERM would end it too: optim.rundir holds it
+                # blocked across the fork until the child's handler is the default)
                 workers = list(self.pool._processes.values())
                 for proc in workers:
                     proc.kill()

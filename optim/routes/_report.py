@@ -193,7 +193,8 @@ def bound_text(b: DutyBound | DutyBoundStopped) -> str | None:
     unit = MEASURES[b.measure].UNIT.replace("N m", "J/m")  # the index per metre driven (S = 1 m)
     what = "Eq. 11 wear" if MEASURES[b.measure].BASIS == "index" else "objective (lateral and longitudinal friction work)"
     reason = b.basis.reason or "the routes are solved on the exact kinematics"
-    how = f"cvxpy {b.solver}, {b.status}" if b.solver != CLOSED_FORM else ("in closed form: one feasible steering per station, or no lateral demand")
+    how = (f"cvxpy {b.solver}, {b.status}" if b.solver != CLOSED_FORM
+           else "in closed form: one feasible steering per station, or no lateral demand")
     return (f"Convex bound (`optim.analyses.bound._engine.route_bound`, {how}): if "
             f"{', '.join(b.steerable)} steered freely at each of the {b.stations} stations of every route and "
             f"load case, the duty cycle's {b.aggregate} {b.measure} {what} would be at least "

@@ -19,6 +19,7 @@ from optim.sweep._compiled import c_source, shared_library
 from optim.sweep._outputs import PER_DESIGN, PER_SPEED
 
 if TYPE_CHECKING:
+    import casadi as ca
     from numpy.typing import ArrayLike
 
     from optim.sweep._model import SweepModel
@@ -61,8 +62,9 @@ int {name}_columns(const double* D, long long n, const double* values, long long
 """
 
 
-def columns_source(model: SweepModel) -> str:
-    f = model.casadi_function
+def columns_source(model: SweepModel, f: ca.Function | None = None) -> str:
+    """The model's C with the columns loop (``f``: the model's function, when the caller has it deserialised)."""
+    f = f if f is not None else model.casadi_function
     L = model.layout
     return c_source(f) + _COLUMNS.format(
         name=f.name(), nd=f.nnz_in(0), ny=f.nnz_out(0), ns=len(model.speeds), ng=L["constraints"][1],

@@ -143,7 +143,7 @@ class SweepModel:
                 # the library of the stored sweep's column writer (optim.sweep._columns), which holds this loop too:
                 # a sweep that stores its rows and evaluates designs (its best ones, the sensitivity stage) compiles
                 # the model once, where gcc takes seconds (about 5 s of CPU for the sweep study's 14 000 operations)
-                self._eval = CompiledFunction(f, source=columns_source(self), name=f"{f.name()}_columns")
+                self._eval = CompiledFunction(f, source=columns_source(self, f), name=f"{f.name()}_columns")
             else:
                 self._eval = _MapEvaluator(f)
         return self._eval

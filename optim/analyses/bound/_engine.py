@@ -55,7 +55,7 @@ if TYPE_CHECKING:
 
 
 SOLVER = "CLARABEL"
-CLOSED_FORM = "closed form"  # the route bound's solver where each station has one feasible steering, or none steers
+CLOSED_FORM = "closed form"  # the route bound's solver where each station has one feasible steering or no lateral demand
 SOLVER_OPTIONS = {"tol_gap_abs": 1e-10, "tol_gap_rel": 1e-10, "tol_feas": 1e-10}  # on the scaled program
 ROUTE_SOLVER_OPTIONS = {"tol_gap_abs": 1e-7, "tol_gap_rel": 1e-7, "tol_feas": 1e-7}  # ~1e4 stations: tighter stalls (AlmostSolved)
 TIE_WEIGHT = 1e-9  # max_axle tie-break: weight of the total wear beside the multiplier-weighted sum
