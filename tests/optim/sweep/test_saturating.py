@@ -23,14 +23,14 @@ RTOL = 1e-10
 # blocks); the graphs' building, not the points, is what costs here
 STUDY = """
 study: saturating_reduce_check
-vehicle: {preset: heavy_passenger_vehicle_unequal, tyre_model: magic_formula}
-maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [40, 90]}
+vehicle: {preset: ford_kuga, tyre_model: magic_formula, kinematics: exact}
+maneuver: {kind: fixed_path, radius: 200.0, speeds_kmh: [40, 100]}
 design:
   variables:
-    - {name: steer, axle: front2, bounds: [0.3, 1.0]}
-    - {name: Lt, bounds: [1.1, 2.0]}
+    - {name: steer, axle: rear, bounds: [-0.05, 0.05]}
+    - {name: cg_shift, bounds: [-0.1, 0.1]}
   constraints:
-    - {metric: understeer_gradient, max_rel_change: 0.1}
+    - {metric: understeer_gradient, max_rel_change: 0.25}
 objective: {measure: max_axle}
 sweep: {method: sobol, store: reduced, points: 256, seed: 2, chunk_size: 128, best: 6, radii: [140.0, 200.0]}
 """
@@ -77,10 +77,11 @@ def test_the_fast_graph_is_a_fraction_of_the_robust_one(runs):
 
 
 def test_the_fast_pass_takes_fewer_steps_at_the_lower_speed(runs, study):
-    """40 km/h on the smaller radius, 140 m: 0.88 m/s^2, 12 % of mu g (the tyres' |PDY1| LMUY 0.74), one
-    Chebyshev step; 90 km/h (4.5 m/s^2) the full fast schedule. Fewer steps, fewer operations."""
+    """40 km/h on the smaller radius, 140 m: 0.88 m/s^2, 8.6 % of mu g (the tyres' |PDY1| LMUY, 1.05 at the
+    file's nominal load, 1.0489 at the axles' static loads), one Chebyshev step; 100 km/h (5.5 m/s^2, 54 %)
+    the full fast schedule. Fewer steps, fewer operations."""
     assert fast_schedule(study, [140.0, 200.0]) == ("fast_chebyshev", "fast")
-    assert [t.friction_coefficient() for t in study.vehicle.tyre_setup().tyres] == pytest.approx([0.73957] * 4)
+    assert [t.friction_coefficient() for t in study.vehicle.tyre_setup().tyres] == pytest.approx([1.0489] * 2, abs=5e-5)
     graded = ca.Function.deserialize(runs[0][2].fast_function).n_instructions()
     assert graded < 0.95 * design_function(study, "fast")[0].n_instructions()
 
