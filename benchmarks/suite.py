@@ -3,9 +3,11 @@
     python benchmarks/suite.py [--repeats R]
 
 Runs the README's test step (``python -m pytest``, two xdist workers as pyproject.toml sets) R
-times and gives the median wall time, the CPU time of the test processes, the ratio to the goal,
-and where the time goes: the modules with the largest summed test durations (setup, call and
-teardown, from pytest's JUnit XML) of the last run. No test measures time; this is where the
+times in pairs: a first run as on a fresh machine (an empty per-user cache folder,
+``XDG_CACHE_HOME``: no compiled model in ``tyrewear/compiled`` and no matplotlib font list), then a
+second run on the caches the first left. It gives the median wall time of each, the CPU time of the
+test processes, the ratio to the goal, and where the time goes: the modules with the largest summed
+test durations (setup, call and teardown, from pytest's JUnit XML) of the last run. No test measures time; this is where the
 suite's speed is recorded. One test is left out: the check that every benchmark's block of
 docs/performance.md holds a measurement, which this block cannot pass before its first recording.
 """
@@ -13,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import os
 import re
 import resource
 import statistics
@@ -29,13 +32,15 @@ SELF_CHECK = "tests/test_repo.py::test_every_benchmark_records_into_its_block_of
 SHOWN = 12  # slowest modules listed
 
 
-def one_run(xml: Path) -> tuple[float, float, str]:
-    """Wall and CPU seconds of one whole suite run, and pytest's summary line."""
+def one_run(xml: Path, cache: Path) -> tuple[float, float, str]:
+    """Wall and CPU seconds of one whole suite run with the per-user caches in ``cache``, and pytest's summary line."""
+    env = {**os.environ, "XDG_CACHE_HOME": str(cache)}
+    env.pop("TYREWEAR_CACHE", None)  # the compiled models' folder is then cache/tyrewear/compiled
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     proc = subprocess.run([sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", f"--junitxml={xml}",
                            f"--deselect={SELF_CHECK}"],
-                          cwd=ROOT, capture_output=True, text=True)
+                          cwd=ROOT, capture_output=True, text=True, env=env)
     wall = time.perf_counter() - t0
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
@@ -57,20 +62,23 @@ def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=1)
     args = ap.parse_args(argv)
-    walls, cpus = [], []
+    walls: dict = {"first": [], "again": []}
+    cpus: dict = {"first": [], "again": []}
     with tempfile.TemporaryDirectory() as folder:
         xml = Path(folder) / "suite.xml"
-        for _ in range(args.repeats):
-            wall, cpu, summary = one_run(xml)
-            walls.append(wall)
-            cpus.append(cpu)
+        for r in range(args.repeats):
+            cache = Path(folder) / f"cache-{r}"  # empty: the first run is a fresh machine's
+            for which in ("first", "again"):
+                wall, cpu, summary = one_run(xml, cache)
+                walls[which].append(wall)
+                cpus[which].append(cpu)
         total, slowest = by_module(xml)
-    wall = statistics.median(walls)
-    print(f"| what | goal | measured |\n|---|---|---|\n"
-          f"| `python -m pytest` wall time (median of {args.repeats}) | <= {GOAL_S:.0f} s on 2 cores | "
-          f"{wall:.1f} s ({wall / GOAL_S:.2f}x the goal); {summary} |\n"
-          f"| CPU time of the test processes (median) | - | {statistics.median(cpus):.0f} s |\n"
-          f"| sum of the test durations (last run) | - | {total:.0f} s |\n")
+    print("| what | goal | measured |\n|---|---|---|")
+    for which, what in (("first", "first run, empty caches (a fresh machine)"), ("again", "run again, caches kept")):
+        wall = statistics.median(walls[which])
+        print(f"| `python -m pytest` wall time, {what} (median of {args.repeats}) | <= {GOAL_S:.0f} s on 2 cores | "
+              f"{wall:.1f} s ({wall / GOAL_S:.2f}x the goal); CPU {statistics.median(cpus[which]):.0f} s |")
+    print(f"| last run | - | {summary}; the test durations sum to {total:.0f} s |\n")
     print("| module (last run) | summed durations [s] |\n|---|---|")
     for name, seconds in slowest:
         print(f"| `{name}` | {seconds:.1f} |")
