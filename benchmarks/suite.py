@@ -77,7 +77,8 @@ def main(argv=None):
     for which, what in (("first", "first run, empty caches (a fresh machine)"), ("again", "run again, caches kept")):
         wall = statistics.median(walls[which])
         print(f"| `python -m pytest` wall time, {what} (median of {args.repeats}) | <= {GOAL_S:.0f} s on 2 cores | "
-              f"{wall:.1f} s ({wall / GOAL_S:.2f}x the goal); CPU {statistics.median(cpus[which]):.0f} s |")
+              f"{wall:.1f} s ({wall / GOAL_S:.2f}x the goal); CPU {statistics.median(cpus[which]):.0f} s; each run: "
+              + ", ".join(f"{w:.1f}" for w in walls[which]) + " s |")
     print(f"| last run | - | {summary}; the test durations sum to {total:.0f} s |\n")
     print("| module (last run) | summed durations [s] |\n|---|---|")
     for name, seconds in slowest:
