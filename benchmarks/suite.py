@@ -72,6 +72,8 @@ def main(argv=None):
                 wall, cpu, summary = one_run(xml, cache)
                 walls[which].append(wall)
                 cpus[which].append(cpu)
+                if which == "first":  # what the first run compiled (optim.sweep._compiled.cache_folder)
+                    libraries = len(list((cache / "tyrewear" / "compiled").glob("*.so")))
         total, slowest = by_module(xml)
     print("| what | goal | measured |\n|---|---|---|")
     for which, what in (("first", "first run, empty caches (a fresh machine)"), ("again", "run again, caches kept")):
@@ -79,6 +81,7 @@ def main(argv=None):
         print(f"| `python -m pytest` wall time, {what} (median of {args.repeats}) | <= {GOAL_S:.0f} s on 2 cores | "
               f"{wall:.1f} s ({wall / GOAL_S:.2f}x the goal); CPU {statistics.median(cpus[which]):.0f} s; each run: "
               + ", ".join(f"{w:.1f}" for w in walls[which]) + " s |")
+    print(f"| models the first run compiled with the C compiler (last pair) | - | {libraries} libraries |")
     print(f"| last run | - | {summary}; the test durations sum to {total:.0f} s |\n")
     print("| module (last run) | summed durations [s] |\n|---|---|")
     for name, seconds in slowest:
