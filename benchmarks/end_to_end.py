@@ -19,6 +19,9 @@ Two measurements per study, each in a fresh process and a fresh output folder:
   optuna trials run in a forked process beside the core: its row is the IPOPT multistart,
   polish and grid that follow them, in this process.
 
+The studies' runs are made in turns, one of each per round (and the phases likewise): the machine's speed
+drifts within minutes, and the rows are read against each other.
+
 The main study's goal is relative too: at most ``RATIO_GOAL`` times a **bare import of its
 dependencies**, measured in the same run, whole-process, interleaved with the study's runs (median of
 each). The floor imports, in a fresh ``python -c`` process, every module outside the engine that a run
@@ -188,35 +191,49 @@ def main(argv=None):
     args = ap.parse_args(argv)
     load0 = _load()
     startup = statistics.median(startup_once() for _ in range(args.repeats))
-    print(f"# End to end: cold `python -m optim.run`, median of {args.repeats} runs")
+    print(f"# End to end: cold `python -m optim.run`, median of {args.repeats} runs, the studies in turns")
     print()
     print(f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, {os.cpu_count()} cores, "
           f"load average {load0:.2f} at the start")
     print()
     print("| study | wall, median [s] | min [s] | max [s] | goal | load |")
     print("|---|---|---|---|---|---|")
-    breakdowns, ratios = {}, {}
+    # every study's runs (and the main study's import floor) in turns, round by round: the machine's speed drifts
+    # within minutes, and the rows are read against each other (with figures and without, the floor)
+    listings = {}
     for study in args.studies:
-        if study in RATIO_GOAL:  # the study and its import floor interleaved, so both see the same load
-            with tempfile.NamedTemporaryFile("w", suffix=".txt") as listing:
-                listing.write("\n".join(dependencies(study)))
-                listing.flush()
-                walls, floors = [], []
-                for _ in range(args.repeats):
-                    walls.append(run_once(study))
-                    floors.append(floor_once(listing.name))
-            ratios[study] = (statistics.median(walls), statistics.median(floors), min(floors), max(floors))
-        else:
-            walls = [run_once(study) for _ in range(args.repeats)]
-        runs = [phases_once(study) for _ in range(max(1, args.repeats // 2))]
-        breakdowns[study] = {k: (statistics.median(r["wall"].get(k, 0.0) for r in runs),
-                                 statistics.median(r["cpu"].get(k, 0.0) for r in runs)) for k in runs[0]["wall"]}
-        goal = GOAL.get(study)
-        print(f"| `{study}` | {statistics.median(walls):.2f} | {min(walls):.2f} | {max(walls):.2f} | "
-              f"{_met(statistics.median(walls), goal, ' s')} | {_load():.2f} |")
+        if study in RATIO_GOAL:
+            listings[study] = tempfile.NamedTemporaryFile("w", suffix=".txt")  # noqa: SIM115 - closed below
+            listings[study].write("\n".join(dependencies(study)))
+            listings[study].flush()
+    walls: dict = {study: [] for study in args.studies}
+    floors: dict = {study: [] for study in listings}
+    loads = {}
+    try:
+        for _ in range(args.repeats):
+            for study in args.studies:
+                walls[study].append(run_once(study))
+                if study in listings:
+                    floors[study].append(floor_once(listings[study].name))
+                loads[study] = _load()
+    finally:
+        for listing in listings.values():
+            listing.close()
+    ratios = {study: (statistics.median(walls[study]), statistics.median(f), min(f), max(f)) for study, f in floors.items()}
+    runs: dict = {study: [] for study in args.studies}
+    for _ in range(max(1, args.repeats // 2)):
+        for study in args.studies:
+            runs[study].append(phases_once(study))
+    breakdowns = {study: {k: (statistics.median(r["wall"].get(k, 0.0) for r in rs),
+                              statistics.median(r["cpu"].get(k, 0.0) for r in rs)) for k in rs[0]["wall"]}
+                  for study, rs in runs.items()}
+    for study in args.studies:
+        w = walls[study]
+        print(f"| `{study}` | {statistics.median(w):.2f} | {min(w):.2f} | {max(w):.2f} | "
+              f"{_met(statistics.median(w), GOAL.get(study), ' s')} | {loads[study]:.2f} |")
     if ratios:
         print()
-        print(f"Against the bare import of each study's dependencies, measured interleaved with its runs (median of "
+        print(f"Against the bare import of each study's dependencies, measured in turn with its runs (median of "
               f"{args.repeats} each, whole process):")
         print()
         print("| study | run [s] | import floor [s] (min-max) | ratio | goal |")
