@@ -19,6 +19,7 @@ import functools
 import gc
 import importlib
 import multiprocessing as mp
+import os
 import pickle
 import sys
 from collections.abc import Callable
@@ -34,6 +35,10 @@ Drawn: TypeAlias = "bytes | _Handle | _Inline | None"  # what a figure call retu
 
 _ACTIVE: list = []  # process state, not a cache: the renderers active in this process (innermost last)
 DPI = 110  # dots per inch of every PNG; figures are made at it (plt.subplots) as well as saved at it
+# how much lower the figure worker's scheduling priority is than the run's (os.nice): the run's process and the
+# search's trials are its critical path, the figures are not (drawn while it computes, most done before they are
+# asked for); where three processes want two cores, the figures yield (the main study: 0.12 s less wall time)
+NICENESS = 10
 
 
 class _LazyPyplot:
@@ -83,6 +88,8 @@ def figure(fn: Callable) -> Callable:
 def _warm() -> None:
     """Worker initializer: die with the run, and import matplotlib while the run's process computes."""
     die_with_parent()
+    if hasattr(os, "nice"):  # POSIX; raising one's own niceness needs no privilege
+        os.nice(NICENESS)
     # the objects inherited from the run's process (its modules, the study) are never garbage here: out of the
     # collector's sight, matplotlib's many collections no longer walk them (half of this process's GC time)
     # nor touch their memory, which the fork shares with the run until written

@@ -135,6 +135,17 @@ def test_asking_the_lazy_pyplot_for_a_private_name_imports_no_matplotlib(monkeyp
     assert inspect.unwrap(plt) is plt and copy.copy(plt) is not None
 
 
+def test_the_figure_process_runs_at_a_lower_priority_than_the_run():
+    """The figures are drawn beside the run's critical path: where the cores are short, they yield to it."""
+    from optim.reporting._figures import NICENESS, Renderer
+
+    with Renderer() as r:
+        r.pool.submit(int).result()  # its initializer has run
+        (pid,) = r.pool._processes
+        assert os.getpriority(os.PRIO_PROCESS, pid) == min(19, os.getpriority(os.PRIO_PROCESS, 0) + NICENESS)
+    assert NICENESS > 0
+
+
 def test_a_failed_run_ends_its_figure_process():
     """A run that fails (a bad input found while it computes: exit 2) wants no figure: its figure process, maybe
     still importing matplotlib, is ended and reaped as the renderer closes, not left to finish."""
