@@ -4,7 +4,7 @@ A plot function decorated with ``@figure`` is called by the stages as before. Wi
 ``Renderer`` active it draws at once and returns the PNG bytes (tests, scripts). Inside
 ``with Renderer():`` (``optim.run``) the call returns at once with a handle: the drawing is
 sent to one forked worker process (matplotlib is imported there, never in the run's own
-process), which draws while the stages go on computing; ``png(handle)`` waits for its bytes.
+process), which draws while the stages go on computing, at a lower scheduling priority (``NICENESS``); ``png(handle)`` waits for its bytes.
 ``Renderer(enabled=False)`` (``--no-figures``) draws nothing: the handle is ``SKIPPED``. A figure
 asked again with the same data is drawn once, so a caller may ask early, on data that may yet
 change, and again at the end.
