@@ -33,6 +33,7 @@ before it computes anything.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import statistics
@@ -200,25 +201,20 @@ def main(argv=None):
     print("|---|---|---|---|---|---|")
     # every study's runs (and the main study's import floor) in turns, round by round: the machine's speed drifts
     # within minutes, and the rows are read against each other (with figures and without, the floor)
-    listings = {}
-    for study in args.studies:
-        if study in RATIO_GOAL:
-            listings[study] = tempfile.NamedTemporaryFile("w", suffix=".txt")  # noqa: SIM115 - closed below
-            listings[study].write("\n".join(dependencies(study)))
-            listings[study].flush()
     walls: dict = {study: [] for study in args.studies}
-    floors: dict = {study: [] for study in listings}
+    floors: dict = {study: [] for study in args.studies if study in RATIO_GOAL}
     loads = {}
-    try:
+    with contextlib.ExitStack() as files:
+        listings = {study: files.enter_context(tempfile.NamedTemporaryFile("w", suffix=".txt")) for study in floors}
+        for study, listing in listings.items():
+            listing.write("\n".join(dependencies(study)))
+            listing.flush()
         for _ in range(args.repeats):
             for study in args.studies:
                 walls[study].append(run_once(study))
                 if study in listings:
                     floors[study].append(floor_once(listings[study].name))
                 loads[study] = _load()
-    finally:
-        for listing in listings.values():
-            listing.close()
     ratios = {study: (statistics.median(walls[study]), statistics.median(f), min(f), max(f)) for study, f in floors.items()}
     runs: dict = {study: [] for study in args.studies}
     for _ in range(max(1, args.repeats // 2)):

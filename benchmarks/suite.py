@@ -7,8 +7,8 @@ times in pairs: a first run as on a fresh machine (an empty per-user cache folde
 ``XDG_CACHE_HOME``: no compiled model in ``tyrewear/compiled`` and no matplotlib font list), then a
 second run on the caches the first left. It gives the median wall time of each, the CPU time of the
 test processes, the ratio to the goal, and where the time goes: the modules with the largest summed
-test durations (setup, call and teardown, from pytest's JUnit XML) of the last run. No test measures time; this is where the
-suite's speed is recorded. One test is left out: the check that every benchmark's block of
+test durations (setup, call and teardown, from pytest's JUnit XML) of the last run. No test measures
+time; this is where the suite's speed is recorded. One test is left out: the check that every benchmark's block of
 docs/performance.md holds a measurement, which this block cannot pass before its first recording.
 """
 from __future__ import annotations

@@ -4,7 +4,8 @@ A plot function decorated with ``@figure`` is called by the stages as before. Wi
 ``Renderer`` active it draws at once and returns the PNG bytes (tests, scripts). Inside
 ``with Renderer():`` (``optim.run``) the call returns at once with a handle: the drawing is
 sent to one forked worker process (matplotlib is imported there, never in the run's own
-process), which draws while the stages go on computing, at a lower scheduling priority (``NICENESS``); ``png(handle)`` waits for its bytes.
+process), which draws while the stages go on computing, at a lower scheduling priority
+(``NICENESS``); ``png(handle)`` waits for its bytes.
 ``Renderer(enabled=False)`` (``--no-figures``) draws nothing: the handle is ``SKIPPED``. A figure
 asked again with the same data is drawn once, so a caller may ask early, on data that may yet
 change, and again at the end.
@@ -88,8 +89,7 @@ def figure(fn: Callable) -> Callable:
 def _warm() -> None:
     """Worker initializer: die with the run, and import matplotlib while the run's process computes."""
     die_with_parent()
-    if hasattr(os, "nice"):  # POSIX; raising one's own niceness needs no privilege
-        os.nice(NICENESS)
+    os.nice(NICENESS)  # a forked worker, so POSIX; raising one's own niceness needs no privilege
     # the objects inherited from the run's process (its modules, the study) are never garbage here: out of the
     # collector's sight, matplotlib's many collections no longer walk them (half of this process's GC time)
     # nor touch their memory, which the fork shares with the run until written

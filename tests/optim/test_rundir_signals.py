@@ -43,7 +43,7 @@ for _ in range(20):
     p = ctx.Process(target=time.sleep, args=(30,), daemon=True)
     p.start()
     p.terminate()  # at once: the child may not have reached its at-fork hook yet
-    p.join(2)
+    p.join(10)  # a generous bound on a loaded machine: a child that ends does so at once, one that lives on never
     codes.append(p.exitcode)
     if p.exitcode is None:
         p.kill()
@@ -64,6 +64,6 @@ def test_a_forked_child_terminated_at_once_ends_and_the_parent_keeps_its_handler
     installed. A SIGTERM that reached a child before the child reset that handler ran it there, its exception
     was lost, and the child lived on while the parent waited in join(): 19 of 20 children terminated just after
     start, before SIGTERM was held blocked across the fork."""
-    proc = subprocess.run([sys.executable, "-c", FORKED], capture_output=True, text=True, timeout=120)
+    proc = subprocess.run([sys.executable, "-c", FORKED], capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert proc.stdout.split("\n")[:3] == [str([-signal.SIGTERM] * 20), "False", "parent raised Terminated"]
