@@ -24,11 +24,17 @@ drifts within minutes, and the rows are read against each other.
 
 The main study's goal is relative too: at most ``RATIO_GOAL`` times a **bare import of its
 dependencies**, measured in the same run, whole-process, interleaved with the study's runs (median of
-each). The floor imports, in a fresh ``python -c`` process, every module outside the engine that a run
-of the study had loaded at its end (``--modules``: numpy, casadi, scipy's submodules, cvxpy, optuna,
-pydantic, the standard library, ...), plus matplotlib's pyplot, which the figure process imports,
-and markdown-it and plotly, which report.html's process imports: what any run of the study must load
-before it computes anything.
+each). The floor imports, in a fresh ``python -c`` process, every module outside the engine that the
+processes of a run of the study had loaded at their ends (``--modules``: the run's own, then those of
+the search's trials, the figure process and report.html's process; numpy, casadi, scipy's submodules,
+cvxpy, optuna, pydantic, matplotlib, plotly's writer, markdown-it, the standard library, ...): what
+a run of the study loads besides computing.
+
+Beside the ratio it prints what bounds it on this machine: the CPU seconds of all the run's processes
+(the figures, the trials and report.html included; the benchmark's reaped children) over the machine's
+cores, and the CPU seconds of the run's own process (from the phases). No schedule of the same work
+runs in less wall time than the larger of the two; that over the floor is the lowest ratio the
+run's work allows here.
 """
 from __future__ import annotations
 
@@ -36,12 +42,14 @@ import argparse
 import contextlib
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+from types import ModuleType
 
 ROOT = Path(__file__).resolve().parents[1]
 MAIN = "studies/heavy_passenger_vehicle.yaml"
@@ -49,8 +57,8 @@ DEFAULT = (MAIN, MAIN + " --no-figures", "studies/heavy_passenger_vehicle_sweep.
 GOAL = {MAIN: 3.0}  # s, cold, on 2 cores
 RATIO_GOAL = {MAIN: 1.8}  # at most this many times the bare import of the study's dependencies
 ENGINE = ("optim", "models", "benchmarks", "_record", "__main__", "end_to_end")
-FIGURE_MODULES = ("matplotlib", "matplotlib.pyplot")  # imported by the figure process (optim.reporting._figures._warm)
-PAGE_MODULES = ("markdown_it", "plotly.graph_objects")  # imported by report.html's forked process (optim.pipeline._web_report)
+RUN = "run (all of optim.cli.run_main)"  # the phases' row of the whole run, imports aside
+PROCESSES = ("run", "trials", "figures", "page")  # the run's processes, in the order the floor imports their modules
 
 
 def _env():
@@ -63,16 +71,23 @@ def _env():
     return env
 
 
-def run_once(study: str) -> float:
+def _children_cpu() -> float:
+    """CPU seconds of this process's ended children and theirs (each run's processes are reaped within it)."""
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return used.ru_utime + used.ru_stime
+
+
+def run_once(study: str) -> tuple[float, float]:
+    """(wall, CPU seconds of all its processes) of one ``python -m optim.run STUDY``."""
     path, *flags = study.split()
     with tempfile.TemporaryDirectory() as out:
-        start = time.perf_counter()
+        cpu, start = _children_cpu(), time.perf_counter()
         proc = subprocess.run([sys.executable, "-m", "optim.run", path, "--out", out, *flags], cwd=ROOT, env=_env(),
                               capture_output=True, text=True)
-        wall = time.perf_counter() - start
+        wall, cpu = time.perf_counter() - start, _children_cpu() - cpu
     if proc.returncode != 0:
         raise SystemExit(f"{study}: exit {proc.returncode}: {proc.stderr.strip().splitlines()[-1:]}")
-    return wall
+    return wall, cpu
 
 
 def phases_once(study: str) -> dict:
@@ -86,16 +101,15 @@ def phases_once(study: str) -> dict:
 
 
 def dependencies(study: str) -> list[str]:
-    """The modules outside the engine that a run of ``study`` has loaded at its end, in import order."""
+    """The modules outside the engine that the processes of a run of ``study`` had loaded at their ends, in import
+    order (the run's own first, then each other process's that it had not)."""
     path, *flags = study.split()
     with tempfile.TemporaryDirectory() as out:
         proc = subprocess.run([sys.executable, __file__, "--modules", path, out, *flags], cwd=ROOT, env=_env(),
                               capture_output=True, text=True)
     if proc.returncode != 0:
         raise SystemExit(f"{study} (modules): exit {proc.returncode}: {proc.stderr.strip().splitlines()[-3:]}")
-    mods = json.loads(proc.stdout.strip().splitlines()[-1])
-    beside = (FIGURE_MODULES if "--no-figures" not in flags else ()) + PAGE_MODULES  # in the processes beside the run
-    return mods + [m for m in beside if m not in mods]
+    return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
 _FLOOR = ("import importlib, sys\n"
@@ -113,15 +127,56 @@ def floor_once(listing: str) -> float:
     return time.perf_counter() - start
 
 
+def _loaded(where: str, process: str) -> None:
+    """Write this process's non-engine modules to ``where`` (a file per process)."""
+    with open(os.path.join(where, f"{process}-{os.getpid()}.json"), "w") as f:
+        json.dump([m for m in list(sys.modules) if m.split(".")[0] not in ENGINE], f)
+
+
+def _listing(module: ModuleType, name: str, where: str, process: str) -> None:
+    """``module.name``, the entry point of a forked process, replaced by one that lists its modules when it returns."""
+    entry = getattr(module, name)
+
+    def listed(*args, **kwargs):
+        entry(*args, **kwargs)
+        _loaded(where, process)
+    setattr(module, name, listed)
+
+
 def _modules(study: str, out: str, flags) -> None:
-    """In this (fresh) process: run the study, then print the non-engine modules loaded (JSON)."""
+    """In this (fresh) process: run the study, then print the non-engine modules every process of the run had loaded
+    at its end (JSON; see ``dependencies``)."""
     sys.path.insert(0, str(ROOT))
     import optim.cli
+    from optim import pipeline
+    from optim.reporting import _figures
+    from optim.search import _trials
 
-    rc = optim.cli.run_main([study, "--out", out, *flags])
-    if rc:
-        raise SystemExit(rc)
-    print(json.dumps([m for m in list(sys.modules) if m.split(".")[0] not in ENGINE]))
+    function = _figures._function  # what the figure process draws with: its modules listed after each figure
+
+    def drawing(module: str, qualname: str):
+        fn = function(module, qualname)
+
+        def draw(*args, **kwargs):
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                _loaded(where, "figures")
+        return draw
+
+    with tempfile.TemporaryDirectory() as where:
+        _figures._function = drawing
+        _listing(_trials, "_forked_trials", where, "trials")
+        _listing(pipeline, "_page_child", where, "page")
+        rc = optim.cli.run_main([study, "--out", out, *flags])
+        if rc:
+            raise SystemExit(rc)
+        _loaded(where, "run")
+        seen: dict = {}  # an ordered set
+        for process in PROCESSES:
+            for path in sorted(Path(where).glob(f"{process}-*.json")):
+                seen.update(dict.fromkeys(json.loads(Path(path).read_text())))
+    print(json.dumps(list(seen)))
 
 
 def startup_once() -> float:
@@ -165,8 +220,8 @@ def _phases(study: str, out: str, flags) -> None:
     pipeline._Page.text = timed("wait for report.html (written by a forked process)", pipeline._Page.text)
     s, c = time.perf_counter(), time.process_time()
     rc = optim.cli.run_main([study, "--out", out, *flags])
-    times["run (all of optim.cli.run_main)"] = time.perf_counter() - s
-    cpu["run (all of optim.cli.run_main)"] = time.process_time() - c
+    times[RUN] = time.perf_counter() - s
+    cpu[RUN] = time.process_time() - c
     import resource  # the ended (reaped) child processes: figures, search trials, report.html
 
     kids = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -202,6 +257,7 @@ def main(argv=None):
     # every study's runs (and the main study's import floor) in turns, round by round: the machine's speed drifts
     # within minutes, and the rows are read against each other (with figures and without, the floor)
     walls: dict = {study: [] for study in args.studies}
+    cpus: dict = {study: [] for study in args.studies}  # CPU seconds of all the run's processes
     floors: dict = {study: [] for study in args.studies if study in RATIO_GOAL}
     loads = {}
     with contextlib.ExitStack() as files:
@@ -211,11 +267,12 @@ def main(argv=None):
             listing.flush()
         for _ in range(args.repeats):
             for study in args.studies:
-                walls[study].append(run_once(study))
+                wall, cpu = run_once(study)
+                walls[study].append(wall)
+                cpus[study].append(cpu)
                 if study in listings:
                     floors[study].append(floor_once(listings[study].name))
                 loads[study] = _load()
-    ratios = {study: (statistics.median(walls[study]), statistics.median(f), min(f), max(f)) for study, f in floors.items()}
     runs: dict = {study: [] for study in args.studies}
     for _ in range(max(1, args.repeats // 2)):
         for study in args.studies:
@@ -227,16 +284,24 @@ def main(argv=None):
         w = walls[study]
         print(f"| `{study}` | {statistics.median(w):.2f} | {min(w):.2f} | {max(w):.2f} | "
               f"{_met(statistics.median(w), GOAL.get(study), ' s')} | {loads[study]:.2f} |")
-    if ratios:
+    if floors:
+        cores = os.cpu_count() or 1
         print()
         print(f"Against the bare import of each study's dependencies, measured in turn with its runs (median of "
-              f"{args.repeats} each, whole process):")
+              f"{args.repeats} each, whole process). The bound: no schedule of the run's work on {cores} cores takes "
+              f"less wall time than the larger of its CPU seconds in all its processes over {cores} and its own "
+              "process's CPU seconds (from the phases below); over the floor, the lowest ratio that work allows here:")
         print()
-        print("| study | run [s] | import floor [s] (min-max) | ratio | goal |")
-        print("|---|---|---|---|---|")
-        for study, (wall, floor, lo, hi) in ratios.items():
-            print(f"| `{study}` | {wall:.2f} | {floor:.2f} ({lo:.2f}-{hi:.2f}) | {wall / floor:.2f}x | "
-                  f"{_met(wall / floor, RATIO_GOAL[study], 'x')} |")
+        print(f"| study | run [s] | import floor [s] (min-max) | ratio | goal | CPU, all its processes [s] "
+              f"| its own process's CPU [s] | bound on {cores} cores [s] | lowest ratio [x] |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        for study, f in floors.items():
+            wall, floor, cpu = statistics.median(walls[study]), statistics.median(f), statistics.median(cpus[study])
+            own = statistics.median(r["cpu"]["imports"] + r["cpu"][RUN] for r in runs[study])
+            bound = max(cpu / cores, own)
+            print(f"| `{study}` | {wall:.2f} | {floor:.2f} ({min(f):.2f}-{max(f):.2f}) | {wall / floor:.2f}x | "
+                  f"{_met(wall / floor, RATIO_GOAL[study], 'x')} | {cpu:.2f} | {own:.2f} | {bound:.2f} | "
+                  f"{bound / floor:.2f}x |")
     for study, ph in breakdowns.items():
         print()
         print(f"Where the seconds go, `{study}` (median of {max(1, args.repeats // 2)} runs in-process; CPU: "
