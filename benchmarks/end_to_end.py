@@ -10,7 +10,7 @@ Two measurements per study, each in a fresh process and a fresh output folder:
 
 - **wall**: ``python -m optim.run STUDY --out TMP`` timed from outside, interpreter start-up,
   imports, computing, figures and writing all included;
-- **phases**: the same run through ``optim.cli.run_main`` inside a process that times each phase
+- **phases**: in the same rounds, the same run through ``optim.cli.run_main`` inside a process that times each phase
   (``python benchmarks/end_to_end.py --phases STUDY OUT``): interpreter start-up (``python -c
   pass``), the imports a run makes, loading the study, the core (IPOPT optimum and
   comparisons), each stage, the report, the wait for the figures (drawn in another process while
@@ -265,6 +265,7 @@ def main(argv=None):
         for study, listing in listings.items():
             listing.write("\n".join(dependencies(study)))
             listing.flush()
+        runs: dict = {study: [] for study in args.studies}
         for _ in range(args.repeats):
             for study in args.studies:
                 wall, cpu = run_once(study)
@@ -272,11 +273,8 @@ def main(argv=None):
                 cpus[study].append(cpu)
                 if study in listings:
                     floors[study].append(floor_once(listings[study].name))
+                runs[study].append(phases_once(study))  # in the same round: its own process's CPU bounds the ratio
                 loads[study] = _load()
-    runs: dict = {study: [] for study in args.studies}
-    for _ in range(max(1, args.repeats // 2)):
-        for study in args.studies:
-            runs[study].append(phases_once(study))
     breakdowns = {study: {k: (statistics.median(r["wall"].get(k, 0.0) for r in rs),
                               statistics.median(r["cpu"].get(k, 0.0) for r in rs)) for k in rs[0]["wall"]}
                   for study, rs in runs.items()}
@@ -304,7 +302,7 @@ def main(argv=None):
                   f"{bound / floor:.2f}x |")
     for study, ph in breakdowns.items():
         print()
-        print(f"Where the seconds go, `{study}` (median of {max(1, args.repeats // 2)} runs in-process; CPU: "
+        print(f"Where the seconds go, `{study}` (median of {args.repeats} runs in-process, in turn with the others; CPU: "
               "this process's own, without the figure process, the better measure on a loaded machine):")
         print()
         print("| phase | wall [s] | CPU [s] |")
