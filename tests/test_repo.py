@@ -1,6 +1,7 @@
 """The repository as shipped: it speaks of the engine only (no issue numbers, no account of how the
 work was done), its committed plots stay within their size budget, run artefacts stay out of git,
-and every benchmark writes its figures into docs/performance.md (and only there).
+and every benchmark writes its figures into docs/performance.md (and only there), whose goals table is
+made from them.
 
 References: ``git ls-files`` / ``git grep`` of the checkout, the files' sizes on disk, and a
 benchmark's recorder run on a scratch page.
@@ -117,3 +118,66 @@ def test_the_recorder_replaces_its_block_with_date_machine_load_and_tables(tmp_p
     before = page.read_text()
     rec.record("demo", main, page)
     assert page.read_text() == before
+
+
+_GOALS_PAGE = """# Performance
+
+<!-- goals -->
+<!-- /goals -->
+
+<!-- benchmark: fast -->
+Measured 2026-01-02 03:04 UTC by `python benchmarks/fast.py` on X, 2 cores; load average 1.25 at the start, 1.5 at the end.
+
+| study | wall [s] | goal | load |
+|---|---|---|---|
+| `a.yaml` | 2.19 | <= 3.0 s: met | 1.7 |
+| `b.yaml` | 2.01 | - | 1.7 |
+
+| study | ratio | goal |
+|---|---|---|
+| `a.yaml` | 2.19x | <= 1.8x: not met |
+<!-- /benchmark: fast -->
+
+<!-- benchmark: slow -->
+Measured 2026-01-01 10:00-10:30 UTC on the 2-core machine; load average 0.6-2.0.
+
+| what | goal | measured |
+|---|---|---|
+| route | <= 50 ms | 25.1 ms: 177x a loop |
+| reuse | >= 5x | 4.7-5.3x over eight runs |
+| steady states | >= 5e+06 points/s: 1.42x | 7.1e+06 |
+| cache | no recompile | 0.02 s to load |
+<!-- /benchmark: slow -->
+"""
+
+
+def test_the_goals_table_holds_every_goal_of_the_blocks_with_its_verdict_date_and_load():
+    rows = [line.strip("|").split("|") for line in _recorder().goals_table(_GOALS_PAGE).splitlines()[2:]]
+    got = [(r[0].strip(), r[1].strip(), r[4].strip(), r[5].strip(), r[6].strip()) for r in rows]
+    assert got == [  # b.yaml has no goal ("-"): no row
+        ("`fast`", "`a.yaml`", "yes", "2026-01-02 03:04 UTC", "1.25"),
+        ("`fast`", "`a.yaml`", "no", "2026-01-02 03:04 UTC", "1.25"),
+        ("`slow`", "route", "yes", "2026-01-01 10:00-10:30 UTC", "0.6-2.0"),
+        ("`slow`", "reuse", "no", "2026-01-01 10:00-10:30 UTC", "0.6-2.0"),  # a range meets a floor only as a whole
+        ("`slow`", "steady states", "yes", "2026-01-01 10:00-10:30 UTC", "0.6-2.0"),  # the goal cell's share
+        ("`slow`", "cache", "-", "2026-01-01 10:00-10:30 UTC", "0.6-2.0"),  # nothing to compare: see the block
+    ]
+    assert "wall [s]: 2.19; load: 1.7" in rows[0][3]  # no "measured" column: the row's other cells
+
+
+def test_writing_a_block_makes_the_goals_table_again(tmp_path):
+    rec = _recorder()
+    page = tmp_path / "performance.md"
+    page.write_text(_GOALS_PAGE)
+    rec.write_block("slow", "<!-- benchmark: slow -->\nMeasured 2026-02-03 04:05 UTC; load average 3.5.\n\n"
+                            "| what | goal | measured |\n|---|---|---|\n| route | <= 50 ms | 75 ms |\n<!-- /benchmark: slow -->", page)
+    table = re.search(r"<!-- goals -->\n(.*?)\n<!-- /goals -->", page.read_text(), re.S).group(1)
+    assert "| `slow` | route | <= 50 ms | 75 ms | no | 2026-02-03 04:05 UTC | 3.5 |" in table
+    assert "reuse" not in table and table.count("`fast`") == 2
+
+
+def test_the_committed_goals_table_is_the_one_its_blocks_make():
+    page = (ROOT / "docs" / "performance.md").read_text(encoding="utf-8")
+    table = re.search(r"<!-- goals -->\n(.*?)\n<!-- /goals -->", page, re.S)
+    assert table, "docs/performance.md has no goals table"
+    assert table.group(1) == _recorder().goals_table(page)
