@@ -11,7 +11,7 @@ printed.
 
 - at speed: ``optim.routes._newton.station_values``, the fixed-step Newton solve
   of ``models._route_newton`` over all stations, compiled with the stations' loop
-  innermost (``optim.sweep._vector``: four stations per instruction on AVX2), each
+  innermost (``optim.sweep._vector``: eight stations per instruction on AVX-512, four on AVX2), each
   station checked, the homotopy where it fails; on both cores and on one;
 - the route evaluation before: five Newton steps per station, casadi's jit, one
   station per call through casadi's map, one thread;
@@ -176,7 +176,7 @@ def stations(name: str, vehicle: Vehicle, n: int, repeats: int) -> None:
     goal = f"<= {goal_s * 1e3:.0f} ms for {GOAL_STATIONS:.0e} stations"
     best = min(("threads", "serial"), key=lambda k: med[k])
     other = "threads" if best == "serial" else "serial"
-    width = 4 if newton.compiled_station_function(setup, first).vector else 1
+    width = newton.compiled_station_function(setup, first).width
     how = {"threads": f"{newton.THREADS} threads", "serial": "1 thread"}
     scaled = med[best] * GOAL_STATIONS / n
     bent = int(((rows[0] != 0) | (rows[3] != 0)).sum())
@@ -201,7 +201,8 @@ def stations(name: str, vehicle: Vehicle, n: int, repeats: int) -> None:
     print(f"| work per Newton-solved station | - | {ops} operations of casadi's graph ({first[0]} Newton steps and "
           f"{first[1]} chord step; before: {old_jit.n_instructions()}; scalar, each at most one floating-point "
           f"operation): {rate / 1e9:.2f} Gop/s" + (f", {rate / limit:.1%} of one operation per cycle on {cores} core(s) "
-                                                   f"at {limit / cores / 1e9:.2f} GHz, {rate / limit / 4:.1%} of four |"
+                                                   f"at {limit / cores / 1e9:.2f} GHz, {rate / limit / width:.1%} of "
+                                                   f"{width} |"
                                                    if limit else " |"))
 
 

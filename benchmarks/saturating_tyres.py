@@ -284,7 +284,8 @@ def throughput_table(args: argparse.Namespace) -> None:
             ("linear (closed form)", lin, ("robust",), False),
             ("Magic Formula, robust schedule (19 Newton steps)", sat, ("robust",), False),
             (f"Magic Formula, fast ({FAST}) + robust re-solve of unconverged points", sat, ("fast", "robust"), False),
-            (f"Magic Formula, fast ({FAST}) on the vectorised batch C (4 points per instruction) + robust re-solve",
+            (f"Magic Formula, fast ({FAST}) on the vectorised batch C ({_vector.vector_width()} points per instruction) "
+             "+ robust re-solve",
              sat, ("fast", "robust"), True)):
         for threads in (1, 2):
             rate, ok, Y, per_cpu = throughput(veh, args.points, args.repeats, threads, schedules, vector)

@@ -50,8 +50,8 @@ THREADS = 2  # the compiled stations' threads: the route split in halves, each o
 def compiled_station_function(setup: TyreSetup, steps: Steps = route_newton.STEPS,
                               outputs: tuple[str, ...] | None = None) -> BatchFunction:
     """``models._route_newton.station_function`` compiled to C with the loop over the stations innermost
-    (``optim.sweep._vector.BatchFunction``: four stations at a time on AVX2, the transcendental functions by
-    glibc's libmvec), built in a private temporary directory that is removed once the library is loaded."""
+    (``optim.sweep._vector.BatchFunction``: eight stations at a time on AVX-512, four on AVX2, the transcendental
+    functions by glibc's libmvec), built in a private temporary directory that is removed once the library is loaded."""
     with tempfile.TemporaryDirectory() as folder:
         return BatchFunction(route_newton.station_function(setup, steps, outputs), cache_dir=Path(folder))
 

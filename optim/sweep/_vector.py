@@ -1,4 +1,4 @@
-"""A casadi SX Function compiled to C that evaluates four points at once: many points per call.
+"""A casadi SX Function compiled to C that evaluates four or eight points at once: many points per call.
 
 ``BatchFunction(f)`` evaluates ``f`` (SX, dense inputs and outputs) at n points in one call. The C is
 written here from casadi's own algorithm of ``f`` (``Function.instruction_*``: one operation per
@@ -11,20 +11,24 @@ doubles; stride 0 broadcasts one value to every point), outputs alike.
 
 Two paths, chosen once per process (``vector_path``):
 
-- vector: the body is written on GCC's vector type of 4 doubles (one AVX2 register), so every
-  operation is one instruction on 4 points, whatever gcc's auto-vectoriser makes of a graph of
+- vector: the body is written on GCC's vector type of one register's doubles, 8 with AVX-512 (``-mavx512f
+  -mavx512dq -mfma``), else 4 with AVX2 (``-mavx2 -mfma``): ``vector_width``. Every operation is one
+  instruction on a register of points, whatever gcc's auto-vectoriser makes of a graph of
   thousands of operations (on the Magic Formula's graph it gave up: if-converted selects of
-  booleans of mixed width); the transcendental functions are glibc's libmvec 4-wide AVX2 variants
-  (``_ZGVdN4v_atan``, ``_ZGVdN4vv_pow``, ...) called by their vector-ABI names. Flags
-  ``-O3 -mavx2 -mfma``, no ``-ffast-math`` or ``-ffinite-math-only``: a NaN or inf propagates as in
+  booleans of mixed width); the transcendental functions are glibc's libmvec variants of that width
+  (``_ZGVeN8v_atan``, ``_ZGVdN4vv_pow``, ...) called by their vector-ABI names. On the Magic Formula's
+  steady state 8 points per instruction give about 1.7 times the points per CPU second of 4 (libmvec's
+  AVX-512 functions take about half the time per point of its AVX2 ones). Flags ``-O3``, no
+  ``-ffast-math`` or ``-ffinite-math-only``: a NaN or inf propagates as in
   IEEE arithmetic, comparisons with NaN are false, and ``fmax``/``fmin`` keep C99's rule (the other
   argument where one is NaN), so a point that fails is seen as failed. The values differ from the
   scalar path's in the last bits (libmvec is within 4 ulp; ``a*b+c`` contracts to FMA; a division by
   a constant, or by a divisor several quotients share, is a product by its reciprocal, within 1 ulp:
-  ``_divisors``): relative 1e-12 after a Newton solve. Points are computed in whole blocks of 4 (the last ones padded), so a
+  ``_divisors``): relative 1e-12 after a Newton solve; the two widths' values differ likewise (their libmvec
+  functions are not the same code). Points are computed in whole blocks of the width (the last ones padded), so a
   point's bits do not depend on where it sits in the batch.
 - scalar: the same algorithm on doubles with ``-O3`` (no AVX2 + FMA, no libmvec, or an operation with
-  no 4-wide variant: fmod, remainder): each operation written as casadi's C generator writes it
+  no vector variant: fmod, remainder): each operation written as casadi's C generator writes it
   (``casadi_sq`` as ``x*x``, ``fmax`` as the C99 select), the bits of casadi's generated C.
 
 Libraries are kept in the per-user cache of ``optim.sweep._compiled`` (named by the hash of source and flags).
@@ -35,6 +39,7 @@ import ctypes
 import math
 import os
 from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
@@ -43,11 +48,36 @@ import numpy as np
 
 from optim.sweep._compiled import compiler, shared_library
 
-VECTOR_FLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition", "-mavx2", "-mfma")
 SCALAR_FLAGS = ("-O3", "-fPIC", "-shared", "-fno-semantic-interposition")
 VECTOR_LIBS = ("-lmvec", "-lm")
 SCALAR_LIBS = ("-lm",)
-WIDTH = 4  # doubles per AVX2 register: the vector path's block of points
+
+
+@dataclass(frozen=True)
+class _Isa:
+    """A vector width's instruction set: the CPU flags it needs, gcc's flags, libmvec's name prefix (the vector
+    ABI's ISA letter and width) and the intrinsics of the operations GCC's vector types have no operator for."""
+
+    cpu: tuple[str, ...]
+    flags: tuple[str, ...]
+    mvec: str
+    sqrt: str
+    floor: str
+    ceil: str
+
+
+ISAS = {  # doubles per register -> its instruction set; the widest the machine has is taken (``vector_width``)
+    8: _Isa(("avx512f", "avx512dq", "fma"), ("-mavx512f", "-mavx512dq", "-mfma"), "_ZGVeN8", "_mm512_sqrt_pd({x})",
+            "_mm512_roundscale_pd({x}, _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC)",
+            "_mm512_roundscale_pd({x}, _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC)"),
+    4: _Isa(("avx2", "fma"), ("-mavx2", "-mfma"), "_ZGVdN4", "_mm256_sqrt_pd({x})", "_mm256_floor_pd({x})",
+            "_mm256_ceil_pd({x})"),
+}
+WIDTH = 4  # the vector path's width where none is asked for and the machine has none (the C can still be written)
+
+
+def vector_flags(width: int) -> tuple[str, ...]:
+    return SCALAR_FLAGS + ISAS[width].flags
 
 # casadi opcode -> C of the operation on x (and y), as casadi's C generator writes it
 _UNARY = {
@@ -75,13 +105,13 @@ _PLAIN2 = {ca.OP_FMOD: "fmod", ca.OP_COPYSIGN: "copysign", ca.OP_REMAINDER: "rem
 NO_VECTOR = frozenset({"fmod", "remainder"})  # no libmvec variant: a function calling them takes the scalar path
 
 
-# the vector path's C of each operation on 4 points at once (GCC's vector extensions: v4d holds 4 doubles;
-# a comparison gives a v4i mask of -1/0; B() turns a mask into casadi's 1.0/0.0, SEL(m, a, b) picks lanes)
+# the vector path's C of each operation on a register of points (GCC's vector extensions: vd holds the doubles;
+# a comparison gives a vi mask of -1/0; B() turns a mask into casadi's 1.0/0.0, SEL(m, a, b) picks lanes); square
+# root, floor and ceil are the width's intrinsics (``_Isa``)
 _VUNARY = {
     ca.OP_ASSIGN: "{x}", ca.OP_NEG: "(-{x})", ca.OP_SQ: "({x}*{x})", ca.OP_TWICE: "(K(2.)*{x})",
-    ca.OP_INV: "(K(1.)/{x})", ca.OP_NOT: "B({x}==K(0.))", ca.OP_FABS: "((v4d)((v4i){x} & ~(v4i)K(-0.)))",
-    ca.OP_SIGN: "SEL({x}<K(0.), K(-1.), SEL({x}>K(0.), K(1.), {x}))", ca.OP_SQRT: "_mm256_sqrt_pd({x})",
-    ca.OP_FLOOR: "_mm256_floor_pd({x})", ca.OP_CEIL: "_mm256_ceil_pd({x})",
+    ca.OP_INV: "(K(1.)/{x})", ca.OP_NOT: "B({x}==K(0.))", ca.OP_FABS: "((vd)((vi){x} & ~(vi)K(-0.)))",
+    ca.OP_SIGN: "SEL({x}<K(0.), K(-1.), SEL({x}>K(0.), K(1.), {x}))",
 }
 _VBINARY = {
     ca.OP_ADD: "({x}+{y})", ca.OP_SUB: "({x}-{y})", ca.OP_MUL: "({x}*{y})", ca.OP_DIV: "({x}/{y})",
@@ -89,17 +119,23 @@ _VBINARY = {
     ca.OP_AND: "B(({x}!=K(0.)) & ({y}!=K(0.)))", ca.OP_OR: "B(({x}!=K(0.)) | ({y}!=K(0.)))",
     ca.OP_IF_ELSE_ZERO: "SEL({x}!=K(0.), {y}, K(0.))",
     ca.OP_FMAX: "SEL(({y}!={y}) | ({x}>{y}), {x}, {y})", ca.OP_FMIN: "SEL(({y}!={y}) | ({x}<{y}), {x}, {y})",
-    ca.OP_COPYSIGN: "((v4d)(((v4i){x} & ~(v4i)K(-0.)) | ((v4i){y} & (v4i)K(-0.))))",
+    ca.OP_COPYSIGN: "((vd)(((vi){x} & ~(vi)K(-0.)) | ((vi){y} & (vi)K(-0.))))",
 }
-_VPRELUDE = """#include <immintrin.h>
-typedef double v4d __attribute__((vector_size(32)));
-typedef long long v4i __attribute__((vector_size(32)));
-#define K(c) ((v4d){c, c, c, c})
-#define B(m) __builtin_convertvector(-(m), v4d)
-#define SEL(m, a, b) ((v4d)(((v4i)(a) & (m)) | ((v4i)(b) & ~(m))))
-#define LD(x, si, sj, j) ((v4d){x[i*si + j*sj], x[(i+1)*si + j*sj], x[(i+2)*si + j*sj], x[(i+3)*si + j*sj]})
-#define ST(y, ri, rj, j, a) do { y[i*ri + j*rj] = a[0]; y[(i+1)*ri + j*rj] = a[1]; \\
-                                 y[(i+2)*ri + j*rj] = a[2]; y[(i+3)*ri + j*rj] = a[3]; } while (0)
+
+
+def _prelude(width: int) -> str:
+    """The vector path's types and macros for ``width`` doubles per register."""
+    lanes = range(width)
+    load = ", ".join("x[i*si + j*sj]" if k == 0 else f"x[(i+{k})*si + j*sj]" for k in lanes)
+    store = " ".join("y[i*ri + j*rj] = a[0];" if k == 0 else f"y[(i+{k})*ri + j*rj] = a[{k}];" for k in lanes)
+    return f"""#include <immintrin.h>
+typedef double vd __attribute__((vector_size({8 * width})));
+typedef long long vi __attribute__((vector_size({8 * width})));
+#define K(c) ((vd){{{", ".join("c" for _ in lanes)}}})
+#define B(m) __builtin_convertvector(-(m), vd)
+#define SEL(m, a, b) ((vd)(((vi)(a) & (m)) | ((vi)(b) & ~(m))))
+#define LD(x, si, sj, j) ((vd){{{load}}})
+#define ST(y, ri, rj, j, a) do {{ {store} }} while (0)
 """
 
 
@@ -111,14 +147,17 @@ def _literal(v: float) -> str:
     return f"{float(v).hex()}"  # exact: C's hexadecimal floating literal
 
 
-def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str], int]:
-    """The C statements of one point of ``f`` (``vector``: of 4 points at once) - casadi's algorithm, one
-    statement per instruction -, the libm functions they call and the number of work slots (the vector
-    path: 0, each statement its own variable, in the order of ``_by_level``). Raises ValueError on an
-    operation it cannot write."""
+def loop_body(f: ca.Function, vector: bool = False, width: int | None = None) -> tuple[list[str], set[str], int]:
+    """The C statements of one point of ``f`` (``vector``: of a register of ``width`` points at once; None: the
+    machine's, ``vector_width``) - casadi's algorithm, one statement per instruction -, the libm functions they
+    call and the number of work slots (the vector path: 0, each statement its own variable, in the order of
+    ``_by_level``). Raises ValueError on an operation it cannot write."""
     if not f.is_a("SXFunction"):
         raise ValueError(f"{f.name()}: an SX Function is needed (expand an MX one: f.expand())")
     unary, binary = (_VUNARY, _VBINARY) if vector else (_UNARY, _BINARY)
+    isa = ISAS[width or vector_width() or WIDTH] if vector else None
+    if isa is not None:
+        unary = {**unary, ca.OP_SQRT: isa.sqrt, ca.OP_FLOOR: isa.floor, ca.OP_CEIL: isa.ceil}
     divisor = _divisors(f) if vector else {}
     lines, used, nw = [], set(), 0
     reciprocal: dict[tuple[int, int], str] = {}  # a shared divisor -> its reciprocal's variable, once written
@@ -133,7 +172,7 @@ def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str]
         if not vector:
             lines.append(f"a{j} = {rhs};")
             return
-        lines.append(f"const v4d {var} = {rhs};")
+        lines.append(f"const vd {var} = {rhs};")
         deps.append(reads)
         if j is not None:
             held[j] = var
@@ -175,10 +214,10 @@ def loop_body(f: ca.Function, vector: bool = False) -> tuple[list[str], set[str]
         elif op in binary:
             rhs = binary[op].format(x=x, y=y)
         elif op in _MATH1:
-            rhs = f"_ZGVdN4v_{_MATH1[op]}({x})" if vector else f"{_MATH1[op]}({x})"
+            rhs = f"{isa.mvec}v_{_MATH1[op]}({x})" if isa else f"{_MATH1[op]}({x})"
             used.add(_MATH1[op])
         elif op in _MATH2:
-            rhs = f"_ZGVdN4vv_{_MATH2[op]}({x},{y})" if vector else f"{_MATH2[op]}({x},{y})"
+            rhs = f"{isa.mvec}vv_{_MATH2[op]}({x},{y})" if isa else f"{_MATH2[op]}({x},{y})"
             used.add(_MATH2[op])
         elif op in _PLAIN2 and not vector:
             rhs = f"{_PLAIN2[op]}({x},{y})"
@@ -212,7 +251,7 @@ def _by_level(lines: list[str], deps: list[list[str]], window: int = LEVEL_WINDO
     keyed = []
     for k, (line, reads) in enumerate(zip(lines, deps)):
         n = 1 + max((level[r] for r in reads), default=0)
-        if line.startswith("const v4d "):
+        if line.startswith("const vd "):
             level[line.split()[2]] = n
         keyed.append((k // window, n, k, line))
     return [line for *_, line in sorted(keyed)]
@@ -259,34 +298,36 @@ def _normal(c: float) -> bool:
 
 
 def vectorisable(f: ca.Function) -> bool:
-    """Whether ``f`` has a vector form: no operation without a 4-wide variant (fmod, remainder)."""
+    """Whether ``f`` has a vector form: no operation without a vector variant (fmod, remainder)."""
     # a scan of the opcodes, not a pass of ``loop_body``: writing a graph's C is a large part of building its kernel
     ops = {f.instruction_id(k) for k in range(f.n_instructions())}
     return not any(_PLAIN2.get(op) in NO_VECTOR for op in ops)
 
 
-def batch_source(f: ca.Function, vector: bool) -> str:
+def batch_source(f: ca.Function, vector: bool, width: int | None = None) -> str:
     """C of ``int NAME_batch(arg, arg_strides, res, res_strides, n)``: the points' loop around ``loop_body``.
 
     ``arg_strides``: per input k the pair (si_k, sj_k) in doubles; ``res_strides`` alike. The vector
-    path takes n a multiple of ``WIDTH`` (``BatchFunction`` pads the rest)."""
-    lines, used, nw = loop_body(f, vector)
+    path (``width`` points per register; None: the machine's) takes n a multiple of the width
+    (``BatchFunction`` pads the rest)."""
+    width = width or vector_width() or WIDTH
+    lines, used, nw = loop_body(f, vector, width)
     name = f.name()
     head = ["#include <math.h>"]
-    if vector:  # glibc's libmvec: the 4-wide AVX2 variants, by their vector-ABI names
-        head.append(_VPRELUDE)
+    if vector:  # glibc's libmvec: the variants of the width, by their vector-ABI names
+        head.append(_prelude(width))
         for fn in sorted(used):
-            ar = "v4d, v4d" if fn in _MATH2.values() else "v4d"
-            head.append(f"extern v4d _ZGVdN4{'vv' if fn in _MATH2.values() else 'v'}_{fn}({ar});")
+            ar = "vd, vd" if fn in _MATH2.values() else "vd"
+            head.append(f"extern vd {ISAS[width].mvec}{'vv' if fn in _MATH2.values() else 'v'}_{fn}({ar});")
     decl = []
     for k in range(f.n_in()):
         decl.append(f"  const double* restrict x{k} = arg[{k}]; const long long si{k} = sa[{2 * k}], sj{k} = sa[{2 * k + 1}];")
     for k in range(f.n_out()):
         decl.append(f"  double* restrict y{k} = res[{k}]; const long long ri{k} = sr[{2 * k}], rj{k} = sr[{2 * k + 1}];")
-    kind = "v4d" if vector else "double"
+    kind = "vd" if vector else "double"
     work = f"    {kind} {', '.join(f'a{j}' for j in range(nw))};" if nw else ""
     body = "\n".join("    " + s for s in lines)
-    loop = "for (long long i = 0; i + 4 <= n; i += 4)" if vector else "for (long long i = 0; i < n; ++i)"
+    loop = f"for (long long i = 0; i + {width} <= n; i += {width})" if vector else "for (long long i = 0; i < n; ++i)"
     return "\n".join(head) + f"""
 
 int {name}_batch(const double* const* arg, const long long* sa, double* const* res, const long long* sr, long long n) {{
@@ -300,22 +341,39 @@ int {name}_batch(const double* const* arg, const long long* sa, double* const* r
 """
 
 
-@cache  # pure memo: whether this machine takes the vector path
-def vector_path() -> bool:
-    """Whether this machine takes the vector path: Linux on a CPU with AVX2 and FMA, a C compiler that
-    accepts the flags, and glibc's libmvec (a test kernel calling ``atan`` compiles, links and loads)."""
-    if os.environ.get("TYREWEAR_SCALAR"):  # forced off (tests, or a CPU misreported)
-        return False
+@cache  # pure memo: this machine's vector width
+def vector_width() -> int:
+    """Doubles per register of this machine's vector path: the widest of ``ISAS`` whose CPU flags this machine has
+    (Linux), whose gcc flags the C compiler accepts, and whose libmvec has every function the batch C calls (a
+    kernel calling each compiles, links and loads); 0: none (the scalar path). ``TYREWEAR_SCALAR`` forces 0,
+    ``TYREWEAR_VECTOR_WIDTH`` caps the width (tests; a CPU misreported)."""
+    if os.environ.get("TYREWEAR_SCALAR"):
+        return 0
     try:
-        flags = next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags")).split()
+        flags = set(next(line for line in Path("/proc/cpuinfo").read_text().splitlines() if line.startswith("flags")).split())
     except (OSError, StopIteration):
-        return False
-    if "avx2" not in flags or "fma" not in flags or compiler() is None:
-        return False
+        return 0
+    if compiler() is None:
+        return 0
+    cap = int(os.environ.get("TYREWEAR_VECTOR_WIDTH") or max(ISAS))
+    for width, isa in sorted(ISAS.items(), reverse=True):
+        if width <= cap and set(isa.cpu) <= flags and _probe(width):
+            return width
+    return 0
+
+
+def vector_path() -> bool:
+    """Whether this machine takes the vector path (``vector_width``)."""
+    return vector_width() > 0
+
+
+def _probe(width: int) -> bool:
+    """Whether a kernel of ``width`` calling every libm function the batch C may call compiles, links and loads."""
     x = ca.SX.sym("x")
+    calls = [getattr(ca, fn)(x) for fn in sorted(set(_MATH1.values()))] + [ca.atan2(x, x), ca.hypot(x, x), x ** x]
     try:
-        lib = shared_library("vector_probe", batch_source(ca.Function("vector_probe", [x], [ca.atan(x)]), True),
-                             flags=VECTOR_FLAGS, libs=VECTOR_LIBS)
+        lib = shared_library(f"vector_probe_{width}", batch_source(ca.Function("vector_probe", [x], [ca.vertcat(*calls)]),
+                                                                   True, width), flags=vector_flags(width), libs=VECTOR_LIBS)
         ctypes.CDLL(str(lib))
     except (RuntimeError, OSError):
         return False
@@ -328,17 +386,20 @@ def _strides(a: np.ndarray) -> tuple[int, int]:
 
 class BatchFunction:
     """``f`` (a casadi SX Function of dense inputs) over n points per call; ``vector``: which path (see module;
-    None: the vector path where this machine has it and ``f`` calls nothing without a vector variant).
+    None: the vector path where this machine has it and ``f`` calls nothing without a vector variant); ``width``:
+    the vector path's points per register (None: the machine's, ``vector_width``).
 
     ``f(*args, threads=1, out=None)``: each input an (n, nnz) array (any strides; an (n,) array for a
     scalar input), or one point's values for all points (a number, or an (nnz,) array when nnz > 1);
     returns one (n, nnz_out) array per output (``out``: arrays to write into, any float64 strides)."""
 
-    def __init__(self, f: ca.Function, cache_dir: Path | None = None, vector: bool | None = None) -> None:
+    def __init__(self, f: ca.Function, cache_dir: Path | None = None, vector: bool | None = None,
+                 width: int | None = None) -> None:
         self.vector = vector_path() if vector is None else bool(vector)
         self.vector = self.vector and vectorisable(f)
-        src = batch_source(f, self.vector)
-        lib = shared_library(f"{f.name()}_batch", src, cache_dir, flags=VECTOR_FLAGS if self.vector else SCALAR_FLAGS,
+        self.width = (width or vector_width() or WIDTH) if self.vector else 1
+        src = batch_source(f, self.vector, self.width if self.vector else None)
+        lib = shared_library(f"{f.name()}_batch", src, cache_dir, flags=vector_flags(self.width) if self.vector else SCALAR_FLAGS,
                              libs=VECTOR_LIBS if self.vector else SCALAR_LIBS)
         self.path = lib
         self.name = f.name()
@@ -379,9 +440,9 @@ class BatchFunction:
         elif len(out) != len(self.nnz_out) or any(o.shape != (n, m) or o.dtype != np.float64 or o.strides[0] % 8
                                                    or o.strides[1] % 8 for o, m in zip(out, self.nnz_out)):
             raise ValueError(f"{self.name}: out must be float64 arrays of shapes {[(n, m) for m in self.nnz_out]}")
-        # the vector path computes whole blocks of WIDTH points (a point's bits do not depend on where it
-        # sits in the batch or which thread takes it): the last n % WIDTH points go through a padded block
-        width = WIDTH if self.vector else 1
+        # the vector path computes whole blocks of its width (a point's bits do not depend on where it
+        # sits in the batch or which thread takes it): the last n % width points go through a padded block
+        width = self.width
         main = n - n % width
         if threads <= 1 or main < 64 * threads:
             self._run(ins, out, 0, main)

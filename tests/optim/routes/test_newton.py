@@ -307,8 +307,8 @@ def compiled_paths() -> list[bool]:
 
 @pytest.mark.parametrize("vector", compiled_paths())
 def test_compiled_stations_vector_and_scalar_equal_the_virtual_machine(vector: bool) -> None:
-    """The first schedule compiled with the stations' loop innermost, on the vector path (four stations per
-    instruction, libmvec) and the scalar path, over a number of stations that is no multiple of four:
+    """The first schedule compiled with the stations' loop innermost, on the vector path (a register of stations
+    per instruction, libmvec) and the scalar path, over a number of stations that is no multiple of four or eight:
     every output equals casadi's virtual machine on the same graph (to 1e-12, the vector path's libmvec and
     FMA), the same stations pass the check, and two threads give the bits of one."""
     import tempfile

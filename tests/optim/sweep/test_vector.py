@@ -1,4 +1,5 @@
-"""The batch evaluator: casadi's algorithm per point, the point loop vectorised; casadi's own numbers."""
+"""The batch evaluator: casadi's algorithm per point, the point loop vectorised (four or eight points per
+instruction); casadi's own numbers."""
 import re
 import subprocess
 
@@ -10,7 +11,9 @@ from optim.sweep import _compiled as compiled
 from optim.sweep import _vector as vector
 
 pytestmark = pytest.mark.skipif(compiled.compiler() is None, reason="no C compiler")
-PATHS = [False] + ([True] if vector.vector_path() else [])
+# the vector widths this machine runs (an AVX-512 one runs AVX2's too), and the paths: 0 the scalar one
+WIDTHS = [w for w in sorted(vector.ISAS) if w <= vector.vector_width()]
+PATHS = [0, *WIDTHS]
 
 
 @pytest.fixture(scope="module")
@@ -55,12 +58,17 @@ def close(a, b, rtol=1e-12):
         np.abs(a[fin] - b[fin]) <= rtol * np.maximum(np.abs(b[fin]), 1e-3)))
 
 
+def batch(f, libs, path):
+    """``f`` on the path ``path`` (0: scalar, else the vector width)."""
+    return vector.BatchFunction(f, libs, vector=bool(path), width=path or None)
+
+
 @pytest.mark.parametrize("path", PATHS)
 def test_every_operation_gives_casadi_s_values(libs, path):
     f = every_operation(fmod=not path)
     X, Y = points()
-    b = vector.BatchFunction(f, libs, vector=path)
-    assert b.vector is path
+    b = batch(f, libs, path)
+    assert b.vector is bool(path) and b.width == max(path, 1)
     got = b(X, Y)
     for g, e in zip(got, vm(f, X, Y)):
         assert close(g, e, 1e-12 if path else 1e-15)
@@ -75,13 +83,16 @@ def test_scalar_path_gives_the_bits_of_casadi_s_generated_c(libs):
     assert np.array_equal(got, C, equal_nan=True)
 
 
-@pytest.mark.skipif(not vector.vector_path(), reason="no AVX2 + FMA vector path on this machine")
-def test_the_vector_path_computes_four_points_per_instruction(libs):
-    b = vector.BatchFunction(every_operation(fmod=False), libs)
+@pytest.mark.parametrize("width", WIDTHS)
+def test_the_vector_path_computes_a_register_of_points_per_instruction(libs, width):
+    b = batch(every_operation(fmod=False), libs, width)
     code = subprocess.run(["objdump", "-d", "--no-show-raw-insn", str(b.path)], capture_output=True, text=True).stdout
-    assert "vdivpd" in code and "ymm" in code and "vdivsd" not in code  # 4-wide divisions, none one at a time
+    register = {4: "ymm", 8: "zmm"}[width]
+    divisions = [line for line in code.splitlines() if "vdivpd" in line]
+    assert divisions and all(register in line for line in divisions) and "vdivsd" not in code  # none one at a time
     symbols = subprocess.run(["nm", "-D", str(b.path)], capture_output=True, text=True).stdout
-    assert "_ZGVdN4v_atan" in symbols and "_ZGVdN4vv_pow" in symbols  # libmvec's 4-wide AVX2 maths
+    mvec = {4: "_ZGVdN4", 8: "_ZGVeN8"}[width]  # libmvec's AVX2 and AVX-512 variants
+    assert f"{mvec}v_atan" in symbols and f"{mvec}vv_pow" in symbols
 
 
 def test_the_vector_path_interleaves_independent_chains_in_a_valid_order():
@@ -93,11 +104,11 @@ def test_the_vector_path_interleaves_independent_chains_in_a_valid_order():
         a = a * a + 0.5
         b = ca.sin(b) * 2.0
     f = ca.Function("chains", [x], [a + b])
-    lines = vector.loop_body(f, vector=True)[0]
+    lines = vector.loop_body(f, vector=True, width=4)[0]
     defined: set[str] = set()
     for line in lines:
         names = re.findall(r"\b[tr]\d+\b", line)
-        if line.startswith("const v4d "):
+        if line.startswith("const vd "):
             assert names[0] not in defined
             assert set(names[1:]) <= defined, line
             defined.add(names[0])
@@ -127,8 +138,8 @@ def test_the_vector_path_divides_once_per_divisor():
     assert sum("/" in line for line in vector.loop_body(divisions())[0]) == 7  # the scalar path: casadi's divisions
 
 
-@pytest.mark.skipif(not vector.vector_path(), reason="no AVX2 + FMA vector path on this machine")
-def test_a_product_by_the_reciprocal_is_the_quotient_within_one_ulp(libs):
+@pytest.mark.parametrize("width", WIDTHS)
+def test_a_product_by_the_reciprocal_is_the_quotient_within_one_ulp(libs, width):
     f = divisions()
     rng = np.random.default_rng(3)
     X = np.column_stack([rng.standard_cauchy(4000), rng.standard_cauchy(4000)])
@@ -138,7 +149,7 @@ def test_a_product_by_the_reciprocal_is_the_quotient_within_one_ulp(libs):
     with np.errstate(all="ignore"):  # numpy's quotients are the IEEE ones
         a, d = X[:, 0], X[:, 1]
         exact = np.column_stack([a / 3.7, a / 0.25, a / 1e308, a / d, (a + 1) / d, a * a / d, 1 / d])
-    got = vector.BatchFunction(f, libs, vector=True)(X)[0]
+    got = batch(f, libs, width)(X)[0]
     fin = np.isfinite(exact) & (exact != 0)
     assert np.all(np.abs(got[fin] - exact[fin]) <= np.spacing(np.abs(exact[fin])))
     assert np.array_equal(np.isnan(got), np.isnan(exact)) and np.array_equal(got[~fin & ~np.isnan(exact)],
@@ -154,7 +165,7 @@ def test_a_nan_or_inf_point_fails_alone(libs, path):
     f = ca.Function("check", [x], [r])
     X = np.tile([0.5, 0.25], (9, 1))
     X[3, 0], X[5, 1], X[7, 0] = np.nan, np.inf, -1.0
-    got = vector.BatchFunction(f, libs, vector=path)(X)[0]
+    got = batch(f, libs, path)(X)[0]
     assert close(got, np.array(f.map(9)(X.T)).T)
     assert np.isnan(got[3, 0]) and got[3, 1] == 0.0  # a NaN compares false: "not converged"
     assert got[3, 3] == 0.0  # fmax's C99 rule: the other argument
@@ -168,7 +179,7 @@ def test_a_nan_or_inf_point_fails_alone(libs, path):
 def test_strided_broadcast_and_threaded_inputs(libs, path):
     f = every_operation(fmod=not path)
     X, Y = points(501)
-    b = vector.BatchFunction(f, libs, vector=path)
+    b = batch(f, libs, path)
     plain = b(X, Y)
     Xt = np.asfortranarray(X)  # column-major: point stride 1
     out = [np.empty((len(X), 40)).T.copy().T, np.empty((len(X), 1))]  # a column-major output too
@@ -196,8 +207,8 @@ def test_second_build_loads_the_cached_library(tmp_path, monkeypatch):
 @pytest.mark.parametrize("path", PATHS)
 def test_fmod_takes_the_scalar_path(libs, path):
     f = every_operation()
-    assert vector.BatchFunction(f, libs, vector=path).vector is False
-    assert vector.BatchFunction(every_operation(fmod=False), libs, vector=path).vector is path
+    assert batch(f, libs, path).vector is False
+    assert batch(every_operation(fmod=False), libs, path).vector is bool(path)
 
 
 def test_an_mx_function_is_refused():
@@ -207,10 +218,22 @@ def test_an_mx_function_is_refused():
 
 
 def test_scalar_path_when_forced(monkeypatch):
-    vector.vector_path.cache_clear()
+    vector.vector_width.cache_clear()
     monkeypatch.setenv("TYREWEAR_SCALAR", "1")
     try:
-        assert vector.vector_path() is False
+        assert vector.vector_path() is False and vector.vector_width() == 0
     finally:
         monkeypatch.delenv("TYREWEAR_SCALAR")
-        vector.vector_path.cache_clear()
+        vector.vector_width.cache_clear()
+
+
+@pytest.mark.skipif(8 not in WIDTHS, reason="no AVX-512 on this machine")
+def test_the_widest_register_unless_capped(monkeypatch):
+    assert vector.vector_width() == 8 and vector.BatchFunction(every_operation(fmod=False), compiled.cache_folder()).width == 8
+    vector.vector_width.cache_clear()
+    monkeypatch.setenv("TYREWEAR_VECTOR_WIDTH", "4")
+    try:
+        assert vector.vector_width() == 4
+    finally:
+        monkeypatch.delenv("TYREWEAR_VECTOR_WIDTH")
+        vector.vector_width.cache_clear()
