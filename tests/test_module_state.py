@@ -95,6 +95,7 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "optim/sweep/_vector.py:_UNARY": ("constant", TABLE),
     "optim/sweep/_vector.py:_VBINARY": ("constant", TABLE),
     "optim/sweep/_vector.py:_VUNARY": ("constant", TABLE),
+    "optim/sweep/_vector.py:ISAS": ("constant", TABLE),
     "optim/variables/__init__.py:KINDS": ("constant", REGISTRY),
     "optim/web/_figures.py:CORE_FIGURES": ("constant", REGISTRY),
     "optim/web/_figures.py:FONT": ("constant", TABLE),
@@ -145,7 +146,7 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "optim/routes/_osm.py:_network": ("memo", "a map file's network by its path, size and mtime; at most 4"),
     "optim/routes/_wheels.py:wheel_function": ("memo", GRAPH),
     "optim/search/_storage.py:_durable_backend": ("memo", "a class made once from optuna's"),
-    "optim/sweep/_vector.py:vector_path": ("memo", "whether this machine takes the vector path"),
+    "optim/sweep/_vector.py:vector_width": ("memo", "this machine's vector width (its probe compiles a kernel)"),
     "optim/web/_page.py:_plotly_js": ("memo", "the installed plotly.js, read once"),
     # a pool worker's one state
     "optim/search/_multistart.py:_WORKER": ("worker", "the multistart worker's problem and evaluator"),
