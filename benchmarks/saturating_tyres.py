@@ -327,11 +327,12 @@ def throughput_table(args: argparse.Namespace) -> None:
         rest, other = split[-1][1], ops - counts["atan"] - counts["sin"] - counts["cos"]
         t_atan, t_trig = whole - split[1][1], whole - split[2][1]
         print()
+        w = _vector.vector_width()  # points per call and per instruction
         print(f"The {counts['atan']} atan calls take {t_atan / whole:.0%} of the kernel "
-              f"({4 * t_atan * 2.25e9 / counts['atan']:.0f} cycles per 4-wide call), the {counts['sin']} sin and "
+              f"({w * t_atan * 2.25e9 / counts['atan']:.0f} cycles per {w}-wide call), the {counts['sin']} sin and "
               f"{counts['cos']} cos calls {t_trig / whole:.0%} "
-              f"({4 * t_trig * 2.25e9 / (counts['sin'] + counts['cos']):.0f} cycles per call); the {other} other "
-              f"operations {rest / whole:.0%}, {other / (4 * rest * 2.25e9):.1f} 4-wide instructions per cycle.")
+              f"({w * t_trig * 2.25e9 / (counts['sin'] + counts['cos']):.0f} cycles per call); the {other} other "
+              f"operations {rest / whole:.0%}, {other / (w * rest * 2.25e9):.1f} {w}-wide instructions per cycle.")
 
 
 if __name__ == "__main__":

@@ -5,9 +5,10 @@ graph takes the robust schedule (19 steps along a homotopy); the first pass here
 (``models.nonlinear.solve_fast``: from the linear steady state with each axle's small-slip stiffness at
 its loads, one Newton step on the tyres' series polynomials, then 2 Chebyshev steps on the formula,
 fewer graded by the speed's lateral acceleration), under a third of the operations, compiled by
-``optim.sweep._vector`` so that eight designs (four on AVX2) are solved at once. Each design-value is checked at every speed: the residual of the equilibrium at the
-final state (max |r| relative to M g) at most ``TOLERANCE`` and the existence margin (det J / det
-J_linear) positive, so the state is on the branch that grows from the linear one. NaN fails both
+``optim.sweep._vector`` so that eight designs (four on AVX2) are solved at once. Each design-value is
+checked at every speed: the residual of the equilibrium at the final state (max |r| relative to M g) at
+most ``TOLERANCE`` and the existence margin (det J / det J_linear) positive, so the state is on the
+branch that grows from the linear one. NaN fails both
 checks. A design that fails anywhere is evaluated again whole by the study's robust graph (the fused
 reducer's compiled function) and counted (``Reduction.resolved``); no unchecked fast state is used.
 The reduction of the outputs is the fused one (``optim.sweep._fused``).

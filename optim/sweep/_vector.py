@@ -95,7 +95,7 @@ _BINARY = {
     # fmax/fmin with C99's NaN rule (the other argument when one is NaN), as nested selects
     ca.OP_FMAX: "({y}!={y} ? {x} : {x}>{y} ? {x} : {y})", ca.OP_FMIN: "({y}!={y} ? {x} : {x}<{y} ? {x} : {y})",
 }
-# the libm functions (libmvec has a 4-wide AVX2 variant of each)
+# the libm functions (libmvec has a variant of each for each vector width)
 _MATH1 = {ca.OP_EXP: "exp", ca.OP_LOG: "log", ca.OP_SIN: "sin", ca.OP_COS: "cos", ca.OP_TAN: "tan",
           ca.OP_ASIN: "asin", ca.OP_ACOS: "acos", ca.OP_ATAN: "atan", ca.OP_SINH: "sinh", ca.OP_COSH: "cosh",
           ca.OP_TANH: "tanh", ca.OP_ASINH: "asinh", ca.OP_ACOSH: "acosh", ca.OP_ATANH: "atanh", ca.OP_ERF: "erf",
