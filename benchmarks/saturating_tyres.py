@@ -241,10 +241,11 @@ def without_calls(names: tuple[str, ...]):
     does all of the work per point but those calls (its values are no steady states), to time them apart."""
     plain = _vector.batch_source
 
-    def stripped(f: ca.Function, vector: bool) -> str:
-        src = plain(f, vector)
+    def stripped(f: ca.Function, vector: bool, width: int | None = None) -> str:
+        src = plain(f, vector, width)
+        mvec = _vector.ISAS[width or _vector.vector_width() or _vector.WIDTH].mvec
         for name in names:
-            src = src.replace(f"= _ZGVdN4v_{name}(", "= (")
+            src = src.replace(f"= {mvec}v_{name}(", "= (")
         return src
     _vector.batch_source = stripped
     try:
@@ -290,9 +291,9 @@ def throughput_table(args: argparse.Namespace) -> None:
         for threads in (1, 2):
             rate, ok, Y, per_cpu = throughput(veh, args.points, args.repeats, threads, schedules, vector)
             goal = ""
-            if veh is sat and schedules[0] == "fast" and threads == 2:
+            if veh is sat and schedules[0] == "fast" and threads == 2 and vector:  # the engine's route (the others: for comparison)
                 goal = f">= {STEADY_GOAL:.0e} points/s: {rate / STEADY_GOAL:.2f}x"
-                vec2 = rate if vector else vec2
+                vec2 = rate
             print(f"| {label} | {threads} | {rate:.3g} | {per_cpu:.3g} | {100 * ok:.2f} % | {goal} |")
             if veh is sat:
                 if ref is None:
