@@ -222,11 +222,9 @@ def _phases(study: str, out: str, flags) -> None:
     rc = optim.cli.run_main([study, "--out", out, *flags])
     times[RUN] = time.perf_counter() - s
     cpu[RUN] = time.process_time() - c
-    import resource  # the ended (reaped) child processes: figures, search trials, report.html
-
-    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    # the ended (reaped) child processes: figures, search trials, report.html
     times["other processes (figures, search trials, report.html), CPU beside the run"] = 0.0
-    cpu["other processes (figures, search trials, report.html), CPU beside the run"] = kids.ru_utime + kids.ru_stime
+    cpu["other processes (figures, search trials, report.html), CPU beside the run"] = _children_cpu()
     if rc:
         raise SystemExit(rc)
     print(json.dumps({"wall": times, "cpu": cpu}))

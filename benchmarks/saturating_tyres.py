@@ -243,7 +243,7 @@ def without_calls(names: tuple[str, ...]):
 
     def stripped(f: ca.Function, vector: bool, width: int | None = None) -> str:
         src = plain(f, vector, width)
-        mvec = _vector.ISAS[width or _vector.vector_width() or _vector.WIDTH].mvec
+        mvec = _vector.ISAS[_vector.resolved_width(width)].mvec
         for name in names:
             src = src.replace(f"= {mvec}v_{name}(", "= (")
         return src

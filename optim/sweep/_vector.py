@@ -79,6 +79,11 @@ WIDTH = 4  # the vector path's width where none is asked for and the machine has
 def vector_flags(width: int) -> tuple[str, ...]:
     return SCALAR_FLAGS + ISAS[width].flags
 
+
+def resolved_width(width: int | None) -> int:
+    """The vector path's width: ``width``, else the machine's (``vector_width``), else ``WIDTH``."""
+    return width or vector_width() or WIDTH
+
 # casadi opcode -> C of the operation on x (and y), as casadi's C generator writes it
 _UNARY = {
     ca.OP_ASSIGN: "{x}", ca.OP_NEG: "(-{x})", ca.OP_SQ: "({x}*{x})", ca.OP_TWICE: "(2.*{x})",
@@ -155,7 +160,7 @@ def loop_body(f: ca.Function, vector: bool = False, width: int | None = None) ->
     if not f.is_a("SXFunction"):
         raise ValueError(f"{f.name()}: an SX Function is needed (expand an MX one: f.expand())")
     unary, binary = (_VUNARY, _VBINARY) if vector else (_UNARY, _BINARY)
-    isa = ISAS[width or vector_width() or WIDTH] if vector else None
+    isa = ISAS[resolved_width(width)] if vector else None
     if isa is not None:
         unary = {**unary, ca.OP_SQRT: isa.sqrt, ca.OP_FLOOR: isa.floor, ca.OP_CEIL: isa.ceil}
     divisor = _divisors(f) if vector else {}
@@ -310,7 +315,7 @@ def batch_source(f: ca.Function, vector: bool, width: int | None = None) -> str:
     ``arg_strides``: per input k the pair (si_k, sj_k) in doubles; ``res_strides`` alike. The vector
     path (``width`` points per register; None: the machine's) takes n a multiple of the width
     (``BatchFunction`` pads the rest)."""
-    width = width or vector_width() or WIDTH
+    width = resolved_width(width)
     lines, used, nw = loop_body(f, vector, width)
     name = f.name()
     head = ["#include <math.h>"]
@@ -397,7 +402,7 @@ class BatchFunction:
                  width: int | None = None) -> None:
         self.vector = vector_path() if vector is None else bool(vector)
         self.vector = self.vector and vectorisable(f)
-        self.width = (width or vector_width() or WIDTH) if self.vector else 1
+        self.width = resolved_width(width) if self.vector else 1
         src = batch_source(f, self.vector, self.width if self.vector else None)
         lib = shared_library(f"{f.name()}_batch", src, cache_dir, flags=vector_flags(self.width) if self.vector else SCALAR_FLAGS,
                              libs=VECTOR_LIBS if self.vector else SCALAR_LIBS)
