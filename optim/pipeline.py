@@ -148,15 +148,18 @@ def run(study: Study | str | Path | Mapping, out: str | Path | None = None, opti
 
     options = run_options(options, **flags)
     rundir.check_options(options, Path(out) if out else None)  # flags and --out before any work
-    valid = _as_study(study)
-    folder = Path(out) if out else Path("results") / valid.name
-    rundir.check_options(options, folder)
-    rundir.check_storage(options.storage, folder)
-    options = _bounded_workers(valid, options)
-    with rundir.RunDir(folder, valid, options) as rd:
-        for note in rd.notes:
-            print(note, file=sys.stderr)
-        staged = _write(valid, rd.staging_path(), options, caches)
+    # the figure process is forked first: it imports matplotlib while this process validates the study and readies
+    # its stages and the search's trials, when the second core has nothing else to do (bad input ends it unused)
+    with Renderer(enabled=options.figures):
+        valid = _as_study(study)
+        folder = Path(out) if out else Path("results") / valid.name
+        rundir.check_options(options, folder)
+        rundir.check_storage(options.storage, folder)
+        options = _bounded_workers(valid, options)
+        with rundir.RunDir(folder, valid, options) as rd:
+            for note in rd.notes:
+                print(note, file=sys.stderr)
+            staged = _write(valid, rd.staging_path(), options, caches)
     return dataclasses.replace(staged, out=folder, results_json=folder / "results.json", report=folder / "report.md",
                                figures={name: folder / name for name in staged.figures})  # where publishing put them
 
@@ -182,51 +185,50 @@ def _bounded_workers(study: Study, options: RunOptions) -> RunOptions:
 
 
 def _write(study: Study, out: Path, options: RunOptions, caches: Caches | None = None) -> RunResult:
-    """Compute and write every file of the run into ``out`` (its staging folder)."""
-    # forked before the figure process and its threads: the search's trials run beside the core
+    """Compute and write every file of the run into ``out`` (its staging folder), inside the run's ``Renderer``."""
     caches = caches if caches is not None else Caches()  # this run's, unless the caller owns one
     # the modules of the stages the study runs, imported (STAGES imports a stage when it applies) before the search's
-    # trials and the figure process are forked: they inherit them, the stages' plot modules too, not import them again
+    # trials are forked: they inherit them, not import them again (the figure process, forked before, imports the
+    # plot modules of the figures it is asked for)
     for stage in STAGES:
         stage.applies(study)
     started = start(study, out, options, caches=caches)
-    with Renderer(enabled=options.figures) as renderer:
-        # the core's figures are asked for early, so they are drawn while the later stages compute
-        core, stages = compute(study, out, options, on_core=report.figures, started=started, caches=caches)
-        results = core.to_dict()
-        sections: list[str] = []
-        headlines: list[str] = []
-        leads: list[str] = []
-        for key, result in stages.items():
-            results.update({k: plain(v) for k, v in result.sections.items()})
-            results[key] = result.section()
-            if result.lead:
-                leads.append(result.lead)
-            if result.markdown:
-                (headlines if result.headline else sections).append(result.markdown)
-        figures = {**report.figures(core), **{k: v for r in stages.values() for k, v in r.figures.items()}}
-        text = report.build_report(core, sections, headlines, leads)
-        results["provenance"] = provenance(study)
-        if not renderer.enabled:
-            text = without_images(text, {name: SKIPPED for name in figures})
-        resolved = {"spec": study.spec, "resolved": {"vehicle": results["vehicle"], "maneuver": results["maneuver"]},
-                    "provenance": results["provenance"]}
-        # the figures report.html embeds as images first (it redraws the others from the results), so
-        # the page is built while the others still draw
-        static = [name for name in figures if name not in STAGES.web_figures()]
-        written = _write_pngs(out, {name: png(figures[name]) for name in static})
-        write_json(out / "study_resolved.json", resolved)
-        atomic_write(out / "report.md", printable(text))  # no control character reaches report.md
-        page = _Page(out, results, set(figures), forked=renderer.enabled and len(static) < len(figures))
-        try:
-            later = _write_pngs(out, {name: png(fig) for name, fig in figures.items() if name not in static})
-        except BaseException:
-            page.stop()
-            raise
-        html = page.text()
-        written.update(later)
-        if html is not None and any(f"(figure {name} is not in the run folder)" in html for name in later):
-            _write_html(out, results, set(figures))  # an interactive figure fell back to its image: now there
+    # the core's figures are asked for early, so they are drawn while the later stages compute
+    core, stages = compute(study, out, options, on_core=report.figures, started=started, caches=caches)
+    results = core.to_dict()
+    sections: list[str] = []
+    headlines: list[str] = []
+    leads: list[str] = []
+    for key, result in stages.items():
+        results.update({k: plain(v) for k, v in result.sections.items()})
+        results[key] = result.section()
+        if result.lead:
+            leads.append(result.lead)
+        if result.markdown:
+            (headlines if result.headline else sections).append(result.markdown)
+    figures = {**report.figures(core), **{k: v for r in stages.values() for k, v in r.figures.items()}}
+    text = report.build_report(core, sections, headlines, leads)
+    results["provenance"] = provenance(study)
+    if not options.figures:
+        text = without_images(text, {name: SKIPPED for name in figures})
+    resolved = {"spec": study.spec, "resolved": {"vehicle": results["vehicle"], "maneuver": results["maneuver"]},
+                "provenance": results["provenance"]}
+    # the figures report.html embeds as images first (it redraws the others from the results), so
+    # the page is built while the others still draw
+    static = [name for name in figures if name not in STAGES.web_figures()]
+    written = _write_pngs(out, {name: png(figures[name]) for name in static})
+    write_json(out / "study_resolved.json", resolved)
+    atomic_write(out / "report.md", printable(text))  # no control character reaches report.md
+    page = _Page(out, results, set(figures), forked=options.figures and len(static) < len(figures))
+    try:
+        later = _write_pngs(out, {name: png(fig) for name, fig in figures.items() if name not in static})
+    except BaseException:
+        page.stop()
+        raise
+    html = page.text()
+    written.update(later)
+    if html is not None and any(f"(figure {name} is not in the run folder)" in html for name in later):
+        _write_html(out, results, set(figures))  # an interactive figure fell back to its image: now there
     write_json(out / "results.json", results)  # checked finite; published last (optim.rundir)
     return RunResult(out=out, results_json=out / "results.json", report=out / "report.md",
                      figures={name: out / name for name in written}, core=core, stages=stages, results=results)

@@ -106,7 +106,23 @@ def _warm() -> None:
     # which takes **kwargs, is unchanged
     if hasattr(matplotlib.artist.Artist, "_update_set_signature_and_docstring"):
         setattr(matplotlib.artist.Artist, "_update_set_signature_and_docstring", classmethod(_no_kwdoc))  # noqa: B010 - private, not in the stubs
-    import matplotlib.pyplot  # noqa: F401
+    import matplotlib.pyplot  # noqa: F401  # start-up time: matplotlib loads only in this process
+
+    _first_text()
+    # matplotlib's modules are as permanent as the inherited objects: frozen too, so that the collections during the
+    # figures walk only the figures' objects (a full one walked all of matplotlib's: 0.035 s)
+    gc.freeze()
+
+
+def _first_text() -> None:
+    """Measure a text and a mathtext once (a log axis's tick labels are mathtext): the font is then loaded and
+    mathtext's grammar built while the run's process still imports, not in the first figure asked for."""
+    from matplotlib.backends.backend_agg import RendererAgg  # start-up time: matplotlib loads only in this process
+    from matplotlib.font_manager import FontProperties  # start-up time: as above
+
+    renderer = RendererAgg(1, 1, DPI)
+    for text, math in (("0", False), (r"$\mathdefault{10^{1}}$", True)):
+        renderer.get_text_width_height_descent(text, FontProperties(), ismath=math)
 
 
 def _no_kwdoc(artist: object) -> str:  # also the classmethod that would set a class's set() signature
@@ -133,7 +149,8 @@ class Renderer:
 
     def __enter__(self) -> Renderer:
         if self.enabled and "fork" in mp.get_all_start_methods() and sys.platform != "darwin":
-            # fork: the worker starts with this process's modules (the plot modules) already loaded
+            # fork: the worker starts with this process's modules already loaded (those it lacks, such as a stage's
+            # plot module, it imports when a figure asks for them)
             self.pool = ProcessPoolExecutor(1, mp_context=mp.get_context("fork"), initializer=_warm)
             self.pool.submit(int)  # start it now, so it imports matplotlib while the run computes
         _ACTIVE.append(self)

@@ -47,6 +47,32 @@ def test_every_problem_in_every_block_is_reported_at_once(tmp_path):
     assert len(info.value.messages) == 4
 
 
+def test_the_figure_process_imports_while_the_study_validates_and_bad_input_ends_it(monkeypatch, tmp_path):
+    """The figure process is forked before the study is validated: matplotlib's import then runs on the second core
+    while this process validates the study and readies its stages, when that core has nothing else to do. A study
+    that fails validation ends it unused, reaped, and the run writes nothing."""
+    import multiprocessing
+
+    from optim.reporting import _figures
+
+    seen = []
+    real = pipeline._as_study
+
+    def validating(study):
+        (renderer,) = _figures._ACTIVE
+        seen.extend(renderer.pool._processes.values())
+        return real(study)
+
+    monkeypatch.setattr(pipeline, "_as_study", validating)
+    path = tmp_path / "bad.yaml"
+    path.write_text(BAD)
+    with pytest.raises(StudyError):
+        pipeline.run(path, tmp_path / "out")
+    (proc,) = seen
+    assert proc.exitcode is not None and proc not in multiprocessing.active_children()
+    assert not (tmp_path / "out").exists() and not _figures._ACTIVE
+
+
 def test_a_dict_names_dict_and_the_dotted_key():
     with pytest.raises(StudyError) as info:
         pipeline.load_study({"study": "d", "vehicle": {"preset": "heavy_passenger_vehicle"},

@@ -10,19 +10,20 @@ from optim.reporting._figures import figure
 from optim.reporting._plots import COLOURS, plt, to_png
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
     from models.vehicle import Vehicle
-    from optim.analyses.tyres._sections import TyresSection
+    from optim.analyses.tyres._sections import PointComparison
 
 
-def curves(vehicle: Vehicle, section: TyresSection) -> dict:
-    """Per axle: per-tyre force-slip curves (static, outer, inner load at the fastest point) and operating points."""
+def curves(vehicle: Vehicle, speeds: Sequence[float], base: PointComparison) -> dict:
+    """Per axle: per-tyre force-slip curves (static, outer, inner load at the fastest point) and the operating
+    points of ``base`` (the baseline's under both tyre models) at ``speeds`` [m/s]."""
     # here, not at the top: the figure process imports this module to draw, and needs none of the stage's engine
     from optim.analyses.tyres._engine import linear_tyre
 
     sat = on_tyre_model(vehicle, "magic_formula")
     lin = on_tyre_model(vehicle, "linear")
-    base = section.baseline
-    speeds = section.speeds
     j = len(speeds) - 1
     ok = [k for k, s in enumerate(base.magic_formula.steady_state) if s]
     j = ok[-1] if ok else j

@@ -55,6 +55,9 @@ def check(study: Study) -> list:
 def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
     m = study.maneuver
     baseline = point_table(study.vehicle, m)
+    # asked before the re-optimisations and the bounds (cvxpy's import, most of the stage's time), which it does
+    # not draw: the figure process draws it while they compute
+    figure = force_slip_figure(curves(study.vehicle, m.speeds, baseline), study.name)
     claim = settled_claim(study)
     transient = study.block("transient")  # settled_claim has a claim only from the transient block
     optimum_vehicle, optimum, optimum_by_model = None, None, None
@@ -70,4 +73,4 @@ def run(study: Study, core: SolveResult, ctx: RunContext) -> StageResult:
         transient_speeds=[v / 3.6 for v in transient.speeds_kmh] if claim is not None and transient is not None else None,
         optimum=optimum, optimum_by_model=optimum_by_model, bounds=bounds(study, optimum_vehicle, ctx.caches))
     return StageResult(KEY, data=section, markdown=markdown(section, m),
-                       figures={"tyres.png": force_slip_figure(curves(study.vehicle, section), study.name)})
+                       figures={"tyres.png": figure})

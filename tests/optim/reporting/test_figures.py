@@ -159,3 +159,24 @@ def test_a_failed_run_ends_its_figure_process():
         (proc,) = r.pool._processes.values()
         raise RuntimeError("the run failed")
     assert proc.exitcode is not None and proc not in multiprocessing.active_children()
+
+
+def _ready_to_draw() -> tuple[bool, int]:
+    """In the figure process: mathtext's grammar built? how many objects the collector still walks?"""
+    import gc
+
+    import matplotlib.mathtext
+
+    return matplotlib.mathtext.MathTextParser._parser is not None, len(gc.get_objects())
+
+
+def test_the_figure_process_readies_matplotlib_before_the_first_figure():
+    """While the run's process still imports, the figure process builds what matplotlib makes on first use (the
+    font measured, mathtext's grammar for a log axis's tick labels), and freezes matplotlib's own objects with the
+    inherited ones: its collections during the figures walk the figures' objects only (some 50 000 more else)."""
+    from optim.reporting._figures import Renderer
+
+    with Renderer() as r:
+        built, tracked = r.pool.submit(_ready_to_draw).result()
+    assert built
+    assert tracked < 1000
