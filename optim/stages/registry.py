@@ -74,7 +74,8 @@ class Stage(Protocol):
 
     @property
     def static_figures(self) -> bool:
-        """Are its figures static images of report.html? They are then computed before the others."""
+        """Are its figures images in report.html too (no interactive twin), which the page waits for? It is then
+        computed before the others (``optim.pipeline``)."""
 
     @property
     def web_figures(self) -> Mapping[str, WebFigure]:
@@ -335,7 +336,7 @@ _BUILTIN = (
     ModuleStage("optim.stages._turning_circle",
                 described=Described("turning_circle", None, "optim.analyses.turning_circle._sections:TurningCircleResult")),
     ModuleStage("optim.stages._wear", described=Described("wear", "optim.analyses.wear._spec:WearSpec", "optim.analyses.wear._sections:WearLife")),
-    ModuleStage("optim.stages._abrasion_validation",
+    ModuleStage("optim.stages._abrasion_validation", static_figures=True,  # measured against predicted: an image in report.html
                 described=Described("abrasion_validation", "optim.analyses.abrasion_validation._spec:AbrasionValidationSpec",
                                     "optim.analyses.abrasion_validation._sections:ValidationSection")),
 )

@@ -206,3 +206,40 @@ def test_extending_a_run_keeps_the_fingerprint():
     more["sweep"]["best"] = 3
     more["description"] = "another description"
     assert fingerprint(pipeline.load_study(more)) == fingerprint(pipeline.load_study(FULL))
+
+
+def test_the_stages_with_static_figures_are_computed_first_and_results_keep_the_registry_order(tmp_path):
+    """After the stages that may find an optimum, those whose figures report.html embeds as images (no interactive
+    twin: the page waits for them) run first, then the others, in the registry's order each, so that those figures
+    draw while the others compute; the results, and so results.json and the report, keep the registry's order."""
+    study = pipeline.load_study(STUDY)
+    ran = []
+
+    def stage(key, static=False, web=None):
+        class Fake:
+            block, section, resumable, finds_optimum = None, dict, (), False
+            static_figures, web_figures = static, web or {}
+
+            @staticmethod
+            def applies(study):
+                return True
+
+            @staticmethod
+            def check(study):
+                return []
+
+            @staticmethod
+            def start(study, out, options, caches):
+                return None
+
+            @staticmethod
+            def run(study, core, ctx):
+                ran.append(key)
+                return StageResult(key, data={})
+        Fake.key = key
+        return Fake()
+
+    stages = Registry([stage("plain"), stage("web", web={"w.png": None}), stage("later"), stage("static", static=True)])
+    _, results = pipeline.compute(study, tmp_path, pipeline.run_options(), stages=stages)
+    assert ran == ["static", "plain", "web", "later"]
+    assert list(results) == ["plain", "web", "later", "static"]

@@ -148,7 +148,7 @@ def test_the_engines_stages_in_run_order():
     assert STAGES.blocks() == {m.KEY: m.BLOCK for m in modules if m.BLOCK is not None}
     # each reads its results.json section back by its key (a resumed run, a rebuilt report)
     assert all(issubclass(s.section, Section) and section_type(s.key) is s.section for s in STAGES)
-    assert [s.key for s in STAGES if s.finds_optimum] == ["search"] and [s.key for s in STAGES if s.static_figures] == ["tyres"]
+    assert [s.key for s in STAGES if s.finds_optimum] == ["search"] and [s.key for s in STAGES if s.static_figures] == ["tyres", "abrasion_validation"]
     described = STAGES.describe().splitlines()
     assert len(described) == len(modules) and described[0].startswith("search: SearchSpec; resumable: trials, timeout")
 
