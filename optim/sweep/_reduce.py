@@ -59,6 +59,7 @@ from optim.sweep._reduction import (  # noqa: F401 - QUANTILES, log_keys, key_bo
 )
 from optim.sweep._sampling import grid_levels
 from optim.sweep._saturating import fast_pass, reduce_block
+from optim.sweep._vector import BatchFunction, vector_path
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -205,6 +206,42 @@ def fused_reducer(model: SweepModel, k: int, heat_edges: Sequence[np.ndarray]) -
     return worker.state().fused.get(key, lambda: FusedReducer(model, heat_edges, k))  # compiled or loaded once per process
 
 
+# design-values (designs x values) from which a sweep on linear tyres (the closed form) takes the vector pass: its
+# kernel is compiled once per model into the per-user cache (2.7 s of gcc for the main sweep's model on the small-angle
+# kinematics), and then evaluates the sweep 2-3 times as fast as the fused scalar loop (2026-12-21: 3.2-3.4e7 against
+# 1.2-1.5e7 design-speed points/s on two workers, 1e8 points), about 4.5e-7 CPU seconds less per design-value:
+# repaid from about 6e6 design-values on a cold cache. Below it, the fused scalar loop, the bits of casadi's C.
+VECTOR_MIN = 5_000_000
+
+
+class VectorPass:
+    """The reduced function (``optim.sweep._fused.reduced_function``) on the vector path (``optim.sweep._vector``):
+    eight designs per instruction (four on AVX2); ``evaluate(D)`` -> Y (n x n_values x ny) for
+    ``FusedReducer.add_outputs``. Its values are the fused loop's within the vector path's last bits (1e-12
+    relative: libmvec, FMA, products by reciprocals); counts, feasibility and rankings are the same but for
+    ties within them."""
+
+    def __init__(self, fused: FusedReducer, values: Sequence[float]) -> None:
+        self.batch = BatchFunction(fused.function, vector=True)
+        self.values = [float(v) for v in values]
+
+    def evaluate(self, D: np.ndarray) -> np.ndarray:
+        Y = np.empty((len(D), len(self.values), self.batch.nnz_out[0]))
+        for v, value in enumerate(self.values):
+            self.batch(D, value, out=[Y[:, v, :]])
+        return Y
+
+
+def vector_pass(model: SweepModel, fused: FusedReducer | None) -> VectorPass | None:
+    """The ``VectorPass`` of a sweep on linear tyres on the compiled route where the machine has the vector path;
+    else None (the fused scalar loop; saturating tyres have their own fast pass, ``optim.sweep._saturating``).
+    ``run_reduced`` takes it for sweeps of at least ``VECTOR_MIN`` design-values."""
+    if fused is None or model.fast_function or not vector_path():
+        return None
+    key = (model.function, tuple(model.values))
+    return worker.state().vectors.get(key, lambda: VectorPass(fused, model.values))  # compiled or loaded once per process
+
+
 def _worker_init() -> None:
     """Initialiser of a reducing pool worker: it dies with its parent and holds its one state (``optim.sweep._worker``)."""
     die_with_parent()
@@ -212,7 +249,7 @@ def _worker_init() -> None:
 
 
 def reduce_chunk(model: SweepModel, source: DesignSource, a: int, b: int, k: int,
-                 heat_edges: Sequence[np.ndarray]) -> Reduction:
+                 heat_edges: Sequence[np.ndarray], vector: bool = False) -> Reduction:
     """The task a worker runs: draw designs [a, b), evaluate them, reduce.
 
     Compiled route: block by block, drawn and then evaluated and reduced in one C loop
@@ -236,9 +273,14 @@ def reduce_chunk(model: SweepModel, source: DesignSource, a: int, b: int, k: int
         red = fused.take()
         red.resolved = resolved
         return red
+    vec = vector_pass(model, fused) if vector else None  # the run decided (run_reduced): the same for every chunk
     if fused is not None:
         for s in range(a, b, BLOCK):
-            fused.add(source.chunk(s, min(b, s + BLOCK)), s)
+            Ds = source.chunk(s, min(b, s + BLOCK))
+            if vec is not None:
+                fused.add_outputs(vec.evaluate(Ds), Ds, s)
+            else:
+                fused.add(Ds, s)
         return fused.take()
     merged: Reduction | None = None
     for s in range(a, b, BLOCK):  # blocks whose outputs stay in the cache while they are reduced
@@ -316,9 +358,14 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
     out.mkdir(parents=True, exist_ok=True)
     todo = [c for c in range(n_chunks) if c not in done]
     resumed = n_chunks - len(todo)
+    vec: VectorPass | None = None
+    width = 0  # designs per instruction of the first evaluation (the fast pass or the vector pass; 0: the scalar loop)
     if todo:
-        fused_reducer(model, k, heat_edges)  # compile (or load) once here, so the workers find the library cached
-        fast_pass(model)
+        fused = fused_reducer(model, k, heat_edges)
+        vec = vector_pass(model, fused) if source.n * len(model.values) >= VECTOR_MIN else None
+        fast = fast_pass(model)  # each compiled (or loaded) once here, so the workers find the libraries cached
+        batch = vec.batch if vec is not None else fast.batch if fast is not None else None
+        width = batch.width if batch is not None and batch.vector else 0
         if source.method == "sobol":
             from scipy.stats import qmc  # noqa: F401  (imported once here: forked workers inherit it)
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
@@ -348,7 +395,7 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
             for c in todo:
                 if made and deadline.passed():
                     break
-                absorb(c, reduce_chunk(model, source, *bounds[c], k, heat_edges))
+                absorb(c, reduce_chunk(model, source, *bounds[c], k, heat_edges, vec is not None))
         else:
             executor = f"process pool ({workers} workers)"
             queue = list(todo)
@@ -359,7 +406,7 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
                         queue = []
                     while queue and len(pending) < 2 * workers:  # bounded: a few chunks in flight
                         c = queue.pop(0)
-                        pending[pool.submit(reduce_chunk, model, source, *bounds[c], k, heat_edges)] = c
+                        pending[pool.submit(reduce_chunk, model, source, *bounds[c], k, heat_edges, vec is not None)] = c
                     finished, _ = wait(pending, return_when=FIRST_COMPLETED)
                     for fut in finished:
                         absorb(pending.pop(fut), fut.result())
@@ -387,6 +434,7 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
         "executor": executor,
         "wall_time": wall,
         "points_per_second": computed / wall if wall > 0 and computed else None,
+        "vector_width": width,
         "resolved_designs": state.resolved,  # saturating tyres: designs solved by the robust graph, not the fast pass
         "state_file": f"sweep/{STATE}",
         **({"stopped": Stopped(spec.timeout_s, source.n * per_design - left, source.n * per_design, "points")} if left else {}),

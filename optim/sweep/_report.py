@@ -79,6 +79,12 @@ def _stopped(lines: list, stopped: Stopped | None) -> list:
     return [lines[0], note, *lines[1:]]
 
 
+def _per_instruction(s: ReducedSweep) -> str:
+    """", 8 designs per instruction" when the run evaluated on the vector path (the fast pass, ``optim.sweep._reduce.VectorPass``)."""
+    width = s.extra.get("vector_width") or 0
+    return f", {width} designs per instruction" if width > 1 else ""
+
+
 def reduced_markdown(s: ReducedSweep, optimum: Optimum | None, labels: list[str], units: list[str]) -> str:
     """The report section of a reduced sweep (``store: reduced``); ``optimum``: the core's."""
     r, c = s.reduced, s.reduced.counts
@@ -86,7 +92,7 @@ def reduced_markdown(s: ReducedSweep, optimum: Optimum | None, labels: list[str]
              f"{s.method} sample of {s.n_designs} designs x {len(s.speeds)} speeds x {len(s.values)} "
              f"{'radii' if s.value_column == 'radius' else 'steering inputs' if s.value_column else 'routes (their equivalent stations)'}: {s.n_points:.4g} design-speed points, "
              f"reduced on the workers as they were computed ({s.n_chunks} chunks, {s.executor}, backend "
-             f"`{s.backend}`; {s.chunks_resumed} chunks kept from an earlier run). Kept: counts, the {len(s.best)} best designs, "
+             f"`{s.backend}`{_per_instruction(s)}; {s.chunks_resumed} chunks kept from an earlier run). Kept: counts, the {len(s.best)} best designs, "
              f"the heat-map minima and log histograms (quantiles within {100 * r.quantile_rtol:.2g} % relative).",
              f"Designs: {c.feasible} feasible, {c.no_steady_state} without a steady state at some speed, "
              f"{c.constraint_broken} breaking a constraint."]

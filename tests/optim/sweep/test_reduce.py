@@ -251,3 +251,51 @@ def test_the_fused_reducers_heat_bins_are_numpys_searchsorted_at_on_and_beyond_t
         expected = np.full(grid.shape, np.inf)
         np.minimum.at(expected, (bi[1], bi[0]), obj)
         assert np.array_equal(grid, expected)
+
+
+SMALL = """
+study: vector_check
+vehicle: {preset: light_commercial_vehicle}
+maneuver: {kind: fixed_path, radius: 150.0, speeds_kmh: [50]}
+design:
+  variables:
+    - {name: steer, axle: rear, bounds: [-0.3, 0.3]}
+    - {name: cornering_stiffness, axle: rear, bounds: [0.8e5, 2.0e5]}
+  constraints:
+    - {metric: understeer_gradient, max_rel_change: 0.1}
+objective: {measure: max_axle}
+sweep: {method: sobol, points: 4096, seed: 5, chunk_size: 1000, best: 9, radii: [100.0, 150.0], store: reduced}
+"""
+
+
+@pytest.mark.skipif(not reduce.vector_path(), reason="no vector path on this machine (AVX2 with FMA, libmvec)")
+def test_a_large_sweep_on_linear_tyres_takes_the_vector_pass_with_the_fused_loops_answers(tmp_path, monkeypatch):
+    """From ``VECTOR_MIN`` design-values a sweep on linear tyres is evaluated on the vector path, eight designs per
+    instruction (four on AVX2), and reduced by the fused loop from those outputs, in process and on a pool alike:
+    the counts, the best designs' ranks and the heat-map cells filled are the fused scalar loop's, the values
+    within the vector path's last bits (1e-10 relative here), and the histograms count the same designs."""
+    from optim.sweep._vector import vector_width
+
+    path = tmp_path / "s.yaml"
+    path.write_text(SMALL)
+    study = load_study(path)
+    spec = study.block("sweep")
+    monkeypatch.setattr(reduce, "VECTOR_MIN", 10 ** 9)
+    scalar_summary, scalar, _, _ = reduce.run_reduced(study, spec, tmp_path / "scalar", workers=0, progress=False)
+    monkeypatch.setattr(reduce, "VECTOR_MIN", 4096 * 2)  # designs x radii: the threshold itself takes the vector pass
+    runs = {w: reduce.run_reduced(study, spec, tmp_path / f"vector{w}", workers=w, progress=False) for w in (0, 2)}
+    assert scalar_summary["vector_width"] == 0
+    for summary, vec, _, _ in runs.values():
+        assert summary["vector_width"] == vector_width()
+        assert vec.counts == scalar.counts and 0 < vec.counts["feasible"] < vec.counts["designs"]
+        assert vec.best_index.tolist() == scalar.best_index.tolist()
+        assert np.array_equal(vec.best_design, scalar.best_design)  # the designs themselves: the inputs
+        assert np.allclose(vec.best_objective, scalar.best_objective, rtol=1e-10, atol=0)
+        assert np.allclose(vec.best_understeer, scalar.best_understeer, rtol=1e-10, atol=0)
+        for x, y in zip(vec.heat, scalar.heat):
+            assert np.array_equal(np.isfinite(x), np.isfinite(y))
+            assert np.allclose(x[np.isfinite(x)], y[np.isfinite(y)], rtol=1e-10, atol=0)
+        for x, y in zip([vec.objective_hist, *vec.wear_hist], [scalar.objective_hist, *scalar.wear_hist]):
+            assert (x.n, x.nonpositive, x.nonfinite) == (y.n, y.nonpositive, y.nonfinite)
+            assert np.allclose(x.quantiles(), y.quantiles(), rtol=reduce.QUANTILE_RTOL, atol=0)
+    same_reduction(runs[0][1], runs[2][1])  # in process and on the pool: the same bits
