@@ -3,7 +3,8 @@ from pathlib import Path
 
 from optim import Caches
 from optim.analyses.tyres import _stage as tyres
-from optim.pipeline import load_study, solve
+from optim.core import _optimize as optimize
+from optim.pipeline import load_study
 from optim.stages import RunContext
 
 ROOT = Path(__file__).resolve().parents[4]
@@ -15,7 +16,8 @@ def test_the_figure_is_asked_for_before_the_reoptimisations_and_the_bounds(monke
     asked is the one the stage returns, from the same curves as the section's baseline."""
     study = load_study(ROOT / "studies" / "heavy_passenger_vehicle.yaml")
     caches = Caches()
-    core = solve(study, caches)
+    # the baseline and the IPOPT optimum: all the stage reads of the core
+    core = optimize.baseline_of(study, caches).replace(optimum=optimize.optimum_of(study, spread=False, caches=caches))
     order = []
     asked = {}
 
