@@ -87,11 +87,15 @@ def main(argv: list[str] | None = None) -> None:
                     help="designs of each stored sweep (x 5 speeds: rows); about dd's 512 MiB in the default format")
     ap.add_argument("--mf-points", type=int, default=20_000_000,
                     help="design-speed points of the reduced sweep on Magic Formula tyres (0: skip it)")
+    ap.add_argument("--linear-points", type=int, default=100_000_000,
+                    help="design-speed points of the reduced sweep on linear tyres, small-angle (0: skip it)")
     ap.add_argument("--reduced-child", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--reduced-study", default=str(STUDY), help=argparse.SUPPRESS)
+    ap.add_argument("--small-angle", action="store_true", help=argparse.SUPPRESS)  # the child: the closed form
+    ap.add_argument("--scalar", action="store_true", help=argparse.SUPPRESS)  # the child: no vector pass
     args = ap.parse_args(argv)
     if args.reduced_child:
-        return reduced_child(args.reduced_points, Path(args.reduced_study))
+        return reduced_child(args.reduced_points, Path(args.reduced_study), args.small_angle, args.scalar)
 
     load_start = os.getloadavg()[0]
     study = load_study(STUDY)
@@ -143,6 +147,14 @@ def main(argv: list[str] | None = None) -> None:
         proc = subprocess.run([sys.executable, __file__, "--reduced-child", "--reduced-points", str(args.mf_points),
                                "--reduced-study", str(MF_STUDY)], capture_output=True, text=True, check=True)
         mf = json.loads(proc.stdout.strip().splitlines()[-1])
+
+    # the closed form (linear tyres, small-angle kinematics): the vector pass and the fused scalar loop in turn
+    linear: dict[str, list] = {"vector": [], "scalar": []}
+    for _ in range(3 if args.linear_points else 0):
+        for route in linear:
+            cmd = [sys.executable, __file__, "--reduced-child", "--reduced-points", str(args.linear_points), "--small-angle"]
+            proc = subprocess.run(cmd + (["--scalar"] if route == "scalar" else []), capture_output=True, text=True, check=True)
+            linear[route].append(json.loads(proc.stdout.strip().splitlines()[-1]))
 
     # stored sweeps: rows/s, bytes per row and MB/s against the disk's own sequential write figure
     workers = os.cpu_count() or 1
@@ -217,12 +229,26 @@ def main(argv: list[str] | None = None) -> None:
         r = mf["points_per_second"]
         print(f"| reduced, Magic Formula tyres, {mf['executor']} | {mf['n_points']:.3g} | {mf['wall_time']:.1f} | {r:.3g} "
               f"| >= {MF_GOAL:.0e} ({r / MF_GOAL:.2f}x) | {mf['n_points'] / mf['cpu_s']:.3g} | {mf['max_rss_mb']:.0f} MB |")
+    if linear["vector"]:
+        print_linear(linear)
 
 
-def reduced_child(points: int, path: Path = STUDY) -> None:
+def reduced_child(points: int, path: Path = STUDY, small_angle: bool = False, scalar: bool = False) -> None:
     """The reduced sweep of ``points`` design-speed points of the study at ``path`` on every core; prints
-    its summary as JSON."""
-    study = load_study(path)
+    its summary as JSON. ``small_angle``: on the small-angle kinematics (with the study's linear tyres, the closed
+    form); ``scalar``: without the vector pass (``optim.sweep._reduce.VECTOR_MIN``), the fused scalar loop."""
+    if small_angle:
+        import yaml
+
+        data = yaml.safe_load(path.read_text())
+        data["vehicle"]["kinematics"] = "small_angle"
+        study = load_study(data)
+    else:
+        study = load_study(path)
+    if scalar:
+        import optim.sweep._reduce as reduce
+
+        reduce.VECTOR_MIN = 2 ** 62
     ns = len(study.maneuver.speeds)
     spec = study.block("sweep").model_copy(update={"method": "sobol", "points": points // ns, "seed": 0,
                                                    "store": "reduced", "chunk_size": 200_000})
@@ -235,7 +261,29 @@ def reduced_child(points: int, path: Path = STUDY) -> None:
     summary["max_rss_mb"] = max(summary["worker_rss_mb"], peak_rss_mb())
     summary["cpu_s"] = kids.ru_utime + kids.ru_stime + cpu  # the workers and the merging process, during the sweep
     print(json.dumps({k: summary[k] for k in ("n_points", "n_designs", "wall_time", "points_per_second", "executor",
-                                              "max_rss_mb", "worker_rss_mb", "cpu_s", "resolved_designs")}))
+                                              "max_rss_mb", "worker_rss_mb", "cpu_s", "resolved_designs", "vector_width")}))
+
+
+def print_linear(linear: dict[str, list]) -> None:
+    """The closed form's reduced sweeps: the vector pass against the fused scalar loop, run in turn."""
+    med = {route: {k: statistics.median(r[k] for r in runs) for k in ("points_per_second", "cpu_s", "wall_time")}
+           for route, runs in linear.items()}
+    first = linear["vector"][0]
+    print()
+    print(f"Reduced sweep on linear tyres, small-angle kinematics (the closed form: `{STUDY.relative_to(ROOT)}` with "
+          f"`kinematics: small_angle`), {first['n_points']:.3g} design-speed points, {first['executor']}, the vector pass "
+          f"({first['vector_width']} designs per instruction; `optim.sweep._reduce.VectorPass`) and the fused scalar loop "
+          f"in turn, medians of {len(linear['vector'])} runs each (its kernel compiled once, in the per-user cache). "
+          "Goal: 2e7 points/s on 2 cores.")
+    print()
+    print("| sweep | points/s | CPU [s] | wall [s] | goal | vector over scalar |")
+    print("|---|---|---|---|---|---|")
+    for route, label in (("vector", "vector pass"), ("scalar", "fused scalar loop")):
+        m = med[route]
+        ratio = med["vector"]["points_per_second"] / med["scalar"]["points_per_second"]
+        goal = f">= 2e7 ({m['points_per_second'] / 2e7:.2f}x)" if route == "vector" else "-"
+        print(f"| reduced, linear tyres, small-angle, {label} | {m['points_per_second']:.3g} | {m['cpu_s']:.1f} | "
+              f"{m['wall_time']:.2f} | {goal} | {f'{ratio:.2f}x' if route == 'vector' else '-'} |")
 
 
 def peak_rss_mb() -> float:
