@@ -102,17 +102,10 @@ STUDY = {
 }
 
 
-def test_an_optimum_found_by_a_stage_is_what_scan_and_compare_follow(tmp_path):
-    """A stage that returns an optimum (the search) replaces the core's; scan and compare are computed after it."""
-    study = pipeline.load_study(STUDY)
-    problem = build_problem(study)
-    x = [0.45]  # a design off the optimum, standing for one a search returned
-    adopted = optimum_section(problem, OptimizeResult("fake", x, float(problem.objective_function()(x)), "given", True, 0, 0.0),
-                              found_by="a stage")
-
-    class Stage:
-        key, block, section, resumable, web_figures = "fake", None, dict, (), {}
-        finds_optimum, static_figures = True, False
+def fake_stage(key, run, finds_optimum=False, static_figures=False, web_figures=None):
+    """A stage of the ``Stage`` protocol with no block that applies to every study and runs ``run(study, core, ctx)``."""
+    class Fake:
+        block, section, resumable = None, dict, ()
 
         @staticmethod
         def applies(study):
@@ -126,12 +119,25 @@ def test_an_optimum_found_by_a_stage_is_what_scan_and_compare_follow(tmp_path):
         def start(study, out, options, caches):
             return None
 
-        @staticmethod
-        def run(study, core, ctx):
-            assert core.optimum.found_by is None and core.scan is None  # it sees the core's optimum, nothing derived yet
-            return StageResult("fake", data={}, optimum=adopted)
+    fake = Fake()
+    fake.key, fake.run, fake.finds_optimum, fake.static_figures, fake.web_figures = (
+        key, run, finds_optimum, static_figures, web_figures or {})
+    return fake
 
-    core, stages = pipeline.compute(study, tmp_path, pipeline.run_options(), stages=Registry([Stage()]))
+
+def test_an_optimum_found_by_a_stage_is_what_scan_and_compare_follow(tmp_path):
+    """A stage that returns an optimum (the search) replaces the core's; scan and compare are computed after it."""
+    study = pipeline.load_study(STUDY)
+    problem = build_problem(study)
+    x = [0.45]  # a design off the optimum, standing for one a search returned
+    adopted = optimum_section(problem, OptimizeResult("fake", x, float(problem.objective_function()(x)), "given", True, 0, 0.0),
+                              found_by="a stage")
+
+    def run(study, core, ctx):
+        assert core.optimum.found_by is None and core.scan is None  # it sees the core's optimum, nothing derived yet
+        return StageResult("fake", data={}, optimum=adopted)
+
+    core, stages = pipeline.compute(study, tmp_path, pipeline.run_options(), stages=Registry([fake_stage("fake", run, finds_optimum=True)]))
     assert core.optimum is adopted and list(stages) == ["fake"]
     f = problem.objective_function()
     assert core.scan.objective == pytest.approx([float(f([g])) for g in core.scan.grid], rel=1e-12)
@@ -215,31 +221,14 @@ def test_the_stages_with_static_figures_are_computed_first_and_results_keep_the_
     study = pipeline.load_study(STUDY)
     ran = []
 
-    def stage(key, static=False, web=None):
-        class Fake:
-            block, section, resumable, finds_optimum = None, dict, (), False
-            static_figures, web_figures = static, web or {}
+    def ran_here(key):
+        def run(study, core, ctx):
+            ran.append(key)
+            return StageResult(key, data={})
+        return run
 
-            @staticmethod
-            def applies(study):
-                return True
-
-            @staticmethod
-            def check(study):
-                return []
-
-            @staticmethod
-            def start(study, out, options, caches):
-                return None
-
-            @staticmethod
-            def run(study, core, ctx):
-                ran.append(key)
-                return StageResult(key, data={})
-        Fake.key = key
-        return Fake()
-
-    stages = Registry([stage("plain"), stage("web", web={"w.png": None}), stage("later"), stage("static", static=True)])
+    stages = Registry([fake_stage(k, ran_here(k), **kw) for k, kw in (("plain", {}), ("web", {"web_figures": {"w.png": None}}),
+                                                                      ("later", {}), ("static", {"static_figures": True}))])
     _, results = pipeline.compute(study, tmp_path, pipeline.run_options(), stages=stages)
     assert ran == ["static", "plain", "web", "later"]
     assert list(results) == ["plain", "web", "later", "static"]
