@@ -222,6 +222,8 @@ def _write(study: Study, out: Path, options: RunOptions, caches: Caches | None =
     page = _Page(out, results, set(figures), forked=options.figures and len(static) < len(figures))
     try:
         later = _write_pngs(out, {name: png(fig) for name, fig in figures.items() if name not in static})
+        # written while the page is built (its order in the staging folder is free: optim.rundir publishes it last)
+        write_json(out / "results.json", results)  # checked finite
     except BaseException:
         page.stop()
         raise
@@ -229,7 +231,6 @@ def _write(study: Study, out: Path, options: RunOptions, caches: Caches | None =
     written.update(later)
     if html is not None and any(f"(figure {name} is not in the run folder)" in html for name in later):
         _write_html(out, results, set(figures))  # an interactive figure fell back to its image: now there
-    write_json(out / "results.json", results)  # checked finite; published last (optim.rundir)
     return RunResult(out=out, results_json=out / "results.json", report=out / "report.md",
                      figures={name: out / name for name in written}, core=core, stages=stages, results=results)
 

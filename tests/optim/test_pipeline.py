@@ -232,3 +232,19 @@ def test_the_stages_with_static_figures_are_computed_first_and_results_keep_the_
     _, results = pipeline.compute(study, tmp_path, pipeline.run_options(), stages=stages)
     assert ran == ["static", "plain", "web", "later"]
     assert list(results) == ["plain", "web", "later", "static"]
+
+
+def test_results_json_is_written_while_report_html_is_built(tmp_path, monkeypatch):
+    """The run writes results.json (checked finite) before it waits for report.html's process, so the page is the
+    only thing left at the end; results.json is still published last (optim.rundir), after the page."""
+    seen = []
+    real = pipeline._Page.text
+
+    def text(page):
+        seen.append((page.out / "results.json").is_file())
+        return real(page)
+
+    monkeypatch.setattr(pipeline._Page, "text", text)
+    out = pipeline.run(STUDY, tmp_path / "out", {"figures": False}).out
+    assert seen == [True]
+    assert (out / "results.json").is_file() and (out / "report.html").is_file()
