@@ -272,7 +272,7 @@ def print_linear(linear: dict[str, list]) -> None:
     print()
     print(f"Reduced sweep on linear tyres, small-angle kinematics (the closed form: `{STUDY.relative_to(ROOT)}` with "
           f"`kinematics: small_angle`), {first['n_points']:.3g} design-speed points, {first['executor']}, the vector pass "
-          f"({first['vector_width']} designs per instruction; `optim.sweep._reduce.VectorPass`) and the fused scalar loop "
+          f"({first['vector_width']} designs per instruction; `optim.sweep._reduce.vector_pass`) and the fused scalar loop "
           f"in turn, medians of {len(linear['vector'])} runs each (its kernel compiled once, in the per-user cache). "
           "Goal: 2e7 points/s on 2 cores.")
     print()

@@ -218,7 +218,7 @@ class FusedReducer:
     def __init__(self, model: SweepModel, heat_edges: Sequence[np.ndarray], k: int) -> None:
         reduced = reduced_function(model)  # its graph built once: its C and the output count come from it
         f = reduced[0]
-        self.function = f  # the vector pass evaluates it too (optim.sweep._reduce.VectorPass)
+        self.function = f  # the vector pass evaluates it too (optim.sweep._reduce.vector_pass)
         lib = ctypes.CDLL(str(shared_library(f"{f.name()}_reduce", reducer_source(model, reduced))))
         self._fn = getattr(lib, f"{f.name()}_reduce")
         self._fn.restype = ctypes.c_int
@@ -268,7 +268,7 @@ class FusedReducer:
 
     def add_outputs(self, Y: np.ndarray, D: np.ndarray, start: int) -> None:
         """Reduce designs D (global indices from ``start``) from their outputs Y (n x n_values x ny of
-        ``reduced_function``), evaluated elsewhere (``optim.sweep._saturating``, ``optim.sweep._reduce.VectorPass``)."""
+        ``reduced_function``), evaluated elsewhere (``optim.sweep._saturating``, ``optim.sweep._reduce.vector_pass``)."""
         D = np.ascontiguousarray(D, float)
         Y = np.ascontiguousarray(Y, float)
         if D.ndim != 2 or D.shape[1] != self.nd or Y.shape != (len(D), len(self._values), self.ny):

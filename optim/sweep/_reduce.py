@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import casadi as ca
 import numpy as np
 
 from optim.runtime._deadline import Deadline, Stopped
@@ -58,8 +59,8 @@ from optim.sweep._reduction import (  # noqa: F401 - QUANTILES, log_keys, key_bo
     log_keys,
 )
 from optim.sweep._sampling import grid_levels
-from optim.sweep._saturating import fast_pass, reduce_block
-from optim.sweep._vector import BatchFunction, vector_path
+from optim.sweep._saturating import FastPass, fast_pass, reduce_block
+from optim.sweep._vector import vector_path
 
 if TYPE_CHECKING:
     from collections.abc import Callable, Sequence
@@ -214,32 +215,20 @@ def fused_reducer(model: SweepModel, k: int, heat_edges: Sequence[np.ndarray]) -
 VECTOR_MIN = 5_000_000
 
 
-class VectorPass:
-    """The reduced function (``optim.sweep._fused.reduced_function``) on the vector path (``optim.sweep._vector``):
-    eight designs per instruction (four on AVX2); ``evaluate(D)`` -> Y (n x n_values x ny) for
-    ``FusedReducer.add_outputs``. Its values are the fused loop's within the vector path's last bits (1e-12
-    relative: libmvec, FMA, products by reciprocals); counts, feasibility and rankings are the same but for
-    ties within them."""
-
-    def __init__(self, fused: FusedReducer, values: Sequence[float]) -> None:
-        self.batch = BatchFunction(fused.function, vector=True)
-        self.values = [float(v) for v in values]
-
-    def evaluate(self, D: np.ndarray) -> np.ndarray:
-        Y = np.empty((len(D), len(self.values), self.batch.nnz_out[0]))
-        for v, value in enumerate(self.values):
-            self.batch(D, value, out=[Y[:, v, :]])
-        return Y
-
-
-def vector_pass(model: SweepModel, fused: FusedReducer | None) -> VectorPass | None:
-    """The ``VectorPass`` of a sweep on linear tyres on the compiled route where the machine has the vector path;
-    else None (the fused scalar loop; saturating tyres have their own fast pass, ``optim.sweep._saturating``).
+def vector_pass(model: SweepModel, fused: FusedReducer | None) -> FastPass | None:
+    """A sweep on linear tyres on the vector path (``optim.sweep._vector``, eight designs per instruction, four on
+    AVX2): a ``FastPass`` of the fused reducer's own function that misses no design, its outputs reduced by the
+    fused loop; its values are the fused loop's within the vector path's last bits (1e-12 relative: libmvec, FMA,
+    products by reciprocals), counts, feasibility and rankings the same but for ties within them. None on the
+    scalar route or without the vector path (saturating tyres have their fast schedule, ``fast_pass``).
     ``run_reduced`` takes it for sweeps of at least ``VECTOR_MIN`` design-values."""
     if fused is None or model.fast_function or not vector_path():
         return None
-    key = (model.function, tuple(model.values))
-    return worker.state().vectors.get(key, lambda: VectorPass(fused, model.values))  # compiled or loaded once per process
+    f = fused.function
+    d, value = ca.SX.sym("d", f.nnz_in(0)), ca.SX.sym("value")
+    everywhere = ca.Function("sweep_vector", [d, value], [f(d, value), ca.SX(1)], ["d", "value"], ["y", "ok"])
+    key = ("vector", model.function, tuple(model.values))
+    return worker.state().passes.get(key, lambda: FastPass(model, vector=True, function=everywhere))  # compiled or loaded once per process
 
 
 def _worker_init() -> None:
@@ -259,7 +248,9 @@ def reduce_chunk(model: SweepModel, source: DesignSource, a: int, b: int, k: int
     model = worker.state().models.get(key, lambda: model)  # its evaluator built once per process
     fused = fused_reducer(model, k, heat_edges)
     fast = fast_pass(model) if fused is not None else None
-    if fused is not None and fast is not None:  # saturating tyres: the vectorised fast Newton pass, its misses re-solved robustly
+    if fast is None and vector:  # linear tyres, a large sweep: the run decided (run_reduced), the same for every chunk
+        fast = vector_pass(model, fused)
+    if fused is not None and fast is not None:  # the vectorised pass, its misses (saturating tyres) re-solved robustly
         resolved, trying = 0, True
         for s in range(a, b, BLOCK):
             Ds = source.chunk(s, min(b, s + BLOCK))
@@ -273,14 +264,9 @@ def reduce_chunk(model: SweepModel, source: DesignSource, a: int, b: int, k: int
         red = fused.take()
         red.resolved = resolved
         return red
-    vec = vector_pass(model, fused) if vector else None  # the run decided (run_reduced): the same for every chunk
     if fused is not None:
         for s in range(a, b, BLOCK):
-            Ds = source.chunk(s, min(b, s + BLOCK))
-            if vec is not None:
-                fused.add_outputs(vec.evaluate(Ds), Ds, s)
-            else:
-                fused.add(Ds, s)
+            fused.add(source.chunk(s, min(b, s + BLOCK)), s)
         return fused.take()
     merged: Reduction | None = None
     for s in range(a, b, BLOCK):  # blocks whose outputs stay in the cache while they are reduced
@@ -358,14 +344,14 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
     out.mkdir(parents=True, exist_ok=True)
     todo = [c for c in range(n_chunks) if c not in done]
     resumed = n_chunks - len(todo)
-    vec: VectorPass | None = None
-    width = 0  # designs per instruction of the first evaluation (the fast pass or the vector pass; 0: the scalar loop)
+    vector, width = False, 0  # the vector pass taken (linear tyres); designs per instruction of the first pass (0: scalar)
     if todo:
         fused = fused_reducer(model, k, heat_edges)
-        vec = vector_pass(model, fused) if source.n * len(model.values) >= VECTOR_MIN else None
         fast = fast_pass(model)  # each compiled (or loaded) once here, so the workers find the libraries cached
-        batch = vec.batch if vec is not None else fast.batch if fast is not None else None
-        width = batch.width if batch is not None and batch.vector else 0
+        if fast is None and source.n * len(model.values) >= VECTOR_MIN:
+            fast = vector_pass(model, fused)
+            vector = fast is not None
+        width = fast.batch.width if fast is not None and fast.batch.vector else 0
         if source.method == "sobol":
             from scipy.stats import qmc  # noqa: F401  (imported once here: forked workers inherit it)
     workers = (os.cpu_count() or 1) if workers is None else int(workers)
@@ -395,7 +381,7 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
             for c in todo:
                 if made and deadline.passed():
                     break
-                absorb(c, reduce_chunk(model, source, *bounds[c], k, heat_edges, vec is not None))
+                absorb(c, reduce_chunk(model, source, *bounds[c], k, heat_edges, vector))
         else:
             executor = f"process pool ({workers} workers)"
             queue = list(todo)
@@ -406,7 +392,7 @@ def run_reduced(study: Study, spec: SweepSpec, folder: Path | str, resume: bool 
                         queue = []
                     while queue and len(pending) < 2 * workers:  # bounded: a few chunks in flight
                         c = queue.pop(0)
-                        pending[pool.submit(reduce_chunk, model, source, *bounds[c], k, heat_edges, vec is not None)] = c
+                        pending[pool.submit(reduce_chunk, model, source, *bounds[c], k, heat_edges, vector)] = c
                     finished, _ = wait(pending, return_when=FIRST_COMPLETED)
                     for fut in finished:
                         absorb(pending.pop(fut), fut.result())

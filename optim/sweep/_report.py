@@ -80,7 +80,7 @@ def _stopped(lines: list, stopped: Stopped | None) -> list:
 
 
 def _per_instruction(s: ReducedSweep) -> str:
-    """", 8 designs per instruction" when the run evaluated on the vector path (the fast pass, ``optim.sweep._reduce.VectorPass``)."""
+    """", 8 designs per instruction" when the run evaluated on the vector path (``optim.sweep._saturating.FastPass``)."""
     width = s.extra.get("vector_width") or 0
     return f", {width} designs per instruction" if width > 1 else ""
 

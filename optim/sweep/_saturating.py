@@ -53,10 +53,12 @@ def fast_reduced_function(model: SweepModel) -> ca.Function:
 
 
 class FastPass:
-    """The fast schedule over blocks of designs; ``evaluate(D)`` -> (Y: n x n_values x ny, ok: n)."""
+    """The fast schedule over blocks of designs; ``evaluate(D)`` -> (Y: n x n_values x ny, ok: n). ``function``:
+    another ``(d, value) -> (y, ok)`` in the layout of ``fused.reduced_function`` (default ``fast_reduced_function``;
+    ``optim.sweep._reduce.vector_pass``: linear tyres' own graph, ok everywhere)."""
 
-    def __init__(self, model: SweepModel, vector: bool | None = None) -> None:
-        self.batch = BatchFunction(fast_reduced_function(model), vector=vector)
+    def __init__(self, model: SweepModel, vector: bool | None = None, function: ca.Function | None = None) -> None:
+        self.batch = BatchFunction(function if function is not None else fast_reduced_function(model), vector=vector)
         self.values = [float(v) for v in model.values]
         self.ny = self.batch.nnz_out[0]
 

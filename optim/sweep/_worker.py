@@ -28,8 +28,7 @@ class WorkerState:
     models: Store = field(default_factory=lambda: Store(16))  # SweepModel (with its evaluator) by function, backend, values
     writers: Store = field(default_factory=lambda: Store(16))  # compiled ColumnWriter by function and values
     fused: Store = field(default_factory=lambda: Store(16))  # FusedReducer by function, values, k and heat edges
-    passes: Store = field(default_factory=lambda: Store(16))  # saturating tyres' FastPass by fast function and values
-    vectors: Store = field(default_factory=lambda: Store(16))  # linear tyres' VectorPass by function and values (optim.sweep._reduce)
+    passes: Store = field(default_factory=lambda: Store(16))  # FastPass by function and values (saturating tyres; linear: vector_pass)
     engines: Store = field(default_factory=lambda: Store(16))  # scrambled Sobol engine by (dimension, seed)
 
 
