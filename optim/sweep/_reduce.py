@@ -224,11 +224,14 @@ def vector_pass(model: SweepModel, fused: FusedReducer | None) -> FastPass | Non
     ``run_reduced`` takes it for sweeps of at least ``VECTOR_MIN`` design-values."""
     if fused is None or model.fast_function or not vector_path():
         return None
-    f = fused.function
-    d, value = ca.SX.sym("d", f.nnz_in(0)), ca.SX.sym("value")
-    everywhere = ca.Function("sweep_vector", [d, value], [f(d, value), ca.SX(1)], ["d", "value"], ["y", "ok"])
+    def make() -> FastPass:
+        f = fused.function
+        d, value = ca.SX.sym("d", f.nnz_in(0)), ca.SX.sym("value")
+        everywhere = ca.Function("sweep_vector", [d, value], [f(d, value), ca.SX(1)], ["d", "value"], ["y", "ok"])
+        return FastPass(model, vector=True, function=everywhere)
+
     key = ("vector", model.function, tuple(model.values))
-    return worker.state().passes.get(key, lambda: FastPass(model, vector=True, function=everywhere))  # compiled or loaded once per process
+    return worker.state().passes.get(key, make)  # built, compiled (or loaded) once per process
 
 
 def _worker_init() -> None:
