@@ -42,7 +42,7 @@ from models.vehicle import VehicleParams
 from optim.core._design import baseline_values, design_params, initial_values
 from optim.core._steering_lock import lock_key, lock_rows
 from optim.metrics import METRICS, needs_geometry
-from optim.objectives import MEASURES, axle_values
+from optim.objectives import MEASURES, axle_values, axle_weights, weighted_values
 from optim.runtime._caches import Caches
 from optim.runtime._fingerprint import digest, fingerprint_data
 from optim.variables import KINDS
@@ -85,9 +85,12 @@ def axle_wear_sums(wear: ca.SX, objective: Objective) -> ca.SX:
     return ca.mtimes(wear, w)[list(objective.axles)]
 
 
-def measured_sums(measure: str, out: dict, objective: Objective) -> ca.SX:
+def measured_sums(measure: str, out: dict, objective: Objective, weights: ca.SX | None = None) -> ca.SX:
     """The chosen axles' speed-weighted sums that ``measure`` reduces, from outputs with ``wear`` (the
-    Eq. 11 index) and ``friction_work`` (-F alpha per axle [J/m]), each n_axles x n_speeds."""
+    Eq. 11 index) and ``friction_work`` (-F alpha per axle [J/m]), each n_axles x n_speeds. ``weights``:
+    symbols standing for the measure's ``axle_weights`` (the parametric NLP, ``parametric_nlp``)."""
+    if weights is not None:
+        return weighted_values(weights, out["wear"], out["friction_work"], objective)
     return axle_values(measure, out["wear"], out["friction_work"], objective)
 
 
@@ -566,14 +569,14 @@ def build_problem(study: Study, kind: str | None = None, measure: str | None = N
 
 
 def _graph_parts(study: Study, measure: str, graph: Graph, d: ca.SX, vehicle_params: VehicleParams, maneuver_params: tuple,
-                 base: dict, divisors: ca.SX | None = None) -> dict:
+                 base: dict, divisors: ca.SX | None = None, weights: ca.SX | None = None) -> dict:
     """``graph`` at the design ``d`` on a vehicle of numbers ``vehicle_params`` under ``maneuver_params``
     (value, abrasion, distance): numbers for a ``Problem``, casadi symbols for the ``parametric_nlp``.
     Gives the designed vehicle ``p``, the outputs, the NLP objective and epigraph variable, and the
     constraints (``checked_constraints`` and the epigraph)."""
     p = design_params(study.vehicle, study.variables, d, base=vehicle_params)
     out = graph(p, *maneuver_params)
-    f_nlp, t, g_epi = MEASURES[measure].nlp(measured_sums(measure, out, study.objective))
+    f_nlp, t, g_epi = MEASURES[measure].nlp(measured_sums(measure, out, study.objective, weights))
     constraints = checked_constraints(study, out, p, base, divisors, None if divisors is None else vehicle_params.load)
     if t.numel():
         constraints.append(NlpConstraint("epigraph", g_epi, 0.0, np.inf, "epigraph"))
@@ -581,7 +584,7 @@ def _graph_parts(study: Study, measure: str, graph: Graph, d: ca.SX, vehicle_par
 
 
 def state_formulation(study: Study, maneuver: Maneuver, measure: str, p: VehicleParams, constraints: list[NlpConstraint],
-                      setup: TyreSetup, maneuver_params: tuple | None = None) -> dict:
+                      setup: TyreSetup, maneuver_params: tuple | None = None, weights: ca.SX | None = None) -> dict:
     """The NLP of a saturating-tyre problem with the steady states as variables (see ``Problem``).
 
     The objective and the friction constraints are those of the states z; the equilibrium equations
@@ -594,7 +597,7 @@ def state_formulation(study: Study, maneuver: Maneuver, measure: str, p: Vehicle
     value, abrasion, distance = maneuver_params or (maneuver.value, maneuver.abrasion, maneuver.distance)
     z = ca.SX.sym("z", 2, n)
     so = state_evaluate(p, maneuver.kind, value, maneuver.speeds, z, abrasion, distance, setup)
-    sums = measured_sums(measure, so, study.objective)
+    sums = measured_sums(measure, so, study.objective, weights)
     f_nlp, t, g_epi = MEASURES[measure].nlp(sums)
     on_path = maneuver.kind in ("fixed_path", "route")  # the states z = (beta, delta): the lock at their steering input
     nlp_cons = [c for c in constraints if c.kind not in ("friction", "epigraph") and not (on_path and c.kind == "lock")]
@@ -629,10 +632,11 @@ class ParametricNlp:
 
     ``x`` = (d, epigraph t, steady states z) as in the problem's own NLP; ``p`` = the vehicle's numbers
     (``VEHICLE_INPUTS``), the maneuver's (value per speed, abrasion, distance), the constraints'
-    divisors (``constraint_divisors``) and the objective's scale; ``nlp_parameters(problem)`` gives
-    their values for one problem. Constraints are in the order of the problem's NLP constraints, so
-    its bounds and labels apply. One nlpsol of it serves the compare rows, variants, tyre models and
-    starts that share the structure (``optim.solvers._ipopt``).
+    divisors (``constraint_divisors``), the objective's scale and the measure's axle weights
+    (``optim.objectives.axle_weights``); ``nlp_parameters(problem)`` gives their values for one problem.
+    Constraints are in the order of the problem's NLP constraints, so its bounds and labels apply. One
+    nlpsol of it serves the compare rows (every measure of one NLP form under one kind), variants, tyre
+    models and starts that share the structure (``optim.solvers._ipopt``).
     """
 
     x: ca.SX
@@ -642,14 +646,15 @@ class ParametricNlp:
 
 
 def nlp_key(problem: Problem) -> tuple:
-    """The structure of a problem's NLP: its graph's, the design variables' kinds and axles, the rear
-    group the geometric ones move (problems with equal keys differ only in numbers)."""
+    """The structure of a problem's NLP: its graph's but the measure, the measure's NLP form (sum or
+    epigraph; its sums are parameters, ``optim.objectives.axle_weights``), the design variables' kinds
+    and axles, the rear group the geometric ones move (problems with equal keys differ only in numbers)."""
 
     study = problem.study
     vehicle = study.vehicle
     variables = tuple((v.kind, vehicle.index(v.axle) if v.axle is not None else None) for v in study.variables)
-    return (graph_key(study, problem.maneuver.kind, problem.measure), variables, tuple(rear_group(vehicle)),
-            lock_key(vehicle))
+    return (graph_key(study, problem.maneuver.kind, None), MEASURES[problem.measure].nlp, variables,
+            tuple(rear_group(vehicle)), lock_key(vehicle))
 
 
 def parametric_nlp(problem: Problem) -> ParametricNlp:
@@ -661,15 +666,17 @@ def parametric_nlp(problem: Problem) -> ParametricNlp:
     value, abrasion, distance = ca.SX.sym("value", 1, n_speeds), ca.SX.sym("abrasion"), ca.SX.sym("distance")
     divisors = ca.SX.sym("divisors", len(constraint_divisors(study, problem.nlp_nominal)))
     f_scale = ca.SX.sym("f_scale")
+    weights = ca.SX.sym("axle_weights", len(axle_weights(problem.measure, study.objective)))
     d = ca.SX.sym("d", len(study.variables))
     parts = _graph_parts(study, problem.measure, problem.nlp_graph, d, VehicleParams(**sym), (value, abrasion, distance),
-                         problem.nlp_nominal, divisors)
+                         problem.nlp_nominal, divisors, weights)
     f_nlp, t, cons, z = parts["nlp_f"], parts["nlp_t"], implied_rows(parts["constraints"], maneuver), ca.SX(0, 1)
     if problem.saturating:
         states = state_formulation(study, maneuver, problem.measure, parts["p"], cons, study.vehicle.tyre_setup(),
-                                   (value, abrasion, distance))
+                                   (value, abrasion, distance), weights)
         f_nlp, t, cons, z = states["nlp_f"], states["nlp_t"], states["nlp_constraints"], states["nlp_z"]
-    p = ca.vertcat(*[ca.vec(sym[k]) for k in VEHICLE_INPUTS], ca.vec(value), abrasion, distance, divisors, f_scale)
+    p = ca.vertcat(*[ca.vec(sym[k]) for k in VEHICLE_INPUTS], ca.vec(value), abrasion, distance, divisors, f_scale,
+                   weights)
     # numbers no longer fold into constants, so the graph repeats itself: common subexpressions
     # merged, it has about half the operations (and its derivatives, that nlpsol builds, too)
     f, *g = ca.cse([f_nlp * f_scale] + [c.expr for c in cons])
@@ -691,7 +698,8 @@ def nlp_parameters(problem: Problem) -> np.ndarray:
         parts: list[ArrayLike] = [np.array(ca.DM(getattr(v, k)), float).ravel() for k in VEHICLE_INPUTS]
 
         parts += [value, [float(maneuver.abrasion), float(maneuver.distance)],
-                  constraint_divisors(study, problem.nlp_nominal), [objective_scale(problem)]]
+                  constraint_divisors(study, problem.nlp_nominal), [objective_scale(problem)],
+                  axle_weights(problem.measure, study.objective)]
         return np.concatenate([np.asarray(x, float).ravel() for x in parts])
     return problem._once("nlp_parameters", make)
 

@@ -33,7 +33,8 @@ if TYPE_CHECKING:
 
     from optim.study import Objective
 
-__all__ = ["AXLE_OUTPUTS", "MEASURES", "Measure", "PHYSICAL", "axle_output", "axle_scale", "axle_values", "every_axle_value", "label", "reduce"]
+__all__ = ["AXLE_OUTPUTS", "MEASURES", "Measure", "PHYSICAL", "axle_output", "axle_scale", "axle_values", "axle_weights",
+           "every_axle_value", "label", "reduce", "weighted_values"]
 
 
 class Measure(Protocol):
@@ -79,6 +80,26 @@ def axle_values(measure: str, wear: ca.DM | ca.SX, friction_work: ca.DM | ca.SX,
     else:
         sums = ca.mtimes(friction_work, w) * ca.DM(axle_scale(measure, objective))
     return sums[list(objective.axles)]
+
+
+def axle_weights(measure: str, objective: Objective) -> np.ndarray:
+    """``measure``'s chosen axles' sums as weights (a, b), stacked: a * index sums + b * friction-work sums
+    (``weighted_values``). Each measure's sums are one of the two, so the other's weights are 0: the
+    measures of one NLP form (``Measure.nlp``) are one parametric NLP with these weights as parameters
+    (``optim.problem.parametric_nlp``), and each measure's sums come out as the same numbers."""
+    chosen = list(objective.axles)
+    ones, zeros = np.ones(len(chosen)), np.zeros(len(chosen))
+    if MEASURES[measure].BASIS == "index":
+        return np.concatenate([ones, zeros])
+    return np.concatenate([zeros, axle_scale(measure, objective)[chosen]])
+
+
+def weighted_values(weights: ca.SX, wear: ca.SX, friction_work: ca.SX, objective: Objective) -> ca.SX:
+    """The chosen axles' sums a * (Eq. 11 index) + b * (friction work), ``weights`` = (a, b) stacked
+    (``axle_weights``); with a measure's weights, exactly ``axle_values`` of that measure (x * 1 + y * 0 = x)."""
+    w = ca.DM(list(objective.speed_weights))
+    chosen, n = list(objective.axles), len(objective.axles)
+    return weights[:n] * ca.mtimes(wear, w)[chosen] + weights[n:] * ca.mtimes(friction_work, w)[chosen]
 
 
 AXLE_OUTPUTS = {"axle": "friction_work", "tyre": "friction_work_per_tyre", "tread": "friction_work_per_tread_kg"}

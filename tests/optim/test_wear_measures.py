@@ -4,6 +4,7 @@ arithmetic by hand."""
 import math
 from types import SimpleNamespace
 
+import casadi as ca
 import numpy as np
 import pytest
 
@@ -12,9 +13,11 @@ from models.route_wear import MG_PER_KJ
 from optim import StudyError
 from optim.analyses.bound._engine import solve_bound
 from optim.core._design import vehicle_at
+from optim.objectives import MEASURES, axle_values, axle_weights, weighted_values
 from optim.pipeline import load_study
 from optim.problem import build_problem
 from optim.solvers._ipopt import solve
+from optim.study import Objective
 
 SPEEDS_KMH = [20, 40, 60, 80, 100]
 RADIUS = 200.0
@@ -61,6 +64,27 @@ def tread_kg_by_hand():
     # 315/80R22.5 file: width 0.315 m, unloaded radius 0.53775 m; 12 mm usable depth, 1150 kg/m^3:
     # 1150 x pi x 1.0755 x 0.315 x 0.012 = 14.686 kg per tyre
     return 1150 * math.pi * 1.0755 * 0.315 * 0.012
+
+
+@pytest.mark.parametrize("measure", ["total", "max_axle", *PHYSICAL])
+def test_a_measures_axle_weights_give_exactly_its_sums(measure):
+    # the parametric NLP takes a measure's sums as weights on both families' sums (one nlpsol per NLP form):
+    # with the measure's weights they must be its own sums to the last bit (x * 1 + y * 0 = x), on chosen
+    # axles out of order, unequal tyres and tread masses, and numbers far apart in size
+    objective = Objective(measure, axles=(3, 0, 2), speed_weights=(0.2, 0.5, 0.3), tyres=(2, 2, 4, 4),
+                          tread_mass=(9.5, 9.5, 8.25, 8.25))
+    rng = np.random.default_rng(3)
+    wear, work = (ca.DM(rng.uniform(0.1, 1.0, (4, 3)) * scale) for scale in (1e6, 3e2))
+    weights = axle_weights(measure, objective)
+    assert weights.shape == (6,) and np.count_nonzero(weights[:3]) * np.count_nonzero(weights[3:]) == 0  # one family
+    got = np.array(weighted_values(ca.DM(weights), wear, work, objective)).ravel()
+    expected = np.array(axle_values(measure, wear, work, objective)).ravel()
+    assert got.tolist() == expected.tolist()
+    tyres, tread = np.array([2, 2, 4, 4.0]), np.array([9.5, 9.5, 8.25, 8.25])
+    per = {"axle": 1.0, "tyre": 1 / tyres, "tread": 1 / (tyres * tread)}[MEASURES[measure].PER]
+    index = MEASURES[measure].BASIS == "index"
+    by_hand = (np.array(wear) if index else np.array(work) * np.reshape(per, (-1, 1))) @ [0.2, 0.5, 0.3]
+    assert np.allclose(got, by_hand[[3, 0, 2]], rtol=1e-15)
 
 
 def test_tread_mass_of_one_tyre_by_hand():

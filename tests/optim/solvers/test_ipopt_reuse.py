@@ -110,7 +110,9 @@ def test_compare_rows_on_shared_solvers_equal_embedded_optima(study):
             problem = build_problem(st, row.kind, row.measure)
             x = embedded_optimum(problem, problem.x0, study.solver)
             assert np.allclose(list(row.design.values()), x, rtol=0, atol=TOL), (row.kind, row.measure)
-    assert len(owner.solvers) == len(study.compare.kinds) * len(study.compare.measures)  # the second study reused them
+    # one nlpsol per kind and NLP form, the measures' sums its parameters: total a sum, max_axle and tread_life
+    # epigraphs (one form, of the index and of the friction work per kg of tread); the second study reused them
+    assert len(owner.solvers) == len(study.compare.kinds) * 2
 
 
 def test_variants_optimised_on_one_solver_equal_embedded_optima(study):
