@@ -60,20 +60,28 @@ def search(study: Study, problem: Problem, started: Started, optimum: Optimum, g
     and compare them all with the core's ``optimum``. ``storage``: where the trials live, as shown."""
     s = started.settings
     labels = [v.label for v in problem.variables]
+    starts = multistart.spread(problem.lower, problem.upper, s.multistart, s.spread, s.seed)
+    # the spread starts and the grid need no trial: in this process (one worker) they are solved before the
+    # trials are collected, while the forked trials finish beside; worker processes take them with the polish
+    t1 = time.perf_counter()
+    early = multistart.solve_starts(study, starts, 1, problem) if s.workers <= 1 else None
+    ipopt_time = time.perf_counter() - t1
+    grid = grid_mod.dense_grid(problem, grid_points)
+    sample = grid_mod.dense_sample(problem, seed=s.seed) if grid is None else None
     history, counts, search_time = collect(started, problem)
     feasible = [r for r in history if r.feasible]
     best_trial = min(feasible, key=_value) if feasible else None
     polish = polish_from(history, labels, s.polish)
-    starts = multistart.spread(problem.lower, problem.upper, s.multistart, s.spread, s.seed)
     x_polish = np.array([[r.params[k] for k in labels] for r in polish]).reshape(-1, len(labels))
     t1 = time.perf_counter()
-    runs = multistart.solve_starts(study, np.vstack([starts, x_polish]) if len(x_polish) else starts,
-                                   s.workers, problem)
-    ipopt_time = time.perf_counter() - t1
+    if early is None:
+        runs = multistart.solve_starts(study, np.vstack([starts, x_polish]) if len(x_polish) else starts,
+                                       s.workers, problem)
+    else:
+        runs = early + multistart.solve_starts(study, x_polish, 1, problem)
+    ipopt_time += time.perf_counter() - t1
     ms_runs = [IpoptRun.from_dict(r) for r in runs[:len(starts)]]
     polish_runs = [IpoptRun.from_dict({**r, "trial": trial.number}) for r, trial in zip(runs[len(starts):], polish)]
-    grid = grid_mod.dense_grid(problem, grid_points)
-    sample = grid_mod.dense_sample(problem, seed=s.seed) if grid is None else None
     best, candidates, agreement = compare(labels, core_run(problem, optimum), ms_runs, polish_runs, best_trial, grid, sample)
     return SearchSection(settings=s, storage=storage, resume=started.resume, trial_counts=counts, search_time=search_time,
                          ipopt_time=ipopt_time, trials=history, multistart=ms_runs, polish=polish_runs, grid=grid,

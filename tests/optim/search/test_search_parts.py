@@ -143,3 +143,43 @@ def test_a_better_search_optimum_replaces_the_cores(tmp_path):
     assert better.found_by == "IPOPT multistart 3" and better.to_dict()["found_by"] == "IPOPT multistart 3"
     # the core's own optimum is kept when it is the reported one
     assert adopt_best(problem, optimum_section(problem, good), Best("IPOPT from the baseline", {}, good.fun, good.status)) is None
+
+
+def test_the_spread_starts_and_the_grid_are_solved_while_the_forked_trials_finish(tmp_path, monkeypatch):
+    """With the trials forked beside the core, the search solves what needs no trial (the spread starts, the
+    grid) before it waits for them, and the polish after; the runs are those of every start solved in one call."""
+    from optim.core._optimize import optimum_of
+    from optim.pipeline import load_study
+    from optim.problem import problem_of
+    from optim.runtime._caches import Caches
+    from optim.runtime._options import RunOptions
+    from optim.search import _engine as engine
+    from optim.search import _grid as grid_mod
+    from optim.search import _multistart as multistart
+    from optim.search._stage import start
+    from tests.optim.search.test_search import write_study
+
+    study = load_study(write_study(tmp_path, trials=20, multistart=3, polish=2))
+    caches = Caches()
+    problem = problem_of(study, caches=caches)
+    optimum = optimum_of(study, caches=caches)
+    events = []
+
+    def logged(name, f):
+        def call(*args, **kwargs):
+            events.append(name)
+            return f(*args, **kwargs)
+        return call
+
+    monkeypatch.setattr(engine, "collect", logged("collect", engine.collect))
+    monkeypatch.setattr(multistart, "solve_starts", logged("solve", multistart.solve_starts))
+    monkeypatch.setattr(grid_mod, "dense_grid", logged("grid", grid_mod.dense_grid))
+    started = start(study, tmp_path / "out", RunOptions(workers=1, progress=False), caches=caches)
+    assert started.process is not None  # forked beside
+    data = engine.search(study, problem, started, optimum, None, "search/optuna.journal")
+    assert events == ["solve", "grid", "collect", "solve"]
+    assert len(data.multistart) == 3 and len(data.polish) == 2 and data.trial_counts.complete == 20
+    starts = [r.x0 for r in data.multistart] + [r.x0 for r in data.polish]
+    at_once = multistart.solve_starts(study, np.array(starts), 1, problem)
+    assert [r.x for r in data.multistart + data.polish] == [r["x"] for r in at_once]
+    assert [r.fun for r in data.multistart + data.polish] == [r["fun"] for r in at_once]
