@@ -56,8 +56,8 @@ def core_run(problem: Problem, optimum: Optimum) -> CoreRun:
 
 
 def search(study: Study, problem: Problem, started: Started, optimum: Optimum, grid_points: int | None, storage: str) -> SearchSection:
-    """Finish the trials, run IPOPT from the spread starts and the best trials, draw the grid (or sample),
-    and compare them all with the core's ``optimum``. ``storage``: where the trials live, as shown."""
+    """Run IPOPT from the spread starts, draw the grid (or sample), finish the trials, run IPOPT from the best
+    trials, and compare them all with the core's ``optimum``. ``storage``: where the trials live, as shown."""
     s = started.settings
     labels = [v.label for v in problem.variables]
     starts = multistart.spread(problem.lower, problem.upper, s.multistart, s.spread, s.seed)
