@@ -34,7 +34,8 @@ def curves(vehicle: Vehicle, speeds: Sequence[float], base: PointComparison) -> 
         alpha = np.linspace(-amax, amax, 401)
         loads = {"static": a_sat.load / a_sat.tyres, "outer": base.magic_formula.tyre_loads_outer[j][i],
                  "inner": base.magic_formula.tyre_loads_inner[j][i]}
-        curves = {k: [float(tyre_of(a_sat).lateral_force(x, fz)) for x in alpha] for k, fz in loads.items()}
+        # one call per curve on the 401 slip angles: each point's operations, the same numbers as point by point
+        curves = {k: np.array(tyre_of(a_sat).lateral_force(alpha, fz), float).ravel().tolist() for k, fz in loads.items()}
         axles.append({
             "name": a_sat.name, "alpha": alpha.tolist(), "curves": curves, "loads": loads, "speed_index": j,
             "linear": (-linear_tyre(a_lin).stiffness * alpha).tolist(),
