@@ -57,7 +57,8 @@ through their ratios); on the single-track model the track enters the radii, not
 tyre compliance of the body's path beyond the slip angles; flat road.
 
 Numbers (``turning_circle_of``, ``swept_width_of``, ``tightest_radius``, ``eu_circle_check``) come
-from casadi Functions of the vehicle's numbers built once per geometry (``numeric_function``).
+from casadi Functions of the vehicle's numbers built once per geometry (``numeric_function``); the swept
+width's loops its RK4 step (``_swept_function``), the same numbers as the unrolled graph of ``swept_path``.
 """
 from __future__ import annotations
 
@@ -65,7 +66,7 @@ import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from functools import cache, lru_cache
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import casadi as ca
 import numpy as np
@@ -297,6 +298,18 @@ def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner",
     centre); ``turn_deg`` up to 180. Returns dict: swept_width, no-slip point ``x_q`` [m] and tractrix
     length ``length`` [m] (guide ahead of the no-slip point).
     """
+    start = _swept_start(p, g, guide, turn_deg)
+    step = _tractrix_step(turn_deg)
+    state, params = start["state"], start["params"]
+    for n_steps, h in zip((ARC_STEPS, EXIT_STEPS), start["steps"]):
+        for _ in range(n_steps):
+            state = step(state, h, *params)
+    return {"swept_width": state[2], "x_q": start["x_q"], "length": start["length"]}
+
+
+def _swept_start(p: VehicleParams, g: Geometry, guide: str, turn_deg: float) -> dict[str, Any]:
+    """What ``swept_path`` integrates from: the tractrix's first state (psi, sigma, widest), its parameters, the
+    step length of the arc and of the exit, the no-slip point and the tractrix length."""
     x_q = low_speed_state(p, g, lock_input(p, g))["x_c"]
     body_length, body_width, front_overhang = g.body()
     w2 = body_width / 2
@@ -308,14 +321,26 @@ def swept_path(p: VehicleParams, g: Geometry, guide: str = "front_outer_corner",
         gx, gy = p.x[0], -(g.half_track[0] + g.half_twin[0])
     length = gx - x_q
     arc_length = PBS_RADIUS * math.radians(turn_deg)
-    step = _tractrix_step(turn_deg)
     params = (arc_length, length, gy, x_q, x_rear, x_front, w2)
     state = ca.vertcat(0 * length, 0 * length, _body_widths(turn_deg)(0 * length, 0 * length, *params))
-    for n_steps, total in ((ARC_STEPS, arc_length), (EXIT_STEPS, EXIT_LENGTHS * length)):
-        for _ in range(n_steps):
-            state = step(state, total / n_steps, *params)
-    width = state[2]
-    return {"swept_width": width, "x_q": x_q, "length": length}
+    return {"state": state, "params": params, "steps": (arc_length / ARC_STEPS, EXIT_LENGTHS * length / EXIT_STEPS),
+            "x_q": x_q, "length": length}
+
+
+def _swept_function(g: Geometry, guide: str, turn_deg: float) -> ca.Function:
+    """vehicle numbers -> swept width: ``swept_path``'s integration as two ``mapaccum`` loops of its RK4 step
+    over the start's numbers. The same operations in the same order as the unrolled graph (the same numbers),
+    at a fraction of its build: 180 steps copied into one graph take most of a turning-circle stage."""
+    p, inputs = vehicle_symbols(len(g.lock))
+    start = _swept_start(p, g, guide, turn_deg)
+    params = [ca.SX(x) for x in start["params"]]
+    begin = ca.Function("swept_start", inputs, [start["state"], *start["steps"], *params])
+    numbers = [ca.MX.sym(f"in{k}", x.sparsity()) for k, x in enumerate(inputs)]
+    state, h_arc, h_exit, *values = begin(*numbers)
+    step = _tractrix_step(turn_deg)
+    for n_steps, h in ((ARC_STEPS, h_arc), (EXIT_STEPS, h_exit)):
+        state = step.mapaccum(n_steps)(state, h, *values)[:, -1]
+    return ca.Function(f"swept_{guide}", numbers, [state[2]])
 
 
 # ---------------------------------------------------------------- numbers for reports and checks
@@ -343,12 +368,6 @@ def _circle(p: VehicleParams, g: Geometry) -> dict[str, Scalar]:
     return {**out, "radius": ca.hypot(out["x_c"], out["y_c"])}
 
 
-def _swept(guide: str, turn_deg: float) -> Callable[[VehicleParams, Geometry], dict[str, Scalar]]:
-    def what(p: VehicleParams, g: Geometry) -> dict[str, Scalar]:
-        return {"swept_width": swept_path(p, g, guide, turn_deg)["swept_width"]}
-    return what
-
-
 def _eu(p: VehicleParams, g: Geometry) -> tuple[dict[str, Scalar], list[ca.SX]]:
     d = ca.SX.sym("d")
     _, wall, inner = _radii_at(p, g, low_speed_state(p, g, d))
@@ -356,14 +375,16 @@ def _eu(p: VehicleParams, g: Geometry) -> tuple[dict[str, Scalar], list[ca.SX]]:
 
 
 # what: (p, geometry) -> {name: expression}, or (that, the extra inputs it declares)
-NUMBERS: dict[str, Callable[[VehicleParams, Geometry], Any]] = {"tightest": _tightest, "circle": _circle, "eu": _eu,
-           "swept_corner": _swept("front_outer_corner", 90.0), "swept_tyre": _swept("outer_steer_tyre", 90.0)}
+NUMBERS: dict[str, Callable[[VehicleParams, Geometry], Any]] = {"tightest": _tightest, "circle": _circle, "eu": _eu}
+# the swept widths of the 90 deg turn: (guide, turn) of ``_swept_function``; another turn is asked by its guide's name
+SWEPT = {"swept_corner": ("front_outer_corner", 90.0), "swept_tyre": ("outer_steer_tyre", 90.0)}
 
 
 def numeric_function(g: Geometry, what: str, turn_deg: float | None = None) -> tuple[ca.Function, tuple[str, ...]]:
     """(Function of the vehicle's numbers (``models.kinematics.vehicle_numbers``) and of any extra inputs
-    ``what`` declares, its output names) for the numbers ``what`` of ``NUMBERS`` on geometry ``g``:
-    built once per geometry, then called as often as a scan or a bisection needs."""
+    ``what`` declares, its output names) for the numbers ``what`` of ``NUMBERS`` or ``SWEPT`` (or the swept
+    width of guide ``what`` through ``turn_deg``) on geometry ``g``: built once per geometry, then called as
+    often as a scan or a bisection needs."""
     try:
         return _shared_function(g, what, turn_deg)
     except TypeError:  # an unhashable tyre setup: build without sharing
@@ -376,9 +397,10 @@ def _shared_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca
 
 
 def _build_function(g: Geometry, what: str, turn_deg: float | None) -> tuple[ca.Function, tuple[str, ...]]:
+    if what in SWEPT or turn_deg is not None:
+        return _swept_function(g, *SWEPT.get(what, (what, cast(float, turn_deg)))), ("swept_width",)
     p, inputs = vehicle_symbols(len(g.lock))
-    make = NUMBERS[what] if turn_deg is None else _swept(what, turn_deg)
-    out = make(p, g)
+    out = NUMBERS[what](p, g)
     out, extra = out if isinstance(out, tuple) else (out, [])
     return ca.Function(f"geometry_{what}", extra + inputs, list(out.values())), tuple(out)
 

@@ -46,6 +46,7 @@ ALLOWED: dict[str, tuple[str, str]] = {
     "models/presets.py:ROLL_STEER": ("constant", TABLE),
     "models/presets.py:ROLL_TAG": ("constant", TABLE),
     "models/turning.py:NUMBERS": ("constant", REGISTRY),
+    "models/turning.py:SWEPT": ("constant", REGISTRY),
     "models/tyres/__init__.py:MODELS": ("constant", REGISTRY),
     "models/tyres/_tir.py:SI_UNITS": ("constant", TABLE),
     "optim/__init__.py:_API": ("constant", "the public names and the modules they load from"),

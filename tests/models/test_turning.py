@@ -2,16 +2,19 @@
 import math
 from dataclasses import replace
 
+import casadi as ca
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import fsolve
 
-from models.kinematics import low_speed_state
+from models.kinematics import low_speed_state, vehicle_numbers, vehicle_symbols
 from models.presets import nordic_6x2_tag, truck_8x4_laden
 from models.turning import (
     centre_angle,
     eu_circle_check,
+    geometry_of,
+    swept_path,
     swept_width_of,
     turning_circle_of,
     wheel_angle,
@@ -214,6 +217,18 @@ def _swept_width_by_sampling(vehicle, R=12.5):
 def test_ninety_degree_swept_width_against_an_independent_integration():
     v = two_axle(L=5.0, a=2.0, W=2.5, fo=1.2, length=8.0)
     assert swept_width_of(v) == pytest.approx(_swept_width_by_sampling(v), abs=2e-4)
+
+
+@pytest.mark.parametrize("vehicle", [two_axle(L=5.0, a=2.0, W=2.5, fo=1.2, length=8.0), truck_8x4_laden(), nordic_6x2_tag()],
+                         ids=["two_axle", "truck_8x4", "nordic_6x2"])
+def test_the_swept_widths_numbers_are_the_symbolic_swept_paths_to_the_bit(vehicle):
+    """The numbers loop the RK4 step (``mapaccum``) instead of copying it 180 times into one graph: the same
+    operations, so exactly the number of the unrolled symbolic swept path a design's constraint is built from."""
+    g = geometry_of(vehicle)
+    p, inputs = vehicle_symbols(vehicle.n_axles)
+    for guide, turn in (("front_outer_corner", 90.0), ("outer_steer_tyre", 90.0), ("front_outer_corner", 150.0)):
+        graph = ca.Function("swept", inputs, [swept_path(p, g, guide, turn)["swept_width"]])
+        assert swept_width_of(vehicle, guide, turn) == float(graph(*vehicle_numbers(vehicle))), (guide, turn)
 
 
 def test_eu_inner_radius_on_the_12_5_m_circle_is_the_closed_form():
