@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import signal
 import sys
 from collections.abc import Callable
@@ -158,7 +159,22 @@ COMMANDS = {
 }
 
 
+# The engine runs in parallel by processes (the figure process, the search's trials, worker pools: one per
+# core) on matrices of a few rows, so a BLAS thread pool in each process only oversubscribes the cores: numpy,
+# scipy and scs each load their own OpenBLAS, whose threads spin at start-up and after every call. In the main
+# study they took 0.24 s of the 3.5 s of CPU of its processes (and 0.13 s of its wall time). Dask's nanny sets
+# the same for its workers. Effective only before numpy is first imported.
+BLAS_THREADS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def single_threaded_blas() -> None:
+    """One BLAS thread per process, in this process and every process it starts, unless the user set a count."""
+    for var in BLAS_THREADS:
+        os.environ.setdefault(var, "1")
+
+
 def main(argv: list[str] | None = None) -> int:
+    single_threaded_blas()  # the process's own entry point (the tyrewear script), before numpy is imported
     argv = sys.argv[1:] if argv is None else list(argv)
     if not argv or argv[0] in ("-h", "--help"):
         print(f"usage: tyrewear COMMAND [ARGS]\n\n{USAGE}")

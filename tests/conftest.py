@@ -12,12 +12,6 @@ from pathlib import Path
 
 import pytest
 
-# The suite runs one process per core (pytest-xdist) on matrices of a few rows: BLAS threads
-# only oversubscribe the cores, and on a loaded machine OpenBLAS's spinning threads made a
-# 2x2 matrix exponential 17x slower. Set before numpy is imported; subprocesses inherit it.
-for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    os.environ.setdefault(_var, "1")
-
 # Bytecode is cached (in the gitignored __pycache__ folders) also where PYTHONDONTWRITEBYTECODE is set:
 # without the cache each xdist worker parses, assertion-rewrites and compiles every test module, and
 # each subprocess a test starts compiles the engine, on every run (half of a worker's collection time).
@@ -27,6 +21,13 @@ os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
 ROOT = str(Path(__file__).resolve().parents[1])
 if ROOT not in sys.path:
     sys.path.insert(0, ROOT)
+
+# The suite runs one process per core (pytest-xdist) as a run does: one BLAS thread per process, as the command
+# line sets it (on a loaded machine OpenBLAS's spinning threads made a 2x2 matrix exponential 17x slower). Set
+# before numpy is imported; subprocesses inherit it.
+from optim.cli import single_threaded_blas  # noqa: E402 - after the root is importable, before numpy
+
+single_threaded_blas()
 
 # Slowest modules first (measured: --durations=0 summed per file), so the two workers end together:
 # with --dist loadgroup and --no-loadscope-reorder (pyproject) pytest-xdist hands out whole groups (modules,

@@ -8,6 +8,7 @@ and each command's help come from ``optim.cli.main`` in-process, the function th
 from __future__ import annotations
 
 import ast
+import os
 import re
 import shutil
 import subprocess
@@ -137,3 +138,58 @@ def test_from_optim_import_run_is_the_pipelines_run_in_a_fresh_process():
 
 def test_tyrewear_run_is_the_command_line_of_python_m_optim_run():
     assert cli.COMMANDS["run"] is cli.run_main
+
+
+# A fresh process that records each environment variable set (the os.putenv audit event) and whether numpy was
+# loaded by then, then runs a command's entry point as its own (runpy: as `python -m` and the script start it).
+_ENTRY = """\
+import runpy, sys
+seen = []
+sys.addaudithook(lambda event, args: event == "os.putenv" and seen.append((args[0].decode(), args[1].decode(), "numpy" in sys.modules)))
+sys.argv = [{name!r}, *{argv!r}]
+try:
+    {start}
+except SystemExit:
+    pass
+print(seen, file=sys.stderr)
+"""
+_ENTRIES = {"python -m optim.run": ("optim.run", ["--help"], "runpy.run_module('optim.run', run_name='__main__')"),
+            "tyrewear": ("tyrewear", ["run", "--help"], "sys.exit(__import__('optim.cli').cli.main())")}
+
+
+def _without_blas_counts() -> dict:
+    return {k: v for k, v in os.environ.items() if k not in cli.BLAS_THREADS}
+
+
+@pytest.mark.parametrize("entry", list(_ENTRIES))
+def test_the_commands_set_one_blas_thread_before_numpy_is_imported(entry):
+    """Both command lines set each BLAS library's thread count to 1 before numpy is imported (where it takes
+    effect), and keep a count the user set."""
+    name, argv, start = _ENTRIES[entry]
+    code = _ENTRY.format(name=name, argv=argv, start=start)
+    env = _without_blas_counts()
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env=env, capture_output=True, text=True, timeout=120)
+    seen = ast.literal_eval(proc.stderr.strip().splitlines()[-1])
+    assert [(var, value, numpy) for var, value, numpy in seen if var in cli.BLAS_THREADS] == \
+        [(var, "1", False) for var in cli.BLAS_THREADS], proc.stderr
+    proc = subprocess.run([sys.executable, "-c", code], cwd=ROOT, env={**env, "OPENBLAS_NUM_THREADS": "3"},
+                          capture_output=True, text=True, timeout=120)
+    seen = ast.literal_eval(proc.stderr.strip().splitlines()[-1])
+    assert "OPENBLAS_NUM_THREADS" not in {var for var, _, _ in seen}, proc.stderr
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="counts threads in /proc (Linux)")
+def test_one_blas_thread_means_numpy_and_scipy_start_no_thread():
+    """What the setting is for: with it numpy's and scipy's OpenBLAS start no thread of their own (each would spin
+    beside the run's other processes); without it, on a machine of two cores or more, they do."""
+    code = ("import os, sys\nfrom optim.cli import single_threaded_blas\n"
+            "if sys.argv[1] == 'set': single_threaded_blas()\n"
+            "import numpy, scipy.linalg\nnumpy.ones((64, 64)) @ numpy.ones((64, 64))\n"
+            "print(len(os.listdir('/proc/self/task')))\n")
+    env = _without_blas_counts()
+    threads = {how: int(subprocess.run([sys.executable, "-c", code, how], cwd=ROOT, env=env, capture_output=True,
+                                       text=True, timeout=120, check=True).stdout)
+               for how in ("set", "unset")}
+    assert threads["set"] == 1
+    if len(os.sched_getaffinity(0)) >= 2:
+        assert threads["unset"] > 1  # the control: the count is what makes the difference
