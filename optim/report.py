@@ -75,7 +75,8 @@ def figures(res: SolveResult) -> dict[str, bytes]:
         if res.optimum is not None:
             transfer["optimum"] = res.optimum.evaluation.extra["axle_load_transfer"]
         figs["roll_load_transfer.png"] = plots.roll_load_transfer(kmh, names, transfer, res.baseline.extra["rollover"]["srt"],
-                                                                  f"{res.study}: load transfer per axle")
+                                                                  f"{res.study}: load transfer per axle",
+                                                                  stations=res.maneuver.curvature is not None)
     if res.scan is not None:
         s, opt = res.scan, _optimum(res)  # a scan is made of a design variable
         marks = {

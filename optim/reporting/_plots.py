@@ -236,16 +236,21 @@ def objective_scan(label: str, unit: str, grid: ArrayLike, values: ArrayLike, ma
 
 
 @figure
-def roll_load_transfer(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves: dict, srt_g: float, title: str) -> bytes:
-    """Each axle's lateral load transfer [kN] against speed; ``curves``: label -> n_speeds x n_axles [N]."""
+def roll_load_transfer(speeds_kmh: Sequence[float], axle_names: Sequence[str], curves: dict, srt_g: float, title: str,
+                       stations: bool = False) -> bytes:
+    """Each axle's lateral load transfer [kN] against speed; ``curves``: label -> n_speeds x n_axles [N].
+
+    ``stations``: the speeds are a route's equivalent stations, each of its own curvature, not a speed sweep:
+    points only, no line between them (one would read as the transfer between two speeds on one bend)."""
     fig, ax = plt.subplots(figsize=(7.5, 4.6))
     styles = ["--", "-"]
     for k, (label, transfer) in enumerate(curves.items()):
         transfer = np.asarray(transfer) / 1e3
         for i, name in enumerate(axle_names):
-            ax.plot(speeds_kmh, transfer[:, i], styles[k % len(styles)], color=COLOURS[i % len(COLOURS)],
-                    marker="o", ms=3, label=f"{name} ({label})")
-    ax.set_xlabel("speed [km/h]")
+            ax.plot(speeds_kmh, transfer[:, i], ls="none" if stations else styles[k % len(styles)],
+                    color=COLOURS[i % len(COLOURS)], marker="os"[k % 2] if stations else "o",
+                    ms=5 - 2 * (k % 2) if stations else 3, label=f"{name} ({label})")
+    ax.set_xlabel("speed [km/h]" + (" of the route's equivalent station" if stations else ""))
     ax.set_ylabel("load transfer, inner to outer [kN]")
     ax.set_title(f"{title} (SRT {srt_g:.3f} g)")
     ax.grid(True, alpha=0.3)

@@ -171,22 +171,24 @@ def roll_load_transfer(res: dict, folder: Path | None = None) -> list[dict]:
     core = core_result(res)
     names = _given(core.baseline.axles, "baseline.axles")
     kmh = [v * 3.6 for v in core.maneuver.speeds]
+    # a route's equivalent stations, each of its own curvature, are no speed sweep: points, no line between them
+    mode, at = ("markers", " of the route's equivalent station") if core.maneuver.curvature is not None else ("lines+markers", "")
     fig, angle = figure(), figure()
     for case, dash, ev in _cases(core):
         if "axle_load_transfer" not in ev.extra:  # the model's outputs: only the static roll model has these
             continue
         transfer = np.asarray(ev.extra["axle_load_transfer"], float) / 1e3  # n_speeds x n_axles
         for i, n in enumerate(names):
-            fig["data"].append(trace("scatter", x=kmh, y=transfer[:, i], mode="lines+markers", name=f"{n}, {case}",
+            fig["data"].append(trace("scatter", x=kmh, y=transfer[:, i], mode=mode, name=f"{n}, {case}",
                                      line=dict(color=COLOURS[i % len(COLOURS)], dash=dash), legendgroup=case,
                                      hovertemplate=f"{n}, {case}<br>%{{x:g}} km/h<br>dFz = %{{y:.4g}} kN<extra></extra>"))
-        angle["data"].append(trace("scatter", x=kmh, y=np.degrees(ev.extra["roll_angle"]), mode="lines+markers", name=case,
+        angle["data"].append(trace("scatter", x=kmh, y=np.degrees(ev.extra["roll_angle"]), mode=mode, name=case,
                                    line=dict(color="#444444", dash=dash),
                                    hovertemplate=f"{case}<br>%{{x:g}} km/h<br>phi = %{{y:.3f}} deg<extra></extra>"))
     srt = core.baseline.extra["rollover"]["srt"]
     return [layout(fig, f"{core.study}: load transfer per axle, inner to outer (dashed: baseline; SRT {srt:.3f} g)",
-                   "speed [km/h]", "load transfer [kN]"),
-            layout(angle, f"{core.study}: roll angle of the sprung mass", "speed [km/h]", "roll angle [deg]", height=360)]
+                   f"speed [km/h]{at}", "load transfer [kN]"),
+            layout(angle, f"{core.study}: roll angle of the sprung mass", f"speed [km/h]{at}", "roll angle [deg]", height=360)]
 
 
 def objective_scan(res: dict, folder: Path | None = None) -> list[dict]:

@@ -271,3 +271,21 @@ def test_a_layout_within_a_rect_measures_each_axes_once_and_lays_out_as_matplotl
     ours = _plots.to_png(fig, rect=rect)
     assert sorted(map(axes.index, measured)) == [0, 1, 2, 3]  # once each (matplotlib's own layout: twice each)
     assert np.array_equal(_pixels(ours), _pixels(theirs))
+
+
+def test_load_transfer_at_a_routes_stations_is_points_not_a_line(monkeypatch):
+    """A route's equivalent stations each have their own curvature (one may bend the other way): the figure marks
+    each one and joins none, where a speed sweep on one bend is drawn as lines."""
+    from optim.reporting import _plots as plots
+
+    drawn = []
+    monkeypatch.setattr(plots.plt, "close", drawn.append)
+    speeds, axles = [17.1, 68.7, 80.0, 27.9], ["front", "rear"]
+    transfer = {"baseline": [[4e3, 5e3], [15e3, 6e3], [12e3, 5e3], [-15e3, -6e3]], "optimum": [[4e3, 5e3]] * 4}
+    plots.roll_load_transfer(speeds, axles, transfer, 0.5, "route", stations=True)
+    plots.roll_load_transfer(speeds, axles, transfer, 0.5, "sweep")
+    route, sweep = (fig.axes[0].get_lines() for fig in drawn)
+    assert len(route) == len(sweep) == 4
+    assert {line.get_linestyle() for line in route} == {"None"} and all(line.get_marker() in ("o", "s") for line in route)
+    assert "None" not in {line.get_linestyle() for line in sweep}
+    assert "equivalent station" in drawn[0].axes[0].get_xlabel() and "equivalent" not in drawn[1].axes[0].get_xlabel()

@@ -125,3 +125,14 @@ def test_a_grid_of_plots_is_laid_out_as_make_subplots_lays_it_out(rows, cols, kw
     theirs = make_subplots(rows=rows, cols=cols, subplot_titles=titles, **kw).to_dict()["layout"]
     del theirs["template"]
     assert plain(subplots(rows, cols, titles, **kw), 12) == {"data": [], "layout": plain(theirs, 12)}
+
+
+def test_load_transfer_at_a_routes_stations_is_points_not_a_line(res):
+    """The same results with each speed at a curvature of its own (a route's equivalent stations): the traces are
+    markers only, as for the PNG (tests/optim/reporting/test_plots.py); the main study's speed sweep keeps its lines."""
+    route = json.loads(json.dumps(res))
+    route["maneuver"]["curvature"] = [0.02 * (-1) ** k for k in range(len(route["maneuver"]["speeds"]))]
+    for fig in roll_load_transfer(route):
+        assert {t["mode"] for t in fig["data"]} == {"markers"}
+        assert "equivalent station" in fig["layout"]["xaxis"]["title"]["text"]
+    assert {t["mode"] for fig in roll_load_transfer(res) for t in fig["data"]} == {"lines+markers"}
