@@ -53,7 +53,12 @@ from types import ModuleType
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-from optim.cli import BLAS_THREADS  # noqa: E402 - the root importable first; optim.cli imports none of the engine
+from optim.cli import single_threaded_blas  # noqa: E402 - the root importable first; optim.cli imports none of the engine
+
+# One BLAS thread in every measured process, the floor's too, as the command line sets it before numpy is
+# imported: the run's phases, listed in a process of this script, and the floor then import as the run does (a
+# count the user set is kept, as the command keeps it).
+single_threaded_blas()
 
 MAIN = "studies/heavy_passenger_vehicle.yaml"
 DEFAULT = (MAIN, MAIN + " --no-figures", "studies/heavy_passenger_vehicle_sweep.yaml")
@@ -69,10 +74,7 @@ def _env():
     # PYTHONDONTWRITEBYTECODE is set: the dependencies' bytecode is written when they are installed, the engine's
     # on its first run; without the cache every run compiles the engine's 250 modules again (0.3-0.4 s of CPU,
     # none of it in the import floor). The first run (the dependency listing) writes it.
-    # One BLAS thread in every measured process, the floor's too: the command line sets it before numpy is
-    # imported (optim.cli.single_threaded_blas), so the run's phases, listed in a process of this script, and the
-    # floor import as the run does (a count the user set is kept, as the command keeps it).
-    env = {**{var: "1" for var in BLAS_THREADS}, **os.environ, "PYTHONPATH": str(ROOT), "TQDM_DISABLE": "1"}
+    env = {**os.environ, "PYTHONPATH": str(ROOT), "TQDM_DISABLE": "1"}
     env.pop("PYTHONDONTWRITEBYTECODE", None)
     return env
 
