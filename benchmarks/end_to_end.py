@@ -187,6 +187,65 @@ def _modules(study: str, out: str, flags) -> None:
     print(json.dumps(list(seen)))
 
 
+def _stamp(where: str, process: str, t0: float, **marks: float) -> None:
+    """Record on the run's one clock (seconds since ``t0``, the measured process's start: ``time.perf_counter`` is the
+    machine's monotonic clock, which every process of the run reads alike) this process's ``marks``, its CPU seconds
+    so far and the time now as its end (a file per process in ``where``, rewritten at each stamp)."""
+    path = Path(where) / f"{process}-{os.getpid()}.json"
+    data = json.loads(path.read_text()) if path.exists() else {}
+    data.update(marks)
+    data.update(end=time.perf_counter() - t0, cpu=time.process_time())  # a forked process's CPU counts from its fork
+    path.write_text(json.dumps(data))
+
+
+def _clocked(where: str, t0: float) -> None:
+    """Stamp the forked processes of the run about to start: the figure process when it is forked, when matplotlib is
+    imported and after each figure; the search's trials and report.html's process when they start and end."""
+    from optim import pipeline
+    from optim.reporting import _figures
+    from optim.search import _trials
+
+    warm, function = _figures._warm, _figures._function
+
+    def warmed() -> None:
+        _stamp(where, "figures", t0, start=time.perf_counter() - t0)
+        warm()
+        _stamp(where, "figures", t0, ready=time.perf_counter() - t0)
+
+    def drawing(module: str, qualname: str):
+        fn = function(module, qualname)
+
+        def draw(*args, **kwargs):
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                _stamp(where, "figures", t0)
+        return draw
+
+    def clocked(module: ModuleType, name: str, process: str) -> None:
+        entry = getattr(module, name)
+
+        def stamped(*args, **kwargs):
+            _stamp(where, process, t0, start=time.perf_counter() - t0)
+            try:
+                entry(*args, **kwargs)
+            finally:
+                _stamp(where, process, t0)
+        setattr(module, name, stamped)
+
+    _figures._warm, _figures._function = warmed, drawing
+    clocked(_trials, "_forked_trials", "trials")
+    clocked(pipeline, "_page_child", "page")
+
+
+def _clocks(where: str) -> dict:
+    """The stamps of each of the run's forked processes (one of each kind: the first, by name)."""
+    out: dict = {}
+    for path in sorted(Path(where).glob("*.json")):
+        out.setdefault(path.name.split("-")[0], json.loads(path.read_text()))
+    return out
+
+
 def startup_once() -> float:
     start = time.perf_counter()
     subprocess.run([sys.executable, "-c", "pass"], check=True)
@@ -226,16 +285,31 @@ def _phases(study: str, out: str, flags) -> None:
     pipeline.atomic_write = timed("write files", pipeline.atomic_write)
     pipeline.write_json = timed("write files", pipeline.write_json)
     pipeline._Page.text = timed("wait for report.html (written by a forked process)", pipeline._Page.text)
-    s, c = time.perf_counter(), time.process_time()
-    rc = optim.cli.run_main([study, "--out", out, *flags])
-    times[RUN] = time.perf_counter() - s
-    cpu[RUN] = time.process_time() - c
+    clock = {}  # the run's own process on the one clock (``_stamp``); its forked processes stamp into ``where``
+
+    def computed(fn):
+        def wrapper(*a, **k):
+            try:
+                return fn(*a, **k)
+            finally:
+                clock["stages"] = time.perf_counter() - t0
+        return wrapper
+
+    pipeline.compute = computed(pipeline.compute)
+    with tempfile.TemporaryDirectory() as where:
+        _clocked(where, t0)
+        s, c = time.perf_counter(), time.process_time()
+        rc = optim.cli.run_main([study, "--out", out, *flags])
+        times[RUN] = time.perf_counter() - s
+        cpu[RUN] = time.process_time() - c
+        clock.update(end=time.perf_counter() - t0, cpu=time.process_time() - c0)
+        processes = {"run": {"start": 0.0, **clock}, **_clocks(where)}
     # the ended (reaped) child processes: figures, search trials, report.html
     times["other processes (figures, search trials, report.html), CPU beside the run"] = 0.0
     cpu["other processes (figures, search trials, report.html), CPU beside the run"] = _children_cpu()
     if rc:
         raise SystemExit(rc)
-    print(json.dumps({"wall": times, "cpu": cpu}))
+    print(json.dumps({"wall": times, "cpu": cpu, "processes": processes}))
 
 
 def _met(value, goal, unit) -> str:
@@ -297,15 +371,18 @@ def main(argv=None):
               "process's CPU seconds (from the phases below); over the floor, the lowest ratio that work allows here:")
         print()
         print(f"| study | run [s] | import floor [s] (min-max) | ratio | goal | CPU, all its processes [s] "
-              f"| its own process's CPU [s] | bound on {cores} cores [s] | lowest ratio [x] |")
-        print("|---|---|---|---|---|---|---|---|---|")
+              f"| its own process's CPU [s] | bound on {cores} cores [s] | lowest ratio [x] "
+              "| CPU to shed before the bound allows the goal, all its processes / its own [s] |")
+        print("|---|---|---|---|---|---|---|---|---|---|")
         for study, f in floors.items():
             wall, floor, cpu = statistics.median(walls[study]), statistics.median(f), statistics.median(cpus[study])
             own = statistics.median(r["cpu"]["imports"] + r["cpu"][RUN] for r in runs[study])
             bound = max(cpu / cores, own)
+            allowed = RATIO_GOAL[study] * floor  # the wall time the goal allows
+            shed = f"{max(0.0, cpu - cores * allowed):.2f} / {max(0.0, own - allowed):.2f}"
             print(f"| `{study}` | {wall:.2f} | {floor:.2f} ({min(f):.2f}-{max(f):.2f}) | {wall / floor:.2f}x | "
                   f"{_met(wall / floor, RATIO_GOAL[study], 'x')} | {cpu:.2f} | {own:.2f} | {bound:.2f} | "
-                  f"{bound / floor:.2f}x |")
+                  f"{bound / floor:.2f}x | {shed} |")
     for study, ph in breakdowns.items():
         print()
         print(f"Where the seconds go, `{study}` (median of {args.repeats} runs in-process, in turn with the others; CPU: "
@@ -316,6 +393,34 @@ def main(argv=None):
         print(f"| interpreter start-up (`python -c pass`) | {startup:.3f} | |")
         for k, (wall, cpu) in ph.items():
             print(f"| {k} | {wall:.3f} | {cpu:.3f} |")
+        _print_clock(study, runs[study], args.repeats)
+
+
+CLOCK = {  # the run's processes, as the clock table names them
+    "run": "the run's own (imports, the study, the core and the stages, the report, the files)",
+    "figures": "figures (forked first; ready: matplotlib imported; ends: its last figure drawn)",
+    "trials": "the search's trials",
+    "page": "report.html",
+}
+
+
+def _print_clock(study: str, rs: list, repeats: int) -> None:
+    """Where the wall seconds go across the run's processes: each on the one clock of its phases runs (medians)."""
+    def at(process: str, key: str) -> str:
+        values = [r["processes"][process][key] for r in rs if key in r["processes"].get(process, {})]
+        return f"{statistics.median(values):.3f}" if values else "-"
+
+    print()
+    print(f"The run's processes on one clock, `{study}` (the same runs, median of {repeats}; seconds from the start of "
+          "the measured process, after its interpreter's start-up; stages: when the run's own process has computed "
+          "every stage, the report, the files and the wait for the figures and report.html coming after):")
+    print()
+    print("| process | starts [s] | ready [s] | stages computed [s] | ends [s] | CPU [s] |")
+    print("|---|---|---|---|---|---|")
+    for process, name in CLOCK.items():
+        if any(process in r["processes"] for r in rs):
+            print(f"| {name} | {at(process, 'start')} | {at(process, 'ready')} | {at(process, 'stages')} | "
+                  f"{at(process, 'end')} | {at(process, 'cpu')} |")
 
 
 if __name__ == "__main__":
