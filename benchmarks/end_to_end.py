@@ -198,12 +198,17 @@ def _stamp(where: str, process: str, t0: float, **marks: float) -> None:
     path.write_text(json.dumps(data))
 
 
+FORKED = {"optuna-worker-0": "trials", "report-html": "page"}  # the run's forked processes by name (optim.search._trials,
+# optim.pipeline._Page); the figure process is the pool's worker, stamped by its initializer and after each figure
+
+
 def _clocked(where: str, t0: float) -> None:
     """Stamp the forked processes of the run about to start: the figure process when it is forked, when matplotlib is
-    imported and after each figure; the search's trials and report.html's process when they start and end."""
-    from optim import pipeline
+    imported and after each figure; the search's trials and report.html's process when they start and end. Nothing is
+    imported that the run would import later (the stamps would move its cost out of the run's phases)."""
+    import multiprocessing.process
+
     from optim.reporting import _figures
-    from optim.search import _trials
 
     warm, function = _figures._warm, _figures._function
 
@@ -222,20 +227,20 @@ def _clocked(where: str, t0: float) -> None:
                 _stamp(where, "figures", t0)
         return draw
 
-    def clocked(module: ModuleType, name: str, process: str) -> None:
-        entry = getattr(module, name)
+    bootstrap = multiprocessing.process.BaseProcess._bootstrap  # runs in each forked child, around its target
 
-        def stamped(*args, **kwargs):
-            _stamp(where, process, t0, start=time.perf_counter() - t0)
-            try:
-                entry(*args, **kwargs)
-            finally:
-                _stamp(where, process, t0)
-        setattr(module, name, stamped)
+    def stamped(self, *args, **kwargs):
+        process = FORKED.get(self.name)
+        if process is None:
+            return bootstrap(self, *args, **kwargs)
+        _stamp(where, process, t0, start=time.perf_counter() - t0)
+        try:
+            return bootstrap(self, *args, **kwargs)
+        finally:
+            _stamp(where, process, t0)
 
     _figures._warm, _figures._function = warmed, drawing
-    clocked(_trials, "_forked_trials", "trials")
-    clocked(pipeline, "_page_child", "page")
+    multiprocessing.process.BaseProcess._bootstrap = stamped
 
 
 def _clocks(where: str) -> dict:
@@ -259,6 +264,7 @@ def _phases(study: str, out: str, flags) -> None:
     import optim.cli  # noqa: F401
     from optim import pipeline, report  # what a run imports up front
     from optim.core import _optimize as optimize  # what a run imports up front
+    from optim.stages.registry import ModuleStage  # what a run imports up front
 
     times = {"imports": time.perf_counter() - t0}
     cpu = {"imports": time.process_time() - c0}
@@ -277,8 +283,10 @@ def _phases(study: str, out: str, flags) -> None:
     pipeline.start = timed("search storage ready, its trials forked (they run beside the core)", pipeline.start)
     for name in ("baseline_of", "optimum_of", "with_spread", "derived"):
         setattr(optimize, name, timed("core (baseline, IPOPT optimum, objective spread, compare, scan)", getattr(optimize, name)))
-    for stage in pipeline.STAGES:
-        stage.module.run = timed(f"stage {stage.key}", stage.module.run)
+    # each stage timed where the registry runs it: its module is imported when the run asks for it, as it is unmeasured
+    # (wrapping each module's run imported every stage's module, optuna's with the search's, outside the phases)
+    stage_run = ModuleStage.run
+    ModuleStage.run = lambda self, *a, **k: timed(f"stage {self.key}", stage_run)(self, *a, **k)
     report.figures = timed("core figures (queued)", report.figures)
     report.build_report = timed("report text", report.build_report)
     pipeline.png = timed("wait for figures", pipeline.png)
