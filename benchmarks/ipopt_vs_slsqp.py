@@ -8,7 +8,7 @@ preset) on a 200 m circle at 20-100 km/h (100 m would ask more than its tyres ho
 variables (steer gain of front2, Ld, Lt), the worst axle's wear (``max_axle``) subject to the
 understeer gradient within 25 % of the original, built by ``optim.problem.build_problem``. Both
 solvers get the same smooth NLP: the epigraph form (variables d and t, minimise t with
-t >= W_i), the same constraints (``Problem.nlp_constraints``: implied rows dropped) and bounds, the same objective scaling (1 / f at the start)
+t >= W_i; on the preset's exact kinematics the steady states too, held by equality rows), the same constraints (``Problem.nlp_constraints``: implied rows dropped) and bounds, the same objective scaling (1 / f at the start)
 and the same start. SLSQP gets no derivatives: scipy approximates the gradient and the
 constraint Jacobian by 2-point finite differences. Both use casadi Functions of the same graph
 for f and g.
@@ -52,13 +52,16 @@ objective: {measure: max_axle}
 def slsqp(problem):
     """SLSQP on the same NLP as ``optim.solvers._ipopt``, finite-difference derivatives."""
     start = time.perf_counter()
-    x = ca.vertcat(problem.d, problem.nlp_t)
-    f0 = float(ca.Function("f0", [problem.d], [problem.objective_expr])(problem.x0))
+    # the epigraph's variable and, on the exact kinematics or saturating tyres, the steady states, as IPOPT's NLP has them
+    states = problem.nlp_z if problem.nlp_z is not None else ca.SX(0, 1)
+    x = ca.vertcat(problem.d, problem.nlp_t, states)
+    f0 = problem.objective_at(problem.x0)
     f = ca.Function("f", [x], [problem.nlp_f / f0])
     g = ca.Function("g", [x], [ca.vertcat(*[c.expr for c in problem.nlp_constraints])])
     lbg = np.concatenate([np.full(c.expr.numel(), c.lower) for c in problem.nlp_constraints])
     ubg = np.concatenate([np.full(c.expr.numel(), c.upper) for c in problem.nlp_constraints])
-    lo_i, hi_i = np.flatnonzero(np.isfinite(lbg)), np.flatnonzero(np.isfinite(ubg))
+    eq = np.flatnonzero(lbg == ubg)  # the steady-state equations
+    lo_i, hi_i = (np.flatnonzero(np.isfinite(lbg) & (lbg != ubg)), np.flatnonzero(np.isfinite(ubg) & (lbg != ubg)))
     count = {"f": 0, "g": 0}
 
     def fun(z):
@@ -70,14 +73,19 @@ def slsqp(problem):
         gz = np.array(g(z)).ravel()
         return np.concatenate([gz[lo_i] - lbg[lo_i], ubg[hi_i] - gz[hi_i]])
 
-    t0 = float(ca.Function("t", [problem.d], [problem.objective_expr])(problem.x0))
-    z0 = np.concatenate([problem.x0, [t0] if problem.nlp_t.numel() else []])
-    bounds = list(zip(problem.lower, problem.upper)) + [(None, None)] * problem.nlp_t.numel()
-    res = minimize(fun, z0, method="SLSQP", bounds=bounds, constraints=[{"type": "ineq", "fun": ineq}],
-                   options={"maxiter": 500, "ftol": 1e-12})
+    def equal(z):
+        return np.array(g(z)).ravel()[eq] - lbg[eq]
+
+    x0 = np.asarray(problem.x0, float)
+    t0 = [problem.objective_at(x0)] if problem.nlp_t.numel() else []
+    s0 = np.array(problem.z_start(x0)).ravel() if states.numel() else []  # the steady states' start, as IPOPT's
+    z0 = np.concatenate([x0, t0, s0])
+    bounds = list(zip(problem.lower, problem.upper)) + [(None, None)] * (problem.nlp_t.numel() + states.numel())
+    constraints = [{"type": "ineq", "fun": ineq}] + ([{"type": "eq", "fun": equal}] if eq.size else [])
+    res = minimize(fun, z0, method="SLSQP", bounds=bounds, constraints=constraints, options={"maxiter": 500, "ftol": 1e-12})
     wall = time.perf_counter() - start
     d = res.x[: len(problem.lower)]
-    return {"x": d, "fun": float(ca.Function("o", [problem.d], [problem.objective_expr])(d)), "iterations": res.nit,
+    return {"x": d, "fun": problem.objective_at(d), "iterations": res.nit,
             "f_evals": count["f"], "g_evals": count["g"], "wall_time": wall, "success": bool(res.success),
             "message": res.message}
 

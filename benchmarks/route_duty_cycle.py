@@ -37,6 +37,8 @@ from optim.routes import _loadcases as loadcases  # noqa: E402
 from optim.routes import build  # noqa: E402
 from optim.routes._spec import RouteBlockSpec  # noqa: E402
 
+GOAL_S = 5.0  # the duty-cycle optimum over 1e4 stations and two load cases, on 2 cores
+
 
 def vectorised(study, r, cases, block):
     prob = duty.build(study, [r], cases, block, "max_axle", (0, 1, 2, 3))
@@ -94,7 +96,18 @@ def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--repeats", type=int, default=5)
     args = ap.parse_args(argv)
-    study = load_study(ROOT / "studies" / "routes_regional_truck.yaml")
+    import tempfile
+
+    import yaml
+
+    # the per-station graph is the small-angle single track's (models.route.stations_function): so is the vectorised
+    # route's here (the shipped study runs on the exact kinematics, benchmarks/duty_cycle.py)
+    data = yaml.safe_load((ROOT / "studies" / "routes_regional_truck.yaml").read_text())
+    data["vehicle"]["kinematics"] = "small_angle"
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "routes_regional_truck.yaml"
+        path.write_text(yaml.safe_dump(data))
+        study = load_study(path)
     block = RouteBlockSpec.model_validate(study.spec["route"])
     cases, _ = loadcases.resolve(block, study.vehicle)
     r = build(block.routes[0], block.profile, ROOT / "studies")
@@ -103,17 +116,16 @@ def main(argv=None):
     assert res_vec["success"] and res_loop["success"], (res_vec, res_loop)
     assert abs(res_vec["x"][0] - res_loop["x"][0]) < 1e-6, (res_vec["x"], res_loop["x"])
     load = os.getloadavg()
-    print(f"IPOPT over a {r.n}-station duty cycle, 2 load cases, max-axle objective, 1 variable; "
+    print(f"IPOPT over a {r.n}-station duty cycle (`studies/routes_regional_truck.yaml`'s regional road), 2 load cases, "
+          f"max-axle objective, 1 variable, small-angle single track; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
           f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores")
-    print(f"  vectorised (route Functions):  {t_vec:7.2f} s  build + solve (median of {args.repeats}), "
-          f"{res_vec['iterations']} iterations, s_front2 = {res_vec['x'][0]:.6f}")
-    print(f"  per-station graph (loop):      {t_loop:7.2f} s  build + solve, same optimum")
-    print(f"  ratio loop / vectorised:       {t_loop / t_vec:7.1f} x")
-    import tempfile
-
-    import yaml
-
-    data = yaml.safe_load((ROOT / "studies" / "routes_regional_truck.yaml").read_text())
+    print()
+    print("| what | goal | measured |")
+    print("|---|---|---|")
+    print(f"| IPOPT over the {r.n}-station duty cycle with two load cases, build + solve (route Functions, median of "
+          f"{args.repeats}) | <= {GOAL_S:g} s | {t_vec:.2f} s ({t_vec / GOAL_S:.2f}x the goal), {res_vec['iterations']} "
+          f"iterations, s_front2 = {res_vec['x'][0]:.6f}: {t_loop / t_vec:.1f}x the same objective built station by "
+          f"station ({t_loop:.2f} s), the same optimum |")
     data["maneuver"] = {"kind": "route"}
     data["route"]["routes"] = [dict(data["route"]["routes"][0], share=1.0)]
     data["route"].pop("load_cases")
@@ -121,8 +133,8 @@ def main(argv=None):
         path = Path(tmp) / "kind_route.yaml"
         path.write_text(yaml.safe_dump(data))
         t_kind, (res_kind, n_kind) = median(lambda: kind_route(path), args.repeats)
-    print(f"  kind route (core study, laden, equivalent stations): {t_kind:5.2f} s load + build + IPOPT over "
-          f"{n_kind} stations ({res_kind.status}), s_front2 = {res_kind.x[0]:.6f}")
+    print(f"| under kind route: the core study on the same road (laden, its equivalent stations), load + build + IPOPT "
+          f"| - | {t_kind:.2f} s over {n_kind} stations ({res_kind.status}), s_front2 = {res_kind.x[0]:.6f} |")
 
 
 if __name__ == "__main__":

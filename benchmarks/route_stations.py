@@ -27,6 +27,8 @@ import numpy as np  # noqa: E402
 from models.presets import heavy_passenger_vehicle  # noqa: E402
 from models.route import param_args, route_function, stations_function  # noqa: E402
 
+GOAL_MS = 50.0  # a 1e5-station route for one design, linear tyres, on 2 cores
+
 
 def median(fn, repeats):
     times = []
@@ -72,11 +74,15 @@ def main(argv=None):
     assert np.allclose(wear_loop, check, rtol=1e-10), (wear_loop, check)
     t_loop = t_loop_m * n / m
     load = os.getloadavg()
-    print(f"route of {n} stations, one design ({veh.n_axles} axles); load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores")
-    print(f"  vectorised (casadi MX rows):   {t_vec * 1e3:9.1f} ms  (median of {args.repeats})")
-    print(f"  per-station Python loop:       {t_loop * 1e3:9.1f} ms  (measured on {m} stations, scaled)")
-    print(f"  ratio loop / vectorised:       {t_loop / t_vec:9.0f} x")
-    print(f"  totals agree (loop slice vs vectorised slice); Eq. 11 wear over the route: {wear_vec.round(1).tolist()}")
+    print(f"Route of {n} stations, one design ({veh.n_axles} axles), small-angle single track; {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+          f"load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} on {os.cpu_count()} cores; Eq. 11 wear over the route "
+          f"{wear_vec.round(1).tolist()} N m, the loop's slice the same to 1e-10")
+    print()
+    print("| what | goal | measured |")
+    print("|---|---|---|")
+    print(f"| a {n}-station route for one design, linear tyres, vectorised (casadi MX rows, median of {args.repeats}) "
+          f"| <= {GOAL_MS:g} ms | {t_vec * 1e3:.1f} ms ({t_vec * 1e3 / GOAL_MS:.2f}x the goal): {t_loop / t_vec:.0f}x a "
+          f"per-station Python loop ({t_loop * 1e3:.0f} ms, measured on {m} stations and scaled) |")
     # kind route (linear tyres): the route's moments once, then the wear of its equivalent stations
     from models.route import equivalent_stations
     from models.steady_state import evaluate
@@ -87,8 +93,8 @@ def main(argv=None):
     t_node, out_node = median(lambda: evaluate(veh.params(), "route", ca.DM(kappas).T, speeds), args.repeats)
     wear_eq = np.array(out_node["wear"]) @ np.array(weights) * ds.sum()
     assert np.allclose(wear_eq, wear_vec, rtol=1e-9), (wear_eq, wear_vec)
-    print(f"  kind route: equivalent stations {t_eq * 1e3:7.1f} ms once, then {t_node * 1e3:.2f} ms per design "
-          f"({len(speeds)} stations; same Eq. 11 wear to 1e-9)")
+    print(f"| under kind route: the route's equivalent stations | - | {t_eq * 1e3:.1f} ms once, then {t_node * 1e3:.2f} ms "
+          f"per design ({len(speeds)} stations; the same Eq. 11 wear to 1e-9) |")
     # the same route with saturating tyres (Magic Formula truck tyres): Newton per station, mapped
     sys.path.insert(0, str(ROOT / "tests" / "models"))
     from test_route import on_truck_tyres  # noqa: E402 - the tests' truck-tyre vehicle
@@ -98,8 +104,8 @@ def main(argv=None):
     pm = param_args(mf.params(), ca.DM([7e5, 7e5, 1.1e6, 1.1e6]), ca.DM([0, 0, 0.5, 0.5]), ca.DM([0.25] * 4), 0.006)
     fs(*pm, *rows)
     t_sat, out_sat = median(lambda: fs(*pm, *rows), max(1, args.repeats // 2))
-    print(f"  saturating tyres (Newton per station, casadi map): {t_sat * 1e3:9.1f} ms, "
-          f"largest station residual {float(out_sat[3]):.1e} (relative to M g)")
+    print(f"| the same route on Magic Formula tyres (Newton per station, casadi map; compiled: benchmarks/route_newton.py) "
+          f"| - | {t_sat * 1e3:.0f} ms, largest station residual {float(out_sat[3]):.1e} (relative to M g) |")
 
 
 if __name__ == "__main__":

@@ -85,16 +85,20 @@ def embedded_multistart(problems, starts, options):
         cons = problem.nlp_constraints  # the same NLP as the shared nlpsol's (implied rows dropped)
         lbg = np.concatenate([np.full(c.expr.numel(), c.lower) for c in cons])
         ubg = np.concatenate([np.full(c.expr.numel(), c.upper) for c in cons])
-        nt = problem.nlp_t.numel()
-        lbx, ubx = np.concatenate([problem.lower, np.full(nt, -np.inf)]), np.concatenate([problem.upper, np.full(nt, np.inf)])
+        # the epigraph's variable and, on the exact kinematics or saturating tyres, the steady states: unbounded
+        z = problem.nlp_z if problem.nlp_z is not None else ca.SX(0, 1)
+        nt, nz = problem.nlp_t.numel(), z.numel()
+        free = nt + nz
+        lbx, ubx = np.concatenate([problem.lower, np.full(free, -np.inf)]), np.concatenate([problem.upper, np.full(free, np.inf)])
         f0 = float(problem.objective_function()(problem.x0))
         for x0 in starts:
-            solver = ca.nlpsol("embedded", "ipopt", {"x": ca.vertcat(problem.d, problem.nlp_t), "f": problem.nlp_f / f0,
+            solver = ca.nlpsol("embedded", "ipopt", {"x": ca.vertcat(problem.d, problem.nlp_t, z), "f": problem.nlp_f / f0,
                                                      "g": ca.vertcat(*[c.expr for c in cons])},
                                {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": options.tol,
                                 "ipopt.max_iter": options.max_iter, "ipopt.constr_viol_tol": 1e-9})
-            t0 = [float(problem.objective_function()(x0))] if nt else []
-            sol = solver(x0=np.concatenate([x0, t0]), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
+            t0 = [problem.objective_at(x0)] if nt else []
+            z0 = np.array(problem.z_start(x0)).ravel() if nz else []  # the steady states' start, as the solver's
+            sol = solver(x0=np.concatenate([x0, t0, z0]), lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
             results.append(np.array(sol["x"]).ravel()[:len(x0)])
     return results
 
@@ -178,7 +182,8 @@ def main(argv=None):
     print("| solves | route | wall [s] | CPU [s] | per solve, CPU [ms] | speed-up, wall | speed-up, CPU | goal | optima |")
     print("|---|---|---|---|---|---|---|---|---|")
     for label, n, fresh, reused, embedded, same, ok in rows:
-        goal = f">= {GOAL:g}x" if label.startswith("a multistart") else "-"
+        # the goal's share: the measured speed-up over the goal's (as the other benchmarks print it)
+        goal = f">= {GOAL:g}x: {ratio(fresh, reused) / GOAL:.2f}x" if label.startswith("a multistart") else "-"
         print(f"| {label} | fresh nlpsol of the parametric NLP per solve | {fresh[0]:.3f} | {fresh[1]:.3f} | "
               f"{1e3 * fresh[1] / n:.1f} | 1 | 1 | - | |")
         print(f"| {label} | fresh nlpsol of the problem's own expressions per solve | {embedded[0]:.3f} | {embedded[1]:.3f} | "
