@@ -17,7 +17,9 @@ Two measurements per study, each in a fresh process and a fresh output folder:
   the stages compute, ``optim.reporting._figures``), the wait for report.html (written by a forked process
   while the last figures draw), and writing the files; wall and CPU time of each. The search's
   optuna trials run in a forked process beside the core: its row is the IPOPT multistart,
-  polish and grid that follow them, in this process.
+  polish and grid that follow them, in this process. The same runs put the run's processes on one
+  clock: when each is forked, when the figure process has matplotlib, when the run's own process has
+  computed its stages, when each ends, and its CPU (each forked process stamps itself).
 
 The studies' runs are made in turns, one of each per round (and the phases likewise): the machine's speed
 drifts within minutes, and the rows are read against each other.
@@ -283,7 +285,7 @@ def _phases(study: str, out: str, flags) -> None:
     pipeline.start = timed("search storage ready, its trials forked (they run beside the core)", pipeline.start)
     for name in ("baseline_of", "optimum_of", "with_spread", "derived"):
         setattr(optimize, name, timed("core (baseline, IPOPT optimum, objective spread, compare, scan)", getattr(optimize, name)))
-    # each stage timed where the registry runs it: its module is imported when the run asks for it, as it is unmeasured
+    # each stage timed where the registry runs it: its module is imported when the run asks for it, as in a run not measured
     # (wrapping each module's run imported every stage's module, optuna's with the search's, outside the phases)
     stage_run = ModuleStage.run
     ModuleStage.run = lambda self, *a, **k: timed(f"stage {self.key}", stage_run)(self, *a, **k)
