@@ -153,16 +153,12 @@ def _listing(module: ModuleType, name: str, where: str, process: str) -> None:
     setattr(module, name, listed)
 
 
-def _modules(study: str, out: str, flags) -> None:
-    """In this (fresh) process: run the study, then print the non-engine modules every process of the run had loaded
-    at its end (JSON; see ``dependencies``)."""
-    sys.path.insert(0, str(ROOT))
-    import optim.cli
-    from optim import pipeline
+def _after_each_figure(then) -> None:
+    """Call ``then()`` in the figure process after each figure it draws (``optim.reporting._figures._function`` gives
+    the plot function it calls; the forked process inherits the wrapped one)."""
     from optim.reporting import _figures
-    from optim.search import _trials
 
-    function = _figures._function  # what the figure process draws with: its modules listed after each figure
+    function = _figures._function
 
     def drawing(module: str, qualname: str):
         fn = function(module, qualname)
@@ -171,11 +167,21 @@ def _modules(study: str, out: str, flags) -> None:
             try:
                 return fn(*args, **kwargs)
             finally:
-                _loaded(where, "figures")
+                then()
         return draw
+    _figures._function = drawing
+
+
+def _modules(study: str, out: str, flags) -> None:
+    """In this (fresh) process: run the study, then print the non-engine modules every process of the run had loaded
+    at its end (JSON; see ``dependencies``)."""
+    sys.path.insert(0, str(ROOT))
+    import optim.cli
+    from optim import pipeline
+    from optim.search import _trials
 
     with tempfile.TemporaryDirectory() as where:
-        _figures._function = drawing
+        _after_each_figure(lambda: _loaded(where, "figures"))  # the figure process's modules, listed after each figure
         _listing(_trials, "_forked_trials", where, "trials")
         _listing(pipeline, "_page_child", where, "page")
         rc = optim.cli.run_main([study, "--out", out, *flags])
@@ -212,22 +218,12 @@ def _clocked(where: str, t0: float) -> None:
 
     from optim.reporting import _figures
 
-    warm, function = _figures._warm, _figures._function
+    warm = _figures._warm
 
     def warmed() -> None:
         _stamp(where, "figures", t0, start=time.perf_counter() - t0)
         warm()
         _stamp(where, "figures", t0, ready=time.perf_counter() - t0)
-
-    def drawing(module: str, qualname: str):
-        fn = function(module, qualname)
-
-        def draw(*args, **kwargs):
-            try:
-                return fn(*args, **kwargs)
-            finally:
-                _stamp(where, "figures", t0)
-        return draw
 
     bootstrap = multiprocessing.process.BaseProcess._bootstrap  # runs in each forked child, around its target
 
@@ -241,7 +237,8 @@ def _clocked(where: str, t0: float) -> None:
         finally:
             _stamp(where, process, t0)
 
-    _figures._warm, _figures._function = warmed, drawing
+    _figures._warm = warmed
+    _after_each_figure(lambda: _stamp(where, "figures", t0))
     multiprocessing.process.BaseProcess._bootstrap = stamped
 
 
